@@ -1,0 +1,91 @@
+"""Backlash nonlinearities: the exact dead zone (eq. 2) and the smooth one Ts (eq. 12).
+
+All functions are pure, vectorized over numpy arrays (scalars work too), and
+written with numpy ufuncs only, so that :mod:`gtsctl.fastpath` can compile the very
+same code with numba.  ``q = theta_m - k_g * theta_l`` is the backlash angle [rad];
+the returned torques are in [N m] (motor side).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = [
+    "dead_zone",
+    "dead_zone_slope",
+    "dead_zone_energy",
+    "smooth_dead_zone",
+    "smooth_dead_zone_d1",
+    "smooth_dead_zone_d2",
+    "softplus",
+    "logistic",
+    "logistic_d1",
+]
+
+
+def softplus(u):
+    """ln(1 + e^u), overflow-free for every u: max(u, 0) + log1p(e^-|u|)."""
+    return np.maximum(u, 0.0) + np.log1p(np.exp(-np.abs(u)))
+
+
+def logistic(u):
+    """1/(1 + e^-u), overflow-free for every u, with full relative accuracy for u < 0."""
+    return np.exp(np.minimum(u, 0.0)) / (1.0 + np.exp(-np.abs(u)))
+
+
+def logistic_d1(u):
+    """Derivative of :func:`logistic`: e^-|u| / (1 + e^-|u|)^2."""
+    e = np.exp(-np.abs(u))
+    return e / (1.0 + e) ** 2
+
+
+def dead_zone(q, k_r, k_l, alpha_r, alpha_l):
+    """Exact asymmetric dead zone Dead(q), eq. 2 [N m].
+
+    ``k_r (q - alpha_r)`` for ``q >= alpha_r``, 0 in the gap ``-alpha_l <= q <= alpha_r``,
+    ``k_l (q + alpha_l)`` for ``q <= -alpha_l``.  Stiffnesses in [N m/rad], gaps in [rad].
+    """
+    return k_r * np.maximum(q - alpha_r, 0.0) + k_l * np.minimum(q + alpha_l, 0.0)
+
+
+def dead_zone_slope(q, k_r, k_l, alpha_r, alpha_l, side=1.0):
+    """One-sided slope of Dead(q) [N m/rad]: from the right if ``side > 0``, else from the left.
+
+    Dead is not differentiable at the corners ``q = alpha_r`` and ``q = -alpha_l``; there
+    the two sides differ (0 and k_r, or k_l and 0).  Elsewhere both sides agree.
+    """
+    right = side > 0.0
+    above_r = np.where(right, q >= alpha_r, q > alpha_r)
+    below_l = np.where(right, q < -alpha_l, q <= -alpha_l)
+    return np.where(above_r, k_r, 0.0) + np.where(below_l, k_l, 0.0)
+
+
+def dead_zone_energy(q, k_r, k_l, alpha_r, alpha_l):
+    """Potential energy of the dead-zone spring, V(q) with V' = Dead(q) [J].
+
+    ``k_r (q - alpha_r)^2 / 2`` beyond the right flank, ``k_l (q + alpha_l)^2 / 2`` beyond
+    the left one, 0 in the gap.
+    """
+    return 0.5 * k_r * np.maximum(q - alpha_r, 0.0) ** 2 + 0.5 * k_l * np.minimum(q + alpha_l, 0.0) ** 2
+
+
+def smooth_dead_zone(q, k_r, k_l, alpha_r, alpha_l, rho):
+    """Smooth dead zone Ts(q), eq. 12 [N m].
+
+    Ts(q) = (1/rho) ln[(1 + e^{rho k_r (q - alpha_r)}) / (1 + e^{-rho k_l (q + alpha_l)})],
+    evaluated as a difference of two softplus terms, so that it never overflows.
+    ``|Ts - Dead| < ln(2)/rho`` everywhere; ``rho`` in [1/(N m)].
+    """
+    return (softplus(rho * k_r * (q - alpha_r)) - softplus(-rho * k_l * (q + alpha_l))) / rho
+
+
+def smooth_dead_zone_d1(q, k_r, k_l, alpha_r, alpha_l, rho):
+    """Ts'(q) = k_r s1 + k_l s2 > 0 [N m/rad], with s1, s2 the logistic terms of eq. 22."""
+    return k_r * logistic(rho * k_r * (q - alpha_r)) + k_l * logistic(-rho * k_l * (q + alpha_l))
+
+
+def smooth_dead_zone_d2(q, k_r, k_l, alpha_r, alpha_l, rho):
+    """Ts''(q) = rho (k_r^2 s1 (1 - s1) - k_l^2 s2 (1 - s2)) [N m/rad^2]."""
+    return rho * (
+        k_r**2 * logistic_d1(rho * k_r * (q - alpha_r)) - k_l**2 * logistic_d1(-rho * k_l * (q + alpha_l))
+    )

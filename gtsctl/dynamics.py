@@ -1,0 +1,195 @@
+"""Right-hand sides of the three GTS models: the one source of truth for the equations.
+
+Each model is a pair of scalar kernels over the state ``x = (theta_l, omega_l, theta_m,
+omega_m)`` (x1..x4 of eq. 16), the motor torque ``tau`` [N m] and a
+:class:`~gtsctl.params.ParamVector` ``p``:
+
+* ``<model>_rhs(x, tau, p, ...) -> (dx1, dx2, dx3, dx4)``
+* ``<model>_out(x, tau, p, ...) -> (q, transmitted_torque, mode)``
+
+:mod:`gtsctl.plants` wraps them in ``control.nlsys``; :mod:`gtsctl.fastpath` compiles
+the same functions with numba.  They use only numpy ufuncs, ``if`` on scalars and
+calls to the pure nonlinearities, so both can run them.
+
+Sign conventions (eq. 1): the backlash torque T acts on the motor as ``-T`` and on the
+load as ``+k_g T``; friction opposes motion.
+
+Mode codes are bit flags, the same for every model:
+``MODE_CONTACT`` (teeth touch), ``MODE_HIGH_SPEED`` (|omega_m| > v_sw, friction line d2),
+``MODE_STUCK`` (stiction holds the motor).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .backlash import dead_zone, smooth_dead_zone, smooth_dead_zone_d1  # noqa: F401  (kernels)
+from .friction import stribeck_friction, two_line_friction
+
+__all__ = [
+    "FRICTION_VISCOUS",
+    "FRICTION_STRIBECK",
+    "FRICTION_TWO_LINE",
+    "FRICTION_CODES",
+    "MODE_CONTACT",
+    "MODE_HIGH_SPEED",
+    "MODE_STUCK",
+    "describe_mode",
+    "physical_rhs",
+    "physical_out",
+    "hybrid4_rhs",
+    "hybrid4_out",
+    "hybrid4_contact_torque",
+    "smooth_rhs",
+    "smooth_out",
+    "smooth_inertia",
+]
+
+FRICTION_VISCOUS = 0
+FRICTION_STRIBECK = 1
+FRICTION_TWO_LINE = 2
+FRICTION_CODES = {"viscous": FRICTION_VISCOUS, "stribeck": FRICTION_STRIBECK, "two-line": FRICTION_TWO_LINE}
+
+MODE_CONTACT = 1
+MODE_HIGH_SPEED = 2
+MODE_STUCK = 4
+
+
+def describe_mode(mode: int) -> str:
+    """Human-readable name of a mode code, e.g. ``'contact, high speed'``."""
+    mode = int(mode)
+    words = ["contact" if mode & MODE_CONTACT else "backlash"]
+    words.append("high speed" if mode & MODE_HIGH_SPEED else "low speed")
+    if mode & MODE_STUCK:
+        words.append("stuck")
+    return ", ".join(words)
+
+
+def _v_sw(p):
+    """Switching speed of eq. 6 [rad/s]."""
+    return (p.a1 - p.a2) / (p.b2 - p.b1)
+
+
+# --------------------------------------------------------------------------------------
+# physical: the two-inertia model of eq. 1 with the exact dead zone of eq. 2
+# --------------------------------------------------------------------------------------
+def _motor_friction(w_m, applied, p, friction, v_stick):
+    """Motor friction torque [N m] for the selected model (FRICTION_* code)."""
+    if friction == FRICTION_STRIBECK:
+        return stribeck_friction(w_m, applied, p.F_c, p.F_s, p.F_v, p.v_s, v_stick)
+    if friction == FRICTION_TWO_LINE:
+        return two_line_friction(w_m, p.a1, p.b1, p.a2, p.b2)
+    return p.c_m * w_m
+
+
+def physical_rhs(x, tau, p, friction, v_stick):
+    """Eq. 1: J_m dw_m = tau - Dead(q) - F_m(w_m);  J_l dw_l = k_g Dead(q) - c_l w_l."""
+    q = x[2] - p.k_g * x[0]
+    T = dead_zone(q, p.k_r, p.k_l, p.alpha_r, p.alpha_l)
+    f_m = _motor_friction(x[3], tau - T, p, friction, v_stick)
+    dw_l = (p.k_g * T - p.c_l * x[1]) / p.J_l
+    dw_m = (tau - T - f_m) / p.J_m
+    return x[1], dw_l, x[3], dw_m
+
+
+def physical_out(x, tau, p, friction, v_stick):
+    """(q, Dead(q), mode) of the physical model."""
+    q = x[2] - p.k_g * x[0]
+    T = dead_zone(q, p.k_r, p.k_l, p.alpha_r, p.alpha_l)
+    mode = 0
+    if q > p.alpha_r or q < -p.alpha_l:
+        mode += MODE_CONTACT
+    if friction == FRICTION_TWO_LINE and abs(x[3]) > _v_sw(p):
+        mode += MODE_HIGH_SPEED
+    if friction == FRICTION_STRIBECK and abs(x[3]) <= v_stick and abs(tau - T) <= p.F_s:
+        mode += MODE_STUCK
+    return q, T, mode
+
+
+# --------------------------------------------------------------------------------------
+# hybrid4: the four-rule model of eqs. 8-11 (rigid contact, two-line friction)
+# --------------------------------------------------------------------------------------
+def hybrid4_contact_torque(x, tau, p):
+    """(acceleration of the rigid pair [rad/s^2], constraint torque T [N m]) in contact.
+
+    With the teeth locked, (J_m + J_l/k_g^2) dw_m = tau - F(w_m) - c_l w_l / k_g
+    (eqs. 10-11 with erratum E4), and the torque passed through the mesh is
+    T = (J_l dw_m / k_g + c_l w_l) / k_g, from the load equation J_l dw_l = k_g T - c_l w_l.
+    """
+    f_m = two_line_friction(x[3], p.a1, p.b1, p.a2, p.b2)
+    acc = (tau - f_m - p.c_l * x[1] / p.k_g) / (p.J_m + p.J_l / p.k_g**2)
+    T = (p.J_l * acc / p.k_g + p.c_l * x[1]) / p.k_g
+    return acc, T
+
+
+def _hybrid4_in_contact(x, tau, p):
+    """Contact rule: the gap is closed and the mesh torque presses the flanks together.
+
+    Enter: q reaches a flank (q >= alpha_r or q <= -alpha_l).  Stay while the constraint
+    torque T has the sign that keeps the flanks pressed (T >= 0 on the right flank, T <= 0
+    on the left one); leave when T would reverse.  T has the sign of the relative
+    acceleration q'' the two bodies would have if free, so leaving contact is the same
+    as "the bodies would move apart".
+    """
+    q = x[2] - p.k_g * x[0]
+    if q >= p.alpha_r or q <= -p.alpha_l:
+        acc, T = hybrid4_contact_torque(x, tau, p)
+        if q >= p.alpha_r:
+            return T >= 0.0
+        return T <= 0.0
+    return False
+
+
+def hybrid4_rhs(x, tau, p):
+    """Eqs. 8-11: free bodies in backlash, a rigid pair (inertia J_m + J_l/k_g^2) in contact.
+
+    Without event handling the closing speed q' at impact persists as a constant q' in
+    contact (no plastic-impact reset); :mod:`gtsctl.events` applies that reset.
+    """
+    if _hybrid4_in_contact(x, tau, p):
+        acc, T = hybrid4_contact_torque(x, tau, p)
+        return x[1], acc / p.k_g, x[3], acc
+    f_m = two_line_friction(x[3], p.a1, p.b1, p.a2, p.b2)
+    return x[1], -p.c_l * x[1] / p.J_l, x[3], (tau - f_m) / p.J_m
+
+
+def hybrid4_out(x, tau, p):
+    """(q, mesh torque T, mode) of the four-rule model; T = 0 in backlash."""
+    q = x[2] - p.k_g * x[0]
+    mode = 0
+    T = 0.0
+    if _hybrid4_in_contact(x, tau, p):
+        acc, T = hybrid4_contact_torque(x, tau, p)
+        mode += MODE_CONTACT
+    if abs(x[3]) > _v_sw(p):
+        mode += MODE_HIGH_SPEED
+    return q, T, mode
+
+
+# --------------------------------------------------------------------------------------
+# smooth: the proposed two-rule model, eqs. 13-18 with errata E6-E8
+# --------------------------------------------------------------------------------------
+def smooth_inertia(Ts, p):
+    """B of eq. 15: J_m + |sign(Ts)| J_l/k_g^2 [kg m^2] (= J_m + J_l/k_g^2 unless Ts == 0)."""
+    return p.J_m + abs(np.sign(Ts)) * p.J_l / p.k_g**2
+
+
+def smooth_rhs(x, tau, p):
+    """Eqs. 17-18 as corrected (E6-E8).
+
+    dx2 = (-c_l x2 + k_g Ts(q)) / J_l ;  dx4 = (tau - b_i x4 - a_i sign(x4)) / B,
+    with line i = 1 for |x4| <= v_sw and i = 2 otherwise, and B from eq. 15.
+    """
+    q = x[2] - p.k_g * x[0]
+    Ts = smooth_dead_zone(q, p.k_r, p.k_l, p.alpha_r, p.alpha_l, p.rho)
+    B = smooth_inertia(Ts, p)
+    f_m = two_line_friction(x[3], p.a1, p.b1, p.a2, p.b2)
+    return x[1], (-p.c_l * x[1] + p.k_g * Ts) / p.J_l, x[3], (tau - f_m) / B
+
+
+def smooth_out(x, tau, p):
+    """(q, Ts(q), mode) of the smooth model; only the friction branch is a mode here."""
+    q = x[2] - p.k_g * x[0]
+    Ts = smooth_dead_zone(q, p.k_r, p.k_l, p.alpha_r, p.alpha_l, p.rho)
+    mode = MODE_HIGH_SPEED if abs(x[3]) > _v_sw(p) else 0
+    return q, Ts, mode

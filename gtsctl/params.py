@@ -1,0 +1,228 @@
+"""Gearbox parameters: one frozen dataclass, the paper's Table 1 preset, TOML I/O.
+
+Every parameter carries its unit in :class:`GearboxParams`.  Defaults live here and
+nowhere else: plants, controllers and the CLI all start from :data:`TABLE1`.
+
+The Stribeck values (``F_c, F_s, F_v, v_s``) are not printed in Table 1.  We use the
+unique Stribeck curve whose tangent at v = 0+ is the paper's line d1 (a1, b1) and
+whose high-speed asymptote is the line d2 (a2, b2); see ``docs/errata.md``, E2.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from pathlib import Path
+from typing import Any, Mapping, NamedTuple
+
+from .errors import GtsctlInputError
+
+__all__ = ["GearboxParams", "ParamVector", "TABLE1", "PRESETS", "load_params"]
+
+
+class ParamVector(NamedTuple):
+    """The parameters as a plain tuple of floats, in :data:`FIELDS` order.
+
+    This is what the equation kernels in :mod:`gtsctl.dynamics` read: a NamedTuple
+    of floats is understood both by Python and by numba (the compiled fast path).
+    """
+
+    J_m: float
+    J_l: float
+    k_g: float
+    c_m: float
+    c_l: float
+    k_r: float
+    k_l: float
+    alpha_r: float
+    alpha_l: float
+    rho: float
+    a1: float
+    b1: float
+    a2: float
+    b2: float
+    F_c: float
+    F_s: float
+    F_v: float
+    v_s: float
+
+
+FIELDS: tuple[str, ...] = ParamVector._fields
+
+# field -> (rule, description with unit).  Rules: 'pos' > 0, 'nonneg' >= 0, 'any' finite.
+_RULES: dict[str, tuple[str, str]] = {
+    "J_m": ("pos", "motor inertia [kg m^2]"),
+    "J_l": ("pos", "load inertia [kg m^2]"),
+    "k_g": ("pos", "gear ratio, motor angle per load angle [-]"),
+    "c_m": ("nonneg", "motor viscous friction [N m s/rad]"),
+    "c_l": ("nonneg", "load viscous friction [N m s/rad]"),
+    "k_r": ("pos", "right-flank stiffness of the dead zone [N m/rad]"),
+    "k_l": ("pos", "left-flank stiffness of the dead zone [N m/rad]"),
+    "alpha_r": ("nonneg", "right half-gap of the backlash [rad]"),
+    "alpha_l": ("nonneg", "left half-gap of the backlash [rad]"),
+    "rho": ("pos", "soft degree of the smooth dead zone, eq. 12 [1/(N m)]"),
+    "a1": ("any", "intercept of friction line d1, eq. 4 [N m]"),
+    "b1": ("any", "slope of friction line d1, eq. 4 [N m s/rad]"),
+    "a2": ("any", "intercept of friction line d2, eq. 5 [N m]"),
+    "b2": ("any", "slope of friction line d2, eq. 5 [N m s/rad]"),
+    "F_c": ("nonneg", "Coulomb friction torque, eq. 3 [N m]"),
+    "F_s": ("nonneg", "static (breakaway) friction torque, eq. 3 [N m]"),
+    "F_v": ("nonneg", "viscous friction coefficient, eq. 3 [N m s/rad]"),
+    "v_s": ("pos", "Stribeck velocity, eq. 3 [rad/s]"),
+}
+_RANGE_TEXT = {"pos": "> 0", "nonneg": ">= 0", "any": "finite"}
+
+
+@dataclasses.dataclass(frozen=True)
+class GearboxParams:
+    """Parameters of the geared transmission system (motor, gearbox, load).
+
+    Attributes
+    ----------
+    J_m, J_l : float
+        Motor and load inertia [kg m^2].
+    k_g : float
+        Gear ratio [-]; ``q = theta_m - k_g * theta_l`` is the backlash angle.
+    c_m, c_l : float
+        Motor and load viscous friction [N m s/rad].
+    k_r, k_l : float
+        Right and left flank stiffness of the dead zone, eq. 2 [N m/rad].
+    alpha_r, alpha_l : float
+        Right and left half-gaps, eq. 2 [rad]; the gap is ``-alpha_l <= q <= alpha_r``.
+    rho : float
+        Soft degree of the smooth dead zone Ts, eq. 12 [1/(N m)].
+    a1, b1, a2, b2 : float
+        Two-line friction model, eqs. 4-7: ``a_i`` [N m], ``b_i`` [N m s/rad].
+    F_c, F_s, F_v, v_s : float
+        Stribeck friction, eq. 3: Coulomb and static torque [N m], viscous
+        coefficient [N m s/rad] and Stribeck velocity [rad/s].
+
+    Raises
+    ------
+    GtsctlInputError
+        On construction, for any value outside its range (the message names the
+        field and the allowed range).
+    """
+
+    J_m: float = 0.01
+    J_l: float = 0.5
+    k_g: float = 5.0
+    c_m: float = 0.1
+    c_l: float = 0.12
+    k_r: float = 0.3
+    k_l: float = 0.2
+    alpha_r: float = 0.001
+    alpha_l: float = 0.002
+    rho: float = 20.0
+    a1: float = 1.5
+    b1: float = -2.2
+    a2: float = 0.5567
+    b2: float = 0.1
+    F_c: float = 0.5567
+    F_s: float = 1.5
+    F_v: float = 0.1
+    v_s: float = (1.5 - 0.5567) / (0.1 - -2.2)
+
+    def __post_init__(self) -> None:
+        for name in FIELDS:
+            object.__setattr__(self, name, _check_field(name, getattr(self, name)))
+        if not self.v_sw > 0.0 or not math.isfinite(self.v_sw):
+            raise GtsctlInputError(
+                f"a1={self.a1!r}, b1={self.b1!r}, a2={self.a2!r}, b2={self.b2!r} give "
+                f"v_sw = (a1 - a2)/(b2 - b1) = {self.v_sw!r}: eq. 6 needs a finite v_sw > 0 [rad/s]"
+            )
+
+    # -- derived quantities -------------------------------------------------------
+    @property
+    def v_sw(self) -> float:
+        """Switching speed of the two-line friction model, eq. 6 [rad/s]."""
+        db = self.b2 - self.b1
+        return (self.a1 - self.a2) / db if db != 0.0 else math.inf
+
+    @property
+    def J_reflected(self) -> float:
+        """Inertia seen by the motor in contact, J_m + J_l/k_g^2 [kg m^2] (erratum E4)."""
+        return self.J_m + self.J_l / self.k_g**2
+
+    # -- conversions --------------------------------------------------------------
+    def vector(self) -> ParamVector:
+        """The parameters as a :class:`ParamVector` (for the equation kernels)."""
+        return ParamVector(*(getattr(self, n) for n in FIELDS))
+
+    def to_dict(self) -> dict[str, float]:
+        """The python-control ``params`` dict (field name -> float)."""
+        return {n: getattr(self, n) for n in FIELDS}
+
+    @classmethod
+    def from_dict(cls, values: Mapping[str, Any], base: "GearboxParams | None" = None) -> "GearboxParams":
+        """Build from a mapping; omitted keys keep the values of ``base`` (Table 1).
+
+        Raises
+        ------
+        GtsctlInputError
+            For an unknown key or a bad value.
+        """
+        base = TABLE1 if base is None else base
+        unknown = sorted(set(values) - set(FIELDS))
+        if unknown:
+            raise GtsctlInputError(
+                f"unknown gearbox parameter {unknown[0]!r}; known keys: {', '.join(FIELDS)}"
+            )
+        return dataclasses.replace(base, **dict(values))
+
+    def replace(self, **changes: float) -> "GearboxParams":
+        """A copy with some fields changed (validated like the constructor)."""
+        return self.from_dict(changes, base=self)
+
+
+def _check_field(name: str, value: Any) -> float:
+    rule, desc = _RULES[name]
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise GtsctlInputError(f"{name} = {value!r} is not a number: {desc} must be {_RANGE_TEXT[rule]}")
+    value = float(value)
+    ok = math.isfinite(value) and (
+        rule == "any" or (rule == "pos" and value > 0.0) or (rule == "nonneg" and value >= 0.0)
+    )
+    if not ok:
+        raise GtsctlInputError(f"{name} = {value!r} is out of range: {desc} must be {_RANGE_TEXT[rule]}")
+    return value
+
+
+TABLE1 = GearboxParams()
+"""Table 1 of the paper (plus the Stribeck values of erratum E2). The default."""
+
+PRESETS: dict[str, GearboxParams] = {"table1": TABLE1}
+"""Named parameter sets."""
+
+
+def load_params(path: str | Path | None = None, preset: str = "table1") -> GearboxParams:
+    """Load parameters from a TOML file; keys the file omits keep the preset's value.
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        A TOML file with top-level keys among :data:`FIELDS`. ``None`` returns the preset.
+    preset : str
+        Name of the base preset in :data:`PRESETS`.
+
+    Raises
+    ------
+    GtsctlInputError
+        Unknown preset, unreadable file, TOML syntax error, unknown key or bad value.
+    """
+    if preset not in PRESETS:
+        raise GtsctlInputError(f"unknown preset {preset!r}; known: {', '.join(PRESETS)}")
+    base = PRESETS[preset]
+    if path is None:
+        return base
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise GtsctlInputError(f"cannot read parameter file {str(path)!r}: {exc.strerror}") from None
+    try:
+        values = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise GtsctlInputError(f"TOML syntax error in {str(path)!r}: {exc}") from None
+    return GearboxParams.from_dict(values, base=base)

@@ -1,0 +1,130 @@
+"""The three GTS plants as ``control.NonlinearIOSystem`` objects.
+
+=============  ======================================================  =============
+factory        model                                                   paper
+=============  ======================================================  =============
+``physical``   two inertias, exact dead-zone spring, selectable friction  eqs. 1-3, 7
+``hybrid4``    four rules: backlash/contact x low/high speed            eqs. 8-11
+``smooth``     two rules with the smooth dead zone Ts                   eqs. 12-18
+=============  ======================================================  =============
+
+Every plant has the input ``tau`` [N m], the states ``theta_l, omega_l, theta_m,
+omega_m`` (x1..x4 of eq. 16, [rad] and [rad/s]) and the outputs: the four states,
+``q = theta_m - k_g theta_l`` [rad], the mesh (transmitted) torque ``T_mesh`` [N m,
+motor side] and ``mode`` (bit flags of :mod:`gtsctl.dynamics`).
+
+The equations live in :mod:`gtsctl.dynamics`; this module only wraps them.  The
+system's ``params`` are the :class:`~gtsctl.params.GearboxParams` fields, so they can
+be overridden per simulation the python-control way (``params={'J_l': 1.0}``).
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import control as ct
+import numpy as np
+
+from . import dynamics as dyn
+from .errors import GtsctlInputError
+from .params import FIELDS, TABLE1, GearboxParams, ParamVector
+
+__all__ = [
+    "STATES",
+    "OUTPUTS",
+    "PLANT_KINDS",
+    "FRICTION_MODELS",
+    "physical_plant",
+    "hybrid4_plant",
+    "smooth_plant",
+    "make_plant",
+    "param_vector",
+]
+
+STATES = ["theta_l", "omega_l", "theta_m", "omega_m"]
+OUTPUTS = STATES + ["q", "T_mesh", "mode"]
+PLANT_KINDS = ("smooth", "hybrid4", "physical")
+FRICTION_MODELS = tuple(dyn.FRICTION_CODES)
+
+DEFAULT_V_STICK = 1e-6
+"""Karnopp band of the Stribeck motor friction in continuous simulation [rad/s]."""
+
+
+def param_vector(params: dict) -> ParamVector:
+    """The python-control ``params`` dict as the kernels' :class:`ParamVector`."""
+    return ParamVector._make(params[k] for k in FIELDS)
+
+
+def _wrap(name: str, rhs: Callable, out: Callable, params: GearboxParams) -> ct.NonlinearIOSystem:
+    """A ``ct.nlsys`` from a kernel pair ``rhs(x, tau, p)`` / ``out(x, tau, p)``."""
+
+    def updfcn(t, x, u, prm):
+        return np.array(rhs(x, u[0], param_vector(prm)), dtype=float)
+
+    def outfcn(t, x, u, prm):
+        q, T, mode = out(x, u[0], param_vector(prm))
+        return np.array([x[0], x[1], x[2], x[3], q, T, mode], dtype=float)
+
+    if not isinstance(params, GearboxParams):
+        raise GtsctlInputError(f"params = {params!r} must be a GearboxParams")
+    return ct.nlsys(
+        updfcn, outfcn, name=name, inputs=["tau"], states=list(STATES), outputs=list(OUTPUTS),
+        params=params.to_dict(),
+    )
+
+
+def physical_plant(
+    params: GearboxParams = TABLE1,
+    friction: str = "viscous",
+    v_stick: float = DEFAULT_V_STICK,
+    name: str = "physical",
+) -> ct.NonlinearIOSystem:
+    """Two-inertia model of eq. 1 with the exact dead zone of eq. 2.
+
+    Parameters
+    ----------
+    params : GearboxParams
+        Gearbox parameters (default Table 1).
+    friction : {'viscous', 'stribeck', 'two-line'}
+        Motor friction: ``c_m w`` only; Stribeck with stiction (eq. 3); or the lines of eq. 7.
+        The load always has viscous friction ``c_l``.
+    v_stick : float
+        Karnopp stick band for ``'stribeck'`` [rad/s]: ``|omega_m| <= v_stick`` counts as v = 0.
+    """
+    if friction not in dyn.FRICTION_CODES:
+        raise GtsctlInputError(f"friction = {friction!r}; choose one of {', '.join(FRICTION_MODELS)}")
+    if not (np.isfinite(v_stick) and v_stick >= 0.0):
+        raise GtsctlInputError(f"v_stick = {v_stick!r} must be a finite speed >= 0 [rad/s]")
+    code = dyn.FRICTION_CODES[friction]
+
+    def rhs(x, tau, p):
+        return dyn.physical_rhs(x, tau, p, code, v_stick)
+
+    def out(x, tau, p):
+        return dyn.physical_out(x, tau, p, code, v_stick)
+
+    return _wrap(name, rhs, out, params)
+
+
+def hybrid4_plant(params: GearboxParams = TABLE1, name: str = "hybrid4") -> ct.NonlinearIOSystem:
+    """Four-rule hybrid model of eqs. 8-11 (rigid contact, two-line friction).
+
+    The mode is decided from the state: contact while the gap is closed and the mesh
+    torque presses the flanks together (see :func:`gtsctl.dynamics.hybrid4_rhs`).
+    ``input_output_response`` cannot apply the impact reset at the gap closing;
+    :mod:`gtsctl.events` can.
+    """
+    return _wrap(name, dyn.hybrid4_rhs, dyn.hybrid4_out, params)
+
+
+def smooth_plant(params: GearboxParams = TABLE1, name: str = "smooth") -> ct.NonlinearIOSystem:
+    """The paper's proposed two-rule model, eqs. 13-18, with errata E6-E8."""
+    return _wrap(name, dyn.smooth_rhs, dyn.smooth_out, params)
+
+
+def make_plant(kind: str, params: GearboxParams = TABLE1, **options) -> ct.NonlinearIOSystem:
+    """Plant by name: ``'smooth'``, ``'hybrid4'`` or ``'physical'`` (options go to its factory)."""
+    factories = {"smooth": smooth_plant, "hybrid4": hybrid4_plant, "physical": physical_plant}
+    if kind not in factories:
+        raise GtsctlInputError(f"plant = {kind!r}; choose one of {', '.join(PLANT_KINDS)}")
+    return factories[kind](params, **options)
