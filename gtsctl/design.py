@@ -4,34 +4,54 @@ The linearized system (eq. 28) is the Brunovsky chain z' = A z + b v, y = z1, wi
 A the 4x4 shift matrix and b = e4.  With v = -k z + M r (eq. 29) the closed-loop matrix
 A - b k is a companion matrix whose characteristic polynomial is
 
-    s^4 + k4 s^3 + k3 s^2 + k2 s + k1,
+    det(sI - A + b k) = s^4 + k4 s^3 + k3 s^2 + k2 s + k1,
 
-so k is read off the desired polynomial prod(s - p_i) directly -- no ``place``/``acker``
-(python-control's ``place`` rejects poles repeated more than rank(B) times and is
-inaccurate for clustered ones).  Unit dc gain from r to y needs M = k1 (eq. 30).
-The result is verified by evaluating det(sI - (A - b k)) at points on a circle around the
-poles, not through eigenvalues (a 4-fold pole is ill-conditioned).
+so k is read off the desired polynomial prod(s - p_i) directly.  We do not call
+``control.place`` or ``control.acker``: in python-control 0.10.2 ``place`` (scipy's
+``place_poles``) refuses a pole repeated more than rank(B) = 1 times and returns silently
+wrong gains for clustered poles (at a spread of 1e-5 even a closed loop with a pole in the
+right half plane), and ``acker`` returns a 1-D array; ``tests/test_design.py`` keeps
+"canary" tests of these bugs.  Unit dc gain from r to y needs M = -1/(c (A - b k)^-1 b)
+= k1 (eq. 30).
+
+The result is verified through the characteristic polynomial, not through eigenvalues (a
+4-fold pole is ill-conditioned: a perturbation eps of k moves it by eps^(1/4)):
+det(sI - A + b k) is evaluated by LU (``numpy.linalg.det``) at points on circles of radius
+2|p_i| and 1, and compared with prod(s - p_i) evaluated directly from the poles.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 import warnings
+from typing import Iterable
 
 import numpy as np
 
 from .errors import GtsctlInputError, GtsctlNumericalError
 
-__all__ = ["OuterLoopDesign", "design_outer_loop", "normalize_poles", "chain_matrices", "PAPER_POLES"]
+__all__ = ["OuterLoopDesign", "design_outer_loop", "normalize_poles", "chain_matrices", "PAPER_POLES",
+           "CHECK_TOL"]
 
 PAPER_POLES = (-3.0, -3.0, -3.0, -3.0)
-"""Eq. 31: all four closed-loop poles at -3."""
+"""Eq. 31: all four closed-loop poles at -3 [1/s]."""
 
 ORDER = 4
+"""Length of the chain = relative degree of the smooth model."""
+
+CHECK_TOL = 1e-10
+"""Largest accepted relative residual of the characteristic-polynomial check.
+
+Measured residuals are 1e-15 to 2e-14 for poles from 1e-8 to 1e8 [1/s]; a relative error
+of 1e-6 in any one gain gives a residual >= 9e-7 (``tests/test_design.py``)."""
+
+_CONJ_RTOL = 1e-12
+"""Relative distance at which two poles count as each other's conjugate."""
 
 
 def chain_matrices() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(A, b, c) of the Brunovsky chain of eq. 28: 4x4 shift, b = e4, c = e1."""
+    """(A, b, c) of the Brunovsky chain of eq. 28: 4x4 shift, b = e4 (4x1), c = e1 (1x4)."""
     A = np.diag(np.ones(ORDER - 1), 1)
     b = np.zeros((ORDER, 1))
     b[-1, 0] = 1.0
@@ -40,39 +60,104 @@ def chain_matrices() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return A, b, c
 
 
-def normalize_poles(poles) -> np.ndarray:
+def _as_pole_array(poles) -> np.ndarray:
+    """``poles`` as a flat complex array, or a GtsctlInputError naming the bad value."""
+    if isinstance(poles, (str, bytes)):
+        raise GtsctlInputError(f"poles = {poles!r}: give numbers, not a string")
+    if poles is None:
+        raise GtsctlInputError("poles = None are not numbers")
+    try:
+        arr = np.asarray(poles, dtype=complex)
+    except (TypeError, ValueError):
+        raise GtsctlInputError(f"poles = {poles!r} are not numbers") from None
+    return np.atleast_1d(arr).ravel()
+
+
+def normalize_poles(poles: complex | Iterable[complex]) -> np.ndarray:
     """Four closed-loop poles from one value (all four) or four values.
+
+    Parameters
+    ----------
+    poles : complex or sequence of complex
+        One pole (used four times) or four poles [1/s].  Complex poles must come in
+        conjugate pairs with equal multiplicity.
+
+    Returns
+    -------
+    ndarray of complex, shape (4,)
+        The poles, with each complex pair made exactly conjugate.
 
     Raises
     ------
     GtsctlInputError
-        Wrong count, a non-finite value, or a complex pole without its conjugate.
+        Not numbers, a count other than 1 or 4, a non-finite value, or a complex pole
+        without its conjugate.
 
     Warns
     -----
     UserWarning
         For a pole with Re >= 0 (the closed loop would not be asymptotically stable).
     """
-    arr = np.atleast_1d(np.asarray(poles, dtype=complex)).ravel()
+    arr = _as_pole_array(poles)
     if arr.size == 1:
         arr = np.repeat(arr, ORDER)
     if arr.size != ORDER:
-        raise GtsctlInputError(f"poles = {list(np.atleast_1d(poles))!r}: give 1 value (all four poles) or 4 values, not {arr.size}")
-    bad = [p for p in arr if not np.isfinite(p)]
-    if bad:
-        raise GtsctlInputError(f"pole {bad[0]!r} is not finite")
-    # every complex pole needs its conjugate, with matching multiplicity
-    unmatched = list(arr[np.abs(arr.imag) > 0])
-    while unmatched:
-        p = unmatched.pop(0)
-        idx = [i for i, c in enumerate(unmatched) if abs(c - np.conj(p)) <= 1e-12 * max(1.0, abs(p))]
-        if not idx:
-            raise GtsctlInputError(f"complex pole {p!r} has no conjugate {np.conj(p)!r} among the poles")
-        unmatched.pop(idx[0])
+        raise GtsctlInputError(
+            f"poles = {_fmt_list(arr)}: give 1 value (all four poles) or 4 values, not {arr.size}")
     for p in arr:
-        if p.real >= 0.0:
-            warnings.warn(f"pole {p!r} has Re >= 0: the closed loop is not asymptotically stable", stacklevel=2)
+        if not np.isfinite(p):
+            raise GtsctlInputError(f"pole {_fmt_pole(p)} is not finite")
+    arr = arr.copy()
+    # every complex pole needs its conjugate, with matching multiplicity; make pairs exact
+    unmatched = [i for i in range(ORDER) if arr[i].imag != 0.0]
+    while unmatched:
+        i = unmatched.pop(0)
+        p = arr[i]
+        tol = _CONJ_RTOL * max(1.0, abs(p))
+        partner = [j for j in unmatched if abs(arr[j] - np.conj(p)) <= tol]
+        if not partner:
+            raise GtsctlInputError(
+                f"complex pole {_fmt_pole(p)} has no conjugate {_fmt_pole(np.conj(p))} among the poles "
+                f"{_fmt_list(arr)}")
+        unmatched.remove(partner[0])
+        arr[partner[0]] = np.conj(p)
+    unstable = [p for p in arr if p.real >= 0.0]
+    if unstable:
+        warnings.warn(f"pole{'s' if len(unstable) > 1 else ''} {', '.join(_fmt_pole(p) for p in unstable)} "
+                      f"with Re >= 0: the closed loop is not asymptotically stable", stacklevel=2)
     return arr
+
+
+def _fmt_pole(p: complex) -> str:
+    """A pole as text: ``-3`` or ``-2+1j``."""
+    p = complex(p)
+    if p.imag == 0.0:
+        return f"{p.real:.10g}"
+    return f"{p.real:.10g}{p.imag:+.10g}j"
+
+
+def _fmt_list(arr) -> str:
+    return "[" + ", ".join(_fmt_pole(p) for p in arr) + "]"
+
+
+def format_charpoly(coeffs, var: str = "s") -> str:
+    """A monic polynomial, highest power first, as text: ``s^4 + 12 s^3 + ... + 81``."""
+    n = len(coeffs) - 1
+    out = []
+    for i, c in enumerate(coeffs):
+        power = n - i
+        mono = "" if power == 0 else (var if power == 1 else f"{var}^{power}")
+        c = float(c)
+        if i == 0:
+            out.append(mono if c == 1.0 and mono else f"{c:.10g} {mono}".strip())
+            continue
+        if c == 0.0:
+            continue
+        sign = "-" if c < 0 else "+"
+        mag = abs(c)
+        term = mono if (mag == 1.0 and mono) else f"{mag:.10g} {mono}".strip()
+        out.append(f"{sign} {term}")
+    return " ".join(out)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -82,14 +167,16 @@ class OuterLoopDesign:
     Attributes
     ----------
     poles : ndarray of complex, shape (4,)
+        Closed-loop poles of the chain [1/s].
     k : ndarray, shape (4,)
-        State-feedback gains of eq. 29, v = -k z + M r.
+        State-feedback gains of eq. 29, v = -k z + M r: [k1, k2, k3, k4] multiply
+        [z1, z2, z3, z4] ([1/s^4], [1/s^3], [1/s^2], [1/s]).
     M : float
-        Forward gain of eq. 30 (unit dc gain r -> z1).
+        Forward gain of eq. 30, unit dc gain r -> z1 [1/s^4].
     charpoly : ndarray, shape (5,)
         Desired monic polynomial prod(s - p_i), highest power first.
     check_residual : float
-        max |det(sI - A + b k) - charpoly(s)| / |charpoly(s)| over the check points.
+        max |det(sI - A + b k) - prod(s - p_i)| / |prod(s - p_i)| over the check points.
     """
 
     poles: np.ndarray
@@ -106,6 +193,10 @@ class OuterLoopDesign:
         return ct.ss(A - b @ self.k[None, :], b * self.M, c, 0.0, inputs="r", outputs="z1",
                      states=[f"z{i + 1}" for i in range(ORDER)], name="outer_loop_chain")
 
+    def charpoly_text(self) -> str:
+        """The characteristic polynomial as text, e.g. ``s^4 + 12 s^3 + 54 s^2 + 108 s + 81``."""
+        return format_charpoly(self.charpoly)
+
     def to_dict(self) -> dict:
         """JSON-ready summary: poles as [re, im] pairs, k, M, charpoly and the check."""
         return {
@@ -114,58 +205,102 @@ class OuterLoopDesign:
             "M": float(self.M),
             "charpoly": [float(v) for v in self.charpoly],
             "check_residual": float(self.check_residual),
+            "check_tol": CHECK_TOL,
         }
 
     def __repr__(self) -> str:
         k = ", ".join(f"{v:.6g}" for v in self.k)
-        return f"OuterLoopDesign(k=[{k}], M={self.M:.6g}, check_residual={self.check_residual:.1e})"
+        return (f"OuterLoopDesign(poles={_fmt_list(self.poles)}, k=[{k}], M={self.M:.6g}, "
+                f"check_residual={self.check_residual:.1e})")
 
 
-CHECK_TOL = 1e-9
+def design_outer_loop(poles: complex | Iterable[complex] = PAPER_POLES) -> OuterLoopDesign:
+    """Gains k and M such that det(sI - A + b k) = prod(s - p_i) and r -> z1 has unit dc gain.
 
+    k = [c0, c1, c2, c3] for prod(s - p_i) = s^4 + c3 s^3 + c2 s^2 + c1 s + c0, and M = c0
+    (eqs. 29-31).  Works for real, complex-conjugate, repeated and clustered poles.
 
-def design_outer_loop(poles=PAPER_POLES) -> OuterLoopDesign:
-    """Gains k and M that put the closed-loop chain's poles at ``poles`` (eqs. 29-31).
+    Parameters
+    ----------
+    poles : complex or sequence of complex
+        One pole (all four) or four poles [1/s]; default: eq. 31, all at -3.
 
-    k = [c0, c1, c2, c3] for prod(s - p_i) = s^4 + c3 s^3 + c2 s^2 + c1 s + c0, and M = c0.
+    Returns
+    -------
+    OuterLoopDesign
 
     Raises
     ------
     GtsctlInputError
-        Bad poles (see :func:`normalize_poles`).
+        Bad poles (see :func:`normalize_poles`), or a pole at s = 0 (no M gives unit dc
+        gain, eq. 30).
     GtsctlNumericalError
-        If the verification of the characteristic polynomial fails.
+        If the characteristic-polynomial check fails (residual > :data:`CHECK_TOL`).
+
+    Warns
+    -----
+    UserWarning
+        For a pole with Re >= 0.
 
     Examples
     --------
     >>> d = design_outer_loop(-3)
     >>> d.k.tolist(), d.M
     ([81.0, 108.0, 54.0, 12.0], 81.0)
+    >>> d.charpoly_text()
+    's^4 + 12 s^3 + 54 s^2 + 108 s + 81'
     """
     p = normalize_poles(poles)
-    coeffs = np.poly(p)  # product of (s - p_i), exact up to rounding for any multiplicity
-    if np.max(np.abs(coeffs.imag)) > 1e-9 * np.max(np.abs(coeffs)):
-        raise GtsctlNumericalError(f"polynomial of poles {p.tolist()} is not real: {coeffs.tolist()}")
-    coeffs = coeffs.real
+    coeffs = np.poly(p)  # product of (s - p_i); real for exact conjugate pairs
+    coeffs = np.real_if_close(coeffs, tol=1)  # exact pairs -> numpy already returns real
+    if np.iscomplexobj(coeffs):  # pragma: no cover - normalize_poles makes pairs exact
+        raise GtsctlNumericalError(f"polynomial of poles {_fmt_list(p)} is not real: {coeffs.tolist()}")
+    coeffs = np.asarray(coeffs, dtype=float)
     k = coeffs[1:][::-1].copy()  # [c0, c1, c2, c3]
     M = float(coeffs[-1])
     if M == 0.0:
-        raise GtsctlInputError(f"poles {p.tolist()} include s = 0: no forward gain M gives unit dc gain (eq. 30)")
-    residual = _charpoly_residual(k, coeffs, p)
+        raise GtsctlInputError(f"poles {_fmt_list(p)} include s = 0: no forward gain M gives unit dc gain (eq. 30)")
+    residual = charpoly_residual(k, p)
     if not residual <= CHECK_TOL:
-        raise GtsctlNumericalError(f"closed-loop characteristic polynomial check failed: residual {residual:.2e}")
+        raise GtsctlNumericalError(
+            f"closed-loop characteristic polynomial check failed for poles {_fmt_list(p)}: "
+            f"residual {residual:.2e} > {CHECK_TOL:.0e}")
     return OuterLoopDesign(poles=p, k=k, M=M, charpoly=coeffs, check_residual=residual)
 
 
-def _charpoly_residual(k: np.ndarray, coeffs: np.ndarray, poles: np.ndarray) -> float:
-    """Relative mismatch of det(sI - (A - b k)) and the desired polynomial on a circle."""
+def charpoly_residual(k, poles) -> float:
+    """Relative mismatch of det(sI - A + b k) and prod(s - p_i) on circles around the poles.
+
+    The check points lie on circles of radius 2|p_i| (each pole magnitude) and 1, 7 points
+    each; points closer than a quarter radius to a pole are skipped.  Two monic quartics
+    that agree at 4 distinct points are equal, so a small residual at these >= 7 points
+    proves k places the poles, at every scale of pole magnitude.
+
+    Parameters
+    ----------
+    k : array_like, shape (4,)
+        Gains [k1, k2, k3, k4] of v = -k z.
+    poles : array_like of complex, shape (4,)
+
+    Returns
+    -------
+    float
+        max |det - prod| / |prod| over the check points (NaN-safe: NaN -> inf).
+    """
     A, b, _ = chain_matrices()
-    Acl = A - b @ k[None, :]
-    radius = 2.0 * max(1.0, float(np.max(np.abs(poles))))
-    s_points = radius * np.exp(1j * (0.3 + 2.0 * np.pi * np.arange(7) / 7))
+    k = np.asarray(k, dtype=float).reshape(1, ORDER)
+    poles = np.asarray(poles, dtype=complex).ravel()
+    Acl = A - b @ k
+    mags = np.abs(poles)
+    radii = sorted({float(r) for r in 2.0 * mags[mags > 0.0]} | {1.0})
+    angles = 0.3 + 2.0 * np.pi * np.arange(7) / 7
     res = 0.0
-    for s in s_points:
-        det = np.linalg.det(s * np.eye(ORDER) - Acl)
-        ref = np.polyval(coeffs, s)
-        res = max(res, abs(det - ref) / abs(ref))
+    for radius in radii:
+        for s in radius * np.exp(1j * angles):
+            if np.min(np.abs(s - poles)) < 0.25 * radius:
+                continue
+            det = np.linalg.det(s * np.eye(ORDER) - Acl)
+            ref = np.prod(s - poles)
+            r = abs(det - ref) / abs(ref)
+            res = max(res, r if math.isfinite(r) else math.inf)
     return float(res)

@@ -1,0 +1,287 @@
+"""Tests of gtsctl.design: outer-loop gains k, M for the Brunovsky chain (eqs. 28-31).
+
+Expected gains are hand-expanded characteristic polynomials prod(s - p_i); for the
+companion matrix A - b k of the chain, det(sI - A + b k) = s^4 + k4 s^3 + k3 s^2 + k2 s + k1
+(expansion along the last row; checked numerically by ``test_companion_identity``).
+"""
+
+import itertools
+import math
+import warnings
+
+import control as ct
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from gtsctl.design import (CHECK_TOL, PAPER_POLES, chain_matrices, charpoly_residual, design_outer_loop,
+                           format_charpoly, normalize_poles)
+from gtsctl.errors import GtsctlInputError
+
+# --------------------------------------------------------------------------------------
+# gains against hand-computed characteristic polynomials
+# --------------------------------------------------------------------------------------
+EPS = 1e-5
+
+HAND_CASES = [
+    # (poles, [k1, k2, k3, k4] = [c0, c1, c2, c3] of s^4 + c3 s^3 + c2 s^2 + c1 s + c0)
+    # (s+3)^4 = s^4 + 12 s^3 + 54 s^2 + 108 s + 81 (binomial; eq. 31 of the paper)
+    (PAPER_POLES, [81.0, 108.0, 54.0, 12.0]),
+    # (s+1)(s+2)(s+3)(s+4) = s^4 + 10 s^3 + 35 s^2 + 50 s + 24
+    ((-1, -2, -3, -4), [24.0, 50.0, 35.0, 10.0]),
+    # (s^2 + 4 s + 5)(s^2 + 10 s + 25) = s^4 + 14 s^3 + 70 s^2 + 150 s + 125
+    ((-2 + 1j, -2 - 1j, -5, -5), [125.0, 150.0, 70.0, 14.0]),
+    # (s^2 + 2 s + 2)^2 = s^4 + 4 s^3 + 8 s^2 + 8 s + 4  (a repeated complex pair)
+    ((-1 + 1j, -1 - 1j, -1 + 1j, -1 - 1j), [4.0, 8.0, 8.0, 4.0]),
+    # clustered: ((s+3)^2 - e^2)((s+3)^2 + e^2) = (s+3)^4 - e^4, e = 1e-5
+    ((-3 + EPS, -3 - EPS, -3 + 1j * EPS, -3 - 1j * EPS), [81.0 - EPS**4, 108.0, 54.0, 12.0]),
+    # clustered: ((s+3)^2 - e^2)((s+3)^2 - 4 e^2) = (s+3)^4 - 5 e^2 (s+3)^2 + 4 e^4
+    ((-3 - EPS, -3 + EPS, -3 - 2 * EPS, -3 + 2 * EPS),
+     [81.0 - 45 * EPS**2 + 4 * EPS**4, 108.0 - 30 * EPS**2, 54.0 - 5 * EPS**2, 12.0]),
+    # widely spread: (s+100)(s+0.01)(s+1)^2 -> Vieta by hand:
+    # c3 = 102.01, c2 = 100*0.01 + 100*2 + 0.01*2 + 1 = 202.02,
+    # c1 = 100*0.01*2 + 100*1 + 0.01*1 = 102.01, c0 = 100*0.01*1 = 1
+    ((-100, -0.01, -1, -1), [1.0, 102.01, 202.02, 102.01]),
+]
+
+
+@pytest.mark.parametrize("poles, k_hand", HAND_CASES)
+def test_gains_match_hand_polynomial(poles, k_hand):
+    d = design_outer_loop(poles)
+    # tolerance: a few ulps of the largest coefficient (np.poly does 4 complex multiply-adds);
+    # for the clustered cases the 1e-9..1e-10 deviations from (s+3)^4 are 1e4 x larger than this
+    np.testing.assert_allclose(d.k, k_hand, rtol=0, atol=8 * np.finfo(float).eps * max(map(abs, k_hand)))
+    assert d.M == d.k[0]  # eq. 30 for the companion form: M = k1 (exact, same float)
+    np.testing.assert_array_equal(d.charpoly, np.r_[1.0, d.k[::-1]])
+    assert d.check_residual <= CHECK_TOL
+
+
+def test_paper_gains_exact():
+    """Eq. 31 printed k = [81, 108, 54, 12], eq. 30 printed M = 81 (exact integers)."""
+    d = design_outer_loop()
+    assert d.k.tolist() == [81.0, 108.0, 54.0, 12.0]
+    assert d.M == 81.0
+    assert d.charpoly_text() == "s^4 + 12 s^3 + 54 s^2 + 108 s + 81"
+
+
+def test_one_value_means_four_poles():
+    for form in (-3, -3.0, [-3], np.array([-3.0]), (-3 + 0j,)):
+        assert design_outer_loop(form).k.tolist() == [81.0, 108.0, 54.0, 12.0]
+
+
+def test_companion_identity():
+    """det(sI - A + b k) == s^4 + k4 s^3 + k3 s^2 + k2 s + k1 for arbitrary k (LU det vs polyval)."""
+    A, b, _ = chain_matrices()
+    k = np.array([2.5, -1.0, 7.0, 0.3])
+    for s in (0.7, -2.0 + 1.5j, 10.0j):
+        det = np.linalg.det(s * np.eye(4) - A + b @ k[None, :])
+        ref = np.polyval(np.r_[1.0, k[::-1]], s)
+        # tolerance: LU rounding, ~ eps * max |entry|^4
+        assert abs(det - ref) <= 1e-12 * max(1.0, abs(s)) ** 4
+
+
+def _vieta(poles):
+    """Elementary symmetric polynomials -> [c0, c1, c2, c3]: an independent hand formula."""
+    e = [sum(math.prod(c) for c in itertools.combinations(poles, m)) for m in range(1, 5)]
+    return [e[3].real, -e[2].real, e[1].real, -e[0].real]
+
+
+def _vieta_scale(poles):
+    """|c_m| <= sum over m-subsets of |prod|: the rounding scale of each coefficient."""
+    a = [abs(p) for p in poles]
+    return [sum(math.prod(c) for c in itertools.combinations(a, m)) for m in (4, 3, 2, 1)]
+
+
+@st.composite
+def pole_sets(draw):
+    """Four poles: 0, 1 or 2 complex pairs, magnitudes 0.1..100, possibly repeated."""
+    mag = st.floats(0.1, 100.0)
+    npairs = draw(st.integers(0, 2))
+    poles = []
+    for _ in range(npairs):
+        re, im = -draw(mag), draw(mag)
+        poles += [complex(re, im), complex(re, -im)]
+    while len(poles) < 4:
+        poles.append(complex(-draw(mag), 0.0))
+    if draw(st.booleans()):
+        poles[3] = poles[2] if poles[2].imag == 0 else poles[3]  # a repeated real pole
+    return poles
+
+
+@settings(max_examples=60, deadline=None)
+@given(pole_sets())
+def test_gains_match_vieta_for_random_poles(poles):
+    d = design_outer_loop(poles)
+    ref = _vieta(poles)
+    scale = _vieta_scale(poles)
+    for got, want, sc in zip(d.k, ref, scale):
+        # tolerance: 1e-13 of the coefficient's own rounding scale (both sides round ~4 eps)
+        assert abs(got - want) <= 1e-13 * sc
+    assert d.check_residual <= CHECK_TOL
+
+
+def test_check_detects_wrong_gains():
+    """The residual check is not tautological: a 1e-6 relative error in any one gain shows."""
+    poles = np.array([-1 + 2j, -1 - 2j, -0.5, -30.0])
+    d = design_outer_loop(poles)
+    assert charpoly_residual(d.k, poles) <= 1e-14  # measured 1e-15; rounding only
+    for i in range(4):
+        k = d.k.copy()
+        k[i] *= 1 + 1e-6
+        assert charpoly_residual(k, poles) > 1e-7  # measured >= 9e-7 for such sets
+    # and gains of a different pole set are rejected outright
+    assert charpoly_residual(design_outer_loop(-3).k, poles) > 1.0
+
+
+def test_check_at_extreme_scales():
+    """Small and large poles in one set: each scale gets its own check circle."""
+    poles = [-1e6, -1.0, -1.0, -1e-6]
+    d = design_outer_loop(poles)
+    assert d.check_residual <= 1e-13  # measured 7e-15
+    k = d.k.copy()
+    k[0] *= 1 + 1e-6  # k1 = c0 = 1 is invisible on a circle of radius 2e6 alone
+    assert charpoly_residual(k, poles) > 1e-7
+
+
+def test_dc_gain_is_one():
+    for poles, _ in HAND_CASES:
+        d = design_outer_loop(poles)
+        sys = d.closed_loop()
+        # python-control's dcgain of the closed chain, and eq. 30 by hand: -c Acl^-1 b M
+        assert ct.dcgain(sys) == pytest.approx(1.0, rel=1e-12)
+        A, b, c = chain_matrices()
+        Acl = A - b @ d.k[None, :]
+        assert (-c @ np.linalg.solve(Acl, b)).item() * d.M == pytest.approx(1.0, rel=1e-12)
+        assert sys.input_labels == ["r"] and sys.output_labels == ["z1"]
+
+
+def test_closed_loop_poles_for_distinct_poles():
+    """For well-separated simple poles eigenvalues are well-conditioned: they must match."""
+    poles = [-1.0, -2.0 + 3j, -2.0 - 3j, -7.0]
+    ev = np.sort_complex(ct.poles(design_outer_loop(poles).closed_loop()))
+    np.testing.assert_allclose(ev, np.sort_complex(np.array(poles)), atol=1e-10)
+
+
+def test_agrees_with_python_control_place_for_separated_poles():
+    """Independent implementation: ct.place is accurate when poles are far apart."""
+    A, b, _ = chain_matrices()
+    poles = [-1.0, -2.0, -4.0 + 1j, -4.0 - 1j]
+    K = ct.place(A, b, poles)
+    np.testing.assert_allclose(design_outer_loop(poles).k, np.ravel(K), rtol=1e-8)  # place's own accuracy
+
+
+def test_to_dict_and_repr():
+    d = design_outer_loop([-2 + 1j, -2 - 1j, -5, -5])
+    out = d.to_dict()
+    assert out["poles"] == [[-2.0, 1.0], [-2.0, -1.0], [-5.0, 0.0], [-5.0, 0.0]]
+    assert out["k"] == [125.0, 150.0, 70.0, 14.0] and out["M"] == 125.0
+    assert out["charpoly"] == [1.0, 14.0, 70.0, 150.0, 125.0]
+    assert "k=[125, 150, 70, 14]" in repr(d)
+
+
+def test_format_charpoly():
+    assert format_charpoly([1.0, -2.0, 0.0, 1.0, -0.5]) == "s^4 - 2 s^3 + s - 0.5"
+
+
+# --------------------------------------------------------------------------------------
+# bad input
+# --------------------------------------------------------------------------------------
+@pytest.mark.parametrize("poles, words", [
+    ([-2 + 1j, -5, -5, -5], "no conjugate"),
+    ([-2 + 1j, -2 - 2j, -5, -5], "no conjugate"),
+    ([-2 + 1j, -2 + 1j, -2 - 1j, -5], "no conjugate"),  # multiplicities differ
+    (-2 + 1j, "no conjugate"),  # one complex value = four equal complex poles
+    ([1, 2], "not 2"),
+    ([-1, -2, -3], "not 3"),
+    ([-1] * 5, "not 5"),
+    ([], "not 0"),
+    ([float("nan")], "not finite"),
+    ([-1, -2, float("inf"), -3], "not finite"),
+    ("abc", "string"),
+    ([-1, "x", -2, -3], "not numbers"),
+    (None, "not numbers"),
+    ([0.0, -1, -2, -3], "s = 0"),
+])
+def test_bad_poles(poles, words):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the Re >= 0 warning of the s = 0 case
+        with pytest.raises(GtsctlInputError, match=words) as info:
+            design_outer_loop(poles)
+    assert "\n" not in str(info.value)
+
+
+def test_warns_for_right_half_plane():
+    with pytest.warns(UserWarning, match=r"Re >= 0") as rec:
+        d = design_outer_loop([1j, -1j, -1, -2])
+    assert len(rec) == 1  # one warning naming both poles
+    # (s^2 + 1)(s^2 + 3 s + 2) = s^4 + 3 s^3 + 3 s^2 + 3 s + 2
+    assert d.k.tolist() == [2.0, 3.0, 3.0, 3.0]
+    with pytest.warns(UserWarning, match=r"pole 0\.5 "):
+        design_outer_loop([0.5, -1, -2, -3])
+
+
+def test_no_warning_for_stable_poles():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        design_outer_loop([-1e-9, -1, -2, -3])
+
+
+def test_near_conjugates_are_made_exact():
+    p = normalize_poles([-2 + 1j, -2 - (1 + 1e-14) * 1j, -5, -5])
+    assert p[1] == np.conj(p[0])
+
+
+# --------------------------------------------------------------------------------------
+# canaries: python-control 0.10.2 bugs that design_outer_loop works around.
+# Each one FAILS when python-control (or scipy below it) fixes the bug: then revisit the
+# note in gtsctl/design.py and consider calling python-control directly.
+# --------------------------------------------------------------------------------------
+def _hurwitz_quartic(c3, c2, c1, c0):
+    """Routh-Hurwitz for s^4 + c3 s^3 + c2 s^2 + c1 s + c0 (textbook conditions)."""
+    return min(c3, c2, c1, c0) > 0 and c3 * c2 > c1 and c3 * c2 * c1 > c1**2 + c3**2 * c0
+
+
+def test_canary_place_rejects_repeated_pole():
+    """CANARY: ct.place (scipy place_poles) refuses a pole repeated > rank(B) = 1 times.
+
+    Fails when python-control accepts the paper's poles (all at -3).
+    """
+    A, b, _ = chain_matrices()
+    with pytest.raises(ValueError, match="repeated more than rank"):
+        ct.place(A, b, list(PAPER_POLES))
+
+
+def test_canary_place_wrong_for_clustered_poles():
+    """CANARY: ct.place is silently wrong for poles clustered at a spread of 1e-5.
+
+    For poles -3 +- 1e-5, -3 +- 2e-5 (measured with control 0.10.2 / scipy 1.17.1):
+    the gains are off by up to ~210 % and the closed loop has a pole near +3.3, i.e. it is
+    UNSTABLE -- the issue's claim reproduces for this set.  (For the set -3 + 1e-5*(-1.5,
+    -0.5, 0.5, 1.5) the gains are 44 % off but the loop stays stable, so the instability
+    depends on the pattern.)  Instability is shown from the coefficients by Routh-Hurwitz,
+    not from eigenvalues.  Fails when place becomes accurate here (gains within 1 %).
+    """
+    A, b, _ = chain_matrices()
+    poles = [-3 - EPS, -3 + EPS, -3 - 2 * EPS, -3 + 2 * EPS]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # "silently": no warning either
+        K = np.ravel(ct.place(A, b, poles))
+    k_ok = design_outer_loop(poles).k
+    assert np.max(np.abs(K - k_ok) / np.abs(k_ok)) > 0.01  # measured 2.1 (210 %)
+    # closed-loop polynomial of A - b K is s^4 + K4 s^3 + K3 s^2 + K2 s + K1 (companion)
+    assert not _hurwitz_quartic(K[3], K[2], K[1], K[0])
+    assert charpoly_residual(K, poles) > 1e-3
+    # ours is Hurwitz by the same test
+    assert _hurwitz_quartic(k_ok[3], k_ok[2], k_ok[1], k_ok[0])
+
+
+def test_canary_acker_returns_1d():
+    """CANARY: ct.acker returns a 1-D array (shape (4,)) where place returns (1, 4).
+
+    The values are right for the chain (81, 108, 54, 12).  Fails when acker returns 2-D.
+    """
+    A, b, _ = chain_matrices()
+    K = ct.acker(A, b, list(PAPER_POLES))
+    assert np.ndim(K) == 1
+    np.testing.assert_allclose(K, [81.0, 108.0, 54.0, 12.0], rtol=1e-12)
