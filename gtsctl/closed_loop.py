@@ -1,0 +1,236 @@
+"""The FL closed loop: plant + FL block + pole-placement outer loop, joined by signal names.
+
+Block diagram (every arrow is a named signal; ``control.interconnect`` wires them)::
+
+    r --> [reference] --r_ref--> [outer] --v--> [fl] --tau--> [plant] --theta_l..omega_m-->
+                                    ^             |                          |
+                                    +---z1..z4----+<-------------------------+
+
+* ``plant``: any of the three models of :mod:`gtsctl.plants` (input ``tau``).
+* ``fl``: the static feedback-linearizing law of :mod:`gtsctl.fl` (eqs. 19-27 as corrected,
+  errata E9-E11), ``tau = (v - Lf^4 h) / (Lg Lf^3 h)`` and ``z = T(x)`` (eq. 21).
+  It is always designed on the *smooth* model (``design_params``), so the same law can
+  close each plant: on the smooth plant with ``design_params == params`` it is exact,
+  on the others it is the model-plant mismatch study.
+* ``outer``: the linear static outer loop ``v = -k z + M r`` (eq. 29).
+* ``reference``: a unit gain r -> r_ref.  It does nothing to the signal; it is there
+  because python-control 0.10.2 resolves static feed-through by Jacobi passes, at most
+  ``len(syslist) + 1`` of them, and the chain x -> z -> v -> tau is four passes deep:
+  with three subsystems ``interconnect`` raises "algebraic loop detected" although there
+  is no loop (z does not depend on v).  A fourth subsystem gives the fifth pass that
+  confirms convergence.  ``tests/test_closed_loop.py`` checks both facts.
+
+The FL block captures its parameters in a closure instead of a python-control
+``params`` dict on purpose: ``interconnect`` merges all subsystem ``params`` into one
+dict and hands every subsystem the merged values, which would silently overwrite the
+plant's parameters with the design's (or the reverse) and erase the mismatch.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import control as ct
+import numpy as np
+
+from .design import PAPER_POLES, OuterLoopDesign, design_outer_loop
+from .errors import GtsctlInputError, GtsctlNumericalError
+from .fl import FL_SINGULAR, fl_torque, fl_transform
+from .params import TABLE1, GearboxParams
+from .plants import OUTPUTS as PLANT_OUTPUTS
+from .plants import PLANT_KINDS, STATES, make_plant
+
+__all__ = [
+    "CONTROLLERS",
+    "Z_SIGNALS",
+    "CLOSED_LOOP_OUTPUTS",
+    "OPEN_LOOP_OUTPUTS",
+    "fl_controller",
+    "outer_loop",
+    "reference_block",
+    "open_loop_torque_block",
+    "build_closed_loop",
+]
+
+CONTROLLERS = ("fl", "none")
+Z_SIGNALS = ["z1", "z2", "z3", "z4"]
+CLOSED_LOOP_OUTPUTS = list(PLANT_OUTPUTS) + ["tau"] + Z_SIGNALS + ["fl_status"]
+"""Outputs of the FL closed loop: plant states, q, T_mesh, mode, then tau, z1..z4, fl_status."""
+OPEN_LOOP_OUTPUTS = list(PLANT_OUTPUTS) + ["tau"]
+"""Outputs of the open loop (controller ``'none'``)."""
+
+
+def _check_params(name: str, value) -> GearboxParams:
+    if not isinstance(value, GearboxParams):
+        raise GtsctlInputError(f"{name} = {value!r} must be a GearboxParams")
+    return value
+
+
+def _check_tau_max(tau_max: float) -> float:
+    try:
+        tau_max = float(tau_max)
+    except (TypeError, ValueError):
+        raise GtsctlInputError(f"tau_max = {tau_max!r} is not a number [N m]") from None
+    if not tau_max > 0.0:  # also rejects NaN; +inf means "no limit"
+        raise GtsctlInputError(f"tau_max = {tau_max!r} must be > 0 (inf for no limit) [N m]")
+    return tau_max
+
+
+def fl_controller(params: GearboxParams = TABLE1, tau_max: float = math.inf,
+                  name: str = "fl") -> ct.NonlinearIOSystem:
+    """The feedback-linearizing law of the smooth model as a static ``control.nlsys``.
+
+    Inputs ``theta_l, omega_l, theta_m, omega_m`` (the measured state x [rad, rad/s]) and
+    ``v`` (outer-loop input [rad/s^4]); outputs ``tau`` [N m], ``z1..z4`` (z = T(x),
+    eq. 21 corrected, erratum E10) and ``fl_status`` (FL_OK = 0, FL_SATURATED = 1).
+
+    Parameters
+    ----------
+    params : GearboxParams
+        The *design* model's parameters (the smooth model the law is derived for).
+    tau_max : float
+        Torque limit [N m]; ``inf`` (default) for none.  With a limit, ``fl_status`` is 1
+        wherever it is active and the loop is no longer exactly linear.
+    name : str
+        System name.
+
+    Raises
+    ------
+    GtsctlNumericalError
+        When evaluated at a state where ``Lg Lf^3 h`` underflows (``Ts'(q) -> 0``) and no
+        finite ``tau_max`` is given: the law is singular there, and a non-finite torque
+        is never returned.
+    """
+    p = _check_params("params", params).vector()
+    tau_max = _check_tau_max(tau_max)
+
+    def outfcn(t, x, u, prm):
+        xs = (u[0], u[1], u[2], u[3])
+        tau, status = fl_torque(xs, u[4], p, tau_max)
+        if status == FL_SINGULAR or not math.isfinite(tau):
+            raise GtsctlNumericalError(
+                f"FL law singular at t = {t:.6g} s, x = {[float(v) for v in xs]}: Lg Lf^3 h = 0 "
+                f"(Ts'(q) underflowed); give a finite tau_max or a smaller rho"
+            )
+        z1, z2, z3, z4 = fl_transform(xs, p)
+        return np.array([tau, z1, z2, z3, z4, status], dtype=float)
+
+    return ct.nlsys(None, outfcn, name=name, inputs=list(STATES) + ["v"],
+                    outputs=["tau"] + Z_SIGNALS + ["fl_status"])
+
+
+def outer_loop(design: OuterLoopDesign, name: str = "outer") -> ct.StateSpace:
+    """The outer loop of eq. 29 as a static ``control.ss``: v = -k z + M r.
+
+    Inputs ``z1..z4, r``; output ``v``.  ``design`` comes from
+    :func:`gtsctl.design.design_outer_loop`.
+    """
+    if not isinstance(design, OuterLoopDesign):
+        raise GtsctlInputError(f"design = {design!r} must be an OuterLoopDesign")
+    D = np.hstack([-np.asarray(design.k, dtype=float), [float(design.M)]])[None, :]
+    return ct.ss(np.zeros((0, 0)), np.zeros((0, 5)), np.zeros((1, 0)), D,
+                 inputs=Z_SIGNALS + ["r"], outputs=["v"], name=name)
+
+
+def reference_block(name: str = "reference") -> ct.StateSpace:
+    """Unit gain from the external reference ``r`` [rad] to ``r_ref`` (see module notes)."""
+    return ct.ss(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), [[1.0]],
+                 inputs=["r"], outputs=["r_ref"], name=name)
+
+
+def open_loop_torque_block(torque: float = 0.0, name: str = "none") -> ct.NonlinearIOSystem:
+    """The 'no controller' block: a constant motor torque ``tau = torque`` [N m], whatever r is."""
+    torque = float(torque)
+    if not math.isfinite(torque):
+        raise GtsctlInputError(f"open_loop_torque = {torque!r} must be finite [N m]")
+
+    def outfcn(t, x, u, prm):
+        return np.array([torque])
+
+    return ct.nlsys(None, outfcn, name=name, inputs=["r"], outputs=["tau"])
+
+
+def build_closed_loop(
+    plant: str = "smooth",
+    params: GearboxParams = TABLE1,
+    poles: Sequence[complex] | float = PAPER_POLES,
+    tau_max: float = math.inf,
+    friction: str = "viscous",
+    design_params: GearboxParams | None = None,
+    controller: str = "fl",
+    open_loop_torque: float = 0.0,
+) -> ct.InterconnectedSystem:
+    """The plant closed by the smooth-model FL law and the outer loop (eqs. 19-31).
+
+    Parameters
+    ----------
+    plant : {'smooth', 'hybrid4', 'physical'}
+        The plant model (see :mod:`gtsctl.plants`).
+    params : GearboxParams
+        The plant's parameters (default Table 1).
+    poles : complex or sequence of 4 complex
+        Closed-loop poles of the linear chain (eq. 31; default all at -3 [1/s]).
+    tau_max : float
+        FL torque limit [N m] (``inf``: none).
+    friction : {'viscous', 'stribeck', 'two-line'}
+        Motor friction of the ``'physical'`` plant (ignored by the other two, which use the
+        two-line model by definition).
+    design_params : GearboxParams, optional
+        Parameters of the smooth model the FL law is designed on; default ``params``.
+    controller : {'fl', 'none'}
+        ``'none'``: open loop, the motor torque is the constant ``open_loop_torque``.
+    open_loop_torque : float
+        Motor torque of the open loop [N m] (only for ``controller='none'``).
+
+    Returns
+    -------
+    control.InterconnectedSystem
+        Input ``r`` [rad]; states ``<plant>_theta_l`` ... (the plant's four states);
+        outputs :data:`CLOSED_LOOP_OUTPUTS` (``'fl'``) or :data:`OPEN_LOOP_OUTPUTS`
+        (``'none'``).
+
+    Raises
+    ------
+    GtsctlInputError
+        Unknown plant, controller or friction model; bad poles, parameters or limit.
+    """
+    params = _check_params("params", params)
+    design_params = params if design_params is None else _check_params("design_params", design_params)
+    if plant not in PLANT_KINDS:
+        raise GtsctlInputError(f"plant = {plant!r}; choose one of {', '.join(PLANT_KINDS)}")
+    if controller not in CONTROLLERS:
+        raise GtsctlInputError(f"controller = {controller!r}; choose one of {', '.join(CONTROLLERS)}")
+    options = {"friction": friction} if plant == "physical" else {}
+    if plant != "physical" and friction not in ("viscous", "two-line"):
+        # the smooth and hybrid4 models have two-line friction built in
+        raise GtsctlInputError(
+            f"friction = {friction!r} applies to the physical plant only; "
+            f"the {plant} model has the two-line friction of eq. 7"
+        )
+    plant_sys = make_plant(plant, params, **options)
+
+    if controller == "none":
+        return ct.interconnect(
+            [plant_sys, open_loop_torque_block(open_loop_torque)],
+            inputs=["r"], outputs=OPEN_LOOP_OUTPUTS, name=f"{plant}_open_loop", params={},
+        )
+
+    design = design_outer_loop(poles)
+    fl = fl_controller(design_params, tau_max)
+    outer = outer_loop(design)
+    ref = reference_block()
+    # Explicit name-based connections (the reference block's output is r_ref, the
+    # outer loop's input r).
+    connections = [[f"{plant_sys.name}.tau", "fl.tau"]]
+    connections += [[f"fl.{s}", f"{plant_sys.name}.{s}"] for s in STATES]
+    connections += [["fl.v", "outer.v"]]
+    connections += [[f"outer.{z}", f"fl.{z}"] for z in Z_SIGNALS]
+    connections += [["outer.r", "reference.r_ref"]]
+    outlist = [f"{plant_sys.name}.{s}" for s in PLANT_OUTPUTS]
+    outlist += ["fl.tau"] + [f"fl.{z}" for z in Z_SIGNALS] + ["fl.fl_status"]
+    return ct.interconnect(
+        [plant_sys, fl, outer, ref], connections=connections,
+        inplist=["reference.r"], inputs=["r"], outlist=outlist, outputs=CLOSED_LOOP_OUTPUTS,
+        name=f"{plant}_fl_loop", params={},
+    )

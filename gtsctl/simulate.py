@@ -1,0 +1,658 @@
+"""Simulate a GTS plant, open loop or closed by the FL law; summarize, plot, export.
+
+:func:`simulate` builds the loop of :mod:`gtsctl.closed_loop` and integrates it with
+``control.input_output_response``; :class:`SimulationResult` holds the sampled signals
+and computes the metrics (settling time, steady-state error, maximum torque, mode
+switches).
+
+Methods (``method=``):
+
+* ``'ivp'`` (default): one ``input_output_response`` run of the loop as built.
+* ``'sliding'``: the same, split at every zero crossing of the motor speed x4.  The
+  models' friction ``a_i sign(x4)`` makes the right-hand side jump at x4 = 0; where both
+  one-sided fields push x4 towards 0 (a motor torque below breakaway), the solution
+  slides on x4 = 0 (Filippov) and a plain solver chatters across it with ever smaller
+  steps.  This method integrates the Filippov field ``l f(x4=0+) + (1-l) f(x4=0-)``
+  (``l`` chosen so that x4' = 0) while the sliding condition holds and counts the
+  crossings exactly.  It only uses the loop's own right-hand side (no re-typed model).
+* Reserved: an event-driven method for the hybrid models (:mod:`gtsctl.events`, issue 4)
+  will be routed through the same argument.
+
+Numerical trouble is never returned as a result: a solver failure, a non-finite or
+exploding state, and a run that exceeds its budget of right-hand-side evaluations or
+wall-clock time (the symptom of chattering) raise :class:`GtsctlNumericalError` with a
+diagnosis.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import math
+import time
+from pathlib import Path
+from typing import Sequence
+
+import control as ct
+import numpy as np
+
+from .closed_loop import CONTROLLERS, build_closed_loop
+from .design import PAPER_POLES, normalize_poles
+from .errors import GtsctlInputError, GtsctlNumericalError
+from .params import TABLE1, GearboxParams
+from .plants import FRICTION_MODELS, PLANT_KINDS, STATES
+
+__all__ = [
+    "PAPER_X0",
+    "PAPER_REFERENCE",
+    "PAPER_T_FINAL",
+    "METHODS",
+    "SETTLING_BAND",
+    "SolverOptions",
+    "SimulationResult",
+    "simulate",
+    "settling_time",
+]
+
+PAPER_X0 = (2.0, 0.5, 10.0, 1.0)
+"""Initial state of the paper's Sec. 5 scenario, x0 = [theta_l, omega_l, theta_m, omega_m]."""
+PAPER_REFERENCE = 2.0
+"""Reference load angle of Sec. 5 [rad]."""
+PAPER_T_FINAL = 10.0
+"""Length of the paper's runs (Figs. 4-6) [s]."""
+METHODS = ("ivp", "sliding")
+SETTLING_BAND = 0.02
+"""Settling band: 2 % (see :func:`settling_time`)."""
+CSV_COLUMNS = ("t", "theta_l", "omega_l", "theta_m", "omega_m", "tau", "mode")
+CHATTER_MIN_FLIPS = 2000
+CHATTER_FRACTION = 0.2
+"""A run is stopped as chattering once omega_m has changed sign at least CHATTER_MIN_FLIPS
+times between successive right-hand-side evaluations, and in more than CHATTER_FRACTION of
+them (a regular run crosses omega_m = 0 a handful of times in thousands of evaluations)."""
+STATE_LIMIT = 1e8
+"""|state| above this counts as divergence [rad, rad/s]."""
+
+
+@dataclasses.dataclass(frozen=True)
+class SolverOptions:
+    """ODE solver settings and the budget that bounds a run.
+
+    Attributes
+    ----------
+    integrator : str
+        ``scipy.integrate.solve_ivp`` method ('RK45', 'LSODA', 'DOP853', ...).
+    rtol, atol : float
+        Relative and absolute tolerances.
+    max_step : float
+        Largest step [s] (``inf``: solver's choice).
+    max_rhs_evals : int
+        Budget of right-hand-side evaluations; a run that needs more is stopped and
+        reported (chattering makes a solver crawl).
+    max_wall_time : float
+        Wall-clock budget [s], a second guard against a crawling solver.
+    """
+
+    integrator: str = "RK45"
+    rtol: float = 1e-8
+    atol: float = 1e-10
+    max_step: float = math.inf
+    max_rhs_evals: int = 100_000
+    max_wall_time: float = 120.0
+
+    def __post_init__(self) -> None:
+        for name in ("rtol", "atol", "max_step", "max_wall_time"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and value > 0.0):
+                raise GtsctlInputError(f"solver option {name} = {value!r} must be > 0")
+        if not (isinstance(self.max_rhs_evals, int) and self.max_rhs_evals > 0):
+            raise GtsctlInputError(f"solver option max_rhs_evals = {self.max_rhs_evals!r} must be an integer > 0")
+
+    def solve_ivp_kwargs(self) -> dict:
+        """Keywords for ``solve_ivp`` (through ``input_output_response``)."""
+        kw = {"method": self.integrator, "rtol": self.rtol, "atol": self.atol}
+        if math.isfinite(self.max_step):
+            kw["max_step"] = self.max_step
+        return kw
+
+
+def settling_time(t: np.ndarray, y: np.ndarray, r: float, band: float = SETTLING_BAND) -> float | None:
+    """First time after which ``|y - r|`` stays within the band; ``None`` if it never does.
+
+    The band is ``band`` times the step from y(0) to r.  When the initial state moves y
+    farther from r than that -- as in the paper's scenario, where theta_l(0) = r and the
+    step is zero -- the scale is the largest deviation ``max |y - r|`` instead.  (For a
+    step response from rest both are the same number.)  Judged on the samples; a
+    response that is outside the band at the last sample has not settled.
+
+    Parameters
+    ----------
+    t, y : ndarray
+        Sample times [s] and the signal [rad].
+    r : float
+        Reference [rad].
+    band : float
+        Relative half-width of the band (0.02 = 2 %).
+    """
+    err = np.abs(np.asarray(y, dtype=float) - r)
+    scale = float(np.max(err))  # >= |y(0) - r|, equal to it for a step from rest
+    if scale == 0.0:
+        return float(t[0])
+    outside = np.nonzero(err > band * scale)[0]
+    if outside.size == 0:
+        return float(t[0])
+    last = int(outside[-1])
+    if last == len(t) - 1:
+        return None
+    return float(t[last + 1])
+
+
+@dataclasses.dataclass(frozen=True)
+class SimulationResult:
+    """Sampled response of :func:`simulate`.
+
+    Attributes
+    ----------
+    t : ndarray, shape (n,)
+        Sample times [s].
+    states : ndarray, shape (4, n)
+        theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s].
+    tau : ndarray, shape (n,)
+        Motor torque [N m].
+    mode : ndarray of int, shape (n,)
+        Mode bit flags of :mod:`gtsctl.dynamics` (contact 1, high speed 2, stuck 4).
+    q : ndarray, shape (n,)
+        Backlash angle theta_m - k_g theta_l [rad].
+    T_mesh : ndarray, shape (n,)
+        Mesh torque [N m].
+    z : ndarray, shape (4, n) or None
+        FL coordinates z = T(x) (eq. 21); None in open loop.
+    fl_status : ndarray of int or None
+        1 where the torque limit was active; None in open loop.
+    r : float
+        Reference [rad].
+    plant, controller, method, friction : str
+    x0 : tuple of 4 floats
+    poles : tuple of complex
+    tau_max : float
+    open_loop_torque : float
+    stats : dict
+        Solver statistics: ``rhs_evals``, ``wall_time`` [s], ``segments``,
+        ``x4_crossings`` and ``sliding_time`` [s] (method 'sliding').
+    """
+
+    t: np.ndarray
+    states: np.ndarray
+    tau: np.ndarray
+    mode: np.ndarray
+    q: np.ndarray
+    T_mesh: np.ndarray
+    z: np.ndarray | None
+    fl_status: np.ndarray | None
+    r: float
+    plant: str
+    controller: str
+    method: str
+    friction: str
+    x0: tuple
+    poles: tuple
+    tau_max: float
+    open_loop_torque: float
+    stats: dict
+
+    # -- signals by name ------------------------------------------------------------
+    @property
+    def theta_l(self) -> np.ndarray:
+        """Load angle [rad]."""
+        return self.states[0]
+
+    @property
+    def omega_l(self) -> np.ndarray:
+        """Load speed [rad/s]."""
+        return self.states[1]
+
+    @property
+    def theta_m(self) -> np.ndarray:
+        """Motor angle [rad]."""
+        return self.states[2]
+
+    @property
+    def omega_m(self) -> np.ndarray:
+        """Motor speed [rad/s]."""
+        return self.states[3]
+
+    # -- metrics ----------------------------------------------------------------------
+    def mode_switches(self) -> int:
+        """Number of changes of ``mode`` between consecutive samples.
+
+        A lower bound on the true count: switches between two samples that cancel are
+        not seen (the event-driven method of issue 4 will count them exactly).
+        """
+        return int(np.count_nonzero(np.diff(self.mode) != 0))
+
+    def settling_time(self, band: float = SETTLING_BAND) -> float | None:
+        """Settling time of theta_l [s] (see :func:`settling_time`); None if not settled."""
+        return settling_time(self.t, self.theta_l, self.r, band)
+
+    def summary(self) -> dict:
+        """JSON-ready metrics.
+
+        Keys: ``t_final`` [s], ``final_state`` (4 numbers), ``load_angle_final`` [rad],
+        ``steady_state_error`` (r - theta_l(t_final) [rad]), ``settling_time`` (2 % band,
+        [s] or None), ``max_abs_tau`` [N m], ``mode_switches`` (on the output grid),
+        plus the scenario (plant, controller, method, reference, x0, poles) and the
+        solver statistics.
+        """
+        final = [float(v) for v in self.states[:, -1]]
+        out = {
+            "t_final": float(self.t[-1]),
+            "final_state": final,
+            "load_angle_final": final[0],
+            "steady_state_error": float(self.r - final[0]),
+            "settling_time": self.settling_time(),
+            "max_abs_tau": float(np.max(np.abs(self.tau))),
+            "mode_switches": self.mode_switches(),
+            "mode_switches_counted_on": "output grid",
+            "plant": self.plant,
+            "controller": self.controller,
+            "method": self.method,
+            "friction": self.friction,
+            "reference": float(self.r),
+            "x0": [float(v) for v in self.x0],
+            "points": int(self.t.size),
+        }
+        if self.controller == "fl":
+            out["poles"] = [[float(complex(p).real), float(complex(p).imag)] for p in self.poles]
+            out["tau_max"] = None if math.isinf(self.tau_max) else float(self.tau_max)
+            out["torque_limit_active_fraction"] = float(np.mean(self.fl_status == 1))
+        else:
+            out["open_loop_torque"] = float(self.open_loop_torque)
+        out["solver"] = {k: (float(v) if isinstance(v, float) else v) for k, v in self.stats.items()}
+        return out
+
+    # -- output -----------------------------------------------------------------------
+    def to_csv(self, path: str | Path) -> Path:
+        """Write columns ``t, theta_l, omega_l, theta_m, omega_m, tau, mode`` to ``path``.
+
+        Raises
+        ------
+        GtsctlInputError
+            If the file cannot be written (the message names the path).
+        """
+        path = Path(path)
+        rows = np.column_stack([self.t, self.states.T, self.tau, self.mode])
+        try:
+            with path.open("w", newline="", encoding="utf-8") as fh:
+                writer = csv.writer(fh)
+                writer.writerow(CSV_COLUMNS)
+                for row in rows:
+                    writer.writerow([repr(float(v)) for v in row[:-1]] + [int(row[-1])])
+        except OSError as exc:
+            raise GtsctlInputError(f"cannot write CSV file {str(path)!r}: {exc.strerror}") from None
+        return path
+
+    def plot(self, ax=None):
+        """Plot the load angle and the reference; with ``ax=None`` also torque and mode.
+
+        Parameters
+        ----------
+        ax : matplotlib Axes, sequence of 3 Axes, or None
+            One Axes: the load angle only.  Three Axes (or None: a new figure with three
+            stacked panels): load angle and reference, motor torque, mode.
+
+        Returns
+        -------
+        list of Axes
+        """
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            fig, axes = plt.subplots(3, 1, sharex=True, figsize=(7, 7), height_ratios=[3, 2, 1])
+            axes = list(axes)
+        elif isinstance(ax, (list, tuple, np.ndarray)):
+            axes = list(ax)
+        else:
+            axes = [ax]
+        a0 = axes[0]
+        a0.plot(self.t, self.theta_l, label=r"$\theta_l$")
+        a0.axhline(self.r, color="k", ls="--", lw=0.8, label="r")
+        a0.set_ylabel("load angle [rad]")
+        a0.set_title(f"{self.plant} plant, controller {self.controller}")
+        a0.legend(loc="best")
+        if len(axes) >= 2:
+            axes[1].plot(self.t, self.tau)
+            axes[1].set_ylabel(r"$\tau$ [N m]")
+        if len(axes) >= 3:
+            axes[2].step(self.t, self.mode, where="post")
+            axes[2].set_ylabel("mode")
+        axes[-1].set_xlabel("t [s]")
+        return axes
+
+    def __repr__(self) -> str:
+        ts = self.settling_time()
+        ts_text = "not settled" if ts is None else f"settles in {ts:.3g} s"
+        return (
+            f"SimulationResult(plant={self.plant!r}, controller={self.controller!r}, "
+            f"method={self.method!r}, t=[{self.t[0]:.3g}, {self.t[-1]:.3g}] s ({self.t.size} points), "
+            f"theta_l {self.theta_l[0]:.6g} -> {self.theta_l[-1]:.6g} rad (r = {self.r:.6g}), {ts_text}, "
+            f"max|tau| = {np.max(np.abs(self.tau)):.4g} N m, {self.mode_switches()} mode switches)"
+        )
+
+
+# ----------------------------------------------------------------------------------------
+# integration
+# ----------------------------------------------------------------------------------------
+class _BudgetExceeded(Exception):
+    """Raised inside the right-hand side to stop a run that exceeds its budget."""
+
+
+class _Monitor:
+    """Counts right-hand-side evaluations, watches the state, enforces the budget."""
+
+    def __init__(self, options: SolverOptions):
+        self.options = options
+        self.evals = 0
+        self.start = time.perf_counter()
+        self.sign_changes = 0
+        self.last_sign = 0.0
+        self.t_reached = -math.inf
+        self.reason = ""
+
+    def check(self, t: float, x: np.ndarray) -> None:
+        self.evals += 1
+        self.t_reached = max(self.t_reached, float(t))
+        if not np.all(np.isfinite(x)) or np.max(np.abs(x)) > STATE_LIMIT:
+            self.reason = f"state {np.asarray(x).tolist()} at t = {t:.6g} s is not finite or beyond {STATE_LIMIT:g}"
+            raise _BudgetExceeded
+        s = math.copysign(1.0, x[3]) if x[3] != 0.0 else 0.0
+        if s != 0.0 and self.last_sign != 0.0 and s != self.last_sign:
+            self.sign_changes += 1
+        if s != 0.0:
+            self.last_sign = s
+        if self.sign_changes >= CHATTER_MIN_FLIPS and self.sign_changes > CHATTER_FRACTION * self.evals:
+            self.reason = f"{self.evals} right-hand-side evaluations"
+            raise _BudgetExceeded
+        if self.evals > self.options.max_rhs_evals:
+            self.reason = f"more than {self.options.max_rhs_evals} right-hand-side evaluations"
+            raise _BudgetExceeded
+        if self.evals % 256 == 0 and time.perf_counter() - self.start > self.options.max_wall_time:
+            self.reason = f"more than {self.options.max_wall_time:g} s of wall-clock time"
+            raise _BudgetExceeded
+
+    def wall_time(self) -> float:
+        return time.perf_counter() - self.start
+
+    def error(self, context: str) -> GtsctlNumericalError:
+        if self.reason.startswith("state"):
+            return GtsctlNumericalError(f"{context}: the state diverged: {self.reason}")
+        diagnosis = ""
+        if self.sign_changes >= CHATTER_MIN_FLIPS // 20:
+            diagnosis = (
+                f" in which omega_m changed sign {self.sign_changes} times: the solver is chattering on "
+                f"sign(omega_m) at omega_m = 0 (a torque below breakaway makes the motor stick); "
+                f"use method='sliding'"
+            )
+        return GtsctlNumericalError(
+            f"{context}: stopped at t = {self.t_reached:.6g} s after {self.reason}{diagnosis}"
+        )
+
+
+def _monitored(sys: ct.InterconnectedSystem, monitor: _Monitor) -> ct.NonlinearIOSystem:
+    """``sys`` wrapped so that each right-hand-side call is monitored."""
+
+    def updfcn(t, x, u, prm):
+        monitor.check(t, x)
+        return sys._rhs(t, x, u)
+
+    def outfcn(t, x, u, prm):
+        return sys._out(t, x, u)
+
+    return ct.nlsys(updfcn, outfcn, inputs=sys.ninputs, outputs=sys.noutputs,
+                    states=sys.nstates, name="monitored")
+
+
+def _run(sys, timepts, r, x0, options):
+    """One ``input_output_response`` call; returns (t, x, y)."""
+    kwargs = options.solve_ivp_kwargs()
+    try:
+        resp = ct.input_output_response(sys, timepts, r, x0, solve_ivp_kwargs=kwargs)
+    except RuntimeError as exc:  # solve_ivp reported failure
+        raise GtsctlNumericalError(f"ODE solver failed: {exc}") from None
+    return np.atleast_1d(resp.time), np.atleast_2d(resp.states), np.atleast_2d(resp.outputs)
+
+
+def _simulate_ivp(sys, T, r, x0, options, monitor):
+    t, x, y = _run(_monitored(sys, monitor), T, r, x0, options)
+    return t, x, y, {"segments": 1}
+
+
+def _one_sided(sys, t, x, u, side):
+    """The loop's vector field at x with x4 replaced by 0+ (side=+1) or 0- (side=-1)."""
+    xs = np.array(x, dtype=float)
+    xs[3] = side * 1e-300  # sign(x4) = side, while b_i x4 and x4 itself are 0 to the last bit
+    return sys._rhs(t, xs, u)
+
+
+def _segment(field, t0, x0, grid, event, options):
+    """solve_ivp from (t0, x0) over ``grid`` until the terminal ``event``.
+
+    Returns (t, x, t_event or None, x_event or None); only samples of ``grid`` are kept.
+    """
+    import scipy.integrate as spi
+
+    kw = options.solve_ivp_kwargs()
+    method = kw.pop("method")
+    if grid.size == 0:
+        return grid, np.zeros((4, 0)), None, None
+    sol = spi.solve_ivp(field, (t0, float(grid[-1])), x0, method=method, t_eval=grid,
+                        events=[event], **kw)
+    if sol.status < 0:
+        raise GtsctlNumericalError(f"ODE solver failed: {sol.message}")
+    if sol.status == 1 and sol.t_events[0].size:
+        return sol.t, sol.y, float(sol.t_events[0][0]), np.array(sol.y_events[0][0], dtype=float)
+    return sol.t, sol.y, None, None
+
+
+def _simulate_sliding(sys, T, r, x0, options, monitor):
+    """Segments between zero crossings of x4, Filippov sliding on x4 = 0 (see module notes).
+
+    Uses ``scipy.integrate.solve_ivp`` directly, because the segment ends (event times)
+    are needed and ``input_output_response`` does not return them.
+    """
+    u = np.array([r], dtype=float)
+    t_final = float(T[-1])
+    nudge = 1e-12  # [rad/s] step off the surface x4 = 0 after a crossing (far below atol)
+
+    def sides(t, x):
+        return _one_sided(sys, t, x, u, +1.0), _one_sided(sys, t, x, u, -1.0)
+
+    def free(t, x):
+        monitor.check(t, x)
+        return sys._rhs(t, x, u)
+
+    def filippov(t, x):
+        monitor.check(t, x)
+        fp, fm = sides(t, x)
+        lam = fm[3] / (fm[3] - fp[3])
+        f = lam * fp + (1.0 - lam) * fm
+        f[3] = 0.0  # exactly on the surface
+        return f
+
+    def cross(t, x):
+        return x[3]
+
+    def leave(t, x):
+        fp, fm = sides(t, x)
+        return min(-fp[3], fm[3])  # > 0 while both sides push towards x4 = 0
+
+    cross.terminal = True
+    leave.terminal = True
+    ts, xs = [np.array([float(T[0])])], [np.asarray(x0, dtype=float)[:, None]]
+    t0, x = float(T[0]), np.asarray(x0, dtype=float).copy()
+    segments, crossings, sliding_time = 0, 0, 0.0
+    while t0 < t_final:
+        segments += 1
+        grid = T[T > t0]
+        field, event = free, cross
+        if x[3] == 0.0:
+            fp, fm = sides(t0, x)
+            if fp[3] < 0.0 < fm[3]:
+                field, event = filippov, leave
+            else:  # transversal or repelling: step off on the side the flow goes
+                x[3] = nudge if (fp[3] > 0.0 or fm[3] >= 0.0) else -nudge
+        t, xx, te, xe = _segment(field, t0, x, grid, event, options)
+        ts.append(t)
+        xs.append(xx)
+        if te is None:
+            if field is filippov:
+                sliding_time += t_final - t0
+            break
+        if field is filippov:
+            sliding_time += te - t0
+            fp, fm = sides(te, xe)
+            xe[3] = nudge if fp[3] >= 0.0 else -nudge  # leave towards the flow
+        else:
+            crossings += 1
+            xe[3] = 0.0
+        t0, x = te, xe
+    t = np.concatenate(ts)
+    x = np.concatenate(xs, axis=1)
+    y = np.column_stack([sys._out(ti, xi, u) for ti, xi in zip(t, x.T)])
+    return t, x, y, {"segments": segments, "x4_crossings": crossings, "sliding_time": sliding_time}
+
+
+# ----------------------------------------------------------------------------------------
+# public entry point
+# ----------------------------------------------------------------------------------------
+def _check_vector(name: str, value, n: int) -> tuple:
+    try:
+        arr = np.asarray(value, dtype=float).ravel()
+    except (TypeError, ValueError):
+        raise GtsctlInputError(f"{name} = {value!r} must be {n} numbers") from None
+    if arr.size != n:
+        raise GtsctlInputError(f"{name} = {list(np.atleast_1d(value))!r} must have {n} values, not {arr.size}")
+    if not np.all(np.isfinite(arr)):
+        raise GtsctlInputError(f"{name} = {arr.tolist()!r} must be finite")
+    return tuple(float(v) for v in arr)
+
+
+def _check_scalar(name: str, value, positive: bool = False) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise GtsctlInputError(f"{name} = {value!r} is not a number") from None
+    if not math.isfinite(v) or (positive and v <= 0.0):
+        raise GtsctlInputError(f"{name} = {value!r} must be {'> 0 and ' if positive else ''}finite")
+    return v
+
+
+def simulate(
+    plant: str = "smooth",
+    controller: str = "fl",
+    x0: Sequence[float] = PAPER_X0,
+    r: float = PAPER_REFERENCE,
+    t_final: float = PAPER_T_FINAL,
+    poles: Sequence[complex] | float = PAPER_POLES,
+    params: GearboxParams = TABLE1,
+    points: int = 1001,
+    friction: str = "viscous",
+    tau_max: float = math.inf,
+    *,
+    design_params: GearboxParams | None = None,
+    open_loop_torque: float = 0.0,
+    method: str = "ivp",
+    solver: SolverOptions | None = None,
+) -> SimulationResult:
+    """Simulate a plant, closed by the smooth-model FL law or in open loop.
+
+    Parameters
+    ----------
+    plant : {'smooth', 'hybrid4', 'physical'}
+        Plant model (:mod:`gtsctl.plants`).
+    controller : {'fl', 'none'}
+        ``'fl'``: the FL law (designed on the smooth model with ``design_params``) and the
+        outer loop with ``poles``.  ``'none'``: open loop, constant torque
+        ``open_loop_torque`` (0 by default: "without any control signal", Fig. 4).
+    x0 : 4 floats
+        Initial state theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s]
+        (default: the paper's [2, 0.5, 10, 1]).
+    r : float
+        Reference load angle [rad] (default 2).
+    t_final : float
+        Length of the run [s] (default 10).
+    poles : complex or 4 complex
+        Outer-loop poles [1/s] (default all at -3, eq. 31).
+    params : GearboxParams
+        Plant parameters (default Table 1).
+    points : int
+        Number of output samples, evenly spaced on [0, t_final] (>= 2).
+    friction : {'viscous', 'stribeck', 'two-line'}
+        Motor friction of the physical plant.
+    tau_max : float
+        FL torque limit [N m] (inf: none).
+    design_params : GearboxParams, optional
+        Parameters of the smooth model the FL law is designed on (default ``params``).
+    open_loop_torque : float
+        Motor torque for ``controller='none'`` [N m].
+    method : {'ivp', 'sliding'}
+        Integration method (see the module notes).
+    solver : SolverOptions, optional
+        Integrator, tolerances and the run's budget.
+
+    Returns
+    -------
+    SimulationResult
+
+    Raises
+    ------
+    GtsctlInputError
+        For any bad argument (the message names it).
+    GtsctlNumericalError
+        Solver failure, a diverging state, a singular FL law, or a run over budget
+        (chattering).
+    """
+    if plant not in PLANT_KINDS:
+        raise GtsctlInputError(f"plant = {plant!r}; choose one of {', '.join(PLANT_KINDS)}")
+    if controller not in CONTROLLERS:
+        raise GtsctlInputError(f"controller = {controller!r}; choose one of {', '.join(CONTROLLERS)}")
+    if friction not in FRICTION_MODELS:
+        raise GtsctlInputError(f"friction = {friction!r}; choose one of {', '.join(FRICTION_MODELS)}")
+    if method not in METHODS:
+        raise GtsctlInputError(f"method = {method!r}; choose one of {', '.join(METHODS)}")
+    x0 = _check_vector("x0", x0, 4)
+    r = _check_scalar("r", r)
+    t_final = _check_scalar("t_final", t_final, positive=True)
+    if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or points < 2:
+        raise GtsctlInputError(f"points = {points!r} must be an integer >= 2")
+    solver = SolverOptions() if solver is None else solver
+    if not isinstance(solver, SolverOptions):
+        raise GtsctlInputError(f"solver = {solver!r} must be a SolverOptions")
+    pole_tuple = tuple(complex(p) for p in normalize_poles(poles)) if controller == "fl" else ()
+    sys = build_closed_loop(plant, params, poles if controller == "fl" else PAPER_POLES, tau_max,
+                            friction, design_params, controller=controller,
+                            open_loop_torque=open_loop_torque)
+    T = np.linspace(0.0, t_final, int(points))
+    monitor = _Monitor(solver)
+    context = f"simulate(plant={plant!r}, controller={controller!r}, method={method!r})"
+    runner = _simulate_ivp if method == "ivp" else _simulate_sliding
+    try:
+        t, x, y, extra = runner(sys, T, r, x0, solver, monitor)
+    except _BudgetExceeded:
+        raise monitor.error(context) from None
+    if t.size != T.size:
+        raise GtsctlNumericalError(f"{context}: the solver stopped at t = {t[-1] if t.size else 0:.6g} s "
+                                   f"of {t_final:.6g} s")
+    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
+        raise GtsctlNumericalError(f"{context}: non-finite values in the response")
+    names = list(sys.output_labels)
+    sig = {n: y[names.index(n)] for n in names}
+    stats = {"rhs_evals": monitor.evals, "wall_time": monitor.wall_time(), **extra,
+             "integrator": solver.integrator, "rtol": solver.rtol, "atol": solver.atol}
+    is_fl = controller == "fl"
+    return SimulationResult(
+        t=t, states=np.vstack([sig[s] for s in STATES]), tau=sig["tau"],
+        mode=np.rint(sig["mode"]).astype(int), q=sig["q"], T_mesh=sig["T_mesh"],
+        z=np.vstack([sig[f"z{i}"] for i in range(1, 5)]) if is_fl else None,
+        fl_status=np.rint(sig["fl_status"]).astype(int) if is_fl else None,
+        r=r, plant=plant, controller=controller, method=method, friction=friction, x0=x0,
+        poles=pole_tuple, tau_max=float(tau_max), open_loop_torque=float(open_loop_torque), stats=stats,
+    )
