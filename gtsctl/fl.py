@@ -3,25 +3,29 @@
 For the smooth model (eqs. 17-18 as corrected) with output h(x) = x1 = theta_l, write
 q = x3 - k_g x1, q' = x4 - k_g x2, Ts, Ts', Ts'' at q, and for the active friction line i
 
-    f4 = -(b_i x4 + a_i sign(x4)) / B,   g4 = 1/B   (the x4 row: x4' = f4 + g4 tau).
+    f4 = -(b_i x4 + a_i sign(x4)) / B,   g4 = 1/B   (the x4 row: x4' = f4 + g4 tau),
 
-The Lie derivatives along f, with g = (0, 0, 0, g4):
+with B = J_m + |sign(Ts)| J_l/k_g^2 (eq. 15; piecewise constant, so it has no derivative
+terms).  The Lie derivatives along f, with g = (0, 0, 0, g4):
 
     z1 = h        = x1
     z2 = Lf h     = x2
     z3 = Lf^2 h   = (-c_l x2 + k_g Ts) / J_l
     z4 = Lf^3 h   = -(c_l/J_l) z3 + (k_g/J_l) Ts' q'
     Lf^4 h        = -(c_l/J_l) z4 + (k_g/J_l) (Ts'' q'^2 + Ts' (f4 - k_g z3))
-    Lg Lf^3 h     = (k_g/J_l) Ts' g4,      Lg Lf^k h = 0 for k < 3,
+    Lg Lf^3 h     = (k_g/J_l) Ts' g4,      Lg Lf^k h = 0 for k < 3
 
-so the relative degree is 4 everywhere (Ts' > 0) and z = T(x) (eq. 21) is a full change
-of coordinates: there are no internal dynamics.  The law
+(h, z2, z3 do not depend on x4, and z4 depends on x4 only through q').  Since
+Ts' = k_r s1 + k_l s2 > 0 (s1, s2 of eq. 22), the relative degree is 4 everywhere and
+z = T(x) (eq. 21) is a full change of coordinates: there are no internal dynamics.  The law
 
-    tau = (v - Lf^4 h) / (Lg Lf^3 h)     (eq. 23 corrected: alpha = -Lf^4 h / Lg Lf^3 h)
+    tau = alpha + beta v,   alpha = -Lf^4 h / (Lg Lf^3 h),   beta = 1 / (Lg Lf^3 h)
 
-gives z4' = v, i.e. the chain of eq. 28.  beta = 1/(Lg Lf^3 h) = J_l B / (k_g Ts'),
-which is eq. 25/27 once Ts' = k_r s1 + k_l s2.  It grows without bound as Ts' -> 0
-(large rho inside the gap), hence the optional torque limit.
+(eq. 23 corrected) gives z4' = v, i.e. the chain of eq. 28.  beta = J_l B / (k_g Ts') is
+eq. 25/27.  It grows without bound as Ts' -> 0 (large rho inside the gap: Ts' ~
+k_r e^{-rho k_r alpha_r} + k_l e^{-rho k_l alpha_l} at q = 0), hence the optional torque
+limit of :func:`fl_torque`.  ``gtsctl.fl_symbolic`` derives the same law symbolically from
+f, g, h; ``tests/test_fl_symbolic.py`` checks the two agree.
 
 The kernels are scalar and numba-compilable, like :mod:`gtsctl.dynamics`.
 """
@@ -35,15 +39,39 @@ import numpy as np
 from .backlash import smooth_dead_zone, smooth_dead_zone_d1, smooth_dead_zone_d2
 from .dynamics import smooth_inertia
 
-__all__ = ["FL_OK", "FL_SATURATED", "FL_SINGULAR", "smooth_fl_terms", "fl_transform", "fl_torque"]
+__all__ = ["FL_OK", "FL_SATURATED", "FL_SINGULAR", "smooth_fl_terms", "fl_transform", "fl_alpha_beta",
+           "fl_torque"]
 
 FL_OK = 0
+"""Status of :func:`fl_torque`: the exact FL torque, within the limit."""
 FL_SATURATED = 1
+"""Status of :func:`fl_torque`: the limit is active, tau = +-tau_max (linearization lost)."""
 FL_SINGULAR = 2
+"""Status of :func:`fl_torque`: no finite torque (Lg Lf^3 h underflowed, or a non-finite
+state); tau is NaN and the caller must stop."""
 
 
 def smooth_fl_terms(x, p):
-    """(z1, z2, z3, z4, Lf^4 h, Lg Lf^3 h) of the smooth model at state ``x``."""
+    """(z1, z2, z3, z4, Lf^4 h, Lg Lf^3 h) of the smooth model at state ``x``.
+
+    Parameters
+    ----------
+    x : sequence of 4 floats
+        State (theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s]), eq. 16.
+    p : ParamVector
+        Gearbox parameters.
+
+    Returns
+    -------
+    tuple of 6 floats
+        z1 [rad], z2 [rad/s], z3 [rad/s^2], z4 [rad/s^3] (eq. 21 corrected),
+        Lf^4 h [rad/s^4] and Lg Lf^3 h [rad/(s^4 N m)] (> 0; may underflow to 0).
+
+    Notes
+    -----
+    The friction line is chosen like :func:`gtsctl.dynamics.smooth_rhs`: line 1 for
+    |x4| <= v_sw (eq. 6), else line 2; sign(0) = 0.
+    """
     q = x[2] - p.k_g * x[0]
     qd = x[3] - p.k_g * x[1]
     Ts = smooth_dead_zone(q, p.k_r, p.k_l, p.alpha_r, p.alpha_l, p.rho)
@@ -63,25 +91,71 @@ def smooth_fl_terms(x, p):
 
 
 def fl_transform(x, p):
-    """z = T(x) of eq. 21 (corrected, E10): (theta_l, omega_l, theta_l'', theta_l''')."""
+    """z = T(x) of eq. 21 (corrected, E10): (theta_l, omega_l, theta_l'', theta_l''').
+
+    Units [rad], [rad/s], [rad/s^2], [rad/s^3]; see :func:`smooth_fl_terms`.
+    """
     z1, z2, z3, z4, _, _ = smooth_fl_terms(x, p)
     return z1, z2, z3, z4
+
+
+def fl_alpha_beta(x, p):
+    """(alpha, beta) of u = alpha(x) + beta(x) v (eqs. 23-27 corrected).
+
+    alpha = -Lf^4 h / Lg Lf^3 h [N m], beta = 1 / Lg Lf^3 h [N m s^4/rad], as Python
+    floats.  Where Lg Lf^3 h is tiny they may overflow to +-inf, and where it underflowed
+    to 0 they are (NaN, inf): use :func:`fl_torque` for a torque that is never non-finite.
+    """
+    _, _, _, _, Lf4h, LgLf3h = smooth_fl_terms(x, p)
+    g = float(LgLf3h)
+    if g > 0.0:
+        return -float(Lf4h) / g, 1.0 / g
+    return math.nan, math.inf
 
 
 def fl_torque(x, v, p, tau_max):
     """(tau, status): the FL torque for outer-loop input ``v``, limited to |tau| <= tau_max.
 
-    status is FL_OK, FL_SATURATED (the limit is active) or FL_SINGULAR (Lg Lf^3 h
-    underflowed and no finite limit was given; tau is then NaN and callers must stop).
+    Parameters
+    ----------
+    x : sequence of 4 floats
+        State of the smooth model, eq. 16.
+    v : float
+        Outer-loop input (eq. 29), the desired theta_l'''' [rad/s^4].
+    p : ParamVector
+        Gearbox parameters.
+    tau_max : float
+        Torque limit [N m], > 0; ``math.inf`` for none.
+
+    Returns
+    -------
+    tau : float
+        (v - Lf^4 h) / Lg Lf^3 h [N m] if finite and within the limit; else +-tau_max
+        (sign of the exact torque); NaN only with status FL_SINGULAR.
+    status : int
+        FL_OK, FL_SATURATED (the limit is active) or FL_SINGULAR (Lg Lf^3 h underflowed
+        or the exact torque overflowed, and no finite limit was given; or the state/v is
+        not finite).  Callers must stop on FL_SINGULAR.
     """
-    z1, z2, z3, z4, Lf4h, LgLf3h = smooth_fl_terms(x, p)
-    num = v - Lf4h
-    if LgLf3h > 0.0:
-        tau = num / LgLf3h
+    if not (math.isfinite(x[0]) and math.isfinite(x[1]) and math.isfinite(x[2]) and math.isfinite(x[3])
+            and math.isfinite(v)):
+        return math.nan, FL_SINGULAR
+    _, _, _, _, Lf4h, LgLf3h = smooth_fl_terms(x, p)
+    # Python floats: division overflow gives inf quietly (numpy scalars would warn)
+    num = float(v) - float(Lf4h)
+    g = float(LgLf3h)
+    if not (math.isfinite(num) and math.isfinite(g)):
+        return math.nan, FL_SINGULAR
+    if g > 0.0:
+        tau = num / g
+    elif num == 0.0:
+        tau = 0.0  # 0/0: the limit of num/g along g -> 0 with num = 0 exactly
     else:
         tau = math.copysign(math.inf, num)
-    if math.isfinite(tau) and abs(tau) <= tau_max:
-        return tau, FL_OK
+    if abs(tau) <= tau_max:  # False for tau = +-inf unless tau_max = inf
+        if math.isfinite(tau):
+            return tau, FL_OK
+        return math.nan, FL_SINGULAR
     if math.isfinite(tau_max):
         return math.copysign(tau_max, num), FL_SATURATED
     return math.nan, FL_SINGULAR
