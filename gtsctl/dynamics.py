@@ -43,6 +43,13 @@ __all__ = [
     "smooth_rhs",
     "smooth_out",
     "smooth_inertia",
+    "dead_zone_branch",
+    "motor_friction_branch",
+    "physical_rhs_given",
+    "hybrid4_contact_torque_given",
+    "hybrid4_rhs_given",
+    "hybrid4_impact",
+    "smooth_rhs_given",
 ]
 
 FRICTION_VISCOUS = 0
@@ -193,3 +200,76 @@ def smooth_out(x, tau, p):
     Ts = smooth_dead_zone(q, p.k_r, p.k_l, p.alpha_r, p.alpha_l, p.rho)
     mode = MODE_HIGH_SPEED if abs(x[3]) > _v_sw(p) else 0
     return q, Ts, mode
+
+
+# --------------------------------------------------------------------------------------
+# mode-explicit kernels, for the event-driven simulator (gtsctl.events)
+# --------------------------------------------------------------------------------------
+# The kernels above decide the mode from the state.  An event-driven simulator freezes
+# the mode between events and integrates that mode's smooth field (continued a little
+# past its guards, where the solver's trial stages may land), so these kernels take the
+# branch as arguments.  Inside a mode's own region they equal the state-decided kernels
+# above; tests/test_events.py checks that at random states.
+def dead_zone_branch(q, region, p):
+    """Dead(q) of eq. 2 on a frozen branch [N m]: region +1 right flank, -1 left flank, 0 gap."""
+    if region > 0:
+        return p.k_r * (q - p.alpha_r)
+    if region < 0:
+        return p.k_l * (q + p.alpha_l)
+    return 0.0 * q
+
+
+def motor_friction_branch(v, p, friction, side, line):
+    """Sliding motor friction [N m] on a frozen branch: sign(v) -> ``side``, line i -> ``line``.
+
+    Stribeck (eq. 3, sliding part): (F_c + (F_s - F_c) e^{-side v / v_s}) side + F_v v.
+    Two-line (eq. 7): a_i side + b_i v with i = ``line`` (1: |v| <= v_sw, 2: beyond).
+    Viscous: c_m v (no branch).
+    """
+    if friction == FRICTION_STRIBECK:
+        return (p.F_c + (p.F_s - p.F_c) * np.exp(-side * v / p.v_s)) * side + p.F_v * v
+    if friction == FRICTION_TWO_LINE:
+        if line == 1:
+            return p.a1 * side + p.b1 * v
+        return p.a2 * side + p.b2 * v
+    return p.c_m * v
+
+
+def physical_rhs_given(x, tau, p, T, f_m):
+    """Eq. 1 with the dead-zone torque ``T`` and the motor friction ``f_m`` given [N m]."""
+    dw_l = (p.k_g * T - p.c_l * x[1]) / p.J_l
+    dw_m = (tau - T - f_m) / p.J_m
+    return x[1], dw_l, x[3], dw_m
+
+
+def hybrid4_contact_torque_given(x, tau, p, f_m):
+    """:func:`hybrid4_contact_torque` with the motor friction ``f_m`` given: (acc, T)."""
+    acc = (tau - f_m - p.c_l * x[1] / p.k_g) / (p.J_m + p.J_l / p.k_g**2)
+    T = (p.J_l * acc / p.k_g + p.c_l * x[1]) / p.k_g
+    return acc, T
+
+
+def hybrid4_rhs_given(x, tau, p, contact, f_m):
+    """Eqs. 8-11 in a frozen mode: rigid pair if ``contact`` else free bodies; friction ``f_m``."""
+    if contact:
+        acc, T = hybrid4_contact_torque_given(x, tau, p, f_m)
+        return x[1], acc / p.k_g, x[3], acc
+    return x[1], -p.c_l * x[1] / p.J_l, x[3], (tau - f_m) / p.J_m
+
+
+def hybrid4_impact(x, p):
+    """Plastic impact of the teeth, conserving angular momentum (motor side).
+
+    omega_m+ = k_g omega_l+ = (J_m omega_m + J_l omega_l / k_g) / (J_m + J_l / k_g^2);
+    the angles are unchanged.  Returns the post-impact state.
+    """
+    w_m = (p.J_m * x[3] + p.J_l * x[1] / p.k_g) / (p.J_m + p.J_l / p.k_g**2)
+    return x[0], w_m / p.k_g, x[2], w_m
+
+
+def smooth_rhs_given(x, tau, p, f_m):
+    """:func:`smooth_rhs` (eqs. 17-18, E6-E8) with the motor friction ``f_m`` given."""
+    q = x[2] - p.k_g * x[0]
+    Ts = smooth_dead_zone(q, p.k_r, p.k_l, p.alpha_r, p.alpha_l, p.rho)
+    B = smooth_inertia(Ts, p)
+    return x[1], (-p.c_l * x[1] + p.k_g * Ts) / p.J_l, x[3], (tau - f_m) / B

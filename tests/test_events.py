@@ -1,0 +1,314 @@
+"""Tests of gtsctl.events: event-driven simulation of the hybrid/discontinuous models.
+
+Expected numbers come from closed forms derived in the comments (free flight, constant
+acceleration, exponential approach to omega_m = 0, momentum balance at impact), from the
+state-decided kernels of gtsctl.dynamics (for the mode-explicit ones), or from the same
+simulation on another output grid / at much tighter tolerance (convergence checks).
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from gtsctl import dynamics as dyn
+from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
+from gtsctl.events import EventSimResult, fl_controller, simulate_events
+from gtsctl.fl import fl_torque, fl_transform
+from gtsctl.params import TABLE1
+
+PAPER_X0 = [2.0, 0.5, 10.0, 1.0]  # Section 5 of the paper
+# no friction at all on the physical plant: free flight in the gap is exact uniform motion
+FREE = TABLE1.replace(c_m=0.0, c_l=0.0)
+
+
+# --------------------------------------------------------------------------------------
+# mode-explicit kernels == state-decided kernels inside their own regions
+# --------------------------------------------------------------------------------------
+def _random_states(rng, n):
+    # q spread over both flanks and the gap; speeds on both friction lines and signs
+    x1 = rng.uniform(-1, 1, n)
+    q = rng.uniform(-0.01, 0.01, n)
+    return np.column_stack([x1, rng.uniform(-1, 1, n), q + TABLE1.k_g * x1, rng.uniform(-1.5, 1.5, n)])
+
+
+def _branch(x, p):
+    q = x[2] - p.k_g * x[0]
+    region = 1 if q > p.alpha_r else (-1 if q < -p.alpha_l else 0)
+    side = 1 if x[3] > 0 else -1
+    line = 1 if abs(x[3]) <= TABLE1.v_sw else 2
+    return region, side, line
+
+
+@pytest.mark.parametrize("friction", ["viscous", "two-line", "stribeck"])
+def test_physical_branch_kernels_match_state_decided(pvec, rng, friction):
+    # source: dynamics.physical_rhs (state-decided, v_stick = 0 so stribeck is sliding for
+    # x4 != 0); tolerance: rounding of identical arithmetic, 1e-12 relative
+    code = dyn.FRICTION_CODES[friction]
+    for x in _random_states(rng, 200):
+        region, side, line = _branch(x, pvec)
+        tau = rng.uniform(-3, 3)
+        T = dyn.dead_zone_branch(x[2] - pvec.k_g * x[0], region, pvec)
+        f = dyn.motor_friction_branch(x[3], pvec, code, side, line)
+        got = dyn.physical_rhs_given(x, tau, pvec, T, f)
+        want = dyn.physical_rhs(x, tau, pvec, code, 0.0)
+        np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12)
+
+
+def test_hybrid4_and_smooth_branch_kernels_match_state_decided(pvec, rng):
+    # source: dynamics.hybrid4_rhs / hybrid4_contact_torque / smooth_rhs; tolerance 1e-12
+    code = dyn.FRICTION_TWO_LINE
+    for x in _random_states(rng, 200):
+        _, side, line = _branch(x, pvec)
+        tau = rng.uniform(-3, 3)
+        f = dyn.motor_friction_branch(x[3], pvec, code, side, line)
+        contact = bool(dyn.hybrid4_out(x, tau, pvec)[2] & dyn.MODE_CONTACT)
+        np.testing.assert_allclose(dyn.hybrid4_rhs_given(x, tau, pvec, contact, f), dyn.hybrid4_rhs(x, tau, pvec),
+                                   rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(dyn.hybrid4_contact_torque_given(x, tau, pvec, f),
+                                   dyn.hybrid4_contact_torque(x, tau, pvec), rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(dyn.smooth_rhs_given(x, tau, pvec, f), dyn.smooth_rhs(x, tau, pvec),
+                                   rtol=1e-12, atol=1e-12)
+
+
+def test_impact_conserves_momentum_and_locks_the_pair(pvec, rng):
+    # hand: plastic impact -> common speed; motor-side momentum J_m w_m + J_l w_l / k_g kept
+    for x in _random_states(rng, 50):
+        y = dyn.hybrid4_impact(x, pvec)
+        before = pvec.J_m * x[3] + pvec.J_l * x[1] / pvec.k_g
+        after = pvec.J_m * y[3] + pvec.J_l * y[1] / pvec.k_g
+        assert after == pytest.approx(before, rel=1e-13, abs=1e-15)
+        assert y[3] == pytest.approx(pvec.k_g * y[1], rel=1e-15, abs=1e-15)
+        assert (y[0], y[2]) == (x[0], x[2])
+
+
+# --------------------------------------------------------------------------------------
+# contact instants against closed forms (the issue's "1e-9 s" requirement)
+# --------------------------------------------------------------------------------------
+@pytest.mark.parametrize("q0, w, flank", [(-0.0005, 0.3, "alpha_r"), (0.0004, -0.25, "alpha_l")])
+def test_free_flight_contact_instant(q0, w, flank):
+    # physical, viscous friction with c_m = c_l = 0, tau = 0: in the gap nothing acts, so
+    # q(t) = q0 + w t (load at rest); contact at t* = (alpha_r - q0)/w or (-alpha_l - q0)/w.
+    # tolerance: 1e-9 s (the issue); achieved ~1e-16 s (uniform motion is integrated exactly)
+    t_star = (FREE.alpha_r - q0) / w if flank == "alpha_r" else (-FREE.alpha_l - q0) / w
+    res = simulate_events("physical", FREE, [0.0, 0.0, q0, w], 2 * t_star, 0.0, friction="viscous")
+    first = res.events[0]
+    assert first.guard == f"corner q = {'-' if flank == 'alpha_l' else ''}{flank}"
+    assert (first.old_mode, first.new_mode) == (0, dyn.MODE_CONTACT)
+    assert abs(first.t - t_star) <= 1e-9
+
+
+def test_constant_acceleration_contact_instant():
+    # physical, c_m = c_l = 0, constant tau in the gap: q'' = tau/J_m, load at rest;
+    # q0 + w0 t + a t^2/2 = alpha_r  ->  t* = (-w0 + sqrt(w0^2 + 2 a (alpha_r - q0)))/a.
+    # tolerance 1e-9 s
+    tau, q0, w0 = 0.02, -0.0015, -0.01
+    a = tau / FREE.J_m
+    t_star = (-w0 + math.sqrt(w0**2 + 2 * a * (FREE.alpha_r - q0))) / a
+    res = simulate_events("physical", FREE, [0.0, 0.0, q0, w0], 1.5 * t_star, tau, friction="viscous")
+    assert res.events[0].guard == "corner q = alpha_r"
+    assert abs(res.events[0].t - t_star) <= 1e-9
+
+
+def test_hybrid4_impact_instant_and_plastic_reset():
+    # hybrid4, load at rest (omega_l = 0 -> no load friction), motor at w0 on line d2 with
+    # tau = a2 + b2 w0 balancing the friction: uniform motion q = q0 + w0 t, so the gap closes
+    # at t* = (alpha_r - q0)/w0 (tolerance 1e-9 s).  Plastic impact (momentum balance):
+    # w_m+ = J_m w0 / (J_m + J_l/k_g^2) = 0.01/0.03 w0 = w0/3, w_l+ = w_m+/k_g (tolerance 1e-12).
+    # After it tau - F(w0/3) = 0.6567 - (1.5 - 2.2/3) < 0: the motor is braked, the mesh
+    # torque would pull the flanks apart, so the teeth separate at once (backlash, code 0).
+    p = TABLE1
+    w0, q0 = 1.0, -0.0007
+    tau = p.a2 + p.b2 * w0
+    t_star = (p.alpha_r - q0) / w0
+    res = simulate_events("hybrid4", p, [0.0, 0.0, q0, w0], 2 * t_star, tau, t_eval=[0.0, t_star * (1 + 1e-12)])
+    ev = res.events[0]
+    assert ev.guard == "gap closes (q = alpha_r)"
+    assert abs(ev.t - t_star) <= 1e-9
+    assert ev.old_mode == dyn.MODE_HIGH_SPEED and ev.new_mode == 0  # line d2 -> d1 at w0/3, no contact
+    w_plus = p.J_m * w0 / (p.J_m + p.J_l / p.k_g**2)
+    assert w_plus == pytest.approx(w0 / 3, rel=1e-12)
+    np.testing.assert_allclose(res.x[[1, 3], -1], [w_plus / p.k_g, w_plus], rtol=1e-9)
+
+
+def test_hybrid4_contact_kept_when_pushing():
+    # hybrid4 starting at rest on the right flank with tau = 2 N m > a1 = 1.5 N m: the
+    # motor breaks loose on line d1 pushing the load, so contact holds (code CONTACT) and the
+    # pair accelerates rigidly: omega_m = k_g omega_l throughout (tolerance 1e-9 rad/s)
+    p = TABLE1
+    res = simulate_events("hybrid4", p, [0.0, 0.0, p.alpha_r, 0.0], 0.05, 2.0, points=11)
+    assert np.all(res.mode & dyn.MODE_CONTACT)
+    np.testing.assert_allclose(res.x[3], p.k_g * res.x[1], atol=1e-9)
+    assert res.x[3, -1] > 0.0
+
+
+# --------------------------------------------------------------------------------------
+# omega_m = 0: Filippov sliding as a stuck mode, stiction, chattering and Zeno
+# --------------------------------------------------------------------------------------
+@pytest.mark.parametrize("plant, friction", [("hybrid4", None), ("physical", "two-line")])
+def test_two_line_sticks_instead_of_chattering(plant, friction):
+    # open loop tau = 1 < a1 = 1.5 N m, motor at w0 = 0.1 rad/s in the gap, load at rest.
+    # On line d1: J_m w' = tau - a1 - b1 w  ->  w = w_e + (w0 - w_e) e^{lam t},
+    # lam = -b1/J_m = 220 1/s, w_e = (a1 - tau)/(-b1) = 0.2273 rad/s > w0, so w reaches 0 at
+    # t_s = ln(w_e / (w_e - w0)) / lam.  There both one-sided fields point into omega_m = 0
+    # (tau - a1 < 0 < tau + a1): Filippov sliding -> one event, then stuck (omega_m == 0
+    # exactly).  theta_m(t_s) = w_e t_s + (w0 - w_e)(e^{lam t_s} - 1)/lam.  Tolerances: 1e-9 s,
+    # 1e-12 rad.
+    p = TABLE1
+    tau, w0 = 1.0, 0.1
+    lam = -p.b1 / p.J_m
+    w_e = (p.a1 - tau) / (-p.b1)
+    t_s = math.log(w_e / (w_e - w0)) / lam
+    th_s = w_e * t_s + (w0 - w_e) * (math.exp(lam * t_s) - 1.0) / lam
+    res = simulate_events(plant, p, [0.0, 0.0, 0.0, w0], 0.5, tau, friction=friction, points=51)
+    assert res.ok and len(res.events) == 1
+    ev = res.events[0]
+    assert ev.guard == "omega_m = 0" and ev.new_mode == dyn.MODE_STUCK
+    assert abs(ev.t - t_s) <= 1e-9
+    after = res.t > t_s
+    assert np.all(res.x[3, after] == 0.0)
+    np.testing.assert_allclose(res.x[2, after], th_s, atol=1e-12)
+
+
+def test_crossing_policy_chatters_and_is_stopped():
+    # same case with the diagnostic policy sliding='cross' (no stuck mode): the motor flips
+    # branch at the same instant again and again.  It must be stopped and reported.
+    args = ("physical", TABLE1, [0.0, 0.0, 0.0, 0.1], 0.5, 1.0)
+    with pytest.raises(GtsctlNumericalError, match="chattering/Zeno"):
+        simulate_events(*args, friction="two-line", sliding="cross")
+    res = simulate_events(*args, friction="two-line", sliding="cross", on_chatter="stop")
+    assert res.status == "chattering" and not res.ok
+    assert "omega_m = 0" in res.message
+    assert res.t_stop < 0.01  # the stick instant t_s = 2.64 ms of the previous test
+    assert res.t[-1] <= res.t_stop
+
+
+def _twisting(t, x):
+    # twisting relay on the motor: tau = -10 sign(theta_m) - 2 sign(omega_m); with the
+    # friction jump a1 = 1.5 it converges to theta_m = omega_m = 0 in finite time through
+    # infinitely many omega_m = 0 crossings (a Zeno point)
+    return -10.0 * np.sign(x[2]) - 2.0 * np.sign(x[3])
+
+
+def test_zeno_sequence_is_stopped():
+    # a very wide gap (100 rad) so the motor never touches the load
+    wide = TABLE1.replace(alpha_r=100.0, alpha_l=100.0)
+    args = ("physical", wide, [0.0, 0.0, 0.05, 0.0], 2.0, _twisting)
+    with pytest.raises(GtsctlNumericalError, match="chattering/Zeno"):
+        simulate_events(*args, friction="two-line")
+    res = simulate_events(*args, friction="two-line", on_chatter="stop")
+    assert res.status == "chattering"
+    zero = res.event_times("omega_m = 0")
+    gaps = np.diff(zero)
+    # the crossings accumulate: intervals shrink (last one < 1% of the first)
+    assert len(zero) > 20 and gaps[-1] < 0.01 * gaps[0]
+    assert 0.0 < res.t_stop < 2.0
+
+
+def test_stiction_holds_then_breaks_away_at_F_s():
+    # physical Stribeck, motor at rest in the gap (no mesh torque), tau(t) = c t: stuck
+    # (stiction) from t = 0 until |tau| = F_s, i.e. t_b = F_s / c (tolerance 1e-9 s);
+    # then it slides forward.
+    p = TABLE1
+    c = 3.0
+    res = simulate_events("physical", p, [0.0, 0.0, 0.0, 0.0], 0.6, lambda t, x: c * t, friction="stribeck",
+                          points=61)
+    assert res.mode[0] == dyn.MODE_STUCK
+    ev = res.events[0]
+    assert ev.guard == "breakaway (|A| = F_s)" and ev.new_mode == 0
+    assert abs(ev.t - p.F_s / c) <= 1e-9
+    assert np.all(res.x[3, res.t < ev.t] == 0.0) and res.x[3, -1] > 0.0
+
+
+# --------------------------------------------------------------------------------------
+# the paper's closed loop: grid independence and convergence
+# --------------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def paper_controller():
+    return fl_controller(TABLE1, poles=-3.0, r=2.0)
+
+
+@pytest.mark.parametrize("plant, friction", [("hybrid4", None), ("physical", "two-line"), ("physical", "stribeck")])
+def test_switch_count_independent_of_output_grid(paper_controller, plant, friction):
+    # the solver's steps never see the grid: the event lists must be identical, bit for bit,
+    # and the states at the common grid times equal (tolerance 1e-12, interpolation of the
+    # same dense output; linspace may round the shared times differently by 1 ulp)
+    runs = [simulate_events(plant, TABLE1, PAPER_X0, 10.0, paper_controller, friction=friction, points=n)
+            for n in (101, 5001)]
+    a, b = runs
+    assert a.ok and b.ok
+    assert a.switch_count == b.switch_count and a.switch_count > 0
+    assert a.events == b.events
+    np.testing.assert_allclose(a.x, b.x[:, ::50], rtol=0, atol=1e-12)
+    if plant == "hybrid4":
+        # the FL law cancels the friction jump (tau - F is continuous at omega_m = 0), so
+        # the motor crosses omega_m = 0 instead of sticking
+        assert not np.any(b.mode & dyn.MODE_STUCK)
+        assert "omega_m = 0" in a.guard_counts()
+
+
+def test_closed_loop_event_times_converge(paper_controller):
+    # convergence check: default tolerances vs rtol = 1e-13 (same guards in the same order);
+    # event times agree to 1e-8 s (measured 8e-12 s), final state to 1e-9
+    kw = dict(friction=None, points=11)
+    a = simulate_events("hybrid4", TABLE1, PAPER_X0, 10.0, paper_controller, **kw)
+    b = simulate_events("hybrid4", TABLE1, PAPER_X0, 10.0, paper_controller, rtol=1e-13, atol=1e-15, **kw)
+    assert [e.guard for e in a.events] == [e.guard for e in b.events]
+    assert np.max(np.abs(a.event_times() - b.event_times())) <= 1e-8
+    np.testing.assert_allclose(a.x[:, -1], b.x[:, -1], atol=1e-9)
+
+
+def test_fl_controller_is_the_paper_law(pvec):
+    # eq. 29 with eq. 31's k = [81, 108, 54, 12], M = 81, through gtsctl.fl (tolerance 1e-12)
+    ctrl = fl_controller(TABLE1, poles=-3.0, r=2.0)
+    assert ctrl.k == (81.0, 108.0, 54.0, 12.0) and ctrl.M == 81.0
+    x = [2.0, 0.5, 10.0, 1.0]
+    z = fl_transform(x, pvec)
+    v = 81.0 * 2.0 - (81 * z[0] + 108 * z[1] + 54 * z[2] + 12 * z[3])
+    assert ctrl(0.0, x) == pytest.approx(fl_torque(x, v, pvec, math.inf)[0], rel=1e-12)
+
+
+# --------------------------------------------------------------------------------------
+# result object and input checking
+# --------------------------------------------------------------------------------------
+def test_result_repr_and_plot():
+    res = simulate_events("physical", FREE, [0.0, 0.0, -0.0005, 0.3], 0.01, 0.0, points=21)
+    assert isinstance(res, EventSimResult)
+    text = repr(res)
+    assert "physical/viscous" in text and f"switch_count={res.switch_count}" in text
+    ax = res.plot()
+    assert len(ax) == 4
+    assert res.x.shape == (4, 21) and res.tau.shape == (21,) and res.mode.dtype.kind == "i"
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(plant="linear"), "plant = 'linear'"),
+        (dict(friction="coulomb"), "friction = 'coulomb'"),
+        (dict(plant="hybrid4", friction="stribeck"), "always uses 'two-line'"),
+        (dict(x0=[1.0, 2.0]), "x0 = "),
+        (dict(x0=[0.0, 0.0, math.nan, 0.0]), "x0 = "),
+        (dict(t_final=-1.0), "t_final = -1.0"),
+        (dict(controller=math.inf), "controller = inf"),
+        (dict(sliding="slide"), "sliding = 'slide'"),
+        (dict(on_chatter="ignore"), "on_chatter = 'ignore'"),
+        (dict(points=1), "points = 1"),
+        (dict(t_eval=[0.0, 2.0]), "t_eval"),
+        (dict(rtol=0.0), "rtol = 0.0"),
+        (dict(event_burst=0), "event_burst = 0"),
+        (dict(plant="hybrid4", x0=[0.0, 0.0, 0.01, 0.0]), "outside the gap"),
+    ],
+)
+def test_bad_input_is_one_line_error(kwargs, match):
+    args = dict(plant="physical", x0=[0.0, 0.0, 0.0, 0.0], t_final=1.0)
+    args.update(kwargs)
+    plant = args.pop("plant")
+    with pytest.raises(GtsctlInputError, match=match) as info:
+        simulate_events(plant, TABLE1, **args)
+    assert "\n" not in str(info.value)
+
+
+def test_non_finite_controller_output_is_a_numerical_error():
+    with pytest.raises(GtsctlNumericalError, match="controller returned"):
+        simulate_events("physical", TABLE1, [0.0, 0.0, 0.0, 0.1], 0.1, lambda t, x: math.nan)
