@@ -1,0 +1,175 @@
+"""Tests of gtsctl.simulate: metrics, export, plotting, the budget guard and sliding."""
+
+import csv
+import math
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pytest
+
+from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
+from gtsctl.simulate import SimulationResult, SolverOptions, settling_time, simulate
+
+
+@pytest.fixture(scope="module")
+def paper_run():
+    """The paper's Sec. 5 scenario (Figs. 5, 6): smooth plant, FL, x0 = [2, .5, 10, 1], r = 2."""
+    return simulate()
+
+
+# --------------------------------------------------------------------------------------
+# settling time (hand-checked signals)
+# --------------------------------------------------------------------------------------
+def test_settling_time_first_order_step():
+    # y = 1 - e^{-t}, r = 1: |y - r| = e^{-t} <= 0.02 from t = ln 50 = 3.912 s (closed form);
+    # on a 1 ms grid the answer is the first sample after ln 50 (tolerance one sample)
+    t = np.linspace(0, 10, 10001)
+    ts = settling_time(t, 1 - np.exp(-t), 1.0)
+    assert math.log(50) <= ts <= math.log(50) + 1e-3
+
+
+def test_settling_time_none_and_zero_step():
+    t = np.linspace(0, 10, 1001)
+    assert settling_time(t, np.sin(t), 0.0) is None  # still outside the band at t = 10
+    assert settling_time(t, np.full(t.size, 2.0), 2.0) == 0.0  # already at rest on r
+    # zero step (y(0) = r): the scale is the largest deviation, here 1 at t = 1
+    y = 2.0 + t * np.exp(1 - t)  # peak deviation 1 at t = 1, decays after
+    ts = settling_time(t, y, 2.0)
+    assert ts is not None and np.all(np.abs(y[t >= ts] - 2.0) <= 0.02)
+    assert abs(y[t < ts][-1] - 2.0) > 0.02
+
+
+# --------------------------------------------------------------------------------------
+# the paper's scenario
+# --------------------------------------------------------------------------------------
+def test_summary_keys_and_paper_numbers(paper_run, params):
+    s = paper_run.summary()
+    for key in ("t_final", "final_state", "load_angle_final", "steady_state_error", "settling_time",
+                "max_abs_tau", "mode_switches"):
+        assert key in s
+    assert s["t_final"] == 10.0 and len(s["final_state"]) == 4
+    # linear chain with 4 poles at -3: at t = 10 s, |e| ~ e^{-30} * poly(10) ~ 1.5e-10 rad
+    assert abs(s["steady_state_error"]) < 1e-8
+    assert s["settling_time"] is not None and 1.0 < s["settling_time"] < 6.0
+    assert 0.5 < s["max_abs_tau"] < 10.0
+    assert s["solver"]["rhs_evals"] > 0
+    assert isinstance(s["mode_switches"], int)
+    assert "smooth" in repr(paper_run) and "settles in" in repr(paper_run)
+
+
+def test_csv_round_trip(paper_run, tmp_path):
+    path = paper_run.to_csv(tmp_path / "run.csv")
+    with path.open() as fh:
+        rows = list(csv.reader(fh))
+    assert rows[0] == ["t", "theta_l", "omega_l", "theta_m", "omega_m", "tau", "mode"]
+    data = np.array(rows[1:], dtype=float)
+    assert data.shape == (paper_run.t.size, 7)
+    np.testing.assert_array_equal(data[:, 1], paper_run.theta_l)  # repr() round-trips exactly
+    np.testing.assert_array_equal(data[:, 5], paper_run.tau)
+
+
+def test_csv_unwritable_path(paper_run, tmp_path):
+    with pytest.raises(GtsctlInputError, match="cannot write CSV"):
+        paper_run.to_csv(tmp_path / "no" / "such" / "dir.csv")
+
+
+def test_plot(paper_run):
+    axes = paper_run.plot()
+    assert len(axes) == 3 and axes[0].get_ylabel().startswith("load angle")
+    fig, ax = plt.subplots()
+    assert paper_run.plot(ax=ax) == [ax]
+    plt.close("all")
+
+
+def test_sliding_method_agrees_with_ivp_when_nothing_sticks(paper_run):
+    # the FL run crosses omega_m = 0 transversally once; splitting there changes nothing
+    # beyond the solver tolerance (rtol 1e-8): tolerance 1e-6 rad
+    sl = simulate(method="sliding")
+    assert sl.stats["x4_crossings"] >= 1 and sl.stats["sliding_time"] == 0.0
+    np.testing.assert_allclose(sl.theta_l, paper_run.theta_l, rtol=0, atol=1e-6)
+
+
+@pytest.mark.parametrize("plant", ["hybrid4", "physical"])
+def test_fl_on_other_plants_is_finite(plant):
+    res = simulate(plant=plant, t_final=3.0, points=301)
+    assert np.all(np.isfinite(res.states)) and np.all(np.isfinite(res.tau))
+
+
+# --------------------------------------------------------------------------------------
+# open loop: chattering detected, sliding solved
+# --------------------------------------------------------------------------------------
+def test_open_loop_below_breakaway_is_reported_as_chattering():
+    # tau = 0 < a1: the motor stops at t ~ 0.04 s and plain RK45 chatters on sign(omega_m)
+    with pytest.raises(GtsctlNumericalError, match="chattering on sign\\(omega_m\\)"):
+        simulate(controller="none")
+
+
+def test_budget_guard():
+    with pytest.raises(GtsctlNumericalError, match="more than 50 right-hand-side evaluations"):
+        simulate(solver=SolverOptions(max_rhs_evals=50))
+
+
+def test_open_loop_sliding_matches_hand_solution(params):
+    """Smooth model, tau = 0: the motor row x4' = -(a_i sign x4 + b_i x4)/B does not see the
+    load (eq. 14), so it has a closed form.  Line 2 from x4 = 1 down to v_sw, line 1 down to
+    0, then stuck (|tau| = 0 < a1).  For a line x4' = -(a + b x4)/B:
+    t = (B/b) ln((x_a + a/b)/(x_b + a/b)) and displacement = (B/b)(x_a - x_b) - (a/b) t.
+    """
+    res = simulate(controller="none", method="sliding")
+    B = params.J_m + params.J_l / params.k_g**2
+    v = params.v_sw
+
+    def leg(a, b, xa, xb):
+        t = (B / b) * math.log((xa + a / b) / (xb + a / b))
+        return t, (B / b) * (xa - xb) - (a / b) * t
+
+    t1, d1 = leg(params.a2, params.b2, 1.0, v)
+    t2, d2 = leg(params.a1, params.b1, v, 0.0)
+    assert res.stats["x4_crossings"] == 1
+    assert res.stats["sliding_time"] == pytest.approx(10.0 - (t1 + t2), abs=1e-6)
+    stuck = res.t > t1 + t2
+    assert np.all(res.omega_m[stuck] == 0.0)  # exactly on the surface
+    # tolerance 1e-7 rad: solver rtol 1e-8 on an angle of ~10 rad
+    np.testing.assert_allclose(res.theta_m[stuck], 10.0 + d1 + d2, rtol=0, atol=1e-7)
+    assert res.summary()["max_abs_tau"] == 0.0
+
+
+def test_open_loop_above_breakaway_runs_away(params):
+    # tau = 1 N m > a2 at speed: line 2 steady state omega = (tau - a2)/b2 = 4.433 rad/s
+    # (hand), reached with time constant B/b2 = 0.3 s: after 10 s the residual is e^-33.
+    res = simulate(controller="none", open_loop_torque=1.0)
+    assert res.omega_m[-1] == pytest.approx((1.0 - params.a2) / params.b2, rel=1e-7)
+
+
+# --------------------------------------------------------------------------------------
+# bad input
+# --------------------------------------------------------------------------------------
+@pytest.mark.parametrize("kwargs, word", [
+    ({"x0": [1, 2, 3]}, "x0"),
+    ({"x0": [1, 2, 3, float("nan")]}, "x0"),
+    ({"t_final": -1.0}, "t_final"),
+    ({"t_final": float("inf")}, "t_final"),
+    ({"r": float("nan")}, "r"),
+    ({"points": 1}, "points"),
+    ({"plant": "rigid"}, "plant"),
+    ({"controller": "pid"}, "controller"),
+    ({"method": "euler"}, "method"),
+    ({"friction": "coulomb"}, "friction"),
+    ({"poles": [-3, -3j]}, "pole"),
+    ({"tau_max": -1}, "tau_max"),
+])
+def test_bad_input(kwargs, word):
+    with pytest.raises(GtsctlInputError, match=word):
+        simulate(**kwargs)
+
+
+def test_bad_solver_options():
+    with pytest.raises(GtsctlInputError, match="rtol"):
+        SolverOptions(rtol=0.0)
+    with pytest.raises(GtsctlInputError, match="max_rhs_evals"):
+        SolverOptions(max_rhs_evals=1.5)
+
+
+def test_result_is_a_dataclass(paper_run):
+    assert isinstance(paper_run, SimulationResult)
+    assert paper_run.states.shape == (4, 1001) and paper_run.mode.dtype.kind == "i"
