@@ -15,8 +15,11 @@ Methods (``method=``):
   steps.  This method integrates the Filippov field ``l f(x4=0+) + (1-l) f(x4=0-)``
   (``l`` chosen so that x4' = 0) while the sliding condition holds and counts the
   crossings exactly.  It only uses the loop's own right-hand side (no re-typed model).
-* Reserved: an event-driven method for the hybrid models (:mod:`gtsctl.events`, issue 4)
-  will be routed through the same argument.
+* ``'events'``: the event-driven simulation of :mod:`gtsctl.events` (issue 4): modes
+  are discrete states, guards are located by root finding, hybrid4 gets its plastic
+  impact at the gap closing, stiction and Filippov sliding are stuck modes.  Its switch
+  count is exact (independent of the output grid); ``summary()`` says which one it
+  reports.  ``T_mesh`` is then the plant output function evaluated on the samples.
 
 Numerical trouble is never returned as a result: a solver failure, a non-finite or
 exploding state, and a run that exceeds its budget of right-hand-side evaluations or
@@ -60,7 +63,7 @@ PAPER_REFERENCE = 2.0
 """Reference load angle of Sec. 5 [rad]."""
 PAPER_T_FINAL = 10.0
 """Length of the paper's runs (Figs. 4-6) [s]."""
-METHODS = ("ivp", "sliding")
+METHODS = ("ivp", "sliding", "events")
 SETTLING_BAND = 0.02
 """Settling band: 2 % (see :func:`settling_time`)."""
 CSV_COLUMNS = ("t", "theta_l", "omega_l", "theta_m", "omega_m", "tau", "mode")
@@ -222,11 +225,14 @@ class SimulationResult:
 
     # -- metrics ----------------------------------------------------------------------
     def mode_switches(self) -> int:
-        """Number of changes of ``mode`` between consecutive samples.
+        """Number of mode switches.
 
-        A lower bound on the true count: switches between two samples that cancel are
-        not seen (the event-driven method of issue 4 will count them exactly).
+        Method 'events': the exact count of mode-changing events.  Otherwise the number of
+        changes of ``mode`` between consecutive samples, a lower bound on the true count
+        (switches between two samples that cancel are not seen).
         """
+        if "switch_count" in self.stats:
+            return int(self.stats["switch_count"])
         return int(np.count_nonzero(np.diff(self.mode) != 0))
 
     def settling_time(self, band: float = SETTLING_BAND) -> float | None:
@@ -251,7 +257,7 @@ class SimulationResult:
             "settling_time": self.settling_time(),
             "max_abs_tau": float(np.max(np.abs(self.tau))),
             "mode_switches": self.mode_switches(),
-            "mode_switches_counted_on": "output grid",
+            "mode_switches_counted_on": "events" if "switch_count" in self.stats else "output grid",
             "plant": self.plant,
             "controller": self.controller,
             "method": self.method,
@@ -520,6 +526,42 @@ def _simulate_sliding(sys, T, r, x0, options, monitor):
     return t, x, y, {"segments": segments, "x4_crossings": crossings, "sliding_time": sliding_time}
 
 
+def _simulate_events(sys, plant, params, x0, r, t_final, points, poles, tau_max, friction,
+                     design_params, controller, open_loop_torque, options):
+    """Route to :func:`gtsctl.events.simulate_events`; outputs in the loop's signal order."""
+    from . import events
+    from .fl import fl_transform
+
+    design_params = params if design_params is None else design_params
+    if controller == "fl":
+        law = events.fl_controller(design_params, poles, r, tau_max)
+    else:
+        law = float(open_loop_torque)
+    res = events.simulate_events(
+        plant, params, x0, t_final, law, friction=friction if plant == "physical" else None,
+        points=points, method=options.integrator, rtol=options.rtol, atol=options.atol,
+        max_step=options.max_step,
+    )
+    if not res.ok:
+        raise GtsctlNumericalError(f"event-driven simulation stopped: {res.message}")
+    names = list(sys.output_labels)
+    plant_sys = sys.syslist[0]
+    y = np.zeros((len(names), res.t.size))
+    pvec = design_params.vector()
+    for i, (ti, xi, taui) in enumerate(zip(res.t, res.x.T, res.tau)):
+        yp = plant_sys._out(ti, xi, np.array([taui]))
+        row = dict(zip(plant_sys.output_labels, yp))
+        row["mode"] = res.mode[i]  # the event simulation's frozen mode, not a re-guess
+        row["tau"] = taui
+        if controller == "fl":
+            row.update(zip(("z1", "z2", "z3", "z4"), fl_transform(xi, pvec)))
+            row["fl_status"] = 1.0 if abs(taui) >= tau_max else 0.0
+        y[:, i] = [row[n] for n in names]
+    extra = {"segments": res.n_segments, "switch_count": res.switch_count, "events": len(res.events),
+             "event_rhs_evals": res.nfev}
+    return res.t, res.x, y, extra
+
+
 # ----------------------------------------------------------------------------------------
 # public entry point
 # ----------------------------------------------------------------------------------------
@@ -633,11 +675,15 @@ def simulate(
     T = np.linspace(0.0, t_final, int(points))
     monitor = _Monitor(solver)
     context = f"simulate(plant={plant!r}, controller={controller!r}, method={method!r})"
-    runner = _simulate_ivp if method == "ivp" else _simulate_sliding
-    try:
-        t, x, y, extra = runner(sys, T, r, x0, solver, monitor)
-    except _BudgetExceeded:
-        raise monitor.error(context) from None
+    if method == "events":
+        t, x, y, extra = _simulate_events(sys, plant, params, x0, r, t_final, points, poles, tau_max,
+                                          friction, design_params, controller, open_loop_torque, solver)
+    else:
+        runner = _simulate_ivp if method == "ivp" else _simulate_sliding
+        try:
+            t, x, y, extra = runner(sys, T, r, x0, solver, monitor)
+        except _BudgetExceeded:
+            raise monitor.error(context) from None
     if t.size != T.size:
         raise GtsctlNumericalError(f"{context}: the solver stopped at t = {t[-1] if t.size else 0:.6g} s "
                                    f"of {t_final:.6g} s")

@@ -1,0 +1,133 @@
+"""``gtsctl simulate``: run a plant open loop or closed by the FL law; summary, CSV, plot."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+from pathlib import Path
+
+from ..closed_loop import CONTROLLERS
+from ..errors import GtsctlInputError
+from ..plants import FRICTION_MODELS, PLANT_KINDS
+from ..simulate import METHODS, PAPER_REFERENCE, PAPER_T_FINAL, PAPER_X0, simulate
+from ._common import add_params_option, finite_float, float_vector, params_from_args, positive_float, \
+    positive_int, print_json
+
+EPILOG = """\
+examples:
+  gtsctl simulate --json
+      the paper's scenario (Figs. 5-6): smooth plant, FL, x0 = 2,0.5,10,1, r = 2, 10 s, poles -3
+  gtsctl simulate --plant hybrid4 --method events --csv fig7.csv --plot fig7.png
+      the same FL law on the four-rule model, exact switch count
+  gtsctl simulate --controller none --method sliding --plot fig4.png
+      open loop, no torque (Fig. 4); 'ivp' would chatter on sign(omega_m) and is stopped
+  gtsctl simulate --poles=-2+1j,-2-1j,-5,-5 --ref 1 --x0 0,0,0,0
+
+JSON keys: t_final, final_state, load_angle_final, steady_state_error, settling_time
+(2 % band, null if it never settles), max_abs_tau, mode_switches, and the scenario.
+Exit status: 0 ok, 2 bad input, 3 numerical failure (solver, chattering, singular law).
+"""
+
+
+def pole_list(text: str) -> list[complex]:
+    """argparse type: one pole (all four) or four comma-separated, possibly complex, poles."""
+    parts = [s.strip() for s in text.split(",")]
+    try:
+        poles = [complex(s.replace(" ", "")) for s in parts]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not 1 or 4 comma-separated (complex) numbers") from None
+    if len(poles) not in (1, 4):
+        raise argparse.ArgumentTypeError(f"{text!r}: give 1 pole (all four) or 4 poles, not {len(poles)}")
+    if not all(math.isfinite(p.real) and math.isfinite(p.imag) for p in poles):
+        raise argparse.ArgumentTypeError(f"{text!r}: poles must be finite")
+    return poles
+
+
+def _writable(path: str, option: str) -> Path:
+    """Fail before the run if ``path`` cannot be written (its folder must exist)."""
+    p = Path(path)
+    parent = p.parent if str(p.parent) else Path(".")
+    if p.is_dir() or not parent.is_dir() or not os.access(parent, os.W_OK):
+        raise GtsctlInputError(f"{option} {path!r}: cannot write there (folder missing, not writable, or a folder)")
+    return p
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "simulate",
+        help="simulate a plant open loop or under the FL controller",
+        description="Simulate the smooth, four-rule (hybrid4) or physical plant, closed by the "
+                    "feedback-linearizing law designed on the smooth model (eqs. 19-31), or open "
+                    "loop.  Defaults are the paper's Sec. 5 scenario.",
+        epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("--plant", choices=PLANT_KINDS, default="smooth", help="plant model (default smooth)")
+    p.add_argument("--controller", choices=CONTROLLERS, default="fl",
+                   help="fl: feedback linearization + pole placement; none: open loop (default fl)")
+    p.add_argument("--x0", type=float_vector(4), default=list(PAPER_X0), metavar="A,B,C,D",
+                   help="initial theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s] "
+                        "(default 2,0.5,10,1)")
+    p.add_argument("--ref", type=finite_float, default=PAPER_REFERENCE, metavar="R",
+                   help="reference load angle [rad] (default 2)")
+    p.add_argument("--t-final", type=positive_float, default=PAPER_T_FINAL, metavar="T",
+                   help="length of the run [s] (default 10)")
+    p.add_argument("--poles", type=pole_list, default=[-3.0], metavar="P",
+                   help="outer-loop poles: one value (all four) or four, e.g. --poles=-2+1j,-2-1j,-5,-5 "
+                        "(default -3)")
+    add_params_option(p)
+    p.add_argument("--points", type=positive_int, default=1001, metavar="N",
+                   help="number of output samples (default 1001)")
+    p.add_argument("--friction", choices=FRICTION_MODELS, default="viscous",
+                   help="motor friction of the physical plant (default viscous)")
+    p.add_argument("--tau-max", type=positive_float, default=math.inf, metavar="TMAX",
+                   help="torque limit of the FL law [N m] (default none)")
+    p.add_argument("--open-loop-torque", type=finite_float, default=0.0, metavar="TAU",
+                   help="constant motor torque with --controller none [N m] (default 0)")
+    p.add_argument("--method", choices=METHODS, default="ivp",
+                   help="ivp: input_output_response (default); sliding: Filippov sliding on "
+                        "omega_m = 0; events: event-driven (exact switches, hybrid4 impacts)")
+    p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    p.add_argument("--csv", metavar="FILE", default=None,
+                   help="write t, theta_l, omega_l, theta_m, omega_m, tau, mode")
+    p.add_argument("--plot", metavar="FILE.png", default=None, help="save a plot")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    csv_path = _writable(args.csv, "--csv") if args.csv else None
+    plot_path = _writable(args.plot, "--plot") if args.plot else None
+    params = params_from_args(args)
+    poles = args.poles[0] if len(args.poles) == 1 else args.poles
+    res = simulate(
+        plant=args.plant, controller=args.controller, x0=args.x0, r=args.ref, t_final=args.t_final,
+        poles=poles, params=params, points=args.points, friction=args.friction, tau_max=args.tau_max,
+        open_loop_torque=args.open_loop_torque, method=args.method,
+    )
+    if csv_path is not None:
+        res.to_csv(csv_path)
+    if plot_path is not None:
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=(7, 7))
+        axes = fig.subplots(3, 1, sharex=True, height_ratios=[3, 2, 1])
+        res.plot(ax=axes)
+        fig.tight_layout()
+        try:
+            fig.savefig(plot_path)
+        except OSError as exc:
+            raise GtsctlInputError(f"--plot {str(plot_path)!r}: {exc.strerror}") from None
+    summary = res.summary()
+    if args.json:
+        print_json(summary)
+        return 0
+    ts = summary["settling_time"]
+    print(repr(res))
+    print(f"load angle at t_final   {summary['load_angle_final']:.10g} rad (r = {res.r:g})")
+    print(f"steady-state error      {summary['steady_state_error']:.3e} rad")
+    print(f"settling time (2 %)     {'never settles' if ts is None else f'{ts:.4g} s'}")
+    print(f"max |tau|               {summary['max_abs_tau']:.4g} N m")
+    print(f"mode switches           {summary['mode_switches']} (counted on {summary['mode_switches_counted_on']})")
+    print("final state             " + ", ".join(f"{v:.6g}" for v in summary["final_state"]))
+    return 0

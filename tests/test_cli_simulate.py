@@ -1,0 +1,93 @@
+"""Tests of ``gtsctl simulate`` through ``main([...])``."""
+
+import json
+
+import numpy as np
+import pytest
+
+from gtsctl.cli import main
+
+
+def _json(capsys):
+    out = capsys.readouterr().out
+    return json.loads(out)
+
+
+def test_defaults_are_the_paper_scenario(capsys):
+    assert main(["simulate", "--json"]) == 0
+    s = _json(capsys)
+    assert s["plant"] == "smooth" and s["controller"] == "fl"
+    assert s["x0"] == [2.0, 0.5, 10.0, 1.0] and s["reference"] == 2.0 and s["t_final"] == 10.0
+    assert s["poles"] == [[-3.0, 0.0]] * 4
+    # linear-chain residual at 10 s ~ 1.5e-10 rad (test_simulate); tolerance 1e-8
+    assert abs(s["steady_state_error"]) < 1e-8
+    for key in ("final_state", "load_angle_final", "settling_time", "max_abs_tau", "mode_switches"):
+        assert key in s
+    assert len(s["final_state"]) == 4
+
+
+def test_text_output_and_files(tmp_path, capsys):
+    csv_path, png = tmp_path / "run.csv", tmp_path / "run.png"
+    assert main(["simulate", "--points", "201", "--t-final", "4", "--csv", str(csv_path), "--plot", str(png)]) == 0
+    out = capsys.readouterr().out
+    assert "settling time" in out and "max |tau|" in out
+    data = np.loadtxt(csv_path, delimiter=",", skiprows=1)
+    assert data.shape == (201, 7) and np.all(np.isfinite(data))
+    assert csv_path.read_text().splitlines()[0] == "t,theta_l,omega_l,theta_m,omega_m,tau,mode"
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_complex_poles_and_params_file(tmp_path, capsys):
+    toml = tmp_path / "g.toml"
+    toml.write_text("J_l = 0.6\n")
+    assert main(["simulate", "--poles=-2+1j,-2-1j,-5,-5", "--ref", "1", "--x0", "0,0,0,0", "--t-final", "6",
+                 "--points", "301", "--params", str(toml), "--json"]) == 0
+    s = _json(capsys)
+    assert s["poles"][0] == [-2.0, 1.0]
+    assert abs(s["steady_state_error"]) < 1e-4  # chain poles at -2, -5: e^-12 * poly at 6 s
+
+
+def test_open_loop_chattering_is_exit_3_and_sliding_works(capsys):
+    assert main(["simulate", "--controller", "none", "--t-final", "1"]) == 3
+    err = capsys.readouterr().err
+    assert "chattering" in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+    assert main(["simulate", "--controller", "none", "--method", "sliding", "--t-final", "1", "--json"]) == 0
+    s = _json(capsys)
+    assert s["max_abs_tau"] == 0.0 and s["solver"]["sliding_time"] > 0.9
+
+
+def test_events_method_counts_switches_exactly(capsys):
+    assert main(["simulate", "--plant", "hybrid4", "--method", "events", "--json", "--t-final", "3"]) == 0
+    s = _json(capsys)
+    assert s["mode_switches_counted_on"] == "events" and s["mode_switches"] >= 1
+
+
+@pytest.mark.parametrize("argv, word", [
+    (["--x0", "1,2,3"], "--x0"),
+    (["--x0", "1,2,3,nan"], "--x0"),
+    (["--t-final", "-1"], "--t-final"),
+    (["--t-final", "0"], "--t-final"),
+    (["--ref", "inf"], "--ref"),
+    (["--plant", "rigid"], "--plant"),
+    (["--controller", "pid"], "--controller"),
+    (["--points", "1"], "--points"),
+    (["--poles", "-1,-2"], "--poles"),
+    (["--poles=-2+1j,-2,-3,-4"], "conjugate"),
+    (["--tau-max", "-5"], "--tau-max"),
+    (["--friction", "coulomb"], "--friction"),
+    (["--plant", "smooth", "--friction", "stribeck"], "friction"),
+    (["--csv", "/nonexistent_dir/x.csv"], "--csv"),
+    (["--plot", "/nonexistent_dir/x.png"], "--plot"),
+    (["--params", "/nonexistent_dir/p.toml"], "p.toml"),
+])
+def test_bad_input_is_one_line_exit_2(argv, word, capsys):
+    assert main(["simulate", *argv]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert word in err
+
+
+def test_help_has_an_example(capsys):
+    assert main(["simulate", "--help"]) == 0
+    out = capsys.readouterr().out
+    assert "example" in out and "gtsctl simulate" in out
