@@ -370,8 +370,9 @@ class LinearModel:
 
     @property
     def eigenvalues(self) -> np.ndarray:
-        """Eigenvalues of A [1/s], sorted by real then imaginary part."""
-        ev = np.linalg.eigvals(np.asarray(self.sys.A, dtype=float))
+        """Eigenvalues of A [1/s], sorted by real then imaginary part (parts below 1e-12 ||A|| -> 0)."""
+        A = np.asarray(self.sys.A, dtype=float)
+        ev = _snap(np.linalg.eigvals(A), 1e-12 * max(np.linalg.norm(A, 2), 1.0))
         return ev[np.lexsort((ev.imag, ev.real))]
 
     def transfer(self) -> TauToThetaL:
