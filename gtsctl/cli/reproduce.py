@@ -1,0 +1,61 @@
+"""``gtsctl reproduce``: run analysis/reproduce_paper.py (Figs. 4-7, metrics, claims)."""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import sys
+from pathlib import Path
+
+from ..errors import GtsctlInputError
+
+EPILOG = """\
+examples:
+  gtsctl reproduce --out paper_figs
+      Figs. 4-7 as PNG, metrics.csv / metrics.md, claims_vs_measured.md (about a minute)
+  gtsctl reproduce --out /tmp/quick --quick
+      fewer samples, without the two slow comparison runs
+"""
+
+SCRIPT = Path(__file__).resolve().parents[2] / "analysis" / "reproduce_paper.py"
+"""The study lives in the repository's analysis/ folder (a script, not part of the package)."""
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "reproduce",
+        help="reproduce the paper's Figs. 4-7, a metrics table and its claims vs measured",
+        description="Regenerate Figs. 4-7 of the paper, a metrics table (smooth vs hybrid4 vs physical "
+                    "under the same FL law) and claims_vs_measured.md in a folder.",
+        epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("--out", required=True, metavar="DIR", help="output folder (created if missing)")
+    p.add_argument("--quick", action="store_true", help="fewer samples, skip the slow comparison runs")
+    p.set_defaults(func=run)
+
+
+def _load_study():
+    if not SCRIPT.is_file():
+        raise GtsctlInputError(f"the study script {str(SCRIPT)!r} is not there: gtsctl reproduce needs a "
+                               f"source checkout (analysis/ is not installed with the package)")
+    spec = importlib.util.spec_from_file_location("gtsctl_reproduce_paper", SCRIPT)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # dataclasses look their module up there
+    spec.loader.exec_module(module)
+    return module
+
+
+def run(args: argparse.Namespace) -> int:
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise GtsctlInputError(f"--out {args.out!r} exists and is not a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise GtsctlInputError(f"--out {args.out!r}: cannot create the folder ({exc.strerror})") from None
+    rep = _load_study().reproduce(out, quick=args.quick)
+    print(repr(rep))
+    for path in list(rep.figures.values()) + list(rep.files.values()):
+        print(path)
+    return 0
