@@ -31,8 +31,8 @@ import numpy as np
 
 from .errors import GtsctlInputError, GtsctlNumericalError
 
-__all__ = ["OuterLoopDesign", "design_outer_loop", "normalize_poles", "chain_matrices", "PAPER_POLES",
-           "CHECK_TOL"]
+__all__ = ["OuterLoopDesign", "design_outer_loop", "normalize_poles", "chain_matrices", "charpoly_residual",
+           "format_pole", "format_charpoly", "PAPER_POLES", "CHECK_TOL"]
 
 PAPER_POLES = (-3.0, -3.0, -3.0, -3.0)
 """Eq. 31: all four closed-loop poles at -3 [1/s]."""
@@ -106,7 +106,7 @@ def normalize_poles(poles: complex | Iterable[complex]) -> np.ndarray:
             f"poles = {_fmt_list(arr)}: give 1 value (all four poles) or 4 values, not {arr.size}")
     for p in arr:
         if not np.isfinite(p):
-            raise GtsctlInputError(f"pole {_fmt_pole(p)} is not finite")
+            raise GtsctlInputError(f"pole {format_pole(p)} is not finite")
     arr = arr.copy()
     # every complex pole needs its conjugate, with matching multiplicity; make pairs exact
     unmatched = [i for i in range(ORDER) if arr[i].imag != 0.0]
@@ -117,18 +117,18 @@ def normalize_poles(poles: complex | Iterable[complex]) -> np.ndarray:
         partner = [j for j in unmatched if abs(arr[j] - np.conj(p)) <= tol]
         if not partner:
             raise GtsctlInputError(
-                f"complex pole {_fmt_pole(p)} has no conjugate {_fmt_pole(np.conj(p))} among the poles "
+                f"complex pole {format_pole(p)} has no conjugate {format_pole(np.conj(p))} among the poles "
                 f"{_fmt_list(arr)}")
         unmatched.remove(partner[0])
         arr[partner[0]] = np.conj(p)
     unstable = [p for p in arr if p.real >= 0.0]
     if unstable:
-        warnings.warn(f"pole{'s' if len(unstable) > 1 else ''} {', '.join(_fmt_pole(p) for p in unstable)} "
+        warnings.warn(f"pole{'s' if len(unstable) > 1 else ''} {', '.join(format_pole(p) for p in unstable)} "
                       f"with Re >= 0: the closed loop is not asymptotically stable", stacklevel=2)
     return arr
 
 
-def _fmt_pole(p: complex) -> str:
+def format_pole(p: complex) -> str:
     """A pole as text: ``-3`` or ``-2+1j``."""
     p = complex(p)
     if p.imag == 0.0:
@@ -137,7 +137,7 @@ def _fmt_pole(p: complex) -> str:
 
 
 def _fmt_list(arr) -> str:
-    return "[" + ", ".join(_fmt_pole(p) for p in arr) + "]"
+    return "[" + ", ".join(format_pole(p) for p in arr) + "]"
 
 
 def format_charpoly(coeffs, var: str = "s") -> str:

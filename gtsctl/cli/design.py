@@ -1,0 +1,65 @@
+"""``gtsctl design``: outer-loop gains k and M for four closed-loop poles (eqs. 29-31)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import warnings
+
+from ..design import CHECK_TOL, PAPER_POLES, design_outer_loop, format_pole
+from ._common import print_json
+
+EPILOG = """\
+examples:
+  gtsctl design --poles -3                      the paper's design (eq. 31): all four at -3
+  gtsctl design --poles=-2+1j,-2-1j,-5,-5 --json
+A list that starts with '-' needs '=' (argparse reads "--poles -2,-5,..." as an option).
+"""
+
+
+def pole_list(text: str) -> list[complex]:
+    """argparse type: one pole or comma-separated poles, real or complex (``-2+1j``)."""
+    parts = [s.strip().replace(" ", "") for s in text.split(",")]
+    poles = []
+    for s in parts:
+        try:
+            poles.append(complex(s))
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"{s!r} is not a number (poles look like -3, -2.5 or -2+1j)") from None
+    return poles
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "design",
+        help="outer-loop gains k, M for given closed-loop poles",
+        description="Gains k and forward gain M of the outer loop v = -k z + M r (eqs. 29-31) that put "
+                    "the poles of the linearized chain (eq. 28) at the given poles, checked through the closed-loop "
+                    "characteristic polynomial det(sI - A + b k).",
+        epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("--poles", type=pole_list, default=list(PAPER_POLES), metavar="P[,P,P,P]",
+                   help="one pole (all four) or four comma-separated poles, complex ones in conjugate "
+                        "pairs, e.g. --poles=-2+1j,-2-1j,-5,-5 (default: -3, eq. 31)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        d = design_outer_loop(args.poles)
+    for w in caught:
+        print(f"gtsctl design: warning: {str(w.message).splitlines()[0]}", file=sys.stderr)
+    if args.json:
+        print_json(d.to_dict())
+        return 0
+    print(f"poles    : {', '.join(format_pole(p) for p in d.poles)}")
+    print(f"k        : [{', '.join(f'{v:.10g}' for v in d.k)}]   (v = -k z + M r, eq. 29)")
+    print(f"M        : {d.M:.10g}   (unit dc gain r -> theta_l, eq. 30)")
+    print(f"charpoly : {d.charpoly_text()}")
+    print(f"check    : max |det(sI - A + b k) - prod(s - p_i)| / |prod(s - p_i)| = "
+          f"{d.check_residual:.1e} <= {CHECK_TOL:.0e}  ok")
+    return 0
