@@ -66,6 +66,8 @@ PAPER_T_FINAL = 10.0
 METHODS = ("ivp", "sliding", "events")
 SETTLING_BAND = 0.02
 """Settling band: 2 % (see :func:`settling_time`)."""
+SETTLING_MIN_DWELL = 0.1
+"""Fraction of the run a response must stay in the band to count as settled."""
 CSV_COLUMNS = ("t", "theta_l", "omega_l", "theta_m", "omega_m", "tau", "mode")
 CHATTER_MIN_FLIPS = 2000
 CHATTER_FRACTION = 0.2
@@ -124,8 +126,10 @@ def settling_time(t: np.ndarray, y: np.ndarray, r: float, band: float = SETTLING
     The band is ``band`` times the step from y(0) to r.  When the initial state moves y
     farther from r than that -- as in the paper's scenario, where theta_l(0) = r and the
     step is zero -- the scale is the largest deviation ``max |y - r|`` instead.  (For a
-    step response from rest both are the same number.)  Judged on the samples; a
-    response that is outside the band at the last sample has not settled.
+    step response from rest both are the same number.)  Judged on the samples.  A
+    response counts as settled only if it then stays in the band for at least
+    ``SETTLING_MIN_DWELL`` (10 %) of the run: an oscillation that happens to pass r near
+    the last sample has not settled.
 
     Parameters
     ----------
@@ -146,7 +150,10 @@ def settling_time(t: np.ndarray, y: np.ndarray, r: float, band: float = SETTLING
     last = int(outside[-1])
     if last == len(t) - 1:
         return None
-    return float(t[last + 1])
+    ts = float(t[last + 1])
+    if t[-1] - ts < SETTLING_MIN_DWELL * (t[-1] - t[0]):
+        return None
+    return ts
 
 
 @dataclasses.dataclass(frozen=True)

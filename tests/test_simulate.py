@@ -31,6 +31,11 @@ def test_settling_time_first_order_step():
 def test_settling_time_none_and_zero_step():
     t = np.linspace(0, 10, 1001)
     assert settling_time(t, np.sin(t), 0.0) is None  # still outside the band at t = 10
+    # a decaying oscillation that passes r at the last sample (sin(pi k) = 0) has not settled
+    tt = np.linspace(0, 10 * np.pi, 1001)
+    assert settling_time(tt, 2.0 + np.exp(-0.05 * tt) * np.sin(tt), 2.0) is None
+    # in the band for the last 10 % of the run or more: settled (y = 1 - e^{-t}, ln 50 = 3.9 s)
+    assert settling_time(t, 1 - np.exp(-t), 1.0) is not None
     assert settling_time(t, np.full(t.size, 2.0), 2.0) == 0.0  # already at rest on r
     # zero step (y(0) = r): the scale is the largest deviation, here 1 at t = 1
     y = 2.0 + t * np.exp(1 - t)  # peak deviation 1 at t = 1, decays after
