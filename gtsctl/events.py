@@ -26,6 +26,11 @@ returns the partial result flagged with ``status='chattering'``.
 
 Outputs are interpolated from the segments' dense output onto the requested grid, so
 the events, the switch count and the solution do not depend on the grid.
+
+Notes
+-----
+A hybrid4 state that starts on a flank gets the plastic-impact reset at t = 0 (not
+recorded as an event); one that starts beyond a flank is rejected.
 """
 
 from __future__ import annotations
@@ -597,7 +602,8 @@ def simulate_events(
     t_eval : sequence of float, optional
         Output times [s], sorted, within [0, t_final].  They do not affect the solver.
     method, rtol, atol, max_step
-        Passed to :func:`scipy.integrate.solve_ivp` for every segment.
+        Passed to :func:`scipy.integrate.solve_ivp` for every segment (DOP853: its
+        7th-order dense output makes the event location accurate).
     sliding : {'stick', 'cross'}
         At omega_m = 0 without stiction: 'stick' holds the motor in a stuck mode while
         Filippov sliding lasts (both one-sided fields point into the surface); 'cross'
@@ -610,6 +616,9 @@ def simulate_events(
     on_chatter : {'raise', 'stop'}
         On exceeding the event rate: raise GtsctlNumericalError, or return the result so
         far with ``status='chattering'``.
+    refine : bool
+        Correct each event time by one Newton step on the guard, integrating from the
+        last accepted step instead of trusting the interpolant (see ``docs/events.md``).
 
     Returns
     -------
