@@ -277,8 +277,8 @@ def _claims(runs, rows, chain_err, tau_jump, tau_at_zero, p):
     c.append(dict(
         claim="The oscillating behaviour is eliminated (Fig. 5 vs Fig. 4)",
         source="Sec. 5, text after Fig. 5",
-        measured=(f"open loop (tau = 0): {ol['load_extrema']} extrema of theta_l in 10 s, inside the 2 % band only "
-                  f"from {_fmt(ol['settling_time_s'])} s; smooth FL: {sm['load_extrema']} extremum/extrema "
+        measured=(f"open loop (tau = 0): {ol['load_extrema']} extrema of theta_l in 10 s, 2 % settling: "
+                  f"{_fmt(ol['settling_time_s'])}; smooth FL: {sm['load_extrema']} extremum/extrema "
                   f"(one overshoot caused by omega_l(0) = 0.5), settles in {_fmt(sm['settling_time_s'])} s"),
         verdict="HOLDS",
         note="Four real poles at -3 give a non-oscillatory chain; the single extremum is the initial velocity being braked.",
@@ -299,7 +299,7 @@ def _claims(runs, rows, chain_err, tau_jump, tau_at_zero, p):
         claim="With the proposed model, position tracking is performed in the lowest time and with the minimum switching",
         source="Abstract; Conclusion",
         measured=(f"settling time [s]: smooth {_fmt(sm['settling_time_s'])}, hybrid4 {_fmt(h4['settling_time_s'])}, "
-                  f"physical {_fmt(pv['settling_time_s'])}; mode switches (exact): smooth {sm['mode_switches']}, "
+                  f"physical {_fmt(pv['settling_time_s'])}; mode switches (smooth on the output grid, the others exact): smooth {sm['mode_switches']}, "
                   f"hybrid4 {h4['mode_switches']}, physical {pv['mode_switches']}; fastest: {fast['run']}, fewest "
                   f"switches: {fewest['run']}"),
         verdict=("HOLDS as measured" if fast is sm and fewest is sm else "PARTLY" if (fast is sm or fewest is sm)
