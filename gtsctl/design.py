@@ -193,6 +193,38 @@ class OuterLoopDesign:
         return ct.ss(A - b @ self.k[None, :], b * self.M, c, 0.0, inputs="r", outputs="z1",
                      states=[f"z{i + 1}" for i in range(ORDER)], name="outer_loop_chain")
 
+    def plot(self, ax=None, t_final: float | None = None):
+        """Unit-step response r -> z1 of the closed chain (python-control ``step_response``).
+
+        Parameters
+        ----------
+        ax : matplotlib Axes, optional
+            Where to draw (a new figure if None).
+        t_final : float, optional
+            End time [s]; default 10 / min |Re p_i| (about 10 time constants of the slowest
+            pole), or 10 s if a pole has Re >= 0.
+
+        Returns
+        -------
+        matplotlib Axes
+        """
+        import control as ct
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots()
+        if t_final is None:
+            slowest = float(np.min(-self.poles.real))
+            t_final = 10.0 / slowest if slowest > 0.0 else 10.0
+        resp = ct.step_response(self.closed_loop(), T=np.linspace(0.0, t_final, 500))
+        ax.plot(resp.time, np.ravel(resp.outputs), label="z1 = theta_l (linear chain)")
+        ax.axhline(1.0, color="0.6", lw=0.8, ls="--")
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("z1 / r [-]")
+        ax.set_title(f"outer loop, poles {_fmt_list(self.poles)}")
+        ax.legend(loc="lower right")
+        return ax
+
     def charpoly_text(self) -> str:
         """The characteristic polynomial as text, e.g. ``s^4 + 12 s^3 + 54 s^2 + 108 s + 81``."""
         return format_charpoly(self.charpoly)

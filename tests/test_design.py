@@ -285,3 +285,16 @@ def test_canary_acker_returns_1d():
     K = ct.acker(A, b, list(PAPER_POLES))
     assert np.ndim(K) == 1
     np.testing.assert_allclose(K, [81.0, 108.0, 54.0, 12.0], rtol=1e-12)
+
+
+def test_plot_step_response():
+    """The plotted step response settles at the unit dc gain (eq. 30)."""
+    import matplotlib.pyplot as plt
+
+    ax = design_outer_loop(-3).plot()
+    (line,) = [ln for ln in ax.get_lines() if ln.get_label().startswith("z1")]
+    t, y = line.get_data()
+    assert t[-1] == pytest.approx(10 / 3)  # 10 time constants of the pole at -3
+    # (s+3)^4 step response at t = 10/3: 1 - e^-10 (1 + 10 + 50 + 166.7) = 1 - 0.0103
+    assert y[-1] == pytest.approx(1 - math.exp(-10) * (1 + 10 + 50 + 1000 / 6), abs=1e-6)
+    plt.close(ax.figure)
