@@ -16,7 +16,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from gtsctl.backlash import smooth_dead_zone_d1, smooth_dead_zone_d2
-from gtsctl.dynamics import smooth_inertia, smooth_rhs
+from gtsctl.dynamics import smooth_rhs
 from gtsctl.fl import FL_OK, FL_SATURATED, FL_SINGULAR, fl_alpha_beta, fl_torque, fl_transform, smooth_fl_terms
 from gtsctl.params import TABLE1
 
