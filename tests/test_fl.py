@@ -73,7 +73,7 @@ def test_fourth_derivative_of_load_angle_equals_v(rho, rng):
             continue  # the stencil would cross a friction switch (|x4| = v_sw or x4 = 0)
         acc, jerk, snap = _derivatives_fd(x, tau, p, h)
         z1, z2, z3, z4 = fl_transform(x, p)
-        # tolerance 1e-6 relative: measured <= 1.3e-8 (truncation ~ (h rate)^4, roundoff
+        # tolerance 1e-6 relative: measured <= 4e-9 (truncation ~ (h rate)^4, roundoff
         # ~ 1e-19 |acc| / h^2 in longdouble); a wrong term in the law gives errors O(1)
         assert float(snap) == pytest.approx(v, rel=1e-6, abs=1e-6)
         assert float(jerk) == pytest.approx(z4, rel=1e-6, abs=1e-6)
