@@ -1,0 +1,463 @@
+"""Harmonic balance: predicted limit cycles of a linear loop closed by one nonlinearity.
+
+The loop is ``x = -G(s) u``, ``u = F(x)``.  With ``x = B + A sin(omega t)`` and the
+(dual-input) describing function ``N_A(A, B)`` and mean output ``M_0(A, B)`` of ``F``,
+a limit cycle satisfies
+
+* first harmonic:  ``1 + G(j omega) N_A(A, B) = 0``        (two real equations);
+* dc balance:      ``M_0(A, B) = m*`` if G has a pole at s = 0 (an integrator forces
+  the mean output to balance the steady load ``m*``), else ``B + G(0) M_0(A, B) = 0``.
+
+The dc equation gives ``B(A)``; the first harmonic is then solved for ``(A, omega)``
+with a Newton-type root finder in ``(ln A, ln omega)`` (so A > 0 and omega > 0 by
+construction), started from every crossing of the Nyquist curve ``G(j omega)`` with
+the locus ``-1/N_A(A, B(A))``.  A root is reported only if the solver converged, the
+residual ``|1 + G N_A|`` is below ``tol`` and ``A`` lies inside the amplitude range
+scanned; the residuals are part of the result.  This avoids what
+:func:`control.describing_function_response` does: it reports the minimum of
+``|1 + G N|^2`` found by ``scipy.optimize.minimize`` even where that minimum is not a
+root, or lies at a negative amplitude (see ``tests/test_harmonic_balance.py``).
+
+Stability (Loeb criterion): write ``1 + G(j omega) N(A) = X(A, omega) + j Y(A, omega)``.
+A perturbation ``dA`` of a cycle gives the growth rate ``sigma = Im(P_A / P_omega) dA``,
+so the cycle is stable iff
+
+    dX/dA dY/domega - dX/domega dY/dA > 0,
+
+evaluated along the dc balance ``B = B(A)`` (the slow dynamics of the bias are not
+examined).
+
+:func:`predict_pid_loop` applies this to :class:`gtsctl.pid_loop.PIDLoop`.  With a
+nonlinear motor friction (Stribeck, two-line) the loop has a second nonlinearity,
+on the motor speed; its (real) describing function ``N_f(A_w)`` acts as an equivalent
+viscous damping ``c_eq``, and the unknowns become ``(A, omega, c_eq)`` with the third
+equation ``c_eq = N_f(|T_w(j omega)| N_A A)`` (``T_w``: mesh torque -> motor speed).
+
+References
+----------
+.. [1] A. Gelb and W. E. Vander Velde, *Multiple-Input Describing Functions and
+   Nonlinear System Design*, McGraw-Hill, 1968, ch. 2 and 6 (harmonic balance, the
+   limit-cycle stability criterion, dual-input describing functions).
+.. [2] J. M. Loeb, "Advances in nonlinear servo theory", in *Frequency Response*,
+   R. Oldenburger (ed.), Macmillan, 1956.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Callable, Sequence
+
+import numpy as np
+import scipy.optimize
+
+from .errors import GtsctlInputError, GtsctlNumericalError
+
+__all__ = [
+    "PredictedCycle",
+    "HarmonicBalanceResult",
+    "harmonic_balance",
+    "loeb_determinant",
+    "predict_pid_loop",
+]
+
+
+@dataclasses.dataclass(frozen=True)
+class PredictedCycle:
+    """One predicted limit cycle ``x = B + A sin(omega t)``.
+
+    Attributes
+    ----------
+    amplitude : float
+        A [input unit of the nonlinearity, rad for the mesh angle q].
+    omega : float
+        Angular frequency [rad/s].
+    bias : float
+        B, the mean of x [same unit as A].
+    stable : bool
+        Loeb criterion (:func:`loeb_determinant` > 0).
+    residual : float
+        ``|1 + G(j omega) N_A(A, B)|`` at the solution [-].
+    dc_residual : float
+        Residual of the dc balance [output unit of the nonlinearity, N m for the mesh].
+    loeb : float
+        The Loeb determinant ``X_A Y_omega - X_omega Y_A`` [s/(rad unit)].
+    N : complex
+        ``N_A(A, B)`` at the solution.
+    extra : dict
+        Model-specific values (e.g. the equivalent friction ``c_eq``, motor-speed amplitude).
+    """
+
+    amplitude: float
+    omega: float
+    bias: float
+    stable: bool
+    residual: float
+    dc_residual: float
+    loeb: float
+    N: complex
+    extra: dict = dataclasses.field(default_factory=dict)
+
+    @property
+    def period(self) -> float:
+        """2 pi / omega [s]."""
+        return 2.0 * math.pi / self.omega
+
+    def to_dict(self) -> dict:
+        """The JSON form used by ``gtsctl limit-cycle``."""
+        d = {"omega": self.omega, "amplitude": self.amplitude, "bias": self.bias, "stable": bool(self.stable),
+             "residual": self.residual, "dc_residual": self.dc_residual}
+        d.update({k: float(v) for k, v in self.extra.items()})
+        return d
+
+
+@dataclasses.dataclass
+class HarmonicBalanceResult:
+    """Result of :func:`harmonic_balance`: the predicted cycles and what is needed to plot them.
+
+    Attributes
+    ----------
+    cycles : list of PredictedCycle
+        Accepted solutions, by increasing amplitude.
+    rejected : list of tuple
+        ``(A, omega, residual, reason)`` of candidate crossings the solver did not
+        confirm (kept for diagnosis).
+    G : callable
+        ``s -> G(s)``.
+    N : callable
+        ``A -> N_A(A, B(A))`` along the dc balance.
+    amplitudes, omegas : ndarray
+        The scan grids.
+    """
+
+    cycles: list
+    rejected: list
+    G: Callable
+    N: Callable
+    amplitudes: np.ndarray
+    omegas: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.cycles)
+
+    def __iter__(self):
+        return iter(self.cycles)
+
+    def __repr__(self) -> str:
+        if not self.cycles:
+            return f"HarmonicBalanceResult(no limit cycle; {len(self.rejected)} candidate(s) rejected)"
+        rows = [f"  A={c.amplitude:.6g} omega={c.omega:.6g} B={c.bias:.4g} "
+                f"{'stable' if c.stable else 'unstable'} |1+GN|={c.residual:.1e}" for c in self.cycles]
+        return "HarmonicBalanceResult(\n" + "\n".join(rows) + f"\n  {len(self.rejected)} candidate(s) rejected)"
+
+    def plot(self, ax=None, simulated: tuple[float, float] | None = None, omega_range=None):
+        """Nyquist curve of G with the ``-1/N(A)`` locus and the cycles.
+
+        Parameters
+        ----------
+        ax : matplotlib Axes, optional
+        simulated : (amplitude, omega), optional
+            A simulated cycle: marks ``G(j omega_sim)`` and ``-1/N(A_sim)``.
+        omega_range : (float, float), optional
+            Frequencies of the Nyquist curve [rad/s] (default: around the cycles).
+        """
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots(figsize=(6, 5))
+        ref = [c.omega for c in self.cycles] + ([simulated[1]] if simulated else [])
+        if omega_range is None:
+            omega_range = (min(ref) / 5, max(ref) * 5) if ref else (self.omegas[0], self.omegas[-1])
+        w = np.geomspace(*omega_range, 800)
+        g = np.array([self.G(1j * wi) for wi in w])
+        ax.plot(g.real, g.imag, label="G(jω)")
+        locus = []
+        for a in self.amplitudes:
+            n = self.N(a)
+            if n != 0 and np.isfinite(n):
+                locus.append(-1.0 / n)
+        locus = np.array(locus)
+        ax.plot(locus.real, locus.imag, "--", label="−1/N(A)")
+        for c in self.cycles:
+            p = self.G(1j * c.omega)
+            ax.plot(p.real, p.imag, "o" if c.stable else "s", mfc="none" if not c.stable else None,
+                    label=f"HB: A={c.amplitude:.3g}, ω={c.omega:.3g} ({'stable' if c.stable else 'unstable'})")
+        if simulated is not None:
+            a_s, w_s = simulated
+            p = self.G(1j * w_s)
+            n = self.N(a_s)
+            ax.plot(p.real, p.imag, "x", ms=9, label=f"sim: G(jω), ω={w_s:.3g}")
+            if n != 0:
+                ax.plot((-1 / n).real, (-1 / n).imag, "+", ms=11, label=f"sim: −1/N(A), A={a_s:.3g}")
+        pts = np.concatenate([g, locus]) if locus.size else g
+        if ref:
+            centre = [self.G(1j * r) for r in ref]
+            scale = 4 * max(abs(c) for c in centre)
+            ax.set_xlim(-scale, scale * 0.5)
+            ax.set_ylim(-scale, scale)
+        elif pts.size:
+            pass
+        ax.axhline(0, color="0.7", lw=0.5)
+        ax.axvline(0, color="0.7", lw=0.5)
+        ax.set_xlabel("Re")
+        ax.set_ylabel("Im")
+        ax.legend(fontsize=7)
+        ax.set_title("Nyquist of G and −1/N(A)")
+        return ax
+
+
+# --------------------------------------------------------------------------------------
+# generic solver
+# --------------------------------------------------------------------------------------
+def _as_callable(G) -> Callable[[complex], complex]:
+    if callable(G):
+        return lambda s: complex(np.squeeze(G(s)))
+    raise GtsctlInputError(f"G = {G!r} must be an LTI system or a callable s -> G(s)")
+
+
+def _has_integrator(G) -> bool:
+    poles = getattr(G, "poles", None)
+    if poles is None:
+        return False
+    p = np.asarray(poles())
+    scale = max(1.0, float(np.max(np.abs(p)))) if p.size else 1.0
+    return bool(np.any(np.abs(p) <= 1e-9 * scale))
+
+
+def _segment_crossings(a: np.ndarray, b: np.ndarray):
+    """(i, s, j, t) for every crossing of segment a[i]..a[i+1] with b[j]..b[j+1] (finite points only)."""
+    out = []
+    for i in range(len(a) - 1):
+        p, r = a[i], a[i + 1] - a[i]
+        if not (np.isfinite(p) and np.isfinite(r)):
+            continue
+        qs, ss = b[:-1], b[1:] - b[:-1]
+        cross = r.real * ss.imag - r.imag * ss.real
+        d = qs - p
+        with np.errstate(divide="ignore", invalid="ignore"):
+            s = (d.real * ss.imag - d.imag * ss.real) / cross
+            t = (d.real * r.imag - d.imag * r.real) / cross
+        ok = np.isfinite(s) & np.isfinite(t) & (np.abs(cross) > 0) & (s >= 0) & (s <= 1) & (t >= 0) & (t <= 1)
+        for j in np.nonzero(ok)[0]:
+            out.append((i, float(s[j]), int(j), float(t[j])))
+    return out
+
+
+def loeb_determinant(P: Callable[[float, float], complex], A: float, omega: float, rel_step: float = 1e-6) -> float:
+    """``X_A Y_omega - X_omega Y_A`` of ``P(A, omega) = X + jY`` by central differences.
+
+    Positive: the cycle is stable (Loeb criterion).  The sign is the same in any
+    increasing reparametrization of A and omega (e.g. logarithms).
+    """
+    hA, hw = rel_step * A, rel_step * omega
+    PA = (P(A + hA, omega) - P(A - hA, omega)) / (2 * hA)
+    Pw = (P(A, omega + hw) - P(A, omega - hw)) / (2 * hw)
+    return float(PA.real * Pw.imag - Pw.real * PA.imag)
+
+
+def harmonic_balance(
+    G,
+    F,
+    amplitudes: Sequence[float],
+    omegas: Sequence[float] | None = None,
+    mean_target: float = 0.0,
+    integrator: bool | None = None,
+    tol: float = 1e-8,
+) -> HarmonicBalanceResult:
+    """Limit cycles of ``x = -G(s) F(x)`` by harmonic balance (see the module notes).
+
+    Parameters
+    ----------
+    G : LTI system or callable
+        Linear part; called as ``G(s)`` for complex ``s``.
+    F : DescribingFunctionNonlinearity
+        The nonlinearity.  If it has ``dual_input(A, B) -> (N_A, M_0)`` and
+        ``bias_for_mean(A, target)`` (e.g. :class:`gtsctl.describing.AsymmetricDeadZoneDF`)
+        the bias is solved from the dc balance; otherwise ``B = 0`` and
+        ``F.describing_function(A)`` is used (a centred, odd nonlinearity).
+    amplitudes : sequence of float
+        Amplitude grid to scan (> 0, increasing); a root outside its range is rejected.
+    omegas : sequence of float, optional
+        Frequency grid of the Nyquist scan [rad/s] (default ``logspace(-3, 3, 2000)``).
+    mean_target : float
+        Mean output required by the dc balance when G has an integrator (the steady load).
+    integrator : bool, optional
+        Whether G has a pole at s = 0 (default: detected from ``G.poles()``).
+    tol : float
+        Largest accepted ``|1 + G(j omega) N_A|``.
+
+    Returns
+    -------
+    HarmonicBalanceResult
+    """
+    amps = np.asarray(amplitudes, dtype=float)
+    if amps.ndim != 1 or amps.size < 2 or not np.all(np.isfinite(amps)) or np.any(amps <= 0) or np.any(np.diff(amps) <= 0):
+        raise GtsctlInputError("amplitudes must be an increasing grid of at least 2 finite values > 0")
+    w = np.geomspace(1e-3, 1e3, 2000) if omegas is None else np.asarray(omegas, dtype=float)
+    if w.ndim != 1 or w.size < 2 or not np.all(np.isfinite(w)) or np.any(w <= 0):
+        raise GtsctlInputError("omegas must be a grid of at least 2 finite frequencies > 0 [rad/s]")
+    Gf = _as_callable(G)
+    if integrator is None:
+        integrator = _has_integrator(G)
+    dual = hasattr(F, "dual_input") and hasattr(F, "bias_for_mean")
+    g0 = None if integrator else Gf(0.0).real
+
+    def bias(A: float) -> float:
+        if not dual:
+            return 0.0
+        if integrator:
+            return F.bias_for_mean(A, mean_target)
+        # B + G(0) M_0(A, B) = 0
+        h = lambda B: B + g0 * F.mean_output(A, B)  # noqa: E731
+        span = 10.0 * (A + 1.0)
+        return float(scipy.optimize.brentq(h, -span, span, xtol=1e-14))
+
+    def dc_residual(A: float, B: float) -> float:
+        if not dual:
+            return 0.0
+        if integrator:
+            return abs(F.mean_output(A, B) - mean_target)
+        return abs(B + g0 * F.mean_output(A, B))
+
+    def N(A: float) -> complex:
+        if dual:
+            return complex(F.dual_input(A, bias(A))[0])
+        return complex(np.squeeze(F.describing_function(A)))
+
+    def P(A: float, omega: float) -> complex:
+        return 1.0 + Gf(1j * omega) * N(A)
+
+    # coarse crossings of the Nyquist curve with -1/N
+    Nv = np.array([N(a) for a in amps])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        locus = np.where((Nv != 0) & np.isfinite(Nv), -1.0 / Nv, np.nan + 0j)
+    nyq = np.array([Gf(1j * wi) for wi in w])
+    seeds = []
+    for i, s, j, t in _segment_crossings(locus, nyq):
+        seeds.append((amps[i] + s * (amps[i + 1] - amps[i]), w[j] + t * (w[j + 1] - w[j])))
+
+    def eqs(y):
+        A, om = math.exp(y[0]), math.exp(y[1])
+        v = P(A, om)
+        return [v.real, v.imag]
+
+    cycles, rejected = [], []
+    for a0, w0 in seeds:
+        try:
+            sol = scipy.optimize.root(eqs, [math.log(a0), math.log(w0)], method="hybr", options={"xtol": 1e-13})
+            A, om = math.exp(sol.x[0]), math.exp(sol.x[1])
+            res = abs(P(A, om))
+        except (ValueError, OverflowError, GtsctlNumericalError) as exc:
+            rejected.append((a0, w0, math.nan, f"solver error: {exc}"))
+            continue
+        if not (sol.success and res <= tol):
+            rejected.append((A, om, res, "no root (solver did not converge or residual above tol)"))
+            continue
+        if not (amps[0] <= A <= amps[-1]):
+            rejected.append((A, om, res, "amplitude outside the scanned range"))
+            continue
+        if any(abs(A - c.amplitude) <= 1e-6 * A and abs(om - c.omega) <= 1e-6 * om for c in cycles):
+            continue
+        B = bias(A)
+        det = loeb_determinant(P, A, om)
+        cycles.append(PredictedCycle(amplitude=A, omega=om, bias=B, stable=det > 0, residual=res,
+                                     dc_residual=dc_residual(A, B), loeb=det, N=N(A)))
+    cycles.sort(key=lambda c: c.amplitude)
+    return HarmonicBalanceResult(cycles=cycles, rejected=rejected, G=Gf, N=N, amplitudes=amps, omegas=w)
+
+
+# --------------------------------------------------------------------------------------
+# the GTS PID loop
+# --------------------------------------------------------------------------------------
+def default_amplitudes(loop) -> np.ndarray:
+    """Amplitude grid for the mesh angle q of a loop: from just above the gap to 1e4 gaps [rad]."""
+    p = loop.params
+    gap = max(p.alpha_r, p.alpha_l, 1e-6)
+    return np.geomspace(gap * (1 + 1e-6), gap * 1e4, 1500)
+
+
+def predict_pid_loop(loop, amplitudes=None, omegas=None, tol: float = 1e-8) -> HarmonicBalanceResult:
+    """Predicted limit cycles of the mesh angle ``q`` of a :class:`~gtsctl.pid_loop.PIDLoop`.
+
+    Viscous motor friction: plain harmonic balance of ``G`` (:func:`gtsctl.pid_loop.linear_part`)
+    with the dead zone (dual input, dc balance ``M_0 = 0``: no steady load).
+    Nonlinear friction: each viscous cycle is continued to the friction model by
+    solving ``(A, omega, c_eq)`` together (see module notes); ``extra`` holds ``c_eq``
+    [N m s/rad] and the motor-speed amplitude ``A_w`` [rad/s].  The Loeb test is then
+    applied with ``c_eq`` frozen (the friction's own amplitude dependence is ignored).
+    """
+    amps = default_amplitudes(loop) if amplitudes is None else amplitudes
+    F = loop.dead_zone_df()
+    Ff = loop.friction_df()
+    if Ff is None:
+        lp = loop.linear_part()
+        return harmonic_balance(lp, F, amps, omegas, mean_target=0.0, integrator=True, tol=tol)
+
+    # affine family G(s; c): A_gap depends affinely on the viscous motor friction c
+    lp0, lp1 = loop.linear_part(c_m=0.0), loop.linear_part(c_m=1.0)
+    A0, dA = np.asarray(lp0.G_ss.A), np.asarray(lp1.G_ss.A) - np.asarray(lp0.G_ss.A)
+    Bm, Cq, Cw = np.asarray(lp0.G_ss.B), np.asarray(lp0.G_ss.C), np.asarray(lp0.T_w.C)
+    eye = np.eye(A0.shape[0])
+
+    def G_c(s, c):
+        x = np.linalg.solve(s * eye - (A0 + c * dA), Bm)
+        return complex((Cq @ x)[0, 0]), complex((-Cw @ x)[0, 0])
+
+    def N_A(A):
+        return F.dual_input(A, F.bias_for_mean(A, 0.0))[0]
+
+    # March each viscous cycle branch along c (warm-started roots in (ln A, ln omega)) and
+    # look for a sign change of h(c) = c - N_f(A_w(c)); then solve (A, omega, c) together.
+    c_ref = float(Ff.describing_function(1e3 * loop.params.v_sw))  # ~ the friction slope at high speed
+    c_grid = np.geomspace(0.5 * max(c_ref, 1e-3), 1e4, 60)
+    seed_res = harmonic_balance(lambda s: G_c(s, c_grid[0])[0], F, amps, omegas, integrator=True, tol=tol)
+    cycles, rejected = [], list(seed_res.rejected)
+
+    def hb2(y, c):
+        A, om = math.exp(y[0]), math.exp(y[1])
+        v = 1.0 + G_c(1j * om, c)[0] * N_A(A)
+        return [v.real, v.imag]
+
+    def h(A, om, c):
+        return c - float(Ff.describing_function(abs(G_c(1j * om, c)[1]) * N_A(A) * A))
+
+    def eqs(y):
+        A, om, c = math.exp(y[0]), math.exp(y[1]), y[2]
+        return hb2(y[:2], c) + [h(A, om, c)]
+
+    for cyc in seed_res.cycles:
+        y = np.array([math.log(cyc.amplitude), math.log(cyc.omega)])
+        prev = None
+        for c in c_grid:
+            sol = scipy.optimize.root(hb2, y, args=(c,), method="hybr", options={"xtol": 1e-12})
+            if not sol.success or math.hypot(*hb2(sol.x, c)) > 1e-6:
+                rejected.append((math.exp(y[0]), math.exp(y[1]), math.nan, f"cycle branch lost at c_eq = {c:.4g}"))
+                break
+            y = sol.x
+            hv = h(math.exp(y[0]), math.exp(y[1]), c)
+            if prev is not None and np.sign(hv) != np.sign(prev[1]):
+                lam = prev[1] / (prev[1] - hv)
+                y0 = prev[0] + lam * (np.append(y, c) - prev[0])
+                try:
+                    sol3 = scipy.optimize.root(eqs, y0, method="hybr", options={"xtol": 1e-13})
+                except (ValueError, OverflowError) as exc:
+                    rejected.append((math.exp(y0[0]), math.exp(y0[1]), math.nan, f"friction balance failed: {exc}"))
+                    prev = (np.append(y, c), hv)
+                    continue
+                A, om, cc = math.exp(sol3.x[0]), math.exp(sol3.x[1]), float(sol3.x[2])
+                r = eqs(sol3.x)
+                res = math.hypot(r[0], r[1])
+                if not (sol3.success and res <= tol and abs(r[2]) <= tol * max(1.0, abs(cc))):
+                    rejected.append((A, om, res, "friction balance did not converge"))
+                elif A >= amps[0]:
+                    P = lambda a, w, cc=cc: 1.0 + G_c(1j * w, cc)[0] * N_A(a)  # noqa: E731
+                    det = loeb_determinant(P, A, om)
+                    B = F.bias_for_mean(A, 0.0)
+                    A_w = abs(G_c(1j * om, cc)[1]) * N_A(A) * A
+                    cycles.append(PredictedCycle(amplitude=A, omega=om, bias=B, stable=det > 0, residual=res,
+                                                 dc_residual=abs(F.mean_output(A, B)), loeb=det,
+                                                 N=complex(N_A(A)), extra={"c_eq": cc, "omega_m_amplitude": A_w}))
+            prev = (np.append(y, c), hv)
+    c_final = cycles[0].extra["c_eq"] if cycles else c_grid[0]
+    return HarmonicBalanceResult(cycles=cycles, rejected=rejected, G=lambda s: G_c(s, c_final)[0],
+                                 N=seed_res.N, amplitudes=seed_res.amplitudes, omegas=seed_res.omegas)

@@ -1,0 +1,318 @@
+"""Limit cycles by simulation: run a loop to its periodic orbit, detect it, measure it.
+
+:func:`detect_cycle` works on any sampled signal: after the transient it takes the
+Poincare section ``s = level`` crossed upwards (with hysteresis, so ripple near the
+level does not count), the period from successive crossings, the amplitude as half
+the peak-to-peak of ``s`` over each period and the mean as the time average over
+whole periods.  A cycle is accepted only if the last ``n_periods`` periods and
+amplitudes agree to ``rel_tol``.
+
+:func:`simulate_pid_loop` integrates a :class:`~gtsctl.pid_loop.PIDLoop` with
+``scipy.integrate.solve_ivp`` on :meth:`~gtsctl.pid_loop.PIDLoop.rhs` (the
+:mod:`gtsctl.dynamics` kernels plus the PID state), which is much faster than
+``control.input_output_response`` on the interconnect and uses the same equations.
+:func:`compare` puts the harmonic-balance prediction and the simulation side by side.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from .errors import GtsctlInputError, GtsctlNumericalError
+
+__all__ = [
+    "SimulatedCycle",
+    "CycleDetection",
+    "detect_cycle",
+    "LoopSimulation",
+    "simulate_pid_loop",
+    "Comparison",
+    "compare",
+]
+
+
+@dataclasses.dataclass(frozen=True)
+class SimulatedCycle:
+    """A periodic orbit found in a simulated signal.
+
+    Attributes
+    ----------
+    omega : float
+        2 pi / period [rad/s].
+    amplitude : float
+        Half the peak-to-peak of the signal over a period (mean over the periods used).
+    mean : float
+        Time average over whole periods.
+    period : float
+        Mean period [s].
+    n_periods : int
+        Number of periods measured.
+    period_spread, amplitude_spread : float
+        (max - min)/mean of the periods and amplitudes measured (convergence check).
+    t_start, t_end : float
+        The whole periods used [s].
+    """
+
+    omega: float
+    amplitude: float
+    mean: float
+    period: float
+    n_periods: int
+    period_spread: float
+    amplitude_spread: float
+    t_start: float
+    t_end: float
+
+    def to_dict(self) -> dict:
+        """The JSON form used by ``gtsctl limit-cycle``."""
+        return {"omega": self.omega, "amplitude": self.amplitude, "mean": self.mean, "period": self.period,
+                "n_periods": self.n_periods, "period_spread": self.period_spread,
+                "amplitude_spread": self.amplitude_spread}
+
+
+@dataclasses.dataclass(frozen=True)
+class CycleDetection:
+    """Outcome of :func:`detect_cycle`.
+
+    ``status`` is ``'cycle'`` (then ``cycle`` is set), ``'equilibrium'`` (the signal
+    settled), ``'diverged'`` (it grew without bound or became non-finite) or
+    ``'not converged'`` (oscillating, but periods/amplitudes still drift: run longer).
+    ``message`` says why in one line.
+    """
+
+    status: str
+    cycle: SimulatedCycle | None
+    message: str
+
+
+def _upward_crossings(t, s, level, band):
+    """Times where ``s`` crosses ``level`` upwards after having been below ``level - band``."""
+    armed = False
+    out = []
+    below = s < level - band
+    for i in range(1, len(s)):
+        if below[i - 1]:
+            armed = True
+        if armed and s[i - 1] < level <= s[i]:
+            lam = (level - s[i - 1]) / (s[i] - s[i - 1])
+            out.append(t[i - 1] + lam * (t[i] - t[i - 1]))
+            armed = False
+    return np.array(out)
+
+
+def detect_cycle(t, s, settle_fraction: float = 0.5, n_periods: int = 5, rel_tol: float = 0.01,
+                 amplitude_floor: float = 1e-9, divergence_limit: float = 1e6) -> CycleDetection:
+    """Detect and measure a periodic orbit in the tail of a sampled signal.
+
+    Parameters
+    ----------
+    t, s : array_like
+        Sample times [s] (increasing) and the signal.  Sample densely: at least
+        ~50 samples per period.
+    settle_fraction : float
+        Fraction of the record discarded as transient (0 <= f < 1).
+    n_periods : int
+        Number of last whole periods measured (>= 2).
+    rel_tol : float
+        Largest accepted (max - min)/mean of those periods and of their amplitudes.
+    amplitude_floor : float
+        Peak-to-peak below ``2 * amplitude_floor`` in the tail counts as an equilibrium.
+    divergence_limit : float
+        ``|s|`` above this (or non-finite) counts as divergence.
+
+    Returns
+    -------
+    CycleDetection
+    """
+    t = np.asarray(t, dtype=float)
+    s = np.asarray(s, dtype=float)
+    if t.shape != s.shape or t.ndim != 1 or t.size < 10:
+        raise GtsctlInputError("t and s must be 1-D arrays of the same length (>= 10 samples)")
+    if not (0.0 <= settle_fraction < 1.0):
+        raise GtsctlInputError(f"settle_fraction = {settle_fraction!r} must be in [0, 1)")
+    if n_periods < 2:
+        raise GtsctlInputError(f"n_periods = {n_periods!r} must be >= 2")
+    if not np.all(np.isfinite(s)) or np.max(np.abs(s)) > divergence_limit:
+        return CycleDetection("diverged", None, f"|signal| exceeded {divergence_limit:g} or became non-finite")
+    tail = t >= t[0] + settle_fraction * (t[-1] - t[0])
+    tt, ss = t[tail], s[tail]
+    ptp = float(np.ptp(ss))
+    if ptp <= 2.0 * amplitude_floor:
+        return CycleDetection("equilibrium", None, f"peak-to-peak {ptp:.3g} in the tail: the signal settled")
+    # a decaying oscillation: the last quarter much smaller than the first quarter of the tail
+    q = len(ss) // 4
+    ptp_first, ptp_last = float(np.ptp(ss[:q])), float(np.ptp(ss[-q:]))
+    level = 0.5 * (float(np.max(ss[-q:])) + float(np.min(ss[-q:])))
+    cross = _upward_crossings(tt, ss, level, 0.25 * ptp_last)
+    if cross.size < n_periods + 1:
+        if ptp_last < 0.5 * ptp_first:
+            return CycleDetection("equilibrium", None,
+                                  f"oscillation decays (peak-to-peak {ptp_first:.3g} -> {ptp_last:.3g}), too few periods")
+        return CycleDetection("not converged", None,
+                              f"only {max(cross.size - 1, 0)} whole period(s) in the tail; run longer")
+    c = cross[-(n_periods + 1):]
+    periods = np.diff(c)
+    amps = np.empty(n_periods)
+    for k in range(n_periods):
+        m = (tt >= c[k]) & (tt <= c[k + 1])
+        amps[k] = 0.5 * np.ptp(ss[m])
+    p_spread = float(np.ptp(periods) / np.mean(periods))
+    a_spread = float(np.ptp(amps) / np.mean(amps))
+    if ptp_last < 0.5 * ptp_first and a_spread > rel_tol:
+        return CycleDetection("equilibrium", None, f"oscillation decays (amplitude spread {a_spread:.3g})")
+    if p_spread > rel_tol or a_spread > rel_tol:
+        return CycleDetection("not converged", None,
+                              f"period spread {p_spread:.3g}, amplitude spread {a_spread:.3g} > {rel_tol:g}; run longer")
+    m = (tt >= c[0]) & (tt <= c[-1])
+    tm, sm = tt[m], ss[m]
+    # mean over exactly the whole periods: trapezoid plus the slivers to the crossing times
+    mean = float(np.trapezoid(sm, tm) + (tm[0] - c[0]) * level + (c[-1] - tm[-1]) * level) / (c[-1] - c[0])
+    period = float(np.mean(periods))
+    cyc = SimulatedCycle(omega=2.0 * math.pi / period, amplitude=float(np.mean(amps)), mean=mean, period=period,
+                         n_periods=n_periods, period_spread=p_spread, amplitude_spread=a_spread,
+                         t_start=float(c[0]), t_end=float(c[-1]))
+    return CycleDetection("cycle", cyc, f"{n_periods} periods agree to {max(p_spread, a_spread):.2g}")
+
+
+@dataclasses.dataclass
+class LoopSimulation:
+    """A simulation of a :class:`~gtsctl.pid_loop.PIDLoop` and the cycle detected in ``q``.
+
+    Attributes
+    ----------
+    t : ndarray
+        Sample times [s].
+    y : ndarray
+        Loop states (5, n): theta_l, omega_l, theta_m, omega_m [rad, rad/s], z [rad s].
+    q : ndarray
+        Mesh angle ``theta_m - k_g theta_l`` [rad].
+    detection : CycleDetection
+    nfev : int
+        Right-hand-side evaluations of the solver.
+    """
+
+    t: np.ndarray
+    y: np.ndarray
+    q: np.ndarray
+    detection: CycleDetection
+    nfev: int
+
+    @property
+    def cycle(self) -> SimulatedCycle | None:
+        return self.detection.cycle
+
+    def __repr__(self) -> str:
+        c = self.cycle
+        body = (f"omega={c.omega:.6g} amplitude={c.amplitude:.6g} mean={c.mean:.4g}" if c else self.detection.message)
+        return f"LoopSimulation({self.detection.status}: {body}; t_final={self.t[-1]:g}, nfev={self.nfev})"
+
+    def plot(self, ax=None):
+        """q(t), with the whole periods used for the measurement shaded."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots(figsize=(7, 3))
+        ax.plot(self.t, self.q, lw=0.8)
+        if self.cycle is not None:
+            ax.axvspan(self.cycle.t_start, self.cycle.t_end, color="0.9")
+            ax.axhline(self.cycle.mean, color="k", lw=0.5, ls=":")
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("q [rad]")
+        ax.set_title(f"simulation: {self.detection.status}")
+        return ax
+
+
+def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second: float | None = None,
+                      max_step: float | None = None, rtol: float = 1e-8, atol: float = 1e-10,
+                      method: str = "RK45", **detect_kw) -> LoopSimulation:
+    """Integrate a PID loop with ``solve_ivp`` and detect the cycle of ``q``.
+
+    Parameters
+    ----------
+    loop : PIDLoop
+    x0 : sequence of 4 or 5 floats, optional
+        Initial ``theta_l, omega_l, theta_m, omega_m`` [rad, rad/s] (and ``z`` [rad s],
+        default 0).  Default: at rest at 0 (with the loop's reference r this is a step).
+    t_final : float
+        Simulated time [s].
+    samples_per_second : float, optional
+        Output sampling (default: 40000 samples over ``t_final``, at least 20/s).
+    max_step : float, optional
+        Largest solver step [s] (default: 1/10 of the sampling interval times 10).
+    rtol, atol, method
+        Passed to :func:`scipy.integrate.solve_ivp`.
+    **detect_kw
+        Passed to :func:`detect_cycle`; ``amplitude_floor`` defaults to 1e-6 of the gap.
+
+    Raises
+    ------
+    GtsctlNumericalError
+        If the solver fails.
+    """
+    if not (math.isfinite(t_final) and t_final > 0):
+        raise GtsctlInputError(f"t_final = {t_final!r} must be a finite time > 0 [s]")
+    y0 = np.zeros(5)
+    if x0 is not None:
+        x0 = np.asarray(x0, dtype=float).ravel()
+        if x0.size not in (4, 5) or not np.all(np.isfinite(x0)):
+            raise GtsctlInputError(f"x0 = {list(x0)!r} must be 4 or 5 finite numbers (theta_l, omega_l, theta_m, omega_m[, z])")
+        y0[: x0.size] = x0
+    if samples_per_second is None:
+        samples_per_second = max(20.0, 40000.0 / t_final)
+    n = int(math.ceil(t_final * samples_per_second)) + 1
+    t_eval = np.linspace(0.0, t_final, n)
+    if max_step is None:
+        max_step = 10.0 / samples_per_second
+    sol = solve_ivp(loop.rhs, (0.0, t_final), y0, method=method, t_eval=t_eval, rtol=rtol, atol=atol,
+                    max_step=max_step)
+    if sol.status < 0:
+        raise GtsctlNumericalError(f"solve_ivp failed at t = {sol.t[-1] if sol.t.size else 0.0:g} s: {sol.message}")
+    q = loop.mesh_angle(sol.y)
+    p = loop.params
+    detect_kw.setdefault("amplitude_floor", 1e-6 * max(p.alpha_r + p.alpha_l, 1e-6))
+    det = detect_cycle(sol.t, q, **detect_kw)
+    return LoopSimulation(t=sol.t, y=sol.y, q=q, detection=det, nfev=int(sol.nfev))
+
+
+@dataclasses.dataclass(frozen=True)
+class Comparison:
+    """Harmonic-balance prediction vs simulation of one loop.
+
+    ``rel_err_*`` are (predicted - simulated)/simulated for the predicted stable cycle
+    closest in amplitude to the simulated one (None when either side has no cycle).
+    ``rel_err_mean`` compares the predicted bias with the simulated mean relative to
+    the simulated amplitude (the mean may be 0).
+    """
+
+    predicted: list
+    simulated: SimulatedCycle | None
+    status: str
+    rel_err_omega: float | None
+    rel_err_amplitude: float | None
+    rel_err_mean: float | None
+
+    def to_dict(self) -> dict:
+        return {"predicted": [c.to_dict() for c in self.predicted],
+                "simulated": None if self.simulated is None else self.simulated.to_dict(),
+                "simulation_status": self.status,
+                "rel_err": {"omega": self.rel_err_omega, "amplitude": self.rel_err_amplitude,
+                            "mean_over_amplitude": self.rel_err_mean}}
+
+
+def compare(prediction, simulation: LoopSimulation) -> Comparison:
+    """Pair the predicted cycles (a :class:`~gtsctl.harmonic_balance.HarmonicBalanceResult`) with a simulation."""
+    pred = list(prediction.cycles)
+    sim = simulation.cycle
+    eo = ea = em = None
+    stable = [c for c in pred if c.stable]
+    if sim is not None and stable:
+        c = min(stable, key=lambda c: abs(c.amplitude - sim.amplitude))
+        eo = (c.omega - sim.omega) / sim.omega
+        ea = (c.amplitude - sim.amplitude) / sim.amplitude
+        em = (c.bias - sim.mean) / sim.amplitude
+    return Comparison(predicted=pred, simulated=sim, status=simulation.detection.status,
+                      rel_err_omega=eo, rel_err_amplitude=ea, rel_err_mean=em)

@@ -1,0 +1,300 @@
+"""The PID loop on the load angle around the physical plant, and its loop breaking.
+
+The control law (motor-speed damping instead of a derivative of the error):
+
+    tau = Kp e + Ki z - Kd omega_m,   e = r - theta_l,   dz/dt = e.
+
+Closed around the physical plant (eq. 1 with the exact dead zone of eq. 2), the loop
+has one nonlinearity on the mesh: the torque ``u = Dead(q)``, ``q = theta_m - k_g theta_l``.
+Cutting the loop there leaves a linear system from ``u`` to ``q``, so that (with r
+constant)
+
+    q = -G(s) u,   u = Dead(q).
+
+:func:`linear_part` extracts G(s) from the interconnected python-control system:
+it linearizes the closed loop (``control.linearize``) once inside the gap (slope 0)
+and once on a flank (slope k), and reads the injection of the mesh torque from the
+difference of the two Jacobians, ``A_contact - A_gap = k b_T c_q`` (rank one, checked).
+Then ``G = -c_q (sI - A_gap)^-1 b_T``.  By hand (see ``tests/test_pid_loop.py``):
+
+    G(s) = [(J_l + k_g^2 J_m) s^3 + (c_l + k_g^2 (c_m + Kd)) s^2 + k_g Kp s + k_g Ki]
+           / [s^3 (J_l s + c_l) (J_m s + c_m + Kd)].
+
+The triple pole at s = 0 (integral action, and two free rigid-body angles when the
+teeth are apart) means: for small mesh gain the loop is unstable, so the integrator
+drives the gear through the gap (hunting), and the dc balance of a cycle is that the
+mean mesh torque balances the steady load (zero here: ``J_l dw_l = k_g u - c_l w_l``
+averaged over a period).
+
+The equations are not retyped: the plant is :func:`gtsctl.dynamics.physical_rhs`, the
+law is :func:`pid_torque`, used both by the python-control controller and by the
+fast ``solve_ivp`` right-hand side :meth:`PIDLoop.rhs`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import control as ct
+import numpy as np
+
+from . import dynamics as dyn
+from .describing import (AsymmetricDeadZoneDF, DeadZoneDF, StribeckFrictionDF, TwoLineFrictionDF)
+from .errors import GtsctlInputError, GtsctlNumericalError
+from .params import TABLE1, GearboxParams
+from .plants import DEFAULT_V_STICK, physical_plant
+
+__all__ = [
+    "PIDGains",
+    "pid_torque",
+    "pid_controller",
+    "PIDLoop",
+    "LinearPart",
+    "linear_part",
+    "FRICTION_CHOICES",
+    "LOOP_STATES",
+]
+
+FRICTION_CHOICES = {"viscous": "viscous", "stribeck": "stribeck", "linearized": "two-line", "two-line": "two-line"}
+"""Friction names accepted by :class:`PIDLoop` -> the plant's friction model ('linearized' is eq. 7)."""
+
+LOOP_STATES = ("theta_l", "omega_l", "theta_m", "omega_m", "z")
+"""State order of :meth:`PIDLoop.rhs`: the plant's x1..x4 and the error integral z [rad s]."""
+
+
+@dataclasses.dataclass(frozen=True)
+class PIDGains:
+    """Gains of ``tau = Kp e + Ki z - Kd omega_m``.
+
+    Attributes
+    ----------
+    kp : float
+        Proportional gain [N m/rad].
+    ki : float
+        Integral gain [N m/(rad s)].
+    kd : float
+        Motor-speed damping [N m s/rad].
+    """
+
+    kp: float
+    ki: float
+    kd: float
+
+    def __post_init__(self) -> None:
+        for name in ("kp", "ki", "kd"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise GtsctlInputError(f"{name} = {value!r} must be a finite number")
+            object.__setattr__(self, name, float(value))
+
+
+def pid_torque(theta_l, omega_m, z, r, kp, ki, kd):
+    """The control law ``tau = Kp (r - theta_l) + Ki z - Kd omega_m`` [N m]."""
+    return kp * (r - theta_l) + ki * z - kd * omega_m
+
+
+def pid_controller(gains: PIDGains, name: str = "pid") -> ct.NonlinearIOSystem:
+    """The law as a python-control system: inputs ``r, theta_l, omega_m``, state ``z``, output ``tau``."""
+
+    def updfcn(t, x, u, prm):
+        return np.array([u[0] - u[1]])
+
+    def outfcn(t, x, u, prm):
+        return np.array([pid_torque(u[1], u[2], x[0], u[0], prm["kp"], prm["ki"], prm["kd"])])
+
+    return ct.nlsys(updfcn, outfcn, name=name, inputs=["r", "theta_l", "omega_m"], states=["z"],
+                    outputs=["tau"], params=dataclasses.asdict(gains))
+
+
+@dataclasses.dataclass(frozen=True)
+class LinearPart:
+    """The linear part of the loop seen by the dead zone: ``q = -G(s) u``, ``u = Dead(q)``.
+
+    Attributes
+    ----------
+    G : control.TransferFunction
+        ``u -> -q`` [rad/(N m)].
+    G_ss : control.StateSpace
+        The same as a state-space system (the loop's five states).
+    T_w : control.StateSpace
+        ``u -> omega_m`` [rad/(s N m)]: the motor speed the cycle drives through friction.
+    rank1_residual : float
+        ``max |A_contact - A_gap - k b_T c_q| / max |A_contact - A_gap|`` for both flanks:
+        how well the dead zone enters through q alone (finite-difference level, ~1e-8).
+    c_m : float
+        The viscous motor friction used [N m s/rad].
+    """
+
+    G: ct.TransferFunction
+    G_ss: ct.StateSpace
+    T_w: ct.StateSpace
+    rank1_residual: float
+    c_m: float
+
+    def __call__(self, s):
+        """G evaluated at the complex frequency ``s`` (from the state space, no cancellation)."""
+        return complex(np.squeeze(self.G_ss(s)))
+
+
+class PIDLoop:
+    """The PID-on-load-angle loop around the physical plant.
+
+    Parameters
+    ----------
+    params : GearboxParams
+        Gearbox parameters (default Table 1).
+    gains : PIDGains
+        Controller gains.
+    friction : {'viscous', 'stribeck', 'linearized'}
+        Motor friction of the plant ('linearized' = the two-line model of eq. 7,
+        'two-line' is accepted too).
+    r : float
+        Constant reference of the load angle [rad].
+    v_stick : float
+        Karnopp band of the Stribeck stiction [rad/s].
+    """
+
+    def __init__(self, params: GearboxParams = TABLE1, gains: PIDGains | None = None, friction: str = "viscous",
+                 r: float = 0.0, v_stick: float = DEFAULT_V_STICK):
+        if not isinstance(params, GearboxParams):
+            raise GtsctlInputError(f"params = {params!r} must be a GearboxParams")
+        if not isinstance(gains, PIDGains):
+            raise GtsctlInputError(f"gains = {gains!r} must be a PIDGains")
+        if friction not in FRICTION_CHOICES:
+            raise GtsctlInputError(f"friction = {friction!r}; choose one of viscous, stribeck, linearized")
+        if not math.isfinite(r):
+            raise GtsctlInputError(f"reference r = {r!r} must be finite [rad]")
+        self.params = params
+        self.gains = gains
+        self.friction = friction
+        self.plant_friction = FRICTION_CHOICES[friction]
+        self.r = float(r)
+        self.v_stick = float(v_stick)
+        self._code = dyn.FRICTION_CODES[self.plant_friction]
+        self._p = params.vector()
+
+    # -- python-control view ------------------------------------------------------
+    def system(self) -> ct.InterconnectedSystem:
+        """The closed loop as a ``control`` interconnect: input ``r``, outputs the plant's + ``tau``."""
+        plant = physical_plant(self.params, friction=self.plant_friction, v_stick=self.v_stick, name="plant")
+        pid = pid_controller(self.gains, name="pid")
+        return ct.interconnect(
+            [plant, pid],
+            connections=[["plant.tau", "pid.tau"], ["pid.theta_l", "plant.theta_l"], ["pid.omega_m", "plant.omega_m"]],
+            inplist=["pid.r"], inputs=["r"],
+            outlist=["plant.theta_l", "plant.omega_l", "plant.theta_m", "plant.omega_m", "plant.q",
+                     "plant.T_mesh", "pid.tau"],
+            outputs=["theta_l", "omega_l", "theta_m", "omega_m", "q", "T_mesh", "tau"],
+            ignore_outputs=["plant.mode"], name="pid_loop",
+        )
+
+    # -- fast view for solve_ivp --------------------------------------------------
+    def rhs(self, t: float, y) -> list[float]:
+        """d/dt of ``(theta_l, omega_l, theta_m, omega_m, z)`` (same kernels as :meth:`system`)."""
+        g = self.gains
+        tau = pid_torque(y[0], y[3], y[4], self.r, g.kp, g.ki, g.kd)
+        dx = dyn.physical_rhs(y[:4], tau, self._p, self._code, self.v_stick)
+        return [dx[0], dx[1], dx[2], dx[3], self.r - y[0]]
+
+    def torque(self, y) -> float:
+        """The control torque at the loop state ``y`` [N m]."""
+        g = self.gains
+        return pid_torque(y[0], y[3], y[4], self.r, g.kp, g.ki, g.kd)
+
+    def mesh_angle(self, y):
+        """``q = theta_m - k_g theta_l`` for loop states ``y`` (shape (5, ...)) [rad]."""
+        return np.asarray(y[2]) - self.params.k_g * np.asarray(y[0])
+
+    # -- describing-function ingredients --------------------------------------------
+    def dead_zone_df(self) -> AsymmetricDeadZoneDF:
+        """The mesh nonlinearity as a describing function (symmetric class when the sides agree)."""
+        p = self.params
+        if p.k_r == p.k_l and p.alpha_r == p.alpha_l:
+            return DeadZoneDF(p.k_r, p.alpha_r)
+        return AsymmetricDeadZoneDF.from_params(p)
+
+    def friction_df(self):
+        """Describing function of the motor friction (speed -> torque); None for viscous."""
+        if self.plant_friction == "stribeck":
+            return StribeckFrictionDF.from_params(self.params)
+        if self.plant_friction == "two-line":
+            return TwoLineFrictionDF.from_params(self.params)
+        return None
+
+    def linear_part(self, c_m: float | None = None) -> LinearPart:
+        """G(s) seen by the dead zone, with viscous motor friction ``c_m`` (default the plant's)."""
+        return linear_part(self.params, self.gains, c_m=c_m)
+
+    def __repr__(self) -> str:
+        g = self.gains
+        return (f"PIDLoop(Kp={g.kp:g}, Ki={g.ki:g}, Kd={g.kd:g}, friction={self.friction!r}, r={self.r:g}, "
+                f"alpha_r={self.params.alpha_r:g}, alpha_l={self.params.alpha_l:g})")
+
+
+def linear_part(params: GearboxParams, gains: PIDGains, c_m: float | None = None) -> LinearPart:
+    """Extract the linear part G(s) of the loop, ``q = -G(s) Dead(q)``, from the interconnect.
+
+    The closed loop (viscous motor friction ``c_m``) is linearized with
+    :func:`control.linearize` at a point inside the gap and at points on each flank.
+    The loop is affine in each region, so the Jacobians are exact there; their
+    difference is ``k b_T c_q`` with ``c_q = dq/dx`` (the ``q`` row of C), which gives
+    the mesh-torque injection ``b_T``.  The gap is opened to 1 rad on each side for
+    the extraction (G does not depend on it) so the finite differences of
+    ``linearize`` stay inside one region.
+
+    Parameters
+    ----------
+    params : GearboxParams
+        Gearbox parameters.
+    gains : PIDGains
+        Controller gains.
+    c_m : float, optional
+        Viscous motor friction [N m s/rad] (may be an equivalent, even negative,
+        damping from a friction describing function); default ``params.c_m``.
+
+    Returns
+    -------
+    LinearPart
+
+    Raises
+    ------
+    GtsctlNumericalError
+        If the two flanks do not give the same injection (the dead zone would not
+        enter through q alone): a modelling bug.
+    """
+    c_m = params.c_m if c_m is None else float(c_m)
+    if not math.isfinite(c_m):
+        raise GtsctlInputError(f"c_m = {c_m!r} must be finite [N m s/rad]")
+    wide = params.replace(alpha_r=1.0, alpha_l=1.0)
+    loop = PIDLoop(wide, gains, "viscous")
+    sys = loop.system()
+    prm = {"c_m": c_m}
+    labels = sys.state_labels
+    i_thm = labels.index("plant_theta_m") if "plant_theta_m" in labels else 2
+    out = sys.output_labels
+    iq, iw = out.index("q"), out.index("omega_m")
+
+    def jac(q0):
+        x0 = np.zeros(sys.nstates)
+        x0[i_thm] = q0
+        lin = ct.linearize(sys, x0, [0.0], params=prm)
+        return np.asarray(lin.A), np.asarray(lin.C)
+
+    A_gap, C = jac(0.0)
+    c_q = C[iq]
+    c_w = C[iw]
+    injections, resid = [], 0.0
+    for q0, k in ((2.0, params.k_r), (-2.0, params.k_l)):
+        A_c, _ = jac(q0)
+        D = A_c - A_gap
+        b_T = D @ c_q / (k * (c_q @ c_q))
+        resid = max(resid, float(np.max(np.abs(D - k * np.outer(b_T, c_q))) / np.max(np.abs(D))))
+        injections.append(b_T)
+    b_T = injections[0]
+    if resid > 1e-6 or np.max(np.abs(injections[0] - injections[1])) > 1e-6 * np.max(np.abs(b_T)):
+        raise GtsctlNumericalError(f"loop breaking: the dead zone does not enter through q alone (residual {resid:.3g})")
+    G_ss = ct.ss(A_gap, -b_T.reshape(-1, 1), c_q.reshape(1, -1), 0.0, name="G")
+    T_w = ct.ss(A_gap, b_T.reshape(-1, 1), c_w.reshape(1, -1), 0.0, name="T_w")
+    G = ct.tf(G_ss)
+    return LinearPart(G=G, G_ss=G_ss, T_w=T_w, rank1_residual=resid, c_m=c_m)
