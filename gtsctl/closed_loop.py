@@ -8,7 +8,7 @@ Block diagram (every arrow is a named signal; ``control.interconnect`` wires the
 
 * ``plant``: any of the three models of :mod:`gtsctl.plants` (input ``tau``).
 * ``fl``: the static feedback-linearizing law of :mod:`gtsctl.fl` (eqs. 19-27 as corrected,
-  errata E9-E11), ``tau = (v - Lf^4 h) / (Lg Lf^3 h)`` and ``z = T(x)`` (eq. 21).
+  errata E11-E13), ``tau = (v - Lf^4 h) / (Lg Lf^3 h)`` and ``z = T(x)`` (eq. 21).
   It is always designed on the *smooth* model (``design_params``), so the same law can
   close each plant: on the smooth plant with ``design_params == params`` it is exact,
   on the others it is the model-plant mismatch study.
@@ -83,7 +83,7 @@ def fl_controller(params: GearboxParams = TABLE1, tau_max: float = math.inf,
 
     Inputs ``theta_l, omega_l, theta_m, omega_m`` (the measured state x [rad, rad/s]) and
     ``v`` (outer-loop input [rad/s^4]); outputs ``tau`` [N m], ``z1..z4`` (z = T(x),
-    eq. 21 corrected, erratum E10) and ``fl_status`` (FL_OK = 0, FL_SATURATED = 1).
+    eq. 21 corrected, erratum E11) and ``fl_status`` (FL_OK = 0, FL_SATURATED = 1).
 
     Parameters
     ----------

@@ -1,4 +1,4 @@
-"""Feedback-linearizing (FL) law for the smooth model, hand-derived (eqs. 19-27, errata E9-E11).
+"""Feedback-linearizing (FL) law for the smooth model, hand-derived (eqs. 19-27, errata E11-E13).
 
 For the smooth model (eqs. 17-18 as corrected) with output h(x) = x1 = theta_l, write
 q = x3 - k_g x1, q' = x4 - k_g x2, Ts, Ts', Ts'' at q, and for the active friction line i
@@ -91,7 +91,7 @@ def smooth_fl_terms(x, p):
 
 
 def fl_transform(x, p):
-    """z = T(x) of eq. 21 (corrected, E10): (theta_l, omega_l, theta_l'', theta_l''').
+    """z = T(x) of eq. 21 (corrected, E11): (theta_l, omega_l, theta_l'', theta_l''').
 
     Units [rad], [rad/s], [rad/s^2], [rad/s^3]; see :func:`smooth_fl_terms`.
     """
