@@ -1,0 +1,358 @@
+"""Batch runs of the FL closed loop: N parameter sets / initial states / references in one call.
+
+The unit of work is a pure function, :func:`run_chunk`, that simulates a
+:class:`BatchTask` (a chunk of runs sharing one closed loop and one time grid) with the
+compiled fast path and returns plain arrays.  :func:`run_batch` splits the runs into
+chunks and maps :func:`run_chunk` over them:
+
+* ``executor=None`` (default): one compiled call loops over all runs -- no Python per
+  run, no compile per run (the parameters are run-time values, not compile-time
+  constants).
+* ``executor=<concurrent.futures.Executor>``: ``executor.map(run_chunk, chunks)``.  Any
+  object with a ``map(fn, iterable)`` of that shape works: a
+  ``ProcessPoolExecutor`` on this machine, or a Dask cluster through
+  ``distributed.Client(...).get_executor()``.  Tasks and results pickle; each worker
+  loads the compiled code from numba's disk cache on its first chunk.
+
+Monte Carlo over the load inertia and the backlash gap::
+
+    rng = np.random.default_rng(1)
+    plants = sample_params(TABLE1, 200, rng, J_l=(0.4, 0.6), alpha_r=(0.0005, 0.002))
+    res = run_batch(FastClosedLoop(), params=plants)     # controller designed on TABLE1
+    res.final_error                                       # theta_l(10 s) - r per run [rad]
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any, Iterable, Sequence
+
+import numpy as np
+
+from . import fastpath
+from .errors import GtsctlInputError, GtsctlNumericalError
+from .fastpath import DEFAULT_ATOL, DEFAULT_MAX_STEPS, DEFAULT_RTOL, PAPER_R, PAPER_T_FINAL, PAPER_X0, FastClosedLoop
+from .params import FIELDS, GearboxParams
+
+__all__ = ["BatchTask", "ChunkResult", "BatchResult", "run_chunk", "run_batch", "sample_params", "DESIGN_MODES"]
+
+DESIGN_MODES = ("nominal", "matched")
+"""``'nominal'``: every run's controller is designed on the loop's ``design_params``
+(a robustness study: the plant varies, the controller does not).  ``'matched'``: each
+run's controller is designed on that run's own plant parameters."""
+
+
+@dataclasses.dataclass(frozen=True)
+class BatchTask:
+    """A chunk of runs: what :func:`run_chunk` needs, as picklable plain data.
+
+    Attributes
+    ----------
+    loop : FastClosedLoop
+        Plant kind, outer-loop gains, torque limit, friction model (shared by the chunk).
+    x0 : ndarray, shape (m, 4)
+        Initial states [rad, rad/s, rad, rad/s].
+    plant_rows, design_rows : ndarray, shape (m, 18)
+        Plant and controller-design parameters, one row per run, in ``FIELDS`` order.
+    r : ndarray, shape (m,)
+        Step references [rad].
+    t : ndarray, shape (n,)
+        Output times [s], shared.
+    rtol, atol : float
+    max_steps : int
+    first_index : int
+        Index of the chunk's first run in the whole batch (for messages).
+    """
+
+    loop: FastClosedLoop
+    x0: np.ndarray
+    plant_rows: np.ndarray
+    design_rows: np.ndarray
+    r: np.ndarray
+    t: np.ndarray
+    rtol: float = DEFAULT_RTOL
+    atol: float = DEFAULT_ATOL
+    max_steps: int = DEFAULT_MAX_STEPS
+    first_index: int = 0
+
+
+@dataclasses.dataclass(frozen=True)
+class ChunkResult:
+    """Arrays of one chunk: ``x`` (m, 4, n), ``out`` (m, 9, n), ``stats`` (m, 4), ``t_stop`` (m,)."""
+
+    x: np.ndarray
+    out: np.ndarray
+    stats: np.ndarray
+    t_stop: np.ndarray
+    first_index: int
+
+
+def run_chunk(task: BatchTask) -> ChunkResult:
+    """Simulate every run of ``task`` with the compiled fast path (a pure function).
+
+    Failed runs are not raised here: their ``stats[:, 0]`` status is non-zero and their
+    trajectory is NaN from the failure on; :func:`run_batch` decides what to do.
+
+    Raises
+    ------
+    GtsctlNumericalError
+        If numba is not available (batch runs need the compiled path).
+    """
+    if fastpath._backend("auto") != "numba":
+        raise GtsctlNumericalError("batch runs need numba (pip install 'gtsctl[fast]'); "
+                                   "loop over FastClosedLoop.simulate for the scipy fallback")
+    K = fastpath.compile_kernels()
+    cfg = task.loop.config(0.0)
+    X, OUT, stats, t_stop = K.simulate_many(
+        np.ascontiguousarray(task.x0, dtype=float), task.t, np.ascontiguousarray(task.plant_rows, dtype=float),
+        np.ascontiguousarray(task.design_rows, dtype=float), np.ascontiguousarray(task.r, dtype=float), cfg,
+        float(task.rtol), float(task.atol), int(task.max_steps))
+    return ChunkResult(x=X, out=OUT, stats=stats, t_stop=t_stop, first_index=task.first_index)
+
+
+@dataclasses.dataclass(frozen=True, repr=False)
+class BatchResult:
+    """Trajectories of N closed-loop runs on one time grid.
+
+    Attributes
+    ----------
+    t : ndarray, shape (n,)
+        Times [s].
+    x : ndarray, shape (N, 4, n)
+        States per run (NaN after a failure).
+    outputs : dict of str -> ndarray, shape (N, n)
+        As :class:`gtsctl.fastpath.FastResult.outputs` (``tau`` [N m], ``mode``, ...).
+    status : ndarray of int, shape (N,)
+        0 for a completed run; else the integrator's failure code.
+    messages : tuple of str
+        One message per failed run (empty if all completed).
+    nfev : ndarray of int, shape (N,)
+    r : ndarray, shape (N,)
+        References [rad].
+    plant_rows : ndarray, shape (N, 18)
+        Plant parameters of each run (``FIELDS`` order).
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    outputs: dict
+    status: np.ndarray
+    messages: tuple
+    nfev: np.ndarray
+    r: np.ndarray
+    plant_rows: np.ndarray
+
+    @property
+    def n_runs(self) -> int:
+        return int(self.x.shape[0])
+
+    @property
+    def ok(self) -> np.ndarray:
+        """Boolean mask of the completed runs."""
+        return self.status == 0
+
+    @property
+    def theta_l(self) -> np.ndarray:
+        """Load angle per run, shape (N, n) [rad]."""
+        return self.x[:, 0, :]
+
+    @property
+    def final_error(self) -> np.ndarray:
+        """theta_l(t_end) - r per run [rad]."""
+        return self.theta_l[:, -1] - self.r
+
+    @property
+    def peak_torque(self) -> np.ndarray:
+        """max |tau| over the run, per run [N m]."""
+        return np.max(np.abs(self.outputs["tau"]), axis=1)
+
+    def param(self, name: str) -> np.ndarray:
+        """One plant parameter across the runs, e.g. ``res.param('J_l')``."""
+        if name not in FIELDS:
+            raise GtsctlInputError(f"unknown parameter {name!r}; known: {', '.join(FIELDS)}")
+        return self.plant_rows[:, FIELDS.index(name)]
+
+    def plot(self, ax=None):
+        """theta_l(t) of every run, overlaid; returns the axes."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots()
+        ax.plot(self.t, self.theta_l.T, lw=0.7, alpha=0.6)
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel(r"$\theta_l$ [rad]")
+        return ax
+
+    def __repr__(self) -> str:
+        err = self.final_error[self.ok]
+        spread = f", |final error| <= {np.max(np.abs(err)):.2e} rad" if err.size else ""
+        return f"BatchResult(runs={self.n_runs}, failed={int(np.sum(~self.ok))}, points={self.t.size}{spread})"
+
+
+def sample_params(base: GearboxParams, n: int, rng: np.random.Generator, **ranges) -> list[GearboxParams]:
+    """``n`` parameter sets: ``base`` with each named field drawn uniformly from its (low, high).
+
+    Example: ``sample_params(TABLE1, 100, rng, J_l=(0.4, 0.6), alpha_l=(0.001, 0.003))``.
+    Every set is validated like :class:`~gtsctl.params.GearboxParams`.
+
+    Raises
+    ------
+    GtsctlInputError
+        Unknown field, a range that is not (low <= high), ``n < 1``, or a drawn value out
+        of the field's allowed range.
+    """
+    if not isinstance(base, GearboxParams):
+        raise GtsctlInputError(f"base = {base!r} must be a GearboxParams")
+    if int(n) != n or n < 1:
+        raise GtsctlInputError(f"n = {n!r} must be a positive integer")
+    draws = {}
+    for name, bounds in ranges.items():
+        if name not in FIELDS:
+            raise GtsctlInputError(f"unknown gearbox parameter {name!r}; known keys: {', '.join(FIELDS)}")
+        try:
+            lo, hi = (float(v) for v in bounds)
+        except (TypeError, ValueError):
+            raise GtsctlInputError(f"{name} = {bounds!r} must be a (low, high) pair") from None
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
+            raise GtsctlInputError(f"{name} = {bounds!r} must be a finite (low, high) pair with low <= high")
+        draws[name] = rng.uniform(lo, hi, size=int(n))
+    return [base.replace(**{k: float(v[i]) for k, v in draws.items()}) for i in range(int(n))]
+
+
+def _rows(params: Sequence[GearboxParams], what: str) -> np.ndarray:
+    for i, prm in enumerate(params):
+        if not isinstance(prm, GearboxParams):
+            raise GtsctlInputError(f"{what}[{i}] = {prm!r} must be a GearboxParams")
+    return np.array([prm.vector() for prm in params], dtype=float).reshape(len(params), len(FIELDS))
+
+
+def _broadcast(value, n: int, width: int | None, what: str) -> np.ndarray:
+    arr = np.asarray(value, dtype=float)
+    shape = (n,) if width is None else (n, width)
+    if arr.shape == shape:
+        out = arr
+    elif arr.shape == shape[1:]:
+        out = np.broadcast_to(arr, shape)
+    else:
+        raise GtsctlInputError(f"{what} has shape {arr.shape}; expected {shape[1:] or '()'} or {shape}")
+    if not np.all(np.isfinite(out)):
+        raise GtsctlInputError(f"{what} contains a non-finite value")
+    return np.ascontiguousarray(out)
+
+
+def _chunks(n: int, chunksize: int) -> Iterable[slice]:
+    for start in range(0, n, chunksize):
+        yield slice(start, min(n, start + chunksize))
+
+
+def run_batch(
+    loop: FastClosedLoop,
+    *,
+    params: Sequence[GearboxParams] | None = None,
+    x0: Any = PAPER_X0,
+    r: Any = PAPER_R,
+    t: Sequence[float] | None = None,
+    design: str = "nominal",
+    executor: Any = None,
+    chunksize: int | None = None,
+    rtol: float = DEFAULT_RTOL,
+    atol: float = DEFAULT_ATOL,
+    max_steps: int = DEFAULT_MAX_STEPS,
+    on_error: str = "raise",
+) -> BatchResult:
+    """Simulate N runs of ``loop``: one per parameter set, initial state or reference.
+
+    N is ``len(params)`` if given, else the leading length of ``x0`` (shape (N, 4)) or
+    ``r`` (shape (N,)); the others are broadcast.  Everything else (plant kind, gains,
+    torque limit, time grid, tolerances) is shared.
+
+    Parameters
+    ----------
+    loop : FastClosedLoop
+        The closed loop; its ``params`` are used when ``params`` is None.
+    params : sequence of GearboxParams, optional
+        Plant parameters per run (see :func:`sample_params`).
+    x0 : array_like, shape (4,) or (N, 4)
+        Initial states [rad, rad/s, rad, rad/s].
+    r : float or array_like, shape (N,)
+        Step references [rad].
+    t : sequence of float, optional
+        Output times [s] (default 1001 points on [0, 10] s).
+    design : {'nominal', 'matched'}
+        Controller design per run (see :data:`DESIGN_MODES`).
+    executor : concurrent.futures.Executor-like, optional
+        Maps :func:`run_chunk` over the chunks (default: in this process, one compiled loop).
+    chunksize : int, optional
+        Runs per task (default: all runs in one task without an executor, else about
+        four tasks per worker).
+    rtol, atol, max_steps
+        As :meth:`FastClosedLoop.simulate`.
+    on_error : {'raise', 'record'}
+        ``'raise'``: GtsctlNumericalError naming the first failed run; ``'record'``:
+        keep going, failed runs have a non-zero ``status`` and a message.
+
+    Raises
+    ------
+    GtsctlInputError
+        Inconsistent shapes, bad values or options.
+    GtsctlNumericalError
+        A run failed and ``on_error='raise'``, or numba is missing.
+    """
+    if not isinstance(loop, FastClosedLoop):
+        raise GtsctlInputError(f"loop = {loop!r} must be a FastClosedLoop")
+    if design not in DESIGN_MODES:
+        raise GtsctlInputError(f"design = {design!r}; choose one of {', '.join(DESIGN_MODES)}")
+    if on_error not in ("raise", "record"):
+        raise GtsctlInputError(f"on_error = {on_error!r}; choose 'raise' or 'record'")
+    fastpath._check_tolerances(rtol, atol, max_steps)
+    t_eval = fastpath._time_grid(np.linspace(0.0, PAPER_T_FINAL, 1001) if t is None else t)
+
+    x0_arr = np.asarray(x0, dtype=float)
+    r_arr = np.asarray(r, dtype=float)
+    if params is not None:
+        n = len(params)
+    elif x0_arr.ndim == 2:
+        n = x0_arr.shape[0]
+    elif r_arr.ndim == 1:
+        n = r_arr.shape[0]
+    else:
+        n = 1
+    if n < 1:
+        raise GtsctlInputError("the batch is empty: give at least one parameter set, initial state or reference")
+    plant_rows = _rows(params, "params") if params is not None else np.tile(np.asarray(loop.params.vector()), (n, 1))
+    design_rows = plant_rows if design == "matched" else np.tile(np.asarray(loop.design_params.vector()), (n, 1))
+    x0_rows = _broadcast(x0_arr, n, 4, "x0")
+    r_rows = _broadcast(r_arr, n, None, "r")
+
+    if chunksize is None:
+        workers = getattr(executor, "_max_workers", None) or 2
+        chunksize = n if executor is None else max(1, math.ceil(n / (4 * workers)))
+    if int(chunksize) != chunksize or chunksize < 1:
+        raise GtsctlInputError(f"chunksize = {chunksize!r} must be a positive integer")
+    tasks = [BatchTask(loop=loop, x0=x0_rows[s], plant_rows=plant_rows[s], design_rows=design_rows[s], r=r_rows[s],
+                       t=t_eval, rtol=float(rtol), atol=float(atol), max_steps=int(max_steps), first_index=s.start)
+             for s in _chunks(n, int(chunksize))]
+    if executor is None:
+        chunks = [run_chunk(task) for task in tasks]
+    else:
+        chunks = list(executor.map(run_chunk, tasks))
+    chunks.sort(key=lambda c: c.first_index)
+
+    X = np.concatenate([c.x for c in chunks])
+    OUT = np.concatenate([c.out for c in chunks])
+    stats = np.concatenate([c.stats for c in chunks])
+    t_stop = np.concatenate([c.t_stop for c in chunks])
+    status = stats[:, 0].astype(int)
+    messages = tuple(
+        f"run {i}: " + fastpath._failure_message(int(status[i]), float(t_stop[i]), rtol, atol, max_steps)
+        for i in np.flatnonzero(status)
+    )
+    if messages and on_error == "raise":
+        more = f" (and {len(messages) - 1} more failed runs)" if len(messages) > 1 else ""
+        raise GtsctlNumericalError(messages[0] + more)
+    outputs = {name: OUT[:, j, :] for j, name in enumerate(fastpath._OUT_NAMES)}
+    outputs["fl_status"] = outputs["fl_status"].astype(int)
+    outputs["mode"] = outputs["mode"].astype(int)
+    return BatchResult(t=t_eval.copy(), x=X, outputs=outputs, status=status, messages=messages,
+                       nfev=stats[:, 1].copy(), r=r_rows.copy(), plant_rows=plant_rows.copy())

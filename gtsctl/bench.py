@@ -1,0 +1,690 @@
+"""Benchmark of the paper's closed-loop scenario: fast path vs python-control, side by side.
+
+Scenario (section 5 of the paper): Table 1, smooth plant closed by the FL law with all
+four outer-loop poles at -3 (eq. 31), x0 = [2, 0.5, 10, 1], r = 2, 10 s, output every
+10 ms.  Three ways to simulate it are timed in one process, each the median of
+``repeat`` runs after one untimed warm-up:
+
+* ``baseline``: ``control.input_output_response`` on the python-control interconnect
+  (:func:`gtsctl.closed_loop.build_closed_loop`), scipy RK45.
+* ``fast``: :class:`gtsctl.fastpath.FastClosedLoop`, the model kernels compiled by numba
+  with a compiled RK45 (same method, same tolerances).
+* ``reference``: an INDEPENDENT REFERENCE -- the closed-loop equations of the smooth
+  plant written out by hand below (the one place in gtsctl where they are re-typed, on
+  purpose), compiled by numba and run by the same compiled RK45 loop.  ``fast / reference``
+  is the price of compiling the shared kernels instead of hand code (target: < 2).
+
+:func:`measure_startup` times the compile latency in fresh processes (empty numba cache,
+then the warm disk cache); :func:`compare_candidates` measures the integrator
+alternatives of ``docs/fastpath.md`` (scipy with a compiled RHS, CyRK, SUNDIALS CVODE
+through scikit-sundae), each only if installed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import marshal
+import math
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+import types
+from typing import Callable
+
+import numpy as np
+
+from . import fastpath
+from .errors import GtsctlInputError, GtsctlNumericalError
+from .fastpath import PAPER_R, PAPER_T_FINAL, PAPER_X0, FastClosedLoop
+
+__all__ = [
+    "BENCH_RTOL",
+    "BENCH_ATOL",
+    "BENCH_POINTS",
+    "MIN_REPEAT",
+    "BenchResult",
+    "python_control_closed_loop",
+    "reference_kernels",
+    "run_bench",
+    "measure_startup",
+    "compare_candidates",
+    "machine_info",
+]
+
+BENCH_RTOL = 1e-8
+"""rtol of the benchmark, both sides (as in the issue's measurement)."""
+BENCH_ATOL = 1e-10
+"""atol of the benchmark, both sides."""
+BENCH_POINTS = 1001
+"""Output grid of the benchmark: 0..10 s every 10 ms."""
+MIN_REPEAT = 5
+
+
+def python_control_closed_loop(loop: FastClosedLoop):
+    """The python-control interconnect of the same closed loop as ``loop``."""
+    try:
+        from .closed_loop import build_closed_loop
+    except ImportError:  # pragma: no cover - TEMPORARY until gtsctl.closed_loop lands
+        return _temporary_closed_loop(loop)
+    return build_closed_loop(plant=loop.plant, params=loop.params, poles=loop.poles, tau_max=loop.tau_max,
+                             friction=loop.friction, design_params=loop.design_params)
+
+
+def _temporary_closed_loop(loop: FastClosedLoop):  # pragma: no cover
+    """TEMPORARY stand-in for gtsctl.closed_loop.build_closed_loop (remove when it lands).
+
+    Plant nlsys + one static FL block computing v = -k z + M r and tau from x and r.
+    """
+    import control as ct
+
+    from .fl import fl_torque, fl_transform
+    from .plants import STATES, make_plant
+
+    options = {"friction": loop.friction} if loop.plant == "physical" else {}
+    plant = make_plant(loop.plant, loop.params, **options)
+    pd = loop.design_params.vector()
+    k, M = loop.design.k, loop.design.M
+
+    def outfcn(t, x, u, prm):
+        xs = tuple(u[:4])
+        z = fl_transform(xs, pd)
+        v = -float(np.dot(k, z)) + M * u[4]
+        tau, status = fl_torque(xs, v, pd, loop.tau_max)
+        return np.array([tau, *z, status], dtype=float)
+
+    ctrl = ct.nlsys(None, outfcn, name="fl", inputs=list(STATES) + ["r"],
+                    outputs=["tau", "z1", "z2", "z3", "z4", "fl_status"])
+    return ct.interconnect([plant, ctrl], inputs=["r"],
+                           outputs=list(STATES) + ["q", "T_mesh", "mode", "tau", "z1", "z2", "z3", "z4", "fl_status"],
+                           params={})
+
+
+# --------------------------------------------------------------------------------------
+# INDEPENDENT REFERENCE: the smooth-plant closed loop written out by hand.
+# Deliberately NOT using gtsctl.dynamics / gtsctl.fl: this is the check on them.
+# Derivation (smooth model, eqs. 12-27 as corrected in docs/errata.md):
+#   q = x3 - k_g x1, q' = x4 - k_g x2, u1 = rho k_r (q - alpha_r), u2 = -rho k_l (q + alpha_l)
+#   Ts = (softplus(u1) - softplus(u2))/rho, Ts' = k_r s(u1) + k_l s(u2),
+#   Ts'' = rho (k_r^2 s(u1)(1 - s(u1)) - k_l^2 s(u2)(1 - s(u2))), s = logistic
+#   B = J_m + J_l/k_g^2 (Ts != 0), F = a_i sign(x4) + b_i x4 (i = 1 iff |x4| <= v_sw)
+#   theta_l'' = (-c_l x2 + k_g Ts)/J_l, theta_l''' = -(c_l/J_l) theta_l'' + (k_g/J_l) Ts' q'
+#   theta_l'''' = -(c_l/J_l) theta_l''' + (k_g/J_l)(Ts'' q'^2 + Ts' (x4' - k_g theta_l''))
+#   with x4' = (tau - F)/B: theta_l'''' = Lf4 + Lg tau, Lg = k_g Ts'/(J_l B)
+#   tau = (v - Lf4)/Lg, v = -k.(theta_l, theta_l', theta_l'', theta_l''') + M r.
+# --------------------------------------------------------------------------------------
+def _ref_softplus(u):
+    return max(u, 0.0) + math.log1p(math.exp(-abs(u)))
+
+
+def _ref_logistic(u):
+    if u >= 0.0:
+        return 1.0 / (1.0 + math.exp(-u))
+    e = math.exp(u)
+    return e / (1.0 + e)
+
+
+def _reference_loop(x, p, c):
+    """Hand-written smooth-plant FL closed loop (no torque limit).
+
+    Returns (dx1, dx2, dx3, dx4, tau, theta_l'', theta_l''').
+    """
+    x1, x2, x3, x4 = x[0], x[1], x[2], x[3]
+    kg, Jl, Jm, cl, rho = p.k_g, p.J_l, p.J_m, p.c_l, p.rho
+    q = x3 - kg * x1
+    qd = x4 - kg * x2
+    u1 = rho * p.k_r * (q - p.alpha_r)
+    u2 = -rho * p.k_l * (q + p.alpha_l)
+    Ts = (_ref_softplus(u1) - _ref_softplus(u2)) / rho
+    s1 = _ref_logistic(u1)
+    s2 = _ref_logistic(u2)
+    Ts1 = p.k_r * s1 + p.k_l * s2
+    Ts2 = rho * (p.k_r * p.k_r * s1 * (1.0 - s1) - p.k_l * p.k_l * s2 * (1.0 - s2))
+    B = Jm + Jl / (kg * kg) if Ts != 0.0 else Jm
+    sgn = 1.0 if x4 > 0.0 else (-1.0 if x4 < 0.0 else 0.0)
+    if abs(x4) <= (p.a1 - p.a2) / (p.b2 - p.b1):
+        F = p.a1 * sgn + p.b1 * x4
+    else:
+        F = p.a2 * sgn + p.b2 * x4
+    th2 = (-cl * x2 + kg * Ts) / Jl
+    th3 = -(cl / Jl) * th2 + (kg / Jl) * Ts1 * qd
+    Lf4 = -(cl / Jl) * th3 + (kg / Jl) * (Ts2 * qd * qd + Ts1 * (-F / B - kg * th2))
+    Lg = kg * Ts1 / (Jl * B)
+    v = -(c.k1 * x1 + c.k2 * x2 + c.k3 * th2 + c.k4 * th3) + c.M * c.r
+    tau = (v - Lf4) / Lg
+    return x2, th2, x4, (tau - F) / B, tau, th2, th3
+
+
+def _reference_eval(y, p, pd, c, out):
+    """The integrator's RHS hook: out[:] = x' of the reference; False if not finite."""
+    d0, d1, d2, d3, _, _, _ = _reference_loop(y, p, c)
+    out[0] = d0
+    out[1] = d1
+    out[2] = d2
+    out[3] = d3
+    return math.isfinite(d0) and math.isfinite(d1) and math.isfinite(d2) and math.isfinite(d3)
+
+
+def _reference_outputs(Y, p, c):
+    """(tau, z1, z2, z3, z4) of the reference at every column of Y (4, n), as an array (5, n)."""
+    out = np.empty((5, Y.shape[1]))
+    for k in range(Y.shape[1]):
+        d = _reference_loop((Y[0, k], Y[1, k], Y[2, k], Y[3, k]), p, c)
+        out[0, k] = d[4]
+        out[1, k] = Y[0, k]
+        out[2, k] = Y[1, k]
+        out[3, k] = d[5]
+        out[4, k] = d[6]
+    return out
+
+
+def _reference_simulate(x0, t_eval, p, c, rtol, atol, max_steps):
+    """Reference run: (states (4, n), outputs (5, n), status)."""
+    Y, status, nfev, n_acc, n_rej, t_stop = _rk45(x0, t_eval, p, p, c, rtol, atol, max_steps)
+    return Y, _reference_outputs(Y, p, c), status
+
+
+_REFERENCE: types.SimpleNamespace | None = None
+_rk45 = None  # in the compiled copies: the reference integrator (see reference_kernels)
+
+
+def reference_kernels() -> types.SimpleNamespace:
+    """The compiled independent reference: ``loop`` (x -> x', tau, z3, z4), ``integrate``
+    and ``simulate(x0, t_eval, p, c, rtol, atol, max_steps) -> (Y, outputs, status)``.
+
+    The integration loop is a copy of ``gtsctl.fastpath._rk45`` (same RK45 code) whose
+    right-hand-side hook is :func:`_reference_eval`; so fast/reference measures what the
+    shared kernels cost against hand code, with the integrator held fixed.
+    """
+    global _REFERENCE
+    if _REFERENCE is None:
+        import numba
+
+        h = hashlib.sha256()  # names the cache entries by the code they run (either file)
+        for fn in (fastpath._rk45, fastpath._rms, _reference_eval, _reference_loop, _reference_outputs,
+                   _reference_simulate, _ref_softplus, _ref_logistic):
+            h.update(marshal.dumps(fn.__code__))
+        tag = h.hexdigest()[:12]
+        g = dict(globals())
+        gi = dict(vars(fastpath))
+
+        def jit(fn, glb, inline="never"):
+            copy = types.FunctionType(fn.__code__, glb, fn.__name__)
+            copy.__qualname__ = f"{fn.__name__}_{tag}"
+            return numba.njit(cache=True, inline=inline)(copy)
+
+        g["_ref_softplus"] = jit(_ref_softplus, g, "always")
+        g["_ref_logistic"] = jit(_ref_logistic, g, "always")
+        g["_reference_loop"] = jit(_reference_loop, g, "always")
+        gi["_eval_rhs"] = jit(_reference_eval, g)
+        gi["_rms"] = jit(fastpath._rms, gi)
+        g["_rk45"] = jit(fastpath._rk45, gi)
+        g["_reference_outputs"] = jit(_reference_outputs, g)
+        _REFERENCE = types.SimpleNamespace(loop=g["_reference_loop"], integrate=g["_rk45"],
+                                           simulate=jit(_reference_simulate, g))
+    return _REFERENCE
+
+
+# --------------------------------------------------------------------------------------
+# the benchmark
+# --------------------------------------------------------------------------------------
+def machine_info() -> dict:
+    """Platform, CPU model and count, and the versions that matter for the timings."""
+    import control
+    import scipy
+
+    cpu = platform.processor() or ""
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    try:
+        import numba
+
+        numba_version = numba.__version__
+    except ImportError:
+        numba_version = None
+    return {
+        "platform": platform.platform(),
+        "cpu": cpu,
+        "cpu_count": os.cpu_count(),
+        "python": platform.python_version(),
+        "numba": numba_version,
+        "control": control.__version__,
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+    }
+
+
+@dataclasses.dataclass(frozen=True, repr=False)
+class BenchResult:
+    """Timings of :func:`run_bench` [s] (medians) and the deviations between the trajectories.
+
+    ``max_abs_diff`` is max |theta_l,fast - theta_l,baseline| [rad] on the output grid,
+    ``reference_max_abs_diff`` the same against the hand-written reference.
+    """
+
+    baseline_s: float
+    fast_s: float
+    reference_s: float
+    max_abs_diff: float
+    reference_max_abs_diff: float
+    first_call_s: float
+    first_call_source: str
+    repeat: int
+    rtol: float
+    atol: float
+    n_points: int
+    nfev_fast: int
+    backend: str
+    machine: dict
+    startup: dict | None = None
+    baseline_runs: tuple = ()
+    fast_runs: tuple = ()
+    reference_runs: tuple = ()
+
+    @property
+    def ratio(self) -> float:
+        """baseline / fast: how many times faster the fast path is."""
+        return self.baseline_s / self.fast_s
+
+    @property
+    def reference_ratio(self) -> float:
+        """fast / reference: the cost of the shared kernels vs hand-written code (target < 2)."""
+        return self.fast_s / self.reference_s
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict (``gtsctl bench --json``)."""
+        d = {
+            "baseline_s": self.baseline_s,
+            "fast_s": self.fast_s,
+            "ratio": self.ratio,
+            "max_abs_diff": self.max_abs_diff,
+            "reference_s": self.reference_s,
+            "reference_ratio": self.reference_ratio,
+            "reference_max_abs_diff": self.reference_max_abs_diff,
+            "warm_call_s": self.fast_s,
+            "first_call_s": self.first_call_s,
+            "first_call_source": self.first_call_source,
+            "cold_compile_s": None,
+            "cached_compile_s": None,
+            "repeat": self.repeat,
+            "rtol": self.rtol,
+            "atol": self.atol,
+            "n_points": self.n_points,
+            "nfev_fast": self.nfev_fast,
+            "backend": self.backend,
+            "scenario": {"plant": "smooth", "params": "table1", "poles": [-3.0] * 4, "x0": list(PAPER_X0),
+                         "r": PAPER_R, "t_final": PAPER_T_FINAL},
+            "machine": self.machine,
+            "runs": {"baseline_s": list(self.baseline_runs), "fast_s": list(self.fast_runs),
+                     "reference_s": list(self.reference_runs)},
+        }
+        if self.startup:
+            d["cold_compile_s"] = self.startup["cold"]["first_call_s"]
+            d["cached_compile_s"] = self.startup["cached"]["first_call_s"]
+            d["startup"] = self.startup
+        return d
+
+    def table(self) -> str:
+        """The figures as a Markdown table (for the README)."""
+        rows = [
+            ("`control.input_output_response` (interconnect)", self.baseline_s, "1"),
+            ("fast path, warm (compiled kernels + compiled RK45)", self.fast_s, f"{self.ratio:.0f}x faster"),
+            ("hand-written compiled reference (same RK45)", self.reference_s,
+             f"fast/reference = {self.reference_ratio:.2f}"),
+        ]
+        lines = ["| way to simulate | median time | |", "|---|---|---|"]
+        lines += [f"| {name} | {_fmt_s(t)} | {note} |" for name, t, note in rows]
+        lines.append(f"| fast path, first call in this process ({self.first_call_source}) | "
+                     f"{_fmt_s(self.first_call_s)} | |")
+        if self.startup:
+            lines.append(f"| fast path, first call, fresh process, empty cache (compile) | "
+                         f"{_fmt_s(self.startup['cold']['first_call_s'])} | |")
+            lines.append(f"| fast path, first call, fresh process, warm disk cache | "
+                         f"{_fmt_s(self.startup['cached']['first_call_s'])} | |")
+        return "\n".join(lines)
+
+    def __repr__(self) -> str:
+        return (f"BenchResult(baseline={_fmt_s(self.baseline_s)}, fast={_fmt_s(self.fast_s)}, "
+                f"ratio={self.ratio:.0f}, max_abs_diff={self.max_abs_diff:.1e} rad, "
+                f"reference={_fmt_s(self.reference_s)}, fast/reference={self.reference_ratio:.2f})")
+
+    def plot(self, ax=None):
+        """Bar chart of the three median times (log scale); returns the axes."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots()
+        names = ["input_output_response", "fast path", "hand-written ref."]
+        ax.bar(names, [self.baseline_s, self.fast_s, self.reference_s])
+        ax.set_yscale("log")
+        ax.set_ylabel("median time [s]")
+        return ax
+
+
+def _fmt_s(t: float) -> str:
+    if t >= 1.0:
+        return f"{t:.2f} s"
+    if t >= 1e-3:
+        return f"{t * 1e3:.1f} ms"
+    return f"{t * 1e6:.0f} us"
+
+
+def _timed(fn: Callable) -> tuple[float, object]:
+    t0 = time.perf_counter()
+    out = fn()
+    return time.perf_counter() - t0, out
+
+
+def run_bench(repeat: int = MIN_REPEAT, rtol: float = BENCH_RTOL, atol: float = BENCH_ATOL,
+              n_points: int = BENCH_POINTS, startup: bool = False) -> BenchResult:
+    """Time the paper's scenario three ways, in this process; medians of ``repeat`` runs.
+
+    Parameters
+    ----------
+    repeat : int
+        Timed runs of each way (>= 5), after one untimed warm-up each.
+    rtol, atol : float
+        Tolerances, the same for every way.
+    n_points : int
+        Output grid on [0, 10] s.
+    startup : bool
+        Also run :func:`measure_startup` (two fresh processes, one of them compiles).
+
+    Raises
+    ------
+    GtsctlInputError
+        ``repeat < 5`` or bad tolerances.
+    GtsctlNumericalError
+        If numba is missing (the benchmark needs it) or a run fails.
+    """
+    import control as ct
+
+    if int(repeat) != repeat or repeat < MIN_REPEAT:
+        raise GtsctlInputError(f"repeat = {repeat!r} must be an integer >= {MIN_REPEAT}")
+    if int(n_points) != n_points or n_points < 2:
+        raise GtsctlInputError(f"n_points = {n_points!r} must be an integer >= 2")
+    if not fastpath.numba_available():
+        raise GtsctlNumericalError("gtsctl bench needs numba (pip install 'gtsctl[fast]')")
+    loop = FastClosedLoop()
+    t_eval = np.linspace(0.0, PAPER_T_FINAL, int(n_points))
+    x0 = np.array(PAPER_X0, dtype=float)
+    sys_ = loop.system()
+    c = loop.config(PAPER_R)
+    p = loop.params.vector()
+
+    hits_before = _cache_hits()
+    first_call_s, first = _timed(lambda: loop.simulate(x0, PAPER_R, t_eval, rtol=rtol, atol=atol))
+    source = "disk cache" if _cache_hits() > hits_before else "compiled"
+    ref = reference_kernels()
+
+    def baseline():
+        return ct.input_output_response(sys_, t_eval, PAPER_R, x0, solve_ivp_kwargs={"rtol": rtol, "atol": atol})
+
+    def fast():
+        return loop.simulate(x0, PAPER_R, t_eval, rtol=rtol, atol=atol)
+
+    def reference():
+        Y, out, status = ref.simulate(x0, t_eval, p, c, float(rtol), float(atol), fastpath.DEFAULT_MAX_STEPS)
+        if status != 0:
+            raise GtsctlNumericalError(f"hand-written reference failed with status {status}")
+        return Y
+
+    # untimed warm-up of each (compiles the reference, warms caches)
+    resp, fres, Yref = baseline(), fast(), reference()
+    tb, tf, tr = [], [], []
+    for _ in range(int(repeat)):
+        t, resp = _timed(baseline)
+        tb.append(t)
+        t, fres = _timed(fast)
+        tf.append(t)
+        t, Yref = _timed(reference)
+        tr.append(t)
+    theta_base = np.asarray(resp.outputs[list(resp.output_labels).index("theta_l")])
+    max_diff = float(np.max(np.abs(fres.theta_l - theta_base)))
+    ref_diff = float(np.max(np.abs(fres.theta_l - Yref[0])))
+    return BenchResult(
+        baseline_s=statistics.median(tb), fast_s=statistics.median(tf), reference_s=statistics.median(tr),
+        max_abs_diff=max_diff, reference_max_abs_diff=ref_diff, first_call_s=first_call_s,
+        first_call_source=source, repeat=int(repeat), rtol=float(rtol), atol=float(atol),
+        n_points=int(n_points), nfev_fast=int(fres.nfev), backend=first.backend, machine=machine_info(),
+        startup=measure_startup() if startup else None,
+        baseline_runs=tuple(tb), fast_runs=tuple(tf), reference_runs=tuple(tr),
+    )
+
+
+def _cache_hits() -> int:
+    """Total numba disk-cache hits of the fast path's dispatchers so far."""
+    try:
+        K = fastpath.compile_kernels()
+    except ImportError:
+        return 0
+    return sum(sum(d.stats.cache_hits.values()) for d in K.dispatchers.values())
+
+
+_STARTUP_SCRIPT = r"""
+import json, time
+t0 = time.perf_counter()
+from gtsctl.fastpath import FastClosedLoop
+t1 = time.perf_counter()
+loop = FastClosedLoop()
+loop.simulate()
+t2 = time.perf_counter()
+loop.simulate()
+t3 = time.perf_counter()
+print(json.dumps({"import_s": t1 - t0, "first_call_s": t2 - t1, "warm_call_s": t3 - t2}))
+"""
+
+
+def measure_startup(cache_dir: str | None = None) -> dict:
+    """Compile latency of the fast path in two fresh Python processes.
+
+    ``cold``: an empty numba cache (``NUMBA_CACHE_DIR`` set to a new folder), so the
+    first call compiles; ``cached``: a second process on the same folder, so the first
+    call loads the compiled code from disk.  Each reports ``import_s`` (importing
+    gtsctl.fastpath), ``first_call_s`` (first ``simulate()``) and ``warm_call_s``.
+    """
+    own = cache_dir is None
+    tmp = tempfile.TemporaryDirectory(prefix="gtsctl-numba-") if own else None
+    folder = tmp.name if own else cache_dir
+    env = dict(os.environ, NUMBA_CACHE_DIR=folder)
+    out = {}
+    try:
+        for label in ("cold", "cached"):
+            proc = subprocess.run([sys.executable, "-c", _STARTUP_SCRIPT], env=env, capture_output=True,
+                                  text=True, timeout=600)
+            if proc.returncode != 0:
+                last = (proc.stderr.strip().splitlines() or ["no output"])[-1]
+                raise GtsctlNumericalError(f"startup measurement ({label}) failed: {last}")
+            out[label] = json.loads(proc.stdout.strip().splitlines()[-1])
+    finally:
+        if tmp is not None:
+            tmp.cleanup()
+    return out
+
+
+# --------------------------------------------------------------------------------------
+# alternatives measured for docs/fastpath.md
+# --------------------------------------------------------------------------------------
+def compare_candidates(repeat: int = MIN_REPEAT, rtol: float = BENCH_RTOL, atol: float = BENCH_ATOL,
+                       n_points: int = BENCH_POINTS) -> list[dict]:
+    """Time the integrator alternatives on the paper's scenario, each only if installed.
+
+    Every candidate integrates the closed loop with the compiled shared kernels
+    (``fastpath.compile_kernels().rhs``) unless noted; ``max_abs_diff`` is against
+    ``control.input_output_response`` at the same tolerances.  Rows: name, median_s,
+    max_abs_diff [rad], nfev (where reported), note.
+    """
+    import control as ct
+    from scipy.integrate import ode, solve_ivp
+
+    loop = FastClosedLoop()
+    t_eval = np.linspace(0.0, PAPER_T_FINAL, int(n_points))
+    x0 = np.array(PAPER_X0, dtype=float)
+    K = fastpath.compile_kernels()
+    rk = K.dispatchers["gtsctl.fastpath._rk45"]
+    p = loop.params.vector()
+    c = loop.config(PAPER_R)
+    resp = ct.input_output_response(loop.system(), t_eval, PAPER_R, x0, solve_ivp_kwargs={"rtol": rtol, "atol": atol})
+    theta_ref = np.asarray(resp.outputs[0])
+    rows: list[dict] = []
+
+    def add(name, fn, note=""):
+        try:
+            fn()
+            times = []
+            for _ in range(int(repeat)):
+                t, (theta, nfev) = _timed(fn)
+                times.append(t)
+            rows.append({"name": name, "median_s": statistics.median(times),
+                         "max_abs_diff": float(np.max(np.abs(theta - theta_ref))), "nfev": nfev, "note": note})
+        except ImportError as exc:
+            rows.append({"name": name, "median_s": None, "max_abs_diff": None, "nfev": None,
+                         "note": f"not installed ({exc.name})"})
+
+    def iop():
+        r = ct.input_output_response(loop.system(), t_eval, PAPER_R, x0, solve_ivp_kwargs={"rtol": rtol, "atol": atol})
+        return np.asarray(r.outputs[0]), None
+
+    def plain_scipy():
+        r = loop.simulate(x0, PAPER_R, t_eval, rtol=rtol, atol=atol, backend="scipy")
+        return r.theta_l, r.nfev
+
+    def fast():
+        r = loop.simulate(x0, PAPER_R, t_eval, rtol=rtol, atol=atol)
+        return r.theta_l, r.nfev
+
+    def numba_rhs_solve_ivp():
+        rhs = K.rhs
+        sol = solve_ivp(lambda t, x: np.array(rhs(x, p, p, c)), (0.0, PAPER_T_FINAL), x0, t_eval=t_eval,
+                        rtol=rtol, atol=atol)
+        return sol.y[0], sol.nfev
+
+    def numba_rhs_dopri5():
+        rhs = K.rhs
+        solver = ode(lambda t, x: np.array(rhs(x, p, p, c))).set_integrator("dopri5", rtol=rtol, atol=atol,
+                                                                             nsteps=10**6)
+        solver.set_initial_value(x0, 0.0)
+        out = [x0[0]]
+        for tk in t_eval[1:]:
+            out.append(solver.integrate(tk)[0])
+        return np.array(out), None
+
+    def cyrk_nb():
+        from CyRK import nbsolve_ivp
+
+        sol = nbsolve_ivp(_cyrk_diffeq(), (0.0, PAPER_T_FINAL), x0, args=(p, c), rtol=rtol, atol=atol,
+                          rk_method=1, t_eval=t_eval, warnings=False)
+        if not sol.success:
+            raise GtsctlNumericalError(f"CyRK failed: {sol.message}")
+        return sol.y[0], None
+
+    def cyrk_nb2():
+        solve, addr = _cyrk2_solver()
+        args = np.array(list(p) + list(c), dtype=float)
+        y, ok = solve(addr, x0, t_eval, args, float(rtol), float(atol))
+        if not ok:
+            raise GtsctlNumericalError("CyRK nbsolve2_ivp failed")
+        return y[0], None
+
+    def states_only():
+        Y = rk(x0, t_eval, p, p, c, float(rtol), float(atol), fastpath.DEFAULT_MAX_STEPS)[0]
+        return Y[0], None
+
+    def sundae_cvode():
+        from sksundae.cvode import CVODE
+
+        rhs = K.rhs
+
+        def f(t, y, yp):
+            yp[:] = rhs(y, p, p, c)
+
+        solver = CVODE(f, method="Adams", rtol=rtol, atol=atol, max_num_steps=10**6)
+        sol = solver.solve(t_eval, x0)
+        if not sol.success:
+            raise GtsctlNumericalError(f"CVODE failed: {sol.message}")
+        return sol.y[:, 0], None
+
+    add("control.input_output_response (interconnect)", iop, "baseline, scipy RK45")
+    add("scipy solve_ivp RK45, plain-Python kernels", plain_scipy, "the fastpath fallback without numba")
+    add("scipy solve_ivp RK45, numba RHS", numba_rhs_solve_ivp, "Python-level callback into compiled RHS")
+    add("scipy ode dopri5 (Fortran), numba RHS", numba_rhs_dopri5, "Python-level callback")
+    add("CyRK nbsolve_ivp RK45 (numba), numba RHS", cyrk_nb, "deprecated API; t_eval by linear interpolation")
+    add("CyRK nbsolve2_ivp RK45 (C++), numba cfunc RHS", cyrk_nb2, "states only, called from numba")
+    add("SUNDIALS CVODE Adams (scikit-sundae), numba RHS", sundae_cvode, "Python-level callback")
+    add("gtsctl compiled RK45 loop, states only", states_only, "the fast path's integrator alone")
+    add("gtsctl fast path: FastClosedLoop.simulate", fast, "chosen; also 9 outputs per point")
+    return rows
+
+
+_CYRK_DIFFEQ = None
+
+
+def _cyrk_diffeq():
+    """The shared closed-loop RHS in CyRK's diffeq(t, y, p, c) -> dy form (compiled)."""
+    global _CYRK_DIFFEQ
+    if _CYRK_DIFFEQ is None:
+        import numba
+
+        rhs = fastpath.compile_kernels().rhs
+
+        @numba.njit
+        def diffeq(t, y, p, c):
+            d = rhs(y, p, p, c)
+            return np.array([d[0], d[1], d[2], d[3]])
+
+        _CYRK_DIFFEQ = diffeq
+    return _CYRK_DIFFEQ
+
+
+_CYRK2 = None
+
+
+def _cyrk2_solver():
+    """(solve, address): CyRK's C++ solver on a numba cfunc wrapping the shared closed-loop RHS.
+
+    The cfunc gets the parameters and the loop configuration packed in one float array
+    (18 ParamVector fields, then the 10 LoopConfig fields).
+    """
+    global _CYRK2
+    if _CYRK2 is None:
+        import numba
+        from CyRK import nb_diffeq_addr, nbsolve2_ivp
+        from numba import carray
+
+        K = fastpath.compile_kernels()
+        rhs, pvec, Config = K.rhs, K.dispatchers["gtsctl.fastpath._pvec"], fastpath.LoopConfig
+
+        def diffeq(dy, t, y, args):
+            a = carray(args, 28)
+            yy = carray(y, 4)
+            out = carray(dy, 4)
+            pp = pvec(a[:18])
+            cc = Config(a[18], a[19], a[20], a[21], a[22], a[23], a[24], int(a[25]), int(a[26]), a[27])
+            d = rhs((yy[0], yy[1], yy[2], yy[3]), pp, pp, cc)
+            out[0] = d[0]
+            out[1] = d[1]
+            out[2] = d[2]
+            out[3] = d[3]
+
+        @numba.njit
+        def solve(addr, y0, t_eval, args, rtol, atol):
+            sol = nbsolve2_ivp(addr, (t_eval[0], t_eval[-1]), y0, method="RK45", t_eval=t_eval, args=args,
+                               rtol=rtol, atol=atol)
+            y = sol.y.copy()
+            ok = sol.success
+            sol.free()
+            return y, ok
+
+        _CYRK2 = (solve, nb_diffeq_addr(diffeq))
+    return _CYRK2
