@@ -222,12 +222,14 @@ def dead_zone_branch(q, region, p):
 def motor_friction_branch(v, p, friction, side, line):
     """Sliding motor friction [N m] on a frozen branch: sign(v) -> ``side``, line i -> ``line``.
 
-    Stribeck (eq. 3, sliding part): (F_c + (F_s - F_c) e^{-side v / v_s}) side + F_v v.
-    Two-line (eq. 7): a_i side + b_i v with i = ``line`` (1: |v| <= v_sw, 2: beyond).
-    Viscous: c_m v (no branch).
+    Stribeck (eq. 3, sliding part): (F_c + (F_s - F_c) e^{-side v / v_s}) side + F_v v,
+    continued past v = 0 (side v < 0) as F_s side + F_v v, which is continuous and cannot
+    overflow.  Two-line (eq. 7): a_i side + b_i v with i = ``line`` (1: |v| <= v_sw, 2:
+    beyond).  Viscous: c_m v (no branch).
     """
     if friction == FRICTION_STRIBECK:
-        return (p.F_c + (p.F_s - p.F_c) * np.exp(-side * v / p.v_s)) * side + p.F_v * v
+        e = np.exp(-np.maximum(side * v, 0.0) / p.v_s)
+        return (p.F_c + (p.F_s - p.F_c) * e) * side + p.F_v * v
     if friction == FRICTION_TWO_LINE:
         if line == 1:
             return p.a1 * side + p.b1 * v

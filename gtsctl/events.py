@@ -234,6 +234,7 @@ class FLController:
         object.__setattr__(self, "_p", self.params.vector())
 
     def __call__(self, t: float, x) -> float:
+        """Motor torque [N m] at time ``t`` [s] and state ``x`` (eq. 16)."""
         p = self._p
         z = fl_transform(x, p)
         v = self.M * self.r - (self.k[0] * z[0] + self.k[1] * z[1] + self.k[2] * z[2] + self.k[3] * z[3])
@@ -273,6 +274,10 @@ def fl_controller(
 # --------------------------------------------------------------------------------------
 # the plant in frozen-mode form
 # --------------------------------------------------------------------------------------
+class _BudgetExceeded(Exception):
+    """Raised inside the right-hand side when the evaluation budget is spent."""
+
+
 class _Guard(NamedTuple):
     name: str
     fun: Callable  # g(t, x) -> float
@@ -453,8 +458,13 @@ class _FrozenPlant:
             if side == 0 and self.kind == "hybrid4" and region != 0:
                 x[1] = 0.0  # the pair rests
             if self.kind == "hybrid4" and region != 0 and side != 0:
-                T = self.contact_torque(t, x, m)
-                if T * region < 0.0:  # the flanks would pull apart: no contact
+                if exiting is not None:
+                    # leaving a stuck contact: the pair rests and T = 0 at this instant;
+                    # the motor keeps pushing the flank iff it moves towards it
+                    if side != region:
+                        region = 0
+                        continue
+                elif self.contact_torque(t, x, m) * region < 0.0:  # the flanks would pull apart
                     region = 0
                     continue
             return m, x
@@ -492,6 +502,8 @@ class _FrozenPlant:
             x = np.array(dyn.hybrid4_impact(x, p), dtype=float)
             return self.settle(t, x, region, m.side)
         if guard == "mesh torque reverses":
+            if p.alpha_r + p.alpha_l == 0.0:  # no gap: the other flank takes over at once
+                return Mode(-m.region, m.side, m.line, m.hold), x
             return Mode(0, m.side, m.line, m.hold), x
         if guard.startswith("corner"):
             if m.region == 0:
@@ -575,6 +587,7 @@ def simulate_events(
     event_burst: int = 50,
     on_chatter: str = "raise",
     refine: bool = True,
+    max_nfev: int | None = None,
 ) -> EventSimResult:
     """Simulate a GTS plant with exact mode switching (guards located by root finding).
 
@@ -619,6 +632,11 @@ def simulate_events(
     refine : bool
         Correct each event time by one Newton step on the guard, integrating from the
         last accepted step instead of trusting the interpolant (see ``docs/events.md``).
+    max_nfev : int, optional
+        Budget of right-hand-side evaluations, all segments (default 100000 + 20000 per
+        simulated second; the paper's closed loop needs about 2000-9000).  A discontinuity
+        the simulator does not know of, e.g. a relay inside the controller, makes the
+        solver crawl; the budget turns that into an error instead of a hang.
 
     Returns
     -------
@@ -629,8 +647,9 @@ def simulate_events(
     GtsctlInputError
         Bad input (the message names it).
     GtsctlNumericalError
-        The event rate limit was exceeded (with ``on_chatter='raise'``), a segment's
-        solver failed, or the controller returned a non-finite torque.
+        The event rate limit was exceeded (with ``on_chatter='raise'``), the evaluation
+        budget was spent, a segment's solver failed, or the controller returned a
+        non-finite torque.
 
     Examples
     --------
@@ -645,6 +664,12 @@ def simulate_events(
     label = f"{plant}/{fr}" if plant == "physical" else plant
     t_final = float(t_final)
     window = event_burst / max_event_rate
+    if max_nfev is None:
+        nfev_limit = int(100_000 + 20_000 * t_final)
+    elif isinstance(max_nfev, bool) or not isinstance(max_nfev, int) or max_nfev < 1:
+        raise GtsctlInputError(f"max_nfev = {max_nfev!r} must be an integer >= 1")
+    else:
+        nfev_limit = max_nfev
 
     mode, x = fp.initial(x0)
     t = 0.0
@@ -657,14 +682,32 @@ def simulate_events(
         guards = fp.guards(mode)
         evs = []
         for g in guards:
-            def ev(tt, xx, _f=g.fun):
-                return _f(tt, xx)
+            def ev(tt, xx, _f=g.fun, _off=-g.direction * 1e-300):
+                # an exact zero counts as "not crossed yet": a guard resting on 0 (a body at
+                # rest on a corner) must not fire at every step, as scipy would make it
+                val = _f(tt, xx)
+                return val if val != 0.0 else _off
             ev.terminal = True
             ev.direction = g.direction
             evs.append(ev)
         m = mode
-        sol = solve_ivp(lambda tt, xx: fp.rhs(tt, xx, m), (t, t_final), x, method=method, rtol=rtol, atol=atol,
-                        max_step=max_step, events=evs or None, dense_output=True)
+        budget = [nfev_limit - nfev]
+
+        def rhs(tt, xx, _m=m, _b=budget):
+            _b[0] -= 1
+            if _b[0] < 0:
+                raise _BudgetExceeded
+            return fp.rhs(tt, xx, _m)
+
+        try:
+            sol = solve_ivp(rhs, (t, t_final), x, method=method, rtol=rtol, atol=atol, max_step=max_step,
+                            events=evs or None, dense_output=True)
+        except _BudgetExceeded:
+            raise GtsctlNumericalError(
+                f"solver crawling: {nfev_limit} right-hand-side evaluations used before t_final, in mode "
+                f"{dyn.describe_mode(fp.code(mode))!r} after t = {t:.9g} s; a discontinuity that is no guard "
+                "(e.g. inside the controller) or a stiff segment; raise max_nfev to insist"
+            ) from None
         nfev += sol.nfev
         if sol.status == -1:
             raise GtsctlNumericalError(f"solver failed at t = {t:.9g} s in mode {dyn.describe_mode(fp.code(mode))!r}: "

@@ -245,6 +245,23 @@ def test_switch_count_independent_of_output_grid(paper_controller, plant, fricti
         # the motor crosses omega_m = 0 instead of sticking
         assert not np.any(b.mode & dyn.MODE_STUCK)
         assert "omega_m = 0" in a.guard_counts()
+        # rigid teeth with plastic impacts: q never leaves [-alpha_l, alpha_r] (tolerance
+        # 1e-9 rad; the nlsys hybrid4, without the reset, drifts to q = -1.77 rad here)
+        q = b.x[2] - TABLE1.k_g * b.x[0]
+        assert np.all(q <= TABLE1.alpha_r + 1e-9) and np.all(q >= -TABLE1.alpha_l - 1e-9)
+
+
+def test_physical_two_line_matches_plain_integration_of_state_decided_kernel(paper_controller):
+    # independent path: scipy solve_ivp (no events, DOP853, rtol 1e-10) on the state-decided
+    # dynamics.physical_rhs.  The physical plant has no reset and here no sliding, so both
+    # solve the same ODE; final states agree to 1e-9 (measured 7e-12)
+    from scipy.integrate import solve_ivp
+
+    p = TABLE1.vector()
+    ref = solve_ivp(lambda t, x: dyn.physical_rhs(x, paper_controller(t, x), p, dyn.FRICTION_TWO_LINE, 0.0),
+                    (0.0, 10.0), PAPER_X0, method="DOP853", rtol=1e-10, atol=1e-12)
+    res = simulate_events("physical", TABLE1, PAPER_X0, 10.0, paper_controller, friction="two-line", points=2)
+    np.testing.assert_allclose(res.x[:, -1], ref.y[:, -1], rtol=0, atol=1e-9)
 
 
 def test_closed_loop_event_times_converge(paper_controller):
@@ -312,3 +329,11 @@ def test_bad_input_is_one_line_error(kwargs, match):
 def test_non_finite_controller_output_is_a_numerical_error():
     with pytest.raises(GtsctlNumericalError, match="controller returned"):
         simulate_events("physical", TABLE1, [0.0, 0.0, 0.0, 0.1], 0.1, lambda t, x: math.nan)
+
+
+def test_discontinuity_inside_the_controller_hits_the_evaluation_budget():
+    # a speed relay tau = -5 sign(omega_m - 0.2) slides on omega_m = 0.2, a surface that is
+    # no guard of the plant (viscous friction): the solver crawls; the budget stops it
+    relay = lambda t, x: -5.0 * np.sign(x[3] - 0.2)  # noqa: E731
+    with pytest.raises(GtsctlNumericalError, match="solver crawling"):
+        simulate_events("physical", TABLE1, [0.0, 0.0, 0.0, 0.0], 1.0, relay, friction="viscous", max_nfev=20000)
