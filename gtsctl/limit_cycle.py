@@ -105,7 +105,7 @@ def _upward_crossings(t, s, level, band):
 
 
 def detect_cycle(t, s, settle_fraction: float = 0.5, n_periods: int = 5, rel_tol: float = 0.01,
-                 amplitude_floor: float = 1e-9, divergence_limit: float = 1e6) -> CycleDetection:
+                 amplitude_floor: float = 1e-9, divergence_limit: float = 1e6, section=None) -> CycleDetection:
     """Detect and measure a periodic orbit in the tail of a sampled signal.
 
     Parameters
@@ -123,6 +123,10 @@ def detect_cycle(t, s, settle_fraction: float = 0.5, n_periods: int = 5, rel_tol
         Peak-to-peak below ``2 * amplitude_floor`` in the tail counts as an equilibrium.
     divergence_limit : float
         ``|s|`` above this (or non-finite) counts as divergence.
+    section : array_like, optional
+        The signal whose upward crossings define the Poincare section (default ``s``).
+        A smooth state (e.g. the load angle) gives one crossing per period even when
+        ``s`` rings within the period (stick-slip).
 
     Returns
     -------
@@ -138,16 +142,21 @@ def detect_cycle(t, s, settle_fraction: float = 0.5, n_periods: int = 5, rel_tol
         raise GtsctlInputError(f"n_periods = {n_periods!r} must be >= 2")
     if not np.all(np.isfinite(s)) or np.max(np.abs(s)) > divergence_limit:
         return CycleDetection("diverged", None, f"|signal| exceeded {divergence_limit:g} or became non-finite")
+    sec = s if section is None else np.asarray(section, dtype=float)
+    if sec.shape != s.shape:
+        raise GtsctlInputError("section must have the shape of s")
+    if not np.all(np.isfinite(sec)):
+        return CycleDetection("diverged", None, "the section signal became non-finite")
     tail = t >= t[0] + settle_fraction * (t[-1] - t[0])
-    tt, ss = t[tail], s[tail]
+    tt, ss, xx = t[tail], s[tail], sec[tail]
     ptp = float(np.ptp(ss))
     if ptp <= 2.0 * amplitude_floor:
         return CycleDetection("equilibrium", None, f"peak-to-peak {ptp:.3g} in the tail: the signal settled")
     # a decaying oscillation: the last quarter much smaller than the first quarter of the tail
     q = len(ss) // 4
     ptp_first, ptp_last = float(np.ptp(ss[:q])), float(np.ptp(ss[-q:]))
-    level = 0.5 * (float(np.max(ss[-q:])) + float(np.min(ss[-q:])))
-    cross = _upward_crossings(tt, ss, level, 0.25 * ptp_last)
+    level = 0.5 * (float(np.max(xx[-q:])) + float(np.min(xx[-q:])))
+    cross = _upward_crossings(tt, xx, level, 0.25 * float(np.ptp(xx[-q:])))
     if cross.size < n_periods + 1:
         if ptp_last < 0.5 * ptp_first:
             return CycleDetection("equilibrium", None,
@@ -170,12 +179,17 @@ def detect_cycle(t, s, settle_fraction: float = 0.5, n_periods: int = 5, rel_tol
     m = (tt >= c[0]) & (tt <= c[-1])
     tm, sm = tt[m], ss[m]
     # mean over exactly the whole periods: trapezoid plus the slivers to the crossing times
-    mean = float(np.trapezoid(sm, tm) + (tm[0] - c[0]) * level + (c[-1] - tm[-1]) * level) / (c[-1] - c[0])
+    # mean over the whole periods (the slivers to the crossing times are below one sample)
+    mean = float(np.trapezoid(sm, tm) / (tm[-1] - tm[0]))
     period = float(np.mean(periods))
     cyc = SimulatedCycle(omega=2.0 * math.pi / period, amplitude=float(np.mean(amps)), mean=mean, period=period,
                          n_periods=n_periods, period_spread=p_spread, amplitude_spread=a_spread,
                          t_start=float(c[0]), t_end=float(c[-1]))
     return CycleDetection("cycle", cyc, f"{n_periods} periods agree to {max(p_spread, a_spread):.2g}")
+
+
+class _Budget(Exception):
+    """Raised inside the right-hand side when the evaluation budget is spent."""
 
 
 @dataclasses.dataclass
@@ -228,7 +242,7 @@ class LoopSimulation:
 
 def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second: float | None = None,
                       max_step: float | None = None, rtol: float = 1e-8, atol: float = 1e-10,
-                      method: str = "RK45", **detect_kw) -> LoopSimulation:
+                      method: str = "RK45", max_nfev: int = 2_000_000, **detect_kw) -> LoopSimulation:
     """Integrate a PID loop with ``solve_ivp`` and detect the cycle of ``q``.
 
     Parameters
@@ -245,6 +259,9 @@ def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second:
         Largest solver step [s] (default: 1/10 of the sampling interval times 10).
     rtol, atol, method
         Passed to :func:`scipy.integrate.solve_ivp`.
+    max_nfev : int
+        Budget of right-hand-side evaluations; exceeding it means the solver is
+        chattering (e.g. the two-line friction's sign(omega_m) has no stick phase).
     **detect_kw
         Passed to :func:`detect_cycle`; ``amplitude_floor`` defaults to 1e-6 of the gap.
 
@@ -267,13 +284,27 @@ def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second:
     t_eval = np.linspace(0.0, t_final, n)
     if max_step is None:
         max_step = 10.0 / samples_per_second
-    sol = solve_ivp(loop.rhs, (0.0, t_final), y0, method=method, t_eval=t_eval, rtol=rtol, atol=atol,
-                    max_step=max_step)
+    count = [0]
+
+    def rhs(t, y):
+        count[0] += 1
+        if count[0] > max_nfev:
+            raise _Budget(t)
+        return loop.rhs(t, y)
+
+    try:
+        sol = solve_ivp(rhs, (0.0, t_final), y0, method=method, t_eval=t_eval, rtol=rtol, atol=atol,
+                        max_step=max_step)
+    except _Budget as exc:
+        raise GtsctlNumericalError(
+            f"solver used {max_nfev} steps and reached only t = {exc.args[0]:.4g} s of {t_final:g} s "
+            f"(chattering; friction {loop.friction!r})") from None
     if sol.status < 0:
         raise GtsctlNumericalError(f"solve_ivp failed at t = {sol.t[-1] if sol.t.size else 0.0:g} s: {sol.message}")
     q = loop.mesh_angle(sol.y)
     p = loop.params
     detect_kw.setdefault("amplitude_floor", 1e-6 * max(p.alpha_r + p.alpha_l, 1e-6))
+    detect_kw.setdefault("section", sol.y[0])  # Poincare section on the load angle
     det = detect_cycle(sol.t, q, **detect_kw)
     return LoopSimulation(t=sol.t, y=sol.y, q=q, detection=det, nfev=int(sol.nfev))
 

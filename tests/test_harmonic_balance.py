@@ -1,0 +1,143 @@
+"""Harmonic balance: textbook cycles, residuals, Loeb stability, python-control's spurious point."""
+
+import math
+import warnings
+
+import control as ct
+import numpy as np
+import pytest
+
+from gtsctl.describing import DeadZoneDF, FrictionBacklashDF
+from gtsctl.errors import GtsctlInputError
+from gtsctl.harmonic_balance import harmonic_balance, predict_pid_loop
+from gtsctl.pid_loop import PIDGains, PIDLoop
+
+
+def test_textbook_saturation_cycle():
+    # python-control's describing_function_response docstring: H = 8/(s^3 + 2s^2 + 2s + 1)
+    # = 8/((s+1)(s^2+s+1)) with saturation(1) -> (3.3438, 1.4142).  Closed form: Im H = 0
+    # at omega = sqrt(2), H(j sqrt 2) = -8/3, so N(A) = 3/8 = (2/pi)(asin(1/A) + sqrt(1 - A^-2)/A).
+    H = ct.tf([8], [1, 2, 2, 1])
+    res = harmonic_balance(H, ct.saturation_nonlinearity(1), np.linspace(1.0001, 10, 200))
+    assert len(res) == 1
+    c = res.cycles[0]
+    assert c.omega == pytest.approx(math.sqrt(2), rel=1e-10)
+    assert ct.saturation_nonlinearity(1).describing_function(c.amplitude) == pytest.approx(3 / 8, rel=1e-10)
+    # python-control's docstring value 3.34384 comes from scipy minimize (tolerance ~1e-4);
+    # the root of N(A) = 3/8 is 3.34400
+    assert c.amplitude == pytest.approx(3.3438, abs=3e-4)
+    assert c.residual < 1e-12
+    assert c.stable  # saturation: the cycle attracts (FBS 2e, Example 10.11)
+
+
+def test_dead_zone_cycle_is_unstable():
+    # Dead zone (k = 1, alpha = 1) with the same H: small amplitudes see N ~ 0 (stable),
+    # large ones N ~ 1 (1 + H unstable: H(j sqrt 2) = -8/3 < -1), so the cycle at
+    # N = 3/8 repels (Gelb & Vander Velde, ch. 2).
+    H = ct.tf([8], [1, 2, 2, 1])
+    res = harmonic_balance(H, DeadZoneDF(1.0, 1.0), np.geomspace(1.0001, 100, 400))
+    assert len(res) == 1
+    c = res.cycles[0]
+    assert DeadZoneDF(1.0, 1.0).describing_function(c.amplitude) == pytest.approx(3 / 8, rel=1e-10)
+    assert not c.stable
+
+
+def test_python_control_spurious_point_canary():
+    """python-control 0.10.2 reports a negative amplitude here; we report only roots.
+
+    H = 5/(s(s+1)), friction_backlash_nonlinearity(0.5) (b = 0.5, i.e. alpha = 0.25).
+    If this canary fails after a python-control upgrade, the upstream bug is fixed.
+    """
+    H = ct.tf([5], [1, 1, 0])
+    F = ct.friction_backlash_nonlinearity(0.5)
+    amp = np.linspace(0.26, 1, 10)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        resp = ct.describing_function_response(H, F, amp, omega=np.logspace(-2, 2, 1000))
+    pc = [(float(a), float(w)) for a, w in resp.intersections]
+    assert any(a < 0 for a, _ in pc)  # the spurious point, about (-0.726, 0.402)
+    spurious = [p for p in pc if p[0] < 0][0]
+    assert spurious[0] == pytest.approx(-0.72, abs=0.05) and spurious[1] == pytest.approx(0.40, abs=0.05)
+
+    ours = harmonic_balance(H, F, amp, omegas=np.logspace(-2, 2, 1000))
+    assert all(c.amplitude > 0 and c.omega > 0 for c in ours)
+    assert all(c.residual < 1e-12 for c in ours)
+    # The genuine roots (checked by the residual, |1 + H N| < 1e-12): the large stable
+    # cycle near python-control's real point (0.505, 1.591), and a small unstable one at
+    # A = 0.2639 that python-control's minimizer pushed to A < 0.
+    amps = sorted(round(c.amplitude, 4) for c in ours)
+    assert amps == [0.2639, 0.5052]
+    big = max(ours, key=lambda c: c.amplitude)
+    small = min(ours, key=lambda c: c.amplitude)
+    assert big.omega == pytest.approx(1.5914, abs=1e-4) and big.stable
+    assert small.omega == pytest.approx(0.3181, abs=1e-4) and not small.stable
+    # our own backlash class gives the same roots
+    mine = harmonic_balance(H, FrictionBacklashDF(0.25), amp, omegas=np.logspace(-2, 2, 1000))
+    assert [round(c.amplitude, 6) for c in mine] == [round(c.amplitude, 6) for c in ours]
+
+
+def test_no_intersection_gives_no_cycle():
+    # H = 1/(s+1)^2 never reaches the negative real axis: no cycle for a dead zone
+    res = harmonic_balance(ct.tf([1], [1, 2, 1]), DeadZoneDF(1.0, 0.1), np.geomspace(0.1001, 10, 100))
+    assert len(res) == 0 and "no limit cycle" in repr(res)
+
+
+def test_bad_grid():
+    with pytest.raises(GtsctlInputError, match="amplitudes"):
+        harmonic_balance(ct.tf([1], [1, 1]), DeadZoneDF(1, 0.1), [-1.0, 2.0])
+
+
+def test_gts_symmetric_case_residuals(params):
+    # issue 5 starting case: alpha = 0.05, k = 0.3, Kp = 1, Ki = 0.2, Kd = 0.02, viscous
+    p = params.replace(k_l=0.3, alpha_r=0.05, alpha_l=0.05)
+    loop = PIDLoop(p, PIDGains(1.0, 0.2, 0.02))
+    res = predict_pid_loop(loop)
+    assert len(res) == 1
+    c = res.cycles[0]
+    lp = loop.linear_part()
+    # residual recomputed independently of the solver
+    assert abs(1 + lp(1j * c.omega) * DeadZoneDF(0.3, 0.05).describing_function(c.amplitude)) < 1e-12
+    assert c.bias == 0.0 and c.dc_residual == 0.0
+    assert abs(lp(1j * c.omega).imag) < 1e-10 * abs(lp(1j * c.omega))  # real DF: on the phase crossover
+    assert c.stable
+    # numbers for the report (phase crossover 2.9167 rad/s, A = 0.1479 rad)
+    assert c.omega == pytest.approx(2.9167, abs=1e-4) and c.amplitude == pytest.approx(0.14794, abs=1e-5)
+
+
+def test_gts_asymmetric_bias_balances_the_mean(params):
+    loop = PIDLoop(params, PIDGains(1.0, 0.2, 0.02))  # Table 1: k_r != k_l, alpha_r != alpha_l
+    res = predict_pid_loop(loop)
+    assert len(res) == 1
+    c = res.cycles[0]
+    F = loop.dead_zone_df()
+    assert abs(F.mean_output(c.amplitude, c.bias)) < 1e-14  # dc balance: no steady load
+    assert c.bias < 0  # weaker, wider left flank
+    assert c.residual < 1e-12
+
+
+@pytest.mark.parametrize("kp, ki", [(0.1, 0.0), (3.0, 0.2)])
+def test_gts_gains_without_cycle(params, kp, ki):
+    # (0.1, 0): PD, the Nyquist of G does not reach the locus -1/N (measured: no crossing);
+    # (3, 0.2): the contact loop 1 + k G is unstable (eigenvalues below), the locus ends
+    # at -1/k before the crossing: no cycle, the loop diverges (tests/test_limit_cycle.py)
+    loop = PIDLoop(params.replace(k_l=0.3, alpha_r=0.05, alpha_l=0.05), PIDGains(kp, ki, 0.02))
+    assert len(predict_pid_loop(loop)) == 0
+    if ki > 0:
+        lp = loop.linear_part()
+        A, b, c = (np.asarray(m) for m in (lp.G_ss.A, lp.G_ss.B, lp.G_ss.C))
+        assert np.max(np.linalg.eigvals(A - 0.3 * b @ c).real) > 0
+
+
+def test_gts_friction_continuation(params):
+    p = params.replace(k_l=0.3, alpha_r=0.05, alpha_l=0.05)
+    loop = PIDLoop(p, PIDGains(1.0, 0.2, 0.02), friction="stribeck")
+    res = predict_pid_loop(loop)
+    assert len(res) == 1
+    c = res.cycles[0]
+    # the three equations hold: first harmonic (residual), and c_eq = N_f(A_w)
+    assert c.residual < 1e-10
+    assert c.extra["c_eq"] == pytest.approx(loop.friction_df().describing_function(c.extra["omega_m_amplitude"]),
+                                            rel=1e-8)
+    # with c_eq frozen the viscous solver finds the same cycle
+    lp = loop.linear_part(c_m=c.extra["c_eq"])
+    assert abs(1 + lp(1j * c.omega) * DeadZoneDF(0.3, 0.05).describing_function(c.amplitude)) < 1e-8

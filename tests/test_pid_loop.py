@@ -1,0 +1,96 @@
+"""The PID loop: the interconnect, the solve_ivp right-hand side, and G(s) vs the hand derivation."""
+
+import control as ct
+import numpy as np
+import pytest
+
+from gtsctl.errors import GtsctlInputError
+from gtsctl.pid_loop import PIDGains, PIDLoop, linear_part, pid_torque
+
+
+def hand_G(p, g):
+    """Independent reference, derived by hand (not used by the library).
+
+    Load: (J_l s^2 + c_l s) th_l = k_g u.  Motor: (J_m s^2 + c_m s) th_m = tau - u,
+    tau = (Kp + Ki/s)(r - th_l) - Kd s th_m.  With r = 0 and q = th_m - k_g th_l:
+    q = -G u,  G = (1 + C P_l)/M + k_g P_l,  P_l = k_g/(s (J_l s + c_l)),
+    M = s (J_m s + c_m + Kd), C = (Kp s + Ki)/s.  Over a common denominator:
+    """
+    num = [p.J_l + p.k_g**2 * p.J_m, p.c_l + p.k_g**2 * (p.c_m + g.kd), p.k_g * g.kp, p.k_g * g.ki]
+    den = np.polymul([1.0, 0.0, 0.0, 0.0], np.polymul([p.J_l, p.c_l], [p.J_m, p.c_m + g.kd]))
+    return ct.tf(num, den)
+
+
+GAINS = [PIDGains(1.0, 0.2, 0.02), PIDGains(3.0, 0.0, 0.1), PIDGains(0.5, 1.5, 0.0)]
+
+
+@pytest.mark.parametrize("g", GAINS)
+@pytest.mark.parametrize("sym", [True, False])
+def test_extracted_G_equals_hand_G(params, g, sym):
+    p = params.replace(k_l=0.3, alpha_r=0.05, alpha_l=0.05) if sym else params
+    lp = linear_part(p, g)
+    ref = hand_G(p, g)
+    # frequency response: linearize uses finite differences of an affine map, so the
+    # extraction is exact up to rounding; measured ~1e-11, tolerance 1e-8
+    w = np.geomspace(1e-3, 1e3, 25)
+    np.testing.assert_allclose(np.array([lp(1j * x) for x in w]), ref(1j * w), rtol=1e-8)
+    # coefficients of the (unreduced, 5-state) transfer function, monic denominator
+    num, den = np.squeeze(lp.G.num[0][0]), np.squeeze(lp.G.den[0][0])
+    rnum, rden = np.squeeze(ref.num[0][0]), np.squeeze(ref.den[0][0])
+    np.testing.assert_allclose(den / den[0], rden / rden[0], rtol=1e-8, atol=1e-8)
+    rnum = np.concatenate([np.zeros(num.size - rnum.size), rnum]) / rden[0]
+    np.testing.assert_allclose(num / den[0], rnum, rtol=1e-8, atol=1e-8 * np.max(np.abs(rnum)))
+    assert lp.rank1_residual < 1e-8  # the dead zone enters through q alone
+
+
+def test_G_does_not_depend_on_the_gap(params):
+    g = GAINS[0]
+    a = linear_part(params, g)
+    b = linear_part(params.replace(alpha_r=0.3, alpha_l=0.7), g)
+    assert a(2j) == pytest.approx(b(2j), rel=1e-10)
+
+
+def test_c_m_override_is_the_viscous_plant(params):
+    g = GAINS[0]
+    a = linear_part(params, g, c_m=0.7)
+    b = linear_part(params.replace(c_m=0.7), g)
+    assert a(0.5j) == pytest.approx(b(0.5j), rel=1e-10)
+    # a negative equivalent damping is allowed (friction DFs can give one)
+    assert np.isfinite(linear_part(params, g, c_m=-0.05)(1j))
+
+
+def test_T_w_is_motor_speed_response(params):
+    # u -> omega_m, by hand: omega_m = s th_m, th_m = -(C P_l + 1) u / M (r = 0)
+    g = GAINS[0]
+    lp = linear_part(params, g)
+    s = 1.3j
+    P_l = params.k_g / (s * (params.J_l * s + params.c_l))
+    M = s * (params.J_m * s + params.c_m + g.kd)
+    C = (g.kp * s + g.ki) / s
+    assert complex(np.squeeze(lp.T_w(s))) == pytest.approx(-s * (C * P_l + 1) / M, rel=1e-8)
+
+
+@pytest.mark.parametrize("friction", ["viscous", "stribeck", "linearized"])
+def test_rhs_equals_interconnect(params, rng, friction):
+    loop = PIDLoop(params, GAINS[0], friction, r=0.7)
+    sys = loop.system()
+    for _ in range(5):
+        y = rng.normal(scale=[0.01, 0.5, 0.05, 2.0, 0.3])
+        np.testing.assert_allclose(loop.rhs(0.0, y), sys.dynamics(0.0, y, [0.7]), rtol=1e-13, atol=1e-13)
+        out = sys.output(0.0, y, [0.7])
+        assert out[sys.output_labels.index("tau")] == pytest.approx(loop.torque(y), rel=1e-14)
+        assert out[sys.output_labels.index("q")] == pytest.approx(loop.mesh_angle(y), rel=1e-14)
+
+
+def test_pid_torque_law():
+    # tau = Kp (r - th_l) + Ki z - Kd w_m with numbers by hand: 2*(1-0.25) + 0.5*3 - 0.1*4 = 2.6
+    assert pid_torque(0.25, 4.0, 3.0, 1.0, 2.0, 0.5, 0.1) == pytest.approx(2.6, rel=1e-15)
+
+
+def test_bad_input(params):
+    with pytest.raises(GtsctlInputError, match="kp = nan"):
+        PIDGains(float("nan"), 0.1, 0.1)
+    with pytest.raises(GtsctlInputError, match="friction = 'dry'"):
+        PIDLoop(params, GAINS[0], "dry")
+    with pytest.raises(GtsctlInputError, match="gains"):
+        PIDLoop(params, None)
