@@ -293,7 +293,6 @@ class _FrozenPlant:
         self.friction = friction  # FRICTION_* code
         self.sliding = sliding
         self.v_sw = params.v_sw
-        self.has_regions = kind in ("hybrid4", "physical")
         self.has_jump = friction in (dyn.FRICTION_TWO_LINE, dyn.FRICTION_STRIBECK)
         self.has_lines = friction == dyn.FRICTION_TWO_LINE
         self.stiction = friction == dyn.FRICTION_STRIBECK
