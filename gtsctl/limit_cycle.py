@@ -298,7 +298,7 @@ def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second:
     except _Budget as exc:
         raise GtsctlNumericalError(
             f"solver used {max_nfev} steps and reached only t = {exc.args[0]:.4g} s of {t_final:g} s "
-            f"(chattering; friction {loop.friction!r})") from None
+            f"(chattering or stiff right-hand side; friction {loop.friction!r})") from None
     if sol.status < 0:
         raise GtsctlNumericalError(f"solve_ivp failed at t = {sol.t[-1] if sol.t.size else 0.0:g} s: {sol.message}")
     q = loop.mesh_angle(sol.y)

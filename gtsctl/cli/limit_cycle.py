@@ -1,0 +1,100 @@
+"""``gtsctl limit-cycle``: predict the backlash limit cycle of a PID loop and check it by simulation."""
+
+from __future__ import annotations
+
+import argparse
+
+from ..errors import GtsctlInputError
+from ._common import add_params_option, finite_float, float_vector, params_from_args, positive_float, print_json
+
+EPILOG = """\
+example:
+  gtsctl limit-cycle --kp 1.0 --ki 0.2 --kd 0.02 --gap 0.05 --t-final 200 --json
+
+Amplitude and bias/mean refer to the mesh angle q = theta_m - k_g theta_l [rad].
+'predicted' lists the harmonic-balance solutions (empty if none); 'simulated' is the
+periodic orbit found by simulation, or null (settled, diverged or not converged).
+"""
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "limit-cycle",
+        help="describing-function prediction of the backlash limit cycle, verified by simulation",
+        description="PID on the load angle, tau = Kp e + Ki int(e) - Kd omega_m, around the physical plant: "
+                    "harmonic balance of the dead zone (and friction), then a simulation to the periodic orbit.",
+        epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("--kp", type=finite_float, required=True, help="proportional gain [N m/rad]")
+    p.add_argument("--ki", type=finite_float, required=True, help="integral gain [N m/(rad s)]")
+    p.add_argument("--kd", type=finite_float, required=True, help="motor-speed damping [N m s/rad]")
+    add_params_option(p)
+    p.add_argument("--friction", choices=["viscous", "stribeck", "linearized"], default="viscous",
+                   help="motor friction ('linearized' = the two-line model of eq. 7); default viscous")
+    p.add_argument("--gap", type=finite_float, default=None, metavar="ALPHA",
+                   help="set both half-gaps alpha_r = alpha_l = ALPHA [rad] (overrides the parameter file)")
+    p.add_argument("--ref", type=finite_float, default=1.0, help="constant load-angle reference r [rad] (default 1)")
+    p.add_argument("--x0", type=float_vector(4), default=None, metavar="TL,WL,TM,WM",
+                   help="initial theta_l, omega_l, theta_m, omega_m (default at rest at 0)")
+    p.add_argument("--t-final", type=positive_float, default=200.0, metavar="T",
+                   help="simulated time [s] (default 200)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--plot", metavar="FILE.png", default=None,
+                   help="write the Nyquist plot of G with the -1/N(A) locus and the simulated point")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..harmonic_balance import predict_pid_loop
+    from ..limit_cycle import compare, simulate_pid_loop
+    from ..pid_loop import PIDGains, PIDLoop
+
+    prm = params_from_args(args)
+    if args.gap is not None:
+        if args.gap < 0:
+            raise GtsctlInputError(f"--gap {args.gap!r} must be >= 0 [rad]")
+        prm = prm.replace(alpha_r=args.gap, alpha_l=args.gap)
+    loop = PIDLoop(prm, PIDGains(args.kp, args.ki, args.kd), friction=args.friction, r=args.ref)
+    prediction = predict_pid_loop(loop)
+    sim = simulate_pid_loop(loop, x0=args.x0, t_final=args.t_final)
+    cmp = compare(prediction, sim)
+    if args.plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(figsize=(6, 5))
+        simulated = (sim.cycle.amplitude, sim.cycle.omega) if sim.cycle is not None else None
+        prediction.plot(ax=ax, simulated=simulated)
+        try:
+            fig.savefig(args.plot, dpi=120)
+        except OSError as exc:
+            raise GtsctlInputError(f"cannot write --plot {args.plot!r}: {exc.strerror}") from None
+        finally:
+            plt.close(fig)
+    if args.json:
+        out = cmp.to_dict()
+        out["gains"] = {"kp": args.kp, "ki": args.ki, "kd": args.kd}
+        out["friction"] = args.friction
+        out["simulation_message"] = sim.detection.message
+        print_json(out)
+        return 0
+    print(f"loop: {loop!r}")
+    if not prediction.cycles:
+        print("predicted: no limit cycle (harmonic balance has no root)")
+    for c in prediction.cycles:
+        extra = "".join(f", {k}={v:.4g}" for k, v in c.extra.items())
+        print(f"predicted: A={c.amplitude:.6g} rad, omega={c.omega:.6g} rad/s, bias={c.bias:.4g} rad, "
+              f"{'stable' if c.stable else 'unstable'}, |1+GN|={c.residual:.1e}{extra}")
+    if sim.cycle is None:
+        print(f"simulated: no cycle ({sim.detection.status}: {sim.detection.message})")
+    else:
+        s = sim.cycle
+        print(f"simulated: A={s.amplitude:.6g} rad, omega={s.omega:.6g} rad/s, mean={s.mean:.4g} rad "
+              f"({s.n_periods} periods, spread {max(s.period_spread, s.amplitude_spread):.1e})")
+    if cmp.rel_err_omega is not None:
+        print(f"relative error of the prediction: omega {cmp.rel_err_omega:+.2%}, amplitude {cmp.rel_err_amplitude:+.2%}, "
+              f"bias-mean {cmp.rel_err_mean:+.2%} of A")
+    return 0

@@ -1,0 +1,109 @@
+"""Cycle detection, and harmonic-balance predictions checked by simulation."""
+
+import math
+
+import control as ct
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
+from gtsctl.harmonic_balance import harmonic_balance, predict_pid_loop
+from gtsctl.limit_cycle import compare, detect_cycle, simulate_pid_loop
+from gtsctl.pid_loop import PIDGains, PIDLoop
+
+
+def test_detect_synthetic_cycle():
+    # s = 0.3 + 2 sin(1.7 t) + a 3rd harmonic: period 2 pi/1.7, half peak-to-peak known
+    t = np.linspace(0, 100, 100001)
+    s = 0.3 + 2.0 * np.sin(1.7 * t) + 0.2 * np.sin(5.1 * t)
+    det = detect_cycle(t, s)
+    assert det.status == "cycle"
+    c = det.cycle
+    assert c.omega == pytest.approx(1.7, rel=1e-6)  # linear interpolation of crossings, dt = 1e-3
+    # half peak-to-peak of 2 sin x + 0.2 sin 3x: max at sin x = sqrt((2 - 0.6)... ) -> numerically
+    x = np.linspace(0, 2 * np.pi, 2000001)
+    ref = 0.5 * np.ptp(2.0 * np.sin(x) + 0.2 * np.sin(3 * x))
+    assert c.amplitude == pytest.approx(ref, rel=1e-5)
+    assert c.mean == pytest.approx(0.3, abs=1e-4)  # whole periods: the sines average out
+
+
+def test_detect_equilibrium_and_divergence():
+    t = np.linspace(0, 50, 5001)
+    assert detect_cycle(t, np.exp(-t) * np.sin(3 * t)).status == "equilibrium"
+    assert detect_cycle(t, np.exp(0.5 * t) * np.sin(3 * t)).status == "diverged"
+    assert detect_cycle(t, np.sin(0.05 * t)).status == "not converged"  # < 1 period in the tail
+    with pytest.raises(GtsctlInputError, match="settle_fraction"):
+        detect_cycle(t, t, settle_fraction=1.0)
+
+
+def test_textbook_saturation_loop_by_simulation():
+    # Machinery check: 8/(s^3 + 2 s^2 + 2 s + 1) with saturation(1) (python-control's
+    # describing-function example; HB gives A = 3.344, omega = sqrt 2).  Independent
+    # simulation of x = -H sat(x) in state space.
+    H = ct.ss(ct.tf([8], [1, 2, 2, 1]))
+    A, B, C = (np.asarray(m) for m in (H.A, H.B, H.C))
+    t = np.linspace(0, 200, 20001)
+    sol = solve_ivp(lambda t, z: A @ z - B[:, 0] * np.clip(C[0] @ z, -1, 1), (0, 200), [0.1, 0, 0],
+                    t_eval=t, rtol=1e-10, atol=1e-12, max_step=0.05)
+    det = detect_cycle(t, C[0] @ sol.y)
+    assert det.status == "cycle"
+    hb = harmonic_balance(ct.tf([8], [1, 2, 2, 1]), ct.saturation_nonlinearity(1), np.linspace(1.0001, 10, 200))
+    c = hb.cycles[0]
+    # measured: simulation A = 3.3799, omega = 1.4067; the DF is an approximation, the
+    # errors (-1.1 %, +0.5 %) are reported, and bounded here at 2 % and 1 %
+    assert det.cycle.amplitude == pytest.approx(3.38, abs=0.01)
+    assert det.cycle.omega == pytest.approx(1.4067, abs=1e-3)
+    assert abs(c.amplitude - det.cycle.amplitude) / det.cycle.amplitude < 0.02
+    assert abs(c.omega - det.cycle.omega) / det.cycle.omega < 0.01
+
+
+@pytest.fixture
+def gts_sym(params):
+    """Issue 5 starting case: symmetric gap 0.05 rad, k = 0.3 N m/rad, Table 1 otherwise."""
+    return params.replace(k_l=0.3, alpha_r=0.05, alpha_l=0.05)
+
+
+def test_gts_starting_case_prediction_vs_simulation(gts_sym):
+    loop = PIDLoop(gts_sym, PIDGains(1.0, 0.2, 0.02), r=1.0)
+    sim = simulate_pid_loop(loop, t_final=100.0)
+    assert sim.detection.status == "cycle"
+    cmp = compare(predict_pid_loop(loop), sim)
+    # measured: HB (A, omega) = (0.14794, 2.9167), simulation (0.14305, 2.8346):
+    # errors +3.4 % in A, +2.9 % in omega.  Bounds: 5 % each; the mean is 0 by symmetry.
+    assert sim.cycle.amplitude == pytest.approx(0.14305, rel=2e-3)
+    assert sim.cycle.omega == pytest.approx(2.8346, rel=2e-3)
+    assert 0 < cmp.rel_err_amplitude < 0.05 and 0 < cmp.rel_err_omega < 0.05
+    assert abs(sim.cycle.mean) < 1e-4 * sim.cycle.amplitude
+
+
+def test_gts_asymmetric_prediction_vs_simulation(params):
+    # Table 1 (k_r = 0.3, k_l = 0.2, alpha_r = 0.001, alpha_l = 0.002): the bias matters
+    loop = PIDLoop(params, PIDGains(1.0, 0.2, 0.02), r=1.0)
+    sim = simulate_pid_loop(loop, t_final=100.0)
+    assert sim.detection.status == "cycle"
+    cmp = compare(predict_pid_loop(loop), sim)
+    pred = cmp.predicted[0]
+    # measured: predicted B = -1.176e-3, simulated mean -1.140e-3 (3 %); A +5.3 %, omega +1.6 %
+    assert sim.cycle.mean == pytest.approx(-1.140e-3, rel=0.01)
+    assert pred.bias == pytest.approx(sim.cycle.mean, rel=0.05)
+    assert abs(cmp.rel_err_amplitude) < 0.07 and abs(cmp.rel_err_omega) < 0.03
+
+
+@pytest.mark.parametrize("kp, ki, status", [(0.1, 0.0, "equilibrium"), (3.0, 0.2, "diverged")])
+def test_gts_gains_without_cycle_by_simulation(gts_sym, kp, ki, status):
+    # no harmonic-balance root for these gains (tests/test_harmonic_balance.py)
+    loop = PIDLoop(gts_sym, PIDGains(kp, ki, 0.02), r=1.0)
+    sim = simulate_pid_loop(loop, t_final=100.0)
+    assert sim.detection.status == status and sim.cycle is None
+    assert compare(predict_pid_loop(loop), sim).rel_err_omega is None
+
+
+def test_simulation_bad_input_and_budget(gts_sym):
+    loop = PIDLoop(gts_sym, PIDGains(1.0, 0.2, 0.02))
+    with pytest.raises(GtsctlInputError, match="x0"):
+        simulate_pid_loop(loop, x0=[1.0, 2.0])
+    with pytest.raises(GtsctlInputError, match="t_final"):
+        simulate_pid_loop(loop, t_final=-1.0)
+    with pytest.raises(GtsctlNumericalError, match="used 1000 steps"):
+        simulate_pid_loop(loop, x0=[0, 0, 1, 0], t_final=100.0, max_nfev=1000)
