@@ -107,3 +107,21 @@ def test_simulation_bad_input_and_budget(gts_sym):
         simulate_pid_loop(loop, t_final=-1.0)
     with pytest.raises(GtsctlNumericalError, match="used 1000 steps"):
         simulate_pid_loop(loop, x0=[0, 0, 1, 0], t_final=100.0, max_nfev=1000)
+
+
+def test_analysis_limit_cycles_quick(tmp_path):
+    """analysis/limit_cycles.py in quick mode writes its table and figure (3 loops, ~4 s)."""
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "analysis" / "limit_cycles.py"
+    spec = importlib.util.spec_from_file_location("limit_cycles_study", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    assert mod.main(["--quick", "--out", str(tmp_path)]) == 0
+    rows = list(__import__("csv").DictReader(open(tmp_path / "limit_cycles.csv")))
+    assert [r["sim_status"] for r in rows] == ["cycle", "cycle", "equilibrium"]
+    # the prediction errors of the first two rows are the ones pinned in the tests above
+    assert abs(float(rows[0]["err_A"])) < 0.05 and abs(float(rows[1]["err_A"])) < 0.07
+    assert (tmp_path / "limit_cycles.png").stat().st_size > 10_000
+    assert "3/3 loops" in (tmp_path / "limit_cycles.md").read_text()
