@@ -59,6 +59,7 @@ __all__ = [
     "harmonic_balance",
     "loeb_determinant",
     "predict_pid_loop",
+    "default_amplitudes",
 ]
 
 
@@ -189,14 +190,11 @@ class HarmonicBalanceResult:
             ax.plot(p.real, p.imag, "x", ms=9, label=f"sim: G(jω), ω={w_s:.3g}")
             if n != 0:
                 ax.plot((-1 / n).real, (-1 / n).imag, "+", ms=11, label=f"sim: −1/N(A), A={a_s:.3g}")
-        pts = np.concatenate([g, locus]) if locus.size else g
         if ref:
             centre = [self.G(1j * r) for r in ref]
             scale = 4 * max(abs(c) for c in centre)
             ax.set_xlim(-scale, scale * 0.5)
             ax.set_ylim(-scale, scale)
-        elif pts.size:
-            pass
         ax.axhline(0, color="0.7", lw=0.5)
         ax.axvline(0, color="0.7", lw=0.5)
         ax.set_xlabel("Re")
