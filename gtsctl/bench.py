@@ -47,6 +47,7 @@ __all__ = [
     "BENCH_RTOL",
     "BENCH_ATOL",
     "BENCH_POINTS",
+    "BENCH_BATCH",
     "MIN_REPEAT",
     "BenchResult",
     "python_control_closed_loop",
@@ -64,6 +65,9 @@ BENCH_ATOL = 1e-10
 BENCH_POINTS = 1001
 """Output grid of the benchmark: 0..10 s every 10 ms."""
 MIN_REPEAT = 5
+BENCH_BATCH = 50
+"""Runs in the benchmark's Monte Carlo batch."""
+BENCH_SEED = 20261213
 
 
 def python_control_closed_loop(loop: FastClosedLoop):
@@ -216,7 +220,7 @@ def reference_kernels() -> types.SimpleNamespace:
         def jit(fn, glb, inline="never"):
             copy = types.FunctionType(fn.__code__, glb, fn.__name__)
             copy.__qualname__ = f"{fn.__name__}_{tag}"
-            return numba.njit(cache=True, inline=inline)(copy)
+            return numba.njit(cache=True, inline=inline, error_model="numpy")(copy)
 
         g["_ref_softplus"] = jit(_ref_softplus, g, "always")
         g["_ref_logistic"] = jit(_ref_logistic, g, "always")
@@ -287,6 +291,8 @@ class BenchResult:
     nfev_fast: int
     backend: str
     machine: dict
+    batch_n: int = 0
+    batch_per_run_s: float = math.nan
     startup: dict | None = None
     baseline_runs: tuple = ()
     fast_runs: tuple = ()
@@ -317,6 +323,9 @@ class BenchResult:
             "first_call_source": self.first_call_source,
             "cold_compile_s": None,
             "cached_compile_s": None,
+            "batch_n": self.batch_n,
+            "batch_per_run_s": self.batch_per_run_s if self.batch_n else None,
+            "batch_vs_single": self.batch_per_run_s / self.fast_s if self.batch_n else None,
             "repeat": self.repeat,
             "rtol": self.rtol,
             "atol": self.atol,
@@ -347,6 +356,9 @@ class BenchResult:
         lines += [f"| {name} | {_fmt_s(t)} | {note} |" for name, t, note in rows]
         lines.append(f"| fast path, first call in this process ({self.first_call_source}) | "
                      f"{_fmt_s(self.first_call_s)} | |")
+        if self.batch_n:
+            lines.append(f"| batch of {self.batch_n} Monte Carlo runs (J_l, gap), per run | "
+                         f"{_fmt_s(self.batch_per_run_s)} | {self.batch_per_run_s / self.fast_s:.2f} x single run |")
         if self.startup:
             lines.append(f"| fast path, first call, fresh process, empty cache (compile) | "
                          f"{_fmt_s(self.startup['cold']['first_call_s'])} | |")
@@ -387,7 +399,7 @@ def _timed(fn: Callable) -> tuple[float, object]:
 
 
 def run_bench(repeat: int = MIN_REPEAT, rtol: float = BENCH_RTOL, atol: float = BENCH_ATOL,
-              n_points: int = BENCH_POINTS, startup: bool = False) -> BenchResult:
+              n_points: int = BENCH_POINTS, batch: int = BENCH_BATCH, startup: bool = False) -> BenchResult:
     """Time the paper's scenario three ways, in this process; medians of ``repeat`` runs.
 
     Parameters
@@ -398,6 +410,9 @@ def run_bench(repeat: int = MIN_REPEAT, rtol: float = BENCH_RTOL, atol: float = 
         Tolerances, the same for every way.
     n_points : int
         Output grid on [0, 10] s.
+    batch : int
+        Also time a batch of this many Monte Carlo runs (J_l and both half-gaps drawn
+        uniformly within +-20 % / [0.5, 2] x of Table 1; controller on Table 1); 0 skips.
     startup : bool
         Also run :func:`measure_startup` (two fresh processes, one of them compiles).
 
@@ -423,9 +438,15 @@ def run_bench(repeat: int = MIN_REPEAT, rtol: float = BENCH_RTOL, atol: float = 
     c = loop.config(PAPER_R)
     p = loop.params.vector()
 
-    hits_before = _cache_hits()
+    hits0, misses0 = _cache_counts()
     first_call_s, first = _timed(lambda: loop.simulate(x0, PAPER_R, t_eval, rtol=rtol, atol=atol))
-    source = "disk cache" if _cache_hits() > hits_before else "compiled"
+    hits1, misses1 = _cache_counts()
+    if misses1 > misses0:
+        source = "compiled"
+    elif hits1 > hits0:
+        source = "disk cache"
+    else:
+        source = "already compiled in this process"
     ref = reference_kernels()
 
     def baseline():
@@ -450,6 +471,9 @@ def run_bench(repeat: int = MIN_REPEAT, rtol: float = BENCH_RTOL, atol: float = 
         tf.append(t)
         t, Yref = _timed(reference)
         tr.append(t)
+    batch_per_run = math.nan
+    if batch:
+        batch_per_run = _time_batch(loop, int(batch), t_eval, rtol, atol, int(repeat))
     theta_base = np.asarray(resp.outputs[list(resp.output_labels).index("theta_l")])
     max_diff = float(np.max(np.abs(fres.theta_l - theta_base)))
     ref_diff = float(np.max(np.abs(fres.theta_l - Yref[0])))
@@ -458,31 +482,49 @@ def run_bench(repeat: int = MIN_REPEAT, rtol: float = BENCH_RTOL, atol: float = 
         max_abs_diff=max_diff, reference_max_abs_diff=ref_diff, first_call_s=first_call_s,
         first_call_source=source, repeat=int(repeat), rtol=float(rtol), atol=float(atol),
         n_points=int(n_points), nfev_fast=int(fres.nfev), backend=first.backend, machine=machine_info(),
-        startup=measure_startup() if startup else None,
+        batch_n=int(batch), batch_per_run_s=batch_per_run, startup=measure_startup() if startup else None,
         baseline_runs=tuple(tb), fast_runs=tuple(tf), reference_runs=tuple(tr),
     )
 
 
-def _cache_hits() -> int:
-    """Total numba disk-cache hits of the fast path's dispatchers so far."""
-    try:
-        K = fastpath.compile_kernels()
-    except ImportError:
-        return 0
-    return sum(sum(d.stats.cache_hits.values()) for d in K.dispatchers.values())
+def _time_batch(loop: FastClosedLoop, n: int, t_eval, rtol: float, atol: float, repeat: int) -> float:
+    """Median time per run [s] of a seeded Monte Carlo batch over J_l and the gap."""
+    from .batch import run_batch, sample_params
+
+    base = loop.params
+    plants = sample_params(base, n, np.random.default_rng(BENCH_SEED), J_l=(0.8 * base.J_l, 1.2 * base.J_l),
+                           alpha_r=(0.5 * base.alpha_r, 2.0 * base.alpha_r),
+                           alpha_l=(0.5 * base.alpha_l, 2.0 * base.alpha_l))
+
+    def once():
+        return run_batch(loop, params=plants, t=t_eval, rtol=rtol, atol=atol)
+
+    once()
+    times = [_timed(once)[0] for _ in range(repeat)]
+    return statistics.median(times) / n
+
+
+def _cache_counts() -> tuple[int, int]:
+    """(disk-cache hits, misses) of the fast path's dispatchers so far (misses = compiles)."""
+    K = fastpath.compile_kernels()
+    stats = [d.stats for d in K.dispatchers.values()]
+    return (sum(sum(s.cache_hits.values()) for s in stats), sum(sum(s.cache_misses.values()) for s in stats))
 
 
 _STARTUP_SCRIPT = r"""
 import json, time
 t0 = time.perf_counter()
-from gtsctl.fastpath import FastClosedLoop
+from gtsctl import fastpath
 t1 = time.perf_counter()
-loop = FastClosedLoop()
+loop = fastpath.FastClosedLoop()
 loop.simulate()
 t2 = time.perf_counter()
 loop.simulate()
 t3 = time.perf_counter()
-print(json.dumps({"import_s": t1 - t0, "first_call_s": t2 - t1, "warm_call_s": t3 - t2}))
+stats = [d.stats for d in fastpath.compile_kernels().dispatchers.values()]
+print(json.dumps({"import_s": t1 - t0, "first_call_s": t2 - t1, "warm_call_s": t3 - t2,
+                  "cache_hits": sum(sum(s.cache_hits.values()) for s in stats),
+                  "cache_misses": sum(sum(s.cache_misses.values()) for s in stats)}))
 """
 
 
@@ -492,7 +534,8 @@ def measure_startup(cache_dir: str | None = None) -> dict:
     ``cold``: an empty numba cache (``NUMBA_CACHE_DIR`` set to a new folder), so the
     first call compiles; ``cached``: a second process on the same folder, so the first
     call loads the compiled code from disk.  Each reports ``import_s`` (importing
-    gtsctl.fastpath), ``first_call_s`` (first ``simulate()``) and ``warm_call_s``.
+    gtsctl.fastpath), ``first_call_s`` (first ``simulate()``), ``warm_call_s`` and the
+    numba ``cache_hits`` / ``cache_misses`` (a miss is a compilation).
     """
     own = cache_dir is None
     tmp = tempfile.TemporaryDirectory(prefix="gtsctl-numba-") if own else None

@@ -72,6 +72,7 @@ __all__ = [
     "numba_available",
     "compile_kernels",
     "check_status",
+    "outer_loop_input",
     "closed_loop_torque",
     "closed_loop_rhs",
     "closed_loop_outputs",
@@ -131,14 +132,18 @@ class LoopConfig(NamedTuple):
 # --------------------------------------------------------------------------------------
 # glue kernels: plain Python, compiled together with the model kernels they call
 # --------------------------------------------------------------------------------------
+def outer_loop_input(z1, z2, z3, z4, c):
+    """v = -k z + M r, eq. 29 [rad/s^4]."""
+    return -(c.k1 * z1 + c.k2 * z2 + c.k3 * z3 + c.k4 * z4) + c.M * c.r
+
+
 def closed_loop_torque(x, pd, c):
     """(tau, status): outer loop v = -k z + M r (eq. 29) fed to the FL law (eq. 23 corr.).
 
     ``pd`` are the parameters of the smooth model the law is designed on.
     """
     z1, z2, z3, z4 = fl_transform(x, pd)
-    v = -(c.k1 * z1 + c.k2 * z2 + c.k3 * z3 + c.k4 * z4) + c.M * c.r
-    return fl_torque(x, v, pd, c.tau_max)
+    return fl_torque(x, outer_loop_input(z1, z2, z3, z4, c), pd, c.tau_max)
 
 
 def closed_loop_rhs(x, p, pd, c):
@@ -154,14 +159,14 @@ def closed_loop_rhs(x, p, pd, c):
 
 def closed_loop_outputs(x, p, pd, c):
     """(tau, fl_status, q, T_mesh, mode, z1, z2, z3, z4) of the closed loop at state x."""
-    tau, status = closed_loop_torque(x, pd, c)
+    z1, z2, z3, z4 = fl_transform(x, pd)
+    tau, status = fl_torque(x, outer_loop_input(z1, z2, z3, z4, c), pd, c.tau_max)
     if c.plant == PLANT_SMOOTH:
         q, T, mode = smooth_out(x, tau, p)
     elif c.plant == PLANT_HYBRID4:
         q, T, mode = hybrid4_out(x, tau, p)
     else:
         q, T, mode = physical_out(x, tau, p, c.friction, c.v_stick)
-    z1, z2, z3, z4 = fl_transform(x, pd)
     return tau, float(status), q, T, float(mode), z1, z2, z3, z4
 
 
@@ -417,7 +422,7 @@ assert len(FIELDS) == 18, "update _pvec when ParamVector changes"
 # --------------------------------------------------------------------------------------
 _KERNEL_MODULES = (backlash, friction, dynamics, fl)
 _ROOTS = ("_simulate_one", "_simulate_many", "closed_loop_rhs", "closed_loop_outputs", "closed_loop_torque")
-_NOT_INLINED = ("_simulate_one", "_simulate_many", "_rk45", "_outputs")
+_NOT_INLINED = ("_simulate_one", "_simulate_many", "_rk45", "_outputs", "_eval_rhs")
 _COMPILED: "types.SimpleNamespace | None" = None
 _NO_NUMBA = False  # set once the import failed (or was disabled)
 
@@ -495,12 +500,12 @@ def _njit(numba, fn, cache: bool, inline: str = "never"):
     """``numba.njit`` with disk caching when a cache directory is writable."""
     if cache:
         try:
-            return numba.njit(cache=True, nogil=True, inline=inline)(fn)
+            return numba.njit(cache=True, nogil=True, inline=inline, error_model="numpy")(fn)
         except RuntimeError as exc:  # no writable cache location (read-only install)
             warnings.warn(f"gtsctl.fastpath: numba cache disabled ({exc}); set NUMBA_CACHE_DIR "
                           "to a writable folder to keep compiled code between sessions",
                           RuntimeWarning, stacklevel=3)
-    return numba.njit(cache=False, nogil=True, inline=inline)(fn)
+    return numba.njit(cache=False, nogil=True, inline=inline, error_model="numpy")(fn)
 
 
 def compile_kernels(cache: bool = True) -> types.SimpleNamespace:
@@ -664,14 +669,15 @@ def _check_tolerances(rtol: float, atol: float, max_steps: int) -> None:
 
 
 def _time_grid(t) -> np.ndarray:
-    arr = np.asarray(t, dtype=float)
+    """A validated copy of the output times: 1-D, finite, strictly increasing."""
+    arr = np.array(t, dtype=float)
     if arr.ndim != 1 or arr.size < 2:
         raise GtsctlInputError(f"t has shape {arr.shape}: give at least 2 output times")
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
         raise GtsctlInputError("t contains a non-finite time")
-    if not np.all(np.diff(arr) > 0.0):
+    if not (arr[1:] > arr[:-1]).all():
         raise GtsctlInputError("t must be strictly increasing")
-    return np.ascontiguousarray(arr)
+    return arr
 
 
 def _state(x0) -> np.ndarray:
@@ -688,8 +694,10 @@ def _failure_message(status: int, t_stop: float, rtol: float, atol: float, max_s
         return (f"integrator gave up: more than max_steps={max_steps} steps before t = {t_stop:.6g} s "
                 f"(rtol={rtol:g}, atol={atol:g}); the loop may be chattering")
     if status == _STEP_TOO_SMALL:
-        return (f"integrator step size underflowed at t = {t_stop:.6g} s (rtol={rtol:g}, atol={atol:g}): "
-                "the right-hand side is too stiff or discontinuous there")
+        min_step = 10.0 * abs(np.nextafter(t_stop, np.inf) - t_stop)
+        return (f"integrator step size underflowed at t = {t_stop:.6g} s: rtol={rtol:g}, atol={atol:g} cannot be "
+                f"met with steps above 10 ulp(t) = {min_step:.3g} s (tolerances too tight, a discontinuous "
+                "right-hand side, or a start time too large for double precision)")
     return (f"state or derivative became non-finite at t = {t_stop:.6g} s (an overflow, or the FL law "
             "is singular there: Lg Lf^3 h = 0 and no torque limit tau_max)")
 
@@ -840,7 +848,7 @@ def _result(t_eval, Y, OUT, backend, nfev, n_acc, n_rej, rtol, atol) -> FastResu
     outputs = dict(zip(_OUT_NAMES, OUT))
     outputs["fl_status"] = outputs["fl_status"].astype(int)
     outputs["mode"] = outputs["mode"].astype(int)
-    return FastResult(t=t_eval.copy(), x=Y, outputs=outputs, backend=backend,
+    return FastResult(t=t_eval, x=Y, outputs=outputs, backend=backend,
                       nfev=nfev, n_accepted=n_acc, n_rejected=n_rej, rtol=float(rtol), atol=float(atol))
 
 
@@ -854,7 +862,8 @@ def _simulate_scipy(x0, t_eval, p, pd, c, rtol, atol, max_steps) -> FastResult:
         count[0] += 1
         if count[0] > 6 * max_steps + 2:
             raise _GaveUp(t)
-        d = np.array(closed_loop_rhs(x, p, pd, c), dtype=float)
+        with np.errstate(all="ignore"):  # a non-finite result is detected and reported below
+            d = np.array(closed_loop_rhs(x, p, pd, c), dtype=float)
         if not np.all(np.isfinite(d)):
             raise _NonFinite(t)
         return d
@@ -866,10 +875,12 @@ def _simulate_scipy(x0, t_eval, p, pd, c, rtol, atol, max_steps) -> FastResult:
     except _GaveUp as exc:
         raise GtsctlNumericalError(_failure_message(_TOO_MANY_STEPS, exc.t, rtol, atol, max_steps)) from None
     if not sol.success:
-        t_stop = float(sol.t[-1]) if sol.t.size else float(t_eval[0])
-        raise GtsctlNumericalError(f"scipy solve_ivp failed at t = {t_stop:.6g} s: {sol.message}")
+        done = np.asarray(sol.t, dtype=float)
+        t_last = float(done[-1]) if done.size else float(t_eval[0])
+        raise GtsctlNumericalError(f"scipy solve_ivp gave up after t = {t_last:.6g} s: {sol.message}")
     Y = np.ascontiguousarray(sol.y)
-    OUT = np.array([closed_loop_outputs(Y[:, k], p, pd, c) for k in range(Y.shape[1])], dtype=float).T
+    with np.errstate(all="ignore"):
+        OUT = np.array([closed_loop_outputs(Y[:, k], p, pd, c) for k in range(Y.shape[1])], dtype=float).T
     if not np.all(np.isfinite(OUT[0])):
         k = int(np.argmin(np.isfinite(OUT[0])))
         raise GtsctlNumericalError(_failure_message(_NON_FINITE, float(t_eval[k]), rtol, atol, max_steps))

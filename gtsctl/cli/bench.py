@@ -1,0 +1,101 @@
+"""``gtsctl bench``: time the paper's closed loop, fast path vs python-control, side by side."""
+
+from __future__ import annotations
+
+import argparse
+
+from ..bench import BENCH_ATOL, BENCH_BATCH, BENCH_POINTS, BENCH_RTOL, MIN_REPEAT, compare_candidates, run_bench
+from ._common import finite_float, positive_int, print_json
+
+EPILOG = """\
+example: gtsctl bench --repeat 7
+         gtsctl bench --json --cold        # also compile latency in fresh processes (~10 s)
+
+Scenario: Table 1, smooth plant, FL law with poles -3, x0 = [2, 0.5, 10, 1], r = 2,
+10 s on 1001 points.  Times are medians of --repeat runs each, after one warm-up.
+"""
+
+
+def _repeat(text: str) -> int:
+    value = positive_int(text)
+    if value < MIN_REPEAT:
+        raise argparse.ArgumentTypeError(f"{text!r} must be an integer >= {MIN_REPEAT}")
+    return value
+
+
+def _tolerance(text: str) -> float:
+    value = finite_float(text)
+    if not 1e-14 <= value < 1.0:
+        raise argparse.ArgumentTypeError(f"{text!r} must be in [1e-14, 1)")
+    return value
+
+
+def _batch(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"{text!r} must be an integer >= 0")
+    return value
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "bench",
+        help="time the fast path against control.input_output_response",
+        description="Time the paper's closed-loop scenario with the compiled fast path, with "
+                    "control.input_output_response on the same interconnected system (same tolerances), "
+                    "and with a hand-written compiled reference; print the times, their ratios and the "
+                    "largest deviation between the trajectories.",
+        epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--repeat", type=_repeat, default=MIN_REPEAT, metavar="N",
+                   help=f"timed runs of each way, median reported (>= {MIN_REPEAT}; default {MIN_REPEAT})")
+    p.add_argument("--rtol", type=_tolerance, default=BENCH_RTOL, help=f"relative tolerance, both sides (default {BENCH_RTOL:g})")
+    p.add_argument("--atol", type=_tolerance, default=BENCH_ATOL, help=f"absolute tolerance, both sides (default {BENCH_ATOL:g})")
+    p.add_argument("--points", type=positive_int, default=BENCH_POINTS, help=f"output points on [0, 10] s (default {BENCH_POINTS})")
+    p.add_argument("--batch", type=_batch, default=BENCH_BATCH, metavar="N",
+                   help=f"also time N Monte Carlo runs in one batch (0: skip; default {BENCH_BATCH})")
+    p.add_argument("--cold", action="store_true",
+                   help="also measure the first-call latency in fresh processes: empty numba cache, then warm cache")
+    p.add_argument("--candidates", action="store_true",
+                   help="also time the integrator alternatives (scipy, CyRK, SUNDIALS) that are installed")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    res = run_bench(repeat=args.repeat, rtol=args.rtol, atol=args.atol, n_points=args.points, batch=args.batch,
+                    startup=args.cold)
+    rows = compare_candidates(repeat=args.repeat, rtol=args.rtol, atol=args.atol, n_points=args.points) \
+        if args.candidates else None
+    if args.json:
+        d = res.to_dict()
+        if rows is not None:
+            d["candidates"] = rows
+        print_json(d)
+        return 0
+    m = res.machine
+    print(f"gtsctl bench: paper scenario, rtol={res.rtol:g}, atol={res.atol:g}, {res.n_points} points, "
+          f"median of {res.repeat} runs")
+    print(f"machine: {m['cpu']} ({m['cpu_count']} cpus), {m['platform']}; python {m['python']}, "
+          f"numba {m['numba']}, control {m['control']}")
+    print()
+    print(res.table())
+    print()
+    print(f"max |theta_l fast - theta_l input_output_response| = {res.max_abs_diff:.2e} rad")
+    print(f"max |theta_l fast - theta_l reference|             = {res.reference_max_abs_diff:.2e} rad")
+    print(f"targets: fast >= 100x input_output_response: {'met' if res.ratio >= 100 else 'NOT met'} "
+          f"({res.ratio:.0f}x); fast within 2x of reference: "
+          f"{'met' if res.reference_ratio <= 2 else 'NOT met'} ({res.reference_ratio:.2f})")
+    if rows is not None:
+        print()
+        print("| candidate | median time | max abs diff [rad] | note |")
+        print("|---|---|---|---|")
+        for row in rows:
+            t = "-" if row["median_s"] is None else f"{row['median_s'] * 1e3:.3f} ms"
+            d = "-" if row["max_abs_diff"] is None else f"{row['max_abs_diff']:.1e}"
+            print(f"| {row['name']} | {t} | {d} | {row['note']} |")
+    return 0

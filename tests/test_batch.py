@@ -1,0 +1,158 @@
+"""Tests of gtsctl.batch: batch runs equal single runs, no per-run compile, executors, errors."""
+
+import pickle
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+
+import numpy as np
+import pytest
+
+from gtsctl import fastpath
+from gtsctl.batch import BatchTask, run_batch, run_chunk, sample_params
+from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
+from gtsctl.fastpath import PAPER_X0, FastClosedLoop
+from gtsctl.params import FIELDS, TABLE1
+
+pytest.importorskip("numba")
+
+T = np.linspace(0.0, 3.0, 61)
+
+
+@pytest.fixture(scope="module")
+def plants():
+    rng = np.random.default_rng(7)
+    return sample_params(TABLE1, 6, rng, J_l=(0.4, 0.6), alpha_r=(0.0005, 0.002), alpha_l=(0.001, 0.003))
+
+
+def test_sample_params_draws_within_ranges(rng):
+    sets = sample_params(TABLE1, 50, rng, J_l=(0.4, 0.6), alpha_l=(0.001, 0.003))
+    J = np.array([s.J_l for s in sets])
+    a = np.array([s.alpha_l for s in sets])
+    assert np.all((J >= 0.4) & (J <= 0.6)) and np.all((a >= 0.001) & (a <= 0.003))
+    assert len(set(J)) == 50  # really drawn, not repeated
+    assert all(s.k_g == TABLE1.k_g for s in sets)  # the other fields keep the base values
+    again = sample_params(TABLE1, 50, np.random.default_rng(20261213), J_l=(0.4, 0.6), alpha_l=(0.001, 0.003))
+    assert [s.J_l for s in again] == list(J)  # same seed as the rng fixture -> same draws
+
+
+@pytest.mark.parametrize("kw,match", [
+    ({"J_x": (1, 2)}, "unknown gearbox parameter 'J_x'"),
+    ({"J_l": (2, 1)}, "low <= high"),
+    ({"J_l": 3}, r"\(low, high\) pair"),
+    ({"J_l": (-1, -0.5)}, "J_l = -"),
+])
+def test_sample_params_bad_input(rng, kw, match):
+    with pytest.raises(GtsctlInputError, match=match):
+        sample_params(TABLE1, 3, rng, **kw)
+
+
+@pytest.mark.parametrize("design", ["nominal", "matched"])
+def test_batch_equals_single_runs(plants, design):
+    """Each run of a batch is the same computation as FastClosedLoop.simulate: equal to rounding."""
+    loop = FastClosedLoop()
+    x0 = np.array([PAPER_X0, (1.0, 0.0, 5.0, 0.0), (0.0, 0.0, 0.0, 0.0), PAPER_X0, (2.0, -1.0, 9.0, 2.0),
+                   (3.0, 0.0, 15.0, 0.0)])
+    r = np.array([2.0, 1.0, 0.5, -1.0, 2.0, 3.0])
+    res = run_batch(loop, params=plants, x0=x0, r=r, t=T, design=design)
+    assert res.n_runs == 6 and np.all(res.ok)
+    for i, prm in enumerate(plants):
+        single = FastClosedLoop(params=prm, design_params=TABLE1 if design == "nominal" else prm)
+        one = single.simulate(x0[i], r[i], T)
+        assert np.max(np.abs(res.x[i] - one.x)) <= 1e-12
+        assert np.max(np.abs(res.outputs["tau"][i] - one.tau)) <= 1e-10  # N m
+
+
+def test_matched_design_tracks_exactly(plants):
+    """With the controller designed on each plant, every run is the exact linear chain:
+    after 10 s with poles at -3 the tracking error is ~1e-9 rad (closed form of the chain);
+    1e-6 rad allowed."""
+    res = run_batch(FastClosedLoop(), params=plants, design="matched")
+    assert np.max(np.abs(res.final_error)) <= 1e-6
+    assert np.all(res.peak_torque > 0)
+    np.testing.assert_array_equal(res.param("J_l"), [p.J_l for p in plants])
+
+
+def test_no_compile_per_run(plants):
+    K = fastpath.compile_kernels()
+    run_batch(FastClosedLoop(), params=plants[:2], t=T)
+    before = {name: len(d.signatures) for name, d in K.dispatchers.items()}
+    run_batch(FastClosedLoop(), params=plants, x0=PAPER_X0, r=np.linspace(1, 2, 6), t=T, design="matched")
+    after = {name: len(d.signatures) for name, d in K.dispatchers.items()}
+    assert after == before  # parameters are run-time values: nothing new was compiled
+
+
+def test_executor_and_chunks(plants):
+    serial = run_batch(FastClosedLoop(), params=plants, t=T)
+
+    class CountingExecutor:
+        """The smallest concurrent.futures-like executor: map(fn, iterable)."""
+
+        def __init__(self):
+            self.tasks = []
+
+        def map(self, fn, tasks):
+            tasks = list(tasks)
+            self.tasks.extend(tasks)
+            return [fn(t) for t in reversed(tasks)]  # out of order on purpose
+
+    ex = CountingExecutor()
+    chunked = run_batch(FastClosedLoop(), params=plants, t=T, executor=ex, chunksize=4)
+    assert [t.first_index for t in ex.tasks] == [0, 4]
+    np.testing.assert_array_equal(chunked.x, serial.x)
+    with ThreadPoolExecutor(2) as pool:
+        threaded = run_batch(FastClosedLoop(), params=plants, t=T, executor=pool)
+    np.testing.assert_array_equal(threaded.x, serial.x)
+
+
+def test_tasks_pickle_and_run_in_a_process_pool(plants):
+    loop = FastClosedLoop()
+    rows = np.array([p.vector() for p in plants[:2]])
+    task = BatchTask(loop=loop, x0=np.array([PAPER_X0] * 2), plant_rows=rows, design_rows=rows,
+                     r=np.array([2.0, 1.0]), t=T)
+    direct = run_chunk(task)
+    again = run_chunk(pickle.loads(pickle.dumps(task)))
+    np.testing.assert_array_equal(direct.x, again.x)
+    assert direct.x.shape == (2, 4, T.size) and direct.out.shape == (2, len(fastpath._OUT_NAMES), T.size)
+    serial = run_batch(loop, params=plants[:3], t=T)
+    with ProcessPoolExecutor(1) as pool:
+        pooled = run_batch(loop, params=plants[:3], t=T, executor=pool)
+    np.testing.assert_array_equal(pooled.x, serial.x)
+
+
+def test_failed_run_raise_or_record():
+    # run 1 has rho = 1e7: Ts' underflows in the gap and the FL law is singular at t = 0
+    sets = [TABLE1, TABLE1.replace(rho=1e7), TABLE1]
+    with pytest.raises(GtsctlNumericalError, match="run 1: .*non-finite"):
+        run_batch(FastClosedLoop(), params=sets, t=T, design="matched")
+    res = run_batch(FastClosedLoop(), params=sets, t=T, design="matched", on_error="record")
+    assert res.status.tolist()[0] == 0 and res.status.tolist()[2] == 0 and res.status[1] != 0
+    assert len(res.messages) == 1 and res.messages[0].startswith("run 1:")
+    assert np.all(np.isfinite(res.x[[0, 2]]))
+    assert "failed=1" in repr(res)
+
+
+@pytest.mark.parametrize("kw,match", [
+    ({"x0": np.zeros((2, 4))}, r"x0 has shape \(2, 4\)"),
+    ({"r": [1.0, 2.0]}, r"r has shape \(2,\)"),
+    ({"design": "robust"}, "design = 'robust'"),
+    ({"on_error": "ignore"}, "on_error = 'ignore'"),
+    ({"chunksize": 0}, "chunksize = 0"),
+    ({"x0": [0, 0, 0, np.nan]}, "non-finite"),
+])
+def test_bad_batch_arguments(plants, kw, match):
+    with pytest.raises(GtsctlInputError, match=match):
+        run_batch(FastClosedLoop(), params=plants[:3], t=T, **kw)
+
+
+def test_batch_over_initial_states_only():
+    x0 = np.array([[2.0, 0.5, 10.0, 1.0], [1.0, 0.0, 5.0, 0.0]])
+    res = run_batch(FastClosedLoop(), x0=x0, t=T)
+    assert res.n_runs == 2
+    assert np.allclose(res.plant_rows, np.array(TABLE1.vector())[None, :].repeat(2, axis=0))
+    assert res.plant_rows.shape == (2, len(FIELDS))
+    ax = res.plot()
+    assert len(ax.lines) == 2
+
+
+def test_bad_params_entry():
+    with pytest.raises(GtsctlInputError, match=r"params\[1\]"):
+        run_batch(FastClosedLoop(), params=[TABLE1, {"J_l": 1.0}], t=T)

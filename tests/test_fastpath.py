@@ -1,0 +1,310 @@
+"""Tests of gtsctl.fastpath: agreement with python-control, the closed form, the kernels, errors."""
+
+import json
+import math
+import subprocess
+import sys
+import types
+import warnings
+
+import control as ct
+import numpy as np
+import pytest
+import scipy.linalg
+
+from gtsctl import backlash, dynamics, fastpath
+from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
+from gtsctl.fastpath import PAPER_R, PAPER_X0, FastClosedLoop, LoopConfig
+from gtsctl.fl import fl_transform
+from gtsctl.params import TABLE1
+
+T_PAPER = np.linspace(0.0, 10.0, 1001)
+RTOL, ATOL = 1e-8, 1e-10  # the issue's tolerance, on both sides
+
+
+@pytest.fixture(scope="module")
+def kernels():
+    pytest.importorskip("numba")
+    return fastpath.compile_kernels()
+
+
+# --------------------------------------------------------------------------------------
+# agreement with control.input_output_response (the independent path: python-control +
+# scipy RK45 on the interconnected nlsys)
+# --------------------------------------------------------------------------------------
+@pytest.mark.parametrize("plant", ["smooth", "hybrid4", "physical"])
+def test_agrees_with_input_output_response(kernels, plant):
+    loop = FastClosedLoop(plant=plant)
+    resp = ct.input_output_response(loop.system(), T_PAPER, PAPER_R, PAPER_X0,
+                                    solve_ivp_kwargs={"rtol": RTOL, "atol": ATOL})
+    res = loop.simulate(PAPER_X0, PAPER_R, T_PAPER, rtol=RTOL, atol=ATOL)
+    labels = list(resp.output_labels)
+    # requirement of issue 4: max |d theta_l| <= 1e-6 rad on the paper's scenario
+    assert np.max(np.abs(res.theta_l - resp.outputs[labels.index("theta_l")])) <= 1e-6
+    # the torques agree too (same law, same states): 1e-4 N m on torques of O(1..10) N m
+    assert np.max(np.abs(res.tau - resp.outputs[labels.index("tau")])) <= 1e-4
+    # the mode is the same state-decided logic as the nlsys: equal except at most at a
+    # few points sitting within rounding of a switching surface
+    assert np.mean(res.outputs["mode"] == resp.outputs[labels.index("mode")]) >= 0.995
+
+
+def test_smooth_loop_matches_linear_closed_form(kernels):
+    """On the smooth plant the FL law is exact: z = T(x) obeys z' = (A - b k) z + b M r.
+
+    The closed form is exp of the augmented matrix [[A - b k, b M r], [0, 0]] (exact for a
+    constant r), from z(0) = T(x0).  Integration error at rtol 1e-10 stays ~1e-11 rad; we
+    allow 1e-8 rad.
+    """
+    loop = FastClosedLoop()
+    z0 = np.array(fl_transform(np.array(PAPER_X0), TABLE1.vector()), dtype=float)
+    A = np.diag(np.ones(3), 1)
+    A[3, :] -= loop.design.k
+    b = np.zeros(4)
+    b[3] = loop.design.M * PAPER_R
+    t = np.linspace(0.0, 10.0, 101)
+    exact = []
+    for tk in t:
+        aug = np.zeros((5, 5))
+        aug[:4, :4] = A * tk
+        aug[:4, 4] = b * tk
+        E = scipy.linalg.expm(aug)
+        exact.append(E[:4, :4] @ z0 + E[:4, 4])
+    exact = np.array(exact).T
+    res = loop.simulate(t=t, rtol=1e-10, atol=1e-12)
+    assert np.max(np.abs(res.theta_l - exact[0])) <= 1e-8
+    assert np.max(np.abs(res.outputs["z3"] - exact[2])) <= 1e-7  # theta_l'' [rad/s^2]
+    # and theta_l settles at r = 2 (unit dc gain, eq. 30)
+    assert abs(res.theta_l[-1] - PAPER_R) <= 1e-6
+
+
+def test_agrees_with_hand_written_reference(kernels):
+    """The compiled shared kernels vs the equations typed out by hand in gtsctl.bench.
+
+    Same integrator loop, so the trajectories differ only by rounding: 1e-11 rad.
+    """
+    from gtsctl.bench import reference_kernels
+
+    ref = reference_kernels()
+    loop = FastClosedLoop()
+    p = TABLE1.vector()
+    Y, out, status = ref.simulate(np.array(PAPER_X0), T_PAPER, p, loop.config(PAPER_R), RTOL, ATOL, 10**6)
+    assert status == 0
+    res = loop.simulate(t=T_PAPER, rtol=RTOL, atol=ATOL)
+    assert np.max(np.abs(res.x - Y)) <= 1e-11
+    assert np.max(np.abs(res.tau - out[0])) <= 1e-9  # N m
+
+
+# --------------------------------------------------------------------------------------
+# one source of truth: the compiled copies compute what the Python kernels compute
+# --------------------------------------------------------------------------------------
+@pytest.mark.parametrize("plant,friction", [("smooth", "viscous"), ("hybrid4", "viscous"), ("physical", "viscous"),
+                                            ("physical", "stribeck"), ("physical", "two-line")])
+def test_compiled_rhs_equals_python_kernels(kernels, rng, plant, friction, params):
+    loop = FastClosedLoop(plant=plant, friction=friction, tau_max=50.0)
+    c = loop.config(1.5)
+    p = params.vector()
+    for _ in range(200):
+        x = (rng.normal(2.0, 1.0), rng.normal(0.0, 1.0), rng.normal(10.0, 5.0), rng.normal(0.0, 1.0))
+        # the stick band |omega_m| <= v_stick is reached too
+        if rng.random() < 0.1:
+            x = (x[0], x[1], x[2], 0.0)
+        want = np.array(fastpath.closed_loop_rhs(x, p, p, c), dtype=float)
+        got = np.array(kernels.rhs(x, p, p, c))
+        # same operations in the same order; LLVM may contract a*b+c: relative 1e-12
+        np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12)
+        want_o = np.array(fastpath.closed_loop_outputs(x, p, p, c), dtype=float)
+        got_o = np.array(kernels.outputs(x, p, p, c))
+        np.testing.assert_allclose(got_o, want_o, rtol=1e-12, atol=1e-12)
+
+
+def test_call_graph_covers_the_kernels():
+    graph = {f"{f.__module__}.{f.__name__}" for f in fastpath._call_graph([fastpath.closed_loop_rhs])}
+    for name in ["gtsctl.dynamics.smooth_rhs", "gtsctl.dynamics.hybrid4_rhs", "gtsctl.dynamics.physical_rhs",
+                 "gtsctl.fl.fl_torque", "gtsctl.fl.smooth_fl_terms", "gtsctl.backlash.smooth_dead_zone",
+                 "gtsctl.backlash.softplus", "gtsctl.friction.stribeck_friction", "gtsctl.friction.two_line_friction"]:
+        assert name in graph
+
+
+def test_cache_name_changes_when_a_called_kernel_changes(monkeypatch):
+    """A stale numba cache must never run old equations: the hash covers the call graph."""
+    def graph_of(fn):
+        return fastpath._call_graph([fn])
+
+    before = fastpath._graph_hash(fastpath.closed_loop_rhs, graph_of)
+    assert before == fastpath._graph_hash(fastpath.closed_loop_rhs, graph_of)  # deterministic
+
+    def other_softplus(u):
+        return np.maximum(u, 0.0) + np.log1p(np.exp(-np.abs(u))) + 0.0
+
+    monkeypatch.setattr(backlash.softplus, "__code__", other_softplus.__code__)
+    assert fastpath._graph_hash(fastpath.closed_loop_rhs, graph_of) != before
+
+
+def test_scalar_where_shim_selects():
+    assert fastpath._scalar_where(True, 1.0, 2.0) == 1.0
+    assert fastpath._scalar_where(False, 1.0, 2.0) == 2.0
+
+
+# --------------------------------------------------------------------------------------
+# fallbacks: no numba, no writable cache
+# --------------------------------------------------------------------------------------
+def test_fallback_without_numba(monkeypatch, kernels):
+    t = np.linspace(0.0, 2.0, 21)
+    fast = FastClosedLoop().simulate(t=t)
+    monkeypatch.setitem(sys.modules, "numba", None)  # "import numba" now raises ImportError
+    monkeypatch.setattr(fastpath, "_COMPILED", None)
+    monkeypatch.setattr(fastpath, "_NO_NUMBA", False)
+    assert not fastpath.numba_available()
+    with pytest.warns(UserWarning, match="numba is not installed.*falls back to scipy"):
+        slow = FastClosedLoop().simulate(t=t)
+    assert slow.backend == "scipy"
+    # same method (RK45, same step control) on the same kernels: equal up to rounding
+    assert np.max(np.abs(slow.x - fast.x)) <= 1e-10
+    with pytest.raises(GtsctlInputError, match="numba is not installed"):
+        FastClosedLoop().simulate(t=t, backend="numba")
+
+
+def test_read_only_cache_falls_back_to_no_cache():
+    calls = []
+
+    class FakeNumba:
+        @staticmethod
+        def njit(**kw):
+            calls.append(kw)
+            if kw.get("cache"):
+                raise RuntimeError("cannot cache function 'f': no locator available for file '/ro/f.py'")
+            return lambda fn: ("compiled", fn)
+
+    def f(x):
+        return x
+
+    with pytest.warns(RuntimeWarning, match="numba cache disabled.*NUMBA_CACHE_DIR"):
+        out = fastpath._njit(FakeNumba, f, cache=True)
+    assert out == ("compiled", f)
+    assert [c["cache"] for c in calls] == [True, False]
+
+
+def test_explicit_scipy_backend_matches(kernels):
+    t = np.linspace(0.0, 1.0, 11)
+    a = FastClosedLoop(plant="hybrid4").simulate(t=t)
+    b = FastClosedLoop(plant="hybrid4").simulate(t=t, backend="scipy")
+    assert b.backend == "scipy" and a.backend == "numba"
+    assert np.max(np.abs(a.x - b.x)) <= 1e-10
+
+
+# --------------------------------------------------------------------------------------
+# numerical trouble is reported, never returned
+# --------------------------------------------------------------------------------------
+@pytest.mark.parametrize("backend", ["numba", "scipy"])
+def test_singular_fl_law_raises(kernels, backend):
+    # rho = 1e7: Ts'(q) = k_r s1 + k_l s2 ~ e^{-rho k_r alpha_r} = e^{-3000} underflows to 0
+    # in the gap (q0 = 10 - 5*2 = 0), so Lg Lf^3 h = 0 and, without a limit, tau is NaN.
+    loop = FastClosedLoop(params=TABLE1.replace(rho=1e7))
+    with pytest.raises(GtsctlNumericalError, match="non-finite.*singular"):
+        loop.simulate(t=np.linspace(0.0, 1.0, 11), backend=backend)
+
+
+@pytest.mark.parametrize("backend", ["numba", "scipy"])
+def test_too_many_steps_raises(kernels, backend):
+    with pytest.raises(GtsctlNumericalError, match="max_steps=10"):
+        FastClosedLoop().simulate(max_steps=10, backend=backend)
+
+
+def test_step_size_underflow_raises(kernels):
+    # at t ~ 1e15 s one ulp is 0.125 s, so 10 ulp exceeds the step rtol 1e-10 needs
+    with pytest.raises(GtsctlNumericalError, match="step size underflowed.*10 ulp"):
+        FastClosedLoop().simulate(t=np.linspace(1e15, 1e15 + 10.0, 11))
+    with pytest.raises(GtsctlNumericalError, match="scipy solve_ivp gave up"):
+        FastClosedLoop().simulate(t=np.linspace(1e15, 1e15 + 10.0, 11), backend="scipy")
+
+
+@pytest.mark.parametrize("backend", ["numba", "scipy"])
+def test_overflowing_state_raises(kernels, backend):
+    # q = theta_m - k_g theta_l = -1e308 - 5e308 overflows to -inf at t = 0
+    with pytest.raises(GtsctlNumericalError, match="non-finite at t = 0 s"):
+        FastClosedLoop().simulate(x0=(1e308, 0.0, -1e308, 0.0), t=np.linspace(0.0, 1.0, 5), backend=backend)
+
+
+# --------------------------------------------------------------------------------------
+# bad input: one line naming the value
+# --------------------------------------------------------------------------------------
+@pytest.mark.parametrize("kw,match", [
+    ({"plant": "rigid"}, "plant = 'rigid'"),
+    ({"friction": "dry"}, "friction = 'dry'"),
+    ({"plant": "smooth", "friction": "stribeck"}, "physical plant only"),
+    ({"tau_max": -1.0}, "tau_max = -1.0"),
+    ({"tau_max": math.nan}, "tau_max = nan"),
+    ({"v_stick": -1e-3}, "v_stick = -0.001"),
+    ({"params": {"J_l": 1}}, "params = "),
+    ({"poles": [-1, -2]}, "poles"),
+])
+def test_bad_loop_options(kw, match):
+    with pytest.raises(GtsctlInputError, match=match):
+        FastClosedLoop(**kw)
+
+
+@pytest.mark.parametrize("kw,match", [
+    ({"x0": (1, 2, 3)}, "x0 = "),
+    ({"x0": (1, 2, 3, math.inf)}, "non-finite"),
+    ({"r": math.nan}, "r = nan"),
+    ({"t": [0.0, 1.0, 1.0]}, "strictly increasing"),
+    ({"t": [0.0]}, "at least 2"),
+    ({"t": [0.0, math.nan]}, "non-finite"),
+    ({"rtol": 0.0}, "rtol = 0.0"),
+    ({"atol": -1.0}, "atol = -1.0"),
+    ({"max_steps": 0}, "max_steps = 0"),
+    ({"backend": "gpu"}, "backend = 'gpu'"),
+])
+def test_bad_simulate_arguments(kw, match):
+    with pytest.raises(GtsctlInputError, match=match) as info:
+        FastClosedLoop().simulate(**kw)
+    assert "\n" not in str(info.value)
+
+
+# --------------------------------------------------------------------------------------
+# result object, design mismatch, config
+# --------------------------------------------------------------------------------------
+def test_result_object(kernels):
+    res = FastClosedLoop().simulate(t=np.linspace(0.0, 1.0, 11))
+    assert res.x.shape == (4, 11) and res.t.shape == (11,)
+    assert set(res.outputs) == set(fastpath._OUT_NAMES)
+    assert res.outputs["mode"].dtype.kind == "i"
+    assert res.n_accepted > 0 and res.nfev >= 6 * res.n_accepted
+    assert "backend='numba'" in repr(res)
+    axes = res.plot()
+    assert len(axes) == 2
+
+
+def test_config_carries_the_design():
+    loop = FastClosedLoop(poles=-3)
+    c = loop.config(2.0)
+    assert isinstance(c, LoopConfig)
+    # eq. 31: poles -3 -> k = [81, 108, 54, 12], M = 81 (hand: (s + 3)^4 coefficients)
+    assert (c.k1, c.k2, c.k3, c.k4, c.M) == (81.0, 108.0, 54.0, 12.0, 81.0)
+    assert c.plant == fastpath.PLANT_SMOOTH and c.r == 2.0
+
+
+def test_design_mismatch_is_the_python_control_one(kernels):
+    """Controller designed on Table 1, plant with a heavier load: same as build_closed_loop."""
+    plant = TABLE1.replace(J_l=0.6)
+    loop = FastClosedLoop(params=plant, design_params=TABLE1)
+    t = np.linspace(0.0, 3.0, 31)
+    resp = ct.input_output_response(loop.system(), t, PAPER_R, PAPER_X0, solve_ivp_kwargs={"rtol": RTOL, "atol": ATOL})
+    res = loop.simulate(t=t, rtol=RTOL, atol=ATOL)
+    assert np.max(np.abs(res.theta_l - resp.outputs[0])) <= 1e-6  # the issue's 1e-6 rad
+    # and the mismatch matters: it differs from the matched loop by far more than that
+    matched = FastClosedLoop(params=plant).simulate(t=t, rtol=RTOL, atol=ATOL)
+    assert np.max(np.abs(matched.theta_l - res.theta_l)) > 1e-3
+
+
+@pytest.mark.slow
+def test_fresh_process_uses_the_disk_cache(tmp_path):
+    """Cold start compiles (cache misses); a second fresh process compiles nothing."""
+    pytest.importorskip("numba")
+    from gtsctl.bench import measure_startup
+
+    out = measure_startup(str(tmp_path))
+    assert out["cold"]["cache_misses"] > 0
+    assert out["cached"]["cache_misses"] == 0 and out["cached"]["cache_hits"] > 0
+    for run in out.values():
+        assert run["first_call_s"] > 0 and run["warm_call_s"] > 0
