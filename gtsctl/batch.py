@@ -5,9 +5,9 @@ The unit of work is a pure function, :func:`run_chunk`, that simulates a
 compiled fast path and returns plain arrays.  :func:`run_batch` splits the runs into
 chunks and maps :func:`run_chunk` over them:
 
-* ``executor=None`` (default): one compiled call loops over all runs -- no Python per
-  run, no compile per run (the parameters are run-time values, not compile-time
-  constants).
+* ``executor=None`` (default): compiled calls that each loop over a chunk of runs -- no
+  Python per run, no compile per run (the parameters are run-time values, not
+  compile-time constants).
 * ``executor=<concurrent.futures.Executor>``: ``executor.map(run_chunk, chunks)``.  Any
   object with a ``map(fn, iterable)`` of that shape works: a
   ``ProcessPoolExecutor`` on this machine, or a Dask cluster through
@@ -36,6 +36,12 @@ from .fastpath import DEFAULT_ATOL, DEFAULT_MAX_STEPS, DEFAULT_RTOL, PAPER_R, PA
 from .params import FIELDS, GearboxParams
 
 __all__ = ["BatchTask", "ChunkResult", "BatchResult", "run_chunk", "run_batch", "sample_params", "DESIGN_MODES"]
+
+SERIAL_CHUNK = 32
+"""Runs per compiled call without an executor: chunks of ~3 MB of output stay fast (one
+chunk of 200 runs measured 1.4x slower per run than chunks of 25-50: memory traffic)."""
+MAX_CHUNK = 64
+"""Upper bound of the default chunk size with an executor."""
 
 DESIGN_MODES = ("nominal", "matched")
 """``'nominal'``: every run's controller is designed on the loop's ``design_params``
@@ -284,8 +290,8 @@ def run_batch(
     executor : concurrent.futures.Executor-like, optional
         Maps :func:`run_chunk` over the chunks (default: in this process, one compiled loop).
     chunksize : int, optional
-        Runs per task (default: all runs in one task without an executor, else about
-        four tasks per worker).
+        Runs per task (default: :data:`SERIAL_CHUNK` without an executor, else about
+        four tasks per worker, at most :data:`MAX_CHUNK`).
     rtol, atol, max_steps
         As :meth:`FastClosedLoop.simulate`.
     on_error : {'raise', 'record'}
@@ -327,7 +333,7 @@ def run_batch(
 
     if chunksize is None:
         workers = getattr(executor, "_max_workers", None) or 2
-        chunksize = n if executor is None else max(1, math.ceil(n / (4 * workers)))
+        chunksize = SERIAL_CHUNK if executor is None else max(1, min(MAX_CHUNK, math.ceil(n / (4 * workers))))
     if int(chunksize) != chunksize or chunksize < 1:
         raise GtsctlInputError(f"chunksize = {chunksize!r} must be a positive integer")
     tasks = [BatchTask(loop=loop, x0=x0_rows[s], plant_rows=plant_rows[s], design_rows=design_rows[s], r=r_rows[s],

@@ -293,6 +293,7 @@ class BenchResult:
     machine: dict
     batch_n: int = 0
     batch_per_run_s: float = math.nan
+    batch_single_per_run_s: float = math.nan
     startup: dict | None = None
     baseline_runs: tuple = ()
     fast_runs: tuple = ()
@@ -325,7 +326,8 @@ class BenchResult:
             "cached_compile_s": None,
             "batch_n": self.batch_n,
             "batch_per_run_s": self.batch_per_run_s if self.batch_n else None,
-            "batch_vs_single": self.batch_per_run_s / self.fast_s if self.batch_n else None,
+            "batch_single_per_run_s": self.batch_single_per_run_s if self.batch_n else None,
+            "batch_vs_single": self.batch_per_run_s / self.batch_single_per_run_s if self.batch_n else None,
             "repeat": self.repeat,
             "rtol": self.rtol,
             "atol": self.atol,
@@ -357,8 +359,11 @@ class BenchResult:
         lines.append(f"| fast path, first call in this process ({self.first_call_source}) | "
                      f"{_fmt_s(self.first_call_s)} | |")
         if self.batch_n:
-            lines.append(f"| batch of {self.batch_n} Monte Carlo runs (J_l, gap), per run | "
-                         f"{_fmt_s(self.batch_per_run_s)} | {self.batch_per_run_s / self.fast_s:.2f} x single run |")
+            lines.append(f"| batch of {self.batch_n} Monte Carlo runs (J_l, gap), one `run_batch` call, per run | "
+                         f"{_fmt_s(self.batch_per_run_s)} | "
+                         f"{self.batch_per_run_s / self.batch_single_per_run_s:.2f} x one-by-one |")
+            lines.append(f"| the same {self.batch_n} runs, one `simulate()` call each, per run | "
+                         f"{_fmt_s(self.batch_single_per_run_s)} | |")
         if self.startup:
             lines.append(f"| fast path, first call, fresh process, empty cache (compile) | "
                          f"{_fmt_s(self.startup['cold']['first_call_s'])} | |")
@@ -461,19 +466,26 @@ def run_bench(repeat: int = MIN_REPEAT, rtol: float = BENCH_RTOL, atol: float = 
             raise GtsctlNumericalError(f"hand-written reference failed with status {status}")
         return Y
 
-    # untimed warm-up of each (compiles the reference, warms caches)
+    # untimed warm-up of each (compiles the reference, warms caches); then the baseline
+    # runs, then fast and reference alternating (ABBA), so neither always runs right after
+    # the other or after the cache-flushing baseline
     resp, fres, Yref = baseline(), fast(), reference()
     tb, tf, tr = [], [], []
     for _ in range(int(repeat)):
         t, resp = _timed(baseline)
         tb.append(t)
-        t, fres = _timed(fast)
-        tf.append(t)
-        t, Yref = _timed(reference)
-        tr.append(t)
-    batch_per_run = math.nan
+    for i in range(int(repeat)):
+        for which in ((fast, reference) if i % 2 == 0 else (reference, fast)):
+            t, out = _timed(which)
+            if which is fast:
+                tf.append(t)
+                fres = out
+            else:
+                tr.append(t)
+                Yref = out
+    batch_per_run = single_per_run = math.nan
     if batch:
-        batch_per_run = _time_batch(loop, int(batch), t_eval, rtol, atol, int(repeat))
+        batch_per_run, single_per_run = _time_batch(loop, int(batch), t_eval, rtol, atol, int(repeat))
     theta_base = np.asarray(resp.outputs[list(resp.output_labels).index("theta_l")])
     max_diff = float(np.max(np.abs(fres.theta_l - theta_base)))
     ref_diff = float(np.max(np.abs(fres.theta_l - Yref[0])))
@@ -482,13 +494,14 @@ def run_bench(repeat: int = MIN_REPEAT, rtol: float = BENCH_RTOL, atol: float = 
         max_abs_diff=max_diff, reference_max_abs_diff=ref_diff, first_call_s=first_call_s,
         first_call_source=source, repeat=int(repeat), rtol=float(rtol), atol=float(atol),
         n_points=int(n_points), nfev_fast=int(fres.nfev), backend=first.backend, machine=machine_info(),
-        batch_n=int(batch), batch_per_run_s=batch_per_run, startup=measure_startup() if startup else None,
+        batch_n=int(batch), batch_per_run_s=batch_per_run, batch_single_per_run_s=single_per_run, startup=measure_startup() if startup else None,
         baseline_runs=tuple(tb), fast_runs=tuple(tf), reference_runs=tuple(tr),
     )
 
 
-def _time_batch(loop: FastClosedLoop, n: int, t_eval, rtol: float, atol: float, repeat: int) -> float:
-    """Median time per run [s] of a seeded Monte Carlo batch over J_l and the gap."""
+def _time_batch(loop: FastClosedLoop, n: int, t_eval, rtol: float, atol: float, repeat: int) -> tuple[float, float]:
+    """Median time per run [s] of a seeded Monte Carlo batch over J_l and the gap: in one
+    :func:`~gtsctl.batch.run_batch` call, and the same runs one ``simulate()`` call each."""
     from .batch import run_batch, sample_params
 
     base = loop.params
@@ -496,12 +509,21 @@ def _time_batch(loop: FastClosedLoop, n: int, t_eval, rtol: float, atol: float, 
                            alpha_r=(0.5 * base.alpha_r, 2.0 * base.alpha_r),
                            alpha_l=(0.5 * base.alpha_l, 2.0 * base.alpha_l))
 
-    def once():
+    loops = [FastClosedLoop(plant=loop.plant, params=prm, design_params=loop.design_params) for prm in plants]
+    x0 = np.array(PAPER_X0, dtype=float)
+
+    def batch():
         return run_batch(loop, params=plants, t=t_eval, rtol=rtol, atol=atol)
 
-    once()
-    times = [_timed(once)[0] for _ in range(repeat)]
-    return statistics.median(times) / n
+    def one_by_one():
+        return [lp.simulate(x0, PAPER_R, t_eval, rtol=rtol, atol=atol) for lp in loops]
+
+    batch(), one_by_one()
+    tb, ts = [], []
+    for _ in range(repeat):
+        tb.append(_timed(batch)[0])
+        ts.append(_timed(one_by_one)[0])
+    return statistics.median(tb) / n, statistics.median(ts) / n
 
 
 def _cache_counts() -> tuple[int, int]:

@@ -44,7 +44,6 @@ import dataclasses
 import hashlib
 import marshal
 import math
-import os
 import types
 import warnings
 from typing import Any, NamedTuple, Sequence

@@ -15,7 +15,8 @@ def test_bench_json(capsys):
     d = json.loads(capsys.readouterr().out)
     for key in ["baseline_s", "fast_s", "ratio", "max_abs_diff", "reference_s", "reference_ratio",
                 "reference_max_abs_diff", "first_call_s", "first_call_source", "warm_call_s", "cold_compile_s",
-                "cached_compile_s", "batch_per_run_s", "machine", "runs"]:
+                "cached_compile_s", "batch_per_run_s", "batch_single_per_run_s", "batch_vs_single", "machine",
+                "runs"]:
         assert key in d
     for key in ["platform", "cpu_count", "python", "numba", "control"]:
         assert key in d["machine"]
@@ -37,7 +38,8 @@ def test_bench_text_output(capsys, monkeypatch):
     fake = bench_mod.BenchResult(
         baseline_s=0.25, fast_s=0.0005, reference_s=0.0003, max_abs_diff=2e-15, reference_max_abs_diff=3e-15,
         first_call_s=0.4, first_call_source="disk cache", repeat=5, rtol=1e-8, atol=1e-10, n_points=1001,
-        nfev_fast=986, backend="numba", machine=machine, batch_n=50, batch_per_run_s=0.0006)
+        nfev_fast=986, backend="numba", machine=machine, batch_n=50, batch_per_run_s=0.0006,
+        batch_single_per_run_s=0.0008)
     seen = {}
 
     def fake_run_bench(**kw):
@@ -53,6 +55,7 @@ def test_bench_text_output(capsys, monkeypatch):
     assert "2.00e-15 rad" in out
     assert "Test CPU (2 cpus)" in out
     assert "within 2x of reference: met" in out
+    assert "0.75 x one-by-one" in out  # 0.0006 / 0.0008
 
 
 @pytest.mark.parametrize("argv,match", [

@@ -1,18 +1,14 @@
 """Tests of gtsctl.fastpath: agreement with python-control, the closed form, the kernels, errors."""
 
-import json
 import math
-import subprocess
 import sys
-import types
-import warnings
 
 import control as ct
 import numpy as np
 import pytest
 import scipy.linalg
 
-from gtsctl import backlash, dynamics, fastpath
+from gtsctl import backlash, fastpath
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.fastpath import PAPER_R, PAPER_X0, FastClosedLoop, LoopConfig
 from gtsctl.fl import fl_transform
