@@ -32,7 +32,9 @@ import numpy as np
 
 from . import fastpath
 from .errors import GtsctlInputError, GtsctlNumericalError
-from .fastpath import DEFAULT_ATOL, DEFAULT_MAX_STEPS, DEFAULT_RTOL, PAPER_R, PAPER_T_FINAL, PAPER_X0, FastClosedLoop
+from .fastpath import DEFAULT_ATOL, DEFAULT_MAX_STEPS, DEFAULT_RTOL, FastClosedLoop
+from .simulate import PAPER_REFERENCE as PAPER_R
+from .simulate import PAPER_T_FINAL, PAPER_X0
 from .params import FIELDS, GearboxParams
 
 __all__ = ["BatchTask", "ChunkResult", "BatchResult", "run_chunk", "run_batch", "sample_params", "DESIGN_MODES"]

@@ -41,7 +41,9 @@ import numpy as np
 
 from . import fastpath
 from .errors import GtsctlInputError, GtsctlNumericalError
-from .fastpath import PAPER_R, PAPER_T_FINAL, PAPER_X0, FastClosedLoop
+from .fastpath import FastClosedLoop
+from .simulate import PAPER_REFERENCE as PAPER_R
+from .simulate import PAPER_T_FINAL, PAPER_X0
 
 __all__ = [
     "BENCH_RTOL",
@@ -50,7 +52,6 @@ __all__ = [
     "BENCH_BATCH",
     "MIN_REPEAT",
     "BenchResult",
-    "python_control_closed_loop",
     "reference_kernels",
     "run_bench",
     "measure_startup",
@@ -68,45 +69,6 @@ MIN_REPEAT = 5
 BENCH_BATCH = 50
 """Runs in the benchmark's Monte Carlo batch."""
 BENCH_SEED = 20261213
-
-
-def python_control_closed_loop(loop: FastClosedLoop):
-    """The python-control interconnect of the same closed loop as ``loop``."""
-    try:
-        from .closed_loop import build_closed_loop
-    except ImportError:  # pragma: no cover - TEMPORARY until gtsctl.closed_loop lands
-        return _temporary_closed_loop(loop)
-    return build_closed_loop(plant=loop.plant, params=loop.params, poles=loop.poles, tau_max=loop.tau_max,
-                             friction=loop.friction, design_params=loop.design_params)
-
-
-def _temporary_closed_loop(loop: FastClosedLoop):  # pragma: no cover
-    """TEMPORARY stand-in for gtsctl.closed_loop.build_closed_loop (remove when it lands).
-
-    Plant nlsys + one static FL block computing v = -k z + M r and tau from x and r.
-    """
-    import control as ct
-
-    from .fl import fl_torque, fl_transform
-    from .plants import STATES, make_plant
-
-    options = {"friction": loop.friction} if loop.plant == "physical" else {}
-    plant = make_plant(loop.plant, loop.params, **options)
-    pd = loop.design_params.vector()
-    k, M = loop.design.k, loop.design.M
-
-    def outfcn(t, x, u, prm):
-        xs = tuple(u[:4])
-        z = fl_transform(xs, pd)
-        v = -float(np.dot(k, z)) + M * u[4]
-        tau, status = fl_torque(xs, v, pd, loop.tau_max)
-        return np.array([tau, *z, status], dtype=float)
-
-    ctrl = ct.nlsys(None, outfcn, name="fl", inputs=list(STATES) + ["r"],
-                    outputs=["tau", "z1", "z2", "z3", "z4", "fl_status"])
-    return ct.interconnect([plant, ctrl], inputs=["r"],
-                           outputs=list(STATES) + ["q", "T_mesh", "mode", "tau", "z1", "z2", "z3", "z4", "fl_status"],
-                           params={})
 
 
 # --------------------------------------------------------------------------------------

@@ -56,12 +56,11 @@ from .dynamics import FRICTION_CODES, hybrid4_out, hybrid4_rhs, physical_out, ph
 from .errors import GtsctlInputError, GtsctlNumericalError
 from .fl import fl_torque, fl_transform
 from .params import FIELDS, TABLE1, GearboxParams, ParamVector
+from .simulate import PAPER_REFERENCE as PAPER_R  # the paper's scenario, defined once there
+from .simulate import PAPER_T_FINAL, PAPER_X0
 
 __all__ = [
     "PLANT_CODES",
-    "PAPER_X0",
-    "PAPER_R",
-    "PAPER_T_FINAL",
     "DEFAULT_RTOL",
     "DEFAULT_ATOL",
     "DEFAULT_MAX_STEPS",
@@ -82,12 +81,6 @@ PLANT_HYBRID4 = 1
 PLANT_PHYSICAL = 2
 PLANT_CODES = {"smooth": PLANT_SMOOTH, "hybrid4": PLANT_HYBRID4, "physical": PLANT_PHYSICAL}
 
-PAPER_X0 = (2.0, 0.5, 10.0, 1.0)
-"""Initial state of the paper's closed-loop run (section 5): theta_l, omega_l, theta_m, omega_m."""
-PAPER_R = 2.0
-"""Reference (step) of the paper's closed-loop run [rad]."""
-PAPER_T_FINAL = 10.0
-"""Length of the paper's closed-loop run (Fig. 5) [s]."""
 
 DEFAULT_RTOL = 1e-10
 DEFAULT_ATOL = 1e-12
@@ -781,9 +774,10 @@ class FastClosedLoop:
     def system(self):
         """The same closed loop as a python-control system (input ``r``), from
         :func:`gtsctl.closed_loop.build_closed_loop`."""
-        from .bench import python_control_closed_loop
+        from .closed_loop import build_closed_loop
 
-        return python_control_closed_loop(self)
+        return build_closed_loop(plant=self.plant, params=self.params, poles=self.poles, tau_max=self.tau_max,
+                                 friction=self.friction, design_params=self.design_params)
 
     def simulate(
         self,

@@ -9,7 +9,8 @@ import pytest
 from gtsctl import fastpath
 from gtsctl.batch import BatchTask, run_batch, run_chunk, sample_params
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
-from gtsctl.fastpath import PAPER_X0, FastClosedLoop
+from gtsctl.fastpath import FastClosedLoop
+from gtsctl.simulate import PAPER_X0
 from gtsctl.params import FIELDS, TABLE1
 
 pytest.importorskip("numba")

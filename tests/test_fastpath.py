@@ -10,7 +10,9 @@ import scipy.linalg
 
 from gtsctl import backlash, fastpath
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
-from gtsctl.fastpath import PAPER_R, PAPER_X0, FastClosedLoop, LoopConfig
+from gtsctl.fastpath import FastClosedLoop, LoopConfig
+from gtsctl.simulate import PAPER_REFERENCE as PAPER_R
+from gtsctl.simulate import PAPER_X0
 from gtsctl.fl import fl_transform
 from gtsctl.params import TABLE1
 
