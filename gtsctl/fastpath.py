@@ -221,6 +221,7 @@ def _rk45(x0, t_eval, p, pd, c, rtol, atol, max_steps):
     nt = t_eval.shape[0]
     Y = np.full((n, nt), np.nan)
     K = np.empty((7, n))
+    Q = np.empty((n, 4))
     y = x0.copy()
     y_new = np.empty(n)
     yt = np.empty(n)
@@ -335,17 +336,19 @@ def _rk45(x0, t_eval, p, pd, c, rtol, atol, max_steps):
                 rejected = True
                 n_rej += 1
         n_acc += 1
-        # dense output on (t, t_new]: y_old + h Q @ [x, x^2, x^3, x^4], Q = K^T P
+        # dense output on (t, t_new]: y_old + h Q @ [x, x^2, x^3, x^4], Q = K^T P,
+        # with Q formed once per step and the quartic evaluated by Horner's rule
+        if ie < nt and t_eval[ie] <= t_new:
+            for i in range(n):
+                for m in range(4):
+                    acc = 0.0
+                    for j in range(7):
+                        acc += K[j, i] * _P[j, m]
+                    Q[i, m] = acc
         while ie < nt and t_eval[ie] <= t_new:
             xx = (t_eval[ie] - t) / h
             for i in range(n):
-                acc = 0.0
-                for m in range(4):
-                    q = 0.0
-                    for j in range(7):
-                        q += K[j, i] * _P[j, m]
-                    acc += q * xx ** (m + 1)
-                Y[i, ie] = y[i] + h * acc
+                Y[i, ie] = y[i] + h * (xx * (Q[i, 0] + xx * (Q[i, 1] + xx * (Q[i, 2] + xx * Q[i, 3]))))
             ie += 1
         t = t_new
         for i in range(n):
