@@ -56,6 +56,7 @@ from .dynamics import FRICTION_CODES, hybrid4_out, hybrid4_rhs, physical_out, ph
 from .errors import GtsctlInputError, GtsctlNumericalError
 from .fl import fl_torque, fl_transform
 from .params import FIELDS, TABLE1, GearboxParams, ParamVector
+from .plants import DEFAULT_V_STICK
 from .simulate import PAPER_REFERENCE as PAPER_R  # the paper's scenario, defined once there
 from .simulate import PAPER_T_FINAL, PAPER_X0
 
@@ -84,11 +85,11 @@ PLANT_CODES = {"smooth": PLANT_SMOOTH, "hybrid4": PLANT_HYBRID4, "physical": PLA
 
 DEFAULT_RTOL = 1e-10
 DEFAULT_ATOL = 1e-12
-"""Default tolerances: tight enough for 1e-6 rad agreement with python-control (docs/fastpath.md)."""
+"""Default tolerances.  1e-8/1e-10 already agree with python-control to 1e-6 rad on every
+plant, but on the discontinuous hybrid4 plant both are then 2e-6 rad off the converged
+solution; 1e-10/1e-12 bring that to 6e-9 rad (docs/fastpath.md)."""
 DEFAULT_MAX_STEPS = 1_000_000
 """Step attempts (accepted + rejected) before the integrator gives up."""
-
-DEFAULT_V_STICK = 1e-6  # same default as gtsctl.plants.physical_plant [rad/s]
 
 # integrator status codes (returned by the compiled integrator)
 _OK = 0
@@ -98,7 +99,6 @@ _NON_FINITE = 3
 
 # columns of the output array of closed_loop_outputs
 _OUT_NAMES = ("tau", "fl_status", "q", "T_mesh", "mode", "z1", "z2", "z3", "z4")
-_N_OUT = len(_OUT_NAMES)
 
 
 class LoopConfig(NamedTuple):
@@ -486,8 +486,8 @@ def _scalar_where(cond, a, b):
 def _numpy_shim(numba):
     """A numpy namespace for compiled kernels: numpy itself, with a scalar ``where``."""
     shim = types.ModuleType("numpy")
-    shim.__dict__.update({k: getattr(np, k) for k in dir(np) if not k.startswith("__")})
-    shim.where = numba.njit(cache=True)(_scalar_where)
+    shim.where = numba.njit(cache=True, nogil=True)(_scalar_where)
+    shim.__getattr__ = lambda name: getattr(np, name)  # everything else: numpy itself (PEP 562)
     return shim
 
 
@@ -721,7 +721,8 @@ class FastClosedLoop:
     design_params : GearboxParams, optional
         Parameters of the smooth model the FL law is designed on; default ``params``.
     v_stick : float
-        Karnopp band of the Stribeck friction [rad/s].
+        Karnopp band of the Stribeck friction [rad/s] (physical plant); ``.system()``
+        exists only for the default band of :func:`gtsctl.plants.physical_plant`.
 
     Examples
     --------
@@ -752,7 +753,7 @@ class FastClosedLoop:
         if self.plant != "physical" and self.friction not in ("viscous", "two-line"):
             raise GtsctlInputError(f"friction = {self.friction!r} applies to the physical plant only; "
                                    f"the {self.plant} model has the two-line friction of eq. 7")
-        if not (self.tau_max > 0.0):
+        if not (isinstance(self.tau_max, (int, float)) and self.tau_max > 0.0):
             raise GtsctlInputError(f"tau_max = {self.tau_max!r} must be > 0 [N m] (inf for no limit)")
         if not (math.isfinite(self.v_stick) and self.v_stick >= 0.0):
             raise GtsctlInputError(f"v_stick = {self.v_stick!r} must be a finite speed >= 0 [rad/s]")
@@ -779,6 +780,9 @@ class FastClosedLoop:
         :func:`gtsctl.closed_loop.build_closed_loop`."""
         from .closed_loop import build_closed_loop
 
+        if self.v_stick != DEFAULT_V_STICK:
+            raise GtsctlInputError(f"v_stick = {self.v_stick!r}: build_closed_loop has the fixed Karnopp band "
+                                   f"{DEFAULT_V_STICK!r} rad/s; no python-control twin for another value")
         return build_closed_loop(plant=self.plant, params=self.params, poles=self.poles, tau_max=self.tau_max,
                                  friction=self.friction, design_params=self.design_params)
 

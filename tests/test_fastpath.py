@@ -233,6 +233,7 @@ def test_overflowing_state_raises(kernels, backend):
     ({"tau_max": -1.0}, "tau_max = -1.0"),
     ({"tau_max": math.nan}, "tau_max = nan"),
     ({"v_stick": -1e-3}, "v_stick = -0.001"),
+    ({"tau_max": "big"}, "tau_max = 'big'"),
     ({"params": {"J_l": 1}}, "params = "),
     ({"poles": [-1, -2]}, "poles"),
 ])
@@ -271,6 +272,11 @@ def test_result_object(kernels):
     assert "backend='numba'" in repr(res)
     axes = res.plot()
     assert len(axes) == 2
+
+
+def test_system_only_for_the_default_stick_band():
+    with pytest.raises(GtsctlInputError, match="v_stick = 0.001"):
+        FastClosedLoop(plant="physical", friction="stribeck", v_stick=1e-3).system()
 
 
 def test_config_carries_the_design():
