@@ -578,6 +578,9 @@ def compare_candidates(repeat: int = MIN_REPEAT, rtol: float = BENCH_RTOL, atol:
         except ImportError as exc:
             rows.append({"name": name, "median_s": None, "max_abs_diff": None, "nfev": None,
                          "note": f"not installed ({exc.name})"})
+        except GtsctlNumericalError as exc:  # a candidate that fails is a result, not a crash
+            rows.append({"name": name, "median_s": None, "max_abs_diff": None, "nfev": None,
+                         "note": f"failed: {exc}"})
 
     def iop():
         r = ct.input_output_response(loop.system(), t_eval, PAPER_R, x0, solve_ivp_kwargs={"rtol": rtol, "atol": atol})

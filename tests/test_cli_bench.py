@@ -73,3 +73,10 @@ def test_bench_bad_arguments(capsys, argv, match):
 def test_bench_help_has_example(capsys):
     assert main(["bench", "--help"]) == 0
     assert "example: gtsctl bench" in capsys.readouterr().out
+
+
+def test_bench_without_numba_exits_3(capsys, monkeypatch):
+    monkeypatch.setattr("gtsctl.fastpath.numba_available", lambda: False)
+    assert main(["bench", "--json"]) == 3
+    err = capsys.readouterr().err
+    assert "needs numba" in err and err.count("\n") == 1
