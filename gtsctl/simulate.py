@@ -7,7 +7,8 @@ switches).
 
 Methods (``method=``):
 
-* ``'ivp'`` (default): one ``input_output_response`` run of the loop as built.
+* ``'ivp'``: one ``input_output_response`` run of the loop as built.  Switches are
+  counted on the output grid (a lower bound), and hybrid4 gets no impact reset.
 * ``'sliding'``: the same, split at every zero crossing of the motor speed x4.  The
   models' friction ``a_i sign(x4)`` makes the right-hand side jump at x4 = 0; where both
   one-sided fields push x4 towards 0 (a motor torque below breakaway), the solution
@@ -15,7 +16,7 @@ Methods (``method=``):
   steps.  This method integrates the Filippov field ``l f(x4=0+) + (1-l) f(x4=0-)``
   (``l`` chosen so that x4' = 0) while the sliding condition holds and counts the
   crossings exactly.  It only uses the loop's own right-hand side (no re-typed model).
-* ``'events'``: the event-driven simulation of :mod:`gtsctl.events` (issue 4): modes
+* ``'events'`` (default): the event-driven simulation of :mod:`gtsctl.events` (issue 4): modes
   are discrete states, guards are located by root finding, hybrid4 gets its plastic
   impact at the gap closing, stiction and Filippov sliding are stuck modes.  Its switch
   count is exact (independent of the output grid); ``summary()`` says which one it
@@ -608,7 +609,7 @@ def simulate(
     *,
     design_params: GearboxParams | None = None,
     open_loop_torque: float = 0.0,
-    method: str = "ivp",
+    method: str = "events",
     solver: SolverOptions | None = None,
 ) -> SimulationResult:
     """Simulate a plant, closed by the smooth-model FL law or in open loop.
@@ -642,8 +643,9 @@ def simulate(
         Parameters of the smooth model the FL law is designed on (default ``params``).
     open_loop_torque : float
         Motor torque for ``controller='none'`` [N m].
-    method : {'ivp', 'sliding'}
-        Integration method (see the module notes).
+    method : {'events', 'ivp', 'sliding'}
+        Integration method (see the module notes). The default, ``'events'``, gives
+        switch counts independent of the output grid and the hybrid4 impact reset.
     solver : SolverOptions, optional
         Integrator, tolerances and the run's budget.
 
@@ -698,7 +700,8 @@ def simulate(
         raise GtsctlNumericalError(f"{context}: non-finite values in the response")
     names = list(sys.output_labels)
     sig = {n: y[names.index(n)] for n in names}
-    stats = {"rhs_evals": monitor.evals, "wall_time": monitor.wall_time(), **extra,
+    evals = extra.pop("event_rhs_evals", monitor.evals)
+    stats = {"rhs_evals": evals, "wall_time": monitor.wall_time(), **extra,
              "integrator": solver.integrator, "rtol": solver.rtol, "atol": solver.atol}
     is_fl = controller == "fl"
     return SimulationResult(

@@ -48,7 +48,7 @@ def test_complex_poles_and_params_file(tmp_path, capsys):
 
 
 def test_open_loop_chattering_is_exit_3_and_sliding_works(capsys):
-    assert main(["simulate", "--controller", "none", "--t-final", "1"]) == 3
+    assert main(["simulate", "--controller", "none", "--method", "ivp", "--t-final", "1"]) == 3
     err = capsys.readouterr().err
     assert "chattering" in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
     assert main(["simulate", "--controller", "none", "--method", "sliding", "--t-final", "1", "--json"]) == 0
@@ -91,3 +91,15 @@ def test_help_has_an_example(capsys):
     assert main(["simulate", "--help"]) == 0
     out = capsys.readouterr().out
     assert "example" in out and "gtsctl simulate" in out
+
+
+@pytest.mark.parametrize("plant", ["hybrid4", "physical"])
+def test_default_switch_count_does_not_depend_on_the_output_grid(plant, capsys):
+    # Issue 4: the default method is event-driven, so the count is the same for any grid.
+    counts = []
+    for n in ("101", "5001"):
+        assert main(["simulate", "--plant", plant, "--points", n, "--json"]) == 0
+        s = _json(capsys)
+        assert s["mode_switches_counted_on"] == "events"
+        counts.append(s["mode_switches"])
+    assert counts[0] == counts[1] > 0

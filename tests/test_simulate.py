@@ -106,12 +106,12 @@ def test_fl_on_other_plants_is_finite(plant):
 def test_open_loop_below_breakaway_is_reported_as_chattering():
     # tau = 0 < a1: the motor stops at t ~ 0.04 s and plain RK45 chatters on sign(omega_m)
     with pytest.raises(GtsctlNumericalError, match="chattering on sign\\(omega_m\\)"):
-        simulate(controller="none")
+        simulate(controller="none", method="ivp")
 
 
 def test_budget_guard():
     with pytest.raises(GtsctlNumericalError, match="more than 50 right-hand-side evaluations"):
-        simulate(solver=SolverOptions(max_rhs_evals=50))
+        simulate(method="ivp", solver=SolverOptions(max_rhs_evals=50))
 
 
 def test_open_loop_sliding_matches_hand_solution(params):

@@ -85,9 +85,9 @@ def add_parser(sub) -> None:
                    help="torque limit of the FL law [N m] (default none)")
     p.add_argument("--open-loop-torque", type=finite_float, default=0.0, metavar="TAU",
                    help="constant motor torque with --controller none [N m] (default 0)")
-    p.add_argument("--method", choices=METHODS, default="ivp",
-                   help="ivp: input_output_response (default); sliding: Filippov sliding on "
-                        "omega_m = 0; events: event-driven (exact switches, hybrid4 impacts)")
+    p.add_argument("--method", choices=METHODS, default="events",
+                   help="events: event-driven, exact switch counts and hybrid4 impacts (default); "
+                        "ivp: input_output_response; sliding: Filippov sliding on omega_m = 0")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.add_argument("--csv", metavar="FILE", default=None,
                    help="write t, theta_l, omega_l, theta_m, omega_m, tau, mode")
