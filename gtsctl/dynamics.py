@@ -94,9 +94,7 @@ def physical_rhs(x, tau, p, friction, v_stick):
     q = x[2] - p.k_g * x[0]
     T = dead_zone(q, p.k_r, p.k_l, p.alpha_r, p.alpha_l)
     f_m = _motor_friction(x[3], tau - T, p, friction, v_stick)
-    dw_l = (p.k_g * T - p.c_l * x[1]) / p.J_l
-    dw_m = (tau - T - f_m) / p.J_m
-    return x[1], dw_l, x[3], dw_m
+    return physical_rhs_given(x, tau, p, T, f_m)
 
 
 def physical_out(x, tau, p, friction, v_stick):
@@ -124,9 +122,7 @@ def hybrid4_contact_torque(x, tau, p):
     T = (J_l dw_m / k_g + c_l w_l) / k_g, from the load equation J_l dw_l = k_g T - c_l w_l.
     """
     f_m = two_line_friction(x[3], p.a1, p.b1, p.a2, p.b2)
-    acc = (tau - f_m - p.c_l * x[1] / p.k_g) / (p.J_m + p.J_l / p.k_g**2)
-    T = (p.J_l * acc / p.k_g + p.c_l * x[1]) / p.k_g
-    return acc, T
+    return hybrid4_contact_torque_given(x, tau, p, f_m)
 
 
 def _hybrid4_in_contact(x, tau, p):
@@ -153,11 +149,8 @@ def hybrid4_rhs(x, tau, p):
     Without event handling the closing speed q' at impact persists as a constant q' in
     contact (no plastic-impact reset); :mod:`gtsctl.events` applies that reset.
     """
-    if _hybrid4_in_contact(x, tau, p):
-        acc, T = hybrid4_contact_torque(x, tau, p)
-        return x[1], acc / p.k_g, x[3], acc
     f_m = two_line_friction(x[3], p.a1, p.b1, p.a2, p.b2)
-    return x[1], -p.c_l * x[1] / p.J_l, x[3], (tau - f_m) / p.J_m
+    return hybrid4_rhs_given(x, tau, p, _hybrid4_in_contact(x, tau, p), f_m)
 
 
 def hybrid4_out(x, tau, p):
@@ -187,11 +180,8 @@ def smooth_rhs(x, tau, p):
     dx2 = (-c_l x2 + k_g Ts(q)) / J_l ;  dx4 = (tau - b_i x4 - a_i sign(x4)) / B,
     with line i = 1 for |x4| <= v_sw and i = 2 otherwise, and B from eq. 15.
     """
-    q = x[2] - p.k_g * x[0]
-    Ts = smooth_dead_zone(q, p.k_r, p.k_l, p.alpha_r, p.alpha_l, p.rho)
-    B = smooth_inertia(Ts, p)
     f_m = two_line_friction(x[3], p.a1, p.b1, p.a2, p.b2)
-    return x[1], (-p.c_l * x[1] + p.k_g * Ts) / p.J_l, x[3], (tau - f_m) / B
+    return smooth_rhs_given(x, tau, p, f_m)
 
 
 def smooth_out(x, tau, p):
@@ -205,7 +195,7 @@ def smooth_out(x, tau, p):
 # --------------------------------------------------------------------------------------
 # mode-explicit kernels, for the event-driven simulator (gtsctl.events)
 # --------------------------------------------------------------------------------------
-# The kernels above decide the mode from the state.  An event-driven simulator freezes
+# The kernels above decide the mode from the state and then call these.  An event-driven simulator freezes
 # the mode between events and integrates that mode's smooth field (continued a little
 # past its guards, where the solver's trial stages may land), so these kernels take the
 # branch as arguments.  Inside a mode's own region they equal the state-decided kernels
