@@ -11,6 +11,10 @@ amplitudes agree to ``rel_tol``.
 ``scipy.integrate.solve_ivp`` on :meth:`~gtsctl.pid_loop.PIDLoop.rhs` (the
 :mod:`gtsctl.dynamics` kernels plus the PID state), which is much faster than
 ``control.input_output_response`` on the interconnect and uses the same equations.
+A run that stops advancing (e.g. ``sign(omega_m)`` chattering of a friction without a
+stick phase, ``v_stick = 0``) is stopped after a few windows of :data:`CHATTER_WINDOW`
+evaluations with a one-line :class:`~gtsctl.errors.GtsctlNumericalError` naming the
+cause, instead of spending the whole evaluation budget.
 :func:`compare` puts the harmonic-balance prediction and the simulation side by side.
 """
 
@@ -30,6 +34,7 @@ __all__ = [
     "detect_cycle",
     "LoopSimulation",
     "simulate_pid_loop",
+    "CHATTER_WINDOW",
     "Comparison",
     "compare",
 ]
@@ -240,6 +245,27 @@ class LoopSimulation:
         return ax
 
 
+CHATTER_WINDOW = 20_000
+"""Right-hand-side evaluations per progress check of :func:`simulate_pid_loop`."""
+
+
+def _chatter_message(loop, t, n_total, w_flips, n_window):
+    """One line naming why the solver stopped advancing, and the remedy."""
+    fr = loop.friction
+    if w_flips >= 0.05 * n_window:
+        stick = getattr(loop, "v_stick", 0.0)
+        if fr in ("linearized", "two-line", "stribeck"):
+            band = ("use a Karnopp band v_stick > 0 (default 1e-06, CLI --v-stick)" if stick == 0.0
+                    else "widen the Karnopp band v_stick (CLI --v-stick)")
+            remedy = f"friction {fr!r} has no usable stick phase with v_stick = {stick:g} rad/s; {band}"
+        else:
+            remedy = f"the right-hand side of friction {fr!r} switches at omega_m = 0"
+        return (f"sign(omega_m) chattering at t = {t:.4g} s, stopped after {n_total} evaluations ({w_flips} "
+                f"sign flips of omega_m in the last {n_window}): {remedy}")
+    return (f"solver crawling at t = {t:.4g} s, stopped after {n_total} evaluations (stiff or discontinuous "
+            f"right-hand side, friction {fr!r}); loosen rtol/atol or use a stiff method")
+
+
 def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second: float | None = None,
                       max_step: float | None = None, rtol: float = 1e-8, atol: float = 1e-10,
                       method: str = "RK45", max_nfev: int = 2_000_000, **detect_kw) -> LoopSimulation:
@@ -260,15 +286,20 @@ def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second:
     rtol, atol, method
         Passed to :func:`scipy.integrate.solve_ivp`.
     max_nfev : int
-        Budget of right-hand-side evaluations; exceeding it means the solver is
-        chattering (e.g. the two-line friction's sign(omega_m) has no stick phase).
+        Budget of right-hand-side evaluations (a backstop).
     **detect_kw
         Passed to :func:`detect_cycle`; ``amplitude_floor`` defaults to 1e-6 of the gap.
 
     Raises
     ------
     GtsctlNumericalError
-        If the solver fails.
+        If the solver fails, spends ``max_nfev``, or stops advancing.  Progress is
+        checked every :data:`CHATTER_WINDOW` evaluations (a fraction of a second):
+        if at the rate of the last window the rest of ``[0, t_final]`` would need
+        more than 10 times the remaining budget, the run is hopeless and stops at
+        once, naming the cause -- ``sign(omega_m)`` chattering when omega_m changed
+        sign in >= 5 % of the window's evaluations (eq. 7 without a stick phase,
+        ``v_stick = 0``), otherwise a crawling solver.
     """
     if not (math.isfinite(t_final) and t_final > 0):
         raise GtsctlInputError(f"t_final = {t_final!r} must be a finite time > 0 [s]")
@@ -284,21 +315,32 @@ def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second:
     t_eval = np.linspace(0.0, t_final, n)
     if max_step is None:
         max_step = 10.0 / samples_per_second
-    count = [0]
+    # count, window start time, last sign of omega_m, sign flips in the window
+    state = {"n": 0, "t0": 0.0, "sign": 0.0, "flips": 0}
 
     def rhs(t, y):
-        count[0] += 1
-        if count[0] > max_nfev:
-            raise _Budget(t)
+        state["n"] += 1
+        sgn = math.copysign(1.0, y[3]) if y[3] != 0.0 else 0.0
+        if sgn != state["sign"]:
+            state["flips"] += 1
+            state["sign"] = sgn
+        if state["n"] > max_nfev:
+            raise _Budget(f"solver used {max_nfev} steps and reached only t = {t:.4g} s of {t_final:g} s "
+                          f"(chattering or stiff right-hand side; friction {loop.friction!r})")
+        if state["n"] % CHATTER_WINDOW == 0:
+            advance = t - state["t0"]
+            left = max_nfev - state["n"]
+            needed = (t_final - t) / advance * CHATTER_WINDOW if advance > 0 else math.inf
+            if needed > 10.0 * left:
+                raise _Budget(_chatter_message(loop, t, state["n"], state["flips"], CHATTER_WINDOW))
+            state["t0"], state["flips"] = t, 0
         return loop.rhs(t, y)
 
     try:
         sol = solve_ivp(rhs, (0.0, t_final), y0, method=method, t_eval=t_eval, rtol=rtol, atol=atol,
                         max_step=max_step)
     except _Budget as exc:
-        raise GtsctlNumericalError(
-            f"solver used {max_nfev} steps and reached only t = {exc.args[0]:.4g} s of {t_final:g} s "
-            f"(chattering or stiff right-hand side; friction {loop.friction!r})") from None
+        raise GtsctlNumericalError(str(exc.args[0])) from None
     if sol.status < 0:
         raise GtsctlNumericalError(f"solve_ivp failed at t = {sol.t[-1] if sol.t.size else 0.0:g} s: {sol.message}")
     q = loop.mesh_angle(sol.y)

@@ -29,6 +29,17 @@ averaged over a period).
 The equations are not retyped: the plant is :func:`gtsctl.dynamics.physical_rhs`, the
 law is :func:`pid_torque`, used both by the python-control controller and by the
 fast ``solve_ivp`` right-hand side :meth:`PIDLoop.rhs`.
+
+Stick phase of the two-line model.  Eq. 7 alone has no stick phase: at omega_m = 0 the
+term a1 sign(omega_m) flips with every solver step and a continuous solver chatters
+(Filippov sliding) without advancing.  The stiction rule of eq. 3 (stuck while
+omega_m = 0 and |applied torque| <= F_s; friction = applied torque) holds for the
+linearized model as well, with breakaway level a1 (= F_s in Table 1: d1 touches the
+Stribeck curve at (0+, F_s)).  :func:`two_line_stick_friction` adds it with Karnopp's
+band ``|omega_m| <= v_stick``, exactly as :func:`gtsctl.friction.stribeck_friction`
+does for the Stribeck model, and the loop with ``friction='linearized'`` uses it in
+both views (:meth:`PIDLoop.rhs` and :meth:`PIDLoop.system`).  ``v_stick = 0`` gives
+back eq. 7 as :func:`gtsctl.dynamics.physical_rhs` has it (no stick phase).
 """
 
 from __future__ import annotations
@@ -40,15 +51,18 @@ import control as ct
 import numpy as np
 
 from . import dynamics as dyn
+from .backlash import dead_zone
 from .describing import (AsymmetricDeadZoneDF, DeadZoneDF, StribeckFrictionDF, TwoLineFrictionDF)
 from .errors import GtsctlInputError, GtsctlNumericalError
+from .friction import stribeck_friction, two_line_friction
 from .params import TABLE1, GearboxParams
-from .plants import DEFAULT_V_STICK, physical_plant
+from .plants import DEFAULT_V_STICK, OUTPUTS, STATES, param_vector, physical_plant
 
 __all__ = [
     "PIDGains",
     "pid_torque",
     "pid_controller",
+    "two_line_stick_friction",
     "PIDLoop",
     "LinearPart",
     "linear_part",
@@ -107,6 +121,61 @@ def pid_controller(gains: PIDGains, name: str = "pid") -> ct.NonlinearIOSystem:
                     outputs=["tau"], params=dataclasses.asdict(gains))
 
 
+def two_line_stick_friction(w_m, applied, p, v_stick):
+    """Two-line friction (eq. 7) with the stiction rule of eq. 3, breakaway level a1 [N m].
+
+    While ``|w_m| <= v_stick`` (Karnopp's band; 0 means exactly w_m = 0) the friction
+    holds the motor: it equals ``applied`` if ``|applied| <= a1``, else ``a1 sign(applied)``
+    (breakaway).  Outside the band it is :func:`gtsctl.friction.two_line_friction`.
+
+    Composed, not retyped: the stick branch is that of
+    :func:`gtsctl.friction.stribeck_friction` evaluated at v = 0 with the breakaway
+    level ``F_s = a1`` (its sliding-curve arguments are then unused), and the sliding
+    branch is :func:`~gtsctl.friction.two_line_friction`.
+
+    Parameters
+    ----------
+    w_m : float or ndarray
+        Motor speed [rad/s].
+    applied : float or ndarray
+        The other torques on the motor, ``tau - Dead(q)`` [N m].
+    p : ParamVector
+        Parameters (uses a1, b1, a2, b2).
+    v_stick : float
+        Karnopp band [rad/s], >= 0.
+    """
+    hold = stribeck_friction(0.0 * w_m, applied, p.a1, p.a1, 0.0, 1.0, 0.0)
+    return np.where(np.abs(w_m) <= v_stick, hold, two_line_friction(w_m, p.a1, p.b1, p.a2, p.b2))
+
+
+def _two_line_stick_rhs(x, tau, p, v_stick):
+    """Eq. 1 (exact dead zone) with :func:`two_line_stick_friction` on the motor."""
+    T = dead_zone(x[2] - p.k_g * x[0], p.k_r, p.k_l, p.alpha_r, p.alpha_l)
+    f_m = float(two_line_stick_friction(x[3], tau - T, p, v_stick))
+    return dyn.physical_rhs_given(x, tau, p, T, f_m)
+
+
+def _two_line_stick_plant(params: GearboxParams, v_stick: float, name: str) -> ct.NonlinearIOSystem:
+    """The physical plant with two-line friction and its stick phase, as ``control.nlsys``.
+
+    Same inputs, states and outputs as :func:`gtsctl.plants.physical_plant`; the mode
+    output adds ``MODE_STUCK`` while the band holds the motor.
+    """
+
+    def updfcn(t, x, u, prm):
+        return np.array(_two_line_stick_rhs(x, u[0], param_vector(prm), v_stick), dtype=float)
+
+    def outfcn(t, x, u, prm):
+        p = param_vector(prm)
+        q, T, mode = dyn.physical_out(x, u[0], p, dyn.FRICTION_TWO_LINE, v_stick)
+        if abs(x[3]) <= v_stick and abs(u[0] - T) <= p.a1:
+            mode += dyn.MODE_STUCK
+        return np.array([x[0], x[1], x[2], x[3], q, T, mode], dtype=float)
+
+    return ct.nlsys(updfcn, outfcn, name=name, inputs=["tau"], states=list(STATES), outputs=list(OUTPUTS),
+                    params=params.to_dict())
+
+
 @dataclasses.dataclass(frozen=True)
 class LinearPart:
     """The linear part of the loop seen by the dead zone: ``q = -G(s) u``, ``u = Dead(q)``.
@@ -147,12 +216,13 @@ class PIDLoop:
     gains : PIDGains
         Controller gains.
     friction : {'viscous', 'stribeck', 'linearized'}
-        Motor friction of the plant ('linearized' = the two-line model of eq. 7,
-        'two-line' is accepted too).
+        Motor friction of the plant ('linearized' = the two-line model of eq. 7 with
+        the stick phase of eq. 3, breakaway a1; 'two-line' is accepted too).
     r : float
         Constant reference of the load angle [rad].
     v_stick : float
-        Karnopp band of the Stribeck stiction [rad/s].
+        Karnopp band of the stiction [rad/s] (Stribeck and two-line).  For the two-line
+        model 0 means no stick phase (eq. 7 as is: a continuous solver chatters).
     """
 
     def __init__(self, params: GearboxParams = TABLE1, gains: PIDGains | None = None, friction: str = "viscous",
@@ -165,6 +235,9 @@ class PIDLoop:
             raise GtsctlInputError(f"friction = {friction!r}; choose one of viscous, stribeck, linearized")
         if not math.isfinite(r):
             raise GtsctlInputError(f"reference r = {r!r} must be finite [rad]")
+        if isinstance(v_stick, bool) or not isinstance(v_stick, (int, float)) or not (
+                math.isfinite(v_stick) and v_stick >= 0.0):
+            raise GtsctlInputError(f"v_stick = {v_stick!r} must be a finite speed >= 0 [rad/s]")
         self.params = params
         self.gains = gains
         self.friction = friction
@@ -177,7 +250,10 @@ class PIDLoop:
     # -- python-control view ------------------------------------------------------
     def system(self) -> ct.InterconnectedSystem:
         """The closed loop as a ``control`` interconnect: input ``r``, outputs the plant's + ``tau``."""
-        plant = physical_plant(self.params, friction=self.plant_friction, v_stick=self.v_stick, name="plant")
+        if self.plant_friction == "two-line":
+            plant = _two_line_stick_plant(self.params, self.v_stick, name="plant")
+        else:
+            plant = physical_plant(self.params, friction=self.plant_friction, v_stick=self.v_stick, name="plant")
         pid = pid_controller(self.gains, name="pid")
         return ct.interconnect(
             [plant, pid],
@@ -194,7 +270,10 @@ class PIDLoop:
         """d/dt of ``(theta_l, omega_l, theta_m, omega_m, z)`` (same kernels as :meth:`system`)."""
         g = self.gains
         tau = pid_torque(y[0], y[3], y[4], self.r, g.kp, g.ki, g.kd)
-        dx = dyn.physical_rhs(y[:4], tau, self._p, self._code, self.v_stick)
+        if self._code == dyn.FRICTION_TWO_LINE:
+            dx = _two_line_stick_rhs(y[:4], tau, self._p, self.v_stick)
+        else:
+            dx = dyn.physical_rhs(y[:4], tau, self._p, self._code, self.v_stick)
         return [dx[0], dx[1], dx[2], dx[3], self.r - y[0]]
 
     def torque(self, y) -> float:
@@ -228,7 +307,8 @@ class PIDLoop:
 
     def __repr__(self) -> str:
         g = self.gains
-        return (f"PIDLoop(Kp={g.kp:g}, Ki={g.ki:g}, Kd={g.kd:g}, friction={self.friction!r}, r={self.r:g}, "
+        stick = f", v_stick={self.v_stick:g}" if self.plant_friction != "viscous" else ""
+        return (f"PIDLoop(Kp={g.kp:g}, Ki={g.ki:g}, Kd={g.kd:g}, friction={self.friction!r}{stick}, r={self.r:g}, "
                 f"alpha_r={self.params.alpha_r:g}, alpha_l={self.params.alpha_l:g})")
 
 

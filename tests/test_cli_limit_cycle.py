@@ -52,12 +52,34 @@ def test_text_and_plot(capsys, tmp_path):
     (BASE + ["--x0", "1,2"], "'1,2' must be 4 comma-separated numbers"),
     (BASE + ["--t-final", "-5"], "'-5' must be > 0"),
     (BASE + ["--gap", "-0.1"], "--gap -0.1"),
+    (BASE + ["--v-stick", "-0.5"], "'-0.5' must be >= 0"),
     (BASE + ["--params", "/nonexistent/p.toml"], "cannot read parameter file"),
 ])
 def test_bad_input_one_line_exit_2(capsys, argv, needle):
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert "\n" not in err and needle in err
+
+
+def test_linearized_without_stick_band_fails_fast_exit_3(capsys):
+    # --v-stick 0: eq. 7 without a stick phase chatters after breakaway (t = 2.5 s); the
+    # progress check stops it (tests/test_limit_cycle.py) with one line naming the cause
+    rc = main(BASE + ["--gap", "0.05", "--friction", "linearized", "--v-stick", "0"])
+    assert rc == 3
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "sign(omega_m) chattering" in err and "--v-stick" in err
+
+
+def test_linearized_with_stick_band_runs(capsys):
+    # the default band holds the motor: no chattering, a normal (short) run, exit 0
+    rc = main(BASE + ["--gap", "0.05", "--friction", "linearized", "--t-final", "20", "--json"])
+    assert rc == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["friction"] == "linearized" and out["v_stick"] == 1e-6
+    # measured: in 20 s the load rings down after the first breakaway (t = 2.5 s) while the
+    # motor sticks again, so the detector reports a decay ('equilibrium'); the stick-slip
+    # cycle (period ~66 s) needs t_final ~ 3000 s (see the report of this change)
+    assert out["simulation_status"] == "equilibrium" and out["simulated"] is None
 
 
 def test_help_has_example(capsys):

@@ -125,3 +125,34 @@ def test_analysis_limit_cycles_quick(tmp_path):
     assert abs(float(rows[0]["err_A"])) < 0.05 and abs(float(rows[1]["err_A"])) < 0.07
     assert (tmp_path / "limit_cycles.png").stat().st_size > 10_000
     assert "3/3 loops" in (tmp_path / "limit_cycles.md").read_text()
+
+
+def test_linearized_stick_phase_and_breakaway(gts_sym):
+    # Closed form: from rest with r = 1 the load stays at 0 (q = 0 inside the gap, no mesh
+    # torque), e = 1, z = t, tau = Kp + Ki t.  Eq. 3's stick rule with breakaway a1 = 1.5 N m
+    # holds the motor until Kp + Ki t = a1: t* = (1.5 - 1)/0.2 = 2.5 s.  Tolerance 2e-3 s:
+    # the output sampling (1e-3 s) plus the time to cross the 1e-6 rad/s band at
+    # (tau - a1)/J_m.
+    loop = PIDLoop(gts_sym, PIDGains(1.0, 0.2, 0.02), "linearized", r=1.0)
+    sim = simulate_pid_loop(loop, t_final=3.0, samples_per_second=1000.0)
+    moving = np.abs(sim.y[3]) > loop.v_stick
+    t_break = sim.t[np.argmax(moving)]
+    assert moving.any() and t_break == pytest.approx(2.5, abs=2e-3)
+    assert np.all(sim.y[0][sim.t < 2.49] == 0.0)  # the load never moved while the motor stuck
+    # no chattering: max_step = 0.01 s alone costs 6 x 300 = 1800 evaluations; measured 2324
+    assert sim.nfev < 5_000
+
+
+@pytest.mark.parametrize("friction", ["linearized", "stribeck"])
+def test_no_stick_band_chatters_and_stops_early(gts_sym, friction):
+    # v_stick = 0: after breakaway (t = 2.5 s, above) omega_m returns to 0 and sign(omega_m)
+    # chatters.  The progress check must stop after a few windows of 20000 evaluations
+    # (measured: 40000 evaluations, at t = 4.24 s; stribeck t = 3.89 s), not after the 2e6
+    # budget, and name the cause; bound 5 windows.
+    loop = PIDLoop(gts_sym, PIDGains(1.0, 0.2, 0.02), friction, r=1.0, v_stick=0.0)
+    with pytest.raises(GtsctlNumericalError, match=r"sign\(omega_m\) chattering") as exc:
+        simulate_pid_loop(loop, t_final=200.0)
+    msg = str(exc.value)
+    assert "\n" not in msg and "Karnopp band v_stick > 0" in msg
+    n = int(msg.split("stopped after ")[1].split()[0])
+    assert n <= 5 * 20_000

@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from gtsctl.errors import GtsctlInputError
-from gtsctl.pid_loop import PIDGains, PIDLoop, linear_part, pid_torque
+from gtsctl.friction import two_line_friction
+from gtsctl.pid_loop import PIDGains, PIDLoop, linear_part, pid_torque, two_line_stick_friction
 
 
 def hand_G(p, g):
@@ -80,6 +81,46 @@ def test_rhs_equals_interconnect(params, rng, friction):
         out = sys.output(0.0, y, [0.7])
         assert out[sys.output_labels.index("tau")] == pytest.approx(loop.torque(y), rel=1e-14)
         assert out[sys.output_labels.index("q")] == pytest.approx(loop.mesh_angle(y), rel=1e-14)
+
+
+@pytest.mark.parametrize("friction", ["stribeck", "linearized"])
+def test_rhs_equals_interconnect_in_the_stick_band(params, rng, friction):
+    # states inside the Karnopp band, applied torque below and above the breakaway level
+    loop = PIDLoop(params, GAINS[0], friction, r=0.7, v_stick=1e-3)
+    sys = loop.system()
+    for th_l in (0.0, 0.7, -2.0, 3.0):  # tau = Kp (0.7 - th_l) + Ki z: 0.7, 0, 2.7, -2.3 N m (+ z part)
+        y = np.array([th_l, 0.0, 5.0 * th_l, rng.uniform(-1e-3, 1e-3), rng.normal()])
+        np.testing.assert_allclose(loop.rhs(0.0, y), sys.dynamics(0.0, y, [0.7]), rtol=1e-13, atol=1e-13)
+
+
+def test_two_line_stick_friction_by_hand(pvec):
+    # Table 1: a1 = 1.5 N m (breakaway), b1 = -2.2, v_sw = 0.41013 rad/s; exact values by hand
+    v = 1e-4
+    assert two_line_stick_friction(0.0, 0.9, pvec, v) == 0.9  # stuck: friction = applied
+    assert two_line_stick_friction(-5e-5, -1.4, pvec, v) == -1.4
+    assert two_line_stick_friction(5e-5, 2.0, pvec, v) == 1.5  # breakaway: a1 sign(applied)
+    assert two_line_stick_friction(5e-5, -2.0, pvec, v) == -1.5
+    # outside the band: eq. 7 as before, whatever the applied torque
+    for w in (2e-4, -0.3, 0.5, -2.0):
+        assert two_line_stick_friction(w, 0.9, pvec, v) == two_line_friction(w, pvec.a1, pvec.b1, pvec.a2, pvec.b2)
+    assert two_line_stick_friction(0.3, 0.9, pvec, v) == pytest.approx(1.5 - 2.2 * 0.3, rel=1e-15)
+    # v_stick = 0: only exactly w = 0 sticks
+    assert two_line_stick_friction(0.0, 0.9, pvec, 0.0) == 0.9
+    assert two_line_stick_friction(1e-12, 0.9, pvec, 0.0) == pytest.approx(1.5, rel=1e-11)
+
+
+def test_linearized_loop_sticks_at_rest(params):
+    # at rest with r = 1: tau = Kp = 1 N m < a1 = 1.5 N m, q = 0 in the gap -> the motor
+    # is held (d omega_m/dt = 0 exactly); without the band (v_stick = 0, omega_m = 1e-9)
+    # the two-line friction pushes back with a1 + b1 w: dw = (1 - 1.5 + 2.2e-9)/J_m
+    stuck = PIDLoop(params, GAINS[0], "linearized", r=1.0)
+    assert stuck.rhs(0.0, [0.0, 0.0, 0.0, 1e-9, 0.0])[3] == 0.0
+    slide = PIDLoop(params, GAINS[0], "linearized", r=1.0, v_stick=0.0)
+    assert slide.rhs(0.0, [0.0, 0.0, 0.0, 1e-9, 0.0])[3] == pytest.approx((1.0 - 1.5 + 2.2e-9 - 0.02e-9) / 0.01,
+                                                                          rel=1e-12)
+    assert "v_stick=1e-06" in repr(stuck)
+    with pytest.raises(GtsctlInputError, match="v_stick = -1"):
+        PIDLoop(params, GAINS[0], "linearized", v_stick=-1.0)
 
 
 def test_pid_torque_law():

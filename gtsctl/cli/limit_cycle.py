@@ -5,11 +5,22 @@ from __future__ import annotations
 import argparse
 
 from ..errors import GtsctlInputError
+from ..plants import DEFAULT_V_STICK
 from ._common import add_params_option, finite_float, float_vector, params_from_args, positive_float, print_json
+
+
+def nonnegative_float(text: str) -> float:
+    """argparse type: a finite number >= 0."""
+    value = finite_float(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"{text!r} must be >= 0")
+    return value
+
 
 EPILOG = """\
 example:
   gtsctl limit-cycle --kp 1.0 --ki 0.2 --kd 0.02 --gap 0.05 --t-final 200 --json
+  gtsctl limit-cycle --kp 1.0 --ki 0.2 --kd 0.02 --gap 0.05 --friction linearized --t-final 4000
 
 Amplitude and bias/mean refer to the mesh angle q = theta_m - k_g theta_l [rad].
 'predicted' lists the harmonic-balance solutions (empty if none); 'simulated' is the
@@ -31,7 +42,11 @@ def add_parser(sub) -> None:
     p.add_argument("--kd", type=finite_float, required=True, help="motor-speed damping [N m s/rad]")
     add_params_option(p)
     p.add_argument("--friction", choices=["viscous", "stribeck", "linearized"], default="viscous",
-                   help="motor friction ('linearized' = the two-line model of eq. 7); default viscous")
+                   help="motor friction ('linearized' = the two-line model of eq. 7, with the stick phase of eq. 3, "
+                        "breakaway a1); default viscous")
+    p.add_argument("--v-stick", type=nonnegative_float, default=DEFAULT_V_STICK, metavar="V",
+                   help="Karnopp stick band of the stribeck/linearized friction [rad/s] (default "
+                        f"{DEFAULT_V_STICK:g}); 0 = no stick phase (the solver chatters at omega_m = 0)")
     p.add_argument("--gap", type=finite_float, default=None, metavar="ALPHA",
                    help="set both half-gaps alpha_r = alpha_l = ALPHA [rad] (overrides the parameter file)")
     p.add_argument("--ref", type=finite_float, default=1.0, help="constant load-angle reference r [rad] (default 1)")
@@ -55,7 +70,8 @@ def run(args: argparse.Namespace) -> int:
         if args.gap < 0:
             raise GtsctlInputError(f"--gap {args.gap!r} must be >= 0 [rad]")
         prm = prm.replace(alpha_r=args.gap, alpha_l=args.gap)
-    loop = PIDLoop(prm, PIDGains(args.kp, args.ki, args.kd), friction=args.friction, r=args.ref)
+    loop = PIDLoop(prm, PIDGains(args.kp, args.ki, args.kd), friction=args.friction, r=args.ref,
+                   v_stick=args.v_stick)
     prediction = predict_pid_loop(loop)
     sim = simulate_pid_loop(loop, x0=args.x0, t_final=args.t_final)
     cmp = compare(prediction, sim)
@@ -78,6 +94,7 @@ def run(args: argparse.Namespace) -> int:
         out = cmp.to_dict()
         out["gains"] = {"kp": args.kp, "ki": args.ki, "kd": args.kd}
         out["friction"] = args.friction
+        out["v_stick"] = args.v_stick
         out["simulation_message"] = sim.detection.message
         print_json(out)
         return 0
