@@ -149,7 +149,7 @@ def fl_torque(x, v, p, tau_max):
     if g > 0.0:
         tau = num / g
     elif num == 0.0:
-        tau = 0.0  # 0/0: the limit of num/g along g -> 0 with num = 0 exactly
+        return math.nan, FL_SINGULAR  # 0/0: Lg Lf^3 h = 0, the law is undefined here
     else:
         tau = math.copysign(math.inf, num)
     if abs(tau) <= tau_max:  # False for tau = +-inf unless tau_max = inf

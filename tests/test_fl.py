@@ -232,3 +232,16 @@ def test_torque_never_non_finite(x, v, log_rho, tau_max):
     else:
         assert math.isfinite(tau) and abs(tau) <= tau_max
         assert status in (FL_OK, FL_SATURATED)
+
+
+def test_zero_decoupling_with_zero_numerator_is_singular(params):
+    # rho = 1e12 inside the gap: Ts' underflows to 0 exactly, so Lg Lf^3 h = 0; with the state at
+    # rest and v = Lf^4 h the numerator is 0 too.  0/0 is not a torque: FL_SINGULAR, NaN.
+    from gtsctl.fl import FL_SINGULAR, fl_torque, smooth_fl_terms
+
+    p = params.replace(rho=1e12).vector()
+    x = (0.0, 0.0, 0.0, 0.0)
+    *_, Lf4h, LgLf3h = smooth_fl_terms(x, p)
+    assert LgLf3h == 0.0
+    tau, status = fl_torque(x, float(Lf4h), p, math.inf)
+    assert status == FL_SINGULAR and math.isnan(tau)
