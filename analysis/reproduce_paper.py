@@ -38,7 +38,9 @@ from gtsctl.fl import fl_torque, fl_transform
 from gtsctl.params import TABLE1
 from gtsctl.simulate import PAPER_REFERENCE, PAPER_X0, SolverOptions, simulate
 
-__all__ = ["reproduce", "Reproduction", "SCENARIOS"]
+__all__ = ["reproduce", "Reproduction", "SCENARIOS", "verdict_no_steady_state_error",
+           "verdict_oscillation_eliminated", "verdict_open_loop_fluctuates", "verdict_fastest_fewest",
+           "verdict_four_rule", "verdict_gains", "verdict_standstill"]
 
 TIGHT = SolverOptions(rtol=1e-10, atol=1e-12)
 
@@ -255,12 +257,103 @@ def reproduce(out_dir, quick: bool = False) -> Reproduction:
     return Reproduction(out_dir=out, figures=figures, metrics=rows, claims=claims, files=files)
 
 
+# -- verdicts: pure functions of the measured numbers (tests feed them failing/passing metrics) --
+HOLDS, FAILS, PARTLY = "HOLDS", "DOES NOT HOLD", "PARTLY"
+SSE_TOL = 1e-6
+"""[rad] |r - theta_l(10 s)| and max |theta_l - linear chain| below which "no steady-state error" holds."""
+PRINTED_K, PRINTED_M = (81.0, 108.0, 54.0, 12.0), 81.0
+"""Gains printed in Sec. 4-3 (eqs. 30-31) for poles all at -3."""
+GAIN_RTOL = 1e-9
+"""Relative tolerance on the gains (they are integers; design_outer_loop computes them in floats)."""
+MANY_SWITCHES, FLUCTUATING_EXTREMA = 20, 5
+"""What "many switchings" and "constantly fluctuates" mean in 10 s (our reading of Sec. 5)."""
+
+
+def _small(v, tol):
+    return v is not None and math.isfinite(v) and abs(v) < tol
+
+
+def verdict_no_steady_state_error(sse_smooth, chain_err, others: dict, tol: float = SSE_TOL) -> str:
+    """'No steady-state error': |sse| < tol and |theta_l - linear chain| < tol on the smooth model.
+
+    ``others`` maps run name -> r - theta_l(10 s) [rad] of the same law on other plants; they
+    are reported in the verdict (which plants also meet ``tol``), not required.
+    """
+    if not (_small(sse_smooth, tol) and _small(chain_err, tol)):
+        return FAILS
+    ok = [name for name, v in others.items() if _small(v, tol)]
+    if not ok:
+        return f"{HOLDS} on the smooth model only"
+    if len(ok) == len(others):
+        return f"{HOLDS} on every plant tested"
+    return f"{HOLDS} on the smooth model and on {', '.join(ok)} only"
+
+
+def verdict_oscillation_eliminated(extrema_fl: int, extrema_open_loop: int) -> str:
+    """'Oscillation eliminated': at most one extremum of theta_l under FL, more than one open loop."""
+    return HOLDS if extrema_fl <= 1 < extrema_open_loop else FAILS
+
+
+def verdict_open_loop_fluctuates(extrema_open_loop: int, settling_open_loop, fluct: int = 3) -> str:
+    """'Without control the output fluctuates (>= fluct extrema) and does not follow r (never settles)'."""
+    fluctuates = extrema_open_loop >= fluct
+    not_following = settling_open_loop is None
+    if fluctuates and not_following:
+        return f"{HOLDS} (qualitatively; the printed figure cannot be compared numerically)"
+    return PARTLY if (fluctuates or not_following) else FAILS
+
+
+def verdict_fastest_fewest(settling: dict, switches: dict, proposed: str = "smooth_fl"):
+    """'Lowest time and minimum switching' for ``proposed`` among the runs in ``settling``/``switches``.
+
+    settling: name -> 2 % settling time [s] or None (never); switches: name -> count.
+    Returns (verdict, fastest name or None if none settles, fewest-switches name).
+    """
+    inf = math.inf
+    t = {k: inf if v is None else float(v) for k, v in settling.items()}
+    fastest = min(t, key=t.get) if min(t.values()) < inf else None
+    fewest = min(switches, key=switches.get)
+    is_fast = t[proposed] < inf and all(t[proposed] <= v for v in t.values())
+    is_few = all(switches[proposed] <= v for v in switches.values())
+    verdict = f"{HOLDS} as measured" if (is_fast and is_few) else PARTLY if (is_fast or is_few) else FAILS
+    return verdict, fastest, fewest
+
+
+def verdict_four_rule(settled: bool, switches: int, extrema: int,
+                      many: int = MANY_SWITCHES, fluct: int = FLUCTUATING_EXTREMA) -> str:
+    """'Never reaches steady state, many switchings, constantly fluctuates' (Fig. 7)."""
+    if not settled and switches >= many and extrema >= fluct:
+        return HOLDS
+    return PARTLY if not settled else FAILS
+
+
+def verdict_gains(k, M, printed_k=PRINTED_K, printed_M=PRINTED_M, rtol: float = GAIN_RTOL) -> str:
+    """Computed outer-loop gains vs the printed ones (eqs. 30-31)."""
+    k = np.asarray(k, dtype=float)
+    ok = (k.shape == np.shape(printed_k) and np.allclose(k, printed_k, rtol=rtol, atol=0.0)
+          and math.isclose(float(M), printed_M, rel_tol=rtol))
+    return HOLDS if ok else FAILS
+
+
+def verdict_standstill(tau_jump: float, sse_stiction: float, tol_jump: float = 1e-6,
+                       tol_sse: float = SSE_TOL) -> str:
+    """The unclaimed standstill check: a torque jump at omega_m = 0 or an error under stiction."""
+    if abs(tau_jump) > tol_jump or not _small(sse_stiction, tol_sse):
+        return "A LIMITATION the paper does not discuss"
+    return "NO LIMITATION FOUND at standstill"
+
+
 def _claims(runs, rows, chain_err, tau_jump, tau_at_zero, p):
     by = {row["run"]: row for row in rows}
     missing = {}
     sm, h4, h4n = by["smooth_fl"], by["hybrid4_fl"], by.get("hybrid4_fl_noimpact", missing)
     pv, ps, pk, ol = (by["physical_viscous_fl"], by["physical_stribeck_fl"],
                       by.get("physical_stribeck_fl_karnopp", missing), by["smooth_open_loop"])
+    sse_verdict = verdict_no_steady_state_error(
+        sm["steady_state_error_rad"], chain_err,
+        {name: by[name]["steady_state_error_rad"] for name in ("hybrid4_fl", "physical_viscous_fl",
+                                                               "physical_stribeck_fl")})
+    d3 = design_outer_loop(-3)
     c = []
     c.append(dict(
         claim="Complete tracking without steady-state error",
@@ -269,19 +362,22 @@ def _claims(runs, rows, chain_err, tau_jump, tau_at_zero, p):
                   f"linear chain to {chain_err:.1e} rad. Same law on hybrid4 (events): {h4['steady_state_error_rad']:.3e} rad; "
                   f"physical/viscous: {pv['steady_state_error_rad']:.3e} rad; physical/Stribeck (exact stiction): "
                   f"{ps['steady_state_error_rad']:.3e} rad"),
-        verdict="HOLDS on the smooth model only",
-        note=("On the model it was designed on, the FL law cancels the nonlinearity exactly, so this is the "
-              "linear chain's response (residual e^{-3t}-type, ~1e-10 rad at 10 s). It is not a robustness result: "
-              "on the other two models the same law leaves the errors listed."),
+        verdict=sse_verdict,
+        note=(f"Criterion: |r - theta_l(10 s)| < {SSE_TOL:g} rad and |theta_l - linear chain| < {SSE_TOL:g} rad on "
+              "the smooth model; the other plants are reported against the same tolerance. On the model it was "
+              "designed on, the FL law cancels the nonlinearity exactly, so this is the linear chain's response "
+              "(residual e^{-3t}-type). It is not a robustness result: on the other models the same law leaves "
+              "the errors listed."),
     ))
     c.append(dict(
         claim="The oscillating behaviour is eliminated (Fig. 5 vs Fig. 4)",
         source="Sec. 5, text after Fig. 5",
         measured=(f"open loop (tau = 0): {ol['load_extrema']} extrema of theta_l in 10 s, 2 % settling: "
                   f"{_fmt(ol['settling_time_s'])}; smooth FL: {sm['load_extrema']} extremum/extrema "
-                  f"(one overshoot caused by omega_l(0) = 0.5), settles in {_fmt(sm['settling_time_s'])} s"),
-        verdict="HOLDS",
-        note="Four real poles at -3 give a non-oscillatory chain; the single extremum is the initial velocity being braked.",
+                  f"{'(one overshoot caused by omega_l(0) = 0.5)' if sm['load_extrema'] == 1 else ''}, settles in {_fmt(sm['settling_time_s'])} s"),
+        verdict=verdict_oscillation_eliminated(sm["load_extrema"], ol["load_extrema"]),
+        note=("Criterion: at most 1 extremum of theta_l under FL and more than 1 open loop. Four real poles at -3 "
+              "give a non-oscillatory chain; a single extremum is the initial velocity being braked."),
     ))
     c.append(dict(
         claim="Without control the output fluctuates and does not follow the desired input (Fig. 4)",
@@ -290,20 +386,23 @@ def _claims(runs, rows, chain_err, tau_jump, tau_at_zero, p):
                   f"load rings on the soft dead zone, {ol['load_extrema']} extrema, theta_l(10 s) = "
                   f"{ol['load_angle_final_rad']:.5g} rad; with tau = 2 N m the load runs away to "
                   f"{by['smooth_open_loop_2Nm']['load_angle_final_rad']:.4g} rad"),
-        verdict="HOLDS (qualitatively; the printed figure cannot be compared numerically)",
-        note="Under our tau = 0 reading the load stays near r = 2 but oscillates (lightly damped, c_l = 0.12).",
+        verdict=verdict_open_loop_fluctuates(ol["load_extrema"], ol["settling_time_s"]),
+        note=("Criterion: >= 3 extrema of theta_l (fluctuates) and no 2 % settling within 10 s (does not follow). "
+              f"Under our tau = 0 reading the load ends {abs(ol['steady_state_error_rad']):.2g} rad from r = 2 "
+              "(lightly damped, c_l = 0.12)."),
     ))
-    fast = min(sm, h4, pv, key=lambda row: math.inf if row["settling_time_s"] is None else row["settling_time_s"])
-    fewest = min(sm, h4, pv, key=lambda row: row["mode_switches"])
+    cmp_rows = {row["run"]: row for row in (sm, h4, pv)}
+    ff_verdict, fast, fewest = verdict_fastest_fewest(
+        {k: row["settling_time_s"] for k, row in cmp_rows.items()},
+        {k: row["mode_switches"] for k, row in cmp_rows.items()}, proposed="smooth_fl")
     c.append(dict(
         claim="With the proposed model, position tracking is performed in the lowest time and with the minimum switching",
         source="Abstract; Conclusion",
         measured=(f"settling time [s]: smooth {_fmt(sm['settling_time_s'])}, hybrid4 {_fmt(h4['settling_time_s'])}, "
                   f"physical {_fmt(pv['settling_time_s'])}; mode switches (smooth on the output grid, the others exact): smooth {sm['mode_switches']}, "
-                  f"hybrid4 {h4['mode_switches']}, physical {pv['mode_switches']}; fastest: {fast['run']}, fewest "
-                  f"switches: {fewest['run']}"),
-        verdict=("HOLDS as measured" if fast is sm and fewest is sm else "PARTLY" if (fast is sm or fewest is sm)
-                 else "DOES NOT HOLD"),
+                  f"hybrid4 {h4['mode_switches']}, physical {pv['mode_switches']}; fastest: {fast or 'none settles'}, fewest "
+                  f"switches: {fewest}"),
+        verdict=ff_verdict,
         note=("The comparison is between plants under one law designed on the smooth model, so the smooth plant "
               "is favoured by construction (it is the design model). The smooth model's only 'modes' are the "
               "friction lines (|omega_m| vs v_sw), while hybrid4 also counts contact/backlash, so switch counts "
@@ -322,14 +421,15 @@ def _claims(runs, rows, chain_err, tau_jump, tau_at_zero, p):
         measured=(f"same FL law on hybrid4, event-driven with plastic impacts: {h4['mode_switches']} mode switches in "
                   f"10 s, theta_l(10 s) = {h4['load_angle_final_rad']:.6g} rad (error {h4['steady_state_error_rad']:.2e}), "
                   f"2 % settling: {_fmt(h4['settling_time_s'])}, {h4['load_extrema']} extrema of theta_l, "
-                  f"max |omega_m| after 5 s = {creep:.2e} rad/s (a slow creep in contact, no oscillation). "
+                  f"max |omega_m| after 5 s = {creep:.2e} rad/s"
+                  f"{' (fluctuating)' if fluctuating else ' (no oscillation)'}. "
                   f"Without impact reset (input_output_response): " + (
                       f"theta_l(10 s) = {h4n['load_angle_final_rad']:.5g} rad, {h4n['mode_switches']} switches on "
                       f"the grid" if h4n is not missing else "not run (quick mode)")),
-        verdict=("HOLDS" if (not settled_h4 and many and fluctuating) else
-                 "PARTLY" if not settled_h4 else "DOES NOT HOLD"),
-        note=("Not settled within 10 s, but not because of many switchings and without fluctuation: after a few "
-              "contact/backlash switches the pair stays in contact and creeps towards a value ~1e-3 rad off r. "
+        verdict=verdict_four_rule(settled_h4, h4["mode_switches"], h4["load_extrema"]),
+        note=(f"Criterion: no 2 % settling, >= {MANY_SWITCHES} switches and >= {FLUCTUATING_EXTREMA} extrema in 10 s. "
+              f"Settled: {'yes' if settled_h4 else 'no'}; many switchings: {'yes' if many else 'no'}; "
+              f"fluctuating: {'yes' if fluctuating else 'no'}. "
               "Fig. 7 of the paper is a figure of ref. [8] with its own controller and a unit step, so it is not "
               "the same experiment; ours is the paper's FL law on the four-rule model. How hybrid4 is simulated "
               "matters a lot: without the impact reset the closing speed persists in contact and the load drifts "
@@ -338,8 +438,9 @@ def _claims(runs, rows, chain_err, tau_jump, tau_at_zero, p):
     c.append(dict(
         claim="Gains k = [81, 108, 54, 12], M = 81 for poles at -3 (eqs. 30-31)",
         source="Sec. 4-3",
-        measured=f"design_outer_loop(-3): k = {design_outer_loop(-3).k.tolist()}, M = {design_outer_loop(-3).M}",
-        verdict="HOLDS", note="",
+        measured=f"design_outer_loop(-3): k = {d3.k.tolist()}, M = {d3.M}",
+        verdict=verdict_gains(d3.k, d3.M),
+        note=f"Compared with the printed k = {list(PRINTED_K)}, M = {PRINTED_M:g} to relative {GAIN_RTOL:g}.",
     ))
     c.append(dict(
         claim="(Not claimed by the paper) What the FL law does at standstill, and on a plant with real stiction",
@@ -351,7 +452,7 @@ def _claims(runs, rows, chain_err, tau_jump, tau_at_zero, p):
                   f"(stick-slip hunting); with a Karnopp band 1e-6 rad/s (ivp): " + (
                       f"theta_l(10 s) = {pk['load_angle_final_rad']:.5g} rad, settling {_fmt(pk['settling_time_s'])} s"
                       if pk is not missing else "not run (quick mode)")),
-        verdict="A LIMITATION the paper does not discuss",
+        verdict=verdict_standstill(tau_jump, ps["steady_state_error_rad"]),
         note=("The law compensates the model's friction a_i sign(x4) exactly, so it is discontinuous at zero "
               "motor speed: a 3 N m torque step whenever omega_m crosses 0 (here larger than the whole torque "
               "of Fig. 6). On a plant with real stiction the motor can stop where the uncompensated torque "

@@ -64,3 +64,67 @@ def test_script_has_reproduce_and_main():
     sys.modules["rp"] = mod
     spec.loader.exec_module(mod)
     assert callable(mod.reproduce) and callable(mod.main)
+
+
+# -- verdict functions: fed hand-made metrics, both outcomes (no simulation, fast) -----------
+@pytest.fixture(scope="module")
+def rp():
+    spec = importlib.util.spec_from_file_location("rp_verdicts", SCRIPT)
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules["rp_verdicts"] = mod
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_verdict_no_steady_state_error(rp):
+    # tolerance SSE_TOL = 1e-6 rad (the claim is "no error"; the smooth run gives ~1.5e-10)
+    others = {"hybrid4_fl": 1.4e-3, "physical_viscous_fl": -0.97}
+    assert rp.verdict_no_steady_state_error(-1.5e-10, 3e-12, others) == "HOLDS on the smooth model only"
+    assert rp.verdict_no_steady_state_error(1e-9, 1e-9, {"a": 1e-8}) == "HOLDS on every plant tested"
+    assert rp.verdict_no_steady_state_error(1e-9, 1e-9, {"a": 1e-8, "b": 1.0}).startswith("HOLDS on the smooth model and on a")
+    assert rp.verdict_no_steady_state_error(2e-3, 1e-12, others) == "DOES NOT HOLD"        # sse too big
+    assert rp.verdict_no_steady_state_error(1e-10, 5e-5, others) == "DOES NOT HOLD"        # off the chain
+    assert rp.verdict_no_steady_state_error(float("nan"), 0.0, others) == "DOES NOT HOLD"
+
+
+def test_verdict_oscillation_and_open_loop(rp):
+    assert rp.verdict_oscillation_eliminated(1, 11) == "HOLDS"
+    assert rp.verdict_oscillation_eliminated(4, 11) == "DOES NOT HOLD"   # FL still oscillates
+    assert rp.verdict_oscillation_eliminated(0, 1) == "DOES NOT HOLD"    # nothing to eliminate
+    assert rp.verdict_open_loop_fluctuates(11, None).startswith("HOLDS")
+    assert rp.verdict_open_loop_fluctuates(11, 2.0) == "PARTLY"
+    assert rp.verdict_open_loop_fluctuates(0, 2.0) == "DOES NOT HOLD"
+
+
+def test_verdict_fastest_fewest(rp):
+    v, fast, few = rp.verdict_fastest_fewest({"smooth_fl": 3.3, "h": None, "p": None},
+                                             {"smooth_fl": 3, "h": 4, "p": 19})
+    assert (v, fast, few) == ("HOLDS as measured", "smooth_fl", "smooth_fl")
+    v, fast, few = rp.verdict_fastest_fewest({"smooth_fl": 5.0, "h": 1.0}, {"smooth_fl": 9, "h": 4})
+    assert (v, fast, few) == ("DOES NOT HOLD", "h", "h")
+    assert rp.verdict_fastest_fewest({"smooth_fl": 5.0, "h": 1.0}, {"smooth_fl": 1, "h": 4})[0] == "PARTLY"
+    # nobody settles: not "fastest" by default
+    assert rp.verdict_fastest_fewest({"smooth_fl": None, "h": None}, {"smooth_fl": 9, "h": 4})[:2] == ("DOES NOT HOLD", None)
+
+
+def test_verdict_four_rule_gains_standstill(rp):
+    assert rp.verdict_four_rule(False, 40, 12) == "HOLDS"
+    assert rp.verdict_four_rule(False, 4, 1) == "PARTLY"
+    assert rp.verdict_four_rule(True, 40, 12) == "DOES NOT HOLD"
+    # printed gains of eqs. 30-31; relative tolerance GAIN_RTOL = 1e-9
+    assert rp.verdict_gains([81.0, 108.0, 54.0, 12.0], 81.0) == "HOLDS"
+    assert rp.verdict_gains([81.0, 108.0, 54.0, 13.0], 81.0) == "DOES NOT HOLD"
+    assert rp.verdict_gains([81.0, 108.0, 54.0, 12.0], 80.0) == "DOES NOT HOLD"
+    assert rp.verdict_gains([81.0, 108.0, 54.0], 81.0) == "DOES NOT HOLD"
+    assert rp.verdict_standstill(3.0, -0.143).startswith("A LIMITATION")
+    assert rp.verdict_standstill(0.0, 1e-9).startswith("NO LIMITATION")
+
+
+def test_measured_verdicts_match_the_functions(quick_dir, rp):
+    # the verdict lines written in the quick run are the functions' outputs on its metrics
+    with (quick_dir / "metrics.csv").open() as fh:
+        rows = {row["run"]: row for row in csv.DictReader(fh)}
+    text = (quick_dir / "claims_vs_measured.md").read_text()
+    ext = {k: int(r["load_extrema"]) for k, r in rows.items()}
+    assert f"**Verdict: {rp.verdict_oscillation_eliminated(ext['smooth_fl'], ext['smooth_open_loop'])}.**" in text
+    assert "**Verdict: HOLDS.** Compared with the printed k" in text
