@@ -209,18 +209,22 @@ def load_params(path: str | Path | None = None, preset: str = "table1") -> Gearb
     Raises
     ------
     GtsctlInputError
-        Unknown preset, unreadable file, TOML syntax error, unknown key or bad value.
+        Unknown preset, empty path, unreadable or non-UTF-8 file, TOML syntax error, unknown key or bad value.
     """
     if preset not in PRESETS:
         raise GtsctlInputError(f"unknown preset {preset!r}; known: {', '.join(PRESETS)}")
     base = PRESETS[preset]
     if path is None:
         return base
+    if str(path) == "":
+        raise GtsctlInputError("parameter file '' is an empty path")
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise GtsctlInputError(f"cannot read parameter file {str(path)!r}: {exc.strerror}") from None
+    except UnicodeDecodeError as exc:
+        raise GtsctlInputError(f"parameter file {str(path)!r} is not UTF-8 text (byte {exc.start})") from None
     try:
         values = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

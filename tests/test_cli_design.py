@@ -62,7 +62,6 @@ def test_spaces_inside_the_list(capsys):
     (["--poles=abc"], "'abc' is not a number"),
     (["--poles=-1,,-2,-3"], "'' is not a number"),
     (["--poles=0,-1,-2,-3"], "s = 0"),
-    (["--poles", "-2,-2,-5,-5"], "expected one argument"),  # needs '=' (see the epilog)
     (["--poles"], "expected one argument"),
 ])
 def test_bad_input_one_line_exit_2(capsys, argv, words):

@@ -4,17 +4,22 @@ Each subcommand lives in its own module of this package and provides
 ``add_parser(subparsers)``, which registers the subcommand and sets ``func(args) -> int``.
 Errors: a :class:`~gtsctl.errors.GtsctlInputError` becomes a one-line message and exit
 status 2; a :class:`~gtsctl.errors.GtsctlNumericalError` a one-line message and status 3.
+Warnings raised while a subcommand runs are printed once each, one line
+(``gtsctl <cmd>: warning: ...``), and dropped when the command fails.
+A negative value may follow its option without '=' (``--x0 -1,0,0,0``), see :func:`join_negative_values`.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import re
 import sys
+import warnings
 
 from ..errors import GtsctlInputError, GtsctlNumericalError
 
-__all__ = ["main", "build_parser", "SUBCOMMANDS"]
+__all__ = ["main", "build_parser", "join_negative_values", "SUBCOMMANDS"]
 
 SUBCOMMANDS = ("params", "design", "simulate", "reproduce", "bench", "linearize", "limit_cycle")
 """Modules of :mod:`gtsctl.cli`, one per subcommand, in ``--help`` order."""
@@ -46,21 +51,78 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+_NEGATIVE_VALUE = re.compile(r"^-(\d|\.\d|inf|nan)", re.IGNORECASE)
+"""A token that is a negative number or a list starting with one (``-1,0,0,0``, ``-1e-6``, ``-2+1j``)."""
+
+
+def _value_options(parser: argparse.ArgumentParser) -> set[str]:
+    """Option strings of ``parser`` that take exactly one value (``nargs`` None, e.g. ``--x0``)."""
+    return {opt for action in parser._actions if action.option_strings and action.nargs is None
+            for opt in action.option_strings}
+
+
+def _subparsers(parser: argparse.ArgumentParser) -> dict[str, argparse.ArgumentParser]:
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            return dict(action.choices)
+    return {}
+
+
+def join_negative_values(parser: argparse.ArgumentParser, argv: list[str]) -> list[str]:
+    """Rewrite ``--opt -1,0`` as ``--opt=-1,0`` for options that take one value.
+
+    argparse reads a token starting with '-' as an option unless it is a plain negative
+    number, so ``--x0 -1,0,0,0`` or ``--v-stick -1e-6`` fail with "expected one argument".
+    The value options are taken from the parser (per subcommand), not hard-coded.
+    """
+    subs = _subparsers(parser)
+    options = _value_options(parser)
+    out: list[str] = []
+    i = 0
+    in_sub = False
+    while i < len(argv):
+        tok = argv[i]
+        if tok == "--":
+            out.extend(argv[i:])
+            break
+        if not in_sub and tok in subs:
+            options = _value_options(subs[tok])
+            in_sub = True
+        if tok in options and i + 1 < len(argv) and _NEGATIVE_VALUE.match(argv[i + 1]):
+            out.append(f"{tok}={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(tok)
+        i += 1
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run ``gtsctl`` with ``argv`` (default ``sys.argv[1:]``); return the exit status."""
     parser = build_parser()
+    argv = join_negative_values(parser, list(sys.argv[1:] if argv is None else argv))
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # argparse: --help (0) or a usage error (2)
         return int(exc.code or 0)
-    try:
-        return int(args.func(args) or 0)
-    except GtsctlInputError as exc:
-        print(f"gtsctl {args.command}: error: {exc}", file=sys.stderr)
-        return 2
-    except GtsctlNumericalError as exc:
-        print(f"gtsctl {args.command}: numerical failure: {exc}", file=sys.stderr)
-        return 3
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            status = int(args.func(args) or 0)
+        except GtsctlInputError as exc:  # warnings that led here are noise next to the error
+            print(f"gtsctl {args.command}: error: {exc}", file=sys.stderr)
+            return 2
+        except GtsctlNumericalError as exc:
+            print(f"gtsctl {args.command}: numerical failure: {exc}", file=sys.stderr)
+            return 3
+    seen = set()
+    for w in caught:
+        lines = str(w.message).strip().splitlines()
+        text = lines[0] if lines else w.category.__name__
+        if text not in seen:
+            seen.add(text)
+            print(f"gtsctl {args.command}: warning: {text}", file=sys.stderr)
+    return status
 
 
 if __name__ == "__main__":  # pragma: no cover

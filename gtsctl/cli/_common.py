@@ -5,13 +5,20 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 
-from ..errors import GtsctlInputError
+from pathlib import Path
+
+from ..errors import GtsctlInputError, GtsctlNumericalError
 from ..params import GearboxParams, load_params
 
-__all__ = ["finite_float", "positive_float", "positive_int", "float_vector", "add_params_option",
-           "params_from_args", "print_json"]
+__all__ = ["finite_float", "positive_float", "positive_int", "points_int", "MAX_POINTS", "float_vector",
+           "add_params_option", "params_from_args", "print_json", "plot_file", "save_figure",
+           "writable_path"]
+
+MAX_POINTS = 1_000_000
+"""Largest number of output samples a command accepts (7 arrays of 8 MB each at most)."""
 
 
 def finite_float(text: str) -> float:
@@ -44,6 +51,49 @@ def positive_int(text: str) -> int:
     return value
 
 
+def points_int(text: str) -> int:
+    """argparse type: a number of output samples, an integer in [2, :data:`MAX_POINTS`]."""
+    value = positive_int(text)
+    if value > MAX_POINTS:
+        raise argparse.ArgumentTypeError(f"{text!r} is too many points (at most {MAX_POINTS:_})")
+    return value
+
+
+def plot_file(text: str) -> str:
+    """argparse type: a figure file name whose suffix matplotlib can write (no suffix: png)."""
+    if not text:
+        raise argparse.ArgumentTypeError("'' is not a file name")
+    suffix = Path(text).suffix.lower().lstrip(".")
+    if suffix:
+        from matplotlib.figure import Figure
+
+        formats = Figure().canvas.get_supported_filetypes()
+        if suffix not in formats:
+            raise argparse.ArgumentTypeError(
+                f"{text!r}: format {suffix!r} is not supported (use one of {', '.join(sorted(formats))})")
+    return text
+
+
+def writable_path(path: str, option: str) -> Path:
+    """Fail before a run if ``path`` cannot be written (its folder must exist)."""
+    p = Path(path)
+    parent = p.parent if str(p.parent) else Path(".")
+    if not path or p.is_dir() or not parent.is_dir() or not os.access(parent, os.W_OK):
+        raise GtsctlInputError(f"{option} {path!r}: cannot write there (folder missing, not writable, or a folder)")
+    return p
+
+
+def save_figure(fig, path, option: str = "--plot", **kwargs) -> None:
+    """``fig.savefig(path)``; a failure to write becomes a one-line :class:`GtsctlInputError`."""
+    try:
+        fig.savefig(path, **kwargs)
+    except OSError as exc:
+        raise GtsctlInputError(f"{option} {str(path)!r}: cannot write the figure "
+                               f"({exc.strerror or exc})") from None
+    except ValueError as exc:  # e.g. a format matplotlib refuses
+        raise GtsctlInputError(f"{option} {str(path)!r}: {str(exc).splitlines()[0]}") from None
+
+
 def float_vector(n: int):
     """argparse type factory: ``n`` comma-separated finite floats, e.g. ``2,0.5,10,1``."""
 
@@ -68,9 +118,9 @@ def params_from_args(args: argparse.Namespace) -> GearboxParams:
 
 
 def print_json(obj) -> None:
-    """Print one JSON object; refuses NaN/inf (a non-finite number is a bug, not output)."""
+    """Print one JSON object; a NaN/inf in it is numerical trouble (:class:`GtsctlNumericalError`)."""
     try:
         text = json.dumps(obj, allow_nan=False)
     except ValueError as exc:
-        raise GtsctlInputError(f"result is not finite and cannot be printed as JSON: {exc}") from None
+        raise GtsctlNumericalError(f"result is not finite and cannot be printed as JSON: {exc}") from None
     sys.stdout.write(text + "\n")

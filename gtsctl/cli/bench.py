@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from ..bench import BENCH_ATOL, BENCH_BATCH, BENCH_POINTS, BENCH_RTOL, MIN_REPEAT, compare_candidates, run_bench
-from ._common import finite_float, positive_int, print_json
+from ._common import MAX_POINTS, finite_float, points_int, positive_int, print_json
 
 EPILOG = """\
 example: gtsctl bench --repeat 7
@@ -56,7 +56,8 @@ def add_parser(sub) -> None:
                    help=f"timed runs of each way, median reported (>= {MIN_REPEAT}; default {MIN_REPEAT})")
     p.add_argument("--rtol", type=_tolerance, default=BENCH_RTOL, help=f"relative tolerance, both sides (default {BENCH_RTOL:g})")
     p.add_argument("--atol", type=_tolerance, default=BENCH_ATOL, help=f"absolute tolerance, both sides (default {BENCH_ATOL:g})")
-    p.add_argument("--points", type=positive_int, default=BENCH_POINTS, help=f"output points on [0, 10] s (default {BENCH_POINTS})")
+    p.add_argument("--points", type=points_int, default=BENCH_POINTS,
+                   help=f"output points on [0, 10] s, 2 to {MAX_POINTS:_} (default {BENCH_POINTS})")
     p.add_argument("--batch", type=_batch, default=BENCH_BATCH, metavar="N",
                    help=f"also time N Monte Carlo runs in one batch (0: skip; default {BENCH_BATCH})")
     p.add_argument("--cold", action="store_true",

@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import sys
-import warnings
 
 from ..design import CHECK_TOL, PAPER_POLES, design_outer_loop, format_pole
 from ._common import print_json
@@ -13,7 +11,7 @@ EPILOG = """\
 examples:
   gtsctl design --poles -3                      the paper's design (eq. 31): all four at -3
   gtsctl design --poles=-2+1j,-2-1j,-5,-5 --json
-A list that starts with '-' needs '=' (argparse reads "--poles -2,-5,..." as an option).
+"--poles -2,-5,-1,-1" works too (gtsctl joins a negative value to its option).
 """
 
 
@@ -48,11 +46,7 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        d = design_outer_loop(args.poles)
-    for w in caught:
-        print(f"gtsctl design: warning: {str(w.message).splitlines()[0]}", file=sys.stderr)
+    d = design_outer_loop(args.poles)  # a warning (e.g. Re >= 0) is printed as one line by main()
     if args.json:
         print_json(d.to_dict())
         return 0

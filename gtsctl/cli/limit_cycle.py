@@ -6,7 +6,21 @@ import argparse
 
 from ..errors import GtsctlInputError
 from ..plants import DEFAULT_V_STICK
-from ._common import add_params_option, finite_float, float_vector, params_from_args, positive_float, print_json
+from ._common import add_params_option, finite_float, float_vector, params_from_args, plot_file, positive_float, \
+    print_json, save_figure, writable_path
+
+MAX_T_FINAL = 1e5
+"""Longest --t-final [s]: the simulation keeps at least 20 samples/s of 5 states (plus t), so
+1e5 s is ~2e6 samples, ~0.1 GB of arrays; 1e9 s would be 2e10 samples (~150 GiB for t alone)."""
+
+
+def t_final_float(text: str) -> float:
+    """argparse type: a simulated time in (0, :data:`MAX_T_FINAL`] [s]."""
+    value = positive_float(text)
+    if value > MAX_T_FINAL:
+        raise argparse.ArgumentTypeError(f"{text!r} is too long (at most {MAX_T_FINAL:g} s: the run keeps "
+                                         f">= 20 samples/s in memory)")
+    return value
 
 
 def nonnegative_float(text: str) -> float:
@@ -52,10 +66,11 @@ def add_parser(sub) -> None:
     p.add_argument("--ref", type=finite_float, default=1.0, help="constant load-angle reference r [rad] (default 1)")
     p.add_argument("--x0", type=float_vector(4), default=None, metavar="TL,WL,TM,WM",
                    help="initial theta_l, omega_l, theta_m, omega_m (default at rest at 0)")
-    p.add_argument("--t-final", type=positive_float, default=200.0, metavar="T",
-                   help="simulated time [s] (default 200)")
+    p.add_argument("--t-final", type=t_final_float, default=200.0, metavar="T",
+                   help=f"simulated time [s], at most {MAX_T_FINAL:g} (>= 20 samples/s are kept in memory; "
+                        "default 200)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
-    p.add_argument("--plot", metavar="FILE.png", default=None,
+    p.add_argument("--plot", type=plot_file, metavar="FILE.png", default=None,
                    help="write the Nyquist plot of G with the -1/N(A) locus and the simulated point")
     p.set_defaults(func=run)
 
@@ -65,6 +80,8 @@ def run(args: argparse.Namespace) -> int:
     from ..limit_cycle import compare, simulate_pid_loop
     from ..pid_loop import PIDGains, PIDLoop
 
+    if args.plot:
+        writable_path(args.plot, "--plot")
     prm = params_from_args(args)
     if args.gap is not None:
         if args.gap < 0:
@@ -85,9 +102,7 @@ def run(args: argparse.Namespace) -> int:
         simulated = (sim.cycle.amplitude, sim.cycle.omega) if sim.cycle is not None else None
         prediction.plot(ax=ax, simulated=simulated)
         try:
-            fig.savefig(args.plot, dpi=120)
-        except OSError as exc:
-            raise GtsctlInputError(f"cannot write --plot {args.plot!r}: {exc.strerror}") from None
+            save_figure(fig, args.plot, dpi=120)
         finally:
             plt.close(fig)
     if args.json:

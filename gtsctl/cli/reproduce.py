@@ -47,6 +47,8 @@ def _load_study():
 
 
 def run(args: argparse.Namespace) -> int:
+    if not args.out.strip():
+        raise GtsctlInputError(f"--out {args.out!r} is empty: name an output folder")
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise GtsctlInputError(f"--out {args.out!r} exists and is not a folder")

@@ -4,15 +4,12 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
-from pathlib import Path
 
 from ..closed_loop import CONTROLLERS
-from ..errors import GtsctlInputError
 from ..plants import FRICTION_MODELS, PLANT_KINDS
 from ..simulate import METHODS, PAPER_REFERENCE, PAPER_T_FINAL, PAPER_X0, simulate
-from ._common import add_params_option, finite_float, float_vector, params_from_args, positive_float, \
-    positive_int, print_json
+from ._common import MAX_POINTS, add_params_option, finite_float, float_vector, params_from_args, plot_file, \
+    points_int, positive_float, print_json, save_figure, writable_path
 
 EPILOG = """\
 examples:
@@ -44,15 +41,6 @@ def pole_list(text: str) -> list[complex]:
     return poles
 
 
-def _writable(path: str, option: str) -> Path:
-    """Fail before the run if ``path`` cannot be written (its folder must exist)."""
-    p = Path(path)
-    parent = p.parent if str(p.parent) else Path(".")
-    if p.is_dir() or not parent.is_dir() or not os.access(parent, os.W_OK):
-        raise GtsctlInputError(f"{option} {path!r}: cannot write there (folder missing, not writable, or a folder)")
-    return p
-
-
 def add_parser(sub) -> None:
     p = sub.add_parser(
         "simulate",
@@ -77,8 +65,8 @@ def add_parser(sub) -> None:
                    help="outer-loop poles: one value (all four) or four, e.g. --poles=-2+1j,-2-1j,-5,-5 "
                         "(default -3)")
     add_params_option(p)
-    p.add_argument("--points", type=positive_int, default=1001, metavar="N",
-                   help="number of output samples (default 1001)")
+    p.add_argument("--points", type=points_int, default=1001, metavar="N",
+                   help=f"number of output samples, 2 to {MAX_POINTS:_} (default 1001)")
     p.add_argument("--friction", choices=FRICTION_MODELS, default="viscous",
                    help="motor friction of the physical plant (default viscous)")
     p.add_argument("--tau-max", type=positive_float, default=math.inf, metavar="TMAX",
@@ -91,13 +79,14 @@ def add_parser(sub) -> None:
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.add_argument("--csv", metavar="FILE", default=None,
                    help="write t, theta_l, omega_l, theta_m, omega_m, tau, mode")
-    p.add_argument("--plot", metavar="FILE.png", default=None, help="save a plot")
+    p.add_argument("--plot", type=plot_file, metavar="FILE.png", default=None,
+                   help="save a plot (format from the suffix: png, pdf, svg, ...)")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    csv_path = _writable(args.csv, "--csv") if args.csv else None
-    plot_path = _writable(args.plot, "--plot") if args.plot else None
+    csv_path = writable_path(args.csv, "--csv") if args.csv is not None else None
+    plot_path = writable_path(args.plot, "--plot") if args.plot is not None else None
     params = params_from_args(args)
     poles = args.poles[0] if len(args.poles) == 1 else args.poles
     res = simulate(
@@ -114,10 +103,7 @@ def run(args: argparse.Namespace) -> int:
         axes = fig.subplots(3, 1, sharex=True, height_ratios=[3, 2, 1])
         res.plot(ax=axes)
         fig.tight_layout()
-        try:
-            fig.savefig(plot_path)
-        except OSError as exc:
-            raise GtsctlInputError(f"--plot {str(plot_path)!r}: {exc.strerror}") from None
+        save_figure(fig, plot_path)
     summary = res.summary()
     if args.json:
         print_json(summary)
