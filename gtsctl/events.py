@@ -17,7 +17,9 @@ Guards (``docs/events.md`` has the full table):
 * omega_m = 0 (friction with a jump at zero speed): Stribeck stiction (stuck while the
   applied torque |A| <= F_s, breakaway when |A| > F_s), or, without stiction, Filippov
   sliding (both one-sided fields point into omega_m = 0) held as a stuck mode with the
-  equivalent friction instead of chattering.
+  equivalent friction instead of chattering.  When the closed-loop jump at omega_m = 0
+  is negligible (the FL law cancels the friction jump), the crossing is removable: the
+  motor passes through without events (``HOLD_THROUGH``, :data:`JUMP_RTOL`).
 
 The number of events per unit of simulated time is bounded (``max_event_rate``, with a
 burst allowance ``event_burst``); beyond it the run stops and reports: it raises
@@ -52,6 +54,7 @@ from .params import TABLE1, GearboxParams
 __all__ = [
     "EVENT_PLANTS",
     "SLIDING_POLICIES",
+    "JUMP_RTOL",
     "Mode",
     "Event",
     "EventSimResult",
@@ -73,7 +76,18 @@ its one-sided limits while every continuous term is unchanged to the last bit.
 SLACK_ACC = 1e-9
 """Rounding slack [rad/s^2] when a just-fired stuck-mode guard is trusted (see select_at_zero)."""
 
-HOLD_NONE, HOLD_STICTION, HOLD_FILIPPOV = 0, 1, 2
+JUMP_RTOL = 1e-9
+"""Relative size below which the closed-loop jump of d omega_m/dt at omega_m = 0 is removable.
+
+At an omega_m = 0 crossing the one-sided accelerations a+ and a- [rad/s^2] are compared:
+if |a+ - a-| <= JUMP_RTOL (|a+| + |a-| + J0), with J0 the plant's own (open-loop) friction
+jump there, the closed-loop field is continuous across omega_m = 0 up to rounding (the FL
+law cancels the friction jump: the rounding residue is ~1e-14 rad/s^2 against J0 = 100
+rad/s^2 for Table 1), and the motor passes through omega_m = 0 without events (mode
+``HOLD_THROUGH``).  A real discontinuity (open loop: |a+ - a-| = J0) is never removable.
+"""
+
+HOLD_NONE, HOLD_STICTION, HOLD_FILIPPOV, HOLD_THROUGH = 0, 1, 2, 3
 
 
 class Mode(NamedTuple):
@@ -91,6 +105,9 @@ class Mode(NamedTuple):
         Two-line friction line: 1 (d1, |omega_m| <= v_sw) or 2 (d2); 1 for other friction.
     hold : int
         Why a stuck motor stays stuck: 1 stiction (|A| <= F_s), 2 Filippov sliding; 0 if moving.
+        3 (``HOLD_THROUGH``): moving on line 1 through a removable omega_m = 0 (see
+        :data:`JUMP_RTOL`); the friction branch then follows sign(omega_m) inside the field,
+        ``side`` is only the branch at omega_m = 0 exactly, and there is no omega_m = 0 guard.
     """
 
     region: int
@@ -278,6 +295,10 @@ class _BudgetExceeded(Exception):
     """Raised inside the right-hand side when the evaluation budget is spent."""
 
 
+class _Diverged(Exception):
+    """Raised inside the right-hand side when the state or its derivative leaves the limit."""
+
+
 class _Guard(NamedTuple):
     name: str
     fun: Callable  # g(t, x) -> float
@@ -339,7 +360,17 @@ class _FrozenPlant:
             return dyn.physical_rhs_given(x, tau, p, T, f_m)
         return dyn.smooth_rhs_given(x, tau, p, f_m)
 
+    @staticmethod
+    def effective(x, m: Mode) -> Mode:
+        """The frozen mode at state x: in ``HOLD_THROUGH`` the side follows sign(omega_m)."""
+        if m.hold == HOLD_THROUGH and x[3] != 0.0:
+            s = 1 if x[3] > 0.0 else -1
+            if s != m.side:
+                return m._replace(side=s)
+        return m
+
     def rhs(self, t, x, m: Mode):
+        m = self.effective(x, m)
         tau = self.torque(t, x, m.side)
         if m.side == 0:
             if self.kind == "hybrid4" and m.region != 0:
@@ -362,6 +393,23 @@ class _FrozenPlant:
         f = dyn.motor_friction_branch(side * TINY_SPEED, self.p, self.friction, side, 1)
         return self.motor_acc_at_zero(t, x, region, side, f)
 
+    def jump_excess(self, t, x, region):
+        """|a+ - a-| - JUMP_RTOL (|a+| + |a-| + J0) [rad/s^2] at omega_m = 0 (<= 0: removable).
+
+        a+-: closed-loop one-sided d omega_m/dt (:meth:`net`); J0: the same jump with zero
+        torque, i.e. the plant's own friction jump.  Only two-line friction (no stiction).
+        """
+        a_up, a_down = self.net(t, x, region, +1), self.net(t, x, region, -1)
+        j0 = []
+        for side in (1, -1):
+            xe = np.array([x[0], x[1], x[2], side * TINY_SPEED], dtype=float)
+            if self.kind == "hybrid4" and region != 0:
+                xe[1] = side * TINY_SPEED / self.p.k_g
+            f = dyn.motor_friction_branch(xe[3], self.p, self.friction, side, 1)
+            j0.append(self._field(xe, 0.0, region, f)[3])
+        scale = abs(a_up) + abs(a_down) + abs(j0[0] - j0[1])
+        return abs(a_up - a_down) - JUMP_RTOL * scale
+
     def breakaway(self, t, x, region):
         """> 0 iff |applied torque| > F_s at omega_m = 0 (scaled by 1/inertia)."""
         F_s = self.p.F_s
@@ -369,6 +417,7 @@ class _FrozenPlant:
 
     def contact_torque(self, t, x, m: Mode):
         """Constraint torque T of the rigid pair (hybrid4) in mode m [N m]."""
+        m = self.effective(x, m)
         tau = self.torque(t, x, m.side)
         f_m = dyn.motor_friction_branch(x[3], self.p, self.friction, m.side, m.line)
         return dyn.hybrid4_contact_torque_given(x, tau, self.p, f_m)[1]
@@ -393,7 +442,10 @@ class _FrozenPlant:
                 out.append(_Guard("corner q = -alpha_l", lambda t, x: x[2] - p.k_g * x[0] + p.alpha_l, +1))
         if not self.has_jump:
             return out
-        if m.side != 0:
+        if m.hold == HOLD_THROUGH:
+            out.append(_Guard("|omega_m| = v_sw", lambda t, x: abs(x[3]) - self.v_sw, +1))
+            out.append(_Guard("friction jump appears", lambda t, x: self.jump_excess(t, x, m.region), +1))
+        elif m.side != 0:
             s = m.side
             out.append(_Guard("omega_m = 0", lambda t, x: x[3], -s))
             if self.has_lines:
@@ -430,6 +482,11 @@ class _FrozenPlant:
             return -came_from, HOLD_NONE  # diagnostic: never stick, always cross
         elif self.stiction and self.breakaway(t, x, region) <= 0.0:
             return 0, HOLD_STICTION
+        elif not self.stiction and self.jump_excess(t, x, region) <= 0.0:
+            # removable: the closed-loop field is continuous here; pass through, no events
+            a = 0.5 * (net_up + net_down)
+            s = (1 if a > 0.0 else -1) if a != 0.0 else (-came_from if came_from != 0 else 1)
+            return s, HOLD_THROUGH
         up, down = net_up > 0.0, net_down < 0.0
         if up and down:  # repulsive surface: follow the sign of the applied torque
             a0 = self.motor_acc_at_zero(t, x, region, 0, 0.0)
@@ -511,7 +568,13 @@ class _FrozenPlant:
                 region = 0
             return Mode(region, m.side, m.line, m.hold), x
         if guard == "|omega_m| = v_sw":
+            if m.hold == HOLD_THROUGH:  # leaves the neighbourhood of omega_m = 0 on line 2
+                return Mode(m.region, 1 if x[3] > 0.0 else -1, 2, HOLD_NONE), x
             return Mode(m.region, m.side, 2 if m.line == 1 else 1, m.hold), x
+        if guard == "friction jump appears":  # back to a frozen branch with its omega_m = 0 guard
+            if x[3] == 0.0:
+                return self.settle(t, x, m.region, m.side)
+            return Mode(m.region, 1 if x[3] > 0.0 else -1, m.line, HOLD_NONE), x
         if guard == "omega_m = 0":
             x[3] = 0.0
             if self.kind == "hybrid4" and m.region != 0:
@@ -587,6 +650,7 @@ def simulate_events(
     on_chatter: str = "raise",
     refine: bool = True,
     max_nfev: int | None = None,
+    state_limit: float = 1e8,
 ) -> EventSimResult:
     """Simulate a GTS plant with exact mode switching (guards located by root finding).
 
@@ -636,6 +700,10 @@ def simulate_events(
         simulated second; the paper's closed loop needs about 2000-9000).  A discontinuity
         the simulator does not know of, e.g. a relay inside the controller, makes the
         solver crawl; the budget turns that into an error instead of a hang.
+    state_limit : float
+        |state| [rad, rad/s] beyond which the run counts as diverged (default 1e8, as
+        ``gtsctl.simulate.STATE_LIMIT``); an x0 beyond it is rejected as input, a state or
+        derivative that leaves it (or is not finite) during the run raises.
 
     Returns
     -------
@@ -647,8 +715,8 @@ def simulate_events(
         Bad input (the message names it).
     GtsctlNumericalError
         The event rate limit was exceeded (with ``on_chatter='raise'``), the evaluation
-        budget was spent, a segment's solver failed, or the controller returned a
-        non-finite torque.
+        budget was spent, a segment's solver failed, the controller returned a
+        non-finite torque, or the state diverged (beyond ``state_limit`` or not finite).
 
     Examples
     --------
@@ -659,6 +727,11 @@ def simulate_events(
         raise GtsctlInputError(f"params = {params!r} must be a GearboxParams")
     fr, x0, t_eval = _check_inputs(plant, friction, x0, t_final, controller, sliding, on_chatter, points, t_eval,
                                    rtol, atol, max_event_rate, event_burst)
+    if not (isinstance(state_limit, (int, float)) and math.isfinite(state_limit) and state_limit > 0.0):
+        raise GtsctlInputError(f"state_limit = {state_limit!r} must be a finite number > 0 [rad, rad/s]")
+    state_limit = float(state_limit)
+    if np.max(np.abs(x0)) > state_limit:
+        raise GtsctlInputError(f"x0 = {x0.tolist()!r} is beyond the state limit {state_limit:g} [rad, rad/s]")
     fp = _FrozenPlant(plant, params, dyn.FRICTION_CODES[fr], controller, sliding)
     label = f"{plant}/{fr}" if plant == "physical" else plant
     t_final = float(t_final)
@@ -696,11 +769,24 @@ def simulate_events(
             _b[0] -= 1
             if _b[0] < 0:
                 raise _BudgetExceeded
-            return fp.rhs(tt, xx, _m)
+            if not (np.all(np.isfinite(xx)) and np.max(np.abs(xx)) <= state_limit):
+                raise _Diverged(tt, xx)
+            dx = fp.rhs(tt, xx, _m)
+            if not all(math.isfinite(v) for v in dx):
+                raise _Diverged(tt, xx)
+            return dx
 
         try:
-            sol = solve_ivp(rhs, (t, t_final), x, method=method, rtol=rtol, atol=atol, max_step=max_step,
-                            events=evs or None, dense_output=True)
+            with np.errstate(over="ignore", invalid="ignore"):  # a divergence is caught above, not warned
+                sol = solve_ivp(rhs, (t, t_final), x, method=method, rtol=rtol, atol=atol, max_step=max_step,
+                                events=evs or None, dense_output=True)
+        except _Diverged as exc:
+            t_d, x_d = exc.args
+            raise GtsctlNumericalError(
+                f"the state diverged at t = {float(t_d):.6g} s: x = {np.asarray(x_d).tolist()!r} is not finite or "
+                f"beyond {state_limit:g} (or its derivative is not finite), in mode "
+                f"{dyn.describe_mode(fp.code(mode))!r}"
+            ) from None
         except _BudgetExceeded:
             raise GtsctlNumericalError(
                 f"solver crawling: {nfev_limit} right-hand-side evaluations used before t_final, in mode "
@@ -806,5 +892,5 @@ def _sample(fp: _FrozenPlant, segments, grid):
         X[:, sel] = xx
         codes[sel] = fp.code(m)
         for k, s in enumerate(sel):
-            tau[s] = fp.torque(grid[s], X[:, s], m.side)
+            tau[s] = fp.torque(grid[s], X[:, s], fp.effective(X[:, s], m).side)
     return X, tau, codes

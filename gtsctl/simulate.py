@@ -548,7 +548,7 @@ def _simulate_events(sys, plant, params, x0, r, t_final, points, poles, tau_max,
     res = events.simulate_events(
         plant, params, x0, t_final, law, friction=friction if plant == "physical" else None,
         points=points, method=options.integrator, rtol=options.rtol, atol=options.atol,
-        max_step=options.max_step,
+        max_step=options.max_step, state_limit=STATE_LIMIT,
     )
     if not res.ok:
         raise GtsctlNumericalError(f"event-driven simulation stopped: {res.message}")
@@ -670,6 +670,8 @@ def simulate(
     if method not in METHODS:
         raise GtsctlInputError(f"method = {method!r}; choose one of {', '.join(METHODS)}")
     x0 = _check_vector("x0", x0, 4)
+    if max(abs(v) for v in x0) > STATE_LIMIT:  # the run would count as diverged at once
+        raise GtsctlInputError(f"x0 = {list(x0)!r} is beyond the state limit {STATE_LIMIT:g} [rad, rad/s]")
     r = _check_scalar("r", r)
     t_final = _check_scalar("t_final", t_final, positive=True)
     if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or points < 2:

@@ -337,3 +337,76 @@ def test_discontinuity_inside_the_controller_hits_the_evaluation_budget():
     relay = lambda t, x: -5.0 * np.sign(x[3] - 0.2)  # noqa: E731
     with pytest.raises(GtsctlNumericalError, match="solver crawling"):
         simulate_events("physical", TABLE1, [0.0, 0.0, 0.0, 0.0], 1.0, relay, friction="viscous", max_nfev=20000)
+
+
+# --------------------------------------------------------------------------------------
+# removable omega_m = 0 crossings (FL closed loop at rest) and the divergence guard
+# --------------------------------------------------------------------------------------
+def test_removable_jump_criterion(pvec):
+    # source: the FL law cancels the two-line jump a1 sign(omega_m) (tests/test_closed_loop.py
+    # checks the closed-loop field is continuous), so |a+ - a-| is rounding (~1e-14 rad/s^2)
+    # and jump_excess < 0; open loop the jump is the plant's own 2 a1 / B (eq. 18: B is the
+    # smooth model's motor inertia, here at q = 0; Table 1: 100 rad/s^2) > 0; an FL law
+    # designed with a1 10 % off leaves a jump 2 (0.1 a1) / B = 10 rad/s^2, far above
+    # JUMP_RTOL (|a+| + |a-| + 100) ~ 1e-7: not removable (tolerances: rounding, 1e-12
+    # relative; 1e-6 for the off case, whose excess subtracts the ~1e-7 threshold).
+    from gtsctl.events import _FrozenPlant
+
+    x = np.array([2.0, 0.0, 2.0 * TABLE1.k_g, 0.0])
+    closed = _FrozenPlant("smooth", TABLE1, dyn.FRICTION_TWO_LINE, fl_controller(r=2.0), "stick")
+    assert closed.jump_excess(0.0, x, 0) < 0.0
+    open_loop = _FrozenPlant("smooth", TABLE1, dyn.FRICTION_TWO_LINE, 0.0, "stick")
+    jump = abs(open_loop.net(0.0, x, 0, 1) - open_loop.net(0.0, x, 0, -1))
+    B = dyn.smooth_inertia(dyn.smooth_dead_zone(0.0, pvec.k_r, pvec.k_l, pvec.alpha_r, pvec.alpha_l, pvec.rho), pvec)
+    assert jump == pytest.approx(2.0 * TABLE1.a1 / B, rel=1e-12)
+    assert open_loop.jump_excess(0.0, x, 0) > 0.0
+    off = _FrozenPlant("smooth", TABLE1, dyn.FRICTION_TWO_LINE,
+                       fl_controller(TABLE1.replace(a1=1.1 * TABLE1.a1), r=2.0), "stick")
+    assert off.jump_excess(0.0, x, 0) == pytest.approx(0.2 * TABLE1.a1 / B, rel=1e-6)
+
+
+@pytest.mark.parametrize("plant, x0, r, t_final, ref", [
+    # references: the same run at rtol 1e-12 / atol 1e-14 (convergence check; that run
+    # needs no removable crossing to finish either).  Tolerance 1e-8 rad: the loose RK45
+    # run (rtol 1e-8, the CLI default) is measured 3e-12 (smooth) and 5.6e-10 (hybrid4) off.
+    ("smooth", PAPER_X0, 2.0, 30.0, "tight"),
+    ("smooth", [0.0, 0.0, 0.0, 0.0], 1.0, 20.0, "tight"),
+    ("hybrid4", PAPER_X0, 2.0, 100.0, "tight"),
+])
+def test_fl_at_rest_crosses_omega_m_zero_without_chattering(plant, x0, r, t_final, ref):
+    # Under the FL law the closed-loop field is continuous at omega_m = 0, so near the
+    # equilibrium the omega_m = 0 crossings are rounding noise (|omega_m| ~ 1e-12).  With
+    # the CLI's solver settings these used to trip the chattering limit (t = 21.6 s,
+    # 15.2 s, 34 s); now they are removable: a handful of events, no chattering.
+    law = fl_controller(r=r)
+    res = simulate_events(plant, TABLE1, x0, t_final, law, method="RK45", rtol=1e-8, atol=1e-10, points=201)
+    assert res.ok and res.t_stop == t_final
+    assert len(res.event_times("omega_m = 0")) < 10
+    tight = simulate_events(plant, TABLE1, x0, t_final, law, rtol=1e-12, atol=1e-14, points=201)
+    assert tight.ok
+    assert abs(res.x[0, -1] - tight.x[0, -1]) <= 1e-8
+    # the FL law drives the smooth model to theta_l = r exactly (eq. 31, steady state);
+    # hybrid4 (rigid gap, plastic impacts) rests 1.43e-3 rad short of it: not checked here
+    if plant == "smooth":
+        assert abs(res.x[0, -1] - r) <= 1e-8
+
+
+def test_huge_x0_is_rejected_as_input():
+    with pytest.raises(GtsctlInputError, match=r"x0 = \[1e\+300.*state limit"):
+        simulate_events("smooth", TABLE1, [1e300, 0.0, 0.0, 0.0], 1.0, fl_controller())
+    with pytest.raises(GtsctlInputError, match="state_limit"):
+        simulate_events("smooth", TABLE1, PAPER_X0, 1.0, 0.0, state_limit=math.inf)
+
+
+@pytest.mark.parametrize("plant", ["smooth", "hybrid4"])
+def test_divergence_is_a_numerical_error_without_warnings(plant):
+    # omega_m = 1e7 rad/s (inside the limit 1e8): the FL torque then is huge and the state
+    # leaves |x| <= 1e8 (measured: t = 0.34 s on hybrid4); it must stop with a one-line
+    # GtsctlNumericalError, not return garbage, and no RuntimeWarning may leak
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(GtsctlNumericalError, match="diverged") as info:
+            simulate_events(plant, TABLE1, [0.0, 0.0, 0.0, 1e7], 10.0, fl_controller())
+    assert "\n" not in str(info.value)

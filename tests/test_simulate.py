@@ -178,3 +178,46 @@ def test_bad_solver_options():
 def test_result_is_a_dataclass(paper_run):
     assert isinstance(paper_run, SimulationResult)
     assert paper_run.states.shape == (4, 1001) and paper_run.mode.dtype.kind == "i"
+
+
+# --------------------------------------------------------------------------------------
+# the default event-driven path at rest, and its divergence guard
+# --------------------------------------------------------------------------------------
+@pytest.mark.parametrize("kw", [
+    dict(t_final=30.0),                                   # stopped at t = 21.6 s before the fix
+    dict(x0=(0.0, 0.0, 0.0, 0.0), r=1.0, t_final=20.0),   # step from rest; stopped at 15.2 s
+])
+def test_events_at_rest_agree_with_ivp_and_sliding(kw):
+    # independent references: plain RK45 on the nlsys (method 'ivp') and the Filippov
+    # integrator ('sliding'), which treat omega_m = 0 without events.  Tolerance 1e-9 rad:
+    # measured differences are below 1e-11 rad (all three have steady error ~1e-12).
+    ev = simulate(**kw)
+    assert ev.method == "events"
+    for other in ("ivp", "sliding"):
+        assert abs(ev.theta_l[-1] - simulate(**kw, method=other).theta_l[-1]) <= 1e-9
+    assert abs(ev.theta_l[-1] - ev.r) <= 1e-9  # FL on the smooth model: theta_l -> r (eq. 31)
+
+
+def test_events_hybrid4_long_run_finishes():
+    # stopped as chattering at t = 34 s before the fix.  Reference: the event-driven run of
+    # the first 40 s (the state is at rest by then: |omega| < 1e-9): the final angle must
+    # not move (tolerance 1e-9 rad; measured 1e-11).  method 'ivp' is no reference here:
+    # the hybrid4 nlsys has no impact reset and ends elsewhere (3.93 rad).
+    long = simulate("hybrid4", t_final=100.0)
+    short = simulate("hybrid4", t_final=40.0)
+    assert abs(long.theta_l[-1] - short.theta_l[-1]) <= 1e-9
+
+
+def test_huge_x0_is_input_error():
+    with pytest.raises(GtsctlInputError, match=r"x0 = \[1e\+300.*state limit"):
+        simulate(x0=(1e300, 0.0, 0.0, 0.0))
+
+
+def test_events_divergence_is_numerical_error():
+    # x0 = 1e7 (inside STATE_LIMIT = 1e8): the state leaves the limit at t = 1.80 s
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(GtsctlNumericalError, match="diverged"):
+            simulate(x0=(1e7, 0.0, 0.0, 0.0))
