@@ -7,6 +7,8 @@ import argparse
 from ..bench import BENCH_ATOL, BENCH_BATCH, BENCH_POINTS, BENCH_RTOL, MIN_REPEAT, compare_candidates, run_bench
 from ._common import MAX_POINTS, finite_float, points_int, positive_int, print_json
 
+__all__ = ["add_parser", "run"]
+
 EPILOG = """\
 example: gtsctl bench --repeat 7
          gtsctl bench --json --cold        # also compile latency in fresh processes (~10 s)

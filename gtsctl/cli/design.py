@@ -7,6 +7,8 @@ import argparse
 from ..design import CHECK_TOL, PAPER_POLES, design_outer_loop, format_pole
 from ._common import print_json
 
+__all__ = ["add_parser", "run"]
+
 EPILOG = """\
 examples:
   gtsctl design --poles -3                      the paper's design (eq. 31): all four at -3

@@ -11,6 +11,8 @@ from ..operating_points import find_trim
 from ..plants import FRICTION_MODELS, PLANT_KINDS, STATES
 from ._common import add_params_option, finite_float, float_vector, params_from_args, print_json
 
+__all__ = ["add_parser", "run"]
+
 EPILOG = """\
 examples:
   gtsctl linearize --plant physical --at 0,0.2,0.017,1 --tau 0.1048

@@ -6,6 +6,8 @@ import argparse
 
 from ._common import add_params_option, params_from_args, print_json
 
+__all__ = ["add_parser", "run"]
+
 
 def add_parser(sub) -> None:
     p = sub.add_parser(

@@ -9,6 +9,8 @@ from pathlib import Path
 
 from ..errors import GtsctlInputError
 
+__all__ = ["add_parser", "run"]
+
 EPILOG = """\
 examples:
   gtsctl reproduce --out paper_figs

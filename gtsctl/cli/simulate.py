@@ -11,6 +11,8 @@ from ..simulate import METHODS, PAPER_REFERENCE, PAPER_T_FINAL, PAPER_X0, simula
 from ._common import MAX_POINTS, add_params_option, finite_float, float_vector, params_from_args, plot_file, \
     points_int, positive_float, print_json, save_figure, writable_path
 
+__all__ = ["add_parser", "run"]
+
 EPILOG = """\
 examples:
   gtsctl simulate --json
