@@ -40,7 +40,7 @@ from typing import Callable
 import numpy as np
 
 from . import fastpath
-from .errors import GtsctlInputError, GtsctlNumericalError
+from .errors import GtsctlInputError, GtsctlNumericalError, MissingDependencyError
 from .fastpath import FastClosedLoop
 from .simulate import PAPER_REFERENCE as PAPER_R
 from .simulate import PAPER_T_FINAL, PAPER_X0
@@ -388,7 +388,9 @@ def run_bench(repeat: int = MIN_REPEAT, rtol: float = BENCH_RTOL, atol: float = 
     GtsctlInputError
         ``repeat < 5`` or bad tolerances.
     GtsctlNumericalError
-        If numba is missing (the benchmark needs it) or a run fails.
+        If a run fails.
+    MissingDependencyError
+        If numba is missing (the benchmark compiles both the fast path and the reference).
     """
     import control as ct
 
@@ -397,7 +399,8 @@ def run_bench(repeat: int = MIN_REPEAT, rtol: float = BENCH_RTOL, atol: float = 
     if int(n_points) != n_points or n_points < 2:
         raise GtsctlInputError(f"n_points = {n_points!r} must be an integer >= 2")
     if not fastpath.numba_available():
-        raise GtsctlNumericalError("gtsctl bench needs numba (pip install 'gtsctl[fast]')")
+        raise MissingDependencyError("gtsctl bench times the numba-compiled fast path and needs numba: "
+                                     "pip install 'gtsctl[fast]'")
     loop = FastClosedLoop()
     t_eval = np.linspace(0.0, PAPER_T_FINAL, int(n_points))
     x0 = np.array(PAPER_X0, dtype=float)

@@ -33,7 +33,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from .backlash import logistic, softplus
-from .errors import GtsctlInputError
+from .errors import GtsctlInputError, MissingDependencyError
 from .params import GearboxParams
 
 __all__ = [
@@ -46,10 +46,6 @@ __all__ = [
     "smooth_model_symbolic",
     "smooth_functions",
 ]
-
-
-class MissingDependencyError(GtsctlInputError, ImportError):
-    """An optional dependency (here: sympy) is not installed; the message says how to get it."""
 
 
 def _sympy():

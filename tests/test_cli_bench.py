@@ -75,8 +75,9 @@ def test_bench_help_has_example(capsys):
     assert "example: gtsctl bench" in capsys.readouterr().out
 
 
-def test_bench_without_numba_exits_3(capsys, monkeypatch):
+def test_bench_without_numba_exits_2_with_the_install_command(capsys, monkeypatch):
+    # A missing optional extra is not numerical trouble: one line, exit 2, the pip command.
     monkeypatch.setattr("gtsctl.fastpath.numba_available", lambda: False)
-    assert main(["bench", "--json"]) == 3
+    assert main(["bench", "--json"]) == 2
     err = capsys.readouterr().err
-    assert "needs numba" in err and err.count("\n") == 1
+    assert "needs numba" in err and "gtsctl[fast]" in err and err.count("\n") == 1
