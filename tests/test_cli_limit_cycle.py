@@ -5,6 +5,8 @@ import json
 import pytest
 
 from gtsctl.cli import main
+from gtsctl.params import TABLE1
+from test_harmonic_balance import hand_starting_case  # independent reference (tests/ is on sys.path)
 
 BASE = ["limit-cycle", "--kp", "1.0", "--ki", "0.2", "--kd", "0.02"]
 
@@ -18,12 +20,33 @@ def test_json_starting_case(capsys, tmp_path):
     assert len(out["predicted"]) == 1
     p = out["predicted"][0]
     assert set(p) >= {"omega", "amplitude", "bias", "stable"}
-    # same numbers as tests/test_harmonic_balance.py / test_limit_cycle.py (starting case)
-    assert p["omega"] == pytest.approx(2.9167, abs=1e-4) and p["amplitude"] == pytest.approx(0.14794, abs=1e-5)
+    # Independent reference: phase crossover of the hand-derived G(s) by np.roots and the
+    # textbook dead-zone DF root (tests/test_harmonic_balance.py helpers; 2.91669 rad/s,
+    # 0.147938 rad).  Tolerance rel 1e-6: the JSON keeps ~repr precision, the prediction
+    # agrees with the reference to 1e-8.
+    w_ref, A_ref = hand_starting_case(TABLE1.replace(k_l=0.3, alpha_r=0.05, alpha_l=0.05), 1.0, 0.2, 0.02)
+    assert p["omega"] == pytest.approx(w_ref, rel=1e-6) and p["amplitude"] == pytest.approx(A_ref, rel=1e-6)
     assert p["stable"] is True and p["bias"] == 0.0
     s = out["simulated"]
-    assert s["omega"] == pytest.approx(2.8346, rel=2e-3) and s["amplitude"] == pytest.approx(0.14305, rel=2e-3)
+    # simulated vs the same references: tolerance 5 %, the describing-function
+    # approximation error (measured: omega -2.8 %, A -3.3 %); mean 0 by symmetry
+    # (odd dead zone), tolerance 1e-4 rad (solver tolerance, finite number of periods)
+    assert s["omega"] == pytest.approx(w_ref, rel=0.05) and s["amplitude"] == pytest.approx(A_ref, rel=0.05)
     assert abs(s["mean"]) < 1e-4
+
+
+def test_stiffness_option_symmetric_case_has_zero_bias(capsys):
+    # --gap 0.05 --stiffness 0.3 is the symmetric case without a params file.  A
+    # symmetric dead zone is odd, so its DF has no bias term (Gelb & Vander Velde ch. 2):
+    # the predicted bias is 0 (tolerance 1e-9 rad); same crossover as above (rel 1e-6).
+    rc = main(BASE + ["--gap", "0.05", "--stiffness", "0.3", "--t-final", "30", "--json"])
+    assert rc == 0
+    out = json.loads(capsys.readouterr().out)
+    assert len(out["predicted"]) == 1
+    p = out["predicted"][0]
+    assert abs(p["bias"]) <= 1e-9
+    w_ref, A_ref = hand_starting_case(TABLE1.replace(k_l=0.3, alpha_r=0.05, alpha_l=0.05), 1.0, 0.2, 0.02)
+    assert p["omega"] == pytest.approx(w_ref, rel=1e-6) and p["amplitude"] == pytest.approx(A_ref, rel=1e-6)
 
 
 def test_no_cycle_gives_empty_and_null(capsys, tmp_path):
@@ -52,6 +75,8 @@ def test_text_and_plot(capsys, tmp_path):
     (BASE + ["--x0", "1,2"], "'1,2' must be 4 comma-separated numbers"),
     (BASE + ["--t-final", "-5"], "'-5' must be > 0"),
     (BASE + ["--gap", "-0.1"], "--gap -0.1"),
+    (BASE + ["--stiffness", "0"], "--stiffness 0.0 must be > 0"),
+    (BASE + ["--stiffness", "-0.3"], "--stiffness -0.3 must be > 0"),
     (BASE + ["--v-stick", "-0.5"], "'-0.5' must be >= 0"),
     (BASE + ["--params", "/nonexistent/p.toml"], "cannot read parameter file"),
 ])
@@ -84,4 +109,5 @@ def test_linearized_with_stick_band_runs(capsys):
 
 def test_help_has_example(capsys):
     assert main(["limit-cycle", "--help"]) == 0
-    assert "example:" in capsys.readouterr().out
+    text = capsys.readouterr().out
+    assert "example:" in text and "--stiffness 0.3" in text

@@ -65,12 +65,21 @@ def test_python_control_spurious_point_canary():
     # The genuine roots (checked by the residual, |1 + H N| < 1e-12): the large stable
     # cycle near python-control's real point (0.505, 1.591), and a small unstable one at
     # A = 0.2639 that python-control's minimizer pushed to A < 0.
-    amps = sorted(round(c.amplitude, 4) for c in ours)
-    assert amps == [0.2639, 0.5052]
+    # Independent expectation: the intersection conditions solved here with brentq on the
+    # textbook backlash DF (Gelb & Vander Velde 1968, ch. 2 / Slotine & Li 1991, sec. 5.2),
+    # unit slope, half-width alpha = 0.25, u = alpha/A:
+    #   n_p = (1/pi)(pi/2 + asin(1 - 2u) + 2(1 - 2u) sqrt(u(1 - u))),  n_q = -(4u/pi)(1 - u).
+    # With H(jw) = 5/(jw(jw + 1)), 1 + H N = 0 splits into the phase condition
+    # arg H = pi - arg N  ->  w = -n_p/n_q, and the gain condition 5 |N| = w sqrt(1 + w^2).
+    # Tolerance rel 1e-8 (both sides are root-solves of the same exact equations).
+    expected = _backlash_hb_roots(0.25, 5.0)
+    assert len(expected) == 2 and len(ours) == 2  # measured: A = 0.26392, 0.50516 rad
+    for c, (A_ref, w_ref) in zip(sorted(ours, key=lambda c: c.amplitude), expected):
+        assert c.amplitude == pytest.approx(A_ref, rel=1e-8)
+        assert c.omega == pytest.approx(w_ref, rel=1e-8)  # measured: 0.31814, 1.59138 rad/s
     big = max(ours, key=lambda c: c.amplitude)
     small = min(ours, key=lambda c: c.amplitude)
-    assert big.omega == pytest.approx(1.5914, abs=1e-4) and big.stable
-    assert small.omega == pytest.approx(0.3181, abs=1e-4) and not small.stable
+    assert big.stable and not small.stable
     # our own backlash class gives the same roots
     mine = harmonic_balance(H, FrictionBacklashDF(0.25), amp, omegas=np.logspace(-2, 2, 1000))
     assert [round(c.amplitude, 6) for c in mine] == [round(c.amplitude, 6) for c in ours]
@@ -100,8 +109,13 @@ def test_gts_symmetric_case_residuals(params):
     assert c.bias == 0.0 and c.dc_residual == 0.0
     assert abs(lp(1j * c.omega).imag) < 1e-10 * abs(lp(1j * c.omega))  # real DF: on the phase crossover
     assert c.stable
-    # numbers for the report (phase crossover 2.9167 rad/s, A = 0.1479 rad)
-    assert c.omega == pytest.approx(2.9167, abs=1e-4) and c.amplitude == pytest.approx(0.14794, abs=1e-5)
+    # Independent expectation: the phase crossover of the hand-derived G(s) (np.roots of
+    # Im G(jw) = 0, helper below; measured 2.91669 rad/s), and A from the textbook
+    # symmetric dead-zone DF N(A) = -1/G(jw) by brentq (measured 0.147938 rad).
+    # Tolerance rel 1e-8: gtsctl's G comes from ct.linearize finite differences of the
+    # interconnect (its |Im G|/|G| ~ 1e-11 above), the reference from exact coefficients.
+    w_ref, A_ref = hand_starting_case(p, 1.0, 0.2, 0.02)
+    assert c.omega == pytest.approx(w_ref, rel=1e-8) and c.amplitude == pytest.approx(A_ref, rel=1e-8)
 
 
 def test_gts_asymmetric_bias_balances_the_mean(params):
@@ -141,3 +155,74 @@ def test_gts_friction_continuation(params):
     # with c_eq frozen the viscous solver finds the same cycle
     lp = loop.linear_part(c_m=c.extra["c_eq"])
     assert abs(1 + lp(1j * c.omega) * DeadZoneDF(0.3, 0.05).describing_function(c.amplitude)) < 1e-8
+
+
+# --------------------------------------------------------------------------------------
+# independent references (not gtsctl code)
+# --------------------------------------------------------------------------------------
+def _backlash_df(alpha, A):
+    """Textbook backlash DF, unit slope, half-width alpha (Gelb & Vander Velde ch. 2): (n_p, n_q)."""
+    u = alpha / A
+    n_p = (math.pi / 2 + math.asin(1 - 2 * u) + 2 * (1 - 2 * u) * math.sqrt(u * (1 - u))) / math.pi
+    return n_p, -(4 * u / math.pi) * (1 - u)
+
+
+def _backlash_hb_roots(alpha, gain):
+    """Roots (A, w) of 1 + gain/(jw(jw+1)) N(A) = 0, by a scan plus brentq."""
+    from scipy.optimize import brentq
+
+    def omega(A):
+        n_p, n_q = _backlash_df(alpha, A)
+        return -n_p / n_q
+
+    def f(A):
+        w = omega(A)
+        return gain * math.hypot(*_backlash_df(alpha, A)) - w * math.sqrt(1 + w * w)
+
+    grid = np.linspace(alpha * 1.0004, 1.0, 2000)
+    vals = [f(A) for A in grid]
+    roots = [brentq(f, grid[i], grid[i + 1], xtol=1e-15) for i in range(len(grid) - 1) if vals[i] * vals[i + 1] < 0]
+    return [(A, omega(A)) for A in roots]
+
+
+def hand_G(p, kp, ki, kd):
+    """Hand-derived G(s) of q = -G(s) Dead(q) for the PID loop, ascending coefficients (num, den).
+
+    Load: (J_l s^2 + c_l s) theta_l = k_g T.  Motor: (J_m s^2 + (c_m + Kd) s) theta_m =
+    -(Kp + Ki/s) theta_l - T.  With q = theta_m - k_g theta_l:
+    G = (k_g (Kp s + Ki) + s P_l + k_g^2 s P_m) / (s P_l P_m), P_l = s (J_l s + c_l),
+    P_m = s (J_m s + c_m + Kd).
+    """
+    from numpy.polynomial import polynomial as P
+
+    cm = p.c_m + kd
+    num = np.array([p.k_g * ki, p.k_g * kp, p.c_l + p.k_g**2 * cm, p.J_l + p.k_g**2 * p.J_m])
+    den = P.polymul([0.0, 0.0, 0.0, 1.0], P.polymul([p.c_l, p.J_l], [cm, p.J_m]))
+    return num, den
+
+
+def phase_crossovers(num, den):
+    """Positive real w with Im G(jw) = 0: np.roots of Im(N(jw) conj D(jw)), a polynomial in w."""
+    from numpy.polynomial import polynomial as P
+
+    def at_jw(c):
+        return np.array([ck * 1j**k for k, ck in enumerate(c)])
+
+    im = P.polymul(at_jw(num), np.conj(at_jw(den))).imag
+    return sorted(float(r.real) for r in np.roots(im[::-1]) if abs(r.imag) < 1e-9 and r.real > 0)
+
+
+def hand_starting_case(p, kp, ki, kd):
+    """(w, A): phase crossover of hand_G and the textbook dead-zone DF root (Slotine & Li 5.2)."""
+    from numpy.polynomial import polynomial as P
+    from scipy.optimize import brentq
+
+    num, den = hand_G(p, kp, ki, kd)
+    (w,) = phase_crossovers(num, den)
+    G = P.polyval(1j * w, num) / P.polyval(1j * w, den)
+    k, a = p.k_r, p.alpha_r
+
+    def N(A):
+        return k * (1 - (2 / math.pi) * (math.asin(a / A) + (a / A) * math.sqrt(1 - (a / A) ** 2)))
+
+    return w, brentq(lambda A: N(A) + 1 / G.real, a * (1 + 1e-12), 100.0, xtol=1e-15)

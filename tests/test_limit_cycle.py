@@ -11,6 +11,7 @@ from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.harmonic_balance import harmonic_balance, predict_pid_loop
 from gtsctl.limit_cycle import compare, detect_cycle, simulate_pid_loop
 from gtsctl.pid_loop import PIDGains, PIDLoop
+from test_harmonic_balance import hand_starting_case  # independent reference (tests/ is on sys.path)
 
 
 def test_detect_synthetic_cycle():
@@ -50,10 +51,15 @@ def test_textbook_saturation_loop_by_simulation():
     assert det.status == "cycle"
     hb = harmonic_balance(ct.tf([8], [1, 2, 2, 1]), ct.saturation_nonlinearity(1), np.linspace(1.0001, 10, 200))
     c = hb.cycles[0]
+    # Closed form (tests/test_harmonic_balance.py): Im H = 0 at omega = sqrt 2, H = -8/3, so
+    # A solves (2/pi)(asin(1/A) + sqrt(1 - A^-2)/A) = 3/8 (textbook saturation DF, brentq).
     # measured: simulation A = 3.3799, omega = 1.4067; the DF is an approximation, the
-    # errors (-1.1 %, +0.5 %) are reported, and bounded here at 2 % and 1 %
-    assert det.cycle.amplitude == pytest.approx(3.38, abs=0.01)
-    assert det.cycle.omega == pytest.approx(1.4067, abs=1e-3)
+    # errors (-1.1 %, +0.5 %) are bounded here at 2 % and 1 %.
+    from scipy.optimize import brentq
+
+    A_ref = brentq(lambda A: (2 / np.pi) * (np.arcsin(1 / A) + np.sqrt(1 - A**-2) / A) - 3 / 8, 1.0, 100.0)
+    assert det.cycle.amplitude == pytest.approx(A_ref, rel=0.02)
+    assert det.cycle.omega == pytest.approx(math.sqrt(2), rel=0.01)
     assert abs(c.amplitude - det.cycle.amplitude) / det.cycle.amplitude < 0.02
     assert abs(c.omega - det.cycle.omega) / det.cycle.omega < 0.01
 
@@ -69,12 +75,33 @@ def test_gts_starting_case_prediction_vs_simulation(gts_sym):
     sim = simulate_pid_loop(loop, t_final=100.0)
     assert sim.detection.status == "cycle"
     cmp = compare(predict_pid_loop(loop), sim)
-    # measured: HB (A, omega) = (0.14794, 2.9167), simulation (0.14305, 2.8346):
-    # errors +3.4 % in A, +2.9 % in omega.  Bounds: 5 % each; the mean is 0 by symmetry.
-    assert sim.cycle.amplitude == pytest.approx(0.14305, rel=2e-3)
-    assert sim.cycle.omega == pytest.approx(2.8346, rel=2e-3)
+    # Independent expectation: the phase crossover w* of the hand-derived G(s) (np.roots of
+    # Im G(jw) = 0) and the textbook dead-zone DF amplitude N(A*) = -1/G(jw*) (helpers in
+    # tests/test_harmonic_balance.py; w* = 2.91669 rad/s, A* = 0.147938 rad).  Tolerance 5 %:
+    # the describing-function (first-harmonic) approximation error, not a solver error.
+    # measured: simulation (A, omega) = (0.14305, 2.8346): A* is +3.4 %, w* +2.9 % high.
+    w_ref, A_ref = hand_starting_case(gts_sym, 1.0, 0.2, 0.02)
+    assert sim.cycle.omega == pytest.approx(w_ref, rel=0.05)
+    assert sim.cycle.amplitude == pytest.approx(A_ref, rel=0.05)
     assert 0 < cmp.rel_err_amplitude < 0.05 and 0 < cmp.rel_err_omega < 0.05
+    # Physical invariants of the detected orbit, computed here from the raw q(t):
+    # (i) the period is the mean spacing of the upward zero crossings of q over the
+    # detection window (linear interpolation; tolerance 1e-3 relative: the output grid
+    # of >= 20 samples/s interpolated on a 2.2 s period); (ii) the symmetric dead zone is
+    # odd, so the orbit is symmetric and q averages to 0 over whole periods (tolerance
+    # 1e-4 A: solver tolerance and the finite number of periods).
+    t, q = sim.t, sim.q
+    win = (t >= sim.cycle.t_start) & (t <= sim.cycle.t_end)
+    tw, qw = t[win], q[win]
+    i = np.nonzero((qw[:-1] < 0) & (qw[1:] >= 0))[0]
+    t_up = tw[i] - qw[i] * (tw[i + 1] - tw[i]) / (qw[i + 1] - qw[i])
+    assert len(t_up) >= 5
+    assert 2 * np.pi / np.mean(np.diff(t_up)) == pytest.approx(sim.cycle.omega, rel=1e-3)
+    assert sim.cycle.period == pytest.approx(2 * np.pi / sim.cycle.omega, rel=1e-12)
     assert abs(sim.cycle.mean) < 1e-4 * sim.cycle.amplitude
+    n = len(t_up) - 1  # whole periods between the first and last upward crossing
+    seg = (t >= t_up[0]) & (t <= t_up[-1])
+    assert n >= 4 and abs(np.trapezoid(q[seg], t[seg]) / (t_up[-1] - t_up[0])) < 1e-3 * sim.cycle.amplitude
 
 
 def test_gts_asymmetric_prediction_vs_simulation(params):
@@ -85,8 +112,15 @@ def test_gts_asymmetric_prediction_vs_simulation(params):
     cmp = compare(predict_pid_loop(loop), sim)
     pred = cmp.predicted[0]
     # measured: predicted B = -1.176e-3, simulated mean -1.140e-3 (3 %); A +5.3 %, omega +1.6 %
-    assert sim.cycle.mean == pytest.approx(-1.140e-3, rel=0.01)
+    # Physical: the weaker (k_l < k_r), wider (alpha_l > alpha_r) left flank lets q sit
+    # left of centre, so the mean is negative; the DF bias agrees within 5 % (DF error).
+    assert sim.cycle.mean < 0
     assert pred.bias == pytest.approx(sim.cycle.mean, rel=0.05)
+    # A memoryless nonlinearity has a real first-harmonic gain, so omega is still the phase
+    # crossover of the hand-derived G(s) (G does not depend on k or alpha); tolerance 3 %
+    # (DF approximation, measured 1.6 %)
+    w_ref, _ = hand_starting_case(params.replace(k_l=0.3, alpha_r=0.05, alpha_l=0.05), 1.0, 0.2, 0.02)
+    assert sim.cycle.omega == pytest.approx(w_ref, rel=0.03)
     assert abs(cmp.rel_err_amplitude) < 0.07 and abs(cmp.rel_err_omega) < 0.03
 
 

@@ -3,9 +3,13 @@
 import csv
 import math
 
+import control as ct
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
+
+from gtsctl.design import design_outer_loop
+from gtsctl.fl import fl_transform
 
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.simulate import SimulationResult, SolverOptions, settling_time, simulate
@@ -55,8 +59,31 @@ def test_summary_keys_and_paper_numbers(paper_run, params):
     assert s["t_final"] == 10.0 and len(s["final_state"]) == 4
     # linear chain with 4 poles at -3: at t = 10 s, |e| ~ e^{-30} * poly(10) ~ 1.5e-10 rad
     assert abs(s["steady_state_error"]) < 1e-8
-    assert s["settling_time"] is not None and 1.0 < s["settling_time"] < 6.0
-    assert 0.5 < s["max_abs_tau"] < 10.0
+    # Settling time: independent reference = the linear chain (28)+(29) that FL makes
+    # exact, z' = (A - b k) z + b M r from z(0) = T(x0), simulated by python-control on a
+    # 1e-4 s grid and judged here by the documented 2 % rule (scale = max |z1 - r|, first
+    # instant after which |z1 - r| stays <= 2 % of it).  Tolerance: one output sample
+    # (t_final/(points - 1) = 0.01 s).  measured: chain 3.2600 s, simulation 3.26 s.
+    x0 = np.array(paper_run.states[:, 0])
+    z0 = np.array(fl_transform(x0, params.vector()))
+    t_fine = np.linspace(0.0, 10.0, 100001)
+    z1 = ct.forced_response(design_outer_loop(-3).closed_loop(), t_fine, np.full(t_fine.size, paper_run.r),
+                            X0=z0).outputs
+    err = np.abs(z1 - paper_run.r)
+    ts_chain = t_fine[np.nonzero(err > 0.02 * err.max())[0][-1] + 1]
+    dt_out = paper_run.t[1] - paper_run.t[0]
+    assert s["settling_time"] is not None and abs(s["settling_time"] - ts_chain) <= dt_out * (1 + 1e-9)
+    # Torque: the summary's max is the max of the returned torque array (exact).  No
+    # independent number for max |tau| exists short of re-running the FL law, so none is
+    # pinned.  Physical bound at the end: the motor is at rest (|omega_m| < 1e-6), and the
+    # smooth model's motor row dx4 = (tau - b_i x4 - a_i sign x4)/B (eq. 18, E6-E8) keeps
+    # x4 = 0 (sliding) only while the two-line friction can hold it, |tau| <= a1:
+    # |tau(t_final)| <= a1 (tolerance 1e-9 relative).
+    # measured: tau(10) = -1.4999999929 N m (the FL law leans on the stiction limit),
+    # max |tau| = 1.529 N m.
+    assert s["max_abs_tau"] == float(np.max(np.abs(paper_run.tau)))
+    assert abs(paper_run.omega_m[-1]) < 1e-6 and abs(paper_run.omega_l[-1]) < 1e-6
+    assert abs(paper_run.tau[-1]) <= params.a1 * (1 + 1e-9)
     assert s["solver"]["rhs_evals"] > 0
     assert isinstance(s["mode_switches"], int)
     assert "smooth" in repr(paper_run) and "settles in" in repr(paper_run)

@@ -33,7 +33,8 @@ def nonnegative_float(text: str) -> float:
 
 EPILOG = """\
 example:
-  gtsctl limit-cycle --kp 1.0 --ki 0.2 --kd 0.02 --gap 0.05 --t-final 200 --json
+  # the issue's symmetric starting case: alpha = 0.05 rad, k = 0.3 N m/rad on both flanks
+  gtsctl limit-cycle --kp 1.0 --ki 0.2 --kd 0.02 --gap 0.05 --stiffness 0.3 --t-final 200 --json
   gtsctl limit-cycle --kp 1.0 --ki 0.2 --kd 0.02 --gap 0.05 --friction linearized --t-final 4000
 
 Amplitude and bias/mean refer to the mesh angle q = theta_m - k_g theta_l [rad].
@@ -63,6 +64,8 @@ def add_parser(sub) -> None:
                         f"{DEFAULT_V_STICK:g}); 0 = no stick phase (the solver chatters at omega_m = 0)")
     p.add_argument("--gap", type=finite_float, default=None, metavar="ALPHA",
                    help="set both half-gaps alpha_r = alpha_l = ALPHA [rad] (overrides the parameter file)")
+    p.add_argument("--stiffness", type=finite_float, default=None, metavar="K",
+                   help="set both mesh stiffnesses k_r = k_l = K > 0 [N m/rad] (overrides the parameter file)")
     p.add_argument("--ref", type=finite_float, default=1.0, help="constant load-angle reference r [rad] (default 1)")
     p.add_argument("--x0", type=float_vector(4), default=None, metavar="TL,WL,TM,WM",
                    help="initial theta_l, omega_l, theta_m, omega_m (default at rest at 0)")
@@ -87,6 +90,10 @@ def run(args: argparse.Namespace) -> int:
         if args.gap < 0:
             raise GtsctlInputError(f"--gap {args.gap!r} must be >= 0 [rad]")
         prm = prm.replace(alpha_r=args.gap, alpha_l=args.gap)
+    if args.stiffness is not None:
+        if not args.stiffness > 0:
+            raise GtsctlInputError(f"--stiffness {args.stiffness!r} must be > 0 [N m/rad]")
+        prm = prm.replace(k_r=args.stiffness, k_l=args.stiffness)
     loop = PIDLoop(prm, PIDGains(args.kp, args.ki, args.kd), friction=args.friction, r=args.ref,
                    v_stick=args.v_stick)
     prediction = predict_pid_loop(loop)
