@@ -9,6 +9,8 @@ from ..plants import DEFAULT_V_STICK
 from ._common import add_params_option, finite_float, float_vector, params_from_args, plot_file, positive_float, \
     print_json, save_figure, writable_path
 
+__all__ = ["add_parser", "run", "MAX_T_FINAL"]
+
 MAX_T_FINAL = 1e5
 """Longest --t-final [s]: the simulation keeps at least 20 samples/s of 5 states (plus t), so
 1e5 s is ~2e6 samples, ~0.1 GB of arrays; 1e9 s would be 2e10 samples (~150 GiB for t alone)."""
