@@ -25,3 +25,24 @@ def pvec():
 def rng():
     """A seeded generator: random test points are reproducible."""
     return np.random.default_rng(20261213)
+
+
+def _load_analysis(name):
+    """Import ``analysis/<name>.py`` (the studies are scripts, not part of the package)."""
+    import importlib.util
+    import sys
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "analysis" / f"{name}.py"
+    module_name = f"analysis_{name}"
+    spec = importlib.util.spec_from_file_location(module_name, path)
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules[module_name] = mod  # dataclasses in the script look their module up here
+    spec.loader.exec_module(mod)
+    return mod
+
+
+@pytest.fixture(scope="session")
+def load_analysis():
+    """Loader of an analysis script by name, e.g. ``load_analysis('reproduce_paper')``."""
+    return _load_analysis

@@ -1,10 +1,7 @@
 """Quick run of analysis/events_vs_steps.py: the table, the event switch count, the first contact."""
 
 import csv
-import importlib.util
 import math
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,20 +9,10 @@ import pytest
 from gtsctl.events import fl_controller, simulate_events
 from gtsctl.params import TABLE1
 
-SCRIPT = Path(__file__).resolve().parents[1] / "analysis" / "events_vs_steps.py"
-
-
-def _load():
-    spec = importlib.util.spec_from_file_location("events_vs_steps", SCRIPT)
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules["events_vs_steps"] = mod
-    spec.loader.exec_module(mod)
-    return mod
-
 
 @pytest.fixture(scope="module")
-def mod():
-    return _load()
+def mod(load_analysis):
+    return load_analysis("events_vs_steps")
 
 
 @pytest.fixture(scope="module")

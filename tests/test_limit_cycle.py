@@ -143,15 +143,9 @@ def test_simulation_bad_input_and_budget(gts_sym):
         simulate_pid_loop(loop, x0=[0, 0, 1, 0], t_final=100.0, max_nfev=1000)
 
 
-def test_analysis_limit_cycles_quick(tmp_path):
+def test_analysis_limit_cycles_quick(tmp_path, load_analysis):
     """analysis/limit_cycles.py in quick mode writes its table and figure (3 loops, ~4 s)."""
-    import importlib.util
-    from pathlib import Path
-
-    path = Path(__file__).resolve().parents[1] / "analysis" / "limit_cycles.py"
-    spec = importlib.util.spec_from_file_location("limit_cycles_study", path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+    mod = load_analysis("limit_cycles")
     assert mod.main(["--quick", "--out", str(tmp_path)]) == 0
     rows = list(__import__("csv").DictReader(open(tmp_path / "limit_cycles.csv")))
     assert [r["sim_status"] for r in rows] == ["cycle", "cycle", "equilibrium"]

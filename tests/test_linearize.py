@@ -8,9 +8,7 @@ Sources of the expected numbers:
   alpha_r = 0.001, alpha_l = 0.002, rho = 20, a1 = 1.5, b1 = -2.2, a2 = 0.5567, b2 = 0.1).
 """
 
-import importlib.util
 import math
-from pathlib import Path
 
 import control as ct
 import numpy as np
@@ -432,11 +430,8 @@ def test_to_dict_shapes():
 # --------------------------------------------------------------------------------------
 # analysis/gap_stiffness.py in quick mode
 # --------------------------------------------------------------------------------------
-def test_gap_stiffness_study_quick(tmp_path):
-    path = Path(__file__).resolve().parents[1] / "analysis" / "gap_stiffness.py"
-    spec = importlib.util.spec_from_file_location("gap_stiffness", path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+def test_gap_stiffness_study_quick(tmp_path, load_analysis):
+    mod = load_analysis("gap_stiffness")
     assert mod.main(["--quick", "--out", str(tmp_path)]) == 0
     assert (tmp_path / "gap_stiffness.png").stat().st_size > 0
     text = (tmp_path / "gap_stiffness.csv").read_text().splitlines()

@@ -1,16 +1,11 @@
 """Quick run of analysis/reproduce_paper.py (through ``gtsctl reproduce``) and its outputs."""
 
 import csv
-import importlib.util
 import math
-import sys
-from pathlib import Path
 
 import pytest
 
 from gtsctl.cli import main
-
-SCRIPT = Path(__file__).resolve().parents[1] / "analysis" / "reproduce_paper.py"
 
 
 @pytest.fixture(scope="module")
@@ -58,22 +53,15 @@ def test_bad_out_is_exit_2(tmp_path, capsys):
     assert "not a folder" in capsys.readouterr().err
 
 
-def test_script_has_reproduce_and_main():
-    spec = importlib.util.spec_from_file_location("rp", SCRIPT)
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules["rp"] = mod
-    spec.loader.exec_module(mod)
+def test_script_has_reproduce_and_main(load_analysis):
+    mod = load_analysis("reproduce_paper")
     assert callable(mod.reproduce) and callable(mod.main)
 
 
 # -- verdict functions: fed hand-made metrics, both outcomes (no simulation, fast) -----------
 @pytest.fixture(scope="module")
-def rp():
-    spec = importlib.util.spec_from_file_location("rp_verdicts", SCRIPT)
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules["rp_verdicts"] = mod
-    spec.loader.exec_module(mod)
-    return mod
+def rp(load_analysis):
+    return load_analysis("reproduce_paper")
 
 
 def test_verdict_no_steady_state_error(rp):
