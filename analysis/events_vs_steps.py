@@ -5,16 +5,16 @@ Run ``python analysis/events_vs_steps.py OUT_DIR [--quick]``.  Writes into OUT_D
 
 Scenario (the paper's closed loop): Table 1, x0 = [2, 0.5, 10, 1], r = 2 rad, 10 s, the FL
 law designed on the smooth model with outer-loop poles all at -3
-(:func:`gtsctl.events.fl_controller`), applied to the four-rule model hybrid4.
+(:func:`gtsctl.simulation.events.fl_controller`), applied to the four-rule model hybrid4.
 
-* ``events``: :func:`gtsctl.events.simulate_events` (guards located by root finding,
+* ``events``: :func:`gtsctl.simulation.events.simulate_events` (guards located by root finding,
   plastic impact at each gap closing; DOP853, rtol 1e-10, atol 1e-12, its defaults).
 * ``plain``: :func:`scipy.integrate.solve_ivp` RK45 (rtol 1e-8, atol 1e-10) on the
-  state-decided kernel :func:`gtsctl.dynamics.hybrid4_rhs` closed by the same controller
+  state-decided kernel :func:`gtsctl.models.dynamics.hybrid4_rhs` closed by the same controller
   callback, with ``max_step`` in :data:`MAX_STEPS_QUICK` / :data:`MAX_STEPS_FULL`.  The
   mode is decided from the state at every right-hand-side call, so the solver sees a
   switch only between its steps and there is no impact reset.  Its switch count and
-  contact instants are read from the mode code (:func:`gtsctl.dynamics.hybrid4_out`) at
+  contact instants are read from the mode code (:func:`gtsctl.models.dynamics.hybrid4_out`) at
   the solver's own accepted steps (``sol.t``), not on an output grid.
 
 Wall time is the solve only (``time.perf_counter`` around the call, one run each, on
@@ -33,9 +33,9 @@ from pathlib import Path
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from gtsctl.dynamics import MODE_CONTACT, hybrid4_out, hybrid4_rhs
+from gtsctl.models.dynamics import MODE_CONTACT, hybrid4_out, hybrid4_rhs
 from gtsctl.errors import GtsctlNumericalError
-from gtsctl.events import fl_controller, simulate_events
+from gtsctl.simulation.events import fl_controller, simulate_events
 from gtsctl.params import TABLE1
 
 __all__ = ["MAX_STEPS_QUICK", "MAX_STEPS_FULL", "X0", "R", "T_FINAL", "RunRow", "Comparison",

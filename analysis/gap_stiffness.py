@@ -41,8 +41,8 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
-from gtsctl.backlash import dead_zone, smooth_dead_zone, smooth_dead_zone_d1
-from gtsctl.linearize import linearize
+from gtsctl.models.backlash import dead_zone, smooth_dead_zone, smooth_dead_zone_d1
+from gtsctl.linearization.linearize import linearize
 from gtsctl.params import TABLE1, GearboxParams
 
 RHOS_FULL = (2.0, 20.0, 200.0, 2e3, 2e4, 2e5, 2e6)

@@ -3,9 +3,9 @@
 For each gap configuration and each (Kp, Ki) on a grid (Kd fixed), the study
 
 1. predicts the limit cycles of the mesh angle q by harmonic balance
-   (:func:`gtsctl.harmonic_balance.predict_pid_loop`, dual-input dead zone, dc balance);
+   (:func:`gtsctl.limit_cycles.harmonic_balance.predict_pid_loop`, dual-input dead zone, dc balance);
 2. simulates the loop from rest with a unit step of the reference until the orbit is
-   periodic (:func:`gtsctl.limit_cycle.simulate_pid_loop`), and measures it;
+   periodic (:func:`gtsctl.limit_cycles.detection.simulate_pid_loop`), and measures it;
 3. records both and the relative errors of the prediction (not tuned).
 
 Gap configurations: symmetric (k_r = k_l = 0.3 N m/rad, alpha_r = alpha_l = g) and
@@ -34,10 +34,10 @@ from pathlib import Path
 
 import numpy as np
 
-from gtsctl.harmonic_balance import predict_pid_loop
-from gtsctl.limit_cycle import compare, simulate_pid_loop
+from gtsctl.limit_cycles.harmonic_balance import predict_pid_loop
+from gtsctl.limit_cycles.detection import compare, simulate_pid_loop
 from gtsctl.params import TABLE1
-from gtsctl.pid_loop import PIDGains, PIDLoop
+from gtsctl.limit_cycles.pid_loop import PIDGains, PIDLoop
 
 KD = 0.02
 KP_FULL = (0.1, 0.3, 1.0, 2.0, 3.0)

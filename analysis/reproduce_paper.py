@@ -33,10 +33,10 @@ from pathlib import Path
 
 import numpy as np
 
-from gtsctl.design import design_outer_loop
-from gtsctl.fl import fl_torque, fl_transform
+from gtsctl.design.outer_loop import design_outer_loop
+from gtsctl.models.fl_law import fl_torque, fl_transform
 from gtsctl.params import TABLE1
-from gtsctl.simulate import PAPER_REFERENCE, PAPER_X0, SolverOptions, simulate
+from gtsctl.simulation.simulator import PAPER_REFERENCE, PAPER_X0, SolverOptions, simulate
 
 __all__ = ["reproduce", "Reproduction", "SCENARIOS", "verdict_no_steady_state_error",
            "verdict_oscillation_eliminated", "verdict_open_loop_fluctuates", "verdict_fastest_fewest",

@@ -16,7 +16,7 @@ import tomllib
 from pathlib import Path
 from typing import Any, Mapping, NamedTuple
 
-from .errors import GtsctlInputError
+from gtsctl.errors import GtsctlInputError
 
 __all__ = ["GearboxParams", "ParamVector", "TABLE1", "PRESETS", "load_params"]
 
@@ -24,7 +24,7 @@ __all__ = ["GearboxParams", "ParamVector", "TABLE1", "PRESETS", "load_params"]
 class ParamVector(NamedTuple):
     """The parameters as a plain tuple of floats, in :data:`FIELDS` order.
 
-    This is what the equation kernels in :mod:`gtsctl.dynamics` read: a NamedTuple
+    This is what the equation kernels in :mod:`gtsctl.models.dynamics` read: a NamedTuple
     of floats is understood both by Python and by numba (the compiled fast path).
     """
 

@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from gtsctl.backlash import (
+from gtsctl.models.backlash import (
     dead_zone,
     dead_zone_energy,
     dead_zone_slope,

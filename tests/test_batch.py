@@ -1,4 +1,4 @@
-"""Tests of gtsctl.batch: batch runs equal single runs, no per-run compile, executors, errors."""
+"""Tests of gtsctl.simulation.batch: batch runs equal single runs, no per-run compile, executors, errors."""
 
 import pickle
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
@@ -6,11 +6,11 @@ from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 import numpy as np
 import pytest
 
-from gtsctl import fastpath
-from gtsctl.batch import BatchTask, run_batch, run_chunk, sample_params
+from gtsctl.simulation import fastpath
+from gtsctl.simulation.batch import BatchTask, run_batch, run_chunk, sample_params
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
-from gtsctl.fastpath import FastClosedLoop
-from gtsctl.simulate import PAPER_X0
+from gtsctl.simulation.fastpath import FastClosedLoop
+from gtsctl.simulation.simulator import PAPER_X0
 from gtsctl.params import FIELDS, TABLE1
 
 pytest.importorskip("numba")

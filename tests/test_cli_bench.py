@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from gtsctl import bench as bench_mod
+from gtsctl.simulation import bench as bench_mod
 from gtsctl.cli import main
 
 pytest.importorskip("numba")
@@ -77,7 +77,7 @@ def test_bench_help_has_example(capsys):
 
 def test_bench_without_numba_exits_2_with_the_install_command(capsys, monkeypatch):
     # A missing optional extra is not numerical trouble: one line, exit 2, the pip command.
-    monkeypatch.setattr("gtsctl.fastpath.numba_available", lambda: False)
+    monkeypatch.setattr("gtsctl.simulation.fastpath.numba_available", lambda: False)
     assert main(["bench", "--json"]) == 2
     err = capsys.readouterr().err
     assert "needs numba" in err and "gtsctl[fast]" in err and err.count("\n") == 1

@@ -1,4 +1,4 @@
-"""Tests of gtsctl.closed_loop: the blocks, the wiring, and the linear-chain identity.
+"""Tests of gtsctl.systems.closed_loop: the blocks, the wiring, and the linear-chain identity.
 
 The identity that cannot be fudged (issue 3, point 4): on the smooth plant, with the FL
 law designed on the same parameters, the closed-loop load angle equals the response of
@@ -14,7 +14,7 @@ import control as ct
 import numpy as np
 import pytest
 
-from gtsctl.closed_loop import (
+from gtsctl.systems.closed_loop import (
     CLOSED_LOOP_OUTPUTS,
     OPEN_LOOP_OUTPUTS,
     build_closed_loop,
@@ -22,10 +22,10 @@ from gtsctl.closed_loop import (
     outer_loop,
     reference_block,
 )
-from gtsctl.design import design_outer_loop
+from gtsctl.design.outer_loop import design_outer_loop
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
-from gtsctl.fl import FL_OK, FL_SATURATED, fl_torque, fl_transform
-from gtsctl.plants import smooth_plant
+from gtsctl.models.fl_law import FL_OK, FL_SATURATED, fl_torque, fl_transform
+from gtsctl.systems.plants import smooth_plant
 
 PAPER_X0 = np.array([2.0, 0.5, 10.0, 1.0])
 TIGHT = {"rtol": 1e-10, "atol": 1e-12}

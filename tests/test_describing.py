@@ -6,12 +6,12 @@ import control as ct
 import numpy as np
 import pytest
 
-from gtsctl.backlash import dead_zone
-from gtsctl.describing import (AsymmetricDeadZoneDF, CoulombFrictionDF, DeadZoneDF, FrictionBacklashDF,
+from gtsctl.models.backlash import dead_zone
+from gtsctl.limit_cycles.describing import (AsymmetricDeadZoneDF, CoulombFrictionDF, DeadZoneDF, FrictionBacklashDF,
                                StribeckFrictionDF, TwoLineFrictionDF, numeric_describing_function,
                                ramp_dual_input)
 from gtsctl.errors import GtsctlInputError
-from gtsctl.friction import stribeck_curve, two_line_friction
+from gtsctl.models.friction import stribeck_curve, two_line_friction
 
 # Tolerances: the midpoint rule with 20000 points has O(h^2) error at the kinks of a
 # dead zone / relay (measured <= 1e-9 relative here); python-control's rectangle rule

@@ -1,4 +1,4 @@
-"""Tests of gtsctl.design: outer-loop gains k, M for the Brunovsky chain (eqs. 28-31).
+"""Tests of gtsctl.design.outer_loop: outer-loop gains k, M for the Brunovsky chain (eqs. 28-31).
 
 Expected gains are hand-expanded characteristic polynomials prod(s - p_i); for the
 companion matrix A - b k of the chain, det(sI - A + b k) = s^4 + k4 s^3 + k3 s^2 + k2 s + k1
@@ -15,7 +15,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from gtsctl.design import (CHECK_TOL, PAPER_POLES, chain_matrices, charpoly_residual, design_outer_loop,
+from gtsctl.design.outer_loop import (CHECK_TOL, PAPER_POLES, chain_matrices, charpoly_residual, design_outer_loop,
                            format_charpoly, normalize_poles)
 from gtsctl.errors import GtsctlInputError
 

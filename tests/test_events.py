@@ -1,8 +1,8 @@
-"""Tests of gtsctl.events: event-driven simulation of the hybrid/discontinuous models.
+"""Tests of gtsctl.simulation.events: event-driven simulation of the hybrid/discontinuous models.
 
 Expected numbers come from closed forms derived in the comments (free flight, constant
 acceleration, exponential approach to omega_m = 0, momentum balance at impact), from the
-state-decided kernels of gtsctl.dynamics (for the mode-explicit ones), or from the same
+state-decided kernels of gtsctl.models.dynamics (for the mode-explicit ones), or from the same
 simulation on another output grid / at much tighter tolerance (convergence checks).
 """
 
@@ -11,10 +11,10 @@ import math
 import numpy as np
 import pytest
 
-from gtsctl import dynamics as dyn
+from gtsctl.models import dynamics as dyn
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
-from gtsctl.events import EventSimResult, fl_controller, simulate_events
-from gtsctl.fl import fl_torque, fl_transform
+from gtsctl.simulation.events import EventSimResult, fl_controller, simulate_events
+from gtsctl.models.fl_law import fl_torque, fl_transform
 from gtsctl.params import TABLE1
 
 PAPER_X0 = [2.0, 0.5, 10.0, 1.0]  # Section 5 of the paper
@@ -276,7 +276,7 @@ def test_closed_loop_event_times_converge(paper_controller):
 
 
 def test_fl_controller_is_the_paper_law(pvec):
-    # eq. 29 with eq. 31's k = [81, 108, 54, 12], M = 81, through gtsctl.fl (tolerance 1e-12)
+    # eq. 29 with eq. 31's k = [81, 108, 54, 12], M = 81, through gtsctl.models.fl_law (tolerance 1e-12)
     ctrl = fl_controller(TABLE1, poles=-3.0, r=2.0)
     assert ctrl.k == (81.0, 108.0, 54.0, 12.0) and ctrl.M == 81.0
     x = [2.0, 0.5, 10.0, 1.0]
@@ -350,7 +350,7 @@ def test_removable_jump_criterion(pvec):
     # designed with a1 10 % off leaves a jump 2 (0.1 a1) / B = 10 rad/s^2, far above
     # JUMP_RTOL (|a+| + |a-| + 100) ~ 1e-7: not removable (tolerances: rounding, 1e-12
     # relative; 1e-6 for the off case, whose excess subtracts the ~1e-7 threshold).
-    from gtsctl.events import _FrozenPlant
+    from gtsctl.simulation.events import _FrozenPlant
 
     x = np.array([2.0, 0.0, 2.0 * TABLE1.k_g, 0.0])
     closed = _FrozenPlant("smooth", TABLE1, dyn.FRICTION_TWO_LINE, fl_controller(r=2.0), "stick")

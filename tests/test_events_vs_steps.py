@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from gtsctl.events import fl_controller, simulate_events
+from gtsctl.simulation.events import fl_controller, simulate_events
 from gtsctl.params import TABLE1
 
 

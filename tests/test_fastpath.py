@@ -1,4 +1,4 @@
-"""Tests of gtsctl.fastpath: agreement with python-control, the closed form, the kernels, errors."""
+"""Tests of gtsctl.simulation.fastpath: agreement with python-control, the closed form, the kernels, errors."""
 
 import math
 import sys
@@ -8,12 +8,14 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from gtsctl import backlash, fastpath
+from gtsctl.models import backlash
+
+from gtsctl.simulation import fastpath
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
-from gtsctl.fastpath import FastClosedLoop, LoopConfig
-from gtsctl.simulate import PAPER_REFERENCE as PAPER_R
-from gtsctl.simulate import PAPER_X0
-from gtsctl.fl import fl_transform
+from gtsctl.simulation.fastpath import FastClosedLoop, LoopConfig
+from gtsctl.simulation.simulator import PAPER_REFERENCE as PAPER_R
+from gtsctl.simulation.simulator import PAPER_X0
+from gtsctl.models.fl_law import fl_transform
 from gtsctl.params import TABLE1
 
 T_PAPER = np.linspace(0.0, 10.0, 1001)
@@ -76,11 +78,11 @@ def test_smooth_loop_matches_linear_closed_form(kernels):
 
 
 def test_agrees_with_hand_written_reference(kernels):
-    """The compiled shared kernels vs the equations typed out by hand in gtsctl.bench.
+    """The compiled shared kernels vs the equations typed out by hand in gtsctl.simulation.bench.
 
     Same integrator loop, so the trajectories differ only by rounding: 1e-11 rad.
     """
-    from gtsctl.bench import reference_kernels
+    from gtsctl.simulation.bench import reference_kernels
 
     ref = reference_kernels()
     loop = FastClosedLoop()
@@ -117,9 +119,9 @@ def test_compiled_rhs_equals_python_kernels(kernels, rng, plant, friction, param
 
 def test_call_graph_covers_the_kernels():
     graph = {f"{f.__module__}.{f.__name__}" for f in fastpath._call_graph([fastpath.closed_loop_rhs])}
-    for name in ["gtsctl.dynamics.smooth_rhs", "gtsctl.dynamics.hybrid4_rhs", "gtsctl.dynamics.physical_rhs",
-                 "gtsctl.fl.fl_torque", "gtsctl.fl.smooth_fl_terms", "gtsctl.backlash.smooth_dead_zone",
-                 "gtsctl.backlash.softplus", "gtsctl.friction.stribeck_friction", "gtsctl.friction.two_line_friction"]:
+    for name in ["gtsctl.models.dynamics.smooth_rhs", "gtsctl.models.dynamics.hybrid4_rhs", "gtsctl.models.dynamics.physical_rhs",
+                 "gtsctl.models.fl_law.fl_torque", "gtsctl.models.fl_law.smooth_fl_terms", "gtsctl.models.backlash.smooth_dead_zone",
+                 "gtsctl.models.backlash.softplus", "gtsctl.models.friction.stribeck_friction", "gtsctl.models.friction.two_line_friction"]:
         assert name in graph
 
 
@@ -305,7 +307,7 @@ def test_design_mismatch_is_the_python_control_one(kernels):
 def test_fresh_process_uses_the_disk_cache(tmp_path):
     """Cold start compiles (cache misses); a second fresh process compiles nothing."""
     pytest.importorskip("numba")
-    from gtsctl.bench import measure_startup
+    from gtsctl.simulation.bench import measure_startup
 
     out = measure_startup(str(tmp_path))
     assert out["cold"]["cache_misses"] > 0

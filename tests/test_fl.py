@@ -1,6 +1,6 @@
-"""Tests of gtsctl.fl: the hand-derived FL law of the smooth model (eqs. 19-27 corrected).
+"""Tests of gtsctl.models.fl_law: the hand-derived FL law of the smooth model (eqs. 19-27 corrected).
 
-The independent reference is the model itself: ``gtsctl.dynamics.smooth_rhs``.  Along the
+The independent reference is the model itself: ``gtsctl.models.dynamics.smooth_rhs``.  Along the
 flow of x' = smooth_rhs(x, tau) with tau from :func:`fl_torque`, the 4th time derivative of
 theta_l must equal v (that is what "feedback-linearizing" means, eq. 28).  We compute it by
 nested 4th-order central differences of smooth_rhs along its own vector field, in extended
@@ -15,9 +15,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from gtsctl.backlash import smooth_dead_zone_d1, smooth_dead_zone_d2
-from gtsctl.dynamics import smooth_rhs
-from gtsctl.fl import FL_OK, FL_SATURATED, FL_SINGULAR, fl_alpha_beta, fl_torque, fl_transform, smooth_fl_terms
+from gtsctl.models.backlash import smooth_dead_zone_d1, smooth_dead_zone_d2
+from gtsctl.models.dynamics import smooth_rhs
+from gtsctl.models.fl_law import FL_OK, FL_SATURATED, FL_SINGULAR, fl_alpha_beta, fl_torque, fl_transform, smooth_fl_terms
 from gtsctl.params import TABLE1
 
 LD = np.longdouble
@@ -96,7 +96,7 @@ def test_torque_enters_only_the_fourth_derivative(pvec):
     t0, _ = fl_torque(x, 0.0, pvec, math.inf)
     t1, _ = fl_torque(x, 1.0, pvec, math.inf)
     assert 1.0 / (t1 - t0) == pytest.approx(terms[5], rel=1e-12)
-    # closed form of the decoupling term: k_g Ts'(q) / (J_l B) (hand derivation in gtsctl.fl)
+    # closed form of the decoupling term: k_g Ts'(q) / (J_l B) (hand derivation in gtsctl.models.fl_law)
     q = x[2] - pvec.k_g * x[0]
     Ts1 = smooth_dead_zone_d1(q, pvec.k_r, pvec.k_l, pvec.alpha_r, pvec.alpha_l, pvec.rho)
     assert terms[5] == pytest.approx(pvec.k_g * Ts1 / (pvec.J_l * (pvec.J_m + pvec.J_l / pvec.k_g**2)), rel=1e-15)
@@ -237,7 +237,7 @@ def test_torque_never_non_finite(x, v, log_rho, tau_max):
 def test_zero_decoupling_with_zero_numerator_is_singular(params):
     # rho = 1e12 inside the gap: Ts' underflows to 0 exactly, so Lg Lf^3 h = 0; with the state at
     # rest and v = Lf^4 h the numerator is 0 too.  0/0 is not a torque: FL_SINGULAR, NaN.
-    from gtsctl.fl import FL_SINGULAR, fl_torque, smooth_fl_terms
+    from gtsctl.models.fl_law import FL_SINGULAR, fl_torque, smooth_fl_terms
 
     p = params.replace(rho=1e12).vector()
     x = (0.0, 0.0, 0.0, 0.0)

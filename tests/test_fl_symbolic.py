@@ -1,8 +1,8 @@
-"""Tests of gtsctl.fl_symbolic: the generic symbolic FL builder and the smooth GTS model.
+"""Tests of gtsctl.design.fl_symbolic: the generic symbolic FL builder and the smooth GTS model.
 
 Two independent derivations of the FL law must agree: sympy's (from f, g, h typed in
-gtsctl.fl_symbolic) and the hand-derived closed form of gtsctl.fl.  The symbolic model
-itself is checked against gtsctl.dynamics.smooth_rhs (the source of truth for the
+gtsctl.design.fl_symbolic) and the hand-derived closed form of gtsctl.models.fl_law.  The symbolic model
+itself is checked against gtsctl.models.dynamics.smooth_rhs (the source of truth for the
 equations), so both derivations are of the same model.
 """
 
@@ -14,12 +14,12 @@ import pytest
 
 sp = pytest.importorskip("sympy")
 
-from gtsctl.backlash import (logistic, smooth_dead_zone, smooth_dead_zone_d1, smooth_dead_zone_d2,  # noqa: E402
+from gtsctl.models.backlash import (logistic, smooth_dead_zone, smooth_dead_zone_d1, smooth_dead_zone_d2,  # noqa: E402
                              softplus)
-from gtsctl.dynamics import smooth_rhs  # noqa: E402
+from gtsctl.models.dynamics import smooth_rhs  # noqa: E402
 from gtsctl.errors import GtsctlInputError  # noqa: E402
-from gtsctl.fl import fl_alpha_beta, fl_torque, smooth_fl_terms  # noqa: E402
-from gtsctl.fl_symbolic import (MissingDependencyError, _sympy, build_fl, smooth_functions,  # noqa: E402
+from gtsctl.models.fl_law import fl_alpha_beta, fl_torque, smooth_fl_terms  # noqa: E402
+from gtsctl.design.fl_symbolic import (MissingDependencyError, _sympy, build_fl, smooth_functions,  # noqa: E402
                                 smooth_model_symbolic)
 from gtsctl.params import TABLE1  # noqa: E402
 
@@ -79,7 +79,7 @@ def test_ts_is_eq12():
 
 @pytest.mark.parametrize("branch", [1, 2])
 def test_symbolic_model_is_smooth_rhs(models, branch, rng):
-    """f + g tau lambdified == gtsctl.dynamics.smooth_rhs at random states (rounding only)."""
+    """f + g tau lambdified == gtsctl.models.dynamics.smooth_rhs at random states (rounding only)."""
     m, _, _ = models[branch]
     field = sp.lambdify([m.states, m.params, sp.Symbol("tau")],
                         [fi + gi * sp.Symbol("tau") for fi, gi in zip(m.f, m.g)],
@@ -112,7 +112,7 @@ def test_relative_degree_four_no_internal_dynamics(models, branch):
 
 
 def _term_scales(x, p):
-    """Sum of |terms| of z3, z4, Lf^4 h (hand formulas of gtsctl.fl's docstring).
+    """Sum of |terms| of z3, z4, Lf^4 h (hand formulas of gtsctl.models.fl_law's docstring).
 
     The sums cancel at some states (|Lf^4 h| << its terms), where a relative error of the
     result is meaningless; 1e-10 of the term scale is the honest relative measure.

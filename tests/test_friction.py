@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from gtsctl.errors import GtsctlInputError
-from gtsctl.friction import (
+from gtsctl.models.friction import (
     PAPER_TWO_LINE,
     stribeck_curve,
     stribeck_curve_d1,

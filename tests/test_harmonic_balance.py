@@ -7,10 +7,10 @@ import control as ct
 import numpy as np
 import pytest
 
-from gtsctl.describing import DeadZoneDF, FrictionBacklashDF
+from gtsctl.limit_cycles.describing import DeadZoneDF, FrictionBacklashDF
 from gtsctl.errors import GtsctlInputError
-from gtsctl.harmonic_balance import harmonic_balance, predict_pid_loop
-from gtsctl.pid_loop import PIDGains, PIDLoop
+from gtsctl.limit_cycles.harmonic_balance import harmonic_balance, predict_pid_loop
+from gtsctl.limit_cycles.pid_loop import PIDGains, PIDLoop
 
 
 def test_textbook_saturation_cycle():

@@ -14,9 +14,9 @@ import control as ct
 import numpy as np
 import pytest
 
-from gtsctl import dynamics as dyn
+from gtsctl.models import dynamics as dyn
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
-from gtsctl.linearize import (
+from gtsctl.linearization.linearize import (
     LIN_OUTPUTS,
     analytic_jacobian,
     gap_motor_trim,
@@ -26,9 +26,9 @@ from gtsctl.linearize import (
     smooth_ts_zero,
     tau_to_theta_l,
 )
-from gtsctl.operating_points import Trim, find_equilibrium, find_trim
+from gtsctl.linearization.operating_points import Trim, find_equilibrium, find_trim
 from gtsctl.params import TABLE1
-from gtsctl.plants import make_plant
+from gtsctl.systems.plants import make_plant
 
 P = TABLE1
 JR = P.J_m + P.J_l / P.k_g**2  # 0.03 kg m^2 (E4)
@@ -135,7 +135,7 @@ def test_hybrid4_and_smooth_and_stribeck_trim_torques():
     # smooth, x4' = (tau - a2 - b2 w_m)/B = 0: tau = 0.6567; load: k_g Ts(q) = c_l w_l -> Ts(q) = 0.0048 N m.
     sm = find_trim("smooth", omega_m=1.0)
     assert sm.tau == pytest.approx(0.6567, abs=1e-10)
-    from gtsctl.backlash import smooth_dead_zone
+    from gtsctl.models.backlash import smooth_dead_zone
     assert smooth_dead_zone(sm.q, P.k_r, P.k_l, P.alpha_r, P.alpha_l, P.rho) == pytest.approx(0.0048, abs=1e-10)
     # physical + Stribeck (eq. 3, E1): tau = F_c + (F_s - F_c) e^{-1/v_s} + F_v + c_l/k_g^2 (hand, math.exp).
     st = find_trim("physical", omega_m=1.0, friction="stribeck")
@@ -385,7 +385,7 @@ def test_gap_motor_trim_holds_the_motor_speed():
         assert abs(xdot[3]) < 1e-9  # motor steady (kernel value; tau from the affine solve)
         if kind == "smooth":
             # No real gap: Ts(q_mid) != 0 pulls the load, w_l' = k_g Ts(q_mid)/J_l (eq. 14, E7).
-            from gtsctl.backlash import smooth_dead_zone
+            from gtsctl.models.backlash import smooth_dead_zone
             ts = smooth_dead_zone(x[2], P.k_r, P.k_l, P.alpha_r, P.alpha_l, P.rho)
             assert xdot[1] == pytest.approx(P.k_g * ts / P.J_l, rel=1e-12) and ts != 0.0
         else:

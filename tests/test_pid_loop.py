@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from gtsctl.errors import GtsctlInputError
-from gtsctl.friction import two_line_friction
-from gtsctl.pid_loop import PIDGains, PIDLoop, linear_part, pid_torque, two_line_stick_friction
+from gtsctl.models.friction import two_line_friction
+from gtsctl.limit_cycles.pid_loop import PIDGains, PIDLoop, linear_part, pid_torque, two_line_stick_friction
 
 
 def hand_G(p, g):

@@ -4,10 +4,10 @@ import control as ct
 import numpy as np
 import pytest
 
-from gtsctl import dynamics as dyn
-from gtsctl.backlash import dead_zone, dead_zone_energy, smooth_dead_zone
+from gtsctl.models import dynamics as dyn
+from gtsctl.models.backlash import dead_zone, dead_zone_energy, smooth_dead_zone
 from gtsctl.errors import GtsctlInputError
-from gtsctl.plants import OUTPUTS, STATES, hybrid4_plant, make_plant, physical_plant, smooth_plant
+from gtsctl.systems.plants import OUTPUTS, STATES, hybrid4_plant, make_plant, physical_plant, smooth_plant
 
 PAPER_X0 = [2.0, 0.5, 10.0, 1.0]
 

@@ -1,4 +1,4 @@
-"""Tests of gtsctl.simulate: metrics, export, plotting, the budget guard and sliding."""
+"""Tests of gtsctl.simulation.simulator: metrics, export, plotting, the budget guard and sliding."""
 
 import csv
 import math
@@ -8,11 +8,11 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
-from gtsctl.design import design_outer_loop
-from gtsctl.fl import fl_transform
+from gtsctl.design.outer_loop import design_outer_loop
+from gtsctl.models.fl_law import fl_transform
 
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
-from gtsctl.simulate import SimulationResult, SolverOptions, settling_time, simulate
+from gtsctl.simulation.simulator import SimulationResult, SolverOptions, settling_time, simulate
 
 
 @pytest.fixture(scope="module")

@@ -17,7 +17,7 @@ import re
 import sys
 import warnings
 
-from ..errors import GtsctlInputError, GtsctlNumericalError
+from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 
 __all__ = ["main", "build_parser", "join_negative_values", "SUBCOMMANDS"]
 
@@ -35,7 +35,7 @@ class _Parser(argparse.ArgumentParser):
 def build_parser() -> argparse.ArgumentParser:
     """The full parser with every available subcommand."""
     parser = _Parser(prog="gtsctl", description="Geared transmission system toolkit (backlash and friction).")
-    from .. import __version__
+    from gtsctl import __version__
 
     parser.add_argument("--version", action="version", version=f"gtsctl {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)

@@ -10,8 +10,8 @@ import sys
 
 from pathlib import Path
 
-from ..errors import GtsctlInputError, GtsctlNumericalError
-from ..params import GearboxParams, load_params
+from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
+from gtsctl.params import GearboxParams, load_params
 
 __all__ = ["finite_float", "positive_float", "positive_int", "points_int", "MAX_POINTS", "float_vector",
            "add_params_option", "params_from_args", "print_json", "plot_file", "save_figure",

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from ..bench import BENCH_ATOL, BENCH_BATCH, BENCH_POINTS, BENCH_RTOL, MIN_REPEAT, compare_candidates, run_bench
+from gtsctl.simulation.bench import BENCH_ATOL, BENCH_BATCH, BENCH_POINTS, BENCH_RTOL, MIN_REPEAT, compare_candidates, run_bench
 from ._common import MAX_POINTS, finite_float, points_int, positive_int, print_json
 
 __all__ = ["add_parser", "run"]

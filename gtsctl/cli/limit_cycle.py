@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from ..errors import GtsctlInputError
-from ..plants import DEFAULT_V_STICK
+from gtsctl.errors import GtsctlInputError
+from gtsctl.systems.plants import DEFAULT_V_STICK
 from ._common import add_params_option, finite_float, float_vector, params_from_args, plot_file, positive_float, \
     print_json, save_figure, writable_path
 
@@ -81,9 +81,9 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..harmonic_balance import predict_pid_loop
-    from ..limit_cycle import compare, simulate_pid_loop
-    from ..pid_loop import PIDGains, PIDLoop
+    from gtsctl.limit_cycles.harmonic_balance import predict_pid_loop
+    from gtsctl.limit_cycles.detection import compare, simulate_pid_loop
+    from gtsctl.limit_cycles.pid_loop import PIDGains, PIDLoop
 
     if args.plot:
         writable_path(args.plot, "--plot")

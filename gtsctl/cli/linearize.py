@@ -6,9 +6,9 @@ import argparse
 
 import numpy as np
 
-from ..linearize import LIN_OUTPUTS, METHODS, LinearModel, linearize, linearize_trim
-from ..operating_points import find_trim
-from ..plants import FRICTION_MODELS, PLANT_KINDS, STATES
+from gtsctl.linearization.linearize import LIN_OUTPUTS, METHODS, LinearModel, linearize, linearize_trim
+from gtsctl.linearization.operating_points import find_trim
+from gtsctl.systems.plants import FRICTION_MODELS, PLANT_KINDS, STATES
 from ._common import add_params_option, finite_float, float_vector, params_from_args, print_json
 
 __all__ = ["add_parser", "run"]

@@ -7,7 +7,7 @@ import importlib.util
 import sys
 from pathlib import Path
 
-from ..errors import GtsctlInputError
+from gtsctl.errors import GtsctlInputError
 
 __all__ = ["add_parser", "run"]
 

@@ -6,8 +6,8 @@ Block diagram (every arrow is a named signal; ``control.interconnect`` wires the
                                     ^             |                          |
                                     +---z1..z4----+<-------------------------+
 
-* ``plant``: any of the three models of :mod:`gtsctl.plants` (input ``tau``).
-* ``fl``: the static feedback-linearizing law of :mod:`gtsctl.fl` (eqs. 19-27 as corrected,
+* ``plant``: any of the three models of :mod:`gtsctl.systems.plants` (input ``tau``).
+* ``fl``: the static feedback-linearizing law of :mod:`gtsctl.models.fl_law` (eqs. 19-27 as corrected,
   errata E11-E13), ``tau = (v - Lf^4 h) / (Lg Lf^3 h)`` and ``z = T(x)`` (eq. 21).
   It is always designed on the *smooth* model (``design_params``), so the same law can
   close each plant: on the smooth plant with ``design_params == params`` it is exact,
@@ -34,12 +34,12 @@ from typing import Sequence
 import control as ct
 import numpy as np
 
-from .design import PAPER_POLES, OuterLoopDesign, design_outer_loop
-from .errors import GtsctlInputError, GtsctlNumericalError
-from .fl import FL_SINGULAR, fl_torque, fl_transform
-from .params import TABLE1, GearboxParams
-from .plants import OUTPUTS as PLANT_OUTPUTS
-from .plants import PLANT_KINDS, STATES, make_plant
+from gtsctl.design.outer_loop import PAPER_POLES, OuterLoopDesign, design_outer_loop
+from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
+from gtsctl.models.fl_law import FL_SINGULAR, fl_torque, fl_transform
+from gtsctl.params import TABLE1, GearboxParams
+from gtsctl.systems.plants import OUTPUTS as PLANT_OUTPUTS
+from gtsctl.systems.plants import PLANT_KINDS, STATES, make_plant
 
 __all__ = [
     "CONTROLLERS",
@@ -124,7 +124,7 @@ def outer_loop(design: OuterLoopDesign, name: str = "outer") -> ct.StateSpace:
     """The outer loop of eq. 29 as a static ``control.ss``: v = -k z + M r.
 
     Inputs ``z1..z4, r``; output ``v``.  ``design`` comes from
-    :func:`gtsctl.design.design_outer_loop`.
+    :func:`gtsctl.design.outer_loop.design_outer_loop`.
     """
     if not isinstance(design, OuterLoopDesign):
         raise GtsctlInputError(f"design = {design!r} must be an OuterLoopDesign")
@@ -166,7 +166,7 @@ def build_closed_loop(
     Parameters
     ----------
     plant : {'smooth', 'hybrid4', 'physical'}
-        The plant model (see :mod:`gtsctl.plants`).
+        The plant model (see :mod:`gtsctl.systems.plants`).
     params : GearboxParams
         The plant's parameters (default Table 1).
     poles : complex or sequence of 4 complex

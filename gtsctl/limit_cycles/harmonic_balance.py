@@ -27,7 +27,7 @@ so the cycle is stable iff
 evaluated along the dc balance ``B = B(A)`` (the slow dynamics of the bias are not
 examined).
 
-:func:`predict_pid_loop` applies this to :class:`gtsctl.pid_loop.PIDLoop`.  With a
+:func:`predict_pid_loop` applies this to :class:`gtsctl.limit_cycles.pid_loop.PIDLoop`.  With a
 nonlinear motor friction (Stribeck, two-line) the loop has a second nonlinearity,
 on the motor speed; its (real) describing function ``N_f(A_w)`` acts as an equivalent
 viscous damping ``c_eq``, and the unknowns become ``(A, omega, c_eq)`` with the third
@@ -51,7 +51,7 @@ from typing import Callable, Sequence
 import numpy as np
 import scipy.optimize
 
-from .errors import GtsctlInputError, GtsctlNumericalError
+from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 
 __all__ = [
     "PredictedCycle",
@@ -270,7 +270,7 @@ def harmonic_balance(
         Linear part; called as ``G(s)`` for complex ``s``.
     F : DescribingFunctionNonlinearity
         The nonlinearity.  If it has ``dual_input(A, B) -> (N_A, M_0)`` and
-        ``bias_for_mean(A, target)`` (e.g. :class:`gtsctl.describing.AsymmetricDeadZoneDF`)
+        ``bias_for_mean(A, target)`` (e.g. :class:`gtsctl.limit_cycles.describing.AsymmetricDeadZoneDF`)
         the bias is solved from the dc balance; otherwise ``B = 0`` and
         ``F.describing_function(A)`` is used (a centred, odd nonlinearity).
     amplitudes : sequence of float
@@ -375,9 +375,9 @@ def default_amplitudes(loop) -> np.ndarray:
 
 
 def predict_pid_loop(loop, amplitudes=None, omegas=None, tol: float = 1e-8) -> HarmonicBalanceResult:
-    """Predicted limit cycles of the mesh angle ``q`` of a :class:`~gtsctl.pid_loop.PIDLoop`.
+    """Predicted limit cycles of the mesh angle ``q`` of a :class:`~gtsctl.limit_cycles.pid_loop.PIDLoop`.
 
-    Viscous motor friction: plain harmonic balance of ``G`` (:func:`gtsctl.pid_loop.linear_part`)
+    Viscous motor friction: plain harmonic balance of ``G`` (:func:`gtsctl.limit_cycles.pid_loop.linear_part`)
     with the dead zone (dual input, dc balance ``M_0 = 0``: no steady load).
     Nonlinear friction: each viscous cycle is continued to the friction model by
     solving ``(A, omega, c_eq)`` together (see module notes); ``extra`` holds ``c_eq``

@@ -7,9 +7,9 @@ the peak-to-peak of ``s`` over each period and the mean as the time average over
 whole periods.  A cycle is accepted only if the last ``n_periods`` periods and
 amplitudes agree to ``rel_tol``.
 
-:func:`simulate_pid_loop` integrates a :class:`~gtsctl.pid_loop.PIDLoop` with
-``scipy.integrate.solve_ivp`` on :meth:`~gtsctl.pid_loop.PIDLoop.rhs` (the
-:mod:`gtsctl.dynamics` kernels plus the PID state), which is much faster than
+:func:`simulate_pid_loop` integrates a :class:`~gtsctl.limit_cycles.pid_loop.PIDLoop` with
+``scipy.integrate.solve_ivp`` on :meth:`~gtsctl.limit_cycles.pid_loop.PIDLoop.rhs` (the
+:mod:`gtsctl.models.dynamics` kernels plus the PID state), which is much faster than
 ``control.input_output_response`` on the interconnect and uses the same equations.
 A run that stops advancing (e.g. ``sign(omega_m)`` chattering of a friction without a
 stick phase, ``v_stick = 0``) is stopped after a few windows of :data:`CHATTER_WINDOW`
@@ -26,7 +26,7 @@ import math
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from .errors import GtsctlInputError, GtsctlNumericalError
+from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 
 __all__ = [
     "SimulatedCycle",
@@ -199,7 +199,7 @@ class _Budget(Exception):
 
 @dataclasses.dataclass
 class LoopSimulation:
-    """A simulation of a :class:`~gtsctl.pid_loop.PIDLoop` and the cycle detected in ``q``.
+    """A simulation of a :class:`~gtsctl.limit_cycles.pid_loop.PIDLoop` and the cycle detected in ``q``.
 
     Attributes
     ----------
@@ -377,7 +377,7 @@ class Comparison:
 
 
 def compare(prediction, simulation: LoopSimulation) -> Comparison:
-    """Pair the predicted cycles (a :class:`~gtsctl.harmonic_balance.HarmonicBalanceResult`) with a simulation."""
+    """Pair the predicted cycles (a :class:`~gtsctl.limit_cycles.harmonic_balance.HarmonicBalanceResult`) with a simulation."""
     pred = list(prediction.cycles)
     sim = simulation.cycle
     eo = ea = em = None

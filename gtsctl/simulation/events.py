@@ -4,7 +4,7 @@
 mode is a discrete state, frozen between events: each segment integrates that mode's
 smooth field with :func:`scipy.integrate.solve_ivp`, the guards are terminal events
 (root finding on the dense output), and at each event the simulation restarts in the
-new mode, after any reset.  The equations come from :mod:`gtsctl.dynamics` (its
+new mode, after any reset.  The equations come from :mod:`gtsctl.models.dynamics` (its
 mode-explicit kernels ``*_given``, ``*_branch``, ``hybrid4_impact``).
 
 Guards (``docs/events.md`` has the full table):
@@ -45,11 +45,11 @@ from typing import Callable, NamedTuple, Sequence
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from . import dynamics as dyn
-from .design import PAPER_POLES, design_outer_loop
-from .errors import GtsctlInputError, GtsctlNumericalError
-from .fl import FL_SINGULAR, fl_torque, fl_transform
-from .params import TABLE1, GearboxParams
+from gtsctl.models import dynamics as dyn
+from gtsctl.design.outer_loop import PAPER_POLES, design_outer_loop
+from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
+from gtsctl.models.fl_law import FL_SINGULAR, fl_torque, fl_transform
+from gtsctl.params import TABLE1, GearboxParams
 
 __all__ = [
     "EVENT_PLANTS",
@@ -141,7 +141,7 @@ class EventSimResult:
     tau : ndarray, shape (N,)
         Motor torque [N m] on the grid.
     mode : ndarray of int, shape (N,)
-        Mode code (bit flags of :mod:`gtsctl.dynamics`) on the grid.
+        Mode code (bit flags of :mod:`gtsctl.models.dynamics`) on the grid.
     events : list of Event
         Timeline of every discrete-state change (t, old code, new code, guard).  A sign
         flip of omega_m changes the friction branch but not the code (old == new).
@@ -231,7 +231,7 @@ class EventSimResult:
 class FLController:
     """Static state feedback tau = FL(x, v), v = -k . z + M r, z = T(x) (eqs. 21, 23, 29).
 
-    The law is the hand-derived one of :mod:`gtsctl.fl` for the smooth model with
+    The law is the hand-derived one of :mod:`gtsctl.models.fl_law` for the smooth model with
     ``params`` (which may differ from the simulated plant's parameters).
     Call as ``controller(t, x) -> tau`` [N m].
 
@@ -702,7 +702,7 @@ def simulate_events(
         solver crawl; the budget turns that into an error instead of a hang.
     state_limit : float
         |state| [rad, rad/s] beyond which the run counts as diverged (default 1e8, as
-        ``gtsctl.simulate.STATE_LIMIT``); an x0 beyond it is rejected as input, a state or
+        ``gtsctl.simulation.simulator.STATE_LIMIT``); an x0 beyond it is rejected as input, a state or
         derivative that leaves it (or is not finite) during the run raises.
 
     Returns

@@ -26,7 +26,7 @@ drives the gear through the gap (hunting), and the dc balance of a cycle is that
 mean mesh torque balances the steady load (zero here: ``J_l dw_l = k_g u - c_l w_l``
 averaged over a period).
 
-The equations are not retyped: the plant is :func:`gtsctl.dynamics.physical_rhs`, the
+The equations are not retyped: the plant is :func:`gtsctl.models.dynamics.physical_rhs`, the
 law is :func:`pid_torque`, used both by the python-control controller and by the
 fast ``solve_ivp`` right-hand side :meth:`PIDLoop.rhs`.
 
@@ -36,10 +36,10 @@ term a1 sign(omega_m) flips with every solver step and a continuous solver chatt
 omega_m = 0 and |applied torque| <= F_s; friction = applied torque) holds for the
 linearized model as well, with breakaway level a1 (= F_s in Table 1: d1 touches the
 Stribeck curve at (0+, F_s)).  :func:`two_line_stick_friction` adds it with Karnopp's
-band ``|omega_m| <= v_stick``, exactly as :func:`gtsctl.friction.stribeck_friction`
+band ``|omega_m| <= v_stick``, exactly as :func:`gtsctl.models.friction.stribeck_friction`
 does for the Stribeck model, and the loop with ``friction='linearized'`` uses it in
 both views (:meth:`PIDLoop.rhs` and :meth:`PIDLoop.system`).  ``v_stick = 0`` gives
-back eq. 7 as :func:`gtsctl.dynamics.physical_rhs` has it (no stick phase).
+back eq. 7 as :func:`gtsctl.models.dynamics.physical_rhs` has it (no stick phase).
 """
 
 from __future__ import annotations
@@ -50,13 +50,13 @@ import math
 import control as ct
 import numpy as np
 
-from . import dynamics as dyn
-from .backlash import dead_zone
-from .describing import (AsymmetricDeadZoneDF, DeadZoneDF, StribeckFrictionDF, TwoLineFrictionDF)
-from .errors import GtsctlInputError, GtsctlNumericalError
-from .friction import stribeck_friction, two_line_friction
-from .params import TABLE1, GearboxParams
-from .plants import DEFAULT_V_STICK, OUTPUTS, STATES, param_vector, physical_plant
+from gtsctl.models import dynamics as dyn
+from gtsctl.models.backlash import dead_zone
+from gtsctl.limit_cycles.describing import (AsymmetricDeadZoneDF, DeadZoneDF, StribeckFrictionDF, TwoLineFrictionDF)
+from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
+from gtsctl.models.friction import stribeck_friction, two_line_friction
+from gtsctl.params import TABLE1, GearboxParams
+from gtsctl.systems.plants import DEFAULT_V_STICK, OUTPUTS, STATES, param_vector, physical_plant
 
 __all__ = [
     "PIDGains",
@@ -126,12 +126,12 @@ def two_line_stick_friction(w_m, applied, p, v_stick):
 
     While ``|w_m| <= v_stick`` (Karnopp's band; 0 means exactly w_m = 0) the friction
     holds the motor: it equals ``applied`` if ``|applied| <= a1``, else ``a1 sign(applied)``
-    (breakaway).  Outside the band it is :func:`gtsctl.friction.two_line_friction`.
+    (breakaway).  Outside the band it is :func:`gtsctl.models.friction.two_line_friction`.
 
     Composed, not retyped: the stick branch is that of
-    :func:`gtsctl.friction.stribeck_friction` evaluated at v = 0 with the breakaway
+    :func:`gtsctl.models.friction.stribeck_friction` evaluated at v = 0 with the breakaway
     level ``F_s = a1`` (its sliding-curve arguments are then unused), and the sliding
-    branch is :func:`~gtsctl.friction.two_line_friction`.
+    branch is :func:`~gtsctl.models.friction.two_line_friction`.
 
     Parameters
     ----------
@@ -158,7 +158,7 @@ def _two_line_stick_rhs(x, tau, p, v_stick):
 def _two_line_stick_plant(params: GearboxParams, v_stick: float, name: str) -> ct.NonlinearIOSystem:
     """The physical plant with two-line friction and its stick phase, as ``control.nlsys``.
 
-    Same inputs, states and outputs as :func:`gtsctl.plants.physical_plant`; the mode
+    Same inputs, states and outputs as :func:`gtsctl.systems.plants.physical_plant`; the mode
     output adds ``MODE_STUCK`` while the band holds the motor.
     """
 

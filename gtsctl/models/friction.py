@@ -12,7 +12,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .errors import GtsctlInputError
+from gtsctl.errors import GtsctlInputError
 
 __all__ = [
     "stribeck_curve",

@@ -1,7 +1,7 @@
 """Backlash nonlinearities: the exact dead zone (eq. 2) and the smooth one Ts (eq. 12).
 
 All functions are pure, vectorized over numpy arrays (scalars work too), and
-written with numpy ufuncs only, so that :mod:`gtsctl.fastpath` can compile the very
+written with numpy ufuncs only, so that :mod:`gtsctl.simulation.fastpath` can compile the very
 same code with numba.  ``q = theta_m - k_g * theta_l`` is the backlash angle [rad];
 the returned torques are in [N m] (motor side).
 """

@@ -2,16 +2,16 @@
 
 The closed loop is plant + feedback-linearizing controller + outer loop (eqs. 21-31):
 
-    z = T(x)                    (eq. 21, :func:`gtsctl.fl.fl_transform`)
-    v = -k z + M r              (eq. 29, gains from :func:`gtsctl.design.design_outer_loop`)
+    z = T(x)                    (eq. 21, :func:`gtsctl.models.fl_law.fl_transform`)
+    v = -k z + M r              (eq. 29, gains from :func:`gtsctl.design.outer_loop.design_outer_loop`)
     tau = fl_torque(x, v)       (eq. 23 corrected, with the optional limit |tau| <= tau_max)
-    x' = plant_rhs(x, tau)      (:mod:`gtsctl.dynamics`: smooth, hybrid4 or physical)
+    x' = plant_rhs(x, tau)      (:mod:`gtsctl.models.dynamics`: smooth, hybrid4 or physical)
 
 One source of truth
 -------------------
 Nothing here re-types a model equation.  :func:`compile_kernels` walks the call graph of
-the plain-Python kernels of :mod:`gtsctl.dynamics`, :mod:`gtsctl.fl`,
-:mod:`gtsctl.backlash`, :mod:`gtsctl.friction` and of the glue of this module, and
+the plain-Python kernels of :mod:`gtsctl.models.dynamics`, :mod:`gtsctl.models.fl_law`,
+:mod:`gtsctl.models.backlash`, :mod:`gtsctl.models.friction` and of the glue of this module, and
 compiles *copies of the very same function objects* with ``numba.njit``.  Numba resolves
 a called global from the function's module dictionary at compile time, so each copy is
 ``types.FunctionType(fn.__code__, g, ...)`` with its own globals ``g`` (a copy of the
@@ -50,15 +50,21 @@ from typing import Any, NamedTuple, Sequence
 
 import numpy as np
 
-from . import backlash, dynamics, fl, friction
-from .design import PAPER_POLES, design_outer_loop
-from .dynamics import FRICTION_CODES, hybrid4_out, hybrid4_rhs, physical_out, physical_rhs, smooth_out, smooth_rhs
-from .errors import GtsctlInputError, GtsctlNumericalError
-from .fl import fl_torque, fl_transform
-from .params import FIELDS, TABLE1, GearboxParams, ParamVector
-from .plants import DEFAULT_V_STICK
-from .simulate import PAPER_REFERENCE as PAPER_R  # the paper's scenario, defined once there
-from .simulate import PAPER_T_FINAL, PAPER_X0
+from gtsctl.models import backlash
+
+from gtsctl.models import dynamics
+
+from gtsctl.models import fl_law as fl
+
+from gtsctl.models import friction
+from gtsctl.design.outer_loop import PAPER_POLES, design_outer_loop
+from gtsctl.models.dynamics import FRICTION_CODES, hybrid4_out, hybrid4_rhs, physical_out, physical_rhs, smooth_out, smooth_rhs
+from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
+from gtsctl.models.fl_law import fl_torque, fl_transform
+from gtsctl.params import FIELDS, TABLE1, GearboxParams, ParamVector
+from gtsctl.systems.plants import DEFAULT_V_STICK
+from gtsctl.simulation.simulator import PAPER_REFERENCE as PAPER_R  # the paper's scenario, defined once there
+from gtsctl.simulation.simulator import PAPER_T_FINAL, PAPER_X0
 
 __all__ = [
     "PLANT_CODES",
@@ -106,7 +112,7 @@ class LoopConfig(NamedTuple):
 
     A NamedTuple of scalars, understood by both Python and numba.  ``k1..k4`` and ``M``
     are the outer-loop gains of eq. 29 (v = -k z + M r); ``plant`` is a PLANT_CODES
-    value; ``friction`` a :data:`gtsctl.dynamics.FRICTION_CODES` value (physical plant).
+    value; ``friction`` a :data:`gtsctl.models.dynamics.FRICTION_CODES` value (physical plant).
     """
 
     r: float
@@ -497,7 +503,7 @@ def _njit(numba, fn, cache: bool, inline: str = "never"):
         try:
             return numba.njit(cache=True, nogil=True, inline=inline, error_model="numpy")(fn)
         except RuntimeError as exc:  # no writable cache location (read-only install)
-            warnings.warn(f"gtsctl.fastpath: numba cache disabled ({exc}); set NUMBA_CACHE_DIR "
+            warnings.warn(f"gtsctl.simulation.fastpath: numba cache disabled ({exc}); set NUMBA_CACHE_DIR "
                           "to a writable folder to keep compiled code between sessions",
                           RuntimeWarning, stacklevel=3)
     return numba.njit(cache=False, nogil=True, inline=inline, error_model="numpy")(fn)
@@ -580,7 +586,7 @@ def _backend(requested: str) -> str:
             compile_kernels()
         except ImportError:
             _NO_NUMBA = True
-            warnings.warn("numba is not installed: gtsctl.fastpath falls back to scipy solve_ivp "
+            warnings.warn("numba is not installed: gtsctl.simulation.fastpath falls back to scipy solve_ivp "
                           "(about 50x slower); install it with pip install 'gtsctl[fast]'",
                           UserWarning, stacklevel=3)
     if _NO_NUMBA:
@@ -701,10 +707,10 @@ def _failure_message(status: int, t_stop: float, rtol: float, atol: float, max_s
 class FastClosedLoop:
     """The FL closed loop of a plant, simulated by the compiled fast path.
 
-    The model definitions are the same as :func:`gtsctl.closed_loop.build_closed_loop`
+    The model definitions are the same as :func:`gtsctl.systems.closed_loop.build_closed_loop`
     (``.system()`` returns that python-control system): plant kernels of
-    :mod:`gtsctl.dynamics`, the FL law of :mod:`gtsctl.fl`, the outer loop of
-    :mod:`gtsctl.design`.
+    :mod:`gtsctl.models.dynamics`, the FL law of :mod:`gtsctl.models.fl_law`, the outer loop of
+    :mod:`gtsctl.design.outer_loop`.
 
     Parameters
     ----------
@@ -722,7 +728,7 @@ class FastClosedLoop:
         Parameters of the smooth model the FL law is designed on; default ``params``.
     v_stick : float
         Karnopp band of the Stribeck friction [rad/s] (physical plant); ``.system()``
-        exists only for the default band of :func:`gtsctl.plants.physical_plant`.
+        exists only for the default band of :func:`gtsctl.systems.plants.physical_plant`.
 
     Examples
     --------
@@ -763,7 +769,7 @@ class FastClosedLoop:
 
     @property
     def design(self):
-        """The :class:`~gtsctl.design.OuterLoopDesign` (k, M) of ``poles``."""
+        """The :class:`~gtsctl.design.outer_loop.OuterLoopDesign` (k, M) of ``poles``."""
         return self._design  # type: ignore[attr-defined]
 
     def config(self, r: float) -> LoopConfig:
@@ -777,8 +783,8 @@ class FastClosedLoop:
 
     def system(self):
         """The same closed loop as a python-control system (input ``r``), from
-        :func:`gtsctl.closed_loop.build_closed_loop`."""
-        from .closed_loop import build_closed_loop
+        :func:`gtsctl.systems.closed_loop.build_closed_loop`."""
+        from gtsctl.systems.closed_loop import build_closed_loop
 
         if self.v_stick != DEFAULT_V_STICK:
             raise GtsctlInputError(f"v_stick = {self.v_stick!r}: build_closed_loop has the fixed Karnopp band "

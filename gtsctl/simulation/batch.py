@@ -30,12 +30,12 @@ from typing import Any, Iterable, Sequence
 
 import numpy as np
 
-from . import fastpath
-from .errors import GtsctlInputError, GtsctlNumericalError
-from .fastpath import DEFAULT_ATOL, DEFAULT_MAX_STEPS, DEFAULT_RTOL, FastClosedLoop
-from .simulate import PAPER_REFERENCE as PAPER_R
-from .simulate import PAPER_T_FINAL, PAPER_X0
-from .params import FIELDS, GearboxParams
+from gtsctl.simulation import fastpath
+from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
+from gtsctl.simulation.fastpath import DEFAULT_ATOL, DEFAULT_MAX_STEPS, DEFAULT_RTOL, FastClosedLoop
+from gtsctl.simulation.simulator import PAPER_REFERENCE as PAPER_R
+from gtsctl.simulation.simulator import PAPER_T_FINAL, PAPER_X0
+from gtsctl.params import FIELDS, GearboxParams
 
 __all__ = ["BatchTask", "ChunkResult", "BatchResult", "run_chunk", "run_batch", "sample_params", "DESIGN_MODES"]
 
@@ -130,7 +130,7 @@ class BatchResult:
     x : ndarray, shape (N, 4, n)
         States per run (NaN after a failure).
     outputs : dict of str -> ndarray, shape (N, n)
-        As :class:`gtsctl.fastpath.FastResult.outputs` (``tau`` [N m], ``mode``, ...).
+        As :class:`gtsctl.simulation.fastpath.FastResult.outputs` (``tau`` [N m], ``mode``, ...).
     status : ndarray of int, shape (N,)
         0 for a completed run; else the integrator's failure code.
     messages : tuple of str

@@ -24,10 +24,10 @@ z = T(x) (eq. 21) is a full change of coordinates: there are no internal dynamic
 (eq. 23 corrected) gives z4' = v, i.e. the chain of eq. 28.  beta = J_l B / (k_g Ts') is
 eq. 25/27.  It grows without bound as Ts' -> 0 (large rho inside the gap: Ts' ~
 k_r e^{-rho k_r alpha_r} + k_l e^{-rho k_l alpha_l} at q = 0), hence the optional torque
-limit of :func:`fl_torque`.  ``gtsctl.fl_symbolic`` derives the same law symbolically from
+limit of :func:`fl_torque`.  ``gtsctl.design.fl_symbolic`` derives the same law symbolically from
 f, g, h; ``tests/test_fl_symbolic.py`` checks the two agree.
 
-The kernels are scalar and numba-compilable, like :mod:`gtsctl.dynamics`.
+The kernels are scalar and numba-compilable, like :mod:`gtsctl.models.dynamics`.
 """
 
 from __future__ import annotations
@@ -36,8 +36,8 @@ import math
 
 import numpy as np
 
-from .backlash import smooth_dead_zone, smooth_dead_zone_d1, smooth_dead_zone_d2
-from .dynamics import smooth_inertia
+from gtsctl.models.backlash import smooth_dead_zone, smooth_dead_zone_d1, smooth_dead_zone_d2
+from gtsctl.models.dynamics import smooth_inertia
 
 __all__ = ["FL_OK", "FL_SATURATED", "FL_SINGULAR", "smooth_fl_terms", "fl_transform", "fl_alpha_beta",
            "fl_torque"]
@@ -69,7 +69,7 @@ def smooth_fl_terms(x, p):
 
     Notes
     -----
-    The friction line is chosen like :func:`gtsctl.dynamics.smooth_rhs`: line 1 for
+    The friction line is chosen like :func:`gtsctl.models.dynamics.smooth_rhs`: line 1 for
     |x4| <= v_sw (eq. 6), else line 2; sign(0) = 0.
     """
     q = x[2] - p.k_g * x[0]

@@ -7,7 +7,7 @@ omega_m)`` (x1..x4 of eq. 16), the motor torque ``tau`` [N m] and a
 * ``<model>_rhs(x, tau, p, ...) -> (dx1, dx2, dx3, dx4)``
 * ``<model>_out(x, tau, p, ...) -> (q, transmitted_torque, mode)``
 
-:mod:`gtsctl.plants` wraps them in ``control.nlsys``; :mod:`gtsctl.fastpath` compiles
+:mod:`gtsctl.systems.plants` wraps them in ``control.nlsys``; :mod:`gtsctl.simulation.fastpath` compiles
 the same functions with numba.  They use only numpy ufuncs, ``if`` on scalars and
 calls to the pure nonlinearities, so both can run them.
 
@@ -23,8 +23,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .backlash import dead_zone, smooth_dead_zone, smooth_dead_zone_d1  # noqa: F401  (kernels)
-from .friction import stribeck_friction, two_line_friction
+from gtsctl.models.backlash import dead_zone, smooth_dead_zone, smooth_dead_zone_d1  # noqa: F401  (kernels)
+from gtsctl.models.friction import stribeck_friction, two_line_friction
 
 __all__ = [
     "FRICTION_VISCOUS",
@@ -147,7 +147,7 @@ def hybrid4_rhs(x, tau, p):
     """Eqs. 8-11: free bodies in backlash, a rigid pair (inertia J_m + J_l/k_g^2) in contact.
 
     Without event handling the closing speed q' at impact persists as a constant q' in
-    contact (no plastic-impact reset); :mod:`gtsctl.events` applies that reset.
+    contact (no plastic-impact reset); :mod:`gtsctl.simulation.events` applies that reset.
     """
     f_m = two_line_friction(x[3], p.a1, p.b1, p.a2, p.b2)
     return hybrid4_rhs_given(x, tau, p, _hybrid4_in_contact(x, tau, p), f_m)
@@ -193,7 +193,7 @@ def smooth_out(x, tau, p):
 
 
 # --------------------------------------------------------------------------------------
-# mode-explicit kernels, for the event-driven simulator (gtsctl.events)
+# mode-explicit kernels, for the event-driven simulator (gtsctl.simulation.events)
 # --------------------------------------------------------------------------------------
 # The kernels above decide the mode from the state and then call these.  An event-driven simulator freezes
 # the mode between events and integrates that mode's smooth field (continued a little

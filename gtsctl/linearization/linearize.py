@@ -6,10 +6,10 @@
 label, not a signal: it is not linearized).  Two methods:
 
 * ``'analytic'`` (default): the Jacobians below, built from the *derivatives* the model
-  modules export -- :func:`~gtsctl.backlash.dead_zone_slope`,
-  :func:`~gtsctl.backlash.smooth_dead_zone_d1`, :func:`~gtsctl.friction.stribeck_curve_d1`,
-  :func:`~gtsctl.friction.two_line_branch` (slope b_i) -- evaluated on the same branch the
-  kernels of :mod:`gtsctl.dynamics` take at that point.
+  modules export -- :func:`~gtsctl.models.backlash.dead_zone_slope`,
+  :func:`~gtsctl.models.backlash.smooth_dead_zone_d1`, :func:`~gtsctl.models.friction.stribeck_curve_d1`,
+  :func:`~gtsctl.models.friction.two_line_branch` (slope b_i) -- evaluated on the same branch the
+  kernels of :mod:`gtsctl.models.dynamics` take at that point.
 * ``'numeric'``: :func:`control.linearize` (forward differences, step 1e-6) on the plant.
 
 **Non-differentiable points.**  The models switch on surfaces s(x, tau) = 0:
@@ -60,13 +60,13 @@ import control as ct
 import numpy as np
 from scipy.optimize import brentq
 
-from . import dynamics as dyn
-from .backlash import dead_zone, dead_zone_slope, smooth_dead_zone, smooth_dead_zone_d1
-from .errors import GtsctlInputError, GtsctlNumericalError
-from .friction import stribeck_curve_d1, two_line_branch
-from .operating_points import Trim, find_trim, plant_friction
-from .params import TABLE1, GearboxParams, ParamVector
-from .plants import DEFAULT_V_STICK, STATES, make_plant
+from gtsctl.models import dynamics as dyn
+from gtsctl.models.backlash import dead_zone, dead_zone_slope, smooth_dead_zone, smooth_dead_zone_d1
+from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
+from gtsctl.models.friction import stribeck_curve_d1, two_line_branch
+from gtsctl.linearization.operating_points import Trim, find_trim, plant_friction
+from gtsctl.params import TABLE1, GearboxParams, ParamVector
+from gtsctl.systems.plants import DEFAULT_V_STICK, STATES, make_plant
 
 __all__ = [
     "LIN_OUTPUTS",
@@ -195,7 +195,7 @@ def analytic_jacobian(
     friction : str, optional
         Motor friction of the physical plant.
     v_stick : float
-        Karnopp band of the Stribeck friction [rad/s] (as in :func:`~gtsctl.plants.physical_plant`).
+        Karnopp band of the Stribeck friction [rad/s] (as in :func:`~gtsctl.systems.plants.physical_plant`).
     contact : bool, optional
         hybrid4 only: force the contact (True) or backlash (False) rule.
 
@@ -407,7 +407,7 @@ class Linearization:
     xdot : ndarray (4,)
         The vector field at the point (kernel value).
     mode : str
-        The plant's mode there (:func:`gtsctl.dynamics.describe_mode`).
+        The plant's mode there (:func:`gtsctl.models.dynamics.describe_mode`).
     band : float
         The "at a surface" band used (see the module notes).
     model : LinearModel or None
@@ -803,7 +803,7 @@ def linearize(
 
 
 def linearize_trim(trim: Trim, *, method: str = "analytic", band: float = DEFAULT_BAND) -> Linearization:
-    """:func:`linearize` at a :class:`~gtsctl.operating_points.Trim` (same plant, friction, params)."""
+    """:func:`linearize` at a :class:`~gtsctl.linearization.operating_points.Trim` (same plant, friction, params)."""
     return linearize(trim.plant, trim.states, trim.tau, trim.params, friction=trim.friction,
                      method=method, band=band)
 
@@ -849,7 +849,7 @@ class GapContactComparison:
     gap : Linearization
         At :func:`gap_motor_trim` (motor spinning in the gap, load at rest).
     contact : Linearization
-        At the steady-rotation trim :func:`~gtsctl.operating_points.find_trim` (right flank).
+        At the steady-rotation trim :func:`~gtsctl.linearization.operating_points.find_trim` (right flank).
     """
 
     plant: str

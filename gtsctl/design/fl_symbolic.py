@@ -12,13 +12,13 @@ u = alpha(x) + beta(x) v with
 numpy functions (``sympy.lambdify`` with common-subexpression elimination).
 
 :func:`smooth_model_symbolic` writes the smooth GTS model (eqs. 12, 15-18, corrected)
-symbolically, as an *independent* derivation of the law that :mod:`gtsctl.fl` codes by
+symbolically, as an *independent* derivation of the law that :mod:`gtsctl.models.fl_law` codes by
 hand; ``tests/test_fl_symbolic.py`` checks that both agree and that r = 4.  The smooth
 dead zone is written with two sympy functions, ``Softplus(u) = ln(1 + e^u)`` and
 ``Logistic(u) = 1/(1 + e^-u)``, whose derivatives are declared (Softplus' = Logistic,
 Logistic' = Logistic (1 - Logistic)); ``.rewrite(sympy.exp)`` turns them into eq. 12's
 exponentials, and the numeric functions use the overflow-free
-:func:`gtsctl.backlash.softplus` / :func:`gtsctl.backlash.logistic`, so the lambdified law
+:func:`gtsctl.models.backlash.softplus` / :func:`gtsctl.models.backlash.logistic`, so the lambdified law
 works at any rho.
 
 sympy is an optional dependency (the ``symbolic`` extra): it is imported on first use,
@@ -32,9 +32,9 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from .backlash import logistic, softplus
-from .errors import GtsctlInputError, MissingDependencyError
-from .params import GearboxParams
+from gtsctl.models.backlash import logistic, softplus
+from gtsctl.errors import GtsctlInputError, MissingDependencyError
+from gtsctl.params import GearboxParams
 
 __all__ = [
     "MissingDependencyError",
@@ -54,7 +54,7 @@ def _sympy():
         import sympy
     except ImportError:
         raise MissingDependencyError(
-            "gtsctl.fl_symbolic needs sympy, which is not installed: pip install 'gtsctl[symbolic]'"
+            "gtsctl.design.fl_symbolic needs sympy, which is not installed: pip install 'gtsctl[symbolic]'"
         ) from None
     return sympy
 
@@ -67,7 +67,7 @@ def smooth_functions():
 
     ``Softplus(u) = ln(1 + e^u)``, ``Logistic(u) = 1/(1 + e^-u)``; both are positive for
     real u (so sympy can prove ``Ts' > 0``).  Numerically they are evaluated by
-    :func:`gtsctl.backlash.softplus` and :func:`gtsctl.backlash.logistic`.
+    :func:`gtsctl.models.backlash.softplus` and :func:`gtsctl.models.backlash.logistic`.
     """
     if _FUNCTIONS:
         return _FUNCTIONS["Softplus"], _FUNCTIONS["Logistic"]
@@ -304,7 +304,7 @@ def build_fl(f: Sequence, g: Sequence, h, states: Sequence, params: Sequence = (
 
 
 # --------------------------------------------------------------------------------------
-# the smooth GTS model, written symbolically (independent of gtsctl.dynamics / gtsctl.fl)
+# the smooth GTS model, written symbolically (independent of gtsctl.models.dynamics / gtsctl.models.fl_law)
 # --------------------------------------------------------------------------------------
 @dataclasses.dataclass(frozen=True)
 class SymbolicModel:

@@ -29,7 +29,7 @@ from typing import Iterable
 
 import numpy as np
 
-from .errors import GtsctlInputError, GtsctlNumericalError
+from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 
 __all__ = ["OuterLoopDesign", "design_outer_loop", "normalize_poles", "chain_matrices", "charpoly_residual",
            "format_pole", "format_charpoly", "PAPER_POLES", "CHECK_TOL"]

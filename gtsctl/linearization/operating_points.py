@@ -33,10 +33,10 @@ from typing import Iterator
 import control as ct
 import numpy as np
 
-from . import dynamics as dyn
-from .errors import GtsctlInputError, GtsctlNumericalError
-from .params import TABLE1, GearboxParams
-from .plants import PLANT_KINDS, STATES, make_plant
+from gtsctl.models import dynamics as dyn
+from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
+from gtsctl.params import TABLE1, GearboxParams
+from gtsctl.systems.plants import PLANT_KINDS, STATES, make_plant
 
 __all__ = [
     "Trim",

@@ -45,9 +45,9 @@ import scipy.optimize
 import scipy.special
 from control import DescribingFunctionNonlinearity
 
-from .backlash import dead_zone
-from .errors import GtsctlInputError, GtsctlNumericalError
-from .friction import stribeck_curve, two_line_friction
+from gtsctl.models.backlash import dead_zone
+from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
+from gtsctl.models.friction import stribeck_curve, two_line_friction
 
 __all__ = [
     "DeadZoneDF",
@@ -174,7 +174,7 @@ class AsymmetricDeadZoneDF(DescribingFunctionNonlinearity):
         return cls(params.k_r, params.k_l, params.alpha_r, params.alpha_l)
 
     def __call__(self, x):
-        """Dead(x), eq. 2 [N m] (:func:`gtsctl.backlash.dead_zone`)."""
+        """Dead(x), eq. 2 [N m] (:func:`gtsctl.models.backlash.dead_zone`)."""
         return dead_zone(x, self.k_r, self.k_l, self.alpha_r, self.alpha_l)
 
     def _isstatic(self) -> bool:
@@ -434,7 +434,7 @@ class StribeckFrictionDF(DescribingFunctionNonlinearity):
         return cls(params.F_c, params.F_s, params.F_v, params.v_s)
 
     def __call__(self, v):
-        """The sliding curve of eq. 3 (:func:`gtsctl.friction.stribeck_curve`) [N m]."""
+        """The sliding curve of eq. 3 (:func:`gtsctl.models.friction.stribeck_curve`) [N m]."""
         return stribeck_curve(v, self.F_c, self.F_s, self.F_v, self.v_s)
 
     def _isstatic(self) -> bool:
@@ -482,7 +482,7 @@ class TwoLineFrictionDF(DescribingFunctionNonlinearity):
         return cls(params.a1, params.b1, params.a2, params.b2)
 
     def __call__(self, v):
-        """Eq. 7 (:func:`gtsctl.friction.two_line_friction`) [N m]."""
+        """Eq. 7 (:func:`gtsctl.models.friction.two_line_friction`) [N m]."""
         return two_line_friction(v, self.a1, self.b1, self.a2, self.b2)
 
     def _isstatic(self) -> bool:

@@ -6,8 +6,8 @@ four outer-loop poles at -3 (eq. 31), x0 = [2, 0.5, 10, 1], r = 2, 10 s, output 
 ``repeat`` runs after one untimed warm-up:
 
 * ``baseline``: ``control.input_output_response`` on the python-control interconnect
-  (:func:`gtsctl.closed_loop.build_closed_loop`), scipy RK45.
-* ``fast``: :class:`gtsctl.fastpath.FastClosedLoop`, the model kernels compiled by numba
+  (:func:`gtsctl.systems.closed_loop.build_closed_loop`), scipy RK45.
+* ``fast``: :class:`gtsctl.simulation.fastpath.FastClosedLoop`, the model kernels compiled by numba
   with a compiled RK45 (same method, same tolerances).
 * ``reference``: an INDEPENDENT REFERENCE -- the closed-loop equations of the smooth
   plant written out by hand below (the one place in gtsctl where they are re-typed, on
@@ -39,11 +39,11 @@ from typing import Callable
 
 import numpy as np
 
-from . import fastpath
-from .errors import GtsctlInputError, GtsctlNumericalError, MissingDependencyError
-from .fastpath import FastClosedLoop
-from .simulate import PAPER_REFERENCE as PAPER_R
-from .simulate import PAPER_T_FINAL, PAPER_X0
+from gtsctl.simulation import fastpath
+from gtsctl.errors import GtsctlInputError, GtsctlNumericalError, MissingDependencyError
+from gtsctl.simulation.fastpath import FastClosedLoop
+from gtsctl.simulation.simulator import PAPER_REFERENCE as PAPER_R
+from gtsctl.simulation.simulator import PAPER_T_FINAL, PAPER_X0
 
 __all__ = [
     "BENCH_RTOL",
@@ -73,7 +73,7 @@ BENCH_SEED = 20261213
 
 # --------------------------------------------------------------------------------------
 # INDEPENDENT REFERENCE: the smooth-plant closed loop written out by hand.
-# Deliberately NOT using gtsctl.dynamics / gtsctl.fl: this is the check on them.
+# Deliberately NOT using gtsctl.models.dynamics / gtsctl.models.fl_law: this is the check on them.
 # Derivation (smooth model, eqs. 12-27 as corrected in docs/errata.md):
 #   q = x3 - k_g x1, q' = x4 - k_g x2, u1 = rho k_r (q - alpha_r), u2 = -rho k_l (q + alpha_l)
 #   Ts = (softplus(u1) - softplus(u2))/rho, Ts' = k_r s(u1) + k_l s(u2),
@@ -163,7 +163,7 @@ def reference_kernels() -> types.SimpleNamespace:
     """The compiled independent reference: ``loop`` (x -> x', tau, z3, z4), ``integrate``
     and ``simulate(x0, t_eval, p, c, rtol, atol, max_steps) -> (Y, outputs, status)``.
 
-    The integration loop is a copy of ``gtsctl.fastpath._rk45`` (same RK45 code) whose
+    The integration loop is a copy of ``gtsctl.simulation.fastpath._rk45`` (same RK45 code) whose
     right-hand-side hook is :func:`_reference_eval`; so fast/reference measures what the
     shared kernels cost against hand code, with the integrator held fixed.
     """
@@ -466,8 +466,8 @@ def run_bench(repeat: int = MIN_REPEAT, rtol: float = BENCH_RTOL, atol: float = 
 
 def _time_batch(loop: FastClosedLoop, n: int, t_eval, rtol: float, atol: float, repeat: int) -> tuple[float, float]:
     """Median time per run [s] of a seeded Monte Carlo batch over J_l and the gap: in one
-    :func:`~gtsctl.batch.run_batch` call, and the same runs one ``simulate()`` call each."""
-    from .batch import run_batch, sample_params
+    :func:`~gtsctl.simulation.batch.run_batch` call, and the same runs one ``simulate()`` call each."""
+    from gtsctl.simulation.batch import run_batch, sample_params
 
     base = loop.params
     plants = sample_params(base, n, np.random.default_rng(BENCH_SEED), J_l=(0.8 * base.J_l, 1.2 * base.J_l),
@@ -501,7 +501,7 @@ def _cache_counts() -> tuple[int, int]:
 _STARTUP_SCRIPT = r"""
 import json, time
 t0 = time.perf_counter()
-from gtsctl import fastpath
+from gtsctl.simulation import fastpath
 t1 = time.perf_counter()
 loop = fastpath.FastClosedLoop()
 loop.simulate()
@@ -521,7 +521,7 @@ def measure_startup(cache_dir: str | None = None) -> dict:
     ``cold``: an empty numba cache (``NUMBA_CACHE_DIR`` set to a new folder), so the
     first call compiles; ``cached``: a second process on the same folder, so the first
     call loads the compiled code from disk.  Each reports ``import_s`` (importing
-    gtsctl.fastpath), ``first_call_s`` (first ``simulate()``), ``warm_call_s`` and the
+    gtsctl.simulation.fastpath), ``first_call_s`` (first ``simulate()``), ``warm_call_s`` and the
     numba ``cache_hits`` / ``cache_misses`` (a miss is a compilation).
     """
     own = cache_dir is None
@@ -562,7 +562,7 @@ def compare_candidates(repeat: int = MIN_REPEAT, rtol: float = BENCH_RTOL, atol:
     t_eval = np.linspace(0.0, PAPER_T_FINAL, int(n_points))
     x0 = np.array(PAPER_X0, dtype=float)
     K = fastpath.compile_kernels()
-    rk = K.dispatchers["gtsctl.fastpath._rk45"]
+    rk = K.dispatchers["gtsctl.simulation.fastpath._rk45"]
     p = loop.params.vector()
     c = loop.config(PAPER_R)
     resp = ct.input_output_response(loop.system(), t_eval, PAPER_R, x0, solve_ivp_kwargs={"rtol": rtol, "atol": atol})
@@ -696,7 +696,7 @@ def _cyrk2_solver():
         from numba import carray
 
         K = fastpath.compile_kernels()
-        rhs, pvec, Config = K.rhs, K.dispatchers["gtsctl.fastpath._pvec"], fastpath.LoopConfig
+        rhs, pvec, Config = K.rhs, K.dispatchers["gtsctl.simulation.fastpath._pvec"], fastpath.LoopConfig
 
         def diffeq(dy, t, y, args):
             a = carray(args, 28)

@@ -11,9 +11,9 @@ factory        model                                                   paper
 Every plant has the input ``tau`` [N m], the states ``theta_l, omega_l, theta_m,
 omega_m`` (x1..x4 of eq. 16, [rad] and [rad/s]) and the outputs: the four states,
 ``q = theta_m - k_g theta_l`` [rad], the mesh (transmitted) torque ``T_mesh`` [N m,
-motor side] and ``mode`` (bit flags of :mod:`gtsctl.dynamics`).
+motor side] and ``mode`` (bit flags of :mod:`gtsctl.models.dynamics`).
 
-The equations live in :mod:`gtsctl.dynamics`; this module only wraps them.  The
+The equations live in :mod:`gtsctl.models.dynamics`; this module only wraps them.  The
 system's ``params`` are the :class:`~gtsctl.params.GearboxParams` fields, so they can
 be overridden per simulation the python-control way (``params={'J_l': 1.0}``).
 """
@@ -25,9 +25,9 @@ from typing import Callable
 import control as ct
 import numpy as np
 
-from . import dynamics as dyn
-from .errors import GtsctlInputError
-from .params import FIELDS, TABLE1, GearboxParams, ParamVector
+from gtsctl.models import dynamics as dyn
+from gtsctl.errors import GtsctlInputError
+from gtsctl.params import FIELDS, TABLE1, GearboxParams, ParamVector
 
 __all__ = [
     "STATES",
@@ -110,9 +110,9 @@ def hybrid4_plant(params: GearboxParams = TABLE1, name: str = "hybrid4") -> ct.N
     """Four-rule hybrid model of eqs. 8-11 (rigid contact, two-line friction).
 
     The mode is decided from the state: contact while the gap is closed and the mesh
-    torque presses the flanks together (see :func:`gtsctl.dynamics.hybrid4_rhs`).
+    torque presses the flanks together (see :func:`gtsctl.models.dynamics.hybrid4_rhs`).
     ``input_output_response`` cannot apply the impact reset at the gap closing;
-    :mod:`gtsctl.events` can.
+    :mod:`gtsctl.simulation.events` can.
     """
     return _wrap(name, dyn.hybrid4_rhs, dyn.hybrid4_out, params)
 

@@ -1,6 +1,6 @@
 """Simulate a GTS plant, open loop or closed by the FL law; summarize, plot, export.
 
-:func:`simulate` builds the loop of :mod:`gtsctl.closed_loop` and integrates it with
+:func:`simulate` builds the loop of :mod:`gtsctl.systems.closed_loop` and integrates it with
 ``control.input_output_response``; :class:`SimulationResult` holds the sampled signals
 and computes the metrics (settling time, steady-state error, maximum torque, mode
 switches).
@@ -16,7 +16,7 @@ Methods (``method=``):
   steps.  This method integrates the Filippov field ``l f(x4=0+) + (1-l) f(x4=0-)``
   (``l`` chosen so that x4' = 0) while the sliding condition holds and counts the
   crossings exactly.  It only uses the loop's own right-hand side (no re-typed model).
-* ``'events'`` (default): the event-driven simulation of :mod:`gtsctl.events` (issue 4): modes
+* ``'events'`` (default): the event-driven simulation of :mod:`gtsctl.simulation.events` (issue 4): modes
   are discrete states, guards are located by root finding, hybrid4 gets its plastic
   impact at the gap closing, stiction and Filippov sliding are stuck modes.  Its switch
   count is exact (independent of the output grid); ``summary()`` says which one it
@@ -40,11 +40,11 @@ from typing import Sequence
 import control as ct
 import numpy as np
 
-from .closed_loop import CONTROLLERS, build_closed_loop
-from .design import PAPER_POLES, normalize_poles
-from .errors import GtsctlInputError, GtsctlNumericalError
-from .params import TABLE1, GearboxParams
-from .plants import FRICTION_MODELS, PLANT_KINDS, STATES
+from gtsctl.systems.closed_loop import CONTROLLERS, build_closed_loop
+from gtsctl.design.outer_loop import PAPER_POLES, normalize_poles
+from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
+from gtsctl.params import TABLE1, GearboxParams
+from gtsctl.systems.plants import FRICTION_MODELS, PLANT_KINDS, STATES
 
 __all__ = [
     "PAPER_X0",
@@ -170,7 +170,7 @@ class SimulationResult:
     tau : ndarray, shape (n,)
         Motor torque [N m].
     mode : ndarray of int, shape (n,)
-        Mode bit flags of :mod:`gtsctl.dynamics` (contact 1, high speed 2, stuck 4).
+        Mode bit flags of :mod:`gtsctl.models.dynamics` (contact 1, high speed 2, stuck 4).
     q : ndarray, shape (n,)
         Backlash angle theta_m - k_g theta_l [rad].
     T_mesh : ndarray, shape (n,)
@@ -536,9 +536,9 @@ def _simulate_sliding(sys, T, r, x0, options, monitor):
 
 def _simulate_events(sys, plant, params, x0, r, t_final, points, poles, tau_max, friction,
                      design_params, controller, open_loop_torque, options):
-    """Route to :func:`gtsctl.events.simulate_events`; outputs in the loop's signal order."""
-    from . import events
-    from .fl import fl_transform
+    """Route to :func:`gtsctl.simulation.events.simulate_events`; outputs in the loop's signal order."""
+    from gtsctl.simulation import events
+    from gtsctl.models.fl_law import fl_transform
 
     design_params = params if design_params is None else design_params
     if controller == "fl":
@@ -617,7 +617,7 @@ def simulate(
     Parameters
     ----------
     plant : {'smooth', 'hybrid4', 'physical'}
-        Plant model (:mod:`gtsctl.plants`).
+        Plant model (:mod:`gtsctl.systems.plants`).
     controller : {'fl', 'none'}
         ``'fl'``: the FL law (designed on the smooth model with ``design_params``) and the
         outer loop with ``poles``.  ``'none'``: open loop, constant torque
