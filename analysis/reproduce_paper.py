@@ -36,7 +36,8 @@ import numpy as np
 from gtsctl.design.outer_loop import design_outer_loop
 from gtsctl.models.fl_law import fl_torque, fl_transform
 from gtsctl.params import TABLE1
-from gtsctl.simulation.simulator import PAPER_REFERENCE, PAPER_X0, SolverOptions, simulate
+from gtsctl.simulation.simulator import SolverOptions, simulate
+from gtsctl.models.scenario import PAPER_REFERENCE, PAPER_X0
 
 __all__ = ["reproduce", "Reproduction", "SCENARIOS", "verdict_no_steady_state_error",
            "verdict_oscillation_eliminated", "verdict_open_loop_fluctuates", "verdict_fastest_fewest",

@@ -17,8 +17,11 @@ from pathlib import Path
 from typing import Any, Mapping, NamedTuple
 
 from gtsctl.errors import GtsctlInputError
+from gtsctl.models.dynamics import rigid_pair_inertia
+from gtsctl.models.friction import stribeck_curve, stribeck_curve_d1, switching_speed, two_line_friction
 
-__all__ = ["GearboxParams", "ParamVector", "TABLE1", "PRESETS", "load_params"]
+__all__ = ["GearboxParams", "ParamVector", "TABLE1", "PRESETS", "load_params",
+           "TwoLineFriction", "two_line_from_stribeck", "PAPER_TWO_LINE"]
 
 
 class ParamVector(NamedTuple):
@@ -137,13 +140,14 @@ class GearboxParams:
     @property
     def v_sw(self) -> float:
         """Switching speed of the two-line friction model, eq. 6 [rad/s]."""
-        db = self.b2 - self.b1
-        return (self.a1 - self.a2) / db if db != 0.0 else math.inf
+        if self.b2 == self.b1:
+            return math.inf
+        return switching_speed(self.a1, self.b1, self.a2, self.b2)
 
     @property
     def J_reflected(self) -> float:
         """Inertia seen by the motor in contact, J_m + J_l/k_g^2 [kg m^2] (erratum E4)."""
-        return self.J_m + self.J_l / self.k_g**2
+        return rigid_pair_inertia(self)
 
     # -- conversions --------------------------------------------------------------
     def vector(self) -> ParamVector:
@@ -230,3 +234,55 @@ def load_params(path: str | Path | None = None, preset: str = "table1") -> Gearb
     except tomllib.TOMLDecodeError as exc:
         raise GtsctlInputError(f"TOML syntax error in {str(path)!r}: {exc}") from None
     return GearboxParams.from_dict(values, base=base)
+
+
+# --------------------------------------------------------------------------------------
+# the two lines of eqs. 4-6 fitted to a Stribeck curve
+# --------------------------------------------------------------------------------------
+class TwoLineFriction(NamedTuple):
+    """The lines d1 (a1 + b1 v) and d2 (a2 + b2 v) of eqs. 4-5, for v > 0; odd for v < 0."""
+
+    a1: float
+    b1: float
+    a2: float
+    b2: float
+
+    @property
+    def v_sw(self) -> float:
+        """Speed where the lines meet, eq. 6 [rad/s]."""
+        return switching_speed(self.a1, self.b1, self.a2, self.b2)
+
+    def __call__(self, v):
+        """Friction torque at speed ``v`` [N m]."""
+        return two_line_friction(v, *self)
+
+
+PAPER_TWO_LINE = TwoLineFriction(a1=1.5, b1=-2.2, a2=0.5567, b2=0.1)
+"""The (a1, b1, a2, b2) of Table 1; v_sw = 0.9433/2.3 = 0.41013 rad/s (erratum E5)."""
+
+
+def two_line_from_stribeck(F_c: float, F_s: float, F_v: float, v_s: float, v_max: float) -> TwoLineFriction:
+    """Tangent lines of the Stribeck curve at v = 0+ and at v = v_max (eqs. 4-6).
+
+    d1 touches the curve at (0+, F_s): a1 = F_s, b1 = F_v - (F_s - F_c)/v_s.
+    d2 touches it at v_max: b2 = curve'(v_max), a2 = curve(v_max) - b2 v_max.
+
+    Raises
+    ------
+    GtsctlInputError
+        If ``v_max`` is not a finite positive speed, or the lines do not meet at a
+        positive speed (no Stribeck dip: F_s <= F_c).
+    """
+    if not (math.isfinite(v_max) and v_max > 0.0):
+        raise GtsctlInputError(f"v_max = {v_max!r} must be a finite speed > 0 [rad/s]")
+    a1 = float(F_s)
+    b1 = float(stribeck_curve_d1(0.0, F_c, F_s, F_v, v_s))
+    b2 = float(stribeck_curve_d1(v_max, F_c, F_s, F_v, v_s))
+    a2 = float(stribeck_curve(v_max, F_c, F_s, F_v, v_s)) - b2 * v_max
+    lines = TwoLineFriction(a1, b1, a2, b2)
+    if not (b2 > b1 and a1 > a2):
+        raise GtsctlInputError(
+            f"F_s = {F_s!r}, F_c = {F_c!r}: the tangents at 0+ and v_max meet at v_sw = {lines.v_sw!r}; "
+            "a two-line model needs F_s > F_c (a Stribeck dip)"
+        )
+    return lines

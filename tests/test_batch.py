@@ -10,7 +10,7 @@ from gtsctl.simulation import fastpath
 from gtsctl.simulation.batch import BatchTask, run_batch, run_chunk, sample_params
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.simulation.fastpath import FastClosedLoop
-from gtsctl.simulation.simulator import PAPER_X0
+from gtsctl.models.scenario import PAPER_X0
 from gtsctl.params import FIELDS, TABLE1
 
 pytest.importorskip("numba")

@@ -15,7 +15,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from gtsctl.design.outer_loop import (CHECK_TOL, PAPER_POLES, chain_matrices, charpoly_residual, design_outer_loop,
+from gtsctl.models.scenario import PAPER_POLES
+from gtsctl.design.outer_loop import (CHECK_TOL, chain_matrices, charpoly_residual, design_outer_loop,
                            format_charpoly, normalize_poles)
 from gtsctl.errors import GtsctlInputError
 

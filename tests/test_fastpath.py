@@ -10,11 +10,11 @@ import scipy.linalg
 
 from gtsctl.models import backlash
 
-from gtsctl.simulation import fastpath
+from gtsctl.simulation import compile, fastpath
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.simulation.fastpath import FastClosedLoop, LoopConfig
-from gtsctl.simulation.simulator import PAPER_REFERENCE as PAPER_R
-from gtsctl.simulation.simulator import PAPER_X0
+from gtsctl.models.scenario import PAPER_REFERENCE as PAPER_R
+from gtsctl.models.scenario import PAPER_X0
 from gtsctl.models.fl_law import fl_transform
 from gtsctl.params import TABLE1
 
@@ -118,7 +118,7 @@ def test_compiled_rhs_equals_python_kernels(kernels, rng, plant, friction, param
 
 
 def test_call_graph_covers_the_kernels():
-    graph = {f"{f.__module__}.{f.__name__}" for f in fastpath._call_graph([fastpath.closed_loop_rhs])}
+    graph = {f"{f.__module__}.{f.__name__}" for f in compile._call_graph([fastpath.closed_loop_rhs])}
     for name in ["gtsctl.models.dynamics.smooth_rhs", "gtsctl.models.dynamics.hybrid4_rhs", "gtsctl.models.dynamics.physical_rhs",
                  "gtsctl.models.fl_law.fl_torque", "gtsctl.models.fl_law.smooth_fl_terms", "gtsctl.models.backlash.smooth_dead_zone",
                  "gtsctl.models.backlash.softplus", "gtsctl.models.friction.stribeck_friction", "gtsctl.models.friction.two_line_friction"]:
@@ -128,21 +128,21 @@ def test_call_graph_covers_the_kernels():
 def test_cache_name_changes_when_a_called_kernel_changes(monkeypatch):
     """A stale numba cache must never run old equations: the hash covers the call graph."""
     def graph_of(fn):
-        return fastpath._call_graph([fn])
+        return compile._call_graph([fn])
 
-    before = fastpath._graph_hash(fastpath.closed_loop_rhs, graph_of)
-    assert before == fastpath._graph_hash(fastpath.closed_loop_rhs, graph_of)  # deterministic
+    before = compile._graph_hash(fastpath.closed_loop_rhs, graph_of)
+    assert before == compile._graph_hash(fastpath.closed_loop_rhs, graph_of)  # deterministic
 
     def other_softplus(u):
         return np.maximum(u, 0.0) + np.log1p(np.exp(-np.abs(u))) + 0.0
 
     monkeypatch.setattr(backlash.softplus, "__code__", other_softplus.__code__)
-    assert fastpath._graph_hash(fastpath.closed_loop_rhs, graph_of) != before
+    assert compile._graph_hash(fastpath.closed_loop_rhs, graph_of) != before
 
 
 def test_scalar_where_shim_selects():
-    assert fastpath._scalar_where(True, 1.0, 2.0) == 1.0
-    assert fastpath._scalar_where(False, 1.0, 2.0) == 2.0
+    assert compile._scalar_where(True, 1.0, 2.0) == 1.0
+    assert compile._scalar_where(False, 1.0, 2.0) == 2.0
 
 
 # --------------------------------------------------------------------------------------
@@ -152,8 +152,8 @@ def test_fallback_without_numba(monkeypatch, kernels):
     t = np.linspace(0.0, 2.0, 21)
     fast = FastClosedLoop().simulate(t=t)
     monkeypatch.setitem(sys.modules, "numba", None)  # "import numba" now raises ImportError
-    monkeypatch.setattr(fastpath, "_COMPILED", None)
-    monkeypatch.setattr(fastpath, "_NO_NUMBA", False)
+    monkeypatch.setattr(compile, "_COMPILED", None)
+    monkeypatch.setattr(compile, "_NO_NUMBA", False)
     assert not fastpath.numba_available()
     with pytest.warns(UserWarning, match="numba is not installed.*falls back to scipy"):
         slow = FastClosedLoop().simulate(t=t)
@@ -179,7 +179,7 @@ def test_read_only_cache_falls_back_to_no_cache():
         return x
 
     with pytest.warns(RuntimeWarning, match="numba cache disabled.*NUMBA_CACHE_DIR"):
-        out = fastpath._njit(FakeNumba, f, cache=True)
+        out = compile._njit(FakeNumba, f, cache=True)
     assert out == ("compiled", f)
     assert [c["cache"] for c in calls] == [True, False]
 

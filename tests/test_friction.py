@@ -7,15 +7,13 @@ import pytest
 
 from gtsctl.errors import GtsctlInputError
 from gtsctl.models.friction import (
-    PAPER_TWO_LINE,
     stribeck_curve,
     stribeck_curve_d1,
     stribeck_friction,
     two_line_branch,
     two_line_friction,
-    two_line_from_stribeck,
 )
-from gtsctl.params import TABLE1
+from gtsctl.params import PAPER_TWO_LINE, TABLE1, two_line_from_stribeck
 
 S = (TABLE1.F_c, TABLE1.F_s, TABLE1.F_v, TABLE1.v_s)
 

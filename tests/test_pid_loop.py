@@ -6,7 +6,8 @@ import pytest
 
 from gtsctl.errors import GtsctlInputError
 from gtsctl.models.friction import two_line_friction
-from gtsctl.limit_cycles.pid_loop import PIDGains, PIDLoop, linear_part, pid_torque, two_line_stick_friction
+from gtsctl.limit_cycles.pid_loop import PIDGains, PIDLoop, linear_part, pid_torque
+from gtsctl.models.friction import two_line_stick_friction
 
 
 def hand_G(p, g):

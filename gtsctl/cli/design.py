@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from gtsctl.design.outer_loop import CHECK_TOL, PAPER_POLES, design_outer_loop, format_pole
+from gtsctl.design.outer_loop import CHECK_TOL, design_outer_loop, format_pole
+from gtsctl.models.scenario import PAPER_POLES
 from ._common import print_json
 
 __all__ = ["add_parser", "run"]

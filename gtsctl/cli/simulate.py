@@ -7,7 +7,8 @@ import math
 
 from gtsctl.systems.closed_loop import CONTROLLERS
 from gtsctl.systems.plants import FRICTION_MODELS, PLANT_KINDS
-from gtsctl.simulation.simulator import METHODS, PAPER_REFERENCE, PAPER_T_FINAL, PAPER_X0, simulate
+from gtsctl.simulation.simulator import METHODS, simulate
+from gtsctl.models.scenario import PAPER_REFERENCE, PAPER_T_FINAL, PAPER_X0
 from ._common import MAX_POINTS, add_params_option, finite_float, float_vector, params_from_args, plot_file, \
     points_int, positive_float, print_json, save_figure, writable_path
 

@@ -28,11 +28,13 @@ and a missing sympy raises :class:`MissingDependencyError` with the install comm
 from __future__ import annotations
 
 import dataclasses
+import types
 from typing import Any, Callable, Sequence
 
 import numpy as np
 
 from gtsctl.models.backlash import logistic, softplus
+from gtsctl.models.dynamics import rigid_pair_inertia
 from gtsctl.errors import GtsctlInputError, MissingDependencyError
 from gtsctl.params import GearboxParams
 
@@ -384,7 +386,7 @@ def smooth_model_symbolic(params: GearboxParams | None = None, branch: int = 1) 
     q = x3 - k_g * x1
     # eq. 12: Ts = (1/rho) ln[(1 + e^{rho k_r (q - alpha_r)}) / (1 + e^{-rho k_l (q + alpha_l)})]
     Ts = (Softplus(rho * k_r * (q - alpha_r)) - Softplus(-rho * k_l * (q + alpha_l))) / rho
-    B = J_m + J_l / k_g**2
+    B = rigid_pair_inertia(types.SimpleNamespace(J_m=J_m, J_l=J_l, k_g=k_g))  # eq. 15 with Ts != 0
     f = (x2, (-c_l * x2 + k_g * Ts) / J_l, x4, (-b * x4 - a * sigma) / B)
     g = (sp.Integer(0), sp.Integer(0), sp.Integer(0), 1 / B)
     symbols = (J_m, J_l, k_g, c_l, k_r, k_l, alpha_r, alpha_l, rho, a, b, sigma)

@@ -30,12 +30,11 @@ from typing import Iterable
 import numpy as np
 
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
+from gtsctl.models.scenario import PAPER_POLES
 
 __all__ = ["OuterLoopDesign", "design_outer_loop", "normalize_poles", "chain_matrices", "charpoly_residual",
-           "format_pole", "format_charpoly", "PAPER_POLES", "CHECK_TOL"]
+           "format_pole", "format_charpoly", "CHECK_TOL"]
 
-PAPER_POLES = (-3.0, -3.0, -3.0, -3.0)
-"""Eq. 31: all four closed-loop poles at -3 [1/s]."""
 
 ORDER = 4
 """Length of the chain = relative degree of the smooth model."""

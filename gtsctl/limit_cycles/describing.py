@@ -47,7 +47,7 @@ from control import DescribingFunctionNonlinearity
 
 from gtsctl.models.backlash import dead_zone
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
-from gtsctl.models.friction import stribeck_curve, two_line_friction
+from gtsctl.models.friction import stribeck_curve, switching_speed, two_line_friction
 
 __all__ = [
     "DeadZoneDF",
@@ -472,9 +472,9 @@ class TwoLineFrictionDF(DescribingFunctionNonlinearity):
     def __init__(self, a1: float, b1: float, a2: float, b2: float):
         super().__init__()
         self.a1, self.b1, self.a2, self.b2 = (float(a1), float(b1), float(a2), float(b2))
-        if self.b2 == self.b1 or not (self.a1 - self.a2) / (self.b2 - self.b1) > 0:
+        if self.b2 == self.b1 or not switching_speed(self.a1, self.b1, self.a2, self.b2) > 0:
             raise GtsctlInputError(f"a1={a1!r}, b1={b1!r}, a2={a2!r}, b2={b2!r} give no switching speed v_sw > 0 (eq. 6)")
-        self.v_sw = (self.a1 - self.a2) / (self.b2 - self.b1)
+        self.v_sw = switching_speed(self.a1, self.b1, self.a2, self.b2)
 
     @classmethod
     def from_params(cls, params) -> "TwoLineFrictionDF":

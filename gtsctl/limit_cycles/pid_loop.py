@@ -54,7 +54,7 @@ from gtsctl.models import dynamics as dyn
 from gtsctl.models.backlash import dead_zone
 from gtsctl.limit_cycles.describing import (AsymmetricDeadZoneDF, DeadZoneDF, StribeckFrictionDF, TwoLineFrictionDF)
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
-from gtsctl.models.friction import stribeck_friction, two_line_friction
+from gtsctl.models.friction import two_line_stick_friction
 from gtsctl.params import TABLE1, GearboxParams
 from gtsctl.systems.plants import DEFAULT_V_STICK, OUTPUTS, STATES, param_vector, physical_plant
 
@@ -119,33 +119,6 @@ def pid_controller(gains: PIDGains, name: str = "pid") -> ct.NonlinearIOSystem:
 
     return ct.nlsys(updfcn, outfcn, name=name, inputs=["r", "theta_l", "omega_m"], states=["z"],
                     outputs=["tau"], params=dataclasses.asdict(gains))
-
-
-def two_line_stick_friction(w_m, applied, p, v_stick):
-    """Two-line friction (eq. 7) with the stiction rule of eq. 3, breakaway level a1 [N m].
-
-    While ``|w_m| <= v_stick`` (Karnopp's band; 0 means exactly w_m = 0) the friction
-    holds the motor: it equals ``applied`` if ``|applied| <= a1``, else ``a1 sign(applied)``
-    (breakaway).  Outside the band it is :func:`gtsctl.models.friction.two_line_friction`.
-
-    Composed, not retyped: the stick branch is that of
-    :func:`gtsctl.models.friction.stribeck_friction` evaluated at v = 0 with the breakaway
-    level ``F_s = a1`` (its sliding-curve arguments are then unused), and the sliding
-    branch is :func:`~gtsctl.models.friction.two_line_friction`.
-
-    Parameters
-    ----------
-    w_m : float or ndarray
-        Motor speed [rad/s].
-    applied : float or ndarray
-        The other torques on the motor, ``tau - Dead(q)`` [N m].
-    p : ParamVector
-        Parameters (uses a1, b1, a2, b2).
-    v_stick : float
-        Karnopp band [rad/s], >= 0.
-    """
-    hold = stribeck_friction(0.0 * w_m, applied, p.a1, p.a1, 0.0, 1.0, 0.0)
-    return np.where(np.abs(w_m) <= v_stick, hold, two_line_friction(w_m, p.a1, p.b1, p.a2, p.b2))
 
 
 def _two_line_stick_rhs(x, tau, p, v_stick):

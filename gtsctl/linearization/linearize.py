@@ -138,13 +138,13 @@ def _hybrid4_jac(x, tau, p: ParamVector, contact: bool):
     A = np.zeros((4, 4))
     A[0, 1] = A[2, 3] = 1.0
     if contact:  # eqs. 10-11 (E4): J_r w_m' = tau - F(w_m) - c_l w_l/k_g, w_l' = w_m'/k_g
-        Jr = p.J_m + p.J_l / p.k_g**2
+        Jr = dyn.rigid_pair_inertia(p)
         dacc = np.array([0.0, -p.c_l / (p.k_g * Jr), 0.0, -Fw / Jr])
         A[1], A[3] = dacc / p.k_g, dacc
         B = np.array([0.0, 1.0 / (p.k_g * Jr), 0.0, 1.0 / Jr])
         # T = (J_l acc/k_g + c_l w_l)/k_g  (dynamics.hybrid4_contact_torque)
-        cT = p.J_l * dacc / p.k_g**2 + np.array([0.0, p.c_l / p.k_g, 0.0, 0.0])
-        return A, B, cT, p.J_l / (p.k_g**2 * Jr)
+        cT = dyn.reflected_load_inertia(p) * dacc + np.array([0.0, p.c_l / p.k_g, 0.0, 0.0])
+        return A, B, cT, dyn.reflected_load_inertia(p) / Jr
     A[1, 1] = -p.c_l / p.J_l                 # eqs. 8-9: free bodies
     A[3, 3] = -Fw / p.J_m
     return A, np.array([0.0, 0.0, 0.0, 1.0 / p.J_m]), np.zeros(4), 0.0
@@ -652,9 +652,10 @@ def _surfaces(plant: str, friction: str, x: np.ndarray, tau: float, params: Gear
             out.append(_Surface(s.reason, sides))
     if plant == "hybrid4" and (q >= p.alpha_r - reach_q or q <= -p.alpha_l + reach_q):
         T = float(dyn.hybrid4_contact_torque(x, tau, p)[1])
-        Jr = p.J_m + p.J_l / k_g**2
+        Jr = dyn.rigid_pair_inertia(p)
+        Jlr = dyn.reflected_load_inertia(p)
         fw = max(abs(p.b1), abs(p.b2))
-        grad = p.J_l / (k_g**2 * Jr) + abs(p.c_l / k_g - p.J_l * p.c_l / (k_g**3 * Jr)) + p.J_l * fw / (k_g**2 * Jr)
+        grad = Jlr / Jr + abs(p.c_l / k_g - Jlr * p.c_l / (k_g * Jr)) + Jlr * fw / Jr
         if abs(T) <= band * grad:
             out.append(_Surface(
                 f"T_mesh = 0 on a flank: hybrid4 contact <-> release (constraint torque {T:.3g} N m, "

@@ -24,7 +24,8 @@ from __future__ import annotations
 import numpy as np
 
 from gtsctl.models.backlash import dead_zone, smooth_dead_zone, smooth_dead_zone_d1  # noqa: F401  (kernels)
-from gtsctl.models.friction import stribeck_friction, two_line_friction
+from gtsctl.models.friction import stribeck_friction, two_line_branch, two_line_friction
+from gtsctl.models.registry import FRICTION_CODES, FRICTION_STRIBECK, FRICTION_TWO_LINE, FRICTION_VISCOUS  # noqa: F401
 
 __all__ = [
     "FRICTION_VISCOUS",
@@ -43,6 +44,9 @@ __all__ = [
     "smooth_rhs",
     "smooth_out",
     "smooth_inertia",
+    "reflected_load_inertia",
+    "rigid_pair_inertia",
+    "high_speed",
     "dead_zone_branch",
     "motor_friction_branch",
     "physical_rhs_given",
@@ -51,11 +55,6 @@ __all__ = [
     "hybrid4_impact",
     "smooth_rhs_given",
 ]
-
-FRICTION_VISCOUS = 0
-FRICTION_STRIBECK = 1
-FRICTION_TWO_LINE = 2
-FRICTION_CODES = {"viscous": FRICTION_VISCOUS, "stribeck": FRICTION_STRIBECK, "two-line": FRICTION_TWO_LINE}
 
 MODE_CONTACT = 1
 MODE_HIGH_SPEED = 2
@@ -72,9 +71,19 @@ def describe_mode(mode: int) -> str:
     return ", ".join(words)
 
 
-def _v_sw(p):
-    """Switching speed of eq. 6 [rad/s]."""
-    return (p.a1 - p.a2) / (p.b2 - p.b1)
+def reflected_load_inertia(p):
+    """The load inertia seen at the motor shaft, J_l/k_g^2 [kg m^2] (erratum E4)."""
+    return p.J_l / p.k_g**2
+
+
+def rigid_pair_inertia(p):
+    """Inertia of motor and load locked in contact, J_m + J_l/k_g^2 [kg m^2] (eqs. 10-11, E4)."""
+    return p.J_m + reflected_load_inertia(p)
+
+
+def high_speed(w_m, p):
+    """True when the two-line friction runs on line d2, |omega_m| > v_sw (eqs. 6-7)."""
+    return two_line_branch(w_m, p.a1, p.b1, p.a2, p.b2) == 2
 
 
 # --------------------------------------------------------------------------------------
@@ -104,7 +113,7 @@ def physical_out(x, tau, p, friction, v_stick):
     mode = 0
     if q > p.alpha_r or q < -p.alpha_l:
         mode += MODE_CONTACT
-    if friction == FRICTION_TWO_LINE and abs(x[3]) > _v_sw(p):
+    if friction == FRICTION_TWO_LINE and high_speed(x[3], p):
         mode += MODE_HIGH_SPEED
     if friction == FRICTION_STRIBECK and abs(x[3]) <= v_stick and abs(tau - T) <= p.F_s:
         mode += MODE_STUCK
@@ -161,7 +170,7 @@ def hybrid4_out(x, tau, p):
     if _hybrid4_in_contact(x, tau, p):
         acc, T = hybrid4_contact_torque(x, tau, p)
         mode += MODE_CONTACT
-    if abs(x[3]) > _v_sw(p):
+    if high_speed(x[3], p):
         mode += MODE_HIGH_SPEED
     return q, T, mode
 
@@ -171,7 +180,7 @@ def hybrid4_out(x, tau, p):
 # --------------------------------------------------------------------------------------
 def smooth_inertia(Ts, p):
     """B of eq. 15: J_m + |sign(Ts)| J_l/k_g^2 [kg m^2] (= J_m + J_l/k_g^2 unless Ts == 0)."""
-    return p.J_m + abs(np.sign(Ts)) * p.J_l / p.k_g**2
+    return p.J_m + abs(np.sign(Ts)) * reflected_load_inertia(p)
 
 
 def smooth_rhs(x, tau, p):
@@ -188,7 +197,7 @@ def smooth_out(x, tau, p):
     """(q, Ts(q), mode) of the smooth model; only the friction branch is a mode here."""
     q = x[2] - p.k_g * x[0]
     Ts = smooth_dead_zone(q, p.k_r, p.k_l, p.alpha_r, p.alpha_l, p.rho)
-    mode = MODE_HIGH_SPEED if abs(x[3]) > _v_sw(p) else 0
+    mode = MODE_HIGH_SPEED if high_speed(x[3], p) else 0
     return q, Ts, mode
 
 
@@ -236,7 +245,7 @@ def physical_rhs_given(x, tau, p, T, f_m):
 
 def hybrid4_contact_torque_given(x, tau, p, f_m):
     """:func:`hybrid4_contact_torque` with the motor friction ``f_m`` given: (acc, T)."""
-    acc = (tau - f_m - p.c_l * x[1] / p.k_g) / (p.J_m + p.J_l / p.k_g**2)
+    acc = (tau - f_m - p.c_l * x[1] / p.k_g) / rigid_pair_inertia(p)
     T = (p.J_l * acc / p.k_g + p.c_l * x[1]) / p.k_g
     return acc, T
 
@@ -255,7 +264,7 @@ def hybrid4_impact(x, p):
     omega_m+ = k_g omega_l+ = (J_m omega_m + J_l omega_l / k_g) / (J_m + J_l / k_g^2);
     the angles are unchanged.  Returns the post-impact state.
     """
-    w_m = (p.J_m * x[3] + p.J_l * x[1] / p.k_g) / (p.J_m + p.J_l / p.k_g**2)
+    w_m = (p.J_m * x[3] + p.J_l * x[1] / p.k_g) / rigid_pair_inertia(p)
     return x[0], w_m / p.k_g, x[2], w_m
 
 

@@ -37,9 +37,10 @@ import math
 import numpy as np
 
 from gtsctl.models.backlash import smooth_dead_zone, smooth_dead_zone_d1, smooth_dead_zone_d2
-from gtsctl.models.dynamics import smooth_inertia
+from gtsctl.models.dynamics import smooth_inertia, smooth_rhs_given
+from gtsctl.models.friction import two_line_friction
 
-__all__ = ["FL_OK", "FL_SATURATED", "FL_SINGULAR", "smooth_fl_terms", "fl_transform", "fl_alpha_beta",
+__all__ = ["outer_loop_input", "FL_OK", "FL_SATURATED", "FL_SINGULAR", "smooth_fl_terms", "fl_transform", "fl_alpha_beta",
            "fl_torque"]
 
 FL_OK = 0
@@ -69,21 +70,20 @@ def smooth_fl_terms(x, p):
 
     Notes
     -----
-    The friction line is chosen like :func:`gtsctl.models.dynamics.smooth_rhs`: line 1 for
-    |x4| <= v_sw (eq. 6), else line 2; sign(0) = 0.
+    The drift terms z3 and f4 come from :func:`gtsctl.models.dynamics.smooth_rhs_given`
+    at tau = 0, so the friction line is the model's own (line 1 for |x4| <= v_sw, eq. 6,
+    else line 2; sign(0) = 0).
     """
+    # the drift f(x) of x' = f(x) + g(x) tau is the smooth model at tau = 0: its x2 row is
+    # z3 = Lf^2 h and its x4 row is f4 (dynamics.smooth_rhs_given: one copy of eqs. 17-18)
+    f_m = two_line_friction(x[3], p.a1, p.b1, p.a2, p.b2)
+    _, z3, _, f4 = smooth_rhs_given(x, 0.0, p, f_m)
     q = x[2] - p.k_g * x[0]
     qd = x[3] - p.k_g * x[1]
     Ts = smooth_dead_zone(q, p.k_r, p.k_l, p.alpha_r, p.alpha_l, p.rho)
     Ts1 = smooth_dead_zone_d1(q, p.k_r, p.k_l, p.alpha_r, p.alpha_l, p.rho)
     Ts2 = smooth_dead_zone_d2(q, p.k_r, p.k_l, p.alpha_r, p.alpha_l, p.rho)
     B = smooth_inertia(Ts, p)
-    if abs(x[3]) <= (p.a1 - p.a2) / (p.b2 - p.b1):
-        a, b = p.a1, p.b1
-    else:
-        a, b = p.a2, p.b2
-    f4 = -(b * x[3] + a * np.sign(x[3])) / B
-    z3 = (-p.c_l * x[1] + p.k_g * Ts) / p.J_l
     z4 = -(p.c_l / p.J_l) * z3 + (p.k_g / p.J_l) * Ts1 * qd
     Lf4h = -(p.c_l / p.J_l) * z4 + (p.k_g / p.J_l) * (Ts2 * qd * qd + Ts1 * (f4 - p.k_g * z3))
     LgLf3h = (p.k_g / p.J_l) * Ts1 / B
@@ -159,3 +159,12 @@ def fl_torque(x, v, p, tau_max):
     if math.isfinite(tau_max):
         return math.copysign(tau_max, num), FL_SATURATED
     return math.nan, FL_SINGULAR
+
+
+def outer_loop_input(z1, z2, z3, z4, k1, k2, k3, k4, M, r):
+    """v = M r - k z of eq. 29 [rad/s^4]: the outer pole-placement loop, the only copy.
+
+    ``k1..k4`` and ``M`` come from :func:`gtsctl.design.outer_loop.design_outer_loop`
+    (eqs. 30-31), ``r`` is the load-angle reference [rad].
+    """
+    return M * r - (k1 * z1 + k2 * z2 + k3 * z3 + k4 * z4)

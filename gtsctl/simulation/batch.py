@@ -33,8 +33,8 @@ import numpy as np
 from gtsctl.simulation import fastpath
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.simulation.fastpath import DEFAULT_ATOL, DEFAULT_MAX_STEPS, DEFAULT_RTOL, FastClosedLoop
-from gtsctl.simulation.simulator import PAPER_REFERENCE as PAPER_R
-from gtsctl.simulation.simulator import PAPER_T_FINAL, PAPER_X0
+from gtsctl.models.scenario import PAPER_REFERENCE as PAPER_R
+from gtsctl.models.scenario import PAPER_T_FINAL, PAPER_X0
 from gtsctl.params import FIELDS, GearboxParams
 
 __all__ = ["BatchTask", "ChunkResult", "BatchResult", "run_chunk", "run_batch", "sample_params", "DESIGN_MODES"]

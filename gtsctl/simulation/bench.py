@@ -39,11 +39,11 @@ from typing import Callable
 
 import numpy as np
 
-from gtsctl.simulation import fastpath
+from gtsctl.simulation import fastpath, rk45
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError, MissingDependencyError
 from gtsctl.simulation.fastpath import FastClosedLoop
-from gtsctl.simulation.simulator import PAPER_REFERENCE as PAPER_R
-from gtsctl.simulation.simulator import PAPER_T_FINAL, PAPER_X0
+from gtsctl.models.scenario import PAPER_REFERENCE as PAPER_R
+from gtsctl.models.scenario import PAPER_T_FINAL, PAPER_X0
 
 __all__ = [
     "BENCH_RTOL",
@@ -163,7 +163,7 @@ def reference_kernels() -> types.SimpleNamespace:
     """The compiled independent reference: ``loop`` (x -> x', tau, z3, z4), ``integrate``
     and ``simulate(x0, t_eval, p, c, rtol, atol, max_steps) -> (Y, outputs, status)``.
 
-    The integration loop is a copy of ``gtsctl.simulation.fastpath._rk45`` (same RK45 code) whose
+    The integration loop is a copy of ``gtsctl.simulation.rk45._rk45`` (same RK45 code) whose
     right-hand-side hook is :func:`_reference_eval`; so fast/reference measures what the
     shared kernels cost against hand code, with the integrator held fixed.
     """
@@ -172,12 +172,12 @@ def reference_kernels() -> types.SimpleNamespace:
         import numba
 
         h = hashlib.sha256()  # names the cache entries by the code they run (either file)
-        for fn in (fastpath._rk45, fastpath._rms, _reference_eval, _reference_loop, _reference_outputs,
+        for fn in (rk45._rk45, rk45._rms, _reference_eval, _reference_loop, _reference_outputs,
                    _reference_simulate, _ref_softplus, _ref_logistic):
             h.update(marshal.dumps(fn.__code__))
         tag = h.hexdigest()[:12]
         g = dict(globals())
-        gi = dict(vars(fastpath))
+        gi = dict(vars(rk45))
 
         def jit(fn, glb, inline="never"):
             copy = types.FunctionType(fn.__code__, glb, fn.__name__)
@@ -188,8 +188,8 @@ def reference_kernels() -> types.SimpleNamespace:
         g["_ref_logistic"] = jit(_ref_logistic, g, "always")
         g["_reference_loop"] = jit(_reference_loop, g, "always")
         gi["_eval_rhs"] = jit(_reference_eval, g)
-        gi["_rms"] = jit(fastpath._rms, gi)
-        g["_rk45"] = jit(fastpath._rk45, gi)
+        gi["_rms"] = jit(rk45._rms, gi)
+        g["_rk45"] = jit(rk45._rk45, gi)
         g["_reference_outputs"] = jit(_reference_outputs, g)
         _REFERENCE = types.SimpleNamespace(loop=g["_reference_loop"], integrate=g["_rk45"],
                                            simulate=jit(_reference_simulate, g))
@@ -501,7 +501,7 @@ def _cache_counts() -> tuple[int, int]:
 _STARTUP_SCRIPT = r"""
 import json, time
 t0 = time.perf_counter()
-from gtsctl.simulation import fastpath
+from gtsctl.simulation import fastpath, rk45
 t1 = time.perf_counter()
 loop = fastpath.FastClosedLoop()
 loop.simulate()
@@ -562,7 +562,7 @@ def compare_candidates(repeat: int = MIN_REPEAT, rtol: float = BENCH_RTOL, atol:
     t_eval = np.linspace(0.0, PAPER_T_FINAL, int(n_points))
     x0 = np.array(PAPER_X0, dtype=float)
     K = fastpath.compile_kernels()
-    rk = K.dispatchers["gtsctl.simulation.fastpath._rk45"]
+    rk = K.dispatchers["gtsctl.simulation.rk45._rk45"]
     p = loop.params.vector()
     c = loop.config(PAPER_R)
     resp = ct.input_output_response(loop.system(), t_eval, PAPER_R, x0, solve_ivp_kwargs={"rtol": rtol, "atol": atol})
@@ -696,7 +696,7 @@ def _cyrk2_solver():
         from numba import carray
 
         K = fastpath.compile_kernels()
-        rhs, pvec, Config = K.rhs, K.dispatchers["gtsctl.simulation.fastpath._pvec"], fastpath.LoopConfig
+        rhs, pvec, Config = K.rhs, K.dispatchers["gtsctl.simulation.rk45._pvec"], fastpath.LoopConfig
 
         def diffeq(dy, t, y, args):
             a = carray(args, 28)

@@ -46,9 +46,12 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from gtsctl.models import dynamics as dyn
-from gtsctl.design.outer_loop import PAPER_POLES, design_outer_loop
+from gtsctl.design.outer_loop import design_outer_loop
+from gtsctl.models.friction import two_line_branch
+from gtsctl.models.registry import PLANT_KINDS
+from gtsctl.models.scenario import PAPER_POLES
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
-from gtsctl.models.fl_law import FL_SINGULAR, fl_torque, fl_transform
+from gtsctl.models.fl_law import FL_SINGULAR, fl_torque, fl_transform, outer_loop_input
 from gtsctl.params import TABLE1, GearboxParams
 
 __all__ = [
@@ -63,7 +66,7 @@ __all__ = [
     "simulate_events",
 ]
 
-EVENT_PLANTS = ("hybrid4", "physical", "smooth")
+EVENT_PLANTS = PLANT_KINDS
 SLIDING_POLICIES = ("stick", "cross")
 
 TINY_SPEED = 1e-300
@@ -254,7 +257,7 @@ class FLController:
         """Motor torque [N m] at time ``t`` [s] and state ``x`` (eq. 16)."""
         p = self._p
         z = fl_transform(x, p)
-        v = self.M * self.r - (self.k[0] * z[0] + self.k[1] * z[1] + self.k[2] * z[2] + self.k[3] * z[3])
+        v = outer_loop_input(z[0], z[1], z[2], z[3], *self.k, self.M, self.r)
         tau, status = fl_torque(x, v, p, self.tau_max)
         if status == FL_SINGULAR:
             raise GtsctlNumericalError(f"FL law singular at t = {t!r} s, x = {list(map(float, x))!r}")
@@ -498,7 +501,9 @@ class _FrozenPlant:
         return 0, HOLD_FILIPPOV
 
     def line_of(self, w):
-        return 1 if (not self.has_lines or abs(w) <= self.v_sw) else 2
+        if not self.has_lines:
+            return 1
+        return int(two_line_branch(w, self.p.a1, self.p.b1, self.p.a2, self.p.b2))
 
     def settle(self, t, x, region, came_from, exiting=None):
         """Friction branch and (hybrid4) contact consistent with state x: (Mode, x)."""

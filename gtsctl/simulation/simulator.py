@@ -41,15 +41,13 @@ import control as ct
 import numpy as np
 
 from gtsctl.systems.closed_loop import CONTROLLERS, build_closed_loop
-from gtsctl.design.outer_loop import PAPER_POLES, normalize_poles
+from gtsctl.design.outer_loop import normalize_poles
+from gtsctl.models.scenario import PAPER_POLES, PAPER_REFERENCE, PAPER_T_FINAL, PAPER_X0
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.params import TABLE1, GearboxParams
 from gtsctl.systems.plants import FRICTION_MODELS, PLANT_KINDS, STATES
 
 __all__ = [
-    "PAPER_X0",
-    "PAPER_REFERENCE",
-    "PAPER_T_FINAL",
     "METHODS",
     "SETTLING_BAND",
     "SolverOptions",
@@ -58,12 +56,6 @@ __all__ = [
     "settling_time",
 ]
 
-PAPER_X0 = (2.0, 0.5, 10.0, 1.0)
-"""Initial state of the paper's Sec. 5 scenario, x0 = [theta_l, omega_l, theta_m, omega_m]."""
-PAPER_REFERENCE = 2.0
-"""Reference load angle of Sec. 5 [rad]."""
-PAPER_T_FINAL = 10.0
-"""Length of the paper's runs (Figs. 4-6) [s]."""
 METHODS = ("ivp", "sliding", "events")
 SETTLING_BAND = 0.02
 """Settling band: 2 % (see :func:`settling_time`)."""

@@ -34,7 +34,8 @@ from typing import Sequence
 import control as ct
 import numpy as np
 
-from gtsctl.design.outer_loop import PAPER_POLES, OuterLoopDesign, design_outer_loop
+from gtsctl.design.outer_loop import OuterLoopDesign, design_outer_loop
+from gtsctl.models.scenario import PAPER_POLES
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.models.fl_law import FL_SINGULAR, fl_torque, fl_transform
 from gtsctl.params import TABLE1, GearboxParams

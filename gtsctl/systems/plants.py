@@ -26,6 +26,7 @@ import control as ct
 import numpy as np
 
 from gtsctl.models import dynamics as dyn
+from gtsctl.models.registry import FRICTION_MODELS, PLANT_KINDS
 from gtsctl.errors import GtsctlInputError
 from gtsctl.params import FIELDS, TABLE1, GearboxParams, ParamVector
 
@@ -43,8 +44,6 @@ __all__ = [
 
 STATES = ["theta_l", "omega_l", "theta_m", "omega_m"]
 OUTPUTS = STATES + ["q", "T_mesh", "mode"]
-PLANT_KINDS = ("smooth", "hybrid4", "physical")
-FRICTION_MODELS = tuple(dyn.FRICTION_CODES)
 
 DEFAULT_V_STICK = 1e-6
 """Karnopp band of the Stribeck motor friction in continuous simulation [rad/s]."""

@@ -1,0 +1,57 @@
+"""The FL closed loop as kernels: plant + feedback-linearizing law + outer loop (eqs. 21-31).
+
+    z = T(x)                    (eq. 21, :func:`gtsctl.models.fl_law.fl_transform`)
+    v = M r - k z               (eq. 29, :func:`gtsctl.models.fl_law.outer_loop_input`)
+    tau = fl_torque(x, v)       (eq. 23 corrected, with the optional limit |tau| <= tau_max)
+    x' = plant_rhs(x, tau)      (:mod:`gtsctl.models.dynamics`: smooth, hybrid4 or physical)
+
+``c`` is a :class:`gtsctl.simulation.rk45.LoopConfig` (r, k1..k4, M, tau_max, plant and
+friction codes of :mod:`gtsctl.models.registry`, v_stick); ``p`` the plant's and ``pd``
+the design model's :class:`~gtsctl.params.ParamVector`.  Scalar kernels, numpy only:
+:mod:`gtsctl.simulation.compile` compiles them with numba.
+"""
+
+from __future__ import annotations
+
+from gtsctl.models.dynamics import hybrid4_out, hybrid4_rhs, physical_out, physical_rhs, smooth_out, smooth_rhs
+from gtsctl.models.fl_law import fl_torque, fl_transform, outer_loop_input
+from gtsctl.models.registry import PLANT_HYBRID4, PLANT_SMOOTH
+
+__all__ = ["closed_loop_torque", "closed_loop_rhs", "closed_loop_outputs", "OUT_NAMES"]
+
+OUT_NAMES = ("tau", "fl_status", "q", "T_mesh", "mode", "z1", "z2", "z3", "z4")
+"""The values :func:`closed_loop_outputs` returns, in order."""
+
+
+def closed_loop_torque(x, pd, c):
+    """(tau, status): outer loop v = -k z + M r (eq. 29) fed to the FL law (eq. 23 corr.).
+
+    ``pd`` are the parameters of the smooth model the law is designed on.
+    """
+    z1, z2, z3, z4 = fl_transform(x, pd)
+    return fl_torque(x, outer_loop_input(z1, z2, z3, z4, c.k1, c.k2, c.k3, c.k4, c.M, c.r), pd, c.tau_max)
+
+
+def closed_loop_rhs(x, p, pd, c):
+    """x' of the closed loop: the plant (parameters ``p``) selected by ``c.plant``, driven
+    by the FL torque designed on ``pd``."""
+    tau, status = closed_loop_torque(x, pd, c)
+    if c.plant == PLANT_SMOOTH:
+        return smooth_rhs(x, tau, p)
+    if c.plant == PLANT_HYBRID4:
+        return hybrid4_rhs(x, tau, p)
+    return physical_rhs(x, tau, p, c.friction, c.v_stick)
+
+
+def closed_loop_outputs(x, p, pd, c):
+    """(tau, fl_status, q, T_mesh, mode, z1, z2, z3, z4) of the closed loop at state x."""
+    z1, z2, z3, z4 = fl_transform(x, pd)
+    tau, status = fl_torque(x, outer_loop_input(z1, z2, z3, z4, c.k1, c.k2, c.k3, c.k4, c.M, c.r), pd, c.tau_max)
+    if c.plant == PLANT_SMOOTH:
+        q, T, mode = smooth_out(x, tau, p)
+    elif c.plant == PLANT_HYBRID4:
+        q, T, mode = hybrid4_out(x, tau, p)
+    else:
+        q, T, mode = physical_out(x, tau, p, c.friction, c.v_stick)
+    return tau, float(status), q, T, float(mode), z1, z2, z3, z4
+

@@ -1,0 +1,27 @@
+"""Plant and friction names and their integer codes: the one table every layer reads.
+
+Kernels branch on the integer codes (numba compiles them as constants); the python-control
+wrappers, the simulators and the CLI offer the names.
+"""
+
+PLANT_SMOOTH = 0
+PLANT_HYBRID4 = 1
+PLANT_PHYSICAL = 2
+PLANT_CODES = {"smooth": PLANT_SMOOTH, "hybrid4": PLANT_HYBRID4, "physical": PLANT_PHYSICAL}
+"""Plant name -> code: the smooth two-rule model (eqs. 12-18), the four-rule model
+(eqs. 8-11) and the physical two-inertia model with the exact dead zone (eqs. 1-2)."""
+PLANT_KINDS = tuple(PLANT_CODES)
+
+FRICTION_VISCOUS = 0
+FRICTION_STRIBECK = 1
+FRICTION_TWO_LINE = 2
+FRICTION_CODES = {"viscous": FRICTION_VISCOUS, "stribeck": FRICTION_STRIBECK, "two-line": FRICTION_TWO_LINE}
+"""Motor-friction name -> code: c_m w (viscous), Stribeck with stiction (eq. 3), the two
+lines d1/d2 (eqs. 4-7).  The physical plant takes any of them; hybrid4 and smooth use the
+two lines."""
+FRICTION_MODELS = tuple(FRICTION_CODES)
+
+__all__ = [
+    "PLANT_SMOOTH", "PLANT_HYBRID4", "PLANT_PHYSICAL", "PLANT_CODES", "PLANT_KINDS",
+    "FRICTION_VISCOUS", "FRICTION_STRIBECK", "FRICTION_TWO_LINE", "FRICTION_CODES", "FRICTION_MODELS",
+]

@@ -1,0 +1,202 @@
+"""Numba copies of the kernels: the fast path compiles the very same functions.
+
+Nothing is re-typed for the compiler.  :func:`compile_kernels` walks the call graph of the
+plain-Python kernels of :mod:`gtsctl.models` and of :mod:`gtsctl.simulation.rk45`, and
+compiles *copies of the very same function objects* with ``numba.njit``.  Numba resolves
+a called global from the function's module dictionary at compile time, so each copy is
+``types.FunctionType(fn.__code__, g, ...)`` with its own globals ``g`` (a copy of the
+module's) in which every kernel name points to the compiled copy, and ``np`` points to
+a numpy namespace whose ``where`` is a scalar select (numba's ``np.where`` on scalars
+returns a 0-d array, which breaks the scalar kernels).  A change to any kernel changes
+the hash that names the numba cache entries, so a stale cache can never run old
+equations.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import marshal
+import types
+import warnings
+from typing import Any
+
+import numpy as np
+
+from gtsctl.errors import GtsctlInputError
+from gtsctl.models import backlash, dynamics, fl_law, friction, loop
+from gtsctl.simulation import rk45
+
+__all__ = ["numba_available", "compile_kernels", "KERNEL_MODULES"]
+
+KERNEL_MODULES = (backlash, friction, dynamics, fl_law, loop, rk45)
+"""The modules whose plain functions are compiled (numpy and math only)."""
+_ROOT_FUNCTIONS = (rk45._simulate_one, rk45._simulate_many, loop.closed_loop_rhs, loop.closed_loop_outputs,
+                   loop.closed_loop_torque)
+_NOT_INLINED = ("_simulate_one", "_simulate_many", "_rk45", "_outputs", "_eval_rhs")
+_COMPILED: "types.SimpleNamespace | None" = None
+_NO_NUMBA = False  # set once the import failed (or was disabled)
+
+
+def numba_available() -> bool:
+    """True if numba can be imported (the fast path compiles); False means the scipy fallback."""
+    try:
+        import numba  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def _is_kernel(obj) -> bool:
+    """Plain Python functions of the kernel modules."""
+    return isinstance(obj, types.FunctionType) and obj.__module__ in {m.__name__ for m in KERNEL_MODULES}
+
+
+def _called_kernels(fn) -> list:
+    """Kernel functions referenced by name in ``fn`` (including nested code objects)."""
+    names: set[str] = set()
+
+    def walk(code):
+        names.update(code.co_names)
+        for const in code.co_consts:
+            if isinstance(const, types.CodeType):
+                walk(const)
+
+    walk(fn.__code__)
+    return [fn.__globals__[n] for n in sorted(names) if _is_kernel(fn.__globals__.get(n))]
+
+
+def _call_graph(roots) -> list:
+    """All kernel functions reachable from ``roots``, in a stable order."""
+    seen: dict[int, Any] = {}
+    stack = list(roots)
+    while stack:
+        fn = stack.pop()
+        if id(fn) in seen:
+            continue
+        seen[id(fn)] = fn
+        stack.extend(_called_kernels(fn))
+    return sorted(seen.values(), key=lambda f: (f.__module__, f.__qualname__))
+
+
+def _graph_hash(fn, graph_of) -> str:
+    """Hash of the byte code of ``fn`` and everything it calls (names the cache entries)."""
+    h = hashlib.sha256()
+    for g in graph_of(fn):
+        h.update(g.__module__.encode())
+        h.update(g.__qualname__.encode())
+        h.update(marshal.dumps(g.__code__))
+    h.update(marshal.dumps(_scalar_where.__code__))
+    return h.hexdigest()[:12]
+
+
+def _scalar_where(cond, a, b):
+    """``np.where`` for scalars inside compiled kernels: ``a if cond else b``."""
+    if cond:
+        return a
+    return b
+
+
+def _numpy_shim(numba):
+    """A numpy namespace for compiled kernels: numpy itself, with a scalar ``where``."""
+    shim = types.ModuleType("numpy")
+    shim.where = numba.njit(cache=True, nogil=True)(_scalar_where)
+    shim.__getattr__ = lambda name: getattr(np, name)  # everything else: numpy itself (PEP 562)
+    return shim
+
+
+def _njit(numba, fn, cache: bool, inline: str = "never"):
+    """``numba.njit`` with disk caching when a cache directory is writable."""
+    if cache:
+        try:
+            return numba.njit(cache=True, nogil=True, inline=inline, error_model="numpy")(fn)
+        except RuntimeError as exc:  # no writable cache location (read-only install)
+            warnings.warn(f"gtsctl.simulation.compile: numba cache disabled ({exc}); set NUMBA_CACHE_DIR "
+                          "to a writable folder to keep compiled code between sessions",
+                          RuntimeWarning, stacklevel=3)
+    return numba.njit(cache=False, nogil=True, inline=inline, error_model="numpy")(fn)
+
+
+def compile_kernels(cache: bool = True) -> types.SimpleNamespace:
+    """Compile the closed-loop kernels (lazily, once per process) and return them.
+
+    Each reachable kernel ``fn`` gets a copy ``FunctionType(fn.__code__, g)`` whose
+    globals ``g`` map every kernel name to its compiled copy; the copies are jitted.
+    Compilation itself happens at the first call (or is loaded from numba's disk cache).
+
+    Returns
+    -------
+    types.SimpleNamespace
+        ``simulate_one``, ``simulate_many``, ``rhs``, ``outputs``, ``torque`` (numba
+        dispatchers) and ``dispatchers`` (name -> dispatcher, every compiled copy).
+
+    Raises
+    ------
+    ImportError
+        If numba is not installed (callers use the scipy fallback).
+    """
+    global _COMPILED
+    if _COMPILED is not None:
+        return _COMPILED
+    import numba
+
+    graph = _call_graph(_ROOT_FUNCTIONS)
+    graphs: dict[int, list] = {}
+
+    def graph_of(fn):
+        if id(fn) not in graphs:
+            graphs[id(fn)] = _call_graph([fn])
+        return graphs[id(fn)]
+
+    shim = _numpy_shim(numba)
+    copies: dict[int, Any] = {}
+    namespaces: list[tuple[dict, Any]] = []
+    for fn in graph:
+        g = dict(fn.__globals__)
+        g["np"] = shim
+        copy = types.FunctionType(fn.__code__, g, fn.__name__, fn.__defaults__, fn.__closure__)
+        # the hash of the call graph in the qualname: a changed kernel gets a new cache entry
+        copy.__qualname__ = f"{fn.__qualname__}_{_graph_hash(fn, graph_of)}"
+        copy.__module__ = fn.__module__
+        copy.__doc__ = fn.__doc__
+        # inline the model kernels into the glue: one function per root, so the compiler
+        # shares the subexpressions that plant, z = T(x) and the FL law have in common
+        inline = "never" if fn.__name__ in _NOT_INLINED else "always"
+        copies[id(fn)] = _njit(numba, copy, cache, inline)
+        namespaces.append((g, fn))
+    for g, fn in namespaces:
+        for name, value in list(g.items()):
+            if _is_kernel(value) and id(value) in copies:
+                g[name] = copies[id(value)]
+    by_name = {f"{fn.__module__}.{fn.__name__}": copies[id(fn)] for fn in graph}
+    _COMPILED = types.SimpleNamespace(
+        simulate_one=copies[id(rk45._simulate_one)],
+        simulate_many=copies[id(rk45._simulate_many)],
+        rhs=copies[id(loop.closed_loop_rhs)],
+        outputs=copies[id(loop.closed_loop_outputs)],
+        torque=copies[id(loop.closed_loop_torque)],
+        dispatchers=by_name,
+    )
+    return _COMPILED
+
+
+def _backend(requested: str) -> str:
+    """'numba' or 'scipy' for a requested backend 'auto' / 'numba' / 'scipy'."""
+    global _NO_NUMBA
+    if requested not in ("auto", "numba", "scipy"):
+        raise GtsctlInputError(f"backend = {requested!r}; choose 'auto', 'numba' or 'scipy'")
+    if requested == "scipy":
+        return "scipy"
+    if not _NO_NUMBA and _COMPILED is None:
+        try:
+            compile_kernels()
+        except ImportError:
+            _NO_NUMBA = True
+            warnings.warn("numba is not installed: gtsctl's fast path falls back to scipy solve_ivp "
+                          "(about 50x slower); install it with pip install 'gtsctl[fast]'",
+                          UserWarning, stacklevel=3)
+    if _NO_NUMBA:
+        if requested == "numba":
+            raise GtsctlInputError("backend = 'numba' but numba is not installed (pip install 'gtsctl[fast]')")
+        return "scipy"
+    return "numba"
+
