@@ -16,16 +16,11 @@ import pytest
 
 from gtsctl.models import dynamics as dyn
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
-from gtsctl.linearization.linearize import (
-    LIN_OUTPUTS,
-    analytic_jacobian,
-    gap_motor_trim,
-    gap_vs_contact,
-    linearize,
-    linearize_trim,
-    smooth_ts_zero,
-    tau_to_theta_l,
-)
+from gtsctl.linearization.gap_contact import gap_motor_trim, gap_vs_contact
+from gtsctl.linearization.jacobians import analytic_jacobian
+from gtsctl.linearization.linearize import LIN_OUTPUTS, linearize, linearize_trim
+from gtsctl.linearization.realization import tau_to_theta_l
+from gtsctl.linearization.switching import smooth_ts_zero
 from gtsctl.linearization.operating_points import Trim, find_equilibrium, find_trim
 from gtsctl.params import TABLE1
 from gtsctl.systems.plants import make_plant

@@ -12,7 +12,9 @@ from gtsctl.design.outer_loop import design_outer_loop
 from gtsctl.models.fl_law import fl_transform
 
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
-from gtsctl.simulation.simulator import SimulationResult, SolverOptions, settling_time, simulate
+from gtsctl.simulation.metrics import settling_time
+from gtsctl.simulation.result import SimulationResult
+from gtsctl.simulation.simulator import SolverOptions, simulate
 
 
 @pytest.fixture(scope="module")

@@ -34,7 +34,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 
 from gtsctl.models.backlash import smooth_dead_zone, smooth_dead_zone_d1, smooth_dead_zone_d2
 from gtsctl.models.dynamics import smooth_inertia, smooth_rhs_given

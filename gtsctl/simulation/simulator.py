@@ -30,11 +30,9 @@ diagnosis.
 
 from __future__ import annotations
 
-import csv
 import dataclasses
 import math
 import time
-from pathlib import Path
 from typing import Sequence
 
 import control as ct
@@ -42,6 +40,7 @@ import numpy as np
 
 from gtsctl.systems.closed_loop import CONTROLLERS, build_closed_loop
 from gtsctl.design.outer_loop import normalize_poles
+from gtsctl.simulation.result import SimulationResult
 from gtsctl.models.scenario import PAPER_POLES, PAPER_REFERENCE, PAPER_T_FINAL, PAPER_X0
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.params import TABLE1, GearboxParams
@@ -49,19 +48,11 @@ from gtsctl.systems.plants import FRICTION_MODELS, PLANT_KINDS, STATES
 
 __all__ = [
     "METHODS",
-    "SETTLING_BAND",
     "SolverOptions",
-    "SimulationResult",
     "simulate",
-    "settling_time",
 ]
 
 METHODS = ("ivp", "sliding", "events")
-SETTLING_BAND = 0.02
-"""Settling band: 2 % (see :func:`settling_time`)."""
-SETTLING_MIN_DWELL = 0.1
-"""Fraction of the run a response must stay in the band to count as settled."""
-CSV_COLUMNS = ("t", "theta_l", "omega_l", "theta_m", "omega_m", "tau", "mode")
 CHATTER_MIN_FLIPS = 2000
 CHATTER_FRACTION = 0.2
 """A run is stopped as chattering once omega_m has changed sign at least CHATTER_MIN_FLIPS
@@ -111,237 +102,6 @@ class SolverOptions:
         if math.isfinite(self.max_step):
             kw["max_step"] = self.max_step
         return kw
-
-
-def settling_time(t: np.ndarray, y: np.ndarray, r: float, band: float = SETTLING_BAND) -> float | None:
-    """First time after which ``|y - r|`` stays within the band; ``None`` if it never does.
-
-    The band is ``band`` times the step from y(0) to r.  When the initial state moves y
-    farther from r than that -- as in the paper's scenario, where theta_l(0) = r and the
-    step is zero -- the scale is the largest deviation ``max |y - r|`` instead.  (For a
-    step response from rest both are the same number.)  Judged on the samples.  A
-    response counts as settled only if it then stays in the band for at least
-    ``SETTLING_MIN_DWELL`` (10 %) of the run: an oscillation that happens to pass r near
-    the last sample has not settled.
-
-    Parameters
-    ----------
-    t, y : ndarray
-        Sample times [s] and the signal [rad].
-    r : float
-        Reference [rad].
-    band : float
-        Relative half-width of the band (0.02 = 2 %).
-    """
-    err = np.abs(np.asarray(y, dtype=float) - r)
-    scale = float(np.max(err))  # >= |y(0) - r|, equal to it for a step from rest
-    if scale == 0.0:
-        return float(t[0])
-    outside = np.nonzero(err > band * scale)[0]
-    if outside.size == 0:
-        return float(t[0])
-    last = int(outside[-1])
-    if last == len(t) - 1:
-        return None
-    ts = float(t[last + 1])
-    if t[-1] - ts < SETTLING_MIN_DWELL * (t[-1] - t[0]):
-        return None
-    return ts
-
-
-@dataclasses.dataclass(frozen=True)
-class SimulationResult:
-    """Sampled response of :func:`simulate`.
-
-    Attributes
-    ----------
-    t : ndarray, shape (n,)
-        Sample times [s].
-    states : ndarray, shape (4, n)
-        theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s].
-    tau : ndarray, shape (n,)
-        Motor torque [N m].
-    mode : ndarray of int, shape (n,)
-        Mode bit flags of :mod:`gtsctl.models.dynamics` (contact 1, high speed 2, stuck 4).
-    q : ndarray, shape (n,)
-        Backlash angle theta_m - k_g theta_l [rad].
-    T_mesh : ndarray, shape (n,)
-        Mesh torque [N m].
-    z : ndarray, shape (4, n) or None
-        FL coordinates z = T(x) (eq. 21); None in open loop.
-    fl_status : ndarray of int or None
-        1 where the torque limit was active; None in open loop.
-    r : float
-        Reference [rad].
-    plant, controller, method, friction : str
-    x0 : tuple of 4 floats
-    poles : tuple of complex
-    tau_max : float
-    open_loop_torque : float
-    stats : dict
-        Solver statistics: ``rhs_evals``, ``wall_time`` [s], ``segments``,
-        ``x4_crossings`` and ``sliding_time`` [s] (method 'sliding').
-    """
-
-    t: np.ndarray
-    states: np.ndarray
-    tau: np.ndarray
-    mode: np.ndarray
-    q: np.ndarray
-    T_mesh: np.ndarray
-    z: np.ndarray | None
-    fl_status: np.ndarray | None
-    r: float
-    plant: str
-    controller: str
-    method: str
-    friction: str
-    x0: tuple
-    poles: tuple
-    tau_max: float
-    open_loop_torque: float
-    stats: dict
-
-    # -- signals by name ------------------------------------------------------------
-    @property
-    def theta_l(self) -> np.ndarray:
-        """Load angle [rad]."""
-        return self.states[0]
-
-    @property
-    def omega_l(self) -> np.ndarray:
-        """Load speed [rad/s]."""
-        return self.states[1]
-
-    @property
-    def theta_m(self) -> np.ndarray:
-        """Motor angle [rad]."""
-        return self.states[2]
-
-    @property
-    def omega_m(self) -> np.ndarray:
-        """Motor speed [rad/s]."""
-        return self.states[3]
-
-    # -- metrics ----------------------------------------------------------------------
-    def mode_switches(self) -> int:
-        """Number of mode switches.
-
-        Method 'events': the exact count of mode-changing events.  Otherwise the number of
-        changes of ``mode`` between consecutive samples, a lower bound on the true count
-        (switches between two samples that cancel are not seen).
-        """
-        if "switch_count" in self.stats:
-            return int(self.stats["switch_count"])
-        return int(np.count_nonzero(np.diff(self.mode) != 0))
-
-    def settling_time(self, band: float = SETTLING_BAND) -> float | None:
-        """Settling time of theta_l [s] (see :func:`settling_time`); None if not settled."""
-        return settling_time(self.t, self.theta_l, self.r, band)
-
-    def summary(self) -> dict:
-        """JSON-ready metrics.
-
-        Keys: ``t_final`` [s], ``final_state`` (4 numbers), ``load_angle_final`` [rad],
-        ``steady_state_error`` (r - theta_l(t_final) [rad]), ``settling_time`` (2 % band,
-        [s] or None), ``max_abs_tau`` [N m], ``mode_switches`` (on the output grid),
-        plus the scenario (plant, controller, method, reference, x0, poles) and the
-        solver statistics.
-        """
-        final = [float(v) for v in self.states[:, -1]]
-        out = {
-            "t_final": float(self.t[-1]),
-            "final_state": final,
-            "load_angle_final": final[0],
-            "steady_state_error": float(self.r - final[0]),
-            "settling_time": self.settling_time(),
-            "max_abs_tau": float(np.max(np.abs(self.tau))),
-            "mode_switches": self.mode_switches(),
-            "mode_switches_counted_on": "events" if "switch_count" in self.stats else "output grid",
-            "plant": self.plant,
-            "controller": self.controller,
-            "method": self.method,
-            "friction": self.friction,
-            "reference": float(self.r),
-            "x0": [float(v) for v in self.x0],
-            "points": int(self.t.size),
-        }
-        if self.controller == "fl":
-            out["poles"] = [[float(complex(p).real), float(complex(p).imag)] for p in self.poles]
-            out["tau_max"] = None if math.isinf(self.tau_max) else float(self.tau_max)
-            out["torque_limit_active_fraction"] = float(np.mean(self.fl_status == 1))
-        else:
-            out["open_loop_torque"] = float(self.open_loop_torque)
-        out["solver"] = {k: (float(v) if isinstance(v, float) else v) for k, v in self.stats.items()}
-        return out
-
-    # -- output -----------------------------------------------------------------------
-    def to_csv(self, path: str | Path) -> Path:
-        """Write columns ``t, theta_l, omega_l, theta_m, omega_m, tau, mode`` to ``path``.
-
-        Raises
-        ------
-        GtsctlInputError
-            If the file cannot be written (the message names the path).
-        """
-        path = Path(path)
-        rows = np.column_stack([self.t, self.states.T, self.tau, self.mode])
-        try:
-            with path.open("w", newline="", encoding="utf-8") as fh:
-                writer = csv.writer(fh)
-                writer.writerow(CSV_COLUMNS)
-                for row in rows:
-                    writer.writerow([repr(float(v)) for v in row[:-1]] + [int(row[-1])])
-        except OSError as exc:
-            raise GtsctlInputError(f"cannot write CSV file {str(path)!r}: {exc.strerror}") from None
-        return path
-
-    def plot(self, ax=None):
-        """Plot the load angle and the reference; with ``ax=None`` also torque and mode.
-
-        Parameters
-        ----------
-        ax : matplotlib Axes, sequence of 3 Axes, or None
-            One Axes: the load angle only.  Three Axes (or None: a new figure with three
-            stacked panels): load angle and reference, motor torque, mode.
-
-        Returns
-        -------
-        list of Axes
-        """
-        import matplotlib.pyplot as plt
-
-        if ax is None:
-            fig, axes = plt.subplots(3, 1, sharex=True, figsize=(7, 7), height_ratios=[3, 2, 1])
-            axes = list(axes)
-        elif isinstance(ax, (list, tuple, np.ndarray)):
-            axes = list(ax)
-        else:
-            axes = [ax]
-        a0 = axes[0]
-        a0.plot(self.t, self.theta_l, label=r"$\theta_l$")
-        a0.axhline(self.r, color="k", ls="--", lw=0.8, label="r")
-        a0.set_ylabel("load angle [rad]")
-        a0.set_title(f"{self.plant} plant, controller {self.controller}")
-        a0.legend(loc="best")
-        if len(axes) >= 2:
-            axes[1].plot(self.t, self.tau)
-            axes[1].set_ylabel(r"$\tau$ [N m]")
-        if len(axes) >= 3:
-            axes[2].step(self.t, self.mode, where="post")
-            axes[2].set_ylabel("mode")
-        axes[-1].set_xlabel("t [s]")
-        return axes
-
-    def __repr__(self) -> str:
-        ts = self.settling_time()
-        ts_text = "not settled" if ts is None else f"settles in {ts:.3g} s"
-        return (
-            f"SimulationResult(plant={self.plant!r}, controller={self.controller!r}, "
-            f"method={self.method!r}, t=[{self.t[0]:.3g}, {self.t[-1]:.3g}] s ({self.t.size} points), "
-            f"theta_l {self.theta_l[0]:.6g} -> {self.theta_l[-1]:.6g} rad (r = {self.r:.6g}), {ts_text}, "
-            f"max|tau| = {np.max(np.abs(self.tau)):.4g} N m, {self.mode_switches()} mode switches)"
-        )
 
 
 # ----------------------------------------------------------------------------------------

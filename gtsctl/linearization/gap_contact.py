@@ -1,0 +1,108 @@
+"""Gap against contact: the same motor speed linearized inside the backlash gap and on a flank."""
+
+from __future__ import annotations
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from gtsctl.errors import GtsctlNumericalError
+from gtsctl.linearization.operating_points import find_trim, plant_friction
+from gtsctl.params import TABLE1, GearboxParams
+from gtsctl.systems.plants import DEFAULT_V_STICK
+from gtsctl.linearization.linearize import Linearization, _kernel_rhs, linearize, linearize_trim
+from gtsctl.linearization.realization import _fmt_complex
+
+__all__ = ['GapContactComparison', 'gap_vs_contact', 'gap_motor_trim']
+
+
+# --------------------------------------------------------------------------------------
+# gap versus contact
+# --------------------------------------------------------------------------------------
+def gap_motor_trim(plant: str, params: GearboxParams = TABLE1, *, omega_m: float = 1.0,
+                   friction: str | None = None, q: float | None = None,
+                   v_stick: float = DEFAULT_V_STICK) -> tuple[np.ndarray, float]:
+    """A point inside the gap with the load at rest and the motor spinning steadily.
+
+    x = (0, 0, q, omega_m) with q mid-gap by default, and the tau that makes omega_m' = 0
+    (found from two kernel evaluations: omega_m' is affine in tau there).  It is a trim of
+    the velocities (q drifts at omega_m while the gap is crossed), the natural place to
+    linearize "in the gap" when omega_m = 0 is a friction discontinuity.
+
+    Returns
+    -------
+    x : ndarray (4,), tau : float [N m]
+    """
+    friction = plant_friction(plant, friction)
+    p = params.vector()
+    q = 0.5 * (params.alpha_r - params.alpha_l) if q is None else float(q)
+    x = np.array([0.0, 0.0, q, float(omega_m)])
+    d0 = _kernel_rhs(plant, friction, x, 0.0, p, v_stick)[3]
+    d1 = _kernel_rhs(plant, friction, x, 1.0, p, v_stick)[3]
+    if d1 == d0:
+        raise GtsctlNumericalError(f"{plant} plant: omega_m' does not depend on tau at q = {q!r} rad")
+    tau = -d0 / (d1 - d0)
+    if abs(_kernel_rhs(plant, friction, x, tau, p, v_stick)[3]) > 1e-9 * (1.0 + abs(d0)):
+        raise GtsctlNumericalError(f"{plant} plant: omega_m' is not affine in tau at q = {q!r} rad")
+    return x, float(tau)
+
+
+@dataclasses.dataclass(frozen=True)
+class GapContactComparison:
+    """Linearizations of one plant inside the gap and in contact.
+
+    Attributes
+    ----------
+    plant, friction : str
+    gap : Linearization
+        At :func:`gap_motor_trim` (motor spinning in the gap, load at rest).
+    contact : Linearization
+        At the steady-rotation trim :func:`~gtsctl.linearization.operating_points.find_trim` (right flank).
+    """
+
+    plant: str
+    friction: str
+    gap: Linearization
+    contact: Linearization
+
+    def rows(self) -> list[dict]:
+        """One dict per case: eigenvalues, poles, zeros, gain and whether theta_l responds."""
+        out = []
+        for name, lin in (("gap", self.gap), ("contact", self.contact)):
+            for side, model in lin.models.items():
+                g = model.transfer()
+                out.append({"case": name + (f" [{side}]" if side else ""), "eigenvalues": model.eigenvalues,
+                            "poles": g.poles, "zeros": g.zeros, "gain": g.gain, "responds": g.responds})
+        return out
+
+    def __repr__(self) -> str:
+        lines = [f"GapContactComparison({self.plant}/{self.friction})"]
+        for r in self.rows():
+            tf = "theta_l/tau = 0 (no response)" if not r["responds"] else \
+                f"poles {_fmt_complex(r['poles'])}, zeros {_fmt_complex(r['zeros'])}, gain {r['gain']:.6g}"
+            lines.append(f"  {r['case']:8s} eig {_fmt_complex(r['eigenvalues'])}; {tf}")
+        return "\n".join(lines)
+
+    def plot(self, ax=None):
+        """Bode plots of theta_l/tau in the gap and in contact, on one pair of axes."""
+        ax = self.gap.plot(ax=ax, label=f"{self.plant} gap")
+        return self.contact.plot(ax=ax, label=f"{self.plant} contact")
+
+
+def gap_vs_contact(plant: str, params: GearboxParams = TABLE1, *, omega_m: float = 1.0,
+                   friction: str | None = None, method: str = "analytic") -> GapContactComparison:
+    """Linearize ``plant`` inside the gap and in contact at motor speed ``omega_m`` [rad/s].
+
+    In the gap the exact-dead-zone plants decouple (theta_l/tau = 0); in contact the
+    physical plant is a two-mass spring with stiffness k_r (right flank) and the hybrid4
+    plant a rigid inertia J_m + J_l/k_g^2.  The smooth model has no gap to speak of with
+    Table 1 (its Ts' ~ (k_r + k_l)/2 mid-gap; see ``analysis/gap_stiffness.py``).
+    """
+    friction = plant_friction(plant, friction)
+    xg, tg = gap_motor_trim(plant, params, omega_m=omega_m, friction=friction)
+    gap = linearize(plant, xg, tg, params, friction=friction, method=method)
+    trim = find_trim(plant, params, omega_m=omega_m, friction=friction)
+    contact = linearize_trim(trim, method=method)
+    return GapContactComparison(plant, friction, gap, contact)

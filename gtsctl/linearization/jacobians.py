@@ -1,0 +1,139 @@
+"""Analytic Jacobians of the three models at a point, on a chosen side of each switching surface."""
+
+from __future__ import annotations
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+
+from gtsctl.models import dynamics as dyn
+from gtsctl.models.backlash import dead_zone, dead_zone_slope, smooth_dead_zone, smooth_dead_zone_d1
+from gtsctl.models.friction import stribeck_curve_d1, two_line_branch
+from gtsctl.linearization.operating_points import plant_friction
+from gtsctl.params import TABLE1, GearboxParams, ParamVector
+from gtsctl.systems.plants import DEFAULT_V_STICK
+
+__all__ = ['analytic_jacobian']
+
+
+# --------------------------------------------------------------------------------------
+# analytic Jacobians
+# --------------------------------------------------------------------------------------
+def _friction_code(friction: str) -> int:
+    return dyn.FRICTION_CODES[friction]
+
+
+def _two_line_slope(w: float, p: ParamVector) -> float:
+    """b_i of the active line of eq. 7 (d1 for |w| <= v_sw, else d2) [N m s/rad]."""
+    return p.b1 if two_line_branch(w, p.a1, p.b1, p.a2, p.b2) == 1 else p.b2
+
+
+def _physical_jac(x, tau, p: ParamVector, code: int, v_stick: float):
+    dq = np.array([-p.k_g, 0.0, 1.0, 0.0])
+    q = x[2] - p.k_g * x[0]
+    K = float(dead_zone_slope(q, p.k_r, p.k_l, p.alpha_r, p.alpha_l, side=1.0))
+    applied = tau - float(dead_zone(q, p.k_r, p.k_l, p.alpha_r, p.alpha_l))
+    # motor friction F(w, applied): dF/dw and dF/d(applied)
+    if code == dyn.FRICTION_VISCOUS:
+        Fw, Fa = p.c_m, 0.0
+    elif code == dyn.FRICTION_TWO_LINE:
+        Fw, Fa = _two_line_slope(x[3], p), 0.0
+    elif abs(x[3]) <= v_stick:  # Stribeck, stuck band: F = applied (held) or F_s sign (breakaway)
+        Fw, Fa = 0.0, (1.0 if abs(applied) <= p.F_s else 0.0)
+    else:
+        Fw, Fa = float(stribeck_curve_d1(x[3], p.F_c, p.F_s, p.F_v, p.v_s)), 0.0
+    A = np.zeros((4, 4))
+    A[0, 1] = A[2, 3] = 1.0
+    A[1] = p.k_g * K * dq / p.J_l            # J_l w_l' = k_g Dead(q) - c_l w_l      (eq. 1)
+    A[1, 1] -= p.c_l / p.J_l
+    A[3] = -(1.0 - Fa) * K * dq / p.J_m      # J_m w_m' = tau - Dead - F(w, tau - Dead)
+    A[3, 3] -= Fw / p.J_m
+    B = np.array([0.0, 0.0, 0.0, (1.0 - Fa) / p.J_m])
+    return A, B, K * dq, 0.0
+
+
+def _hybrid4_jac(x, tau, p: ParamVector, contact: bool):
+    Fw = _two_line_slope(x[3], p)
+    A = np.zeros((4, 4))
+    A[0, 1] = A[2, 3] = 1.0
+    if contact:  # eqs. 10-11 (E4): J_r w_m' = tau - F(w_m) - c_l w_l/k_g, w_l' = w_m'/k_g
+        Jr = dyn.rigid_pair_inertia(p)
+        dacc = np.array([0.0, -p.c_l / (p.k_g * Jr), 0.0, -Fw / Jr])
+        A[1], A[3] = dacc / p.k_g, dacc
+        B = np.array([0.0, 1.0 / (p.k_g * Jr), 0.0, 1.0 / Jr])
+        # T = (J_l acc/k_g + c_l w_l)/k_g  (dynamics.hybrid4_contact_torque)
+        cT = dyn.reflected_load_inertia(p) * dacc + np.array([0.0, p.c_l / p.k_g, 0.0, 0.0])
+        return A, B, cT, dyn.reflected_load_inertia(p) / Jr
+    A[1, 1] = -p.c_l / p.J_l                 # eqs. 8-9: free bodies
+    A[3, 3] = -Fw / p.J_m
+    return A, np.array([0.0, 0.0, 0.0, 1.0 / p.J_m]), np.zeros(4), 0.0
+
+
+def _smooth_jac(x, tau, p: ParamVector):
+    dq = np.array([-p.k_g, 0.0, 1.0, 0.0])
+    q = x[2] - p.k_g * x[0]
+    K = float(smooth_dead_zone_d1(q, p.k_r, p.k_l, p.alpha_r, p.alpha_l, p.rho))
+    Binert = float(dyn.smooth_inertia(smooth_dead_zone(q, p.k_r, p.k_l, p.alpha_r, p.alpha_l, p.rho), p))
+    A = np.zeros((4, 4))
+    A[0, 1] = A[2, 3] = 1.0
+    A[1] = p.k_g * K * dq / p.J_l            # x2' = (-c_l x2 + k_g Ts(q))/J_l     (E7)
+    A[1, 1] -= p.c_l / p.J_l
+    A[3, 3] = -_two_line_slope(x[3], p) / Binert   # x4' = (tau - F(x4))/B       (E6, E8)
+    return A, np.array([0.0, 0.0, 0.0, 1.0 / Binert]), K * dq, 0.0
+
+
+def _hybrid4_contact(x, tau, p: ParamVector) -> bool:
+    return bool(int(dyn.hybrid4_out(x, tau, p)[2]) & dyn.MODE_CONTACT)
+
+
+def analytic_jacobian(
+    plant: str,
+    x: Sequence[float],
+    tau: float,
+    params: GearboxParams = TABLE1,
+    *,
+    friction: str | None = None,
+    v_stick: float = DEFAULT_V_STICK,
+    contact: bool | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Analytic (A, B, C, D) of a plant at (x, tau), outputs :data:`LIN_OUTPUTS`.
+
+    The contract: A = df/dx, B = df/dtau, C = dh/dx, D = dh/dtau of the plant's
+    vector field f and outputs h, on the branch the kernels take at (x, tau).  At a
+    switching surface that is one of the one-sided derivatives; :func:`linearize`
+    decides whether the point is non-differentiable.
+
+    Parameters
+    ----------
+    plant : {'smooth', 'hybrid4', 'physical'}
+    x : sequence of 4 floats
+        (theta_l, omega_l, theta_m, omega_m) [rad, rad/s, rad, rad/s].
+    tau : float
+        Motor torque [N m].
+    params : GearboxParams
+    friction : str, optional
+        Motor friction of the physical plant.
+    v_stick : float
+        Karnopp band of the Stribeck friction [rad/s] (as in :func:`~gtsctl.systems.plants.physical_plant`).
+    contact : bool, optional
+        hybrid4 only: force the contact (True) or backlash (False) rule.
+
+    Returns
+    -------
+    A : ndarray (4, 4); B : ndarray (4, 1); C : ndarray (6, 4); D : ndarray (6, 1)
+    """
+    friction = plant_friction(plant, friction)
+    p = params.vector()
+    x = np.asarray(x, dtype=float)
+    if plant == "physical":
+        A, b, cT, dT = _physical_jac(x, tau, p, _friction_code(friction), v_stick)
+    elif plant == "hybrid4":
+        A, b, cT, dT = _hybrid4_jac(x, tau, p, _hybrid4_contact(x, tau, p) if contact is None else contact)
+    else:
+        A, b, cT, dT = _smooth_jac(x, tau, p)
+    C = np.vstack([np.eye(4), [-p.k_g, 0.0, 1.0, 0.0], cT])
+    D = np.zeros((6, 1))
+    D[5, 0] = dT
+    return A, b.reshape(4, 1), C, D

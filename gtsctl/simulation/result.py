@@ -1,0 +1,161 @@
+"""The result of :func:`gtsctl.simulation.simulator.simulate`: signals, metrics, export."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+
+from gtsctl.simulation.metrics import SETTLING_BAND, settling_time
+from gtsctl.simulation.output import plot_result, write_csv
+
+__all__ = ["SimulationResult"]
+
+
+@dataclasses.dataclass(frozen=True)
+class SimulationResult:
+    """Sampled response of :func:`simulate`.
+
+    Attributes
+    ----------
+    t : ndarray, shape (n,)
+        Sample times [s].
+    states : ndarray, shape (4, n)
+        theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s].
+    tau : ndarray, shape (n,)
+        Motor torque [N m].
+    mode : ndarray of int, shape (n,)
+        Mode bit flags of :mod:`gtsctl.models.dynamics` (contact 1, high speed 2, stuck 4).
+    q : ndarray, shape (n,)
+        Backlash angle theta_m - k_g theta_l [rad].
+    T_mesh : ndarray, shape (n,)
+        Mesh torque [N m].
+    z : ndarray, shape (4, n) or None
+        FL coordinates z = T(x) (eq. 21); None in open loop.
+    fl_status : ndarray of int or None
+        1 where the torque limit was active; None in open loop.
+    r : float
+        Reference [rad].
+    plant, controller, method, friction : str
+    x0 : tuple of 4 floats
+    poles : tuple of complex
+    tau_max : float
+    open_loop_torque : float
+    stats : dict
+        Solver statistics: ``rhs_evals``, ``wall_time`` [s], ``segments``,
+        ``x4_crossings`` and ``sliding_time`` [s] (method 'sliding').
+    """
+
+    t: np.ndarray
+    states: np.ndarray
+    tau: np.ndarray
+    mode: np.ndarray
+    q: np.ndarray
+    T_mesh: np.ndarray
+    z: np.ndarray | None
+    fl_status: np.ndarray | None
+    r: float
+    plant: str
+    controller: str
+    method: str
+    friction: str
+    x0: tuple
+    poles: tuple
+    tau_max: float
+    open_loop_torque: float
+    stats: dict
+
+    # -- signals by name ------------------------------------------------------------
+    @property
+    def theta_l(self) -> np.ndarray:
+        """Load angle [rad]."""
+        return self.states[0]
+
+    @property
+    def omega_l(self) -> np.ndarray:
+        """Load speed [rad/s]."""
+        return self.states[1]
+
+    @property
+    def theta_m(self) -> np.ndarray:
+        """Motor angle [rad]."""
+        return self.states[2]
+
+    @property
+    def omega_m(self) -> np.ndarray:
+        """Motor speed [rad/s]."""
+        return self.states[3]
+
+    # -- metrics ----------------------------------------------------------------------
+    def mode_switches(self) -> int:
+        """Number of mode switches.
+
+        Method 'events': the exact count of mode-changing events.  Otherwise the number of
+        changes of ``mode`` between consecutive samples, a lower bound on the true count
+        (switches between two samples that cancel are not seen).
+        """
+        if "switch_count" in self.stats:
+            return int(self.stats["switch_count"])
+        return int(np.count_nonzero(np.diff(self.mode) != 0))
+
+    def settling_time(self, band: float = SETTLING_BAND) -> float | None:
+        """Settling time of theta_l [s] (see :func:`settling_time`); None if not settled."""
+        return settling_time(self.t, self.theta_l, self.r, band)
+
+    def summary(self) -> dict:
+        """JSON-ready metrics.
+
+        Keys: ``t_final`` [s], ``final_state`` (4 numbers), ``load_angle_final`` [rad],
+        ``steady_state_error`` (r - theta_l(t_final) [rad]), ``settling_time`` (2 % band,
+        [s] or None), ``max_abs_tau`` [N m], ``mode_switches`` (on the output grid),
+        plus the scenario (plant, controller, method, reference, x0, poles) and the
+        solver statistics.
+        """
+        final = [float(v) for v in self.states[:, -1]]
+        out = {
+            "t_final": float(self.t[-1]),
+            "final_state": final,
+            "load_angle_final": final[0],
+            "steady_state_error": float(self.r - final[0]),
+            "settling_time": self.settling_time(),
+            "max_abs_tau": float(np.max(np.abs(self.tau))),
+            "mode_switches": self.mode_switches(),
+            "mode_switches_counted_on": "events" if "switch_count" in self.stats else "output grid",
+            "plant": self.plant,
+            "controller": self.controller,
+            "method": self.method,
+            "friction": self.friction,
+            "reference": float(self.r),
+            "x0": [float(v) for v in self.x0],
+            "points": int(self.t.size),
+        }
+        if self.controller == "fl":
+            out["poles"] = [[float(complex(p).real), float(complex(p).imag)] for p in self.poles]
+            out["tau_max"] = None if math.isinf(self.tau_max) else float(self.tau_max)
+            out["torque_limit_active_fraction"] = float(np.mean(self.fl_status == 1))
+        else:
+            out["open_loop_torque"] = float(self.open_loop_torque)
+        out["solver"] = {k: (float(v) if isinstance(v, float) else v) for k, v in self.stats.items()}
+        return out
+
+    # -- output -----------------------------------------------------------------------
+    def to_csv(self, path: str | Path) -> Path:
+        """Write columns ``t, theta_l, omega_l, theta_m, omega_m, tau, mode`` to ``path``
+        (see :func:`gtsctl.simulation.output.write_csv`)."""
+        return write_csv(self, path)
+
+    def plot(self, ax=None):
+        """Load angle and reference, torque and mode (see :func:`gtsctl.simulation.output.plot_result`)."""
+        return plot_result(self, ax)
+
+    def __repr__(self) -> str:
+        ts = self.settling_time()
+        ts_text = "not settled" if ts is None else f"settles in {ts:.3g} s"
+        return (
+            f"SimulationResult(plant={self.plant!r}, controller={self.controller!r}, "
+            f"method={self.method!r}, t=[{self.t[0]:.3g}, {self.t[-1]:.3g}] s ({self.t.size} points), "
+            f"theta_l {self.theta_l[0]:.6g} -> {self.theta_l[-1]:.6g} rad (r = {self.r:.6g}), {ts_text}, "
+            f"max|tau| = {np.max(np.abs(self.tau)):.4g} N m, {self.mode_switches()} mode switches)"
+        )
