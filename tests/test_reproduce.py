@@ -1,10 +1,11 @@
-"""Quick run of analysis/reproduce_paper.py (through ``gtsctl reproduce``) and its outputs."""
+"""Quick run of gtsctl.paper (through ``gtsctl reproduce``) and its outputs."""
 
 import csv
 import math
 
 import pytest
 
+from gtsctl import paper
 from gtsctl.cli import main
 
 
@@ -60,8 +61,8 @@ def test_script_has_reproduce_and_main(load_analysis):
 
 # -- verdict functions: fed hand-made metrics, both outcomes (no simulation, fast) -----------
 @pytest.fixture(scope="module")
-def rp(load_analysis):
-    return load_analysis("reproduce_paper")
+def rp():
+    return paper
 
 
 def test_verdict_no_steady_state_error(rp):

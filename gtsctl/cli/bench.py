@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from gtsctl.simulation.bench import BENCH_ATOL, BENCH_BATCH, BENCH_POINTS, BENCH_RTOL, MIN_REPEAT, compare_candidates, run_bench
+from gtsctl.simulation.bench import BENCH_ATOL, BENCH_BATCH, BENCH_POINTS, BENCH_RTOL, MIN_REPEAT, run_bench
 from ._common import MAX_POINTS, finite_float, points_int, positive_int, print_json
 
 __all__ = ["add_parser", "run"]
@@ -64,21 +64,14 @@ def add_parser(sub) -> None:
                    help=f"also time N Monte Carlo runs in one batch (0: skip; default {BENCH_BATCH})")
     p.add_argument("--cold", action="store_true",
                    help="also measure the first-call latency in fresh processes: empty numba cache, then warm cache")
-    p.add_argument("--candidates", action="store_true",
-                   help="also time the integrator alternatives (scipy, CyRK, SUNDIALS) that are installed")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     res = run_bench(repeat=args.repeat, rtol=args.rtol, atol=args.atol, n_points=args.points, batch=args.batch,
                     startup=args.cold)
-    rows = compare_candidates(repeat=args.repeat, rtol=args.rtol, atol=args.atol, n_points=args.points) \
-        if args.candidates else None
     if args.json:
-        d = res.to_dict()
-        if rows is not None:
-            d["candidates"] = rows
-        print_json(d)
+        print_json(res.to_dict())
         return 0
     m = res.machine
     print(f"gtsctl bench: paper scenario, rtol={res.rtol:g}, atol={res.atol:g}, {res.n_points} points, "
@@ -93,12 +86,4 @@ def run(args: argparse.Namespace) -> int:
     print(f"targets: fast >= 100x input_output_response: {'met' if res.ratio >= 100 else 'NOT met'} "
           f"({res.ratio:.0f}x); fast within 2x of reference: "
           f"{'met' if res.reference_ratio <= 2 else 'NOT met'} ({res.reference_ratio:.2f})")
-    if rows is not None:
-        print()
-        print("| candidate | median time | max abs diff [rad] | note |")
-        print("|---|---|---|---|")
-        for row in rows:
-            t = "-" if row["median_s"] is None else f"{row['median_s'] * 1e3:.3f} ms"
-            d = "-" if row["max_abs_diff"] is None else f"{row['max_abs_diff']:.1e}"
-            print(f"| {row['name']} | {t} | {d} | {row['note']} |")
     return 0

@@ -1,10 +1,8 @@
-"""``gtsctl reproduce``: run analysis/reproduce_paper.py (Figs. 4-7, metrics, claims)."""
+"""``gtsctl reproduce``: run :mod:`gtsctl.paper` (Figs. 4-7, metrics, claims)."""
 
 from __future__ import annotations
 
 import argparse
-import importlib.util
-import sys
 from pathlib import Path
 
 from gtsctl.errors import GtsctlInputError
@@ -18,10 +16,6 @@ examples:
   gtsctl reproduce --out /tmp/quick --quick
       fewer samples, without the two slow comparison runs
 """
-
-SCRIPT = Path(__file__).resolve().parents[2] / "analysis" / "reproduce_paper.py"
-"""The study lives in the repository's analysis/ folder (a script, not part of the package)."""
-
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
@@ -37,17 +31,6 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _load_study():
-    if not SCRIPT.is_file():
-        raise GtsctlInputError(f"the study script {str(SCRIPT)!r} is not there: gtsctl reproduce needs a "
-                               f"source checkout (analysis/ is not installed with the package)")
-    spec = importlib.util.spec_from_file_location("gtsctl_reproduce_paper", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # dataclasses look their module up there
-    spec.loader.exec_module(module)
-    return module
-
-
 def run(args: argparse.Namespace) -> int:
     if not args.out.strip():
         raise GtsctlInputError(f"--out {args.out!r} is empty: name an output folder")
@@ -58,7 +41,9 @@ def run(args: argparse.Namespace) -> int:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise GtsctlInputError(f"--out {args.out!r}: cannot create the folder ({exc.strerror})") from None
-    rep = _load_study().reproduce(out, quick=args.quick)
+    from gtsctl.paper import reproduce
+
+    rep = reproduce(out, quick=args.quick)
     print(repr(rep))
     for path in list(rep.figures.values()) + list(rep.files.values()):
         print(path)

@@ -1,5 +1,8 @@
 """Describing functions of the GTS nonlinearities, with their closed forms.
 
+Longer than 500 lines: one class per nonlinearity, each with its closed form and the
+checks of its parameters; they share the dual-input ramp integral and read best together.
+
 Every class is a :class:`control.DescribingFunctionNonlinearity`: ``F(x)`` is the
 nonlinearity itself (the static map, or the hysteresis with its memory) and
 ``F.describing_function(A)`` the analytic first-harmonic gain for the input

@@ -13,9 +13,10 @@ J_m + J_l/k_g^2, the outer-loop law v = M r - k z) is defined here once.
 * :mod:`~gtsctl.models.friction` -- Stribeck friction (eq. 3), the two lines (eqs. 4-7)
 * :mod:`~gtsctl.models.dynamics` -- the right-hand sides of the three models (eqs. 1, 8-18)
 * :mod:`~gtsctl.models.fl_law` -- the feedback-linearizing law (eqs. 19-27) and the outer loop (eq. 29)
+* :mod:`~gtsctl.models.loop` -- the FL closed loop (plant + law + outer loop) as kernels
 * :mod:`~gtsctl.models.registry` -- plant and friction names and their integer codes
 * :mod:`~gtsctl.models.scenario` -- the paper's simulation scenario (x0, r, t_final, poles)
 """
 
-KERNEL_MODULES = ("backlash", "friction", "dynamics", "fl_law", "registry", "scenario")
+KERNEL_MODULES = ("backlash", "friction", "dynamics", "fl_law", "loop", "registry", "scenario")
 """The modules of this layer; every one of them imports numpy and math only."""

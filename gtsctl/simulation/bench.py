@@ -15,17 +15,15 @@ four outer-loop poles at -3 (eq. 31), x0 = [2, 0.5, 10, 1], r = 2, 10 s, output 
   is the price of compiling the shared kernels instead of hand code (target: < 2).
 
 :func:`measure_startup` times the compile latency in fresh processes (empty numba cache,
-then the warm disk cache); :func:`compare_candidates` measures the integrator
-alternatives of ``docs/fastpath.md`` (scipy with a compiled RHS, CyRK, SUNDIALS CVODE
-through scikit-sundae), each only if installed.
+then the warm disk cache).  The integrator alternatives of ``docs/fastpath.md`` (scipy with a
+compiled RHS, CyRK, SUNDIALS CVODE through scikit-sundae) are timed by
+``benchmarks/candidates.py`` in a checkout; they are not part of the library.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import hashlib
 import json
-import marshal
 import math
 import os
 import platform
@@ -34,13 +32,13 @@ import subprocess
 import sys
 import tempfile
 import time
-import types
 from typing import Callable
 
 import numpy as np
 
-from gtsctl.simulation import fastpath, rk45
+from gtsctl.simulation import fastpath
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError, MissingDependencyError
+from gtsctl.simulation.bench_reference import reference_kernels
 from gtsctl.simulation.fastpath import FastClosedLoop
 from gtsctl.models.scenario import PAPER_REFERENCE as PAPER_R
 from gtsctl.models.scenario import PAPER_T_FINAL, PAPER_X0
@@ -55,7 +53,6 @@ __all__ = [
     "reference_kernels",
     "run_bench",
     "measure_startup",
-    "compare_candidates",
     "machine_info",
 ]
 
@@ -69,131 +66,6 @@ MIN_REPEAT = 5
 BENCH_BATCH = 50
 """Runs in the benchmark's Monte Carlo batch."""
 BENCH_SEED = 20261213
-
-
-# --------------------------------------------------------------------------------------
-# INDEPENDENT REFERENCE: the smooth-plant closed loop written out by hand.
-# Deliberately NOT using gtsctl.models.dynamics / gtsctl.models.fl_law: this is the check on them.
-# Derivation (smooth model, eqs. 12-27 as corrected in docs/errata.md):
-#   q = x3 - k_g x1, q' = x4 - k_g x2, u1 = rho k_r (q - alpha_r), u2 = -rho k_l (q + alpha_l)
-#   Ts = (softplus(u1) - softplus(u2))/rho, Ts' = k_r s(u1) + k_l s(u2),
-#   Ts'' = rho (k_r^2 s(u1)(1 - s(u1)) - k_l^2 s(u2)(1 - s(u2))), s = logistic
-#   B = J_m + J_l/k_g^2 (Ts != 0), F = a_i sign(x4) + b_i x4 (i = 1 iff |x4| <= v_sw)
-#   theta_l'' = (-c_l x2 + k_g Ts)/J_l, theta_l''' = -(c_l/J_l) theta_l'' + (k_g/J_l) Ts' q'
-#   theta_l'''' = -(c_l/J_l) theta_l''' + (k_g/J_l)(Ts'' q'^2 + Ts' (x4' - k_g theta_l''))
-#   with x4' = (tau - F)/B: theta_l'''' = Lf4 + Lg tau, Lg = k_g Ts'/(J_l B)
-#   tau = (v - Lf4)/Lg, v = -k.(theta_l, theta_l', theta_l'', theta_l''') + M r.
-# --------------------------------------------------------------------------------------
-def _ref_softplus(u):
-    return max(u, 0.0) + math.log1p(math.exp(-abs(u)))
-
-
-def _ref_logistic(u):
-    if u >= 0.0:
-        return 1.0 / (1.0 + math.exp(-u))
-    e = math.exp(u)
-    return e / (1.0 + e)
-
-
-def _reference_loop(x, p, c):
-    """Hand-written smooth-plant FL closed loop (no torque limit).
-
-    Returns (dx1, dx2, dx3, dx4, tau, theta_l'', theta_l''').
-    """
-    x1, x2, x3, x4 = x[0], x[1], x[2], x[3]
-    kg, Jl, Jm, cl, rho = p.k_g, p.J_l, p.J_m, p.c_l, p.rho
-    q = x3 - kg * x1
-    qd = x4 - kg * x2
-    u1 = rho * p.k_r * (q - p.alpha_r)
-    u2 = -rho * p.k_l * (q + p.alpha_l)
-    Ts = (_ref_softplus(u1) - _ref_softplus(u2)) / rho
-    s1 = _ref_logistic(u1)
-    s2 = _ref_logistic(u2)
-    Ts1 = p.k_r * s1 + p.k_l * s2
-    Ts2 = rho * (p.k_r * p.k_r * s1 * (1.0 - s1) - p.k_l * p.k_l * s2 * (1.0 - s2))
-    B = Jm + Jl / (kg * kg) if Ts != 0.0 else Jm
-    sgn = 1.0 if x4 > 0.0 else (-1.0 if x4 < 0.0 else 0.0)
-    if abs(x4) <= (p.a1 - p.a2) / (p.b2 - p.b1):
-        F = p.a1 * sgn + p.b1 * x4
-    else:
-        F = p.a2 * sgn + p.b2 * x4
-    th2 = (-cl * x2 + kg * Ts) / Jl
-    th3 = -(cl / Jl) * th2 + (kg / Jl) * Ts1 * qd
-    Lf4 = -(cl / Jl) * th3 + (kg / Jl) * (Ts2 * qd * qd + Ts1 * (-F / B - kg * th2))
-    Lg = kg * Ts1 / (Jl * B)
-    v = -(c.k1 * x1 + c.k2 * x2 + c.k3 * th2 + c.k4 * th3) + c.M * c.r
-    tau = (v - Lf4) / Lg
-    return x2, th2, x4, (tau - F) / B, tau, th2, th3
-
-
-def _reference_eval(y, p, pd, c, out):
-    """The integrator's RHS hook: out[:] = x' of the reference; False if not finite."""
-    d0, d1, d2, d3, _, _, _ = _reference_loop(y, p, c)
-    out[0] = d0
-    out[1] = d1
-    out[2] = d2
-    out[3] = d3
-    return math.isfinite(d0) and math.isfinite(d1) and math.isfinite(d2) and math.isfinite(d3)
-
-
-def _reference_outputs(Y, p, c):
-    """(tau, z1, z2, z3, z4) of the reference at every column of Y (4, n), as an array (5, n)."""
-    out = np.empty((5, Y.shape[1]))
-    for k in range(Y.shape[1]):
-        d = _reference_loop((Y[0, k], Y[1, k], Y[2, k], Y[3, k]), p, c)
-        out[0, k] = d[4]
-        out[1, k] = Y[0, k]
-        out[2, k] = Y[1, k]
-        out[3, k] = d[5]
-        out[4, k] = d[6]
-    return out
-
-
-def _reference_simulate(x0, t_eval, p, c, rtol, atol, max_steps):
-    """Reference run: (states (4, n), outputs (5, n), status)."""
-    Y, status, nfev, n_acc, n_rej, t_stop = _rk45(x0, t_eval, p, p, c, rtol, atol, max_steps)
-    return Y, _reference_outputs(Y, p, c), status
-
-
-_REFERENCE: types.SimpleNamespace | None = None
-_rk45 = None  # in the compiled copies: the reference integrator (see reference_kernels)
-
-
-def reference_kernels() -> types.SimpleNamespace:
-    """The compiled independent reference: ``loop`` (x -> x', tau, z3, z4), ``integrate``
-    and ``simulate(x0, t_eval, p, c, rtol, atol, max_steps) -> (Y, outputs, status)``.
-
-    The integration loop is a copy of ``gtsctl.simulation.rk45._rk45`` (same RK45 code) whose
-    right-hand-side hook is :func:`_reference_eval`; so fast/reference measures what the
-    shared kernels cost against hand code, with the integrator held fixed.
-    """
-    global _REFERENCE
-    if _REFERENCE is None:
-        import numba
-
-        h = hashlib.sha256()  # names the cache entries by the code they run (either file)
-        for fn in (rk45._rk45, rk45._rms, _reference_eval, _reference_loop, _reference_outputs,
-                   _reference_simulate, _ref_softplus, _ref_logistic):
-            h.update(marshal.dumps(fn.__code__))
-        tag = h.hexdigest()[:12]
-        g = dict(globals())
-        gi = dict(vars(rk45))
-
-        def jit(fn, glb, inline="never"):
-            copy = types.FunctionType(fn.__code__, glb, fn.__name__)
-            copy.__qualname__ = f"{fn.__name__}_{tag}"
-            return numba.njit(cache=True, inline=inline, error_model="numpy")(copy)
-
-        g["_ref_softplus"] = jit(_ref_softplus, g, "always")
-        g["_ref_logistic"] = jit(_ref_logistic, g, "always")
-        g["_reference_loop"] = jit(_reference_loop, g, "always")
-        gi["_eval_rhs"] = jit(_reference_eval, g)
-        gi["_rms"] = jit(rk45._rms, gi)
-        g["_rk45"] = jit(rk45._rk45, gi)
-        g["_reference_outputs"] = jit(_reference_outputs, g)
-        _REFERENCE = types.SimpleNamespace(loop=g["_reference_loop"], integrate=g["_rk45"],
-                                           simulate=jit(_reference_simulate, g))
-    return _REFERENCE
 
 
 # --------------------------------------------------------------------------------------
@@ -541,183 +413,3 @@ def measure_startup(cache_dir: str | None = None) -> dict:
         if tmp is not None:
             tmp.cleanup()
     return out
-
-
-# --------------------------------------------------------------------------------------
-# alternatives measured for docs/fastpath.md
-# --------------------------------------------------------------------------------------
-def compare_candidates(repeat: int = MIN_REPEAT, rtol: float = BENCH_RTOL, atol: float = BENCH_ATOL,
-                       n_points: int = BENCH_POINTS) -> list[dict]:
-    """Time the integrator alternatives on the paper's scenario, each only if installed.
-
-    Every candidate integrates the closed loop with the compiled shared kernels
-    (``fastpath.compile_kernels().rhs``) unless noted; ``max_abs_diff`` is against
-    ``control.input_output_response`` at the same tolerances.  Rows: name, median_s,
-    max_abs_diff [rad], nfev (where reported), note.
-    """
-    import control as ct
-    from scipy.integrate import ode, solve_ivp
-
-    loop = FastClosedLoop()
-    t_eval = np.linspace(0.0, PAPER_T_FINAL, int(n_points))
-    x0 = np.array(PAPER_X0, dtype=float)
-    K = fastpath.compile_kernels()
-    rk = K.dispatchers["gtsctl.simulation.rk45._rk45"]
-    p = loop.params.vector()
-    c = loop.config(PAPER_R)
-    resp = ct.input_output_response(loop.system(), t_eval, PAPER_R, x0, solve_ivp_kwargs={"rtol": rtol, "atol": atol})
-    theta_ref = np.asarray(resp.outputs[0])
-    rows: list[dict] = []
-
-    def add(name, fn, note=""):
-        try:
-            fn()
-            times = []
-            for _ in range(int(repeat)):
-                t, (theta, nfev) = _timed(fn)
-                times.append(t)
-            rows.append({"name": name, "median_s": statistics.median(times),
-                         "max_abs_diff": float(np.max(np.abs(theta - theta_ref))), "nfev": nfev, "note": note})
-        except ImportError as exc:
-            rows.append({"name": name, "median_s": None, "max_abs_diff": None, "nfev": None,
-                         "note": f"not installed ({exc.name})"})
-        except GtsctlNumericalError as exc:  # a candidate that fails is a result, not a crash
-            rows.append({"name": name, "median_s": None, "max_abs_diff": None, "nfev": None,
-                         "note": f"failed: {exc}"})
-
-    def iop():
-        r = ct.input_output_response(loop.system(), t_eval, PAPER_R, x0, solve_ivp_kwargs={"rtol": rtol, "atol": atol})
-        return np.asarray(r.outputs[0]), None
-
-    def plain_scipy():
-        r = loop.simulate(x0, PAPER_R, t_eval, rtol=rtol, atol=atol, backend="scipy")
-        return r.theta_l, r.nfev
-
-    def fast():
-        r = loop.simulate(x0, PAPER_R, t_eval, rtol=rtol, atol=atol)
-        return r.theta_l, r.nfev
-
-    def numba_rhs_solve_ivp():
-        rhs = K.rhs
-        sol = solve_ivp(lambda t, x: np.array(rhs(x, p, p, c)), (0.0, PAPER_T_FINAL), x0, t_eval=t_eval,
-                        rtol=rtol, atol=atol)
-        return sol.y[0], sol.nfev
-
-    def numba_rhs_dopri5():
-        rhs = K.rhs
-        solver = ode(lambda t, x: np.array(rhs(x, p, p, c))).set_integrator("dopri5", rtol=rtol, atol=atol,
-                                                                             nsteps=10**6)
-        solver.set_initial_value(x0, 0.0)
-        out = [x0[0]]
-        for tk in t_eval[1:]:
-            out.append(solver.integrate(tk)[0])
-        return np.array(out), None
-
-    def cyrk_nb():
-        from CyRK import nbsolve_ivp
-
-        sol = nbsolve_ivp(_cyrk_diffeq(), (0.0, PAPER_T_FINAL), x0, args=(p, c), rtol=rtol, atol=atol,
-                          rk_method=1, t_eval=t_eval, warnings=False)
-        if not sol.success:
-            raise GtsctlNumericalError(f"CyRK failed: {sol.message}")
-        return sol.y[0], None
-
-    def cyrk_nb2():
-        solve, addr = _cyrk2_solver()
-        args = np.array(list(p) + list(c), dtype=float)
-        y, ok = solve(addr, x0, t_eval, args, float(rtol), float(atol))
-        if not ok:
-            raise GtsctlNumericalError("CyRK nbsolve2_ivp failed")
-        return y[0], None
-
-    def states_only():
-        Y = rk(x0, t_eval, p, p, c, float(rtol), float(atol), fastpath.DEFAULT_MAX_STEPS)[0]
-        return Y[0], None
-
-    def sundae_cvode():
-        from sksundae.cvode import CVODE
-
-        rhs = K.rhs
-
-        def f(t, y, yp):
-            yp[:] = rhs(y, p, p, c)
-
-        solver = CVODE(f, method="Adams", rtol=rtol, atol=atol, max_num_steps=10**6)
-        sol = solver.solve(t_eval, x0)
-        if not sol.success:
-            raise GtsctlNumericalError(f"CVODE failed: {sol.message}")
-        return sol.y[:, 0], None
-
-    add("control.input_output_response (interconnect)", iop, "baseline, scipy RK45")
-    add("scipy solve_ivp RK45, plain-Python kernels", plain_scipy, "the fastpath fallback without numba")
-    add("scipy solve_ivp RK45, numba RHS", numba_rhs_solve_ivp, "Python-level callback into compiled RHS")
-    add("scipy ode dopri5 (Fortran), numba RHS", numba_rhs_dopri5, "Python-level callback")
-    add("CyRK nbsolve_ivp RK45 (numba), numba RHS", cyrk_nb, "deprecated API; t_eval by linear interpolation")
-    add("CyRK nbsolve2_ivp RK45 (C++), numba cfunc RHS", cyrk_nb2, "states only, called from numba")
-    add("SUNDIALS CVODE Adams (scikit-sundae), numba RHS", sundae_cvode, "Python-level callback")
-    add("gtsctl compiled RK45 loop, states only", states_only, "the fast path's integrator alone")
-    add("gtsctl fast path: FastClosedLoop.simulate", fast, "chosen; also 9 outputs per point")
-    return rows
-
-
-_CYRK_DIFFEQ = None
-
-
-def _cyrk_diffeq():
-    """The shared closed-loop RHS in CyRK's diffeq(t, y, p, c) -> dy form (compiled)."""
-    global _CYRK_DIFFEQ
-    if _CYRK_DIFFEQ is None:
-        import numba
-
-        rhs = fastpath.compile_kernels().rhs
-
-        @numba.njit
-        def diffeq(t, y, p, c):
-            d = rhs(y, p, p, c)
-            return np.array([d[0], d[1], d[2], d[3]])
-
-        _CYRK_DIFFEQ = diffeq
-    return _CYRK_DIFFEQ
-
-
-_CYRK2 = None
-
-
-def _cyrk2_solver():
-    """(solve, address): CyRK's C++ solver on a numba cfunc wrapping the shared closed-loop RHS.
-
-    The cfunc gets the parameters and the loop configuration packed in one float array
-    (18 ParamVector fields, then the 10 LoopConfig fields).
-    """
-    global _CYRK2
-    if _CYRK2 is None:
-        import numba
-        from CyRK import nb_diffeq_addr, nbsolve2_ivp
-        from numba import carray
-
-        K = fastpath.compile_kernels()
-        rhs, pvec, Config = K.rhs, K.dispatchers["gtsctl.simulation.rk45._pvec"], fastpath.LoopConfig
-
-        def diffeq(dy, t, y, args):
-            a = carray(args, 28)
-            yy = carray(y, 4)
-            out = carray(dy, 4)
-            pp = pvec(a[:18])
-            cc = Config(a[18], a[19], a[20], a[21], a[22], a[23], a[24], int(a[25]), int(a[26]), a[27])
-            d = rhs((yy[0], yy[1], yy[2], yy[3]), pp, pp, cc)
-            out[0] = d[0]
-            out[1] = d[1]
-            out[2] = d[2]
-            out[3] = d[3]
-
-        @numba.njit
-        def solve(addr, y0, t_eval, args, rtol, atol):
-            sol = nbsolve2_ivp(addr, (t_eval[0], t_eval[-1]), y0, method="RK45", t_eval=t_eval, args=args,
-                               rtol=rtol, atol=atol)
-            y = sol.y.copy()
-            ok = sol.success
-            sol.free()
-            return y, ok
-
-        _CYRK2 = (solve, nb_diffeq_addr(diffeq))
-    return _CYRK2

@@ -1,5 +1,8 @@
 """Event-driven simulation of the hybrid and discontinuous GTS models.
 
+Longer than 500 lines: engine and GTS rules are still one module; issue 9 splits it into a
+generic engine that runs declared models and the GTS declarations.
+
 ``control.input_output_response`` sees a mode switch only at its solver steps.  Here the
 mode is a discrete state, frozen between events: each segment integrates that mode's
 smooth field with :func:`scipy.integrate.solve_ivp`, the guards are terminal events

@@ -1,0 +1,150 @@
+"""The package layout keeps its promises (issue 8): layered imports, one definition per derived
+quantity, short modules.
+
+These tests read the source with :mod:`ast`, so docstrings and comments that quote a formula
+do not count; only executable expressions do.
+"""
+
+import ast
+import importlib
+from pathlib import Path
+
+import pytest
+
+import gtsctl
+from gtsctl import models
+
+PKG = Path(gtsctl.__file__).resolve().parent
+SOURCES = sorted(p for p in PKG.rglob("*.py"))
+MAX_LINES = 500
+
+
+def _tree(path: Path) -> ast.Module:
+    return ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+
+
+def _rel(path: Path) -> str:
+    return path.relative_to(PKG.parent).as_posix()
+
+
+def _imported_modules(tree: ast.Module) -> set[str]:
+    """Top-level names of every module an ``import``/``from`` statement reaches, anywhere in the file."""
+    out = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            out.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                out.add("<relative>")
+            elif node.module:
+                out.add(node.module)
+    return out
+
+
+# -- the kernel layer ----------------------------------------------------------------------------
+@pytest.mark.parametrize("name", models.KERNEL_MODULES)
+def test_kernel_modules_import_numpy_and_math_only(name):
+    """A kernel may use numpy, math and other kernels: that is what lets numba compile it."""
+    path = PKG / "models" / f"{name}.py"
+    allowed = {"numpy", "math", "__future__"} | {f"gtsctl.models.{k}" for k in models.KERNEL_MODULES}
+    bad = _imported_modules(_tree(path)) - allowed
+    assert not bad, f"{_rel(path)} imports {sorted(bad)}"
+
+
+def test_kernel_list_is_the_models_folder():
+    """Every module of gtsctl/models is a kernel module (the list cannot silently fall behind)."""
+    found = {p.stem for p in (PKG / "models").glob("*.py")} - {"__init__"}
+    assert found == set(models.KERNEL_MODULES)
+    for name in models.KERNEL_MODULES:
+        importlib.import_module(f"gtsctl.models.{name}")
+
+
+def test_no_import_runs_back_up_from_the_kernels_or_the_foundation():
+    """params/errors (the foundation) and the kernels never import a higher layer."""
+    higher = ("gtsctl.design", "gtsctl.systems", "gtsctl.simulation", "gtsctl.linearization",
+              "gtsctl.limit_cycles", "gtsctl.cli", "gtsctl.paper")
+    for path in [PKG / "params.py", PKG / "errors.py"] + sorted((PKG / "models").glob("*.py")):
+        up = {m for m in _imported_modules(_tree(path)) if m.startswith(higher)}
+        assert not up, f"{_rel(path)} imports {sorted(up)}"
+
+
+# -- one definition each ---------------------------------------------------------------------------
+def _leaf(node) -> str | None:
+    """'a1' for ``a1``, ``p.a1`` or ``self.p.a1``; None for anything else."""
+    if isinstance(node, ast.Name):
+        return node.id
+    if isinstance(node, ast.Attribute):
+        return node.attr
+    return None
+
+
+def _is_sub(node, left: str, right: str) -> bool:
+    return (isinstance(node, ast.BinOp) and isinstance(node.op, ast.Sub)
+            and _leaf(node.left) == left and _leaf(node.right) == right)
+
+
+def _is_v_sw(node) -> bool:
+    """(a1 - a2) / (b2 - b1), eq. 6."""
+    return (isinstance(node, ast.BinOp) and isinstance(node.op, ast.Div)
+            and _is_sub(node.left, "a1", "a2") and _is_sub(node.right, "b2", "b1"))
+
+
+def _is_reflected_inertia(node) -> bool:
+    """J_l / k_g**2 or J_l / (k_g * k_g)."""
+    if not (isinstance(node, ast.BinOp) and isinstance(node.op, ast.Div) and _leaf(node.left) == "J_l"):
+        return False
+    d = node.right
+    if isinstance(d, ast.BinOp) and isinstance(d.op, ast.Pow):
+        return _leaf(d.left) == "k_g" and isinstance(d.right, ast.Constant) and d.right.value == 2
+    if isinstance(d, ast.BinOp) and isinstance(d.op, ast.Mult):
+        return _leaf(d.left) == "k_g" and _leaf(d.right) == "k_g"
+    return False
+
+
+def _is_outer_loop(node) -> bool:
+    """M * r (the feed-forward half of v = M r - k z, eq. 29)."""
+    return (isinstance(node, ast.BinOp) and isinstance(node.op, ast.Mult)
+            and {_leaf(node.left), _leaf(node.right)} == {"M", "r"})
+
+
+HOMES = {
+    "v_sw of eq. 6": (_is_v_sw, "gtsctl/models/friction.py"),
+    "the reflected inertia J_l/k_g^2": (_is_reflected_inertia, "gtsctl/models/dynamics.py"),
+    "the outer-loop law v = M r - k z": (_is_outer_loop, "gtsctl/models/fl_law.py"),
+}
+EXCEPTIONS = {
+    # the benchmark's yardstick is a hand-written copy of the smooth FL loop, on purpose:
+    # gtsctl bench times the shared kernels against it (see its module docstring)
+    "gtsctl/simulation/bench_reference.py",
+}
+
+
+@pytest.mark.parametrize("what", HOMES)
+def test_each_derived_quantity_is_defined_once(what):
+    match, home = HOMES[what]
+    where = []
+    for path in SOURCES:
+        rel = _rel(path)
+        if rel in EXCEPTIONS:
+            continue
+        hits = [n.lineno for n in ast.walk(_tree(path)) if match(n)]
+        where += [f"{rel}:{line}" for line in hits]
+    assert len(where) == 1 and where[0].startswith(home + ":"), f"{what} computed at {where}; home is {home}"
+
+
+def test_the_matchers_find_what_they_look_for():
+    """The matchers above recognise the written forms (else the test above could not fail)."""
+    for src, match in [("(p.a1 - p.a2) / (p.b2 - p.b1)", _is_v_sw), ("(a1 - a2) / (b2 - b1)", _is_v_sw),
+                       ("p.J_l / p.k_g**2", _is_reflected_inertia), ("Jl.J_l / (k.k_g * k.k_g)", _is_reflected_inertia),
+                       ("c.M * c.r", _is_outer_loop), ("r * M", _is_outer_loop)]:
+        node = ast.parse(src, mode="eval").body
+        assert match(node), src
+    assert not _is_v_sw(ast.parse("(a1 - a2) / (b1 - b2)", mode="eval").body)
+
+
+# -- size -------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("path", SOURCES, ids=_rel)
+def test_modules_are_short_or_say_why(path):
+    n = len(path.read_text(encoding="utf-8").splitlines())
+    doc = ast.get_docstring(_tree(path)) or ""
+    assert n <= MAX_LINES or "Longer than 500 lines:" in doc, f"{_rel(path)} has {n} lines and no reason"
