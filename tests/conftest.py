@@ -46,3 +46,17 @@ def _load_analysis(name):
 def load_analysis():
     """Loader of an analysis script by name, e.g. ``load_analysis('reproduce_paper')``."""
     return _load_analysis
+
+
+def upstream_bug(present: bool, description: str) -> None:
+    """A canary for a python-control bug: pass while the bug is there, report when it is gone.
+
+    Call it after the workaround's own assertions, so they run either way.  When the
+    installed control no longer has the bug, the test is skipped with a message that says
+    so (shown by ``-ra`` in the summary): the suite stays green and the canary can go.
+    """
+    if not present:
+        import control
+
+        pytest.skip(f"UPSTREAM FIXED in control {control.__version__}: {description}; "
+                    "gtsctl's workaround still works, this canary can be removed")

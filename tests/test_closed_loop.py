@@ -13,6 +13,7 @@ import warnings
 import control as ct
 import numpy as np
 import pytest
+from conftest import upstream_bug
 
 from gtsctl.systems.closed_loop import (
     CLOSED_LOOP_OUTPUTS,
@@ -68,12 +69,13 @@ def test_interconnect_merges_params_so_fl_block_keeps_its_own(params):
         warnings.simplefilter("ignore")  # b is deliberately left unconnected
         merged = ct.interconnect([a, b], inplist=["a.u[0]"], outlist=["a.y[0]"])
     merged._update_params({})
-    assert a._current_params["c"] == 5.0  # python-control 0.10.2: a silently gets b's value
     # ours: the plant keeps J_l = 0.7 while the FL law is designed on Table 1
     plant_params = params.replace(J_l=0.7)
     cl = build_closed_loop("smooth", plant_params, design_params=params)
     cl._update_params({})
     assert cl.syslist[0]._current_params["J_l"] == 0.7
+    # python-control 0.10.2: a silently gets b's value
+    upstream_bug(a._current_params["c"] == 5.0, "interconnect keeps each subsystem's own params")
 
 
 # --------------------------------------------------------------------------------------

@@ -12,6 +12,7 @@ import warnings
 import control as ct
 import numpy as np
 import pytest
+from conftest import upstream_bug
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -246,11 +247,17 @@ def _hurwitz_quartic(c3, c2, c1, c0):
 def test_canary_place_rejects_repeated_pole():
     """CANARY: ct.place (scipy place_poles) refuses a pole repeated > rank(B) = 1 times.
 
-    Fails when python-control accepts the paper's poles (all at -3).
+    Reports (skips) when python-control accepts the paper's poles (all at -3); our design
+    of the same poles is checked first, so the workaround is tested either way.
     """
+    np.testing.assert_allclose(design_outer_loop(PAPER_POLES).k, [81.0, 108.0, 54.0, 12.0], rtol=1e-14)  # (s+3)^4
     A, b, _ = chain_matrices()
-    with pytest.raises(ValueError, match="repeated more than rank"):
+    try:
         ct.place(A, b, list(PAPER_POLES))
+        raised = ""
+    except ValueError as exc:
+        raised = str(exc)
+    upstream_bug("repeated more than rank" in raised, "ct.place accepts a pole repeated 4 times")
 
 
 def test_canary_place_wrong_for_clustered_poles():
@@ -265,27 +272,28 @@ def test_canary_place_wrong_for_clustered_poles():
     """
     A, b, _ = chain_matrices()
     poles = [-3 - EPS, -3 + EPS, -3 - 2 * EPS, -3 + 2 * EPS]
+    k_ok = design_outer_loop(poles).k
+    # ours is Hurwitz by Routh-Hurwitz and matches prod(s - p_i) (the workaround, tested either way)
+    assert _hurwitz_quartic(k_ok[3], k_ok[2], k_ok[1], k_ok[0])
+    assert charpoly_residual(k_ok, poles) < CHECK_TOL
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # "silently": no warning either
         K = np.ravel(ct.place(A, b, poles))
-    k_ok = design_outer_loop(poles).k
-    assert np.max(np.abs(K - k_ok) / np.abs(k_ok)) > 0.01  # measured 2.1 (210 %)
     # closed-loop polynomial of A - b K is s^4 + K4 s^3 + K3 s^2 + K2 s + K1 (companion)
-    assert not _hurwitz_quartic(K[3], K[2], K[1], K[0])
-    assert charpoly_residual(K, poles) > 1e-3
-    # ours is Hurwitz by the same test
-    assert _hurwitz_quartic(k_ok[3], k_ok[2], k_ok[1], k_ok[0])
+    wrong = (np.max(np.abs(K - k_ok) / np.abs(k_ok)) > 0.01  # measured 2.1 (210 %)
+             and not _hurwitz_quartic(K[3], K[2], K[1], K[0]) and charpoly_residual(K, poles) > 1e-3)
+    upstream_bug(wrong, "ct.place is accurate (gains within 1 %, Hurwitz) for poles clustered at 1e-5")
 
 
 def test_canary_acker_returns_1d():
     """CANARY: ct.acker returns a 1-D array (shape (4,)) where place returns (1, 4).
 
-    The values are right for the chain (81, 108, 54, 12).  Fails when acker returns 2-D.
+    The values are right for the chain (81, 108, 54, 12).  Reports (skips) when acker returns 2-D.
     """
     A, b, _ = chain_matrices()
     K = ct.acker(A, b, list(PAPER_POLES))
-    assert np.ndim(K) == 1
-    np.testing.assert_allclose(K, [81.0, 108.0, 54.0, 12.0], rtol=1e-12)
+    np.testing.assert_allclose(np.ravel(K), [81.0, 108.0, 54.0, 12.0], rtol=1e-12)  # (s+3)^4
+    upstream_bug(np.ndim(K) == 1, "ct.acker returns a 2-D gain like ct.place")
 
 
 def test_plot_step_response():
@@ -299,3 +307,10 @@ def test_plot_step_response():
     # (s+3)^4 step response at t = 10/3: 1 - e^-10 (1 + 10 + 50 + 166.7) = 1 - 0.0103
     assert y[-1] == pytest.approx(1 - math.exp(-10) * (1 + 10 + 50 + 1000 / 6), abs=1e-6)
     plt.close(ax.figure)
+
+
+def test_upstream_bug_canary_reports_instead_of_failing():
+    """The canary helper: silent while the bug is there, a skip that says so once it is fixed."""
+    upstream_bug(True, "still there")  # nothing happens
+    with pytest.raises(pytest.skip.Exception, match="UPSTREAM FIXED in control"):
+        upstream_bug(False, "gone")

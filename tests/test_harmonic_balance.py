@@ -6,6 +6,7 @@ import warnings
 import control as ct
 import numpy as np
 import pytest
+from conftest import upstream_bug
 
 from gtsctl.limit_cycles.describing import DeadZoneDF, FrictionBacklashDF
 from gtsctl.errors import GtsctlInputError
@@ -46,7 +47,8 @@ def test_python_control_spurious_point_canary():
     """python-control 0.10.2 reports a negative amplitude here; we report only roots.
 
     H = 5/(s(s+1)), friction_backlash_nonlinearity(0.5) (b = 0.5, i.e. alpha = 0.25).
-    If this canary fails after a python-control upgrade, the upstream bug is fixed.
+    When a python-control upgrade fixes the bug, the test reports it (skips at the end);
+    our roots are checked against the textbook conditions either way.
     """
     H = ct.tf([5], [1, 1, 0])
     F = ct.friction_backlash_nonlinearity(0.5)
@@ -55,9 +57,8 @@ def test_python_control_spurious_point_canary():
         warnings.simplefilter("ignore")
         resp = ct.describing_function_response(H, F, amp, omega=np.logspace(-2, 2, 1000))
     pc = [(float(a), float(w)) for a, w in resp.intersections]
-    assert any(a < 0 for a, _ in pc)  # the spurious point, about (-0.726, 0.402)
-    spurious = [p for p in pc if p[0] < 0][0]
-    assert spurious[0] == pytest.approx(-0.72, abs=0.05) and spurious[1] == pytest.approx(0.40, abs=0.05)
+    # the spurious point, measured at about (-0.726, 0.402) with control 0.10.2
+    spurious = [p for p in pc if p[0] < 0 and abs(p[0] + 0.72) < 0.05 and abs(p[1] - 0.40) < 0.05]
 
     ours = harmonic_balance(H, F, amp, omegas=np.logspace(-2, 2, 1000))
     assert all(c.amplitude > 0 and c.omega > 0 for c in ours)
@@ -83,6 +84,8 @@ def test_python_control_spurious_point_canary():
     # our own backlash class gives the same roots
     mine = harmonic_balance(H, FrictionBacklashDF(0.25), amp, omegas=np.logspace(-2, 2, 1000))
     assert [round(c.amplitude, 6) for c in mine] == [round(c.amplitude, 6) for c in ours]
+    upstream_bug(bool(spurious), "describing_function_response returns no negative-amplitude point "
+                                 "for 5/(s(s+1)) with friction_backlash_nonlinearity(0.5)")
 
 
 def test_no_intersection_gives_no_cycle():
