@@ -17,11 +17,37 @@ The map of the package, layer by layer (an import never runs back up):
 * :mod:`gtsctl.paper` -- the paper's figures and claims; :mod:`gtsctl.cli` -- the ``gtsctl`` command
 """
 
+from __future__ import annotations
+
+import importlib
+
 from gtsctl.errors import GtsctlError, GtsctlInputError, GtsctlNumericalError
 from gtsctl.params import TABLE1, GearboxParams, load_params
-from gtsctl.systems.plants import hybrid4_plant, make_plant, physical_plant, smooth_plant
 
 __version__ = "0.1.0"
+
+_LAZY = {
+    # name: module it lives in (imported on first use, so `import gtsctl` stays light and the
+    # CLI does not pay for python-control or scipy unless a command needs them)
+    "physical_plant": "gtsctl.systems.plants",
+    "hybrid4_plant": "gtsctl.systems.plants",
+    "smooth_plant": "gtsctl.systems.plants",
+    "make_plant": "gtsctl.systems.plants",
+    "design_outer_loop": "gtsctl.design.outer_loop",
+    "fl_controller": "gtsctl.systems.closed_loop",
+    "build_closed_loop": "gtsctl.systems.closed_loop",
+    "simulate": "gtsctl.simulation.simulator",
+    "FastClosedLoop": "gtsctl.simulation.fastpath",
+    "run_batch": "gtsctl.simulation.batch",
+    "find_trim": "gtsctl.linearization.operating_points",
+    "linearize": "gtsctl.linearization.linearize",
+    "AsymmetricDeadZoneDF": "gtsctl.limit_cycles.describing",
+    "DeadZoneDF": "gtsctl.limit_cycles.describing",
+    "PIDLoop": "gtsctl.limit_cycles.pid_loop",
+    "PIDGains": "gtsctl.limit_cycles.pid_loop",
+    "predict_pid_loop": "gtsctl.limit_cycles.harmonic_balance",
+    "simulate_pid_loop": "gtsctl.limit_cycles.detection",
+}
 
 __all__ = [
     "GtsctlError",
@@ -30,8 +56,19 @@ __all__ = [
     "GearboxParams",
     "TABLE1",
     "load_params",
-    "physical_plant",
-    "hybrid4_plant",
-    "smooth_plant",
-    "make_plant",
+    *_LAZY,
 ]
+
+
+def __getattr__(name: str):
+    """The curated entry points, imported on first use (PEP 562)."""
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'gtsctl' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))

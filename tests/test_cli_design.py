@@ -62,7 +62,7 @@ def test_spaces_inside_the_list(capsys):
     (["--poles=abc"], "'abc' is not a number"),
     (["--poles=-1,,-2,-3"], "'' is not a number"),
     (["--poles=0,-1,-2,-3"], "s = 0"),
-    (["--poles"], "expected one argument"),
+    (["--poles"], "expected at least one argument"),
 ])
 def test_bad_input_one_line_exit_2(capsys, argv, words):
     code, out, err = _run(capsys, *argv)
@@ -90,3 +90,31 @@ def test_help_has_example(capsys):
 def test_listed_in_top_level_help(capsys):
     assert main(["--help"]) == 0
     assert "design" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("argv", [["--poles", "-2", "-3", "-4", "-5"], ["--poles=-2,-3,-4,-5"],
+                                  ["--poles", "-2,-3", "-4", "-5"], ["--json", "--poles", "-2", "-3", "-4", "-5"]])
+def test_space_separated_poles(capsys, argv):
+    """Space- and comma-separated poles give the same design: prod(s + i) for i = 2..5
+    = s^4 + 14 s^3 + 71 s^2 + 154 s + 120 (hand expansion), so k = [120, 154, 71, 14], M = 120."""
+    code, out, _ = _run(capsys, *argv, *([] if "--json" in argv else ["--json"]))
+    assert code == 0
+    obj = json.loads(out)
+    assert obj["k"] == [120.0, 154.0, 71.0, 14.0] and obj["M"] == 120.0
+
+
+def test_space_separated_complex_poles(capsys):
+    code, out, _ = _run(capsys, "--poles", "-2+1j", "-2-1j", "-5", "-5", "--json")
+    assert code == 0
+    assert json.loads(out)["poles"] == [[-2.0, 1.0], [-2.0, -1.0], [-5.0, 0.0], [-5.0, 0.0]]
+
+
+def test_design_imports_neither_control_nor_scipy():
+    """gtsctl design computes a polynomial: it must not pay for python-control's import."""
+    import subprocess
+    import sys
+
+    code = ("import sys; from gtsctl.cli import main; rc = main(['design', '--poles', '-3']); "
+            "print('heavy', sorted(m for m in ('control', 'scipy', 'matplotlib') if m in sys.modules))")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert "heavy []" in res.stdout

@@ -22,7 +22,8 @@ from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 __all__ = ["main", "build_parser", "join_negative_values", "SUBCOMMANDS"]
 
 SUBCOMMANDS = ("params", "design", "simulate", "reproduce", "bench", "linearize", "limit_cycle")
-"""Modules of :mod:`gtsctl.cli`, one per subcommand, in ``--help`` order."""
+"""Modules of :mod:`gtsctl.cli`, one per subcommand, in ``--help`` order (the command is the
+module name with '-' for '_': ``limit-cycle``)."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -32,15 +33,29 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The full parser with every available subcommand."""
+def _command_module(argv: list[str] | None) -> str | None:
+    """The subcommand module ``argv`` asks for (its first token), or None."""
+    if not argv:
+        return None
+    name = argv[0].replace("-", "_")
+    return name if name in SUBCOMMANDS else None
+
+
+def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
+    """The parser; with ``argv`` naming a subcommand, only that subcommand's module is imported.
+
+    Each subcommand module imports the part of the library it needs, and python-control
+    and scipy take a second or two to import; ``gtsctl design`` needs neither.  Without a
+    recognised subcommand (``--help``, a typo) every subcommand is registered.
+    """
     parser = _Parser(prog="gtsctl", description="Geared transmission system toolkit (backlash and friction).")
     from gtsctl import __version__
 
     parser.add_argument("--version", action="version", version=f"gtsctl {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
-    for name in SUBCOMMANDS:
+    wanted = _command_module(argv)
+    for name in SUBCOMMANDS if wanted is None else (wanted,):
         try:
             module = importlib.import_module(f"{__name__}.{name}")
         except ModuleNotFoundError as exc:  # a subcommand not built yet
@@ -61,6 +76,12 @@ def _value_options(parser: argparse.ArgumentParser) -> set[str]:
             for opt in action.option_strings}
 
 
+def _list_options(parser: argparse.ArgumentParser) -> set[str]:
+    """Option strings of ``parser`` that take one or more values (``nargs='+'``, e.g. ``--poles``)."""
+    return {opt for action in parser._actions if action.option_strings and action.nargs == "+"
+            for opt in action.option_strings}
+
+
 def _subparsers(parser: argparse.ArgumentParser) -> dict[str, argparse.ArgumentParser]:
     for action in parser._actions:
         if isinstance(action, argparse._SubParsersAction):
@@ -69,7 +90,8 @@ def _subparsers(parser: argparse.ArgumentParser) -> dict[str, argparse.ArgumentP
 
 
 def join_negative_values(parser: argparse.ArgumentParser, argv: list[str]) -> list[str]:
-    """Rewrite ``--opt -1,0`` as ``--opt=-1,0`` for options that take one value.
+    """Rewrite ``--opt -1,0`` as ``--opt=-1,0`` for options that take one value, and
+    ``--poles -2+1j -2-1j -5 -5`` as ``--poles=-2+1j,-2-1j,-5,-5`` for list options.
 
     argparse reads a token starting with '-' as an option unless it is a plain negative
     number, so ``--x0 -1,0,0,0`` or ``--v-stick -1e-6`` fail with "expected one argument".
@@ -77,6 +99,7 @@ def join_negative_values(parser: argparse.ArgumentParser, argv: list[str]) -> li
     """
     subs = _subparsers(parser)
     options = _value_options(parser)
+    lists: set[str] = set()
     out: list[str] = []
     i = 0
     in_sub = False
@@ -87,7 +110,16 @@ def join_negative_values(parser: argparse.ArgumentParser, argv: list[str]) -> li
             break
         if not in_sub and tok in subs:
             options = _value_options(subs[tok])
+            lists = _list_options(subs[tok])
             in_sub = True
+        if tok in lists:
+            j = i + 1
+            while j < len(argv) and (_NEGATIVE_VALUE.match(argv[j]) or not argv[j].startswith("-")):
+                j += 1
+            if j > i + 1:
+                out.append(f"{tok}=" + ",".join(argv[i + 1:j]))
+                i = j
+                continue
         if tok in options and i + 1 < len(argv) and _NEGATIVE_VALUE.match(argv[i + 1]):
             out.append(f"{tok}={argv[i + 1]}")
             i += 2
@@ -99,8 +131,9 @@ def join_negative_values(parser: argparse.ArgumentParser, argv: list[str]) -> li
 
 def main(argv: list[str] | None = None) -> int:
     """Run ``gtsctl`` with ``argv`` (default ``sys.argv[1:]``); return the exit status."""
-    parser = build_parser()
-    argv = join_negative_values(parser, list(sys.argv[1:] if argv is None else argv))
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser(argv)
+    argv = join_negative_values(parser, argv)
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # argparse: --help (0) or a usage error (2)

@@ -13,8 +13,9 @@ __all__ = ["add_parser", "run"]
 EPILOG = """\
 examples:
   gtsctl design --poles -3                      the paper's design (eq. 31): all four at -3
+  gtsctl design --poles -2 -3 -4 -5             four real poles, space-separated
   gtsctl design --poles=-2+1j,-2-1j,-5,-5 --json
-"--poles -2,-5,-1,-1" works too (gtsctl joins a negative value to its option).
+"--poles -2,-5,-1,-1" and "--poles -2+1j -2-1j -5 -5" work too.
 """
 
 
@@ -41,15 +42,16 @@ def add_parser(sub) -> None:
         epilog=EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("--poles", type=pole_list, default=list(PAPER_POLES), metavar="P[,P,P,P]",
-                   help="one pole (all four) or four comma-separated poles, complex ones in conjugate "
-                        "pairs, e.g. --poles=-2+1j,-2-1j,-5,-5 (default: -3, eq. 31)")
+    p.add_argument("--poles", type=pole_list, nargs="+", default=[list(PAPER_POLES)], metavar="P",
+                   help="one pole (all four) or four poles, space- or comma-separated, complex ones in "
+                        "conjugate pairs, e.g. --poles -2 -3 -4 -5 or --poles=-2+1j,-2-1j,-5,-5 (default: -3, eq. 31)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    d = design_outer_loop(args.poles)  # a warning (e.g. Re >= 0) is printed as one line by main()
+    poles = [p for group in args.poles for p in group]  # --poles -2 -3 and --poles=-2,-3 alike
+    d = design_outer_loop(poles)  # a warning (e.g. Re >= 0) is printed as one line by main()
     if args.json:
         print_json(d.to_dict())
         return 0
