@@ -19,9 +19,9 @@ from gtsctl.systems.closed_loop import (
     CLOSED_LOOP_OUTPUTS,
     OPEN_LOOP_OUTPUTS,
     build_closed_loop,
+    fl_blocks,
     fl_controller,
     outer_loop,
-    reference_block,
 )
 from gtsctl.design.outer_loop import design_outer_loop
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
@@ -55,10 +55,14 @@ def test_python_control_needs_a_fourth_subsystem_for_the_fl_chain(params):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # unused outputs
         three = ct.interconnect([plant, fl, outer], inputs=["r"], outputs=["theta_l"])
-    with pytest.raises(RuntimeError, match="algebraic loop"):
-        three._rhs(0.0, PAPER_X0, np.array([2.0]))
     cl = build_closed_loop("smooth", params)
-    assert np.all(np.isfinite(cl._rhs(0.0, PAPER_X0, np.array([2.0]))))
+    assert np.all(np.isfinite(cl.dynamics(0.0, PAPER_X0, [2.0])))
+    try:
+        three.dynamics(0.0, PAPER_X0, [2.0])
+        loop_error = ""
+    except RuntimeError as exc:
+        loop_error = str(exc)
+    upstream_bug("algebraic loop" in loop_error, "interconnect resolves a 4-deep static chain with 3 subsystems")
 
 
 def test_interconnect_merges_params_so_fl_block_keeps_its_own(params):
@@ -162,8 +166,27 @@ def test_bad_build_arguments(kwargs, word):
         build_closed_loop(**kwargs)
 
 
-def test_reference_block_is_unit_gain():
-    assert reference_block().output(0, [], [3.25])[0] == 3.25
+def test_user_built_loop_with_own_outer_loop_equals_the_built_in_loop(params):
+    """plant + the two FL blocks + a user's own ct.ss outer loop, joined by signal names with
+    ct.interconnect and run by ct.input_output_response, gives the built-in loop's answer
+    (same equations, same solver: agreement to the solver tolerance, 1e-8 rad)."""
+    d = design_outer_loop(-3)
+    user_outer = ct.ss([], [], [], [list(-d.k) + [d.M]], inputs=["z1", "z2", "z3", "z4", "r"],
+                       outputs=["v"], name="my_outer")
+    fl_z, fl = fl_blocks(params)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no "algebraic loop", no "unused output" noise with outlist given
+        mine = ct.interconnect([smooth_plant(params), fl_z, fl, user_outer], inputs=["r"],
+                               outputs=["theta_l", "tau", "fl_status", "q", "T_mesh", "mode", "omega_l",
+                                        "theta_m", "omega_m", "z1", "z2", "z3", "z4"])
+    T = np.linspace(0.0, 10.0, 201)
+    kw = {"solve_ivp_kwargs": {"rtol": 1e-10, "atol": 1e-12}}
+    a = ct.input_output_response(mine, T, 2.0, X0=PAPER_X0, **kw)
+    b = ct.input_output_response(build_closed_loop("smooth", params), T, 2.0, X0=PAPER_X0, **kw)
+    ya, yb = dict(zip(mine.output_labels, a.outputs)), dict(zip(b.output_labels, b.outputs))
+    np.testing.assert_allclose(ya["theta_l"], yb["theta_l"], atol=1e-8)
+    np.testing.assert_allclose(ya["tau"], yb["tau"], atol=1e-6)
+    assert abs(ya["theta_l"][-1] - 2.0) < 1e-6  # and it tracks r (the linear chain settles by 10 s)
 
 
 # --------------------------------------------------------------------------------------

@@ -2,23 +2,26 @@
 
 Block diagram (every arrow is a named signal; ``control.interconnect`` wires them)::
 
-    r --> [reference] --r_ref--> [outer] --v--> [fl] --tau--> [plant] --theta_l..omega_m-->
-                                    ^             |                          |
-                                    +---z1..z4----+<-------------------------+
+    r ----------------------> [outer] --v--> [fl] --tau--> [plant] --theta_l..omega_m-->
+                                 ^              ^                        |
+                                 +--z1..z4-- [fl_z] <--------------------+
 
 * ``plant``: any of the three models of :mod:`gtsctl.systems.plants` (input ``tau``).
-* ``fl``: the static feedback-linearizing law of :mod:`gtsctl.models.fl_law` (eqs. 19-27 as corrected,
-  errata E11-E13), ``tau = (v - Lf^4 h) / (Lg Lf^3 h)`` and ``z = T(x)`` (eq. 21).
+* ``fl_z`` and ``fl`` (:func:`fl_blocks`): the static feedback-linearizing law of
+  :mod:`gtsctl.models.fl_law` (eqs. 19-27 as corrected, errata E11-E13) as two blocks,
+  the coordinates ``z = T(x)`` (eq. 21) and the torque ``tau = (v - Lf^4 h) / (Lg Lf^3 h)``.
   It is always designed on the *smooth* model (``design_params``), so the same law can
   close each plant: on the smooth plant with ``design_params == params`` it is exact,
   on the others it is the model-plant mismatch study.
-* ``outer``: the linear static outer loop ``v = -k z + M r`` (eq. 29).
-* ``reference``: a unit gain r -> r_ref.  It does nothing to the signal; it is there
-  because python-control 0.10.2 resolves static feed-through by Jacobi passes, at most
-  ``len(syslist) + 1`` of them, and the chain x -> z -> v -> tau is four passes deep:
-  with three subsystems ``interconnect`` raises "algebraic loop detected" although there
-  is no loop (z does not depend on v).  A fourth subsystem gives the fifth pass that
-  confirms convergence.  ``tests/test_closed_loop.py`` checks both facts.
+* ``outer``: the linear static outer loop ``v = -k z + M r`` (eq. 29), or a user's own
+  ``control.ss`` with inputs ``z1..z4, r`` and output ``v``.
+
+Why two FL blocks: python-control 0.10.2 resolves static feed-through by Jacobi passes, at
+most ``len(syslist) + 1`` of them, and the chain x -> z -> v -> tau is four passes deep (a
+fifth confirms convergence).  With one FL block the loop has three subsystems, four passes,
+and ``interconnect`` raises "algebraic loop detected" although there is no loop (z does not
+depend on v).  With the law split in two, any user's ``ct.interconnect([plant, fl_z, fl,
+outer])`` has the passes it needs.  ``tests/test_closed_loop.py`` checks both facts.
 
 The FL block captures its parameters in a closure instead of a python-control
 ``params`` dict on purpose: ``interconnect`` merges all subsystem ``params`` into one
@@ -49,7 +52,7 @@ __all__ = [
     "OPEN_LOOP_OUTPUTS",
     "fl_controller",
     "outer_loop",
-    "reference_block",
+    "fl_blocks",
     "open_loop_torque_block",
     "build_closed_loop",
 ]
@@ -76,6 +79,17 @@ def _check_tau_max(tau_max: float) -> float:
     if not tau_max > 0.0:  # also rejects NaN; +inf means "no limit"
         raise GtsctlInputError(f"tau_max = {tau_max!r} must be > 0 (inf for no limit) [N m]")
     return tau_max
+
+
+def _checked_torque(t, xs, v, p, tau_max):
+    """(tau, status) of the FL law; a singular law is a GtsctlNumericalError, never a non-finite torque."""
+    tau, status = fl_torque(xs, v, p, tau_max)
+    if status == FL_SINGULAR or not math.isfinite(tau):
+        raise GtsctlNumericalError(
+            f"FL law singular at t = {t:.6g} s, x = {[float(v) for v in xs]}: Lg Lf^3 h = 0 "
+            f"(Ts'(q) underflowed); give a finite tau_max or a smaller rho"
+        )
+    return tau, status
 
 
 def fl_controller(params: GearboxParams = TABLE1, tau_max: float = math.inf,
@@ -108,17 +122,49 @@ def fl_controller(params: GearboxParams = TABLE1, tau_max: float = math.inf,
 
     def outfcn(t, x, u, prm):
         xs = (u[0], u[1], u[2], u[3])
-        tau, status = fl_torque(xs, u[4], p, tau_max)
-        if status == FL_SINGULAR or not math.isfinite(tau):
-            raise GtsctlNumericalError(
-                f"FL law singular at t = {t:.6g} s, x = {[float(v) for v in xs]}: Lg Lf^3 h = 0 "
-                f"(Ts'(q) underflowed); give a finite tau_max or a smaller rho"
-            )
+        tau, status = _checked_torque(t, xs, u[4], p, tau_max)
         z1, z2, z3, z4 = fl_transform(xs, p)
         return np.array([tau, z1, z2, z3, z4, status], dtype=float)
 
     return ct.nlsys(None, outfcn, name=name, inputs=list(STATES) + ["v"],
                     outputs=["tau"] + Z_SIGNALS + ["fl_status"])
+
+
+def fl_blocks(params: GearboxParams = TABLE1, tau_max: float = math.inf
+              ) -> tuple[ct.NonlinearIOSystem, ct.NonlinearIOSystem]:
+    """The feedback-linearizing law as two static blocks ``(fl_z, fl)``, for ``ct.interconnect``.
+
+    ``fl_z``: inputs ``theta_l, omega_l, theta_m, omega_m``, outputs ``z1..z4`` (z = T(x),
+    eq. 21 corrected).  ``fl``: inputs the state and ``v`` [rad/s^4], outputs ``tau`` [N m]
+    and ``fl_status``.  Connected by signal names to a plant and an outer loop with inputs
+    ``z1..z4, r`` and output ``v``, the loop simulates without the false "algebraic loop"
+    of python-control (module notes).  Parameters as :func:`fl_controller`.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> from gtsctl.systems.plants import smooth_plant
+    >>> fl_z, fl = fl_blocks()
+    >>> outer = ct.ss([], [], [], [[-81, -108, -54, -12, 81]], inputs=["z1", "z2", "z3", "z4", "r"],
+    ...               outputs=["v"], name="my_outer")
+    >>> loop = ct.interconnect([smooth_plant(), fl_z, fl, outer], inputs=["r"], outputs=["theta_l"],
+    ...                        check_unused=False)
+    >>> res = ct.input_output_response(loop, [0.0, 5.0], 2.0, X0=[2.0, 0.5, 10.0, 1.0])
+    >>> round(float(res.outputs[-1]), 3)
+    2.0
+    """
+    p = _check_params("params", params).vector()
+    tau_max = _check_tau_max(tau_max)
+
+    def z_out(t, x, u, prm):
+        return np.array(fl_transform((u[0], u[1], u[2], u[3]), p), dtype=float)
+
+    def tau_out(t, x, u, prm):
+        return np.array(_checked_torque(t, (u[0], u[1], u[2], u[3]), u[4], p, tau_max), dtype=float)
+
+    transform = ct.nlsys(None, z_out, name="fl_z", inputs=list(STATES), outputs=Z_SIGNALS)
+    torque = ct.nlsys(None, tau_out, name="fl", inputs=list(STATES) + ["v"], outputs=["tau", "fl_status"])
+    return transform, torque
 
 
 def outer_loop(design: OuterLoopDesign, name: str = "outer") -> ct.StateSpace:
@@ -132,12 +178,6 @@ def outer_loop(design: OuterLoopDesign, name: str = "outer") -> ct.StateSpace:
     D = np.hstack([-np.asarray(design.k, dtype=float), [float(design.M)]])[None, :]
     return ct.ss(np.zeros((0, 0)), np.zeros((0, 5)), np.zeros((1, 0)), D,
                  inputs=Z_SIGNALS + ["r"], outputs=["v"], name=name)
-
-
-def reference_block(name: str = "reference") -> ct.StateSpace:
-    """Unit gain from the external reference ``r`` [rad] to ``r_ref`` (see module notes)."""
-    return ct.ss(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), [[1.0]],
-                 inputs=["r"], outputs=["r_ref"], name=name)
 
 
 def open_loop_torque_block(torque: float = 0.0, name: str = "none") -> ct.NonlinearIOSystem:
@@ -218,20 +258,18 @@ def build_closed_loop(
         )
 
     design = design_outer_loop(poles)
-    fl = fl_controller(design_params, tau_max)
+    fl_z, fl = fl_blocks(design_params, tau_max)
     outer = outer_loop(design)
-    ref = reference_block()
-    # Explicit name-based connections (the reference block's output is r_ref, the
-    # outer loop's input r).
+    # explicit name-based connections
     connections = [[f"{plant_sys.name}.tau", "fl.tau"]]
     connections += [[f"fl.{s}", f"{plant_sys.name}.{s}"] for s in STATES]
+    connections += [[f"fl_z.{s}", f"{plant_sys.name}.{s}"] for s in STATES]
     connections += [["fl.v", "outer.v"]]
-    connections += [[f"outer.{z}", f"fl.{z}"] for z in Z_SIGNALS]
-    connections += [["outer.r", "reference.r_ref"]]
+    connections += [[f"outer.{z}", f"fl_z.{z}"] for z in Z_SIGNALS]
     outlist = [f"{plant_sys.name}.{s}" for s in PLANT_OUTPUTS]
-    outlist += ["fl.tau"] + [f"fl.{z}" for z in Z_SIGNALS] + ["fl.fl_status"]
+    outlist += ["fl.tau"] + [f"fl_z.{z}" for z in Z_SIGNALS] + ["fl.fl_status"]
     return ct.interconnect(
-        [plant_sys, fl, outer, ref], connections=connections,
-        inplist=["reference.r"], inputs=["r"], outlist=outlist, outputs=CLOSED_LOOP_OUTPUTS,
+        [plant_sys, fl_z, fl, outer], connections=connections,
+        inplist=["outer.r"], inputs=["r"], outlist=outlist, outputs=CLOSED_LOOP_OUTPUTS,
         name=f"{plant}_fl_loop", params={},
     )
