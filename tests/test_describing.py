@@ -11,6 +11,7 @@ from gtsctl.limit_cycles.describing import (AsymmetricDeadZoneDF, CoulombFrictio
                                StribeckFrictionDF, TwoLineFrictionDF, numeric_describing_function,
                                ramp_dual_input)
 from gtsctl.errors import GtsctlInputError
+from gtsctl.params import TABLE1
 from gtsctl.models.friction import stribeck_curve, two_line_friction
 
 # Tolerances: the midpoint rule with 20000 points has O(h^2) error at the kinks of a
@@ -157,3 +158,29 @@ def test_bad_amplitude_is_rejected():
         AsymmetricDeadZoneDF(-0.3, 0.2, 0.001, 0.002)
     with pytest.raises(GtsctlInputError, match="v_sw"):
         TwoLineFrictionDF(0.5, -2.2, 1.5, 0.1)  # a1 < a2: the lines meet at v < 0
+
+
+@pytest.mark.parametrize("F", [AsymmetricDeadZoneDF(0.3, 0.2, 0.001, 0.002), DeadZoneDF(1.0, 0.1), FrictionBacklashDF(0.25),
+                               CoulombFrictionDF(1.0), StribeckFrictionDF.from_params(TABLE1),
+                               TwoLineFrictionDF(1.5, -2.2, 0.5567, 0.1)], ids=repr)
+def test_describing_functions_take_arrays(F):
+    """An array of amplitudes gives the array of the scalar values, shape kept (same code path)."""
+    A = np.array([[0.05, 0.3], [1.0, 4.0]])
+    got = F.describing_function(A)
+    assert got.shape == A.shape
+    want = np.array([[F.describing_function(float(a)) for a in row] for row in A])
+    np.testing.assert_array_equal(got, want)
+
+
+def test_amplitudes_inside_the_gap_name_the_gap():
+    """A grid that never leaves the gap has no cycle to find; the message names the gap and the
+    smallest useful amplitude (alpha = 0.25 for the backlash, (0.001 + 0.002)/2 for the dead zone)."""
+    import control as ct
+
+    from gtsctl.limit_cycles.harmonic_balance import harmonic_balance
+
+    H = ct.tf([5], [1, 1, 0])
+    with pytest.raises(GtsctlInputError, match=r"inside the gap .*A <= 0\.25; scan amplitudes above 0\.25"):
+        harmonic_balance(H, FrictionBacklashDF(0.25), np.linspace(0.01, 0.2, 10))
+    with pytest.raises(GtsctlInputError, match=r"A <= 0\.0015"):
+        harmonic_balance(H, AsymmetricDeadZoneDF(0.3, 0.2, 0.001, 0.002), np.linspace(1e-4, 1e-3, 10))

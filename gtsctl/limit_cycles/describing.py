@@ -40,6 +40,7 @@ References
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Callable
 
@@ -67,6 +68,19 @@ __all__ = [
 # --------------------------------------------------------------------------------------
 # helpers
 # --------------------------------------------------------------------------------------
+def _elementwise(method):
+    """Let a scalar ``method(self, A, ...)`` take an array of amplitudes too (same shape out)."""
+
+    @functools.wraps(method)
+    def wrapper(self, A, *args, **kwargs):
+        if np.ndim(A) == 0:
+            return method(self, A, *args, **kwargs)
+        arr = np.asarray(A, dtype=float)
+        return np.array([method(self, a, *args, **kwargs) for a in arr.ravel()]).reshape(arr.shape)
+
+    return wrapper
+
+
 def _check_amplitude(A: float) -> float:
     A = float(A)
     if not (math.isfinite(A) and A >= 0.0):
@@ -183,6 +197,12 @@ class AsymmetricDeadZoneDF(DescribingFunctionNonlinearity):
     def _isstatic(self) -> bool:
         return True
 
+    @property
+    def min_active_amplitude(self) -> float:
+        """Smallest amplitude [rad] at which a sinusoid (with its best bias) reaches a flank:
+        half the total gap, (alpha_r + alpha_l)/2.  Below it N_A = 0: the input stays in the gap."""
+        return 0.5 * (self.alpha_r + self.alpha_l)
+
     def dual_input(self, A: float, B: float) -> tuple[float, float]:
         """``(N_A(A, B), M_0(A, B))``: first-harmonic gain [N m/rad] and mean output [N m]."""
         A = _check_amplitude(A)
@@ -191,10 +211,12 @@ class AsymmetricDeadZoneDF(DescribingFunctionNonlinearity):
         n_l, m_l = ramp_dual_input(A, -B, self.alpha_l)
         return self.k_r * n_r + self.k_l * n_l, self.k_r * m_r - self.k_l * m_l
 
+    @_elementwise
     def first_harmonic_gain(self, A: float, B: float = 0.0) -> float:
         """``N_A(A, B)`` [N m/rad]."""
         return self.dual_input(A, B)[0]
 
+    @_elementwise
     def mean_output(self, A: float, B: float = 0.0) -> float:
         """``M_0(A, B)``, the mean of Dead(B + A sin theta) over a period [N m]."""
         return self.dual_input(A, B)[1]
@@ -233,6 +255,7 @@ class AsymmetricDeadZoneDF(DescribingFunctionNonlinearity):
         except ValueError as exc:  # pragma: no cover - g changes sign on [lo, hi] by construction
             raise GtsctlNumericalError(f"bias for mean output {target!r} at A = {A!r}: {exc}") from None
 
+    @_elementwise
     def describing_function(self, A: float) -> float:
         """``N_A(A, self.bias)`` for the input ``self.bias + A sin theta`` [N m/rad]."""
         return self.first_harmonic_gain(A, self.bias)
@@ -269,6 +292,7 @@ class DeadZoneDF(AsymmetricDeadZoneDF):
             return 0.0
         return super().bias_for_mean(A, target)
 
+    @_elementwise
     def describing_function(self, A: float) -> float:
         """``N(A) = k (1 - f(alpha/A))`` [N m/rad]."""
         A = _check_amplitude(A)
@@ -326,6 +350,12 @@ class FrictionBacklashDF(DescribingFunctionNonlinearity):
     def _isstatic(self) -> bool:
         return False
 
+    @property
+    def min_active_amplitude(self) -> float:
+        """Smallest amplitude that moves the output: the half-width ``alpha`` of the play."""
+        return self.alpha
+
+    @_elementwise
     def describing_function(self, A: float) -> complex:
         """Complex describing function [output/input unit], lagging (Im <= 0)."""
         A = _check_amplitude(A)
@@ -367,6 +397,7 @@ class CoulombFrictionDF(DescribingFunctionNonlinearity):
     def _isstatic(self) -> bool:
         return True
 
+    @_elementwise
     def describing_function(self, A: float) -> float:
         A = _check_amplitude(A)
         if A == 0.0:
@@ -443,6 +474,7 @@ class StribeckFrictionDF(DescribingFunctionNonlinearity):
     def _isstatic(self) -> bool:
         return True
 
+    @_elementwise
     def describing_function(self, A: float) -> float:
         A = _check_amplitude(A)
         if A == 0.0:
@@ -491,6 +523,7 @@ class TwoLineFrictionDF(DescribingFunctionNonlinearity):
     def _isstatic(self) -> bool:
         return True
 
+    @_elementwise
     def describing_function(self, A: float) -> float:
         A = _check_amplitude(A)
         if A == 0.0:

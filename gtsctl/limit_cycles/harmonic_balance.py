@@ -291,6 +291,11 @@ def harmonic_balance(
     amps = np.asarray(amplitudes, dtype=float)
     if amps.ndim != 1 or amps.size < 2 or not np.all(np.isfinite(amps)) or np.any(amps <= 0) or np.any(np.diff(amps) <= 0):
         raise GtsctlInputError("amplitudes must be an increasing grid of at least 2 finite values > 0")
+    gap = getattr(F, "min_active_amplitude", 0.0)
+    if amps[-1] <= gap:
+        raise GtsctlInputError(
+            f"every amplitude (largest {amps[-1]:.6g}) lies inside the gap of {F!r}: N(A) = 0 for "
+            f"A <= {gap:.6g}; scan amplitudes above {gap:.6g}")
     w = np.geomspace(1e-3, 1e3, 2000) if omegas is None else np.asarray(omegas, dtype=float)
     if w.ndim != 1 or w.size < 2 or not np.all(np.isfinite(w)) or np.any(w <= 0):
         raise GtsctlInputError("omegas must be a grid of at least 2 finite frequencies > 0 [rad/s]")
