@@ -150,6 +150,13 @@ class GearboxParams:
         return rigid_pair_inertia(self)
 
     # -- conversions --------------------------------------------------------------
+    def _repr_html_(self) -> str:
+        from gtsctl.reprs import html_summary
+
+        rows = {f"{name} [{_RULES[name][1].rsplit('[', 1)[-1].rstrip(']')}]": f"{getattr(self, name):.6g}" for name in FIELDS}
+        rows["v_sw [rad/s] (eq. 6)"] = f"{self.v_sw:.6g}"
+        return html_summary("Gearbox parameters", rows)
+
     def vector(self) -> ParamVector:
         """The parameters as a :class:`ParamVector` (for the equation kernels)."""
         return ParamVector(*(getattr(self, n) for n in FIELDS))

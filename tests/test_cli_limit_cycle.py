@@ -89,7 +89,7 @@ def test_bad_input_one_line_exit_2(capsys, argv, needle):
 def test_linearized_without_stick_band_fails_fast_exit_3(capsys):
     # --v-stick 0: eq. 7 without a stick phase chatters after breakaway (t = 2.5 s); the
     # progress check stops it (tests/test_limit_cycle.py) with one line naming the cause
-    rc = main(BASE + ["--gap", "0.05", "--friction", "linearized", "--v-stick", "0"])
+    rc = main(BASE + ["--gap", "0.05", "--friction", "two-line", "--v-stick", "0"])
     assert rc == 3
     err = capsys.readouterr().err.strip()
     assert "\n" not in err and "sign(omega_m) chattering" in err and "--v-stick" in err
@@ -97,10 +97,10 @@ def test_linearized_without_stick_band_fails_fast_exit_3(capsys):
 
 def test_linearized_with_stick_band_runs(capsys):
     # the default band holds the motor: no chattering, a normal (short) run, exit 0
-    rc = main(BASE + ["--gap", "0.05", "--friction", "linearized", "--t-final", "20", "--json"])
+    rc = main(BASE + ["--gap", "0.05", "--friction", "two-line", "--t-final", "20", "--json"])
     assert rc == 0
     out = json.loads(capsys.readouterr().out)
-    assert out["friction"] == "linearized" and out["v_stick"] == 1e-6
+    assert out["friction"] == "two-line" and out["v_stick"] == 1e-6
     # measured: in 20 s the load rings down after the first breakaway (t = 2.5 s) while the
     # motor sticks again, so the detector reports a decay ('equilibrium'); the stick-slip
     # cycle (period ~66 s) needs t_final ~ 3000 s (see the report of this change)

@@ -314,3 +314,13 @@ def test_upstream_bug_canary_reports_instead_of_failing():
     upstream_bug(True, "still there")  # nothing happens
     with pytest.raises(pytest.skip.Exception, match="UPSTREAM FIXED in control"):
         upstream_bug(False, "gone")
+
+
+def test_two_designs_on_one_axes_have_distinct_legend_entries():
+    import matplotlib.pyplot as plt
+
+    ax = design_outer_loop(-3).plot()
+    design_outer_loop([-2, -3, -4, -5]).plot(ax=ax)
+    texts = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert len(texts) == 2 and len(set(texts)) == 2
+    plt.close("all")

@@ -161,7 +161,7 @@ def test_linearized_stick_phase_and_breakaway(gts_sym):
     # holds the motor until Kp + Ki t = a1: t* = (1.5 - 1)/0.2 = 2.5 s.  Tolerance 2e-3 s:
     # the output sampling (1e-3 s) plus the time to cross the 1e-6 rad/s band at
     # (tau - a1)/J_m.
-    loop = PIDLoop(gts_sym, PIDGains(1.0, 0.2, 0.02), "linearized", r=1.0)
+    loop = PIDLoop(gts_sym, PIDGains(1.0, 0.2, 0.02), "two-line", r=1.0)
     sim = simulate_pid_loop(loop, t_final=3.0, samples_per_second=1000.0)
     moving = np.abs(sim.y[3]) > loop.v_stick
     t_break = sim.t[np.argmax(moving)]
@@ -171,7 +171,7 @@ def test_linearized_stick_phase_and_breakaway(gts_sym):
     assert sim.nfev < 5_000
 
 
-@pytest.mark.parametrize("friction", ["linearized", "stribeck"])
+@pytest.mark.parametrize("friction", ["two-line", "stribeck"])
 def test_no_stick_band_chatters_and_stops_early(gts_sym, friction):
     # v_stick = 0: after breakaway (t = 2.5 s, above) omega_m returns to 0 and sign(omega_m)
     # chatters.  The progress check must stop after a few windows of 20000 evaluations

@@ -440,3 +440,16 @@ def test_gap_stiffness_study_quick(tmp_path, load_analysis):
     # As rho grows the effective gap tends to the true one, alpha_r + alpha_l = 0.003 rad (within 5 %
     # at rho = 2e5, where the smoothing width 1/(rho k) <= 2.5e-5 rad).
     assert float(by_rho[2e5]["gap_width_eff"]) == pytest.approx(P.alpha_r + P.alpha_l, rel=0.05)
+
+
+def test_gap_vs_contact_plot_colours_and_title():
+    """Each model's phase is drawn in its magnitude's colour; the figure says what it shows."""
+    import matplotlib.pyplot as plt
+
+    ax_mag, ax_ph = gap_vs_contact("physical", P, omega_m=1.0).plot()
+    mags = {ln.get_label(): ln.get_color() for ln in ax_mag.get_lines() if ln.get_xdata().size}
+    phases = {ln.get_label(): ln.get_color() for ln in ax_ph.get_lines()}
+    assert mags and set(phases) == set(mags)
+    assert all(phases[k] == mags[k] for k in mags)
+    assert "gap" in ax_mag.get_title() and "contact" in ax_mag.get_title()
+    plt.close("all")

@@ -72,7 +72,7 @@ def test_T_w_is_motor_speed_response(params):
     assert complex(np.squeeze(lp.T_w(s))) == pytest.approx(-s * (C * P_l + 1) / M, rel=1e-8)
 
 
-@pytest.mark.parametrize("friction", ["viscous", "stribeck", "linearized"])
+@pytest.mark.parametrize("friction", ["viscous", "stribeck", "two-line"])
 def test_rhs_equals_interconnect(params, rng, friction):
     loop = PIDLoop(params, GAINS[0], friction, r=0.7)
     sys = loop.system()
@@ -84,7 +84,7 @@ def test_rhs_equals_interconnect(params, rng, friction):
         assert out[sys.output_labels.index("q")] == pytest.approx(loop.mesh_angle(y), rel=1e-14)
 
 
-@pytest.mark.parametrize("friction", ["stribeck", "linearized"])
+@pytest.mark.parametrize("friction", ["stribeck", "two-line"])
 def test_rhs_equals_interconnect_in_the_stick_band(params, rng, friction):
     # states inside the Karnopp band, applied torque below and above the breakaway level
     loop = PIDLoop(params, GAINS[0], friction, r=0.7, v_stick=1e-3)
@@ -114,14 +114,14 @@ def test_linearized_loop_sticks_at_rest(params):
     # at rest with r = 1: tau = Kp = 1 N m < a1 = 1.5 N m, q = 0 in the gap -> the motor
     # is held (d omega_m/dt = 0 exactly); without the band (v_stick = 0, omega_m = 1e-9)
     # the two-line friction pushes back with a1 + b1 w: dw = (1 - 1.5 + 2.2e-9)/J_m
-    stuck = PIDLoop(params, GAINS[0], "linearized", r=1.0)
+    stuck = PIDLoop(params, GAINS[0], "two-line", r=1.0)
     assert stuck.rhs(0.0, [0.0, 0.0, 0.0, 1e-9, 0.0])[3] == 0.0
-    slide = PIDLoop(params, GAINS[0], "linearized", r=1.0, v_stick=0.0)
+    slide = PIDLoop(params, GAINS[0], "two-line", r=1.0, v_stick=0.0)
     assert slide.rhs(0.0, [0.0, 0.0, 0.0, 1e-9, 0.0])[3] == pytest.approx((1.0 - 1.5 + 2.2e-9 - 0.02e-9) / 0.01,
                                                                           rel=1e-12)
     assert "v_stick=1e-06" in repr(stuck)
     with pytest.raises(GtsctlInputError, match="v_stick = -1"):
-        PIDLoop(params, GAINS[0], "linearized", v_stick=-1.0)
+        PIDLoop(params, GAINS[0], "two-line", v_stick=-1.0)
 
 
 def test_pid_torque_law():

@@ -250,3 +250,16 @@ def test_events_divergence_is_numerical_error():
         warnings.simplefilter("error")
         with pytest.raises(GtsctlNumericalError, match="diverged"):
             simulate(x0=(1e7, 0.0, 0.0, 0.0))
+
+
+def test_plot_mode_axis_shows_mode_names_and_title_the_scenario():
+    """The mode panel is labelled with describe_mode names, not bit flags (hybrid4 visits
+    backlash and contact, dynamics.MODE_CONTACT = 1)."""
+    res = simulate(plant="hybrid4", points=201)
+    axes = res.plot()
+    labels = [t.get_text() for t in axes[2].get_yticklabels()]
+    assert "backlash, low speed" in labels and "contact, low speed" in labels
+    assert all(not lab.isdigit() for lab in labels)
+    title = axes[0].get_title()
+    assert "hybrid4" in title and "method events" in title and "r = 2 rad" in title
+    plt.close("all")

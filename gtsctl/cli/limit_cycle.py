@@ -35,9 +35,9 @@ def nonnegative_float(text: str) -> float:
 
 EPILOG = """\
 example:
-  # the issue's symmetric starting case: alpha = 0.05 rad, k = 0.3 N m/rad on both flanks
+  # symmetric gap alpha = 0.05 rad, k = 0.3 N m/rad on both flanks (README limit-cycle table, row 1)
   gtsctl limit-cycle --kp 1.0 --ki 0.2 --kd 0.02 --gap 0.05 --stiffness 0.3 --t-final 200 --json
-  gtsctl limit-cycle --kp 1.0 --ki 0.2 --kd 0.02 --gap 0.05 --friction linearized --t-final 4000
+  gtsctl limit-cycle --kp 1.0 --ki 0.2 --kd 0.02 --gap 0.05 --friction two-line --t-final 4000
 
 Amplitude and bias/mean refer to the mesh angle q = theta_m - k_g theta_l [rad].
 'predicted' lists the harmonic-balance solutions (empty if none); 'simulated' is the
@@ -58,11 +58,11 @@ def add_parser(sub) -> None:
     p.add_argument("--ki", type=finite_float, required=True, help="integral gain [N m/(rad s)]")
     p.add_argument("--kd", type=finite_float, required=True, help="motor-speed damping [N m s/rad]")
     add_params_option(p)
-    p.add_argument("--friction", choices=["viscous", "stribeck", "linearized"], default="viscous",
-                   help="motor friction ('linearized' = the two-line model of eq. 7, with the stick phase of eq. 3, "
+    p.add_argument("--friction", choices=["viscous", "stribeck", "two-line"], default="viscous",
+                   help="motor friction ('two-line' = the model of eq. 7, with the stick phase of eq. 3, "
                         "breakaway a1); default viscous")
     p.add_argument("--v-stick", type=nonnegative_float, default=DEFAULT_V_STICK, metavar="V",
-                   help="Karnopp stick band of the stribeck/linearized friction [rad/s] (default "
+                   help="Karnopp stick band of the stribeck/two-line friction [rad/s] (default "
                         f"{DEFAULT_V_STICK:g}); 0 = no stick phase (the solver chatters at omega_m = 0)")
     p.add_argument("--gap", type=finite_float, default=None, metavar="ALPHA",
                    help="set both half-gaps alpha_r = alpha_l = ALPHA [rad] (overrides the parameter file)")

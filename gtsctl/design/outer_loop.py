@@ -29,6 +29,7 @@ from typing import Iterable
 
 import numpy as np
 
+from gtsctl.reprs import html_summary
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.models.scenario import PAPER_POLES
 
@@ -216,7 +217,7 @@ class OuterLoopDesign:
             slowest = float(np.min(-self.poles.real))
             t_final = 10.0 / slowest if slowest > 0.0 else 10.0
         resp = ct.step_response(self.closed_loop(), T=np.linspace(0.0, t_final, 500))
-        ax.plot(resp.time, np.ravel(resp.outputs), label="z1 = theta_l (linear chain)")
+        ax.plot(resp.time, np.ravel(resp.outputs), label=f"z1 = theta_l, poles {_fmt_list(self.poles)}")
         ax.axhline(1.0, color="0.6", lw=0.8, ls="--")
         ax.set_xlabel("t [s]")
         ax.set_ylabel("z1 / r [-]")
@@ -238,6 +239,12 @@ class OuterLoopDesign:
             "check_residual": float(self.check_residual),
             "check_tol": CHECK_TOL,
         }
+
+    def _repr_html_(self) -> str:
+        return html_summary("Outer-loop design (eqs. 29-31)", {
+            "poles": _fmt_list(self.poles), "k": "[" + ", ".join(f"{v:.6g}" for v in self.k) + "]",
+            "M": f"{self.M:.6g}", "characteristic polynomial": format_charpoly(self.charpoly),
+            "check residual": f"{self.check_residual:.1e}"})
 
     def __repr__(self) -> str:
         k = ", ".join(f"{v:.6g}" for v in self.k)

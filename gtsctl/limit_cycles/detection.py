@@ -26,6 +26,7 @@ import math
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from gtsctl.reprs import html_summary
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 
 __all__ = [
@@ -229,12 +230,20 @@ class LoopSimulation:
         body = (f"omega={c.omega:.6g} amplitude={c.amplitude:.6g} mean={c.mean:.4g}" if c else self.detection.message)
         return f"LoopSimulation({self.detection.status}: {body}; t_final={self.t[-1]:g}, nfev={self.nfev})"
 
+    def _repr_html_(self) -> str:
+        c = self.cycle
+        rows = {"status": self.detection.status, "t_final [s]": f"{self.t[-1]:g}", "rhs evaluations": self.nfev}
+        if c is not None:
+            rows |= {"amplitude of q [rad]": f"{c.amplitude:.6g}", "omega [rad/s]": f"{c.omega:.6g}",
+                     "mean of q [rad]": f"{c.mean:.4g}"}
+        return html_summary("Loop simulation", rows)
+
     def plot(self, ax=None):
         """q(t), with the whole periods used for the measurement shaded."""
         import matplotlib.pyplot as plt
 
         if ax is None:
-            _, ax = plt.subplots(figsize=(7, 3))
+            _, ax = plt.subplots(figsize=(7, 3), layout="constrained")  # constrained: the x label is not clipped
         ax.plot(self.t, self.q, lw=0.8)
         if self.cycle is not None:
             ax.axvspan(self.cycle.t_start, self.cycle.t_end, color="0.9")
@@ -254,7 +263,7 @@ def _chatter_message(loop, t, n_total, w_flips, n_window):
     fr = loop.friction
     if w_flips >= 0.05 * n_window:
         stick = getattr(loop, "v_stick", 0.0)
-        if fr in ("linearized", "two-line", "stribeck"):
+        if fr in ("two-line", "stribeck"):
             band = ("use a Karnopp band v_stick > 0 (default 1e-06, CLI --v-stick)" if stick == 0.0
                     else "widen the Karnopp band v_stick (CLI --v-stick)")
             remedy = f"friction {fr!r} has no usable stick phase with v_stick = {stick:g} rad/s; {band}"
@@ -374,6 +383,23 @@ class Comparison:
                 "simulation_status": self.status,
                 "rel_err": {"omega": self.rel_err_omega, "amplitude": self.rel_err_amplitude,
                             "mean_over_amplitude": self.rel_err_mean}}
+
+    def _errors(self) -> str:
+        if self.rel_err_amplitude is None:
+            return "no error (a side has no cycle)"
+        return f"error A {100 * self.rel_err_amplitude:+.1f} %, omega {100 * self.rel_err_omega:+.1f} %"
+
+    def __repr__(self) -> str:
+        sim = "none" if self.simulated is None else f"A={self.simulated.amplitude:.4g} omega={self.simulated.omega:.4g}"
+        return (f"Comparison({len(self.predicted)} predicted, simulated {sim} ({self.status}); {self._errors()})")
+
+    def _repr_html_(self) -> str:
+        rows = {f"predicted {i + 1}": repr(c) for i, c in enumerate(self.predicted)} or {"predicted": "no cycle"}
+        rows["simulated"] = "none" if self.simulated is None else (
+            f"A = {self.simulated.amplitude:.6g}, omega = {self.simulated.omega:.6g} rad/s")
+        rows["simulation status"] = self.status
+        rows["errors"] = self._errors()
+        return html_summary("Prediction vs simulation", rows)
 
 
 def compare(prediction, simulation: LoopSimulation) -> Comparison:

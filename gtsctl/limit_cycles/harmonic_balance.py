@@ -51,6 +51,7 @@ from typing import Callable, Sequence
 import numpy as np
 import scipy.optimize
 
+from gtsctl.reprs import html_summary
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 
 __all__ = [
@@ -111,6 +112,16 @@ class PredictedCycle:
         d.update({k: float(v) for k, v in self.extra.items()})
         return d
 
+    def __repr__(self) -> str:
+        return (f"PredictedCycle(A={self.amplitude:.6g}, omega={self.omega:.6g} rad/s, B={self.bias:.4g}, "
+                f"{'stable' if self.stable else 'unstable'}, |1+GN|={self.residual:.1e})")
+
+    def _repr_html_(self) -> str:
+        return html_summary("Predicted limit cycle", {
+            "amplitude A": f"{self.amplitude:.6g}", "omega [rad/s]": f"{self.omega:.6g}",
+            "period [s]": f"{self.period:.6g}", "bias B": f"{self.bias:.4g}",
+            "Loeb": "stable" if self.stable else "unstable", "|1 + G N|": f"{self.residual:.1e}"})
+
 
 @dataclasses.dataclass
 class HarmonicBalanceResult:
@@ -150,6 +161,11 @@ class HarmonicBalanceResult:
         rows = [f"  A={c.amplitude:.6g} omega={c.omega:.6g} B={c.bias:.4g} "
                 f"{'stable' if c.stable else 'unstable'} |1+GN|={c.residual:.1e}" for c in self.cycles]
         return "HarmonicBalanceResult(\n" + "\n".join(rows) + f"\n  {len(self.rejected)} candidate(s) rejected)"
+
+    def _repr_html_(self) -> str:
+        rows = {f"cycle {i + 1}": repr(c)[len("PredictedCycle("):-1] for i, c in enumerate(self.cycles)}
+        return html_summary("Harmonic balance", rows or {"result": "no limit cycle"}
+                            | {"rejected candidates": len(self.rejected)})
 
     def plot(self, ax=None, simulated: tuple[float, float] | None = None, omega_range=None):
         """Nyquist curve of G with the ``-1/N(A)`` locus and the cycles.

@@ -37,7 +37,7 @@ omega_m = 0 and |applied torque| <= F_s; friction = applied torque) holds for th
 linearized model as well, with breakaway level a1 (= F_s in Table 1: d1 touches the
 Stribeck curve at (0+, F_s)).  :func:`two_line_stick_friction` adds it with Karnopp's
 band ``|omega_m| <= v_stick``, exactly as :func:`gtsctl.models.friction.stribeck_friction`
-does for the Stribeck model, and the loop with ``friction='linearized'`` uses it in
+does for the Stribeck model, and the loop with ``friction='two-line'`` uses it in
 both views (:meth:`PIDLoop.rhs` and :meth:`PIDLoop.system`).  ``v_stick = 0`` gives
 back eq. 7 as :func:`gtsctl.models.dynamics.physical_rhs` has it (no stick phase).
 """
@@ -54,8 +54,9 @@ from gtsctl.models import dynamics as dyn
 from gtsctl.models.backlash import dead_zone
 from gtsctl.limit_cycles.describing import (AsymmetricDeadZoneDF, DeadZoneDF, StribeckFrictionDF, TwoLineFrictionDF)
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
+from gtsctl.reprs import html_summary
 from gtsctl.models.friction import two_line_stick_friction
-from gtsctl.params import TABLE1, GearboxParams
+from gtsctl.params import GearboxParams
 from gtsctl.systems.plants import DEFAULT_V_STICK, OUTPUTS, STATES, param_vector, physical_plant
 
 __all__ = [
@@ -70,8 +71,9 @@ __all__ = [
     "LOOP_STATES",
 ]
 
-FRICTION_CHOICES = {"viscous": "viscous", "stribeck": "stribeck", "linearized": "two-line", "two-line": "two-line"}
-"""Friction names accepted by :class:`PIDLoop` -> the plant's friction model ('linearized' is eq. 7)."""
+FRICTION_CHOICES = {"viscous": "viscous", "stribeck": "stribeck", "two-line": "two-line"}
+"""Friction names accepted by :class:`PIDLoop` -> the plant's friction model (the names of
+:data:`gtsctl.models.registry.FRICTION_MODELS`; 'two-line' is eq. 7 with the stick phase)."""
 
 LOOP_STATES = ("theta_l", "omega_l", "theta_m", "omega_m", "z")
 """State order of :meth:`PIDLoop.rhs`: the plant's x1..x4 and the error integral z [rad s]."""
@@ -178,6 +180,19 @@ class LinearPart:
         """G evaluated at the complex frequency ``s`` (from the state space, no cancellation)."""
         return complex(np.squeeze(self.G_ss(s)))
 
+    def __repr__(self) -> str:
+        num, den = (np.ravel(np.asarray(c, dtype=float)) for c in (self.G.num[0][0], self.G.den[0][0]))
+        poles = np.sort_complex(self.G_ss.poles())
+        return (f"LinearPart(G = u -> -q of order {den.size - 1}, dc {'integrator' if abs(den[-1]) < 1e-12 else 'finite'}, "
+                f"poles [{', '.join(f'{p:.4g}' for p in poles)}], c_m={self.c_m:g} N m s/rad, "
+                f"rank-1 residual {self.rank1_residual:.1e})")
+
+    def _repr_html_(self) -> str:
+        return html_summary("LinearPart", {"G": "u = Dead(q) [N m] -> -q [rad]", "order": self.G_ss.nstates,
+                                           "poles": ", ".join(f"{p:.4g}" for p in np.sort_complex(self.G_ss.poles())),
+                                           "c_m [N m s/rad]": f"{self.c_m:g}",
+                                           "rank-1 residual": f"{self.rank1_residual:.1e}"})
+
 
 class PIDLoop:
     """The PID-on-load-angle loop around the physical plant.
@@ -185,12 +200,12 @@ class PIDLoop:
     Parameters
     ----------
     params : GearboxParams
-        Gearbox parameters (default Table 1).
+        Gearbox parameters (e.g. :data:`gtsctl.params.TABLE1`).
     gains : PIDGains
         Controller gains.
-    friction : {'viscous', 'stribeck', 'linearized'}
-        Motor friction of the plant ('linearized' = the two-line model of eq. 7 with
-        the stick phase of eq. 3, breakaway a1; 'two-line' is accepted too).
+    friction : {'viscous', 'stribeck', 'two-line'}
+        Motor friction of the plant ('two-line' = the model of eq. 7 with the stick phase
+        of eq. 3, breakaway a1).
     r : float
         Constant reference of the load angle [rad].
     v_stick : float
@@ -198,14 +213,14 @@ class PIDLoop:
         model 0 means no stick phase (eq. 7 as is: a continuous solver chatters).
     """
 
-    def __init__(self, params: GearboxParams = TABLE1, gains: PIDGains | None = None, friction: str = "viscous",
+    def __init__(self, params: GearboxParams, gains: PIDGains, friction: str = "viscous",
                  r: float = 0.0, v_stick: float = DEFAULT_V_STICK):
         if not isinstance(params, GearboxParams):
             raise GtsctlInputError(f"params = {params!r} must be a GearboxParams")
         if not isinstance(gains, PIDGains):
             raise GtsctlInputError(f"gains = {gains!r} must be a PIDGains")
         if friction not in FRICTION_CHOICES:
-            raise GtsctlInputError(f"friction = {friction!r}; choose one of viscous, stribeck, linearized")
+            raise GtsctlInputError(f"friction = {friction!r}; choose one of {', '.join(FRICTION_CHOICES)}")
         if not math.isfinite(r):
             raise GtsctlInputError(f"reference r = {r!r} must be finite [rad]")
         if isinstance(v_stick, bool) or not isinstance(v_stick, (int, float)) or not (
@@ -278,6 +293,12 @@ class PIDLoop:
         """G(s) seen by the dead zone, with viscous motor friction ``c_m`` (default the plant's)."""
         return linear_part(self.params, self.gains, c_m=c_m)
 
+    def _repr_html_(self) -> str:
+        g = self.gains
+        return html_summary("PID loop", {"gains": f"Kp = {g.kp:g}, Ki = {g.ki:g}, Kd = {g.kd:g}",
+                                         "friction": self.friction, "reference r [rad]": f"{self.r:g}",
+                                         "half-gaps [rad]": f"{self.params.alpha_r:g}, {self.params.alpha_l:g}"})
+
     def __repr__(self) -> str:
         g = self.gains
         stick = f", v_stick={self.v_stick:g}" if self.plant_friction != "viscous" else ""
@@ -347,7 +368,8 @@ def linear_part(params: GearboxParams, gains: PIDGains, c_m: float | None = None
     b_T = injections[0]
     if resid > 1e-6 or np.max(np.abs(injections[0] - injections[1])) > 1e-6 * np.max(np.abs(b_T)):
         raise GtsctlNumericalError(f"loop breaking: the dead zone does not enter through q alone (residual {resid:.3g})")
-    G_ss = ct.ss(A_gap, -b_T.reshape(-1, 1), c_q.reshape(1, -1), 0.0, name="G")
-    T_w = ct.ss(A_gap, b_T.reshape(-1, 1), c_w.reshape(1, -1), 0.0, name="T_w")
-    G = ct.tf(G_ss)
+    # named signals: u = Dead(q) [N m] in, -q [rad] out (else python-control titles plots "G$converted")
+    G_ss = ct.ss(A_gap, -b_T.reshape(-1, 1), c_q.reshape(1, -1), 0.0, name="G", inputs=["u"], outputs=["minus_q"])
+    T_w = ct.ss(A_gap, b_T.reshape(-1, 1), c_w.reshape(1, -1), 0.0, name="T_w", inputs=["u"], outputs=["omega_m"])
+    G = ct.tf(G_ss, name="G")
     return LinearPart(G=G, G_ss=G_ss, T_w=T_w, rank1_residual=resid, c_m=c_m)

@@ -8,6 +8,7 @@ import dataclasses
 
 import numpy as np
 
+from gtsctl.reprs import html_summary
 from gtsctl.errors import GtsctlNumericalError
 from gtsctl.linearization.operating_points import find_trim, plant_friction
 from gtsctl.params import TABLE1, GearboxParams
@@ -85,10 +86,21 @@ class GapContactComparison:
             lines.append(f"  {r['case']:8s} eig {_fmt_complex(r['eigenvalues'])}; {tf}")
         return "\n".join(lines)
 
+    def _repr_html_(self) -> str:
+        rows = {}
+        for r in self.rows():
+            rows[r["case"]] = ("theta_l/tau = 0 (no response)" if not r["responds"] else
+                               f"poles {_fmt_complex(r['poles'])}, gain {r['gain']:.6g}")
+        return html_summary(f"{self.plant} ({self.friction}): gap vs contact", rows)
+
     def plot(self, ax=None):
         """Bode plots of theta_l/tau in the gap and in contact, on one pair of axes."""
         ax = self.gap.plot(ax=ax, label=f"{self.plant} gap")
-        return self.contact.plot(ax=ax, label=f"{self.plant} contact")
+        ax = self.contact.plot(ax=ax, label=f"{self.plant} contact")
+        w = self.contact.states[3]
+        ax[0].set_title(f"{self.plant} ({self.friction} friction): theta_l/tau in the gap and in contact, "
+                        f"omega_m = {w:.3g} rad/s", fontsize="medium")
+        return ax
 
 
 def gap_vs_contact(plant: str, params: GearboxParams = TABLE1, *, omega_m: float = 1.0,

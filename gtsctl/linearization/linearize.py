@@ -60,6 +60,7 @@ from typing import Sequence
 import control as ct
 import numpy as np
 
+from gtsctl.reprs import html_summary
 from gtsctl.models import dynamics as dyn
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.linearization.operating_points import Trim, plant_friction
@@ -284,8 +285,9 @@ class Linearization:
                 continue
             resp = g.tf(1j * omega)
             resp = np.asarray(resp).reshape(-1)
-            ax_mag.loglog(omega, np.abs(resp), label=name)
-            ax_ph.semilogx(omega, np.degrees(np.unwrap(np.angle(resp))), label=name)
+            (line,) = ax_mag.loglog(omega, np.abs(resp), label=name)
+            # the phase of a model in the colour of its magnitude (the two axes cycle apart)
+            ax_ph.semilogx(omega, np.degrees(np.unwrap(np.angle(resp))), label=name, color=line.get_color())
         ax_mag.set_ylabel("|theta_l/tau| [rad/(N m)]")
         ax_ph.set_ylabel("phase [deg]")
         ax_ph.set_xlabel("omega [rad/s]")
@@ -300,6 +302,17 @@ class Linearization:
         if self.model is not None:
             return head + f"; eigenvalues {_fmt_complex(self.eigenvalues)})"
         return head + f"; NOT differentiable: {'; '.join(self.nondifferentiable)}; sides: {', '.join(self.one_sided)})"
+
+    def _repr_html_(self) -> str:
+        rows = {"plant": f"{self.plant} ({self.friction} friction)", "method": self.method,
+                "state": ", ".join(f"{n} = {v:.6g}" for n, v in zip(STATES, self.states)),
+                "tau [N m]": f"{self.tau:.6g}", "mode": self.mode}
+        if self.model is not None:
+            rows["eigenvalues"] = _fmt_complex(self.eigenvalues)
+        else:
+            rows["NOT differentiable"] = "; ".join(self.nondifferentiable)
+            rows["one-sided models"] = ", ".join(self.one_sided)
+        return html_summary("Linearization", rows)
 
 
 # --------------------------------------------------------------------------------------

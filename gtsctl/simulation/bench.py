@@ -57,7 +57,7 @@ __all__ = [
 ]
 
 BENCH_RTOL = 1e-8
-"""rtol of the benchmark, both sides (as in the issue's measurement)."""
+"""rtol of the benchmark, both sides."""
 BENCH_ATOL = 1e-10
 """atol of the benchmark, both sides."""
 BENCH_POINTS = 1001

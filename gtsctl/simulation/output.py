@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from gtsctl.errors import GtsctlInputError
+from gtsctl.models.dynamics import describe_mode
 
 __all__ = ["CSV_COLUMNS", "write_csv", "plot_result"]
 
@@ -62,13 +63,17 @@ def plot_result(result, ax=None):
     a0.plot(result.t, result.theta_l, label=r"$\theta_l$")
     a0.axhline(result.r, color="k", ls="--", lw=0.8, label="r")
     a0.set_ylabel("load angle [rad]")
-    a0.set_title(f"{result.plant} plant, controller {result.controller}")
+    friction = f", {result.friction} friction" if result.plant == "physical" else ""
+    a0.set_title(f"{result.plant} plant{friction}, controller {result.controller}, method {result.method}, "
+                 f"r = {result.r:g} rad")
     a0.legend(loc="best")
     if len(axes) >= 2:
         axes[1].plot(result.t, result.tau)
         axes[1].set_ylabel(r"$\tau$ [N m]")
     if len(axes) >= 3:
         axes[2].step(result.t, result.mode, where="post")
+        codes = sorted({int(m) for m in np.unique(result.mode)})
+        axes[2].set_yticks(codes, [describe_mode(m) for m in codes], fontsize="small")
         axes[2].set_ylabel("mode")
     axes[-1].set_xlabel("t [s]")
     return axes

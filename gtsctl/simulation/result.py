@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from gtsctl.reprs import html_summary
 from gtsctl.simulation.metrics import SETTLING_BAND, settling_time
 from gtsctl.simulation.output import plot_result, write_csv
 
@@ -149,6 +150,17 @@ class SimulationResult:
     def plot(self, ax=None):
         """Load angle and reference, torque and mode (see :func:`gtsctl.simulation.output.plot_result`)."""
         return plot_result(self, ax)
+
+    def _repr_html_(self) -> str:
+        ts = self.settling_time()
+        return html_summary("Simulation", {
+            "plant": self.plant + (f" ({self.friction} friction)" if self.plant == "physical" else ""),
+            "controller / method": f"{self.controller} / {self.method}",
+            "t [s]": f"{self.t[0]:.3g} .. {self.t[-1]:.3g} ({self.t.size} points)",
+            "theta_l [rad]": f"{self.theta_l[0]:.6g} -> {self.theta_l[-1]:.6g} (r = {self.r:.6g})",
+            "settling time (2 %)": "not settled" if ts is None else f"{ts:.3g} s",
+            "max |tau| [N m]": f"{np.max(np.abs(self.tau)):.4g}",
+            "mode switches": self.mode_switches()})
 
     def __repr__(self) -> str:
         ts = self.settling_time()

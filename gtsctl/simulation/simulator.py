@@ -16,7 +16,7 @@ Methods (``method=``):
   steps.  This method integrates the Filippov field ``l f(x4=0+) + (1-l) f(x4=0-)``
   (``l`` chosen so that x4' = 0) while the sliding condition holds and counts the
   crossings exactly.  It only uses the loop's own right-hand side (no re-typed model).
-* ``'events'`` (default): the event-driven simulation of :mod:`gtsctl.simulation.events` (issue 4): modes
+* ``'events'`` (default): the event-driven simulation of :mod:`gtsctl.simulation.events`: modes
   are discrete states, guards are located by root finding, hybrid4 gets its plastic
   impact at the gap closing, stiction and Filippov sliding are stuck modes.  Its switch
   count is exact (independent of the output grid); ``summary()`` says which one it
