@@ -1,0 +1,160 @@
+"""The GTS declarations as :class:`HybridModel` objects, and running them on either back end.
+
+:func:`gts_model` names the declaration of :mod:`gtsctl.models.hybrid_gts` for a plant
+(the kernels are shared; only the guard names differ: the hybrid4 gap *closes*, the
+physical dead zone has *corners*).  :func:`run_gts` runs one closed or open loop on the
+compiled back end (``backend='numba'``) or on scipy (``'scipy'``), :func:`gts_many` is the
+compiled batch loop behind :func:`gtsctl.simulation.batch.run_batch`.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+
+from gtsctl.errors import GtsctlInputError
+from gtsctl.models import hybrid_gts as hg
+from gtsctl.models.dynamics import FRICTION_CODES, FRICTION_TWO_LINE, describe_mode
+from gtsctl.simulation.fastpath import _pvec  # a kernel: the ParamVector of a parameter row
+from gtsctl.simulation.hybrid.engine import engine_run
+from gtsctl.simulation.hybrid.model import HybridModel, RawRun
+
+__all__ = ["GTS_PLANTS", "gts_model", "gts_config", "gts_data", "gts_many", "run_gts", "resolve_backend",
+           "describe_mode"]
+
+GTS_PLANTS = {"smooth": hg.PLANT_SMOOTH, "hybrid4": hg.PLANT_HYBRID4, "physical": hg.PLANT_PHYSICAL}
+
+_GUARD_NAMES = {
+    hg.G_MESH: "mesh torque reverses",
+    hg.G_ZERO: "omega_m = 0",
+    hg.G_LINE: "|omega_m| = v_sw",
+    hg.G_JUMP: "friction jump appears",
+    hg.G_BREAKAWAY: "breakaway (|A| = F_s)",
+    hg.G_SLIP_UP: "slip + (Filippov exit)",
+    hg.G_SLIP_DOWN: "slip - (Filippov exit)",
+}
+
+
+def _names(right: str, left: str) -> tuple:
+    names = dict(_GUARD_NAMES)
+    names[hg.G_RIGHT] = right
+    names[hg.G_LEFT] = left
+    return tuple(names[i] for i in range(hg.N_GUARDS))
+
+
+def gts_many(X0, t_eval, PM, PD, R, c, rtol, atol, max_step, max_nfev, max_event_rate, event_burst, state_limit,
+             refine):
+    """Serial batch: run k from X0[k] with plant parameters PM[k], design parameters PD[k]
+    (rows in FIELDS order) and reference R[k].  Returns (Ys, OUTs, INFOs, switch counts)."""
+    N = X0.shape[0]
+    nt = t_eval.shape[0]
+    Ys = np.full((N, 4, nt), np.nan)
+    OUTs = np.full((N, hg.N_OUTPUTS, nt), np.nan)
+    INFOs = np.zeros((N, 10))
+    switches = np.zeros(N, dtype=np.int64)
+    for k in range(N):
+        ck = hg.GtsConfig(c.plant, c.friction, c.ctrl, c.tau0, R[k], c.k1, c.k2, c.k3, c.k4, c.M, c.tau_max,
+                          c.sliding)
+        d = hg.GtsData(_pvec(PM[k]), _pvec(PD[k]), ck)
+        Y, OUT, CODES, EV_T, EV_META, INFO = engine_run(X0[k], t_eval, t_eval[0], t_eval[nt - 1], d, rtol, atol,
+                                                        max_step, max_nfev, max_event_rate, event_burst,
+                                                        state_limit, refine)
+        Ys[k] = Y
+        OUTs[k] = OUT
+        INFOs[k] = INFO
+        n = 0
+        for j in range(EV_META.shape[0]):
+            if EV_META[j, 0] != EV_META[j, 1]:
+                n += 1
+        switches[k] = n
+    return Ys, OUTs, INFOs, switches
+
+
+_MODELS = {
+    plant: HybridModel(
+        name=plant, initial=hg.gts_initial, field=hg.gts_field, direction=hg.gts_direction, guard=hg.gts_guard,
+        transition=hg.gts_transition, code=hg.gts_code, outputs=hg.gts_outputs,
+        guard_names=(_names("gap closes (q = alpha_r)", "gap closes (q = -alpha_l)") if plant == "hybrid4"
+                     else _names("corner q = alpha_r", "corner q = -alpha_l")),
+        output_names=hg.OUTPUT_NAMES, mode_name=hg.mode_name, many=gts_many)
+    for plant in GTS_PLANTS
+}
+
+
+def gts_model(plant: str) -> HybridModel:
+    """The declaration of ``plant`` ('smooth', 'hybrid4', 'physical')."""
+    if plant not in _MODELS:
+        raise GtsctlInputError(f"plant = {plant!r}; choose one of {', '.join(GTS_PLANTS)}")
+    return _MODELS[plant]
+
+
+def gts_config(plant: str, friction: str, *, tau0: float = 0.0, design=None, r: float = 0.0,
+               tau_max: float = math.inf, sliding: str = "stick") -> hg.GtsConfig:
+    """The :class:`~gtsctl.models.hybrid_gts.GtsConfig`: open loop (constant ``tau0`` [N m]) if
+    ``design`` is None, else the FL law with the outer loop ``design`` (k, M) and reference ``r``."""
+    if design is None:
+        ctrl, k, M = hg.CTRL_CONSTANT, (0.0, 0.0, 0.0, 0.0), 0.0
+    else:
+        ctrl, k, M = hg.CTRL_FL, tuple(float(v) for v in design.k), float(design.M)
+    fr = FRICTION_CODES[friction] if plant == "physical" else FRICTION_TWO_LINE
+    return hg.GtsConfig(GTS_PLANTS[plant], fr, ctrl, float(tau0), float(r), k[0], k[1], k[2], k[3], M,
+                        float(tau_max), hg.SLIDE_CROSS if sliding == "cross" else hg.SLIDE_STICK)
+
+
+def gts_data(p, pd, c) -> hg.GtsData:
+    """:class:`~gtsctl.models.hybrid_gts.GtsData` from parameter vectors and a config."""
+    return hg.GtsData(p, pd, c)
+
+
+_NO_NUMBA = False
+
+
+def resolve_backend(requested: str) -> str:
+    """'numba' or 'scipy' for 'auto' / 'numba' / 'scipy' (auto: numba if installed, else a warning)."""
+    global _NO_NUMBA
+    if requested not in ("auto", "numba", "scipy"):
+        raise GtsctlInputError(f"backend = {requested!r}; choose 'auto', 'numba' or 'scipy'")
+    if requested == "scipy":
+        return "scipy"
+    if not _NO_NUMBA:
+        try:
+            import numba  # noqa: F401
+        except ImportError:
+            _NO_NUMBA = True
+            if requested == "auto":
+                warnings.warn("numba is not installed: the event-exact engine falls back to scipy solve_ivp "
+                              "(about 100x slower); install it with pip install 'gtsctl[fast]'",
+                              UserWarning, stacklevel=3)
+    if _NO_NUMBA:
+        if requested == "numba":
+            raise GtsctlInputError("backend = 'numba' but numba is not installed (pip install 'gtsctl[fast]')")
+        return "scipy"
+    return "numba"
+
+
+def run_gts(model: HybridModel, d, x0, t_eval, t0: float, t_final: float, *, backend: str, method: str = "RK45",
+            rtol: float = 1e-10, atol: float = 1e-12, max_step: float = math.inf, max_nfev: int = 10**6,
+            max_event_rate: float = 1000.0, event_burst: int = 50, state_limit: float = 1e8,
+            refine: bool = True) -> RawRun:
+    """Run ``model`` with data ``d`` on ``backend`` ('numba': compiled RK45; 'scipy': solve_ivp ``method``)."""
+    if backend == "scipy":
+        from gtsctl.simulation.hybrid.scipy_backend import run_scipy
+
+        return run_scipy(model, d, x0, t_eval, t0, t_final, method=method, rtol=rtol, atol=atol, max_step=max_step,
+                         max_nfev=max_nfev, max_event_rate=max_event_rate, event_burst=event_burst,
+                         state_limit=state_limit, refine=refine)
+    from gtsctl.simulation.hybrid.compiled import compile_model
+
+    K = compile_model(model)
+    Y, OUT, CODES, EV_T, EV_META, INFO = K.run(np.asarray(x0, dtype=float), np.asarray(t_eval, dtype=float),
+                                               float(t0), float(t_final), d, float(rtol), float(atol),
+                                               float(max_step), int(max_nfev), float(max_event_rate),
+                                               int(event_burst), float(state_limit), bool(refine))
+    n = int(INFO[5])
+    events = [(float(EV_T[j]), int(EV_META[j, 0]), int(EV_META[j, 1]), int(EV_META[j, 2]))
+              for j in range(EV_T.shape[0])]
+    status = int(INFO[0])
+    return RawRun(np.asarray(t_eval)[:n], Y[:, :n], OUT[:, :n], CODES[:n], events, status, float(INFO[3]),
+                  int(INFO[4]), int(INFO[1]), int(INFO[2]), (float(INFO[8]), int(INFO[9])), "numba")

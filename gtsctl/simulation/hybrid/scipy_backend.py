@@ -1,0 +1,189 @@
+"""The scipy back end of the hybrid engine: the declaration's kernels called from Python.
+
+Each segment integrates the frozen mode's field with :func:`scipy.integrate.solve_ivp`;
+the guards the declaration makes active are terminal events (brentq on the dense
+output), refined by one Newton step along the flow, then the declared transition is
+applied and the run restarts.  The same budget and chatter rule as the compiled engine
+(:mod:`gtsctl.simulation.hybrid.engine`).  Any ``solve_ivp`` method works (default of the
+callers: DOP853), and the declaration may be a plain-Python copy with a Python
+controller callback rebound into it.
+"""
+
+from __future__ import annotations
+
+import collections
+import math
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from gtsctl.simulation.hybrid.engine import ST_BAD_INITIAL, ST_BUDGET, ST_CHATTER, ST_DIVERGED, ST_OK, \
+    ST_STEP_TOO_SMALL
+from gtsctl.simulation.hybrid.model import HybridModel, RawRun
+
+__all__ = ["run_scipy"]
+
+
+class _BudgetExceeded(Exception):
+    """Raised inside the right-hand side when the evaluation budget is spent."""
+
+
+class _Diverged(Exception):
+    """Raised inside the right-hand side when the state or its derivative leaves the limit."""
+
+
+def _tup(x):
+    return (float(x[0]), float(x[1]), float(x[2]), float(x[3]))
+
+
+def run_scipy(model: HybridModel, d, x0, t_eval, t0: float, t_final: float, *, method: str = "DOP853",
+              rtol: float = 1e-10, atol: float = 1e-12, max_step: float = math.inf, max_nfev: int = 10**6,
+              max_event_rate: float = 1000.0, event_burst: int = 50, state_limit: float = 1e8,
+              refine: bool = True) -> RawRun:
+    """Run the declaration ``model`` with data ``d`` from x0 at t0 to t_final; sample at t_eval."""
+    st, mode, *y0 = model.initial(_tup(x0), d)
+    if st != 0:
+        return RawRun(t_eval[:0], np.empty((4, 0)), np.empty((len(model.output_names), 0)), np.empty(0, int), [],
+                      ST_BAD_INITIAL, t0, mode, 0, 0, (t0, 0), "scipy")
+    x = np.array(y0, dtype=float)
+    t = float(t0)
+    window = event_burst / max_event_rate
+    segments = []  # (t_start, t_end, OdeSolution or None, x_start, mode)
+    timeline = []
+    recent = collections.deque()
+    nfev = 0
+    status, detail = ST_OK, ""
+    t_fail = t
+    with np.errstate(over="ignore", invalid="ignore"):  # a divergence is caught and reported, not warned
+        while True:
+            active = [(i, model.direction(i, mode, d)) for i in range(model.n_guards)]
+            active = [(i, s) for i, s in active if s != 0]
+            evs = []
+            for i, s in active:
+                def ev(tt, xx, _i=i, _m=mode, _off=-s * 1e-300):
+                    # an exact zero counts as "not crossed yet": a guard resting on 0 (a body at
+                    # rest on a corner) must not fire at every step, as scipy would make it
+                    val = model.guard(_i, tt, _tup(xx), _m, d)
+                    return val if val != 0.0 else _off
+                ev.terminal = True
+                ev.direction = s
+                evs.append(ev)
+            budget = [max_nfev - nfev]
+
+            def rhs(tt, xx, _m=mode, _b=budget):
+                _b[0] -= 1
+                if _b[0] < 0:
+                    raise _BudgetExceeded
+                if not (np.all(np.isfinite(xx)) and np.max(np.abs(xx)) <= state_limit):
+                    raise _Diverged(tt, xx)
+                dx = model.field(tt, _tup(xx), _m, d)
+                if not all(math.isfinite(v) for v in dx):
+                    raise _Diverged(tt, xx)
+                return dx
+
+            try:
+                sol = solve_ivp(rhs, (t, t_final), x, method=method, rtol=rtol, atol=atol, max_step=max_step,
+                                events=evs or None, dense_output=True)
+            except _Diverged as exc:
+                t_d, x_d = exc.args
+                status, t_fail, detail = ST_DIVERGED, float(t_d), repr(np.asarray(x_d).tolist())
+                break
+            except _BudgetExceeded:
+                status, t_fail = ST_BUDGET, t
+                break
+            nfev += sol.nfev
+            if sol.status == -1:
+                status, t_fail, detail = ST_STEP_TOO_SMALL, t, sol.message
+                break
+            t_end = float(sol.t[-1])
+            segments.append((t, t_end, sol.sol if t_end > t else None, x.copy(), mode))
+            if sol.status == 0:
+                t = t_final
+                break
+            hits = [(sol.t_events[k][0], k) for k in range(len(active)) if len(sol.t_events[k])]
+            t_e, k = min(hits)
+            x_e = sol.y_events[k][0]
+            gi = active[k][0]
+            if refine:
+                t_e, x_e, nf = _refine_event(model, d, mode, gi, sol, t_e, x_e, method, rtol, atol)
+                nfev += nf
+            new_mode, *x_new = model.transition(gi, t_e, _tup(x_e), mode, d)
+            x_new = np.array(x_new, dtype=float)
+            if new_mode != mode or not np.array_equal(x_new, x_e):
+                timeline.append((float(t_e), int(model.code(mode, d)), int(model.code(new_mode, d)), gi))
+            recent.append(t_e)
+            while recent and recent[0] < t_e - window:
+                recent.popleft()
+            t, x, mode = float(t_e), x_new, new_mode
+            if len(recent) > event_burst:
+                status, t_fail = ST_CHATTER, t
+                segments.append((t, t, None, x.copy(), mode))
+                break
+    if status not in (ST_OK, ST_CHATTER):
+        return RawRun(t_eval[:0], np.empty((4, 0)), np.empty((len(model.output_names), 0)), np.empty(0, int),
+                      timeline, status, t_fail, mode, nfev, len(segments), (t, 0), "scipy", detail)
+    grid = t_eval[t_eval <= t] if status != ST_OK else t_eval
+    X, OUT, codes = _sample(model, d, segments, grid)
+    win = (float(recent[0]), len(recent)) if recent else (t, 0)
+    return RawRun(grid, X, OUT, codes, timeline, status, t, mode, nfev, len(segments), win, "scipy")
+
+
+def _refine_event(model, d, mode, gi, sol, t_e, x_e, method, rtol, atol):
+    """One Newton step on the guard along the solver's flow (not its interpolant).
+
+    solve_ivp locates the root of g(t, sol(t)) on the step's dense output, whose error is
+    larger than the step's own.  Here the state at t_e is recomputed by integrating from
+    the last accepted step to exactly t_e, and t_e is corrected by -g / (dg/dt).
+    Returns (t_e, x_e, nfev); the originals if the correction leaves the last step.
+    """
+    t_k, x_k = float(sol.t[-2]), sol.y[:, -2]
+    if not t_e > t_k:
+        return t_e, x_e, 0
+
+    def rhs(tt, xx):
+        return model.field(tt, _tup(xx), mode, d)
+
+    def g(tt, xx):
+        return model.guard(gi, tt, _tup(xx), mode, d)
+
+    r1 = solve_ivp(rhs, (t_k, t_e), x_k, method=method, rtol=rtol, atol=atol)
+    x1 = r1.y[:, -1]
+    g1 = g(t_e, x1)
+    f1 = np.asarray(rhs(t_e, x1), dtype=float)
+    h = 1e-7 * (t_e - t_k)
+    gd = (g(t_e + h, x1 + h * f1) - g(t_e - h, x1 - h * f1)) / (2.0 * h)
+    nfev = r1.nfev + 1
+    if not (gd != 0.0 and math.isfinite(gd)):
+        return t_e, x1, nfev
+    dt = -g1 / gd
+    if not abs(dt) < 0.5 * (t_e - t_k):
+        return t_e, x1, nfev
+    if dt == 0.0:
+        return t_e, x1, nfev
+    r2 = solve_ivp(rhs, (t_e, t_e + dt), x1, method=method, rtol=rtol, atol=atol)
+    return float(t_e + dt), r2.y[:, -1], nfev + r2.nfev
+
+
+def _sample(model, d, segments, grid):
+    """States, outputs and mode codes on ``grid`` from the segments (later segment wins at a tie)."""
+    n = grid.size
+    X = np.empty((4, n))
+    OUT = np.empty((len(model.output_names), n))
+    codes = np.empty(n, dtype=int)
+    starts = np.array([s[0] for s in segments])
+    idx = np.clip(np.searchsorted(starts, grid, side="right") - 1, 0, len(segments) - 1)
+    for j in np.unique(idx):
+        t0, t1, sol, xs, m = segments[j]
+        sel = np.nonzero(idx == j)[0]
+        tt = grid[sel]
+        if sol is None:
+            xx = np.repeat(xs[:, None], tt.size, axis=1)
+        else:
+            xx = sol(np.clip(tt, t0, t1))
+            if xx.ndim == 1:
+                xx = xx[:, None]
+        X[:, sel] = xx
+        codes[sel] = model.code(m, d)
+        for s in sel:
+            OUT[:, s] = model.outputs(grid[s], _tup(X[:, s]), m, d)
+    return X, OUT, codes
