@@ -18,5 +18,5 @@ J_m + J_l/k_g^2, the outer-loop law v = M r - k z) is defined here once.
 * :mod:`~gtsctl.models.scenario` -- the paper's simulation scenario (x0, r, t_final, poles)
 """
 
-KERNEL_MODULES = ("backlash", "friction", "dynamics", "fl_law", "loop", "registry", "scenario")
+KERNEL_MODULES = ("backlash", "friction", "dynamics", "fl_law", "loop", "registry", "scenario", "hybrid_gts")
 """The modules of this layer; every one of them imports numpy and math only."""

@@ -25,43 +25,38 @@ The declaration (the engine calls nothing else):
 ``gts_code(mode, d) -> int``, ``gts_outputs(t, x, mode, d) -> tuple``
     The public mode code (bit flags of :mod:`~gtsctl.models.dynamics`) and the output row.
 
+The controller is part of the data: a constant torque, or the FL law with the outer loop
+(:func:`gtsctl.models.loop.closed_loop_torque`), evaluated on the mode's side of
+omega_m = 0 (so sign(omega_m) inside the law switches with the plant's friction).
+
 A mode is one integer: :func:`mode_pack` (region, side, line, hold), see
-:func:`mode_name`.  ``d`` is a :class:`GtsData` (plant parameters, design parameters,
-:class:`GtsConfig`).  ``docs/events.md`` has the table of guards and transitions.
+:func:`mode_name`.  ``d`` is a :class:`~gtsctl.simulation.hybrid.gts.GtsData` (plant
+parameters ``p``, design parameters ``pd``, the loop's configuration ``c``: plant and
+friction codes, controller kind and gains, sliding policy).  ``docs/events.md`` has the table of guards and transitions.
 """
 
 from __future__ import annotations
 
-import math
-from typing import NamedTuple
-
-import numpy as np
-
 from gtsctl.models.backlash import smooth_dead_zone
 from gtsctl.models.dynamics import (
-    FRICTION_STRIBECK, FRICTION_TWO_LINE, MODE_CONTACT, MODE_HIGH_SPEED, MODE_STUCK, dead_zone_branch,
-    hybrid4_contact_torque_given, hybrid4_impact, hybrid4_rhs_given, motor_friction_branch, physical_rhs_given,
-    smooth_rhs_given, _v_sw,
+    MODE_CONTACT, MODE_HIGH_SPEED, MODE_STUCK, dead_zone_branch, hybrid4_contact_torque_given, hybrid4_impact,
+    hybrid4_rhs_given, motor_friction_branch, physical_rhs_given, smooth_rhs_given,
 )
-from gtsctl.models.fl_law import fl_torque, fl_transform
-
-try:  # the outer loop v = M r - k z (eq. 29): one definition, in the model layer once the layout lands
-    from gtsctl.models.fl_law import outer_loop_input
-except ImportError:  # pragma: no cover - until then it lives in the fast path
-    from gtsctl.simulation.fastpath import outer_loop_input
+from gtsctl.models.fl_law import fl_transform
+from gtsctl.models.friction import switching_speed
+from gtsctl.models.loop import closed_loop_torque
+from gtsctl.models.registry import FRICTION_STRIBECK, FRICTION_TWO_LINE, PLANT_HYBRID4, PLANT_PHYSICAL
 
 __all__ = [
-    "PLANT_SMOOTH", "PLANT_HYBRID4", "PLANT_PHYSICAL",
     "CTRL_CONSTANT", "CTRL_FL", "SLIDE_STICK", "SLIDE_CROSS",
     "HOLD_NONE", "HOLD_STICTION", "HOLD_FILIPPOV", "HOLD_THROUGH",
     "G_RIGHT", "G_LEFT", "G_MESH", "G_ZERO", "G_LINE", "G_JUMP", "G_BREAKAWAY", "G_SLIP_UP", "G_SLIP_DOWN",
     "N_GUARDS", "N_OUTPUTS", "OUTPUT_NAMES", "TINY_SPEED", "SLACK_ACC", "JUMP_RTOL",
-    "GtsConfig", "GtsData", "mode_pack", "mode_unpack", "mode_name",
+    "mode_pack", "mode_unpack", "mode_name",
     "gts_initial", "gts_field", "gts_direction", "gts_guard", "gts_transition", "gts_code", "gts_outputs",
     "controller_torque", "jump_excess", "net_acceleration",
 ]
 
-PLANT_SMOOTH, PLANT_HYBRID4, PLANT_PHYSICAL = 0, 1, 2
 CTRL_CONSTANT, CTRL_FL = 0, 1
 SLIDE_STICK, SLIDE_CROSS = 0, 1
 
@@ -103,39 +98,6 @@ N_GUARDS = 9
 
 OUTPUT_NAMES = ("tau", "fl_status", "q", "T_mesh", "mode", "z1", "z2", "z3", "z4")
 N_OUTPUTS = 9
-
-
-class GtsConfig(NamedTuple):
-    """The loop around the plant, as scalars (understood by Python and numba).
-
-    ``plant`` a PLANT_* code, ``friction`` a FRICTION_* code of :mod:`~gtsctl.models.dynamics`,
-    ``ctrl`` CTRL_CONSTANT (torque ``tau0`` [N m]) or CTRL_FL (the FL law designed on the
-    design parameters, outer loop v = M r - k z of eq. 29 with ``k1..k4``, ``M``, reference
-    ``r`` [rad], limit ``tau_max`` [N m]); ``sliding`` SLIDE_STICK or SLIDE_CROSS (a
-    diagnostic that never holds the motor in Filippov sliding).
-    """
-
-    plant: int
-    friction: int
-    ctrl: int
-    tau0: float
-    r: float
-    k1: float
-    k2: float
-    k3: float
-    k4: float
-    M: float
-    tau_max: float
-    sliding: int
-
-
-class GtsData(NamedTuple):
-    """Everything the declaration reads: plant parameters ``p``, design parameters ``pd``
-    (both :class:`~gtsctl.params.ParamVector`) and the :class:`GtsConfig` ``c``."""
-
-    p: tuple
-    pd: tuple
-    c: GtsConfig
 
 
 # --------------------------------------------------------------------------------------
@@ -208,11 +170,9 @@ def gts_code(mode, d):
 # --------------------------------------------------------------------------------------
 def controller_torque(t, x, d):
     """(tau [N m], FL status) of the loop's controller: constant, or FL law + outer loop (eqs. 23, 29)."""
-    c = d.c
-    if c.ctrl == CTRL_CONSTANT:
-        return c.tau0, 0
-    z1, z2, z3, z4 = fl_transform(x, d.pd)
-    return fl_torque(x, outer_loop_input(z1, z2, z3, z4, c), d.pd, c.tau_max)
+    if d.c.ctrl == CTRL_CONSTANT:
+        return d.c.tau0, 0
+    return closed_loop_torque(x, d.pd, d.c)
 
 
 def _torque(t, x, side, d):
@@ -358,8 +318,8 @@ def gts_guard(i, t, x, mode, d):
         return x[3]
     if i == G_LINE:
         if hold == HOLD_THROUGH:
-            return abs(x[3]) - _v_sw(p)
-        return side * x[3] - _v_sw(p)
+            return abs(x[3]) - switching_speed(p.a1, p.b1, p.a2, p.b2)
+        return side * x[3] - switching_speed(p.a1, p.b1, p.a2, p.b2)
     if i == G_JUMP:
         return jump_excess(t, x, region, d)
     if i == G_BREAKAWAY:
@@ -418,7 +378,8 @@ def _select_at_zero(t, x, region, came_from, exiting, d):
 
 
 def _line_of(w, d):
-    if d.c.friction != FRICTION_TWO_LINE or abs(w) <= _v_sw(d.p):
+    p = d.p
+    if d.c.friction != FRICTION_TWO_LINE or abs(w) <= switching_speed(p.a1, p.b1, p.a2, p.b2):
         return 1
     return 2
 
@@ -524,9 +485,7 @@ def gts_outputs(t, x, mode, d):
     if d.c.plant == PLANT_HYBRID4:
         T = 0.0
         if region != 0:
-            if side == 0:
-                T = p.c_l * x[1] / p.k_g  # the pair at rest: the mesh passes the load's damping only
-            else:
+            if side != 0:  # held in contact the pair rests (omega_l = 0): no load torque, T = 0
                 T = _contact_torque(t, x, m, d)
     elif d.c.plant == PLANT_PHYSICAL:
         T = dead_zone_branch(q, region, p)

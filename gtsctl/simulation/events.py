@@ -1,14 +1,13 @@
 """Event-driven simulation of the hybrid and discontinuous GTS models.
 
-Longer than 500 lines: engine and GTS rules are still one module; issue 9 splits it into a
-generic engine that runs declared models and the GTS declarations.
-
 ``control.input_output_response`` sees a mode switch only at its solver steps.  Here the
 mode is a discrete state, frozen between events: each segment integrates that mode's
-smooth field with :func:`scipy.integrate.solve_ivp`, the guards are terminal events
-(root finding on the dense output), and at each event the simulation restarts in the
-new mode, after any reset.  The equations come from :mod:`gtsctl.models.dynamics` (its
-mode-explicit kernels ``*_given``, ``*_branch``, ``hybrid4_impact``).
+smooth field, the guards are located by root finding on the dense output, and at each
+event the simulation restarts in the new mode, after any reset.  The model is the
+declaration of :mod:`gtsctl.models.hybrid_gts` (modes, fields, guards with directions,
+transitions); the engine of :mod:`gtsctl.simulation.hybrid` runs it on one of two back
+ends: the compiled one (numba, RK45 with dense output) or scipy's ``solve_ivp`` (any
+method; DOP853 by default).  Both use the same guards, rules and chatter limit.
 
 Guards (``docs/events.md`` has the full table):
 
@@ -46,22 +45,25 @@ import math
 from typing import Callable, NamedTuple, Sequence
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
-from gtsctl.models import dynamics as dyn
 from gtsctl.design.outer_loop import design_outer_loop
-from gtsctl.models.friction import two_line_branch
+from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
+from gtsctl.models import dynamics as dyn
+from gtsctl.models import hybrid_gts as hg
+from gtsctl.models.fl_law import FL_SINGULAR, fl_torque, fl_transform, outer_loop_input
+from gtsctl.models.hybrid_gts import JUMP_RTOL
 from gtsctl.models.registry import PLANT_KINDS
 from gtsctl.models.scenario import PAPER_POLES
-from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
-from gtsctl.models.fl_law import FL_SINGULAR, fl_torque, fl_transform, outer_loop_input
 from gtsctl.params import TABLE1, GearboxParams
+from gtsctl.simulation.hybrid.engine import ST_BAD_INITIAL, ST_CHATTER, ST_OK
+from gtsctl.simulation.hybrid.gts import GtsData, failure_message, gts_config, gts_model, python_controller, resolve_backend, \
+    run_gts
 
 __all__ = [
     "EVENT_PLANTS",
     "SLIDING_POLICIES",
+    "BACKENDS",
     "JUMP_RTOL",
-    "Mode",
     "Event",
     "EventSimResult",
     "FLController",
@@ -71,56 +73,7 @@ __all__ = [
 
 EVENT_PLANTS = PLANT_KINDS
 SLIDING_POLICIES = ("stick", "cross")
-
-TINY_SPEED = 1e-300
-"""|omega_m| [rad/s] at which one-sided limits at omega_m = 0 are evaluated.
-
-A controller such as the FL law contains sign(omega_m); at omega_m = +-1e-300 it returns
-its one-sided limits while every continuous term is unchanged to the last bit.
-"""
-
-SLACK_ACC = 1e-9
-"""Rounding slack [rad/s^2] when a just-fired stuck-mode guard is trusted (see select_at_zero)."""
-
-JUMP_RTOL = 1e-9
-"""Relative size below which the closed-loop jump of d omega_m/dt at omega_m = 0 is removable.
-
-At an omega_m = 0 crossing the one-sided accelerations a+ and a- [rad/s^2] are compared:
-if |a+ - a-| <= JUMP_RTOL (|a+| + |a-| + J0), with J0 the plant's own (open-loop) friction
-jump there, the closed-loop field is continuous across omega_m = 0 up to rounding (the FL
-law cancels the friction jump: the rounding residue is ~1e-14 rad/s^2 against J0 = 100
-rad/s^2 for Table 1), and the motor passes through omega_m = 0 without events (mode
-``HOLD_THROUGH``).  A real discontinuity (open loop: |a+ - a-| = J0) is never removable.
-"""
-
-HOLD_NONE, HOLD_STICTION, HOLD_FILIPPOV, HOLD_THROUGH = 0, 1, 2, 3
-
-
-class Mode(NamedTuple):
-    """Discrete state of the event-driven simulation.
-
-    Attributes
-    ----------
-    region : int
-        Dead-zone branch: +1 right flank (q >= alpha_r), -1 left flank, 0 in the gap.
-        For hybrid4 it is the contact flank (0: backlash); for smooth always 0.
-    side : int
-        sign(omega_m) branch of the friction, +1 or -1; 0 when the motor is stuck
-        (omega_m held at exactly 0).
-    line : int
-        Two-line friction line: 1 (d1, |omega_m| <= v_sw) or 2 (d2); 1 for other friction.
-    hold : int
-        Why a stuck motor stays stuck: 1 stiction (|A| <= F_s), 2 Filippov sliding; 0 if moving.
-        3 (``HOLD_THROUGH``): moving on line 1 through a removable omega_m = 0 (see
-        :data:`JUMP_RTOL`); the friction branch then follows sign(omega_m) inside the field,
-        ``side`` is only the branch at omega_m = 0 exactly, and there is no omega_m = 0 guard.
-    """
-
-    region: int
-    side: int
-    line: int
-    hold: int = HOLD_NONE
-
+BACKENDS = ("auto", "numba", "scipy")
 
 class Event(NamedTuple):
     """One entry of the mode timeline: time [s], mode codes before/after, guard name."""
@@ -163,6 +116,8 @@ class EventSimResult:
         Number of solve_ivp restarts.
     nfev : int
         Right-hand-side evaluations, all segments.
+    backend : str
+        'numba' (compiled engine) or 'scipy'.
     """
 
     plant: str
@@ -177,6 +132,7 @@ class EventSimResult:
     t_stop: float
     n_segments: int
     nfev: int
+    backend: str = "scipy"
 
     @property
     def ok(self) -> bool:
@@ -228,7 +184,6 @@ class EventSimResult:
             f"EventSimResult(plant={self.plant!r}, t=[{self.t[0]:g}, {self.t[-1]:g}] s, {n} points, "
             f"{len(self.events)} events, switch_count={self.switch_count}, status={self.status!r})"
         )
-
 
 # --------------------------------------------------------------------------------------
 # the FL controller as a callback tau(t, x)
@@ -293,307 +248,6 @@ def fl_controller(
     return FLController(params=params, k=tuple(float(v) for v in d.k), M=float(d.M), r=float(r),
                         tau_max=float(tau_max))
 
-
-# --------------------------------------------------------------------------------------
-# the plant in frozen-mode form
-# --------------------------------------------------------------------------------------
-class _BudgetExceeded(Exception):
-    """Raised inside the right-hand side when the evaluation budget is spent."""
-
-
-class _Diverged(Exception):
-    """Raised inside the right-hand side when the state or its derivative leaves the limit."""
-
-
-class _Guard(NamedTuple):
-    name: str
-    fun: Callable  # g(t, x) -> float
-    direction: int  # fires when g crosses 0 in this direction
-
-
-class _FrozenPlant:
-    """One plant with its controller: fields, guards and transitions per frozen :class:`Mode`."""
-
-    def __init__(self, kind, params, friction, controller, sliding):
-        self.kind = kind
-        self.p = params.vector()
-        self.friction = friction  # FRICTION_* code
-        self.sliding = sliding
-        self.v_sw = params.v_sw
-        self.has_jump = friction in (dyn.FRICTION_TWO_LINE, dyn.FRICTION_STRIBECK)
-        self.has_lines = friction == dyn.FRICTION_TWO_LINE
-        self.stiction = friction == dyn.FRICTION_STRIBECK
-        if callable(controller):
-            self._ctrl = controller
-            self._const = None
-        else:
-            self._ctrl = None
-            self._const = float(controller)
-
-    # -- mode code -------------------------------------------------------------------
-    def code(self, m: Mode) -> int:
-        c = 0
-        if m.region != 0:
-            c |= dyn.MODE_CONTACT
-        if self.has_lines and m.line == 2 and m.side != 0:
-            c |= dyn.MODE_HIGH_SPEED
-        if m.side == 0:
-            c |= dyn.MODE_STUCK
-        return c
-
-    # -- controller ------------------------------------------------------------------
-    def torque(self, t, x, side):
-        """Controller torque; sign(omega_m) frozen to ``side`` (0: omega_m = 0 exactly)."""
-        if self._const is not None:
-            return self._const
-        xe = x
-        if self.has_jump and (side == 0 or x[3] * side <= 0.0):
-            # the controller sees the mode's side of omega_m = 0 (its one-sided limit)
-            xe = np.array([x[0], x[1], x[2], side * TINY_SPEED], dtype=float)
-        tau = float(self._ctrl(t, xe))
-        if not math.isfinite(tau):
-            raise GtsctlNumericalError(f"controller returned tau = {tau!r} at t = {t!r} s")
-        return tau
-
-    # -- fields ----------------------------------------------------------------------
-    def _field(self, x, tau, region, f_m):
-        """dx of the moving (not stuck) motor with friction f_m, in dead-zone/contact region."""
-        p = self.p
-        if self.kind == "hybrid4":
-            return dyn.hybrid4_rhs_given(x, tau, p, region != 0, f_m)
-        if self.kind == "physical":
-            T = dyn.dead_zone_branch(x[2] - p.k_g * x[0], region, p)
-            return dyn.physical_rhs_given(x, tau, p, T, f_m)
-        return dyn.smooth_rhs_given(x, tau, p, f_m)
-
-    @staticmethod
-    def effective(x, m: Mode) -> Mode:
-        """The frozen mode at state x: in ``HOLD_THROUGH`` the side follows sign(omega_m)."""
-        if m.hold == HOLD_THROUGH and x[3] != 0.0:
-            s = 1 if x[3] > 0.0 else -1
-            if s != m.side:
-                return m._replace(side=s)
-        return m
-
-    def rhs(self, t, x, m: Mode):
-        m = self.effective(x, m)
-        tau = self.torque(t, x, m.side)
-        if m.side == 0:
-            if self.kind == "hybrid4" and m.region != 0:
-                return (0.0, 0.0, 0.0, 0.0)  # the rigid pair at rest
-            d = self._field(x, tau, m.region, 0.0)
-            return (d[0], d[1], 0.0, 0.0)  # motor held, load free
-        f_m = dyn.motor_friction_branch(x[3], self.p, self.friction, m.side, m.line)
-        return self._field(x, tau, m.region, f_m)
-
-    def motor_acc_at_zero(self, t, x, region, side, f_m):
-        """d omega_m/dt at omega_m = 0 (side +-1: one-sided limit; 0: exactly 0) with friction f_m."""
-        xe = np.array([x[0], x[1], x[2], side * TINY_SPEED], dtype=float)
-        if self.kind == "hybrid4" and region != 0:
-            xe[1] = side * TINY_SPEED / self.p.k_g
-        tau = self.torque(t, xe, side)
-        return self._field(xe, tau, region, f_m)[3]
-
-    def net(self, t, x, region, side):
-        """One-sided d omega_m/dt just beside omega_m = 0 on ``side`` (+1/-1), sliding friction."""
-        f = dyn.motor_friction_branch(side * TINY_SPEED, self.p, self.friction, side, 1)
-        return self.motor_acc_at_zero(t, x, region, side, f)
-
-    def jump_excess(self, t, x, region):
-        """|a+ - a-| - JUMP_RTOL (|a+| + |a-| + J0) [rad/s^2] at omega_m = 0 (<= 0: removable).
-
-        a+-: closed-loop one-sided d omega_m/dt (:meth:`net`); J0: the same jump with zero
-        torque, i.e. the plant's own friction jump.  Only two-line friction (no stiction).
-        """
-        a_up, a_down = self.net(t, x, region, +1), self.net(t, x, region, -1)
-        j0 = []
-        for side in (1, -1):
-            xe = np.array([x[0], x[1], x[2], side * TINY_SPEED], dtype=float)
-            if self.kind == "hybrid4" and region != 0:
-                xe[1] = side * TINY_SPEED / self.p.k_g
-            f = dyn.motor_friction_branch(xe[3], self.p, self.friction, side, 1)
-            j0.append(self._field(xe, 0.0, region, f)[3])
-        scale = abs(a_up) + abs(a_down) + abs(j0[0] - j0[1])
-        return abs(a_up - a_down) - JUMP_RTOL * scale
-
-    def breakaway(self, t, x, region):
-        """> 0 iff |applied torque| > F_s at omega_m = 0 (scaled by 1/inertia)."""
-        F_s = self.p.F_s
-        return max(self.motor_acc_at_zero(t, x, region, 0, F_s), -self.motor_acc_at_zero(t, x, region, 0, -F_s))
-
-    def contact_torque(self, t, x, m: Mode):
-        """Constraint torque T of the rigid pair (hybrid4) in mode m [N m]."""
-        m = self.effective(x, m)
-        tau = self.torque(t, x, m.side)
-        f_m = dyn.motor_friction_branch(x[3], self.p, self.friction, m.side, m.line)
-        return dyn.hybrid4_contact_torque_given(x, tau, self.p, f_m)[1]
-
-    # -- guards ----------------------------------------------------------------------
-    def guards(self, m: Mode) -> list:
-        p = self.p
-        out = []
-        if self.kind == "hybrid4":
-            if m.region == 0:
-                out.append(_Guard("gap closes (q = alpha_r)", lambda t, x: x[2] - p.k_g * x[0] - p.alpha_r, +1))
-                out.append(_Guard("gap closes (q = -alpha_l)", lambda t, x: x[2] - p.k_g * x[0] + p.alpha_l, -1))
-            elif m.side != 0:
-                out.append(_Guard("mesh torque reverses", lambda t, x: self.contact_torque(t, x, m), -m.region))
-        elif self.kind == "physical":
-            if m.region == 0:
-                out.append(_Guard("corner q = alpha_r", lambda t, x: x[2] - p.k_g * x[0] - p.alpha_r, +1))
-                out.append(_Guard("corner q = -alpha_l", lambda t, x: x[2] - p.k_g * x[0] + p.alpha_l, -1))
-            elif m.region > 0:
-                out.append(_Guard("corner q = alpha_r", lambda t, x: x[2] - p.k_g * x[0] - p.alpha_r, -1))
-            else:
-                out.append(_Guard("corner q = -alpha_l", lambda t, x: x[2] - p.k_g * x[0] + p.alpha_l, +1))
-        if not self.has_jump:
-            return out
-        if m.hold == HOLD_THROUGH:
-            out.append(_Guard("|omega_m| = v_sw", lambda t, x: abs(x[3]) - self.v_sw, +1))
-            out.append(_Guard("friction jump appears", lambda t, x: self.jump_excess(t, x, m.region), +1))
-        elif m.side != 0:
-            s = m.side
-            out.append(_Guard("omega_m = 0", lambda t, x: x[3], -s))
-            if self.has_lines:
-                out.append(_Guard("|omega_m| = v_sw", lambda t, x: s * x[3] - self.v_sw, +1 if m.line == 1 else -1))
-        elif m.hold == HOLD_STICTION:
-            out.append(_Guard("breakaway (|A| = F_s)", lambda t, x: self.breakaway(t, x, m.region), +1))
-        else:
-            out.append(_Guard("slip + (Filippov exit)", lambda t, x: self.net(t, x, m.region, +1), +1))
-            out.append(_Guard("slip - (Filippov exit)", lambda t, x: -self.net(t, x, m.region, -1), +1))
-        return out
-
-    # -- transitions -----------------------------------------------------------------
-    def select_at_zero(self, t, x, region, came_from, exiting=None):
-        """(side, hold) of the motor at omega_m = 0.
-
-        ``came_from`` is the side before (0: none); ``exiting`` names the stuck-mode guard
-        that just fired ('breakaway', 'slip +', 'slip -'), which is then trusted: at its
-        root the deciding quantity is zero up to rounding, so it is not re-tested.
-        """
-        net_up = self.net(t, x, region, +1)
-        net_down = self.net(t, x, region, -1)
-        if exiting in ("slip +", "slip -"):
-            s = 1 if exiting == "slip +" else -1
-            if s * (net_up if s > 0 else net_down) >= -SLACK_ACC:
-                return s, HOLD_NONE
-        elif exiting == "breakaway":
-            a0 = self.motor_acc_at_zero(t, x, region, 0, 0.0)
-            s = 1 if a0 >= 0.0 else -1
-            for side in (s, -s):
-                if side * (net_up if side > 0 else net_down) >= -SLACK_ACC:
-                    return side, HOLD_NONE
-            return 0, HOLD_FILIPPOV
-        elif self.sliding == "cross" and came_from != 0:
-            return -came_from, HOLD_NONE  # diagnostic: never stick, always cross
-        elif self.stiction and self.breakaway(t, x, region) <= 0.0:
-            return 0, HOLD_STICTION
-        elif not self.stiction and self.jump_excess(t, x, region) <= 0.0:
-            # removable: the closed-loop field is continuous here; pass through, no events
-            a = 0.5 * (net_up + net_down)
-            s = (1 if a > 0.0 else -1) if a != 0.0 else (-came_from if came_from != 0 else 1)
-            return s, HOLD_THROUGH
-        up, down = net_up > 0.0, net_down < 0.0
-        if up and down:  # repulsive surface: follow the sign of the applied torque
-            a0 = self.motor_acc_at_zero(t, x, region, 0, 0.0)
-            return (1 if a0 >= 0.0 else -1), HOLD_NONE
-        if up:
-            return 1, HOLD_NONE
-        if down:
-            return -1, HOLD_NONE
-        return 0, HOLD_FILIPPOV
-
-    def line_of(self, w):
-        if not self.has_lines:
-            return 1
-        return int(two_line_branch(w, self.p.a1, self.p.b1, self.p.a2, self.p.b2))
-
-    def settle(self, t, x, region, came_from, exiting=None):
-        """Friction branch and (hybrid4) contact consistent with state x: (Mode, x)."""
-        x = np.array(x, dtype=float)
-        for _ in range(3):
-            if not self.has_jump:
-                side, hold = 1, HOLD_NONE
-            elif x[3] != 0.0:
-                side, hold = (1 if x[3] > 0.0 else -1), HOLD_NONE
-            else:
-                side, hold = self.select_at_zero(t, x, region, came_from, exiting)
-            m = Mode(region, side, self.line_of(x[3]), hold)
-            if side == 0 and self.kind == "hybrid4" and region != 0:
-                x[1] = 0.0  # the pair rests
-            if self.kind == "hybrid4" and region != 0 and side != 0:
-                if exiting is not None:
-                    # leaving a stuck contact: the pair rests and T = 0 at this instant;
-                    # the motor keeps pushing the flank iff it moves towards it
-                    if side != region:
-                        region = 0
-                        continue
-                elif self.contact_torque(t, x, m) * region < 0.0:  # the flanks would pull apart
-                    region = 0
-                    continue
-            return m, x
-        return m, x
-
-    def initial(self, x0):
-        p = self.p
-        q = x0[2] - p.k_g * x0[0]
-        x = np.array(x0, dtype=float)
-        region = 0
-        if self.kind == "hybrid4":
-            tol = 1e-12 * max(1.0, abs(x0[2]))
-            if q > p.alpha_r + tol or q < -p.alpha_l - tol:
-                raise GtsctlInputError(
-                    f"x0 gives q = {q!r} rad outside the gap [-alpha_l, alpha_r] = [{-p.alpha_l!r}, {p.alpha_r!r}]: "
-                    "the rigid hybrid4 model cannot start with the teeth interpenetrating"
-                )
-            if q >= p.alpha_r - tol or q <= -p.alpha_l + tol:
-                region = 1 if q >= p.alpha_r - tol else -1
-                x = np.array(dyn.hybrid4_impact(x, p), dtype=float)
-        elif self.kind == "physical":
-            qd = x0[3] - p.k_g * x0[1]
-            if q > p.alpha_r or (q == p.alpha_r and qd > 0.0):
-                region = 1
-            elif q < -p.alpha_l or (q == -p.alpha_l and qd < 0.0):
-                region = -1
-        return self.settle(0.0, x, region, 0)
-
-    def transition(self, guard: str, t, x, m: Mode):
-        """New (Mode, state) after ``guard`` fired at (t, x) in mode m."""
-        x = np.array(x, dtype=float)
-        p = self.p
-        if guard.startswith("gap closes"):
-            region = 1 if "alpha_r" in guard else -1
-            x = np.array(dyn.hybrid4_impact(x, p), dtype=float)
-            return self.settle(t, x, region, m.side)
-        if guard == "mesh torque reverses":
-            if p.alpha_r + p.alpha_l == 0.0:  # no gap: the other flank takes over at once
-                return Mode(-m.region, m.side, m.line, m.hold), x
-            return Mode(0, m.side, m.line, m.hold), x
-        if guard.startswith("corner"):
-            if m.region == 0:
-                region = 1 if "alpha_r" in guard else -1
-            else:
-                region = 0
-            return Mode(region, m.side, m.line, m.hold), x
-        if guard == "|omega_m| = v_sw":
-            if m.hold == HOLD_THROUGH:  # leaves the neighbourhood of omega_m = 0 on line 2
-                return Mode(m.region, 1 if x[3] > 0.0 else -1, 2, HOLD_NONE), x
-            return Mode(m.region, m.side, 2 if m.line == 1 else 1, m.hold), x
-        if guard == "friction jump appears":  # back to a frozen branch with its omega_m = 0 guard
-            if x[3] == 0.0:
-                return self.settle(t, x, m.region, m.side)
-            return Mode(m.region, 1 if x[3] > 0.0 else -1, m.line, HOLD_NONE), x
-        if guard == "omega_m = 0":
-            x[3] = 0.0
-            if self.kind == "hybrid4" and m.region != 0:
-                x[1] = 0.0
-            return self.settle(t, x, m.region, m.side)
-        # leaving a stuck mode (breakaway or Filippov exit)
-        x[3] = 0.0
-        exiting = "breakaway" if guard.startswith("breakaway") else guard[:6]
-        return self.settle(t, x, m.region, 0, exiting)
-
-
 # --------------------------------------------------------------------------------------
 # the simulator
 # --------------------------------------------------------------------------------------
@@ -637,7 +291,6 @@ def _check_inputs(plant, friction, x0, t_final, controller, sliding, on_chatter,
             raise GtsctlInputError(f"t_eval must be sorted finite times in [0, t_final = {t_final!r}] s")
     return fr, x0, t_eval
 
-
 def simulate_events(
     plant: str,
     params: GearboxParams = TABLE1,
@@ -659,6 +312,7 @@ def simulate_events(
     refine: bool = True,
     max_nfev: int | None = None,
     state_limit: float = 1e8,
+    backend: str = "auto",
 ) -> EventSimResult:
     """Simulate a GTS plant with exact mode switching (guards located by root finding).
 
@@ -686,8 +340,9 @@ def simulate_events(
     t_eval : sequence of float, optional
         Output times [s], sorted, within [0, t_final].  They do not affect the solver.
     method, rtol, atol, max_step
-        Passed to :func:`scipy.integrate.solve_ivp` for every segment (DOP853: its
-        7th-order dense output makes the event location accurate).
+        Integrator of every segment: a :func:`scipy.integrate.solve_ivp` method (DOP853:
+        its 7th-order dense output makes the event location accurate), or 'RK45', which the
+        compiled back end implements (scipy's step control and quartic dense output).
     sliding : {'stick', 'cross'}
         At omega_m = 0 without stiction: 'stick' holds the motor in a stuck mode while
         Filippov sliding lasts (both one-sided fields point into the surface); 'cross'
@@ -712,6 +367,12 @@ def simulate_events(
         |state| [rad, rad/s] beyond which the run counts as diverged (default 1e8, as
         ``gtsctl.simulation.simulator.STATE_LIMIT``); an x0 beyond it is rejected as input, a state or
         derivative that leaves it (or is not finite) during the run raises.
+
+    backend : {'auto', 'numba', 'scipy'}
+        Which back end runs the declaration.  'auto': the compiled one when numba is
+        installed, ``method`` is 'RK45' and the controller is a constant or an
+        :class:`FLController` (a kernel); scipy otherwise (with one warning if numba is
+        missing).  'numba' insists (an input error if it cannot).
 
     Returns
     -------
@@ -740,165 +401,73 @@ def simulate_events(
     state_limit = float(state_limit)
     if np.max(np.abs(x0)) > state_limit:
         raise GtsctlInputError(f"x0 = {x0.tolist()!r} is beyond the state limit {state_limit:g} [rad, rad/s]")
-    fp = _FrozenPlant(plant, params, dyn.FRICTION_CODES[fr], controller, sliding)
-    label = f"{plant}/{fr}" if plant == "physical" else plant
     t_final = float(t_final)
-    window = event_burst / max_event_rate
     if max_nfev is None:
         nfev_limit = int(100_000 + 20_000 * t_final)
     elif isinstance(max_nfev, bool) or not isinstance(max_nfev, int) or max_nfev < 1:
         raise GtsctlInputError(f"max_nfev = {max_nfev!r} must be an integer >= 1")
     else:
         nfev_limit = max_nfev
-
-    mode, x = fp.initial(x0)
-    t = 0.0
-    segments = []  # (t_start, t_end, OdeSolution or None, x_start, mode)
-    timeline = []
-    recent = collections.deque()
-    nfev = 0
-    status, message = "ok", f"reached t_final = {t_final:g} s"
-    while True:
-        guards = fp.guards(mode)
-        evs = []
-        for g in guards:
-            def ev(tt, xx, _f=g.fun, _off=-g.direction * 1e-300):
-                # an exact zero counts as "not crossed yet": a guard resting on 0 (a body at
-                # rest on a corner) must not fire at every step, as scipy would make it
-                val = _f(tt, xx)
-                return val if val != 0.0 else _off
-            ev.terminal = True
-            ev.direction = g.direction
-            evs.append(ev)
-        m = mode
-        budget = [nfev_limit - nfev]
-
-        def rhs(tt, xx, _m=m, _b=budget):
-            _b[0] -= 1
-            if _b[0] < 0:
-                raise _BudgetExceeded
-            if not (np.all(np.isfinite(xx)) and np.max(np.abs(xx)) <= state_limit):
-                raise _Diverged(tt, xx)
-            dx = fp.rhs(tt, xx, _m)
-            if not all(math.isfinite(v) for v in dx):
-                raise _Diverged(tt, xx)
-            return dx
-
-        try:
-            with np.errstate(over="ignore", invalid="ignore"):  # a divergence is caught above, not warned
-                sol = solve_ivp(rhs, (t, t_final), x, method=method, rtol=rtol, atol=atol, max_step=max_step,
-                                events=evs or None, dense_output=True)
-        except _Diverged as exc:
-            t_d, x_d = exc.args
-            raise GtsctlNumericalError(
-                f"the state diverged at t = {float(t_d):.6g} s: x = {np.asarray(x_d).tolist()!r} is not finite or "
-                f"beyond {state_limit:g} (or its derivative is not finite), in mode "
-                f"{dyn.describe_mode(fp.code(mode))!r}"
-            ) from None
-        except _BudgetExceeded:
-            raise GtsctlNumericalError(
-                f"solver crawling: {nfev_limit} right-hand-side evaluations used before t_final, in mode "
-                f"{dyn.describe_mode(fp.code(mode))!r} after t = {t:.9g} s; a discontinuity that is no guard "
-                "(e.g. inside the controller) or a stiff segment; raise max_nfev to insist"
-            ) from None
-        nfev += sol.nfev
-        if sol.status == -1:
-            raise GtsctlNumericalError(f"solver failed at t = {t:.9g} s in mode {dyn.describe_mode(fp.code(mode))!r}: "
-                                       f"{sol.message}")
-        t_end = float(sol.t[-1])
-        segments.append((t, t_end, sol.sol if t_end > t else None, x.copy(), mode))
-        if sol.status == 0:
-            break
-        # the earliest guard that fired
-        hits = [(sol.t_events[i][0], i) for i in range(len(guards)) if len(sol.t_events[i])]
-        t_e, i = min(hits)
-        x_e = sol.y_events[i][0]
-        if refine:
-            t_e, x_e, nf = _refine_event(fp, m, guards[i], sol, t_e, x_e, method, rtol, atol)
-            nfev += nf
-        new_mode, x_new = fp.transition(guards[i].name, t_e, x_e, mode)
-        old_code, new_code = fp.code(mode), fp.code(new_mode)
-        if new_mode != mode or not np.array_equal(x_new, x_e):
-            timeline.append(Event(float(t_e), old_code, new_code, guards[i].name))
-        recent.append(t_e)
-        while recent and recent[0] < t_e - window:
-            recent.popleft()
-        t, x, mode = float(t_e), x_new, new_mode
-        if len(recent) > event_burst:
-            names = collections.Counter(e.guard for e in timeline[-event_burst:])
-            message = (f"chattering/Zeno: {len(recent)} events within {t_e - recent[0]:.3g} s before t = {t_e:.9g} s "
-                       f"(limit {event_burst} per {window:g} s; max_event_rate = {max_event_rate:g}/s); guards: "
-                       + ", ".join(f"{k} x{v}" for k, v in names.most_common()))
-            if on_chatter == "raise":
-                raise GtsctlNumericalError(message)
-            status = "chattering"
-            segments.append((t, t, None, x.copy(), mode))
-            break
-    t_stop = t if status != "ok" else t_final
-    grid = t_eval[t_eval <= t_stop] if status != "ok" else t_eval
-    X, tau, codes = _sample(fp, segments, grid)
-    switch_count = sum(1 for e in timeline if e.old_mode != e.new_mode)
-    return EventSimResult(plant=label, t=grid, x=X, tau=tau, mode=codes, events=timeline, switch_count=switch_count,
-                          status=status, message=message, t_stop=t_stop, n_segments=len(segments), nfev=nfev)
+    if backend not in BACKENDS:
+        raise GtsctlInputError(f"backend = {backend!r}; choose one of {', '.join(BACKENDS)}")
+    model = gts_model(plant)
+    if isinstance(controller, FLController):
+        c = gts_config(plant, fr, design=controller, r=controller.r, tau_max=controller.tau_max, sliding=sliding)
+        pd = controller.params.vector()
+    elif callable(controller):
+        c = gts_config(plant, fr, sliding=sliding)
+        pd = params.vector()
+        model = model.rebound(controller_torque=python_controller(controller))
+    else:
+        c = gts_config(plant, fr, tau0=float(controller), sliding=sliding)
+        pd = params.vector()
+    kernel = model.many is not None  # not a rebound Python copy
+    if backend == "numba" and not (kernel and method == "RK45"):
+        raise GtsctlInputError(f"backend = 'numba' runs method 'RK45' with a constant or FLController controller, "
+                               f"not method = {method!r} with controller = {controller!r}")
+    use = "scipy"
+    if backend == "numba" or (backend == "auto" and kernel and method == "RK45"):
+        use = resolve_backend(backend)
+    d = GtsData(params.vector(), pd, c)
+    raw = run_gts(model, d, x0, t_eval, 0.0, t_final, backend=use, method=method, rtol=rtol, atol=atol,
+                  max_step=max_step, max_nfev=nfev_limit, max_event_rate=max_event_rate, event_burst=event_burst,
+                  state_limit=state_limit, refine=refine)
+    if raw.status == ST_BAD_INITIAL:
+        q = x0[2] - params.k_g * x0[0]
+        raise GtsctlInputError(
+            f"x0 gives q = {q!r} rad outside the gap [-alpha_l, alpha_r] = [{-params.alpha_l!r}, {params.alpha_r!r}]: "
+            "the rigid hybrid4 model cannot start with the teeth interpenetrating")
+    label = f"{plant}/{fr}" if plant == "physical" else plant
+    message = failure_message(raw, model, d, nfev_limit, state_limit, max_event_rate, event_burst)
+    if raw.status not in (ST_OK, ST_CHATTER) or (raw.status == ST_CHATTER and on_chatter == "raise"):
+        raise GtsctlNumericalError(message)
+    timeline = [Event(t, old, new, model.guard_names[g]) for t, old, new, g in raw.events]
+    status = "ok" if raw.status == ST_OK else "chattering"
+    return EventSimResult(plant=label, t=raw.t, x=raw.x, tau=raw.out[0], mode=raw.codes.astype(int), events=timeline,
+                          switch_count=sum(1 for e in timeline if e.old_mode != e.new_mode), status=status,
+                          message=message, t_stop=raw.t_stop if status != "ok" else t_final,
+                          n_segments=raw.n_segments, nfev=raw.nfev, backend=raw.backend)
 
 
-def _refine_event(fp, m, guard, sol, t_e, x_e, method, rtol, atol):
-    """One Newton step on the guard along the solver's flow (not its interpolant).
+class _FrozenPlant:
+    """Diagnostic view of the declaration at omega_m = 0 (kept for the criterion tests).
 
-    solve_ivp locates the root of g(t, sol(t)) on the step's dense output, whose error is
-    larger than the step's own.  Here the state at t_e is recomputed by integrating from
-    the last accepted step to exactly t_e, and t_e is corrected by -g / (dg/dt).
-    Returns (t_e, x_e, nfev); the originals if the correction leaves the last step.
+    ``net(t, x, region, side)``: one-sided d omega_m/dt; ``jump_excess(t, x, region)``: the
+    removable-jump criterion of :data:`JUMP_RTOL` (<= 0: removable).
     """
-    t_k, x_k = float(sol.t[-2]), sol.y[:, -2]
-    if not t_e > t_k:
-        return t_e, x_e, 0
 
-    def rhs(tt, xx):
-        return fp.rhs(tt, xx, m)
-
-    r1 = solve_ivp(rhs, (t_k, t_e), x_k, method=method, rtol=rtol, atol=atol)
-    x1 = r1.y[:, -1]
-    g1 = guard.fun(t_e, x1)
-    f1 = np.asarray(rhs(t_e, x1), dtype=float)
-    h = 1e-7 * (t_e - t_k)
-    gd = (guard.fun(t_e + h, x1 + h * f1) - guard.fun(t_e - h, x1 - h * f1)) / (2.0 * h)
-    nfev = r1.nfev + 1
-    if not (gd != 0.0 and math.isfinite(gd)):
-        return t_e, x1, nfev
-    dt = -g1 / gd
-    if not abs(dt) < 0.5 * (t_e - t_k):
-        return t_e, x1, nfev
-    if dt == 0.0:
-        return t_e, x1, nfev
-    r2 = solve_ivp(rhs, (t_e, t_e + dt), x1, method=method, rtol=rtol, atol=atol)
-    return float(t_e + dt), r2.y[:, -1], nfev + r2.nfev
-
-
-def _sample(fp: _FrozenPlant, segments, grid):
-    """States, torque and mode code on ``grid`` from the segments (later segment wins at a tie)."""
-    n = grid.size
-    X = np.empty((4, n))
-    tau = np.empty(n)
-    codes = np.empty(n, dtype=int)
-    starts = np.array([s[0] for s in segments])
-    # index of the last segment starting at or before each grid time
-    idx = np.searchsorted(starts, grid, side="right") - 1
-    idx = np.clip(idx, 0, len(segments) - 1)
-    for j in np.unique(idx):
-        t0, t1, sol, xs, m = segments[j]
-        sel = np.nonzero(idx == j)[0]
-        tt = grid[sel]
-        if sol is None:
-            xx = np.repeat(xs[:, None], tt.size, axis=1)
+    def __init__(self, kind, params, friction, controller, sliding):
+        fr = {v: k for k, v in dyn.FRICTION_CODES.items()}[friction]
+        if isinstance(controller, FLController):
+            c = gts_config(kind, fr, design=controller, r=controller.r, tau_max=controller.tau_max, sliding=sliding)
+            pd = controller.params.vector()
         else:
-            xx = sol(np.clip(tt, t0, t1))
-            if xx.ndim == 1:
-                xx = xx[:, None]
-        if m.side == 0:  # held exactly
-            xx[3] = 0.0
-        X[:, sel] = xx
-        codes[sel] = fp.code(m)
-        for k, s in enumerate(sel):
-            tau[s] = fp.torque(grid[s], X[:, s], fp.effective(X[:, s], m).side)
-    return X, tau, codes
+            c = gts_config(kind, fr, tau0=float(controller), sliding=sliding)
+            pd = params.vector()
+        self.d = GtsData(params.vector(), pd, c)
+
+    def net(self, t, x, region, side):
+        return hg.net_acceleration(t, tuple(map(float, x)), region, side, self.d)
+
+    def jump_excess(self, t, x, region):
+        return hg.jump_excess(t, tuple(map(float, x)), region, self.d)

@@ -2,6 +2,7 @@
 
 * :mod:`~gtsctl.simulation.hybrid.model` -- :class:`HybridModel` (a declaration's kernels + names), :class:`RawRun`
 * :mod:`~gtsctl.simulation.hybrid.engine` -- the generic event engine (RK45, dense output, root finding), a kernel
+* :mod:`~gtsctl.simulation.hybrid.stepper` -- its integrator: scipy's RK45 step and dense output, a kernel
 * :mod:`~gtsctl.simulation.hybrid.compiled` -- the engine compiled against a declaration (numba, globals rewired)
 * :mod:`~gtsctl.simulation.hybrid.scipy_backend` -- the same declaration on ``scipy.integrate.solve_ivp``
 * :mod:`~gtsctl.simulation.hybrid.gts` -- the GTS declarations (:mod:`gtsctl.models.hybrid_gts`) and their runner

@@ -4,8 +4,8 @@ The engine (:mod:`gtsctl.simulation.hybrid.engine`) calls ``decl_field``, ``decl
 ... by name.  :func:`clone_graph` walks the call graph from the engine's entry points,
 resolving those names to the declaration's kernels, and makes a copy of every reachable
 kernel function (``types.FunctionType(fn.__code__, g)``) whose globals ``g`` point to the
-copies; :func:`compile_model` jits the copies, as :mod:`gtsctl.simulation.fastpath`
-compiles its kernels.  The same walk without jitting gives a plain-Python copy of the
+copies; :func:`compile_model` jits the copies, as
+(:mod:`gtsctl.simulation.compile`) compiles its kernels.  The same walk without jitting gives a plain-Python copy of the
 declaration with one name rebound (the scipy back end uses it to plug a Python
 controller callback into the declaration's ``controller_torque``).
 
@@ -20,7 +20,7 @@ import marshal
 import types
 from typing import Any, Callable, Mapping
 
-from gtsctl.simulation import fastpath
+from gtsctl.simulation import compile as _compile
 
 __all__ = ["clone_graph", "compile_model", "plain_copy"]
 
@@ -31,8 +31,8 @@ def _is_kernel(obj) -> bool:
     """Plain functions of gtsctl's model layer and of the simulation kernels."""
     return isinstance(obj, types.FunctionType) and (
         obj.__module__.startswith("gtsctl.models.")
-        or obj.__module__ in ("gtsctl.simulation.hybrid.engine", "gtsctl.simulation.hybrid.gts",
-                              "gtsctl.simulation.fastpath")
+        or obj.__module__ in ("gtsctl.simulation.hybrid.engine", "gtsctl.simulation.hybrid.stepper",
+                              "gtsctl.simulation.hybrid.gts", "gtsctl.simulation.rk45")
     )
 
 
@@ -74,7 +74,7 @@ def _hash(graph, overrides) -> str:
         v = getattr(overrides[k], "py_func", overrides[k])  # a numba dispatcher: its Python function
         h.update(k.encode())
         h.update((f"{v.__module__}.{v.__qualname__}" if callable(v) else repr(v)).encode())
-    h.update(marshal.dumps(fastpath._scalar_where.__code__))
+    h.update(marshal.dumps(_compile._scalar_where.__code__))
     return h.hexdigest()[:12]
 
 
@@ -132,12 +132,12 @@ def compile_model(model, cache: bool = True) -> types.SimpleNamespace:
 
     from gtsctl.simulation.hybrid import engine
 
-    shim = fastpath._numpy_shim(numba)
+    shim = _compile._numpy_shim(numba)
     def jit(copy, fn):
-        return fastpath._njit(numba, copy, cache, "never")
+        return _compile._njit(numba, copy, cache, "never")
 
     def jit_inline(copy, fn):
-        return fastpath._njit(numba, copy, cache, "always")
+        return _compile._njit(numba, copy, cache, "always")
 
     # the field is the hot path: a copy of its call graph is inlined into the engine's one
     # call site, so the compiler shares the subexpressions of plant and controller (as the

@@ -9,22 +9,59 @@ compiled batch loop behind :func:`gtsctl.simulation.batch.run_batch`.
 
 from __future__ import annotations
 
+import collections
 import math
 import warnings
+from typing import NamedTuple
 
 import numpy as np
 
-from gtsctl.errors import GtsctlInputError
+from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.models import hybrid_gts as hg
-from gtsctl.models.dynamics import FRICTION_CODES, FRICTION_TWO_LINE, describe_mode
-from gtsctl.simulation.fastpath import _pvec  # a kernel: the ParamVector of a parameter row
-from gtsctl.simulation.hybrid.engine import engine_run
+from gtsctl.models.dynamics import describe_mode
+from gtsctl.models.registry import FRICTION_CODES, FRICTION_TWO_LINE, PLANT_CODES
+from gtsctl.simulation.rk45 import _pvec  # a kernel: the ParamVector of a parameter row
+from gtsctl.simulation.hybrid.engine import ST_BUDGET, ST_CHATTER, ST_DIVERGED, ST_OK, ST_STEP_TOO_SMALL, engine_run
 from gtsctl.simulation.hybrid.model import HybridModel, RawRun
 
-__all__ = ["GTS_PLANTS", "gts_model", "gts_config", "gts_data", "gts_many", "run_gts", "resolve_backend",
-           "describe_mode"]
+__all__ = ["GTS_PLANTS", "GtsConfig", "GtsData", "gts_model", "gts_config", "gts_data", "gts_many", "run_gts", "resolve_backend",
+           "failure_message", "python_controller"]
 
-GTS_PLANTS = {"smooth": hg.PLANT_SMOOTH, "hybrid4": hg.PLANT_HYBRID4, "physical": hg.PLANT_PHYSICAL}
+GTS_PLANTS = PLANT_CODES
+
+
+class GtsConfig(NamedTuple):
+    """The loop around the plant, as scalars (understood by Python and numba).
+
+    ``plant`` a PLANT_* code, ``friction`` a FRICTION_* code of :mod:`~gtsctl.models.dynamics`,
+    ``ctrl`` CTRL_CONSTANT (torque ``tau0`` [N m]) or CTRL_FL (the FL law designed on the
+    design parameters, outer loop v = M r - k z of eq. 29 with ``k1..k4``, ``M``, reference
+    ``r`` [rad], limit ``tau_max`` [N m]); ``sliding`` SLIDE_STICK or SLIDE_CROSS (a
+    diagnostic that never holds the motor in Filippov sliding).
+    """
+
+    plant: int
+    friction: int
+    ctrl: int
+    tau0: float
+    r: float
+    k1: float
+    k2: float
+    k3: float
+    k4: float
+    M: float
+    tau_max: float
+    sliding: int
+
+
+class GtsData(NamedTuple):
+    """Everything the declaration reads: plant parameters ``p``, design parameters ``pd``
+    (both :class:`~gtsctl.params.ParamVector`) and the :class:`GtsConfig` ``c``."""
+
+    p: tuple
+    pd: tuple
+    c: GtsConfig
+
 
 _GUARD_NAMES = {
     hg.G_MESH: "mesh torque reverses",
@@ -55,9 +92,9 @@ def gts_many(X0, t_eval, PM, PD, R, c, rtol, atol, max_step, max_nfev, max_event
     INFOs = np.zeros((N, 10))
     switches = np.zeros(N, dtype=np.int64)
     for k in range(N):
-        ck = hg.GtsConfig(c.plant, c.friction, c.ctrl, c.tau0, R[k], c.k1, c.k2, c.k3, c.k4, c.M, c.tau_max,
+        ck = GtsConfig(c.plant, c.friction, c.ctrl, c.tau0, R[k], c.k1, c.k2, c.k3, c.k4, c.M, c.tau_max,
                           c.sliding)
-        d = hg.GtsData(_pvec(PM[k]), _pvec(PD[k]), ck)
+        d = GtsData(_pvec(PM[k]), _pvec(PD[k]), ck)
         Y, OUT, CODES, EV_T, EV_META, INFO = engine_run(X0[k], t_eval, t_eval[0], t_eval[nt - 1], d, rtol, atol,
                                                         max_step, max_nfev, max_event_rate, event_burst,
                                                         state_limit, refine)
@@ -91,21 +128,21 @@ def gts_model(plant: str) -> HybridModel:
 
 
 def gts_config(plant: str, friction: str, *, tau0: float = 0.0, design=None, r: float = 0.0,
-               tau_max: float = math.inf, sliding: str = "stick") -> hg.GtsConfig:
-    """The :class:`~gtsctl.models.hybrid_gts.GtsConfig`: open loop (constant ``tau0`` [N m]) if
+               tau_max: float = math.inf, sliding: str = "stick") -> GtsConfig:
+    """The :class:`GtsConfig`: open loop (constant ``tau0`` [N m]) if
     ``design`` is None, else the FL law with the outer loop ``design`` (k, M) and reference ``r``."""
     if design is None:
         ctrl, k, M = hg.CTRL_CONSTANT, (0.0, 0.0, 0.0, 0.0), 0.0
     else:
         ctrl, k, M = hg.CTRL_FL, tuple(float(v) for v in design.k), float(design.M)
     fr = FRICTION_CODES[friction] if plant == "physical" else FRICTION_TWO_LINE
-    return hg.GtsConfig(GTS_PLANTS[plant], fr, ctrl, float(tau0), float(r), k[0], k[1], k[2], k[3], M,
+    return GtsConfig(GTS_PLANTS[plant], fr, ctrl, float(tau0), float(r), k[0], k[1], k[2], k[3], M,
                         float(tau_max), hg.SLIDE_CROSS if sliding == "cross" else hg.SLIDE_STICK)
 
 
-def gts_data(p, pd, c) -> hg.GtsData:
-    """:class:`~gtsctl.models.hybrid_gts.GtsData` from parameter vectors and a config."""
-    return hg.GtsData(p, pd, c)
+def gts_data(p, pd, c) -> GtsData:
+    """:class:`GtsData` from parameter vectors and a config."""
+    return GtsData(p, pd, c)
 
 
 _NO_NUMBA = False
@@ -120,7 +157,7 @@ def resolve_backend(requested: str) -> str:
         return "scipy"
     if not _NO_NUMBA:
         try:
-            import numba  # noqa: F401
+            import numba  # noqa: F401  (only whether it imports)
         except ImportError:
             _NO_NUMBA = True
             if requested == "auto":
@@ -158,3 +195,41 @@ def run_gts(model: HybridModel, d, x0, t_eval, t0: float, t_final: float, *, bac
     status = int(INFO[0])
     return RawRun(np.asarray(t_eval)[:n], Y[:, :n], OUT[:, :n], CODES[:n], events, status, float(INFO[3]),
                   int(INFO[4]), int(INFO[1]), int(INFO[2]), (float(INFO[8]), int(INFO[9])), "numba")
+
+
+def python_controller(fn):
+    """A Python callback tau = fn(t, x) in the place of the declaration's controller kernel."""
+    def controller_torque(t, x, d):
+        tau = float(fn(t, np.array(x, dtype=float)))
+        if not math.isfinite(tau):
+            raise GtsctlNumericalError(f"controller returned tau = {tau!r} at t = {t!r} s")
+        return tau, 0
+    return controller_torque
+
+
+def failure_message(raw, model, d, nfev_limit: int, state_limit: float, max_event_rate: float,
+                    event_burst: int) -> str:
+    """One line on how a back end's run of ``model`` with data ``d`` ended (``raw``: a
+    :class:`~gtsctl.simulation.hybrid.model.RawRun`)."""
+    where = f"in mode {describe_mode(model.code(raw.mode, d))!r}"
+    if raw.status == ST_OK:
+        return f"reached t_final = {raw.t[-1]:g} s" if raw.t.size else "reached t_final"
+    if raw.status == ST_CHATTER:
+        t0, n = raw.window
+        window = event_burst / max_event_rate
+        names = collections.Counter(model.guard_names[e[3]] for e in raw.events[-event_burst:])
+        return (f"chattering/Zeno: {n} events within {raw.t_stop - t0:.3g} s before t = {raw.t_stop:.9g} s "
+                f"(limit {event_burst} per {window:g} s; max_event_rate = {max_event_rate:g}/s); guards: "
+                + ", ".join(f"{k} x{v}" for k, v in names.most_common()))
+    if raw.status == ST_DIVERGED:
+        x = f": x = {raw.detail}" if raw.detail else ""
+        return (f"the state diverged at t = {raw.t_stop:.6g} s{x} is not finite or beyond {state_limit:g} (or its "
+                f"derivative is not finite: e.g. an overflow, or the FL law singular), {where}")
+    if raw.status == ST_BUDGET:
+        return (f"solver crawling: {nfev_limit} right-hand-side evaluations used before t_final, {where} after "
+                f"t = {raw.t_stop:.9g} s; a discontinuity that is no guard (e.g. inside the controller) or a stiff "
+                "segment; raise max_nfev to insist")
+    if raw.status == ST_STEP_TOO_SMALL:
+        why = f": {raw.detail}" if raw.detail else ": the step size underflowed (10 ulp of t)"
+        return f"solver failed at t = {raw.t_stop:.9g} s {where}{why}"
+    return f"bad initial state (status {raw.status})"

@@ -1,0 +1,200 @@
+"""The integrator of the hybrid engine: scipy's RK45, one step at a time, in a frozen mode.
+
+Plain Python in the kernel style (numpy + math, loops over scalars), compiled together with
+:mod:`gtsctl.simulation.hybrid.engine`: the initial step selection, the step with its error
+control and the quartic dense output of ``scipy.integrate.RK45`` (the coefficients of
+:mod:`gtsctl.simulation.rk45`), here with the time passed to the field and either
+direction of integration (the event refinement may step back).  The field is the
+declaration's ``decl_field`` (rebound by the compiler), behind the state and finiteness
+checks of :func:`_field`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from gtsctl.simulation.rk45 import _A, _B, _C, _E, _ERR_EXP, _MAX_FACTOR, _MIN_FACTOR, _P, _SAFETY
+
+ST_OK = 0
+ST_CHATTER = 1
+ST_BUDGET = 2
+ST_DIVERGED = 3
+ST_STEP_TOO_SMALL = 4
+ST_BAD_INITIAL = 5
+
+
+def decl_field(t, x, mode, d):  # pragma: no cover - replaced
+    """dx of the frozen mode (the declaration's field; rebound by the compiler)."""
+    raise NotImplementedError
+
+
+def _field(t, y, mode, d, out, state_limit):
+    """out[:] = decl_field(t, y); False if y leaves |y| <= state_limit or anything is not finite."""
+    for i in range(4):
+        if not (abs(y[i]) <= state_limit):  # False for NaN too
+            return False
+    d0, d1, d2, d3 = decl_field(t, (y[0], y[1], y[2], y[3]), mode, d)
+    out[0] = d0
+    out[1] = d1
+    out[2] = d2
+    out[3] = d3
+    return math.isfinite(d0) and math.isfinite(d1) and math.isfinite(d2) and math.isfinite(d3)
+
+
+def _rms(v, scale):
+    s = 0.0
+    for i in range(v.shape[0]):
+        s += (v[i] / scale[i]) ** 2
+    return math.sqrt(s / v.shape[0])
+
+
+def _initial_step(t0, y0, f0, t_bound, direction, mode, d, rtol, atol, max_step, state_limit, yt, f1, scale):
+    """scipy.integrate._ivp.common.select_initial_step (order 4): (h_abs, ok)."""
+    interval = abs(t_bound - t0)
+    if interval == 0.0:
+        return 0.0, True
+    for i in range(4):
+        scale[i] = atol + abs(y0[i]) * rtol
+    d0 = _rms(y0, scale)
+    d1 = _rms(f0, scale)
+    if d0 < 1e-5 or d1 < 1e-5:
+        h0 = 1e-6
+    else:
+        h0 = 0.01 * d0 / d1
+    h0 = min(h0, interval)
+    for i in range(4):
+        yt[i] = y0[i] + h0 * direction * f0[i]
+    ok = _field(t0 + h0 * direction, yt, mode, d, f1, state_limit)
+    if not ok:
+        return 0.0, False
+    s = 0.0
+    for i in range(4):
+        s += ((f1[i] - f0[i]) / scale[i]) ** 2
+    d2 = math.sqrt(s / 4.0) / h0
+    if d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(d1, d2)) ** (1.0 / 5.0)
+    return min(100.0 * h0, h1, interval, max_step), True
+
+
+def _step(t, y, f, h_abs, direction, t_bound, mode, d, rtol, atol, max_step, state_limit, K, y_new, yt, f1,
+          scale, err):
+    """One accepted step of scipy's RK45._step_impl from (t, y), f = field(t, y).
+
+    Returns (status, t_new, h, h_abs_next, nfev); y_new and K (stages, K[6] = f(t_new))
+    hold the step.  status: ST_OK, ST_STEP_TOO_SMALL or ST_DIVERGED.
+    """
+    min_step = 10.0 * abs(np.nextafter(t, direction * np.inf) - t)
+    if h_abs > max_step:
+        h_abs = max_step
+    elif h_abs < min_step:
+        h_abs = min_step
+    nfev = 0
+    rejected = False
+    while True:
+        if h_abs < min_step:
+            return ST_STEP_TOO_SMALL, t, 0.0, h_abs, nfev
+        h = h_abs * direction
+        t_new = t + h
+        if direction * (t_new - t_bound) > 0.0:
+            t_new = t_bound
+        h = t_new - t
+        h_abs = abs(h)
+        for i in range(4):
+            K[0, i] = f[i]
+        for s in range(1, 6):
+            for i in range(4):
+                acc = 0.0
+                for j in range(s):
+                    acc += K[j, i] * _A[s, j]
+                yt[i] = y[i] + acc * h
+            ok = _field(t + _C[s] * h, yt, mode, d, f1, state_limit)
+            nfev += 1
+            if not ok:
+                return ST_DIVERGED, t + _C[s] * h, h, h_abs, nfev
+            for i in range(4):
+                K[s, i] = f1[i]
+        for i in range(4):
+            acc = 0.0
+            for j in range(6):
+                acc += K[j, i] * _B[j]
+            y_new[i] = y[i] + h * acc
+        ok = _field(t + h, y_new, mode, d, f1, state_limit)
+        nfev += 1
+        if not ok:
+            return ST_DIVERGED, t + h, h, h_abs, nfev
+        for i in range(4):
+            K[6, i] = f1[i]
+        for i in range(4):
+            scale[i] = atol + max(abs(y[i]), abs(y_new[i])) * rtol
+            acc = 0.0
+            for j in range(7):
+                acc += K[j, i] * _E[j]
+            err[i] = acc * h
+        error_norm = _rms(err, scale)
+        if not math.isfinite(error_norm):
+            return ST_DIVERGED, t_new, h, h_abs, nfev
+        if error_norm < 1.0:
+            if error_norm == 0.0:
+                factor = _MAX_FACTOR
+            else:
+                factor = min(_MAX_FACTOR, _SAFETY * error_norm**_ERR_EXP)
+            if rejected:
+                factor = min(1.0, factor)
+            return ST_OK, t_new, h, h_abs * factor, nfev
+        h_abs *= max(_MIN_FACTOR, _SAFETY * error_norm**_ERR_EXP)
+        rejected = True
+
+
+def _dense_coefficients(K, Q):
+    """Q = K^T P: the quartic dense output y_old + h Q @ [s, s^2, s^3, s^4]."""
+    for i in range(4):
+        for m in range(4):
+            acc = 0.0
+            for j in range(7):
+                acc += K[j, i] * _P[j, m]
+            Q[i, m] = acc
+
+
+def _dense(t, t_old, h, y_old, Q, out):
+    s = (t - t_old) / h
+    for i in range(4):
+        out[i] = y_old[i] + h * (s * (Q[i, 0] + s * (Q[i, 1] + s * (Q[i, 2] + s * Q[i, 3]))))
+
+
+def _integrate_to(t0, y0, t1, mode, d, rtol, atol, state_limit, out, w):
+    """out[:] = the flow of ``mode`` from (t0, y0) to t1 (either direction), RK45 without events.
+
+    ``w`` is scratch space (arrays). Returns (status, nfev).
+    """
+    K, y, y_new, yt, f, f1, scale, err = w
+    for i in range(4):
+        y[i] = y0[i]
+        out[i] = y0[i]
+    if t1 == t0:
+        return ST_OK, 0
+    direction = 1.0 if t1 > t0 else -1.0
+    if not _field(t0, y, mode, d, f, state_limit):
+        return ST_DIVERGED, 1
+    nfev = 1
+    h_abs, ok = _initial_step(t0, y, f, t1, direction, mode, d, rtol, atol, np.inf, state_limit, yt, f1, scale)
+    nfev += 1
+    if not ok:
+        return ST_DIVERGED, nfev
+    t = t0
+    while direction * (t - t1) < 0.0:
+        st, t_new, h, h_abs, nf = _step(t, y, f, h_abs, direction, t1, mode, d, rtol, atol, np.inf, state_limit,
+                                        K, y_new, yt, f1, scale, err)
+        nfev += nf
+        if st != ST_OK:
+            return st, nfev
+        t = t_new
+        for i in range(4):
+            y[i] = y_new[i]
+            f[i] = K[6, i]
+    for i in range(4):
+        out[i] = y[i]
+    return ST_OK, nfev
