@@ -21,7 +21,7 @@ from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 
 __all__ = ["main", "build_parser", "join_negative_values", "SUBCOMMANDS"]
 
-SUBCOMMANDS = ("params", "design", "simulate", "reproduce", "bench", "linearize", "limit_cycle")
+SUBCOMMANDS = ("params", "design", "simulate", "reproduce", "bench", "linearize", "limit_cycle", "sweep")
 """Modules of :mod:`gtsctl.cli`, one per subcommand, in ``--help`` order (the command is the
 module name with '-' for '_': ``limit-cycle``)."""
 

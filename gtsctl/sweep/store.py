@@ -1,0 +1,223 @@
+"""Where a sweep's results live: a folder of per-chunk ``.npz`` files and a ``manifest.json``.
+
+Layout of ``DIR``::
+
+    manifest.json          the canonical spec, its SHA-256, the point count, chunk size and columns
+    chunks/c000000.npz     one file per finished chunk: one array per column (index, parameters,
+                           metrics, status, reason), numpy's own format, no pickle
+    summary.json           written when the sweep is complete (time, points/s, failures)
+
+Every file is written to a temporary name in its folder, flushed, fsync'ed and renamed over
+its final name with :func:`os.replace` (atomic on POSIX and Windows): a reader -- or a
+resumed sweep after ``kill -9`` -- sees a chunk whole or not at all.  Only the process that
+runs the sweep writes; workers return their columns to it.
+
+Why ``.npz`` + a manifest and not Parquet: it needs nothing beyond numpy (pyarrow is a
+~40 MB wheel), a chunk is a plain dict of arrays that ``numpy.load`` reads without pickle,
+and :func:`load_results` gives a pandas DataFrame (or a structured array) in one call; Dask
+users can wrap :func:`chunk_files` + :func:`read_chunk` in ``dask.delayed``
+(``docs/sweeps.md``).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from gtsctl.errors import GtsctlInputError
+
+__all__ = ["SweepStore", "atomic_write_bytes", "load_results", "read_chunk", "chunk_files", "to_table",
+           "FORMAT"]
+
+FORMAT = "gtsctl-sweep/1"
+_CHUNK = re.compile(r"^c(\d{6,})\.npz$")
+
+
+def atomic_write_bytes(path: Path, write) -> None:
+    """Write a file atomically: ``write(fileobj)`` into a temporary file beside ``path``, fsync, rename.
+
+    (A sweep-local helper: the CLI hardening work may grow a shared one; this module needs
+    only this.)
+    """
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            write(f)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+def _write_json(path: Path, obj: Any) -> None:
+    text = json.dumps(obj, indent=1, allow_nan=True) + "\n"
+    atomic_write_bytes(path, lambda f: f.write(text.encode()))
+
+
+def chunk_files(folder: str | Path) -> dict[int, Path]:
+    """Finished chunk files of a sweep folder, by chunk number."""
+    d = Path(folder) / "chunks"
+    if not d.is_dir():
+        return {}
+    out = {}
+    for p in d.iterdir():
+        m = _CHUNK.match(p.name)
+        if m:
+            out[int(m.group(1))] = p
+    return dict(sorted(out.items()))
+
+
+def read_chunk(path: str | Path) -> dict[str, np.ndarray]:
+    """The columns of one chunk file."""
+    with np.load(path, allow_pickle=False) as z:
+        return {k: z[k] for k in z.files}
+
+
+class SweepStore:
+    """A sweep folder: create it for a spec, or open it to resume; write chunks atomically.
+
+    Parameters
+    ----------
+    folder : path
+    manifest : dict
+        What the folder must describe: ``spec`` (canonical), ``digest``, ``n_points``,
+        ``chunk_size``, ``columns``.
+    resume : bool
+        Continue a sweep already in ``folder`` (its manifest must match); without it a
+        folder that holds a sweep is refused.
+
+    Raises
+    ------
+    GtsctlInputError
+        The folder holds another sweep (or one to resume with a changed spec), or cannot be
+        written.
+    """
+
+    def __init__(self, folder: str | Path, manifest: dict, resume: bool = False):
+        from gtsctl.sweep.spec import first_difference
+
+        self.folder = Path(folder)
+        self.manifest_path = self.folder / "manifest.json"
+        self.chunk_dir = self.folder / "chunks"
+        if self.folder.exists() and not self.folder.is_dir():
+            raise GtsctlInputError(f"--out {str(self.folder)!r} is a file, not a folder")
+        if self.manifest_path.exists():
+            if not resume:
+                raise GtsctlInputError(f"--out {str(self.folder)!r} already holds a sweep (manifest.json): "
+                                       "pass --resume to finish it, or choose another folder")
+            try:
+                old = json.loads(self.manifest_path.read_text(encoding="utf-8"))
+            except (OSError, ValueError) as exc:
+                raise GtsctlInputError(f"--resume: cannot read {str(self.manifest_path)!r} ({exc})") from None
+            if old.get("format") != FORMAT:
+                raise GtsctlInputError(f"--resume: {str(self.manifest_path)!r} is not a {FORMAT} manifest")
+            if old.get("digest") != manifest["digest"]:
+                key = first_difference(old.get("spec"), manifest["spec"]) or "the spec"
+                raise GtsctlInputError(f"--resume refused: the spec changed since the sweep in "
+                                       f"{str(self.folder)!r} began (first difference at {key}); "
+                                       "use the original spec or another --out")
+            for k in ("n_points", "chunk_size"):
+                if old.get(k) != manifest[k]:
+                    raise GtsctlInputError(f"--resume refused: {k} = {manifest[k]} differs from the sweep's "
+                                           f"{old.get(k)} in {str(self.folder)!r}")
+            self.manifest = old
+        else:
+            try:
+                self.chunk_dir.mkdir(parents=True, exist_ok=True)
+            except OSError as exc:
+                raise GtsctlInputError(f"--out {str(self.folder)!r}: cannot create the folder "
+                                       f"({exc.strerror or exc})") from None
+            if not os.access(self.folder, os.W_OK):
+                raise GtsctlInputError(f"--out {str(self.folder)!r} is not writable")
+            self.manifest = {"format": FORMAT, **manifest}
+            _write_json(self.manifest_path, self.manifest)
+        self.chunk_dir.mkdir(exist_ok=True)
+        for p in self.chunk_dir.glob(".*.tmp"):  # left by a process killed mid-write
+            p.unlink(missing_ok=True)
+
+    def done(self) -> set[int]:
+        """Numbers of the chunks already written."""
+        return set(chunk_files(self.folder))
+
+    def write_chunk(self, chunk: int, columns: dict[str, np.ndarray]) -> None:
+        """Write one chunk's columns atomically (``chunks/c{chunk:06d}.npz``)."""
+        path = self.chunk_dir / f"c{chunk:06d}.npz"
+        atomic_write_bytes(path, lambda f: np.savez(f, **columns))
+
+    def write_summary(self, summary: dict) -> None:
+        _write_json(self.folder / "summary.json", summary)
+
+
+def to_table(columns: dict[str, np.ndarray], as_frame: bool | None = None):
+    """A pandas DataFrame of the columns (if pandas is installed and ``as_frame`` is not False),
+    else a numpy structured array with the same fields."""
+    if as_frame is not False:
+        try:
+            import pandas as pd
+        except ImportError:
+            if as_frame:
+                from gtsctl.errors import MissingDependencyError
+
+                raise MissingDependencyError("as_frame=True needs pandas (pip install pandas)") from None
+        else:
+            return pd.DataFrame({k: v for k, v in columns.items()})
+    names = list(columns)
+    n = len(next(iter(columns.values()))) if columns else 0
+    arr = np.empty(n, dtype=[(k, columns[k].dtype) for k in names])
+    for k in names:
+        arr[k] = columns[k]
+    return arr
+
+
+def load_results(folder: str | Path, as_frame: bool | None = None, partial: bool = False):
+    """The table of a sweep folder, one row per point in point order.
+
+    Parameters
+    ----------
+    folder : path
+        A folder written by :func:`gtsctl.sweep.run_sweep` / ``gtsctl sweep``.
+    as_frame : bool, optional
+        None: a DataFrame if pandas is installed, else a structured array; True / False force it.
+    partial : bool
+        Accept an unfinished sweep (the rows written so far).
+
+    Raises
+    ------
+    GtsctlInputError
+        Not a sweep folder, a chunk missing (and not ``partial``), or rows that do not
+        number the points exactly once.
+    """
+    folder = Path(folder)
+    try:
+        manifest = json.loads((folder / "manifest.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        raise GtsctlInputError(f"{str(folder)!r} is not a sweep folder (no readable manifest.json)") from None
+    files = chunk_files(folder)
+    n_chunks = -(-manifest["n_points"] // manifest["chunk_size"])
+    missing = sorted(set(range(n_chunks)) - set(files))
+    if missing and not partial:
+        raise GtsctlInputError(f"{str(folder)!r}: {len(missing)} of {n_chunks} chunks missing (first: {missing[0]}); "
+                               "finish it with --resume, or load with partial=True")
+    names = [c[0] for c in manifest["columns"]]
+    parts = [read_chunk(files[k]) for k in sorted(files)]
+    if parts:
+        columns = {k: np.concatenate([p[k] for p in parts]) for k in names}
+    else:
+        columns = {k: np.zeros(0, dtype=dt) for k, dt in manifest["columns"]}
+    index = columns["index"]
+    if np.any(np.diff(index) <= 0) or (not partial and not np.array_equal(index, np.arange(manifest["n_points"]))):
+        raise GtsctlInputError(f"{str(folder)!r}: the rows do not number the points 0..{manifest['n_points'] - 1} "
+                               "exactly once")
+    return to_table(columns, as_frame)

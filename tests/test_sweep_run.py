@@ -1,0 +1,193 @@
+"""gtsctl.sweep.run / store / studies: values, failures, executors, resume, progress."""
+
+import io
+import math
+
+import numpy as np
+import pytest
+
+from gtsctl.errors import GtsctlInputError
+from gtsctl.params import TABLE1
+from gtsctl.simulation.fastpath import FastClosedLoop
+from gtsctl.simulation.metrics import settling_time
+from gtsctl.sweep import load_results, run_sweep
+from gtsctl.sweep.run import PLAIN_INTERVAL, Progress, execute
+from gtsctl.sweep.store import chunk_files
+from gtsctl.sweep.studies import STATUS_FAILED, STATUS_INVALID
+
+pytest.importorskip("numba")
+
+HYBRID = {
+    "study": {"kind": "closed-loop", "plant": "hybrid4", "points": 201},
+    "parameters": {"gap": [0.001, 0.004], "J_l_error": {"distribution": "uniform", "low": -0.2, "high": 0.2}},
+    "sampling": {"seed": 5, "samples": 3},
+}
+
+
+def _columns(table):
+    return {k: np.asarray(table[k]) for k in table.columns}
+
+
+def assert_tables_identical(a, b):
+    a, b = _columns(a), _columns(b)
+    assert list(a) == list(b)
+    for k in a:
+        if a[k].dtype.kind == "f":
+            np.testing.assert_array_equal(a[k], b[k], err_msg=k)  # NaN == NaN here; values bit for bit
+        else:
+            assert (a[k] == b[k]).all(), k
+
+
+def test_closed_loop_rows_are_the_single_runs():
+    """Each row equals FastClosedLoop.simulate of that point (an independent call path: simulate_one)."""
+    table = run_sweep(HYBRID, progress=False)
+    assert len(table) == 6 and list(table["index"]) == list(range(6))
+    t = np.linspace(0.0, 10.0, 201)
+    for _, row in table.iterrows():
+        prm = TABLE1.replace(alpha_r=row.gap, alpha_l=row.gap, J_l=0.5 * (1 + row.J_l_error))
+        res = FastClosedLoop(plant="hybrid4", params=prm, design_params=TABLE1).simulate(t=t, r=2.0)
+        e = res.theta_l[-1] - 2.0
+        assert row.status == 0 and row.reason == ""
+        assert row.final_error == pytest.approx(e, abs=1e-12)  # same integrator, same steps
+        assert row.abs_final_error == pytest.approx(abs(e), abs=1e-12)
+        assert row.peak_torque == pytest.approx(np.max(np.abs(res.tau)), abs=1e-12)
+        assert row.final_omega_m == pytest.approx(res.x[3, -1], abs=1e-12)
+        ts = settling_time(t, res.theta_l, 2.0)
+        assert (math.isnan(row.settling_time) and ts is None) or row.settling_time == pytest.approx(ts, abs=1e-12)
+        assert row.stuck == (abs(res.x[3, -1]) <= 1e-3 and abs(e) > 1e-3)  # the documented default thresholds
+        assert row.nfev == res.nfev
+        assert row.mode_changes == np.count_nonzero(np.diff(res.outputs["mode"]))
+
+
+def test_failed_and_invalid_points_are_rows_with_a_reason():
+    spec = {"study": {"kind": "closed-loop", "plant": "smooth", "design": "matched", "points": 101},
+            "parameters": {"rho": [20.0, 1e8], "b1": [-2.2, 0.05], "b2": [0.1, 0.0]}}
+    table = run_sweep(spec, progress=False)
+    assert len(table) == 8
+    invalid = (table.b1 == 0.05) & (table.b2 == 0.0)  # v_sw = (a1 - a2)/(b2 - b1) < 0: eq. 6 refuses it
+    assert (table.status[invalid] == STATUS_INVALID).all()
+    assert table.reason[invalid].str.contains("v_sw").all()
+    valid = ~invalid
+    # rho = 1e8: the smooth dead zone is nearly flat in the gap, the FL law (designed on it) blows up
+    bad = valid & (table.rho == 1e8)
+    assert bad.sum() == 3 and table.status[bad].isin([1, 2, 3]).all()
+    assert (table.reason[bad].str.len() > 20).all()
+    assert table.final_error[bad | invalid].isna().all()
+    good = valid & (table.rho == 20.0)
+    assert (table.status[good] == 0).all() and np.isfinite(table.final_error[good]).all()
+
+
+def test_folder_memory_and_structured_array_agree(tmp_path):
+    mem = run_sweep(HYBRID, progress=False)
+    arr = run_sweep(HYBRID, out=tmp_path / "s", progress=False, chunk_size=4, as_frame=False)
+    assert isinstance(arr, np.ndarray) and arr.dtype.names[0] == "index"
+    assert sorted(chunk_files(tmp_path / "s")) == [0, 1]  # 6 points in chunks of 4
+    for k in mem.columns:
+        np.testing.assert_array_equal(np.asarray(mem[k]), arr[k], err_msg=k)
+    assert_tables_identical(load_results(tmp_path / "s"), mem)
+    assert (tmp_path / "s" / "summary.json").exists()
+
+
+def test_two_workers_give_the_serial_table():
+    assert_tables_identical(run_sweep(HYBRID, workers=2, chunk_size=2, progress=False),
+                            run_sweep(HYBRID, progress=False))
+
+
+def test_resume_recomputes_only_missing_chunks(tmp_path):
+    out = tmp_path / "s"
+    full = run_sweep(HYBRID, out=out, chunk_size=2, progress=False)
+    files = chunk_files(out)
+    files[0].unlink()
+    files[2].unlink()
+    with pytest.raises(GtsctlInputError, match="2 of 3 chunks missing|chunks missing"):
+        load_results(out)
+    res = execute(HYBRID, out, resume=True, chunk_size=2, progress=False)
+    assert res.summary["computed_now"] == 4 and res.summary["resumed_from"] == 2
+    assert_tables_identical(res.table, full)
+
+
+def test_a_folder_with_a_sweep_needs_resume_and_the_same_spec(tmp_path):
+    out = tmp_path / "s"
+    run_sweep(HYBRID, out=out, progress=False)
+    with pytest.raises(GtsctlInputError, match="already holds a sweep"):
+        run_sweep(HYBRID, out=out, progress=False)
+    changed = {**HYBRID, "sampling": {"seed": 6, "samples": 3}}
+    with pytest.raises(GtsctlInputError, match=r"spec changed .*sampling\.seed"):
+        run_sweep(changed, out=out, resume=True, progress=False)
+    with pytest.raises(GtsctlInputError, match="chunk_size"):
+        run_sweep(HYBRID, out=out, resume=True, chunk_size=5, progress=False)
+
+
+def test_dask_local_cluster_gives_the_local_table():
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as cluster:
+        via_dask = run_sweep(HYBRID, dask=cluster.scheduler_address, chunk_size=2, progress=False)
+    assert_tables_identical(via_dask, run_sweep(HYBRID, progress=False))
+
+
+def test_dask_address_that_does_not_answer_is_an_input_error(monkeypatch):
+    pytest.importorskip("distributed")
+    monkeypatch.setattr("gtsctl.sweep.run.DASK_CONNECT_TIMEOUT", 1.0)
+    with pytest.raises(GtsctlInputError, match="cannot connect"):
+        run_sweep(HYBRID, dask="tcp://127.0.0.1:9", progress=False)  # port 9 (discard): nothing listens
+
+
+def test_limit_cycle_study_matches_the_direct_prediction():
+    from gtsctl.limit_cycles.harmonic_balance import predict_pid_loop
+    from gtsctl.limit_cycles.pid_loop import PIDGains, PIDLoop
+
+    spec = {"study": {"kind": "limit-cycle", "ki": 0.2, "kd": 0.02, "r": 1.0},
+            "parameters": {"kp": [1.0, 3.0], "gap": [0.05], "stiffness": [0.3]}}
+    table = run_sweep(spec, progress=False)
+    prm = TABLE1.replace(alpha_r=0.05, alpha_l=0.05, k_r=0.3, k_l=0.3)
+    direct = predict_pid_loop(PIDLoop(prm, PIDGains(1.0, 0.2, 0.02), r=1.0))
+    c = max((c for c in direct.cycles if c.stable), key=lambda c: c.amplitude)
+    row = table.iloc[0]
+    assert row.pred_amplitude == c.amplitude and row.pred_omega == c.omega
+    # README limit-cycle table: symmetric gap 0.05 rad, k = 0.3, Kp = 1, Ki = 0.2 -> A = 0.1479 rad, 2.917 rad/s
+    assert row.pred_amplitude == pytest.approx(0.1479, abs=5e-5) and row.pred_omega == pytest.approx(2.917, abs=5e-4)
+    assert bool(row.pred_stable)
+    assert not table.iloc[1].pred_stable  # README: Kp = 3 -> no cycle (the contact loop is unstable)
+
+
+def test_a_failing_limit_cycle_simulation_is_recorded():
+    spec = {"study": {"kind": "limit-cycle", "kp": 1.0, "ki": 0.2, "kd": 0.02, "friction": "linearized",
+                      "v_stick": 0.0, "simulate": True, "predict": False, "t_final": 20.0},
+            "parameters": {"gap": [0.05]}}
+    row = run_sweep(spec, progress=False).iloc[0]
+    # eq. 7 without a stick phase chatters at omega_m = 0 (see gtsctl.limit_cycles.detection)
+    assert row.status == STATUS_FAILED and "chattering" in row.reason and math.isnan(row.sim_omega)
+
+
+class _Stream(io.StringIO):
+    def __init__(self, tty):
+        super().__init__()
+        self.tty = tty
+
+    def isatty(self):
+        return self.tty
+
+
+def test_progress_is_plain_lines_off_a_terminal(monkeypatch):
+    clock = iter([0.0, 10.0, 10.5, 20.0])
+    monkeypatch.setattr("gtsctl.sweep.run.time.perf_counter", lambda: next(clock))
+    s = _Stream(tty=False)
+    p = Progress(total=4000, initial=1000, stream=s)  # t0 = 0
+    p.update(1000)  # t = 10: 1000 new points in 10 s -> 100 points/s, 2000 left -> ETA 20 s
+    p.update(500)   # t = 10.5: within PLAIN_INTERVAL of the last line, no line
+    p.close()       # t = 20: 1500 in 20 s = 75 points/s, 1500 left -> 20 s
+    lines = s.getvalue().splitlines()
+    assert PLAIN_INTERVAL > 0.5
+    assert lines == ["sweep: 2000/4000 points (50.0 %), 100 points/s, elapsed 0:00:10, ETA 0:00:20",
+                     "sweep: 2500/4000 points (62.5 %), 75 points/s, elapsed 0:00:20, ETA 0:00:20"]
+
+
+def test_progress_is_a_tqdm_bar_on_a_terminal():
+    pytest.importorskip("tqdm")
+    s = _Stream(tty=True)
+    p = Progress(total=100, stream=s)
+    p.update(40)
+    p.close()
+    out = s.getvalue()
+    assert "\r" in out and "100/100" not in out and "40/100" in out and "pt" in out
