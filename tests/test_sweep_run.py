@@ -152,7 +152,7 @@ def test_limit_cycle_study_matches_the_direct_prediction():
 
 
 def test_a_failing_limit_cycle_simulation_is_recorded():
-    spec = {"study": {"kind": "limit-cycle", "kp": 1.0, "ki": 0.2, "kd": 0.02, "friction": "linearized",
+    spec = {"study": {"kind": "limit-cycle", "kp": 1.0, "ki": 0.2, "kd": 0.02, "friction": "two-line",
                       "v_stick": 0.0, "simulate": True, "predict": False, "t_final": 20.0},
             "parameters": {"gap": [0.05]}}
     row = run_sweep(spec, progress=False).iloc[0]

@@ -40,7 +40,7 @@ STUDY_KEYS = {
     "limit-cycle": ("kind", "kp", "ki", "kd", "friction", "v_stick", "r", "x0", "predict", "simulate", "t_final",
                     "metrics"),
 }
-_LC_FRICTIONS = ("viscous", "stribeck", "linearized")
+_LC_FRICTIONS = ("viscous", "stribeck", "two-line")
 
 def _err(key: str, text: str) -> GtsctlInputError:
     return GtsctlInputError(f"{key}: {text}")
