@@ -2,6 +2,7 @@
 
 import io
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -191,3 +192,28 @@ def test_progress_is_a_tqdm_bar_on_a_terminal():
     p.close()
     out = s.getvalue()
     assert "\r" in out and "100/100" not in out and "40/100" in out and "pt" in out
+
+
+def test_resume_refuses_a_changed_engine(tmp_path, monkeypatch):
+    """A sweep begun with one version of the computing code is not finished with another."""
+    out = tmp_path / "s"
+    run_sweep(HYBRID, out=out, progress=False)
+    monkeypatch.setattr("gtsctl.sweep.run.code_fingerprint", lambda: "0" * 64)
+    with pytest.raises(GtsctlInputError, match="computing code changed"):
+        run_sweep(HYBRID, out=out, resume=True, progress=False)
+
+
+def test_code_fingerprint_follows_the_simulation_sources_only(tmp_path, monkeypatch):
+    import shutil
+
+    import gtsctl
+    from gtsctl.sweep import store
+
+    root = tmp_path / "gtsctl"
+    shutil.copytree(Path(gtsctl.__file__).resolve().parent, root, ignore=shutil.ignore_patterns("__pycache__"))
+    monkeypatch.setattr(gtsctl, "__file__", str(root / "__init__.py"))
+    before = store.code_fingerprint()
+    (root / "cli" / "sweep.py").write_text("# the CLI does not compute values\n")
+    assert store.code_fingerprint() == before
+    (root / "simulation" / "batch.py").write_text((root / "simulation" / "batch.py").read_text() + "\n# changed\n")
+    assert store.code_fingerprint() != before

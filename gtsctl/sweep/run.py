@@ -32,7 +32,7 @@ import numpy as np
 
 from gtsctl.errors import GtsctlInputError, MissingDependencyError
 from gtsctl.sweep.spec import SweepSpec, load_spec, parse_spec
-from gtsctl.sweep.store import SweepStore, chunk_files, load_results, to_table
+from gtsctl.sweep.store import SweepStore, chunk_files, code_fingerprint, load_results, to_table
 from gtsctl.sweep.studies import STATUS_INVALID, ChunkJob, column_dtypes, evaluate_chunk
 
 __all__ = ["run_sweep", "execute", "SweepRun", "default_chunk_size", "Progress", "PLAIN_INTERVAL"]
@@ -245,7 +245,7 @@ def execute(spec, out: str | Path | None = None, *, workers: int = 1, dask: Any 
 
     columns = column_dtypes(spec.names, spec.metrics)
     manifest = {"spec": spec.canonical(), "digest": spec.digest, "n_points": spec.n_points,
-                "chunk_size": chunk_size, "columns": columns, "gtsctl": __version__}
+                "chunk_size": chunk_size, "columns": columns, "gtsctl": __version__, "code": code_fingerprint()}
     store = SweepStore(out, manifest, resume=resume) if out is not None else None
     done = store.done() if store is not None else set()
     jobs = list(_jobs(spec, chunk_size, done))

@@ -21,6 +21,7 @@ users can wrap :func:`chunk_files` + :func:`read_chunk` in ``dask.delayed``
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import re
@@ -33,7 +34,7 @@ import numpy as np
 from gtsctl.errors import GtsctlInputError
 
 __all__ = ["SweepStore", "atomic_write_bytes", "load_results", "read_chunk", "chunk_files", "to_table",
-           "FORMAT"]
+           "code_fingerprint", "FORMAT"]
 
 FORMAT = "gtsctl-sweep/1"
 _CHUNK = re.compile(r"^c(\d{6,})\.npz$")
@@ -59,6 +60,28 @@ def atomic_write_bytes(path: Path, write) -> None:
         except OSError:
             pass
         raise
+
+
+_NOT_COMPUTING = ("cli/", "reprs.py", "paper.py", "linearization/", "sweep/run.py", "sweep/store.py",
+                  "sweep/plot.py", "sweep/__init__.py")
+
+
+def code_fingerprint() -> str:
+    """SHA-256 of the gtsctl sources that compute a sweep's values (models, simulation, limit
+    cycles, parameters, the spec's point generation, ...; not the CLI, the store or the plot).
+
+    A resumed sweep must run the same code as its first part, or its table would mix two
+    versions (say, before and after an engine change)."""
+    import gtsctl
+
+    root = Path(gtsctl.__file__).resolve().parent
+    h = hashlib.sha256()
+    for path in sorted(root.rglob("*.py")):
+        rel = path.relative_to(root).as_posix()
+        if rel.startswith(_NOT_COMPUTING):
+            continue
+        h.update(rel.encode() + b"\0" + path.read_bytes() + b"\0")
+    return h.hexdigest()
 
 
 def _write_json(path: Path, obj: Any) -> None:
@@ -93,7 +116,7 @@ class SweepStore:
     folder : path
     manifest : dict
         What the folder must describe: ``spec`` (canonical), ``digest``, ``n_points``,
-        ``chunk_size``, ``columns``.
+        ``chunk_size``, ``columns``, ``code`` (:func:`code_fingerprint`).
     resume : bool
         Continue a sweep already in ``folder`` (its manifest must match); without it a
         folder that holds a sweep is refused.
@@ -132,6 +155,10 @@ class SweepStore:
                 if old.get(k) != manifest[k]:
                     raise GtsctlInputError(f"--resume refused: {k} = {manifest[k]} differs from the sweep's "
                                            f"{old.get(k)} in {str(self.folder)!r}")
+            if "code" in manifest and old.get("code") != manifest["code"]:
+                raise GtsctlInputError(f"--resume refused: gtsctl's computing code changed since the sweep in "
+                                       f"{str(self.folder)!r} began (the table would mix two versions); "
+                                       "run it again in another folder")
             self.manifest = old
         else:
             try:
