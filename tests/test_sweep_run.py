@@ -60,6 +60,17 @@ def test_closed_loop_rows_are_the_single_runs():
         assert row.mode_changes == np.count_nonzero(np.diff(res.outputs["mode"]))
 
 
+def test_switch_count_is_the_engines_or_minus_one():
+    from gtsctl.simulation.batch import run_batch
+
+    table = run_sweep(HYBRID, progress=False)
+    plants = [TABLE1.replace(alpha_r=g, alpha_l=g, J_l=0.5 * (1 + e)) for g, e in zip(table.gap, table.J_l_error)]
+    b = run_batch(FastClosedLoop(plant="hybrid4"), params=plants, t=np.linspace(0.0, 10.0, 201))
+    counts = getattr(b, "switch_count", None)  # the event-exact path counts; the state-decided one does not
+    expected = np.full(len(plants), -1) if counts is None else np.asarray(counts)
+    np.testing.assert_array_equal(table.switch_count, expected)
+
+
 def test_failed_and_invalid_points_are_rows_with_a_reason():
     spec = {"study": {"kind": "closed-loop", "plant": "smooth", "design": "matched", "points": 101},
             "parameters": {"rho": [20.0, 1e8], "b1": [-2.2, 0.05], "b2": [0.1, 0.0]}}
@@ -71,7 +82,8 @@ def test_failed_and_invalid_points_are_rows_with_a_reason():
     valid = ~invalid
     # rho = 1e8: the smooth dead zone is nearly flat in the gap, the FL law (designed on it) blows up
     bad = valid & (table.rho == 1e8)
-    assert bad.sum() == 3 and table.status[bad].isin([1, 2, 3]).all()
+    # a non-zero code of the engine (1-3 for the state-decided RK45; the event engine has its own codes)
+    assert bad.sum() == 3 and (table.status[bad] != 0).all() and (table.status[bad] != STATUS_INVALID).all()
     assert (table.reason[bad].str.len() > 20).all()
     assert table.final_error[bad | invalid].isna().all()
     good = valid & (table.rho == 20.0)
@@ -217,3 +229,12 @@ def test_code_fingerprint_follows_the_simulation_sources_only(tmp_path, monkeypa
     assert store.code_fingerprint() == before
     (root / "simulation" / "batch.py").write_text((root / "simulation" / "batch.py").read_text() + "\n# changed\n")
     assert store.code_fingerprint() != before
+
+
+def test_without_pandas_the_table_is_a_structured_array(monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "pandas", None)  # import pandas now raises ImportError
+    table = run_sweep(HYBRID, progress=False)
+    assert isinstance(table, np.ndarray) and table.dtype.names[:3] == ("index", "gap", "J_l_error")
+    assert table.shape == (6,) and table["status"].tolist() == [0] * 6

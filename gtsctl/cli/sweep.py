@@ -84,10 +84,10 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print_json({**s, "folder": str(out), "plot": None if plot_path is None else str(plot_path)})
         return 0
+    where = s["executor"] if args.dask else f"{s['workers']} worker(s)"
     print(f"gtsctl sweep: {s['n_points']} points ({s['failed']} failed, {s['invalid']} invalid), "
           f"{s['computed_now']} computed now in {s['elapsed_s']:.3g} s = {s['points_per_s'] or 0:.0f} points/s "
-          f"({s['executor']}, {s['workers']} worker(s)); results in {str(out)!r}"
-          + (f"; plot {str(plot_path)!r}" if plot_path else ""))
+          f"({where}); results in {str(out)!r}" + (f"; plot {str(plot_path)!r}" if plot_path else ""))
     return 0
 
 

@@ -18,6 +18,8 @@ final_omega_m      omega_m(t_final) [rad/s]
 stuck              at rest off target: abs(omega_m(t_final)) <= stick_speed and abs(final_error) > stick_error
 mode_changes       changes of the plant's mode flags between output samples (sampled, a lower bound
                    of the switch count)
+switch_count       mode-changing events counted by the engine (``BatchResult.switch_count``, event-exact
+                   path); -1 where run_batch does not count them (the state-decided path)
 nfev               right-hand-side evaluations
 =================  =========================================================================
 
@@ -28,8 +30,8 @@ predicted), ``sim_status`` (``cycle``, ``equilibrium``, ``diverged``, ``not conv
 ``sim_amplitude``/``sim_omega``/``sim_mean``, and ``rel_err_amplitude``/``rel_err_omega``
 of :func:`~gtsctl.limit_cycles.detection.compare`.
 
-Every point gets a row: ``status`` 0 for a completed point, the integrator's failure code
-(1 too many steps, 2 step-size underflow, 3 non-finite), :data:`STATUS_INVALID` for
+Every point gets a row: ``status`` 0 for a completed point, the engine's failure code
+(non-zero; the state-decided RK45 has 1 too many steps, 2 step-size underflow, 3 non-finite), :data:`STATUS_INVALID` for
 parameters that :class:`~gtsctl.params.GearboxParams` refuses, :data:`STATUS_FAILED` for a
 numerical failure of the limit-cycle study; ``reason`` says why in one line ('' when 0).
 """
@@ -56,7 +58,7 @@ REASON_WIDTH = 240
 
 _DTYPES = {
     "final_error": "f8", "abs_final_error": "f8", "settling_time": "f8", "peak_torque": "f8",
-    "final_omega_m": "f8", "stuck": "?", "mode_changes": "i8", "nfev": "i8",
+    "final_omega_m": "f8", "stuck": "?", "mode_changes": "i8", "switch_count": "i8", "nfev": "i8",
     "n_predicted": "i8", "pred_amplitude": "f8", "pred_omega": "f8", "pred_bias": "f8", "pred_stable": "?",
     "sim_status": "U16", "sim_amplitude": "f8", "sim_omega": "f8", "sim_mean": "f8",
     "rel_err_amplitude": "f8", "rel_err_omega": "f8",
@@ -179,6 +181,9 @@ def _closed_loop(job: ChunkJob, cols, points) -> None:
         cols["nfev"][rows] = np.asarray(res.nfev, dtype=np.int64)
     if "stuck" in cols:
         cols["stuck"][rows] = ok & (np.abs(w_end) <= s["stick_speed"]) & (np.abs(err) > s["stick_error"])
+    if "switch_count" in cols:
+        counts = getattr(res, "switch_count", None)
+        cols["switch_count"][rows] = -1 if counts is None else np.asarray(counts, dtype=np.int64)
     if "mode_changes" in cols:
         mode = res.outputs["mode"]
         cols["mode_changes"][rows[ok]] = np.count_nonzero(np.diff(mode, axis=1), axis=1)[ok]
