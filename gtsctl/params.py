@@ -106,6 +106,18 @@ class GearboxParams:
     GtsctlInputError
         On construction, for any value outside its range (the message names the
         field and the allowed range).
+
+    See Also
+    --------
+    load_params : the same from a TOML file; TABLE1 : the paper's values.
+
+    Examples
+    --------
+    >>> p = GearboxParams(J_l=0.8)          # Table 1 with a heavier load
+    >>> p.J_l, round(p.J_reflected, 4)      # J_m + J_l/k_g^2 = 0.01 + 0.8/25
+    (0.8, 0.042)
+    >>> round(p.v_sw, 5)                    # eq. 6: (1.5 - 0.5567)/(0.1 + 2.2)
+    0.41013
     """
 
     J_m: float = 0.01

@@ -281,6 +281,16 @@ class DeadZoneDF(AsymmetricDeadZoneDF):
     """
 
     def __init__(self, k: float, alpha: float):
+        """Slope ``k`` [N m/rad] beyond the half-gap ``alpha`` [rad] on both sides.
+
+        Examples
+        --------
+        >>> F = DeadZoneDF(1.0, 0.1)
+        >>> round(float(F.describing_function(0.2)), 6)   # 1 - f(0.5), f(x) = (2/pi)(asin x + x sqrt(1 - x^2))
+        0.391002
+        >>> F.describing_function([0.05, 0.1]).tolist()   # inside the gap: 0
+        [0.0, 0.0]
+        """
         super().__init__(k, k, alpha, alpha)
         self.k = self.k_r
         self.alpha = self.alpha_r

@@ -404,6 +404,35 @@ def predict_pid_loop(loop, amplitudes=None, omegas=None, tol: float = 1e-8) -> H
     solving ``(A, omega, c_eq)`` together (see module notes); ``extra`` holds ``c_eq``
     [N m s/rad] and the motor-speed amplitude ``A_w`` [rad/s].  The Loeb test is then
     applied with ``c_eq`` frozen (the friction's own amplitude dependence is ignored).
+
+    Parameters
+    ----------
+    loop : PIDLoop
+        The loop (plant parameters, gains, friction).
+    amplitudes : array_like, optional
+        Amplitude grid of q [rad] (default :func:`default_amplitudes`: just above the gap to
+        1e4 gaps).
+    omegas : array_like, optional
+        Frequency grid [rad/s] (default ``logspace(-3, 3, 2000)``).
+    tol : float
+        Largest accepted ``|1 + G N|``.
+
+    Returns
+    -------
+    HarmonicBalanceResult
+
+    See Also
+    --------
+    gtsctl.limit_cycles.detection.simulate_pid_loop, gtsctl.limit_cycles.detection.compare
+
+    Examples
+    --------
+    >>> from gtsctl.limit_cycles.pid_loop import PIDGains, PIDLoop
+    >>> from gtsctl.params import TABLE1
+    >>> sym = TABLE1.replace(alpha_r=0.05, alpha_l=0.05, k_r=0.3, k_l=0.3)
+    >>> cycle = predict_pid_loop(PIDLoop(sym, PIDGains(1.0, 0.2, 0.02))).cycles[0]
+    >>> round(cycle.amplitude, 4), round(cycle.omega, 3), cycle.stable   # README limit-cycle table, row 1
+    (0.1479, 2.917, True)
     """
     amps = default_amplitudes(loop) if amplitudes is None else amplitudes
     F = loop.dead_zone_df()

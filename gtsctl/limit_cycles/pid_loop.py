@@ -211,6 +211,17 @@ class PIDLoop:
     v_stick : float
         Karnopp band of the stiction [rad/s] (Stribeck and two-line).  For the two-line
         model 0 means no stick phase (eq. 7 as is: a continuous solver chatters).
+
+    See Also
+    --------
+    gtsctl.limit_cycles.harmonic_balance.predict_pid_loop, gtsctl.limit_cycles.detection.simulate_pid_loop
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> loop = PIDLoop(TABLE1, PIDGains(kp=1.0, ki=0.2, kd=0.02), r=1.0)
+    >>> loop
+    PIDLoop(Kp=1, Ki=0.2, Kd=0.02, friction='viscous', r=1, alpha_r=0.001, alpha_l=0.002)
     """
 
     def __init__(self, params: GearboxParams, gains: PIDGains, friction: str = "viscous",

@@ -405,6 +405,19 @@ def linearize(
     ------
     GtsctlInputError
         Bad plant, friction, method, point or band.
+
+    See Also
+    --------
+    gtsctl.linearization.operating_points.find_trim, linearize_trim
+
+    Examples
+    --------
+    >>> lin = linearize("physical", [0.0, 0.0, 0.001, 0.0], 0.0)      # q = alpha_r = 0.001 rad: a dead-zone corner
+    >>> lin.model is None, len(lin.nondifferentiable) > 0
+    (True, True)
+    >>> lin = linearize("smooth", [0.0, 0.0, 0.0, 1.0], 0.0)          # smooth model, moving motor
+    >>> lin.model.sys.A.shape
+    (4, 4)
     """
     friction = plant_friction(plant, friction)
     x, tau = _check_point(x, tau)

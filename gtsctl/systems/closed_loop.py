@@ -110,12 +110,27 @@ def fl_controller(params: GearboxParams = TABLE1, tau_max: float = math.inf,
     name : str
         System name.
 
+    Returns
+    -------
+    control.NonlinearIOSystem
+        A static system (no states).
+
     Raises
     ------
     GtsctlNumericalError
         When evaluated at a state where ``Lg Lf^3 h`` underflows (``Ts'(q) -> 0``) and no
         finite ``tau_max`` is given: the law is singular there, and a non-finite torque
         is never returned.
+
+    See Also
+    --------
+    fl_blocks : the same law as two blocks, for a loop built with ``ct.interconnect``.
+
+    Examples
+    --------
+    >>> fl = fl_controller()
+    >>> fl.input_labels[-1], fl.output_labels[0]
+    ('v', 'tau')
     """
     p = _check_params("params", params).vector()
     tau_max = _check_tau_max(tau_max)
@@ -235,6 +250,18 @@ def build_closed_loop(
     ------
     GtsctlInputError
         Unknown plant, controller or friction model; bad poles, parameters or limit.
+
+    See Also
+    --------
+    gtsctl.simulation.simulator.simulate : runs this loop (event-driven by default).
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> loop = build_closed_loop("smooth")                   # the paper's design, poles at -3
+    >>> res = ct.input_output_response(loop, [0.0, 10.0], 2.0, X0=[2.0, 0.5, 10.0, 1.0])
+    >>> round(float(res.outputs[0][-1]), 4)                  # theta_l(10 s) -> r = 2
+    2.0
     """
     params = _check_params("params", params)
     design_params = params if design_params is None else _check_params("design_params", design_params)

@@ -89,6 +89,25 @@ def physical_plant(
         The load always has viscous friction ``c_l``.
     v_stick : float
         Karnopp stick band for ``'stribeck'`` [rad/s]: ``|omega_m| <= v_stick`` counts as v = 0.
+    name : str
+        System name.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Input ``tau`` [N m]; states and first outputs ``theta_l, omega_l, theta_m, omega_m``
+        [rad, rad/s]; outputs ``q`` [rad], ``T_mesh`` [N m], ``mode`` (bit flags of
+        :mod:`gtsctl.models.dynamics`).
+
+    See Also
+    --------
+    hybrid4_plant, smooth_plant, make_plant
+
+    Examples
+    --------
+    >>> sys = physical_plant(friction="stribeck")
+    >>> sys.input_labels, sys.nstates
+    (['tau'], 4)
     """
     if friction not in dyn.FRICTION_CODES:
         raise GtsctlInputError(f"friction = {friction!r}; choose one of {', '.join(FRICTION_MODELS)}")
@@ -112,17 +131,73 @@ def hybrid4_plant(params: GearboxParams = TABLE1, name: str = "hybrid4") -> ct.N
     torque presses the flanks together (see :func:`gtsctl.models.dynamics.hybrid4_rhs`).
     ``input_output_response`` cannot apply the impact reset at the gap closing;
     :mod:`gtsctl.simulation.events` can.
+
+    Parameters
+    ----------
+    params : GearboxParams
+        Gearbox parameters (default Table 1).
+    name : str
+        System name.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Signals as :func:`physical_plant`.
+
+    Examples
+    --------
+    >>> sys = hybrid4_plant()
+    >>> [float(v) for v in sys.output(0.0, [0.0, 0.0, 0.0, 0.0], [0.0])][-1]  # mode 0: backlash, low speed
+    0.0
     """
     return _wrap(name, dyn.hybrid4_rhs, dyn.hybrid4_out, params)
 
 
 def smooth_plant(params: GearboxParams = TABLE1, name: str = "smooth") -> ct.NonlinearIOSystem:
-    """The paper's proposed two-rule model, eqs. 13-18, with errata E6-E8."""
+    """The paper's proposed two-rule model, eqs. 13-18, with errata E6-E8.
+
+    Parameters
+    ----------
+    params : GearboxParams
+        Gearbox parameters (default Table 1); ``rho`` sets the softness of Ts (eq. 12).
+    name : str
+        System name.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Signals as :func:`physical_plant`; ``T_mesh`` is Ts(q).
+
+    Examples
+    --------
+    >>> sys = smooth_plant()
+    >>> print(f"{float(sys.output(0.0, [0.0, 0.0, 0.0, 0.0], [0.0])[5]):.3g}")  # Ts(0) [N m]: not 0, the gap is asymmetric
+    4.98e-05
+    """
     return _wrap(name, dyn.smooth_rhs, dyn.smooth_out, params)
 
 
 def make_plant(kind: str, params: GearboxParams = TABLE1, **options) -> ct.NonlinearIOSystem:
-    """Plant by name: ``'smooth'``, ``'hybrid4'`` or ``'physical'`` (options go to its factory)."""
+    """Plant by name: ``'smooth'``, ``'hybrid4'`` or ``'physical'`` (options go to its factory).
+
+    Parameters
+    ----------
+    kind : {'smooth', 'hybrid4', 'physical'}
+        The model (:data:`gtsctl.models.registry.PLANT_KINDS`).
+    params : GearboxParams
+        Gearbox parameters (default Table 1).
+    **options
+        Keywords of the factory, e.g. ``friction='stribeck'`` for the physical plant.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+
+    Examples
+    --------
+    >>> make_plant("physical", friction="two-line").name
+    'physical'
+    """
     factories = {"smooth": smooth_plant, "hybrid4": hybrid4_plant, "physical": physical_plant}
     if kind not in factories:
         raise GtsctlInputError(f"plant = {kind!r}; choose one of {', '.join(PLANT_KINDS)}")
