@@ -3,7 +3,7 @@
 For each gap configuration and each (Kp, Ki) on a grid (Kd fixed), the study
 
 1. predicts the limit cycles of the mesh angle q by harmonic balance
-   (:func:`gtsctl.limit_cycles.harmonic_balance.predict_pid_loop`, dual-input dead zone, dc balance);
+   (:func:`gtsctl.limit_cycles.pid_prediction.predict_pid_loop`, dual-input dead zone, dc balance);
 2. simulates the loop from rest with a unit step of the reference until the orbit is
    periodic (:func:`gtsctl.limit_cycles.detection.simulate_pid_loop`), and measures it;
 3. records both and the relative errors of the prediction (not tuned).
@@ -34,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-from gtsctl.limit_cycles.harmonic_balance import predict_pid_loop
+from gtsctl.limit_cycles.pid_prediction import predict_pid_loop
 from gtsctl.limit_cycles.detection import compare, simulate_pid_loop
 from gtsctl.params import TABLE1
 from gtsctl.limit_cycles.pid_loop import PIDGains, PIDLoop

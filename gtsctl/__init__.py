@@ -45,7 +45,7 @@ _LAZY = {
     "DeadZoneDF": "gtsctl.limit_cycles.describing",
     "PIDLoop": "gtsctl.limit_cycles.pid_loop",
     "PIDGains": "gtsctl.limit_cycles.pid_loop",
-    "predict_pid_loop": "gtsctl.limit_cycles.harmonic_balance",
+    "predict_pid_loop": "gtsctl.limit_cycles.pid_prediction",
     "simulate_pid_loop": "gtsctl.limit_cycles.detection",
 }
 

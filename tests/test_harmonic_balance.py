@@ -10,7 +10,8 @@ from conftest import upstream_bug
 
 from gtsctl.limit_cycles.describing import DeadZoneDF, FrictionBacklashDF
 from gtsctl.errors import GtsctlInputError
-from gtsctl.limit_cycles.harmonic_balance import harmonic_balance, predict_pid_loop
+from gtsctl.limit_cycles.harmonic_balance import harmonic_balance
+from gtsctl.limit_cycles.pid_prediction import predict_pid_loop
 from gtsctl.limit_cycles.pid_loop import PIDGains, PIDLoop
 
 

@@ -8,7 +8,8 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
-from gtsctl.limit_cycles.harmonic_balance import harmonic_balance, predict_pid_loop
+from gtsctl.limit_cycles.harmonic_balance import harmonic_balance
+from gtsctl.limit_cycles.pid_prediction import predict_pid_loop
 from gtsctl.limit_cycles.detection import compare, detect_cycle, simulate_pid_loop
 from gtsctl.limit_cycles.pid_loop import PIDGains, PIDLoop
 from test_harmonic_balance import hand_starting_case  # independent reference (tests/ is on sys.path)

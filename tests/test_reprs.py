@@ -5,7 +5,7 @@ import pytest
 
 from gtsctl.design.outer_loop import design_outer_loop
 from gtsctl.limit_cycles.detection import compare, simulate_pid_loop
-from gtsctl.limit_cycles.harmonic_balance import predict_pid_loop
+from gtsctl.limit_cycles.pid_prediction import predict_pid_loop
 from gtsctl.limit_cycles.pid_loop import PIDGains, PIDLoop, linear_part
 from gtsctl.linearization.gap_contact import gap_vs_contact
 from gtsctl.linearization.linearize import linearize

@@ -81,7 +81,7 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from gtsctl.limit_cycles.harmonic_balance import predict_pid_loop
+    from gtsctl.limit_cycles.pid_prediction import predict_pid_loop
     from gtsctl.limit_cycles.detection import compare, simulate_pid_loop
     from gtsctl.limit_cycles.pid_loop import PIDGains, PIDLoop
 

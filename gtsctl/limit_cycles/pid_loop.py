@@ -214,7 +214,7 @@ class PIDLoop:
 
     See Also
     --------
-    gtsctl.limit_cycles.harmonic_balance.predict_pid_loop, gtsctl.limit_cycles.detection.simulate_pid_loop
+    gtsctl.limit_cycles.pid_prediction.predict_pid_loop, gtsctl.limit_cycles.detection.simulate_pid_loop
 
     Examples
     --------
