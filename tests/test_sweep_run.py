@@ -147,7 +147,7 @@ def test_dask_address_that_does_not_answer_is_an_input_error(monkeypatch):
 
 
 def test_limit_cycle_study_matches_the_direct_prediction():
-    from gtsctl.limit_cycles.harmonic_balance import predict_pid_loop
+    from gtsctl.limit_cycles.pid_prediction import predict_pid_loop
     from gtsctl.limit_cycles.pid_loop import PIDGains, PIDLoop
 
     spec = {"study": {"kind": "limit-cycle", "ki": 0.2, "kd": 0.02, "r": 1.0},

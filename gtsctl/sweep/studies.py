@@ -3,7 +3,7 @@
 The closed-loop study hands the whole chunk to :func:`gtsctl.simulation.batch.run_batch`
 (the compiled batch path: one compiled call per few dozen points, no compile per point,
 failures recorded, not raised).  The limit-cycle study loops over the chunk's points with
-:func:`~gtsctl.limit_cycles.harmonic_balance.predict_pid_loop` and/or
+:func:`~gtsctl.limit_cycles.pid_prediction.predict_pid_loop` and/or
 :func:`~gtsctl.limit_cycles.detection.simulate_pid_loop`.
 
 Metrics of the closed-loop study (one run from ``x0`` to ``t_final``, reference ``r``):
@@ -195,7 +195,7 @@ def _closed_loop(job: ChunkJob, cols, points) -> None:
 
 def _limit_cycle(job: ChunkJob, cols, points) -> None:
     from gtsctl.limit_cycles.detection import compare, simulate_pid_loop
-    from gtsctl.limit_cycles.harmonic_balance import predict_pid_loop
+    from gtsctl.limit_cycles.pid_prediction import predict_pid_loop
     from gtsctl.limit_cycles.pid_loop import PIDGains, PIDLoop
 
     s = job.study
