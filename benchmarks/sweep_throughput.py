@@ -70,12 +70,13 @@ def main(argv=None) -> int:
     from gtsctl.simulation.fastpath import FastClosedLoop
     from gtsctl.simulation.simulator import simulate
     from gtsctl.sweep import parse_spec
-    from gtsctl.sweep.run import execute
+    from gtsctl.sweep.run import execute, warm_up
 
     out = Path(args.out) if args.out else Path(tempfile.mkdtemp(prefix="sweep-bench-"))
     out.mkdir(parents=True, exist_ok=True)
     spec = parse_spec(spec_dict(args.points))
     compile_kernels()
+    warm_up(spec)
     theta = event_exact_probe()
     exact = abs(theta - 1.998579) < 1e-5
     print(f"run_batch on hybrid4, paper scenario: theta_l(10 s) = {theta:.6f} rad -> "
@@ -105,7 +106,7 @@ def main(argv=None) -> int:
                 with distributed.Client(cluster.scheduler_address) as client:  # workers up and warm before timing
                     client.wait_for_workers(2)
                     t0 = time.perf_counter()
-                    client.run(compile_kernels)
+                    client.run(warm_up, spec)
                     print(f"  dask workers: kernels loaded in {time.perf_counter() - t0:.2f} s", file=sys.stderr)
                 timed("sweep dask LocalCluster 2 workers", dask=cluster.scheduler_address)
             dask_same = _identical(tables["sweep dask LocalCluster 2 workers"], tables["sweep 2 workers"])

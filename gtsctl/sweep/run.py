@@ -35,7 +35,7 @@ from gtsctl.sweep.spec import SweepSpec, load_spec, parse_spec
 from gtsctl.sweep.store import SweepStore, chunk_files, code_fingerprint, load_results, to_table
 from gtsctl.sweep.studies import STATUS_INVALID, ChunkJob, column_dtypes, evaluate_chunk
 
-__all__ = ["run_sweep", "execute", "SweepRun", "default_chunk_size", "Progress", "PLAIN_INTERVAL"]
+__all__ = ["run_sweep", "execute", "warm_up", "SweepRun", "default_chunk_size", "Progress", "PLAIN_INTERVAL"]
 
 PLAIN_INTERVAL = 2.0
 """Seconds between two plain progress lines when stderr is not a terminal."""
@@ -170,6 +170,14 @@ class _DeferredInterrupt:
         return False
 
 
+def warm_up(spec: SweepSpec) -> None:
+    """Run the sweep's first point once (result discarded), so that whatever the batch path
+    compiles -- the state-decided kernels or the event engine -- is compiled (or loaded from
+    numba's disk cache) in this process before any worker starts."""
+    job = next(_jobs(spec, 1, set()))
+    evaluate_chunk(job)
+
+
 def _ignore_sigint() -> None:  # pool workers: Ctrl-C is the parent's to handle
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
@@ -236,11 +244,11 @@ def execute(spec, out: str | Path | None = None, *, workers: int = 1, dask: Any 
     if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
         raise GtsctlInputError(f"chunk_size = {chunk_size!r} must be an integer >= 1")
     if spec.kind == "closed-loop":
-        from gtsctl.simulation.compile import compile_kernels, numba_available
+        from gtsctl.simulation.compile import numba_available
 
         if not numba_available():
             raise MissingDependencyError("the closed-loop sweep runs the compiled batch path: pip install 'gtsctl[fast]'")
-        compile_kernels()  # once here: forked workers inherit it, others find the disk cache
+        warm_up(spec)  # once here: forked workers inherit the compiled code, others find the disk cache
     from gtsctl import __version__
 
     columns = column_dtypes(spec.names, spec.metrics)
