@@ -184,3 +184,13 @@ def test_ctrl_c_is_one_line_and_exit_130(tmp_path):
     assert proc.returncode == 130
     lines = err.strip().splitlines()
     assert len(lines) == 1 and "interrupted" in lines[0] and "--resume" in lines[0]
+
+
+def test_plot_option_without_a_plot_table(tmp_path, capsys):
+    text = SMALL[: SMALL.index("[plot]")]
+    assert main(["sweep", _write(tmp_path, text), "--out", str(tmp_path / "o"), "--no-progress",
+                 "--plot", str(tmp_path / "p.png")]) == 0
+    assert (tmp_path / "p.png").stat().st_size > 10_000 and not (tmp_path / "o" / "sweep.png").exists()
+    assert main(["sweep", _write(tmp_path, text), "--out", str(tmp_path / "o2"), "--no-progress",
+                 "--plot", str(tmp_path / "missing" / "p.png")]) == 2
+    assert "cannot write" in capsys.readouterr().err and not (tmp_path / "o2").exists()

@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from gtsctl.errors import GtsctlInputError
-from ._common import plot_file, print_json
+from ._common import plot_file, print_json, writable_path
 
 __all__ = ["add_parser", "run"]
 
@@ -52,7 +52,8 @@ def add_parser(sub) -> None:
     p.add_argument("--resume", action="store_true",
                    help="finish the sweep already in --out (refused if the spec changed)")
     p.add_argument("--plot", type=plot_file, metavar="FILE.png", default=None,
-                   help="where to write the plot of the spec's [plot] table (default DIR/<plot.file or sweep.png>)")
+                   help="write the plot here (default DIR/<plot.file or sweep.png> when the spec has a [plot] table; "
+                        "without one: the first metric over the first one or two parameters)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar / lines on stderr")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.set_defaults(func=run)
@@ -63,6 +64,8 @@ def run(args: argparse.Namespace) -> int:
     from gtsctl.sweep.spec import load_spec
 
     spec = load_spec(args.spec)
+    if args.plot:
+        writable_path(args.plot, "--plot")
     out = Path(args.out) if args.out is not None else Path(f"{Path(args.spec).stem}-sweep")
     if args.out == "":
         raise GtsctlInputError("--out '' is an empty folder name")
@@ -77,9 +80,12 @@ def run(args: argparse.Namespace) -> int:
               "run the same command with --resume to finish", file=sys.stderr)
         return 130
     plot_path = None
-    if spec.plot.get("x"):
+    if spec.plot.get("x") or args.plot:
         plot_path = Path(args.plot) if args.plot else out / spec.plot.get("file", "sweep.png")
-        _plot(res.table, {"value": spec.metrics[0], **spec.plot}, plot_path)
+        names = spec.names  # without [plot]: the first metric over the first one or two parameters
+        numeric = [m for m in spec.metrics if m != "sim_status"] or ["status"]
+        default = {"x": names[0], "y": names[1] if len(names) > 1 else None, "value": numeric[0]}
+        _plot(res.table, {**default, **spec.plot} if spec.plot.get("x") else default, plot_path)
     s = res.summary
     if args.json:
         print_json({**s, "folder": str(out), "plot": None if plot_path is None else str(plot_path)})

@@ -364,6 +364,8 @@ def parse_spec(data: Mapping[str, Any]) -> SweepSpec:
             raise _err(f"plot.{k}", f"{plot[k]!r} is not a swept parameter ({', '.join(names)})")
     if "value" in plot and plot["value"] not in metrics:
         raise _err("plot.value", f"{plot['value']!r} is not a recorded metric ({', '.join(metrics)})")
+    if plot.get("value") == "sim_status":
+        raise _err("plot.value", "'sim_status' is text; plot a numeric metric")
     if "file" in plot and not (isinstance(plot["file"], str) and plot["file"]):
         raise _err("plot.file", f"{plot['file']!r} must be a file name")
     spec = SweepSpec(study={"kind": kind, **opts}, base=base, parameters=tuple(parameters), seed=seed,
