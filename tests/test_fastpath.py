@@ -37,7 +37,9 @@ def test_agrees_with_input_output_response(kernels, plant):
     loop = FastClosedLoop(plant=plant)
     resp = ct.input_output_response(loop.system(), T_PAPER, PAPER_R, PAPER_X0,
                                     solve_ivp_kwargs={"rtol": RTOL, "atol": ATOL})
-    res = loop.simulate(PAPER_X0, PAPER_R, T_PAPER, rtol=RTOL, atol=ATOL)
+    # the state-decided integration, as input_output_response (the event-exact default
+    # differs on hybrid4 by the impact reset: tests/test_engine_agreement.py)
+    res = loop.simulate(PAPER_X0, PAPER_R, T_PAPER, rtol=RTOL, atol=ATOL, method="ivp")
     labels = list(resp.output_labels)
     # requirement of issue 4: max |d theta_l| <= 1e-6 rad on the paper's scenario
     assert np.max(np.abs(res.theta_l - resp.outputs[labels.index("theta_l")])) <= 1e-6
@@ -89,7 +91,7 @@ def test_agrees_with_hand_written_reference(kernels):
     p = TABLE1.vector()
     Y, out, status = ref.simulate(np.array(PAPER_X0), T_PAPER, p, loop.config(PAPER_R), RTOL, ATOL, 10**6)
     assert status == 0
-    res = loop.simulate(t=T_PAPER, rtol=RTOL, atol=ATOL)
+    res = loop.simulate(t=T_PAPER, rtol=RTOL, atol=ATOL, method="ivp")  # the reference's integrator loop
     assert np.max(np.abs(res.x - Y)) <= 1e-11
     assert np.max(np.abs(res.tau - out[0])) <= 1e-9  # N m
 

@@ -71,6 +71,8 @@ class BatchTask:
     max_steps : int
     first_index : int
         Index of the chunk's first run in the whole batch (for messages).
+    method : {'events', 'ivp'}
+        Event-exact engine (default) or the state-decided right-hand side.
     """
 
     loop: FastClosedLoop
@@ -83,11 +85,16 @@ class BatchTask:
     atol: float = DEFAULT_ATOL
     max_steps: int = DEFAULT_MAX_STEPS
     first_index: int = 0
+    method: str = "events"
 
 
 @dataclasses.dataclass(frozen=True)
 class ChunkResult:
-    """Arrays of one chunk: ``x`` (m, 4, n), ``out`` (m, 9, n), ``stats`` (m, 4), ``t_stop`` (m,)."""
+    """Arrays of one chunk: ``x`` (m, 4, n), ``out`` (m, 9, n), ``stats`` (m, 4), ``t_stop`` (m,).
+
+    ``stats`` rows: [status, nfev, n_accepted, n_rejected] (method 'ivp') or [status, nfev,
+    switch count, segments] (method 'events', status an engine code).
+    """
 
     x: np.ndarray
     out: np.ndarray
@@ -110,6 +117,11 @@ def run_chunk(task: BatchTask) -> ChunkResult:
     if fastpath._backend("auto") != "numba":
         raise GtsctlNumericalError("batch runs need numba (pip install 'gtsctl[fast]'); "
                                    "loop over FastClosedLoop.simulate for the scipy fallback")
+    if task.method == "events":
+        from gtsctl.simulation.exact import exact_chunk
+
+        X, OUT, stats, t_stop = exact_chunk(task)
+        return ChunkResult(x=X, out=OUT, stats=stats, t_stop=t_stop, first_index=task.first_index)
     K = fastpath.compile_kernels()
     cfg = task.loop.config(0.0)
     X, OUT, stats, t_stop = K.simulate_many(
@@ -140,6 +152,8 @@ class BatchResult:
         References [rad].
     plant_rows : ndarray, shape (N, 18)
         Plant parameters of each run (``FIELDS`` order).
+    switch_count : ndarray of int, shape (N,), optional
+        Mode-changing events per run (method 'events'; None for 'ivp').
     """
 
     t: np.ndarray
@@ -150,6 +164,7 @@ class BatchResult:
     nfev: np.ndarray
     r: np.ndarray
     plant_rows: np.ndarray
+    switch_count: np.ndarray | None = None
 
     @property
     def n_runs(self) -> int:
@@ -268,6 +283,7 @@ def run_batch(
     atol: float = DEFAULT_ATOL,
     max_steps: int = DEFAULT_MAX_STEPS,
     on_error: str = "raise",
+    method: str = "events",
 ) -> BatchResult:
     """Simulate N runs of ``loop``: one per parameter set, initial state or reference.
 
@@ -299,6 +315,9 @@ def run_batch(
     on_error : {'raise', 'record'}
         ``'raise'``: GtsctlNumericalError naming the first failed run; ``'record'``:
         keep going, failed runs have a non-zero ``status`` and a message.
+    method : {'events', 'ivp'}
+        ``'events'`` (default): every run event-exact on the compiled hybrid engine (as
+        :meth:`FastClosedLoop.simulate`); ``'ivp'``: the state-decided right-hand side.
 
     Raises
     ------
@@ -313,6 +332,12 @@ def run_batch(
         raise GtsctlInputError(f"design = {design!r}; choose one of {', '.join(DESIGN_MODES)}")
     if on_error not in ("raise", "record"):
         raise GtsctlInputError(f"on_error = {on_error!r}; choose 'raise' or 'record'")
+    from gtsctl.simulation import exact
+
+    if method not in exact.METHODS:
+        raise GtsctlInputError(f"method = {method!r}; choose one of {', '.join(exact.METHODS)}")
+    if method == "ivp":
+        exact.warn_state_decided(loop.plant, loop.friction, f"run_batch(FastClosedLoop(plant={loop.plant!r}))")
     fastpath._check_tolerances(rtol, atol, max_steps)
     t_eval = fastpath._time_grid(np.linspace(0.0, PAPER_T_FINAL, 1001) if t is None else t)
 
@@ -339,7 +364,8 @@ def run_batch(
     if int(chunksize) != chunksize or chunksize < 1:
         raise GtsctlInputError(f"chunksize = {chunksize!r} must be a positive integer")
     tasks = [BatchTask(loop=loop, x0=x0_rows[s], plant_rows=plant_rows[s], design_rows=design_rows[s], r=r_rows[s],
-                       t=t_eval, rtol=float(rtol), atol=float(atol), max_steps=int(max_steps), first_index=s.start)
+                       t=t_eval, rtol=float(rtol), atol=float(atol), max_steps=int(max_steps), first_index=s.start,
+                       method=method)
              for s in _chunks(n, int(chunksize))]
     if executor is None:
         chunks = [run_chunk(task) for task in tasks]
@@ -352,10 +378,9 @@ def run_batch(
     stats = np.concatenate([c.stats for c in chunks])
     t_stop = np.concatenate([c.t_stop for c in chunks])
     status = stats[:, 0].astype(int)
-    messages = tuple(
-        f"run {i}: " + fastpath._failure_message(int(status[i]), float(t_stop[i]), rtol, atol, max_steps)
-        for i in np.flatnonzero(status)
-    )
+    why = exact.exact_failure_message if method == "events" else fastpath._failure_message
+    messages = tuple(f"run {i}: " + why(int(status[i]), float(t_stop[i]), rtol, atol, max_steps)
+                     for i in np.flatnonzero(status))
     if messages and on_error == "raise":
         more = f" (and {len(messages) - 1} more failed runs)" if len(messages) > 1 else ""
         raise GtsctlNumericalError(messages[0] + more)
@@ -363,4 +388,5 @@ def run_batch(
     outputs["fl_status"] = outputs["fl_status"].astype(int)
     outputs["mode"] = outputs["mode"].astype(int)
     return BatchResult(t=t_eval.copy(), x=X, outputs=outputs, status=status, messages=messages,
-                       nfev=stats[:, 1].copy(), r=r_rows.copy(), plant_rows=plant_rows.copy())
+                       nfev=stats[:, 1].copy(), r=r_rows.copy(), plant_rows=plant_rows.copy(),
+                       switch_count=stats[:, 2].copy() if method == "events" else None)

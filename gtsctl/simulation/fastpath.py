@@ -1,9 +1,14 @@
 """Compiled fast path for the FL closed loops: :class:`FastClosedLoop`.
 
-The closed loop is that of :mod:`gtsctl.models.loop` (plant + FL law + outer loop, eqs.
-21-31), integrated by the compiled RK45 of :mod:`gtsctl.simulation.rk45`; the kernels are
-compiled by :mod:`gtsctl.simulation.compile` from the very same functions that the
-python-control systems of :mod:`gtsctl.systems` call.
+By default (``method='events'``) a run is event-exact: the plant is the hybrid declaration
+of :mod:`gtsctl.models.hybrid_gts` run by the compiled engine of
+:mod:`gtsctl.simulation.hybrid` (impacts, stiction and Filippov sliding resolved exactly;
+see :mod:`gtsctl.simulation.exact`).  ``method='ivp'`` is the state-decided closed loop of
+:mod:`gtsctl.models.loop` (plant + FL law + outer loop, eqs. 21-31), integrated by the
+compiled RK45 of :mod:`gtsctl.simulation.rk45`; its kernels are compiled by
+:mod:`gtsctl.simulation.compile` from the very same functions that the python-control
+systems of :mod:`gtsctl.systems` call, and on hybrid4 or Stribeck friction it warns what
+it cannot resolve.
 
 Fallback
 --------
@@ -70,9 +75,16 @@ class FastResult:
     backend : str
         ``'numba'`` or ``'scipy'``.
     nfev, n_accepted, n_rejected : int
-        Right-hand-side evaluations and steps (``n_*`` are -1 for the scipy backend).
+        Right-hand-side evaluations and steps (``n_*`` are -1 for the scipy backend and
+        for method 'events').
     rtol, atol : float
         Tolerances used.
+    method : str
+        'events' (event-exact) or 'ivp' (state-decided).
+    events : tuple of (t, old code, new code, guard name)
+        Event timeline (method 'events'; empty for 'ivp').
+    switch_count : int
+        Events that change the mode code (method 'events'; -1 for 'ivp').
     """
 
     t: np.ndarray
@@ -84,6 +96,9 @@ class FastResult:
     n_rejected: int
     rtol: float
     atol: float
+    method: str = "ivp"
+    events: tuple = ()
+    switch_count: int = -1
 
     @property
     def theta_l(self) -> np.ndarray:
@@ -111,7 +126,7 @@ class FastResult:
         return ax
 
     def __repr__(self) -> str:
-        return (f"FastResult(backend={self.backend!r}, points={self.t.size}, t=[{self.t[0]:g}, {self.t[-1]:g}] s, "
+        return (f"FastResult(method={self.method!r}, backend={self.backend!r}, points={self.t.size}, t=[{self.t[0]:g}, {self.t[-1]:g}] s, "
                 f"theta_l(end)={self.theta_l[-1]:.6g} rad, nfev={self.nfev}, rtol={self.rtol:g})")
 
 
@@ -257,6 +272,7 @@ class FastClosedLoop:
         atol: float = DEFAULT_ATOL,
         max_steps: int = DEFAULT_MAX_STEPS,
         backend: str = "auto",
+        method: str = "events",
     ) -> FastResult:
         """Simulate from ``x0`` with the constant reference ``r`` [rad] on the times ``t``.
 
@@ -272,21 +288,34 @@ class FastClosedLoop:
         rtol, atol : float
             Tolerances of the RK45 step control (the error norm of scipy's RK45).
         max_steps : int
-            Step attempts before giving up.
+            Step attempts before giving up (method 'events': 6 max_steps + 2 field
+            evaluations, all segments).
         backend : {'auto', 'numba', 'scipy'}
             ``'auto'``: numba if installed, else scipy with a warning.
+        method : {'events', 'ivp'}
+            ``'events'`` (default): event-exact (the hybrid engine; Stribeck friction has
+            exact stiction, so ``v_stick`` plays no part).  ``'ivp'``: the state-decided
+            right-hand side (as ``control.input_output_response``); it warns on hybrid4 and
+            Stribeck friction, whose impact / sticking it cannot resolve.
 
         Raises
         ------
         GtsctlInputError
             Bad x0, r, t or tolerances.
         GtsctlNumericalError
-            Non-finite state, step-size underflow or too many steps.
+            Non-finite state, step-size underflow, too many steps, or chattering (events).
         """
+        from gtsctl.simulation import exact
+
+        if method not in exact.METHODS:
+            raise GtsctlInputError(f"method = {method!r}; choose one of {', '.join(exact.METHODS)}")
         t_eval = _time_grid(np.linspace(0.0, PAPER_T_FINAL, 1001) if t is None else t)
         x = _state(x0)
         _check_tolerances(rtol, atol, max_steps)
         c = self.config(r)
+        if method == "events":
+            return exact.simulate_exact(self, x, t_eval, float(r), float(rtol), float(atol), int(max_steps), backend)
+        exact.warn_state_decided(self.plant, self.friction, f"FastClosedLoop(plant={self.plant!r}).simulate")
         p, pd = self._p, self._pd  # type: ignore[attr-defined]
         kind = _backend(backend)
         if kind == "scipy":

@@ -442,6 +442,9 @@ def simulate(
         t, x, y, extra = _simulate_events(sys, plant, params, x0, r, t_final, points, poles, tau_max,
                                           friction, design_params, controller, open_loop_torque, solver)
     else:
+        from gtsctl.simulation.exact import warn_state_decided
+
+        warn_state_decided(plant, friction, context)
         runner = _simulate_ivp if method == "ivp" else _simulate_sliding
         try:
             t, x, y, extra = runner(sys, T, r, x0, solver, monitor)

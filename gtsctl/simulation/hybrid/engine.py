@@ -213,7 +213,7 @@ def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_e
     states, outputs and public mode codes on the grid; the event timeline (time; old code,
     new code, guard index) of the events that change the mode or reset the state; INFO =
     [status, nfev, segments, t_stop, mode at t_stop, filled grid points, firings, t of failure,
-    first firing in the chatter window, firings in it].
+    first firing in the chatter window, firings in it, accepted steps, rejected steps].
     """
     nt = t_eval.shape[0]
     ng = DECL_N_GUARDS
@@ -223,7 +223,7 @@ def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_e
     ev_t = np.empty(16)
     ev_meta = np.empty((16, 3), dtype=np.int64)
     fire = np.empty(16)
-    INFO = np.zeros(10)
+    INFO = np.zeros(12)
     K = np.empty((7, 4))
     Q = np.empty((4, 4))
     y = np.empty(4)
@@ -255,6 +255,8 @@ def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_e
     ie = 0
     nfev = 0
     nseg = 0
+    n_acc = 0
+    n_rej = 0
     n_ev = 0
     n_fire = 0
     lo = 0
@@ -298,6 +300,8 @@ def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_e
                 status = st
                 t_fail = t_new
                 break
+            n_acc += 1
+            n_rej += nf // 6 - 1  # each attempt costs 6 evaluations
             _dense_coefficients(K, Q)
             t_root = t_new
             for i in range(ng):
@@ -376,4 +380,6 @@ def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_e
     INFO[7] = t_fail
     INFO[8] = fire[lo] if n_fire > lo else t
     INFO[9] = n_fire - lo
+    INFO[10] = n_acc
+    INFO[11] = n_rej
     return Y, OUT, CODES, ev_t[:n_ev].copy(), ev_meta[:n_ev].copy(), INFO

@@ -89,7 +89,7 @@ def gts_many(X0, t_eval, PM, PD, R, c, rtol, atol, max_step, max_nfev, max_event
     nt = t_eval.shape[0]
     Ys = np.full((N, 4, nt), np.nan)
     OUTs = np.full((N, hg.N_OUTPUTS, nt), np.nan)
-    INFOs = np.zeros((N, 10))
+    INFOs = np.zeros((N, 12))
     switches = np.zeros(N, dtype=np.int64)
     for k in range(N):
         ck = GtsConfig(c.plant, c.friction, c.ctrl, c.tau0, R[k], c.k1, c.k2, c.k3, c.k4, c.M, c.tau_max,
@@ -145,26 +145,24 @@ def gts_data(p, pd, c) -> GtsData:
     return GtsData(p, pd, c)
 
 
-_NO_NUMBA = False
-
-
 def resolve_backend(requested: str) -> str:
-    """'numba' or 'scipy' for 'auto' / 'numba' / 'scipy' (auto: numba if installed, else a warning)."""
-    global _NO_NUMBA
+    """'numba' or 'scipy' for 'auto' / 'numba' / 'scipy' (auto: numba if installed, else a warning).
+
+    Shares the "numba is missing" state of :mod:`gtsctl.simulation.compile` (one warning).
+    """
+    from gtsctl.simulation import compile as _compile
+
     if requested not in ("auto", "numba", "scipy"):
         raise GtsctlInputError(f"backend = {requested!r}; choose 'auto', 'numba' or 'scipy'")
     if requested == "scipy":
         return "scipy"
-    if not _NO_NUMBA:
-        try:
-            import numba  # noqa: F401  (only whether it imports)
-        except ImportError:
-            _NO_NUMBA = True
-            if requested == "auto":
-                warnings.warn("numba is not installed: the event-exact engine falls back to scipy solve_ivp "
-                              "(about 100x slower); install it with pip install 'gtsctl[fast]'",
-                              UserWarning, stacklevel=3)
-    if _NO_NUMBA:
+    if not _compile._NO_NUMBA and not _compile.numba_available():
+        _compile._NO_NUMBA = True
+        if requested == "auto":
+            warnings.warn("numba is not installed: the event-exact engine falls back to scipy solve_ivp "
+                          "(about 100x slower); install it with pip install 'gtsctl[fast]'",
+                          UserWarning, stacklevel=3)
+    if _compile._NO_NUMBA:
         if requested == "numba":
             raise GtsctlInputError("backend = 'numba' but numba is not installed (pip install 'gtsctl[fast]')")
         return "scipy"
@@ -194,7 +192,8 @@ def run_gts(model: HybridModel, d, x0, t_eval, t0: float, t_final: float, *, bac
               for j in range(EV_T.shape[0])]
     status = int(INFO[0])
     return RawRun(np.asarray(t_eval)[:n], Y[:, :n], OUT[:, :n], CODES[:n], events, status, float(INFO[3]),
-                  int(INFO[4]), int(INFO[1]), int(INFO[2]), (float(INFO[8]), int(INFO[9])), "numba")
+                  int(INFO[4]), int(INFO[1]), int(INFO[2]), (float(INFO[8]), int(INFO[9])), "numba",
+                  steps=(int(INFO[10]), int(INFO[11])))
 
 
 def python_controller(fn):

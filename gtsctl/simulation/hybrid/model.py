@@ -85,7 +85,8 @@ class RawRun:
     ``events``: list of (t, old code, new code, guard index); ``status`` an index of
     :data:`STATUS_NAMES`; ``t_stop`` last simulated time; ``mode`` the mode there;
     ``window`` (first firing time, count) of the chatter window; ``detail`` a back-end
-    message (solver failure) or the failing state.
+    message (solver failure) or the failing state; ``steps`` (accepted, rejected) steps of
+    the main integration (-1 when the back end does not count them).
     """
 
     t: np.ndarray
@@ -101,3 +102,4 @@ class RawRun:
     window: tuple
     backend: str
     detail: str = ""
+    steps: tuple = (-1, -1)

@@ -41,6 +41,13 @@ def run_scipy(model: HybridModel, d, x0, t_eval, t0: float, t_final: float, *, m
               max_event_rate: float = 1000.0, event_burst: int = 50, state_limit: float = 1e8,
               refine: bool = True) -> RawRun:
     """Run the declaration ``model`` with data ``d`` from x0 at t0 to t_final; sample at t_eval."""
+    with np.errstate(over="ignore", invalid="ignore"):  # a divergence is caught and reported, not warned
+        return _run(model, d, x0, t_eval, t0, t_final, method, rtol, atol, max_step, max_nfev, max_event_rate,
+                    event_burst, state_limit, refine)
+
+
+def _run(model, d, x0, t_eval, t0, t_final, method, rtol, atol, max_step, max_nfev, max_event_rate, event_burst,
+         state_limit, refine):
     st, mode, *y0 = model.initial(_tup(x0), d)
     if st != 0:
         return RawRun(t_eval[:0], np.empty((4, 0)), np.empty((len(model.output_names), 0)), np.empty(0, int), [],
@@ -54,71 +61,70 @@ def run_scipy(model: HybridModel, d, x0, t_eval, t0: float, t_final: float, *, m
     nfev = 0
     status, detail = ST_OK, ""
     t_fail = t
-    with np.errstate(over="ignore", invalid="ignore"):  # a divergence is caught and reported, not warned
-        while True:
-            active = [(i, model.direction(i, mode, d)) for i in range(model.n_guards)]
-            active = [(i, s) for i, s in active if s != 0]
-            evs = []
-            for i, s in active:
-                def ev(tt, xx, _i=i, _m=mode, _off=-s * 1e-300):
-                    # an exact zero counts as "not crossed yet": a guard resting on 0 (a body at
-                    # rest on a corner) must not fire at every step, as scipy would make it
-                    val = model.guard(_i, tt, _tup(xx), _m, d)
-                    return val if val != 0.0 else _off
-                ev.terminal = True
-                ev.direction = s
-                evs.append(ev)
-            budget = [max_nfev - nfev]
+    while True:
+        active = [(i, model.direction(i, mode, d)) for i in range(model.n_guards)]
+        active = [(i, s) for i, s in active if s != 0]
+        evs = []
+        for i, s in active:
+            def ev(tt, xx, _i=i, _m=mode, _off=-s * 1e-300):
+                # an exact zero counts as "not crossed yet": a guard resting on 0 (a body at
+                # rest on a corner) must not fire at every step, as scipy would make it
+                val = model.guard(_i, tt, _tup(xx), _m, d)
+                return val if val != 0.0 else _off
+            ev.terminal = True
+            ev.direction = s
+            evs.append(ev)
+        budget = [max_nfev - nfev]
 
-            def rhs(tt, xx, _m=mode, _b=budget):
-                _b[0] -= 1
-                if _b[0] < 0:
-                    raise _BudgetExceeded
-                if not (np.all(np.isfinite(xx)) and np.max(np.abs(xx)) <= state_limit):
-                    raise _Diverged(tt, xx)
-                dx = model.field(tt, _tup(xx), _m, d)
-                if not all(math.isfinite(v) for v in dx):
-                    raise _Diverged(tt, xx)
-                return dx
+        def rhs(tt, xx, _m=mode, _b=budget):
+            _b[0] -= 1
+            if _b[0] < 0:
+                raise _BudgetExceeded
+            if not (np.all(np.isfinite(xx)) and np.max(np.abs(xx)) <= state_limit):
+                raise _Diverged(tt, xx)
+            dx = model.field(tt, _tup(xx), _m, d)
+            if not all(math.isfinite(v) for v in dx):
+                raise _Diverged(tt, xx)
+            return dx
 
-            try:
-                sol = solve_ivp(rhs, (t, t_final), x, method=method, rtol=rtol, atol=atol, max_step=max_step,
-                                events=evs or None, dense_output=True)
-            except _Diverged as exc:
-                t_d, x_d = exc.args
-                status, t_fail, detail = ST_DIVERGED, float(t_d), repr(np.asarray(x_d).tolist())
-                break
-            except _BudgetExceeded:
-                status, t_fail = ST_BUDGET, t
-                break
-            nfev += sol.nfev
-            if sol.status == -1:
-                status, t_fail, detail = ST_STEP_TOO_SMALL, t, sol.message
-                break
-            t_end = float(sol.t[-1])
-            segments.append((t, t_end, sol.sol if t_end > t else None, x.copy(), mode))
-            if sol.status == 0:
-                t = t_final
-                break
-            hits = [(sol.t_events[k][0], k) for k in range(len(active)) if len(sol.t_events[k])]
-            t_e, k = min(hits)
-            x_e = sol.y_events[k][0]
-            gi = active[k][0]
-            if refine:
-                t_e, x_e, nf = _refine_event(model, d, mode, gi, sol, t_e, x_e, method, rtol, atol)
-                nfev += nf
-            new_mode, *x_new = model.transition(gi, t_e, _tup(x_e), mode, d)
-            x_new = np.array(x_new, dtype=float)
-            if new_mode != mode or not np.array_equal(x_new, x_e):
-                timeline.append((float(t_e), int(model.code(mode, d)), int(model.code(new_mode, d)), gi))
-            recent.append(t_e)
-            while recent and recent[0] < t_e - window:
-                recent.popleft()
-            t, x, mode = float(t_e), x_new, new_mode
-            if len(recent) > event_burst:
-                status, t_fail = ST_CHATTER, t
-                segments.append((t, t, None, x.copy(), mode))
-                break
+        try:
+            sol = solve_ivp(rhs, (t, t_final), x, method=method, rtol=rtol, atol=atol, max_step=max_step,
+                            events=evs or None, dense_output=True)
+        except _Diverged as exc:
+            t_d, x_d = exc.args
+            status, t_fail, detail = ST_DIVERGED, float(t_d), repr(np.asarray(x_d).tolist())
+            break
+        except _BudgetExceeded:
+            status, t_fail = ST_BUDGET, t
+            break
+        nfev += sol.nfev
+        if sol.status == -1:
+            status, t_fail, detail = ST_STEP_TOO_SMALL, t, sol.message
+            break
+        t_end = float(sol.t[-1])
+        segments.append((t, t_end, sol.sol if t_end > t else None, x.copy(), mode))
+        if sol.status == 0:
+            t = t_final
+            break
+        hits = [(sol.t_events[k][0], k) for k in range(len(active)) if len(sol.t_events[k])]
+        t_e, k = min(hits)
+        x_e = sol.y_events[k][0]
+        gi = active[k][0]
+        if refine:
+            t_e, x_e, nf = _refine_event(model, d, mode, gi, sol, t_e, x_e, method, rtol, atol)
+            nfev += nf
+        new_mode, *x_new = model.transition(gi, t_e, _tup(x_e), mode, d)
+        x_new = np.array(x_new, dtype=float)
+        if new_mode != mode or not np.array_equal(x_new, x_e):
+            timeline.append((float(t_e), int(model.code(mode, d)), int(model.code(new_mode, d)), gi))
+        recent.append(t_e)
+        while recent and recent[0] < t_e - window:
+            recent.popleft()
+        t, x, mode = float(t_e), x_new, new_mode
+        if len(recent) > event_burst:
+            status, t_fail = ST_CHATTER, t
+            segments.append((t, t, None, x.copy(), mode))
+            break
     if status not in (ST_OK, ST_CHATTER):
         return RawRun(t_eval[:0], np.empty((4, 0)), np.empty((len(model.output_names), 0)), np.empty(0, int),
                       timeline, status, t_fail, mode, nfev, len(segments), (t, 0), "scipy", detail)

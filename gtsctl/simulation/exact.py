@@ -1,0 +1,123 @@
+"""Event-exact runs behind :class:`~gtsctl.simulation.fastpath.FastClosedLoop` and batches.
+
+``FastClosedLoop.simulate()`` and :func:`~gtsctl.simulation.batch.run_batch` run the GTS
+declaration (:mod:`gtsctl.models.hybrid_gts`) on the hybrid engine by default
+(``method='events'``): impacts, stiction and Filippov sliding are resolved exactly, on
+the compiled back end when numba is there.  The state-decided integration of the loop's
+right-hand side (``method='ivp'``, what ``control.input_output_response`` does) stays
+available; on a plant whose switches it cannot resolve it says so once
+(:func:`warn_state_decided`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import sys
+import warnings
+
+import numpy as np
+
+from gtsctl.errors import GtsctlNumericalError
+from gtsctl.models.fl_law import FL_SINGULAR
+from gtsctl.simulation.hybrid.engine import ST_BUDGET, ST_CHATTER, ST_OK, ST_STEP_TOO_SMALL
+from gtsctl.simulation.hybrid.gts import GtsData, gts_config, gts_model, resolve_backend, run_gts
+
+__all__ = ["METHODS", "MAX_EVENT_RATE", "EVENT_BURST", "STATE_LIMIT", "warn_state_decided", "unresolved_switch", "loop_data",
+           "simulate_exact", "exact_chunk", "exact_failure_message"]
+
+METHODS = ("events", "ivp")
+"""``'events'``: the event-exact engine (default); ``'ivp'``: the state-decided right-hand side
+integrated by RK45 (switches only seen at solver steps, no impact reset, Karnopp band)."""
+MAX_EVENT_RATE = 1000.0
+EVENT_BURST = 50
+"""The chatter limit of the event engine: at most EVENT_BURST events in EVENT_BURST / MAX_EVENT_RATE s."""
+STATE_LIMIT = sys.float_info.max
+"""Only a non-finite state counts as divergence on the fast path (as for method 'ivp')."""
+
+
+def unresolved_switch(plant: str, friction: str) -> str | None:
+    """What the state-decided integration cannot resolve on this plant (None: nothing)."""
+    if plant == "hybrid4":
+        return ("the impact: the gap closing gets no plastic-impact reset, so the closing speed persists in "
+                "contact and q leaves the gap")
+    if plant == "physical" and friction == "stribeck":
+        return "the sticking: stiction is a Karnopp band |omega_m| <= v_stick instead of omega_m held at exactly 0"
+    return None
+
+
+def warn_state_decided(plant: str, friction: str, who: str, stacklevel: int = 3) -> None:
+    """One warning line if ``who`` runs the state-decided integration on a plant it cannot resolve."""
+    what = unresolved_switch(plant, friction)
+    if what is not None:
+        warnings.warn(f"{who}: the state-decided integration cannot resolve {what}; method='events' is exact",
+                      UserWarning, stacklevel=stacklevel)
+
+
+def loop_data(loop, r: float, p=None, pd=None) -> GtsData:
+    """The declaration's data for ``loop`` (a FastClosedLoop) with reference ``r`` [rad]."""
+    c = gts_config(loop.plant, loop.friction, design=loop.design, r=r, tau_max=loop.tau_max)
+    return GtsData(loop.params.vector() if p is None else p, loop.design_params.vector() if pd is None else pd, c)
+
+
+def exact_failure_message(status: int, t_stop: float, rtol: float, atol: float, max_steps: int,
+                          detail: str = "", backend: str = "numba") -> str:
+    """One line for an engine status, in the words of the fast path's messages."""
+    from gtsctl.simulation import fastpath
+    from gtsctl.simulation.rk45 import _NON_FINITE, _STEP_TOO_SMALL, _TOO_MANY_STEPS
+
+    if status == ST_BUDGET:
+        return fastpath._failure_message(_TOO_MANY_STEPS, t_stop, rtol, atol, max_steps)
+    if status == ST_STEP_TOO_SMALL:
+        if backend == "scipy":
+            return f"scipy solve_ivp gave up after t = {t_stop:.6g} s: {detail}"
+        return fastpath._failure_message(_STEP_TOO_SMALL, t_stop, rtol, atol, max_steps)
+    if status == ST_CHATTER:
+        return (f"chattering/Zeno: more than {EVENT_BURST} events within {EVENT_BURST / MAX_EVENT_RATE:g} s before "
+                f"t = {t_stop:.9g} s (event limit of the exact engine)")
+    return fastpath._failure_message(_NON_FINITE, t_stop, rtol, atol, max_steps)
+
+
+def simulate_exact(loop, x, t_eval, r, rtol, atol, max_steps, backend):
+    """FastResult of ``loop`` from x on t_eval, event-exact (the engine on ``backend``)."""
+    from gtsctl.simulation.fastpath import _result
+
+    kind = resolve_backend(backend)
+    raw = run_gts(gts_model(loop.plant), loop_data(loop, r), x, t_eval, float(t_eval[0]), float(t_eval[-1]),
+                  backend=kind, method="RK45", rtol=rtol, atol=atol, max_nfev=6 * int(max_steps) + 2,
+                  max_event_rate=MAX_EVENT_RATE, event_burst=EVENT_BURST, state_limit=STATE_LIMIT)
+    if raw.status != ST_OK:
+        raise GtsctlNumericalError(exact_failure_message(raw.status, raw.t_stop, rtol, atol, max_steps, raw.detail,
+                                                         raw.backend))
+    names = gts_model(loop.plant).guard_names
+    events = tuple((t, old, new, names[g]) for t, old, new, g in raw.events)
+    res = _result(t_eval, raw.x, raw.out, kind, raw.nfev, raw.steps[0], raw.steps[1], rtol, atol)
+    return dataclasses.replace(res, method="events", events=events,
+                               switch_count=sum(1 for e in events if e[1] != e[2]))
+
+
+def exact_chunk(task):
+    """(X, OUT, stats, t_stop) of a batch task, event-exact on the compiled engine.
+
+    ``stats`` rows are [status, nfev, switch count, segments]; status 0 ok, else an
+    engine ``ST_*`` code.
+    """
+    from gtsctl.simulation.hybrid.compiled import compile_model
+
+    K = compile_model(gts_model(task.loop.plant))
+    c = loop_data(task.loop, 0.0).c
+    X, OUT, INFO, switches = K.many(
+        np.ascontiguousarray(task.x0, dtype=float), task.t, np.ascontiguousarray(task.plant_rows, dtype=float),
+        np.ascontiguousarray(task.design_rows, dtype=float), np.ascontiguousarray(task.r, dtype=float), c,
+        float(task.rtol), float(task.atol), np.inf, 6 * int(task.max_steps) + 2, MAX_EVENT_RATE, EVENT_BURST,
+        STATE_LIMIT, True)
+    stats = np.column_stack([INFO[:, 0], INFO[:, 1], switches, INFO[:, 2]]).astype(np.int64)
+    t_stop = INFO[:, 3].copy()
+    for k in range(X.shape[0]):  # a failed run is NaN from its failure on (the engine stopped filling there)
+        if stats[k, 0] != ST_OK:
+            n = int(INFO[k, 5])
+            X[k, :, n:] = np.nan
+            OUT[k, :, n:] = np.nan
+            OUT[k, 1, n:] = FL_SINGULAR  # what the law returns on a non-finite state (as method 'ivp')
+            OUT[k, 4, n:] = 0
+    return X, OUT, stats, t_stop
+
