@@ -7,19 +7,32 @@ status 2; a :class:`~gtsctl.errors.GtsctlNumericalError` a one-line message and 
 Warnings raised while a subcommand runs are printed once each, one line
 (``gtsctl <cmd>: warning: ...``), and dropped when the command fails.
 A negative value may follow its option without '=' (``--x0 -1,0,0,0``), see :func:`join_negative_values`.
+An interrupt (Ctrl-C, SIGINT) or SIGTERM ends a command with one line, ``gtsctl <cmd>:
+interrupted``, and exit status 130; output files are written atomically
+(:mod:`gtsctl.cli._output`), so an interrupted command leaves none behind, half-written or not.
+A closed standard output (``gtsctl simulate --csv - | head``) ends it quietly with status 141.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
+import os
 import re
+import signal
 import sys
+import threading
 import warnings
 
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 
-__all__ = ["main", "build_parser", "join_negative_values", "SUBCOMMANDS"]
+__all__ = ["main", "build_parser", "join_negative_values", "SUBCOMMANDS", "EXIT_INTERRUPTED"]
+
+EXIT_INTERRUPTED = 130
+"""Exit status after SIGINT or SIGTERM (128 + SIGINT, the shell's convention for Ctrl-C)."""
+EXIT_BROKEN_PIPE = 141
+"""Exit status when standard output is closed by its reader (128 + SIGPIPE)."""
 
 SUBCOMMANDS = ("params", "design", "simulate", "reproduce", "bench", "linearize", "limit_cycle", "sweep")
 """Modules of :mod:`gtsctl.cli`, one per subcommand, in ``--help`` order (the command is the
@@ -129,24 +142,59 @@ def join_negative_values(parser: argparse.ArgumentParser, argv: list[str]) -> li
     return out
 
 
+def _raise_interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
+@contextlib.contextmanager
+def _sigterm_as_interrupt():
+    """SIGTERM raises KeyboardInterrupt (like SIGINT) while the command runs; restored afterwards."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGTERM, _raise_interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run ``gtsctl`` with ``argv`` (default ``sys.argv[1:]``); return the exit status."""
-    argv = list(sys.argv[1:] if argv is None else argv)
-    parser = build_parser(argv)
-    argv = join_negative_values(parser, argv)
+    command = "gtsctl"
     try:
-        args = parser.parse_args(argv)
-    except SystemExit as exc:  # argparse: --help (0) or a usage error (2)
-        return int(exc.code or 0)
+        with _sigterm_as_interrupt():
+            argv = list(sys.argv[1:] if argv is None else argv)
+            parser = build_parser(argv)
+            argv = join_negative_values(parser, argv)
+            try:
+                args = parser.parse_args(argv)
+            except SystemExit as exc:  # argparse: --help (0) or a usage error (2)
+                return int(exc.code or 0)
+            command = f"gtsctl {args.command}"
+            return _run(args, command)
+    except KeyboardInterrupt:
+        print(f"{command}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except BrokenPipeError:
+        # the reader of stdout went away (``| head``): nothing to report to it; keep Python's
+        # final flush of sys.stdout from raising again at exit
+        with contextlib.suppress(OSError, ValueError):
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+        return EXIT_BROKEN_PIPE
+
+
+def _run(args: argparse.Namespace, command: str) -> int:
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
             status = int(args.func(args) or 0)
         except GtsctlInputError as exc:  # warnings that led here are noise next to the error
-            print(f"gtsctl {args.command}: error: {exc}", file=sys.stderr)
+            print(f"{command}: error: {exc}", file=sys.stderr)
             return 2
         except GtsctlNumericalError as exc:
-            print(f"gtsctl {args.command}: numerical failure: {exc}", file=sys.stderr)
+            print(f"{command}: numerical failure: {exc}", file=sys.stderr)
             return 3
     seen = set()
     for w in caught:
@@ -154,7 +202,7 @@ def main(argv: list[str] | None = None) -> int:
         text = lines[0] if lines else w.category.__name__
         if text not in seen:
             seen.add(text)
-            print(f"gtsctl {args.command}: warning: {text}", file=sys.stderr)
+            print(f"{command}: warning: {text}", file=sys.stderr)
     return status
 
 

@@ -3,9 +3,13 @@
 from __future__ import annotations
 
 import argparse
+import shutil
+import tempfile
 from pathlib import Path
 
 from gtsctl.errors import GtsctlInputError
+
+from ._output import replace_into
 
 __all__ = ["add_parser", "run"]
 
@@ -15,7 +19,12 @@ examples:
       Figs. 4-7 as PNG, metrics.csv / metrics.md, claims_vs_measured.md (about a minute)
   gtsctl reproduce --out /tmp/quick --quick
       fewer samples, without the two slow comparison runs
+
+The files appear in DIR only once all of them are complete: a write error (full disk,
+read-only folder, a folder named like an output) or an interrupt leaves DIR as it was
+(exit 2 or 130).
 """
+
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
@@ -32,6 +41,12 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run the study into a hidden staging folder inside ``--out``, then move each file into place.
+
+    The outputs are complete or absent: a write error (full disk, a read-only folder, a
+    folder named like an output) or an interrupt removes the staging folder and leaves
+    ``--out`` as it was; a file already there is replaced only by a complete one.
+    """
     if not args.out.strip():
         raise GtsctlInputError(f"--out {args.out!r} is empty: name an output folder")
     out = Path(args.out)
@@ -39,12 +54,22 @@ def run(args: argparse.Namespace) -> int:
         raise GtsctlInputError(f"--out {args.out!r} exists and is not a folder")
     try:
         out.mkdir(parents=True, exist_ok=True)
+        staging = Path(tempfile.mkdtemp(prefix=".gtsctl-reproduce.", dir=out))
     except OSError as exc:
-        raise GtsctlInputError(f"--out {args.out!r}: cannot create the folder ({exc.strerror})") from None
-    from gtsctl.paper import reproduce
+        raise GtsctlInputError(f"--out {args.out!r}: cannot write there ({exc.strerror or exc})") from None
+    try:
+        from gtsctl.paper import reproduce
 
-    rep = reproduce(out, quick=args.quick)
-    print(repr(rep))
+        try:
+            rep = reproduce(staging, quick=args.quick)
+        except OSError as exc:  # a figure or table could not be written: full disk, quota, ...
+            raise GtsctlInputError(f"--out {args.out!r}: cannot write the outputs ({exc.strerror or exc}); "
+                                   f"nothing was written") from None
+        staged = {out / p.name: p for p in sorted(staging.iterdir()) if p.is_file()}
+        replace_into(staged, "--out")
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+    print(repr(rep).replace(repr(str(staging)), repr(str(out))))
     for path in list(rep.figures.values()) + list(rep.files.values()):
-        print(path)
+        print(out / Path(path).name)
     return 0
