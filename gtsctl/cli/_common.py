@@ -5,13 +5,14 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import sys
 
 from pathlib import Path
 
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.params import GearboxParams, load_params
+
+from ._output import check_output, save_figure_atomic
 
 __all__ = ["finite_float", "positive_float", "positive_int", "points_int", "MAX_POINTS", "float_vector",
            "add_params_option", "params_from_args", "print_json", "plot_file", "save_figure",
@@ -75,23 +76,13 @@ def plot_file(text: str) -> str:
 
 
 def writable_path(path: str, option: str) -> Path:
-    """Fail before a run if ``path`` cannot be written (its folder must exist)."""
-    p = Path(path)
-    parent = p.parent if str(p.parent) else Path(".")
-    if not path or p.is_dir() or not parent.is_dir() or not os.access(parent, os.W_OK):
-        raise GtsctlInputError(f"{option} {path!r}: cannot write there (folder missing, not writable, or a folder)")
-    return p
+    """Fail before a run if ``path`` cannot be written (see :func:`gtsctl.cli._output.check_output`)."""
+    return check_output(path, option)
 
 
 def save_figure(fig, path, option: str = "--plot", **kwargs) -> None:
-    """``fig.savefig(path)``; a failure to write becomes a one-line :class:`GtsctlInputError`."""
-    try:
-        fig.savefig(path, **kwargs)
-    except OSError as exc:
-        raise GtsctlInputError(f"{option} {str(path)!r}: cannot write the figure "
-                               f"({exc.strerror or exc})") from None
-    except ValueError as exc:  # e.g. a format matplotlib refuses
-        raise GtsctlInputError(f"{option} {str(path)!r}: {str(exc).splitlines()[0]}") from None
+    """``fig.savefig(path)``, atomically; a failure to write becomes a one-line :class:`GtsctlInputError`."""
+    save_figure_atomic(fig, path, option, **kwargs)
 
 
 def float_vector(n: int):

@@ -21,7 +21,8 @@ from typing import IO, Iterator
 
 from gtsctl.errors import GtsctlInputError
 
-__all__ = ["STDOUT", "check_output", "check_outputs", "atomic_output", "save_figure_atomic", "replace_into"]
+__all__ = ["STDOUT", "check_output", "check_outputs", "OutputTransaction", "atomic_output", "save_figure_atomic",
+           "replace_into"]
 
 STDOUT = "-"
 """The output name that means standard output (only where a command says so)."""
@@ -63,7 +64,8 @@ def check_output(path: str, option: str, *, allow_stdout: bool = False) -> Path 
     try:
         fd, probe = tempfile.mkstemp(prefix=f"{_TMP_PREFIX}{p.name}.", suffix=_TMP_SUFFIX, dir=parent)
     except OSError as exc:
-        raise GtsctlInputError(f"{option} {path!r}: cannot write there ({_describe(exc)})") from None
+        raise GtsctlInputError(f"{option} {path!r}: cannot write there (creating a file in folder "
+                               f"{str(parent)!r} failed: {_describe(exc)})") from None
     os.close(fd)
     os.unlink(probe)
     return p
@@ -96,6 +98,75 @@ def _final_mode() -> int:
     return 0o666 & ~umask
 
 
+class OutputTransaction:
+    """Several output files that appear together or not at all.
+
+    ``with OutputTransaction() as tx:`` then ``with tx.open(path, option) as fh: ...`` for
+    each file (or :meth:`save_figure`); each goes to a temporary file next to its
+    destination.  Leaving the ``with`` block normally moves them all into place
+    (``os.replace``); an exception (a full disk on the second file, Ctrl-C, ...) removes
+    every temporary file and leaves every destination as it was.
+    """
+
+    def __init__(self) -> None:
+        self._staged: list[tuple[str, Path, str]] = []  # (temporary, destination, option)
+
+    def __enter__(self) -> "OutputTransaction":
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        try:
+            if exc_type is None:
+                self.commit()
+        finally:
+            self.discard()
+
+    @contextlib.contextmanager
+    def open(self, path: str | Path, option: str, *, mode: str = "w", **open_kwargs) -> Iterator[IO]:
+        """A temporary file for ``path``; an :class:`OSError` becomes a one-line :class:`GtsctlInputError`."""
+        path = Path(path)
+        try:
+            fd, tmp = tempfile.mkstemp(prefix=f"{_TMP_PREFIX}{path.name}.", suffix=_TMP_SUFFIX, dir=path.parent)
+            self._staged.append((tmp, path, option))
+            os.fchmod(fd, _final_mode())
+            with os.fdopen(fd, mode, **open_kwargs) as fh:
+                yield fh
+                fh.flush()
+                os.fsync(fh.fileno())
+        except OSError as exc:
+            raise GtsctlInputError(f"{option} {str(path)!r}: cannot write the file ({_describe(exc)}); "
+                                   f"nothing was written") from None
+
+    def save_figure(self, fig, path: str | Path, option: str = "--plot", **savefig_kwargs) -> None:
+        """``fig.savefig`` into a temporary file (format from the suffix, png without one)."""
+        path = Path(path)
+        fmt = path.suffix.lower().lstrip(".") or "png"
+        try:
+            with self.open(path, option, mode="wb") as fh:
+                fig.savefig(fh, format=fmt, **savefig_kwargs)
+        except GtsctlInputError:
+            raise
+        except ValueError as exc:  # a format matplotlib refuses
+            raise GtsctlInputError(f"{option} {str(path)!r}: {str(exc).splitlines()[0]}") from None
+
+    def commit(self) -> None:
+        """Move every staged file onto its destination."""
+        while self._staged:
+            tmp, dest, option = self._staged[0]
+            try:
+                os.replace(tmp, dest)
+            except OSError as exc:
+                raise GtsctlInputError(f"{option} {str(dest)!r}: cannot write the file ({_describe(exc)})") from None
+            self._staged.pop(0)
+
+    def discard(self) -> None:
+        """Remove the temporary files not moved yet."""
+        for tmp, _, _ in self._staged:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
+        self._staged.clear()
+
+
 @contextlib.contextmanager
 def atomic_output(path: str | Path, option: str, *, mode: str = "w", **open_kwargs) -> Iterator[IO]:
     """Open a temporary file next to ``path``; on success it replaces ``path`` atomically.
@@ -103,54 +174,23 @@ def atomic_output(path: str | Path, option: str, *, mode: str = "w", **open_kwar
     ``with atomic_output('a.csv', '--csv') as fh: fh.write(...)``.  Any exception,
     including :class:`KeyboardInterrupt`, removes the temporary file and leaves ``path``
     untouched.  An :class:`OSError` (full disk, read-only folder, ...) becomes a one-line
-    :class:`GtsctlInputError` naming ``option`` and ``path``.
-
-    Parameters
-    ----------
-    path : str or Path
-        The final file.
-    option : str
-        The option the path came from (for the message), e.g. ``'--csv'``.
-    mode : {'w', 'wb'}
-        Text or binary; ``open_kwargs`` (``newline=''``, ``encoding``) go to :func:`open`.
+    :class:`GtsctlInputError` naming ``option`` and ``path``.  One file of an
+    :class:`OutputTransaction`.
     """
-    path = Path(path)
-    tmp = None
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f"{_TMP_PREFIX}{path.name}.", suffix=_TMP_SUFFIX, dir=path.parent)
-        os.fchmod(fd, _final_mode())
-        with os.fdopen(fd, mode, **open_kwargs) as fh:
-            yield fh
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-        tmp = None
-    except OSError as exc:
-        raise GtsctlInputError(f"{option} {str(path)!r}: cannot write the file ({_describe(exc)}); "
-                               f"nothing was written") from None
-    finally:
-        if tmp is not None:
-            with contextlib.suppress(OSError):
-                os.unlink(tmp)
+    with OutputTransaction() as tx, tx.open(path, option, mode=mode, **open_kwargs) as fh:
+        yield fh
 
 
 def save_figure_atomic(fig, path: str | Path, option: str = "--plot", **savefig_kwargs) -> None:
-    """``fig.savefig(path)`` through :func:`atomic_output` (format from the suffix, png without one).
+    """``fig.savefig(path)`` atomically (:meth:`OutputTransaction.save_figure`).
 
     Raises
     ------
     GtsctlInputError
         The file cannot be written (full disk, ...), or matplotlib refuses the format.
     """
-    path = Path(path)
-    fmt = path.suffix.lower().lstrip(".") or "png"
-    try:
-        with atomic_output(path, option, mode="wb") as fh:
-            fig.savefig(fh, format=fmt, **savefig_kwargs)
-    except ValueError as exc:  # a format matplotlib refuses (GtsctlInputError is one too: pass it on)
-        if isinstance(exc, GtsctlInputError):
-            raise
-        raise GtsctlInputError(f"{option} {str(path)!r}: {str(exc).splitlines()[0]}") from None
+    with OutputTransaction() as tx:
+        tx.save_figure(fig, path, option, **savefig_kwargs)
 
 
 def replace_into(staged: dict[Path, Path], option: str) -> None:

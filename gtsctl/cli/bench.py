@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from gtsctl.simulation.bench import BENCH_ATOL, BENCH_BATCH, BENCH_POINTS, BENCH_RTOL, MIN_REPEAT, run_bench
-from ._common import MAX_POINTS, finite_float, points_int, positive_int, print_json
+from ._common import MAX_POINTS, finite_float, points_int, print_json
 
 __all__ = ["add_parser", "run"]
 
@@ -19,7 +19,10 @@ Scenario: Table 1, smooth plant, FL law with poles -3, x0 = [2, 0.5, 10, 1], r =
 
 
 def _repeat(text: str) -> int:
-    value = positive_int(text)
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
     if value < MIN_REPEAT:
         raise argparse.ArgumentTypeError(f"{text!r} must be an integer >= {MIN_REPEAT}")
     return value

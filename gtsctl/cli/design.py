@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 
 from gtsctl.design.outer_loop import CHECK_TOL, design_outer_loop, format_pole
 from gtsctl.models.scenario import PAPER_POLES
@@ -25,10 +26,14 @@ def pole_list(text: str) -> list[complex]:
     poles = []
     for s in parts:
         try:
-            poles.append(complex(s))
+            p = complex(s)
         except ValueError:
             raise argparse.ArgumentTypeError(
                 f"{s!r} is not a number (poles look like -3, -2.5 or -2+1j)") from None
+        if not (math.isfinite(p.real) and math.isfinite(p.imag)):  # '-1e400' reads as -inf: say what was typed
+            why = "" if ("inf" in s.lower() or "nan" in s.lower()) else " (beyond the float range, |x| < 1.8e308)"
+            raise argparse.ArgumentTypeError(f"{s!r} is not finite{why}")
+        poles.append(p)
     return poles
 
 

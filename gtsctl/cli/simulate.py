@@ -4,15 +4,19 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 
 from gtsctl.systems.closed_loop import CONTROLLERS
 from gtsctl.systems.plants import FRICTION_MODELS, PLANT_KINDS
 from gtsctl.simulation.simulator import METHODS, simulate
 from gtsctl.models.scenario import PAPER_REFERENCE, PAPER_T_FINAL, PAPER_X0
-from ._common import MAX_POINTS, add_params_option, finite_float, float_vector, params_from_args, plot_file, \
-    points_int, positive_float, print_json, save_figure, writable_path
+from gtsctl.errors import GtsctlInputError
 
-__all__ = ["add_parser", "run"]
+from ._common import MAX_POINTS, add_params_option, finite_float, float_vector, params_from_args, plot_file, \
+    points_int, positive_float, print_json
+from ._output import OutputTransaction, check_outputs
+
+__all__ = ["add_parser", "run", "MAX_T_FINAL"]
 
 EPILOG = """\
 examples:
@@ -26,8 +30,23 @@ examples:
 
 JSON keys: t_final, final_state, load_angle_final, steady_state_error, settling_time
 (2 % band, null if it never settles), max_abs_tau, mode_switches, and the scenario.
-Exit status: 0 ok, 2 bad input, 3 numerical failure (solver, chattering, singular law).
+Exit status: 0 ok, 2 bad input, 3 numerical failure (solver, chattering, singular law),
+130 interrupted (Ctrl-C, SIGTERM; no output file is left behind).
 """
+
+
+MAX_T_FINAL = 1e5
+"""Longest --t-final [s].  The paper's loop needs ~7 right-hand-side evaluations per simulated
+second once at rest: 1e4 s takes ~4 s and 1e5 s ~40 s (2-core machine, 2026-12); the run also has a
+wall-clock budget (see :class:`gtsctl.simulation.simulator.SolverOptions`)."""
+
+
+def t_final_float(text: str) -> float:
+    """argparse type: a run length in (0, :data:`MAX_T_FINAL`] [s]."""
+    value = positive_float(text)
+    if value > MAX_T_FINAL:
+        raise argparse.ArgumentTypeError(f"{text!r} is too long (at most {MAX_T_FINAL:g} s)")
+    return value
 
 
 def pole_list(text: str) -> list[complex]:
@@ -62,8 +81,8 @@ def add_parser(sub) -> None:
                         "(default 2,0.5,10,1)")
     p.add_argument("--ref", type=finite_float, default=PAPER_REFERENCE, metavar="R",
                    help="reference load angle [rad] (default 2)")
-    p.add_argument("--t-final", type=positive_float, default=PAPER_T_FINAL, metavar="T",
-                   help="length of the run [s] (default 10)")
+    p.add_argument("--t-final", type=t_final_float, default=PAPER_T_FINAL, metavar="T",
+                   help=f"length of the run [s], at most {MAX_T_FINAL:g} (default 10)")
     p.add_argument("--poles", type=pole_list, default=[-3.0], metavar="P",
                    help="outer-loop poles: one value (all four) or four, e.g. --poles=-2+1j,-2-1j,-5,-5 "
                         "(default -3)")
@@ -81,15 +100,18 @@ def add_parser(sub) -> None:
                         "ivp: input_output_response; sliding: Filippov sliding on omega_m = 0")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.add_argument("--csv", metavar="FILE", default=None,
-                   help="write t, theta_l, omega_l, theta_m, omega_m, tau, mode")
+                   help="write t, theta_l, omega_l, theta_m, omega_m, tau, mode ('-': standard output, "
+                        "instead of the summary)")
     p.add_argument("--plot", type=plot_file, metavar="FILE.png", default=None,
                    help="save a plot (format from the suffix: png, pdf, svg, ...)")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    csv_path = writable_path(args.csv, "--csv") if args.csv is not None else None
-    plot_path = writable_path(args.plot, "--plot") if args.plot is not None else None
+    outputs = check_outputs((args.csv, "--csv"), (args.plot, "--plot"), allow_stdout=("--csv",))
+    csv_to_stdout = "--csv" in outputs and outputs["--csv"] is None
+    if csv_to_stdout and args.json:
+        raise GtsctlInputError("--csv - and --json both write to standard output; give --csv a file name")
     params = params_from_args(args)
     poles = args.poles[0] if len(args.poles) == 1 else args.poles
     res = simulate(
@@ -97,16 +119,22 @@ def run(args: argparse.Namespace) -> int:
         poles=poles, params=params, points=args.points, friction=args.friction, tau_max=args.tau_max,
         open_loop_torque=args.open_loop_torque, method=args.method,
     )
-    if csv_path is not None:
-        res.to_csv(csv_path)
-    if plot_path is not None:
-        from matplotlib.figure import Figure
+    with OutputTransaction() as tx:  # both files appear, or neither
+        if args.csv is not None and not csv_to_stdout:
+            with tx.open(outputs["--csv"], "--csv", newline="", encoding="utf-8") as fh:
+                res.to_csv(fh)
+        if args.plot is not None:
+            from matplotlib.figure import Figure
 
-        fig = Figure(figsize=(7, 7))
-        axes = fig.subplots(3, 1, sharex=True, height_ratios=[3, 2, 1])
-        res.plot(ax=axes)
-        fig.tight_layout()
-        save_figure(fig, plot_path)
+            fig = Figure(figsize=(7, 7))
+            axes = fig.subplots(3, 1, sharex=True, height_ratios=[3, 2, 1])
+            res.plot(ax=axes)
+            fig.tight_layout()
+            tx.save_figure(fig, outputs["--plot"], "--plot")
+    if csv_to_stdout:  # the CSV is the output; the summary would garble it
+        res.to_csv(sys.stdout)
+        sys.stdout.flush()
+        return 0
     summary = res.summary()
     if args.json:
         print_json(summary)

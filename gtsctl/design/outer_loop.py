@@ -61,16 +61,29 @@ def chain_matrices() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def _as_pole_array(poles) -> np.ndarray:
-    """``poles`` as a flat complex array, or a GtsctlInputError naming the bad value."""
+    """``poles`` as a flat complex array, or a GtsctlInputError naming the bad value.
+
+    Accepted: one number (Python or numpy scalar, complex allowed) or a flat sequence /
+    1-D array of numbers.  Refused: strings, None, bools (``True`` is not a pole), nested
+    sequences and arrays of more than one dimension (a 2x2 array is not four poles).
+    """
     if isinstance(poles, (str, bytes)):
         raise GtsctlInputError(f"poles = {poles!r}: give numbers, not a string")
     if poles is None:
         raise GtsctlInputError("poles = None are not numbers")
     try:
-        arr = np.asarray(poles, dtype=complex)
+        arr = np.asarray(poles)
     except (TypeError, ValueError):
         raise GtsctlInputError(f"poles = {poles!r} are not numbers") from None
-    return np.atleast_1d(arr).ravel()
+    if arr.ndim > 1:
+        raise GtsctlInputError(f"poles = {poles!r}: give 1 or 4 numbers as a flat sequence, "
+                               f"not an array of shape {arr.shape}")
+    items = list(poles) if isinstance(poles, (list, tuple)) else [poles]
+    if arr.dtype == bool or any(isinstance(v, (bool, np.bool_)) for v in items):
+        raise GtsctlInputError(f"poles = {poles!r}: True/False are not poles")
+    if arr.dtype.kind not in "iufc":
+        raise GtsctlInputError(f"poles = {poles!r} are not numbers")
+    return np.atleast_1d(arr.astype(complex)).ravel()
 
 
 def normalize_poles(poles: complex | Iterable[complex]) -> np.ndarray:
@@ -296,8 +309,12 @@ def design_outer_loop(poles: complex | Iterable[complex] = PAPER_POLES) -> Outer
     coeffs = np.asarray(coeffs, dtype=float)
     k = coeffs[1:][::-1].copy()  # [c0, c1, c2, c3]
     M = float(coeffs[-1])
-    if M == 0.0:
+    if M == 0.0 and np.any(p == 0.0):
         raise GtsctlInputError(f"poles {_fmt_list(p)} include s = 0: no forward gain M gives unit dc gain (eq. 30)")
+    if not (M != 0.0 and np.all(np.isfinite(coeffs))):  # no pole is 0: the product under/overflowed
+        raise GtsctlNumericalError(
+            f"poles {_fmt_list(p)}: the coefficients of prod(s - p_i) {'underflow to 0' if M == 0.0 else 'overflow'} "
+            f"in floating point (M = prod(-p_i) = {M:g}); choose poles with |p| roughly in [1e-70, 1e70]")
     residual = charpoly_residual(k, p)
     if not residual <= CHECK_TOL:
         raise GtsctlNumericalError(

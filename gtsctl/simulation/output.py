@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+import contextlib
 import csv
+import os
+import tempfile
 from pathlib import Path
+from typing import TextIO
 
 import numpy as np
 
@@ -16,25 +20,48 @@ CSV_COLUMNS = ("t", "theta_l", "omega_l", "theta_m", "omega_m", "tau", "mode")
 """Columns of :func:`write_csv`."""
 
 
-def write_csv(result, path: str | Path) -> Path:
-    """Write a :class:`~gtsctl.simulation.result.SimulationResult` as columns ``t, theta_l, omega_l, theta_m, omega_m, tau, mode`` to ``path``.
+def write_csv(result, path: str | Path | TextIO) -> Path | TextIO:
+    """Write a :class:`~gtsctl.simulation.result.SimulationResult` as columns ``t, theta_l, omega_l, theta_m, omega_m, tau, mode``.
+
+    Parameters
+    ----------
+    result : SimulationResult
+    path : str, Path or text stream
+        A file name: written atomically (a temporary file in the same folder replaces
+        ``path`` once complete; on any error or interrupt ``path`` is left as it was).
+        A text stream (``sys.stdout``, an open file): written to it.
 
     Raises
     ------
     GtsctlInputError
         If the file cannot be written (the message names the path).
     """
+    if hasattr(path, "write"):
+        _write_rows(result, path)
+        return path
     path = Path(path)
-    rows = np.column_stack([result.t, result.states.T, result.tau, result.mode])
+    tmp = None
     try:
-        with path.open("w", newline="", encoding="utf-8") as fh:
-            writer = csv.writer(fh)
-            writer.writerow(CSV_COLUMNS)
-            for row in rows:
-                writer.writerow([repr(float(v)) for v in row[:-1]] + [int(row[-1])])
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        with os.fdopen(fd, "w", newline="", encoding="utf-8") as fh:
+            _write_rows(result, fh)
+        os.replace(tmp, path)
+        tmp = None
     except OSError as exc:
-        raise GtsctlInputError(f"cannot write CSV file {str(path)!r}: {exc.strerror}") from None
+        raise GtsctlInputError(f"cannot write CSV file {str(path)!r}: {exc.strerror or exc}") from None
+    finally:
+        if tmp is not None:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
     return path
+
+
+def _write_rows(result, fh: TextIO) -> None:
+    rows = np.column_stack([result.t, result.states.T, result.tau, result.mode])
+    writer = csv.writer(fh)
+    writer.writerow(CSV_COLUMNS)
+    for row in rows:
+        writer.writerow([repr(float(v)) for v in row[:-1]] + [int(row[-1])])
 
 
 def plot_result(result, ax=None):

@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from pathlib import Path
+from typing import TextIO
 
 import numpy as np
 
@@ -142,9 +143,9 @@ class SimulationResult:
         return out
 
     # -- output -----------------------------------------------------------------------
-    def to_csv(self, path: str | Path) -> Path:
-        """Write columns ``t, theta_l, omega_l, theta_m, omega_m, tau, mode`` to ``path``
-        (see :func:`gtsctl.simulation.output.write_csv`)."""
+    def to_csv(self, path: str | Path | TextIO) -> Path | TextIO:
+        """Write columns ``t, theta_l, omega_l, theta_m, omega_m, tau, mode`` to ``path`` (atomically)
+        or to a text stream (see :func:`gtsctl.simulation.output.write_csv`)."""
         return write_csv(self, path)
 
     def plot(self, ax=None):
