@@ -10,11 +10,16 @@ whose high-speed asymptote is the line d2 (a2, b2); see ``docs/errata.md``, E2.
 
 from __future__ import annotations
 
+import codecs
 import dataclasses
 import math
+import os
+import stat
 import tomllib
 from pathlib import Path
 from typing import Any, Mapping, NamedTuple
+
+import numpy as np
 
 from gtsctl.errors import GtsctlInputError
 from gtsctl.models.dynamics import rigid_pair_inertia
@@ -201,9 +206,15 @@ class GearboxParams:
 
 def _check_field(name: str, value: Any) -> float:
     rule, desc = _RULES[name]
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
+    # numpy scalars (np.float32(0.01), np.int64(1)) are numbers; bools (also np.bool_) are not
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise GtsctlInputError(f"{name} = {value!r} is not a number: {desc} must be {_RANGE_TEXT[rule]}")
-    value = float(value)
+    try:
+        value = float(value)
+    except OverflowError:  # an int beyond the float range, e.g. 10**400
+        digits = len(str(abs(int(value))))
+        raise GtsctlInputError(f"{name} = an integer of {digits} digits is out of range: {desc} must be "
+                               f"{_RANGE_TEXT[rule]} and below 1.8e308") from None
     ok = math.isfinite(value) and (
         rule == "any" or (rule == "pos" and value > 0.0) or (rule == "nonneg" and value >= 0.0)
     )
@@ -242,17 +253,63 @@ def load_params(path: str | Path | None = None, preset: str = "table1") -> Gearb
     if str(path) == "":
         raise GtsctlInputError("parameter file '' is an empty path")
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise GtsctlInputError(f"cannot read parameter file {str(path)!r}: {exc.strerror}") from None
-    except UnicodeDecodeError as exc:
-        raise GtsctlInputError(f"parameter file {str(path)!r} is not UTF-8 text (byte {exc.start})") from None
+    text = _read_param_file(path)
     try:
         values = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise GtsctlInputError(f"TOML syntax error in {str(path)!r}: {exc}") from None
+        raise GtsctlInputError(f"TOML syntax error in {str(path)!r}: {str(exc).splitlines()[0]}") from None
     return GearboxParams.from_dict(values, base=base)
+
+
+MAX_PARAM_FILE_BYTES = 1 << 20
+"""Largest parameter file read [bytes] (1 MiB; Table 1 as TOML is ~300 bytes)."""
+
+
+def _read_param_file(path: Path) -> str:
+    """The text of a parameter file: a regular file of at most :data:`MAX_PARAM_FILE_BYTES`, UTF-8.
+
+    A FIFO would block the read and ``/dev/zero`` never ends, so only regular files are
+    opened (checked with ``stat`` first, and again on the open file).  A UTF-8 byte-order
+    mark, as some Windows editors write, is skipped.
+    """
+    try:
+        st = path.stat()
+    except OSError as exc:
+        raise GtsctlInputError(f"cannot read parameter file {str(path)!r}: {exc.strerror}") from None
+    if stat.S_ISDIR(st.st_mode):
+        raise GtsctlInputError(f"parameter file {str(path)!r} is a folder, not a file")
+    if not stat.S_ISREG(st.st_mode):
+        raise GtsctlInputError(f"parameter file {str(path)!r} is not a regular file "
+                               f"({_file_kind(st.st_mode)}): give a .toml file")
+    if st.st_size > MAX_PARAM_FILE_BYTES:
+        raise GtsctlInputError(f"parameter file {str(path)!r} is {st.st_size} bytes, more than the "
+                               f"{MAX_PARAM_FILE_BYTES} a parameter file may have")
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+        with os.fdopen(fd, "rb") as fh:
+            if not stat.S_ISREG(os.fstat(fh.fileno()).st_mode):  # swapped since the stat above
+                raise GtsctlInputError(f"parameter file {str(path)!r} is not a regular file")
+            data = fh.read(MAX_PARAM_FILE_BYTES + 1)
+    except OSError as exc:
+        raise GtsctlInputError(f"cannot read parameter file {str(path)!r}: {exc.strerror}") from None
+    if len(data) > MAX_PARAM_FILE_BYTES:
+        raise GtsctlInputError(f"parameter file {str(path)!r} is more than {MAX_PARAM_FILE_BYTES} bytes")
+    if data.startswith(codecs.BOM_UTF8):
+        data = data[len(codecs.BOM_UTF8):]
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        hint = " (UTF-16, by its byte-order mark: save it as UTF-8)" if data[:2] in (codecs.BOM_UTF16_LE,
+                                                                                   codecs.BOM_UTF16_BE) else ""
+        raise GtsctlInputError(f"parameter file {str(path)!r} is not UTF-8 text (byte {exc.start}){hint}") from None
+
+
+def _file_kind(mode: int) -> str:
+    for test, name in ((stat.S_ISFIFO, "a FIFO"), (stat.S_ISCHR, "a character device"),
+                       (stat.S_ISBLK, "a block device"), (stat.S_ISSOCK, "a socket")):
+        if test(mode):
+            return name
+    return "not a regular file"
 
 
 # --------------------------------------------------------------------------------------
