@@ -39,7 +39,7 @@ from gtsctl.params import TABLE1
 from gtsctl.simulation.simulator import SolverOptions, simulate
 from gtsctl.models.scenario import PAPER_REFERENCE, PAPER_X0
 
-__all__ = ["reproduce", "Reproduction", "SCENARIOS", "verdict_no_steady_state_error",
+__all__ = ["reproduce", "OUTPUT_FILES", "Reproduction", "SCENARIOS", "verdict_no_steady_state_error",
            "verdict_oscillation_eliminated", "verdict_open_loop_fluctuates", "verdict_fastest_fewest",
            "verdict_four_rule", "verdict_gains", "verdict_standstill"]
 
@@ -93,6 +93,11 @@ def _fmt(v, spec=".4g"):
     if v is None:
         return "never"
     return format(v, spec)
+
+
+OUTPUT_FILES = ("fig4_open_loop.png", "fig5_load_angle_fl.png", "fig6_control_torque.png", "fig7_four_rule.png",
+                "metrics.csv", "metrics.md", "claims_vs_measured.md")
+"""The files :func:`reproduce` writes into its folder (the CLI checks them before the run)."""
 
 
 def reproduce(out_dir, quick: bool = False) -> Reproduction:

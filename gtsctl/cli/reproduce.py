@@ -52,14 +52,19 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise GtsctlInputError(f"--out {args.out!r} exists and is not a folder")
+    from gtsctl.paper import OUTPUT_FILES, reproduce
+
+    for name in OUTPUT_FILES:  # before the run: a folder named like an output would fail at the end
+        dest = out / name
+        if dest.is_dir() or (dest.exists() and not dest.is_file()):
+            raise GtsctlInputError(f"--out {args.out!r}: cannot write {str(dest)!r} (it exists and is "
+                                   f"{'a folder' if dest.is_dir() else 'not a regular file'}); nothing was written")
     try:
         out.mkdir(parents=True, exist_ok=True)
         staging = Path(tempfile.mkdtemp(prefix=".gtsctl-reproduce.", dir=out))
     except OSError as exc:
         raise GtsctlInputError(f"--out {args.out!r}: cannot write there ({exc.strerror or exc})") from None
     try:
-        from gtsctl.paper import reproduce
-
         try:
             rep = reproduce(staging, quick=args.quick)
         except OSError as exc:  # a figure or table could not be written: full disk, quota, ...

@@ -1,0 +1,362 @@
+"""``gtsctl`` as a process: signals, full disks, read-only folders, special files, extreme numbers.
+
+Each case runs the command in a fresh Python process (what a user's shell does) and asserts
+the exit status, a single stderr line that names the cause, no traceback, and that no output
+file was left behind or changed (the folder is compared byte for byte before and after).
+The table of these classes and their answers is ``docs/bad-inputs.md``.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import pytest
+
+from gtsctl.cli import EXIT_INTERRUPTED, main
+
+DRIVER = "import sys; from gtsctl.cli import main; sys.exit(main(sys.argv[1:]))"
+"""What the ``gtsctl`` console script runs (pyproject's entry point is gtsctl.cli:main)."""
+QUICK = ["--t-final", "1", "--points", "11"]
+TIMEOUT = 120  # [s] a case that needs longer has hung
+
+
+def _cmd(args, driver=DRIVER):
+    return [sys.executable, "-c", driver, *map(str, args)]
+
+
+def gtsctl(args, cwd, driver=DRIVER, timeout=TIMEOUT):
+    """Run ``gtsctl args`` in ``cwd``; the CompletedProcess (text)."""
+    return subprocess.run(_cmd(args, driver), cwd=cwd, capture_output=True, text=True, timeout=timeout)
+
+
+def snapshot(folder: Path) -> dict:
+    """Every entry under ``folder``: relative path -> bytes (files) or 'dir'."""
+    out = {}
+    for p in sorted(folder.rglob("*")):
+        out[str(p.relative_to(folder))] = "dir" if p.is_dir() else p.read_bytes()
+    return out
+
+
+def assert_fails(proc, status, *needles):
+    """Exit ``status``, nothing on stdout, exactly one stderr line containing every needle."""
+    err = proc.stderr
+    assert proc.returncode == status, (proc.returncode, err)
+    assert "Traceback" not in err, err
+    assert err.count("\n") == 1 and err.endswith("\n"), err
+    for needle in needles:
+        assert needle in err, (needle, err)
+    assert proc.stdout == "", proc.stdout
+    return err
+
+
+@pytest.fixture
+def work(tmp_path):
+    """A working folder holding one old output file, ``old.csv``."""
+    (tmp_path / "old.csv").write_text("old contents\n")
+    return tmp_path
+
+
+# ---- 1. Ctrl-C and SIGTERM --------------------------------------------------------------------
+
+def _wait_for(predicate, proc, what, timeout=60.0):
+    t0 = time.monotonic()
+    while not predicate():
+        if proc.poll() is not None:
+            pytest.fail(f"the process ended (status {proc.returncode}) before {what}: {proc.stderr.read()}")
+        if time.monotonic() - t0 > timeout:
+            proc.kill()
+            pytest.fail(f"timed out waiting for {what}")
+        time.sleep(0.02)
+
+
+SOLVE_MARKER = textwrap.dedent("""
+    import pathlib, sys
+    import gtsctl.simulation.simulator as sim
+    marker = pathlib.Path(sys.argv.pop(1))
+    _real = sim.simulate
+    def simulate(*args, **kwargs):
+        marker.write_text("solving")   # the solve has started
+        return _real(*args, **kwargs)
+    import gtsctl.cli.simulate as cli_sim
+    cli_sim.simulate = simulate
+    from gtsctl.cli import main
+    sys.exit(main(sys.argv[1:]))
+""")
+"""The console script plus one marker file written when the simulation starts, so the
+signal lands inside the solve, not in the imports."""
+
+SLOW_WRITE = textwrap.dedent("""
+    import csv, pathlib, sys, time
+    marker = pathlib.Path(sys.argv.pop(1))
+    _writer = csv.writer
+    class SlowWriter:                       # 10 ms a row after the first 10: the write takes ~20 s
+        def __init__(self, fh, *a, **k):
+            self.fh, self.w, self.n = fh, _writer(fh, *a, **k), 0
+        def writerow(self, row):
+            self.w.writerow(row)
+            self.n += 1
+            if self.n == 10:
+                self.fh.flush()
+                marker.write_text("writing")
+            elif self.n > 10:
+                time.sleep(0.01)
+    csv.writer = SlowWriter
+    from gtsctl.cli import main
+    sys.exit(main(sys.argv[1:]))
+""")
+"""The console script with a CSV writer slowed down, so a signal lands during the write."""
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_signal_during_a_solve(work, tmp_path_factory, sig):
+    marker = tmp_path_factory.mktemp("marker") / "started"
+    before = snapshot(work)
+    # hybrid4 over 1e5 s takes minutes (~430 s measured): the signal arrives mid-solve
+    proc = subprocess.Popen(_cmd([marker, "simulate", "--plant", "hybrid4", "--t-final", "1e5", "--csv", "old.csv",
+                                  "--plot", "new.png"], SOLVE_MARKER),
+                            cwd=work, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    _wait_for(marker.exists, proc, "the solve started")
+    time.sleep(0.3)
+    proc.send_signal(sig)
+    out, err = proc.communicate(timeout=30)
+    assert proc.returncode == EXIT_INTERRUPTED, err
+    assert err == "gtsctl simulate: interrupted\n" and out == ""
+    assert snapshot(work) == before  # old.csv untouched, no new.png, no temporary file
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_signal_during_a_write(work, tmp_path_factory, sig):
+    marker = tmp_path_factory.mktemp("marker") / "writing"
+    before = snapshot(work)
+    proc = subprocess.Popen(_cmd([marker, "simulate", "--t-final", "10", "--points", "2001", "--csv", "old.csv"],
+                                 SLOW_WRITE),
+                            cwd=work, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    _wait_for(marker.exists, proc, "the CSV write started")
+    assert any(p.name.startswith(".old.csv.") for p in work.iterdir())  # the write goes to a temporary file
+    proc.send_signal(sig)
+    out, err = proc.communicate(timeout=30)
+    assert proc.returncode == EXIT_INTERRUPTED, err
+    assert err == "gtsctl simulate: interrupted\n" and out == ""
+    assert snapshot(work) == before  # old.csv has its old contents, the temporary file is gone
+
+
+# ---- 2. output paths --------------------------------------------------------------------------
+
+@pytest.mark.parametrize("plot", ["/proc/x.png", "missing/x.png"])
+def test_bad_second_output_path_writes_nothing(work, plot):
+    before = snapshot(work)
+    assert_fails(gtsctl(["simulate", *QUICK, "--csv", "old.csv", "--plot", plot], work), 2, "--plot", repr(plot))
+    assert snapshot(work) == before
+
+
+def test_bad_first_output_path_writes_nothing(work):
+    before = snapshot(work)
+    assert_fails(gtsctl(["simulate", *QUICK, "--csv", "missing/a.csv", "--plot", "new.png"], work), 2,
+                 "--csv", "'missing/a.csv'")
+    assert snapshot(work) == before
+
+
+def test_csv_dash_is_standard_output(work):
+    proc = gtsctl(["simulate", *QUICK, "--csv", "-"], work)
+    assert proc.returncode == 0 and proc.stderr == ""
+    lines = proc.stdout.splitlines()
+    # header + one row per point (--points 11)
+    assert lines[0] == "t,theta_l,omega_l,theta_m,omega_m,tau,mode" and len(lines) == 12
+    assert lines[1].startswith("0.0,2.0,0.5,10.0,1.0,")  # x0 of the paper, t = 0
+    assert not (work / "-").exists()
+
+
+def test_csv_dash_with_json_is_refused(work, capsys, monkeypatch):
+    # in-process (argument checks only; the process cases above cover the wiring)
+    monkeypatch.chdir(work)
+    before = snapshot(work)
+    assert main(["simulate", *QUICK, "--csv", "-", "--json"]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and err.count("\n") == 1 and "--csv - and --json" in err and "standard output" in err
+    assert snapshot(work) == before
+
+
+@pytest.mark.parametrize("args, needles", [
+    (["--csv", "."], ["--csv '.'", "a folder"]),
+    (["--csv", "/dev/null"], ["--csv '/dev/null'", "not a regular file"]),
+    (["--csv", "a.png", "--plot", "a.png"], ["--plot 'a.png'", "--csv writes"]),
+])
+def test_output_paths_checked_in_process(work, capsys, monkeypatch, args, needles):
+    monkeypatch.chdir(work)
+    before = snapshot(work)
+    assert main(["simulate", *QUICK, *args]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and err.count("\n") == 1 and "Traceback" not in err
+    for needle in needles:
+        assert needle in err, err
+    assert snapshot(work) == before
+
+
+# ---- 3. full disk (a 64 KiB tmpfs) and read-only folders -------------------------------------
+
+def _mount_tmpfs(path: Path, options: str) -> None:
+    if os.geteuid() != 0:
+        pytest.skip("needs root to mount a small tmpfs")
+    proc = subprocess.run(["mount", "-t", "tmpfs", "-o", options, "tmpfs", str(path)], capture_output=True, text=True)
+    if proc.returncode != 0:
+        pytest.skip(f"cannot mount a tmpfs here: {proc.stderr.strip()}")
+
+
+def _umount(path: Path) -> None:
+    subprocess.run(["umount", str(path)], check=False)
+
+
+@pytest.fixture
+def full_disk(tmp_path):
+    """A folder on a 64 KiB tmpfs (root only), holding an old file of 40 KiB: ~24 KiB are left."""
+    disk = tmp_path / "disk"
+    disk.mkdir()
+    _mount_tmpfs(disk, "size=64k")
+    try:
+        (disk / "old.csv").write_bytes(b"x" * 40_000)
+        yield disk
+    finally:
+        _umount(disk)
+
+
+@pytest.fixture
+def read_only(tmp_path):
+    """A read-only folder holding old.csv: a read-only tmpfs for root (permissions do not stop root), mode 0555 otherwise."""
+    folder = tmp_path / "ro"
+    folder.mkdir()
+    (folder / "old.csv").write_text("old contents\n")
+    if os.geteuid() != 0:
+        folder.chmod(0o555)
+        yield folder
+        folder.chmod(0o755)
+        return
+    _mount_tmpfs(folder, "size=1m")
+    try:
+        (folder / "old.csv").write_text("old contents\n")
+        subprocess.run(["mount", "-o", "remount,ro", str(folder)], check=True)
+        yield folder
+    finally:
+        _umount(folder)
+
+
+def test_full_disk_csv(full_disk):
+    before = snapshot(full_disk)
+    # 2001 rows of 7 numbers are ~250 kB: more than the 24 KiB left
+    assert_fails(gtsctl(["simulate", "--points", "2001", "--csv", full_disk / "old.csv"], full_disk), 2,
+                 "--csv", "old.csv", "No space left on device")
+    assert snapshot(full_disk) == before
+
+
+def test_full_disk_plot_and_csv_together(full_disk):
+    before = snapshot(full_disk)
+    # the CSV of 11 points fits; the SVG of the figure (~60 kB) does not: neither may appear
+    assert_fails(gtsctl(["simulate", *QUICK, "--csv", full_disk / "new.csv", "--plot", full_disk / "new.svg"],
+                        full_disk), 2, "--plot", "new.svg", "No space left on device")
+    assert snapshot(full_disk) == before
+
+
+def test_full_disk_reproduce(full_disk):
+    before = snapshot(full_disk)
+    assert_fails(gtsctl(["reproduce", "--quick", "--out", full_disk], full_disk), 2,
+                 "--out", "No space left on device")
+    assert snapshot(full_disk) == before
+
+
+def test_read_only_folder_csv(read_only):
+    before = snapshot(read_only)
+    err = assert_fails(gtsctl(["simulate", *QUICK, "--csv", read_only / "old.csv"], read_only), 2, "--csv", "old.csv")
+    assert "Read-only file system" in err or "Permission denied" in err
+    assert snapshot(read_only) == before
+
+
+@pytest.mark.parametrize("sub", ["", "new"])
+def test_read_only_folder_reproduce(read_only, sub):
+    before = snapshot(read_only)
+    out = read_only / sub if sub else read_only
+    err = assert_fails(gtsctl(["reproduce", "--quick", "--out", out], read_only), 2, "--out", "cannot")
+    assert "Read-only file system" in err or "Permission denied" in err
+    assert snapshot(read_only) == before
+
+
+def test_reproduce_folder_named_like_an_output(work):
+    (work / "d" / "fig4_open_loop.png").mkdir(parents=True)
+    before = snapshot(work)
+    assert_fails(gtsctl(["reproduce", "--quick", "--out", "d"], work), 2, "fig4_open_loop.png", "a folder")
+    assert snapshot(work) == before
+
+
+# ---- 4. special files and encodings as --params ----------------------------------------------
+
+def test_fifo_as_params_is_refused_without_blocking(work):
+    fifo = work / "p.toml"
+    os.mkfifo(fifo)
+    names = sorted(p.name for p in work.iterdir())  # snapshot() would block reading the FIFO
+    assert_fails(gtsctl(["params", "--params", fifo], work, timeout=30), 2, repr(str(fifo)), "a FIFO")
+    assert sorted(p.name for p in work.iterdir()) == names
+
+
+@pytest.mark.parametrize("path, kind", [("/dev/zero", "a character device")])
+def test_device_as_params_is_refused(work, path, kind):
+    assert_fails(gtsctl(["simulate", *QUICK, "--params", path, "--csv", "new.csv"], work, timeout=30), 2,
+                 repr(path), kind)
+    assert not (work / "new.csv").exists()
+
+
+def test_oversized_params_file(work):
+    big = work / "big.toml"
+    big.write_bytes(b"# " + b"x" * (1 << 20) + b"\n")
+    assert_fails(gtsctl(["params", "--params", big], work), 2, "big.toml", "1048576")
+
+
+def test_utf8_bom_is_accepted(work):
+    bom = work / "bom.toml"
+    bom.write_bytes(b"\xef\xbb\xbfJ_m = 0.02\n")
+    proc = gtsctl(["params", "--params", bom, "--json"], work)
+    assert proc.returncode == 0 and proc.stderr == ""
+    assert '"J_m": 0.02' in proc.stdout
+
+
+# ---- 5. extreme numbers ----------------------------------------------------------------------
+
+def test_huge_integer_in_toml(work):
+    f = work / "huge.toml"
+    f.write_text("J_m = 1" + "0" * 400 + "\n")
+    assert_fails(gtsctl(["simulate", *QUICK, "--params", f, "--csv", "new.csv"], work), 2, "J_m", "401 digits",
+                 "out of range")
+    assert not (work / "new.csv").exists()
+
+
+@pytest.mark.parametrize("args, needles", [
+    (["simulate", "--t-final", "1" + "0" * 400], ["--t-final", "not a finite number"]),
+    (["simulate", "--points", "1" + "0" * 400], ["--points", "too many points"]),
+    (["simulate", "--x0", "1" + "0" * 400 + ",0,0,0"], ["--x0", "not a finite number"]),
+    (["limit-cycle", "--kp", "1" + "0" * 400, "--ki", "0", "--kd", "0"], ["--kp", "not a finite number"]),
+])
+def test_huge_integers_on_the_command_line(capsys, args, needles):
+    # in-process: argparse answers before anything runs
+    assert main(args) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and err.count("\n") == 1 and "Traceback" not in err
+    for needle in needles:
+        assert needle in err, err
+
+
+def test_t_final_1e300_is_refused_at_once(work):
+    t0 = time.monotonic()
+    assert_fails(gtsctl(["simulate", "--t-final", "1e300", "--csv", "new.csv"], work), 2,
+                 "--t-final", "'1e300'", "at most 100000 s")
+    assert time.monotonic() - t0 < 60  # the old behaviour: never finished
+    assert not (work / "new.csv").exists()
+
+
+@pytest.mark.parametrize("fmt", [[], ["--json"]], ids=["text", "json"])
+def test_linearize_overflowing_torque_is_exit_3_in_every_format(work, fmt):
+    for method in ("analytic", "numeric"):
+        assert_fails(gtsctl(["linearize", "--plant", "smooth", "--at", "0,0,0,0", "--tau", "1e308",
+                             "--method", method, *fmt], work), 3, "numerical failure")
