@@ -88,14 +88,60 @@ def test_analytic_jacobian_matches_control_linearize_and_central_fd(kind, fricti
             np.testing.assert_allclose(mine, ref, rtol=0, atol=2e-6)
 
 
-def test_linearize_numeric_method_is_control_linearize(rng):
-    # method='numeric' must be control.linearize itself (same A bit for bit), mode output dropped.
+def test_linearize_numeric_matches_the_analytic_jacobian(recwarn):
+    # method='numeric': central differences with a relative step; reference: the analytic Jacobian
+    # (itself checked by hand in test_physical_contact_jacobian_by_hand).  Truncation error of a
+    # central difference ~ h^2 |f'''| with h ~ 6e-6, rounding ~ eps/h ~ 4e-11: 1e-7 absolute.
     x, tau = np.array([0.1, 0.3, 0.51, 1.2]), 0.4
     res = linearize("physical", x, tau, P, method="numeric")
-    lin = ct.linearize(_plant("physical", "viscous"), x, [tau])
-    np.testing.assert_array_equal(res.A, lin.A)
+    ref = linearize("physical", x, tau, P, method="analytic")
+    np.testing.assert_allclose(res.A, ref.A, rtol=0, atol=1e-7)
+    np.testing.assert_allclose(res.B, ref.B, rtol=0, atol=1e-7)
     assert res.sys.output_labels == LIN_OUTPUTS
     assert res.sys.state_labels == ["theta_l", "omega_l", "theta_m", "omega_m"]
+    assert not [w for w in recwarn if "disagree" in str(w.message)]
+
+
+def test_linearize_numeric_large_state_uses_a_relative_step():
+    # Issue 10: a fixed step 1e-6 on theta = 1e9 is 8 ulps and gave A[theta_m, omega_m] = 0.9537
+    # instead of 1.  Inside the state limit, at theta ~ 1e7 (q = 0: in the gap), the hand values
+    # of the free (backlash) mode: A[2,3] = 1 exactly, A[3,3] = -c_m/J_m = -10, A[1,1] = -c_l/J_l = -0.24;
+    # tolerance: the rounding of q = theta_m - k_g theta_l at 5e7 (eps * 5e7 / h, ~1e-3 relative).
+    res = linearize("physical", [1e7, 0.0, 5e7, 1e7], 0.0, P, method="numeric")
+    assert res.A[2, 3] == pytest.approx(1.0, rel=1e-9)
+    assert res.A[3, 3] == pytest.approx(-10.0, rel=1e-3)
+    assert res.A[1, 1] == pytest.approx(-0.24, rel=1e-3)
+    assert abs(res.A[3, 0]) < 1e-3  # no spurious mesh torque: the step did not leave the gap
+
+
+def test_linearize_numeric_disagreement_is_reported(monkeypatch):
+    # a wrong finite difference (forced here: a plant whose rhs is 1 % off the analytic model's)
+    # must be reported, not returned silently
+    import gtsctl.linearization.linearize as lz
+
+    real = lz.make_plant
+
+    def skewed(*args, **kwargs):
+        sys = real(*args, **kwargs)
+        rhs = sys._rhs
+        sys._rhs = lambda t, x, u: np.asarray(rhs(t, x, u)) * 1.01
+        return sys
+
+    monkeypatch.setattr(lz, "make_plant", skewed)
+    with pytest.warns(UserWarning, match="numeric and analytic linearizations .* disagree"):
+        linearize("physical", [0.1, 0.3, 0.51, 1.2], 0.4, P, method="numeric")
+
+
+@pytest.mark.parametrize("x, tau, exc, words", [
+    ([1e9, 0.0, 5e9, 1e9], 0.0, GtsctlInputError, "state limit"),
+    ([0.0, 0.0, 0.0, 0.0], 1e308, GtsctlNumericalError, "not finite"),
+    ([0.0, 0.0, 0.0, 0.0], 10**400, GtsctlInputError, "beyond the float range"),
+    ([0.0, 0.0, 0.0, 0.0], True, GtsctlInputError, "tau = True"),
+])
+@pytest.mark.parametrize("method", ["analytic", "numeric"])
+def test_linearize_extreme_numbers(x, tau, exc, words, method):
+    with pytest.raises(exc, match=words):
+        linearize("smooth", x, tau, P, method=method)
 
 
 def test_physical_contact_jacobian_by_hand():

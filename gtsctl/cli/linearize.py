@@ -46,7 +46,8 @@ def add_parser(sub) -> None:
     p.add_argument("--friction", choices=FRICTION_MODELS, default=None,
                    help="motor friction of the physical plant (default viscous; hybrid4/smooth: two-line)")
     p.add_argument("--method", choices=METHODS, default="analytic",
-                   help="analytic Jacobians (default) or control.linearize finite differences")
+                   help="analytic Jacobians (default) or central differences with a relative step (a warning "
+                        "if they disagree with the analytic ones)")
     p.add_argument("--trim", action="store_true",
                    help="first solve the velocity trim (find_operating_point) keeping theta_l and omega_m "
                         "of --at; its q = theta_m - k_g theta_l is the initial guess; --tau is ignored")

@@ -1,9 +1,8 @@
-"""Analytic Jacobians of the three models at a point, on a chosen side of each switching surface."""
+"""Jacobians of the three models at a point: analytic (on a chosen side of each switching surface) and by central differences."""
 
 from __future__ import annotations
 
-from __future__ import annotations
-
+import warnings
 from typing import Sequence
 
 import numpy as np
@@ -15,7 +14,8 @@ from gtsctl.linearization.operating_points import plant_friction
 from gtsctl.params import TABLE1, GearboxParams, ParamVector
 from gtsctl.systems.plants import DEFAULT_V_STICK
 
-__all__ = ['analytic_jacobian']
+__all__ = ['analytic_jacobian', 'numeric_jacobian', 'NUMERIC_REL_STEP', 'NUMERIC_MIN_ULPS', 'NUMERIC_CHECK_RTOL',
+           'compare_numeric']
 
 
 # --------------------------------------------------------------------------------------
@@ -137,3 +137,73 @@ def analytic_jacobian(
     D = np.zeros((6, 1))
     D[5, 0] = dT
     return A, b.reshape(4, 1), C, D
+
+
+NUMERIC_REL_STEP = float(np.finfo(float).eps) ** (1.0 / 3.0)
+"""Relative step of the central differences, h_j = NUMERIC_REL_STEP * max(1, |z_j|) (~6e-6: the
+optimum of truncation error h^2 against rounding eps/h), shrunk where needed (:func:`numeric_jacobian`)."""
+NUMERIC_MIN_ULPS = 1000.0
+"""The step is never shrunk below this many units in the last place of z_j."""
+NUMERIC_CHECK_RTOL = 1e-5
+"""Numeric and analytic Jacobians disagreeing by more than this (relative to 1 + max |entry|), plus
+the rounding the steps allow (4 eps max|z| / min h), are reported as a warning."""
+
+
+def numeric_jacobian(sys, x: np.ndarray, tau: float, piece):
+    """A, B, C, D of ``sys`` at (x, tau) by central differences with a relative step per variable.
+
+    The step h_j = NUMERIC_REL_STEP * max(1, |z_j|) (z = (x, tau)) scales with the variable,
+    so it stays far above the float spacing of a large state (a fixed 1e-6 on theta = 1e9 is
+    eight ulps, and comes out as a 5 % wrong step).  The model's switching surfaces sit at
+    absolute places (the backlash gap is a few mrad of q = theta_m - k_g theta_l, also when
+    theta is large), so h_j is divided by 10 while a perturbed point falls in another piece
+    (``piece(x, tau)`` differs from the centre's), down to NUMERIC_MIN_ULPS ulps.  The step
+    actually taken, (z_j + h) - (z_j - h) in floating point, is the divisor.
+    """
+    z = np.r_[x, tau]
+    n = x.size
+
+    def f(zz):
+        return np.asarray(sys._rhs(0.0, zz[:n], zz[n:]), dtype=float)
+
+    def g(zz):
+        return np.asarray(sys._out(0.0, zz[:n], zz[n:]), dtype=float)
+
+    centre = piece(z[:n], z[n])
+    steps = np.empty(z.size)
+    F = np.empty((n, z.size))
+    G = np.empty((g(z).size, z.size))
+    for j in range(z.size):
+        h = NUMERIC_REL_STEP * max(1.0, abs(z[j]))
+        h_min = NUMERIC_MIN_ULPS * float(np.spacing(max(1.0, abs(z[j]))))
+        while True:
+            zp, zm = z.copy(), z.copy()
+            zp[j] += h
+            zm[j] -= h
+            same = piece(zp[:n], zp[n]) == centre and piece(zm[:n], zm[n]) == centre
+            if same or h / 10.0 < h_min:
+                break
+            h /= 10.0
+        h2 = zp[j] - zm[j]  # the step actually taken (rounding)
+        steps[j] = h2
+        F[:, j] = (f(zp) - f(zm)) / h2
+        G[:, j] = (g(zp) - g(zm)) / h2
+    return F[:, :n], F[:, n:], G[:, :n], G[:, n:], steps
+
+
+def compare_numeric(numeric, analytic, plant, x, tau, rtol: float) -> None:
+    """Warn when the finite differences (state space ``numeric``) disagree with the analytic Jacobians
+    (``analytic``) by more than ``rtol`` relative to 1 + max |entry| (at a differentiable point)."""
+    worst, where = 0.0, ""
+    for name in "ABCD":
+        a = np.asarray(getattr(numeric, name), dtype=float)
+        b = np.asarray(getattr(analytic, name), dtype=float)
+        scale = 1.0 + max(np.max(np.abs(a)), np.max(np.abs(b)))
+        i, j = np.unravel_index(np.argmax(np.abs(a - b)), a.shape)
+        d = float(abs(a[i, j] - b[i, j]) / scale)
+        if d > worst:
+            worst, where = d, f"{name}[{i},{j}]: numeric {a[i, j]:.6g}, analytic {b[i, j]:.6g}"
+    if worst > rtol:
+        warnings.warn(f"numeric and analytic linearizations of the {plant} plant disagree at x = "
+                      f"{np.asarray(x).tolist()!r}, tau = {tau:g}: {where} (relative {worst:.1e} > "
+                      f"{rtol:.1e}); trust the analytic one", stacklevel=3)

@@ -10,7 +10,9 @@ label, not a signal: it is not linearized).  Two methods:
   :func:`~gtsctl.models.backlash.smooth_dead_zone_d1`, :func:`~gtsctl.models.friction.stribeck_curve_d1`,
   :func:`~gtsctl.models.friction.two_line_branch` (slope b_i) -- evaluated on the same branch the
   kernels of :mod:`gtsctl.models.dynamics` take at that point.
-* ``'numeric'``: :func:`control.linearize` (forward differences, step 1e-6) on the plant.
+* ``'numeric'``: central differences on the python-control plant, with a relative step
+  (:data:`~gtsctl.linearization.jacobians.NUMERIC_REL_STEP` times max(1, |x_i|)), checked against the analytic Jacobians at a
+  differentiable point (a warning when they disagree by more than :data:`~gtsctl.linearization.jacobians.NUMERIC_CHECK_RTOL`).
 
 **Non-differentiable points.**  The models switch on surfaces s(x, tau) = 0:
 
@@ -32,7 +34,8 @@ differences at omega_m = 0 with the two-line friction give A[3, 3] = -a1/(1e-6 J
 ~ -5e7 1/s (smooth plant).  So a point is **at** a surface when a perturbation of at most
 ``band`` in every state and in tau can reach it:
 ``|s(x, tau)| <= band * (||ds/dx||_1 + |ds/dtau|)`` (``band`` = 1e-6 by default, the step of
-:func:`control.linearize`; e.g. 6e-6 rad in q for k_g = 5), widened by the Karnopp stick
+:func:`control.linearize`; e.g. 6e-6 rad in q for k_g = 5; a central difference of method
+'numeric' that still crosses a surface shows as a disagreement with the analytic Jacobians), widened by the Karnopp stick
 band ``v_stick`` for the Stribeck friction.  Such a surface is reported as
 non-differentiable only if the pieces actually differ there (Jacobians or vector field
 differ by more than 0.1 %): a hybrid4 corner where the bodies separate anyway is smooth.
@@ -67,6 +70,7 @@ from gtsctl.linearization.operating_points import Trim, plant_friction
 from gtsctl.params import TABLE1, GearboxParams
 from gtsctl.systems.plants import DEFAULT_V_STICK, STATES, make_plant
 from gtsctl.linearization.jacobians import _friction_code, _hybrid4_contact, analytic_jacobian  # noqa: F401
+from gtsctl.linearization.jacobians import NUMERIC_CHECK_RTOL, NUMERIC_REL_STEP, compare_numeric, numeric_jacobian  # noqa: F401
 from gtsctl.linearization.realization import TauToThetaL, _fmt_complex, _snap, tau_to_theta_l  # noqa: F401
 from gtsctl.linearization.switching import _Surface, _surfaces, smooth_ts_zero  # noqa: F401
 
@@ -325,9 +329,26 @@ def _check_point(x, tau) -> tuple[np.ndarray, float]:
         raise GtsctlInputError(f"x = {x!r} must be 4 numbers (theta_l, omega_l, theta_m, omega_m)") from None
     if arr.size != 4 or not np.all(np.isfinite(arr)):
         raise GtsctlInputError(f"x = {x!r} must be 4 finite numbers (theta_l, omega_l, theta_m, omega_m)")
-    if isinstance(tau, bool) or not isinstance(tau, (int, float, np.floating)) or not math.isfinite(tau):
+    if np.max(np.abs(arr)) > dyn.STATE_LIMIT:
+        raise GtsctlInputError(f"x = {arr.tolist()!r} is beyond the state limit {dyn.STATE_LIMIT:g} [rad, rad/s] "
+                               f"(the same as simulate's)")
+    if isinstance(tau, (bool, np.bool_)) or not isinstance(tau, (int, float, np.integer, np.floating)):
         raise GtsctlInputError(f"tau = {tau!r} must be a finite torque [N m]")
-    return arr, float(tau)
+    try:
+        tau = float(tau)
+    except OverflowError:
+        raise GtsctlInputError("tau = an integer beyond the float range must be a finite torque [N m]") from None
+    if not math.isfinite(tau):
+        raise GtsctlInputError(f"tau = {tau!r} must be a finite torque [N m]")
+    return arr, tau
+
+
+def _require_finite(what: str, plant: str, x, tau, *arrays) -> None:
+    for a in arrays:
+        if not np.all(np.isfinite(np.asarray(a, dtype=float))):
+            raise GtsctlNumericalError(
+                f"{what} of the {plant} plant at x = {np.asarray(x).tolist()!r}, tau = {tau!r} is not finite "
+                f"(overflow: the torque or the state is too large for the model)")
 
 
 def _kernel_rhs(plant, friction, x, tau, p, v_stick):
@@ -389,7 +410,8 @@ def linearize(
     friction : str, optional
         Motor friction of the physical plant ('viscous', 'stribeck', 'two-line').
     method : {'analytic', 'numeric'}
-        Analytic Jacobians, or :func:`control.linearize` (forward differences).
+        Analytic Jacobians, or central differences with a relative step (module notes),
+        compared with the analytic ones.
     band : float
         "At a switching surface" band [state units, N m] (module notes).
     v_stick : float
@@ -432,14 +454,29 @@ def linearize(
         drift = _side_drift(plant, friction, xs, ts, contact, params, v_stick)
         return LinearModel(label, np.array(xs), float(ts), drift, _ss(A, B, C, D, f"{plant}_lin{('_' + label) if label else ''}"))
 
-    xdot = _kernel_rhs(plant, friction, x, tau, p, v_stick)
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is reported below, not warned
+        xdot = _kernel_rhs(plant, friction, x, tau, p, v_stick)
+    _require_finite("the vector field xdot", plant, x, tau, xdot)
+    with np.errstate(over="ignore", invalid="ignore"):
+        analytic_centre = analytic_model(x, tau, None, "")
+    _require_finite("the analytic Jacobian", plant, x, tau, analytic_centre.sys.A, analytic_centre.sys.B)
     if method == "analytic":
-        centre = analytic_model(x, tau, None, "")
+        centre = analytic_centre
     else:
         sys = make_plant(plant, params, **({"friction": friction, "v_stick": v_stick} if plant == "physical" else {}))
-        lin = ct.linearize(sys, x, [tau])
-        centre = LinearModel("", x.copy(), tau, xdot,
-                             _ss(lin.A, lin.B, np.asarray(lin.C)[:6], np.asarray(lin.D)[:6], f"{plant}_lin"))
+        out_fun = {"physical": lambda xx, tt: dyn.physical_out(xx, tt, p, _friction_code(friction), v_stick),
+                   "hybrid4": lambda xx, tt: dyn.hybrid4_out(xx, tt, p),
+                   "smooth": lambda xx, tt: dyn.smooth_out(xx, tt, p)}[plant]
+
+        def piece(xx, tt):  # the mode code and the friction branch sign(omega_m)
+            return int(out_fun(xx, tt)[2]), math.copysign(1.0, xx[3]) if xx[3] != 0.0 else 0.0
+
+        with np.errstate(over="ignore", invalid="ignore"):
+            A, B, C, D, steps = numeric_jacobian(sys, x, tau, piece)
+        # rounding of the differences: terms of size ~max|z| lose eps*max|z| each, divided by the step
+        rounding = float(4.0 * np.finfo(float).eps * max(1.0, np.max(np.abs(np.r_[x, tau]))) / np.min(steps))
+        _require_finite("the finite-difference Jacobian", plant, x, tau, A, B, C, D)
+        centre = LinearModel("", x.copy(), tau, xdot, _ss(A, B, C[:6], D[:6], f"{plant}_lin"))
 
     reasons: list[str] = []
     flagged: list[_Surface] = []
@@ -456,6 +493,8 @@ def linearize(
     common = dict(plant=plant, friction=friction, method=method, states=x, tau=tau, xdot=xdot,
                   mode=dyn.describe_mode(int(out_mode)), band=band)
     if not flagged:
+        if method == "numeric":
+            compare_numeric(centre.sys, analytic_centre.sys, plant, x, tau, NUMERIC_CHECK_RTOL + rounding)
         return Linearization(model=centre, nondifferentiable=(), one_sided={}, **common)
     one_sided: dict[str, LinearModel] = {}
     for combo in itertools.product(*(s.sides for s in flagged)):

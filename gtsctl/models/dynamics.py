@@ -28,6 +28,7 @@ from gtsctl.models.friction import stribeck_friction, two_line_branch, two_line_
 from gtsctl.models.registry import FRICTION_CODES, FRICTION_STRIBECK, FRICTION_TWO_LINE, FRICTION_VISCOUS  # noqa: F401
 
 __all__ = [
+    "STATE_LIMIT",
     "FRICTION_VISCOUS",
     "FRICTION_STRIBECK",
     "FRICTION_TWO_LINE",
@@ -55,6 +56,10 @@ __all__ = [
     "hybrid4_impact",
     "smooth_rhs_given",
 ]
+
+STATE_LIMIT = 1e8
+"""Largest |state| [rad, rad/s] the models are used at: a simulation whose state leaves it
+counts as diverged, and an initial state or a linearization point beyond it is refused."""
 
 MODE_CONTACT = 1
 MODE_HIGH_SPEED = 2

@@ -58,8 +58,7 @@ CHATTER_FRACTION = 0.2
 """A run is stopped as chattering once omega_m has changed sign at least CHATTER_MIN_FLIPS
 times between successive right-hand-side evaluations, and in more than CHATTER_FRACTION of
 them (a regular run crosses omega_m = 0 a handful of times in thousands of evaluations)."""
-STATE_LIMIT = 1e8
-"""|state| above this counts as divergence [rad, rad/s]."""
+from gtsctl.models.dynamics import STATE_LIMIT  # noqa: E402  (|state| above it counts as divergence)
 
 
 @dataclasses.dataclass(frozen=True)
