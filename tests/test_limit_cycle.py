@@ -140,7 +140,7 @@ def test_simulation_bad_input_and_budget(gts_sym):
         simulate_pid_loop(loop, x0=[1.0, 2.0])
     with pytest.raises(GtsctlInputError, match="t_final"):
         simulate_pid_loop(loop, t_final=-1.0)
-    with pytest.raises(GtsctlNumericalError, match="used 1000 steps"):
+    with pytest.raises(GtsctlNumericalError, match="budget max_nfev = 1000 spent"):
         simulate_pid_loop(loop, x0=[0, 0, 1, 0], t_final=100.0, max_nfev=1000)
 
 

@@ -5,11 +5,12 @@ from __future__ import annotations
 import argparse
 
 from gtsctl.errors import GtsctlInputError
+from gtsctl.limit_cycles.detection import DEFAULT_MAX_NFEV
 from gtsctl.systems.plants import DEFAULT_V_STICK
 from ._common import add_params_option, finite_float, float_vector, params_from_args, plot_file, positive_float, \
     print_json, save_figure, writable_path
 
-__all__ = ["add_parser", "run", "MAX_T_FINAL"]
+__all__ = ["add_parser", "run", "MAX_T_FINAL", "MAX_NFEV_LIMIT"]
 
 MAX_T_FINAL = 1e5
 """Longest --t-final [s]: the simulation keeps at least 20 samples/s of 5 states (plus t), so
@@ -30,6 +31,21 @@ def nonnegative_float(text: str) -> float:
     value = finite_float(text)
     if value < 0:
         raise argparse.ArgumentTypeError(f"{text!r} must be >= 0")
+    return value
+
+
+MAX_NFEV_LIMIT = 10**9
+"""Largest --max-nfev (a budget, not a goal: ~1e9 evaluations are hours of Python)."""
+
+
+def nfev_int(text: str) -> int:
+    """argparse type: an evaluation budget, an integer in [1, :data:`MAX_NFEV_LIMIT`]."""
+    try:
+        value = int(text.replace("_", ""))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if not 1 <= value <= MAX_NFEV_LIMIT:
+        raise argparse.ArgumentTypeError(f"{text!r} must be an integer in [1, {MAX_NFEV_LIMIT:_}]")
     return value
 
 
@@ -74,6 +90,9 @@ def add_parser(sub) -> None:
     p.add_argument("--t-final", type=t_final_float, default=200.0, metavar="T",
                    help=f"simulated time [s], at most {MAX_T_FINAL:g} (>= 20 samples/s are kept in memory; "
                         "default 200)")
+    p.add_argument("--max-nfev", type=nfev_int, default=DEFAULT_MAX_NFEV, metavar="N",
+                   help=f"budget of right-hand-side evaluations of the simulation (default {DEFAULT_MAX_NFEV:_}; "
+                        "long --t-final with a slow loop needs more)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--plot", type=plot_file, metavar="FILE.png", default=None,
                    help="write the Nyquist plot of G with the -1/N(A) locus and the simulated point")
@@ -86,7 +105,7 @@ def run(args: argparse.Namespace) -> int:
     from gtsctl.limit_cycles.pid_loop import PIDGains, PIDLoop
 
     if args.plot:
-        writable_path(args.plot, "--plot")
+        writable_path(args.plot, "--plot")  # checked before the run; written atomically by save_figure
     prm = params_from_args(args)
     if args.gap is not None:
         if args.gap < 0:
@@ -99,7 +118,7 @@ def run(args: argparse.Namespace) -> int:
     loop = PIDLoop(prm, PIDGains(args.kp, args.ki, args.kd), friction=args.friction, r=args.ref,
                    v_stick=args.v_stick)
     prediction = predict_pid_loop(loop)
-    sim = simulate_pid_loop(loop, x0=args.x0, t_final=args.t_final)
+    sim = simulate_pid_loop(loop, x0=args.x0, t_final=args.t_final, max_nfev=args.max_nfev)
     cmp = compare(prediction, sim)
     if args.plot:
         import matplotlib

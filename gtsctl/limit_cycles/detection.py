@@ -28,8 +28,10 @@ from scipy.integrate import solve_ivp
 
 from gtsctl.reprs import html_summary
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
+from gtsctl.validation import integer, real_scalar
 
 __all__ = [
+    "DEFAULT_MAX_NFEV",
     "SimulatedCycle",
     "CycleDetection",
     "detect_cycle",
@@ -258,7 +260,7 @@ CHATTER_WINDOW = 20_000
 """Right-hand-side evaluations per progress check of :func:`simulate_pid_loop`."""
 
 
-def _chatter_message(loop, t, n_total, w_flips, n_window):
+def _chatter_message(loop, t, n_total, w_flips, n_window, needed: float = math.inf, max_nfev: int | None = None):
     """One line naming why the solver stopped advancing, and the remedy."""
     fr = loop.friction
     if w_flips >= 0.05 * n_window:
@@ -271,13 +273,20 @@ def _chatter_message(loop, t, n_total, w_flips, n_window):
             remedy = f"the right-hand side of friction {fr!r} switches at omega_m = 0"
         return (f"sign(omega_m) chattering at t = {t:.4g} s, stopped after {n_total} evaluations ({w_flips} "
                 f"sign flips of omega_m in the last {n_window}): {remedy}")
-    return (f"solver crawling at t = {t:.4g} s, stopped after {n_total} evaluations (stiff or discontinuous "
-            f"right-hand side, friction {fr!r}); loosen rtol/atol or use a stiff method")
+    budget = "" if max_nfev is None else (
+        f"; at the rate of the last {n_window} evaluations the rest of the run needs ~{needed:.3g}, more than "
+        f"10 times the {max_nfev - n_total} left of the budget max_nfev = {max_nfev} (CLI --max-nfev raises it, "
+        f"or shorten --t-final)")
+    return (f"evaluation budget: stopped at t = {t:.4g} s after {n_total} evaluations (friction {fr!r}){budget}")
+
+
+DEFAULT_MAX_NFEV = 2_000_000
+"""Default evaluation budget of :func:`simulate_pid_loop` (CLI ``--max-nfev``)."""
 
 
 def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second: float | None = None,
                       max_step: float | None = None, rtol: float = 1e-8, atol: float = 1e-10,
-                      method: str = "RK45", max_nfev: int = 2_000_000, **detect_kw) -> LoopSimulation:
+                      method: str = "RK45", max_nfev: int = DEFAULT_MAX_NFEV, **detect_kw) -> LoopSimulation:
     """Integrate a PID loop with ``solve_ivp`` and detect the cycle of ``q``.
 
     Parameters
@@ -295,7 +304,8 @@ def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second:
     rtol, atol, method
         Passed to :func:`scipy.integrate.solve_ivp`.
     max_nfev : int
-        Budget of right-hand-side evaluations (a backstop).
+        Budget of right-hand-side evaluations (default 2e6).  A run that spends it, or whose
+        rate says it would need more than 10 times what is left, stops with a message naming it.
     **detect_kw
         Passed to :func:`detect_cycle`; ``amplitude_floor`` defaults to 1e-6 of the gap.
 
@@ -310,8 +320,8 @@ def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second:
         sign in >= 5 % of the window's evaluations (eq. 7 without a stick phase,
         ``v_stick = 0``), otherwise a crawling solver.
     """
-    if not (math.isfinite(t_final) and t_final > 0):
-        raise GtsctlInputError(f"t_final = {t_final!r} must be a finite time > 0 [s]")
+    t_final = real_scalar("t_final", t_final, positive=True)
+    max_nfev = integer("max_nfev", max_nfev, minimum=1)
     y0 = np.zeros(5)
     if x0 is not None:
         x0 = np.asarray(x0, dtype=float).ravel()
@@ -334,14 +344,15 @@ def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second:
             state["flips"] += 1
             state["sign"] = sgn
         if state["n"] > max_nfev:
-            raise _Budget(f"solver used {max_nfev} steps and reached only t = {t:.4g} s of {t_final:g} s "
-                          f"(chattering or stiff right-hand side; friction {loop.friction!r})")
+            raise _Budget(f"evaluation budget max_nfev = {max_nfev} spent at t = {t:.4g} s of {t_final:g} s "
+                          f"(friction {loop.friction!r}); CLI --max-nfev raises it")
         if state["n"] % CHATTER_WINDOW == 0:
             advance = t - state["t0"]
             left = max_nfev - state["n"]
             needed = (t_final - t) / advance * CHATTER_WINDOW if advance > 0 else math.inf
             if needed > 10.0 * left:
-                raise _Budget(_chatter_message(loop, t, state["n"], state["flips"], CHATTER_WINDOW))
+                raise _Budget(_chatter_message(loop, t, state["n"], state["flips"], CHATTER_WINDOW, needed=needed,
+                                               max_nfev=max_nfev))
             state["t0"], state["flips"] = t, 0
         return loop.rhs(t, y)
 

@@ -55,6 +55,7 @@ from gtsctl.models.backlash import dead_zone
 from gtsctl.limit_cycles.describing import (AsymmetricDeadZoneDF, DeadZoneDF, StribeckFrictionDF, TwoLineFrictionDF)
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.reprs import html_summary
+from gtsctl.validation import real_scalar
 from gtsctl.models.friction import two_line_stick_friction
 from gtsctl.params import GearboxParams
 from gtsctl.systems.plants import DEFAULT_V_STICK, OUTPUTS, STATES, param_vector, physical_plant
@@ -100,9 +101,7 @@ class PIDGains:
     def __post_init__(self) -> None:
         for name in ("kp", "ki", "kd"):
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-                raise GtsctlInputError(f"{name} = {value!r} must be a finite number")
-            object.__setattr__(self, name, float(value))
+            object.__setattr__(self, name, real_scalar(name, value))  # numpy scalars too; not bool or str
 
 
 def pid_torque(theta_l, omega_m, z, r, kp, ki, kd):
@@ -377,7 +376,16 @@ def linear_part(params: GearboxParams, gains: PIDGains, c_m: float | None = None
         resid = max(resid, float(np.max(np.abs(D - k * np.outer(b_T, c_q))) / np.max(np.abs(D))))
         injections.append(b_T)
     b_T = injections[0]
-    if resid > 1e-6 or np.max(np.abs(injections[0] - injections[1])) > 1e-6 * np.max(np.abs(b_T)):
+    bad = not (np.all(np.isfinite(A_gap)) and np.all(np.isfinite(b_T))) or resid > 1e-6 or \
+        np.max(np.abs(injections[0] - injections[1])) > 1e-6 * np.max(np.abs(b_T))
+    scale = float(np.max(np.abs(A_gap))) if np.all(np.isfinite(A_gap)) else math.inf
+    share = float(np.max(np.abs(D)))
+    if bad and not scale * 1e-8 < share:  # the mesh stiffness drowns in the rounding of the gains' entries
+        raise GtsctlInputError(
+            f"gains kp={gains.kp:g}, ki={gains.ki:g}, kd={gains.kd:g} are too large next to the mesh stiffness "
+            f"(k_r={params.k_r:g}, k_l={params.k_l:g} N m/rad): the loop's Jacobian reaches {scale:.3g} and the "
+            f"dead zone's part of it ({share:.3g}) is lost in rounding; use gains within ~1e8 times the stiffness")
+    if bad:
         raise GtsctlNumericalError(f"loop breaking: the dead zone does not enter through q alone (residual {resid:.3g})")
     # named signals: u = Dead(q) [N m] in, -q [rad] out (else python-control titles plots "G$converted")
     G_ss = ct.ss(A_gap, -b_T.reshape(-1, 1), c_q.reshape(1, -1), 0.0, name="G", inputs=["u"], outputs=["minus_q"])

@@ -44,6 +44,7 @@ from gtsctl.simulation.result import SimulationResult
 from gtsctl.models.scenario import PAPER_POLES, PAPER_REFERENCE, PAPER_T_FINAL, PAPER_X0
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.params import TABLE1, GearboxParams
+from gtsctl.validation import integer, real_scalar, real_vector
 from gtsctl.systems.plants import FRICTION_MODELS, PLANT_KINDS, STATES
 
 __all__ = [
@@ -324,28 +325,6 @@ def _simulate_events(sys, plant, params, x0, r, t_final, points, poles, tau_max,
 # ----------------------------------------------------------------------------------------
 # public entry point
 # ----------------------------------------------------------------------------------------
-def _check_vector(name: str, value, n: int) -> tuple:
-    try:
-        arr = np.asarray(value, dtype=float).ravel()
-    except (TypeError, ValueError):
-        raise GtsctlInputError(f"{name} = {value!r} must be {n} numbers") from None
-    if arr.size != n:
-        raise GtsctlInputError(f"{name} = {list(np.atleast_1d(value))!r} must have {n} values, not {arr.size}")
-    if not np.all(np.isfinite(arr)):
-        raise GtsctlInputError(f"{name} = {arr.tolist()!r} must be finite")
-    return tuple(float(v) for v in arr)
-
-
-def _check_scalar(name: str, value, positive: bool = False) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise GtsctlInputError(f"{name} = {value!r} is not a number") from None
-    if not math.isfinite(v) or (positive and v <= 0.0):
-        raise GtsctlInputError(f"{name} = {value!r} must be {'> 0 and ' if positive else ''}finite")
-    return v
-
-
 def simulate(
     plant: str = "smooth",
     controller: str = "fl",
@@ -420,13 +399,18 @@ def simulate(
         raise GtsctlInputError(f"friction = {friction!r}; choose one of {', '.join(FRICTION_MODELS)}")
     if method not in METHODS:
         raise GtsctlInputError(f"method = {method!r}; choose one of {', '.join(METHODS)}")
-    x0 = _check_vector("x0", x0, 4)
+    x0 = real_vector("x0", x0, 4)
     if max(abs(v) for v in x0) > STATE_LIMIT:  # the run would count as diverged at once
         raise GtsctlInputError(f"x0 = {list(x0)!r} is beyond the state limit {STATE_LIMIT:g} [rad, rad/s]")
-    r = _check_scalar("r", r)
-    t_final = _check_scalar("t_final", t_final, positive=True)
-    if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or points < 2:
-        raise GtsctlInputError(f"points = {points!r} must be an integer >= 2")
+    r = real_scalar("r", r)
+    t_final = real_scalar("t_final", t_final, positive=True)
+    points = integer("points", points, minimum=2)
+    tau_max = real_scalar("tau_max", tau_max, positive=True, allow_inf=True)
+    open_loop_torque = real_scalar("open_loop_torque", open_loop_torque)
+    if not isinstance(params, GearboxParams):
+        raise GtsctlInputError(f"params = {params!r} must be a GearboxParams")
+    if design_params is not None and not isinstance(design_params, GearboxParams):
+        raise GtsctlInputError(f"design_params = {design_params!r} must be a GearboxParams or None")
     solver = SolverOptions() if solver is None else solver
     if not isinstance(solver, SolverOptions):
         raise GtsctlInputError(f"solver = {solver!r} must be a SolverOptions")
