@@ -7,6 +7,8 @@ from typing import Sequence
 
 import numpy as np
 
+from gtsctl.errors import GtsctlNumericalError
+
 from gtsctl.models import dynamics as dyn
 from gtsctl.models.backlash import dead_zone, dead_zone_slope, smooth_dead_zone, smooth_dead_zone_d1
 from gtsctl.models.friction import stribeck_curve_d1, two_line_branch
@@ -15,7 +17,7 @@ from gtsctl.params import TABLE1, GearboxParams, ParamVector
 from gtsctl.systems.plants import DEFAULT_V_STICK
 
 __all__ = ['analytic_jacobian', 'numeric_jacobian', 'NUMERIC_REL_STEP', 'NUMERIC_MIN_ULPS', 'NUMERIC_CHECK_RTOL',
-           'compare_numeric']
+           'compare_numeric', 'require_finite']
 
 
 # --------------------------------------------------------------------------------------
@@ -207,3 +209,12 @@ def compare_numeric(numeric, analytic, plant, x, tau, rtol: float) -> None:
         warnings.warn(f"numeric and analytic linearizations of the {plant} plant disagree at x = "
                       f"{np.asarray(x).tolist()!r}, tau = {tau:g}: {where} (relative {worst:.1e} > "
                       f"{rtol:.1e}); trust the analytic one", stacklevel=3)
+
+
+def require_finite(what: str, plant: str, x, tau, *arrays) -> None:
+    """Raise :class:`GtsctlNumericalError` (overflow) if any of ``arrays`` is not finite."""
+    for a in arrays:
+        if not np.all(np.isfinite(np.asarray(a, dtype=float))):
+            raise GtsctlNumericalError(
+                f"{what} of the {plant} plant at x = {np.asarray(x).tolist()!r}, tau = {tau!r} is not finite "
+                f"(overflow: the torque or the state is too large for the model)")

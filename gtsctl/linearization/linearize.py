@@ -70,7 +70,8 @@ from gtsctl.linearization.operating_points import Trim, plant_friction
 from gtsctl.params import TABLE1, GearboxParams
 from gtsctl.systems.plants import DEFAULT_V_STICK, STATES, make_plant
 from gtsctl.linearization.jacobians import _friction_code, _hybrid4_contact, analytic_jacobian  # noqa: F401
-from gtsctl.linearization.jacobians import NUMERIC_CHECK_RTOL, NUMERIC_REL_STEP, compare_numeric, numeric_jacobian  # noqa: F401
+from gtsctl.linearization.jacobians import (NUMERIC_CHECK_RTOL, NUMERIC_REL_STEP, compare_numeric,  # noqa: F401
+                                            numeric_jacobian, require_finite)
 from gtsctl.linearization.realization import TauToThetaL, _fmt_complex, _snap, tau_to_theta_l  # noqa: F401
 from gtsctl.linearization.switching import _Surface, _surfaces, smooth_ts_zero  # noqa: F401
 
@@ -343,14 +344,6 @@ def _check_point(x, tau) -> tuple[np.ndarray, float]:
     return arr, tau
 
 
-def _require_finite(what: str, plant: str, x, tau, *arrays) -> None:
-    for a in arrays:
-        if not np.all(np.isfinite(np.asarray(a, dtype=float))):
-            raise GtsctlNumericalError(
-                f"{what} of the {plant} plant at x = {np.asarray(x).tolist()!r}, tau = {tau!r} is not finite "
-                f"(overflow: the torque or the state is too large for the model)")
-
-
 def _kernel_rhs(plant, friction, x, tau, p, v_stick):
     if plant == "physical":
         return np.array(dyn.physical_rhs(x, tau, p, _friction_code(friction), v_stick), dtype=float)
@@ -456,10 +449,10 @@ def linearize(
 
     with np.errstate(over="ignore", invalid="ignore"):  # an overflow is reported below, not warned
         xdot = _kernel_rhs(plant, friction, x, tau, p, v_stick)
-    _require_finite("the vector field xdot", plant, x, tau, xdot)
+    require_finite("the vector field xdot", plant, x, tau, xdot)
     with np.errstate(over="ignore", invalid="ignore"):
         analytic_centre = analytic_model(x, tau, None, "")
-    _require_finite("the analytic Jacobian", plant, x, tau, analytic_centre.sys.A, analytic_centre.sys.B)
+    require_finite("the analytic Jacobian", plant, x, tau, analytic_centre.sys.A, analytic_centre.sys.B)
     if method == "analytic":
         centre = analytic_centre
     else:
@@ -475,7 +468,7 @@ def linearize(
             A, B, C, D, steps = numeric_jacobian(sys, x, tau, piece)
         # rounding of the differences: terms of size ~max|z| lose eps*max|z| each, divided by the step
         rounding = float(4.0 * np.finfo(float).eps * max(1.0, np.max(np.abs(np.r_[x, tau]))) / np.min(steps))
-        _require_finite("the finite-difference Jacobian", plant, x, tau, A, B, C, D)
+        require_finite("the finite-difference Jacobian", plant, x, tau, A, B, C, D)
         centre = LinearModel("", x.copy(), tau, xdot, _ss(A, B, C[:6], D[:6], f"{plant}_lin"))
 
     reasons: list[str] = []
