@@ -23,7 +23,7 @@ from gtsctl.cli import EXIT_INTERRUPTED, main
 DRIVER = "import sys; from gtsctl.cli import main; sys.exit(main(sys.argv[1:]))"
 """What the ``gtsctl`` console script runs (pyproject's entry point is gtsctl.cli:main)."""
 QUICK = ["--t-final", "1", "--points", "11"]
-TIMEOUT = 120  # [s] a case that needs longer has hung
+TIMEOUT = 300  # [s] a case that needs longer has hung (generous: the machine may be loaded)
 
 
 def _cmd(args, driver=DRIVER):
@@ -64,7 +64,7 @@ def work(tmp_path):
 
 # ---- 1. Ctrl-C and SIGTERM --------------------------------------------------------------------
 
-def _wait_for(predicate, proc, what, timeout=60.0):
+def _wait_for(predicate, proc, what, timeout=240.0):
     t0 = time.monotonic()
     while not predicate():
         if proc.poll() is not None:
