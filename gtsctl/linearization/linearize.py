@@ -68,6 +68,7 @@ from gtsctl.models import dynamics as dyn
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.linearization.operating_points import Trim, plant_friction
 from gtsctl.params import TABLE1, GearboxParams
+from gtsctl.validation import real_scalar, real_vector
 from gtsctl.systems.plants import DEFAULT_V_STICK, STATES, make_plant
 from gtsctl.linearization.jacobians import _friction_code, _hybrid4_contact, analytic_jacobian  # noqa: F401
 from gtsctl.linearization.jacobians import (NUMERIC_CHECK_RTOL, NUMERIC_REL_STEP, compare_numeric,  # noqa: F401
@@ -324,24 +325,11 @@ class Linearization:
 # linearize
 # --------------------------------------------------------------------------------------
 def _check_point(x, tau) -> tuple[np.ndarray, float]:
-    try:
-        arr = np.asarray(x, dtype=float).reshape(-1)
-    except (TypeError, ValueError):
-        raise GtsctlInputError(f"x = {x!r} must be 4 numbers (theta_l, omega_l, theta_m, omega_m)") from None
-    if arr.size != 4 or not np.all(np.isfinite(arr)):
-        raise GtsctlInputError(f"x = {x!r} must be 4 finite numbers (theta_l, omega_l, theta_m, omega_m)")
+    arr = np.array(real_vector("x", np.ravel(x) if isinstance(x, np.ndarray) else x, 4))  # theta_l, ..., omega_m
     if np.max(np.abs(arr)) > dyn.STATE_LIMIT:
         raise GtsctlInputError(f"x = {arr.tolist()!r} is beyond the state limit {dyn.STATE_LIMIT:g} [rad, rad/s] "
                                f"(the same as simulate's)")
-    if isinstance(tau, (bool, np.bool_)) or not isinstance(tau, (int, float, np.integer, np.floating)):
-        raise GtsctlInputError(f"tau = {tau!r} must be a finite torque [N m]")
-    try:
-        tau = float(tau)
-    except OverflowError:
-        raise GtsctlInputError("tau = an integer beyond the float range must be a finite torque [N m]") from None
-    if not math.isfinite(tau):
-        raise GtsctlInputError(f"tau = {tau!r} must be a finite torque [N m]")
-    return arr, tau
+    return arr, real_scalar("tau", tau)  # [N m]
 
 
 def _kernel_rhs(plant, friction, x, tau, p, v_stick):
