@@ -75,15 +75,14 @@ def test_summary_keys_and_paper_numbers(paper_run, params):
     ts_chain = t_fine[np.nonzero(err > 0.02 * err.max())[0][-1] + 1]
     dt_out = paper_run.t[1] - paper_run.t[0]
     assert s["settling_time"] is not None and abs(s["settling_time"] - ts_chain) <= dt_out * (1 + 1e-9)
-    # Torque: the summary's max is the max of the returned torque array (exact).  No
-    # independent number for max |tau| exists short of re-running the FL law, so none is
-    # pinned.  Physical bound at the end: the motor is at rest (|omega_m| < 1e-6), and the
+    # Torque: the summary's max is that of the solution (tests/test_metrics.py), so it bounds
+    # every returned sample from above (a sample is a value of the solution; 1e-12 rounding).  Physical bound at the end: the motor is at rest (|omega_m| < 1e-6), and the
     # smooth model's motor row dx4 = (tau - b_i x4 - a_i sign x4)/B (eq. 18, E6-E8) keeps
     # x4 = 0 (sliding) only while the two-line friction can hold it, |tau| <= a1:
     # |tau(t_final)| <= a1 (tolerance 1e-9 relative).
     # measured: tau(10) = -1.4999999929 N m (the FL law leans on the stiction limit),
-    # max |tau| = 1.529 N m.
-    assert s["max_abs_tau"] == float(np.max(np.abs(paper_run.tau)))
+    # max |tau| = 1.5713 N m of the solution (the 1001 samples reach 1.529).
+    assert s["max_abs_tau"] >= float(np.max(np.abs(paper_run.tau))) - 1e-12
     assert abs(paper_run.omega_m[-1]) < 1e-6 and abs(paper_run.omega_l[-1]) < 1e-6
     assert abs(paper_run.tau[-1]) <= params.a1 * (1 + 1e-9)
     assert s["solver"]["rhs_evals"] > 0

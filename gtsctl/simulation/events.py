@@ -118,6 +118,10 @@ class EventSimResult:
         Right-hand-side evaluations, all segments.
     backend : str
         'numba' (compiled engine) or 'scipy'.
+    knots : ndarray or None
+        Ends of the solver's accepted steps and the event times: where the pieces of the
+        dense solution join.  They do not depend on the output grid; the solution metrics of
+        :mod:`gtsctl.simulation.metrics` read the dense output between them.
     """
 
     plant: str
@@ -133,6 +137,7 @@ class EventSimResult:
     n_segments: int
     nfev: int
     backend: str = "scipy"
+    knots: np.ndarray | None = dataclasses.field(default=None, repr=False)
 
     @property
     def ok(self) -> bool:
@@ -446,7 +451,7 @@ def simulate_events(
     return EventSimResult(plant=label, t=raw.t, x=raw.x, tau=raw.out[0], mode=raw.codes.astype(int), events=timeline,
                           switch_count=sum(1 for e in timeline if e.old_mode != e.new_mode), status=status,
                           message=message, t_stop=raw.t_stop if status != "ok" else t_final,
-                          n_segments=raw.n_segments, nfev=raw.nfev, backend=raw.backend)
+                          n_segments=raw.n_segments, nfev=raw.nfev, backend=raw.backend, knots=raw.knots)
 
 
 class _FrozenPlant:

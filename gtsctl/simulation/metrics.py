@@ -1,10 +1,24 @@
-"""Step-response metrics of a simulated run."""
+"""Step-response metrics of a simulated run: from the dense solution, or from samples.
+
+The event-driven runs (``simulate(method='events')``, the default) report their metrics from
+the solution itself: the dense output read at :data:`SAMPLES_PER_STEP` points inside each of
+the solver's steps (:func:`metric_grid`), whose ends -- and the event times -- the engine
+reports.  None of it depends on the output grid (``points``).  Peaks are refined by a
+parabola through the three samples around them, the settling time by the cubic Hermite
+interpolant of theta_l with its derivative omega_l.  Runs of the other methods
+(``'ivp'``, ``'sliding'``) have no dense output and are judged on their samples
+(:func:`settling_time`).
+"""
 
 from __future__ import annotations
 
+import dataclasses
+import math
+
 import numpy as np
 
-__all__ = ["SETTLING_BAND", "SETTLING_MIN_DWELL", "settling_time"]
+__all__ = ["SETTLING_BAND", "SETTLING_MIN_DWELL", "settling_time", "SAMPLES_PER_STEP", "metric_grid", "DenseTrace",
+           "peak_abs_torque", "dense_settling_time", "dense_overshoot", "sampled_overshoot"]
 
 SETTLING_BAND = 0.02
 """Settling band: 2 % (see :func:`settling_time`)."""
@@ -46,3 +60,151 @@ def settling_time(t: np.ndarray, y: np.ndarray, r: float, band: float = SETTLING
     if t[-1] - ts < SETTLING_MIN_DWELL * (t[-1] - t[0]):
         return None
     return ts
+
+
+# ----------------------------------------------------------------------------------------------
+# metrics from the solution (issue 10): the dense output at the solver's own steps
+# ----------------------------------------------------------------------------------------------
+SAMPLES_PER_STEP = 8
+"""Points of the dense output taken inside each solver step for the solution metrics."""
+
+
+def metric_grid(step_times: np.ndarray, t0: float, t_final: float,
+                per_step: int = SAMPLES_PER_STEP) -> np.ndarray:
+    """Times at which the dense solution is read for the metrics: ``per_step`` points per solver step.
+
+    ``step_times`` are the ends of the solver's accepted steps and the event times, as the
+    event engine reports them; they do not depend on the output grid, so neither does this
+    grid, nor anything computed on it.
+    """
+    knots = np.unique(np.clip(np.r_[t0, np.asarray(step_times, dtype=float), t_final], t0, t_final))
+    if knots.size < 2:
+        return knots
+    frac = np.arange(per_step) / per_step
+    inner = (knots[:-1, None] + np.diff(knots)[:, None] * frac[None, :]).ravel()
+    return np.r_[inner, knots[-1]]
+
+
+@dataclasses.dataclass(frozen=True)
+class DenseTrace:
+    """theta_l, omega_l and tau read off the dense solution at :func:`metric_grid` times.
+
+    Attributes
+    ----------
+    t : ndarray
+        Times [s], sorted (an event time may appear twice: before and after it).
+    theta_l, omega_l, tau : ndarray
+        Load angle [rad], load speed [rad/s] (= d theta_l/dt), motor torque [N m].
+    """
+
+    t: np.ndarray
+    theta_l: np.ndarray
+    omega_l: np.ndarray
+    tau: np.ndarray
+
+
+def _parabola_peak(t: np.ndarray, y: np.ndarray, k: int) -> tuple[float, float]:
+    """Vertex of the parabola through samples k-1, k, k+1 (the sample itself at an end, a kink or a jump)."""
+    if k == 0 or k == t.size - 1:
+        return float(t[k]), float(y[k])
+    t0, t1, t2 = t[k - 1], t[k], t[k + 1]
+    y0, y1, y2 = y[k - 1], y[k], y[k + 1]
+    if not (t0 < t1 < t2) or not 1.0 / 3.0 <= (t2 - t1) / (t1 - t0) <= 3.0:
+        return float(t1), float(y1)  # spacings this uneven: an event (a jump) sits between the samples
+    denom = (t0 - t1) * (t0 - t2) * (t1 - t2)
+    a = (t2 * (y1 - y0) + t1 * (y0 - y2) + t0 * (y2 - y1)) / denom
+    b = (t2 * t2 * (y0 - y1) + t1 * t1 * (y2 - y0) + t0 * t0 * (y1 - y2)) / denom
+    if not a < 0.0:
+        return float(t1), float(y1)
+    tv = -b / (2.0 * a)
+    if not t0 <= tv <= t2:
+        return float(t1), float(y1)
+    c = y1 - a * t1 * t1 - b * t1
+    v = a * tv * tv + b * tv + c
+    # a parabola through evenly spaced samples peaks at most 1/4 of the larger neighbour difference
+    # above its best sample; more means the samples straddle a kink or a jump: keep the sample
+    if not y1 <= v <= y1 + 0.3 * max(y1 - y0, y1 - y2):
+        return float(t1), float(y1)
+    return float(tv), float(v)
+
+
+def peak_abs_torque(trace: DenseTrace) -> tuple[float, float]:
+    """max |tau(t)| [N m] and its time [s], from the dense trace (parabolic refinement at the peak)."""
+    a = np.abs(trace.tau)
+    k = int(np.argmax(a))
+    return _parabola_peak(trace.t, a, k)[::-1]
+
+
+def _hermite_root(t0, t1, e0, e1, d0, d1, level):
+    """Root of the cubic Hermite interpolant of e (slopes d) minus ``level`` on [t0, t1] (bisection)."""
+    h = t1 - t0
+
+    def value(s):
+        s2, s3 = s * s, s * s * s
+        return ((2 * s3 - 3 * s2 + 1) * e0 + (s3 - 2 * s2 + s) * h * d0 + (-2 * s3 + 3 * s2) * e1
+                + (s3 - s2) * h * d1) - level
+
+    lo, hi = 0.0, 1.0
+    flo = value(lo)
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        fm = value(mid)
+        if (fm > 0) == (flo > 0):
+            lo, flo = mid, fm
+        else:
+            hi = mid
+    return float(t0 + 0.5 * (lo + hi) * h)
+
+
+def dense_settling_time(trace: DenseTrace, r: float, band: float = SETTLING_BAND,
+                        min_dwell: float = SETTLING_MIN_DWELL) -> float | None:
+    """The settling time of :func:`settling_time`, read off the dense solution.
+
+    The scale is the largest deviation max |theta_l - r| of the solution (the extrema of
+    theta_l are where omega_l = d theta_l/dt changes sign: parabolic refinement there); the
+    band's last exit is located on the cubic Hermite interpolant of theta_l with slopes
+    omega_l between the two samples around it.
+    """
+    t, e, w = trace.t, trace.theta_l - r, trace.omega_l
+    a = np.abs(e)
+    k = int(np.argmax(a))
+    scale = _parabola_peak(t, a, k)[1]
+    if scale == 0.0:
+        return float(t[0])
+    level = band * scale
+    outside = np.nonzero(a > level)[0]
+    if outside.size == 0:
+        return float(t[0])
+    last = int(outside[-1])
+    if last == t.size - 1:
+        return None
+    i, j = last, last + 1
+    sgn = 1.0 if e[i] > 0 else -1.0
+    if t[j] > t[i]:
+        ts = _hermite_root(t[i], t[j], sgn * e[i], sgn * e[j], sgn * w[i], sgn * w[j], level)
+    else:  # a jump at an event time (a reset of theta_l does not happen; kept for safety)
+        ts = float(t[j])
+    if t[-1] - ts < min_dwell * (t[-1] - t[0]):
+        return None
+    return ts
+
+
+def dense_overshoot(trace: DenseTrace, r: float, y0: float) -> float | None:
+    """Overshoot [rad]: how far theta_l goes beyond r on the far side from theta_l(0), >= 0.
+
+    ``None`` when theta_l(0) = r (no step, e.g. the paper's scenario).
+    """
+    step = r - y0
+    if step == 0.0:
+        return None
+    beyond = (trace.theta_l - r) * math.copysign(1.0, step)
+    k = int(np.argmax(beyond))
+    return max(0.0, _parabola_peak(trace.t, beyond, k)[1])
+
+
+def sampled_overshoot(y: np.ndarray, r: float, y0: float) -> float | None:
+    """:func:`dense_overshoot` on samples (methods without dense output)."""
+    step = r - y0
+    if step == 0.0:
+        return None
+    return max(0.0, float(np.max((np.asarray(y, dtype=float) - r) * math.copysign(1.0, step))))

@@ -10,7 +10,8 @@ from typing import TextIO
 import numpy as np
 
 from gtsctl.reprs import html_summary
-from gtsctl.simulation.metrics import SETTLING_BAND, settling_time
+from gtsctl.simulation.metrics import (SETTLING_BAND, DenseTrace, dense_overshoot, dense_settling_time,
+                                       peak_abs_torque, sampled_overshoot, settling_time)
 from gtsctl.simulation.output import plot_result, write_csv
 
 __all__ = ["SimulationResult"]
@@ -48,6 +49,11 @@ class SimulationResult:
     stats : dict
         Solver statistics: ``rhs_evals``, ``wall_time`` [s], ``segments``,
         ``x4_crossings`` and ``sliding_time`` [s] (method 'sliding').
+    dense : DenseTrace or None
+        theta_l, omega_l and tau read off the dense solution inside every solver step
+        (method 'events'); the metrics (settling time, peak torque, overshoot) come from it
+        and do not depend on the output grid.  None for the other methods: the metrics are
+        then judged on the samples (``summary()['metrics_from']`` says which).
     """
 
     t: np.ndarray
@@ -68,6 +74,7 @@ class SimulationResult:
     tau_max: float
     open_loop_torque: float
     stats: dict
+    dense: DenseTrace | None = dataclasses.field(default=None, repr=False, compare=False)
 
     # -- signals by name ------------------------------------------------------------
     @property
@@ -103,16 +110,32 @@ class SimulationResult:
         return int(np.count_nonzero(np.diff(self.mode) != 0))
 
     def settling_time(self, band: float = SETTLING_BAND) -> float | None:
-        """Settling time of theta_l [s] (see :func:`settling_time`); None if not settled."""
+        """Settling time of theta_l [s] (see :func:`~gtsctl.simulation.metrics.settling_time`); None if
+        not settled.  From the dense solution when there is one, else from the samples."""
+        if self.dense is not None:
+            return dense_settling_time(self.dense, self.r, band)
         return settling_time(self.t, self.theta_l, self.r, band)
+
+    def max_abs_tau(self) -> float:
+        """Largest |tau| [N m]: of the dense solution when there is one, else of the samples."""
+        if self.dense is not None:
+            return peak_abs_torque(self.dense)[0]
+        return float(np.max(np.abs(self.tau)))
+
+    def overshoot(self) -> float | None:
+        """How far theta_l goes beyond r on the far side from theta_l(0) [rad] (>= 0); None if theta_l(0) = r."""
+        if self.dense is not None:
+            return dense_overshoot(self.dense, self.r, float(self.x0[0]))
+        return sampled_overshoot(self.theta_l, self.r, float(self.x0[0]))
 
     def summary(self) -> dict:
         """JSON-ready metrics.
 
         Keys: ``t_final`` [s], ``final_state`` (4 numbers), ``load_angle_final`` [rad],
         ``steady_state_error`` (r - theta_l(t_final) [rad]), ``settling_time`` (2 % band,
-        [s] or None), ``max_abs_tau`` [N m], ``mode_switches`` (on the output grid),
-        plus the scenario (plant, controller, method, reference, x0, poles) and the
+        [s] or None), ``max_abs_tau`` [N m], ``overshoot`` [rad] (None without a step),
+        ``metrics_from`` ('solution': the dense solution, independent of the output grid;
+        'output samples' otherwise), ``mode_switches``, plus the scenario (plant, controller, method, reference, x0, poles) and the
         solver statistics.
         """
         final = [float(v) for v in self.states[:, -1]]
@@ -122,7 +145,9 @@ class SimulationResult:
             "load_angle_final": final[0],
             "steady_state_error": float(self.r - final[0]),
             "settling_time": self.settling_time(),
-            "max_abs_tau": float(np.max(np.abs(self.tau))),
+            "max_abs_tau": self.max_abs_tau(),
+            "overshoot": self.overshoot(),
+            "metrics_from": "solution" if self.dense is not None else "output samples",
             "mode_switches": self.mode_switches(),
             "mode_switches_counted_on": "events" if "switch_count" in self.stats else "output grid",
             "plant": self.plant,
@@ -160,7 +185,7 @@ class SimulationResult:
             "t [s]": f"{self.t[0]:.3g} .. {self.t[-1]:.3g} ({self.t.size} points)",
             "theta_l [rad]": f"{self.theta_l[0]:.6g} -> {self.theta_l[-1]:.6g} (r = {self.r:.6g})",
             "settling time (2 %)": "not settled" if ts is None else f"{ts:.3g} s",
-            "max |tau| [N m]": f"{np.max(np.abs(self.tau)):.4g}",
+            "max |tau| [N m]": f"{self.max_abs_tau():.4g}",
             "mode switches": self.mode_switches()})
 
     def __repr__(self) -> str:
@@ -170,5 +195,5 @@ class SimulationResult:
             f"SimulationResult(plant={self.plant!r}, controller={self.controller!r}, "
             f"method={self.method!r}, t=[{self.t[0]:.3g}, {self.t[-1]:.3g}] s ({self.t.size} points), "
             f"theta_l {self.theta_l[0]:.6g} -> {self.theta_l[-1]:.6g} rad (r = {self.r:.6g}), {ts_text}, "
-            f"max|tau| = {np.max(np.abs(self.tau)):.4g} N m, {self.mode_switches()} mode switches)"
+            f"max|tau| = {self.max_abs_tau():.4g} N m, {self.mode_switches()} mode switches)"
         )

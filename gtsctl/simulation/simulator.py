@@ -45,6 +45,7 @@ from gtsctl.models.scenario import PAPER_POLES, PAPER_REFERENCE, PAPER_T_FINAL, 
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.params import TABLE1, GearboxParams
 from gtsctl.validation import integer, real_scalar, real_vector
+from gtsctl.simulation.metrics import DenseTrace, metric_grid
 from gtsctl.systems.plants import FRICTION_MODELS, PLANT_KINDS, STATES
 
 __all__ = [
@@ -318,7 +319,16 @@ def _simulate_events(sys, plant, params, x0, r, t_final, points, poles, tau_max,
             row["fl_status"] = 1.0 if abs(taui) >= tau_max else 0.0
         y[:, i] = [row[n] for n in names]
     extra = {"segments": res.n_segments, "switch_count": res.switch_count, "events": len(res.events),
-             "event_rhs_evals": res.nfev}
+             "event_rhs_evals": res.nfev, "dense": None}
+    if res.knots is not None and res.knots.size:
+        # the metrics read the dense solution inside every solver step (the steps do not depend on
+        # the output grid, so the same run sampled on these times has the same steps)
+        dense = events.simulate_events(
+            plant, params, x0, t_final, law, friction=friction if plant == "physical" else None,
+            t_eval=metric_grid(res.knots, 0.0, t_final), method=options.integrator, rtol=options.rtol,
+            atol=options.atol, max_step=options.max_step, state_limit=STATE_LIMIT,
+        )
+        extra["dense"] = DenseTrace(t=dense.t, theta_l=dense.x[0], omega_l=dense.x[1], tau=dense.tau)
     return res.t, res.x, y, extra
 
 
@@ -441,6 +451,7 @@ def simulate(
     names = list(sys.output_labels)
     sig = {n: y[names.index(n)] for n in names}
     evals = extra.pop("event_rhs_evals", monitor.evals)
+    dense = extra.pop("dense", None)
     stats = {"rhs_evals": evals, "wall_time": monitor.wall_time(), **extra,
              "integrator": solver.integrator, "rtol": solver.rtol, "atol": solver.atol}
     is_fl = controller == "fl"
@@ -451,4 +462,5 @@ def simulate(
         fl_status=np.rint(sig["fl_status"]).astype(int) if is_fl else None,
         r=r, plant=plant, controller=controller, method=method, friction=friction, x0=x0,
         poles=pole_tuple, tau_max=float(tau_max), open_loop_torque=float(open_loop_torque), stats=stats,
+        dense=dense,
     )

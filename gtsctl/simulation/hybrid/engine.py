@@ -209,11 +209,13 @@ def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_e
                state_limit, refine):
     """Simulate the declared model from x0 at t0 to t_final; samples at t_eval (sorted, in [t0, t_final]).
 
-    Returns (Y (4, n), OUT (n_outputs, n), CODES (n,), EV_T (m,), EV_META (m, 3), INFO (8,)):
+    Returns (Y (4, n), OUT (n_outputs, n), CODES (n,), EV_T (m,), EV_META (m, 3), INFO (12,), KNOTS (k,)):
     states, outputs and public mode codes on the grid; the event timeline (time; old code,
     new code, guard index) of the events that change the mode or reset the state; INFO =
     [status, nfev, segments, t_stop, mode at t_stop, filled grid points, firings, t of failure,
-    first firing in the chatter window, firings in it, accepted steps, rejected steps].
+    first firing in the chatter window, firings in it, accepted steps, rejected steps]; KNOTS the end of every accepted step and
+    every event time (the knots of the dense solution, independent of t_eval: the solution
+    metrics read the dense output between them).
     """
     nt = t_eval.shape[0]
     ng = DECL_N_GUARDS
@@ -223,6 +225,8 @@ def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_e
     ev_t = np.empty(16)
     ev_meta = np.empty((16, 3), dtype=np.int64)
     fire = np.empty(16)
+    steps = np.empty(64)
+    n_st = 0
     INFO = np.zeros(12)
     K = np.empty((7, 4))
     Q = np.empty((4, 4))
@@ -245,7 +249,7 @@ def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_e
     st0, mode, a0, a1, a2, a3 = decl_initial((x0[0], x0[1], x0[2], x0[3]), d)
     INFO[0] = ST_BAD_INITIAL
     if st0 != 0:
-        return Y, OUT, CODES, ev_t[:0], ev_meta[:0], INFO
+        return Y, OUT, CODES, ev_t[:0], ev_meta[:0], INFO, steps[:0]
     y[0] = a0
     y[1] = a1
     y[2] = a2
@@ -322,6 +326,10 @@ def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_e
                 CODES[ie] = _sample(t_eval[ie], yt, mode, d, Y, OUT, ie)
                 ie += 1
             t = t_new
+            if n_st == steps.shape[0]:
+                steps = _grow(steps, n_st + 1)
+            steps[n_st] = t_new
+            n_st += 1
             for i in range(4):
                 y[i] = y_new[i]
                 f[i] = K[6, i]
@@ -351,6 +359,10 @@ def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_e
             ev_meta[n_ev, 1] = decl_code(new_mode, d)
             ev_meta[n_ev, 2] = fired
             n_ev += 1
+        if n_st == steps.shape[0]:
+            steps = _grow(steps, n_st + 1)
+        steps[n_st] = t_e
+        n_st += 1
         if n_fire == fire.shape[0]:
             fire = _grow(fire, n_fire + 1)
         fire[n_fire] = t_e
@@ -382,4 +394,4 @@ def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_e
     INFO[9] = n_fire - lo
     INFO[10] = n_acc
     INFO[11] = n_rej
-    return Y, OUT, CODES, ev_t[:n_ev].copy(), ev_meta[:n_ev].copy(), INFO
+    return Y, OUT, CODES, ev_t[:n_ev].copy(), ev_meta[:n_ev].copy(), INFO, steps[:n_st].copy()

@@ -95,7 +95,7 @@ def gts_many(X0, t_eval, PM, PD, R, c, rtol, atol, max_step, max_nfev, max_event
         ck = GtsConfig(c.plant, c.friction, c.ctrl, c.tau0, R[k], c.k1, c.k2, c.k3, c.k4, c.M, c.tau_max,
                           c.sliding)
         d = GtsData(_pvec(PM[k]), _pvec(PD[k]), ck)
-        Y, OUT, CODES, EV_T, EV_META, INFO = engine_run(X0[k], t_eval, t_eval[0], t_eval[nt - 1], d, rtol, atol,
+        Y, OUT, CODES, EV_T, EV_META, INFO, _KNOTS = engine_run(X0[k], t_eval, t_eval[0], t_eval[nt - 1], d, rtol, atol,
                                                         max_step, max_nfev, max_event_rate, event_burst,
                                                         state_limit, refine)
         Ys[k] = Y
@@ -183,7 +183,7 @@ def run_gts(model: HybridModel, d, x0, t_eval, t0: float, t_final: float, *, bac
     from gtsctl.simulation.hybrid.compiled import compile_model
 
     K = compile_model(model)
-    Y, OUT, CODES, EV_T, EV_META, INFO = K.run(np.asarray(x0, dtype=float), np.asarray(t_eval, dtype=float),
+    Y, OUT, CODES, EV_T, EV_META, INFO, KNOTS = K.run(np.asarray(x0, dtype=float), np.asarray(t_eval, dtype=float),
                                                float(t0), float(t_final), d, float(rtol), float(atol),
                                                float(max_step), int(max_nfev), float(max_event_rate),
                                                int(event_burst), float(state_limit), bool(refine))
@@ -193,7 +193,7 @@ def run_gts(model: HybridModel, d, x0, t_eval, t0: float, t_final: float, *, bac
     status = int(INFO[0])
     return RawRun(np.asarray(t_eval)[:n], Y[:, :n], OUT[:, :n], CODES[:n], events, status, float(INFO[3]),
                   int(INFO[4]), int(INFO[1]), int(INFO[2]), (float(INFO[8]), int(INFO[9])), "numba",
-                  steps=(int(INFO[10]), int(INFO[11])))
+                  steps=(int(INFO[10]), int(INFO[11])), knots=np.asarray(KNOTS, dtype=float))
 
 
 def python_controller(fn):

@@ -86,7 +86,8 @@ class RawRun:
     :data:`STATUS_NAMES`; ``t_stop`` last simulated time; ``mode`` the mode there;
     ``window`` (first firing time, count) of the chatter window; ``detail`` a back-end
     message (solver failure) or the failing state; ``steps`` (accepted, rejected) steps of
-    the main integration (-1 when the back end does not count them).
+    the main integration (-1 when the back end does not count them); ``knots`` the ends of the
+    accepted steps and the event times (where the dense solution's pieces join), or None.
     """
 
     t: np.ndarray
@@ -103,3 +104,4 @@ class RawRun:
     backend: str
     detail: str = ""
     steps: tuple = (-1, -1)
+    knots: np.ndarray | None = None

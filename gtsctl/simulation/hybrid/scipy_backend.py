@@ -131,7 +131,10 @@ def _run(model, d, x0, t_eval, t0, t_final, method, rtol, atol, max_step, max_nf
     grid = t_eval[t_eval <= t] if status != ST_OK else t_eval
     X, OUT, codes = _sample(model, d, segments, grid)
     win = (float(recent[0]), len(recent)) if recent else (t, 0)
-    return RawRun(grid, X, OUT, codes, timeline, status, t, mode, nfev, len(segments), win, "scipy")
+    knots = np.concatenate([np.r_[s[2].ts, s[1]] if s[2] is not None else np.array([s[0], s[1]])
+                            for s in segments]) if segments else np.empty(0)
+    return RawRun(grid, X, OUT, codes, timeline, status, t, mode, nfev, len(segments), win, "scipy",
+                  knots=np.unique(knots))
 
 
 def _refine_event(model, d, mode, gi, sol, t_e, x_e, method, rtol, atol):
