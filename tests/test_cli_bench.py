@@ -81,3 +81,27 @@ def test_bench_without_numba_exits_2_with_the_install_command(capsys, monkeypatc
     assert main(["bench", "--json"]) == 2
     err = capsys.readouterr().err
     assert "needs numba" in err and "gtsctl[fast]" in err and err.count("\n") == 1
+
+
+def test_bench_events_json(capsys):
+    # the event-exact engine on hybrid4: both back ends see the same switches (the scipy
+    # back end as the independent implementation; same RK45 method, rtol 1e-8: agreement to
+    # the event-location rounding, bound 1e-6), every random start of the batch finishes
+    assert main(["bench", "--plant", "hybrid4", "--json", "--repeat", "5", "--points", "101",
+                 "--events-batch", "10"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    for key in ["iop_s", "events_scipy_s", "events_fast_s", "ivp_fast_s", "events_ratio", "events_vs_ivp",
+                "events_max_abs_diff", "switch_count_scipy", "switch_count_fast", "events_batch_per_run_s",
+                "machine", "runs"]:
+        assert key in d
+    assert d["switch_count_scipy"] == d["switch_count_fast"] > 0
+    assert d["events_max_abs_diff"] <= 1e-6
+    assert d["events_ratio"] == pytest.approx(d["events_scipy_s"] / d["events_fast_s"])
+    assert d["events_batch_n"] == 10 and d["events_batch_ok"] == 10
+    assert len(d["runs"]["events_fast_s"]) == 5
+
+
+def test_bench_friction_needs_plant(capsys):
+    assert main(["bench", "--friction", "stribeck"]) == 2
+    err = capsys.readouterr().err
+    assert "--friction stribeck" in err and err.count("\n") == 1

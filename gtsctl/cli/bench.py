@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import argparse
 
+from gtsctl.errors import GtsctlInputError
+from gtsctl.models.registry import FRICTION_MODELS, PLANT_KINDS
+from gtsctl.simulation.bench_events import EVENTS_BATCH
 from gtsctl.simulation.bench import BENCH_ATOL, BENCH_BATCH, BENCH_POINTS, BENCH_RTOL, MIN_REPEAT, run_bench
 from ._common import MAX_POINTS, finite_float, points_int, print_json
 
@@ -12,9 +15,14 @@ __all__ = ["add_parser", "run"]
 EPILOG = """\
 example: gtsctl bench --repeat 7
          gtsctl bench --json --cold        # also compile latency in fresh processes (~10 s)
+         gtsctl bench --plant hybrid4 --json                 # the event-exact engine on hybrid4
+         gtsctl bench --plant physical --friction stribeck --json
 
-Scenario: Table 1, smooth plant, FL law with poles -3, x0 = [2, 0.5, 10, 1], r = 2,
-10 s on 1001 points.  Times are medians of --repeat runs each, after one warm-up.
+Scenario: Table 1, FL law with poles -3, x0 = [2, 0.5, 10, 1], r = 2, 10 s on 1001 points;
+smooth plant unless --plant.  Times are medians of --repeat runs each, after one warm-up.
+With --plant: input_output_response, the event engine's scipy and compiled back ends and
+the compiled state-decided loop, side by side (events_ratio = scipy / compiled), plus a
+batch of --events-batch event-exact runs from random initial states.
 """
 
 
@@ -65,12 +73,49 @@ def add_parser(sub) -> None:
                    help=f"output points on [0, 10] s, 2 to {MAX_POINTS:_} (default {BENCH_POINTS})")
     p.add_argument("--batch", type=_batch, default=BENCH_BATCH, metavar="N",
                    help=f"also time N Monte Carlo runs in one batch (0: skip; default {BENCH_BATCH})")
+    p.add_argument("--plant", choices=PLANT_KINDS, default=None,
+                   help="time the event-exact engine on this plant (smooth, hybrid4, physical) instead")
+    p.add_argument("--friction", choices=FRICTION_MODELS, default=None,
+                   help="motor friction of the physical plant (default viscous; with --plant)")
+    p.add_argument("--events-batch", type=_batch, default=EVENTS_BATCH, metavar="N",
+                   help=f"with --plant: event-exact runs from random x0 in one batch (0: skip; default {EVENTS_BATCH})")
     p.add_argument("--cold", action="store_true",
                    help="also measure the first-call latency in fresh processes: empty numba cache, then warm cache")
     p.set_defaults(func=run)
 
 
+def _run_events(args: argparse.Namespace) -> int:
+    from gtsctl.simulation.bench import machine_info
+    from gtsctl.simulation.bench_events import run_events_bench
+
+    d = run_events_bench(args.plant, args.friction, repeat=args.repeat, rtol=args.rtol, atol=args.atol,
+                         n_points=args.points, batch=args.events_batch)
+    d["machine"] = machine_info()
+    if args.json:
+        print_json(d)
+        return 0
+    print(f"gtsctl bench --plant {d['plant']} (friction {d['friction']}): paper scenario, rtol={d['rtol']:g}, "
+          f"atol={d['atol']:g}, {d['n_points']} points, median of {args.repeat} runs")
+    rows = [("control.input_output_response (state-decided)", d["iop_s"]),
+            ("event engine, scipy back end (RK45)", d["events_scipy_s"]),
+            ("event engine, compiled back end", d["events_fast_s"]),
+            ("compiled state-decided loop (method='ivp')", d["ivp_fast_s"])]
+    for name, t in rows:
+        print(f"  {name:48s} {t * 1e3:10.3f} ms")
+    print(f"events_ratio (scipy/compiled) = {d['events_ratio']:.0f}; compiled events / compiled ivp = "
+          f"{d['events_vs_ivp']:.2f}; max |x scipy - x compiled| = {d['events_max_abs_diff']:.1e}; "
+          f"switches {d['switch_count_scipy']} / {d['switch_count_fast']}")
+    if "events_batch_n" in d:
+        print(f"batch of {d['events_batch_n']} event-exact runs from random x0: "
+              f"{d['events_batch_per_run_s'] * 1e3:.3f} ms per run, {d['events_batch_ok']} ok")
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
+    if args.plant is not None:
+        return _run_events(args)
+    if args.friction is not None:
+        raise GtsctlInputError(f"--friction {args.friction}: give --plant too (the friction of the physical plant)")
     res = run_bench(repeat=args.repeat, rtol=args.rtol, atol=args.atol, n_points=args.points, batch=args.batch,
                     startup=args.cold)
     if args.json:

@@ -139,12 +139,13 @@ def compile_model(model, cache: bool = True) -> types.SimpleNamespace:
     def jit_inline(copy, fn):
         return _compile._njit(numba, copy, cache, "always")
 
-    # the field is the hot path: a copy of its call graph is inlined into the engine's one
-    # call site, so the compiler shares the subexpressions of plant and controller (as the
-    # fast path does); everything else is called (inlining all of it compiles for minutes)
+    # the field (every stage) and the outputs (every grid point) are the hot paths: a copy of
+    # each one's call graph is inlined into the engine's one call site, so the compiler shares
+    # the subexpressions of plant and controller (as the fast path does); everything else is
+    # called (inlining all of it compiles for minutes)
     overrides = model.overrides()
-    field = clone_graph([model.field], overrides, wrap=jit_inline, np_shim=shim)[id(model.field)]
-    overrides["decl_field"] = field
+    for slot, fn in (("decl_field", model.field), ("decl_outputs", model.outputs)):  # sampled at every grid point
+        overrides[slot] = clone_graph([fn], model.overrides(), wrap=jit_inline, np_shim=shim)[id(fn)]
     roots = [engine.engine_run] + ([model.many] if model.many is not None else [])
     copies = clone_graph(roots, overrides, wrap=jit, np_shim=shim)
     ns = types.SimpleNamespace(run=copies[id(engine.engine_run)],
