@@ -262,3 +262,18 @@ def test_plot_mode_axis_shows_mode_names_and_title_the_scenario():
     title = axes[0].get_title()
     assert "hybrid4" in title and "method events" in title and "r = 2 rad" in title
     plt.close("all")
+
+
+def test_result_converts_to_python_control_time_response():
+    """The result is python-control's TimeResponseData with named signals, so .to_pandas() works."""
+    import control as ct
+
+    res = simulate(plant="hybrid4", points=51)
+    resp = res.to_timeresponse()
+    assert isinstance(resp, ct.TimeResponseData)
+    assert resp.output_labels == ["theta_l", "omega_l", "theta_m", "omega_m", "tau", "q", "T_mesh", "mode"]
+    np.testing.assert_array_equal(resp.outputs[0], res.theta_l)
+    np.testing.assert_array_equal(resp.outputs[4], res.tau)
+    df = resp.to_pandas()
+    assert {"time", "r", "theta_l", "tau", "mode"} <= set(df.columns) and len(df) == 51
+    np.testing.assert_array_equal(df["mode"].to_numpy(), res.mode)

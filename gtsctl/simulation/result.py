@@ -173,6 +173,31 @@ class SimulationResult:
         or to a text stream (see :func:`gtsctl.simulation.output.write_csv`)."""
         return write_csv(self, path)
 
+    def to_timeresponse(self):
+        """The run as a ``control.TimeResponseData`` with named signals.
+
+        Outputs ``theta_l, omega_l, theta_m, omega_m`` [rad, rad/s], ``tau`` [N m], ``q``
+        [rad], ``T_mesh`` [N m] and ``mode`` (bit flags); states ``theta_l .. omega_m``; input
+        ``r`` [rad] (constant).  So python-control's tools work on it, e.g. ``.to_pandas()``
+        gives a table with a ``time`` column and one column per signal.
+
+        Examples
+        --------
+        >>> from gtsctl.simulation.simulator import simulate
+        >>> df = simulate(points=11).to_timeresponse().to_pandas()     # needs pandas
+        >>> list(df.columns)[:3]
+        ['time', 'r', 'theta_l']
+        """
+        import control as ct
+
+        outputs = np.vstack([self.states, self.tau, self.q, self.T_mesh, self.mode.astype(float)])
+        names = ["theta_l", "omega_l", "theta_m", "omega_m", "tau", "q", "T_mesh", "mode"]
+        return ct.TimeResponseData(
+            self.t, outputs, states=self.states, inputs=np.full((1, self.t.size), float(self.r)),
+            output_labels=names, state_labels=names[:4], input_labels=["r"], issiso=False,
+            title=f"{self.plant} plant, controller {self.controller}, method {self.method}",
+            sysname=f"{self.plant}_{self.controller}_loop")
+
     def plot(self, ax=None):
         """Load angle and reference, torque and mode (see :func:`gtsctl.simulation.output.plot_result`)."""
         return plot_result(self, ax)
