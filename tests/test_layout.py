@@ -116,6 +116,9 @@ EXCEPTIONS = {
     # the benchmark's yardstick is a hand-written copy of the smooth FL loop, on purpose:
     # gtsctl bench times the shared kernels against it (see its module docstring)
     "gtsctl/simulation/bench_reference.py",
+    # the labs' exercise checks compute their expected answers by hand, independently of the
+    # library that the learner is asked to reproduce (see its module docstring)
+    "gtsctl/labs/checks.py",
 }
 
 

@@ -1,0 +1,378 @@
+"""Self-checking exercises of the labs: each function says right or wrong, with a hint.
+
+Every check computes its expected answer itself, from a closed form or a hand derivation
+that its docstring names, with the tolerance it states; it never calls the library function
+that the learner is asked to reproduce.  A check returns a :class:`CheckResult`, which
+prints (and renders in Jupyter) as one line, and is truthy when the answer is right.
+
+Examples
+--------
+>>> check_switching_speed(0.41)
+right: v_sw = (a1 - a2)/(b2 - b1) = 0.41013 rad/s (eq. 6)
+>>> bool(check_switching_speed(-0.41))
+False
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import html
+import math
+from typing import Any, Sequence
+
+import numpy as np
+
+from gtsctl.params import TABLE1, GearboxParams
+
+__all__ = [
+    "CheckResult",
+    "check_dead_zone",
+    "check_smooth_kink_error",
+    "check_switching_speed",
+    "check_breakaway_torque",
+    "check_relative_degree",
+    "check_gains",
+    "check_place_repeated",
+    "check_settling_ratio",
+    "check_impact_speed",
+    "check_exact_switch_count",
+    "check_gap_eigenvalues",
+    "check_contact_frequency",
+    "check_dead_zone_df",
+    "check_cycle_exists",
+    "check_df_fails",
+    "check_compensation_jump",
+    "check_zero_error_plant",
+]
+
+
+@dataclasses.dataclass(frozen=True)
+class CheckResult:
+    """Verdict of one exercise.
+
+    Attributes
+    ----------
+    ok : bool
+        True when the answer is right (within the stated tolerance).
+    message : str
+        What was expected, or what was wrong with the answer.
+    hint : str
+        A pointer for a wrong answer ('' when right).
+    """
+
+    ok: bool
+    message: str
+    hint: str = ""
+
+    def __bool__(self) -> bool:
+        return self.ok
+
+    def __repr__(self) -> str:
+        if self.ok:
+            return f"right: {self.message}"
+        return f"not yet: {self.message}" + (f" Hint: {self.hint}" if self.hint else "")
+
+    def _repr_html_(self) -> str:
+        colour = "#1a7f37" if self.ok else "#b35900"
+        return f'<p style="color:{colour}"><b>{"right" if self.ok else "not yet"}</b>: ' \
+               f'{html.escape(self.message)}{(" <i>Hint:</i> " + html.escape(self.hint)) if not self.ok and self.hint else ""}</p>'
+
+
+def _number(answer: Any) -> float | None:
+    try:
+        value = float(answer)
+    except (TypeError, ValueError):
+        return None
+    return value if math.isfinite(value) else None
+
+
+def _close(answer: Any, expected: float, rtol: float, what: str, hint: str, unit: str = "",
+           atol: float = 0.0) -> CheckResult:
+    value = _number(answer)
+    if value is None:
+        return CheckResult(False, f"{what}: {answer!r} is not a finite number.", hint)
+    if abs(value - expected) <= atol + rtol * abs(expected):
+        return CheckResult(True, f"{what} = {expected:.5g}{unit}")
+    return CheckResult(False, f"{what}: {value:.5g}{unit} is off by more than {rtol:.0%}.", hint)
+
+
+def _word(answer: Any, expected: str, accepted: Sequence[str], what: str, hint: str) -> CheckResult:
+    text = str(answer).strip().lower()
+    if text in accepted:
+        return CheckResult(True, f"{what}: {expected}")
+    return CheckResult(False, f"{what}: {answer!r} is not it.", hint)
+
+
+def _bool(answer: Any, expected: bool, what: str, hint: str) -> CheckResult:
+    if not isinstance(answer, (bool, np.bool_)):
+        return CheckResult(False, f"{what}: answer True or False, not {answer!r}.", hint)
+    if bool(answer) == expected:
+        return CheckResult(True, f"{what}: {expected}")
+    return CheckResult(False, f"{what}: not {bool(answer)}.", hint)
+
+
+# ----------------------------------------------------------------------------------------
+# lab 1: backlash and friction
+# ----------------------------------------------------------------------------------------
+def check_dead_zone(answer: Any, q: float, params: GearboxParams = TABLE1) -> CheckResult:
+    """Dead(q) [N m] by eq. 2 for one backlash angle ``q`` [rad]; rtol 1e-6.
+
+    Expected: the three cases of eq. 2 written out here (k_r (q - alpha_r), 0, or
+    k_l (q + alpha_l)).
+    """
+    if q >= params.alpha_r:
+        expected = params.k_r * (q - params.alpha_r)
+    elif q <= -params.alpha_l:
+        expected = params.k_l * (q + params.alpha_l)
+    else:
+        expected = 0.0
+    return _close(answer, expected, 1e-6, f"Dead({q:g} rad)",
+                  "which of the three cases of eq. 2 is q in? The right flank starts at alpha_r, "
+                  "the left one at -alpha_l.", " N m", atol=1e-12)
+
+
+def check_smooth_kink_error(answer: Any, rho: float, params: GearboxParams = TABLE1) -> CheckResult:
+    """Ts(alpha_r) - Dead(alpha_r) [N m] at the right corner for the softness ``rho``; rtol 1 %.
+
+    Expected: eq. 12 at q = alpha_r by hand, (ln 2 - ln(1 + e^{-rho k_l (alpha_r + alpha_l)}))/rho.
+    (Only for a gap wide against 1/(rho k_l) is this close to the bound ln(2)/rho; with
+    Table 1 the two logarithms nearly cancel.)
+    """
+    expected = (math.log(2.0) - math.log1p(math.exp(-rho * params.k_l * (params.alpha_r + params.alpha_l)))) / rho
+    return _close(answer, expected, 1e-2, f"Ts - Dead at q = alpha_r, rho = {rho:g}",
+                  "put q = alpha_r into eq. 12: the first logarithm becomes ln(1 + e^0).", " N m")
+
+
+def check_switching_speed(answer: Any, params: GearboxParams = TABLE1) -> CheckResult:
+    """v_sw [rad/s] where the two friction lines meet (eq. 6, erratum E5); rtol 1 %.
+
+    Expected: a1 + b1 v = a2 + b2 v solved by hand, v = (a1 - a2)/(b2 - b1).
+    """
+    expected = (params.a1 - params.a2) / (params.b2 - params.b1)
+    return _close(answer, expected, 1e-2, "v_sw = (a1 - a2)/(b2 - b1)",
+                  "set the two lines a1 + b1 v and a2 + b2 v equal; a switching speed is positive "
+                  "(the paper's sign is erratum E5).", " rad/s (eq. 6)")
+
+
+def check_breakaway_torque(answer: Any, params: GearboxParams = TABLE1) -> CheckResult:
+    """Smallest constant motor torque [N m] that starts the motor from rest, teeth apart; rtol 1 %.
+
+    Expected: the stiction rule of eq. 3 as corrected in erratum E1: stuck while
+    |applied torque| <= F_s, so breakaway at F_s.
+    """
+    return _close(answer, params.F_s, 1e-2, "breakaway torque",
+                  "in the gap the only torques on the motor are tau and friction; at rest the friction "
+                  "holds whatever is applied up to one level of eq. 3 (erratum E1).", " N m")
+
+
+# ----------------------------------------------------------------------------------------
+# lab 2: FL design and pole placement
+# ----------------------------------------------------------------------------------------
+def check_relative_degree(answer: Any) -> CheckResult:
+    """Relative degree of the smooth model from tau to y = theta_l.
+
+    Expected: 4, by hand: tau enters x4' only; x4 -> x3 (x3' = x4) -> Ts(q) in x2' -> x2
+    -> x1, so Lg h = Lg Lf h = Lg Lf^2 h = 0 and Lg Lf^3 h = k_g Ts'(q)/(J_l B) != 0 (eq. 23).
+    """
+    if isinstance(answer, (bool, np.bool_)) or _number(answer) is None or float(answer) != int(float(answer)):
+        return CheckResult(False, f"relative degree: {answer!r} is not a whole number.",
+                           "count how many times you differentiate y before tau appears.")
+    if int(float(answer)) == 4:
+        return CheckResult(True, "relative degree 4 = n: the FL is exact, no internal dynamics")
+    return CheckResult(False, f"relative degree {int(float(answer))} is not it.",
+                       "tau acts on omega_m; follow it through theta_m, the mesh torque Ts(q) and "
+                       "omega_l to theta_l, one derivative per step.")
+
+
+def _charpoly_by_hand(poles) -> np.ndarray:
+    """prod(s - p_i), highest power first, by repeated multiplication (no np.poly)."""
+    c = np.array([1.0 + 0.0j])
+    for p in poles:
+        c = np.append(c, 0.0) - p * np.append(0.0, c)
+    return c.real
+
+
+def check_gains(k: Any, M: Any, poles) -> CheckResult:
+    """Outer-loop gains k = [k1..k4] and M for the four ``poles`` (eqs. 29-31); rtol 1e-6.
+
+    Expected: the coefficients of prod(s - p_i) = s^4 + c3 s^3 + c2 s^2 + c1 s + c0,
+    multiplied out here factor by factor: k = [c0, c1, c2, c3], M = c0.
+    """
+    poles = np.broadcast_to(np.asarray(poles, dtype=complex), (4,)) if np.ndim(poles) == 0 else np.asarray(poles, dtype=complex)
+    c = _charpoly_by_hand(poles)
+    expected = c[1:][::-1]
+    if k is None:
+        return CheckResult(False, "no answer yet.", "k has one gain per z_i, M is one number.")
+    try:
+        k_arr = np.asarray(k, dtype=float).ravel()
+    except (TypeError, ValueError):
+        return CheckResult(False, f"k = {k!r} is not four numbers.", "k has one gain per z_i.")
+    hint = ("expand prod(s - p_i) and read the coefficients from s^0 up; the chain z1'''' = v "
+            "with v = -k z + M r has det(sI - A + bk) = s^4 + k4 s^3 + k3 s^2 + k2 s + k1.")
+    if k_arr.size != 4:
+        return CheckResult(False, f"k has {k_arr.size} values, not 4.", hint)
+    if not np.allclose(k_arr, expected, rtol=1e-6, atol=0.0):
+        return CheckResult(False, f"k = {k_arr.tolist()} does not place the poles.", hint)
+    Mv = _number(M)
+    if Mv is None or not math.isclose(Mv, c[-1], rel_tol=1e-6):
+        return CheckResult(False, f"k is right, M = {M!r} is not.",
+                           "at dc z1 = M r / k1; unit dc gain needs M = k1 (eq. 30).")
+    return CheckResult(True, f"k = {np.round(expected, 6).tolist()}, M = {c[-1]:.6g}")
+
+
+def check_place_repeated(answer: Any) -> CheckResult:
+    """Does ``control.place`` accept four poles at -3 for the single-input chain (True/False)?
+
+    Expected: computed here by calling ``control.place`` on the chain (A, b) of eq. 28 and
+    seeing whether it raises (scipy's ``place_poles`` allows a pole repeated at most
+    rank(B) = 1 times).
+    """
+    import control as ct
+
+    A = np.diag(np.ones(3), 1)
+    b = np.array([[0.0], [0.0], [0.0], [1.0]])
+    try:
+        ct.place(A, b, [-3.0] * 4)
+        accepts = True
+    except ValueError:
+        accepts = False
+    return _bool(answer, accepts, "ct.place accepts a pole repeated four times",
+                 "try it: ct.place(A, b, [-3, -3, -3, -3]) with one input; ct.acker or gtsctl's "
+                 "design_outer_loop are the ways around it.")
+
+
+def check_settling_ratio(answer: Any) -> CheckResult:
+    """Settling time with poles at -6 over that with poles at -3 (the linear chain); rtol 2 %.
+
+    Expected: 1/2 from time scaling: the step response of (p/(s + p))^4 is a function of
+    p t only, so every time of it scales as 1/p.
+    """
+    return _close(answer, 0.5, 2e-2, "t_s(-6) / t_s(-3)",
+                  "write the closed chain as (p/(s+p))^4 and substitute t' = p t.")
+
+
+# ----------------------------------------------------------------------------------------
+# lab 3: hybrid vs smooth, switching
+# ----------------------------------------------------------------------------------------
+def check_impact_speed(answer: Any, omega_l: float, omega_m: float, params: GearboxParams = TABLE1) -> CheckResult:
+    """Motor speed [rad/s] just after the plastic impact of the hybrid4 model; rtol 1e-6.
+
+    Expected: conservation of angular momentum on the motor side with a common speed after
+    the impact, omega_m+ = (J_m omega_m + J_l omega_l / k_g) / (J_m + J_l / k_g^2) (E4).
+    """
+    p = params
+    expected = (p.J_m * omega_m + p.J_l * omega_l / p.k_g) / (p.J_m + p.J_l / p.k_g**2)
+    return _close(answer, expected, 1e-6, "omega_m after the impact",
+                  "momentum J_m w_m + (J_l/k_g) w_l is kept, and afterwards w_m = k_g w_l.",
+                  " rad/s", atol=1e-12)
+
+
+def check_exact_switch_count(answer: Any) -> CheckResult:
+    """Which simulator's switch count does not depend on the output grid or step: 'events' or 'fixed'?
+
+    Expected: 'events': the event engine locates every guard crossing by root finding
+    (``docs/events.md``); a fixed step only sees a sign change between two steps.
+    """
+    return _word(answer, "events", ("events", "event", "event-driven"), "the exact switch count",
+                 "which method finds the crossing instants themselves, and which only looks at samples?")
+
+
+# ----------------------------------------------------------------------------------------
+# lab 4: linearization
+# ----------------------------------------------------------------------------------------
+def check_gap_eigenvalues(answer: Any, params: GearboxParams = TABLE1) -> CheckResult:
+    """Eigenvalues [1/s] of the physical plant (viscous friction) linearized inside the gap; atol 1e-6.
+
+    Expected, by hand: no mesh torque, so two free bodies: J_l w_l' = -c_l w_l and
+    J_m w_m' = tau - c_m w_m, eigenvalues {0, -c_l/J_l, 0, -c_m/J_m}.
+    """
+    p = params
+    expected = np.sort(np.array([0.0, -p.c_l / p.J_l, 0.0, -p.c_m / p.J_m]))
+    if answer is None:
+        return CheckResult(False, "no answer yet.", "use the eigenvalues of the gap linearization, or derive them.")
+    try:
+        ev = np.asarray(answer, dtype=complex).ravel()
+    except (TypeError, ValueError):
+        return CheckResult(False, f"{answer!r} is not four numbers.", "use the linearization's eigenvalues.")
+    hint = "inside the gap the teeth do not touch: motor and load are two separate bodies with viscous friction."
+    if ev.size != 4 or np.max(np.abs(ev.imag)) > 1e-6:
+        return CheckResult(False, f"expected four real eigenvalues, got {ev.tolist()}.", hint)
+    if np.allclose(np.sort(ev.real), expected, atol=1e-6, rtol=1e-6):
+        return CheckResult(True, f"eigenvalues {expected.tolist()} 1/s: 0, -c_l/J_l, 0, -c_m/J_m")
+    return CheckResult(False, f"{np.sort(ev.real).tolist()} are not the gap's eigenvalues.", hint)
+
+
+def check_contact_frequency(answer: Any, params: GearboxParams = TABLE1) -> CheckResult:
+    """Undamped natural frequency [rad/s] of the two-mass spring in contact (right flank); rtol 1 %.
+
+    Expected, by hand: q'' = theta_m'' - k_g theta_l'' = -k_r q (1/J_m + k_g^2/J_l) without
+    damping, so omega_n = sqrt(k_r (1/J_m + k_g^2/J_l)).
+    """
+    p = params
+    expected = math.sqrt(p.k_r * (1.0 / p.J_m + p.k_g**2 / p.J_l))
+    return _close(answer, expected, 1e-2, "omega_n in contact",
+                  "differentiate q = theta_m - k_g theta_l twice and keep only the spring k_r q.",
+                  " rad/s")
+
+
+# ----------------------------------------------------------------------------------------
+# lab 5: describing functions
+# ----------------------------------------------------------------------------------------
+def check_dead_zone_df(answer: Any, A: float, delta: float, k: float) -> CheckResult:
+    """Describing function N(A) of the symmetric dead zone (half-width delta, slope k); rtol 1e-4.
+
+    Expected: the textbook closed form (Gelb and Vander Velde), for A > delta
+    N(A) = k [1 - (2/pi)(asin(delta/A) + (delta/A) sqrt(1 - (delta/A)^2))], 0 for A <= delta.
+    """
+    if A <= delta:
+        expected = 0.0
+    else:
+        d = delta / A
+        expected = k * (1.0 - 2.0 / math.pi * (math.asin(d) + d * math.sqrt(1.0 - d * d)))
+    return _close(answer, expected, 1e-4, f"N(A = {A:g}) of the dead zone",
+                  "the first Fourier coefficient of Dead(A sin wt) over one period, divided by A; "
+                  "the output is zero while |A sin wt| < delta.", atol=1e-12)
+
+
+def check_cycle_exists(answer: Any, simulated_amplitude: float | None) -> CheckResult:
+    """Does the loop that was simulated in the lab oscillate (True/False)?
+
+    Expected: whether the simulation's cycle detector found a cycle (``simulated_amplitude``
+    is its amplitude [rad] or None): the simulation, not the prediction, is the referee.
+    """
+    return _bool(answer, simulated_amplitude is not None, "the simulated loop has a limit cycle",
+                 "look at q(t) at the end of the simulation: does it settle or keep oscillating?")
+
+
+def check_df_fails(answer: Any) -> CheckResult:
+    """For which motor friction does the describing-function prediction miss the cycle: 'viscous' or 'stribeck'?
+
+    Expected: 'stribeck': stick-slip is a relaxation oscillation with long stuck phases,
+    far from the sinusoid the describing function assumes (README: -98 % in amplitude).
+    """
+    return _word(answer, "stribeck", ("stribeck",), "the DF fails for",
+                 "which friction makes the motor stick for a while in each period?")
+
+
+# ----------------------------------------------------------------------------------------
+# lab 6: robustness
+# ----------------------------------------------------------------------------------------
+def check_compensation_jump(answer: Any, params: GearboxParams = TABLE1) -> CheckResult:
+    """Jump [N m] of the FL torque as omega_m crosses 0 (from 0- to 0+), at the same state; rtol 1 %.
+
+    Expected: the friction compensation a_i sign(omega_m) of the law (eqs. 25-27) is the only
+    term that jumps; at |omega_m| < v_sw the line is d1, so the jump is 2 a1.
+    """
+    return _close(answer, 2.0 * params.a1, 1e-2, "jump of tau at omega_m = 0",
+                  "which term of the FL law is discontinuous in omega_m, and how much does sign() jump?",
+                  " N m")
+
+
+def check_zero_error_plant(answer: Any) -> CheckResult:
+    """Under the paper's FL law, which plant ends with (numerically) no steady-state error?
+
+    Expected: 'smooth', the model the law was designed on: there the closed loop is exactly
+    the linear chain (28)-(29) with unit dc gain (eq. 30).
+    """
+    return _word(answer, "smooth", ("smooth",), "no steady-state error on",
+                 "the law cancels the nonlinearities of one model exactly; on which one is the loop linear?")

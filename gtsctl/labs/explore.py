@@ -1,0 +1,468 @@
+"""Interactive figures of the labs: change a value, re-simulate, redraw.
+
+An explorer owns one matplotlib figure with named lines.  :meth:`Explorer.update` takes new
+control values, recomputes through the library (``gtsctl.FastClosedLoop`` for the smooth
+loop, ``gtsctl.simulate`` -- the event-driven engine -- where switches and stiction matter,
+the linearization and describing-function modules elsewhere) and replaces the lines' data;
+:meth:`Explorer.widget` wraps it in ipywidgets controls that call ``update`` on change.
+Tests drive ``update`` headless and compare the lines' data before and after
+(``tests/test_labs_explore.py``); ``benchmarks/lab_latency.py`` times change-to-redrawn-figure.
+
+Examples
+--------
+>>> ex = BacklashExplorer()
+>>> before = ex.line_data("Ts").copy()
+>>> _ = ex.update(rho=5.0)
+>>> bool((ex.line_data("Ts") != before).any())
+True
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import io
+import math
+from typing import Any, Callable
+
+import numpy as np
+
+from gtsctl.params import TABLE1, GearboxParams
+
+__all__ = [
+    "Control",
+    "Explorer",
+    "BacklashExplorer",
+    "FrictionExplorer",
+    "PoleExplorer",
+    "GapExplorer",
+    "StiffnessExplorer",
+    "PIDExplorer",
+    "RobustnessExplorer",
+]
+
+
+@dataclasses.dataclass(frozen=True)
+class Control:
+    """One control of an explorer: a slider (``options`` None) or a dropdown.
+
+    Attributes
+    ----------
+    name : str
+        Keyword of :meth:`Explorer.update`.
+    value : float or str
+        Initial value.
+    low, high, step : float
+        Slider range and step (ignored for a dropdown).
+    options : tuple of str, optional
+        Choices of a dropdown.
+    description : str
+        Label next to the control.
+    log : bool
+        A logarithmic slider (``low``, ``high`` are the values, not exponents).
+    """
+
+    name: str
+    value: Any
+    low: float = 0.0
+    high: float = 1.0
+    step: float = 0.01
+    options: tuple | None = None
+    description: str = ""
+    log: bool = False
+
+    def make(self):
+        """The ipywidgets control."""
+        import ipywidgets as w
+
+        desc = self.description or self.name
+        style = {"description_width": "initial"}
+        if self.options is not None:
+            return w.Dropdown(options=list(self.options), value=self.value, description=desc, style=style)
+        if self.log:
+            return w.FloatLogSlider(value=self.value, base=10, min=math.log10(self.low), max=math.log10(self.high),
+                                    step=self.step, description=desc, continuous_update=False, style=style)
+        return w.FloatSlider(value=self.value, min=self.low, max=self.high, step=self.step, description=desc,
+                             continuous_update=False, readout_format=".3g", style=style)
+
+
+class Explorer:
+    """A figure whose lines are recomputed from control values.
+
+    Subclasses set :attr:`controls`, build their axes and lines in :meth:`_layout` (lines
+    registered in ``self.lines`` by name) and return ``{line name: (x, y)}`` and a title
+    from :meth:`compute`.
+    """
+
+    controls: tuple[Control, ...] = ()
+    figsize = (8.0, 4.0)
+    dpi = 80
+    margins = {"left": 0.1, "right": 0.97, "bottom": 0.13, "top": 0.9, "wspace": 0.3, "hspace": 0.15}
+
+    def __init__(self, **values):
+        import matplotlib.pyplot as plt
+
+        self.values = {c.name: c.value for c in self.controls}
+        unknown = set(values) - set(self.values)
+        if unknown:
+            raise TypeError(f"{type(self).__name__}: unknown controls {sorted(unknown)}")
+        self.values.update(values)
+        self.lines: dict[str, Any] = {}
+        self.info: dict[str, Any] = {}
+        with plt.ioff():
+            # a fixed layout: constrained layout re-solves on every redraw (half the redraw time)
+            self.fig = plt.figure(figsize=self.figsize, dpi=self.dpi)
+            self._layout()
+            self.fig.subplots_adjust(**self.margins)
+        self.update()
+
+    # -- to override -------------------------------------------------------------------
+    def _layout(self) -> None:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def compute(self, **values) -> tuple[dict[str, tuple[np.ndarray, np.ndarray]], str]:  # pragma: no cover
+        raise NotImplementedError
+
+    # -- machinery ---------------------------------------------------------------------
+    def update(self, **changes) -> "Explorer":
+        """Set control values, recompute and redraw the lines; returns self."""
+        unknown = set(changes) - set(self.values)
+        if unknown:
+            raise TypeError(f"{type(self).__name__}: unknown controls {sorted(unknown)}")
+        self.values.update(changes)
+        data, title = self.compute(**self.values)
+        for name, (x, y) in data.items():
+            self.lines[name].set_data(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
+        for ax in self.fig.axes:
+            ax.relim()
+            ax.autoscale_view()
+        self.fig.suptitle(title, fontsize="medium")
+        # no draw here: the inline display (widget()) renders the figure once, and an
+        # interactive canvas (ipympl) redraws on its own idle event
+        if self.fig.canvas.supports_blit and type(self.fig.canvas).__module__.startswith("ipympl"):
+            self.fig.canvas.draw_idle()  # pragma: no cover - needs the ipympl front end
+        return self
+
+    def line_data(self, name: str) -> np.ndarray:
+        """The (2, n) data of one line, (x; y)."""
+        x, y = self.lines[name].get_data()
+        return np.vstack([np.asarray(x, dtype=float), np.asarray(y, dtype=float)])
+
+    def render(self) -> bytes:
+        """The figure as PNG bytes (what the widget shows; no tight bounding box: the margins are fixed)."""
+        buf = io.BytesIO()
+        self.fig.canvas.print_figure(buf, format="png", dpi=self.dpi)
+        return buf.getvalue()
+
+    def widget(self):
+        """ipywidgets controls above the figure; each change calls :meth:`update` and redraws.
+
+        The figure is an ``ipywidgets.Image`` whose PNG is replaced on every change (no
+        output area cleared and re-filled, no flicker).
+        """
+        import ipywidgets as w
+
+        boxes = {c.name: c.make() for c in self.controls}
+        image = w.Image(value=self.render(), format="png")
+
+        def on_change(change, name):
+            self.update(**{name: change["new"]})
+            image.value = self.render()
+
+        for name, box in boxes.items():
+            box.observe(lambda change, _n=name: on_change(change, _n), names="value")
+        self.boxes, self.image = boxes, image
+        return w.VBox([w.HBox(list(boxes.values()), layout=w.Layout(flex_flow="row wrap")), image])
+
+
+def _q_grid(params: GearboxParams, n: int = 801) -> np.ndarray:
+    span = 6.0 * max(params.alpha_r, params.alpha_l)
+    return np.linspace(-span, span, n)
+
+
+class BacklashExplorer(Explorer):
+    """Lab 1: the dead zone Dead(q) (eq. 2) against the smooth Ts(q) (eq. 12), for rho and the gap.
+
+    Controls: ``rho`` [1/(N m)], ``gap`` (a factor on alpha_r and alpha_l of ``params``).
+    """
+
+    controls = (Control("rho", TABLE1.rho, 1.0, 1000.0, 0.05, description="rho [1/(N m)]", log=True),
+                Control("gap", 1.0, 0.2, 3.0, 0.1, description="gap factor"))
+
+    def __init__(self, params: GearboxParams = TABLE1, **values):
+        self.params = params
+        super().__init__(**values)
+
+    def _layout(self):
+        ax1, ax2 = self.fig.subplots(1, 2)
+        (self.lines["Dead"],) = ax1.plot([], [], "k-", lw=1.5, label="Dead(q), eq. 2")
+        (self.lines["Ts"],) = ax1.plot([], [], "C1--", label="Ts(q), eq. 12")
+        ax1.set_xlabel("q [rad]")
+        ax1.set_ylabel("mesh torque [N m]")
+        ax1.legend(fontsize="small")
+        (self.lines["error"],) = ax2.plot([], [], "C3-", label="Ts - Dead")
+        (self.lines["bound"],) = ax2.plot([], [], "0.5", ls=":", label="ln(2)/rho")
+        ax2.set_xlabel("q [rad]")
+        ax2.set_ylabel("Ts - Dead [N m]")
+        ax2.legend(fontsize="small")
+
+    def compute(self, rho, gap):
+        from gtsctl.models.backlash import dead_zone, smooth_dead_zone
+
+        p = self.params.replace(rho=float(rho), alpha_r=self.params.alpha_r * gap, alpha_l=self.params.alpha_l * gap)
+        q = _q_grid(p)
+        d = dead_zone(q, p.k_r, p.k_l, p.alpha_r, p.alpha_l)
+        ts = smooth_dead_zone(q, p.k_r, p.k_l, p.alpha_r, p.alpha_l, p.rho)
+        err = ts - d
+        self.info = {"max_error": float(np.max(np.abs(err))), "bound": math.log(2.0) / p.rho}
+        return ({"Dead": (q, d), "Ts": (q, ts), "error": (q, err),
+                 "bound": (q[[0, -1]], [self.info["bound"]] * 2)},
+                f"rho = {p.rho:.3g} 1/(N m): max |Ts - Dead| = {self.info['max_error']:.3g} N m "
+                f"(bound ln2/rho = {self.info['bound']:.3g})")
+
+
+class FrictionExplorer(Explorer):
+    """Lab 1: Stribeck friction (eq. 3) and its two tangent lines (eqs. 4-7), for F_s and v_s.
+
+    Controls: ``F_s`` [N m], ``v_s`` [rad/s]; the two lines are fitted by
+    :func:`gtsctl.params.two_line_from_stribeck` (tangent at 0+ and at 10 v_s).
+    """
+
+    controls = (Control("F_s", TABLE1.F_s, 0.6, 3.0, 0.05, description="F_s [N m]"),
+                Control("v_s", TABLE1.v_s, 0.05, 1.5, 0.01, description="v_s [rad/s]"))
+
+    def __init__(self, params: GearboxParams = TABLE1, **values):
+        self.params = params
+        super().__init__(**values)
+
+    def _layout(self):
+        ax = self.fig.subplots()
+        (self.lines["stribeck"],) = ax.plot([], [], "k-", label="Stribeck, eq. 3")
+        (self.lines["d1"],) = ax.plot([], [], "C0--", label="line d1 (eq. 4)")
+        (self.lines["d2"],) = ax.plot([], [], "C1--", label="line d2 (eq. 5)")
+        (self.lines["v_sw"],) = ax.plot([], [], "C3o", label="v_sw (eq. 6)")
+        ax.set_xlabel("omega_m [rad/s]")
+        ax.set_ylabel("friction torque [N m]")
+        ax.legend(fontsize="small")
+
+    def compute(self, F_s, v_s):
+        from gtsctl.models.friction import stribeck_curve
+        from gtsctl.params import two_line_from_stribeck
+
+        p = self.params
+        F_s = max(float(F_s), p.F_c * 1.001)
+        tl = two_line_from_stribeck(p.F_c, F_s, p.F_v, float(v_s), 10.0 * float(v_s))
+        v = np.linspace(1e-6, 5.0 * max(v_s, tl.v_sw), 400)
+        self.info = {"a1": tl.a1, "b1": tl.b1, "a2": tl.a2, "b2": tl.b2, "v_sw": tl.v_sw}
+        vsw = tl.v_sw
+        return ({"stribeck": (v, stribeck_curve(v, p.F_c, F_s, p.F_v, float(v_s))),
+                 "d1": (v, tl.a1 + tl.b1 * v), "d2": (v, tl.a2 + tl.b2 * v),
+                 "v_sw": ([vsw], [tl.a1 + tl.b1 * vsw])},
+                f"d1: {tl.a1:.3g} + ({tl.b1:.3g}) v,  d2: {tl.a2:.3g} + {tl.b2:.3g} v,  v_sw = {vsw:.3g} rad/s")
+
+
+class PoleExplorer(Explorer):
+    """Lab 2: the FL loop on the smooth model with all four poles at ``-pole`` (fast path).
+
+    Re-simulated by :class:`gtsctl.FastClosedLoop` (the smooth plant under its own FL law
+    has no events, so the compiled path is exact there).
+    """
+
+    controls = (Control("pole", 3.0, 0.5, 10.0, 0.1, description="-pole [1/s]"),)
+    figsize = (8.0, 4.5)
+
+    def __init__(self, params: GearboxParams = TABLE1, t_final: float = 10.0, **values):
+        self.params, self.t_final = params, float(t_final)
+        super().__init__(**values)
+
+    def _layout(self):
+        ax1, ax2 = self.fig.subplots(2, 1, sharex=True)
+        (self.lines["theta_l"],) = ax1.plot([], [], label="theta_l")
+        ax1.axhline(2.0, color="0.6", ls="--", lw=0.8)
+        ax1.set_ylabel("theta_l [rad]")
+        (self.lines["tau"],) = ax2.plot([], [], "C1")
+        ax2.set_ylabel("tau [N m]")
+        ax2.set_xlabel("t [s]")
+
+    def compute(self, pole):
+        import gtsctl
+        from gtsctl.simulation.metrics import settling_time
+
+        loop = gtsctl.FastClosedLoop("smooth", params=self.params, poles=-float(pole))
+        t = np.linspace(0.0, self.t_final, 501)
+        res = loop.simulate(t=t)
+        ts = settling_time(t, res.theta_l, 2.0)
+        self.info = {"settling_time": ts, "peak_torque": float(np.max(np.abs(res.tau)))}
+        return ({"theta_l": (t, res.theta_l), "tau": (t, res.tau)},
+                f"poles at -{pole:g}: settles (2 %) in {ts if ts is None else round(ts, 2)} s, max |tau| = {self.info['peak_torque']:.3g} N m")
+
+
+class GapExplorer(Explorer):
+    """Lab 3: the paper's scenario on hybrid4 and the smooth model for a gap factor (event-driven).
+
+    Re-simulated by :func:`gtsctl.simulate` (method 'events': exact switch counts and the impact).
+    """
+
+    controls = (Control("gap", 1.0, 0.25, 4.0, 0.25, description="gap factor"),)
+    figsize = (8.0, 4.5)
+
+    def __init__(self, params: GearboxParams = TABLE1, points: int = 301, **values):
+        self.params, self.points = params, int(points)
+        super().__init__(**values)
+
+    def _layout(self):
+        ax1, ax2 = self.fig.subplots(2, 1, sharex=True)
+        (self.lines["hybrid4"],) = ax1.plot([], [], label="hybrid4 (events)")
+        (self.lines["smooth"],) = ax1.plot([], [], "C2--", label="smooth")
+        ax1.set_ylabel("theta_l [rad]")
+        ax1.legend(fontsize="small")
+        (self.lines["q"],) = ax2.plot([], [], "C1", label="q of hybrid4")
+        (self.lines["gap_r"],) = ax2.plot([], [], "0.5", ls=":")
+        (self.lines["gap_l"],) = ax2.plot([], [], "0.5", ls=":")
+        ax2.set_ylabel("q [rad]")
+        ax2.set_xlabel("t [s]")
+
+    def compute(self, gap):
+        import gtsctl
+
+        p = self.params.replace(alpha_r=self.params.alpha_r * gap, alpha_l=self.params.alpha_l * gap)
+        h = gtsctl.simulate("hybrid4", params=p, points=self.points)
+        s = gtsctl.simulate("smooth", params=p, points=self.points)
+        self.info = {"hybrid4_switches": h.mode_switches(), "smooth_switches": s.mode_switches(),
+                     "hybrid4_error": float(h.r - h.theta_l[-1])}
+        t = h.t
+        return ({"hybrid4": (t, h.theta_l), "smooth": (s.t, s.theta_l), "q": (t, h.q),
+                 "gap_r": (t[[0, -1]], [p.alpha_r] * 2), "gap_l": (t[[0, -1]], [-p.alpha_l] * 2)},
+                f"gap x{gap:g}: hybrid4 {self.info['hybrid4_switches']} switches, "
+                f"smooth {self.info['smooth_switches']}; hybrid4 error {self.info['hybrid4_error']:.2e} rad")
+
+
+class StiffnessExplorer(Explorer):
+    """Lab 4: Bode magnitude of theta_l/tau of the physical plant in contact, for the flank stiffness.
+
+    The contact linearization of :func:`gtsctl.linearization.gap_contact.gap_vs_contact` with
+    k_r = k_l = ``stiffness`` [N m/rad]; the rigid pair (hybrid4) for comparison.
+    """
+
+    controls = (Control("stiffness", TABLE1.k_r, 0.05, 30.0, 0.05, description="k [N m/rad]", log=True),)
+
+    def __init__(self, params: GearboxParams = TABLE1, **values):
+        self.params = params
+        self.omega = np.logspace(-2, 3, 300)
+        super().__init__(**values)
+
+    def _layout(self):
+        ax = self.fig.subplots()
+        (self.lines["contact"],) = ax.loglog([], [], label="physical, contact")
+        (self.lines["rigid"],) = ax.loglog([], [], "k--", lw=0.8, label="hybrid4, rigid contact")
+        ax.set_xlabel("omega [rad/s]")
+        ax.set_ylabel("|theta_l/tau| [rad/(N m)]")
+        ax.legend(fontsize="small")
+        ax.grid(True, which="both", alpha=0.3)
+
+    def _mag(self, plant, params):
+        from gtsctl.linearization.gap_contact import gap_vs_contact
+
+        g = gap_vs_contact(plant, params).contact.transfer()
+        return np.abs(np.asarray(g.tf(1j * self.omega)).reshape(-1))
+
+    def compute(self, stiffness):
+        k = float(stiffness)
+        p = self.params.replace(k_r=k, k_l=k)
+        self.info = {"omega_n": math.sqrt(k * (1.0 / p.J_m + p.k_g**2 / p.J_l))}
+        if "rigid_mag" not in self.__dict__:
+            self.rigid_mag = self._mag("hybrid4", self.params)
+        return ({"contact": (self.omega, self._mag("physical", p)), "rigid": (self.omega, self.rigid_mag)},
+                f"k = {k:.3g} N m/rad: undamped mesh frequency {self.info['omega_n']:.3g} rad/s")
+
+
+class PIDExplorer(Explorer):
+    """Lab 5: the PID loop on the load angle (symmetric gap): simulated q(t) and the DF prediction.
+
+    Controls: ``kp``, ``ki``, ``kd`` and the motor ``friction``.  Simulated by
+    :func:`gtsctl.simulate_pid_loop`, predicted by :func:`gtsctl.predict_pid_loop`.
+    """
+
+    controls = (Control("kp", 1.0, 0.1, 3.0, 0.1, description="Kp [N m/rad]"),
+                Control("ki", 0.2, 0.0, 1.0, 0.05, description="Ki [N m/(rad s)]"),
+                Control("kd", 0.02, 0.0, 0.2, 0.01, description="Kd [N m s/rad]"),
+                Control("friction", "viscous", options=("viscous", "two-line", "stribeck"), description="friction"))
+    figsize = (8.0, 3.5)
+
+    def __init__(self, params: GearboxParams | None = None, t_final: float = 60.0, **values):
+        self.params = TABLE1.replace(alpha_r=0.025, alpha_l=0.025, k_r=0.3, k_l=0.3) if params is None else params
+        self.t_final = float(t_final)
+        super().__init__(**values)
+
+    def _layout(self):
+        ax = self.fig.subplots()
+        (self.lines["q"],) = ax.plot([], [], lw=0.8, label="q(t), simulated")
+        (self.lines["predicted"],) = ax.plot([], [], "C3--", label="q0 + A sin: DF prediction")
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("q [rad]")
+        ax.legend(fontsize="small", loc="upper right")
+
+    def compute(self, kp, ki, kd, friction):
+        import gtsctl
+        from gtsctl.errors import GtsctlError
+
+        loop = gtsctl.PIDLoop(self.params, gtsctl.PIDGains(kp, ki, kd), friction=friction, r=1.0)
+        sim = gtsctl.simulate_pid_loop(loop, t_final=self.t_final, samples_per_second=100.0)
+        q, cyc = sim.q, sim.cycle
+        try:
+            cycles = [c for c in gtsctl.predict_pid_loop(loop) if c.stable]
+        except GtsctlError:
+            cycles = []
+        best = cycles[0] if cycles else None
+        self.info = {"simulated": cyc, "predicted": best}
+        t = sim.t
+        tail = t[t >= 0.75 * t[-1]]
+        if best is not None:
+            yp = best.bias + best.amplitude * np.sin(best.omega * (tail - tail[0]))
+        else:
+            tail, yp = t[:0], t[:0]
+        text_sim = f"simulated A = {cyc.amplitude:.3g} rad, w = {cyc.omega:.3g} rad/s" if cyc else "simulated: no cycle"
+        text_pred = f"predicted A = {best.amplitude:.3g}, w = {best.omega:.3g}" if best else "predicted: no stable cycle"
+        return ({"q": (t, q), "predicted": (tail, yp)}, f"{friction}: {text_sim}; {text_pred}")
+
+
+class RobustnessExplorer(Explorer):
+    """Lab 6: the paper's FL law (designed on the smooth Table 1 model) on a plant that differs.
+
+    Controls: the plant, its motor friction, errors on J_l and on the gap [%], the design's rho.
+    Event-driven (:func:`gtsctl.simulate`), so stiction and switch counts are exact.
+    """
+
+    controls = (Control("plant", "physical", options=("smooth", "hybrid4", "physical"), description="plant"),
+                Control("friction", "viscous", options=("viscous", "stribeck", "two-line"), description="friction"),
+                Control("J_l_error", 0.0, -20.0, 20.0, 5.0, description="J_l error [%]"),
+                Control("gap_error", 0.0, -20.0, 20.0, 5.0, description="gap error [%]"),
+                Control("rho", TABLE1.rho, 5.0, 200.0, 0.05, description="design rho", log=True))
+    figsize = (8.0, 4.5)
+
+    def __init__(self, params: GearboxParams = TABLE1, points: int = 301, **values):
+        self.params, self.points = params, int(points)
+        super().__init__(**values)
+
+    def _layout(self):
+        ax1, ax2 = self.fig.subplots(2, 1, sharex=True)
+        (self.lines["theta_l"],) = ax1.plot([], [], label="theta_l")
+        ax1.axhline(2.0, color="0.6", ls="--", lw=0.8)
+        ax1.set_ylabel("theta_l [rad]")
+        (self.lines["tau"],) = ax2.plot([], [], "C1")
+        ax2.set_ylabel("tau [N m]")
+        ax2.set_xlabel("t [s]")
+
+    def compute(self, plant, friction, J_l_error, gap_error, rho):
+        import gtsctl
+
+        p = self.params
+        g = 1.0 + gap_error / 100.0
+        true = p.replace(J_l=p.J_l * (1.0 + J_l_error / 100.0), alpha_r=p.alpha_r * g, alpha_l=p.alpha_l * g)
+        design = p.replace(rho=float(rho))
+        fr = friction if plant == "physical" else "viscous"
+        res = gtsctl.simulate(plant, params=true, design_params=design, friction=fr, points=self.points)
+        self.info = {"error": float(res.r - res.theta_l[-1]), "switches": res.mode_switches(),
+                     "peak_torque": float(np.max(np.abs(res.tau)))}
+        return ({"theta_l": (res.t, res.theta_l), "tau": (res.t, res.tau)},
+                f"{plant}/{fr}: r - theta_l(10 s) = {self.info['error']:.3g} rad, "
+                f"{self.info['switches']} switches, max |tau| = {self.info['peak_torque']:.3g} N m")

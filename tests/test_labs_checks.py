@@ -1,0 +1,150 @@
+"""The labs' self-checking exercises: each accepts the right answer and rejects wrong ones.
+
+Right answers are worked out here by hand (the arithmetic is in the comments), not taken
+from the check functions or the library.
+"""
+
+import math
+
+import pytest
+
+from gtsctl.labs import checks as C
+
+
+def _verdicts(right, wrongs, check, **kw):
+    assert check(right, **kw).ok, check(right, **kw)
+    for wrong in wrongs:
+        res = check(wrong, **kw)
+        assert not res.ok, (wrong, res)
+        assert res.hint, "a wrong answer gets a hint"
+
+
+def test_dead_zone():
+    # q = 0.011 > alpha_r = 0.001: k_r (q - alpha_r) = 0.3 * 0.010 = 0.003 N m (eq. 2)
+    _verdicts(0.003, [0.0033, 0.0, None, "x", float("nan")], C.check_dead_zone, q=0.011)
+    # in the gap: 0; left flank q = -0.012: k_l (q + alpha_l) = 0.2 * (-0.010) = -0.002
+    _verdicts(0.0, [0.001], C.check_dead_zone, q=0.0)
+    _verdicts(-0.002, [0.002, -0.0024], C.check_dead_zone, q=-0.012)
+
+
+def test_smooth_kink_error():
+    # eq. 12 at q = alpha_r, rho = 20: (ln 2 - ln(1 + e^{-20 * 0.2 * 0.003}))/20
+    right = (math.log(2.0) - math.log(1.0 + math.exp(-0.012))) / 20.0  # = 2.99e-4 N m
+    _verdicts(right, [math.log(2.0) / 20.0, 0.0, -right], C.check_smooth_kink_error, rho=20.0)
+
+
+def test_switching_speed():
+    # (1.5 - 0.5567)/(0.1 + 2.2) = 0.9433/2.3 = 0.410130 rad/s
+    _verdicts(0.41013, [-0.41013, 0.9433, 0.45], C.check_switching_speed)
+
+
+def test_breakaway_torque():
+    # erratum E1: breakaway at F_s = 1.5 N m (not F_c = 0.5567)
+    _verdicts(1.5, [0.5567, 3.0], C.check_breakaway_torque)
+
+
+def test_relative_degree():
+    _verdicts(4, [3, 2, 4.5, True, None, "four"], C.check_relative_degree)
+
+
+def test_gains():
+    # (s+1)(s+2)(s+3)(s+4) = s^4 + 10 s^3 + 35 s^2 + 50 s + 24 (multiplied out by hand)
+    poles = [-1, -2, -3, -4]
+    assert C.check_gains([24, 50, 35, 10], 24, poles=poles).ok
+    for k, M in [([10, 35, 50, 24], 24), ([24, 50, 35, 10], 1.0), ([24, 50, 35], 24), (None, None),
+                 ([24, 50, 35, 11], 24)]:
+        res = C.check_gains(k, M, poles=poles)
+        assert not res.ok and res.hint, (k, M, res)
+    # (s+3)^4 = s^4 + 12 s^3 + 54 s^2 + 108 s + 81, the paper's eq. 31
+    assert C.check_gains([81, 108, 54, 12], 81, poles=-3).ok
+
+
+def test_place_repeated():
+    # scipy's place_poles rejects a pole repeated more than rank(B) = 1 times
+    _verdicts(False, [True, "no", None], C.check_place_repeated)
+
+
+def test_settling_ratio():
+    _verdicts(0.5, [2.0, 0.25], C.check_settling_ratio)
+
+
+def test_impact_speed():
+    # (0.01 * 2 + 0.5 * 0.1 / 5) / (0.01 + 0.5 / 25) = (0.02 + 0.01) / 0.03 = 1.0 rad/s
+    _verdicts(1.0, [2.0, 0.5, 0.02 / 0.03], C.check_impact_speed, omega_l=0.1, omega_m=2.0)
+
+
+def test_exact_switch_count():
+    _verdicts("events", ["fixed", "ivp", None], C.check_exact_switch_count)
+
+
+def test_gap_eigenvalues():
+    # -c_l/J_l = -0.12/0.5 = -0.24, -c_m/J_m = -0.1/0.01 = -10
+    _verdicts([-10.0, -0.24, 0.0, 0.0], [[-10.0, -0.24, 0.0], [-0.1, -0.24, 0.0, 0.0], [1j, -1j, 0, 0], None],
+              C.check_gap_eigenvalues)
+
+
+def test_gap_eigenvalues_of_the_library_linearization():
+    from gtsctl.linearization.gap_contact import gap_vs_contact
+
+    assert C.check_gap_eigenvalues(gap_vs_contact("physical").gap.eigenvalues).ok
+
+
+def test_contact_frequency():
+    # sqrt(0.3 * (1/0.01 + 25/0.5)) = sqrt(0.3 * 150) = sqrt(45) = 6.7082 rad/s
+    _verdicts(math.sqrt(45.0), [math.sqrt(30.0), 45.0, 4.856], C.check_contact_frequency)
+
+
+def test_dead_zone_df():
+    # delta/A = 0.25: 1 - (2/pi)(asin 0.25 + 0.25 sqrt(0.9375)) = 1 - 0.63662 (0.25268 + 0.24206)
+    # = 0.68504, times k = 0.3 -> 0.205512
+    _verdicts(0.205512, [0.3, 0.0, 0.2], C.check_dead_zone_df, A=0.1, delta=0.025, k=0.3)
+    _verdicts(0.0, [0.1], C.check_dead_zone_df, A=0.02, delta=0.025, k=0.3)
+
+
+def test_dead_zone_df_agrees_with_the_library():
+    from gtsctl.limit_cycles.describing import DeadZoneDF
+
+    N = DeadZoneDF(0.3, 0.025).describing_function(0.1)
+    assert C.check_dead_zone_df(N, A=0.1, delta=0.025, k=0.3).ok
+
+
+def test_cycle_exists():
+    _verdicts(True, [False, "yes"], C.check_cycle_exists, simulated_amplitude=0.07)
+    _verdicts(False, [True], C.check_cycle_exists, simulated_amplitude=None)
+
+
+def test_df_fails():
+    _verdicts("stribeck", ["viscous", None], C.check_df_fails)
+
+
+def test_compensation_jump():
+    # 2 a1 = 3 N m
+    _verdicts(3.0, [1.5, 0.0, -3.0], C.check_compensation_jump)
+
+
+def test_compensation_jump_matches_the_law():
+    """The law itself jumps by 2 a1 across omega_m = 0 (the check's premise)."""
+    import numpy as np
+
+    from gtsctl.models.fl_law import fl_torque
+    from gtsctl.params import TABLE1
+
+    p = TABLE1.vector()
+    x = np.array([1.9, 0.0, 9.5, 0.0])
+    lo, _ = fl_torque(np.array([1.9, 0.0, 9.5, -1e-12]), 0.3, p, np.inf)
+    hi, _ = fl_torque(np.array([1.9, 0.0, 9.5, 1e-12]), 0.3, p, np.inf)
+    assert x[3] == 0.0
+    assert C.check_compensation_jump(hi - lo).ok
+    assert hi - lo == pytest.approx(3.0, rel=1e-6)
+
+
+def test_zero_error_plant():
+    _verdicts("smooth", ["hybrid4", "physical"], C.check_zero_error_plant)
+
+
+def test_result_prints_one_line_with_hint():
+    bad = C.check_switching_speed(1.0)
+    assert repr(bad).startswith("not yet:") and "Hint:" in repr(bad)
+    assert "not yet" in bad._repr_html_()
+    good = C.check_switching_speed(0.41013)
+    assert repr(good).startswith("right:") and "Hint" not in repr(good)
