@@ -25,8 +25,8 @@ CASES = [
     ("FrictionExplorer", {}, "F_s", (1.5, 2.0), "closed-form Stribeck and the two-line fit"),
     ("PoleExplorer", {}, "pole", (3.0, 5.0), "FastClosedLoop, smooth plant (compiled)"),
     ("StiffnessExplorer", {}, "stiffness", (0.3, 3.0), "trim + analytic linearization"),
-    ("GapExplorer", {}, "gap", (1.0, 2.0), "gtsctl.simulate, events, hybrid4 + smooth"),
-    ("RobustnessExplorer", {}, "J_l_error", (0.0, 20.0), "gtsctl.simulate, events, physical"),
+    ("GapExplorer", {}, "gap", (1.0, 2.0), "FastClosedLoop (events), hybrid4 + smooth"),
+    ("RobustnessExplorer", {}, "J_l_error", (0.0, 20.0), "FastClosedLoop (events), physical"),
     ("PIDExplorer", {"t_final": 60.0}, "kp", (1.0, 2.0), "simulate_pid_loop 60 s + harmonic balance"),
 ]
 
@@ -61,7 +61,7 @@ def main(argv=None) -> int:
     for name, kwargs, control, values, what in CASES:
         if args.only and name != args.only:
             continue
-        rep = args.repeat if name not in ("PIDExplorer", "RobustnessExplorer", "GapExplorer") else max(3, args.repeat // 5)
+        rep = args.repeat if name != "PIDExplorer" else max(3, args.repeat // 5)
         u, d = measure(name, kwargs, control, values, rep)
         print(f"| {name} | {control} | {what} | {1e3 * u:.1f} | {1e3 * d:.1f} | {1e3 * (u + d):.1f} |", flush=True)
     return 0

@@ -176,8 +176,8 @@ print("ct.acker:", np.asarray(ct.acker(A, b, [-3, -3, -3, -3])).ravel(), "  desi
     ("md", """\
 ## What the poles do to speed and torque
 
-The smooth plant under its own FL law is the linear chain, so the compiled fast path (`gtsctl.FastClosedLoop`)
-simulates it exactly in about a millisecond; the slider re-simulates on every change."""),
+The slider re-simulates the smooth plant under its own FL law with the compiled, event-exact
+`gtsctl.FastClosedLoop` on every change (`benchmarks/lab_latency.py` times it)."""),
     ("code", """\
 from gtsctl.labs.explore import PoleExplorer
 
@@ -266,7 +266,8 @@ print(f"events:               {h4.mode_switches()} switches,         theta_l(10 
     ("md", """\
 ## Explore the gap
 
-The slider re-simulates both models, event-driven, for a factor on the gap `alpha_r, alpha_l`."""),
+The slider re-simulates both models, event-exact on the compiled engine (`gtsctl.FastClosedLoop`), for a
+factor on the gap `alpha_r, alpha_l`."""),
     ("code", """\
 from gtsctl.labs.explore import GapExplorer
 
@@ -472,7 +473,8 @@ lab varies the plant, not the convention.)
 
 ## Explore: wrong inertia, wrong gap, another rho, another friction
 
-Each change re-simulates event-driven (`gtsctl.simulate`), so stiction and the switch counts are exact."""),
+Each change re-simulates event-exact on the compiled engine (`gtsctl.FastClosedLoop`), so stiction and the
+switch counts are exact."""),
     ("code", """\
 from gtsctl.labs.explore import RobustnessExplorer
 

@@ -1,9 +1,9 @@
 """Interactive figures of the labs: change a value, re-simulate, redraw.
 
 An explorer owns one matplotlib figure with named lines.  :meth:`Explorer.update` takes new
-control values, recomputes through the library (``gtsctl.FastClosedLoop`` for the smooth
-loop, ``gtsctl.simulate`` -- the event-driven engine -- where switches and stiction matter,
-the linearization and describing-function modules elsewhere) and replaces the lines' data;
+control values, recomputes through the library (``gtsctl.FastClosedLoop``, event-exact on the
+compiled engine, for the FL loops; the linearization and describing-function modules
+elsewhere) and replaces the lines' data;
 :meth:`Explorer.widget` wraps it in ipywidgets controls that call ``update`` on change.
 Tests drive ``update`` headless and compare the lines' data before and after
 (``tests/test_labs_explore.py``); ``benchmarks/lab_latency.py`` times change-to-redrawn-figure.
@@ -263,8 +263,7 @@ class FrictionExplorer(Explorer):
 class PoleExplorer(Explorer):
     """Lab 2: the FL loop on the smooth model with all four poles at ``-pole`` (fast path).
 
-    Re-simulated by :class:`gtsctl.FastClosedLoop` (the smooth plant under its own FL law
-    has no events, so the compiled path is exact there).
+    Re-simulated by :class:`gtsctl.FastClosedLoop` (event-exact, compiled).
     """
 
     controls = (Control("pole", 3.0, 0.5, 10.0, 0.1, description="-pole [1/s]"),)
@@ -299,7 +298,8 @@ class PoleExplorer(Explorer):
 class GapExplorer(Explorer):
     """Lab 3: the paper's scenario on hybrid4 and the smooth model for a gap factor (event-driven).
 
-    Re-simulated by :func:`gtsctl.simulate` (method 'events': exact switch counts and the impact).
+    Re-simulated by :class:`gtsctl.FastClosedLoop` (method 'events', the compiled hybrid
+    engine: exact switch counts and the impact).
     """
 
     controls = (Control("gap", 1.0, 0.25, 4.0, 0.25, description="gap factor"),)
@@ -325,12 +325,12 @@ class GapExplorer(Explorer):
         import gtsctl
 
         p = self.params.replace(alpha_r=self.params.alpha_r * gap, alpha_l=self.params.alpha_l * gap)
-        h = gtsctl.simulate("hybrid4", params=p, points=self.points)
-        s = gtsctl.simulate("smooth", params=p, points=self.points)
-        self.info = {"hybrid4_switches": h.mode_switches(), "smooth_switches": s.mode_switches(),
-                     "hybrid4_error": float(h.r - h.theta_l[-1])}
-        t = h.t
-        return ({"hybrid4": (t, h.theta_l), "smooth": (s.t, s.theta_l), "q": (t, h.q),
+        t = np.linspace(0.0, 10.0, self.points)
+        h = gtsctl.FastClosedLoop("hybrid4", params=p).simulate(t=t)
+        s = gtsctl.FastClosedLoop("smooth", params=p).simulate(t=t)
+        self.info = {"hybrid4_switches": h.switch_count, "smooth_switches": s.switch_count,
+                     "hybrid4_error": float(2.0 - h.theta_l[-1])}
+        return ({"hybrid4": (t, h.theta_l), "smooth": (t, s.theta_l), "q": (t, h.outputs["q"]),
                  "gap_r": (t[[0, -1]], [p.alpha_r] * 2), "gap_l": (t[[0, -1]], [-p.alpha_l] * 2)},
                 f"gap x{gap:g}: hybrid4 {self.info['hybrid4_switches']} switches, "
                 f"smooth {self.info['smooth_switches']}; hybrid4 error {self.info['hybrid4_error']:.2e} rad")
@@ -429,7 +429,8 @@ class RobustnessExplorer(Explorer):
     """Lab 6: the paper's FL law (designed on the smooth Table 1 model) on a plant that differs.
 
     Controls: the plant, its motor friction, errors on J_l and on the gap [%], the design's rho.
-    Event-driven (:func:`gtsctl.simulate`), so stiction and switch counts are exact.
+    Event-driven (:class:`gtsctl.FastClosedLoop`, method 'events'), so stiction and switch
+    counts are exact.
     """
 
     controls = (Control("plant", "physical", options=("smooth", "hybrid4", "physical"), description="plant"),
@@ -460,8 +461,9 @@ class RobustnessExplorer(Explorer):
         true = p.replace(J_l=p.J_l * (1.0 + J_l_error / 100.0), alpha_r=p.alpha_r * g, alpha_l=p.alpha_l * g)
         design = p.replace(rho=float(rho))
         fr = friction if plant == "physical" else "viscous"
-        res = gtsctl.simulate(plant, params=true, design_params=design, friction=fr, points=self.points)
-        self.info = {"error": float(res.r - res.theta_l[-1]), "switches": res.mode_switches(),
+        t = np.linspace(0.0, 10.0, self.points)
+        res = gtsctl.FastClosedLoop(plant, params=true, design_params=design, friction=fr).simulate(t=t)
+        self.info = {"error": float(2.0 - res.theta_l[-1]), "switches": res.switch_count,
                      "peak_torque": float(np.max(np.abs(res.tau)))}
         return ({"theta_l": (res.t, res.theta_l), "tau": (res.t, res.tau)},
                 f"{plant}/{fr}: r - theta_l(10 s) = {self.info['error']:.3g} rad, "

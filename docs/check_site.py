@@ -1,0 +1,52 @@
+"""Check the built site: every lab page shows its figures, and the API and notes pages exist.
+
+Run:  python docs/check_site.py docs/_build/html
+
+Reads the HTML (no browser): each ``labs/lab*.html`` must embed at least ``MIN_FIGURES``
+PNG images whose files exist in the build (myst-nb writes the figures of the executed
+cells as files), and no cell may show a Python traceback.  Exit status 1 with one line per
+problem.  ``docs/figures/lab3_screenshot.png`` is such a page in headless Chromium (taken by hand).
+"""
+
+from __future__ import annotations
+
+import re
+import sys
+from pathlib import Path
+
+MIN_FIGURES = 2
+PAGES = ("index.html", "reference/api.html", "errata.html", "events.html", "fastpath.html")
+
+
+def problems(site: Path) -> list[str]:
+    out = []
+    for name in PAGES:
+        if not (site / name).is_file():
+            out.append(f"{name}: missing")
+    labs = sorted((site / "labs").glob("lab*.html"))
+    if len(labs) != 6:
+        out.append(f"labs/: {len(labs)} lab pages, expected 6")
+    for page in labs:
+        html = page.read_text(encoding="utf-8")
+        srcs = re.findall(r'<img[^>]+src="([^"]+\.png)"', html)
+        found = [s for s in srcs if (page.parent / s).is_file()]
+        if len(found) < MIN_FIGURES:
+            out.append(f"{page.name}: {len(found)} figure(s) found of {len(srcs)} <img> tags, expected >= {MIN_FIGURES}")
+        if "Traceback (most recent call last)" in html:
+            out.append(f"{page.name}: a cell raised")
+    return out
+
+
+def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    site = Path(argv[0] if argv else "docs/_build/html")
+    bad = problems(site)
+    for line in bad:
+        print(line)
+    if not bad:
+        print(f"site ok: {site}")
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,76 @@
+"""Sphinx configuration of the gtsctl documentation site.
+
+Every ``docs/*.md`` is a design note and is listed by the glob of ``index.md``'s "Design
+notes"; the API pages are under ``docs/reference/``.
+
+Build:  pip install -e '.[docs]' && sphinx-build -W -b html docs docs/_build/html
+
+The labs are copied from ``notebooks/`` into ``docs/labs/`` (not committed) and executed by
+myst-nb at build time, in quick mode (``GTSCTL_LAB_QUICK=1``) unless ``GTSCTL_DOCS_FULL=1``.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(HERE / "_ext"))
+
+if os.environ.get("GTSCTL_DOCS_FULL", "") in ("", "0"):
+    os.environ.setdefault("GTSCTL_LAB_QUICK", "1")
+os.environ.setdefault("MPLBACKEND", "module://matplotlib_inline.backend_inline")
+
+# the labs live in notebooks/ (where Jupyter users open them); Sphinx needs them under docs/
+_labs = HERE / "labs"
+_labs.mkdir(exist_ok=True)
+for nb in sorted((ROOT / "notebooks").glob("lab*.ipynb")):
+    target = _labs / nb.name
+    if not target.exists() or target.read_bytes() != nb.read_bytes():
+        shutil.copyfile(nb, target)
+
+project = "gtsctl"
+author = "gtsctl developers"
+copyright = "2026, gtsctl developers"
+import gtsctl  # noqa: E402
+
+release = version = gtsctl.__version__
+
+extensions = [
+    "myst_nb",
+    "sphinx.ext.autodoc",
+    "sphinx.ext.autosummary",
+    "sphinx.ext.mathjax",
+    "numpydoc",
+    "plaintext_docstrings",
+]
+# a numpydoc References section whose citations are used by the classes of the module (their
+# own docstrings) is "not referenced" in the module's page: not a defect of the text
+suppress_warnings = ["ref.citation"]
+source_suffix = {".rst": "restructuredtext", ".md": "myst-nb", ".ipynb": "myst-nb"}
+exclude_patterns = ["_build", "Thumbs.db", ".DS_Store", "**.ipynb_checkpoints"]
+html_theme = "alabaster"
+html_static_path: list[str] = []
+html_theme_options = {"page_width": "1100px", "sidebar_width": "230px"}
+
+# API reference: autosummary pages from the docstrings, numpydoc sections
+autosummary_generate = True
+autosummary_imported_members = False
+autodoc_default_options = {"members": True, "show-inheritance": False}
+autodoc_typehints = "none"
+numpydoc_show_class_members = False
+numpydoc_validation_checks: set[str] = set()
+
+# labs: executed at build time, outputs rendered (figures as PNG)
+nb_execution_mode = "force"
+nb_execution_timeout = 600
+nb_execution_raise_on_error = True
+nb_execution_show_tb = True
+nb_merge_streams = True
+nb_output_stderr = "remove"  # numba / matplotlib chatter is not part of a lab
+myst_enable_extensions = ["dollarmath"]
+myst_heading_anchors = 3
