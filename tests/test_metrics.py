@@ -120,6 +120,9 @@ def test_parabola_refines_a_smooth_peak_and_keeps_a_jump():
 def test_metric_grid_and_hand_made_trace():
     # 4 points per step on knots 1, 2, 3 from t0 = 0: 0, 0.25, ..., 3 (13 points, exact)
     assert metric_grid([1.0, 2.0, 3.0], 0.0, 3.0, 4).tolist() == [i * 0.25 for i in range(13)]
+    # the point cap: 7 points allowed on 3 steps -> 2 per step (0, 0.5, ..., 3), never fewer than the knots
+    assert metric_grid([1.0, 2.0, 3.0], 0.0, 3.0, 4, max_points=7).tolist() == [i * 0.5 for i in range(7)]
+    assert metric_grid([1.0, 2.0, 3.0], 0.0, 3.0, 4, max_points=2).tolist() == [0.0, 1.0, 2.0, 3.0]
     # y = 1 - exp(-t) (slope exp(-t)), r = 1: scale 1, 2 % band exits at t = ln 50 = 3.912023 s;
     # Hermite interpolation between samples 0.1 s apart: error ~ h^4/384 ~ 3e-7 s; tolerance 1e-6
     t = np.linspace(0.0, 20.0, 201)

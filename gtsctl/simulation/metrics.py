@@ -17,7 +17,8 @@ import math
 
 import numpy as np
 
-__all__ = ["SETTLING_BAND", "SETTLING_MIN_DWELL", "settling_time", "SAMPLES_PER_STEP", "metric_grid", "DenseTrace",
+__all__ = ["SETTLING_BAND", "SETTLING_MIN_DWELL", "settling_time", "SAMPLES_PER_STEP", "MAX_METRIC_POINTS",
+           "metric_grid", "DenseTrace",
            "peak_abs_torque", "dense_settling_time", "dense_overshoot", "sampled_overshoot"]
 
 SETTLING_BAND = 0.02
@@ -67,19 +68,25 @@ def settling_time(t: np.ndarray, y: np.ndarray, r: float, band: float = SETTLING
 # ----------------------------------------------------------------------------------------------
 SAMPLES_PER_STEP = 8
 """Points of the dense output taken inside each solver step for the solution metrics."""
+MAX_METRIC_POINTS = 250_000
+"""At most this many metric points (fewer per step on long runs, at least the step ends): a
+1e4 s hybrid4 run has ~1.1e5 steps, and 8 points each held ~100 MB of samples (measured: peak
+memory 350 MB instead of 245 MB); capped, ~30 MB."""
 
 
 def metric_grid(step_times: np.ndarray, t0: float, t_final: float,
-                per_step: int = SAMPLES_PER_STEP) -> np.ndarray:
+                per_step: int = SAMPLES_PER_STEP, max_points: int = MAX_METRIC_POINTS) -> np.ndarray:
     """Times at which the dense solution is read for the metrics: ``per_step`` points per solver step.
 
     ``step_times`` are the ends of the solver's accepted steps and the event times, as the
     event engine reports them; they do not depend on the output grid, so neither does this
-    grid, nor anything computed on it.
+    grid, nor anything computed on it.  On a run with more than ``max_points / per_step``
+    steps fewer points per step are taken (at least the step ends).
     """
     knots = np.unique(np.clip(np.r_[t0, np.asarray(step_times, dtype=float), t_final], t0, t_final))
     if knots.size < 2:
         return knots
+    per_step = max(1, min(per_step, (max_points - 1) // (knots.size - 1)))
     frac = np.arange(per_step) / per_step
     inner = (knots[:-1, None] + np.diff(knots)[:, None] * frac[None, :]).ravel()
     return np.r_[inner, knots[-1]]
