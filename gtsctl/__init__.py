@@ -14,6 +14,7 @@ The map of the package, layer by layer (an import never runs back up):
   batch runs, the benchmark
 * :mod:`gtsctl.linearization` -- trims and linearization at operating points
 * :mod:`gtsctl.limit_cycles` -- describing functions, harmonic balance, limit cycles
+* :mod:`gtsctl.sweep` -- parameter sweeps and Monte Carlo runs from a TOML spec (process pool or Dask, resumable)
 * :mod:`gtsctl.paper` -- the paper's figures and claims; :mod:`gtsctl.cli` -- the ``gtsctl`` command
 """
 

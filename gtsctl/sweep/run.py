@@ -340,6 +340,14 @@ def run_sweep(spec, out: str | Path | None = None, *, workers: int = 1, dask: An
         A bad spec or option, a folder that holds another sweep, a Dask address that does not answer.
     MissingDependencyError
         numba (closed loop) or dask.distributed (``dask=``) missing.
+
+    Examples
+    --------
+    >>> spec = {"study": {"kind": "closed-loop", "plant": "smooth", "points": 101},
+    ...         "parameters": {"J_l_error": [-0.1, 0.1]}}
+    >>> table = run_sweep(spec, progress=False, as_frame=False)
+    >>> table["J_l_error"].tolist(), table["status"].tolist()
+    ([-0.1, 0.1], [0, 0])
     """
     return execute(spec, out, workers=workers, dask=dask, resume=resume, progress=progress, chunk_size=chunk_size,
                    as_frame=as_frame).table

@@ -292,7 +292,33 @@ def _targets(name: str) -> tuple:
 
 
 def parse_spec(data: Mapping[str, Any]) -> SweepSpec:
-    """Validate a spec given as a dict (the parsed TOML); see the module docstring."""
+    """Validate a spec given as a dict (the parsed TOML); see the module docstring.
+
+    Parameters
+    ----------
+    data : mapping
+        The tables ``study``, ``parameters`` and optionally ``base``, ``sampling``, ``plot``.
+
+    Returns
+    -------
+    SweepSpec
+
+    Raises
+    ------
+    GtsctlInputError
+        One line naming the first bad key.
+
+    Examples
+    --------
+    >>> spec = parse_spec({"study": {"kind": "closed-loop"}, "parameters": {"gap": [0.001, 0.002]},
+    ...                    "sampling": {}})
+    >>> spec.n_points, spec.study["plant"]
+    (2, 'hybrid4')
+    >>> parse_spec({"study": {"kind": "closed-loop"}, "parameters": {"gap": []}})
+    Traceback (most recent call last):
+    ...
+    gtsctl.errors.GtsctlInputError: parameters.gap.grid: the grid is empty
+    """
     if not isinstance(data, Mapping):
         raise GtsctlInputError(f"the sweep spec must be a table, not {type(data).__name__}")
     _unknown("", data, _TOP_KEYS)
