@@ -238,3 +238,17 @@ def test_without_pandas_the_table_is_a_structured_array(monkeypatch):
     table = run_sweep(HYBRID, progress=False)
     assert isinstance(table, np.ndarray) and table.dtype.names[:3] == ("index", "gap", "J_l_error")
     assert table.shape == (6,) and table["status"].tolist() == [0] * 6
+
+
+def _die(job):  # a pool worker that dies mid-chunk (as under the OOM killer)
+    import os
+
+    os._exit(9)
+
+
+def test_a_dead_pool_worker_is_a_one_line_failure(tmp_path, monkeypatch):
+    from gtsctl.errors import GtsctlNumericalError
+
+    monkeypatch.setattr("gtsctl.sweep.run._run_chunk", _die)
+    with pytest.raises(GtsctlNumericalError, match="worker process died.*--resume"):
+        run_sweep(HYBRID, out=tmp_path / "s", workers=2, chunk_size=2, progress=False)

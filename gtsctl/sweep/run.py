@@ -17,6 +17,7 @@ does not depend on it, nor on how often the sweep was interrupted and resumed.
 from __future__ import annotations
 
 import concurrent.futures
+import concurrent.futures.process
 import dataclasses
 import datetime
 import math
@@ -30,7 +31,7 @@ from typing import Any, Iterator, Mapping
 
 import numpy as np
 
-from gtsctl.errors import GtsctlInputError, MissingDependencyError
+from gtsctl.errors import GtsctlInputError, GtsctlNumericalError, MissingDependencyError
 from gtsctl.sweep.spec import SweepSpec, load_spec, parse_spec
 from gtsctl.sweep.store import SweepStore, chunk_files, code_fingerprint, load_results, to_table
 from gtsctl.sweep.studies import STATUS_INVALID, ChunkJob, column_dtypes, evaluate_chunk
@@ -197,7 +198,12 @@ def _local(jobs: list[ChunkJob], workers: int) -> Iterator[tuple[int, dict]]:
     try:
         futures = [pool.submit(_run_chunk, job) for job in jobs]
         for fut in concurrent.futures.as_completed(futures):
-            yield fut.result()
+            try:
+                result = fut.result()
+            except concurrent.futures.process.BrokenProcessPool:
+                raise GtsctlNumericalError("a worker process died (killed, or out of memory); the chunks written "
+                                           "so far are kept: run again with --resume") from None
+            yield result
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
 
