@@ -19,8 +19,9 @@ def _column(table, name: str) -> np.ndarray:
 def plot_sweep(table, x: str, y: str | None = None, value: str = "final_error", ax=None, stuck: str = "stuck"):
     """Scatter ``value`` over the parameters ``x`` (and ``y``): colour = value, or value against x.
 
-    Points whose ``stuck`` column is true (at rest off target) are ringed in black; failed
-    points (``status`` != 0) are red crosses.  Returns the axes.
+    Points whose ``stuck`` column is true (at rest off target) carry a black dot; failed
+    points (``status`` != 0) are red crosses; the colour scale spans the 1st to 99th
+    percentile.  Returns the axes.
 
     Parameters
     ----------
@@ -35,7 +36,7 @@ def plot_sweep(table, x: str, y: str | None = None, value: str = "final_error", 
         Boolean column that marks the sticking region (ignored if absent).
     """
     import matplotlib.pyplot as plt
-    from matplotlib.colors import TwoSlopeNorm
+    from matplotlib.colors import Normalize, TwoSlopeNorm
 
     if ax is None:
         _, ax = plt.subplots(figsize=(7, 5))
@@ -53,20 +54,23 @@ def plot_sweep(table, x: str, y: str | None = None, value: str = "final_error", 
         ys = _column(table, y)
         vals = v[ok]
         finite = vals[np.isfinite(vals)]
-        norm = None
-        if finite.size and finite.min() < 0 < finite.max():
-            norm = TwoSlopeNorm(0.0, finite.min(), finite.max())
-        sc = ax.scatter(xs[ok], ys[ok], c=vals, s=size, cmap="coolwarm" if norm else "viridis", norm=norm,
-                        marker="s", linewidths=0)
-        ax.figure.colorbar(sc, ax=ax, label=value)
+        norm, cmap = None, "viridis"
+        if finite.size:
+            lo, hi = np.percentile(finite, [1, 99])  # a few outliers do not wash out the map
+            if lo < 0 < hi:
+                norm, cmap = TwoSlopeNorm(0.0, lo, hi), "coolwarm"
+            elif lo < hi:
+                norm = Normalize(lo, hi)
+        sc = ax.scatter(xs[ok], ys[ok], c=vals, s=size, cmap=cmap, norm=norm, marker="s", linewidths=0)
+        ax.figure.colorbar(sc, ax=ax, label=value, extend="both" if norm is not None else "neither")
         ax.set_ylabel(y)
     if st.any():
-        ax.scatter(xs[st], ys[st], s=size * 1.6, facecolors="none", edgecolors="k", linewidths=0.6,
-                   label=f"{stuck}: at rest off target ({int(st.sum())})")
+        ax.scatter(xs[st], ys[st], s=max(1.0, size / 8), c="k", marker="o", linewidths=0,
+                   label=f"{stuck}: at rest off target ({int(st.sum())} of {xs.size})")
     if (~ok).any():
         ax.scatter(xs[~ok], ys[~ok], s=size * 1.6, c="r", marker="x", label=f"failed ({int((~ok).sum())})")
     ax.set_xlabel(x)
     ax.set_title(f"{value} over {x}" + (f" and {y}" if y else "") + f" ({xs.size} points)")
     if st.any() or (~ok).any():
-        ax.legend(loc="best", fontsize="small")
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, fontsize="small", frameon=False)
     return ax
