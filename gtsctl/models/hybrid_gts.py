@@ -48,7 +48,7 @@ from gtsctl.models.loop import closed_loop_torque
 from gtsctl.models.registry import FRICTION_STRIBECK, FRICTION_TWO_LINE, PLANT_HYBRID4, PLANT_PHYSICAL
 
 __all__ = [
-    "CTRL_CONSTANT", "CTRL_FL", "SLIDE_STICK", "SLIDE_CROSS",
+    "CTRL_CONSTANT", "CTRL_FL", "SLIDE_STICK", "SLIDE_CROSS", "SIGN_ZERO", "SIGN_TORQUE",
     "HOLD_NONE", "HOLD_STICTION", "HOLD_FILIPPOV", "HOLD_THROUGH",
     "G_RIGHT", "G_LEFT", "G_MESH", "G_ZERO", "G_LINE", "G_JUMP", "G_BREAKAWAY", "G_SLIP_UP", "G_SLIP_DOWN",
     "N_GUARDS", "N_OUTPUTS", "OUTPUT_NAMES", "TINY_SPEED", "SLACK_ACC", "JUMP_RTOL",
@@ -59,6 +59,12 @@ __all__ = [
 
 CTRL_CONSTANT, CTRL_FL = 0, 1
 SLIDE_STICK, SLIDE_CROSS = 0, 1
+SIGN_ZERO, SIGN_TORQUE = 0, 1
+"""What sign(omega_m) the FL law uses with the motor held at omega_m = 0 exactly (the knife
+edge of its friction compensation a_i sign(omega_m)): SIGN_ZERO, sign(0) = 0, no compensation
+at rest (default: the law cancels the friction of a moving motor only); SIGN_TORQUE, the sign
+of the torque the law commands without compensation (friction feed-forward in the commanded
+direction, as a drive with a torque-sign compensator does)."""
 
 TINY_SPEED = 1e-300
 """|omega_m| [rad/s] at which one-sided limits at omega_m = 0 are evaluated.
@@ -178,6 +184,11 @@ def controller_torque(t, x, d):
 def _torque(t, x, side, d):
     """Controller torque and status with sign(omega_m) frozen to ``side`` (0: omega_m = 0)."""
     if _has_jump(d.c) and (side == 0 or x[3] * side <= 0.0):
+        if side == 0 and d.c.sign_at_rest == SIGN_TORQUE:
+            # held at omega_m = 0: compensate friction in the direction the law commands
+            tau0, status = controller_torque(t, (x[0], x[1], x[2], 0.0), d)
+            s = 1 if tau0 > 0.0 else (-1 if tau0 < 0.0 else 0)
+            return controller_torque(t, (x[0], x[1], x[2], s * TINY_SPEED), d)
         # the controller sees the mode's side of omega_m = 0 (its one-sided limit)
         return controller_torque(t, (x[0], x[1], x[2], side * TINY_SPEED), d)
     return controller_torque(t, (x[0], x[1], x[2], x[3]), d)

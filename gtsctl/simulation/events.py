@@ -56,7 +56,7 @@ from gtsctl.models.registry import PLANT_KINDS
 from gtsctl.models.scenario import PAPER_POLES
 from gtsctl.params import TABLE1, GearboxParams
 from gtsctl.simulation.hybrid.engine import ST_BAD_INITIAL, ST_CHATTER, ST_OK
-from gtsctl.simulation.hybrid.gts import GtsData, failure_message, gts_config, gts_model, python_controller, resolve_backend, \
+from gtsctl.simulation.hybrid.gts import SIGN_AT_REST, GtsData, failure_message, gts_config, gts_model, python_controller, resolve_backend, \
     run_gts
 
 __all__ = [
@@ -201,6 +201,9 @@ class FLController:
     ``params`` (which may differ from the simulated plant's parameters).
     Call as ``controller(t, x) -> tau`` [N m].
 
+    ``sign_at_rest`` is the law's sign(omega_m) when omega_m = 0 exactly, the knife edge
+    of its friction compensation a_i sign(omega_m) (see :func:`fl_controller`).
+
     Raises
     ------
     GtsctlNumericalError
@@ -212,12 +215,21 @@ class FLController:
     M: float
     r: float
     tau_max: float
+    sign_at_rest: str = "zero"
 
     def __post_init__(self) -> None:
+        if self.sign_at_rest not in SIGN_AT_REST:
+            raise GtsctlInputError(f"sign_at_rest = {self.sign_at_rest!r}; choose one of {', '.join(SIGN_AT_REST)}")
         object.__setattr__(self, "_p", self.params.vector())
 
     def __call__(self, t: float, x) -> float:
         """Motor torque [N m] at time ``t`` [s] and state ``x`` (eq. 16)."""
+        if self.sign_at_rest == "torque" and x[3] == 0.0:  # compensate in the commanded direction
+            tau0 = self._law(t, [x[0], x[1], x[2], 0.0])
+            x = [x[0], x[1], x[2], 0.0 if tau0 == 0.0 else math.copysign(1e-300, tau0)]
+        return self._law(t, x)
+
+    def _law(self, t: float, x) -> float:
         p = self._p
         z = fl_transform(x, p)
         v = outer_loop_input(z[0], z[1], z[2], z[3], *self.k, self.M, self.r)
@@ -228,7 +240,8 @@ class FLController:
 
 
 def fl_controller(
-    params: GearboxParams = TABLE1, poles=PAPER_POLES, r: float = 2.0, tau_max: float = math.inf
+    params: GearboxParams = TABLE1, poles=PAPER_POLES, r: float = 2.0, tau_max: float = math.inf,
+    sign_at_rest: str = "zero",
 ) -> FLController:
     """The paper's closed-loop controller: FL law (smooth model) + outer loop with ``poles``.
 
@@ -242,6 +255,15 @@ def fl_controller(
         Constant reference for theta_l [rad].
     tau_max : float
         Torque limit [N m] (``inf``: none).
+    sign_at_rest : {'zero', 'torque'}
+        sign(omega_m) in the law's friction compensation a_i sign(omega_m) when the motor is
+        at omega_m = 0 exactly -- the knife edge that decides whether a Stribeck motor
+        sticks.  'zero' (default): sign(0) = 0, the law cancels the friction of a moving
+        motor only; at rest it adds no compensation, so the motor stays stuck while the
+        remaining torque is within F_s (the paper scenario ends 0.143 rad past r, still
+        ringing).  'torque': the sign of the torque the law commands without compensation,
+        i.e. a friction feed-forward in the commanded direction (a torque-sign compensator);
+        the compensation a1 then helps the motor break away.
     """
     if not isinstance(params, GearboxParams):
         raise GtsctlInputError(f"params = {params!r} must be a GearboxParams")
@@ -251,7 +273,7 @@ def fl_controller(
         raise GtsctlInputError(f"tau_max = {tau_max!r} must be > 0 [N m] (inf for no limit)")
     d = design_outer_loop(poles)
     return FLController(params=params, k=tuple(float(v) for v in d.k), M=float(d.M), r=float(r),
-                        tau_max=float(tau_max))
+                        tau_max=float(tau_max), sign_at_rest=sign_at_rest)
 
 # --------------------------------------------------------------------------------------
 # the simulator
@@ -417,7 +439,8 @@ def simulate_events(
         raise GtsctlInputError(f"backend = {backend!r}; choose one of {', '.join(BACKENDS)}")
     model = gts_model(plant)
     if isinstance(controller, FLController):
-        c = gts_config(plant, fr, design=controller, r=controller.r, tau_max=controller.tau_max, sliding=sliding)
+        c = gts_config(plant, fr, design=controller, r=controller.r, tau_max=controller.tau_max, sliding=sliding,
+                       sign_at_rest=controller.sign_at_rest)
         pd = controller.params.vector()
     elif callable(controller):
         c = gts_config(plant, fr, sliding=sliding)

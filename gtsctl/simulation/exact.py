@@ -55,7 +55,8 @@ def warn_state_decided(plant: str, friction: str, who: str, stacklevel: int = 3)
 
 def loop_data(loop, r: float, p=None, pd=None) -> GtsData:
     """The declaration's data for ``loop`` (a FastClosedLoop) with reference ``r`` [rad]."""
-    c = gts_config(loop.plant, loop.friction, design=loop.design, r=r, tau_max=loop.tau_max)
+    c = gts_config(loop.plant, loop.friction, design=loop.design, r=r, tau_max=loop.tau_max,
+                   sign_at_rest=loop.sign_at_rest)
     return GtsData(loop.params.vector() if p is None else p, loop.design_params.vector() if pd is None else pd, c)
 
 

@@ -199,6 +199,10 @@ class FastClosedLoop:
     v_stick : float
         Karnopp band of the Stribeck friction [rad/s] (physical plant); ``.system()``
         exists only for the default band of :func:`gtsctl.systems.plants.physical_plant`.
+    sign_at_rest : {'zero', 'torque'}
+        The FL law's sign(omega_m) with the motor held at omega_m = 0 (method 'events'):
+        'zero' (default) no friction compensation at rest, 'torque' compensation in the
+        commanded direction; see :func:`gtsctl.simulation.events.fl_controller`.
 
     Examples
     --------
@@ -214,6 +218,7 @@ class FastClosedLoop:
     friction: str = "viscous"
     design_params: GearboxParams | None = None
     v_stick: float = DEFAULT_V_STICK
+    sign_at_rest: str = "zero"
 
     def __post_init__(self) -> None:
         if self.plant not in PLANT_CODES:
@@ -231,6 +236,8 @@ class FastClosedLoop:
                                    f"the {self.plant} model has the two-line friction of eq. 7")
         if not (isinstance(self.tau_max, (int, float)) and self.tau_max > 0.0):
             raise GtsctlInputError(f"tau_max = {self.tau_max!r} must be > 0 [N m] (inf for no limit)")
+        if self.sign_at_rest not in ("zero", "torque"):
+            raise GtsctlInputError(f"sign_at_rest = {self.sign_at_rest!r}; choose 'zero' or 'torque'")
         if not (math.isfinite(self.v_stick) and self.v_stick >= 0.0):
             raise GtsctlInputError(f"v_stick = {self.v_stick!r} must be a finite speed >= 0 [rad/s]")
         object.__setattr__(self, "_design", design_outer_loop(self.poles))
@@ -315,6 +322,9 @@ class FastClosedLoop:
         c = self.config(r)
         if method == "events":
             return exact.simulate_exact(self, x, t_eval, float(r), float(rtol), float(atol), int(max_steps), backend)
+        if self.sign_at_rest != "zero":
+            raise GtsctlInputError(f"sign_at_rest = {self.sign_at_rest!r} needs method='events' (the state-decided "
+                                   "loop never holds the motor at omega_m = 0)")
         exact.warn_state_decided(self.plant, self.friction, f"FastClosedLoop(plant={self.plant!r}).simulate")
         p, pd = self._p, self._pd  # type: ignore[attr-defined]
         kind = _backend(backend)

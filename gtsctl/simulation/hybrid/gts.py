@@ -24,10 +24,12 @@ from gtsctl.simulation.rk45 import _pvec  # a kernel: the ParamVector of a param
 from gtsctl.simulation.hybrid.engine import ST_BUDGET, ST_CHATTER, ST_DIVERGED, ST_OK, ST_STEP_TOO_SMALL, engine_run
 from gtsctl.simulation.hybrid.model import HybridModel, RawRun
 
-__all__ = ["GTS_PLANTS", "GtsConfig", "GtsData", "gts_model", "gts_config", "gts_data", "gts_many", "run_gts", "resolve_backend",
+__all__ = ["GTS_PLANTS", "SIGN_AT_REST", "GtsConfig", "GtsData", "gts_model", "gts_config", "gts_data", "gts_many", "run_gts", "resolve_backend",
            "failure_message", "python_controller"]
 
 GTS_PLANTS = PLANT_CODES
+SIGN_AT_REST = {"zero": hg.SIGN_ZERO, "torque": hg.SIGN_TORQUE}
+"""The FL law's sign(omega_m) with the motor held at omega_m = 0 (see hybrid_gts.SIGN_ZERO)."""
 
 
 class GtsConfig(NamedTuple):
@@ -37,7 +39,8 @@ class GtsConfig(NamedTuple):
     ``ctrl`` CTRL_CONSTANT (torque ``tau0`` [N m]) or CTRL_FL (the FL law designed on the
     design parameters, outer loop v = M r - k z of eq. 29 with ``k1..k4``, ``M``, reference
     ``r`` [rad], limit ``tau_max`` [N m]); ``sliding`` SLIDE_STICK or SLIDE_CROSS (a
-    diagnostic that never holds the motor in Filippov sliding).
+    diagnostic that never holds the motor in Filippov sliding); ``sign_at_rest`` the FL law's
+    sign(omega_m) with the motor held at 0 (``hybrid_gts.SIGN_ZERO`` / ``SIGN_TORQUE``).
     """
 
     plant: int
@@ -52,6 +55,7 @@ class GtsConfig(NamedTuple):
     M: float
     tau_max: float
     sliding: int
+    sign_at_rest: int = 0
 
 
 class GtsData(NamedTuple):
@@ -93,7 +97,7 @@ def gts_many(X0, t_eval, PM, PD, R, c, rtol, atol, max_step, max_nfev, max_event
     switches = np.zeros(N, dtype=np.int64)
     for k in range(N):
         ck = GtsConfig(c.plant, c.friction, c.ctrl, c.tau0, R[k], c.k1, c.k2, c.k3, c.k4, c.M, c.tau_max,
-                          c.sliding)
+                       c.sliding, c.sign_at_rest)
         d = GtsData(_pvec(PM[k]), _pvec(PD[k]), ck)
         Y, OUT, CODES, EV_T, EV_META, INFO, _KNOTS = engine_run(X0[k], t_eval, t_eval[0], t_eval[nt - 1], d, rtol, atol,
                                                         max_step, max_nfev, max_event_rate, event_burst,
@@ -128,7 +132,7 @@ def gts_model(plant: str) -> HybridModel:
 
 
 def gts_config(plant: str, friction: str, *, tau0: float = 0.0, design=None, r: float = 0.0,
-               tau_max: float = math.inf, sliding: str = "stick") -> GtsConfig:
+               tau_max: float = math.inf, sliding: str = "stick", sign_at_rest: str = "zero") -> GtsConfig:
     """The :class:`GtsConfig`: open loop (constant ``tau0`` [N m]) if
     ``design`` is None, else the FL law with the outer loop ``design`` (k, M) and reference ``r``."""
     if design is None:
@@ -136,8 +140,11 @@ def gts_config(plant: str, friction: str, *, tau0: float = 0.0, design=None, r: 
     else:
         ctrl, k, M = hg.CTRL_FL, tuple(float(v) for v in design.k), float(design.M)
     fr = FRICTION_CODES[friction] if plant == "physical" else FRICTION_TWO_LINE
+    if sign_at_rest not in SIGN_AT_REST:
+        raise GtsctlInputError(f"sign_at_rest = {sign_at_rest!r}; choose one of {', '.join(SIGN_AT_REST)}")
     return GtsConfig(GTS_PLANTS[plant], fr, ctrl, float(tau0), float(r), k[0], k[1], k[2], k[3], M,
-                        float(tau_max), hg.SLIDE_CROSS if sliding == "cross" else hg.SLIDE_STICK)
+                     float(tau_max), hg.SLIDE_CROSS if sliding == "cross" else hg.SLIDE_STICK,
+                     SIGN_AT_REST[sign_at_rest])
 
 
 def gts_data(p, pd, c) -> GtsData:
