@@ -2,12 +2,12 @@
 
 This module *declares* the hybrid models of the geared transmission (hybrid4 with plastic
 impacts; physical with viscous, Stribeck or two-line friction; smooth with two-line
-friction) for the generic engine of :mod:`gtsctl.simulation.hybrid`.  Everything is a
-scalar kernel (numpy ufuncs, ``math``, ``if`` on scalars, calls to the kernels of
-:mod:`~gtsctl.models.dynamics` and :mod:`~gtsctl.models.fl_law`), so the scipy back end
-calls these very functions from Python and the compiled back end hands copies of them to
-numba.  No equation is re-typed: the fields are ``dynamics.*_rhs_given`` with the branch
-given, the impact map is ``dynamics.hybrid4_impact``.
+friction) for the engine of :mod:`gtsctl.simulation.hybrid`.  All are scalar kernels
+(numpy, ``math``, calls to :mod:`~gtsctl.models.dynamics` and ``fl_law``): the scipy
+back end calls them from Python, the compiled one hands copies to numba.  No equation
+is re-typed (fields ``dynamics.*_rhs_given``, impact ``hybrid4_impact``).
+Longer than 500 lines: a declaration is one contract (modes, fields, guards, resets);
+split, the omega_m = 0 rules of guards and transitions would sit apart.
 
 The declaration (the engine calls nothing else):
 

@@ -478,11 +478,8 @@ def simulate_events(
 
 
 class _FrozenPlant:
-    """Diagnostic view of the declaration at omega_m = 0 (kept for the criterion tests).
-
-    ``net(t, x, region, side)``: one-sided d omega_m/dt; ``jump_excess(t, x, region)``: the
-    removable-jump criterion of :data:`JUMP_RTOL` (<= 0: removable).
-    """
+    """Diagnostic view of the declaration at omega_m = 0: ``net(t, x, region, side)`` one-sided
+    d omega_m/dt, ``jump_excess(t, x, region)`` the criterion of :data:`JUMP_RTOL` (<= 0: removable)."""
 
     def __init__(self, kind, params, friction, controller, sliding):
         fr = {v: k for k, v in dyn.FRICTION_CODES.items()}[friction]
