@@ -13,16 +13,16 @@ r = 2 rad from x0 = [2, 0.5, 10, 1].  It drives
 * ``physical/stribeck``: eq. 1 with the exact dead zone, Stribeck friction with stiction
   and the reaction torque,
 
-all simulated event-driven (:func:`gtsctl.simulate`, ``method='events'``: exact switch counts,
-stiction as a stuck mode).  One change at a time from the nominal case:
+all simulated event-exact on the compiled engine (:class:`gtsctl.FastClosedLoop`,
+``method='events'``: exact switch counts, stiction as a stuck mode).  One change at a time
+from the nominal case:
 
 * ``rho``: the softness of Ts that the *law* uses (the exact-dead-zone plants have none);
 * ``J_l``: the plant's load inertia +-20 % (the law keeps Table 1's);
-* ``gap``: the plant's alpha_r and alpha_l +-20 %.
-
-The sign(0) convention of the law's friction compensation a_i sign(omega_m) at omega_m = 0
-is not varied: the controller has only sign(0) = 0 so far (an option for it is planned with
-the compiled event engine).  The table says so in its notes.
+* ``gap``: the plant's alpha_r and alpha_l +-20 %;
+* ``sign(0)=torque``: the law's friction compensation a_i sign(omega_m) with the motor held at
+  omega_m = 0 takes the sign of the commanded torque (``sign_at_rest='torque'``) instead of
+  sign(0) = 0 (the default, ``'zero'``): the knife edge of lab 6.
 
 Measured on the output samples: the steady-state error r - theta_l(t_final), max |tau|, the
 time to standstill (after which |omega_l| and |omega_m| stay below STANDSTILL_SPEED), a limit
@@ -50,6 +50,8 @@ STANDSTILL_SPEED = 1e-4
 NO_ERROR = 1e-6
 """|r - theta_l(t_final)| below this [rad] counts as "no steady-state error"."""
 PLANTS = (("smooth", "viscous"), ("hybrid4", "viscous"), ("physical", "stribeck"))
+R = 2.0
+"""The paper's reference [rad] (FastClosedLoop's default)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -61,6 +63,7 @@ class Case:
     change: str  # 'nominal', 'rho=5', 'J_l+20%', ...
     params: GearboxParams
     design: GearboxParams
+    sign_at_rest: str = "zero"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -93,6 +96,7 @@ def cases(quick: bool) -> list[Case]:
     for plant, friction in PLANTS:
         for name, params, design in changes:
             out.append(Case(plant, friction, name, params, design))
+        out.append(Case(plant, friction, "sign(0)=torque", TABLE1, TABLE1, "torque"))
     return out
 
 
@@ -116,9 +120,11 @@ def standstill_time(t: np.ndarray, omega_l: np.ndarray, omega_m: np.ndarray,
 
 def run_case(case: Case, t_final: float, points: int) -> tuple[Row, object | None]:
     """Simulate one case; returns its row and the result (None if the run failed)."""
+    t = np.linspace(0.0, t_final, points)
     try:
-        res = gtsctl.simulate(case.plant, params=case.params, design_params=case.design,
-                              friction=case.friction, t_final=t_final, points=points)
+        loop = gtsctl.FastClosedLoop(case.plant, params=case.params, design_params=case.design,
+                                     friction=case.friction, sign_at_rest=case.sign_at_rest)
+        res = loop.simulate(t=t)
     except GtsctlNumericalError as exc:
         return Row(case.plant, case.friction, case.change, math.nan, math.nan, -1, None, "failed",
                    None, None, str(exc).splitlines()[0]), None
@@ -126,9 +132,9 @@ def run_case(case: Case, t_final: float, points: int) -> tuple[Row, object | Non
                        amplitude_floor=1e-6)
     cyc = det.cycle
     status = "decaying" if det.status == "equilibrium" and "decays" in det.message else det.status
-    return Row(case.plant, case.friction, case.change, float(res.r - res.theta_l[-1]),
-               float(np.max(np.abs(res.tau))), int(res.mode_switches()),
-               standstill_time(res.t, res.states[1], res.states[3]), status,
+    return Row(case.plant, case.friction, case.change, float(R - res.theta_l[-1]),
+               float(np.max(np.abs(res.tau))), int(res.switch_count),
+               standstill_time(res.t, res.x[1], res.x[3]), status,
                None if cyc is None else float(cyc.amplitude), None if cyc is None else float(cyc.omega)), res
 
 
@@ -192,7 +198,7 @@ def write_table(rows: list[Row], out: Path, t_final: float, quick: bool) -> None
         "# Robustness of the paper's FL design" + (" (quick run)" if quick else ""),
         "",
         f"Law: FL on the smooth Table 1 model, poles -3, r = 2 rad, x0 = [2, 0.5, 10, 1], {t_final:g} s, "
-        "event-driven simulation (`analysis/robustness.py`).",
+        "event-exact simulation (`analysis/robustness.py`).",
         "",
         "| plant | change | r - theta_l(end) [rad] | max abs tau [N m] | switches | standstill [s] | theta_l cycle | A [rad] | omega [rad/s] |",
         "|---|---|---|---|---|---|---|---|---|",
@@ -210,8 +216,8 @@ def write_table(rows: list[Row], out: Path, t_final: float, quick: bool) -> None
         f"* \"Fewest switchings\": {verdict_fewest_switchings(rows)}.",
         "",
         "Notes: 'rho' changes the law's Ts only (the exact-dead-zone plants have no rho); 'J_l' and 'gap' change "
-        "the plant only.  The sign(0) convention of the law's friction compensation is not varied: the "
-        "controller has only sign(0) = 0 so far.  Standstill: |omega_l|, |omega_m| < "
+        "the plant only; 'sign(0)=torque' is the law's sign_at_rest='torque' (every other row: sign(0) = 0).  "
+        "Standstill: |omega_l|, |omega_m| < "
         f"{STANDSTILL_SPEED:g} rad/s to the end of the run; '-' = still moving at the end.",
     ]
     (out / "robustness.md").write_text("\n".join(lines) + "\n", encoding="utf-8")

@@ -467,9 +467,15 @@ for w in (-1e-9, 0.0, 1e-9):
     print(f"omega_m = {w:+.0e} rad/s: tau = {tau:+.4f} N m")
 print(f"breakaway F_s = {gtsctl.TABLE1.F_s} N m")"""),
     ("md", """\
-With `sign(0) = 0` the torque at rest is below breakaway: the motor stays stuck, and the load stays short of the
-reference. (A controller option for the other conventions is planned in the engine issue; until it exists this
-lab varies the plant, not the convention.)
+With `sign(0) = 0` the torque at rest is below breakaway: the motor stays stuck, and the load stays off the
+reference. The controller option `sign_at_rest='torque'` compensates `a_i` in the direction of the commanded
+torque while the motor is held:"""),
+    ("code", """\
+for sign in ("zero", "torque"):
+    res = gtsctl.FastClosedLoop("physical", friction="stribeck", sign_at_rest=sign).simulate()
+    print(f"sign_at_rest = {sign!r:8s}: r - theta_l(10 s) = {2.0 - res.theta_l[-1]:+.3e} rad, {res.switch_count} switches")"""),
+    ("md", """\
+The knife edge decides the outcome more than the model errors below.
 
 ## Explore: wrong inertia, wrong gap, another rho, another friction
 

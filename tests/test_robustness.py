@@ -27,7 +27,7 @@ def test_files_written(quick):
         assert (out / name).stat().st_size > 0, name
     md = (out / "robustness.md").read_text()
     assert "No steady-state error" in md and "Fewest switchings" in md and "sign(0)" in md
-    assert len(rows) == len({(r["plant"], r["change"]) for r in rows}) == 3 * 4
+    assert len(rows) == len({(r["plant"], r["change"]) for r in rows}) == 3 * 5
 
 
 def _row(rows, plant, change):
@@ -48,6 +48,15 @@ def test_physical_stribeck_sticks_short(quick):
     _, rows = quick
     e = float(_row(rows, "physical", "nominal")["steady_state_error"])
     assert e < -1e-3
+
+
+def test_knife_edge_convention_lets_the_motor_break_away(quick):
+    # sign_at_rest='torque' compensates a_i while the motor is held: above breakaway, so the
+    # Stribeck motor moves on (tests/test_knife_edge.py) and the error shrinks by far
+    _, rows = quick
+    held = abs(float(_row(rows, "physical", "nominal")["steady_state_error"]))
+    moved = abs(float(_row(rows, "physical", "sign(0)=torque")["steady_state_error"]))
+    assert moved < 0.1 * held
 
 
 def test_switch_counts_are_whole_and_smooth_is_fewest(quick):
