@@ -124,7 +124,10 @@ def test_signal_during_a_solve(work, tmp_path_factory, sig):
     _wait_for(marker.exists, proc, "the solve started")
     time.sleep(0.3)
     proc.send_signal(sig)
-    out, err = proc.communicate(timeout=30)
+    # A signal that lands inside the one compiled call of the event engine is handled when that
+    # call returns (Python runs signal handlers between bytecodes): up to the rest of the run,
+    # ~40 s idle, minutes on a loaded machine.  The output must still be clean, so wait for it.
+    out, err = proc.communicate(timeout=600)
     assert proc.returncode == EXIT_INTERRUPTED, err
     assert err == "gtsctl simulate: interrupted\n" and out == ""
     assert snapshot(work) == before  # old.csv untouched, no new.png, no temporary file
