@@ -113,8 +113,20 @@ SLOW_WRITE = textwrap.dedent("""
 """The console script with a CSV writer slowed down, so a signal lands during the write."""
 
 
+@pytest.fixture(scope="module")
+def compiled_engine(tmp_path_factory):
+    """Compile the event engine once (numba's disk cache) before a signal is sent mid-solve.
+
+    Without it the first subprocess compiles the engine (35-45 s, longer under load) and the
+    signal lands inside numba's compiler, where an exception unwinding through LLVM has crashed
+    the process (SIGSEGV, seen once in CI): that is numba's internals, not the solve.
+    """
+    res = gtsctl(["simulate", "--plant", "hybrid4", "--points", "11"], tmp_path_factory.mktemp("warm"), timeout=1800)
+    assert res.returncode == 0, res.stderr
+
+
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
-def test_signal_during_a_solve(work, tmp_path_factory, sig):
+def test_signal_during_a_solve(work, tmp_path_factory, sig, compiled_engine):
     marker = tmp_path_factory.mktemp("marker") / "started"
     before = snapshot(work)
     # hybrid4 over 1e5 s takes minutes (~430 s measured): the signal arrives mid-solve
@@ -122,7 +134,7 @@ def test_signal_during_a_solve(work, tmp_path_factory, sig):
                                   "--plot", "new.png"], SOLVE_MARKER),
                             cwd=work, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     _wait_for(marker.exists, proc, "the solve started")
-    time.sleep(0.3)
+    time.sleep(3.0)  # past loading the compiled engine from the cache: inside the ~40 s compiled run
     proc.send_signal(sig)
     # A signal that lands inside the one compiled call of the event engine is handled when that
     # call returns (Python runs signal handlers between bytecodes): up to the rest of the run,

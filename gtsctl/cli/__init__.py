@@ -142,8 +142,25 @@ def join_negative_values(parser: argparse.ArgumentParser, argv: list[str]) -> li
     return out
 
 
+_COMMAND = ["gtsctl"]
+"""The running command's name, for the one-line interrupt message."""
+
+
 def _raise_interrupt(signum, frame):
-    raise KeyboardInterrupt
+    """SIGINT/SIGTERM: while outputs are being written, unwind (KeyboardInterrupt: the writer
+    removes its temporary files); otherwise say so and exit at once.
+
+    Exiting at once matters inside the compiled event engine: a KeyboardInterrupt raised when
+    the numba call returns and unwound through it crashed the process (SIGSEGV) here, and
+    there is nothing to clean up before the outputs are written.
+    """
+    from gtsctl.cli._output import WRITING
+
+    if WRITING[0] > 0 or _COMMAND[0] == "gtsctl reproduce":  # reproduce stages its outputs as it runs
+        raise KeyboardInterrupt
+    sys.stderr.write(f"{_COMMAND[0]}: interrupted\n")
+    sys.stderr.flush()
+    os._exit(EXIT_INTERRUPTED)
 
 
 @contextlib.contextmanager
@@ -153,10 +170,12 @@ def _sigterm_as_interrupt():
         yield
         return
     previous = signal.signal(signal.SIGTERM, _raise_interrupt)
+    previous_int = signal.signal(signal.SIGINT, _raise_interrupt)
     try:
         yield
     finally:
         signal.signal(signal.SIGTERM, previous)
+        signal.signal(signal.SIGINT, previous_int)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -172,6 +191,7 @@ def main(argv: list[str] | None = None) -> int:
             except SystemExit as exc:  # argparse: --help (0) or a usage error (2)
                 return int(exc.code or 0)
             command = f"gtsctl {args.command}"
+            _COMMAND[0] = command
             return _run(args, command)
     except KeyboardInterrupt:
         print(f"{command}: interrupted", file=sys.stderr)

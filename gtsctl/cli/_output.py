@@ -98,6 +98,11 @@ def _final_mode() -> int:
     return 0o666 & ~umask
 
 
+WRITING = [0]
+"""Open :class:`OutputTransaction` blocks: while > 0 an interrupt must unwind (to remove the
+temporary files); otherwise the CLI may exit at once (see ``gtsctl.cli._interrupt``)."""
+
+
 class OutputTransaction:
     """Several output files that appear together or not at all.
 
@@ -112,6 +117,7 @@ class OutputTransaction:
         self._staged: list[tuple[str, Path, str]] = []  # (temporary, destination, option)
 
     def __enter__(self) -> "OutputTransaction":
+        WRITING[0] += 1
         return self
 
     def __exit__(self, exc_type, exc, tb) -> None:
@@ -120,6 +126,7 @@ class OutputTransaction:
                 self.commit()
         finally:
             self.discard()
+            WRITING[0] -= 1
 
     @contextlib.contextmanager
     def open(self, path: str | Path, option: str, *, mode: str = "w", **open_kwargs) -> Iterator[IO]:
