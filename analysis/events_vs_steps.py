@@ -5,7 +5,7 @@ Run ``python analysis/events_vs_steps.py OUT_DIR [--quick]``.  Writes into OUT_D
 
 Scenario (the paper's closed loop): Table 1, x0 = [2, 0.5, 10, 1], r = 2 rad, 10 s, the FL
 law designed on the smooth model with outer-loop poles all at -3
-(:func:`gtsctl.simulation.events.fl_controller`), applied to the four-rule model hybrid4.
+(:func:`gtsctl.simulation.events.fl_feedback`), applied to the four-rule model hybrid4.
 
 * ``events``: :func:`gtsctl.simulation.events.simulate_events` (guards located by root finding,
   plastic impact at each gap closing; DOP853, rtol 1e-10, atol 1e-12, its defaults).
@@ -35,7 +35,7 @@ from scipy.integrate import solve_ivp
 
 from gtsctl.models.dynamics import MODE_CONTACT, hybrid4_out, hybrid4_rhs
 from gtsctl.errors import GtsctlNumericalError
-from gtsctl.simulation.events import fl_controller, simulate_events
+from gtsctl.simulation.events import fl_feedback, simulate_events
 from gtsctl.params import TABLE1
 
 __all__ = ["MAX_STEPS_QUICK", "MAX_STEPS_FULL", "X0", "R", "T_FINAL", "RunRow", "Comparison",
@@ -167,7 +167,7 @@ def loss_verdict(event_row: RunRow, plain_rows: list, theta_tol: float = 1e-3) -
 
 def _event_row(ctrl) -> RunRow:
     t0 = time.perf_counter()
-    ev = simulate_events("hybrid4", TABLE1, X0, T_FINAL, ctrl, points=1001)
+    ev = simulate_events("hybrid4", ctrl, X0, T_FINAL, TABLE1, points=1001)
     wall = time.perf_counter() - t0
     contacts = tuple(float(e.t) for e in ev.events
                      if not (e.old_mode & MODE_CONTACT) and (e.new_mode & MODE_CONTACT))
@@ -207,7 +207,7 @@ def run(out_dir, quick: bool = False) -> Comparison:
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    ctrl = fl_controller(TABLE1, POLES, r=R)
+    ctrl = fl_feedback(TABLE1, POLES, r=R)
     ev = _event_row(ctrl)
     plain = [_plain_row(ctrl, h) for h in (MAX_STEPS_QUICK if quick else MAX_STEPS_FULL)]
     rows = [ev] + plain

@@ -245,10 +245,10 @@ ax[1].step(h4.t, h4.mode, where="post"); ax[1].set_ylabel("hybrid4 mode code"); 
 The event engine's own record lists the guard crossings, among them the instants where the gap closes (and the
 impact resets the speeds):"""),
     ("code", """\
-from gtsctl.simulation.events import simulate_events, fl_controller
+from gtsctl.simulation.events import simulate_events, fl_feedback
 
-law = fl_controller(gtsctl.TABLE1, -3.0, 2.0)
-ev = simulate_events("hybrid4", gtsctl.TABLE1, (2.0, 0.5, 10.0, 1.0), 10.0, law)
+law = fl_feedback(gtsctl.TABLE1, -3.0, 2.0)
+ev = simulate_events("hybrid4", law, (2.0, 0.5, 10.0, 1.0), 10.0, gtsctl.TABLE1)
 for e in ev.events:
     print(f"t = {e.t:.6f} s: {e.guard}")
 print("gap closings:", sum("gap closes" in e.guard for e in ev.events))"""),

@@ -150,8 +150,8 @@ def test_batch_over_initial_states_only():
     assert res.n_runs == 2
     assert np.allclose(res.plant_rows, np.array(TABLE1.vector())[None, :].repeat(2, axis=0))
     assert res.plant_rows.shape == (2, len(FIELDS))
-    ax = res.plot()
-    assert len(ax.lines) == 2
+    ax = res.plot().axes[0, 0]
+    assert len([ln for ln in ax.lines if ln.get_label().startswith("run")]) == 2
 
 
 def test_bad_params_entry():

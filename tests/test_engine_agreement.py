@@ -15,7 +15,7 @@ import pytest
 
 from gtsctl.params import TABLE1
 from gtsctl.simulation.batch import run_batch
-from gtsctl.simulation.events import fl_controller, simulate_events
+from gtsctl.simulation.events import fl_feedback, simulate_events
 from gtsctl.simulation.fastpath import FastClosedLoop
 from gtsctl.simulation.simulator import SolverOptions, simulate
 
@@ -35,8 +35,8 @@ GRID = np.linspace(0.0, T_FINAL, 11)
 
 def _runs(plant, friction, scenario, **kw):
     x0, r, poles = SCENARIOS[scenario]
-    law = fl_controller(TABLE1, poles, r)
-    return simulate_events(plant, TABLE1, x0, T_FINAL, law, friction=friction, t_eval=GRID, **kw)
+    law = fl_feedback(TABLE1, poles, r)
+    return simulate_events(plant, law, x0, T_FINAL, TABLE1, friction=friction, t_eval=GRID, **kw)
 
 
 def _sequence(res):

@@ -13,7 +13,7 @@ import pytest
 
 from gtsctl.models import dynamics as dyn
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
-from gtsctl.simulation.events import EventSimResult, fl_controller, simulate_events
+from gtsctl.simulation.events import EventSimResult, fl_feedback, simulate_events
 from gtsctl.models.fl_law import fl_torque, fl_transform
 from gtsctl.params import TABLE1
 
@@ -91,7 +91,7 @@ def test_free_flight_contact_instant(q0, w, flank):
     # q(t) = q0 + w t (load at rest); contact at t* = (alpha_r - q0)/w or (-alpha_l - q0)/w.
     # tolerance: 1e-9 s (the issue); achieved ~1e-16 s (uniform motion is integrated exactly)
     t_star = (FREE.alpha_r - q0) / w if flank == "alpha_r" else (-FREE.alpha_l - q0) / w
-    res = simulate_events("physical", FREE, [0.0, 0.0, q0, w], 2 * t_star, 0.0, friction="viscous")
+    res = simulate_events("physical", 0.0, [0.0, 0.0, q0, w], 2 * t_star, FREE, friction="viscous")
     first = res.events[0]
     assert first.guard == f"corner q = {'-' if flank == 'alpha_l' else ''}{flank}"
     assert (first.old_mode, first.new_mode) == (0, dyn.MODE_CONTACT)
@@ -105,7 +105,7 @@ def test_constant_acceleration_contact_instant():
     tau, q0, w0 = 0.02, -0.0015, -0.01
     a = tau / FREE.J_m
     t_star = (-w0 + math.sqrt(w0**2 + 2 * a * (FREE.alpha_r - q0))) / a
-    res = simulate_events("physical", FREE, [0.0, 0.0, q0, w0], 1.5 * t_star, tau, friction="viscous")
+    res = simulate_events("physical", tau, [0.0, 0.0, q0, w0], 1.5 * t_star, FREE, friction="viscous")
     assert res.events[0].guard == "corner q = alpha_r"
     assert abs(res.events[0].t - t_star) <= 1e-9
 
@@ -121,7 +121,7 @@ def test_hybrid4_impact_instant_and_plastic_reset():
     w0, q0 = 1.0, -0.0007
     tau = p.a2 + p.b2 * w0
     t_star = (p.alpha_r - q0) / w0
-    res = simulate_events("hybrid4", p, [0.0, 0.0, q0, w0], 2 * t_star, tau, t_eval=[0.0, t_star * (1 + 1e-12)])
+    res = simulate_events("hybrid4", tau, [0.0, 0.0, q0, w0], 2 * t_star, p, t_eval=[0.0, t_star * (1 + 1e-12)])
     ev = res.events[0]
     assert ev.guard == "gap closes (q = alpha_r)"
     assert abs(ev.t - t_star) <= 1e-9
@@ -136,7 +136,7 @@ def test_hybrid4_contact_kept_when_pushing():
     # motor breaks loose on line d1 pushing the load, so contact holds (code CONTACT) and the
     # pair accelerates rigidly: omega_m = k_g omega_l throughout (tolerance 1e-9 rad/s)
     p = TABLE1
-    res = simulate_events("hybrid4", p, [0.0, 0.0, p.alpha_r, 0.0], 0.05, 2.0, points=11)
+    res = simulate_events("hybrid4", 2.0, [0.0, 0.0, p.alpha_r, 0.0], 0.05, p, points=11)
     assert np.all(res.mode & dyn.MODE_CONTACT)
     np.testing.assert_allclose(res.x[3], p.k_g * res.x[1], atol=1e-9)
     assert res.x[3, -1] > 0.0
@@ -160,7 +160,7 @@ def test_two_line_sticks_instead_of_chattering(plant, friction):
     w_e = (p.a1 - tau) / (-p.b1)
     t_s = math.log(w_e / (w_e - w0)) / lam
     th_s = w_e * t_s + (w0 - w_e) * (math.exp(lam * t_s) - 1.0) / lam
-    res = simulate_events(plant, p, [0.0, 0.0, 0.0, w0], 0.5, tau, friction=friction, points=51)
+    res = simulate_events(plant, tau, [0.0, 0.0, 0.0, w0], 0.5, p, friction=friction, points=51)
     assert res.ok and len(res.events) == 1
     ev = res.events[0]
     assert ev.guard == "omega_m = 0" and ev.new_mode == dyn.MODE_STUCK
@@ -173,7 +173,7 @@ def test_two_line_sticks_instead_of_chattering(plant, friction):
 def test_crossing_policy_chatters_and_is_stopped():
     # same case with the diagnostic policy sliding='cross' (no stuck mode): the motor flips
     # branch at the same instant again and again.  It must be stopped and reported.
-    args = ("physical", TABLE1, [0.0, 0.0, 0.0, 0.1], 0.5, 1.0)
+    args = ("physical", 1.0, [0.0, 0.0, 0.0, 0.1], 0.5, TABLE1)
     with pytest.raises(GtsctlNumericalError, match="chattering/Zeno"):
         simulate_events(*args, friction="two-line", sliding="cross")
     res = simulate_events(*args, friction="two-line", sliding="cross", on_chatter="stop")
@@ -193,7 +193,7 @@ def _twisting(t, x):
 def test_zeno_sequence_is_stopped():
     # a very wide gap (100 rad) so the motor never touches the load
     wide = TABLE1.replace(alpha_r=100.0, alpha_l=100.0)
-    args = ("physical", wide, [0.0, 0.0, 0.05, 0.0], 2.0, _twisting)
+    args = ("physical", _twisting, [0.0, 0.0, 0.05, 0.0], 2.0, wide)
     with pytest.raises(GtsctlNumericalError, match="chattering/Zeno"):
         simulate_events(*args, friction="two-line")
     res = simulate_events(*args, friction="two-line", on_chatter="stop")
@@ -211,7 +211,7 @@ def test_stiction_holds_then_breaks_away_at_F_s():
     # then it slides forward.
     p = TABLE1
     c = 3.0
-    res = simulate_events("physical", p, [0.0, 0.0, 0.0, 0.0], 0.6, lambda t, x: c * t, friction="stribeck",
+    res = simulate_events("physical", lambda t, x: c * t, [0.0, 0.0, 0.0, 0.0], 0.6, p, friction="stribeck",
                           points=61)
     assert res.mode[0] == dyn.MODE_STUCK
     ev = res.events[0]
@@ -225,7 +225,7 @@ def test_stiction_holds_then_breaks_away_at_F_s():
 # --------------------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def paper_controller():
-    return fl_controller(TABLE1, poles=-3.0, r=2.0)
+    return fl_feedback(TABLE1, poles=-3.0, r=2.0)
 
 
 @pytest.mark.parametrize("plant, friction", [("hybrid4", None), ("physical", "two-line"), ("physical", "stribeck")])
@@ -233,7 +233,7 @@ def test_switch_count_independent_of_output_grid(paper_controller, plant, fricti
     # the solver's steps never see the grid: the event lists must be identical, bit for bit,
     # and the states at the common grid times equal (tolerance 1e-12, interpolation of the
     # same dense output; linspace may round the shared times differently by 1 ulp)
-    runs = [simulate_events(plant, TABLE1, PAPER_X0, 10.0, paper_controller, friction=friction, points=n)
+    runs = [simulate_events(plant, paper_controller, PAPER_X0, 10.0, TABLE1, friction=friction, points=n)
             for n in (101, 5001)]
     a, b = runs
     assert a.ok and b.ok
@@ -260,7 +260,7 @@ def test_physical_two_line_matches_plain_integration_of_state_decided_kernel(pap
     p = TABLE1.vector()
     ref = solve_ivp(lambda t, x: dyn.physical_rhs(x, paper_controller(t, x), p, dyn.FRICTION_TWO_LINE, 0.0),
                     (0.0, 10.0), PAPER_X0, method="DOP853", rtol=1e-10, atol=1e-12)
-    res = simulate_events("physical", TABLE1, PAPER_X0, 10.0, paper_controller, friction="two-line", points=2)
+    res = simulate_events("physical", paper_controller, PAPER_X0, 10.0, TABLE1, friction="two-line", points=2)
     np.testing.assert_allclose(res.x[:, -1], ref.y[:, -1], rtol=0, atol=1e-9)
 
 
@@ -268,16 +268,16 @@ def test_closed_loop_event_times_converge(paper_controller):
     # convergence check: default tolerances vs rtol = 1e-13 (same guards in the same order);
     # event times agree to 1e-8 s (measured 8e-12 s), final state to 1e-9
     kw = dict(friction=None, points=11)
-    a = simulate_events("hybrid4", TABLE1, PAPER_X0, 10.0, paper_controller, **kw)
-    b = simulate_events("hybrid4", TABLE1, PAPER_X0, 10.0, paper_controller, rtol=1e-13, atol=1e-15, **kw)
+    a = simulate_events("hybrid4", paper_controller, PAPER_X0, 10.0, TABLE1, **kw)
+    b = simulate_events("hybrid4", paper_controller, PAPER_X0, 10.0, TABLE1, rtol=1e-13, atol=1e-15, **kw)
     assert [e.guard for e in a.events] == [e.guard for e in b.events]
     assert np.max(np.abs(a.event_times() - b.event_times())) <= 1e-8
     np.testing.assert_allclose(a.x[:, -1], b.x[:, -1], atol=1e-9)
 
 
-def test_fl_controller_is_the_paper_law(pvec):
+def test_fl_feedback_is_the_paper_law(pvec):
     # eq. 29 with eq. 31's k = [81, 108, 54, 12], M = 81, through gtsctl.models.fl_law (tolerance 1e-12)
-    ctrl = fl_controller(TABLE1, poles=-3.0, r=2.0)
+    ctrl = fl_feedback(TABLE1, poles=-3.0, r=2.0)
     assert ctrl.k == (81.0, 108.0, 54.0, 12.0) and ctrl.M == 81.0
     x = [2.0, 0.5, 10.0, 1.0]
     z = fl_transform(x, pvec)
@@ -289,12 +289,12 @@ def test_fl_controller_is_the_paper_law(pvec):
 # result object and input checking
 # --------------------------------------------------------------------------------------
 def test_result_repr_and_plot():
-    res = simulate_events("physical", FREE, [0.0, 0.0, -0.0005, 0.3], 0.01, 0.0, points=21)
+    res = simulate_events("physical", 0.0, [0.0, 0.0, -0.0005, 0.3], 0.01, FREE, points=21)
     assert isinstance(res, EventSimResult)
     text = repr(res)
     assert "physical/viscous" in text and f"switch_count={res.switch_count}" in text
-    ax = res.plot()
-    assert len(ax) == 4
+    cplt = res.plot()
+    assert cplt.axes.shape == (4, 1)
     assert res.x.shape == (4, 21) and res.tau.shape == (21,) and res.mode.dtype.kind == "i"
 
 
@@ -322,13 +322,13 @@ def test_bad_input_is_one_line_error(kwargs, match):
     args.update(kwargs)
     plant = args.pop("plant")
     with pytest.raises(GtsctlInputError, match=match) as info:
-        simulate_events(plant, TABLE1, **args)
+        simulate_events(plant, params=TABLE1, **args)
     assert "\n" not in str(info.value)
 
 
 def test_non_finite_controller_output_is_a_numerical_error():
     with pytest.raises(GtsctlNumericalError, match="controller returned"):
-        simulate_events("physical", TABLE1, [0.0, 0.0, 0.0, 0.1], 0.1, lambda t, x: math.nan)
+        simulate_events("physical", lambda t, x: math.nan, [0.0, 0.0, 0.0, 0.1], 0.1, TABLE1)
 
 
 def test_discontinuity_inside_the_controller_hits_the_evaluation_budget():
@@ -336,7 +336,7 @@ def test_discontinuity_inside_the_controller_hits_the_evaluation_budget():
     # no guard of the plant (viscous friction): the solver crawls; the budget stops it
     relay = lambda t, x: -5.0 * np.sign(x[3] - 0.2)  # noqa: E731
     with pytest.raises(GtsctlNumericalError, match="solver crawling"):
-        simulate_events("physical", TABLE1, [0.0, 0.0, 0.0, 0.0], 1.0, relay, friction="viscous", max_nfev=20000)
+        simulate_events("physical", relay, [0.0, 0.0, 0.0, 0.0], 1.0, TABLE1, friction="viscous", max_nfev=20000)
 
 
 # --------------------------------------------------------------------------------------
@@ -353,7 +353,7 @@ def test_removable_jump_criterion(pvec):
     from gtsctl.simulation.events import _FrozenPlant
 
     x = np.array([2.0, 0.0, 2.0 * TABLE1.k_g, 0.0])
-    closed = _FrozenPlant("smooth", TABLE1, dyn.FRICTION_TWO_LINE, fl_controller(r=2.0), "stick")
+    closed = _FrozenPlant("smooth", TABLE1, dyn.FRICTION_TWO_LINE, fl_feedback(r=2.0), "stick")
     assert closed.jump_excess(0.0, x, 0) < 0.0
     open_loop = _FrozenPlant("smooth", TABLE1, dyn.FRICTION_TWO_LINE, 0.0, "stick")
     jump = abs(open_loop.net(0.0, x, 0, 1) - open_loop.net(0.0, x, 0, -1))
@@ -361,7 +361,7 @@ def test_removable_jump_criterion(pvec):
     assert jump == pytest.approx(2.0 * TABLE1.a1 / B, rel=1e-12)
     assert open_loop.jump_excess(0.0, x, 0) > 0.0
     off = _FrozenPlant("smooth", TABLE1, dyn.FRICTION_TWO_LINE,
-                       fl_controller(TABLE1.replace(a1=1.1 * TABLE1.a1), r=2.0), "stick")
+                       fl_feedback(TABLE1.replace(a1=1.1 * TABLE1.a1), r=2.0), "stick")
     assert off.jump_excess(0.0, x, 0) == pytest.approx(0.2 * TABLE1.a1 / B, rel=1e-6)
 
 
@@ -378,11 +378,11 @@ def test_fl_at_rest_crosses_omega_m_zero_without_chattering(plant, x0, r, t_fina
     # equilibrium the omega_m = 0 crossings are rounding noise (|omega_m| ~ 1e-12).  With
     # the CLI's solver settings these used to trip the chattering limit (t = 21.6 s,
     # 15.2 s, 34 s); now they are removable: a handful of events, no chattering.
-    law = fl_controller(r=r)
-    res = simulate_events(plant, TABLE1, x0, t_final, law, method="RK45", rtol=1e-8, atol=1e-10, points=201)
+    law = fl_feedback(r=r)
+    res = simulate_events(plant, law, x0, t_final, TABLE1, method="RK45", rtol=1e-8, atol=1e-10, points=201)
     assert res.ok and res.t_stop == t_final
     assert len(res.event_times("omega_m = 0")) < 10
-    tight = simulate_events(plant, TABLE1, x0, t_final, law, rtol=1e-12, atol=1e-14, points=201)
+    tight = simulate_events(plant, law, x0, t_final, TABLE1, rtol=1e-12, atol=1e-14, points=201)
     assert tight.ok
     assert abs(res.x[0, -1] - tight.x[0, -1]) <= 1e-8
     # the FL law drives the smooth model to theta_l = r exactly (eq. 31, steady state);
@@ -393,9 +393,9 @@ def test_fl_at_rest_crosses_omega_m_zero_without_chattering(plant, x0, r, t_fina
 
 def test_huge_x0_is_rejected_as_input():
     with pytest.raises(GtsctlInputError, match=r"x0 = \[1e\+300.*state limit"):
-        simulate_events("smooth", TABLE1, [1e300, 0.0, 0.0, 0.0], 1.0, fl_controller())
+        simulate_events("smooth", fl_feedback(), [1e300, 0.0, 0.0, 0.0], 1.0, TABLE1)
     with pytest.raises(GtsctlInputError, match="state_limit"):
-        simulate_events("smooth", TABLE1, PAPER_X0, 1.0, 0.0, state_limit=math.inf)
+        simulate_events("smooth", 0.0, PAPER_X0, 1.0, TABLE1, state_limit=math.inf)
 
 
 @pytest.mark.parametrize("plant", ["smooth", "hybrid4"])
@@ -408,5 +408,5 @@ def test_divergence_is_a_numerical_error_without_warnings(plant):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         with pytest.raises(GtsctlNumericalError, match="diverged") as info:
-            simulate_events(plant, TABLE1, [0.0, 0.0, 0.0, 1e7], 10.0, fl_controller())
+            simulate_events(plant, fl_feedback(), [0.0, 0.0, 0.0, 1e7], 10.0, TABLE1)
     assert "\n" not in str(info.value)

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from gtsctl.simulation.events import fl_controller, simulate_events
+from gtsctl.simulation.events import fl_feedback, simulate_events
 from gtsctl.params import TABLE1
 
 
@@ -41,7 +41,7 @@ def test_event_row_switch_count_is_what_simulate_events_reports(quick):
     # independent re-run of simulate_events on the same scenario; the table must carry its
     # switch_count and contact-entry events unchanged (exact integers / same floats).
     _, comp = quick
-    ev = simulate_events("hybrid4", TABLE1, (2.0, 0.5, 10.0, 1.0), 10.0, fl_controller(TABLE1, -3.0, r=2.0))
+    ev = simulate_events("hybrid4", fl_feedback(TABLE1, -3.0, r=2.0), (2.0, 0.5, 10.0, 1.0), 10.0, TABLE1)
     row = comp.rows[0]
     assert row.method == "events"
     assert row.switch_count == ev.switch_count

@@ -274,8 +274,9 @@ def test_result_object(kernels):
     assert res.outputs["mode"].dtype.kind == "i"
     assert res.n_accepted > 0 and res.nfev >= 6 * res.n_accepted
     assert "backend='numba'" in repr(res)
-    axes = res.plot()
-    assert len(axes) == 2
+    cplt = res.plot()
+    assert cplt.axes.shape == (3, 1)
+    np.testing.assert_array_equal(cplt.lines[1, 0][0].get_ydata(), res.tau)
 
 
 def test_system_only_for_the_default_stick_band():

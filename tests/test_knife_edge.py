@@ -12,7 +12,7 @@ import pytest
 from gtsctl.errors import GtsctlInputError
 from gtsctl.models.dynamics import MODE_STUCK
 from gtsctl.params import TABLE1
-from gtsctl.simulation.events import fl_controller, simulate_events
+from gtsctl.simulation.events import fl_feedback, simulate_events
 from gtsctl.simulation.fastpath import FastClosedLoop
 
 pytest.importorskip("numba")
@@ -21,8 +21,8 @@ X0, R = [2.0, 0.5, 10.0, 1.0], 2.0  # Sec. 5 of the paper
 
 
 def _run(sign_at_rest, **kw):
-    law = fl_controller(TABLE1, -3.0, R, sign_at_rest=sign_at_rest)
-    return simulate_events("physical", TABLE1, X0, 10.0, law, friction="stribeck", points=11, **kw)
+    law = fl_feedback(TABLE1, -3.0, R, sign_at_rest=sign_at_rest)
+    return simulate_events("physical", law, X0, 10.0, TABLE1, friction="stribeck", points=11, **kw)
 
 
 @pytest.fixture(scope="module")
@@ -62,7 +62,7 @@ def test_fast_closed_loop_has_the_same_option(outcomes):
     with pytest.raises(GtsctlInputError, match="sign_at_rest = 'torque' needs method='events'"):
         FastClosedLoop(plant="physical", friction="stribeck", sign_at_rest="torque").simulate(t=t, method="ivp")
     with pytest.raises(GtsctlInputError, match="sign_at_rest = 'up'"):
-        fl_controller(sign_at_rest="up")
+        fl_feedback(sign_at_rest="up")
     with pytest.raises(GtsctlInputError, match="sign_at_rest = 'up'"):
         FastClosedLoop(sign_at_rest="up")
 
@@ -72,8 +72,8 @@ def test_python_callable_law_uses_the_same_convention(outcomes):
     # equals the law at omega_m = +-1e-300 on the side of the uncompensated torque (hand:
     # the convention's definition); 'zero' equals the law at omega_m = 0 (sign(0) = 0)
     x = [2.0, 0.0, 2.0 * TABLE1.k_g, 0.0]
-    zero = fl_controller(TABLE1, -3.0, R)
-    torque = fl_controller(TABLE1, -3.0, R, sign_at_rest="torque")
+    zero = fl_feedback(TABLE1, -3.0, R)
+    torque = fl_feedback(TABLE1, -3.0, R, sign_at_rest="torque")
     tau0 = zero(0.0, x)
     assert torque(0.0, x) == zero(0.0, [x[0], x[1], x[2], np.copysign(1e-300, tau0)])
     assert torque(0.0, x) != tau0  # the compensation a1 / (Lg Lf^3 h ...) is not zero

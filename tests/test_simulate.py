@@ -107,10 +107,15 @@ def test_csv_unwritable_path(paper_run, tmp_path):
 
 
 def test_plot(paper_run):
-    axes = paper_run.plot()
-    assert len(axes) == 3 and axes[0].get_ylabel().startswith("load angle")
+    import control as ct
+
+    cplt = paper_run.plot()
+    assert isinstance(cplt, ct.ControlPlot) and cplt.axes.shape == (3, 1)
+    assert [a.get_ylabel() for a in cplt.axes[:, 0]] == ["theta_l [rad]", "tau [N m]", "mode"]
+    np.testing.assert_array_equal(cplt.lines[0, 0][0].get_ydata(), paper_run.theta_l)  # the data drawn
     fig, ax = plt.subplots()
-    assert paper_run.plot(ax=ax) == [ax]
+    one = paper_run.plot(ax=ax)
+    assert one.axes.shape == (1, 1) and one.axes[0, 0] is ax
     plt.close("all")
 
 
@@ -255,7 +260,7 @@ def test_plot_mode_axis_shows_mode_names_and_title_the_scenario():
     """The mode panel is labelled with describe_mode names, not bit flags (hybrid4 visits
     backlash and contact, dynamics.MODE_CONTACT = 1)."""
     res = simulate(plant="hybrid4", points=201)
-    axes = res.plot()
+    axes = res.plot().axes[:, 0]
     labels = [t.get_text() for t in axes[2].get_yticklabels()]
     assert "backlash, low speed" in labels and "contact, low speed" in labels
     assert all(not lab.isdigit() for lab in labels)

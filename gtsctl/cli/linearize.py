@@ -6,7 +6,7 @@ import argparse
 
 import numpy as np
 
-from gtsctl.linearization.linearize import LIN_OUTPUTS, METHODS, LinearModel, linearize, linearize_trim
+from gtsctl.linearization.linearize import LIN_OUTPUTS, LINEARIZE_METHODS, LinearModel, linearize, linearize_trim
 from gtsctl.linearization.operating_points import find_trim
 from gtsctl.systems.plants import FRICTION_MODELS, PLANT_KINDS, STATES
 from ._common import add_params_option, finite_float, float_vector, params_from_args, print_json
@@ -45,7 +45,7 @@ def add_parser(sub) -> None:
     p.add_argument("--tau", type=finite_float, default=0.0, metavar="T", help="motor torque [N m] (default 0)")
     p.add_argument("--friction", choices=FRICTION_MODELS, default=None,
                    help="motor friction of the physical plant (default viscous; hybrid4/smooth: two-line)")
-    p.add_argument("--method", choices=METHODS, default="analytic",
+    p.add_argument("--method", choices=LINEARIZE_METHODS, default="analytic",
                    help="analytic Jacobians (default) or central differences with a relative step (a warning "
                         "if they disagree with the analytic ones)")
     p.add_argument("--trim", action="store_true",

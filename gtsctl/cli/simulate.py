@@ -8,7 +8,7 @@ import sys
 
 from gtsctl.systems.closed_loop import CONTROLLERS
 from gtsctl.systems.plants import FRICTION_MODELS, PLANT_KINDS
-from gtsctl.simulation.simulator import METHODS, simulate
+from gtsctl.simulation.simulator import SIMULATE_METHODS, simulate
 from gtsctl.models.scenario import PAPER_REFERENCE, PAPER_T_FINAL, PAPER_X0
 from gtsctl.errors import GtsctlInputError
 
@@ -95,7 +95,7 @@ def add_parser(sub) -> None:
                    help="torque limit of the FL law [N m] (default none)")
     p.add_argument("--open-loop-torque", type=finite_float, default=0.0, metavar="TAU",
                    help="constant motor torque with --controller none [N m] (default 0)")
-    p.add_argument("--method", choices=METHODS, default="events",
+    p.add_argument("--method", choices=SIMULATE_METHODS, default="events",
                    help="events: event-driven, exact switch counts and hybrid4 impacts (default); "
                         "ivp: input_output_response; sliding: Filippov sliding on omega_m = 0")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")

@@ -215,6 +215,11 @@ class LoopSimulation:
     detection : CycleDetection
     nfev : int
         Right-hand-side evaluations of the solver.
+    loop : PIDLoop or None
+        The loop simulated (reference, gains, friction: for ``tau``, the metrics and the title).
+
+    ``states`` is ``y`` (the name every time result shares); ``to_timeresponse()`` gives
+    the run as python-control's ``TimeResponseData`` (:mod:`gtsctl.simulation.response`).
     """
 
     t: np.ndarray
@@ -222,10 +227,59 @@ class LoopSimulation:
     q: np.ndarray
     detection: CycleDetection
     nfev: int
+    loop: object = dataclasses.field(default=None, repr=False, compare=False)
 
     @property
     def cycle(self) -> SimulatedCycle | None:
+        """The cycle measured in q, or None."""
         return self.detection.cycle
+
+    @property
+    def states(self) -> np.ndarray:
+        """Loop states theta_l, omega_l, theta_m, omega_m, then the controller's (z), shape (5, n)
+        (the same array as ``y``)."""
+        return self.y
+
+    def metrics(self) -> dict:
+        """``settling_time`` [s] of theta_l (2 % band; None if not settled, e.g. on a cycle),
+        ``steady_state_error`` r - theta_l(end) [rad] (None without the loop), ``switches`` and
+        ``events`` (None: not recorded), the cycle's ``amplitude`` [rad] and ``omega`` [rad/s]
+        (None without one) and the detection ``status``."""
+        from gtsctl.simulation.metrics import settling_time
+
+        r = None if self.loop is None else float(self.loop.r)
+        c = self.cycle
+        return {"settling_time": None if r is None else settling_time(self.t, self.y[0], r),
+                "steady_state_error": None if r is None else float(r - self.y[0, -1]),
+                "switches": None, "events": None, "status": self.detection.status,
+                "amplitude": None if c is None else c.amplitude, "omega": None if c is None else c.omega}
+
+    def scenario(self) -> str:
+        """One line: the loop (gains, friction, r) and the detection status (the plot title)."""
+        if self.loop is None:
+            return f"PID loop: {self.detection.status}"
+        g, lp = self.loop.gains, self.loop
+        return (f"PID loop Kp={g.kp:g}, Ki={g.ki:g}, Kd={g.kd:g}, {lp.friction} friction, r = {lp.r:g} rad: "
+                f"{self.detection.status}")
+
+    def to_timeresponse(self):
+        """The run as a :class:`~gtsctl.simulation.response.GtsResponse` (a ``control.TimeResponseData``).
+
+        States ``theta_l .. omega_m`` and the PID integral ``z`` [rad s]; outputs the states,
+        ``q`` [rad] and (with the loop) ``tau`` [N m]; input ``r``; ``metrics`` as :meth:`metrics`.
+        """
+        from gtsctl.simulation.response import STATE_NAMES, time_response
+
+        names = list(STATE_NAMES) + (["z"] if self.y.shape[0] == 5 else [f"x_c{i}" for i in range(self.y.shape[0] - 4)])
+        outputs = {"q": self.q}
+        if self.loop is not None:
+            outputs["tau"] = np.asarray(self.loop.torque(self.y), dtype=float)  # the law is elementwise
+        return time_response(self.t, self.y, outputs, r=None if self.loop is None else self.loop.r,
+                             state_names=names, scenario=self.scenario(), sysname="pid_loop", metrics=self.metrics())
+
+    def to_pandas(self):
+        """``to_timeresponse().to_pandas()``: columns time, r, theta_l .. omega_m, z, q, tau."""
+        return self.to_timeresponse().to_pandas()
 
     def __repr__(self) -> str:
         c = self.cycle
@@ -241,19 +295,27 @@ class LoopSimulation:
         return html_summary("Loop simulation", rows)
 
     def plot(self, ax=None):
-        """q(t), with the whole periods used for the measurement shaded."""
+        """q(t), with the whole periods used for the measurement shaded, titled with the loop.
+
+        Parameters
+        ----------
+        ax : matplotlib Axes, optional
+
+        Returns
+        -------
+        control.ControlPlot
+            One panel (``.axes[0, 0]``), its lines in ``.lines[0, 0]``.
+        """
         import matplotlib.pyplot as plt
 
         if ax is None:
             _, ax = plt.subplots(figsize=(7, 3), layout="constrained")  # constrained: the x label is not clipped
-        ax.plot(self.t, self.q, lw=0.8)
+        cplt = self.to_timeresponse().plot(ax=ax, signals=("q",))
         if self.cycle is not None:
-            ax.axvspan(self.cycle.t_start, self.cycle.t_end, color="0.9")
+            ax.axvspan(self.cycle.t_start, self.cycle.t_end, color="0.9", zorder=0)
             ax.axhline(self.cycle.mean, color="k", lw=0.5, ls=":")
-        ax.set_xlabel("t [s]")
-        ax.set_ylabel("q [rad]")
-        ax.set_title(f"simulation: {self.detection.status}")
-        return ax
+        ax.set_title(self.scenario(), fontsize="medium")
+        return cplt
 
 
 CHATTER_WINDOW = 20_000
@@ -368,7 +430,7 @@ def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second:
     detect_kw.setdefault("amplitude_floor", 1e-6 * max(p.alpha_r + p.alpha_l, 1e-6))
     detect_kw.setdefault("section", sol.y[0])  # Poincare section on the load angle
     det = detect_cycle(sol.t, q, **detect_kw)
-    return LoopSimulation(t=sol.t, y=sol.y, q=q, detection=det, nfev=int(sol.nfev))
+    return LoopSimulation(t=sol.t, y=sol.y, q=q, detection=det, nfev=int(sol.nfev), loop=loop)
 
 
 @dataclasses.dataclass(frozen=True)

@@ -76,7 +76,7 @@ from gtsctl.linearization.jacobians import (NUMERIC_CHECK_RTOL, NUMERIC_REL_STEP
 from gtsctl.linearization.realization import TauToThetaL, _fmt_complex, _snap, tau_to_theta_l  # noqa: F401
 from gtsctl.linearization.switching import _Surface, _surfaces, smooth_ts_zero  # noqa: F401
 
-__all__ = ["LIN_OUTPUTS", "DEFAULT_BAND", "METHODS", "linearize", "linearize_trim", "LinearModel", "Linearization"]
+__all__ = ["LIN_OUTPUTS", "DEFAULT_BAND", "LINEARIZE_METHODS", "linearize", "linearize_trim", "LinearModel", "Linearization"]
 
 LIN_OUTPUTS = list(STATES) + ["q", "T_mesh"]
 """Outputs of every linearization (the plant outputs without ``mode``)."""
@@ -84,7 +84,8 @@ LIN_OUTPUTS = list(STATES) + ["q", "T_mesh"]
 DEFAULT_BAND = 1e-6
 """Half-width of "at a switching surface", per state [rad, rad/s] and for tau [N m]."""
 
-METHODS = ("analytic", "numeric")
+LINEARIZE_METHODS = ("analytic", "numeric")
+"""Jacobian methods of :func:`linearize` (``method=``): hand-derived or ``control.linearize``."""
 
 _SAME_RTOL = 1e-3
 """Two pieces count as the same linearization if they differ by less than this (relative)."""
@@ -424,8 +425,8 @@ def linearize(
     """
     friction = plant_friction(plant, friction)
     x, tau = _check_point(x, tau)
-    if method not in METHODS:
-        raise GtsctlInputError(f"method = {method!r}; choose one of {', '.join(METHODS)}")
+    if method not in LINEARIZE_METHODS:
+        raise GtsctlInputError(f"method = {method!r}; choose one of {', '.join(LINEARIZE_METHODS)}")
     if not (math.isfinite(band) and band > 0.0):
         raise GtsctlInputError(f"band = {band!r} must be a finite number > 0")
     p = params.vector()

@@ -154,6 +154,11 @@ class BatchResult:
         Plant parameters of each run (``FIELDS`` order).
     switch_count : ndarray of int, shape (N,), optional
         Mode-changing events per run (method 'events'; None for 'ivp').
+    loop : FastClosedLoop or None
+        The loop that ran (for the scenario line).
+
+    ``states`` is ``x`` (the name every time result shares); ``to_timeresponse()`` gives
+    the batch as one multi-trace python-control ``TimeResponseData`` (a trace per run).
     """
 
     t: np.ndarray
@@ -165,10 +170,17 @@ class BatchResult:
     r: np.ndarray
     plant_rows: np.ndarray
     switch_count: np.ndarray | None = None
+    loop: Any = dataclasses.field(default=None, compare=False)
 
     @property
     def n_runs(self) -> int:
+        """Number of runs N."""
         return int(self.x.shape[0])
+
+    @property
+    def states(self) -> np.ndarray:
+        """States per run, shape (N, 4, n) (the same array as ``x``)."""
+        return self.x
 
     @property
     def ok(self) -> np.ndarray:
@@ -196,21 +208,70 @@ class BatchResult:
             raise GtsctlInputError(f"unknown parameter {name!r}; known: {', '.join(FIELDS)}")
         return self.plant_rows[:, FIELDS.index(name)]
 
-    def plot(self, ax=None):
-        """theta_l(t) of every run, overlaid; returns the axes."""
-        import matplotlib.pyplot as plt
+    def metrics(self) -> dict:
+        """Per run (arrays of N): ``settling_time`` [s] (2 % band of the samples; NaN if not
+        settled or failed), ``steady_state_error`` r - theta_l(end) [rad], ``switches``
+        (exact for method 'events', counted on the grid for 'ivp'), ``events`` (None: not
+        recorded by the batch engine)."""
+        from gtsctl.simulation.metrics import settling_time
+        from gtsctl.simulation.response import sampled_switches
 
-        if ax is None:
-            _, ax = plt.subplots()
-        ax.plot(self.t, self.theta_l.T, lw=0.7, alpha=0.6)
-        ax.set_xlabel("t [s]")
-        ax.set_ylabel(r"$\theta_l$ [rad]")
-        return ax
+        ts = np.array([math.nan if not ok else (lambda v: math.nan if v is None else v)(
+            settling_time(self.t, self.theta_l[i], float(self.r[i]))) for i, ok in enumerate(self.ok)])
+        return {"settling_time": ts, "steady_state_error": self.r - self.theta_l[:, -1],
+                "switches": self.switch_count if self.switch_count is not None
+                else sampled_switches(self.outputs["mode"]), "events": None}
+
+    def scenario(self) -> str:
+        """One line: number of runs, plant, friction (the plot title)."""
+        lo, hi = float(np.min(self.r)), float(np.max(self.r))
+        ref = f"r = {lo:g} rad" if lo == hi else f"r = {lo:g} .. {hi:g} rad"
+        if self.loop is None:
+            return f"batch of {self.n_runs} runs, {ref}"
+        lp = self.loop
+        friction = f", {lp.friction} friction" if lp.plant == "physical" else ""
+        return f"batch of {self.n_runs} runs: {lp.plant} plant{friction}, FL, {ref}"
+
+    def to_timeresponse(self):
+        """The batch as one multi-trace :class:`~gtsctl.simulation.response.GtsResponse` (a
+        ``control.TimeResponseData``; traces ``run 0 .. run N-1``): states ``theta_l .. omega_m``,
+        outputs the states and every output of the runs, input ``r`` per run; ``metrics`` as
+        :meth:`metrics`.  ``.to_pandas()`` has a ``trace`` column."""
+        from gtsctl.simulation.response import time_response
+
+        return time_response(self.t, self.x, self.outputs, r=self.r, scenario=self.scenario(), sysname="batch",
+                             metrics=self.metrics())
+
+    def to_pandas(self):
+        """``to_timeresponse().to_pandas()``: columns time, trace, r, the states and every output."""
+        return self.to_timeresponse().to_pandas()
+
+    def plot(self, ax=None):
+        """theta_l (and r), tau and mode of every run, overlaid; returns a ``control.ControlPlot``."""
+        return self.to_timeresponse().plot(ax=ax)
 
     def __repr__(self) -> str:
         err = self.final_error[self.ok]
         spread = f", |final error| <= {np.max(np.abs(err)):.2e} rad" if err.size else ""
         return f"BatchResult(runs={self.n_runs}, failed={int(np.sum(~self.ok))}, points={self.t.size}{spread})"
+
+    def _repr_html_(self) -> str:
+        from gtsctl.reprs import html_summary
+
+        m = self.metrics()
+        err = np.abs(self.final_error[self.ok])
+        ts = m["settling_time"][np.isfinite(m["settling_time"])]
+        sw = np.asarray(m["switches"])
+        rows = {"scenario": self.scenario(),
+                "runs": f"{self.n_runs} ({int(np.sum(~self.ok))} failed)",
+                "t [s]": f"{self.t[0]:.3g} .. {self.t[-1]:.3g} ({self.t.size} points)",
+                "|final error| [rad]": f"median {np.median(err):.3g}, max {np.max(err):.3g}" if err.size else "-",
+                "settled (2 %)": f"{ts.size} of {self.n_runs}" + (f", median {np.median(ts):.3g} s" if ts.size else ""),
+                "switches": f"{int(np.min(sw))} .. {int(np.max(sw))}" if sw.size else "-",
+                "peak |tau| [N m]": f"max {np.nanmax(self.peak_torque):.4g}"}
+        if self.messages:
+            rows["first failure"] = self.messages[0][:200]
+        return html_summary("Batch", rows)
 
 
 def sample_params(base: GearboxParams, n: int, rng: np.random.Generator, **ranges) -> list[GearboxParams]:
@@ -334,8 +395,8 @@ def run_batch(
         raise GtsctlInputError(f"on_error = {on_error!r}; choose 'raise' or 'record'")
     from gtsctl.simulation import exact
 
-    if method not in exact.METHODS:
-        raise GtsctlInputError(f"method = {method!r}; choose one of {', '.join(exact.METHODS)}")
+    if method not in exact.FAST_METHODS:
+        raise GtsctlInputError(f"method = {method!r}; choose one of {', '.join(exact.FAST_METHODS)}")
     if method == "ivp":
         exact.warn_state_decided(loop.plant, loop.friction, f"run_batch(FastClosedLoop(plant={loop.plant!r}))")
     fastpath._check_tolerances(rtol, atol, max_steps)
@@ -389,4 +450,4 @@ def run_batch(
     outputs["mode"] = outputs["mode"].astype(int)
     return BatchResult(t=t_eval.copy(), x=X, outputs=outputs, status=status, messages=messages,
                        nfev=stats[:, 1].copy(), r=r_rows.copy(), plant_rows=plant_rows.copy(),
-                       switch_count=stats[:, 2].copy() if method == "events" else None)
+                       switch_count=stats[:, 2].copy() if method == "events" else None, loop=loop)

@@ -205,6 +205,23 @@ class BenchResult:
                          f"{_fmt_s(self.startup['cached']['first_call_s'])} | |")
         return "\n".join(lines)
 
+    def _repr_html_(self) -> str:
+        from gtsctl.reprs import html_summary
+
+        rows = {"input_output_response": _fmt_s(self.baseline_s),
+                "fast path (warm)": f"{_fmt_s(self.fast_s)}: {self.ratio:.0f}x faster, max |dtheta_l| "
+                                    f"{self.max_abs_diff:.1e} rad",
+                "hand-written reference": f"{_fmt_s(self.reference_s)}: fast/reference = {self.reference_ratio:.2f}",
+                "first call": f"{_fmt_s(self.first_call_s)} ({self.first_call_source})",
+                "settings": f"median of {self.repeat}, rtol {self.rtol:g}, atol {self.atol:g}, "
+                            f"{self.n_points} points, {self.backend}"}
+        if self.batch_n:
+            rows["batch"] = (f"{self.batch_n} runs, {_fmt_s(self.batch_per_run_s)} per run "
+                             f"({self.batch_per_run_s / self.batch_single_per_run_s:.2f} x one-by-one)")
+        m = self.machine or {}
+        rows["machine"] = f"{m.get('cpu', '?')}, {m.get('cpu_count', '?')} cpus, python {m.get('python', '?')}"
+        return html_summary("Benchmark (paper scenario)", rows)
+
     def __repr__(self) -> str:
         return (f"BenchResult(baseline={_fmt_s(self.baseline_s)}, fast={_fmt_s(self.fast_s)}, "
                 f"ratio={self.ratio:.0f}, max_abs_diff={self.max_abs_diff:.1e} rad, "

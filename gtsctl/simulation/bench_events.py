@@ -66,7 +66,7 @@ def run_events_bench(plant: str = "hybrid4", friction: str | None = None, repeat
 
     from gtsctl.models.scenario import PAPER_POLES
     from gtsctl.simulation.batch import run_batch
-    from gtsctl.simulation.events import fl_controller, simulate_events
+    from gtsctl.simulation.events import fl_feedback, simulate_events
     from gtsctl.simulation.fastpath import FastClosedLoop
 
     if int(repeat) != repeat or repeat < 5:
@@ -77,7 +77,7 @@ def run_events_bench(plant: str = "hybrid4", friction: str | None = None, repeat
     loop = FastClosedLoop(plant=plant, friction=fr if plant == "physical" else "viscous")
     t_eval = np.linspace(0.0, PAPER_T_FINAL, int(n_points))
     x0 = np.array(PAPER_X0)
-    law = fl_controller(TABLE1, PAPER_POLES, PAPER_REFERENCE)
+    law = fl_feedback(TABLE1, PAPER_POLES, PAPER_REFERENCE)
     sys_ = loop.system()
     ev_fr = fr if plant == "physical" else None
 
@@ -88,11 +88,11 @@ def run_events_bench(plant: str = "hybrid4", friction: str | None = None, repeat
                                             solve_ivp_kwargs={"rtol": rtol, "atol": atol})
 
     def events_scipy():
-        return simulate_events(plant, TABLE1, x0, PAPER_T_FINAL, law, friction=ev_fr, t_eval=t_eval,
+        return simulate_events(plant, law, x0, PAPER_T_FINAL, TABLE1, friction=ev_fr, t_eval=t_eval,
                                method="RK45", rtol=rtol, atol=atol, backend="scipy")
 
     def events_fast():
-        return simulate_events(plant, TABLE1, x0, PAPER_T_FINAL, law, friction=ev_fr, t_eval=t_eval,
+        return simulate_events(plant, law, x0, PAPER_T_FINAL, TABLE1, friction=ev_fr, t_eval=t_eval,
                                method="RK45", rtol=rtol, atol=atol, backend="numba")
 
     def ivp_fast():

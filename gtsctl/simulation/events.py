@@ -39,10 +39,9 @@ recorded as an event); one that starts beyond a flank is rejected.
 
 from __future__ import annotations
 
-import collections
 import dataclasses
 import math
-from typing import Callable, NamedTuple, Sequence
+from typing import Callable, Sequence
 
 import numpy as np
 
@@ -55,6 +54,7 @@ from gtsctl.models.hybrid_gts import JUMP_RTOL
 from gtsctl.models.registry import PLANT_KINDS
 from gtsctl.models.scenario import PAPER_POLES
 from gtsctl.params import TABLE1, GearboxParams
+from gtsctl.simulation.event_result import Event, EventSimResult
 from gtsctl.simulation.hybrid.engine import ST_BAD_INITIAL, ST_CHATTER, ST_OK
 from gtsctl.simulation.hybrid.gts import SIGN_AT_REST, GtsData, failure_message, gts_config, gts_model, python_controller, resolve_backend, \
     run_gts
@@ -67,128 +67,13 @@ __all__ = [
     "Event",
     "EventSimResult",
     "FLController",
-    "fl_controller",
+    "fl_feedback",
     "simulate_events",
 ]
 
 EVENT_PLANTS = PLANT_KINDS
 SLIDING_POLICIES = ("stick", "cross")
 BACKENDS = ("auto", "numba", "scipy")
-
-class Event(NamedTuple):
-    """One entry of the mode timeline: time [s], mode codes before/after, guard name."""
-
-    t: float
-    old_mode: int
-    new_mode: int
-    guard: str
-
-
-@dataclasses.dataclass
-class EventSimResult:
-    """Result of :func:`simulate_events`.
-
-    Attributes
-    ----------
-    plant : str
-        'hybrid4', 'physical' or 'smooth' (with the friction model, e.g. 'physical/stribeck').
-    t : ndarray, shape (N,)
-        Output grid [s].
-    x : ndarray, shape (4, N)
-        States theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s] on the grid
-        (after the reset at an event time).
-    tau : ndarray, shape (N,)
-        Motor torque [N m] on the grid.
-    mode : ndarray of int, shape (N,)
-        Mode code (bit flags of :mod:`gtsctl.models.dynamics`) on the grid.
-    events : list of Event
-        Timeline of every discrete-state change (t, old code, new code, guard).  A sign
-        flip of omega_m changes the friction branch but not the code (old == new).
-    switch_count : int
-        Number of events that change the mode code.
-    status : str
-        'ok', or 'chattering' (event-rate limit hit; the arrays end at ``t_stop``).
-    message : str
-        Human-readable status.
-    t_stop : float
-        Last simulated time [s] (= t_final if status == 'ok').
-    n_segments : int
-        Number of solve_ivp restarts.
-    nfev : int
-        Right-hand-side evaluations, all segments.
-    backend : str
-        'numba' (compiled engine) or 'scipy'.
-    knots : ndarray or None
-        Ends of the solver's accepted steps and the event times: where the pieces of the
-        dense solution join.  They do not depend on the output grid; the solution metrics of
-        :mod:`gtsctl.simulation.metrics` read the dense output between them.
-    """
-
-    plant: str
-    t: np.ndarray
-    x: np.ndarray
-    tau: np.ndarray
-    mode: np.ndarray
-    events: list
-    switch_count: int
-    status: str
-    message: str
-    t_stop: float
-    n_segments: int
-    nfev: int
-    backend: str = "scipy"
-    knots: np.ndarray | None = dataclasses.field(default=None, repr=False)
-
-    @property
-    def ok(self) -> bool:
-        """True if the run reached t_final."""
-        return self.status == "ok"
-
-    def event_times(self, guard: str | None = None) -> np.ndarray:
-        """Times [s] of the events, optionally only those whose guard name starts with ``guard``."""
-        return np.array([e.t for e in self.events if guard is None or e.guard.startswith(guard)])
-
-    def guard_counts(self) -> dict[str, int]:
-        """How many events each guard caused."""
-        return dict(collections.Counter(e.guard for e in self.events))
-
-    def plot(self, ax=None):
-        """Plot theta_l, omega_m, tau and the mode code against time.
-
-        Parameters
-        ----------
-        ax : sequence of 4 matplotlib Axes, optional
-            Created (one figure, shared time axis) if omitted.
-
-        Returns
-        -------
-        sequence of Axes
-        """
-        import matplotlib.pyplot as plt
-
-        if ax is None:
-            _, ax = plt.subplots(4, 1, sharex=True, figsize=(7, 8))
-        ax[0].plot(self.t, self.x[0], label="theta_l")
-        ax[0].set_ylabel("theta_l [rad]")
-        ax[1].plot(self.t, self.x[3], label="omega_m")
-        ax[1].set_ylabel("omega_m [rad/s]")
-        ax[2].plot(self.t, self.tau)
-        ax[2].set_ylabel("tau [N m]")
-        ax[3].step(self.t, self.mode, where="post")
-        ax[3].set_ylabel("mode code")
-        ax[3].set_xlabel("t [s]")
-        for e in self.events:
-            if e.old_mode != e.new_mode:
-                ax[3].axvline(e.t, color="0.8", lw=0.5, zorder=0)
-        ax[0].set_title(f"{self.plant}: {len(self.events)} events, {self.switch_count} switches ({self.status})")
-        return ax
-
-    def __repr__(self) -> str:
-        n = len(self.t)
-        return (
-            f"EventSimResult(plant={self.plant!r}, t=[{self.t[0]:g}, {self.t[-1]:g}] s, {n} points, "
-            f"{len(self.events)} events, switch_count={self.switch_count}, status={self.status!r})"
-        )
 
 # --------------------------------------------------------------------------------------
 # the FL controller as a callback tau(t, x)
@@ -202,7 +87,7 @@ class FLController:
     Call as ``controller(t, x) -> tau`` [N m].
 
     ``sign_at_rest`` is the law's sign(omega_m) when omega_m = 0 exactly, the knife edge
-    of its friction compensation a_i sign(omega_m) (see :func:`fl_controller`).
+    of its friction compensation a_i sign(omega_m) (see :func:`fl_feedback`).
 
     Raises
     ------
@@ -239,11 +124,15 @@ class FLController:
         return tau
 
 
-def fl_controller(
+def fl_feedback(
     params: GearboxParams = TABLE1, poles=PAPER_POLES, r: float = 2.0, tau_max: float = math.inf,
     sign_at_rest: str = "zero",
 ) -> FLController:
-    """The paper's closed-loop controller: FL law (smooth model) + outer loop with ``poles``.
+    """The paper's closed-loop controller as state feedback ``tau(t, x)`` for :func:`simulate_events`.
+
+    FL law (smooth model) + outer loop with ``poles``.  The same law as a python-control
+    block (inputs x and v) is :func:`gtsctl.systems.closed_loop.fl_controller`
+    (``gtsctl.fl_controller``); this one closes the loop itself, for the event engine.
 
     Parameters
     ----------
@@ -264,6 +153,17 @@ def fl_controller(
         ringing).  'torque': the sign of the torque the law commands without compensation,
         i.e. a friction feed-forward in the commanded direction (a torque-sign compensator);
         the compensation a1 then helps the motor break away.
+
+    Returns
+    -------
+    FLController
+        Callable ``controller(t, x) -> tau`` [N m].
+
+    Examples
+    --------
+    >>> law = fl_feedback(r=2.0)        # Table 1, poles -3: k = [81, 108, 54, 12], M = 81 (eq. 31)
+    >>> law.k, law.M
+    ((81.0, 108.0, 54.0, 12.0), 81.0)
     """
     if not isinstance(params, GearboxParams):
         raise GtsctlInputError(f"params = {params!r} must be a GearboxParams")
@@ -320,13 +220,13 @@ def _check_inputs(plant, friction, x0, t_final, controller, sliding, on_chatter,
 
 def simulate_events(
     plant: str,
-    params: GearboxParams = TABLE1,
+    controller: float | Callable[[float, np.ndarray], float] = 0.0,
     x0: Sequence[float] = (2.0, 0.5, 10.0, 1.0),
     t_final: float = 10.0,
-    controller: float | Callable[[float, np.ndarray], float] = 0.0,
+    params: GearboxParams = TABLE1,
     *,
-    friction: str | None = None,
     points: int = 1001,
+    friction: str | None = None,
     t_eval: Sequence[float] | None = None,
     method: str = "DOP853",
     rtol: float = 1e-10,
@@ -348,22 +248,23 @@ def simulate_events(
     plant : {'hybrid4', 'physical', 'smooth'}
         Model (eqs. 8-11 with plastic impacts; eq. 1-3/7 with the exact dead zone;
         eqs. 17-18).
-    params : GearboxParams
-        Plant parameters.
+    controller : float or callable
+        A constant motor torque [N m], or static state feedback ``tau = controller(t, x)``
+        (e.g. :func:`fl_feedback`).  A callback is evaluated with omega_m on the
+        current friction branch: beyond omega_m = 0 it sees omega_m = +-1e-300, in a stuck
+        mode exactly 0 (so sign(omega_m) in the controller switches with the plant's).
     x0 : sequence of 4 floats
         Initial state (theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s]).
     t_final : float
         End time [s]; the run starts at t = 0.
-    controller : float or callable
-        A constant motor torque [N m], or static state feedback ``tau = controller(t, x)``
-        (e.g. :func:`fl_controller`).  A callback is evaluated with omega_m on the
-        current friction branch: beyond omega_m = 0 it sees omega_m = +-1e-300, in a stuck
-        mode exactly 0 (so sign(omega_m) in the controller switches with the plant's).
+    params : GearboxParams
+        Plant parameters.  The positional order (plant, controller, x0, t_final, params)
+        is that of :func:`gtsctl.simulation.simulator.simulate`.
+    points : int
+        Number of output points on [0, t_final] (ignored if ``t_eval`` is given).
     friction : {'viscous', 'stribeck', 'two-line'}, optional
         Motor friction of the physical plant (default 'viscous'); hybrid4 and smooth
         always use 'two-line'.  Stribeck uses exact stiction (no Karnopp band).
-    points : int
-        Number of output points on [0, t_final] (ignored if ``t_eval`` is given).
     t_eval : sequence of float, optional
         Output times [s], sorted, within [0, t_final].  They do not affect the solver.
     method, rtol, atol, max_step
@@ -416,11 +317,19 @@ def simulate_events(
 
     Examples
     --------
-    >>> res = simulate_events('hybrid4', x0=[2, 0.5, 10, 1], t_final=10.0,
-    ...                       controller=fl_controller(r=2.0))        # doctest: +SKIP
+    The paper's FL loop on the four-rule model: the gap closes twice (impacts), four
+    mode switches (``docs/events.md``; 4 switches, 2 contacts in ``analysis/events_vs_steps.py``):
+
+    >>> res = simulate_events('hybrid4', fl_feedback(r=2.0), [2, 0.5, 10, 1], 10.0)
+    >>> res.switch_count, len(res.event_times('gap closes'))
+    (4, 2)
+    >>> round(float(res.states[0, -1]), 2)        # theta_l(10 s) [rad], r = 2
+    2.0
     """
     if not isinstance(params, GearboxParams):
-        raise GtsctlInputError(f"params = {params!r} must be a GearboxParams")
+        hint = (" (the order is simulate_events(plant, controller, x0, t_final, params), as simulate)"
+                if isinstance(controller, GearboxParams) else "")
+        raise GtsctlInputError(f"params = {params!r} must be a GearboxParams{hint}")
     fr, x0, t_eval = _check_inputs(plant, friction, x0, t_final, controller, sliding, on_chatter, points, t_eval,
                                    rtol, atol, max_event_rate, event_burst)
     if not (isinstance(state_limit, (int, float)) and math.isfinite(state_limit) and state_limit > 0.0):
@@ -474,7 +383,18 @@ def simulate_events(
     return EventSimResult(plant=label, t=raw.t, x=raw.x, tau=raw.out[0], mode=raw.codes.astype(int), events=timeline,
                           switch_count=sum(1 for e in timeline if e.old_mode != e.new_mode), status=status,
                           message=message, t_stop=raw.t_stop if status != "ok" else t_final,
-                          n_segments=raw.n_segments, nfev=raw.nfev, backend=raw.backend, knots=raw.knots)
+                          n_segments=raw.n_segments, nfev=raw.nfev, backend=raw.backend, knots=raw.knots,
+                          r=controller.r if isinstance(controller, FLController) else None,
+                          controller=_describe_controller(controller))
+
+
+def _describe_controller(controller) -> str:
+    """A few words on what drove the plant (for the result's scenario line)."""
+    if isinstance(controller, FLController):
+        return f"FL, k = {list(controller.k)}, M = {controller.M:g}"
+    if callable(controller):
+        return f"callback {getattr(controller, '__name__', type(controller).__name__)}"
+    return f"constant torque {float(controller):g} N m"
 
 
 class _FrozenPlant:

@@ -22,10 +22,10 @@ from gtsctl.models.fl_law import FL_SINGULAR
 from gtsctl.simulation.hybrid.engine import ST_BUDGET, ST_CHATTER, ST_OK, ST_STEP_TOO_SMALL
 from gtsctl.simulation.hybrid.gts import GtsData, gts_config, gts_model, resolve_backend, run_gts
 
-__all__ = ["METHODS", "MAX_EVENT_RATE", "EVENT_BURST", "STATE_LIMIT", "warn_state_decided", "unresolved_switch", "loop_data",
+__all__ = ["FAST_METHODS", "MAX_EVENT_RATE", "EVENT_BURST", "STATE_LIMIT", "warn_state_decided", "unresolved_switch", "loop_data",
            "simulate_exact", "exact_chunk", "exact_failure_message"]
 
-METHODS = ("events", "ivp")
+FAST_METHODS = ("events", "ivp")
 """``'events'``: the event-exact engine (default); ``'ivp'``: the state-decided right-hand side
 integrated by RK45 (switches only seen at solver steps, no impact reset, Karnopp band)."""
 MAX_EVENT_RATE = 1000.0

@@ -85,6 +85,13 @@ class FastResult:
         Event timeline (method 'events'; empty for 'ivp').
     switch_count : int
         Events that change the mode code (method 'events'; -1 for 'ivp').
+    r : float
+        The reference [rad] (NaN if unknown).
+    loop : FastClosedLoop or None
+        The loop that ran (for the scenario line).
+
+    ``states`` is ``x`` (the name every time result shares); ``to_timeresponse()`` gives
+    the run as python-control's ``TimeResponseData`` (:mod:`gtsctl.simulation.response`).
     """
 
     t: np.ndarray
@@ -100,6 +107,14 @@ class FastResult:
     events: tuple = ()
     switch_count: int = -1
 
+    r: float = math.nan
+    loop: Any = dataclasses.field(default=None, compare=False)
+
+    @property
+    def states(self) -> np.ndarray:
+        """States theta_l, omega_l, theta_m, omega_m, shape (4, n) (the same array as ``x``)."""
+        return self.x
+
     @property
     def theta_l(self) -> np.ndarray:
         """Load angle y = z1 = theta_l [rad]."""
@@ -110,24 +125,74 @@ class FastResult:
         """Motor torque [N m]."""
         return self.outputs["tau"]
 
-    def plot(self, ax=None):
-        """Plot theta_l(t) and tau(t) (two axes); returns the axes."""
-        import matplotlib.pyplot as plt
+    @property
+    def mode(self) -> np.ndarray:
+        """Mode code on the grid (bit flags of :mod:`gtsctl.models.dynamics`)."""
+        return self.outputs["mode"]
 
-        if ax is None:
-            _, ax = plt.subplots(2, 1, sharex=True)
-        ax = np.atleast_1d(ax)
-        ax[0].plot(self.t, self.theta_l)
-        ax[0].set_ylabel(r"$\theta_l$ [rad]")
-        if ax.size > 1:
-            ax[1].plot(self.t, self.tau)
-            ax[1].set_ylabel(r"$\tau$ [N m]")
-        ax[-1].set_xlabel("t [s]")
-        return ax
+    def metrics(self) -> dict:
+        """Settling time [s] (2 % band of the samples) or None, steady-state error r - theta_l(end)
+        [rad], ``switches`` (exact for method 'events', counted on the grid for 'ivp'), ``events``
+        (None for 'ivp'); the first two are None when ``r`` is unknown (NaN)."""
+        from gtsctl.simulation.metrics import settling_time
+        from gtsctl.simulation.response import sampled_switches
+
+        known = math.isfinite(self.r)
+        return {"settling_time": settling_time(self.t, self.theta_l, self.r) if known else None,
+                "steady_state_error": float(self.r - self.theta_l[-1]) if known else None,
+                "switches": self.switch_count if self.method == "events" else sampled_switches(self.mode),
+                "events": len(self.events) if self.method == "events" else None}
+
+    def scenario(self) -> str:
+        """One line: plant, friction, poles, method, reference (the plot title)."""
+        if self.loop is None:
+            return f"fast path, method {self.method}, r = {self.r:g} rad"
+        lp = self.loop
+        friction = f", {lp.friction} friction" if lp.plant == "physical" else ""
+        poles = ", ".join(f"{complex(p).real:g}" if complex(p).imag == 0 else f"{complex(p):g}"
+                          for p in np.atleast_1d(lp.poles))
+        return f"{lp.plant} plant{friction}, FL poles {poles}, method {self.method}, r = {self.r:g} rad"
+
+    def to_timeresponse(self):
+        """The run as a :class:`~gtsctl.simulation.response.GtsResponse` (a ``control.TimeResponseData``).
+
+        States ``theta_l .. omega_m``; outputs the states, then ``tau, fl_status, q, T_mesh,
+        mode, z1..z4``; input ``r``; ``metrics`` as :meth:`metrics`.
+        """
+        from gtsctl.simulation.response import time_response
+
+        return time_response(self.t, self.x, self.outputs, r=None if math.isnan(self.r) else self.r,
+                             scenario=self.scenario(), sysname="fast_loop", metrics=self.metrics())
+
+    def to_pandas(self):
+        """``to_timeresponse().to_pandas()``: columns time, r, the states and every output."""
+        return self.to_timeresponse().to_pandas()
+
+    def plot(self, ax=None):
+        """theta_l and r, tau, mode (names) against time; returns a ``control.ControlPlot``."""
+        return self.to_timeresponse().plot(ax=ax)
 
     def __repr__(self) -> str:
-        return (f"FastResult(method={self.method!r}, backend={self.backend!r}, points={self.t.size}, t=[{self.t[0]:g}, {self.t[-1]:g}] s, "
-                f"theta_l(end)={self.theta_l[-1]:.6g} rad, nfev={self.nfev}, rtol={self.rtol:g})")
+        m = self.metrics()
+        ts = m["settling_time"]
+        return (f"FastResult({self.scenario()}; t=[{self.t[0]:g}, {self.t[-1]:g}] s ({self.t.size} points), "
+                f"theta_l(end)={self.theta_l[-1]:.6g} rad, "
+                f"{'not settled' if ts is None else f'settles in {ts:.3g} s'}, {m['switches']} switches, "
+                f"backend={self.backend!r}, nfev={self.nfev}, rtol={self.rtol:g})")
+
+    def _repr_html_(self) -> str:
+        from gtsctl.reprs import html_summary
+
+        m = self.metrics()
+        ts = m["settling_time"]
+        return html_summary("Fast-path run", {
+            "scenario": self.scenario(),
+            "t [s]": f"{self.t[0]:.3g} .. {self.t[-1]:.3g} ({self.t.size} points)",
+            "theta_l [rad]": f"{self.theta_l[0]:.6g} -> {self.theta_l[-1]:.6g}",
+            "settling time (2 %)": "not settled" if ts is None else f"{ts:.3g} s",
+            "max |tau| [N m]": f"{float(np.max(np.abs(self.tau))):.4g} (samples)",
+            "mode switches / events": f"{m['switches']} / {'-' if m['events'] is None else m['events']}",
+            "solver": f"{self.backend}, rtol {self.rtol:g}, {self.nfev} evaluations"})
 
 
 def _check_tolerances(rtol: float, atol: float, max_steps: int) -> None:
@@ -202,13 +267,16 @@ class FastClosedLoop:
     sign_at_rest : {'zero', 'torque'}
         The FL law's sign(omega_m) with the motor held at omega_m = 0 (method 'events'):
         'zero' (default) no friction compensation at rest, 'torque' compensation in the
-        commanded direction; see :func:`gtsctl.simulation.events.fl_controller`.
+        commanded direction; see :func:`gtsctl.simulation.events.fl_feedback`.
 
     Examples
     --------
-    >>> res = FastClosedLoop().simulate()          # doctest: +SKIP
-    >>> round(float(res.theta_l[-1]), 3)           # doctest: +SKIP
-    2.0
+    The paper scenario (smooth plant, poles -3, x0 = [2, 0.5, 10, 1], r = 2): the load
+    settles on r (README metrics: steady-state error -1.5e-10 rad, 3 switches):
+
+    >>> res = FastClosedLoop().simulate()
+    >>> round(float(res.theta_l[-1]), 3), res.switch_count
+    (2.0, 3)
     """
 
     plant: str = "smooth"
@@ -314,14 +382,15 @@ class FastClosedLoop:
         """
         from gtsctl.simulation import exact
 
-        if method not in exact.METHODS:
-            raise GtsctlInputError(f"method = {method!r}; choose one of {', '.join(exact.METHODS)}")
+        if method not in exact.FAST_METHODS:
+            raise GtsctlInputError(f"method = {method!r}; choose one of {', '.join(exact.FAST_METHODS)}")
         t_eval = _time_grid(np.linspace(0.0, PAPER_T_FINAL, 1001) if t is None else t)
         x = _state(x0)
         _check_tolerances(rtol, atol, max_steps)
         c = self.config(r)
         if method == "events":
-            return exact.simulate_exact(self, x, t_eval, float(r), float(rtol), float(atol), int(max_steps), backend)
+            res = exact.simulate_exact(self, x, t_eval, float(r), float(rtol), float(atol), int(max_steps), backend)
+            return dataclasses.replace(res, r=float(r), loop=self)
         if self.sign_at_rest != "zero":
             raise GtsctlInputError(f"sign_at_rest = {self.sign_at_rest!r} needs method='events' (the state-decided "
                                    "loop never holds the motor at omega_m = 0)")
@@ -329,11 +398,12 @@ class FastClosedLoop:
         p, pd = self._p, self._pd  # type: ignore[attr-defined]
         kind = _backend(backend)
         if kind == "scipy":
-            return _simulate_scipy(x, t_eval, p, pd, c, rtol, atol, max_steps)
+            return dataclasses.replace(_simulate_scipy(x, t_eval, p, pd, c, rtol, atol, max_steps), r=float(r), loop=self)
         K = compile_kernels()
         Y, OUT, stats, t_stop = K.simulate_one(x, t_eval, p, pd, c, float(rtol), float(atol), int(max_steps))
         check_status(stats, t_stop, rtol, atol, max_steps)
-        return _result(t_eval, Y, OUT, "numba", int(stats[1]), int(stats[2]), int(stats[3]), rtol, atol)
+        res = _result(t_eval, Y, OUT, "numba", int(stats[1]), int(stats[2]), int(stats[3]), rtol, atol)
+        return dataclasses.replace(res, r=float(r), loop=self)
 
 
 def check_status(stats, t_stop: float, rtol: float, atol: float, max_steps: int, what: str = "") -> None:

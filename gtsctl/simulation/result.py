@@ -12,7 +12,7 @@ import numpy as np
 from gtsctl.reprs import html_summary
 from gtsctl.simulation.metrics import (SETTLING_BAND, DenseTrace, dense_overshoot, dense_settling_time,
                                        peak_abs_torque, sampled_overshoot, settling_time)
-from gtsctl.simulation.output import plot_result, write_csv
+from gtsctl.simulation.output import write_csv
 
 __all__ = ["SimulationResult"]
 
@@ -173,13 +173,27 @@ class SimulationResult:
         or to a text stream (see :func:`gtsctl.simulation.output.write_csv`)."""
         return write_csv(self, path)
 
+    def metrics(self) -> dict:
+        """Settling time [s] (2 % band) or None, steady-state error r - theta_l(t_final) [rad],
+        mode ``switches`` and ``events`` (engine events; None for methods without events)."""
+        return {"settling_time": self.settling_time(), "steady_state_error": float(self.r - self.theta_l[-1]),
+                "switches": self.mode_switches(), "events": self.stats.get("events"),
+                "max_abs_tau": self.max_abs_tau(), "overshoot": self.overshoot()}
+
+    def scenario(self) -> str:
+        """One line: plant, friction, controller, method and reference (the plot title)."""
+        friction = f", {self.friction} friction" if self.plant == "physical" else ""
+        return (f"{self.plant} plant{friction}, controller {self.controller}, method {self.method}, "
+                f"r = {self.r:g} rad")
+
     def to_timeresponse(self):
-        """The run as a ``control.TimeResponseData`` with named signals.
+        """The run as a :class:`~gtsctl.simulation.response.GtsResponse` (a ``control.TimeResponseData``).
 
         Outputs ``theta_l, omega_l, theta_m, omega_m`` [rad, rad/s], ``tau`` [N m], ``q``
         [rad], ``T_mesh`` [N m] and ``mode`` (bit flags); states ``theta_l .. omega_m``; input
-        ``r`` [rad] (constant).  So python-control's tools work on it, e.g. ``.to_pandas()``
-        gives a table with a ``time`` column and one column per signal.
+        ``r`` [rad] (constant); ``metrics`` as :meth:`metrics`.  So python-control's tools
+        work on it, e.g. ``.to_pandas()`` gives a table with a ``time`` column and one column
+        per signal.
 
         Examples
         --------
@@ -188,19 +202,29 @@ class SimulationResult:
         >>> list(df.columns)[:3]
         ['time', 'r', 'theta_l']
         """
-        import control as ct
+        from gtsctl.simulation.response import time_response
 
-        outputs = np.vstack([self.states, self.tau, self.q, self.T_mesh, self.mode.astype(float)])
-        names = ["theta_l", "omega_l", "theta_m", "omega_m", "tau", "q", "T_mesh", "mode"]
-        return ct.TimeResponseData(
-            self.t, outputs, states=self.states, inputs=np.full((1, self.t.size), float(self.r)),
-            output_labels=names, state_labels=names[:4], input_labels=["r"], issiso=False,
-            title=f"{self.plant} plant, controller {self.controller}, method {self.method}",
-            sysname=f"{self.plant}_{self.controller}_loop")
+        return time_response(self.t, self.states, {"tau": self.tau, "q": self.q, "T_mesh": self.T_mesh,
+                                                   "mode": self.mode}, r=self.r, scenario=self.scenario(),
+                             sysname=f"{self.plant}_{self.controller}_loop", metrics=self.metrics())
+
+    def to_pandas(self):
+        """``to_timeresponse().to_pandas()``: columns time, r, theta_l .. omega_m, tau, q, T_mesh, mode."""
+        return self.to_timeresponse().to_pandas()
 
     def plot(self, ax=None):
-        """Load angle and reference, torque and mode (see :func:`gtsctl.simulation.output.plot_result`)."""
-        return plot_result(self, ax)
+        """Load angle and r, torque and mode (mode names), titled with the scenario.
+
+        Parameters
+        ----------
+        ax : Axes, sequence of up to 3 Axes, or None (a new figure)
+
+        Returns
+        -------
+        control.ControlPlot
+            See :func:`gtsctl.simulation.response.plot_response`.
+        """
+        return self.to_timeresponse().plot(ax=ax)
 
     def _repr_html_(self) -> str:
         ts = self.settling_time()

@@ -49,12 +49,14 @@ from gtsctl.simulation.metrics import DenseTrace, metric_grid
 from gtsctl.systems.plants import FRICTION_MODELS, PLANT_KINDS, STATES
 
 __all__ = [
-    "METHODS",
+    "SIMULATE_METHODS",
     "SolverOptions",
     "simulate",
 ]
 
-METHODS = ("ivp", "sliding", "events")
+SIMULATE_METHODS = ("ivp", "sliding", "events")
+"""Integration methods of :func:`simulate` (``method=``); linearization methods are
+:data:`gtsctl.linearization.linearize.LINEARIZE_METHODS`."""
 CHATTER_MIN_FLIPS = 2000
 CHATTER_FRACTION = 0.2
 """A run is stopped as chattering once omega_m has changed sign at least CHATTER_MIN_FLIPS
@@ -295,11 +297,11 @@ def _simulate_events(sys, plant, params, x0, r, t_final, points, poles, tau_max,
 
     design_params = params if design_params is None else design_params
     if controller == "fl":
-        law = events.fl_controller(design_params, poles, r, tau_max)
+        law = events.fl_feedback(design_params, poles, r, tau_max)
     else:
         law = float(open_loop_torque)
     res = events.simulate_events(
-        plant, params, x0, t_final, law, friction=friction if plant == "physical" else None,
+        plant, law, x0, t_final, params, friction=friction if plant == "physical" else None,
         points=points, method=options.integrator, rtol=options.rtol, atol=options.atol,
         max_step=options.max_step, state_limit=STATE_LIMIT,
     )
@@ -324,7 +326,7 @@ def _simulate_events(sys, plant, params, x0, r, t_final, points, poles, tau_max,
         # the metrics read the dense solution inside every solver step (the steps do not depend on
         # the output grid, so the same run sampled on these times has the same steps)
         dense = events.simulate_events(
-            plant, params, x0, t_final, law, friction=friction if plant == "physical" else None,
+            plant, law, x0, t_final, params, friction=friction if plant == "physical" else None,
             t_eval=metric_grid(res.knots, 0.0, t_final), method=options.integrator, rtol=options.rtol,
             atol=options.atol, max_step=options.max_step, state_limit=STATE_LIMIT,
         )
@@ -407,8 +409,8 @@ def simulate(
         raise GtsctlInputError(f"controller = {controller!r}; choose one of {', '.join(CONTROLLERS)}")
     if friction not in FRICTION_MODELS:
         raise GtsctlInputError(f"friction = {friction!r}; choose one of {', '.join(FRICTION_MODELS)}")
-    if method not in METHODS:
-        raise GtsctlInputError(f"method = {method!r}; choose one of {', '.join(METHODS)}")
+    if method not in SIMULATE_METHODS:
+        raise GtsctlInputError(f"method = {method!r}; choose one of {', '.join(SIMULATE_METHODS)}")
     x0 = real_vector("x0", x0, 4)
     if max(abs(v) for v in x0) > STATE_LIMIT:  # the run would count as diverged at once
         raise GtsctlInputError(f"x0 = {list(x0)!r} is beyond the state limit {STATE_LIMIT:g} [rad, rad/s]")

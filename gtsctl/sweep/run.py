@@ -53,13 +53,40 @@ def default_chunk_size(spec: SweepSpec) -> int:
     return 1 if spec.study["simulate"] else 8
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(repr=False)
 class SweepRun:
     """A finished sweep: its table, the summary (also ``summary.json``) and its folder (None: in memory)."""
 
     table: Any
     summary: dict
     folder: Path | None
+
+    def _columns(self) -> list[str]:
+        names = getattr(self.table, "columns", None)
+        if names is None:
+            names = getattr(getattr(self.table, "dtype", None), "names", None) or ()
+        return [str(c) for c in names]
+
+    def _cells(self) -> dict:
+        s = self.summary
+        cols = self._columns()
+        shown = ", ".join(cols[:12]) + (f", ... ({len(cols)} columns)" if len(cols) > 12 else "")
+        rate = s.get("points_per_s")
+        return {"points": f"{s.get('n_points')} ({s.get('computed_now')} computed now, {s.get('resumed_from')} resumed)",
+                "failed / invalid": f"{s.get('failed')} / {s.get('invalid')}",
+                "time": f"{s.get('elapsed_s')} s" + ("" if rate is None else f", {rate} points/s"),
+                "executor": f"{s.get('executor')}, {s.get('workers')} workers, chunks of {s.get('chunk_size')}",
+                "columns": shown, "folder": "in memory" if self.folder is None else str(self.folder)}
+
+    def __repr__(self) -> str:
+        c = self._cells()
+        return (f"SweepRun({c['points']}; failed/invalid {c['failed / invalid']}; {c['time']}; "
+                f"{len(self._columns())} columns; {c['folder']})")
+
+    def _repr_html_(self) -> str:
+        from gtsctl.reprs import html_summary
+
+        return html_summary("Sweep", self._cells())
 
 
 class Progress:
