@@ -1,16 +1,23 @@
-"""Slider change to redrawn figure in the labs' explorers, side by side.
+"""Slider change to redrawn figure in the labs' explorers: full redraw and blit side by side.
 
-Run:  python benchmarks/lab_latency.py [--repeat 15] [--only PoleExplorer]
+Run:  python benchmarks/lab_latency.py [--steps 12] [--only PoleExplorer]
 
-For each explorer of :mod:`gtsctl.labs.explore`, alternately between two values of one
-control, the time of ``update(...)`` (re-simulate and set the lines' data) and of ``render()`` (the
-figure drawn to the PNG that the widget's Image shows, i.e. what the browser receives), after one warm-up change.  Medians in milliseconds.  Goal (issue 12): <= 50 ms
-from a change to the redrawn figure where the re-simulation is the compiled fast path.
+For each explorer of :mod:`gtsctl.labs.explore`, two instances take the same changes in
+turn in one run: the reference redraws the whole figure and encodes matplotlib's default PNG
+(``render(blit=False)``, what the widget did before), the other blits the lines on its cached
+background and encodes at zlib level 1 (``render()``, what the widget does now).  The changes
+are a slider drag (``--steps`` moves of one slider step, as a continuous slider sends them)
+and jumps between two far values (the background is redrawn when the limits change).  Each
+time is ``update(...)`` (re-simulate, new line data) plus the render; medians in ms, the ratio
+reference / blit, and how many of the blitted changes had to redraw the background.  Goal
+(issue 12): <= 50 ms from a change to the redrawn figure.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
+import os
 import statistics
 import time
 
@@ -18,8 +25,11 @@ import matplotlib
 
 matplotlib.use("Agg")
 
+import matplotlib.pyplot as plt  # noqa: E402
+
 from gtsctl.labs import explore as E  # noqa: E402
 
+# explorer, constructor kwargs, control, (jump values), re-simulation
 CASES = [
     ("BacklashExplorer", {}, "rho", (5.0, 50.0), "closed-form Dead and Ts"),
     ("FrictionExplorer", {}, "F_s", (1.5, 2.0), "closed-form Stribeck and the two-line fit"),
@@ -31,39 +41,66 @@ CASES = [
 ]
 
 
-def _png(ex) -> None:
-    ex.render()  # what the widget does after update(): a new PNG for its Image
+def drag(cls, control: str, steps: int) -> list:
+    """``steps`` moves of one slider step up from the initial value (down where the range ends)."""
+    c = next(c for c in cls.controls if c.name == control)
+    out, v = [], c.value
+    for _ in range(steps):
+        up = v * 10.0 ** c.step if c.log else v + c.step
+        if up > c.high:
+            up = v / 10.0 ** c.step if c.log else v - c.step
+        out.append(up)
+        v = up
+    return out
 
 
-def measure(name: str, kwargs: dict, control: str, values: tuple, repeat: int) -> tuple[float, float]:
-    ex = getattr(E, name)(**kwargs)
-    ex.update(**{control: values[1]})
-    _png(ex)  # warm-up: compiled kernels, fonts
-    upd, draw = [], []
-    for i in range(repeat):
-        t0 = time.perf_counter()
-        ex.update(**{control: values[i % 2]})
-        t1 = time.perf_counter()
-        _png(ex)
-        t2 = time.perf_counter()
-        upd.append(t1 - t0)
-        draw.append(t2 - t1)
-    return statistics.median(upd), statistics.median(draw)
+def timed(ex, change: dict, blit: bool) -> float:
+    t0 = time.perf_counter()
+    ex.update(**change)
+    ex.render(blit=blit)
+    return time.perf_counter() - t0
+
+
+def measure(name: str, kwargs: dict, control: str, values: list) -> dict:
+    """Reference and blitted explorer take the same changes in turn; medians in s."""
+    cls = getattr(E, name)
+    ref, new = cls(**kwargs), cls(**kwargs)
+    for ex, blit in ((ref, False), (new, True)):  # warm-up: compiled kernels, fonts, background
+        ex.update(**{control: values[-1]})
+        ex.render(blit=blit)
+    r0 = new.redraws
+    t_ref, t_new = [], []
+    for v in values:
+        t_ref.append(timed(ref, {control: v}, False))
+        t_new.append(timed(new, {control: v}, True))
+    plt.close(ref.fig)
+    plt.close(new.fig)
+    return {"ref": statistics.median(t_ref), "new": statistics.median(t_new),
+            "new_max": max(t_new), "redraws": new.redraws - r0, "n": len(values)}
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeat", type=int, default=15)
+    ap.add_argument("--steps", type=int, default=12, help="moves of one slider step in the drag")
     ap.add_argument("--only", default=None, help="one explorer class name")
     args = ap.parse_args(argv)
-    print(f"| explorer | control | re-simulation | update [ms] | redraw + PNG [ms] | total [ms] |")
-    print("|---|---|---|---|---|---|")
-    for name, kwargs, control, values, what in CASES:
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else math.nan
+    print(f"load average {load:.1f} on {os.cpu_count()} cpus")
+    print("| explorer | re-simulation | changes | full redraw [ms] | blit [ms] | ratio | blit, slowest [ms] "
+          "| background redrawn |")
+    print("|---|---|---|---|---|---|---|---|")
+    for name, kwargs, control, jump, what in CASES:
         if args.only and name != args.only:
             continue
-        rep = args.repeat if name != "PIDExplorer" else max(3, args.repeat // 5)
-        u, d = measure(name, kwargs, control, values, rep)
-        print(f"| {name} | {control} | {what} | {1e3 * u:.1f} | {1e3 * d:.1f} | {1e3 * (u + d):.1f} |", flush=True)
+        slow = name == "PIDExplorer"
+        cls = getattr(E, name)
+        plans = [(f"drag {control}", drag(cls, control, 3 if slow else args.steps)),
+                 (f"jump {control}", [jump[0], jump[1]] * (1 if slow else 4))]
+        for label, values in plans:
+            m = measure(name, kwargs, control, values)
+            print(f"| {name} | {what} | {label} x{m['n']} | {1e3 * m['ref']:.1f} | {1e3 * m['new']:.1f} "
+                  f"| {m['ref'] / m['new']:.1f} | {1e3 * m['new_max']:.1f} | {m['redraws']} of {m['n']} |",
+                  flush=True)
     return 0
 
 

@@ -1,5 +1,6 @@
 """The labs' explorers, headless: a changed control re-simulates and changes the figure's data."""
 
+import io
 import math
 
 import numpy as np
@@ -43,7 +44,7 @@ def test_pole_explorer_faster_poles_more_torque():
     # the smooth loop is the linear chain; poles at -6 are faster and ask more torque than at -3
     assert ex.info["settling_time"] < slow["settling_time"]
     assert ex.info["peak_torque"] > slow["peak_torque"]
-    assert "poles at -6" in ex.fig._suptitle.get_text()
+    assert "poles at -6" in ex.title and ex.fig._suptitle.get_text() == ex.title
 
 
 def test_gap_explorer_resimulates_events():
@@ -87,8 +88,105 @@ def test_widget_builds_and_a_change_redraws():
     ex.boxes["rho"].value = 5.0  # what moving the slider does
     assert ex.values["rho"] == pytest.approx(5.0)
     assert not np.array_equal(before, ex.line_data("Ts"))
-    assert "rho = 5 " in ex.fig._suptitle.get_text()
-    assert box.children[1] is ex.image
+    assert "rho = 5 " in ex.label.value  # the title is an HTML label, not in the picture
+    assert box.children[1] is ex.label and box.children[2] is ex.image
+    assert ex.boxes["rho"].continuous_update, "fast explorers re-simulate while the slider moves"
     png = ex.image.value
     ex.boxes["gap"].value = 2.0
     assert ex.image.value != png and ex.image.value[:8] == b"\x89PNG\r\n\x1a\n"  # a new picture
+
+
+def _pixels(png):
+    from PIL import Image
+
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=int)
+
+
+def _legend_rings(ex, shape):
+    """Pixels within 2 px of a legend's frame (image rows top-down): the only place where the blit
+    (legend pixels put back) and a full draw (legend drawn over the lines) may differ, at the
+    antialiased edge of the frame where a line passes under it."""
+    ring = np.zeros(shape[:2], dtype=bool)
+    h = shape[0]
+    for leg in ex._legends():
+        bb = leg.get_window_extent(ex.fig.canvas.get_renderer())
+        r0, r1 = int(h - bb.y1) - 2, int(h - bb.y0) + 3
+        c0, c1 = int(bb.x0) - 2, int(bb.x1) + 3
+        ring[max(r0, 0):r1, max(c0, 0):c1] = True
+        ring[r0 + 5:r1 - 5, c0 + 5:c1 - 5] = False
+    return ring
+
+
+@pytest.mark.parametrize("name, control, values", [
+    ("PoleExplorer", "pole", (3.5, 3.6, 6.0)),  # 3.6 reuses the background, 6.0 changes the limits
+    ("BacklashExplorer", "rho", (5.0, 5.5, 60.0)),  # two legends
+    ("GapExplorer", "gap", (1.25, 3.0)),
+])
+def test_blitted_picture_is_the_full_draw_without_the_title(name, control, values):
+    # independent implementation: matplotlib's own full draw (render(blit=False)); the blitted
+    # picture must match it pixel for pixel below the title strip (top = 0.9 of the figure)
+    ex = getattr(E, name)()
+    for v in values:
+        ex.update(**{control: v})
+        fast, full = _pixels(ex.render()), _pixels(ex.render(blit=False))
+        assert fast.shape == full.shape
+        top = int(0.1 * fast.shape[0]) - 1  # the title strip, above the top axes (margins top = 0.9)
+        differ = (fast != full).any(axis=-1)
+        differ[_legend_rings(ex, fast.shape)] = False
+        assert not differ[top:].any(), f"{control} = {v}: blitted picture differs in {differ[top:].sum()} pixels"
+        assert (full[:top] != 255).any() and not (fast[:top] != 255).any(), "title only in the full draw"
+
+
+def test_background_reused_only_while_the_limits_stay():
+    ex = E.BacklashExplorer()
+    ex.render()
+    n = ex.redraws
+    lim = ex.fig.axes[1].get_ylim()
+    png = ex.render()
+    ex.update(rho=ex.values["rho"] * 1.05)  # the error curve moves a little: limits kept
+    assert ex.fig.axes[1].get_ylim() == lim
+    assert ex.render() != png and ex.redraws == n, "same limits: lines redrawn on the cached background"
+    ex.update(rho=10.0 * ex.values["rho"])  # the error shrinks ~10x: fills < KEEP_FILL, limits follow
+    assert ex.fig.axes[1].get_ylim() != lim
+    ex.render()
+    assert ex.redraws == n + 1, "new limits: the background is drawn again"
+    d = ex.line_data("bound")[1, 0]
+    lo, hi = ex.fig.axes[1].get_ylim()
+    assert lo < d < hi, "the data stay inside the limits"
+    rho = ex.values["rho"]
+    for _ in range(2):  # jumping between two scales: two backgrounds, then both are reused
+        ex.update(rho=rho / 10.0)
+        ex.render()
+        ex.update(rho=rho)
+        ex.render()
+    n = ex.redraws
+    for _ in range(3):
+        ex.update(rho=rho / 10.0)
+        ex.render()
+        ex.update(rho=rho)
+        ex.render()
+    assert ex.redraws == n, "limits seen before: their background is reused"
+
+
+def test_keep_limits_rule():
+    import matplotlib.pyplot as plt
+
+    from gtsctl.labs.figure import _keep_limits
+
+    fig, ax = plt.subplots()
+    ax.set_xlim(0.0, 10.0, auto=None)
+    ax.set_ylim(0.0, 10.0, auto=None)
+    old = (ax.get_xlim(), ax.get_ylim())
+    ax.set_xlim(1.0, 9.0, auto=None)  # inside, 80 % >= 40 %: kept
+    ax.set_ylim(4.0, 6.0, auto=None)  # inside, 20 % < 40 %: follows
+    _keep_limits(ax, old, 0.4)
+    assert ax.get_xlim() == (0.0, 10.0) and ax.get_ylim() == (4.0, 6.0)
+    ax.set_xlim(-1.0, 9.0, auto=None)  # out on the left: union (-1, 10), widened by 0.25 * 10 on the left
+    _keep_limits(ax, ((0.0, 10.0), (4.0, 6.0)), 0.4, grow=0.25)
+    assert ax.get_xlim() == pytest.approx((-3.5, 10.0), abs=1e-12)
+    ax.set_xscale("log")
+    ax.set_xlim(10.0, 1e3, auto=None)  # a log axis counts decades: 2 of 4 decades = 50 %: kept
+    _keep_limits(ax, ((1.0, 1e4), (4.0, 6.0)), 0.4)
+    assert ax.get_xlim() == pytest.approx((1.0, 1e4), rel=1e-12)
+    assert ax.get_autoscalex_on() and ax.get_autoscaley_on(), "autoscaling stays on"
+    plt.close(fig)

@@ -6,6 +6,8 @@
   each docstring), never from the learner's own cell.
 * :mod:`gtsctl.labs.explore` -- the interactive figures: each explorer re-simulates on
   ``update(**values)`` and redraws its lines; ``widget()`` wraps it in ipywidgets sliders.
+* :mod:`gtsctl.labs.figure` -- their machinery: controls, the figure recomputed on change and
+  its blitted redraw (lines on a cached background, PNG at zlib level 1).
 
 The labs read :func:`quick` (environment variable ``GTSCTL_LAB_QUICK=1``, set by the test
 suite) to shorten their long studies.

@@ -8,6 +8,8 @@ elsewhere) and replaces the lines' data;
 Tests drive ``update`` headless and compare the lines' data before and after
 (``tests/test_labs_explore.py``); ``benchmarks/lab_latency.py`` times change-to-redrawn-figure.
 
+The machinery (controls, blitted redraw) is :mod:`gtsctl.labs.figure`.
+
 Examples
 --------
 >>> ex = BacklashExplorer()
@@ -19,13 +21,11 @@ True
 
 from __future__ import annotations
 
-import dataclasses
-import io
 import math
-from typing import Any, Callable
 
 import numpy as np
 
+from gtsctl.labs.figure import Control, Explorer
 from gtsctl.params import TABLE1, GearboxParams
 
 __all__ = [
@@ -39,139 +39,6 @@ __all__ = [
     "PIDExplorer",
     "RobustnessExplorer",
 ]
-
-
-@dataclasses.dataclass(frozen=True)
-class Control:
-    """One control of an explorer: a slider (``options`` None) or a dropdown.
-
-    Attributes
-    ----------
-    name : str
-        Keyword of :meth:`Explorer.update`.
-    value : float or str
-        Initial value.
-    low, high, step : float
-        Slider range and step (ignored for a dropdown).
-    options : tuple of str, optional
-        Choices of a dropdown.
-    description : str
-        Label next to the control.
-    log : bool
-        A logarithmic slider (``low``, ``high`` are the values, not exponents).
-    """
-
-    name: str
-    value: Any
-    low: float = 0.0
-    high: float = 1.0
-    step: float = 0.01
-    options: tuple | None = None
-    description: str = ""
-    log: bool = False
-
-    def make(self):
-        """The ipywidgets control."""
-        import ipywidgets as w
-
-        desc = self.description or self.name
-        style = {"description_width": "initial"}
-        if self.options is not None:
-            return w.Dropdown(options=list(self.options), value=self.value, description=desc, style=style)
-        if self.log:
-            return w.FloatLogSlider(value=self.value, base=10, min=math.log10(self.low), max=math.log10(self.high),
-                                    step=self.step, description=desc, continuous_update=False, style=style)
-        return w.FloatSlider(value=self.value, min=self.low, max=self.high, step=self.step, description=desc,
-                             continuous_update=False, readout_format=".3g", style=style)
-
-
-class Explorer:
-    """A figure whose lines are recomputed from control values.
-
-    Subclasses set :attr:`controls`, build their axes and lines in :meth:`_layout` (lines
-    registered in ``self.lines`` by name) and return ``{line name: (x, y)}`` and a title
-    from :meth:`compute`.
-    """
-
-    controls: tuple[Control, ...] = ()
-    figsize = (8.0, 4.0)
-    dpi = 80
-    margins = {"left": 0.1, "right": 0.97, "bottom": 0.13, "top": 0.9, "wspace": 0.3, "hspace": 0.15}
-
-    def __init__(self, **values):
-        import matplotlib.pyplot as plt
-
-        self.values = {c.name: c.value for c in self.controls}
-        unknown = set(values) - set(self.values)
-        if unknown:
-            raise TypeError(f"{type(self).__name__}: unknown controls {sorted(unknown)}")
-        self.values.update(values)
-        self.lines: dict[str, Any] = {}
-        self.info: dict[str, Any] = {}
-        with plt.ioff():
-            # a fixed layout: constrained layout re-solves on every redraw (half the redraw time)
-            self.fig = plt.figure(figsize=self.figsize, dpi=self.dpi)
-            self._layout()
-            self.fig.subplots_adjust(**self.margins)
-        self.update()
-
-    # -- to override -------------------------------------------------------------------
-    def _layout(self) -> None:  # pragma: no cover - abstract
-        raise NotImplementedError
-
-    def compute(self, **values) -> tuple[dict[str, tuple[np.ndarray, np.ndarray]], str]:  # pragma: no cover
-        raise NotImplementedError
-
-    # -- machinery ---------------------------------------------------------------------
-    def update(self, **changes) -> "Explorer":
-        """Set control values, recompute and redraw the lines; returns self."""
-        unknown = set(changes) - set(self.values)
-        if unknown:
-            raise TypeError(f"{type(self).__name__}: unknown controls {sorted(unknown)}")
-        self.values.update(changes)
-        data, title = self.compute(**self.values)
-        for name, (x, y) in data.items():
-            self.lines[name].set_data(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
-        for ax in self.fig.axes:
-            ax.relim()
-            ax.autoscale_view()
-        self.fig.suptitle(title, fontsize="medium")
-        # no draw here: the inline display (widget()) renders the figure once, and an
-        # interactive canvas (ipympl) redraws on its own idle event
-        if self.fig.canvas.supports_blit and type(self.fig.canvas).__module__.startswith("ipympl"):
-            self.fig.canvas.draw_idle()  # pragma: no cover - needs the ipympl front end
-        return self
-
-    def line_data(self, name: str) -> np.ndarray:
-        """The (2, n) data of one line, (x; y)."""
-        x, y = self.lines[name].get_data()
-        return np.vstack([np.asarray(x, dtype=float), np.asarray(y, dtype=float)])
-
-    def render(self) -> bytes:
-        """The figure as PNG bytes (what the widget shows; no tight bounding box: the margins are fixed)."""
-        buf = io.BytesIO()
-        self.fig.canvas.print_figure(buf, format="png", dpi=self.dpi)
-        return buf.getvalue()
-
-    def widget(self):
-        """ipywidgets controls above the figure; each change calls :meth:`update` and redraws.
-
-        The figure is an ``ipywidgets.Image`` whose PNG is replaced on every change (no
-        output area cleared and re-filled, no flicker).
-        """
-        import ipywidgets as w
-
-        boxes = {c.name: c.make() for c in self.controls}
-        image = w.Image(value=self.render(), format="png")
-
-        def on_change(change, name):
-            self.update(**{name: change["new"]})
-            image.value = self.render()
-
-        for name, box in boxes.items():
-            box.observe(lambda change, _n=name: on_change(change, _n), names="value")
-        self.boxes, self.image = boxes, image
-        return w.VBox([w.HBox(list(boxes.values()), layout=w.Layout(flex_flow="row wrap")), image])
 
 
 def _q_grid(params: GearboxParams, n: int = 801) -> np.ndarray:
@@ -192,18 +59,19 @@ class BacklashExplorer(Explorer):
         self.params = params
         super().__init__(**values)
 
+    # explicit legend places: loc="best" searches the lines' vertices on every blit (~10 ms)
     def _layout(self):
         ax1, ax2 = self.fig.subplots(1, 2)
         (self.lines["Dead"],) = ax1.plot([], [], "k-", lw=1.5, label="Dead(q), eq. 2")
         (self.lines["Ts"],) = ax1.plot([], [], "C1--", label="Ts(q), eq. 12")
         ax1.set_xlabel("q [rad]")
         ax1.set_ylabel("mesh torque [N m]")
-        ax1.legend(fontsize="small")
+        ax1.legend(fontsize="small", loc="upper left")
         (self.lines["error"],) = ax2.plot([], [], "C3-", label="Ts - Dead")
         (self.lines["bound"],) = ax2.plot([], [], "0.5", ls=":", label="ln(2)/rho")
         ax2.set_xlabel("q [rad]")
         ax2.set_ylabel("Ts - Dead [N m]")
-        ax2.legend(fontsize="small")
+        ax2.legend(fontsize="small", loc="center right")
 
     def compute(self, rho, gap):
         from gtsctl.models.backlash import dead_zone, smooth_dead_zone
@@ -242,7 +110,7 @@ class FrictionExplorer(Explorer):
         (self.lines["v_sw"],) = ax.plot([], [], "C3o", label="v_sw (eq. 6)")
         ax.set_xlabel("omega_m [rad/s]")
         ax.set_ylabel("friction torque [N m]")
-        ax.legend(fontsize="small")
+        ax.legend(fontsize="small", loc="lower left")
 
     def compute(self, F_s, v_s):
         from gtsctl.models.friction import stribeck_curve
@@ -314,7 +182,7 @@ class GapExplorer(Explorer):
         (self.lines["hybrid4"],) = ax1.plot([], [], label="hybrid4 (events)")
         (self.lines["smooth"],) = ax1.plot([], [], "C2--", label="smooth")
         ax1.set_ylabel("theta_l [rad]")
-        ax1.legend(fontsize="small")
+        ax1.legend(fontsize="small", loc="upper right")
         (self.lines["q"],) = ax2.plot([], [], "C1", label="q of hybrid4")
         (self.lines["gap_r"],) = ax2.plot([], [], "0.5", ls=":")
         (self.lines["gap_l"],) = ax2.plot([], [], "0.5", ls=":")
@@ -356,7 +224,7 @@ class StiffnessExplorer(Explorer):
         (self.lines["rigid"],) = ax.loglog([], [], "k--", lw=0.8, label="hybrid4, rigid contact")
         ax.set_xlabel("omega [rad/s]")
         ax.set_ylabel("|theta_l/tau| [rad/(N m)]")
-        ax.legend(fontsize="small")
+        ax.legend(fontsize="small", loc="lower left")
         ax.grid(True, which="both", alpha=0.3)
 
     def _mag(self, plant, params):
@@ -387,6 +255,7 @@ class PIDExplorer(Explorer):
                 Control("kd", 0.02, 0.0, 0.2, 0.01, description="Kd [N m s/rad]"),
                 Control("friction", "viscous", options=("viscous", "two-line", "stribeck"), description="friction"))
     figsize = (8.0, 3.5)
+    continuous = False  # one change re-simulates 60 s of the loop: on release only
 
     def __init__(self, params: GearboxParams | None = None, t_final: float = 60.0, **values):
         self.params = TABLE1.replace(alpha_r=0.025, alpha_l=0.025, k_r=0.3, k_l=0.3) if params is None else params

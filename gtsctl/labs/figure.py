@@ -1,0 +1,290 @@
+"""The machinery of the labs' explorers: controls, a figure recomputed on change, and its fast redraw.
+
+:class:`Explorer` owns one matplotlib figure with named lines; subclasses in
+:mod:`gtsctl.labs.explore` say what to compute.  :meth:`Explorer.update` recomputes and
+replaces the lines' data; :meth:`Explorer.widget` wraps it in ipywidgets controls.
+
+Redrawing is the costly part (a full matplotlib draw is 40-110 ms, mostly text), so
+:meth:`Explorer.render` blits: the axes, ticks, labels and legends are drawn once into a
+cached background, and a change only restores it, draws the lines and encodes the PNG
+with zlib level 1.  A background is drawn only for axis limits not seen among the last
+``BACKGROUNDS``, and
+:meth:`Explorer.update` keeps the limits while the new data fit inside them and fill at
+least ``KEEP_FILL`` of each axis.  The changing text (the title with the metrics) is an
+ipywidgets HTML label in :meth:`Explorer.widget`, not in the picture.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import io
+import math
+from typing import Any
+
+import numpy as np
+
+__all__ = ["Control", "Explorer"]
+
+
+@dataclasses.dataclass(frozen=True)
+class Control:
+    """One control of an explorer: a slider (``options`` None) or a dropdown.
+
+    Attributes
+    ----------
+    name : str
+        Keyword of :meth:`Explorer.update`.
+    value : float or str
+        Initial value.
+    low, high, step : float
+        Slider range and step (ignored for a dropdown).
+    options : tuple of str, optional
+        Choices of a dropdown.
+    description : str
+        Label next to the control.
+    log : bool
+        A logarithmic slider (``low``, ``high`` are the values, not exponents).
+    """
+
+    name: str
+    value: Any
+    low: float = 0.0
+    high: float = 1.0
+    step: float = 0.01
+    options: tuple | None = None
+    description: str = ""
+    log: bool = False
+
+    def make(self, continuous: bool = False):
+        """The ipywidgets control; ``continuous`` re-simulates while a slider is dragged."""
+        import ipywidgets as w
+
+        desc = self.description or self.name
+        style = {"description_width": "initial"}
+        if self.options is not None:
+            return w.Dropdown(options=list(self.options), value=self.value, description=desc, style=style)
+        if self.log:
+            return w.FloatLogSlider(value=self.value, base=10, min=math.log10(self.low), max=math.log10(self.high),
+                                    step=self.step, description=desc, continuous_update=continuous, style=style)
+        return w.FloatSlider(value=self.value, min=self.low, max=self.high, step=self.step, description=desc,
+                             continuous_update=continuous, readout_format=".3g", style=style)
+
+
+class Explorer:
+    """A figure whose lines are recomputed from control values.
+
+    Subclasses set :attr:`controls`, build their axes and lines in :meth:`_layout` (lines
+    registered in ``self.lines`` by name) and return ``{line name: (x, y)}`` and a title
+    from :meth:`compute`.
+    """
+
+    controls: tuple[Control, ...] = ()
+    figsize = (8.0, 4.0)
+    dpi = 80
+    #: re-simulate while a slider moves (False where one change takes longer than ~50 ms)
+    continuous = True
+    #: keep an axis' limits while the new data fill at least this fraction of it
+    KEEP_FILL = 0.4
+    #: backgrounds kept, the most recently used (jumping back to earlier limits redraws nothing)
+    BACKGROUNDS = 8
+    margins = {"left": 0.1, "right": 0.97, "bottom": 0.13, "top": 0.9, "wspace": 0.3, "hspace": 0.15}
+
+    def __init__(self, **values):
+        import matplotlib.pyplot as plt
+
+        self.values = {c.name: c.value for c in self.controls}
+        unknown = set(values) - set(self.values)
+        if unknown:
+            raise TypeError(f"{type(self).__name__}: unknown controls {sorted(unknown)}")
+        self.values.update(values)
+        self.lines: dict[str, Any] = {}
+        self.info: dict[str, Any] = {}
+        self.title = ""
+        # {(renderer, figure box, axis limits): (saved picture, saved legends)}, see render()
+        self._backgrounds: dict = {}
+        self.redraws = 0  # full draws done by render() (the benchmark reports them)
+        with plt.ioff():
+            # a fixed layout: constrained layout re-solves on every redraw (half the redraw time)
+            self.fig = plt.figure(figsize=self.figsize, dpi=self.dpi)
+            self._layout()
+            self.fig.subplots_adjust(**self.margins)
+            for leg in self._legends():
+                leg.get_frame().set_alpha(1.0)  # opaque: render() puts their pixels back over the lines
+        self.update()
+
+    # -- to override -------------------------------------------------------------------
+    def _layout(self) -> None:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def compute(self, **values) -> tuple[dict[str, tuple[np.ndarray, np.ndarray]], str]:  # pragma: no cover
+        raise NotImplementedError
+
+    # -- machinery ---------------------------------------------------------------------
+    def update(self, **changes) -> "Explorer":
+        """Set control values, recompute and redraw the lines; returns self."""
+        unknown = set(changes) - set(self.values)
+        if unknown:
+            raise TypeError(f"{type(self).__name__}: unknown controls {sorted(unknown)}")
+        self.values.update(changes)
+        data, title = self.compute(**self.values)
+        for name, (x, y) in data.items():
+            self.lines[name].set_data(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
+        for ax in self.fig.axes:
+            old = (ax.get_xlim(), ax.get_ylim())
+            ax.relim()
+            ax.autoscale_view()
+            if self.title:  # not the first update
+                _keep_limits(ax, old, self.KEEP_FILL)
+        self.title = title
+        # the title stays in the figure for a static display (``ex.fig``); the widget shows
+        # it as an HTML label and render() leaves it out of the picture
+        self.fig.suptitle(title, fontsize="medium")
+        # no draw here: the inline display (widget()) renders the figure once, and an
+        # interactive canvas (ipympl) redraws on its own idle event
+        if self.fig.canvas.supports_blit and type(self.fig.canvas).__module__.startswith("ipympl"):
+            self.fig.canvas.draw_idle()  # pragma: no cover - needs the ipympl front end
+        return self
+
+    def line_data(self, name: str) -> np.ndarray:
+        """The (2, n) data of one line, (x; y)."""
+        x, y = self.lines[name].get_data()
+        return np.vstack([np.asarray(x, dtype=float), np.asarray(y, dtype=float)])
+
+    def render(self, blit: bool = True) -> bytes:
+        """The figure as PNG bytes, what the widget shows (fixed margins, no tight bounding box).
+
+        ``blit=True``: the lines drawn on the cached background of the current axis limits
+        (drawn when they are new; the last ``BACKGROUNDS`` are kept), without the title, PNG
+        at zlib level 1.
+        ``blit=False``: a full draw with the title, matplotlib's default PNG (the
+        benchmark's reference).
+        """
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+        canvas = self.fig.canvas
+        if not blit or not isinstance(canvas, FigureCanvasAgg):
+            buf = io.BytesIO()
+            canvas.print_figure(buf, format="png", dpi=self.dpi)
+            return buf.getvalue()
+        from PIL import Image
+
+        if self.fig.dpi != self.dpi:
+            self.fig.set_dpi(self.dpi)
+        renderer = canvas.get_renderer()
+        key = (id(renderer), tuple(self.fig.bbox.bounds),
+               tuple((ax.get_xlim(), ax.get_ylim()) for ax in self.fig.axes))
+        if key not in self._backgrounds:
+            # what the blit draws must not be in the background too (antialiased edges drawn
+            # twice darken): the lines, what lies over them, and the title
+            moving = [*self._blit_order(), *([self.fig._suptitle] if self.fig._suptitle else [])]
+            shown = [a.get_visible() for a in moving]
+            for a in moving:
+                a.set_visible(False)
+            try:
+                canvas.draw()
+            finally:
+                for a, v in zip(moving, shown):
+                    a.set_visible(v)
+            renderer = canvas.get_renderer()
+            key = (id(renderer),) + key[1:]
+            # the legends (opaque, the top zorder) stay in the background, and their pixels are
+            # put back over the lines: drawing their text on every change costs ~25 ms
+            legends = [canvas.copy_from_bbox(_pixel_box(leg.get_window_extent(renderer)))
+                       for leg in self._legends()]
+            if len(self._backgrounds) >= self.BACKGROUNDS:
+                self._backgrounds.pop(next(iter(self._backgrounds)))
+            self._backgrounds[key] = (canvas.copy_from_bbox(self.fig.bbox), legends)
+            self.redraws += 1
+        else:
+            self._backgrounds[key] = self._backgrounds.pop(key)  # most recently used last
+            canvas.restore_region(self._backgrounds[key][0])
+        background = self._backgrounds[key]
+        for artist in self._blit_order():
+            artist.axes.draw_artist(artist)
+        for region in background[1]:
+            canvas.restore_region(region)
+        buf = io.BytesIO()
+        # RGB: the figure is opaque; PNG at zlib level 1 (9 ms against 17 ms at matplotlib's 6)
+        Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba(), "raw", "RGBA", 0, 1).convert(
+            "RGB").save(buf, format="png", compress_level=1)
+        return buf.getvalue()
+
+    def _legends(self) -> list:
+        return [ax.get_legend() for ax in self.fig.axes if ax.get_legend() is not None
+                and ax.get_legend().get_visible()]
+
+    def _blit_order(self) -> list:
+        """The lines and every visible artist that a full draw puts over them (spines, a
+        reference line added later; not the legends), in the full draw's order: by zorder,
+        then as added."""
+        mine = {id(a) for a in self.lines.values()}
+        legends = {id(a) for a in self._legends()}
+        out = []
+        for ax in self.fig.axes:
+            kids = [a for a in ax.get_children() if a is not ax.patch and a.get_visible() and id(a) not in legends]
+            first = min((i for i, a in enumerate(kids) if id(a) in mine), default=None)
+            if first is None:
+                continue
+            z0 = min(a.get_zorder() for a in kids if id(a) in mine)
+            out += sorted((a for i, a in enumerate(kids)
+                           if id(a) in mine or a.get_zorder() > z0 or (a.get_zorder() == z0 and i > first)),
+                          key=lambda a: a.get_zorder())
+        return out
+
+    def widget(self):
+        """ipywidgets controls, the title as an HTML label, the figure; a change calls :meth:`update`.
+
+        The figure is an ``ipywidgets.Image`` whose PNG (:meth:`render`, blitted) is replaced on
+        every change (no output area cleared and re-filled, no flicker); the title with the
+        metrics is ``self.label``, an ``ipywidgets.HTML``.
+        """
+        import html
+
+        import ipywidgets as w
+
+        boxes = {c.name: c.make(continuous=self.continuous) for c in self.controls}
+        label = w.HTML(value=html.escape(self.title))
+        image = w.Image(value=self.render(), format="png")
+
+        def on_change(change, name):
+            self.update(**{name: change["new"]})
+            label.value = html.escape(self.title)
+            image.value = self.render()
+
+        for name, box in boxes.items():
+            box.observe(lambda change, _n=name: on_change(change, _n), names="value")
+        self.boxes, self.label, self.image = boxes, label, image
+        return w.VBox([w.HBox(list(boxes.values()), layout=w.Layout(flex_flow="row wrap")), label, image])
+
+
+def _pixel_box(bbox):
+    """``bbox`` (display units) grown to whole pixels and one more on each side (antialiased frame)."""
+    from matplotlib.transforms import Bbox
+
+    return Bbox.from_extents(math.floor(bbox.x0) - 1, math.floor(bbox.y0) - 1,
+                             math.ceil(bbox.x1) + 1, math.ceil(bbox.y1) + 1)
+
+
+def _keep_limits(ax, old, fill: float, grow: float = 0.25) -> None:
+    """Keep the background of :meth:`Explorer.render` valid while a slider moves.
+
+    On each axis of ``ax``, in the axis' scale (decades on a log axis): where the new
+    autoscaled limits lie inside the previous ones ``old`` = (xlim, ylim) and span at least
+    ``fill`` of them, put the previous limits back; where they reach outside, take the union
+    widened by ``grow`` of the new span on the side that reached out, so that a drag in one direction redraws the axes
+    about every ``grow`` of growth, not on every step.
+    """
+    for axis, lim, new, setter in ((ax.xaxis, old[0], ax.get_xlim(), ax.set_xlim),
+                                   (ax.yaxis, old[1], ax.get_ylim(), ax.set_ylim)):
+        tr = axis.get_transform()
+        (a, b), (c, d) = tr.transform(np.asarray(lim)), tr.transform(np.asarray(new))
+        if not np.all(np.isfinite([a, b, c, d])) or b <= a or d <= c:
+            continue
+        if a <= c and d <= b:
+            if (d - c) >= fill * (b - a):
+                setter(lim, auto=None)  # auto=None leaves autoscaling on
+        else:
+            span = d - c
+            c, d = (c - grow * span if c < a else a), (d + grow * span if d > b else b)
+            lo, hi = tr.inverted().transform(np.array([c, d]))
+            setter((float(lo), float(hi)), auto=None)
