@@ -2,10 +2,13 @@
 
 Run:  python docs/check_site.py docs/_build/html
 
-Reads the HTML (no browser): each ``labs/lab*.html`` must embed at least ``MIN_FIGURES``
-PNG images whose files exist in the build (myst-nb writes the figures of the executed
-cells as files), and no cell may show a Python traceback.  Exit status 1 with one line per
-problem.  ``docs/figures/lab3_screenshot.png`` is such a page in headless Chromium (taken by hand).
+First reads the HTML: each ``labs/lab*.html`` must embed at least ``MIN_FIGURES`` PNG
+images whose files exist in the build (myst-nb writes the figures of the executed cells as
+files), and no cell may show a Python traceback.  Then ``docs/browser_check.py`` opens the
+lab pages in headless Chromium, checks that every figure loaded (``naturalWidth`` > 0) and
+writes a screenshot of lab 3 beside the site (``docs/_build/lab3_screenshot.png``; a copy is
+``docs/figures/lab3_screenshot.png``); without Chromium it prints a skip line.  Exit status 1
+with one line per problem.
 """
 
 from __future__ import annotations
@@ -15,7 +18,7 @@ import sys
 from pathlib import Path
 
 MIN_FIGURES = 2
-PAGES = ("index.html", "reference/api.html", "errata.html", "events.html", "fastpath.html")
+PAGES = ("index.html", "reference/api.html", "reference/api/gtsctl.sweep.html", "errata.html", "events.html", "fastpath.html")
 
 
 def problems(site: Path) -> list[str]:
@@ -43,9 +46,13 @@ def main(argv=None) -> int:
     bad = problems(site)
     for line in bad:
         print(line)
-    if not bad:
-        print(f"site ok: {site}")
-    return 1 if bad else 0
+    if bad:
+        return 1
+    print(f"site ok: {site}")
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    import browser_check
+
+    return browser_check.main([str(site), "--screenshot", str(site.parent / "lab3_screenshot.png")])
 
 
 if __name__ == "__main__":
