@@ -398,15 +398,17 @@ def test_huge_x0_is_rejected_as_input():
         simulate_events("smooth", 0.0, PAPER_X0, 1.0, TABLE1, state_limit=math.inf)
 
 
-@pytest.mark.parametrize("plant", ["smooth", "hybrid4"])
-def test_divergence_is_a_numerical_error_without_warnings(plant):
-    # omega_m = 1e7 rad/s (inside the limit 1e8): the FL torque then is huge and the state
-    # leaves |x| <= 1e8 (measured: t = 0.34 s on hybrid4); it must stop with a one-line
-    # GtsctlNumericalError, not return garbage, and no RuntimeWarning may leak
+@pytest.mark.parametrize("plant, w_m", [("smooth", 9e7), ("hybrid4", 1e7)])
+def test_divergence_is_a_numerical_error_without_warnings(plant, w_m):
+    # omega_m = w_m rad/s (inside the limit 1e8): the FL torque then is huge and the state
+    # leaves |x| <= 1e8 (measured: t = 0.34 s on hybrid4, 0.44 s on smooth); it must stop with a
+    # one-line GtsctlNumericalError, not return garbage, and no RuntimeWarning may leak.  (On
+    # the smooth plant, where the law is exact, 1e7 is a knife edge of rounding: with numpy
+    # 2.4.6 / scipy 1.17.1 that run recovers and ends at r, on main too; 3e7 fails the step.)
     import warnings
 
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         with pytest.raises(GtsctlNumericalError, match="diverged") as info:
-            simulate_events(plant, fl_feedback(), [0.0, 0.0, 0.0, 1e7], 10.0, TABLE1)
+            simulate_events(plant, fl_feedback(), [0.0, 0.0, 0.0, w_m], 10.0, TABLE1)
     assert "\n" not in str(info.value)

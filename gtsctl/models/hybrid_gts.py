@@ -9,12 +9,19 @@ is re-typed (fields ``dynamics.*_rhs_given``, impact ``hybrid4_impact``).
 Longer than 500 lines: a declaration is one contract (modes, fields, guards, resets);
 split, the omega_m = 0 rules of guards and transitions would sit apart.
 
+The state is the plant's x1..x4 followed by the controller's states xc (none for a
+constant or the static FL loop); the kernels receive it as the tuple ``(x1, x2, x3, x4, xc)``
+with ``xc`` an array.  Transitions reset the plant part only: the controller states are
+continuous.
+
 The declaration (the engine calls nothing else):
 
 ``gts_initial(x, d) -> (status, mode, x1, x2, x3, x4)``
     Mode consistent with the initial state (hybrid4 on a flank: plastic impact first).
 ``gts_field(t, x, mode, d) -> (dx1, dx2, dx3, dx4)``
     The smooth field of a frozen mode (continued smoothly past its guards).
+``gts_controller_field(t, x, mode, d, out)``
+    out[:] = d xc/dt, the controller states' derivatives (nothing when there are none).
 ``gts_direction(i, mode, d) -> int``
     Crossing direction of guard ``i`` in ``mode``: +1 (g rises through 0), -1, or 0 when
     the guard is not active in that mode.
@@ -42,22 +49,25 @@ from gtsctl.models.dynamics import (
     MODE_CONTACT, MODE_HIGH_SPEED, MODE_STUCK, dead_zone_branch, hybrid4_contact_torque_given, hybrid4_impact,
     hybrid4_rhs_given, motor_friction_branch, physical_rhs_given, smooth_rhs_given,
 )
-from gtsctl.models.fl_law import fl_transform
+from gtsctl.models.fl_law import fl_torque, fl_transform, outer_loop_input
 from gtsctl.models.friction import switching_speed
-from gtsctl.models.loop import closed_loop_torque
+from gtsctl.models.loop import linear_controller_field, linear_controller_output
 from gtsctl.models.registry import FRICTION_STRIBECK, FRICTION_TWO_LINE, PLANT_HYBRID4, PLANT_PHYSICAL
 
 __all__ = [
-    "CTRL_CONSTANT", "CTRL_FL", "SLIDE_STICK", "SLIDE_CROSS", "SIGN_ZERO", "SIGN_TORQUE",
+    "CTRL_CONSTANT", "CTRL_FL", "CTRL_LINEAR", "CTRL_FL_LINEAR", "SLIDE_STICK", "SLIDE_CROSS", "SIGN_ZERO", "SIGN_TORQUE",
     "HOLD_NONE", "HOLD_STICTION", "HOLD_FILIPPOV", "HOLD_THROUGH",
     "G_RIGHT", "G_LEFT", "G_MESH", "G_ZERO", "G_LINE", "G_JUMP", "G_BREAKAWAY", "G_SLIP_UP", "G_SLIP_DOWN",
     "N_GUARDS", "N_OUTPUTS", "OUTPUT_NAMES", "TINY_SPEED", "SLACK_ACC", "JUMP_RTOL",
     "mode_pack", "mode_unpack", "mode_name",
-    "gts_initial", "gts_field", "gts_direction", "gts_guard", "gts_transition", "gts_code", "gts_outputs",
+    "gts_initial", "gts_field", "gts_controller_field", "gts_direction", "gts_guard", "gts_transition", "gts_code", "gts_outputs",
     "controller_torque", "jump_excess", "net_acceleration",
 ]
 
-CTRL_CONSTANT, CTRL_FL = 0, 1
+CTRL_CONSTANT, CTRL_FL, CTRL_LINEAR, CTRL_FL_LINEAR = 0, 1, 2, 3
+"""Controller kinds: a constant torque; the FL law with the static outer loop v = M r - k z
+(eq. 29); a linear controller with states, tau = C xc + D [r, x1..x4] (e.g. the PID loop);
+the FL law with a linear outer loop with states, v = C xc + D [r, z1..z4] (a user's own)."""
 SLIDE_STICK, SLIDE_CROSS = 0, 1
 SIGN_ZERO, SIGN_TORQUE = 0, 1
 """What sign(omega_m) the FL law uses with the motor held at omega_m = 0 exactly (the knife
@@ -175,10 +185,31 @@ def gts_code(mode, d):
 # controller and fields
 # --------------------------------------------------------------------------------------
 def controller_torque(t, x, d):
-    """(tau [N m], FL status) of the loop's controller: constant, or FL law + outer loop (eqs. 23, 29)."""
-    if d.c.ctrl == CTRL_CONSTANT:
-        return d.c.tau0, 0
-    return closed_loop_torque(x, d.pd, d.c)
+    """(tau [N m], FL status) of the loop's controller: constant, FL law + outer loop (eqs. 23, 29),
+    a linear controller on (r, x1..x4), or the FL law with a linear outer loop on (r, z1..z4)."""
+    c = d.c
+    if c.ctrl == CTRL_CONSTANT:
+        return c.tau0, 0
+    if c.ctrl == CTRL_LINEAR:
+        return linear_controller_output(x[4], c.r, x[0], x[1], x[2], x[3], d.lc), 0
+    # the FL law as in loop.closed_loop_torque, fed by eq. 29 or by the linear outer loop; one
+    # copy of the law in the compiled field (it is inlined at every call site)
+    z1, z2, z3, z4 = fl_transform(x, d.pd)
+    if c.ctrl == CTRL_FL:
+        v = outer_loop_input(z1, z2, z3, z4, c.k1, c.k2, c.k3, c.k4, c.M, c.r)
+    else:
+        v = linear_controller_output(x[4], c.r, z1, z2, z3, z4, d.lc)
+    return fl_torque(x, v, d.pd, c.tau_max)
+
+
+def gts_controller_field(t, x, mode, d, out):
+    """out[:] = d xc/dt of the controller states (linear controllers; none for the others)."""
+    c = d.c
+    if c.ctrl == CTRL_LINEAR:
+        linear_controller_field(x[4], c.r, x[0], x[1], x[2], x[3], d.lc, out)
+    elif c.ctrl == CTRL_FL_LINEAR:
+        z1, z2, z3, z4 = fl_transform(x, d.pd)
+        linear_controller_field(x[4], c.r, z1, z2, z3, z4, d.lc, out)
 
 
 def _torque(t, x, side, d):
@@ -186,12 +217,12 @@ def _torque(t, x, side, d):
     if _has_jump(d.c) and (side == 0 or x[3] * side <= 0.0):
         if side == 0 and d.c.sign_at_rest == SIGN_TORQUE:
             # held at omega_m = 0: compensate friction in the direction the law commands
-            tau0, status = controller_torque(t, (x[0], x[1], x[2], 0.0), d)
+            tau0, status = controller_torque(t, (x[0], x[1], x[2], 0.0, x[4]), d)
             s = 1 if tau0 > 0.0 else (-1 if tau0 < 0.0 else 0)
-            return controller_torque(t, (x[0], x[1], x[2], s * TINY_SPEED), d)
+            return controller_torque(t, (x[0], x[1], x[2], s * TINY_SPEED, x[4]), d)
         # the controller sees the mode's side of omega_m = 0 (its one-sided limit)
-        return controller_torque(t, (x[0], x[1], x[2], side * TINY_SPEED), d)
-    return controller_torque(t, (x[0], x[1], x[2], x[3]), d)
+        return controller_torque(t, (x[0], x[1], x[2], side * TINY_SPEED, x[4]), d)
+    return controller_torque(t, x, d)
 
 
 def _plant_field(x, tau, region, f_m, d):
@@ -223,7 +254,7 @@ def _acc_at_zero(t, x, region, side, f_m, d):
     w1 = x[1]
     if d.c.plant == PLANT_HYBRID4 and region != 0:
         w1 = side * TINY_SPEED / d.p.k_g
-    xe = (x[0], w1, x[2], side * TINY_SPEED)
+    xe = (x[0], w1, x[2], side * TINY_SPEED, x[4])
     tau, status = _torque(t, xe, side, d)
     return _plant_field(xe, tau, region, f_m, d)[3]
 
@@ -248,7 +279,7 @@ def jump_excess(t, x, region, d):
         w1 = x[1]
         if d.c.plant == PLANT_HYBRID4 and region != 0:
             w1 = side * TINY_SPEED / d.p.k_g
-        xe = (x[0], w1, x[2], side * TINY_SPEED)
+        xe = (x[0], w1, x[2], side * TINY_SPEED, x[4])
         f = motor_friction_branch(xe[3], d.p, d.c.friction, side, 1)
         a0 = _plant_field(xe, 0.0, region, f, d)[3]
         if side > 0:
@@ -397,7 +428,7 @@ def _line_of(w, d):
 
 def _settle(t, x, region, came_from, exiting, d):
     """Friction branch and (hybrid4) contact consistent with x: (mode, x1, x2, x3, x4)."""
-    x0, x1, x2, x3 = x[0], x[1], x[2], x[3]
+    x0, x1, x2, x3, xc = x[0], x[1], x[2], x[3], x[4]
     hybrid4 = d.c.plant == PLANT_HYBRID4
     mode = 0
     for _ in range(3):
@@ -406,7 +437,7 @@ def _settle(t, x, region, came_from, exiting, d):
         elif x3 != 0.0:
             side, hold = _sgn(x3), HOLD_NONE
         else:
-            side, hold = _select_at_zero(t, (x0, x1, x2, x3), region, came_from, exiting, d)
+            side, hold = _select_at_zero(t, (x0, x1, x2, x3, xc), region, came_from, exiting, d)
         mode = mode_pack(region, side, _line_of(x3, d), hold)
         if side == 0 and hybrid4 and region != 0:
             x1 = 0.0  # the pair rests
@@ -417,7 +448,7 @@ def _settle(t, x, region, came_from, exiting, d):
                 if side != region:
                     region = 0
                     continue
-            elif _contact_torque(t, (x0, x1, x2, x3), mode, d) * region < 0.0:  # the flanks would pull apart
+            elif _contact_torque(t, (x0, x1, x2, x3, xc), mode, d) * region < 0.0:  # the flanks would pull apart
                 region = 0
                 continue
         return mode, x0, x1, x2, x3
@@ -428,7 +459,7 @@ def gts_initial(x, d):
     """(status, mode, x1..x4) at the start; status 1: hybrid4 teeth interpenetrate (q outside the gap)."""
     p = d.p
     q = x[2] - p.k_g * x[0]
-    y = (x[0], x[1], x[2], x[3])
+    y = x
     region = 0
     if d.c.plant == PLANT_HYBRID4:
         tol = 1e-12 * max(1.0, abs(x[2]))
@@ -436,7 +467,8 @@ def gts_initial(x, d):
             return 1, 0, x[0], x[1], x[2], x[3]
         if q >= p.alpha_r - tol or q <= -p.alpha_l + tol:
             region = 1 if q >= p.alpha_r - tol else -1
-            y = hybrid4_impact(y, p)
+            y0, y1, y2, y3 = hybrid4_impact(y, p)
+            y = (y0, y1, y2, y3, x[4])
     elif d.c.plant == PLANT_PHYSICAL:
         qd = x[3] - p.k_g * x[1]
         if q > p.alpha_r or (q == p.alpha_r and qd > 0.0):
@@ -451,11 +483,12 @@ def gts_transition(i, t, x, mode, d):
     """(new mode, x1..x4) after guard ``i`` fired at (t, x) in ``mode``."""
     p = d.p
     region, side, line, hold = mode_unpack(mode)
-    x0, x1, x2, x3 = x[0], x[1], x[2], x[3]
+    x0, x1, x2, x3, xc = x[0], x[1], x[2], x[3], x[4]
     if i == G_RIGHT or i == G_LEFT:
         flank = 1 if i == G_RIGHT else -1
         if d.c.plant == PLANT_HYBRID4:  # the gap closes: plastic impact
-            return _settle(t, hybrid4_impact((x0, x1, x2, x3), p), flank, side, EXIT_NONE, d)
+            y0, y1, y2, y3 = hybrid4_impact(x, p)
+            return _settle(t, (y0, y1, y2, y3, xc), flank, side, EXIT_NONE, d)
         new_region = flank if region == 0 else 0  # physical: next dead-zone branch
         return mode_pack(new_region, side, line, hold), x0, x1, x2, x3
     if i == G_MESH:
@@ -468,19 +501,19 @@ def gts_transition(i, t, x, mode, d):
         return mode_pack(region, side, 2 if line == 1 else 1, hold), x0, x1, x2, x3
     if i == G_JUMP:  # back to a frozen branch with its omega_m = 0 guard
         if x3 == 0.0:
-            return _settle(t, (x0, x1, x2, x3), region, side, EXIT_NONE, d)
+            return _settle(t, x, region, side, EXIT_NONE, d)
         return mode_pack(region, _sgn(x3), line, HOLD_NONE), x0, x1, x2, x3
     if i == G_ZERO:
         if d.c.plant == PLANT_HYBRID4 and region != 0:
             x1 = 0.0
-        return _settle(t, (x0, x1, x2, 0.0), region, side, EXIT_NONE, d)
+        return _settle(t, (x0, x1, x2, 0.0, xc), region, side, EXIT_NONE, d)
     # leaving a stuck mode (breakaway or Filippov exit)
     exiting = EXIT_BREAKAWAY
     if i == G_SLIP_UP:
         exiting = EXIT_SLIP_UP
     elif i == G_SLIP_DOWN:
         exiting = EXIT_SLIP_DOWN
-    return _settle(t, (x0, x1, x2, 0.0), region, 0, exiting, d)
+    return _settle(t, (x0, x1, x2, 0.0, xc), region, 0, exiting, d)
 
 
 # --------------------------------------------------------------------------------------

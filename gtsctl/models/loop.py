@@ -17,7 +17,8 @@ from gtsctl.models.dynamics import hybrid4_out, hybrid4_rhs, physical_out, physi
 from gtsctl.models.fl_law import fl_torque, fl_transform, outer_loop_input
 from gtsctl.models.registry import PLANT_HYBRID4, PLANT_SMOOTH
 
-__all__ = ["closed_loop_torque", "closed_loop_rhs", "closed_loop_outputs", "OUT_NAMES"]
+__all__ = ["closed_loop_torque", "closed_loop_rhs", "closed_loop_outputs", "OUT_NAMES",
+           "linear_controller_output", "linear_controller_field"]
 
 OUT_NAMES = ("tau", "fl_status", "q", "T_mesh", "mode", "z1", "z2", "z3", "z4")
 """The values :func:`closed_loop_outputs` returns, in order."""
@@ -55,3 +56,31 @@ def closed_loop_outputs(x, p, pd, c):
         q, T, mode = physical_out(x, tau, p, c.friction, c.v_stick)
     return tau, float(status), q, T, float(mode), z1, z2, z3, z4
 
+
+
+def linear_controller_output(xc, u0, u1, u2, u3, u4, L):
+    """y = C xc + D u of a linear controller ``L = (A, B, C, D)`` with 5 inputs u0..u4.
+
+    ``xc`` the controller state (n_c,), ``A`` (n_c, n_c), ``B`` (n_c, 5), ``C`` (1, n_c),
+    ``D`` (1, 5).  Inputs: the reference r [rad] and four signals (the plant state, or the
+    FL coordinates z of eq. 21); the output is a torque [N m] or the outer-loop input v
+    [rad/s^4] (eq. 29), as the loop says.
+    """
+    C = L[2]
+    D = L[3]
+    y = D[0, 0] * u0 + D[0, 1] * u1 + D[0, 2] * u2 + D[0, 3] * u3 + D[0, 4] * u4
+    for j in range(xc.shape[0]):
+        y += C[0, j] * xc[j]
+    return y
+
+
+def linear_controller_field(xc, u0, u1, u2, u3, u4, L, out):
+    """out[:] = A xc + B u, the controller states' derivatives (see :func:`linear_controller_output`)."""
+    A = L[0]
+    B = L[1]
+    n = xc.shape[0]
+    for i in range(n):
+        acc = B[i, 0] * u0 + B[i, 1] * u1 + B[i, 2] * u2 + B[i, 3] * u3 + B[i, 4] * u4
+        for j in range(n):
+            acc += A[i, j] * xc[j]
+        out[i] = acc

@@ -9,19 +9,10 @@ transitions); the engine of :mod:`gtsctl.simulation.hybrid` runs it on one of tw
 ends: the compiled one (numba, RK45 with dense output) or scipy's ``solve_ivp`` (any
 method; DOP853 by default).  Both use the same guards, rules and chatter limit.
 
-Guards (``docs/events.md`` has the full table):
-
-* hybrid4: the gap closes (q = alpha_r or q = -alpha_l) -> plastic impact, momentum
-  conserved, then contact if the constraint torque T presses the flanks; in contact,
-  T reverses sign -> backlash.
-* physical: q crosses a corner of the exact dead zone (alpha_r, -alpha_l).
-* two-line friction (hybrid4, smooth, physical 'two-line'): |omega_m| = v_sw (line d1/d2).
-* omega_m = 0 (friction with a jump at zero speed): Stribeck stiction (stuck while the
-  applied torque |A| <= F_s, breakaway when |A| > F_s), or, without stiction, Filippov
-  sliding (both one-sided fields point into omega_m = 0) held as a stuck mode with the
-  equivalent friction instead of chattering.  When the closed-loop jump at omega_m = 0
-  is negligible (the FL law cancels the friction jump), the crossing is removable: the
-  motor passes through without events (``HOLD_THROUGH``, :data:`JUMP_RTOL`).
+Guards (the table is in ``docs/events.md``): the hybrid4 gap closing (plastic impact) and
+the reversal of its contact torque; the corners of the physical dead zone; |omega_m| = v_sw
+of the two-line friction; omega_m = 0 with exact Stribeck stiction or Filippov sliding held
+as a stuck mode, or passed through when the FL law makes it removable (:data:`JUMP_RTOL`).
 
 The number of events per unit of simulated time is bounded (``max_event_rate``, with a
 burst allowance ``event_burst``); beyond it the run stops and reports: it raises
@@ -56,8 +47,9 @@ from gtsctl.models.scenario import PAPER_POLES
 from gtsctl.params import TABLE1, GearboxParams
 from gtsctl.simulation.event_result import Event, EventSimResult
 from gtsctl.simulation.hybrid.engine import ST_BAD_INITIAL, ST_CHATTER, ST_OK
-from gtsctl.simulation.hybrid.gts import SIGN_AT_REST, GtsData, failure_message, gts_config, gts_model, python_controller, resolve_backend, \
-    run_gts
+from gtsctl.simulation.exact import outer_loop_data
+from gtsctl.simulation.hybrid.gts import NO_LINEAR, SIGN_AT_REST, GtsData, failure_message, gts_config, gts_data, \
+    gts_model, python_controller, resolve_backend, run_gts
 
 __all__ = [
     "EVENT_PLANTS",
@@ -71,9 +63,8 @@ __all__ = [
     "simulate_events",
 ]
 
-EVENT_PLANTS = PLANT_KINDS
-SLIDING_POLICIES = ("stick", "cross")
-BACKENDS = ("auto", "numba", "scipy")
+EVENT_PLANTS, SLIDING_POLICIES, BACKENDS = PLANT_KINDS, ("stick", "cross"), ("auto", "numba", "scipy")
+
 
 # --------------------------------------------------------------------------------------
 # the FL controller as a callback tau(t, x)
@@ -186,9 +177,9 @@ def _check_inputs(plant, friction, x0, t_final, controller, sliding, on_chatter,
         fr = "viscous" if friction is None else friction
         if fr not in dyn.FRICTION_CODES:
             raise GtsctlInputError(f"friction = {friction!r}; choose one of {', '.join(dyn.FRICTION_CODES)}")
+    elif friction not in (None, "two-line"):
+        raise GtsctlInputError(f"friction = {friction!r}: plant {plant!r} always uses 'two-line' friction")
     else:
-        if friction not in (None, "two-line"):
-            raise GtsctlInputError(f"friction = {friction!r}: plant {plant!r} always uses 'two-line' friction")
         fr = "two-line"
     x0 = np.asarray(x0, dtype=float).ravel()
     if x0.size != 4 or not np.all(np.isfinite(x0)):
@@ -240,6 +231,8 @@ def simulate_events(
     max_nfev: int | None = None,
     state_limit: float = 1e8,
     backend: str = "auto",
+    outer_loop=None,
+    outer_loop_x0=None,
 ) -> EventSimResult:
     """Simulate a GTS plant with exact mode switching (guards located by root finding).
 
@@ -296,6 +289,10 @@ def simulate_events(
         ``gtsctl.simulation.simulator.STATE_LIMIT``); an x0 beyond it is rejected as input, a state or
         derivative that leaves it (or is not finite) during the run raises.
 
+    outer_loop, outer_loop_x0 : control.StateSpace, sequence of float, optional
+        A user's outer loop (inputs r, z1..z4; output v) instead of v = M r - k z, states
+        appended (``x``: 4 + n_c rows); ``controller``: an :class:`FLController` (law, r,
+        tau_max, sign_at_rest); see :func:`gtsctl.simulation.exact.outer_loop_data`.
     backend : {'auto', 'numba', 'scipy'}
         Which back end runs the declaration.  'auto': the compiled one when numba is
         installed, ``method`` is 'RK45' and the controller is a constant or an
@@ -347,9 +344,15 @@ def simulate_events(
     if backend not in BACKENDS:
         raise GtsctlInputError(f"backend = {backend!r}; choose one of {', '.join(BACKENDS)}")
     model = gts_model(plant)
+    lc = NO_LINEAR
+    if outer_loop is not None:
+        if not isinstance(controller, FLController):
+            raise GtsctlInputError(f"outer_loop needs an FLController as controller (the law), not {controller!r}")
+        lc, xc0 = outer_loop_data(outer_loop, outer_loop_x0)
+        x0 = np.concatenate([x0, xc0])
     if isinstance(controller, FLController):
         c = gts_config(plant, fr, design=controller, r=controller.r, tau_max=controller.tau_max, sliding=sliding,
-                       sign_at_rest=controller.sign_at_rest)
+                       sign_at_rest=controller.sign_at_rest, linear=None if outer_loop is None else "fl")
         pd = controller.params.vector()
     elif callable(controller):
         c = gts_config(plant, fr, sliding=sliding)
@@ -362,10 +365,9 @@ def simulate_events(
     if backend == "numba" and not (kernel and method == "RK45"):
         raise GtsctlInputError(f"backend = 'numba' runs method 'RK45' with a constant or FLController controller, "
                                f"not method = {method!r} with controller = {controller!r}")
-    use = "scipy"
-    if backend == "numba" or (backend == "auto" and kernel and method == "RK45"):
-        use = resolve_backend(backend)
-    d = GtsData(params.vector(), pd, c)
+    use = resolve_backend(backend) if backend == "numba" or (backend == "auto" and kernel and method == "RK45") \
+        else "scipy"
+    d = gts_data(params.vector(), pd, c, lc)
     raw = run_gts(model, d, x0, t_eval, 0.0, t_final, backend=use, method=method, rtol=rtol, atol=atol,
                   max_step=max_step, max_nfev=nfev_limit, max_event_rate=max_event_rate, event_burst=event_burst,
                   state_limit=state_limit, refine=refine)
@@ -412,7 +414,7 @@ class _FrozenPlant:
         self.d = GtsData(params.vector(), pd, c)
 
     def net(self, t, x, region, side):
-        return hg.net_acceleration(t, tuple(map(float, x)), region, side, self.d)
+        return hg.net_acceleration(t, (*map(float, x[:4]), np.zeros(0)), region, side, self.d)
 
     def jump_excess(self, t, x, region):
-        return hg.jump_excess(t, tuple(map(float, x)), region, self.d)
+        return hg.jump_excess(t, (*map(float, x[:4]), np.zeros(0)), region, self.d)

@@ -17,13 +17,13 @@ import warnings
 
 import numpy as np
 
-from gtsctl.errors import GtsctlNumericalError
+from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.models.fl_law import FL_SINGULAR
-from gtsctl.simulation.hybrid.engine import ST_BUDGET, ST_CHATTER, ST_OK, ST_STEP_TOO_SMALL
+from gtsctl.simulation.hybrid.engine import ST_ABORTED, ST_BUDGET, ST_CHATTER, ST_OK, ST_STEP_TOO_SMALL
 from gtsctl.simulation.hybrid.gts import GtsData, gts_config, gts_model, resolve_backend, run_gts
 
 __all__ = ["FAST_METHODS", "MAX_EVENT_RATE", "EVENT_BURST", "STATE_LIMIT", "warn_state_decided", "unresolved_switch", "loop_data",
-           "simulate_exact", "exact_chunk", "exact_failure_message"]
+           "simulate_exact", "exact_chunk", "exact_failure_message", "outer_loop_data", "OUTER_LOOP_INPUTS"]
 
 FAST_METHODS = ("events", "ivp")
 """``'events'``: the event-exact engine (default); ``'ivp'``: the state-decided right-hand side
@@ -33,6 +33,45 @@ EVENT_BURST = 50
 """The chatter limit of the event engine: at most EVENT_BURST events in EVENT_BURST / MAX_EVENT_RATE s."""
 STATE_LIMIT = sys.float_info.max
 """Only a non-finite state counts as divergence on the fast path (as for method 'ivp')."""
+
+
+OUTER_LOOP_INPUTS = ("r", "z1", "z2", "z3", "z4")
+"""The inputs of a user's outer loop, in order: the reference and the FL coordinates (eq. 21);
+its one output is v, the FL law's input (eq. 29's place)."""
+
+
+def outer_loop_data(outer_loop, x0=None):
+    """(A, B, C, D) and the initial state of a user's outer loop, a python-control ``StateSpace``.
+
+    ``outer_loop``: continuous time, inputs (r, z1..z4) in that order (or named so, in any
+    order), one output v [rad/s^4]; ``x0``: its initial state (default zeros).  The built-in
+    loop v = M r - k z (eq. 29) is ``ct.ss([], [], [], [[M, -k1, -k2, -k3, -k4]])``.
+    """
+    import control as ct
+
+    if not isinstance(outer_loop, ct.StateSpace):
+        raise GtsctlInputError(f"outer_loop is a {type(outer_loop).__name__}; it must be a control.StateSpace with inputs "
+                               f"{', '.join(OUTER_LOOP_INPUTS)} and one output v")
+    if not outer_loop.isctime():
+        raise GtsctlInputError(f"outer_loop has dt = {outer_loop.dt!r}; it must be continuous-time (dt = 0)")
+    if outer_loop.ninputs != 5 or outer_loop.noutputs != 1:
+        raise GtsctlInputError(f"outer_loop has {outer_loop.ninputs} inputs and {outer_loop.noutputs} outputs; it must "
+                               f"take ({', '.join(OUTER_LOOP_INPUTS)}) and give one output v")
+    A, B, C, D = (np.array(m, dtype=float).reshape(shape) for m, shape in (
+        (outer_loop.A, (outer_loop.nstates, outer_loop.nstates)), (outer_loop.B, (outer_loop.nstates, 5)),
+        (outer_loop.C, (1, outer_loop.nstates)), (outer_loop.D, (1, 5))))
+    labels = list(outer_loop.input_labels)
+    if sorted(labels) == sorted(OUTER_LOOP_INPUTS):  # named inputs: take them by name
+        order = [labels.index(n) for n in OUTER_LOOP_INPUTS]
+        B, D = B[:, order], D[:, order]
+    if not all(np.all(np.isfinite(m)) for m in (A, B, C, D)):
+        raise GtsctlInputError("outer_loop has non-finite entries in its A, B, C or D matrix")
+    n = A.shape[0]
+    xc0 = np.zeros(n) if x0 is None else np.asarray(x0, dtype=float).ravel()
+    if xc0.size != n or not np.all(np.isfinite(xc0)):
+        raise GtsctlInputError(f"outer_loop_x0 = {np.asarray(x0).tolist()!r} must be {n} finite numbers (the outer "
+                               "loop's states)")
+    return (A, B, C, D), xc0
 
 
 def unresolved_switch(plant: str, friction: str) -> str | None:
@@ -68,6 +107,9 @@ def exact_failure_message(status: int, t_stop: float, rtol: float, atol: float, 
 
     if status == ST_BUDGET:
         return fastpath._failure_message(_TOO_MANY_STEPS, t_stop, rtol, atol, max_steps)
+    if status == ST_ABORTED:
+        return (f"wall-clock budget {detail} spent at t = {t_stop:.6g} s; raise it "
+                "(gtsctl.simulation.hybrid.worker.engine_limits) or shorten the run")
     if status == ST_STEP_TOO_SMALL:
         if backend == "scipy":
             return f"scipy solve_ivp gave up after t = {t_stop:.6g} s: {detail}"
@@ -105,12 +147,13 @@ def exact_chunk(task):
     from gtsctl.simulation.hybrid.compiled import compile_model
 
     K = compile_model(gts_model(task.loop.plant))
-    c = loop_data(task.loop, 0.0).c
+    data = loop_data(task.loop, 0.0)
     X, OUT, INFO, switches = K.many(
         np.ascontiguousarray(task.x0, dtype=float), task.t, np.ascontiguousarray(task.plant_rows, dtype=float),
-        np.ascontiguousarray(task.design_rows, dtype=float), np.ascontiguousarray(task.r, dtype=float), c,
+        np.ascontiguousarray(task.design_rows, dtype=float), np.ascontiguousarray(task.r, dtype=float), data.c,
+        data.lc,
         float(task.rtol), float(task.atol), np.inf, 6 * int(task.max_steps) + 2, MAX_EVENT_RATE, EVENT_BURST,
-        STATE_LIMIT, True)
+        STATE_LIMIT, True, np.zeros(3))
     stats = np.column_stack([INFO[:, 0], INFO[:, 1], switches, INFO[:, 2]]).astype(np.int64)
     t_stop = INFO[:, 3].copy()
     for k in range(X.shape[0]):  # a failed run is NaN from its failure on (the engine stopped filling there)

@@ -7,14 +7,19 @@ knows nothing about the model: it integrates ``decl_field`` in a frozen mode, wa
 the guards ``decl_guard`` that ``decl_direction`` makes active, locates the earliest
 crossing on the step's quartic dense output (Brent's method, as scipy's ``solve_ivp``),
 refines it along the flow (one Newton step, as the scipy back end), applies
-``decl_transition`` and restarts.  The state has 4 components.
+``decl_transition`` and restarts.  The state has n >= 4 components: the plant's 4 (the
+declaration's modes, guards and resets act on them), then the controller's (continuous:
+a transition leaves them unchanged; their field is ``decl_cfield``).  The kernels receive
+the state as ``(x1, x2, x3, x4, xc)``, ``xc`` the array of the controller's states.
 
 Integrator: :mod:`gtsctl.simulation.hybrid.stepper`, the Dormand-Prince 5(4) pair with the
 step control, initial step and dense output of ``scipy.integrate.RK45``.
 
 Budget and chattering: at most ``max_nfev`` right-hand-side evaluations, and at most
 ``event_burst`` events in any window of ``event_burst / max_event_rate`` seconds, the same
-rule as the scipy back end.  A failure is a status code (``ST_*``) with the time and mode
+rule as the scipy back end.  Abort and progress: the control array ``ctl`` (``CTL_*``), read
+and written once per step, lets a caller running the compiled engine in a worker thread
+(without the GIL) stop it at once and watch it.  A failure is a status code (``ST_*``) with the time and mode
 where it happened; the caller turns it into one message.
 """
 
@@ -24,12 +29,18 @@ import math
 
 import numpy as np
 
-from gtsctl.simulation.hybrid.stepper import (ST_BAD_INITIAL, ST_BUDGET, ST_CHATTER, ST_DIVERGED, ST_OK,
+from gtsctl.simulation.hybrid.stepper import (ST_ABORTED, ST_BAD_INITIAL, ST_BUDGET, ST_CHATTER, ST_DIVERGED, ST_OK,
                                               ST_STEP_TOO_SMALL, _dense, _dense_coefficients, _field,
-                                              _initial_step, _integrate_to, _step)
+                                              _initial_step, _integrate_to, _step, _xt)
 
-__all__ = ["ST_OK", "ST_CHATTER", "ST_BUDGET", "ST_DIVERGED", "ST_STEP_TOO_SMALL", "ST_BAD_INITIAL",
-           "engine_run"]
+__all__ = ["ST_OK", "ST_CHATTER", "ST_BUDGET", "ST_DIVERGED", "ST_STEP_TOO_SMALL", "ST_BAD_INITIAL", "ST_ABORTED",
+           "CTL_ABORT", "CTL_T", "CTL_NFEV", "CTL_SIZE", "engine_run"]
+
+CTL_ABORT, CTL_T, CTL_NFEV, CTL_SIZE = 0, 1, 2, 3
+"""Slots of the control array ``ctl`` shared with the calling thread: ``ctl[CTL_ABORT]`` != 0
+stops the run at the next step (status ST_ABORTED; the caller's reason: Ctrl-C, a
+wall-clock budget); the engine writes the time reached and the evaluations used to
+``ctl[CTL_T]`` and ``ctl[CTL_NFEV]`` after every accepted step (progress)."""
 
 
 EPS4 = 4.0 * np.finfo(float).eps
@@ -78,7 +89,7 @@ def decl_outputs(t, x, mode, d):  # pragma: no cover - replaced
 # --------------------------------------------------------------------------------------
 def _guard(i, t, y, mode, d, direction):
     """Guard value; an exact zero counts as "not crossed yet" (a body resting on a corner)."""
-    v = decl_guard(i, t, (y[0], y[1], y[2], y[3]), mode, d)
+    v = decl_guard(i, t, _xt(y), mode, d)
     if v == 0.0:
         return -direction * 1e-300
     return v
@@ -152,9 +163,9 @@ def _brentq(i, xa, xb, t_old, h, y_old, Q, mode, d, direction, yt):
 def _sample(t, y, mode, d, Y, OUT, k):
     """Column k of the output arrays: state y at t in mode; returns the mode's public code."""
     code = decl_code(mode, d)
-    for i in range(4):
+    for i in range(y.shape[0]):
         Y[i, k] = y[i]
-    o = decl_outputs(t, (y[0], y[1], y[2], y[3]), mode, d)
+    o = decl_outputs(t, _xt(y), mode, d)
     for j in range(DECL_N_OUTPUTS):
         OUT[j, k] = o[j]
     return code
@@ -177,18 +188,21 @@ def _refine(i, t_k, y_k, t_e, xe, mode, d, rtol, atol, state_limit, w, x1, xp, f
     st, nfev = _integrate_to(t_k, y_k, t_e, mode, d, rtol, atol, state_limit, x1, w)
     if st != ST_OK:
         return t_e, nfev
-    g1 = decl_guard(i, t_e, (x1[0], x1[1], x1[2], x1[3]), mode, d)
+    n = x1.shape[0]
+    g1 = decl_guard(i, t_e, _xt(x1), mode, d)
     ok = _field(t_e, x1, mode, d, fr, state_limit)
     nfev += 1
-    for k in range(4):
+    for k in range(n):
         xe[k] = x1[k]
     if not ok:
         return t_e, nfev
     h = 1e-7 * (t_e - t_k)
-    gp = decl_guard(i, t_e + h, (x1[0] + h * fr[0], x1[1] + h * fr[1], x1[2] + h * fr[2], x1[3] + h * fr[3]),
-                    mode, d)
-    gm = decl_guard(i, t_e - h, (x1[0] - h * fr[0], x1[1] - h * fr[1], x1[2] - h * fr[2], x1[3] - h * fr[3]),
-                    mode, d)
+    for k in range(n):
+        xp[k] = x1[k] + h * fr[k]
+    gp = decl_guard(i, t_e + h, _xt(xp), mode, d)
+    for k in range(n):
+        xp[k] = x1[k] - h * fr[k]
+    gm = decl_guard(i, t_e - h, _xt(xp), mode, d)
     gd = (gp - gm) / (2.0 * h)
     if not (gd != 0.0 and math.isfinite(gd)):
         return t_e, nfev
@@ -199,17 +213,18 @@ def _refine(i, t_k, y_k, t_e, xe, mode, d, rtol, atol, state_limit, w, x1, xp, f
         return t_e, nfev
     st, nf2 = _integrate_to(t_e, x1, t_e + dt, mode, d, rtol, atol, state_limit, xe, w)
     if st != ST_OK:
-        for k in range(4):
+        for k in range(n):
             xe[k] = x1[k]
         return t_e, nfev + nf2
     return t_e + dt, nfev + nf2
 
 
 def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_event_rate, event_burst,
-               state_limit, refine):
+               state_limit, refine, ctl):
     """Simulate the declared model from x0 at t0 to t_final; samples at t_eval (sorted, in [t0, t_final]).
 
-    Returns (Y (4, n), OUT (n_outputs, n), CODES (n,), EV_T (m,), EV_META (m, 3), INFO (12,), KNOTS (k,)):
+    x0 holds the plant's 4 states and then the controller's (n in all).
+    Returns (Y (n, n_t), OUT (n_outputs, n), CODES (n,), EV_T (m,), EV_META (m, 3), INFO (12,), KNOTS (k,)):
     states, outputs and public mode codes on the grid; the event timeline (time; old code,
     new code, guard index) of the events that change the mode or reset the state; INFO =
     [status, nfev, segments, t_stop, mode at t_stop, filled grid points, firings, t of failure,
@@ -219,7 +234,8 @@ def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_e
     """
     nt = t_eval.shape[0]
     ng = DECL_N_GUARDS
-    Y = np.full((4, nt), np.nan)
+    n = x0.shape[0]
+    Y = np.full((n, nt), np.nan)
     OUT = np.full((DECL_N_OUTPUTS, nt), np.nan)
     CODES = np.zeros(nt, dtype=np.int64)
     ev_t = np.empty(16)
@@ -228,25 +244,25 @@ def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_e
     steps = np.empty(64)
     n_st = 0
     INFO = np.zeros(12)
-    K = np.empty((7, 4))
-    Q = np.empty((4, 4))
-    y = np.empty(4)
-    y_new = np.empty(4)
-    yt = np.empty(4)
-    f = np.empty(4)
-    f1 = np.empty(4)
-    scale = np.empty(4)
-    err = np.empty(4)
-    xe = np.empty(4)
-    yk = np.empty(4)
-    x1 = np.empty(4)
-    xp = np.empty(4)
-    fr = np.empty(4)
-    w = (np.empty((7, 4)), np.empty(4), np.empty(4), np.empty(4), np.empty(4), np.empty(4), np.empty(4), np.empty(4))
+    K = np.empty((7, n))
+    Q = np.empty((n, 4))
+    y = np.empty(n)
+    y_new = np.empty(n)
+    yt = np.empty(n)
+    f = np.empty(n)
+    f1 = np.empty(n)
+    scale = np.empty(n)
+    err = np.empty(n)
+    xe = np.empty(n)
+    yk = np.empty(n)
+    x1 = np.empty(n)
+    xp = np.empty(n)
+    fr = np.empty(n)
+    w = (np.empty((7, n)), np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n))
     g_old = np.zeros(ng)
     dirs = np.zeros(ng, dtype=np.int64)
 
-    st0, mode, a0, a1, a2, a3 = decl_initial((x0[0], x0[1], x0[2], x0[3]), d)
+    st0, mode, a0, a1, a2, a3 = decl_initial(_xt(x0), d)
     INFO[0] = ST_BAD_INITIAL
     if st0 != 0:
         return Y, OUT, CODES, ev_t[:0], ev_meta[:0], INFO, steps[:0]
@@ -254,6 +270,8 @@ def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_e
     y[1] = a1
     y[2] = a2
     y[3] = a3
+    for i in range(4, n):
+        y[i] = x0[i]
     t = t0
     window = event_burst / max_event_rate
     ie = 0
@@ -297,6 +315,10 @@ def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_e
                 status = ST_BUDGET
                 t_fail = t
                 break
+            if ctl[CTL_ABORT] != 0.0:
+                status = ST_ABORTED
+                t_fail = t
+                break
             st, t_new, h, h_abs, nf = _step(t, y, f, h_abs, 1.0, t_final, mode, d, rtol, atol, max_step,
                                             state_limit, K, y_new, yt, f1, scale, err)
             nfev += nf
@@ -326,17 +348,19 @@ def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_e
                 CODES[ie] = _sample(t_eval[ie], yt, mode, d, Y, OUT, ie)
                 ie += 1
             t = t_new
+            ctl[CTL_T] = t
+            ctl[CTL_NFEV] = nfev
             if n_st == steps.shape[0]:
                 steps = _grow(steps, n_st + 1)
             steps[n_st] = t_new
             n_st += 1
-            for i in range(4):
+            for i in range(n):
                 y[i] = y_new[i]
                 f[i] = K[6, i]
         if status != ST_OK or fired < 0:
             break
         # the event: locate, refine, sample the rest of the old segment, transition
-        for i in range(4):
+        for i in range(n):
             yk[i] = y[i]
         _dense(t_root, t, h, y, Q, xe)
         t_e = t_root
@@ -347,7 +371,7 @@ def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_e
             _dense(min(t_eval[ie], t_root), t, h, yk, Q, yt)
             CODES[ie] = _sample(t_eval[ie], yt, mode, d, Y, OUT, ie)
             ie += 1
-        new_mode, b0, b1, b2, b3 = decl_transition(fired, t_e, (xe[0], xe[1], xe[2], xe[3]), mode, d)
+        new_mode, b0, b1, b2, b3 = decl_transition(fired, t_e, _xt(xe), mode, d)
         if new_mode != mode or b0 != xe[0] or b1 != xe[1] or b2 != xe[2] or b3 != xe[3]:
             if n_ev == ev_t.shape[0]:
                 ev_t = _grow(ev_t, n_ev + 1)
@@ -375,6 +399,8 @@ def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_e
         y[1] = b1
         y[2] = b2
         y[3] = b3
+        for i in range(4, n):  # the controller's states are continuous
+            y[i] = xe[i]
         if n_fire - lo > event_burst:
             status = ST_CHATTER
             t_fail = t

@@ -17,7 +17,7 @@ from gtsctl.simulation.hybrid.compiled import plain_copy
 
 __all__ = ["HybridModel", "RawRun", "STATUS_NAMES"]
 
-STATUS_NAMES = ("ok", "chattering", "budget", "diverged", "step too small", "bad initial state")
+STATUS_NAMES = ("ok", "chattering", "budget", "diverged", "step too small", "bad initial state", "aborted")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -28,8 +28,9 @@ class HybridModel:
     ----------
     name : str
         Model label, e.g. ``'hybrid4'`` or ``'physical/stribeck'``.
-    initial, field, direction, guard, transition, code, outputs : callable
-        The declaration's kernels (signatures in :mod:`gtsctl.models.hybrid_gts`).
+    initial, field, cfield, direction, guard, transition, code, outputs : callable
+        The declaration's kernels (signatures in :mod:`gtsctl.models.hybrid_gts`); ``cfield``
+        writes the derivatives of the states after the plant's 4 (the controller's).
     guard_names : tuple of str
         Name of each guard index (reporting only).
     output_names : tuple of str
@@ -43,6 +44,7 @@ class HybridModel:
     name: str
     initial: Callable
     field: Callable
+    cfield: Callable
     direction: Callable
     guard: Callable
     transition: Callable
@@ -60,20 +62,21 @@ class HybridModel:
     @property
     def key(self) -> tuple:
         """Identity of the kernels: declarations with the same kernels share one compiled engine."""
-        fns = (self.initial, self.field, self.direction, self.guard, self.transition, self.code, self.outputs,
+        fns = (self.initial, self.field, self.cfield, self.direction, self.guard, self.transition, self.code, self.outputs,
                self.many)
         return tuple(id(f) for f in fns) + (self.n_guards, len(self.output_names))
 
     def overrides(self) -> dict:
         """The engine's declaration slots bound to this model's kernels."""
-        return {"decl_initial": self.initial, "decl_field": self.field, "decl_direction": self.direction,
+        return {"decl_initial": self.initial, "decl_field": self.field, "decl_cfield": self.cfield,
+                "decl_direction": self.direction,
                 "decl_guard": self.guard, "decl_transition": self.transition, "decl_code": self.code,
                 "decl_outputs": self.outputs, "DECL_N_GUARDS": self.n_guards,
                 "DECL_N_OUTPUTS": len(self.output_names)}
 
     def rebound(self, **names) -> "HybridModel":
         """Plain-Python copies of the kernels with global ``names`` rebound (e.g. a controller)."""
-        fields = ("initial", "field", "direction", "guard", "transition", "code", "outputs")
+        fields = ("initial", "field", "cfield", "direction", "guard", "transition", "code", "outputs")
         return dataclasses.replace(self, many=None, **{f: plain_copy(getattr(self, f), names) for f in fields})
 
 
@@ -81,7 +84,7 @@ class HybridModel:
 class RawRun:
     """What a back end returns: samples, timeline and status (messages are built by the caller).
 
-    ``x`` (4, n) and ``out`` (n_outputs, n) on the grid points reached (``t``);
+    ``x`` (n_states, n) and ``out`` (n_outputs, n) on the grid points reached (``t``);
     ``events``: list of (t, old code, new code, guard index); ``status`` an index of
     :data:`STATUS_NAMES`; ``t_stop`` last simulated time; ``mode`` the mode there;
     ``window`` (first firing time, count) of the chatter window; ``detail`` a back-end

@@ -33,7 +33,20 @@ class _Diverged(Exception):
 
 
 def _tup(x):
-    return (float(x[0]), float(x[1]), float(x[2]), float(x[3]))
+    """The state as the declaration takes it: (x1, x2, x3, x4, controller states as an array)."""
+    return (float(x[0]), float(x[1]), float(x[2]), float(x[3]), np.asarray(x[4:], dtype=float))
+
+
+def _full_field(model, t, x, mode, d):
+    """The field of every state: the plant's 4 (``field``), then the controller's (``cfield``)."""
+    xt = _tup(x)
+    dx = np.empty(len(x))
+    dx[:4] = model.field(t, xt, mode, d)
+    if len(x) > 4:
+        out = np.empty(len(x) - 4)
+        model.cfield(t, xt, mode, d, out)
+        dx[4:] = out
+    return dx
 
 
 def run_scipy(model: HybridModel, d, x0, t_eval, t0: float, t_final: float, *, method: str = "DOP853",
@@ -48,11 +61,13 @@ def run_scipy(model: HybridModel, d, x0, t_eval, t0: float, t_final: float, *, m
 
 def _run(model, d, x0, t_eval, t0, t_final, method, rtol, atol, max_step, max_nfev, max_event_rate, event_burst,
          state_limit, refine):
+    x0 = np.asarray(x0, dtype=float)
+    n = x0.size
     st, mode, *y0 = model.initial(_tup(x0), d)
     if st != 0:
-        return RawRun(t_eval[:0], np.empty((4, 0)), np.empty((len(model.output_names), 0)), np.empty(0, int), [],
+        return RawRun(t_eval[:0], np.empty((n, 0)), np.empty((len(model.output_names), 0)), np.empty(0, int), [],
                       ST_BAD_INITIAL, t0, mode, 0, 0, (t0, 0), "scipy")
-    x = np.array(y0, dtype=float)
+    x = np.concatenate([np.array(y0, dtype=float), x0[4:]])
     t = float(t0)
     window = event_burst / max_event_rate
     segments = []  # (t_start, t_end, OdeSolution or None, x_start, mode)
@@ -82,8 +97,8 @@ def _run(model, d, x0, t_eval, t0, t_final, method, rtol, atol, max_step, max_nf
                 raise _BudgetExceeded
             if not (np.all(np.isfinite(xx)) and np.max(np.abs(xx)) <= state_limit):
                 raise _Diverged(tt, xx)
-            dx = model.field(tt, _tup(xx), _m, d)
-            if not all(math.isfinite(v) for v in dx):
+            dx = _full_field(model, tt, xx, _m, d)
+            if not np.all(np.isfinite(dx)):
                 raise _Diverged(tt, xx)
             return dx
 
@@ -114,7 +129,7 @@ def _run(model, d, x0, t_eval, t0, t_final, method, rtol, atol, max_step, max_nf
             t_e, x_e, nf = _refine_event(model, d, mode, gi, sol, t_e, x_e, method, rtol, atol)
             nfev += nf
         new_mode, *x_new = model.transition(gi, t_e, _tup(x_e), mode, d)
-        x_new = np.array(x_new, dtype=float)
+        x_new = np.concatenate([np.array(x_new, dtype=float), x_e[4:]])  # the controller's states are continuous
         if new_mode != mode or not np.array_equal(x_new, x_e):
             timeline.append((float(t_e), int(model.code(mode, d)), int(model.code(new_mode, d)), gi))
         recent.append(t_e)
@@ -126,7 +141,7 @@ def _run(model, d, x0, t_eval, t0, t_final, method, rtol, atol, max_step, max_nf
             segments.append((t, t, None, x.copy(), mode))
             break
     if status not in (ST_OK, ST_CHATTER):
-        return RawRun(t_eval[:0], np.empty((4, 0)), np.empty((len(model.output_names), 0)), np.empty(0, int),
+        return RawRun(t_eval[:0], np.empty((n, 0)), np.empty((len(model.output_names), 0)), np.empty(0, int),
                       timeline, status, t_fail, mode, nfev, len(segments), (t, 0), "scipy", detail)
     grid = t_eval[t_eval <= t] if status != ST_OK else t_eval
     X, OUT, codes = _sample(model, d, segments, grid)
@@ -150,7 +165,7 @@ def _refine_event(model, d, mode, gi, sol, t_e, x_e, method, rtol, atol):
         return t_e, x_e, 0
 
     def rhs(tt, xx):
-        return model.field(tt, _tup(xx), mode, d)
+        return _full_field(model, tt, xx, mode, d)
 
     def g(tt, xx):
         return model.guard(gi, tt, _tup(xx), mode, d)
@@ -176,7 +191,7 @@ def _refine_event(model, d, mode, gi, sol, t_e, x_e, method, rtol, atol):
 def _sample(model, d, segments, grid):
     """States, outputs and mode codes on ``grid`` from the segments (later segment wins at a tie)."""
     n = grid.size
-    X = np.empty((4, n))
+    X = np.empty((segments[0][3].size, n))
     OUT = np.empty((len(model.output_names), n))
     codes = np.empty(n, dtype=int)
     starts = np.array([s[0] for s in segments])

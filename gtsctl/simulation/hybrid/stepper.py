@@ -6,7 +6,8 @@ control and the quartic dense output of ``scipy.integrate.RK45`` (the coefficien
 :mod:`gtsctl.simulation.rk45`), here with the time passed to the field and either
 direction of integration (the event refinement may step back).  The field is the
 declaration's ``decl_field`` (rebound by the compiler), behind the state and finiteness
-checks of :func:`_field`.
+checks of :func:`_field`.  The state has any length n >= 4: the plant's 4 components (the
+declaration's ``decl_field``), then the controller's (``decl_cfield``).
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import math
 
 import numpy as np
 
-from gtsctl.simulation.rk45 import _A, _B, _C, _E, _ERR_EXP, _MAX_FACTOR, _MIN_FACTOR, _P, _SAFETY
+from gtsctl.simulation.rk45 import _A, _B, _C, _E, _ERR_EXP, _MAX_FACTOR, _MIN_FACTOR, _P, _SAFETY, _rms
 
 ST_OK = 0
 ST_CHATTER = 1
@@ -23,31 +24,42 @@ ST_BUDGET = 2
 ST_DIVERGED = 3
 ST_STEP_TOO_SMALL = 4
 ST_BAD_INITIAL = 5
+ST_ABORTED = 6
 
 
 def decl_field(t, x, mode, d):  # pragma: no cover - replaced
-    """dx of the frozen mode (the declaration's field; rebound by the compiler)."""
+    """dx1..dx4 of the frozen mode (the declaration's field; rebound by the compiler)."""
     raise NotImplementedError
 
 
+def decl_cfield(t, x, mode, d, out):  # pragma: no cover - replaced
+    """out[:] = derivatives of the states after the plant's 4 (rebound by the compiler)."""
+    raise NotImplementedError
+
+
+def _xt(y):
+    """The state as the declaration takes it: (x1, x2, x3, x4, the rest as an array)."""
+    return (y[0], y[1], y[2], y[3], y[4:])
+
+
 def _field(t, y, mode, d, out, state_limit):
-    """out[:] = decl_field(t, y); False if y leaves |y| <= state_limit or anything is not finite."""
-    for i in range(4):
+    """out[:] = the field at y; False if y leaves |y| <= state_limit or anything is not finite."""
+    n = y.shape[0]
+    for i in range(n):
         if not (abs(y[i]) <= state_limit):  # False for NaN too
             return False
-    d0, d1, d2, d3 = decl_field(t, (y[0], y[1], y[2], y[3]), mode, d)
+    x = _xt(y)
+    d0, d1, d2, d3 = decl_field(t, x, mode, d)
     out[0] = d0
     out[1] = d1
     out[2] = d2
     out[3] = d3
-    return math.isfinite(d0) and math.isfinite(d1) and math.isfinite(d2) and math.isfinite(d3)
-
-
-def _rms(v, scale):
-    s = 0.0
-    for i in range(v.shape[0]):
-        s += (v[i] / scale[i]) ** 2
-    return math.sqrt(s / v.shape[0])
+    if n > 4:
+        decl_cfield(t, x, mode, d, out[4:])
+    for i in range(n):
+        if not math.isfinite(out[i]):
+            return False
+    return True
 
 
 def _initial_step(t0, y0, f0, t_bound, direction, mode, d, rtol, atol, max_step, state_limit, yt, f1, scale):
@@ -55,7 +67,8 @@ def _initial_step(t0, y0, f0, t_bound, direction, mode, d, rtol, atol, max_step,
     interval = abs(t_bound - t0)
     if interval == 0.0:
         return 0.0, True
-    for i in range(4):
+    n = y0.shape[0]
+    for i in range(n):
         scale[i] = atol + abs(y0[i]) * rtol
     d0 = _rms(y0, scale)
     d1 = _rms(f0, scale)
@@ -64,15 +77,15 @@ def _initial_step(t0, y0, f0, t_bound, direction, mode, d, rtol, atol, max_step,
     else:
         h0 = 0.01 * d0 / d1
     h0 = min(h0, interval)
-    for i in range(4):
+    for i in range(n):
         yt[i] = y0[i] + h0 * direction * f0[i]
     ok = _field(t0 + h0 * direction, yt, mode, d, f1, state_limit)
     if not ok:
         return 0.0, False
     s = 0.0
-    for i in range(4):
+    for i in range(n):
         s += ((f1[i] - f0[i]) / scale[i]) ** 2
-    d2 = math.sqrt(s / 4.0) / h0
+    d2 = math.sqrt(s / n) / h0
     if d1 <= 1e-15 and d2 <= 1e-15:
         h1 = max(1e-6, h0 * 1e-3)
     else:
@@ -87,6 +100,7 @@ def _step(t, y, f, h_abs, direction, t_bound, mode, d, rtol, atol, max_step, sta
     Returns (status, t_new, h, h_abs_next, nfev); y_new and K (stages, K[6] = f(t_new))
     hold the step.  status: ST_OK, ST_STEP_TOO_SMALL or ST_DIVERGED.
     """
+    n = y.shape[0]
     min_step = 10.0 * abs(np.nextafter(t, direction * np.inf) - t)
     if h_abs > max_step:
         h_abs = max_step
@@ -103,10 +117,10 @@ def _step(t, y, f, h_abs, direction, t_bound, mode, d, rtol, atol, max_step, sta
             t_new = t_bound
         h = t_new - t
         h_abs = abs(h)
-        for i in range(4):
+        for i in range(n):
             K[0, i] = f[i]
         for s in range(1, 6):
-            for i in range(4):
+            for i in range(n):
                 acc = 0.0
                 for j in range(s):
                     acc += K[j, i] * _A[s, j]
@@ -115,9 +129,9 @@ def _step(t, y, f, h_abs, direction, t_bound, mode, d, rtol, atol, max_step, sta
             nfev += 1
             if not ok:
                 return ST_DIVERGED, t + _C[s] * h, h, h_abs, nfev
-            for i in range(4):
+            for i in range(n):
                 K[s, i] = f1[i]
-        for i in range(4):
+        for i in range(n):
             acc = 0.0
             for j in range(6):
                 acc += K[j, i] * _B[j]
@@ -126,9 +140,9 @@ def _step(t, y, f, h_abs, direction, t_bound, mode, d, rtol, atol, max_step, sta
         nfev += 1
         if not ok:
             return ST_DIVERGED, t + h, h, h_abs, nfev
-        for i in range(4):
+        for i in range(n):
             K[6, i] = f1[i]
-        for i in range(4):
+        for i in range(n):
             scale[i] = atol + max(abs(y[i]), abs(y_new[i])) * rtol
             acc = 0.0
             for j in range(7):
@@ -151,7 +165,7 @@ def _step(t, y, f, h_abs, direction, t_bound, mode, d, rtol, atol, max_step, sta
 
 def _dense_coefficients(K, Q):
     """Q = K^T P: the quartic dense output y_old + h Q @ [s, s^2, s^3, s^4]."""
-    for i in range(4):
+    for i in range(Q.shape[0]):
         for m in range(4):
             acc = 0.0
             for j in range(7):
@@ -161,7 +175,7 @@ def _dense_coefficients(K, Q):
 
 def _dense(t, t_old, h, y_old, Q, out):
     s = (t - t_old) / h
-    for i in range(4):
+    for i in range(out.shape[0]):
         out[i] = y_old[i] + h * (s * (Q[i, 0] + s * (Q[i, 1] + s * (Q[i, 2] + s * Q[i, 3]))))
 
 
@@ -171,7 +185,8 @@ def _integrate_to(t0, y0, t1, mode, d, rtol, atol, state_limit, out, w):
     ``w`` is scratch space (arrays). Returns (status, nfev).
     """
     K, y, y_new, yt, f, f1, scale, err = w
-    for i in range(4):
+    n = y.shape[0]
+    for i in range(n):
         y[i] = y0[i]
         out[i] = y0[i]
     if t1 == t0:
@@ -192,9 +207,9 @@ def _integrate_to(t0, y0, t1, mode, d, rtol, atol, state_limit, out, w):
         if st != ST_OK:
             return st, nfev
         t = t_new
-        for i in range(4):
+        for i in range(n):
             y[i] = y_new[i]
             f[i] = K[6, i]
-    for i in range(4):
+    for i in range(n):
         out[i] = y[i]
     return ST_OK, nfev
