@@ -64,10 +64,7 @@ def run_case(config: str, g: float, kp: float, ki: float, kd: float = KD, fricti
     stable = [c for c in pred.cycles if c.stable]
     if t_final is None:  # ~40 predicted periods, at least 100 s
         t_final = max(100.0, 40 * stable[0].period) if stable else 100.0
-    sps = None if friction == "viscous" else 20.0
-    kw = {"v_stick": 1e-4} if friction == "stribeck" else {}
-    if kw:
-        loop = PIDLoop(gap_params(config, g), PIDGains(kp, ki, kd), friction=friction, r=1.0, **kw)
+    sps = None if friction == "viscous" else 20.0  # stick-slip: long periods (the engine sticks exactly)
     sim = simulate_pid_loop(loop, t_final=t_final, samples_per_second=sps)
     cmp = compare(pred, sim)
     c = stable[0] if stable else (pred.cycles[0] if pred.cycles else None)

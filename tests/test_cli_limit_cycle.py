@@ -86,13 +86,12 @@ def test_bad_input_one_line_exit_2(capsys, argv, needle):
     assert "\n" not in err and needle in err
 
 
-def test_linearized_without_stick_band_fails_fast_exit_3(capsys):
-    # --v-stick 0: eq. 7 without a stick phase chatters after breakaway (t = 2.5 s); the
-    # progress check stops it (tests/test_limit_cycle.py) with one line naming the cause
-    rc = main(BASE + ["--gap", "0.05", "--friction", "two-line", "--v-stick", "0"])
-    assert rc == 3
-    err = capsys.readouterr().err.strip()
-    assert "\n" not in err and "sign(omega_m) chattering" in err and "--v-stick" in err
+def test_linearized_without_stick_band_runs(capsys):
+    # --v-stick 0 made the former integrator chatter after breakaway (t = 2.5 s); the event
+    # engine holds the motor at omega_m = 0 exactly, so the run is a normal one (exit 0)
+    rc = main(BASE + ["--gap", "0.05", "--friction", "two-line", "--v-stick", "0", "--t-final", "20", "--json"])
+    assert rc == 0
+    assert json.loads(capsys.readouterr().out)["simulation_status"] == "equilibrium"
 
 
 def test_linearized_with_stick_band_runs(capsys):

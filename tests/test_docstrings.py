@@ -15,7 +15,6 @@ NOT_YET = {
     # entry points whose docstrings still lack a section, each with the reason (see the issue notes)
     "load_params": "Returns/Examples: params.py was being hardened (issue 10) in parallel",
     "PIDGains": "Parameters/Examples: being validated (issue 10) in parallel",
-    "simulate_pid_loop": "Returns/Examples: moves onto the event engine (issue 9)",
     "simulate": "Examples: the result type changes with the one-engine issue (9) and issue 11",
     "run_batch": "Returns/Examples: the batch path becomes event-exact (issue 9)",
     "TABLE1": "a constant",

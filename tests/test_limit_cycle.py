@@ -173,15 +173,13 @@ def test_linearized_stick_phase_and_breakaway(gts_sym):
 
 
 @pytest.mark.parametrize("friction", ["two-line", "stribeck"])
-def test_no_stick_band_chatters_and_stops_early(gts_sym, friction):
-    # v_stick = 0: after breakaway (t = 2.5 s, above) omega_m returns to 0 and sign(omega_m)
-    # chatters.  The progress check must stop after a few windows of 20000 evaluations
-    # (measured: 40000 evaluations, at t = 4.24 s; stribeck t = 3.89 s), not after the 2e6
-    # budget, and name the cause; bound 5 windows.
+def test_no_stick_band_needed_on_the_engine(gts_sym, friction):
+    # v_stick = 0 made the former solve_ivp integrator chatter on sign(omega_m) after the
+    # breakaway (t = 2.5 s, above).  On the event engine the motor is held at omega_m = 0
+    # exactly (stiction / Filippov sliding as stuck modes), so the band plays no part: the
+    # runs with v_stick = 0 and the default band are the same run (bit for bit)
     loop = PIDLoop(gts_sym, PIDGains(1.0, 0.2, 0.02), friction, r=1.0, v_stick=0.0)
-    with pytest.raises(GtsctlNumericalError, match=r"sign\(omega_m\) chattering") as exc:
-        simulate_pid_loop(loop, t_final=200.0)
-    msg = str(exc.value)
-    assert "\n" not in msg and "Karnopp band v_stick > 0" in msg
-    n = int(msg.split("stopped after ")[1].split()[0])
-    assert n <= 5 * 20_000
+    a = simulate_pid_loop(loop, t_final=20.0, samples_per_second=50.0)
+    b = simulate_pid_loop(PIDLoop(gts_sym, PIDGains(1.0, 0.2, 0.02), friction, r=1.0), t_final=20.0,
+                          samples_per_second=50.0)
+    assert np.array_equal(a.y, b.y) and np.any(a.y[3] == 0.0)

@@ -78,8 +78,9 @@ def add_parser(sub) -> None:
                    help="motor friction ('two-line' = the model of eq. 7, with the stick phase of eq. 3, "
                         "breakaway a1); default viscous")
     p.add_argument("--v-stick", type=nonnegative_float, default=DEFAULT_V_STICK, metavar="V",
-                   help="Karnopp stick band of the stribeck/two-line friction [rad/s] (default "
-                        f"{DEFAULT_V_STICK:g}); 0 = no stick phase (the solver chatters at omega_m = 0)")
+                   help="Karnopp stick band of the stribeck/two-line friction in the python-control view "
+                        f"of the loop [rad/s] (default {DEFAULT_V_STICK:g}); the simulation is event-exact and "
+                        "holds the motor at omega_m = 0 exactly, without a band")
     p.add_argument("--gap", type=finite_float, default=None, metavar="ALPHA",
                    help="set both half-gaps alpha_r = alpha_l = ALPHA [rad] (overrides the parameter file)")
     p.add_argument("--stiffness", type=finite_float, default=None, metavar="K",

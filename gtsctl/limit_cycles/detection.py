@@ -7,14 +7,11 @@ the peak-to-peak of ``s`` over each period and the mean as the time average over
 whole periods.  A cycle is accepted only if the last ``n_periods`` periods and
 amplitudes agree to ``rel_tol``.
 
-:func:`simulate_pid_loop` integrates a :class:`~gtsctl.limit_cycles.pid_loop.PIDLoop` with
-``scipy.integrate.solve_ivp`` on :meth:`~gtsctl.limit_cycles.pid_loop.PIDLoop.rhs` (the
-:mod:`gtsctl.models.dynamics` kernels plus the PID state), which is much faster than
-``control.input_output_response`` on the interconnect and uses the same equations.
-A run that stops advancing (e.g. ``sign(omega_m)`` chattering of a friction without a
-stick phase, ``v_stick = 0``) is stopped after a few windows of :data:`CHATTER_WINDOW`
-evaluations with a one-line :class:`~gtsctl.errors.GtsctlNumericalError` naming the
-cause, instead of spending the whole evaluation budget.
+:func:`simulate_pid_loop` runs a :class:`~gtsctl.limit_cycles.pid_loop.PIDLoop` on the
+event-exact hybrid engine (:mod:`gtsctl.simulation.hybrid`): the physical plant's declaration
+with the PID state appended, exact dead-zone corners and exact sticking at omega_m = 0; its
+one budget and chatter guard end a hopeless run with a one-line
+:class:`~gtsctl.errors.GtsctlNumericalError`.
 :func:`compare` puts the harmonic-balance prediction and the simulation side by side.
 """
 
@@ -24,8 +21,6 @@ import dataclasses
 import math
 
 import numpy as np
-from scipy.integrate import solve_ivp
-
 from gtsctl.reprs import html_summary
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.validation import integer, real_scalar
@@ -37,7 +32,6 @@ __all__ = [
     "detect_cycle",
     "LoopSimulation",
     "simulate_pid_loop",
-    "CHATTER_WINDOW",
     "Comparison",
     "compare",
 ]
@@ -196,10 +190,6 @@ def detect_cycle(t, s, settle_fraction: float = 0.5, n_periods: int = 5, rel_tol
     return CycleDetection("cycle", cyc, f"{n_periods} periods agree to {max(p_spread, a_spread):.2g}")
 
 
-class _Budget(Exception):
-    """Raised inside the right-hand side when the evaluation budget is spent."""
-
-
 @dataclasses.dataclass
 class LoopSimulation:
     """A simulation of a :class:`~gtsctl.limit_cycles.pid_loop.PIDLoop` and the cycle detected in ``q``.
@@ -318,38 +308,21 @@ class LoopSimulation:
         return cplt
 
 
-CHATTER_WINDOW = 20_000
-"""Right-hand-side evaluations per progress check of :func:`simulate_pid_loop`."""
-
-
-def _chatter_message(loop, t, n_total, w_flips, n_window, needed: float = math.inf, max_nfev: int | None = None):
-    """One line naming why the solver stopped advancing, and the remedy."""
-    fr = loop.friction
-    if w_flips >= 0.05 * n_window:
-        stick = getattr(loop, "v_stick", 0.0)
-        if fr in ("two-line", "stribeck"):
-            band = ("use a Karnopp band v_stick > 0 (default 1e-06, CLI --v-stick)" if stick == 0.0
-                    else "widen the Karnopp band v_stick (CLI --v-stick)")
-            remedy = f"friction {fr!r} has no usable stick phase with v_stick = {stick:g} rad/s; {band}"
-        else:
-            remedy = f"the right-hand side of friction {fr!r} switches at omega_m = 0"
-        return (f"sign(omega_m) chattering at t = {t:.4g} s, stopped after {n_total} evaluations ({w_flips} "
-                f"sign flips of omega_m in the last {n_window}): {remedy}")
-    budget = "" if max_nfev is None else (
-        f"; at the rate of the last {n_window} evaluations the rest of the run needs ~{needed:.3g}, more than "
-        f"10 times the {max_nfev - n_total} left of the budget max_nfev = {max_nfev} (CLI --max-nfev raises it, "
-        f"or shorten --t-final)")
-    return (f"evaluation budget: stopped at t = {t:.4g} s after {n_total} evaluations (friction {fr!r}){budget}")
-
-
 DEFAULT_MAX_NFEV = 2_000_000
 """Default evaluation budget of :func:`simulate_pid_loop` (CLI ``--max-nfev``)."""
 
 
 def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second: float | None = None,
                       max_step: float | None = None, rtol: float = 1e-8, atol: float = 1e-10,
-                      method: str = "RK45", max_nfev: int = DEFAULT_MAX_NFEV, **detect_kw) -> LoopSimulation:
-    """Integrate a PID loop with ``solve_ivp`` and detect the cycle of ``q``.
+                      method: str = "RK45", max_nfev: int = DEFAULT_MAX_NFEV, backend: str = "auto",
+                      **detect_kw) -> LoopSimulation:
+    """Simulate a PID loop event-exactly on the hybrid engine and detect the cycle of ``q``.
+
+    The loop is the physical plant's declaration (:mod:`gtsctl.models.hybrid_gts`: exact dead
+    zone corners; omega_m = 0 with exact stiction (Stribeck) or Filippov sliding (two-line,
+    the stick phase of eq. 3 with breakaway a1)) with the PID state z appended
+    (:meth:`PIDLoop.engine_data`), run by :mod:`gtsctl.simulation.hybrid`.  The loop's
+    Karnopp band ``v_stick`` plays no part: the motor sticks at omega_m = 0 exactly.
 
     Parameters
     ----------
@@ -362,26 +335,43 @@ def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second:
     samples_per_second : float, optional
         Output sampling (default: 40000 samples over ``t_final``, at least 20/s).
     max_step : float, optional
-        Largest solver step [s] (default: 1/10 of the sampling interval times 10).
-    rtol, atol, method
-        Passed to :func:`scipy.integrate.solve_ivp`.
+        Largest solver step [s] (default: 10 sampling intervals); a guard is watched at the
+        step ends, so this also bounds how fast a guard may cross twice unnoticed.
+    rtol, atol : float
+        Tolerances of the engine's RK45 (scipy's error control).
+    method : str
+        ``solve_ivp`` method of the scipy back end (the compiled one runs RK45).
     max_nfev : int
-        Budget of right-hand-side evaluations (default 2e6).  A run that spends it, or whose
-        rate says it would need more than 10 times what is left, stops with a message naming it.
+        Budget of right-hand-side evaluations (default 2e6, CLI ``--max-nfev``); the run
+        stops with a message naming it when it is spent.
+    backend : {'auto', 'numba', 'scipy'}
+        The engine's back end ('auto': compiled when numba is installed).
     **detect_kw
         Passed to :func:`detect_cycle`; ``amplitude_floor`` defaults to 1e-6 of the gap.
+
+    Returns
+    -------
+    LoopSimulation
 
     Raises
     ------
     GtsctlNumericalError
-        If the solver fails, spends ``max_nfev``, or stops advancing.  Progress is
-        checked every :data:`CHATTER_WINDOW` evaluations (a fraction of a second):
-        if at the rate of the last window the rest of ``[0, t_final]`` would need
-        more than 10 times the remaining budget, the run is hopeless and stops at
-        once, naming the cause -- ``sign(omega_m)`` chattering when omega_m changed
-        sign in >= 5 % of the window's evaluations (eq. 7 without a stick phase,
-        ``v_stick = 0``), otherwise a crawling solver.
+        If the evaluation budget is spent or the engine's chatter/Zeno guard trips (more
+        than 50 events in 50 ms).  A state that diverges (beyond 1e8 or not finite) is the
+        detection status ``'diverged'``, with the samples up to it.
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> from gtsctl.limit_cycles.pid_loop import PIDGains, PIDLoop
+    >>> sim = simulate_pid_loop(PIDLoop(TABLE1, PIDGains(1.0, 0.2, 0.02), r=1.0), t_final=100.0)
+    >>> sim.detection.status, round(sim.cycle.omega, 2), sim.y.shape[0]
+    ('cycle', 2.87, 5)
     """
+    from gtsctl.models.dynamics import STATE_LIMIT
+    from gtsctl.simulation.hybrid.gts import failure_message, gts_model, resolve_backend, run_gts
+    from gtsctl.simulation.hybrid.engine import ST_BUDGET, ST_DIVERGED, ST_OK
+
     t_final = real_scalar("t_final", t_final, positive=True)
     max_nfev = integer("max_nfev", max_nfev, minimum=1)
     y0 = np.zeros(5)
@@ -396,41 +386,29 @@ def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second:
     t_eval = np.linspace(0.0, t_final, n)
     if max_step is None:
         max_step = 10.0 / samples_per_second
-    # count, window start time, last sign of omega_m, sign flips in the window
-    state = {"n": 0, "t0": 0.0, "sign": 0.0, "flips": 0}
-
-    def rhs(t, y):
-        state["n"] += 1
-        sgn = math.copysign(1.0, y[3]) if y[3] != 0.0 else 0.0
-        if sgn != state["sign"]:
-            state["flips"] += 1
-            state["sign"] = sgn
-        if state["n"] > max_nfev:
-            raise _Budget(f"evaluation budget max_nfev = {max_nfev} spent at t = {t:.4g} s of {t_final:g} s "
-                          f"(friction {loop.friction!r}); CLI --max-nfev raises it")
-        if state["n"] % CHATTER_WINDOW == 0:
-            advance = t - state["t0"]
-            left = max_nfev - state["n"]
-            needed = (t_final - t) / advance * CHATTER_WINDOW if advance > 0 else math.inf
-            if needed > 10.0 * left:
-                raise _Budget(_chatter_message(loop, t, state["n"], state["flips"], CHATTER_WINDOW, needed=needed,
-                                               max_nfev=max_nfev))
-            state["t0"], state["flips"] = t, 0
-        return loop.rhs(t, y)
-
-    try:
-        sol = solve_ivp(rhs, (0.0, t_final), y0, method=method, t_eval=t_eval, rtol=rtol, atol=atol,
-                        max_step=max_step)
-    except _Budget as exc:
-        raise GtsctlNumericalError(str(exc.args[0])) from None
-    if sol.status < 0:
-        raise GtsctlNumericalError(f"solve_ivp failed at t = {sol.t[-1] if sol.t.size else 0.0:g} s: {sol.message}")
-    q = loop.mesh_angle(sol.y)
+    model = gts_model("physical")
+    d = loop.engine_data()
+    kind = resolve_backend(backend)
+    raw = run_gts(model, d, y0, t_eval, 0.0, t_final, backend=kind, method=method, rtol=rtol, atol=atol,
+                  max_step=max_step, max_nfev=max_nfev, state_limit=STATE_LIMIT)
+    if raw.status == ST_BUDGET:
+        raise GtsctlNumericalError(
+            f"evaluation budget max_nfev = {max_nfev} spent at t = {raw.t_stop:.4g} s of {t_final:g} s "
+            f"(friction {loop.friction!r}); CLI --max-nfev raises it, or shorten --t-final")
+    if raw.status == ST_DIVERGED:  # an unstable loop is an outcome, not a failure: the samples up to it
+        t, y = (raw.t, raw.x) if raw.t.size else (t_eval[:1], y0[:, None])
+        det = CycleDetection("diverged", None, f"the loop diverged: |state| > {STATE_LIMIT:g} or not finite at "
+                                               f"t = {raw.t_stop:.6g} s")
+        return LoopSimulation(t=t, y=y, q=loop.mesh_angle(y), detection=det, nfev=int(raw.nfev), loop=loop)
+    if raw.status != ST_OK:
+        raise GtsctlNumericalError(f"PID loop simulation: {failure_message(raw, model, d, max_nfev, STATE_LIMIT, 1000.0, 50)}")
+    y = raw.x
+    q = loop.mesh_angle(y)
     p = loop.params
     detect_kw.setdefault("amplitude_floor", 1e-6 * max(p.alpha_r + p.alpha_l, 1e-6))
-    detect_kw.setdefault("section", sol.y[0])  # Poincare section on the load angle
-    det = detect_cycle(sol.t, q, **detect_kw)
-    return LoopSimulation(t=sol.t, y=sol.y, q=q, detection=det, nfev=int(sol.nfev), loop=loop)
+    detect_kw.setdefault("section", y[0])  # Poincare section on the load angle
+    det = detect_cycle(raw.t, q, **detect_kw)
+    return LoopSimulation(t=raw.t, y=y, q=q, detection=det, nfev=int(raw.nfev), loop=loop)
 
 
 @dataclasses.dataclass(frozen=True)

@@ -27,8 +27,9 @@ mean mesh torque balances the steady load (zero here: ``J_l dw_l = k_g u - c_l w
 averaged over a period).
 
 The equations are not retyped: the plant is :func:`gtsctl.models.dynamics.physical_rhs`, the
-law is :func:`pid_torque`, used both by the python-control controller and by the
-fast ``solve_ivp`` right-hand side :meth:`PIDLoop.rhs`.
+law is :func:`pid_torque`, used by the python-control controller, by the right-hand side
+:meth:`PIDLoop.rhs`, and (its coefficients read off it) by the event engine's linear
+controller (:meth:`PIDLoop.engine_data`).
 
 Stick phase of the two-line model.  Eq. 7 alone has no stick phase: at omega_m = 0 the
 term a1 sign(omega_m) flips with every solver step and a continuous solver chatters
@@ -208,8 +209,10 @@ class PIDLoop:
     r : float
         Constant reference of the load angle [rad].
     v_stick : float
-        Karnopp band of the stiction [rad/s] (Stribeck and two-line).  For the two-line
-        model 0 means no stick phase (eq. 7 as is: a continuous solver chatters).
+        Karnopp band of the stiction [rad/s] (Stribeck and two-line) of the python-control
+        view (:meth:`system`, :meth:`rhs`).  For the two-line model 0 means no stick phase
+        there.  :func:`~gtsctl.limit_cycles.detection.simulate_pid_loop` runs the event
+        engine, where the motor sticks at omega_m = 0 exactly and the band plays no part.
 
     See Also
     --------
@@ -273,6 +276,28 @@ class PIDLoop:
         else:
             dx = dyn.physical_rhs(y[:4], tau, self._p, self._code, self.v_stick)
         return [dx[0], dx[1], dx[2], dx[3], self.r - y[0]]
+
+    # -- the event engine's view ----------------------------------------------------
+    def engine_data(self):
+        """The physical plant's declaration data with this PID as a linear controller (state z).
+
+        ``tau = C z + D [r, theta_l, omega_l, theta_m, omega_m]`` and ``dz/dt = A z + B [...]``
+        with the coefficients read off :func:`pid_torque` and :meth:`rhs` (both linear), so the
+        law keeps one definition.  Returns a :class:`~gtsctl.simulation.hybrid.gts.GtsData`.
+        """
+        from gtsctl.simulation.hybrid.gts import gts_config, gts_data
+
+        g = self.gains
+        def tau(th, w, z, r):
+            return pid_torque(th, w, z, r, g.kp, g.ki, g.kd)
+
+        D = [[tau(0.0, 0.0, 0.0, 1.0), tau(1.0, 0.0, 0.0, 0.0), 0.0, 0.0, tau(0.0, 1.0, 0.0, 0.0)]]
+        C = [[tau(0.0, 0.0, 1.0, 0.0)]]
+        e = [PIDLoop(self.params, g, "viscous", r=r).rhs(0.0, [th, 0.0, 0.0, 0.0, 0.0])[4]
+             for r, th in ((1.0, 0.0), (0.0, 1.0))]  # dz/dt at unit r and unit theta_l
+        B = [[e[0], e[1], 0.0, 0.0, 0.0]]
+        c = gts_config("physical", self.plant_friction, r=self.r, linear="torque")
+        return gts_data(self._p, self._p, c, (np.zeros((1, 1)), np.array(B), np.array(C), np.array(D)))
 
     def torque(self, y) -> float:
         """The control torque at the loop state ``y`` [N m]."""
