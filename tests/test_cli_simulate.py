@@ -51,9 +51,9 @@ def test_open_loop_chattering_is_exit_3_and_sliding_works(capsys):
     assert main(["simulate", "--controller", "none", "--method", "ivp", "--t-final", "1"]) == 3
     err = capsys.readouterr().err
     assert "chattering" in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
-    assert main(["simulate", "--controller", "none", "--method", "sliding", "--t-final", "1", "--json"]) == 0
+    assert main(["simulate", "--controller", "none", "--t-final", "1", "--json"]) == 0  # events: the motor is held
     s = _json(capsys)
-    assert s["max_abs_tau"] == 0.0 and s["solver"]["sliding_time"] > 0.9
+    assert s["max_abs_tau"] == 0.0 and s["final_state"][3] == 0.0
 
 
 def test_events_method_counts_switches_exactly(capsys):

@@ -119,12 +119,10 @@ def test_plot(paper_run):
     plt.close("all")
 
 
-def test_sliding_method_agrees_with_ivp_when_nothing_sticks(paper_run):
-    # the FL run crosses omega_m = 0 transversally once; splitting there changes nothing
-    # beyond the solver tolerance (rtol 1e-8): tolerance 1e-6 rad
-    sl = simulate(method="sliding")
-    assert sl.stats["x4_crossings"] >= 1 and sl.stats["sliding_time"] == 0.0
-    np.testing.assert_allclose(sl.theta_l, paper_run.theta_l, rtol=0, atol=1e-6)
+def test_sliding_method_is_gone():
+    # Filippov sliding on omega_m = 0 is a stuck mode of method 'events' (issue 9)
+    with pytest.raises(GtsctlInputError, match="method = 'sliding'; choose one of ivp, events"):
+        simulate(method="sliding")
 
 
 @pytest.mark.parametrize("plant", ["hybrid4", "physical"])
@@ -153,7 +151,7 @@ def test_open_loop_sliding_matches_hand_solution(params):
     0, then stuck (|tau| = 0 < a1).  For a line x4' = -(a + b x4)/B:
     t = (B/b) ln((x_a + a/b)/(x_b + a/b)) and displacement = (B/b)(x_a - x_b) - (a/b) t.
     """
-    res = simulate(controller="none", method="sliding")
+    res = simulate(controller="none")  # method 'events': Filippov sliding is a stuck mode
     B = params.J_m + params.J_l / params.k_g**2
     v = params.v_sw
 
@@ -163,9 +161,10 @@ def test_open_loop_sliding_matches_hand_solution(params):
 
     t1, d1 = leg(params.a2, params.b2, 1.0, v)
     t2, d2 = leg(params.a1, params.b1, v, 0.0)
-    assert res.stats["x4_crossings"] == 1
-    assert res.stats["sliding_time"] == pytest.approx(10.0 - (t1 + t2), abs=1e-6)
-    stuck = res.t > t1 + t2
+    # one line switch at v_sw, then held at omega_m = 0 at t1 + t2 (tolerance 1e-6 s: event
+    # location at rtol 1e-8)
+    assert res.stats["switch_count"] == 2
+    stuck = res.t > t1 + t2 + 1e-6
     assert np.all(res.omega_m[stuck] == 0.0)  # exactly on the surface
     # tolerance 1e-7 rad: solver rtol 1e-8 on an angle of ~10 rad
     np.testing.assert_allclose(res.theta_m[stuck], 10.0 + d1 + d2, rtol=0, atol=1e-7)
@@ -220,14 +219,13 @@ def test_result_is_a_dataclass(paper_run):
     dict(t_final=30.0),                                   # stopped at t = 21.6 s before the fix
     dict(x0=(0.0, 0.0, 0.0, 0.0), r=1.0, t_final=20.0),   # step from rest; stopped at 15.2 s
 ])
-def test_events_at_rest_agree_with_ivp_and_sliding(kw):
-    # independent references: plain RK45 on the nlsys (method 'ivp') and the Filippov
-    # integrator ('sliding'), which treat omega_m = 0 without events.  Tolerance 1e-9 rad:
-    # measured differences are below 1e-11 rad (all three have steady error ~1e-12).
+def test_events_at_rest_agree_with_ivp(kw):
+    # independent reference: plain RK45 on the nlsys (method 'ivp'), which treats omega_m = 0
+    # without events.  Tolerance 1e-9 rad: measured differences are below 1e-11 rad (both
+    # have steady error ~1e-12).
     ev = simulate(**kw)
     assert ev.method == "events"
-    for other in ("ivp", "sliding"):
-        assert abs(ev.theta_l[-1] - simulate(**kw, method=other).theta_l[-1]) <= 1e-9
+    assert abs(ev.theta_l[-1] - simulate(**kw, method="ivp").theta_l[-1]) <= 1e-9
     assert abs(ev.theta_l[-1] - ev.r) <= 1e-9  # FL on the smooth model: theta_l -> r (eq. 31)
 
 

@@ -24,7 +24,7 @@ examples:
       the paper's scenario (Figs. 5-6): smooth plant, FL, x0 = 2,0.5,10,1, r = 2, 10 s, poles -3
   gtsctl simulate --plant hybrid4 --method events --csv fig7.csv --plot fig7.png
       the same FL law on the four-rule model, exact switch count
-  gtsctl simulate --controller none --method sliding --plot fig4.png
+  gtsctl simulate --controller none --plot fig4.png
       open loop, no torque (Fig. 4); 'ivp' would chatter on sign(omega_m) and is stopped
   gtsctl simulate --poles=-2+1j,-2-1j,-5,-5 --ref 1 --x0 0,0,0,0
 
@@ -97,7 +97,7 @@ def add_parser(sub) -> None:
                    help="constant motor torque with --controller none [N m] (default 0)")
     p.add_argument("--method", choices=SIMULATE_METHODS, default="events",
                    help="events: event-driven, exact switch counts and hybrid4 impacts (default); "
-                        "ivp: input_output_response; sliding: Filippov sliding on omega_m = 0")
+                        "ivp: input_output_response (state-decided)")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.add_argument("--csv", metavar="FILE", default=None,
                    help="write t, theta_l, omega_l, theta_m, omega_m, tau, mode ('-': standard output, "
@@ -107,6 +107,20 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
+def _progress(t_final: float, shown: list):
+    """Progress callback of a long run: one rewritten line on stderr, when it is a terminal."""
+    if not sys.stderr.isatty():
+        return None
+
+    def show(t, nfev, elapsed):
+        if elapsed >= 1.0:
+            shown.append(t)
+            sys.stderr.write(f"\rgtsctl simulate: t = {t:.6g} of {t_final:g} s ({100.0 * t / t_final:.0f} %), "
+                             f"{elapsed:.0f} s\033[K")
+            sys.stderr.flush()
+    return show
+
+
 def run(args: argparse.Namespace) -> int:
     outputs = check_outputs((args.csv, "--csv"), (args.plot, "--plot"), allow_stdout=("--csv",))
     csv_to_stdout = "--csv" in outputs and outputs["--csv"] is None
@@ -114,11 +128,18 @@ def run(args: argparse.Namespace) -> int:
         raise GtsctlInputError("--csv - and --json both write to standard output; give --csv a file name")
     params = params_from_args(args)
     poles = args.poles[0] if len(args.poles) == 1 else args.poles
-    res = simulate(
-        plant=args.plant, controller=args.controller, x0=args.x0, r=args.ref, t_final=args.t_final,
-        poles=poles, params=params, points=args.points, friction=args.friction, tau_max=args.tau_max,
-        open_loop_torque=args.open_loop_torque, method=args.method,
-    )
+    from gtsctl.simulation.hybrid.worker import engine_limits
+
+    shown = []
+    with engine_limits(progress=_progress(args.t_final, shown)):  # on a terminal only
+        res = simulate(
+            plant=args.plant, controller=args.controller, x0=args.x0, r=args.ref, t_final=args.t_final,
+            poles=poles, params=params, points=args.points, friction=args.friction, tau_max=args.tau_max,
+            open_loop_torque=args.open_loop_torque, method=args.method,
+        )
+    if shown:
+        sys.stderr.write("\r\033[K")  # clear the progress line
+        sys.stderr.flush()
     with OutputTransaction() as tx:  # both files appear, or neither
         if args.csv is not None and not csv_to_stdout:
             with tx.open(outputs["--csv"], "--csv", newline="", encoding="utf-8") as fh:

@@ -6,7 +6,7 @@ the solver's steps (:func:`metric_grid`), whose ends -- and the event times -- t
 reports.  None of it depends on the output grid (``points``).  Peaks are refined by a
 parabola through the three samples around them, the settling time by the cubic Hermite
 interpolant of theta_l with its derivative omega_l.  Runs of the other methods
-(``'ivp'``, ``'sliding'``) have no dense output and are judged on their samples
+(``'ivp'``) have no dense output and are judged on their samples
 (:func:`settling_time`).
 """
 

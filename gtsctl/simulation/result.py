@@ -47,8 +47,8 @@ class SimulationResult:
     tau_max : float
     open_loop_torque : float
     stats : dict
-        Solver statistics: ``rhs_evals``, ``wall_time`` [s], ``segments``,
-        ``x4_crossings`` and ``sliding_time`` [s] (method 'sliding').
+        Solver statistics: ``rhs_evals``, ``wall_time`` [s], ``segments``, and for method
+        'events' ``switch_count`` and ``events``.
     dense : DenseTrace or None
         theta_l, omega_l and tau read off the dense solution inside every solver step
         (method 'events'); the metrics (settling time, peak torque, overshoot) come from it

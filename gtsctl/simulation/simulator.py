@@ -9,18 +9,13 @@ Methods (``method=``):
 
 * ``'ivp'``: one ``input_output_response`` run of the loop as built.  Switches are
   counted on the output grid (a lower bound), and hybrid4 gets no impact reset.
-* ``'sliding'``: the same, split at every zero crossing of the motor speed x4.  The
-  models' friction ``a_i sign(x4)`` makes the right-hand side jump at x4 = 0; where both
-  one-sided fields push x4 towards 0 (a motor torque below breakaway), the solution
-  slides on x4 = 0 (Filippov) and a plain solver chatters across it with ever smaller
-  steps.  This method integrates the Filippov field ``l f(x4=0+) + (1-l) f(x4=0-)``
-  (``l`` chosen so that x4' = 0) while the sliding condition holds and counts the
-  crossings exactly.  It only uses the loop's own right-hand side (no re-typed model).
 * ``'events'`` (default): the event-driven simulation of :mod:`gtsctl.simulation.events`: modes
   are discrete states, guards are located by root finding, hybrid4 gets its plastic
   impact at the gap closing, stiction and Filippov sliding are stuck modes.  Its switch
   count is exact (independent of the output grid); ``summary()`` says which one it
-  reports.  ``T_mesh`` is then the plant output function evaluated on the samples.
+  reports.  ``T_mesh`` is then the plant output function evaluated on the samples.  Filippov
+  sliding on omega_m = 0 (the former ``'sliding'`` method) is one of its stuck modes.  A
+  user's own outer loop (``outer_loop=``, a python-control ``StateSpace``) runs here only.
 
 Numerical trouble is never returned as a result: a solver failure, a non-finite or
 exploding state, and a run that exceeds its budget of right-hand-side evaluations or
@@ -54,7 +49,7 @@ __all__ = [
     "simulate",
 ]
 
-SIMULATE_METHODS = ("ivp", "sliding", "events")
+SIMULATE_METHODS = ("ivp", "events")
 """Integration methods of :func:`simulate` (``method=``); linearization methods are
 :data:`gtsctl.linearization.linearize.LINEARIZE_METHODS`."""
 CHATTER_MIN_FLIPS = 2000
@@ -81,7 +76,8 @@ class SolverOptions:
         Budget of right-hand-side evaluations; a run that needs more is stopped and
         reported (chattering makes a solver crawl).
     max_wall_time : float
-        Wall-clock budget [s], a second guard against a crawling solver.
+        Wall-clock budget [s], a second guard against a crawling solver (method 'ivp'; and
+        the compiled engine of method 'events', each of its calls, compilation excluded).
     """
 
     integrator: str = "RK45"
@@ -158,7 +154,7 @@ class _Monitor:
             diagnosis = (
                 f" in which omega_m changed sign {self.sign_changes} times: the solver is chattering on "
                 f"sign(omega_m) at omega_m = 0 (a torque below breakaway makes the motor stick); "
-                f"use method='sliding'"
+                f"method='events' holds it there exactly"
             )
         return GtsctlNumericalError(
             f"{context}: stopped at t = {self.t_reached:.6g} s after {self.reason}{diagnosis}"
@@ -170,10 +166,10 @@ def _monitored(sys: ct.InterconnectedSystem, monitor: _Monitor) -> ct.NonlinearI
 
     def updfcn(t, x, u, prm):
         monitor.check(t, x)
-        return sys._rhs(t, x, u)
+        return sys.dynamics(t, x, u)
 
     def outfcn(t, x, u, prm):
-        return sys._out(t, x, u)
+        return sys.output(t, x, u)
 
     return ct.nlsys(updfcn, outfcn, inputs=sys.ninputs, outputs=sys.noutputs,
                     states=sys.nstates, name="monitored")
@@ -194,116 +190,23 @@ def _simulate_ivp(sys, T, r, x0, options, monitor):
     return t, x, y, {"segments": 1}
 
 
-def _one_sided(sys, t, x, u, side):
-    """The loop's vector field at x with x4 replaced by 0+ (side=+1) or 0- (side=-1)."""
-    xs = np.array(x, dtype=float)
-    xs[3] = side * 1e-300  # sign(x4) = side, while b_i x4 and x4 itself are 0 to the last bit
-    return sys._rhs(t, xs, u)
-
-
-def _segment(field, t0, x0, grid, event, options):
-    """solve_ivp from (t0, x0) over ``grid`` until the terminal ``event``.
-
-    Returns (t, x, t_event or None, x_event or None); only samples of ``grid`` are kept.
-    """
-    import scipy.integrate as spi
-
-    kw = options.solve_ivp_kwargs()
-    method = kw.pop("method")
-    if grid.size == 0:
-        return grid, np.zeros((4, 0)), None, None
-    sol = spi.solve_ivp(field, (t0, float(grid[-1])), x0, method=method, t_eval=grid,
-                        events=[event], **kw)
-    if sol.status < 0:
-        raise GtsctlNumericalError(f"ODE solver failed: {sol.message}")
-    if sol.status == 1 and sol.t_events[0].size:
-        return sol.t, sol.y, float(sol.t_events[0][0]), np.array(sol.y_events[0][0], dtype=float)
-    return sol.t, sol.y, None, None
-
-
-def _simulate_sliding(sys, T, r, x0, options, monitor):
-    """Segments between zero crossings of x4, Filippov sliding on x4 = 0 (see module notes).
-
-    Uses ``scipy.integrate.solve_ivp`` directly, because the segment ends (event times)
-    are needed and ``input_output_response`` does not return them.
-    """
-    u = np.array([r], dtype=float)
-    t_final = float(T[-1])
-    nudge = 1e-12  # [rad/s] step off the surface x4 = 0 after a crossing (far below atol)
-
-    def sides(t, x):
-        return _one_sided(sys, t, x, u, +1.0), _one_sided(sys, t, x, u, -1.0)
-
-    def free(t, x):
-        monitor.check(t, x)
-        return sys._rhs(t, x, u)
-
-    def filippov(t, x):
-        monitor.check(t, x)
-        fp, fm = sides(t, x)
-        lam = fm[3] / (fm[3] - fp[3])
-        f = lam * fp + (1.0 - lam) * fm
-        f[3] = 0.0  # exactly on the surface
-        return f
-
-    def cross(t, x):
-        return x[3]
-
-    def leave(t, x):
-        fp, fm = sides(t, x)
-        return min(-fp[3], fm[3])  # > 0 while both sides push towards x4 = 0
-
-    cross.terminal = True
-    leave.terminal = True
-    ts, xs = [np.array([float(T[0])])], [np.asarray(x0, dtype=float)[:, None]]
-    t0, x = float(T[0]), np.asarray(x0, dtype=float).copy()
-    segments, crossings, sliding_time = 0, 0, 0.0
-    while t0 < t_final:
-        segments += 1
-        grid = T[T > t0]
-        field, event = free, cross
-        if x[3] == 0.0:
-            fp, fm = sides(t0, x)
-            if fp[3] < 0.0 < fm[3]:
-                field, event = filippov, leave
-            else:  # transversal or repelling: step off on the side the flow goes
-                x[3] = nudge if (fp[3] > 0.0 or fm[3] >= 0.0) else -nudge
-        t, xx, te, xe = _segment(field, t0, x, grid, event, options)
-        ts.append(t)
-        xs.append(xx)
-        if te is None:
-            if field is filippov:
-                sliding_time += t_final - t0
-            break
-        if field is filippov:
-            sliding_time += te - t0
-            fp, fm = sides(te, xe)
-            xe[3] = nudge if fp[3] >= 0.0 else -nudge  # leave towards the flow
-        else:
-            crossings += 1
-            xe[3] = 0.0
-        t0, x = te, xe
-    t = np.concatenate(ts)
-    x = np.concatenate(xs, axis=1)
-    y = np.column_stack([sys._out(ti, xi, u) for ti, xi in zip(t, x.T)])
-    return t, x, y, {"segments": segments, "x4_crossings": crossings, "sliding_time": sliding_time}
-
-
 def _simulate_events(sys, plant, params, x0, r, t_final, points, poles, tau_max, friction,
-                     design_params, controller, open_loop_torque, options):
+                     design_params, controller, open_loop_torque, options, sign_at_rest="zero", outer_loop=None,
+                     outer_loop_x0=None):
     """Route to :func:`gtsctl.simulation.events.simulate_events`; outputs in the loop's signal order."""
     from gtsctl.simulation import events
     from gtsctl.models.fl_law import fl_transform
 
     design_params = params if design_params is None else design_params
     if controller == "fl":
-        law = events.fl_feedback(design_params, poles, r, tau_max)
+        law = events.fl_feedback(design_params, poles, r, tau_max, sign_at_rest=sign_at_rest)
     else:
         law = float(open_loop_torque)
+    loop_kw = {} if outer_loop is None else {"outer_loop": outer_loop, "outer_loop_x0": outer_loop_x0}
     res = events.simulate_events(
         plant, law, x0, t_final, params, friction=friction if plant == "physical" else None,
         points=points, method=options.integrator, rtol=options.rtol, atol=options.atol,
-        max_step=options.max_step, state_limit=STATE_LIMIT,
+        max_step=options.max_step, state_limit=STATE_LIMIT, **loop_kw,
     )
     if not res.ok:
         raise GtsctlNumericalError(f"event-driven simulation stopped: {res.message}")
@@ -311,8 +214,8 @@ def _simulate_events(sys, plant, params, x0, r, t_final, points, poles, tau_max,
     plant_sys = sys.syslist[0]
     y = np.zeros((len(names), res.t.size))
     pvec = design_params.vector()
-    for i, (ti, xi, taui) in enumerate(zip(res.t, res.x.T, res.tau)):
-        yp = plant_sys._out(ti, xi, np.array([taui]))
+    for i, (ti, xi, taui) in enumerate(zip(res.t, res.x[:4].T, res.tau)):
+        yp = plant_sys.output(ti, xi, np.array([taui]))
         row = dict(zip(plant_sys.output_labels, yp))
         row["mode"] = res.mode[i]  # the event simulation's frozen mode, not a re-guess
         row["tau"] = taui
@@ -328,10 +231,12 @@ def _simulate_events(sys, plant, params, x0, r, t_final, points, poles, tau_max,
         dense = events.simulate_events(
             plant, law, x0, t_final, params, friction=friction if plant == "physical" else None,
             t_eval=metric_grid(res.knots, 0.0, t_final), method=options.integrator, rtol=options.rtol,
-            atol=options.atol, max_step=options.max_step, state_limit=STATE_LIMIT,
+            atol=options.atol, max_step=options.max_step, state_limit=STATE_LIMIT, **loop_kw,
         )
         extra["dense"] = DenseTrace(t=dense.t, theta_l=dense.x[0], omega_l=dense.x[1], tau=dense.tau)
-    return res.t, res.x, y, extra
+    if outer_loop is not None:
+        extra["outer_loop_states"] = int(res.x.shape[0] - 4)
+    return res.t, res.x[:4], y, extra
 
 
 # ----------------------------------------------------------------------------------------
@@ -353,6 +258,9 @@ def simulate(
     open_loop_torque: float = 0.0,
     method: str = "events",
     solver: SolverOptions | None = None,
+    sign_at_rest: str = "zero",
+    outer_loop=None,
+    outer_loop_x0: Sequence[float] | None = None,
 ) -> SimulationResult:
     """Simulate a plant, closed by the smooth-model FL law or in open loop.
 
@@ -385,11 +293,24 @@ def simulate(
         Parameters of the smooth model the FL law is designed on (default ``params``).
     open_loop_torque : float
         Motor torque for ``controller='none'`` [N m].
-    method : {'events', 'ivp', 'sliding'}
+    method : {'events', 'ivp'}
         Integration method (see the module notes). The default, ``'events'``, gives
-        switch counts independent of the output grid and the hybrid4 impact reset.
+        switch counts independent of the output grid, the hybrid4 impact reset, exact
+        stiction and Filippov sliding.
     solver : SolverOptions, optional
         Integrator, tolerances and the run's budget.
+    sign_at_rest : {'zero', 'torque'}
+        sign(omega_m) of the FL law's friction compensation with the motor held at
+        omega_m = 0 (see :func:`gtsctl.simulation.events.fl_feedback`; 'zero': none at
+        rest, the default; 'torque': in the commanded direction).  Method 'events' only.
+    outer_loop : control.StateSpace, optional
+        Your own outer loop instead of the pole placement v = M r - k z (eq. 29): a
+        continuous-time system with inputs (r, z1, z2, z3, z4) and one output v
+        [rad/s^4] (the FL law's input); its states are simulated with the plant's,
+        event-exactly.  ``poles`` are then not used.  Method 'events' only; the built-in
+        loop is ``ct.ss([], [], [], [[M, -k1, -k2, -k3, -k4]])``.
+    outer_loop_x0 : sequence of float, optional
+        Initial state of ``outer_loop`` (default zeros).
 
     Returns
     -------
@@ -426,6 +347,19 @@ def simulate(
     solver = SolverOptions() if solver is None else solver
     if not isinstance(solver, SolverOptions):
         raise GtsctlInputError(f"solver = {solver!r} must be a SolverOptions")
+    if sign_at_rest not in ("zero", "torque"):
+        raise GtsctlInputError(f"sign_at_rest = {sign_at_rest!r}; choose 'zero' or 'torque'")
+    if outer_loop is not None:
+        from gtsctl.simulation.exact import outer_loop_data
+
+        outer_loop_data(outer_loop, outer_loop_x0)  # its shape and x0, before any work
+        if controller != "fl":
+            raise GtsctlInputError(f"outer_loop needs controller='fl' (the FL law it drives), not {controller!r}")
+    elif outer_loop_x0 is not None:
+        raise GtsctlInputError("outer_loop_x0 is given without an outer_loop")
+    if method != "events" and (outer_loop is not None or sign_at_rest != "zero"):
+        what = "outer_loop" if outer_loop is not None else f"sign_at_rest = {sign_at_rest!r}"
+        raise GtsctlInputError(f"{what} needs method='events' (the state-decided method {method!r} has neither)")
     pole_tuple = tuple(complex(p) for p in normalize_poles(poles)) if controller == "fl" else ()
     sys = build_closed_loop(plant, params, poles if controller == "fl" else PAPER_POLES, tau_max,
                             friction, design_params, controller=controller,
@@ -434,15 +368,19 @@ def simulate(
     monitor = _Monitor(solver)
     context = f"simulate(plant={plant!r}, controller={controller!r}, method={method!r})"
     if method == "events":
-        t, x, y, extra = _simulate_events(sys, plant, params, x0, r, t_final, points, poles, tau_max,
-                                          friction, design_params, controller, open_loop_torque, solver)
+        from gtsctl.simulation.hybrid.worker import current_limits, engine_limits
+
+        wall, progress = current_limits()  # the compiled engine: solver.max_wall_time, unless a tighter one is set
+        with engine_limits(min(wall, solver.max_wall_time), progress):
+            t, x, y, extra = _simulate_events(sys, plant, params, x0, r, t_final, points, poles, tau_max,
+                                              friction, design_params, controller, open_loop_torque, solver,
+                                              sign_at_rest, outer_loop, outer_loop_x0)
     else:
         from gtsctl.simulation.exact import warn_state_decided
 
         warn_state_decided(plant, friction, context)
-        runner = _simulate_ivp if method == "ivp" else _simulate_sliding
         try:
-            t, x, y, extra = runner(sys, T, r, x0, solver, monitor)
+            t, x, y, extra = _simulate_ivp(sys, T, r, x0, solver, monitor)
         except _BudgetExceeded:
             raise monitor.error(context) from None
     if t.size != T.size:

@@ -1,0 +1,252 @@
+"""Controller states on the hybrid engine (issue 9 part 2) and the interruptible compiled call (issue 10).
+
+The engine runs x = [plant (4), controller (n_c)]: the PID limit-cycle loop (state z) and a
+user's own outer loop given as a python-control StateSpace, on both back ends; a compiled run
+stops at once on Ctrl-C and on a wall-clock budget.
+"""
+
+import signal
+import threading
+import time
+
+import control as ct
+import numpy as np
+import pytest
+
+from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
+from gtsctl.limit_cycles.detection import simulate_pid_loop
+from gtsctl.limit_cycles.pid_loop import PIDGains, PIDLoop
+from gtsctl.params import TABLE1
+from gtsctl.simulation.events import fl_feedback, simulate_events
+from gtsctl.simulation.hybrid.worker import engine_limits
+from gtsctl.simulation.simulator import SolverOptions, simulate
+
+SYM = TABLE1.replace(k_l=0.3, alpha_r=0.05, alpha_l=0.05)  # the issue-5 starting case
+GAINS = PIDGains(1.0, 0.2, 0.02)
+
+# Independent implementation: the limit cycles of simulate_pid_loop's former integrator
+# (scipy solve_ivp RK45 on PIDLoop.rhs, rtol 1e-8, atol 1e-10, max_step 0.025 s, t_final 100 s,
+# 40001 samples; viscous friction, so no Karnopp band was involved), run at commit 2ed8792
+# just before it was replaced.  The README table rounds them (0.1431, 2.835; 0.006355, 2.871,
+# mean -1.14e-3).
+OLD_CYCLES = {
+    "symmetric": (SYM, 0.14305047464503237, 2.8345867041662767, -9.454757226364066e-07),
+    "table1": (TABLE1, 0.006355281872431462, 2.8712904624800357, -0.0011400144541048045),
+}
+
+
+# --------------------------------------------------------------------------------------
+# the PID loop on the engine
+# --------------------------------------------------------------------------------------
+@pytest.mark.parametrize("case", sorted(OLD_CYCLES))
+def test_pid_viscous_cycles_unchanged(case):
+    # the brief's bound: (A, omega) within 1e-3 relative of the old integrator's; the mean of q
+    # within 1e-3 of A (it is ~0 on the symmetric gap)
+    params, A, w, mean = OLD_CYCLES[case]
+    sim = simulate_pid_loop(PIDLoop(params, GAINS, r=1.0), t_final=100.0)
+    assert sim.detection.status == "cycle"
+    assert sim.cycle.amplitude == pytest.approx(A, rel=1e-3)
+    assert sim.cycle.omega == pytest.approx(w, rel=1e-3)
+    assert abs(sim.cycle.mean - mean) <= 1e-3 * A
+    assert sim.y.shape[0] == 5  # theta_l, omega_l, theta_m, omega_m and the PID state z
+
+
+def test_pid_state_is_the_error_integral():
+    # z' = r - theta_l (PIDLoop.rhs): z(t) is the integral of the error, here by the trapezoid
+    # rule on the 1 ms output grid (its error ~ dt^2 |theta_l''| t / 12 < 1e-6 over 5 s)
+    sim = simulate_pid_loop(PIDLoop(SYM, GAINS, "stribeck", r=1.0), t_final=5.0, samples_per_second=1000.0)
+    e = 1.0 - sim.y[0]
+    z = np.concatenate([[0.0], np.cumsum(0.5 * (e[1:] + e[:-1]) * np.diff(sim.t))])
+    np.testing.assert_allclose(sim.y[4], z, rtol=0, atol=1e-6)
+
+
+@pytest.mark.parametrize("friction", ["stribeck", "two-line"])
+def test_pid_back_ends_agree(friction):
+    # the same declaration on the compiled RK45 and on scipy's RK45: identical step control, so
+    # the states agree to rounding amplified by the event refinement; bound 1e-7 (rtol 1e-8 runs)
+    loop = PIDLoop(SYM, GAINS, friction, r=1.0)
+    a = simulate_pid_loop(loop, t_final=6.0, samples_per_second=100.0, backend="numba")
+    b = simulate_pid_loop(loop, t_final=6.0, samples_per_second=100.0, backend="scipy")
+    np.testing.assert_allclose(a.y, b.y, rtol=0, atol=1e-7)
+
+
+def test_pid_stick_slip_is_exact_without_a_band():
+    # v_stick = 0 used to make sign(omega_m) chatter; the engine holds the motor at exactly 0
+    loop = PIDLoop(SYM, GAINS, "two-line", r=1.0, v_stick=0.0)
+    sim = simulate_pid_loop(loop, t_final=20.0, samples_per_second=100.0)
+    assert np.any(sim.y[3] == 0.0) and np.any(sim.y[3] != 0.0)  # stuck phases and slip phases
+
+
+def test_pid_budget_message():
+    loop = PIDLoop(SYM, GAINS)
+    with pytest.raises(GtsctlNumericalError, match=r"budget max_nfev = 500 spent .* --max-nfev") as exc:
+        simulate_pid_loop(loop, t_final=100.0, max_nfev=500)
+    assert "\n" not in str(exc.value)
+
+
+# --------------------------------------------------------------------------------------
+# a user's outer loop (python-control StateSpace) on the engine
+# --------------------------------------------------------------------------------------
+POLES = [-2.0, -3.0, -4.0, -5.0]
+
+
+def _user_gains():
+    """k and M by the user's own pole placement on the Brunovsky chain z' = A z + B v (eq. 28):
+    control.place, independent of gtsctl's design; M = k1 gives theta_l -> r."""
+    A = np.eye(4, k=1)
+    B = np.array([[0.0], [0.0], [0.0], [1.0]])
+    k = np.asarray(ct.place(A, B, POLES)).ravel()
+    return k, k[0]
+
+
+def _static_loop():
+    k, M = _user_gains()
+    return ct.ss(np.zeros((0, 0)), np.zeros((0, 5)), np.zeros((1, 0)), [[M, -k[0], -k[1], -k[2], -k[3]]],
+                 inputs=["r", "z1", "z2", "z3", "z4"], outputs=["v"])
+
+
+def _dynamic_loop():
+    # a loop with a state: xc' = z2 (= d theta_l/dt), v = M r - k1 xc - k2 z2 - k3 z3 - k4 z4; from
+    # xc(0) = theta_l(0) it is the same law (xc = theta_l), reached through an integrator
+    k, M = _user_gains()
+    return ct.ss([[0.0]], [[0.0, 0.0, 1.0, 0.0, 0.0]], [[-k[0]]], [[M, 0.0, -k[1], -k[2], -k[3]]])
+
+
+CONFIGS = [("hybrid4", None), ("physical", "stribeck"), ("smooth", None)]
+
+
+@pytest.mark.parametrize("plant, friction", CONFIGS)
+@pytest.mark.parametrize("kind", ["static", "dynamic"])
+def test_user_outer_loop_equals_built_in(plant, friction, kind):
+    # Reference: the built-in pole-placement loop with the same poles.  Tolerance: the same
+    # mode sequence, event times within 1e-6 s and states within 1e-6: the two laws round
+    # differently (D u vs M r - k z; the integrator state), and sticking decisions amplify it
+    # (measured on the scipy back end: 1.5e-9 static, 3.2e-8 dynamic on Stribeck)
+    x0 = [2.0, 0.5, 10.0, 1.0]
+    law = fl_feedback(poles=POLES, r=2.0)
+    kw = dict(x0=x0, t_final=10.0, friction=friction, method="RK45", backend="numba")
+    ref = simulate_events(plant, controller=law, **kw)
+    loop, xc0 = (_static_loop(), None) if kind == "static" else (_dynamic_loop(), [x0[0]])
+    got = simulate_events(plant, controller=law, outer_loop=loop, outer_loop_x0=xc0, **kw)
+    assert got.x.shape[0] == 4 + loop.nstates
+    assert [(e.old_mode, e.new_mode) for e in got.events] == [(e.old_mode, e.new_mode) for e in ref.events]
+    np.testing.assert_allclose([e.t for e in got.events], [e.t for e in ref.events], rtol=0, atol=1e-6)
+    np.testing.assert_allclose(got.x[:4], ref.x, rtol=0, atol=1e-6)
+    if kind == "dynamic":  # the controller state is theta_l
+        np.testing.assert_allclose(got.x[4], got.x[0], rtol=0, atol=1e-9)
+
+
+def test_simulate_takes_an_outer_loop():
+    # gtsctl.simulate(outer_loop=...) on hybrid4 = the built-in poles (same bound as above)
+    ref = simulate("hybrid4", poles=POLES)
+    got = simulate("hybrid4", poles=POLES, outer_loop=_dynamic_loop(), outer_loop_x0=[2.0])
+    np.testing.assert_allclose(got.states, ref.states, rtol=0, atol=1e-6)
+    assert got.stats["switch_count"] == ref.stats["switch_count"] and got.stats["outer_loop_states"] == 1
+
+
+@pytest.mark.parametrize("bad, needle", [
+    (ct.tf([1], [1, 1]), "outer_loop is a TransferFunction; it must be a control.StateSpace"),
+    (ct.ss([[0.0]], [[1.0, 0, 0, 0]], [[1.0]], [[0, 0, 0, 0]]), "has 4 inputs and 1 outputs"),
+    (ct.ss([], [], [], np.zeros((2, 5))), "has 5 inputs and 2 outputs"),
+    (ct.ss([[0.5]], [[1.0, 0, 0, 0, 0]], [[1.0]], [[0, 0, 0, 0, 0]], dt=0.1), "dt = 0.1"),
+])
+def test_outer_loop_shape_is_checked(bad, needle):
+    with pytest.raises(GtsctlInputError, match=needle) as exc:
+        simulate("hybrid4", outer_loop=bad)
+    assert "\n" not in str(exc.value)
+
+
+@pytest.mark.parametrize("kw, needle", [
+    (dict(outer_loop_x0=[1.0, 2.0]), "outer_loop_x0 = \\[1.0, 2.0\\] must be 1 finite numbers"),
+    (dict(controller="none"), "needs controller='fl'"),
+    (dict(method="ivp"), "outer_loop needs method='events'"),
+])
+def test_outer_loop_arguments_are_checked(kw, needle):
+    with pytest.raises(GtsctlInputError, match=needle):
+        simulate("hybrid4", outer_loop=_dynamic_loop(), **kw)
+    with pytest.raises(GtsctlInputError, match="without an outer_loop"):
+        simulate("hybrid4", outer_loop_x0=[1.0])
+
+
+def test_simulate_sign_at_rest():
+    # the knife edge (tests/test_knife_edge.py) through gtsctl.simulate: 'torque' = the events
+    # engine with fl_feedback(sign_at_rest='torque') at the same tolerances (bit for bit);
+    # physically the Stribeck motor breaks away and the load ends near r (< 1e-3 rad; measured
+    # 2.2e-4), while with 'zero' it sticks and ends 0.143 rad past r
+    zero = simulate("physical", friction="stribeck")
+    torque = simulate("physical", friction="stribeck", sign_at_rest="torque")
+    ev = simulate_events("physical", x0=[2.0, 0.5, 10.0, 1.0], t_final=10.0, friction="stribeck", method="RK45",
+                         controller=fl_feedback(r=2.0, sign_at_rest="torque"), rtol=1e-8, atol=1e-10)
+    assert torque.theta_l[-1] == ev.x[0, -1]
+    assert abs(torque.theta_l[-1] - 2.0) < 1e-3 < 0.1 < zero.theta_l[-1] - 2.0
+    with pytest.raises(GtsctlInputError, match="sign_at_rest = 'up'"):
+        simulate(sign_at_rest="up")
+    with pytest.raises(GtsctlInputError, match="needs method='events'"):
+        simulate(sign_at_rest="torque", method="ivp")
+
+
+# --------------------------------------------------------------------------------------
+# the compiled call: Ctrl-C at once, a wall-clock budget, progress
+# --------------------------------------------------------------------------------------
+LONG = dict(x0=[0.0, 0.0, 0.0, 0.0], t_final=1000.0, controller=0.5, friction="viscous", method="RK45",
+            backend="numba", max_step=1e-5, points=11)
+"""A compiled run of 1e8 steps (minutes): only an interrupt or a budget ends it quickly."""
+
+
+def _warm():
+    simulate_events("physical", **{**LONG, "t_final": 1e-3})  # compiled (or loaded) before any clock runs
+
+
+def test_ctrl_c_stops_a_compiled_run_at_once():
+    _warm()
+
+    def alarm(signum, frame):
+        raise KeyboardInterrupt
+
+    old = signal.signal(signal.SIGALRM, alarm)
+    start = time.monotonic()
+    try:
+        signal.setitimer(signal.ITIMER_REAL, 0.5)
+        with pytest.raises(KeyboardInterrupt):
+            simulate_events("physical", **LONG)
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+    # at once: the waiting thread polls every 50 ms; bound 5 s for a loaded machine
+    assert time.monotonic() - start < 5.0
+    for th in threading.enumerate():  # the worker stopped cleanly (it checks the abort flag per step)
+        if th.name == "gtsctl-engine":
+            th.join(5.0)
+            assert not th.is_alive()
+    # and the engine still works: the paper's hybrid4 run, theta_l(10) = 1.998579 (README)
+    res = simulate_events("hybrid4", x0=[2, 0.5, 10, 1], t_final=10.0, controller=fl_feedback(r=2.0),
+                          method="RK45", backend="numba")
+    assert res.x[0, -1] == pytest.approx(1.998579, abs=1e-6)
+
+
+def test_wall_clock_budget_is_one_line_with_the_remedy():
+    _warm()
+    seen = []
+    with engine_limits(max_wall_time=1.2, progress=lambda t, nfev, el: seen.append((t, nfev))):
+        with pytest.raises(GtsctlNumericalError, match=r"wall-clock budget max_wall_time = 1.2 s spent") as exc:
+            simulate_events("physical", **LONG)
+    msg = str(exc.value)
+    assert "\n" not in msg and "raise it" in msg and "shorten t_final" in msg
+    assert seen and all(b >= a for a, b in zip(seen, seen[1:]))  # progress: t and nfev only grow
+    # through gtsctl.simulate: SolverOptions.max_wall_time bounds the events path too
+    with pytest.raises(GtsctlNumericalError, match="wall-clock budget max_wall_time = 0.5 s"):
+        simulate("physical", t_final=1000.0, solver=SolverOptions(max_step=1e-5, max_wall_time=0.5))
+
+
+def test_cli_progress_only_on_a_terminal(capsys, monkeypatch):
+    import sys
+
+    from gtsctl.cli.simulate import _progress
+
+    assert _progress(10.0, []) is None  # captured stderr is no terminal
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
+    shown = []
+    show = _progress(10.0, shown)
+    show(5.0, 1000, 0.5)  # the first second stays quiet
+    show(5.0, 1000, 2.0)
+    assert capsys.readouterr().err.startswith("\rgtsctl simulate: t = 5 of 10 s (50 %), 2 s") and shown == [5.0]
