@@ -222,7 +222,12 @@ def test_warnings_dropped_when_an_error_follows(capsys, monkeypatch):
 
 
 def test_limit_cycle_huge_gain_is_one_line_exit_3(capsys):
-    # Kp = 1e6 makes the loop stiff enough that solve_ivp gives up (step below spacing)
-    err = one_error(capsys, ["limit-cycle", "--kp", "1e6", "--ki", "0.2", "--kd", "0.02", "--t-final", "10"], 3,
-                    "numerical failure")
+    # Kp = 1e6: the former solve_ivp integrator gave up (step below spacing); the event engine
+    # integrates it and finds the loop unstable (as for Kp = 3, README): simulation status
+    # 'diverged', exit 0.  A spent evaluation budget is the numerical failure: one line, exit 3.
+    code, out, err = run(capsys, ["limit-cycle", "--kp", "1e6", "--ki", "0.2", "--kd", "0.02", "--t-final", "10",
+                                  "--json"])
+    assert code == 0 and json.loads(out)["simulation_status"] == "diverged" and "RuntimeWarning" not in err
+    err = one_error(capsys, ["limit-cycle", "--kp", "1", "--ki", "0.2", "--kd", "0.02", "--max-nfev", "1000"], 3,
+                    "numerical failure", "max_nfev = 1000", "--max-nfev")
     assert "RuntimeWarning" not in err

@@ -165,12 +165,13 @@ def test_limit_cycle_study_matches_the_direct_prediction():
 
 
 def test_a_failing_limit_cycle_simulation_is_recorded():
-    spec = {"study": {"kind": "limit-cycle", "kp": 1.0, "ki": 0.2, "kd": 0.02, "friction": "two-line",
-                      "v_stick": 0.0, "simulate": True, "predict": False, "t_final": 20.0},
+    spec = {"study": {"kind": "limit-cycle", "kp": 1.0, "ki": 0.2, "kd": 0.02, "friction": "viscous",
+                      "simulate": True, "predict": False, "t_final": 5000.0},
             "parameters": {"gap": [0.05]}}
     row = run_sweep(spec, progress=False).iloc[0]
-    # eq. 7 without a stick phase chatters at omega_m = 0 (see gtsctl.limit_cycles.detection)
-    assert row.status == STATUS_FAILED and "chattering" in row.reason and math.isnan(row.sim_omega)
+    # the cycle costs ~1300 evaluations per simulated second: the default budget of 2e6 is spent
+    # near t = 1500 s (eq. 7 without a stick phase no longer chatters: the engine sticks exactly)
+    assert row.status == STATUS_FAILED and "budget" in row.reason and math.isnan(row.sim_omega)
 
 
 class _Stream(io.StringIO):
