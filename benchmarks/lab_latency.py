@@ -79,6 +79,25 @@ def measure(name: str, kwargs: dict, control: str, values: list) -> dict:
             "new_max": max(t_new), "redraws": new.redraws - r0, "n": len(values)}
 
 
+def pid_parts(repeat: int = 3) -> tuple[float, float]:
+    """Medians [s] of the PID explorer's two computations: the simulation and the DF prediction."""
+    import gtsctl
+
+    ex = E.PIDExplorer()
+    plt.close(ex.fig)
+    loop = gtsctl.PIDLoop(ex.params, gtsctl.PIDGains(1.5, 0.2, 0.02), friction="viscous", r=1.0)
+    sim, pred = [], []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        gtsctl.simulate_pid_loop(loop, t_final=ex.t_final, samples_per_second=100.0)
+        t1 = time.perf_counter()
+        gtsctl.predict_pid_loop(loop)
+        t2 = time.perf_counter()
+        sim.append(t1 - t0)
+        pred.append(t2 - t1)
+    return statistics.median(sim), statistics.median(pred)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=12, help="moves of one slider step in the drag")
@@ -101,6 +120,9 @@ def main(argv=None) -> int:
             print(f"| {name} | {what} | {label} x{m['n']} | {1e3 * m['ref']:.1f} | {1e3 * m['new']:.1f} "
                   f"| {m['ref'] / m['new']:.1f} | {1e3 * m['new_max']:.1f} | {m['redraws']} of {m['n']} |",
                   flush=True)
+    if not args.only or args.only == "PIDExplorer":
+        sim, pred = pid_parts()
+        print(f"PIDExplorer's update: simulate_pid_loop (60 s) {1e3 * sim:.0f} ms, predict_pid_loop {1e3 * pred:.0f} ms")
     return 0
 
 
