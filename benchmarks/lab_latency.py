@@ -9,7 +9,10 @@ background and encodes at zlib level 1 (``render()``, what the widget does now).
 are a slider drag (``--steps`` moves of one slider step, as a continuous slider sends them)
 and jumps between two far values (the background is redrawn when the limits change).  Each
 time is ``update(...)`` (re-simulate, new line data) plus the render; medians in ms, the ratio
-reference / blit, and how many of the blitted changes had to redraw the background.  Goal
+reference / blit, and how many of the blitted changes had to redraw the background.  An
+explorer with a slow ``refine()`` part (the PID explorer's DF prediction) shows its blitted
+first picture without it, as the widget does, and the time to the second picture is printed
+below the table.  Goal
 (issue 12): <= 50 ms from a change to the redrawn figure.
 """
 
@@ -37,7 +40,7 @@ CASES = [
     ("StiffnessExplorer", {}, "stiffness", (0.3, 3.0), "trim + analytic linearization"),
     ("GapExplorer", {}, "gap", (1.0, 2.0), "FastClosedLoop (events), hybrid4 + smooth"),
     ("RobustnessExplorer", {}, "J_l_error", (0.0, 20.0), "FastClosedLoop (events), physical"),
-    ("PIDExplorer", {"t_final": 60.0}, "kp", (1.0, 2.0), "simulate_pid_loop 60 s + harmonic balance"),
+    ("PIDExplorer", {"t_final": 60.0}, "kp", (1.0, 2.0), "simulate_pid_loop 60 s (+ harmonic balance after)"),
 ]
 
 
@@ -54,11 +57,17 @@ def drag(cls, control: str, steps: int) -> list:
     return out
 
 
-def timed(ex, change: dict, blit: bool) -> float:
+def timed(ex, change: dict, blit: bool, later: list) -> float:
+    """Change to picture [s].  Blitted, as the widget does it: the first picture without the
+    explorer's slow refine() part; that part and its second picture are appended to ``later``."""
     t0 = time.perf_counter()
-    ex.update(**change)
+    ex.update(_refine=not blit, **change)
     ex.render(blit=blit)
-    return time.perf_counter() - t0
+    t1 = time.perf_counter()
+    if blit and ex.refine_now():
+        ex.render(blit=blit)
+        later.append(time.perf_counter() - t1)
+    return t1 - t0
 
 
 def measure(name: str, kwargs: dict, control: str, values: list) -> dict:
@@ -69,14 +78,15 @@ def measure(name: str, kwargs: dict, control: str, values: list) -> dict:
         ex.update(**{control: values[-1]})
         ex.render(blit=blit)
     r0 = new.redraws
-    t_ref, t_new = [], []
+    t_ref, t_new, later = [], [], []
     for v in values:
-        t_ref.append(timed(ref, {control: v}, False))
-        t_new.append(timed(new, {control: v}, True))
+        t_ref.append(timed(ref, {control: v}, False, later))
+        t_new.append(timed(new, {control: v}, True, later))
     plt.close(ref.fig)
     plt.close(new.fig)
     return {"ref": statistics.median(t_ref), "new": statistics.median(t_new),
-            "new_max": max(t_new), "redraws": new.redraws - r0, "n": len(values)}
+            "new_max": max(t_new), "redraws": new.redraws - r0, "n": len(values),
+            "later": statistics.median(later) if later else None}
 
 
 def pid_parts(repeat: int = 3) -> tuple[float, float]:
@@ -108,6 +118,7 @@ def main(argv=None) -> int:
     print("| explorer | re-simulation | changes | full redraw [ms] | blit [ms] | ratio | blit, slowest [ms] "
           "| background redrawn |")
     print("|---|---|---|---|---|---|---|---|")
+    seconds = []
     for name, kwargs, control, jump, what in CASES:
         if args.only and name != args.only:
             continue
@@ -120,6 +131,11 @@ def main(argv=None) -> int:
             print(f"| {name} | {what} | {label} x{m['n']} | {1e3 * m['ref']:.1f} | {1e3 * m['new']:.1f} "
                   f"| {m['ref'] / m['new']:.1f} | {1e3 * m['new_max']:.1f} | {m['redraws']} of {m['n']} |",
                   flush=True)
+            if m["later"] is not None:
+                seconds.append(f"{name}, {label}: the second picture (refine(), the DF prediction) "
+                               f"{1e3 * m['later']:.0f} ms after the first (median)")
+    for line in seconds:
+        print(line)
     if not args.only or args.only == "PIDExplorer":
         sim, pred = pid_parts()
         print(f"PIDExplorer's update: simulate_pid_loop (60 s) {1e3 * sim:.0f} ms, predict_pid_loop {1e3 * pred:.0f} ms")

@@ -68,6 +68,28 @@ def test_pid_explorer_gains_and_friction():
     assert _changed(ex, "q", friction="stribeck")
 
 
+def test_pid_explorer_predicts_after_the_first_picture():
+    pytest.importorskip("ipywidgets")
+    ex = E.PIDExplorer(t_final=30.0)
+    full = ex.line_data("predicted").copy()
+    ex.update(_refine=False, kp=1.5)
+    assert ex.line_data("predicted").shape[1] == 0 and ex.title.endswith("predicting ...")
+    assert ex.info["predicted"] is None
+    assert ex.refine_now() and "predicting" not in ex.title
+    assert ex.line_data("predicted").shape[1] > 0 or "no stable cycle" in ex.title
+    assert full.shape[1] > 0, "kp = 1 (the default): the DF predicts a stable cycle (lab 5)"
+    ex.widget()
+    assert ex.boxes["kp"].value == pytest.approx(1.5), "the slider starts at the explorer's value"
+    pictures = []
+    ex.image.observe(lambda change: pictures.append(change["new"]), names="value")
+    ex.boxes["kp"].value = 1.0
+    assert len(pictures) == 2, "the simulated picture first, then the one with the prediction"
+    assert "predicted A" in ex.label.value
+    assert not ex.boxes["kp"].continuous_update, "a slow explorer acts on release"
+    plain = E.PoleExplorer()
+    assert not plain.refine_now(), "nothing to refine: one picture per change"
+
+
 def test_robustness_explorer_plant_and_errors():
     ex = E.RobustnessExplorer(points=101, plant="smooth")
     assert abs(ex.info["error"]) < 1e-6  # the design model: no steady-state error (linear chain)

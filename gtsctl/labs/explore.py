@@ -247,7 +247,8 @@ class PIDExplorer(Explorer):
     """Lab 5: the PID loop on the load angle (symmetric gap): simulated q(t) and the DF prediction.
 
     Controls: ``kp``, ``ki``, ``kd`` and the motor ``friction``.  Simulated by
-    :func:`gtsctl.simulate_pid_loop`, predicted by :func:`gtsctl.predict_pid_loop`.
+    :func:`gtsctl.simulate_pid_loop` (:meth:`compute`, the first picture), predicted by
+    :func:`gtsctl.predict_pid_loop` (:meth:`refine`, the second).
     """
 
     controls = (Control("kp", 1.0, 0.1, 3.0, 0.1, description="Kp [N m/rad]"),
@@ -272,26 +273,35 @@ class PIDExplorer(Explorer):
 
     def compute(self, kp, ki, kd, friction):
         import gtsctl
+
+        self._loop = gtsctl.PIDLoop(self.params, gtsctl.PIDGains(kp, ki, kd), friction=friction, r=1.0)
+        sim = gtsctl.simulate_pid_loop(self._loop, t_final=self.t_final, samples_per_second=100.0)
+        cyc = sim.cycle
+        self.info = {"simulated": cyc, "predicted": None}
+        self._t = sim.t
+        self._text_sim = (f"{friction}: simulated A = {cyc.amplitude:.3g} rad, w = {cyc.omega:.3g} rad/s" if cyc
+                          else f"{friction}: simulated: no cycle")
+        return ({"q": (sim.t, sim.q), "predicted": (sim.t[:0], sim.t[:0])}, f"{self._text_sim}; predicting ...")
+
+    def refine(self, **values):
+        """The describing-function prediction (harmonic balance, ~1 s): after the simulated picture."""
+        import gtsctl
         from gtsctl.errors import GtsctlError
 
-        loop = gtsctl.PIDLoop(self.params, gtsctl.PIDGains(kp, ki, kd), friction=friction, r=1.0)
-        sim = gtsctl.simulate_pid_loop(loop, t_final=self.t_final, samples_per_second=100.0)
-        q, cyc = sim.q, sim.cycle
         try:
-            cycles = [c for c in gtsctl.predict_pid_loop(loop) if c.stable]
+            cycles = [c for c in gtsctl.predict_pid_loop(self._loop) if c.stable]
         except GtsctlError:
             cycles = []
         best = cycles[0] if cycles else None
-        self.info = {"simulated": cyc, "predicted": best}
-        t = sim.t
+        self.info["predicted"] = best
+        t = self._t
         tail = t[t >= 0.75 * t[-1]]
         if best is not None:
             yp = best.bias + best.amplitude * np.sin(best.omega * (tail - tail[0]))
         else:
             tail, yp = t[:0], t[:0]
-        text_sim = f"simulated A = {cyc.amplitude:.3g} rad, w = {cyc.omega:.3g} rad/s" if cyc else "simulated: no cycle"
         text_pred = f"predicted A = {best.amplitude:.3g}, w = {best.omega:.3g}" if best else "predicted: no stable cycle"
-        return ({"q": (t, q), "predicted": (tail, yp)}, f"{friction}: {text_sim}; {text_pred}")
+        return {"predicted": (tail, yp)}, f"{self._text_sim}; {text_pred}"
 
 
 class RobustnessExplorer(Explorer):

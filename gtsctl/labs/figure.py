@@ -55,18 +55,20 @@ class Control:
     description: str = ""
     log: bool = False
 
-    def make(self, continuous: bool = False):
-        """The ipywidgets control; ``continuous`` re-simulates while a slider is dragged."""
+    def make(self, continuous: bool = False, value: Any = None):
+        """The ipywidgets control at ``value`` (default :attr:`value`); ``continuous`` re-simulates
+        while a slider is dragged."""
         import ipywidgets as w
 
+        value = self.value if value is None else value
         desc = self.description or self.name
         style = {"description_width": "initial"}
         if self.options is not None:
-            return w.Dropdown(options=list(self.options), value=self.value, description=desc, style=style)
+            return w.Dropdown(options=list(self.options), value=value, description=desc, style=style)
         if self.log:
-            return w.FloatLogSlider(value=self.value, base=10, min=math.log10(self.low), max=math.log10(self.high),
+            return w.FloatLogSlider(value=value, base=10, min=math.log10(self.low), max=math.log10(self.high),
                                     step=self.step, description=desc, continuous_update=continuous, style=style)
-        return w.FloatSlider(value=self.value, min=self.low, max=self.high, step=self.step, description=desc,
+        return w.FloatSlider(value=value, min=self.low, max=self.high, step=self.step, description=desc,
                              continuous_update=continuous, readout_format=".3g", style=style)
 
 
@@ -119,14 +121,38 @@ class Explorer:
     def compute(self, **values) -> tuple[dict[str, tuple[np.ndarray, np.ndarray]], str]:  # pragma: no cover
         raise NotImplementedError
 
+    def refine(self, **values) -> tuple[dict[str, tuple[np.ndarray, np.ndarray]], str] | None:
+        """The slow part of a change, if any (lines and a new title), done after the first picture.
+
+        None (the default): everything is in :meth:`compute`.
+        """
+        return None
+
     # -- machinery ---------------------------------------------------------------------
-    def update(self, **changes) -> "Explorer":
-        """Set control values, recompute and redraw the lines; returns self."""
+    def update(self, _refine: bool = True, **changes) -> "Explorer":
+        """Set control values, recompute and redraw the lines; returns self.
+
+        ``_refine=False`` leaves out :meth:`refine` (the widget shows the picture first, then
+        calls :meth:`refine_now`).
+        """
         unknown = set(changes) - set(self.values)
         if unknown:
             raise TypeError(f"{type(self).__name__}: unknown controls {sorted(unknown)}")
         self.values.update(changes)
-        data, title = self.compute(**self.values)
+        self._apply(*self.compute(**self.values))
+        if _refine:
+            self.refine_now()
+        return self
+
+    def refine_now(self) -> bool:
+        """Apply :meth:`refine` for the current values; False when there is nothing to refine."""
+        extra = self.refine(**self.values)
+        if extra is None:
+            return False
+        self._apply(*extra)
+        return True
+
+    def _apply(self, data, title) -> None:
         for name, (x, y) in data.items():
             self.lines[name].set_data(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
         for ax in self.fig.axes:
@@ -143,7 +169,6 @@ class Explorer:
         # interactive canvas (ipympl) redraws on its own idle event
         if self.fig.canvas.supports_blit and type(self.fig.canvas).__module__.startswith("ipympl"):
             self.fig.canvas.draw_idle()  # pragma: no cover - needs the ipympl front end
-        return self
 
     def line_data(self, name: str) -> np.ndarray:
         """The (2, n) data of one line, (x; y)."""
@@ -236,20 +261,28 @@ class Explorer:
 
         The figure is an ``ipywidgets.Image`` whose PNG (:meth:`render`, blitted) is replaced on
         every change (no output area cleared and re-filled, no flicker); the title with the
-        metrics is ``self.label``, an ``ipywidgets.HTML``.
+        metrics is ``self.label``, an ``ipywidgets.HTML``.  An explorer with a slow
+        :meth:`refine` part sends two pictures per change: without it, then with it.
         """
         import html
 
         import ipywidgets as w
 
-        boxes = {c.name: c.make(continuous=self.continuous) for c in self.controls}
+        boxes = {c.name: c.make(continuous=self.continuous, value=self.values[c.name]) for c in self.controls}
         label = w.HTML(value=html.escape(self.title))
         image = w.Image(value=self.render(), format="png")
 
-        def on_change(change, name):
-            self.update(**{name: change["new"]})
+        def show():
             label.value = html.escape(self.title)
             image.value = self.render()
+
+        def on_change(change, name):
+            # the picture of compute() goes to the browser at once (a widget message per
+            # change of value), the slow refine() part follows in a second picture
+            self.update(_refine=False, **{name: change["new"]})
+            show()
+            if self.refine_now():
+                show()
 
         for name, box in boxes.items():
             box.observe(lambda change, _n=name: on_change(change, _n), names="value")
