@@ -5,6 +5,7 @@ user's own outer loop given as a python-control StateSpace, on both back ends; a
 stops at once on Ctrl-C and on a wall-clock budget.
 """
 
+import os
 import signal
 import threading
 import time
@@ -198,6 +199,25 @@ def _warm():
 
 
 def test_ctrl_c_stops_a_compiled_run_at_once():
+    # the common call (no budget, no progress) runs in this thread: a SIGINT, sent here by a
+    # timer thread as a terminal would, reaches the engine through the signal wakeup fd
+    _warm()
+    timer = threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT))
+    start = time.monotonic()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        simulate_events("physical", **LONG)
+    timer.join()
+    assert time.monotonic() - start < 5.0  # at once (the next step); 5 s: a loaded machine
+    assert signal.set_wakeup_fd(-1) == -1  # the wakeup fd was given back (pytest sets none)
+    res = simulate_events("hybrid4", x0=[2, 0.5, 10, 1], t_final=10.0, controller=fl_feedback(r=2.0),
+                          method="RK45", backend="numba")
+    assert res.x[0, -1] == pytest.approx(1.998579, abs=1e-6)  # and the engine still works (README)
+
+
+def test_ctrl_c_stops_a_compiled_run_in_the_worker_thread():
+    # with a wall-clock budget the engine runs in a worker thread; setitimer raises
+    # KeyboardInterrupt in this (waiting) thread, which stops the worker and re-raises
     _warm()
 
     def alarm(signum, frame):
@@ -207,7 +227,7 @@ def test_ctrl_c_stops_a_compiled_run_at_once():
     start = time.monotonic()
     try:
         signal.setitimer(signal.ITIMER_REAL, 0.5)
-        with pytest.raises(KeyboardInterrupt):
+        with pytest.raises(KeyboardInterrupt), engine_limits(max_wall_time=600.0):
             simulate_events("physical", **LONG)
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)

@@ -214,7 +214,7 @@ def run_gts(model: HybridModel, d, x0, t_eval, t0: float, t_final: float, *, bac
                          max_nfev=max_nfev, max_event_rate=max_event_rate, event_burst=event_burst,
                          state_limit=state_limit, refine=refine)
     from gtsctl.simulation.hybrid.compiled import compile_model
-    from gtsctl.simulation.hybrid.worker import call_interruptible, current_limits, new_control
+    from gtsctl.simulation.hybrid.worker import ABORT_INTERRUPT, call_interruptible, current_limits, new_control
 
     K = compile_model(model)
     ctl = new_control()
@@ -227,6 +227,8 @@ def run_gts(model: HybridModel, d, x0, t_eval, t0: float, t_final: float, *, bac
     events = [(float(EV_T[j]), int(EV_META[j, 0]), int(EV_META[j, 1]), int(EV_META[j, 2]))
               for j in range(EV_T.shape[0])]
     status = int(INFO[0])
+    if status == ST_ABORTED and ctl[0] == ABORT_INTERRUPT:  # stopped by SIGINT/SIGTERM, whose handler did not raise
+        raise KeyboardInterrupt("gtsctl: compiled engine run interrupted")
     detail = f"max_wall_time = {wall:g} s" if status == ST_ABORTED else ""
     return RawRun(np.asarray(t_eval)[:n], Y[:, :n], OUT[:, :n], CODES[:n], events, status, float(INFO[3]),
                   int(INFO[4]), int(INFO[1]), int(INFO[2]), (float(INFO[8]), int(INFO[9])), "numba",

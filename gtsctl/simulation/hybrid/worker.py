@@ -1,13 +1,21 @@
-"""A compiled engine call in a worker thread: Ctrl-C at once, a wall-clock budget, progress.
+"""A compiled engine call that Ctrl-C stops at once, with a wall-clock budget and progress.
 
 The compiled engine (:func:`gtsctl.simulation.hybrid.engine.engine_run`) runs without the
-GIL (``nogil=True``) and reads a small control array ``ctl`` once per step.
-:func:`call_interruptible` runs it in a worker thread while the calling (main) thread waits
-in short, interruptible joins: a Ctrl-C (``KeyboardInterrupt`` in the main thread) sets the
-abort slot, the engine stops at its next step, and the interrupt is re-raised at once and
-cleanly (no exception unwinds through compiled code).  The same loop enforces a wall-clock
-budget and reports progress.  The worker only computes arrays: every write stays in the
-calling thread.
+GIL (``nogil=True``) and reads a small control array ``ctl`` once per step; setting its
+abort slot stops it at the next step.  :func:`call_interruptible` has two ways to set it:
+
+* with a wall-clock budget or a progress callback, the engine runs in a worker thread
+  while the calling thread waits in short, interruptible joins: Ctrl-C
+  (``KeyboardInterrupt`` in the calling main thread) sets the slot and is re-raised at once;
+  the same loop enforces the budget and calls the progress callback (in the calling thread);
+* without them (the common, short call: no thread hand-over, which costs milliseconds on a
+  loaded machine), the engine runs in the calling thread; in the main thread the signal
+  wakeup fd (:func:`signal.set_wakeup_fd`) is pointed for the duration of the call at a
+  socket that a small watcher thread reads, and a SIGINT or SIGTERM byte there sets the slot.
+  Python's own handler then runs as soon as the call returns (``KeyboardInterrupt``).
+
+Either way no exception unwinds through compiled code, and the engine only computes arrays:
+every write stays in the calling thread.
 
 :func:`engine_limits` sets the budget and the progress callback for the engine calls made
 inside a ``with`` block (a context variable), so front ends such as ``gtsctl simulate``
@@ -19,6 +27,8 @@ from __future__ import annotations
 import contextlib
 import contextvars
 import math
+import signal
+import socket
 import threading
 import time
 
@@ -72,16 +82,84 @@ def _compiled_for(fn, args):
         compile_(tuple(fn.typeof_pyval(a) for a in args))
 
 
+STOP_SIGNALS = frozenset({signal.SIGINT, signal.SIGTERM})
+"""Signals that stop a compiled run in the main thread (their handlers interrupt or exit)."""
+_ACTIVE: list = []  # control arrays of the runs in the main thread
+_WATCH: dict = {}
+
+
+def _watcher_socket():
+    """The write end of the socket the watcher thread reads (created once per process)."""
+    if "w" not in _WATCH:
+        r, w = socket.socketpair()
+        w.setblocking(False)  # signal.set_wakeup_fd needs a non-blocking descriptor
+
+        def watch():
+            while True:
+                data = r.recv(256)
+                if not data:
+                    return
+                if any(b in STOP_SIGNALS for b in data):
+                    for ctl in list(_ACTIVE):
+                        ctl[CTL_ABORT] = ABORT_INTERRUPT
+
+        threading.Thread(target=watch, name="gtsctl-signal-watch", daemon=True).start()
+        _WATCH["r"], _WATCH["w"] = r, w
+    return _WATCH["w"]
+
+
+def _direct(fn, args, ctl):
+    """``fn(*args)`` in the calling thread; in the main thread a SIGINT/SIGTERM aborts it.
+
+    For the duration of the call the Python handlers of the stop signals are replaced by one
+    that only records the signal (a handler that raised while numba boxes the results would
+    leave an exception set inside the dispatcher); after the call the recorded signals are
+    handed to the original handlers (``KeyboardInterrupt``, the CLI's exit).
+    """
+    if threading.current_thread() is not threading.main_thread():
+        return fn(*args)  # signals are handled by the main thread only
+    pending = []
+
+    def hold(signum, frame):
+        pending.append(signum)
+        ctl[CTL_ABORT] = ABORT_INTERRUPT
+
+    w = _watcher_socket()
+    olds = {}
+    for s in STOP_SIGNALS:
+        h = signal.getsignal(s)
+        if h is not None:  # None: a handler not installed from Python, left alone
+            olds[s] = signal.signal(s, hold)
+    _ACTIVE.append(ctl)
+    old_fd = signal.set_wakeup_fd(w.fileno(), warn_on_full_buffer=False)
+    try:
+        return fn(*args)
+    finally:
+        signal.set_wakeup_fd(old_fd)
+        _ACTIVE.remove(ctl)
+        for s, h in olds.items():
+            signal.signal(s, h)
+        for s in dict.fromkeys(pending):
+            h = olds.get(s)
+            if callable(h):
+                h(s, None)  # default_int_handler raises KeyboardInterrupt here, in Python
+            elif h == signal.SIG_DFL:
+                signal.raise_signal(s)
+
+
 def call_interruptible(fn, args, ctl, max_wall_time: float = math.inf, progress=None, progress_every: float = 0.5):
     """``fn(*args)`` -- a compiled engine call that reads ``ctl`` -- in a worker thread.
 
-    Returns its result.  The budget sets ``ctl[CTL_ABORT] = ABORT_WALL`` (the engine then
-    returns its ST_ABORTED status, the caller words the message); ``KeyboardInterrupt`` in
-    the waiting thread sets ``ABORT_INTERRUPT``, waits up to :data:`STOP_WAIT` s for the
-    worker to stop, and is re-raised.
+    Returns its result.  With a budget or progress: a worker thread; the budget sets
+    ``ctl[CTL_ABORT] = ABORT_WALL`` (the engine then returns its ST_ABORTED status, the
+    caller words the message); ``KeyboardInterrupt`` in the waiting thread sets
+    ``ABORT_INTERRUPT``, waits up to :data:`STOP_WAIT` s for the worker to stop, and is
+    re-raised.  Without: the calling thread (see the module notes); a run a stop signal
+    aborted returns with ``ctl[CTL_ABORT] = ABORT_INTERRUPT`` and the signal's handler runs
+    right after.
     """
-    if threading.current_thread() is not threading.main_thread() and progress is None and max_wall_time == math.inf:
-        return fn(*args)  # no signal reaches this thread, nothing to watch: no second thread
+    if progress is None and max_wall_time == math.inf:
+        return _direct(fn, args, ctl)
     _compiled_for(fn, args)  # compile (or load from the disk cache) here: not on the budget's clock
     box: dict = {}
 
