@@ -24,6 +24,7 @@ need no new arguments down the call chain.
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import contextvars
 import math
@@ -105,6 +106,8 @@ def _watcher_socket():
 
         threading.Thread(target=watch, name="gtsctl-signal-watch", daemon=True).start()
         _WATCH["r"], _WATCH["w"] = r, w
+        atexit.register(w.close)  # the watcher reads end-of-file and returns
+        atexit.register(r.close)
     return _WATCH["w"]
 
 
