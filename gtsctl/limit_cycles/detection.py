@@ -210,6 +210,22 @@ class LoopSimulation:
 
     ``states`` is ``y`` (the name every time result shares); ``to_timeresponse()`` gives
     the run as python-control's ``TimeResponseData`` (:mod:`gtsctl.simulation.response`).
+
+    See Also
+    --------
+    simulate_pid_loop : makes it.
+    gtsctl.simulation.response.GtsResponse : the shared time-response type.
+
+    Examples
+    --------
+    >>> from gtsctl.limit_cycles.pid_loop import PIDGains, PIDLoop
+    >>> from gtsctl.params import TABLE1
+    >>> sim = simulate_pid_loop(PIDLoop(TABLE1, PIDGains(1.0, 0.2, 0.02), r=1.0), t_final=20.0,
+    ...                         samples_per_second=50.0)
+    >>> sim.states.shape
+    (5, 1001)
+    >>> list(sim.to_pandas().columns)
+    ['time', 'r', 'theta_l', 'omega_l', 'theta_m', 'omega_m', 'z', 'q', 'tau']
     """
 
     t: np.ndarray

@@ -159,6 +159,23 @@ class BatchResult:
 
     ``states`` is ``x`` (the name every time result shares); ``to_timeresponse()`` gives
     the batch as one multi-trace python-control ``TimeResponseData`` (a trace per run).
+
+    See Also
+    --------
+    run_batch : makes it.
+    gtsctl.simulation.response.GtsResponse : the shared time-response type.
+
+    Examples
+    --------
+    Three references on the smooth plant; the FL loop ends on each (README: -1.5e-10 rad at r = 2):
+
+    >>> import numpy as np
+    >>> res = run_batch(FastClosedLoop(), r=[1.0, 2.0, 3.0], t=np.linspace(0.0, 10.0, 51))
+    >>> res.states.shape, bool(np.all(np.abs(res.final_error) < 1e-8))
+    ((3, 4, 51), True)
+    >>> df = res.to_pandas()
+    >>> sorted(set(df["trace"])), len(df)
+    (['run 0', 'run 1', 'run 2'], 153)
     """
 
     t: np.ndarray

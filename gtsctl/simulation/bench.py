@@ -107,8 +107,42 @@ def machine_info() -> dict:
 class BenchResult:
     """Timings of :func:`run_bench` [s] (medians) and the deviations between the trajectories.
 
-    ``max_abs_diff`` is max |theta_l,fast - theta_l,baseline| [rad] on the output grid,
-    ``reference_max_abs_diff`` the same against the hand-written reference.
+    Attributes
+    ----------
+    baseline_s, fast_s, reference_s : float
+        Median times [s] of ``control.input_output_response``, the fast path and the
+        hand-written compiled reference.
+    max_abs_diff, reference_max_abs_diff : float
+        max |theta_l,fast - theta_l,baseline| and the same against the reference [rad].
+    first_call_s : float
+        The fast path's first call in the process [s]; ``first_call_source`` says from where
+        (compile or disk cache).
+    repeat : int
+    rtol, atol : float
+    n_points, nfev_fast : int
+    backend : str
+    machine : dict
+        :func:`machine_info`.
+    batch_n : int
+        Runs of the batch measurement (0: none); ``batch_per_run_s`` and
+        ``batch_single_per_run_s`` [s] per run in one batch and one by one.
+    startup : dict or None
+        :func:`measure_startup` (cold and cached compile).
+    baseline_runs, fast_runs, reference_runs : tuple of float
+        Every timed run [s].
+
+    See Also
+    --------
+    run_bench : makes it.
+
+    Examples
+    --------
+    >>> res = BenchResult(baseline_s=0.5, fast_s=2e-4, reference_s=1e-4, max_abs_diff=2e-15,
+    ...                   reference_max_abs_diff=3e-15, first_call_s=0.3, first_call_source="disk cache",
+    ...                   repeat=9, rtol=1e-8, atol=1e-10, n_points=1001, nfev_fast=986, backend="numba",
+    ...                   machine={})
+    >>> res.ratio, res.reference_ratio              # 0.5 / 2e-4, 2e-4 / 1e-4
+    (2500.0, 2.0)
     """
 
     baseline_s: float

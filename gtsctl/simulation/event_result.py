@@ -17,7 +17,26 @@ __all__ = ["Event", "EventSimResult"]
 
 
 class Event(NamedTuple):
-    """One entry of the mode timeline: time [s], mode codes before/after, guard name."""
+    """One entry of the mode timeline: time [s], mode codes before/after, guard name.
+
+    Attributes
+    ----------
+    t : float
+        Event time [s].
+    old_mode, new_mode : int
+        Mode codes (bit flags of :mod:`gtsctl.models.dynamics`) before and after.
+    guard : str
+        The guard that fired, e.g. 'gap closes (q = alpha_r)'.
+
+    See Also
+    --------
+    EventSimResult.events, EventSimResult.event_times
+
+    Examples
+    --------
+    >>> Event(0.5, 0, 1, "gap closes (q = alpha_r)").new_mode
+    1
+    """
 
     t: float
     old_mode: int
@@ -70,6 +89,26 @@ class EventSimResult:
 
     ``states`` is ``x`` (the name every time result shares); ``to_timeresponse()`` gives
     the run as python-control's ``TimeResponseData`` (:mod:`gtsctl.simulation.response`).
+
+    See Also
+    --------
+    gtsctl.simulation.events.simulate_events : makes it.
+    gtsctl.simulation.response.GtsResponse : the shared time-response type.
+
+    Examples
+    --------
+    A free motor (no torque, viscous friction) closing the gap: one event, the corner of the
+    dead zone at q = alpha_r (Table 1: 0.001 rad; the motor starts at q = -0.0005 with 0.3 rad/s):
+
+    >>> from gtsctl.params import TABLE1
+    >>> from gtsctl.simulation.events import simulate_events
+    >>> res = simulate_events("physical", 0.0, [0.0, 0.0, -0.0005, 0.3], 0.01, TABLE1, points=11)
+    >>> res.status, res.states.shape, [e.guard for e in res.events]
+    ('ok', (4, 11), ['corner q = alpha_r'])
+    >>> round(res.events[0].t, 4)      # 0.0015 rad at ~0.3 rad/s (slowed by friction): ~5 ms
+    0.0051
+    >>> list(res.to_pandas().columns)     # no reference: no input column
+    ['time', 'theta_l', 'omega_l', 'theta_m', 'omega_m', 'tau', 'mode']
     """
 
     plant: str

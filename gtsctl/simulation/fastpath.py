@@ -92,6 +92,22 @@ class FastResult:
 
     ``states`` is ``x`` (the name every time result shares); ``to_timeresponse()`` gives
     the run as python-control's ``TimeResponseData`` (:mod:`gtsctl.simulation.response`).
+
+    See Also
+    --------
+    FastClosedLoop.simulate : makes it.
+    gtsctl.simulation.response.GtsResponse : the shared time-response type.
+
+    Examples
+    --------
+    The paper scenario on hybrid4 (README: 4 switches, theta_l(10 s) = 1.998579 rad):
+
+    >>> res = FastClosedLoop(plant="hybrid4").simulate()
+    >>> res.states.shape, res.switch_count, round(float(res.theta_l[-1]), 6)
+    ((4, 1001), 4, 1.998579)
+    >>> resp = res.to_timeresponse()
+    >>> resp.metrics["switches"], resp.input_labels
+    (4, ['r'])
     """
 
     t: np.ndarray

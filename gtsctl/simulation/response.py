@@ -54,6 +54,11 @@ class GtsResponse(ct.TimeResponseData):
     scenario : str
         One line naming the plant, friction, controller and reference (the plot title).
 
+    See Also
+    --------
+    time_response : builds one from arrays.
+    control.TimeResponseData : the parent class (``to_pandas``, ``time_response_plot``).
+
     Examples
     --------
     >>> resp = time_response([0.0, 1.0], [[0, 1], [0, 0], [0, 10], [0, 0]], {}, r=1.0,
@@ -74,6 +79,21 @@ class GtsResponse(ct.TimeResponseData):
 
 def sampled_switches(mode: np.ndarray) -> int | np.ndarray:
     """Changes of ``mode`` between consecutive samples (last axis): a lower bound on the switch count.
+
+    Parameters
+    ----------
+    mode : array_like of int, shape (n,) or (N, n)
+        Mode codes on an output grid (one row per run).
+
+    Returns
+    -------
+    int or ndarray of int, shape (N,)
+        The number of sample-to-sample changes (switches between two samples that cancel
+        are not seen; the event engine's ``switch_count`` is exact).
+
+    See Also
+    --------
+    gtsctl.simulation.result.SimulationResult.mode_switches
 
     Examples
     --------
@@ -110,6 +130,10 @@ def time_response(t, states, outputs: Mapping[str, np.ndarray], *, r=None,
     Returns
     -------
     GtsResponse
+
+    See Also
+    --------
+    GtsResponse, plot_response
 
     Examples
     --------
@@ -168,6 +192,23 @@ def plot_response(resp: GtsResponse, ax=None, signals: Sequence[str] | None = No
     control.ControlPlot
         ``.lines`` (one list of lines per panel), ``.axes`` (column of panels),
         ``.figure``; the scenario is the first panel's title.
+
+    See Also
+    --------
+    GtsResponse.plot, control.time_response_plot : python-control's plot of every signal.
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> resp = time_response([0.0, 1.0, 2.0], [[0, 1, 1], [0, 0, 0], [0, 10, 10], [0, 0, 0]],
+    ...                      {"tau": [1.0, 0.0, 0.0], "mode": [0, 1, 1]}, r=1.0, scenario="demo")
+    >>> cplt = plot_response(resp)
+    >>> cplt.axes.shape, cplt.axes[0, 0].get_title()
+    ((3, 1), 'demo')
+    >>> [t.get_text() for t in cplt.axes[2, 0].get_yticklabels()]    # describe_mode(0), (1)
+    ['backlash, low speed', 'contact, low speed']
+    >>> matplotlib.pyplot.close("all")
     """
     import matplotlib.pyplot as plt
 

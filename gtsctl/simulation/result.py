@@ -54,6 +54,20 @@ class SimulationResult:
         (method 'events'); the metrics (settling time, peak torque, overshoot) come from it
         and do not depend on the output grid.  None for the other methods: the metrics are
         then judged on the samples (``summary()['metrics_from']`` says which).
+
+    See Also
+    --------
+    gtsctl.simulation.simulator.simulate : makes it.
+    gtsctl.simulation.response.GtsResponse : the shared time-response type (``to_timeresponse``).
+
+    Examples
+    --------
+    The paper scenario on the smooth plant (README: settles in 3.26 s, 3 switches):
+
+    >>> from gtsctl.simulation.simulator import simulate
+    >>> res = simulate(points=101)
+    >>> res.states.shape, res.mode_switches(), round(res.settling_time(), 2)
+    ((4, 101), 3, 3.26)
     """
 
     t: np.ndarray
