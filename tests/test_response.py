@@ -53,7 +53,7 @@ COLUMNS = {
     "simulation": ["r", *STATES, "tau", "q", "T_mesh", "mode"],
     "fast": ["r", *STATES, "tau", "fl_status", "q", "T_mesh", "mode", "z1", "z2", "z3", "z4"],
     "events": ["r", *STATES, "tau", "mode"],
-    "loop": ["r", *STATES, "z", "q", "tau"],
+    "loop": ["r", *STATES, "z", "q", "tau", "mode"],
     "batch": ["r", *STATES, "tau", "fl_status", "q", "T_mesh", "mode", "z1", "z2", "z3", "z4"],
 }
 
@@ -85,6 +85,7 @@ def test_every_time_result_is_a_python_control_time_response(results, name):
     if name == "loop":
         np.testing.assert_array_equal(df["z"].to_numpy(), res.y[4])
         np.testing.assert_array_equal(df["q"].to_numpy(), res.q)
+        np.testing.assert_array_equal(df["mode"].to_numpy(), res.mode)
     else:
         np.testing.assert_array_equal(df["mode"].to_numpy(), res.mode)
 
@@ -109,6 +110,8 @@ def test_metrics_are_carried(results, name):
         assert m["settling_time"] == settling_time(res.t, theta, r)
     if name == "simulation":
         assert m["switches"] == res.mode_switches() and m["settling_time"] == res.settling_time()
+    if name == "loop":  # the engine's exact count, at least the changes seen on the grid
+        assert m["switches"] == res.switch_count >= np.count_nonzero(np.diff(res.mode)) and m["events"] >= 1
 
 
 def test_the_conversions_agree_across_engines(results):

@@ -207,6 +207,11 @@ class LoopSimulation:
         Right-hand-side evaluations of the solver.
     loop : PIDLoop or None
         The loop simulated (reference, gains, friction: for ``tau``, the metrics and the title).
+    mode : ndarray of int or None
+        The plant's mode code on the grid (bit flags of :mod:`gtsctl.models.dynamics`), from
+        the event engine; None for a diverged run.
+    switch_count, n_events : int or None
+        Mode-changing events and all events of the engine (None for a diverged run).
 
     ``states`` is ``y`` (the name every time result shares); ``to_timeresponse()`` gives
     the run as python-control's ``TimeResponseData`` (:mod:`gtsctl.simulation.response`).
@@ -225,7 +230,7 @@ class LoopSimulation:
     >>> sim.states.shape
     (5, 1001)
     >>> list(sim.to_pandas().columns)
-    ['time', 'r', 'theta_l', 'omega_l', 'theta_m', 'omega_m', 'z', 'q', 'tau']
+    ['time', 'r', 'theta_l', 'omega_l', 'theta_m', 'omega_m', 'z', 'q', 'tau', 'mode']
     """
 
     t: np.ndarray
@@ -234,6 +239,9 @@ class LoopSimulation:
     detection: CycleDetection
     nfev: int
     loop: object = dataclasses.field(default=None, repr=False, compare=False)
+    mode: np.ndarray | None = dataclasses.field(default=None, repr=False, compare=False)
+    switch_count: int | None = None
+    n_events: int | None = None
 
     @property
     def cycle(self) -> SimulatedCycle | None:
@@ -249,7 +257,7 @@ class LoopSimulation:
     def metrics(self) -> dict:
         """``settling_time`` [s] of theta_l (2 % band; None if not settled, e.g. on a cycle),
         ``steady_state_error`` r - theta_l(end) [rad] (None without the loop), ``switches`` and
-        ``events`` (None: not recorded), the cycle's ``amplitude`` [rad] and ``omega`` [rad/s]
+        ``events`` (the engine's counts; None for a diverged run), the cycle's ``amplitude`` [rad] and ``omega`` [rad/s]
         (None without one) and the detection ``status``."""
         from gtsctl.simulation.metrics import settling_time
 
@@ -257,7 +265,7 @@ class LoopSimulation:
         c = self.cycle
         return {"settling_time": None if r is None else settling_time(self.t, self.y[0], r),
                 "steady_state_error": None if r is None else float(r - self.y[0, -1]),
-                "switches": None, "events": None, "status": self.detection.status,
+                "switches": self.switch_count, "events": self.n_events, "status": self.detection.status,
                 "amplitude": None if c is None else c.amplitude, "omega": None if c is None else c.omega}
 
     def scenario(self) -> str:
@@ -280,6 +288,8 @@ class LoopSimulation:
         outputs = {"q": self.q}
         if self.loop is not None:
             outputs["tau"] = np.asarray(self.loop.torque(self.y), dtype=float)  # the law is elementwise
+        if self.mode is not None and self.mode.shape == self.t.shape:
+            outputs["mode"] = self.mode
         return time_response(self.t, self.y, outputs, r=None if self.loop is None else self.loop.r,
                              state_names=names, scenario=self.scenario(), sysname="pid_loop", metrics=self.metrics())
 
@@ -424,7 +434,9 @@ def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second:
     detect_kw.setdefault("amplitude_floor", 1e-6 * max(p.alpha_r + p.alpha_l, 1e-6))
     detect_kw.setdefault("section", y[0])  # Poincare section on the load angle
     det = detect_cycle(raw.t, q, **detect_kw)
-    return LoopSimulation(t=raw.t, y=y, q=q, detection=det, nfev=int(raw.nfev), loop=loop)
+    return LoopSimulation(t=raw.t, y=y, q=q, detection=det, nfev=int(raw.nfev), loop=loop,
+                          mode=raw.codes.astype(int), switch_count=sum(1 for e in raw.events if e[1] != e[2]),
+                          n_events=len(raw.events))
 
 
 @dataclasses.dataclass(frozen=True)
