@@ -21,7 +21,7 @@ from typing import Any, Mapping, NamedTuple
 
 import numpy as np
 
-from gtsctl.errors import GtsctlInputError
+from gtsctl.errors import GtsctlInputError, GtsctlTypeError
 from gtsctl.models.dynamics import rigid_pair_inertia
 from gtsctl.models.friction import stribeck_curve, stribeck_curve_d1, switching_speed, two_line_friction
 
@@ -192,6 +192,11 @@ class GearboxParams:
             For an unknown key or a bad value.
         """
         base = TABLE1 if base is None else base
+        if not isinstance(values, Mapping):
+            raise GtsctlTypeError(f"values = {values!r:.60} must be a mapping of field names to numbers "
+                                  f"(got {type(values).__name__})")
+        if not isinstance(base, GearboxParams):
+            raise GtsctlTypeError(f"base = {base!r:.60} must be a GearboxParams (got {type(base).__name__})")
         unknown = sorted(set(values) - set(FIELDS))
         if unknown:
             raise GtsctlInputError(
@@ -208,7 +213,7 @@ def _check_field(name: str, value: Any) -> float:
     rule, desc = _RULES[name]
     # numpy scalars (np.float32(0.01), np.int64(1)) are numbers; bools (also np.bool_) are not
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise GtsctlInputError(f"{name} = {value!r} is not a number: {desc} must be {_RANGE_TEXT[rule]}")
+        raise GtsctlTypeError(f"{name} = {value!r} is not a number: {desc} must be {_RANGE_TEXT[rule]}")
     try:
         value = float(value)
     except OverflowError:  # an int beyond the float range, e.g. 10**400
@@ -245,8 +250,13 @@ def load_params(path: str | Path | None = None, preset: str = "table1") -> Gearb
     GtsctlInputError
         Unknown preset, empty path, unreadable or non-UTF-8 file, TOML syntax error, unknown key or bad value.
     """
+    if not isinstance(preset, str):
+        raise GtsctlTypeError(f"preset = {preset!r:.60} must be a preset name, one of {', '.join(PRESETS)} "
+                              f"(got {type(preset).__name__})")
     if preset not in PRESETS:
         raise GtsctlInputError(f"unknown preset {preset!r}; known: {', '.join(PRESETS)}")
+    if path is not None and not isinstance(path, (str, os.PathLike)):
+        raise GtsctlTypeError(f"path = {path!r:.60} must be a file path (got {type(path).__name__})")
     base = PRESETS[preset]
     if path is None:
         return base

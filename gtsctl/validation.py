@@ -2,32 +2,98 @@
 
 Numbers are Python or numpy scalars (``np.float32(0.01)``, ``np.int64(3)``); ``True`` and
 ``False`` are not numbers, nor are strings (``simulate(t_final='10')`` is refused, not
-converted).  Each check raises :class:`~gtsctl.errors.GtsctlInputError` (a ``ValueError``)
-whose message names the argument and the value.
+converted).  A value of the wrong type raises :class:`~gtsctl.errors.GtsctlTypeError` (a
+``TypeError`` and a :class:`~gtsctl.errors.GtsctlInputError`); a value of the right type
+outside its range raises :class:`~gtsctl.errors.GtsctlInputError` (a ``ValueError``).  Each
+message names the argument and the value (and, for a type error, the type it got).
 """
 
 from __future__ import annotations
 
 import math
+from typing import Any, Iterable
 
 import numpy as np
 
-from gtsctl.errors import GtsctlInputError
+from gtsctl.errors import GtsctlInputError, GtsctlTypeError
 
-__all__ = ["is_real_number", "real_scalar", "real_vector", "integer"]
+__all__ = ["is_real_number", "real_scalar", "real_vector", "integer", "instance", "choice"]
+
+
+def _got(value) -> str:
+    return type(value).__name__
 
 
 def is_real_number(value) -> bool:
-    """True for an int/float or numpy integer/floating scalar (not bool, not str, not complex)."""
+    """Whether ``value`` is a real number: an int/float or a numpy integer/floating scalar.
+
+    Parameters
+    ----------
+    value : object
+        Anything.
+
+    Returns
+    -------
+    bool
+        False for bool, str, complex and None.
+
+    See Also
+    --------
+    real_scalar : the check that raises.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> is_real_number(np.float32(0.5)), is_real_number(True), is_real_number("1")
+    (True, False, False)
+    """
     return (not isinstance(value, (bool, np.bool_))
             and isinstance(value, (int, float, np.integer, np.floating)))
 
 
 def real_scalar(name: str, value, *, positive: bool = False, allow_inf: bool = False, unit: str = "") -> float:
-    """``value`` as a float: a real number, finite (or +inf with ``allow_inf``), > 0 with ``positive``."""
-    unit = f" {unit}" if unit else ""
+    """``value`` as a float: a real number, finite (or +inf with ``allow_inf``), > 0 with ``positive``.
+
+    Parameters
+    ----------
+    name : str
+        Argument name used in the message.
+    value : object
+        The value to check.
+    positive : bool
+        Require ``value > 0``.
+    allow_inf : bool
+        Accept ``+inf`` (e.g. "no torque limit").
+    unit : str
+        Unit shown in the message (e.g. ``'s'``).
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    GtsctlTypeError
+        Not a real number (bool, str, None, complex, ...).
+    GtsctlInputError
+        NaN, infinite, beyond the float range, or not > 0 with ``positive``.
+
+    See Also
+    --------
+    real_vector, integer
+
+    Examples
+    --------
+    >>> real_scalar("t_final", 10)
+    10.0
+    >>> real_scalar("t_final", "10")
+    Traceback (most recent call last):
+    ...
+    gtsctl.errors.GtsctlTypeError: t_final = '10' is not a number (got str)
+    """
+    unit = f" [{unit.strip()}]" if unit.strip() else ""
     if not is_real_number(value):
-        raise GtsctlInputError(f"{name} = {value!r} is not a number{unit and ' [' + unit.strip() + ']'}")
+        raise GtsctlTypeError(f"{name} = {value!r} is not a number{unit} (got {_got(value)})")
     try:
         v = float(value)
     except OverflowError:  # an int beyond the float range
@@ -41,9 +107,39 @@ def real_scalar(name: str, value, *, positive: bool = False, allow_inf: bool = F
 
 
 def real_vector(name: str, value, n: int) -> tuple[float, ...]:
-    """``value`` as ``n`` finite floats: a flat sequence or 1-D array of real numbers."""
-    if isinstance(value, (str, bytes)) or value is None:
-        raise GtsctlInputError(f"{name} = {value!r} must be {n} numbers")
+    """``value`` as ``n`` finite floats: a flat sequence or 1-D array of real numbers.
+
+    Parameters
+    ----------
+    name : str
+        Argument name used in the message.
+    value : sequence or ndarray
+        The values to check.
+    n : int
+        Required length.
+
+    Returns
+    -------
+    tuple of float
+
+    Raises
+    ------
+    GtsctlTypeError
+        A string, None, a non-sequence, or an element that is not a real number.
+    GtsctlInputError
+        Wrong length or shape, or a non-finite element.
+
+    See Also
+    --------
+    real_scalar
+
+    Examples
+    --------
+    >>> real_vector("x0", [2, 0.5, 10, 1], 4)
+    (2.0, 0.5, 10.0, 1.0)
+    """
+    if isinstance(value, (str, bytes)) or value is None or np.ndim(value) == 0 and not hasattr(value, "__len__"):
+        raise GtsctlTypeError(f"{name} = {value!r} must be {n} numbers (got {_got(value)})")
     try:
         arr = np.asarray(value)
     except (TypeError, ValueError):
@@ -51,17 +147,18 @@ def real_vector(name: str, value, n: int) -> tuple[float, ...]:
     if isinstance(value, (list, tuple)):
         for i, v in enumerate(value):
             if isinstance(v, (bool, np.bool_)):
-                raise GtsctlInputError(f"{name}[{i}] = {v!r} is not a number")
+                raise GtsctlTypeError(f"{name}[{i}] = {v!r} is not a number (got bool)")
     if arr.ndim != 1 or arr.size != n:
         raise GtsctlInputError(f"{name} = {value!r} must be {n} numbers (a flat sequence), "
                                f"not shape {arr.shape}")
     if arr.dtype == object:
         items = list(arr)
-        if not all(is_real_number(v) for v in items):
-            raise GtsctlInputError(f"{name} = {value!r} must be {n} numbers")
+        for i, v in enumerate(items):
+            if not is_real_number(v):
+                raise GtsctlTypeError(f"{name}[{i}] = {v!r} is not a number (got {_got(v)})")
         return tuple(real_scalar(f"{name}[{i}]", v) for i, v in enumerate(items))
     if arr.dtype.kind not in "iuf":
-        raise GtsctlInputError(f"{name} = {value!r} must be {n} real numbers (dtype {arr.dtype})")
+        raise GtsctlTypeError(f"{name} = {value!r} must be {n} real numbers (dtype {arr.dtype})")
     out = arr.astype(float)
     if not np.all(np.isfinite(out)):
         raise GtsctlInputError(f"{name} = {out.tolist()!r} must be finite")
@@ -69,12 +166,140 @@ def real_vector(name: str, value, n: int) -> tuple[float, ...]:
 
 
 def integer(name: str, value, *, minimum: int | None = None, maximum: int | None = None) -> int:
-    """``value`` as an int (Python or numpy integer, not bool) within [minimum, maximum]."""
+    """``value`` as an int (Python or numpy integer, not bool) within [minimum, maximum].
+
+    Parameters
+    ----------
+    name : str
+        Argument name used in the message.
+    value : object
+        The value to check.
+    minimum, maximum : int, optional
+        Inclusive bounds.
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    GtsctlTypeError
+        Not an integer (a float such as ``11.0``, a bool, a string).
+    GtsctlInputError
+        Outside the bounds.
+
+    See Also
+    --------
+    real_scalar
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> integer("points", np.int64(11), minimum=2)
+    11
+    """
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
-        raise GtsctlInputError(f"{name} = {value!r} must be an integer")
+        raise GtsctlTypeError(f"{name} = {value!r} must be an integer (got {_got(value)})")
     v = int(value)
     if minimum is not None and v < minimum:
         raise GtsctlInputError(f"{name} = {value!r} must be an integer >= {minimum}")
     if maximum is not None and v > maximum:
         raise GtsctlInputError(f"{name} = {value!r} must be an integer <= {maximum}")
     return v
+
+
+def instance(name: str, value, cls: type | tuple[type, ...], *, allow_none: bool = False) -> Any:
+    """``value`` itself when it is an instance of ``cls`` (or None with ``allow_none``).
+
+    Parameters
+    ----------
+    name : str
+        Argument name used in the message.
+    value : object
+        The value to check.
+    cls : type or tuple of type
+        Accepted class(es).
+    allow_none : bool
+        Accept ``None`` too.
+
+    Returns
+    -------
+    object
+        ``value``, unchanged.
+
+    Raises
+    ------
+    GtsctlTypeError
+        ``value`` is not an instance of ``cls``.
+
+    See Also
+    --------
+    choice
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1, GearboxParams
+    >>> instance("params", TABLE1, GearboxParams) is TABLE1
+    True
+    >>> instance("params", 3, GearboxParams)
+    Traceback (most recent call last):
+    ...
+    gtsctl.errors.GtsctlTypeError: params = 3 must be a GearboxParams (got int)
+    """
+    if (allow_none and value is None) or isinstance(value, cls):
+        return value
+    names = " or ".join(c.__name__ for c in (cls if isinstance(cls, tuple) else (cls,)))
+    names += " or None" if allow_none else ""
+    raise GtsctlTypeError(f"{name} = {_short(value)} must be a {names} (got {_got(value)})")
+
+
+def choice(name: str, value, options: Iterable[str]) -> str:
+    """``value`` when it is one of the strings ``options``.
+
+    Parameters
+    ----------
+    name : str
+        Argument name used in the message.
+    value : object
+        The value to check.
+    options : iterable of str
+        The accepted names.
+
+    Returns
+    -------
+    str
+        ``value``, unchanged.
+
+    Raises
+    ------
+    GtsctlTypeError
+        ``value`` is not a string.
+    GtsctlInputError
+        ``value`` is a string but not one of ``options``.
+
+    See Also
+    --------
+    instance
+
+    Examples
+    --------
+    >>> choice("plant", "smooth", ("smooth", "hybrid4", "physical"))
+    'smooth'
+    >>> choice("plant", "rigid", ("smooth", "hybrid4", "physical"))
+    Traceback (most recent call last):
+    ...
+    gtsctl.errors.GtsctlInputError: plant = 'rigid'; choose one of smooth, hybrid4, physical
+    """
+    options = tuple(options)
+    if not isinstance(value, str):
+        raise GtsctlTypeError(f"{name} = {_short(value)} must be a string, one of {', '.join(options)} "
+                              f"(got {_got(value)})")
+    if value not in options:
+        raise GtsctlInputError(f"{name} = {value!r}; choose one of {', '.join(options)}")
+    return value
+
+
+def _short(value) -> str:
+    """``repr(value)`` cut to one short line (an object's repr can be many lines)."""
+    text = " ".join(repr(value).split())
+    return text if len(text) <= 60 else text[:57] + "..."

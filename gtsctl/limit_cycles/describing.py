@@ -52,6 +52,7 @@ from control import DescribingFunctionNonlinearity
 from gtsctl.models.backlash import dead_zone
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.models.friction import stribeck_curve, switching_speed, two_line_friction
+from gtsctl.validation import real_scalar
 
 __all__ = [
     "DeadZoneDF",
@@ -82,14 +83,14 @@ def _elementwise(method):
 
 
 def _check_amplitude(A: float) -> float:
-    A = float(A)
+    A = real_scalar("amplitude A", A)
     if not (math.isfinite(A) and A >= 0.0):
         raise GtsctlInputError(f"amplitude A = {A!r} must be a finite number >= 0")
     return A
 
 
 def _check(name: str, value: float, rule: str, unit: str) -> float:
-    value = float(value)
+    value = real_scalar(name, value, unit=unit)
     ok = math.isfinite(value) and (rule == "any" or (rule == "pos" and value > 0) or (rule == "nonneg" and value >= 0))
     if not ok:
         need = {"pos": "> 0", "nonneg": ">= 0", "any": "finite"}[rule]
@@ -291,6 +292,7 @@ class DeadZoneDF(AsymmetricDeadZoneDF):
         >>> F.describing_function([0.05, 0.1]).tolist()   # inside the gap: 0
         [0.0, 0.0]
         """
+        k, alpha = _check("k", k, "pos", "N m/rad"), _check("alpha", alpha, "nonneg", "rad")
         super().__init__(k, k, alpha, alpha)
         self.k = self.k_r
         self.alpha = self.alpha_r
@@ -516,7 +518,8 @@ class TwoLineFrictionDF(DescribingFunctionNonlinearity):
 
     def __init__(self, a1: float, b1: float, a2: float, b2: float):
         super().__init__()
-        self.a1, self.b1, self.a2, self.b2 = (float(a1), float(b1), float(a2), float(b2))
+        self.a1, self.b1, self.a2, self.b2 = (_check(n, v, "any", u) for n, v, u in (
+            ("a1", a1, "N m"), ("b1", b1, "N m s/rad"), ("a2", a2, "N m"), ("b2", b2, "N m s/rad")))
         if self.b2 == self.b1 or not switching_speed(self.a1, self.b1, self.a2, self.b2) > 0:
             raise GtsctlInputError(f"a1={a1!r}, b1={b1!r}, a2={a2!r}, b2={b2!r} give no switching speed v_sw > 0 (eq. 6)")
         self.v_sw = switching_speed(self.a1, self.b1, self.a2, self.b2)

@@ -22,8 +22,8 @@ import math
 
 import numpy as np
 from gtsctl.reprs import html_summary
-from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
-from gtsctl.validation import integer, real_scalar
+from gtsctl.errors import GtsctlInputError, GtsctlNumericalError, GtsctlTypeError
+from gtsctl.validation import instance, integer, real_scalar
 
 __all__ = [
     "DEFAULT_MAX_NFEV",
@@ -397,11 +397,21 @@ def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second:
     from gtsctl.models.dynamics import STATE_LIMIT
     from gtsctl.simulation.hybrid.gts import failure_message, gts_model, resolve_backend, run_gts
     from gtsctl.simulation.hybrid.engine import ST_BUDGET, ST_DIVERGED, ST_OK
+    from gtsctl.limit_cycles.pid_loop import PIDLoop  # here: pid_loop is the heavier import
 
+    instance("loop", loop, PIDLoop)
     t_final = real_scalar("t_final", t_final, positive=True)
     max_nfev = integer("max_nfev", max_nfev, minimum=1)
+    if samples_per_second is not None:
+        samples_per_second = real_scalar("samples_per_second", samples_per_second, positive=True)
+    if max_step is not None:
+        max_step = real_scalar("max_step", max_step, positive=True)
+    rtol = real_scalar("rtol", rtol, positive=True)
+    atol = real_scalar("atol", atol, positive=True)
     y0 = np.zeros(5)
     if x0 is not None:
+        if isinstance(x0, (str, bytes)) or np.asarray(x0).dtype.kind not in "iuf":
+            raise GtsctlTypeError(f"x0 = {x0!r} must be 4 or 5 numbers (got {type(x0).__name__})")
         x0 = np.asarray(x0, dtype=float).ravel()
         if x0.size not in (4, 5) or not np.all(np.isfinite(x0)):
             raise GtsctlInputError(f"x0 = {list(x0)!r} must be 4 or 5 finite numbers (theta_l, omega_l, theta_m, omega_m[, z])")

@@ -52,7 +52,8 @@ import numpy as np
 import scipy.optimize
 
 from gtsctl.reprs import html_summary
-from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
+from gtsctl.errors import GtsctlInputError, GtsctlTypeError, GtsctlNumericalError
+from gtsctl.validation import real_scalar
 
 __all__ = [
     "PredictedCycle",
@@ -267,6 +268,16 @@ def loeb_determinant(P: Callable[[float, float], complex], A: float, omega: floa
     return float(PA.real * Pw.imag - Pw.real * PA.imag)
 
 
+def _grid(name: str, values) -> np.ndarray:
+    """``values`` as a float array, or a GtsctlTypeError naming ``name`` (strings, None, objects)."""
+    if isinstance(values, (str, bytes)) or values is None:
+        raise GtsctlTypeError(f"{name} = {values!r} must be a grid of numbers (got {type(values).__name__})")
+    arr = np.asarray(values)
+    if arr.dtype.kind not in "iuf":
+        raise GtsctlTypeError(f"{name} must be a grid of real numbers (got dtype {arr.dtype})")
+    return arr.astype(float)
+
+
 def harmonic_balance(
     G,
     F,
@@ -302,7 +313,15 @@ def harmonic_balance(
     -------
     HarmonicBalanceResult
     """
-    amps = np.asarray(amplitudes, dtype=float)
+    if not callable(G):
+        raise GtsctlTypeError(f"G = {G!r:.60} must be an LTI system or a callable G(s) (got {type(G).__name__})")
+    if not hasattr(F, "describing_function"):
+        raise GtsctlTypeError(f"F = {F!r:.60} must be a describing-function nonlinearity (got {type(F).__name__})")
+    amps = _grid("amplitudes", amplitudes)
+    mean_target = real_scalar("mean_target", mean_target)
+    if integrator is not None and not isinstance(integrator, (bool, np.bool_)):
+        raise GtsctlTypeError(f"integrator = {integrator!r} must be True, False or None (got {type(integrator).__name__})")
+    tol = real_scalar("tol", tol, positive=True)
     if amps.ndim != 1 or amps.size < 2 or not np.all(np.isfinite(amps)) or np.any(amps <= 0) or np.any(np.diff(amps) <= 0):
         raise GtsctlInputError("amplitudes must be an increasing grid of at least 2 finite values > 0")
     gap = getattr(F, "min_active_amplitude", 0.0)
@@ -310,7 +329,7 @@ def harmonic_balance(
         raise GtsctlInputError(
             f"every amplitude (largest {amps[-1]:.6g}) lies inside the gap of {F!r}: N(A) = 0 for "
             f"A <= {gap:.6g}; scan amplitudes above {gap:.6g}")
-    w = np.geomspace(1e-3, 1e3, 2000) if omegas is None else np.asarray(omegas, dtype=float)
+    w = np.geomspace(1e-3, 1e3, 2000) if omegas is None else _grid("omegas", omegas)
     if w.ndim != 1 or w.size < 2 or not np.all(np.isfinite(w)) or np.any(w <= 0):
         raise GtsctlInputError("omegas must be a grid of at least 2 finite frequencies > 0 [rad/s]")
     Gf = _as_callable(G)

@@ -56,7 +56,7 @@ from gtsctl.models.backlash import dead_zone
 from gtsctl.limit_cycles.describing import (AsymmetricDeadZoneDF, DeadZoneDF, StribeckFrictionDF, TwoLineFrictionDF)
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.reprs import html_summary
-from gtsctl.validation import real_scalar
+from gtsctl.validation import choice, instance, real_scalar
 from gtsctl.models.friction import two_line_stick_friction
 from gtsctl.params import GearboxParams
 from gtsctl.systems.plants import DEFAULT_V_STICK, OUTPUTS, STATES, param_vector, physical_plant
@@ -228,16 +228,11 @@ class PIDLoop:
 
     def __init__(self, params: GearboxParams, gains: PIDGains, friction: str = "viscous",
                  r: float = 0.0, v_stick: float = DEFAULT_V_STICK):
-        if not isinstance(params, GearboxParams):
-            raise GtsctlInputError(f"params = {params!r} must be a GearboxParams")
-        if not isinstance(gains, PIDGains):
-            raise GtsctlInputError(f"gains = {gains!r} must be a PIDGains")
-        if friction not in FRICTION_CHOICES:
-            raise GtsctlInputError(f"friction = {friction!r}; choose one of {', '.join(FRICTION_CHOICES)}")
-        if not math.isfinite(r):
-            raise GtsctlInputError(f"reference r = {r!r} must be finite [rad]")
-        if isinstance(v_stick, bool) or not isinstance(v_stick, (int, float)) or not (
-                math.isfinite(v_stick) and v_stick >= 0.0):
+        instance("params", params, GearboxParams)
+        instance("gains", gains, PIDGains)
+        choice("friction", friction, FRICTION_CHOICES)
+        r = real_scalar("r", r, unit="rad")
+        if not real_scalar("v_stick", v_stick, unit="rad/s") >= 0.0:
             raise GtsctlInputError(f"v_stick = {v_stick!r} must be a finite speed >= 0 [rad/s]")
         self.params = params
         self.gains = gains

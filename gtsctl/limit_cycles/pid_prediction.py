@@ -14,6 +14,8 @@ import scipy.optimize
 
 from gtsctl.limit_cycles.harmonic_balance import (HarmonicBalanceResult, PredictedCycle, harmonic_balance,
                                                   loeb_determinant)
+from gtsctl.limit_cycles.pid_loop import PIDLoop
+from gtsctl.validation import instance
 
 __all__ = ["default_amplitudes", "predict_pid_loop"]
 
@@ -64,6 +66,7 @@ def predict_pid_loop(loop, amplitudes=None, omegas=None, tol: float = 1e-8) -> H
     >>> round(cycle.amplitude, 4), round(cycle.omega, 3), cycle.stable   # README limit-cycle table, row 1
     (0.1479, 2.917, True)
     """
+    instance("loop", loop, PIDLoop)
     amps = default_amplitudes(loop) if amplitudes is None else amplitudes
     F = loop.dead_zone_df()
     Ff = loop.friction_df()

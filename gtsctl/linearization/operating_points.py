@@ -37,6 +37,7 @@ from gtsctl.models import dynamics as dyn
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.params import TABLE1, GearboxParams
 from gtsctl.systems.plants import PLANT_KINDS, STATES, make_plant
+from gtsctl.validation import choice, instance, real_scalar
 
 __all__ = [
     "Trim",
@@ -65,8 +66,9 @@ def plant_friction(plant: str, friction: str | None) -> str:
     GtsctlInputError
         Unknown plant, unknown friction model, or a friction model the plant does not have.
     """
-    if plant not in PLANT_KINDS:
-        raise GtsctlInputError(f"plant = {plant!r}; choose one of {', '.join(PLANT_KINDS)}")
+    choice("plant", plant, PLANT_KINDS)
+    if friction is not None:
+        choice("friction", friction, tuple(dyn.FRICTION_CODES))
     if plant == "physical":
         friction = "viscous" if friction is None else friction
         if friction not in dyn.FRICTION_CODES:
@@ -223,11 +225,12 @@ def find_trim(
     0.1048
     """
     friction = plant_friction(plant, friction)
-    for name, value in (("omega_m", omega_m), ("theta_l", theta_l), ("tau_guess", tau_guess), ("tol", tol)):
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-            raise GtsctlInputError(f"{name} = {value!r} must be a finite number")
-    if tol <= 0.0:
-        raise GtsctlInputError(f"tol = {tol!r} must be > 0")
+    instance("params", params, GearboxParams)
+    omega_m = real_scalar("omega_m", omega_m, unit="rad/s")
+    theta_l = real_scalar("theta_l", theta_l, unit="rad")
+    tau_guess = real_scalar("tau_guess", tau_guess, unit="N m")
+    tol = real_scalar("tol", tol, positive=True)
+    instance("root_method", root_method, str, allow_none=True)
     if q_guess is None:
         if omega_m > 0.0:
             q_guess = params.alpha_r + _FLANK_OFFSET
@@ -235,8 +238,8 @@ def find_trim(
             q_guess = -params.alpha_l - _FLANK_OFFSET
         else:
             q_guess = 0.0
-    elif not math.isfinite(q_guess):
-        raise GtsctlInputError(f"q_guess = {q_guess!r} must be a finite angle [rad]")
+    else:
+        q_guess = real_scalar("q_guess", q_guess, unit="rad")
 
     k_g = params.k_g
     sys = _plant(plant, params, friction)

@@ -31,11 +31,12 @@ from typing import Any, Iterable, Sequence
 import numpy as np
 
 from gtsctl.simulation import fastpath
-from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
+from gtsctl.errors import GtsctlInputError, GtsctlNumericalError, GtsctlTypeError
 from gtsctl.simulation.fastpath import DEFAULT_ATOL, DEFAULT_MAX_STEPS, DEFAULT_RTOL, FastClosedLoop
 from gtsctl.models.scenario import PAPER_REFERENCE as PAPER_R
 from gtsctl.models.scenario import PAPER_T_FINAL, PAPER_X0
 from gtsctl.params import FIELDS, GearboxParams
+from gtsctl.validation import choice, instance, integer
 
 __all__ = ["BatchTask", "ChunkResult", "BatchResult", "run_chunk", "run_batch", "sample_params", "DESIGN_MODES"]
 
@@ -303,10 +304,8 @@ def sample_params(base: GearboxParams, n: int, rng: np.random.Generator, **range
         Unknown field, a range that is not (low <= high), ``n < 1``, or a drawn value out
         of the field's allowed range.
     """
-    if not isinstance(base, GearboxParams):
-        raise GtsctlInputError(f"base = {base!r} must be a GearboxParams")
-    if int(n) != n or n < 1:
-        raise GtsctlInputError(f"n = {n!r} must be a positive integer")
+    instance("base", base, GearboxParams)
+    integer("n", n, minimum=1)
     draws = {}
     for name, bounds in ranges.items():
         if name not in FIELDS:
@@ -322,14 +321,21 @@ def sample_params(base: GearboxParams, n: int, rng: np.random.Generator, **range
 
 
 def _rows(params: Sequence[GearboxParams], what: str) -> np.ndarray:
+    if isinstance(params, (GearboxParams, str, bytes)) or not hasattr(params, "__len__"):
+        raise GtsctlTypeError(f"{what} must be a sequence of GearboxParams (got {type(params).__name__})")
     for i, prm in enumerate(params):
-        if not isinstance(prm, GearboxParams):
-            raise GtsctlInputError(f"{what}[{i}] = {prm!r} must be a GearboxParams")
+        instance(f"{what}[{i}]", prm, GearboxParams)
     return np.array([prm.vector() for prm in params], dtype=float).reshape(len(params), len(FIELDS))
 
 
+def _numbers(value, what: str) -> np.ndarray:
+    if isinstance(value, (str, bytes)) or np.asarray(value).dtype.kind not in "iuf":
+        raise GtsctlTypeError(f"{what} = {value!r:.60} must be numbers (got {type(value).__name__})")
+    return np.asarray(value, dtype=float)
+
+
 def _broadcast(value, n: int, width: int | None, what: str) -> np.ndarray:
-    arr = np.asarray(value, dtype=float)
+    arr = _numbers(value, what)
     shape = (n,) if width is None else (n, width)
     if arr.shape == shape:
         out = arr
@@ -404,23 +410,22 @@ def run_batch(
     GtsctlNumericalError
         A run failed and ``on_error='raise'``, or numba is missing.
     """
-    if not isinstance(loop, FastClosedLoop):
-        raise GtsctlInputError(f"loop = {loop!r} must be a FastClosedLoop")
-    if design not in DESIGN_MODES:
-        raise GtsctlInputError(f"design = {design!r}; choose one of {', '.join(DESIGN_MODES)}")
-    if on_error not in ("raise", "record"):
-        raise GtsctlInputError(f"on_error = {on_error!r}; choose 'raise' or 'record'")
+    instance("loop", loop, FastClosedLoop)
+    choice("design", design, DESIGN_MODES)
+    choice("on_error", on_error, ("raise", "record"))
     from gtsctl.simulation import exact
 
-    if method not in exact.FAST_METHODS:
-        raise GtsctlInputError(f"method = {method!r}; choose one of {', '.join(exact.FAST_METHODS)}")
+    choice("method", method, exact.FAST_METHODS)
+    if params is not None:
+        _rows(params, "params")
+    if executor is not None and not callable(getattr(executor, "map", None)):
+        raise GtsctlTypeError(f"executor = {executor!r:.60} must have a .map() (got {type(executor).__name__})")
     if method == "ivp":
         exact.warn_state_decided(loop.plant, loop.friction, f"run_batch(FastClosedLoop(plant={loop.plant!r}))")
     fastpath._check_tolerances(rtol, atol, max_steps)
     t_eval = fastpath._time_grid(np.linspace(0.0, PAPER_T_FINAL, 1001) if t is None else t)
 
-    x0_arr = np.asarray(x0, dtype=float)
-    r_arr = np.asarray(r, dtype=float)
+    x0_arr, r_arr = _numbers(x0, "x0"), _numbers(r, "r")
     if params is not None:
         n = len(params)
     elif x0_arr.ndim == 2:
@@ -439,8 +444,7 @@ def run_batch(
     if chunksize is None:
         workers = getattr(executor, "_max_workers", None) or 2
         chunksize = SERIAL_CHUNK if executor is None else max(1, min(MAX_CHUNK, math.ceil(n / (4 * workers))))
-    if int(chunksize) != chunksize or chunksize < 1:
-        raise GtsctlInputError(f"chunksize = {chunksize!r} must be a positive integer")
+    integer("chunksize", chunksize, minimum=1)
     tasks = [BatchTask(loop=loop, x0=x0_rows[s], plant_rows=plant_rows[s], design_rows=design_rows[s], r=r_rows[s],
                        t=t_eval, rtol=float(rtol), atol=float(atol), max_steps=int(max_steps), first_index=s.start,
                        method=method)

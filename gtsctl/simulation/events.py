@@ -37,7 +37,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from gtsctl.design.outer_loop import design_outer_loop
-from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
+from gtsctl.errors import GtsctlInputError, GtsctlNumericalError, GtsctlTypeError
 from gtsctl.models import dynamics as dyn
 from gtsctl.models import hybrid_gts as hg
 from gtsctl.models.fl_law import FL_SINGULAR, fl_torque, fl_transform, outer_loop_input
@@ -46,6 +46,7 @@ from gtsctl.models.registry import PLANT_KINDS
 from gtsctl.models.scenario import PAPER_POLES
 from gtsctl.params import TABLE1, GearboxParams
 from gtsctl.simulation.event_result import Event, EventSimResult
+from gtsctl.validation import choice, instance, integer, real_scalar, real_vector
 from gtsctl.simulation.hybrid.engine import ST_BAD_INITIAL, ST_CHATTER, ST_OK
 from gtsctl.simulation.exact import outer_loop_data
 from gtsctl.simulation.hybrid.gts import NO_LINEAR, SIGN_AT_REST, GtsData, failure_message, gts_config, gts_data, \
@@ -156,11 +157,9 @@ def fl_feedback(
     >>> law.k, law.M
     ((81.0, 108.0, 54.0, 12.0), 81.0)
     """
-    if not isinstance(params, GearboxParams):
-        raise GtsctlInputError(f"params = {params!r} must be a GearboxParams")
-    if not math.isfinite(r):
-        raise GtsctlInputError(f"r = {r!r} must be a finite reference angle [rad]")
-    if not tau_max > 0.0:
+    instance("params", params, GearboxParams)
+    r, sign_at_rest = real_scalar("r", r, unit="rad"), choice("sign_at_rest", sign_at_rest, tuple(SIGN_AT_REST))
+    if not real_scalar("tau_max", tau_max, allow_inf=True, unit="N m") > 0.0:
         raise GtsctlInputError(f"tau_max = {tau_max!r} must be > 0 [N m] (inf for no limit)")
     d = design_outer_loop(poles)
     return FLController(params=params, k=tuple(float(v) for v in d.k), M=float(d.M), r=float(r),
@@ -171,38 +170,27 @@ def fl_feedback(
 # --------------------------------------------------------------------------------------
 def _check_inputs(plant, friction, x0, t_final, controller, sliding, on_chatter, points, t_eval, rtol, atol,
                   max_event_rate, event_burst):
-    if plant not in EVENT_PLANTS:
-        raise GtsctlInputError(f"plant = {plant!r}; choose one of {', '.join(EVENT_PLANTS)}")
+    choice("plant", plant, EVENT_PLANTS)
     if plant == "physical":
-        fr = "viscous" if friction is None else friction
-        if fr not in dyn.FRICTION_CODES:
-            raise GtsctlInputError(f"friction = {friction!r}; choose one of {', '.join(dyn.FRICTION_CODES)}")
+        fr = "viscous" if friction is None else choice("friction", friction, tuple(dyn.FRICTION_CODES))
     elif friction not in (None, "two-line"):
         raise GtsctlInputError(f"friction = {friction!r}: plant {plant!r} always uses 'two-line' friction")
     else:
         fr = "two-line"
-    x0 = np.asarray(x0, dtype=float).ravel()
-    if x0.size != 4 or not np.all(np.isfinite(x0)):
-        raise GtsctlInputError(f"x0 = {x0.tolist()!r} must be 4 finite numbers (theta_l, omega_l, theta_m, omega_m)")
-    if not (isinstance(t_final, (int, float)) and math.isfinite(t_final) and t_final > 0.0):
-        raise GtsctlInputError(f"t_final = {t_final!r} must be a finite time > 0 [s]")
+    x0 = np.asarray(real_vector("x0", x0, 4))
+    t_final = real_scalar("t_final", t_final, positive=True, unit="s")
     if not callable(controller):
-        if isinstance(controller, bool) or not isinstance(controller, (int, float)) or not math.isfinite(controller):
-            raise GtsctlInputError(f"controller = {controller!r} must be a finite torque [N m] or a callable tau(t, x)")
-    if sliding not in SLIDING_POLICIES:
-        raise GtsctlInputError(f"sliding = {sliding!r}; choose one of {', '.join(SLIDING_POLICIES)}")
-    if on_chatter not in ("raise", "stop"):
-        raise GtsctlInputError(f"on_chatter = {on_chatter!r}; choose 'raise' or 'stop'")
+        real_scalar("controller", controller, unit="N m, or a callable tau(t, x)")
+    choice("sliding", sliding, SLIDING_POLICIES)
+    choice("on_chatter", on_chatter, ("raise", "stop"))
     for name, val in (("rtol", rtol), ("atol", atol), ("max_event_rate", max_event_rate)):
-        if not (math.isfinite(val) and val > 0.0):
-            raise GtsctlInputError(f"{name} = {val!r} must be a finite number > 0")
-    if isinstance(event_burst, bool) or not isinstance(event_burst, int) or event_burst < 1:
-        raise GtsctlInputError(f"event_burst = {event_burst!r} must be an integer >= 1")
+        real_scalar(name, val, positive=True)
+    integer("event_burst", event_burst, minimum=1)
     if t_eval is None:
-        if isinstance(points, bool) or not isinstance(points, int) or points < 2:
-            raise GtsctlInputError(f"points = {points!r} must be an integer >= 2")
-        t_eval = np.linspace(0.0, float(t_final), points)
+        t_eval = np.linspace(0.0, float(t_final), integer("points", points, minimum=2))
     else:
+        if isinstance(t_eval, (str, bytes)) or np.asarray(t_eval).dtype.kind not in "iuf":
+            raise GtsctlTypeError(f"t_eval = {t_eval!r:.60} must be times in seconds (got {type(t_eval).__name__})")
         t_eval = np.asarray(t_eval, dtype=float).ravel()
         if (t_eval.size < 1 or not np.all(np.isfinite(t_eval)) or np.any(np.diff(t_eval) < 0.0)
                 or t_eval[0] < 0.0 or t_eval[-1] > t_final):
@@ -323,26 +311,23 @@ def simulate_events(
     >>> round(float(res.states[0, -1]), 2)        # theta_l(10 s) [rad], r = 2
     2.0
     """
-    if not isinstance(params, GearboxParams):
-        hint = (" (the order is simulate_events(plant, controller, x0, t_final, params), as simulate)"
-                if isinstance(controller, GearboxParams) else "")
-        raise GtsctlInputError(f"params = {params!r} must be a GearboxParams{hint}")
+    if not isinstance(params, GearboxParams) and isinstance(controller, GearboxParams):
+        raise GtsctlTypeError(f"params = {params!r:.60} must be a GearboxParams (got {type(params).__name__}; the order "
+                              "is simulate_events(plant, controller, x0, t_final, params), as simulate)")
+    instance("params", params, GearboxParams)
     fr, x0, t_eval = _check_inputs(plant, friction, x0, t_final, controller, sliding, on_chatter, points, t_eval,
                                    rtol, atol, max_event_rate, event_burst)
-    if not (isinstance(state_limit, (int, float)) and math.isfinite(state_limit) and state_limit > 0.0):
-        raise GtsctlInputError(f"state_limit = {state_limit!r} must be a finite number > 0 [rad, rad/s]")
-    state_limit = float(state_limit)
+    state_limit = real_scalar("state_limit", state_limit, positive=True, unit="rad, rad/s")
     if np.max(np.abs(x0)) > state_limit:
         raise GtsctlInputError(f"x0 = {x0.tolist()!r} is beyond the state limit {state_limit:g} [rad, rad/s]")
     t_final = float(t_final)
     if max_nfev is None:
         nfev_limit = int(100_000 + 20_000 * t_final)
-    elif isinstance(max_nfev, bool) or not isinstance(max_nfev, int) or max_nfev < 1:
-        raise GtsctlInputError(f"max_nfev = {max_nfev!r} must be an integer >= 1")
     else:
-        nfev_limit = max_nfev
-    if backend not in BACKENDS:
-        raise GtsctlInputError(f"backend = {backend!r}; choose one of {', '.join(BACKENDS)}")
+        nfev_limit = integer("max_nfev", max_nfev, minimum=1)
+    choice("backend", backend, BACKENDS)
+    max_step = real_scalar("max_step", max_step, positive=True, allow_inf=True)
+    instance("refine", refine, (bool, np.bool_))
     model = gts_model(plant)
     lc = NO_LINEAR
     if outer_loop is not None:

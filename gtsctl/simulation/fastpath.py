@@ -28,7 +28,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from gtsctl.design.outer_loop import design_outer_loop
-from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
+from gtsctl.errors import GtsctlInputError, GtsctlNumericalError, GtsctlTypeError
 from gtsctl.models.loop import OUT_NAMES as _OUT_NAMES
 from gtsctl.models.loop import closed_loop_outputs, closed_loop_rhs, closed_loop_torque  # noqa: F401  (API)
 from gtsctl.models.registry import FRICTION_CODES, PLANT_CODES, PLANT_HYBRID4, PLANT_PHYSICAL, PLANT_SMOOTH  # noqa: F401
@@ -38,6 +38,7 @@ from gtsctl.simulation.compile import _backend, compile_kernels, numba_available
 from gtsctl.simulation.rk45 import (_NON_FINITE, _OK, _STEP_TOO_SMALL, _TOO_MANY_STEPS, DEFAULT_ATOL,
                                     DEFAULT_MAX_STEPS, DEFAULT_RTOL, LoopConfig)
 from gtsctl.systems.plants import DEFAULT_V_STICK
+from gtsctl.validation import choice, instance, integer, real_scalar
 
 __all__ = [
     "PLANT_CODES",
@@ -212,6 +213,8 @@ class FastResult:
 
 
 def _check_tolerances(rtol: float, atol: float, max_steps: int) -> None:
+    rtol, atol = real_scalar("rtol", rtol), real_scalar("atol", atol)
+    integer("max_steps", max_steps, minimum=1)
     if not (math.isfinite(rtol) and 1e-14 <= rtol < 1.0):
         raise GtsctlInputError(f"rtol = {rtol!r} must be in [1e-14, 1)")
     if not (math.isfinite(atol) and atol > 0.0):
@@ -222,6 +225,8 @@ def _check_tolerances(rtol: float, atol: float, max_steps: int) -> None:
 
 def _time_grid(t) -> np.ndarray:
     """A validated copy of the output times: 1-D, finite, strictly increasing."""
+    if isinstance(t, (str, bytes)) or np.asarray(t).dtype.kind not in "iuf":
+        raise GtsctlTypeError(f"t = {t!r:.60} must be output times in seconds (got {type(t).__name__})")
     arr = np.array(t, dtype=float)
     if arr.ndim != 1 or arr.size < 2:
         raise GtsctlInputError(f"t has shape {arr.shape}: give at least 2 output times")
@@ -233,6 +238,8 @@ def _time_grid(t) -> np.ndarray:
 
 
 def _state(x0) -> np.ndarray:
+    if isinstance(x0, (str, bytes)) or np.asarray(x0).dtype.kind not in "iuf":
+        raise GtsctlTypeError(f"x0 = {x0!r:.60} must be 4 numbers (got {type(x0).__name__})")
     arr = np.asarray(x0, dtype=float).ravel()
     if arr.size != 4:
         raise GtsctlInputError(f"x0 = {list(np.atleast_1d(x0))!r} must have 4 values (theta_l, omega_l, theta_m, omega_m)")
@@ -305,24 +312,19 @@ class FastClosedLoop:
     sign_at_rest: str = "zero"
 
     def __post_init__(self) -> None:
-        if self.plant not in PLANT_CODES:
-            raise GtsctlInputError(f"plant = {self.plant!r}; choose one of {', '.join(PLANT_CODES)}")
-        if not isinstance(self.params, GearboxParams):
-            raise GtsctlInputError(f"params = {self.params!r} must be a GearboxParams")
+        choice("plant", self.plant, tuple(PLANT_CODES))
+        instance("params", self.params, GearboxParams)
         if self.design_params is None:
             object.__setattr__(self, "design_params", self.params)
-        if not isinstance(self.design_params, GearboxParams):
-            raise GtsctlInputError(f"design_params = {self.design_params!r} must be a GearboxParams")
-        if self.friction not in FRICTION_CODES:
-            raise GtsctlInputError(f"friction = {self.friction!r}; choose one of {', '.join(FRICTION_CODES)}")
+        instance("design_params", self.design_params, GearboxParams)
+        choice("friction", self.friction, tuple(FRICTION_CODES))
         if self.plant != "physical" and self.friction not in ("viscous", "two-line"):
             raise GtsctlInputError(f"friction = {self.friction!r} applies to the physical plant only; "
                                    f"the {self.plant} model has the two-line friction of eq. 7")
-        if not (isinstance(self.tau_max, (int, float)) and self.tau_max > 0.0):
+        if not real_scalar("tau_max", self.tau_max, allow_inf=True, unit="N m") > 0.0:
             raise GtsctlInputError(f"tau_max = {self.tau_max!r} must be > 0 [N m] (inf for no limit)")
-        if self.sign_at_rest not in ("zero", "torque"):
-            raise GtsctlInputError(f"sign_at_rest = {self.sign_at_rest!r}; choose 'zero' or 'torque'")
-        if not (math.isfinite(self.v_stick) and self.v_stick >= 0.0):
+        choice("sign_at_rest", self.sign_at_rest, ("zero", "torque"))
+        if not real_scalar("v_stick", self.v_stick, unit="rad/s") >= 0.0:
             raise GtsctlInputError(f"v_stick = {self.v_stick!r} must be a finite speed >= 0 [rad/s]")
         object.__setattr__(self, "_design", design_outer_loop(self.poles))
         object.__setattr__(self, "_p", self.params.vector())
@@ -335,8 +337,7 @@ class FastClosedLoop:
 
     def config(self, r: float) -> LoopConfig:
         """The :class:`LoopConfig` for reference ``r`` [rad]."""
-        if not math.isfinite(r):
-            raise GtsctlInputError(f"r = {r!r} must be a finite reference angle [rad]")
+        r = real_scalar("r", r, unit="rad")
         k = self.design.k
         return LoopConfig(float(r), float(k[0]), float(k[1]), float(k[2]), float(k[3]), float(self.design.M),
                           float(self.tau_max), PLANT_CODES[self.plant], FRICTION_CODES[self.friction],
@@ -398,8 +399,8 @@ class FastClosedLoop:
         """
         from gtsctl.simulation import exact
 
-        if method not in exact.FAST_METHODS:
-            raise GtsctlInputError(f"method = {method!r}; choose one of {', '.join(exact.FAST_METHODS)}")
+        choice("method", method, exact.FAST_METHODS)
+        choice("backend", backend, ("auto", "numba", "scipy"))
         t_eval = _time_grid(np.linspace(0.0, PAPER_T_FINAL, 1001) if t is None else t)
         x = _state(x0)
         _check_tolerances(rtol, atol, max_steps)

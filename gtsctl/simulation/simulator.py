@@ -39,7 +39,7 @@ from gtsctl.simulation.result import SimulationResult
 from gtsctl.models.scenario import PAPER_POLES, PAPER_REFERENCE, PAPER_T_FINAL, PAPER_X0
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.params import TABLE1, GearboxParams
-from gtsctl.validation import integer, real_scalar, real_vector
+from gtsctl.validation import choice, instance, integer, real_scalar, real_vector
 from gtsctl.simulation.metrics import DenseTrace, metric_grid
 from gtsctl.systems.plants import FRICTION_MODELS, PLANT_KINDS, STATES
 
@@ -324,14 +324,10 @@ def simulate(
         Solver failure, a diverging state, a singular FL law, or a run over budget
         (chattering).
     """
-    if plant not in PLANT_KINDS:
-        raise GtsctlInputError(f"plant = {plant!r}; choose one of {', '.join(PLANT_KINDS)}")
-    if controller not in CONTROLLERS:
-        raise GtsctlInputError(f"controller = {controller!r}; choose one of {', '.join(CONTROLLERS)}")
-    if friction not in FRICTION_MODELS:
-        raise GtsctlInputError(f"friction = {friction!r}; choose one of {', '.join(FRICTION_MODELS)}")
-    if method not in SIMULATE_METHODS:
-        raise GtsctlInputError(f"method = {method!r}; choose one of {', '.join(SIMULATE_METHODS)}")
+    choice("plant", plant, PLANT_KINDS)
+    choice("controller", controller, CONTROLLERS)
+    choice("friction", friction, FRICTION_MODELS)
+    choice("method", method, SIMULATE_METHODS)
     x0 = real_vector("x0", x0, 4)
     if max(abs(v) for v in x0) > STATE_LIMIT:  # the run would count as diverged at once
         raise GtsctlInputError(f"x0 = {list(x0)!r} is beyond the state limit {STATE_LIMIT:g} [rad, rad/s]")
@@ -340,15 +336,10 @@ def simulate(
     points = integer("points", points, minimum=2)
     tau_max = real_scalar("tau_max", tau_max, positive=True, allow_inf=True)
     open_loop_torque = real_scalar("open_loop_torque", open_loop_torque)
-    if not isinstance(params, GearboxParams):
-        raise GtsctlInputError(f"params = {params!r} must be a GearboxParams")
-    if design_params is not None and not isinstance(design_params, GearboxParams):
-        raise GtsctlInputError(f"design_params = {design_params!r} must be a GearboxParams or None")
-    solver = SolverOptions() if solver is None else solver
-    if not isinstance(solver, SolverOptions):
-        raise GtsctlInputError(f"solver = {solver!r} must be a SolverOptions")
-    if sign_at_rest not in ("zero", "torque"):
-        raise GtsctlInputError(f"sign_at_rest = {sign_at_rest!r}; choose 'zero' or 'torque'")
+    instance("params", params, GearboxParams)
+    instance("design_params", design_params, GearboxParams, allow_none=True)
+    solver = SolverOptions() if solver is None else instance("solver", solver, SolverOptions)
+    choice("sign_at_rest", sign_at_rest, ("zero", "torque"))
     if outer_loop is not None:
         from gtsctl.simulation.exact import outer_loop_data
 

@@ -31,10 +31,11 @@ from typing import Any, Iterator, Mapping
 
 import numpy as np
 
-from gtsctl.errors import GtsctlInputError, GtsctlNumericalError, MissingDependencyError
+from gtsctl.errors import GtsctlInputError, GtsctlNumericalError, GtsctlTypeError, MissingDependencyError
 from gtsctl.sweep.spec import SweepSpec, load_spec, parse_spec
 from gtsctl.sweep.store import SweepStore, chunk_files, code_fingerprint, load_results, to_table
 from gtsctl.sweep.studies import STATUS_INVALID, ChunkJob, column_dtypes, evaluate_chunk
+from gtsctl.validation import integer
 
 __all__ = ["run_sweep", "execute", "warm_up", "SweepRun", "default_chunk_size", "Progress", "PLAIN_INTERVAL"]
 
@@ -161,7 +162,8 @@ def _as_spec(spec) -> SweepSpec:
         return load_spec(spec)
     if isinstance(spec, Mapping):
         return parse_spec(spec)
-    raise GtsctlInputError(f"spec = {spec!r} must be a SweepSpec, a TOML file name or a dict")
+    raise GtsctlTypeError(f"spec = {spec!r:.60} must be a SweepSpec, a TOML file name or a dict "
+                          f"(got {type(spec).__name__})")
 
 
 def _jobs(spec: SweepSpec, chunk_size: int, skip: set[int]) -> Iterator[ChunkJob]:
@@ -267,15 +269,18 @@ def execute(spec, out: str | Path | None = None, *, workers: int = 1, dask: Any 
             stream=None) -> SweepRun:
     """Run a sweep; see :func:`run_sweep`.  Returns the table and the run's summary."""
     spec = _as_spec(spec)
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise GtsctlInputError(f"workers = {workers!r} must be an integer >= 1")
+    workers = integer("workers", workers, minimum=1)
+    if out is not None and not isinstance(out, (str, Path)):
+        raise GtsctlTypeError(f"out = {out!r:.60} must be a folder path (got {type(out).__name__})")
+    for name, flag in (("resume", resume), ("progress", progress), ("as_frame", as_frame)):
+        if not (flag is None and name != "resume") and not isinstance(flag, (bool, np.bool_)):
+            raise GtsctlTypeError(f"{name} = {flag!r:.60} must be True or False (got {type(flag).__name__})")
     if dask is not None and workers != 1:
         raise GtsctlInputError("--workers and --dask exclude each other: the Dask cluster has its own workers")
     if resume and out is None:
         raise GtsctlInputError("resume needs the output folder of the sweep (--out)")
     chunk_size = default_chunk_size(spec) if chunk_size is None else chunk_size
-    if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
-        raise GtsctlInputError(f"chunk_size = {chunk_size!r} must be an integer >= 1")
+    chunk_size = integer("chunk_size", chunk_size, minimum=1)
     if spec.kind == "closed-loop":
         from gtsctl.simulation.compile import numba_available
 

@@ -43,7 +43,8 @@ from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.models.fl_law import FL_SINGULAR, fl_torque, fl_transform
 from gtsctl.params import TABLE1, GearboxParams
 from gtsctl.systems.plants import OUTPUTS as PLANT_OUTPUTS
-from gtsctl.systems.plants import PLANT_KINDS, STATES, make_plant
+from gtsctl.systems.plants import FRICTION_MODELS, PLANT_KINDS, STATES, make_plant
+from gtsctl.validation import choice, instance, real_scalar
 
 __all__ = [
     "CONTROLLERS",
@@ -66,16 +67,11 @@ OPEN_LOOP_OUTPUTS = list(PLANT_OUTPUTS) + ["tau"]
 
 
 def _check_params(name: str, value) -> GearboxParams:
-    if not isinstance(value, GearboxParams):
-        raise GtsctlInputError(f"{name} = {value!r} must be a GearboxParams")
-    return value
+    return instance(name, value, GearboxParams)
 
 
 def _check_tau_max(tau_max: float) -> float:
-    try:
-        tau_max = float(tau_max)
-    except (TypeError, ValueError):
-        raise GtsctlInputError(f"tau_max = {tau_max!r} is not a number [N m]") from None
+    tau_max = real_scalar("tau_max", tau_max, allow_inf=True, unit="N m")
     if not tau_max > 0.0:  # also rejects NaN; +inf means "no limit"
         raise GtsctlInputError(f"tau_max = {tau_max!r} must be > 0 (inf for no limit) [N m]")
     return tau_max
@@ -188,8 +184,7 @@ def outer_loop(design: OuterLoopDesign, name: str = "outer") -> ct.StateSpace:
     Inputs ``z1..z4, r``; output ``v``.  ``design`` comes from
     :func:`gtsctl.design.outer_loop.design_outer_loop`.
     """
-    if not isinstance(design, OuterLoopDesign):
-        raise GtsctlInputError(f"design = {design!r} must be an OuterLoopDesign")
+    instance("design", design, OuterLoopDesign)
     D = np.hstack([-np.asarray(design.k, dtype=float), [float(design.M)]])[None, :]
     return ct.ss(np.zeros((0, 0)), np.zeros((0, 5)), np.zeros((1, 0)), D,
                  inputs=Z_SIGNALS + ["r"], outputs=["v"], name=name)
@@ -197,9 +192,7 @@ def outer_loop(design: OuterLoopDesign, name: str = "outer") -> ct.StateSpace:
 
 def open_loop_torque_block(torque: float = 0.0, name: str = "none") -> ct.NonlinearIOSystem:
     """The 'no controller' block: a constant motor torque ``tau = torque`` [N m], whatever r is."""
-    torque = float(torque)
-    if not math.isfinite(torque):
-        raise GtsctlInputError(f"open_loop_torque = {torque!r} must be finite [N m]")
+    torque = real_scalar("open_loop_torque", torque, unit="N m")
 
     def outfcn(t, x, u, prm):
         return np.array([torque])
@@ -266,9 +259,10 @@ def build_closed_loop(
     params = _check_params("params", params)
     design_params = params if design_params is None else _check_params("design_params", design_params)
     if plant not in PLANT_KINDS:
-        raise GtsctlInputError(f"plant = {plant!r}; choose one of {', '.join(PLANT_KINDS)}")
+        choice("plant", plant, PLANT_KINDS)
     if controller not in CONTROLLERS:
-        raise GtsctlInputError(f"controller = {controller!r}; choose one of {', '.join(CONTROLLERS)}")
+        choice("controller", controller, CONTROLLERS)
+    choice("friction", friction, FRICTION_MODELS)
     options = {"friction": friction} if plant == "physical" else {}
     if plant != "physical" and friction not in ("viscous", "two-line"):
         # the smooth and hybrid4 models have two-line friction built in

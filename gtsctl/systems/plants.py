@@ -29,6 +29,7 @@ from gtsctl.models import dynamics as dyn
 from gtsctl.models.registry import FRICTION_MODELS, PLANT_KINDS
 from gtsctl.errors import GtsctlInputError
 from gtsctl.params import FIELDS, TABLE1, GearboxParams, ParamVector
+from gtsctl.validation import choice, instance, real_scalar
 
 __all__ = [
     "STATES",
@@ -64,8 +65,7 @@ def _wrap(name: str, rhs: Callable, out: Callable, params: GearboxParams) -> ct.
         q, T, mode = out(x, u[0], param_vector(prm))
         return np.array([x[0], x[1], x[2], x[3], q, T, mode], dtype=float)
 
-    if not isinstance(params, GearboxParams):
-        raise GtsctlInputError(f"params = {params!r} must be a GearboxParams")
+    instance("params", params, GearboxParams)
     return ct.nlsys(
         updfcn, outfcn, name=name, inputs=["tau"], states=list(STATES), outputs=list(OUTPUTS),
         params=params.to_dict(),
@@ -110,8 +110,8 @@ def physical_plant(
     (['tau'], 4)
     """
     if friction not in dyn.FRICTION_CODES:
-        raise GtsctlInputError(f"friction = {friction!r}; choose one of {', '.join(FRICTION_MODELS)}")
-    if not (np.isfinite(v_stick) and v_stick >= 0.0):
+        choice("friction", friction, FRICTION_MODELS)
+    if not (np.isfinite(real_scalar("v_stick", v_stick, unit="rad/s")) and v_stick >= 0.0):
         raise GtsctlInputError(f"v_stick = {v_stick!r} must be a finite speed >= 0 [rad/s]")
     code = dyn.FRICTION_CODES[friction]
 
@@ -200,5 +200,5 @@ def make_plant(kind: str, params: GearboxParams = TABLE1, **options) -> ct.Nonli
     """
     factories = {"smooth": smooth_plant, "hybrid4": hybrid4_plant, "physical": physical_plant}
     if kind not in factories:
-        raise GtsctlInputError(f"plant = {kind!r}; choose one of {', '.join(PLANT_KINDS)}")
+        choice("plant", kind, PLANT_KINDS)
     return factories[kind](params, **options)

@@ -24,6 +24,7 @@ from gtsctl.simulation.rk45 import _pvec  # a kernel: the ParamVector of a param
 from gtsctl.simulation.hybrid.engine import (ST_ABORTED, ST_BUDGET, ST_CHATTER, ST_DIVERGED, ST_OK, ST_STEP_TOO_SMALL,
                                              engine_run)
 from gtsctl.simulation.hybrid.model import HybridModel, RawRun
+from gtsctl.validation import choice
 
 __all__ = ["GTS_PLANTS", "SIGN_AT_REST", "NO_LINEAR", "GtsConfig", "GtsData", "gts_model", "gts_config", "gts_data", "gts_many", "run_gts", "resolve_backend",
            "failure_message", "python_controller"]
@@ -135,8 +136,7 @@ _MODELS = {
 
 def gts_model(plant: str) -> HybridModel:
     """The declaration of ``plant`` ('smooth', 'hybrid4', 'physical')."""
-    if plant not in _MODELS:
-        raise GtsctlInputError(f"plant = {plant!r}; choose one of {', '.join(GTS_PLANTS)}")
+    choice("plant", plant, GTS_PLANTS)
     return _MODELS[plant]
 
 
@@ -160,8 +160,7 @@ def gts_config(plant: str, friction: str, *, tau0: float = 0.0, design=None, r: 
     else:
         ctrl, k, M = hg.CTRL_FL, tuple(float(v) for v in design.k), float(design.M)
     fr = FRICTION_CODES[friction] if plant == "physical" else FRICTION_TWO_LINE
-    if sign_at_rest not in SIGN_AT_REST:
-        raise GtsctlInputError(f"sign_at_rest = {sign_at_rest!r}; choose one of {', '.join(SIGN_AT_REST)}")
+    choice("sign_at_rest", sign_at_rest, SIGN_AT_REST)
     return GtsConfig(GTS_PLANTS[plant], fr, ctrl, float(tau0), float(r), k[0], k[1], k[2], k[3], M,
                      float(tau_max), hg.SLIDE_CROSS if sliding == "cross" else hg.SLIDE_STICK,
                      SIGN_AT_REST[sign_at_rest])
