@@ -375,3 +375,88 @@ def test_linearize_overflowing_torque_is_exit_3_in_every_format(work, fmt):
     for method in ("analytic", "numeric"):
         assert_fails(gtsctl(["linearize", "--plant", "smooth", "--at", "0,0,0,0", "--tau", "1e308",
                              "--method", method, *fmt], work), 3, "numerical failure")
+
+
+# ---- 6. bench and limit-cycle as processes ---------------------------------------------------
+
+RUN_MARKER = textwrap.dedent("""
+    import importlib, pathlib, sys
+    marker = pathlib.Path(sys.argv.pop(1))
+    module = importlib.import_module(sys.argv.pop(1))
+    name = sys.argv.pop(1)
+    _real = getattr(module, name)
+    def wrapped(*args, **kwargs):
+        marker.write_text("running")   # the command's computation has started
+        return _real(*args, **kwargs)
+    setattr(module, name, wrapped)
+    from gtsctl.cli import main
+    sys.exit(main(sys.argv[1:]))
+""")
+"""The console script with one library function wrapped to write a marker file when it starts
+(the subcommand imports it from its module at run time, so the wrapper is what runs)."""
+
+LIMIT_CYCLE = ["limit-cycle", "--kp", "1", "--ki", "0.2", "--kd", "0.02", "--gap", "0.05", "--stiffness", "0.3"]
+"""The README's limit-cycle example (predicted A = 0.1479)."""
+
+LONG_RUNS = {
+    # command, the function whose start marks "the run is on", extra arguments making it long
+    "bench": (["bench", "--repeat", "200"], "gtsctl.simulation.bench", "run_bench"),
+    "limit-cycle": ([*LIMIT_CYCLE, "--t-final", "1e5", "--max-nfev", "1000000000", "--plot", "new.png"],
+                    "gtsctl.limit_cycles.detection", "simulate_pid_loop"),
+}
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+@pytest.mark.parametrize("command", sorted(LONG_RUNS))
+def test_signal_during_bench_and_limit_cycle(work, tmp_path_factory, command, sig):
+    args, module, function = LONG_RUNS[command]
+    marker = tmp_path_factory.mktemp("marker") / "started"
+    before = snapshot(work)
+    proc = subprocess.Popen(_cmd([marker, module, function, *args], RUN_MARKER),
+                            cwd=work, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    _wait_for(marker.exists, proc, f"the {command} run started")
+    time.sleep(1.0)  # inside the run (bench: 200 repeats take minutes; limit-cycle: 1e5 s of simulated time)
+    proc.send_signal(sig)
+    out, err = proc.communicate(timeout=600)
+    assert proc.returncode == EXIT_INTERRUPTED, err
+    assert err == f"gtsctl {command}: interrupted\n" and out == ""
+    assert snapshot(work) == before  # no figure, no temporary file, old.csv untouched
+
+
+@pytest.mark.parametrize("plot", ["/proc/x.png", "missing/x.png", "."])
+def test_limit_cycle_bad_plot_path_writes_nothing(work, plot):
+    before = snapshot(work)
+    assert_fails(gtsctl([*LIMIT_CYCLE, "--json", "--plot", plot], work), 2, "--plot", repr(plot))
+    assert snapshot(work) == before
+
+
+def test_limit_cycle_plot_refused_before_the_run(work):
+    """The path is checked before the run: a bad one answers at once (the run takes seconds)."""
+    t0 = time.monotonic()
+    assert_fails(gtsctl([*LIMIT_CYCLE, "--t-final", "1e5", "--max-nfev", "1000000000", "--plot", "missing/x.png"],
+                        work), 2, "--plot")
+    assert time.monotonic() - t0 < 120  # 1e5 s of simulated time would take minutes
+
+
+def test_limit_cycle_read_only_folder(read_only):
+    before = snapshot(read_only)
+    err = assert_fails(gtsctl([*LIMIT_CYCLE, "--plot", read_only / "cycle.png"], read_only), 2, "--plot", "cycle.png")
+    assert "Read-only file system" in err or "Permission denied" in err
+    assert snapshot(read_only) == before
+
+
+def test_limit_cycle_full_disk_plot(full_disk):
+    before = snapshot(full_disk)
+    # an SVG of the Nyquist figure is larger than the ~24 KiB left on the disk
+    assert_fails(gtsctl([*LIMIT_CYCLE, "--plot", full_disk / "cycle.svg"], full_disk), 2,
+                 "--plot", "cycle.svg", "No space left on device")
+    assert snapshot(full_disk) == before
+
+
+def test_bench_in_a_read_only_folder_writes_nothing(read_only):
+    """bench has no output file: it runs in a folder it cannot write and leaves it unchanged."""
+    before = snapshot(read_only)
+    proc = gtsctl(["bench", "--repeat", "5", "--points", "101", "--batch", "2", "--json"], read_only, timeout=1800)
+    assert proc.returncode == 0, proc.stderr
+    assert "Traceback" not in proc.stderr and proc.stdout.lstrip().startswith("{")
+    assert snapshot(read_only) == before
