@@ -34,6 +34,21 @@ class ParamVector(NamedTuple):
 
     This is what the equation kernels in :mod:`gtsctl.models.dynamics` read: a NamedTuple
     of floats is understood both by Python and by numba (the compiled fast path).
+
+    Attributes
+    ----------
+    J_m, J_l, k_g, c_m, c_l, k_r, k_l, alpha_r, alpha_l, rho, a1, b1, a2, b2, F_c, F_s, F_v, v_s : float
+        The fields of :class:`GearboxParams`, same units.
+
+    See Also
+    --------
+    GearboxParams.vector : builds it.
+
+    Examples
+    --------
+    >>> v = TABLE1.vector()
+    >>> v.J_m, v.k_g, len(v)                 # Table 1: J_m = 0.01 kg m^2, k_g = 5; 18 fields
+    (0.01, 5.0, 18)
     """
 
     J_m: float
@@ -245,10 +260,33 @@ def load_params(path: str | Path | None = None, preset: str = "table1") -> Gearb
     preset : str
         Name of the base preset in :data:`PRESETS`.
 
+    Returns
+    -------
+    GearboxParams
+        The preset with the file's values (units as in :class:`GearboxParams`).
+
     Raises
     ------
+    GtsctlTypeError
+        ``path`` is not a path or ``preset`` not a string.
     GtsctlInputError
         Unknown preset, empty path, unreadable or non-UTF-8 file, TOML syntax error, unknown key or bad value.
+
+    See Also
+    --------
+    GearboxParams.from_dict : the same from a mapping.
+    GearboxParams.replace : change fields in Python.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "heavy_load.toml"
+    >>> _ = path.write_text("J_l = 0.6\\n")
+    >>> p = load_params(path)
+    >>> p.J_l, p.J_m == TABLE1.J_m        # the file's value; the others stay Table 1's
+    (0.6, True)
+    >>> load_params() is TABLE1
+    True
     """
     if not isinstance(preset, str):
         raise GtsctlTypeError(f"preset = {preset!r:.60} must be a preset name, one of {', '.join(PRESETS)} "
@@ -326,7 +364,27 @@ def _file_kind(mode: int) -> str:
 # the two lines of eqs. 4-6 fitted to a Stribeck curve
 # --------------------------------------------------------------------------------------
 class TwoLineFriction(NamedTuple):
-    """The lines d1 (a1 + b1 v) and d2 (a2 + b2 v) of eqs. 4-5, for v > 0; odd for v < 0."""
+    """The lines d1 (a1 + b1 v) and d2 (a2 + b2 v) of eqs. 4-5, for v > 0; odd for v < 0.
+
+    Attributes
+    ----------
+    a1, a2 : float
+        Intercepts of d1 and d2 [N m].
+    b1, b2 : float
+        Slopes of d1 and d2 [N m s/rad].
+
+    See Also
+    --------
+    two_line_from_stribeck : the lines fitted to a Stribeck curve.
+    gtsctl.models.friction.two_line_friction : the kernel it calls.
+
+    Examples
+    --------
+    >>> round(PAPER_TWO_LINE.v_sw, 5)        # eq. 6: (1.5 - 0.5567)/(0.1 + 2.2) [rad/s]
+    0.41013
+    >>> round(float(PAPER_TWO_LINE(1.0)), 4) # beyond v_sw, line d2: 0.5567 + 0.1 * 1 [N m]
+    0.6567
+    """
 
     a1: float
     b1: float
@@ -353,11 +411,39 @@ def two_line_from_stribeck(F_c: float, F_s: float, F_v: float, v_s: float, v_max
     d1 touches the curve at (0+, F_s): a1 = F_s, b1 = F_v - (F_s - F_c)/v_s.
     d2 touches it at v_max: b2 = curve'(v_max), a2 = curve(v_max) - b2 v_max.
 
+    Parameters
+    ----------
+    F_c, F_s : float
+        Coulomb and static friction torque [N m].
+    F_v : float
+        Viscous coefficient [N m s/rad].
+    v_s : float
+        Stribeck velocity [rad/s].
+    v_max : float
+        Speed where d2 touches the curve [rad/s], > 0.
+
+    Returns
+    -------
+    TwoLineFriction
+
     Raises
     ------
     GtsctlInputError
         If ``v_max`` is not a finite positive speed, or the lines do not meet at a
         positive speed (no Stribeck dip: F_s <= F_c).
+
+    See Also
+    --------
+    TwoLineFriction, gtsctl.models.friction.stribeck_curve
+
+    Examples
+    --------
+    >>> p = TABLE1
+    >>> lines = two_line_from_stribeck(p.F_c, p.F_s, p.F_v, p.v_s, v_max=10 * p.v_s)
+    >>> lines.a1, lines.b1                   # d1 is Table 1's line exactly (erratum E2)
+    (1.5, -2.2)
+    >>> round(lines.a2, 3), round(lines.b2, 3)   # d2 within 5e-4 of Table 1's (0.5567, 0.1)
+    (0.557, 0.1)
     """
     if not (math.isfinite(v_max) and v_max > 0.0):
         raise GtsctlInputError(f"v_max = {v_max!r} must be a finite speed > 0 [rad/s]")

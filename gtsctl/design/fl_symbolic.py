@@ -70,6 +70,23 @@ def smooth_functions():
     ``Softplus(u) = ln(1 + e^u)``, ``Logistic(u) = 1/(1 + e^-u)``; both are positive for
     real u (so sympy can prove ``Ts' > 0``).  Numerically they are evaluated by
     :func:`gtsctl.models.backlash.softplus` and :func:`gtsctl.models.backlash.logistic`.
+
+    Returns
+    -------
+    Softplus, Logistic : sympy.Function
+        ``d Softplus/du = Logistic(u)``.
+
+    See Also
+    --------
+    smooth_model_symbolic : uses them for Ts of eq. 12.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> Softplus, Logistic = smooth_functions()
+    >>> u = sp.Symbol("u", real=True)
+    >>> sp.diff(Softplus(u), u)
+    Logistic(u)
     """
     if _FUNCTIONS:
         return _FUNCTIONS["Softplus"], _FUNCTIONS["Logistic"]
@@ -124,7 +141,31 @@ _NUMERIC_MODULES = [{"Softplus": softplus, "Logistic": logistic}, "numpy"]
 
 
 def lie_derivative(phi, vector_field: Sequence, states: Sequence):
-    """L_v phi = grad(phi) . v, the Lie derivative of the scalar ``phi`` along ``vector_field``."""
+    """L_v phi = grad(phi) . v, the Lie derivative of the scalar ``phi`` along ``vector_field``.
+
+    Parameters
+    ----------
+    phi : sympy.Expr
+        Scalar function of the states.
+    vector_field : sequence of sympy.Expr
+        One entry per state.
+    states : sequence of sympy.Symbol
+
+    Returns
+    -------
+    sympy.Expr
+
+    See Also
+    --------
+    build_fl : repeated Lie derivatives give the relative degree.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> x1, x2 = sp.symbols("x1 x2", real=True)
+    >>> lie_derivative(x1**2, (x2, 0), (x1, x2))        # 2 x1 * x2 + 0 (hand)
+    2*x1*x2
+    """
     sp = _sympy()
     return sp.Add(*[sp.diff(phi, x) * v for x, v in zip(states, vector_field)])
 
@@ -158,6 +199,20 @@ class SymbolicFL:
     decoupling_nonzero : bool or None
         sympy's ``is_nonzero`` of L_g L_f^{r-1} h under the symbols' assumptions: True
         proves the relative degree is r at *every* admissible point; None = not proved.
+
+    See Also
+    --------
+    build_fl : builds it.
+    NumericFL : its numpy form (``.numeric()``).
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> x1, x2 = sp.symbols("x1 x2", real=True)
+    >>> c = sp.Symbol("c", positive=True)
+    >>> fl = build_fl((x2, -c * x2), (0, 1), x1, (x1, x2), (c,))   # x1' = x2, x2' = -c x2 + u, y = x1
+    >>> fl.relative_degree, fl.decoupling, fl.alpha                 # L_g L_f h = 1, alpha = c x2 (hand)
+    (2, 1, c*x2)
     """
 
     states: tuple
@@ -213,7 +268,28 @@ class SymbolicFL:
 @dataclasses.dataclass(frozen=True)
 class NumericFL:
     """Numpy functions of the law; every method takes a state ``x`` (n values or n arrays)
-    and the parameter values ``p`` (in ``SymbolicFL.params`` order; scalars or arrays)."""
+    and the parameter values ``p`` (in ``SymbolicFL.params`` order; scalars or arrays).
+
+    Attributes
+    ----------
+    relative_degree : int
+        r of the law.
+    n_states, n_params : int
+        Lengths ``x`` and ``p`` must have.
+
+    See Also
+    --------
+    SymbolicFL.numeric : builds it.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> x1, x2 = sp.symbols("x1 x2", real=True)
+    >>> c = sp.Symbol("c", positive=True)
+    >>> law = build_fl((x2, -c * x2), (0, 1), x1, (x1, x2), (c,)).numeric()
+    >>> float(law.control([1.0, 2.0], 3.0, [0.5]))   # u = (v - L_f^2 h)/1 = 3 + 0.5 * 2 (hand)
+    4.0
+    """
 
     relative_degree: int
     n_states: int
@@ -278,6 +354,19 @@ def build_fl(f: Sequence, g: Sequence, h, states: Sequence, params: Sequence = (
         0 for every k < max_order).
     MissingDependencyError
         sympy is not installed.
+
+    See Also
+    --------
+    smooth_model_symbolic : the GTS smooth model to feed it.
+    gtsctl.models.fl_law : the hand-written law this derivation checks.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> x1, x2 = sp.symbols("x1 x2", real=True)
+    >>> fl = build_fl((x2, 0), (0, 1), x1, (x1, x2))     # the double integrator
+    >>> fl.relative_degree, fl.internal_dynamics_order
+    (2, 0)
     """
     sp = _sympy()
     states = tuple(states)
@@ -325,6 +414,16 @@ class SymbolicModel:
         Friction line i (1: |x4| <= v_sw, 2: above), eqs. 17-18.
     values : tuple of float or None
         Numeric values of ``params[:-1]`` from the given GearboxParams.
+
+    See Also
+    --------
+    smooth_model_symbolic : builds it.
+
+    Examples
+    --------
+    >>> m = smooth_model_symbolic(branch=2)
+    >>> m.h, m.branch, len(m.params)             # y = theta_l; 11 gearbox symbols + sigma
+    (x1, 2, 12)
     """
 
     states: tuple
@@ -367,10 +466,25 @@ def smooth_model_symbolic(params: GearboxParams | None = None, branch: int = 1) 
     branch : {1, 2}
         Friction line: 1 for |x4| <= v_sw (eq. 17), 2 above (eq. 18).
 
+    Returns
+    -------
+    SymbolicModel
+
     Raises
     ------
     GtsctlInputError
         A branch other than 1 or 2, or params that are not GearboxParams.
+
+    See Also
+    --------
+    build_fl, gtsctl.models.fl_law.fl_transform
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> m = smooth_model_symbolic(TABLE1)
+    >>> m.fl().relative_degree                   # 4 = n: no internal dynamics (section 3 of the paper)
+    4
     """
     if branch not in (1, 2):
         raise GtsctlInputError(f"branch = {branch!r}: the friction line is 1 (|x4| <= v_sw) or 2 (above)")

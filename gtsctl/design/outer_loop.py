@@ -51,7 +51,27 @@ _CONJ_RTOL = 1e-12
 
 
 def chain_matrices() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(A, b, c) of the Brunovsky chain of eq. 28: 4x4 shift, b = e4 (4x1), c = e1 (1x4)."""
+    """(A, b, c) of the Brunovsky chain of eq. 28: 4x4 shift, b = e4 (4x1), c = e1 (1x4).
+
+    Returns
+    -------
+    A : ndarray, shape (4, 4)
+        Shift matrix, ones on the superdiagonal.
+    b : ndarray, shape (4, 1)
+        Input vector e4.
+    c : ndarray, shape (1, 4)
+        Output vector e1 (z1 = theta_l).
+
+    See Also
+    --------
+    design_outer_loop : places the poles of A - b k.
+
+    Examples
+    --------
+    >>> A, b, c = chain_matrices()
+    >>> A[0].tolist(), b.ravel().tolist(), c.ravel().tolist()
+    ([0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 0.0])
+    """
     A = np.diag(np.ones(ORDER - 1), 1)
     b = np.zeros((ORDER, 1))
     b[-1, 0] = 1.0
@@ -110,6 +130,18 @@ def normalize_poles(poles: complex | Iterable[complex]) -> np.ndarray:
     -----
     UserWarning
         For a pole with Re >= 0 (the closed loop would not be asymptotically stable).
+
+    See Also
+    --------
+    design_outer_loop : the design from these poles.
+    format_pole : the text form used in messages.
+
+    Examples
+    --------
+    >>> normalize_poles(-3).tolist()                        # one value: all four poles
+    [(-3+0j), (-3+0j), (-3+0j), (-3+0j)]
+    >>> normalize_poles([-2 + 1j, -2 - 1j, -5, -5])[:2].tolist()
+    [(-2+1j), (-2-1j)]
     """
     arr = _as_pole_array(poles)
     if arr.size == 1:
@@ -142,7 +174,26 @@ def normalize_poles(poles: complex | Iterable[complex]) -> np.ndarray:
 
 
 def format_pole(p: complex) -> str:
-    """A pole as text: ``-3`` or ``-2+1j``."""
+    """A pole as text: ``-3`` or ``-2+1j``.
+
+    Parameters
+    ----------
+    p : complex
+        A pole [1/s].
+
+    Returns
+    -------
+    str
+
+    See Also
+    --------
+    format_charpoly
+
+    Examples
+    --------
+    >>> format_pole(-3), format_pole(-2 + 1j)
+    ('-3', '-2+1j')
+    """
     p = complex(p)
     if p.imag == 0.0:
         return f"{p.real:.10g}"
@@ -154,7 +205,28 @@ def _fmt_list(arr) -> str:
 
 
 def format_charpoly(coeffs, var: str = "s") -> str:
-    """A monic polynomial, highest power first, as text: ``s^4 + 12 s^3 + ... + 81``."""
+    """A monic polynomial, highest power first, as text: ``s^4 + 12 s^3 + ... + 81``.
+
+    Parameters
+    ----------
+    coeffs : sequence of float
+        Coefficients, highest power first (the first is 1).
+    var : str
+        Name of the variable.
+
+    Returns
+    -------
+    str
+
+    See Also
+    --------
+    format_pole, OuterLoopDesign
+
+    Examples
+    --------
+    >>> format_charpoly([1, 12, 54, 108, 81])             # (s + 3)^4, eq. 31
+    's^4 + 12 s^3 + 54 s^2 + 108 s + 81'
+    """
     n = len(coeffs) - 1
     out = []
     for i, c in enumerate(coeffs):
@@ -190,6 +262,17 @@ class OuterLoopDesign:
         Desired monic polynomial prod(s - p_i), highest power first.
     check_residual : float
         max |det(sI - A + b k) - prod(s - p_i)| / |prod(s - p_i)| over the check points.
+
+    See Also
+    --------
+    design_outer_loop : builds it.
+    gtsctl.systems.closed_loop.outer_loop : the design as a ``control.ss`` block.
+
+    Examples
+    --------
+    >>> d = design_outer_loop(-3)
+    >>> d.k.tolist(), d.M                                 # eq. 31: (s + 3)^4 = s^4 + 12 s^3 + 54 s^2 + 108 s + 81
+    ([81.0, 108.0, 54.0, 12.0], 81.0)
     """
 
     poles: np.ndarray
@@ -293,6 +376,11 @@ def design_outer_loop(poles: complex | Iterable[complex] = PAPER_POLES) -> Outer
     UserWarning
         For a pole with Re >= 0.
 
+    See Also
+    --------
+    normalize_poles : the pole argument's rules.
+    gtsctl.systems.closed_loop.build_closed_loop : the loop closed with this design.
+
     Examples
     --------
     >>> d = design_outer_loop(-3)
@@ -341,6 +429,17 @@ def charpoly_residual(k, poles) -> float:
     -------
     float
         max |det - prod| / |prod| over the check points (NaN-safe: NaN -> inf).
+
+    See Also
+    --------
+    design_outer_loop : stores it as ``check_residual``.
+
+    Examples
+    --------
+    >>> charpoly_residual([81, 108, 54, 12], [-3, -3, -3, -3]) < 1e-12   # the gains of eq. 31 (hand)
+    True
+    >>> charpoly_residual([80, 108, 54, 12], [-3, -3, -3, -3]) > 1e-3    # one gain off
+    True
     """
     A, b, _ = chain_matrices()
     k = np.asarray(k, dtype=float).reshape(1, ORDER)

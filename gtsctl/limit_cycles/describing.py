@@ -171,6 +171,11 @@ class AsymmetricDeadZoneDF(DescribingFunctionNonlinearity):
     bias : float
         Input bias ``B`` [rad] used by :meth:`describing_function` (default 0).
 
+    See Also
+    --------
+    DeadZoneDF : the symmetric case.
+    gtsctl.limit_cycles.harmonic_balance.harmonic_balance : uses the dual-input DF and the bias.
+
     Examples
     --------
     >>> F = AsymmetricDeadZoneDF(0.3, 0.2, 0.001, 0.002)
@@ -279,6 +284,11 @@ class DeadZoneDF(AsymmetricDeadZoneDF):
         Flank stiffness [N m/rad], > 0.
     alpha : float
         Half-gap [rad], >= 0.
+
+    See Also
+    --------
+    AsymmetricDeadZoneDF : unequal flanks and a bias.
+    control.describing_function : python-control's numeric DF.
     """
 
     def __init__(self, k: float, alpha: float):

@@ -386,6 +386,11 @@ def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second:
         than 50 events in 50 ms).  A state that diverges (beyond 1e8 or not finite) is the
         detection status ``'diverged'``, with the samples up to it.
 
+    See Also
+    --------
+    gtsctl.limit_cycles.pid_prediction.predict_pid_loop : the harmonic-balance prediction.
+    compare : prediction against simulation.
+
     Examples
     --------
     >>> from gtsctl.params import TABLE1

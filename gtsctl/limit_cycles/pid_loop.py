@@ -93,6 +93,23 @@ class PIDGains:
         Integral gain [N m/(rad s)].
     kd : float
         Motor-speed damping [N m s/rad].
+
+    Raises
+    ------
+    GtsctlTypeError
+        A gain that is not a number (a string, a bool).
+    GtsctlInputError
+        A gain that is not finite.
+
+    See Also
+    --------
+    PIDLoop : the loop these gains close.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> PIDGains(1.0, np.float32(0.25), 0)     # numpy scalars are numbers; stored as float
+    PIDGains(kp=1.0, ki=0.25, kd=0.0)
     """
 
     kp: float

@@ -218,6 +218,11 @@ def find_trim(
         its point does not satisfy the trim equations to ``tol`` (no such trim exists,
         e.g. hybrid4 inside the gap, or a torque below the friction minimum).
 
+    See Also
+    --------
+    gtsctl.linearization.linearize.linearize_trim : the linear model at the trim.
+    find_equilibrium : the rest case, omega_m = 0.
+
     Examples
     --------
     >>> trim = find_trim("physical", omega_m=1.0)

@@ -403,12 +403,32 @@ def run_batch(
         ``'events'`` (default): every run event-exact on the compiled hybrid engine (as
         :meth:`FastClosedLoop.simulate`); ``'ivp'``: the state-decided right-hand side.
 
+    Returns
+    -------
+    BatchResult
+        Arrays with the run index first: ``x`` (N, 4, len(t)), ``outputs``, ``status``,
+        ``switch_count``, ``final_error`` [rad].
+
     Raises
     ------
     GtsctlInputError
         Inconsistent shapes, bad values or options.
     GtsctlNumericalError
         A run failed and ``on_error='raise'``, or numba is missing.
+
+    See Also
+    --------
+    sample_params : parameter sets for a Monte Carlo study.
+    gtsctl.sweep.run.run_sweep : sweeps from a TOML spec, resumable, on a pool or Dask.
+
+    Examples
+    --------
+    >>> loop = FastClosedLoop("hybrid4")
+    >>> batch = run_batch(loop, x0=[[2, 0.5, 10, 1], [2, 0, 10, 0]])   # the paper's x0, and at rest at r
+    >>> batch.status.tolist(), batch.switch_count.tolist()               # hybrid4 paper run: 4 switches
+    ([0, 0], [4, 0])
+    >>> [round(float(v), 6) for v in batch.theta_l[:, -1]]   # README: 1.998579; at rest on r it stays
+    [1.998579, 2.0]
     """
     instance("loop", loop, FastClosedLoop)
     choice("design", design, DESIGN_MODES)

@@ -300,6 +300,11 @@ def simulate_events(
         budget was spent, a segment's solver failed, the controller returned a
         non-finite torque, or the state diverged (beyond ``state_limit`` or not finite).
 
+    See Also
+    --------
+    gtsctl.simulation.simulator.simulate : the closed loop with metrics.
+    gtsctl.simulation.fastpath.FastClosedLoop : the compiled loop on the same engine.
+
     Examples
     --------
     The paper's FL loop on the four-rule model: the gap closes twice (impacts), four

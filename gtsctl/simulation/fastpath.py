@@ -292,6 +292,11 @@ class FastClosedLoop:
         'zero' (default) no friction compensation at rest, 'torque' compensation in the
         commanded direction; see :func:`gtsctl.simulation.events.fl_feedback`.
 
+    See Also
+    --------
+    gtsctl.simulation.batch.run_batch : many runs of one loop.
+    gtsctl.simulation.simulator.simulate : the python-control path with the same models.
+
     Examples
     --------
     The paper scenario (smooth plant, poles -3, x0 = [2, 0.5, 10, 1], r = 2): the load

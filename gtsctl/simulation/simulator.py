@@ -323,6 +323,21 @@ def simulate(
     GtsctlNumericalError
         Solver failure, a diverging state, a singular FL law, or a run over budget
         (chattering).
+
+    See Also
+    --------
+    gtsctl.simulation.fastpath.FastClosedLoop : the same loop compiled, ~0.2 ms a run.
+    gtsctl.systems.closed_loop.build_closed_loop : the loop as a python-control system.
+    SimulationResult.to_timeresponse : the run as ``control.TimeResponseData``.
+
+    Examples
+    --------
+    >>> res = simulate()                        # the paper's scenario: smooth plant, poles at -3, r = 2 rad
+    >>> round(float(res.theta_l[-1]), 6)        # theta_l(10 s) reaches r (README: error -1.5e-10 rad)
+    2.0
+    >>> s = res.summary()
+    >>> round(s["settling_time"], 2), s["mode_switches"]  # README metrics table, smooth row
+    (3.26, 3)
     """
     choice("plant", plant, PLANT_KINDS)
     choice("controller", controller, CONTROLLERS)

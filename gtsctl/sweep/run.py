@@ -379,6 +379,11 @@ def run_sweep(spec, out: str | Path | None = None, *, workers: int = 1, dask: An
     MissingDependencyError
         numba (closed loop) or dask.distributed (``dask=``) missing.
 
+    See Also
+    --------
+    gtsctl.sweep.spec.load_spec : the TOML spec.
+    gtsctl.sweep.store.load_results : read a finished sweep's folder.
+
     Examples
     --------
     >>> spec = {"study": {"kind": "closed-loop", "plant": "smooth", "points": 101},

@@ -308,6 +308,11 @@ def parse_spec(data: Mapping[str, Any]) -> SweepSpec:
     GtsctlInputError
         One line naming the first bad key.
 
+    See Also
+    --------
+    load_spec : the same from a TOML file.
+    gtsctl.sweep.run.run_sweep : runs it.
+
     Examples
     --------
     >>> spec = parse_spec({"study": {"kind": "closed-loop"}, "parameters": {"gap": [0.001, 0.002]},

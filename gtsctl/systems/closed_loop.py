@@ -151,6 +151,23 @@ def fl_blocks(params: GearboxParams = TABLE1, tau_max: float = math.inf
     ``z1..z4, r`` and output ``v``, the loop simulates without the false "algebraic loop"
     of python-control (module notes).  Parameters as :func:`fl_controller`.
 
+    Parameters
+    ----------
+    params : GearboxParams
+        The design model's parameters.
+    tau_max : float
+        Torque limit [N m]; ``inf`` for none.
+
+    Returns
+    -------
+    fl_z, fl : control.NonlinearIOSystem
+        The coordinate change and the torque law.
+
+    See Also
+    --------
+    fl_controller : the law as one block.
+    build_closed_loop : plant, these blocks and the outer loop, joined.
+
     Examples
     --------
     >>> import control as ct
@@ -183,6 +200,28 @@ def outer_loop(design: OuterLoopDesign, name: str = "outer") -> ct.StateSpace:
 
     Inputs ``z1..z4, r``; output ``v``.  ``design`` comes from
     :func:`gtsctl.design.outer_loop.design_outer_loop`.
+
+    Parameters
+    ----------
+    design : OuterLoopDesign
+        Gains k [1/s^4 .. 1/s] and M [1/s^4].
+    name : str
+        System name.
+
+    Returns
+    -------
+    control.StateSpace
+        Static (no states): inputs ``z1..z4, r``, output ``v`` [rad/s^4].
+
+    See Also
+    --------
+    fl_blocks : the blocks it feeds.
+
+    Examples
+    --------
+    >>> from gtsctl.design.outer_loop import design_outer_loop
+    >>> outer_loop(design_outer_loop(-3)).D.tolist()      # [-k, M] of eq. 31
+    [[-81.0, -108.0, -54.0, -12.0, 81.0]]
     """
     instance("design", design, OuterLoopDesign)
     D = np.hstack([-np.asarray(design.k, dtype=float), [float(design.M)]])[None, :]
@@ -191,7 +230,30 @@ def outer_loop(design: OuterLoopDesign, name: str = "outer") -> ct.StateSpace:
 
 
 def open_loop_torque_block(torque: float = 0.0, name: str = "none") -> ct.NonlinearIOSystem:
-    """The 'no controller' block: a constant motor torque ``tau = torque`` [N m], whatever r is."""
+    """The 'no controller' block: a constant motor torque ``tau = torque`` [N m], whatever r is.
+
+    Parameters
+    ----------
+    torque : float
+        Motor torque [N m].
+    name : str
+        System name.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Static: input ``r`` (ignored), output ``tau``.
+
+    See Also
+    --------
+    build_closed_loop : uses it for ``controller='none'``.
+
+    Examples
+    --------
+    >>> block = open_loop_torque_block(0.5)
+    >>> block.input_labels, block.output_labels
+    (['r'], ['tau'])
+    """
     torque = real_scalar("open_loop_torque", torque, unit="N m")
 
     def outfcn(t, x, u, prm):

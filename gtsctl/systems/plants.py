@@ -51,7 +51,27 @@ DEFAULT_V_STICK = 1e-6
 
 
 def param_vector(params: dict) -> ParamVector:
-    """The python-control ``params`` dict as the kernels' :class:`ParamVector`."""
+    """The python-control ``params`` dict as the kernels' :class:`ParamVector`.
+
+    Parameters
+    ----------
+    params : dict
+        Field name -> value, as python-control passes ``params`` to ``updfcn``.
+
+    Returns
+    -------
+    ParamVector
+
+    See Also
+    --------
+    gtsctl.params.GearboxParams.vector : the same from a GearboxParams.
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> param_vector(TABLE1.to_dict()) == TABLE1.vector()
+    True
+    """
     return ParamVector._make(params[k] for k in FIELDS)
 
 
@@ -144,6 +164,12 @@ def hybrid4_plant(params: GearboxParams = TABLE1, name: str = "hybrid4") -> ct.N
     control.NonlinearIOSystem
         Signals as :func:`physical_plant`.
 
+    See Also
+    --------
+    physical_plant : the exact dead zone with the friction models.
+    smooth_plant : the smooth model the FL law is designed on.
+    gtsctl.simulation.events.simulate_events : the same model with plastic impacts.
+
     Examples
     --------
     >>> sys = hybrid4_plant()
@@ -167,6 +193,11 @@ def smooth_plant(params: GearboxParams = TABLE1, name: str = "smooth") -> ct.Non
     -------
     control.NonlinearIOSystem
         Signals as :func:`physical_plant`; ``T_mesh`` is Ts(q).
+
+    See Also
+    --------
+    hybrid4_plant, physical_plant
+    gtsctl.systems.closed_loop.fl_controller : the law designed on this model.
 
     Examples
     --------
@@ -192,6 +223,10 @@ def make_plant(kind: str, params: GearboxParams = TABLE1, **options) -> ct.Nonli
     Returns
     -------
     control.NonlinearIOSystem
+
+    See Also
+    --------
+    physical_plant, hybrid4_plant, smooth_plant
 
     Examples
     --------
