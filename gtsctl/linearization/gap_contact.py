@@ -32,9 +32,32 @@ def gap_motor_trim(plant: str, params: GearboxParams = TABLE1, *, omega_m: float
     the velocities (q drifts at omega_m while the gap is crossed), the natural place to
     linearize "in the gap" when omega_m = 0 is a friction discontinuity.
 
+    Parameters
+    ----------
+    plant : {'smooth', 'hybrid4', 'physical'}
+    params : GearboxParams
+    omega_m : float
+        Motor speed [rad/s].
+    friction : str, optional
+        Motor friction of the physical plant.
+    q : float, optional
+        Mesh angle inside the gap [rad] (default: mid-gap).
+    v_stick : float
+        Karnopp band of the Stribeck friction [rad/s].
+
     Returns
     -------
     x : ndarray (4,), tau : float [N m]
+
+    See Also
+    --------
+    gap_vs_contact : linearizes here and at a contact trim.
+
+    Examples
+    --------
+    >>> x, tau = gap_motor_trim("physical")      # Table 1: mid-gap q = (0.001 - 0.002)/2
+    >>> x.tolist(), round(tau, 6)                # tau = c_m omega_m = 0.1 N m (viscous motor, free of the load)
+    ([0.0, 0.0, -0.0005, 1.0], 0.1)
     """
     friction = plant_friction(plant, friction)
     p = params.vector()
@@ -61,6 +84,16 @@ class GapContactComparison:
         At :func:`gap_motor_trim` (motor spinning in the gap, load at rest).
     contact : Linearization
         At the steady-rotation trim :func:`~gtsctl.linearization.operating_points.find_trim` (right flank).
+
+    See Also
+    --------
+    gap_vs_contact : builds it.
+
+    Examples
+    --------
+    >>> cmp = gap_vs_contact("physical")
+    >>> cmp.plant, cmp.friction, cmp.gap.model is not None
+    ('physical', 'viscous', True)
     """
 
     plant: str
@@ -111,6 +144,35 @@ def gap_vs_contact(plant: str, params: GearboxParams = TABLE1, *, omega_m: float
     physical plant is a two-mass spring with stiffness k_r (right flank) and the hybrid4
     plant a rigid inertia J_m + J_l/k_g^2.  The smooth model has no gap to speak of with
     Table 1 (its Ts' ~ (k_r + k_l)/2 mid-gap; see ``analysis/gap_stiffness.py``).
+
+    Parameters
+    ----------
+    plant : {'smooth', 'hybrid4', 'physical'}
+    params : GearboxParams
+    omega_m : float
+        Motor speed of both points [rad/s].
+    friction : str, optional
+        Motor friction of the physical plant.
+    method : {'analytic', 'numeric'}
+        As :func:`gtsctl.linearization.linearize.linearize`.
+
+    Returns
+    -------
+    GapContactComparison
+        ``.gap`` and ``.contact`` linearizations; ``.plot()`` draws both Bode plots.
+
+    See Also
+    --------
+    gap_motor_trim, gtsctl.linearization.realization.tau_to_theta_l
+
+    Examples
+    --------
+    >>> from gtsctl.linearization.realization import tau_to_theta_l
+    >>> cmp = gap_vs_contact("physical")
+    >>> tau_to_theta_l(cmp.gap.model.sys).responds      # in the gap the load does not feel tau
+    False
+    >>> [complex(round(p.real, 3), round(p.imag, 3)) for p in tau_to_theta_l(cmp.contact.model.sys).poles][:2]
+    [(-6.667+0j), (-1.786+4.515j)]
     """
     friction = plant_friction(plant, friction)
     xg, tg = gap_motor_trim(plant, params, omega_m=omega_m, friction=friction)

@@ -125,6 +125,19 @@ def analytic_jacobian(
     Returns
     -------
     A : ndarray (4, 4); B : ndarray (4, 1); C : ndarray (6, 4); D : ndarray (6, 1)
+
+    See Also
+    --------
+    numeric_jacobian : central differences, for the comparison.
+    gtsctl.linearization.linearize.linearize : the entry point that uses both.
+
+    Examples
+    --------
+    >>> A, B, C, D = analytic_jacobian("smooth", [0.0, 0.0, 0.0, 1.0], 0.0)
+    >>> round(float(A[3, 3]), 4)                 # -b2/B, B = J_m + J_l/k_g^2 = 0.03: -0.1/0.03 (eqs. 15, 18)
+    -3.3333
+    >>> round(float(B[3, 0]), 4)                 # 1/B [1/(kg m^2)]
+    33.3333
     """
     friction = plant_friction(plant, friction)
     p = params.vector()
@@ -161,6 +174,36 @@ def numeric_jacobian(sys, x: np.ndarray, tau: float, piece):
     theta is large), so h_j is divided by 10 while a perturbed point falls in another piece
     (``piece(x, tau)`` differs from the centre's), down to NUMERIC_MIN_ULPS ulps.  The step
     actually taken, (z_j + h) - (z_j - h) in floating point, is the divisor.
+
+    Parameters
+    ----------
+    sys : control.NonlinearIOSystem
+        A plant of :mod:`gtsctl.systems.plants`.
+    x : ndarray, shape (4,)
+        State [rad, rad/s, rad, rad/s].
+    tau : float
+        Motor torque [N m].
+    piece : callable
+        ``piece(x, tau)``: a label of the smooth piece (mode) the point lies in.
+
+    Returns
+    -------
+    A, B, C, D : ndarray
+        The Jacobians.
+    steps : ndarray
+        The central-difference step taken per variable of (x, tau).
+
+    See Also
+    --------
+    analytic_jacobian, compare_numeric
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from gtsctl.systems.plants import smooth_plant
+    >>> A, B, C, D, steps = numeric_jacobian(smooth_plant(), np.array([0.0, 0.0, 0.0, 1.0]), 0.0, lambda x, t: 0)
+    >>> round(float(A[3, 3]), 4)                 # = the analytic -b2/B
+    -3.3333
     """
     z = np.r_[x, tau]
     n = x.size
@@ -195,7 +238,35 @@ def numeric_jacobian(sys, x: np.ndarray, tau: float, piece):
 
 def compare_numeric(numeric, analytic, plant, x, tau, rtol: float) -> None:
     """Warn when the finite differences (state space ``numeric``) disagree with the analytic Jacobians
-    (``analytic``) by more than ``rtol`` relative to 1 + max |entry| (at a differentiable point)."""
+    (``analytic``) by more than ``rtol`` relative to 1 + max |entry| (at a differentiable point).
+
+    Parameters
+    ----------
+    numeric, analytic : control.StateSpace
+        The two linearizations.
+    plant : str
+        Plant name for the message.
+    x : array_like
+        The point [rad, rad/s, rad, rad/s].
+    tau : float
+        Torque [N m].
+    rtol : float
+        Allowed relative difference.
+
+    Warns
+    -----
+    UserWarning
+        One line naming the worst entry.
+
+    See Also
+    --------
+    numeric_jacobian
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> compare_numeric(ct.ss([[-1.0]], [[1.0]], [[1.0]], 0), ct.ss([[-1.0]], [[1.0]], [[1.0]], 0), "smooth", [0], 0.0, 1e-6)
+    """
     worst, where = 0.0, ""
     for name in "ABCD":
         a = np.asarray(getattr(numeric, name), dtype=float)
@@ -212,7 +283,37 @@ def compare_numeric(numeric, analytic, plant, x, tau, rtol: float) -> None:
 
 
 def require_finite(what: str, plant: str, x, tau, *arrays) -> None:
-    """Raise :class:`GtsctlNumericalError` (overflow) if any of ``arrays`` is not finite."""
+    """Raise :class:`GtsctlNumericalError` (overflow) if any of ``arrays`` is not finite.
+
+    Parameters
+    ----------
+    what : str
+        What the arrays are, for the message.
+    plant : str
+        Plant name.
+    x : array_like
+        The point.
+    tau : float
+        Torque [N m].
+    *arrays : array_like
+        The values to check.
+
+    Raises
+    ------
+    GtsctlNumericalError
+        Naming ``what``, the plant and the point.
+
+    See Also
+    --------
+    gtsctl.linearization.linearize.linearize : reports an overflow through it (exit 3 at the CLI).
+
+    Examples
+    --------
+    >>> require_finite("xdot", "smooth", [0, 0, 0, 0], 1e308, [1.0, float("inf")])
+    Traceback (most recent call last):
+    ...
+    gtsctl.errors.GtsctlNumericalError: xdot of the smooth plant at x = [0, 0, 0, 0], tau = 1e+308 is not finite (overflow: the torque or the state is too large for the model)
+    """
     for a in arrays:
         if not np.all(np.isfinite(np.asarray(a, dtype=float))):
             raise GtsctlNumericalError(

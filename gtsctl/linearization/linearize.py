@@ -1,5 +1,8 @@
 """Linearization of the three plants, with honest treatment of non-differentiable points.
 
+Longer than 500 lines: the numpydoc sections and examples of its public classes and
+functions (the code is under 480 lines; the Jacobians live in ``jacobians.py``).
+
 ``linearize(plant, x, tau)`` returns the Jacobians of the plant at (x, tau) as a
 ``control.StateSpace`` with the input ``tau``, the four states and the outputs
 ``theta_l, omega_l, theta_m, omega_m, q, T_mesh`` (the integer ``mode`` output is a
@@ -118,6 +121,16 @@ class LinearModel:
         The vector field there (the drift; non-zero away from a trim).
     sys : control.StateSpace
         (A, B, C, D) with the outputs :data:`LIN_OUTPUTS`.
+
+    See Also
+    --------
+    linearize : builds it.
+
+    Examples
+    --------
+    >>> lin = linearize("smooth", [0.0, 0.0, 0.0, 1.0], 0.0)
+    >>> lin.model.sys.A.shape, lin.model.label
+    ((4, 4), '')
     """
 
     label: str
@@ -174,6 +187,16 @@ class Linearization:
         Why there is no single linearization (empty if there is one).
     one_sided : dict of str -> LinearModel
         At a non-differentiable point: the linearization of each adjacent piece.
+
+    See Also
+    --------
+    linearize, linearize_trim
+
+    Examples
+    --------
+    >>> lin = linearize("physical", [0.0, 0.0, 0.001, 0.0], 0.0)     # q = alpha_r: a dead-zone corner
+    >>> lin.model is None, sorted(lin.one_sided)                     # one model per side instead
+    (True, ['q<alpha_r', 'q>alpha_r'])
     """
 
     plant: str
@@ -491,7 +514,31 @@ def linearize(
 
 
 def linearize_trim(trim: Trim, *, method: str = "analytic", band: float = DEFAULT_BAND) -> Linearization:
-    """:func:`linearize` at a :class:`~gtsctl.linearization.operating_points.Trim` (same plant, friction, params)."""
+    """:func:`linearize` at a :class:`~gtsctl.linearization.operating_points.Trim` (same plant, friction, params).
+
+    Parameters
+    ----------
+    trim : Trim
+        From :func:`~gtsctl.linearization.operating_points.find_trim`.
+    method : {'analytic', 'numeric'}
+    band : float
+        As :func:`linearize`.
+
+    Returns
+    -------
+    Linearization
+
+    See Also
+    --------
+    linearize
+
+    Examples
+    --------
+    >>> from gtsctl.linearization.operating_points import find_trim
+    >>> lin = linearize_trim(find_trim("physical", omega_m=1.0))
+    >>> round(float(abs(lin.model.eigenvalues[0])), 3)                   # contact pole (closing note, issue 5)
+    6.667
+    """
     return linearize(trim.plant, trim.states, trim.tau, trim.params, friction=trim.friction,
                      method=method, band=band)
 

@@ -61,10 +61,29 @@ def plant_friction(plant: str, friction: str | None) -> str:
     ``physical`` takes ``'viscous'`` (default), ``'stribeck'`` or ``'two-line'``;
     ``hybrid4`` and ``smooth`` are built on the two-line model (eq. 7) and accept only it.
 
+    Parameters
+    ----------
+    plant : {'smooth', 'hybrid4', 'physical'}
+    friction : str or None
+        Requested model; None for the plant's default.
+
+    Returns
+    -------
+    str
+
     Raises
     ------
     GtsctlInputError
         Unknown plant, unknown friction model, or a friction model the plant does not have.
+
+    See Also
+    --------
+    gtsctl.systems.plants.make_plant
+
+    Examples
+    --------
+    >>> plant_friction("physical", None), plant_friction("hybrid4", None)
+    ('viscous', 'two-line')
     """
     choice("plant", plant, PLANT_KINDS)
     if friction is not None:
@@ -95,6 +114,20 @@ def velocity_residual(xdot: np.ndarray, k_g: float) -> float:
         (theta_l', omega_l', theta_m', omega_m') [rad/s, rad/s^2, rad/s, rad/s^2].
     k_g : float
         Gear ratio [-]; q' = theta_m' - k_g theta_l'.
+
+    Returns
+    -------
+    float
+        [rad/s^2 or rad/s].
+
+    See Also
+    --------
+    find_trim : accepts a point when this is below ``tol``.
+
+    Examples
+    --------
+    >>> velocity_residual([0.2, 0.0, 1.0, 0.0], k_g=5.0)   # omega_l = omega_m/k_g, no accelerations
+    0.0
     """
     xdot = np.asarray(xdot, dtype=float)
     return float(max(abs(xdot[1]), abs(xdot[3]), abs(xdot[2] - k_g * xdot[0])))
@@ -122,6 +155,18 @@ class Trim:
         :func:`velocity_residual` of ``xdot``.
     root_message : str
         What :func:`scipy.optimize.root` said.
+
+    See Also
+    --------
+    find_trim, find_equilibrium : build it.
+    gtsctl.linearization.linearize.linearize_trim : linearizes at it.
+
+    Examples
+    --------
+    >>> trim = find_trim("physical", omega_m=1.0)
+    >>> x, u = trim
+    >>> round(trim.q, 6), round(float(u[0]), 6)   # hand: q = alpha_r + c_l (omega_m/k_g)/(k_g k_r) = 0.001 + 0.016
+    (0.017, 0.1048)
     """
 
     plant: str
@@ -292,6 +337,27 @@ def find_equilibrium(plant: str, params: GearboxParams = TABLE1, **options) -> T
     At rest q lies in the gap (the flanks would push the bodies) and tau balances the
     friction at zero speed (0 for the sign-type models, whose sign(0) = 0).  For the
     smooth model q is the unique zero of Ts.
+
+    Parameters
+    ----------
+    plant : {'smooth', 'hybrid4', 'physical'}
+    params : GearboxParams
+    **options
+        Passed to :func:`find_trim` (not ``omega_m``).
+
+    Returns
+    -------
+    Trim
+
+    See Also
+    --------
+    find_trim
+
+    Examples
+    --------
+    >>> eq = find_equilibrium("physical")
+    >>> eq.tau, eq.q                           # at rest mid-nothing: no torque, q = 0 inside the gap
+    (0.0, 0.0)
     """
     if "omega_m" in options:
         raise GtsctlInputError("find_equilibrium fixes omega_m = 0; use find_trim for a steady rotation")

@@ -51,6 +51,18 @@ class TauToThetaL:
         High-frequency gain: theta_l/tau ~ gain / s^(relative degree).
     order : int
         Order of the minimal realization (0 if there is no response).
+
+    See Also
+    --------
+    tau_to_theta_l : builds it.
+
+    Examples
+    --------
+    >>> from gtsctl.linearization.linearize import linearize_trim
+    >>> from gtsctl.linearization.operating_points import find_trim
+    >>> h = tau_to_theta_l(linearize_trim(find_trim("physical", omega_m=1.0)).model.sys)
+    >>> h.order, round(h.gain, 6)              # in contact: k_g k_r / (J_m J_l) = 5 * 0.3 / 0.005
+    (4, 300.0)
     """
 
     tf: ct.TransferFunction
@@ -105,6 +117,28 @@ def tau_to_theta_l(sys: ct.StateSpace, tol: float = 1e-10) -> TauToThetaL:
     minimal, so cancelled modes never show up as poles.  ``tol`` is relative to ||A||_2.
     The zeros are the finite invariant zeros (:meth:`control.StateSpace.zeros`); the
     gain is the first non-zero Markov parameter c A^(r-1) b, r = order - #zeros.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        A linearization with input ``tau`` and ``theta_l`` as its first output.
+    tol : float
+        Rank tolerance of the Krylov bases, relative to ||A||_2.
+
+    Returns
+    -------
+    TauToThetaL
+
+    See Also
+    --------
+    gtsctl.linearization.linearize.linearize
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> h = tau_to_theta_l(ct.ss([[0, 1], [0, -1]], [[0], [1]], [[1, 0]], 0))   # 1/(s (s + 1))
+    >>> h.order, sorted(float(p.real) for p in h.poles)
+    (2, [-1.0, 0.0])
     """
     A = np.asarray(sys.A, dtype=float)
     b = np.asarray(sys.B, dtype=float)[:, 0]

@@ -36,6 +36,27 @@ def smooth_ts_zero(params: GearboxParams = TABLE1) -> float:
     """The q where Ts(q) = 0 (eq. 12), i.e. where eq. 15 gives B = J_m [rad].
 
     Ts is strictly increasing, negative at q = -alpha_l - 1 and positive at alpha_r + 1.
+
+    Parameters
+    ----------
+    params : GearboxParams
+
+    Returns
+    -------
+    float
+        q0 with Ts(q0) = 0 [rad].
+
+    See Also
+    --------
+    gtsctl.models.backlash.smooth_dead_zone : Ts of eq. 12.
+
+    Examples
+    --------
+    >>> from gtsctl.models.backlash import smooth_dead_zone
+    >>> p = TABLE1
+    >>> q0 = smooth_ts_zero(p)
+    >>> -p.alpha_l < q0 < p.alpha_r, abs(float(smooth_dead_zone(q0, p.k_r, p.k_l, p.alpha_r, p.alpha_l, p.rho))) < 1e-15
+    (True, True)
     """
     p = params.vector()
 
