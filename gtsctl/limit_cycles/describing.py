@@ -133,6 +133,16 @@ def ramp_dual_input(A: float, B: float, c: float) -> tuple[float, float]:
     -------
     n, m : float
         First-harmonic gain [-] and mean output [input unit].
+
+    See Also
+    --------
+    AsymmetricDeadZoneDF.dual_input : two ramps.
+
+    Examples
+    --------
+    >>> n, m = ramp_dual_input(1.0, 0.0, 0.0)     # corner at the mean: s = 0, n = 1/2, m = A/pi (hand)
+    >>> round(n, 6), round(m, 6)
+    (0.5, 0.31831)
     """
     if A == 0.0:
         return (1.0, B - c) if B > c else (0.0, 0.0)
@@ -348,6 +358,17 @@ class FrictionBacklashDF(DescribingFunctionNonlinearity):
         Half-width of the play [input unit], >= 0.
     k : float
         Gain of the engaged transmission [output/input unit], > 0.
+
+    See Also
+    --------
+    control.friction_backlash_nonlinearity : python-control's, with b = 2 alpha.
+
+    Examples
+    --------
+    >>> F = FrictionBacklashDF(alpha=0.5)
+    >>> N = complex(F.describing_function(1.0))   # x = 0: k/2 - j (4/pi)(1/2)(1/2) = 0.5 - 0.3183j (hand)
+    >>> round(N.real, 4), round(N.imag, 4)
+    (0.5, -0.3183)
     """
 
     def __init__(self, alpha: float, k: float = 1.0):
@@ -406,6 +427,15 @@ class CoulombFrictionDF(DescribingFunctionNonlinearity):
         Coulomb friction torque (relay height) [N m], >= 0.
     F_v : float
         Viscous coefficient [N m s/rad], >= 0.
+
+    See Also
+    --------
+    StribeckFrictionDF, TwoLineFrictionDF
+
+    Examples
+    --------
+    >>> round(float(CoulombFrictionDF(1.0).describing_function(2.0)), 6)   # 4 F_c/(pi A) = 2/pi (textbook)
+    0.63662
     """
 
     def __init__(self, F_c: float, F_v: float = 0.0):
@@ -475,6 +505,18 @@ class StribeckFrictionDF(DescribingFunctionNonlinearity):
         Viscous coefficient [N m s/rad], >= 0.
     v_s : float
         Stribeck velocity [rad/s], > 0.
+
+    See Also
+    --------
+    numeric_describing_function : the independent check of the closed form.
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> F = StribeckFrictionDF.from_params(TABLE1)
+    >>> N_num, _ = numeric_describing_function(F, 1.0)
+    >>> abs(float(F.describing_function(1.0)) - N_num.real) < 1e-6     # closed form = quadrature
+    True
     """
 
     def __init__(self, F_c: float, F_s: float, F_v: float, v_s: float):
@@ -524,6 +566,20 @@ class TwoLineFrictionDF(DescribingFunctionNonlinearity):
     ----------
     a1, b1, a2, b2 : float
         Lines d1 and d2 of eqs. 4-5 [N m], [N m s/rad]; ``v_sw = (a1 - a2)/(b2 - b1) > 0``.
+
+    See Also
+    --------
+    gtsctl.models.friction.two_line_friction : the nonlinearity.
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> F = TwoLineFrictionDF.from_params(TABLE1)
+    >>> round(F.v_sw, 5)                                               # eq. 6
+    0.41013
+    >>> N_num, _ = numeric_describing_function(F, 1.0)
+    >>> abs(float(F.describing_function(1.0)) - N_num.real) < 1e-6     # closed form = quadrature
+    True
     """
 
     def __init__(self, a1: float, b1: float, a2: float, b2: float):
@@ -573,12 +629,33 @@ def numeric_describing_function(F: Callable, A: float, B: float = 0.0, num_point
     ``_isstatic`` or ``_isstatic() == False``) is first driven through one warm-up
     period.  This is an independent reference for the closed forms, not used by them.
 
+    Parameters
+    ----------
+    F : callable
+        The nonlinearity, ``F(x)``; arrays accepted when static.
+    A : float
+        Amplitude [input unit], > 0.
+    B : float
+        Bias of the input [input unit].
+    num_points : int
+        Quadrature points over one period.
+
     Returns
     -------
     N : complex
         ``(b_1 + j a_1)/A`` with ``b_1, a_1`` the sine and cosine Fourier coefficients.
     mean : float
         Mean output over the period.
+
+    See Also
+    --------
+    DeadZoneDF, control.describing_function
+
+    Examples
+    --------
+    >>> N, mean = numeric_describing_function(DeadZoneDF(1.0, 0.1), 0.2)
+    >>> round(N.real, 6), round(float(DeadZoneDF(1.0, 0.1).describing_function(0.2)), 6)   # = the closed form
+    (0.391002, 0.391002)
     """
     A = _check_amplitude(A)
     if A == 0.0:

@@ -87,6 +87,20 @@ class PredictedCycle:
         ``N_A(A, B)`` at the solution.
     extra : dict
         Model-specific values (e.g. the equivalent friction ``c_eq``, motor-speed amplitude).
+
+    See Also
+    --------
+    harmonic_balance : finds them.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> import numpy as np
+    >>> G = ct.tf([8], [1, 2, 2, 1])                       # python-control's describing-function example
+    >>> result = harmonic_balance(G, ct.saturation_nonlinearity(1), np.linspace(1.01, 10, 500))
+    >>> cycle = result.cycles[0]
+    >>> round(cycle.omega ** 2, 9), cycle.stable             # omega = sqrt 2: phase crossover of G (hand)
+    (2.0, True)
     """
 
     amplitude: float
@@ -139,6 +153,20 @@ class HarmonicBalanceResult:
         ``A -> N_A(A, B(A))`` along the dc balance.
     amplitudes, omegas : ndarray
         The scan grids.
+
+    See Also
+    --------
+    harmonic_balance : builds it.
+    gtsctl.limit_cycles.pid_prediction.predict_pid_loop : the same for the GTS PID loop.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> import numpy as np
+    >>> G = ct.tf([8], [1, 2, 2, 1])                       # python-control's describing-function example
+    >>> result = harmonic_balance(G, ct.saturation_nonlinearity(1), np.linspace(1.01, 10, 500))
+    >>> len(result.cycles), round(result.cycles[0].amplitude, 4)   # N(A) = 3/8 = 1/|G(j sqrt 2)| gives A = 3.3440
+    (1, 3.344)
     """
 
     cycles: list
@@ -261,6 +289,33 @@ def loeb_determinant(P: Callable[[float, float], complex], A: float, omega: floa
 
     Positive: the cycle is stable (Loeb criterion).  The sign is the same in any
     increasing reparametrization of A and omega (e.g. logarithms).
+
+    Parameters
+    ----------
+    P : callable
+        ``P(A, omega) -> complex``, the harmonic-balance residual, e.g. 1 + G(j omega) N(A).
+    A : float
+        Amplitude of the cycle [input unit].
+    omega : float
+        Its frequency [rad/s].
+    rel_step : float
+        Relative central-difference step.
+
+    Returns
+    -------
+    float
+
+    See Also
+    --------
+    harmonic_balance
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> G, F = ct.tf([8], [1, 2, 2, 1]), ct.saturation_nonlinearity(1)
+    >>> P = lambda A, w: 1 + complex(G(1j * w)) * F.describing_function(A)
+    >>> loeb_determinant(P, 3.344, 2 ** 0.5) > 0                    # the saturation cycle is stable
+    True
     """
     hA, hw = rel_step * A, rel_step * omega
     PA = (P(A + hA, omega) - P(A - hA, omega)) / (2 * hA)
@@ -312,6 +367,21 @@ def harmonic_balance(
     Returns
     -------
     HarmonicBalanceResult
+
+    See Also
+    --------
+    loeb_determinant : the stability test.
+    control.describing_function_response : python-control's intersection search.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> import numpy as np
+    >>> G = ct.tf([8], [1, 2, 2, 1])                       # python-control's describing-function example
+    >>> result = harmonic_balance(G, ct.saturation_nonlinearity(1), np.linspace(1.01, 10, 500))
+    >>> c = result.cycles[0]
+    >>> round(c.amplitude, 4), round(c.omega, 5), c.residual < 1e-8     # closing note, issue 5: A 3.3440, w = sqrt 2
+    (3.344, 1.41421, True)
     """
     if not callable(G):
         raise GtsctlTypeError(f"G = {G!r:.60} must be an LTI system or a callable G(s) (got {type(G).__name__})")

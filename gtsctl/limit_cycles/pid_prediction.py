@@ -21,7 +21,30 @@ __all__ = ["default_amplitudes", "predict_pid_loop"]
 
 
 def default_amplitudes(loop) -> np.ndarray:
-    """Amplitude grid for the mesh angle q of a loop: from just above the gap to 1e4 gaps [rad]."""
+    """Amplitude grid for the mesh angle q of a loop: from just above the gap to 1e4 gaps [rad].
+
+    Parameters
+    ----------
+    loop : PIDLoop
+        Its gap ``alpha_r, alpha_l`` sets the grid.
+
+    Returns
+    -------
+    ndarray, shape (1500,)
+        Geometric grid [rad].
+
+    See Also
+    --------
+    predict_pid_loop : its default amplitude grid.
+
+    Examples
+    --------
+    >>> from gtsctl.limit_cycles.pid_loop import PIDGains, PIDLoop
+    >>> from gtsctl.params import TABLE1
+    >>> A = default_amplitudes(PIDLoop(TABLE1, PIDGains(1.0, 0.2, 0.02)))
+    >>> A.size, bool(A[0] > TABLE1.alpha_l), round(float(A[-1] / A[0]))   # from just above the gap 0.002 rad, 4 decades
+    (1500, True, 10000)
+    """
     p = loop.params
     gap = max(p.alpha_r, p.alpha_l, 1e-6)
     return np.geomspace(gap * (1 + 1e-6), gap * 1e4, 1500)
