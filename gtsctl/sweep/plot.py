@@ -34,6 +34,21 @@ def plot_sweep(table, x: str, y: str | None = None, value: str = "final_error", 
     ax : matplotlib Axes, optional
     stuck : str
         Boolean column that marks the sticking region (ignored if absent).
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+
+    See Also
+    --------
+    gtsctl.sweep.run.run_sweep : the table.
+
+    Examples
+    --------
+    >>> from gtsctl.sweep.run import run_sweep
+    >>> table = run_sweep({"study": {"kind": "closed-loop", "plant": "smooth", "points": 101},
+    ...                    "parameters": {"J_l_error": [-0.1, 0.1]}}, progress=False)
+    >>> ax = plot_sweep(table, "J_l_error")                       # doctest: +SKIP
     """
     import matplotlib.pyplot as plt
     from matplotlib.colors import Normalize, TwoSlopeNorm

@@ -48,7 +48,28 @@ CLOSED_LOOP_CHUNK = 64
 
 
 def default_chunk_size(spec: SweepSpec) -> int:
-    """Points per chunk: 64 for the closed loop; 8 predictions, or 1 simulation, for limit cycles."""
+    """Points per chunk: 64 for the closed loop; 8 predictions, or 1 simulation, for limit cycles.
+
+    Parameters
+    ----------
+    spec : SweepSpec
+
+    Returns
+    -------
+    int
+
+    See Also
+    --------
+    run_sweep : its ``chunk_size`` default.
+
+    Examples
+    --------
+    >>> from gtsctl.sweep.spec import parse_spec
+    >>> spec = parse_spec({"study": {"kind": "closed-loop", "plant": "smooth", "points": 101},
+    ...                    "parameters": {"J_l_error": [-0.1, 0.1]}})
+    >>> default_chunk_size(spec)
+    64
+    """
     if spec.kind == "closed-loop":
         return CLOSED_LOOP_CHUNK
     return 1 if spec.study["simulate"] else 8
@@ -56,7 +77,30 @@ def default_chunk_size(spec: SweepSpec) -> int:
 
 @dataclasses.dataclass(repr=False)
 class SweepRun:
-    """A finished sweep: its table, the summary (also ``summary.json``) and its folder (None: in memory)."""
+    """A finished sweep: its table, the summary (also ``summary.json``) and its folder (None: in memory).
+
+    Attributes
+    ----------
+    table : pandas.DataFrame or numpy structured array
+        One row per point.
+    summary : dict
+        Points, failures, timing, executor.
+    folder : Path or None
+        Where it is stored.
+
+    See Also
+    --------
+    execute : returns it.
+
+    Examples
+    --------
+    >>> from gtsctl.sweep.spec import parse_spec
+    >>> spec = parse_spec({"study": {"kind": "closed-loop", "plant": "smooth", "points": 101},
+    ...                    "parameters": {"J_l_error": [-0.1, 0.1]}})
+    >>> run = execute(spec, progress=False, as_frame=False)
+    >>> run.folder is None, run.summary["n_points"], run.summary["failed"]
+    (True, 2, 0)
+    """
 
     table: Any
     summary: dict
@@ -101,6 +145,20 @@ class Progress:
     stream : file, default sys.stderr
     t0 : float, optional
         ``time.perf_counter()`` at the start of the work (default: now).
+
+    See Also
+    --------
+    run_sweep : shows it with ``progress=True``.
+
+    Examples
+    --------
+    >>> import io
+    >>> stream = io.StringIO()
+    >>> bar = Progress(total=4, enabled=True, stream=stream)
+    >>> bar.update(4)
+    >>> bar.close()
+    >>> "4/4" in stream.getvalue()
+    True
     """
 
     def __init__(self, total: int, initial: int = 0, enabled: bool = True, stream=None, desc: str = "sweep",
@@ -203,7 +261,23 @@ class _DeferredInterrupt:
 def warm_up(spec: SweepSpec) -> None:
     """Run the sweep's first point once (result discarded), so that whatever the batch path
     compiles -- the state-decided kernels or the event engine -- is compiled (or loaded from
-    numba's disk cache) in this process before any worker starts."""
+    numba's disk cache) in this process before any worker starts.
+
+    Parameters
+    ----------
+    spec : SweepSpec
+
+    See Also
+    --------
+    execute : calls it before starting a pool.
+
+    Examples
+    --------
+    >>> from gtsctl.sweep.spec import parse_spec
+    >>> spec = parse_spec({"study": {"kind": "closed-loop", "plant": "smooth", "points": 101},
+    ...                    "parameters": {"J_l_error": [-0.1, 0.1]}})
+    >>> warm_up(spec)        # compiles (or loads) the engine; returns nothing
+    """
     job = next(_jobs(spec, 1, set()))
     evaluate_chunk(job)
 
@@ -267,7 +341,32 @@ def _dask(jobs: list[ChunkJob], dask: Any) -> Iterator[tuple[int, dict]]:
 def execute(spec, out: str | Path | None = None, *, workers: int = 1, dask: Any = None, resume: bool = False,
             progress: bool | None = None, chunk_size: int | None = None, as_frame: bool | None = None,
             stream=None) -> SweepRun:
-    """Run a sweep; see :func:`run_sweep`.  Returns the table and the run's summary."""
+    """Run a sweep; see :func:`run_sweep`.  Returns the table and the run's summary.
+
+    Parameters
+    ----------
+    spec, out, workers, dask, resume, progress, chunk_size, as_frame
+        As :func:`run_sweep`.
+    stream : file, optional
+        Where progress goes (default ``sys.stderr``).
+
+    Returns
+    -------
+    SweepRun
+
+    See Also
+    --------
+    run_sweep : the same, returning only the table.
+
+    Examples
+    --------
+    >>> from gtsctl.sweep.spec import parse_spec
+    >>> spec = parse_spec({"study": {"kind": "closed-loop", "plant": "smooth", "points": 101},
+    ...                    "parameters": {"J_l_error": [-0.1, 0.1]}})
+    >>> run = execute(spec, progress=False, as_frame=False)
+    >>> run.table["J_l_error"].tolist(), run.summary["computed_now"]
+    ([-0.1, 0.1], 2)
+    """
     spec = _as_spec(spec)
     workers = integer("workers", workers, minimum=1)
     if out is not None and not isinstance(out, (str, Path)):

@@ -59,6 +59,27 @@ class Parameter:
 
     ``kind`` is ``'grid'`` (``values``) or one of ``uniform``, ``loguniform``, ``normal``
     (``args``: low/high, or mean/std with optional truncation low/high).
+
+    Attributes
+    ----------
+    name : str
+        A GearboxParams field, ``gap``, ``stiffness``, ``<field>_error``, ``r`` or a gain.
+    kind : {'grid', 'uniform', 'loguniform', 'normal'}
+    values : tuple of float
+        The grid.
+    args : tuple of float
+        The distribution's arguments.
+
+    See Also
+    --------
+    SweepSpec : holds them.
+
+    Examples
+    --------
+    >>> spec = parse_spec({"study": {"kind": "closed-loop", "plant": "smooth", "points": 101},
+    ...                    "parameters": {"J_l_error": [-0.1, 0.1]}})
+    >>> spec.parameters[0]
+    Parameter(name='J_l_error', kind='grid', values=(-0.1, 0.1), args=())
     """
 
     name: str
@@ -89,6 +110,34 @@ class SweepSpec:
     Use :func:`load_spec` (a TOML file) or :func:`parse_spec` (a dict); :meth:`points` gives
     the value of every parameter at every point, :attr:`digest` identifies the spec
     (everything but ``[plot]``) for ``--resume``.
+
+    Attributes
+    ----------
+    study : dict
+        Study options with their defaults filled in.
+    base : GearboxParams
+        Parameters no point changes.
+    parameters : tuple of Parameter
+    seed : int or None
+        Seed of the sampled parameters.
+    samples : int
+        Draws per grid point.
+    metrics : tuple of str
+        Columns computed per point.
+    plot : dict
+        The ``[plot]`` table.
+
+    See Also
+    --------
+    load_spec, parse_spec : build it.
+    gtsctl.sweep.run.run_sweep : runs it.
+
+    Examples
+    --------
+    >>> spec = parse_spec({"study": {"kind": "closed-loop", "plant": "smooth", "points": 101},
+    ...                    "parameters": {"J_l_error": [-0.1, 0.1]}})
+    >>> spec.study["plant"], spec.samples, spec.points()["J_l_error"].tolist()
+    ('smooth', 1, [-0.1, 0.1])
     """
 
     study: dict
@@ -153,10 +202,31 @@ class SweepSpec:
 def load_spec(path: str | Path) -> SweepSpec:
     """Read and validate a sweep spec from a TOML file.
 
+    Parameters
+    ----------
+    path : str or Path
+        A TOML file (see ``examples/sweep_gap_jl.toml``).
+
+    Returns
+    -------
+    SweepSpec
+
     Raises
     ------
     GtsctlInputError
         Unreadable file, TOML syntax error, or any invalid key (the message names it).
+
+    See Also
+    --------
+    parse_spec : the same from a dict.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "spec.toml"
+    >>> _ = path.write_text('[study]\\nkind = "closed-loop"\\n[parameters]\\ngap = [0.001, 0.002]\\n')
+    >>> load_spec(path).points()["gap"].tolist()
+    [0.001, 0.002]
     """
     path = Path(path)
     try:
@@ -238,7 +308,28 @@ def _parameter(study: str, name: str, value: Any, base: GearboxParams) -> Parame
 
 
 def first_difference(a: Any, b: Any, key: str = "") -> str | None:
-    """The first key (dotted) at which two canonical specs differ, or None if they are equal."""
+    """The first key (dotted) at which two canonical specs differ, or None if they are equal.
+
+    Parameters
+    ----------
+    a, b : object
+        Canonical specs (nested dicts).
+    key : str
+        Prefix of the keys (for the recursion).
+
+    Returns
+    -------
+    str or None
+
+    See Also
+    --------
+    gtsctl.sweep.store.SweepStore : refuses a resume naming this key.
+
+    Examples
+    --------
+    >>> first_difference({"study": {"r": 1.0}}, {"study": {"r": 2.0}})
+    'study.r'
+    """
     if isinstance(a, dict) and isinstance(b, dict):
         for k in list(a) + [k for k in b if k not in a]:
             d = first_difference(a.get(k), b.get(k), f"{key}.{k}" if key else k)
@@ -262,6 +353,30 @@ def apply_parameters(study: str, base: GearboxParams, values: Mapping[str, float
     ``gap`` sets alpha_r = alpha_l, ``stiffness`` k_r = k_l, ``<field>_error`` the field to
     base (1 + e); a gearbox field is set as it is.  Raises GtsctlInputError (GearboxParams
     validation) for a value out of range.
+
+    Parameters
+    ----------
+    study : {'closed-loop', 'limit-cycle'}
+    base : GearboxParams
+    values : mapping
+        Parameter name -> value at this point.
+
+    Returns
+    -------
+    params : GearboxParams
+    other : dict
+        The values that are not gearbox fields.
+
+    See Also
+    --------
+    SweepSpec.points
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> p, other = apply_parameters("closed-loop", TABLE1, {"gap": 0.01})
+    >>> (p.alpha_r, p.alpha_l), other                 # gap sets both half-gaps
+    ((0.01, 0.01), {})
     """
     changes: dict[str, float] = {}
     other: dict[str, float] = {}

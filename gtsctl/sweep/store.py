@@ -45,6 +45,25 @@ def atomic_write_bytes(path: Path, write) -> None:
 
     (A sweep-local helper: the CLI hardening work may grow a shared one; this module needs
     only this.)
+
+    Parameters
+    ----------
+    path : Path
+        The final file.
+    write : callable
+        ``write(fileobj)`` writes the contents (binary).
+
+    See Also
+    --------
+    SweepStore : writes every chunk and the manifest with it.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "a.bin"
+    >>> atomic_write_bytes(path, lambda fh: fh.write(b"abc"))
+    >>> path.read_bytes(), sorted(p.name for p in path.parent.iterdir())   # no temporary file left
+    (b'abc', ['a.bin'])
     """
     path = Path(path)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
@@ -71,7 +90,23 @@ def code_fingerprint() -> str:
     cycles, parameters, the spec's point generation, ...; not the CLI, the store or the plot).
 
     A resumed sweep must run the same code as its first part, or its table would mix two
-    versions (say, before and after an engine change)."""
+    versions (say, before and after an engine change).
+
+    Returns
+    -------
+    str
+        64 hexadecimal digits.
+
+    See Also
+    --------
+    SweepStore : keeps it in the manifest.
+
+    Examples
+    --------
+    >>> fp = code_fingerprint()
+    >>> len(fp), fp == code_fingerprint()
+    (64, True)
+    """
     import gtsctl
 
     root = Path(gtsctl.__file__).resolve().parent
@@ -90,7 +125,32 @@ def _write_json(path: Path, obj: Any) -> None:
 
 
 def chunk_files(folder: str | Path) -> dict[int, Path]:
-    """Finished chunk files of a sweep folder, by chunk number."""
+    """Finished chunk files of a sweep folder, by chunk number.
+
+    Parameters
+    ----------
+    folder : str or Path
+        A sweep folder.
+
+    Returns
+    -------
+    dict of int to Path
+
+    See Also
+    --------
+    read_chunk, load_results
+
+    Examples
+    --------
+    >>> from gtsctl.sweep.run import run_sweep
+    >>> spec = {"study": {"kind": "closed-loop", "plant": "smooth", "points": 101},
+    ...         "parameters": {"J_l_error": [-0.1, 0.1]}}
+    >>> import pathlib, tempfile
+    >>> folder = pathlib.Path(tempfile.mkdtemp()) / "sweep"
+    >>> _ = run_sweep(spec, folder, progress=False)
+    >>> [p.name for p in chunk_files(folder).values()]   # two points: one chunk of 64
+    ['c000000.npz']
+    """
     d = Path(folder) / "chunks"
     if not d.is_dir():
         return {}
@@ -103,7 +163,33 @@ def chunk_files(folder: str | Path) -> dict[int, Path]:
 
 
 def read_chunk(path: str | Path) -> dict[str, np.ndarray]:
-    """The columns of one chunk file."""
+    """The columns of one chunk file.
+
+    Parameters
+    ----------
+    path : str or Path
+        A chunk file.
+
+    Returns
+    -------
+    dict of str to ndarray
+
+    See Also
+    --------
+    chunk_files
+
+    Examples
+    --------
+    >>> from gtsctl.sweep.run import run_sweep
+    >>> spec = {"study": {"kind": "closed-loop", "plant": "smooth", "points": 101},
+    ...         "parameters": {"J_l_error": [-0.1, 0.1]}}
+    >>> import pathlib, tempfile
+    >>> folder = pathlib.Path(tempfile.mkdtemp()) / "sweep"
+    >>> _ = run_sweep(spec, folder, progress=False)
+    >>> chunk = read_chunk(chunk_files(folder)[0])
+    >>> chunk["J_l_error"].tolist(), chunk["status"].tolist()
+    ([-0.1, 0.1], [0, 0])
+    """
     with np.load(path, allow_pickle=False) as z:
         return {k: z[k] for k in z.files}
 
@@ -126,6 +212,18 @@ class SweepStore:
     GtsctlInputError
         The folder holds another sweep (or one to resume with a changed spec), or cannot be
         written.
+
+    See Also
+    --------
+    gtsctl.sweep.run.run_sweep : creates it for ``out``.
+    load_results : reads the folder back.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> store = SweepStore(pathlib.Path(tempfile.mkdtemp()) / "s", {"n_points": 0})
+    >>> store.folder.name
+    's'
     """
 
     def __init__(self, folder: str | Path, manifest: dict, resume: bool = False):
@@ -189,7 +287,30 @@ class SweepStore:
 
 def to_table(columns: dict[str, np.ndarray], as_frame: bool | None = None):
     """A pandas DataFrame of the columns (if pandas is installed and ``as_frame`` is not False),
-    else a numpy structured array with the same fields."""
+    else a numpy structured array with the same fields.
+
+    Parameters
+    ----------
+    columns : dict of str to ndarray
+        Equal-length columns.
+    as_frame : bool, optional
+        True: a DataFrame (pandas needed); False: a structured array; None: a DataFrame if
+        pandas is installed.
+
+    Returns
+    -------
+    pandas.DataFrame or numpy structured array
+
+    See Also
+    --------
+    load_results
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> to_table({"gap": np.array([0.001, 0.002])}, as_frame=False)["gap"].tolist()
+    [0.001, 0.002]
+    """
     if as_frame is not False:
         try:
             import pandas as pd
@@ -225,6 +346,21 @@ def load_results(folder: str | Path, as_frame: bool | None = None, partial: bool
     GtsctlInputError
         Not a sweep folder, a chunk missing (and not ``partial``), or rows that do not
         number the points exactly once.
+
+    See Also
+    --------
+    gtsctl.sweep.run.run_sweep : writes the folder.
+
+    Examples
+    --------
+    >>> from gtsctl.sweep.run import run_sweep
+    >>> spec = {"study": {"kind": "closed-loop", "plant": "smooth", "points": 101},
+    ...         "parameters": {"J_l_error": [-0.1, 0.1]}}
+    >>> import pathlib, tempfile
+    >>> folder = pathlib.Path(tempfile.mkdtemp()) / "sweep"
+    >>> _ = run_sweep(spec, folder, progress=False)
+    >>> load_results(folder, as_frame=False)["J_l_error"].tolist()
+    [-0.1, 0.1]
     """
     folder = Path(folder)
     try:

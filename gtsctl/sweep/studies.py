@@ -66,7 +66,29 @@ _DTYPES = {
 
 
 def column_dtypes(names, metrics) -> list[tuple[str, str]]:
-    """The columns of a sweep table, in order: index, the parameters, the metrics, status, reason."""
+    """The columns of a sweep table, in order: index, the parameters, the metrics, status, reason.
+
+    Parameters
+    ----------
+    names : sequence of str
+        The swept parameters.
+    metrics : sequence of str
+        The metrics.
+
+    Returns
+    -------
+    list of (str, str)
+        Column name and numpy dtype.
+
+    See Also
+    --------
+    evaluate_chunk : fills them.
+
+    Examples
+    --------
+    >>> column_dtypes(["gap"], ["final_error"])[:3]
+    [('index', 'i8'), ('gap', 'f8'), ('final_error', 'f8')]
+    """
     return ([("index", "i8")] + [(n, "f8") for n in names] + [(m, _DTYPES[m]) for m in metrics]
             + [("status", "i8"), ("reason", f"U{REASON_WIDTH}")])
 
@@ -88,6 +110,20 @@ class ChunkJob:
         Index of the chunk's first point.
     values : dict of str -> ndarray
         The chunk's value of every swept parameter.
+
+    See Also
+    --------
+    evaluate_chunk : computes it.
+
+    Examples
+    --------
+    >>> from gtsctl.sweep.run import _jobs
+    >>> from gtsctl.sweep.spec import parse_spec
+    >>> spec = parse_spec({"study": {"kind": "closed-loop", "plant": "smooth", "points": 101},
+    ...                    "parameters": {"J_l_error": [-0.1, 0.1]}})
+    >>> job = next(_jobs(spec, 64, set()))
+    >>> job.chunk, job.start
+    (0, 0)
     """
 
     study: dict
@@ -136,6 +172,30 @@ def evaluate_chunk(job: ChunkJob) -> dict[str, np.ndarray]:
 
     Failures of single points are recorded in ``status`` and ``reason``; nothing is raised
     for them.
+
+    Parameters
+    ----------
+    job : ChunkJob
+
+    Returns
+    -------
+    dict of str to ndarray
+        One entry per column, one value per point.
+
+    See Also
+    --------
+    gtsctl.sweep.run.run_sweep : maps it over the chunks.
+
+    Examples
+    --------
+    >>> from gtsctl.sweep.run import _jobs
+    >>> from gtsctl.sweep.spec import parse_spec
+    >>> spec = parse_spec({"study": {"kind": "closed-loop", "plant": "smooth", "points": 101},
+    ...                    "parameters": {"J_l_error": [-0.1, 0.1]}})
+    >>> job = next(_jobs(spec, 64, set()))
+    >>> cols = evaluate_chunk(job)
+    >>> cols["status"].tolist(), bool(abs(cols["final_error"]).max() < 1e-6)   # smooth plant: the FL loop reaches r
+    ([0, 0], True)
     """
     cols = _empty(job)
     points = _points(job, cols)
