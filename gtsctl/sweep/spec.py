@@ -1,5 +1,8 @@
 """The sweep specification: a TOML file (or a dict) read into a validated :class:`SweepSpec`.
 
+Longer than 500 lines: the numpydoc sections and examples of its public names (the code
+is under 410 lines).
+
 A spec names the study, the parameters (grids or seeded distributions) and the metrics::
 
     [study]

@@ -341,6 +341,11 @@ def load_results(folder: str | Path, as_frame: bool | None = None, partial: bool
     partial : bool
         Accept an unfinished sweep (the rows written so far).
 
+    Returns
+    -------
+    pandas.DataFrame or numpy structured array
+        Columns as :func:`gtsctl.sweep.studies.column_dtypes`.
+
     Raises
     ------
     GtsctlInputError
