@@ -1,5 +1,8 @@
 """Symbolic feedback linearization: a generic SISO builder from f(x), g(x), h(x) (eqs. 19-23).
 
+Longer than 500 lines: the numpydoc sections and examples of its public names (the code
+is under 400 lines).
+
 For x' = f(x) + g(x) u, y = h(x) (eq. 19), :func:`build_fl` computes with sympy the Lie
 derivatives L_f^k h and L_g L_f^k h, the relative degree r (the first k with
 L_g L_f^{k-1} h not identically zero; every earlier one is *proved* zero by simplifying it
