@@ -1,5 +1,9 @@
 """Limit cycles by simulation: run a loop to its periodic orbit, detect it, measure it.
 
+Longer than 500 lines: the result classes with their reprs and plots, and the numpydoc
+sections and examples of the public functions (the simulation moves onto the event engine,
+issue 9, part 2).
+
 :func:`detect_cycle` works on any sampled signal: after the transient it takes the
 Poincare section ``s = level`` crossed upwards (with hysteresis, so ripple near the
 level does not count), the period from successive crossings, the amplitude as half

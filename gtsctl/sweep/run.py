@@ -1,5 +1,8 @@
 """Run a sweep: chunks to a local process pool (default) or a Dask cluster, results to a folder.
 
+Longer than 500 lines: the numpydoc sections and examples of its public names (the code
+is under 420 lines).
+
 :func:`run_sweep` splits the points of a :class:`~gtsctl.sweep.spec.SweepSpec` into chunks,
 maps :func:`gtsctl.sweep.studies.evaluate_chunk` over the chunks that are not written yet,
 and writes each chunk's columns as it arrives (:class:`~gtsctl.sweep.store.SweepStore`):
