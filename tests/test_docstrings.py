@@ -23,8 +23,6 @@ import gtsctl
 
 PENDING: dict[str, str] = {
     # module -> why its public callables still lack a section (each is a named, open item)
-    "gtsctl.labs": "labs helper's package (issue 12) -- quick(): Returns/See Also",
-    "gtsctl.labs.checks": "the 17 self-checking exercises: one-line docstrings, numpydoc still to write",
     "gtsctl.labs.explore": "labs helper's module (issue 12, latency work in progress)",
     "gtsctl.labs.figure": "labs helper's module (issue 12, new)",
     "gtsctl.limit_cycles.detection": "engine helper's module (issue 9 part 2 in progress): docstrings after its changes land",

@@ -26,6 +26,14 @@ QUICK_ENV = "GTSCTL_LAB_QUICK"
 def quick() -> bool:
     """True when ``GTSCTL_LAB_QUICK`` is set to a non-empty value other than ``0``.
 
+    Returns
+    -------
+    bool
+
+    See Also
+    --------
+    gtsctl.labs.explore : the explorers whose studies it shortens.
+
     Examples
     --------
     >>> import os

@@ -1,5 +1,8 @@
 """Self-checking exercises of the labs: each function says right or wrong, with a hint.
 
+Longer than 500 lines: seventeen exercises, each a short function with its hand derivation
+and its numpydoc sections (the code is under 300 lines).
+
 Every check computes its expected answer itself, from a closed form or a hand derivation
 that its docstring names, with the tolerance it states; it never calls the library function
 that the learner is asked to reproduce.  A check returns a :class:`CheckResult`, which
@@ -58,6 +61,16 @@ class CheckResult:
         What was expected, or what was wrong with the answer.
     hint : str
         A pointer for a wrong answer ('' when right).
+
+    See Also
+    --------
+    check_switching_speed : one of the exercises that return it.
+
+    Examples
+    --------
+    >>> result = CheckResult(False, "v_sw = 0.41013 rad/s expected", hint="eq. 6")
+    >>> bool(result), result
+    (False, not yet: v_sw = 0.41013 rad/s expected Hint: eq. 6)
     """
 
     ok: bool
@@ -119,6 +132,29 @@ def check_dead_zone(answer: Any, q: float, params: GearboxParams = TABLE1) -> Ch
 
     Expected: the three cases of eq. 2 written out here (k_r (q - alpha_r), 0, or
     k_l (q + alpha_l)).
+
+    Parameters
+    ----------
+    answer : float
+        The learner's Dead(q) [N m].
+    q : float
+        Backlash angle [rad].
+    params : GearboxParams
+        Parameters of the lab (default Table 1).
+
+    Returns
+    -------
+    CheckResult
+        Truthy when right; prints as one line with the expected value or a hint.
+
+    See Also
+    --------
+    gtsctl.models.backlash.dead_zone : the library's answer (the check does not call it).
+
+    Examples
+    --------
+    >>> bool(check_dead_zone(0.0, q=0.01))   # q beyond alpha_r: Dead(q) != 0
+    False
     """
     if q >= params.alpha_r:
         expected = params.k_r * (q - params.alpha_r)
@@ -137,6 +173,29 @@ def check_smooth_kink_error(answer: Any, rho: float, params: GearboxParams = TAB
     Expected: eq. 12 at q = alpha_r by hand, (ln 2 - ln(1 + e^{-rho k_l (alpha_r + alpha_l)}))/rho.
     (Only for a gap wide against 1/(rho k_l) is this close to the bound ln(2)/rho; with
     Table 1 the two logarithms nearly cancel.)
+
+    Parameters
+    ----------
+    answer : float
+        The learner's Ts(alpha_r) - Dead(alpha_r) [N m].
+    rho : float
+        Soft degree of eq. 12 [1/(N m)].
+    params : GearboxParams
+        Parameters of the lab (default Table 1).
+
+    Returns
+    -------
+    CheckResult
+        Truthy when right; prints as one line with the expected value or a hint.
+
+    See Also
+    --------
+    gtsctl.models.backlash.smooth_dead_zone : the library's answer (the check does not call it).
+
+    Examples
+    --------
+    >>> bool(check_smooth_kink_error(1.0, rho=20.0))
+    False
     """
     expected = (math.log(2.0) - math.log1p(math.exp(-rho * params.k_l * (params.alpha_r + params.alpha_l)))) / rho
     return _close(answer, expected, 1e-2, f"Ts - Dead at q = alpha_r, rho = {rho:g}",
@@ -147,6 +206,27 @@ def check_switching_speed(answer: Any, params: GearboxParams = TABLE1) -> CheckR
     """v_sw [rad/s] where the two friction lines meet (eq. 6, erratum E5); rtol 1 %.
 
     Expected: a1 + b1 v = a2 + b2 v solved by hand, v = (a1 - a2)/(b2 - b1).
+
+    Parameters
+    ----------
+    answer : float
+        The learner's v_sw [rad/s].
+    params : GearboxParams
+        Parameters of the lab (default Table 1).
+
+    Returns
+    -------
+    CheckResult
+        Truthy when right; prints as one line with the expected value or a hint.
+
+    See Also
+    --------
+    gtsctl.models.friction.switching_speed : the library's answer (the check does not call it).
+
+    Examples
+    --------
+    >>> bool(check_switching_speed(-0.41))   # the sign of the printed formula
+    False
     """
     expected = (params.a1 - params.a2) / (params.b2 - params.b1)
     return _close(answer, expected, 1e-2, "v_sw = (a1 - a2)/(b2 - b1)",
@@ -159,6 +239,27 @@ def check_breakaway_torque(answer: Any, params: GearboxParams = TABLE1) -> Check
 
     Expected: the stiction rule of eq. 3 as corrected in erratum E1: stuck while
     |applied torque| <= F_s, so breakaway at F_s.
+
+    Parameters
+    ----------
+    answer : float
+        The learner's torque [N m].
+    params : GearboxParams
+        Parameters of the lab (default Table 1).
+
+    Returns
+    -------
+    CheckResult
+        Truthy when right; prints as one line with the expected value or a hint.
+
+    See Also
+    --------
+    gtsctl.models.friction.stribeck_friction : the library's answer (the check does not call it).
+
+    Examples
+    --------
+    >>> bool(check_breakaway_torque(0.0))
+    False
     """
     return _close(answer, params.F_s, 1e-2, "breakaway torque",
                   "in the gap the only torques on the motor are tau and friction; at rest the friction "
@@ -173,6 +274,25 @@ def check_relative_degree(answer: Any) -> CheckResult:
 
     Expected: 4, by hand: tau enters x4' only; x4 -> x3 (x3' = x4) -> Ts(q) in x2' -> x2
     -> x1, so Lg h = Lg Lf h = Lg Lf^2 h = 0 and Lg Lf^3 h = k_g Ts'(q)/(J_l B) != 0 (eq. 23).
+
+    Parameters
+    ----------
+    answer : int
+        The learner's relative degree.
+
+    Returns
+    -------
+    CheckResult
+        Truthy when right; prints as one line with the expected value or a hint.
+
+    See Also
+    --------
+    gtsctl.design.fl_symbolic.build_fl : the library's answer (the check does not call it).
+
+    Examples
+    --------
+    >>> bool(check_relative_degree(2))
+    False
     """
     if isinstance(answer, (bool, np.bool_)) or _number(answer) is None or float(answer) != int(float(answer)):
         return CheckResult(False, f"relative degree: {answer!r} is not a whole number.",
@@ -197,6 +317,29 @@ def check_gains(k: Any, M: Any, poles) -> CheckResult:
 
     Expected: the coefficients of prod(s - p_i) = s^4 + c3 s^3 + c2 s^2 + c1 s + c0,
     multiplied out here factor by factor: k = [c0, c1, c2, c3], M = c0.
+
+    Parameters
+    ----------
+    k : sequence of 4 float
+        The learner's k1..k4 [1/s^4 .. 1/s].
+    M : float
+        The learner's forward gain [1/s^4].
+    poles : sequence of 4 complex
+        The poles [1/s].
+
+    Returns
+    -------
+    CheckResult
+        Truthy when right; prints as one line with the expected value or a hint.
+
+    See Also
+    --------
+    gtsctl.design.outer_loop.design_outer_loop : the library's answer (the check does not call it).
+
+    Examples
+    --------
+    >>> bool(check_gains([1, 1, 1, 1], 1, [-3, -3, -3, -3]))
+    False
     """
     poles = np.broadcast_to(np.asarray(poles, dtype=complex), (4,)) if np.ndim(poles) == 0 else np.asarray(poles, dtype=complex)
     c = _charpoly_by_hand(poles)
@@ -226,6 +369,25 @@ def check_place_repeated(answer: Any) -> CheckResult:
     Expected: computed here by calling ``control.place`` on the chain (A, b) of eq. 28 and
     seeing whether it raises (scipy's ``place_poles`` allows a pole repeated at most
     rank(B) = 1 times).
+
+    Parameters
+    ----------
+    answer : bool
+        The learner's guess.
+
+    Returns
+    -------
+    CheckResult
+        Truthy when right; prints as one line with the expected value or a hint.
+
+    See Also
+    --------
+    gtsctl.design.outer_loop.design_outer_loop : the library's answer (the check does not call it).
+
+    Examples
+    --------
+    >>> bool(check_place_repeated("maybe"))   # a yes/no question
+    False
     """
     import control as ct
 
@@ -246,6 +408,25 @@ def check_settling_ratio(answer: Any) -> CheckResult:
 
     Expected: 1/2 from time scaling: the step response of (p/(s + p))^4 is a function of
     p t only, so every time of it scales as 1/p.
+
+    Parameters
+    ----------
+    answer : float
+        The learner's ratio [-].
+
+    Returns
+    -------
+    CheckResult
+        Truthy when right; prints as one line with the expected value or a hint.
+
+    See Also
+    --------
+    gtsctl.simulation.metrics.settling_time : the library's answer (the check does not call it).
+
+    Examples
+    --------
+    >>> bool(check_settling_ratio(2.0))
+    False
     """
     return _close(answer, 0.5, 2e-2, "t_s(-6) / t_s(-3)",
                   "write the closed chain as (p/(s+p))^4 and substitute t' = p t.")
@@ -259,6 +440,29 @@ def check_impact_speed(answer: Any, omega_l: float, omega_m: float, params: Gear
 
     Expected: conservation of angular momentum on the motor side with a common speed after
     the impact, omega_m+ = (J_m omega_m + J_l omega_l / k_g) / (J_m + J_l / k_g^2) (E4).
+
+    Parameters
+    ----------
+    answer : float
+        The learner's omega_m after the impact [rad/s].
+    omega_l, omega_m : float
+        Speeds just before it [rad/s].
+    params : GearboxParams
+        Parameters of the lab (default Table 1).
+
+    Returns
+    -------
+    CheckResult
+        Truthy when right; prints as one line with the expected value or a hint.
+
+    See Also
+    --------
+    gtsctl.models.dynamics.hybrid4_impact : the library's answer (the check does not call it).
+
+    Examples
+    --------
+    >>> bool(check_impact_speed(1.0, omega_l=0.0, omega_m=1.0))   # the load must take part
+    False
     """
     p = params
     expected = (p.J_m * omega_m + p.J_l * omega_l / p.k_g) / (p.J_m + p.J_l / p.k_g**2)
@@ -272,6 +476,25 @@ def check_exact_switch_count(answer: Any) -> CheckResult:
 
     Expected: 'events': the event engine locates every guard crossing by root finding
     (``docs/events.md``); a fixed step only sees a sign change between two steps.
+
+    Parameters
+    ----------
+    answer : str
+        'events' or 'fixed'.
+
+    Returns
+    -------
+    CheckResult
+        Truthy when right; prints as one line with the expected value or a hint.
+
+    See Also
+    --------
+    gtsctl.simulation.events.simulate_events : the library's answer (the check does not call it).
+
+    Examples
+    --------
+    >>> bool(check_exact_switch_count("neither"))
+    False
     """
     return _word(answer, "events", ("events", "event", "event-driven"), "the exact switch count",
                  "which method finds the crossing instants themselves, and which only looks at samples?")
@@ -285,6 +508,27 @@ def check_gap_eigenvalues(answer: Any, params: GearboxParams = TABLE1) -> CheckR
 
     Expected, by hand: no mesh torque, so two free bodies: J_l w_l' = -c_l w_l and
     J_m w_m' = tau - c_m w_m, eigenvalues {0, -c_l/J_l, 0, -c_m/J_m}.
+
+    Parameters
+    ----------
+    answer : sequence of 4 complex
+        The learner's eigenvalues [1/s].
+    params : GearboxParams
+        Parameters of the lab (default Table 1).
+
+    Returns
+    -------
+    CheckResult
+        Truthy when right; prints as one line with the expected value or a hint.
+
+    See Also
+    --------
+    gtsctl.linearization.gap_contact.gap_vs_contact : the library's answer (the check does not call it).
+
+    Examples
+    --------
+    >>> bool(check_gap_eigenvalues([0, 0, 0, 0]))
+    False
     """
     p = params
     expected = np.sort(np.array([0.0, -p.c_l / p.J_l, 0.0, -p.c_m / p.J_m]))
@@ -307,6 +551,27 @@ def check_contact_frequency(answer: Any, params: GearboxParams = TABLE1) -> Chec
 
     Expected, by hand: q'' = theta_m'' - k_g theta_l'' = -k_r q (1/J_m + k_g^2/J_l) without
     damping, so omega_n = sqrt(k_r (1/J_m + k_g^2/J_l)).
+
+    Parameters
+    ----------
+    answer : float
+        The learner's omega_n [rad/s].
+    params : GearboxParams
+        Parameters of the lab (default Table 1).
+
+    Returns
+    -------
+    CheckResult
+        Truthy when right; prints as one line with the expected value or a hint.
+
+    See Also
+    --------
+    gtsctl.linearization.gap_contact.gap_vs_contact : the library's answer (the check does not call it).
+
+    Examples
+    --------
+    >>> bool(check_contact_frequency(1.0))
+    False
     """
     p = params
     expected = math.sqrt(p.k_r * (1.0 / p.J_m + p.k_g**2 / p.J_l))
@@ -323,6 +588,31 @@ def check_dead_zone_df(answer: Any, A: float, delta: float, k: float) -> CheckRe
 
     Expected: the textbook closed form (Gelb and Vander Velde), for A > delta
     N(A) = k [1 - (2/pi)(asin(delta/A) + (delta/A) sqrt(1 - (delta/A)^2))], 0 for A <= delta.
+
+    Parameters
+    ----------
+    answer : float
+        The learner's N(A) [-].
+    A : float
+        Amplitude [input unit].
+    delta : float
+        Half-width of the dead zone [input unit].
+    k : float
+        Slope beyond it [output/input unit].
+
+    Returns
+    -------
+    CheckResult
+        Truthy when right; prints as one line with the expected value or a hint.
+
+    See Also
+    --------
+    gtsctl.limit_cycles.describing.DeadZoneDF : the library's answer (the check does not call it).
+
+    Examples
+    --------
+    >>> bool(check_dead_zone_df(1.0, A=0.2, delta=0.1, k=1.0))
+    False
     """
     if A <= delta:
         expected = 0.0
@@ -339,6 +629,27 @@ def check_cycle_exists(answer: Any, simulated_amplitude: float | None) -> CheckR
 
     Expected: whether the simulation's cycle detector found a cycle (``simulated_amplitude``
     is its amplitude [rad] or None): the simulation, not the prediction, is the referee.
+
+    Parameters
+    ----------
+    answer : bool
+        The learner's verdict.
+    simulated_amplitude : float or None
+        Amplitude of the cycle the lab's simulation detected [rad], or None.
+
+    Returns
+    -------
+    CheckResult
+        Truthy when right; prints as one line with the expected value or a hint.
+
+    See Also
+    --------
+    gtsctl.limit_cycles.detection.simulate_pid_loop : the library's answer (the check does not call it).
+
+    Examples
+    --------
+    >>> bool(check_cycle_exists(False, simulated_amplitude=0.143))   # a cycle was detected
+    False
     """
     return _bool(answer, simulated_amplitude is not None, "the simulated loop has a limit cycle",
                  "look at q(t) at the end of the simulation: does it settle or keep oscillating?")
@@ -349,6 +660,25 @@ def check_df_fails(answer: Any) -> CheckResult:
 
     Expected: 'stribeck': stick-slip is a relaxation oscillation with long stuck phases,
     far from the sinusoid the describing function assumes (README: -98 % in amplitude).
+
+    Parameters
+    ----------
+    answer : str
+        'viscous' or 'stribeck'.
+
+    Returns
+    -------
+    CheckResult
+        Truthy when right; prints as one line with the expected value or a hint.
+
+    See Also
+    --------
+    gtsctl.limit_cycles.pid_prediction.predict_pid_loop : the library's answer (the check does not call it).
+
+    Examples
+    --------
+    >>> bool(check_df_fails("coulomb"))
+    False
     """
     return _word(answer, "stribeck", ("stribeck",), "the DF fails for",
                  "which friction makes the motor stick for a while in each period?")
@@ -362,6 +692,27 @@ def check_compensation_jump(answer: Any, params: GearboxParams = TABLE1) -> Chec
 
     Expected: the friction compensation a_i sign(omega_m) of the law (eqs. 25-27) is the only
     term that jumps; at |omega_m| < v_sw the line is d1, so the jump is 2 a1.
+
+    Parameters
+    ----------
+    answer : float
+        The learner's jump [N m].
+    params : GearboxParams
+        Parameters of the lab (default Table 1).
+
+    Returns
+    -------
+    CheckResult
+        Truthy when right; prints as one line with the expected value or a hint.
+
+    See Also
+    --------
+    gtsctl.models.fl_law.fl_torque : the library's answer (the check does not call it).
+
+    Examples
+    --------
+    >>> bool(check_compensation_jump(0.0))
+    False
     """
     return _close(answer, 2.0 * params.a1, 1e-2, "jump of tau at omega_m = 0",
                   "which term of the FL law is discontinuous in omega_m, and how much does sign() jump?",
@@ -373,6 +724,25 @@ def check_zero_error_plant(answer: Any) -> CheckResult:
 
     Expected: 'smooth', the model the law was designed on: there the closed loop is exactly
     the linear chain (28)-(29) with unit dc gain (eq. 30).
+
+    Parameters
+    ----------
+    answer : str
+        'smooth', 'hybrid4' or 'physical'.
+
+    Returns
+    -------
+    CheckResult
+        Truthy when right; prints as one line with the expected value or a hint.
+
+    See Also
+    --------
+    gtsctl.simulation.simulator.simulate : the library's answer (the check does not call it).
+
+    Examples
+    --------
+    >>> bool(check_zero_error_plant("rigid"))
+    False
     """
     return _word(answer, "smooth", ("smooth",), "no steady-state error on",
                  "the law cancels the nonlinearities of one model exactly; on which one is the loop linear?")
