@@ -1,5 +1,8 @@
 """Reproduce Sec. 5 of the paper: Figs. 4-7, a metrics table, and its claims vs what we measure.
 
+Longer than 500 lines: the study, the figures, the claims and their verdicts are one
+reproduction, and its public functions carry numpydoc sections and examples.
+
 Run ``gtsctl reproduce --out DIR [--quick]`` (or ``python analysis/reproduce_paper.py OUT_DIR``
 from a checkout).  Part of the package, so it runs from a wheel install too.
 Writes into OUT_DIR:
@@ -69,7 +72,32 @@ SLOW_COMPARISONS = ("hybrid4_fl_noimpact", "physical_stribeck_fl_karnopp")
 
 @dataclasses.dataclass
 class Reproduction:
-    """What :func:`reproduce` produced: file paths, the metrics rows and the claims."""
+    """What :func:`reproduce` produced: file paths, the metrics rows and the claims.
+
+    Attributes
+    ----------
+    out_dir : Path
+        The output folder.
+    figures : dict
+        Figure name -> file.
+    metrics : list of dict
+        One row per run (settling time [s], steady-state error [rad], peak |tau| [N m], switches).
+    claims : list of dict
+        Each claim of the paper with the measured numbers and a verdict.
+    files : dict
+        Every file written.
+
+    See Also
+    --------
+    reproduce : builds it.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> rep = reproduce(tempfile.mkdtemp(), quick=True)
+    >>> sorted(rep.figures)[:2], len(rep.claims) > 0
+    (['fig4', 'fig5'], True)
+    """
 
     out_dir: Path
     figures: dict
@@ -111,6 +139,22 @@ def reproduce(out_dir, quick: bool = False) -> Reproduction:
         Fewer output points (201 instead of 2001) and without the two slow comparison runs
         (:data:`SLOW_COMPARISONS`); same scenario and length (10 s), so the numbers are the
         same up to the sampling of the metrics.
+
+    Returns
+    -------
+    Reproduction
+
+    See Also
+    --------
+    verdict_no_steady_state_error : one of the verdicts, computed from the numbers.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> rep = reproduce(tempfile.mkdtemp(), quick=True)          # ~5 s: the paper's runs at 201 points
+    >>> row = next(r for r in rep.metrics if r["run"] == "smooth_fl")
+    >>> abs(row["steady_state_error_rad"]) < 1e-6              # README: -1.5e-10 rad
+    True
     """
     import matplotlib
 
@@ -284,6 +328,31 @@ def verdict_no_steady_state_error(sse_smooth, chain_err, others: dict, tol: floa
 
     ``others`` maps run name -> r - theta_l(10 s) [rad] of the same law on other plants; they
     are reported in the verdict (which plants also meet ``tol``), not required.
+
+    Parameters
+    ----------
+    sse_smooth : float
+        r - theta_l(10 s) on the smooth model [rad].
+    chain_err : float
+        max |theta_l - linear chain| [rad].
+    others : dict of str to float
+        The same error on other plants [rad].
+    tol : float
+        Tolerance [rad].
+
+    Returns
+    -------
+    str
+        ``HOLDS``, ``PARTLY`` or ``DOES NOT HOLD`` (with a qualifier).
+
+    See Also
+    --------
+    reproduce : computes the inputs from the paper's runs.
+
+    Examples
+    --------
+    >>> verdict_no_steady_state_error(-1.5e-10, 2e-9, {"hybrid4": 1.4e-3})   # README values
+    'HOLDS on the smooth model only'
     """
     if not (_small(sse_smooth, tol) and _small(chain_err, tol)):
         return FAILS
@@ -296,12 +365,58 @@ def verdict_no_steady_state_error(sse_smooth, chain_err, others: dict, tol: floa
 
 
 def verdict_oscillation_eliminated(extrema_fl: int, extrema_open_loop: int) -> str:
-    """'Oscillation eliminated': at most one extremum of theta_l under FL, more than one open loop."""
+    """'Oscillation eliminated': at most one extremum of theta_l under FL, more than one open loop.
+
+    Parameters
+    ----------
+    extrema_fl : int
+        Extrema of theta_l under the FL law.
+    extrema_open_loop : int
+        Extrema without control.
+
+    Returns
+    -------
+    str
+        ``HOLDS``, ``PARTLY`` or ``DOES NOT HOLD`` (with a qualifier).
+
+    See Also
+    --------
+    reproduce : computes the inputs from the paper's runs.
+
+    Examples
+    --------
+    >>> verdict_oscillation_eliminated(0, 7), verdict_oscillation_eliminated(3, 7)
+    ('HOLDS', 'DOES NOT HOLD')
+    """
     return HOLDS if extrema_fl <= 1 < extrema_open_loop else FAILS
 
 
 def verdict_open_loop_fluctuates(extrema_open_loop: int, settling_open_loop, fluct: int = 3) -> str:
-    """'Without control the output fluctuates (>= fluct extrema) and does not follow r (never settles)'."""
+    """'Without control the output fluctuates (>= fluct extrema) and does not follow r (never settles)'.
+
+    Parameters
+    ----------
+    extrema_open_loop : int
+        Extrema of theta_l without control.
+    settling_open_loop : float or None
+        Its settling time [s] (None: never).
+    fluct : int
+        Extrema that count as fluctuating.
+
+    Returns
+    -------
+    str
+        ``HOLDS``, ``PARTLY`` or ``DOES NOT HOLD`` (with a qualifier).
+
+    See Also
+    --------
+    reproduce : computes the inputs from the paper's runs.
+
+    Examples
+    --------
+    >>> verdict_open_loop_fluctuates(2, 4.0)
+    'DOES NOT HOLD'
+    """
     fluctuates = extrema_open_loop >= fluct
     not_following = settling_open_loop is None
     if fluctuates and not_following:
@@ -314,6 +429,30 @@ def verdict_fastest_fewest(settling: dict, switches: dict, proposed: str = "smoo
 
     settling: name -> 2 % settling time [s] or None (never); switches: name -> count.
     Returns (verdict, fastest name or None if none settles, fewest-switches name).
+
+    Parameters
+    ----------
+    settling : dict of str to float or None
+        Run -> 2 % settling time [s] (None: never).
+    switches : dict of str to int
+        Run -> mode switches.
+    proposed : str
+        The run the claim is about.
+
+    Returns
+    -------
+    verdict : str
+    fastest : str or None
+    fewest : str
+
+    See Also
+    --------
+    reproduce
+
+    Examples
+    --------
+    >>> verdict_fastest_fewest({"smooth_fl": 3.26, "hybrid4_fl": None}, {"smooth_fl": 3, "hybrid4_fl": 4})
+    ('HOLDS as measured', 'smooth_fl', 'smooth_fl')
     """
     inf = math.inf
     t = {k: inf if v is None else float(v) for k, v in settling.items()}
@@ -327,14 +466,66 @@ def verdict_fastest_fewest(settling: dict, switches: dict, proposed: str = "smoo
 
 def verdict_four_rule(settled: bool, switches: int, extrema: int,
                       many: int = MANY_SWITCHES, fluct: int = FLUCTUATING_EXTREMA) -> str:
-    """'Never reaches steady state, many switchings, constantly fluctuates' (Fig. 7)."""
+    """'Never reaches steady state, many switchings, constantly fluctuates' (Fig. 7).
+
+    Parameters
+    ----------
+    settled : bool
+        Whether the four-rule run settles.
+    switches : int
+        Its mode switches.
+    extrema : int
+        Extrema of its theta_l.
+    many, fluct : int
+        What counts as many switchings and as fluctuating.
+
+    Returns
+    -------
+    str
+        ``HOLDS``, ``PARTLY`` or ``DOES NOT HOLD`` (with a qualifier).
+
+    See Also
+    --------
+    reproduce : computes the inputs from the paper's runs.
+
+    Examples
+    --------
+    >>> verdict_four_rule(False, 4, 2)                      # README: hybrid4 never settles, 4 switches
+    'PARTLY'
+    """
     if not settled and switches >= many and extrema >= fluct:
         return HOLDS
     return PARTLY if not settled else FAILS
 
 
 def verdict_gains(k, M, printed_k=PRINTED_K, printed_M=PRINTED_M, rtol: float = GAIN_RTOL) -> str:
-    """Computed outer-loop gains vs the printed ones (eqs. 30-31)."""
+    """Computed outer-loop gains vs the printed ones (eqs. 30-31).
+
+    Parameters
+    ----------
+    k : sequence of 4 float
+        Computed gains [1/s^4 .. 1/s].
+    M : float
+        Computed forward gain [1/s^4].
+    printed_k, printed_M
+        The paper's values (eqs. 30-31).
+    rtol : float
+        Relative tolerance.
+
+    Returns
+    -------
+    str
+        ``HOLDS``, ``PARTLY`` or ``DOES NOT HOLD`` (with a qualifier).
+
+    See Also
+    --------
+    reproduce : computes the inputs from the paper's runs.
+
+    Examples
+    --------
+    >>> verdict_gains([81, 108, 54, 12], 81), verdict_gains([81, 108, 54, 13], 81)
+    ('HOLDS', 'DOES NOT HOLD')
+    """
     k = np.asarray(k, dtype=float)
     ok = (k.shape == np.shape(printed_k) and np.allclose(k, printed_k, rtol=rtol, atol=0.0)
           and math.isclose(float(M), printed_M, rel_tol=rtol))
@@ -343,7 +534,32 @@ def verdict_gains(k, M, printed_k=PRINTED_K, printed_M=PRINTED_M, rtol: float = 
 
 def verdict_standstill(tau_jump: float, sse_stiction: float, tol_jump: float = 1e-6,
                        tol_sse: float = SSE_TOL) -> str:
-    """The unclaimed standstill check: a torque jump at omega_m = 0 or an error under stiction."""
+    """The unclaimed standstill check: a torque jump at omega_m = 0 or an error under stiction.
+
+    Parameters
+    ----------
+    tau_jump : float
+        Jump of the FL torque across omega_m = 0 [N m].
+    sse_stiction : float
+        Steady-state error on the stiction plant [rad].
+    tol_jump : float
+        [N m].
+    tol_sse : float
+        [rad].
+
+    Returns
+    -------
+    str
+
+    See Also
+    --------
+    reproduce
+
+    Examples
+    --------
+    >>> verdict_standstill(3.0, -0.143)                    # README: the jump 2 a1 = 3 N m, 0.143 rad short
+    'A LIMITATION the paper does not discuss'
+    """
     if abs(tau_jump) > tol_jump or not _small(sse_stiction, tol_sse):
         return "A LIMITATION the paper does not discuss"
     return "NO LIMITATION FOUND at standstill"

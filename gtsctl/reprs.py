@@ -11,6 +11,22 @@ __all__ = ["html_summary"]
 def html_summary(title: str, rows: Mapping[str, object]) -> str:
     """A two-column HTML table headed ``title``: one row per item of ``rows`` (escaped).
 
+    Parameters
+    ----------
+    title : str
+        Heading.
+    rows : mapping
+        Label -> value (shown with ``str``).
+
+    Returns
+    -------
+    str
+        HTML.
+
+    See Also
+    --------
+    gtsctl.simulation.result.SimulationResult._repr_html_ : one of its users.
+
     Examples
     --------
     >>> html_summary("Design", {"k": "[81, 108, 54, 12]", "M": 81})[:30]

@@ -46,6 +46,22 @@ def settling_time(t: np.ndarray, y: np.ndarray, r: float, band: float = SETTLING
         Reference [rad].
     band : float
         Relative half-width of the band (0.02 = 2 %).
+
+    Returns
+    -------
+    float or None
+        [s].
+
+    See Also
+    --------
+    dense_settling_time : the same on the dense solution (independent of the samples).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0.0, 10.0, 2001)
+    >>> settling_time(t, 1 - np.exp(-t), 1.0)      # first sample after ln 50 = 3.91202 s (2 % of a unit step)
+    3.915
     """
     err = np.abs(np.asarray(y, dtype=float) - r)
     scale = float(np.max(err))  # >= |y(0) - r|, equal to it for a step from rest
@@ -82,6 +98,31 @@ def metric_grid(step_times: np.ndarray, t0: float, t_final: float,
     event engine reports them; they do not depend on the output grid, so neither does this
     grid, nor anything computed on it.  On a run with more than ``max_points / per_step``
     steps fewer points per step are taken (at least the step ends).
+
+    Parameters
+    ----------
+    step_times : ndarray
+        Step ends and event times [s].
+    t0, t_final : float
+        The run's interval [s].
+    per_step : int
+        Points per step.
+    max_points : int
+        Cap on the grid's size.
+
+    Returns
+    -------
+    ndarray
+        Sorted times [s], from t0 to t_final.
+
+    See Also
+    --------
+    DenseTrace : the solution read at these times.
+
+    Examples
+    --------
+    >>> metric_grid([0.5, 1.0], 0.0, 1.0, per_step=2).tolist()
+    [0.0, 0.25, 0.5, 0.75, 1.0]
     """
     knots = np.unique(np.clip(np.r_[t0, np.asarray(step_times, dtype=float), t_final], t0, t_final))
     if knots.size < 2:
@@ -102,6 +143,18 @@ class DenseTrace:
         Times [s], sorted (an event time may appear twice: before and after it).
     theta_l, omega_l, tau : ndarray
         Load angle [rad], load speed [rad/s] (= d theta_l/dt), motor torque [N m].
+
+    See Also
+    --------
+    metric_grid, dense_settling_time, peak_abs_torque
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0.0, 10.0, 2001)
+    >>> trace = DenseTrace(t, 1 - np.exp(-t), np.exp(-t), np.sin(t))   # theta_l = 1 - e^-t, tau = sin t
+    >>> trace.t.size
+    2001
     """
 
     t: np.ndarray
@@ -136,7 +189,32 @@ def _parabola_peak(t: np.ndarray, y: np.ndarray, k: int) -> tuple[float, float]:
 
 
 def peak_abs_torque(trace: DenseTrace) -> tuple[float, float]:
-    """max |tau(t)| [N m] and its time [s], from the dense trace (parabolic refinement at the peak)."""
+    """max |tau(t)| [N m] and its time [s], from the dense trace (parabolic refinement at the peak).
+
+    Parameters
+    ----------
+    trace : DenseTrace
+
+    Returns
+    -------
+    peak : float
+        max |tau| [N m].
+    time : float
+        Where it is reached [s].
+
+    See Also
+    --------
+    dense_settling_time
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0.0, 10.0, 2001)
+    >>> trace = DenseTrace(t, 1 - np.exp(-t), np.exp(-t), np.sin(t))   # theta_l = 1 - e^-t, tau = sin t
+    >>> peak, when = peak_abs_torque(trace)
+    >>> round(peak, 9), round(when, 6)               # sin t peaks at pi/2 (closed form)
+    (1.0, 1.570796)
+    """
     a = np.abs(trace.tau)
     k = int(np.argmax(a))
     return _parabola_peak(trace.t, a, k)[::-1]
@@ -171,6 +249,33 @@ def dense_settling_time(trace: DenseTrace, r: float, band: float = SETTLING_BAND
     theta_l are where omega_l = d theta_l/dt changes sign: parabolic refinement there); the
     band's last exit is located on the cubic Hermite interpolant of theta_l with slopes
     omega_l between the two samples around it.
+
+    Parameters
+    ----------
+    trace : DenseTrace
+    r : float
+        Reference [rad].
+    band : float
+        Relative band (default 2 %).
+    min_dwell : float
+        Fraction of the run the signal must then stay in the band.
+
+    Returns
+    -------
+    float or None
+        [s]; None if it never settles.
+
+    See Also
+    --------
+    settling_time : the sampled version.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0.0, 10.0, 2001)
+    >>> trace = DenseTrace(t, 1 - np.exp(-t), np.exp(-t), np.sin(t))   # theta_l = 1 - e^-t, tau = sin t
+    >>> round(dense_settling_time(trace, 1.0), 9)    # ln 50 = 3.912023005 s (closed form)
+    3.912023005
     """
     t, e, w = trace.t, trace.theta_l - r, trace.omega_l
     a = np.abs(e)
@@ -200,6 +305,30 @@ def dense_overshoot(trace: DenseTrace, r: float, y0: float) -> float | None:
     """Overshoot [rad]: how far theta_l goes beyond r on the far side from theta_l(0), >= 0.
 
     ``None`` when theta_l(0) = r (no step, e.g. the paper's scenario).
+
+    Parameters
+    ----------
+    trace : DenseTrace
+    r : float
+        Reference [rad].
+    y0 : float
+        theta_l(0) [rad].
+
+    Returns
+    -------
+    float or None
+
+    See Also
+    --------
+    sampled_overshoot
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0.0, np.pi, 201)
+    >>> trace = DenseTrace(t, 1 + 0.1 * np.sin(t), 0.1 * np.cos(t), 0 * t)   # a step 0 -> 1 that overshoots
+    >>> round(dense_overshoot(trace, r=1.0, y0=0.0), 12)   # 0.1 sin t peaks at 0.1 (closed form)
+    0.1
     """
     step = r - y0
     if step == 0.0:
@@ -210,7 +339,33 @@ def dense_overshoot(trace: DenseTrace, r: float, y0: float) -> float | None:
 
 
 def sampled_overshoot(y: np.ndarray, r: float, y0: float) -> float | None:
-    """:func:`dense_overshoot` on samples (methods without dense output)."""
+    """:func:`dense_overshoot` on samples (methods without dense output).
+
+    Parameters
+    ----------
+    y : ndarray
+        theta_l samples [rad].
+    r : float
+        Reference [rad].
+    y0 : float
+        theta_l(0) [rad].
+
+    Returns
+    -------
+    float or None
+        [rad].
+
+    See Also
+    --------
+    dense_overshoot
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0.0, np.pi, 201)
+    >>> round(sampled_overshoot(1 + 0.1 * np.sin(t), r=1.0, y0=0.0), 12)   # the sample at pi/2
+    0.1
+    """
     step = r - y0
     if step == 0.0:
         return None
