@@ -67,6 +67,19 @@ def smooth_fl_terms(x, p):
         z1 [rad], z2 [rad/s], z3 [rad/s^2], z4 [rad/s^3] (eq. 21 corrected),
         Lf^4 h [rad/s^4] and Lg Lf^3 h [rad/(s^4 N m)] (> 0; may underflow to 0).
 
+    See Also
+    --------
+    fl_transform, fl_torque
+    gtsctl.design.fl_symbolic.smooth_model_symbolic : the sympy derivation these are checked against.
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> p, x = TABLE1.vector(), (2.0, 0.5, 10.0, 1.0)            # Table 1, the paper's x0
+    >>> terms = smooth_fl_terms(x, p)
+    >>> terms[:2], bool(terms[5] > 0)                           # z1 = theta_l, z2 = omega_l; Lg Lf^3 h > 0
+    ((2.0, 0.5), True)
+
     Notes
     -----
     The drift terms z3 and f4 come from :func:`gtsctl.models.dynamics.smooth_rhs_given`
@@ -93,6 +106,27 @@ def fl_transform(x, p):
     """z = T(x) of eq. 21 (corrected, E11): (theta_l, omega_l, theta_l'', theta_l''').
 
     Units [rad], [rad/s], [rad/s^2], [rad/s^3]; see :func:`smooth_fl_terms`.
+
+    Parameters
+    ----------
+    x : sequence of 4 floats
+        State [rad, rad/s, rad, rad/s].
+    p : ParamVector
+
+    Returns
+    -------
+    tuple of 4 floats
+
+    See Also
+    --------
+    smooth_fl_terms
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> p, x = TABLE1.vector(), (2.0, 0.5, 10.0, 1.0)            # Table 1, the paper's x0
+    >>> fl_transform(x, p)[:2]
+    (2.0, 0.5)
     """
     z1, z2, z3, z4, _, _ = smooth_fl_terms(x, p)
     return z1, z2, z3, z4
@@ -104,6 +138,32 @@ def fl_alpha_beta(x, p):
     alpha = -Lf^4 h / Lg Lf^3 h [N m], beta = 1 / Lg Lf^3 h [N m s^4/rad], as Python
     floats.  Where Lg Lf^3 h is tiny they may overflow to +-inf, and where it underflowed
     to 0 they are (NaN, inf): use :func:`fl_torque` for a torque that is never non-finite.
+
+    Parameters
+    ----------
+    x : sequence of 4 floats
+        State [rad, rad/s, rad, rad/s].
+    p : ParamVector
+
+    Returns
+    -------
+    alpha : float
+        [N m].
+    beta : float
+        [N m s^4/rad].
+
+    See Also
+    --------
+    fl_torque
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> p, x = TABLE1.vector(), (2.0, 0.5, 10.0, 1.0)            # Table 1, the paper's x0
+    >>> alpha, beta = fl_alpha_beta(x, p)
+    >>> tau, status = fl_torque(x, 3.0, p, float("inf"))
+    >>> abs(tau - (alpha + beta * 3.0)) < 1e-12, status          # u = alpha + beta v, FL_OK
+    (True, 0)
     """
     _, _, _, _, Lf4h, LgLf3h = smooth_fl_terms(x, p)
     g = float(LgLf3h)
@@ -135,6 +195,17 @@ def fl_torque(x, v, p, tau_max):
         FL_OK, FL_SATURATED (the limit is active) or FL_SINGULAR (Lg Lf^3 h underflowed
         or the exact torque overflowed, and no finite limit was given; or the state/v is
         not finite).  Callers must stop on FL_SINGULAR.
+
+    See Also
+    --------
+    fl_alpha_beta, outer_loop_input
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> p, x = TABLE1.vector(), (2.0, 0.5, 10.0, 1.0)            # Table 1, the paper's x0
+    >>> fl_torque(x, 1e9, p, 5.0)                                # a huge v: the limit is active
+    (5.0, 1)
     """
     if not (math.isfinite(x[0]) and math.isfinite(x[1]) and math.isfinite(x[2]) and math.isfinite(x[3])
             and math.isfinite(v)):
@@ -165,5 +236,30 @@ def outer_loop_input(z1, z2, z3, z4, k1, k2, k3, k4, M, r):
 
     ``k1..k4`` and ``M`` come from :func:`gtsctl.design.outer_loop.design_outer_loop`
     (eqs. 30-31), ``r`` is the load-angle reference [rad].
+
+    Parameters
+    ----------
+    z1, z2, z3, z4 : float
+        Chain state [rad, rad/s, rad/s^2, rad/s^3].
+    k1, k2, k3, k4 : float
+        Gains [1/s^4, 1/s^3, 1/s^2, 1/s].
+    M : float
+        Forward gain [1/s^4].
+    r : float
+        Reference [rad].
+
+    Returns
+    -------
+    float
+        v [rad/s^4].
+
+    See Also
+    --------
+    gtsctl.design.outer_loop.design_outer_loop
+
+    Examples
+    --------
+    >>> outer_loop_input(2.0, 0, 0, 0, 81, 108, 54, 12, 81, 2.0)   # at rest on r = 2: v = 81*2 - 81*2
+    0.0
     """
     return M * r - (k1 * z1 + k2 * z2 + k3 * z3 + k4 * z4)

@@ -28,6 +28,35 @@ def closed_loop_torque(x, pd, c):
     """(tau, status): outer loop v = -k z + M r (eq. 29) fed to the FL law (eq. 23 corr.).
 
     ``pd`` are the parameters of the smooth model the law is designed on.
+
+    Parameters
+    ----------
+    x : sequence of 4 floats
+        State [rad, rad/s, rad, rad/s].
+    pd : ParamVector
+        The design model's parameters.
+    c : LoopConfig
+        Gains, reference, torque limit.
+
+    Returns
+    -------
+    tau : float
+        [N m].
+    status : int
+        FL_OK, FL_SATURATED or FL_SINGULAR.
+
+    See Also
+    --------
+    gtsctl.models.fl_law.fl_torque
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> from gtsctl.simulation.fastpath import FastClosedLoop
+    >>> c = FastClosedLoop("smooth").config(2.0)                # poles -3, r = 2 rad
+    >>> p = TABLE1.vector()
+    >>> closed_loop_torque((2.0, 0.0, 10.0, 0.0), p, c)[1]      # FL_OK at rest on r
+    0
     """
     z1, z2, z3, z4 = fl_transform(x, pd)
     return fl_torque(x, outer_loop_input(z1, z2, z3, z4, c.k1, c.k2, c.k3, c.k4, c.M, c.r), pd, c.tau_max)
@@ -35,7 +64,37 @@ def closed_loop_torque(x, pd, c):
 
 def closed_loop_rhs(x, p, pd, c):
     """x' of the closed loop: the plant (parameters ``p``) selected by ``c.plant``, driven
-    by the FL torque designed on ``pd``."""
+    by the FL torque designed on ``pd``.
+
+    Parameters
+    ----------
+    x : sequence of 4 floats
+        State [rad, rad/s, rad, rad/s].
+    p : ParamVector
+        The plant's parameters.
+    pd : ParamVector
+        The design model's parameters.
+    c : LoopConfig
+        Gains, reference, torque limit, plant and friction codes.
+
+    Returns
+    -------
+    tuple of 4 floats
+        x' [rad/s, rad/s^2, rad/s, rad/s^2].
+
+    See Also
+    --------
+    closed_loop_torque, gtsctl.simulation.fastpath.FastClosedLoop
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> from gtsctl.simulation.fastpath import FastClosedLoop
+    >>> c = FastClosedLoop("smooth").config(2.0)                # poles -3, r = 2 rad
+    >>> p = TABLE1.vector()
+    >>> closed_loop_rhs((2.0, 0.5, 10.0, 1.0), p, p, c)[0]      # theta_l' = omega_l
+    0.5
+    """
     tau, status = closed_loop_torque(x, pd, c)
     if c.plant == PLANT_SMOOTH:
         return smooth_rhs(x, tau, p)
@@ -45,7 +104,37 @@ def closed_loop_rhs(x, p, pd, c):
 
 
 def closed_loop_outputs(x, p, pd, c):
-    """(tau, fl_status, q, T_mesh, mode, z1, z2, z3, z4) of the closed loop at state x."""
+    """(tau, fl_status, q, T_mesh, mode, z1, z2, z3, z4) of the closed loop at state x.
+
+    Parameters
+    ----------
+    x : sequence of 4 floats
+        State [rad, rad/s, rad, rad/s].
+    p : ParamVector
+        The plant's parameters.
+    pd : ParamVector
+        The design model's parameters.
+    c : LoopConfig
+        Gains, reference, torque limit, plant and friction codes.
+
+    Returns
+    -------
+    tuple of 9 floats
+        In :data:`OUT_NAMES` order.
+
+    See Also
+    --------
+    closed_loop_rhs
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> from gtsctl.simulation.fastpath import FastClosedLoop
+    >>> c = FastClosedLoop("smooth").config(2.0)                # poles -3, r = 2 rad
+    >>> p = TABLE1.vector()
+    >>> dict(zip(OUT_NAMES, closed_loop_outputs((2.0, 0.5, 10.0, 1.0), p, p, c)))["z2"]
+    0.5
+    """
     z1, z2, z3, z4 = fl_transform(x, pd)
     tau, status = fl_torque(x, outer_loop_input(z1, z2, z3, z4, c.k1, c.k2, c.k3, c.k4, c.M, c.r), pd, c.tau_max)
     if c.plant == PLANT_SMOOTH:
