@@ -27,7 +27,6 @@ PENDING: dict[str, str] = {
     "gtsctl.labs.figure": "labs helper's module (issue 12, new)",
     "gtsctl.limit_cycles.detection": "engine helper's module (issue 9 part 2 in progress): docstrings after its changes land",
     "gtsctl.limit_cycles.pid_loop": "engine helper's module (issue 9 part 2 in progress): docstrings after its changes land",
-    "gtsctl.models.dynamics": "kernel module (numpy/math only, compiled by numba): Parameters/Returns with units and examples still to write",
     "gtsctl.models.hybrid_gts": "kernel module (numpy/math only, compiled by numba): Parameters/Returns with units and examples still to write (engine helper's declaration)",
     "gtsctl.simulation.batch": "result/response module of the api helper (issue 11, one response type, just landed): next pass",
     "gtsctl.simulation.bench": "result/response module of the api helper (issue 11, one response type, just landed): next pass",

@@ -1,5 +1,8 @@
 """Right-hand sides of the three GTS models: the one source of truth for the equations.
 
+Longer than 500 lines: the three models are one source of truth for the equations, and each
+kernel carries numpydoc sections and a Table 1 example (the code is under 230 lines).
+
 Each model is a pair of scalar kernels over the state ``x = (theta_l, omega_l, theta_m,
 omega_m)`` (x1..x4 of eq. 16), the motor torque ``tau`` [N m] and a
 :class:`~gtsctl.params.ParamVector` ``p``:
@@ -67,7 +70,26 @@ MODE_STUCK = 4
 
 
 def describe_mode(mode: int) -> str:
-    """Human-readable name of a mode code, e.g. ``'contact, high speed'``."""
+    """Human-readable name of a mode code, e.g. ``'contact, high speed'``.
+
+    Parameters
+    ----------
+    mode : int
+        Bit flags MODE_CONTACT | MODE_HIGH_SPEED | MODE_STUCK.
+
+    Returns
+    -------
+    str
+
+    See Also
+    --------
+    gtsctl.models.hybrid_gts.mode_name : the engine's mode names.
+
+    Examples
+    --------
+    >>> describe_mode(MODE_CONTACT | MODE_HIGH_SPEED), describe_mode(MODE_STUCK)
+    ('contact, high speed', 'backlash, low speed, stuck')
+    """
     mode = int(mode)
     words = ["contact" if mode & MODE_CONTACT else "backlash"]
     words.append("high speed" if mode & MODE_HIGH_SPEED else "low speed")
@@ -77,17 +99,84 @@ def describe_mode(mode: int) -> str:
 
 
 def reflected_load_inertia(p):
-    """The load inertia seen at the motor shaft, J_l/k_g^2 [kg m^2] (erratum E4)."""
+    """The load inertia seen at the motor shaft, J_l/k_g^2 [kg m^2] (erratum E4).
+
+    Parameters
+    ----------
+    p : ParamVector
+        Gearbox parameters.
+
+    Returns
+    -------
+    float
+        [kg m^2].
+
+    See Also
+    --------
+    rigid_pair_inertia
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> p = TABLE1.vector()
+    >>> reflected_load_inertia(p)                 # 0.5/5^2
+    0.02
+    """
     return p.J_l / p.k_g**2
 
 
 def rigid_pair_inertia(p):
-    """Inertia of motor and load locked in contact, J_m + J_l/k_g^2 [kg m^2] (eqs. 10-11, E4)."""
+    """Inertia of motor and load locked in contact, J_m + J_l/k_g^2 [kg m^2] (eqs. 10-11, E4).
+
+    Parameters
+    ----------
+    p : ParamVector
+        Gearbox parameters.
+
+    Returns
+    -------
+    float
+        [kg m^2].
+
+    See Also
+    --------
+    reflected_load_inertia, smooth_inertia
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> p = TABLE1.vector()
+    >>> rigid_pair_inertia(p)                     # 0.01 + 0.02
+    0.03
+    """
     return p.J_m + reflected_load_inertia(p)
 
 
 def high_speed(w_m, p):
-    """True when the two-line friction runs on line d2, |omega_m| > v_sw (eqs. 6-7)."""
+    """True when the two-line friction runs on line d2, |omega_m| > v_sw (eqs. 6-7).
+
+    Parameters
+    ----------
+    w_m : float
+        Motor speed [rad/s].
+    p : ParamVector
+        Gearbox parameters.
+
+    Returns
+    -------
+    bool
+
+    See Also
+    --------
+    gtsctl.models.friction.two_line_branch
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> p = TABLE1.vector()
+    >>> bool(high_speed(1.0, p)), bool(high_speed(0.1, p))   # v_sw = 0.41013 rad/s
+    (True, False)
+    """
     return two_line_branch(w_m, p.a1, p.b1, p.a2, p.b2) == 2
 
 
@@ -104,7 +193,38 @@ def _motor_friction(w_m, applied, p, friction, v_stick):
 
 
 def physical_rhs(x, tau, p, friction, v_stick):
-    """Eq. 1: J_m dw_m = tau - Dead(q) - F_m(w_m);  J_l dw_l = k_g Dead(q) - c_l w_l."""
+    """Eq. 1: J_m dw_m = tau - Dead(q) - F_m(w_m);  J_l dw_l = k_g Dead(q) - c_l w_l.
+
+    Parameters
+    ----------
+    x : sequence of 4 floats
+        State theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s].
+    tau : float
+        Motor torque [N m].
+    p : ParamVector
+        Gearbox parameters.
+    friction : int
+        FRICTION_VISCOUS, FRICTION_STRIBECK or FRICTION_TWO_LINE.
+    v_stick : float
+        Karnopp band of the Stribeck friction [rad/s].
+
+    Returns
+    -------
+    tuple of 4 floats
+        x' [rad/s, rad/s^2, rad/s, rad/s^2].
+
+    See Also
+    --------
+    physical_out, physical_rhs_given
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> p = TABLE1.vector()
+    >>> dx = physical_rhs((0.0, 0.0, 0.0, 1.0), 0.1, p, FRICTION_VISCOUS, 0.0)
+    >>> float(dx[3])                               # in the gap: (tau - c_m omega_m)/J_m = (0.1 - 0.1)/0.01
+    0.0
+    """
     q = x[2] - p.k_g * x[0]
     T = dead_zone(q, p.k_r, p.k_l, p.alpha_r, p.alpha_l)
     f_m = _motor_friction(x[3], tau - T, p, friction, v_stick)
@@ -112,7 +232,42 @@ def physical_rhs(x, tau, p, friction, v_stick):
 
 
 def physical_out(x, tau, p, friction, v_stick):
-    """(q, Dead(q), mode) of the physical model."""
+    """(q, Dead(q), mode) of the physical model.
+
+    Parameters
+    ----------
+    x : sequence of 4 floats
+        State theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s].
+    tau : float
+        Motor torque [N m].
+    p : ParamVector
+        Gearbox parameters.
+    friction : int
+        FRICTION_VISCOUS, FRICTION_STRIBECK or FRICTION_TWO_LINE.
+    v_stick : float
+        Karnopp band of the Stribeck friction [rad/s].
+
+    Returns
+    -------
+    q : float
+        Backlash angle [rad].
+    T : float
+        Transmitted torque [N m].
+    mode : int
+        Bit flags (MODE_*).
+
+    See Also
+    --------
+    physical_rhs
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> p = TABLE1.vector()
+    >>> q, T, mode = physical_out((0.0, 0.0, 0.011, 0.0), 0.0, p, FRICTION_VISCOUS, 0.0)
+    >>> q, round(float(T), 12), mode              # k_r (q - alpha_r) = 0.3 * 0.01, in contact
+    (0.011, 0.003, 1)
+    """
     q = x[2] - p.k_g * x[0]
     T = dead_zone(q, p.k_r, p.k_l, p.alpha_r, p.alpha_l)
     mode = 0
@@ -134,6 +289,33 @@ def hybrid4_contact_torque(x, tau, p):
     With the teeth locked, (J_m + J_l/k_g^2) dw_m = tau - F(w_m) - c_l w_l / k_g
     (eqs. 10-11 with erratum E4), and the torque passed through the mesh is
     T = (J_l dw_m / k_g + c_l w_l) / k_g, from the load equation J_l dw_l = k_g T - c_l w_l.
+
+    Parameters
+    ----------
+    x : sequence of 4 floats
+        State theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s].
+    tau : float
+        Motor torque [N m].
+    p : ParamVector
+        Gearbox parameters.
+
+    Returns
+    -------
+    acc : float
+        d omega_m/dt of the pair [rad/s^2].
+    T : float
+        Mesh torque [N m].
+
+    See Also
+    --------
+    hybrid4_rhs
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> p = TABLE1.vector()
+    >>> tuple(map(float, hybrid4_contact_torque((0.0, 0.0, 0.001, 0.0), 0.03, p)))   # at rest on the flank: 0.03/0.03; T = J_l acc/k_g^2
+    (1.0, 0.02)
     """
     f_m = two_line_friction(x[3], p.a1, p.b1, p.a2, p.b2)
     return hybrid4_contact_torque_given(x, tau, p, f_m)
@@ -162,13 +344,68 @@ def hybrid4_rhs(x, tau, p):
 
     Without event handling the closing speed q' at impact persists as a constant q' in
     contact (no plastic-impact reset); :mod:`gtsctl.simulation.events` applies that reset.
+
+    Parameters
+    ----------
+    x : sequence of 4 floats
+        State theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s].
+    tau : float
+        Motor torque [N m].
+    p : ParamVector
+        Gearbox parameters.
+
+    Returns
+    -------
+    tuple of 4 floats
+        x' [rad/s, rad/s^2, rad/s, rad/s^2].
+
+    See Also
+    --------
+    hybrid4_out, hybrid4_impact
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> p = TABLE1.vector()
+    >>> float(hybrid4_rhs((0.0, 0.0, 0.0, 0.0), 0.01, p)[3])   # free motor in the gap: tau/J_m
+    1.0
     """
     f_m = two_line_friction(x[3], p.a1, p.b1, p.a2, p.b2)
     return hybrid4_rhs_given(x, tau, p, _hybrid4_in_contact(x, tau, p), f_m)
 
 
 def hybrid4_out(x, tau, p):
-    """(q, mesh torque T, mode) of the four-rule model; T = 0 in backlash."""
+    """(q, mesh torque T, mode) of the four-rule model; T = 0 in backlash.
+
+    Parameters
+    ----------
+    x : sequence of 4 floats
+        State theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s].
+    tau : float
+        Motor torque [N m].
+    p : ParamVector
+        Gearbox parameters.
+
+    Returns
+    -------
+    q : float
+        Backlash angle [rad].
+    T : float
+        Transmitted torque [N m].
+    mode : int
+        Bit flags (MODE_*).
+
+    See Also
+    --------
+    hybrid4_rhs
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> p = TABLE1.vector()
+    >>> hybrid4_out((0.0, 0.0, 0.0, 0.0), 0.0, p)   # mid-gap at rest: no torque, backlash
+    (0.0, 0.0, 0)
+    """
     q = x[2] - p.k_g * x[0]
     mode = 0
     T = 0.0
@@ -184,7 +421,31 @@ def hybrid4_out(x, tau, p):
 # smooth: the proposed two-rule model, eqs. 13-18 with errata E6-E8
 # --------------------------------------------------------------------------------------
 def smooth_inertia(Ts, p):
-    """B of eq. 15: J_m + |sign(Ts)| J_l/k_g^2 [kg m^2] (= J_m + J_l/k_g^2 unless Ts == 0)."""
+    """B of eq. 15: J_m + |sign(Ts)| J_l/k_g^2 [kg m^2] (= J_m + J_l/k_g^2 unless Ts == 0).
+
+    Parameters
+    ----------
+    Ts : float
+        Smooth dead-zone torque [N m].
+    p : ParamVector
+        Gearbox parameters.
+
+    Returns
+    -------
+    float
+        B [kg m^2].
+
+    See Also
+    --------
+    rigid_pair_inertia
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> p = TABLE1.vector()
+    >>> float(smooth_inertia(1.0, p)), float(smooth_inertia(0.0, p))   # J_m + J_l/k_g^2, or J_m where Ts = 0
+    (0.03, 0.01)
+    """
     return p.J_m + abs(np.sign(Ts)) * reflected_load_inertia(p)
 
 
@@ -193,13 +454,68 @@ def smooth_rhs(x, tau, p):
 
     dx2 = (-c_l x2 + k_g Ts(q)) / J_l ;  dx4 = (tau - b_i x4 - a_i sign(x4)) / B,
     with line i = 1 for |x4| <= v_sw and i = 2 otherwise, and B from eq. 15.
+
+    Parameters
+    ----------
+    x : sequence of 4 floats
+        State theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s].
+    tau : float
+        Motor torque [N m].
+    p : ParamVector
+        Gearbox parameters.
+
+    Returns
+    -------
+    tuple of 4 floats
+        x' [rad/s, rad/s^2, rad/s, rad/s^2].
+
+    See Also
+    --------
+    smooth_out, smooth_rhs_given
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> p = TABLE1.vector()
+    >>> float(smooth_rhs((0.0, 0.0, 0.0, 0.0), 0.3, p)[3])   # at rest: tau/B = 0.3/0.03
+    10.0
     """
     f_m = two_line_friction(x[3], p.a1, p.b1, p.a2, p.b2)
     return smooth_rhs_given(x, tau, p, f_m)
 
 
 def smooth_out(x, tau, p):
-    """(q, Ts(q), mode) of the smooth model; only the friction branch is a mode here."""
+    """(q, Ts(q), mode) of the smooth model; only the friction branch is a mode here.
+
+    Parameters
+    ----------
+    x : sequence of 4 floats
+        State theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s].
+    tau : float
+        Motor torque [N m].
+    p : ParamVector
+        Gearbox parameters.
+
+    Returns
+    -------
+    q : float
+        Backlash angle [rad].
+    T : float
+        Transmitted torque [N m].
+    mode : int
+        Bit flags (MODE_*).
+
+    See Also
+    --------
+    smooth_rhs
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> p = TABLE1.vector()
+    >>> smooth_out((0.0, 0.0, 0.0, 1.0), 0.0, p)[2] == MODE_HIGH_SPEED   # 1 rad/s > v_sw
+    True
+    """
     q = x[2] - p.k_g * x[0]
     Ts = smooth_dead_zone(q, p.k_r, p.k_l, p.alpha_r, p.alpha_l, p.rho)
     mode = MODE_HIGH_SPEED if high_speed(x[3], p) else 0
@@ -215,7 +531,33 @@ def smooth_out(x, tau, p):
 # branch as arguments.  Inside a mode's own region they equal the state-decided kernels
 # above; tests/test_events.py checks that at random states.
 def dead_zone_branch(q, region, p):
-    """Dead(q) of eq. 2 on a frozen branch [N m]: region +1 right flank, -1 left flank, 0 gap."""
+    """Dead(q) of eq. 2 on a frozen branch [N m]: region +1 right flank, -1 left flank, 0 gap.
+
+    Parameters
+    ----------
+    q : float
+        Backlash angle [rad].
+    region : int
+        +1 right flank, -1 left flank, 0 gap.
+    p : ParamVector
+        Gearbox parameters.
+
+    Returns
+    -------
+    float
+        [N m].
+
+    See Also
+    --------
+    gtsctl.models.backlash.dead_zone : the state-decided one.
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> p = TABLE1.vector()
+    >>> round(dead_zone_branch(0.011, 1, p), 12), dead_zone_branch(0.0, 0, p)
+    (0.003, 0.0)
+    """
     if region > 0:
         return p.k_r * (q - p.alpha_r)
     if region < 0:
@@ -230,6 +572,35 @@ def motor_friction_branch(v, p, friction, side, line):
     continued past v = 0 (side v < 0) as F_s side + F_v v, which is continuous and cannot
     overflow.  Two-line (eq. 7): a_i side + b_i v with i = ``line`` (1: |v| <= v_sw, 2:
     beyond).  Viscous: c_m v (no branch).
+
+    Parameters
+    ----------
+    v : float
+        Motor speed [rad/s].
+    p : ParamVector
+        Gearbox parameters.
+    friction : int
+        FRICTION_* code.
+    side : float
+        +1 or -1: the sign of the sliding direction.
+    line : int
+        Two-line friction line, 1 or 2.
+
+    Returns
+    -------
+    float
+        [N m].
+
+    See Also
+    --------
+    gtsctl.models.friction.two_line_friction
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> p = TABLE1.vector()
+    >>> motor_friction_branch(1.0, p, FRICTION_TWO_LINE, 1.0, 2)   # a2 + b2 * 1
+    0.6567
     """
     if friction == FRICTION_STRIBECK:
         e = np.exp(-np.maximum(side * v, 0.0) / p.v_s)
@@ -242,21 +613,111 @@ def motor_friction_branch(v, p, friction, side, line):
 
 
 def physical_rhs_given(x, tau, p, T, f_m):
-    """Eq. 1 with the dead-zone torque ``T`` and the motor friction ``f_m`` given [N m]."""
+    """Eq. 1 with the dead-zone torque ``T`` and the motor friction ``f_m`` given [N m].
+
+    Parameters
+    ----------
+    x : sequence of 4 floats
+        State theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s].
+    tau : float
+        Motor torque [N m].
+    p : ParamVector
+        Gearbox parameters.
+    T : float
+        Dead-zone torque [N m].
+    f_m : float
+        Motor friction [N m].
+
+    Returns
+    -------
+    tuple of 4 floats
+        x' [rad/s, rad/s^2, rad/s, rad/s^2].
+
+    See Also
+    --------
+    physical_rhs
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> p = TABLE1.vector()
+    >>> physical_rhs_given((0.0, 0.0, 0.0, 0.0), 1.0, p, 0.0, 0.0)[3]   # tau/J_m
+    100.0
+    """
     dw_l = (p.k_g * T - p.c_l * x[1]) / p.J_l
     dw_m = (tau - T - f_m) / p.J_m
     return x[1], dw_l, x[3], dw_m
 
 
 def hybrid4_contact_torque_given(x, tau, p, f_m):
-    """:func:`hybrid4_contact_torque` with the motor friction ``f_m`` given: (acc, T)."""
+    """:func:`hybrid4_contact_torque` with the motor friction ``f_m`` given: (acc, T).
+
+    Parameters
+    ----------
+    x : sequence of 4 floats
+        State theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s].
+    tau : float
+        Motor torque [N m].
+    p : ParamVector
+        Gearbox parameters.
+    f_m : float
+        Motor friction [N m].
+
+    Returns
+    -------
+    acc : float
+        [rad/s^2].
+    T : float
+        [N m].
+
+    See Also
+    --------
+    hybrid4_contact_torque
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> p = TABLE1.vector()
+    >>> tuple(map(float, hybrid4_contact_torque_given((0.0, 0.0, 0.001, 0.0), 0.03, p, 0.0)))
+    (1.0, 0.02)
+    """
     acc = (tau - f_m - p.c_l * x[1] / p.k_g) / rigid_pair_inertia(p)
     T = (p.J_l * acc / p.k_g + p.c_l * x[1]) / p.k_g
     return acc, T
 
 
 def hybrid4_rhs_given(x, tau, p, contact, f_m):
-    """Eqs. 8-11 in a frozen mode: rigid pair if ``contact`` else free bodies; friction ``f_m``."""
+    """Eqs. 8-11 in a frozen mode: rigid pair if ``contact`` else free bodies; friction ``f_m``.
+
+    Parameters
+    ----------
+    x : sequence of 4 floats
+        State theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s].
+    tau : float
+        Motor torque [N m].
+    p : ParamVector
+        Gearbox parameters.
+    contact : bool
+        The frozen mode.
+    f_m : float
+        Motor friction [N m].
+
+    Returns
+    -------
+    tuple of 4 floats
+        x' [rad/s, rad/s^2, rad/s, rad/s^2].
+
+    See Also
+    --------
+    hybrid4_rhs
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> p = TABLE1.vector()
+    >>> tuple(map(float, hybrid4_rhs_given((0.0, 0.0, 0.0, 0.0), 0.03, p, True, 0.0)))   # the pair accelerates at 1 rad/s^2
+    (0.0, 0.2, 0.0, 1.0)
+    """
     if contact:
         acc, T = hybrid4_contact_torque_given(x, tau, p, f_m)
         return x[1], acc / p.k_g, x[3], acc
@@ -268,13 +729,65 @@ def hybrid4_impact(x, p):
 
     omega_m+ = k_g omega_l+ = (J_m omega_m + J_l omega_l / k_g) / (J_m + J_l / k_g^2);
     the angles are unchanged.  Returns the post-impact state.
+
+    Parameters
+    ----------
+    x : sequence of 4 floats
+        State theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s].
+    p : ParamVector
+        Gearbox parameters.
+
+    Returns
+    -------
+    tuple of 4 floats
+        The state just after the impact.
+
+    See Also
+    --------
+    hybrid4_rhs
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> p = TABLE1.vector()
+    >>> x = hybrid4_impact((0.0, 0.0, 0.001, 1.0), p)   # the motor hits a load at rest: 0.01 * 1/0.03
+    >>> round(x[3], 6), round(x[1], 6)
+    (0.333333, 0.066667)
     """
     w_m = (p.J_m * x[3] + p.J_l * x[1] / p.k_g) / rigid_pair_inertia(p)
     return x[0], w_m / p.k_g, x[2], w_m
 
 
 def smooth_rhs_given(x, tau, p, f_m):
-    """:func:`smooth_rhs` (eqs. 17-18, E6-E8) with the motor friction ``f_m`` given."""
+    """:func:`smooth_rhs` (eqs. 17-18, E6-E8) with the motor friction ``f_m`` given.
+
+    Parameters
+    ----------
+    x : sequence of 4 floats
+        State theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s].
+    tau : float
+        Motor torque [N m].
+    p : ParamVector
+        Gearbox parameters.
+    f_m : float
+        Motor friction [N m].
+
+    Returns
+    -------
+    tuple of 4 floats
+        x' [rad/s, rad/s^2, rad/s, rad/s^2].
+
+    See Also
+    --------
+    smooth_rhs
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> p = TABLE1.vector()
+    >>> float(smooth_rhs_given((0.0, 0.0, 0.0, 0.0), 0.3, p, 0.0)[3])
+    10.0
+    """
     q = x[2] - p.k_g * x[0]
     Ts = smooth_dead_zone(q, p.k_r, p.k_l, p.alpha_r, p.alpha_l, p.rho)
     B = smooth_inertia(Ts, p)
