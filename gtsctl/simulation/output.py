@@ -30,10 +30,28 @@ def write_csv(result, path: str | Path | TextIO) -> Path | TextIO:
         ``path`` once complete; on any error or interrupt ``path`` is left as it was).
         A text stream (``sys.stdout``, an open file): written to it.
 
+    Returns
+    -------
+    Path or text stream
+        Where it was written.
+
     Raises
     ------
     GtsctlInputError
         If the file cannot be written (the message names the path).
+
+    See Also
+    --------
+    gtsctl.simulation.result.SimulationResult.to_csv
+
+    Examples
+    --------
+    >>> import io
+    >>> from gtsctl.simulation.simulator import simulate
+    >>> buf = io.StringIO()
+    >>> _ = write_csv(simulate(t_final=1.0, points=11), buf)
+    >>> buf.getvalue().splitlines()[0], len(buf.getvalue().splitlines())   # header + 11 rows
+    ('t,theta_l,omega_l,theta_m,omega_m,tau,mode', 12)
     """
     if hasattr(path, "write"):
         _write_rows(result, path)

@@ -78,6 +78,16 @@ class SolverOptions:
     max_wall_time : float
         Wall-clock budget [s], a second guard against a crawling solver (method 'ivp'; and
         the compiled engine of method 'events', each of its calls, compilation excluded).
+
+    See Also
+    --------
+    simulate : its ``solver`` argument.
+
+    Examples
+    --------
+    >>> opts = SolverOptions(rtol=1e-10, atol=1e-12)
+    >>> opts.integrator, opts.rtol
+    ('RK45', 1e-10)
     """
 
     integrator: str = "RK45"
