@@ -39,6 +39,8 @@ PENDING: dict[str, str] = {
     "gtsctl.simulation.hybrid.gts": "engine helper's module (issue 9 part 2 in progress): docstrings after its changes land",
     "gtsctl.simulation.hybrid.model": "engine helper's module (issue 9 part 2 in progress): docstrings after its changes land",
     "gtsctl.simulation.hybrid.scipy_backend": "engine helper's module (issue 9 part 2 in progress): docstrings after its changes land",
+    "gtsctl.simulation.hybrid.worker": "engine helper's module, new (the interruptible compiled call): docstrings still to write",
+    "gtsctl.models.loop": "linear_controller_output/field: kernels new with the PID loop on the engine (issue 9 part 2), still to document",
     "gtsctl.simulation.rk45": "engine helper's module (issue 9 part 2 in progress): docstrings after its changes land",
 }
 
