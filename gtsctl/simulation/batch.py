@@ -1,5 +1,8 @@
 """Batch runs of the FL closed loop: N parameter sets / initial states / references in one call.
 
+Longer than 500 lines: the numpydoc sections and runnable examples of its public classes and
+functions (the code is under 420 lines).
+
 The unit of work is a pure function, :func:`run_chunk`, that simulates a
 :class:`BatchTask` (a chunk of runs sharing one closed loop and one time grid) with the
 compiled fast path and returns plain arrays.  :func:`run_batch` splits the runs into
@@ -74,6 +77,21 @@ class BatchTask:
         Index of the chunk's first run in the whole batch (for messages).
     method : {'events', 'ivp'}
         Event-exact engine (default) or the state-decided right-hand side.
+
+    See Also
+    --------
+    run_chunk : runs it.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> loop = FastClosedLoop("smooth")
+    >>> task = BatchTask(loop=loop, x0=np.array([[2.0, 0.5, 10.0, 1.0]]),
+    ...                  plant_rows=np.array([loop.params.vector()]), design_rows=np.array([loop.params.vector()]),
+    ...                  r=np.array([2.0]), t=np.linspace(0.0, 10.0, 11), rtol=1e-8, atol=1e-10, max_steps=100000,
+    ...                  first_index=0, method="events")
+    >>> run_chunk(task).x.shape                                   # (runs, states, times)
+    (1, 4, 11)
     """
 
     loop: FastClosedLoop
@@ -95,6 +113,29 @@ class ChunkResult:
 
     ``stats`` rows: [status, nfev, n_accepted, n_rejected] (method 'ivp') or [status, nfev,
     switch count, segments] (method 'events', status an engine code).
+
+    Attributes
+    ----------
+    x : ndarray, shape (m, 4, n)
+        States [rad, rad/s, rad, rad/s].
+    out : ndarray, shape (m, 9, n)
+        Outputs in ``fastpath.OUT_NAMES`` order.
+    stats : ndarray, shape (m, 4)
+    t_stop : ndarray, shape (m,)
+        Where each run stopped [s].
+    first_index : int
+        Index of the chunk's first run in the batch.
+
+    See Also
+    --------
+    run_chunk
+
+    Examples
+    --------
+    >>> loop = FastClosedLoop("smooth")
+    >>> batch = run_batch(loop, r=[1.0, 2.0], t=[0.0, 5.0, 10.0])
+    >>> batch.x.shape                                            # two runs, 4 states, 3 times
+    (2, 4, 3)
     """
 
     x: np.ndarray
@@ -110,10 +151,29 @@ def run_chunk(task: BatchTask) -> ChunkResult:
     Failed runs are not raised here: their ``stats[:, 0]`` status is non-zero and their
     trajectory is NaN from the failure on; :func:`run_batch` decides what to do.
 
+    Parameters
+    ----------
+    task : BatchTask
+
+    Returns
+    -------
+    ChunkResult
+
     Raises
     ------
     GtsctlNumericalError
         If numba is not available (batch runs need the compiled path).
+
+    See Also
+    --------
+    run_batch : maps it over the chunks.
+
+    Examples
+    --------
+    >>> loop = FastClosedLoop("smooth")
+    >>> batch = run_batch(loop, r=[1.0, 2.0], t=[0.0, 5.0, 10.0])
+    >>> int(batch.switch_count[1])                             # r = 2: the paper run, 3 switches (README)
+    3
     """
     if fastpath._backend("auto") != "numba":
         raise GtsctlNumericalError("batch runs need numba (pip install 'gtsctl[fast]'); "
@@ -298,11 +358,38 @@ def sample_params(base: GearboxParams, n: int, rng: np.random.Generator, **range
     Example: ``sample_params(TABLE1, 100, rng, J_l=(0.4, 0.6), alpha_l=(0.001, 0.003))``.
     Every set is validated like :class:`~gtsctl.params.GearboxParams`.
 
+    Parameters
+    ----------
+    base : GearboxParams
+        Fields not drawn keep these values.
+    n : int
+        Number of sets, >= 1.
+    rng : numpy.random.Generator
+        Source of the draws (seed it for a reproducible study).
+    **ranges : (float, float)
+        Field name -> (low, high), in the field's unit.
+
+    Returns
+    -------
+    list of GearboxParams
+
     Raises
     ------
     GtsctlInputError
         Unknown field, a range that is not (low <= high), ``n < 1``, or a drawn value out
         of the field's allowed range.
+
+    See Also
+    --------
+    run_batch : takes the list as ``params``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from gtsctl.params import TABLE1
+    >>> sets = sample_params(TABLE1, 3, np.random.default_rng(0), J_l=(0.4, 0.6))
+    >>> len(sets), all(0.4 <= s.J_l <= 0.6 for s in sets), sets[0].J_m == TABLE1.J_m
+    (3, True, True)
     """
     instance("base", base, GearboxParams)
     integer("n", n, minimum=1)

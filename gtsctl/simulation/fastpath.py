@@ -1,5 +1,8 @@
 """Compiled fast path for the FL closed loops: :class:`FastClosedLoop`.
 
+Longer than 500 lines: the numpydoc sections and runnable examples of its public classes and
+functions (the code is under 420 lines).
+
 By default (``method='events'``) a run is event-exact: the plant is the hybrid declaration
 of :mod:`gtsctl.models.hybrid_gts` run by the compiled engine of
 :mod:`gtsctl.simulation.hybrid` (impacts, stiction and Filippov sliding resolved exactly;
@@ -429,7 +432,34 @@ class FastClosedLoop:
 
 
 def check_status(stats, t_stop: float, rtol: float, atol: float, max_steps: int, what: str = "") -> None:
-    """Raise GtsctlNumericalError if the compiled integrator's ``stats[0]`` is not OK."""
+    """Raise GtsctlNumericalError if the compiled integrator's ``stats[0]`` is not OK.
+
+    Parameters
+    ----------
+    stats : sequence
+        The integrator's statistics; ``stats[0]`` is its status code.
+    t_stop : float
+        Where it stopped [s].
+    rtol, atol : float
+        Its tolerances.
+    max_steps : int
+        Its step budget.
+    what : str
+        Prefix of the message (which run).
+
+    Raises
+    ------
+    GtsctlNumericalError
+        Naming the cause and the remedy.
+
+    See Also
+    --------
+    FastClosedLoop.simulate
+
+    Examples
+    --------
+    >>> check_status([0], 10.0, 1e-8, 1e-10, 100000)          # status 0: OK, nothing raised
+    """
     status = int(stats[0])
     if status != _OK:
         raise GtsctlNumericalError(what + _failure_message(status, float(t_stop), rtol, atol, max_steps))
