@@ -51,22 +51,31 @@ def _is_kernel(obj) -> bool:
     return isinstance(obj, types.FunctionType) and obj.__module__ in {m.__name__ for m in KERNEL_MODULES}
 
 
-def _called_kernels(fn) -> list:
-    """Kernel functions referenced by name in ``fn`` (including nested code objects)."""
-    names: set[str] = set()
-
-    def walk(code):
-        names.update(code.co_names)
-        for const in code.co_consts:
-            if isinstance(const, types.CodeType):
-                walk(const)
-
-    walk(fn.__code__)
-    return [fn.__globals__[n] for n in sorted(names) if _is_kernel(fn.__globals__.get(n))]
+def _code_names(code) -> set:
+    """Global names a code object (and its nested code objects) refers to."""
+    names = set(code.co_names)
+    for const in code.co_consts:
+        if isinstance(const, types.CodeType):
+            names |= _code_names(const)
+    return names
 
 
-def _call_graph(roots) -> list:
-    """All kernel functions reachable from ``roots``, in a stable order."""
+def _called_kernels(fn, overrides=None, is_kernel=None) -> list:
+    """Kernel functions referenced by name in ``fn`` (including nested code objects); a name
+    in ``overrides`` resolves there instead of ``fn``'s globals."""
+    is_kernel = _is_kernel if is_kernel is None else is_kernel
+    overrides = {} if overrides is None else overrides
+    out = []
+    for n in sorted(_code_names(fn.__code__)):
+        target = overrides[n] if n in overrides else fn.__globals__.get(n)
+        if is_kernel(target):
+            out.append(target)
+    return out
+
+
+def _call_graph(roots, overrides=None, is_kernel=None) -> list:
+    """All kernel functions reachable from ``roots``, in a stable order (also the graph walk of
+    :mod:`gtsctl.simulation.hybrid.compiled`, with its names rebound and its kernel test)."""
     seen: dict[int, Any] = {}
     stack = list(roots)
     while stack:
@@ -74,7 +83,7 @@ def _call_graph(roots) -> list:
         if id(fn) in seen:
             continue
         seen[id(fn)] = fn
-        stack.extend(_called_kernels(fn))
+        stack.extend(_called_kernels(fn, overrides, is_kernel))
     return sorted(seen.values(), key=lambda f: (f.__module__, f.__qualname__))
 
 

@@ -36,32 +36,10 @@ def _is_kernel(obj) -> bool:
     )
 
 
-def _names(code) -> set:
-    names = set(code.co_names)
-    for const in code.co_consts:
-        if isinstance(const, types.CodeType):
-            names |= _names(const)
-    return names
-
-
-def _resolve(fn, name, overrides):
-    return overrides[name] if name in overrides else fn.__globals__.get(name)
-
-
 def _graph(roots, overrides) -> list:
-    """All kernel functions reachable from ``roots`` (names in ``overrides`` rebound), stable order."""
-    seen: dict[int, Any] = {}
-    stack = list(roots)
-    while stack:
-        fn = stack.pop()
-        if id(fn) in seen:
-            continue
-        seen[id(fn)] = fn
-        for n in sorted(_names(fn.__code__)):
-            target = _resolve(fn, n, overrides)
-            if _is_kernel(target):
-                stack.append(target)
-    return sorted(seen.values(), key=lambda f: (f.__module__, f.__qualname__))
+    """All kernel functions reachable from ``roots`` (names in ``overrides`` rebound), stable order:
+    the fast path's graph walk (:func:`gtsctl.simulation.compile._call_graph`) with this kernel test."""
+    return _compile._call_graph(roots, overrides, _is_kernel)
 
 
 def _hash(graph, overrides) -> str:
