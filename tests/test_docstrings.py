@@ -23,8 +23,6 @@ import gtsctl
 
 PENDING: dict[str, str] = {
     # module -> why its public callables still lack a section (each is a named, open item)
-    "gtsctl.labs.explore": "labs helper's module (issue 12, latency work in progress)",
-    "gtsctl.labs.figure": "labs helper's module (issue 12, new)",
     "gtsctl.limit_cycles.detection": "engine helper's module (issue 9 part 2 in progress): docstrings after its changes land",
     "gtsctl.limit_cycles.pid_loop": "engine helper's module (issue 9 part 2 in progress): docstrings after its changes land",
     "gtsctl.models.hybrid_gts": "kernel module (numpy/math only, compiled by numba): Parameters/Returns with units and examples still to write (engine helper's declaration)",

@@ -1,5 +1,8 @@
 """Interactive figures of the labs: change a value, re-simulate, redraw.
 
+Longer than 500 lines: the numpydoc sections and examples of its seven explorers (the code
+is under 350 lines).
+
 An explorer owns one matplotlib figure with named lines.  :meth:`Explorer.update` takes new
 control values, recomputes through the library (``gtsctl.FastClosedLoop``, event-exact on the
 compiled engine, for the FL loops; the linearization and describing-function modules
@@ -50,6 +53,26 @@ class BacklashExplorer(Explorer):
     """Lab 1: the dead zone Dead(q) (eq. 2) against the smooth Ts(q) (eq. 12), for rho and the gap.
 
     Controls: ``rho`` [1/(N m)], ``gap`` (a factor on alpha_r and alpha_l of ``params``).
+
+    Parameters
+    ----------
+    params : GearboxParams
+        The gearbox (default Table 1).
+    **values
+        Initial control values by name (see ``controls``); an unknown name is a TypeError.
+
+    See Also
+    --------
+    gtsctl.models.backlash.dead_zone, gtsctl.models.backlash.smooth_dead_zone
+
+    Examples
+    --------
+    The bound is the closed form ln 2 / rho (|Ts - Dead| <= ln 2 / rho, docs/errata.md):
+
+    >>> ex = BacklashExplorer().update(rho=5.0)
+    >>> round(ex.info["bound"], 6), bool(ex.info["max_error"] <= ex.info["bound"])
+    (0.138629, True)
+    >>> ex.close()
     """
 
     controls = (Control("rho", TABLE1.rho, 1.0, 1000.0, 0.05, description="rho [1/(N m)]", log=True),
@@ -93,6 +116,27 @@ class FrictionExplorer(Explorer):
 
     Controls: ``F_s`` [N m], ``v_s`` [rad/s]; the two lines are fitted by
     :func:`gtsctl.params.two_line_from_stribeck` (tangent at 0+ and at 10 v_s).
+
+    Parameters
+    ----------
+    params : GearboxParams
+        The gearbox (default Table 1).
+    **values
+        Initial control values by name (see ``controls``); an unknown name is a TypeError.
+
+    See Also
+    --------
+    gtsctl.models.friction.stribeck_friction, gtsctl.params.two_line_from_stribeck
+
+    Examples
+    --------
+    The lines meet at v_sw = (a1 - a2)/(b2 - b1) (eq. 7 as corrected in docs/errata.md):
+
+    >>> ex = FrictionExplorer().update(F_s=2.0)
+    >>> i = ex.info
+    >>> bool(abs(i["v_sw"] - (i["a1"] - i["a2"]) / (i["b2"] - i["b1"])) < 1e-12)
+    True
+    >>> ex.close()
     """
 
     controls = (Control("F_s", TABLE1.F_s, 0.6, 3.0, 0.05, description="F_s [N m]"),
@@ -132,6 +176,28 @@ class PoleExplorer(Explorer):
     """Lab 2: the FL loop on the smooth model with all four poles at ``-pole`` (fast path).
 
     Re-simulated by :class:`gtsctl.FastClosedLoop` (event-exact, compiled).
+
+    Parameters
+    ----------
+    params : GearboxParams
+        The gearbox (default Table 1).
+    t_final : float
+        Simulated time [s].
+    **values
+        Initial control values by name (see ``controls``); an unknown name is a TypeError.
+
+    See Also
+    --------
+    gtsctl.design_outer_loop, gtsctl.FastClosedLoop
+
+    Examples
+    --------
+    All poles at -3 is the paper's design: settling (2 %) in 3.26 s (README, paper scenario):
+
+    >>> ex = PoleExplorer()
+    >>> round(ex.info["settling_time"], 2)
+    3.26
+    >>> ex.close()
     """
 
     controls = (Control("pole", 3.0, 0.5, 10.0, 0.1, description="-pole [1/s]"),)
@@ -168,6 +234,28 @@ class GapExplorer(Explorer):
 
     Re-simulated by :class:`gtsctl.FastClosedLoop` (method 'events', the compiled hybrid
     engine: exact switch counts and the impact).
+
+    Parameters
+    ----------
+    params : GearboxParams
+        The gearbox (default Table 1).
+    points : int
+        Output samples of each run.
+    **values
+        Initial control values by name (see ``controls``); an unknown name is a TypeError.
+
+    See Also
+    --------
+    gtsctl.FastClosedLoop, gtsctl.simulate
+
+    Examples
+    --------
+    At Table 1's gap (factor 1) the switch counts are the README's: hybrid4 4, smooth 3:
+
+    >>> ex = GapExplorer()
+    >>> ex.info["hybrid4_switches"], ex.info["smooth_switches"]
+    (4, 3)
+    >>> ex.close()
     """
 
     controls = (Control("gap", 1.0, 0.25, 4.0, 0.25, description="gap factor"),)
@@ -209,6 +297,29 @@ class StiffnessExplorer(Explorer):
 
     The contact linearization of :func:`gtsctl.linearization.gap_contact.gap_vs_contact` with
     k_r = k_l = ``stiffness`` [N m/rad]; the rigid pair (hybrid4) for comparison.
+
+    Parameters
+    ----------
+    params : GearboxParams
+        The gearbox (default Table 1).
+    **values
+        Initial control values by name (see ``controls``); an unknown name is a TypeError.
+
+    See Also
+    --------
+    gtsctl.linearization.gap_contact.gap_vs_contact
+
+    Examples
+    --------
+    The undamped mesh frequency grows as the square root of the stiffness (closed form of a
+    two-inertia spring, omega_n**2 proportional to k):
+
+    >>> ex = StiffnessExplorer()
+    >>> w1 = ex.update(stiffness=1.0).info["omega_n"]
+    >>> w4 = ex.update(stiffness=4.0).info["omega_n"]
+    >>> round(w4 / w1, 9)
+    2.0
+    >>> ex.close()
     """
 
     controls = (Control("stiffness", TABLE1.k_r, 0.05, 30.0, 0.05, description="k [N m/rad]", log=True),)
@@ -249,6 +360,35 @@ class PIDExplorer(Explorer):
     Controls: ``kp``, ``ki``, ``kd`` and the motor ``friction``.  Simulated by
     :func:`gtsctl.simulate_pid_loop` (:meth:`compute`, the first picture), predicted by
     :func:`gtsctl.predict_pid_loop` (:meth:`refine`, the second).
+
+    Parameters
+    ----------
+    params : GearboxParams, optional
+        The gearbox; default Table 1 with symmetric flanks at +-0.025 rad (alpha_r = alpha_l)
+        and flank stiffness 0.3 N m/rad.
+    t_final : float
+        Simulated time [s].
+    **values
+        Initial control values by name (see ``controls``); an unknown name is a TypeError.
+
+    See Also
+    --------
+    gtsctl.simulate_pid_loop, gtsctl.predict_pid_loop
+
+    Examples
+    --------
+    With the flanks at +-0.05 rad (``alpha_r = alpha_l = 0.05``, the README limit-cycle table's
+    first row) the prediction is the table's A = 0.1479 rad; the default gap (+-0.025 rad) gives
+    half of it, since a dead zone's describing function depends on A/gap only:
+
+    >>> from gtsctl.params import TABLE1
+    >>> wide = PIDExplorer(TABLE1.replace(alpha_r=0.05, alpha_l=0.05, k_r=0.3, k_l=0.3), t_final=20.0)
+    >>> round(wide.info["predicted"].amplitude, 4)
+    0.1479
+    >>> ex = PIDExplorer(t_final=20.0)
+    >>> round(wide.info["predicted"].amplitude / ex.info["predicted"].amplitude, 6)
+    2.0
+    >>> wide.close(); ex.close()
     """
 
     controls = (Control("kp", 1.0, 0.1, 3.0, 0.1, description="Kp [N m/rad]"),
@@ -310,6 +450,28 @@ class RobustnessExplorer(Explorer):
     Controls: the plant, its motor friction, errors on J_l and on the gap [%], the design's rho.
     Event-driven (:class:`gtsctl.FastClosedLoop`, method 'events'), so stiction and switch
     counts are exact.
+
+    Parameters
+    ----------
+    params : GearboxParams
+        The gearbox (default Table 1).
+    points : int
+        Output samples of each run.
+    **values
+        Initial control values by name (see ``controls``); an unknown name is a TypeError.
+
+    See Also
+    --------
+    gtsctl.FastClosedLoop : the event-exact loop each change re-simulates
+
+    Examples
+    --------
+    The paper's law on hybrid4 with no model error: 4 switches (README, paper scenario):
+
+    >>> ex = RobustnessExplorer().update(plant="hybrid4", friction="viscous")
+    >>> ex.info["switches"]
+    4
+    >>> ex.close()
     """
 
     controls = (Control("plant", "physical", options=("smooth", "hybrid4", "physical"), description="plant"),

@@ -44,6 +44,16 @@ class Control:
         Label next to the control.
     log : bool
         A logarithmic slider (``low``, ``high`` are the values, not exponents).
+
+    See Also
+    --------
+    Explorer : the figure whose ``update`` a control calls.
+
+    Examples
+    --------
+    >>> c = Control("rho", 10.0, 1.0, 1000.0, 0.05, description="rho [1/(N m)]", log=True)
+    >>> c.name, c.options is None
+    ('rho', True)
     """
 
     name: str
@@ -78,6 +88,27 @@ class Explorer:
     Subclasses set :attr:`controls`, build their axes and lines in :meth:`_layout` (lines
     registered in ``self.lines`` by name) and return ``{line name: (x, y)}`` and a title
     from :meth:`compute`.
+
+    Parameters
+    ----------
+    **values
+        Initial control values by name (see ``controls``); an unknown name is a TypeError.
+
+    See Also
+    --------
+    gtsctl.labs.explore.BacklashExplorer : the simplest explorer (lab 1).
+
+    Examples
+    --------
+    A change recomputes the lines and redraws only what changed (one full draw for the
+    first picture):
+
+    >>> from gtsctl.labs.explore import BacklashExplorer
+    >>> ex = BacklashExplorer()
+    >>> png = ex.update(rho=5.0).render()
+    >>> png[:8] == b"\\x89PNG\\r\\n\\x1a\\n"
+    True
+    >>> ex.close()
     """
 
     controls: tuple[Control, ...] = ()
@@ -143,6 +174,12 @@ class Explorer:
         if _refine:
             self.refine_now()
         return self
+
+    def close(self) -> None:
+        """Close the figure (pyplot keeps every figure open until it is closed)."""
+        import matplotlib.pyplot as plt
+
+        plt.close(self.fig)
 
     def refine_now(self) -> bool:
         """Apply :meth:`refine` for the current values; False when there is nothing to refine."""
