@@ -23,23 +23,23 @@ import gtsctl
 
 PENDING: dict[str, str] = {
     # module -> why its public callables still lack a section (each is a named, open item)
-    "gtsctl.limit_cycles.detection": "engine helper's module (issue 9 part 2 in progress): docstrings after its changes land",
-    "gtsctl.limit_cycles.pid_loop": "engine helper's module (issue 9 part 2 in progress): docstrings after its changes land",
-    "gtsctl.models.hybrid_gts": "kernel module (numpy/math only, compiled by numba): Parameters/Returns with units and examples still to write (engine helper's declaration)",
-    "gtsctl.simulation.bench": "result/response module of the api helper (issue 11, one response type, just landed): next pass",
-    "gtsctl.simulation.bench_events": "engine helper's module (issue 9 part 2 in progress): docstrings after its changes land",
+    "gtsctl.limit_cycles.detection": "event-engine module: Parameters/Returns/examples still to write (issue 11, left open)",
+    "gtsctl.limit_cycles.pid_loop": "event-engine module: Parameters/Returns/examples still to write (issue 11, left open)",
+    "gtsctl.models.hybrid_gts": "kernel module (numpy/math only, compiled by numba): Parameters/Returns with units and examples still to write (issue 11, left open)",
+    "gtsctl.simulation.bench": "benchmark results: examples would time a benchmark in the test suite (issue 11, left open)",
+    "gtsctl.simulation.bench_events": "event-engine module: Parameters/Returns/examples still to write (issue 11, left open)",
     "gtsctl.simulation.bench_reference": "the benchmark's hand-written yardstick: examples still to write",
-    "gtsctl.simulation.compile": "engine helper's module (issue 9 part 2 in progress): docstrings after its changes land",
-    "gtsctl.simulation.events": "engine helper's module (issue 9 part 2 in progress): docstrings after its changes land",
-    "gtsctl.simulation.exact": "engine helper's module (issue 9 part 2 in progress): docstrings after its changes land",
-    "gtsctl.simulation.hybrid.compiled": "engine helper's module (issue 9 part 2 in progress): docstrings after its changes land",
-    "gtsctl.simulation.hybrid.engine": "engine helper's module (issue 9 part 2 in progress): docstrings after its changes land",
-    "gtsctl.simulation.hybrid.gts": "engine helper's module (issue 9 part 2 in progress): docstrings after its changes land",
-    "gtsctl.simulation.hybrid.model": "engine helper's module (issue 9 part 2 in progress): docstrings after its changes land",
-    "gtsctl.simulation.hybrid.scipy_backend": "engine helper's module (issue 9 part 2 in progress): docstrings after its changes land",
-    "gtsctl.simulation.hybrid.worker": "engine helper's module, new (the interruptible compiled call): docstrings still to write",
+    "gtsctl.simulation.compile": "event-engine module: Parameters/Returns/examples still to write (issue 11, left open)",
+    "gtsctl.simulation.events": "event-engine module: Parameters/Returns/examples still to write (issue 11, left open)",
+    "gtsctl.simulation.exact": "event-engine module: Parameters/Returns/examples still to write (issue 11, left open)",
+    "gtsctl.simulation.hybrid.compiled": "event-engine module: Parameters/Returns/examples still to write (issue 11, left open)",
+    "gtsctl.simulation.hybrid.engine": "event-engine module: Parameters/Returns/examples still to write (issue 11, left open)",
+    "gtsctl.simulation.hybrid.gts": "event-engine module: Parameters/Returns/examples still to write (issue 11, left open)",
+    "gtsctl.simulation.hybrid.model": "event-engine module: Parameters/Returns/examples still to write (issue 11, left open)",
+    "gtsctl.simulation.hybrid.scipy_backend": "event-engine module: Parameters/Returns/examples still to write (issue 11, left open)",
+    "gtsctl.simulation.hybrid.worker": "event-engine module (the interruptible compiled call): docstrings still to write (issue 11, left open)",
     "gtsctl.models.loop": "linear_controller_output/field: kernels new with the PID loop on the engine (issue 9 part 2), still to document",
-    "gtsctl.simulation.rk45": "engine helper's module (issue 9 part 2 in progress): docstrings after its changes land",
+    "gtsctl.simulation.rk45": "event-engine module: Parameters/Returns/examples still to write (issue 11, left open)",
 }
 
 NOT_PUBLIC_PACKAGES = ("gtsctl.cli",)  # the command line: documented by `gtsctl --help` and the README
