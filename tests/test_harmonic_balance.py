@@ -230,3 +230,16 @@ def hand_starting_case(p, kp, ki, kd):
         return k * (1 - (2 / math.pi) * (math.asin(a / A) + (a / A) * math.sqrt(1 - (a / A) ** 2)))
 
     return w, brentq(lambda A: N(A) + 1 / G.real, a * (1 + 1e-12), 100.0, xtol=1e-15)
+
+
+@pytest.mark.parametrize("sym, A, omega, bias", [
+    (True, 0.1479, 2.917, 0.0),           # README limit-cycle table, row 1 (symmetric gap 0.05 rad, k = 0.3)
+    (False, 0.006695, 2.917, -1.18e-3),   # row 2 (Table 1 gaps), same gains
+])
+def test_readme_limit_cycle_table_predictions(params, sym, A, omega, bias):
+    # The README's predicted column at its stated precision (4 significant digits; bias 3).
+    # Guards the vectorized Nyquist scan of issue 12: the same cycles as the per-frequency scan.
+    p = params.replace(k_l=0.3, alpha_r=0.05, alpha_l=0.05) if sym else params
+    c = predict_pid_loop(PIDLoop(p, PIDGains(1.0, 0.2, 0.02))).cycles[0]
+    assert round(c.amplitude, 4 if sym else 6) == A and round(c.omega, 3) == omega and c.stable
+    assert round(c.bias, 5) == pytest.approx(bias, abs=1e-12)

@@ -136,3 +136,22 @@ def test_bad_input(params):
         PIDLoop(params, GAINS[0], "dry")
     with pytest.raises(GtsctlInputError, match="gains"):
         PIDLoop(params, None)
+
+
+@pytest.mark.parametrize("sym", [True, False])
+def test_vectorized_G_equals_python_control(params, sym):
+    # issue 12: LinearPart evaluates every s in one batched numpy solve; the independent
+    # implementation is python-control's own frequency response of the same state space
+    # (StateSpace.horner: slycot's tb05ad or its per-frequency solve).  Measured: equal to the
+    # last bit here; tolerance 1e-12 relative.
+    p = params.replace(k_l=0.3, alpha_r=0.05, alpha_l=0.05) if sym else params
+    lp = linear_part(p, GAINS[0])
+    w = np.array([1e-3, 0.07, 1.0, 2.9167, 40.0, 1e3])  # both ends of the default Nyquist grid, the cycle's omega
+    ref = ct.frequency_response(lp.G_ss, w).complex
+    np.testing.assert_allclose(lp(1j * w), ref, rtol=1e-12)
+    grid = lp(1j * w.reshape(2, 3))  # any shape in, the same shape out; a scalar gives a complex
+    assert grid.shape == (2, 3) and isinstance(lp(1j * w[2]), complex)
+    assert lp(1j * w[2]) == pytest.approx(ref[2], rel=1e-12)
+    assert np.isinf(lp(0.0).real) and np.isnan(lp(0.0).imag)  # the triple pole at s = 0: inf + nan j, as python-control
+    with_pole = lp(np.array([0.0, 1j]))  # a pole in the batch: inf there, the others still evaluated
+    assert np.isinf(with_pole[0].real) and with_pole[1] == pytest.approx(complex(np.squeeze(lp.G_ss(1j))), rel=1e-12)

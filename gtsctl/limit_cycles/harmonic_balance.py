@@ -256,6 +256,20 @@ def _as_callable(G) -> Callable[[complex], complex]:
     raise GtsctlInputError(f"G = {G!r} must be an LTI system or a callable s -> G(s)")
 
 
+def _on_grid(G, Gf: Callable[[complex], complex], s: np.ndarray) -> np.ndarray:
+    """``G`` at every point of ``s``: in one call when G takes arrays, else point by point.
+
+    python-control's LTI systems take an array of ``s`` (``G(s)``, squeezed to ``s.shape`` for a
+    SISO system), and so does an object that says so with ``takes_arrays = True``
+    (:class:`gtsctl.limit_cycles.pid_loop.LinearPart`); any other callable is called per point.
+    """
+    if getattr(G, "takes_arrays", False) or (hasattr(G, "poles") and hasattr(G, "frequency_response")):
+        values = np.asarray(G(s), dtype=complex)
+        if values.shape == s.shape:
+            return values
+    return np.array([Gf(si) for si in s])
+
+
 def _has_integrator(G) -> bool:
     poles = getattr(G, "poles", None)
     if poles is None:
@@ -347,7 +361,9 @@ def harmonic_balance(
     Parameters
     ----------
     G : LTI system or callable
-        Linear part; called as ``G(s)`` for complex ``s``.
+        Linear part; called as ``G(s)`` for complex ``s``.  The Nyquist scan calls it once
+        with the whole array ``1j * omegas`` when G takes arrays (python-control LTI systems,
+        :class:`~gtsctl.limit_cycles.pid_loop.LinearPart`), else once per frequency.
     F : DescribingFunctionNonlinearity
         The nonlinearity.  If it has ``dual_input(A, B) -> (N_A, M_0)`` and
         ``bias_for_mean(A, target)`` (e.g. :class:`gtsctl.limit_cycles.describing.AsymmetricDeadZoneDF`)
@@ -437,7 +453,7 @@ def harmonic_balance(
     Nv = np.array([N(a) for a in amps])
     with np.errstate(divide="ignore", invalid="ignore"):
         locus = np.where((Nv != 0) & np.isfinite(Nv), -1.0 / Nv, np.nan + 0j)
-    nyq = np.array([Gf(1j * wi) for wi in w])
+    nyq = _on_grid(G, Gf, 1j * w)
     seeds = []
     for i, s, j, t in _segment_crossings(locus, nyq):
         seeds.append((amps[i] + s * (amps[i + 1] - amps[i]), w[j] + t * (w[j + 1] - w[j])))

@@ -1,5 +1,8 @@
 """The PID loop on the load angle around the physical plant, and its loop breaking.
 
+Longer than 500 lines: the module notes below and the numpydoc sections and examples of its
+public names (the code is under 300 lines); the loop, its law and its G(s) belong together.
+
 The control law (motor-speed damping instead of a derivative of the error):
 
     tau = Kp e + Ki z - Kd omega_m,   e = r - theta_l,   dz/dt = e.
@@ -47,6 +50,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from typing import ClassVar
 
 import control as ct
 import numpy as np
@@ -123,12 +127,82 @@ class PIDGains:
 
 
 def pid_torque(theta_l, omega_m, z, r, kp, ki, kd):
-    """The control law ``tau = Kp (r - theta_l) + Ki z - Kd omega_m`` [N m]."""
+    """The control law ``tau = Kp (r - theta_l) + Ki z - Kd omega_m`` [N m].
+
+    The one definition of the law: the python-control block (:func:`pid_controller`), the
+    right-hand side :meth:`PIDLoop.rhs` and the event engine's coefficients
+    (:meth:`PIDLoop.engine_data`) all call it.  Works elementwise on arrays.
+
+    Parameters
+    ----------
+    theta_l : float or ndarray
+        Load angle [rad].
+    omega_m : float or ndarray
+        Motor speed [rad/s].
+    z : float or ndarray
+        Integral of the error ``e = r - theta_l`` [rad s].
+    r : float or ndarray
+        Reference of the load angle [rad].
+    kp : float
+        Proportional gain [N m/rad].
+    ki : float
+        Integral gain [N m/(rad s)].
+    kd : float
+        Motor-speed damping [N m s/rad].
+
+    Returns
+    -------
+    float or ndarray
+        Motor torque tau [N m].
+
+    See Also
+    --------
+    pid_controller : the law as a python-control system.
+    PIDGains : the three gains.
+
+    Examples
+    --------
+    >>> round(pid_torque(0.25, 4.0, 3.0, 1.0, kp=2.0, ki=0.5, kd=0.1), 12)   # by hand: 2 (1 - 0.25) + 0.5 3 - 0.1 4
+    2.6
+    """
     return kp * (r - theta_l) + ki * z - kd * omega_m
 
 
 def pid_controller(gains: PIDGains, name: str = "pid") -> ct.NonlinearIOSystem:
-    """The law as a python-control system: inputs ``r, theta_l, omega_m``, state ``z``, output ``tau``."""
+    """The law as a python-control system: inputs ``r, theta_l, omega_m``, state ``z``, output ``tau``.
+
+    ``dz/dt = r - theta_l`` [rad], ``tau =`` :func:`pid_torque` [N m]; the gains are the
+    system's parameters (``kp, ki, kd``), so ``params=`` of a python-control call overrides them.
+
+    Parameters
+    ----------
+    gains : PIDGains
+        Kp [N m/rad], Ki [N m/(rad s)], Kd [N m s/rad].
+    name : str
+        System name (the prefix of its signals in an interconnect).
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Inputs ``r`` [rad], ``theta_l`` [rad], ``omega_m`` [rad/s]; state ``z`` [rad s];
+        output ``tau`` [N m].
+
+    See Also
+    --------
+    PIDLoop.system : this block closed around the physical plant.
+    pid_torque : the law it evaluates.
+
+    Examples
+    --------
+    >>> pid = pid_controller(PIDGains(2.0, 0.5, 0.1))
+    >>> pid.input_labels, pid.state_labels, pid.output_labels
+    (['r', 'theta_l', 'omega_m'], ['z'], ['tau'])
+    >>> u = [1.0, 0.25, 4.0]                       # r, theta_l, omega_m
+    >>> float(pid.dynamics(0, [3.0], u)[0])         # dz/dt = r - theta_l = 0.75 (by hand)
+    0.75
+    >>> round(float(pid.output(0, [3.0], u)[0]), 12)  # 2 (1 - 0.25) + 0.5 3 - 0.1 4 = 2.6 N m (by hand)
+    2.6
+    """
 
     def updfcn(t, x, u, prm):
         return np.array([u[0] - u[1]])
@@ -185,6 +259,24 @@ class LinearPart:
         how well the dead zone enters through q alone (finite-difference level, ~1e-8).
     c_m : float
         The viscous motor friction used [N m s/rad].
+
+    See Also
+    --------
+    linear_part : builds it.
+    gtsctl.limit_cycles.pid_prediction.predict_pid_loop : its harmonic balance with the dead zone.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from gtsctl.params import TABLE1
+    >>> lp = linear_part(TABLE1, PIDGains(1.0, 0.2, 0.02))
+    >>> [round(float(p.real), 6) for p in np.sort_complex(lp.G_ss.poles())]   # -(c_m + Kd)/J_m, -c_l/J_l, s^3 (hand)
+    [-12.0, -0.24, 0.0, 0.0, 0.0]
+    >>> g = lp(1j * 1000.0)    # high frequency: G ~ -(J_l + k_g^2 J_m)/(J_l J_m w^2) = -0.75/0.005e6 (hand)
+    >>> round(g.real / -1.5e-4, 2)
+    1.0
+    >>> lp(1j * np.array([1.0, 10.0, 100.0])).shape   # an array of s is evaluated in one call
+    (3,)
     """
 
     G: ct.TransferFunction
@@ -193,9 +285,29 @@ class LinearPart:
     rank1_residual: float
     c_m: float
 
+    takes_arrays: ClassVar[bool] = True
+    """:meth:`__call__` evaluates a whole array of ``s`` in one call (read by
+    :func:`~gtsctl.limit_cycles.harmonic_balance.harmonic_balance` for its Nyquist grid)."""
+
     def __call__(self, s):
-        """G evaluated at the complex frequency ``s`` (from the state space, no cancellation)."""
-        return complex(np.squeeze(self.G_ss(s)))
+        """G at the complex frequency ``s`` [rad/(N m)]: a complex for a scalar ``s``, an array for an array.
+
+        ``C (sI - A)^-1 B + D`` from the state space (no pole-zero cancellation), every ``s``
+        in one batched :func:`numpy.linalg.solve`: python-control's ``StateSpace.__call__``
+        (without slycot) solves the same systems one frequency at a time and re-tries
+        ``import slycot`` on each call, which made a 2000-point Nyquist scan half of
+        :func:`~gtsctl.limit_cycles.pid_prediction.predict_pid_loop` (issue 12).  At a pole:
+        ``inf + nan j``, as python-control returns there.
+        """
+        s_arr = np.asarray(s, dtype=complex)
+        A, B, C, D = (np.asarray(m, dtype=float) for m in (self.G_ss.A, self.G_ss.B, self.G_ss.C, self.G_ss.D))
+        M = s_arr.reshape(-1, 1, 1) * np.eye(A.shape[0]) - A
+        try:
+            x = np.linalg.solve(M, np.broadcast_to(B, (M.shape[0],) + B.shape))
+            g = (C @ x)[:, 0, 0] + D[0, 0]
+        except np.linalg.LinAlgError:  # some s is a pole: point by point, inf there
+            g = np.array([_solve_or_inf(Mi, B, C, D) for Mi in M])
+        return complex(g[0]) if s_arr.ndim == 0 else g.reshape(s_arr.shape)
 
     def __repr__(self) -> str:
         num, den = (np.ravel(np.asarray(c, dtype=float)) for c in (self.G.num[0][0], self.G.den[0][0]))
@@ -209,6 +321,14 @@ class LinearPart:
                                            "poles": ", ".join(f"{p:.4g}" for p in np.sort_complex(self.G_ss.poles())),
                                            "c_m [N m s/rad]": f"{self.c_m:g}",
                                            "rank-1 residual": f"{self.rank1_residual:.1e}"})
+
+
+def _solve_or_inf(M, B, C, D) -> complex:
+    """``C M^-1 B + D`` for one frequency, ``inf + nan j`` where ``M = sI - A`` is singular."""
+    try:
+        return complex((C @ np.linalg.solve(M, B))[0, 0] + D[0, 0])
+    except np.linalg.LinAlgError:
+        return complex(np.inf, np.nan)
 
 
 class PIDLoop:
@@ -383,6 +503,32 @@ def linear_part(params: GearboxParams, gains: PIDGains, c_m: float | None = None
     GtsctlNumericalError
         If the two flanks do not give the same injection (the dead zone would not
         enter through q alone): a modelling bug.
+    GtsctlInputError
+        A non-finite ``c_m``, or gains so large that the mesh stiffness is lost in rounding.
+
+    See Also
+    --------
+    PIDLoop.linear_part : the same for a loop object.
+    gtsctl.limit_cycles.harmonic_balance.harmonic_balance : solves ``1 + G N = 0`` with it.
+
+    Examples
+    --------
+    README limit-cycle table, row 1 (symmetric gap 0.05 rad, stiffness 0.3, Kp 1, Ki 0.2,
+    Kd 0.02): the cycle sits where G(j omega) is real (omega = 2.917 rad/s) and the dead
+    zone's describing function at A = 0.1479 rad is -1/G there.
+
+    >>> from gtsctl.limit_cycles.describing import DeadZoneDF
+    >>> from gtsctl.params import TABLE1
+    >>> sym = TABLE1.replace(alpha_r=0.05, alpha_l=0.05, k_r=0.3, k_l=0.3)
+    >>> lp = linear_part(sym, PIDGains(1.0, 0.2, 0.02))
+    >>> g = lp(1j * 2.91669)                              # README omega, 6 digits
+    >>> round(abs(g.imag / g.real), 5)                    # on the negative real axis: phase -180 deg
+    0.0
+    >>> round(float(DeadZoneDF(0.3, 0.05).describing_function(0.147938)) * g.real, 4)   # N(A) G = -1
+    -1.0
+    >>> other = linear_part(TABLE1, PIDGains(1.0, 0.2, 0.02))(2j)   # Table 1's gaps and flanks
+    >>> bool(abs(lp(2j) - other) < 1e-9 * abs(other))    # gap and stiffness are in N, not in G (hand G, module notes)
+    True
     """
     c_m = params.c_m if c_m is None else float(c_m)
     if not math.isfinite(c_m):
