@@ -23,7 +23,6 @@ import gtsctl
 
 PENDING: dict[str, str] = {
     # module -> why its public callables still lack a section (each is a named, open item)
-    "gtsctl.limit_cycles.detection": "event-engine module: Parameters/Returns/examples still to write (issue 11, left open)",
     "gtsctl.models.hybrid_gts": "kernel module (numpy/math only, compiled by numba): Parameters/Returns with units and examples still to write (issue 11, left open)",
     "gtsctl.simulation.bench": "benchmark results: examples would time a benchmark in the test suite (issue 11, left open)",
     "gtsctl.simulation.bench_events": "event-engine module: Parameters/Returns/examples still to write (issue 11, left open)",

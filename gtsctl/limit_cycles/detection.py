@@ -61,6 +61,19 @@ class SimulatedCycle:
         (max - min)/mean of the periods and amplitudes measured (convergence check).
     t_start, t_end : float
         The whole periods used [s].
+
+    See Also
+    --------
+    detect_cycle : finds it.
+    gtsctl.limit_cycles.harmonic_balance.PredictedCycle : the predicted counterpart.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0.0, 60.0, 6001)
+    >>> cycle = detect_cycle(t, 0.3 + 0.1 * np.sin(2.0 * t)).cycle    # closed form: omega 2, A 0.1, mean 0.3
+    >>> round(cycle.omega, 6), round(cycle.amplitude, 4), round(cycle.mean, 4), round(cycle.period, 5)   # period pi
+    (2.0, 0.1, 0.3, 3.14159)
     """
 
     omega: float
@@ -88,6 +101,28 @@ class CycleDetection:
     settled), ``'diverged'`` (it grew without bound or became non-finite) or
     ``'not converged'`` (oscillating, but periods/amplitudes still drift: run longer).
     ``message`` says why in one line.
+
+    Attributes
+    ----------
+    status : {'cycle', 'equilibrium', 'diverged', 'not converged'}
+        What the tail of the signal does.
+    cycle : SimulatedCycle or None
+        The measured orbit (status ``'cycle'`` only).
+    message : str
+        One line: why this status (the spreads, the decay, the limit exceeded).
+
+    See Also
+    --------
+    detect_cycle : makes it.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0.0, 60.0, 6001)
+    >>> detect_cycle(t, np.exp(-0.2 * t) * np.sin(2.0 * t)).status   # damped: amplitude e^(-0.2 t)
+    'equilibrium'
+    >>> detect_cycle(t, np.exp(0.3 * t) * np.sin(2.0 * t)).message   # e^(0.3 60) = 6.6e7 > 1e6
+    '|signal| exceeded 1e+06 or became non-finite'
     """
 
     status: str
@@ -137,6 +172,26 @@ def detect_cycle(t, s, settle_fraction: float = 0.5, n_periods: int = 5, rel_tol
     Returns
     -------
     CycleDetection
+
+    Raises
+    ------
+    GtsctlInputError
+        ``t`` and ``s`` of different shapes or under 10 samples, ``settle_fraction`` outside
+        [0, 1), ``n_periods`` < 2, a ``section`` of another shape.
+
+    See Also
+    --------
+    simulate_pid_loop : detects the cycle of the mesh angle q with it.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0.0, 60.0, 6001)               # 100 samples per period of pi s
+    >>> det = detect_cycle(t, 0.3 + 0.1 * np.sin(2.0 * t))
+    >>> det.status, round(det.cycle.omega, 6), round(det.cycle.amplitude, 4)   # closed form: 2 rad/s, 0.1
+    ('cycle', 2.0, 0.1)
+    >>> detect_cycle(t, 0.1 * np.sin(2.0 * t) * (1 + 0.01 * t)).status          # still growing 1 % per second
+    'not converged'
     """
     t = np.asarray(t, dtype=float)
     s = np.asarray(s, dtype=float)
@@ -466,6 +521,35 @@ class Comparison:
     closest in amplitude to the simulated one (None when either side has no cycle).
     ``rel_err_mean`` compares the predicted bias with the simulated mean relative to
     the simulated amplitude (the mean may be 0).
+
+    Attributes
+    ----------
+    predicted : list of PredictedCycle
+        The harmonic-balance cycles (stable and unstable).
+    simulated : SimulatedCycle or None
+        The cycle of the simulation, if it found one.
+    status : str
+        The simulation's detection status (:class:`CycleDetection`).
+    rel_err_omega, rel_err_amplitude : float or None
+        (predicted - simulated)/simulated [-].
+    rel_err_mean : float or None
+        (predicted bias - simulated mean)/simulated amplitude [-].
+
+    See Also
+    --------
+    compare : makes it.
+
+    Examples
+    --------
+    README limit-cycle table, row 2 (Table 1 gaps, Kp 1, Ki 0.2, Kd 0.02): simulated 0.006355 rad,
+    2.871 rad/s; error +5.3 % / +1.6 %.
+
+    >>> from gtsctl.limit_cycles.pid_loop import PIDGains, PIDLoop
+    >>> from gtsctl.limit_cycles.pid_prediction import predict_pid_loop
+    >>> from gtsctl.params import TABLE1
+    >>> loop = PIDLoop(TABLE1, PIDGains(1.0, 0.2, 0.02), r=1.0)
+    >>> compare(predict_pid_loop(loop), simulate_pid_loop(loop, t_final=100.0))
+    Comparison(1 predicted, simulated A=0.006355 omega=2.871 (cycle); error A +5.3 %, omega +1.6 %)
     """
 
     predicted: list
@@ -501,7 +585,38 @@ class Comparison:
 
 
 def compare(prediction, simulation: LoopSimulation) -> Comparison:
-    """Pair the predicted cycles (a :class:`~gtsctl.limit_cycles.harmonic_balance.HarmonicBalanceResult`) with a simulation."""
+    """Pair the predicted cycles (a :class:`~gtsctl.limit_cycles.harmonic_balance.HarmonicBalanceResult`) with a simulation.
+
+    The simulated cycle is paired with the predicted stable cycle closest to it in amplitude.
+
+    Parameters
+    ----------
+    prediction : HarmonicBalanceResult
+        E.g. from :func:`~gtsctl.limit_cycles.pid_prediction.predict_pid_loop`.
+    simulation : LoopSimulation
+        E.g. from :func:`simulate_pid_loop` (its ``cycle`` and detection status are used).
+
+    Returns
+    -------
+    Comparison
+
+    See Also
+    --------
+    gtsctl.limit_cycles.pid_prediction.predict_pid_loop, simulate_pid_loop
+
+    Examples
+    --------
+    README limit-cycle table, row 2 (Table 1 gaps, Kp 1, Ki 0.2, Kd 0.02): predicted 0.006695 rad,
+    2.917 rad/s; simulated 0.006355, 2.871; error +5.3 % / +1.6 %.
+
+    >>> from gtsctl.limit_cycles.pid_loop import PIDGains, PIDLoop
+    >>> from gtsctl.limit_cycles.pid_prediction import predict_pid_loop
+    >>> from gtsctl.params import TABLE1
+    >>> loop = PIDLoop(TABLE1, PIDGains(1.0, 0.2, 0.02), r=1.0)
+    >>> c = compare(predict_pid_loop(loop), simulate_pid_loop(loop, t_final=100.0))
+    >>> round(100 * c.rel_err_amplitude, 1), round(100 * c.rel_err_omega, 1)
+    (5.3, 1.6)
+    """
     pred = list(prediction.cycles)
     sim = simulation.cycle
     eo = ea = em = None
