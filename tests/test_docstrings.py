@@ -23,7 +23,6 @@ import gtsctl
 
 PENDING: dict[str, str] = {
     # module -> why its public callables still lack a section (each is a named, open item)
-    "gtsctl.models.hybrid_gts": "kernel module (numpy/math only, compiled by numba): Parameters/Returns with units and examples still to write (issue 11, left open)",
     "gtsctl.simulation.bench": "benchmark results: examples would time a benchmark in the test suite (issue 11, left open)",
     "gtsctl.simulation.bench_events": "event-engine module: Parameters/Returns/examples still to write (issue 11, left open)",
     "gtsctl.simulation.bench_reference": "the benchmark's hand-written yardstick: examples still to write",
@@ -36,7 +35,6 @@ PENDING: dict[str, str] = {
     "gtsctl.simulation.hybrid.model": "event-engine module: Parameters/Returns/examples still to write (issue 11, left open)",
     "gtsctl.simulation.hybrid.scipy_backend": "event-engine module: Parameters/Returns/examples still to write (issue 11, left open)",
     "gtsctl.simulation.hybrid.worker": "event-engine module (the interruptible compiled call): docstrings still to write (issue 11, left open)",
-    "gtsctl.models.loop": "linear_controller_output/field: kernels new with the PID loop on the engine (issue 9 part 2), still to document",
     "gtsctl.simulation.rk45": "event-engine module: Parameters/Returns/examples still to write (issue 11, left open)",
 }
 

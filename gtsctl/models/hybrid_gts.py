@@ -7,7 +7,8 @@ friction) for the engine of :mod:`gtsctl.simulation.hybrid`.  All are scalar ker
 back end calls them from Python, the compiled one hands copies to numba.  No equation
 is re-typed (fields ``dynamics.*_rhs_given``, impact ``hybrid4_impact``).
 Longer than 500 lines: a declaration is one contract (modes, fields, guards, resets);
-split, the omega_m = 0 rules of guards and transitions would sit apart.
+split, the omega_m = 0 rules of guards and transitions would sit apart.  (About half the
+lines are the kernels' docstrings with their runnable Table 1 examples.)
 
 The state is the plant's x1..x4 followed by the controller's states xc (none for a
 constant or the static FL loop); the kernels receive it as the tuple ``(x1, x2, x3, x4, xc)``
@@ -120,24 +121,103 @@ N_OUTPUTS = 9
 # modes
 # --------------------------------------------------------------------------------------
 def mode_pack(region, side, line, hold):
-    """One integer for (region, side, line, hold).
+    """One integer for a mode (region, side, line, hold): the engine's mode number.
 
-    region: dead-zone branch / contact flank (+1, 0, -1; hybrid4: contact flank, 0 backlash);
-    side: friction branch sign(omega_m) (+1, -1), 0 when the motor is held at omega_m = 0;
-    line: two-line friction line (1: |omega_m| <= v_sw, 2: beyond; 1 for other friction);
-    hold: HOLD_STICTION / HOLD_FILIPPOV (why a held motor stays), HOLD_THROUGH (moving
-    through a removable omega_m = 0), HOLD_NONE.
+    ``(region + 1) + 3 (side + 1) + 9 (line - 1) + 18 hold``, one-to-one on region, side in
+    {-1, 0, 1}, line in {1, 2}, hold in HOLD_* (0..3); :func:`mode_unpack` inverts it.
+
+    Parameters
+    ----------
+    region : int
+        Dead-zone branch (physical) or contact flank (hybrid4): +1 right, 0 gap, -1 left
+        (always 0 for the smooth plant).
+    side : int
+        Friction branch sign(omega_m), +1 or -1; 0 when the motor is held at omega_m = 0.
+    line : int
+        Two-line friction line: 1 for |omega_m| <= v_sw, 2 beyond (eq. 6); 1 for the other
+        frictions.
+    hold : int
+        HOLD_STICTION / HOLD_FILIPPOV (why a held motor stays), HOLD_THROUGH (moving through
+        a removable omega_m = 0), HOLD_NONE.
+
+    Returns
+    -------
+    int
+        The packed mode, 0..71.
+
+    See Also
+    --------
+    mode_unpack, mode_name, gts_code : the public bit flags of a mode.
+
+    Examples
+    --------
+    >>> mode_pack(0, 1, 1, HOLD_NONE), mode_pack(1, 1, 1, HOLD_NONE)   # 1 + 3*2; one region up
+    (7, 8)
+    >>> mode_pack(-1, 0, 2, HOLD_STICTION)                          # 0 + 3*1 + 9*1 + 18*1
+    30
     """
     return (region + 1) + 3 * (side + 1) + 9 * (line - 1) + 18 * hold
 
 
 def mode_unpack(mode):
-    """(region, side, line, hold) of a packed mode."""
+    """(region, side, line, hold) of a packed mode: the inverse of :func:`mode_pack`.
+
+    Parameters
+    ----------
+    mode : int
+        A packed mode (0..71).
+
+    Returns
+    -------
+    region : int
+        +1 right flank / dead-zone branch, 0 gap, -1 left.
+    side : int
+        sign(omega_m) of the friction branch, 0 held at omega_m = 0.
+    line : int
+        Two-line friction line, 1 or 2.
+    hold : int
+        HOLD_NONE, HOLD_STICTION, HOLD_FILIPPOV or HOLD_THROUGH.
+
+    See Also
+    --------
+    mode_pack, mode_name
+
+    Examples
+    --------
+    >>> mode_unpack(30)                       # the mode_pack example: left, held, line 2, stiction
+    (-1, 0, 2, 1)
+    >>> import itertools                      # the round trip over every combination
+    >>> combos = list(itertools.product((-1, 0, 1), (-1, 0, 1), (1, 2), range(4)))
+    >>> all(mode_unpack(mode_pack(*m)) == m for m in combos), len({mode_pack(*m) for m in combos})
+    (True, 72)
+    """
     return mode % 3 - 1, (mode // 3) % 3 - 1, (mode // 9) % 2 + 1, mode // 18
 
 
 def mode_name(mode: int) -> str:
-    """Readable name of a packed mode, e.g. ``'contact right, side +, line 1'``."""
+    """Readable name of a packed mode, e.g. ``'contact right, side +, line 1'``.
+
+    Parameters
+    ----------
+    mode : int
+        A packed mode (:func:`mode_pack`).
+
+    Returns
+    -------
+    str
+        Region, side, line and (when held or passing through) the hold, comma-separated.
+
+    See Also
+    --------
+    mode_pack, gtsctl.models.dynamics.describe_mode : the names of the public mode codes.
+
+    Examples
+    --------
+    >>> mode_name(mode_pack(1, 1, 1, HOLD_NONE))
+    'contact right, side +, line 1'
+    >>> mode_name(mode_pack(0, 0, 1, HOLD_FILIPPOV))
+    'gap, held at omega_m = 0, line 1, Filippov sliding'
+    """
     region, side, line, hold = mode_unpack(int(mode))
     words = [{1: "contact right", 0: "gap", -1: "contact left"}[region]]
     words.append({1: "side +", -1: "side -", 0: "held at omega_m = 0"}[side])
@@ -169,7 +249,40 @@ def _effective(x, mode):
 
 
 def gts_code(mode, d):
-    """Public mode code: MODE_CONTACT | MODE_HIGH_SPEED | MODE_STUCK bit flags."""
+    """Public mode code of ``mode``: MODE_CONTACT | MODE_HIGH_SPEED | MODE_STUCK bit flags.
+
+    The code results and plots carry (:func:`gtsctl.models.dynamics.describe_mode`):
+    contact for a flank or dead-zone branch, high speed on two-line friction's line 2 of a
+    moving motor, stuck for a motor held at omega_m = 0.
+
+    Parameters
+    ----------
+    mode : int
+        A packed mode (:func:`mode_pack`).
+    d : GtsData
+        The loop's data (:class:`~gtsctl.simulation.hybrid.gts.GtsData`); its friction code
+        decides whether line 2 means high speed.
+
+    Returns
+    -------
+    int
+        The bit flags of :mod:`~gtsctl.models.dynamics`.
+
+    See Also
+    --------
+    mode_name, gts_outputs : the code is the output ``mode``.
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> from gtsctl.simulation.hybrid.gts import gts_config, gts_data
+    >>> p = TABLE1.vector()
+    >>> d = gts_data(p, p, gts_config("hybrid4", "two-line", tau0=3.0))   # open loop, tau = 3 N m
+    >>> gts_code(mode_pack(1, 1, 2, HOLD_NONE), d)        # right flank, line 2: MODE_CONTACT | MODE_HIGH_SPEED = 1 | 2
+    3
+    >>> gts_code(mode_pack(0, 0, 1, HOLD_STICTION), d)    # gap, motor held: MODE_STUCK
+    4
+    """
     region, side, line, hold = mode_unpack(mode)
     code = 0
     if region != 0:
@@ -185,8 +298,55 @@ def gts_code(mode, d):
 # controller and fields
 # --------------------------------------------------------------------------------------
 def controller_torque(t, x, d):
-    """(tau [N m], FL status) of the loop's controller: constant, FL law + outer loop (eqs. 23, 29),
-    a linear controller on (r, x1..x4), or the FL law with a linear outer loop on (r, z1..z4)."""
+    """(tau [N m], FL status) of the loop's controller at (t, x), as ``d.c.ctrl`` says.
+
+    CTRL_CONSTANT: ``tau0``; CTRL_FL: the FL law (eq. 23 corrected) fed by the outer loop
+    v = M r - k z (eq. 29); CTRL_LINEAR: the linear controller ``d.lc`` on (r, x1..x4);
+    CTRL_FL_LINEAR: the FL law fed by the linear controller on (r, z1..z4).  sign(omega_m)
+    inside the law is taken from x as given (:func:`gts_field` passes the mode's side).
+
+    Parameters
+    ----------
+    t : float
+        Time [s] (the controllers are time-invariant; kept for the declaration's signature).
+    x : tuple
+        (theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s], xc), ``xc`` the
+        controller states (float array, empty when there are none).
+    d : GtsData
+        The loop's data (:class:`~gtsctl.simulation.hybrid.gts.GtsData`).
+
+    Returns
+    -------
+    tau : float
+        Motor torque [N m].
+    status : int
+        FL_OK, FL_SATURATED or FL_SINGULAR of :mod:`~gtsctl.models.fl_law` (0, FL_OK, for the
+        constant and linear controllers).
+
+    See Also
+    --------
+    gtsctl.models.loop.closed_loop_torque : the same FL loop on the fast path.
+    gtsctl.models.loop.linear_controller_output
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from gtsctl.params import TABLE1
+    >>> from gtsctl.simulation.hybrid.gts import gts_config, gts_data
+    >>> p = TABLE1.vector()
+    >>> d = gts_data(p, p, gts_config("hybrid4", "two-line", tau0=3.0))
+    >>> controller_torque(0.0, (0.0, 0.0, 0.0, 0.0, np.zeros(0)), d)      # the constant tau0
+    (3.0, 0)
+
+    A PI controller tau = (r - theta_l) + 0.2 xc, xc' = r - theta_l (A = 0, B = [1, -1, 0, 0, 0],
+    C = 0.2, D = [1, -1, 0, 0, 0]), at r = 2 rad, theta_l = 1.5 rad, xc = 0.5 rad s:
+
+    >>> lc = (np.zeros((1, 1)), np.array([[1.0, -1.0, 0, 0, 0]]), np.array([[0.2]]), np.array([[1.0, -1.0, 0, 0, 0]]))
+    >>> dl = gts_data(p, p, gts_config("physical", "viscous", linear="torque", r=2.0), lc)
+    >>> tau, status = controller_torque(0.0, (1.5, 0.0, 7.5, 0.0, np.array([0.5])), dl)
+    >>> round(float(tau), 12), status                                      # 0.5 + 0.2 * 0.5
+    (0.6, 0)
+    """
     c = d.c
     if c.ctrl == CTRL_CONSTANT:
         return c.tau0, 0
@@ -203,7 +363,51 @@ def controller_torque(t, x, d):
 
 
 def gts_controller_field(t, x, mode, d, out):
-    """out[:] = d xc/dt of the controller states (linear controllers; none for the others)."""
+    """out[:] = d xc/dt, the controller states' derivatives (linear controllers; none for the others).
+
+    CTRL_LINEAR: A xc + B [r, x1..x4]; CTRL_FL_LINEAR: A xc + B [r, z1..z4] with z the FL
+    coordinates (eq. 21) on the design parameters; the constant and static FL controllers have
+    no states and leave ``out`` untouched.
+
+    Parameters
+    ----------
+    t : float
+        Time [s].
+    x : tuple
+        (theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s], xc), ``xc`` the
+        controller states (float array of length n_c).
+    mode : int
+        The packed mode (the controller field does not depend on it: the states are continuous).
+    d : GtsData
+        The loop's data (:class:`~gtsctl.simulation.hybrid.gts.GtsData`), its linear controller
+        ``d.lc = (A, B, C, D)``.
+    out : ndarray
+        (n_c,) float array, overwritten with d xc/dt [controller-state units per s].
+
+    Returns
+    -------
+    None
+        The derivatives are written into ``out`` (no allocation in the compiled engine).
+
+    See Also
+    --------
+    controller_torque, gtsctl.models.loop.linear_controller_field
+
+    Examples
+    --------
+    The PI controller of :func:`controller_torque` (xc' = r - theta_l) at r = 2 rad, theta_l = 1.5 rad:
+
+    >>> import numpy as np
+    >>> from gtsctl.params import TABLE1
+    >>> from gtsctl.simulation.hybrid.gts import gts_config, gts_data
+    >>> p = TABLE1.vector()
+    >>> lc = (np.zeros((1, 1)), np.array([[1.0, -1.0, 0, 0, 0]]), np.array([[0.2]]), np.array([[1.0, -1.0, 0, 0, 0]]))
+    >>> dl = gts_data(p, p, gts_config("physical", "viscous", linear="torque", r=2.0), lc)
+    >>> out = np.zeros(1)
+    >>> gts_controller_field(0.0, (1.5, 0.0, 7.5, 0.0, np.array([0.5])), mode_pack(0, 1, 1, HOLD_NONE), dl, out)
+    >>> out.tolist()                                                       # r - theta_l
+    [0.5]
+    """
     c = d.c
     if c.ctrl == CTRL_LINEAR:
         linear_controller_field(x[4], c.r, x[0], x[1], x[2], x[3], d.lc, out)
@@ -237,7 +441,55 @@ def _plant_field(x, tau, region, f_m, d):
 
 
 def gts_field(t, x, mode, d):
-    """The smooth field of the frozen ``mode`` at (t, x)."""
+    """The smooth field of the frozen ``mode`` at (t, x): (theta_l', omega_l', theta_m', omega_m').
+
+    The mode fixes the dead-zone branch or contact, the friction branch (side, line) and what
+    sign(omega_m) the controller sees; the field is continued smoothly past the mode's guards
+    (where the solver's trial stages may land).  Held at omega_m = 0 (side 0) the motor rests
+    (hybrid4 in contact: the whole pair rests); the plant parts are ``dynamics.*_rhs_given``.
+
+    Parameters
+    ----------
+    t : float
+        Time [s].
+    x : tuple
+        (theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s], xc), ``xc`` the
+        controller states (float array).
+    mode : int
+        The packed mode (:func:`mode_pack`).
+    d : GtsData
+        The loop's data (:class:`~gtsctl.simulation.hybrid.gts.GtsData`).
+
+    Returns
+    -------
+    tuple of 4 floats
+        x' [rad/s, rad/s^2, rad/s, rad/s^2] of the plant (the controller's: :func:`gts_controller_field`).
+
+    See Also
+    --------
+    gts_guard, gts_transition, gtsctl.models.dynamics.hybrid4_rhs_given
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from gtsctl.params import TABLE1
+    >>> from gtsctl.simulation.hybrid.gts import gts_config, gts_data
+    >>> p = TABLE1.vector()
+    >>> d = gts_data(p, p, gts_config("hybrid4", "two-line", tau0=3.0))   # open loop, tau = 3 N m
+    >>> xc = np.zeros(0)                                                  # no controller states
+
+    On the right flank at rest the pair accelerates with the reflected inertia (E4):
+    (tau - a1) / (J_m + J_l/k_g^2) = (3 - 1.5) / (0.01 + 0.5/25) = 50 rad/s^2, the load at 50/k_g:
+
+    >>> [round(v, 9) for v in gts_field(0.0, (0.0, 0.0, 0.001, 0.0, xc), mode_pack(1, 1, 1, HOLD_NONE), d)]
+    [0.0, 10.0, 0.0, 50.0]
+
+    In the gap on line 1 the free motor keeps line 1 past v_sw (frozen mode): at omega_m = 1 rad/s,
+    (tau - a1 - b1 * 1) / J_m = (3 - 1.5 + 2.2) / 0.01 = 370 rad/s^2:
+
+    >>> round(gts_field(0.0, (0.0, 0.0, 0.0, 1.0, xc), mode_pack(0, 1, 1, HOLD_NONE), d)[3], 9)
+    370.0
+    """
     region, side, line, hold = mode_unpack(_effective(x, mode))
     tau, status = _torque(t, x, side, d)
     if side == 0:
@@ -260,7 +512,49 @@ def _acc_at_zero(t, x, region, side, f_m, d):
 
 
 def net_acceleration(t, x, region, side, d):
-    """One-sided d omega_m/dt just beside omega_m = 0 on ``side`` (+1/-1), sliding friction."""
+    """One-sided d omega_m/dt just beside omega_m = 0 on ``side``, with sliding friction there.
+
+    The closed-loop acceleration at omega_m = side * TINY_SPEED: the controller sees that side
+    (its sign(omega_m) one-sided limit), the friction is the sliding one of that side (line 1).
+    Its sign decides sticking (Filippov: both sides point at omega_m = 0) and which way a motor
+    leaves 0.  hybrid4 in contact moves the pair (reflected inertia, erratum E4).
+
+    Parameters
+    ----------
+    t : float
+        Time [s].
+    x : tuple
+        (theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s], xc); omega_m is
+        replaced by +-TINY_SPEED.
+    region : int
+        Dead-zone branch / contact flank (+1, 0, -1).
+    side : int
+        +1 or -1: the side of omega_m = 0.
+    d : GtsData
+        The loop's data (:class:`~gtsctl.simulation.hybrid.gts.GtsData`).
+
+    Returns
+    -------
+    float
+        d omega_m/dt [rad/s^2].
+
+    See Also
+    --------
+    jump_excess, gts_guard : the slip guards G_SLIP_UP / G_SLIP_DOWN are its values.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from gtsctl.params import TABLE1
+    >>> from gtsctl.simulation.hybrid.gts import gts_config, gts_data
+    >>> p = TABLE1.vector()
+    >>> d = gts_data(p, p, gts_config("hybrid4", "two-line", tau0=3.0))   # open loop, tau = 3 N m
+    >>> x = (0.0, 0.0, 0.001, 0.0, np.zeros(0))
+    >>> [float(net_acceleration(0.0, x, 0, s, d)) for s in (1, -1)]      # gap: (3 -+ a1)/J_m, a1 = 1.5
+    [150.0, 450.0]
+    >>> [float(net_acceleration(0.0, x, 1, s, d)) for s in (1, -1)]      # right flank: (3 -+ 1.5)/0.03
+    [50.0, 150.0]
+    """
     f = motor_friction_branch(side * TINY_SPEED, d.p, d.c.friction, side, 1)
     return _acc_at_zero(t, x, region, side, f, d)
 
@@ -269,7 +563,51 @@ def jump_excess(t, x, region, d):
     """|a+ - a-| - JUMP_RTOL (|a+| + |a-| + J0) [rad/s^2] at omega_m = 0 (<= 0: removable).
 
     a+-: closed-loop one-sided d omega_m/dt (:func:`net_acceleration`); J0: the same jump
-    with zero torque, the plant's own friction jump.
+    with zero torque, the plant's own friction jump.  The FL law cancels the friction jump
+    (a+ = a- up to rounding), so its motor passes through omega_m = 0 without events
+    (HOLD_THROUGH); an open loop keeps the full jump |a+ - a-| = J0.
+
+    Parameters
+    ----------
+    t : float
+        Time [s].
+    x : tuple
+        (theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s], xc).
+    region : int
+        Dead-zone branch / contact flank (+1, 0, -1).
+    d : GtsData
+        The loop's data (:class:`~gtsctl.simulation.hybrid.gts.GtsData`).
+
+    Returns
+    -------
+    float
+        [rad/s^2]; the guard G_JUMP of a motor passing through omega_m = 0.
+
+    See Also
+    --------
+    net_acceleration, JUMP_RTOL
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from gtsctl.params import TABLE1
+    >>> from gtsctl.simulation.hybrid.gts import gts_config, gts_data
+    >>> from gtsctl.design.outer_loop import design_outer_loop
+    >>> p = TABLE1.vector()
+    >>> x = (0.0, 0.0, 0.0, 0.0, np.zeros(0))
+
+    Open loop (tau = 3 N m) in the gap: a+ = 150, a- = 450, J0 = 2 a1/J_m = 300 rad/s^2, so
+    300 - 1e-9 (150 + 450 + 300):
+
+    >>> d = gts_data(p, p, gts_config("hybrid4", "two-line", tau0=3.0))
+    >>> round(jump_excess(0.0, x, 0, d), 7)
+    299.9999991
+
+    The FL loop (poles -3, r = 2 rad) on the smooth plant it is designed on cancels the jump:
+
+    >>> dfl = gts_data(p, p, gts_config("smooth", "two-line", design=design_outer_loop([-3, -3, -3, -3]), r=2.0))
+    >>> bool(jump_excess(0.0, x, 0, dfl) <= 0.0)
+    True
     """
     a_up = net_acceleration(t, x, region, 1, d)
     a_down = net_acceleration(t, x, region, -1, d)
@@ -308,7 +646,45 @@ def _contact_torque(t, x, mode, d):
 # guards
 # --------------------------------------------------------------------------------------
 def gts_direction(i, mode, d):
-    """Crossing direction of guard ``i`` in ``mode`` (0: not a guard of that mode)."""
+    """Crossing direction of guard ``i`` in ``mode``: +1 (g rises through 0), -1, 0 not a guard there.
+
+    Parameters
+    ----------
+    i : int
+        Guard index G_RIGHT .. G_SLIP_DOWN (0 .. N_GUARDS - 1).
+    mode : int
+        The packed mode (:func:`mode_pack`).
+    d : GtsData
+        The loop's data (:class:`~gtsctl.simulation.hybrid.gts.GtsData`): plant and friction
+        codes decide which guards exist.
+
+    Returns
+    -------
+    int
+        +1, -1 or 0.
+
+    See Also
+    --------
+    gts_guard, gts_transition
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> from gtsctl.simulation.hybrid.gts import gts_config, gts_data
+    >>> p = TABLE1.vector()
+    >>> d = gts_data(p, p, gts_config("hybrid4", "two-line", tau0=3.0))
+
+    In the gap, moving forward on line 1: q rises to alpha_r (G_RIGHT +1) or falls to -alpha_l
+    (G_LEFT -1), omega_m falls through 0 (G_ZERO, -side), |omega_m| rises through v_sw (G_LINE +1):
+
+    >>> [gts_direction(i, mode_pack(0, 1, 1, HOLD_NONE), d) for i in range(N_GUARDS)]
+    [1, -1, 0, -1, 1, 0, 0, 0, 0]
+
+    On the right flank the mesh torque T ends the contact falling through 0 (-region):
+
+    >>> gts_direction(G_MESH, mode_pack(1, 1, 1, HOLD_NONE), d)
+    -1
+    """
     region, side, line, hold = mode_unpack(mode)
     plant = d.c.plant
     if i == G_RIGHT:
@@ -347,7 +723,57 @@ def gts_direction(i, mode, d):
 
 
 def gts_guard(i, t, x, mode, d):
-    """Value of guard ``i`` at (t, x) in ``mode``."""
+    """Value of guard ``i`` at (t, x) in ``mode``: the event is its crossing of 0 (:func:`gts_direction`).
+
+    G_RIGHT q - alpha_r, G_LEFT q + alpha_l (q = theta_m - k_g theta_l); G_MESH the hybrid4
+    contact torque T [N m]; G_ZERO omega_m; G_LINE |omega_m| - v_sw (eq. 6); G_JUMP
+    :func:`jump_excess`; G_BREAKAWAY |applied torque| - F_s (scaled by 1/inertia); G_SLIP_UP /
+    G_SLIP_DOWN the one-sided accelerations (:func:`net_acceleration`, the - side negated).
+
+    Parameters
+    ----------
+    i : int
+        Guard index (0 .. N_GUARDS - 1).
+    t : float
+        Time [s].
+    x : tuple
+        (theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s], xc).
+    mode : int
+        The packed mode.
+    d : GtsData
+        The loop's data (:class:`~gtsctl.simulation.hybrid.gts.GtsData`).
+
+    Returns
+    -------
+    float
+        The guard value, in the unit of its quantity ([rad], [rad/s], [N m] or [rad/s^2]).
+
+    See Also
+    --------
+    gts_direction, gts_transition
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from gtsctl.params import TABLE1
+    >>> from gtsctl.simulation.hybrid.gts import gts_config, gts_data
+    >>> p = TABLE1.vector()
+    >>> xc = np.zeros(0)
+
+    The physical dead zone's corner q = alpha_r = 0.001 rad: the sign flips across it.
+
+    >>> dp = gts_data(p, p, gts_config("physical", "viscous"))
+    >>> gap = mode_pack(0, 1, 1, HOLD_NONE)
+    >>> [round(gts_guard(G_RIGHT, 0.0, (0.0, 0.0, q, 0.0, xc), gap, dp), 12) for q in (0.0005, 0.0015)]
+    [-0.0005, 0.0005]
+
+    hybrid4 on the right flank at rest, tau = 3 N m: the pair accelerates at 50 rad/s^2 (see
+    :func:`gts_field`), so T = (J_l * 50/k_g) / k_g = 1 N m pushes the load:
+
+    >>> d = gts_data(p, p, gts_config("hybrid4", "two-line", tau0=3.0))
+    >>> round(gts_guard(G_MESH, 0.0, (0.0, 0.0, 0.001, 0.0, xc), mode_pack(1, 1, 1, HOLD_NONE), d), 9)
+    1.0
+    """
     p = d.p
     region, side, line, hold = mode_unpack(mode)
     if i == G_RIGHT:
@@ -456,7 +882,53 @@ def _settle(t, x, region, came_from, exiting, d):
 
 
 def gts_initial(x, d):
-    """(status, mode, x1..x4) at the start; status 1: hybrid4 teeth interpenetrate (q outside the gap)."""
+    """(status, mode, x1..x4): the mode consistent with the initial state, and the state to start from.
+
+    hybrid4 with q on a flank (to 1e-12 max(1, |theta_m|) rad) starts with the plastic impact
+    (:func:`~gtsctl.models.dynamics.hybrid4_impact`); q outside [-alpha_l, alpha_r] is
+    refused.  The physical plant's dead-zone branch follows q (at a corner: the side q is
+    moving to); the friction branch follows omega_m (at 0: stick, slide or pass through, as the
+    one-sided accelerations decide).
+
+    Parameters
+    ----------
+    x : tuple
+        (theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s], xc), ``xc`` the
+        controller states (float array).
+    d : GtsData
+        The loop's data (:class:`~gtsctl.simulation.hybrid.gts.GtsData`).
+
+    Returns
+    -------
+    status : int
+        0, or 1 when the hybrid4 teeth interpenetrate (q outside the gap).
+    mode : int
+        The packed mode (0 with status 1).
+    x1, x2, x3, x4 : float
+        The plant state to start from [rad, rad/s, rad, rad/s] (after an impact).
+
+    See Also
+    --------
+    gts_transition, mode_name
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from gtsctl.params import TABLE1
+    >>> from gtsctl.simulation.hybrid.gts import gts_config, gts_data
+    >>> p = TABLE1.vector()
+    >>> d = gts_data(p, p, gts_config("hybrid4", "two-line", tau0=3.0))
+    >>> xc = np.zeros(0)
+
+    The motor at 1 rad/s meets the load at rest on the right flank (q = alpha_r = 0.001 rad):
+    momentum J_m * 1 shared by J_m + J_l/k_g^2 = 0.03 gives omega_m = 1/3, omega_l = 1/15:
+
+    >>> status, mode, *y = gts_initial((0.0, 0.0, 0.001, 1.0, xc), d)
+    >>> status, mode_name(mode), [round(v, 6) for v in y]
+    (0, 'contact right, side +, line 1', [0.0, 0.066667, 0.001, 0.333333])
+    >>> gts_initial((0.0, 0.0, 0.01, 1.0, xc), d)[0]                      # q = 0.01 > alpha_r
+    1
+    """
     p = d.p
     q = x[2] - p.k_g * x[0]
     y = x
@@ -480,7 +952,61 @@ def gts_initial(x, d):
 
 
 def gts_transition(i, t, x, mode, d):
-    """(new mode, x1..x4) after guard ``i`` fired at (t, x) in ``mode``."""
+    """(new mode, x1..x4) after guard ``i`` fired at (t, x) in ``mode``: the reset.
+
+    hybrid4's gap closing is a plastic impact (angles kept, speeds to the shared rigid-pair
+    speed) followed by the contact test (the flanks stay together iff the mesh torque pushes);
+    the physical corners change the dead-zone branch only; omega_m = 0 and the stuck-mode
+    exits choose the side and hold (stick, slide, pass through); the other guards change the
+    friction line.  Controller states are continuous (not reset).
+
+    Parameters
+    ----------
+    i : int
+        The guard that fired (0 .. N_GUARDS - 1).
+    t : float
+        Event time [s].
+    x : tuple
+        (theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s], xc) at the event.
+    mode : int
+        The packed mode before the event.
+    d : GtsData
+        The loop's data (:class:`~gtsctl.simulation.hybrid.gts.GtsData`).
+
+    Returns
+    -------
+    mode : int
+        The packed mode after the event.
+    x1, x2, x3, x4 : float
+        The plant state after the reset [rad, rad/s, rad, rad/s].
+
+    See Also
+    --------
+    gts_guard, gts_initial, gtsctl.models.dynamics.hybrid4_impact
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from gtsctl.params import TABLE1
+    >>> from gtsctl.simulation.hybrid.gts import gts_config, gts_data
+    >>> p = TABLE1.vector()
+    >>> xc = np.zeros(0)
+    >>> gap = mode_pack(0, 1, 1, HOLD_NONE)
+
+    hybrid4, tau = 3 N m: the gap closes at q = alpha_r with the motor at 1 rad/s, the load at
+    rest; plastic impact to omega_m = 0.01 * 1 / 0.03 = 1/3 rad/s, and the motor keeps pushing:
+
+    >>> d = gts_data(p, p, gts_config("hybrid4", "two-line", tau0=3.0))
+    >>> mode, *y = gts_transition(G_RIGHT, 0.0, (0.0, 0.0, 0.001, 1.0, xc), gap, d)
+    >>> mode_name(mode), [round(v, 6) for v in y]
+    ('contact right, side +, line 1', [0.0, 0.066667, 0.001, 0.333333])
+
+    The physical plant's corner: the right branch, the state unchanged.
+
+    >>> dp = gts_data(p, p, gts_config("physical", "viscous"))
+    >>> gts_transition(G_RIGHT, 0.0, (0.0, 0.0, 0.001, 1.0, xc), gap, dp) == (mode_pack(1, 1, 1, HOLD_NONE), 0.0, 0.0, 0.001, 1.0)
+    True
+    """
     p = d.p
     region, side, line, hold = mode_unpack(mode)
     x0, x1, x2, x3, xc = x[0], x[1], x[2], x[3], x[4]
@@ -520,7 +1046,58 @@ def gts_transition(i, t, x, mode, d):
 # outputs
 # --------------------------------------------------------------------------------------
 def gts_outputs(t, x, mode, d):
-    """(tau, fl_status, q, T_mesh, mode code, z1..z4) at (t, x) in ``mode`` (OUTPUT_NAMES)."""
+    """The output row at (t, x) in ``mode``: (tau, fl_status, q, T_mesh, mode code, z1..z4).
+
+    In :data:`OUTPUT_NAMES` order: the controller torque and FL status (the mode's side of
+    omega_m = 0), q = theta_m - k_g theta_l, the torque through the mesh T_mesh (physical: the
+    dead zone's branch k_r (q - alpha_r) / 0 / k_l (q + alpha_l); hybrid4: the contact torque
+    in contact, 0 in the gap and for a pair held at rest; smooth: Ts(q) of eq. 12), the public
+    mode code (:func:`gts_code`) and the FL coordinates z (eq. 21) on the design parameters.
+
+    Parameters
+    ----------
+    t : float
+        Time [s].
+    x : tuple
+        (theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s], xc).
+    mode : int
+        The packed mode (the frozen mode of the step the sample lies in).
+    d : GtsData
+        The loop's data (:class:`~gtsctl.simulation.hybrid.gts.GtsData`).
+
+    Returns
+    -------
+    tuple of 9 floats
+        tau [N m], fl_status, q [rad], T_mesh [N m], mode code, z1 [rad], z2 [rad/s],
+        z3 [rad/s^2], z4 [rad/s^3].
+
+    See Also
+    --------
+    gts_code, gtsctl.models.loop.closed_loop_outputs : the fast path's (state-decided) row.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from gtsctl.params import TABLE1
+    >>> from gtsctl.simulation.hybrid.gts import gts_config, gts_data
+    >>> p = TABLE1.vector()
+    >>> xc = np.zeros(0)
+
+    The physical plant on its right flank: q = 0.016 - 5 * 0.001 = 0.011 rad, T = k_r (q - alpha_r)
+    = 0.3 * 0.01 = 0.003 N m, code MODE_CONTACT = 1:
+
+    >>> dp = gts_data(p, p, gts_config("physical", "viscous"))
+    >>> row = dict(zip(OUTPUT_NAMES, gts_outputs(0.0, (0.001, 0.0, 0.016, 0.0, xc), mode_pack(1, 1, 1, HOLD_NONE), dp)))
+    >>> round(row["q"], 12), round(row["T_mesh"], 12), row["mode"]
+    (0.011, 0.003, 1.0)
+
+    hybrid4 in the gap transmits nothing (tau = 3 N m, line 2: code MODE_HIGH_SPEED = 2):
+
+    >>> d = gts_data(p, p, gts_config("hybrid4", "two-line", tau0=3.0))
+    >>> row = dict(zip(OUTPUT_NAMES, gts_outputs(0.0, (0.0, 0.0, 0.0005, 1.0, xc), mode_pack(0, 1, 2, HOLD_NONE), d)))
+    >>> row["tau"], row["T_mesh"], row["mode"]
+    (3.0, 0.0, 2.0)
+    """
     p = d.p
     m = _effective(x, mode)
     region, side, line, hold = mode_unpack(m)

@@ -150,10 +150,41 @@ def closed_loop_outputs(x, p, pd, c):
 def linear_controller_output(xc, u0, u1, u2, u3, u4, L):
     """y = C xc + D u of a linear controller ``L = (A, B, C, D)`` with 5 inputs u0..u4.
 
-    ``xc`` the controller state (n_c,), ``A`` (n_c, n_c), ``B`` (n_c, 5), ``C`` (1, n_c),
-    ``D`` (1, 5).  Inputs: the reference r [rad] and four signals (the plant state, or the
-    FL coordinates z of eq. 21); the output is a torque [N m] or the outer-loop input v
-    [rad/s^4] (eq. 29), as the loop says.
+    Inputs: the reference r [rad] and four signals (the plant state x1..x4, or the FL
+    coordinates z1..z4 of eq. 21); the output is a torque [N m] or the outer-loop input v
+    [rad/s^4] (eq. 29), as the loop says (``hybrid_gts.CTRL_LINEAR`` / ``CTRL_FL_LINEAR``).
+
+    Parameters
+    ----------
+    xc : ndarray
+        Controller state, shape (n_c,) (n_c = 0: a static gain).
+    u0 : float
+        The reference r [rad].
+    u1, u2, u3, u4 : float
+        theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s]; or z1..z4
+        [rad, rad/s, rad/s^2, rad/s^3].
+    L : tuple of 4 ndarrays
+        A (n_c, n_c), B (n_c, 5), C (1, n_c), D (1, 5), float arrays (e.g. a
+        ``control.StateSpace`` realization of a PID).
+
+    Returns
+    -------
+    float
+        y [N m] or [rad/s^4].
+
+    See Also
+    --------
+    linear_controller_field, gtsctl.models.hybrid_gts.controller_torque
+
+    Examples
+    --------
+    A PI controller tau = (r - theta_l) + 0.2 xc with xc' = r - theta_l, at r = 2 rad,
+    theta_l = 1.5 rad, xc = 0.5 rad s:
+
+    >>> import numpy as np
+    >>> L = (np.zeros((1, 1)), np.array([[1.0, -1.0, 0, 0, 0]]), np.array([[0.2]]), np.array([[1.0, -1.0, 0, 0, 0]]))
+    >>> round(float(linear_controller_output(np.array([0.5]), 2.0, 1.5, 0.0, 7.5, 0.0, L)), 12)   # 0.5 + 0.2 * 0.5
+    0.6
     """
     C = L[2]
     D = L[3]
@@ -164,7 +195,51 @@ def linear_controller_output(xc, u0, u1, u2, u3, u4, L):
 
 
 def linear_controller_field(xc, u0, u1, u2, u3, u4, L, out):
-    """out[:] = A xc + B u, the controller states' derivatives (see :func:`linear_controller_output`)."""
+    """out[:] = A xc + B u, the controller states' derivatives (see :func:`linear_controller_output`).
+
+    Parameters
+    ----------
+    xc : ndarray
+        Controller state, shape (n_c,).
+    u0 : float
+        The reference r [rad].
+    u1, u2, u3, u4 : float
+        theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s]; or z1..z4
+        [rad, rad/s, rad/s^2, rad/s^3].
+    L : tuple of 4 ndarrays
+        A (n_c, n_c), B (n_c, 5), C (1, n_c), D (1, 5), float arrays.
+    out : ndarray
+        Shape (n_c,), overwritten with xc' [controller-state units per s].
+
+    Returns
+    -------
+    None
+        The derivatives are written into ``out`` (no allocation inside the compiled engine).
+
+    See Also
+    --------
+    linear_controller_output, gtsctl.models.hybrid_gts.gts_controller_field
+
+    Examples
+    --------
+    The PI controller of :func:`linear_controller_output`: xc' = r - theta_l = 2 - 1.5.
+
+    >>> import numpy as np
+    >>> L = (np.zeros((1, 1)), np.array([[1.0, -1.0, 0, 0, 0]]), np.array([[0.2]]), np.array([[1.0, -1.0, 0, 0, 0]]))
+    >>> out = np.zeros(1)
+    >>> linear_controller_field(np.array([0.5]), 2.0, 1.5, 0.0, 7.5, 0.0, L, out)
+    >>> out.tolist()
+    [0.5]
+
+    Two states (A = [[0, 1], [-4, 0]], an oscillator at 2 rad/s, no input): xc' = (xc2, -4 xc1).
+
+    >>> A = np.array([[0.0, 1.0], [-4.0, 0.0]])
+    >>> L2 = (A, np.zeros((2, 5)), np.zeros((1, 2)), np.zeros((1, 5)))
+    >>> out2 = np.zeros(2)
+    >>> linear_controller_field(np.array([1.0, 3.0]), 0.0, 0.0, 0.0, 0.0, 0.0, L2, out2)
+    >>> out2.tolist()
+    [3.0, -4.0]
+    """
     A = L[0]
     B = L[1]
     n = xc.shape[0]
