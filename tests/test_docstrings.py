@@ -28,7 +28,6 @@ PENDING: dict[str, str] = {
     "gtsctl.simulation.bench_reference": "the benchmark's hand-written yardstick: examples still to write",
     "gtsctl.simulation.compile": "event-engine module: Parameters/Returns/examples still to write (issue 11, left open)",
     "gtsctl.simulation.events": "event-engine module: Parameters/Returns/examples still to write (issue 11, left open)",
-    "gtsctl.simulation.exact": "event-engine module: Parameters/Returns/examples still to write (issue 11, left open)",
     "gtsctl.simulation.hybrid.compiled": "event-engine module: Parameters/Returns/examples still to write (issue 11, left open)",
     "gtsctl.simulation.hybrid.engine": "event-engine module: Parameters/Returns/examples still to write (issue 11, left open)",
     "gtsctl.simulation.hybrid.gts": "event-engine module: Parameters/Returns/examples still to write (issue 11, left open)",

@@ -179,9 +179,9 @@ def run_chunk(task: BatchTask) -> ChunkResult:
         raise GtsctlNumericalError("batch runs need numba (pip install 'gtsctl[fast]'); "
                                    "loop over FastClosedLoop.simulate for the scipy fallback")
     if task.method == "events":
-        from gtsctl.simulation.exact import exact_chunk
+        from gtsctl.simulation.exact import _exact_chunk
 
-        X, OUT, stats, t_stop = exact_chunk(task)
+        X, OUT, stats, t_stop = _exact_chunk(task)
         return ChunkResult(x=X, out=OUT, stats=stats, t_stop=t_stop, first_index=task.first_index)
     K = fastpath.compile_kernels()
     cfg = task.loop.config(0.0)
@@ -528,7 +528,7 @@ def run_batch(
     if executor is not None and not callable(getattr(executor, "map", None)):
         raise GtsctlTypeError(f"executor = {executor!r:.60} must have a .map() (got {type(executor).__name__})")
     if method == "ivp":
-        exact.warn_state_decided(loop.plant, loop.friction, f"run_batch(FastClosedLoop(plant={loop.plant!r}))")
+        exact._warn_state_decided(loop.plant, loop.friction, f"run_batch(FastClosedLoop(plant={loop.plant!r}))")
     fastpath._check_tolerances(rtol, atol, max_steps)
     t_eval = fastpath._time_grid(np.linspace(0.0, PAPER_T_FINAL, 1001) if t is None else t)
 
@@ -567,7 +567,7 @@ def run_batch(
     stats = np.concatenate([c.stats for c in chunks])
     t_stop = np.concatenate([c.t_stop for c in chunks])
     status = stats[:, 0].astype(int)
-    why = exact.exact_failure_message if method == "events" else fastpath._failure_message
+    why = exact._exact_failure_message if method == "events" else fastpath._failure_message
     messages = tuple(f"run {i}: " + why(int(status[i]), float(t_stop[i]), rtol, atol, max_steps)
                      for i in np.flatnonzero(status))
     if messages and on_error == "raise":

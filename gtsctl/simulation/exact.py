@@ -5,8 +5,8 @@ declaration (:mod:`gtsctl.models.hybrid_gts`) on the hybrid engine by default
 (``method='events'``): impacts, stiction and Filippov sliding are resolved exactly, on
 the compiled back end when numba is there.  The state-decided integration of the loop's
 right-hand side (``method='ivp'``, what ``control.input_output_response`` does) stays
-available; on a plant whose switches it cannot resolve it says so once
-(:func:`warn_state_decided`).
+available; on a plant whose switches it cannot resolve it says so once, in one warning line
+naming what it misses (:func:`unresolved_switch`).
 """
 
 from __future__ import annotations
@@ -22,8 +22,11 @@ from gtsctl.models.fl_law import FL_SINGULAR
 from gtsctl.simulation.hybrid.engine import ST_ABORTED, ST_BUDGET, ST_CHATTER, ST_OK, ST_STEP_TOO_SMALL
 from gtsctl.simulation.hybrid.gts import GtsData, gts_config, gts_model, resolve_backend, run_gts
 
-__all__ = ["FAST_METHODS", "MAX_EVENT_RATE", "EVENT_BURST", "STATE_LIMIT", "warn_state_decided", "unresolved_switch", "loop_data",
-           "simulate_exact", "exact_chunk", "exact_failure_message", "outer_loop_data", "OUTER_LOOP_INPUTS"]
+__all__ = ["FAST_METHODS", "MAX_EVENT_RATE", "EVENT_BURST", "STATE_LIMIT", "unresolved_switch", "outer_loop_data",
+           "OUTER_LOOP_INPUTS"]
+# The engine calls behind FastClosedLoop.simulate, run_batch and simulate() (_simulate_exact,
+# _exact_chunk, _loop_data, _exact_failure_message, _warn_state_decided) are private: only the
+# package calls them, through those public entry points.
 
 FAST_METHODS = ("events", "ivp")
 """``'events'``: the event-exact engine (default); ``'ivp'``: the state-decided right-hand side
@@ -43,9 +46,49 @@ its one output is v, the FL law's input (eq. 29's place)."""
 def outer_loop_data(outer_loop, x0=None):
     """(A, B, C, D) and the initial state of a user's outer loop, a python-control ``StateSpace``.
 
-    ``outer_loop``: continuous time, inputs (r, z1..z4) in that order (or named so, in any
-    order), one output v [rad/s^4]; ``x0``: its initial state (default zeros).  The built-in
-    loop v = M r - k z (eq. 29) is ``ct.ss([], [], [], [[M, -k1, -k2, -k3, -k4]])``.
+    The engine takes a linear outer loop in place of eq. 29 as these four arrays, its inputs
+    in the order of :data:`OUTER_LOOP_INPUTS`.  The built-in loop v = M r - k z (eq. 29) is
+    ``ct.ss([], [], [], [[M, -k1, -k2, -k3, -k4]])``.
+
+    Parameters
+    ----------
+    outer_loop : control.StateSpace
+        Continuous time, inputs (r [rad], z1..z4 [rad, rad/s, rad/s^2, rad/s^3]) in that
+        order (or named so, in any order: they are taken by name), one output v [rad/s^4].
+    x0 : array_like, optional
+        Its initial state (default zeros), one number per state.
+
+    Returns
+    -------
+    (A, B, C, D) : tuple of ndarray
+        Shapes (n, n), (n, 5), (1, n), (1, 5), inputs in the order r, z1..z4.
+    xc0 : ndarray, shape (n,)
+        The initial state.
+
+    Raises
+    ------
+    GtsctlInputError
+        Not a ``StateSpace``, discrete time, not 5 inputs and 1 output, non-finite entries,
+        or an ``x0`` of the wrong size; the message names the value.
+
+    See Also
+    --------
+    gtsctl.simulation.simulator.simulate : its ``outer_loop=`` argument.
+    gtsctl.design.outer_loop.design_outer_loop : the gains of the built-in loop.
+
+    Examples
+    --------
+    Poles -3 (fourfold): (s + 3)^4 = s^4 + 12 s^3 + 54 s^2 + 108 s + 81 gives k = (81, 108, 54, 12)
+    and M = 81 (eqs. 29-31, by hand).  Named inputs are put in the engine's order:
+
+    >>> import control as ct
+    >>> outer = ct.ss([], [], [], [[-81, -108, -54, -12, 81]], inputs=["z1", "z2", "z3", "z4", "r"], outputs=["v"])
+    >>> (A, B, C, D), xc0 = outer_loop_data(outer)
+    >>> D.tolist(), A.shape, xc0.size          # r first, then z1..z4; a static loop has no state
+    ([[81.0, -81.0, -108.0, -54.0, -12.0]], (0, 0), 0)
+    >>> integral = ct.ss([[0.0]], [[1.0, -1.0, 0, 0, 0]], [[0.5]], [[81, -81, -108, -54, -12]])  # + 0.5 int(r - z1)
+    >>> outer_loop_data(integral, x0=[0.2])[1]
+    array([0.2])
     """
     import control as ct
 
@@ -75,7 +118,38 @@ def outer_loop_data(outer_loop, x0=None):
 
 
 def unresolved_switch(plant: str, friction: str) -> str | None:
-    """What the state-decided integration cannot resolve on this plant (None: nothing)."""
+    """What the state-decided integration cannot resolve on this plant (None: nothing).
+
+    ``method='ivp'`` (and ``control.input_output_response``) decides the switches from the
+    state at each solver step: on hybrid4 the impact needs a reset, on the physical plant
+    with Stribeck friction the motor must be held at exactly omega_m = 0.  The event engine
+    (``method='events'``) resolves both; the fast path's warning quotes this text.
+
+    Parameters
+    ----------
+    plant : str
+        Plant name (``'smooth'``, ``'hybrid4'``, ``'physical'``).
+    friction : str
+        Friction name of the plant (``'stribeck'``, ``'two-line'``, ...).
+
+    Returns
+    -------
+    str or None
+        The switch it misses, in one phrase; None where it resolves every switch.
+
+    See Also
+    --------
+    gtsctl.simulation.fastpath.FastClosedLoop.simulate : warns with it for ``method='ivp'``.
+
+    Examples
+    --------
+    >>> unresolved_switch("smooth", "two-line") is None       # smooth dead zone: no switch to miss
+    True
+    >>> unresolved_switch("hybrid4", "two-line").split(":")[0]
+    'the impact'
+    >>> unresolved_switch("physical", "stribeck").split(":")[0]
+    'the sticking'
+    """
     if plant == "hybrid4":
         return ("the impact: the gap closing gets no plastic-impact reset, so the closing speed persists in "
                 "contact and q leaves the gap")
@@ -84,7 +158,7 @@ def unresolved_switch(plant: str, friction: str) -> str | None:
     return None
 
 
-def warn_state_decided(plant: str, friction: str, who: str, stacklevel: int = 3) -> None:
+def _warn_state_decided(plant: str, friction: str, who: str, stacklevel: int = 3) -> None:
     """One warning line if ``who`` runs the state-decided integration on a plant it cannot resolve."""
     what = unresolved_switch(plant, friction)
     if what is not None:
@@ -92,14 +166,14 @@ def warn_state_decided(plant: str, friction: str, who: str, stacklevel: int = 3)
                       UserWarning, stacklevel=stacklevel)
 
 
-def loop_data(loop, r: float, p=None, pd=None) -> GtsData:
+def _loop_data(loop, r: float, p=None, pd=None) -> GtsData:
     """The declaration's data for ``loop`` (a FastClosedLoop) with reference ``r`` [rad]."""
     c = gts_config(loop.plant, loop.friction, design=loop.design, r=r, tau_max=loop.tau_max,
                    sign_at_rest=loop.sign_at_rest)
     return GtsData(loop.params.vector() if p is None else p, loop.design_params.vector() if pd is None else pd, c)
 
 
-def exact_failure_message(status: int, t_stop: float, rtol: float, atol: float, max_steps: int,
+def _exact_failure_message(status: int, t_stop: float, rtol: float, atol: float, max_steps: int,
                           detail: str = "", backend: str = "numba") -> str:
     """One line for an engine status, in the words of the fast path's messages."""
     from gtsctl.simulation import fastpath
@@ -120,16 +194,16 @@ def exact_failure_message(status: int, t_stop: float, rtol: float, atol: float, 
     return fastpath._failure_message(_NON_FINITE, t_stop, rtol, atol, max_steps)
 
 
-def simulate_exact(loop, x, t_eval, r, rtol, atol, max_steps, backend):
+def _simulate_exact(loop, x, t_eval, r, rtol, atol, max_steps, backend):
     """FastResult of ``loop`` from x on t_eval, event-exact (the engine on ``backend``)."""
     from gtsctl.simulation.fastpath import _result
 
     kind = resolve_backend(backend)
-    raw = run_gts(gts_model(loop.plant), loop_data(loop, r), x, t_eval, float(t_eval[0]), float(t_eval[-1]),
+    raw = run_gts(gts_model(loop.plant), _loop_data(loop, r), x, t_eval, float(t_eval[0]), float(t_eval[-1]),
                   backend=kind, method="RK45", rtol=rtol, atol=atol, max_nfev=6 * int(max_steps) + 2,
                   max_event_rate=MAX_EVENT_RATE, event_burst=EVENT_BURST, state_limit=STATE_LIMIT)
     if raw.status != ST_OK:
-        raise GtsctlNumericalError(exact_failure_message(raw.status, raw.t_stop, rtol, atol, max_steps, raw.detail,
+        raise GtsctlNumericalError(_exact_failure_message(raw.status, raw.t_stop, rtol, atol, max_steps, raw.detail,
                                                          raw.backend))
     names = gts_model(loop.plant).guard_names
     events = tuple((t, old, new, names[g]) for t, old, new, g in raw.events)
@@ -138,7 +212,7 @@ def simulate_exact(loop, x, t_eval, r, rtol, atol, max_steps, backend):
                                switch_count=sum(1 for e in events if e[1] != e[2]))
 
 
-def exact_chunk(task):
+def _exact_chunk(task):
     """(X, OUT, stats, t_stop) of a batch task, event-exact on the compiled engine.
 
     ``stats`` rows are [status, nfev, switch count, segments]; status 0 ok, else an
@@ -147,7 +221,7 @@ def exact_chunk(task):
     from gtsctl.simulation.hybrid.compiled import compile_model
 
     K = compile_model(gts_model(task.loop.plant))
-    data = loop_data(task.loop, 0.0)
+    data = _loop_data(task.loop, 0.0)
     X, OUT, INFO, switches = K.many(
         np.ascontiguousarray(task.x0, dtype=float), task.t, np.ascontiguousarray(task.plant_rows, dtype=float),
         np.ascontiguousarray(task.design_rows, dtype=float), np.ascontiguousarray(task.r, dtype=float), data.c,

@@ -414,12 +414,12 @@ class FastClosedLoop:
         _check_tolerances(rtol, atol, max_steps)
         c = self.config(r)
         if method == "events":
-            res = exact.simulate_exact(self, x, t_eval, float(r), float(rtol), float(atol), int(max_steps), backend)
+            res = exact._simulate_exact(self, x, t_eval, float(r), float(rtol), float(atol), int(max_steps), backend)
             return dataclasses.replace(res, r=float(r), loop=self)
         if self.sign_at_rest != "zero":
             raise GtsctlInputError(f"sign_at_rest = {self.sign_at_rest!r} needs method='events' (the state-decided "
                                    "loop never holds the motor at omega_m = 0)")
-        exact.warn_state_decided(self.plant, self.friction, f"FastClosedLoop(plant={self.plant!r}).simulate")
+        exact._warn_state_decided(self.plant, self.friction, f"FastClosedLoop(plant={self.plant!r}).simulate")
         p, pd = self._p, self._pd  # type: ignore[attr-defined]
         kind = _backend(backend)
         if kind == "scipy":

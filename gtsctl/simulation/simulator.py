@@ -392,9 +392,9 @@ def simulate(
                                               friction, design_params, controller, open_loop_torque, solver,
                                               sign_at_rest, outer_loop, outer_loop_x0)
     else:
-        from gtsctl.simulation.exact import warn_state_decided
+        from gtsctl.simulation.exact import _warn_state_decided
 
-        warn_state_decided(plant, friction, context)
+        _warn_state_decided(plant, friction, context)
         try:
             t, x, y, extra = _simulate_ivp(sys, T, r, x0, solver, monitor)
         except _BudgetExceeded:
