@@ -26,15 +26,7 @@ PENDING: dict[str, str] = {
     "gtsctl.simulation.bench": "benchmark results: examples would time a benchmark in the test suite (issue 11, left open)",
     "gtsctl.simulation.bench_events": "event-engine module: Parameters/Returns/examples still to write (issue 11, left open)",
     "gtsctl.simulation.bench_reference": "the benchmark's hand-written yardstick: examples still to write",
-    "gtsctl.simulation.compile": "event-engine module: Parameters/Returns/examples still to write (issue 11, left open)",
     "gtsctl.simulation.events": "event-engine module: Parameters/Returns/examples still to write (issue 11, left open)",
-    "gtsctl.simulation.hybrid.compiled": "event-engine module: Parameters/Returns/examples still to write (issue 11, left open)",
-    "gtsctl.simulation.hybrid.engine": "event-engine module: Parameters/Returns/examples still to write (issue 11, left open)",
-    "gtsctl.simulation.hybrid.gts": "event-engine module: Parameters/Returns/examples still to write (issue 11, left open)",
-    "gtsctl.simulation.hybrid.model": "event-engine module: Parameters/Returns/examples still to write (issue 11, left open)",
-    "gtsctl.simulation.hybrid.scipy_backend": "event-engine module: Parameters/Returns/examples still to write (issue 11, left open)",
-    "gtsctl.simulation.hybrid.worker": "event-engine module (the interruptible compiled call): docstrings still to write (issue 11, left open)",
-    "gtsctl.simulation.rk45": "event-engine module: Parameters/Returns/examples still to write (issue 11, left open)",
 }
 
 NOT_PUBLIC_PACKAGES = ("gtsctl.cli",)  # the command line: documented by `gtsctl --help` and the README

@@ -38,7 +38,23 @@ _NO_NUMBA = False  # set once the import failed (or was disabled)
 
 
 def numba_available() -> bool:
-    """True if numba can be imported (the fast path compiles); False means the scipy fallback."""
+    """True if numba can be imported (the fast path compiles); False means the scipy fallback.
+
+    Returns
+    -------
+    bool
+
+    See Also
+    --------
+    compile_kernels : what numba compiles.
+    gtsctl.simulation.hybrid.gts.resolve_backend : the event engine's choice of back end.
+
+    Examples
+    --------
+    >>> import importlib.util
+    >>> numba_available() == (importlib.util.find_spec("numba") is not None)   # the 'fast' extra
+    True
+    """
     try:
         import numba  # noqa: F401
     except ImportError:
@@ -132,6 +148,12 @@ def compile_kernels(cache: bool = True) -> types.SimpleNamespace:
     globals ``g`` map every kernel name to its compiled copy; the copies are jitted.
     Compilation itself happens at the first call (or is loaded from numba's disk cache).
 
+    Parameters
+    ----------
+    cache : bool
+        Keep the compiled code in numba's disk cache (``__pycache__``; if no cache folder is
+        writable, a warning and no cache).
+
     Returns
     -------
     types.SimpleNamespace
@@ -142,6 +164,25 @@ def compile_kernels(cache: bool = True) -> types.SimpleNamespace:
     ------
     ImportError
         If numba is not installed (callers use the scipy fallback).
+
+    See Also
+    --------
+    gtsctl.simulation.fastpath.FastClosedLoop : the compiled path's front end.
+    gtsctl.simulation.hybrid.compiled.compile_model : the same cloning for the event engine.
+
+    Examples
+    --------
+    The compiled right-hand side is the plain kernel's copy: the same numbers.
+
+    >>> from gtsctl.models.loop import closed_loop_rhs
+    >>> from gtsctl.params import TABLE1
+    >>> from gtsctl.simulation.fastpath import FastClosedLoop
+    >>> k = compile_kernels()
+    >>> c, p, x = FastClosedLoop("smooth").config(2.0), TABLE1.vector(), (2.0, 0.5, 10.0, 1.0)
+    >>> k.rhs(x, p, p, c) == closed_loop_rhs(x, p, p, c)     # bit for bit (same equations)
+    True
+    >>> "gtsctl.models.loop.closed_loop_rhs" in k.dispatchers
+    True
     """
     global _COMPILED
     if _COMPILED is not None:

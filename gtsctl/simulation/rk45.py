@@ -42,9 +42,40 @@ _NON_FINITE = 3
 class LoopConfig(NamedTuple):
     """Everything the closed-loop right-hand side needs besides x and the parameters.
 
-    A NamedTuple of scalars, understood by both Python and numba.  ``k1..k4`` and ``M``
-    are the outer-loop gains of eq. 29 (v = -k z + M r); ``plant`` is a
-    :data:`gtsctl.models.registry.PLANT_CODES` value; ``friction`` a :data:`gtsctl.models.registry.FRICTION_CODES` value (physical plant).
+    A NamedTuple of scalars, understood by both Python and numba (the ``c`` argument of the
+    kernels of :mod:`gtsctl.models.loop`).  Build it with
+    :meth:`gtsctl.simulation.fastpath.FastClosedLoop.config` rather than by position.
+
+    Parameters
+    ----------
+    r : float
+        Constant reference for theta_l [rad].
+    k1, k2, k3, k4 : float
+        Outer-loop gains k of eq. 29, v = M r - k z [1/s^4, 1/s^3, 1/s^2, 1/s on z1..z4].
+    M : float
+        Reference gain of eq. 29 [1/s^4].
+    tau_max : float
+        Torque limit [N m] (``inf``: none).
+    plant : int
+        A :data:`gtsctl.models.registry.PLANT_CODES` value.
+    friction : int
+        A :data:`gtsctl.models.registry.FRICTION_CODES` value (physical plant).
+    v_stick : float
+        Karnopp band of the Stribeck friction [rad/s] (physical plant).
+
+    See Also
+    --------
+    gtsctl.simulation.fastpath.FastClosedLoop : builds it (``.config(r)``).
+    gtsctl.models.loop.closed_loop_rhs : reads it.
+
+    Examples
+    --------
+    >>> from gtsctl.simulation.fastpath import FastClosedLoop
+    >>> c = FastClosedLoop("physical", friction="stribeck").config(2.0)
+    >>> (c.k1, c.k2, c.k3, c.k4, c.M)    # poles -3: (s + 3)^4 = s^4 + 12 s^3 + 54 s^2 + 108 s + 81 (eq. 31)
+    (81.0, 108.0, 54.0, 12.0, 81.0)
+    >>> c.plant, c.friction              # PLANT_CODES['physical'], FRICTION_CODES['stribeck']
+    (2, 1)
     """
 
     r: float

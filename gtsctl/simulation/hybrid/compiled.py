@@ -1,7 +1,7 @@
 """Compiling the generic engine against a model's declaration (numba, globals rewired).
 
 The engine (:mod:`gtsctl.simulation.hybrid.engine`) calls ``decl_field``, ``decl_guard``,
-... by name.  :func:`clone_graph` walks the call graph from the engine's entry points,
+... by name.  ``_clone_graph`` walks the call graph from the engine's entry points,
 resolving those names to the declaration's kernels, and makes a copy of every reachable
 kernel function (``types.FunctionType(fn.__code__, g)``) whose globals ``g`` point to the
 copies; :func:`compile_model` jits the copies, as
@@ -22,7 +22,7 @@ from typing import Any, Callable, Mapping
 
 from gtsctl.simulation import compile as _compile
 
-__all__ = ["clone_graph", "compile_model", "plain_copy"]
+__all__ = ["compile_model", "plain_copy"]
 
 _COMPILED: dict = {}
 
@@ -56,13 +56,14 @@ def _hash(graph, overrides) -> str:
     return h.hexdigest()[:12]
 
 
-def clone_graph(roots, overrides: Mapping[str, Any], wrap: Callable | None = None, np_shim=None) -> dict:
+def _clone_graph(roots, overrides: Mapping[str, Any], wrap: Callable | None = None, np_shim=None) -> dict:
     """Copies of every kernel reachable from ``roots`` with the names in ``overrides`` rebound.
 
     ``overrides`` maps a global name to a kernel function (followed and copied) or to a
     value (a constant, or a plain callable that is not a kernel, used as is).  ``wrap``
     turns each copy into its final form (``numba.njit``; default: the plain copy).
-    Returns {original function id: copy}, plus the originals' names under ``'by_name'``.
+    Returns {original function id: copy}.  Private: the one walk behind the two public
+    forms, :func:`compile_model` (jitted) and :func:`plain_copy` (plain Python).
     """
     graph = _graph(roots, overrides)
     tag = _hash(graph, overrides)
@@ -87,8 +88,51 @@ def clone_graph(roots, overrides: Mapping[str, Any], wrap: Callable | None = Non
 
 
 def plain_copy(fn, overrides: Mapping[str, Any]):
-    """A plain-Python copy of kernel ``fn`` (and everything it calls) with names rebound."""
-    return clone_graph([fn], overrides)[id(fn)]
+    """A plain-Python copy of kernel ``fn`` (and everything it calls) with names rebound.
+
+    The copy is what the compiler would jit, left in Python: step into it with a debugger,
+    or print inside a declaration's kernel, on the same code path as the compiled run.  The
+    scipy back end uses it to plug a Python controller into a declaration
+    (:meth:`~gtsctl.simulation.hybrid.model.HybridModel.rebound`).
+
+    Parameters
+    ----------
+    fn : function
+        A kernel (a plain function of :mod:`gtsctl.models` or of the engine modules).
+    overrides : mapping of str to object
+        Global names to rebind in ``fn`` and in every kernel it reaches: a kernel (followed
+        and copied), or any other value (used as is), e.g.
+        :meth:`~gtsctl.simulation.hybrid.model.HybridModel.overrides` for the engine.
+
+    Returns
+    -------
+    function
+        The copy of ``fn``; the originals are not touched.
+
+    See Also
+    --------
+    compile_model : the same copies, jitted.
+    gtsctl.simulation.hybrid.model.HybridModel.rebound
+
+    Examples
+    --------
+    The engine as plain Python, bound to the physical plant's declaration: the free motor
+    closing the gap (the ``EventSimResult`` example: Table 1 gap, q starts at -0.0005 rad
+    with omega_m = 0.3 rad/s) has its one event at the corner q = alpha_r:
+
+    >>> import numpy as np
+    >>> from gtsctl.params import TABLE1
+    >>> from gtsctl.simulation.hybrid.engine import engine_run
+    >>> from gtsctl.simulation.hybrid.gts import gts_config, gts_data, gts_model
+    >>> model = gts_model("physical")
+    >>> run = plain_copy(engine_run, model.overrides())
+    >>> d = gts_data(TABLE1.vector(), TABLE1.vector(), gts_config("physical", "viscous"))
+    >>> Y, OUT, CODES, EV_T, EV_META, INFO, KNOTS = run(np.array([0.0, 0.0, -0.0005, 0.3]), np.linspace(0.0, 0.01, 3),
+    ...     0.0, 0.01, d, 1e-10, 1e-12, np.inf, 10**6, 1000.0, 50, 1e8, True, np.zeros(3))
+    >>> int(INFO[0]), [model.guard_names[g] for g in EV_META[:, 2]], round(float(EV_T[0]), 4)
+    (0, ['corner q = alpha_r'], 0.0051)
+    """
+    return _clone_graph([fn], overrides)[id(fn)]
 
 
 def compile_model(model, cache: bool = True) -> types.SimpleNamespace:
@@ -98,12 +142,44 @@ def compile_model(model, cache: bool = True) -> types.SimpleNamespace:
     model's batch kernel, if it has one).  Compiled once per process and declaration
     (numba's disk cache keeps it between processes).
 
+    Parameters
+    ----------
+    model : HybridModel
+        The declaration (e.g. :func:`~gtsctl.simulation.hybrid.gts.gts_model`); models with
+        the same kernels (``model.key``) share one compiled engine.
+    cache : bool
+        Keep the compiled code in numba's disk cache (``__pycache__``).
+
+    Returns
+    -------
+    types.SimpleNamespace
+        ``run``: :func:`~gtsctl.simulation.hybrid.engine.engine_run` compiled for ``model``
+        (same arguments and results); ``many``: the compiled batch kernel, or None.
+
     Raises
     ------
     ImportError
         If numba is not installed.
+
+    See Also
+    --------
+    plain_copy : the same code path in plain Python.
+    gtsctl.simulation.compile.compile_kernels : the fast path's cloning.
+
+    Examples
+    --------
+    The three GTS plants share their kernels (only the guard names differ), so they share
+    one compiled engine (the first call compiles, minutes; later processes load numba's
+    disk cache):
+
+    >>> from gtsctl.simulation.hybrid.gts import gts_model
+    >>> compile_model(gts_model("hybrid4")) is compile_model(gts_model("physical"))
+    True
+    >>> callable(compile_model(gts_model("smooth")).many)
+    True
     """
     key = model.key
+
     if key in _COMPILED:
         return _COMPILED[key]
     import numba
@@ -123,9 +199,9 @@ def compile_model(model, cache: bool = True) -> types.SimpleNamespace:
     # called (inlining all of it compiles for minutes)
     overrides = model.overrides()
     for slot, fn in (("decl_field", model.field), ("decl_outputs", model.outputs)):  # sampled at every grid point
-        overrides[slot] = clone_graph([fn], model.overrides(), wrap=jit_inline, np_shim=shim)[id(fn)]
+        overrides[slot] = _clone_graph([fn], model.overrides(), wrap=jit_inline, np_shim=shim)[id(fn)]
     roots = [engine.engine_run] + ([model.many] if model.many is not None else [])
-    copies = clone_graph(roots, overrides, wrap=jit, np_shim=shim)
+    copies = _clone_graph(roots, overrides, wrap=jit, np_shim=shim)
     ns = types.SimpleNamespace(run=copies[id(engine.engine_run)],
                                many=copies[id(model.many)] if model.many is not None else None)
     _COMPILED[key] = ns

@@ -221,16 +221,93 @@ def _refine(i, t_k, y_k, t_e, xe, mode, d, rtol, atol, state_limit, w, x1, xp, f
 
 def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_event_rate, event_burst,
                state_limit, refine, ctl):
-    """Simulate the declared model from x0 at t0 to t_final; samples at t_eval (sorted, in [t0, t_final]).
+    """Simulate the declared model from x0 at t0 to t_final; samples at t_eval.
 
-    x0 holds the plant's 4 states and then the controller's (n in all).
-    Returns (Y (n, n_t), OUT (n_outputs, n), CODES (n,), EV_T (m,), EV_META (m, 3), INFO (12,), KNOTS (k,)):
-    states, outputs and public mode codes on the grid; the event timeline (time; old code,
-    new code, guard index) of the events that change the mode or reset the state; INFO =
-    [status, nfev, segments, t_stop, mode at t_stop, filled grid points, firings, t of failure,
-    first firing in the chatter window, firings in it, accepted steps, rejected steps]; KNOTS the end of every accepted step and
-    every event time (the knots of the dense solution, independent of t_eval: the solution
-    metrics read the dense output between them).
+    The contract of every back end: integrate the field of the frozen mode, watch the guards
+    ``decl_direction`` makes active (a guard fires when it crosses 0 in its direction; an
+    exact 0 at a segment start is "not crossed yet"), locate the earliest crossing, apply
+    ``decl_transition`` (new mode and plant state; the controller's states are continuous)
+    and restart, until t_final or a failure.  Run it compiled (``compile_model(model).run``)
+    or as a plain-Python copy (``plain_copy``): this module holds only the ``decl_*`` stubs.
+
+    Parameters
+    ----------
+    x0 : ndarray, shape (n,)
+        Initial state: theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s], then
+        the controller's states (n >= 4).
+    t_eval : ndarray, shape (n_t,)
+        Sorted output times in [t0, t_final] [s].
+    t0, t_final : float
+        Start and end time [s].
+    d : GtsData or tuple
+        What the declaration reads (passed through to every kernel).
+    rtol, atol : float
+        Tolerances of the RK45 step control (atol in the state units).
+    max_step : float
+        Largest step [s] (``inf``: none).
+    max_nfev : int
+        Budget of right-hand-side evaluations (then ST_BUDGET).
+    max_event_rate : float
+        Events per second of the chatter rule [1/s]: more than ``event_burst`` firings
+        within ``event_burst / max_event_rate`` s is ST_CHATTER.
+    event_burst : int
+        See ``max_event_rate``.
+    state_limit : float
+        A state beyond it or a non-finite field is ST_DIVERGED [rad, rad/s].
+    refine : bool
+        One Newton step on each event time along the flow (not the interpolant).
+    ctl : ndarray, shape (CTL_SIZE,)
+        Control array shared with the calling thread (see :data:`CTL_ABORT`).
+
+    Returns
+    -------
+    Y : ndarray, shape (n, n_t)
+        States on the grid (NaN past the point reached).
+    OUT : ndarray, shape (DECL_N_OUTPUTS, n_t)
+        The declaration's outputs on the grid.
+    CODES : ndarray of int64, shape (n_t,)
+        Public mode code (``decl_code``) on the grid.
+    EV_T : ndarray, shape (m,)
+        Event times [s] of the events that change the mode or reset the state.
+    EV_META : ndarray of int64, shape (m, 3)
+        Old code, new code, guard index of each event.
+    INFO : ndarray, shape (12,)
+        [status (``ST_*``: 0 ok, 1 chattering, 2 budget, 3 diverged, 4 step too small,
+        5 bad initial state, 6 aborted), nfev, segments, t_stop, mode at t_stop, filled grid
+        points, firings, t of failure, first firing in the chatter window, firings in it,
+        accepted steps, rejected steps].
+    KNOTS : ndarray, shape (k,)
+        The end of every accepted step and every event time (the knots of the dense
+        solution, independent of t_eval; the solution metrics read the dense output).
+
+    See Also
+    --------
+    gtsctl.simulation.hybrid.gts.run_gts : calls it and packs a ``RawRun``.
+    gtsctl.simulation.hybrid.scipy_backend.run_scipy : the same contract on ``solve_ivp``.
+
+    Examples
+    --------
+    The free motor closing the gap (the ``EventSimResult`` example: Table 1 gap, q starts at
+    -0.0005 rad with omega_m = 0.3 rad/s), compiled, against the scipy back end:
+
+    >>> import numpy as np
+    >>> from gtsctl.params import TABLE1
+    >>> from gtsctl.simulation.hybrid.compiled import compile_model
+    >>> from gtsctl.simulation.hybrid.gts import gts_config, gts_data, gts_model
+    >>> from gtsctl.simulation.hybrid.scipy_backend import run_scipy
+    >>> from gtsctl.simulation.hybrid.worker import new_control
+    >>> model, x0, t = gts_model("physical"), np.array([0.0, 0.0, -0.0005, 0.3]), np.linspace(0.0, 0.01, 11)
+    >>> d = gts_data(TABLE1.vector(), TABLE1.vector(), gts_config("physical", "viscous"))
+    >>> run = compile_model(model).run
+    >>> Y, OUT, CODES, EV_T, EV_META, INFO, KNOTS = run(x0, t, 0.0, 0.01, d, 1e-10, 1e-12, np.inf, 10**6,
+    ...                                                 1000.0, 50, 1e8, True, new_control())
+    >>> int(INFO[0]), EV_META.tolist()     # ST_OK; code 0 -> 1 (backlash -> contact) at guard 0, the corner
+    (0, [[0, 1, 0]])
+    >>> round(float(EV_T[0]), 4)           # as EventSimResult: 1.5 mrad at ~0.3 rad/s, slowed by friction
+    0.0051
+    >>> ref = run_scipy(model, d, x0, t, 0.0, 0.01)          # DOP853: the independent implementation
+    >>> bool(np.max(np.abs(Y - ref.x)) < 1e-6)               # tests/test_engine_agreement.py bound: 1e-7
+    True
     """
     nt = t_eval.shape[0]
     ng = DECL_N_GUARDS

@@ -2,9 +2,20 @@
 
 :func:`gts_model` names the declaration of :mod:`gtsctl.models.hybrid_gts` for a plant
 (the kernels are shared; only the guard names differ: the hybrid4 gap *closes*, the
-physical dead zone has *corners*).  :func:`run_gts` runs one closed or open loop on the
-compiled back end (``backend='numba'``) or on scipy (``'scipy'``), :func:`gts_many` is the
-compiled batch loop behind :func:`gtsctl.simulation.batch.run_batch`.
+physical dead zone has *corners*).  :func:`gts_config` and :func:`gts_data` build the
+data the declaration reads, :func:`run_gts` runs one closed or open loop on the compiled back
+end (``backend='numba'``) or on scipy (``'scipy'``) and :func:`failure_message` words how it
+ended.  ``_gts_many``, the model's batch kernel (``HybridModel.many``), is the compiled loop
+behind :func:`gtsctl.simulation.batch.run_batch`; it is private: it is reached only through
+:func:`~gtsctl.simulation.hybrid.compiled.compile_model` (``.many``), and its arguments are the
+batch module's arrays.
+
+A debugging walk through one run (the same calls :func:`gtsctl.simulation.events.simulate_events`
+makes): ``gts_model(plant)`` -> ``gts_config(...)`` -> ``gts_data(...)`` -> ``run_gts(...)``
+(a :class:`~gtsctl.simulation.hybrid.model.RawRun`) -> ``failure_message(...)``.
+
+Longer than 500 lines: the docstrings of that walk (each with its Parameters and a run that
+checks a published number) are two thirds of it; the code is under 250 lines, one topic.
 """
 
 from __future__ import annotations
@@ -26,8 +37,8 @@ from gtsctl.simulation.hybrid.engine import (ST_ABORTED, ST_BUDGET, ST_CHATTER, 
 from gtsctl.simulation.hybrid.model import HybridModel, RawRun
 from gtsctl.validation import choice
 
-__all__ = ["GTS_PLANTS", "SIGN_AT_REST", "NO_LINEAR", "GtsConfig", "GtsData", "gts_model", "gts_config", "gts_data", "gts_many", "run_gts", "resolve_backend",
-           "failure_message", "python_controller"]
+__all__ = ["GTS_PLANTS", "SIGN_AT_REST", "NO_LINEAR", "GtsConfig", "GtsData", "gts_model", "gts_config", "gts_data",
+           "run_gts", "resolve_backend", "failure_message", "python_controller"]
 
 GTS_PLANTS = PLANT_CODES
 SIGN_AT_REST = {"zero": hg.SIGN_ZERO, "torque": hg.SIGN_TORQUE}
@@ -37,12 +48,51 @@ SIGN_AT_REST = {"zero": hg.SIGN_ZERO, "torque": hg.SIGN_TORQUE}
 class GtsConfig(NamedTuple):
     """The loop around the plant, as scalars (understood by Python and numba).
 
-    ``plant`` a PLANT_* code, ``friction`` a FRICTION_* code of :mod:`~gtsctl.models.dynamics`,
-    ``ctrl`` CTRL_CONSTANT (torque ``tau0`` [N m]) or CTRL_FL (the FL law designed on the
-    design parameters, outer loop v = M r - k z of eq. 29 with ``k1..k4``, ``M``, reference
-    ``r`` [rad], limit ``tau_max`` [N m]); ``sliding`` SLIDE_STICK or SLIDE_CROSS (a
-    diagnostic that never holds the motor in Filippov sliding); ``sign_at_rest`` the FL law's
-    sign(omega_m) with the motor held at 0 (``hybrid_gts.SIGN_ZERO`` / ``SIGN_TORQUE``).
+    Build it with :func:`gts_config` (names, validated) rather than by position.
+
+    Parameters
+    ----------
+    plant : int
+        Plant code, a value of :data:`gtsctl.models.registry.PLANT_CODES`.
+    friction : int
+        Motor-friction code, a value of :data:`gtsctl.models.registry.FRICTION_CODES` (the
+        physical plant; hybrid4 and smooth use the two lines, ``FRICTION_TWO_LINE``).
+    ctrl : int
+        Controller kind (:mod:`gtsctl.models.hybrid_gts`): ``CTRL_CONSTANT`` (torque ``tau0``),
+        ``CTRL_FL`` (the FL law designed on the design parameters, outer loop
+        v = M r - k z of eq. 29), ``CTRL_LINEAR`` (the data's linear controller gives the
+        torque) or ``CTRL_FL_LINEAR`` (the FL law with the data's linear outer loop).
+    tau0 : float
+        Constant motor torque of ``CTRL_CONSTANT`` [N m].
+    r : float
+        Constant reference for theta_l [rad].
+    k1, k2, k3, k4 : float
+        Outer-loop gains k of eq. 29 [1/s^4, 1/s^3, 1/s^2, 1/s on z1..z4].
+    M : float
+        Reference gain of eq. 29 [1/s^4].
+    tau_max : float
+        Torque limit [N m] (``inf``: none).
+    sliding : int
+        ``SLIDE_STICK`` (default behaviour: the motor may stick or slide at omega_m = 0) or
+        ``SLIDE_CROSS`` (a diagnostic that never holds the motor in Filippov sliding).
+    sign_at_rest : int
+        The FL law's sign(omega_m) with the motor held at 0 (``SIGN_ZERO`` / ``SIGN_TORQUE``
+        of :mod:`gtsctl.models.hybrid_gts`; see :data:`SIGN_AT_REST`).
+
+    See Also
+    --------
+    gts_config : builds it from names and a design.
+    GtsData : the config with the parameter vectors.
+
+    Examples
+    --------
+    >>> from gtsctl.design.outer_loop import design_outer_loop
+    >>> from gtsctl.models import hybrid_gts as hg
+    >>> c = gts_config("hybrid4", "viscous", design=design_outer_loop(-3.0), r=2.0)
+    >>> (c.k1, c.k2, c.k3, c.k4, c.M)   # (s + 3)^4 = s^4 + 12 s^3 + 54 s^2 + 108 s + 81 (eq. 31)
+    (81.0, 108.0, 54.0, 12.0, 81.0)
+    >>> c.ctrl == hg.CTRL_FL, c.friction   # hybrid4 always runs the two-line friction (code 2)
+    (True, 2)
     """
 
     plant: int
@@ -65,10 +115,38 @@ NO_LINEAR = (np.zeros((0, 0)), np.zeros((0, 5)), np.zeros((1, 0)), np.zeros((1, 
 
 
 class GtsData(NamedTuple):
-    """Everything the declaration reads: plant parameters ``p``, design parameters ``pd``
-    (both :class:`~gtsctl.params.ParamVector`), the :class:`GtsConfig` ``c`` and the
-    linear controller ``lc = (A, B, C, D)`` (float arrays (n_c, n_c), (n_c, 5), (1, n_c),
-    (1, 5); inputs r and x1..x4 or z1..z4) of the ``CTRL_LINEAR``/``CTRL_FL_LINEAR`` kinds."""
+    """Everything the declaration reads (the ``d`` argument of every kernel and of the engine).
+
+    Build it with :func:`gts_data` (contiguous float arrays, as numba needs).
+
+    Parameters
+    ----------
+    p : ParamVector
+        Plant parameters (:meth:`gtsctl.params.GearboxParams.vector`, SI units of Table 1).
+    pd : ParamVector
+        Parameters the FL law is designed on (the plant's, unless studying a mismatch).
+    c : GtsConfig
+        The loop around the plant.
+    lc : tuple of 4 ndarray, optional
+        Linear controller (A, B, C, D) of the ``CTRL_LINEAR`` / ``CTRL_FL_LINEAR`` kinds: float
+        arrays of shapes (n_c, n_c), (n_c, 5), (1, n_c), (1, 5); inputs r [rad] and x1..x4
+        (``CTRL_LINEAR``: output the torque [N m]) or z1..z4 (``CTRL_FL_LINEAR``: output v).
+        Default :data:`NO_LINEAR` (n_c = 0, zero output).
+
+    See Also
+    --------
+    gts_data : builds it.
+    run_gts : runs a declaration on it.
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> d = gts_data(TABLE1.vector(), TABLE1.vector(), gts_config("physical", "viscous"))
+    >>> d.p.alpha_r, d.p.alpha_l   # Table 1: the asymmetric gap [rad]
+    (0.001, 0.002)
+    >>> [m.shape for m in d.lc]    # NO_LINEAR: no controller states
+    [(0, 0), (0, 5), (1, 0), (1, 5)]
+    """
 
     p: tuple
     pd: tuple
@@ -94,8 +172,8 @@ def _names(right: str, left: str) -> tuple:
     return tuple(names[i] for i in range(hg.N_GUARDS))
 
 
-def gts_many(X0, t_eval, PM, PD, R, c, lc, rtol, atol, max_step, max_nfev, max_event_rate, event_burst, state_limit,
-             refine, ctl):
+def _gts_many(X0, t_eval, PM, PD, R, c, lc, rtol, atol, max_step, max_nfev, max_event_rate, event_burst, state_limit,
+              refine, ctl):
     """Serial batch: run k from X0[k] with plant parameters PM[k], design parameters PD[k]
     (rows in FIELDS order), reference R[k] and linear controller ``lc`` (X0 rows: plant and
     controller states).  Returns (Ys, OUTs, INFOs, switch counts)."""
@@ -129,13 +207,50 @@ _MODELS = {
         transition=hg.gts_transition, code=hg.gts_code, outputs=hg.gts_outputs,
         guard_names=(_names("gap closes (q = alpha_r)", "gap closes (q = -alpha_l)") if plant == "hybrid4"
                      else _names("corner q = alpha_r", "corner q = -alpha_l")),
-        output_names=hg.OUTPUT_NAMES, mode_name=hg.mode_name, many=gts_many)
+        output_names=hg.OUTPUT_NAMES, mode_name=hg.mode_name, many=_gts_many)
     for plant in GTS_PLANTS
 }
 
 
 def gts_model(plant: str) -> HybridModel:
-    """The declaration of ``plant`` ('smooth', 'hybrid4', 'physical')."""
+    """The declaration of ``plant``: one set of kernels, the plant's guard names.
+
+    All three plants share the kernels of :mod:`gtsctl.models.hybrid_gts` (the plant code in
+    :class:`GtsConfig` selects the equations); only the names of guards 0 and 1 differ: the
+    hybrid4 gap *closes*, the physical dead zone has *corners*.
+
+    Parameters
+    ----------
+    plant : {'smooth', 'hybrid4', 'physical'}
+        Plant name (:data:`GTS_PLANTS`).
+
+    Returns
+    -------
+    HybridModel
+        The shared declaration, with ``many`` the compiled batch kernel.
+
+    Raises
+    ------
+    GtsctlInputError
+        For an unknown plant name.
+
+    See Also
+    --------
+    gtsctl.simulation.hybrid.model.HybridModel : what a declaration holds.
+    run_gts : runs it.
+
+    Examples
+    --------
+    >>> m = gts_model("hybrid4")
+    >>> m.n_guards, m.guard_names[0]          # hybrid_gts.N_GUARDS; guard G_RIGHT, q - alpha_r
+    (9, 'gap closes (q = alpha_r)')
+    >>> gts_model("physical").guard_names[0], gts_model("physical").field is m.field
+    ('corner q = alpha_r', True)
+    >>> gts_model("rigid")
+    Traceback (most recent call last):
+    ...
+    gtsctl.errors.GtsctlInputError: plant = 'rigid'; choose one of smooth, hybrid4, physical
+    """
     choice("plant", plant, GTS_PLANTS)
     return _MODELS[plant]
 
@@ -143,11 +258,58 @@ def gts_model(plant: str) -> HybridModel:
 def gts_config(plant: str, friction: str, *, tau0: float = 0.0, design=None, r: float = 0.0,
                tau_max: float = math.inf, sliding: str = "stick", sign_at_rest: str = "zero",
                linear: str | None = None) -> GtsConfig:
-    """The :class:`GtsConfig`: open loop (constant ``tau0`` [N m]) if
-    ``design`` is None, else the FL law with the outer loop ``design`` (k, M) and reference ``r``.
+    """The :class:`GtsConfig` of a plant and its controller, by name.
 
-    ``linear='torque'``: the torque is the data's linear controller on (r, x1..x4) (e.g. a
-    PID); ``linear='fl'``: the FL law with the data's linear outer loop on (r, z1..z4).
+    Open loop (constant ``tau0``) if ``design`` is None, else the FL law with the outer loop
+    ``design`` (k, M of eq. 29) and reference ``r``; ``linear`` hands the torque or the outer
+    loop to the linear controller of :class:`GtsData` instead.
+
+    Parameters
+    ----------
+    plant : {'smooth', 'hybrid4', 'physical'}
+        Plant name.
+    friction : {'viscous', 'stribeck', 'two-line'}
+        Motor friction of the physical plant (hybrid4 and smooth always use 'two-line').
+    tau0 : float
+        Constant motor torque [N m] (open loop).
+    design : object with ``k`` (4 gains) and ``M``, optional
+        Outer-loop design, e.g. :func:`gtsctl.design_outer_loop` or
+        :func:`gtsctl.simulation.events.fl_feedback`.
+    r : float
+        Constant reference for theta_l [rad].
+    tau_max : float
+        Torque limit [N m] (``inf``: none).
+    sliding : {'stick', 'cross'}
+        'cross': never hold the motor in Filippov sliding (a diagnostic).
+    sign_at_rest : {'zero', 'torque'}
+        The FL law's sign(omega_m) with the motor held at 0 (:data:`SIGN_AT_REST`).
+    linear : {None, 'torque', 'fl'}
+        'torque': the torque is the data's linear controller on (r, x1..x4) (e.g. a PID);
+        'fl': the FL law with the data's linear outer loop on (r, z1..z4).
+
+    Returns
+    -------
+    GtsConfig
+
+    Raises
+    ------
+    GtsctlInputError
+        For an unknown ``linear`` or ``sign_at_rest``.
+
+    See Also
+    --------
+    gts_data : adds the parameters.
+    GtsConfig : the fields.
+
+    Examples
+    --------
+    >>> c = gts_config("physical", "stribeck", tau0=0.5)
+    >>> c.ctrl, c.tau0, c.friction    # CTRL_CONSTANT = 0; FRICTION_CODES['stribeck'] = 1
+    (0, 0.5, 1)
+    >>> gts_config("smooth", "viscous", linear="pid")
+    Traceback (most recent call last):
+    ...
+    gtsctl.errors.GtsctlInputError: linear = 'pid'; choose 'torque', 'fl' or None
     """
     if linear == "torque":
         ctrl, k, M = hg.CTRL_LINEAR, (0.0, 0.0, 0.0, 0.0), 0.0
@@ -167,14 +329,76 @@ def gts_config(plant: str, friction: str, *, tau0: float = 0.0, design=None, r: 
 
 
 def gts_data(p, pd, c, lc=NO_LINEAR) -> GtsData:
-    """:class:`GtsData` from parameter vectors, a config and a linear controller (A, B, C, D)."""
+    """:class:`GtsData` from parameter vectors, a config and a linear controller (A, B, C, D).
+
+    Parameters
+    ----------
+    p, pd : ParamVector
+        Plant parameters and the parameters the FL law is designed on
+        (:meth:`gtsctl.params.GearboxParams.vector`).
+    c : GtsConfig
+        The loop (:func:`gts_config`).
+    lc : tuple of 4 array_like, optional
+        Linear controller (A, B, C, D), see :class:`GtsData`; converted to contiguous float
+        arrays (what the compiled engine takes).
+
+    Returns
+    -------
+    GtsData
+
+    See Also
+    --------
+    GtsData, gts_config, run_gts
+
+    Examples
+    --------
+    A PID on theta_l as (A, B, C, D) with inputs (r, x1..x4): one integrator state
+    (the PID loop of :mod:`gtsctl.limit_cycles.pid_loop` builds these for you):
+
+    >>> from gtsctl.params import TABLE1
+    >>> pid = ([[0]], [[1, -1, 0, 0, 0]], [[0.2]], [[1, -1, -0.02, 0, 0]])  # ki = 0.2; kp = 1, kd = 0.02
+    >>> d = gts_data(TABLE1.vector(), TABLE1.vector(), gts_config("physical", "viscous", linear="torque"), pid)
+    >>> [(m.dtype.name, m.shape) for m in d.lc]
+    [('float64', (1, 1)), ('float64', (1, 5)), ('float64', (1, 1)), ('float64', (1, 5))]
+    """
     return GtsData(p, pd, c, tuple(np.ascontiguousarray(m, dtype=float) for m in lc))
 
 
 def resolve_backend(requested: str) -> str:
-    """'numba' or 'scipy' for 'auto' / 'numba' / 'scipy' (auto: numba if installed, else a warning).
+    """The back end a request runs on: 'numba' or 'scipy'.
 
-    Shares the "numba is missing" state of :mod:`gtsctl.simulation.compile` (one warning).
+    'auto' is numba if installed, else scipy with one warning; 'numba' without numba is an
+    error.  Shares the "numba is missing" state of :mod:`gtsctl.simulation.compile` (one
+    warning per process for both paths).
+
+    Parameters
+    ----------
+    requested : {'auto', 'numba', 'scipy'}
+        The back end asked for.
+
+    Returns
+    -------
+    str
+        'numba' or 'scipy'.
+
+    Raises
+    ------
+    GtsctlInputError
+        For another name, or 'numba' without numba installed.
+
+    See Also
+    --------
+    gtsctl.simulation.compile.numba_available, run_gts
+
+    Examples
+    --------
+    >>> from gtsctl.simulation.compile import numba_available
+    >>> resolve_backend("scipy"), resolve_backend("auto") == ("numba" if numba_available() else "scipy")
+    ('scipy', True)
+    >>> resolve_backend("gpu")
+    Traceback (most recent call last):
+    ...
+    gtsctl.errors.GtsctlInputError: backend = 'gpu'; choose 'auto', 'numba' or 'scipy'
     """
     from gtsctl.simulation import compile as _compile
 
@@ -202,9 +426,79 @@ def run_gts(model: HybridModel, d, x0, t_eval, t0: float, t_final: float, *, bac
     """Run ``model`` with data ``d`` on ``backend`` ('numba': compiled RK45; 'scipy': solve_ivp ``method``).
 
     The compiled run goes through :func:`~gtsctl.simulation.hybrid.worker.call_interruptible`
-    (a worker thread: Ctrl-C stops it at once) with the wall-clock budget and progress
-    callback of :func:`~gtsctl.simulation.hybrid.worker.engine_limits`; a spent budget is
-    status ST_ABORTED with ``detail`` naming it.
+    (Ctrl-C stops it at once) with the wall-clock budget and progress callback of
+    :func:`~gtsctl.simulation.hybrid.worker.engine_limits`; a spent budget is status
+    ST_ABORTED with ``detail`` naming it.  Nothing is raised for a failed run: the status
+    says how it ended and :func:`failure_message` words it.
+
+    Parameters
+    ----------
+    model : HybridModel
+        The declaration (:func:`gts_model`; the scipy back end also takes a
+        :meth:`~gtsctl.simulation.hybrid.model.HybridModel.rebound` copy).
+    d : GtsData
+        What the declaration reads (:func:`gts_data`).
+    x0 : array_like, shape (n,)
+        Initial state theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s], then
+        the linear controller's states.
+    t_eval : array_like, shape (n_t,)
+        Sorted output times in [t0, t_final] [s].
+    t0, t_final : float
+        Start and end time [s].
+    backend : {'numba', 'scipy'}
+        The compiled engine or :func:`~gtsctl.simulation.hybrid.scipy_backend.run_scipy`
+        (see :func:`resolve_backend`).
+    method : str
+        ``solve_ivp`` method of the scipy back end (the compiled engine is RK45).
+    rtol, atol : float
+        Integration tolerances (atol in the state units [rad, rad/s]).
+    max_step : float
+        Largest step [s].
+    max_nfev : int
+        Budget of right-hand-side evaluations (status 'budget' past it).
+    max_event_rate : float
+        With ``event_burst``: more than ``event_burst`` events within
+        ``event_burst / max_event_rate`` seconds is chattering [1/s].
+    event_burst : int
+        See ``max_event_rate``.
+    state_limit : float
+        A state beyond it [rad, rad/s] (or a non-finite field) is status 'diverged'.
+    refine : bool
+        One Newton step on each event time along the flow.
+
+    Returns
+    -------
+    RawRun
+        Samples, timeline and status (:class:`~gtsctl.simulation.hybrid.model.RawRun`).
+
+    Raises
+    ------
+    KeyboardInterrupt
+        A compiled run stopped by SIGINT/SIGTERM.
+
+    See Also
+    --------
+    gtsctl.simulation.events.simulate_events : the front end (checked input, a result object).
+    failure_message : the one line of a status.
+
+    Examples
+    --------
+    The paper's scenario (Sec. 5: x0 = (2, 0.5, 10, 1), r = 2 rad, poles -3) on hybrid4,
+    compiled:
+
+    >>> import numpy as np
+    >>> from gtsctl.design.outer_loop import design_outer_loop
+    >>> from gtsctl.params import TABLE1
+    >>> model = gts_model("hybrid4")
+    >>> d = gts_data(TABLE1.vector(), TABLE1.vector(), gts_config("hybrid4", "two-line",
+    ...              design=design_outer_loop(-3.0), r=2.0))
+    >>> raw = run_gts(model, d, [2.0, 0.5, 10.0, 1.0], np.linspace(0.0, 10.0, 11), 0.0, 10.0, backend="numba")
+    >>> raw.status, raw.x.shape, raw.out.shape         # 0 = 'ok'; 4 states, 9 outputs, 11 times
+    (0, (4, 11), (9, 11))
+    >>> sum(old != new for _, old, new, _ in raw.events)   # README: 4 switches
+    4
+    >>> round(float(raw.x[0, -1]), 6)                  # README: theta_l(10 s) = 1.998579 rad
+    1.998579
     """
     if backend == "scipy":
         from gtsctl.simulation.hybrid.scipy_backend import run_scipy
@@ -235,7 +529,41 @@ def run_gts(model: HybridModel, d, x0, t_eval, t0: float, t_final: float, *, bac
 
 
 def python_controller(fn):
-    """A Python callback tau = fn(t, x) in the place of the declaration's controller kernel."""
+    """A Python callback tau = fn(t, x) in the place of the declaration's controller kernel.
+
+    Parameters
+    ----------
+    fn : callable
+        ``fn(t, x) -> tau``: time [s], the plant's 4 states as an ndarray [rad, rad/s],
+        motor torque [N m].
+
+    Returns
+    -------
+    callable
+        ``controller_torque(t, x, d) -> (tau, fl_status)`` with fl_status 0, the signature of
+        :func:`gtsctl.models.hybrid_gts.controller_torque`; plug it in with
+        ``model.rebound(controller_torque=...)`` (plain Python: the scipy back end only).
+
+    Raises
+    ------
+    GtsctlNumericalError
+        From the returned function, when ``fn`` returns a value that is not finite.
+
+    See Also
+    --------
+    gtsctl.simulation.hybrid.model.HybridModel.rebound
+    gtsctl.simulation.events.simulate_events : takes such a callback as ``controller``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> damper = python_controller(lambda t, x: -2.0 * x[3])   # tau = -2 omega_m
+    >>> damper(0.0, (0.0, 0.0, 0.0, 1.5, np.zeros(0)), None)   # -2 * 1.5 N m, status 0
+    (-3.0, 0)
+    >>> model = gts_model("physical").rebound(controller_torque=damper)
+    >>> model.many is None                                      # a plain-Python copy
+    True
+    """
     def controller_torque(t, x, d):
         tau = float(fn(t, np.array(x[:4], dtype=float)))
         if not math.isfinite(tau):
@@ -246,8 +574,54 @@ def python_controller(fn):
 
 def failure_message(raw, model, d, nfev_limit: int, state_limit: float, max_event_rate: float,
                     event_burst: int) -> str:
-    """One line on how a back end's run of ``model`` with data ``d`` ended (``raw``: a
-    :class:`~gtsctl.simulation.hybrid.model.RawRun`)."""
+    """One line on how a back end's run of ``model`` with data ``d`` ended.
+
+    Parameters
+    ----------
+    raw : RawRun
+        The run (:func:`run_gts`).
+    model : HybridModel
+        Its declaration (guard and mode names).
+    d : GtsData
+        Its data.
+    nfev_limit : int
+        The evaluation budget the run had (``max_nfev``).
+    state_limit : float
+        Its state limit [rad, rad/s].
+    max_event_rate : float
+        Its chatter rule's event rate [1/s].
+    event_burst : int
+        Its chatter rule's burst.
+
+    Returns
+    -------
+    str
+        One line per status (:data:`~gtsctl.simulation.hybrid.model.STATUS_NAMES`): where it
+        stopped (time, mode), why, and what to change.
+
+    See Also
+    --------
+    run_gts
+    gtsctl.simulation.events.simulate_events : raises it as ``GtsctlNumericalError``.
+
+    Examples
+    --------
+    A free motor closing the gap (the ``EventSimResult`` example: Table 1 gap, q starts at
+    -0.0005 rad with omega_m = 0.3 rad/s), once to the end and once on a
+    budget of 20, spent in contact, just after the corner at t = 5.13 ms:
+
+    >>> import numpy as np
+    >>> from gtsctl.params import TABLE1
+    >>> model = gts_model("physical")
+    >>> d = gts_data(TABLE1.vector(), TABLE1.vector(), gts_config("physical", "viscous"))
+    >>> x0, t = [0.0, 0.0, -0.0005, 0.3], np.linspace(0.0, 0.01, 11)
+    >>> raw = run_gts(model, d, x0, t, 0.0, 0.01, backend="scipy")
+    >>> failure_message(raw, model, d, 10**6, 1e8, 1000.0, 50)
+    'reached t_final = 0.01 s'
+    >>> raw = run_gts(model, d, x0, t, 0.0, 0.01, backend="scipy", max_nfev=20)
+    >>> print(failure_message(raw, model, d, 20, 1e8, 1000.0, 50))  # doctest: +ELLIPSIS
+    solver crawling: 20 right-hand-side evaluations used before t_final, in mode 'contact, low speed' after t = 0.005129... s; a discontinuity that is no guard (e.g. inside the controller) or a stiff segment; raise max_nfev to insist
+    """
     where = f"in mode {describe_mode(model.code(raw.mode, d))!r}"
     if raw.status == ST_OK:
         return f"reached t_final = {raw.t[-1]:g} s" if raw.t.size else "reached t_final"

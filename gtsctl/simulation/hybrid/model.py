@@ -18,27 +18,99 @@ from gtsctl.simulation.hybrid.compiled import plain_copy
 __all__ = ["HybridModel", "RawRun", "STATUS_NAMES"]
 
 STATUS_NAMES = ("ok", "chattering", "budget", "diverged", "step too small", "bad initial state", "aborted")
+"""Name of each status code (``ST_*`` of :mod:`~gtsctl.simulation.hybrid.engine`, in order 0-6): 'ok' reached
+t_final; 'chattering' more than ``event_burst`` events in ``event_burst / max_event_rate`` s (the
+arrays end there); 'budget' ``max_nfev`` evaluations spent; 'diverged' a state beyond
+``state_limit`` or a non-finite field; 'step too small' the integrator gave up; 'bad initial
+state' no mode fits x0 (``initial`` returned status != 0); 'aborted' stopped by the caller
+(Ctrl-C or the wall-clock budget of :func:`~gtsctl.simulation.hybrid.worker.engine_limits`)."""
 
 
 @dataclasses.dataclass(frozen=True)
 class HybridModel:
     """Declaration of a hybrid model: kernels plus names.
 
+    The model is data; the engine owns stepping, root finding and restarts and knows nothing
+    about it.  A declaration states: the **modes** (integers; the field is smooth while the
+    mode is frozen), the **field** of each mode, **guards** g_i(t, x) with a crossing
+    **direction** per mode (+1: g rises through 0, -1: falls, 0: inactive in that mode) and
+    the **transition** (new mode, reset of the plant state x1..x4) when guard i fires.  The
+    state is ``(x1, x2, x3, x4, xc)``: 4 plant states, then an array ``xc`` of controller
+    states, continuous across transitions.  Every kernel also receives ``d``, the model's data
+    (:class:`~gtsctl.simulation.hybrid.gts.GtsData` for the GTS), passed through untouched.
+
     Attributes
     ----------
     name : str
         Model label, e.g. ``'hybrid4'`` or ``'physical/stribeck'``.
-    initial, field, cfield, direction, guard, transition, code, outputs : callable
-        The declaration's kernels (signatures in :mod:`gtsctl.models.hybrid_gts`); ``cfield``
-        writes the derivatives of the states after the plant's 4 (the controller's).
+    initial : callable
+        ``initial(x, d) -> (status, mode, x1, x2, x3, x4)``: the mode consistent with x0
+        (status != 0: no mode fits, the run ends 'bad initial state').
+    field : callable
+        ``field(t, x, mode, d) -> (dx1, dx2, dx3, dx4)``: the plant's derivatives in a frozen mode.
+    cfield : callable
+        ``cfield(t, x, mode, d, out)``: writes the controller states' derivatives to ``out``.
+    direction : callable
+        ``direction(i, mode, d) -> int``: crossing direction of guard i in mode (+1, -1, 0).
+    guard : callable
+        ``guard(i, t, x, mode, d) -> float``: g_i; the event is its crossing of 0.
+    transition : callable
+        ``transition(i, t, x, mode, d) -> (mode, x1, x2, x3, x4)`` after guard i fired.
+    code : callable
+        ``code(mode, d) -> int``: public mode code (what results and timelines show).
+    outputs : callable
+        ``outputs(t, x, mode, d) -> tuple``: the output row (``len(output_names)`` values).
     guard_names : tuple of str
-        Name of each guard index (reporting only).
+        Name of each guard index (reporting only: the engines read guards by index).
     output_names : tuple of str
         Names of the entries of ``outputs``.
     mode_name : callable
         Readable name of a mode (reporting only).
     many : callable, optional
         A kernel looping ``engine_run`` over a batch of runs (compiled with the engine).
+
+    See Also
+    --------
+    gtsctl.models.hybrid_gts : the GTS declaration (the kernels' contract in full).
+    gtsctl.simulation.hybrid.gts.gts_model : the GTS plants as HybridModel objects.
+    gtsctl.simulation.hybrid.engine.engine_run : the engine that runs any declaration.
+    RawRun : what a run returns.
+
+    Examples
+    --------
+    A new model needs no change to the engine: a ball dropped from 1 m (x1 height [m], x2
+    velocity [m/s]; x3, x4 unused), one guard (the floor, x1 falling through 0) whose
+    transition reverses the velocity with restitution e = 0.5; ``d = (g, e)``:
+
+    >>> import numpy as np
+    >>> def initial(x, d): return 0, 0, x[0], x[1], 0.0, 0.0
+    >>> def field(t, x, mode, d): return x[1], -d[0], 0.0, 0.0
+    >>> def cfield(t, x, mode, d, out): pass
+    >>> def direction(i, mode, d): return -1
+    >>> def guard(i, t, x, mode, d): return x[0]
+    >>> def transition(i, t, x, mode, d): return mode, 0.0, -d[1] * x[1], 0.0, 0.0
+    >>> def code(mode, d): return 0
+    >>> def energy(t, x, mode, d): return (0.5 * x[1] ** 2 + d[0] * x[0],)   # per unit mass [J/kg]
+    >>> ball = HybridModel("ball", initial, field, cfield, direction, guard, transition, code, energy,
+    ...                    guard_names=("floor",), output_names=("energy",), mode_name=lambda m: "flight")
+    >>> from gtsctl.simulation.hybrid.scipy_backend import run_scipy
+    >>> raw = run_scipy(ball, (9.81, 0.5), [1.0, 0.0, 0.0, 0.0], np.linspace(0.0, 1.0, 5), 0.0, 1.0)
+    >>> [round(t, 4) for t, *_ in raw.events]   # sqrt(2 h / g) = 0.4515 s, then + 2 e sqrt(2 g h) / g
+    [0.4515, 0.903]
+    >>> raw.out[0].round(4).tolist()            # g h = 9.81, times e^2 = 0.25 after each bounce
+    [9.81, 9.81, 2.4525, 2.4525, 0.6131]
+
+    The compiled engine runs it unchanged (its plain-Python copy here, see
+    :func:`~gtsctl.simulation.hybrid.compiled.plain_copy`; the first-order field is
+    integrated exactly by RK45):
+
+    >>> from gtsctl.simulation.hybrid.compiled import plain_copy
+    >>> from gtsctl.simulation.hybrid.engine import engine_run
+    >>> run = plain_copy(engine_run, ball.overrides())
+    >>> Y, OUT, CODES, EV_T, EV_META, INFO, KNOTS = run(np.array([1.0, 0.0, 0.0, 0.0]), np.linspace(0.0, 1.0, 5),
+    ...     0.0, 1.0, (9.81, 0.5), 1e-10, 1e-12, np.inf, 10**5, 1000.0, 50, 1e8, True, np.zeros(3))
+    >>> int(INFO[0]), EV_T.round(4).tolist(), bool(np.max(np.abs(Y - raw.x)) < 1e-9)
+    (0, [0.4515, 0.903], True)
     """
 
     name: str
@@ -84,13 +156,66 @@ class HybridModel:
 class RawRun:
     """What a back end returns: samples, timeline and status (messages are built by the caller).
 
-    ``x`` (n_states, n) and ``out`` (n_outputs, n) on the grid points reached (``t``);
-    ``events``: list of (t, old code, new code, guard index); ``status`` an index of
-    :data:`STATUS_NAMES`; ``t_stop`` last simulated time; ``mode`` the mode there;
-    ``window`` (first firing time, count) of the chatter window; ``detail`` a back-end
-    message (solver failure) or the failing state; ``steps`` (accepted, rejected) steps of
-    the main integration (-1 when the back end does not count them); ``knots`` the ends of the
-    accepted steps and the event times (where the dense solution's pieces join), or None.
+    Parameters
+    ----------
+    t : ndarray, shape (N,)
+        The grid points reached [s] (the first N of ``t_eval``).
+    x : ndarray, shape (n_states, N)
+        States on ``t``: theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s] for
+        the GTS (after the reset at an event time), then the controller's states.
+    out : ndarray, shape (n_outputs, N)
+        The declaration's outputs on ``t`` (GTS: ``tau`` [N m], ``fl_status``, ``q`` [rad],
+        ``T_mesh`` [N m], ``mode``, ``z1..z4``, see ``HybridModel.output_names``).
+    codes : ndarray of int, shape (N,)
+        Public mode code on ``t``.
+    events : list of tuple
+        (t [s], old code, new code, guard index) of every event that changed the mode or
+        reset the state (old == new: a reset or a change inside one public code).
+    status : int
+        Index of :data:`STATUS_NAMES` (0 'ok' ... 6 'aborted').
+    t_stop : float
+        Last simulated time [s] (t_final for 'ok'; the failure time otherwise).
+    mode : int
+        The (internal) mode at ``t_stop``.
+    nfev : int
+        Right-hand-side evaluations used.
+    n_segments : int
+        Integration segments (one per restart after an event, plus the first).
+    window : tuple (float, int)
+        (first firing time [s], count) of the chatter window at the end.
+    backend : str
+        'numba' or 'scipy'.
+    detail : str
+        A back-end message (solver failure, the spent wall-clock budget) or the failing state.
+    steps : tuple (int, int)
+        (accepted, rejected) steps of the main integration; (-1, -1) when the back end does
+        not count them (scipy).
+    knots : ndarray or None
+        The ends of the accepted steps and the event times [s] (where the dense solution's
+        pieces join), or None.
+
+    See Also
+    --------
+    gtsctl.simulation.hybrid.gts.run_gts : returns it.
+    gtsctl.simulation.hybrid.gts.failure_message : words its status.
+    gtsctl.simulation.event_result.EventSimResult : the user-facing result built from it.
+
+    Examples
+    --------
+    The free motor closing the gap (the ``EventSimResult`` example: Table 1 gap, q starts at
+    -0.0005 rad with omega_m = 0.3 rad/s):
+
+    >>> import numpy as np
+    >>> from gtsctl.params import TABLE1
+    >>> from gtsctl.simulation.hybrid.gts import gts_config, gts_data, gts_model, run_gts
+    >>> model = gts_model("physical")
+    >>> d = gts_data(TABLE1.vector(), TABLE1.vector(), gts_config("physical", "viscous"))
+    >>> raw = run_gts(model, d, [0.0, 0.0, -0.0005, 0.3], np.linspace(0.0, 0.01, 11), 0.0, 0.01, backend="scipy")
+    >>> STATUS_NAMES[raw.status], raw.x.shape, raw.out.shape, raw.codes.tolist()
+    ('ok', (4, 11), (9, 11), [0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1])
+    >>> t_e, old, new, guard = raw.events[0]      # one event: backlash (code 0) -> contact (1), ~5 ms
+    >>> round(t_e, 4), old, new, model.guard_names[guard]
+    (0.0051, 0, 1, 'corner q = alpha_r')
     """
 
     t: np.ndarray

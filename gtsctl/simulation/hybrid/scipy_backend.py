@@ -53,7 +53,74 @@ def run_scipy(model: HybridModel, d, x0, t_eval, t0: float, t_final: float, *, m
               rtol: float = 1e-10, atol: float = 1e-12, max_step: float = math.inf, max_nfev: int = 10**6,
               max_event_rate: float = 1000.0, event_burst: int = 50, state_limit: float = 1e8,
               refine: bool = True) -> RawRun:
-    """Run the declaration ``model`` with data ``d`` from x0 at t0 to t_final; sample at t_eval."""
+    """Run the declaration ``model`` with data ``d`` from x0 at t0 to t_final; sample at t_eval.
+
+    The same contract as the compiled engine (:func:`~gtsctl.simulation.hybrid.engine.engine_run`)
+    on :func:`scipy.integrate.solve_ivp`: one ``solve_ivp`` call per segment, the active
+    guards as terminal events, one Newton step on each event time, the same budget and
+    chatter rule.  Any declaration runs, including a plain-Python copy with a Python
+    controller (:meth:`~gtsctl.simulation.hybrid.model.HybridModel.rebound`).
+
+    Parameters
+    ----------
+    model : HybridModel
+        The declaration.
+    d : object
+        What its kernels read (:class:`~gtsctl.simulation.hybrid.gts.GtsData` for the GTS).
+    x0 : array_like, shape (n,)
+        Initial state: the plant's 4 (GTS: theta_l [rad], omega_l [rad/s], theta_m [rad],
+        omega_m [rad/s]), then the controller's.
+    t_eval : ndarray, shape (n_t,)
+        Sorted output times in [t0, t_final] [s].
+    t0, t_final : float
+        Start and end time [s].
+    method : str
+        ``solve_ivp`` method (default DOP853, 7th-order dense output).
+    rtol, atol : float
+        Tolerances (atol in the state units).
+    max_step : float
+        Largest step [s].
+    max_nfev : int
+        Budget of right-hand-side evaluations (then status 'budget').
+    max_event_rate : float
+        More than ``event_burst`` events within ``event_burst / max_event_rate`` s is
+        'chattering' [1/s].
+    event_burst : int
+        See ``max_event_rate``.
+    state_limit : float
+        A state beyond it or a non-finite field is 'diverged' [state units].
+    refine : bool
+        One Newton step on each event time along the flow.
+
+    Returns
+    -------
+    RawRun
+        With ``backend='scipy'`` and ``steps=(-1, -1)`` (solve_ivp does not report them).
+
+    See Also
+    --------
+    gtsctl.simulation.hybrid.engine.engine_run : the compiled engine (RK45).
+    gtsctl.simulation.hybrid.gts.run_gts : picks the back end.
+
+    Examples
+    --------
+    The hybrid4 paper scenario (Sec. 5: x0 = (2, 0.5, 10, 1), r = 2 rad, poles -3) on scipy:
+
+    >>> import numpy as np
+    >>> from gtsctl.design.outer_loop import design_outer_loop
+    >>> from gtsctl.params import TABLE1
+    >>> from gtsctl.simulation.hybrid.gts import gts_config, gts_data, gts_model
+    >>> model = gts_model("hybrid4")
+    >>> d = gts_data(TABLE1.vector(), TABLE1.vector(), gts_config("hybrid4", "two-line",
+    ...              design=design_outer_loop(-3.0), r=2.0))
+    >>> raw = run_scipy(model, d, [2.0, 0.5, 10.0, 1.0], np.linspace(0.0, 10.0, 11), 0.0, 10.0)
+    >>> raw.backend, raw.status, sum(old != new for _, old, new, _ in raw.events)   # README: 4 switches
+    ('scipy', 0, 4)
+    >>> [model.guard_names[g] for *_, g in raw.events][:2]   # the impact, then the friction line
+    ['gap closes (q = -alpha_l)', '|omega_m| = v_sw']
+    >>> round(float(raw.x[0, -1]), 6)                        # README: theta_l(10 s) = 1.998579 rad
+    1.998579
+    """
     with np.errstate(over="ignore", invalid="ignore"):  # a divergence is caught and reported, not warned
         return _run(model, d, x0, t_eval, t0, t_final, method, rtol, atol, max_step, max_nfev, max_event_rate,
                     event_burst, state_limit, refine)

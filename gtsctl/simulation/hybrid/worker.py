@@ -54,8 +54,47 @@ _LIMITS: contextvars.ContextVar = contextvars.ContextVar("gtsctl_engine_limits",
 def engine_limits(max_wall_time: float = math.inf, progress=None):
     """Wall-clock budget [s] and progress callback for the compiled engine calls in this block.
 
-    ``progress(t, nfev, elapsed)`` is called about twice a second from the calling thread
-    with the simulated time reached [s], the evaluations used and the wall-clock time [s].
+    A context variable: every compiled engine call inside the ``with`` block (in this thread
+    or task, however deep the call chain) runs under these limits; they are restored at the
+    block's end.  A spent budget ends the run with status 'aborted' and the one-line message
+    of :func:`~gtsctl.simulation.hybrid.gts.failure_message` (``simulate_events`` and
+    ``simulate`` raise it as ``GtsctlNumericalError``).
+
+    Parameters
+    ----------
+    max_wall_time : float
+        Wall-clock budget of each engine call [s] (``inf``: none; compiling is not counted).
+    progress : callable, optional
+        ``progress(t, nfev, elapsed)``, called about twice a second from the calling thread
+        with the simulated time reached [s], the evaluations used and the wall-clock time [s].
+
+    Returns
+    -------
+    contextlib.AbstractContextManager
+        The block's limits (:func:`current_limits` reads them).
+
+    Raises
+    ------
+    GtsctlInputError
+        If ``max_wall_time`` is not a number > 0.
+
+    See Also
+    --------
+    call_interruptible : enforces them.
+    gtsctl.simulation.simulator.SolverOptions : ``max_wall_time`` of ``simulate()``.
+
+    Examples
+    --------
+    >>> with engine_limits(max_wall_time=5.0):
+    ...     current_limits()
+    (5.0, None)
+    >>> current_limits()                          # the default outside: no budget, no progress
+    (inf, None)
+    >>> with engine_limits(max_wall_time=0):
+    ...     pass
+    Traceback (most recent call last):
+    ...
+    gtsctl.errors.GtsctlInputError: max_wall_time = 0 must be a number > 0 [s]
     """
     if not (isinstance(max_wall_time, (int, float)) and max_wall_time > 0.0):
         raise GtsctlInputError(f"max_wall_time = {max_wall_time!r} must be a number > 0 [s]")
@@ -67,12 +106,44 @@ def engine_limits(max_wall_time: float = math.inf, progress=None):
 
 
 def current_limits() -> tuple:
-    """(max_wall_time [s], progress callback or None) in effect."""
+    """(max_wall_time [s], progress callback or None) in effect.
+
+    Returns
+    -------
+    tuple (float, callable or None)
+        Set by the innermost :func:`engine_limits` block; ``(inf, None)`` outside any.
+
+    See Also
+    --------
+    engine_limits
+
+    Examples
+    --------
+    >>> current_limits()
+    (inf, None)
+    """
     return _LIMITS.get()
 
 
 def new_control() -> np.ndarray:
-    """A fresh control array for one engine call (all slots 0)."""
+    """A fresh control array for one engine call (all slots 0).
+
+    Returns
+    -------
+    ndarray, shape (CTL_SIZE,)
+        Slots ``CTL_ABORT`` (set != 0 to stop the run: :data:`ABORT_INTERRUPT`,
+        :data:`ABORT_WALL`), ``CTL_T`` (time reached [s]) and ``CTL_NFEV`` (evaluations used),
+        written by the engine after every accepted step (:mod:`~gtsctl.simulation.hybrid.engine`).
+
+    See Also
+    --------
+    call_interruptible, gtsctl.simulation.hybrid.engine.engine_run
+
+    Examples
+    --------
+    >>> new_control().tolist()                    # CTL_SIZE = 3 slots: abort, t, nfev
+    [0.0, 0.0, 0.0]
+    """
     return np.zeros(CTL_SIZE)
 
 
@@ -151,15 +222,75 @@ def _direct(fn, args, ctl):
 
 
 def call_interruptible(fn, args, ctl, max_wall_time: float = math.inf, progress=None, progress_every: float = 0.5):
-    """``fn(*args)`` -- a compiled engine call that reads ``ctl`` -- in a worker thread.
+    """``fn(*args)`` -- a compiled engine call that reads ``ctl`` -- stoppable at once.
 
-    Returns its result.  With a budget or progress: a worker thread; the budget sets
+    With a budget or progress: a worker thread; the budget sets
     ``ctl[CTL_ABORT] = ABORT_WALL`` (the engine then returns its ST_ABORTED status, the
     caller words the message); ``KeyboardInterrupt`` in the waiting thread sets
     ``ABORT_INTERRUPT``, waits up to :data:`STOP_WAIT` s for the worker to stop, and is
     re-raised.  Without: the calling thread (see the module notes); a run a stop signal
     aborted returns with ``ctl[CTL_ABORT] = ABORT_INTERRUPT`` and the signal's handler runs
     right after.
+
+    Parameters
+    ----------
+    fn : callable
+        The call, e.g. ``compile_model(model).run``; it must check ``ctl[CTL_ABORT]``
+        regularly and return when it is set (the engine does so once per step).
+    args : tuple
+        Its arguments (``ctl`` among them).
+    ctl : ndarray, shape (CTL_SIZE,)
+        The control array ``fn`` reads (:func:`new_control`).
+    max_wall_time : float
+        Wall-clock budget [s] (``inf``: none; compiling ``fn`` for ``args`` is done first,
+        off the clock).
+    progress : callable, optional
+        ``progress(t, nfev, elapsed)``, see :func:`engine_limits`.
+    progress_every : float
+        Seconds between progress calls [s].
+
+    Returns
+    -------
+    object
+        What ``fn`` returned (after an abort: what it returned on seeing the slot).
+
+    Raises
+    ------
+    KeyboardInterrupt
+        Ctrl-C while waiting for the worker (after setting ``ABORT_INTERRUPT``); anything
+        ``fn`` raised is re-raised in the calling thread.
+
+    See Also
+    --------
+    engine_limits : sets the budget and progress for the calls in a block.
+    gtsctl.simulation.hybrid.gts.run_gts : its caller.
+
+    Examples
+    --------
+    Any function that watches the abort slot, here one that would spin for ever, stopped by
+    a 0.1 s budget:
+
+    >>> import time
+    >>> from gtsctl.simulation.hybrid.engine import CTL_ABORT
+    >>> def spin(ctl):
+    ...     while ctl[CTL_ABORT] == 0.0:
+    ...         time.sleep(0.005)
+    ...     return "stopped"
+    >>> ctl = new_control()
+    >>> call_interruptible(spin, (ctl,), ctl, max_wall_time=0.1), bool(ctl[CTL_ABORT] == ABORT_WALL)
+    ('stopped', True)
+
+    The compiled engine under a budget ends with the one-line message (hybrid4 paper
+    scenario, Sec. 5, stretched to 10^4 s with steps of at most 1 ms: 10^7 steps, far more
+    than 0.2 s of work):
+
+    >>> from gtsctl.simulation.events import fl_feedback, simulate_events
+    >>> with engine_limits(max_wall_time=0.2):
+    ...     simulate_events("hybrid4", fl_feedback(), [2.0, 0.5, 10.0, 1.0], 1e4, max_step=1e-3, method="RK45",
+    ...                     points=2, backend="numba")     # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    gtsctl.errors.GtsctlNumericalError: wall-clock budget max_wall_time = 0.2 s spent at t = ... s of the run, in mode ...; raise it (SolverOptions(max_wall_time=...), gtsctl.simulation.hybrid.worker.engine_limits) or shorten t_final
     """
     if progress is None and max_wall_time == math.inf:
         return _direct(fn, args, ctl)
