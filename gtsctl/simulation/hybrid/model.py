@@ -101,8 +101,8 @@ class HybridModel:
     [9.81, 9.81, 2.4525, 2.4525, 0.6131]
 
     The compiled engine runs it unchanged (its plain-Python copy here, see
-    :func:`~gtsctl.simulation.hybrid.compiled.plain_copy`; the first-order field is
-    integrated exactly by RK45):
+    :func:`~gtsctl.simulation.hybrid.compiled.plain_copy`; between bounces the flight is
+    a parabola, which both integrators reproduce exactly, so they agree to rounding):
 
     >>> from gtsctl.simulation.hybrid.compiled import plain_copy
     >>> from gtsctl.simulation.hybrid.engine import engine_run
