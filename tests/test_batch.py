@@ -157,3 +157,36 @@ def test_batch_over_initial_states_only():
 def test_bad_params_entry():
     with pytest.raises(GtsctlInputError, match=r"params\[1\]"):
         run_batch(FastClosedLoop(), params=[TABLE1, {"J_l": 1.0}], t=T)
+
+
+@pytest.mark.parametrize("plant, friction", [("hybrid4", None), ("physical", "stribeck"), ("smooth", None)])
+def test_event_and_switch_counts_equal_single_runs(plant, friction):
+    # independent reference: simulate_events (the front end of the same declaration, one run at a
+    # time, its own timeline) from each initial state, same law, tolerances and chatter limit
+    from gtsctl.simulation.events import fl_feedback, simulate_events
+    from gtsctl.simulation.rk45 import DEFAULT_ATOL, DEFAULT_RTOL
+
+    loop = FastClosedLoop(plant, **({"friction": friction} if friction else {}))
+    x0 = np.array([PAPER_X0, [2.0, 0.0, 10.0, 0.0], [1.0, -0.3, 5.0, 2.0]])
+    batch = run_batch(loop, x0=x0, t=np.linspace(0.0, 10.0, 101))
+    want_ev, want_sw = [], []
+    for row in x0:
+        single = simulate_events(plant, fl_feedback(TABLE1, -3, 2.0), row, 10.0, TABLE1, method="RK45",
+                                 friction=friction, rtol=DEFAULT_RTOL,
+                                 atol=DEFAULT_ATOL, points=101)
+        want_ev.append(len(single.events))
+        want_sw.append(single.switch_count)
+    assert batch.event_count.tolist() == want_ev and batch.switch_count.tolist() == want_sw
+    assert max(want_ev) > 0  # not vacuous
+    m = batch.metrics()
+    assert m["events"].tolist() == want_ev and m["switches"].tolist() == want_sw
+    per_run = batch.to_pandas().groupby("trace")[["switches", "events"]].first()
+    assert per_run.loc[[f"run {i}" for i in range(3)], "events"].tolist() == want_ev
+    assert per_run.loc[[f"run {i}" for i in range(3)], "switches"].tolist() == want_sw
+
+
+def test_ivp_batch_has_no_event_count():
+    batch = run_batch(FastClosedLoop("smooth"), r=[1.0, 2.0], t=np.linspace(0.0, 10.0, 51), method="ivp")
+    assert batch.event_count is None and batch.metrics()["events"] is None
+    df = batch.to_pandas()
+    assert df["events"].isna().all() and (df.groupby("trace")["switches"].first() >= 0).all()

@@ -412,3 +412,43 @@ def test_divergence_is_a_numerical_error_without_warnings(plant, w_m):
         with pytest.raises(GtsctlNumericalError, match="diverged") as info:
             simulate_events(plant, fl_feedback(), [0.0, 0.0, 0.0, w_m], 10.0, TABLE1)
     assert "\n" not in str(info.value)
+
+
+# --------------------------------------------------------------------------------------
+# q and T_mesh recorded by the engine == the python-control plant's own output function
+# --------------------------------------------------------------------------------------
+@pytest.mark.parametrize("plant, friction", [("smooth", None), ("hybrid4", None), ("physical", "viscous"),
+                                             ("physical", "stribeck"), ("physical", "two-line")])
+@pytest.mark.parametrize("control, method", [("fl", "RK45"), (0.5, "RK45"), (-0.3, "RK45"), ("fl", "DOP853")])
+def test_recorded_q_and_T_mesh_match_the_plant_output_function(plant, friction, control, method):
+    # independent implementation: gtsctl.systems.plants (the NonlinearIOSystem's outfcn, the
+    # state-decided kernels dynamics.*_out) at every sample; tolerance 1e-12 (same arithmetic).
+    # The rigid hybrid4 contact sits at q = flank up to rounding (|q - flank| < 1e-12 checked), where
+    # the state-decided rule decides by the sign of q - flank: the plant is asked on the flank itself
+    # (T in contact does not depend on q).  A pair held at rest in contact carries T = 0 (load
+    # equation J_l w_l' = k_g T - c_l w_l with w_l = w_l' = 0), which the state-decided plant,
+    # without stiction, does not know: checked against that closed form instead.
+    from gtsctl.systems.plants import make_plant
+
+    p = TABLE1
+    law = fl_feedback(p, -3, 2.0) if control == "fl" else control
+    res = simulate_events(plant, law, PAPER_X0, 10.0, p, friction=friction, points=1001, method=method)  # numba; scipy
+    assert res.q.shape == res.T_mesh.shape == res.t.shape
+    sysp = make_plant(plant, p, **({"friction": friction} if friction else {}))
+    labels = list(sysp.output_labels)
+    X = res.x[:4].copy()
+    contact = (res.mode & dyn.MODE_CONTACT) != 0
+    held = contact & ((res.mode & dyn.MODE_STUCK) != 0)
+    if plant == "hybrid4":
+        flank = np.where(res.q > 0.0, p.alpha_r, -p.alpha_l)
+        assert np.all(np.abs(res.q - flank)[contact] < 1e-12)
+        X[2] = np.where(contact, p.k_g * X[0] + flank + np.sign(flank) * 1e-12, X[2])  # just on the flank
+        assert np.all(res.T_mesh[~contact] == 0.0)  # backlash: nothing through the mesh
+        assert np.all(res.T_mesh[held] == 0.0) and np.all(res.x[1][held] == 0.0)
+    Y = np.array([sysp.output(t, x, [tau]) for t, x, tau in zip(res.t, X.T, res.tau)]).T
+    free = ~held if plant == "hybrid4" else np.ones(res.t.size, bool)
+    np.testing.assert_allclose(res.T_mesh[free], Y[labels.index("T_mesh")][free], rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(res.q, res.x[2] - p.k_g * res.x[0], rtol=0, atol=1e-12)
+    assert np.any(res.T_mesh != 0.0)  # the comparison is not vacuous
+    df = res.to_pandas()
+    assert np.array_equal(df["T_mesh"].to_numpy(), res.T_mesh) and np.array_equal(df["q"].to_numpy(), res.q)

@@ -134,6 +134,24 @@ def test_gts_gains_without_cycle_by_simulation(gts_sym, kp, ki, status):
     assert compare(predict_pid_loop(loop), sim).rel_err_omega is None
 
 
+def test_diverged_run_keeps_its_mode_array_and_counts(gts_sym):
+    # Kp = 3 diverges (README; the test above).  The samples up to the divergence carry the
+    # engine's mode code; independent check: the dead-zone contact flag from q itself
+    # (q beyond a corner of the physical dead zone, eq. 2, 1e-9 rad away from the corners)
+    from gtsctl.models.dynamics import MODE_CONTACT
+
+    sim = simulate_pid_loop(PIDLoop(gts_sym, PIDGains(3.0, 0.2, 0.02), r=1.0), t_final=100.0)
+    assert sim.detection.status == "diverged"
+    assert sim.mode is not None and sim.mode.shape == sim.t.shape and sim.t.size > 100
+    outside = (sim.q > gts_sym.alpha_r + 1e-9) | (sim.q < -gts_sym.alpha_l - 1e-9)
+    inside = (sim.q < gts_sym.alpha_r - 1e-9) & (sim.q > -gts_sym.alpha_l + 1e-9)
+    assert outside.any() and inside.any()
+    assert np.all((sim.mode[outside] & MODE_CONTACT) != 0) and np.all((sim.mode[inside] & MODE_CONTACT) == 0)
+    # the exact counts bound the changes seen on the grid from above
+    assert sim.n_events >= sim.switch_count >= np.count_nonzero(np.diff(sim.mode)) > 0
+    assert sim.metrics()["events"] == sim.n_events and "mode" in sim.to_pandas().columns
+
+
 def test_simulation_bad_input_and_budget(gts_sym):
     loop = PIDLoop(gts_sym, PIDGains(1.0, 0.2, 0.02))
     with pytest.raises(GtsctlInputError, match="x0"):

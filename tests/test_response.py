@@ -52,9 +52,9 @@ def results():
 COLUMNS = {
     "simulation": ["r", *STATES, "tau", "q", "T_mesh", "mode"],
     "fast": ["r", *STATES, "tau", "fl_status", "q", "T_mesh", "mode", "z1", "z2", "z3", "z4"],
-    "events": ["r", *STATES, "tau", "mode"],
+    "events": ["r", *STATES, "tau", "q", "T_mesh", "mode"],
     "loop": ["r", *STATES, "z", "q", "tau", "mode"],
-    "batch": ["r", *STATES, "tau", "fl_status", "q", "T_mesh", "mode", "z1", "z2", "z3", "z4"],
+    "batch": ["r", *STATES, "tau", "fl_status", "q", "T_mesh", "mode", "z1", "z2", "z3", "z4", "switches", "events"],
 }
 
 
@@ -88,6 +88,9 @@ def test_every_time_result_is_a_python_control_time_response(results, name):
         np.testing.assert_array_equal(df["mode"].to_numpy(), res.mode)
     else:
         np.testing.assert_array_equal(df["mode"].to_numpy(), res.mode)
+    if name in ("simulation", "events"):
+        np.testing.assert_array_equal(df["q"].to_numpy(), res.q)
+        np.testing.assert_array_equal(df["T_mesh"].to_numpy(), res.T_mesh)
 
 
 @pytest.mark.parametrize("name", list(COLUMNS))
@@ -98,6 +101,7 @@ def test_metrics_are_carried(results, name):
     if name == "batch":
         np.testing.assert_array_equal(m["steady_state_error"], res.r - res.theta_l[:, -1])  # definition
         np.testing.assert_array_equal(m["switches"], res.switch_count)
+        np.testing.assert_array_equal(m["events"], res.event_count)
         for i in range(3):
             ts = settling_time(res.t, res.theta_l[i], res.r[i])
             assert (math.isnan(m["settling_time"][i]) and ts is None) or m["settling_time"][i] == ts

@@ -239,6 +239,27 @@ def test_events_hybrid4_long_run_finishes():
     assert abs(long.theta_l[-1] - short.theta_l[-1]) <= 1e-9
 
 
+@pytest.mark.parametrize("plant, kw", [("hybrid4", {}), ("physical", {"friction": "stribeck"}),
+                                       ("hybrid4", {"controller": "none", "open_loop_torque": -0.3})])
+def test_events_route_takes_q_and_T_mesh_from_the_engine(plant, kw):
+    # one definition (hybrid_gts.gts_outputs, in each sample's frozen mode): simulate()'s signals
+    # are the event result's, bit for bit -- e.g. a hybrid4 pair held at rest in contact carries
+    # T_mesh = 0 (load equation with w_l = w_l' = 0), which re-evaluating the state-decided plant
+    # output (no stiction) gave as -0.2 N m = J_l (tau/(J_m + J_l/k_g^2)) / k_g^2 at tau = -0.3 N m
+    from gtsctl.models.dynamics import MODE_CONTACT, MODE_STUCK
+    from gtsctl.params import TABLE1
+    from gtsctl.simulation.events import fl_feedback, simulate_events
+
+    res = simulate(plant, **kw, points=501)
+    law = kw.get("open_loop_torque", 0.0) if kw.get("controller") == "none" else fl_feedback(TABLE1, -3, 2.0)
+    ev = simulate_events(plant, law, (2.0, 0.5, 10.0, 1.0), 10.0, TABLE1, friction=kw.get("friction"), points=501,
+                         method="RK45", rtol=1e-8, atol=1e-10)  # simulate()'s SolverOptions defaults
+    assert np.array_equal(res.T_mesh, ev.T_mesh) and np.array_equal(res.q, ev.q)
+    if kw.get("controller") == "none":
+        held = ((res.mode & MODE_CONTACT) != 0) & ((res.mode & MODE_STUCK) != 0)
+        assert held.any() and np.all(res.T_mesh[held] == 0.0)
+
+
 def test_huge_x0_is_input_error():
     with pytest.raises(GtsctlInputError, match=r"x0 = \[1e\+300.*state limit"):
         simulate(x0=(1e300, 0.0, 0.0, 0.0))

@@ -268,9 +268,11 @@ class LoopSimulation:
         The loop simulated (reference, gains, friction: for ``tau``, the metrics and the title).
     mode : ndarray of int or None
         The plant's mode code on the grid (bit flags of :mod:`gtsctl.models.dynamics`), from
-        the event engine; None for a diverged run.
+        the event engine; a diverged run has it on the samples up to the divergence, like
+        ``t`` and ``y`` (None only for a result built without the engine).
     switch_count, n_events : int or None
-        Mode-changing events and all events of the engine (None for a diverged run).
+        Mode-changing events and all events of the engine (a diverged run: those before the
+        divergence).
 
     ``states`` is ``y`` (the name every time result shares); ``to_timeresponse()`` gives
     the run as python-control's ``TimeResponseData`` (:mod:`gtsctl.simulation.response`).
@@ -316,8 +318,8 @@ class LoopSimulation:
     def metrics(self) -> dict:
         """``settling_time`` [s] of theta_l (2 % band; None if not settled, e.g. on a cycle),
         ``steady_state_error`` r - theta_l(end) [rad] (None without the loop), ``switches`` and
-        ``events`` (the engine's counts; None for a diverged run), the cycle's ``amplitude`` [rad] and ``omega`` [rad/s]
-        (None without one) and the detection ``status``."""
+        ``events`` (the engine's counts; a diverged run: up to the divergence), the cycle's
+        ``amplitude`` [rad] and ``omega`` [rad/s] (None without one) and the detection ``status``."""
         from gtsctl.simulation.metrics import settling_time
 
         r = None if self.loop is None else float(self.loop.r)
@@ -443,7 +445,8 @@ def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second:
     GtsctlNumericalError
         If the evaluation budget is spent or the engine's chatter/Zeno guard trips (more
         than 50 events in 50 ms).  A state that diverges (beyond 1e8 or not finite) is the
-        detection status ``'diverged'``, with the samples up to it.
+        detection status ``'diverged'``, with the samples (states, q, mode) and the event
+        counts up to it.
 
     See Also
     --------
@@ -495,11 +498,16 @@ def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second:
         raise GtsctlNumericalError(
             f"evaluation budget max_nfev = {max_nfev} spent at t = {raw.t_stop:.4g} s of {t_final:g} s "
             f"(friction {loop.friction!r}); CLI --max-nfev raises it, or shorten --t-final")
+    switches, n_events = sum(1 for e in raw.events if e[1] != e[2]), len(raw.events)
     if raw.status == ST_DIVERGED:  # an unstable loop is an outcome, not a failure: the samples up to it
-        t, y = (raw.t, raw.x) if raw.t.size else (t_eval[:1], y0[:, None])
+        if raw.t.size:
+            t, y, mode = raw.t, raw.x, raw.codes.astype(int)
+        else:  # diverged before the first sample: the initial state, in the mode the engine was in
+            t, y, mode = t_eval[:1], y0[:, None], np.array([model.code(int(raw.mode), d)], dtype=int)
         det = CycleDetection("diverged", None, f"the loop diverged: |state| > {STATE_LIMIT:g} or not finite at "
                                                f"t = {raw.t_stop:.6g} s")
-        return LoopSimulation(t=t, y=y, q=loop.mesh_angle(y), detection=det, nfev=int(raw.nfev), loop=loop)
+        return LoopSimulation(t=t, y=y, q=loop.mesh_angle(y), detection=det, nfev=int(raw.nfev), loop=loop,
+                              mode=mode, switch_count=switches, n_events=n_events)
     if raw.status != ST_OK:
         raise GtsctlNumericalError(f"PID loop simulation: {failure_message(raw, model, d, max_nfev, STATE_LIMIT, 1000.0, 50)}")
     y = raw.x
@@ -509,8 +517,7 @@ def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second:
     detect_kw.setdefault("section", y[0])  # Poincare section on the load angle
     det = detect_cycle(raw.t, q, **detect_kw)
     return LoopSimulation(t=raw.t, y=y, q=q, detection=det, nfev=int(raw.nfev), loop=loop,
-                          mode=raw.codes.astype(int), switch_count=sum(1 for e in raw.events if e[1] != e[2]),
-                          n_events=len(raw.events))
+                          mode=raw.codes.astype(int), switch_count=switches, n_events=n_events)
 
 
 @dataclasses.dataclass(frozen=True)

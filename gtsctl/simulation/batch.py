@@ -109,10 +109,10 @@ class BatchTask:
 
 @dataclasses.dataclass(frozen=True)
 class ChunkResult:
-    """Arrays of one chunk: ``x`` (m, 4, n), ``out`` (m, 9, n), ``stats`` (m, 4), ``t_stop`` (m,).
+    """Arrays of one chunk: ``x`` (m, 4, n), ``out`` (m, 9, n), ``stats`` (m, 4 or 5), ``t_stop`` (m,).
 
     ``stats`` rows: [status, nfev, n_accepted, n_rejected] (method 'ivp') or [status, nfev,
-    switch count, segments] (method 'events', status an engine code).
+    switch count, segments, event count] (method 'events', status an engine code).
 
     Attributes
     ----------
@@ -120,7 +120,7 @@ class ChunkResult:
         States [rad, rad/s, rad, rad/s].
     out : ndarray, shape (m, 9, n)
         Outputs in ``fastpath.OUT_NAMES`` order.
-    stats : ndarray, shape (m, 4)
+    stats : ndarray, shape (m, 4) ('ivp') or (m, 5) ('events')
     t_stop : ndarray, shape (m,)
         Where each run stopped [s].
     first_index : int
@@ -215,6 +215,10 @@ class BatchResult:
         Plant parameters of each run (``FIELDS`` order).
     switch_count : ndarray of int, shape (N,), optional
         Mode-changing events per run (method 'events'; None for 'ivp').
+    event_count : ndarray of int, shape (N,), optional
+        Every event of the run's timeline, mode-changing or not (e.g. a sign flip of omega_m
+        that keeps the code): what ``len(simulate_events(...).events)`` counts (method
+        'events'; None for 'ivp', which has no events).
     loop : FastClosedLoop or None
         The loop that ran (for the scenario line).
 
@@ -237,6 +241,9 @@ class BatchResult:
     >>> df = res.to_pandas()
     >>> sorted(set(df["trace"])), len(df)
     (['run 0', 'run 1', 'run 2'], 153)
+    >>> per_run = df.groupby("trace")[["switches", "events"]].first()
+    >>> per_run.loc["run 1"].tolist()   # README: 3 switches at r = 2; + an omega_m = 0 crossing (same code)
+    [3, 4]
     """
 
     t: np.ndarray
@@ -248,6 +255,7 @@ class BatchResult:
     r: np.ndarray
     plant_rows: np.ndarray
     switch_count: np.ndarray | None = None
+    event_count: np.ndarray | None = None
     loop: Any = dataclasses.field(default=None, compare=False)
 
     @property
@@ -289,8 +297,8 @@ class BatchResult:
     def metrics(self) -> dict:
         """Per run (arrays of N): ``settling_time`` [s] (2 % band of the samples; NaN if not
         settled or failed), ``steady_state_error`` r - theta_l(end) [rad], ``switches``
-        (exact for method 'events', counted on the grid for 'ivp'), ``events`` (None: not
-        recorded by the batch engine)."""
+        (exact for method 'events', counted on the grid for 'ivp'), ``events`` (every event
+        of the run, method 'events'; None for 'ivp')."""
         from gtsctl.simulation.metrics import settling_time
         from gtsctl.simulation.response import sampled_switches
 
@@ -298,7 +306,7 @@ class BatchResult:
             settling_time(self.t, self.theta_l[i], float(self.r[i]))) for i, ok in enumerate(self.ok)])
         return {"settling_time": ts, "steady_state_error": self.r - self.theta_l[:, -1],
                 "switches": self.switch_count if self.switch_count is not None
-                else sampled_switches(self.outputs["mode"]), "events": None}
+                else sampled_switches(self.outputs["mode"]), "events": self.event_count}
 
     def scenario(self) -> str:
         """One line: number of runs, plant, friction (the plot title)."""
@@ -321,8 +329,19 @@ class BatchResult:
                              metrics=self.metrics())
 
     def to_pandas(self):
-        """``to_timeresponse().to_pandas()``: columns time, trace, r, the states and every output."""
-        return self.to_timeresponse().to_pandas()
+        """``to_timeresponse().to_pandas()``: columns time, trace, r, the states and every output,
+        then the run's ``switches`` and ``events`` (:meth:`metrics`; repeated on each of its rows,
+        ``pd.NA`` where not counted)."""
+        import pandas as pd
+
+        df = self.to_timeresponse().to_pandas()
+        labels = [f"run {i}" for i in range(self.n_runs)]
+        m = self.metrics()
+        for name in ("switches", "events"):
+            counts = m[name]
+            values = [pd.NA] * self.n_runs if counts is None else [int(v) for v in np.asarray(counts)]
+            df[name] = pd.array(df["trace"].map(dict(zip(labels, values))), dtype="Int64")
+        return df
 
     def plot(self, ax=None):
         """theta_l (and r), tau and mode of every run, overlaid; returns a ``control.ControlPlot``."""
@@ -578,4 +597,5 @@ def run_batch(
     outputs["mode"] = outputs["mode"].astype(int)
     return BatchResult(t=t_eval.copy(), x=X, outputs=outputs, status=status, messages=messages,
                        nfev=stats[:, 1].copy(), r=r_rows.copy(), plant_rows=plant_rows.copy(),
-                       switch_count=stats[:, 2].copy() if method == "events" else None, loop=loop)
+                       switch_count=stats[:, 2].copy() if method == "events" else None,
+                       event_count=stats[:, 4].copy() if method == "events" else None, loop=loop)

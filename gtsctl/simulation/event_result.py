@@ -59,6 +59,12 @@ class EventSimResult:
         (after the reset at an event time).
     tau : ndarray, shape (N,)
         Motor torque [N m] on the grid.
+    q : ndarray, shape (N,)
+        Backlash (mesh) angle theta_m - k_g theta_l [rad] on the grid.
+    T_mesh : ndarray, shape (N,)
+        Torque through the mesh [N m] on the grid, in the frozen mode of each sample
+        (:func:`gtsctl.models.hybrid_gts.gts_outputs`: physical, the dead zone's branch;
+        hybrid4, the contact torque, 0 in backlash and for a pair held at rest; smooth, Ts(q)).
     mode : ndarray of int, shape (N,)
         Mode code (bit flags of :mod:`gtsctl.models.dynamics`) on the grid.
     events : list of Event
@@ -108,13 +114,19 @@ class EventSimResult:
     >>> round(res.events[0].t, 4)      # 0.0015 rad at ~0.3 rad/s (slowed by friction): ~5 ms
     0.0051
     >>> list(res.to_pandas().columns)     # no reference: no input column
-    ['time', 'theta_l', 'omega_l', 'theta_m', 'omega_m', 'tau', 'mode']
+    ['time', 'theta_l', 'omega_l', 'theta_m', 'omega_m', 'tau', 'q', 'T_mesh', 'mode']
+    >>> round(float(res.q[0]), 12), float(res.T_mesh[0]) == 0.0   # q(0) = theta_m - k_g theta_l; gap: T = 0
+    (-0.0005, True)
+    >>> bool(res.T_mesh[-1] > 0.0)        # past the corner: k_r (q - alpha_r) > 0
+    True
     """
 
     plant: str
     t: np.ndarray
     x: np.ndarray
     tau: np.ndarray
+    q: np.ndarray
+    T_mesh: np.ndarray
     mode: np.ndarray
     events: list
     switch_count: int
@@ -164,17 +176,18 @@ class EventSimResult:
     def to_timeresponse(self):
         """The run as a :class:`~gtsctl.simulation.response.GtsResponse` (a ``control.TimeResponseData``).
 
-        States ``theta_l .. omega_m``; outputs the states, ``tau`` [N m] and ``mode`` (q and
-        T_mesh are not recorded by the engine: :func:`gtsctl.simulate` adds them); input
+        States ``theta_l .. omega_m`` (and any controller state); outputs the states, ``tau``
+        [N m], ``q`` [rad], ``T_mesh`` [N m] and ``mode``, as the engine recorded them; input
         ``r`` when known; ``metrics`` as :meth:`metrics`.
         """
         from gtsctl.simulation.response import time_response
 
-        return time_response(self.t, self.x, {"tau": self.tau, "mode": self.mode}, r=self.r,
+        outputs = {"tau": self.tau, "q": self.q, "T_mesh": self.T_mesh, "mode": self.mode}
+        return time_response(self.t, self.x, outputs, r=self.r,
                              scenario=self.scenario(), sysname=self.plant.replace("/", "_"), metrics=self.metrics())
 
     def to_pandas(self):
-        """``to_timeresponse().to_pandas()``: columns time, (r,) theta_l .. omega_m, tau, mode."""
+        """``to_timeresponse().to_pandas()``: columns time, (r,) theta_l .. omega_m, tau, q, T_mesh, mode."""
         return self.to_timeresponse().to_pandas()
 
     def plot(self, ax=None):

@@ -65,6 +65,7 @@ __all__ = [
 ]
 
 EVENT_PLANTS, SLIDING_POLICIES, BACKENDS = PLANT_KINDS, ("stick", "cross"), ("auto", "numba", "scipy")
+_Q, _T_MESH = hg.OUTPUT_NAMES.index("q"), hg.OUTPUT_NAMES.index("T_mesh")  # rows of the engine's outputs
 
 
 # --------------------------------------------------------------------------------------
@@ -372,7 +373,8 @@ def simulate_events(
         raise GtsctlNumericalError(message)
     timeline = [Event(t, old, new, model.guard_names[g]) for t, old, new, g in raw.events]
     status = "ok" if raw.status == ST_OK else "chattering"
-    return EventSimResult(plant=label, t=raw.t, x=raw.x, tau=raw.out[0], mode=raw.codes.astype(int), events=timeline,
+    return EventSimResult(plant=label, t=raw.t, x=raw.x, tau=raw.out[0], q=raw.out[_Q], T_mesh=raw.out[_T_MESH],
+                          mode=raw.codes.astype(int), events=timeline,
                           switch_count=sum(1 for e in timeline if e.old_mode != e.new_mode), status=status,
                           message=message, t_stop=raw.t_stop if status != "ok" else t_final,
                           n_segments=raw.n_segments, nfev=raw.nfev, backend=raw.backend, knots=raw.knots,

@@ -215,8 +215,8 @@ def _simulate_exact(loop, x, t_eval, r, rtol, atol, max_steps, backend):
 def _exact_chunk(task):
     """(X, OUT, stats, t_stop) of a batch task, event-exact on the compiled engine.
 
-    ``stats`` rows are [status, nfev, switch count, segments]; status 0 ok, else an
-    engine ``ST_*`` code.
+    ``stats`` rows are [status, nfev, switch count, segments, event count]; status 0 ok,
+    else an engine ``ST_*`` code.
     """
     from gtsctl.simulation.hybrid.compiled import compile_model
 
@@ -228,7 +228,7 @@ def _exact_chunk(task):
         data.lc,
         float(task.rtol), float(task.atol), np.inf, 6 * int(task.max_steps) + 2, MAX_EVENT_RATE, EVENT_BURST,
         STATE_LIMIT, True, np.zeros(3))
-    stats = np.column_stack([INFO[:, 0], INFO[:, 1], switches, INFO[:, 2]]).astype(np.int64)
+    stats = np.column_stack([INFO[:, 0], INFO[:, 1], switches, INFO[:, 2], INFO[:, 12]]).astype(np.int64)
     t_stop = INFO[:, 3].copy()
     for k in range(X.shape[0]):  # a failed run is NaN from its failure on (the engine stopped filling there)
         if stats[k, 0] != ST_OK:

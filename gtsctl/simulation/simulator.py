@@ -13,7 +13,7 @@ Methods (``method=``):
   are discrete states, guards are located by root finding, hybrid4 gets its plastic
   impact at the gap closing, stiction and Filippov sliding are stuck modes.  Its switch
   count is exact (independent of the output grid); ``summary()`` says which one it
-  reports.  ``T_mesh`` is then the plant output function evaluated on the samples.  Filippov
+  reports.  ``q`` and ``T_mesh`` are the engine's, in each sample's frozen mode.  Filippov
   sliding on omega_m = 0 (the former ``'sliding'`` method) is one of its stuck modes.  A
   user's own outer loop (``outer_loop=``, a python-control ``StateSpace``) runs here only.
 
@@ -221,18 +221,15 @@ def _simulate_events(sys, plant, params, x0, r, t_final, points, poles, tau_max,
     if not res.ok:
         raise GtsctlNumericalError(f"event-driven simulation stopped: {res.message}")
     names = list(sys.output_labels)
-    plant_sys = sys.syslist[0]
-    y = np.zeros((len(names), res.t.size))
-    pvec = design_params.vector()
-    for i, (ti, xi, taui) in enumerate(zip(res.t, res.x[:4].T, res.tau)):
-        yp = plant_sys.output(ti, xi, np.array([taui]))
-        row = dict(zip(plant_sys.output_labels, yp))
-        row["mode"] = res.mode[i]  # the event simulation's frozen mode, not a re-guess
-        row["tau"] = taui
-        if controller == "fl":
-            row.update(zip(("z1", "z2", "z3", "z4"), fl_transform(xi, pvec)))
-            row["fl_status"] = 1.0 if abs(taui) >= tau_max else 0.0
-        y[:, i] = [row[n] for n in names]
+    # q, T_mesh and mode as the engine recorded them in each sample's frozen mode (one definition:
+    # hybrid_gts.gts_outputs), not the plant's state-decided output re-evaluated here
+    sig = {n: res.x[i] for i, n in enumerate(STATES)}
+    sig.update(q=res.q, T_mesh=res.T_mesh, mode=res.mode.astype(float), tau=res.tau)
+    if controller == "fl":
+        pvec = design_params.vector()
+        sig.update(zip(("z1", "z2", "z3", "z4"), np.array([fl_transform(xi, pvec) for xi in res.x[:4].T]).T))
+        sig["fl_status"] = np.where(np.abs(res.tau) >= tau_max, 1.0, 0.0)
+    y = np.vstack([np.asarray(sig[n], dtype=float) for n in names])
     extra = {"segments": res.n_segments, "switch_count": res.switch_count, "events": len(res.events),
              "event_rhs_evals": res.nfev, "dense": None}
     if res.knots is not None and res.knots.size:

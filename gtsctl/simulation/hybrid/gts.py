@@ -181,7 +181,7 @@ def _gts_many(X0, t_eval, PM, PD, R, c, lc, rtol, atol, max_step, max_nfev, max_
     nt = t_eval.shape[0]
     Ys = np.full((N, X0.shape[1], nt), np.nan)
     OUTs = np.full((N, hg.N_OUTPUTS, nt), np.nan)
-    INFOs = np.zeros((N, 12))
+    INFOs = np.zeros((N, 13))  # the engine's INFO (12), then the run's event count
     switches = np.zeros(N, dtype=np.int64)
     for k in range(N):
         ck = GtsConfig(c.plant, c.friction, c.ctrl, c.tau0, R[k], c.k1, c.k2, c.k3, c.k4, c.M, c.tau_max,
@@ -192,7 +192,8 @@ def _gts_many(X0, t_eval, PM, PD, R, c, lc, rtol, atol, max_step, max_nfev, max_
                                                         state_limit, refine, ctl)
         Ys[k] = Y
         OUTs[k] = OUT
-        INFOs[k] = INFO
+        INFOs[k, :12] = INFO
+        INFOs[k, 12] = EV_META.shape[0]
         n = 0
         for j in range(EV_META.shape[0]):
             if EV_META[j, 0] != EV_META[j, 1]:
