@@ -23,10 +23,6 @@ import gtsctl
 
 PENDING: dict[str, str] = {
     # module -> why its public callables still lack a section (each is a named, open item)
-    "gtsctl.simulation.bench": "benchmark results: examples would time a benchmark in the test suite (issue 11, left open)",
-    "gtsctl.simulation.bench_events": "event-engine module: Parameters/Returns/examples still to write (issue 11, left open)",
-    "gtsctl.simulation.bench_reference": "the benchmark's hand-written yardstick: examples still to write",
-    "gtsctl.simulation.events": "event-engine module: Parameters/Returns/examples still to write (issue 11, left open)",
 }
 
 NOT_PUBLIC_PACKAGES = ("gtsctl.cli",)  # the command line: documented by `gtsctl --help` and the README

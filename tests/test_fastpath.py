@@ -310,9 +310,9 @@ def test_design_mismatch_is_the_python_control_one(kernels):
 def test_fresh_process_uses_the_disk_cache(tmp_path):
     """Cold start compiles (cache misses); a second fresh process compiles nothing."""
     pytest.importorskip("numba")
-    from gtsctl.simulation.bench import measure_startup
+    from gtsctl.simulation.bench import _measure_startup
 
-    out = measure_startup(str(tmp_path))
+    out = _measure_startup(str(tmp_path))
     assert out["cold"]["cache_misses"] > 0
     assert out["cached"]["cache_misses"] == 0 and out["cached"]["cache_hits"] > 0
     for run in out.values():

@@ -1,5 +1,8 @@
 """Benchmark of the paper's closed-loop scenario: fast path vs python-control, side by side.
 
+Longer than 500 lines: the numpydoc sections and examples of its public names and the
+result's table and JSON forms (the code is under 370 lines).
+
 Scenario (section 5 of the paper): Table 1, smooth plant closed by the FL law with all
 four outer-loop poles at -3 (eq. 31), x0 = [2, 0.5, 10, 1], r = 2, 10 s, output every
 10 ms.  Three ways to simulate it are timed in one process, each the median of
@@ -14,7 +17,7 @@ four outer-loop poles at -3 (eq. 31), x0 = [2, 0.5, 10, 1], r = 2, 10 s, output 
   purpose), compiled by numba and run by the same compiled RK45 loop.  ``fast / reference``
   is the price of compiling the shared kernels instead of hand code (target: < 2).
 
-:func:`measure_startup` times the compile latency in fresh processes (empty numba cache,
+:func:`_measure_startup` (``run_bench(startup=True)``, ``gtsctl bench --cold``) times the compile latency in fresh processes (empty numba cache,
 then the warm disk cache).  The integrator alternatives of ``docs/fastpath.md`` (scipy with a
 compiled RHS, CyRK, SUNDIALS CVODE through scikit-sundae) are timed by
 ``benchmarks/candidates.py`` in a checkout; they are not part of the library.
@@ -52,9 +55,10 @@ __all__ = [
     "BenchResult",
     "reference_kernels",
     "run_bench",
-    "measure_startup",
     "machine_info",
 ]
+# _measure_startup (two fresh processes, one of which compiles for minutes) is reached through
+# run_bench(startup=True) and ``gtsctl bench --cold``; only the package calls it.
 
 BENCH_RTOL = 1e-8
 """rtol of the benchmark, both sides."""
@@ -72,7 +76,28 @@ BENCH_SEED = 20261213
 # the benchmark
 # --------------------------------------------------------------------------------------
 def machine_info() -> dict:
-    """Platform, CPU model and count, and the versions that matter for the timings."""
+    """Platform, CPU model and count, and the versions that matter for the timings.
+
+    Returns
+    -------
+    dict
+        ``platform``, ``cpu`` (model name from /proc/cpuinfo where there is one),
+        ``cpu_count``, and the versions of ``python``, ``numba`` (None if missing),
+        ``control``, ``numpy``, ``scipy``.
+
+    See Also
+    --------
+    run_bench : records it with every benchmark (``BenchResult.machine``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> info = machine_info()
+    >>> sorted(info)
+    ['control', 'cpu', 'cpu_count', 'numba', 'numpy', 'platform', 'python', 'scipy']
+    >>> info["numpy"] == np.__version__, info["cpu_count"] >= 1
+    (True, True)
+    """
     import control
     import scipy
 
@@ -127,7 +152,7 @@ class BenchResult:
         Runs of the batch measurement (0: none); ``batch_per_run_s`` and
         ``batch_single_per_run_s`` [s] per run in one batch and one by one.
     startup : dict or None
-        :func:`measure_startup` (cold and cached compile).
+        ``run_bench(startup=True)``: the compile latency in fresh processes (cold and cached).
     baseline_runs, fast_runs, reference_runs : tuple of float
         Every timed run [s].
 
@@ -304,7 +329,13 @@ def run_bench(repeat: int = MIN_REPEAT, rtol: float = BENCH_RTOL, atol: float = 
         Also time a batch of this many Monte Carlo runs (J_l and both half-gaps drawn
         uniformly within +-20 % / [0.5, 2] x of Table 1; controller on Table 1); 0 skips.
     startup : bool
-        Also run :func:`measure_startup` (two fresh processes, one of them compiles).
+        Also time the compile latency in two fresh processes (``gtsctl bench --cold``): one
+        with an empty numba cache, which compiles (minutes), one on the cache it left.
+
+    Returns
+    -------
+    BenchResult
+        Medians [s], the ratios, the deviations between the trajectories [rad], the machine.
 
     Raises
     ------
@@ -314,6 +345,24 @@ def run_bench(repeat: int = MIN_REPEAT, rtol: float = BENCH_RTOL, atol: float = 
         If a run fails.
     MissingDependencyError
         If numba is missing (the benchmark compiles both the fast path and the reference).
+
+    See Also
+    --------
+    gtsctl.simulation.bench_events.run_events_bench : the event engine's benchmark.
+    reference_kernels : the hand-written yardstick.
+
+    Examples
+    --------
+    The smallest real run (11 output points, loose tolerances, no batch); what it shows is
+    structure, not speed: the three ways simulate the same loop, so their trajectories agree
+    to about the tolerance, and the fast path and the yardstick share one integrator, so
+    they agree to rounding (``tests/test_fastpath.py``: 1e-11 rad at rtol 1e-8).
+
+    >>> res = run_bench(repeat=5, rtol=1e-3, atol=1e-5, n_points=11, batch=0)
+    >>> res.repeat, len(res.fast_runs), res.ratio > 0, res.reference_ratio > 0
+    (5, 5, True, True)
+    >>> bool(res.max_abs_diff < 1e-3), bool(res.reference_max_abs_diff < 1e-9)   # [rad]
+    (True, True)
     """
     import control as ct
 
@@ -382,7 +431,7 @@ def run_bench(repeat: int = MIN_REPEAT, rtol: float = BENCH_RTOL, atol: float = 
         max_abs_diff=max_diff, reference_max_abs_diff=ref_diff, first_call_s=first_call_s,
         first_call_source=source, repeat=int(repeat), rtol=float(rtol), atol=float(atol),
         n_points=int(n_points), nfev_fast=int(fres.nfev), backend=first.backend, machine=machine_info(),
-        batch_n=int(batch), batch_per_run_s=batch_per_run, batch_single_per_run_s=single_per_run, startup=measure_startup() if startup else None,
+        batch_n=int(batch), batch_per_run_s=batch_per_run, batch_single_per_run_s=single_per_run, startup=_measure_startup() if startup else None,
         baseline_runs=tuple(tb), fast_runs=tuple(tf), reference_runs=tuple(tr),
     )
 
@@ -438,7 +487,7 @@ print(json.dumps({"import_s": t1 - t0, "first_call_s": t2 - t1, "warm_call_s": t
 """
 
 
-def measure_startup(cache_dir: str | None = None) -> dict:
+def _measure_startup(cache_dir: str | None = None) -> dict:
     """Compile latency of the fast path in two fresh Python processes.
 
     ``cold``: an empty numba cache (``NUMBA_CACHE_DIR`` set to a new folder), so the

@@ -41,6 +41,36 @@ def random_gap_states(n: int, rng: np.random.Generator, params=TABLE1) -> np.nda
 
     theta_l ~ U(1, 3) rad, omega_l ~ U(-1, 1) rad/s, omega_m ~ U(-2, 2) rad/s, and
     q = theta_m - k_g theta_l ~ U(-0.99 alpha_l, 0.99 alpha_r).
+
+    Parameters
+    ----------
+    n : int
+        Number of states.
+    rng : numpy.random.Generator
+        The random source (seed it for a repeatable batch).
+    params : GearboxParams
+        Its ``k_g`` and half-gaps ``alpha_r, alpha_l`` [rad] (default Table 1).
+
+    Returns
+    -------
+    ndarray, shape (n, 4)
+        Rows ``theta_l, omega_l, theta_m, omega_m`` [rad, rad/s, rad, rad/s].
+
+    See Also
+    --------
+    run_events_bench : its batch starts from these.
+    gtsctl.simulation.batch.run_batch : runs them.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from gtsctl.params import TABLE1
+    >>> X = random_gap_states(1000, np.random.default_rng(0))
+    >>> q = X[:, 2] - TABLE1.k_g * X[:, 0]
+    >>> X.shape, bool(np.all((-0.99 * 0.002 <= q) & (q <= 0.99 * 0.001)))   # Table 1: alpha_l 2 mrad, alpha_r 1 mrad
+    ((1000, 4), True)
+    >>> bool(np.all((1.0 <= X[:, 0]) & (X[:, 0] <= 3.0)))
+    True
     """
     th_l = rng.uniform(1.0, 3.0, n)
     q = rng.uniform(-0.99 * params.alpha_l, 0.99 * params.alpha_r, n)
@@ -57,10 +87,52 @@ def run_events_bench(plant: str = "hybrid4", friction: str | None = None, repeat
                      atol: float = 1e-10, n_points: int = 1001, batch: int = EVENTS_BATCH) -> dict:
     """Time the paper's scenario on ``plant`` four ways (see the module notes); a JSON-ready dict.
 
+    Parameters
+    ----------
+    plant : {'hybrid4', 'physical', 'smooth'}
+        The plant under the FL law (poles -3, r = 2 rad, 10 s).
+    friction : str, optional
+        Friction of the physical plant ('viscous' default, 'stribeck', 'two-line'); the other
+        plants take the two-line model of eq. 7.
+    repeat : int
+        Timed runs of each way (>= 5), after one untimed warm-up.
+    rtol, atol : float
+        Tolerances of every way.
+    n_points : int
+        Output grid on [0, 10] s.
+    batch : int
+        Runs of the event-exact batch from :func:`random_gap_states` (seeded); 0 skips it.
+
+    Returns
+    -------
+    dict
+        Medians ``iop_s``, ``events_scipy_s``, ``events_fast_s``, ``ivp_fast_s`` [s]; the ratios
+        ``events_ratio``, ``events_vs_ivp``, ``iop_vs_events_fast``; ``events_max_abs_diff``
+        (scipy against compiled back end); both back ends' ``switch_count_*``;
+        ``theta_l_final`` [rad] of three ways; every run in ``runs``; with a batch
+        ``events_batch_*`` (per-run time [s], runs ok, mean switch count).
+
     Raises
     ------
     GtsctlInputError
         Bad plant/friction or repeat < 5.
+
+    See Also
+    --------
+    gtsctl.simulation.bench.run_bench : the smooth-plant benchmark (fast path against python-control).
+    gtsctl.simulation.events.simulate_events : the engine call timed.
+
+    Examples
+    --------
+    The smallest real run (11 output points, loose tolerances, no batch); it shows structure,
+    not speed: the two back ends run one declaration, so they see the same switches and
+    the same trajectory (``tests/test_engine_agreement.py``: within 1e-7).
+
+    >>> d = run_events_bench("smooth", repeat=5, rtol=1e-3, atol=1e-5, n_points=11, batch=0)   # ~1 s: the 5 repeats are the minimum
+    >>> d["switch_count_scipy"] == d["switch_count_fast"], d["events_ratio"] > 0, len(d["runs"]["events_fast_s"])
+    (True, True, 5)
+    >>> bool(d["events_max_abs_diff"] < 1e-4)
+    True
     """
     import control as ct
 

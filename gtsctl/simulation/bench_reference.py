@@ -114,7 +114,38 @@ def reference_kernels() -> types.SimpleNamespace:
 
     The integration loop is a copy of ``gtsctl.simulation.rk45._rk45`` (same RK45 code) whose
     right-hand-side hook is :func:`_reference_eval`; so fast/reference measures what the
-    shared kernels cost against hand code, with the integrator held fixed.
+    shared kernels cost against hand code, with the integrator held fixed.  Compiled once
+    per process (numba, cached on disk under names hashed from the code).
+
+    Returns
+    -------
+    types.SimpleNamespace
+        ``loop(x, p, c)``: ``(dx1, dx2, dx3, dx4, tau, d2theta_l, d3theta_l)`` of the
+        hand-written smooth-plant loop [rad/s, rad/s^2, rad/s, rad/s^2, N m, rad/s^2, rad/s^3];
+        ``integrate``: the RK45 loop on it; ``simulate``: states (4, n), outputs
+        (tau, z1..z4) (5, n) and the integrator status (0 ok).
+
+    See Also
+    --------
+    gtsctl.models.loop.closed_loop_rhs : the shared kernel it checks.
+    gtsctl.simulation.bench.run_bench : times the fast path against it.
+
+    Examples
+    --------
+    At the paper's initial state the hand-written loop and the model kernels give the same
+    derivative, computed independently (this file retypes the equations; the kernels are
+    :mod:`gtsctl.models`): agreement to rounding.
+
+    >>> import numpy as np
+    >>> from gtsctl.models.loop import closed_loop_rhs
+    >>> from gtsctl.params import TABLE1
+    >>> from gtsctl.simulation.fastpath import FastClosedLoop
+    >>> c, p = FastClosedLoop("smooth").config(2.0), TABLE1.vector()    # poles -3, r = 2 rad
+    >>> x = np.array([2.0, 0.5, 10.0, 1.0])                              # the paper's x0
+    >>> hand = np.array(reference_kernels().loop(x, p, c)[:4])
+    >>> model = np.array(closed_loop_rhs(x, p, p, c))
+    >>> bool(np.allclose(hand, model, rtol=1e-12, atol=0.0)), hand[[0, 2]].tolist()   # x1' = x2, x3' = x4
+    (True, [0.5, 1.0])
     """
     global _REFERENCE
     if _REFERENCE is None:

@@ -82,10 +82,49 @@ class FLController:
     ``sign_at_rest`` is the law's sign(omega_m) when omega_m = 0 exactly, the knife edge
     of its friction compensation a_i sign(omega_m) (see :func:`fl_feedback`).
 
+    Parameters
+    ----------
+    params : GearboxParams
+        Model parameters the law is designed on (smooth model).
+    k : tuple of 4 floats
+        Outer-loop gains k1..k4 [1/s^4, 1/s^3, 1/s^2, 1/s] (eq. 29).
+    M : float
+        Reference gain [1/s^4].
+    r : float
+        Constant reference of theta_l [rad].
+    tau_max : float
+        Torque limit [N m] (``inf``: none).
+    sign_at_rest : {'zero', 'torque'}
+        sign(omega_m) of the friction compensation at omega_m = 0 exactly.
+
     Raises
     ------
+    GtsctlInputError
+        An unknown ``sign_at_rest``.
     GtsctlNumericalError
         When called at a state where the law is singular (status FL_SINGULAR).
+
+    See Also
+    --------
+    fl_feedback : builds it from poles.
+    simulate_events : runs a plant under it.
+
+    Examples
+    --------
+    The law cancels the friction F = a1 sign(omega_m) + b1 omega_m it sees, so tau = tau_0 + F
+    (eq. 23: the fourth derivative of theta_l is affine in tau - F).  At rest (omega_m = 0) 'zero' takes sign(0) = 0
+    and 'torque' the sign of tau_0: they differ by a1 = 1.5 N m (Table 1), in tau_0's direction.
+
+    >>> from gtsctl.params import TABLE1
+    >>> x = [1.0, 0.0, 5.01, 0.0]                        # in contact (q = 0.01 rad > alpha_r), motor at rest
+    >>> zero = FLController(TABLE1, (81.0, 108.0, 54.0, 12.0), 81.0, r=2.0, tau_max=float("inf"))
+    >>> torque = FLController(TABLE1, (81.0, 108.0, 54.0, 12.0), 81.0, r=2.0, tau_max=float("inf"),
+    ...                       sign_at_rest="torque")
+    >>> round(torque(0.0, x) - zero(0.0, x), 9)          # + a1, tau_0 > 0 here (r above theta_l)
+    1.5
+    >>> x_moving = [2.0, 0.5, 10.0, 1.0]                  # the paper's x0: omega_m = 1, no knife edge
+    >>> torque(0.0, x_moving) == zero(0.0, x_moving)
+    True
     """
 
     params: GearboxParams
@@ -151,6 +190,12 @@ def fl_feedback(
     -------
     FLController
         Callable ``controller(t, x) -> tau`` [N m].
+
+    See Also
+    --------
+    simulate_events : runs a plant under it.
+    gtsctl.design.outer_loop.design_outer_loop : k and M from the poles.
+    gtsctl.systems.closed_loop.fl_controller : the same law as a python-control block.
 
     Examples
     --------
