@@ -1,6 +1,7 @@
 """gtsctl.sweep.run / store / studies: values, failures, executors, resume, progress."""
 
 import io
+import json
 import math
 from pathlib import Path
 
@@ -69,6 +70,48 @@ def test_switch_count_is_the_engines_or_minus_one():
     counts = getattr(b, "switch_count", None)  # the event-exact path counts; the state-decided one does not
     expected = np.full(len(plants), -1) if counts is None else np.asarray(counts)
     np.testing.assert_array_equal(table.switch_count, expected)
+
+
+def test_event_count_is_the_single_event_runs():
+    """event_count of a row equals len(simulate_events(...).events) of that point: the event
+    front end, one run at a time with its own timeline (not run_batch), same law and tolerances."""
+    from gtsctl.models.scenario import PAPER_X0
+    from gtsctl.simulation.events import fl_feedback, simulate_events
+    from gtsctl.simulation.rk45 import DEFAULT_ATOL, DEFAULT_RTOL
+
+    table = run_sweep(HYBRID, progress=False)
+    law = fl_feedback(TABLE1, -3, 2.0)  # design = "nominal": the controller is designed on Table 1
+    want = []
+    for _, row in table.iloc[[0, 2, 5]].iterrows():  # both gaps, three J_l draws
+        prm = TABLE1.replace(alpha_r=row.gap, alpha_l=row.gap, J_l=0.5 * (1 + row.J_l_error))
+        single = simulate_events("hybrid4", law, PAPER_X0, 10.0, prm, method="RK45", rtol=DEFAULT_RTOL,
+                                 atol=DEFAULT_ATOL, points=201)
+        assert row.status == 0 and row.switch_count == single.switch_count
+        want.append(len(single.events))
+    assert table.event_count.iloc[[0, 2, 5]].tolist() == want
+    assert min(want) > 0  # not vacuous: the hybrid4 loop has events at every point
+    assert (table.event_count >= table.switch_count).all()  # every switch is an event
+
+
+def test_an_old_folder_without_event_count_is_refused_on_resume_and_still_reads(tmp_path):
+    """A sweep begun before event_count was a default metric: --resume names the real cause in
+    one line (the code changed, not the spec), and load_results reads the folder without it."""
+    from gtsctl.sweep.options import METRICS
+
+    old_metrics = [m for m in METRICS["closed-loop"] if m != "event_count"]  # the default list before
+    old = {**HYBRID, "study": {**HYBRID["study"], "metrics": old_metrics}}
+    out = tmp_path / "s"
+    run_sweep(old, out=out, progress=False)
+    manifest = out / "manifest.json"
+    data = json.loads(manifest.read_text())
+    data["code"] = "0" * 64  # written by the gtsctl before this column
+    manifest.write_text(json.dumps(data))
+    with pytest.raises(GtsctlInputError, match="computing code changed") as err:
+        run_sweep(HYBRID, out=out, resume=True, progress=False)
+    assert "\n" not in str(err.value) and "spec changed" not in str(err.value)
+    table = load_results(out)
+    assert "event_count" not in table.columns and "switch_count" in table.columns
+    assert_tables_identical(table, run_sweep(old, progress=False))
 
 
 def test_failed_and_invalid_points_are_rows_with_a_reason():

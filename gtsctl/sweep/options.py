@@ -20,7 +20,7 @@ __all__ = ["STUDIES", "METRICS", "EXTRA_PARAMETERS", "STUDY_KEYS"]
 STUDIES = ("closed-loop", "limit-cycle")
 METRICS = {
     "closed-loop": ("final_error", "abs_final_error", "settling_time", "peak_torque", "final_omega_m", "stuck",
-                    "mode_changes", "switch_count", "nfev"),
+                    "mode_changes", "switch_count", "event_count", "nfev"),
     "limit-cycle": ("n_predicted", "pred_amplitude", "pred_omega", "pred_bias", "pred_stable",
                     "sim_status", "sim_amplitude", "sim_omega", "sim_mean", "rel_err_amplitude", "rel_err_omega"),
 }

@@ -244,6 +244,12 @@ class SweepStore:
                 raise GtsctlInputError(f"--resume: cannot read {str(self.manifest_path)!r} ({exc})") from None
             if old.get("format") != FORMAT:
                 raise GtsctlInputError(f"--resume: {str(self.manifest_path)!r} is not a {FORMAT} manifest")
+            # the code first: a changed default (a metric added to a study's list) changes the
+            # canonical spec too, and the message must name the cause, not blame the spec
+            if "code" in manifest and old.get("code") != manifest["code"]:
+                raise GtsctlInputError(f"--resume refused: gtsctl's computing code changed since the sweep in "
+                                       f"{str(self.folder)!r} began (the table would mix two versions); "
+                                       "run it again in another folder")
             if old.get("digest") != manifest["digest"]:
                 key = first_difference(old.get("spec"), manifest["spec"]) or "the spec"
                 raise GtsctlInputError(f"--resume refused: the spec changed since the sweep in "
@@ -253,10 +259,6 @@ class SweepStore:
                 if old.get(k) != manifest[k]:
                     raise GtsctlInputError(f"--resume refused: {k} = {manifest[k]} differs from the sweep's "
                                            f"{old.get(k)} in {str(self.folder)!r}")
-            if "code" in manifest and old.get("code") != manifest["code"]:
-                raise GtsctlInputError(f"--resume refused: gtsctl's computing code changed since the sweep in "
-                                       f"{str(self.folder)!r} began (the table would mix two versions); "
-                                       "run it again in another folder")
             self.manifest = old
         else:
             try:

@@ -20,6 +20,8 @@ mode_changes       changes of the plant's mode flags between output samples (sam
                    of the switch count)
 switch_count       mode-changing events counted by the engine (``BatchResult.switch_count``, event-exact
                    path); -1 where run_batch does not count them (the state-decided path)
+event_count        every event of the run's timeline, mode-changing or not (``BatchResult.event_count``:
+                   ``len(simulate_events(...).events)`` of the point); -1 on the state-decided path
 nfev               right-hand-side evaluations
 =================  =========================================================================
 
@@ -58,7 +60,8 @@ REASON_WIDTH = 240
 
 _DTYPES = {
     "final_error": "f8", "abs_final_error": "f8", "settling_time": "f8", "peak_torque": "f8",
-    "final_omega_m": "f8", "stuck": "?", "mode_changes": "i8", "switch_count": "i8", "nfev": "i8",
+    "final_omega_m": "f8", "stuck": "?", "mode_changes": "i8", "switch_count": "i8", "event_count": "i8",
+    "nfev": "i8",
     "n_predicted": "i8", "pred_amplitude": "f8", "pred_omega": "f8", "pred_bias": "f8", "pred_stable": "?",
     "sim_status": "U16", "sim_amplitude": "f8", "sim_omega": "f8", "sim_mean": "f8",
     "rel_err_amplitude": "f8", "rel_err_omega": "f8",
@@ -244,6 +247,9 @@ def _closed_loop(job: ChunkJob, cols, points) -> None:
     if "switch_count" in cols:
         counts = getattr(res, "switch_count", None)
         cols["switch_count"][rows] = -1 if counts is None else np.asarray(counts, dtype=np.int64)
+    if "event_count" in cols:
+        counts = getattr(res, "event_count", None)
+        cols["event_count"][rows] = -1 if counts is None else np.asarray(counts, dtype=np.int64)
     if "mode_changes" in cols:
         mode = res.outputs["mode"]
         cols["mode_changes"][rows[ok]] = np.count_nonzero(np.diff(mode, axis=1), axis=1)[ok]

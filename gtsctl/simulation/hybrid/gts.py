@@ -176,7 +176,8 @@ def _gts_many(X0, t_eval, PM, PD, R, c, lc, rtol, atol, max_step, max_nfev, max_
               refine, ctl):
     """Serial batch: run k from X0[k] with plant parameters PM[k], design parameters PD[k]
     (rows in FIELDS order), reference R[k] and linear controller ``lc`` (X0 rows: plant and
-    controller states).  Returns (Ys, OUTs, INFOs, switch counts)."""
+    controller states).  Returns (Ys, OUTs, INFOs, switch counts); INFOs has 13 columns: the
+    engine's 12 INFO slots, then the run's event count (rows of EV_META)."""
     N = X0.shape[0]
     nt = t_eval.shape[0]
     Ys = np.full((N, X0.shape[1], nt), np.nan)
