@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from conftest import upstream_bug
 
-from gtsctl.limit_cycles.describing import DeadZoneDF, FrictionBacklashDF
+from gtsctl.limit_cycles.describing import CoulombFrictionDF, DeadZoneDF, FrictionBacklashDF
 from gtsctl.errors import GtsctlInputError
-from gtsctl.limit_cycles.harmonic_balance import harmonic_balance
+from gtsctl.limit_cycles.harmonic_balance import _segment_crossings, harmonic_balance
 from gtsctl.limit_cycles.pid_prediction import predict_pid_loop
 from gtsctl.limit_cycles.pid_loop import PIDGains, PIDLoop
 
@@ -93,6 +93,98 @@ def test_no_intersection_gives_no_cycle():
     # H = 1/(s+1)^2 never reaches the negative real axis: no cycle for a dead zone
     res = harmonic_balance(ct.tf([1], [1, 2, 1]), DeadZoneDF(1.0, 0.1), np.geomspace(0.1001, 10, 100))
     assert len(res) == 0 and "no limit cycle" in repr(res)
+
+
+def test_crossing_finder_closed_form_relay():
+    # Hand derivation: G(s) = K/(s (s+1) (s+2)), G(jw) = K/(-3 w^2 + j w (2 - w^2)): Im G = 0 at
+    # w = sqrt 2, where G = -K/6.  An ideal relay of height M (CoulombFrictionDF, F_v = 0) has
+    # N(A) = 4 M/(pi A), its locus -1/N = -pi A/(4 M) runs along the negative real axis, so the
+    # harmonic-balance point is A = 4 M K/(6 pi).  K = 3, M = 1: G = -1/2, A = 2/pi.
+    K, M = 3.0, 1.0
+    G = ct.tf([K], [1, 3, 2, 0])
+    relay = CoulombFrictionDF(M)
+    amps = np.geomspace(0.01, 100, 400)
+    w = np.geomspace(1e-3, 1e3, 2000)
+    locus = np.array([-1 / relay.describing_function(A) for A in amps], dtype=complex)
+    nyq = np.asarray(G(1j * w), dtype=complex)
+    (i, s, j, t), = _segment_crossings(locus, nyq)          # exactly one crossing
+    w_x, g_x = w[j] + t * (w[j + 1] - w[j]), nyq[j] + t * (nyq[j + 1] - nyq[j])
+    # the chords' crossing is off the curve by the grid spacing (dw/w = 0.7 %): rel 1e-3
+    assert w_x == pytest.approx(math.sqrt(2), rel=1e-3)
+    assert g_x.real == pytest.approx(-K / 6, rel=1e-3) and abs(g_x.imag) < 1e-12  # on the locus (real)
+    assert amps[i] + s * (amps[i + 1] - amps[i]) == pytest.approx(4 * M * K / (6 * math.pi), rel=1e-3)
+    # the root finder started there lands on the closed form (rel 1e-9: a converged root solve)
+    res = harmonic_balance(G, relay, amps)
+    assert len(res) == 1
+    c = res.cycles[0]
+    assert c.omega == pytest.approx(math.sqrt(2), rel=1e-9)
+    assert c.amplitude == pytest.approx(4 * M * K / (6 * math.pi), rel=1e-9)
+    assert c.stable  # the relay-feedback cycle attracts (Astrom & Hagglund's relay auto-tuning)
+
+
+def test_crossing_finder_no_crossing():
+    # H = 1/(s+1)^2 = (1 - w^2 - 2jw)/(1 + w^2)^2: Im H < 0 for every w > 0, so the Nyquist curve
+    # never meets the negative real axis, where the dead-zone locus -1/N <= -1 lies
+    w = np.geomspace(1e-3, 1e3, 2000)
+    nyq = np.asarray(ct.tf([1], [1, 2, 1])(1j * w), dtype=complex)
+    locus = -np.geomspace(1, 1e4, 500) + 0j
+    assert _segment_crossings(locus, nyq) == []
+
+
+@pytest.mark.parametrize("b, expected", [
+    ([-1.5 - 1j, -1.5 + 0j, -1.5 + 1j], [(1, 0.5, 1, 0.0)]),     # vertex b[1] on a: once, by segment 1
+    ([-2 - 1j, -2 + 0j, -2 + 1j], [(1, 0.0, 1, 0.0)]),           # vertex on vertex a[1]: once, not 4 times
+    ([-1.5 - 1j, -1.5 + 0j], [(1, 0.5, 0, 1.0)]),                # the curve ends on a: its last segment
+    ([-1.5 - 1j, -1.5 + 0j, np.nan], [(1, 0.5, 0, 1.0)]),        # no finite segment follows: likewise
+    ([-3 - 1j, -3 + 0j, -3 + 1j], [(0, 0.0, 1, 0.0)]),           # at a's first point
+    ([-1 - 1j, -1 + 0j, -1 + 1j], [(1, 1.0, 1, 0.0)]),           # at a's last point
+    ([-4 + 0j, -0.5 + 0j], []),                                  # collinear (parallel): no crossing
+])
+def test_crossing_at_a_shared_point_is_counted_once(b, expected):
+    # a: the locus -3 .. -1 on the real axis; hand-placed b, every s, t exact in binary
+    a = np.array([-3, -2, -1], dtype=complex)
+    assert _segment_crossings(a, np.array(b, dtype=complex)) == expected
+
+
+def test_crossing_finder_matches_the_pairwise_loop(rng):
+    # Independent reference: every pair tested one at a time (plain Python), with the rule of the
+    # docstring for shared points.  Random curves, integer ones (many exact vertex hits), NaN
+    # gaps, and blocks of 1, 3 and 32 segments: the same rows in the same order, bit for bit.
+    def pairwise(a, b):
+        fin = lambda z, k: bool(np.isfinite(z[k]) and np.isfinite(z[k + 1]))  # noqa: E731
+        rows = []
+        for i in range(len(a) - 1):
+            for j in range(len(b) - 1):
+                if not (fin(a, i) and fin(b, j)):
+                    continue
+                p, r, q, u = a[i], a[i + 1] - a[i], b[j], b[j + 1] - b[j]
+                cross = r.real * u.imag - r.imag * u.real
+                if cross == 0:
+                    continue
+                d = q - p
+                s = (d.real * u.imag - d.imag * u.real) / cross
+                t = (d.real * r.imag - d.imag * r.real) / cross
+                last_a, last_b = i + 2 >= len(a) or not fin(a, i + 1), j + 2 >= len(b) or not fin(b, j + 1)
+                if 0 <= s <= 1 and 0 <= t <= 1 and (s < 1 or last_a) and (t < 1 or last_b):
+                    rows.append((i, float(s), j, float(t)))
+        return rows
+
+    found = 0
+    for trial in range(60):
+        na, nb = rng.integers(2, 40), rng.integers(2, 70)
+        if trial % 3 == 0:
+            a, b = (rng.integers(-3, 4, n) + 1j * rng.integers(-3, 4, n) for n in (na, nb))
+        else:
+            a, b = (np.cumsum(rng.normal(size=n) + 1j * rng.normal(size=n)) for n in (na, nb))
+        a, b = a.astype(complex), b.astype(complex)
+        if trial % 3 == 2:
+            a[rng.random(na) < 0.1] = np.nan
+            b[rng.random(nb) < 0.1] = np.nan
+        for block in (1, 3, 32):
+            rows = _segment_crossings(a, b, block)
+            assert rows == pairwise(a, b)
+        found += len(rows)
+    assert found > 100  # the curves do cross (measured: 3559 rows)
 
 
 def test_bad_grid():

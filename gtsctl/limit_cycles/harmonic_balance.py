@@ -33,6 +33,9 @@ on the motor speed; its (real) describing function ``N_f(A_w)`` acts as an equiv
 viscous damping ``c_eq``, and the unknowns become ``(A, omega, c_eq)`` with the third
 equation ``c_eq = N_f(|T_w(j omega)| N_A A)`` (``T_w``: mesh torque -> motor speed).
 
+Longer than 500 lines: the solver and its two result types (with their plot and Jupyter
+views) are one contract, and the notes above state its mathematics.
+
 References
 ----------
 .. [1] A. Gelb and W. E. Vander Velde, *Multiple-Input Describing Functions and
@@ -279,23 +282,38 @@ def _has_integrator(G) -> bool:
     return bool(np.any(np.abs(p) <= 1e-9 * scale))
 
 
-def _segment_crossings(a: np.ndarray, b: np.ndarray):
-    """(i, s, j, t) for every crossing of segment a[i]..a[i+1] with b[j]..b[j+1] (finite points only)."""
-    out = []
-    for i in range(len(a) - 1):
-        p, r = a[i], a[i + 1] - a[i]
-        if not (np.isfinite(p) and np.isfinite(r)):
-            continue
-        qs, ss = b[:-1], b[1:] - b[:-1]
-        cross = r.real * ss.imag - r.imag * ss.real
-        d = qs - p
-        with np.errstate(divide="ignore", invalid="ignore"):
-            s = (d.real * ss.imag - d.imag * ss.real) / cross
-            t = (d.real * r.imag - d.imag * r.real) / cross
-        ok = np.isfinite(s) & np.isfinite(t) & (np.abs(cross) > 0) & (s >= 0) & (s <= 1) & (t >= 0) & (t <= 1)
-        for j in np.nonzero(ok)[0]:
-            out.append((i, float(s[j]), int(j), float(t[j])))
-    return out
+def _segment_crossings(a: np.ndarray, b: np.ndarray, block: int = 32):
+    """(i, s, j, t), by i then j, for each crossing ``a[i] + s (a[i+1] - a[i]) = b[j] + t (b[j+1] - b[j])``.
+
+    s, t in [0, 1]; finite, non-parallel segments only.  A crossing at a vertex is reported once, by the
+    segment starting there (s or t = 0), or by the one ending there (= 1) if no finite one follows.
+    """
+    p, r, q, u = a[:-1], np.diff(a), b[:-1], np.diff(b)
+    live_a, live_b = np.isfinite(p) & np.isfinite(r), np.isfinite(q) & np.isfinite(u)
+    idx = np.arange(-(-len(q) // block))[:, None] * block + np.arange(block + 1)
+    ends = np.where(idx < len(b), b[np.minimum(idx, len(b) - 1)], np.nan)   # the points of each block of b
+    # boxes of a's segments against those of blocks of b, padded by 1e-9 of the coordinates so that
+    # rounding loses no pair the exact test accepts (at angles above ~1e-6 rad); then that test
+    with np.errstate(invalid="ignore"):
+        pad_a = 1e-9 * np.maximum(np.abs(p), np.abs(a[1:]))[:, None]
+        pad_b = 1e-9 * np.fmax.reduce(np.abs(ends), axis=1)
+        near = live_a[:, None]
+        for part in (np.real, np.imag):
+            lo, hi = np.minimum(part(p), part(a[1:]))[:, None], np.maximum(part(p), part(a[1:]))[:, None]
+            near = near & (lo - pad_a <= np.fmax.reduce(part(ends), axis=1) + pad_b) \
+                & (hi + pad_a >= np.fmin.reduce(part(ends), axis=1) - pad_b)
+    i, m = np.nonzero(near)
+    i, j = np.repeat(i, block), (m[:, None] * block + np.arange(block)).ravel()
+    i, j = i[j < len(q)], j[j < len(q)]
+    d, ri, uj = q[j] - p[i], r[i], u[j]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cross = ri.real * uj.imag - ri.imag * uj.real
+        s = (d.real * uj.imag - d.imag * uj.real) / cross
+        t = (d.real * ri.imag - d.imag * ri.real) / cross
+    last_a, last_b = np.append(~live_a[1:], True)[i], np.append(~live_b[1:], True)[j]
+    ok = (np.isfinite(s) & np.isfinite(t) & (np.abs(cross) > 0) & (s >= 0) & (s <= 1) & (t >= 0) & (t <= 1)
+          & ((s < 1) | last_a) & ((t < 1) | last_b))
+    return [(int(ii), float(ss), int(jj), float(tt)) for ii, ss, jj, tt in zip(i[ok], s[ok], j[ok], t[ok])]
 
 
 def loeb_determinant(P: Callable[[float, float], complex], A: float, omega: float, rel_step: float = 1e-6) -> float:
@@ -487,7 +505,3 @@ def harmonic_balance(
     cycles.sort(key=lambda c: c.amplitude)
     return HarmonicBalanceResult(cycles=cycles, rejected=rejected, G=Gf, N=N, amplitudes=amps, omegas=w)
 
-
-# --------------------------------------------------------------------------------------
-# the GTS PID loop
-# --------------------------------------------------------------------------------------
