@@ -141,6 +141,26 @@ def _njit(numba, fn, cache: bool, inline: str = "never"):
     return numba.njit(cache=False, nogil=True, inline=inline, error_model="numpy")(fn)
 
 
+def _nonliteral(numba, dispatcher):
+    """``dispatcher``, compiled once per argument type rather than once per constant.
+
+    Numba types an integer constant passed from compiled code as a literal type
+    (``Literal[int](1)``), so ``net_acceleration(t, x, region, 1, d)`` and ``(..., -1, d)``
+    would be two compilations of the same kernel: the event engine's declaration compiled
+    208 specializations of 66 functions that way.  The call template here sees the
+    arguments' plain types (``int64``) and the constant is cast at the call.
+    """
+    from numba.core import types as nbtypes
+
+    template = dispatcher.get_call_template
+
+    def get_call_template(args, kws):
+        return template(tuple(nbtypes.unliteral(a) for a in args), {k: nbtypes.unliteral(v) for k, v in kws.items()})
+
+    dispatcher.get_call_template = get_call_template
+    return dispatcher
+
+
 def compile_kernels(cache: bool = True) -> types.SimpleNamespace:
     """Compile the closed-loop kernels (lazily, once per process) and return them.
 

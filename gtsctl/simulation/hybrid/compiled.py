@@ -15,6 +15,7 @@ changed kernel or another declaration never runs stale code.
 
 from __future__ import annotations
 
+import dis
 import hashlib
 import marshal
 import types
@@ -25,6 +26,21 @@ from gtsctl.simulation import compile as _compile
 __all__ = ["compile_model", "plain_copy"]
 
 _COMPILED: dict = {}
+
+INLINE_MAX_INSTRUCTIONS = 40
+"""Kernels of at most this many byte-code instructions are inlined by numba (``inline='always'``).
+
+Measured on the paper hybrid4 run, fresh process, empty cache (docs/compile-time.md): 0 (no
+inlining) 30 s; 40: 25 s; 80: 38 s; 130: 410 s and 1.8 GB (IR-level inlining multiplies the
+large kernels: the field's call graph holds ``smooth_fl_terms`` 8 times).  Small leaves
+(``mode_unpack``, ``logistic``, ``switching_speed``, ...) are cheaper inlined than compiled
+as separate functions.
+"""
+
+
+def _instructions(fn) -> int:
+    """Number of byte-code instructions of ``fn`` (its size, for the inlining rule)."""
+    return sum(1 for _ in dis.get_instructions(fn))
 
 
 def _is_kernel(obj) -> bool:
@@ -187,19 +203,15 @@ def compile_model(model, cache: bool = True) -> types.SimpleNamespace:
     from gtsctl.simulation.hybrid import engine
 
     shim = _compile._numpy_shim(numba)
+
     def jit(copy, fn):
-        return _compile._njit(numba, copy, cache, "never")
+        inline = "always" if _instructions(fn) <= INLINE_MAX_INSTRUCTIONS else "never"
+        return _compile._nonliteral(numba, _compile._njit(numba, copy, cache, inline))
 
-    def jit_inline(copy, fn):
-        return _compile._njit(numba, copy, cache, "always")
-
-    # the field (every stage) and the outputs (every grid point) are the hot paths: a copy of
-    # each one's call graph is inlined into the engine's one call site, so the compiler shares
-    # the subexpressions of plant and controller (as the fast path does); everything else is
-    # called (inlining all of it compiles for minutes)
+    # one copy of every kernel, one specialization each (integer constants are not compiled as
+    # literal types); only the small ones inlined by numba, the others called (LLVM still
+    # inlines across the compiled functions): see INLINE_MAX_INSTRUCTIONS
     overrides = model.overrides()
-    for slot, fn in (("decl_field", model.field), ("decl_outputs", model.outputs)):  # sampled at every grid point
-        overrides[slot] = _clone_graph([fn], model.overrides(), wrap=jit_inline, np_shim=shim)[id(fn)]
     roots = [engine.engine_run] + ([model.many] if model.many is not None else [])
     copies = _clone_graph(roots, overrides, wrap=jit, np_shim=shim)
     ns = types.SimpleNamespace(run=copies[id(engine.engine_run)],

@@ -174,7 +174,8 @@ def _sample(t, y, mode, d, Y, OUT, k):
 def _grow(a, n):
     """a copy of a with room for at least n entries (doubling)."""
     b = np.empty(max(2 * a.shape[0], n), dtype=a.dtype)
-    b[: a.shape[0]] = a
+    for i in range(a.shape[0]):  # a loop, not a slice assignment: no formatted shape error to compile
+        b[i] = a[i]
     return b
 
 
@@ -312,8 +313,10 @@ def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_e
     nt = t_eval.shape[0]
     ng = DECL_N_GUARDS
     n = x0.shape[0]
-    Y = np.full((n, nt), np.nan)
-    OUT = np.full((DECL_N_OUTPUTS, nt), np.nan)
+    Y = np.empty((n, nt))
+    Y.fill(np.nan)
+    OUT = np.empty((DECL_N_OUTPUTS, nt))
+    OUT.fill(np.nan)
     CODES = np.zeros(nt, dtype=np.int64)
     ev_t = np.empty(16)
     ev_meta = np.empty((16, 3), dtype=np.int64)
@@ -453,7 +456,9 @@ def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_e
             if n_ev == ev_t.shape[0]:
                 ev_t = _grow(ev_t, n_ev + 1)
                 meta = np.empty((ev_t.shape[0], 3), dtype=np.int64)
-                meta[:n_ev] = ev_meta[:n_ev]
+                for j in range(n_ev):
+                    for m in range(3):
+                        meta[j, m] = ev_meta[j, m]
                 ev_meta = meta
             ev_t[n_ev] = t_e
             ev_meta[n_ev, 0] = decl_code(mode, d)

@@ -180,8 +180,8 @@ def _gts_many(X0, t_eval, PM, PD, R, c, lc, rtol, atol, max_step, max_nfev, max_
     engine's 12 INFO slots, then the run's event count (rows of EV_META)."""
     N = X0.shape[0]
     nt = t_eval.shape[0]
-    Ys = np.full((N, X0.shape[1], nt), np.nan)
-    OUTs = np.full((N, hg.N_OUTPUTS, nt), np.nan)
+    Ys = np.empty((N, X0.shape[1], nt))
+    OUTs = np.empty((N, hg.N_OUTPUTS, nt))
     INFOs = np.zeros((N, 13))  # the engine's INFO (12), then the run's event count
     switches = np.zeros(N, dtype=np.int64)
     for k in range(N):
@@ -191,9 +191,14 @@ def _gts_many(X0, t_eval, PM, PD, R, c, lc, rtol, atol, max_step, max_nfev, max_
         Y, OUT, CODES, EV_T, EV_META, INFO, _KNOTS = engine_run(X0[k], t_eval, t_eval[0], t_eval[nt - 1], d, rtol, atol,
                                                         max_step, max_nfev, max_event_rate, event_burst,
                                                         state_limit, refine, ctl)
-        Ys[k] = Y
-        OUTs[k] = OUT
-        INFOs[k, :12] = INFO
+        for i in range(Y.shape[0]):  # loops, not slice assignments: no formatted shape error to compile
+            for j in range(nt):
+                Ys[k, i, j] = Y[i, j]
+        for i in range(OUT.shape[0]):
+            for j in range(nt):
+                OUTs[k, i, j] = OUT[i, j]
+        for i in range(12):
+            INFOs[k, i] = INFO[i]
         INFOs[k, 12] = EV_META.shape[0]
         n = 0
         for j in range(EV_META.shape[0]):
