@@ -271,7 +271,11 @@ def test_code_fingerprint_follows_the_simulation_sources_only(tmp_path, monkeypa
     before = store.code_fingerprint()
     (root / "cli" / "sweep.py").write_text("# the CLI does not compute values\n")
     assert store.code_fingerprint() == before
-    (root / "simulation" / "batch.py").write_text((root / "simulation" / "batch.py").read_text() + "\n# changed\n")
+    batch = root / "simulation" / "batch.py"
+    text = batch.read_text()
+    batch.write_text("\n\n# a comment and two blank lines: no change of meaning\n" + text.replace('"""', '"""Edited. ', 1))
+    assert store.code_fingerprint() == before  # docstrings, comments and line numbers do not count
+    batch.write_text(text + "\nCHANGED = 1\n")
     assert store.code_fingerprint() != before
 
 

@@ -183,12 +183,15 @@ def run_chunk(task: BatchTask) -> ChunkResult:
 
         X, OUT, stats, t_stop = _exact_chunk(task)
         return ChunkResult(x=X, out=OUT, stats=stats, t_stop=t_stop, first_index=task.first_index)
+    from gtsctl.simulation.kernel_cache import ensure_compiled
+
     K = fastpath.compile_kernels()
     cfg = task.loop.config(0.0)
-    X, OUT, stats, t_stop = K.simulate_many(
-        np.ascontiguousarray(task.x0, dtype=float), task.t, np.ascontiguousarray(task.plant_rows, dtype=float),
-        np.ascontiguousarray(task.design_rows, dtype=float), np.ascontiguousarray(task.r, dtype=float), cfg,
-        float(task.rtol), float(task.atol), int(task.max_steps))
+    args = (np.ascontiguousarray(task.x0, dtype=float), task.t, np.ascontiguousarray(task.plant_rows, dtype=float),
+            np.ascontiguousarray(task.design_rows, dtype=float), np.ascontiguousarray(task.r, dtype=float), cfg,
+            float(task.rtol), float(task.atol), int(task.max_steps))
+    ensure_compiled(K.simulate_many, args, "fast path")
+    X, OUT, stats, t_stop = K.simulate_many(*args)
     return ChunkResult(x=X, out=OUT, stats=stats, t_stop=t_stop, first_index=task.first_index)
 
 

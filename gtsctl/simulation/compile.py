@@ -14,8 +14,6 @@ equations.
 
 from __future__ import annotations
 
-import hashlib
-import marshal
 import types
 import warnings
 from typing import Any
@@ -24,7 +22,7 @@ import numpy as np
 
 from gtsctl.errors import GtsctlInputError
 from gtsctl.models import backlash, dynamics, fl_law, friction, loop
-from gtsctl.simulation import rk45
+from gtsctl.simulation import kernel_cache, rk45
 
 __all__ = ["numba_available", "compile_kernels", "KERNEL_MODULES"]
 
@@ -104,14 +102,9 @@ def _call_graph(roots, overrides=None, is_kernel=None) -> list:
 
 
 def _graph_hash(fn, graph_of) -> str:
-    """Hash of the byte code of ``fn`` and everything it calls (names the cache entries)."""
-    h = hashlib.sha256()
-    for g in graph_of(fn):
-        h.update(g.__module__.encode())
-        h.update(g.__qualname__.encode())
-        h.update(marshal.dumps(g.__code__))
-    h.update(marshal.dumps(_scalar_where.__code__))
-    return h.hexdigest()[:12]
+    """Key of ``fn`` and everything it calls (names the cache entries): byte code without
+    docstrings or line numbers and the constants read (:func:`kernel_cache.graph_key`)."""
+    return kernel_cache.graph_key(graph_of(fn), extra=[_scalar_where])
 
 
 def _scalar_where(cond, a, b):
@@ -218,7 +211,7 @@ def compile_kernels(cache: bool = True) -> types.SimpleNamespace:
         return graphs[id(fn)]
 
     shim = _numpy_shim(numba)
-    copies: dict[int, Any] = {}
+    plain: dict[int, Any] = {}
     namespaces: list[tuple[dict, Any]] = []
     for fn in graph:
         g = dict(fn.__globals__)
@@ -228,11 +221,14 @@ def compile_kernels(cache: bool = True) -> types.SimpleNamespace:
         copy.__qualname__ = f"{fn.__qualname__}_{_graph_hash(fn, graph_of)}"
         copy.__module__ = fn.__module__
         copy.__doc__ = fn.__doc__
-        # inline the model kernels into the glue: one function per root, so the compiler
-        # shares the subexpressions that plant, z = T(x) and the FL law have in common
-        inline = "never" if fn.__name__ in _NOT_INLINED else "always"
-        copies[id(fn)] = _njit(numba, copy, cache, inline)
+        plain[id(fn)] = copy
         namespaces.append((g, fn))
+    if cache:  # numba's cache keyed on the code's meaning, in gtsctl's cache folder (kernel_cache)
+        kernel_cache.anchor(plain, graph, kernel_cache.graph_key(graph, extra=[_scalar_where]), "fastpath")
+    # inline the model kernels into the glue: one function per root, so the compiler shares the
+    # subexpressions that plant, z = T(x) and the FL law have in common
+    copies = {id(fn): _njit(numba, plain[id(fn)], cache, "never" if fn.__name__ in _NOT_INLINED else "always")
+              for fn in graph}
     for g, fn in namespaces:
         for name, value in list(g.items()):
             if _is_kernel(value) and id(value) in copies:

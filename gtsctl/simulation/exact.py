@@ -219,15 +219,17 @@ def _exact_chunk(task):
     else an engine ``ST_*`` code.
     """
     from gtsctl.simulation.hybrid.compiled import compile_model
+    from gtsctl.simulation.kernel_cache import ensure_compiled
 
     K = compile_model(gts_model(task.loop.plant))
     data = _loop_data(task.loop, 0.0)
-    X, OUT, INFO, switches = K.many(
-        np.ascontiguousarray(task.x0, dtype=float), task.t, np.ascontiguousarray(task.plant_rows, dtype=float),
-        np.ascontiguousarray(task.design_rows, dtype=float), np.ascontiguousarray(task.r, dtype=float), data.c,
-        data.lc,
-        float(task.rtol), float(task.atol), np.inf, 6 * int(task.max_steps) + 2, MAX_EVENT_RATE, EVENT_BURST,
-        STATE_LIMIT, True, np.zeros(3))
+    args = (np.ascontiguousarray(task.x0, dtype=float), task.t, np.ascontiguousarray(task.plant_rows, dtype=float),
+            np.ascontiguousarray(task.design_rows, dtype=float), np.ascontiguousarray(task.r, dtype=float), data.c,
+            data.lc,
+            float(task.rtol), float(task.atol), np.inf, 6 * int(task.max_steps) + 2, MAX_EVENT_RATE, EVENT_BURST,
+            STATE_LIMIT, True, np.zeros(3))
+    ensure_compiled(K.many, args, "event engine batch kernel")
+    X, OUT, INFO, switches = K.many(*args)
     stats = np.column_stack([INFO[:, 0], INFO[:, 1], switches, INFO[:, 2], INFO[:, 12]]).astype(np.int64)
     t_stop = INFO[:, 3].copy()
     for k in range(X.shape[0]):  # a failed run is NaN from its failure on (the engine stopped filling there)

@@ -424,8 +424,12 @@ class FastClosedLoop:
         kind = _backend(backend)
         if kind == "scipy":
             return dataclasses.replace(_simulate_scipy(x, t_eval, p, pd, c, rtol, atol, max_steps), r=float(r), loop=self)
+        from gtsctl.simulation.kernel_cache import ensure_compiled
+
         K = compile_kernels()
-        Y, OUT, stats, t_stop = K.simulate_one(x, t_eval, p, pd, c, float(rtol), float(atol), int(max_steps))
+        args = (x, t_eval, p, pd, c, float(rtol), float(atol), int(max_steps))
+        ensure_compiled(K.simulate_one, args, "fast path")
+        Y, OUT, stats, t_stop = K.simulate_one(*args)
         check_status(stats, t_stop, rtol, atol, max_steps)
         res = _result(t_eval, Y, OUT, "numba", int(stats[1]), int(stats[2]), int(stats[3]), rtol, atol)
         return dataclasses.replace(res, r=float(r), loop=self)

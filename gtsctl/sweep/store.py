@@ -21,6 +21,7 @@ users can wrap :func:`chunk_files` + :func:`read_chunk` in ``dask.delayed``
 
 from __future__ import annotations
 
+import ast
 import hashlib
 import json
 import os
@@ -90,7 +91,9 @@ def code_fingerprint() -> str:
     cycles, parameters, the spec's point generation, ...; not the CLI, the store or the plot).
 
     A resumed sweep must run the same code as its first part, or its table would mix two
-    versions (say, before and after an engine change).
+    versions (say, before and after an engine change).  What counts is each module's syntax
+    tree without docstrings: a docstring, a comment, a blank line or a moved line does not
+    change the fingerprint, so a documentation release does not refuse a sweep begun before it.
 
     Returns
     -------
@@ -115,8 +118,23 @@ def code_fingerprint() -> str:
         rel = path.relative_to(root).as_posix()
         if rel.startswith(_NOT_COMPUTING):
             continue
-        h.update(rel.encode() + b"\0" + path.read_bytes() + b"\0")
+        h.update(rel.encode() + b"\0" + _normalized_module(path) + b"\0")
     return h.hexdigest()
+
+
+def _normalized_module(path: Path) -> bytes:
+    """A module's syntax tree without docstrings and positions (its bytes, if it does not parse)."""
+    source = path.read_bytes()
+    try:
+        tree = ast.parse(source)
+    except SyntaxError:
+        return source
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)) and node.body \
+                and isinstance(node.body[0], ast.Expr) and isinstance(node.body[0].value, ast.Constant) \
+                and isinstance(node.body[0].value.value, str):
+            node.body = node.body[1:] or [ast.Pass()]
+    return ast.dump(tree, include_attributes=False).encode()
 
 
 def _write_json(path: Path, obj: Any) -> None:

@@ -9,19 +9,20 @@ copies; :func:`compile_model` jits the copies, as
 declaration with one name rebound (the scipy back end uses it to plug a Python
 controller callback into the declaration's ``controller_torque``).
 
-The hash of every reachable function's byte code names the numba cache entries, so a
-changed kernel or another declaration never runs stale code.
+The key of the reachable graph (:func:`gtsctl.simulation.kernel_cache.graph_key`: syntax
+trees without docstrings, the constants they read, the rebound names) names the numba
+cache entries, so a changed kernel or another declaration never runs stale code, and a
+docstring edit recompiles nothing.
 """
 
 from __future__ import annotations
 
 import dis
-import hashlib
-import marshal
 import types
 from typing import Any, Callable, Mapping
 
 from gtsctl.simulation import compile as _compile
+from gtsctl.simulation import kernel_cache
 
 __all__ = ["compile_model", "plain_copy"]
 
@@ -58,32 +59,21 @@ def _graph(roots, overrides) -> list:
     return _compile._call_graph(roots, overrides, _is_kernel)
 
 
-def _hash(graph, overrides) -> str:
-    h = hashlib.sha256()
-    for g in graph:
-        h.update(g.__module__.encode())
-        h.update(g.__qualname__.encode())
-        h.update(marshal.dumps(g.__code__))
-    for k in sorted(overrides):
-        v = getattr(overrides[k], "py_func", overrides[k])  # a numba dispatcher: its Python function
-        h.update(k.encode())
-        h.update((f"{v.__module__}.{v.__qualname__}" if callable(v) else repr(v)).encode())
-    h.update(marshal.dumps(_compile._scalar_where.__code__))
-    return h.hexdigest()[:12]
-
-
-def _clone_graph(roots, overrides: Mapping[str, Any], wrap: Callable | None = None, np_shim=None) -> dict:
+def _clone_graph(roots, overrides: Mapping[str, Any], wrap: Callable | None = None, np_shim=None,
+                 cache_label: str | None = None) -> dict:
     """Copies of every kernel reachable from ``roots`` with the names in ``overrides`` rebound.
 
     ``overrides`` maps a global name to a kernel function (followed and copied) or to a
     value (a constant, or a plain callable that is not a kernel, used as is).  ``wrap``
-    turns each copy into its final form (``numba.njit``; default: the plain copy).
+    turns each copy into its final form (``numba.njit``; default: the plain copy);
+    ``cache_label`` anchors the copies to gtsctl's kernel cache before they are wrapped
+    (:func:`gtsctl.simulation.kernel_cache.anchor`).
     Returns {original function id: copy}.  Private: the one walk behind the two public
     forms, :func:`compile_model` (jitted) and :func:`plain_copy` (plain Python).
     """
     graph = _graph(roots, overrides)
-    tag = _hash(graph, overrides)
-    copies: dict[int, Any] = {}
+    tag = kernel_cache.graph_key(graph, overrides, extra=[_compile._scalar_where])
+    plain: dict[int, Any] = {}
     namespaces = []
     for fn in graph:
         g = dict(fn.__globals__)
@@ -94,8 +84,11 @@ def _clone_graph(roots, overrides: Mapping[str, Any], wrap: Callable | None = No
         copy.__qualname__ = f"{fn.__qualname__}_{tag}"
         copy.__module__ = fn.__module__
         copy.__doc__ = fn.__doc__
-        copies[id(fn)] = wrap(copy, fn) if wrap is not None else copy
+        plain[id(fn)] = copy
         namespaces.append(g)
+    if wrap is not None and cache_label is not None:
+        kernel_cache.anchor(plain, graph, tag, cache_label)  # numba's cache keyed on the meaning, not the text
+    copies = {id(fn): (wrap(plain[id(fn)], fn) if wrap is not None else plain[id(fn)]) for fn in graph}
     for g in namespaces:
         for name, value in list(g.items()):
             if _is_kernel(value) and id(value) in copies:
@@ -213,7 +206,7 @@ def compile_model(model, cache: bool = True) -> types.SimpleNamespace:
     # inlines across the compiled functions): see INLINE_MAX_INSTRUCTIONS
     overrides = model.overrides()
     roots = [engine.engine_run] + ([model.many] if model.many is not None else [])
-    copies = _clone_graph(roots, overrides, wrap=jit, np_shim=shim)
+    copies = _clone_graph(roots, overrides, wrap=jit, np_shim=shim, cache_label="engine")
     ns = types.SimpleNamespace(run=copies[id(engine.engine_run)],
                                many=copies[id(model.many)] if model.many is not None else None)
     _COMPILED[key] = ns

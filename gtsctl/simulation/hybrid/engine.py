@@ -47,9 +47,7 @@ EPS4 = 4.0 * np.finfo(float).eps
 """xtol and rtol of the root finder on the dense output (scipy's solve_event_equation)."""
 
 
-# --------------------------------------------------------------------------------------
-# the declaration slots (rebound by the compiler; these stubs only document the contract)
-# --------------------------------------------------------------------------------------
+# ---- the declaration slots (rebound by the compiler; these stubs only document the contract)
 DECL_N_GUARDS = 1
 DECL_N_OUTPUTS = 1
 
@@ -84,9 +82,7 @@ def decl_outputs(t, x, mode, d):  # pragma: no cover - replaced
     raise NotImplementedError
 
 
-# --------------------------------------------------------------------------------------
-# pieces
-# --------------------------------------------------------------------------------------
+# ---- pieces
 def _guard(i, t, y, mode, d, direction):
     """Guard value; an exact zero counts as "not crossed yet" (a body resting on a corner)."""
     v = decl_guard(i, t, _xt(y), mode, d)
@@ -456,9 +452,8 @@ def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_e
             if n_ev == ev_t.shape[0]:
                 ev_t = _grow(ev_t, n_ev + 1)
                 meta = np.empty((ev_t.shape[0], 3), dtype=np.int64)
-                for j in range(n_ev):
-                    for m in range(3):
-                        meta[j, m] = ev_meta[j, m]
+                for j in range(3 * n_ev):  # a loop, not a slice assignment (see _grow)
+                    meta[j // 3, j % 3] = ev_meta[j // 3, j % 3]
                 ev_meta = meta
             ev_t[n_ev] = t_e
             ev_meta[n_ev, 0] = decl_code(mode, d)

@@ -148,10 +148,11 @@ def new_control() -> np.ndarray:
 
 
 def _compiled_for(fn, args):
-    """Compile the numba dispatcher ``fn`` for the types of ``args`` in the calling thread."""
-    compile_ = getattr(fn, "compile", None)
-    if compile_ is not None and getattr(fn, "typeof_pyval", None) is not None:
-        compile_(tuple(fn.typeof_pyval(a) for a in args))
+    """Compile the numba dispatcher ``fn`` for the types of ``args`` in the calling thread
+    (one line on stderr while it compiles: :func:`gtsctl.simulation.kernel_cache.compile_notice`)."""
+    from gtsctl.simulation.kernel_cache import ensure_compiled
+
+    ensure_compiled(fn, args, "event engine")
 
 
 STOP_SIGNALS = frozenset({signal.SIGINT, signal.SIGTERM})
