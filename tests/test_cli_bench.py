@@ -49,7 +49,7 @@ def test_bench_text_output(capsys, monkeypatch):
     monkeypatch.setattr("gtsctl.cli.bench.run_bench", fake_run_bench)
     assert main(["bench", "--repeat", "6", "--rtol", "1e-9"]) == 0
     out = capsys.readouterr().out
-    assert seen["repeat"] == 6 and seen["rtol"] == 1e-9 and seen["startup"] is False
+    assert seen["repeat"] == 6 and seen["rtol"] == 1e-9 and "startup" not in seen  # --cold is its own bench
     assert "500x faster" in out  # 0.25 / 0.0005
     assert "fast/reference = 1.67" in out  # 0.0005 / 0.0003
     assert "2.00e-15 rad" in out

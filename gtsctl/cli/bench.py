@@ -14,7 +14,7 @@ __all__ = ["add_parser", "run"]
 
 EPILOG = """\
 example: gtsctl bench --repeat 7
-         gtsctl bench --json --cold        # also compile latency in fresh processes (~10 s)
+         gtsctl bench --cold --json        # the first call: per configuration, empty cache (minutes)
          gtsctl bench --plant hybrid4 --json                 # the event-exact engine on hybrid4
          gtsctl bench --plant physical --friction stribeck --json
 
@@ -80,7 +80,8 @@ def add_parser(sub) -> None:
     p.add_argument("--events-batch", type=_batch, default=EVENTS_BATCH, metavar="N",
                    help=f"with --plant: event-exact runs from random x0 in one batch (0: skip; default {EVENTS_BATCH})")
     p.add_argument("--cold", action="store_true",
-                   help="also measure the first-call latency in fresh processes: empty numba cache, then warm cache")
+                   help="measure the first call instead: per configuration, fresh processes, an empty kernel cache "
+                        "(compile time, peak memory), then a warm cache, then a warm call (minutes)")
     p.set_defaults(func=run)
 
 
@@ -111,13 +112,31 @@ def _run_events(args: argparse.Namespace) -> int:
     return 0
 
 
+def _run_cold(args: argparse.Namespace) -> int:
+    from gtsctl.simulation.bench_cold import cold_table, run_cold_bench
+
+    d = run_cold_bench()
+    if args.json:
+        print_json(d)
+        return 0
+    m = d["machine"]
+    print(f"gtsctl bench --cold: fresh processes per configuration, empty kernel cache, then warm; "
+          f"machine: {m['cpu']} ({m['cpu_count']} cpus), load {d['load_before']:.2f} -> {d['load_after']:.2f}")
+    print()
+    print(cold_table(d))
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
+    if args.cold:
+        if args.plant is not None or args.friction is not None:
+            raise GtsctlInputError("--cold measures every configuration in fresh processes; drop --plant/--friction")
+        return _run_cold(args)
     if args.plant is not None:
         return _run_events(args)
     if args.friction is not None:
         raise GtsctlInputError(f"--friction {args.friction}: give --plant too (the friction of the physical plant)")
-    res = run_bench(repeat=args.repeat, rtol=args.rtol, atol=args.atol, n_points=args.points, batch=args.batch,
-                    startup=args.cold)
+    res = run_bench(repeat=args.repeat, rtol=args.rtol, atol=args.atol, n_points=args.points, batch=args.batch)
     if args.json:
         print_json(res.to_dict())
         return 0

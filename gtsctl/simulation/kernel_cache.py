@@ -50,6 +50,7 @@ ABOUT_SECONDS = {"event engine": 30, "event engine batch kernel": 15, "fast path
 """What the notice announces [s]: measured cold compiles on a 2-core machine (README, Speed)."""
 
 _ROOT: list = []  # the resolved cache folder (None: nothing writable), once per process
+_ENSURED: set = set()  # ids of the dispatchers ensure_compiled has compiled or loaded
 
 
 def _writable(folder: Path) -> bool:
@@ -403,10 +404,10 @@ def ensure_compiled(dispatcher, args: tuple, what: str) -> None:
     """
     compile_ = getattr(dispatcher, "compile", None)
     typeof = getattr(dispatcher, "typeof_pyval", None)
-    if compile_ is None or typeof is None:
-        return
+    if compile_ is None or typeof is None or id(dispatcher) in _ENSURED:
+        return  # typing the arguments costs ~0.1 ms: once per dispatcher and process
     sig = tuple(typeof(a) for a in args)
-    if sig in dispatcher.overloads:
-        return
-    with compile_notice(dispatcher, what):
-        compile_(sig)
+    if sig not in dispatcher.overloads:
+        with compile_notice(dispatcher, what):
+            compile_(sig)
+    _ENSURED.add(id(dispatcher))

@@ -293,9 +293,9 @@ def call_interruptible(fn, args, ctl, max_wall_time: float = math.inf, progress=
     ...
     gtsctl.errors.GtsctlNumericalError: wall-clock budget max_wall_time = 0.2 s spent at t = ... s of the run, in mode ...; raise it (SolverOptions(max_wall_time=...), gtsctl.simulation.hybrid.worker.engine_limits) or shorten t_final
     """
+    _compiled_for(fn, args)  # compile (or load from the disk cache) here: announced, not on the budget's clock
     if progress is None and max_wall_time == math.inf:
         return _direct(fn, args, ctl)
-    _compiled_for(fn, args)  # compile (or load from the disk cache) here: not on the budget's clock
     box: dict = {}
 
     def work():
