@@ -17,6 +17,7 @@ docstring edit recompiles nothing.
 
 from __future__ import annotations
 
+import collections
 import dis
 import types
 from typing import Any, Callable, Mapping
@@ -32,11 +33,27 @@ INLINE_MAX_INSTRUCTIONS = 40
 """Kernels of at most this many byte-code instructions are inlined by numba (``inline='always'``).
 
 Measured on the paper hybrid4 run, fresh process, empty cache (docs/compile-time.md): 0 (no
-inlining) 30 s; 40: 25 s; 80: 38 s; 130: 410 s and 1.8 GB (IR-level inlining multiplies the
+inlining) 33 s; 40: 25 s; 80: 38 s; 130: 410 s and 1.8 GB (IR-level inlining multiplies the
 large kernels: the field's call graph holds ``smooth_fl_terms`` 8 times).  Small leaves
 (``mode_unpack``, ``logistic``, ``switching_speed``, ...) are cheaper inlined than compiled
-as separate functions.
+as separate functions; so are the kernels called from one place, whatever their size
+(:func:`_single_site`).
 """
+
+
+def _single_site(graph, overrides) -> set:
+    """ids of the kernels called from exactly one place in ``graph`` (roots excluded): inlined
+    by numba, they cost no copy of code, and save a compile pipeline and an LLVM module that
+    would hold their whole call graph (21 % less compile CPU time: docs/compile-time.md)."""
+    ids = {id(f): f for f in graph}
+    sites = collections.Counter()
+    for f in graph:
+        for ins in dis.get_instructions(f):
+            if ins.opname == "LOAD_GLOBAL":
+                tgt = overrides.get(ins.argval, f.__globals__.get(ins.argval))
+                if id(tgt) in ids:
+                    sites[id(tgt)] += 1
+    return {k for k, v in sites.items() if v == 1}
 
 
 def _instructions(fn) -> int:
@@ -197,15 +214,17 @@ def compile_model(model, cache: bool = True) -> types.SimpleNamespace:
 
     shim = _compile._numpy_shim(numba)
 
+    roots = [engine.engine_run] + ([model.many] if model.many is not None else [])
+    once = _single_site(_graph(roots, model.overrides()), model.overrides())
+
     def jit(copy, fn):
-        inline = "always" if _instructions(fn) <= INLINE_MAX_INSTRUCTIONS else "never"
+        inline = "always" if (_instructions(fn) <= INLINE_MAX_INSTRUCTIONS or id(fn) in once) else "never"
         return _compile._nonliteral(numba, _compile._njit(numba, copy, cache, inline))
 
     # one copy of every kernel, one specialization each (integer constants are not compiled as
-    # literal types); only the small ones inlined by numba, the others called (LLVM still
-    # inlines across the compiled functions): see INLINE_MAX_INSTRUCTIONS
+    # literal types); the small ones and those called from one place inlined by numba, the
+    # others called (LLVM still inlines across the compiled functions): see INLINE_MAX_INSTRUCTIONS
     overrides = model.overrides()
-    roots = [engine.engine_run] + ([model.many] if model.many is not None else [])
     copies = _clone_graph(roots, overrides, wrap=jit, np_shim=shim, cache_label="engine")
     ns = types.SimpleNamespace(run=copies[id(engine.engine_run)],
                                many=copies[id(model.many)] if model.many is not None else None)
