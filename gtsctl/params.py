@@ -310,38 +310,40 @@ def load_params(path: str | Path | None = None, preset: str = "table1") -> Gearb
 
 
 MAX_PARAM_FILE_BYTES = 1 << 20
-"""Largest parameter file read [bytes] (1 MiB; Table 1 as TOML is ~300 bytes)."""
+"""Largest parameter file or sweep spec read [bytes] (1 MiB; Table 1 as TOML is ~300 bytes)."""
 
 
-def _read_param_file(path: Path) -> str:
-    """The text of a parameter file: a regular file of at most :data:`MAX_PARAM_FILE_BYTES`, UTF-8.
+def _read_param_file(path: Path, what: str = "parameter file") -> str:
+    """The text of a small input file: a regular file of at most :data:`MAX_PARAM_FILE_BYTES`, UTF-8.
 
     A FIFO would block the read and ``/dev/zero`` never ends, so only regular files are
     opened (checked with ``stat`` first, and again on the open file).  A UTF-8 byte-order
-    mark, as some Windows editors write, is skipped.
+    mark, as some Windows editors write, is skipped.  ``what`` names the file's role in the
+    messages (``'parameter file'``, ``'sweep spec'``): every small input file is read here.
     """
+    name = str(path)
     try:
         st = path.stat()
     except OSError as exc:
-        raise GtsctlInputError(f"cannot read parameter file {str(path)!r}: {exc.strerror}") from None
+        raise GtsctlInputError(f"cannot read {what} {name!r}: {exc.strerror}") from None
     if stat.S_ISDIR(st.st_mode):
-        raise GtsctlInputError(f"parameter file {str(path)!r} is a folder, not a file")
+        raise GtsctlInputError(f"{what} {name!r} is a folder, not a file")
     if not stat.S_ISREG(st.st_mode):
-        raise GtsctlInputError(f"parameter file {str(path)!r} is not a regular file "
+        raise GtsctlInputError(f"{what} {name!r} is not a regular file "
                                f"({_file_kind(st.st_mode)}): give a .toml file")
     if st.st_size > MAX_PARAM_FILE_BYTES:
-        raise GtsctlInputError(f"parameter file {str(path)!r} is {st.st_size} bytes, more than the "
-                               f"{MAX_PARAM_FILE_BYTES} a parameter file may have")
+        raise GtsctlInputError(f"{what} {name!r} is {st.st_size} bytes, more than the "
+                               f"{MAX_PARAM_FILE_BYTES} a {what} may have")
     try:
         fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
         with os.fdopen(fd, "rb") as fh:
             if not stat.S_ISREG(os.fstat(fh.fileno()).st_mode):  # swapped since the stat above
-                raise GtsctlInputError(f"parameter file {str(path)!r} is not a regular file")
+                raise GtsctlInputError(f"{what} {name!r} is not a regular file")
             data = fh.read(MAX_PARAM_FILE_BYTES + 1)
     except OSError as exc:
-        raise GtsctlInputError(f"cannot read parameter file {str(path)!r}: {exc.strerror}") from None
+        raise GtsctlInputError(f"cannot read {what} {name!r}: {exc.strerror}") from None
     if len(data) > MAX_PARAM_FILE_BYTES:
-        raise GtsctlInputError(f"parameter file {str(path)!r} is more than {MAX_PARAM_FILE_BYTES} bytes")
+        raise GtsctlInputError(f"{what} {name!r} is more than {MAX_PARAM_FILE_BYTES} bytes")
     if data.startswith(codecs.BOM_UTF8):
         data = data[len(codecs.BOM_UTF8):]
     try:
@@ -349,7 +351,7 @@ def _read_param_file(path: Path) -> str:
     except UnicodeDecodeError as exc:
         hint = " (UTF-16, by its byte-order mark: save it as UTF-8)" if data[:2] in (codecs.BOM_UTF16_LE,
                                                                                    codecs.BOM_UTF16_BE) else ""
-        raise GtsctlInputError(f"parameter file {str(path)!r} is not UTF-8 text (byte {exc.start}){hint}") from None
+        raise GtsctlInputError(f"{what} {name!r} is not UTF-8 text (byte {exc.start}){hint}") from None
 
 
 def _file_kind(mode: int) -> str:

@@ -460,3 +460,72 @@ def test_bench_in_a_read_only_folder_writes_nothing(read_only):
     assert proc.returncode == 0, proc.stderr
     assert "Traceback" not in proc.stderr and proc.stdout.lstrip().startswith("{")
     assert snapshot(read_only) == before
+
+
+# ---- 7. gtsctl sweep as a process (issue 21) -------------------------------------------------
+
+SWEEP_128 = """\
+[study]
+kind = "closed-loop"
+plant = "smooth"
+points = 101
+t_final = 1.0
+[parameters]
+J_l_error = { linspace = [-0.1, 0.1, 128] }
+"""
+"""Two chunks of 64 points; one chunk file is ~70 kB (the reason column alone is 64 x 240 x 4 bytes)."""
+
+
+def test_fifo_or_device_as_sweep_spec_is_refused_without_blocking(work):
+    """Issue 21: a FIFO blocked forever, /dev/zero read until MemoryError; refused as --params is."""
+    fifo = work / "spec.toml"
+    os.mkfifo(fifo)
+    names = sorted(p.name for p in work.iterdir())
+    assert_fails(gtsctl(["sweep", fifo, "--out", "o"], work, timeout=30), 2, "sweep spec", repr(str(fifo)), "a FIFO")
+    assert_fails(gtsctl(["sweep", "/dev/zero", "--out", "o"], work, timeout=30), 2, "sweep spec",
+                 "'/dev/zero'", "a character device")
+    assert sorted(p.name for p in work.iterdir()) == names
+
+
+def test_full_disk_sweep_leaves_nothing(full_disk):
+    """Issue 21: three chained tracebacks and a manifest with an empty chunks/ before."""
+    (full_disk.parent / "spec.toml").write_text(SWEEP_128)
+    before = snapshot(full_disk)
+    assert_fails(gtsctl(["sweep", full_disk.parent / "spec.toml", "--out", full_disk / "s", "--no-progress"],
+                        full_disk, timeout=900), 2, "--out", "c000000.npz", "No space left on device")
+    assert snapshot(full_disk) == before  # no manifest, no chunks/, no folder s
+
+
+def test_full_disk_sweep_resume_keeps_the_old_chunks(tmp_path):
+    """--resume on a full disk: one line, exit 2; the chunks and the manifest from before unchanged."""
+    disk = tmp_path / "disk"
+    disk.mkdir()
+    _mount_tmpfs(disk, "size=1m")
+    try:
+        spec = tmp_path / "spec.toml"
+        spec.write_text(SWEEP_128)
+        done = gtsctl(["sweep", spec, "--out", disk / "s", "--no-progress"], tmp_path, timeout=900)
+        assert done.returncode == 0, done.stderr
+        (disk / "s" / "chunks" / "c000001.npz").unlink()  # as after a kill -9 in the second chunk
+        (disk / "s" / "summary.json").unlink()
+        free = os.statvfs(disk).f_bavail * os.statvfs(disk).f_frsize
+        (disk / "filler").write_bytes(b"x" * (free - 16384))  # 16 KiB left: less than one chunk
+        before = snapshot(disk)
+        assert_fails(gtsctl(["sweep", spec, "--out", disk / "s", "--resume", "--no-progress"], tmp_path,
+                            timeout=900), 2, "--out", "c000001.npz", "No space left on device")
+        assert snapshot(disk) == before
+    finally:
+        _umount(disk)
+
+
+NO_DASK = "import sys; sys.modules['distributed'] = None; from gtsctl.cli import main; sys.exit(main(sys.argv[1:]))"
+"""The console script on a machine without dask.distributed (the import raises ImportError)."""
+
+
+def test_dask_without_dask_installed_writes_nothing(work):
+    """Issue 21: a raw ModuleNotFoundError and a manifest left behind (a retry needed --resume)."""
+    (work / "spec.toml").write_text(SWEEP_128)
+    before = snapshot(work)
+    assert_fails(gtsctl(["sweep", "spec.toml", "--out", "o", "--dask", "tcp://127.0.0.1:8786"], work, NO_DASK),
+                 2, "--dask", "dask.distributed", "not installed", "pip install")
+    assert snapshot(work) == before

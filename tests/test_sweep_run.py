@@ -296,3 +296,84 @@ def test_a_dead_pool_worker_is_a_one_line_failure(tmp_path, monkeypatch):
     monkeypatch.setattr("gtsctl.sweep.run._run_chunk", _die)
     with pytest.raises(GtsctlNumericalError, match="worker process died.*--resume"):
         run_sweep(HYBRID, out=tmp_path / "s", workers=2, chunk_size=2, progress=False)
+
+
+# ---- issue 21 -------------------------------------------------------------------------------
+
+SMOOTH_2 = {"study": {"kind": "closed-loop", "plant": "smooth", "points": 101},
+            "parameters": {"J_l_error": [-0.1, 0.1]}}
+
+
+def test_dask_without_dask_installed_is_one_line_before_anything_is_written(tmp_path, monkeypatch):
+    """Issue 21: a raw ModuleNotFoundError before, and a manifest left behind."""
+    import sys
+
+    monkeypatch.setitem(sys.modules, "distributed", None)  # `import distributed` raises ImportError
+    from gtsctl.errors import MissingDependencyError
+
+    with pytest.raises(MissingDependencyError) as exc:
+        run_sweep(SMOOTH_2, tmp_path / "o", dask="tcp://127.0.0.1:8786", progress=False)
+    text = str(exc.value)
+    assert "\n" not in text and "dask.distributed" in text and "pip install 'gtsctl[dask]'" in text
+    assert not (tmp_path / "o").exists()
+
+
+def test_workers_are_bounded_as_at_the_command_line():
+    """Issue 21: run_sweep(workers=1000) had no upper bound; the CLI caps --workers at 256."""
+    from gtsctl.cli.sweep import _workers
+    from gtsctl.sweep.run import MAX_WORKERS
+
+    assert MAX_WORKERS == 256 and _workers("256") == 256
+    with pytest.raises(GtsctlInputError, match=r"workers = 1000 must be an integer <= 256"):
+        run_sweep(SMOOTH_2, workers=1000, progress=False)
+
+
+def test_sweep_files_follow_the_umask(tmp_path):
+    """Issue 21: mkstemp's 0600 was kept; a file gets 0666 less the umask, as open() gives."""
+    import os
+
+    old = os.umask(0o022)
+    try:
+        run_sweep(SMOOTH_2, tmp_path / "o", progress=False)
+        (tmp_path / "plain").write_text("x")
+    finally:
+        os.umask(old)
+    expected = (tmp_path / "plain").stat().st_mode & 0o777
+    assert expected == 0o644
+    files = [p for p in (tmp_path / "o").rglob("*") if p.is_file()]
+    assert sorted(p.name for p in files) == ["c000000.npz", "manifest.json", "summary.json"]
+    for p in files:
+        assert p.stat().st_mode & 0o777 == expected, p
+
+
+def test_the_last_progress_line_is_printed_once():
+    """Issue 21: every sweep printed its last line twice (update, then close, at the same count)."""
+    s = _Stream(tty=False)
+    run = execute(SMOOTH_2, progress=True, stream=s, as_frame=False)
+    lines = s.getvalue().splitlines()
+    assert run.summary["n_points"] == 2
+    assert len(lines) == 1 and lines[0].startswith("sweep: 2/2 points (100.0 %)"), lines
+
+
+def test_an_interrupt_before_the_first_chunk_leaves_no_folder(tmp_path, monkeypatch):
+    """A failure before any chunk is written removes what the run created (manifest, chunks/, folder)."""
+    def boom(job):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr("gtsctl.sweep.run._run_chunk", boom)
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep(SMOOTH_2, tmp_path / "new" / "o", progress=False)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_spent_budget_names_the_spec_key_not_a_cli_option():
+    """Issue 21: limit-cycle rows advised --max-nfev, which gtsctl sweep has no option for."""
+    spec = {"study": {"kind": "limit-cycle", "kp": 1.0, "ki": 0.2, "kd": 0.02, "simulate": True, "predict": False,
+                      "t_final": 100.0, "max_nfev": 1000},
+            "parameters": {"gap": [0.05]}}
+    row = run_sweep(spec, progress=False).iloc[0]
+    # 1000 evaluations are spent within the first seconds (the cycle costs ~1300 per simulated second)
+    assert row.status == STATUS_FAILED and "max_nfev = 1000 spent" in row.reason
+    assert "study.max_nfev" in row.reason and "study.t_final" in row.reason and "--" not in row.reason
+    with pytest.raises(GtsctlInputError, match="study.max_nfev"):
+        run_sweep({**spec, "study": {**spec["study"], "max_nfev": 0}}, progress=False)

@@ -59,6 +59,9 @@ BAD = [
      "parameters.alpha_r"),
     ("unknown metric", _spec(study={"kind": "closed-loop", "metrics": ["overshoot"]}), "study.metrics"),
     ("plot of a parameter not swept", _spec(plot={"x": "J_l"}), "plot.x"),
+    # the ends of a linspace are checked, and the valid values of one field are an interval:
+    # b1 must stay below b2 = 0.1 (v_sw > 0, eq. 6), and 0.5 is the end beyond it
+    ("linspace crossing b1 = b2", _spec(parameters={"b1": {"linspace": [-3.0, 0.5, 8]}}), "parameters.b1.linspace"),
     ("limit cycle without a gain", {"study": {"kind": "limit-cycle", "kp": 1.0, "ki": 0.2},
                                     "parameters": {"gap": [0.05]}}, "study.kd"),
     ("limit-cycle metric needing a simulation", {"study": {"kind": "limit-cycle", "kp": 1, "ki": 0.2, "kd": 0.02,
@@ -130,3 +133,45 @@ def test_derived_parameters_set_their_fields():
     assert other == {"r": 1.5}
     prm, other = apply_parameters("limit-cycle", TABLE1, {"stiffness": 0.3, "kp": 1.0})
     assert prm.k_r == prm.k_l == 0.3 and other == {"kp": 1.0}
+
+
+TOO_MANY = [
+    # (what, parameters, the point count the message must state); MAX_POINTS_TOTAL = 10_000_000
+    ("issue 21: linspace = [0, 0.01, 1e9]", {"gap": {"linspace": [0.0, 0.01, 1_000_000_000]}}, "1_000_000_000"),
+    ("issue 21: count 2e7", {"gap": {"linspace": [0.001, 0.01, 20_000_000]}}, "20_000_000"),
+    ("a geomspace after a grid", {"gap": [0.001, 0.002], "J_l": {"geomspace": [0.1, 1.0, 6_000_000]}},
+     "12_000_000"),
+    ("a count of 10**30", {"gap": {"linspace": [0.0, 0.01, 10**30]}}, f"{10**30:_}"),
+]
+
+
+@pytest.mark.parametrize("what, parameters, count", TOO_MANY, ids=[t[0] for t in TOO_MANY])
+def test_a_sweep_too_large_is_refused_from_its_numbers(what, parameters, count):
+    """Issue 21: the count comes from the spec's numbers; no grid is built (7.45 GiB before, for 1e9)."""
+    import time
+    import tracemalloc
+
+    tracemalloc.start()
+    t0 = time.perf_counter()
+    try:
+        with pytest.raises(GtsctlInputError) as exc:
+            parse_spec(_spec(parameters=parameters))
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    text = str(exc.value)
+    assert "\n" not in text and count in text and "10_000_000" in text, text
+    assert peak < 1_000_000, peak  # bytes: nothing the size of a grid (20e6 floats would be 160 MB)
+    assert time.perf_counter() - t0 < 1.0  # seconds (19 min of validation before, for 2e7)
+
+
+def test_a_large_linspace_is_checked_at_its_ends_only():
+    """10**6 values accepted in well under a second (58 s per 10**6 values before: a GearboxParams each)."""
+    import time
+
+    t0 = time.perf_counter()
+    spec = parse_spec(_spec(parameters={"gap": {"linspace": [0.001, 0.01, 1_000_000]}}))
+    assert time.perf_counter() - t0 < 5.0  # seconds; measured 0.09 s
+    assert spec.n_points == 1_000_000
+    # the values are numpy.linspace's, as before
+    np.testing.assert_array_equal(np.asarray(spec.parameters[0].values), np.linspace(0.001, 0.01, 1_000_000))

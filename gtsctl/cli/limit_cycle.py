@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from gtsctl.errors import GtsctlInputError
-from gtsctl.limit_cycles.detection import DEFAULT_MAX_NFEV
+from gtsctl.limit_cycles.detection import DEFAULT_MAX_NFEV, MAX_NFEV_LIMIT
 from gtsctl.systems.plants import DEFAULT_V_STICK
 from ._common import add_params_option, finite_float, float_vector, params_from_args, plot_file, positive_float, \
     print_json, save_figure, writable_path
@@ -34,8 +34,6 @@ def nonnegative_float(text: str) -> float:
     return value
 
 
-MAX_NFEV_LIMIT = 10**9
-"""Largest --max-nfev (a budget, not a goal: ~1e9 evaluations are hours of Python)."""
 
 
 def nfev_int(text: str) -> int:

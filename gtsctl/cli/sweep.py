@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from gtsctl.errors import GtsctlInputError
+from gtsctl.sweep.run import MAX_WORKERS  # light: numpy and the spec, no numerics
 from ._common import plot_file, print_json, writable_path
 
 __all__ = ["add_parser", "run"]
@@ -28,8 +29,8 @@ def _workers(text: str) -> int:
         value = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if not 1 <= value <= 256:
-        raise argparse.ArgumentTypeError(f"{text!r} must be an integer in [1, 256]")
+    if not 1 <= value <= MAX_WORKERS:
+        raise argparse.ArgumentTypeError(f"{text!r} must be an integer in [1, {MAX_WORKERS}]")
     return value
 
 
@@ -75,8 +76,11 @@ def run(args: argparse.Namespace) -> int:
         res = execute(spec, out, workers=args.workers, dask=args.dask, resume=args.resume,
                       progress=not args.no_progress)
     except KeyboardInterrupt:
-        done = written_points(out) if (out / "manifest.json").exists() else 0
-        print(f"gtsctl sweep: interrupted; {done} of {spec.n_points} points are in {str(out)!r}: "
+        if not (out / "manifest.json").exists():  # interrupted before the first chunk: nothing was kept
+            print("gtsctl sweep: interrupted before the first chunk was written; nothing was written",
+                  file=sys.stderr)
+            return 130
+        print(f"gtsctl sweep: interrupted; {written_points(out)} of {spec.n_points} points are in {str(out)!r}: "
               "run the same command with --resume to finish", file=sys.stderr)
         return 130
     plot_path = None

@@ -396,7 +396,12 @@ class LoopSimulation:
 
 
 DEFAULT_MAX_NFEV = 2_000_000
-"""Default evaluation budget of :func:`simulate_pid_loop` (CLI ``--max-nfev``)."""
+"""Default evaluation budget of :func:`simulate_pid_loop` (CLI ``--max-nfev``, a sweep's ``study.max_nfev``)."""
+MAX_NFEV_LIMIT = 10**9
+"""Largest evaluation budget accepted by the CLI's ``--max-nfev`` and a sweep's ``study.max_nfev`` (a budget,
+not a goal: ~1e9 evaluations are hours)."""
+BUDGET_ADVICE = "CLI --max-nfev raises it, or shorten --t-final"
+"""The end of the message of a spent budget; a caller with other option names (a sweep) replaces it."""
 
 
 def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second: float | None = None,
@@ -497,7 +502,7 @@ def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second:
     if raw.status == ST_BUDGET:
         raise GtsctlNumericalError(
             f"evaluation budget max_nfev = {max_nfev} spent at t = {raw.t_stop:.4g} s of {t_final:g} s "
-            f"(friction {loop.friction!r}); CLI --max-nfev raises it, or shorten --t-final")
+            f"(friction {loop.friction!r}); {BUDGET_ADVICE}")
     switches, n_events = sum(1 for e in raw.events if e[1] != e[2]), len(raw.events)
     if raw.status == ST_DIVERGED:  # an unstable loop is an outcome, not a failure: the samples up to it
         if raw.t.size:

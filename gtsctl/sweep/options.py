@@ -38,7 +38,7 @@ STUDY_KEYS = {
     "closed-loop": ("kind", "plant", "friction", "design", "poles", "tau_max", "x0", "r", "t_final", "points",
                     "rtol", "atol", "stick_speed", "stick_error", "metrics"),
     "limit-cycle": ("kind", "kp", "ki", "kd", "friction", "v_stick", "r", "x0", "predict", "simulate", "t_final",
-                    "metrics"),
+                    "max_nfev", "metrics"),
 }
 _LC_FRICTIONS = ("viscous", "stribeck", "two-line")
 
@@ -122,6 +122,11 @@ def _study_options(kind: str, s: Mapping) -> dict:
         o["t_final"] = float(_number("study.t_final", s.get("t_final", 200.0), positive=True))
         if o["t_final"] > 1e5:
             raise _err("study.t_final", f"{o['t_final']!r} must be <= 1e5 s")
+        from gtsctl.limit_cycles.detection import DEFAULT_MAX_NFEV, MAX_NFEV_LIMIT
+
+        o["max_nfev"] = int(_number("study.max_nfev", s.get("max_nfev", DEFAULT_MAX_NFEV), integer=True))
+        if not 1 <= o["max_nfev"] <= MAX_NFEV_LIMIT:
+            raise _err("study.max_nfev", f"{o['max_nfev']!r} must be in [1, {MAX_NFEV_LIMIT:_}] (evaluations per point)")
         x0_default, r_default = [0.0, 0.0, 0.0, 0.0], 1.0
     x0 = s.get("x0", x0_default)
     if not (isinstance(x0, list) and len(x0) == 4):

@@ -40,12 +40,15 @@ from gtsctl.sweep.store import SweepStore, chunk_files, code_fingerprint, load_r
 from gtsctl.sweep.studies import STATUS_INVALID, ChunkJob, column_dtypes, evaluate_chunk
 from gtsctl.validation import integer
 
-__all__ = ["run_sweep", "execute", "warm_up", "SweepRun", "default_chunk_size", "Progress", "PLAIN_INTERVAL"]
+__all__ = ["run_sweep", "execute", "warm_up", "SweepRun", "default_chunk_size", "Progress", "PLAIN_INTERVAL",
+           "MAX_WORKERS"]
 
 PLAIN_INTERVAL = 2.0
 """Seconds between two plain progress lines when stderr is not a terminal."""
 DASK_CONNECT_TIMEOUT = 10.0
 """Seconds to wait for a Dask scheduler to answer."""
+MAX_WORKERS = 256
+"""Most local worker processes (the CLI's ``--workers`` and :func:`run_sweep` alike)."""
 CLOSED_LOOP_CHUNK = 64
 """Points per chunk of the closed-loop study: ~2 compiled calls of run_batch, ~0.05 s of work."""
 
@@ -171,6 +174,7 @@ class Progress:
         self.enabled = enabled
         self.t0 = time.perf_counter() if t0 is None else t0
         self.last = -math.inf
+        self.printed = None  # the count of the last plain line: close() does not print it again
         self.bar = None
         if enabled and getattr(self.stream, "isatty", lambda: False)():
             try:
@@ -200,12 +204,15 @@ class Progress:
         now = time.perf_counter()
         if now - self.last >= PLAIN_INTERVAL:
             self.last = now
+            self.printed = self.n
             print(self.line(now), file=self.stream, flush=True)
 
     def close(self) -> None:
+        """End the bar; plain lines: the final count, unless the last line showed it already."""
         if self.bar is not None:
             self.bar.close()
-        elif self.enabled:
+        elif self.enabled and self.printed != self.n:
+            self.printed = self.n
             print(self.line(), file=self.stream, flush=True)
 
 
@@ -315,10 +322,15 @@ def _local(jobs: list[ChunkJob], workers: int) -> Iterator[tuple[int, dict]]:
 
 
 def _dask_client(dask: Any):
+    """The client of ``dask`` (an address or a Client) and whether this function opened it.
+
+    Called before anything is written: a missing dask.distributed or a scheduler that does
+    not answer leaves no sweep folder behind."""
     try:
         import distributed
     except ImportError:
-        raise MissingDependencyError("--dask needs dask.distributed: pip install 'gtsctl[dask]'") from None
+        raise MissingDependencyError(f"--dask {dask!r:.60} needs the package dask.distributed, which is not "
+                                     "installed: pip install 'gtsctl[dask]' (or pip install distributed)") from None
     if isinstance(dask, distributed.Client):
         return dask, False
     try:
@@ -328,17 +340,12 @@ def _dask_client(dask: Any):
         raise GtsctlInputError(f"--dask {dask!r}: cannot connect to a dask scheduler ({text})") from None
 
 
-def _dask(jobs: list[ChunkJob], dask: Any) -> Iterator[tuple[int, dict]]:
+def _dask(jobs: list[ChunkJob], client) -> Iterator[tuple[int, dict]]:
     import distributed
 
-    client, owned = _dask_client(dask)
-    try:
-        futures = client.map(_run_chunk, jobs, pure=False)
-        for fut, result in distributed.as_completed(futures, loop=client.loop, with_results=True):
-            yield result
-    finally:
-        if owned:
-            client.close()
+    futures = client.map(_run_chunk, jobs, pure=False)
+    for fut, result in distributed.as_completed(futures, loop=client.loop, with_results=True):
+        yield result
 
 
 def execute(spec, out: str | Path | None = None, *, workers: int = 1, dask: Any = None, resume: bool = False,
@@ -371,7 +378,7 @@ def execute(spec, out: str | Path | None = None, *, workers: int = 1, dask: Any 
     ([-0.1, 0.1], 2)
     """
     spec = _as_spec(spec)
-    workers = integer("workers", workers, minimum=1)
+    workers = integer("workers", workers, minimum=1, maximum=MAX_WORKERS)
     if out is not None and not isinstance(out, (str, Path)):
         raise GtsctlTypeError(f"out = {out!r:.60} must be a folder path (got {type(out).__name__})")
     for name, flag in (("resume", resume), ("progress", progress), ("as_frame", as_frame)):
@@ -388,18 +395,36 @@ def execute(spec, out: str | Path | None = None, *, workers: int = 1, dask: Any 
 
         if not numba_available():
             raise MissingDependencyError("the closed-loop sweep runs the compiled batch path: pip install 'gtsctl[fast]'")
-        warm_up(spec)  # once here: forked workers inherit the compiled code, others find the disk cache
-    from gtsctl import __version__
+    client, owned = _dask_client(dask) if dask is not None else (None, False)  # before anything is written
+    store = None
+    try:
+        from gtsctl import __version__
 
-    columns = column_dtypes(spec.names, spec.metrics)
-    manifest = {"spec": spec.canonical(), "digest": spec.digest, "n_points": spec.n_points,
-                "chunk_size": chunk_size, "columns": columns, "gtsctl": __version__, "code": code_fingerprint()}
-    store = SweepStore(out, manifest, resume=resume) if out is not None else None
-    done = store.done() if store is not None else set()
-    jobs = list(_jobs(spec, chunk_size, done))
+        columns = column_dtypes(spec.names, spec.metrics)
+        manifest = {"spec": spec.canonical(), "digest": spec.digest, "n_points": spec.n_points,
+                    "chunk_size": chunk_size, "columns": columns, "gtsctl": __version__, "code": code_fingerprint()}
+        store = SweepStore(out, manifest, resume=resume) if out is not None else None
+        if spec.kind == "closed-loop":
+            warm_up(spec)  # once here: forked workers inherit the compiled code, others find the disk cache
+        return _execute(spec, store, jobs=list(_jobs(spec, chunk_size, store.done() if store else set())),
+                        columns=columns, workers=workers, dask=dask, client=client, progress=progress,
+                        as_frame=as_frame, stream=stream, chunk_size=chunk_size, version=__version__)
+    except BaseException as exc:
+        if store is not None and not store.discard() and store.written_now and isinstance(exc, GtsctlInputError):
+            raise GtsctlInputError(f"{exc}; the {store.written_now} chunk(s) written are kept in "
+                                   f"{str(store.folder)!r}: make room, then run again with --resume") from None
+        raise
+    finally:
+        if owned:
+            client.close()
+
+
+def _execute(spec: SweepSpec, store, *, jobs, columns, workers, dask, client, progress, as_frame, stream,
+             chunk_size, version) -> SweepRun:
+    """The run of :func:`execute` once the store exists: chunks to the executor, results to the store."""
     n_done = spec.n_points - sum(j.size for j in jobs)
     t0 = time.perf_counter()
-    results = _dask(jobs, dask) if dask is not None else _local(jobs, workers)
+    results = _dask(jobs, client) if client is not None else _local(jobs, workers)
     memory: dict[int, dict] = {}
     bar = None
     try:
@@ -436,7 +461,7 @@ def execute(spec, out: str | Path | None = None, *, workers: int = 1, dask: Any 
         "elapsed_s": round(elapsed, 4), "points_per_s": round(computed / elapsed, 1) if elapsed > 0 else None,
         "executor": f"dask {dask}" if isinstance(dask, str) else ("dask" if dask is not None else
                                                                    ("serial" if workers == 1 else "process pool")),
-        "workers": workers, "chunk_size": chunk_size, "gtsctl": __version__,
+        "workers": workers, "chunk_size": chunk_size, "gtsctl": version,
         "finished": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
     }
     if store is not None:

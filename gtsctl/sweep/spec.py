@@ -42,7 +42,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from gtsctl.errors import GtsctlInputError
-from gtsctl.params import FIELDS, TABLE1, GearboxParams
+from gtsctl.params import FIELDS, TABLE1, GearboxParams, _read_param_file
 from gtsctl.sweep.options import (EXTRA_PARAMETERS, METRICS, STUDIES, STUDY_KEYS, _err, _metrics, _number,
                                   _study_options, _unknown)
 
@@ -217,7 +217,9 @@ def load_spec(path: str | Path) -> SweepSpec:
     Raises
     ------
     GtsctlInputError
-        Unreadable file, TOML syntax error, or any invalid key (the message names it).
+        Unreadable file, not a regular file (a FIFO, a device: refused without reading),
+        more than ``gtsctl.params.MAX_PARAM_FILE_BYTES``, TOML syntax error, or any invalid
+        key (the message names it).
 
     See Also
     --------
@@ -231,21 +233,23 @@ def load_spec(path: str | Path) -> SweepSpec:
     >>> load_spec(path).points()["gap"].tolist()
     [0.001, 0.002]
     """
+    if str(path) == "":
+        raise GtsctlInputError("sweep spec '' is an empty path")
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise GtsctlInputError(f"cannot read sweep spec {str(path)!r}: {exc.strerror or exc}") from None
-    except UnicodeDecodeError as exc:
-        raise GtsctlInputError(f"sweep spec {str(path)!r} is not UTF-8 text (byte {exc.start})") from None
+    text = _read_param_file(path, "sweep spec")  # a regular file of <= 1 MiB: not a FIFO, not /dev/zero
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise GtsctlInputError(f"TOML syntax error in {str(path)!r}: {exc}") from None
+        raise GtsctlInputError(f"TOML syntax error in {str(path)!r}: {str(exc).splitlines()[0]}") from None
     return parse_spec(data)
 
 
-def _parameter(study: str, name: str, value: Any, base: GearboxParams) -> Parameter:
+def _parameter(study: str, name: str, value: Any, base: GearboxParams, before: int = 1) -> Parameter:
+    """One parameter of the spec; a grid that would make the sweep too large is refused before it is built.
+
+    ``before`` is the product of the grids before this one, so the point count is known from
+    the spec's numbers (a count, a list's length) before any grid is allocated.
+    """
     key = f"parameters.{name}"
     if isinstance(value, list):
         value = {"grid": value}
@@ -292,6 +296,7 @@ def _parameter(study: str, name: str, value: Any, base: GearboxParams) -> Parame
     if form == "grid":
         if not isinstance(raw, list):
             raise _err(f"{key}.grid", f"{raw!r} must be a list of numbers")
+        _check_count(f"{key}.grid", len(raw), before)
         values = [_number(f"{key}.grid", v) for v in raw]
     else:
         if not (isinstance(raw, list) and len(raw) == 3):
@@ -302,12 +307,29 @@ def _parameter(study: str, name: str, value: Any, base: GearboxParams) -> Parame
             raise _err(f"{key}.{form}", f"count {count!r} must be >= 0")
         if form == "geomspace" and not (first > 0 and last > 0):
             raise _err(f"{key}.geomspace", "first and last must be > 0")
-        values = list((np.linspace if form == "linspace" else np.geomspace)(first, last, int(count)))
+        _check_count(f"{key}.{form}", count, before)
+        if count == 0:
+            raise _err(f"{key}.{form}", "the grid is empty")
+        # the valid values of one parameter, the others fixed, are an interval (box bounds and
+        # v_sw > 0 of eq. 6 are linear in each field), and a linspace or geomspace lies between
+        # its ends: checking the ends checks every value, in O(1) instead of a GearboxParams per value
+        for v in (first, last):
+            _check_value(study, name, float(v), base, f"{key}.{form}")
+        values = (np.linspace if form == "linspace" else np.geomspace)(first, last, int(count))
+        return Parameter(name, "grid", values=tuple(values.tolist()))
     if not values:
         raise _err(f"{key}.{form}", "the grid is empty")
     for v in values:
         _check_value(study, name, float(v), base, f"{key}.{form}")
     return Parameter(name, "grid", values=tuple(float(v) for v in values))
+
+
+def _check_count(key: str, count: int, before: int) -> None:
+    """Refuse a grid of ``count`` values after grids of ``before`` points if the product is too large."""
+    if count * before > MAX_POINTS_TOTAL:
+        with_others = f" ({before:_} points of the grids before it times {count:_})" if before > 1 else ""
+        raise _err(key, f"{count:_} values give at least {count * before:_} points{with_others}; "
+                        f"a sweep has at most {MAX_POINTS_TOTAL:_}")
 
 
 def first_difference(a: Any, b: Any, key: str = "") -> str | None:
@@ -469,6 +491,7 @@ def parse_spec(data: Mapping[str, Any]) -> SweepSpec:
     known = set(FIELDS) | set(EXTRA_PARAMETERS[kind]) | {f"{f}_error" for f in FIELDS}
     taken: dict[str, str] = {}
     parameters = []
+    size = 1  # points of the grids so far: each grid is checked against what is left before it is built
     for name, value in params_raw.items():
         if name not in known:
             raise _err(f"parameters.{name}", f"unknown parameter; known: {', '.join(FIELDS)}, "
@@ -477,7 +500,9 @@ def parse_spec(data: Mapping[str, Any]) -> SweepSpec:
             if t in taken:
                 raise _err(f"parameters.{name}", f"sets {t}, which parameters.{taken[t]} sets too")
             taken[t] = name
-        parameters.append(_parameter(kind, name, value, base))
+        parameters.append(_parameter(kind, name, value, base, before=size))
+        if parameters[-1].kind == "grid":
+            size *= len(parameters[-1].values)
     if kind == "limit-cycle":
         for g in ("kp", "ki", "kd"):
             if g not in opts and g not in taken:

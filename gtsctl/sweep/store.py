@@ -40,8 +40,19 @@ FORMAT = "gtsctl-sweep/1"
 _CHUNK = re.compile(r"^c(\d{6,})\.npz$")
 
 
+def _file_mode() -> int:
+    """Mode of a new file under the current umask (``mkstemp`` alone would leave 0600)."""
+    umask = os.umask(0)
+    os.umask(umask)
+    return 0o666 & ~umask
+
+
 def atomic_write_bytes(path: Path, write) -> None:
     """Write a file atomically: ``write(fileobj)`` into a temporary file beside ``path``, fsync, rename.
+
+    The file gets the usual permissions (0666 less the umask, as ``open`` gives), not the
+    0600 of the temporary file.  On any error (a full disk, an interrupt) the temporary file
+    is removed and ``path`` is left as it was.
 
     (A sweep-local helper: the CLI hardening work may grow a shared one; this module needs
     only this.)
@@ -69,6 +80,7 @@ def atomic_write_bytes(path: Path, write) -> None:
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
         with os.fdopen(fd, "wb") as f:
+            os.fchmod(f.fileno(), _file_mode())
             write(f)
             f.flush()
             os.fsync(f.fileno())
@@ -119,9 +131,8 @@ def code_fingerprint() -> str:
     return h.hexdigest()
 
 
-def _write_json(path: Path, obj: Any) -> None:
-    text = json.dumps(obj, indent=1, allow_nan=True) + "\n"
-    atomic_write_bytes(path, lambda f: f.write(text.encode()))
+def _json_bytes(obj: Any) -> bytes:
+    return (json.dumps(obj, indent=1, allow_nan=True) + "\n").encode()
 
 
 def chunk_files(folder: str | Path) -> dict[int, Path]:
@@ -230,6 +241,8 @@ class SweepStore:
         from gtsctl.sweep.spec import first_difference
 
         self.folder = Path(folder)
+        self._created: list[Path] = []
+        self.written_now = 0  # chunks written by this process: a failure before the first leaves no trace
         self.manifest_path = self.folder / "manifest.json"
         self.chunk_dir = self.folder / "chunks"
         if self.folder.exists() and not self.folder.is_dir():
@@ -261,18 +274,52 @@ class SweepStore:
                                            f"{old.get(k)} in {str(self.folder)!r}")
             self.manifest = old
         else:
+            # what this run creates, removed again by discard() if it writes no chunk
+            self._created = [d for d in reversed((self.chunk_dir, *self.chunk_dir.parents)) if not d.exists()]
             try:
                 self.chunk_dir.mkdir(parents=True, exist_ok=True)
             except OSError as exc:
+                self._remove_created()
                 raise GtsctlInputError(f"--out {str(self.folder)!r}: cannot create the folder "
                                        f"({exc.strerror or exc})") from None
             if not os.access(self.folder, os.W_OK):
+                self._remove_created()
                 raise GtsctlInputError(f"--out {str(self.folder)!r} is not writable")
             self.manifest = {"format": FORMAT, **manifest}
-            _write_json(self.manifest_path, self.manifest)
+            self._created.append(self.manifest_path)
+            try:
+                self._write(self.manifest_path, lambda f: f.write(_json_bytes(self.manifest)))
+            except BaseException:
+                self._remove_created()
+                raise
         self.chunk_dir.mkdir(exist_ok=True)
         for p in self.chunk_dir.glob(".*.tmp"):  # left by a process killed mid-write
             p.unlink(missing_ok=True)
+
+    def _write(self, path: Path, write) -> None:
+        """:func:`atomic_write_bytes`, with an OSError (a full disk, a read-only folder) as one line."""
+        try:
+            atomic_write_bytes(path, write)
+        except OSError as exc:
+            raise GtsctlInputError(f"--out {str(self.folder)!r}: cannot write {path.relative_to(self.folder)} "
+                                   f"({exc.strerror or exc})") from None
+
+    def _remove_created(self) -> None:
+        for p in reversed(self._created):  # the manifest, then the folders, innermost first
+            try:
+                p.unlink() if p == self.manifest_path else p.rmdir()
+            except OSError:
+                pass
+        self._created = []
+
+    def discard(self) -> bool:
+        """After a failure: remove what creating this store made (the manifest, ``chunks/``, the
+        folder if it was new), if no chunk was written since; return whether it did.  A resumed
+        folder, or one with chunks of this run, is kept (``--resume`` finishes it)."""
+        if self.written_now or not self._created:
+            return False
+        self._remove_created()
+        return True
 
     def done(self) -> set[int]:
         """Numbers of the chunks already written."""
@@ -281,10 +328,12 @@ class SweepStore:
     def write_chunk(self, chunk: int, columns: dict[str, np.ndarray]) -> None:
         """Write one chunk's columns atomically (``chunks/c{chunk:06d}.npz``)."""
         path = self.chunk_dir / f"c{chunk:06d}.npz"
-        atomic_write_bytes(path, lambda f: np.savez(f, **columns))
+        self._write(path, lambda f: np.savez(f, **columns))
+        self.written_now += 1
 
     def write_summary(self, summary: dict) -> None:
-        _write_json(self.folder / "summary.json", summary)
+        """Write ``summary.json`` atomically."""
+        self._write(self.folder / "summary.json", lambda f: f.write(_json_bytes(summary)))
 
 
 def to_table(columns: dict[str, np.ndarray], as_frame: bool | None = None):

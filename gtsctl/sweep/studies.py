@@ -260,7 +260,7 @@ def _closed_loop(job: ChunkJob, cols, points) -> None:
 
 
 def _limit_cycle(job: ChunkJob, cols, points) -> None:
-    from gtsctl.limit_cycles.detection import compare, simulate_pid_loop
+    from gtsctl.limit_cycles.detection import BUDGET_ADVICE, compare, simulate_pid_loop
     from gtsctl.limit_cycles.pid_prediction import predict_pid_loop
     from gtsctl.limit_cycles.pid_loop import PIDGains, PIDLoop
 
@@ -270,10 +270,13 @@ def _limit_cycle(job: ChunkJob, cols, points) -> None:
             gains = PIDGains(*(other.get(g, s.get(g)) for g in ("kp", "ki", "kd")))
             loop = PIDLoop(prm, gains, friction=s["friction"], r=other.get("r", s["r"]), v_stick=s["v_stick"])
             pred = predict_pid_loop(loop) if s["predict"] else None
-            sim = simulate_pid_loop(loop, x0=s["x0"], t_final=s["t_final"]) if s["simulate"] else None
+            sim = (simulate_pid_loop(loop, x0=s["x0"], t_final=s["t_final"], max_nfev=s["max_nfev"])
+                   if s["simulate"] else None)
         except (GtsctlNumericalError, GtsctlInputError) as exc:
+            # the advice in the spec's words: gtsctl sweep has no --max-nfev or --t-final
+            text = str(exc).replace(BUDGET_ADVICE, "raise study.max_nfev in the spec, or shorten study.t_final")
             cols["status"][i] = STATUS_FAILED
-            cols["reason"][i] = str(exc).splitlines()[0][:REASON_WIDTH] if str(exc) else type(exc).__name__
+            cols["reason"][i] = text.splitlines()[0][:REASON_WIDTH] if text else type(exc).__name__
             continue
         if pred is not None:
             stable = [c for c in pred.cycles if c.stable]
