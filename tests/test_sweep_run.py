@@ -52,10 +52,10 @@ def test_closed_loop_rows_are_the_single_runs():
         assert row.status == 0 and row.reason == ""
         assert row.final_error == pytest.approx(e, abs=1e-12)  # same integrator, same steps
         assert row.abs_final_error == pytest.approx(abs(e), abs=1e-12)
-        assert row.peak_torque == pytest.approx(np.max(np.abs(res.tau)), abs=1e-12)
+        # peak_torque bounds every sample (it is read off the dense solution between them)
+        assert np.max(np.abs(res.tau)) <= row.peak_torque + 1e-12
         assert row.final_omega_m == pytest.approx(res.x[3, -1], abs=1e-12)
-        ts = settling_time(t, res.theta_l, 2.0)
-        assert (math.isnan(row.settling_time) and ts is None) or row.settling_time == pytest.approx(ts, abs=1e-12)
+        assert math.isnan(row.settling_time) and settling_time(t, res.theta_l, 2.0) is None  # hybrid4: never
         assert row.stuck == (abs(res.x[3, -1]) <= 1e-3 and abs(e) > 1e-3)  # the documented default thresholds
         assert row.nfev == res.nfev
         assert row.mode_changes == np.count_nonzero(np.diff(res.outputs["mode"]))
@@ -377,3 +377,42 @@ def test_a_spent_budget_names_the_spec_key_not_a_cli_option():
     assert "study.max_nfev" in row.reason and "study.t_final" in row.reason and "--" not in row.reason
     with pytest.raises(GtsctlInputError, match="study.max_nfev"):
         run_sweep({**spec, "study": {**spec["study"], "max_nfev": 0}}, progress=False)
+
+
+DENSE_CASES = [
+    # plant, friction; issue 21: simulate() gives max |tau| = 1.622 (Stribeck) and 1.539 (hybrid4) N m at any
+    # grid, the sweep gave 1.189 / 1.446 / 1.448 and 1.500 / 1.522 / 1.539 at 101 / 1001 / 100000 points
+    ("physical", "stribeck"),
+    ("hybrid4", "two-line"),
+    ("smooth", "two-line"),  # settles: README 3.26 s
+]
+
+
+@pytest.mark.parametrize("plant, friction", DENSE_CASES, ids=[c[0] for c in DENSE_CASES])
+def test_peak_torque_and_settling_time_do_not_depend_on_points(plant, friction):
+    """Issue 21: the sweep's extrema and crossings come from the dense solution, as simulate()'s do.
+
+    With simulate()'s tolerances (SolverOptions: rtol 1e-8, atol 1e-10) the sweep's row is the same
+    solution as simulate(): equal to 1e-12 (an independent call path: simulate_events, its own law).
+    """
+    from gtsctl.simulation.simulator import SolverOptions, simulate
+
+    ref = simulate(plant=plant, friction=friction, solver=SolverOptions(rtol=1e-8, atol=1e-10)).summary()
+    rows = []
+    for points in (101, 1001, 100000):
+        spec = {"study": {"kind": "closed-loop", "plant": plant, "friction": friction, "points": points,
+                          "rtol": 1e-8, "atol": 1e-10, "metrics": ["peak_torque", "settling_time"]},
+                "parameters": {"J_l_error": [0.0]}}
+        rows.append(run_sweep(spec, progress=False, as_frame=False)[0])
+    peaks = [float(r["peak_torque"]) for r in rows]
+    settle = [float(r["settling_time"]) for r in rows]
+    assert all(r["status"] == 0 for r in rows)
+    assert peaks[0] == peaks[1] == peaks[2]  # the samples play no part: bit for bit
+    np.testing.assert_array_equal(settle[0], settle)
+    assert peaks[0] == pytest.approx(ref["max_abs_tau"], rel=1e-12, abs=1e-12)
+    ts = ref["settling_time"]
+    assert (ts is None and math.isnan(settle[0])) or settle[0] == pytest.approx(ts, abs=1e-9)
+    issue = {"physical": 1.622, "hybrid4": 1.539, "smooth": 1.571}[plant]  # issue 21; smooth: bad-inputs.md 1.5713
+    assert peaks[0] == pytest.approx(issue, abs=5e-4)
+    if plant == "smooth":
+        assert settle[0] == pytest.approx(3.26, abs=5e-3)  # README table: settles in 3.26 s

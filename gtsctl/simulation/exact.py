@@ -23,7 +23,7 @@ from gtsctl.simulation.hybrid.engine import ST_ABORTED, ST_BUDGET, ST_CHATTER, S
 from gtsctl.simulation.hybrid.gts import GtsData, gts_config, gts_model, resolve_backend, run_gts
 
 __all__ = ["FAST_METHODS", "MAX_EVENT_RATE", "EVENT_BURST", "STATE_LIMIT", "unresolved_switch", "outer_loop_data",
-           "OUTER_LOOP_INPUTS"]
+           "OUTER_LOOP_INPUTS", "dense_trace"]
 # The engine calls behind FastClosedLoop.simulate, run_batch and simulate() (_simulate_exact,
 # _exact_chunk, _loop_data, _exact_failure_message, _warn_state_decided) are private: only the
 # package calls them, through those public entry points.
@@ -210,6 +210,70 @@ def _simulate_exact(loop, x, t_eval, r, rtol, atol, max_steps, backend):
     res = _result(t_eval, raw.x, raw.out, kind, raw.nfev, raw.steps[0], raw.steps[1], rtol, atol)
     return dataclasses.replace(res, method="events", events=events,
                                switch_count=sum(1 for e in events if e[1] != e[2]))
+
+
+def dense_trace(loop, x0, r: float, t_final: float, p, pd, rtol: float, atol: float, max_steps: int):
+    """The dense solution of one event-exact run of ``loop``, read at :func:`~gtsctl.simulation.metrics.metric_grid`
+    times on the engine's own steps: what ``simulate()`` judges its metrics on, for a batch run.
+
+    The engine runs twice: once for its step ends and event times (the knots), once sampled
+    on the metric grid of those knots (the steps do not depend on the output times, so both
+    runs are the same solution, and the same as the batch kernel's run of that point).
+    Nothing here depends on a caller's output grid.
+
+    Parameters
+    ----------
+    loop : FastClosedLoop
+        Plant kind, outer-loop design, torque limit, friction.
+    x0 : array_like, shape (4,)
+        Initial state [rad, rad/s, rad, rad/s].
+    r : float
+        Step reference [rad].
+    t_final : float
+        End of the run [s].
+    p, pd : ParamVector
+        Plant and controller-design parameters (``GearboxParams.vector()``).
+    rtol, atol, max_steps
+        As :func:`gtsctl.simulation.batch.run_batch` (the same budget, 6 max_steps + 2 evaluations).
+
+    Returns
+    -------
+    DenseTrace
+
+    Raises
+    ------
+    GtsctlNumericalError
+        The run failed (the one line of the batch's message for that status).
+
+    See Also
+    --------
+    gtsctl.simulation.metrics.peak_abs_torque, gtsctl.simulation.metrics.dense_settling_time
+
+    Examples
+    --------
+    >>> from gtsctl.simulation.fastpath import FastClosedLoop
+    >>> from gtsctl.simulation.metrics import peak_abs_torque
+    >>> loop = FastClosedLoop("hybrid4")
+    >>> v = loop.params.vector()
+    >>> trace = dense_trace(loop, [2.0, 0.5, 10.0, 1.0], 2.0, 10.0, v, v, 1e-10, 1e-12, 100000)
+    >>> round(peak_abs_torque(trace)[0], 3)            # issue 21: simulate() gives 1.539 N m
+    1.539
+    """
+    from gtsctl.simulation.metrics import DenseTrace, metric_grid
+
+    model = gts_model(loop.plant)
+    data = _loop_data(loop, float(r), p, pd)
+    x = np.ascontiguousarray(x0, dtype=float)
+    kw = dict(backend="numba", method="RK45", rtol=rtol, atol=atol, max_nfev=6 * int(max_steps) + 2,
+              max_event_rate=MAX_EVENT_RATE, event_burst=EVENT_BURST, state_limit=STATE_LIMIT)
+    raw = run_gts(model, data, x, np.array([0.0, t_final]), 0.0, t_final, **kw)
+    if raw.status == ST_OK:
+        grid = metric_grid(raw.knots, 0.0, t_final)
+        raw = run_gts(model, data, x, grid, 0.0, t_final, **kw)
+    if raw.status != ST_OK:
+        raise GtsctlNumericalError(_exact_failure_message(raw.status, raw.t_stop, rtol, atol, max_steps, raw.detail,
+                                                         raw.backend))
+    return DenseTrace(t=raw.t, theta_l=raw.x[0], omega_l=raw.x[1], tau=raw.out[0])
 
 
 def _exact_chunk(task):
