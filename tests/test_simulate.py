@@ -207,6 +207,31 @@ def test_bad_solver_options():
         SolverOptions(max_rhs_evals=1.5)
 
 
+@pytest.mark.parametrize("kwargs, name", [
+    ({"rtol": "1e-8"}, "rtol"),          # issue 21: "must be > 0" before
+    ({"atol": None}, "atol"),
+    ({"max_wall_time": True}, "max_wall_time"),  # issue 21: accepted as 1 s before
+    ({"max_step": np.bool_(True)}, "max_step"),
+    ({"max_rhs_evals": True}, "max_rhs_evals"),
+])
+def test_solver_options_of_the_wrong_type_are_type_errors(kwargs, name):
+    from gtsctl.errors import GtsctlTypeError
+
+    with pytest.raises(GtsctlTypeError) as exc:
+        SolverOptions(**kwargs)
+    text = str(exc.value)
+    assert "\n" not in text and f"solver option {name} = " in text and "got " in text
+
+
+def test_solver_options_accept_numpy_numbers_and_inf():
+    opts = SolverOptions(rtol=np.float32(1e-6), max_rhs_evals=np.int64(10), max_step=math.inf,
+                         max_wall_time=math.inf)
+    assert type(opts.rtol) is float and opts.rtol == pytest.approx(1e-6, rel=1e-7)  # float32 rounding
+    assert type(opts.max_rhs_evals) is int and opts.max_rhs_evals == 10
+    with pytest.raises(GtsctlInputError, match="rtol"):
+        SolverOptions(rtol=math.inf)
+
+
 def test_result_is_a_dataclass(paper_run):
     assert isinstance(paper_run, SimulationResult)
     assert paper_run.states.shape == (4, 1001) and paper_run.mode.dtype.kind == "i"

@@ -79,6 +79,14 @@ class SolverOptions:
         Wall-clock budget [s], a second guard against a crawling solver (method 'ivp'; and
         the compiled engine of method 'events', each of its calls, compilation excluded).
 
+    Raises
+    ------
+    GtsctlTypeError
+        A value that is not a number (``rtol='1e-8'``, ``max_wall_time=True``; bools are not
+        numbers here).
+    GtsctlInputError
+        A number out of range (not > 0, NaN; inf only for ``max_step`` and ``max_wall_time``).
+
     See Also
     --------
     simulate : its ``solver`` argument.
@@ -98,12 +106,14 @@ class SolverOptions:
     max_wall_time: float = 120.0
 
     def __post_init__(self) -> None:
+        # numbers are Python or numpy reals; a string or a bool is a type error (GtsctlTypeError),
+        # not "must be > 0" and not 1 s (issue 21); max_step and max_wall_time may be inf (no bound)
         for name in ("rtol", "atol", "max_step", "max_wall_time"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and value > 0.0):
-                raise GtsctlInputError(f"solver option {name} = {value!r} must be > 0")
-        if not (isinstance(self.max_rhs_evals, int) and self.max_rhs_evals > 0):
-            raise GtsctlInputError(f"solver option max_rhs_evals = {self.max_rhs_evals!r} must be an integer > 0")
+            value = real_scalar(f"solver option {name}", getattr(self, name), positive=True,
+                                allow_inf=name in ("max_step", "max_wall_time"))
+            object.__setattr__(self, name, value)
+        object.__setattr__(self, "max_rhs_evals",
+                           integer("solver option max_rhs_evals", self.max_rhs_evals, minimum=1))
 
     def solve_ivp_kwargs(self) -> dict:
         """Keywords for ``solve_ivp`` (through ``input_output_response``)."""
