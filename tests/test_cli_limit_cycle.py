@@ -110,3 +110,49 @@ def test_help_has_example(capsys):
     assert main(["limit-cycle", "--help"]) == 0
     text = capsys.readouterr().out
     assert "example:" in text and "--stiffness 0.3" in text
+
+
+# ---- issue 21: numbers at the extremes ---------------------------------------------------------
+
+README_LOOP = ["limit-cycle", "--kp", "1", "--ki", "0.2", "--kd", "0.02", "--gap", "0.05"]
+
+
+@pytest.mark.parametrize("stiffness", ["1e100", "1e200", "1e300"])
+def test_an_unresolvable_stiffness_is_exit_3_not_a_diverged_result(capsys, stiffness):
+    """Issue 21: "simulated: no cycle (diverged ... t = 0.0045 s)", exit 0, before."""
+    status = main([*README_LOOP, "--stiffness", stiffness, "--t-final", "20"])
+    out, err = capsys.readouterr()
+    assert status == 3 and out == "" and err.count("\n") == 1, (status, err)
+    assert "numerical failure" in err and "mesh stiffness" in err and f"k_r = {float(stiffness):g}" in err
+    assert "diverged" not in err
+
+
+def test_an_x0_beyond_the_state_limit_is_refused_as_simulate_does(capsys):
+    """Issue 21: --x0 1e300,0,0,0 accepted, then "diverged at t = 0 s", exit 0."""
+    assert main([*README_LOOP, "--stiffness", "0.3", "--x0", "1e300,0,0,0"]) == 2
+    err_lc = capsys.readouterr().err
+    assert main(["simulate", "--x0", "1e300,0,0,0", "--points", "11"]) == 2
+    err_sim = capsys.readouterr().err
+    for err in (err_lc, err_sim):
+        assert err.count("\n") == 1 and "x0" in err and "beyond the state limit 1e+08" in err, err
+
+
+def test_fast_closed_loop_refuses_the_x0_simulate_refuses():
+    """Issue 21: FastClosedLoop("hybrid4").simulate(x0=[1e300, 0, 0, 0]) was a numerical failure."""
+    from gtsctl.errors import GtsctlInputError
+    from gtsctl.simulation.fastpath import FastClosedLoop
+    from gtsctl.simulation.simulator import simulate
+
+    for call in (lambda: FastClosedLoop("hybrid4").simulate(x0=[1e300, 0, 0, 0]),
+                 lambda: simulate("hybrid4", x0=[1e300, 0, 0, 0])):
+        with pytest.raises(GtsctlInputError, match=r"beyond the state limit 1e\+08"):
+            call()
+
+
+def test_the_readme_stiffness_still_runs(capsys):
+    """The guard leaves ordinary stiffness alone: k = 0.3 has a contact period of 2 pi/sqrt(45) = 0.94 s."""
+    from gtsctl.models.dynamics import contact_frequency
+
+    assert contact_frequency(TABLE1.replace(k_r=0.3, k_l=0.3).vector()) == pytest.approx(45 ** 0.5, rel=1e-12)
+    assert main([*README_LOOP, "--stiffness", "0.3", "--t-final", "20", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)

@@ -395,6 +395,9 @@ class LoopSimulation:
         return cplt
 
 
+RESOLVABLE_PERIOD = 1e-9
+"""A contact oscillation faster than this fraction of ``t_final`` is refused as numerical trouble:
+RK45 cannot resolve it within the float resolution of the time axis (issue 21)."""
 DEFAULT_MAX_NFEV = 2_000_000
 """Default evaluation budget of :func:`simulate_pid_loop` (CLI ``--max-nfev``, a sweep's ``study.max_nfev``)."""
 MAX_NFEV_LIMIT = 10**9
@@ -449,7 +452,10 @@ def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second:
     ------
     GtsctlNumericalError
         If the evaluation budget is spent or the engine's chatter/Zeno guard trips (more
-        than 50 events in 50 ms).  A state that diverges (beyond 1e8 or not finite) is the
+        than 50 events in 50 ms); before the run, if the contact oscillation
+        (:func:`gtsctl.models.dynamics.contact_frequency`) is faster than
+        :data:`RESOLVABLE_PERIOD` of ``t_final`` (a stiffness of 1e100: an overflow, not a
+        divergence of the loop).  A state that diverges (beyond 1e8 or not finite) is the
         detection status ``'diverged'``, with the samples (states, q, mode) and the event
         counts up to it.
 
@@ -487,6 +493,8 @@ def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second:
         x0 = np.asarray(x0, dtype=float).ravel()
         if x0.size not in (4, 5) or not np.all(np.isfinite(x0)):
             raise GtsctlInputError(f"x0 = {list(x0)!r} must be 4 or 5 finite numbers (theta_l, omega_l, theta_m, omega_m[, z])")
+        if np.max(np.abs(x0)) > STATE_LIMIT:  # as simulate() and linearize(): diverged at once otherwise (issue 21)
+            raise GtsctlInputError(f"x0 = {x0.tolist()!r} is beyond the state limit {STATE_LIMIT:g} [rad, rad/s]")
         y0[: x0.size] = x0
     if samples_per_second is None:
         samples_per_second = max(20.0, 40000.0 / t_final)
@@ -494,6 +502,16 @@ def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second:
     t_eval = np.linspace(0.0, t_final, n)
     if max_step is None:
         max_step = 10.0 / samples_per_second
+    from gtsctl.models.dynamics import contact_frequency
+
+    w_c = contact_frequency(loop.params.vector())
+    period = 2.0 * math.pi / w_c if w_c > 0.0 else math.inf
+    if not period >= RESOLVABLE_PERIOD * t_final:  # also catches an overflow (w_c = inf: period 0)
+        p = loop.params
+        raise GtsctlNumericalError(
+            f"the mesh stiffness k_r = {p.k_r:g}, k_l = {p.k_l:g} [N m/rad] (with J_m = {p.J_m:g}, J_l = {p.J_l:g}, "
+            f"k_g = {p.k_g:g}) gives a contact period of {period:.3g} s, too fast to integrate over t_final = "
+            f"{t_final:g} s (below {RESOLVABLE_PERIOD:g} of it): lower the stiffness")
     model = gts_model("physical")
     d = loop.engine_data()
     kind = resolve_backend(backend)

@@ -152,6 +152,37 @@ def rigid_pair_inertia(p):
     return p.J_m + reflected_load_inertia(p)
 
 
+def contact_frequency(p):
+    """Angular frequency of the mesh oscillation in contact, sqrt(k (1/J_m + k_g^2/J_l)) [rad/s], k the stiffer flank.
+
+    In contact q = theta_m - k_g theta_l obeys q'' = -k q (1/J_m + k_g^2/J_l) (eqs. 1-2 without
+    friction): motor and reflected load against each other, the rigid pair's relative mode.
+
+    Parameters
+    ----------
+    p : ParamVector
+        Gearbox parameters.
+
+    Returns
+    -------
+    float
+        [rad/s].
+
+    See Also
+    --------
+    rigid_pair_inertia
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> p = TABLE1.vector()
+    >>> round(contact_frequency(p), 6)            # sqrt(0.3 (1/0.01 + 1/0.02)) = sqrt(45)
+    6.708204
+    """
+    k = p.k_r if p.k_r > p.k_l else p.k_l
+    return float(np.sqrt(k * rigid_pair_inertia(p) / (p.J_m * reflected_load_inertia(p))))
+
+
 def high_speed(w_m, p):
     """True when the two-line friction runs on line d2, |omega_m| > v_sw (eqs. 6-7).
 

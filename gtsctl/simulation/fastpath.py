@@ -248,6 +248,10 @@ def _state(x0) -> np.ndarray:
         raise GtsctlInputError(f"x0 = {list(np.atleast_1d(x0))!r} must have 4 values (theta_l, omega_l, theta_m, omega_m)")
     if not np.all(np.isfinite(arr)):
         raise GtsctlInputError(f"x0 = {arr.tolist()!r} contains a non-finite value")
+    from gtsctl.models.dynamics import STATE_LIMIT
+
+    if np.max(np.abs(arr)) > STATE_LIMIT:  # as simulate(): the run would count as diverged at once (issue 21)
+        raise GtsctlInputError(f"x0 = {arr.tolist()!r} is beyond the state limit {STATE_LIMIT:g} [rad, rad/s]")
     return arr.copy()
 
 

@@ -132,6 +132,10 @@ def _study_options(kind: str, s: Mapping) -> dict:
     if not (isinstance(x0, list) and len(x0) == 4):
         raise _err("study.x0", f"{x0!r} must be 4 numbers (theta_l, omega_l, theta_m, omega_m)")
     o["x0"] = [float(_number("study.x0", v)) for v in x0]
+    from gtsctl.models.dynamics import STATE_LIMIT
+
+    if max(abs(v) for v in o["x0"]) > STATE_LIMIT:  # as simulate(): every point would diverge at once
+        raise _err("study.x0", f"{o['x0']!r} is beyond the state limit {STATE_LIMIT:g} [rad, rad/s]")
     o["r"] = float(_number("study.r", s.get("r", r_default)))
     return o
 
