@@ -221,10 +221,17 @@ def test_step_size_underflow_raises(kernels):
 
 
 @pytest.mark.parametrize("backend", ["numba", "scipy"])
-def test_overflowing_state_raises(kernels, backend):
-    # q = theta_m - k_g theta_l = -1e308 - 5e308 overflows to -inf at t = 0
-    with pytest.raises(GtsctlNumericalError, match="non-finite at t = 0 s"):
+def test_an_x0_beyond_the_state_limit_is_bad_input(kernels, backend):
+    # issue 21: the verdict of simulate() (exit 2), not a numerical failure of the run
+    with pytest.raises(GtsctlInputError, match=r"beyond the state limit 1e\+08"):
         FastClosedLoop().simulate(x0=(1e308, 0.0, -1e308, 0.0), t=np.linspace(0.0, 1.0, 5), backend=backend)
+
+
+def test_overflowing_state_raises(kernels):
+    # q = theta_m - k_g theta_l = 1e8 inside the state limit; the mesh torque 1e300 * 1e8 overflows at t = 0
+    prm = TABLE1.replace(k_r=1e300, k_l=1e300)
+    with pytest.raises(GtsctlNumericalError, match="non-finite at t = 0 s"):
+        FastClosedLoop(params=prm).simulate(x0=(0.0, 0.0, 1e8, 0.0), t=np.linspace(0.0, 1.0, 5), backend="numba")
 
 
 # --------------------------------------------------------------------------------------
