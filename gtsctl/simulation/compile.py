@@ -246,23 +246,9 @@ def compile_kernels(cache: bool = True) -> types.SimpleNamespace:
 
 
 def _backend(requested: str) -> str:
-    """'numba' or 'scipy' for a requested backend 'auto' / 'numba' / 'scipy'."""
-    global _NO_NUMBA
-    if requested not in ("auto", "numba", "scipy"):
-        raise GtsctlInputError(f"backend = {requested!r}; choose 'auto', 'numba' or 'scipy'")
-    if requested == "scipy":
-        return "scipy"
-    if not _NO_NUMBA and _COMPILED is None:
-        try:
-            compile_kernels()
-        except ImportError:
-            _NO_NUMBA = True
-            warnings.warn("numba is not installed: gtsctl's fast path falls back to scipy solve_ivp "
-                          "(about 50x slower); install it with pip install 'gtsctl[fast]'",
-                          UserWarning, stacklevel=3)
-    if _NO_NUMBA:
-        if requested == "numba":
-            raise GtsctlInputError("backend = 'numba' but numba is not installed (pip install 'gtsctl[fast]')")
-        return "scipy"
-    return "numba"
+    """'numba' or 'scipy' for a requested backend 'auto' / 'numba' / 'scipy': the one resolver
+    of every compiled path (:func:`gtsctl.simulation.hybrid.gts.resolve_backend`)."""
+    from gtsctl.simulation.hybrid.gts import resolve_backend
+
+    return resolve_backend(requested)
 

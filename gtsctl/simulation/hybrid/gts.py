@@ -416,8 +416,9 @@ def resolve_backend(requested: str) -> str:
     if not _compile._NO_NUMBA and not _compile.numba_available():
         _compile._NO_NUMBA = True
         if requested == "auto":
-            warnings.warn("numba is not installed: the event-exact engine falls back to scipy solve_ivp "
-                          "(about 100x slower); install it with pip install 'gtsctl[fast]'",
+            warnings.warn("numba is not installed: gtsctl's compiled paths (the event engine, the fast path) fall "
+                          "back to scipy solve_ivp, tens to hundreds of times slower (gtsctl bench measures it); "
+                          "install it with pip install 'gtsctl[fast]'",
                           UserWarning, stacklevel=3)
     if _compile._NO_NUMBA:
         if requested == "numba":
