@@ -157,7 +157,7 @@ def test_fallback_without_numba(monkeypatch, kernels):
     monkeypatch.setattr(compile, "_COMPILED", None)
     monkeypatch.setattr(compile, "_NO_NUMBA", False)
     assert not fastpath.numba_available()
-    with pytest.warns(UserWarning, match="numba is not installed.*falls back to scipy"):
+    with pytest.warns(UserWarning, match="numba is not installed.*fall back to scipy"):
         slow = FastClosedLoop().simulate(t=t)
     assert slow.backend == "scipy"
     # same method (RK45, same step control) on the same kernels: equal up to rounding
