@@ -40,7 +40,7 @@ from gtsctl.models.dynamics import smooth_inertia, smooth_rhs_given
 from gtsctl.models.friction import two_line_friction
 
 __all__ = ["outer_loop_input", "FL_OK", "FL_SATURATED", "FL_SINGULAR", "smooth_fl_terms", "fl_transform", "fl_alpha_beta",
-           "fl_torque"]
+           "fl_torque", "fl_torque_given", "fl_state_finite"]
 
 FL_OK = 0
 """Status of :func:`fl_torque`: the exact FL torque, within the limit."""
@@ -207,10 +207,74 @@ def fl_torque(x, v, p, tau_max):
     >>> fl_torque(x, 1e9, p, 5.0)                                # a huge v: the limit is active
     (5.0, 1)
     """
-    if not (math.isfinite(x[0]) and math.isfinite(x[1]) and math.isfinite(x[2]) and math.isfinite(x[3])
-            and math.isfinite(v)):
+    if not fl_state_finite(x, v):
         return math.nan, FL_SINGULAR
-    _, _, _, _, Lf4h, LgLf3h = smooth_fl_terms(x, p)
+    return fl_torque_given(smooth_fl_terms(x, p), v, tau_max)
+
+
+def fl_state_finite(x, v):
+    """True if the state x (4 floats) and the outer-loop input v are finite (the FL law's domain).
+
+    Parameters
+    ----------
+    x : sequence of 4 floats
+        State [rad, rad/s, rad, rad/s].
+    v : float
+        Outer-loop input [rad/s^4].
+
+    Returns
+    -------
+    bool
+
+    See Also
+    --------
+    fl_torque, fl_torque_given
+
+    Examples
+    --------
+    >>> fl_state_finite((2.0, 0.5, 10.0, 1.0), 0.0), fl_state_finite((2.0, 0.5, float("nan"), 1.0), 0.0)
+    (True, False)
+    """
+    return (math.isfinite(x[0]) and math.isfinite(x[1]) and math.isfinite(x[2]) and math.isfinite(x[3])
+            and math.isfinite(v))
+
+
+def fl_torque_given(terms, v, tau_max):
+    """(tau, status) of :func:`fl_torque` from the terms :func:`smooth_fl_terms` already computed.
+
+    A caller that needs both z = T(x) and the torque (the event engine's controller) computes
+    the terms once; :func:`fl_torque` is this on ``smooth_fl_terms(x, p)``, after its
+    finiteness check (:func:`fl_state_finite`).
+
+    Parameters
+    ----------
+    terms : tuple of 6 floats
+        ``smooth_fl_terms(x, p)``: (z1, z2, z3, z4, Lf^4 h, Lg Lf^3 h).
+    v : float
+        Outer-loop input (eq. 29) [rad/s^4], finite.
+    tau_max : float
+        Torque limit [N m], > 0; ``math.inf`` for none.
+
+    Returns
+    -------
+    tau : float
+    status : int
+        As :func:`fl_torque`.
+
+    See Also
+    --------
+    fl_torque
+
+    Examples
+    --------
+    The same torque as :func:`fl_torque` at the paper's x0 (Table 1, v = 0):
+
+    >>> from gtsctl.params import TABLE1
+    >>> p, x = TABLE1.vector(), (2.0, 0.5, 10.0, 1.0)
+    >>> fl_torque_given(smooth_fl_terms(x, p), 0.0, math.inf) == fl_torque(x, 0.0, p, math.inf)
+    True
+    """
+    Lf4h, LgLf3h = terms[4], terms[5]
     # Python floats: division overflow gives inf quietly (numpy scalars would warn)
     num = float(v) - float(Lf4h)
     g = float(LgLf3h)

@@ -45,12 +45,14 @@ friction codes, controller kind and gains, sliding policy).  ``docs/events.md`` 
 
 from __future__ import annotations
 
+import math
+
 from gtsctl.models.backlash import smooth_dead_zone
 from gtsctl.models.dynamics import (
     MODE_CONTACT, MODE_HIGH_SPEED, MODE_STUCK, dead_zone_branch, hybrid4_contact_torque_given, hybrid4_impact,
     hybrid4_rhs_given, motor_friction_branch, physical_rhs_given, smooth_rhs_given,
 )
-from gtsctl.models.fl_law import fl_torque, fl_transform, outer_loop_input
+from gtsctl.models.fl_law import FL_SINGULAR, fl_state_finite, fl_torque_given, fl_transform, outer_loop_input, smooth_fl_terms
 from gtsctl.models.friction import switching_speed
 from gtsctl.models.loop import linear_controller_field, linear_controller_output
 from gtsctl.models.registry import FRICTION_STRIBECK, FRICTION_TWO_LINE, PLANT_HYBRID4, PLANT_PHYSICAL
@@ -354,12 +356,17 @@ def controller_torque(t, x, d):
         return linear_controller_output(x[4], c.r, x[0], x[1], x[2], x[3], d.lc), 0
     # the FL law as in loop.closed_loop_torque, fed by eq. 29 or by the linear outer loop; one
     # copy of the law in the compiled field (it is inlined at every call site)
-    z1, z2, z3, z4 = fl_transform(x, d.pd)
+    if not fl_state_finite(x, 0.0):
+        return math.nan, FL_SINGULAR
+    terms = smooth_fl_terms(x, d.pd)  # once: z = T(x) and the torque share them
+    z1, z2, z3, z4 = terms[0], terms[1], terms[2], terms[3]
     if c.ctrl == CTRL_FL:
         v = outer_loop_input(z1, z2, z3, z4, c.k1, c.k2, c.k3, c.k4, c.M, c.r)
     else:
         v = linear_controller_output(x[4], c.r, z1, z2, z3, z4, d.lc)
-    return fl_torque(x, v, d.pd, c.tau_max)
+    if not math.isfinite(v):
+        return math.nan, FL_SINGULAR
+    return fl_torque_given(terms, v, c.tau_max)
 
 
 def gts_controller_field(t, x, mode, d, out):
