@@ -216,7 +216,7 @@ def test_ctrl_c_stops_a_compiled_run_at_once():
 
 
 def test_ctrl_c_stops_a_compiled_run_in_the_worker_thread():
-    # with a wall-clock budget the engine runs in a worker thread; setitimer raises
+    # with a progress callback the engine runs in a worker thread; setitimer raises
     # KeyboardInterrupt in this (waiting) thread, which stops the worker and re-raises
     _warm()
 
@@ -227,7 +227,7 @@ def test_ctrl_c_stops_a_compiled_run_in_the_worker_thread():
     start = time.monotonic()
     try:
         signal.setitimer(signal.ITIMER_REAL, 0.5)
-        with pytest.raises(KeyboardInterrupt), engine_limits(max_wall_time=600.0):
+        with pytest.raises(KeyboardInterrupt), engine_limits(max_wall_time=600.0, progress=lambda t, n, e: None):
             simulate_events("physical", **LONG)
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
@@ -256,6 +256,35 @@ def test_wall_clock_budget_is_one_line_with_the_remedy():
     # through gtsctl.simulate: SolverOptions.max_wall_time bounds the events path too
     with pytest.raises(GtsctlNumericalError, match="wall-clock budget max_wall_time = 0.5 s"):
         simulate("physical", t_final=1000.0, solver=SolverOptions(max_step=1e-5, max_wall_time=0.5))
+
+
+def test_budget_without_progress_runs_in_the_calling_thread():
+    # a budget alone (what simulate() always has) needs no worker thread: the process's
+    # watchdog sets the abort slot at the deadline, and SIGINT still stops the run at once
+    _warm()
+    started = []
+    orig_start = threading.Thread.start
+
+    def spy(self):
+        started.append(self.name)
+        return orig_start(self)
+
+    threading.Thread.start = spy
+    try:
+        start = time.monotonic()
+        with engine_limits(max_wall_time=0.3), pytest.raises(GtsctlNumericalError, match="max_wall_time = 0.3 s spent"):
+            simulate_events("physical", **LONG)
+        assert time.monotonic() - start < 5.0  # 0.3 s and the next step; 5 s: a loaded machine
+        timer = threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT))
+        start = time.monotonic()
+        timer.start()
+        with engine_limits(max_wall_time=600.0), pytest.raises(KeyboardInterrupt):
+            simulate_events("physical", **LONG)
+        timer.join()
+        assert time.monotonic() - start < 5.0
+    finally:
+        threading.Thread.start = orig_start
+    assert "gtsctl-engine" not in started  # no hand-over to a worker thread
 
 
 def test_cli_progress_only_on_a_terminal(capsys, monkeypatch):

@@ -4,15 +4,19 @@ The compiled engine (:func:`gtsctl.simulation.hybrid.engine.engine_run`) runs wi
 GIL (``nogil=True``) and reads a small control array ``ctl`` once per step; setting its
 abort slot stops it at the next step.  :func:`call_interruptible` has two ways to set it:
 
-* with a wall-clock budget or a progress callback, the engine runs in a worker thread
-  while the calling thread waits in short, interruptible joins: Ctrl-C
-  (``KeyboardInterrupt`` in the calling main thread) sets the slot and is re-raised at once;
-  the same loop enforces the budget and calls the progress callback (in the calling thread);
-* without them (the common, short call: no thread hand-over, which costs milliseconds on a
+* with a progress callback, the engine runs in a worker thread while the calling thread
+  waits in short, interruptible joins: Ctrl-C (``KeyboardInterrupt`` in the calling main
+  thread) sets the slot and is re-raised at once; the same loop enforces the budget and
+  calls the progress callback (in the calling thread);
+* without one (the common, short call: no thread hand-over, which costs milliseconds on a
   loaded machine), the engine runs in the calling thread; in the main thread the signal
   wakeup fd (:func:`signal.set_wakeup_fd`) is pointed for the duration of the call at a
   socket that a small watcher thread reads, and a SIGINT or SIGTERM byte there sets the slot.
-  Python's own handler then runs as soon as the call returns (``KeyboardInterrupt``).
+  Python's own handler then runs as soon as the call returns (``KeyboardInterrupt``).  A
+  wall-clock budget is then kept by one watchdog thread per process (:class:`_Watchdog`),
+  which sleeps until the earliest deadline of the runs in flight and sets their abort slot;
+  arming it costs a lock and a heap push, not a thread hand-over (``simulate()`` always has
+  a budget, ``SolverOptions.max_wall_time``).
 
 Either way no exception unwinds through compiled code, and the engine only computes arrays:
 every write stays in the calling thread.
@@ -27,6 +31,8 @@ from __future__ import annotations
 import atexit
 import contextlib
 import contextvars
+import heapq
+import itertools
 import math
 import signal
 import socket
@@ -154,6 +160,70 @@ def _compiled_for(fn, args):
         compile_(tuple(fn.typeof_pyval(a) for a in args))
 
 
+def _ensure_compiled(fn, args):
+    """Compile (or load from the disk cache) ``fn`` before a budget's clock starts, if it has no
+    specialization yet.  Typing the arguments costs about a millisecond (the nested tuples of the
+    data), so a dispatcher that has one is called as it is: the engine has one specialization per
+    declaration, and a second one, compiled inside the call, would count against the budget."""
+    if getattr(fn, "signatures", None) == []:
+        _compiled_for(fn, args)
+
+
+class _Watchdog:
+    """One daemon thread that sets ``ctl[CTL_ABORT] = ABORT_WALL`` for runs past their deadline.
+
+    :meth:`arm` registers a run's control array with its deadline (a heap push under a lock;
+    the thread is woken only when the new deadline is the earliest); :meth:`disarm` marks it
+    done.  Done entries leave the heap when they reach its top or when it is compacted.
+    """
+
+    COMPACT = 1024
+    """Heap size at which done entries are swept out."""
+
+    def __init__(self):
+        self._cond = threading.Condition()
+        self._heap: list = []  # (deadline, seq, entry); entry = [ctl], [None] once done
+        self._seq = itertools.count()
+        self._thread = None
+
+    def arm(self, ctl: np.ndarray, budget: float) -> list:
+        """Watch ``ctl`` for ``budget`` seconds from now; returns the entry for :meth:`disarm`."""
+        deadline = time.monotonic() + budget
+        entry = [ctl]
+        with self._cond:
+            if self._thread is None:
+                self._thread = threading.Thread(target=self._run, name="gtsctl-watchdog", daemon=True)
+                self._thread.start()
+            if len(self._heap) >= self.COMPACT:
+                self._heap = [e for e in self._heap if e[2][0] is not None]
+                heapq.heapify(self._heap)
+            earliest = not self._heap or deadline < self._heap[0][0]
+            heapq.heappush(self._heap, (deadline, next(self._seq), entry))
+            if earliest:
+                self._cond.notify()
+        return entry
+
+    @staticmethod
+    def disarm(entry: list) -> None:
+        """The run of ``entry`` is over: its deadline no longer applies."""
+        entry[0] = None
+
+    def _run(self) -> None:
+        with self._cond:
+            while True:
+                now = time.monotonic()
+                while self._heap and (self._heap[0][2][0] is None or self._heap[0][0] <= now):
+                    _, _, entry = heapq.heappop(self._heap)
+                    ctl = entry[0]
+                    if ctl is not None and ctl[CTL_ABORT] == 0.0:
+                        ctl[CTL_ABORT] = ABORT_WALL
+                    entry[0] = None
+                self._cond.wait(self._heap[0][0] - now if self._heap else None)
+
+
+_WATCHDOG = _Watchdog()
+
+
 STOP_SIGNALS = frozenset({signal.SIGINT, signal.SIGTERM})
 """Signals that stop a compiled run in the main thread (their handlers interrupt or exit)."""
 _ACTIVE: list = []  # control arrays of the runs in the main thread
@@ -224,13 +294,13 @@ def _direct(fn, args, ctl):
 def call_interruptible(fn, args, ctl, max_wall_time: float = math.inf, progress=None, progress_every: float = 0.5):
     """``fn(*args)`` -- a compiled engine call that reads ``ctl`` -- stoppable at once.
 
-    With a budget or progress: a worker thread; the budget sets
-    ``ctl[CTL_ABORT] = ABORT_WALL`` (the engine then returns its ST_ABORTED status, the
-    caller words the message); ``KeyboardInterrupt`` in the waiting thread sets
-    ``ABORT_INTERRUPT``, waits up to :data:`STOP_WAIT` s for the worker to stop, and is
-    re-raised.  Without: the calling thread (see the module notes); a run a stop signal
-    aborted returns with ``ctl[CTL_ABORT] = ABORT_INTERRUPT`` and the signal's handler runs
-    right after.
+    With progress: a worker thread; the budget sets ``ctl[CTL_ABORT] = ABORT_WALL`` (the
+    engine then returns its ST_ABORTED status, the caller words the message);
+    ``KeyboardInterrupt`` in the waiting thread sets ``ABORT_INTERRUPT``, waits up to
+    :data:`STOP_WAIT` s for the worker to stop, and is re-raised.  Without: the calling
+    thread (see the module notes), the budget kept by the process's watchdog thread; a run a
+    stop signal aborted returns with ``ctl[CTL_ABORT] = ABORT_INTERRUPT`` and the signal's
+    handler runs right after (a handler of another signal runs only once the call returns).
 
     Parameters
     ----------
@@ -242,8 +312,8 @@ def call_interruptible(fn, args, ctl, max_wall_time: float = math.inf, progress=
     ctl : ndarray, shape (CTL_SIZE,)
         The control array ``fn`` reads (:func:`new_control`).
     max_wall_time : float
-        Wall-clock budget [s] (``inf``: none; compiling ``fn`` for ``args`` is done first,
-        off the clock).
+        Wall-clock budget [s] (``inf``: none; a first compile of ``fn`` is done before the
+        clock starts).
     progress : callable, optional
         ``progress(t, nfev, elapsed)``, see :func:`engine_limits`.
     progress_every : float
@@ -292,8 +362,15 @@ def call_interruptible(fn, args, ctl, max_wall_time: float = math.inf, progress=
     ...
     gtsctl.errors.GtsctlNumericalError: wall-clock budget max_wall_time = 0.2 s spent at t = ... s of the run, in mode ...; raise it (SolverOptions(max_wall_time=...), gtsctl.simulation.hybrid.worker.engine_limits) or shorten t_final
     """
-    if progress is None and max_wall_time == math.inf:
-        return _direct(fn, args, ctl)
+    if progress is None:
+        if max_wall_time == math.inf:
+            return _direct(fn, args, ctl)
+        _ensure_compiled(fn, args)  # compile (or load from the disk cache) here: not on the budget's clock
+        entry = _WATCHDOG.arm(ctl, max_wall_time)
+        try:
+            return _direct(fn, args, ctl)
+        finally:
+            _WATCHDOG.disarm(entry)
     _compiled_for(fn, args)  # compile (or load from the disk cache) here: not on the budget's clock
     box: dict = {}
 
