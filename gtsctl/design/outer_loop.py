@@ -446,15 +446,15 @@ def charpoly_residual(k, poles) -> float:
     poles = np.asarray(poles, dtype=complex).ravel()
     Acl = A - b @ k
     mags = np.abs(poles)
-    radii = sorted({float(r) for r in 2.0 * mags[mags > 0.0]} | {1.0})
+    radii = np.array(sorted({float(r) for r in 2.0 * mags[mags > 0.0]} | {1.0}))
     angles = 0.3 + 2.0 * np.pi * np.arange(7) / 7
-    res = 0.0
-    for radius in radii:
-        for s in radius * np.exp(1j * angles):
-            if np.min(np.abs(s - poles)) < 0.25 * radius:
-                continue
-            det = np.linalg.det(s * np.eye(ORDER) - Acl)
-            ref = np.prod(s - poles)
-            r = abs(det - ref) / abs(ref)
-            res = max(res, r if math.isfinite(r) else math.inf)
-    return float(res)
+    s = (radii[:, None] * np.exp(1j * angles)[None, :]).ravel()  # radius by radius, as the points were visited
+    s = s[np.min(np.abs(s[:, None] - poles[None, :]), axis=1) >= 0.25 * np.repeat(radii, angles.size)]
+    if s.size == 0:
+        return 0.0
+    det = np.linalg.det(s[:, None, None] * np.eye(ORDER) - Acl)  # one batched LAPACK call, same factorization each
+    ref = np.prod(s[:, None] - poles[None, :], axis=1)
+    with np.errstate(all="ignore"):
+        diff = det - ref  # |.| as hypot: what abs() of one complex gives (numpy's array abs may differ by an ulp)
+        r = np.hypot(diff.real, diff.imag) / np.hypot(ref.real, ref.imag)
+    return float(np.max(np.where(np.isfinite(r), r, math.inf)))
