@@ -146,6 +146,33 @@ def test_check_at_extreme_scales():
     assert charpoly_residual(k, poles) > 1e-7
 
 
+def _residual_point_by_point(k, poles):
+    """The check as it was written before it was batched: one det per check point (the reference)."""
+    A, b, _ = chain_matrices()
+    Acl = A - b @ np.asarray(k, dtype=float).reshape(1, 4)
+    poles = np.asarray(poles, dtype=complex).ravel()
+    mags = np.abs(poles)
+    res = 0.0
+    for radius in sorted({float(r) for r in 2.0 * mags[mags > 0.0]} | {1.0}):
+        for s in radius * np.exp(1j * (0.3 + 2.0 * np.pi * np.arange(7) / 7)):
+            if np.min(np.abs(s - poles)) < 0.25 * radius:
+                continue
+            ref = np.prod(s - poles)
+            r = abs(np.linalg.det(s * np.eye(4) - Acl) - ref) / abs(ref)
+            res = max(res, r if math.isfinite(r) else math.inf)
+    return float(res)
+
+
+@pytest.mark.parametrize("poles", [[-3.0] * 4, [-1 + 2j, -1 - 2j, -0.5, -30.0], [-1e6, -1.0, -1.0, -1e-6],
+                                   [-9.76386265 + 0.05201753j, -9.76386265 - 0.05201753j, -1.0, -3.0]])
+def test_batched_check_equals_the_point_by_point_check(poles):
+    """charpoly_residual evaluates its check points in one batched det: the same numbers, bit for bit
+    (with numpy's array abs in place of hypot, 5 of these 8 residuals differ in the last bits)."""
+    k = design_outer_loop(poles).k
+    for gains in (k, k * (1 + np.array([1e-6, 0.0, -1e-6, 0.0]))):
+        assert charpoly_residual(gains, poles) == _residual_point_by_point(gains, poles)
+
+
 def test_dc_gain_is_one():
     for poles, _ in HAND_CASES:
         d = design_outer_loop(poles)
