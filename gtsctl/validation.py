@@ -17,7 +17,7 @@ import numpy as np
 
 from gtsctl.errors import GtsctlInputError, GtsctlTypeError
 
-__all__ = ["is_real_number", "real_scalar", "real_vector", "integer", "instance", "choice"]
+__all__ = ["is_real_number", "real_scalar", "real_vector", "integer", "instance", "choice", "plant_friction"]
 
 
 def _got(value) -> str:
@@ -297,6 +297,49 @@ def choice(name: str, value, options: Iterable[str]) -> str:
     if value not in options:
         raise GtsctlInputError(f"{name} = {value!r}; choose one of {', '.join(options)}")
     return value
+
+
+def plant_friction(plant: str, friction: str) -> str:
+    """``friction`` when the ``plant`` can have it: any model on 'physical', the built-in two lines elsewhere.
+
+    The smooth and hybrid4 models have the two-line friction of eq. 7 built in; they accept
+    'viscous' (the default name, which then means nothing) and 'two-line'.  Check both names
+    with :func:`choice` first.
+
+    Parameters
+    ----------
+    plant : str
+        Plant name ('smooth', 'hybrid4', 'physical').
+    friction : str
+        Friction name ('viscous', 'stribeck', 'two-line').
+
+    Returns
+    -------
+    str
+        ``friction``, unchanged.
+
+    Raises
+    ------
+    GtsctlInputError
+        Another friction on a plant other than 'physical'.
+
+    See Also
+    --------
+    choice
+
+    Examples
+    --------
+    >>> plant_friction("physical", "stribeck")
+    'stribeck'
+    >>> plant_friction("smooth", "stribeck")
+    Traceback (most recent call last):
+    ...
+    gtsctl.errors.GtsctlInputError: friction = 'stribeck' applies to the physical plant only; the smooth model has the two-line friction of eq. 7
+    """
+    if plant != "physical" and friction not in ("viscous", "two-line"):
+        raise GtsctlInputError(f"friction = {friction!r} applies to the physical plant only; "
+                               f"the {plant} model has the two-line friction of eq. 7")
+    return friction
 
 
 def _short(value) -> str:

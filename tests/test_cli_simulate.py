@@ -103,3 +103,16 @@ def test_default_switch_count_does_not_depend_on_the_output_grid(plant, capsys):
         assert s["mode_switches_counted_on"] == "events"
         counts.append(s["mode_switches"])
     assert counts[0] == counts[1] > 0
+
+
+def test_simulate_events_imports_no_python_control():
+    """gtsctl simulate (method 'events', the default) runs on the event engine: it must not pay for
+    python-control's import (issue 18: 2.65 s of the 4.0 s the command took)."""
+    import subprocess
+    import sys
+
+    code = ("import sys; from gtsctl.cli import main; rc = main(['simulate', '--plant', 'hybrid4', '--json']); "
+            "print('heavy', sorted(m for m in ('control', 'matplotlib') if m in sys.modules), rc)")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert json.loads(res.stdout.split("heavy")[0])["mode_switches"] == 4  # README: hybrid4, 4 switches
+    assert "heavy [] 0" in res.stdout

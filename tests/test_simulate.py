@@ -101,6 +101,31 @@ def test_csv_round_trip(paper_run, tmp_path):
     np.testing.assert_array_equal(data[:, 5], paper_run.tau)
 
 
+def test_csv_text_is_what_csv_writer_gave(tmp_path):
+    # the block writer's text equals, byte for byte, the csv.writer rows it replaced (repr of each
+    # float, the mode as an integer, CRLF), also for values whose repr is special
+    import dataclasses
+    import io
+
+    res = simulate(plant="hybrid4", points=2001)
+    states = res.states.copy()
+    states[:, :6] = [[-0.0, np.inf, -np.inf, np.nan, 1e-300, 1e16], [5e-324, 1e22, 0.1, 1 / 3, -2.5e-05, 123456789.0],
+                     [2.0, -1e-17, 1e300, 7.0, 0.5, 1e-4], [1e15, 9.999999999999999e15, -1.0, 0.0, 3.0, 1.5e-5]]
+    rng = np.random.default_rng(5)
+    states[:, 6:1006] = rng.normal(size=(4, 1000)) * 10.0 ** rng.integers(-20, 20, size=(4, 1000))
+    res = dataclasses.replace(res, states=states)
+    ref = io.StringIO(newline="")
+    writer = csv.writer(ref)
+    writer.writerow(["t", "theta_l", "omega_l", "theta_m", "omega_m", "tau", "mode"])
+    for row in np.column_stack([res.t, res.states.T, res.tau, res.mode]):
+        writer.writerow([repr(float(v)) for v in row[:-1]] + [int(row[-1])])
+    path = res.to_csv(tmp_path / "run.csv")
+    assert path.read_bytes() == ref.getvalue().encode()
+    buf = io.StringIO(newline="")
+    res.to_csv(buf)
+    assert buf.getvalue() == ref.getvalue()
+
+
 def test_csv_unwritable_path(paper_run, tmp_path):
     with pytest.raises(GtsctlInputError, match="cannot write CSV"):
         paper_run.to_csv(tmp_path / "no" / "such" / "dir.csv")
@@ -258,6 +283,36 @@ def test_events_route_takes_q_and_T_mesh_from_the_engine(plant, kw):
     if kw.get("controller") == "none":
         held = ((res.mode & MODE_CONTACT) != 0) & ((res.mode & MODE_STUCK) != 0)
         assert held.any() and np.all(res.T_mesh[held] == 0.0)
+
+
+@pytest.mark.parametrize("plant, kw", [("hybrid4", {}), ("physical", {"friction": "stribeck"}), ("smooth", {}),
+                                       ("hybrid4", {"design_params": "J_l x 1.2"})])
+def test_events_z_is_fl_transform_of_the_samples(plant, kw, params):
+    # z = T(x) (eq. 21) on the design parameters: simulate() takes it from the engine's output rows
+    # (gts_outputs); the kernel fl_transform, called on the (4, n) samples at once (it broadcasts) and
+    # on each sample alone, gives the same numbers (1e-12 relative: an independent evaluation)
+    import dataclasses
+
+    if "design_params" in kw:
+        kw = {"design_params": dataclasses.replace(params, J_l=1.2 * params.J_l)}
+    res = simulate(plant, **kw, points=301)
+    pd = kw.get("design_params", params).vector()
+    z_vec = np.array(fl_transform(res.states, pd))
+    z_one = np.array([fl_transform(x, pd) for x in res.states.T]).T
+    assert np.array_equal(z_vec, z_one)  # the kernel broadcasts over samples: the same arithmetic
+    np.testing.assert_allclose(res.z, z_one, rtol=1e-12, atol=1e-12 * np.max(np.abs(z_one)))
+
+
+def test_events_run_needs_no_python_control():
+    # method 'events' builds no python-control interconnect: a fresh process that runs it and prints
+    # the summary has not imported control (the 'ivp' method needs it and imports it itself)
+    import subprocess
+    import sys
+
+    code = ("import sys; import gtsctl; r = gtsctl.simulate(plant='hybrid4', points=11); r.summary(); "
+            "print('control' in sys.modules, r.mode_switches())")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.split() == ["False", "4"]  # README: 4 switches
 
 
 def test_huge_x0_is_input_error():

@@ -6,8 +6,7 @@ import argparse
 import math
 import sys
 
-from gtsctl.systems.closed_loop import CONTROLLERS
-from gtsctl.systems.plants import FRICTION_MODELS, PLANT_KINDS
+from gtsctl.models.registry import CONTROLLERS, FRICTION_MODELS, PLANT_KINDS
 from gtsctl.simulation.simulator import SIMULATE_METHODS, simulate
 from gtsctl.models.scenario import PAPER_REFERENCE, PAPER_T_FINAL, PAPER_X0
 from gtsctl.errors import GtsctlInputError

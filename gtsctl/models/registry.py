@@ -21,7 +21,16 @@ lines d1/d2 (eqs. 4-7).  The physical plant takes any of them; hybrid4 and smoot
 two lines."""
 FRICTION_MODELS = tuple(FRICTION_CODES)
 
+STATE_NAMES = ("theta_l", "omega_l", "theta_m", "omega_m")
+"""The plant's states, in order (eq. 16): load angle [rad], load speed [rad/s], motor angle
+[rad], motor speed [rad/s]."""
+
+CONTROLLERS = ("fl", "none")
+"""Controllers of a simulated loop: the FL law with the outer loop (eqs. 21-31), or none (a
+constant open-loop torque)."""
+
 __all__ = [
+    "STATE_NAMES", "CONTROLLERS",
     "PLANT_SMOOTH", "PLANT_HYBRID4", "PLANT_PHYSICAL", "PLANT_CODES", "PLANT_KINDS",
     "FRICTION_VISCOUS", "FRICTION_STRIBECK", "FRICTION_TWO_LINE", "FRICTION_CODES", "FRICTION_MODELS",
 ]

@@ -31,6 +31,7 @@ recorded as an event); one that starts beyond a flank is rejected.
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import math
 from typing import Callable, Sequence
 
@@ -362,6 +363,26 @@ def simulate_events(
     >>> round(float(res.states[0, -1]), 2)        # theta_l(10 s) [rad], r = 2
     2.0
     """
+    return _run_events(plant, controller, x0, t_final, params, points=points, friction=friction, t_eval=t_eval,
+                       method=method, rtol=rtol, atol=atol, max_step=max_step, sliding=sliding,
+                       max_event_rate=max_event_rate, event_burst=event_burst, on_chatter=on_chatter, refine=refine,
+                       max_nfev=max_nfev, state_limit=state_limit, backend=backend, outer_loop=outer_loop,
+                       outer_loop_x0=outer_loop_x0)[0]
+
+
+def _run_events(plant, controller, x0, t_final, params, *, points, friction, t_eval, method, rtol, atol, max_step,
+                sliding, max_event_rate, event_burst, on_chatter, refine, max_nfev, state_limit, backend, outer_loop,
+                outer_loop_x0):
+    """:func:`simulate_events` (arguments checked the same way), and what a caller needs beyond its result.
+
+    Returns ``(result, raw, resample)``: the :class:`EventSimResult`, the engine's
+    :class:`~gtsctl.simulation.hybrid.model.RawRun` (all output rows, z1..z4 among them), and
+    ``resample(t_eval) -> RawRun``, the same run (same declaration, data, back end and
+    options, no re-validation) sampled on other times; its steps and events do not depend on
+    the times, so neither does its solution (:func:`~gtsctl.simulation.metrics.metric_grid`
+    reads it inside every step).  ``resample`` raises ``GtsctlNumericalError`` (the one line
+    of :func:`~gtsctl.simulation.hybrid.gts.failure_message`) if the repeat ends otherwise.
+    """
     if not isinstance(params, GearboxParams) and isinstance(controller, GearboxParams):
         raise GtsctlTypeError(f"params = {params!r:.60} must be a GearboxParams (got {type(params).__name__}; the order "
                               "is simulate_events(plant, controller, x0, t_final, params), as simulate)")
@@ -404,9 +425,20 @@ def simulate_events(
     use = resolve_backend(backend) if backend == "numba" or (backend == "auto" and kernel and method == "RK45") \
         else "scipy"
     d = gts_data(params.vector(), pd, c, lc)
-    raw = run_gts(model, d, x0, t_eval, 0.0, t_final, backend=use, method=method, rtol=rtol, atol=atol,
-                  max_step=max_step, max_nfev=nfev_limit, max_event_rate=max_event_rate, event_burst=event_burst,
-                  state_limit=state_limit, refine=refine)
+
+    def run(times):
+        return run_gts(model, d, x0, times, 0.0, t_final, backend=use, method=method, rtol=rtol, atol=atol,
+                       max_step=max_step, max_nfev=nfev_limit, max_event_rate=max_event_rate,
+                       event_burst=event_burst, state_limit=state_limit, refine=refine)
+
+    def resample(times):
+        again = run(times)
+        if again.status != raw.status:  # the same run: a budget spent (wall clock) is the one way
+            raise GtsctlNumericalError(failure_message(again, model, d, nfev_limit, state_limit, max_event_rate,
+                                                       event_burst))
+        return again
+
+    raw = run(t_eval)
     if raw.status == ST_BAD_INITIAL:
         q = x0[2] - params.k_g * x0[0]
         raise GtsctlInputError(
@@ -418,13 +450,19 @@ def simulate_events(
         raise GtsctlNumericalError(message)
     timeline = [Event(t, old, new, model.guard_names[g]) for t, old, new, g in raw.events]
     status = "ok" if raw.status == ST_OK else "chattering"
-    return EventSimResult(plant=label, t=raw.t, x=raw.x, tau=raw.out[0], q=raw.out[_Q], T_mesh=raw.out[_T_MESH],
+    return (EventSimResult(plant=label, t=raw.t, x=raw.x, tau=raw.out[0], q=raw.out[_Q], T_mesh=raw.out[_T_MESH],
                           mode=raw.codes.astype(int), events=timeline,
                           switch_count=sum(1 for e in timeline if e.old_mode != e.new_mode), status=status,
                           message=message, t_stop=raw.t_stop if status != "ok" else t_final,
                           n_segments=raw.n_segments, nfev=raw.nfev, backend=raw.backend, knots=raw.knots,
                           r=controller.r if isinstance(controller, FLController) else None,
-                          controller=_describe_controller(controller))
+                          controller=_describe_controller(controller)), raw, resample)
+
+
+_EVENT_DEFAULTS = {name: prm.default for name, prm in inspect.signature(simulate_events).parameters.items()
+                   if prm.kind is inspect.Parameter.KEYWORD_ONLY}
+"""The keyword defaults of :func:`simulate_events` (one place: its signature), for callers of
+:func:`_run_events`."""
 
 
 def _describe_controller(controller) -> str:

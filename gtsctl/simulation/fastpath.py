@@ -41,7 +41,7 @@ from gtsctl.simulation.compile import _backend, compile_kernels, numba_available
 from gtsctl.simulation.rk45 import (_NON_FINITE, _OK, _STEP_TOO_SMALL, _TOO_MANY_STEPS, DEFAULT_ATOL,
                                     DEFAULT_MAX_STEPS, DEFAULT_RTOL, LoopConfig)
 from gtsctl.systems.plants import DEFAULT_V_STICK
-from gtsctl.validation import choice, instance, integer, real_scalar
+from gtsctl.validation import choice, instance, integer, plant_friction, real_scalar
 
 __all__ = [
     "PLANT_CODES",
@@ -325,10 +325,7 @@ class FastClosedLoop:
         if self.design_params is None:
             object.__setattr__(self, "design_params", self.params)
         instance("design_params", self.design_params, GearboxParams)
-        choice("friction", self.friction, tuple(FRICTION_CODES))
-        if self.plant != "physical" and self.friction not in ("viscous", "two-line"):
-            raise GtsctlInputError(f"friction = {self.friction!r} applies to the physical plant only; "
-                                   f"the {self.plant} model has the two-line friction of eq. 7")
+        plant_friction(self.plant, choice("friction", self.friction, tuple(FRICTION_CODES)))
         if not real_scalar("tau_max", self.tau_max, allow_inf=True, unit="N m") > 0.0:
             raise GtsctlInputError(f"tau_max = {self.tau_max!r} must be > 0 [N m] (inf for no limit)")
         choice("sign_at_rest", self.sign_at_rest, ("zero", "torque"))

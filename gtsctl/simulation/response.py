@@ -31,11 +31,10 @@ import control as ct
 import numpy as np
 
 from gtsctl.models.dynamics import describe_mode
+from gtsctl.models.registry import STATE_NAMES  # the plant states of every time response (eq. 16)
 
 __all__ = ["STATE_NAMES", "GtsResponse", "time_response", "plot_response", "sampled_switches"]
 
-STATE_NAMES = ("theta_l", "omega_l", "theta_m", "omega_m")
-"""Plant states of every time response, in this order (eq. 16)."""
 
 _UNITS = {"theta_l": "[rad]", "omega_l": "[rad/s]", "theta_m": "[rad]", "omega_m": "[rad/s]", "tau": "[N m]",
           "q": "[rad]", "T_mesh": "[N m]", "z": "[rad s]"}

@@ -1,9 +1,10 @@
 """Simulate a GTS plant, open loop or closed by the FL law; summarize, plot, export.
 
-:func:`simulate` builds the loop of :mod:`gtsctl.systems.closed_loop` and integrates it with
-``control.input_output_response``; :class:`SimulationResult` holds the sampled signals
-and computes the metrics (settling time, steady-state error, maximum torque, mode
-switches).
+:func:`simulate` runs the loop on the event engine (method 'events', the default) or builds
+the loop of :mod:`gtsctl.systems.closed_loop` and integrates it with
+``control.input_output_response`` (method 'ivp'); :class:`SimulationResult` holds the
+sampled signals and computes the metrics (settling time, steady-state error, maximum
+torque, mode switches).  Only method 'ivp' imports python-control.
 
 Methods (``method=``):
 
@@ -30,18 +31,16 @@ import math
 import time
 from typing import Sequence
 
-import control as ct
 import numpy as np
 
-from gtsctl.systems.closed_loop import CONTROLLERS, build_closed_loop
 from gtsctl.design.outer_loop import normalize_poles
 from gtsctl.simulation.result import SimulationResult
 from gtsctl.models.scenario import PAPER_POLES, PAPER_REFERENCE, PAPER_T_FINAL, PAPER_X0
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.params import TABLE1, GearboxParams
-from gtsctl.validation import choice, instance, integer, real_scalar, real_vector
+from gtsctl.validation import choice, instance, integer, plant_friction, real_scalar, real_vector
 from gtsctl.simulation.metrics import DenseTrace, metric_grid
-from gtsctl.systems.plants import FRICTION_MODELS, PLANT_KINDS, STATES
+from gtsctl.models.registry import CONTROLLERS, FRICTION_MODELS, PLANT_KINDS, STATE_NAMES as STATES
 
 __all__ = [
     "SIMULATE_METHODS",
@@ -171,8 +170,9 @@ class _Monitor:
         )
 
 
-def _monitored(sys: ct.InterconnectedSystem, monitor: _Monitor) -> ct.NonlinearIOSystem:
-    """``sys`` wrapped so that each right-hand-side call is monitored."""
+def _monitored(sys, monitor: _Monitor):
+    """``sys`` (a ``control.InterconnectedSystem``) wrapped so that each right-hand-side call is monitored."""
+    import control as ct
 
     def updfcn(t, x, u, prm):
         monitor.check(t, x)
@@ -187,6 +187,8 @@ def _monitored(sys: ct.InterconnectedSystem, monitor: _Monitor) -> ct.NonlinearI
 
 def _run(sys, timepts, r, x0, options):
     """One ``input_output_response`` call; returns (t, x, y)."""
+    import control as ct
+
     kwargs = options.solve_ivp_kwargs()
     try:
         resp = ct.input_output_response(sys, timepts, r, x0, solve_ivp_kwargs=kwargs)
@@ -196,16 +198,21 @@ def _run(sys, timepts, r, x0, options):
 
 
 def _simulate_ivp(sys, T, r, x0, options, monitor):
+    """(t, x, signals by output name, stats) of one ``input_output_response`` run of the loop ``sys``."""
     t, x, y = _run(_monitored(sys, monitor), T, r, x0, options)
-    return t, x, y, {"segments": 1}
+    return t, x, dict(zip(sys.output_labels, y)), {"segments": 1}
 
 
-def _simulate_events(sys, plant, params, x0, r, t_final, points, poles, tau_max, friction,
-                     design_params, controller, open_loop_torque, options, sign_at_rest="zero", outer_loop=None,
-                     outer_loop_x0=None):
-    """Route to :func:`gtsctl.simulation.events.simulate_events`; outputs in the loop's signal order."""
+def _simulate_events(plant, params, x0, r, t_final, points, poles, tau_max, friction, design_params, controller,
+                     open_loop_torque, options, sign_at_rest="zero", outer_loop=None, outer_loop_x0=None):
+    """(t, x, signals by name, stats) of the event engine's run (:func:`gtsctl.simulation.events.simulate_events`).
+
+    Two engine calls: the run on the output grid, then the same run sampled on the metric
+    grid (:func:`~gtsctl.simulation.metrics.metric_grid`), which is built from the first
+    run's step ends and event times and so cannot be asked for in the first call.
+    """
     from gtsctl.simulation import events
-    from gtsctl.models.fl_law import fl_transform
+    from gtsctl.models.hybrid_gts import OUTPUT_NAMES
 
     design_params = params if design_params is None else design_params
     if controller == "fl":
@@ -213,37 +220,33 @@ def _simulate_events(sys, plant, params, x0, r, t_final, points, poles, tau_max,
     else:
         law = float(open_loop_torque)
     loop_kw = {} if outer_loop is None else {"outer_loop": outer_loop, "outer_loop_x0": outer_loop_x0}
-    res = events.simulate_events(
-        plant, law, x0, t_final, params, friction=friction if plant == "physical" else None,
-        points=points, method=options.integrator, rtol=options.rtol, atol=options.atol,
-        max_step=options.max_step, state_limit=STATE_LIMIT, **loop_kw,
-    )
+    res, raw, resample = events._run_events(plant, law, x0, t_final, params, **{
+        **events._EVENT_DEFAULTS, "points": points, "friction": friction if plant == "physical" else None,
+        "method": options.integrator, "rtol": options.rtol, "atol": options.atol, "max_step": options.max_step,
+        "state_limit": STATE_LIMIT, **loop_kw})
     if not res.ok:
         raise GtsctlNumericalError(f"event-driven simulation stopped: {res.message}")
-    names = list(sys.output_labels)
     # q, T_mesh and mode as the engine recorded them in each sample's frozen mode (one definition:
     # hybrid_gts.gts_outputs), not the plant's state-decided output re-evaluated here
     sig = {n: res.x[i] for i, n in enumerate(STATES)}
-    sig.update(q=res.q, T_mesh=res.T_mesh, mode=res.mode.astype(float), tau=res.tau)
+    sig.update(q=res.q, T_mesh=res.T_mesh, mode=res.mode, tau=res.tau)
     if controller == "fl":
-        pvec = design_params.vector()
-        sig.update(zip(("z1", "z2", "z3", "z4"), np.array([fl_transform(xi, pvec) for xi in res.x[:4].T]).T))
-        sig["fl_status"] = np.where(np.abs(res.tau) >= tau_max, 1.0, 0.0)
-    y = np.vstack([np.asarray(sig[n], dtype=float) for n in names])
+        # z = T(x) (eq. 21) on the design parameters: the engine's output rows (gts_outputs calls
+        # fl_transform on each sample), tests/test_simulate.py checks them against fl_transform
+        for name in ("z1", "z2", "z3", "z4"):
+            sig[name] = raw.out[OUTPUT_NAMES.index(name)]
+        sig["fl_status"] = np.where(np.abs(res.tau) >= tau_max, 1, 0)
     extra = {"segments": res.n_segments, "switch_count": res.switch_count, "events": len(res.events),
              "event_rhs_evals": res.nfev, "dense": None}
     if res.knots is not None and res.knots.size:
         # the metrics read the dense solution inside every solver step (the steps do not depend on
         # the output grid, so the same run sampled on these times has the same steps)
-        dense = events.simulate_events(
-            plant, law, x0, t_final, params, friction=friction if plant == "physical" else None,
-            t_eval=metric_grid(res.knots, 0.0, t_final), method=options.integrator, rtol=options.rtol,
-            atol=options.atol, max_step=options.max_step, state_limit=STATE_LIMIT, **loop_kw,
-        )
-        extra["dense"] = DenseTrace(t=dense.t, theta_l=dense.x[0], omega_l=dense.x[1], tau=dense.tau)
+        dense = resample(metric_grid(res.knots, 0.0, t_final))
+        extra["dense"] = DenseTrace(t=dense.t, theta_l=dense.x[0], omega_l=dense.x[1],
+                                    tau=dense.out[OUTPUT_NAMES.index("tau")])
     if outer_loop is not None:
         extra["outer_loop_states"] = int(res.x.shape[0] - 4)
-    return res.t, res.x[:4], y, extra
+    return res.t, res.x[:4], sig, extra
 
 
 # ----------------------------------------------------------------------------------------
@@ -348,7 +351,7 @@ def simulate(
     """
     choice("plant", plant, PLANT_KINDS)
     choice("controller", controller, CONTROLLERS)
-    choice("friction", friction, FRICTION_MODELS)
+    plant_friction(plant, choice("friction", friction, FRICTION_MODELS))
     choice("method", method, SIMULATE_METHODS)
     x0 = real_vector("x0", x0, 4)
     if max(abs(v) for v in x0) > STATE_LIMIT:  # the run would count as diverged at once
@@ -374,9 +377,6 @@ def simulate(
         what = "outer_loop" if outer_loop is not None else f"sign_at_rest = {sign_at_rest!r}"
         raise GtsctlInputError(f"{what} needs method='events' (the state-decided method {method!r} has neither)")
     pole_tuple = tuple(complex(p) for p in normalize_poles(poles)) if controller == "fl" else ()
-    sys = build_closed_loop(plant, params, poles if controller == "fl" else PAPER_POLES, tau_max,
-                            friction, design_params, controller=controller,
-                            open_loop_torque=open_loop_torque)
     T = np.linspace(0.0, t_final, int(points))
     monitor = _Monitor(solver)
     context = f"simulate(plant={plant!r}, controller={controller!r}, method={method!r})"
@@ -385,24 +385,26 @@ def simulate(
 
         wall, progress = current_limits()  # the compiled engine: solver.max_wall_time, unless a tighter one is set
         with engine_limits(min(wall, solver.max_wall_time), progress):
-            t, x, y, extra = _simulate_events(sys, plant, params, x0, r, t_final, points, poles, tau_max,
-                                              friction, design_params, controller, open_loop_torque, solver,
-                                              sign_at_rest, outer_loop, outer_loop_x0)
+            t, x, sig, extra = _simulate_events(plant, params, x0, r, t_final, points, poles, tau_max,
+                                                friction, design_params, controller, open_loop_torque, solver,
+                                                sign_at_rest, outer_loop, outer_loop_x0)
     else:
         from gtsctl.simulation.exact import _warn_state_decided
+        from gtsctl.systems.closed_loop import build_closed_loop
 
         _warn_state_decided(plant, friction, context)
+        sys = build_closed_loop(plant, params, poles if controller == "fl" else PAPER_POLES, tau_max,
+                                friction, design_params, controller=controller,
+                                open_loop_torque=open_loop_torque)
         try:
-            t, x, y, extra = _simulate_ivp(sys, T, r, x0, solver, monitor)
+            t, x, sig, extra = _simulate_ivp(sys, T, r, x0, solver, monitor)
         except _BudgetExceeded:
             raise monitor.error(context) from None
     if t.size != T.size:
         raise GtsctlNumericalError(f"{context}: the solver stopped at t = {t[-1] if t.size else 0:.6g} s "
                                    f"of {t_final:.6g} s")
-    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
+    if not (np.all(np.isfinite(x)) and all(np.all(np.isfinite(v)) for v in sig.values())):
         raise GtsctlNumericalError(f"{context}: non-finite values in the response")
-    names = list(sys.output_labels)
-    sig = {n: y[names.index(n)] for n in names}
     evals = extra.pop("event_rhs_evals", monitor.evals)
     dense = extra.pop("dense", None)
     stats = {"rhs_evals": evals, "wall_time": monitor.wall_time(), **extra,

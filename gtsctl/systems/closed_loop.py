@@ -41,10 +41,11 @@ from gtsctl.design.outer_loop import OuterLoopDesign, design_outer_loop
 from gtsctl.models.scenario import PAPER_POLES
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.models.fl_law import FL_SINGULAR, fl_torque, fl_transform
+from gtsctl.models.registry import CONTROLLERS
 from gtsctl.params import TABLE1, GearboxParams
 from gtsctl.systems.plants import OUTPUTS as PLANT_OUTPUTS
 from gtsctl.systems.plants import FRICTION_MODELS, PLANT_KINDS, STATES, make_plant
-from gtsctl.validation import choice, instance, real_scalar
+from gtsctl.validation import choice, instance, plant_friction, real_scalar
 
 __all__ = [
     "CONTROLLERS",
@@ -58,7 +59,6 @@ __all__ = [
     "build_closed_loop",
 ]
 
-CONTROLLERS = ("fl", "none")
 Z_SIGNALS = ["z1", "z2", "z3", "z4"]
 CLOSED_LOOP_OUTPUTS = list(PLANT_OUTPUTS) + ["tau"] + Z_SIGNALS + ["fl_status"]
 """Outputs of the FL closed loop: plant states, q, T_mesh, mode, then tau, z1..z4, fl_status."""
@@ -325,13 +325,8 @@ def build_closed_loop(
     if controller not in CONTROLLERS:
         choice("controller", controller, CONTROLLERS)
     choice("friction", friction, FRICTION_MODELS)
+    plant_friction(plant, friction)  # the smooth and hybrid4 models have two-line friction built in
     options = {"friction": friction} if plant == "physical" else {}
-    if plant != "physical" and friction not in ("viscous", "two-line"):
-        # the smooth and hybrid4 models have two-line friction built in
-        raise GtsctlInputError(
-            f"friction = {friction!r} applies to the physical plant only; "
-            f"the {plant} model has the two-line friction of eq. 7"
-        )
     plant_sys = make_plant(plant, params, **options)
 
     if controller == "none":

@@ -26,7 +26,7 @@ import control as ct
 import numpy as np
 
 from gtsctl.models import dynamics as dyn
-from gtsctl.models.registry import FRICTION_MODELS, PLANT_KINDS
+from gtsctl.models.registry import FRICTION_MODELS, PLANT_KINDS, STATE_NAMES
 from gtsctl.errors import GtsctlInputError
 from gtsctl.params import FIELDS, TABLE1, GearboxParams, ParamVector
 from gtsctl.validation import choice, instance, real_scalar
@@ -43,7 +43,7 @@ __all__ = [
     "param_vector",
 ]
 
-STATES = ["theta_l", "omega_l", "theta_m", "omega_m"]
+STATES = list(STATE_NAMES)
 OUTPUTS = STATES + ["q", "T_mesh", "mode"]
 
 DEFAULT_V_STICK = 1e-6
