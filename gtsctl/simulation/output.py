@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import contextlib
-import csv
 import os
 import tempfile
 from pathlib import Path
@@ -73,9 +72,16 @@ def write_csv(result, path: str | Path | TextIO) -> Path | TextIO:
     return path
 
 
+CSV_BLOCK_ROWS = 65_536
+"""Rows formatted per write: one ``%`` operation on a block's numbers (about 5 MB of text)."""
+
+
 def _write_rows(result, fh: TextIO) -> None:
+    """The header and the rows, block by block; the text ``csv.writer`` gives (``repr`` of each float, the
+    mode as an integer, CRLF line ends), formatted in C: one ``%`` per block, no Python loop per row."""
     rows = np.column_stack([result.t, result.states.T, result.tau, result.mode])
-    writer = csv.writer(fh)
-    writer.writerow(CSV_COLUMNS)
-    for row in rows:
-        writer.writerow([repr(float(v)) for v in row[:-1]] + [int(row[-1])])
+    line = ",".join(["%r"] * (len(CSV_COLUMNS) - 1) + ["%d"]) + "\r\n"
+    fh.write(",".join(CSV_COLUMNS) + "\r\n")
+    for start in range(0, rows.shape[0], CSV_BLOCK_ROWS):
+        block = rows[start:start + CSV_BLOCK_ROWS]
+        fh.write((line * block.shape[0]) % tuple(block.ravel().tolist()))
