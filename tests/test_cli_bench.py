@@ -1,6 +1,7 @@
 """Tests of ``gtsctl bench`` through main([...]) (no timing assertions: speed is the benchmark's job)."""
 
 import json
+import statistics
 
 import pytest
 
@@ -29,6 +30,15 @@ def test_bench_json(capsys):
     assert d["reference_ratio"] == pytest.approx(d["fast_s"] / d["reference_s"])
     assert d["repeat"] == 5 and d["rtol"] == 1e-8 and d["batch_n"] == 50
     assert d["cold_compile_s"] is None  # only measured with --cold
+    # the entry points against the engine (issue 18): positive times, ratios of the medians of the
+    # runs reported in this one measurement (structure only; the goals are the benchmark's to show)
+    assert d["entry_plant"] == "hybrid4"
+    for way in ("engine", "simulate", "fastclosedloop"):
+        runs = d["runs"][f"{way}_s"]
+        assert len(runs) == 5 and all(t > 0.0 for t in runs)
+        assert d[f"{way}_s"] == statistics.median(runs)
+    assert d["simulate_over_engine"] == d["simulate_s"] / d["engine_s"] > 0.0
+    assert d["fastclosedloop_over_engine"] == d["fastclosedloop_s"] / d["engine_s"] > 0.0
 
 
 def test_bench_text_output(capsys, monkeypatch):
@@ -39,7 +49,8 @@ def test_bench_text_output(capsys, monkeypatch):
         baseline_s=0.25, fast_s=0.0005, reference_s=0.0003, max_abs_diff=2e-15, reference_max_abs_diff=3e-15,
         first_call_s=0.4, first_call_source="disk cache", repeat=5, rtol=1e-8, atol=1e-10, n_points=1001,
         nfev_fast=986, backend="numba", machine=machine, batch_n=50, batch_per_run_s=0.0006,
-        batch_single_per_run_s=0.0008)
+        batch_single_per_run_s=0.0008, entry_plant="hybrid4", engine_s=0.002, simulate_s=0.005,
+        fastclosedloop_s=0.0024)
     seen = {}
 
     def fake_run_bench(**kw):
@@ -56,6 +67,7 @@ def test_bench_text_output(capsys, monkeypatch):
     assert "Test CPU (2 cpus)" in out
     assert "within 2x of reference: met" in out
     assert "0.75 x one-by-one" in out  # 0.0006 / 0.0008
+    assert "2.50 x engine (goal <= 3)" in out and "1.20 x engine (goal <= 1.5)" in out  # 5/2, 2.4/2 ms
 
 
 @pytest.mark.parametrize("argv,match", [

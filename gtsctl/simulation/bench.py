@@ -1,7 +1,8 @@
 """Benchmark of the paper's closed-loop scenario: fast path vs python-control, side by side.
 
 Longer than 500 lines: the numpydoc sections and examples of its public names and the
-result's table and JSON forms (the code is under 370 lines).
+result's table and JSON forms (the code, without docstrings, comments and blank lines, is under 380
+lines).
 
 Scenario (section 5 of the paper): Table 1, smooth plant closed by the FL law with all
 four outer-loop poles at -3 (eq. 31), x0 = [2, 0.5, 10, 1], r = 2, 10 s, output every
@@ -16,6 +17,19 @@ four outer-loop poles at -3 (eq. 31), x0 = [2, 0.5, 10, 1], r = 2, 10 s, output 
   plant written out by hand below (the one place in gtsctl where they are re-typed, on
   purpose), compiled by numba and run by the same compiled RK45 loop.  ``fast / reference``
   is the price of compiling the shared kernels instead of hand code (target: < 2).
+
+The entry points against the event engine they run on (issue 18), the paper's scenario on
+:data:`ENTRY_PLANT` (hybrid4), the same tolerances and grid, warm, interleaved (the order
+rotated each round):
+
+* ``engine``: :func:`~gtsctl.simulation.events.simulate_events` on the compiled back end,
+  the engine's own run (``gtsctl bench --plant hybrid4``: ``events_fast_s``);
+* ``simulate``: :func:`gtsctl.simulate` (method 'events': the run on the grid, then the same
+  run sampled inside every step for the metrics, and the result);
+* ``fastclosedloop``: :meth:`FastClosedLoop.simulate` (event-exact, one engine call).
+
+``simulate_over_engine`` (goal <= 3) and ``fastclosedloop_over_engine`` (goal <= 1.5) are
+the ratios of the medians of that one measurement.
 
 :func:`_measure_startup` (``run_bench(startup=True)``, ``gtsctl bench --cold``) times the compile latency in fresh processes (empty numba cache,
 then the warm disk cache).  The integrator alternatives of ``docs/fastpath.md`` (scipy with a
@@ -47,6 +61,7 @@ from gtsctl.models.scenario import PAPER_REFERENCE as PAPER_R
 from gtsctl.models.scenario import PAPER_T_FINAL, PAPER_X0
 
 __all__ = [
+    "ENTRY_PLANT",
     "BENCH_RTOL",
     "BENCH_ATOL",
     "BENCH_POINTS",
@@ -70,6 +85,8 @@ MIN_REPEAT = 5
 BENCH_BATCH = 50
 """Runs in the benchmark's Monte Carlo batch."""
 BENCH_SEED = 20261213
+ENTRY_PLANT = "hybrid4"
+"""Plant of the entry-point measurement (``simulate()`` and ``FastClosedLoop`` against the engine)."""
 
 
 # --------------------------------------------------------------------------------------
@@ -155,6 +172,13 @@ class BenchResult:
         ``run_bench(startup=True)``: the compile latency in fresh processes (cold and cached).
     baseline_runs, fast_runs, reference_runs : tuple of float
         Every timed run [s].
+    entry_plant : str
+        Plant of the entry-point measurement (:data:`ENTRY_PLANT`; '' when not measured).
+    engine_s, simulate_s, fastclosedloop_s : float
+        Medians [s] of the event engine's own run, ``simulate()`` and
+        ``FastClosedLoop.simulate()`` on ``entry_plant``, measured together (NaN: not measured).
+    engine_runs, simulate_runs, fastclosedloop_runs : tuple of float
+        Every timed run of the three [s].
 
     See Also
     --------
@@ -168,6 +192,10 @@ class BenchResult:
     ...                   machine={})
     >>> res.ratio, res.reference_ratio              # 0.5 / 2e-4, 2e-4 / 1e-4
     (2500.0, 2.0)
+    >>> import dataclasses
+    >>> res = dataclasses.replace(res, entry_plant="hybrid4", engine_s=2e-3, simulate_s=5e-3, fastclosedloop_s=2.4e-3)
+    >>> res.simulate_over_engine, round(res.fastclosedloop_over_engine, 6)   # 5e-3 / 2e-3, 2.4e-3 / 2e-3
+    (2.5, 1.2)
     """
 
     baseline_s: float
@@ -191,6 +219,13 @@ class BenchResult:
     baseline_runs: tuple = ()
     fast_runs: tuple = ()
     reference_runs: tuple = ()
+    entry_plant: str = ""
+    engine_s: float = math.nan
+    simulate_s: float = math.nan
+    fastclosedloop_s: float = math.nan
+    engine_runs: tuple = ()
+    simulate_runs: tuple = ()
+    fastclosedloop_runs: tuple = ()
 
     @property
     def ratio(self) -> float:
@@ -201,6 +236,16 @@ class BenchResult:
     def reference_ratio(self) -> float:
         """fast / reference: the cost of the shared kernels vs hand-written code (target < 2)."""
         return self.fast_s / self.reference_s
+
+    @property
+    def simulate_over_engine(self) -> float:
+        """simulate / engine: what ``simulate()`` costs in runs of the engine it calls (goal <= 3)."""
+        return self.simulate_s / self.engine_s
+
+    @property
+    def fastclosedloop_over_engine(self) -> float:
+        """fastclosedloop / engine: the same for ``FastClosedLoop.simulate()`` (goal <= 1.5)."""
+        return self.fastclosedloop_s / self.engine_s
 
     def to_dict(self) -> dict:
         """JSON-ready dict (``gtsctl bench --json``)."""
@@ -233,6 +278,12 @@ class BenchResult:
             "runs": {"baseline_s": list(self.baseline_runs), "fast_s": list(self.fast_runs),
                      "reference_s": list(self.reference_runs)},
         }
+        if self.entry_plant:
+            d.update({"entry_plant": self.entry_plant, "engine_s": self.engine_s, "simulate_s": self.simulate_s,
+                      "fastclosedloop_s": self.fastclosedloop_s, "simulate_over_engine": self.simulate_over_engine,
+                      "fastclosedloop_over_engine": self.fastclosedloop_over_engine})
+            d["runs"].update({"engine_s": list(self.engine_runs), "simulate_s": list(self.simulate_runs),
+                              "fastclosedloop_s": list(self.fastclosedloop_runs)})
         if self.startup:
             d["cold_compile_s"] = self.startup["cold"]["first_call_s"]
             d["cached_compile_s"] = self.startup["cached"]["first_call_s"]
@@ -257,6 +308,13 @@ class BenchResult:
                          f"{self.batch_per_run_s / self.batch_single_per_run_s:.2f} x one-by-one |")
             lines.append(f"| the same {self.batch_n} runs, one `simulate()` call each, per run | "
                          f"{_fmt_s(self.batch_single_per_run_s)} | |")
+        if self.entry_plant:
+            lines.append(f"| {self.entry_plant}: the event engine's own run (`simulate_events`, compiled) | "
+                         f"{_fmt_s(self.engine_s)} | 1 |")
+            lines.append(f"| {self.entry_plant}: `gtsctl.simulate()` (run, metric run, result), warm | "
+                         f"{_fmt_s(self.simulate_s)} | {self.simulate_over_engine:.2f} x engine (goal <= 3) |")
+            lines.append(f"| {self.entry_plant}: `FastClosedLoop.simulate()`, warm | {_fmt_s(self.fastclosedloop_s)} | "
+                         f"{self.fastclosedloop_over_engine:.2f} x engine (goal <= 1.5) |")
         if self.startup:
             lines.append(f"| fast path, first call, fresh process, empty cache (compile) | "
                          f"{_fmt_s(self.startup['cold']['first_call_s'])} | |")
@@ -277,6 +335,10 @@ class BenchResult:
         if self.batch_n:
             rows["batch"] = (f"{self.batch_n} runs, {_fmt_s(self.batch_per_run_s)} per run "
                              f"({self.batch_per_run_s / self.batch_single_per_run_s:.2f} x one-by-one)")
+        if self.entry_plant:
+            rows[f"entry points ({self.entry_plant})"] = (
+                f"engine {_fmt_s(self.engine_s)}; simulate() {self.simulate_over_engine:.2f} x, "
+                f"FastClosedLoop {self.fastclosedloop_over_engine:.2f} x the engine")
         m = self.machine or {}
         rows["machine"] = f"{m.get('cpu', '?')}, {m.get('cpu_count', '?')} cpus, python {m.get('python', '?')}"
         return html_summary("Benchmark (paper scenario)", rows)
@@ -314,7 +376,8 @@ def _timed(fn: Callable) -> tuple[float, object]:
 
 
 def run_bench(repeat: int = MIN_REPEAT, rtol: float = BENCH_RTOL, atol: float = BENCH_ATOL,
-              n_points: int = BENCH_POINTS, batch: int = BENCH_BATCH, startup: bool = False) -> BenchResult:
+              n_points: int = BENCH_POINTS, batch: int = BENCH_BATCH, startup: bool = False,
+              entry_points: bool = True) -> BenchResult:
     """Time the paper's scenario three ways, in this process; medians of ``repeat`` runs.
 
     Parameters
@@ -331,6 +394,9 @@ def run_bench(repeat: int = MIN_REPEAT, rtol: float = BENCH_RTOL, atol: float = 
     startup : bool
         Also time the compile latency in two fresh processes (``gtsctl bench --cold``): one
         with an empty numba cache, which compiles (minutes), one on the cache it left.
+    entry_points : bool
+        Also time ``simulate()`` and ``FastClosedLoop.simulate()`` against the event engine's
+        own run on :data:`ENTRY_PLANT` (see the module notes).
 
     Returns
     -------
@@ -363,6 +429,8 @@ def run_bench(repeat: int = MIN_REPEAT, rtol: float = BENCH_RTOL, atol: float = 
     (5, 5, True, True)
     >>> bool(res.max_abs_diff < 1e-3), bool(res.reference_max_abs_diff < 1e-9)   # [rad]
     (True, True)
+    >>> res.entry_plant, len(res.simulate_runs), res.simulate_over_engine == res.simulate_s / res.engine_s
+    ('hybrid4', 5, True)
     """
     import control as ct
 
@@ -423,6 +491,7 @@ def run_bench(repeat: int = MIN_REPEAT, rtol: float = BENCH_RTOL, atol: float = 
     batch_per_run = single_per_run = math.nan
     if batch:
         batch_per_run, single_per_run = _time_batch(loop, int(batch), t_eval, rtol, atol, int(repeat))
+    entry = _time_entry_points(t_eval, float(rtol), float(atol), int(repeat)) if entry_points else {}
     theta_base = np.asarray(resp.outputs[list(resp.output_labels).index("theta_l")])
     max_diff = float(np.max(np.abs(fres.theta_l - theta_base)))
     ref_diff = float(np.max(np.abs(fres.theta_l - Yref[0])))
@@ -432,8 +501,48 @@ def run_bench(repeat: int = MIN_REPEAT, rtol: float = BENCH_RTOL, atol: float = 
         first_call_source=source, repeat=int(repeat), rtol=float(rtol), atol=float(atol),
         n_points=int(n_points), nfev_fast=int(fres.nfev), backend=first.backend, machine=machine_info(),
         batch_n=int(batch), batch_per_run_s=batch_per_run, batch_single_per_run_s=single_per_run, startup=_measure_startup() if startup else None,
-        baseline_runs=tuple(tb), fast_runs=tuple(tf), reference_runs=tuple(tr),
+        baseline_runs=tuple(tb), fast_runs=tuple(tf), reference_runs=tuple(tr), **entry,
     )
+
+
+def _time_entry_points(t_eval, rtol: float, atol: float, repeat: int) -> dict:
+    """BenchResult fields of the entry points against the engine on ENTRY_PLANT: one untimed warm-up
+    each, then ``repeat`` rounds of the three, the order rotated each round."""
+    from gtsctl.models.scenario import PAPER_POLES
+    from gtsctl.params import TABLE1
+    from gtsctl.simulation.events import fl_feedback, simulate_events
+    from gtsctl.simulation.simulator import SolverOptions, simulate
+
+    x0 = np.array(PAPER_X0, dtype=float)
+    law = fl_feedback(TABLE1, PAPER_POLES, PAPER_R)
+    loop = FastClosedLoop(plant=ENTRY_PLANT)
+    solver = SolverOptions(rtol=rtol, atol=atol)  # RK45, simulate()'s integrator and the compiled engine's
+    n = int(t_eval.size)
+
+    def engine():
+        return simulate_events(ENTRY_PLANT, law, x0, PAPER_T_FINAL, TABLE1, t_eval=t_eval, method="RK45", rtol=rtol,
+                               atol=atol, backend="numba")
+
+    def simulate_():
+        return simulate(plant=ENTRY_PLANT, points=n, solver=solver)
+
+    def fastclosedloop():
+        return loop.simulate(x0, PAPER_R, t_eval, rtol=rtol, atol=atol)
+
+    ways = [("engine", engine), ("simulate", simulate_), ("fastclosedloop", fastclosedloop)]
+    outs = {name: fn() for name, fn in ways}  # warm-up (compiles or loads the engine)
+    if not (np.array_equal(outs["simulate"].t, outs["engine"].t) and np.array_equal(outs["fastclosedloop"].t,
+                                                                                  outs["engine"].t)):
+        raise GtsctlNumericalError("entry-point benchmark: the three ways did not sample the same grid")
+    times: dict = {name: [] for name, _ in ways}
+    for i in range(repeat):
+        for name, fn in ways[i % 3:] + ways[:i % 3]:
+            times[name].append(_timed(fn)[0])
+    fields = {"entry_plant": ENTRY_PLANT}
+    for name, _ in ways:
+        fields[f"{name}_s"] = statistics.median(times[name])
+        fields[f"{name}_runs"] = tuple(times[name])
+    return fields
 
 
 def _time_batch(loop: FastClosedLoop, n: int, t_eval, rtol: float, atol: float, repeat: int) -> tuple[float, float]:
