@@ -92,21 +92,23 @@ SOLVE_MARKER = textwrap.dedent("""
 signal lands inside the solve, not in the imports."""
 
 SLOW_WRITE = textwrap.dedent("""
-    import csv, pathlib, sys, time
+    import pathlib, sys, time
+    from gtsctl.simulation import output
     marker = pathlib.Path(sys.argv.pop(1))
-    _writer = csv.writer
-    class SlowWriter:                       # 10 ms a row after the first 10: the write takes ~20 s
-        def __init__(self, fh, *a, **k):
-            self.fh, self.w, self.n = fh, _writer(fh, *a, **k), 0
-        def writerow(self, row):
-            self.w.writerow(row)
+    output.CSV_BLOCK_ROWS = 1               # one write per row ...
+    _write_rows = output._write_rows
+    class SlowFile:                         # ... 10 ms a write after the first 10: the write takes ~20 s
+        def __init__(self, fh):
+            self.fh, self.n = fh, 0
+        def write(self, text):
+            self.fh.write(text)
             self.n += 1
             if self.n == 10:
                 self.fh.flush()
                 marker.write_text("writing")
             elif self.n > 10:
                 time.sleep(0.01)
-    csv.writer = SlowWriter
+    output._write_rows = lambda result, fh: _write_rows(result, SlowFile(fh))
     from gtsctl.cli import main
     sys.exit(main(sys.argv[1:]))
 """)
