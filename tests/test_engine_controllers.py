@@ -287,6 +287,29 @@ def test_budget_without_progress_runs_in_the_calling_thread():
     assert "gtsctl-engine" not in started  # no hand-over to a worker thread
 
 
+def test_budget_holds_in_a_forked_child():
+    # a process pool forks with the watchdog thread running in the parent: the child gets a fresh
+    # watchdog (os.register_at_fork), so its budget still ends the run
+    import multiprocessing
+
+    _warm()
+    with engine_limits(max_wall_time=600.0):  # the parent's watchdog thread is running
+        simulate_events("physical", **{**LONG, "t_final": 1e-3})
+    ctx = multiprocessing.get_context("fork")
+    with ctx.Pool(1) as pool:
+        message = pool.apply_async(_budgeted_long_run).get(timeout=120)
+    assert "max_wall_time = 0.3 s spent" in message
+
+
+def _budgeted_long_run() -> str:
+    try:
+        with engine_limits(max_wall_time=0.3):
+            simulate_events("physical", **LONG)
+    except GtsctlNumericalError as exc:
+        return str(exc)
+    return "not stopped"
+
+
 def test_cli_progress_only_on_a_terminal(capsys, monkeypatch):
     import sys
 

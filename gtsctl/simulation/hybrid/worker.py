@@ -34,6 +34,7 @@ import contextvars
 import heapq
 import itertools
 import math
+import os
 import signal
 import socket
 import threading
@@ -181,6 +182,11 @@ class _Watchdog:
     """Heap size at which done entries are swept out."""
 
     def __init__(self):
+        self._reset()
+
+    def _reset(self) -> None:
+        """Empty, no thread (also in a forked child: the thread did not come along, and its lock may
+        have been held at the fork)."""
         self._cond = threading.Condition()
         self._heap: list = []  # (deadline, seq, entry); entry = [ctl], [None] once done
         self._seq = itertools.count()
@@ -222,6 +228,8 @@ class _Watchdog:
 
 
 _WATCHDOG = _Watchdog()
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_WATCHDOG._reset)
 
 
 STOP_SIGNALS = frozenset({signal.SIGINT, signal.SIGTERM})
