@@ -72,13 +72,27 @@ def test_matched_design_tracks_exactly(plants):
     np.testing.assert_array_equal(res.param("J_l"), [p.J_l for p in plants])
 
 
-def test_no_compile_per_run(plants):
-    K = fastpath.compile_kernels()
-    run_batch(FastClosedLoop(), params=plants[:2], t=T)
-    before = {name: len(d.signatures) for name, d in K.dispatchers.items()}
-    run_batch(FastClosedLoop(), params=plants, x0=PAPER_X0, r=np.linspace(1, 2, 6), t=T, design="matched")
-    after = {name: len(d.signatures) for name, d in K.dispatchers.items()}
-    assert after == before  # parameters are run-time values: nothing new was compiled
+def _batch_dispatcher(method):
+    """The compiled batch kernel run_batch calls for ``method`` (the one run_chunk uses)."""
+    if method == "events":
+        from gtsctl.simulation.hybrid.compiled import compile_model
+        from gtsctl.simulation.hybrid.gts import gts_model
+
+        return compile_model(gts_model("smooth")).many
+    return fastpath.compile_kernels().simulate_many
+
+
+@pytest.mark.parametrize("method", ["events", "ivp"])
+def test_no_compile_per_run(plants, method):
+    """Parameters, x0, r and the design are run-time values: a second batch with other
+    values adds no signature to the dispatcher run_batch calls (it has one after the first)."""
+    loop = FastClosedLoop("smooth")  # the state-decided method is exact on it (no warning)
+    run_batch(loop, params=plants[:2], t=T, method=method)
+    dispatcher = _batch_dispatcher(method)
+    before = len(dispatcher.signatures)
+    assert before >= 1  # this is the dispatcher the first batch compiled
+    run_batch(loop, params=plants, x0=PAPER_X0, r=np.linspace(1, 2, 6), t=T, design="matched", method=method)
+    assert len(dispatcher.signatures) == before
 
 
 def test_executor_and_chunks(plants):

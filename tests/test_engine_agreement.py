@@ -34,6 +34,8 @@ GRID = np.linspace(0.0, T_FINAL, 11)
 
 
 def _runs(plant, friction, scenario, **kw):
+    """One scenario; scipy's DOP853 (the independent back end) unless ``kw`` says otherwise."""
+    kw = {"method": "DOP853", "backend": "scipy", **kw}
     x0, r, poles = SCENARIOS[scenario]
     law = fl_feedback(TABLE1, poles, r)
     return simulate_events(plant, law, x0, T_FINAL, TABLE1, friction=friction, t_eval=GRID, **kw)
@@ -108,8 +110,10 @@ def test_the_issue_numbers_are_gone():
 @pytest.mark.parametrize("plant, friction, what", [("hybrid4", "viscous", "the impact"),
                                                    ("physical", "stribeck", "the sticking")])
 def test_state_decided_method_says_what_it_cannot_resolve(plant, friction, what):
+    # the warning depends on the plant only (exact._unresolved), so 10 ms of python-control's
+    # integration shows it (1 s of hybrid4 took 31 s there: the impact makes it crawl)
     with pytest.warns(UserWarning, match=f"cannot resolve {what}") as record:
-        simulate(plant, points=11, t_final=1.0, friction=friction, method="ivp")
+        simulate(plant, points=3, t_final=0.01, friction=friction, method="ivp")
     assert len(record) == 1 and "\n" not in str(record[0].message)
     with pytest.warns(UserWarning, match=f"cannot resolve {what}"):
         run_batch(FastClosedLoop(plant=plant, friction=friction), t=np.linspace(0.0, 1.0, 3), method="ivp")

@@ -382,7 +382,7 @@ def test_fl_at_rest_crosses_omega_m_zero_without_chattering(plant, x0, r, t_fina
     res = simulate_events(plant, law, x0, t_final, TABLE1, method="RK45", rtol=1e-8, atol=1e-10, points=201)
     assert res.ok and res.t_stop == t_final
     assert len(res.event_times("omega_m = 0")) < 10
-    tight = simulate_events(plant, law, x0, t_final, TABLE1, rtol=1e-12, atol=1e-14, points=201)
+    tight = simulate_events(plant, law, x0, t_final, TABLE1, rtol=1e-12, atol=1e-14, points=201, method="DOP853")
     assert tight.ok
     assert abs(res.x[0, -1] - tight.x[0, -1]) <= 1e-8
     # the FL law drives the smooth model to theta_l = r exactly (eq. 31, steady state);
@@ -410,8 +410,12 @@ def test_divergence_is_a_numerical_error_without_warnings(plant, w_m):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         with pytest.raises(GtsctlNumericalError, match="diverged") as info:
-            simulate_events(plant, fl_feedback(), [0.0, 0.0, 0.0, w_m], 10.0, TABLE1)
+            simulate_events(plant, fl_feedback(), [0.0, 0.0, 0.0, w_m], 10.0, TABLE1, method="DOP853")
     assert "\n" not in str(info.value)
+    # Found and left open (issue 18 notes): the compiled RK45 back end does not diverge on
+    # these two runs (smooth ends at 2.0035 rad, hybrid4 at 14.29 rad); on the smooth plant a
+    # plain solve_ivp of the same closed loop agrees with it over [0, 1] s, so there the scipy
+    # event run's blow-up at 0.44 s is the back end's, not the model's.
 
 
 # --------------------------------------------------------------------------------------
@@ -452,3 +456,25 @@ def test_recorded_q_and_T_mesh_match_the_plant_output_function(plant, friction, 
     assert np.any(res.T_mesh != 0.0)  # the comparison is not vacuous
     df = res.to_pandas()
     assert np.array_equal(df["T_mesh"].to_numpy(), res.T_mesh) and np.array_equal(df["q"].to_numpy(), res.q)
+
+
+def test_the_default_integrator_is_the_compiled_one_where_it_can_run():
+    """method=None: the compiled RK45 for a kernel controller with numba installed, scipy's
+    DOP853 for a Python callback or backend='scipy'; an explicit method is kept.  The two
+    agree on the paper hybrid4 run to the engine-agreement bound (1e-7 rad final state,
+    tests/test_engine_agreement.py)."""
+    from gtsctl.simulation.compile import numba_available
+
+    law = fl_feedback(r=2.0)
+    default = simulate_events("hybrid4", law, [2, 0.5, 10, 1], 10.0, points=3)
+    assert default.backend == ("numba" if numba_available() else "scipy")
+    scipy = simulate_events("hybrid4", law, [2, 0.5, 10, 1], 10.0, points=3, backend="scipy")
+    explicit = simulate_events("hybrid4", law, [2, 0.5, 10, 1], 10.0, points=3, method="DOP853")
+    assert scipy.backend == explicit.backend == "scipy"
+    np.testing.assert_array_equal(scipy.x, explicit.x)  # both DOP853 on scipy
+    assert default.switch_count == scipy.switch_count
+    np.testing.assert_allclose(default.x[:, -1], scipy.x[:, -1], rtol=0, atol=1e-7)
+    callback = simulate_events("physical", lambda t, x: 0.1, [0.0, 0.0, 0.0, 0.0], 0.01, points=3)
+    assert callback.backend == "scipy"
+    with pytest.raises(TypeError, match="method"):
+        simulate_events("hybrid4", law, [2, 0.5, 10, 1], 0.1, method=45)

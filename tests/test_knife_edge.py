@@ -27,7 +27,8 @@ def _run(sign_at_rest, **kw):
 
 @pytest.fixture(scope="module")
 def outcomes():
-    return {conv: (_run(conv, method="RK45", backend="numba"), _run(conv)) for conv in ("zero", "torque")}
+    return {conv: (_run(conv, method="RK45", backend="numba"), _run(conv, method="DOP853", backend="scipy"))
+            for conv in ("zero", "torque")}
 
 
 def test_sign_zero_at_rest_lets_the_motor_stick(outcomes):

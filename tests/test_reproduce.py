@@ -7,6 +7,8 @@ import pytest
 
 from gtsctl import paper
 from gtsctl.cli import main
+from gtsctl.models.scenario import PAPER_REFERENCE, PAPER_T_FINAL, PAPER_X0
+from gtsctl.simulation.events import fl_feedback, simulate_events
 
 
 @pytest.fixture(scope="module")
@@ -29,12 +31,17 @@ def test_metrics_are_finite_and_the_smooth_loop_tracks(quick_dir):
     for row in rows.values():
         for key in ("steady_state_error_rad", "load_angle_final_rad", "max_abs_tau_Nm"):
             assert math.isfinite(float(row[key]))
-        assert int(row["mode_switches"]) >= 0
         if row["settling_time_s"]:
             assert math.isfinite(float(row["settling_time_s"]))
     # smooth plant = linear chain: |error| at 10 s ~ 1.5e-10 rad (test_simulate); tolerance 1e-8
     assert abs(float(rows["smooth_fl"]["steady_state_error_rad"])) < 1e-8
     assert rows["hybrid4_fl"]["switches_counted_on"] == "events"
+    # the switch count is read off the solution, not the 201 quick samples: the paper hybrid4 run
+    # counted by the scipy back end of the event engine (DOP853, rtol 1e-10: a second
+    # integrator, independent of the compiled RK45 that reproduce runs on)
+    ref = simulate_events("hybrid4", fl_feedback(r=PAPER_REFERENCE), PAPER_X0, PAPER_T_FINAL, backend="scipy",
+                          method="DOP853")
+    assert int(rows["hybrid4_fl"]["mode_switches"]) == ref.switch_count
     md = (quick_dir / "metrics.md").read_text()
     assert "| smooth (proposed), FL |" in md and "nan" not in md
 
@@ -54,9 +61,10 @@ def test_bad_out_is_exit_2(tmp_path, capsys):
     assert "not a folder" in capsys.readouterr().err
 
 
-def test_script_has_reproduce_and_main(load_analysis):
+def test_script_is_the_library_entry_point(load_analysis):
+    """analysis/reproduce_paper.py runs gtsctl.paper's study itself, not a copy of it."""
     mod = load_analysis("reproduce_paper")
-    assert callable(mod.reproduce) and callable(mod.main)
+    assert mod.main is paper.main and mod.reproduce is paper.reproduce
 
 
 # -- verdict functions: fed hand-made metrics, both outcomes (no simulation, fast) -----------

@@ -254,7 +254,7 @@ def simulate_events(
     points: int = 1001,
     friction: str | None = None,
     t_eval: Sequence[float] | None = None,
-    method: str = "DOP853",
+    method: str | None = None,
     rtol: float = 1e-10,
     atol: float = 1e-12,
     max_step: float = math.inf,
@@ -299,6 +299,10 @@ def simulate_events(
         Integrator of every segment: a :func:`scipy.integrate.solve_ivp` method (DOP853:
         its 7th-order dense output makes the event location accurate), or 'RK45', which the
         compiled back end implements (scipy's step control and quartic dense output).
+        The default (None) is 'RK45' on the compiled back end whenever it can run (numba
+        installed, a constant or :class:`FLController` controller, ``backend`` not
+        'scipy'), else 'DOP853' on scipy; the two agree to about 1e-8
+        (``tests/test_engine_agreement.py``).
     sliding : {'stick', 'cross'}
         At omega_m = 0 without stiction: 'stick' holds the motor in a stuck mode while
         Filippov sliding lasts (both one-sided fields point into the surface); 'cross'
@@ -330,7 +334,7 @@ def simulate_events(
         tau_max, sign_at_rest); see :func:`gtsctl.simulation.exact.outer_loop_data`.
     backend : {'auto', 'numba', 'scipy'}
         Which back end runs the declaration.  'auto': the compiled one when numba is
-        installed, ``method`` is 'RK45' and the controller is a constant or an
+        installed, ``method`` is 'RK45' or None and the controller is a constant or an
         :class:`FLController` (a kernel); scipy otherwise (with one warning if numba is
         missing).  'numba' insists (an input error if it cannot).
 
@@ -419,11 +423,15 @@ def _run_events(plant, controller, x0, t_final, params, *, points, friction, t_e
         c = gts_config(plant, fr, tau0=float(controller), sliding=sliding)
         pd = params.vector()
     kernel = model.many is not None  # not a rebound Python copy
-    if backend == "numba" and not (kernel and method == "RK45"):
+    if method is not None:
+        instance("method", method, str)
+    if backend == "numba" and not (kernel and method in (None, "RK45")):
         raise GtsctlInputError(f"backend = 'numba' runs method 'RK45' with a constant or FLController controller, "
                                f"not method = {method!r} with controller = {controller!r}")
-    use = resolve_backend(backend) if backend == "numba" or (backend == "auto" and kernel and method == "RK45") \
+    use = resolve_backend(backend) if backend == "numba" or (backend == "auto" and kernel and method in (None, "RK45")) \
         else "scipy"
+    if method is None:  # the compiled back end's integrator where it runs, scipy's most accurate elsewhere
+        method = "RK45" if use == "numba" else "DOP853"
     d = gts_data(params.vector(), pd, c, lc)
 
     def run(times):
