@@ -412,10 +412,12 @@ def test_divergence_is_a_numerical_error_without_warnings(plant, w_m):
         with pytest.raises(GtsctlNumericalError, match="diverged") as info:
             simulate_events(plant, fl_feedback(), [0.0, 0.0, 0.0, w_m], 10.0, TABLE1, method="DOP853")
     assert "\n" not in str(info.value)
-    # Found and left open (issue 18 notes): the compiled RK45 back end does not diverge on
-    # these two runs (smooth ends at 2.0035 rad, hybrid4 at 14.29 rad); on the smooth plant a
-    # plain solve_ivp of the same closed loop agrees with it over [0, 1] s, so there the scipy
-    # event run's blow-up at 0.44 s is the back end's, not the model's.
+    # Found and left open (issue 18 notes): RK45 does not diverge on these two runs (smooth
+    # ends at 2.0035 rad, hybrid4 at 14.29 rad), on both back ends alike (smooth: the same
+    # omega_m to 1e-6 relative through t = 0.4402 s).  At t = 0.43998 s omega_m swings by 7e6
+    # rad/s in 5 us (about 1.5e12 rad/s^2 under an FL torque of 1e12 N m): DOP853 diverges or
+    # gives up there ('step size less than spacing'), as does a plain solve_ivp of the loop at
+    # rtol 1e-12.  The verdict at such inputs depends on the integrator: the test pins DOP853's.
 
 
 # --------------------------------------------------------------------------------------
