@@ -99,3 +99,19 @@ def test_help_has_epilog_example(capsys):
     assert main(["linearize", "--help"]) == 0
     out = capsys.readouterr().out
     assert "gtsctl linearize --plant physical --at" in out
+
+
+@pytest.mark.parametrize("fmt", [[], ["--json"]])
+def test_numeric_jacobian_lost_to_cancellation_is_exit_3(capsys, fmt):
+    # Issue 21: at tau = 1e200 xdot[omega_m] = tau/J_m = 1e202, and a step of ~1e-5 in the state changes it
+    # far below its rounding (eps * 1e202 ~ 2e186): the omega_m row of A came out as zeros, exit 0, where the
+    # hand value (eq. 1, right flank, tests/test_linearize.py) is [150, 0, -30, -10].  Now one line, exit 3,
+    # naming the torque, --tau and the cancellation; nothing on stdout.  The analytic method is exact there.
+    argv = ["linearize", "--plant", "physical", "--at", "0,0,0.01,1", "--tau", "1e200"]
+    assert main([*argv, "--method", "numeric", *fmt]) == 3
+    cap = capsys.readouterr()
+    assert cap.out == "" and cap.err.count("\n") == 1 and "Traceback" not in cap.err
+    assert "numerical failure" in cap.err and "cancellation" in cap.err and "tau = 1e+200" in cap.err
+    assert "--tau" in cap.err and "analytic" in cap.err
+    d = _json(capsys, [*argv, "--json"])
+    np.testing.assert_allclose(d["A"][3], [150, 0, -30, -10], rtol=1e-12, atol=1e-12)  # hand, exact in floats

@@ -499,3 +499,18 @@ def test_gap_vs_contact_plot_colours_and_title():
     assert all(phases[k] == mags[k] for k in mags)
     assert "gap" in ax_mag.get_title() and "contact" in ax_mag.get_title()
     plt.close("all")
+
+
+def test_linearize_numeric_refuses_a_jacobian_lost_to_cancellation():
+    # Issue 21: the rounding of the central differences is 4 eps |xdot_i| / (2 h) at least
+    # (jacobians.require_resolved).  Physical plant, right flank (q = 0.01), omega_m = 1, h = 6.06e-6:
+    # xdot[omega_m] ~ tau/J_m = 100 tau, so the noise is ~7.3e-9 tau against entries of ~151 (hand, A[3]
+    # = [150, 0, -30, -10]); the limit NUMERIC_CANCEL_RTOL = 1e-3 lies at tau ~ 2e7 N m.
+    x = [0.0, 0.0, 0.01, 1.0]
+    ok = linearize("physical", x, 1e6, P, method="numeric")   # noise 7e-3 absolute: the hand row to 1e-4
+    np.testing.assert_allclose(ok.A[3], [150, 0, -30, -10], rtol=0, atol=1e-2)
+    for tau in (1e8, 1e200, -1e200):
+        with pytest.raises(GtsctlNumericalError, match="lost to cancellation: omega_m' .* the torque tau"):
+            linearize("physical", x, tau, P, method="numeric")
+    lin = linearize("physical", x, 1e200, P)  # the analytic Jacobian does not difference: exact (hand)
+    np.testing.assert_allclose(lin.A[3], [150, 0, -30, -10], rtol=1e-12, atol=1e-12)

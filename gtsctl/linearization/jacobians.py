@@ -14,10 +14,10 @@ from gtsctl.models.backlash import dead_zone, dead_zone_slope, smooth_dead_zone,
 from gtsctl.models.friction import stribeck_curve_d1, two_line_branch
 from gtsctl.linearization.operating_points import plant_friction
 from gtsctl.params import TABLE1, GearboxParams, ParamVector
-from gtsctl.systems.plants import DEFAULT_V_STICK
+from gtsctl.systems.plants import DEFAULT_V_STICK, STATES
 
 __all__ = ['analytic_jacobian', 'numeric_jacobian', 'NUMERIC_REL_STEP', 'NUMERIC_MIN_ULPS', 'NUMERIC_CHECK_RTOL',
-           'compare_numeric', 'require_finite']
+           'NUMERIC_CANCEL_RTOL', 'compare_numeric', 'require_resolved', 'require_finite']
 
 
 # --------------------------------------------------------------------------------------
@@ -162,6 +162,9 @@ NUMERIC_MIN_ULPS = 1000.0
 NUMERIC_CHECK_RTOL = 1e-5
 """Numeric and analytic Jacobians disagreeing by more than this (relative to 1 + max |entry|), plus
 the rounding the steps allow (4 eps max|z| / min h), are reported as a warning."""
+NUMERIC_CANCEL_RTOL = 1e-3
+"""Finite differences whose rounding (4 eps |f_i| / h_j, :func:`require_resolved`) exceeds this
+fraction of the Jacobian's entries are refused as numerical trouble: fewer than three digits survive."""
 
 
 def numeric_jacobian(sys, x: np.ndarray, tau: float, piece):
@@ -280,6 +283,72 @@ def compare_numeric(numeric, analytic, plant, x, tau, rtol: float) -> None:
         warnings.warn(f"numeric and analytic linearizations of the {plant} plant disagree at x = "
                       f"{np.asarray(x).tolist()!r}, tau = {tau:g}: {where} (relative {worst:.1e} > "
                       f"{rtol:.1e}); trust the analytic one", stacklevel=3)
+
+
+def require_resolved(F, values, rows: Sequence[str], steps, plant: str, x, tau) -> None:
+    """Raise :class:`GtsctlNumericalError` if the central differences ``F`` are lost to cancellation.
+
+    Entry (i, j) is (f_i(z + h_j) - f_i(z - h_j)) / (2 h_j): both values carry a rounding of
+    about eps |f_i|, so the difference has an error of at least 4 eps |f_i| / (2 h_j) (the
+    terms summed into f_i are at least |f_i| in size).  Where that noise is more than
+    :data:`NUMERIC_CANCEL_RTOL` of 1 + max |F|, the small terms are gone: at tau = 1e200 the
+    omega_m row of A of the physical plant comes out as zeros (issue 21), not [150, 0, -30, -10].
+
+    Parameters
+    ----------
+    F : array_like, shape (m, n)
+        Central differences of ``m`` values by the ``n`` variables z = (x, tau) (e.g. [A B]).
+    values : array_like, shape (m,)
+        The values differenced, at the centre (e.g. xdot).
+    rows : sequence of str
+        Their names, for the message (e.g. ``theta_l'``).
+    steps : array_like, shape (n,)
+        The step taken per variable, (z_j + h) - (z_j - h), as :func:`numeric_jacobian` returns it.
+    plant : str
+        Plant name for the message.
+    x : array_like
+        The point [rad, rad/s, rad, rad/s].
+    tau : float
+        Torque [N m].
+
+    Raises
+    ------
+    GtsctlNumericalError
+        One line naming the worst entry, the value it is taken from, the noise, and whether the
+        torque or the state makes the value so large.
+
+    See Also
+    --------
+    numeric_jacobian, compare_numeric
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> x = np.array([0.0, 0.0, 0.01, 1.0])
+    >>> require_resolved(np.eye(4, 5), [0.0, 0.0, 1.0, 0.0], "abcd", np.full(5, 1e-5), "smooth", x, 0.0)  # nothing lost
+    >>> require_resolved(np.zeros((4, 5)), [0.0, 0.0, 1.0, 1e202], "abcd", np.full(5, 1e-5), "physical", x, 1e200)
+    Traceback (most recent call last):
+    ...
+    gtsctl.errors.GtsctlNumericalError: central differences of the physical plant at x = [0.0, 0.0, 0.01, 1.0], tau = 1e+200 are lost to cancellation: d = 1e+202 is too large for a step of 1e-05 in theta_l (rounding noise ~8.9e+191 against Jacobian entries of ~1); the torque tau = 1e+200 N m (CLI --tau) is too large for finite differences: use the analytic method
+    """
+    F = np.atleast_2d(np.asarray(F, dtype=float))
+    mag = np.abs(np.asarray(values, dtype=float)).reshape(-1, 1)
+    noise = 4.0 * np.finfo(float).eps * mag / np.abs(np.asarray(steps, dtype=float)).reshape(1, -1)
+    scale = 1.0 + np.max(np.abs(F), initial=0.0)
+    i, j = np.unravel_index(np.argmax(noise), noise.shape)
+    if not noise[i, j] > NUMERIC_CANCEL_RTOL * scale:
+        return
+    xs = np.asarray(x, dtype=float).reshape(-1)
+    cols = list(STATES) + ["tau"] if F.shape[1] == len(STATES) + 1 else [f"z[{k}]" for k in range(F.shape[1])]
+    if abs(float(tau)) >= np.max(np.abs(xs), initial=0.0):
+        cause = f"the torque tau = {float(tau):g} N m (CLI --tau) is too large"
+    else:
+        cause = f"the state (max |x| = {np.max(np.abs(xs)):g}) is too large"
+    raise GtsctlNumericalError(
+        f"central differences of the {plant} plant at x = {xs.tolist()!r}, tau = {float(tau):g} are lost to "
+        f"cancellation: {rows[i]} = {float(mag[i, 0]):g} is too large for a step of {float(steps[j]):.2g} in {cols[j]} "
+        f"(rounding noise ~{float(noise[i, j]):.2g} against Jacobian entries of ~{scale:.3g}); {cause} for "
+        f"finite differences: use the analytic method")
 
 
 def require_finite(what: str, plant: str, x, tau, *arrays) -> None:

@@ -15,7 +15,8 @@ label, not a signal: it is not linearized).  Two methods:
   kernels of :mod:`gtsctl.models.dynamics` take at that point.
 * ``'numeric'``: central differences on the python-control plant, with a relative step
   (:data:`~gtsctl.linearization.jacobians.NUMERIC_REL_STEP` times max(1, |x_i|)), checked against the analytic Jacobians at a
-  differentiable point (a warning when they disagree by more than :data:`~gtsctl.linearization.jacobians.NUMERIC_CHECK_RTOL`).
+  differentiable point (a warning when they disagree by more than :data:`~gtsctl.linearization.jacobians.NUMERIC_CHECK_RTOL`); refused as numerical trouble where a torque or state is so large that the steps change
+  xdot below its rounding, :func:`~gtsctl.linearization.jacobians.require_resolved`).
 
 **Non-differentiable points.**  The models switch on surfaces s(x, tau) = 0:
 
@@ -75,7 +76,7 @@ from gtsctl.validation import choice, instance, real_scalar, real_vector
 from gtsctl.systems.plants import DEFAULT_V_STICK, STATES, make_plant
 from gtsctl.linearization.jacobians import _friction_code, _hybrid4_contact, analytic_jacobian  # noqa: F401
 from gtsctl.linearization.jacobians import (NUMERIC_CHECK_RTOL, NUMERIC_REL_STEP, compare_numeric,  # noqa: F401
-                                            numeric_jacobian, require_finite)
+                                            numeric_jacobian, require_finite, require_resolved)
 from gtsctl.linearization.realization import TauToThetaL, _fmt_complex, _snap, tau_to_theta_l  # noqa: F401
 from gtsctl.linearization.switching import _Surface, _surfaces, smooth_ts_zero  # noqa: F401
 
@@ -432,6 +433,10 @@ def linearize(
     ------
     GtsctlInputError
         Bad plant, friction, method, point or band.
+    GtsctlNumericalError
+        The vector field or a Jacobian overflows; with ``method='numeric'``, the central
+        differences are lost to cancellation (a torque or state so large that a step changes
+        xdot below its rounding, :func:`~gtsctl.linearization.jacobians.require_resolved`).
 
     See Also
     --------
@@ -483,6 +488,10 @@ def linearize(
         # rounding of the differences: terms of size ~max|z| lose eps*max|z| each, divided by the step
         rounding = float(4.0 * np.finfo(float).eps * max(1.0, np.max(np.abs(np.r_[x, tau]))) / np.min(steps))
         require_finite("the finite-difference Jacobian", plant, x, tau, A, B, C, D)
+        # a value so large that the steps change it below its rounding: zeros, not a Jacobian (issue 21)
+        y = np.asarray(sys._out(0.0, x, np.array([tau])), dtype=float)[:6]
+        require_resolved(np.hstack([A, B]), xdot, [f"{n}'" for n in STATES], steps, plant, x, tau)
+        require_resolved(np.hstack([C[:6], D[:6]]), y, list(LIN_OUTPUTS), steps, plant, x, tau)
         centre = LinearModel("", x.copy(), tau, xdot, _ss(A, B, C[:6], D[:6], f"{plant}_lin"))
 
     reasons: list[str] = []
