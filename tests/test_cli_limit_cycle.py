@@ -156,3 +156,30 @@ def test_the_readme_stiffness_still_runs(capsys):
     assert contact_frequency(TABLE1.replace(k_r=0.3, k_l=0.3).vector()) == pytest.approx(45 ** 0.5, rel=1e-12)
     assert main([*README_LOOP, "--stiffness", "0.3", "--t-final", "20", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)
+
+
+@pytest.mark.parametrize("gap", ["1e300", "1e10", "1.0000001e8"])
+def test_a_gap_beyond_the_state_limit_is_refused_before_the_run(capsys, tmp_path, gap):
+    """Issue 21: --gap 1e300 printed "peak-to-peak 332 in the tail: the signal settled", exit 0 (the
+    equilibrium floor is 1e-6 of the gap); from rest the motor must pass the state limit 1e8 rad
+    (models.dynamics.STATE_LIMIT) to meet a flank.  Exit 2 naming the value and the bound, before the
+    prediction (no figure written), and the same from a parameter file."""
+    plot = tmp_path / "nyquist.png"
+    assert main([*README_LOOP, "--stiffness", "0.3", "--gap", gap, "--plot", str(plot)]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and err.count("\n") == 1 and "Traceback" not in err, err
+    assert f"alpha_r = {float(gap):g} rad" in err and "--gap" in err and "state limit 1e+08" in err
+    assert list(tmp_path.iterdir()) == []
+    prm = tmp_path / "wide.toml"
+    prm.write_text(f"alpha_l = {gap}\n")
+    assert main([*BASE, "--params", str(prm)]) == 2
+    assert f"alpha_l = {float(gap):g} rad" in capsys.readouterr().err
+
+
+def test_a_gap_at_the_state_limit_is_still_accepted():
+    """The bound is inclusive: alpha = STATE_LIMIT builds a loop (the run may then diverge, honestly)."""
+    from gtsctl.limit_cycles.pid_loop import PIDGains, PIDLoop
+    from gtsctl.models.dynamics import STATE_LIMIT
+
+    loop = PIDLoop(TABLE1.replace(alpha_r=STATE_LIMIT, alpha_l=STATE_LIMIT), PIDGains(1.0, 0.2, 0.02))
+    assert loop.params.alpha_r == STATE_LIMIT

@@ -351,6 +351,17 @@ class PIDLoop:
         there.  :func:`~gtsctl.limit_cycles.detection.simulate_pid_loop` runs the event
         engine, where the motor sticks at omega_m = 0 exactly and the band plays no part.
 
+    Raises
+    ------
+    GtsctlInputError
+        A bad friction, r or v_stick; a half-gap alpha_r or alpha_l beyond the state limit
+        (:data:`gtsctl.models.dynamics.STATE_LIMIT`, 1e8 rad): from rest the motor would
+        have to pass the limit, where a run counts as diverged, before it meets a flank, so
+        no simulation of the loop could mean anything (issue 21: ``--gap 1e300`` was reported
+        as "the signal settled").
+    GtsctlTypeError
+        ``params`` not a GearboxParams, ``gains`` not a PIDGains.
+
     See Also
     --------
     gtsctl.limit_cycles.pid_prediction.predict_pid_loop, gtsctl.limit_cycles.detection.simulate_pid_loop
@@ -371,6 +382,12 @@ class PIDLoop:
         r = real_scalar("r", r, unit="rad")
         if not real_scalar("v_stick", v_stick, unit="rad/s") >= 0.0:
             raise GtsctlInputError(f"v_stick = {v_stick!r} must be a finite speed >= 0 [rad/s]")
+        for name in ("alpha_r", "alpha_l"):
+            gap = getattr(params, name)
+            if gap > dyn.STATE_LIMIT:  # contact lies beyond the states a run may reach (issue 21)
+                raise GtsctlInputError(
+                    f"{name} = {gap:g} rad (CLI --gap) is beyond the state limit {dyn.STATE_LIMIT:g} rad: the motor "
+                    f"would pass the limit before it meets a flank, so the loop never closes in a simulation")
         self.params = params
         self.gains = gains
         self.friction = friction
