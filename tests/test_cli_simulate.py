@@ -116,3 +116,35 @@ def test_simulate_events_imports_no_python_control():
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert json.loads(res.stdout.split("heavy")[0])["mode_switches"] == 4  # README: hybrid4, 4 switches
     assert "heavy [] 0" in res.stdout
+
+
+# ---- issue 21: the cause of a failure at the extremes, named --------------------------------------
+@pytest.mark.parametrize("plant", ["smooth", "hybrid4", "physical"])
+@pytest.mark.parametrize("toml, words", [
+    # Ts'(0) = k_r L(-rho k_r alpha_r) + k_l L(-rho k_l alpha_l) (eq. 12 at the paper's q0 = 10 - 5*2 = 0):
+    # rho = 1e9: exp(-3e5) and exp(-4e5), 0 in floats; k = 1e12, rho = 20: exp(-2e10), exp(-4e10) (hand)
+    ("rho = 1e9\n", ["rho = 1e+09", "rho k_r (alpha_r - q) = 3e+05", "rho k_l (q + alpha_l) = 4e+05"]),
+    ("k_r = 1e12\nk_l = 1e12\n", ["k_r = 1e+12, k_l = 1e+12", "rho k_r (alpha_r - q) = 2e+10"]),
+])
+def test_a_singular_fl_law_is_named_not_a_diverged_state(tmp_path, capsys, plant, toml, words):
+    """Issue 21: "the state diverged at t = 0 s" for a finite paper state; the cause is the FL law."""
+    prm = tmp_path / "p.toml"
+    prm.write_text(toml)
+    assert main(["simulate", "--plant", plant, "--params", str(prm), "--points", "11"]) == 3
+    cap = capsys.readouterr()
+    assert cap.out == "" and cap.err.count("\n") == 1, cap.err
+    assert "the FL law is singular at q = 0 rad" in cap.err and "Lg Lf^3 h = 0" in cap.err
+    assert all(w in cap.err for w in words), cap.err
+    assert "diverged" not in cap.err and "tau_max" in cap.err
+
+
+@pytest.mark.parametrize("plant", ["smooth", "hybrid4", "physical"])
+def test_an_unresolvable_stiffness_is_named_not_chattering(tmp_path, capsys, plant):
+    """Issue 21: k_r = 1e12, J_m = 1e-12 gave "diverged" (smooth) or "solver crawling" (exit 3 after the budget).
+    Contact period 2 pi/sqrt(k_r (1/J_m + k_g^2/J_l)) = 6.28e-12 s (hand), below 1e-9 of t_final = 10 s."""
+    prm = tmp_path / "p.toml"
+    prm.write_text("k_r = 1e12\nJ_m = 1e-12\n")
+    assert main(["simulate", "--plant", plant, "--params", str(prm), "--points", "11"]) == 3
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "mesh stiffness k_r = 1e+12" in err and "contact period of 6.28e-12 s" in err
+    assert "chattering" not in err and "crawling" not in err and "diverged" not in err

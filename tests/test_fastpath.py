@@ -1,6 +1,7 @@
 """Tests of gtsctl.simulation.fastpath: agreement with python-control, the closed form, the kernels, errors."""
 
 import math
+import re
 import sys
 
 import control as ct
@@ -227,11 +228,33 @@ def test_an_x0_beyond_the_state_limit_is_bad_input(kernels, backend):
         FastClosedLoop().simulate(x0=(1e308, 0.0, -1e308, 0.0), t=np.linspace(0.0, 1.0, 5), backend=backend)
 
 
-def test_overflowing_state_raises(kernels):
-    # q = theta_m - k_g theta_l = 1e8 inside the state limit; the mesh torque 1e300 * 1e8 overflows at t = 0
-    prm = TABLE1.replace(k_r=1e300, k_l=1e300)
-    with pytest.raises(GtsctlNumericalError, match="non-finite at t = 0 s"):
-        FastClosedLoop(params=prm).simulate(x0=(0.0, 0.0, 1e8, 0.0), t=np.linspace(0.0, 1.0, 5), backend="numba")
+# k_r = k_l = 1e300 with J_m = J_l = 1e300: the contact period 2 pi/sqrt(k (1/J_m + k_g^2/J_l)) = 2 pi/sqrt(26)
+# = 1.23 s (hand) is resolvable, but k_r**2 in Ts''(q) (eq. 12, the FL law's z4 derivative) overflows at t = 0
+OVERFLOWING = TABLE1.replace(k_r=1e300, k_l=1e300, J_m=1e300, J_l=1e300)
+
+
+@pytest.mark.parametrize("backend", ["numba", "scipy"])
+def test_overflowing_state_raises(kernels, backend):
+    # issue 21: the scipy fallback (method 'ivp') raised a raw OverflowError (Python's float ** raises where
+    # numba gives inf); now the numba path's one line on both back ends.  x0 inside the state limit.
+    with pytest.raises(GtsctlNumericalError, match="non-finite at t = 0 s") as info:
+        FastClosedLoop(params=OVERFLOWING).simulate(x0=(0.0, 0.0, 1e8, 0.0), t=np.linspace(0.0, 1.0, 5),
+                                                    backend=backend, method="ivp")
+    assert "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize("method", ["events", "ivp"])
+@pytest.mark.parametrize("plant", ["smooth", "hybrid4", "physical"])
+def test_an_unresolvable_stiffness_is_named_before_the_run(plant, method):
+    # issue 21: k_r = 1e12, J_m = 1e-12 ran into max_steps ("the loop may be chattering") or an underflowed
+    # step.  Contact period 2 pi/sqrt(1e12 (1e12 + 50)) = 6.28e-12 s (hand) < 1e-9 of t_final = 10 s
+    # (gts.RESOLVABLE_PERIOD): refused before the run, naming the stiffness (hybrid4's contact is rigid: the
+    # FL law's design model is the stiff one); k_r = 1e300 (an overflow of the period) as well.
+    for prm, period in ((TABLE1.replace(k_r=1e12, J_m=1e-12), "6.28e-12 s"), (TABLE1.replace(k_r=1e300), "")):
+        with pytest.raises(GtsctlNumericalError, match=re.escape(f"mesh stiffness k_r = {prm.k_r:g}") + ".*period of " + re.escape(period)) as info:
+            FastClosedLoop(plant, params=prm).simulate(method=method)
+        assert "chattering" not in str(info.value)
+        assert ("design model" in str(info.value)) == (plant == "hybrid4")
 
 
 # --------------------------------------------------------------------------------------

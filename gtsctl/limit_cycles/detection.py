@@ -395,9 +395,6 @@ class LoopSimulation:
         return cplt
 
 
-RESOLVABLE_PERIOD = 1e-9
-"""A contact oscillation faster than this fraction of ``t_final`` is refused as numerical trouble:
-RK45 cannot resolve it within the float resolution of the time axis (issue 21)."""
 DEFAULT_MAX_NFEV = 2_000_000
 """Default evaluation budget of :func:`simulate_pid_loop` (CLI ``--max-nfev``, a sweep's ``study.max_nfev``)."""
 MAX_NFEV_LIMIT = 10**9
@@ -454,7 +451,8 @@ def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second:
         If the evaluation budget is spent or the engine's chatter/Zeno guard trips (more
         than 50 events in 50 ms); before the run, if the contact oscillation
         (:func:`gtsctl.models.dynamics.contact_frequency`) is faster than
-        :data:`RESOLVABLE_PERIOD` of ``t_final`` (a stiffness of 1e100: an overflow, not a
+        :data:`~gtsctl.simulation.hybrid.gts.RESOLVABLE_PERIOD` of ``t_final``
+        (:func:`~gtsctl.simulation.hybrid.gts.stiffness_problem`; a stiffness of 1e100: an overflow, not a
         divergence of the loop).  A state that diverges (beyond 1e8 or not finite) is the
         detection status ``'diverged'``, with the samples (states, q, mode) and the event
         counts up to it.
@@ -473,7 +471,7 @@ def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second:
     ('cycle', 2.87, 5)
     """
     from gtsctl.models.dynamics import STATE_LIMIT
-    from gtsctl.simulation.hybrid.gts import failure_message, gts_model, resolve_backend, run_gts
+    from gtsctl.simulation.hybrid.gts import failure_message, gts_model, resolve_backend, run_gts, stiffness_problem
     from gtsctl.simulation.hybrid.engine import ST_BUDGET, ST_DIVERGED, ST_OK
     from gtsctl.limit_cycles.pid_loop import PIDLoop  # here: pid_loop is the heavier import
 
@@ -502,16 +500,9 @@ def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second:
     t_eval = np.linspace(0.0, t_final, n)
     if max_step is None:
         max_step = 10.0 / samples_per_second
-    from gtsctl.models.dynamics import contact_frequency
-
-    w_c = contact_frequency(loop.params.vector())
-    period = 2.0 * math.pi / w_c if w_c > 0.0 else math.inf
-    if not period >= RESOLVABLE_PERIOD * t_final:  # also catches an overflow (w_c = inf: period 0)
-        p = loop.params
-        raise GtsctlNumericalError(
-            f"the mesh stiffness k_r = {p.k_r:g}, k_l = {p.k_l:g} [N m/rad] (with J_m = {p.J_m:g}, J_l = {p.J_l:g}, "
-            f"k_g = {p.k_g:g}) gives a contact period of {period:.3g} s, too fast to integrate over t_final = "
-            f"{t_final:g} s (below {RESOLVABLE_PERIOD:g} of it): lower the stiffness")
+    why = stiffness_problem(loop.params.vector(), t_final)  # the one rule (gts.stiffness_problem)
+    if why:
+        raise GtsctlNumericalError(why)
     model = gts_model("physical")
     d = loop.engine_data()
     kind = resolve_backend(backend)

@@ -180,7 +180,8 @@ def contact_frequency(p):
     6.708204
     """
     k = p.k_r if p.k_r > p.k_l else p.k_l
-    return float(np.sqrt(k * rigid_pair_inertia(p) / (p.J_m * reflected_load_inertia(p))))
+    # k (1/J_m + 1/J_refl) = k (J_m + J_refl)/(J_m J_refl), without the product J_m J_refl (it overflows at J ~ 1e160)
+    return float(np.sqrt(k * (1.0 / p.J_m + 1.0 / reflected_load_inertia(p))))
 
 
 def high_speed(w_m, p):

@@ -38,7 +38,7 @@ from gtsctl.errors import GtsctlInputError, GtsctlNumericalError, GtsctlTypeErro
 from gtsctl.simulation.fastpath import DEFAULT_ATOL, DEFAULT_MAX_STEPS, DEFAULT_RTOL, FastClosedLoop
 from gtsctl.models.scenario import PAPER_REFERENCE as PAPER_R
 from gtsctl.models.scenario import PAPER_T_FINAL, PAPER_X0
-from gtsctl.params import FIELDS, GearboxParams
+from gtsctl.params import FIELDS, GearboxParams, ParamVector
 from gtsctl.validation import choice, instance, integer
 
 __all__ = ["BatchTask", "ChunkResult", "BatchResult", "run_chunk", "run_batch", "sample_params", "DESIGN_MODES"]
@@ -590,8 +590,15 @@ def run_batch(
     t_stop = np.concatenate([c.t_stop for c in chunks])
     status = stats[:, 0].astype(int)
     why = exact._exact_failure_message if method == "events" else fastpath._failure_message
-    messages = tuple(f"run {i}: " + why(int(status[i]), float(t_stop[i]), rtol, atol, max_steps)
-                     for i in np.flatnonzero(status))
+    from gtsctl.simulation.hybrid.gts import loop_stiffness_problem
+
+    span = float(t_eval[-1] - t_eval[0])
+
+    def reason(i: int) -> str:  # a stiffness too fast for the time axis is named as such (issue 21)
+        stiff = loop_stiffness_problem(loop.plant, ParamVector(*plant_rows[i]), ParamVector(*design_rows[i]), span)
+        return stiff or why(int(status[i]), float(t_stop[i]), rtol, atol, max_steps)
+
+    messages = tuple(f"run {i}: " + reason(int(i)) for i in np.flatnonzero(status))
     if messages and on_error == "raise":
         more = f" (and {len(messages) - 1} more failed runs)" if len(messages) > 1 else ""
         raise GtsctlNumericalError(messages[0] + more)

@@ -51,7 +51,7 @@ from gtsctl.validation import choice, instance, integer, real_scalar, real_vecto
 from gtsctl.simulation.hybrid.engine import ST_BAD_INITIAL, ST_CHATTER, ST_OK
 from gtsctl.simulation.exact import outer_loop_data
 from gtsctl.simulation.hybrid.gts import NO_LINEAR, SIGN_AT_REST, GtsData, failure_message, gts_config, gts_data, \
-    gts_model, python_controller, resolve_backend, run_gts
+    gts_model, loop_stiffness_problem, python_controller, resolve_backend, run_gts
 
 __all__ = [
     "EVENT_PLANTS",
@@ -345,7 +345,11 @@ def simulate_events(
     GtsctlNumericalError
         The event rate limit was exceeded (with ``on_chatter='raise'``), the evaluation
         budget was spent, a segment's solver failed, the controller returned a
-        non-finite torque, or the state diverged (beyond ``state_limit`` or not finite).
+        non-finite torque, or the state diverged (beyond ``state_limit`` or not finite);
+        where the FL law is singular there, the message says why (rho, k: :func:`~gtsctl.
+        simulation.hybrid.gts.fl_law_problem`).  Before the run, if the mesh stiffness of the
+        plant or of the FL law's model cannot be resolved over ``t_final``
+        (:func:`~gtsctl.simulation.hybrid.gts.stiffness_problem`).
 
     See Also
     --------
@@ -424,6 +428,9 @@ def _run_events(plant, controller, x0, t_final, params, *, points, friction, t_e
                                f"not method = {method!r} with controller = {controller!r}")
     use = resolve_backend(backend) if backend == "numba" or (backend == "auto" and kernel and method == "RK45") \
         else "scipy"
+    stiff = loop_stiffness_problem(plant, params.vector(), pd if isinstance(controller, FLController) else None, t_final)
+    if stiff:  # a contact too fast for the time axis: say so before the run (issue 21), not "chattering"
+        raise GtsctlNumericalError(stiff)
     d = gts_data(params.vector(), pd, c, lc)
 
     def run(times):

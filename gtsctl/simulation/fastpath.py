@@ -404,7 +404,9 @@ class FastClosedLoop:
         GtsctlInputError
             Bad x0, r, t or tolerances.
         GtsctlNumericalError
-            Non-finite state, step-size underflow, too many steps, or chattering (events).
+            Non-finite state, step-size underflow, too many steps, or chattering (events);
+            before the run, a mesh stiffness (plant or design model) too fast for the time axis
+            (:func:`~gtsctl.simulation.hybrid.gts.loop_stiffness_problem`).
         """
         from gtsctl.simulation import exact
 
@@ -414,6 +416,11 @@ class FastClosedLoop:
         x = _state(x0)
         _check_tolerances(rtol, atol, max_steps)
         c = self.config(r)
+        from gtsctl.simulation.hybrid.gts import loop_stiffness_problem
+
+        stiff = loop_stiffness_problem(self.plant, self._p, self._pd, float(t_eval[-1] - t_eval[0]))  # type: ignore[attr-defined]
+        if stiff:  # as simulate(): before the run, not "the loop may be chattering" after it (issue 21)
+            raise GtsctlNumericalError(stiff)
         if method == "events":
             res = exact._simulate_exact(self, x, t_eval, float(r), float(rtol), float(atol), int(max_steps), backend)
             return dataclasses.replace(res, r=float(r), loop=self)
@@ -490,7 +497,10 @@ def _simulate_scipy(x0, t_eval, p, pd, c, rtol, atol, max_steps) -> FastResult:
         if count[0] > 6 * max_steps + 2:
             raise _GaveUp(t)
         with np.errstate(all="ignore"):  # a non-finite result is detected and reported below
-            d = np.array(closed_loop_rhs(x, p, pd, c), dtype=float)
+            try:
+                d = np.array(closed_loop_rhs(x, p, pd, c), dtype=float)
+            except OverflowError:  # Python's float ** raises where numba's gives inf (k_r**2 of eq. 12'')
+                raise _NonFinite(t) from None
         if not np.all(np.isfinite(d)):
             raise _NonFinite(t)
         return d
@@ -506,8 +516,14 @@ def _simulate_scipy(x0, t_eval, p, pd, c, rtol, atol, max_steps) -> FastResult:
         t_last = float(done[-1]) if done.size else float(t_eval[0])
         raise GtsctlNumericalError(f"scipy solve_ivp gave up after t = {t_last:.6g} s: {sol.message}")
     Y = np.ascontiguousarray(sol.y)
+    def outputs(k):
+        try:
+            return closed_loop_outputs(Y[:, k], p, pd, c)
+        except OverflowError:  # as in fun: a non-finite sample, reported below
+            return (math.nan,) * len(_OUT_NAMES)
+
     with np.errstate(all="ignore"):
-        OUT = np.array([closed_loop_outputs(Y[:, k], p, pd, c) for k in range(Y.shape[1])], dtype=float).T
+        OUT = np.array([outputs(k) for k in range(Y.shape[1])], dtype=float).T
     if not np.all(np.isfinite(OUT[0])):
         k = int(np.argmin(np.isfinite(OUT[0])))
         raise GtsctlNumericalError(_failure_message(_NON_FINITE, float(t_eval[k]), rtol, atol, max_steps))
