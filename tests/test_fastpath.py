@@ -233,13 +233,14 @@ def test_an_x0_beyond_the_state_limit_is_bad_input(kernels, backend):
 OVERFLOWING = TABLE1.replace(k_r=1e300, k_l=1e300, J_m=1e300, J_l=1e300)
 
 
+@pytest.mark.parametrize("method", ["events", "ivp"])
 @pytest.mark.parametrize("backend", ["numba", "scipy"])
-def test_overflowing_state_raises(kernels, backend):
-    # issue 21: the scipy fallback (method 'ivp') raised a raw OverflowError (Python's float ** raises where
-    # numba gives inf); now the numba path's one line on both back ends.  x0 inside the state limit.
+def test_overflowing_state_raises(kernels, backend, method):
+    # issue 21: the scipy back end (methods 'ivp' and 'events') raised a raw OverflowError (Python's float **
+    # raises where numba gives inf); now the numba path's one line on both back ends.  x0 inside the state limit.
     with pytest.raises(GtsctlNumericalError, match="non-finite at t = 0 s") as info:
         FastClosedLoop(params=OVERFLOWING).simulate(x0=(0.0, 0.0, 1e8, 0.0), t=np.linspace(0.0, 1.0, 5),
-                                                    backend=backend, method="ivp")
+                                                    backend=backend, method=method)
     assert "\n" not in str(info.value)
 
 

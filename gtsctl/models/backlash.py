@@ -299,6 +299,7 @@ def smooth_dead_zone_d2(q, k_r, k_l, alpha_r, alpha_l, rho):
     >>> abs(float(smooth_dead_zone_d2(100.0, k_r, k_l, a_r, a_l, 20.0))) < 1e-9  # straight far on a flank
     True
     """
+    # k * k, not k**2: Python's float ** raises OverflowError (k = 1e300) where * gives inf, as numba does
     return rho * (
-        k_r**2 * logistic_d1(rho * k_r * (q - alpha_r)) - k_l**2 * logistic_d1(-rho * k_l * (q + alpha_l))
+        k_r * k_r * logistic_d1(rho * k_r * (q - alpha_r)) - k_l * k_l * logistic_d1(-rho * k_l * (q + alpha_l))
     )

@@ -122,7 +122,7 @@ def reflected_load_inertia(p):
     >>> reflected_load_inertia(p)                 # 0.5/5^2
     0.02
     """
-    return p.J_l / p.k_g**2
+    return p.J_l / (p.k_g * p.k_g)  # not k_g**2: a Python float ** raises OverflowError at k_g = 1e200
 
 
 def rigid_pair_inertia(p):

@@ -130,7 +130,11 @@ def _run(model, d, x0, t_eval, t0, t_final, method, rtol, atol, max_step, max_nf
          state_limit, refine):
     x0 = np.asarray(x0, dtype=float)
     n = x0.size
-    st, mode, *y0 = model.initial(_tup(x0), d)
+    try:
+        st, mode, *y0 = model.initial(_tup(x0), d)
+    except OverflowError:  # a Python float ** (or math.exp) where the compiled kernels give inf: diverged at t0
+        return RawRun(t_eval[:0], np.empty((n, 0)), np.empty((len(model.output_names), 0)), np.empty(0, int), [],
+                      ST_DIVERGED, t0, 0, 0, 0, (t0, 0), "scipy", repr(x0.tolist()))
     if st != 0:
         return RawRun(t_eval[:0], np.empty((n, 0)), np.empty((len(model.output_names), 0)), np.empty(0, int), [],
                       ST_BAD_INITIAL, t0, mode, 0, 0, (t0, 0), "scipy")
@@ -164,7 +168,10 @@ def _run(model, d, x0, t_eval, t0, t_final, method, rtol, atol, max_step, max_nf
                 raise _BudgetExceeded
             if not (np.all(np.isfinite(xx)) and np.max(np.abs(xx)) <= state_limit):
                 raise _Diverged(tt, xx)
-            dx = _full_field(model, tt, xx, _m, d)
+            try:
+                dx = _full_field(model, tt, xx, _m, d)
+            except OverflowError:  # as a non-finite field (the compiled kernels give inf there)
+                raise _Diverged(tt, xx) from None
             if not np.all(np.isfinite(dx)):
                 raise _Diverged(tt, xx)
             return dx
