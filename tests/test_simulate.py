@@ -381,3 +381,15 @@ def test_result_converts_to_python_control_time_response():
     df = resp.to_pandas()
     assert {"time", "r", "theta_l", "tau", "mode"} <= set(df.columns) and len(df) == 51
     np.testing.assert_array_equal(df["mode"].to_numpy(), res.mode)
+
+
+@pytest.mark.parametrize("method", ["events", "ivp"])
+@pytest.mark.parametrize("plant", ["smooth", "hybrid4", "physical"])
+def test_an_unresolvable_stiffness_is_the_same_verdict_for_both_methods(params, plant, method):
+    # issue 21: k_r = 1e12, J_m = 1e-12 -- method 'ivp' gave "state diverged" (smooth), "more than 100000
+    # evaluations" (hybrid4) or 120 s of wall clock (physical); now the events method's line, before the run.
+    # Contact period 2 pi/sqrt(k_r (1/J_m + k_g^2/J_l)) = 6.28e-12 s (hand), below 1e-9 of t_final = 10 s.
+    stiff = params.replace(k_r=1e12, J_m=1e-12)
+    with pytest.raises(GtsctlNumericalError, match=r"mesh stiffness k_r = 1e\+12.*contact period of 6\.28e-12 s") as e:
+        simulate(plant=plant, params=stiff, method=method, points=11)
+    assert "\n" not in str(e.value) and ("design model" in str(e.value)) == (plant == "hybrid4")

@@ -342,7 +342,8 @@ def simulate(
         For any bad argument (the message names it).
     GtsctlNumericalError
         Solver failure, a diverging state, a singular FL law, or a run over budget
-        (chattering).
+        (chattering); before the run, a mesh stiffness too fast for ``t_final``
+        (:func:`~gtsctl.simulation.hybrid.gts.loop_stiffness_problem`).
 
     See Also
     --------
@@ -387,6 +388,12 @@ def simulate(
         what = "outer_loop" if outer_loop is not None else f"sign_at_rest = {sign_at_rest!r}"
         raise GtsctlInputError(f"{what} needs method='events' (the state-decided method {method!r} has neither)")
     pole_tuple = tuple(complex(p) for p in normalize_poles(poles)) if controller == "fl" else ()
+    from gtsctl.simulation.hybrid.gts import loop_stiffness_problem
+
+    pd = (params if design_params is None else design_params).vector() if controller == "fl" else None
+    stiff = loop_stiffness_problem(plant, params.vector(), pd, t_final)
+    if stiff:  # before either method's run: method 'ivp' crawled into its budget (issue 21)
+        raise GtsctlNumericalError(stiff)
     T = np.linspace(0.0, t_final, int(points))
     monitor = _Monitor(solver)
     context = f"simulate(plant={plant!r}, controller={controller!r}, method={method!r})"
