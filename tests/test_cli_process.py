@@ -278,9 +278,11 @@ def test_full_disk_plot_and_csv_together(full_disk):
     assert snapshot(full_disk) == before
 
 
-def test_full_disk_reproduce(full_disk):
+@pytest.mark.parametrize("sub", ["", "small/out"])
+def test_full_disk_reproduce(full_disk, sub):
+    # issue 21: with --out small/out the folders it created were left behind (empty) after "nothing was written"
     before = snapshot(full_disk)
-    assert_fails(gtsctl(["reproduce", "--quick", "--out", full_disk], full_disk), 2,
+    assert_fails(gtsctl(["reproduce", "--quick", "--out", full_disk / sub if sub else full_disk], full_disk), 2,
                  "--out", "No space left on device")
     assert snapshot(full_disk) == before
 

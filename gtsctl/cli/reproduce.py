@@ -22,7 +22,7 @@ examples:
 
 The files appear in DIR only once all of them are complete: a write error (full disk,
 read-only folder, a folder named like an output) or an interrupt leaves DIR as it was
-(exit 2 or 130).
+(exit 2 or 130); the folders the run created for DIR are removed.
 """
 
 
@@ -45,7 +45,8 @@ def run(args: argparse.Namespace) -> int:
 
     The outputs are complete or absent: a write error (full disk, a read-only folder, a
     folder named like an output) or an interrupt removes the staging folder and leaves
-    ``--out`` as it was; a file already there is replaced only by a complete one.
+    ``--out`` as it was (the folders it created for it, still empty, are removed); a file
+    already there is replaced only by a complete one.
     """
     if not args.out.strip():
         raise GtsctlInputError(f"--out {args.out!r} is empty: name an output folder")
@@ -59,22 +60,36 @@ def run(args: argparse.Namespace) -> int:
         if dest.is_dir() or (dest.exists() and not dest.is_file()):
             raise GtsctlInputError(f"--out {args.out!r}: cannot write {str(dest)!r} (it exists and is "
                                    f"{'a folder' if dest.is_dir() else 'not a regular file'}); nothing was written")
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        staging = Path(tempfile.mkdtemp(prefix=".gtsctl-reproduce.", dir=out))
-    except OSError as exc:
-        raise GtsctlInputError(f"--out {args.out!r}: cannot write there ({exc.strerror or exc})") from None
+    created = [d for d in (out.absolute(), *out.absolute().parents) if not d.exists()]  # innermost first
     try:
         try:
-            rep = reproduce(staging, quick=args.quick)
-        except OSError as exc:  # a figure or table could not be written: full disk, quota, ...
-            raise GtsctlInputError(f"--out {args.out!r}: cannot write the outputs ({exc.strerror or exc}); "
-                                   f"nothing was written") from None
-        staged = {out / p.name: p for p in sorted(staging.iterdir()) if p.is_file()}
-        replace_into(staged, "--out")
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)
+            out.mkdir(parents=True, exist_ok=True)
+            staging = Path(tempfile.mkdtemp(prefix=".gtsctl-reproduce.", dir=out))
+        except OSError as exc:
+            raise GtsctlInputError(f"--out {args.out!r}: cannot write there ({exc.strerror or exc})") from None
+        try:
+            try:
+                rep = reproduce(staging, quick=args.quick)
+            except OSError as exc:  # a figure or table could not be written: full disk, quota, ...
+                raise GtsctlInputError(f"--out {args.out!r}: cannot write the outputs ({exc.strerror or exc}); "
+                                       f"nothing was written") from None
+            staged = {out / p.name: p for p in sorted(staging.iterdir()) if p.is_file()}
+            replace_into(staged, "--out")
+        finally:
+            shutil.rmtree(staging, ignore_errors=True)
+    except BaseException:  # an error or an interrupt: the folders this run created go too (issue 21)
+        _remove_empty(created)
+        raise
     print(repr(rep).replace(repr(str(staging)), repr(str(out))))
     for path in list(rep.figures.values()) + list(rep.files.values()):
         print(out / Path(path).name)
     return 0
+
+
+def _remove_empty(folders: list[Path]) -> None:
+    """Remove ``folders`` (innermost first) that are still empty; a folder holding anything stays."""
+    for d in folders:
+        try:
+            d.rmdir()
+        except OSError:  # not empty (a file moved in before the failure), or already gone
+            return
