@@ -17,11 +17,68 @@ import numpy as np
 
 from gtsctl.errors import GtsctlInputError, GtsctlTypeError
 
-__all__ = ["is_real_number", "real_scalar", "real_vector", "integer", "instance", "choice", "plant_friction"]
+__all__ = ["shown", "is_real_number", "real_scalar", "real_vector", "integer", "instance", "choice", "plant_friction"]
 
 
 def _got(value) -> str:
     return type(value).__name__
+
+
+_SHOWN_ITEMS = 16
+"""An array or sequence longer than this is shown by its first items and '...'."""
+
+
+class _More:
+    """Stands for the items left out of a long array or sequence (its repr is '...')."""
+
+    def __repr__(self) -> str:
+        return "..."
+
+
+def _plain(value, depth: int = 0):
+    """``value`` with numpy scalars as Python numbers and arrays as (short) lists."""
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        if value.ndim == 0:
+            return _plain(value.item(), depth)
+        if value.size > _SHOWN_ITEMS:  # the first items, flat
+            return [_plain(v, 3) for v in value.ravel()[:_SHOWN_ITEMS].tolist()] + [_More()]
+        return _plain(value.tolist(), depth)
+    if isinstance(value, (list, tuple)) and depth < 3:
+        items = [_plain(v, depth + 1) for v in value[:_SHOWN_ITEMS]] + ([_More()] if len(value) > _SHOWN_ITEMS else [])
+        return tuple(items) if isinstance(value, tuple) else items
+    return value
+
+
+def shown(value, width: int = 100) -> str:
+    """``value`` as a message shows it: its repr on one line, numpy numbers as plain numbers.
+
+    ``np.float64(-1.0)`` is shown ``-1.0``, an array as a list (``[[-1.0, -1.0], [-1.0, -1.0]]``,
+    not numpy's two-line ``array(...)``); at most ``width`` characters.
+
+    Parameters
+    ----------
+    value : object
+        Anything.
+    width : int
+        Longest text [characters]; a longer one is cut and ends with '...'.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> shown(np.float64(-1.0)), shown([np.array(1e300), np.int64(0)]), shown(np.full((2, 2), -1.0))
+    ('-1.0', '[1e+300, 0]', '[[-1.0, -1.0], [-1.0, -1.0]]')
+    """
+    try:
+        text = " ".join(repr(_plain(value)).split())
+    except Exception:  # an object whose repr or conversion fails: its type
+        text = f"<{_got(value)}>"
+    return text if len(text) <= width else text[:width - 3] + "..."
 
 
 def is_real_number(value) -> bool:
@@ -93,16 +150,16 @@ def real_scalar(name: str, value, *, positive: bool = False, allow_inf: bool = F
     """
     unit = f" [{unit.strip()}]" if unit.strip() else ""
     if not is_real_number(value):
-        raise GtsctlTypeError(f"{name} = {value!r} is not a number{unit} (got {_got(value)})")
+        raise GtsctlTypeError(f"{name} = {shown(value)} is not a number{unit} (got {_got(value)})")
     try:
         v = float(value)
     except OverflowError:  # an int beyond the float range
         raise GtsctlInputError(f"{name} = an integer of {len(str(abs(int(value))))} digits is beyond the "
                                f"float range") from None
     if math.isnan(v) or (math.isinf(v) and not (allow_inf and v > 0)):
-        raise GtsctlInputError(f"{name} = {value!r} must be finite")
+        raise GtsctlInputError(f"{name} = {shown(value)} must be finite")
     if positive and not v > 0.0:
-        raise GtsctlInputError(f"{name} = {value!r} must be > 0")
+        raise GtsctlInputError(f"{name} = {shown(value)} must be > 0")
     return v
 
 
@@ -138,30 +195,30 @@ def real_vector(name: str, value, n: int) -> tuple[float, ...]:
     >>> real_vector("x0", [2, 0.5, 10, 1], 4)
     (2.0, 0.5, 10.0, 1.0)
     """
-    if isinstance(value, (str, bytes)) or value is None or np.ndim(value) == 0 and not hasattr(value, "__len__"):
-        raise GtsctlTypeError(f"{name} = {value!r} must be {n} numbers (got {_got(value)})")
+    if isinstance(value, (str, bytes)) or value is None or not hasattr(value, "__len__") and np.ndim(value) == 0:
+        raise GtsctlTypeError(f"{name} = {shown(value)} must be {n} numbers (got {_got(value)})")
     try:
         arr = np.asarray(value)
     except (TypeError, ValueError):
-        raise GtsctlInputError(f"{name} = {value!r} must be {n} numbers") from None
+        raise GtsctlInputError(f"{name} = {shown(value)} must be {n} numbers") from None
     if isinstance(value, (list, tuple)):
         for i, v in enumerate(value):
             if isinstance(v, (bool, np.bool_)):
-                raise GtsctlTypeError(f"{name}[{i}] = {v!r} is not a number (got bool)")
+                raise GtsctlTypeError(f"{name}[{i}] = {shown(v)} is not a number (got bool)")
     if arr.ndim != 1 or arr.size != n:
-        raise GtsctlInputError(f"{name} = {value!r} must be {n} numbers (a flat sequence), "
+        raise GtsctlInputError(f"{name} = {shown(value)} must be {n} numbers (a flat sequence), "
                                f"not shape {arr.shape}")
     if arr.dtype == object:
         items = list(arr)
         for i, v in enumerate(items):
             if not is_real_number(v):
-                raise GtsctlTypeError(f"{name}[{i}] = {v!r} is not a number (got {_got(v)})")
+                raise GtsctlTypeError(f"{name}[{i}] = {shown(v)} is not a number (got {_got(v)})")
         return tuple(real_scalar(f"{name}[{i}]", v) for i, v in enumerate(items))
     if arr.dtype.kind not in "iuf":
-        raise GtsctlTypeError(f"{name} = {value!r} must be {n} real numbers (dtype {arr.dtype})")
+        raise GtsctlTypeError(f"{name} = {shown(value)} must be {n} real numbers (dtype {arr.dtype})")
     out = arr.astype(float)
     if not np.all(np.isfinite(out)):
-        raise GtsctlInputError(f"{name} = {out.tolist()!r} must be finite")
+        raise GtsctlInputError(f"{name} = {shown(out)} must be finite")
     return tuple(float(v) for v in out)
 
 
@@ -199,12 +256,12 @@ def integer(name: str, value, *, minimum: int | None = None, maximum: int | None
     11
     """
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
-        raise GtsctlTypeError(f"{name} = {value!r} must be an integer (got {_got(value)})")
+        raise GtsctlTypeError(f"{name} = {shown(value)} must be an integer (got {_got(value)})")
     v = int(value)
     if minimum is not None and v < minimum:
-        raise GtsctlInputError(f"{name} = {value!r} must be an integer >= {minimum}")
+        raise GtsctlInputError(f"{name} = {shown(value)} must be an integer >= {minimum}")
     if maximum is not None and v > maximum:
-        raise GtsctlInputError(f"{name} = {value!r} must be an integer <= {maximum}")
+        raise GtsctlInputError(f"{name} = {shown(value)} must be an integer <= {maximum}")
     return v
 
 
@@ -295,7 +352,7 @@ def choice(name: str, value, options: Iterable[str]) -> str:
         raise GtsctlTypeError(f"{name} = {_short(value)} must be a string, one of {', '.join(options)} "
                               f"(got {_got(value)})")
     if value not in options:
-        raise GtsctlInputError(f"{name} = {value!r}; choose one of {', '.join(options)}")
+        raise GtsctlInputError(f"{name} = {shown(value)}; choose one of {', '.join(options)}")
     return value
 
 
@@ -344,5 +401,4 @@ def plant_friction(plant: str, friction: str) -> str:
 
 def _short(value) -> str:
     """``repr(value)`` cut to one short line (an object's repr can be many lines)."""
-    text = " ".join(repr(value).split())
-    return text if len(text) <= 60 else text[:57] + "..."
+    return shown(value, 60)

@@ -533,3 +533,20 @@ def test_dask_without_dask_installed_writes_nothing(work):
     assert_fails(gtsctl(["sweep", "spec.toml", "--out", "o", "--dask", "tcp://127.0.0.1:8786"], work, NO_DASK),
                  2, "--dask", "dask.distributed", "not installed", "pip install")
     assert snapshot(work) == before
+
+
+# ---- issue 21: matplotlib's own warnings ----------------------------------------------------------
+
+@pytest.mark.parametrize("plot, status", [("out.png", 0), ("out.xyz", 2)])
+def test_an_unusable_mplconfigdir_adds_no_lines(tmp_path, plot, status):
+    """MPLCONFIGDIR=/proc/nonexistent: matplotlib's two warnings ("mkdir -p failed ...", "Matplotlib created
+    a temporary cache directory ...") leaked; now stderr is empty on success, the one error line on failure."""
+    env = {**os.environ, "MPLCONFIGDIR": "/proc/nonexistent"}
+    proc = subprocess.run(_cmd(["simulate", *QUICK, "--plot", plot]), cwd=tmp_path, capture_output=True,
+                          text=True, timeout=TIMEOUT, env=env)
+    assert proc.returncode == status, proc.stderr
+    if status == 0:
+        assert proc.stderr == "" and (tmp_path / plot).stat().st_size > 0
+    else:
+        assert_fails(proc, 2, "--plot", "out.xyz")
+        assert not (tmp_path / plot).exists()

@@ -11,6 +11,8 @@ from gtsctl.design.outer_loop import design_outer_loop
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.limit_cycles.pid_loop import PIDGains, PIDLoop, linear_part
 from gtsctl.params import TABLE1, GearboxParams
+from gtsctl.limit_cycles.detection import simulate_pid_loop
+from gtsctl.simulation.fastpath import FastClosedLoop
 from gtsctl.simulation.simulator import simulate
 from gtsctl.validation import integer, real_scalar, real_vector
 
@@ -92,8 +94,37 @@ def test_simulate_accepts_numpy_scalars():
     ("-3", "not a string"), (None, "None"),
 ])
 def test_design_outer_loop_refuses(poles, words):
-    with pytest.raises(GtsctlInputError, match=words):
+    with pytest.raises(GtsctlInputError, match=words) as info:
         design_outer_loop(poles)
+    assert "\n" not in str(info.value) and "array(" not in str(info.value)  # issue 21: a 2x2 array was two lines
+
+
+# ---- issue 21: messages show plain numbers, never numpy reprs ------------------------------------
+@pytest.mark.parametrize("call, shows", [
+    (lambda: simulate(points=np.int64(1)), "points = 1 must"),                    # was np.int64(1)
+    (lambda: simulate(t_final=np.float64(-1.0)), "t_final = -1.0 must"),          # was np.float64(-1.0)
+    (lambda: simulate(tau_max=np.float32(-2.0)), "tau_max = -2.0 must"),
+    (lambda: design_outer_loop(np.full((2, 2), -1.0)), "poles = [[-1.0, -1.0], [-1.0, -1.0]]: give 1 or 4"),
+    (lambda: design_outer_loop(np.array([True, False, True, True])), "poles = [True, False, True, True]:"),
+    (lambda: FastClosedLoop().simulate(x0=np.zeros(5)), "x0 = [0.0, 0.0, 0.0, 0.0, 0.0] must have 4"),  # was [np.float64(0.0), ...]
+    (lambda: FastClosedLoop().simulate(x0=[np.array([1.0, 2.0]), 0, 0, 0]), "x0 = [[1.0, 2.0], 0, 0, 0] must be 4"),
+    (lambda: simulate(x0=[np.array([1.0, 2.0]), 0, 0, 0]), "x0 = [[1.0, 2.0], 0, 0, 0] must be 4"),  # a raw ValueError
+    (lambda: simulate_pid_loop(PIDLoop(TABLE1, PIDGains(1.0, 0.0, 0.0)), x0=np.array([np.nan, 0, 0, 0])),
+     "x0 = [nan, 0.0, 0.0, 0.0] must be 4 or 5 finite"),                           # was [np.float64(nan), ...]
+])
+def test_messages_show_plain_numbers(call, shows):
+    with pytest.raises(GtsctlInputError) as info:
+        call()
+    msg = str(info.value)
+    assert shows in msg and "np." not in msg and "array(" not in msg and "\n" not in msg, msg
+
+
+def test_shown_is_one_short_line():
+    from gtsctl.validation import shown
+
+    assert shown(np.arange(100)).endswith("15, ...]") and shown(np.arange(100)).startswith("[0, 1, 2")
+    assert shown(np.full((40, 40), 1.5)).count("1.5") == 16 and "\n" not in shown(np.full((40, 40), 1.5))
+    assert shown("x" * 500, 20) == "'" + "x" * 16 + "..."
 
 
 def test_design_outer_loop_underflow_is_not_a_zero_pole():

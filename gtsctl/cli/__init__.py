@@ -27,6 +27,8 @@ import warnings
 
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 
+from ._mplconfig import quiet_config_warnings
+
 __all__ = ["main", "build_parser", "join_negative_values", "SUBCOMMANDS", "EXIT_INTERRUPTED"]
 
 EXIT_INTERRUPTED = 130
@@ -181,6 +183,7 @@ def _sigterm_as_interrupt():
 def main(argv: list[str] | None = None) -> int:
     """Run ``gtsctl`` with ``argv`` (default ``sys.argv[1:]``); return the exit status."""
     command = "gtsctl"
+    quiet_config_warnings()  # matplotlib's two lines on an unusable MPLCONFIGDIR as one (issue 21)
     try:
         with _sigterm_as_interrupt():
             argv = list(sys.argv[1:] if argv is None else argv)

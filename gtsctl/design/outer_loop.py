@@ -32,6 +32,7 @@ import numpy as np
 from gtsctl.reprs import html_summary
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError, GtsctlTypeError
 from gtsctl.models.scenario import PAPER_POLES
+from gtsctl.validation import shown
 
 __all__ = ["OuterLoopDesign", "design_outer_loop", "normalize_poles", "chain_matrices", "charpoly_residual",
            "format_pole", "format_charpoly", "CHECK_TOL"]
@@ -88,21 +89,21 @@ def _as_pole_array(poles) -> np.ndarray:
     sequences and arrays of more than one dimension (a 2x2 array is not four poles).
     """
     if isinstance(poles, (str, bytes)):
-        raise GtsctlTypeError(f"poles = {poles!r}: give numbers, not a string")
+        raise GtsctlTypeError(f"poles = {shown(poles)}: give numbers, not a string")
     if poles is None:
         raise GtsctlTypeError("poles = None are not numbers (got NoneType)")
     try:
         arr = np.asarray(poles)
     except (TypeError, ValueError):
-        raise GtsctlTypeError(f"poles = {poles!r} are not numbers") from None
+        raise GtsctlTypeError(f"poles = {shown(poles)} are not numbers") from None
     if arr.ndim > 1:
-        raise GtsctlInputError(f"poles = {poles!r}: give 1 or 4 numbers as a flat sequence, "
+        raise GtsctlInputError(f"poles = {shown(poles)}: give 1 or 4 numbers as a flat sequence, "
                                f"not an array of shape {arr.shape}")
     items = list(poles) if isinstance(poles, (list, tuple)) else [poles]
     if arr.dtype == bool or any(isinstance(v, (bool, np.bool_)) for v in items):
-        raise GtsctlTypeError(f"poles = {poles!r}: True/False are not poles (got bool)")
+        raise GtsctlTypeError(f"poles = {shown(poles)}: True/False are not poles (got bool)")
     if arr.dtype.kind not in "iufc":
-        raise GtsctlTypeError(f"poles = {poles!r} are not numbers (got {type(poles).__name__})")
+        raise GtsctlTypeError(f"poles = {shown(poles)} are not numbers (got {type(poles).__name__})")
     return np.atleast_1d(arr.astype(complex)).ravel()
 
 

@@ -52,7 +52,7 @@ from control import DescribingFunctionNonlinearity
 from gtsctl.models.backlash import dead_zone
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.models.friction import stribeck_curve, switching_speed, two_line_friction
-from gtsctl.validation import real_scalar
+from gtsctl.validation import real_scalar, shown
 
 __all__ = [
     "DeadZoneDF",
@@ -85,7 +85,7 @@ def _elementwise(method):
 def _check_amplitude(A: float) -> float:
     A = real_scalar("amplitude A", A)
     if not (math.isfinite(A) and A >= 0.0):
-        raise GtsctlInputError(f"amplitude A = {A!r} must be a finite number >= 0")
+        raise GtsctlInputError(f"amplitude A = {shown(A)} must be a finite number >= 0")
     return A
 
 
@@ -94,7 +94,7 @@ def _check(name: str, value: float, rule: str, unit: str) -> float:
     ok = math.isfinite(value) and (rule == "any" or (rule == "pos" and value > 0) or (rule == "nonneg" and value >= 0))
     if not ok:
         need = {"pos": "> 0", "nonneg": ">= 0", "any": "finite"}[rule]
-        raise GtsctlInputError(f"{name} = {value!r} must be {need} [{unit}]")
+        raise GtsctlInputError(f"{name} = {shown(value)} must be {need} [{unit}]")
     return value
 
 
@@ -269,7 +269,7 @@ class AsymmetricDeadZoneDF(DescribingFunctionNonlinearity):
         try:
             return float(scipy.optimize.brentq(g, lo, hi, xtol=1e-15 * max(1.0, A), rtol=4 * np.finfo(float).eps))
         except ValueError as exc:  # pragma: no cover - g changes sign on [lo, hi] by construction
-            raise GtsctlNumericalError(f"bias for mean output {target!r} at A = {A!r}: {exc}") from None
+            raise GtsctlNumericalError(f"bias for mean output {target!r} at A = {shown(A)}: {exc}") from None
 
     @_elementwise
     def describing_function(self, A: float) -> float:
@@ -587,7 +587,7 @@ class TwoLineFrictionDF(DescribingFunctionNonlinearity):
         self.a1, self.b1, self.a2, self.b2 = (_check(n, v, "any", u) for n, v, u in (
             ("a1", a1, "N m"), ("b1", b1, "N m s/rad"), ("a2", a2, "N m"), ("b2", b2, "N m s/rad")))
         if self.b2 == self.b1 or not switching_speed(self.a1, self.b1, self.a2, self.b2) > 0:
-            raise GtsctlInputError(f"a1={a1!r}, b1={b1!r}, a2={a2!r}, b2={b2!r} give no switching speed v_sw > 0 (eq. 6)")
+            raise GtsctlInputError(f"a1={shown(a1)}, b1={shown(b1)}, a2={shown(a2)}, b2={shown(b2)} give no switching speed v_sw > 0 (eq. 6)")
         self.v_sw = switching_speed(self.a1, self.b1, self.a2, self.b2)
 
     @classmethod

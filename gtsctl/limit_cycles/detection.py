@@ -27,7 +27,7 @@ import math
 import numpy as np
 from gtsctl.reprs import html_summary
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError, GtsctlTypeError
-from gtsctl.validation import instance, integer, real_scalar
+from gtsctl.validation import instance, integer, real_scalar, shown
 
 __all__ = [
     "DEFAULT_MAX_NFEV",
@@ -487,10 +487,10 @@ def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second:
     y0 = np.zeros(5)
     if x0 is not None:
         if isinstance(x0, (str, bytes)) or np.asarray(x0).dtype.kind not in "iuf":
-            raise GtsctlTypeError(f"x0 = {x0!r} must be 4 or 5 numbers (got {type(x0).__name__})")
+            raise GtsctlTypeError(f"x0 = {shown(x0)} must be 4 or 5 numbers (got {type(x0).__name__})")
         x0 = np.asarray(x0, dtype=float).ravel()
         if x0.size not in (4, 5) or not np.all(np.isfinite(x0)):
-            raise GtsctlInputError(f"x0 = {list(x0)!r} must be 4 or 5 finite numbers (theta_l, omega_l, theta_m, omega_m[, z])")
+            raise GtsctlInputError(f"x0 = {shown(x0)} must be 4 or 5 finite numbers (theta_l, omega_l, theta_m, omega_m[, z])")
         if np.max(np.abs(x0)) > STATE_LIMIT:  # as simulate() and linearize(): diverged at once otherwise (issue 21)
             raise GtsctlInputError(f"x0 = {x0.tolist()!r} is beyond the state limit {STATE_LIMIT:g} [rad, rad/s]")
         y0[: x0.size] = x0

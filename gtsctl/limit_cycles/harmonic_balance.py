@@ -56,7 +56,7 @@ import scipy.optimize
 
 from gtsctl.reprs import html_summary
 from gtsctl.errors import GtsctlInputError, GtsctlTypeError, GtsctlNumericalError
-from gtsctl.validation import real_scalar
+from gtsctl.validation import real_scalar, shown
 
 __all__ = [
     "PredictedCycle",
@@ -358,7 +358,7 @@ def loeb_determinant(P: Callable[[float, float], complex], A: float, omega: floa
 def _grid(name: str, values) -> np.ndarray:
     """``values`` as a float array, or a GtsctlTypeError naming ``name`` (strings, None, objects)."""
     if isinstance(values, (str, bytes)) or values is None:
-        raise GtsctlTypeError(f"{name} = {values!r} must be a grid of numbers (got {type(values).__name__})")
+        raise GtsctlTypeError(f"{name} = {shown(values)} must be a grid of numbers (got {type(values).__name__})")
     arr = np.asarray(values)
     if arr.dtype.kind not in "iuf":
         raise GtsctlTypeError(f"{name} must be a grid of real numbers (got dtype {arr.dtype})")

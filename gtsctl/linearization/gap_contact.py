@@ -13,6 +13,7 @@ from gtsctl.errors import GtsctlNumericalError
 from gtsctl.linearization.operating_points import find_trim, plant_friction
 from gtsctl.params import TABLE1, GearboxParams
 from gtsctl.systems.plants import DEFAULT_V_STICK
+from gtsctl.validation import shown
 from gtsctl.linearization.linearize import Linearization, _kernel_rhs, linearize, linearize_trim
 from gtsctl.linearization.realization import _fmt_complex
 
@@ -66,10 +67,10 @@ def gap_motor_trim(plant: str, params: GearboxParams = TABLE1, *, omega_m: float
     d0 = _kernel_rhs(plant, friction, x, 0.0, p, v_stick)[3]
     d1 = _kernel_rhs(plant, friction, x, 1.0, p, v_stick)[3]
     if d1 == d0:
-        raise GtsctlNumericalError(f"{plant} plant: omega_m' does not depend on tau at q = {q!r} rad")
+        raise GtsctlNumericalError(f"{plant} plant: omega_m' does not depend on tau at q = {shown(q)} rad")
     tau = -d0 / (d1 - d0)
     if abs(_kernel_rhs(plant, friction, x, tau, p, v_stick)[3]) > 1e-9 * (1.0 + abs(d0)):
-        raise GtsctlNumericalError(f"{plant} plant: omega_m' is not affine in tau at q = {q!r} rad")
+        raise GtsctlNumericalError(f"{plant} plant: omega_m' is not affine in tau at q = {shown(q)} rad")
     return x, float(tau)
 
 

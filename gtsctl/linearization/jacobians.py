@@ -15,6 +15,7 @@ from gtsctl.models.friction import stribeck_curve_d1, two_line_branch
 from gtsctl.linearization.operating_points import plant_friction
 from gtsctl.params import TABLE1, GearboxParams, ParamVector
 from gtsctl.systems.plants import DEFAULT_V_STICK, STATES
+from gtsctl.validation import shown
 
 __all__ = ['analytic_jacobian', 'numeric_jacobian', 'NUMERIC_REL_STEP', 'NUMERIC_MIN_ULPS', 'NUMERIC_CHECK_RTOL',
            'NUMERIC_CANCEL_RTOL', 'compare_numeric', 'require_resolved', 'require_finite']
@@ -386,5 +387,5 @@ def require_finite(what: str, plant: str, x, tau, *arrays) -> None:
     for a in arrays:
         if not np.all(np.isfinite(np.asarray(a, dtype=float))):
             raise GtsctlNumericalError(
-                f"{what} of the {plant} plant at x = {np.asarray(x).tolist()!r}, tau = {tau!r} is not finite "
+                f"{what} of the {plant} plant at x = {np.asarray(x).tolist()!r}, tau = {shown(tau)} is not finite "
                 f"(overflow: the torque or the state is too large for the model)")

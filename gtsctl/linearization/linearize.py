@@ -72,7 +72,7 @@ from gtsctl.models import dynamics as dyn
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.linearization.operating_points import Trim, plant_friction
 from gtsctl.params import TABLE1, GearboxParams
-from gtsctl.validation import choice, instance, real_scalar, real_vector
+from gtsctl.validation import choice, instance, real_scalar, real_vector, shown
 from gtsctl.systems.plants import DEFAULT_V_STICK, STATES, make_plant
 from gtsctl.linearization.jacobians import _friction_code, _hybrid4_contact, analytic_jacobian  # noqa: F401
 from gtsctl.linearization.jacobians import (NUMERIC_CHECK_RTOL, NUMERIC_REL_STEP, compare_numeric,  # noqa: F401
@@ -458,7 +458,7 @@ def linearize(
     band = real_scalar("band", band, positive=True)
     v_stick = real_scalar("v_stick", v_stick, unit="rad/s")
     if v_stick < 0.0:
-        raise GtsctlInputError(f"v_stick = {v_stick!r} must be >= 0 [rad/s]")
+        raise GtsctlInputError(f"v_stick = {shown(v_stick)} must be >= 0 [rad/s]")
     p = params.vector()
 
     def analytic_model(xs, ts, contact, label):

@@ -37,7 +37,7 @@ from gtsctl.models import dynamics as dyn
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.params import TABLE1, GearboxParams
 from gtsctl.systems.plants import PLANT_KINDS, STATES, make_plant
-from gtsctl.validation import choice, instance, real_scalar
+from gtsctl.validation import choice, instance, real_scalar, shown
 
 __all__ = [
     "Trim",
@@ -301,7 +301,7 @@ def find_trim(
         ix, idx = [0, 2], [0, 3]
     else:
         ix, idx = [0], [0, 1, 3]
-    where = f"{plant} plant ({friction} friction), omega_m = {omega_m!r} rad/s, q guess = {q_guess!r} rad"
+    where = f"{plant} plant ({friction} friction), omega_m = {shown(omega_m)} rad/s, q guess = {shown(q_guess)} rad"
     with warnings.catch_warnings():
         # kernels may overflow/divide while the root finder probes far-away points
         warnings.simplefilter("ignore", RuntimeWarning)

@@ -39,7 +39,7 @@ from gtsctl.simulation.fastpath import DEFAULT_ATOL, DEFAULT_MAX_STEPS, DEFAULT_
 from gtsctl.models.scenario import PAPER_REFERENCE as PAPER_R
 from gtsctl.models.scenario import PAPER_T_FINAL, PAPER_X0
 from gtsctl.params import FIELDS, GearboxParams, ParamVector
-from gtsctl.validation import choice, instance, integer
+from gtsctl.validation import choice, instance, integer, shown
 
 __all__ = ["BatchTask", "ChunkResult", "BatchResult", "run_chunk", "run_batch", "sample_params", "DESIGN_MODES"]
 
@@ -422,9 +422,9 @@ def sample_params(base: GearboxParams, n: int, rng: np.random.Generator, **range
         try:
             lo, hi = (float(v) for v in bounds)
         except (TypeError, ValueError):
-            raise GtsctlInputError(f"{name} = {bounds!r} must be a (low, high) pair") from None
+            raise GtsctlInputError(f"{name} = {shown(bounds)} must be a (low, high) pair") from None
         if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
-            raise GtsctlInputError(f"{name} = {bounds!r} must be a finite (low, high) pair with low <= high")
+            raise GtsctlInputError(f"{name} = {shown(bounds)} must be a finite (low, high) pair with low <= high")
         draws[name] = rng.uniform(lo, hi, size=int(n))
     return [base.replace(**{k: float(v[i]) for k, v in draws.items()}) for i in range(int(n))]
 

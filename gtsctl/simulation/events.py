@@ -153,7 +153,7 @@ class FLController:
         v = outer_loop_input(z[0], z[1], z[2], z[3], *self.k, self.M, self.r)
         tau, status = fl_torque(x, v, p, self.tau_max)
         if status == FL_SINGULAR:
-            raise GtsctlNumericalError(f"FL law singular at t = {t!r} s, x = {list(map(float, x))!r}")
+            raise GtsctlNumericalError(f"FL law singular at t = {float(t):.6g} s, x = {list(map(float, x))!r}")
         return tau
 
 

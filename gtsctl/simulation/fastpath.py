@@ -41,7 +41,7 @@ from gtsctl.simulation.compile import _backend, compile_kernels, numba_available
 from gtsctl.simulation.rk45 import (_NON_FINITE, _OK, _STEP_TOO_SMALL, _TOO_MANY_STEPS, DEFAULT_ATOL,
                                     DEFAULT_MAX_STEPS, DEFAULT_RTOL, LoopConfig)
 from gtsctl.systems.plants import DEFAULT_V_STICK
-from gtsctl.validation import choice, instance, integer, plant_friction, real_scalar
+from gtsctl.validation import choice, instance, integer, plant_friction, real_scalar, shown
 
 __all__ = [
     "PLANT_CODES",
@@ -241,11 +241,15 @@ def _time_grid(t) -> np.ndarray:
 
 
 def _state(x0) -> np.ndarray:
-    if isinstance(x0, (str, bytes)) or np.asarray(x0).dtype.kind not in "iuf":
-        raise GtsctlTypeError(f"x0 = {x0!r:.60} must be 4 numbers (got {type(x0).__name__})")
+    try:
+        kind = np.asarray(x0).dtype.kind
+    except ValueError:  # a ragged sequence, e.g. [array([1, 2]), 0, 0, 0]
+        raise GtsctlInputError(f"x0 = {shown(x0)} must be 4 numbers (a flat sequence)") from None
+    if isinstance(x0, (str, bytes)) or kind not in "iuf":
+        raise GtsctlTypeError(f"x0 = {shown(x0, 60)} must be 4 numbers (got {type(x0).__name__})")
     arr = np.asarray(x0, dtype=float).ravel()
     if arr.size != 4:
-        raise GtsctlInputError(f"x0 = {list(np.atleast_1d(x0))!r} must have 4 values (theta_l, omega_l, theta_m, omega_m)")
+        raise GtsctlInputError(f"x0 = {shown(x0)} must have 4 values (theta_l, omega_l, theta_m, omega_m)")
     if not np.all(np.isfinite(arr)):
         raise GtsctlInputError(f"x0 = {arr.tolist()!r} contains a non-finite value")
     from gtsctl.models.dynamics import STATE_LIMIT
