@@ -196,7 +196,7 @@ def test_ivp_batch_has_no_event_count():
 def test_a_stiff_row_names_the_stiffness_not_chattering(method):
     # issue 21: a row with k_r = 1e12, J_m = 1e-12 was recorded as "more than max_steps ... the loop may be
     # chattering"; its contact period 6.28e-12 s (hand: 2 pi/sqrt(1e12 (1e12 + 50))) is below 1e-9 of the
-    # 10 s run (gts.RESOLVABLE_PERIOD), and the reason says so.  The Table 1 row still runs (status 0).
+    # 10 s run (trouble.RESOLVABLE_PERIOD), and the reason says so.  The Table 1 row still runs (status 0).
     stiff = TABLE1.replace(k_r=1e12, J_m=1e-12)
     res = run_batch(FastClosedLoop("physical"), params=[TABLE1, stiff], on_error="record", method=method,
                     max_steps=20_000)

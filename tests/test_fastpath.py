@@ -249,7 +249,7 @@ def test_overflowing_state_raises(kernels, backend, method):
 def test_an_unresolvable_stiffness_is_named_before_the_run(plant, method):
     # issue 21: k_r = 1e12, J_m = 1e-12 ran into max_steps ("the loop may be chattering") or an underflowed
     # step.  Contact period 2 pi/sqrt(1e12 (1e12 + 50)) = 6.28e-12 s (hand) < 1e-9 of t_final = 10 s
-    # (gts.RESOLVABLE_PERIOD): refused before the run, naming the stiffness (hybrid4's contact is rigid: the
+    # (trouble.RESOLVABLE_PERIOD): refused before the run, naming the stiffness (hybrid4's contact is rigid: the
     # FL law's design model is the stiff one); k_r = 1e300 (an overflow of the period) as well.
     for prm, period in ((TABLE1.replace(k_r=1e12, J_m=1e-12), "6.28e-12 s"), (TABLE1.replace(k_r=1e300), "")):
         with pytest.raises(GtsctlNumericalError, match=re.escape(f"mesh stiffness k_r = {prm.k_r:g}") + ".*period of " + re.escape(period)) as info:

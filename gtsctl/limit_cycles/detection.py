@@ -451,8 +451,8 @@ def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second:
         If the evaluation budget is spent or the engine's chatter/Zeno guard trips (more
         than 50 events in 50 ms); before the run, if the contact oscillation
         (:func:`gtsctl.models.dynamics.contact_frequency`) is faster than
-        :data:`~gtsctl.simulation.hybrid.gts.RESOLVABLE_PERIOD` of ``t_final``
-        (:func:`~gtsctl.simulation.hybrid.gts.stiffness_problem`; a stiffness of 1e100: an overflow, not a
+        :data:`~gtsctl.simulation.hybrid.trouble.RESOLVABLE_PERIOD` of ``t_final``
+        (:func:`~gtsctl.simulation.hybrid.trouble.stiffness_problem`; a stiffness of 1e100: an overflow, not a
         divergence of the loop).  A state that diverges (beyond 1e8 or not finite) is the
         detection status ``'diverged'``, with the samples (states, q, mode) and the event
         counts up to it.
@@ -471,7 +471,8 @@ def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second:
     ('cycle', 2.87, 5)
     """
     from gtsctl.models.dynamics import STATE_LIMIT
-    from gtsctl.simulation.hybrid.gts import failure_message, gts_model, resolve_backend, run_gts, stiffness_problem
+    from gtsctl.simulation.hybrid.gts import failure_message, gts_model, resolve_backend, run_gts
+    from gtsctl.simulation.hybrid.trouble import stiffness_problem
     from gtsctl.simulation.hybrid.engine import ST_BUDGET, ST_DIVERGED, ST_OK
     from gtsctl.limit_cycles.pid_loop import PIDLoop  # here: pid_loop is the heavier import
 
@@ -500,7 +501,7 @@ def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second:
     t_eval = np.linspace(0.0, t_final, n)
     if max_step is None:
         max_step = 10.0 / samples_per_second
-    why = stiffness_problem(loop.params.vector(), t_final)  # the one rule (gts.stiffness_problem)
+    why = stiffness_problem(loop.params.vector(), t_final)  # the one rule (trouble.stiffness_problem)
     if why:
         raise GtsctlNumericalError(why)
     model = gts_model("physical")

@@ -590,7 +590,7 @@ def run_batch(
     t_stop = np.concatenate([c.t_stop for c in chunks])
     status = stats[:, 0].astype(int)
     why = exact._exact_failure_message if method == "events" else fastpath._failure_message
-    from gtsctl.simulation.hybrid.gts import loop_stiffness_problem
+    from gtsctl.simulation.hybrid.trouble import loop_stiffness_problem
 
     span = float(t_eval[-1] - t_eval[0])
 

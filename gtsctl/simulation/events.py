@@ -51,7 +51,8 @@ from gtsctl.validation import choice, instance, integer, real_scalar, real_vecto
 from gtsctl.simulation.hybrid.engine import ST_BAD_INITIAL, ST_CHATTER, ST_OK
 from gtsctl.simulation.exact import outer_loop_data
 from gtsctl.simulation.hybrid.gts import NO_LINEAR, SIGN_AT_REST, GtsData, failure_message, gts_config, gts_data, \
-    gts_model, loop_stiffness_problem, python_controller, resolve_backend, run_gts
+    gts_model, python_controller, resolve_backend, run_gts
+from gtsctl.simulation.hybrid.trouble import loop_stiffness_problem
 
 __all__ = [
     "EVENT_PLANTS",
@@ -345,11 +346,9 @@ def simulate_events(
     GtsctlNumericalError
         The event rate limit was exceeded (with ``on_chatter='raise'``), the evaluation
         budget was spent, a segment's solver failed, the controller returned a
-        non-finite torque, or the state diverged (beyond ``state_limit`` or not finite);
-        where the FL law is singular there, the message says why (rho, k: :func:`~gtsctl.
-        simulation.hybrid.gts.fl_law_problem`).  Before the run, if the mesh stiffness of the
-        plant or of the FL law's model cannot be resolved over ``t_final``
-        (:func:`~gtsctl.simulation.hybrid.gts.stiffness_problem`).
+        non-finite torque, or the state diverged (beyond ``state_limit`` or not finite; a singular FL
+        law is named: :func:`~gtsctl.simulation.hybrid.trouble.fl_law_problem`); before the run, a mesh
+        stiffness too fast for ``t_final`` (:func:`~gtsctl.simulation.hybrid.trouble.loop_stiffness_problem`).
 
     See Also
     --------
@@ -426,10 +425,9 @@ def _run_events(plant, controller, x0, t_final, params, *, points, friction, t_e
     if backend == "numba" and not (kernel and method == "RK45"):
         raise GtsctlInputError(f"backend = 'numba' runs method 'RK45' with a constant or FLController controller, "
                                f"not method = {method!r} with controller = {controller!r}")
-    use = resolve_backend(backend) if backend == "numba" or (backend == "auto" and kernel and method == "RK45") \
-        else "scipy"
-    stiff = loop_stiffness_problem(plant, params.vector(), pd if isinstance(controller, FLController) else None, t_final)
-    if stiff:  # a contact too fast for the time axis: say so before the run (issue 21), not "chattering"
+    use = resolve_backend(backend) if backend == "numba" or (backend == "auto" and kernel and method == "RK45") else "scipy"
+    if stiff := loop_stiffness_problem(plant, params.vector(), pd if isinstance(controller, FLController) else None,
+                                       t_final):  # a contact too fast for the time axis, before the run (issue 21)
         raise GtsctlNumericalError(stiff)
     d = gts_data(params.vector(), pd, c, lc)
 

@@ -410,7 +410,7 @@ class FastClosedLoop:
         GtsctlNumericalError
             Non-finite state, step-size underflow, too many steps, or chattering (events);
             before the run, a mesh stiffness (plant or design model) too fast for the time axis
-            (:func:`~gtsctl.simulation.hybrid.gts.loop_stiffness_problem`).
+            (:func:`~gtsctl.simulation.hybrid.trouble.loop_stiffness_problem`).
         """
         from gtsctl.simulation import exact
 
@@ -420,7 +420,7 @@ class FastClosedLoop:
         x = _state(x0)
         _check_tolerances(rtol, atol, max_steps)
         c = self.config(r)
-        from gtsctl.simulation.hybrid.gts import loop_stiffness_problem
+        from gtsctl.simulation.hybrid.trouble import loop_stiffness_problem
 
         stiff = loop_stiffness_problem(self.plant, self._p, self._pd, float(t_eval[-1] - t_eval[0]))  # type: ignore[attr-defined]
         if stiff:  # as simulate(): before the run, not "the loop may be chattering" after it (issue 21)

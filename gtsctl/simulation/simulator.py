@@ -343,7 +343,7 @@ def simulate(
     GtsctlNumericalError
         Solver failure, a diverging state, a singular FL law, or a run over budget
         (chattering); before the run, a mesh stiffness too fast for ``t_final``
-        (:func:`~gtsctl.simulation.hybrid.gts.loop_stiffness_problem`).
+        (:func:`~gtsctl.simulation.hybrid.trouble.loop_stiffness_problem`).
 
     See Also
     --------
@@ -388,7 +388,7 @@ def simulate(
         what = "outer_loop" if outer_loop is not None else f"sign_at_rest = {sign_at_rest!r}"
         raise GtsctlInputError(f"{what} needs method='events' (the state-decided method {method!r} has neither)")
     pole_tuple = tuple(complex(p) for p in normalize_poles(poles)) if controller == "fl" else ()
-    from gtsctl.simulation.hybrid.gts import loop_stiffness_problem
+    from gtsctl.simulation.hybrid.trouble import loop_stiffness_problem
 
     pd = (params if design_params is None else design_params).vector() if controller == "fl" else None
     stiff = loop_stiffness_problem(plant, params.vector(), pd, t_final)
