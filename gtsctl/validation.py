@@ -68,6 +68,10 @@ def shown(value, width: int = 100) -> str:
     -------
     str
 
+    See Also
+    --------
+    real_scalar, real_vector : their messages show the value this way.
+
     Examples
     --------
     >>> import numpy as np
