@@ -52,6 +52,7 @@ from gtsctl.simulation.hybrid.engine import ST_BAD_INITIAL, ST_CHATTER, ST_OK
 from gtsctl.simulation.exact import outer_loop_data
 from gtsctl.simulation.hybrid.gts import NO_LINEAR, SIGN_AT_REST, GtsData, failure_message, gts_config, gts_data, \
     gts_model, python_controller, resolve_backend, run_gts
+from gtsctl.simulation.hybrid.trouble import loop_stiffness_problem
 
 __all__ = [
     "EVENT_PLANTS",
@@ -153,7 +154,7 @@ class FLController:
         v = outer_loop_input(z[0], z[1], z[2], z[3], *self.k, self.M, self.r)
         tau, status = fl_torque(x, v, p, self.tau_max)
         if status == FL_SINGULAR:
-            raise GtsctlNumericalError(f"FL law singular at t = {t!r} s, x = {list(map(float, x))!r}")
+            raise GtsctlNumericalError(f"FL law singular at t = {float(t):.6g} s, x = {list(map(float, x))!r}")
         return tau
 
 
@@ -349,7 +350,9 @@ def simulate_events(
     GtsctlNumericalError
         The event rate limit was exceeded (with ``on_chatter='raise'``), the evaluation
         budget was spent, a segment's solver failed, the controller returned a
-        non-finite torque, or the state diverged (beyond ``state_limit`` or not finite).
+        non-finite torque, or the state diverged (beyond ``state_limit`` or not finite; a singular FL
+        law is named: :func:`~gtsctl.simulation.hybrid.trouble.fl_law_problem`); before the run, a mesh
+        stiffness too fast for ``t_final`` (:func:`~gtsctl.simulation.hybrid.trouble.loop_stiffness_problem`).
 
     See Also
     --------
@@ -428,10 +431,13 @@ def _run_events(plant, controller, x0, t_final, params, *, points, friction, t_e
     if backend == "numba" and not (kernel and method in (None, "RK45")):
         raise GtsctlInputError(f"backend = 'numba' runs method 'RK45' with a constant or FLController controller, "
                                f"not method = {method!r} with controller = {controller!r}")
-    use = resolve_backend(backend) if backend == "numba" or (backend == "auto" and kernel and method in (None, "RK45")) \
-        else "scipy"
+    compiled = backend == "numba" or (backend == "auto" and kernel and method in (None, "RK45"))
+    use = resolve_backend(backend) if compiled else "scipy"
     if method is None:  # the compiled back end's integrator where it runs, scipy's most accurate elsewhere
         method = "RK45" if use == "numba" else "DOP853"
+    if stiff := loop_stiffness_problem(plant, params.vector(), pd if isinstance(controller, FLController) else None,
+                                       t_final):  # a contact too fast for the time axis, before the run (issue 21)
+        raise GtsctlNumericalError(stiff)
     d = gts_data(params.vector(), pd, c, lc)
 
     def run(times):

@@ -31,6 +31,8 @@ from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.models import hybrid_gts as hg
 from gtsctl.models.dynamics import describe_mode
 from gtsctl.models.registry import FRICTION_CODES, FRICTION_TWO_LINE, PLANT_CODES
+from gtsctl.params import ParamVector
+from gtsctl.simulation.hybrid.trouble import fl_law_problem
 from gtsctl.simulation.rk45 import _pvec  # a kernel: the ParamVector of a parameter row
 from gtsctl.simulation.hybrid.engine import (ST_ABORTED, ST_BUDGET, ST_CHATTER, ST_DIVERGED, ST_OK, ST_STEP_TOO_SMALL,
                                              engine_run)
@@ -641,6 +643,11 @@ def failure_message(raw, model, d, nfev_limit: int, state_limit: float, max_even
                 f"(limit {event_burst} per {window:g} s; max_event_rate = {max_event_rate:g}/s); guards: "
                 + ", ".join(f"{k} x{v}" for k, v in names.most_common()))
     if raw.status == ST_DIVERGED:
+        if d.c.ctrl in (hg.CTRL_FL, hg.CTRL_FL_LINEAR):  # name the cause where the FL law is (issue 21)
+            exact = raw.t.size and raw.t[-1] == raw.t_stop  # the stop state is a sample (e.g. at t = 0)
+            why = fl_law_problem(ParamVector(*map(float, d.pd)), raw.x[:4, -1] if exact else None)
+            if why:
+                return f"{why} (the run stopped at t = {raw.t_stop:.6g} s, {where}: the derivative is not finite)"
         x = f": x = {raw.detail}" if raw.detail else ""
         return (f"the state diverged at t = {raw.t_stop:.6g} s{x} is not finite or beyond {state_limit:g} (or its "
                 f"derivative is not finite: e.g. an overflow, or the FL law singular), {where}")
