@@ -6,8 +6,8 @@ smooth field, the guards are located by root finding on the dense output, and at
 event the simulation restarts in the new mode, after any reset.  The model is the
 declaration of :mod:`gtsctl.models.hybrid_gts` (modes, fields, guards with directions,
 transitions); the engine of :mod:`gtsctl.simulation.hybrid` runs it on one of two back
-ends: the compiled one (numba, RK45 with dense output) or scipy's ``solve_ivp`` (any
-method; DOP853 by default).  Both use the same guards, rules and chatter limit.
+ends: the compiled one (numba, RK45 with dense output; the default) or scipy's
+``solve_ivp`` (any method, DOP853 by default).  Both use the same guards, rules and chatter limit.
 
 Guards (the table is in ``docs/events.md``): the hybrid4 gap closing (plastic impact) and
 the reversal of its contact torque; the corners of the physical dead zone; |omega_m| = v_sw
@@ -19,8 +19,8 @@ burst allowance ``event_burst``); beyond it the run stops and reports: it raises
 :class:`~gtsctl.errors.GtsctlNumericalError` (``on_chatter='raise'``, the default) or
 returns the partial result flagged with ``status='chattering'``.
 
-Outputs are interpolated from the segments' dense output onto the requested grid, so
-the events, the switch count and the solution do not depend on the grid.
+Outputs are interpolated from the segments' dense output onto the requested grid: the
+events, the switch count and the solution do not depend on the grid.
 
 Notes
 -----
@@ -300,10 +300,7 @@ def simulate_events(
         Integrator of every segment: a :func:`scipy.integrate.solve_ivp` method (DOP853:
         its 7th-order dense output makes the event location accurate), or 'RK45', which the
         compiled back end implements (scipy's step control and quartic dense output).
-        The default (None) is 'RK45' on the compiled back end whenever it can run (numba
-        installed, a constant or :class:`FLController` controller, ``backend`` not
-        'scipy'), else 'DOP853' on scipy; the two agree to about 1e-8
-        (``tests/test_engine_agreement.py``).
+        None (default): 'RK45' where the compiled back end can run (see ``backend``), else 'DOP853'.
     sliding : {'stick', 'cross'}
         At omega_m = 0 without stiction: 'stick' holds the motor in a stuck mode while
         Filippov sliding lasts (both one-sided fields point into the surface); 'cross'
@@ -321,14 +318,11 @@ def simulate_events(
         last accepted step instead of trusting the interpolant (see ``docs/events.md``).
     max_nfev : int, optional
         Budget of right-hand-side evaluations, all segments (default 100000 + 20000 per
-        simulated second; the paper's closed loop needs about 2000-9000).  A discontinuity
-        the simulator does not know of, e.g. a relay inside the controller, makes the
-        solver crawl; the budget turns that into an error instead of a hang.
+        simulated second; the paper's loop needs 2000-9000): a discontinuity the simulator
+        does not know of (a relay in the controller) is an error instead of a hang.
     state_limit : float
-        |state| [rad, rad/s] beyond which the run counts as diverged (default 1e8, as
-        ``gtsctl.simulation.simulator.STATE_LIMIT``); an x0 beyond it is rejected as input, a state or
-        derivative that leaves it (or is not finite) during the run raises.
-
+        |state| [rad, rad/s] beyond which the run counts as diverged (default 1e8); an x0
+        beyond it is bad input, a state or derivative leaving it (or not finite) raises.
     outer_loop, outer_loop_x0 : control.StateSpace, sequence of float, optional
         A user's outer loop (inputs r, z1..z4; output v) instead of v = M r - k z, states
         appended (``x``: 4 + n_c rows); ``controller``: an :class:`FLController` (law, r,
@@ -426,8 +420,7 @@ def _run_events(plant, controller, x0, t_final, params, *, points, friction, t_e
         c = gts_config(plant, fr, tau0=float(controller), sliding=sliding)
         pd = params.vector()
     kernel = model.many is not None  # not a rebound Python copy
-    if method is not None:
-        instance("method", method, str)
+    None if method is None else instance("method", method, str)
     if backend == "numba" and not (kernel and method in (None, "RK45")):
         raise GtsctlInputError(f"backend = 'numba' runs method 'RK45' with a constant or FLController controller, "
                                f"not method = {method!r} with controller = {controller!r}")
@@ -464,19 +457,18 @@ def _run_events(plant, controller, x0, t_final, params, *, points, friction, t_e
         raise GtsctlNumericalError(message)
     timeline = [Event(t, old, new, model.guard_names[g]) for t, old, new, g in raw.events]
     status = "ok" if raw.status == ST_OK else "chattering"
-    return (EventSimResult(plant=label, t=raw.t, x=raw.x, tau=raw.out[0], q=raw.out[_Q], T_mesh=raw.out[_T_MESH],
-                          mode=raw.codes.astype(int), events=timeline,
-                          switch_count=sum(1 for e in timeline if e.old_mode != e.new_mode), status=status,
-                          message=message, t_stop=raw.t_stop if status != "ok" else t_final,
-                          n_segments=raw.n_segments, nfev=raw.nfev, backend=raw.backend, knots=raw.knots,
-                          r=controller.r if isinstance(controller, FLController) else None,
-                          controller=_describe_controller(controller)), raw, resample)
+    return (EventSimResult(
+        plant=label, t=raw.t, x=raw.x, tau=raw.out[0], q=raw.out[_Q], T_mesh=raw.out[_T_MESH],
+        mode=raw.codes.astype(int), events=timeline, status=status, message=message,
+        switch_count=sum(1 for e in timeline if e.old_mode != e.new_mode), n_segments=raw.n_segments,
+        t_stop=raw.t_stop if status != "ok" else t_final, nfev=raw.nfev, backend=raw.backend, knots=raw.knots,
+        r=controller.r if isinstance(controller, FLController) else None,
+        controller=_describe_controller(controller)), raw, resample)
 
 
 _EVENT_DEFAULTS = {name: prm.default for name, prm in inspect.signature(simulate_events).parameters.items()
                    if prm.kind is inspect.Parameter.KEYWORD_ONLY}
-"""The keyword defaults of :func:`simulate_events` (one place: its signature), for callers of
-:func:`_run_events`."""
+"""The keyword defaults of :func:`simulate_events` (its signature), for :func:`_run_events`'s callers."""
 
 
 def _describe_controller(controller) -> str:
