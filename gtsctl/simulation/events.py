@@ -481,8 +481,7 @@ def _describe_controller(controller) -> str:
 
 
 class _FrozenPlant:
-    """Diagnostic view of the declaration at omega_m = 0: ``net(t, x, region, side)`` one-sided
-    d omega_m/dt, ``jump_excess(t, x, region)`` the criterion of :data:`JUMP_RTOL` (<= 0: removable)."""
+    """The declaration at omega_m = 0: one-sided d omega_m/dt (``net``), :data:`JUMP_RTOL`'s ``jump_excess``."""
 
     def __init__(self, kind, params, friction, controller, sliding):
         fr = {v: k for k, v in dyn.FRICTION_CODES.items()}[friction]
