@@ -77,6 +77,9 @@ class BatchTask:
         Index of the chunk's first run in the whole batch (for messages).
     method : {'events', 'ivp'}
         Event-exact engine (default) or the state-decided right-hand side.
+    dense_metrics : bool
+        Also read peak |tau| and the settling time off each run's dense solution (method
+        'events'; see :func:`run_batch`).
 
     See Also
     --------
@@ -105,6 +108,7 @@ class BatchTask:
     max_steps: int = DEFAULT_MAX_STEPS
     first_index: int = 0
     method: str = "events"
+    dense_metrics: bool = False
 
 
 @dataclasses.dataclass(frozen=True)
@@ -125,6 +129,9 @@ class ChunkResult:
         Where each run stopped [s].
     first_index : int
         Index of the chunk's first run in the batch.
+    dense : ndarray, shape (m, 3), optional
+        With ``BatchTask.dense_metrics``: [max |tau| [N m], its time [s], settling time [s]]
+        off the dense solution (NaN: failed, or never settled); else None.
 
     See Also
     --------
@@ -143,6 +150,7 @@ class ChunkResult:
     stats: np.ndarray
     t_stop: np.ndarray
     first_index: int
+    dense: np.ndarray | None = None
 
 
 def run_chunk(task: BatchTask) -> ChunkResult:
@@ -181,8 +189,8 @@ def run_chunk(task: BatchTask) -> ChunkResult:
     if task.method == "events":
         from gtsctl.simulation.exact import _exact_chunk
 
-        X, OUT, stats, t_stop = _exact_chunk(task)
-        return ChunkResult(x=X, out=OUT, stats=stats, t_stop=t_stop, first_index=task.first_index)
+        X, OUT, stats, t_stop, dense = _exact_chunk(task)
+        return ChunkResult(x=X, out=OUT, stats=stats, t_stop=t_stop, first_index=task.first_index, dense=dense)
     from gtsctl.simulation.kernel_cache import ensure_compiled
 
     K = fastpath.compile_kernels()
@@ -224,6 +232,11 @@ class BatchResult:
         'events'; None for 'ivp', which has no events).
     loop : FastClosedLoop or None
         The loop that ran (for the scenario line).
+    dense_metrics : dict of str -> ndarray, shape (N,), optional
+        With ``run_batch(..., dense_metrics=True)``: ``peak_torque`` max |tau| [N m],
+        ``peak_time`` [s] and ``settling_time`` (2 %) [s] read off each run's dense solution, as
+        ``simulate()`` reads them -- independent of ``t`` (NaN for a failed run; settling_time
+        NaN if it never settles).  None otherwise.
 
     ``states`` is ``x`` (the name every time result shares); ``to_timeresponse()`` gives
     the batch as one multi-trace python-control ``TimeResponseData`` (a trace per run).
@@ -260,6 +273,7 @@ class BatchResult:
     switch_count: np.ndarray | None = None
     event_count: np.ndarray | None = None
     loop: Any = dataclasses.field(default=None, compare=False)
+    dense_metrics: dict | None = None
 
     @property
     def n_runs(self) -> int:
@@ -477,6 +491,7 @@ def run_batch(
     max_steps: int = DEFAULT_MAX_STEPS,
     on_error: str = "raise",
     method: str = "events",
+    dense_metrics: bool = False,
 ) -> BatchResult:
     """Simulate N runs of ``loop``: one per parameter set, initial state or reference.
 
@@ -511,6 +526,15 @@ def run_batch(
     method : {'events', 'ivp'}
         ``'events'`` (default): every run event-exact on the compiled hybrid engine (as
         :meth:`FastClosedLoop.simulate`); ``'ivp'``: the state-decided right-hand side.
+    dense_metrics : bool
+        Also read max |tau| and the 2 % settling time off each run's dense solution, in the
+        same compiled run (``BatchResult.dense_metrics``): the values of
+        :func:`gtsctl.simulation.exact.dense_trace` with
+        :func:`~gtsctl.simulation.metrics.peak_abs_torque` and
+        :func:`~gtsctl.simulation.metrics.dense_settling_time`, as ``simulate()`` reports them,
+        whatever ``t``.  A run that needs only these metrics and its final state can take
+        ``t=[0, t_final]`` (no output grid: the metrics-only mode of the sweeps).  Method
+        'events' only.
 
     Returns
     -------
@@ -549,6 +573,9 @@ def run_batch(
         _rows(params, "params")
     if executor is not None and not callable(getattr(executor, "map", None)):
         raise GtsctlTypeError(f"executor = {executor!r:.60} must have a .map() (got {type(executor).__name__})")
+    if dense_metrics and method != "events":
+        raise GtsctlInputError("dense_metrics=True needs method='events' (the state-decided path has no dense "
+                               "solution to read)")
     if method == "ivp":
         exact._warn_state_decided(loop.plant, loop.friction, f"run_batch(FastClosedLoop(plant={loop.plant!r}))")
     fastpath._check_tolerances(rtol, atol, max_steps)
@@ -576,7 +603,7 @@ def run_batch(
     integer("chunksize", chunksize, minimum=1)
     tasks = [BatchTask(loop=loop, x0=x0_rows[s], plant_rows=plant_rows[s], design_rows=design_rows[s], r=r_rows[s],
                        t=t_eval, rtol=float(rtol), atol=float(atol), max_steps=int(max_steps), first_index=s.start,
-                       method=method)
+                       method=method, dense_metrics=bool(dense_metrics))
              for s in _chunks(n, int(chunksize))]
     if executor is None:
         chunks = [run_chunk(task) for task in tasks]
@@ -595,10 +622,15 @@ def run_batch(
     if messages and on_error == "raise":
         more = f" (and {len(messages) - 1} more failed runs)" if len(messages) > 1 else ""
         raise GtsctlNumericalError(messages[0] + more)
+    dense = None
+    if dense_metrics:
+        D = np.concatenate([c.dense for c in chunks])
+        dense = {"peak_torque": D[:, 0], "peak_time": D[:, 1], "settling_time": D[:, 2]}
     outputs = {name: OUT[:, j, :] for j, name in enumerate(fastpath._OUT_NAMES)}
     outputs["fl_status"] = outputs["fl_status"].astype(int)
     outputs["mode"] = outputs["mode"].astype(int)
     return BatchResult(t=t_eval.copy(), x=X, outputs=outputs, status=status, messages=messages,
                        nfev=stats[:, 1].copy(), r=r_rows.copy(), plant_rows=plant_rows.copy(),
                        switch_count=stats[:, 2].copy() if method == "events" else None,
-                       event_count=stats[:, 4].copy() if method == "events" else None, loop=loop)
+                       event_count=stats[:, 4].copy() if method == "events" else None, loop=loop,
+                       dense_metrics=dense)

@@ -277,23 +277,28 @@ def dense_trace(loop, x0, r: float, t_final: float, p, pd, rtol: float, atol: fl
 
 
 def _exact_chunk(task):
-    """(X, OUT, stats, t_stop) of a batch task, event-exact on the compiled engine.
+    """(X, OUT, stats, t_stop, dense) of a batch task, event-exact on the compiled engine.
 
     ``stats`` rows are [status, nfev, switch count, segments, event count]; status 0 ok,
-    else an engine ``ST_*`` code.
+    else an engine ``ST_*`` code.  ``dense`` is None, or with ``task.dense_metrics`` an (m, 3)
+    array [max |tau| [N m], its time [s], 2 % settling time [s] (NaN: never)] read off the
+    dense solution of the same run, as :func:`dense_trace` and :mod:`gtsctl.simulation.metrics`
+    read them (NaN for a failed run).
     """
     from gtsctl.simulation.hybrid.compiled import compile_model
     from gtsctl.simulation.kernel_cache import ensure_compiled
+    from gtsctl.simulation.metrics import MAX_METRIC_POINTS, SAMPLES_PER_STEP, SETTLING_BAND, SETTLING_MIN_DWELL
 
     K = compile_model(gts_model(task.loop.plant))
     data = _loop_data(task.loop, 0.0)
+    per_step = SAMPLES_PER_STEP if task.dense_metrics else 0
     args = (np.ascontiguousarray(task.x0, dtype=float), task.t, np.ascontiguousarray(task.plant_rows, dtype=float),
             np.ascontiguousarray(task.design_rows, dtype=float), np.ascontiguousarray(task.r, dtype=float), data.c,
             data.lc,
             float(task.rtol), float(task.atol), np.inf, 6 * int(task.max_steps) + 2, MAX_EVENT_RATE, EVENT_BURST,
-            STATE_LIMIT, True, np.zeros(3))
+            STATE_LIMIT, True, np.zeros(3), per_step, MAX_METRIC_POINTS, SETTLING_BAND, SETTLING_MIN_DWELL)
     ensure_compiled(K.many, args, "event engine batch kernel")
-    X, OUT, INFO, switches = K.many(*args)
+    X, OUT, INFO, switches, DM = K.many(*args)
     stats = np.column_stack([INFO[:, 0], INFO[:, 1], switches, INFO[:, 2], INFO[:, 12]]).astype(np.int64)
     t_stop = INFO[:, 3].copy()
     for k in range(X.shape[0]):  # a failed run is NaN from its failure on (the engine stopped filling there)
@@ -303,5 +308,26 @@ def _exact_chunk(task):
             OUT[k, :, n:] = np.nan
             OUT[k, 1, n:] = FL_SINGULAR  # what the law returns on a non-finite state (as method 'ivp')
             OUT[k, 4, n:] = 0
-    return X, OUT, stats, t_stop
+    dense = None
+    if task.dense_metrics:
+        dense = DM[:, :3].copy()
+        for k in np.flatnonzero((stats[:, 0] == ST_OK) & (DM[:, 3] == 0.0)):  # a thinned metric grid: two runs
+            dense[k] = _dense_metrics_rerun(task, k)
+    return X, OUT, stats, t_stop, dense
 
+
+def _dense_metrics_rerun(task, k):
+    """[peak |tau|, its time, settling time] of run k of ``task`` by :func:`dense_trace` (a run too long
+    for the batch kernel's grid of SAMPLES_PER_STEP points per step: metric_grid thins it)."""
+    from gtsctl.params import ParamVector
+    from gtsctl.simulation.metrics import dense_settling_time, peak_abs_torque
+
+    r = float(task.r[k])
+    try:
+        trace = dense_trace(task.loop, task.x0[k], r, float(task.t[-1]), ParamVector(*task.plant_rows[k]),
+                            ParamVector(*task.design_rows[k]), task.rtol, task.atol, task.max_steps)
+    except GtsctlNumericalError:
+        return np.full(3, np.nan)
+    peak, when = peak_abs_torque(trace)
+    ts = dense_settling_time(trace, r)
+    return np.array([peak, when, np.nan if ts is None else ts])

@@ -34,7 +34,8 @@ from gtsctl.simulation.hybrid.stepper import (ST_ABORTED, ST_BAD_INITIAL, ST_BUD
                                               _initial_step, _integrate_to, _step, _xt)
 
 __all__ = ["ST_OK", "ST_CHATTER", "ST_BUDGET", "ST_DIVERGED", "ST_STEP_TOO_SMALL", "ST_BAD_INITIAL", "ST_ABORTED",
-           "CTL_ABORT", "CTL_T", "CTL_NFEV", "CTL_SIZE", "engine_run"]
+           "CTL_ABORT", "CTL_T", "CTL_NFEV", "CTL_SIZE", "engine_run", "engine_dense",
+           "dense_peak_abs", "dense_settling"]
 
 CTL_ABORT, CTL_T, CTL_NFEV, CTL_SIZE = 0, 1, 2, 3
 """Slots of the control array ``ctl`` shared with the calling thread: ``ctl[CTL_ABORT]`` != 0
@@ -175,6 +176,18 @@ def _grow(a, n):
     return b
 
 
+def _keep(ds, k, t, mode, y):
+    """``ds`` (grown if needed) with dense sample k = (t, mode, y[0..n-1]) written at stride n + 2."""
+    s = y.shape[0] + 2
+    if (k + 1) * s > ds.shape[0]:
+        ds = _grow(ds, (k + 1) * s)
+    ds[k * s] = t
+    ds[k * s + 1] = mode
+    for i in range(y.shape[0]):
+        ds[k * s + 2 + i] = y[i]
+    return ds
+
+
 def _refine(i, t_k, y_k, t_e, xe, mode, d, rtol, atol, state_limit, w, x1, xp, fr):
     """One Newton step on guard i along the flow (not the interpolant), as the scipy back end.
 
@@ -214,6 +227,182 @@ def _refine(i, t_k, y_k, t_e, xe, mode, d, rtol, atol, state_limit, w, x1, xp, f
             xe[k] = x1[k]
         return t_e, nfev + nf2
     return t_e + dt, nfev + nf2
+
+
+# ---- solution metrics on the dense samples: kernel twins of gtsctl.simulation.metrics (tested equal)
+def _argmax(a):
+    """Index of the first maximum of a (of the first NaN, as numpy.argmax)."""
+    k = 0
+    for i in range(1, a.shape[0]):
+        if a[k] != a[k]:
+            break
+        if a[i] > a[k] or a[i] != a[i]:
+            k = i
+    return k
+
+
+def _parabola_peak(t, y, k):
+    """(time, value) of the parabola's vertex through samples k-1, k, k+1: metrics._parabola_peak."""
+    if k == 0 or k == t.shape[0] - 1:
+        return t[k], y[k]
+    t0 = t[k - 1]
+    t1 = t[k]
+    t2 = t[k + 1]
+    y0 = y[k - 1]
+    y1 = y[k]
+    y2 = y[k + 1]
+    if not (t0 < t1 and t1 < t2):
+        return t1, y1
+    ratio = (t2 - t1) / (t1 - t0)
+    if not (1.0 / 3.0 <= ratio and ratio <= 3.0):
+        return t1, y1
+    denom = (t0 - t1) * (t0 - t2) * (t1 - t2)
+    a = (t2 * (y1 - y0) + t1 * (y0 - y2) + t0 * (y2 - y1)) / denom
+    b = (t2 * t2 * (y0 - y1) + t1 * t1 * (y2 - y0) + t0 * t0 * (y1 - y2)) / denom
+    if not a < 0.0:
+        return t1, y1
+    tv = -b / (2.0 * a)
+    if not (t0 <= tv and tv <= t2):
+        return t1, y1
+    c = y1 - a * t1 * t1 - b * t1
+    v = a * tv * tv + b * tv + c
+    if not (y1 <= v and v <= y1 + 0.3 * max(y1 - y0, y1 - y2)):
+        return t1, y1
+    return tv, v
+
+
+def _hermite_value(s, h, e0, e1, d0, d1, level):
+    s2 = s * s
+    s3 = s * s * s
+    return ((2 * s3 - 3 * s2 + 1) * e0 + (s3 - 2 * s2 + s) * h * d0 + (-2 * s3 + 3 * s2) * e1
+            + (s3 - s2) * h * d1) - level
+
+
+def _hermite_root(t0, t1, e0, e1, d0, d1, level):
+    """Root of the cubic Hermite interpolant minus ``level`` on [t0, t1]: metrics._hermite_root."""
+    h = t1 - t0
+    lo = 0.0
+    hi = 1.0
+    flo = _hermite_value(lo, h, e0, e1, d0, d1, level)
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        fm = _hermite_value(mid, h, e0, e1, d0, d1, level)
+        if (fm > 0) == (flo > 0):
+            lo = mid
+            flo = fm
+        else:
+            hi = mid
+    return t0 + 0.5 * (lo + hi) * h
+
+
+def dense_peak_abs(t, v):
+    """(max |v|, its time) on dense samples: :func:`gtsctl.simulation.metrics.peak_abs_torque` in kernel style.
+
+    The largest sample of |v|, refined by the parabola through it and its two neighbours
+    (not across a kink, a jump or uneven spacing), as the Python function; the batch kernel
+    calls it on the dense samples of :func:`engine_dense` (``tests/test_dense_metrics.py``:
+    equal to the Python function).
+
+    Parameters
+    ----------
+    t : ndarray, shape (m,)
+        Sorted sample times [s].
+    v : ndarray, shape (m,)
+        The signal (the motor torque tau [N m] for peak_torque).
+
+    Returns
+    -------
+    peak : float
+        max |v| [v's unit].
+    time : float
+        Where it is reached [s].
+
+    See Also
+    --------
+    gtsctl.simulation.metrics.peak_abs_torque : the Python function on a DenseTrace.
+    dense_settling
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0.0, 10.0, 2001)
+    >>> peak, when = dense_peak_abs(t, np.sin(t))
+    >>> round(float(peak), 9), round(float(when), 6)   # sin t peaks at pi/2 (closed form)
+    (1.0, 1.570796)
+    """
+    a = np.empty(v.shape[0])
+    for i in range(v.shape[0]):
+        a[i] = abs(v[i])
+    tv, pv = _parabola_peak(t, a, _argmax(a))
+    return pv, tv
+
+
+def dense_settling(t, e, w, band, min_dwell):
+    """Settling time of e = theta_l - r on dense samples: :func:`gtsctl.simulation.metrics.dense_settling_time` in kernel style.
+
+    The band is ``band`` times the largest deviation max |e| (parabolic refinement at its
+    sample); the band's last exit is located on the cubic Hermite interpolant of e with slopes
+    w between the two samples around it; the signal must then stay in the band for
+    ``min_dwell`` of the run.  NaN where the Python function returns None
+    (``tests/test_dense_metrics.py``: equal to it).
+
+    Parameters
+    ----------
+    t : ndarray, shape (m,)
+        Sorted sample times [s].
+    e : ndarray, shape (m,)
+        theta_l - r [rad].
+    w : ndarray, shape (m,)
+        omega_l = d theta_l / dt [rad/s].
+    band : float
+        Relative band (``metrics.SETTLING_BAND``, 2 %).
+    min_dwell : float
+        Fraction of the run the signal must stay in the band (``metrics.SETTLING_MIN_DWELL``).
+
+    Returns
+    -------
+    float
+        [s]; NaN if it never settles.
+
+    See Also
+    --------
+    gtsctl.simulation.metrics.dense_settling_time : the Python function on a DenseTrace.
+    dense_peak_abs
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0.0, 10.0, 2001)
+    >>> round(float(dense_settling(t, -np.exp(-t), np.exp(-t), 0.02, 0.1)), 9)   # ln 50 = 3.912023005 s (closed form)
+    3.912023005
+    """
+    n = t.shape[0]
+    a = np.empty(n)
+    for i in range(n):
+        a[i] = abs(e[i])
+    scale = _parabola_peak(t, a, _argmax(a))[1]
+    if scale == 0.0:
+        return t[0]
+    level = band * scale
+    last = -1
+    for i in range(n - 1, -1, -1):
+        if a[i] > level:
+            last = i
+            break
+    if last < 0:
+        return t[0]
+    if last == n - 1:
+        return np.nan
+    i = last
+    j = last + 1
+    sgn = 1.0 if e[i] > 0 else -1.0
+    if t[j] > t[i]:
+        ts = _hermite_root(t[i], t[j], sgn * e[i], sgn * e[j], sgn * w[i], sgn * w[j], level)
+    else:
+        ts = t[j]
+    if t[n - 1] - ts < min_dwell * (t[n - 1] - t[0]):
+        return np.nan
+    return ts
 
 
 def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_event_rate, event_burst,
@@ -306,6 +495,64 @@ def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_e
     >>> bool(np.max(np.abs(Y - ref.x)) < 1e-6)               # tests/test_engine_agreement.py bound: 1e-7
     True
     """
+    Y, OUT, CODES, EV_T, EV_META, INFO, KNOTS, _DS = engine_dense(x0, t_eval, t0, t_final, d, rtol, atol, max_step,
+                                                                  max_nfev, max_event_rate, event_burst, state_limit,
+                                                                  refine, ctl, 0)
+    return Y, OUT, CODES, EV_T, EV_META, INFO, KNOTS
+
+
+def engine_dense(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_event_rate, event_burst,
+                 state_limit, refine, ctl, per_step):
+    """:func:`engine_run`, which also samples the dense solution ``per_step`` times inside every step.
+
+    The samples are those of the engine run on :func:`gtsctl.simulation.metrics.metric_grid`
+    of the run's knots (``per_step`` points per knot interval: its start, then ``j / per_step``
+    of the way to its end; the last knot), with the same state and mode, taken during this
+    one run: interior points of a step from its dense output (of the step that holds an
+    event: clamped to the located root, as the output grid is), a knot at a step end from
+    its step, t0 and each event time from the state after the transition.  Nothing depends
+    on ``t_eval``.  (A run with more knot intervals than ``(max_points - 1) // per_step`` gets a
+    sparser ``metric_grid``: the caller compares the sample count with it.)
+
+    Parameters
+    ----------
+    x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_event_rate, event_burst, state_limit, refine, ctl
+        As :func:`engine_run`.
+    per_step : int
+        Dense samples per knot interval (0: none, then this is :func:`engine_run`).
+
+    Returns
+    -------
+    Y, OUT, CODES, EV_T, EV_META, INFO, KNOTS
+        As :func:`engine_run`.
+    DS : ndarray, shape (m * (n + 2),)
+        The m dense samples, flat, stride n + 2: time [s], mode (the packed mode of the
+        sample, as a float), the n states.
+
+    See Also
+    --------
+    engine_run
+    gtsctl.simulation.exact.dense_trace : the same samples from two runs (knots, then the grid).
+
+    Examples
+    --------
+    The free motor closing the gap (the ``engine_run`` example), plain Python, 8 samples per
+    step: metric_grid of the knots, point for point:
+
+    >>> import numpy as np
+    >>> from gtsctl.params import TABLE1
+    >>> from gtsctl.simulation.hybrid.compiled import plain_copy
+    >>> from gtsctl.simulation.hybrid.gts import gts_config, gts_data, gts_model
+    >>> from gtsctl.simulation.metrics import metric_grid
+    >>> model = gts_model("physical")
+    >>> run = plain_copy(engine_dense, model.overrides())
+    >>> d = gts_data(TABLE1.vector(), TABLE1.vector(), gts_config("physical", "viscous"))
+    >>> *_, INFO, KNOTS, DS = run(np.array([0.0, 0.0, -0.0005, 0.3]), np.array([0.0, 0.01]), 0.0, 0.01, d,
+    ...                           1e-10, 1e-12, np.inf, 10**6, 1000.0, 50, 1e8, True, np.zeros(3), 8)
+    >>> samples = DS.reshape(-1, 6)
+    >>> bool(np.array_equal(samples[:, 0], metric_grid(KNOTS, 0.0, 0.01)))
+    True
+    """
     nt = t_eval.shape[0]
     ng = DECL_N_GUARDS
     n = x0.shape[0]
@@ -337,11 +584,14 @@ def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_e
     w = (np.empty((7, n)), np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n))
     g_old = np.zeros(ng)
     dirs = np.zeros(ng, dtype=np.int64)
+    ds = np.empty(64 * (n + 2) if per_step > 0 else 0)
+    n_ds = 0
+    t_ds = t0
 
     st0, mode, a0, a1, a2, a3 = decl_initial(_xt(x0), d)
     INFO[0] = ST_BAD_INITIAL
     if st0 != 0:
-        return Y, OUT, CODES, ev_t[:0], ev_meta[:0], INFO, steps[:0]
+        return Y, OUT, CODES, ev_t[:0], ev_meta[:0], INFO, steps[:0], ds[:0]
     y[0] = a0
     y[1] = a1
     y[2] = a2
@@ -365,6 +615,10 @@ def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_e
         while ie < nt and t_eval[ie] <= t:  # grid points at the segment start: its initial state
             CODES[ie] = _sample(t_eval[ie], y, mode, d, Y, OUT, ie)
             ie += 1
+        if per_step > 0 and (n_ds == 0 or t > t_ds):  # t0 or an event time: the state after the transition
+            ds = _keep(ds, n_ds, t, mode, y)
+            n_ds += 1
+            t_ds = t
         if t >= t_final:
             break
         ok = _field(t, y, mode, d, f, state_limit)
@@ -423,6 +677,16 @@ def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_e
                 _dense(t_eval[ie], t, h, y, Q, yt)
                 CODES[ie] = _sample(t_eval[ie], yt, mode, d, Y, OUT, ie)
                 ie += 1
+            if per_step > 0:  # metric_grid's points in (t, t_new]: j / per_step of the step, then its end
+                for j in range(1, per_step):
+                    g = t + (t_new - t) * (j / per_step)
+                    _dense(g, t, h, y, Q, yt)
+                    ds = _keep(ds, n_ds, g, mode, yt)
+                    n_ds += 1
+                _dense(t_new, t, h, y, Q, yt)
+                ds = _keep(ds, n_ds, t_new, mode, yt)
+                n_ds += 1
+                t_ds = t_new
             t = t_new
             ctl[CTL_T] = t
             ctl[CTL_NFEV] = nfev
@@ -447,6 +711,14 @@ def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_e
             _dense(min(t_eval[ie], t_root), t, h, yk, Q, yt)
             CODES[ie] = _sample(t_eval[ie], yt, mode, d, Y, OUT, ie)
             ie += 1
+        if per_step > 0:  # metric_grid's points in (t, t_e), as the output grid's (clamped to the root)
+            for j in range(1, per_step):
+                g = t + (t_e - t) * (j / per_step)
+                if g < t_e:
+                    _dense(min(g, t_root), t, h, yk, Q, yt)
+                    ds = _keep(ds, n_ds, g, mode, yt)
+                    n_ds += 1
+                    t_ds = g
         new_mode, b0, b1, b2, b3 = decl_transition(fired, t_e, _xt(xe), mode, d)
         if new_mode != mode or b0 != xe[0] or b1 != xe[1] or b2 != xe[2] or b3 != xe[3]:
             if n_ev == ev_t.shape[0]:
@@ -497,4 +769,5 @@ def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_e
     INFO[9] = n_fire - lo
     INFO[10] = n_acc
     INFO[11] = n_rej
-    return Y, OUT, CODES, ev_t[:n_ev].copy(), ev_meta[:n_ev].copy(), INFO, steps[:n_st].copy()
+    return (Y, OUT, CODES, ev_t[:n_ev].copy(), ev_meta[:n_ev].copy(), INFO, steps[:n_st].copy(),
+            ds[:n_ds * (n + 2)].copy())

@@ -29,11 +29,13 @@ import numpy as np
 
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.models import hybrid_gts as hg
+from gtsctl.models.hybrid_gts import gts_outputs  # a kernel: the batch kernel reads its tau
 from gtsctl.models.dynamics import describe_mode
 from gtsctl.models.registry import FRICTION_CODES, FRICTION_TWO_LINE, PLANT_CODES
 from gtsctl.simulation.rk45 import _pvec  # a kernel: the ParamVector of a parameter row
 from gtsctl.simulation.hybrid.engine import (ST_ABORTED, ST_BUDGET, ST_CHATTER, ST_DIVERGED, ST_OK, ST_STEP_TOO_SMALL,
-                                             engine_run)
+                                             dense_peak_abs, dense_settling, engine_dense)
+from gtsctl.simulation.hybrid.stepper import _xt
 from gtsctl.simulation.hybrid.model import HybridModel, RawRun
 from gtsctl.validation import choice
 
@@ -172,25 +174,77 @@ def _names(right: str, left: str) -> tuple:
     return tuple(names[i] for i in range(hg.N_GUARDS))
 
 
+def _grid_size(knots, t0, t_final, per_step, max_points):
+    """Size of ``metric_grid(knots, t0, t_final, per_step, max_points)`` if it keeps ``per_step``
+    points per knot interval, else -1 (a run so long that the grid is thinned)."""
+    nk = 1
+    last = t0
+    for i in range(knots.shape[0]):
+        v = min(max(knots[i], t0), t_final)
+        if v > last:
+            nk += 1
+            last = v
+    if t_final > last:
+        nk += 1
+    if nk < 2 or (max_points - 1) // (nk - 1) < per_step:
+        return -1
+    return (nk - 1) * per_step + 1
+
+
+def _solution_metrics(DS, n, knots, t0, t_final, r, d, per_step, max_points, band, min_dwell, DM, k):
+    """DM[k] = [max |tau| [N m], its time [s], 2 % settling time [s] (NaN: never), 1] from the dense
+    samples DS of :func:`~gtsctl.simulation.hybrid.engine.engine_dense` -- what
+    :func:`gtsctl.simulation.exact.dense_trace` and the metrics of :mod:`gtsctl.simulation.metrics`
+    give; DM[k, 3] = 0 (and NaN metrics) where the samples are not metric_grid's (a thinned grid)."""
+    s = n + 2
+    m = DS.shape[0] // s
+    size = _grid_size(knots, t0, t_final, per_step, max_points)
+    if size != m or m < 1 or DS[(m - 1) * s] != t_final:
+        DM[k, 3] = 0.0
+        return
+    T = np.empty(m)
+    E = np.empty(m)
+    W = np.empty(m)
+    TAU = np.empty(m)
+    y = np.empty(n)
+    for j in range(m):
+        T[j] = DS[j * s]
+        for i in range(n):
+            y[i] = DS[j * s + 2 + i]
+        E[j] = y[0] - r
+        W[j] = y[1]
+        TAU[j] = gts_outputs(T[j], _xt(y), int(DS[j * s + 1]), d)[0]  # the output row's tau, as the grid run
+    peak, t_peak = dense_peak_abs(T, TAU)
+    DM[k, 0] = peak
+    DM[k, 1] = t_peak
+    DM[k, 2] = dense_settling(T, E, W, band, min_dwell)
+    DM[k, 3] = 1.0
+
+
 def _gts_many(X0, t_eval, PM, PD, R, c, lc, rtol, atol, max_step, max_nfev, max_event_rate, event_burst, state_limit,
-              refine, ctl):
+              refine, ctl, per_step, max_points, band, min_dwell):
     """Serial batch: run k from X0[k] with plant parameters PM[k], design parameters PD[k]
     (rows in FIELDS order), reference R[k] and linear controller ``lc`` (X0 rows: plant and
-    controller states).  Returns (Ys, OUTs, INFOs, switch counts); INFOs has 13 columns: the
-    engine's 12 INFO slots, then the run's event count (rows of EV_META)."""
+    controller states).  Returns (Ys, OUTs, INFOs, switch counts, DMs); INFOs has 13 columns: the
+    engine's 12 INFO slots, then the run's event count (rows of EV_META).  With ``per_step`` > 0
+    the same run also samples its dense solution on metric_grid (``per_step``, ``max_points``) and
+    DMs[k] is [max |tau| [N m], its time [s], settling time [s] in ``band`` with ``min_dwell``
+    (NaN: never), 1 if computed] (:func:`_solution_metrics`; NaN and 0 for a failed or thinned run)."""
     N = X0.shape[0]
     nt = t_eval.shape[0]
     Ys = np.empty((N, X0.shape[1], nt))
     OUTs = np.empty((N, hg.N_OUTPUTS, nt))
     INFOs = np.zeros((N, 13))  # the engine's INFO (12), then the run's event count
     switches = np.zeros(N, dtype=np.int64)
+    DMs = np.empty((N, 4))
+    DMs.fill(np.nan)
     for k in range(N):
         ck = GtsConfig(c.plant, c.friction, c.ctrl, c.tau0, R[k], c.k1, c.k2, c.k3, c.k4, c.M, c.tau_max,
                        c.sliding, c.sign_at_rest)
         d = GtsData(_pvec(PM[k]), _pvec(PD[k]), ck, lc)
-        Y, OUT, CODES, EV_T, EV_META, INFO, _KNOTS = engine_run(X0[k], t_eval, t_eval[0], t_eval[nt - 1], d, rtol, atol,
-                                                        max_step, max_nfev, max_event_rate, event_burst,
-                                                        state_limit, refine, ctl)
+        Y, OUT, CODES, EV_T, EV_META, INFO, KNOTS, DS = engine_dense(X0[k], t_eval, t_eval[0], t_eval[nt - 1], d, rtol,
+                                                                     atol, max_step, max_nfev, max_event_rate,
+                                                                     event_burst, state_limit, refine, ctl, per_step)
         for i in range(Y.shape[0]):  # loops, not slice assignments: no formatted shape error to compile
             for j in range(nt):
                 Ys[k, i, j] = Y[i, j]
@@ -205,7 +259,11 @@ def _gts_many(X0, t_eval, PM, PD, R, c, lc, rtol, atol, max_step, max_nfev, max_
             if EV_META[j, 0] != EV_META[j, 1]:
                 n += 1
         switches[k] = n
-    return Ys, OUTs, INFOs, switches
+        DMs[k, 3] = 0.0
+        if per_step > 0 and INFO[0] == ST_OK:
+            _solution_metrics(DS, X0.shape[1], KNOTS, t_eval[0], t_eval[nt - 1], R[k], d, per_step, max_points, band,
+                              min_dwell, DMs, k)
+    return Ys, OUTs, INFOs, switches, DMs
 
 
 _MODELS = {
