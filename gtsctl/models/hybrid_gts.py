@@ -62,7 +62,7 @@ __all__ = [
     "N_GUARDS", "N_OUTPUTS", "OUTPUT_NAMES", "TINY_SPEED", "SLACK_ACC", "JUMP_RTOL",
     "mode_pack", "mode_unpack", "mode_name",
     "gts_initial", "gts_field", "gts_controller_field", "gts_direction", "gts_guard", "gts_transition", "gts_code", "gts_outputs",
-    "controller_torque", "jump_excess", "net_acceleration",
+    "gts_torque", "controller_torque", "jump_excess", "net_acceleration",
 ]
 
 CTRL_CONSTANT, CTRL_FL, CTRL_LINEAR, CTRL_FL_LINEAR = 0, 1, 2, 3
@@ -427,6 +427,50 @@ def _torque(t, x, side, d):
         # the controller sees the mode's side of omega_m = 0 (its one-sided limit)
         return controller_torque(t, (x[0], x[1], x[2], side * TINY_SPEED, x[4]), d)
     return controller_torque(t, x, d)
+
+
+def gts_torque(t, x, mode, d):
+    """(tau [N m], FL status) at (t, x) in ``mode``: the controller torque of the output row.
+
+    The loop's controller with sign(omega_m) frozen to the side of the mode in effect at x
+    (:func:`_effective`): the ``tau`` and ``fl_status`` of :func:`gts_outputs`, which calls
+    it, and what the batch kernel's peak_torque reads on the dense samples (without the rest
+    of the row).
+
+    Parameters
+    ----------
+    t : float
+        Time [s].
+    x : tuple
+        (theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s], xc).
+    mode : int
+        The packed mode (the frozen mode of the step the sample lies in).
+    d : GtsData
+        The loop's data (:class:`~gtsctl.simulation.hybrid.gts.GtsData`).
+
+    Returns
+    -------
+    tau : float
+        Motor torque [N m].
+    status : int
+        FL status (:func:`controller_torque`).
+
+    See Also
+    --------
+    gts_outputs, controller_torque
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from gtsctl.params import TABLE1
+    >>> from gtsctl.simulation.hybrid.gts import gts_config, gts_data
+    >>> p = TABLE1.vector()
+    >>> d = gts_data(p, p, gts_config("hybrid4", "two-line", tau0=3.0))
+    >>> gts_torque(0.0, (0.0, 0.0, 0.0005, 1.0, np.zeros(0)), mode_pack(0, 1, 2, HOLD_NONE), d)   # the constant tau0
+    (3.0, 0)
+    """
+    region, side, line, hold = mode_unpack(_effective(x, mode))
+    return _torque(t, x, side, d)
 
 
 def _plant_field(x, tau, region, f_m, d):
@@ -1101,7 +1145,7 @@ def gts_outputs(t, x, mode, d):
     p = d.p
     m = _effective(x, mode)
     region, side, line, hold = mode_unpack(m)
-    tau, status = _torque(t, x, side, d)
+    tau, status = gts_torque(t, x, mode, d)
     q = x[2] - p.k_g * x[0]
     if d.c.plant == PLANT_HYBRID4:
         T = 0.0

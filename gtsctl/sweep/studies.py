@@ -12,8 +12,9 @@ Metrics of the closed-loop study (one run from ``x0`` to ``t_final``, reference 
 final_error        theta_l(t_final) - r [rad]
 abs_final_error    abs(final_error) [rad]
 settling_time      2 % settling time read off the dense solution inside every solver step, as simulate()
-                   reads it (:func:`gtsctl.simulation.metrics.dense_settling_time` on
-                   :func:`gtsctl.simulation.exact.dense_trace`); NaN if the run never settles [s]
+                   reads it (the values of :func:`gtsctl.simulation.metrics.dense_settling_time` on
+                   :func:`gtsctl.simulation.exact.dense_trace`, computed in the batch kernel from the
+                   same run: ``run_batch(..., dense_metrics=True)``); NaN if the run never settles [s]
 peak_torque        max abs(tau) off the same dense solution (:func:`~gtsctl.simulation.metrics.peak_abs_torque`)
                    [N m]; neither depends on ``study.points``
 final_omega_m      omega_m(t_final) [rad/s]
@@ -34,16 +35,18 @@ predicted), ``sim_status`` (``cycle``, ``equilibrium``, ``diverged``, ``not conv
 ``sim_amplitude``/``sim_omega``/``sim_mean``, and ``rel_err_amplitude``/``rel_err_omega``
 of :func:`~gtsctl.limit_cycles.detection.compare`.
 
+Only ``mode_changes`` reads the output samples: a study without it runs metrics-only (each run
+samples its two ends, ``study.points`` is not used), one compiled run per point.
+
 Every point gets a row: ``status`` 0 for a completed point, the engine's failure code
 (non-zero; the state-decided RK45 has 1 too many steps, 2 step-size underflow, 3 non-finite), :data:`STATUS_INVALID` for
 parameters that :class:`~gtsctl.params.GearboxParams` refuses, :data:`STATUS_FAILED` for a
-numerical failure of the limit-cycle study (or of the closed loop's dense rerun for its metrics); ``reason`` says why in one line ('' when 0).
+numerical failure of the limit-cycle study; ``reason`` says why in one line ('' when 0).
 """
 
 from __future__ import annotations
 
 import dataclasses
-import math
 
 import numpy as np
 
@@ -56,8 +59,7 @@ __all__ = ["ChunkJob", "evaluate_chunk", "column_dtypes", "STATUS_INVALID", "STA
 STATUS_INVALID = 100
 """A point whose parameter set GearboxParams refuses (e.g. a1, b1, a2, b2 giving v_sw <= 0)."""
 STATUS_FAILED = 101
-"""A point of the limit-cycle study whose prediction or simulation failed numerically (or a closed-loop
-point whose dense rerun for peak_torque / settling_time failed)."""
+"""A point of the limit-cycle study whose prediction or simulation failed numerically."""
 REASON_WIDTH = 240
 """Characters kept of a failure reason (a fixed-width string column)."""
 
@@ -215,7 +217,7 @@ def evaluate_chunk(job: ChunkJob) -> dict[str, np.ndarray]:
 
 def _closed_loop(job: ChunkJob, cols, points) -> None:
     from gtsctl.simulation.batch import run_batch
-    from gtsctl.simulation.fastpath import DEFAULT_MAX_STEPS, FastClosedLoop
+    from gtsctl.simulation.fastpath import FastClosedLoop
 
     s = job.study
     poles = s["poles"] * 4 if len(s["poles"]) == 1 else s["poles"]
@@ -223,9 +225,12 @@ def _closed_loop(job: ChunkJob, cols, points) -> None:
                           friction=s["friction"], design_params=job.base)
     rows = np.array([i for i, _, _ in points])
     r = np.array([other.get("r", s["r"]) for _, _, other in points], dtype=float)
-    t = np.linspace(0.0, s["t_final"], s["points"])
+    # metrics-only: only mode_changes is read off the output samples; without it each run samples
+    # nothing but its ends (the final state), and the dense metrics come from the same run
+    t = np.linspace(0.0, s["t_final"], s["points"] if "mode_changes" in cols else 2)
+    dense = "settling_time" in cols or "peak_torque" in cols
     res = run_batch(loop, params=[prm for _, prm, _ in points], x0=s["x0"], r=r, t=t, design=s["design"],
-                    rtol=s["rtol"], atol=s["atol"], on_error="record")
+                    rtol=s["rtol"], atol=s["atol"], on_error="record", dense_metrics=dense)
     status = np.asarray(res.status, dtype=np.int64)
     cols["status"][rows] = status
     for i, msg in zip(np.flatnonzero(status), res.messages):
@@ -238,6 +243,9 @@ def _closed_loop(job: ChunkJob, cols, points) -> None:
         "abs_final_error": np.abs(err),
         "final_omega_m": w_end,
     }
+    if dense:
+        values["peak_torque"] = res.dense_metrics["peak_torque"]
+        values["settling_time"] = res.dense_metrics["settling_time"]  # NaN: never settles
     for name, v in values.items():
         if name in cols:
             cols[name][rows[ok]] = v[ok]
@@ -254,35 +262,6 @@ def _closed_loop(job: ChunkJob, cols, points) -> None:
     if "mode_changes" in cols:
         mode = res.outputs["mode"]
         cols["mode_changes"][rows[ok]] = np.count_nonzero(np.diff(mode, axis=1), axis=1)[ok]
-    if "settling_time" in cols or "peak_torque" in cols:
-        _dense_metrics(job, cols, points, rows, r, ok, loop, DEFAULT_MAX_STEPS)
-
-
-def _dense_metrics(job: ChunkJob, cols, points, rows, r, ok, loop, max_steps) -> None:
-    """peak_torque and settling_time off the dense solution inside every solver step, as simulate()
-    reads them (:func:`gtsctl.simulation.exact.dense_trace`): they do not depend on ``study.points``."""
-    from gtsctl.simulation.exact import dense_trace
-    from gtsctl.simulation.metrics import dense_settling_time, peak_abs_torque
-
-    s = job.study
-    for k in np.flatnonzero(ok):
-        _, prm, _ = points[k]
-        design = prm if s["design"] == "matched" else job.base
-        try:
-            trace = dense_trace(loop, s["x0"], float(r[k]), s["t_final"], prm.vector(), design.vector(),
-                                s["rtol"], s["atol"], max_steps)
-        except GtsctlNumericalError as exc:  # the batch's run finished, its dense rerun not: say so, no metric
-            cols["status"][rows[k]] = STATUS_FAILED
-            cols["reason"][rows[k]] = f"dense metrics: {str(exc).splitlines()[0]}"[:REASON_WIDTH]
-            for name in ("final_error", "abs_final_error", "peak_torque", "final_omega_m", "settling_time"):
-                if name in cols:
-                    cols[name][rows[k]] = math.nan
-            continue
-        if "peak_torque" in cols:
-            cols["peak_torque"][rows[k]] = peak_abs_torque(trace)[0]
-        if "settling_time" in cols:
-            ts = dense_settling_time(trace, float(r[k]))
-            cols["settling_time"][rows[k]] = math.nan if ts is None else ts
 
 
 def _limit_cycle(job: ChunkJob, cols, points) -> None:

@@ -29,7 +29,7 @@ import numpy as np
 
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.models import hybrid_gts as hg
-from gtsctl.models.hybrid_gts import gts_outputs  # a kernel: the batch kernel reads its tau
+from gtsctl.models.hybrid_gts import gts_torque  # a kernel: the batch kernel reads the output row's tau
 from gtsctl.models.dynamics import describe_mode
 from gtsctl.models.registry import FRICTION_CODES, FRICTION_TWO_LINE, PLANT_CODES
 from gtsctl.simulation.rk45 import _pvec  # a kernel: the ParamVector of a parameter row
@@ -213,7 +213,7 @@ def _solution_metrics(DS, n, knots, t0, t_final, r, d, per_step, max_points, ban
             y[i] = DS[j * s + 2 + i]
         E[j] = y[0] - r
         W[j] = y[1]
-        TAU[j] = gts_outputs(T[j], _xt(y), int(DS[j * s + 1]), d)[0]  # the output row's tau, as the grid run
+        TAU[j] = gts_torque(T[j], _xt(y), int(DS[j * s + 1]), d)[0]  # the output row's tau (gts_outputs)
     peak, t_peak = dense_peak_abs(T, TAU)
     DM[k, 0] = peak
     DM[k, 1] = t_peak
