@@ -1,0 +1,169 @@
+"""Solution metrics in the batch kernel (issue 18 item 5): run_batch(dense_metrics=True).
+
+The batch kernel samples each run's dense solution on metric_grid's points during the run
+(``engine.engine_dense``) and reads peak |tau| and the settling time there with kernel twins of
+``gtsctl.simulation.metrics`` (``engine.dense_peak_abs``, ``engine.dense_settling``).  The
+reference is the Python path that simulate() and, before, the sweep used: two engine runs
+(``exact.dense_trace``: knots, then the metric grid) and the Python metric functions.  Both sides
+do the same floating-point operations on the same samples, so the expected tolerance is zero:
+bit for bit.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from gtsctl.params import TABLE1
+from gtsctl.simulation.hybrid.engine import dense_peak_abs, dense_settling
+from gtsctl.simulation.metrics import (SETTLING_BAND, SETTLING_MIN_DWELL, DenseTrace, dense_settling_time,
+                                       metric_grid, peak_abs_torque)
+
+# ---- the kernel ports against the Python functions (plain Python calls of the kernels) -----------------------
+T = np.linspace(0.0, 10.0, 2001)
+_rng = np.random.default_rng(18)
+SIGNALS = {
+    # name: (theta_l - r, omega_l, tau) on T
+    "closed forms (ln 50 s, pi/2)": (-np.exp(-T), np.exp(-T), np.sin(T)),
+    "kink at the peak": (0.5 * np.exp(-T) * np.cos(3 * T), np.gradient(0.5 * np.exp(-T) * np.cos(3 * T), T),
+                         1.0 - np.abs(T - 5.0)),
+    "never settles": (np.sin(T), np.cos(T), np.cos(2 * T)),
+    "at rest on r": (0 * T, 0 * T, 0 * T),
+    "last sample outside": (np.where(T < 9.99, 1e-4, 1.0), 0 * T, -T),
+    "noise": (_rng.normal(size=T.size), _rng.normal(size=T.size), _rng.normal(size=T.size)),
+}
+UNEVEN = np.sort(np.r_[T, 5.0 + 1e-9, 2.0 + 3e-7])  # an event-like pair of close samples
+
+
+@pytest.mark.parametrize("name", SIGNALS)
+@pytest.mark.parametrize("t", [T, UNEVEN], ids=["even", "uneven"])
+def test_kernel_ports_equal_the_python_metrics(name, t):
+    e, w, tau = (np.interp(t, T, s) for s in SIGNALS[name])
+    trace = DenseTrace(t, e + 2.0, w, tau)
+    assert dense_peak_abs(t, tau) == peak_abs_torque(trace)  # (peak, time), bit for bit
+    ref = dense_settling_time(trace, 2.0)
+    got = dense_settling(t, trace.theta_l - 2.0, w, SETTLING_BAND, SETTLING_MIN_DWELL)
+    assert (ref is None and math.isnan(got)) or got == ref
+
+
+def test_kernel_ports_on_a_dense_trace():
+    """The ports on the solution they are made for: the paper hybrid4 run's dense trace (issue 21: 1.539 N m)."""
+    from gtsctl.simulation.exact import dense_trace
+    from gtsctl.simulation.fastpath import FastClosedLoop
+
+    loop = FastClosedLoop("hybrid4")
+    v = loop.params.vector()
+    tr = dense_trace(loop, [2.0, 0.5, 10.0, 1.0], 2.0, 10.0, v, v, 1e-10, 1e-12, 100000)
+    assert dense_peak_abs(tr.t, tr.tau) == peak_abs_torque(tr)
+    assert round(dense_peak_abs(tr.t, tr.tau)[0], 3) == 1.539  # issue 21: simulate() gives 1.539 N m
+    for r in (2.0, 1.99, 2.2):  # scales from the run's own deviation: settles for none, or some, of them
+        ref = dense_settling_time(tr, r)
+        got = dense_settling(tr.t, tr.theta_l - r, tr.omega_l, SETTLING_BAND, SETTLING_MIN_DWELL)
+        assert (ref is None and math.isnan(got)) or got == ref
+
+
+def test_engine_dense_samples_are_the_metric_grid_run():
+    """engine_dense's samples during one run = dense_trace's second run on metric_grid(knots), bit for bit
+    (plain-Python engine, the paper hybrid4 run: 372 steps, 2977 samples at the time of writing)."""
+    from gtsctl.simulation.exact import EVENT_BURST, MAX_EVENT_RATE, STATE_LIMIT, _loop_data, dense_trace
+    from gtsctl.simulation.fastpath import FastClosedLoop
+    from gtsctl.simulation.hybrid.compiled import plain_copy
+    from gtsctl.simulation.hybrid.engine import engine_dense
+    from gtsctl.simulation.hybrid.gts import gts_model
+
+    loop = FastClosedLoop("hybrid4")
+    run = plain_copy(engine_dense, gts_model("hybrid4").overrides())
+    x0 = np.array([2.0, 0.5, 10.0, 1.0])
+    *_, INFO, KNOTS, DS = run(x0, np.array([0.0, 10.0]), 0.0, 10.0, _loop_data(loop, 2.0), 1e-10, 1e-12, np.inf,
+                              600002, MAX_EVENT_RATE, EVENT_BURST, STATE_LIMIT, True, np.zeros(3), 8)
+    samples = DS.reshape(-1, 6)
+    v = loop.params.vector()
+    tr = dense_trace(loop, x0, 2.0, 10.0, v, v, 1e-10, 1e-12, 100000)
+    assert INFO[0] == 0 and np.array_equal(samples[:, 0], metric_grid(KNOTS, 0.0, 10.0))
+    np.testing.assert_array_equal(samples[:, 0], tr.t)
+    np.testing.assert_array_equal(samples[:, 2], tr.theta_l)
+    np.testing.assert_array_equal(samples[:, 3], tr.omega_l)
+
+
+# ---- the compiled batch kernel against dense_trace and simulate() ----------------------------------------
+pytest.importorskip("numba")
+
+CASES = [("hybrid4", "two-line"), ("physical", "stribeck"), ("smooth", "two-line")]
+X0 = np.array([[2.0, 0.5, 10.0, 1.0], [2.0, 0.5, 10.0, 1.0], [0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0]])
+PLANTS = [TABLE1, TABLE1.replace(J_l=0.4, alpha_r=0.003, alpha_l=0.003), TABLE1.replace(J_l=0.6),
+          TABLE1.replace(alpha_r=0.0005, alpha_l=0.0005)]
+
+
+def _reference(loop, k):
+    from gtsctl.simulation.exact import dense_trace
+
+    tr = dense_trace(loop, X0[k], 2.0, 10.0, PLANTS[k].vector(), TABLE1.vector(), 1e-10, 1e-12, 100000)
+    peak, when = peak_abs_torque(tr)
+    ts = dense_settling_time(tr, 2.0)
+    return peak, when, math.nan if ts is None else ts
+
+
+@pytest.mark.parametrize("plant, friction", CASES, ids=[c[0] for c in CASES])
+def test_batch_dense_metrics_equal_dense_trace_at_any_grid(plant, friction):
+    from gtsctl.simulation.batch import run_batch
+    from gtsctl.simulation.fastpath import FastClosedLoop
+
+    loop = FastClosedLoop(plant, friction=friction)
+    ref = np.array([_reference(loop, k) for k in range(len(PLANTS))])
+    finals = []
+    for points in (2, 101, 1001, 100000):
+        res = run_batch(loop, params=PLANTS, x0=X0, r=2.0, t=np.linspace(0.0, 10.0, points), rtol=1e-10, atol=1e-12,
+                        dense_metrics=True)
+        got = np.column_stack([res.dense_metrics[k] for k in ("peak_torque", "peak_time", "settling_time")])
+        np.testing.assert_array_equal(got, ref)  # bit for bit, whatever the output grid
+        finals.append(res.x[:, :, -1])
+    for f in finals[1:]:
+        np.testing.assert_array_equal(f, finals[0])  # the final state is the same sample of the same run
+    assert np.isfinite(ref[:, 2]).any() or plant != "smooth"  # smooth settles (README 3.26 s on the paper run)
+
+
+@pytest.mark.parametrize("plant, friction", CASES, ids=[c[0] for c in CASES])
+def test_batch_dense_metrics_equal_simulate(plant, friction):
+    """An independent call path: simulate() (simulate_events, its own law and loop) at its tolerances."""
+    from gtsctl.simulation.batch import run_batch
+    from gtsctl.simulation.fastpath import FastClosedLoop
+    from gtsctl.simulation.simulator import SolverOptions, simulate
+
+    ref = simulate(plant=plant, friction=friction, solver=SolverOptions(rtol=1e-8, atol=1e-10)).summary()
+    res = run_batch(FastClosedLoop(plant, friction=friction), t=[0.0, 10.0], rtol=1e-8, atol=1e-10,
+                    dense_metrics=True)
+    assert res.dense_metrics["peak_torque"][0] == pytest.approx(ref["max_abs_tau"], rel=1e-12, abs=1e-12)
+    ts = ref["settling_time"]
+    got = res.dense_metrics["settling_time"][0]
+    assert (ts is None and math.isnan(got)) or got == pytest.approx(ts, abs=1e-9)
+    issue = {"physical": 1.622, "hybrid4": 1.539, "smooth": 1.571}[plant]  # issue 21; smooth: bad-inputs.md 1.5713
+    assert res.dense_metrics["peak_torque"][0] == pytest.approx(issue, abs=5e-4)
+
+
+def test_a_thinned_metric_grid_falls_back_to_dense_trace(monkeypatch):
+    """A run with more knot intervals than MAX_METRIC_POINTS / 8 gets a thinner metric_grid than the kernel
+    samples: the kernel flags it and the chunk reruns that point by dense_trace (the same values)."""
+    from gtsctl.simulation import exact, metrics
+    from gtsctl.simulation.batch import run_batch
+    from gtsctl.simulation.fastpath import FastClosedLoop
+
+    loop = FastClosedLoop("hybrid4")
+    full = run_batch(loop, params=PLANTS[:2], x0=X0[:2], t=[0.0, 10.0], rtol=1e-10, atol=1e-12, dense_metrics=True)
+    calls = []
+    rerun = exact._dense_metrics_rerun
+    monkeypatch.setattr(exact, "_dense_metrics_rerun", lambda task, k: calls.append(k) or rerun(task, k))
+    monkeypatch.setattr(metrics, "MAX_METRIC_POINTS", 200)  # the kernel's cap only: 200 points < 8 per step
+    thin = run_batch(loop, params=PLANTS[:2], x0=X0[:2], t=[0.0, 10.0], rtol=1e-10, atol=1e-12, dense_metrics=True)
+    assert calls == [0, 1]
+    for key in ("peak_torque", "peak_time", "settling_time"):
+        np.testing.assert_array_equal(thin.dense_metrics[key], full.dense_metrics[key])
+
+
+def test_dense_metrics_need_the_event_engine():
+    from gtsctl.errors import GtsctlInputError
+    from gtsctl.simulation.batch import run_batch
+    from gtsctl.simulation.fastpath import FastClosedLoop
+
+    with pytest.raises(GtsctlInputError, match="dense_metrics=True needs method='events'"):
+        run_batch(FastClosedLoop("smooth"), dense_metrics=True, method="ivp")
+    assert run_batch(FastClosedLoop("smooth"), t=[0.0, 10.0]).dense_metrics is None
