@@ -29,8 +29,13 @@ CONTROLLERS = ("fl", "none")
 """Controllers of a simulated loop: the FL law with the outer loop (eqs. 21-31), or none (a
 constant open-loop torque)."""
 
+DEFAULT_V_STICK = 1e-6
+"""Karnopp band of the Stribeck motor friction in continuous simulation [rad/s] (here, not in
+:mod:`gtsctl.systems.plants`, so that the compiled paths -- FastClosedLoop, run_batch, the
+sweeps -- read it without importing python-control)."""
+
 __all__ = [
-    "STATE_NAMES", "CONTROLLERS",
+    "STATE_NAMES", "CONTROLLERS", "DEFAULT_V_STICK",
     "PLANT_SMOOTH", "PLANT_HYBRID4", "PLANT_PHYSICAL", "PLANT_CODES", "PLANT_KINDS",
     "FRICTION_VISCOUS", "FRICTION_STRIBECK", "FRICTION_TWO_LINE", "FRICTION_CODES", "FRICTION_MODELS",
 ]

@@ -34,13 +34,12 @@ from gtsctl.design.outer_loop import design_outer_loop
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError, GtsctlTypeError
 from gtsctl.models.loop import OUT_NAMES as _OUT_NAMES
 from gtsctl.models.loop import closed_loop_outputs, closed_loop_rhs, closed_loop_torque  # noqa: F401  (API)
-from gtsctl.models.registry import FRICTION_CODES, PLANT_CODES, PLANT_HYBRID4, PLANT_PHYSICAL, PLANT_SMOOTH  # noqa: F401
+from gtsctl.models.registry import DEFAULT_V_STICK, FRICTION_CODES, PLANT_CODES, PLANT_HYBRID4, PLANT_PHYSICAL, PLANT_SMOOTH  # noqa: F401
 from gtsctl.models.scenario import PAPER_POLES, PAPER_REFERENCE as PAPER_R, PAPER_T_FINAL, PAPER_X0
 from gtsctl.params import TABLE1, GearboxParams
 from gtsctl.simulation.compile import _backend, compile_kernels, numba_available  # noqa: F401  (API)
 from gtsctl.simulation.rk45 import (_NON_FINITE, _OK, _STEP_TOO_SMALL, _TOO_MANY_STEPS, DEFAULT_ATOL,
                                     DEFAULT_MAX_STEPS, DEFAULT_RTOL, LoopConfig)
-from gtsctl.systems.plants import DEFAULT_V_STICK
 from gtsctl.validation import choice, instance, integer, plant_friction, real_scalar
 
 __all__ = [

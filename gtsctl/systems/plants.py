@@ -26,7 +26,7 @@ import control as ct
 import numpy as np
 
 from gtsctl.models import dynamics as dyn
-from gtsctl.models.registry import FRICTION_MODELS, PLANT_KINDS, STATE_NAMES
+from gtsctl.models.registry import DEFAULT_V_STICK, FRICTION_MODELS, PLANT_KINDS, STATE_NAMES  # noqa: F401 (API)
 from gtsctl.errors import GtsctlInputError
 from gtsctl.params import FIELDS, TABLE1, GearboxParams, ParamVector
 from gtsctl.validation import choice, instance, real_scalar
@@ -45,9 +45,6 @@ __all__ = [
 
 STATES = list(STATE_NAMES)
 OUTPUTS = STATES + ["q", "T_mesh", "mode"]
-
-DEFAULT_V_STICK = 1e-6
-"""Karnopp band of the Stribeck motor friction in continuous simulation [rad/s]."""
 
 
 def param_vector(params: dict) -> ParamVector:
