@@ -279,6 +279,26 @@ def test_code_fingerprint_follows_the_simulation_sources_only(tmp_path, monkeypa
     assert store.code_fingerprint() != before
 
 
+def test_code_fingerprint_digest_cache_changes_nothing(tmp_path, monkeypatch):
+    """The digests kept on disk (by the sha256 of each module's bytes) give the fingerprint the sources give;
+    a corrupt or missing cache file is recomputed, not trusted."""
+    from gtsctl.simulation import kernel_cache
+    from gtsctl.sweep import store
+
+    monkeypatch.setenv(kernel_cache.CACHE_ENV, str(tmp_path))
+    monkeypatch.setattr(kernel_cache, "_ROOT", [])
+    monkeypatch.setattr(store, "_DIGESTS", {})
+    fresh = store.code_fingerprint()  # no cache file: every module parsed
+    path = store._digest_file()
+    assert path.parent == tmp_path and len(json.loads(path.read_text())) > 10
+    store._DIGESTS.clear()
+    assert store.code_fingerprint() == fresh  # from the file
+    path.write_text("{not json")
+    store._DIGESTS.clear()
+    assert store.code_fingerprint() == fresh
+    assert json.loads(path.read_text())  # rewritten
+
+
 def test_without_pandas_the_table_is_a_structured_array(monkeypatch):
     import sys
 
