@@ -72,9 +72,9 @@ def run(args: argparse.Namespace) -> int:
         raise GtsctlInputError("--out '' is an empty folder name")
     if args.dask is not None and args.workers != 1:
         raise GtsctlInputError("--workers and --dask exclude each other: the Dask cluster has its own workers")
-    try:
+    try:  # the CLI reads the table only for the plot, which takes a structured array: no pandas import
         res = execute(spec, out, workers=args.workers, dask=args.dask, resume=args.resume,
-                      progress=not args.no_progress)
+                      progress=not args.no_progress, as_frame=False)
     except KeyboardInterrupt:
         if not (out / "manifest.json").exists():  # interrupted before the first chunk: nothing was kept
             print("gtsctl sweep: interrupted before the first chunk was written; nothing was written",
