@@ -2,7 +2,7 @@
 
 The batch kernel samples each run's dense solution on metric_grid's points during the run
 (``engine.engine_dense``) and reads peak |tau| and the settling time there with kernel twins of
-``gtsctl.simulation.metrics`` (``engine.dense_peak_abs``, ``engine.dense_settling``).  The
+``gtsctl.simulation.metrics`` (``dense_metrics.dense_peak_abs``, ``dense_metrics.dense_settling``).  The
 reference is the Python path that simulate() and, before, the sweep used: two engine runs
 (``exact.dense_trace``: knots, then the metric grid) and the Python metric functions.  Both sides
 do the same floating-point operations on the same samples, so the expected tolerance is zero:
@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from gtsctl.params import TABLE1
-from gtsctl.simulation.hybrid.engine import dense_peak_abs, dense_settling
+from gtsctl.simulation.hybrid.dense_metrics import dense_peak_abs, dense_settling
 from gtsctl.simulation.metrics import (SETTLING_BAND, SETTLING_MIN_DWELL, DenseTrace, dense_settling_time,
                                        metric_grid, peak_abs_torque)
 

@@ -283,7 +283,7 @@ def test_code_fingerprint_digest_cache_changes_nothing(tmp_path, monkeypatch):
     """The digests kept on disk (by the sha256 of each module's bytes) give the fingerprint the sources give;
     a corrupt or missing cache file is recomputed, not trusted."""
     from gtsctl.simulation import kernel_cache
-    from gtsctl.sweep import store
+    from gtsctl.sweep import fingerprint as store
 
     monkeypatch.setenv(kernel_cache.CACHE_ENV, str(tmp_path))
     monkeypatch.setattr(kernel_cache, "_ROOT", [])

@@ -66,7 +66,8 @@ def _is_kernel(obj) -> bool:
     return isinstance(obj, types.FunctionType) and (
         obj.__module__.startswith("gtsctl.models.")
         or obj.__module__ in ("gtsctl.simulation.hybrid.engine", "gtsctl.simulation.hybrid.stepper",
-                              "gtsctl.simulation.hybrid.gts", "gtsctl.simulation.rk45")
+                              "gtsctl.simulation.hybrid.gts", "gtsctl.simulation.hybrid.dense_metrics",
+                              "gtsctl.simulation.rk45")
     )
 
 

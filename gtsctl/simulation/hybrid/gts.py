@@ -33,8 +33,9 @@ from gtsctl.models.hybrid_gts import gts_torque  # a kernel: the batch kernel re
 from gtsctl.models.dynamics import describe_mode
 from gtsctl.models.registry import FRICTION_CODES, FRICTION_TWO_LINE, PLANT_CODES
 from gtsctl.simulation.rk45 import _pvec  # a kernel: the ParamVector of a parameter row
+from gtsctl.simulation.hybrid.dense_metrics import dense_peak_abs, dense_settling
 from gtsctl.simulation.hybrid.engine import (ST_ABORTED, ST_BUDGET, ST_CHATTER, ST_DIVERGED, ST_OK, ST_STEP_TOO_SMALL,
-                                             dense_peak_abs, dense_settling, engine_dense)
+                                             engine_dense)
 from gtsctl.simulation.hybrid.stepper import _xt
 from gtsctl.simulation.hybrid.model import HybridModel, RawRun
 from gtsctl.validation import choice
