@@ -21,8 +21,6 @@ users can wrap :func:`chunk_files` + :func:`read_chunk` in ``dask.delayed``
 
 from __future__ import annotations
 
-import ast
-import hashlib
 import json
 import os
 import re
@@ -33,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from gtsctl.errors import GtsctlInputError
+from gtsctl.sweep.fingerprint import code_fingerprint  # the manifest's "code" (API here too)
 
 __all__ = ["SweepStore", "atomic_write_bytes", "load_results", "read_chunk", "chunk_files", "to_table",
            "code_fingerprint", "FORMAT"]
@@ -92,61 +91,6 @@ def atomic_write_bytes(path: Path, write) -> None:
         except OSError:
             pass
         raise
-
-
-_NOT_COMPUTING = ("cli/", "reprs.py", "paper.py", "linearization/", "sweep/run.py", "sweep/store.py",
-                  "sweep/plot.py", "sweep/__init__.py")
-
-
-def code_fingerprint() -> str:
-    """SHA-256 of the gtsctl sources that compute a sweep's values (models, simulation, limit
-    cycles, parameters, the spec's point generation, ...; not the CLI, the store or the plot).
-
-    A resumed sweep must run the same code as its first part, or its table would mix two
-    versions (say, before and after an engine change).  What counts is each module's syntax
-    tree without docstrings: a docstring, a comment, a blank line or a moved line does not
-    change the fingerprint, so a documentation release does not refuse a sweep begun before it.
-
-    Returns
-    -------
-    str
-        64 hexadecimal digits.
-
-    See Also
-    --------
-    SweepStore : keeps it in the manifest.
-
-    Examples
-    --------
-    >>> fp = code_fingerprint()
-    >>> len(fp), fp == code_fingerprint()
-    (64, True)
-    """
-    import gtsctl
-
-    root = Path(gtsctl.__file__).resolve().parent
-    h = hashlib.sha256()
-    for path in sorted(root.rglob("*.py")):
-        rel = path.relative_to(root).as_posix()
-        if rel.startswith(_NOT_COMPUTING):
-            continue
-        h.update(rel.encode() + b"\0" + _normalized_module(path) + b"\0")
-    return h.hexdigest()
-
-
-def _normalized_module(path: Path) -> bytes:
-    """A module's syntax tree without docstrings and positions (its bytes, if it does not parse)."""
-    source = path.read_bytes()
-    try:
-        tree = ast.parse(source)
-    except SyntaxError:
-        return source
-    for node in ast.walk(tree):
-        if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)) and node.body \
-                and isinstance(node.body[0], ast.Expr) and isinstance(node.body[0].value, ast.Constant) \
-                and isinstance(node.body[0].value.value, str):
-            node.body = node.body[1:] or [ast.Pass()]
-    return ast.dump(tree, include_attributes=False).encode()
 
 
 def _json_bytes(obj: Any) -> bytes:

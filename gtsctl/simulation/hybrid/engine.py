@@ -21,6 +21,10 @@ rule as the scipy back end.  Abort and progress: the control array ``ctl`` (``CT
 and written once per step, lets a caller running the compiled engine in a worker thread
 (without the GIL) stop it at once and watch it.  A failure is a status code (``ST_*``) with the time and mode
 where it happened; the caller turns it into one message.
+
+Longer than 500 lines: the one step loop (:func:`engine_dense`) also samples the dense solution
+on the metric grid for the batch kernel's solution metrics, inside the steps it takes; split
+across modules, the loop's sampling and its stepping could drift apart.
 """
 
 from __future__ import annotations
@@ -34,7 +38,7 @@ from gtsctl.simulation.hybrid.stepper import (ST_ABORTED, ST_BAD_INITIAL, ST_BUD
                                               _initial_step, _integrate_to, _step, _xt)
 
 __all__ = ["ST_OK", "ST_CHATTER", "ST_BUDGET", "ST_DIVERGED", "ST_STEP_TOO_SMALL", "ST_BAD_INITIAL", "ST_ABORTED",
-           "CTL_ABORT", "CTL_T", "CTL_NFEV", "CTL_SIZE", "engine_run"]
+           "CTL_ABORT", "CTL_T", "CTL_NFEV", "CTL_SIZE", "engine_run", "engine_dense"]
 
 CTL_ABORT, CTL_T, CTL_NFEV, CTL_SIZE = 0, 1, 2, 3
 """Slots of the control array ``ctl`` shared with the calling thread: ``ctl[CTL_ABORT]`` != 0
@@ -175,6 +179,18 @@ def _grow(a, n):
     return b
 
 
+def _keep(ds, k, t, mode, y):
+    """``ds`` (grown if needed) with dense sample k = (t, mode, y[0..n-1]) written at stride n + 2."""
+    s = y.shape[0] + 2
+    if (k + 1) * s > ds.shape[0]:
+        ds = _grow(ds, (k + 1) * s)
+    ds[k * s] = t
+    ds[k * s + 1] = mode
+    for i in range(y.shape[0]):
+        ds[k * s + 2 + i] = y[i]
+    return ds
+
+
 def _refine(i, t_k, y_k, t_e, xe, mode, d, rtol, atol, state_limit, w, x1, xp, fr):
     """One Newton step on guard i along the flow (not the interpolant), as the scipy back end.
 
@@ -306,6 +322,64 @@ def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_e
     >>> bool(np.max(np.abs(Y - ref.x)) < 1e-6)               # tests/test_engine_agreement.py bound: 1e-7
     True
     """
+    Y, OUT, CODES, EV_T, EV_META, INFO, KNOTS, _DS = engine_dense(x0, t_eval, t0, t_final, d, rtol, atol, max_step,
+                                                                  max_nfev, max_event_rate, event_burst, state_limit,
+                                                                  refine, ctl, 0)
+    return Y, OUT, CODES, EV_T, EV_META, INFO, KNOTS
+
+
+def engine_dense(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_event_rate, event_burst,
+                 state_limit, refine, ctl, per_step):
+    """:func:`engine_run`, which also samples the dense solution ``per_step`` times inside every step.
+
+    The samples are those of the engine run on :func:`gtsctl.simulation.metrics.metric_grid`
+    of the run's knots (``per_step`` points per knot interval: its start, then ``j / per_step``
+    of the way to its end; the last knot), with the same state and mode, taken during this
+    one run: interior points of a step from its dense output (of the step that holds an
+    event: clamped to the located root, as the output grid is), a knot at a step end from
+    its step, t0 and each event time from the state after the transition.  Nothing depends
+    on ``t_eval``.  (A run with more knot intervals than ``(max_points - 1) // per_step`` gets a
+    sparser ``metric_grid``: the caller compares the sample count with it.)
+
+    Parameters
+    ----------
+    x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_event_rate, event_burst, state_limit, refine, ctl
+        As :func:`engine_run`.
+    per_step : int
+        Dense samples per knot interval (0: none, then this is :func:`engine_run`).
+
+    Returns
+    -------
+    Y, OUT, CODES, EV_T, EV_META, INFO, KNOTS
+        As :func:`engine_run`.
+    DS : ndarray, shape (m * (n + 2),)
+        The m dense samples, flat, stride n + 2: time [s], mode (the packed mode of the
+        sample, as a float), the n states.
+
+    See Also
+    --------
+    engine_run
+    gtsctl.simulation.exact.dense_trace : the same samples from two runs (knots, then the grid).
+
+    Examples
+    --------
+    The free motor closing the gap (the ``engine_run`` example), plain Python, 8 samples per
+    step: metric_grid of the knots, point for point:
+
+    >>> import numpy as np
+    >>> from gtsctl.params import TABLE1
+    >>> from gtsctl.simulation.hybrid.compiled import plain_copy
+    >>> from gtsctl.simulation.hybrid.gts import gts_config, gts_data, gts_model
+    >>> from gtsctl.simulation.metrics import metric_grid
+    >>> model = gts_model("physical")
+    >>> run = plain_copy(engine_dense, model.overrides())
+    >>> d = gts_data(TABLE1.vector(), TABLE1.vector(), gts_config("physical", "viscous"))
+    >>> *_, INFO, KNOTS, DS = run(np.array([0.0, 0.0, -0.0005, 0.3]), np.array([0.0, 0.01]), 0.0, 0.01, d,
+    ...                           1e-10, 1e-12, np.inf, 10**6, 1000.0, 50, 1e8, True, np.zeros(3), 8)
+    >>> samples = DS.reshape(-1, 6)
+    >>> bool(np.array_equal(samples[:, 0], metric_grid(KNOTS, 0.0, 0.01)))
+    True
+    """
     nt = t_eval.shape[0]
     ng = DECL_N_GUARDS
     n = x0.shape[0]
@@ -337,11 +411,14 @@ def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_e
     w = (np.empty((7, n)), np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n))
     g_old = np.zeros(ng)
     dirs = np.zeros(ng, dtype=np.int64)
+    ds = np.empty(64 * (n + 2) if per_step > 0 else 0)
+    n_ds = 0
+    t_ds = t0
 
     st0, mode, a0, a1, a2, a3 = decl_initial(_xt(x0), d)
     INFO[0] = ST_BAD_INITIAL
     if st0 != 0:
-        return Y, OUT, CODES, ev_t[:0], ev_meta[:0], INFO, steps[:0]
+        return Y, OUT, CODES, ev_t[:0], ev_meta[:0], INFO, steps[:0], ds[:0]
     y[0] = a0
     y[1] = a1
     y[2] = a2
@@ -365,6 +442,10 @@ def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_e
         while ie < nt and t_eval[ie] <= t:  # grid points at the segment start: its initial state
             CODES[ie] = _sample(t_eval[ie], y, mode, d, Y, OUT, ie)
             ie += 1
+        if per_step > 0 and (n_ds == 0 or t > t_ds):  # t0 or an event time: the state after the transition
+            ds = _keep(ds, n_ds, t, mode, y)
+            n_ds += 1
+            t_ds = t
         if t >= t_final:
             break
         ok = _field(t, y, mode, d, f, state_limit)
@@ -423,6 +504,16 @@ def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_e
                 _dense(t_eval[ie], t, h, y, Q, yt)
                 CODES[ie] = _sample(t_eval[ie], yt, mode, d, Y, OUT, ie)
                 ie += 1
+            if per_step > 0:  # metric_grid's points in (t, t_new]: j / per_step of the step, then its end
+                for j in range(1, per_step):
+                    g = t + (t_new - t) * (j / per_step)
+                    _dense(g, t, h, y, Q, yt)
+                    ds = _keep(ds, n_ds, g, mode, yt)
+                    n_ds += 1
+                _dense(t_new, t, h, y, Q, yt)
+                ds = _keep(ds, n_ds, t_new, mode, yt)
+                n_ds += 1
+                t_ds = t_new
             t = t_new
             ctl[CTL_T] = t
             ctl[CTL_NFEV] = nfev
@@ -447,6 +538,14 @@ def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_e
             _dense(min(t_eval[ie], t_root), t, h, yk, Q, yt)
             CODES[ie] = _sample(t_eval[ie], yt, mode, d, Y, OUT, ie)
             ie += 1
+        if per_step > 0:  # metric_grid's points in (t, t_e), as the output grid's (clamped to the root)
+            for j in range(1, per_step):
+                g = t + (t_e - t) * (j / per_step)
+                if g < t_e:
+                    _dense(min(g, t_root), t, h, yk, Q, yt)
+                    ds = _keep(ds, n_ds, g, mode, yt)
+                    n_ds += 1
+                    t_ds = g
         new_mode, b0, b1, b2, b3 = decl_transition(fired, t_e, _xt(xe), mode, d)
         if new_mode != mode or b0 != xe[0] or b1 != xe[1] or b2 != xe[2] or b3 != xe[3]:
             if n_ev == ev_t.shape[0]:
@@ -497,4 +596,5 @@ def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_e
     INFO[9] = n_fire - lo
     INFO[10] = n_acc
     INFO[11] = n_rej
-    return Y, OUT, CODES, ev_t[:n_ev].copy(), ev_meta[:n_ev].copy(), INFO, steps[:n_st].copy()
+    return (Y, OUT, CODES, ev_t[:n_ev].copy(), ev_meta[:n_ev].copy(), INFO, steps[:n_st].copy(),
+            ds[:n_ds * (n + 2)].copy())
