@@ -116,7 +116,8 @@ class ChunkResult:
     """Arrays of one chunk: ``x`` (m, 4, n), ``out`` (m, 9, n), ``stats`` (m, 4 or 5), ``t_stop`` (m,).
 
     ``stats`` rows: [status, nfev, n_accepted, n_rejected] (method 'ivp') or [status, nfev,
-    switch count, segments, event count] (method 'events', status an engine code).
+    switch count, segments, event count] (method 'events'); status a code of
+    :data:`gtsctl.simulation.status.STATUS_NAMES` for both methods.
 
     Attributes
     ----------
@@ -216,7 +217,8 @@ class BatchResult:
     outputs : dict of str -> ndarray, shape (N, n)
         As :class:`gtsctl.simulation.fastpath.FastResult.outputs` (``tau`` [N m], ``mode``, ...).
     status : ndarray of int, shape (N,)
-        0 for a completed run; else the integrator's failure code.
+        0 for a completed run; else its failure code, named by
+        :data:`gtsctl.simulation.status.STATUS_NAMES` (the same codes for both methods).
     messages : tuple of str
         One message per failed run (empty if all completed).
     nfev : ndarray of int, shape (N,)

@@ -19,6 +19,7 @@ import numpy as np
 
 from gtsctl.models.loop import closed_loop_outputs, closed_loop_rhs
 from gtsctl.params import FIELDS, ParamVector
+from gtsctl.simulation.status import ST_BUDGET, ST_DIVERGED, ST_OK, ST_STEP_TOO_SMALL
 
 __all__ = ["LoopConfig", "DEFAULT_RTOL", "DEFAULT_ATOL", "DEFAULT_MAX_STEPS"]
 
@@ -30,11 +31,8 @@ solution; 1e-10/1e-12 bring that to 6e-9 rad (docs/fastpath.md)."""
 DEFAULT_MAX_STEPS = 1_000_000
 """Step attempts (accepted + rejected) before the integrator gives up."""
 
-# integrator status codes (returned by the compiled integrator)
-_OK = 0
-_TOO_MANY_STEPS = 1
-_STEP_TOO_SMALL = 2
-_NON_FINITE = 3
+# integrator status codes (returned by the compiled integrator): the engine's set
+_OK, _TOO_MANY_STEPS, _STEP_TOO_SMALL, _NON_FINITE = ST_OK, ST_BUDGET, ST_STEP_TOO_SMALL, ST_DIVERGED
 
 
 

@@ -14,16 +14,10 @@ from typing import Callable
 import numpy as np
 
 from gtsctl.simulation.hybrid.compiled import plain_copy
+from gtsctl.simulation.status import STATUS_NAMES  # noqa: F401  (the codes of RawRun.status)
 
 __all__ = ["HybridModel", "RawRun", "STATUS_NAMES"]
 
-STATUS_NAMES = ("ok", "chattering", "budget", "diverged", "step too small", "bad initial state", "aborted")
-"""Name of each status code (``ST_*`` of :mod:`~gtsctl.simulation.hybrid.engine`, in order 0-6): 'ok' reached
-t_final; 'chattering' more than ``event_burst`` events in ``event_burst / max_event_rate`` s (the
-arrays end there); 'budget' ``max_nfev`` evaluations spent; 'diverged' a state beyond
-``state_limit`` or a non-finite field; 'step too small' the integrator gave up; 'bad initial
-state' no mode fits x0 (``initial`` returned status != 0); 'aborted' stopped by the caller
-(Ctrl-C or the wall-clock budget of :func:`~gtsctl.simulation.hybrid.worker.engine_limits`)."""
 
 
 @dataclasses.dataclass(frozen=True)

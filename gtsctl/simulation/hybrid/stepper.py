@@ -18,13 +18,8 @@ import numpy as np
 
 from gtsctl.simulation.rk45 import _A, _B, _C, _E, _ERR_EXP, _MAX_FACTOR, _MIN_FACTOR, _P, _SAFETY, _rms
 
-ST_OK = 0
-ST_CHATTER = 1
-ST_BUDGET = 2
-ST_DIVERGED = 3
-ST_STEP_TOO_SMALL = 4
-ST_BAD_INITIAL = 5
-ST_ABORTED = 6
+from gtsctl.simulation.status import (ST_ABORTED, ST_BAD_INITIAL, ST_BUDGET, ST_CHATTER,  # noqa: F401  (the engine's)
+                                     ST_DIVERGED, ST_OK, ST_STEP_TOO_SMALL)
 
 
 def decl_field(t, x, mode, d):  # pragma: no cover - replaced

@@ -1,0 +1,31 @@
+"""One set of status codes for every run (issue 18): the event engine's, the state-decided
+fast path's and a batch's failure codes are the same integers with the same names."""
+
+import numpy as np
+import pytest
+
+from gtsctl.simulation import rk45
+from gtsctl.simulation.hybrid import stepper
+from gtsctl.simulation.hybrid.model import STATUS_NAMES as MODEL_NAMES
+from gtsctl.simulation.status import STATUS_NAMES
+
+pytest.importorskip("numba")
+
+
+def test_the_fast_path_codes_are_the_engines():
+    assert MODEL_NAMES is STATUS_NAMES
+    assert [STATUS_NAMES[c] for c in (rk45._OK, rk45._TOO_MANY_STEPS, rk45._STEP_TOO_SMALL, rk45._NON_FINITE)] == \
+        ["ok", "budget", "step too small", "diverged"]
+    assert (stepper.ST_OK, stepper.ST_BUDGET, stepper.ST_DIVERGED) == (rk45._OK, rk45._TOO_MANY_STEPS, rk45._NON_FINITE)
+
+
+@pytest.mark.parametrize("method", ["ivp", "events"])
+def test_a_spent_budget_has_the_same_code_on_both_methods(method):
+    """A budget far below what the paper run needs (5 steps / 30 evaluations) ends both methods
+    with 'budget', not with a method-specific number."""
+    from gtsctl.simulation.batch import run_batch
+    from gtsctl.simulation.fastpath import FastClosedLoop
+
+    res = run_batch(FastClosedLoop("smooth"), r=[2.0, 1.0], t=np.linspace(0.0, 10.0, 3), max_steps=5,
+                    on_error="record", method=method)
+    assert [STATUS_NAMES[s] for s in res.status] == ["budget", "budget"]
