@@ -19,7 +19,9 @@ pytest.importorskip("numba")
 
 @pytest.mark.slow
 def test_one_configuration_cold_then_cached():
-    d = bench_cold.run_cold_bench(["hybrid4"], cli=False)
+    lines = []
+    d = bench_cold.run_cold_bench(["hybrid4"], cli=False, progress=lines.append)
+    assert len(lines) == 1 and lines[0].startswith("hybrid4: cold first call ")  # never minutes in silence
     cold, cached = d["configs"]["hybrid4"]["cold"], d["configs"]["hybrid4"]["cached"]
     assert cold["notice"] and not cached["notice"]       # the compile is announced, the load is silent
     assert cold["first_call_s"] > cached["first_call_s"] > cached["warm_call_s"] > 0.0

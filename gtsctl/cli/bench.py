@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
 from gtsctl.errors import GtsctlInputError
 from gtsctl.models.registry import FRICTION_MODELS, PLANT_KINDS
@@ -113,9 +114,11 @@ def _run_events(args: argparse.Namespace) -> int:
 
 
 def _run_cold(args: argparse.Namespace) -> int:
-    from gtsctl.simulation.bench_cold import cold_table, run_cold_bench
+    from gtsctl.simulation.bench_cold import CONFIGS, cold_table, run_cold_bench
 
-    d = run_cold_bench()
+    print(f"gtsctl bench --cold: {len(CONFIGS)} configurations and the CLI, each compiled in a fresh process "
+          "(minutes)", file=sys.stderr)
+    d = run_cold_bench(progress=lambda line: print(f"  {line}", file=sys.stderr, flush=True))
     if args.json:
         print_json(d)
         return 0

@@ -91,7 +91,7 @@ def _cli(env: dict, timeout: float) -> dict:
             "theta_l_final": json.loads(proc.stdout)["load_angle_final"]}
 
 
-def run_cold_bench(configs=None, timeout: float = 900.0, cli: bool = True) -> dict:
+def run_cold_bench(configs=None, timeout: float = 900.0, cli: bool = True, progress=None) -> dict:
     """Cold compile, warm-cache first call and warm call of each configuration, in fresh processes.
 
     Parameters
@@ -102,6 +102,9 @@ def run_cold_bench(configs=None, timeout: float = 900.0, cli: bool = True) -> di
         Limit of one process [s].
     cli : bool
         Also time ``gtsctl simulate --plant hybrid4 --json`` as a process, cold and cached.
+    progress : callable, optional
+        Called with one line after each measurement (the CLI prints it on stderr: the
+        whole run takes minutes).
 
     Returns
     -------
@@ -143,15 +146,20 @@ def run_cold_bench(configs=None, timeout: float = 900.0, cli: bool = True) -> di
     load_before = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
     out: dict = {"configs": {}, "machine": machine_info(), "load_before": load_before}
     base = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "GTSCTL_CACHE_DIR")}
+    say = progress or (lambda line: None)
     for name in names:
         with tempfile.TemporaryDirectory(prefix="gtsctl-cold-") as folder:
             env = dict(base, GTSCTL_CACHE_DIR=os.path.join(folder, "gtsctl"), NUMBA_CACHE_DIR=os.path.join(folder, "numba"))
             code = _CHILD.format(call=CONFIGS[name])
-            out["configs"][name] = {"cold": _child(code, env, timeout), "cached": _child(code, env, timeout)}
+            cold = _child(code, env, timeout)
+            say(f"{name}: cold first call {cold['first_call_s']:.1f} s, {cold['maxrss_mb']:.0f} MB")
+            out["configs"][name] = {"cold": cold, "cached": _child(code, env, timeout)}
     if cli:
         with tempfile.TemporaryDirectory(prefix="gtsctl-cold-") as folder:
             env = dict(base, GTSCTL_CACHE_DIR=os.path.join(folder, "gtsctl"), NUMBA_CACHE_DIR=os.path.join(folder, "numba"))
-            out["cli"] = {"cold": _cli(env, timeout), "cached": _cli(env, timeout)}
+            cold = _cli(env, timeout)
+            say(f"gtsctl simulate as a process: cold {cold['process_s']:.1f} s")
+            out["cli"] = {"cold": cold, "cached": _cli(env, timeout)}
     out["load_after"] = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
     return out
 
