@@ -123,8 +123,6 @@ class Explorer:
     margins = {"left": 0.1, "right": 0.97, "bottom": 0.13, "top": 0.9, "wspace": 0.3, "hspace": 0.15}
 
     def __init__(self, **values):
-        import matplotlib.pyplot as plt
-
         self.values = {c.name: c.value for c in self.controls}
         unknown = set(values) - set(self.values)
         if unknown:
@@ -136,13 +134,12 @@ class Explorer:
         # {(renderer, figure box, axis limits): (saved picture, saved legends)}, see render()
         self._backgrounds: dict = {}
         self.redraws = 0  # full draws done by render() (the benchmark reports them)
-        with plt.ioff():
-            # a fixed layout: constrained layout re-solves on every redraw (half the redraw time)
-            self.fig = plt.figure(figsize=self.figsize, dpi=self.dpi)
-            self._layout()
-            self.fig.subplots_adjust(**self.margins)
-            for leg in self._legends():
-                leg.get_frame().set_alpha(1.0)  # opaque: render() puts their pixels back over the lines
+        self.fig = _own_figure(self.figsize, self.dpi)
+        self._layout()
+        # a fixed layout: constrained layout re-solves on every redraw (half the redraw time)
+        self.fig.subplots_adjust(**self.margins)
+        for leg in self._legends():
+            leg.get_frame().set_alpha(1.0)  # opaque: render() puts their pixels back over the lines
         self.update()
 
     # -- to override -------------------------------------------------------------------
@@ -175,11 +172,33 @@ class Explorer:
             self.refine_now()
         return self
 
-    def close(self) -> None:
-        """Close the figure (pyplot keeps every figure open until it is closed)."""
-        import matplotlib.pyplot as plt
+    def set(self, **values) -> "Explorer":
+        """Move the controls to ``values``, as a learner would; returns self.
 
-        plt.close(self.fig)
+        With a widget (:meth:`widget`) its controls move and its picture is redrawn, so a
+        lab cell can show a setting without a second, static copy of the figure; without
+        one this is :meth:`update`.
+        """
+        unknown = set(values) - set(self.values)
+        if unknown:
+            raise TypeError(f"{type(self).__name__}: unknown controls {sorted(unknown)}")
+        boxes = getattr(self, "boxes", None)
+        if boxes is None:
+            return self.update(**values)
+        for name, value in values.items():
+            boxes[name].value = value  # the control's observer updates and redraws
+        if any(self.values[n] != boxes[n].value for n in values):  # a control that did not change
+            self.update(**{n: boxes[n].value for n in values})
+            self._show()
+        return self
+
+    def __repr__(self) -> str:
+        values = ", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v!r}" for k, v in self.values.items())
+        return f"{type(self).__name__}({values}): {self.title}"
+
+    def close(self) -> None:
+        """Release the figure's cached pictures (the figure is not pyplot's: nothing else holds it)."""
+        self._backgrounds.clear()
 
     def refine_now(self) -> bool:
         """Apply :meth:`refine` for the current values; False when there is nothing to refine."""
@@ -202,10 +221,7 @@ class Explorer:
         # the title stays in the figure for a static display (``ex.fig``); the widget shows
         # it as an HTML label and render() leaves it out of the picture
         self.fig.suptitle(title, fontsize="medium")
-        # no draw here: the inline display (widget()) renders the figure once, and an
-        # interactive canvas (ipympl) redraws on its own idle event
-        if self.fig.canvas.supports_blit and type(self.fig.canvas).__module__.startswith("ipympl"):
-            self.fig.canvas.draw_idle()  # pragma: no cover - needs the ipympl front end
+        # no draw here: the widget (render()) or a static display (ex.fig) draws it when shown
 
     def line_data(self, name: str) -> np.ndarray:
         """The (2, n) data of one line, (x; y)."""
@@ -323,8 +339,28 @@ class Explorer:
 
         for name, box in boxes.items():
             box.observe(lambda change, _n=name: on_change(change, _n), names="value")
-        self.boxes, self.label, self.image = boxes, label, image
+        self.boxes, self.label, self.image, self._show = boxes, label, image, show
         return w.VBox([w.HBox(list(boxes.values()), layout=w.Layout(flex_flow="row wrap")), label, image])
+
+
+def _own_figure(figsize, dpi):
+    """A figure of the explorer's own, on an Agg canvas, that pyplot does not manage.
+
+    pyplot's figures are shown by the notebook's inline backend at the end of every cell
+    that draws anything; a figure of pyplot's would be shown again under every later ``plt``
+    figure.  This one is shown only where the lab displays it (``ex.fig``, or the widget's
+    picture).  pyplot's backend is loaded first, outside any ``plt.ioff()``: the inline
+    backend turns interactive mode on when it loads, and a lab whose first figure is an
+    explorer's must keep it on, or its later ``plt`` figures are never shown.
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    plt._get_backend_mod()  # load the backend now (the inline one also registers the figure display)
+    fig = Figure(figsize=figsize, dpi=dpi)
+    FigureCanvasAgg(fig)
+    return fig
 
 
 def _pixel_box(bbox):
