@@ -148,3 +148,73 @@ def test_result_prints_one_line_with_hint():
     assert "not yet" in bad._repr_html_()
     good = C.check_switching_speed(0.41013)
     assert repr(good).startswith("right:") and "Hint" not in repr(good)
+
+
+# ---- issue 19: checks that teach -----------------------------------------------------------
+def test_three_significant_figures_pass():
+    # the DF of test_dead_zone_df, 0.205512, rounded by hand to 3 figures
+    assert C.check_dead_zone_df(0.206, A=0.1, delta=0.025, k=0.3).ok
+    # sqrt(45) = 6.7082 -> 6.71; 0.41013 -> 0.410; (0.02 + 0.01)/0.03 = 1 -> 1.00
+    assert C.check_contact_frequency(6.71).ok
+    assert C.check_switching_speed(0.410).ok
+    assert C.check_impact_speed(1.00, omega_l=0.1, omega_m=2.0).ok
+    # 2.99e-4 N m (test_smooth_kink_error) to 3 figures
+    assert C.check_smooth_kink_error(2.99e-4, rho=20.0).ok
+    # a value 1 % off is still not right
+    assert not C.check_dead_zone_df(0.205512 * 1.01, A=0.1, delta=0.025, k=0.3).ok
+
+
+def test_messages_state_the_tolerance():
+    msg = C.check_dead_zone(0.1, q=0.011).message
+    assert "off by more than 0.5 %" in msg, msg
+    assert "0%" not in msg
+
+
+@pytest.mark.parametrize("check, wrong, form", [
+    (C.check_place_repeated, "False", "True or False"),
+    (C.check_cycle_exists, 0, "True or False"),
+    (C.check_exact_switch_count, 0, "'events' or 'ivp'"),
+    (C.check_exact_switch_count, "fixed", "'events' or 'ivp'"),
+    (C.check_df_fails, "coulomb", "'viscous' or 'stribeck'"),
+    (C.check_zero_error_plant, "rigid", "'smooth' or 'hybrid4' or 'physical'"),
+    (C.check_switching_speed, "0.41", "a number"),
+    (C.check_switching_speed, True, "a number"),
+])
+def test_a_wrong_form_names_the_accepted_one(check, wrong, form):
+    res = check(wrong)
+    assert not res.ok and form in res.message, res
+
+
+def test_word_answers_in_other_spellings():
+    assert C.check_exact_switch_count("event driven").ok
+    assert C.check_exact_switch_count("Event-driven").ok
+    assert C.check_zero_error_plant("smooth model").ok
+    assert C.check_df_fails("Stribeck friction").ok
+    assert not C.check_zero_error_plant("model").ok
+
+
+def test_exercises_tell_apart_what_table1_makes_equal():
+    from gtsctl.params import TABLE1
+
+    # v_sw of other lines: (1.2 - 0.5)/(0.12 + 1.5) = 0.7/1.62 = 0.43210 rad/s, not v_s = 0.41013
+    lines = TABLE1.replace(a1=1.2, b1=-1.5, a2=0.5, b2=0.12)
+    assert C.check_switching_speed(0.4321, params=lines).ok
+    assert not C.check_switching_speed(0.41013, params=lines).ok
+    # breakaway is F_s (eq. 3, E1), not the line's a1: with F_s = 1.8, a1 = 1.5 fails
+    stick = TABLE1.replace(F_s=1.8)
+    assert C.check_breakaway_torque(1.8, params=stick).ok
+    assert not C.check_breakaway_torque(1.5, params=stick).ok
+    # the jump is 2 a1 = 2.4 with a1 = 1.2, not 2 F_s = 3
+    comp = TABLE1.replace(a1=1.2)
+    assert C.check_compensation_jump(2.4, params=comp).ok
+    assert not C.check_compensation_jump(3.0, params=comp).ok
+
+
+def test_cycle_exists_simulates_the_loop_itself():
+    import gtsctl
+
+    # the viscous loop of lab 5 oscillates (simulate_pid_loop, 200 s: A = 0.0715 rad, omega = 2.83 rad/s)
+    sym = gtsctl.TABLE1.replace(alpha_r=0.025, alpha_l=0.025, k_r=0.3, k_l=0.3)
+    loop = gtsctl.PIDLoop(sym, gtsctl.PIDGains(kp=1.0, ki=0.2, kd=0.02), r=1.0)
+    assert C.check_cycle_exists(True, loop=loop).ok
+    assert not C.check_cycle_exists(False, loop=loop).ok

@@ -99,26 +99,55 @@ def _number(answer: Any) -> float | None:
     return value if math.isfinite(value) else None
 
 
+#: relative tolerance of a number worked out by hand: a 3-significant-figure answer passes
+#: (rounding to 3 figures moves a value by at most 0.5 % of it)
+HAND_RTOL = 5e-3
+
+
+def _percent(rtol: float) -> str:
+    return f"{rtol * 100:.2g} %"
+
+
 def _close(answer: Any, expected: float, rtol: float, what: str, hint: str, unit: str = "",
            atol: float = 0.0) -> CheckResult:
+    if isinstance(answer, (bool, np.bool_, str)):
+        return CheckResult(False, f"{what}: {answer!r} is not a number; answer with a number such as 0.123 "
+                                  "(no quotes).", hint)
     value = _number(answer)
     if value is None:
-        return CheckResult(False, f"{what}: {answer!r} is not a finite number.", hint)
+        return CheckResult(False, f"{what}: {answer!r} is not a finite number; answer with a number such as "
+                                  "0.123.", hint)
     if abs(value - expected) <= atol + rtol * abs(expected):
         return CheckResult(True, f"{what} = {expected:.5g}{unit}")
-    return CheckResult(False, f"{what}: {value:.5g}{unit} is off by more than {rtol:.0%}.", hint)
+    return CheckResult(False, f"{what}: {value:.5g}{unit} is off by more than {_percent(rtol)}.", hint)
 
 
-def _word(answer: Any, expected: str, accepted: Sequence[str], what: str, hint: str) -> CheckResult:
-    text = str(answer).strip().lower()
-    if text in accepted:
+def _normal(text: str) -> str:
+    """'Event-driven ', 'smooth model' -> 'event driven', 'smooth' (case, dashes, a trailing 'model')."""
+    words = str(text).strip().lower().replace("-", " ").replace("_", " ").split()
+    while len(words) > 1 and words[-1] in ("model", "plant", "friction", "method"):
+        words.pop()
+    return " ".join(words)
+
+
+def _word(answer: Any, expected: str, accepted: Sequence[str], what: str, hint: str,
+          choices: Sequence[str] = ()) -> CheckResult:
+    forms = " or ".join(repr(c) for c in (choices or (expected,)))
+    if not isinstance(answer, str):
+        return CheckResult(False, f"{what}: {answer!r} is not a word; answer with a string, {forms}.", hint)
+    if _normal(answer) in {_normal(a) for a in (*accepted, expected)}:
         return CheckResult(True, f"{what}: {expected}")
+    if choices and _normal(answer) not in {_normal(c) for c in choices}:
+        return CheckResult(False, f"{what}: {answer!r} is not one of the choices; answer {forms}.", hint)
     return CheckResult(False, f"{what}: {answer!r} is not it.", hint)
 
 
 def _bool(answer: Any, expected: bool, what: str, hint: str) -> CheckResult:
     if not isinstance(answer, (bool, np.bool_)):
-        return CheckResult(False, f"{what}: answer True or False, not {answer!r}.", hint)
+        kind = "a string" if isinstance(answer, str) else ("a number" if _number(answer) is not None
+                                                           else "not True or False")
+        return CheckResult(False, f"{what}: {answer!r} is {kind}; answer with Python's True or False "
+                                  "(no quotes).", hint)
     if bool(answer) == expected:
         return CheckResult(True, f"{what}: {expected}")
     return CheckResult(False, f"{what}: not {bool(answer)}.", hint)
@@ -128,7 +157,7 @@ def _bool(answer: Any, expected: bool, what: str, hint: str) -> CheckResult:
 # lab 1: backlash and friction
 # ----------------------------------------------------------------------------------------
 def check_dead_zone(answer: Any, q: float, params: GearboxParams = TABLE1) -> CheckResult:
-    """Dead(q) [N m] by eq. 2 for one backlash angle ``q`` [rad]; rtol 1e-6.
+    """Dead(q) [N m] by eq. 2 for one backlash angle ``q`` [rad]; rtol 5e-3 (3 figures).
 
     Expected: the three cases of eq. 2 written out here (k_r (q - alpha_r), 0, or
     k_l (q + alpha_l)).
@@ -162,13 +191,13 @@ def check_dead_zone(answer: Any, q: float, params: GearboxParams = TABLE1) -> Ch
         expected = params.k_l * (q + params.alpha_l)
     else:
         expected = 0.0
-    return _close(answer, expected, 1e-6, f"Dead({q:g} rad)",
+    return _close(answer, expected, HAND_RTOL, f"Dead({q:g} rad)",
                   "which of the three cases of eq. 2 is q in? The right flank starts at alpha_r, "
                   "the left one at -alpha_l.", " N m", atol=1e-12)
 
 
 def check_smooth_kink_error(answer: Any, rho: float, params: GearboxParams = TABLE1) -> CheckResult:
-    """Ts(alpha_r) - Dead(alpha_r) [N m] at the right corner for the softness ``rho``; rtol 1 %.
+    """Ts(alpha_r) - Dead(alpha_r) [N m] at the right corner for the softness ``rho``; rtol 5e-3.
 
     Expected: eq. 12 at q = alpha_r by hand, (ln 2 - ln(1 + e^{-rho k_l (alpha_r + alpha_l)}))/rho.
     (Only for a gap wide against 1/(rho k_l) is this close to the bound ln(2)/rho; with
@@ -198,12 +227,13 @@ def check_smooth_kink_error(answer: Any, rho: float, params: GearboxParams = TAB
     False
     """
     expected = (math.log(2.0) - math.log1p(math.exp(-rho * params.k_l * (params.alpha_r + params.alpha_l)))) / rho
-    return _close(answer, expected, 1e-2, f"Ts - Dead at q = alpha_r, rho = {rho:g}",
-                  "put q = alpha_r into eq. 12: the first logarithm becomes ln(1 + e^0).", " N m")
+    return _close(answer, expected, HAND_RTOL, f"Ts - Dead at q = alpha_r, rho = {rho:g}",
+                  "evaluate both logarithms of eq. 12 at the corner q = alpha_r, and Dead there from eq. 2; "
+                  "keep enough digits, the two logarithms nearly cancel.", " N m")
 
 
 def check_switching_speed(answer: Any, params: GearboxParams = TABLE1) -> CheckResult:
-    """v_sw [rad/s] where the two friction lines meet (eq. 6, erratum E5); rtol 1 %.
+    """v_sw [rad/s] where the two friction lines of ``params`` meet (eq. 6, erratum E5); rtol 5e-3.
 
     Expected: a1 + b1 v = a2 + b2 v solved by hand, v = (a1 - a2)/(b2 - b1).
 
@@ -229,13 +259,13 @@ def check_switching_speed(answer: Any, params: GearboxParams = TABLE1) -> CheckR
     False
     """
     expected = (params.a1 - params.a2) / (params.b2 - params.b1)
-    return _close(answer, expected, 1e-2, "v_sw = (a1 - a2)/(b2 - b1)",
-                  "set the two lines a1 + b1 v and a2 + b2 v equal; a switching speed is positive "
-                  "(the paper's sign is erratum E5).", " rad/s (eq. 6)")
+    return _close(answer, expected, HAND_RTOL, "v_sw = (a1 - a2)/(b2 - b1)",
+                  "the switching speed is where the two lines give the same torque; it is a speed, so "
+                  "positive (the paper's printed sign is erratum E5).", " rad/s (eq. 6)")
 
 
 def check_breakaway_torque(answer: Any, params: GearboxParams = TABLE1) -> CheckResult:
-    """Smallest constant motor torque [N m] that starts the motor from rest, teeth apart; rtol 1 %.
+    """Smallest constant motor torque [N m] that starts the motor from rest, teeth apart; rtol 5e-3.
 
     Expected: the stiction rule of eq. 3 as corrected in erratum E1: stuck while
     |applied torque| <= F_s, so breakaway at F_s.
@@ -261,9 +291,10 @@ def check_breakaway_torque(answer: Any, params: GearboxParams = TABLE1) -> Check
     >>> bool(check_breakaway_torque(0.0))
     False
     """
-    return _close(answer, params.F_s, 1e-2, "breakaway torque",
-                  "in the gap the only torques on the motor are tau and friction; at rest the friction "
-                  "holds whatever is applied up to one level of eq. 3 (erratum E1).", " N m")
+    return _close(answer, params.F_s, HAND_RTOL, "breakaway torque",
+                  "in the gap the only torques on the motor are tau and friction. At rest, which law "
+                  "decides the friction, the Stribeck curve of eq. 3 or the lines of eq. 7, and up to "
+                  "what level does it hold (erratum E1)?", " N m")
 
 
 # ----------------------------------------------------------------------------------------
@@ -295,7 +326,7 @@ def check_relative_degree(answer: Any) -> CheckResult:
     False
     """
     if isinstance(answer, (bool, np.bool_)) or _number(answer) is None or float(answer) != int(float(answer)):
-        return CheckResult(False, f"relative degree: {answer!r} is not a whole number.",
+        return CheckResult(False, f"relative degree: {answer!r} is not a whole number; answer with one, such as 3.",
                            "count how many times you differentiate y before tau appears.")
     if int(float(answer)) == 4:
         return CheckResult(True, "relative degree 4 = n: the FL is exact, no internal dynamics")
@@ -313,7 +344,7 @@ def _charpoly_by_hand(poles) -> np.ndarray:
 
 
 def check_gains(k: Any, M: Any, poles) -> CheckResult:
-    """Outer-loop gains k = [k1..k4] and M for the four ``poles`` (eqs. 29-31); rtol 1e-6.
+    """Outer-loop gains k = [k1..k4] and M for the four ``poles`` (eqs. 29-31); rtol 5e-3.
 
     Expected: the coefficients of prod(s - p_i) = s^4 + c3 s^3 + c2 s^2 + c1 s + c0,
     multiplied out here factor by factor: k = [c0, c1, c2, c3], M = c0.
@@ -350,16 +381,16 @@ def check_gains(k: Any, M: Any, poles) -> CheckResult:
         k_arr = np.asarray(k, dtype=float).ravel()
     except (TypeError, ValueError):
         return CheckResult(False, f"k = {k!r} is not four numbers.", "k has one gain per z_i.")
-    hint = ("expand prod(s - p_i) and read the coefficients from s^0 up; the chain z1'''' = v "
-            "with v = -k z + M r has det(sI - A + bk) = s^4 + k4 s^3 + k3 s^2 + k2 s + k1.")
+    hint = ("write the closed chain z1'''' = -k z + M r as one differential equation in z1: "
+            "its characteristic polynomial must be the one whose roots are the poles.")
     if k_arr.size != 4:
         return CheckResult(False, f"k has {k_arr.size} values, not 4.", hint)
-    if not np.allclose(k_arr, expected, rtol=1e-6, atol=0.0):
+    if not np.allclose(k_arr, expected, rtol=HAND_RTOL, atol=0.0):
         return CheckResult(False, f"k = {k_arr.tolist()} does not place the poles.", hint)
     Mv = _number(M)
-    if Mv is None or not math.isclose(Mv, c[-1], rel_tol=1e-6):
+    if Mv is None or not math.isclose(Mv, c[-1], rel_tol=HAND_RTOL):
         return CheckResult(False, f"k is right, M = {M!r} is not.",
-                           "at dc z1 = M r / k1; unit dc gain needs M = k1 (eq. 30).")
+                           "at steady state every derivative of z1 is zero: which M makes z1 = r then?")
     return CheckResult(True, f"k = {np.round(expected, 6).tolist()}, M = {c[-1]:.6g}")
 
 
@@ -404,7 +435,7 @@ def check_place_repeated(answer: Any) -> CheckResult:
 
 
 def check_settling_ratio(answer: Any) -> CheckResult:
-    """Settling time with poles at -6 over that with poles at -3 (the linear chain); rtol 2 %.
+    """Settling time with poles at -6 over that with poles at -3 (the linear chain); rtol 5e-3.
 
     Expected: 1/2 from time scaling: the step response of (p/(s + p))^4 is a function of
     p t only, so every time of it scales as 1/p.
@@ -428,7 +459,7 @@ def check_settling_ratio(answer: Any) -> CheckResult:
     >>> bool(check_settling_ratio(2.0))
     False
     """
-    return _close(answer, 0.5, 2e-2, "t_s(-6) / t_s(-3)",
+    return _close(answer, 0.5, HAND_RTOL, "t_s(-6) / t_s(-3)",
                   "write the closed chain as (p/(s+p))^4 and substitute t' = p t.")
 
 
@@ -436,7 +467,7 @@ def check_settling_ratio(answer: Any) -> CheckResult:
 # lab 3: hybrid vs smooth, switching
 # ----------------------------------------------------------------------------------------
 def check_impact_speed(answer: Any, omega_l: float, omega_m: float, params: GearboxParams = TABLE1) -> CheckResult:
-    """Motor speed [rad/s] just after the plastic impact of the hybrid4 model; rtol 1e-6.
+    """Motor speed [rad/s] just after the plastic impact of the hybrid4 model; rtol 5e-3.
 
     Expected: conservation of angular momentum on the motor side with a common speed after
     the impact, omega_m+ = (J_m omega_m + J_l omega_l / k_g) / (J_m + J_l / k_g^2) (E4).
@@ -466,8 +497,9 @@ def check_impact_speed(answer: Any, omega_l: float, omega_m: float, params: Gear
     """
     p = params
     expected = (p.J_m * omega_m + p.J_l * omega_l / p.k_g) / (p.J_m + p.J_l / p.k_g**2)
-    return _close(answer, expected, 1e-6, "omega_m after the impact",
-                  "momentum J_m w_m + (J_l/k_g) w_l is kept, and afterwards w_m = k_g w_l.",
+    return _close(answer, expected, HAND_RTOL, "omega_m after the impact",
+                  "what does a plastic impact conserve, and how are the two speeds related once the "
+                  "teeth move together? Mind the gear ratio (erratum E4).",
                   " rad/s", atol=1e-12)
 
 
@@ -497,14 +529,15 @@ def check_exact_switch_count(answer: Any) -> CheckResult:
     False
     """
     return _word(answer, "events", ("events", "event", "event-driven"), "the exact switch count",
-                 "which method finds the crossing instants themselves, and which only looks at samples?")
+                 "which method finds the crossing instants themselves, and which only looks at samples?",
+                 choices=("events", "ivp"))
 
 
 # ----------------------------------------------------------------------------------------
 # lab 4: linearization
 # ----------------------------------------------------------------------------------------
 def check_gap_eigenvalues(answer: Any, params: GearboxParams = TABLE1) -> CheckResult:
-    """Eigenvalues [1/s] of the physical plant (viscous friction) linearized inside the gap; atol 1e-6.
+    """Eigenvalues [1/s] of the physical plant (viscous friction) linearized inside the gap; rtol 5e-3, atol 1e-6.
 
     Expected, by hand: no mesh torque, so two free bodies: J_l w_l' = -c_l w_l and
     J_m w_m' = tau - c_m w_m, eigenvalues {0, -c_l/J_l, 0, -c_m/J_m}.
@@ -541,13 +574,13 @@ def check_gap_eigenvalues(answer: Any, params: GearboxParams = TABLE1) -> CheckR
     hint = "inside the gap the teeth do not touch: motor and load are two separate bodies with viscous friction."
     if ev.size != 4 or np.max(np.abs(ev.imag)) > 1e-6:
         return CheckResult(False, f"expected four real eigenvalues, got {ev.tolist()}.", hint)
-    if np.allclose(np.sort(ev.real), expected, atol=1e-6, rtol=1e-6):
+    if np.allclose(np.sort(ev.real), expected, atol=1e-6, rtol=HAND_RTOL):
         return CheckResult(True, f"eigenvalues {expected.tolist()} 1/s: 0, -c_l/J_l, 0, -c_m/J_m")
     return CheckResult(False, f"{np.sort(ev.real).tolist()} are not the gap's eigenvalues.", hint)
 
 
 def check_contact_frequency(answer: Any, params: GearboxParams = TABLE1) -> CheckResult:
-    """Undamped natural frequency [rad/s] of the two-mass spring in contact (right flank); rtol 1 %.
+    """Undamped natural frequency [rad/s] of the two-mass spring in contact (right flank); rtol 5e-3.
 
     Expected, by hand: q'' = theta_m'' - k_g theta_l'' = -k_r q (1/J_m + k_g^2/J_l) without
     damping, so omega_n = sqrt(k_r (1/J_m + k_g^2/J_l)).
@@ -575,7 +608,7 @@ def check_contact_frequency(answer: Any, params: GearboxParams = TABLE1) -> Chec
     """
     p = params
     expected = math.sqrt(p.k_r * (1.0 / p.J_m + p.k_g**2 / p.J_l))
-    return _close(answer, expected, 1e-2, "omega_n in contact",
+    return _close(answer, expected, HAND_RTOL, "omega_n in contact",
                   "differentiate q = theta_m - k_g theta_l twice and keep only the spring k_r q.",
                   " rad/s")
 
@@ -584,7 +617,7 @@ def check_contact_frequency(answer: Any, params: GearboxParams = TABLE1) -> Chec
 # lab 5: describing functions
 # ----------------------------------------------------------------------------------------
 def check_dead_zone_df(answer: Any, A: float, delta: float, k: float) -> CheckResult:
-    """Describing function N(A) of the symmetric dead zone (half-width delta, slope k); rtol 1e-4.
+    """Describing function N(A) of the symmetric dead zone (half-width delta, slope k); rtol 5e-3.
 
     Expected: the textbook closed form (Gelb and Vander Velde), for A > delta
     N(A) = k [1 - (2/pi)(asin(delta/A) + (delta/A) sqrt(1 - (delta/A)^2))], 0 for A <= delta.
@@ -619,16 +652,19 @@ def check_dead_zone_df(answer: Any, A: float, delta: float, k: float) -> CheckRe
     else:
         d = delta / A
         expected = k * (1.0 - 2.0 / math.pi * (math.asin(d) + d * math.sqrt(1.0 - d * d)))
-    return _close(answer, expected, 1e-4, f"N(A = {A:g}) of the dead zone",
+    return _close(answer, expected, HAND_RTOL, f"N(A = {A:g}) of the dead zone",
                   "the first Fourier coefficient of Dead(A sin wt) over one period, divided by A; "
                   "the output is zero while |A sin wt| < delta.", atol=1e-12)
 
 
-def check_cycle_exists(answer: Any, simulated_amplitude: float | None) -> CheckResult:
-    """Does the loop that was simulated in the lab oscillate (True/False)?
+def check_cycle_exists(answer: Any, simulated_amplitude: float | None = None, *, loop: Any = None,
+                       t_final: float = 200.0) -> CheckResult:
+    """Does the loop oscillate for ever (True/False)?
 
-    Expected: whether the simulation's cycle detector found a cycle (``simulated_amplitude``
-    is its amplitude [rad] or None): the simulation, not the prediction, is the referee.
+    Expected: whether the simulation's cycle detector finds a cycle: ``simulated_amplitude``
+    is its amplitude [rad] or None, or, given ``loop``, the check simulates it for
+    ``t_final`` [s] itself (so that a lab can ask before it shows the simulation).  The
+    simulation, not the prediction, is the referee.
 
     Parameters
     ----------
@@ -636,6 +672,10 @@ def check_cycle_exists(answer: Any, simulated_amplitude: float | None) -> CheckR
         The learner's verdict.
     simulated_amplitude : float or None
         Amplitude of the cycle the lab's simulation detected [rad], or None.
+    loop : gtsctl.PIDLoop, optional
+        The loop to simulate instead (``simulated_amplitude`` is then ignored).
+    t_final : float
+        Simulated time [s] with ``loop``.
 
     Returns
     -------
@@ -651,6 +691,11 @@ def check_cycle_exists(answer: Any, simulated_amplitude: float | None) -> CheckR
     >>> bool(check_cycle_exists(False, simulated_amplitude=0.143))   # a cycle was detected
     False
     """
+    if loop is not None:
+        from gtsctl.limit_cycles.detection import simulate_pid_loop
+
+        cycle = simulate_pid_loop(loop, t_final=t_final).cycle
+        simulated_amplitude = None if cycle is None else cycle.amplitude
     return _bool(answer, simulated_amplitude is not None, "the simulated loop has a limit cycle",
                  "look at q(t) at the end of the simulation: does it settle or keep oscillating?")
 
@@ -681,14 +726,15 @@ def check_df_fails(answer: Any) -> CheckResult:
     False
     """
     return _word(answer, "stribeck", ("stribeck",), "the DF fails for",
-                 "which friction makes the motor stick for a while in each period?")
+                 "which friction makes the motor stick for a while in each period?",
+                 choices=("viscous", "stribeck"))
 
 
 # ----------------------------------------------------------------------------------------
 # lab 6: robustness
 # ----------------------------------------------------------------------------------------
 def check_compensation_jump(answer: Any, params: GearboxParams = TABLE1) -> CheckResult:
-    """Jump [N m] of the FL torque as omega_m crosses 0 (from 0- to 0+), at the same state; rtol 1 %.
+    """Jump [N m] of the FL torque as omega_m crosses 0 (from 0- to 0+), at the same state; rtol 5e-3.
 
     Expected: the friction compensation a_i sign(omega_m) of the law (eqs. 25-27) is the only
     term that jumps; at |omega_m| < v_sw the line is d1, so the jump is 2 a1.
@@ -714,7 +760,7 @@ def check_compensation_jump(answer: Any, params: GearboxParams = TABLE1) -> Chec
     >>> bool(check_compensation_jump(0.0))
     False
     """
-    return _close(answer, 2.0 * params.a1, 1e-2, "jump of tau at omega_m = 0",
+    return _close(answer, 2.0 * params.a1, HAND_RTOL, "jump of tau at omega_m = 0",
                   "which term of the FL law is discontinuous in omega_m, and how much does sign() jump?",
                   " N m")
 
@@ -745,4 +791,5 @@ def check_zero_error_plant(answer: Any) -> CheckResult:
     False
     """
     return _word(answer, "smooth", ("smooth",), "no steady-state error on",
-                 "the law cancels the nonlinearities of one model exactly; on which one is the loop linear?")
+                 "the law cancels the nonlinearities of one model exactly; on which one is the loop linear?",
+                 choices=("smooth", "hybrid4", "physical"))
