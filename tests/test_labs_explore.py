@@ -68,6 +68,21 @@ def test_pid_explorer_gains_and_friction():
     assert _changed(ex, "q", friction="stribeck")
 
 
+def test_pid_explorer_says_diverged_and_finds_stick_slip():
+    """Issue 19: a divergent loop was labelled "no cycle", the stick-slip cycle was missed in 60 s."""
+    ex = E.PIDExplorer()
+    ex.update(_refine=False, kp=3.0)
+    # Kp = 3 on the viscous loop: |q| passes the detector's 1e8 bound at t = 23.66 s (simulate_pid_loop)
+    assert ex.info["status"] == "diverged" and "diverged" in ex.title and "no cycle" not in ex.title
+    ex.update(_refine=False, kp=1.0, friction="stribeck")
+    # 1000 s of the Stribeck loop: the cycle of lab 5, A = 1.477 rad, omega = 0.1355 rad/s
+    # (simulate_pid_loop at 100 samples/s, 5 periods agreeing to 2e-5)
+    cyc = ex.info["simulated"]
+    assert ex.info["status"] == "cycle"
+    assert cyc.amplitude == pytest.approx(1.477, rel=5e-3) and cyc.omega == pytest.approx(0.1355, rel=5e-3)
+    assert "stribeck: simulated A = 1.48 rad" in ex.title
+
+
 def test_pid_explorer_predicts_after_the_first_picture():
     pytest.importorskip("ipywidgets")
     ex = E.PIDExplorer(t_final=30.0)
@@ -88,6 +103,10 @@ def test_pid_explorer_predicts_after_the_first_picture():
     assert not ex.boxes["kp"].continuous_update, "a slow explorer acts on release"
     plain = E.PoleExplorer()
     assert not plain.refine_now(), "nothing to refine: one picture per change"
+    # set() moves the widget's control: one change, the same two pictures, no static copy
+    pictures.clear()
+    assert ex.set(kp=2.0) is ex and ex.boxes["kp"].value == pytest.approx(2.0) and pictures
+    assert "kp=2" in repr(ex) and ex.values["kp"] == pytest.approx(2.0)
 
 
 def test_robustness_explorer_plant_and_errors():

@@ -366,10 +366,18 @@ class PIDExplorer(Explorer):
     params : GearboxParams, optional
         The gearbox; default Table 1 with symmetric flanks at +-0.025 rad (alpha_r = alpha_l)
         and flank stiffness 0.3 N m/rad.
-    t_final : float
-        Simulated time [s].
+    t_final : float, optional
+        Simulated time [s]; default ``T_FINAL`` by friction: 60 s viscous, 1000 s for the
+        stick-slip frictions, whose cycle (period ~46 s) shows only after a long transient
+        that looks settled at 60 s or 200 s.
     **values
         Initial control values by name (see ``controls``); an unknown name is a TypeError.
+
+    Notes
+    -----
+    The title says what the simulation found: a cycle (its A and omega), "settles (no
+    cycle)", "diverged (unstable loop)" or "no cycle found in T s"; ``info["status"]`` is the
+    detection status of :func:`gtsctl.simulate_pid_loop`.
 
     See Also
     --------
@@ -396,11 +404,13 @@ class PIDExplorer(Explorer):
                 Control("kd", 0.02, 0.0, 0.2, 0.01, description="Kd [N m s/rad]"),
                 Control("friction", "viscous", options=("viscous", "two-line", "stribeck"), description="friction"))
     figsize = (8.0, 3.5)
-    continuous = False  # one change re-simulates 60 s of the loop: on release only
+    continuous = False  # one change re-simulates the loop: on release only
+    #: simulated time [s] and output samples per second, by friction
+    T_FINAL = {"viscous": (60.0, 100.0), "two-line": (1000.0, 50.0), "stribeck": (1000.0, 50.0)}
 
-    def __init__(self, params: GearboxParams | None = None, t_final: float = 60.0, **values):
+    def __init__(self, params: GearboxParams | None = None, t_final: float | None = None, **values):
         self.params = TABLE1.replace(alpha_r=0.025, alpha_l=0.025, k_r=0.3, k_l=0.3) if params is None else params
-        self.t_final = float(t_final)
+        self.t_final = None if t_final is None else float(t_final)
         super().__init__(**values)
 
     def _layout(self):
@@ -415,12 +425,21 @@ class PIDExplorer(Explorer):
         import gtsctl
 
         self._loop = gtsctl.PIDLoop(self.params, gtsctl.PIDGains(kp, ki, kd), friction=friction, r=1.0)
-        sim = gtsctl.simulate_pid_loop(self._loop, t_final=self.t_final, samples_per_second=100.0)
-        cyc = sim.cycle
-        self.info = {"simulated": cyc, "predicted": None}
+        t_final, rate = self.T_FINAL[friction]
+        t_final = t_final if self.t_final is None else self.t_final
+        sim = gtsctl.simulate_pid_loop(self._loop, t_final=t_final, samples_per_second=rate)
+        cyc, status = sim.cycle, sim.detection.status
+        self.info = {"simulated": cyc, "predicted": None, "status": status}
         self._t = sim.t
-        self._text_sim = (f"{friction}: simulated A = {cyc.amplitude:.3g} rad, w = {cyc.omega:.3g} rad/s" if cyc
-                          else f"{friction}: simulated: no cycle")
+        if cyc:
+            found = f"simulated A = {cyc.amplitude:.3g} rad, w = {cyc.omega:.3g} rad/s"
+        elif status == "diverged":
+            found = f"simulated: diverged (unstable loop) at t = {sim.t[-1]:.3g} s"
+        elif status == "equilibrium":
+            found = "simulated: settles (no cycle)"
+        else:
+            found = f"simulated: no cycle found in {t_final:g} s"
+        self._text_sim = f"{friction}: {found}"
         return ({"q": (sim.t, sim.q), "predicted": (sim.t[:0], sim.t[:0])}, f"{self._text_sim}; predicting ...")
 
     def refine(self, **values):
