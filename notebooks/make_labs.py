@@ -1,5 +1,9 @@
 """Write the six lab notebooks (without outputs) from the cell lists below.
 
+``python notebooks/make_labs.py`` writes the student set into ``notebooks/``;
+``python notebooks/make_labs.py --solutions DIR`` writes the instructor's set, the same labs
+with every answer filled in (``SOLUTIONS``), into ``DIR``.
+
 The labs are edited here and regenerated with ``python notebooks/make_labs.py``, so that a
 review sees plain Python and Markdown; ``tests/test_labs_notebooks.py`` checks that the
 committed ``.ipynb`` files are what this script writes and that they carry no outputs.
@@ -7,6 +11,7 @@ committed ``.ipynb`` files are what this script writes and that they carry no ou
 
 from __future__ import annotations
 
+import re
 import sys
 from pathlib import Path
 
@@ -20,7 +25,7 @@ import matplotlib.pyplot as plt
 import gtsctl
 from gtsctl.labs import quick
 from gtsctl.labs import checks
-QUICK = quick()  # GTSCTL_LAB_QUICK=1 (set by the test suite) shortens the long runs"""
+QUICK = quick()  # False: the full runs (True only shortens a few long studies)"""
 
 LABS: dict[str, list[tuple[str, str]]] = {}
 
@@ -38,7 +43,19 @@ A geared transmission has two nonlinearities between the motor and the load:
   the switching speed `v_sw` (eq. 6). At rest the motor **sticks** until the applied torque exceeds the
   breakaway level.
 
-You will compare the models, see what `rho` does, and find where the lines meet."""),
+You will compare the models, see what `rho` does, and find where the lines meet.
+
+**Objectives.** After this lab you can
+* evaluate the dead zone `Dead(q)` (eq. 2) and its smooth version `Ts(q)` (eq. 12) by hand, and say what `rho` does;
+* find the switching speed of two friction lines (eq. 6);
+* state the stiction rule: which torque starts a motor from rest.
+
+**Prerequisites.** Newton's law for a rotating body; piecewise functions; Python with numpy and matplotlib.
+
+**Time.** About 45 minutes.
+
+Where gtsctl uses another form than the paper prints, the lab says so and names the entry of
+[docs/errata.md](../docs/errata.md) (the paper's typos, corrected and explained)."""),
     ("code", SETUP),
     ("code", """\
 p = gtsctl.TABLE1
@@ -46,7 +63,8 @@ p"""),
     ("md", """\
 ## The dead zone and its smooth approximation
 
-`gtsctl.models.backlash` has both functions. Plot them over a few gap widths."""),
+`gtsctl.models.backlash` has both functions. The plot spans a few gap widths (the shaded band is the gap,
+`-alpha_l <= q <= alpha_r`) and draws `Ts` for three values of the softness `rho`."""),
     ("code", """\
 from gtsctl.models.backlash import dead_zone, smooth_dead_zone
 
@@ -74,24 +92,24 @@ from gtsctl.labs.explore import BacklashExplorer, FrictionExplorer
 backlash = BacklashExplorer()
 backlash.widget()"""),
     ("code", """\
-backlash.update(rho=200.0, gap=3.0)  # what the slider does, here fixed so that the page shows it
-backlash.fig"""),
+backlash.set(rho=200.0, gap=3.0)  # moves the sliders above, as you would"""),
     ("md", """\
 ## Stribeck friction and its two lines
 
 `gtsctl.params.two_line_from_stribeck` draws the two tangents of eq. 4-5: `d1` at `v = 0+`, `d2` at a high speed.
-With the Stribeck parameters that gtsctl chose for Table 1 (erratum E2), they are the paper's lines."""),
+With the Stribeck parameters that gtsctl chose for Table 1 (erratum E2), they are the paper's lines. (For Table 1 this makes two different quantities equal: the Stribeck speed `v_s` and the
+switching speed `v_sw`; the exercises use other numbers so that you can tell them apart.)"""),
     ("code", """\
 friction = FrictionExplorer()
 friction.widget()"""),
     ("code", """\
 print("Table 1 lines: a1 = %.4g, b1 = %.4g, a2 = %.4g, b2 = %.4g" % (p.a1, p.b1, p.a2, p.b2))
-print("fitted lines:  a1 = %(a1).4g, b1 = %(b1).4g, a2 = %(a2).4g, b2 = %(b2).4g, v_sw = %(v_sw).4g rad/s" % friction.info)
-friction.fig"""),
+print("fitted lines:  a1 = %(a1).4g, b1 = %(b1).4g, a2 = %(a2).4g, b2 = %(b2).4g" % friction.info)"""),
     ("md", """\
 ## Stiction
 
-At rest the friction holds any applied torque up to the breakaway level (erratum E1 corrects the paper's condition).
+At rest the friction holds any applied torque up to the breakaway level (erratum E1
+corrects the paper's condition).
 `gtsctl.models.friction.stribeck_friction(v, applied, ...)` returns the friction torque given the speed and the
 applied torque. Sweep the applied torque at rest:"""),
     ("code", """\
@@ -102,8 +120,7 @@ held = np.array([stribeck_friction(0.0, a, p.F_c, p.F_s, p.F_v, p.v_s) for a in 
 fig, ax = plt.subplots(figsize=(5, 3))
 ax.plot(applied, held); ax.plot(applied, applied, "k:", lw=0.8)
 ax.set_xlabel("applied torque at rest [N m]"); ax.set_ylabel("friction at v = 0 [N m]")
-moving = applied[np.abs(held - applied) > 1e-9]
-print(f"the friction stops matching the applied torque at {moving[0]:.3g} N m")"""),
+ax.set_title("Table 1: where does the friction stop holding the applied torque?", fontsize="medium");"""),
     ("md", """\
 ## Exercises
 
@@ -117,13 +134,24 @@ checks.check_dead_zone(answer_dead, q=0.011)"""),
 answer_kink = None
 checks.check_smooth_kink_error(answer_kink, rho=20.0)"""),
     ("code", """\
-# 3. the switching speed where d1 and d2 meet [rad/s]
+# 3. another gearbox has the lines a1 = 1.2 N m, b1 = -1.5 N m s/rad, a2 = 0.5 N m, b2 = 0.12 N m s/rad.
+#    Where do its lines d1 and d2 meet? [rad/s]
 answer_v_sw = None
-checks.check_switching_speed(answer_v_sw)"""),
+checks.check_switching_speed(answer_v_sw, params=p.replace(a1=1.2, b1=-1.5, a2=0.5, b2=0.12))"""),
     ("code", """\
-# 4. the smallest constant torque that starts the motor from rest, teeth apart [N m]
+# 4. a motor whose Stribeck curve has F_s = 1.8 N m (Table 1 otherwise, so its line d1 still has a1 = 1.5 N m):
+#    the smallest constant torque that starts it from rest, teeth apart [N m]
 answer_breakaway = None
-checks.check_breakaway_torque(answer_breakaway)"""),
+checks.check_breakaway_torque(answer_breakaway, params=p.replace(F_s=1.8))"""),
+    ("md", """\
+## Summary
+
+* The dead zone `Dead(q)` (eq. 2) is zero inside the gap and has the flank slopes outside; `Ts(q)` (eq. 12)
+  rounds its corners over a width of about `1/(rho k)` and stays within `ln(2)/rho` of it.
+* With Table 1's narrow gap that width is much larger than the gap: the smooth model has practically no gap
+  (erratum E15).
+* Two straight lines (eqs. 4-7) replace the Stribeck curve; they meet at the switching speed of eq. 6.
+* At rest the Stribeck friction holds the applied torque up to the static level: stiction (erratum E1)."""),
 ]
 
 LABS["lab2_fl_design"] = [
@@ -134,8 +162,21 @@ The smooth model (eqs. 13-18) is `x' = f(x) + g(x) tau` with the output `y = the
 until `tau` appears: the number of derivatives is the **relative degree**. If it equals the order (4), the
 coordinates `z = (y, y', y'', y''')` turn the plant into a chain of four integrators `z1'''' = v` (eq. 28), and
 the law `tau = (v - Lf^4 h)/(Lg Lf^3 h)` (eqs. 23-27) makes it exact. The outer loop `v = -k z + M r` (eq. 29)
-then places the four poles of the chain (eqs. 30-31)."""),
+then places the four poles of the chain (eqs. 30-31).
+
+**Objectives.** After this lab you can
+* find the relative degree of a nonlinear system from its Lie derivatives;
+* compute the outer-loop gains `k` and `M` for given poles by hand;
+* explain why `ct.place` refuses a repeated pole, and what the poles do to speed and torque.
+
+**Prerequisites.** Lab 1; state space and pole placement for linear systems; derivatives along a vector field.
+
+**Time.** About 60 minutes."""),
     ("code", SETUP),
+    ("code", """\
+# Exercise 1 (answer before you run the next cells): the relative degree of the smooth model from tau to theta_l
+answer_degree = None
+checks.check_relative_degree(answer_degree)"""),
     ("md", """\
 ## Lie derivatives, symbolically
 
@@ -162,7 +203,13 @@ status = gtsctl_cli(["design", "--poles", "-3"])"""),
     ("md", """\
 ## The repeated-pole trap of `ct.place`
 
-python-control's `place` uses scipy's `place_poles`, which cannot put one pole more than `rank(B)` times:"""),
+Before you run the cell below: can python-control's `place` put all four poles of this single-input chain at -3?"""),
+    ("code", """\
+# Exercise 3 (answer before the next cell): does ct.place accept four poles at -3 for this chain? (True / False)
+answer_place = None
+checks.check_place_repeated(answer_place)"""),
+    ("md", """\
+`ct.place` uses scipy's `place_poles`, which cannot put one pole more than `rank(B)` times:"""),
     ("code", """\
 import control as ct
 from gtsctl.design.outer_loop import chain_matrices
@@ -177,44 +224,51 @@ print("ct.acker:", np.asarray(ct.acker(A, b, [-3, -3, -3, -3])).ravel(), "  desi
 ## What the poles do to speed and torque
 
 The slider re-simulates the smooth plant under its own FL law with the compiled, event-exact
-`gtsctl.FastClosedLoop` on every change (`benchmarks/lab_latency.py` times it)."""),
+`gtsctl.FastClosedLoop` on every change."""),
     ("code", """\
 from gtsctl.labs.explore import PoleExplorer
 
 poles = PoleExplorer()
 poles.widget()"""),
     ("code", """\
-rows = []
 for pole in (1.5, 3.0, 6.0):
-    poles.update(pole=pole)
-    rows.append((pole, poles.info["settling_time"], poles.info["peak_torque"]))
-    print(f"poles at -{pole:g}: settling {poles.info['settling_time']:.2f} s, max |tau| {poles.info['peak_torque']:.3g} N m")
-poles.fig"""),
+    poles.set(pole=pole)  # moves the slider above
+    print(f"poles at -{pole:g}: settling {poles.info['settling_time']:.2f} s, "
+          f"max |tau| {poles.info['peak_torque']:.3g} N m at t = {poles.info['peak_time']:.2f} s")"""),
     ("md", """\
-Faster poles settle sooner and ask for more torque (the paper's scenario starts with the motor 10 rad ahead, so
-the torque peak is at the start). The linear chain alone shows the time scaling:"""),
+Faster poles settle sooner and ask for more torque. Where the largest torque comes depends on the poles: look
+at the times printed above (with poles at -3 it is not at the start).
+
+With poles at -6, look at the torque once the load has arrived: it **chatters** between about `+a1` and `-a1`.
+The motor speed `omega_m` then hovers at 0, and the law's friction compensation `a_i sign(omega_m)`
+(eqs. 25-27) switches sign at every tiny crossing of zero, although the motor hardly moves. The FL law is
+exact for the smooth model, but a `sign()` in it makes the torque discontinuous exactly where a positioning loop
+ends up: at rest. Lab 6 comes back to this knife edge.
+
+The linear chain alone shows the time scaling:"""),
     ("code", """\
 fig, ax = plt.subplots(figsize=(6, 3))
 for pole in (1.5, 3.0, 6.0):
     gtsctl.design_outer_loop(-pole).plot(ax=ax, t_final=8.0)
 ax.set_title("outer loop step responses");"""),
-    ("md", "## Exercises"),
-    ("code", """\
-# 1. the relative degree of the smooth model from tau to theta_l
-answer_degree = None
-checks.check_relative_degree(answer_degree)"""),
+    ("md", "## Exercises (exercises 1 and 3 are above, before the cells that answer them)"),
     ("code", """\
 # 2. k = [k1, k2, k3, k4] and M for poles -1, -2, -3, -4, by hand (not with design_outer_loop)
 answer_k, answer_M = None, None
 checks.check_gains(answer_k, answer_M, poles=[-1, -2, -3, -4])"""),
     ("code", """\
-# 3. does ct.place accept four poles at -3 for this single-input chain? (True / False)
-answer_place = None
-checks.check_place_repeated(answer_place)"""),
-    ("code", """\
 # 4. settling time of the chain with poles at -6 divided by that with poles at -3
 answer_ratio = None
 checks.check_settling_ratio(answer_ratio)"""),
+    ("md", """\
+## Summary
+
+* The smooth model has relative degree 4 from `tau` to `theta_l`, its order: feedback linearization is exact
+  and leaves no internal dynamics; the law divides by `Lg Lf^3 h` (eq. 23, erratum E12).
+* The outer loop `v = -k z + M r` puts the chain's poles where `prod(s - p_i)` says (eqs. 29-31); `ct.place`
+  refuses a pole repeated more than `rank(B)` times, the coefficients do not.
+* Faster poles settle sooner (times scale as `1/p`) and ask for more torque; the friction compensation's
+  `sign(omega_m)` makes the torque chatter when the motor comes to rest."""),
 ]
 
 LABS["lab3_hybrid_switching"] = [
@@ -227,18 +281,32 @@ teeth meet, the model has a plastic **impact**: the motor and the load take a co
 (eqs. 13-18) has only the two friction lines: the paper's argument for "fewest switchings".
 
 How many switches a run has depends on *how you simulate it*: an event-driven simulator finds every crossing by
-root finding; a fixed-step or sampled simulation only sees sign changes between its samples."""),
+root finding; a simulation read off a grid of samples only sees sign changes between them.
+
+**Objectives.** After this lab you can
+* name the modes of the hybrid model and the guards that switch them;
+* compute the speeds after a plastic impact;
+* tell an exact switch count from one read off samples.
+
+**Prerequisites.** Lab 1; momentum and impacts; numerical integration of ODEs.
+
+**Time.** About 45 minutes."""),
     ("code", SETUP),
     ("code", """\
 h4 = gtsctl.simulate("hybrid4")            # event-driven by default (method='events')
 sm = gtsctl.simulate("smooth")
 h4"""),
     ("code", """\
+from gtsctl.models.dynamics import describe_mode   # the mode names that h4.plot() uses
+
 fig, ax = plt.subplots(2, 1, sharex=True, figsize=(7, 5))
 ax[0].plot(h4.t, h4.theta_l, label=f"hybrid4: {h4.mode_switches()} switches")
 ax[0].plot(sm.t, sm.theta_l, "--", label=f"smooth: {sm.mode_switches()} switches")
 ax[0].set_ylabel("theta_l [rad]"); ax[0].legend()
-ax[1].step(h4.t, h4.mode, where="post"); ax[1].set_ylabel("hybrid4 mode code"); ax[1].set_xlabel("t [s]");"""),
+ax[1].step(h4.t, h4.mode, where="post")
+codes = sorted(set(int(m) for m in h4.mode))
+ax[1].set_yticks(codes, [describe_mode(m) for m in codes], fontsize="small")
+ax[1].set_ylabel("hybrid4 mode"); ax[1].set_xlabel("t [s]");"""),
     ("md", """\
 ## The impact
 
@@ -253,11 +321,17 @@ for e in ev.events:
     print(f"t = {e.t:.6f} s: {e.guard}")
 print("gap closings:", sum("gap closes" in e.guard for e in ev.events))"""),
     ("md", """\
-## Events against a fixed step
+## Events against samples
 
-The same loop integrated without events (the python-control system with `method='ivp'`, sampled on a grid):
-the solver steps over the second contact, and the switch count is read off the samples. Watch the count change
-with the grid:"""),
+The same loop integrated without events: the python-control system with `method='ivp'` (scipy's adaptive
+`solve_ivp`, which knows nothing of the guards), sampled on a grid. The solver steps over the second contact, and
+the switch count is read off the samples. Before you run the next cell, answer exercise 2."""),
+    ("code", """\
+# Exercise 2 (answer before the next cell): whose switch count does not depend on the output grid: 'events' or 'ivp'?
+answer_exact = None
+checks.check_exact_switch_count(answer_exact)"""),
+    ("md", """\
+Watch the count change with the grid:"""),
     ("code", """\
 for points in ((101, 1001) if QUICK else (101, 1001, 10001)):
     plain = gtsctl.simulate("hybrid4", method="ivp", points=points)
@@ -274,17 +348,20 @@ from gtsctl.labs.explore import GapExplorer
 gap = GapExplorer()
 gap.widget()"""),
     ("code", """\
-gap.update(gap=3.0)
-gap.fig"""),
-    ("md", "## Exercises"),
+gap.set(gap=3.0)  # moves the slider above"""),
+    ("md", "## Exercises (exercise 2 is above, before the cell that answers it)"),
     ("code", """\
 # 1. the motor speed right after a plastic impact with omega_l = 0.1 rad/s, omega_m = 2 rad/s before it [rad/s]
 answer_impact = None
 checks.check_impact_speed(answer_impact, omega_l=0.1, omega_m=2.0)"""),
-    ("code", """\
-# 2. whose switch count does not depend on the output grid: 'events' or 'fixed'?
-answer_exact = None
-checks.check_exact_switch_count(answer_exact)"""),
+    ("md", """\
+## Summary
+
+* `hybrid4` (eqs. 8-11) has four modes: teeth apart or in contact, friction line `d1` or `d2`; a guard crossing
+  zero switches the mode, and the gap closing is a plastic impact that keeps the momentum.
+* The smooth model (eqs. 13-18) switches only between the friction lines.
+* An event-driven simulation finds every crossing; a count read off samples depends on the grid, and an
+  integrator that does not know the guards can step over an impact and end elsewhere."""),
 ]
 
 LABS["lab4_linearization"] = [
@@ -294,7 +371,16 @@ LABS["lab4_linearization"] = [
 A linear model holds near an operating point. For the GTS the interesting points are **trims** (equilibria, or a
 steady rotation), and the trouble spots are the **kinks**: the corners of the dead zone and `omega_m = 0`, where
 friction jumps. There gtsctl does not pretend: it says the plant is not differentiable and gives the one-sided
-models. Inside the gap the load does not respond to the motor at all; in contact the plant is a two-mass spring."""),
+models. Inside the gap the load does not respond to the motor at all; in contact the plant is a two-mass spring.
+
+**Objectives.** After this lab you can
+* find a trim and linearize the plant there;
+* say where the plant is not differentiable and what the one-sided models are;
+* derive the gap's eigenvalues and the mesh frequency in contact by hand.
+
+**Prerequisites.** Lab 1; Jacobians, eigenvalues and Bode plots of linear systems.
+
+**Time.** About 40 minutes."""),
     ("code", SETUP),
     ("code", """\
 trim = gtsctl.find_trim("physical", omega_m=1.0)
@@ -316,7 +402,14 @@ for reason in corner.nondifferentiable:
 for side, model in corner.one_sided.items():
     print(side, np.round(model.eigenvalues, 4))"""),
     ("md", """\
-## Gap against contact, and Bode plots"""),
+## Gap against contact, and Bode plots
+
+Before the next cell computes them: inside the gap, what are the four eigenvalues of the physical plant?"""),
+    ("code", """\
+# Exercise 1 (answer before the next cell): the four eigenvalues of the physical plant (viscous friction)
+# linearized inside the gap [1/s]
+answer_gap = None
+checks.check_gap_eigenvalues(answer_gap)"""),
     ("code", """\
 from gtsctl.linearization.gap_contact import gap_vs_contact
 
@@ -332,18 +425,20 @@ from gtsctl.labs.explore import StiffnessExplorer
 stiff = StiffnessExplorer()
 stiff.widget()"""),
     ("code", """\
-stiff.update(stiffness=10.0)
-print(f"undamped mesh frequency: {stiff.info['omega_n']:.3g} rad/s")
-stiff.fig"""),
-    ("md", "## Exercises"),
-    ("code", """\
-# 1. the four eigenvalues of the physical plant (viscous friction) linearized inside the gap [1/s]
-answer_gap = None
-checks.check_gap_eigenvalues(answer_gap)"""),
+stiff.set(stiffness=10.0)  # moves the slider above
+print(f"k = 10 N m/rad: undamped mesh frequency {stiff.info['omega_n']:.3g} rad/s")"""),
+    ("md", "## Exercises (exercise 1 is above, before the cell that answers it)"),
     ("code", """\
 # 2. the undamped natural frequency of the mesh in contact (Table 1, right flank) by hand [rad/s]
 answer_wn = None
 checks.check_contact_frequency(answer_wn)"""),
+    ("md", """\
+## Summary
+
+* A linearization holds near a trim; at the corners of the dead zone and at `omega_m = 0` the plant is not
+  differentiable, and gtsctl gives the one-sided models instead of a wrong Jacobian.
+* Inside the gap motor and load are two free bodies: the load does not respond to the motor.
+* In contact the plant is a two-mass spring whose mesh frequency grows as the square root of the stiffness."""),
 ]
 
 LABS["lab5_describing_functions"] = [
@@ -355,7 +450,16 @@ Close a PID loop on the load angle around the physical plant. Cut the loop at th
 has a first harmonic `N(A, B) A sin(omega t)` (the **dual-input describing function**; `B` is needed because
 Table 1's gap is asymmetric). A cycle needs `1 + G(j omega) N(A, B) = 0` (harmonic balance) and a zero mean
 mesh torque (dc balance); Loeb's test says whether it is stable. The prediction is an approximation: it assumes a
-nearly sinusoidal `q`."""),
+nearly sinusoidal `q`.
+
+**Objectives.** After this lab you can
+* compute the describing function of a dead zone;
+* predict a limit cycle by harmonic balance and check it against a simulation;
+* recognise where the describing function fails: stick-slip.
+
+**Prerequisites.** Labs 1 and 4; Fourier series; Nyquist plots; PID control.
+
+**Time.** About 60 minutes."""),
     ("code", SETUP),
     ("code", """\
 from gtsctl.limit_cycles.describing import AsymmetricDeadZoneDF, numeric_describing_function
@@ -377,6 +481,11 @@ pred"""),
     ("code", """\
 pred.plot();"""),
     ("code", """\
+# Exercise 2 (answer before the next cell): does this loop (Kp = 1, Ki = 0.2, viscous friction) oscillate
+# for ever? (True / False) The check simulates the loop itself.
+answer_cycle = None
+checks.check_cycle_exists(answer_cycle, loop=loop)"""),
+    ("code", """\
 T_FINAL = 60.0 if QUICK else 200.0
 sim = gtsctl.simulate_pid_loop(loop, t_final=T_FINAL)
 sim.plot()
@@ -387,39 +496,47 @@ if s is not None:
     ("md", """\
 ## Where the describing function fails: stick-slip
 
-With Stribeck friction the motor sticks for part of each period. The oscillation is no longer a sinusoid:"""),
+With Stribeck friction the motor sticks for part of each period. Before you run the next cell, answer exercise 3."""),
+    ("code", """\
+# Exercise 3 (answer before the next cell): for which friction, 'viscous' or 'stribeck', does the
+# describing function miss the cycle?
+answer_fails = None
+checks.check_df_fails(answer_fails)"""),
+    ("md", """\
+The stuck phases are long: for the first few hundred seconds the signal looks as if it had settled, and a 200 s
+run would say so. Simulate 1000 s (a fraction of a second on the compiled engine):"""),
     ("code", """\
 stick = gtsctl.PIDLoop(sym, gains, friction="stribeck", r=1.0)
 pred_s = gtsctl.predict_pid_loop(stick)
-sim_s = gtsctl.simulate_pid_loop(stick, t_final=T_FINAL)
+sim_s = gtsctl.simulate_pid_loop(stick, t_final=1000.0)
 sim_s.plot()
 print("prediction:", pred_s.cycles[0] if pred_s.cycles else "none")
 print("simulation:", sim_s.cycle if sim_s.cycle else sim_s.detection.message)"""),
     ("md", """\
 ## Explore the gains and the friction
 
-Each change re-simulates the loop (`simulate_pid_loop`, 60 s) and re-solves the harmonic balance."""),
+Each change re-simulates the loop (`simulate_pid_loop`: 60 s with viscous friction, 1000 s with the stick-slip
+frictions) and then re-solves the harmonic balance. Try a large `Kp`: what does the title say?"""),
     ("code", """\
 from gtsctl.labs.explore import PIDExplorer
 
 pid = PIDExplorer()
 pid.widget()"""),
     ("code", """\
-pid.update(kp=2.0)
-pid.fig"""),
-    ("md", "## Exercises"),
+pid.set(kp=2.0)  # moves the slider above"""),
+    ("md", "## Exercises (exercises 2 and 3 are above, before the cells that answer them)"),
     ("code", """\
 # 1. the describing function of a symmetric dead zone, half-width 0.025 rad, slope 0.3 N m/rad, at A = 0.1 rad
 answer_N = None
 checks.check_dead_zone_df(answer_N, A=0.1, delta=0.025, k=0.3)"""),
-    ("code", """\
-# 2. does the viscous loop simulated above (Kp = 1, Ki = 0.2) have a limit cycle? (True / False)
-answer_cycle = None
-checks.check_cycle_exists(answer_cycle, None if sim.cycle is None else sim.cycle.amplitude)"""),
-    ("code", """\
-# 3. for which friction ('viscous' or 'stribeck') does the describing function miss the cycle?
-answer_fails = None
-checks.check_df_fails(answer_fails)"""),
+    ("md", """\
+## Summary
+
+* The dual-input describing function `N(A, B)` of the asymmetric dead zone, harmonic balance and dc balance
+  predict the PID loop's limit cycle; Loeb's test tells a stable cycle from an unstable one.
+* With viscous friction the prediction is close to the simulated cycle.
+* With Stribeck friction the motor sticks for long phases of each period: a relaxation oscillation, far from a
+  sinusoid, which the describing function misses by far; only a long enough simulation shows it."""),
 ]
 
 LABS["lab6_robustness"] = [
@@ -433,8 +550,22 @@ friction with stiction, and parameters that are not what the design assumed. Thi
 
 The sharpest effect is at standstill: the law compensates friction with `a_i sign(omega_m)`, which jumps by `2 a1`
 when the motor speed crosses zero. At `omega_m = 0` exactly, the convention `sign(0) = 0` decides the torque: a
-**knife edge**."""),
+**knife edge**.
+
+**Objectives.** After this lab you can
+* apply a law designed on one model to plants that differ, and read its tracking error and switch count;
+* explain the knife edge of the friction compensation at `omega_m = 0`;
+* judge the paper's claims with a small robustness study.
+
+**Prerequisites.** Labs 2 and 3.
+
+**Time.** About 45 minutes."""),
     ("code", SETUP),
+    ("code", """\
+# Exercise 2 (answer before the next cell): on which plant does the paper's law end without steady-state
+# error: 'smooth', 'hybrid4' or 'physical'?
+answer_plant = None
+checks.check_zero_error_plant(answer_plant)"""),
     ("code", """\
 rows = {}
 for plant, friction in (("smooth", "viscous"), ("hybrid4", "viscous"), ("physical", "viscous"), ("physical", "stribeck")):
@@ -487,14 +618,12 @@ from gtsctl.labs.explore import RobustnessExplorer
 robust = RobustnessExplorer()
 robust.widget()"""),
     ("code", """\
-robust.update(friction="stribeck", J_l_error=20.0)
-print(robust.info)
-robust.fig"""),
+robust.set(friction="stribeck", J_l_error=20.0)  # moves the controls above
+print(robust.info)"""),
     ("md", """\
 ## A small study
 
-The study `analysis/robustness.py` sweeps these errors systematically; here a few points of it. A quick run
-(`GTSCTL_LAB_QUICK=1`) takes fewer."""),
+A few points of a robustness study (`gtsctl robustness` at the shell sweeps these errors systematically):"""),
     ("code", """\
 errors = (-20.0, 20.0) if QUICK else (-20.0, -10.0, 0.0, 10.0, 20.0)
 print("J_l error  plant/friction     r - theta_l(10 s)  switches")
@@ -502,39 +631,119 @@ for e in errors:
     for plant, friction in (("hybrid4", "viscous"), ("physical", "stribeck")):
         robust.update(plant=plant, friction=friction, J_l_error=e, gap_error=0.0)
         print(f"{e:+6.0f} %   {plant:8s}/{friction:8s}  {robust.info['error']:+.3e} rad   {robust.info['switches']}")"""),
-    ("md", "## Exercises"),
+    ("md", "## Exercises (exercise 2 is at the top, before the cell that answers it)"),
     ("code", """\
-# 1. by how much does the FL torque jump when omega_m crosses zero (|omega_m| < v_sw)? [N m]
+# 1. a gearbox whose line d1 has a1 = 1.2 N m (Table 1 otherwise): by how much does the FL torque jump when
+#    omega_m crosses zero (|omega_m| < v_sw)? [N m]
 answer_jump = None
-checks.check_compensation_jump(answer_jump)"""),
-    ("code", """\
-# 2. on which plant does the paper's law end without steady-state error: 'smooth', 'hybrid4' or 'physical'?
-answer_plant = None
-checks.check_zero_error_plant(answer_plant)"""),
+checks.check_compensation_jump(answer_jump, params=gtsctl.TABLE1.replace(a1=1.2))"""),
+    ("md", """\
+## Summary
+
+* The FL law designed on the smooth model makes that model an exact linear chain; on the plants that differ
+  (exact dead zone, impacts, Stribeck friction, wrong parameters) the loop is no longer linear.
+* The friction compensation `a_i sign(omega_m)` jumps where the motor comes to rest: the convention for
+  `sign(0)` decides whether a stuck motor breaks away, more than the model errors do.
+* Claims like "complete tracking" and "fewest switchings" hold for the model the law was designed on; a
+  robustness study is how to check them on others."""),
 ]
 
 
-def notebook(cells: list[tuple[str, str]]) -> nbformat.NotebookNode:
+# The instructor's answers: each replaces the line ``answer_... = None`` of an exercise cell.
+# They are worked by hand, to 3 significant figures where the answer is a number, as a student
+# would write them; the suite executes the set and every check must answer "right"
+# (tests/test_labs_notebooks.py), so the key cannot drift from the checks.
+SOLUTIONS: dict[str, dict[str, str]] = {
+    "lab1_backlash_friction": {
+        "answer_dead = None": "answer_dead = 0.003  # right flank: k_r (q - alpha_r) = 0.3 * (0.011 - 0.001)",
+        "answer_kink = None": "answer_kink = 2.99e-4  # (ln 2 - ln(1 + exp(-rho k_l (alpha_r + alpha_l))))/rho"
+                              ", rho k_l (alpha_r + alpha_l) = 0.012",
+        "answer_v_sw = None": "answer_v_sw = 0.432  # (a1 - a2)/(b2 - b1) = 0.7/1.62",
+        "answer_breakaway = None": "answer_breakaway = 1.8  # stuck while |tau| <= F_s (eq. 3, erratum E1); "
+                                   "a1 belongs to the lines",
+    },
+    "lab2_fl_design": {
+        "answer_degree = None": "answer_degree = 4  # tau -> omega_m -> theta_m -> Ts(q) in omega_l' -> theta_l",
+        "answer_k, answer_M = None, None": "answer_k, answer_M = [24, 50, 35, 10], 24  "
+                                           "# (s+1)(s+2)(s+3)(s+4) = s^4 + 10 s^3 + 35 s^2 + 50 s + 24",
+        "answer_place = None": "answer_place = False  # place_poles: a pole at most rank(B) = 1 times",
+        "answer_ratio = None": "answer_ratio = 0.5  # the response is a function of p t",
+    },
+    "lab3_hybrid_switching": {
+        "answer_impact = None": "answer_impact = 1.00  # (J_m w_m + J_l w_l/k_g)/(J_m + J_l/k_g^2) "
+                                "= (0.02 + 0.01)/0.03",
+        "answer_exact = None": "answer_exact = 'events'",
+    },
+    "lab4_linearization": {
+        "answer_gap = None": "answer_gap = [0.0, -0.24, 0.0, -10.0]  # 0, -c_l/J_l, 0, -c_m/J_m",
+        "answer_wn = None": "answer_wn = 6.71  # sqrt(k_r (1/J_m + k_g^2/J_l)) = sqrt(0.3 * 150)",
+    },
+    "lab5_describing_functions": {
+        "answer_N = None": "answer_N = 0.206  # k (1 - (2/pi)(asin(d) + d sqrt(1 - d^2))), d = delta/A = 0.25",
+        "answer_cycle = None": "answer_cycle = True  # the DF predicts a stable cycle, the simulation keeps it",
+        "answer_fails = None": "answer_fails = 'stribeck'  # stick-slip is far from a sinusoid",
+    },
+    "lab6_robustness": {
+        "answer_jump = None": "answer_jump = 2.4  # a1 sign(omega_m) jumps by 2 a1",
+        "answer_plant = None": "answer_plant = 'smooth'  # the model the law was designed on",
+    },
+}
+
+_ERRATUM = re.compile(r"(?<!\[)\b(errata?|erratum) (E\d+)\b(?!\])")
+
+
+def _link_errata(markdown: str) -> str:
+    """'erratum E1' in a markdown cell -> a link to docs/errata.md (a student finds the entry)."""
+    return _ERRATUM.sub(lambda m: f"[{m.group(1)} {m.group(2)}](../docs/errata.md)", markdown)
+
+
+def notebook(cells: list[tuple[str, str]], solutions: dict[str, str] | None = None) -> nbformat.NotebookNode:
+    """The notebook of one lab; with ``solutions`` ({placeholder line: answer line}) the instructor's copy."""
     nb = nbformat.v4.new_notebook()
     nb.metadata = {"kernelspec": {"display_name": "Python 3", "language": "python", "name": "python3"},
                    "language_info": {"name": "python"}}
+    unused = dict(solutions or {})
     for i, (kind, src) in enumerate(cells):
-        cell = nbformat.v4.new_markdown_cell(src) if kind == "md" else nbformat.v4.new_code_cell(src)
+        if kind == "md":
+            cell = nbformat.v4.new_markdown_cell(_link_errata(src))
+        else:
+            for placeholder in list(unused):
+                if placeholder in src.splitlines():
+                    src = src.replace(placeholder, unused.pop(placeholder))
+            cell = nbformat.v4.new_code_cell(src)
         cell["id"] = f"c{i:02d}"
         nb.cells.append(cell)
+    if unused:
+        raise ValueError(f"answers for exercises the lab does not have: {sorted(unused)}")
     return nb
 
 
-def write(folder: Path = HERE) -> list[Path]:
-    """Write every lab to ``folder``; returns the paths."""
+def write(folder: Path = HERE, solutions: bool = False) -> list[Path]:
+    """Write every lab to ``folder`` (the instructor's set with ``solutions``); returns the paths."""
+    folder.mkdir(parents=True, exist_ok=True)
     paths = []
     for name, cells in LABS.items():
         path = folder / f"{name}.ipynb"
-        nbformat.write(notebook(cells), path)
+        nbformat.write(notebook(cells, SOLUTIONS[name] if solutions else None), path)
         paths.append(path)
     return paths
 
 
-if __name__ == "__main__":
-    for path in write(Path(sys.argv[1]) if len(sys.argv) > 1 else HERE):
+def main(argv: list[str] | None = None) -> int:
+    import argparse
+
+    parser = argparse.ArgumentParser(description="Write the lab notebooks (without outputs).")
+    parser.add_argument("folder", nargs="?", type=Path, default=HERE,
+                        help="where to write the student set (default: notebooks/)")
+    parser.add_argument("--solutions", metavar="DIR", type=Path,
+                        help="write the instructor's set, every answer filled in, to DIR instead")
+    args = parser.parse_args(argv)
+    if args.solutions is not None and args.solutions.resolve() == HERE:
+        parser.error("--solutions DIR must not be notebooks/ (the student set)")
+    for path in write(args.solutions, solutions=True) if args.solutions is not None else write(args.folder):
         print(path)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -45,6 +45,10 @@ def test_pole_explorer_faster_poles_more_torque():
     assert ex.info["settling_time"] < slow["settling_time"]
     assert ex.info["peak_torque"] > slow["peak_torque"]
     assert "poles at -6" in ex.title and ex.fig._suptitle.get_text() == ex.title
+    # issue 19: lab 2 said the torque peak is at the start; it is for poles at -6 (the first
+    # sample), not at -3 (about 0.93 s, where the FL torque reaches -1.556 N m)
+    assert ex.info["peak_time"] < 0.05
+    assert 0.5 < slow["peak_time"] < 1.5
 
 
 def test_gap_explorer_resimulates_events():

@@ -224,7 +224,8 @@ class PoleExplorer(Explorer):
         t = np.linspace(0.0, self.t_final, 501)
         res = loop.simulate(t=t)
         ts = settling_time(t, res.theta_l, 2.0)
-        self.info = {"settling_time": ts, "peak_torque": float(np.max(np.abs(res.tau)))}
+        peak = int(np.argmax(np.abs(res.tau)))
+        self.info = {"settling_time": ts, "peak_torque": float(abs(res.tau[peak])), "peak_time": float(t[peak])}
         return ({"theta_l": (t, res.theta_l), "tau": (t, res.tau)},
                 f"poles at -{pole:g}: settles (2 %) in {ts if ts is None else round(ts, 2)} s, max |tau| = {self.info['peak_torque']:.3g} N m")
 
