@@ -2,6 +2,7 @@
 each one executes top to bottom in a fresh kernel (quick mode, ``GTSCTL_LAB_QUICK=1``)."""
 
 import os
+import re
 from pathlib import Path
 
 import pytest
@@ -43,9 +44,56 @@ def test_lab_uses_the_library_only(path):
     assert "def " not in src, f"{path.name} defines a function; model code belongs in gtsctl"
 
 
-@pytest.mark.notebook
 @pytest.mark.parametrize("path", LABS, ids=lambda p: p.stem)
-def test_lab_executes(path, monkeypatch):
+def test_lab_states_objectives_and_ends_with_a_summary(path):
+    """Issue 19 item 5: objectives, prerequisites and time first, a summary last; no developer text."""
+    cells = nbformat.read(path, as_version=4).cells
+    first = cells[0].source
+    for part in ("**Objectives.**", "**Prerequisites.**", "**Time.** About"):
+        assert part in first, f"{path.name}: the first cell has no {part}"
+    assert cells[-1].cell_type == "markdown" and cells[-1].source.startswith("## Summary"), path.name
+    text = "\n".join(c.source for c in cells)
+    for developer in ("GTSCTL_LAB_QUICK", "test suite", "benchmarks/", "lab_latency"):
+        assert developer not in text, f"{path.name}: developer text {developer!r} in a student cell"
+    md = "\n".join(c.source for c in cells if c.cell_type == "markdown")
+    bare = re.findall(r"(?<!\[)erratum E\d+(?!\]\()", md)
+    assert not bare, f"{path.name}: erratum codes without a link to docs/errata.md: {bare}"
+
+
+@pytest.mark.parametrize("path", LABS, ids=lambda p: p.stem)
+def test_no_answer_before_its_exercise(path):
+    """Issue 19 item 3: a check cell comes before any cell that prints what it asks.
+
+    The printed answers the issue found, by the call that printed them: an exercise on the
+    same quantity must come first (or use other parameters, as lab 1's exercises 3-4 and
+    lab 6's exercise 1 do).
+    """
+    revealing = {"check_relative_degree": "fl.relative_degree", "check_place_repeated": "ct.place(",
+                 "check_exact_switch_count": 'method="ivp"', "check_gap_eigenvalues": "gap_vs_contact(",
+                 "check_cycle_exists": "simulate_pid_loop(loop", "check_df_fails": 'friction="stribeck"',
+                 "check_zero_error_plant": "gtsctl.simulate(plant"}
+    src = [c.source for c in nbformat.read(path, as_version=4).cells if c.cell_type == "code"]
+    for check, reveal in revealing.items():
+        asked = [i for i, c in enumerate(src) if f"checks.{check}(" in c]
+        shown = [i for i, c in enumerate(src) if reveal in c]
+        if asked and shown:
+            assert asked[0] < shown[0], f"{path.name}: {check} is asked after the cell that answers it"
+
+
+def test_solutions_fill_every_exercise(tmp_path):
+    mod = _make_labs()
+    paths = mod.write(tmp_path, solutions=True)
+    assert [p.name for p in paths] == [p.name for p in LABS]
+    for path in paths:
+        src = "\n".join(c.source for c in nbformat.read(path, as_version=4).cells)
+        assert "= None" not in src.replace("is None", ""), f"{path.name}: an exercise without its answer"
+        assert src.count("checks.check_") == len(mod.SOLUTIONS[path.stem]), path.name
+    assert mod.main(["--solutions", str(tmp_path / "key")]) == 0 and len(list((tmp_path / "key").glob("*.ipynb"))) == 6
+    with pytest.raises(SystemExit):
+        mod.main(["--solutions", str(ROOT / "notebooks")])
+
+
+def _execute(path, monkeypatch):
     nbclient = pytest.importorskip("nbclient")
     pytest.importorskip("ipykernel")
     monkeypatch.setenv("GTSCTL_LAB_QUICK", "1")
@@ -54,7 +102,30 @@ def test_lab_executes(path, monkeypatch):
     monkeypatch.setenv("MPLBACKEND", "module://matplotlib_inline.backend_inline")
     nb = nbformat.read(path, as_version=4)
     nbclient.NotebookClient(nb, timeout=300, kernel_name="python3",
-                            resources={"metadata": {"path": str(path.parent)}}).execute()
+                            resources={"metadata": {"path": str(ROOT / "notebooks")}}).execute()
+    return nb
+
+
+@pytest.mark.notebook
+@pytest.mark.parametrize("name", [p.stem for p in LABS])
+def test_instructors_set_answers_right(name, tmp_path, monkeypatch):
+    """Issue 19 item 6: the instructor's set executes and every check in it says right."""
+    mod = _make_labs()
+    path = tmp_path / f"{name}.ipynb"
+    nbformat.write(mod.notebook(mod.LABS[name], mod.SOLUTIONS[name]), path)
+    nb = _execute(path, monkeypatch)
+    outputs = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs]
+    assert not [o for o in outputs if o.output_type == "error"]
+    verdicts = [o["data"]["text/plain"] for o in outputs
+                if o.get("data", {}).get("text/plain", "").startswith(("right:", "not yet:"))]
+    assert len(verdicts) == len(mod.SOLUTIONS[name]), verdicts
+    assert all(v.startswith("right:") for v in verdicts), [v for v in verdicts if not v.startswith("right:")]
+
+
+@pytest.mark.notebook
+@pytest.mark.parametrize("path", LABS, ids=lambda p: p.stem)
+def test_lab_executes(path, monkeypatch):
+    nb = _execute(path, monkeypatch)
     outputs = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs]
     assert not [o for o in outputs if o.output_type == "error"]
     figures = [o for o in outputs if "image/png" in o.get("data", {})]
