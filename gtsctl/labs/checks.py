@@ -430,8 +430,8 @@ def check_place_repeated(answer: Any) -> CheckResult:
     except ValueError:
         accepts = False
     return _bool(answer, accepts, "ct.place accepts a pole repeated four times",
-                 "try it: ct.place(A, b, [-3, -3, -3, -3]) with one input; ct.acker or gtsctl's "
-                 "design_outer_loop are the ways around it.")
+                 "with one input, how often may scipy's place_poles (which ct.place calls) use the same "
+                 "pole? Its documentation says; or try it on the chain (A, b).")
 
 
 def check_settling_ratio(answer: Any) -> CheckResult:

@@ -435,7 +435,9 @@ class PIDExplorer(Explorer):
         if cyc:
             found = f"simulated A = {cyc.amplitude:.3g} rad, w = {cyc.omega:.3g} rad/s"
         elif status == "diverged":
-            found = f"simulated: diverged (unstable loop) at t = {sim.t[-1]:.3g} s"
+            q = np.abs(np.asarray(sim.q, dtype=float))
+            found = (f"simulated: diverged (unstable loop), |q| reaches {np.max(q[np.isfinite(q)], initial=0.0):.2g} rad "
+                     f"by t = {sim.t[-1]:.3g} s")
         elif status == "equilibrium":
             found = "simulated: settles (no cycle)"
         else:
