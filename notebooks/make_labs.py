@@ -231,10 +231,15 @@ from gtsctl.labs.explore import PoleExplorer
 poles = PoleExplorer()
 poles.widget()"""),
     ("code", """\
+fig, ax = plt.subplots(2, 1, sharex=True, figsize=(7, 4.5))
 for pole in (1.5, 3.0, 6.0):
-    poles.set(pole=pole)  # moves the slider above
+    poles.set(pole=pole)  # moves the slider above; its lines are drawn here side by side
     print(f"poles at -{pole:g}: settling {poles.info['settling_time']:.2f} s, "
-          f"max |tau| {poles.info['peak_torque']:.3g} N m at t = {poles.info['peak_time']:.2f} s")"""),
+          f"max |tau| {poles.info['peak_torque']:.3g} N m at t = {poles.info['peak_time']:.2f} s")
+    ax[0].plot(*poles.line_data("theta_l"), label=f"poles at -{pole:g}")
+    ax[1].plot(*poles.line_data("tau"), lw=0.8)
+ax[0].set_ylabel("theta_l [rad]"); ax[0].legend(fontsize="small")
+ax[1].set_ylabel("tau [N m]"); ax[1].set_xlabel("t [s]");"""),
     ("md", """\
 Faster poles settle sooner and ask for more torque. Where the largest torque comes depends on the poles: look
 at the times printed above (with poles at -3 it is not at the start).
@@ -348,7 +353,11 @@ from gtsctl.labs.explore import GapExplorer
 gap = GapExplorer()
 gap.widget()"""),
     ("code", """\
-gap.set(gap=3.0)  # moves the slider above"""),
+fig, ax = plt.subplots(figsize=(7, 3))
+for factor in (1.0, 3.0):
+    gap.set(gap=factor)  # moves the slider above
+    ax.plot(*gap.line_data("q"), label=f"gap x{factor:g}: {gap.info['hybrid4_switches']} switches")
+ax.set_xlabel("t [s]"); ax.set_ylabel("q of hybrid4 [rad]"); ax.legend(fontsize="small");"""),
     ("md", "## Exercises (exercise 2 is above, before the cell that answers it)"),
     ("code", """\
 # 1. the motor speed right after a plastic impact with omega_l = 0.1 rad/s, omega_m = 2 rad/s before it [rad/s]
@@ -425,7 +434,11 @@ from gtsctl.labs.explore import StiffnessExplorer
 stiff = StiffnessExplorer()
 stiff.widget()"""),
     ("code", """\
-stiff.set(stiffness=10.0)  # moves the slider above
+fig, ax = plt.subplots(figsize=(6, 3))
+for k in (1.0, 3.0, 10.0):
+    stiff.set(stiffness=k)  # moves the slider above
+    ax.loglog(*stiff.line_data("contact"), label=f"k = {k:g} N m/rad")
+ax.set_xlabel("omega [rad/s]"); ax.set_ylabel("|theta_l/tau| [rad/(N m)]"); ax.legend(fontsize="small")
 print(f"k = 10 N m/rad: undamped mesh frequency {stiff.info['omega_n']:.3g} rad/s")"""),
     ("md", "## Exercises (exercise 1 is above, before the cell that answers it)"),
     ("code", """\
@@ -626,11 +639,15 @@ print(robust.info)"""),
 A few points of a robustness study (`gtsctl robustness` at the shell sweeps these errors systematically):"""),
     ("code", """\
 errors = (-20.0, 20.0) if QUICK else (-20.0, -10.0, 0.0, 10.0, 20.0)
+fig, ax = plt.subplots(1, 2, sharey=True, figsize=(8, 3))
 print("J_l error  plant/friction     r - theta_l(10 s)  switches")
 for e in errors:
-    for plant, friction in (("hybrid4", "viscous"), ("physical", "stribeck")):
-        robust.update(plant=plant, friction=friction, J_l_error=e, gap_error=0.0)
-        print(f"{e:+6.0f} %   {plant:8s}/{friction:8s}  {robust.info['error']:+.3e} rad   {robust.info['switches']}")"""),
+    for a, (plant, friction) in zip(ax, (("hybrid4", "viscous"), ("physical", "stribeck"))):
+        robust.set(plant=plant, friction=friction, J_l_error=e, gap_error=0.0)  # moves the controls above
+        print(f"{e:+6.0f} %   {plant:8s}/{friction:8s}  {robust.info['error']:+.3e} rad   {robust.info['switches']}")
+        a.plot(*robust.line_data("theta_l"), lw=0.9, label=f"J_l {e:+.0f} %")
+        a.set_title(f"{plant}/{friction}", fontsize="medium"); a.set_xlabel("t [s]")
+ax[0].set_ylabel("theta_l [rad]"); ax[0].legend(fontsize="small");"""),
     ("md", "## Exercises (exercise 2 is at the top, before the cell that answers it)"),
     ("code", """\
 # 1. a gearbox whose line d1 has a1 = 1.2 N m (Table 1 otherwise): by how much does the FL torque jump when
