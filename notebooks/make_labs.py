@@ -431,7 +431,7 @@ The flank stiffness sets the mesh resonance. The slider recomputes the contact l
     ("code", """\
 from gtsctl.labs.explore import StiffnessExplorer
 
-stiff = StiffnessExplorer()
+stiff = StiffnessExplorer(stiffness=1.0)   # Table 1 has k_r = 0.3 N m/rad: exercise 2 asks for it
 stiff.widget()"""),
     ("code", """\
 fig, ax = plt.subplots(figsize=(6, 3))

@@ -218,3 +218,9 @@ def test_cycle_exists_simulates_the_loop_itself():
     loop = gtsctl.PIDLoop(sym, gtsctl.PIDGains(kp=1.0, ki=0.2, kd=0.02), r=1.0)
     assert C.check_cycle_exists(True, loop=loop).ok
     assert not C.check_cycle_exists(False, loop=loop).ok
+
+
+def test_html_links_the_errata():
+    # issue 19 item 5: an erratum code a student reads links to docs/errata.md
+    html = C.check_switching_speed(-1.0)._repr_html_()
+    assert '<a href="../docs/errata.md">erratum E5</a>' in html

@@ -87,8 +87,20 @@ class CheckResult:
 
     def _repr_html_(self) -> str:
         colour = "#1a7f37" if self.ok else "#b35900"
+        hint = f" <i>Hint:</i> {_link_errata(html.escape(self.hint))}" if not self.ok and self.hint else ""
         return f'<p style="color:{colour}"><b>{"right" if self.ok else "not yet"}</b>: ' \
-               f'{html.escape(self.message)}{(" <i>Hint:</i> " + html.escape(self.hint)) if not self.ok and self.hint else ""}</p>'
+               f'{_link_errata(html.escape(self.message))}{hint}</p>'
+
+
+#: where a lab's notebook finds the errata (notebooks/ and docs/ are siblings)
+ERRATA_LINK = "../docs/errata.md"
+
+
+def _link_errata(text: str) -> str:
+    """'erratum E5' -> a link to the errata page, in HTML already escaped."""
+    import re
+
+    return re.sub(r"\b(errat(?:um|a) E\d+)\b", lambda m: f'<a href="{ERRATA_LINK}">{m.group(1)}</a>', text)
 
 
 def _number(answer: Any) -> float | None:
@@ -460,7 +472,8 @@ def check_settling_ratio(answer: Any) -> CheckResult:
     False
     """
     return _close(answer, 0.5, HAND_RTOL, "t_s(-6) / t_s(-3)",
-                  "write the closed chain as (p/(s+p))^4 and substitute t' = p t.")
+                  "what happens to the chain's step response when every pole is multiplied by the same "
+                  "factor? Think of a change of the time scale.")
 
 
 # ----------------------------------------------------------------------------------------
