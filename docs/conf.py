@@ -12,7 +12,6 @@ myst-nb at build time, in quick mode (``GTSCTL_LAB_QUICK=1``) unless ``GTSCTL_DO
 from __future__ import annotations
 
 import os
-import shutil
 import sys
 from pathlib import Path
 
@@ -28,10 +27,14 @@ os.environ.setdefault("MPLBACKEND", "module://matplotlib_inline.backend_inline")
 # the labs live in notebooks/ (where Jupyter users open them); Sphinx needs them under docs/
 _labs = HERE / "labs"
 _labs.mkdir(exist_ok=True)
+# a lab links the errata as ../docs/errata.md (from notebooks/); on the site the page is ../errata
+# (a markdown link, resolved by myst) and ../errata.html (the checks' HTML output, in the kernel)
+os.environ.setdefault("GTSCTL_ERRATA_LINK", "../errata.html")
 for nb in sorted((ROOT / "notebooks").glob("lab*.ipynb")):
     target = _labs / nb.name
-    if not target.exists() or target.read_bytes() != nb.read_bytes():
-        shutil.copyfile(nb, target)
+    text = nb.read_text(encoding="utf-8").replace("](../docs/errata.md)", "](../errata.md)")
+    if not target.exists() or target.read_text(encoding="utf-8") != text:
+        target.write_text(text, encoding="utf-8")
 
 project = "gtsctl"
 author = "gtsctl developers"

@@ -56,6 +56,32 @@ You will compare the models, see what `rho` does, and find where the lines meet.
 
 Where gtsctl uses another form than the paper prints, the lab says so and names the entry of
 [docs/errata.md](../docs/errata.md) (the paper's typos, corrected and explained)."""),
+    ("md", r"""\
+## The models on the page
+
+The dead zone (eq. 2) and its smooth approximation (eq. 12), with the mesh angle $q = \theta_m - k_g \theta_l$:
+
+$$
+\mathrm{Dead}(q) = \begin{cases} k_r\,(q - \alpha_r), & q \ge \alpha_r \\ 0, & -\alpha_l < q < \alpha_r \\
+k_l\,(q + \alpha_l), & q \le -\alpha_l \end{cases}
+\qquad
+T_s(q) = \frac{1}{\rho}\,\ln\frac{1 + e^{\rho k_r (q - \alpha_r)}}{1 + e^{-\rho k_l (q + \alpha_l)}}
+$$
+
+The Stribeck friction of the motor (eq. 3, as corrected in erratum E1), for a sliding speed $v \ne 0$:
+
+$$
+F(v) = \left(F_c + (F_s - F_c)\, e^{-|v|/v_s}\right) \operatorname{sign}(v) + F_v\, v ,
+$$
+
+and at $v = 0$ the motor is stuck while the applied torque satisfies $|\tau| \le F_s$ (the friction then equals
+the applied torque). The two-line model (eqs. 4-7, erratum E3) replaces $F$ by straight lines,
+
+$$
+F(v) = a_i \operatorname{sign}(v) + b_i\, v, \qquad i = 1 \text{ for } |v| \le v_{sw}, \quad i = 2 \text{ for } |v| > v_{sw},
+$$
+
+where the switching speed $v_{sw}$ (eq. 6) is the speed at which the lines $d_1$ and $d_2$ meet."""),
     ("code", SETUP),
     ("code", """\
 p = gtsctl.TABLE1
@@ -177,6 +203,24 @@ then places the four poles of the chain (eqs. 30-31).
 # Exercise 1 (answer before you run the next cells): the relative degree of the smooth model from tau to theta_l
 answer_degree = None
 checks.check_relative_degree(answer_degree)"""),
+    ("md", r"""\
+## The law on the page
+
+With the state $x = (\theta_l, \omega_l, \theta_m, \omega_m)$ the smooth model is $\dot x = f(x) + g(x)\,\tau$,
+$y = h(x) = \theta_l$ (eq. 20, erratum E10). The Lie derivatives are $L_f h = \nabla h \cdot f$ and
+$L_g L_f^k h = \nabla (L_f^k h) \cdot g$. With relative degree 4 the coordinates $z_{i+1} = L_f^i h$ give
+
+$$
+\dot z_1 = z_2,\quad \dot z_2 = z_3,\quad \dot z_3 = z_4,\quad \dot z_4 = L_f^4 h + L_g L_f^3 h\;\tau ,
+$$
+
+and the linearizing law (eqs. 23-27, as corrected in erratum E12 and erratum E13) and the outer loop (eq. 29) are
+
+$$
+\tau = \frac{v - L_f^4 h(x)}{L_g L_f^3 h(x)}, \qquad v = -k\,z + M\,r = -(k_1 z_1 + k_2 z_2 + k_3 z_3 + k_4 z_4) + M\,r ,
+$$
+
+so that $z_1^{(4)} = v$ (eq. 28)."""),
     ("md", """\
 ## Lie derivatives, symbolically
 
@@ -474,6 +518,18 @@ nearly sinusoidal `q`.
 
 **Time.** About 60 minutes."""),
     ("code", SETUP),
+    ("md", r"""\
+## The describing function on the page
+
+For $q = B + A \sin\psi$ the dead zone's output has a mean (its dc part) and the first harmonic
+$N(A, B)\, A \sin\psi$, with
+
+$$
+N(A, B) = \frac{1}{\pi A} \int_0^{2\pi} \mathrm{Dead}(B + A \sin\psi)\, \sin\psi \; d\psi .
+$$
+
+A cycle of amplitude $A$ and frequency $\omega$ needs $1 + G(j\omega)\, N(A, B) = 0$ (harmonic balance) and
+a zero mean mesh torque (dc balance)."""),
     ("code", """\
 from gtsctl.limit_cycles.describing import AsymmetricDeadZoneDF, numeric_describing_function
 

@@ -92,15 +92,18 @@ class CheckResult:
                f'{_link_errata(html.escape(self.message))}{hint}</p>'
 
 
-#: where a lab's notebook finds the errata (notebooks/ and docs/ are siblings)
+#: where a lab's notebook finds the errata (notebooks/ and docs/ are siblings); the docs build
+#: sets ``GTSCTL_ERRATA_LINK`` to the site's page
 ERRATA_LINK = "../docs/errata.md"
 
 
 def _link_errata(text: str) -> str:
     """'erratum E5' -> a link to the errata page, in HTML already escaped."""
+    import os
     import re
 
-    return re.sub(r"\b(errat(?:um|a) E\d+)\b", lambda m: f'<a href="{ERRATA_LINK}">{m.group(1)}</a>', text)
+    link = html.escape(os.environ.get("GTSCTL_ERRATA_LINK", ERRATA_LINK))
+    return re.sub(r"\b(errat(?:um|a) E\d+)\b", lambda m: f'<a href="{link}">{m.group(1)}</a>', text)
 
 
 def _number(answer: Any) -> float | None:
