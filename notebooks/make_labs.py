@@ -341,6 +341,26 @@ root finding; a simulation read off a grid of samples only sees sign changes bet
 
 **Time.** About 45 minutes."""),
     ("code", SETUP),
+    ("md", r"""\
+## The model on the page
+
+With $q = \theta_m - k_g \theta_l$ and the two-line motor friction $F(\omega_m) = a_i \operatorname{sign}(\omega_m) +
+b_i\, \omega_m$ (eq. 7, line $i = 1$ for $|\omega_m| \le v_{sw}$), `hybrid4` (eqs. 8-11) has two regimes.
+
+Teeth apart ($-\alpha_l < q < \alpha_r$), two free bodies:
+
+$$
+J_l\, \dot\omega_l = -c_l\, \omega_l , \qquad J_m\, \dot\omega_m = \tau - F(\omega_m) .
+$$
+
+Teeth in contact, one rigid pair with $\omega_m = k_g\, \omega_l$ and the reflected inertia of erratum E4:
+
+$$
+\left(J_m + \frac{J_l}{k_g^2}\right) \dot\omega_m = \tau - F(\omega_m) - \frac{c_l\, \omega_l}{k_g} .
+$$
+
+The guards: $q$ reaches $\alpha_r$ or $-\alpha_l$ (the gap closes, with a plastic impact), $|\omega_m|$ crosses
+$v_{sw}$ (the friction line changes), and the contact torque would change sign (the teeth separate)."""),
     ("code", """\
 h4 = gtsctl.simulate("hybrid4")            # event-driven by default (method='events')
 sm = gtsctl.simulate("smooth")
@@ -435,6 +455,19 @@ models. Inside the gap the load does not respond to the motor at all; in contact
 
 **Time.** About 40 minutes."""),
     ("code", SETUP),
+    ("md", r"""\
+## Linearization on the page
+
+At an operating point $(x_0, \tau_0)$ where $\dot x = f(x, \tau)$ is differentiable, small deviations
+$\delta x = x - x_0$, $\delta\tau = \tau - \tau_0$ follow
+
+$$
+\dot{\delta x} = A\, \delta x + B\, \delta\tau + f(x_0, \tau_0), \qquad
+A = \left.\frac{\partial f}{\partial x}\right|_{x_0, \tau_0}, \quad B = \left.\frac{\partial f}{\partial \tau}\right|_{x_0, \tau_0},
+$$
+
+and at a trim $f(x_0, \tau_0) = 0$ (or, for a steady rotation, only the angles drift). The eigenvalues of $A$
+are the local modes."""),
     ("code", """\
 trim = gtsctl.find_trim("physical", omega_m=1.0)
 trim"""),
