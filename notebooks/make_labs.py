@@ -56,8 +56,7 @@ You will compare the models, see what `rho` does, and find where the lines meet.
 
 Where gtsctl uses another form than the paper prints, the lab says so and names the entry of
 [docs/errata.md](../docs/errata.md) (the paper's typos, corrected and explained)."""),
-    ("md", r"""\
-## The models on the page
+    ("md", r"""## The models on the page
 
 The dead zone (eq. 2) and its smooth approximation (eq. 12), with the mesh angle $q = \theta_m - k_g \theta_l$:
 
@@ -203,8 +202,7 @@ then places the four poles of the chain (eqs. 30-31).
 # Exercise 1 (answer before you run the next cells): the relative degree of the smooth model from tau to theta_l
 answer_degree = None
 checks.check_relative_degree(answer_degree)"""),
-    ("md", r"""\
-## The law on the page
+    ("md", r"""## The law on the page
 
 With the state $x = (\theta_l, \omega_l, \theta_m, \omega_m)$ the smooth model is $\dot x = f(x) + g(x)\,\tau$,
 $y = h(x) = \theta_l$ (eq. 20, erratum E10). The Lie derivatives are $L_f h = \nabla h \cdot f$ and
@@ -341,8 +339,7 @@ root finding; a simulation read off a grid of samples only sees sign changes bet
 
 **Time.** About 45 minutes."""),
     ("code", SETUP),
-    ("md", r"""\
-## The model on the page
+    ("md", r"""## The model on the page
 
 With $q = \theta_m - k_g \theta_l$ and the two-line motor friction $F(\omega_m) = a_i \operatorname{sign}(\omega_m) +
 b_i\, \omega_m$ (eq. 7, line $i = 1$ for $|\omega_m| \le v_{sw}$), `hybrid4` (eqs. 8-11) has two regimes.
@@ -455,8 +452,7 @@ models. Inside the gap the load does not respond to the motor at all; in contact
 
 **Time.** About 40 minutes."""),
     ("code", SETUP),
-    ("md", r"""\
-## Linearization on the page
+    ("md", r"""## Linearization on the page
 
 At an operating point $(x_0, \tau_0)$ where $\dot x = f(x, \tau)$ is differentiable, small deviations
 $\delta x = x - x_0$, $\delta\tau = \tau - \tau_0$ follow
@@ -551,8 +547,7 @@ nearly sinusoidal `q`.
 
 **Time.** About 60 minutes."""),
     ("code", SETUP),
-    ("md", r"""\
-## The describing function on the page
+    ("md", r"""## The describing function on the page
 
 For $q = B + A \sin\psi$ the dead zone's output has a mean (its dc part) and the first harmonic
 $N(A, B)\, A \sin\psi$, with
@@ -650,9 +645,11 @@ friction with stiction, and parameters that are not what the design assumed. Thi
 (designed on the smooth Table 1 model, poles at -3) to plants that differ, and looks at the claims
 "complete tracking without steady-state error" and "the fewest switchings".
 
-The sharpest effect is at standstill: the law compensates friction with `a_i sign(omega_m)`, which jumps by `2 a1`
-when the motor speed crosses zero. At `omega_m = 0` exactly, the convention `sign(0) = 0` decides the torque: a
-**knife edge**.
+The sharpest effect is at standstill. In the smooth model the motor row is
+$B\\,\\dot\\omega_m = \\tau - a_i \\operatorname{sign}(\\omega_m) - b_i\\, \\omega_m$ (eqs. 17-18 with erratum E6 and
+erratum E8), so the law of eqs. 23-27 compensates the friction with a term $a_i \\operatorname{sign}(\\omega_m)$,
+which jumps when the motor speed crosses zero. At `omega_m = 0` exactly, the convention `sign(0) = 0` decides the
+torque: a **knife edge**.
 
 **Objectives.** After this lab you can
 * apply a law designed on one model to plants that differ, and read its tracking error and switch count;

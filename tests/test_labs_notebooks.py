@@ -56,6 +56,8 @@ def test_lab_states_objectives_and_ends_with_a_summary(path):
     for developer in ("GTSCTL_LAB_QUICK", "test suite", "benchmarks/", "lab_latency"):
         assert developer not in text, f"{path.name}: developer text {developer!r} in a student cell"
     md = "\n".join(c.source for c in cells if c.cell_type == "markdown")
+    # the math is LaTeX: a backslash lost to a Python escape (\t in \tau) shows as a tab
+    assert "\t" not in md and not any(c.source.startswith("\\") for c in cells), path.name
     bare = re.findall(r"(?<!\[)erratum E\d+(?!\]\()", md)
     assert not bare, f"{path.name}: erratum codes without a link to docs/errata.md: {bare}"
 
