@@ -5,7 +5,10 @@ user's own outer loop given as a python-control StateSpace, on both back ends; a
 stops at once on Ctrl-C and on a wall-clock budget.
 """
 
+import functools
+import json
 import os
+import pathlib
 import signal
 import threading
 import time
@@ -25,30 +28,31 @@ from gtsctl.simulation.simulator import SolverOptions, simulate
 SYM = TABLE1.replace(k_l=0.3, alpha_r=0.05, alpha_l=0.05)  # the issue-5 starting case
 GAINS = PIDGains(1.0, 0.2, 0.02)
 
-# Independent implementation: the limit cycles of simulate_pid_loop's former integrator
-# (scipy solve_ivp RK45 on PIDLoop.rhs, rtol 1e-8, atol 1e-10, max_step 0.025 s, t_final 100 s,
-# 40001 samples; viscous friction, so no Karnopp band was involved), run at commit 2ed8792
-# just before it was replaced.  The README table rounds them (0.1431, 2.835; 0.006355, 2.871,
-# mean -1.14e-3).
-OLD_CYCLES = {
-    "symmetric": (SYM, 0.14305047464503237, 2.8345867041662767, -9.454757226364066e-07),
-    "table1": (TABLE1, 0.006355281872431462, 2.8712904624800357, -0.0011400144541048045),
-}
+# Reference: the converged scipy DOP853 event integration of the same loops, made by
+# tests/references/pid_cycles.py (rtol 1e-12 / atol 1e-14, agreeing with rtol 1e-10 to 1e-9
+# relative; measured 1e-13) and stored in tests/references/pid_cycles.json.  (It replaces a pin
+# of the former integrator's output, which was gtsctl's own earlier result, issue 22.)  The
+# README table rounds them (0.1431, 2.835; 0.006355, 2.871, mean -1.14e-3).
+_REF = json.loads((pathlib.Path(__file__).parent / "references" / "pid_cycles.json").read_text())["cases"]
+CYCLES = {"symmetric": SYM, "table1": TABLE1}
 
 
 # --------------------------------------------------------------------------------------
 # the PID loop on the engine
 # --------------------------------------------------------------------------------------
-@pytest.mark.parametrize("case", sorted(OLD_CYCLES))
-def test_pid_viscous_cycles_unchanged(case):
-    # the brief's bound: (A, omega) within 1e-3 relative of the old integrator's; the mean of q
-    # within 1e-3 of A (it is ~0 on the symmetric gap)
-    params, A, w, mean = OLD_CYCLES[case]
-    sim = simulate_pid_loop(PIDLoop(params, GAINS, r=1.0), t_final=100.0)
+@pytest.mark.parametrize("case", sorted(CYCLES))
+def test_pid_viscous_cycles(case):
+    # the compiled RK45 at its default rtol 1e-8 / atol 1e-10 against the DOP853 reference
+    # (same sample grid, so only integration error differs): A and omega within 1e-7 relative,
+    # the mean within 1e-7 of A (measured: 6.5e-9, 1.8e-9 and 8.4e-10 of A, worst on table1),
+    # a bound of ~15x the measured error, 10x the run's rtol
+    ref = _REF[case]
+    A, w, mean = ref["amplitude"], ref["omega"], ref["mean"]
+    sim = simulate_pid_loop(PIDLoop(CYCLES[case], GAINS, r=1.0), t_final=100.0)
     assert sim.detection.status == "cycle"
-    assert sim.cycle.amplitude == pytest.approx(A, rel=1e-3)
-    assert sim.cycle.omega == pytest.approx(w, rel=1e-3)
-    assert abs(sim.cycle.mean - mean) <= 1e-3 * A
+    assert sim.cycle.amplitude == pytest.approx(A, rel=1e-7)
+    assert sim.cycle.omega == pytest.approx(w, rel=1e-7)
+    assert abs(sim.cycle.mean - mean) <= 1e-7 * A
     assert sim.y.shape[0] == 5  # theta_l, omega_l, theta_m, omega_m and the PID state z
 
 
@@ -194,6 +198,27 @@ LONG = dict(x0=[0.0, 0.0, 0.0, 0.0], t_final=1000.0, controller=0.5, friction="v
 """A compiled run of 1e8 steps (minutes): only an interrupt or a budget ends it quickly."""
 
 
+@functools.lru_cache(maxsize=None)
+def _paper_reference() -> float:
+    """theta_l(10) of the paper's hybrid4 run by the scipy back end, DOP853 at rtol 1e-12 / atol 1e-14
+    (about 1 s): the independent integrator and event location.  Converged: the rtol 1e-10 run agrees
+    to 1.5e-14 rad (measured).  The README rounds it to 1.998579; the README is not the source."""
+    ref = simulate_events("hybrid4", x0=[2, 0.5, 10, 1], t_final=10.0, controller=fl_feedback(r=2.0),
+                          method="DOP853", backend="scipy", rtol=1e-12, atol=1e-14)
+    assert ref.switch_count == 4
+    return float(ref.x[0, -1])
+
+
+def _assert_paper_run_still_right():
+    # the compiled RK45 at its default rtol 1e-10 / atol 1e-12 on the paper's hybrid4 run: within
+    # 1e-9 rad of the DOP853 reference (integration-error bound, as tests/test_engine_agreement.py;
+    # measured 1.1e-13 rad), so an engine left broken by the interrupt fails here
+    res = simulate_events("hybrid4", x0=[2, 0.5, 10, 1], t_final=10.0, controller=fl_feedback(r=2.0),
+                          method="RK45", backend="numba")
+    assert res.switch_count == 4
+    assert abs(res.x[0, -1] - _paper_reference()) <= 1e-9
+
+
 def _warm():
     simulate_events("physical", **{**LONG, "t_final": 1e-3})  # compiled (or loaded) before any clock runs
 
@@ -210,9 +235,7 @@ def test_ctrl_c_stops_a_compiled_run_at_once():
     timer.join()
     assert time.monotonic() - start < 5.0  # at once (the next step); 5 s: a loaded machine
     assert signal.set_wakeup_fd(-1) == -1  # the wakeup fd was given back (pytest sets none)
-    res = simulate_events("hybrid4", x0=[2, 0.5, 10, 1], t_final=10.0, controller=fl_feedback(r=2.0),
-                          method="RK45", backend="numba")
-    assert res.x[0, -1] == pytest.approx(1.998579, abs=1e-6)  # and the engine still works (README)
+    _assert_paper_run_still_right()  # and the engine still works
 
 
 def test_ctrl_c_stops_a_compiled_run_in_the_worker_thread():
@@ -238,10 +261,7 @@ def test_ctrl_c_stops_a_compiled_run_in_the_worker_thread():
         if th.name == "gtsctl-engine":
             th.join(5.0)
             assert not th.is_alive()
-    # and the engine still works: the paper's hybrid4 run, theta_l(10) = 1.998579 (README)
-    res = simulate_events("hybrid4", x0=[2, 0.5, 10, 1], t_final=10.0, controller=fl_feedback(r=2.0),
-                          method="RK45", backend="numba")
-    assert res.x[0, -1] == pytest.approx(1.998579, abs=1e-6)
+    _assert_paper_run_still_right()  # and the engine still works
 
 
 def test_wall_clock_budget_is_one_line_with_the_remedy():
