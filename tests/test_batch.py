@@ -46,20 +46,29 @@ def test_sample_params_bad_input(rng, kw, match):
         sample_params(TABLE1, 3, rng, **kw)
 
 
+@pytest.mark.parametrize("plant, friction", [("smooth", "viscous"), ("hybrid4", "viscous"), ("physical", "stribeck")])
 @pytest.mark.parametrize("design", ["nominal", "matched"])
-def test_batch_equals_single_runs(plants, design):
-    """Each run of a batch is the same computation as FastClosedLoop.simulate: equal to rounding."""
-    loop = FastClosedLoop()
-    x0 = np.array([PAPER_X0, (1.0, 0.0, 5.0, 0.0), (0.0, 0.0, 0.0, 0.0), PAPER_X0, (2.0, -1.0, 9.0, 2.0),
+def test_batch_equals_single_runs(plants, design, plant, friction):
+    """Consistency check, not a reference: each run of a batch is the same computation as
+    FastClosedLoop.simulate (one run at a time), so states, torques and event timelines are equal
+    to rounding (bound 1e-12 rad, 1e-10 N m; measured 0).  The suite's one batch-vs-single check;
+    the batch's numbers against an independent integrator: test_event_and_switch_counts_match_scipy."""
+    loop = FastClosedLoop(plant, friction=friction)
+    x0 = np.array([PAPER_X0, (1.0, 0.0, 5.0, 0.0), (0.0, 0.0, 0.0, 0.0), PAPER_X0, (2.0, -1.0, 10.0, 2.0),
                    (3.0, 0.0, 15.0, 0.0)])
     r = np.array([2.0, 1.0, 0.5, -1.0, 2.0, 3.0])
     res = run_batch(loop, params=plants, x0=x0, r=r, t=T, design=design)
     assert res.n_runs == 6 and np.all(res.ok)
+    events = []
     for i, prm in enumerate(plants):
-        single = FastClosedLoop(params=prm, design_params=TABLE1 if design == "nominal" else prm)
+        single = FastClosedLoop(plant, friction=friction, params=prm,
+                                design_params=TABLE1 if design == "nominal" else prm)
         one = single.simulate(x0[i], r[i], T)
         assert np.max(np.abs(res.x[i] - one.x)) <= 1e-12
         assert np.max(np.abs(res.outputs["tau"][i] - one.tau)) <= 1e-10  # N m
+        assert res.event_count[i] == len(one.events) and res.switch_count[i] == one.switch_count
+        events.append(len(one.events))
+    assert max(events) > 0  # the timelines compared are not all empty
 
 
 def test_matched_design_tracks_exactly(plants):
@@ -174,9 +183,11 @@ def test_bad_params_entry():
 
 
 @pytest.mark.parametrize("plant, friction", [("hybrid4", None), ("physical", "stribeck"), ("smooth", None)])
-def test_event_and_switch_counts_equal_single_runs(plant, friction):
-    # independent reference: simulate_events (the front end of the same declaration, one run at a
-    # time, its own timeline) from each initial state, same law, tolerances and chatter limit
+def test_event_and_switch_counts_match_scipy(plant, friction):
+    # independent reference: the scipy back end of the engine with DOP853 (another integrator,
+    # scipy's own event location; tests/test_engine_agreement.py) from each initial state, same law,
+    # tolerances and chatter limit.  Counts are integers: they must be equal (an integration error
+    # far below the 1e-8 s between events could not change them).  The batch runs the compiled RK45.
     from gtsctl.simulation.events import fl_feedback, simulate_events
     from gtsctl.simulation.rk45 import DEFAULT_ATOL, DEFAULT_RTOL
 
@@ -185,11 +196,11 @@ def test_event_and_switch_counts_equal_single_runs(plant, friction):
     batch = run_batch(loop, x0=x0, t=np.linspace(0.0, 10.0, 101))
     want_ev, want_sw = [], []
     for row in x0:
-        single = simulate_events(plant, fl_feedback(TABLE1, -3, 2.0), row, 10.0, TABLE1, method="RK45",
-                                 friction=friction, rtol=DEFAULT_RTOL,
-                                 atol=DEFAULT_ATOL, points=101)
-        want_ev.append(len(single.events))
-        want_sw.append(single.switch_count)
+        ref = simulate_events(plant, fl_feedback(TABLE1, -3, 2.0), row, 10.0, TABLE1, method="DOP853",
+                              backend="scipy", friction=friction, rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL, points=3)
+        assert ref.backend == "scipy"
+        want_ev.append(len(ref.events))
+        want_sw.append(ref.switch_count)
     assert batch.event_count.tolist() == want_ev and batch.switch_count.tolist() == want_sw
     assert max(want_ev) > 0  # not vacuous
     m = batch.metrics()

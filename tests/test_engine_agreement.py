@@ -1,5 +1,5 @@
 """One model, one answer: the compiled and the scipy back ends of the hybrid engine agree,
-and every fast entry point (FastClosedLoop, run_batch, simulate) returns the event-exact numbers.
+and every fast entry point (FastClosedLoop, simulate; run_batch in tests/test_batch.py) returns the event-exact numbers.
 
 References: the scipy back end with its default integrator (DOP853, 7th-order dense output)
 is the independent implementation -- the same declaration called from Python, another
@@ -84,9 +84,7 @@ def test_fast_entry_points_return_the_event_exact_numbers(compiled, plant, frict
     np.testing.assert_array_equal(fast.tau, ref.tau)
     assert fast.switch_count == ref.switch_count
     assert [e[3] for e in fast.events] == [e.guard for e in ref.events]
-    batch = run_batch(loop, x0=[x0, x0], r=[r, r], t=GRID)
-    np.testing.assert_array_equal(batch.x[1], ref.x)
-    assert batch.switch_count.tolist() == [ref.switch_count] * 2
+    # run_batch = single runs: tested once, in tests/test_batch.py::test_batch_equals_single_runs
     sim = simulate(plant, "fl", x0, r, T_FINAL, poles, TABLE1, GRID.size, friction or "viscous",
                    solver=SolverOptions(rtol=1e-10, atol=1e-12))
     np.testing.assert_array_equal(sim.states, ref.x)

@@ -187,12 +187,20 @@ def test_read_only_cache_falls_back_to_no_cache():
     assert [c["cache"] for c in calls] == [True, False]
 
 
-def test_explicit_scipy_backend_matches(kernels):
+def test_explicit_scipy_backend_is_the_scipy_engine(kernels):
+    # plumbing, not an agreement test: backend='scipy' runs the engine's scipy back end (RK45 at the
+    # loop's tolerances), bit for bit.  numba against scipy is tested once, for every plant, in
+    # tests/test_engine_agreement.py (test_same_integrator_on_both_back_ends; fast path = compiled
+    # engine there too)
+    from gtsctl.simulation.events import fl_feedback, simulate_events
+
     t = np.linspace(0.0, 1.0, 11)
-    a = FastClosedLoop(plant="hybrid4").simulate(t=t)
     b = FastClosedLoop(plant="hybrid4").simulate(t=t, backend="scipy")
-    assert b.backend == "scipy" and a.backend == "numba"
-    assert np.max(np.abs(a.x - b.x)) <= 1e-10
+    ref = simulate_events("hybrid4", fl_feedback(TABLE1, -3, PAPER_R), PAPER_X0, 1.0, TABLE1, method="RK45",
+                          backend="scipy", t_eval=t, rtol=b.rtol, atol=b.atol)
+    assert b.backend == "scipy" == ref.backend
+    np.testing.assert_array_equal(b.x, ref.x)
+    assert b.switch_count == ref.switch_count > 0
 
 
 # --------------------------------------------------------------------------------------
