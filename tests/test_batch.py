@@ -214,7 +214,10 @@ def test_ivp_batch_has_no_event_count():
     batch = run_batch(FastClosedLoop("smooth"), r=[1.0, 2.0], t=np.linspace(0.0, 10.0, 51), method="ivp")
     assert batch.event_count is None and batch.metrics()["events"] is None
     df = batch.to_pandas()
-    assert df["events"].isna().all() and (df.groupby("trace")["switches"].first() >= 0).all()
+    # an ivp run's switches are counted on the output grid: the mode changes between samples
+    assert df["events"].isna().all()
+    want = [int(np.count_nonzero(np.diff(batch.outputs["mode"][i]))) for i in range(2)]
+    assert df.groupby("trace")["switches"].first().loc[["run 0", "run 1"]].tolist() == want
 
 
 @pytest.mark.parametrize("method", ["events", "ivp"])

@@ -8,6 +8,8 @@ consistency (a cold process compiles and says so, a cached one does not).
 
 from __future__ import annotations
 
+import os
+
 import pytest
 
 from gtsctl.cli import main
@@ -24,7 +26,7 @@ def test_one_configuration_cold_then_cached():
     assert cold["notice"] and not cached["notice"]       # the compile is announced, the load is silent
     assert cold["first_call_s"] > cached["first_call_s"] > cached["warm_call_s"] > 0.0
     assert cold["maxrss_mb"] > 0 and cached["process_s"] > cached["first_call_s"]
-    assert d["machine"]["cpu_count"] >= 1 and d["load_before"] is not None
+    assert d["machine"]["cpu_count"] == os.cpu_count() and isinstance(d["load_before"], float)
     assert "| hybrid4 |" in bench_cold.cold_table(d)
 
 

@@ -30,9 +30,10 @@ def test_table_exists_with_finite_numbers(quick, mod):
     for r in rows:
         for key in ("wall_time_s", "theta_l_10s_rad"):
             assert math.isfinite(float(r[key]))
-        assert int(r["switch_count"]) >= 0 and int(r["nfev"]) > 0
         contacts = [float(c) for c in r["contact_instants_s"].split()]
         assert contacts and all(0.0 <= c <= 10.0 for c in contacts)
+        # every contact instant is an entry into contact, i.e. a mode switch: switches >= contacts
+        assert int(r["switch_count"]) >= len(contacts) and int(r["nfev"]) > 0
     md = (out / "events_vs_steps.md").read_text()
     assert "| events |" in md and "**Verdict:**" in md and "nan" not in md
 

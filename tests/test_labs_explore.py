@@ -6,6 +6,8 @@ import math
 import numpy as np
 import pytest
 
+import gtsctl
+
 from gtsctl.labs import explore as E
 
 
@@ -76,7 +78,13 @@ def test_pid_explorer_predicts_after_the_first_picture():
     assert ex.line_data("predicted").shape[1] == 0 and ex.title.endswith("predicting ...")
     assert ex.info["predicted"] is None
     assert ex.refine_now() and "predicting" not in ex.title
-    assert ex.line_data("predicted").shape[1] > 0 or "no stable cycle" in ex.title
+    # the explorer draws predict_pid_loop's stable cycle of its loop at kp = 1.5 (consistency with the
+    # function it calls; the harmonic balance itself is tested in tests/test_harmonic_balance.py): there
+    # is one (A = 0.340 rad), so exactly one answer is right, not "a cycle or none"
+    want = [c for c in gtsctl.predict_pid_loop(gtsctl.PIDLoop(ex.params, gtsctl.PIDGains(1.5, 0.2, 0.02), r=1.0))
+            if c.stable]
+    assert len(want) == 1 and ex.line_data("predicted").shape[1] > 0 and "no stable cycle" not in ex.title
+    assert ex.info["predicted"].amplitude == pytest.approx(want[0].amplitude, rel=1e-12)
     assert full.shape[1] > 0, "kp = 1 (the default): the DF predicts a stable cycle (lab 5)"
     ex.widget()
     assert ex.boxes["kp"].value == pytest.approx(1.5), "the slider starts at the explorer's value"
