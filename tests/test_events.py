@@ -398,26 +398,41 @@ def test_huge_x0_is_rejected_as_input():
         simulate_events("smooth", 0.0, PAPER_X0, 1.0, TABLE1, state_limit=math.inf)
 
 
-@pytest.mark.parametrize("plant, w_m", [("smooth", 9e7), ("hybrid4", 1e7)])
-def test_divergence_is_a_numerical_error_without_warnings(plant, w_m):
-    # omega_m = w_m rad/s (inside the limit 1e8): the FL torque then is huge and the state
-    # leaves |x| <= 1e8 (measured: t = 0.34 s on hybrid4, 0.44 s on smooth); it must stop with a
-    # one-line GtsctlNumericalError, not return garbage, and no RuntimeWarning may leak.  (On
-    # the smooth plant, where the law is exact, 1e7 is a knife edge of rounding: with numpy
-    # 2.4.6 / scipy 1.17.1 that run recovers and ends at r, on main too; 3e7 fails the step.)
+def test_divergence_is_a_numerical_error_without_warnings():
+    # omega_m = 9e7 rad/s on the smooth plant (inside the limit 1e8): the FL torque then is huge and
+    # DOP853 leaves |x| <= 1e8 (measured: t = 0.44 s); it must stop with a one-line
+    # GtsctlNumericalError, not return garbage, and no RuntimeWarning may leak.  (On the smooth
+    # plant, where the law is exact, 1e7 is a knife edge of rounding: with numpy 2.4.6 / scipy
+    # 1.17.1 that run recovers and ends at r, on main too; 3e7 fails the step.)
     import warnings
 
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         with pytest.raises(GtsctlNumericalError, match="diverged") as info:
-            simulate_events(plant, fl_feedback(), [0.0, 0.0, 0.0, w_m], 10.0, TABLE1, method="DOP853")
+            simulate_events("smooth", fl_feedback(), [0.0, 0.0, 0.0, 9e7], 10.0, TABLE1, method="DOP853")
     assert "\n" not in str(info.value)
-    # Found and left open (issue 18 notes): RK45 does not diverge on these two runs (smooth
-    # ends at 2.0035 rad, hybrid4 at 14.29 rad), on both back ends alike (smooth: the same
-    # omega_m to 1e-6 relative through t = 0.4402 s).  At t = 0.43998 s omega_m swings by 7e6
-    # rad/s in 5 us (about 1.5e12 rad/s^2 under an FL torque of 1e12 N m): DOP853 diverges or
-    # gives up there ('step size less than spacing'), as does a plain solve_ivp of the loop at
-    # rtol 1e-12.  The verdict at such inputs depends on the integrator: the test pins DOP853's.
+    # Left open (issue 18 notes): RK45 does not diverge on this run (it ends at 2.0035 rad), on both
+    # back ends alike (the same omega_m to 1e-6 relative through t = 0.4402 s).  At t = 0.43998 s
+    # omega_m swings by 7e6 rad/s in 5 us (about 1.5e12 rad/s^2 under an FL torque of 1e12 N m):
+    # DOP853 diverges or gives up there, as does a plain solve_ivp of the loop at rtol 1e-12.  The
+    # verdict at such inputs depends on the integrator: the test pins DOP853's.
+
+
+def test_a_trial_stage_beyond_the_limit_is_no_divergence():
+    # hybrid4 from omega_m = 1e7 rad/s used to be the second case above: DOP853 'diverged' while RK45
+    # ended at theta_l(10) = 14.29 rad.  It was a trial stage of a step solve_ivp would have rejected,
+    # called a divergence by the scipy back end (found by tests/test_properties.py, issue 22); now
+    # such a stage rejects the step.  Reference: the compiled RK45 (another integrator); bound 1e-6
+    # rad (rtol 1e-10 on states up to 1e7 rad/s at t = 0; measured 1.2e-7)
+    import warnings
+
+    x0 = [0.0, 0.0, 0.0, 1e7]
+    ref = simulate_events("hybrid4", fl_feedback(), x0, 10.0, TABLE1, method="RK45", backend="numba")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        got = simulate_events("hybrid4", fl_feedback(), x0, 10.0, TABLE1, method="DOP853", backend="scipy")
+    assert got.switch_count == ref.switch_count == 5
+    assert abs(got.x[0, -1] - ref.x[0, -1]) <= 1e-6 and got.ok
 
 
 # --------------------------------------------------------------------------------------

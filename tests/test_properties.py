@@ -27,7 +27,6 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
-from gtsctl.errors import GtsctlNumericalError
 from gtsctl.models.backlash import dead_zone, dead_zone_slope, smooth_dead_zone, smooth_dead_zone_d1
 from gtsctl.models.dynamics import hybrid4_impact, physical_rhs, rigid_pair_inertia
 from gtsctl.models.friction import stribeck_friction
@@ -322,19 +321,19 @@ _FALSE_DIVERGENCE = dict(J_m=0.010730224613626216, J_l=0.10601565200651945, k_g=
                          k_l=math.exp(-1.03125), alpha_r=0.046875, alpha_l=0.029296875)
 
 
-@pytest.mark.xfail(strict=True, raises=GtsctlNumericalError, reason="known bug (issue 22 item 3 finding): a trial stage beyond state_limit "
-                                       "is reported as a divergence of a bounded run")
-def test_known_false_divergence_of_a_trial_stage(_numba):
-    """Regression pin of a bug, strict xfail: it XPASSes (and fails the suite) once fixed.
+def test_a_trial_stage_beyond_the_limit_is_no_divergence(_numba):
+    """The example hypothesis found; a bug of the scipy back end, fixed with this test.
 
     The run is bounded: the compiled RK45, scipy's RK45 and scipy's DOP853 with max_step 1e-3 all
-    give theta_l(3) = -0.7556276, max |x| = 4.38, 5 events.  Unbounded DOP853 (rtol 1e-10) takes a
+    give theta_l(3) = -0.7556276, max |x| = 4.38, 5 events.  Unbounded DOP853 (rtol 1e-10) took a
     trial step from t = 0.0986 s past the 'omega_m = 0' guard (t = 0.0996 s) to t = 0.18 s; in the
     frozen mode's continuation past the guard the motor's field grows at ~200/s, a trial stage
-    leaves state_limit = 1e8 and the back end raises 'the state diverged at t = 0.18 s' instead of
-    rejecting the step (gtsctl/simulation/hybrid/scipy_backend.py rhs -> _Diverged; the compiled
-    stepper, stepper._step, returns ST_DIVERGED on a stage the same way).  The fix: a stage beyond
-    the limit rejects the step (shrink h); only an accepted state beyond it is a divergence."""
+    left state_limit = 1e8 and the back end raised 'the state diverged at t = 0.18 s' instead of
+    letting solve_ivp reject the step (scipy_backend rhs -> _Diverged).  Now such a stage returns an
+    infinite field (the step is rejected, h shrinks) and only a run that cannot step on from there is
+    a divergence.  The compiled stepper (stepper._step) still returns ST_DIVERGED on a stage beyond
+    the limit: not seen to matter on RK45's shorter steps, not changed.  Reference: the compiled
+    RK45 run; bound 1e-7 (the agreement bound above)."""
     from gtsctl.simulation.events import fl_feedback, simulate_events
 
     params = TABLE1.replace(**_FALSE_DIVERGENCE)

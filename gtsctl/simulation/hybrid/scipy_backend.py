@@ -161,19 +161,25 @@ def _run(model, d, x0, t_eval, t0, t_final, method, rtol, atol, max_step, max_nf
             ev.direction = s
             evs.append(ev)
         budget = [max_nfev - nfev]
+        beyond = []  # the last (t, x) where a stage left the limit or its field was not finite
 
-        def rhs(tt, xx, _m=mode, _b=budget):
+        def rhs(tt, xx, _m=mode, _b=budget, _beyond=beyond):
+            # a stage beyond the limit may belong to a trial step the solver is about to reject (a long
+            # step carried past a guard into the frozen mode's continued field): an infinite field
+            # makes solve_ivp reject it and shrink h (error norm inf/nan).  Only when it cannot go on
+            # (step too small) from there is the run a divergence (issue 22: tests/test_properties.py)
             _b[0] -= 1
             if _b[0] < 0:
                 raise _BudgetExceeded
-            if not (np.all(np.isfinite(xx)) and np.max(np.abs(xx)) <= state_limit):
-                raise _Diverged(tt, xx)
-            try:
-                dx = _full_field(model, tt, xx, _m, d)
-            except OverflowError:  # as a non-finite field (the compiled kernels give inf there)
-                raise _Diverged(tt, xx) from None
-            if not np.all(np.isfinite(dx)):
-                raise _Diverged(tt, xx)
+            dx = None
+            if np.all(np.isfinite(xx)) and np.max(np.abs(xx)) <= state_limit:
+                try:
+                    dx = _full_field(model, tt, xx, _m, d)
+                except OverflowError:  # as a non-finite field (the compiled kernels give inf there)
+                    dx = None
+            if dx is None or not np.all(np.isfinite(dx)):
+                _beyond[:] = [(float(tt), np.array(xx, dtype=float))]
+                return np.full(len(xx), np.inf)
             return dx
 
         try:
@@ -187,6 +193,10 @@ def _run(model, d, x0, t_eval, t0, t_final, method, rtol, atol, max_step, max_nf
             status, t_fail = ST_BUDGET, t
             break
         nfev += sol.nfev
+        if sol.status == -1 and beyond and beyond[0][0] >= sol.t[-1]:
+            # diverged at the last accepted time, from which no step could be taken (at t0: "at t = 0 s")
+            status, t_fail, detail = ST_DIVERGED, float(sol.t[-1]), repr(beyond[0][1].tolist())
+            break
         if sol.status == -1:
             status, t_fail, detail = ST_STEP_TOO_SMALL, t, sol.message
             break
