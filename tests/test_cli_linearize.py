@@ -54,7 +54,8 @@ def test_trim_option(capsys):
     d = _json(capsys, ["linearize", "--plant", "hybrid4", "--at", "0,0,0.01,1", "--trim", "--json"])
     assert d["trim"]["kind"] == "steady rotation"
     assert d["tau"] == pytest.approx(0.6615, abs=1e-10)  # hand: a2 + b2 + c_l/k_g^2
-    assert d["tau_to_theta_l"]["poles"] == [[0.0, 0.0], [pytest.approx(-3.493333333333333, rel=1e-12), 0.0]]
+    # hand (E4): poles 0 and -(b2 + c_l/k_g^2)/J_r = -(0.1 + 0.0048)/0.03 = -3.49333...; rel 1e-12: rounding
+    assert d["tau_to_theta_l"]["poles"] == [[0.0, 0.0], [pytest.approx(-0.1048 / 0.03, rel=1e-12), 0.0]]
 
 
 def test_trim_failure_is_exit_3(capsys):
