@@ -285,6 +285,17 @@ def test_time_reversal_of_the_linear_chain(p, x0, T):
 # --------------------------------------------------------------------------------------
 # the engine against scipy's event location on random scenarios
 # --------------------------------------------------------------------------------------
+def _run_or_verdict(*args, **kw):
+    """The run, or the first sentence of its GtsctlNumericalError ('the state diverged at t = ... s')."""
+    from gtsctl.errors import GtsctlNumericalError
+    from gtsctl.simulation.events import simulate_events
+
+    try:
+        return simulate_events(*args, **kw)
+    except GtsctlNumericalError as exc:
+        return str(exc).split(" is not finite")[0].split(":")[0]
+
+
 @_prof(10)
 @given(p=PARAMS, config=st.sampled_from([("hybrid4", None), ("physical", "stribeck"), ("physical", "viscous"),
                                          ("smooth", None)]),
@@ -292,25 +303,43 @@ def test_time_reversal_of_the_linear_chain(p, x0, T):
 def test_engine_agrees_with_scipy_events(_numba, p, config, r, dx):
     """The compiled RK45 engine and the scipy back end with DOP853 (another integrator, scipy's
     own event location) on random plants, references and initial states under the FL law (poles
-    -3, designed on the plant itself): the same mode sequence, event times within 1e-8 s and final
-    states within 1e-8 (1 + max |x|) -- the integration-error bounds of tests/test_engine_agreement.py
-    at rtol 1e-10 (there 1e-7 on states of O(10); measured <= 4.6e-10), scaled with the state, since
-    random loops swing to |x| ~ 70 (hypothesis found 1.1e-7 at |x| = 70, relative 5e-9).  2 s of each run.
+    -3, designed on the plant itself), 2 s of each run, both at rtol 1e-12 / atol 1e-14:
 
-    max_step = 0.01 s on both: without it DOP853's long trial steps can carry a stage far past a
-    guard into the frozen mode's continued field, and both back ends call a trial stage beyond the
-    state limit a divergence -- hypothesis found a bounded hybrid4 run reported 'diverged' that way
-    (test_known_false_divergence_of_a_trial_stage below).  0.01 s keeps a continued field's growth
-    (rates of a few 100/s) far below the limit."""
-    from gtsctl.simulation.events import fl_feedback, simulate_events
+    - a run that fails fails on both, with the same verdict and time to 6 digits (hypothesis found
+      hybrid4 loops whose FL law blows up at t = 0.339159 s on every back end and integrator);
+    - otherwise the same mode sequence, event times within 1e-8 s and final states within
+      1e-8 (1 + max |x|), the bounds of tests/test_engine_agreement.py scaled with the state.
+
+    Why rtol 1e-12: at the default 1e-10 the compiled RK45's global error on random loops reached
+    1.2e-8 s in event times and 9.5e-7 in the final state (hypothesis: hybrid4, J_m = 0.0025, k_g =
+    7.4 and 9.5, r = 3; against DOP853 at rtol 1e-13, which DOP853 at 1e-10 met to 6e-10 s / 2e-8):
+    RK45's error, not a bug (it converges: 6e-11 s / 6.5e-9 at rtol 1e-12).  At 1e-12 the bounds
+    keep a margin of ~100x on those draws.
+
+    The bounds hold for a loop that stays within |x| <= 100: an unstable loop amplifies the
+    integration error by its growth (hypothesis found a hybrid4 loop at |x| = 433 after 2 s, 60
+    events, RK45 1.2e-8 s and DOP853 1.4e-9 s off the DOP853 rtol 1e-12 event times), so those
+    draws are left out (``assume``), not loosened for.
+
+    No max_step (``GTSCTL_PROP_MAX_STEP`` sets one): DOP853's long trial steps carry stages past a
+    guard into the frozen mode's continued field, which hypothesis found the scipy back end calling
+    a divergence (fixed: test_a_trial_stage_beyond_the_limit_is_no_divergence below)."""
+    from gtsctl.simulation.events import fl_feedback
 
     plant, friction = config
     params = TABLE1.replace(**p)
-    x0 = (dx[0], dx[1], params.k_g * dx[0] + dx[2] * params.alpha_r, 0.5 * dx[1])
+    q0 = dx[2] * (params.alpha_r if dx[2] >= 0.0 else params.alpha_l)  # in the closed gap [-alpha_l, alpha_r]
+    x0 = (dx[0], dx[1], params.k_g * dx[0] + q0, 0.5 * dx[1])
     law = fl_feedback(params, -3.0, r)
-    kw = dict(friction=friction, points=3, max_step=0.01)
-    a = simulate_events(plant, law, x0, 2.0, params, method="RK45", backend="numba", **kw)
-    b = simulate_events(plant, law, x0, 2.0, params, method="DOP853", backend="scipy", **kw)
+    kw = dict(friction=friction, points=21, rtol=1e-12, atol=1e-14,
+              max_step=float(os.environ.get("GTSCTL_PROP_MAX_STEP", "inf")))
+    a = _run_or_verdict(plant, law, x0, 2.0, params, method="RK45", backend="numba", **kw)
+    b = _run_or_verdict(plant, law, x0, 2.0, params, method="DOP853", backend="scipy", **kw)
+    if isinstance(a, str) or isinstance(b, str):
+        assert isinstance(a, str) and isinstance(b, str), (a, b)  # one back end failed, the other did not
+        assert a == b
+        return
+    assume(np.max(np.abs(b.x)) <= 100.0)
     assert [(e.old_mode, e.new_mode, e.guard) for e in a.events] == [(e.old_mode, e.new_mode, e.guard) for e in b.events]
     assert np.max(np.abs(a.event_times() - b.event_times()), initial=0.0) <= 1e-8
     np.testing.assert_allclose(a.x[:, -1], b.x[:, -1], rtol=0, atol=1e-8 * (1.0 + np.max(np.abs(b.x))))
