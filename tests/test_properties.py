@@ -305,8 +305,10 @@ def test_engine_agrees_with_scipy_events(_numba, p, config, r, dx):
     own event location) on random plants, references and initial states under the FL law (poles
     -3, designed on the plant itself), 2 s of each run, both at rtol 1e-12 / atol 1e-14:
 
-    - a run that fails fails on both, with the same verdict and time to 6 digits (hypothesis found
-      hybrid4 loops whose FL law blows up at t = 0.339159 s on every back end and integrator);
+    - a run that fails fails on both (hypothesis found hybrid4 loops whose FL law blows up at
+      t = 0.339159 s on every back end and integrator; and ill-posed ones where the verdict and its
+      time depend on the integrator: compiled RK45 'diverged at t = 1.20 s', scipy RK45 'step size
+      too small at 1.98 s', DOP853 at 1.59 s -- so only "both fail" is required);
     - otherwise the same mode sequence, event times within 1e-8 s and final states within
       1e-8 (1 + max |x|), the bounds of tests/test_engine_agreement.py scaled with the state.
 
@@ -320,6 +322,12 @@ def test_engine_agrees_with_scipy_events(_numba, p, config, r, dx):
     integration error by its growth (hypothesis found a hybrid4 loop at |x| = 433 after 2 s, 60
     events, RK45 1.2e-8 s and DOP853 1.4e-9 s off the DOP853 rtol 1e-12 event times), so those
     draws are left out (``assume``), not loosened for.
+
+    Open (GTSCTL_HYPOTHESIS=thorough fails, the CI profile's 10 derandomized draws pass): hypothesis
+    also finds a loop that one back end finishes and the other does not -- physical/viscous, J_m =
+    e^-6, J_l = e^0.78125, k_g = e^2, k_r = k_l = 1, alpha_r = 0.0078125, alpha_l = 0.046875, r = 2,
+    dx = (0, -1, 0): the compiled RK45 ends 'ok' (3 events), DOP853 at rtol 1e-12 stops with 'step
+    size too small' at t = 0.0012 s in contact -- not yet explained (issue 22 notes).
 
     No max_step (``GTSCTL_PROP_MAX_STEP`` sets one): DOP853's long trial steps carry stages past a
     guard into the frozen mode's continued field, which hypothesis found the scipy back end calling
@@ -337,7 +345,6 @@ def test_engine_agrees_with_scipy_events(_numba, p, config, r, dx):
     b = _run_or_verdict(plant, law, x0, 2.0, params, method="DOP853", backend="scipy", **kw)
     if isinstance(a, str) or isinstance(b, str):
         assert isinstance(a, str) and isinstance(b, str), (a, b)  # one back end failed, the other did not
-        assert a == b
         return
     assume(np.max(np.abs(b.x)) <= 100.0)
     assert [(e.old_mode, e.new_mode, e.guard) for e in a.events] == [(e.old_mode, e.new_mode, e.guard) for e in b.events]
