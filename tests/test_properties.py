@@ -327,7 +327,8 @@ def test_engine_agrees_with_scipy_events(_numba, p, config, r, dx):
     also finds a loop that one back end finishes and the other does not -- physical/viscous, J_m =
     e^-6, J_l = e^0.78125, k_g = e^2, k_r = k_l = 1, alpha_r = 0.0078125, alpha_l = 0.046875, r = 2,
     dx = (0, -1, 0): the compiled RK45 ends 'ok' (3 events), DOP853 at rtol 1e-12 stops with 'step
-    size too small' at t = 0.0012 s in contact -- not yet explained (issue 22 notes).
+    size too small' at t = 0.0012 s in contact (DOP853 at 1e-10 and scipy's RK45 at 1e-12 agree with
+    the compiled run; the same before this branch's scipy fix) -- not yet explained.
 
     No max_step (``GTSCTL_PROP_MAX_STEP`` sets one): DOP853's long trial steps carry stages past a
     guard into the frozen mode's continued field, which hypothesis found the scipy back end calling
