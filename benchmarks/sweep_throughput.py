@@ -69,7 +69,8 @@ def main(argv=None) -> int:
     if args.quick:
         args.points, args.singles = 256, 4
     from gtsctl.params import TABLE1
-    from gtsctl.simulation.compile import compile_kernels
+    from gtsctl.simulation.hybrid.compiled import compile_model
+    from gtsctl.simulation.hybrid.state_decided import STATE_DECIDED
     from gtsctl.simulation.fastpath import FastClosedLoop
     from gtsctl.simulation.simulator import simulate
     from gtsctl.sweep import parse_spec
@@ -80,7 +81,7 @@ def main(argv=None) -> int:
     samples = [int(v) for v in args.samples.split(",")]
     specs = {n: parse_spec(spec_dict(args.points, n)) for n in samples}
     spec = specs[samples[0]]
-    compile_kernels()
+    compile_model(STATE_DECIDED)
     for sp in specs.values():
         warm_up(sp)
     theta = event_exact_probe()

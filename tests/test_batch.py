@@ -83,12 +83,11 @@ def test_matched_design_tracks_exactly(plants):
 
 def _batch_dispatcher(method):
     """The compiled batch kernel run_batch calls for ``method`` (the one run_chunk uses)."""
-    if method == "events":
-        from gtsctl.simulation.hybrid.compiled import compile_model
-        from gtsctl.simulation.hybrid.gts import gts_model
+    from gtsctl.simulation.hybrid.compiled import compile_model
+    from gtsctl.simulation.hybrid.gts import gts_model
+    from gtsctl.simulation.hybrid.state_decided import STATE_DECIDED
 
-        return compile_model(gts_model("smooth")).many
-    return fastpath.compile_kernels().simulate_many
+    return compile_model(gts_model("smooth") if method == "events" else STATE_DECIDED).many
 
 
 @pytest.mark.parametrize("method", ["events", "ivp"])
@@ -189,7 +188,7 @@ def test_event_and_switch_counts_match_scipy(plant, friction):
     # tolerances and chatter limit.  Counts are integers: they must be equal (an integration error
     # far below the 1e-8 s between events could not change them).  The batch runs the compiled RK45.
     from gtsctl.simulation.events import fl_feedback, simulate_events
-    from gtsctl.simulation.rk45 import DEFAULT_ATOL, DEFAULT_RTOL
+    from gtsctl.simulation.fastpath import DEFAULT_ATOL, DEFAULT_RTOL
 
     loop = FastClosedLoop(plant, **({"friction": friction} if friction else {}))
     x0 = np.array([PAPER_X0, [2.0, 0.0, 10.0, 0.0], [1.0, -0.3, 5.0, 2.0]])

@@ -1,4 +1,11 @@
-"""Tests of gtsctl.simulation.fastpath: agreement with python-control, the closed form, the kernels, errors."""
+"""Tests of gtsctl.simulation.fastpath: agreement with python-control, the closed form, the kernels, errors.
+
+Since issue 18 item 4 ``method='ivp'`` is a one-mode declaration without guards on the event
+engine (gtsctl.simulation.hybrid.state_decided); the tests of the retired loop's own compiled
+copies (``compile_kernels().rhs`` / ``.outputs`` against the Python kernels, the cache hash of
+``compile._graph_hash``) became the checks below on the engine's compiled outputs and on
+``kernel_cache.graph_key`` of the engine's graph walk.
+"""
 
 import math
 import re
@@ -11,7 +18,8 @@ import scipy.linalg
 
 from gtsctl.models import backlash
 
-from gtsctl.simulation import compile, fastpath
+from gtsctl.simulation import compile, fastpath, kernel_cache
+from gtsctl.simulation.hybrid import compiled
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.simulation.fastpath import FastClosedLoop, LoopConfig
 from gtsctl.models.scenario import PAPER_REFERENCE as PAPER_R
@@ -26,7 +34,9 @@ RTOL, ATOL = 1e-8, 1e-10  # the issue's tolerance, on both sides
 @pytest.fixture(scope="module")
 def kernels():
     pytest.importorskip("numba")
-    return fastpath.compile_kernels()
+    from gtsctl.simulation.hybrid.state_decided import STATE_DECIDED
+
+    return compiled.compile_model(STATE_DECIDED)
 
 
 # --------------------------------------------------------------------------------------
@@ -102,26 +112,21 @@ def test_agrees_with_hand_written_reference(kernels):
 # --------------------------------------------------------------------------------------
 @pytest.mark.parametrize("plant,friction", [("smooth", "viscous"), ("hybrid4", "viscous"), ("physical", "viscous"),
                                             ("physical", "stribeck"), ("physical", "two-line")])
-def test_compiled_rhs_equals_python_kernels(kernels, rng, plant, friction, params):
-    loop = FastClosedLoop(plant=plant, friction=friction, tau_max=50.0)
-    c = loop.config(1.5)
-    p = params.vector()
-    for _ in range(200):
-        x = (rng.normal(2.0, 1.0), rng.normal(0.0, 1.0), rng.normal(10.0, 5.0), rng.normal(0.0, 1.0))
-        # the stick band |omega_m| <= v_stick is reached too
-        if rng.random() < 0.1:
-            x = (x[0], x[1], x[2], 0.0)
-        want = np.array(fastpath.closed_loop_rhs(x, p, p, c), dtype=float)
-        got = np.array(kernels.rhs(x, p, p, c))
-        # same operations in the same order; LLVM may contract a*b+c: relative 1e-12
-        np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12)
-        want_o = np.array(fastpath.closed_loop_outputs(x, p, p, c), dtype=float)
-        got_o = np.array(kernels.outputs(x, p, p, c))
-        np.testing.assert_allclose(got_o, want_o, rtol=1e-12, atol=1e-12)
+def test_compiled_outputs_equal_python_kernels(kernels, plant, friction, params):
+    """The compiled engine's output rows at the states it returns are the Python kernel's
+    (closed_loop_outputs, the function python-control's systems call) at those states."""
+    loop = FastClosedLoop(plant=plant, friction=friction, tau_max=50.0, params=params)
+    c, p = loop.config(1.5), params.vector()
+    res = loop.simulate(x0=(2.0, 0.5, 10.0, 0.0), r=1.5, t=np.linspace(0.0, 2.0, 201), method="ivp")
+    assert res.backend == "numba"
+    want = np.array([fastpath.closed_loop_outputs(tuple(res.x[:, k]), p, p, c) for k in range(res.t.size)]).T
+    got = np.array([res.outputs[name] for name in fastpath._OUT_NAMES], dtype=float)
+    # same operations in the same order; LLVM may contract a*b+c: relative 1e-12
+    np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12)
 
 
 def test_call_graph_covers_the_kernels():
-    graph = {f"{f.__module__}.{f.__name__}" for f in compile._call_graph([fastpath.closed_loop_rhs])}
+    graph = {f"{f.__module__}.{f.__name__}" for f in compiled._graph([fastpath.closed_loop_rhs], {})}
     for name in ["gtsctl.models.dynamics.smooth_rhs", "gtsctl.models.dynamics.hybrid4_rhs", "gtsctl.models.dynamics.physical_rhs",
                  "gtsctl.models.fl_law.fl_torque", "gtsctl.models.fl_law.smooth_fl_terms", "gtsctl.models.backlash.smooth_dead_zone",
                  "gtsctl.models.backlash.softplus", "gtsctl.models.friction.stribeck_friction", "gtsctl.models.friction.two_line_friction"]:
@@ -129,18 +134,18 @@ def test_call_graph_covers_the_kernels():
 
 
 def test_cache_name_changes_when_a_called_kernel_changes(monkeypatch):
-    """A stale numba cache must never run old equations: the hash covers the call graph."""
-    def graph_of(fn):
-        return compile._call_graph([fn])
+    """A stale numba cache must never run old equations: the key covers the call graph."""
+    def key(fn):
+        return kernel_cache.graph_key(compiled._graph([fn], {}))
 
-    before = compile._graph_hash(fastpath.closed_loop_rhs, graph_of)
-    assert before == compile._graph_hash(fastpath.closed_loop_rhs, graph_of)  # deterministic
+    before = key(fastpath.closed_loop_rhs)
+    assert before == key(fastpath.closed_loop_rhs)  # deterministic
 
     def other_softplus(u):
         return np.maximum(u, 0.0) + np.log1p(np.exp(-np.abs(u))) + 0.0
 
     monkeypatch.setattr(backlash.softplus, "__code__", other_softplus.__code__)
-    assert compile._graph_hash(fastpath.closed_loop_rhs, graph_of) != before
+    assert key(fastpath.closed_loop_rhs) != before
 
 
 def test_scalar_where_shim_selects():
@@ -155,7 +160,6 @@ def test_fallback_without_numba(monkeypatch, kernels):
     t = np.linspace(0.0, 2.0, 21)
     fast = FastClosedLoop().simulate(t=t)
     monkeypatch.setitem(sys.modules, "numba", None)  # "import numba" now raises ImportError
-    monkeypatch.setattr(compile, "_COMPILED", None)
     monkeypatch.setattr(compile, "_NO_NUMBA", False)
     assert not fastpath.numba_available()
     with pytest.warns(UserWarning, match="numba is not installed.*fall back to scipy"):

@@ -1,10 +1,11 @@
 """One set of status codes for every run (issue 18): the event engine's, the state-decided
-fast path's and a batch's failure codes are the same integers with the same names."""
+fast path's and a batch's failure codes are the same integers with the same names (the
+state-decided path is a declaration on the same engine since issue 18 item 4: the retired
+loop's own code names, rk45._OK ..., are gone)."""
 
 import numpy as np
 import pytest
 
-from gtsctl.simulation import rk45
 from gtsctl.simulation.hybrid import stepper
 from gtsctl.simulation.hybrid.model import STATUS_NAMES as MODEL_NAMES
 from gtsctl.simulation.status import STATUS_NAMES
@@ -14,9 +15,8 @@ pytest.importorskip("numba")
 
 def test_the_fast_path_codes_are_the_engines():
     assert MODEL_NAMES is STATUS_NAMES
-    assert [STATUS_NAMES[c] for c in (rk45._OK, rk45._TOO_MANY_STEPS, rk45._STEP_TOO_SMALL, rk45._NON_FINITE)] == \
-        ["ok", "budget", "step too small", "diverged"]
-    assert (stepper.ST_OK, stepper.ST_BUDGET, stepper.ST_DIVERGED) == (rk45._OK, rk45._TOO_MANY_STEPS, rk45._NON_FINITE)
+    assert [STATUS_NAMES[c] for c in (stepper.ST_OK, stepper.ST_BUDGET, stepper.ST_STEP_TOO_SMALL,
+                                      stepper.ST_DIVERGED)] == ["ok", "budget", "step too small", "diverged"]
 
 
 @pytest.mark.parametrize("method", ["ivp", "events"])

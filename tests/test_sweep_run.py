@@ -77,7 +77,7 @@ def test_event_count_is_the_single_event_runs():
     front end, one run at a time with its own timeline (not run_batch), same law and tolerances."""
     from gtsctl.models.scenario import PAPER_X0
     from gtsctl.simulation.events import fl_feedback, simulate_events
-    from gtsctl.simulation.rk45 import DEFAULT_ATOL, DEFAULT_RTOL
+    from gtsctl.simulation.fastpath import DEFAULT_ATOL, DEFAULT_RTOL
 
     table = run_sweep(HYBRID, progress=False)
     law = fl_feedback(TABLE1, -3, 2.0)  # design = "nominal": the controller is designed on Table 1

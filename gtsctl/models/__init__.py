@@ -4,7 +4,7 @@ The rule of this layer: a kernel module imports nothing but ``numpy`` and ``math
 (``tests/test_layout.py`` checks it), takes its parameters as a
 :class:`~gtsctl.params.ParamVector` (a NamedTuple of floats) and uses only numpy
 ufuncs, ``if`` on scalars and calls to other kernels.  That is what lets
-:mod:`gtsctl.simulation.compile` hand the very same functions to numba, while
+:mod:`gtsctl.simulation.hybrid.compiled` hand the very same functions to numba, while
 :mod:`gtsctl.systems` wraps them for python-control and :mod:`gtsctl.simulation.events`
 calls them from Python.  Each derived quantity (v_sw of eq. 6, the reflected inertia
 J_m + J_l/k_g^2, the outer-loop law v = M r - k z) is defined here once.

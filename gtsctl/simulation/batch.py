@@ -184,23 +184,16 @@ def run_chunk(task: BatchTask) -> ChunkResult:
     >>> int(batch.switch_count[1])                             # r = 2: the paper run, 3 switches (README)
     3
     """
-    if fastpath._backend("auto") != "numba":
+    from gtsctl.simulation.exact import _exact_chunk, _state_decided_chunk
+    from gtsctl.simulation.hybrid.gts import resolve_backend
+
+    if resolve_backend("auto") != "numba":
         raise GtsctlNumericalError("batch runs need numba (pip install 'gtsctl[fast]'); "
                                    "loop over FastClosedLoop.simulate for the scipy fallback")
     if task.method == "events":
-        from gtsctl.simulation.exact import _exact_chunk
-
         X, OUT, stats, t_stop, dense = _exact_chunk(task)
         return ChunkResult(x=X, out=OUT, stats=stats, t_stop=t_stop, first_index=task.first_index, dense=dense)
-    from gtsctl.simulation.kernel_cache import ensure_compiled
-
-    K = fastpath.compile_kernels()
-    cfg = task.loop.config(0.0)
-    args = (np.ascontiguousarray(task.x0, dtype=float), task.t, np.ascontiguousarray(task.plant_rows, dtype=float),
-            np.ascontiguousarray(task.design_rows, dtype=float), np.ascontiguousarray(task.r, dtype=float), cfg,
-            float(task.rtol), float(task.atol), int(task.max_steps))
-    ensure_compiled(K.simulate_many, args, "fast path")
-    X, OUT, stats, t_stop = K.simulate_many(*args)
+    X, OUT, stats, t_stop = _state_decided_chunk(task)  # the one-mode declaration on the same engine
     return ChunkResult(x=X, out=OUT, stats=stats, t_stop=t_stop, first_index=task.first_index)
 
 
@@ -618,7 +611,7 @@ def run_batch(
     stats = np.concatenate([c.stats for c in chunks])
     t_stop = np.concatenate([c.t_stop for c in chunks])
     status = stats[:, 0].astype(int)
-    why = exact._exact_failure_message if method == "events" else fastpath._failure_message
+    why = exact._exact_failure_message  # one set of status codes, one wording, for both methods
     from gtsctl.simulation.hybrid.trouble import loop_stiffness_problem
 
     span = float(t_eval[-1] - t_eval[0])

@@ -11,11 +11,13 @@ four outer-loop poles at -3 (eq. 31), x0 = [2, 0.5, 10, 1], r = 2, 10 s, output 
 
 * ``baseline``: ``control.input_output_response`` on the python-control interconnect
   (:func:`gtsctl.systems.closed_loop.build_closed_loop`), scipy RK45.
-* ``fast``: :class:`gtsctl.simulation.fastpath.FastClosedLoop`, the model kernels compiled by numba
-  with a compiled RK45 (same method, same tolerances).
+* ``fast``: :class:`gtsctl.simulation.fastpath.FastClosedLoop` (``method='ivp'``), the model
+  kernels as a one-mode declaration on the compiled event engine (its RK45: same method, same
+  tolerances).
 * ``reference``: an INDEPENDENT REFERENCE -- the closed-loop equations of the smooth
-  plant written out by hand below (the one place in gtsctl where they are re-typed, on
-  purpose), compiled by numba and run by the same compiled RK45 loop.  ``fast / reference``
+  plant written out by hand (:mod:`gtsctl.simulation.bench_reference`, the one place in gtsctl
+  where they are re-typed, on purpose), declared the same way and run by the same compiled
+  engine.  ``fast / reference``
   is the price of compiling the shared kernels instead of hand code (target: < 2).
 
 The entry points against the event engine they run on (issue 18), the paper's scenario on
@@ -573,23 +575,29 @@ def _time_batch(loop: FastClosedLoop, n: int, t_eval, rtol: float, atol: float, 
 
 
 def _cache_counts() -> tuple[int, int]:
-    """(disk-cache hits, misses) of the fast path's dispatchers so far (misses = compiles)."""
-    K = fastpath.compile_kernels()
-    stats = [d.stats for d in K.dispatchers.values()]
+    """(disk-cache hits, misses) of the fast path's compiled roots so far (misses = compiles)."""
+    from gtsctl.simulation.hybrid.compiled import compile_model
+    from gtsctl.simulation.hybrid.state_decided import STATE_DECIDED
+
+    K = compile_model(STATE_DECIDED)
+    stats = [d.stats for d in (K.run, K.many)]
     return (sum(sum(s.cache_hits.values()) for s in stats), sum(sum(s.cache_misses.values()) for s in stats))
 
 
 _STARTUP_SCRIPT = r"""
 import json, time
 t0 = time.perf_counter()
-from gtsctl.simulation import fastpath, rk45
+from gtsctl.simulation import fastpath
+from gtsctl.simulation.hybrid.compiled import compile_model
+from gtsctl.simulation.hybrid.state_decided import STATE_DECIDED
 t1 = time.perf_counter()
 loop = fastpath.FastClosedLoop()
 loop.simulate(method="ivp")
 t2 = time.perf_counter()
 loop.simulate(method="ivp")
 t3 = time.perf_counter()
-stats = [d.stats for d in fastpath.compile_kernels().dispatchers.values()]
+K = compile_model(STATE_DECIDED)
+stats = [d.stats for d in (K.run, K.many)]
 print(json.dumps({"import_s": t1 - t0, "first_call_s": t2 - t1, "warm_call_s": t3 - t2,
                   "cache_hits": sum(sum(s.cache_hits.values()) for s in stats),
                   "cache_misses": sum(sum(s.cache_misses.values()) for s in stats)}))

@@ -1,21 +1,23 @@
 """The yardstick of ``gtsctl bench``: the smooth-plant FL closed loop written out by hand.
 
 The benchmark reports fast / reference: what running the shared kernels of
-:mod:`gtsctl.models` costs against hand code, with the integrator held fixed.  This is the
+:mod:`gtsctl.models` costs against hand code, with the integrator held fixed: the hand-written
+loop is a one-mode declaration without guards, as the state-decided fast path is
+(:mod:`gtsctl.simulation.hybrid.state_decided`), run on the same compiled engine.  This is the
 one place where the model equations are typed a second time, on purpose (the
 ``tests/test_layout.py`` one-definition check names it as its only exception).
 """
 
 from __future__ import annotations
 
-import hashlib
-import marshal
 import math
 import types
 
 import numpy as np
 
-from gtsctl.simulation import rk45
+from gtsctl.simulation.hybrid.model import HybridModel
+from gtsctl.simulation.hybrid.state_decided import (loop_cfield, loop_code, loop_direction, loop_guard, loop_initial,
+                                                    loop_transition)
 
 __all__ = ["reference_kernels"]
 
@@ -75,45 +77,35 @@ def _reference_loop(x, p, c):
     return x2, th2, x4, (tau - F) / B, tau, th2, th3
 
 
-def _reference_eval(y, p, pd, c, out):
-    """The integrator's RHS hook: out[:] = x' of the reference; False if not finite."""
-    d0, d1, d2, d3, _, _, _ = _reference_loop(y, p, c)
-    out[0] = d0
-    out[1] = d1
-    out[2] = d2
-    out[3] = d3
-    return math.isfinite(d0) and math.isfinite(d1) and math.isfinite(d2) and math.isfinite(d3)
+def _reference_field(t, x, mode, d):
+    """The declaration's field: x' of the hand-written loop; ``d = (p, c)``."""
+    d0, d1, d2, d3, _, _, _ = _reference_loop((x[0], x[1], x[2], x[3]), d[0], d[1])
+    return d0, d1, d2, d3
 
 
-def _reference_outputs(Y, p, c):
-    """(tau, z1, z2, z3, z4) of the reference at every column of Y (4, n), as an array (5, n)."""
-    out = np.empty((5, Y.shape[1]))
-    for k in range(Y.shape[1]):
-        d = _reference_loop((Y[0, k], Y[1, k], Y[2, k], Y[3, k]), p, c)
-        out[0, k] = d[4]
-        out[1, k] = Y[0, k]
-        out[2, k] = Y[1, k]
-        out[3, k] = d[5]
-        out[4, k] = d[6]
-    return out
+def _reference_outputs(t, x, mode, d):
+    """The declaration's output row: (tau, z1, z2, z3, z4) of the hand-written loop."""
+    v = _reference_loop((x[0], x[1], x[2], x[3]), d[0], d[1])
+    return v[4], x[0], x[1], v[5], v[6]
 
 
-def _reference_simulate(x0, t_eval, p, c, rtol, atol, max_steps):
-    """Reference run: (states (4, n), outputs (5, n), status)."""
-    Y, status, nfev, n_acc, n_rej, t_stop = _rk45(x0, t_eval, p, p, c, rtol, atol, max_steps)
-    return Y, _reference_outputs(Y, p, c), status
-
+REFERENCE = HybridModel(
+    name="hand-written smooth loop", initial=loop_initial, field=_reference_field, cfield=loop_cfield,
+    direction=loop_direction, guard=loop_guard, transition=loop_transition, code=loop_code,
+    outputs=_reference_outputs, guard_names=(), output_names=("tau", "z1", "z2", "z3", "z4"),
+    mode_name=lambda mode: "smooth")
+"""The hand-written loop as a one-mode declaration without guards (``d = (p, c)``)."""
 
 _REFERENCE: types.SimpleNamespace | None = None
-_rk45 = None  # in the compiled copies: the reference integrator (see reference_kernels)
 
 
 def reference_kernels() -> types.SimpleNamespace:
     """The compiled independent reference: ``loop`` (x -> x', tau, z3, z4), ``integrate``
     and ``simulate(x0, t_eval, p, c, rtol, atol, max_steps) -> (Y, outputs, status)``.
 
-    The integration loop is a copy of ``gtsctl.simulation.rk45._rk45`` (same RK45 code) whose
-    right-hand-side hook is :func:`_reference_eval`; so fast/reference measures what the
+    The hand-written loop is the declaration :data:`REFERENCE`, run by the engine compiled for
+    it (:func:`~gtsctl.simulation.hybrid.compiled.compile_model`): the integrator of the fast
+    path (one segment of the engine's RK45, no guard), so fast/reference measures what the
     shared kernels cost against hand code, with the integrator held fixed.  Compiled once
     per process (numba, cached on disk under names hashed from the code).
 
@@ -121,9 +113,9 @@ def reference_kernels() -> types.SimpleNamespace:
     -------
     types.SimpleNamespace
         ``loop(x, p, c)``: ``(dx1, dx2, dx3, dx4, tau, d2theta_l, d3theta_l)`` of the
-        hand-written smooth-plant loop [rad/s, rad/s^2, rad/s, rad/s^2, N m, rad/s^2, rad/s^3];
-        ``integrate``: the RK45 loop on it; ``simulate``: states (4, n), outputs
-        (tau, z1..z4) (5, n) and the integrator status (0 ok).
+        hand-written smooth-plant loop [rad/s, rad/s^2, rad/s, rad/s^2, N m, rad/s^2, rad/s^3]
+        (plain Python); ``integrate``: the compiled engine on it (``engine_run``'s arguments);
+        ``simulate``: states (4, n), outputs (tau, z1..z4) (5, n) and the run's status (0 ok).
 
     See Also
     --------
@@ -149,28 +141,16 @@ def reference_kernels() -> types.SimpleNamespace:
     """
     global _REFERENCE
     if _REFERENCE is None:
-        import numba
+        from gtsctl.simulation.hybrid.compiled import compile_model
 
-        h = hashlib.sha256()  # names the cache entries by the code they run (either file)
-        for fn in (rk45._rk45, rk45._rms, _reference_eval, _reference_loop, _reference_outputs,
-                   _reference_simulate, _ref_softplus, _ref_logistic):
-            h.update(marshal.dumps(fn.__code__))
-        tag = h.hexdigest()[:12]
-        g = dict(globals())
-        gi = dict(vars(rk45))
+        run = compile_model(REFERENCE).run
+        ctl = np.zeros(3)
 
-        def jit(fn, glb, inline="never"):
-            copy = types.FunctionType(fn.__code__, glb, fn.__name__)
-            copy.__qualname__ = f"{fn.__name__}_{tag}"
-            return numba.njit(cache=True, inline=inline, error_model="numpy")(copy)
+        def simulate(x0, t_eval, p, c, rtol, atol, max_steps):
+            Y, OUT, *_, INFO, _k = run(np.ascontiguousarray(x0, dtype=float), np.ascontiguousarray(t_eval, dtype=float),
+                                       float(t_eval[0]), float(t_eval[-1]), (p, c), float(rtol), float(atol), math.inf,
+                                       6 * int(max_steps) + 2, 1000.0, 50, 1.7976931348623157e308, False, ctl)
+            return Y, OUT, int(INFO[0])
 
-        g["_ref_softplus"] = jit(_ref_softplus, g, "always")
-        g["_ref_logistic"] = jit(_ref_logistic, g, "always")
-        g["_reference_loop"] = jit(_reference_loop, g, "always")
-        gi["_eval_rhs"] = jit(_reference_eval, g)
-        gi["_rms"] = jit(rk45._rms, gi)
-        g["_rk45"] = jit(rk45._rk45, gi)
-        g["_reference_outputs"] = jit(_reference_outputs, g)
-        _REFERENCE = types.SimpleNamespace(loop=g["_reference_loop"], integrate=g["_rk45"],
-                                           simulate=jit(_reference_simulate, g))
+        _REFERENCE = types.SimpleNamespace(loop=_reference_loop, integrate=run, simulate=simulate)
     return _REFERENCE

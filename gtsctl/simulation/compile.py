@@ -1,15 +1,16 @@
-"""Numba copies of the kernels: the fast path compiles the very same functions.
+"""The numba helpers of the one compiled engine: is numba there, and how a kernel copy is jitted.
 
-Nothing is re-typed for the compiler.  :func:`compile_kernels` walks the call graph of the
-plain-Python kernels of :mod:`gtsctl.models` and of :mod:`gtsctl.simulation.rk45`, and
-compiles *copies of the very same function objects* with ``numba.njit``.  Numba resolves
-a called global from the function's module dictionary at compile time, so each copy is
-``types.FunctionType(fn.__code__, g, ...)`` with its own globals ``g`` (a copy of the
-module's) in which every kernel name points to the compiled copy, and ``np`` points to
-a numpy namespace whose ``where`` is a scalar select (numba's ``np.where`` on scalars
-returns a 0-d array, which breaks the scalar kernels).  A change to any kernel changes
-the hash that names the numba cache entries, so a stale cache can never run old
-equations.
+:func:`gtsctl.simulation.hybrid.compiled.compile_model` compiles *copies of the very same
+function objects* the Python paths call (the engine, its stepper and a declaration's
+kernels), with nothing re-typed for the compiler; this module holds what it needs from
+numba: :func:`numba_available` (and the process-wide "numba is missing" state that
+:func:`gtsctl.simulation.hybrid.gts.resolve_backend`, the one back-end resolver, reads), the
+graph walk over the kernels' global names (:func:`_call_graph`), a numpy namespace whose
+``where`` is a scalar select (numba's ``np.where`` on scalars returns a 0-d array, which
+breaks the scalar kernels), ``numba.njit`` with the cache fallback (:func:`_njit`) and one
+specialization per argument type (:func:`_nonliteral`).  The state-decided loop
+(``method='ivp'``) has no compiler of its own any more: it is a declaration on the same
+engine (:mod:`gtsctl.simulation.hybrid.state_decided`).
 """
 
 from __future__ import annotations
@@ -20,18 +21,8 @@ from typing import Any
 
 import numpy as np
 
-from gtsctl.errors import GtsctlInputError
-from gtsctl.models import backlash, dynamics, fl_law, friction, loop
-from gtsctl.simulation import kernel_cache, rk45
+__all__ = ["numba_available"]
 
-__all__ = ["numba_available", "compile_kernels", "KERNEL_MODULES"]
-
-KERNEL_MODULES = (backlash, friction, dynamics, fl_law, loop, rk45)
-"""The modules whose plain functions are compiled (numpy and math only)."""
-_ROOT_FUNCTIONS = (rk45._simulate_one, rk45._simulate_many, loop.closed_loop_rhs, loop.closed_loop_outputs,
-                   loop.closed_loop_torque)
-_NOT_INLINED = ("_simulate_one", "_simulate_many", "_rk45", "_outputs", "_eval_rhs")
-_COMPILED: "types.SimpleNamespace | None" = None
 _NO_NUMBA = False  # set once the import failed (or was disabled)
 
 
@@ -44,8 +35,8 @@ def numba_available() -> bool:
 
     See Also
     --------
-    compile_kernels : what numba compiles.
-    gtsctl.simulation.hybrid.gts.resolve_backend : the event engine's choice of back end.
+    gtsctl.simulation.hybrid.compiled.compile_model : what numba compiles.
+    gtsctl.simulation.hybrid.gts.resolve_backend : the one choice of back end.
 
     Examples
     --------
@@ -60,11 +51,6 @@ def numba_available() -> bool:
     return True
 
 
-def _is_kernel(obj) -> bool:
-    """Plain Python functions of the kernel modules."""
-    return isinstance(obj, types.FunctionType) and obj.__module__ in {m.__name__ for m in KERNEL_MODULES}
-
-
 def _code_names(code) -> set:
     """Global names a code object (and its nested code objects) refers to."""
     names = set(code.co_names)
@@ -74,10 +60,9 @@ def _code_names(code) -> set:
     return names
 
 
-def _called_kernels(fn, overrides=None, is_kernel=None) -> list:
-    """Kernel functions referenced by name in ``fn`` (including nested code objects); a name
-    in ``overrides`` resolves there instead of ``fn``'s globals."""
-    is_kernel = _is_kernel if is_kernel is None else is_kernel
+def _called_kernels(fn, overrides, is_kernel) -> list:
+    """Kernel functions (``is_kernel``) referenced by name in ``fn`` (including nested code
+    objects); a name in ``overrides`` resolves there instead of ``fn``'s globals."""
     overrides = {} if overrides is None else overrides
     out = []
     for n in sorted(_code_names(fn.__code__)):
@@ -87,9 +72,9 @@ def _called_kernels(fn, overrides=None, is_kernel=None) -> list:
     return out
 
 
-def _call_graph(roots, overrides=None, is_kernel=None) -> list:
-    """All kernel functions reachable from ``roots``, in a stable order (also the graph walk of
-    :mod:`gtsctl.simulation.hybrid.compiled`, with its names rebound and its kernel test)."""
+def _call_graph(roots, overrides, is_kernel) -> list:
+    """All kernel functions (``is_kernel``) reachable from ``roots`` with the names in ``overrides``
+    rebound, in a stable order (the graph walk of :mod:`gtsctl.simulation.hybrid.compiled`)."""
     seen: dict[int, Any] = {}
     stack = list(roots)
     while stack:
@@ -99,12 +84,6 @@ def _call_graph(roots, overrides=None, is_kernel=None) -> list:
         seen[id(fn)] = fn
         stack.extend(_called_kernels(fn, overrides, is_kernel))
     return sorted(seen.values(), key=lambda f: (f.__module__, f.__qualname__))
-
-
-def _graph_hash(fn, graph_of) -> str:
-    """Key of ``fn`` and everything it calls (names the cache entries): byte code without
-    docstrings or line numbers and the constants read (:func:`kernel_cache.graph_key`)."""
-    return kernel_cache.graph_key(graph_of(fn), extra=[_scalar_where])
 
 
 def _scalar_where(cond, a, b):
@@ -152,103 +131,3 @@ def _nonliteral(numba, dispatcher):
 
     dispatcher.get_call_template = get_call_template
     return dispatcher
-
-
-def compile_kernels(cache: bool = True) -> types.SimpleNamespace:
-    """Compile the closed-loop kernels (lazily, once per process) and return them.
-
-    Each reachable kernel ``fn`` gets a copy ``FunctionType(fn.__code__, g)`` whose
-    globals ``g`` map every kernel name to its compiled copy; the copies are jitted.
-    Compilation itself happens at the first call (or is loaded from numba's disk cache).
-
-    Parameters
-    ----------
-    cache : bool
-        Keep the compiled code in numba's disk cache (``__pycache__``; if no cache folder is
-        writable, a warning and no cache).
-
-    Returns
-    -------
-    types.SimpleNamespace
-        ``simulate_one``, ``simulate_many``, ``rhs``, ``outputs``, ``torque`` (numba
-        dispatchers) and ``dispatchers`` (name -> dispatcher, every compiled copy).
-
-    Raises
-    ------
-    ImportError
-        If numba is not installed (callers use the scipy fallback).
-
-    See Also
-    --------
-    gtsctl.simulation.fastpath.FastClosedLoop : the compiled path's front end.
-    gtsctl.simulation.hybrid.compiled.compile_model : the same cloning for the event engine.
-
-    Examples
-    --------
-    The compiled right-hand side is the plain kernel's copy: the same numbers.
-
-    >>> from gtsctl.models.loop import closed_loop_rhs
-    >>> from gtsctl.params import TABLE1
-    >>> from gtsctl.simulation.fastpath import FastClosedLoop
-    >>> k = compile_kernels()
-    >>> c, p, x = FastClosedLoop("smooth").config(2.0), TABLE1.vector(), (2.0, 0.5, 10.0, 1.0)
-    >>> k.rhs(x, p, p, c) == closed_loop_rhs(x, p, p, c)     # bit for bit (same equations)
-    True
-    >>> "gtsctl.models.loop.closed_loop_rhs" in k.dispatchers
-    True
-    """
-    global _COMPILED
-    if _COMPILED is not None:
-        return _COMPILED
-    import numba
-
-    graph = _call_graph(_ROOT_FUNCTIONS)
-    graphs: dict[int, list] = {}
-
-    def graph_of(fn):
-        if id(fn) not in graphs:
-            graphs[id(fn)] = _call_graph([fn])
-        return graphs[id(fn)]
-
-    shim = _numpy_shim(numba)
-    plain: dict[int, Any] = {}
-    namespaces: list[tuple[dict, Any]] = []
-    for fn in graph:
-        g = dict(fn.__globals__)
-        g["np"] = shim
-        copy = types.FunctionType(fn.__code__, g, fn.__name__, fn.__defaults__, fn.__closure__)
-        # the hash of the call graph in the qualname: a changed kernel gets a new cache entry
-        copy.__qualname__ = f"{fn.__qualname__}_{_graph_hash(fn, graph_of)}"
-        copy.__module__ = fn.__module__
-        copy.__doc__ = fn.__doc__
-        plain[id(fn)] = copy
-        namespaces.append((g, fn))
-    if cache:  # numba's cache keyed on the code's meaning, in gtsctl's cache folder (kernel_cache)
-        kernel_cache.anchor(plain, graph, kernel_cache.graph_key(graph, extra=[_scalar_where]), "fastpath")
-    # inline the model kernels into the glue: one function per root, so the compiler shares the
-    # subexpressions that plant, z = T(x) and the FL law have in common
-    copies = {id(fn): _njit(numba, plain[id(fn)], cache, "never" if fn.__name__ in _NOT_INLINED else "always")
-              for fn in graph}
-    for g, fn in namespaces:
-        for name, value in list(g.items()):
-            if _is_kernel(value) and id(value) in copies:
-                g[name] = copies[id(value)]
-    by_name = {f"{fn.__module__}.{fn.__name__}": copies[id(fn)] for fn in graph}
-    _COMPILED = types.SimpleNamespace(
-        simulate_one=copies[id(rk45._simulate_one)],
-        simulate_many=copies[id(rk45._simulate_many)],
-        rhs=copies[id(loop.closed_loop_rhs)],
-        outputs=copies[id(loop.closed_loop_outputs)],
-        torque=copies[id(loop.closed_loop_torque)],
-        dispatchers=by_name,
-    )
-    return _COMPILED
-
-
-def _backend(requested: str) -> str:
-    """'numba' or 'scipy' for a requested backend 'auto' / 'numba' / 'scipy': the one resolver
-    of every compiled path (:func:`gtsctl.simulation.hybrid.gts.resolve_backend`)."""
-    from gtsctl.simulation.hybrid.gts import resolve_backend
-
-    return resolve_backend(requested)
-

@@ -19,18 +19,19 @@ import numpy as np
 
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.models.fl_law import FL_SINGULAR
-from gtsctl.simulation.hybrid.engine import ST_ABORTED, ST_BUDGET, ST_CHATTER, ST_OK, ST_STEP_TOO_SMALL
+from gtsctl.simulation.hybrid.engine import ST_ABORTED, ST_BUDGET, ST_CHATTER, ST_DIVERGED, ST_OK, ST_STEP_TOO_SMALL
 from gtsctl.simulation.hybrid.gts import GtsData, gts_config, gts_model, resolve_backend, run_gts
 
 __all__ = ["FAST_METHODS", "MAX_EVENT_RATE", "EVENT_BURST", "STATE_LIMIT", "unresolved_switch", "outer_loop_data",
            "OUTER_LOOP_INPUTS", "dense_trace"]
 # The engine calls behind FastClosedLoop.simulate, run_batch and simulate() (_simulate_exact,
-# _exact_chunk, _loop_data, _exact_failure_message, _warn_state_decided) are private: only the
-# package calls them, through those public entry points.
+# _exact_chunk, _simulate_state_decided, _state_decided_chunk, _loop_data, _exact_failure_message,
+# _warn_state_decided) are private: only the package calls them, through those public entry points.
 
 FAST_METHODS = ("events", "ivp")
 """``'events'``: the event-exact engine (default); ``'ivp'``: the state-decided right-hand side
-integrated by RK45 (switches only seen at solver steps, no impact reset, Karnopp band)."""
+(switches only seen at solver steps, no impact reset, Karnopp band), a one-mode declaration
+without guards on the same engine (:mod:`gtsctl.simulation.hybrid.state_decided`)."""
 MAX_EVENT_RATE = 1000.0
 EVENT_BURST = 50
 """The chatter limit of the event engine: at most EVENT_BURST events in EVENT_BURST / MAX_EVENT_RATE s."""
@@ -177,21 +178,20 @@ def _exact_failure_message(status: int, t_stop: float, rtol: float, atol: float,
                           detail: str = "", backend: str = "numba") -> str:
     """One line for an engine status, in the words of the fast path's messages."""
     from gtsctl.simulation import fastpath
-    from gtsctl.simulation.rk45 import _NON_FINITE, _STEP_TOO_SMALL, _TOO_MANY_STEPS
 
     if status == ST_BUDGET:
-        return fastpath._failure_message(_TOO_MANY_STEPS, t_stop, rtol, atol, max_steps)
+        return fastpath._failure_message(ST_BUDGET, t_stop, rtol, atol, max_steps)
     if status == ST_ABORTED:
         return (f"wall-clock budget {detail} spent at t = {t_stop:.6g} s; raise it "
                 "(gtsctl.simulation.hybrid.worker.engine_limits) or shorten the run")
     if status == ST_STEP_TOO_SMALL:
         if backend == "scipy":
             return f"scipy solve_ivp gave up after t = {t_stop:.6g} s: {detail}"
-        return fastpath._failure_message(_STEP_TOO_SMALL, t_stop, rtol, atol, max_steps)
+        return fastpath._failure_message(ST_STEP_TOO_SMALL, t_stop, rtol, atol, max_steps)
     if status == ST_CHATTER:
         return (f"chattering/Zeno: more than {EVENT_BURST} events within {EVENT_BURST / MAX_EVENT_RATE:g} s before "
                 f"t = {t_stop:.9g} s (event limit of the exact engine)")
-    return fastpath._failure_message(_NON_FINITE, t_stop, rtol, atol, max_steps)
+    return fastpath._failure_message(ST_DIVERGED, t_stop, rtol, atol, max_steps)
 
 
 def _simulate_exact(loop, x, t_eval, r, rtol, atol, max_steps, backend):
@@ -331,3 +331,61 @@ def _dense_metrics_rerun(task, k):
     peak, when = peak_abs_torque(trace)
     ts = dense_settling_time(trace, r)
     return np.array([peak, when, np.nan if ts is None else ts])
+
+
+def _first_bad_torque(out) -> int:
+    """Index of the first sample whose torque is not finite (the FL law broke down there), else -1."""
+    bad = ~np.isfinite(out[0])
+    return int(np.argmax(bad)) if bad.any() else -1
+
+
+def _simulate_state_decided(loop, x, t_eval, r, rtol, atol, max_steps, backend):
+    """FastResult of ``loop`` from x on t_eval, state-decided (``method='ivp'``): the one-mode
+    declaration of :mod:`gtsctl.simulation.hybrid.state_decided` on the engine of ``backend``."""
+    from gtsctl.simulation.fastpath import _result
+    from gtsctl.simulation.hybrid.state_decided import STATE_DECIDED, loop_data
+
+    kind = resolve_backend(backend)
+    raw = run_gts(STATE_DECIDED, loop_data(loop, r), x, t_eval, float(t_eval[0]), float(t_eval[-1]), backend=kind,
+                  method="RK45", rtol=rtol, atol=atol, max_nfev=6 * int(max_steps) + 2,
+                  max_event_rate=MAX_EVENT_RATE, event_burst=EVENT_BURST, state_limit=STATE_LIMIT, refine=False)
+    if raw.status != ST_OK:
+        raise GtsctlNumericalError(_exact_failure_message(raw.status, raw.t_stop, rtol, atol, max_steps, raw.detail,
+                                                         raw.backend))
+    k = _first_bad_torque(raw.out)
+    if k >= 0:
+        raise GtsctlNumericalError(_exact_failure_message(ST_DIVERGED, float(t_eval[k]), rtol, atol, max_steps))
+    return _result(t_eval, raw.x, raw.out, kind, raw.nfev, raw.steps[0], raw.steps[1], rtol, atol)
+
+
+def _state_decided_chunk(task):
+    """(X, OUT, stats, t_stop) of a batch task, state-decided on the compiled engine.
+
+    ``stats`` rows are [status, nfev, accepted steps, rejected steps]; status 0 ok, else an
+    engine ``ST_*`` code (a non-finite torque on a sample: ST_DIVERGED at that time).
+    """
+    from gtsctl.simulation.hybrid.compiled import compile_model
+    from gtsctl.simulation.hybrid.state_decided import STATE_DECIDED
+    from gtsctl.simulation.kernel_cache import ensure_compiled
+
+    K = compile_model(STATE_DECIDED)
+    args = (np.ascontiguousarray(task.x0, dtype=float), task.t, np.ascontiguousarray(task.plant_rows, dtype=float),
+            np.ascontiguousarray(task.design_rows, dtype=float), np.ascontiguousarray(task.r, dtype=float),
+            task.loop.config(0.0), float(task.rtol), float(task.atol), 6 * int(task.max_steps) + 2, STATE_LIMIT,
+            np.zeros(3))
+    ensure_compiled(K.many, args, "fast path")
+    X, OUT, INFO = K.many(*args)
+    stats = np.column_stack([INFO[:, 0], INFO[:, 1], INFO[:, 10], INFO[:, 11]]).astype(np.int64)
+    t_stop = INFO[:, 3].copy()
+    for k in range(X.shape[0]):
+        if stats[k, 0] == ST_OK:
+            j = _first_bad_torque(OUT[k])
+            if j >= 0:
+                stats[k, 0], t_stop[k] = ST_DIVERGED, task.t[j]
+        if stats[k, 0] != ST_OK:  # NaN from the failure on (the engine stopped filling there)
+            n = int(INFO[k, 5])
+            X[k, :, n:] = np.nan
+            OUT[k, :, n:] = np.nan
+            OUT[k, 1, n:] = FL_SINGULAR  # what the law returns on a non-finite state
+            OUT[k, 4, n:] = 0
+    return X, OUT, stats, t_stop

@@ -1,22 +1,18 @@
 """Compiled fast path for the FL closed loops: :class:`FastClosedLoop`.
 
-Longer than 500 lines: the numpydoc sections and runnable examples of its public classes and
-functions (the code is under 420 lines).
-
 By default (``method='events'``) a run is event-exact: the plant is the hybrid declaration
 of :mod:`gtsctl.models.hybrid_gts` run by the compiled engine of
 :mod:`gtsctl.simulation.hybrid` (impacts, stiction and Filippov sliding resolved exactly;
 see :mod:`gtsctl.simulation.exact`).  ``method='ivp'`` is the state-decided closed loop of
-:mod:`gtsctl.models.loop` (plant + FL law + outer loop, eqs. 21-31), integrated by the
-compiled RK45 of :mod:`gtsctl.simulation.rk45`; its kernels are compiled by
-:mod:`gtsctl.simulation.compile` from the very same functions that the python-control
-systems of :mod:`gtsctl.systems` call, and on hybrid4 or Stribeck friction it warns what
-it cannot resolve.
+:mod:`gtsctl.models.loop` (plant + FL law + outer loop, eqs. 21-31), the very same functions
+that the python-control systems of :mod:`gtsctl.systems` call, declared as one mode without
+guards (:mod:`gtsctl.simulation.hybrid.state_decided`) and run on the same engine; on
+hybrid4 or Stribeck friction it warns what it cannot resolve.
 
 Fallback
 --------
-Without numba the same plain-Python kernels are integrated by ``scipy.integrate.
-solve_ivp`` (RK45, same tolerances), after one warning.
+Without numba the same declarations run on the engine's scipy back end
+(``scipy.integrate.solve_ivp``, RK45, same tolerances), after one warning.
 
 Numerical trouble -- a non-finite state or derivative, a step size that underflows,
 too many steps -- raises :class:`~gtsctl.errors.GtsctlNumericalError`.
@@ -37,9 +33,10 @@ from gtsctl.models.loop import closed_loop_outputs, closed_loop_rhs, closed_loop
 from gtsctl.models.registry import DEFAULT_V_STICK, FRICTION_CODES, PLANT_CODES, PLANT_HYBRID4, PLANT_PHYSICAL, PLANT_SMOOTH  # noqa: F401
 from gtsctl.models.scenario import PAPER_POLES, PAPER_REFERENCE as PAPER_R, PAPER_T_FINAL, PAPER_X0
 from gtsctl.params import TABLE1, GearboxParams
-from gtsctl.simulation.compile import _backend, compile_kernels, numba_available  # noqa: F401  (API)
-from gtsctl.simulation.rk45 import (_NON_FINITE, _OK, _STEP_TOO_SMALL, _TOO_MANY_STEPS, DEFAULT_ATOL,
-                                    DEFAULT_MAX_STEPS, DEFAULT_RTOL, LoopConfig)
+from gtsctl.simulation.compile import numba_available  # noqa: F401  (API)
+from gtsctl.simulation.hybrid.state_decided import LoopConfig
+from gtsctl.simulation.hybrid.stepper import DEFAULT_ATOL, DEFAULT_MAX_STEPS, DEFAULT_RTOL
+from gtsctl.simulation.status import ST_BUDGET, ST_OK, ST_STEP_TOO_SMALL
 from gtsctl.validation import choice, instance, integer, plant_friction, real_scalar, shown
 
 __all__ = [
@@ -51,7 +48,6 @@ __all__ = [
     "FastClosedLoop",
     "FastResult",
     "numba_available",
-    "compile_kernels",
     "check_status",
     "closed_loop_torque",
     "closed_loop_rhs",
@@ -259,10 +255,10 @@ def _state(x0) -> np.ndarray:
 
 
 def _failure_message(status: int, t_stop: float, rtol: float, atol: float, max_steps: int) -> str:
-    if status == _TOO_MANY_STEPS:
+    if status == ST_BUDGET:
         return (f"integrator gave up: more than max_steps={max_steps} steps before t = {t_stop:.6g} s "
                 f"(rtol={rtol:g}, atol={atol:g}); the loop may be chattering")
-    if status == _STEP_TOO_SMALL:
+    if status == ST_STEP_TOO_SMALL:
         min_step = 10.0 * abs(np.nextafter(t_stop, np.inf) - t_stop)
         return (f"integrator step size underflowed at t = {t_stop:.6g} s: rtol={rtol:g}, atol={atol:g} cannot be "
                 f"met with steps above 10 ulp(t) = {min_step:.3g} s (tolerances too tight, a discontinuous "
@@ -418,7 +414,7 @@ class FastClosedLoop:
         t_eval = _time_grid(np.linspace(0.0, PAPER_T_FINAL, 1001) if t is None else t)
         x = _state(x0)
         _check_tolerances(rtol, atol, max_steps)
-        c = self.config(r)
+        self.config(r)  # validates r
         from gtsctl.simulation.hybrid.trouble import loop_stiffness_problem
 
         stiff = loop_stiffness_problem(self.plant, self._p, self._pd, float(t_eval[-1] - t_eval[0]))  # type: ignore[attr-defined]
@@ -431,18 +427,8 @@ class FastClosedLoop:
             raise GtsctlInputError(f"sign_at_rest = {self.sign_at_rest!r} needs method='events' (the state-decided "
                                    "loop never holds the motor at omega_m = 0)")
         exact._warn_state_decided(self.plant, self.friction, f"FastClosedLoop(plant={self.plant!r}).simulate")
-        p, pd = self._p, self._pd  # type: ignore[attr-defined]
-        kind = _backend(backend)
-        if kind == "scipy":
-            return dataclasses.replace(_simulate_scipy(x, t_eval, p, pd, c, rtol, atol, max_steps), r=float(r), loop=self)
-        from gtsctl.simulation.kernel_cache import ensure_compiled
-
-        K = compile_kernels()
-        args = (x, t_eval, p, pd, c, float(rtol), float(atol), int(max_steps))
-        ensure_compiled(K.simulate_one, args, "fast path")
-        Y, OUT, stats, t_stop = K.simulate_one(*args)
-        check_status(stats, t_stop, rtol, atol, max_steps)
-        res = _result(t_eval, Y, OUT, "numba", int(stats[1]), int(stats[2]), int(stats[3]), rtol, atol)
+        res = exact._simulate_state_decided(self, x, t_eval, float(r), float(rtol), float(atol), int(max_steps),
+                                            backend)
         return dataclasses.replace(res, r=float(r), loop=self)
 
 
@@ -476,7 +462,7 @@ def check_status(stats, t_stop: float, rtol: float, atol: float, max_steps: int,
     >>> check_status([0], 10.0, 1e-8, 1e-10, 100000)          # status 0: OK, nothing raised
     """
     status = int(stats[0])
-    if status != _OK:
+    if status != ST_OK:
         raise GtsctlNumericalError(what + _failure_message(status, float(t_stop), rtol, atol, max_steps))
 
 
@@ -487,59 +473,3 @@ def _result(t_eval, Y, OUT, backend, nfev, n_acc, n_rej, rtol, atol) -> FastResu
     outputs["mode"] = outputs["mode"].astype(int)
     return FastResult(t=t_eval, x=Y, outputs=outputs, backend=backend,
                       nfev=nfev, n_accepted=n_acc, n_rejected=n_rej, rtol=float(rtol), atol=float(atol))
-
-
-def _simulate_scipy(x0, t_eval, p, pd, c, rtol, atol, max_steps) -> FastResult:
-    """The fallback: scipy solve_ivp (RK45) on the plain-Python kernels."""
-    from scipy.integrate import solve_ivp
-
-    count = [0]
-
-    def fun(t, x):
-        count[0] += 1
-        if count[0] > 6 * max_steps + 2:
-            raise _GaveUp(t)
-        with np.errstate(all="ignore"):  # a non-finite result is detected and reported below
-            try:
-                d = np.array(closed_loop_rhs(x, p, pd, c), dtype=float)
-            except OverflowError:  # Python's float ** raises where numba's gives inf (k_r**2 of eq. 12'')
-                raise _NonFinite(t) from None
-        if not np.all(np.isfinite(d)):
-            raise _NonFinite(t)
-        return d
-
-    try:
-        sol = solve_ivp(fun, (t_eval[0], t_eval[-1]), x0, method="RK45", t_eval=t_eval, rtol=rtol, atol=atol)
-    except _NonFinite as exc:
-        raise GtsctlNumericalError(_failure_message(_NON_FINITE, exc.t, rtol, atol, max_steps)) from None
-    except _GaveUp as exc:
-        raise GtsctlNumericalError(_failure_message(_TOO_MANY_STEPS, exc.t, rtol, atol, max_steps)) from None
-    if not sol.success:
-        done = np.asarray(sol.t, dtype=float)
-        t_last = float(done[-1]) if done.size else float(t_eval[0])
-        raise GtsctlNumericalError(f"scipy solve_ivp gave up after t = {t_last:.6g} s: {sol.message}")
-    Y = np.ascontiguousarray(sol.y)
-    def outputs(k):
-        try:
-            return closed_loop_outputs(Y[:, k], p, pd, c)
-        except OverflowError:  # as in fun: a non-finite sample, reported below
-            return (math.nan,) * len(_OUT_NAMES)
-
-    with np.errstate(all="ignore"):
-        OUT = np.array([outputs(k) for k in range(Y.shape[1])], dtype=float).T
-    if not np.all(np.isfinite(OUT[0])):
-        k = int(np.argmin(np.isfinite(OUT[0])))
-        raise GtsctlNumericalError(_failure_message(_NON_FINITE, float(t_eval[k]), rtol, atol, max_steps))
-    return _result(t_eval, Y, OUT, "scipy", int(sol.nfev), -1, -1, rtol, atol)
-
-
-class _NonFinite(Exception):
-    def __init__(self, t):
-        super().__init__(t)
-        self.t = float(t)
-
-
-class _GaveUp(Exception):
-    def __init__(self, t):
-        super().__init__(t)
-        self.t = float(t)

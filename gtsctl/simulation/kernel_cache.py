@@ -3,7 +3,7 @@
 numba caches a compiled function next to its source file (``__pycache__``) and keys it on
 the *text* of that file: a docstring edit recompiles everything, and a read-only install
 falls back to a cache the user cannot see.  gtsctl compiles copies of its kernels
-(:mod:`gtsctl.simulation.compile`, :mod:`gtsctl.simulation.hybrid.compiled`); each copy is
+(:mod:`gtsctl.simulation.hybrid.compiled`); each copy is
 *anchored* here to a source file of its own, written once into gtsctl's cache folder and
 named by :func:`graph_key`, the hash of what the code means:
 

@@ -7,7 +7,9 @@ than in a student's first cell:
 * the event engine (``simulate``, ``simulate_events``, ``FastClosedLoop``, the PID loop, a
   user's outer loop: one compiled engine, the configuration is data);
 * the event engine's batch kernel (``run_batch``, sweeps);
-* the state-decided fast path, one run and a batch (``method='ivp'``).
+* the state-decided fast path, one run and a batch (``method='ivp'``: the same engine compiled
+  for its one-mode declaration, :mod:`gtsctl.simulation.hybrid.state_decided`; a compile of its
+  own, since a declaration's kernels are compiled into the engine).
 
 ``gtsctl warmup`` prints what it compiled and how long each took.
 """
@@ -99,14 +101,14 @@ def warmup(targets=TARGETS) -> list[Warmed]:
     if not numba_available():
         raise MissingDependencyError("numba is not installed: nothing to compile (pip install 'gtsctl[fast]')")
     from gtsctl.simulation.batch import run_batch
-    from gtsctl.simulation.compile import compile_kernels
     from gtsctl.simulation.events import fl_feedback, simulate_events
     from gtsctl.simulation.fastpath import FastClosedLoop
     from gtsctl.simulation.hybrid.compiled import compile_model
     from gtsctl.simulation.hybrid.gts import gts_model
+    from gtsctl.simulation.hybrid.state_decided import STATE_DECIDED
 
     engine = compile_model(gts_model("hybrid4"))
-    fast = compile_kernels()
+    fast = compile_model(STATE_DECIDED)
     loop, smooth = FastClosedLoop("hybrid4"), FastClosedLoop("smooth")  # the fast path: smooth (no state-decided warning)
     t = np.linspace(0.0, 0.05, 3)
     x0 = np.array([[2.0, 0.5, 10.0, 1.0], [2.0, 0.0, 10.0, 0.0]])
@@ -114,8 +116,8 @@ def warmup(targets=TARGETS) -> list[Warmed]:
         "event engine": (engine.run, lambda: simulate_events("hybrid4", fl_feedback(), t_final=0.05, points=3,
                                                              backend="numba", method="RK45")),
         "event engine batch kernel": (engine.many, lambda: run_batch(loop, x0=x0, t=t)),
-        "fast path": (fast.simulate_one, lambda: smooth.simulate(t=t, method="ivp")),
-        "fast path batch": (fast.simulate_many, lambda: run_batch(smooth, x0=x0, t=t, method="ivp")),
+        "fast path": (fast.run, lambda: smooth.simulate(t=t, method="ivp")),
+        "fast path batch": (fast.many, lambda: run_batch(smooth, x0=x0, t=t, method="ivp")),
     }
     out = []
     for what in targets:

@@ -4,8 +4,11 @@ The engine (:mod:`gtsctl.simulation.hybrid.engine`) calls ``decl_field``, ``decl
 ... by name.  ``_clone_graph`` walks the call graph from the engine's entry points,
 resolving those names to the declaration's kernels, and makes a copy of every reachable
 kernel function (``types.FunctionType(fn.__code__, g)``) whose globals ``g`` point to the
-copies; :func:`compile_model` jits the copies, as
-(:mod:`gtsctl.simulation.compile`) compiles its kernels.  The same walk without jitting gives a plain-Python copy of the
+copies; :func:`compile_model` jits the copies (with the numba helpers of
+:mod:`gtsctl.simulation.compile`).  It is the one cloning of the package: every compiled run
+(the event-exact declarations, the state-decided loop of ``method='ivp'``, the benchmark's
+hand-written yardstick) is the engine compiled for a declaration.  The same walk without
+jitting gives a plain-Python copy of the
 declaration with one name rebound (the scipy back end uses it to plug a Python
 controller callback into the declaration's ``controller_torque``).
 
@@ -67,13 +70,13 @@ def _is_kernel(obj) -> bool:
         obj.__module__.startswith("gtsctl.models.")
         or obj.__module__ in ("gtsctl.simulation.hybrid.engine", "gtsctl.simulation.hybrid.stepper",
                               "gtsctl.simulation.hybrid.gts", "gtsctl.simulation.hybrid.dense_metrics",
-                              "gtsctl.simulation.rk45")
+                              "gtsctl.simulation.hybrid.state_decided", "gtsctl.simulation.bench_reference")
     )
 
 
 def _graph(roots, overrides) -> list:
-    """All kernel functions reachable from ``roots`` (names in ``overrides`` rebound), stable order:
-    the fast path's graph walk (:func:`gtsctl.simulation.compile._call_graph`) with this kernel test."""
+    """All kernel functions reachable from ``roots`` (names in ``overrides`` rebound), stable order
+    (:func:`gtsctl.simulation.compile._call_graph` with this kernel test)."""
     return _compile._call_graph(roots, overrides, _is_kernel)
 
 
@@ -191,7 +194,7 @@ def compile_model(model, cache: bool = True) -> types.SimpleNamespace:
     See Also
     --------
     plain_copy : the same code path in plain Python.
-    gtsctl.simulation.compile.compile_kernels : the fast path's cloning.
+    gtsctl.simulation.hybrid.state_decided.STATE_DECIDED : the declaration of ``method='ivp'``.
 
     Examples
     --------

@@ -34,7 +34,7 @@ from gtsctl.models.dynamics import describe_mode
 from gtsctl.models.registry import FRICTION_CODES, FRICTION_TWO_LINE, PLANT_CODES
 from gtsctl.params import ParamVector
 from gtsctl.simulation.hybrid.trouble import fl_law_problem
-from gtsctl.simulation.rk45 import _pvec  # a kernel: the ParamVector of a parameter row
+from gtsctl.simulation.hybrid.state_decided import _pvec  # a kernel: the ParamVector of a parameter row
 from gtsctl.simulation.hybrid.dense_metrics import dense_peak_abs, dense_settling
 from gtsctl.simulation.hybrid.engine import (ST_ABORTED, ST_BUDGET, ST_CHATTER, ST_DIVERGED, ST_OK, ST_STEP_TOO_SMALL,
                                              engine_dense)

@@ -2,9 +2,12 @@
 
 Plain Python in the kernel style (numpy + math, loops over scalars), compiled together with
 :mod:`gtsctl.simulation.hybrid.engine`: the initial step selection, the step with its error
-control and the quartic dense output of ``scipy.integrate.RK45`` (the coefficients of
-:mod:`gtsctl.simulation.rk45`), here with the time passed to the field and either
-direction of integration (the event refinement may step back).  The field is the
+control and the quartic dense output of ``scipy.integrate.RK45`` (same coefficients, same
+error norm, same safety factors), with the time passed to the field and either
+direction of integration (the event refinement may step back).  It is the one step loop
+of every compiled run: the event-exact declarations and the state-decided closed loop
+(``method='ivp'``, a one-mode declaration without guards:
+:mod:`gtsctl.simulation.hybrid.state_decided`) alike.  The field is the
 declaration's ``decl_field`` (rebound by the compiler), behind the state and finiteness
 checks of :func:`_field`.  The state has any length n >= 4: the plant's 4 components (the
 declaration's ``decl_field``), then the controller's (``decl_cfield``).
@@ -16,10 +19,44 @@ import math
 
 import numpy as np
 
-from gtsctl.simulation.rk45 import _A, _B, _C, _E, _ERR_EXP, _MAX_FACTOR, _MIN_FACTOR, _P, _SAFETY, _rms
-
 from gtsctl.simulation.status import (ST_ABORTED, ST_BAD_INITIAL, ST_BUDGET, ST_CHATTER,  # noqa: F401  (the engine's)
                                      ST_DIVERGED, ST_OK, ST_STEP_TOO_SMALL)
+
+DEFAULT_RTOL = 1e-10
+DEFAULT_ATOL = 1e-12
+"""Default tolerances of the compiled runs (``FastClosedLoop.simulate``, ``run_batch``, sweeps).
+1e-8/1e-10 already agree with python-control to 1e-6 rad on every plant, but on the
+discontinuous hybrid4 plant the state-decided loop is then 2e-6 rad off the converged
+solution; 1e-10/1e-12 bring that to 6e-9 rad (docs/fastpath.md)."""
+DEFAULT_MAX_STEPS = 1_000_000
+"""Step attempts before a run gives up (the engine's budget is 6 max_steps + 2 field evaluations)."""
+
+# scipy's RK45: Dormand-Prince 5(4), quartic dense output (scipy.integrate._ivp.rk.RK45)
+_C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0])
+_A = np.array([
+    [0.0, 0.0, 0.0, 0.0, 0.0],
+    [1 / 5, 0.0, 0.0, 0.0, 0.0],
+    [3 / 40, 9 / 40, 0.0, 0.0, 0.0],
+    [44 / 45, -56 / 15, 32 / 9, 0.0, 0.0],
+    [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729, 0.0],
+    [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656],
+])
+_B = np.array([35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84])
+_E = np.array([-71 / 57600, 0.0, 71 / 16695, -71 / 1920, 17253 / 339200, -22 / 525, 1 / 40])
+_P = np.array([
+    [1.0, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432],
+    [0.0, 0.0, 0.0, 0.0],
+    [0.0, 131558114200 / 32700410799, -68118460800 / 10900136933, 87487479700 / 32700410799],
+    [0.0, -1754552775 / 470086768, 14199869525 / 1410260304, -10690763975 / 1880347072],
+    [0.0, 127303824393 / 49829197408, -318862633887 / 49829197408, 701980252875 / 199316789632],
+    [0.0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
+    [0.0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423],
+])
+_SAFETY = 0.9
+_MIN_FACTOR = 0.2
+_MAX_FACTOR = 10.0
+_ERR_EXP = -1.0 / 5.0  # -1/(error estimator order + 1)
+
 
 
 def decl_field(t, x, mode, d):  # pragma: no cover - replaced
@@ -55,6 +92,14 @@ def _field(t, y, mode, d, out, state_limit):
         if not math.isfinite(out[i]):
             return False
     return True
+
+
+def _rms(v, scale):
+    """Root mean square of v / scale (scipy's error norm)."""
+    s = 0.0
+    for i in range(v.shape[0]):
+        s += (v[i] / scale[i]) ** 2
+    return math.sqrt(s / v.shape[0])
 
 
 def _initial_step(t0, y0, f0, t_bound, direction, mode, d, rtol, atol, max_step, state_limit, yt, f1, scale):
