@@ -29,7 +29,7 @@ def compare_candidates(repeat: int = MIN_REPEAT, rtol: float = BENCH_RTOL, atol:
     """Time the integrator alternatives on the paper's scenario, each only if installed.
 
     Every candidate integrates the closed loop with the compiled shared kernels
-    (``fastpath.compile_kernels().rhs``) unless noted; ``max_abs_diff`` is against
+    (:func:`compiled_rhs`) unless noted; ``max_abs_diff`` is against
     ``control.input_output_response`` at the same tolerances.  Rows: name, median_s,
     max_abs_diff [rad], nfev (where reported), note.
     """
@@ -39,8 +39,11 @@ def compare_candidates(repeat: int = MIN_REPEAT, rtol: float = BENCH_RTOL, atol:
     loop = FastClosedLoop()
     t_eval = np.linspace(0.0, PAPER_T_FINAL, int(n_points))
     x0 = np.array(PAPER_X0, dtype=float)
-    K = fastpath.compile_kernels()
-    rk = K.dispatchers["gtsctl.simulation.rk45._rk45"]
+    from gtsctl.simulation.hybrid.compiled import compile_model
+    from gtsctl.simulation.hybrid.state_decided import STATE_DECIDED, LoopData
+
+    K = compiled_rhs()
+    rk = compile_model(STATE_DECIDED).run
     p = loop.params.vector()
     c = loop.config(PAPER_R)
     resp = ct.input_output_response(loop.system(), t_eval, PAPER_R, x0, solve_ivp_kwargs={"rtol": rtol, "atol": atol})
@@ -68,11 +71,11 @@ def compare_candidates(repeat: int = MIN_REPEAT, rtol: float = BENCH_RTOL, atol:
         return np.asarray(r.outputs[0]), None
 
     def plain_scipy():
-        r = loop.simulate(x0, PAPER_R, t_eval, rtol=rtol, atol=atol, backend="scipy")
+        r = loop.simulate(x0, PAPER_R, t_eval, rtol=rtol, atol=atol, backend="scipy", method="ivp")
         return r.theta_l, r.nfev
 
     def fast():
-        r = loop.simulate(x0, PAPER_R, t_eval, rtol=rtol, atol=atol)
+        r = loop.simulate(x0, PAPER_R, t_eval, rtol=rtol, atol=atol, method="ivp")
         return r.theta_l, r.nfev
 
     def numba_rhs_solve_ivp():
@@ -108,8 +111,9 @@ def compare_candidates(repeat: int = MIN_REPEAT, rtol: float = BENCH_RTOL, atol:
             raise GtsctlNumericalError("CyRK nbsolve2_ivp failed")
         return y[0], None
 
-    def states_only():
-        Y = rk(x0, t_eval, p, p, c, float(rtol), float(atol), fastpath.DEFAULT_MAX_STEPS)[0]
+    def states_only():  # the engine's run of the one-mode declaration (it samples the 9 outputs too)
+        Y = rk(x0, t_eval, 0.0, PAPER_T_FINAL, LoopData(p, p, c), float(rtol), float(atol), np.inf,
+               6 * fastpath.DEFAULT_MAX_STEPS + 2, 1000.0, 50, 1.7e308, False, np.zeros(3))[0]
         return Y[0], None
 
     def sundae_cvode():
@@ -133,9 +137,33 @@ def compare_candidates(repeat: int = MIN_REPEAT, rtol: float = BENCH_RTOL, atol:
     add("CyRK nbsolve_ivp RK45 (numba), numba RHS", cyrk_nb, "deprecated API; t_eval by linear interpolation")
     add("CyRK nbsolve2_ivp RK45 (C++), numba cfunc RHS", cyrk_nb2, "states only, called from numba")
     add("SUNDIALS CVODE Adams (scikit-sundae), numba RHS", sundae_cvode, "Python-level callback")
-    add("gtsctl compiled RK45 loop, states only", states_only, "the fast path's integrator alone")
+    add("gtsctl compiled engine, one-mode declaration", states_only, "the fast path's run without the front end")
     add("gtsctl fast path: FastClosedLoop.simulate", fast, "chosen; also 9 outputs per point")
     return rows
+
+
+_RHS = None
+
+
+def compiled_rhs():
+    """``rhs`` (closed_loop_rhs) and ``pvec`` (the ParamVector of a row), compiled by the engine's
+    cloning (:mod:`gtsctl.simulation.hybrid.compiled`) for the candidates that call the RHS alone."""
+    global _RHS
+    if _RHS is None:
+        import types
+
+        import numba
+
+        from gtsctl.models.loop import closed_loop_rhs
+        from gtsctl.simulation import compile as _compile
+        from gtsctl.simulation.hybrid import compiled
+        from gtsctl.simulation.hybrid.state_decided import _pvec
+
+        copies = compiled._clone_graph([closed_loop_rhs, _pvec], {},
+                                       wrap=lambda copy, fn: _compile._njit(numba, copy, True),
+                                       np_shim=_compile._numpy_shim(numba))
+        _RHS = types.SimpleNamespace(rhs=copies[id(closed_loop_rhs)], pvec=copies[id(_pvec)])
+    return _RHS
 
 
 _CYRK_DIFFEQ = None
@@ -147,7 +175,7 @@ def _cyrk_diffeq():
     if _CYRK_DIFFEQ is None:
         import numba
 
-        rhs = fastpath.compile_kernels().rhs
+        rhs = compiled_rhs().rhs
 
         @numba.njit
         def diffeq(t, y, p, c):
@@ -173,8 +201,8 @@ def _cyrk2_solver():
         from CyRK import nb_diffeq_addr, nbsolve2_ivp
         from numba import carray
 
-        K = fastpath.compile_kernels()
-        rhs, pvec, Config = K.rhs, K.dispatchers["gtsctl.simulation.rk45._pvec"], fastpath.LoopConfig
+        K = compiled_rhs()
+        rhs, pvec, Config = K.rhs, K.pvec, fastpath.LoopConfig
 
         def diffeq(dy, t, y, args):
             a = carray(args, 28)
