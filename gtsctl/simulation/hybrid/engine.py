@@ -15,6 +15,11 @@ the state as ``(x1, x2, x3, x4, xc)``, ``xc`` the array of the controller's stat
 Integrator: :mod:`gtsctl.simulation.hybrid.stepper`, the Dormand-Prince 5(4) pair with the
 step control, initial step and dense output of ``scipy.integrate.RK45``.
 
+A declaration without guards (``DECL_N_GUARDS = 0``: the state-decided loop of
+``method='ivp'``, :mod:`gtsctl.simulation.hybrid.state_decided`) runs as one segment; its
+event code (guards, root finding, refinement, transitions) sits behind branches on that
+constant, which numba removes before typing, so it is not compiled for such a declaration.
+
 Budget and chattering: at most ``max_nfev`` right-hand-side evaluations, and at most
 ``event_burst`` events in any window of ``event_burst / max_event_rate`` seconds, the same
 rule as the scipy back end.  Abort and progress: the control array ``ctl`` (``CTL_*``), read
@@ -455,6 +460,8 @@ def engine_dense(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max
             t_fail = t
             break
         for i in range(ng):
+            if DECL_N_GUARDS == 0:  # a constant: numba prunes the guard code of a declaration without guards
+                break
             dirs[i] = decl_direction(i, mode, d)
             if dirs[i] != 0:
                 g_old[i] = _guard(i, t, y, mode, d, dirs[i])
@@ -488,6 +495,8 @@ def engine_dense(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max
             _dense_coefficients(K, Q)
             t_root = t_new
             for i in range(ng):
+                if DECL_N_GUARDS == 0:  # (see the segment start)
+                    break
                 if dirs[i] == 0:
                     continue
                 gn = _guard(i, t_new, y_new, mode, d, dirs[i])
@@ -525,6 +534,8 @@ def engine_dense(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max
                 y[i] = y_new[i]
                 f[i] = K[6, i]
         if status != ST_OK or fired < 0:
+            break
+        if DECL_N_GUARDS == 0:  # (see the segment start: no guard, no event; never reached at run time)
             break
         # the event: locate, refine, sample the rest of the old segment, transition
         for i in range(n):
