@@ -346,9 +346,17 @@ def _simulate_state_decided(loop, x, t_eval, r, rtol, atol, max_steps, backend):
     from gtsctl.simulation.hybrid.state_decided import STATE_DECIDED, loop_data
 
     kind = resolve_backend(backend)
-    raw = run_gts(STATE_DECIDED, loop_data(loop, r), x, t_eval, float(t_eval[0]), float(t_eval[-1]), backend=kind,
-                  method="RK45", rtol=rtol, atol=atol, max_nfev=6 * int(max_steps) + 2,
-                  max_event_rate=MAX_EVENT_RATE, event_burst=EVENT_BURST, state_limit=STATE_LIMIT, refine=False)
+    data, t0, t1, budget = loop_data(loop, r), float(t_eval[0]), float(t_eval[-1]), 6 * int(max_steps) + 2
+    if kind == "numba":  # compiled (or loaded) here, so that the notice names the fast path, not the event engine
+        from gtsctl.simulation.hybrid.compiled import compile_model
+        from gtsctl.simulation.kernel_cache import ensure_compiled
+
+        ensure_compiled(compile_model(STATE_DECIDED).run, (x, t_eval, t0, t1, data, float(rtol), float(atol), np.inf,
+                                                           budget, MAX_EVENT_RATE, EVENT_BURST, STATE_LIMIT, False,
+                                                           np.zeros(3)), "fast path")
+    raw = run_gts(STATE_DECIDED, data, x, t_eval, t0, t1, backend=kind, method="RK45", rtol=rtol, atol=atol,
+                  max_nfev=budget, max_event_rate=MAX_EVENT_RATE, event_burst=EVENT_BURST, state_limit=STATE_LIMIT,
+                  refine=False)
     if raw.status != ST_OK:
         raise GtsctlNumericalError(_exact_failure_message(raw.status, raw.t_stop, rtol, atol, max_steps, raw.detail,
                                                          raw.backend))
