@@ -50,6 +50,21 @@ def test_dead_zone_slope_one_sided_at_corners():
     assert dead_zone_slope(-0.002, *K, side=-1.0) == 0.2
 
 
+@pytest.mark.parametrize("side", [1.0, -1.0])
+def test_dead_zone_slope_away_from_the_corners_is_the_same_from_both_sides(side):
+    # Hand: on the right flank the slope is k_r = 0.3, on the left k_l = 0.2, in the gap 0,
+    # whichever side it is taken from (found by mutation testing: no test looked there).
+    assert dead_zone_slope(0.011, *K, side=side) == 0.3
+    assert dead_zone_slope(-0.012, *K, side=side) == 0.2
+    assert dead_zone_slope(0.0, *K, side=side) == 0.0
+
+
+def test_dead_zone_slope_side_zero_is_the_left_slope():
+    # The docstring's contract: side > 0 is the right slope, "otherwise" (0 included) the left.
+    assert dead_zone_slope(0.001, *K, side=0.0) == 0.0
+    assert dead_zone_slope(-0.002, *K, side=0.0) == 0.2
+
+
 def test_dead_zone_energy_derivative_is_dead_zone(rng):
     # Independent: central finite differences of V; abs tol 1e-8 (h = 1e-6, V'' <= 0.3).
     q = rng.uniform(-0.05, 0.05, 50)

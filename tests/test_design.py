@@ -207,10 +207,35 @@ def test_to_dict_and_repr():
     assert out["k"] == [125.0, 150.0, 70.0, 14.0] and out["M"] == 125.0
     assert out["charpoly"] == [1.0, 14.0, 70.0, 150.0, 125.0]
     assert "k=[125, 150, 70, 14]" in repr(d)
+    # the JSON keys are the CLI's interface (gtsctl design --json): exactly these
+    assert set(out) == {"poles", "k", "M", "charpoly", "check_residual", "check_tol"}
+    assert out["check_tol"] > out["check_residual"] >= 0.0
+
+
+def test_repr_html_shows_the_design():
+    """The notebook view: each row of the design, worked by hand for (s^2 + 4 s + 5)(s + 5)^2."""
+    html = design_outer_loop([-2 + 1j, -2 - 1j, -5, -5])._repr_html_()
+    assert "<strong>Outer-loop design (eqs. 29-31)</strong>" in html
+    for row, value in [("poles", "[-2+1j, -2-1j, -5, -5]"), ("k", "[125, 150, 70, 14]"), ("M", "125"),
+                       ("characteristic polynomial", "s^4 + 14 s^3 + 70 s^2 + 150 s + 125")]:
+        assert f"<th style='text-align:left'>{row}</th><td style='text-align:left'>{value}</td>" in html
+    assert "<th style='text-align:left'>check residual</th>" in html
+
+
+def test_closed_loop_names_its_signals():
+    """The chain r -> z1 as python-control sees it: states z1..z4 and a name (used in plots and interconnects)."""
+    sys = design_outer_loop(-3).closed_loop()
+    assert sys.state_labels == ["z1", "z2", "z3", "z4"]
+    assert sys.input_labels == ["r"] and sys.output_labels == ["z1"]
+    assert sys.name == "outer_loop_chain"
 
 
 def test_format_charpoly():
     assert format_charpoly([1.0, -2.0, 0.0, 1.0, -0.5]) == "s^4 - 2 s^3 + s - 0.5"
+    # hand: a non-unit leading coefficient is written; 0.5 is positive (a sign test against 0, not 1);
+    # a unit coefficient of s^0 is the number 1
+    assert format_charpoly([2.0, -3.0, 0.0, 1.0]) == "2 s^3 - 3 s^2 + 1"
+    assert format_charpoly([1.0, -1.0, 0.5]) == "s^2 - s + 0.5"
 
 
 # --------------------------------------------------------------------------------------
@@ -333,6 +358,12 @@ def test_plot_step_response():
     assert t[-1] == pytest.approx(10 / 3)  # 10 time constants of the pole at -3
     # (s+3)^4 step response at t = 10/3: 1 - e^-10 (1 + 10 + 50 + 166.7) = 1 - 0.0103
     assert y[-1] == pytest.approx(1 - math.exp(-10) * (1 + 10 + 50 + 1000 / 6), abs=1e-6)
+    # the poles are named in the title and in the legend (format_pole: "-3")
+    assert ax.get_title() == "outer loop, poles [-3, -3, -3, -3]"
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == ["z1 = theta_l, poles [-3, -3, -3, -3]"]
+    assert (ax.get_xlabel(), ax.get_ylabel()) == ("t [s]", "z1 / r [-]")
+    (ref,) = [ln for ln in ax.get_lines() if ln is not line]        # the unit dc gain, dashed
+    assert list(ref.get_ydata()) == [1.0, 1.0] and ref.get_linestyle() == "--"
     plt.close(ax.figure)
 
 

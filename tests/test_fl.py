@@ -245,3 +245,25 @@ def test_zero_decoupling_with_zero_numerator_is_singular(params):
     assert LgLf3h == 0.0
     tau, status = fl_torque(x, float(Lf4h), p, math.inf)
     assert status == FL_SINGULAR and math.isnan(tau)
+
+
+def test_outer_loop_input_is_eq_29_term_by_term():
+    """Hand: v = M r - (k1 z1 + k2 z2 + k3 z3 + k4 z4) = 81 * 2 - (81 + 216 + 162 + 48) = -345 (distinct z,
+    so a sign slip on any one term shows)."""
+    from gtsctl.models.fl_law import outer_loop_input
+
+    assert outer_loop_input(1.0, 2.0, 3.0, 4.0, 81.0, 108.0, 54.0, 12.0, 81.0, 2.0) == -345.0
+
+
+def test_alpha_beta_where_the_law_is_singular():
+    """Lg Lf^3 h = 0 exactly (rho = 1e7 in the gap: Ts' underflows to 0): the law is undefined, returned as
+    (nan, inf) -- never a ZeroDivisionError."""
+    import dataclasses
+
+    from gtsctl.models.fl_law import fl_alpha_beta, smooth_fl_terms
+    from gtsctl.params import TABLE1
+
+    p = dataclasses.replace(TABLE1, rho=1e7).vector()
+    assert smooth_fl_terms((0.0, 0.0, 0.0, 0.1), p)[-1] == 0.0
+    alpha, beta = fl_alpha_beta((0.0, 0.0, 0.0, 0.1), p)
+    assert math.isnan(alpha) and beta == math.inf

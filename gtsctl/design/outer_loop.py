@@ -315,7 +315,7 @@ class OuterLoopDesign:
             t_final = 10.0 / slowest if slowest > 0.0 else 10.0
         resp = ct.step_response(self.closed_loop(), T=np.linspace(0.0, t_final, 500))
         ax.plot(resp.time, np.ravel(resp.outputs), label=f"z1 = theta_l, poles {_fmt_list(self.poles)}")
-        ax.axhline(1.0, color="0.6", lw=0.8, ls="--")
+        ax.axhline(1.0, color="0.6", lw=0.8, ls="--")  # pragma: no mutate (styling: grey, thin)
         ax.set_xlabel("t [s]")
         ax.set_ylabel("z1 / r [-]")
         ax.set_title(f"outer loop, poles {_fmt_list(self.poles)}")
