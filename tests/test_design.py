@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 from gtsctl.models.scenario import PAPER_POLES
 from gtsctl.design.outer_loop import (CHECK_TOL, chain_matrices, charpoly_residual, design_outer_loop,
                            format_charpoly, normalize_poles)
-from gtsctl.errors import GtsctlInputError
+from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 
 # --------------------------------------------------------------------------------------
 # gains against hand-computed characteristic polynomials
@@ -212,6 +212,18 @@ def test_to_dict_and_repr():
     assert out["check_tol"] > out["check_residual"] >= 0.0
 
 
+@pytest.mark.parametrize("poles, t_final", [([-0.5] * 4, 20.0), ([1j, -1j, -1, -2], 10.0), ([0.5, -1, -2, -3], 10.0)])
+def test_plot_time_axis_follows_the_slowest_pole(poles, t_final):
+    """10 / min(-Re p) (10 time constants), or 10 s when a pole has Re >= 0 (docstring of plot)."""
+    import matplotlib.pyplot as plt
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")                         # the Re >= 0 warning
+        ax = design_outer_loop(poles).plot()
+    assert ax.get_lines()[0].get_xdata()[-1] == pytest.approx(t_final, rel=1e-12)
+    plt.close(ax.figure)
+
+
 def test_repr_html_shows_the_design():
     """The notebook view: each row of the design, worked by hand for (s^2 + 4 s + 5)(s + 5)^2."""
     html = design_outer_loop([-2 + 1j, -2 - 1j, -5, -5])._repr_html_()
@@ -263,6 +275,37 @@ def test_bad_poles(poles, words):
         with pytest.raises(GtsctlInputError, match=words) as info:
             design_outer_loop(poles)
     assert "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize("poles, shown_value, words", [
+    ("abc", "poles = 'abc'", "not a string"),
+    (None, "poles = None", "are not numbers (got NoneType)"),
+    ([-1, "x", -2, -3], "poles = [-1, 'x', -2, -3]", "are not numbers (got list)"),
+    ([True, -1, -2, -3], "poles = [True, -1, -2, -3]", "True/False are not poles (got bool)"),
+    (np.ones((2, 2)), "poles = [[1.0, 1.0], [1.0, 1.0]]", "not an array of shape (2, 2)"),
+    ([-1e200] * 4, "poles [-1e+200, -1e+200, -1e+200, -1e+200]", "overflow in floating point"),
+    ([-1e-100] * 4, "poles [-1e-100, -1e-100, -1e-100, -1e-100]", "underflow to 0 in floating point"),
+])
+def test_bad_poles_messages_name_the_value(poles, shown_value, words):
+    """The rule for bad input (README, docs/bad-inputs.md): one line that names the value as the user gave
+    it, and what is wrong with it (found by mutation testing: the messages' value was never checked)."""
+    with pytest.raises((GtsctlInputError, GtsctlNumericalError)) as info:
+        design_outer_loop(poles)
+    message = str(info.value)
+    assert message.startswith(shown_value) and words in message, message
+
+
+def test_unstable_pole_warning_names_each_pole_once():
+    """One warning, plural for two poles, the poles listed with ', ', pointing at the caller's line (not at
+    gtsctl's own: that was a finding of mutation testing, stacklevel=2 named design_outer_loop's line)."""
+    with pytest.warns(UserWarning) as rec:
+        design_outer_loop([1j, -1j, -1, -2])
+    (w,) = rec
+    assert str(w.message).startswith("poles 0+1j, 0-1j with Re >= 0")
+    assert w.filename == __file__
+    with pytest.warns(UserWarning) as rec:
+        design_outer_loop([0.5, -1, -2, -3])
+    assert str(rec[0].message).startswith("pole 0.5 with Re >= 0")
 
 
 def test_warns_for_right_half_plane():
@@ -362,6 +405,7 @@ def test_plot_step_response():
     assert ax.get_title() == "outer loop, poles [-3, -3, -3, -3]"
     assert [t.get_text() for t in ax.get_legend().get_texts()] == ["z1 = theta_l, poles [-3, -3, -3, -3]"]
     assert (ax.get_xlabel(), ax.get_ylabel()) == ("t [s]", "z1 / r [-]")
+    assert len(t) == 500
     (ref,) = [ln for ln in ax.get_lines() if ln is not line]        # the unit dc gain, dashed
     assert list(ref.get_ydata()) == [1.0, 1.0] and ref.get_linestyle() == "--"
     plt.close(ax.figure)

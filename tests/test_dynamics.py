@@ -59,10 +59,11 @@ def test_stribeck_branch_continues_past_zero_as_static_level():
 
 def test_two_line_and_viscous_branches():
     # Hand: line 1: a1 + b1 v = 1.5 - 0.44 at v = 0.2; line 2 on the - side: -a2 + b2 (-1) = -0.6567;
-    # viscous: c_m v = 0.07 at v = 0.7 (side and line unused).
+    # viscous: c_m v = 0.07 at v = 0.7 (side and line unused); line 2 at v = -2: -0.5567 - 0.2.
     assert dyn.motor_friction_branch(0.2, P, FRICTION_TWO_LINE, 1.0, 1) == pytest.approx(1.06, abs=1e-14)
     assert dyn.motor_friction_branch(-1.0, P, FRICTION_TWO_LINE, -1.0, 2) == pytest.approx(-0.6567, abs=1e-14)
     assert dyn.motor_friction_branch(0.7, P, FRICTION_VISCOUS, -1.0, 2) == pytest.approx(0.07, abs=1e-14)
+    assert dyn.motor_friction_branch(-2.0, P, FRICTION_TWO_LINE, -1.0, 2) == pytest.approx(-0.7567, abs=1e-14)
 
 
 def test_physical_load_feels_its_own_viscous_friction():

@@ -267,3 +267,21 @@ def test_alpha_beta_where_the_law_is_singular():
     assert smooth_fl_terms((0.0, 0.0, 0.0, 0.1), p)[-1] == 0.0
     alpha, beta = fl_alpha_beta((0.0, 0.0, 0.0, 0.1), p)
     assert math.isnan(alpha) and beta == math.inf
+
+
+def test_fl_torque_given_on_its_boundaries():
+    """Hand cases of u = (v - Lf^4 h) / Lg Lf^3 h with synthetic terms (z1..z4 unused): a gain below 1,
+    |tau| exactly at the limit (not saturated), a non-finite gain with a finite limit (singular, not the
+    limit), and the finiteness of every state component (found by mutation testing)."""
+    from gtsctl.models.fl_law import FL_OK, FL_SINGULAR, fl_state_finite, fl_torque_given
+
+    terms = (0.0, 0.0, 0.0, 0.0, 1.0, 0.5)                       # num = v - 1, g = 0.5
+    assert fl_torque_given(terms, 2.0, math.inf) == (2.0, FL_OK)
+    assert fl_torque_given(terms, 2.0, 2.0) == (2.0, FL_OK)       # |tau| = tau_max is inside the limit
+    tau, status = fl_torque_given((0.0, 0.0, 0.0, 0.0, 0.0, math.nan), 1.0, 5.0)
+    assert math.isnan(tau) and status == FL_SINGULAR
+    for i in range(4):
+        x = [0.0, 0.0, 0.0, 0.0]
+        x[i] = math.nan
+        assert not fl_state_finite(x, 0.0)
+    assert fl_state_finite([0.0, 0.0, 0.0, 0.0], 0.0) and not fl_state_finite([0.0] * 4, math.inf)

@@ -95,3 +95,13 @@ def test_bad_v_max_and_no_dip():
         two_line_from_stribeck(*S, v_max=-1.0)
     with pytest.raises(GtsctlInputError, match="F_s"):
         two_line_from_stribeck(1.5, 0.5, 0.1, 0.4, v_max=2.0)
+
+
+def test_two_line_branch_at_the_switching_speed_is_line_1():
+    """Eq. 7's rule: line d1 for |v| <= v_sw, the equality included (v_sw = 0.9433 / 2.3, Table 1)."""
+    from gtsctl.models.friction import switching_speed, two_line_branch
+
+    v_sw = switching_speed(1.5, -2.2, 0.5567, 0.1)
+    assert two_line_branch(v_sw, 1.5, -2.2, 0.5567, 0.1) == 1
+    assert two_line_branch(-v_sw, 1.5, -2.2, 0.5567, 0.1) == 1
+    assert two_line_branch(np.nextafter(v_sw, 1.0), 1.5, -2.2, 0.5567, 0.1) == 2

@@ -32,7 +32,7 @@ import numpy as np
 from gtsctl.reprs import html_summary
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError, GtsctlTypeError
 from gtsctl.models.scenario import PAPER_POLES
-from gtsctl.validation import shown
+from gtsctl.validation import shown, user_stacklevel
 
 __all__ = ["OuterLoopDesign", "design_outer_loop", "normalize_poles", "chain_matrices", "charpoly_residual",
            "format_pole", "format_charpoly", "CHECK_TOL"]
@@ -170,7 +170,7 @@ def normalize_poles(poles: complex | Iterable[complex]) -> np.ndarray:
     unstable = [p for p in arr if p.real >= 0.0]
     if unstable:
         warnings.warn(f"pole{'s' if len(unstable) > 1 else ''} {', '.join(format_pole(p) for p in unstable)} "
-                      f"with Re >= 0: the closed loop is not asymptotically stable", stacklevel=2)
+                      f"with Re >= 0: the closed loop is not asymptotically stable", stacklevel=user_stacklevel())
     return arr
 
 
@@ -319,7 +319,7 @@ class OuterLoopDesign:
         ax.set_xlabel("t [s]")
         ax.set_ylabel("z1 / r [-]")
         ax.set_title(f"outer loop, poles {_fmt_list(self.poles)}")
-        ax.legend(loc="lower right")
+        ax.legend(loc="lower right")  # pragma: no mutate (styling: where the legend sits)
         return ax
 
     def charpoly_text(self) -> str:
