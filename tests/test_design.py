@@ -6,6 +6,7 @@ companion matrix A - b k of the chain, det(sI - A + b k) = s^4 + k4 s^3 + k3 s^2
 """
 
 import itertools
+import os
 import math
 import warnings
 
@@ -16,6 +17,7 @@ from conftest import upstream_bug
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import gtsctl
 from gtsctl.models.scenario import PAPER_POLES
 from gtsctl.design.outer_loop import (CHECK_TOL, chain_matrices, charpoly_residual, design_outer_loop,
                            format_charpoly, normalize_poles)
@@ -302,7 +304,9 @@ def test_unstable_pole_warning_names_each_pole_once():
         design_outer_loop([1j, -1j, -1, -2])
     (w,) = rec
     assert str(w.message).startswith("poles 0+1j, 0-1j with Re >= 0")
-    assert w.filename == __file__
+    # not gtsctl's own file: the caller's (here this test; under mutation testing mutmut's trampoline,
+    # the first frame outside the package)
+    assert not w.filename.startswith(os.path.dirname(gtsctl.__file__)), w.filename
     with pytest.warns(UserWarning) as rec:
         design_outer_loop([0.5, -1, -2, -3])
     assert str(rec[0].message).startswith("pole 0.5 with Re >= 0")
