@@ -35,7 +35,7 @@ _LAZY = {
     "smooth_plant": "gtsctl.systems.plants",
     "make_plant": "gtsctl.systems.plants",
     "design_outer_loop": "gtsctl.design.outer_loop",
-    "fl_controller": "gtsctl.systems.closed_loop",
+    "fl_law_system": "gtsctl.systems.closed_loop",
     "build_closed_loop": "gtsctl.systems.closed_loop",
     "simulate": "gtsctl.simulation.simulator",
     "FastClosedLoop": "gtsctl.simulation.fastpath",

@@ -20,7 +20,7 @@ from gtsctl.systems.closed_loop import (
     OPEN_LOOP_OUTPUTS,
     build_closed_loop,
     fl_blocks,
-    fl_controller,
+    fl_law_system,
     outer_loop,
 )
 from gtsctl.design.outer_loop import design_outer_loop
@@ -51,7 +51,7 @@ def _chain_error(params, x0, r, poles, t_final=10.0, n=1001):
 # --------------------------------------------------------------------------------------
 def test_python_control_needs_a_fourth_subsystem_for_the_fl_chain(params):
     """interconnect does len(syslist)+1 Jacobi passes; x -> z -> v -> tau needs 4 + 1."""
-    plant, fl, outer = smooth_plant(params), fl_controller(params), outer_loop(design_outer_loop(-3))
+    plant, fl, outer = smooth_plant(params), fl_law_system(params), outer_loop(design_outer_loop(-3))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # unused outputs
         three = ct.interconnect([plant, fl, outer], inputs=["r"], outputs=["theta_l"])
@@ -96,7 +96,7 @@ def test_outer_loop_is_eq29_with_paper_gains():
 
 
 def test_fl_block_matches_the_kernels(params, pvec, rng):
-    fl = fl_controller(params)
+    fl = fl_law_system(params)
     for _ in range(5):
         x = rng.normal(size=4) * [1.0, 1.0, 5.0, 2.0]
         v = rng.normal() * 10
@@ -112,15 +112,15 @@ def test_fl_block_singular_raises_and_limit_saturates(params):
     stiff = params.replace(rho=1e7)
     x = [2.0, 0.0, 10.0, 0.0]  # q = 10 - 5*2 = 0, in the gap
     with pytest.raises(GtsctlNumericalError, match="singular"):
-        fl_controller(stiff).output(0.0, [], x + [1.0])
-    y = fl_controller(stiff, tau_max=5.0).output(0.0, [], x + [1.0])
+        fl_law_system(stiff).output(0.0, [], x + [1.0])
+    y = fl_law_system(stiff, tau_max=5.0).output(0.0, [], x + [1.0])
     assert y[0] == 5.0 and y[-1] == FL_SATURATED  # sign of v - Lf4h = 1 > 0 here (Lf4h = 0)
 
 
 @pytest.mark.parametrize("bad", [0.0, -1.0, float("nan"), "x"])
 def test_bad_tau_max(params, bad):
     with pytest.raises(GtsctlInputError, match="tau_max"):
-        fl_controller(params, tau_max=bad)
+        fl_law_system(params, tau_max=bad)
 
 
 # --------------------------------------------------------------------------------------

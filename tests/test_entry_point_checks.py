@@ -86,10 +86,10 @@ CASES = {
         (lambda: gtsctl.make_plant(4), T, "plant"),
         (lambda: gtsctl.make_plant("rigid"), V, "plant"),
     ],
-    "fl_controller": [
-        (lambda: gtsctl.fl_controller(1), T, "params"),
-        (lambda: gtsctl.fl_controller(TABLE1, "inf"), T, "tau_max"),
-        (lambda: gtsctl.fl_controller(TABLE1, -1.0), V, "tau_max"),
+    "fl_law_system": [
+        (lambda: gtsctl.fl_law_system(1), T, "params"),
+        (lambda: gtsctl.fl_law_system(TABLE1, "inf"), T, "tau_max"),
+        (lambda: gtsctl.fl_law_system(TABLE1, -1.0), V, "tau_max"),
     ],
     "build_closed_loop": [
         (lambda: gtsctl.build_closed_loop(None), T, "plant"),

@@ -69,7 +69,7 @@ def test_fast_closed_loop_has_the_same_option(outcomes):
 
 
 def test_python_callable_law_uses_the_same_convention(outcomes):
-    # the FLController called as tau(t, x) at omega_m = 0 follows its sign_at_rest: 'torque'
+    # the FLFeedback called as tau(t, x) at omega_m = 0 follows its sign_at_rest: 'torque'
     # equals the law at omega_m = +-1e-300 on the side of the uncompensated torque (hand:
     # the convention's definition); 'zero' equals the law at omega_m = 0 (sign(0) = 0)
     x = [2.0, 0.0, 2.0 * TABLE1.k_g, 0.0]

@@ -173,14 +173,14 @@ def test_response_without_reference_has_no_input():
 
 
 # --------------------------------------------------------------------------------------
-# names (issue 11): one fl_controller, distinct METHODS, one argument order
+# names (issue 11): one fl_law_system, distinct METHODS, one argument order
 # --------------------------------------------------------------------------------------
 def test_one_fl_controller_and_distinct_method_tables():
     from gtsctl.linearization import linearize
     from gtsctl.simulation import events, exact, simulator
 
-    assert gtsctl.fl_controller.__module__ == "gtsctl.systems.closed_loop"
-    assert not hasattr(events, "fl_controller")
+    assert gtsctl.fl_law_system.__module__ == "gtsctl.systems.closed_loop"
+    assert not hasattr(events, "fl_law_system")
     for mod in (linearize, exact, simulator):
         assert not hasattr(mod, "METHODS"), mod.__name__
     assert "events" in simulator.SIMULATE_METHODS and "events" in exact.FAST_METHODS

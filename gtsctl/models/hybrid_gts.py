@@ -34,7 +34,7 @@ The declaration (the engine calls nothing else):
     The public mode code (bit flags of :mod:`~gtsctl.models.dynamics`) and the output row.
 
 The controller is part of the data: a constant torque, or the FL law with the outer loop
-(:func:`gtsctl.models.loop.closed_loop_torque`), evaluated on the mode's side of
+(:func:`gtsctl.models.loop.fl_feedback_torque`), evaluated on the mode's side of
 omega_m = 0 (so sign(omega_m) inside the law switches with the plant's friction).
 
 A mode is one integer: :func:`mode_pack` (region, side, line, hold), see
@@ -64,7 +64,7 @@ __all__ = [
     "N_GUARDS", "N_OUTPUTS", "OUTPUT_NAMES", "TINY_SPEED", "SLACK_ACC", "JUMP_RTOL",
     "mode_pack", "mode_unpack", "mode_name",
     "gts_initial", "gts_field", "gts_controller_field", "gts_direction", "gts_guard", "gts_transition", "gts_code", "gts_outputs",
-    "gts_torque", "controller_torque", "jump_excess", "net_acceleration",
+    "gts_torque", "gts_controller_torque", "jump_excess", "net_acceleration",
 ]
 
 CTRL_CONSTANT, CTRL_FL, CTRL_LINEAR, CTRL_FL_LINEAR = 0, 1, 2, 3
@@ -299,13 +299,15 @@ def gts_code(mode, d):
 # --------------------------------------------------------------------------------------
 # controller and fields
 # --------------------------------------------------------------------------------------
-def controller_torque(t, x, d):
+def gts_controller_torque(t, x, d):
     """(tau [N m], FL status) of the loop's controller at (t, x), as ``d.c.ctrl`` says.
 
     CTRL_CONSTANT: ``tau0``; CTRL_FL: the FL law (eq. 23 corrected) fed by the outer loop
     v = M r - k z (eq. 29); CTRL_LINEAR: the linear controller ``d.lc`` on (r, x1..x4);
     CTRL_FL_LINEAR: the FL law fed by the linear controller on (r, z1..z4).  sign(omega_m)
     inside the law is taken from x as given (:func:`gts_field` passes the mode's side).
+    The torque of the hybrid declaration's *controller* (any of the four kinds), not only the
+    FL feedback (``docs/vocabulary.md``).
 
     Parameters
     ----------
@@ -327,7 +329,7 @@ def controller_torque(t, x, d):
 
     See Also
     --------
-    gtsctl.models.loop.closed_loop_torque : the same FL loop on the fast path.
+    gtsctl.models.loop.fl_feedback_torque : the same FL loop on the fast path.
     gtsctl.models.loop.linear_controller_output
 
     Examples
@@ -337,7 +339,7 @@ def controller_torque(t, x, d):
     >>> from gtsctl.simulation.hybrid.gts import gts_config, gts_data
     >>> p = TABLE1.vector()
     >>> d = gts_data(p, p, gts_config("hybrid4", "two-line", tau0=3.0))
-    >>> controller_torque(0.0, (0.0, 0.0, 0.0, 0.0, np.zeros(0)), d)      # the constant tau0
+    >>> gts_controller_torque(0.0, (0.0, 0.0, 0.0, 0.0, np.zeros(0)), d)      # the constant tau0
     (3.0, 0)
 
     A PI controller tau = (r - theta_l) + 0.2 xc, xc' = r - theta_l (A = 0, B = [1, -1, 0, 0, 0],
@@ -345,7 +347,7 @@ def controller_torque(t, x, d):
 
     >>> lc = (np.zeros((1, 1)), np.array([[1.0, -1.0, 0, 0, 0]]), np.array([[0.2]]), np.array([[1.0, -1.0, 0, 0, 0]]))
     >>> dl = gts_data(p, p, gts_config("physical", "viscous", linear="torque", r=2.0), lc)
-    >>> tau, status = controller_torque(0.0, (1.5, 0.0, 7.5, 0.0, np.array([0.5])), dl)
+    >>> tau, status = gts_controller_torque(0.0, (1.5, 0.0, 7.5, 0.0, np.array([0.5])), dl)
     >>> round(float(tau), 12), status                                      # 0.5 + 0.2 * 0.5
     (0.6, 0)
     """
@@ -354,7 +356,7 @@ def controller_torque(t, x, d):
         return c.tau0, 0
     if c.ctrl == CTRL_LINEAR:
         return linear_controller_output(x[4], c.r, x[0], x[1], x[2], x[3], d.lc), 0
-    # the FL law as in loop.closed_loop_torque, fed by eq. 29 or by the linear outer loop; one
+    # the FL law as in loop.fl_feedback_torque, fed by eq. 29 or by the linear outer loop; one
     # copy of the law in the compiled field (it is inlined at every call site)
     if not fl_state_finite(x, 0.0):
         return math.nan, FL_SINGULAR
@@ -398,11 +400,11 @@ def gts_controller_field(t, x, mode, d, out):
 
     See Also
     --------
-    controller_torque, gtsctl.models.loop.linear_controller_field
+    gts_controller_torque, gtsctl.models.loop.linear_controller_field
 
     Examples
     --------
-    The PI controller of :func:`controller_torque` (xc' = r - theta_l) at r = 2 rad, theta_l = 1.5 rad:
+    The PI controller of :func:`gts_controller_torque` (xc' = r - theta_l) at r = 2 rad, theta_l = 1.5 rad:
 
     >>> import numpy as np
     >>> from gtsctl.params import TABLE1
@@ -428,12 +430,12 @@ def _torque(t, x, side, d):
     if _has_jump(d.c) and (side == 0 or x[3] * side <= 0.0):
         if side == 0 and d.c.sign_at_rest == SIGN_TORQUE:
             # held at omega_m = 0: compensate friction in the direction the law commands
-            tau0, status = controller_torque(t, (x[0], x[1], x[2], 0.0, x[4]), d)
+            tau0, status = gts_controller_torque(t, (x[0], x[1], x[2], 0.0, x[4]), d)
             s = 1 if tau0 > 0.0 else (-1 if tau0 < 0.0 else 0)
-            return controller_torque(t, (x[0], x[1], x[2], s * TINY_SPEED, x[4]), d)
+            return gts_controller_torque(t, (x[0], x[1], x[2], s * TINY_SPEED, x[4]), d)
         # the controller sees the mode's side of omega_m = 0 (its one-sided limit)
-        return controller_torque(t, (x[0], x[1], x[2], side * TINY_SPEED, x[4]), d)
-    return controller_torque(t, x, d)
+        return gts_controller_torque(t, (x[0], x[1], x[2], side * TINY_SPEED, x[4]), d)
+    return gts_controller_torque(t, x, d)
 
 
 def gts_torque(t, x, mode, d):
@@ -460,11 +462,11 @@ def gts_torque(t, x, mode, d):
     tau : float
         Motor torque [N m].
     status : int
-        FL status (:func:`controller_torque`).
+        FL status (:func:`gts_controller_torque`).
 
     See Also
     --------
-    gts_outputs, controller_torque
+    gts_outputs, gts_controller_torque
 
     Examples
     --------

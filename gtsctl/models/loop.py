@@ -17,17 +17,19 @@ from gtsctl.models.dynamics import hybrid4_out, hybrid4_rhs, physical_out, physi
 from gtsctl.models.fl_law import fl_torque, fl_transform, outer_loop_input
 from gtsctl.models.registry import PLANT_HYBRID4, PLANT_SMOOTH
 
-__all__ = ["closed_loop_torque", "closed_loop_rhs", "closed_loop_outputs", "OUT_NAMES",
+__all__ = ["fl_feedback_torque", "closed_loop_rhs", "closed_loop_outputs", "OUT_NAMES",
            "linear_controller_output", "linear_controller_field"]
 
 OUT_NAMES = ("tau", "fl_status", "q", "T_mesh", "mode", "z1", "z2", "z3", "z4")
 """The values :func:`closed_loop_outputs` returns, in order."""
 
 
-def closed_loop_torque(x, pd, c):
+def fl_feedback_torque(x, pd, c):
     """(tau, status): outer loop v = -k z + M r (eq. 29) fed to the FL law (eq. 23 corr.).
 
-    ``pd`` are the parameters of the smooth model the law is designed on.
+    ``pd`` are the parameters of the smooth model the law is designed on.  The kernel of
+    the *FL feedback* (law + outer loop; ``docs/vocabulary.md``), the compiled twin of
+    :class:`gtsctl.simulation.events.FLFeedback`.
 
     Parameters
     ----------
@@ -55,7 +57,7 @@ def closed_loop_torque(x, pd, c):
     >>> from gtsctl.simulation.fastpath import FastClosedLoop
     >>> c = FastClosedLoop("smooth").config(2.0)                # poles -3, r = 2 rad
     >>> p = TABLE1.vector()
-    >>> closed_loop_torque((2.0, 0.0, 10.0, 0.0), p, c)[1]      # FL_OK at rest on r
+    >>> fl_feedback_torque((2.0, 0.0, 10.0, 0.0), p, c)[1]      # FL_OK at rest on r
     0
     """
     z1, z2, z3, z4 = fl_transform(x, pd)
@@ -84,7 +86,7 @@ def closed_loop_rhs(x, p, pd, c):
 
     See Also
     --------
-    closed_loop_torque, gtsctl.simulation.fastpath.FastClosedLoop
+    fl_feedback_torque, gtsctl.simulation.fastpath.FastClosedLoop
 
     Examples
     --------
@@ -95,7 +97,7 @@ def closed_loop_rhs(x, p, pd, c):
     >>> closed_loop_rhs((2.0, 0.5, 10.0, 1.0), p, p, c)[0]      # theta_l' = omega_l
     0.5
     """
-    tau, status = closed_loop_torque(x, pd, c)
+    tau, status = fl_feedback_torque(x, pd, c)
     if c.plant == PLANT_SMOOTH:
         return smooth_rhs(x, tau, p)
     if c.plant == PLANT_HYBRID4:
@@ -174,7 +176,7 @@ def linear_controller_output(xc, u0, u1, u2, u3, u4, L):
 
     See Also
     --------
-    linear_controller_field, gtsctl.models.hybrid_gts.controller_torque
+    linear_controller_field, gtsctl.models.hybrid_gts.gts_controller_torque
 
     Examples
     --------

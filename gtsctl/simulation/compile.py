@@ -29,7 +29,7 @@ __all__ = ["numba_available", "compile_kernels", "KERNEL_MODULES"]
 KERNEL_MODULES = (backlash, friction, dynamics, fl_law, loop, rk45)
 """The modules whose plain functions are compiled (numpy and math only)."""
 _ROOT_FUNCTIONS = (rk45._simulate_one, rk45._simulate_many, loop.closed_loop_rhs, loop.closed_loop_outputs,
-                   loop.closed_loop_torque)
+                   loop.fl_feedback_torque)
 _NOT_INLINED = ("_simulate_one", "_simulate_many", "_rk45", "_outputs", "_eval_rhs")
 _COMPILED: "types.SimpleNamespace | None" = None
 _NO_NUMBA = False  # set once the import failed (or was disabled)
@@ -239,7 +239,7 @@ def compile_kernels(cache: bool = True) -> types.SimpleNamespace:
         simulate_many=copies[id(rk45._simulate_many)],
         rhs=copies[id(loop.closed_loop_rhs)],
         outputs=copies[id(loop.closed_loop_outputs)],
-        torque=copies[id(loop.closed_loop_torque)],
+        torque=copies[id(loop.fl_feedback_torque)],
         dispatchers=by_name,
     )
     return _COMPILED

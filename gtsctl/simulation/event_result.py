@@ -89,7 +89,7 @@ class EventSimResult:
         dense solution join.  They do not depend on the output grid; the solution metrics of
         :mod:`gtsctl.simulation.metrics` read the dense output between them.
     r : float or None
-        The reference [rad] of an :class:`FLController` run; None otherwise.
+        The reference [rad] of an :class:`FLFeedback` run; None otherwise.
     controller : str
         What drove the plant ('FL, poles ...', 'constant torque ...', 'callback').
 

@@ -61,7 +61,7 @@ __all__ = [
     "JUMP_RTOL",
     "Event",
     "EventSimResult",
-    "FLController",
+    "FLFeedback",
     "fl_feedback",
     "simulate_events",
 ]
@@ -74,12 +74,12 @@ _Q, _T_MESH = hg.OUTPUT_NAMES.index("q"), hg.OUTPUT_NAMES.index("T_mesh")  # row
 # the FL controller as a callback tau(t, x)
 # --------------------------------------------------------------------------------------
 @dataclasses.dataclass(frozen=True)
-class FLController:
+class FLFeedback:
     """Static state feedback tau = FL(x, v), v = -k . z + M r, z = T(x) (eqs. 21, 23, 29).
 
-    The law is the hand-derived one of :mod:`gtsctl.models.fl_law` for the smooth model with
-    ``params`` (which may differ from the simulated plant's parameters).
-    Call as ``controller(t, x) -> tau`` [N m].
+    The *FL feedback* of ``docs/vocabulary.md``: the law of :mod:`gtsctl.models.fl_law` (smooth model,
+    ``params``, which may differ from the plant's) closed by the outer loop; the law alone as a
+    python-control system is :func:`gtsctl.systems.closed_loop.fl_law_system`.  Call as ``controller(t, x) -> tau``.
 
     ``sign_at_rest`` is the law's sign(omega_m) when omega_m = 0 exactly, the knife edge
     of its friction compensation a_i sign(omega_m) (see :func:`fl_feedback`).
@@ -119,8 +119,8 @@ class FLController:
 
     >>> from gtsctl.params import TABLE1
     >>> x = [1.0, 0.0, 5.01, 0.0]                        # in contact (q = 0.01 rad > alpha_r), motor at rest
-    >>> zero = FLController(TABLE1, (81.0, 108.0, 54.0, 12.0), 81.0, r=2.0, tau_max=float("inf"))
-    >>> torque = FLController(TABLE1, (81.0, 108.0, 54.0, 12.0), 81.0, r=2.0, tau_max=float("inf"),
+    >>> zero = FLFeedback(TABLE1, (81.0, 108.0, 54.0, 12.0), 81.0, r=2.0, tau_max=float("inf"))
+    >>> torque = FLFeedback(TABLE1, (81.0, 108.0, 54.0, 12.0), 81.0, r=2.0, tau_max=float("inf"),
     ...                       sign_at_rest="torque")
     >>> round(torque(0.0, x) - zero(0.0, x), 9)          # + a1, tau_0 > 0 here (r above theta_l)
     1.5
@@ -161,12 +161,12 @@ class FLController:
 def fl_feedback(
     params: GearboxParams = TABLE1, poles=PAPER_POLES, r: float = 2.0, tau_max: float = math.inf,
     sign_at_rest: str = "zero",
-) -> FLController:
+) -> FLFeedback:
     """The paper's closed-loop controller as state feedback ``tau(t, x)`` for :func:`simulate_events`.
 
     FL law (smooth model) + outer loop with ``poles``.  The same law as a python-control
-    block (inputs x and v) is :func:`gtsctl.systems.closed_loop.fl_controller`
-    (``gtsctl.fl_controller``); this one closes the loop itself, for the event engine.
+    block (inputs x and v) is :func:`gtsctl.systems.closed_loop.fl_law_system`
+    (``gtsctl.fl_law_system``); this one closes the loop itself, for the event engine.
 
     Parameters
     ----------
@@ -190,14 +190,14 @@ def fl_feedback(
 
     Returns
     -------
-    FLController
+    FLFeedback
         Callable ``controller(t, x) -> tau`` [N m].
 
     See Also
     --------
     simulate_events : runs a plant under it.
     gtsctl.design.outer_loop.design_outer_loop : k and M from the poles.
-    gtsctl.systems.closed_loop.fl_controller : the same law as a python-control block.
+    gtsctl.systems.closed_loop.fl_law_system : the same law as a python-control block.
 
     Examples
     --------
@@ -210,7 +210,7 @@ def fl_feedback(
     if not real_scalar("tau_max", tau_max, allow_inf=True, unit="N m") > 0.0:
         raise GtsctlInputError(f"tau_max = {tau_max!r} must be > 0 [N m] (inf for no limit)")
     d = design_outer_loop(poles)
-    return FLController(params=params, k=tuple(float(v) for v in d.k), M=float(d.M), r=float(r),
+    return FLFeedback(params=params, k=tuple(float(v) for v in d.k), M=float(d.M), r=float(r),
                         tau_max=float(tau_max), sign_at_rest=sign_at_rest)
 
 # --------------------------------------------------------------------------------------
@@ -325,12 +325,12 @@ def simulate_events(
         beyond it is bad input, a state or derivative leaving it (or not finite) raises.
     outer_loop, outer_loop_x0 : control.StateSpace, sequence of float, optional
         A user's outer loop (inputs r, z1..z4; output v) instead of v = M r - k z, states
-        appended (``x``: 4 + n_c rows); ``controller``: an :class:`FLController` (law, r,
+        appended (``x``: 4 + n_c rows); ``controller``: an :class:`FLFeedback` (law, r,
         tau_max, sign_at_rest); see :func:`gtsctl.simulation.exact.outer_loop_data`.
     backend : {'auto', 'numba', 'scipy'}
         Which back end runs the declaration.  'auto': the compiled one when numba is
         installed, ``method`` is 'RK45' or None and the controller is a constant or an
-        :class:`FLController` (a kernel); scipy otherwise (with one warning if numba is
+        :class:`FLFeedback` (a kernel); scipy otherwise (with one warning if numba is
         missing).  'numba' insists (an input error if it cannot).
 
     Returns
@@ -404,31 +404,31 @@ def _run_events(plant, controller, x0, t_final, params, *, points, friction, t_e
     model = gts_model(plant)
     lc = NO_LINEAR
     if outer_loop is not None:
-        if not isinstance(controller, FLController):
-            raise GtsctlInputError(f"outer_loop needs an FLController as controller (the law), not {controller!r}")
+        if not isinstance(controller, FLFeedback):
+            raise GtsctlInputError(f"outer_loop needs an FLFeedback as controller (the law), not {controller!r}")
         lc, xc0 = outer_loop_data(outer_loop, outer_loop_x0)
         x0 = np.concatenate([x0, xc0])
-    if isinstance(controller, FLController):
+    if isinstance(controller, FLFeedback):
         c = gts_config(plant, fr, design=controller, r=controller.r, tau_max=controller.tau_max, sliding=sliding,
                        sign_at_rest=controller.sign_at_rest, linear=None if outer_loop is None else "fl")
         pd = controller.params.vector()
     elif callable(controller):
         c = gts_config(plant, fr, sliding=sliding)
         pd = params.vector()
-        model = model.rebound(controller_torque=python_controller(controller))
+        model = model.rebound(gts_controller_torque=python_controller(controller))
     else:
         c = gts_config(plant, fr, tau0=float(controller), sliding=sliding)
         pd = params.vector()
     kernel = model.many is not None  # not a rebound Python copy
     None if method is None else instance("method", method, str)
     if backend == "numba" and not (kernel and method in (None, "RK45")):
-        raise GtsctlInputError(f"backend = 'numba' runs method 'RK45' with a constant or FLController controller, "
+        raise GtsctlInputError(f"backend = 'numba' runs method 'RK45' with a constant or FLFeedback controller, "
                                f"not method = {method!r} with controller = {controller!r}")
     compiled = backend == "numba" or (backend == "auto" and kernel and method in (None, "RK45"))
     use = resolve_backend(backend) if compiled else "scipy"
     if method is None:  # the compiled back end's integrator where it runs, scipy's most accurate elsewhere
         method = "RK45" if use == "numba" else "DOP853"
-    if stiff := loop_stiffness_problem(plant, params.vector(), pd if isinstance(controller, FLController) else None,
+    if stiff := loop_stiffness_problem(plant, params.vector(), pd if isinstance(controller, FLFeedback) else None,
                                        t_final):  # a contact too fast for the time axis, before the run (issue 21)
         raise GtsctlNumericalError(stiff)
     d = gts_data(params.vector(), pd, c, lc)
@@ -462,7 +462,7 @@ def _run_events(plant, controller, x0, t_final, params, *, points, friction, t_e
         mode=raw.codes.astype(int), events=timeline, status=status, message=message,
         switch_count=sum(1 for e in timeline if e.old_mode != e.new_mode), n_segments=raw.n_segments,
         t_stop=raw.t_stop if status != "ok" else t_final, nfev=raw.nfev, backend=raw.backend, knots=raw.knots,
-        r=controller.r if isinstance(controller, FLController) else None,
+        r=controller.r if isinstance(controller, FLFeedback) else None,
         controller=_describe_controller(controller)), raw, resample)
 
 
@@ -473,7 +473,7 @@ _EVENT_DEFAULTS = {name: prm.default for name, prm in inspect.signature(simulate
 
 def _describe_controller(controller) -> str:
     """A few words on what drove the plant (for the result's scenario line)."""
-    if isinstance(controller, FLController):
+    if isinstance(controller, FLFeedback):
         return f"FL, k = {list(controller.k)}, M = {controller.M:g}"
     if callable(controller):
         return f"callback {getattr(controller, '__name__', type(controller).__name__)}"
@@ -485,7 +485,7 @@ class _FrozenPlant:
 
     def __init__(self, kind, params, friction, controller, sliding):
         fr = {v: k for k, v in dyn.FRICTION_CODES.items()}[friction]
-        if isinstance(controller, FLController):
+        if isinstance(controller, FLFeedback):
             c = gts_config(kind, fr, design=controller, r=controller.r, tau_max=controller.tau_max, sliding=sliding)
             pd = controller.params.vector()
         else:

@@ -33,7 +33,7 @@ import numpy as np
 from gtsctl.design.outer_loop import design_outer_loop
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError, GtsctlTypeError
 from gtsctl.models.loop import OUT_NAMES as _OUT_NAMES
-from gtsctl.models.loop import closed_loop_outputs, closed_loop_rhs, closed_loop_torque  # noqa: F401  (API)
+from gtsctl.models.loop import closed_loop_outputs, closed_loop_rhs, fl_feedback_torque  # noqa: F401  (API)
 from gtsctl.models.registry import DEFAULT_V_STICK, FRICTION_CODES, PLANT_CODES, PLANT_HYBRID4, PLANT_PHYSICAL, PLANT_SMOOTH  # noqa: F401
 from gtsctl.models.scenario import PAPER_POLES, PAPER_REFERENCE as PAPER_R, PAPER_T_FINAL, PAPER_X0
 from gtsctl.params import TABLE1, GearboxParams
@@ -53,7 +53,7 @@ __all__ = [
     "numba_available",
     "compile_kernels",
     "check_status",
-    "closed_loop_torque",
+    "fl_feedback_torque",
     "closed_loop_rhs",
     "closed_loop_outputs",
 ]

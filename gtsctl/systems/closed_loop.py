@@ -52,7 +52,7 @@ __all__ = [
     "Z_SIGNALS",
     "CLOSED_LOOP_OUTPUTS",
     "OPEN_LOOP_OUTPUTS",
-    "fl_controller",
+    "fl_law_system",
     "outer_loop",
     "fl_blocks",
     "open_loop_torque_block",
@@ -88,9 +88,12 @@ def _checked_torque(t, xs, v, p, tau_max):
     return tau, status
 
 
-def fl_controller(params: GearboxParams = TABLE1, tau_max: float = math.inf,
+def fl_law_system(params: GearboxParams = TABLE1, tau_max: float = math.inf,
                   name: str = "fl") -> ct.NonlinearIOSystem:
     """The feedback-linearizing law of the smooth model as a static ``control.nlsys``.
+
+    The *FL law* alone (input v), not the FL feedback that closes the loop with the outer
+    loop (:class:`gtsctl.simulation.events.FLFeedback`; ``docs/vocabulary.md``).
 
     Inputs ``theta_l, omega_l, theta_m, omega_m`` (the measured state x [rad, rad/s]) and
     ``v`` (outer-loop input [rad/s^4]); outputs ``tau`` [N m], ``z1..z4`` (z = T(x),
@@ -124,7 +127,7 @@ def fl_controller(params: GearboxParams = TABLE1, tau_max: float = math.inf,
 
     Examples
     --------
-    >>> fl = fl_controller()
+    >>> fl = fl_law_system()
     >>> fl.input_labels[-1], fl.output_labels[0]
     ('v', 'tau')
     """
@@ -149,7 +152,7 @@ def fl_blocks(params: GearboxParams = TABLE1, tau_max: float = math.inf
     eq. 21 corrected).  ``fl``: inputs the state and ``v`` [rad/s^4], outputs ``tau`` [N m]
     and ``fl_status``.  Connected by signal names to a plant and an outer loop with inputs
     ``z1..z4, r`` and output ``v``, the loop simulates without the false "algebraic loop"
-    of python-control (module notes).  Parameters as :func:`fl_controller`.
+    of python-control (module notes).  Parameters as :func:`fl_law_system`.
 
     Parameters
     ----------
@@ -165,7 +168,7 @@ def fl_blocks(params: GearboxParams = TABLE1, tau_max: float = math.inf
 
     See Also
     --------
-    fl_controller : the law as one block.
+    fl_law_system : the law as one block.
     build_closed_loop : plant, these blocks and the outer loop, joined.
 
     Examples

@@ -194,7 +194,7 @@ def smooth_plant(params: GearboxParams = TABLE1, name: str = "smooth") -> ct.Non
     See Also
     --------
     hybrid4_plant, physical_plant
-    gtsctl.systems.closed_loop.fl_controller : the law designed on this model.
+    gtsctl.systems.closed_loop.fl_law_system : the law designed on this model.
 
     Examples
     --------

@@ -7,7 +7,7 @@ kernel function (``types.FunctionType(fn.__code__, g)``) whose globals ``g`` poi
 copies; :func:`compile_model` jits the copies, as
 (:mod:`gtsctl.simulation.compile`) compiles its kernels.  The same walk without jitting gives a plain-Python copy of the
 declaration with one name rebound (the scipy back end uses it to plug a Python
-controller callback into the declaration's ``controller_torque``).
+controller callback into the declaration's ``gts_controller_torque``).
 
 The key of the reachable graph (:func:`gtsctl.simulation.kernel_cache.graph_key`: syntax
 trees without docstrings, the constants they read, the rebound names) names the numba

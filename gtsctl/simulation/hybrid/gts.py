@@ -609,9 +609,9 @@ def python_controller(fn):
     Returns
     -------
     callable
-        ``controller_torque(t, x, d) -> (tau, fl_status)`` with fl_status 0, the signature of
-        :func:`gtsctl.models.hybrid_gts.controller_torque`; plug it in with
-        ``model.rebound(controller_torque=...)`` (plain Python: the scipy back end only).
+        ``gts_controller_torque(t, x, d) -> (tau, fl_status)`` with fl_status 0, the signature of
+        :func:`gtsctl.models.hybrid_gts.gts_controller_torque`; plug it in with
+        ``model.rebound(gts_controller_torque=...)`` (plain Python: the scipy back end only).
 
     Raises
     ------
@@ -629,16 +629,16 @@ def python_controller(fn):
     >>> damper = python_controller(lambda t, x: -2.0 * x[3])   # tau = -2 omega_m
     >>> damper(0.0, (0.0, 0.0, 0.0, 1.5, np.zeros(0)), None)   # -2 * 1.5 N m, status 0
     (-3.0, 0)
-    >>> model = gts_model("physical").rebound(controller_torque=damper)
+    >>> model = gts_model("physical").rebound(gts_controller_torque=damper)
     >>> model.many is None                                      # a plain-Python copy
     True
     """
-    def controller_torque(t, x, d):
+    def gts_controller_torque(t, x, d):
         tau = float(fn(t, np.array(x[:4], dtype=float)))
         if not math.isfinite(tau):
             raise GtsctlNumericalError(f"controller returned tau = {tau!r} at t = {t!r} s")
         return tau, 0
-    return controller_torque
+    return gts_controller_torque
 
 
 def failure_message(raw, model, d, nfev_limit: int, state_limit: float, max_event_rate: float,
