@@ -12,6 +12,7 @@ from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.simulation.fastpath import FastClosedLoop
 from gtsctl.models.scenario import PAPER_X0
 from gtsctl.params import FIELDS, TABLE1
+from gtsctl.models.registry import OUTPUT_NAMES
 
 pytest.importorskip("numba")
 
@@ -135,7 +136,7 @@ def test_tasks_pickle_and_run_in_a_process_pool(plants):
     direct = run_chunk(task)
     again = run_chunk(pickle.loads(pickle.dumps(task)))
     np.testing.assert_array_equal(direct.x, again.x)
-    assert direct.x.shape == (2, 4, T.size) and direct.out.shape == (2, len(fastpath._OUT_NAMES), T.size)
+    assert direct.x.shape == (2, 4, T.size) and direct.out.shape == (2, len(OUTPUT_NAMES), T.size)
     serial = run_batch(loop, params=plants[:3], t=T)
     with ProcessPoolExecutor(1) as pool:
         pooled = run_batch(loop, params=plants[:3], t=T, executor=pool)

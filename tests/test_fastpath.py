@@ -18,6 +18,7 @@ from gtsctl.models.scenario import PAPER_REFERENCE as PAPER_R
 from gtsctl.models.scenario import PAPER_X0
 from gtsctl.models.fl_law import fl_transform
 from gtsctl.params import TABLE1
+from gtsctl.models.registry import OUTPUT_NAMES
 
 T_PAPER = np.linspace(0.0, 10.0, 1001)
 RTOL, ATOL = 1e-8, 1e-10  # the tolerance, on both sides
@@ -309,7 +310,7 @@ def test_bad_simulate_arguments(kw, match):
 def test_result_object(kernels):
     res = FastClosedLoop().simulate(t=np.linspace(0.0, 1.0, 11))
     assert res.x.shape == (4, 11) and res.t.shape == (11,)
-    assert set(res.outputs) == set(fastpath._OUT_NAMES)
+    assert set(res.outputs) == set(OUTPUT_NAMES)
     assert res.outputs["mode"].dtype.kind == "i"
     assert res.n_accepted > 0 and res.nfev >= 6 * res.n_accepted
     assert "backend='numba'" in repr(res)

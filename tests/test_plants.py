@@ -7,7 +7,7 @@ import pytest
 from gtsctl.models import dynamics as dyn
 from gtsctl.models.backlash import dead_zone, dead_zone_energy, smooth_dead_zone
 from gtsctl.errors import GtsctlInputError
-from gtsctl.systems.plants import OUTPUTS, STATES, hybrid4_plant, make_plant, physical_plant, smooth_plant
+from gtsctl.systems.plants import PLANT_OUTPUT_NAMES, STATE_NAMES, hybrid4_plant, make_plant, physical_plant, smooth_plant
 
 PAPER_X0 = [2.0, 0.5, 10.0, 1.0]
 
@@ -17,8 +17,8 @@ def test_signal_names(kind):
     sys = make_plant(kind)
     assert isinstance(sys, ct.NonlinearIOSystem)
     assert sys.input_labels == ["tau"]
-    assert sys.state_labels == STATES == ["theta_l", "omega_l", "theta_m", "omega_m"]
-    assert sys.output_labels == OUTPUTS
+    assert sys.state_labels == list(STATE_NAMES) == ["theta_l", "omega_l", "theta_m", "omega_m"]
+    assert sys.output_labels == list(PLANT_OUTPUT_NAMES)
 
 
 @pytest.mark.parametrize(
@@ -32,7 +32,7 @@ def test_every_plant_simulates_with_input_output_response(sys):
     t = np.linspace(0.0, 1.0, 101)
     res = ct.input_output_response(sys, t, 3.0, PAPER_X0)
     y = res.outputs
-    assert y.shape == (len(OUTPUTS), t.size)
+    assert y.shape == (len(PLANT_OUTPUT_NAMES), t.size)
     assert np.all(np.isfinite(y))
     # q output = theta_m - k_g theta_l (definition, exact up to rounding).
     np.testing.assert_allclose(y[4], y[2] - 5.0 * y[0], atol=1e-12)

@@ -8,7 +8,7 @@ import numpy as np
 
 from gtsctl.linearization.linearize import LIN_OUTPUTS, LINEARIZE_METHODS, LinearModel, linearize, linearize_trim
 from gtsctl.linearization.operating_points import find_trim
-from gtsctl.systems.plants import FRICTION_MODELS, PLANT_KINDS, STATES
+from gtsctl.systems.plants import FRICTION_MODELS, PLANT_KINDS, STATE_NAMES
 from ._common import add_params_option, finite_float, float_vector, params_from_args, print_json
 
 __all__ = ["add_parser", "run"]
@@ -95,7 +95,7 @@ def _matrix(name: str, M, rows=None) -> list[str]:
 
 def _model_lines(m: LinearModel, indent: str = "") -> list[str]:
     g = m.transfer()
-    lines = _matrix("A", m.sys.A, STATES) + _matrix("B", m.sys.B, STATES)
+    lines = _matrix("A", m.sys.A, STATE_NAMES) + _matrix("B", m.sys.B, STATE_NAMES)
     lines += _matrix("C", m.sys.C, LIN_OUTPUTS) + _matrix("D", m.sys.D, LIN_OUTPUTS)
     lines.append(f"eigenvalues [1/s]: {_complex(m.eigenvalues)}")
     lines.append(str(g))
@@ -108,7 +108,7 @@ def _print_human(lin, trim) -> None:
     lines = [f"{lin.plant} plant ({lin.friction} friction), {lin.method} linearization"]
     if trim is not None:
         lines.append(f"trim: {trim.kind}, tau = {trim.tau:.6g} N m, residual {trim.residual:.2g}")
-    lines.append("at " + ", ".join(f"{n}={v:.6g}" for n, v in zip(STATES, lin.states))
+    lines.append("at " + ", ".join(f"{n}={v:.6g}" for n, v in zip(STATE_NAMES, lin.states))
                  + f"; tau={lin.tau:.6g} N m  ({lin.mode})")
     lines.append(f"xdot = {_vec(lin.xdot)}")
     if lin.model is not None:

@@ -63,7 +63,7 @@ from gtsctl.reprs import html_summary
 from gtsctl.validation import choice, instance, real_scalar
 from gtsctl.models.friction import two_line_stick_friction
 from gtsctl.params import GearboxParams
-from gtsctl.systems.plants import DEFAULT_V_STICK, OUTPUTS, STATES, param_vector, physical_plant
+from gtsctl.systems.plants import DEFAULT_V_STICK, PLANT_OUTPUT_NAMES, STATE_NAMES, param_vector, physical_plant
 
 __all__ = [
     "PIDGains",
@@ -238,7 +238,7 @@ def _two_line_stick_plant(params: GearboxParams, v_stick: float, name: str) -> c
             mode += dyn.MODE_STUCK
         return np.array([x[0], x[1], x[2], x[3], q, T, mode], dtype=float)
 
-    return ct.nlsys(updfcn, outfcn, name=name, inputs=["tau"], states=list(STATES), outputs=list(OUTPUTS),
+    return ct.nlsys(updfcn, outfcn, name=name, inputs=["tau"], states=list(STATE_NAMES), outputs=list(PLANT_OUTPUT_NAMES),
                     params=params.to_dict())
 
 

@@ -14,7 +14,7 @@ from gtsctl.models.backlash import dead_zone, dead_zone_slope, smooth_dead_zone,
 from gtsctl.models.friction import stribeck_curve_d1, two_line_branch
 from gtsctl.linearization.operating_points import plant_friction
 from gtsctl.params import TABLE1, GearboxParams, ParamVector
-from gtsctl.systems.plants import DEFAULT_V_STICK, STATES
+from gtsctl.systems.plants import DEFAULT_V_STICK, STATE_NAMES
 from gtsctl.validation import shown
 
 __all__ = ['analytic_jacobian', 'numeric_jacobian', 'NUMERIC_REL_STEP', 'NUMERIC_MIN_ULPS', 'NUMERIC_CHECK_RTOL',
@@ -340,7 +340,7 @@ def require_resolved(F, values, rows: Sequence[str], steps, plant: str, x, tau) 
     if not noise[i, j] > NUMERIC_CANCEL_RTOL * scale:
         return
     xs = np.asarray(x, dtype=float).reshape(-1)
-    cols = list(STATES) + ["tau"] if F.shape[1] == len(STATES) + 1 else [f"z[{k}]" for k in range(F.shape[1])]
+    cols = list(STATE_NAMES) + ["tau"] if F.shape[1] == len(STATE_NAMES) + 1 else [f"z[{k}]" for k in range(F.shape[1])]
     if abs(float(tau)) >= np.max(np.abs(xs), initial=0.0):
         cause = f"the torque tau = {float(tau):g} N m (CLI --tau) is too large"
     else:

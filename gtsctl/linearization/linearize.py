@@ -73,7 +73,7 @@ from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.linearization.operating_points import Trim, plant_friction
 from gtsctl.params import TABLE1, GearboxParams
 from gtsctl.validation import choice, instance, real_scalar, real_vector, shown
-from gtsctl.systems.plants import DEFAULT_V_STICK, STATES, make_plant
+from gtsctl.systems.plants import DEFAULT_V_STICK, STATE_NAMES, make_plant
 from gtsctl.linearization.jacobians import _friction_code, _hybrid4_contact, analytic_jacobian  # noqa: F401
 from gtsctl.linearization.jacobians import (NUMERIC_CHECK_RTOL, NUMERIC_REL_STEP, compare_numeric,  # noqa: F401
                                             numeric_jacobian, require_finite, require_resolved)
@@ -82,7 +82,7 @@ from gtsctl.linearization.switching import _Surface, _surfaces, smooth_ts_zero  
 
 __all__ = ["LIN_OUTPUTS", "DEFAULT_BAND", "LINEARIZE_METHODS", "linearize", "linearize_trim", "LinearModel", "Linearization"]
 
-LIN_OUTPUTS = list(STATES) + ["q", "T_mesh"]
+LIN_OUTPUTS = list(STATE_NAMES) + ["q", "T_mesh"]
 """Outputs of every linearization (the plant outputs without ``mode``)."""
 
 DEFAULT_BAND = 1e-6
@@ -155,7 +155,7 @@ class LinearModel:
         """JSON-ready dict: A, B, C, D, eigenvalues ([re, im] pairs), xdot, tf."""
         g = self.transfer()
         return {
-            "states": dict(zip(STATES, map(float, self.states))), "tau": float(self.tau),
+            "states": dict(zip(STATE_NAMES, map(float, self.states))), "tau": float(self.tau),
             "xdot": [float(v) for v in self.xdot],
             "A": _matrix_list(self.sys.A), "B": _matrix_list(self.sys.B),
             "C": _matrix_list(self.sys.C), "D": _matrix_list(self.sys.D),
@@ -271,7 +271,7 @@ class Linearization:
         """JSON-ready dict with A, B, C, D, eigenvalues, nondifferentiable, one_sided."""
         out = {
             "plant": self.plant, "friction": self.friction, "method": self.method,
-            "states": dict(zip(STATES, map(float, self.states))), "tau": float(self.tau),
+            "states": dict(zip(STATE_NAMES, map(float, self.states))), "tau": float(self.tau),
             "xdot": [float(v) for v in self.xdot], "mode": self.mode, "band": self.band,
             "inputs": ["tau"], "outputs": list(LIN_OUTPUTS),
             "nondifferentiable": list(self.nondifferentiable) if self.nondifferentiable else False,
@@ -328,7 +328,7 @@ class Linearization:
         return ax_mag, ax_ph
 
     def __repr__(self) -> str:
-        x = ", ".join(f"{n}={v:.6g}" for n, v in zip(STATES, self.states))
+        x = ", ".join(f"{n}={v:.6g}" for n, v in zip(STATE_NAMES, self.states))
         head = f"Linearization({self.plant}/{self.friction}, {self.method}, at {x}, tau={self.tau:.6g} N m, {self.mode}"
         if self.model is not None:
             return head + f"; eigenvalues {_fmt_complex(self.eigenvalues)})"
@@ -336,7 +336,7 @@ class Linearization:
 
     def _repr_html_(self) -> str:
         rows = {"plant": f"{self.plant} ({self.friction} friction)", "method": self.method,
-                "state": ", ".join(f"{n} = {v:.6g}" for n, v in zip(STATES, self.states)),
+                "state": ", ".join(f"{n} = {v:.6g}" for n, v in zip(STATE_NAMES, self.states)),
                 "tau [N m]": f"{self.tau:.6g}", "mode": self.mode}
         if self.model is not None:
             rows["eigenvalues"] = _fmt_complex(self.eigenvalues)
@@ -379,7 +379,7 @@ def _side_drift(plant, friction, x, tau, contact, params, v_stick):
 
 
 def _ss(A, B, C, D, name):
-    return ct.ss(A, B, C, D, states=list(STATES), inputs=["tau"], outputs=list(LIN_OUTPUTS), name=name)
+    return ct.ss(A, B, C, D, states=list(STATE_NAMES), inputs=["tau"], outputs=list(LIN_OUTPUTS), name=name)
 
 
 def _same(m1: LinearModel, m2: LinearModel) -> bool:
@@ -490,7 +490,7 @@ def linearize(
         require_finite("the finite-difference Jacobian", plant, x, tau, A, B, C, D)
         # a value so large that the steps change it below its rounding: zeros, not a Jacobian (issue 21)
         y = np.asarray(sys._out(0.0, x, np.array([tau])), dtype=float)[:6]
-        require_resolved(np.hstack([A, B]), xdot, [f"{n}'" for n in STATES], steps, plant, x, tau)
+        require_resolved(np.hstack([A, B]), xdot, [f"{n}'" for n in STATE_NAMES], steps, plant, x, tau)
         require_resolved(np.hstack([C[:6], D[:6]]), y, list(LIN_OUTPUTS), steps, plant, x, tau)
         centre = LinearModel("", x.copy(), tau, xdot, _ss(A, B, C[:6], D[:6], f"{plant}_lin"))
 

@@ -36,7 +36,7 @@ import numpy as np
 from gtsctl.models import dynamics as dyn
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.params import TABLE1, GearboxParams
-from gtsctl.systems.plants import PLANT_KINDS, STATES, make_plant
+from gtsctl.systems.plants import PLANT_KINDS, STATE_NAMES, make_plant
 from gtsctl.validation import choice, instance, real_scalar, shown
 
 __all__ = [
@@ -200,12 +200,12 @@ class Trim:
         """JSON-ready dict."""
         return {
             "plant": self.plant, "friction": self.friction, "kind": self.kind,
-            "states": dict(zip(STATES, map(float, self.states))), "tau": self.tau, "q": self.q,
+            "states": dict(zip(STATE_NAMES, map(float, self.states))), "tau": self.tau, "q": self.q,
             "residual": self.residual,
         }
 
     def __repr__(self) -> str:
-        x = ", ".join(f"{n}={v:.6g}" for n, v in zip(STATES, self.states))
+        x = ", ".join(f"{n}={v:.6g}" for n, v in zip(STATE_NAMES, self.states))
         return (f"Trim({self.plant}/{self.friction} {self.kind}: {x}, q={self.q:.6g} rad, "
                 f"tau={self.tau:.6g} N m, residual={self.residual:.2g})")
 
@@ -296,7 +296,7 @@ def find_trim(
     x0 = [theta_l, omega_m / k_g, q_guess + k_g * theta_l, omega_m]
     dx0 = [omega_m / k_g, 0.0, omega_m, 0.0]
     y0 = np.zeros(sys.noutputs)
-    y0[STATES.index("omega_m")] = omega_m
+    y0[STATE_NAMES.index("omega_m")] = omega_m
     if plant == "hybrid4":  # rigid contact: q is not an unknown (module notes)
         ix, idx = [0, 2], [0, 3]
     else:
@@ -306,7 +306,7 @@ def find_trim(
         # kernels may overflow/divide while the root finder probes far-away points
         warnings.simplefilter("ignore", RuntimeWarning)
         op = ct.find_operating_point(
-            sys, x0, [tau_guess], y0, ix=ix, idx=idx, iy=[STATES.index("omega_m")], dx0=dx0,
+            sys, x0, [tau_guess], y0, ix=ix, idx=idx, iy=[STATE_NAMES.index("omega_m")], dx0=dx0,
             root_method=root_method,
         )
     message = " ".join(str(getattr(op.result, "message", "")).split())

@@ -55,7 +55,7 @@ from gtsctl.models.dynamics import (
 from gtsctl.models.fl_law import FL_SINGULAR, fl_state_finite, fl_torque_given, fl_transform, outer_loop_input, smooth_fl_terms
 from gtsctl.models.friction import switching_speed
 from gtsctl.models.loop import linear_controller_field, linear_controller_output
-from gtsctl.models.registry import FRICTION_STRIBECK, FRICTION_TWO_LINE, PLANT_HYBRID4, PLANT_PHYSICAL
+from gtsctl.models.registry import FRICTION_STRIBECK, FRICTION_TWO_LINE, OUTPUT_NAMES, PLANT_HYBRID4, PLANT_PHYSICAL
 
 __all__ = [
     "CTRL_CONSTANT", "CTRL_FL", "CTRL_LINEAR", "CTRL_FL_LINEAR", "SLIDE_STICK", "SLIDE_CROSS", "SIGN_ZERO", "SIGN_TORQUE",
@@ -115,8 +115,7 @@ G_SLIP_UP = 7  # stuck by Filippov sliding: the field on the + side turns away f
 G_SLIP_DOWN = 8  # ... on the - side
 N_GUARDS = 9
 
-OUTPUT_NAMES = ("tau", "fl_status", "q", "T_mesh", "mode", "z1", "z2", "z3", "z4")
-N_OUTPUTS = 9
+N_OUTPUTS = 9  # len(OUTPUT_NAMES), the rows of gts_outputs
 
 
 # --------------------------------------------------------------------------------------

@@ -15,13 +15,11 @@ from __future__ import annotations
 
 from gtsctl.models.dynamics import hybrid4_out, hybrid4_rhs, physical_out, physical_rhs, smooth_out, smooth_rhs
 from gtsctl.models.fl_law import fl_torque, fl_transform, outer_loop_input
-from gtsctl.models.registry import PLANT_HYBRID4, PLANT_SMOOTH
+from gtsctl.models.registry import OUTPUT_NAMES, PLANT_HYBRID4, PLANT_SMOOTH
 
-__all__ = ["fl_feedback_torque", "closed_loop_rhs", "closed_loop_outputs", "OUT_NAMES",
+__all__ = ["fl_feedback_torque", "closed_loop_rhs", "closed_loop_outputs", "OUTPUT_NAMES",
            "linear_controller_output", "linear_controller_field"]
 
-OUT_NAMES = ("tau", "fl_status", "q", "T_mesh", "mode", "z1", "z2", "z3", "z4")
-"""The values :func:`closed_loop_outputs` returns, in order."""
 
 
 def fl_feedback_torque(x, pd, c):
@@ -122,7 +120,7 @@ def closed_loop_outputs(x, p, pd, c):
     Returns
     -------
     tuple of 9 floats
-        In :data:`OUT_NAMES` order.
+        In :data:`OUTPUT_NAMES` order.
 
     See Also
     --------
@@ -134,7 +132,7 @@ def closed_loop_outputs(x, p, pd, c):
     >>> from gtsctl.simulation.fastpath import FastClosedLoop
     >>> c = FastClosedLoop("smooth").config(2.0)                # poles -3, r = 2 rad
     >>> p = TABLE1.vector()
-    >>> dict(zip(OUT_NAMES, closed_loop_outputs((2.0, 0.5, 10.0, 1.0), p, p, c)))["z2"]
+    >>> dict(zip(OUTPUT_NAMES, closed_loop_outputs((2.0, 0.5, 10.0, 1.0), p, p, c)))["z2"]
     0.5
     """
     z1, z2, z3, z4 = fl_transform(x, pd)

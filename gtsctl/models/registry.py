@@ -25,6 +25,12 @@ STATE_NAMES = ("theta_l", "omega_l", "theta_m", "omega_m")
 """The plant's states, in order (eq. 16): load angle [rad], load speed [rad/s], motor angle
 [rad], motor speed [rad/s]."""
 
+OUTPUT_NAMES = ("tau", "fl_status", "q", "T_mesh", "mode", "z1", "z2", "z3", "z4")
+"""The output rows of a compiled loop run, in order (the fast path's
+:func:`~gtsctl.models.loop.closed_loop_outputs` and the hybrid declaration's
+:func:`~gtsctl.models.hybrid_gts.gts_outputs`): motor torque [N m], FL status, mesh angle q
+[rad], mesh torque [N m], mode code, z1..z4 (eq. 21)."""
+
 CONTROLLERS = ("fl", "none")
 """Controllers of a simulated loop: the FL law with the outer loop (eqs. 21-31), or none (a
 constant open-loop torque)."""
@@ -35,7 +41,7 @@ DEFAULT_V_STICK = 1e-6
 sweeps -- read it without importing python-control)."""
 
 __all__ = [
-    "STATE_NAMES", "CONTROLLERS", "DEFAULT_V_STICK",
+    "STATE_NAMES", "OUTPUT_NAMES", "CONTROLLERS", "DEFAULT_V_STICK",
     "PLANT_SMOOTH", "PLANT_HYBRID4", "PLANT_PHYSICAL", "PLANT_CODES", "PLANT_KINDS",
     "FRICTION_VISCOUS", "FRICTION_STRIBECK", "FRICTION_TWO_LINE", "FRICTION_CODES", "FRICTION_MODELS",
 ]

@@ -38,6 +38,7 @@ from gtsctl.errors import GtsctlInputError, GtsctlNumericalError, GtsctlTypeErro
 from gtsctl.simulation.fastpath import DEFAULT_ATOL, DEFAULT_MAX_STEPS, DEFAULT_RTOL, FastClosedLoop
 from gtsctl.models.scenario import PAPER_REFERENCE as PAPER_R
 from gtsctl.models.scenario import PAPER_T_FINAL, PAPER_X0
+from gtsctl.models.registry import OUTPUT_NAMES
 from gtsctl.params import FIELDS, GearboxParams, ParamVector
 from gtsctl.validation import choice, instance, integer, shown
 
@@ -124,7 +125,7 @@ class ChunkResult:
     x : ndarray, shape (m, 4, n)
         States [rad, rad/s, rad, rad/s].
     out : ndarray, shape (m, 9, n)
-        Outputs in ``fastpath.OUT_NAMES`` order.
+        Outputs in ``OUTPUT_NAMES`` order.
     stats : ndarray, shape (m, 4) ('ivp') or (m, 5) ('events')
     t_stop : ndarray, shape (m,)
         Where each run stopped [s].
@@ -635,7 +636,7 @@ def run_batch(
     if dense_metrics:
         D = np.concatenate([c.dense for c in chunks])
         dense = {"peak_torque": D[:, 0], "peak_time": D[:, 1], "settling_time": D[:, 2]}
-    outputs = {name: OUT[:, j, :] for j, name in enumerate(fastpath._OUT_NAMES)}
+    outputs = {name: OUT[:, j, :] for j, name in enumerate(OUTPUT_NAMES)}
     outputs["fl_status"] = outputs["fl_status"].astype(int)
     outputs["mode"] = outputs["mode"].astype(int)
     return BatchResult(t=t_eval.copy(), x=X, outputs=outputs, status=status, messages=messages,

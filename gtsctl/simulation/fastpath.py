@@ -32,7 +32,7 @@ import numpy as np
 
 from gtsctl.design.outer_loop import design_outer_loop
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError, GtsctlTypeError
-from gtsctl.models.loop import OUT_NAMES as _OUT_NAMES
+from gtsctl.models.registry import OUTPUT_NAMES
 from gtsctl.models.loop import closed_loop_outputs, closed_loop_rhs, fl_feedback_torque  # noqa: F401  (API)
 from gtsctl.models.registry import DEFAULT_V_STICK, FRICTION_CODES, PLANT_CODES, PLANT_HYBRID4, PLANT_PHYSICAL, PLANT_SMOOTH  # noqa: F401
 from gtsctl.models.scenario import PAPER_POLES, PAPER_REFERENCE as PAPER_R, PAPER_T_FINAL, PAPER_X0
@@ -482,7 +482,7 @@ def check_status(stats, t_stop: float, rtol: float, atol: float, max_steps: int,
 
 def _result(t_eval, Y, OUT, backend, nfev, n_acc, n_rej, rtol, atol) -> FastResult:
     """FastResult from states Y (4, n) and outputs OUT (9, n) (rows become the outputs)."""
-    outputs = dict(zip(_OUT_NAMES, OUT))
+    outputs = dict(zip(OUTPUT_NAMES, OUT))
     outputs["fl_status"] = outputs["fl_status"].astype(int)
     outputs["mode"] = outputs["mode"].astype(int)
     return FastResult(t=t_eval, x=Y, outputs=outputs, backend=backend,
@@ -523,7 +523,7 @@ def _simulate_scipy(x0, t_eval, p, pd, c, rtol, atol, max_steps) -> FastResult:
         try:
             return closed_loop_outputs(Y[:, k], p, pd, c)
         except OverflowError:  # as in fun: a non-finite sample, reported below
-            return (math.nan,) * len(_OUT_NAMES)
+            return (math.nan,) * len(OUTPUT_NAMES)
 
     with np.errstate(all="ignore"):
         OUT = np.array([outputs(k) for k in range(Y.shape[1])], dtype=float).T

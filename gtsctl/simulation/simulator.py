@@ -40,7 +40,7 @@ from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.params import TABLE1, GearboxParams
 from gtsctl.validation import choice, instance, integer, plant_friction, real_scalar, real_vector
 from gtsctl.simulation.metrics import DenseTrace, metric_grid
-from gtsctl.models.registry import CONTROLLERS, FRICTION_MODELS, PLANT_KINDS, STATE_NAMES as STATES
+from gtsctl.models.registry import CONTROLLERS, FRICTION_MODELS, PLANT_KINDS, STATE_NAMES
 
 __all__ = [
     "SIMULATE_METHODS",
@@ -238,7 +238,7 @@ def _simulate_events(plant, params, x0, r, t_final, points, poles, tau_max, fric
         raise GtsctlNumericalError(f"event-driven simulation stopped: {res.message}")
     # q, T_mesh and mode as the engine recorded them in each sample's frozen mode (one definition:
     # hybrid_gts.gts_outputs), not the plant's state-decided output re-evaluated here
-    sig = {n: res.x[i] for i, n in enumerate(STATES)}
+    sig = {n: res.x[i] for i, n in enumerate(STATE_NAMES)}
     sig.update(q=res.q, T_mesh=res.T_mesh, mode=res.mode, tau=res.tau)
     if controller == "fl":
         # z = T(x) (eq. 21) on the design parameters: the engine's output rows (gts_outputs calls
@@ -428,7 +428,7 @@ def simulate(
              "integrator": solver.integrator, "rtol": solver.rtol, "atol": solver.atol}
     is_fl = controller == "fl"
     return SimulationResult(
-        t=t, states=np.vstack([sig[s] for s in STATES]), tau=sig["tau"],
+        t=t, states=np.vstack([sig[s] for s in STATE_NAMES]), tau=sig["tau"],
         mode=np.rint(sig["mode"]).astype(int), q=sig["q"], T_mesh=sig["T_mesh"],
         z=np.vstack([sig[f"z{i}"] for i in range(1, 5)]) if is_fl else None,
         fl_status=np.rint(sig["fl_status"]).astype(int) if is_fl else None,

@@ -43,8 +43,7 @@ from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.models.fl_law import FL_SINGULAR, fl_torque, fl_transform
 from gtsctl.models.registry import CONTROLLERS
 from gtsctl.params import TABLE1, GearboxParams
-from gtsctl.systems.plants import OUTPUTS as PLANT_OUTPUTS
-from gtsctl.systems.plants import FRICTION_MODELS, PLANT_KINDS, STATES, make_plant
+from gtsctl.systems.plants import FRICTION_MODELS, PLANT_KINDS, PLANT_OUTPUT_NAMES, STATE_NAMES, make_plant
 from gtsctl.validation import choice, instance, plant_friction, real_scalar
 
 __all__ = [
@@ -60,9 +59,9 @@ __all__ = [
 ]
 
 Z_SIGNALS = ["z1", "z2", "z3", "z4"]
-CLOSED_LOOP_OUTPUTS = list(PLANT_OUTPUTS) + ["tau"] + Z_SIGNALS + ["fl_status"]
+CLOSED_LOOP_OUTPUTS = list(PLANT_OUTPUT_NAMES) + ["tau"] + Z_SIGNALS + ["fl_status"]
 """Outputs of the FL closed loop: plant states, q, T_mesh, mode, then tau, z1..z4, fl_status."""
-OPEN_LOOP_OUTPUTS = list(PLANT_OUTPUTS) + ["tau"]
+OPEN_LOOP_OUTPUTS = list(PLANT_OUTPUT_NAMES) + ["tau"]
 """Outputs of the open loop (controller ``'none'``)."""
 
 
@@ -140,7 +139,7 @@ def fl_law_system(params: GearboxParams = TABLE1, tau_max: float = math.inf,
         z1, z2, z3, z4 = fl_transform(xs, p)
         return np.array([tau, z1, z2, z3, z4, status], dtype=float)
 
-    return ct.nlsys(None, outfcn, name=name, inputs=list(STATES) + ["v"],
+    return ct.nlsys(None, outfcn, name=name, inputs=list(STATE_NAMES) + ["v"],
                     outputs=["tau"] + Z_SIGNALS + ["fl_status"])
 
 
@@ -193,8 +192,8 @@ def fl_blocks(params: GearboxParams = TABLE1, tau_max: float = math.inf
     def tau_out(t, x, u, prm):
         return np.array(_checked_torque(t, (u[0], u[1], u[2], u[3]), u[4], p, tau_max), dtype=float)
 
-    transform = ct.nlsys(None, z_out, name="fl_z", inputs=list(STATES), outputs=Z_SIGNALS)
-    torque = ct.nlsys(None, tau_out, name="fl", inputs=list(STATES) + ["v"], outputs=["tau", "fl_status"])
+    transform = ct.nlsys(None, z_out, name="fl_z", inputs=list(STATE_NAMES), outputs=Z_SIGNALS)
+    torque = ct.nlsys(None, tau_out, name="fl", inputs=list(STATE_NAMES) + ["v"], outputs=["tau", "fl_status"])
     return transform, torque
 
 
@@ -343,11 +342,11 @@ def build_closed_loop(
     outer = outer_loop(design)
     # explicit name-based connections
     connections = [[f"{plant_sys.name}.tau", "fl.tau"]]
-    connections += [[f"fl.{s}", f"{plant_sys.name}.{s}"] for s in STATES]
-    connections += [[f"fl_z.{s}", f"{plant_sys.name}.{s}"] for s in STATES]
+    connections += [[f"fl.{s}", f"{plant_sys.name}.{s}"] for s in STATE_NAMES]
+    connections += [[f"fl_z.{s}", f"{plant_sys.name}.{s}"] for s in STATE_NAMES]
     connections += [["fl.v", "outer.v"]]
     connections += [[f"outer.{z}", f"fl_z.{z}"] for z in Z_SIGNALS]
-    outlist = [f"{plant_sys.name}.{s}" for s in PLANT_OUTPUTS]
+    outlist = [f"{plant_sys.name}.{s}" for s in PLANT_OUTPUT_NAMES]
     outlist += ["fl.tau"] + [f"fl_z.{z}" for z in Z_SIGNALS] + ["fl.fl_status"]
     return ct.interconnect(
         [plant_sys, fl_z, fl, outer], connections=connections,

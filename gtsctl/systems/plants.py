@@ -26,14 +26,14 @@ import control as ct
 import numpy as np
 
 from gtsctl.models import dynamics as dyn
-from gtsctl.models.registry import DEFAULT_V_STICK, FRICTION_MODELS, PLANT_KINDS, STATE_NAMES  # noqa: F401 (API)
+from gtsctl.models.registry import DEFAULT_V_STICK, FRICTION_MODELS, PLANT_KINDS, STATE_NAMES
 from gtsctl.errors import GtsctlInputError
 from gtsctl.params import FIELDS, TABLE1, GearboxParams, ParamVector
 from gtsctl.validation import choice, instance, real_scalar
 
 __all__ = [
-    "STATES",
-    "OUTPUTS",
+    "STATE_NAMES",
+    "PLANT_OUTPUT_NAMES",
     "PLANT_KINDS",
     "FRICTION_MODELS",
     "physical_plant",
@@ -43,8 +43,9 @@ __all__ = [
     "param_vector",
 ]
 
-STATES = list(STATE_NAMES)
-OUTPUTS = STATES + ["q", "T_mesh", "mode"]
+PLANT_OUTPUT_NAMES = (*STATE_NAMES, "q", "T_mesh", "mode")
+"""The outputs of every plant system: the states (:data:`~gtsctl.models.registry.STATE_NAMES`), then
+the mesh angle q [rad], the mesh torque [N m] and the mode code."""
 
 
 def param_vector(params: dict) -> ParamVector:
@@ -84,7 +85,7 @@ def _wrap(name: str, rhs: Callable, out: Callable, params: GearboxParams) -> ct.
 
     instance("params", params, GearboxParams)
     return ct.nlsys(
-        updfcn, outfcn, name=name, inputs=["tau"], states=list(STATES), outputs=list(OUTPUTS),
+        updfcn, outfcn, name=name, inputs=["tau"], states=list(STATE_NAMES), outputs=list(PLANT_OUTPUT_NAMES),
         params=params.to_dict(),
     )
 
