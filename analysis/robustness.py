@@ -73,7 +73,7 @@ class Row:
     change: str
     steady_state_error: float  # [rad]
     peak_torque: float  # [N m]
-    switches: int
+    switch_count: int
     standstill_time: float | None  # [s]
     cycle: str  # of theta_l: 'cycle', 'equilibrium', 'decaying' (dies out), 'not converged', ...
     cycle_amplitude: float | None  # [rad]
@@ -167,12 +167,12 @@ def verdict_fewest_switchings(rows: list[Row]) -> str:
     >>> verdict_fewest_switchings(rows)
     'nominal switch counts: smooth 3, hybrid4 4; fewest on smooth (3); range over all changes: smooth 3-3, hybrid4 4-4'
     """
-    nominal = {r.plant: r.switches for r in rows if r.change == "nominal" and r.switches >= 0}
+    nominal = {r.plant: r.switch_count for r in rows if r.change == "nominal" and r.switch_count >= 0}
     ranges = {}
     for r in rows:
-        if r.switches >= 0:
-            lo, hi = ranges.get(r.plant, (r.switches, r.switches))
-            ranges[r.plant] = (min(lo, r.switches), max(hi, r.switches))
+        if r.switch_count >= 0:
+            lo, hi = ranges.get(r.plant, (r.switch_count, r.switch_count))
+            ranges[r.plant] = (min(lo, r.switch_count), max(hi, r.switch_count))
     best = min(nominal, key=nominal.get)
     return ("nominal switch counts: " + ", ".join(f"{p} {n}" for p, n in nominal.items())
             + f"; fewest on {best} ({nominal[best]}); range over all changes: "
@@ -206,7 +206,7 @@ def write_table(rows: list[Row], out: Path, t_final: float, quick: bool) -> None
     for r in rows:
         plant = r.plant + (f"/{r.friction}" if r.plant == "physical" else "")
         lines.append(f"| {plant} | {r.change} | {_fmt(r.steady_state_error, '+.3e')} | {_fmt(r.peak_torque)} | "
-                     f"{r.switches if r.switches >= 0 else 'failed'} | {_fmt(r.standstill_time, '.2f')} | {r.cycle} | "
+                     f"{r.switch_count if r.switch_count >= 0 else 'failed'} | {_fmt(r.standstill_time, '.2f')} | {r.cycle} | "
                      f"{_fmt(r.cycle_amplitude)} | {_fmt(r.cycle_omega)} |")
     lines += [
         "",
@@ -274,7 +274,7 @@ def main(argv: list[str] | None = None) -> int:
         row, res = run_case(case, t_final, points)
         rows.append(row)
         results[case.plant + ("/" + case.friction if case.plant == "physical" else ""), case.change] = res
-        print(f"{case.plant:8s} {case.change:9s} e = {row.steady_state_error:+.3e} rad, {row.switches} switches",
+        print(f"{case.plant:8s} {case.change:9s} e = {row.steady_state_error:+.3e} rad, {row.switch_count} switches",
               flush=True)
     write_table(rows, out, t_final, quick)
     plot(rows, results, out)

@@ -254,7 +254,7 @@ def reproduce(out_dir, quick: bool = False) -> Reproduction:
             "run": name, "description": label, "method": res.method,
             "settling_time_s": s["settling_time"], "steady_state_error_rad": s["steady_state_error"],
             "load_angle_final_rad": s["load_angle_final"], "max_abs_tau_Nm": s["max_abs_tau"],
-            "mode_switches": s["mode_switches"], "switches_counted_on": s["mode_switches_counted_on"],
+            "switch_count": s["switch_count"], "switch_count_on": s["switch_count_on"],
             "load_extrema": _oscillations(res.t, res.theta_l),
         })
     keys = list(rows[0])
@@ -268,7 +268,7 @@ def reproduce(out_dir, quick: bool = False) -> Reproduction:
     for row in rows:
         md.append(f"| {row['description']} | {row['method']} | {_fmt(row['settling_time_s'])} | "
                   f"{row['steady_state_error_rad']:.3e} | {row['load_angle_final_rad']:.6g} | "
-                  f"{row['max_abs_tau_Nm']:.4g} | {row['mode_switches']} ({row['switches_counted_on']}) | "
+                  f"{row['max_abs_tau_Nm']:.4g} | {row['switch_count']} ({row['switch_count_on']}) | "
                   f"{row['load_extrema']} |")
     (out / "metrics.md").write_text(
         "# Metrics, paper scenario (Table 1, x0 = [2, 0.5, 10, 1], r = 2, 10 s, poles -3)\n\n"
@@ -616,13 +616,13 @@ def _claims(runs, rows, chain_err, tau_jump, tau_at_zero, p):
     cmp_rows = {row["run"]: row for row in (sm, h4, pv)}
     ff_verdict, fast, fewest = verdict_fastest_fewest(
         {k: row["settling_time_s"] for k, row in cmp_rows.items()},
-        {k: row["mode_switches"] for k, row in cmp_rows.items()}, proposed="smooth_fl")
+        {k: row["switch_count"] for k, row in cmp_rows.items()}, proposed="smooth_fl")
     c.append(dict(
         claim="With the proposed model, position tracking is performed in the lowest time and with the minimum switching",
         source="Abstract; Conclusion",
         measured=(f"settling time [s]: smooth {_fmt(sm['settling_time_s'])}, hybrid4 {_fmt(h4['settling_time_s'])}, "
-                  f"physical {_fmt(pv['settling_time_s'])}; mode switches (smooth on the output grid, the others exact): smooth {sm['mode_switches']}, "
-                  f"hybrid4 {h4['mode_switches']}, physical {pv['mode_switches']}; fastest: {fast or 'none settles'}, fewest "
+                  f"physical {_fmt(pv['settling_time_s'])}; mode switches (smooth on the output grid, the others exact): smooth {sm['switch_count']}, "
+                  f"hybrid4 {h4['switch_count']}, physical {pv['switch_count']}; fastest: {fast or 'none settles'}, fewest "
                   f"switches: {fewest}"),
         verdict=ff_verdict,
         note=("The comparison is between plants under one law designed on the smooth model, so the smooth plant "
@@ -633,22 +633,22 @@ def _claims(runs, rows, chain_err, tau_jump, tau_at_zero, p):
     h4_res = runs["hybrid4_fl"]
     late = h4_res.t >= 5.0
     creep = float(np.max(np.abs(h4_res.omega_m[late])))
-    many = h4["mode_switches"] >= 20
+    many = h4["switch_count"] >= 20
     fluctuating = h4["load_extrema"] >= 5
     settled_h4 = h4["settling_time_s"] is not None
     c.append(dict(
         claim="Four-rule model (Fig. 7): the load angle never reaches steady state because of many switchings "
               "between contact and backlash; it constantly fluctuates",
         source="Sec. 5, text on Fig. 7 (a figure taken from ref. [8], unit step, |omega_m| > v_sw)",
-        measured=(f"same FL law on hybrid4, event-driven with plastic impacts: {h4['mode_switches']} mode switches in "
+        measured=(f"same FL law on hybrid4, event-driven with plastic impacts: {h4['switch_count']} mode switches in "
                   f"10 s, theta_l(10 s) = {h4['load_angle_final_rad']:.6g} rad (error {h4['steady_state_error_rad']:.2e}), "
                   f"2 % settling: {_fmt(h4['settling_time_s'])}, {h4['load_extrema']} extrema of theta_l, "
                   f"max |omega_m| after 5 s = {creep:.2e} rad/s"
                   f"{' (fluctuating)' if fluctuating else ' (no oscillation)'}. "
                   f"Without impact reset (input_output_response): " + (
-                      f"theta_l(10 s) = {h4n['load_angle_final_rad']:.5g} rad, {h4n['mode_switches']} switches on "
+                      f"theta_l(10 s) = {h4n['load_angle_final_rad']:.5g} rad, {h4n['switch_count']} switches on "
                       f"the grid" if h4n is not missing else "not run (quick mode)")),
-        verdict=verdict_four_rule(settled_h4, h4["mode_switches"], h4["load_extrema"]),
+        verdict=verdict_four_rule(settled_h4, h4["switch_count"], h4["load_extrema"]),
         note=(f"Criterion: no 2 % settling, >= {MANY_SWITCHES} switches and >= {FLUCTUATING_EXTREMA} extrema in 10 s. "
               f"Settled: {'yes' if settled_h4 else 'no'}; many switchings: {'yes' if many else 'no'}; "
               f"fluctuating: {'yes' if fluctuating else 'no'}. "
@@ -670,7 +670,7 @@ def _claims(runs, rows, chain_err, tau_jump, tau_at_zero, p):
         measured=(f"at x = [2, 0, 10, 0+/-1e-9] the FL torque jumps by {tau_jump:.6g} N m (= 2 a1 = {2 * p.a1:g}); at "
                   f"omega_m = 0 exactly sign(0) = 0 gives tau = {tau_at_zero:.4g} N m. Physical plant, Stribeck with "
                   f"exact stiction (events): theta_l(10 s) = {ps['load_angle_final_rad']:.5g} rad, error "
-                  f"{ps['steady_state_error_rad']:.3e} rad, {ps['mode_switches']} switches, {ps['load_extrema']} extrema "
+                  f"{ps['steady_state_error_rad']:.3e} rad, {ps['switch_count']} switches, {ps['load_extrema']} extrema "
                   f"(stick-slip hunting); with a Karnopp band 1e-6 rad/s (ivp): " + (
                       f"theta_l(10 s) = {pk['load_angle_final_rad']:.5g} rad, settling {_fmt(pk['settling_time_s'])} s"
                       if pk is not missing else "not run (quick mode)")),

@@ -366,8 +366,8 @@ h4"""),
 from gtsctl.models.dynamics import describe_mode   # the mode names that h4.plot() uses
 
 fig, ax = plt.subplots(2, 1, sharex=True, figsize=(7, 5))
-ax[0].plot(h4.t, h4.theta_l, label=f"hybrid4: {h4.mode_switches()} switches")
-ax[0].plot(sm.t, sm.theta_l, "--", label=f"smooth: {sm.mode_switches()} switches")
+ax[0].plot(h4.t, h4.theta_l, label=f"hybrid4: {h4.switch_count} switches")
+ax[0].plot(sm.t, sm.theta_l, "--", label=f"smooth: {sm.switch_count} switches")
 ax[0].set_ylabel("theta_l [rad]"); ax[0].legend()
 ax[1].step(h4.t, h4.mode, where="post")
 codes = sorted(set(int(m) for m in h4.mode))
@@ -401,8 +401,8 @@ Watch the count change with the grid:"""),
     ("code", """\
 for points in ((101, 1001) if QUICK else (101, 1001, 10001)):
     plain = gtsctl.simulate("hybrid4", method="ivp", points=points)
-    print(f"ivp, {points:6d} samples: {plain.mode_switches()} switches counted, theta_l(10 s) = {plain.theta_l[-1]:.4f} rad")
-print(f"events:               {h4.mode_switches()} switches,         theta_l(10 s) = {h4.theta_l[-1]:.4f} rad")"""),
+    print(f"ivp, {points:6d} samples: {plain.switch_count} switches counted, theta_l(10 s) = {plain.theta_l[-1]:.4f} rad")
+print(f"events:               {h4.switch_count} switches,         theta_l(10 s) = {h4.theta_l[-1]:.4f} rad")"""),
     ("md", """\
 ## Explore the gap
 
@@ -671,7 +671,7 @@ for plant, friction in (("smooth", "viscous"), ("hybrid4", "viscous"), ("physica
     res = gtsctl.simulate(plant, friction=friction)
     rows[plant, friction] = res
     print(f"{plant:8s} {friction:8s}: r - theta_l(10 s) = {res.r - res.theta_l[-1]:+.3e} rad, "
-          f"{res.mode_switches():3d} switches, max |tau| = {np.max(np.abs(res.tau)):.3g} N m")"""),
+          f"{res.switch_count:3d} switches, max |tau| = {np.max(np.abs(res.tau)):.3g} N m")"""),
     ("code", """\
 fig, ax = plt.subplots(2, 1, sharex=True, figsize=(7, 5))
 for (plant, friction), res in rows.items():
@@ -730,7 +730,7 @@ print("J_l error  plant/friction     r - theta_l(10 s)  switches")
 for e in errors:
     for a, (plant, friction) in zip(ax, (("hybrid4", "viscous"), ("physical", "stribeck"))):
         robust.set(plant=plant, friction=friction, J_l_error=e, gap_error=0.0)  # moves the controls above
-        print(f"{e:+6.0f} %   {plant:8s}/{friction:8s}  {robust.info['error']:+.3e} rad   {robust.info['switches']}")
+        print(f"{e:+6.0f} %   {plant:8s}/{friction:8s}  {robust.info['error']:+.3e} rad   {robust.info['switch_count']}")
         a.plot(*robust.line_data("theta_l"), lw=0.9, label=f"J_l {e:+.0f} %")
         a.set_title(f"{plant}/{friction}", fontsize="medium"); a.set_xlabel("t [s]")
 ax[0].set_ylabel("theta_l [rad]"); ax[0].legend(fontsize="small");"""),

@@ -205,10 +205,10 @@ def test_event_and_switch_counts_match_scipy(plant, friction):
     assert batch.event_count.tolist() == want_ev and batch.switch_count.tolist() == want_sw
     assert max(want_ev) > 0  # not vacuous
     m = batch.metrics()
-    assert m["events"].tolist() == want_ev and m["switches"].tolist() == want_sw
-    per_run = batch.to_pandas().groupby("trace")[["switches", "events"]].first()
+    assert m["events"].tolist() == want_ev and m["switch_count"].tolist() == want_sw
+    per_run = batch.to_pandas().groupby("trace")[["switch_count", "events"]].first()
     assert per_run.loc[[f"run {i}" for i in range(3)], "events"].tolist() == want_ev
-    assert per_run.loc[[f"run {i}" for i in range(3)], "switches"].tolist() == want_sw
+    assert per_run.loc[[f"run {i}" for i in range(3)], "switch_count"].tolist() == want_sw
 
 
 def test_ivp_batch_has_no_event_count():
@@ -218,7 +218,7 @@ def test_ivp_batch_has_no_event_count():
     # an ivp run's switches are counted on the output grid: the mode changes between samples
     assert df["events"].isna().all()
     want = [int(np.count_nonzero(np.diff(batch.outputs["mode"][i]))) for i in range(2)]
-    assert df.groupby("trace")["switches"].first().loc[["run 0", "run 1"]].tolist() == want
+    assert df.groupby("trace")["switch_count"].first().loc[["run 0", "run 1"]].tolist() == want
 
 
 @pytest.mark.parametrize("method", ["events", "ivp"])

@@ -21,7 +21,7 @@ def test_defaults_are_the_paper_scenario(capsys):
     assert s["poles"] == [[-3.0, 0.0]] * 4
     # linear-chain residual at 10 s ~ 1.5e-10 rad (test_simulate); tolerance 1e-8
     assert abs(s["steady_state_error"]) < 1e-8
-    for key in ("final_state", "load_angle_final", "settling_time", "max_abs_tau", "mode_switches"):
+    for key in ("final_state", "load_angle_final", "settling_time", "max_abs_tau", "switch_count"):
         assert key in s
     assert len(s["final_state"]) == 4
 
@@ -59,7 +59,7 @@ def test_open_loop_chattering_is_exit_3_and_sliding_works(capsys):
 def test_events_method_counts_switches_exactly(capsys):
     assert main(["simulate", "--plant", "hybrid4", "--method", "events", "--json", "--t-final", "3"]) == 0
     s = _json(capsys)
-    assert s["mode_switches_counted_on"] == "events" and s["mode_switches"] >= 1
+    assert s["switch_count_on"] == "events" and s["switch_count"] >= 1
 
 
 @pytest.mark.parametrize("argv, word", [
@@ -100,8 +100,8 @@ def test_default_switch_count_does_not_depend_on_the_output_grid(plant, capsys):
     for n in ("101", "5001"):
         assert main(["simulate", "--plant", plant, "--points", n, "--json"]) == 0
         s = _json(capsys)
-        assert s["mode_switches_counted_on"] == "events"
-        counts.append(s["mode_switches"])
+        assert s["switch_count_on"] == "events"
+        counts.append(s["switch_count"])
     assert counts[0] == counts[1] > 0
 
 
@@ -114,7 +114,7 @@ def test_simulate_events_imports_no_python_control():
     code = ("import sys; from gtsctl.cli import main; rc = main(['simulate', '--plant', 'hybrid4', '--json']); "
             "print('heavy', sorted(m for m in ('control', 'matplotlib') if m in sys.modules), rc)")
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert json.loads(res.stdout.split("heavy")[0])["mode_switches"] == 4  # README: hybrid4, 4 switches
+    assert json.loads(res.stdout.split("heavy")[0])["switch_count"] == 4  # README: hybrid4, 4 switches
     assert "heavy [] 0" in res.stdout
 
 

@@ -88,7 +88,7 @@ def test_fast_entry_points_return_the_event_exact_numbers(compiled, plant, frict
     sim = simulate(plant, "fl", x0, r, T_FINAL, poles, TABLE1, GRID.size, friction or "viscous",
                    solver=SolverOptions(rtol=1e-10, atol=1e-12))
     np.testing.assert_array_equal(sim.states, ref.x)
-    assert sim.mode_switches() == ref.switch_count
+    assert sim.switch_count == ref.switch_count
 
 
 def test_the_issue_numbers_are_gone():

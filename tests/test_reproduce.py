@@ -35,13 +35,13 @@ def test_metrics_are_finite_and_the_smooth_loop_tracks(quick_dir):
             assert math.isfinite(float(row["settling_time_s"]))
     # smooth plant = linear chain: |error| at 10 s ~ 1.5e-10 rad (test_simulate); tolerance 1e-8
     assert abs(float(rows["smooth_fl"]["steady_state_error_rad"])) < 1e-8
-    assert rows["hybrid4_fl"]["switches_counted_on"] == "events"
+    assert rows["hybrid4_fl"]["switch_count_on"] == "events"
     # the switch count is read off the solution, not the 201 quick samples: the paper hybrid4 run
     # counted by the scipy back end of the event engine (DOP853, rtol 1e-10: a second
     # integrator, independent of the compiled RK45 that reproduce runs on)
     ref = simulate_events("hybrid4", fl_feedback(r=PAPER_REFERENCE), PAPER_X0, PAPER_T_FINAL, backend="scipy",
                           method="DOP853")
-    assert int(rows["hybrid4_fl"]["mode_switches"]) == ref.switch_count
+    assert int(rows["hybrid4_fl"]["switch_count"]) == ref.switch_count
     md = (quick_dir / "metrics.md").read_text()
     assert "| smooth (proposed), FL |" in md and "nan" not in md
 

@@ -54,7 +54,7 @@ COLUMNS = {
     "fast": ["r", *STATES, "tau", "fl_status", "q", "T_mesh", "mode", "z1", "z2", "z3", "z4"],
     "events": ["r", *STATES, "tau", "q", "T_mesh", "mode"],
     "loop": ["r", *STATES, "z", "q", "tau", "mode"],
-    "batch": ["r", *STATES, "tau", "fl_status", "q", "T_mesh", "mode", "z1", "z2", "z3", "z4", "switches", "events"],
+    "batch": ["r", *STATES, "tau", "fl_status", "q", "T_mesh", "mode", "z1", "z2", "z3", "z4", "switch_count", "events"],
 }
 
 
@@ -97,10 +97,10 @@ def test_every_time_result_is_a_python_control_time_response(results, name):
 def test_metrics_are_carried(results, name):
     res = results[name]
     m = res.to_timeresponse().metrics
-    assert {"settling_time", "steady_state_error", "switches", "events"} <= set(m)
+    assert {"settling_time", "steady_state_error", "switch_count", "events"} <= set(m)
     if name == "batch":
         np.testing.assert_array_equal(m["steady_state_error"], res.r - res.theta_l[:, -1])  # definition
-        np.testing.assert_array_equal(m["switches"], res.switch_count)
+        np.testing.assert_array_equal(m["switch_count"], res.switch_count)
         np.testing.assert_array_equal(m["events"], res.event_count)
         for i in range(3):
             ts = settling_time(res.t, res.theta_l[i], res.r[i])
@@ -110,19 +110,19 @@ def test_metrics_are_carried(results, name):
     r = 1.0 if name == "loop" else 2.0
     assert m["steady_state_error"] == r - theta[-1]  # definition, exactly
     if name in ("fast", "events"):
-        assert m["switches"] == res.switch_count and m["events"] == len(res.events)
+        assert m["switch_count"] == res.switch_count and m["events"] == len(res.events)
         assert m["settling_time"] == settling_time(res.t, theta, r)
     if name == "simulation":
-        assert m["switches"] == res.mode_switches() and m["settling_time"] == res.settling_time()
+        assert m["switch_count"] == res.switch_count and m["settling_time"] == res.settling_time()
     if name == "loop":  # the engine's exact count, at least the changes seen on the grid
-        assert m["switches"] == res.switch_count >= np.count_nonzero(np.diff(res.mode)) and m["events"] >= 1
+        assert m["switch_count"] == res.switch_count >= np.count_nonzero(np.diff(res.mode)) and m["events"] >= 1
 
 
 def test_the_conversions_agree_across_engines(results):
     """simulate(), FastClosedLoop and simulate_events run the same event-exact hybrid4 loop: the
     same switch count and theta_l within 1e-6 rad (two back ends, rtol 1e-8..1e-10)."""
     a, b, c = (results[k].to_timeresponse() for k in ("simulation", "fast", "events"))
-    assert a.metrics["switches"] == b.metrics["switches"] == c.metrics["switches"]
+    assert a.metrics["switch_count"] == b.metrics["switch_count"] == c.metrics["switch_count"]
     np.testing.assert_allclose(a.outputs[0], b.outputs[0], atol=1e-6)
     np.testing.assert_allclose(c.outputs[0], b.outputs[0], atol=1e-6)
 

@@ -61,7 +61,7 @@ def test_knife_edge_convention_lets_the_motor_break_away(quick):
 
 def test_switch_counts_are_whole_and_smooth_is_fewest(quick):
     _, rows = quick
-    counts = {r["plant"]: int(r["switches"]) for r in rows if r["change"] == "nominal"}
+    counts = {r["plant"]: int(r["switch_count"]) for r in rows if r["change"] == "nominal"}
     # int() above checks "whole"; the order is the claim, and it is not vacuous: the hybrid4 plant
     # switches at the paper scenario's contact (4 switches on the scipy back end, README table)
     assert counts["smooth"] <= counts["hybrid4"] <= counts["physical"] and counts["hybrid4"] > 0

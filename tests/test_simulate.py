@@ -56,7 +56,7 @@ def test_settling_time_none_and_zero_step():
 def test_summary_keys_and_paper_numbers(paper_run, params):
     s = paper_run.summary()
     for key in ("t_final", "final_state", "load_angle_final", "steady_state_error", "settling_time",
-                "max_abs_tau", "mode_switches"):
+                "max_abs_tau", "switch_count"):
         assert key in s
     assert s["t_final"] == 10.0 and len(s["final_state"]) == 4
     # linear chain with 4 poles at -3: at t = 10 s, |e| ~ e^{-30} * poly(10) ~ 1.5e-10 rad
@@ -86,7 +86,7 @@ def test_summary_keys_and_paper_numbers(paper_run, params):
     assert abs(paper_run.omega_m[-1]) < 1e-6 and abs(paper_run.omega_l[-1]) < 1e-6
     assert abs(paper_run.tau[-1]) <= params.a1 * (1 + 1e-9)
     assert s["solver"]["rhs_evals"] > 0
-    assert isinstance(s["mode_switches"], int)
+    assert isinstance(s["switch_count"], int)
     assert "smooth" in repr(paper_run) and "settles in" in repr(paper_run)
 
 
@@ -335,7 +335,7 @@ def test_events_run_needs_no_python_control():
     import sys
 
     code = ("import sys; import gtsctl; r = gtsctl.simulate(plant='hybrid4', points=11); r.summary(); "
-            "print('control' in sys.modules, r.mode_switches())")
+            "print('control' in sys.modules, r.switch_count)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.split() == ["False", "4"]  # README: 4 switches
 

@@ -28,7 +28,7 @@ examples:
   gtsctl simulate --poles=-2+1j,-2-1j,-5,-5 --ref 1 --x0 0,0,0,0
 
 JSON keys: t_final, final_state, load_angle_final, steady_state_error, settling_time
-(2 % band, null if it never settles), max_abs_tau, mode_switches, and the scenario.
+(2 % band, null if it never settles), max_abs_tau, switch_count, and the scenario.
 Exit status: 0 ok, 2 bad input, 3 numerical failure (solver, chattering, singular law),
 130 interrupted (Ctrl-C, SIGTERM; no output file is left behind).
 """
@@ -165,6 +165,6 @@ def run(args: argparse.Namespace) -> int:
     print(f"steady-state error      {summary['steady_state_error']:.3e} rad")
     print(f"settling time (2 %)     {'never settles' if ts is None else f'{ts:.4g} s'}")
     print(f"max |tau|               {summary['max_abs_tau']:.4g} N m")
-    print(f"mode switches           {summary['mode_switches']} (counted on {summary['mode_switches_counted_on']})")
+    print(f"mode switches           {summary['switch_count']} (counted on {summary['switch_count_on']})")
     print("final state             " + ", ".join(f"{v:.6g}" for v in summary["final_state"]))
     return 0

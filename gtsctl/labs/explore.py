@@ -491,7 +491,7 @@ class RobustnessExplorer(Explorer):
     The paper's law on hybrid4 with no model error: 4 switches (README, paper scenario):
 
     >>> ex = RobustnessExplorer().update(plant="hybrid4", friction="viscous")
-    >>> ex.info["switches"]
+    >>> ex.info["switch_count"]
     4
     >>> ex.close()
     """
@@ -526,8 +526,8 @@ class RobustnessExplorer(Explorer):
         fr = friction if plant == "physical" else "viscous"
         t = np.linspace(0.0, 10.0, self.points)
         res = gtsctl.FastClosedLoop(plant, params=true, design_params=design, friction=fr).simulate(t=t)
-        self.info = {"error": float(2.0 - res.theta_l[-1]), "switches": res.switch_count,
+        self.info = {"error": float(2.0 - res.theta_l[-1]), "switch_count": res.switch_count,
                      "peak_torque": float(np.max(np.abs(res.tau)))}
         return ({"theta_l": (res.t, res.theta_l), "tau": (res.t, res.tau)},
                 f"{plant}/{fr}: r - theta_l(10 s) = {self.info['error']:.3g} rad, "
-                f"{self.info['switches']} switches, max |tau| = {self.info['peak_torque']:.3g} N m")
+                f"{self.info['switch_count']} switches, max |tau| = {self.info['peak_torque']:.3g} N m")

@@ -326,7 +326,7 @@ class LoopSimulation:
         c = self.cycle
         return {"settling_time": None if r is None else settling_time(self.t, self.y[0], r),
                 "steady_state_error": None if r is None else float(r - self.y[0, -1]),
-                "switches": self.switch_count, "events": self.n_events, "status": self.detection.status,
+                "switch_count": self.switch_count, "events": self.n_events, "status": self.detection.status,
                 "amplitude": None if c is None else c.amplitude, "omega": None if c is None else c.omega}
 
     def scenario(self) -> str:

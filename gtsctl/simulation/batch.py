@@ -260,7 +260,7 @@ class BatchResult:
     >>> df = res.to_pandas()
     >>> sorted(set(df["trace"])), len(df)
     (['run 0', 'run 1', 'run 2'], 153)
-    >>> per_run = df.groupby("trace")[["switches", "events"]].first()
+    >>> per_run = df.groupby("trace")[["switch_count", "events"]].first()
     >>> per_run.loc["run 1"].tolist()   # README: 3 switches at r = 2; + an omega_m = 0 crossing (same code)
     [3, 4]
     """
@@ -325,7 +325,7 @@ class BatchResult:
         ts = np.array([math.nan if not ok else (lambda v: math.nan if v is None else v)(
             settling_time(self.t, self.theta_l[i], float(self.r[i]))) for i, ok in enumerate(self.ok)])
         return {"settling_time": ts, "steady_state_error": self.r - self.theta_l[:, -1],
-                "switches": self.switch_count if self.switch_count is not None
+                "switch_count": self.switch_count if self.switch_count is not None
                 else sampled_switches(self.outputs["mode"]), "events": self.event_count}
 
     def scenario(self) -> str:
@@ -357,7 +357,7 @@ class BatchResult:
         df = self.to_timeresponse().to_pandas()
         labels = [f"run {i}" for i in range(self.n_runs)]
         m = self.metrics()
-        for name in ("switches", "events"):
+        for name in ("switch_count", "events"):
             counts = m[name]
             values = [pd.NA] * self.n_runs if counts is None else [int(v) for v in np.asarray(counts)]
             df[name] = pd.array(df["trace"].map(dict(zip(labels, values))), dtype="Int64")
@@ -378,13 +378,13 @@ class BatchResult:
         m = self.metrics()
         err = np.abs(self.final_error[self.ok])
         ts = m["settling_time"][np.isfinite(m["settling_time"])]
-        sw = np.asarray(m["switches"])
+        sw = np.asarray(m["switch_count"])
         rows = {"scenario": self.scenario(),
                 "runs": f"{self.n_runs} ({int(np.sum(~self.ok))} failed)",
                 "t [s]": f"{self.t[0]:.3g} .. {self.t[-1]:.3g} ({self.t.size} points)",
                 "|final error| [rad]": f"median {np.median(err):.3g}, max {np.max(err):.3g}" if err.size else "-",
                 "settled (2 %)": f"{ts.size} of {self.n_runs}" + (f", median {np.median(ts):.3g} s" if ts.size else ""),
-                "switches": f"{int(np.min(sw))} .. {int(np.max(sw))}" if sw.size else "-",
+                "switch_count": f"{int(np.min(sw))} .. {int(np.max(sw))}" if sw.size else "-",
                 "peak |tau| [N m]": f"max {np.nanmax(self.peak_torque):.4g}"}
         if self.messages:
             rows["first failure"] = self.messages[0][:200]

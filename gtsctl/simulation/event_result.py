@@ -165,7 +165,7 @@ class EventSimResult:
 
         return {"settling_time": None if self.r is None else settling_time(self.t, self.x[0], self.r),
                 "steady_state_error": None if self.r is None else float(self.r - self.x[0, -1]),
-                "switches": self.switch_count, "events": len(self.events), "status": self.status}
+                "switch_count": self.switch_count, "events": len(self.events), "status": self.status}
 
     def scenario(self) -> str:
         """One line: plant/friction, controller, reference, status (the plot title)."""

@@ -109,7 +109,7 @@ class FastResult:
     >>> res.states.shape, res.switch_count, round(float(res.theta_l[-1]), 6)
     ((4, 1001), 4, 1.998579)
     >>> resp = res.to_timeresponse()
-    >>> resp.metrics["switches"], resp.input_labels
+    >>> resp.metrics["switch_count"], resp.input_labels
     (4, ['r'])
     """
 
@@ -159,7 +159,7 @@ class FastResult:
         known = math.isfinite(self.r)
         return {"settling_time": settling_time(self.t, self.theta_l, self.r) if known else None,
                 "steady_state_error": float(self.r - self.theta_l[-1]) if known else None,
-                "switches": self.switch_count if self.method == "events" else sampled_switches(self.mode),
+                "switch_count": self.switch_count if self.method == "events" else sampled_switches(self.mode),
                 "events": len(self.events) if self.method == "events" else None}
 
     def scenario(self) -> str:
@@ -196,7 +196,7 @@ class FastResult:
         ts = m["settling_time"]
         return (f"FastResult({self.scenario()}; t=[{self.t[0]:g}, {self.t[-1]:g}] s ({self.t.size} points), "
                 f"theta_l(end)={self.theta_l[-1]:.6g} rad, "
-                f"{'not settled' if ts is None else f'settles in {ts:.3g} s'}, {m['switches']} switches, "
+                f"{'not settled' if ts is None else f'settles in {ts:.3g} s'}, {m['switch_count']} switches, "
                 f"backend={self.backend!r}, nfev={self.nfev}, rtol={self.rtol:g})")
 
     def _repr_html_(self) -> str:
@@ -210,7 +210,7 @@ class FastResult:
             "theta_l [rad]": f"{self.theta_l[0]:.6g} -> {self.theta_l[-1]:.6g}",
             "settling time (2 %)": "not settled" if ts is None else f"{ts:.3g} s",
             "max |tau| [N m]": f"{float(np.max(np.abs(self.tau))):.4g} (samples)",
-            "mode switches / events": f"{m['switches']} / {'-' if m['events'] is None else m['events']}",
+            "mode switches / events": f"{m['switch_count']} / {'-' if m['events'] is None else m['events']}",
             "solver": f"{self.backend}, rtol {self.rtol:g}, {self.nfev} evaluations"})
 
 

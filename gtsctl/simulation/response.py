@@ -61,8 +61,8 @@ class GtsResponse(ct.TimeResponseData):
     Examples
     --------
     >>> resp = time_response([0.0, 1.0], [[0, 1], [0, 0], [0, 10], [0, 0]], {}, r=1.0,
-    ...                      metrics={"switches": 0}, scenario="a ramp")
-    >>> isinstance(resp, ct.TimeResponseData), resp.metrics["switches"], resp.scenario
+    ...                      metrics={"switch_count": 0}, scenario="a ramp")
+    >>> isinstance(resp, ct.TimeResponseData), resp.metrics["switch_count"], resp.scenario
     (True, 0, 'a ramp')
     """
 
@@ -92,7 +92,7 @@ def sampled_switches(mode: np.ndarray) -> int | np.ndarray:
 
     See Also
     --------
-    gtsctl.simulation.result.SimulationResult.mode_switches
+    gtsctl.simulation.result.SimulationResult.switch_count
 
     Examples
     --------

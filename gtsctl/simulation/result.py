@@ -66,7 +66,7 @@ class SimulationResult:
 
     >>> from gtsctl.simulation.simulator import simulate
     >>> res = simulate(points=101)
-    >>> res.states.shape, res.mode_switches(), round(res.settling_time(), 2)
+    >>> res.states.shape, res.switch_count, round(res.settling_time(), 2)
     ((4, 101), 3, 3.26)
     """
 
@@ -112,8 +112,9 @@ class SimulationResult:
         return self.states[3]
 
     # -- metrics ----------------------------------------------------------------------
-    def mode_switches(self) -> int:
-        """Number of mode switches.
+    @property
+    def switch_count(self) -> int:
+        """Number of mode switches (the name every time result shares).
 
         Method 'events': the exact count of mode-changing events.  Otherwise the number of
         changes of ``mode`` between consecutive samples, a lower bound on the true count
@@ -149,7 +150,7 @@ class SimulationResult:
         ``steady_state_error`` (r - theta_l(t_final) [rad]), ``settling_time`` (2 % band,
         [s] or None), ``max_abs_tau`` [N m], ``overshoot`` [rad] (None without a step),
         ``metrics_from`` ('solution': the dense solution, independent of the output grid;
-        'output samples' otherwise), ``mode_switches``, plus the scenario (plant, controller, method, reference, x0, poles) and the
+        'output samples' otherwise), ``switch_count``, plus the scenario (plant, controller, method, reference, x0, poles) and the
         solver statistics.
         """
         final = [float(v) for v in self.states[:, -1]]
@@ -162,8 +163,8 @@ class SimulationResult:
             "max_abs_tau": self.max_abs_tau(),
             "overshoot": self.overshoot(),
             "metrics_from": "solution" if self.dense is not None else "output samples",
-            "mode_switches": self.mode_switches(),
-            "mode_switches_counted_on": "events" if "switch_count" in self.stats else "output grid",
+            "switch_count": self.switch_count,
+            "switch_count_on": "events" if "switch_count" in self.stats else "output grid",
             "plant": self.plant,
             "controller": self.controller,
             "method": self.method,
@@ -191,7 +192,7 @@ class SimulationResult:
         """Settling time [s] (2 % band) or None, steady-state error r - theta_l(t_final) [rad],
         mode ``switches`` and ``events`` (engine events; None for methods without events)."""
         return {"settling_time": self.settling_time(), "steady_state_error": float(self.r - self.theta_l[-1]),
-                "switches": self.mode_switches(), "events": self.stats.get("events"),
+                "switch_count": self.switch_count, "events": self.stats.get("events"),
                 "max_abs_tau": self.max_abs_tau(), "overshoot": self.overshoot()}
 
     def scenario(self) -> str:
@@ -249,7 +250,7 @@ class SimulationResult:
             "theta_l [rad]": f"{self.theta_l[0]:.6g} -> {self.theta_l[-1]:.6g} (r = {self.r:.6g})",
             "settling time (2 %)": "not settled" if ts is None else f"{ts:.3g} s",
             "max |tau| [N m]": f"{self.max_abs_tau():.4g}",
-            "mode switches": self.mode_switches()})
+            "mode switches": self.switch_count})
 
     def __repr__(self) -> str:
         ts = self.settling_time()
@@ -258,5 +259,5 @@ class SimulationResult:
             f"SimulationResult(plant={self.plant!r}, controller={self.controller!r}, "
             f"method={self.method!r}, t=[{self.t[0]:.3g}, {self.t[-1]:.3g}] s ({self.t.size} points), "
             f"theta_l {self.theta_l[0]:.6g} -> {self.theta_l[-1]:.6g} rad (r = {self.r:.6g}), {ts_text}, "
-            f"max|tau| = {self.max_abs_tau():.4g} N m, {self.mode_switches()} mode switches)"
+            f"max|tau| = {self.max_abs_tau():.4g} N m, {self.switch_count} mode switches)"
         )

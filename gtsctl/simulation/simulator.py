@@ -357,7 +357,7 @@ def simulate(
     >>> round(float(res.theta_l[-1]), 6)        # theta_l(10 s) reaches r (README: error -1.5e-10 rad)
     2.0
     >>> s = res.summary()
-    >>> round(s["settling_time"], 2), s["mode_switches"]  # README metrics table, smooth row
+    >>> round(s["settling_time"], 2), s["switch_count"]  # README metrics table, smooth row
     (3.26, 3)
     """
     choice("plant", plant, PLANT_KINDS)
