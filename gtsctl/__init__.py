@@ -29,7 +29,9 @@ __version__ = "0.1.0"
 
 _LAZY = {
     # name: module it lives in (imported on first use, so `import gtsctl` stays light and the
-    # CLI does not pay for python-control or scipy unless a command needs them)
+    # CLI does not pay for python-control or scipy unless a command needs them).  What a user
+    # reaches for, in the one vocabulary of docs/vocabulary.md.
+    # plants and the loop as python-control systems
     "physical_plant": "gtsctl.systems.plants",
     "hybrid4_plant": "gtsctl.systems.plants",
     "smooth_plant": "gtsctl.systems.plants",
@@ -37,13 +39,23 @@ _LAZY = {
     "design_outer_loop": "gtsctl.design.outer_loop",
     "fl_law_system": "gtsctl.systems.closed_loop",
     "build_closed_loop": "gtsctl.systems.closed_loop",
+    # simulation
     "simulate": "gtsctl.simulation.simulator",
+    "SolverOptions": "gtsctl.simulation.simulator",
+    "simulate_events": "gtsctl.simulation.events",
+    "fl_feedback": "gtsctl.simulation.events",
+    "FLFeedback": "gtsctl.simulation.events",
     "FastClosedLoop": "gtsctl.simulation.fastpath",
     "run_batch": "gtsctl.simulation.batch",
+    "run_sweep": "gtsctl.sweep.run",
+    # linearization
     "find_trim": "gtsctl.linearization.operating_points",
     "linearize": "gtsctl.linearization.linearize",
+    # limit cycles
     "AsymmetricDeadZoneDF": "gtsctl.limit_cycles.describing",
     "DeadZoneDF": "gtsctl.limit_cycles.describing",
+    "FrictionBacklashDF": "gtsctl.limit_cycles.describing",
+    "harmonic_balance": "gtsctl.limit_cycles.harmonic_balance",
     "PIDLoop": "gtsctl.limit_cycles.pid_loop",
     "PIDGains": "gtsctl.limit_cycles.pid_loop",
     "predict_pid_loop": "gtsctl.limit_cycles.pid_prediction",
@@ -65,7 +77,9 @@ def __getattr__(name: str):
     """The curated entry points, imported on first use (PEP 562)."""
     module = _LAZY.get(name)
     if module is None:
-        raise AttributeError(f"module 'gtsctl' has no attribute {name!r}")
+        from gtsctl.vocabulary import renamed_attribute
+
+        raise renamed_attribute("gtsctl", name)  # a retired name is answered with its successor
     value = getattr(importlib.import_module(module), name)
     globals()[name] = value
     return value

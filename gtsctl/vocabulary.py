@@ -1,0 +1,137 @@
+"""One name per concept across the public API, and the one-line errors for the old forms.
+
+``docs/vocabulary.md`` is the table (concept, the one name, where, the old names, and why the
+name is python-control's or scipy's).  This module holds what the code needs of it:
+
+* :data:`RENAMED` -- each retired name and the one that replaces it.  ``tests/test_vocabulary.py``
+  walks the public callables and fails on any of them (a function, a class, a parameter, an
+  attribute), and the packages' ``__getattr__`` answer a retired name with its successor.
+* :func:`new_form` -- the decorator that gives a call in an old form (too many positional
+  arguments, a renamed keyword) a one-line :class:`~gtsctl.errors.GtsctlTypeError` naming the
+  new form, for one release.
+"""
+
+from __future__ import annotations
+
+import functools
+from typing import Callable
+
+from gtsctl.errors import GtsctlTypeError
+
+__all__ = ["RENAMED", "new_form", "renamed_attribute"]
+
+RENAMED: dict[str, str] = {
+    # the FL law: each name says which concept it is (docs/vocabulary.md)
+    "fl_controller": "fl_law_system",
+    "FLController": "FLFeedback",
+    "closed_loop_torque": "fl_feedback_torque",
+    "controller_torque": "gts_controller_torque",
+    # signal names
+    "STATES": "STATE_NAMES",
+    "OUT_NAMES": "OUTPUT_NAMES",
+    "OUTPUTS": "PLANT_OUTPUT_NAMES",
+    # results
+    "mode_switches": "switch_count",
+    # options
+    "integrator": "method",
+    "points": "t_eval",
+    "samples_per_second": "t_eval",
+    "max_rhs_evals": "max_nfev",
+    "max_steps": "max_nfev",
+}
+"""Retired name -> the one name of its concept."""
+
+
+def renamed_attribute(module: str, name: str) -> AttributeError:
+    """The ``AttributeError`` of a module's ``__getattr__`` for ``name``, naming its successor.
+
+    Parameters
+    ----------
+    module : str
+        The module asked (``'gtsctl'``).
+    name : str
+        The attribute asked for.
+
+    Returns
+    -------
+    AttributeError
+        "module 'gtsctl' has no attribute 'fl_controller'; it is now 'fl_law_system'" for a
+        name of :data:`RENAMED`, Python's usual message otherwise.
+
+    See Also
+    --------
+    new_form : the same for a call in an old form.
+
+    Examples
+    --------
+    >>> str(renamed_attribute("gtsctl", "fl_controller"))
+    "module 'gtsctl' has no attribute 'fl_controller'; it is now 'fl_law_system' (docs/vocabulary.md)"
+    """
+    new = RENAMED.get(name)
+    suffix = f"; it is now {new!r} (docs/vocabulary.md)" if new else ""
+    return AttributeError(f"module {module!r} has no attribute {name!r}{suffix}")
+
+
+def new_form(form: str, *, positional: int | None = None, renamed: dict[str, str] | None = None) -> Callable:
+    """Decorator: a call in an old form raises one line that names the new ``form``.
+
+    Parameters
+    ----------
+    form : str
+        The new form, as the user writes it (``"simulate(plant, controller, x0, r, t_final, *,
+        params=..., ...)"``).
+    positional : int, optional
+        How many positional arguments the new form takes (``self`` included for a method); a
+        call with more is an old form.
+    renamed : dict of str to str, optional
+        Old keyword -> what replaces it (``{"method": "engine"}``); a call that passes the old
+        keyword is an old form.
+
+    Returns
+    -------
+    callable
+        The decorator; the wrapped function keeps its signature and docstring
+        (``functools.wraps``).
+
+    Raises
+    ------
+    GtsctlTypeError
+        From the wrapped function, on a call in an old form.
+
+    See Also
+    --------
+    renamed_attribute : the same for a retired module attribute.
+
+    Examples
+    --------
+    >>> @new_form("f(a, *, b=0)", positional=1, renamed={"c": "b"})
+    ... def f(a, *, b=0):
+    ...     return a + b
+    >>> f(1, b=2)
+    3
+    >>> f(1, 2)
+    Traceback (most recent call last):
+    ...
+    gtsctl.errors.GtsctlTypeError: f() takes 1 positional argument, got 2 (an old form): the new form is f(a, *, b=0)
+    """
+    renamed = dict(renamed or {})
+
+    def decorate(fn):
+        name = fn.__qualname__
+
+        @functools.wraps(fn)
+        def wrapper(*args, **kwargs):
+            if positional is not None and len(args) > positional:
+                shown = positional - 1 if "." in name else positional  # self is not the user's argument
+                got = len(args) - (positional - shown)
+                raise GtsctlTypeError(f"{name}() takes {shown} positional argument{'s' * (shown != 1)}, got {got} "
+                                      f"(an old form): the new form is {form}")
+            for old, new in renamed.items():
+                if old in kwargs:
+                    raise GtsctlTypeError(f"{name}({old}={kwargs[old]!r}) is an old form: {old} is now {new}; "
+                                          f"the new form is {form}")
+            return fn(*args, **kwargs)
+
+        return wrapper
+
+    return decorate
