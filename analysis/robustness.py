@@ -14,7 +14,7 @@ r = 2 rad from x0 = [2, 0.5, 10, 1].  It drives
   and the reaction torque,
 
 all simulated event-exact on the compiled engine (:class:`gtsctl.FastClosedLoop`,
-``method='events'``: exact switch counts, stiction as a stuck mode).  One change at a time
+``engine='events'``: exact switch counts, stiction as a stuck mode).  One change at a time
 from the nominal case:
 
 * ``rho``: the softness of Ts that the *law* uses (the exact-dead-zone plants have none);

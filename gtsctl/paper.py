@@ -22,7 +22,7 @@ starts on it: theta_l(0) = 2).  The alternative reading, a constant torque tau =
 is drawn in a second panel.  The initial backlash angle q(0) = 10 - 5 * 2 = 0 is in the gap.
 
 All runs share one scenario (Table 1, x0, r = 2, 10 s, poles -3).  The smooth plant is
-integrated by ``input_output_response`` (method 'ivp', tight tolerances) and checked
+integrated by ``input_output_response`` (engine 'ivp', tight tolerances) and checked
 against the linear chain; the hybrid4 and physical plants, whose right-hand sides switch,
 by the event-driven method (exact switch counts, plastic impact for hybrid4).
 """
@@ -50,19 +50,19 @@ TIGHT = SolverOptions(rtol=1e-10, atol=1e-12)
 
 SCENARIOS = {
     # name: (label, simulate keywords)
-    "smooth_fl": ("smooth (proposed), FL", dict(plant="smooth", method="ivp", solver=TIGHT)),
+    "smooth_fl": ("smooth (proposed), FL", dict(plant="smooth", engine="ivp", solver=TIGHT)),
     "hybrid4_fl": ("hybrid4 (four-rule), FL, events + plastic impact",
-                   dict(plant="hybrid4", method="events")),
+                   dict(plant="hybrid4", engine="events")),
     "hybrid4_fl_noimpact": ("hybrid4, FL, input_output_response (no impact reset)",
-                            dict(plant="hybrid4", method="ivp")),
+                            dict(plant="hybrid4", engine="ivp")),
     "physical_viscous_fl": ("physical (exact dead zone), viscous motor friction, FL",
-                            dict(plant="physical", friction="viscous", method="events")),
+                            dict(plant="physical", friction="viscous", engine="events")),
     "physical_stribeck_fl": ("physical, Stribeck + exact stiction, FL",
-                             dict(plant="physical", friction="stribeck", method="events")),
+                             dict(plant="physical", friction="stribeck", engine="events")),
     "physical_stribeck_fl_karnopp": ("physical, Stribeck, Karnopp band 1e-6 rad/s (ivp), FL",
-                                     dict(plant="physical", friction="stribeck", method="ivp")),
+                                     dict(plant="physical", friction="stribeck", engine="ivp")),
     "smooth_open_loop": ("smooth, open loop tau = 0 (Fig. 4)",
-                         dict(plant="smooth", controller="none", method="events")),
+                         dict(plant="smooth", controller="none", engine="events")),
 }
 
 
@@ -170,7 +170,7 @@ def reproduce(out_dir, quick: bool = False) -> Reproduction:
     runs = {name: simulate(points=points, **kw) for name, (label, kw) in SCENARIOS.items()
             if not (quick and name in SLOW_COMPARISONS)}
     runs["smooth_open_loop_2Nm"] = simulate(plant="smooth", controller="none", open_loop_torque=2.0,
-                                            method="events", points=points)
+                                            engine="events", points=points)
 
     # linear chain from z(0) = T(x0): the exact answer for the smooth plant
     import control as ct
@@ -251,7 +251,7 @@ def reproduce(out_dir, quick: bool = False) -> Reproduction:
         s = res.summary()
         label = SCENARIOS[name][0] if name in SCENARIOS else "smooth, open loop tau = 2 N m (Fig. 4, alt.)"
         rows.append({
-            "run": name, "description": label, "method": res.method,
+            "run": name, "description": label, "engine": res.engine,
             "settling_time_s": s["settling_time"], "steady_state_error_rad": s["steady_state_error"],
             "load_angle_final_rad": s["load_angle_final"], "max_abs_tau_Nm": s["max_abs_tau"],
             "switch_count": s["switch_count"], "switch_count_on": s["switch_count_on"],
@@ -263,17 +263,17 @@ def reproduce(out_dir, quick: bool = False) -> Reproduction:
         w.writeheader()
         for row in rows:
             w.writerow({k: ("" if v is None else v) for k, v in row.items()})
-    md = ["| run | method | settling time [s] | steady-state error [rad] | final theta_l [rad] | "
+    md = ["| run | engine | settling time [s] | steady-state error [rad] | final theta_l [rad] | "
           "max abs tau [N m] | mode switches | load-angle extrema |", "|" + "---|" * 8]
     for row in rows:
-        md.append(f"| {row['description']} | {row['method']} | {_fmt(row['settling_time_s'])} | "
+        md.append(f"| {row['description']} | {row['engine']} | {_fmt(row['settling_time_s'])} | "
                   f"{row['steady_state_error_rad']:.3e} | {row['load_angle_final_rad']:.6g} | "
                   f"{row['max_abs_tau_Nm']:.4g} | {row['switch_count']} ({row['switch_count_on']}) | "
                   f"{row['load_extrema']} |")
     (out / "metrics.md").write_text(
         "# Metrics, paper scenario (Table 1, x0 = [2, 0.5, 10, 1], r = 2, 10 s, poles -3)\n\n"
         "Settling time: 2 % band of the largest deviation |theta_l - r| (theta_l(0) = r here, the step is 0).\n"
-        "Steady-state error: r - theta_l(10 s).  Mode switches: exact for method 'events', on the\n"
+        "Steady-state error: r - theta_l(10 s).  Mode switches: exact for engine 'events', on the\n"
         "output grid otherwise.  Load-angle extrema: sign changes of d theta_l/dt on the grid.\n\n"
         + "\n".join(md) + "\n")
 

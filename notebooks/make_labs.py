@@ -359,7 +359,7 @@ $$
 The guards: $q$ reaches $\alpha_r$ or $-\alpha_l$ (the gap closes, with a plastic impact), $|\omega_m|$ crosses
 $v_{sw}$ (the friction line changes), and the contact torque would change sign (the teeth separate)."""),
     ("code", """\
-h4 = gtsctl.simulate("hybrid4")            # event-driven by default (method='events')
+h4 = gtsctl.simulate("hybrid4")            # event-driven by default (engine='events')
 sm = gtsctl.simulate("smooth")
 h4"""),
     ("code", """\
@@ -389,7 +389,7 @@ print("gap closings:", sum("gap closes" in e.guard for e in ev.events))"""),
     ("md", """\
 ## Events against samples
 
-The same loop integrated without events: the python-control system with `method='ivp'` (scipy's adaptive
+The same loop integrated without events: the python-control system with `engine='ivp'` (scipy's adaptive
 `solve_ivp`, which knows nothing of the guards), sampled on a grid. The solver steps over the second contact, and
 the switch count is read off the samples. Before you run the next cell, answer exercise 2."""),
     ("code", """\
@@ -400,7 +400,7 @@ checks.check_exact_switch_count(answer_exact)"""),
 Watch the count change with the grid:"""),
     ("code", """\
 for points in ((101, 1001) if QUICK else (101, 1001, 10001)):
-    plain = gtsctl.simulate("hybrid4", method="ivp", points=points)
+    plain = gtsctl.simulate("hybrid4", engine="ivp", points=points)
     print(f"ivp, {points:6d} samples: {plain.switch_count} switches counted, theta_l(10 s) = {plain.theta_l[-1]:.4f} rad")
 print(f"events:               {h4.switch_count} switches,         theta_l(10 s) = {h4.theta_l[-1]:.4f} rad")"""),
     ("md", """\

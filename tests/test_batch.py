@@ -82,9 +82,9 @@ def test_matched_design_tracks_exactly(plants):
     np.testing.assert_array_equal(res.param("J_l"), [p.J_l for p in plants])
 
 
-def _batch_dispatcher(method):
-    """The compiled batch kernel run_batch calls for ``method`` (the one run_chunk uses)."""
-    if method == "events":
+def _batch_dispatcher(engine):
+    """The compiled batch kernel run_batch calls for ``engine`` (the one run_chunk uses)."""
+    if engine == "events":
         from gtsctl.simulation.hybrid.compiled import compile_model
         from gtsctl.simulation.hybrid.gts import gts_model
 
@@ -92,16 +92,16 @@ def _batch_dispatcher(method):
     return fastpath.compile_kernels().simulate_many
 
 
-@pytest.mark.parametrize("method", ["events", "ivp"])
-def test_no_compile_per_run(plants, method):
+@pytest.mark.parametrize("engine", ["events", "ivp"])
+def test_no_compile_per_run(plants, engine):
     """Parameters, x0, r and the design are run-time values: a second batch with other
     values adds no signature to the dispatcher run_batch calls (it has one after the first)."""
-    loop = FastClosedLoop("smooth")  # the state-decided method is exact on it (no warning)
-    run_batch(loop, params=plants[:2], t=T, method=method)
-    dispatcher = _batch_dispatcher(method)
+    loop = FastClosedLoop("smooth")  # the state-decided engine is exact on it (no warning)
+    run_batch(loop, params=plants[:2], t=T, engine=engine)
+    dispatcher = _batch_dispatcher(engine)
     before = len(dispatcher.signatures)
     assert before >= 1  # this is the dispatcher the first batch compiled
-    run_batch(loop, params=plants, x0=PAPER_X0, r=np.linspace(1, 2, 6), t=T, design="matched", method=method)
+    run_batch(loop, params=plants, x0=PAPER_X0, r=np.linspace(1, 2, 6), t=T, design="matched", engine=engine)
     assert len(dispatcher.signatures) == before
 
 
@@ -212,7 +212,7 @@ def test_event_and_switch_counts_match_scipy(plant, friction):
 
 
 def test_ivp_batch_has_no_event_count():
-    batch = run_batch(FastClosedLoop("smooth"), r=[1.0, 2.0], t=np.linspace(0.0, 10.0, 51), method="ivp")
+    batch = run_batch(FastClosedLoop("smooth"), r=[1.0, 2.0], t=np.linspace(0.0, 10.0, 51), engine="ivp")
     assert batch.event_count is None and batch.metrics()["events"] is None
     df = batch.to_pandas()
     # an ivp run's switches are counted on the output grid: the mode changes between samples
@@ -221,13 +221,13 @@ def test_ivp_batch_has_no_event_count():
     assert df.groupby("trace")["switch_count"].first().loc[["run 0", "run 1"]].tolist() == want
 
 
-@pytest.mark.parametrize("method", ["events", "ivp"])
-def test_a_stiff_row_names_the_stiffness_not_chattering(method):
+@pytest.mark.parametrize("engine", ["events", "ivp"])
+def test_a_stiff_row_names_the_stiffness_not_chattering(engine):
     # issue 21: a row with k_r = 1e12, J_m = 1e-12 was recorded as "more than max_steps ... the loop may be
     # chattering"; its contact period 6.28e-12 s (hand: 2 pi/sqrt(1e12 (1e12 + 50))) is below 1e-9 of the
     # 10 s run (trouble.RESOLVABLE_PERIOD), and the reason says so.  The Table 1 row still runs (status 0).
     stiff = TABLE1.replace(k_r=1e12, J_m=1e-12)
-    res = run_batch(FastClosedLoop("physical"), params=[TABLE1, stiff], on_error="record", method=method,
+    res = run_batch(FastClosedLoop("physical"), params=[TABLE1, stiff], on_error="record", engine=engine,
                     max_steps=20_000)
     assert res.status[0] == 0 and res.status[1] != 0 and len(res.messages) == 1
     assert res.messages[0].startswith("run 1: the mesh stiffness k_r = 1e+12")

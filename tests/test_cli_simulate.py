@@ -48,7 +48,7 @@ def test_complex_poles_and_params_file(tmp_path, capsys):
 
 
 def test_open_loop_chattering_is_exit_3_and_sliding_works(capsys):
-    assert main(["simulate", "--controller", "none", "--method", "ivp", "--t-final", "1"]) == 3
+    assert main(["simulate", "--controller", "none", "--engine", "ivp", "--t-final", "1"]) == 3
     err = capsys.readouterr().err
     assert "chattering" in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
     assert main(["simulate", "--controller", "none", "--t-final", "1", "--json"]) == 0  # events: the motor is held
@@ -57,7 +57,7 @@ def test_open_loop_chattering_is_exit_3_and_sliding_works(capsys):
 
 
 def test_events_method_counts_switches_exactly(capsys):
-    assert main(["simulate", "--plant", "hybrid4", "--method", "events", "--json", "--t-final", "3"]) == 0
+    assert main(["simulate", "--plant", "hybrid4", "--engine", "events", "--json", "--t-final", "3"]) == 0
     s = _json(capsys)
     assert s["switch_count_on"] == "events" and s["switch_count"] >= 1
 
@@ -106,7 +106,7 @@ def test_default_switch_count_does_not_depend_on_the_output_grid(plant, capsys):
 
 
 def test_simulate_events_imports_no_python_control():
-    """gtsctl simulate (method 'events', the default) runs on the event engine: it must not pay for
+    """gtsctl simulate (engine 'events', the default) runs on the event engine: it must not pay for
     python-control's import (issue 18: 2.65 s of the 4.0 s the command took)."""
     import subprocess
     import sys

@@ -164,6 +164,6 @@ def test_dense_metrics_need_the_event_engine():
     from gtsctl.simulation.batch import run_batch
     from gtsctl.simulation.fastpath import FastClosedLoop
 
-    with pytest.raises(GtsctlInputError, match="dense_metrics=True needs method='events'"):
-        run_batch(FastClosedLoop("smooth"), dense_metrics=True, method="ivp")
+    with pytest.raises(GtsctlInputError, match="dense_metrics=True needs engine='events'"):
+        run_batch(FastClosedLoop("smooth"), dense_metrics=True, engine="ivp")
     assert run_batch(FastClosedLoop("smooth"), t=[0.0, 10.0]).dense_metrics is None

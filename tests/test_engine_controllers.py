@@ -164,7 +164,7 @@ def test_outer_loop_shape_is_checked(bad, needle):
 @pytest.mark.parametrize("kw, needle", [
     (dict(outer_loop_x0=[1.0, 2.0]), "outer_loop_x0 = \\[1.0, 2.0\\] must be 1 finite numbers"),
     (dict(controller="none"), "needs controller='fl'"),
-    (dict(method="ivp"), "outer_loop needs method='events'"),
+    (dict(engine="ivp"), "outer_loop needs engine='events'"),
 ])
 def test_outer_loop_arguments_are_checked(kw, needle):
     with pytest.raises(GtsctlInputError, match=needle):
@@ -186,8 +186,8 @@ def test_simulate_sign_at_rest():
     assert abs(torque.theta_l[-1] - 2.0) < 1e-3 < 0.1 < zero.theta_l[-1] - 2.0
     with pytest.raises(GtsctlInputError, match="sign_at_rest = 'up'"):
         simulate(sign_at_rest="up")
-    with pytest.raises(GtsctlInputError, match="needs method='events'"):
-        simulate(sign_at_rest="torque", method="ivp")
+    with pytest.raises(GtsctlInputError, match="needs engine='events'"):
+        simulate(sign_at_rest="torque", engine="ivp")
 
 
 # --------------------------------------------------------------------------------------

@@ -109,7 +109,8 @@ CASES = {
         (lambda: gtsctl.simulate(points=10.0), T, "points"),
         (lambda: gtsctl.simulate(points=1), V, "points"),
         (lambda: gtsctl.simulate(params="x"), T, "params"),
-        (lambda: gtsctl.simulate(method=None), T, "method"),
+        (lambda: gtsctl.simulate(engine=None), T, "engine"),
+        (lambda: gtsctl.simulate(method="ivp"), T, "engine='events'"),  # the old form names the new one
         (lambda: gtsctl.simulate(solver={}), T, "solver"),
     ],
     "simulate_events": [
@@ -150,7 +151,8 @@ CASES = {
         (lambda: _fast().simulate(rtol="1e-8"), T, "rtol"),
         (lambda: _fast().simulate(rtol=2.0), V, "rtol"),
         (lambda: _fast().simulate(max_steps=10.5), T, "max_steps"),
-        (lambda: _fast().simulate(method=1), T, "method"),
+        (lambda: _fast().simulate(engine=1), T, "engine"),
+        (lambda: _fast().simulate(method="ivp"), T, "engine"),
         (lambda: _fast().simulate(backend="gpu"), V, "backend"),
     ],
     "run_batch": [

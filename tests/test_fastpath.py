@@ -41,7 +41,7 @@ def test_agrees_with_input_output_response(kernels, plant):
                                     solve_ivp_kwargs={"rtol": RTOL, "atol": ATOL})
     # the state-decided integration, as input_output_response (the event-exact default
     # differs on hybrid4 by the impact reset: tests/test_engine_agreement.py)
-    res = loop.simulate(PAPER_X0, PAPER_R, T_PAPER, rtol=RTOL, atol=ATOL, method="ivp")
+    res = loop.simulate(PAPER_X0, PAPER_R, T_PAPER, rtol=RTOL, atol=ATOL, engine="ivp")
     labels = list(resp.output_labels)
     # requirement of issue 4: max |d theta_l| <= 1e-6 rad on the paper's scenario
     assert np.max(np.abs(res.theta_l - resp.outputs[labels.index("theta_l")])) <= 1e-6
@@ -93,7 +93,7 @@ def test_agrees_with_hand_written_reference(kernels):
     p = TABLE1.vector()
     Y, out, status = ref.simulate(np.array(PAPER_X0), T_PAPER, p, loop.config(PAPER_R), RTOL, ATOL, 10**6)
     assert status == 0
-    res = loop.simulate(t=T_PAPER, rtol=RTOL, atol=ATOL, method="ivp")  # the reference's integrator loop
+    res = loop.simulate(t=T_PAPER, rtol=RTOL, atol=ATOL, engine="ivp")  # the reference's integrator loop
     assert np.max(np.abs(res.x - Y)) <= 1e-11
     assert np.max(np.abs(res.tau - out[0])) <= 1e-9  # N m
 
@@ -242,27 +242,27 @@ def test_an_x0_beyond_the_state_limit_is_bad_input(kernels, backend):
 OVERFLOWING = TABLE1.replace(k_r=1e300, k_l=1e300, J_m=1e300, J_l=1e300)
 
 
-@pytest.mark.parametrize("method", ["events", "ivp"])
+@pytest.mark.parametrize("engine", ["events", "ivp"])
 @pytest.mark.parametrize("backend", ["numba", "scipy"])
-def test_overflowing_state_raises(kernels, backend, method):
-    # issue 21: the scipy back end (methods 'ivp' and 'events') raised a raw OverflowError (Python's float **
+def test_overflowing_state_raises(kernels, backend, engine):
+    # issue 21: the scipy back end (engines 'ivp' and 'events') raised a raw OverflowError (Python's float **
     # raises where numba gives inf); now the numba path's one line on both back ends.  x0 inside the state limit.
     with pytest.raises(GtsctlNumericalError, match="non-finite at t = 0 s") as info:
         FastClosedLoop(params=OVERFLOWING).simulate(x0=(0.0, 0.0, 1e8, 0.0), t=np.linspace(0.0, 1.0, 5),
-                                                    backend=backend, method=method)
+                                                    backend=backend, engine=engine)
     assert "\n" not in str(info.value)
 
 
-@pytest.mark.parametrize("method", ["events", "ivp"])
+@pytest.mark.parametrize("engine", ["events", "ivp"])
 @pytest.mark.parametrize("plant", ["smooth", "hybrid4", "physical"])
-def test_an_unresolvable_stiffness_is_named_before_the_run(plant, method):
+def test_an_unresolvable_stiffness_is_named_before_the_run(plant, engine):
     # issue 21: k_r = 1e12, J_m = 1e-12 ran into max_steps ("the loop may be chattering") or an underflowed
     # step.  Contact period 2 pi/sqrt(1e12 (1e12 + 50)) = 6.28e-12 s (hand) < 1e-9 of t_final = 10 s
     # (trouble.RESOLVABLE_PERIOD): refused before the run, naming the stiffness (hybrid4's contact is rigid: the
     # FL law's design model is the stiff one); k_r = 1e300 (an overflow of the period) as well.
     for prm, period in ((TABLE1.replace(k_r=1e12, J_m=1e-12), "6.28e-12 s"), (TABLE1.replace(k_r=1e300), "")):
         with pytest.raises(GtsctlNumericalError, match=re.escape(f"mesh stiffness k_r = {prm.k_r:g}") + ".*period of " + re.escape(period)) as info:
-            FastClosedLoop(plant, params=prm).simulate(method=method)
+            FastClosedLoop(plant, params=prm).simulate(engine=engine)
         assert "chattering" not in str(info.value)
         assert ("design model" in str(info.value)) == (plant == "hybrid4")
 

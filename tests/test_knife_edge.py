@@ -60,8 +60,8 @@ def test_fast_closed_loop_has_the_same_option(outcomes):
     for conv in ("zero", "torque"):
         res = FastClosedLoop(plant="physical", friction="stribeck", sign_at_rest=conv).simulate(t=t)
         np.testing.assert_array_equal(res.x, outcomes[conv][0].x)  # the same engine call
-    with pytest.raises(GtsctlInputError, match="sign_at_rest = 'torque' needs method='events'"):
-        FastClosedLoop(plant="physical", friction="stribeck", sign_at_rest="torque").simulate(t=t, method="ivp")
+    with pytest.raises(GtsctlInputError, match="sign_at_rest = 'torque' needs engine='events'"):
+        FastClosedLoop(plant="physical", friction="stribeck", sign_at_rest="torque").simulate(t=t, engine="ivp")
     with pytest.raises(GtsctlInputError, match="sign_at_rest = 'up'"):
         fl_feedback(sign_at_rest="up")
     with pytest.raises(GtsctlInputError, match="sign_at_rest = 'up'"):

@@ -71,7 +71,7 @@ def test_no_answer_before_its_exercise(path):
     lab 6's exercise 1 do).
     """
     revealing = {"check_relative_degree": "fl.relative_degree", "check_place_repeated": "ct.place(",
-                 "check_exact_switch_count": 'method="ivp"', "check_gap_eigenvalues": "gap_vs_contact(",
+                 "check_exact_switch_count": 'engine="ivp"', "check_gap_eigenvalues": "gap_vs_contact(",
                  "check_cycle_exists": "simulate_pid_loop(loop", "check_df_fails": 'friction="stribeck"',
                  "check_zero_error_plant": "gtsctl.simulate(plant"}
     src = [c.source for c in nbformat.read(path, as_version=4).cells if c.cell_type == "code"]

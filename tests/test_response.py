@@ -183,7 +183,10 @@ def test_one_fl_controller_and_distinct_method_tables():
     assert not hasattr(events, "fl_law_system")
     for mod in (linearize, exact, simulator):
         assert not hasattr(mod, "METHODS"), mod.__name__
-    assert "events" in simulator.SIMULATE_METHODS and "events" in exact.FAST_METHODS
+    # one table of engines (engine=), apart from the integrator (method=) and the Jacobian methods
+    from gtsctl.models.registry import ENGINES
+    assert ENGINES == ("events", "ivp")
+    assert not hasattr(simulator, "SIMULATE_METHODS") and not hasattr(exact, "FAST_METHODS")
     assert linearize.LINEARIZE_METHODS == ("analytic", "numeric")
 
 

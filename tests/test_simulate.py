@@ -145,9 +145,9 @@ def test_plot(paper_run):
 
 
 def test_sliding_method_is_gone():
-    # Filippov sliding on omega_m = 0 is a stuck mode of method 'events' (issue 9)
-    with pytest.raises(GtsctlInputError, match="method = 'sliding'; choose one of ivp, events"):
-        simulate(method="sliding")
+    # Filippov sliding on omega_m = 0 is a stuck mode of engine 'events' (issue 9)
+    with pytest.raises(GtsctlInputError, match="engine = 'sliding'; choose one of events, ivp"):
+        simulate(engine="sliding")
 
 
 @pytest.mark.parametrize("plant", ["hybrid4", "physical"])
@@ -162,12 +162,12 @@ def test_fl_on_other_plants_is_finite(plant):
 def test_open_loop_below_breakaway_is_reported_as_chattering():
     # tau = 0 < a1: the motor stops at t ~ 0.04 s and plain RK45 chatters on sign(omega_m)
     with pytest.raises(GtsctlNumericalError, match="chattering on sign\\(omega_m\\)"):
-        simulate(controller="none", method="ivp")
+        simulate(controller="none", engine="ivp")
 
 
 def test_budget_guard():
     with pytest.raises(GtsctlNumericalError, match="more than 50 right-hand-side evaluations"):
-        simulate(method="ivp", solver=SolverOptions(max_rhs_evals=50))
+        simulate(engine="ivp", solver=SolverOptions(max_rhs_evals=50))
 
 
 def test_open_loop_sliding_matches_hand_solution(params):
@@ -176,7 +176,7 @@ def test_open_loop_sliding_matches_hand_solution(params):
     0, then stuck (|tau| = 0 < a1).  For a line x4' = -(a + b x4)/B:
     t = (B/b) ln((x_a + a/b)/(x_b + a/b)) and displacement = (B/b)(x_a - x_b) - (a/b) t.
     """
-    res = simulate(controller="none")  # method 'events': Filippov sliding is a stuck mode
+    res = simulate(controller="none")  # engine 'events': Filippov sliding is a stuck mode
     B = params.J_m + params.J_l / params.k_g**2
     v = params.v_sw
 
@@ -215,7 +215,7 @@ def test_open_loop_above_breakaway_runs_away(params):
     ({"points": 1}, "points"),
     ({"plant": "rigid"}, "plant"),
     ({"controller": "pid"}, "controller"),
-    ({"method": "euler"}, "method"),
+    ({"engine": "euler"}, "engine"),
     ({"friction": "coulomb"}, "friction"),
     ({"poles": [-3, -3j]}, "pole"),
     ({"tau_max": -1}, "tau_max"),
@@ -270,19 +270,19 @@ def test_result_is_a_dataclass(paper_run):
     dict(x0=(0.0, 0.0, 0.0, 0.0), r=1.0, t_final=20.0),   # step from rest; stopped at 15.2 s
 ])
 def test_events_at_rest_agree_with_ivp(kw):
-    # independent reference: plain RK45 on the nlsys (method 'ivp'), which treats omega_m = 0
+    # independent reference: plain RK45 on the nlsys (engine 'ivp'), which treats omega_m = 0
     # without events.  Tolerance 1e-9 rad: measured differences are below 1e-11 rad (both
     # have steady error ~1e-12).
     ev = simulate(**kw)
-    assert ev.method == "events"
-    assert abs(ev.theta_l[-1] - simulate(**kw, method="ivp").theta_l[-1]) <= 1e-9
+    assert ev.engine == "events"
+    assert abs(ev.theta_l[-1] - simulate(**kw, engine="ivp").theta_l[-1]) <= 1e-9
     assert abs(ev.theta_l[-1] - ev.r) <= 1e-9  # FL on the smooth model: theta_l -> r (eq. 31)
 
 
 def test_events_hybrid4_long_run_finishes():
     # stopped as chattering at t = 34 s before the fix.  Reference: the event-driven run of
     # the first 40 s (the state is at rest by then: |omega| < 1e-9): the final angle must
-    # not move (tolerance 1e-9 rad; measured 1e-11).  method 'ivp' is no reference here:
+    # not move (tolerance 1e-9 rad; measured 1e-11).  engine 'ivp' is no reference here:
     # the hybrid4 nlsys has no impact reset and ends elsewhere (3.93 rad).
     long = simulate("hybrid4", t_final=100.0)
     short = simulate("hybrid4", t_final=40.0)
@@ -329,7 +329,7 @@ def test_events_z_is_fl_transform_of_the_samples(plant, kw, params):
 
 
 def test_events_run_needs_no_python_control():
-    # method 'events' builds no python-control interconnect: a fresh process that runs it and prints
+    # engine 'events' builds no python-control interconnect: a fresh process that runs it and prints
     # the summary has not imported control (the 'ivp' method needs it and imports it itself)
     import subprocess
     import sys
@@ -364,7 +364,7 @@ def test_plot_mode_axis_shows_mode_names_and_title_the_scenario():
     assert "backlash, low speed" in labels and "contact, low speed" in labels
     assert all(not lab.isdigit() for lab in labels)
     title = axes[0].get_title()
-    assert "hybrid4" in title and "method events" in title and "r = 2 rad" in title
+    assert "hybrid4" in title and "engine events" in title and "r = 2 rad" in title
     plt.close("all")
 
 
@@ -383,13 +383,13 @@ def test_result_converts_to_python_control_time_response():
     np.testing.assert_array_equal(df["mode"].to_numpy(), res.mode)
 
 
-@pytest.mark.parametrize("method", ["events", "ivp"])
+@pytest.mark.parametrize("engine", ["events", "ivp"])
 @pytest.mark.parametrize("plant", ["smooth", "hybrid4", "physical"])
-def test_an_unresolvable_stiffness_is_the_same_verdict_for_both_methods(params, plant, method):
-    # issue 21: k_r = 1e12, J_m = 1e-12 -- method 'ivp' gave "state diverged" (smooth), "more than 100000
+def test_an_unresolvable_stiffness_is_the_same_verdict_for_both_engines(params, plant, engine):
+    # issue 21: k_r = 1e12, J_m = 1e-12 -- engine 'ivp' gave "state diverged" (smooth), "more than 100000
     # evaluations" (hybrid4) or 120 s of wall clock (physical); now the events method's line, before the run.
     # Contact period 2 pi/sqrt(k_r (1/J_m + k_g^2/J_l)) = 6.28e-12 s (hand), below 1e-9 of t_final = 10 s.
     stiff = params.replace(k_r=1e12, J_m=1e-12)
     with pytest.raises(GtsctlNumericalError, match=r"mesh stiffness k_r = 1e\+12.*contact period of 6\.28e-12 s") as e:
-        simulate(plant=plant, params=stiff, method=method, points=11)
+        simulate(plant=plant, params=stiff, engine=engine, points=11)
     assert "\n" not in str(e.value) and ("design model" in str(e.value)) == (plant == "hybrid4")

@@ -101,7 +101,7 @@ def _run_events(args: argparse.Namespace) -> int:
     rows = [("control.input_output_response (state-decided)", d["iop_s"]),
             ("event engine, scipy back end (RK45)", d["events_scipy_s"]),
             ("event engine, compiled back end", d["events_fast_s"]),
-            ("compiled state-decided loop (method='ivp')", d["ivp_fast_s"])]
+            ("compiled state-decided loop (engine='ivp')", d["ivp_fast_s"])]
     for name, t in rows:
         print(f"  {name:48s} {t * 1e3:10.3f} ms")
     print(f"events_ratio (scipy/compiled) = {d['events_ratio']:.0f}; compiled events / compiled ivp = "

@@ -7,7 +7,8 @@ import math
 import sys
 
 from gtsctl.models.registry import CONTROLLERS, FRICTION_MODELS, PLANT_KINDS
-from gtsctl.simulation.simulator import SIMULATE_METHODS, simulate
+from gtsctl.models.registry import ENGINES
+from gtsctl.simulation.simulator import simulate
 from gtsctl.models.scenario import PAPER_REFERENCE, PAPER_T_FINAL, PAPER_X0
 from gtsctl.errors import GtsctlInputError
 
@@ -21,7 +22,7 @@ EPILOG = """\
 examples:
   gtsctl simulate --json
       the paper's scenario (Figs. 5-6): smooth plant, FL, x0 = 2,0.5,10,1, r = 2, 10 s, poles -3
-  gtsctl simulate --plant hybrid4 --method events --csv fig7.csv --plot fig7.png
+  gtsctl simulate --plant hybrid4 --engine events --csv fig7.csv --plot fig7.png
       the same FL law on the four-rule model, exact switch count
   gtsctl simulate --controller none --plot fig4.png
       open loop, no torque (Fig. 4); 'ivp' would chatter on sign(omega_m) and is stopped
@@ -94,9 +95,10 @@ def add_parser(sub) -> None:
                    help="torque limit of the FL law [N m] (default none)")
     p.add_argument("--open-loop-torque", type=finite_float, default=0.0, metavar="TAU",
                    help="constant motor torque with --controller none [N m] (default 0)")
-    p.add_argument("--method", choices=SIMULATE_METHODS, default="events",
+    p.add_argument("--engine", choices=ENGINES, default="events",
                    help="events: event-driven, exact switch counts and hybrid4 impacts (default); "
                         "ivp: input_output_response (state-decided)")
+    p.add_argument("--method", default=None, help=argparse.SUPPRESS)  # the old name of --engine: one line
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.add_argument("--csv", metavar="FILE", default=None,
                    help="write t, theta_l, omega_l, theta_m, omega_m, tau, mode ('-': standard output, "
@@ -125,6 +127,9 @@ def run(args: argparse.Namespace) -> int:
     csv_to_stdout = "--csv" in outputs and outputs["--csv"] is None
     if csv_to_stdout and args.json:
         raise GtsctlInputError("--csv - and --json both write to standard output; give --csv a file name")
+    if args.method is not None:
+        raise GtsctlInputError(f"--method {args.method} is an old form: the engine is --engine {{events,ivp}} "
+                               "(method names the integrator; docs/vocabulary.md)")
     params = params_from_args(args)
     poles = args.poles[0] if len(args.poles) == 1 else args.poles
     from gtsctl.simulation.hybrid.worker import engine_limits
@@ -134,7 +139,7 @@ def run(args: argparse.Namespace) -> int:
         res = simulate(
             plant=args.plant, controller=args.controller, x0=args.x0, r=args.ref, t_final=args.t_final,
             poles=poles, params=params, points=args.points, friction=args.friction, tau_max=args.tau_max,
-            open_loop_torque=args.open_loop_torque, method=args.method,
+            open_loop_torque=args.open_loop_torque, engine=args.engine,
         )
     if shown:
         sys.stderr.write("\r\033[K")  # clear the progress line

@@ -233,7 +233,7 @@ class PoleExplorer(Explorer):
 class GapExplorer(Explorer):
     """Lab 3: the paper's scenario on hybrid4 and the smooth model for a gap factor (event-driven).
 
-    Re-simulated by :class:`gtsctl.FastClosedLoop` (method 'events', the compiled hybrid
+    Re-simulated by :class:`gtsctl.FastClosedLoop` (engine 'events', the compiled hybrid
     engine: exact switch counts and the impact).
 
     Parameters
@@ -470,7 +470,7 @@ class RobustnessExplorer(Explorer):
     """Lab 6: the paper's FL law (designed on the smooth Table 1 model) on a plant that differs.
 
     Controls: the plant, its motor friction, errors on J_l and on the gap [%], the design's rho.
-    Event-driven (:class:`gtsctl.FastClosedLoop`, method 'events'), so stiction and switch
+    Event-driven (:class:`gtsctl.FastClosedLoop`, engine 'events'), so stiction and switch
     counts are exact.
 
     Parameters

@@ -31,6 +31,11 @@ OUTPUT_NAMES = ("tau", "fl_status", "q", "T_mesh", "mode", "z1", "z2", "z3", "z4
 :func:`~gtsctl.models.hybrid_gts.gts_outputs`): motor torque [N m], FL status, mesh angle q
 [rad], mesh torque [N m], mode code, z1..z4 (eq. 21)."""
 
+ENGINES = ("events", "ivp")
+"""What runs a simulated loop (``engine=``): 'events', the event-driven engine (modes as discrete
+states, guards located by root finding), or 'ivp', the state-decided right-hand side as
+``control.input_output_response`` integrates it.  Not the integrator: that is ``method``."""
+
 CONTROLLERS = ("fl", "none")
 """Controllers of a simulated loop: the FL law with the outer loop (eqs. 21-31), or none (a
 constant open-loop torque)."""
@@ -41,7 +46,7 @@ DEFAULT_V_STICK = 1e-6
 sweeps -- read it without importing python-control)."""
 
 __all__ = [
-    "STATE_NAMES", "OUTPUT_NAMES", "CONTROLLERS", "DEFAULT_V_STICK",
+    "STATE_NAMES", "OUTPUT_NAMES", "ENGINES", "CONTROLLERS", "DEFAULT_V_STICK",
     "PLANT_SMOOTH", "PLANT_HYBRID4", "PLANT_PHYSICAL", "PLANT_CODES", "PLANT_KINDS",
     "FRICTION_VISCOUS", "FRICTION_STRIBECK", "FRICTION_TWO_LINE", "FRICTION_CODES", "FRICTION_MODELS",
 ]

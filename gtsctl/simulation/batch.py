@@ -38,8 +38,9 @@ from gtsctl.errors import GtsctlInputError, GtsctlNumericalError, GtsctlTypeErro
 from gtsctl.simulation.fastpath import DEFAULT_ATOL, DEFAULT_MAX_STEPS, DEFAULT_RTOL, FastClosedLoop
 from gtsctl.models.scenario import PAPER_REFERENCE as PAPER_R
 from gtsctl.models.scenario import PAPER_T_FINAL, PAPER_X0
-from gtsctl.models.registry import OUTPUT_NAMES
+from gtsctl.models.registry import ENGINES, OUTPUT_NAMES
 from gtsctl.params import FIELDS, GearboxParams, ParamVector
+from gtsctl.vocabulary import new_form
 from gtsctl.validation import choice, instance, integer, shown
 
 __all__ = ["BatchTask", "ChunkResult", "BatchResult", "run_chunk", "run_batch", "sample_params", "DESIGN_MODES"]
@@ -76,10 +77,10 @@ class BatchTask:
     max_steps : int
     first_index : int
         Index of the chunk's first run in the whole batch (for messages).
-    method : {'events', 'ivp'}
+    engine : {'events', 'ivp'}
         Event-exact engine (default) or the state-decided right-hand side.
     dense_metrics : bool
-        Also read peak |tau| and the settling time off each run's dense solution (method
+        Also read peak |tau| and the settling time off each run's dense solution (engine
         'events'; see :func:`run_batch`).
 
     See Also
@@ -93,7 +94,7 @@ class BatchTask:
     >>> task = BatchTask(loop=loop, x0=np.array([[2.0, 0.5, 10.0, 1.0]]),
     ...                  plant_rows=np.array([loop.params.vector()]), design_rows=np.array([loop.params.vector()]),
     ...                  r=np.array([2.0]), t=np.linspace(0.0, 10.0, 11), rtol=1e-8, atol=1e-10, max_steps=100000,
-    ...                  first_index=0, method="events")
+    ...                  first_index=0, engine="events")
     >>> run_chunk(task).x.shape                                   # (runs, states, times)
     (1, 4, 11)
     """
@@ -108,7 +109,7 @@ class BatchTask:
     atol: float = DEFAULT_ATOL
     max_steps: int = DEFAULT_MAX_STEPS
     first_index: int = 0
-    method: str = "events"
+    engine: str = "events"
     dense_metrics: bool = False
 
 
@@ -116,9 +117,9 @@ class BatchTask:
 class ChunkResult:
     """Arrays of one chunk: ``x`` (m, 4, n), ``out`` (m, 9, n), ``stats`` (m, 4 or 5), ``t_stop`` (m,).
 
-    ``stats`` rows: [status, nfev, n_accepted, n_rejected] (method 'ivp') or [status, nfev,
-    switch count, segments, event count] (method 'events'); status a code of
-    :data:`gtsctl.simulation.status.STATUS_NAMES` for both methods.
+    ``stats`` rows: [status, nfev, n_accepted, n_rejected] (engine 'ivp') or [status, nfev,
+    switch count, segments, event count] (engine 'events'); status a code of
+    :data:`gtsctl.simulation.status.STATUS_NAMES` for both engines.
 
     Attributes
     ----------
@@ -188,7 +189,7 @@ def run_chunk(task: BatchTask) -> ChunkResult:
     if fastpath._backend("auto") != "numba":
         raise GtsctlNumericalError("batch runs need numba (pip install 'gtsctl[fast]'); "
                                    "loop over FastClosedLoop.simulate for the scipy fallback")
-    if task.method == "events":
+    if task.engine == "events":
         from gtsctl.simulation.exact import _exact_chunk
 
         X, OUT, stats, t_stop, dense = _exact_chunk(task)
@@ -219,7 +220,7 @@ class BatchResult:
         As :class:`gtsctl.simulation.fastpath.FastResult.outputs` (``tau`` [N m], ``mode``, ...).
     status : ndarray of int, shape (N,)
         0 for a completed run; else its failure code, named by
-        :data:`gtsctl.simulation.status.STATUS_NAMES` (the same codes for both methods).
+        :data:`gtsctl.simulation.status.STATUS_NAMES` (the same codes for both engines).
     messages : tuple of str
         One message per failed run (empty if all completed).
     nfev : ndarray of int, shape (N,)
@@ -228,10 +229,10 @@ class BatchResult:
     plant_rows : ndarray, shape (N, 18)
         Plant parameters of each run (``FIELDS`` order).
     switch_count : ndarray of int, shape (N,), optional
-        Mode-changing events per run (method 'events'; None for 'ivp').
+        Mode-changing events per run (engine 'events'; None for 'ivp').
     event_count : ndarray of int, shape (N,), optional
         Every event of the run's timeline, mode-changing or not (e.g. a sign flip of omega_m
-        that keeps the code): what ``len(simulate_events(...).events)`` counts (method
+        that keeps the code): what ``len(simulate_events(...).events)`` counts (engine
         'events'; None for 'ivp', which has no events).
     loop : FastClosedLoop or None
         The loop that ran (for the scenario line).
@@ -317,8 +318,8 @@ class BatchResult:
     def metrics(self) -> dict:
         """Per run (arrays of N): ``settling_time`` [s] (2 % band of the samples; NaN if not
         settled or failed), ``steady_state_error`` r - theta_l(end) [rad], ``switches``
-        (exact for method 'events', counted on the grid for 'ivp'), ``events`` (every event
-        of the run, method 'events'; None for 'ivp')."""
+        (exact for engine 'events', counted on the grid for 'ivp'), ``events`` (every event
+        of the run, engine 'events'; None for 'ivp')."""
         from gtsctl.simulation.metrics import settling_time
         from gtsctl.simulation.response import sampled_switches
 
@@ -479,6 +480,8 @@ def _chunks(n: int, chunksize: int) -> Iterable[slice]:
         yield slice(start, min(n, start + chunksize))
 
 
+@new_form("run_batch(loop, x0, r, t_final, *, params=None, t_eval=None, engine='events', ...)",
+          renamed={"method": "engine"})
 def run_batch(
     loop: FastClosedLoop,
     *,
@@ -493,7 +496,7 @@ def run_batch(
     atol: float = DEFAULT_ATOL,
     max_steps: int = DEFAULT_MAX_STEPS,
     on_error: str = "raise",
-    method: str = "events",
+    engine: str = "events",
     dense_metrics: bool = False,
 ) -> BatchResult:
     """Simulate N runs of ``loop``: one per parameter set, initial state or reference.
@@ -526,7 +529,7 @@ def run_batch(
     on_error : {'raise', 'record'}
         ``'raise'``: GtsctlNumericalError naming the first failed run; ``'record'``:
         keep going, failed runs have a non-zero ``status`` and a message.
-    method : {'events', 'ivp'}
+    engine : {'events', 'ivp'}
         ``'events'`` (default): every run event-exact on the compiled hybrid engine (as
         :meth:`FastClosedLoop.simulate`); ``'ivp'``: the state-decided right-hand side.
     dense_metrics : bool
@@ -571,15 +574,15 @@ def run_batch(
     choice("on_error", on_error, ("raise", "record"))
     from gtsctl.simulation import exact
 
-    choice("method", method, exact.FAST_METHODS)
+    choice("engine", engine, ENGINES)
     if params is not None:
         _rows(params, "params")
     if executor is not None and not callable(getattr(executor, "map", None)):
         raise GtsctlTypeError(f"executor = {executor!r:.60} must have a .map() (got {type(executor).__name__})")
-    if dense_metrics and method != "events":
-        raise GtsctlInputError("dense_metrics=True needs method='events' (the state-decided path has no dense "
+    if dense_metrics and engine != "events":
+        raise GtsctlInputError("dense_metrics=True needs engine='events' (the state-decided path has no dense "
                                "solution to read)")
-    if method == "ivp":
+    if engine == "ivp":
         exact._warn_state_decided(loop.plant, loop.friction, f"run_batch(FastClosedLoop(plant={loop.plant!r}))")
     fastpath._check_tolerances(rtol, atol, max_steps)
     t_eval = fastpath._time_grid(np.linspace(0.0, PAPER_T_FINAL, 1001) if t is None else t)
@@ -606,7 +609,7 @@ def run_batch(
     integer("chunksize", chunksize, minimum=1)
     tasks = [BatchTask(loop=loop, x0=x0_rows[s], plant_rows=plant_rows[s], design_rows=design_rows[s], r=r_rows[s],
                        t=t_eval, rtol=float(rtol), atol=float(atol), max_steps=int(max_steps), first_index=s.start,
-                       method=method, dense_metrics=bool(dense_metrics))
+                       engine=engine, dense_metrics=bool(dense_metrics))
              for s in _chunks(n, int(chunksize))]
     if executor is None:
         chunks = [run_chunk(task) for task in tasks]
@@ -619,7 +622,7 @@ def run_batch(
     stats = np.concatenate([c.stats for c in chunks])
     t_stop = np.concatenate([c.t_stop for c in chunks])
     status = stats[:, 0].astype(int)
-    why = exact._exact_failure_message if method == "events" else fastpath._failure_message
+    why = exact._exact_failure_message if engine == "events" else fastpath._failure_message
     from gtsctl.simulation.hybrid.trouble import loop_stiffness_problem
 
     span = float(t_eval[-1] - t_eval[0])
@@ -641,6 +644,6 @@ def run_batch(
     outputs["mode"] = outputs["mode"].astype(int)
     return BatchResult(t=t_eval.copy(), x=X, outputs=outputs, status=status, messages=messages,
                        nfev=stats[:, 1].copy(), r=r_rows.copy(), plant_rows=plant_rows.copy(),
-                       switch_count=stats[:, 2].copy() if method == "events" else None,
-                       event_count=stats[:, 4].copy() if method == "events" else None, loop=loop,
+                       switch_count=stats[:, 2].copy() if engine == "events" else None,
+                       event_count=stats[:, 4].copy() if engine == "events" else None, loop=loop,
                        dense_metrics=dense)

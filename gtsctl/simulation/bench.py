@@ -24,7 +24,7 @@ rotated each round):
 
 * ``engine``: :func:`~gtsctl.simulation.events.simulate_events` on the compiled back end,
   the engine's own run (``gtsctl bench --plant hybrid4``: ``events_fast_s``);
-* ``simulate``: :func:`gtsctl.simulate` (method 'events': the run on the grid, then the same
+* ``simulate``: :func:`gtsctl.simulate` (engine 'events': the run on the grid, then the same
   run sampled inside every step for the metrics, and the result);
 * ``fastclosedloop``: :meth:`FastClosedLoop.simulate` (event-exact, one engine call).
 
@@ -449,7 +449,7 @@ def run_bench(repeat: int = MIN_REPEAT, rtol: float = BENCH_RTOL, atol: float = 
     p = loop.params.vector()
 
     hits0, misses0 = _cache_counts()
-    first_call_s, first = _timed(lambda: loop.simulate(x0, PAPER_R, t_eval, rtol=rtol, atol=atol, method="ivp"))
+    first_call_s, first = _timed(lambda: loop.simulate(x0, PAPER_R, t_eval, rtol=rtol, atol=atol, engine="ivp"))
     hits1, misses1 = _cache_counts()
     if misses1 > misses0:
         source = "compiled"
@@ -463,7 +463,7 @@ def run_bench(repeat: int = MIN_REPEAT, rtol: float = BENCH_RTOL, atol: float = 
         return ct.input_output_response(sys_, t_eval, PAPER_R, x0, solve_ivp_kwargs={"rtol": rtol, "atol": atol})
 
     def fast():
-        return loop.simulate(x0, PAPER_R, t_eval, rtol=rtol, atol=atol, method="ivp")
+        return loop.simulate(x0, PAPER_R, t_eval, rtol=rtol, atol=atol, engine="ivp")
 
     def reference():
         Y, out, status = ref.simulate(x0, t_eval, p, c, float(rtol), float(atol), fastpath.DEFAULT_MAX_STEPS)
@@ -559,10 +559,10 @@ def _time_batch(loop: FastClosedLoop, n: int, t_eval, rtol: float, atol: float, 
     x0 = np.array(PAPER_X0, dtype=float)
 
     def batch():
-        return run_batch(loop, params=plants, t=t_eval, rtol=rtol, atol=atol, method="ivp")
+        return run_batch(loop, params=plants, t=t_eval, rtol=rtol, atol=atol, engine="ivp")
 
     def one_by_one():
-        return [lp.simulate(x0, PAPER_R, t_eval, rtol=rtol, atol=atol, method="ivp") for lp in loops]
+        return [lp.simulate(x0, PAPER_R, t_eval, rtol=rtol, atol=atol, engine="ivp") for lp in loops]
 
     batch(), one_by_one()
     tb, ts = [], []
@@ -585,9 +585,9 @@ t0 = time.perf_counter()
 from gtsctl.simulation import fastpath, rk45
 t1 = time.perf_counter()
 loop = fastpath.FastClosedLoop()
-loop.simulate(method="ivp")
+loop.simulate(engine="ivp")
 t2 = time.perf_counter()
-loop.simulate(method="ivp")
+loop.simulate(engine="ivp")
 t3 = time.perf_counter()
 stats = [d.stats for d in fastpath.compile_kernels().dispatchers.values()]
 print(json.dumps({"import_s": t1 - t0, "first_call_s": t2 - t1, "warm_call_s": t3 - t2,

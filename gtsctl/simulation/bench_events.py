@@ -8,7 +8,7 @@ one untimed warm-up, the compiled runs interleaved:
   (:meth:`FastClosedLoop.system`) -- what the switches look like to a plain solver;
 * ``events_scipy``: the hybrid engine's scipy back end (``solve_ivp`` RK45 per segment);
 * ``events_fast``: the compiled back end (the same declaration, compiled RK45);
-* ``ivp_fast``: the compiled state-decided loop (``FastClosedLoop.simulate(method='ivp')``).
+* ``ivp_fast``: the compiled state-decided loop (``FastClosedLoop.simulate(engine='ivp')``).
 
 ``events_ratio = events_scipy / events_fast`` (goal >= 100 on hybrid4 and Stribeck) and
 ``events_vs_ivp = events_fast / ivp_fast`` (goal <= 3) measure the two promises;
@@ -170,7 +170,7 @@ def run_events_bench(plant: str = "hybrid4", friction: str | None = None, repeat
     def ivp_fast():
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # the bench knows ivp misses the switches: that is the point
-            return loop.simulate(x0, PAPER_REFERENCE, t_eval, rtol=rtol, atol=atol, method="ivp")
+            return loop.simulate(x0, PAPER_REFERENCE, t_eval, rtol=rtol, atol=atol, engine="ivp")
 
     out = {name: fn() for name, fn in (("iop", iop), ("events_scipy", events_scipy), ("events_fast", events_fast),
                                         ("ivp_fast", ivp_fast))}  # warm-up (compiles)

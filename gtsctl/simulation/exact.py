@@ -2,9 +2,9 @@
 
 ``FastClosedLoop.simulate()`` and :func:`~gtsctl.simulation.batch.run_batch` run the GTS
 declaration (:mod:`gtsctl.models.hybrid_gts`) on the hybrid engine by default
-(``method='events'``): impacts, stiction and Filippov sliding are resolved exactly, on
+(``engine='events'``): impacts, stiction and Filippov sliding are resolved exactly, on
 the compiled back end when numba is there.  The state-decided integration of the loop's
-right-hand side (``method='ivp'``, what ``control.input_output_response`` does) stays
+right-hand side (``engine='ivp'``, what ``control.input_output_response`` does) stays
 available; on a plant whose switches it cannot resolve it says so once, in one warning line
 naming what it misses (:func:`unresolved_switch`).
 """
@@ -22,20 +22,17 @@ from gtsctl.models.fl_law import FL_SINGULAR
 from gtsctl.simulation.hybrid.engine import ST_ABORTED, ST_BUDGET, ST_CHATTER, ST_OK, ST_STEP_TOO_SMALL
 from gtsctl.simulation.hybrid.gts import GtsData, gts_config, gts_model, resolve_backend, run_gts
 
-__all__ = ["FAST_METHODS", "MAX_EVENT_RATE", "EVENT_BURST", "STATE_LIMIT", "unresolved_switch", "outer_loop_data",
+__all__ = ["MAX_EVENT_RATE", "EVENT_BURST", "STATE_LIMIT", "unresolved_switch", "outer_loop_data",
            "OUTER_LOOP_INPUTS", "dense_trace"]
 # The engine calls behind FastClosedLoop.simulate, run_batch and simulate() (_simulate_exact,
 # _exact_chunk, _loop_data, _exact_failure_message, _warn_state_decided) are private: only the
 # package calls them, through those public entry points.
 
-FAST_METHODS = ("events", "ivp")
-"""``'events'``: the event-exact engine (default); ``'ivp'``: the state-decided right-hand side
-integrated by RK45 (switches only seen at solver steps, no impact reset, Karnopp band)."""
 MAX_EVENT_RATE = 1000.0
 EVENT_BURST = 50
 """The chatter limit of the event engine: at most EVENT_BURST events in EVENT_BURST / MAX_EVENT_RATE s."""
 STATE_LIMIT = sys.float_info.max
-"""Only a non-finite state counts as divergence on the fast path (as for method 'ivp')."""
+"""Only a non-finite state counts as divergence on the fast path (as for engine 'ivp')."""
 
 
 OUTER_LOOP_INPUTS = ("r", "z1", "z2", "z3", "z4")
@@ -120,10 +117,10 @@ def outer_loop_data(outer_loop, x0=None):
 def unresolved_switch(plant: str, friction: str) -> str | None:
     """What the state-decided integration cannot resolve on this plant (None: nothing).
 
-    ``method='ivp'`` (and ``control.input_output_response``) decides the switches from the
+    ``engine='ivp'`` (and ``control.input_output_response``) decides the switches from the
     state at each solver step: on hybrid4 the impact needs a reset, on the physical plant
     with Stribeck friction the motor must be held at exactly omega_m = 0.  The event engine
-    (``method='events'``) resolves both; the fast path's warning quotes this text.
+    (``engine='events'``) resolves both; the fast path's warning quotes this text.
 
     Parameters
     ----------
@@ -139,7 +136,7 @@ def unresolved_switch(plant: str, friction: str) -> str | None:
 
     See Also
     --------
-    gtsctl.simulation.fastpath.FastClosedLoop.simulate : warns with it for ``method='ivp'``.
+    gtsctl.simulation.fastpath.FastClosedLoop.simulate : warns with it for ``engine='ivp'``.
 
     Examples
     --------
@@ -158,12 +155,12 @@ def unresolved_switch(plant: str, friction: str) -> str | None:
     return None
 
 
-def _warn_state_decided(plant: str, friction: str, who: str, stacklevel: int = 3) -> None:
+def _warn_state_decided(plant: str, friction: str, who: str, stacklevel: int = 4) -> None:
     """One warning line if ``who`` runs the state-decided integration on a plant it cannot resolve."""
     what = unresolved_switch(plant, friction)
     if what is not None:
-        warnings.warn(f"{who}: the state-decided integration cannot resolve {what}; method='events' is exact",
-                      UserWarning, stacklevel=stacklevel)
+        warnings.warn(f"{who}: the state-decided integration cannot resolve {what}; engine='events' is exact",
+                      UserWarning, stacklevel=stacklevel)  # the user's line: past the new_form wrapper
 
 
 def _loop_data(loop, r: float, p=None, pd=None) -> GtsData:
@@ -208,7 +205,7 @@ def _simulate_exact(loop, x, t_eval, r, rtol, atol, max_steps, backend):
     names = gts_model(loop.plant).guard_names
     events = tuple((t, old, new, names[g]) for t, old, new, g in raw.events)
     res = _result(t_eval, raw.x, raw.out, kind, raw.nfev, raw.steps[0], raw.steps[1], rtol, atol)
-    return dataclasses.replace(res, method="events", events=events,
+    return dataclasses.replace(res, engine="events", events=events,
                                switch_count=sum(1 for e in events if e[1] != e[2]))
 
 
@@ -306,7 +303,7 @@ def _exact_chunk(task):
             n = int(INFO[k, 5])
             X[k, :, n:] = np.nan
             OUT[k, :, n:] = np.nan
-            OUT[k, 1, n:] = FL_SINGULAR  # what the law returns on a non-finite state (as method 'ivp')
+            OUT[k, 1, n:] = FL_SINGULAR  # what the law returns on a non-finite state (as engine 'ivp')
             OUT[k, 4, n:] = 0
     dense = None
     if task.dense_metrics:

@@ -3,10 +3,10 @@
 Longer than 500 lines: the numpydoc sections and runnable examples of its public classes and
 functions (the code is under 420 lines).
 
-By default (``method='events'``) a run is event-exact: the plant is the hybrid declaration
+By default (``engine='events'``) a run is event-exact: the plant is the hybrid declaration
 of :mod:`gtsctl.models.hybrid_gts` run by the compiled engine of
 :mod:`gtsctl.simulation.hybrid` (impacts, stiction and Filippov sliding resolved exactly;
-see :mod:`gtsctl.simulation.exact`).  ``method='ivp'`` is the state-decided closed loop of
+see :mod:`gtsctl.simulation.exact`).  ``engine='ivp'`` is the state-decided closed loop of
 :mod:`gtsctl.models.loop` (plant + FL law + outer loop, eqs. 21-31), integrated by the
 compiled RK45 of :mod:`gtsctl.simulation.rk45`; its kernels are compiled by
 :mod:`gtsctl.simulation.compile` from the very same functions that the python-control
@@ -32,7 +32,7 @@ import numpy as np
 
 from gtsctl.design.outer_loop import design_outer_loop
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError, GtsctlTypeError
-from gtsctl.models.registry import OUTPUT_NAMES
+from gtsctl.models.registry import ENGINES, OUTPUT_NAMES
 from gtsctl.models.loop import closed_loop_outputs, closed_loop_rhs, fl_feedback_torque  # noqa: F401  (API)
 from gtsctl.models.registry import DEFAULT_V_STICK, FRICTION_CODES, PLANT_CODES, PLANT_HYBRID4, PLANT_PHYSICAL, PLANT_SMOOTH  # noqa: F401
 from gtsctl.models.scenario import PAPER_POLES, PAPER_REFERENCE as PAPER_R, PAPER_T_FINAL, PAPER_X0
@@ -40,6 +40,7 @@ from gtsctl.params import TABLE1, GearboxParams
 from gtsctl.simulation.compile import _backend, compile_kernels, numba_available  # noqa: F401  (API)
 from gtsctl.simulation.rk45 import (_NON_FINITE, _OK, _STEP_TOO_SMALL, _TOO_MANY_STEPS, DEFAULT_ATOL,
                                     DEFAULT_MAX_STEPS, DEFAULT_RTOL, LoopConfig)
+from gtsctl.vocabulary import new_form
 from gtsctl.validation import choice, instance, integer, plant_friction, real_scalar, shown
 
 __all__ = [
@@ -79,15 +80,15 @@ class FastResult:
         ``'numba'`` or ``'scipy'``.
     nfev, n_accepted, n_rejected : int
         Right-hand-side evaluations and steps (``n_*`` are -1 for the scipy backend and
-        for method 'events').
+        for engine 'events').
     rtol, atol : float
         Tolerances used.
-    method : str
+    engine : str
         'events' (event-exact) or 'ivp' (state-decided).
     events : tuple of (t, old code, new code, guard name)
-        Event timeline (method 'events'; empty for 'ivp').
+        Event timeline (engine 'events'; empty for 'ivp').
     switch_count : int
-        Events that change the mode code (method 'events'; -1 for 'ivp').
+        Events that change the mode code (engine 'events'; -1 for 'ivp').
     r : float
         The reference [rad] (NaN if unknown).
     loop : FastClosedLoop or None
@@ -122,7 +123,7 @@ class FastResult:
     n_rejected: int
     rtol: float
     atol: float
-    method: str = "ivp"
+    engine: str = "ivp"
     events: tuple = ()
     switch_count: int = -1
 
@@ -151,7 +152,7 @@ class FastResult:
 
     def metrics(self) -> dict:
         """Settling time [s] (2 % band of the samples) or None, steady-state error r - theta_l(end)
-        [rad], ``switches`` (exact for method 'events', counted on the grid for 'ivp'), ``events``
+        [rad], ``switches`` (exact for engine 'events', counted on the grid for 'ivp'), ``events``
         (None for 'ivp'); the first two are None when ``r`` is unknown (NaN)."""
         from gtsctl.simulation.metrics import settling_time
         from gtsctl.simulation.response import sampled_switches
@@ -159,18 +160,18 @@ class FastResult:
         known = math.isfinite(self.r)
         return {"settling_time": settling_time(self.t, self.theta_l, self.r) if known else None,
                 "steady_state_error": float(self.r - self.theta_l[-1]) if known else None,
-                "switch_count": self.switch_count if self.method == "events" else sampled_switches(self.mode),
-                "events": len(self.events) if self.method == "events" else None}
+                "switch_count": self.switch_count if self.engine == "events" else sampled_switches(self.mode),
+                "events": len(self.events) if self.engine == "events" else None}
 
     def scenario(self) -> str:
-        """One line: plant, friction, poles, method, reference (the plot title)."""
+        """One line: plant, friction, poles, engine, reference (the plot title)."""
         if self.loop is None:
-            return f"fast path, method {self.method}, r = {self.r:g} rad"
+            return f"fast path, engine {self.engine}, r = {self.r:g} rad"
         lp = self.loop
         friction = f", {lp.friction} friction" if lp.plant == "physical" else ""
         poles = ", ".join(f"{complex(p).real:g}" if complex(p).imag == 0 else f"{complex(p):g}"
                           for p in np.atleast_1d(lp.poles))
-        return f"{lp.plant} plant{friction}, FL poles {poles}, method {self.method}, r = {self.r:g} rad"
+        return f"{lp.plant} plant{friction}, FL poles {poles}, engine {self.engine}, r = {self.r:g} rad"
 
     def to_timeresponse(self):
         """The run as a :class:`~gtsctl.simulation.response.GtsResponse` (a ``control.TimeResponseData``).
@@ -298,7 +299,7 @@ class FastClosedLoop:
         Karnopp band of the Stribeck friction [rad/s] (physical plant); ``.system()``
         exists only for the default band of :func:`gtsctl.systems.plants.physical_plant`.
     sign_at_rest : {'zero', 'torque'}
-        The FL law's sign(omega_m) with the motor held at omega_m = 0 (method 'events'):
+        The FL law's sign(omega_m) with the motor held at omega_m = 0 (engine 'events'):
         'zero' (default) no friction compensation at rest, 'torque' compensation in the
         commanded direction; see :func:`gtsctl.simulation.events.fl_feedback`.
 
@@ -366,6 +367,8 @@ class FastClosedLoop:
         return build_closed_loop(plant=self.plant, params=self.params, poles=self.poles, tau_max=self.tau_max,
                                  friction=self.friction, design_params=self.design_params)
 
+    @new_form("FastClosedLoop(plant, ...).simulate(x0, r, t_final, *, t_eval=None, engine='events', ...)",
+              renamed={"method": "engine"})
     def simulate(
         self,
         x0: Sequence[float] = PAPER_X0,
@@ -376,7 +379,7 @@ class FastClosedLoop:
         atol: float = DEFAULT_ATOL,
         max_steps: int = DEFAULT_MAX_STEPS,
         backend: str = "auto",
-        method: str = "events",
+        engine: str = "events",
     ) -> FastResult:
         """Simulate from ``x0`` with the constant reference ``r`` [rad] on the times ``t``.
 
@@ -392,11 +395,11 @@ class FastClosedLoop:
         rtol, atol : float
             Tolerances of the RK45 step control (the error norm of scipy's RK45).
         max_steps : int
-            Step attempts before giving up (method 'events': 6 max_steps + 2 field
+            Step attempts before giving up (engine 'events': 6 max_steps + 2 field
             evaluations, all segments).
         backend : {'auto', 'numba', 'scipy'}
             ``'auto'``: numba if installed, else scipy with a warning.
-        method : {'events', 'ivp'}
+        engine : {'events', 'ivp'}
             ``'events'`` (default): event-exact (the hybrid engine; Stribeck friction has
             exact stiction, so ``v_stick`` plays no part).  ``'ivp'``: the state-decided
             right-hand side (as ``control.input_output_response``); it warns on hybrid4 and
@@ -413,7 +416,7 @@ class FastClosedLoop:
         """
         from gtsctl.simulation import exact
 
-        choice("method", method, exact.FAST_METHODS)
+        choice("engine", engine, ENGINES)
         choice("backend", backend, ("auto", "numba", "scipy"))
         t_eval = _time_grid(np.linspace(0.0, PAPER_T_FINAL, 1001) if t is None else t)
         x = _state(x0)
@@ -424,11 +427,11 @@ class FastClosedLoop:
         stiff = loop_stiffness_problem(self.plant, self._p, self._pd, float(t_eval[-1] - t_eval[0]))  # type: ignore[attr-defined]
         if stiff:  # as simulate(): before the run, not "the loop may be chattering" after it (issue 21)
             raise GtsctlNumericalError(stiff)
-        if method == "events":
+        if engine == "events":
             res = exact._simulate_exact(self, x, t_eval, float(r), float(rtol), float(atol), int(max_steps), backend)
             return dataclasses.replace(res, r=float(r), loop=self)
         if self.sign_at_rest != "zero":
-            raise GtsctlInputError(f"sign_at_rest = {self.sign_at_rest!r} needs method='events' (the state-decided "
+            raise GtsctlInputError(f"sign_at_rest = {self.sign_at_rest!r} needs engine='events' (the state-decided "
                                    "loop never holds the motor at omega_m = 0)")
         exact._warn_state_decided(self.plant, self.friction, f"FastClosedLoop(plant={self.plant!r}).simulate")
         p, pd = self._p, self._pd  # type: ignore[attr-defined]

@@ -1,6 +1,6 @@
 """Step-response metrics of a simulated run: from the dense solution, or from samples.
 
-The event-driven runs (``simulate(method='events')``, the default) report their metrics from
+The event-driven runs (``simulate(engine='events')``, the default) report their metrics from
 the solution itself: the dense output read at :data:`SAMPLES_PER_STEP` points inside each of
 the solver's steps (:func:`metric_grid`), whose ends -- and the event times -- the engine
 reports.  None of it depends on the output grid (``points``).  Peaks are refined by a

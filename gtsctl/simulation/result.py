@@ -41,18 +41,18 @@ class SimulationResult:
         1 where the torque limit was active; None in open loop.
     r : float
         Reference [rad].
-    plant, controller, method, friction : str
+    plant, controller, engine, friction : str
     x0 : tuple of 4 floats
     poles : tuple of complex
     tau_max : float
     open_loop_torque : float
     stats : dict
-        Solver statistics: ``rhs_evals``, ``wall_time`` [s], ``segments``, and for method
-        'events' ``switch_count`` and ``events``.
+        Solver statistics: ``rhs_evals``, ``wall_time`` [s], ``segments``, ``method`` (the integrator),
+        ``rtol``, ``atol``, and for engine 'events' ``switch_count`` and ``events``.
     dense : DenseTrace or None
         theta_l, omega_l and tau read off the dense solution inside every solver step
-        (method 'events'); the metrics (settling time, peak torque, overshoot) come from it
-        and do not depend on the output grid.  None for the other methods: the metrics are
+        (engine 'events'); the metrics (settling time, peak torque, overshoot) come from it
+        and do not depend on the output grid.  None for engine 'ivp': the metrics are
         then judged on the samples (``summary()['metrics_from']`` says which).
 
     See Also
@@ -81,7 +81,7 @@ class SimulationResult:
     r: float
     plant: str
     controller: str
-    method: str
+    engine: str
     friction: str
     x0: tuple
     poles: tuple
@@ -150,7 +150,7 @@ class SimulationResult:
         ``steady_state_error`` (r - theta_l(t_final) [rad]), ``settling_time`` (2 % band,
         [s] or None), ``max_abs_tau`` [N m], ``overshoot`` [rad] (None without a step),
         ``metrics_from`` ('solution': the dense solution, independent of the output grid;
-        'output samples' otherwise), ``switch_count``, plus the scenario (plant, controller, method, reference, x0, poles) and the
+        'output samples' otherwise), ``switch_count``, plus the scenario (plant, controller, engine, reference, x0, poles) and the
         solver statistics.
         """
         final = [float(v) for v in self.states[:, -1]]
@@ -167,7 +167,7 @@ class SimulationResult:
             "switch_count_on": "events" if "switch_count" in self.stats else "output grid",
             "plant": self.plant,
             "controller": self.controller,
-            "method": self.method,
+            "engine": self.engine,
             "friction": self.friction,
             "reference": float(self.r),
             "x0": [float(v) for v in self.x0],
@@ -190,15 +190,15 @@ class SimulationResult:
 
     def metrics(self) -> dict:
         """Settling time [s] (2 % band) or None, steady-state error r - theta_l(t_final) [rad],
-        mode ``switches`` and ``events`` (engine events; None for methods without events)."""
+        mode ``switches`` and ``events`` (engine events; None for an engine without events)."""
         return {"settling_time": self.settling_time(), "steady_state_error": float(self.r - self.theta_l[-1]),
                 "switch_count": self.switch_count, "events": self.stats.get("events"),
                 "max_abs_tau": self.max_abs_tau(), "overshoot": self.overshoot()}
 
     def scenario(self) -> str:
-        """One line: plant, friction, controller, method and reference (the plot title)."""
+        """One line: plant, friction, controller, engine and reference (the plot title)."""
         friction = f", {self.friction} friction" if self.plant == "physical" else ""
-        return (f"{self.plant} plant{friction}, controller {self.controller}, method {self.method}, "
+        return (f"{self.plant} plant{friction}, controller {self.controller}, engine {self.engine}, "
                 f"r = {self.r:g} rad")
 
     def to_timeresponse(self):
@@ -245,7 +245,7 @@ class SimulationResult:
         ts = self.settling_time()
         return html_summary("Simulation", {
             "plant": self.plant + (f" ({self.friction} friction)" if self.plant == "physical" else ""),
-            "controller / method": f"{self.controller} / {self.method}",
+            "controller / engine": f"{self.controller} / {self.engine}",
             "t [s]": f"{self.t[0]:.3g} .. {self.t[-1]:.3g} ({self.t.size} points)",
             "theta_l [rad]": f"{self.theta_l[0]:.6g} -> {self.theta_l[-1]:.6g} (r = {self.r:.6g})",
             "settling time (2 %)": "not settled" if ts is None else f"{ts:.3g} s",
@@ -257,7 +257,7 @@ class SimulationResult:
         ts_text = "not settled" if ts is None else f"settles in {ts:.3g} s"
         return (
             f"SimulationResult(plant={self.plant!r}, controller={self.controller!r}, "
-            f"method={self.method!r}, t=[{self.t[0]:.3g}, {self.t[-1]:.3g}] s ({self.t.size} points), "
+            f"engine={self.engine!r}, t=[{self.t[0]:.3g}, {self.t[-1]:.3g}] s ({self.t.size} points), "
             f"theta_l {self.theta_l[0]:.6g} -> {self.theta_l[-1]:.6g} rad (r = {self.r:.6g}), {ts_text}, "
             f"max|tau| = {self.max_abs_tau():.4g} N m, {self.switch_count} mode switches)"
         )

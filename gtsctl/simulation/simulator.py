@@ -1,12 +1,12 @@
 """Simulate a GTS plant, open loop or closed by the FL law; summarize, plot, export.
 
-:func:`simulate` runs the loop on the event engine (method 'events', the default) or builds
+:func:`simulate` runs the loop on the event engine (engine 'events', the default) or builds
 the loop of :mod:`gtsctl.systems.closed_loop` and integrates it with
-``control.input_output_response`` (method 'ivp'); :class:`SimulationResult` holds the
+``control.input_output_response`` (engine 'ivp'); :class:`SimulationResult` holds the
 sampled signals and computes the metrics (settling time, steady-state error, maximum
-torque, mode switches).  Only method 'ivp' imports python-control.
+torque, mode switches).  Only engine 'ivp' imports python-control.
 
-Methods (``method=``):
+Engines (``engine=``; the integrator is ``SolverOptions.method``):
 
 * ``'ivp'``: one ``input_output_response`` run of the loop as built.  Switches are
   counted on the output grid (a lower bound), and hybrid4 gets no impact reset.
@@ -38,19 +38,16 @@ from gtsctl.simulation.result import SimulationResult
 from gtsctl.models.scenario import PAPER_POLES, PAPER_REFERENCE, PAPER_T_FINAL, PAPER_X0
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.params import TABLE1, GearboxParams
+from gtsctl.vocabulary import new_form
 from gtsctl.validation import choice, instance, integer, plant_friction, real_scalar, real_vector
 from gtsctl.simulation.metrics import DenseTrace, metric_grid
-from gtsctl.models.registry import CONTROLLERS, FRICTION_MODELS, PLANT_KINDS, STATE_NAMES
+from gtsctl.models.registry import CONTROLLERS, ENGINES, FRICTION_MODELS, PLANT_KINDS, STATE_NAMES
 
 __all__ = [
-    "SIMULATE_METHODS",
     "SolverOptions",
     "simulate",
 ]
 
-SIMULATE_METHODS = ("ivp", "events")
-"""Integration methods of :func:`simulate` (``method=``); linearization methods are
-:data:`gtsctl.linearization.linearize.LINEARIZE_METHODS`."""
 CHATTER_MIN_FLIPS = 2000
 CHATTER_FRACTION = 0.2
 """A run is stopped as chattering once omega_m has changed sign at least CHATTER_MIN_FLIPS
@@ -65,8 +62,9 @@ class SolverOptions:
 
     Attributes
     ----------
-    integrator : str
-        ``scipy.integrate.solve_ivp`` method ('RK45', 'LSODA', 'DOP853', ...).
+    method : str
+        The integrator: a ``scipy.integrate.solve_ivp`` method ('RK45', 'LSODA', 'DOP853', ...)
+        (``integrator`` before).
     rtol, atol : float
         Relative and absolute tolerances.
     max_step : float
@@ -75,8 +73,8 @@ class SolverOptions:
         Budget of right-hand-side evaluations; a run that needs more is stopped and
         reported (chattering makes a solver crawl).
     max_wall_time : float
-        Wall-clock budget [s], a second guard against a crawling solver (method 'ivp'; and
-        the compiled engine of method 'events', each of its calls, compilation excluded).
+        Wall-clock budget [s], a second guard against a crawling solver (engine 'ivp'; and
+        the compiled engine of engine 'events', each of its calls, compilation excluded).
 
     Raises
     ------
@@ -93,11 +91,11 @@ class SolverOptions:
     Examples
     --------
     >>> opts = SolverOptions(rtol=1e-10, atol=1e-12)
-    >>> opts.integrator, opts.rtol
+    >>> opts.method, opts.rtol
     ('RK45', 1e-10)
     """
 
-    integrator: str = "RK45"
+    method: str = "RK45"
     rtol: float = 1e-8
     atol: float = 1e-10
     max_step: float = math.inf
@@ -116,7 +114,7 @@ class SolverOptions:
 
     def solve_ivp_kwargs(self) -> dict:
         """Keywords for ``solve_ivp`` (through ``input_output_response``)."""
-        kw = {"method": self.integrator, "rtol": self.rtol, "atol": self.atol}
+        kw = {"method": self.method, "rtol": self.rtol, "atol": self.atol}
         if math.isfinite(self.max_step):
             kw["max_step"] = self.max_step
         return kw
@@ -173,7 +171,7 @@ class _Monitor:
             diagnosis = (
                 f" in which omega_m changed sign {self.sign_changes} times: the solver is chattering on "
                 f"sign(omega_m) at omega_m = 0 (a torque below breakaway makes the motor stick); "
-                f"method='events' holds it there exactly"
+                f"engine='events' holds it there exactly"
             )
         return GtsctlNumericalError(
             f"{context}: stopped at t = {self.t_reached:.6g} s after {self.reason}{diagnosis}"
@@ -232,7 +230,7 @@ def _simulate_events(plant, params, x0, r, t_final, points, poles, tau_max, fric
     loop_kw = {} if outer_loop is None else {"outer_loop": outer_loop, "outer_loop_x0": outer_loop_x0}
     res, raw, resample = events._run_events(plant, law, x0, t_final, params, **{
         **events._EVENT_DEFAULTS, "points": points, "friction": friction if plant == "physical" else None,
-        "method": options.integrator, "rtol": options.rtol, "atol": options.atol, "max_step": options.max_step,
+        "method": options.method, "rtol": options.rtol, "atol": options.atol, "max_step": options.max_step,
         "state_limit": STATE_LIMIT, **loop_kw})
     if not res.ok:
         raise GtsctlNumericalError(f"event-driven simulation stopped: {res.message}")
@@ -262,6 +260,8 @@ def _simulate_events(plant, params, x0, r, t_final, points, poles, tau_max, fric
 # ----------------------------------------------------------------------------------------
 # public entry point
 # ----------------------------------------------------------------------------------------
+@new_form("simulate(plant, controller, x0, r, t_final, *, params=..., engine='events', solver=SolverOptions(method=...))",
+          renamed={"method": "engine"})
 def simulate(
     plant: str = "smooth",
     controller: str = "fl",
@@ -276,7 +276,7 @@ def simulate(
     *,
     design_params: GearboxParams | None = None,
     open_loop_torque: float = 0.0,
-    method: str = "events",
+    engine: str = "events",
     solver: SolverOptions | None = None,
     sign_at_rest: str = "zero",
     outer_loop=None,
@@ -313,8 +313,8 @@ def simulate(
         Parameters of the smooth model the FL law is designed on (default ``params``).
     open_loop_torque : float
         Motor torque for ``controller='none'`` [N m].
-    method : {'events', 'ivp'}
-        Integration method (see the module notes). The default, ``'events'``, gives
+    engine : {'events', 'ivp'}
+        What runs the loop (module notes; the integrator is ``solver.method``). The default, ``'events'``, gives
         switch counts independent of the output grid, the hybrid4 impact reset, exact
         stiction and Filippov sliding.
     solver : SolverOptions, optional
@@ -363,7 +363,7 @@ def simulate(
     choice("plant", plant, PLANT_KINDS)
     choice("controller", controller, CONTROLLERS)
     plant_friction(plant, choice("friction", friction, FRICTION_MODELS))
-    choice("method", method, SIMULATE_METHODS)
+    choice("engine", engine, ENGINES)
     x0 = real_vector("x0", x0, 4)
     if max(abs(v) for v in x0) > STATE_LIMIT:  # the run would count as diverged at once
         raise GtsctlInputError(f"x0 = {list(x0)!r} is beyond the state limit {STATE_LIMIT:g} [rad, rad/s]")
@@ -384,20 +384,20 @@ def simulate(
             raise GtsctlInputError(f"outer_loop needs controller='fl' (the FL law it drives), not {controller!r}")
     elif outer_loop_x0 is not None:
         raise GtsctlInputError("outer_loop_x0 is given without an outer_loop")
-    if method != "events" and (outer_loop is not None or sign_at_rest != "zero"):
+    if engine != "events" and (outer_loop is not None or sign_at_rest != "zero"):
         what = "outer_loop" if outer_loop is not None else f"sign_at_rest = {sign_at_rest!r}"
-        raise GtsctlInputError(f"{what} needs method='events' (the state-decided method {method!r} has neither)")
+        raise GtsctlInputError(f"{what} needs engine='events' (the state-decided engine {engine!r} has neither)")
     pole_tuple = tuple(complex(p) for p in normalize_poles(poles)) if controller == "fl" else ()
     from gtsctl.simulation.hybrid.trouble import loop_stiffness_problem
 
     pd = (params if design_params is None else design_params).vector() if controller == "fl" else None
     stiff = loop_stiffness_problem(plant, params.vector(), pd, t_final)
-    if stiff:  # before either method's run: method 'ivp' crawled into its budget (issue 21)
+    if stiff:  # before either engine's run: engine 'ivp' crawled into its budget (issue 21)
         raise GtsctlNumericalError(stiff)
     T = np.linspace(0.0, t_final, int(points))
     monitor = _Monitor(solver)
-    context = f"simulate(plant={plant!r}, controller={controller!r}, method={method!r})"
-    if method == "events":
+    context = f"simulate(plant={plant!r}, controller={controller!r}, engine={engine!r})"
+    if engine == "events":
         from gtsctl.simulation.hybrid.worker import current_limits, engine_limits
 
         wall, progress = current_limits()  # the compiled engine: solver.max_wall_time, unless a tighter one is set
@@ -425,14 +425,14 @@ def simulate(
     evals = extra.pop("event_rhs_evals", monitor.evals)
     dense = extra.pop("dense", None)
     stats = {"rhs_evals": evals, "wall_time": monitor.wall_time(), **extra,
-             "integrator": solver.integrator, "rtol": solver.rtol, "atol": solver.atol}
+             "method": solver.method, "rtol": solver.rtol, "atol": solver.atol}
     is_fl = controller == "fl"
     return SimulationResult(
         t=t, states=np.vstack([sig[s] for s in STATE_NAMES]), tau=sig["tau"],
         mode=np.rint(sig["mode"]).astype(int), q=sig["q"], T_mesh=sig["T_mesh"],
         z=np.vstack([sig[f"z{i}"] for i in range(1, 5)]) if is_fl else None,
         fl_status=np.rint(sig["fl_status"]).astype(int) if is_fl else None,
-        r=r, plant=plant, controller=controller, method=method, friction=friction, x0=x0,
+        r=r, plant=plant, controller=controller, engine=engine, friction=friction, x0=x0,
         poles=pole_tuple, tau_max=float(tau_max), open_loop_torque=float(open_loop_torque), stats=stats,
         dense=dense,
     )

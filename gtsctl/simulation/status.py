@@ -2,7 +2,7 @@
 
 A compiled run returns one of these integers (``RawRun.status``, ``BatchResult.status``, a
 sweep table's ``status`` column); :data:`STATUS_NAMES` gives its name.  The state-decided
-fast path (``method='ivp'``) uses the same codes: it can end 'ok', 'budget' (``max_steps``
+fast path (``engine='ivp'``) uses the same codes: it can end 'ok', 'budget' (``max_steps``
 spent), 'diverged' (a non-finite state) or 'step too small'.
 
 Examples

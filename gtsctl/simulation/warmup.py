@@ -7,7 +7,7 @@ than in a student's first cell:
 * the event engine (``simulate``, ``simulate_events``, ``FastClosedLoop``, the PID loop, a
   user's outer loop: one compiled engine, the configuration is data);
 * the event engine's batch kernel (``run_batch``, sweeps);
-* the state-decided fast path, one run and a batch (``method='ivp'``).
+* the state-decided fast path, one run and a batch (``engine='ivp'``).
 
 ``gtsctl warmup`` prints what it compiled and how long each took.
 """
@@ -114,8 +114,8 @@ def warmup(targets=TARGETS) -> list[Warmed]:
         "event engine": (engine.run, lambda: simulate_events("hybrid4", fl_feedback(), t_final=0.05, points=3,
                                                              backend="numba", method="RK45")),
         "event engine batch kernel": (engine.many, lambda: run_batch(loop, x0=x0, t=t)),
-        "fast path": (fast.simulate_one, lambda: smooth.simulate(t=t, method="ivp")),
-        "fast path batch": (fast.simulate_many, lambda: run_batch(smooth, x0=x0, t=t, method="ivp")),
+        "fast path": (fast.simulate_one, lambda: smooth.simulate(t=t, engine="ivp")),
+        "fast path batch": (fast.simulate_many, lambda: run_batch(smooth, x0=x0, t=t, engine="ivp")),
     }
     out = []
     for what in targets:

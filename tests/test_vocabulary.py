@@ -1,0 +1,111 @@
+"""One name per concept across the public API (issue 23; the table is ``docs/vocabulary.md``).
+
+The walk: every public callable of ``tests/test_docstrings.py`` (the top level's ``__all__`` and the
+``__all__`` of every documented module), its parameters, and for a class its public attributes,
+methods, properties and dataclass fields.  It fails on any retired name of
+:data:`gtsctl.vocabulary.RENAMED` (the FL law's five names, OUT_NAMES/STATES, mode_switches,
+points/samples_per_second, max_rhs_evals/max_steps, SolverOptions.integrator), on a ``method``
+that names the engine, on tolerances with other defaults, and on an entry point whose arguments
+are not in the one order (plant, controller, scenario x0, r, t_final, then keyword-only
+params= and options).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib
+import inspect
+import pkgutil
+
+import pytest
+
+import gtsctl
+from gtsctl.models.registry import ENGINES
+from gtsctl.vocabulary import RENAMED
+from test_docstrings import NOT_PUBLIC_PACKAGES, public_callables
+
+DISTINCT = {
+    # (callable, name): why the name is another concept, not the retired one
+    ("harmonic_balance", "integrator"): "whether G has a pole at s = 0 (a pure integrator), not the ODE integrator",
+    ("SweepSpec", "points"): "the sweep's points in parameter space, not output times",
+}
+
+
+def _members(name: str, obj) -> list[tuple[str, str]]:
+    """(where, name) of the object, its parameters and, for a class, its public members."""
+    out = [(name, name)]
+    targets = [(name, obj)]
+    if inspect.isclass(obj):
+        for m, v in vars(obj).items():
+            if m.startswith("_"):
+                continue
+            out.append((f"{name}.{m}", m))
+            if inspect.isfunction(v):
+                targets.append((f"{name}.{m}", v))
+        if dataclasses.is_dataclass(obj):
+            out += [(f"{name}.{f.name}", f.name) for f in dataclasses.fields(obj) if not f.name.startswith("_")]
+        targets[0] = (name, obj.__init__)
+    for where, fn in targets:
+        try:
+            sig = inspect.signature(fn)
+        except (TypeError, ValueError):
+            continue
+        out += [(f"{where}({p})", p) for p in sig.parameters if p not in ("self", "cls")]
+    return out
+
+
+def _walk():
+    for module, name, obj in public_callables():
+        for where, word in _members(name, obj):
+            yield module, name, where, word
+
+
+def test_no_public_callable_uses_a_retired_name():
+    bad = [f"{module}.{where}: {word!r} is now {RENAMED[word]!r}" for module, name, where, word in _walk()
+           if word in RENAMED and (name, word) not in DISTINCT]
+    assert not bad, "\n".join(bad)
+
+
+def test_no_public_constant_has_a_retired_name():
+    bad = []
+    for info in pkgutil.walk_packages(gtsctl.__path__, "gtsctl."):
+        if info.name.startswith(NOT_PUBLIC_PACKAGES):
+            continue
+        module = importlib.import_module(info.name)
+        bad += [f"{info.name}.{n} is now {RENAMED[n]!r}" for n in getattr(module, "__all__", ()) if n in RENAMED]
+    assert not bad, "\n".join(bad)
+
+
+def test_the_walk_sees_what_it_looks_for():
+    # not vacuous: the walk reaches the parameters and members it judges
+    seen = {(name, word) for _, name, _, word in _walk()}
+    assert ("simulate", "engine") in seen and ("SolverOptions", "method") in seen
+    assert ("simulate_events", "method") in seen and ("harmonic_balance", "integrator") in seen
+    assert ("SimulationResult", "switch_count") in seen
+
+
+def test_method_is_the_integrator_and_engine_the_engine():
+    for module, name, obj in public_callables():
+        fns = [(name, obj.__init__ if inspect.isclass(obj) else obj)]
+        if inspect.isclass(obj):
+            fns += [(f"{name}.{m}", v) for m, v in vars(obj).items() if inspect.isfunction(v) and not m.startswith("_")]
+        for where, fn in fns:
+            try:
+                params = inspect.signature(fn).parameters
+            except (TypeError, ValueError):
+                continue
+            if "method" in params:
+                assert params["method"].default not in ENGINES, f"{module}.{where}: method names the engine"
+            if "engine" in params:
+                default = params["engine"].default
+                assert default is inspect.Parameter.empty or default in ENGINES, f"{module}.{where}: engine = {default!r}"
+
+
+def test_the_old_engine_keyword_names_the_new_one():
+    with pytest.raises(TypeError, match=r"method is now engine; the new form is simulate\("):
+        gtsctl.simulate(method="ivp")
+
+
+def test_a_retired_top_level_name_names_its_successor():
+    with pytest.raises(AttributeError, match="it is now 'fl_law_system'"):
+        gtsctl.fl_controller  # noqa: B018
