@@ -228,7 +228,7 @@ def test_a_stiff_row_names_the_stiffness_not_chattering(engine):
     # 10 s run (trouble.RESOLVABLE_PERIOD), and the reason says so.  The Table 1 row still runs (status 0).
     stiff = TABLE1.replace(k_r=1e12, J_m=1e-12)
     res = run_batch(FastClosedLoop("physical"), params=[TABLE1, stiff], on_error="record", engine=engine,
-                    max_steps=20_000)
+                    max_nfev=120_002)
     assert res.status[0] == 0 and res.status[1] != 0 and len(res.messages) == 1
     assert res.messages[0].startswith("run 1: the mesh stiffness k_r = 1e+12")
     assert "contact period of 6.28e-12 s" in res.messages[0] and "chattering" not in res.messages[0]

@@ -218,8 +218,8 @@ def test_singular_fl_law_raises(kernels, backend):
 
 @pytest.mark.parametrize("backend", ["numba", "scipy"])
 def test_too_many_steps_raises(kernels, backend):
-    with pytest.raises(GtsctlNumericalError, match="max_steps=10"):
-        FastClosedLoop().simulate(max_steps=10, backend=backend)
+    with pytest.raises(GtsctlNumericalError, match=r"max_nfev=62 \(10 steps\)"):
+        FastClosedLoop().simulate(max_nfev=62, backend=backend)  # (62 - 2) // 6 = 10 RK45 step attempts
 
 
 def test_step_size_underflow_raises(kernels):
@@ -295,7 +295,7 @@ def test_bad_loop_options(kw, match):
     ({"t": [0.0, math.nan]}, "non-finite"),
     ({"rtol": 0.0}, "rtol = 0.0"),
     ({"atol": -1.0}, "atol = -1.0"),
-    ({"max_steps": 0}, "max_steps = 0"),
+    ({"max_nfev": 0}, "max_nfev = 0"),
     ({"backend": "gpu"}, "backend = 'gpu'"),
 ])
 def test_bad_simulate_arguments(kw, match):

@@ -167,7 +167,7 @@ def test_open_loop_below_breakaway_is_reported_as_chattering():
 
 def test_budget_guard():
     with pytest.raises(GtsctlNumericalError, match="more than 50 right-hand-side evaluations"):
-        simulate(engine="ivp", solver=SolverOptions(max_rhs_evals=50))
+        simulate(engine="ivp", solver=SolverOptions(max_nfev=50))
 
 
 def test_open_loop_sliding_matches_hand_solution(params):
@@ -228,8 +228,8 @@ def test_bad_input(kwargs, word):
 def test_bad_solver_options():
     with pytest.raises(GtsctlInputError, match="rtol"):
         SolverOptions(rtol=0.0)
-    with pytest.raises(GtsctlInputError, match="max_rhs_evals"):
-        SolverOptions(max_rhs_evals=1.5)
+    with pytest.raises(GtsctlInputError, match="max_nfev"):
+        SolverOptions(max_nfev=1.5)
 
 
 @pytest.mark.parametrize("kwargs, name", [
@@ -237,7 +237,7 @@ def test_bad_solver_options():
     ({"atol": None}, "atol"),
     ({"max_wall_time": True}, "max_wall_time"),  # issue 21: accepted as 1 s before
     ({"max_step": np.bool_(True)}, "max_step"),
-    ({"max_rhs_evals": True}, "max_rhs_evals"),
+    ({"max_nfev": True}, "max_nfev"),
 ])
 def test_solver_options_of_the_wrong_type_are_type_errors(kwargs, name):
     from gtsctl.errors import GtsctlTypeError
@@ -249,10 +249,10 @@ def test_solver_options_of_the_wrong_type_are_type_errors(kwargs, name):
 
 
 def test_solver_options_accept_numpy_numbers_and_inf():
-    opts = SolverOptions(rtol=np.float32(1e-6), max_rhs_evals=np.int64(10), max_step=math.inf,
+    opts = SolverOptions(rtol=np.float32(1e-6), max_nfev=np.int64(10), max_step=math.inf,
                          max_wall_time=math.inf)
     assert type(opts.rtol) is float and opts.rtol == pytest.approx(1e-6, rel=1e-7)  # float32 rounding
-    assert type(opts.max_rhs_evals) is int and opts.max_rhs_evals == 10
+    assert type(opts.max_nfev) is int and opts.max_nfev == 10
     with pytest.raises(GtsctlInputError, match="rtol"):
         SolverOptions(rtol=math.inf)
 

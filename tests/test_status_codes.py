@@ -21,11 +21,11 @@ def test_the_fast_path_codes_are_the_engines():
 
 @pytest.mark.parametrize("engine", ["ivp", "events"])
 def test_a_spent_budget_has_the_same_code_on_both_methods(engine):
-    """A budget far below what the paper run needs (5 steps / 30 evaluations) ends both methods
-    with 'budget', not with a engine-specific number."""
+    """A budget far below what the paper run needs (5 steps / 30 evaluations) ends both engines
+    with 'budget', not with an engine-specific number."""
     from gtsctl.simulation.batch import run_batch
     from gtsctl.simulation.fastpath import FastClosedLoop
 
-    res = run_batch(FastClosedLoop("smooth"), r=[2.0, 1.0], t=np.linspace(0.0, 10.0, 3), max_steps=5,
+    res = run_batch(FastClosedLoop("smooth"), r=[2.0, 1.0], t=np.linspace(0.0, 10.0, 3), max_nfev=32,
                     on_error="record", engine=engine)
     assert [STATUS_NAMES[s] for s in res.status] == ["budget", "budget"]

@@ -28,6 +28,11 @@ DISTINCT = {
     # (callable, name): why the name is another concept, not the retired one
     ("harmonic_balance", "integrator"): "whether G has a pole at s = 0 (a pure integrator), not the ODE integrator",
     ("SweepSpec", "points"): "the sweep's points in parameter space, not output times",
+    # the compiled RK45 loop's own step count, below the entry points (which take max_nfev and
+    # convert with fastpath.steps_of); left as it is while that loop is being reworked
+    ("BatchTask", "max_steps"): "the plumbing of run_batch (its chunks), in step attempts",
+    ("dense_trace", "max_steps"): "the plumbing of run_batch's dense metrics, in step attempts",
+    ("check_status", "max_steps"): "the compiled loop's status check, in step attempts",
 }
 
 

@@ -35,7 +35,7 @@ import numpy as np
 
 from gtsctl.simulation import fastpath
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError, GtsctlTypeError
-from gtsctl.simulation.fastpath import DEFAULT_ATOL, DEFAULT_MAX_STEPS, DEFAULT_RTOL, FastClosedLoop
+from gtsctl.simulation.fastpath import DEFAULT_ATOL, DEFAULT_MAX_NFEV, DEFAULT_MAX_STEPS, DEFAULT_RTOL, FastClosedLoop
 from gtsctl.models.scenario import PAPER_REFERENCE as PAPER_R
 from gtsctl.models.scenario import PAPER_T_FINAL, PAPER_X0
 from gtsctl.models.registry import ENGINES, OUTPUT_NAMES
@@ -481,7 +481,7 @@ def _chunks(n: int, chunksize: int) -> Iterable[slice]:
 
 
 @new_form("run_batch(loop, x0, r, t_final, *, params=None, t_eval=None, engine='events', ...)",
-          renamed={"method": "engine"})
+          renamed={"method": "engine", "max_steps": "max_nfev"})
 def run_batch(
     loop: FastClosedLoop,
     *,
@@ -494,7 +494,7 @@ def run_batch(
     chunksize: int | None = None,
     rtol: float = DEFAULT_RTOL,
     atol: float = DEFAULT_ATOL,
-    max_steps: int = DEFAULT_MAX_STEPS,
+    max_nfev: int = DEFAULT_MAX_NFEV,
     on_error: str = "raise",
     engine: str = "events",
     dense_metrics: bool = False,
@@ -524,8 +524,8 @@ def run_batch(
     chunksize : int, optional
         Runs per task (default: :data:`SERIAL_CHUNK` without an executor, else about
         four tasks per worker, at most :data:`MAX_CHUNK`).
-    rtol, atol, max_steps
-        As :meth:`FastClosedLoop.simulate`.
+    rtol, atol, max_nfev
+        As :meth:`FastClosedLoop.simulate` (the budget per run).
     on_error : {'raise', 'record'}
         ``'raise'``: GtsctlNumericalError naming the first failed run; ``'record'``:
         keep going, failed runs have a non-zero ``status`` and a message.
@@ -584,6 +584,7 @@ def run_batch(
                                "solution to read)")
     if engine == "ivp":
         exact._warn_state_decided(loop.plant, loop.friction, f"run_batch(FastClosedLoop(plant={loop.plant!r}))")
+    max_steps = fastpath.steps_of(max_nfev)  # the kernels count step attempts
     fastpath._check_tolerances(rtol, atol, max_steps)
     t_eval = fastpath._time_grid(np.linspace(0.0, PAPER_T_FINAL, 1001) if t is None else t)
 

@@ -48,6 +48,7 @@ __all__ = [
     "DEFAULT_RTOL",
     "DEFAULT_ATOL",
     "DEFAULT_MAX_STEPS",
+    "DEFAULT_MAX_NFEV",
     "LoopConfig",
     "FastClosedLoop",
     "FastResult",
@@ -215,6 +216,16 @@ class FastResult:
             "solver": f"{self.backend}, rtol {self.rtol:g}, {self.nfev} evaluations"})
 
 
+DEFAULT_MAX_NFEV = 6 * DEFAULT_MAX_STEPS + 2
+"""The budget of a fast-path run [right-hand-side evaluations]: DEFAULT_MAX_STEPS RK45 step
+attempts of 6 evaluations each (FSAL), plus the first two."""
+
+
+def steps_of(max_nfev: int) -> int:
+    """The RK45 step attempts a budget of ``max_nfev`` evaluations pays for: (max_nfev - 2) // 6, >= 1."""
+    return max(1, (int(integer("max_nfev", max_nfev, minimum=1)) - 2) // 6)
+
+
 def _check_tolerances(rtol: float, atol: float, max_steps: int) -> None:
     rtol, atol = real_scalar("rtol", rtol), real_scalar("atol", atol)
     integer("max_steps", max_steps, minimum=1)
@@ -261,7 +272,7 @@ def _state(x0) -> np.ndarray:
 
 def _failure_message(status: int, t_stop: float, rtol: float, atol: float, max_steps: int) -> str:
     if status == _TOO_MANY_STEPS:
-        return (f"integrator gave up: more than max_steps={max_steps} steps before t = {t_stop:.6g} s "
+        return (f"integrator gave up: the budget max_nfev={6 * max_steps + 2} ({max_steps} steps) was spent before t = {t_stop:.6g} s "
                 f"(rtol={rtol:g}, atol={atol:g}); the loop may be chattering")
     if status == _STEP_TOO_SMALL:
         min_step = 10.0 * abs(np.nextafter(t_stop, np.inf) - t_stop)
@@ -368,7 +379,7 @@ class FastClosedLoop:
                                  friction=self.friction, design_params=self.design_params)
 
     @new_form("FastClosedLoop(plant, ...).simulate(x0, r, t_final, *, t_eval=None, engine='events', ...)",
-              renamed={"method": "engine"})
+              renamed={"method": "engine", "max_steps": "max_nfev"})
     def simulate(
         self,
         x0: Sequence[float] = PAPER_X0,
@@ -377,7 +388,7 @@ class FastClosedLoop:
         *,
         rtol: float = DEFAULT_RTOL,
         atol: float = DEFAULT_ATOL,
-        max_steps: int = DEFAULT_MAX_STEPS,
+        max_nfev: int = DEFAULT_MAX_NFEV,
         backend: str = "auto",
         engine: str = "events",
     ) -> FastResult:
@@ -394,9 +405,9 @@ class FastClosedLoop:
             1001 points on [0, 10] s.
         rtol, atol : float
             Tolerances of the RK45 step control (the error norm of scipy's RK45).
-        max_steps : int
-            Step attempts before giving up (engine 'events': 6 max_steps + 2 field
-            evaluations, all segments).
+        max_nfev : int
+            Budget of right-hand-side evaluations, all segments (engine 'ivp': (max_nfev - 2) // 6
+            RK45 step attempts).
         backend : {'auto', 'numba', 'scipy'}
             ``'auto'``: numba if installed, else scipy with a warning.
         engine : {'events', 'ivp'}
@@ -420,6 +431,7 @@ class FastClosedLoop:
         choice("backend", backend, ("auto", "numba", "scipy"))
         t_eval = _time_grid(np.linspace(0.0, PAPER_T_FINAL, 1001) if t is None else t)
         x = _state(x0)
+        max_steps = steps_of(max_nfev)  # the kernels count step attempts
         _check_tolerances(rtol, atol, max_steps)
         c = self.config(r)
         from gtsctl.simulation.hybrid.trouble import loop_stiffness_problem

@@ -69,7 +69,7 @@ class SolverOptions:
         Relative and absolute tolerances.
     max_step : float
         Largest step [s] (``inf``: solver's choice).
-    max_rhs_evals : int
+    max_nfev : int
         Budget of right-hand-side evaluations; a run that needs more is stopped and
         reported (chattering makes a solver crawl).
     max_wall_time : float
@@ -99,7 +99,7 @@ class SolverOptions:
     rtol: float = 1e-8
     atol: float = 1e-10
     max_step: float = math.inf
-    max_rhs_evals: int = 100_000
+    max_nfev: int = 100_000
     max_wall_time: float = 120.0
 
     def __post_init__(self) -> None:
@@ -109,8 +109,7 @@ class SolverOptions:
             value = real_scalar(f"solver option {name}", getattr(self, name), positive=True,
                                 allow_inf=name in ("max_step", "max_wall_time"))
             object.__setattr__(self, name, value)
-        object.__setattr__(self, "max_rhs_evals",
-                           integer("solver option max_rhs_evals", self.max_rhs_evals, minimum=1))
+        object.__setattr__(self, "max_nfev", integer("solver option max_nfev", self.max_nfev, minimum=1))
 
     def solve_ivp_kwargs(self) -> dict:
         """Keywords for ``solve_ivp`` (through ``input_output_response``)."""
@@ -118,6 +117,11 @@ class SolverOptions:
         if math.isfinite(self.max_step):
             kw["max_step"] = self.max_step
         return kw
+
+
+SolverOptions.__init__ = new_form(  # type: ignore[method-assign]  (the old keywords, for one release)
+    "SolverOptions(method=..., rtol=..., atol=..., max_step=..., max_nfev=..., max_wall_time=...)",
+    renamed={"integrator": "method", "max_rhs_evals": "max_nfev"})(SolverOptions.__init__)
 
 
 # ----------------------------------------------------------------------------------------
@@ -153,8 +157,8 @@ class _Monitor:
         if self.sign_changes >= CHATTER_MIN_FLIPS and self.sign_changes > CHATTER_FRACTION * self.evals:
             self.reason = f"{self.evals} right-hand-side evaluations"
             raise _BudgetExceeded
-        if self.evals > self.options.max_rhs_evals:
-            self.reason = f"more than {self.options.max_rhs_evals} right-hand-side evaluations"
+        if self.evals > self.options.max_nfev:
+            self.reason = f"more than {self.options.max_nfev} right-hand-side evaluations"
             raise _BudgetExceeded
         if self.evals % 256 == 0 and time.perf_counter() - self.start > self.options.max_wall_time:
             self.reason = f"more than {self.options.max_wall_time:g} s of wall-clock time"
