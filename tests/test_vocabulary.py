@@ -114,3 +114,33 @@ def test_the_old_engine_keyword_names_the_new_one():
 def test_a_retired_top_level_name_names_its_successor():
     with pytest.raises(AttributeError, match="it is now 'fl_law_system'"):
         gtsctl.fl_controller  # noqa: B018
+
+
+NOT_AN_INTEGRATOR = {
+    "run_bench": "the benchmark's measured setting (rtol 1e-8, the tables of docs/fastpath.md)",
+    "run_events_bench": "the benchmark's measured setting (rtol 1e-8, the tables of docs/fastpath.md)",
+    "verdict_gains": "the tolerance of a comparison of gains, not of an integrator",
+}
+
+
+def test_the_tolerances_have_one_default():
+    from gtsctl.models.registry import DEFAULT_ATOL, DEFAULT_RTOL
+
+    assert (DEFAULT_RTOL, DEFAULT_ATOL) == (1e-10, 1e-12)  # docs/vocabulary.md
+    seen = 0
+    for module, name, obj in public_callables():
+        if name in NOT_AN_INTEGRATOR:
+            continue
+        fns = [(name, obj.__init__ if inspect.isclass(obj) else obj)]
+        if inspect.isclass(obj):
+            fns += [(f"{name}.{m}", v) for m, v in vars(obj).items() if inspect.isfunction(v) and not m.startswith("_")]
+        for where, fn in fns:
+            try:
+                params = inspect.signature(fn).parameters
+            except (TypeError, ValueError):
+                continue
+            for tol, default in (("rtol", DEFAULT_RTOL), ("atol", DEFAULT_ATOL)):
+                if tol in params and params[tol].default is not inspect.Parameter.empty:
+                    seen += 1
+                    assert params[tol].default == default, f"{module}.{where}: {tol} = {params[tol].default!r}"
+    assert seen >= 14  # simulate's SolverOptions, simulate_events, FastClosedLoop, run_batch, simulate_pid_loop, ...

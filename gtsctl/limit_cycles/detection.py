@@ -27,6 +27,7 @@ import math
 import numpy as np
 from gtsctl.reprs import html_summary
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError, GtsctlTypeError
+from gtsctl.models.registry import DEFAULT_ATOL, DEFAULT_RTOL
 from gtsctl.validation import instance, integer, real_scalar, shown
 
 __all__ = [
@@ -405,7 +406,7 @@ BUDGET_ADVICE = "CLI --max-nfev raises it, or shorten --t-final"
 
 
 def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second: float | None = None,
-                      max_step: float | None = None, rtol: float = 1e-8, atol: float = 1e-10,
+                      max_step: float | None = None, rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL,
                       method: str = "RK45", max_nfev: int = DEFAULT_MAX_NFEV, backend: str = "auto",
                       **detect_kw) -> LoopSimulation:
     """Simulate a PID loop event-exactly on the hybrid engine and detect the cycle of ``q``.

@@ -40,13 +40,20 @@ CONTROLLERS = ("fl", "none")
 """Controllers of a simulated loop: the FL law with the outer loop (eqs. 21-31), or none (a
 constant open-loop torque)."""
 
+DEFAULT_RTOL = 1e-10
+DEFAULT_ATOL = 1e-12
+"""The default tolerances of every simulation entry point (``rtol=``, ``atol=``; scipy's names),
+here once.  1e-8/1e-10 already agree with python-control to 1e-6 rad on every plant, but on
+the discontinuous hybrid4 plant both are then 2e-6 rad off the converged solution;
+1e-10/1e-12 bring that to 6e-9 rad (docs/fastpath.md)."""
+
 DEFAULT_V_STICK = 1e-6
 """Karnopp band of the Stribeck motor friction in continuous simulation [rad/s] (here, not in
 :mod:`gtsctl.systems.plants`, so that the compiled paths -- FastClosedLoop, run_batch, the
 sweeps -- read it without importing python-control)."""
 
 __all__ = [
-    "STATE_NAMES", "OUTPUT_NAMES", "ENGINES", "CONTROLLERS", "DEFAULT_V_STICK",
+    "STATE_NAMES", "OUTPUT_NAMES", "ENGINES", "CONTROLLERS", "DEFAULT_V_STICK", "DEFAULT_RTOL", "DEFAULT_ATOL",
     "PLANT_SMOOTH", "PLANT_HYBRID4", "PLANT_PHYSICAL", "PLANT_CODES", "PLANT_KINDS",
     "FRICTION_VISCOUS", "FRICTION_STRIBECK", "FRICTION_TWO_LINE", "FRICTION_CODES", "FRICTION_MODELS",
 ]

@@ -43,7 +43,7 @@ from gtsctl.models import dynamics as dyn
 from gtsctl.models import hybrid_gts as hg
 from gtsctl.models.fl_law import FL_SINGULAR, fl_torque, fl_transform, outer_loop_input
 from gtsctl.models.hybrid_gts import JUMP_RTOL
-from gtsctl.models.registry import PLANT_KINDS
+from gtsctl.models.registry import DEFAULT_ATOL, DEFAULT_RTOL, PLANT_KINDS
 from gtsctl.models.scenario import PAPER_POLES
 from gtsctl.params import TABLE1, GearboxParams
 from gtsctl.simulation.event_result import Event, EventSimResult
@@ -256,8 +256,8 @@ def simulate_events(
     friction: str | None = None,
     t_eval: Sequence[float] | None = None,
     method: str | None = None,
-    rtol: float = 1e-10,
-    atol: float = 1e-12,
+    rtol: float = DEFAULT_RTOL,
+    atol: float = DEFAULT_ATOL,
     max_step: float = math.inf,
     sliding: str = "stick",
     max_event_rate: float = 1000.0,

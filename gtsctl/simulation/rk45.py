@@ -23,11 +23,7 @@ from gtsctl.simulation.status import ST_BUDGET, ST_DIVERGED, ST_OK, ST_STEP_TOO_
 
 __all__ = ["LoopConfig", "DEFAULT_RTOL", "DEFAULT_ATOL", "DEFAULT_MAX_STEPS"]
 
-DEFAULT_RTOL = 1e-10
-DEFAULT_ATOL = 1e-12
-"""Default tolerances.  1e-8/1e-10 already agree with python-control to 1e-6 rad on every
-plant, but on the discontinuous hybrid4 plant both are then 2e-6 rad off the converged
-solution; 1e-10/1e-12 bring that to 6e-9 rad (docs/fastpath.md)."""
+from gtsctl.models.registry import DEFAULT_ATOL, DEFAULT_RTOL  # noqa: E402  (the one default, issue 23)
 DEFAULT_MAX_STEPS = 1_000_000
 """Step attempts (accepted + rejected) before the integrator gives up."""
 

@@ -41,7 +41,7 @@ from gtsctl.params import TABLE1, GearboxParams
 from gtsctl.vocabulary import new_form
 from gtsctl.validation import choice, instance, integer, plant_friction, real_scalar, real_vector
 from gtsctl.simulation.metrics import DenseTrace, metric_grid
-from gtsctl.models.registry import CONTROLLERS, ENGINES, FRICTION_MODELS, PLANT_KINDS, STATE_NAMES
+from gtsctl.models.registry import CONTROLLERS, DEFAULT_ATOL, DEFAULT_RTOL, ENGINES, FRICTION_MODELS, PLANT_KINDS, STATE_NAMES
 
 __all__ = [
     "SolverOptions",
@@ -90,14 +90,14 @@ class SolverOptions:
 
     Examples
     --------
-    >>> opts = SolverOptions(rtol=1e-10, atol=1e-12)
-    >>> opts.method, opts.rtol
-    ('RK45', 1e-10)
+    >>> opts = SolverOptions(rtol=1e-8, atol=1e-10)
+    >>> opts.method, opts.rtol, SolverOptions().rtol     # the default: DEFAULT_RTOL, as every entry point
+    ('RK45', 1e-08, 1e-10)
     """
 
     method: str = "RK45"
-    rtol: float = 1e-8
-    atol: float = 1e-10
+    rtol: float = DEFAULT_RTOL
+    atol: float = DEFAULT_ATOL
     max_step: float = math.inf
     max_nfev: int = 100_000
     max_wall_time: float = 120.0

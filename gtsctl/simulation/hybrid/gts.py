@@ -31,7 +31,7 @@ from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.models import hybrid_gts as hg
 from gtsctl.models.hybrid_gts import gts_torque  # a kernel: the batch kernel reads the output row's tau
 from gtsctl.models.dynamics import describe_mode
-from gtsctl.models.registry import FRICTION_CODES, FRICTION_TWO_LINE, PLANT_CODES
+from gtsctl.models.registry import DEFAULT_ATOL, DEFAULT_RTOL, FRICTION_CODES, FRICTION_TWO_LINE, PLANT_CODES
 from gtsctl.params import ParamVector
 from gtsctl.simulation.hybrid.trouble import fl_law_problem
 from gtsctl.simulation.rk45 import _pvec  # a kernel: the ParamVector of a parameter row
@@ -489,7 +489,7 @@ def resolve_backend(requested: str) -> str:
 
 
 def run_gts(model: HybridModel, d, x0, t_eval, t0: float, t_final: float, *, backend: str, method: str = "RK45",
-            rtol: float = 1e-10, atol: float = 1e-12, max_step: float = math.inf, max_nfev: int = 10**6,
+            rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL, max_step: float = math.inf, max_nfev: int = 10**6,
             max_event_rate: float = 1000.0, event_burst: int = 50, state_limit: float = 1e8,
             refine: bool = True) -> RawRun:
     """Run ``model`` with data ``d`` on ``backend`` ('numba': compiled RK45; 'scipy': solve_ivp ``method``).

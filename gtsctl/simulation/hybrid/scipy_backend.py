@@ -19,6 +19,7 @@ from scipy.integrate import solve_ivp
 
 from gtsctl.simulation.hybrid.engine import ST_BAD_INITIAL, ST_BUDGET, ST_CHATTER, ST_DIVERGED, ST_OK, \
     ST_STEP_TOO_SMALL
+from gtsctl.models.registry import DEFAULT_ATOL, DEFAULT_RTOL
 from gtsctl.simulation.hybrid.model import HybridModel, RawRun
 
 __all__ = ["run_scipy"]
@@ -50,7 +51,7 @@ def _full_field(model, t, x, mode, d):
 
 
 def run_scipy(model: HybridModel, d, x0, t_eval, t0: float, t_final: float, *, method: str = "DOP853",
-              rtol: float = 1e-10, atol: float = 1e-12, max_step: float = math.inf, max_nfev: int = 10**6,
+              rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL, max_step: float = math.inf, max_nfev: int = 10**6,
               max_event_rate: float = 1000.0, event_burst: int = 50, state_limit: float = 1e8,
               refine: bool = True) -> RawRun:
     """Run the declaration ``model`` with data ``d`` from x0 at t0 to t_final; sample at t_eval.
