@@ -124,7 +124,7 @@ def run_case(case: Case, t_final: float, points: int) -> tuple[Row, object | Non
     try:
         loop = gtsctl.FastClosedLoop(case.plant, params=case.params, design_params=case.design,
                                      friction=case.friction, sign_at_rest=case.sign_at_rest)
-        res = loop.simulate(t=t)
+        res = loop.simulate(t_eval=t)
     except GtsctlNumericalError as exc:
         return Row(case.plant, case.friction, case.change, math.nan, math.nan, -1, None, "failed",
                    None, None, str(exc).splitlines()[0]), None

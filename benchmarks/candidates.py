@@ -68,11 +68,11 @@ def compare_candidates(repeat: int = MIN_REPEAT, rtol: float = BENCH_RTOL, atol:
         return np.asarray(r.outputs[0]), None
 
     def plain_scipy():
-        r = loop.simulate(x0, PAPER_R, t_eval, rtol=rtol, atol=atol, backend="scipy")
+        r = loop.simulate(x0, PAPER_R, t_eval=t_eval, rtol=rtol, atol=atol, backend="scipy")
         return r.theta_l, r.nfev
 
     def fast():
-        r = loop.simulate(x0, PAPER_R, t_eval, rtol=rtol, atol=atol)
+        r = loop.simulate(x0, PAPER_R, t_eval=t_eval, rtol=rtol, atol=atol)
         return r.theta_l, r.nfev
 
     def numba_rhs_solve_ivp():

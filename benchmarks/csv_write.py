@@ -1,8 +1,8 @@
-"""``gtsctl simulate --points N --csv FILE``, its two parts side by side: the run, and the CSV text.
+"""``gtsctl simulate --t-eval N --csv FILE``, its two parts side by side: the run, and the CSV text.
 
 Run:  python benchmarks/csv_write.py [--points 1000000] [--dir /tmp]
 
-In one process, on one result of ``gtsctl.simulate(points=N)`` (the paper's scenario, smooth
+In one process, on one result of ``gtsctl.simulate(t_eval=N)`` (the paper's scenario, smooth
 plant, event engine), each writer once, in this order:
 
 * ``blocks``: :func:`gtsctl.simulation.output.write_csv` (blocks of rows, one ``%`` each);
@@ -44,9 +44,9 @@ def main(argv=None) -> int:
     ap.add_argument("--points", type=int, default=1_000_000)
     ap.add_argument("--dir", default=None, help="folder for the files (default: a temporary one)")
     args = ap.parse_args(argv)
-    gtsctl.simulate(points=11)  # compile or load the engine: not the run's time
+    gtsctl.simulate(t_eval=11)  # compile or load the engine: not the run's time
     t0 = time.perf_counter()
-    res = gtsctl.simulate(points=args.points)
+    res = gtsctl.simulate(t_eval=args.points)
     t_run = time.perf_counter() - t0
     times = {}
     with tempfile.TemporaryDirectory(dir=args.dir, prefix="gtsctl-csv-") as tmp:
@@ -80,7 +80,7 @@ def main(argv=None) -> int:
         size = os.path.getsize(blocks)
     print(f"machine: {os.cpu_count()} cpus, load average {os.getloadavg()[0]:.2f}; {args.points} points, "
           f"{size / 1e6:.0f} MB of CSV")
-    print(f"gtsctl.simulate(points={args.points})          {t_run:7.2f} s   (goal <= 5 s)")
+    print(f"gtsctl.simulate(t_eval={args.points})          {t_run:7.2f} s   (goal <= 5 s)")
     for name, what in (("blocks", "write_csv (blocks of rows)"), ("rows", "csv.writer row per sample (before)"),
                        ("savetxt", "np.savetxt fmt='%.17g'"), ("disk", "the same text, written and fsynced")):
         print(f"{what:42s} {times[name]:7.2f} s   {times[name] / times['disk']:6.1f} x disk")

@@ -99,7 +99,7 @@ def pid_parts(repeat: int = 3) -> tuple[float, float]:
     sim, pred = [], []
     for _ in range(repeat):
         t0 = time.perf_counter()
-        gtsctl.simulate_pid_loop(loop, t_final=ex.t_final, samples_per_second=100.0)
+        gtsctl.simulate_pid_loop(loop, t_final=ex.t_final, t_eval=int(math.ceil(ex.t_final * 100.0)) + 1)
         t1 = time.perf_counter()
         gtsctl.predict_pid_loop(loop)
         t2 = time.perf_counter()

@@ -129,12 +129,12 @@ def main(argv=None) -> int:
               for i in sample]
     t0 = time.perf_counter()
     for prm in plants:
-        simulate(plant="hybrid4", params=prm, design_params=TABLE1, points=samples[0])
+        simulate(plant="hybrid4", params=prm, design_params=TABLE1, t_eval=samples[0])
     dt = time.perf_counter() - t0
     rows.append((f"loop of simulate(), {samples[0]} samples", len(plants), dt, len(plants) / dt))
     t0 = time.perf_counter()
     for prm in plants:
-        FastClosedLoop(plant="hybrid4", params=prm, design_params=TABLE1).simulate(t=t)
+        FastClosedLoop(plant="hybrid4", params=prm, design_params=TABLE1).simulate(t_eval=t)
     dt = time.perf_counter() - t0
     rows.append((f"loop of FastClosedLoop.simulate(), {samples[0]} samples", len(plants), dt, len(plants) / dt))
 

@@ -167,10 +167,10 @@ def reproduce(out_dir, quick: bool = False) -> Reproduction:
     p = TABLE1
     r = PAPER_REFERENCE
 
-    runs = {name: simulate(points=points, **kw) for name, (label, kw) in SCENARIOS.items()
+    runs = {name: simulate(t_eval=points, **kw) for name, (label, kw) in SCENARIOS.items()
             if not (quick and name in SLOW_COMPARISONS)}
     runs["smooth_open_loop_2Nm"] = simulate(plant="smooth", controller="none", open_loop_torque=2.0,
-                                            engine="events", points=points)
+                                            engine="events", t_eval=points)
 
     # linear chain from z(0) = T(x0): the exact answer for the smooth plant
     import control as ct

@@ -17,7 +17,8 @@ import numpy as np
 
 from gtsctl.errors import GtsctlInputError, GtsctlTypeError
 
-__all__ = ["shown", "is_real_number", "real_scalar", "real_vector", "integer", "instance", "choice", "plant_friction"]
+__all__ = ["shown", "is_real_number", "real_scalar", "real_vector", "integer", "instance", "choice", "plant_friction",
+           "output_times"]
 
 
 def _got(value) -> str:
@@ -401,6 +402,71 @@ def plant_friction(plant: str, friction: str) -> str:
         raise GtsctlInputError(f"friction = {friction!r} applies to the physical plant only; "
                                f"the {plant} model has the two-line friction of eq. 7")
     return friction
+
+
+def output_times(t_eval, t_final: float | None, *, default: int = 1001, start: str = "zero") -> np.ndarray:
+    """The output times of a run from ``t_eval``: None, a number of times, or the times themselves.
+
+    One keyword for the time grid at every entry point (``docs/vocabulary.md``; scipy's and
+    python-control's ``t_eval``).
+
+    Parameters
+    ----------
+    t_eval : None, int or array_like
+        None: ``default`` times evenly spaced on [0, t_final]; an integer n >= 2: n such times;
+        a sequence: those times [s], strictly increasing and finite.
+    t_final : float or None
+        End of the run [s] (checked by the caller); None: the sequence ends the run.
+    default : int
+        The number of times for ``t_eval=None``.
+    start : {'zero', 'any'}
+        'zero': the times lie in [0, t_final] (the run starts at t = 0); 'any': the run starts
+        at ``t_eval[0]`` (the fast path), and only ``t_eval[-1] <= t_final`` is asked.
+
+    Returns
+    -------
+    ndarray
+        A new float array of at least 2 times.
+
+    Raises
+    ------
+    GtsctlTypeError
+        Not a number of times nor a sequence of numbers (``t_eval='0:10'``, ``t_eval=10.0``).
+    GtsctlInputError
+        Fewer than 2 times, a non-finite or decreasing time, or a time outside the run.
+
+    See Also
+    --------
+    integer
+
+    Examples
+    --------
+    >>> output_times(None, 10.0, default=3).tolist(), output_times(5, 1.0).tolist()
+    ([0.0, 5.0, 10.0], [0.0, 0.25, 0.5, 0.75, 1.0])
+    >>> output_times([0.0, 2.0, 1.0], 10.0)
+    Traceback (most recent call last):
+    ...
+    gtsctl.errors.GtsctlInputError: t_eval = [0.0, 2.0, 1.0] must be strictly increasing times [s]
+    """
+    if t_eval is None or (is_real_number(t_eval) and isinstance(t_eval, (int, np.integer))):
+        n = default if t_eval is None else integer("t_eval", t_eval, minimum=2)
+        if t_final is None:
+            raise GtsctlInputError(f"t_eval = {t_eval!r} (a number of times) needs a t_final")
+        return np.linspace(0.0, float(t_final), n)
+    if isinstance(t_eval, (str, bytes)) or np.ndim(t_eval) != 1 or np.asarray(t_eval).dtype.kind not in "iuf":
+        raise GtsctlTypeError(f"t_eval = {_short(t_eval)} must be a number of output times or the times in seconds "
+                              f"(got {_got(t_eval)})")
+    arr = np.array(t_eval, dtype=float)
+    if arr.size < 2:
+        raise GtsctlInputError(f"t_eval = {shown(t_eval)}: give at least 2 output times")
+    if not np.isfinite(arr).all():
+        raise GtsctlInputError(f"t_eval = {shown(t_eval)} contains a non-finite time")
+    if not (arr[1:] > arr[:-1]).all():
+        raise GtsctlInputError(f"t_eval = {shown(t_eval)} must be strictly increasing times [s]")
+    if (start == "zero" and arr[0] < 0.0) or (t_final is not None and arr[-1] > t_final):
+        lo = "0" if start == "zero" else "t_eval[0]"
+        raise GtsctlInputError(f"t_eval = {shown(t_eval)} must lie in [{lo}, t_final = {t_final!r}] s")
+    return arr
 
 
 def _short(value) -> str:

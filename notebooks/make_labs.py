@@ -400,7 +400,7 @@ checks.check_exact_switch_count(answer_exact)"""),
 Watch the count change with the grid:"""),
     ("code", """\
 for points in ((101, 1001) if QUICK else (101, 1001, 10001)):
-    plain = gtsctl.simulate("hybrid4", engine="ivp", points=points)
+    plain = gtsctl.simulate("hybrid4", engine="ivp", t_eval=points)
     print(f"ivp, {points:6d} samples: {plain.switch_count} switches counted, theta_l(10 s) = {plain.theta_l[-1]:.4f} rad")
 print(f"events:               {h4.switch_count} switches,         theta_l(10 s) = {h4.theta_l[-1]:.4f} rad")"""),
     ("md", """\

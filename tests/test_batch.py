@@ -58,13 +58,13 @@ def test_batch_equals_single_runs(plants, design, plant, friction):
     x0 = np.array([PAPER_X0, (1.0, 0.0, 5.0, 0.0), (0.0, 0.0, 0.0, 0.0), PAPER_X0, (2.0, -1.0, 10.0, 2.0),
                    (3.0, 0.0, 15.0, 0.0)])
     r = np.array([2.0, 1.0, 0.5, -1.0, 2.0, 3.0])
-    res = run_batch(loop, params=plants, x0=x0, r=r, t=T, design=design)
+    res = run_batch(loop, params=plants, x0=x0, r=r, t_eval=T, design=design)
     assert res.n_runs == 6 and np.all(res.ok)
     events = []
     for i, prm in enumerate(plants):
         single = FastClosedLoop(plant, friction=friction, params=prm,
                                 design_params=TABLE1 if design == "nominal" else prm)
-        one = single.simulate(x0[i], r[i], T)
+        one = single.simulate(x0[i], r[i], t_eval=T)
         assert np.max(np.abs(res.x[i] - one.x)) <= 1e-12
         assert np.max(np.abs(res.outputs["tau"][i] - one.tau)) <= 1e-10  # N m
         assert res.event_count[i] == len(one.events) and res.switch_count[i] == one.switch_count
@@ -97,16 +97,16 @@ def test_no_compile_per_run(plants, engine):
     """Parameters, x0, r and the design are run-time values: a second batch with other
     values adds no signature to the dispatcher run_batch calls (it has one after the first)."""
     loop = FastClosedLoop("smooth")  # the state-decided engine is exact on it (no warning)
-    run_batch(loop, params=plants[:2], t=T, engine=engine)
+    run_batch(loop, params=plants[:2], t_eval=T, engine=engine)
     dispatcher = _batch_dispatcher(engine)
     before = len(dispatcher.signatures)
     assert before >= 1  # this is the dispatcher the first batch compiled
-    run_batch(loop, params=plants, x0=PAPER_X0, r=np.linspace(1, 2, 6), t=T, design="matched", engine=engine)
+    run_batch(loop, params=plants, x0=PAPER_X0, r=np.linspace(1, 2, 6), t_eval=T, design="matched", engine=engine)
     assert len(dispatcher.signatures) == before
 
 
 def test_executor_and_chunks(plants):
-    serial = run_batch(FastClosedLoop(), params=plants, t=T)
+    serial = run_batch(FastClosedLoop(), params=plants, t_eval=T)
 
     class CountingExecutor:
         """The smallest concurrent.futures-like executor: map(fn, iterable)."""
@@ -120,11 +120,11 @@ def test_executor_and_chunks(plants):
             return [fn(t) for t in reversed(tasks)]  # out of order on purpose
 
     ex = CountingExecutor()
-    chunked = run_batch(FastClosedLoop(), params=plants, t=T, executor=ex, chunksize=4)
+    chunked = run_batch(FastClosedLoop(), params=plants, t_eval=T, executor=ex, chunksize=4)
     assert [t.first_index for t in ex.tasks] == [0, 4]
     np.testing.assert_array_equal(chunked.x, serial.x)
     with ThreadPoolExecutor(2) as pool:
-        threaded = run_batch(FastClosedLoop(), params=plants, t=T, executor=pool)
+        threaded = run_batch(FastClosedLoop(), params=plants, t_eval=T, executor=pool)
     np.testing.assert_array_equal(threaded.x, serial.x)
 
 
@@ -132,14 +132,14 @@ def test_tasks_pickle_and_run_in_a_process_pool(plants):
     loop = FastClosedLoop()
     rows = np.array([p.vector() for p in plants[:2]])
     task = BatchTask(loop=loop, x0=np.array([PAPER_X0] * 2), plant_rows=rows, design_rows=rows,
-                     r=np.array([2.0, 1.0]), t=T)
+                     r=np.array([2.0, 1.0]), t_eval=T)
     direct = run_chunk(task)
     again = run_chunk(pickle.loads(pickle.dumps(task)))
     np.testing.assert_array_equal(direct.x, again.x)
     assert direct.x.shape == (2, 4, T.size) and direct.out.shape == (2, len(OUTPUT_NAMES), T.size)
-    serial = run_batch(loop, params=plants[:3], t=T)
+    serial = run_batch(loop, params=plants[:3], t_eval=T)
     with ProcessPoolExecutor(1) as pool:
-        pooled = run_batch(loop, params=plants[:3], t=T, executor=pool)
+        pooled = run_batch(loop, params=plants[:3], t_eval=T, executor=pool)
     np.testing.assert_array_equal(pooled.x, serial.x)
 
 
@@ -147,8 +147,8 @@ def test_failed_run_raise_or_record():
     # run 1 has rho = 1e7: Ts' underflows in the gap and the FL law is singular at t = 0
     sets = [TABLE1, TABLE1.replace(rho=1e7), TABLE1]
     with pytest.raises(GtsctlNumericalError, match="run 1: .*non-finite"):
-        run_batch(FastClosedLoop(), params=sets, t=T, design="matched")
-    res = run_batch(FastClosedLoop(), params=sets, t=T, design="matched", on_error="record")
+        run_batch(FastClosedLoop(), params=sets, t_eval=T, design="matched")
+    res = run_batch(FastClosedLoop(), params=sets, t_eval=T, design="matched", on_error="record")
     assert res.status.tolist()[0] == 0 and res.status.tolist()[2] == 0 and res.status[1] != 0
     assert len(res.messages) == 1 and res.messages[0].startswith("run 1:")
     assert np.all(np.isfinite(res.x[[0, 2]]))
@@ -165,12 +165,12 @@ def test_failed_run_raise_or_record():
 ])
 def test_bad_batch_arguments(plants, kw, match):
     with pytest.raises(GtsctlInputError, match=match):
-        run_batch(FastClosedLoop(), params=plants[:3], t=T, **kw)
+        run_batch(FastClosedLoop(), params=plants[:3], t_eval=T, **kw)
 
 
 def test_batch_over_initial_states_only():
     x0 = np.array([[2.0, 0.5, 10.0, 1.0], [1.0, 0.0, 5.0, 0.0]])
-    res = run_batch(FastClosedLoop(), x0=x0, t=T)
+    res = run_batch(FastClosedLoop(), x0=x0, t_eval=T)
     assert res.n_runs == 2
     assert np.allclose(res.plant_rows, np.array(TABLE1.vector())[None, :].repeat(2, axis=0))
     assert res.plant_rows.shape == (2, len(FIELDS))
@@ -180,7 +180,7 @@ def test_batch_over_initial_states_only():
 
 def test_bad_params_entry():
     with pytest.raises(GtsctlInputError, match=r"params\[1\]"):
-        run_batch(FastClosedLoop(), params=[TABLE1, {"J_l": 1.0}], t=T)
+        run_batch(FastClosedLoop(), params=[TABLE1, {"J_l": 1.0}], t_eval=T)
 
 
 @pytest.mark.parametrize("plant, friction", [("hybrid4", None), ("physical", "stribeck"), ("smooth", None)])
@@ -194,7 +194,7 @@ def test_event_and_switch_counts_match_scipy(plant, friction):
 
     loop = FastClosedLoop(plant, **({"friction": friction} if friction else {}))
     x0 = np.array([PAPER_X0, [2.0, 0.0, 10.0, 0.0], [1.0, -0.3, 5.0, 2.0]])
-    batch = run_batch(loop, x0=x0, t=np.linspace(0.0, 10.0, 101))
+    batch = run_batch(loop, x0=x0, t_eval=np.linspace(0.0, 10.0, 101))
     want_ev, want_sw = [], []
     for row in x0:
         ref = simulate_events(plant, fl_feedback(TABLE1, -3, 2.0), row, 10.0, TABLE1, method="DOP853",
@@ -212,7 +212,7 @@ def test_event_and_switch_counts_match_scipy(plant, friction):
 
 
 def test_ivp_batch_has_no_event_count():
-    batch = run_batch(FastClosedLoop("smooth"), r=[1.0, 2.0], t=np.linspace(0.0, 10.0, 51), engine="ivp")
+    batch = run_batch(FastClosedLoop("smooth"), r=[1.0, 2.0], t_eval=np.linspace(0.0, 10.0, 51), engine="ivp")
     assert batch.event_count is None and batch.metrics()["events"] is None
     df = batch.to_pandas()
     # an ivp run's switches are counted on the output grid: the mode changes between samples

@@ -99,7 +99,7 @@ def test_bench_events_json(capsys):
     # the event-exact engine on hybrid4: both back ends see the same switches (the scipy
     # back end as the independent implementation; same RK45 method, rtol 1e-8: agreement to
     # the event-location rounding, bound 1e-6), every random start of the batch finishes
-    assert main(["bench", "--plant", "hybrid4", "--json", "--repeat", "5", "--points", "101",
+    assert main(["bench", "--plant", "hybrid4", "--json", "--repeat", "5", "--t-eval", "101",
                  "--events-batch", "10"]) == 0
     d = json.loads(capsys.readouterr().out)
     for key in ["iop_s", "events_scipy_s", "events_fast_s", "ivp_fast_s", "events_ratio", "events_vs_ivp",

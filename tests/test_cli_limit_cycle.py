@@ -131,7 +131,7 @@ def test_an_x0_beyond_the_state_limit_is_refused_as_simulate_does(capsys):
     """Issue 21: --x0 1e300,0,0,0 accepted, then "diverged at t = 0 s", exit 0."""
     assert main([*README_LOOP, "--stiffness", "0.3", "--x0", "1e300,0,0,0"]) == 2
     err_lc = capsys.readouterr().err
-    assert main(["simulate", "--x0", "1e300,0,0,0", "--points", "11"]) == 2
+    assert main(["simulate", "--x0", "1e300,0,0,0", "--t-eval", "11"]) == 2
     err_sim = capsys.readouterr().err
     for err in (err_lc, err_sim):
         assert err.count("\n") == 1 and "x0" in err and "beyond the state limit 1e+08" in err, err

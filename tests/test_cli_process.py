@@ -22,7 +22,7 @@ from gtsctl.cli import EXIT_INTERRUPTED, main
 
 DRIVER = "import sys; from gtsctl.cli import main; sys.exit(main(sys.argv[1:]))"
 """What the ``gtsctl`` console script runs (pyproject's entry point is gtsctl.cli:main)."""
-QUICK = ["--t-final", "1", "--points", "11"]
+QUICK = ["--t-final", "1", "--t-eval", "11"]
 TIMEOUT = 300  # [s] a case that needs longer has hung (generous: the machine may be loaded)
 
 
@@ -123,7 +123,7 @@ def compiled_engine(tmp_path_factory):
     signal lands inside numba's compiler, where an exception unwinding through LLVM has crashed
     the process (SIGSEGV, seen once in CI): that is numba's internals, not the solve.
     """
-    res = gtsctl(["simulate", "--plant", "hybrid4", "--points", "11"], tmp_path_factory.mktemp("warm"), timeout=1800)
+    res = gtsctl(["simulate", "--plant", "hybrid4", "--t-eval", "11"], tmp_path_factory.mktemp("warm"), timeout=1800)
     assert res.returncode == 0, res.stderr
 
 
@@ -151,7 +151,7 @@ def test_signal_during_a_solve(work, tmp_path_factory, sig, compiled_engine):
 def test_signal_during_a_write(work, tmp_path_factory, sig):
     marker = tmp_path_factory.mktemp("marker") / "writing"
     before = snapshot(work)
-    proc = subprocess.Popen(_cmd([marker, "simulate", "--t-final", "10", "--points", "2001", "--csv", "old.csv"],
+    proc = subprocess.Popen(_cmd([marker, "simulate", "--t-final", "10", "--t-eval", "2001", "--csv", "old.csv"],
                                  SLOW_WRITE),
                             cwd=work, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     _wait_for(marker.exists, proc, "the CSV write started")
@@ -183,7 +183,7 @@ def test_csv_dash_is_standard_output(work):
     proc = gtsctl(["simulate", *QUICK, "--csv", "-"], work)
     assert proc.returncode == 0 and proc.stderr == ""
     lines = proc.stdout.splitlines()
-    # header + one row per point (--points 11)
+    # header + one row per point (--t-eval 11)
     assert lines[0] == "t,theta_l,omega_l,theta_m,omega_m,tau,mode" and len(lines) == 12
     assert lines[1].startswith("0.0,2.0,0.5,10.0,1.0,")  # x0 of the paper, t = 0
     assert not (work / "-").exists()
@@ -265,7 +265,7 @@ def read_only(tmp_path):
 def test_full_disk_csv(full_disk):
     before = snapshot(full_disk)
     # 2001 rows of 7 numbers are ~250 kB: more than the 24 KiB left
-    assert_fails(gtsctl(["simulate", "--points", "2001", "--csv", full_disk / "old.csv"], full_disk), 2,
+    assert_fails(gtsctl(["simulate", "--t-eval", "2001", "--csv", full_disk / "old.csv"], full_disk), 2,
                  "--csv", "old.csv", "No space left on device")
     assert snapshot(full_disk) == before
 
@@ -353,7 +353,7 @@ def test_huge_integer_in_toml(work):
 
 @pytest.mark.parametrize("args, needles", [
     (["simulate", "--t-final", "1" + "0" * 400], ["--t-final", "not a finite number"]),
-    (["simulate", "--points", "1" + "0" * 400], ["--points", "too many points"]),
+    (["simulate", "--t-eval", "1" + "0" * 400], ["--t-eval", "too many points"]),
     (["simulate", "--x0", "1" + "0" * 400 + ",0,0,0"], ["--x0", "not a finite number"]),
     (["limit-cycle", "--kp", "1" + "0" * 400, "--ki", "0", "--kd", "0"], ["--kp", "not a finite number"]),
 ])
@@ -460,7 +460,7 @@ def test_limit_cycle_full_disk_plot(full_disk):
 def test_bench_in_a_read_only_folder_writes_nothing(read_only):
     """bench has no output file: it runs in a folder it cannot write and leaves it unchanged."""
     before = snapshot(read_only)
-    proc = gtsctl(["bench", "--repeat", "5", "--points", "101", "--batch", "2", "--json"], read_only, timeout=1800)
+    proc = gtsctl(["bench", "--repeat", "5", "--t-eval", "101", "--batch", "2", "--json"], read_only, timeout=1800)
     assert proc.returncode == 0, proc.stderr
     assert "Traceback" not in proc.stderr and proc.stdout.lstrip().startswith("{")
     assert snapshot(read_only) == before

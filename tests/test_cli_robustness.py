@@ -14,7 +14,7 @@ from gtsctl.cli._common import MAX_POINTS
 from gtsctl.cli.limit_cycle import MAX_T_FINAL
 
 LOOP = ["--kp", "1", "--ki", "0.2", "--kd", "0.02"]
-QUICK_SIM = ["--t-final", "1", "--points", "11", "--json"]
+QUICK_SIM = ["--t-final", "1", "--t-eval", "11", "--json"]
 
 
 def run(capsys, argv):
@@ -84,12 +84,12 @@ def test_params_empty_path(capsys):
 
 @pytest.mark.parametrize("sub", ["simulate", "bench"])
 def test_points_capped(capsys, sub):
-    one_error(capsys, [sub, "--points", "100000000"], 2, "--points", "'100000000'", "1_000_000")
+    one_error(capsys, [sub, "--t-eval", "100000000"], 2, "--t-eval", "'100000000'", "1_000_000")
 
 
 def test_points_cap_is_inclusive():
-    args = build_parser().parse_args(["simulate", "--points", str(MAX_POINTS)])
-    assert args.points == MAX_POINTS
+    args = build_parser().parse_args(["simulate", "--t-eval", str(MAX_POINTS)])
+    assert args.t_eval == MAX_POINTS
 
 
 def test_limit_cycle_t_final_capped(capsys):
@@ -144,7 +144,7 @@ def test_negative_value_without_equals_matches_the_equals_form(capsys, spaced, j
 
 def test_negative_values_reach_the_simulation(capsys):
     code, out, _ = run(capsys, ["simulate", "--x0", "-1,0,0,0", "--poles", "-1,-2,-3,-4", "--ref", "-0.5",
-                                "--t-final", "0.1", "--points", "3", "--json"])
+                                "--t-final", "0.1", "--t-eval", "3", "--json"])
     # the scenario echoed in the JSON is exactly what was typed
     summary = json.loads(out)
     assert code == 0 and summary["x0"] == [-1.0, 0.0, 0.0, 0.0] and summary["reference"] == -0.5

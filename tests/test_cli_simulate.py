@@ -28,7 +28,7 @@ def test_defaults_are_the_paper_scenario(capsys):
 
 def test_text_output_and_files(tmp_path, capsys):
     csv_path, png = tmp_path / "run.csv", tmp_path / "run.png"
-    assert main(["simulate", "--points", "201", "--t-final", "4", "--csv", str(csv_path), "--plot", str(png)]) == 0
+    assert main(["simulate", "--t-eval", "201", "--t-final", "4", "--csv", str(csv_path), "--plot", str(png)]) == 0
     out = capsys.readouterr().out
     assert "settling time" in out and "max |tau|" in out
     data = np.loadtxt(csv_path, delimiter=",", skiprows=1)
@@ -41,7 +41,7 @@ def test_complex_poles_and_params_file(tmp_path, capsys):
     toml = tmp_path / "g.toml"
     toml.write_text("J_l = 0.6\n")
     assert main(["simulate", "--poles=-2+1j,-2-1j,-5,-5", "--ref", "1", "--x0", "0,0,0,0", "--t-final", "6",
-                 "--points", "301", "--params", str(toml), "--json"]) == 0
+                 "--t-eval", "301", "--params", str(toml), "--json"]) == 0
     s = _json(capsys)
     assert s["poles"][0] == [-2.0, 1.0]
     assert abs(s["steady_state_error"]) < 1e-4  # chain poles at -2, -5: e^-12 * poly at 6 s
@@ -70,7 +70,7 @@ def test_events_method_counts_switches_exactly(capsys):
     (["--ref", "inf"], "--ref"),
     (["--plant", "rigid"], "--plant"),
     (["--controller", "pid"], "--controller"),
-    (["--points", "1"], "--points"),
+    (["--t-eval", "1"], "--t-eval"),
     (["--poles", "-1,-2"], "--poles"),
     (["--poles=-2+1j,-2,-3,-4"], "conjugate"),
     (["--tau-max", "-5"], "--tau-max"),
@@ -98,7 +98,7 @@ def test_default_switch_count_does_not_depend_on_the_output_grid(plant, capsys):
     # Issue 4: the default method is event-driven, so the count is the same for any grid.
     counts = []
     for n in ("101", "5001"):
-        assert main(["simulate", "--plant", plant, "--points", n, "--json"]) == 0
+        assert main(["simulate", "--plant", plant, "--t-eval", n, "--json"]) == 0
         s = _json(capsys)
         assert s["switch_count_on"] == "events"
         counts.append(s["switch_count"])
@@ -130,7 +130,7 @@ def test_a_singular_fl_law_is_named_not_a_diverged_state(tmp_path, capsys, plant
     """Issue 21: "the state diverged at t = 0 s" for a finite paper state; the cause is the FL law."""
     prm = tmp_path / "p.toml"
     prm.write_text(toml)
-    assert main(["simulate", "--plant", plant, "--params", str(prm), "--points", "11"]) == 3
+    assert main(["simulate", "--plant", plant, "--params", str(prm), "--t-eval", "11"]) == 3
     cap = capsys.readouterr()
     assert cap.out == "" and cap.err.count("\n") == 1, cap.err
     assert "the FL law is singular at q = 0 rad" in cap.err and "Lg Lf^3 h = 0" in cap.err
@@ -144,7 +144,7 @@ def test_an_unresolvable_stiffness_is_named_not_chattering(tmp_path, capsys, pla
     Contact period 2 pi/sqrt(k_r (1/J_m + k_g^2/J_l)) = 6.28e-12 s (hand), below 1e-9 of t_final = 10 s."""
     prm = tmp_path / "p.toml"
     prm.write_text("k_r = 1e12\nJ_m = 1e-12\n")
-    assert main(["simulate", "--plant", plant, "--params", str(prm), "--points", "11"]) == 3
+    assert main(["simulate", "--plant", plant, "--params", str(prm), "--t-eval", "11"]) == 3
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "mesh stiffness k_r = 1e+12" in err and "contact period of 6.28e-12 s" in err
     assert "chattering" not in err and "crawling" not in err and "diverged" not in err

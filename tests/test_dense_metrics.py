@@ -112,7 +112,7 @@ def test_batch_dense_metrics_equal_dense_trace_at_any_grid(plant, friction):
     ref = np.array([_reference(loop, k) for k in range(len(PLANTS))])
     finals = []
     for points in (2, 101, 1001, 100000):
-        res = run_batch(loop, params=PLANTS, x0=X0, r=2.0, t=np.linspace(0.0, 10.0, points), rtol=1e-10, atol=1e-12,
+        res = run_batch(loop, params=PLANTS, x0=X0, r=2.0, t_eval=np.linspace(0.0, 10.0, points), rtol=1e-10, atol=1e-12,
                         dense_metrics=True)
         got = np.column_stack([res.dense_metrics[k] for k in ("peak_torque", "peak_time", "settling_time")])
         np.testing.assert_array_equal(got, ref)  # bit for bit, whatever the output grid
@@ -130,7 +130,7 @@ def test_batch_dense_metrics_equal_simulate(plant, friction):
     from gtsctl.simulation.simulator import SolverOptions, simulate
 
     ref = simulate(plant=plant, friction=friction, solver=SolverOptions(rtol=1e-8, atol=1e-10)).summary()
-    res = run_batch(FastClosedLoop(plant, friction=friction), t=[0.0, 10.0], rtol=1e-8, atol=1e-10,
+    res = run_batch(FastClosedLoop(plant, friction=friction), t_eval=[0.0, 10.0], rtol=1e-8, atol=1e-10,
                     dense_metrics=True)
     assert res.dense_metrics["peak_torque"][0] == pytest.approx(ref["max_abs_tau"], rel=1e-12, abs=1e-12)
     ts = ref["settling_time"]
@@ -148,12 +148,12 @@ def test_a_thinned_metric_grid_falls_back_to_dense_trace(monkeypatch):
     from gtsctl.simulation.fastpath import FastClosedLoop
 
     loop = FastClosedLoop("hybrid4")
-    full = run_batch(loop, params=PLANTS[:2], x0=X0[:2], t=[0.0, 10.0], rtol=1e-10, atol=1e-12, dense_metrics=True)
+    full = run_batch(loop, params=PLANTS[:2], x0=X0[:2], t_eval=[0.0, 10.0], rtol=1e-10, atol=1e-12, dense_metrics=True)
     calls = []
     rerun = exact._dense_metrics_rerun
     monkeypatch.setattr(exact, "_dense_metrics_rerun", lambda task, k: calls.append(k) or rerun(task, k))
     monkeypatch.setattr(metrics, "MAX_METRIC_POINTS", 200)  # the kernel's cap only: 200 points < 8 per step
-    thin = run_batch(loop, params=PLANTS[:2], x0=X0[:2], t=[0.0, 10.0], rtol=1e-10, atol=1e-12, dense_metrics=True)
+    thin = run_batch(loop, params=PLANTS[:2], x0=X0[:2], t_eval=[0.0, 10.0], rtol=1e-10, atol=1e-12, dense_metrics=True)
     assert calls == [0, 1]
     for key in ("peak_torque", "peak_time", "settling_time"):
         np.testing.assert_array_equal(thin.dense_metrics[key], full.dense_metrics[key])
@@ -166,4 +166,4 @@ def test_dense_metrics_need_the_event_engine():
 
     with pytest.raises(GtsctlInputError, match="dense_metrics=True needs engine='events'"):
         run_batch(FastClosedLoop("smooth"), dense_metrics=True, engine="ivp")
-    assert run_batch(FastClosedLoop("smooth"), t=[0.0, 10.0]).dense_metrics is None
+    assert run_batch(FastClosedLoop("smooth"), t_eval=[0.0, 10.0]).dense_metrics is None

@@ -78,7 +78,7 @@ def test_fast_entry_points_return_the_event_exact_numbers(compiled, plant, frict
     ref = compiled[plant, friction, scenario]
     x0, r, poles = SCENARIOS[scenario]
     loop = FastClosedLoop(plant=plant, friction=friction or "viscous", poles=poles)
-    fast = loop.simulate(x0, r, GRID)
+    fast = loop.simulate(x0, r, t_eval=GRID)
     assert fast.engine == "events" and fast.backend == "numba"
     np.testing.assert_array_equal(fast.x, ref.x)
     np.testing.assert_array_equal(fast.tau, ref.tau)
@@ -97,11 +97,11 @@ def test_the_issue_numbers_are_gone():
     # scipy engine's (DOP853), which the fast path must now reproduce within 1e-7 rad
     for plant, friction in [("hybrid4", None), ("physical", "stribeck")]:
         exact = _runs(plant, friction, "paper").x[0, -1]
-        fast = FastClosedLoop(plant=plant, friction=friction or "viscous").simulate(t=GRID).theta_l[-1]
+        fast = FastClosedLoop(plant=plant, friction=friction or "viscous").simulate(t_eval=GRID).theta_l[-1]
         assert abs(fast - exact) <= 1e-7
         ivp = FastClosedLoop(plant=plant, friction=friction or "viscous")
         with pytest.warns(UserWarning, match="cannot resolve"):
-            old = ivp.simulate(t=GRID, engine="ivp").theta_l[-1]
+            old = ivp.simulate(t_eval=GRID, engine="ivp").theta_l[-1]
         assert abs(old - exact) > 1e-3  # the state-decided run really misses the switch
 
 
@@ -111,10 +111,10 @@ def test_state_decided_method_says_what_it_cannot_resolve(plant, friction, what)
     # the warning depends on the plant only (exact._unresolved), so 10 ms of python-control's
     # integration shows it (1 s of hybrid4 took 31 s there: the impact makes it crawl)
     with pytest.warns(UserWarning, match=f"cannot resolve {what}") as record:
-        simulate(plant, points=3, t_final=0.01, friction=friction, engine="ivp")
+        simulate(plant, t_eval=3, t_final=0.01, friction=friction, engine="ivp")
     assert len(record) == 1 and "\n" not in str(record[0].message)
     with pytest.warns(UserWarning, match=f"cannot resolve {what}"):
-        run_batch(FastClosedLoop(plant=plant, friction=friction), t=np.linspace(0.0, 1.0, 3), engine="ivp")
+        run_batch(FastClosedLoop(plant=plant, friction=friction), t_eval=np.linspace(0.0, 1.0, 3), engine="ivp")
 
 
 def test_state_decided_method_is_quiet_where_it_is_exact():
@@ -122,5 +122,5 @@ def test_state_decided_method_is_quiet_where_it_is_exact():
 
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        FastClosedLoop(plant="physical", friction="two-line").simulate(t=np.linspace(0.0, 1.0, 3), engine="ivp")
-        FastClosedLoop().simulate(t=np.linspace(0.0, 1.0, 3), engine="ivp")
+        FastClosedLoop(plant="physical", friction="two-line").simulate(t_eval=np.linspace(0.0, 1.0, 3), engine="ivp")
+        FastClosedLoop().simulate(t_eval=np.linspace(0.0, 1.0, 3), engine="ivp")

@@ -59,7 +59,7 @@ def test_pid_viscous_cycles(case):
 def test_pid_state_is_the_error_integral():
     # z' = r - theta_l (PIDLoop.rhs): z(t) is the integral of the error, here by the trapezoid
     # rule on the 1 ms output grid (its error ~ dt^2 |theta_l''| t / 12 < 1e-6 over 5 s)
-    sim = simulate_pid_loop(PIDLoop(SYM, GAINS, "stribeck", r=1.0), t_final=5.0, samples_per_second=1000.0)
+    sim = simulate_pid_loop(PIDLoop(SYM, GAINS, "stribeck", r=1.0), t_final=5.0, t_eval=5001)
     e = 1.0 - sim.y[0]
     z = np.concatenate([[0.0], np.cumsum(0.5 * (e[1:] + e[:-1]) * np.diff(sim.t))])
     np.testing.assert_allclose(sim.y[4], z, rtol=0, atol=1e-6)
@@ -70,15 +70,15 @@ def test_pid_back_ends_agree(friction):
     # the same declaration on the compiled RK45 and on scipy's RK45: identical step control, so
     # the states agree to rounding amplified by the event refinement; bound 1e-7 (rtol 1e-8 runs)
     loop = PIDLoop(SYM, GAINS, friction, r=1.0)
-    a = simulate_pid_loop(loop, t_final=6.0, samples_per_second=100.0, backend="numba")
-    b = simulate_pid_loop(loop, t_final=6.0, samples_per_second=100.0, backend="scipy")
+    a = simulate_pid_loop(loop, t_final=6.0, t_eval=601, backend="numba")
+    b = simulate_pid_loop(loop, t_final=6.0, t_eval=601, backend="scipy")
     np.testing.assert_allclose(a.y, b.y, rtol=0, atol=1e-7)
 
 
 def test_pid_stick_slip_is_exact_without_a_band():
     # v_stick = 0 used to make sign(omega_m) chatter; the engine holds the motor at exactly 0
     loop = PIDLoop(SYM, GAINS, "two-line", r=1.0, v_stick=0.0)
-    sim = simulate_pid_loop(loop, t_final=20.0, samples_per_second=100.0)
+    sim = simulate_pid_loop(loop, t_final=20.0, t_eval=2001)
     assert np.any(sim.y[3] == 0.0) and np.any(sim.y[3] != 0.0)  # stuck phases and slip phases
 
 
@@ -194,7 +194,7 @@ def test_simulate_sign_at_rest():
 # the compiled call: Ctrl-C at once, a wall-clock budget, progress
 # --------------------------------------------------------------------------------------
 LONG = dict(x0=[0.0, 0.0, 0.0, 0.0], t_final=1000.0, controller=0.5, friction="viscous", method="RK45",
-            backend="numba", max_step=1e-5, points=11)
+            backend="numba", max_step=1e-5, t_eval=11)
 """A compiled run of 1e8 steps (minutes): only an interrupt or a budget ends it quickly."""
 
 

@@ -136,7 +136,7 @@ def test_hybrid4_contact_kept_when_pushing():
     # motor breaks loose on line d1 pushing the load, so contact holds (code CONTACT) and the
     # pair accelerates rigidly: omega_m = k_g omega_l throughout (tolerance 1e-9 rad/s)
     p = TABLE1
-    res = simulate_events("hybrid4", 2.0, [0.0, 0.0, p.alpha_r, 0.0], 0.05, p, points=11)
+    res = simulate_events("hybrid4", 2.0, [0.0, 0.0, p.alpha_r, 0.0], 0.05, p, t_eval=11)
     assert np.all(res.mode & dyn.MODE_CONTACT)
     np.testing.assert_allclose(res.x[3], p.k_g * res.x[1], atol=1e-9)
     assert res.x[3, -1] > 0.0
@@ -160,7 +160,7 @@ def test_two_line_sticks_instead_of_chattering(plant, friction):
     w_e = (p.a1 - tau) / (-p.b1)
     t_s = math.log(w_e / (w_e - w0)) / lam
     th_s = w_e * t_s + (w0 - w_e) * (math.exp(lam * t_s) - 1.0) / lam
-    res = simulate_events(plant, tau, [0.0, 0.0, 0.0, w0], 0.5, p, friction=friction, points=51)
+    res = simulate_events(plant, tau, [0.0, 0.0, 0.0, w0], 0.5, p, friction=friction, t_eval=51)
     assert res.ok and len(res.events) == 1
     ev = res.events[0]
     assert ev.guard == "omega_m = 0" and ev.new_mode == dyn.MODE_STUCK
@@ -212,7 +212,7 @@ def test_stiction_holds_then_breaks_away_at_F_s():
     p = TABLE1
     c = 3.0
     res = simulate_events("physical", lambda t, x: c * t, [0.0, 0.0, 0.0, 0.0], 0.6, p, friction="stribeck",
-                          points=61)
+                          t_eval=61)
     assert res.mode[0] == dyn.MODE_STUCK
     ev = res.events[0]
     assert ev.guard == "breakaway (|A| = F_s)" and ev.new_mode == 0
@@ -233,7 +233,7 @@ def test_switch_count_independent_of_output_grid(paper_controller, plant, fricti
     # the solver's steps never see the grid: the event lists must be identical, bit for bit,
     # and the states at the common grid times equal (tolerance 1e-12, interpolation of the
     # same dense output; linspace may round the shared times differently by 1 ulp)
-    runs = [simulate_events(plant, paper_controller, PAPER_X0, 10.0, TABLE1, friction=friction, points=n)
+    runs = [simulate_events(plant, paper_controller, PAPER_X0, 10.0, TABLE1, friction=friction, t_eval=n)
             for n in (101, 5001)]
     a, b = runs
     assert a.ok and b.ok
@@ -260,14 +260,14 @@ def test_physical_two_line_matches_plain_integration_of_state_decided_kernel(pap
     p = TABLE1.vector()
     ref = solve_ivp(lambda t, x: dyn.physical_rhs(x, paper_controller(t, x), p, dyn.FRICTION_TWO_LINE, 0.0),
                     (0.0, 10.0), PAPER_X0, method="DOP853", rtol=1e-10, atol=1e-12)
-    res = simulate_events("physical", paper_controller, PAPER_X0, 10.0, TABLE1, friction="two-line", points=2)
+    res = simulate_events("physical", paper_controller, PAPER_X0, 10.0, TABLE1, friction="two-line", t_eval=2)
     np.testing.assert_allclose(res.x[:, -1], ref.y[:, -1], rtol=0, atol=1e-9)
 
 
 def test_closed_loop_event_times_converge(paper_controller):
     # convergence check: default tolerances vs rtol = 1e-13 (same guards in the same order);
     # event times agree to 1e-8 s (measured 8e-12 s), final state to 1e-9
-    kw = dict(friction=None, points=11)
+    kw = dict(friction=None, t_eval=11)
     a = simulate_events("hybrid4", paper_controller, PAPER_X0, 10.0, TABLE1, **kw)
     b = simulate_events("hybrid4", paper_controller, PAPER_X0, 10.0, TABLE1, rtol=1e-13, atol=1e-15, **kw)
     assert [e.guard for e in a.events] == [e.guard for e in b.events]
@@ -289,7 +289,7 @@ def test_fl_feedback_is_the_paper_law(pvec):
 # result object and input checking
 # --------------------------------------------------------------------------------------
 def test_result_repr_and_plot():
-    res = simulate_events("physical", 0.0, [0.0, 0.0, -0.0005, 0.3], 0.01, FREE, points=21)
+    res = simulate_events("physical", 0.0, [0.0, 0.0, -0.0005, 0.3], 0.01, FREE, t_eval=21)
     assert isinstance(res, EventSimResult)
     text = repr(res)
     assert "physical/viscous" in text and f"switch_count={res.switch_count}" in text
@@ -310,7 +310,7 @@ def test_result_repr_and_plot():
         (dict(controller=math.inf), "controller = inf"),
         (dict(sliding="slide"), "sliding = 'slide'"),
         (dict(on_chatter="ignore"), "on_chatter = 'ignore'"),
-        (dict(points=1), "points = 1"),
+        (dict(t_eval=1), "t_eval = 1"),
         (dict(t_eval=[0.0, 2.0]), "t_eval"),
         (dict(rtol=0.0), "rtol = 0.0"),
         (dict(event_burst=0), "event_burst = 0"),
@@ -379,10 +379,10 @@ def test_fl_at_rest_crosses_omega_m_zero_without_chattering(plant, x0, r, t_fina
     # the CLI's solver settings these used to trip the chattering limit (t = 21.6 s,
     # 15.2 s, 34 s); now they are removable: a handful of events, no chattering.
     law = fl_feedback(r=r)
-    res = simulate_events(plant, law, x0, t_final, TABLE1, method="RK45", rtol=1e-8, atol=1e-10, points=201)
+    res = simulate_events(plant, law, x0, t_final, TABLE1, method="RK45", rtol=1e-8, atol=1e-10, t_eval=201)
     assert res.ok and res.t_stop == t_final
     assert len(res.event_times("omega_m = 0")) < 10
-    tight = simulate_events(plant, law, x0, t_final, TABLE1, rtol=1e-12, atol=1e-14, points=201, method="DOP853")
+    tight = simulate_events(plant, law, x0, t_final, TABLE1, rtol=1e-12, atol=1e-14, t_eval=201, method="DOP853")
     assert tight.ok
     assert abs(res.x[0, -1] - tight.x[0, -1]) <= 1e-8
     # the FL law drives the smooth model to theta_l = r exactly (eq. 31, steady state);
@@ -453,7 +453,7 @@ def test_recorded_q_and_T_mesh_match_the_plant_output_function(plant, friction, 
 
     p = TABLE1
     law = fl_feedback(p, -3, 2.0) if control == "fl" else control
-    res = simulate_events(plant, law, PAPER_X0, 10.0, p, friction=friction, points=1001, method=method)  # numba; scipy
+    res = simulate_events(plant, law, PAPER_X0, 10.0, p, friction=friction, t_eval=1001, method=method)  # numba; scipy
     assert res.q.shape == res.T_mesh.shape == res.t.shape
     sysp = make_plant(plant, p, **({"friction": friction} if friction else {}))
     labels = list(sysp.output_labels)
@@ -483,15 +483,15 @@ def test_the_default_integrator_is_the_compiled_one_where_it_can_run():
     from gtsctl.simulation.compile import numba_available
 
     law = fl_feedback(r=2.0)
-    default = simulate_events("hybrid4", law, [2, 0.5, 10, 1], 10.0, points=3)
+    default = simulate_events("hybrid4", law, [2, 0.5, 10, 1], 10.0, t_eval=3)
     assert default.backend == ("numba" if numba_available() else "scipy")
-    scipy = simulate_events("hybrid4", law, [2, 0.5, 10, 1], 10.0, points=3, backend="scipy")
-    explicit = simulate_events("hybrid4", law, [2, 0.5, 10, 1], 10.0, points=3, method="DOP853")
+    scipy = simulate_events("hybrid4", law, [2, 0.5, 10, 1], 10.0, t_eval=3, backend="scipy")
+    explicit = simulate_events("hybrid4", law, [2, 0.5, 10, 1], 10.0, t_eval=3, method="DOP853")
     assert scipy.backend == explicit.backend == "scipy"
     np.testing.assert_array_equal(scipy.x, explicit.x)  # both DOP853 on scipy
     assert default.switch_count == scipy.switch_count
     np.testing.assert_allclose(default.x[:, -1], scipy.x[:, -1], rtol=0, atol=1e-7)
-    callback = simulate_events("physical", lambda t, x: 0.1, [0.0, 0.0, 0.0, 0.0], 0.01, points=3)
+    callback = simulate_events("physical", lambda t, x: 0.1, [0.0, 0.0, 0.0, 0.0], 0.01, t_eval=3)
     assert callback.backend == "scipy"
     with pytest.raises(TypeError, match="method"):
         simulate_events("hybrid4", law, [2, 0.5, 10, 1], 0.1, method=45)

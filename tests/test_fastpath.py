@@ -41,7 +41,7 @@ def test_agrees_with_input_output_response(kernels, plant):
                                     solve_ivp_kwargs={"rtol": RTOL, "atol": ATOL})
     # the state-decided integration, as input_output_response (the event-exact default
     # differs on hybrid4 by the impact reset: tests/test_engine_agreement.py)
-    res = loop.simulate(PAPER_X0, PAPER_R, T_PAPER, rtol=RTOL, atol=ATOL, engine="ivp")
+    res = loop.simulate(PAPER_X0, PAPER_R, t_eval=T_PAPER, rtol=RTOL, atol=ATOL, engine="ivp")
     labels = list(resp.output_labels)
     # requirement of issue 4: max |d theta_l| <= 1e-6 rad on the paper's scenario
     assert np.max(np.abs(res.theta_l - resp.outputs[labels.index("theta_l")])) <= 1e-6
@@ -74,7 +74,7 @@ def test_smooth_loop_matches_linear_closed_form(kernels):
         E = scipy.linalg.expm(aug)
         exact.append(E[:4, :4] @ z0 + E[:4, 4])
     exact = np.array(exact).T
-    res = loop.simulate(t=t, rtol=1e-10, atol=1e-12)
+    res = loop.simulate(t_eval=t, rtol=1e-10, atol=1e-12)
     assert np.max(np.abs(res.theta_l - exact[0])) <= 1e-8
     assert np.max(np.abs(res.outputs["z3"] - exact[2])) <= 1e-7  # theta_l'' [rad/s^2]
     # and theta_l settles at r = 2 (unit dc gain, eq. 30)
@@ -93,7 +93,7 @@ def test_agrees_with_hand_written_reference(kernels):
     p = TABLE1.vector()
     Y, out, status = ref.simulate(np.array(PAPER_X0), T_PAPER, p, loop.config(PAPER_R), RTOL, ATOL, 10**6)
     assert status == 0
-    res = loop.simulate(t=T_PAPER, rtol=RTOL, atol=ATOL, engine="ivp")  # the reference's integrator loop
+    res = loop.simulate(t_eval=T_PAPER, rtol=RTOL, atol=ATOL, engine="ivp")  # the reference's integrator loop
     assert np.max(np.abs(res.x - Y)) <= 1e-11
     assert np.max(np.abs(res.tau - out[0])) <= 1e-9  # N m
 
@@ -154,18 +154,18 @@ def test_scalar_where_shim_selects():
 # --------------------------------------------------------------------------------------
 def test_fallback_without_numba(monkeypatch, kernels):
     t = np.linspace(0.0, 2.0, 21)
-    fast = FastClosedLoop().simulate(t=t)
+    fast = FastClosedLoop().simulate(t_eval=t)
     monkeypatch.setitem(sys.modules, "numba", None)  # "import numba" now raises ImportError
     monkeypatch.setattr(compile, "_COMPILED", None)
     monkeypatch.setattr(compile, "_NO_NUMBA", False)
     assert not fastpath.numba_available()
     with pytest.warns(UserWarning, match="numba is not installed.*fall back to scipy"):
-        slow = FastClosedLoop().simulate(t=t)
+        slow = FastClosedLoop().simulate(t_eval=t)
     assert slow.backend == "scipy"
     # same method (RK45, same step control) on the same kernels: equal up to rounding
     assert np.max(np.abs(slow.x - fast.x)) <= 1e-10
     with pytest.raises(GtsctlInputError, match="numba is not installed"):
-        FastClosedLoop().simulate(t=t, backend="numba")
+        FastClosedLoop().simulate(t_eval=t, backend="numba")
 
 
 def test_read_only_cache_falls_back_to_no_cache():
@@ -196,7 +196,7 @@ def test_explicit_scipy_backend_is_the_scipy_engine(kernels):
     from gtsctl.simulation.events import fl_feedback, simulate_events
 
     t = np.linspace(0.0, 1.0, 11)
-    b = FastClosedLoop(plant="hybrid4").simulate(t=t, backend="scipy")
+    b = FastClosedLoop(plant="hybrid4").simulate(t_eval=t, backend="scipy")
     ref = simulate_events("hybrid4", fl_feedback(TABLE1, -3, PAPER_R), PAPER_X0, 1.0, TABLE1, method="RK45",
                           backend="scipy", t_eval=t, rtol=b.rtol, atol=b.atol)
     assert b.backend == "scipy" == ref.backend
@@ -213,7 +213,7 @@ def test_singular_fl_law_raises(kernels, backend):
     # in the gap (q0 = 10 - 5*2 = 0), so Lg Lf^3 h = 0 and, without a limit, tau is NaN.
     loop = FastClosedLoop(params=TABLE1.replace(rho=1e7))
     with pytest.raises(GtsctlNumericalError, match="non-finite.*singular"):
-        loop.simulate(t=np.linspace(0.0, 1.0, 11), backend=backend)
+        loop.simulate(t_eval=np.linspace(0.0, 1.0, 11), backend=backend)
 
 
 @pytest.mark.parametrize("backend", ["numba", "scipy"])
@@ -225,16 +225,16 @@ def test_too_many_steps_raises(kernels, backend):
 def test_step_size_underflow_raises(kernels):
     # at t ~ 1e15 s one ulp is 0.125 s, so 10 ulp exceeds the step rtol 1e-10 needs
     with pytest.raises(GtsctlNumericalError, match="step size underflowed.*10 ulp"):
-        FastClosedLoop().simulate(t=np.linspace(1e15, 1e15 + 10.0, 11))
+        FastClosedLoop().simulate(t_eval=np.linspace(1e15, 1e15 + 10.0, 11))
     with pytest.raises(GtsctlNumericalError, match="scipy solve_ivp gave up"):
-        FastClosedLoop().simulate(t=np.linspace(1e15, 1e15 + 10.0, 11), backend="scipy")
+        FastClosedLoop().simulate(t_eval=np.linspace(1e15, 1e15 + 10.0, 11), backend="scipy")
 
 
 @pytest.mark.parametrize("backend", ["numba", "scipy"])
 def test_an_x0_beyond_the_state_limit_is_bad_input(kernels, backend):
     # issue 21: the verdict of simulate() (exit 2), not a numerical failure of the run
     with pytest.raises(GtsctlInputError, match=r"beyond the state limit 1e\+08"):
-        FastClosedLoop().simulate(x0=(1e308, 0.0, -1e308, 0.0), t=np.linspace(0.0, 1.0, 5), backend=backend)
+        FastClosedLoop().simulate(x0=(1e308, 0.0, -1e308, 0.0), t_eval=np.linspace(0.0, 1.0, 5), backend=backend)
 
 
 # k_r = k_l = 1e300 with J_m = J_l = 1e300: the contact period 2 pi/sqrt(k (1/J_m + k_g^2/J_l)) = 2 pi/sqrt(26)
@@ -248,7 +248,7 @@ def test_overflowing_state_raises(kernels, backend, engine):
     # issue 21: the scipy back end (engines 'ivp' and 'events') raised a raw OverflowError (Python's float **
     # raises where numba gives inf); now the numba path's one line on both back ends.  x0 inside the state limit.
     with pytest.raises(GtsctlNumericalError, match="non-finite at t = 0 s") as info:
-        FastClosedLoop(params=OVERFLOWING).simulate(x0=(0.0, 0.0, 1e8, 0.0), t=np.linspace(0.0, 1.0, 5),
+        FastClosedLoop(params=OVERFLOWING).simulate(x0=(0.0, 0.0, 1e8, 0.0), t_eval=np.linspace(0.0, 1.0, 5),
                                                     backend=backend, engine=engine)
     assert "\n" not in str(info.value)
 
@@ -308,7 +308,7 @@ def test_bad_simulate_arguments(kw, match):
 # result object, design mismatch, config
 # --------------------------------------------------------------------------------------
 def test_result_object(kernels):
-    res = FastClosedLoop().simulate(t=np.linspace(0.0, 1.0, 11))
+    res = FastClosedLoop().simulate(t_eval=np.linspace(0.0, 1.0, 11))
     assert res.x.shape == (4, 11) and res.t.shape == (11,)
     assert set(res.outputs) == set(OUTPUT_NAMES)
     assert res.outputs["mode"].dtype.kind == "i"
@@ -339,10 +339,10 @@ def test_design_mismatch_is_the_python_control_one(kernels):
     loop = FastClosedLoop(params=plant, design_params=TABLE1)
     t = np.linspace(0.0, 3.0, 31)
     resp = ct.input_output_response(loop.system(), t, PAPER_R, PAPER_X0, solve_ivp_kwargs={"rtol": RTOL, "atol": ATOL})
-    res = loop.simulate(t=t, rtol=RTOL, atol=ATOL)
+    res = loop.simulate(t_eval=t, rtol=RTOL, atol=ATOL)
     assert np.max(np.abs(res.theta_l - resp.outputs[0])) <= 1e-6  # the issue's 1e-6 rad
     # and the mismatch matters: it differs from the matched loop by far more than that
-    matched = FastClosedLoop(params=plant).simulate(t=t, rtol=RTOL, atol=ATOL)
+    matched = FastClosedLoop(params=plant).simulate(t_eval=t, rtol=RTOL, atol=ATOL)
     assert np.max(np.abs(matched.theta_l - res.theta_l)) > 1e-3
 
 

@@ -22,7 +22,7 @@ X0, R = [2.0, 0.5, 10.0, 1.0], 2.0  # Sec. 5 of the paper
 
 def _run(sign_at_rest, **kw):
     law = fl_feedback(TABLE1, -3.0, R, sign_at_rest=sign_at_rest)
-    return simulate_events("physical", law, X0, 10.0, TABLE1, friction="stribeck", points=11, **kw)
+    return simulate_events("physical", law, X0, 10.0, TABLE1, friction="stribeck", t_eval=11, **kw)
 
 
 @pytest.fixture(scope="module")
@@ -58,10 +58,10 @@ def test_sign_of_the_commanded_torque_breaks_the_motor_loose(outcomes):
 def test_fast_closed_loop_has_the_same_option(outcomes):
     t = np.linspace(0.0, 10.0, 11)
     for conv in ("zero", "torque"):
-        res = FastClosedLoop(plant="physical", friction="stribeck", sign_at_rest=conv).simulate(t=t)
+        res = FastClosedLoop(plant="physical", friction="stribeck", sign_at_rest=conv).simulate(t_eval=t)
         np.testing.assert_array_equal(res.x, outcomes[conv][0].x)  # the same engine call
     with pytest.raises(GtsctlInputError, match="sign_at_rest = 'torque' needs engine='events'"):
-        FastClosedLoop(plant="physical", friction="stribeck", sign_at_rest="torque").simulate(t=t, engine="ivp")
+        FastClosedLoop(plant="physical", friction="stribeck", sign_at_rest="torque").simulate(t_eval=t, engine="ivp")
     with pytest.raises(GtsctlInputError, match="sign_at_rest = 'up'"):
         fl_feedback(sign_at_rest="up")
     with pytest.raises(GtsctlInputError, match="sign_at_rest = 'up'"):

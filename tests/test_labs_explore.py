@@ -54,7 +54,7 @@ def test_pole_explorer_faster_poles_more_torque():
 
 
 def test_gap_explorer_resimulates_events():
-    ex = E.GapExplorer(points=101)
+    ex = E.GapExplorer(t_eval=101)
     assert ex.info["hybrid4_switches"] == 4  # README table: hybrid4, 4 switches (event-driven)
     assert _changed(ex, "q", gap=2.0)
     assert ex.line_data("gap_r")[1, 0] == pytest.approx(2.0 * 0.001, rel=1e-12)
@@ -122,7 +122,7 @@ def test_pid_explorer_predicts_after_the_first_picture():
 
 
 def test_robustness_explorer_plant_and_errors():
-    ex = E.RobustnessExplorer(points=101, plant="smooth")
+    ex = E.RobustnessExplorer(t_eval=101, plant="smooth")
     assert abs(ex.info["error"]) < 1e-6  # the design model: no steady-state error (linear chain)
     assert _changed(ex, "theta_l", plant="hybrid4")
     assert _changed(ex, "theta_l", J_l_error=20.0)

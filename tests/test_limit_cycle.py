@@ -181,7 +181,7 @@ def test_linearized_stick_phase_and_breakaway(gts_sym):
     # the output sampling (1e-3 s) plus the time to cross the 1e-6 rad/s band at
     # (tau - a1)/J_m.
     loop = PIDLoop(gts_sym, PIDGains(1.0, 0.2, 0.02), "two-line", r=1.0)
-    sim = simulate_pid_loop(loop, t_final=3.0, samples_per_second=1000.0)
+    sim = simulate_pid_loop(loop, t_final=3.0, t_eval=3001)
     moving = np.abs(sim.y[3]) > loop.v_stick
     t_break = sim.t[np.argmax(moving)]
     assert moving.any() and t_break == pytest.approx(2.5, abs=2e-3)
@@ -197,7 +197,7 @@ def test_no_stick_band_needed_on_the_engine(gts_sym, friction):
     # exactly (stiction / Filippov sliding as stuck modes), so the band plays no part: the
     # runs with v_stick = 0 and the default band are the same run (bit for bit)
     loop = PIDLoop(gts_sym, PIDGains(1.0, 0.2, 0.02), friction, r=1.0, v_stick=0.0)
-    a = simulate_pid_loop(loop, t_final=20.0, samples_per_second=50.0)
+    a = simulate_pid_loop(loop, t_final=20.0, t_eval=1001)
     b = simulate_pid_loop(PIDLoop(gts_sym, PIDGains(1.0, 0.2, 0.02), friction, r=1.0), t_final=20.0,
-                          samples_per_second=50.0)
+                          t_eval=1001)
     assert np.array_equal(a.y, b.y) and np.any(a.y[3] == 0.0)

@@ -27,7 +27,7 @@ STEP = dict(x0=(0.0, 0.0, 0.0, 0.0), r=1.0, poles=[-1 + 2j, -1 - 2j, -4.0, -4.0]
 @pytest.fixture(scope="module")
 def runs():
     """The paper's scenario and the step, each at 101, 1001 and 100001 output points."""
-    return {n: (simulate(points=n), simulate(points=n, **STEP)) for n in (101, 1001, 100001)}
+    return {n: (simulate(t_eval=n), simulate(t_eval=n, **STEP)) for n in (101, 1001, 100001)}
 
 
 @pytest.mark.parametrize("metric", ["settling_time", "max_abs_tau", "overshoot"])
@@ -91,7 +91,7 @@ def test_a_long_run_still_settles(runs):
     # issue 10: --t-final 1e4 reported settling_time null (the band was scaled by the largest
     # *sampled* deviation, 10 s apart).  The transient is the same as in the 10 s run: the same
     # settling time within 1e-6 s
-    long = simulate(t_final=1e4, points=1001)
+    long = simulate(t_final=1e4, t_eval=1001)
     assert long.settling_time() == pytest.approx(runs[1001][0].settling_time(), abs=1e-6)
 
 

@@ -154,7 +154,7 @@ def test_stick_slip_threshold_on_the_engine(_numba, F_s, ratio, sign):
     tau = sign * ratio * F_s
     from gtsctl.simulation.events import simulate_events
 
-    res = simulate_events("physical", tau, (0.0, 0.0, 0.0, 0.0), 0.05, params, friction="stribeck", points=11,
+    res = simulate_events("physical", tau, (0.0, 0.0, 0.0, 0.0), 0.05, params, friction="stribeck", t_eval=11,
                           method="DOP853", backend="scipy")
     if ratio <= 1.0:
         assert np.all(res.x[3] == 0.0) and np.all(res.x[2] == 0.0)
@@ -239,7 +239,7 @@ def test_impact_on_the_engine(_numba, p, push, w_m0, w_l0):
     params = TABLE1.replace(**p)
     tau = push * params.a1
     x0 = (0.0, w_l0, 0.5 * (params.alpha_r - params.alpha_l), w_m0)  # q(0) mid-gap
-    run = simulate_events("hybrid4", tau, x0, 2.0, params, points=3, method="RK45", backend="numba")
+    run = simulate_events("hybrid4", tau, x0, 2.0, params, t_eval=3, method="RK45", backend="numba")
     contacts = [e.t for e in run.events if not (e.old_mode & 1) and (e.new_mode & 1)]
     assume(contacts)  # the motor closes the gap within 2 s (it does unless w_l0 runs away)
     t_c = contacts[0]
@@ -340,7 +340,7 @@ def test_engine_agrees_with_scipy_events(_numba, p, config, r, dx):
     q0 = dx[2] * (params.alpha_r if dx[2] >= 0.0 else params.alpha_l)  # in the closed gap [-alpha_l, alpha_r]
     x0 = (dx[0], dx[1], params.k_g * dx[0] + q0, 0.5 * dx[1])
     law = fl_feedback(params, -3.0, r)
-    kw = dict(friction=friction, points=21, rtol=1e-12, atol=1e-14,
+    kw = dict(friction=friction, t_eval=21, rtol=1e-12, atol=1e-14,
               max_step=float(os.environ.get("GTSCTL_PROP_MAX_STEP", "inf")))
     a = _run_or_verdict(plant, law, x0, 2.0, params, method="RK45", backend="numba", **kw)
     b = _run_or_verdict(plant, law, x0, 2.0, params, method="DOP853", backend="scipy", **kw)
@@ -376,9 +376,9 @@ def test_a_trial_stage_beyond_the_limit_is_no_divergence(_numba):
     params = TABLE1.replace(**_FALSE_DIVERGENCE)
     law = fl_feedback(params, -3.0, 0.0)
     x0 = (0.0, 0.5, 0.0, 0.25)
-    ok = simulate_events("hybrid4", law, x0, 3.0, params, points=3, method="RK45", backend="numba")
-    small = simulate_events("hybrid4", law, x0, 3.0, params, points=3, method="DOP853", backend="scipy",
+    ok = simulate_events("hybrid4", law, x0, 3.0, params, t_eval=3, method="RK45", backend="numba")
+    small = simulate_events("hybrid4", law, x0, 3.0, params, t_eval=3, method="DOP853", backend="scipy",
                             max_step=1e-3)
     assert np.max(np.abs(ok.x - small.x)) <= 1e-7 and np.max(np.abs(ok.x)) < 5.0  # bounded, both agree
-    res = simulate_events("hybrid4", law, x0, 3.0, params, points=3, method="DOP853", backend="scipy")
+    res = simulate_events("hybrid4", law, x0, 3.0, params, t_eval=3, method="DOP853", backend="scipy")
     np.testing.assert_allclose(res.x[:, -1], ok.x[:, -1], rtol=0, atol=1e-7)

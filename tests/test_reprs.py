@@ -23,7 +23,7 @@ def objects():
     sim = simulate_pid_loop(loop, t_final=60.0)
     return {
         "design": design_outer_loop(-3),
-        "simulation": simulate(points=101),
+        "simulation": simulate(t_eval=101),
         "linearization": linearize("smooth", [0, 0, 0, 1.0], 0.0),
         "gap_contact": gap_vs_contact("physical", TABLE1),
         "params": TABLE1,
@@ -82,8 +82,8 @@ def time_results():
     summary = {"n_points": 20, "computed_now": 12, "resumed_from": 8, "failed": 1, "invalid": 0, "elapsed_s": 0.5,
                "points_per_s": 24.0, "executor": "serial", "workers": 1, "chunk_size": 8}
     return {
-        "fast": FastClosedLoop(plant="hybrid4").simulate(t=grid),
-        "events": simulate_events("hybrid4", fl_feedback(r=2.0), [2.0, 0.5, 10.0, 1.0], 10.0, points=101),
+        "fast": FastClosedLoop(plant="hybrid4").simulate(t_eval=grid),
+        "events": simulate_events("hybrid4", fl_feedback(r=2.0), [2.0, 0.5, 10.0, 1.0], 10.0, t_eval=101),
         "batch": run_batch(FastClosedLoop(), r=np.linspace(1.0, 3.0, 40), t=grid),
         "bench": bench,
         "sweep": SweepRun(table=table, summary=summary, folder=None),

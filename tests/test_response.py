@@ -40,11 +40,11 @@ STATES = list(STATE_NAMES)
 def results():
     loop = PIDLoop(TABLE1, PIDGains(1.0, 0.2, 0.02), r=1.0)
     return {
-        "simulation": gtsctl.simulate(plant="hybrid4", points=51),
-        "fast": FastClosedLoop(plant="hybrid4").simulate(t=GRID),
-        "events": simulate_events("hybrid4", fl_feedback(r=2.0), [2.0, 0.5, 10.0, 1.0], 10.0, points=51),
-        "loop": simulate_pid_loop(loop, t_final=20.0, samples_per_second=50.0),
-        "batch": run_batch(FastClosedLoop(plant="hybrid4"), r=[1.0, 2.0, 3.0], t=GRID),
+        "simulation": gtsctl.simulate(plant="hybrid4", t_eval=51),
+        "fast": FastClosedLoop(plant="hybrid4").simulate(t_eval=GRID),
+        "events": simulate_events("hybrid4", fl_feedback(r=2.0), [2.0, 0.5, 10.0, 1.0], 10.0, t_eval=51),
+        "loop": simulate_pid_loop(loop, t_final=20.0, t_eval=1001),
+        "batch": run_batch(FastClosedLoop(plant="hybrid4"), r=[1.0, 2.0, 3.0], t_eval=GRID),
     }
 
 
@@ -166,7 +166,7 @@ def test_time_response_rejects_mismatched_names():
 
 
 def test_response_without_reference_has_no_input():
-    res = simulate_events("physical", 0.0, [0.0, 0.0, -0.0005, 0.3], 0.01, points=11)
+    res = simulate_events("physical", 0.0, [0.0, 0.0, -0.0005, 0.3], 0.01, t_eval=11)
     resp = res.to_timeresponse()
     assert resp.ninputs == 0 and resp.metrics["steady_state_error"] is None
     assert "constant torque 0 N m" in resp.scenario

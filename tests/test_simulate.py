@@ -107,7 +107,7 @@ def test_csv_text_is_what_csv_writer_gave(tmp_path):
     import dataclasses
     import io
 
-    res = simulate(plant="hybrid4", points=2001)
+    res = simulate(plant="hybrid4", t_eval=2001)
     states = res.states.copy()
     states[:, :6] = [[-0.0, np.inf, -np.inf, np.nan, 1e-300, 1e16], [5e-324, 1e22, 0.1, 1 / 3, -2.5e-05, 123456789.0],
                      [2.0, -1e-17, 1e300, 7.0, 0.5, 1e-4], [1e15, 9.999999999999999e15, -1.0, 0.0, 3.0, 1.5e-5]]
@@ -152,7 +152,7 @@ def test_sliding_method_is_gone():
 
 @pytest.mark.parametrize("plant", ["hybrid4", "physical"])
 def test_fl_on_other_plants_is_finite(plant):
-    res = simulate(plant=plant, t_final=3.0, points=301)
+    res = simulate(plant=plant, t_final=3.0, t_eval=301)
     assert np.all(np.isfinite(res.states)) and np.all(np.isfinite(res.tau))
 
 
@@ -300,9 +300,9 @@ def test_events_route_takes_q_and_T_mesh_from_the_engine(plant, kw):
     from gtsctl.params import TABLE1
     from gtsctl.simulation.events import fl_feedback, simulate_events
 
-    res = simulate(plant, **kw, points=501)
+    res = simulate(plant, **kw, t_eval=501)
     law = kw.get("open_loop_torque", 0.0) if kw.get("controller") == "none" else fl_feedback(TABLE1, -3, 2.0)
-    ev = simulate_events(plant, law, (2.0, 0.5, 10.0, 1.0), 10.0, TABLE1, friction=kw.get("friction"), points=501,
+    ev = simulate_events(plant, law, (2.0, 0.5, 10.0, 1.0), 10.0, TABLE1, friction=kw.get("friction"), t_eval=501,
                          method="RK45", rtol=1e-10, atol=1e-12)  # the one default (DEFAULT_RTOL, DEFAULT_ATOL)
     assert np.array_equal(res.T_mesh, ev.T_mesh) and np.array_equal(res.q, ev.q)
     if kw.get("controller") == "none":
@@ -320,7 +320,7 @@ def test_events_z_is_fl_transform_of_the_samples(plant, kw, params):
 
     if "design_params" in kw:
         kw = {"design_params": dataclasses.replace(params, J_l=1.2 * params.J_l)}
-    res = simulate(plant, **kw, points=301)
+    res = simulate(plant, **kw, t_eval=301)
     pd = kw.get("design_params", params).vector()
     z_vec = np.array(fl_transform(res.states, pd))
     z_one = np.array([fl_transform(x, pd) for x in res.states.T]).T
@@ -334,7 +334,7 @@ def test_events_run_needs_no_python_control():
     import subprocess
     import sys
 
-    code = ("import sys; import gtsctl; r = gtsctl.simulate(plant='hybrid4', points=11); r.summary(); "
+    code = ("import sys; import gtsctl; r = gtsctl.simulate(plant='hybrid4', t_eval=11); r.summary(); "
             "print('control' in sys.modules, r.switch_count)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.split() == ["False", "4"]  # README: 4 switches
@@ -358,7 +358,7 @@ def test_events_divergence_is_numerical_error():
 def test_plot_mode_axis_shows_mode_names_and_title_the_scenario():
     """The mode panel is labelled with describe_mode names, not bit flags (hybrid4 visits
     backlash and contact, dynamics.MODE_CONTACT = 1)."""
-    res = simulate(plant="hybrid4", points=201)
+    res = simulate(plant="hybrid4", t_eval=201)
     axes = res.plot().axes[:, 0]
     labels = [t.get_text() for t in axes[2].get_yticklabels()]
     assert "backlash, low speed" in labels and "contact, low speed" in labels
@@ -372,7 +372,7 @@ def test_result_converts_to_python_control_time_response():
     """The result is python-control's TimeResponseData with named signals, so .to_pandas() works."""
     import control as ct
 
-    res = simulate(plant="hybrid4", points=51)
+    res = simulate(plant="hybrid4", t_eval=51)
     resp = res.to_timeresponse()
     assert isinstance(resp, ct.TimeResponseData)
     assert resp.output_labels == ["theta_l", "omega_l", "theta_m", "omega_m", "tau", "q", "T_mesh", "mode"]
@@ -391,5 +391,5 @@ def test_an_unresolvable_stiffness_is_the_same_verdict_for_both_engines(params, 
     # Contact period 2 pi/sqrt(k_r (1/J_m + k_g^2/J_l)) = 6.28e-12 s (hand), below 1e-9 of t_final = 10 s.
     stiff = params.replace(k_r=1e12, J_m=1e-12)
     with pytest.raises(GtsctlNumericalError, match=r"mesh stiffness k_r = 1e\+12.*contact period of 6\.28e-12 s") as e:
-        simulate(plant=plant, params=stiff, engine=engine, points=11)
+        simulate(plant=plant, params=stiff, engine=engine, t_eval=11)
     assert "\n" not in str(e.value) and ("design model" in str(e.value)) == (plant == "hybrid4")

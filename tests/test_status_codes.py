@@ -26,6 +26,6 @@ def test_a_spent_budget_has_the_same_code_on_both_methods(engine):
     from gtsctl.simulation.batch import run_batch
     from gtsctl.simulation.fastpath import FastClosedLoop
 
-    res = run_batch(FastClosedLoop("smooth"), r=[2.0, 1.0], t=np.linspace(0.0, 10.0, 3), max_nfev=32,
+    res = run_batch(FastClosedLoop("smooth"), r=[2.0, 1.0], t_eval=np.linspace(0.0, 10.0, 3), max_nfev=32,
                     on_error="record", engine=engine)
     assert [STATUS_NAMES[s] for s in res.status] == ["budget", "budget"]

@@ -47,7 +47,7 @@ def test_closed_loop_rows_are_the_single_runs():
     t = np.linspace(0.0, 10.0, 201)
     for _, row in table.iterrows():
         prm = TABLE1.replace(alpha_r=row.gap, alpha_l=row.gap, J_l=0.5 * (1 + row.J_l_error))
-        res = FastClosedLoop(plant="hybrid4", params=prm, design_params=TABLE1).simulate(t=t, r=2.0)
+        res = FastClosedLoop(plant="hybrid4", params=prm, design_params=TABLE1).simulate(t_eval=t, r=2.0)
         e = res.theta_l[-1] - 2.0
         assert row.status == 0 and row.reason == ""
         assert row.final_error == pytest.approx(e, abs=1e-12)  # same integrator, same steps
@@ -85,7 +85,7 @@ def test_event_count_is_the_single_event_runs():
     for _, row in table.iloc[[0, 2, 5]].iterrows():  # both gaps, three J_l draws
         prm = TABLE1.replace(alpha_r=row.gap, alpha_l=row.gap, J_l=0.5 * (1 + row.J_l_error))
         single = simulate_events("hybrid4", law, PAPER_X0, 10.0, prm, method="RK45", rtol=DEFAULT_RTOL,
-                                 atol=DEFAULT_ATOL, points=201)
+                                 atol=DEFAULT_ATOL, t_eval=201)
         assert row.status == 0 and row.switch_count == single.switch_count
         want.append(len(single.events))
     assert table.event_count.iloc[[0, 2, 5]].tolist() == want

@@ -85,7 +85,7 @@ def test_simulate_refuses_non_numbers(kwargs, name):
 
 
 def test_simulate_accepts_numpy_scalars():
-    res = simulate(t_final=np.float64(0.5), points=np.int64(3), r=np.float32(2.0), x0=np.array([2, 0.5, 10, 1]))
+    res = simulate(t_final=np.float64(0.5), t_eval=np.int64(3), r=np.float32(2.0), x0=np.array([2, 0.5, 10, 1]))
     assert res.t.tolist() == [0.0, 0.25, 0.5]
 
 
@@ -101,7 +101,7 @@ def test_design_outer_loop_refuses(poles, words):
 
 # ---- issue 21: messages show plain numbers, never numpy reprs ------------------------------------
 @pytest.mark.parametrize("call, shows", [
-    (lambda: simulate(points=np.int64(1)), "points = 1 must"),                    # was np.int64(1)
+    (lambda: simulate(t_eval=np.int64(1)), "points = 1 must"),                    # was np.int64(1)
     (lambda: simulate(t_final=np.float64(-1.0)), "t_final = -1.0 must"),          # was np.float64(-1.0)
     (lambda: simulate(tau_max=np.float32(-2.0)), "tau_max = -2.0 must"),
     (lambda: design_outer_loop(np.full((2, 2), -1.0)), "poles = [[-1.0, -1.0], [-1.0, -1.0]]: give 1 or 4"),

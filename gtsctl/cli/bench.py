@@ -70,8 +70,8 @@ def add_parser(sub) -> None:
                    help=f"timed runs of each way, median reported (>= {MIN_REPEAT}; default {MIN_REPEAT})")
     p.add_argument("--rtol", type=_tolerance, default=BENCH_RTOL, help=f"relative tolerance, both sides (default {BENCH_RTOL:g})")
     p.add_argument("--atol", type=_tolerance, default=BENCH_ATOL, help=f"absolute tolerance, both sides (default {BENCH_ATOL:g})")
-    p.add_argument("--points", type=points_int, default=BENCH_POINTS,
-                   help=f"output points on [0, 10] s, 2 to {MAX_POINTS:_} (default {BENCH_POINTS})")
+    p.add_argument("--t-eval", type=points_int, default=BENCH_POINTS, metavar="N",
+                   help=f"number of output times on [0, 10] s, 2 to {MAX_POINTS:_} (default {BENCH_POINTS})")
     p.add_argument("--batch", type=_batch, default=BENCH_BATCH, metavar="N",
                    help=f"also time N Monte Carlo runs in one batch (0: skip; default {BENCH_BATCH})")
     p.add_argument("--plant", choices=PLANT_KINDS, default=None,
@@ -91,7 +91,7 @@ def _run_events(args: argparse.Namespace) -> int:
     from gtsctl.simulation.bench_events import run_events_bench
 
     d = run_events_bench(args.plant, args.friction, repeat=args.repeat, rtol=args.rtol, atol=args.atol,
-                         n_points=args.points, batch=args.events_batch)
+                         n_points=args.t_eval, batch=args.events_batch)
     d["machine"] = machine_info()
     if args.json:
         print_json(d)
@@ -139,7 +139,7 @@ def run(args: argparse.Namespace) -> int:
         return _run_events(args)
     if args.friction is not None:
         raise GtsctlInputError(f"--friction {args.friction}: give --plant too (the friction of the physical plant)")
-    res = run_bench(repeat=args.repeat, rtol=args.rtol, atol=args.atol, n_points=args.points, batch=args.batch)
+    res = run_bench(repeat=args.repeat, rtol=args.rtol, atol=args.atol, n_points=args.t_eval, batch=args.batch)
     if args.json:
         print_json(res.to_dict())
         return 0

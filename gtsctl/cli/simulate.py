@@ -87,8 +87,9 @@ def add_parser(sub) -> None:
                    help="outer-loop poles: one value (all four) or four, e.g. --poles=-2+1j,-2-1j,-5,-5 "
                         "(default -3)")
     add_params_option(p)
-    p.add_argument("--points", type=points_int, default=1001, metavar="N",
-                   help=f"number of output samples, 2 to {MAX_POINTS:_} (default 1001)")
+    p.add_argument("--t-eval", type=points_int, default=1001, metavar="N",
+                   help=f"number of output times on [0, t_final], 2 to {MAX_POINTS:_} (default 1001)")
+    p.add_argument("--points", default=None, help=argparse.SUPPRESS)  # the old name of --t-eval: one line
     p.add_argument("--friction", choices=FRICTION_MODELS, default="viscous",
                    help="motor friction of the physical plant (default viscous)")
     p.add_argument("--tau-max", type=positive_float, default=math.inf, metavar="TMAX",
@@ -127,6 +128,9 @@ def run(args: argparse.Namespace) -> int:
     csv_to_stdout = "--csv" in outputs and outputs["--csv"] is None
     if csv_to_stdout and args.json:
         raise GtsctlInputError("--csv - and --json both write to standard output; give --csv a file name")
+    if args.points is not None:
+        raise GtsctlInputError(f"--points {args.points} is an old form: the new form is --t-eval {args.points} "
+                               "(docs/vocabulary.md)")
     if args.method is not None:
         raise GtsctlInputError(f"--method {args.method} is an old form: the engine is --engine {{events,ivp}} "
                                "(method names the integrator; docs/vocabulary.md)")
@@ -138,7 +142,7 @@ def run(args: argparse.Namespace) -> int:
     with engine_limits(progress=_progress(args.t_final, shown)):  # on a terminal only
         res = simulate(
             plant=args.plant, controller=args.controller, x0=args.x0, r=args.ref, t_final=args.t_final,
-            poles=poles, params=params, points=args.points, friction=args.friction, tau_max=args.tau_max,
+            poles=poles, params=params, t_eval=args.t_eval, friction=args.friction, tau_max=args.tau_max,
             open_loop_torque=args.open_loop_torque, engine=args.engine,
         )
     if shown:

@@ -222,7 +222,7 @@ class PoleExplorer(Explorer):
 
         loop = gtsctl.FastClosedLoop("smooth", params=self.params, poles=-float(pole))
         t = np.linspace(0.0, self.t_final, 501)
-        res = loop.simulate(t=t)
+        res = loop.simulate(t_eval=t)
         ts = settling_time(t, res.theta_l, 2.0)
         peak = int(np.argmax(np.abs(res.tau)))
         self.info = {"settling_time": ts, "peak_torque": float(abs(res.tau[peak])), "peak_time": float(t[peak])}
@@ -240,8 +240,8 @@ class GapExplorer(Explorer):
     ----------
     params : GearboxParams
         The gearbox (default Table 1).
-    points : int
-        Output samples of each run.
+    t_eval : int
+        Output times of each run, on [0, 10] s (was ``points``).
     **values
         Initial control values by name (see ``controls``); an unknown name is a TypeError.
 
@@ -262,8 +262,8 @@ class GapExplorer(Explorer):
     controls = (Control("gap", 1.0, 0.25, 4.0, 0.25, description="gap factor"),)
     figsize = (8.0, 4.5)
 
-    def __init__(self, params: GearboxParams = TABLE1, points: int = 301, **values):
-        self.params, self.points = params, int(points)
+    def __init__(self, params: GearboxParams = TABLE1, t_eval: int = 301, **values):
+        self.params, self.t_eval = params, int(t_eval)
         super().__init__(**values)
 
     def _layout(self):
@@ -282,9 +282,9 @@ class GapExplorer(Explorer):
         import gtsctl
 
         p = self.params.replace(alpha_r=self.params.alpha_r * gap, alpha_l=self.params.alpha_l * gap)
-        t = np.linspace(0.0, 10.0, self.points)
-        h = gtsctl.FastClosedLoop("hybrid4", params=p).simulate(t=t)
-        s = gtsctl.FastClosedLoop("smooth", params=p).simulate(t=t)
+        t = np.linspace(0.0, 10.0, self.t_eval)
+        h = gtsctl.FastClosedLoop("hybrid4", params=p).simulate(t_eval=t)
+        s = gtsctl.FastClosedLoop("smooth", params=p).simulate(t_eval=t)
         self.info = {"hybrid4_switches": h.switch_count, "smooth_switches": s.switch_count,
                      "hybrid4_error": float(2.0 - h.theta_l[-1])}
         return ({"hybrid4": (t, h.theta_l), "smooth": (t, s.theta_l), "q": (t, h.outputs["q"]),
@@ -428,7 +428,7 @@ class PIDExplorer(Explorer):
         self._loop = gtsctl.PIDLoop(self.params, gtsctl.PIDGains(kp, ki, kd), friction=friction, r=1.0)
         t_final, rate = self.T_FINAL[friction]
         t_final = t_final if self.t_final is None else self.t_final
-        sim = gtsctl.simulate_pid_loop(self._loop, t_final=t_final, samples_per_second=rate)
+        sim = gtsctl.simulate_pid_loop(self._loop, t_final=t_final, t_eval=int(math.ceil(t_final * rate)) + 1)
         cyc, status = sim.cycle, sim.detection.status
         self.info = {"simulated": cyc, "predicted": None, "status": status}
         self._t = sim.t
@@ -477,8 +477,8 @@ class RobustnessExplorer(Explorer):
     ----------
     params : GearboxParams
         The gearbox (default Table 1).
-    points : int
-        Output samples of each run.
+    t_eval : int
+        Output times of each run, on [0, 10] s (was ``points``).
     **values
         Initial control values by name (see ``controls``); an unknown name is a TypeError.
 
@@ -503,8 +503,8 @@ class RobustnessExplorer(Explorer):
                 Control("rho", TABLE1.rho, 5.0, 200.0, 0.05, description="design rho", log=True))
     figsize = (8.0, 4.5)
 
-    def __init__(self, params: GearboxParams = TABLE1, points: int = 301, **values):
-        self.params, self.points = params, int(points)
+    def __init__(self, params: GearboxParams = TABLE1, t_eval: int = 301, **values):
+        self.params, self.t_eval = params, int(t_eval)
         super().__init__(**values)
 
     def _layout(self):
@@ -524,8 +524,8 @@ class RobustnessExplorer(Explorer):
         true = p.replace(J_l=p.J_l * (1.0 + J_l_error / 100.0), alpha_r=p.alpha_r * g, alpha_l=p.alpha_l * g)
         design = p.replace(rho=float(rho))
         fr = friction if plant == "physical" else "viscous"
-        t = np.linspace(0.0, 10.0, self.points)
-        res = gtsctl.FastClosedLoop(plant, params=true, design_params=design, friction=fr).simulate(t=t)
+        t = np.linspace(0.0, 10.0, self.t_eval)
+        res = gtsctl.FastClosedLoop(plant, params=true, design_params=design, friction=fr).simulate(t_eval=t)
         self.info = {"error": float(2.0 - res.theta_l[-1]), "switch_count": res.switch_count,
                      "peak_torque": float(np.max(np.abs(res.tau)))}
         return ({"theta_l": (res.t, res.theta_l), "tau": (res.t, res.tau)},

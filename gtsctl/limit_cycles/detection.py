@@ -28,7 +28,7 @@ import numpy as np
 from gtsctl.reprs import html_summary
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError, GtsctlTypeError
 from gtsctl.models.registry import DEFAULT_ATOL, DEFAULT_RTOL
-from gtsctl.validation import instance, integer, real_scalar, shown
+from gtsctl.validation import instance, integer, output_times, real_scalar, shown
 
 __all__ = [
     "DEFAULT_MAX_NFEV",
@@ -288,7 +288,7 @@ class LoopSimulation:
     >>> from gtsctl.limit_cycles.pid_loop import PIDGains, PIDLoop
     >>> from gtsctl.params import TABLE1
     >>> sim = simulate_pid_loop(PIDLoop(TABLE1, PIDGains(1.0, 0.2, 0.02), r=1.0), t_final=20.0,
-    ...                         samples_per_second=50.0)
+    ...                         t_eval=1001)
     >>> sim.states.shape
     (5, 1001)
     >>> list(sim.to_pandas().columns)
@@ -405,7 +405,7 @@ BUDGET_ADVICE = "CLI --max-nfev raises it, or shorten --t-final"
 """The end of the message of a spent budget; a caller with other option names (a sweep) replaces it."""
 
 
-def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second: float | None = None,
+def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, t_eval=None,
                       max_step: float | None = None, rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL,
                       method: str = "RK45", max_nfev: int = DEFAULT_MAX_NFEV, backend: str = "auto",
                       **detect_kw) -> LoopSimulation:
@@ -425,10 +425,11 @@ def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second:
         default 0).  Default: at rest at 0 (with the loop's reference r this is a step).
     t_final : float
         Simulated time [s].
-    samples_per_second : float, optional
-        Output sampling (default: 40000 samples over ``t_final``, at least 20/s).
+    t_eval : int or sequence of float, optional
+        Output times [s] within [0, t_final], or their number on [0, t_final] (default:
+        40000 intervals over ``t_final``, at least 20 a second; was ``samples_per_second``).
     max_step : float, optional
-        Largest solver step [s] (default: 10 sampling intervals); a guard is watched at the
+        Largest solver step [s] (default: 10 mean output intervals); a guard is watched at the
         step ends, so this also bounds how fast a guard may cross twice unnoticed.
     rtol, atol : float
         Tolerances of the engine's RK45 (scipy's error control).
@@ -480,8 +481,6 @@ def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second:
     instance("loop", loop, PIDLoop)
     t_final = real_scalar("t_final", t_final, positive=True)
     max_nfev = integer("max_nfev", max_nfev, minimum=1)
-    if samples_per_second is not None:
-        samples_per_second = real_scalar("samples_per_second", samples_per_second, positive=True)
     if max_step is not None:
         max_step = real_scalar("max_step", max_step, positive=True)
     rtol = real_scalar("rtol", rtol, positive=True)
@@ -496,12 +495,11 @@ def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, samples_per_second:
         if np.max(np.abs(x0)) > STATE_LIMIT:  # as simulate() and linearize(): diverged at once otherwise (issue 21)
             raise GtsctlInputError(f"x0 = {x0.tolist()!r} is beyond the state limit {STATE_LIMIT:g} [rad, rad/s]")
         y0[: x0.size] = x0
-    if samples_per_second is None:
-        samples_per_second = max(20.0, 40000.0 / t_final)
-    n = int(math.ceil(t_final * samples_per_second)) + 1
-    t_eval = np.linspace(0.0, t_final, n)
+    rate = max(20.0, 40000.0 / t_final)  # the default: 40000 intervals, at least 20 a second
+    given = t_eval is not None
+    t_eval = output_times(t_eval, t_final, default=int(math.ceil(t_final * rate)) + 1)
     if max_step is None:
-        max_step = 10.0 / samples_per_second
+        max_step = 10.0 * (t_eval[-1] - t_eval[0]) / (t_eval.size - 1) if given else 10.0 / rate
     why = stiffness_problem(loop.params.vector(), t_final)  # the one rule (trouble.stiffness_problem)
     if why:
         raise GtsctlNumericalError(why)

@@ -143,7 +143,7 @@ class ChunkResult:
     Examples
     --------
     >>> loop = FastClosedLoop("smooth")
-    >>> batch = run_batch(loop, r=[1.0, 2.0], t=[0.0, 5.0, 10.0])
+    >>> batch = run_batch(loop, r=[1.0, 2.0], t_eval=[0.0, 5.0, 10.0])
     >>> batch.x.shape                                            # two runs, 4 states, 3 times
     (2, 4, 3)
     """
@@ -182,7 +182,7 @@ def run_chunk(task: BatchTask) -> ChunkResult:
     Examples
     --------
     >>> loop = FastClosedLoop("smooth")
-    >>> batch = run_batch(loop, r=[1.0, 2.0], t=[0.0, 5.0, 10.0])
+    >>> batch = run_batch(loop, r=[1.0, 2.0], t_eval=[0.0, 5.0, 10.0])
     >>> int(batch.switch_count[1])                             # r = 2: the paper run, 3 switches (README)
     3
     """
@@ -255,7 +255,7 @@ class BatchResult:
     Three references on the smooth plant; the FL loop ends on each (README: -1.5e-10 rad at r = 2):
 
     >>> import numpy as np
-    >>> res = run_batch(FastClosedLoop(), r=[1.0, 2.0, 3.0], t=np.linspace(0.0, 10.0, 51))
+    >>> res = run_batch(FastClosedLoop(), r=[1.0, 2.0, 3.0], t_eval=np.linspace(0.0, 10.0, 51))
     >>> res.states.shape, bool(np.all(np.abs(res.final_error) < 1e-8))
     ((3, 4, 51), True)
     >>> df = res.to_pandas()
@@ -481,14 +481,15 @@ def _chunks(n: int, chunksize: int) -> Iterable[slice]:
 
 
 @new_form("run_batch(loop, x0, r, t_final, *, params=None, t_eval=None, engine='events', ...)",
-          renamed={"method": "engine", "max_steps": "max_nfev"})
+          renamed={"method": "engine", "max_steps": "max_nfev", "t": "t_eval"})
 def run_batch(
     loop: FastClosedLoop,
-    *,
-    params: Sequence[GearboxParams] | None = None,
     x0: Any = PAPER_X0,
     r: Any = PAPER_R,
-    t: Sequence[float] | None = None,
+    t_final: float | None = None,
+    *,
+    params: Sequence[GearboxParams] | None = None,
+    t_eval: int | Sequence[float] | None = None,
     design: str = "nominal",
     executor: Any = None,
     chunksize: int | None = None,
@@ -509,14 +510,15 @@ def run_batch(
     ----------
     loop : FastClosedLoop
         The closed loop; its ``params`` are used when ``params`` is None.
-    params : sequence of GearboxParams, optional
-        Plant parameters per run (see :func:`sample_params`).
     x0 : array_like, shape (4,) or (N, 4)
         Initial states [rad, rad/s, rad, rad/s].
     r : float or array_like, shape (N,)
         Step references [rad].
-    t : sequence of float, optional
-        Output times [s] (default 1001 points on [0, 10] s).
+    t_final, t_eval
+        End of the runs and their output times, as :meth:`FastClosedLoop.simulate`
+        (default 1001 times on [0, 10] s; ``t_eval`` was ``t``).
+    params : sequence of GearboxParams, optional
+        Plant parameters per run (see :func:`sample_params`).
     design : {'nominal', 'matched'}
         Controller design per run (see :data:`DESIGN_MODES`).
     executor : concurrent.futures.Executor-like, optional
@@ -538,8 +540,8 @@ def run_batch(
         :func:`gtsctl.simulation.exact.dense_trace` with
         :func:`~gtsctl.simulation.metrics.peak_abs_torque` and
         :func:`~gtsctl.simulation.metrics.dense_settling_time`, as ``simulate()`` reports them,
-        whatever ``t``.  A run that needs only these metrics and its final state can take
-        ``t=[0, t_final]`` (no output grid: the metrics-only mode of the sweeps).  Method
+        whatever ``t_eval``.  A run that needs only these metrics and its final state can take
+        ``t_eval=[0, t_final]`` (no output grid: the metrics-only mode of the sweeps).  Method
         'events' only.
 
     Returns
@@ -586,7 +588,7 @@ def run_batch(
         exact._warn_state_decided(loop.plant, loop.friction, f"run_batch(FastClosedLoop(plant={loop.plant!r}))")
     max_steps = fastpath.steps_of(max_nfev)  # the kernels count step attempts
     fastpath._check_tolerances(rtol, atol, max_steps)
-    t_eval = fastpath._time_grid(np.linspace(0.0, PAPER_T_FINAL, 1001) if t is None else t)
+    t_eval = fastpath._output_times(t_final, t_eval, "run_batch(loop, x0, r, t_final, *, t_eval=...)")
 
     x0_arr, r_arr = _numbers(x0, "x0"), _numbers(r, "r")
     if params is not None:

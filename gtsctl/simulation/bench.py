@@ -449,7 +449,7 @@ def run_bench(repeat: int = MIN_REPEAT, rtol: float = BENCH_RTOL, atol: float = 
     p = loop.params.vector()
 
     hits0, misses0 = _cache_counts()
-    first_call_s, first = _timed(lambda: loop.simulate(x0, PAPER_R, t_eval, rtol=rtol, atol=atol, engine="ivp"))
+    first_call_s, first = _timed(lambda: loop.simulate(x0, PAPER_R, t_eval=t_eval, rtol=rtol, atol=atol, engine="ivp"))
     hits1, misses1 = _cache_counts()
     if misses1 > misses0:
         source = "compiled"
@@ -463,7 +463,7 @@ def run_bench(repeat: int = MIN_REPEAT, rtol: float = BENCH_RTOL, atol: float = 
         return ct.input_output_response(sys_, t_eval, PAPER_R, x0, solve_ivp_kwargs={"rtol": rtol, "atol": atol})
 
     def fast():
-        return loop.simulate(x0, PAPER_R, t_eval, rtol=rtol, atol=atol, engine="ivp")
+        return loop.simulate(x0, PAPER_R, t_eval=t_eval, rtol=rtol, atol=atol, engine="ivp")
 
     def reference():
         Y, out, status = ref.simulate(x0, t_eval, p, c, float(rtol), float(atol), fastpath.DEFAULT_MAX_STEPS)
@@ -524,10 +524,10 @@ def _time_entry_points(t_eval, rtol: float, atol: float, repeat: int) -> dict:
                                atol=atol, backend="numba")
 
     def simulate_():
-        return simulate(plant=ENTRY_PLANT, points=n, solver=solver)
+        return simulate(plant=ENTRY_PLANT, t_eval=n, solver=solver)
 
     def fastclosedloop():
-        return loop.simulate(x0, PAPER_R, t_eval, rtol=rtol, atol=atol)
+        return loop.simulate(x0, PAPER_R, t_eval=t_eval, rtol=rtol, atol=atol)
 
     ways = [("engine", engine), ("simulate", simulate_), ("fastclosedloop", fastclosedloop)]
     outs = {name: fn() for name, fn in ways}  # warm-up (compiles or loads the engine)
@@ -562,7 +562,7 @@ def _time_batch(loop: FastClosedLoop, n: int, t_eval, rtol: float, atol: float, 
         return run_batch(loop, params=plants, t=t_eval, rtol=rtol, atol=atol, engine="ivp")
 
     def one_by_one():
-        return [lp.simulate(x0, PAPER_R, t_eval, rtol=rtol, atol=atol, engine="ivp") for lp in loops]
+        return [lp.simulate(x0, PAPER_R, t_eval=t_eval, rtol=rtol, atol=atol, engine="ivp") for lp in loops]
 
     batch(), one_by_one()
     tb, ts = [], []

@@ -170,7 +170,7 @@ def run_events_bench(plant: str = "hybrid4", friction: str | None = None, repeat
     def ivp_fast():
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # the bench knows ivp misses the switches: that is the point
-            return loop.simulate(x0, PAPER_REFERENCE, t_eval, rtol=rtol, atol=atol, engine="ivp")
+            return loop.simulate(x0, PAPER_REFERENCE, t_eval=t_eval, rtol=rtol, atol=atol, engine="ivp")
 
     out = {name: fn() for name, fn in (("iop", iop), ("events_scipy", events_scipy), ("events_fast", events_fast),
                                         ("ivp_fast", ivp_fast))}  # warm-up (compiles)
@@ -202,8 +202,8 @@ def run_events_bench(plant: str = "hybrid4", friction: str | None = None, repeat
     }
     if batch:
         X0 = random_gap_states(int(batch), np.random.default_rng(SEED))
-        run_batch(loop, x0=X0[:2], t=t_eval, rtol=rtol, atol=atol)  # warm-up (compiles the batch loop)
-        bt, res = _timed(lambda: run_batch(loop, x0=X0, t=t_eval, rtol=rtol, atol=atol))
+        run_batch(loop, x0=X0[:2], t_eval=t_eval, rtol=rtol, atol=atol)  # warm-up (compiles the batch loop)
+        bt, res = _timed(lambda: run_batch(loop, x0=X0, t_eval=t_eval, rtol=rtol, atol=atol))
         d.update({"events_batch_n": int(batch), "events_batch_per_run_s": bt / int(batch),
                   "events_batch_ok": int(np.count_nonzero(res.ok)),
                   "events_batch_switches_mean": float(np.mean(res.switch_count))})

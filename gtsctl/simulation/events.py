@@ -47,7 +47,8 @@ from gtsctl.models.registry import DEFAULT_ATOL, DEFAULT_RTOL, PLANT_KINDS
 from gtsctl.models.scenario import PAPER_POLES
 from gtsctl.params import TABLE1, GearboxParams
 from gtsctl.simulation.event_result import Event, EventSimResult
-from gtsctl.validation import choice, instance, integer, real_scalar, real_vector
+from gtsctl.vocabulary import new_form
+from gtsctl.validation import choice, instance, integer, output_times, real_scalar, real_vector
 from gtsctl.simulation.hybrid.engine import ST_BAD_INITIAL, ST_CHATTER, ST_OK
 from gtsctl.simulation.exact import outer_loop_data
 from gtsctl.simulation.hybrid.gts import NO_LINEAR, SIGN_AT_REST, GtsData, failure_message, gts_config, gts_data, \
@@ -216,7 +217,7 @@ def fl_feedback(
 # --------------------------------------------------------------------------------------
 # the simulator
 # --------------------------------------------------------------------------------------
-def _check_inputs(plant, friction, x0, t_final, controller, sliding, on_chatter, points, t_eval, rtol, atol,
+def _check_inputs(plant, friction, x0, t_final, controller, sliding, on_chatter, t_eval, rtol, atol,
                   max_event_rate, event_burst):
     choice("plant", plant, EVENT_PLANTS)
     if plant == "physical":
@@ -234,8 +235,8 @@ def _check_inputs(plant, friction, x0, t_final, controller, sliding, on_chatter,
     for name, val in (("rtol", rtol), ("atol", atol), ("max_event_rate", max_event_rate)):
         real_scalar(name, val, positive=True)
     integer("event_burst", event_burst, minimum=1)
-    if t_eval is None:
-        t_eval = np.linspace(0.0, float(t_final), integer("points", points, minimum=2))
+    if t_eval is None or isinstance(t_eval, (int, np.integer)):  # a number of times (t_eval=None: 1001)
+        t_eval = output_times(t_eval, float(t_final))
     else:
         if isinstance(t_eval, (str, bytes)) or np.asarray(t_eval).dtype.kind not in "iuf":
             raise GtsctlTypeError(f"t_eval = {t_eval!r:.60} must be times in seconds (got {type(t_eval).__name__})")
@@ -245,6 +246,8 @@ def _check_inputs(plant, friction, x0, t_final, controller, sliding, on_chatter,
             raise GtsctlInputError(f"t_eval must be sorted finite times in [0, t_final = {t_final!r}] s")
     return fr, x0, t_eval
 
+@new_form("simulate_events(plant, controller, x0, t_final, *, params=..., t_eval=None, method=None, ...)",
+          renamed={"points": "t_eval"})
 def simulate_events(
     plant: str,
     controller: float | Callable[[float, np.ndarray], float] = 0.0,
@@ -252,9 +255,8 @@ def simulate_events(
     t_final: float = 10.0,
     params: GearboxParams = TABLE1,
     *,
-    points: int = 1001,
     friction: str | None = None,
-    t_eval: Sequence[float] | None = None,
+    t_eval: int | Sequence[float] | None = None,
     method: str | None = None,
     rtol: float = DEFAULT_RTOL,
     atol: float = DEFAULT_ATOL,
@@ -289,13 +291,12 @@ def simulate_events(
     params : GearboxParams
         Plant parameters.  The positional order (plant, controller, x0, t_final, params)
         is that of :func:`gtsctl.simulation.simulator.simulate`.
-    points : int
-        Number of output points on [0, t_final] (ignored if ``t_eval`` is given).
     friction : {'viscous', 'stribeck', 'two-line'}, optional
         Motor friction of the physical plant (default 'viscous'); hybrid4 and smooth
         always use 'two-line'.  Stribeck uses exact stiction (no Karnopp band).
-    t_eval : sequence of float, optional
-        Output times [s], sorted, within [0, t_final].  They do not affect the solver.
+    t_eval : int or sequence of float, optional
+        Output times [s], sorted, within [0, t_final], or their number on [0, t_final]
+        (default 1001; was ``points``).  They do not affect the solver.
     method, rtol, atol, max_step
         Integrator of every segment: a :func:`scipy.integrate.solve_ivp` method (DOP853:
         its 7th-order dense output makes the event location accurate), or 'RK45', which the
@@ -364,14 +365,14 @@ def simulate_events(
     >>> round(float(res.states[0, -1]), 2)        # theta_l(10 s) [rad], r = 2
     2.0
     """
-    return _run_events(plant, controller, x0, t_final, params, points=points, friction=friction, t_eval=t_eval,
+    return _run_events(plant, controller, x0, t_final, params, friction=friction, t_eval=t_eval,
                        method=method, rtol=rtol, atol=atol, max_step=max_step, sliding=sliding,
                        max_event_rate=max_event_rate, event_burst=event_burst, on_chatter=on_chatter, refine=refine,
                        max_nfev=max_nfev, state_limit=state_limit, backend=backend, outer_loop=outer_loop,
                        outer_loop_x0=outer_loop_x0)[0]
 
 
-def _run_events(plant, controller, x0, t_final, params, *, points, friction, t_eval, method, rtol, atol, max_step,
+def _run_events(plant, controller, x0, t_final, params, *, friction, t_eval, method, rtol, atol, max_step,
                 sliding, max_event_rate, event_burst, on_chatter, refine, max_nfev, state_limit, backend, outer_loop,
                 outer_loop_x0):
     """:func:`simulate_events` (arguments checked the same way), and what a caller needs beyond its result.
@@ -388,7 +389,7 @@ def _run_events(plant, controller, x0, t_final, params, *, points, friction, t_e
         raise GtsctlTypeError(f"params = {params!r:.60} must be a GearboxParams (got {type(params).__name__}; the order "
                               "is simulate_events(plant, controller, x0, t_final, params), as simulate)")
     instance("params", params, GearboxParams)
-    fr, x0, t_eval = _check_inputs(plant, friction, x0, t_final, controller, sliding, on_chatter, points, t_eval,
+    fr, x0, t_eval = _check_inputs(plant, friction, x0, t_final, controller, sliding, on_chatter, t_eval,
                                    rtol, atol, max_event_rate, event_burst)
     state_limit = real_scalar("state_limit", state_limit, positive=True, unit="rad, rad/s")
     if np.max(np.abs(x0)) > state_limit:

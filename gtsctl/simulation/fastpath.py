@@ -41,7 +41,7 @@ from gtsctl.simulation.compile import _backend, compile_kernels, numba_available
 from gtsctl.simulation.rk45 import (_NON_FINITE, _OK, _STEP_TOO_SMALL, _TOO_MANY_STEPS, DEFAULT_ATOL,
                                     DEFAULT_MAX_STEPS, DEFAULT_RTOL, LoopConfig)
 from gtsctl.vocabulary import new_form
-from gtsctl.validation import choice, instance, integer, plant_friction, real_scalar, shown
+from gtsctl.validation import choice, instance, integer, output_times, plant_friction, real_scalar, shown
 
 __all__ = [
     "PLANT_CODES",
@@ -237,18 +237,17 @@ def _check_tolerances(rtol: float, atol: float, max_steps: int) -> None:
         raise GtsctlInputError(f"max_steps = {max_steps!r} must be a positive integer")
 
 
-def _time_grid(t) -> np.ndarray:
-    """A validated copy of the output times: 1-D, finite, strictly increasing."""
-    if isinstance(t, (str, bytes)) or np.asarray(t).dtype.kind not in "iuf":
-        raise GtsctlTypeError(f"t = {t!r:.60} must be output times in seconds (got {type(t).__name__})")
-    arr = np.array(t, dtype=float)
-    if arr.ndim != 1 or arr.size < 2:
-        raise GtsctlInputError(f"t has shape {arr.shape}: give at least 2 output times")
-    if not np.isfinite(arr).all():
-        raise GtsctlInputError("t contains a non-finite time")
-    if not (arr[1:] > arr[:-1]).all():
-        raise GtsctlInputError("t must be strictly increasing")
-    return arr
+def _output_times(t_final, t_eval, form: str) -> np.ndarray:
+    """The output times of a fast-path run (:func:`~gtsctl.validation.output_times`, the run
+    starting at ``t_eval[0]``); a grid in ``t_final``'s place is the old form ``(x0, r, t)``."""
+    if t_final is not None and np.ndim(t_final) == 1:
+        raise GtsctlTypeError(f"t_final = {shown(t_final, 60)} is a time grid (an old form): the new form is "
+                              f"{form}")
+    if t_final is not None:
+        t_final = real_scalar("t_final", t_final, positive=True, unit="s")
+    elif t_eval is None or isinstance(t_eval, (int, np.integer)):
+        t_final = PAPER_T_FINAL
+    return output_times(t_eval, t_final, start="any")
 
 
 def _state(x0) -> np.ndarray:
@@ -379,20 +378,21 @@ class FastClosedLoop:
                                  friction=self.friction, design_params=self.design_params)
 
     @new_form("FastClosedLoop(plant, ...).simulate(x0, r, t_final, *, t_eval=None, engine='events', ...)",
-              renamed={"method": "engine", "max_steps": "max_nfev"})
+              renamed={"method": "engine", "max_steps": "max_nfev", "t": "t_eval"})
     def simulate(
         self,
         x0: Sequence[float] = PAPER_X0,
         r: float = PAPER_R,
-        t: Sequence[float] | None = None,
+        t_final: float | None = None,
         *,
+        t_eval: int | Sequence[float] | None = None,
         rtol: float = DEFAULT_RTOL,
         atol: float = DEFAULT_ATOL,
         max_nfev: int = DEFAULT_MAX_NFEV,
         backend: str = "auto",
         engine: str = "events",
     ) -> FastResult:
-        """Simulate from ``x0`` with the constant reference ``r`` [rad] on the times ``t``.
+        """Simulate from ``x0`` with the constant reference ``r`` [rad], reported at the times ``t_eval``.
 
         Parameters
         ----------
@@ -400,9 +400,11 @@ class FastClosedLoop:
             Initial state [rad, rad/s, rad, rad/s] (default: the paper's [2, 0.5, 10, 1]).
         r : float
             Step reference [rad], held over the whole run (eq. 29).
-        t : sequence of float, optional
-            Increasing output times [s]; the run starts at ``t[0]``.  Default:
-            1001 points on [0, 10] s.
+        t_final : float, optional
+            End of the run [s] (default: ``t_eval[-1]``, or 10 s without output times).
+        t_eval : int or sequence of float, optional
+            Strictly increasing output times [s], the run starting at ``t_eval[0]``; or their
+            number on [0, t_final].  Default: 1001 times on [0, t_final] (was ``t``).
         rtol, atol : float
             Tolerances of the RK45 step control (the error norm of scipy's RK45).
         max_nfev : int
@@ -429,7 +431,7 @@ class FastClosedLoop:
 
         choice("engine", engine, ENGINES)
         choice("backend", backend, ("auto", "numba", "scipy"))
-        t_eval = _time_grid(np.linspace(0.0, PAPER_T_FINAL, 1001) if t is None else t)
+        t_eval = _output_times(t_final, t_eval, "FastClosedLoop.simulate(x0, r, t_final, *, t_eval=...)")
         x = _state(x0)
         max_steps = steps_of(max_nfev)  # the kernels count step attempts
         _check_tolerances(rtol, atol, max_steps)

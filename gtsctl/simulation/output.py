@@ -48,7 +48,7 @@ def write_csv(result, path: str | Path | TextIO) -> Path | TextIO:
     >>> import io
     >>> from gtsctl.simulation.simulator import simulate
     >>> buf = io.StringIO()
-    >>> _ = write_csv(simulate(t_final=1.0, points=11), buf)
+    >>> _ = write_csv(simulate(t_final=1.0, t_eval=11), buf)
     >>> buf.getvalue().splitlines()[0], len(buf.getvalue().splitlines())   # header + 11 rows
     ('t,theta_l,omega_l,theta_m,omega_m,tau,mode', 12)
     """

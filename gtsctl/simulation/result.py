@@ -65,7 +65,7 @@ class SimulationResult:
     The paper scenario on the smooth plant (README: settles in 3.26 s, 3 switches):
 
     >>> from gtsctl.simulation.simulator import simulate
-    >>> res = simulate(points=101)
+    >>> res = simulate(t_eval=101)
     >>> res.states.shape, res.switch_count, round(res.settling_time(), 2)
     ((4, 101), 3, 3.26)
     """
@@ -213,7 +213,7 @@ class SimulationResult:
         Examples
         --------
         >>> from gtsctl.simulation.simulator import simulate
-        >>> df = simulate(points=11).to_timeresponse().to_pandas()     # needs pandas
+        >>> df = simulate(t_eval=11).to_timeresponse().to_pandas()     # needs pandas
         >>> list(df.columns)[:3]
         ['time', 'r', 'theta_l']
         """

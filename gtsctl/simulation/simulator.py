@@ -39,7 +39,7 @@ from gtsctl.models.scenario import PAPER_POLES, PAPER_REFERENCE, PAPER_T_FINAL, 
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.params import TABLE1, GearboxParams
 from gtsctl.vocabulary import new_form
-from gtsctl.validation import choice, instance, integer, plant_friction, real_scalar, real_vector
+from gtsctl.validation import choice, instance, integer, output_times, plant_friction, real_scalar, real_vector
 from gtsctl.simulation.metrics import DenseTrace, metric_grid
 from gtsctl.models.registry import CONTROLLERS, DEFAULT_ATOL, DEFAULT_RTOL, ENGINES, FRICTION_MODELS, PLANT_KINDS, STATE_NAMES
 
@@ -203,7 +203,9 @@ def _run(sys, timepts, r, x0, options):
 
     kwargs = options.solve_ivp_kwargs()
     try:
-        resp = ct.input_output_response(sys, timepts, r, x0, solve_ivp_kwargs=kwargs)
+        # the run starts at t = 0 whatever the first output time (t_eval within [0, t_final])
+        span = timepts if timepts[0] == 0.0 else np.array([0.0, timepts[-1]])
+        resp = ct.input_output_response(sys, span, r, x0, t_eval=timepts, solve_ivp_kwargs=kwargs)
     except RuntimeError as exc:  # solve_ivp reported failure
         raise GtsctlNumericalError(f"ODE solver failed: {exc}") from None
     return np.atleast_1d(resp.time), np.atleast_2d(resp.states), np.atleast_2d(resp.outputs)
@@ -215,7 +217,7 @@ def _simulate_ivp(sys, T, r, x0, options, monitor):
     return t, x, dict(zip(sys.output_labels, y)), {"segments": 1}
 
 
-def _simulate_events(plant, params, x0, r, t_final, points, poles, tau_max, friction, design_params, controller,
+def _simulate_events(plant, params, x0, r, t_final, t_eval, poles, tau_max, friction, design_params, controller,
                      open_loop_torque, options, sign_at_rest="zero", outer_loop=None, outer_loop_x0=None):
     """(t, x, signals by name, stats) of the event engine's run (:func:`gtsctl.simulation.events.simulate_events`).
 
@@ -233,7 +235,7 @@ def _simulate_events(plant, params, x0, r, t_final, points, poles, tau_max, fric
         law = float(open_loop_torque)
     loop_kw = {} if outer_loop is None else {"outer_loop": outer_loop, "outer_loop_x0": outer_loop_x0}
     res, raw, resample = events._run_events(plant, law, x0, t_final, params, **{
-        **events._EVENT_DEFAULTS, "points": points, "friction": friction if plant == "physical" else None,
+        **events._EVENT_DEFAULTS, "t_eval": t_eval, "friction": friction if plant == "physical" else None,
         "method": options.method, "rtol": options.rtol, "atol": options.atol, "max_step": options.max_step,
         "state_limit": STATE_LIMIT, **loop_kw})
     if not res.ok:
@@ -265,7 +267,7 @@ def _simulate_events(plant, params, x0, r, t_final, points, poles, tau_max, fric
 # public entry point
 # ----------------------------------------------------------------------------------------
 @new_form("simulate(plant, controller, x0, r, t_final, *, params=..., engine='events', solver=SolverOptions(method=...))",
-          renamed={"method": "engine"})
+          renamed={"method": "engine", "points": "t_eval"})
 def simulate(
     plant: str = "smooth",
     controller: str = "fl",
@@ -274,7 +276,7 @@ def simulate(
     t_final: float = PAPER_T_FINAL,
     poles: Sequence[complex] | float = PAPER_POLES,
     params: GearboxParams = TABLE1,
-    points: int = 1001,
+    t_eval: int | Sequence[float] | None = None,
     friction: str = "viscous",
     tau_max: float = math.inf,
     *,
@@ -307,8 +309,9 @@ def simulate(
         Outer-loop poles [1/s] (default all at -3, eq. 31).
     params : GearboxParams
         Plant parameters (default Table 1).
-    points : int
-        Number of output samples, evenly spaced on [0, t_final] (>= 2).
+    t_eval : int or sequence of float, optional
+        Output times [s], strictly increasing within [0, t_final], or their number, evenly
+        spaced on [0, t_final] (>= 2; default 1001; was ``points``).
     friction : {'viscous', 'stribeck', 'two-line'}
         Motor friction of the physical plant.
     tau_max : float
@@ -373,7 +376,7 @@ def simulate(
         raise GtsctlInputError(f"x0 = {list(x0)!r} is beyond the state limit {STATE_LIMIT:g} [rad, rad/s]")
     r = real_scalar("r", r)
     t_final = real_scalar("t_final", t_final, positive=True)
-    points = integer("points", points, minimum=2)
+    T = output_times(t_eval, t_final)
     tau_max = real_scalar("tau_max", tau_max, positive=True, allow_inf=True)
     open_loop_torque = real_scalar("open_loop_torque", open_loop_torque)
     instance("params", params, GearboxParams)
@@ -398,7 +401,6 @@ def simulate(
     stiff = loop_stiffness_problem(plant, params.vector(), pd, t_final)
     if stiff:  # before either engine's run: engine 'ivp' crawled into its budget (issue 21)
         raise GtsctlNumericalError(stiff)
-    T = np.linspace(0.0, t_final, int(points))
     monitor = _Monitor(solver)
     context = f"simulate(plant={plant!r}, controller={controller!r}, engine={engine!r})"
     if engine == "events":
@@ -406,7 +408,7 @@ def simulate(
 
         wall, progress = current_limits()  # the compiled engine: solver.max_wall_time, unless a tighter one is set
         with engine_limits(min(wall, solver.max_wall_time), progress):
-            t, x, sig, extra = _simulate_events(plant, params, x0, r, t_final, points, poles, tau_max,
+            t, x, sig, extra = _simulate_events(plant, params, x0, r, t_final, T, poles, tau_max,
                                                 friction, design_params, controller, open_loop_torque, solver,
                                                 sign_at_rest, outer_loop, outer_loop_x0)
     else:

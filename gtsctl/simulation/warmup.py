@@ -111,11 +111,11 @@ def warmup(targets=TARGETS) -> list[Warmed]:
     t = np.linspace(0.0, 0.05, 3)
     x0 = np.array([[2.0, 0.5, 10.0, 1.0], [2.0, 0.0, 10.0, 0.0]])
     calls = {
-        "event engine": (engine.run, lambda: simulate_events("hybrid4", fl_feedback(), t_final=0.05, points=3,
+        "event engine": (engine.run, lambda: simulate_events("hybrid4", fl_feedback(), t_final=0.05, t_eval=3,
                                                              backend="numba", method="RK45")),
-        "event engine batch kernel": (engine.many, lambda: run_batch(loop, x0=x0, t=t)),
-        "fast path": (fast.simulate_one, lambda: smooth.simulate(t=t, engine="ivp")),
-        "fast path batch": (fast.simulate_many, lambda: run_batch(smooth, x0=x0, t=t, engine="ivp")),
+        "event engine batch kernel": (engine.many, lambda: run_batch(loop, x0=x0, t_eval=t)),
+        "fast path": (fast.simulate_one, lambda: smooth.simulate(t_eval=t, engine="ivp")),
+        "fast path batch": (fast.simulate_many, lambda: run_batch(smooth, x0=x0, t_eval=t, engine="ivp")),
     }
     out = []
     for what in targets:

@@ -229,7 +229,7 @@ def _closed_loop(job: ChunkJob, cols, points) -> None:
     # nothing but its ends (the final state), and the dense metrics come from the same run
     t = np.linspace(0.0, s["t_final"], s["points"] if "mode_changes" in cols else 2)
     dense = "settling_time" in cols or "peak_torque" in cols
-    res = run_batch(loop, params=[prm for _, prm, _ in points], x0=s["x0"], r=r, t=t, design=s["design"],
+    res = run_batch(loop, params=[prm for _, prm, _ in points], x0=s["x0"], r=r, t_eval=t, design=s["design"],
                     rtol=s["rtol"], atol=s["atol"], on_error="record", dense_metrics=dense)
     status = np.asarray(res.status, dtype=np.int64)
     cols["status"][rows] = status

@@ -357,7 +357,7 @@ def call_interruptible(fn, args, ctl, max_wall_time: float = math.inf, progress=
     >>> from gtsctl.simulation.events import fl_feedback, simulate_events
     >>> with engine_limits(max_wall_time=0.2):
     ...     simulate_events("hybrid4", fl_feedback(), [2.0, 0.5, 10.0, 1.0], 1e4, max_step=1e-3, method="RK45",
-    ...                     points=2, backend="numba")     # doctest: +ELLIPSIS
+    ...                     t_eval=2, backend="numba")     # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
     gtsctl.errors.GtsctlNumericalError: wall-clock budget max_wall_time = 0.2 s spent at t = ... s of the run, in mode ...; raise it (SolverOptions(max_wall_time=...), gtsctl.simulation.hybrid.worker.engine_limits) or shorten t_final
