@@ -167,7 +167,7 @@ def loss_verdict(event_row: RunRow, plain_rows: list, theta_tol: float = 1e-3) -
 
 def _event_row(ctrl) -> RunRow:
     t0 = time.perf_counter()
-    ev = simulate_events("hybrid4", ctrl, X0, T_FINAL, TABLE1, t_eval=1001)
+    ev = simulate_events("hybrid4", ctrl, X0, T_FINAL, params=TABLE1, t_eval=1001)
     wall = time.perf_counter() - t0
     contacts = tuple(float(e.t) for e in ev.events
                      if not (e.old_mode & MODE_CONTACT) and (e.new_mode & MODE_CONTACT))

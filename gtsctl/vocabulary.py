@@ -14,6 +14,7 @@ name is python-control's or scipy's).  This module holds what the code needs of 
 from __future__ import annotations
 
 import functools
+import inspect
 from typing import Callable
 
 from gtsctl.errors import GtsctlTypeError
@@ -87,6 +88,9 @@ def new_form(form: str, *, positional: int | None = None, renamed: dict[str, str
         Old keyword -> what replaces it (``{"method": "engine"}``); a call that passes the old
         keyword is an old form.
 
+    A call that does not bind to the signature (a required argument missing, one given twice,
+    an unknown keyword) gets the same one line, with Python's reason.
+
     Returns
     -------
     callable
@@ -118,6 +122,7 @@ def new_form(form: str, *, positional: int | None = None, renamed: dict[str, str
 
     def decorate(fn):
         name = fn.__qualname__
+        signature = inspect.signature(fn)
 
         @functools.wraps(fn)
         def wrapper(*args, **kwargs):
@@ -130,6 +135,10 @@ def new_form(form: str, *, positional: int | None = None, renamed: dict[str, str
                 if old in kwargs:
                     raise GtsctlTypeError(f"{name}({old}={kwargs[old]!r}) is an old form: {old} is now {new}; "
                                           f"the new form is {form}")
+            try:
+                signature.bind(*args, **kwargs)
+            except TypeError as exc:
+                raise GtsctlTypeError(f"{name}(): {exc} (an old form?): the new form is {form}") from None
             return fn(*args, **kwargs)
 
         return wrapper

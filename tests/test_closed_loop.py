@@ -35,7 +35,7 @@ TIGHT = {"rtol": 1e-10, "atol": 1e-12}
 def _chain_error(params, x0, r, poles, t_final=10.0, n=1001):
     """max |theta_l(t) - z1_chain(t)| [rad] and max |z(t) - z_chain(t)| over the run."""
     T = np.linspace(0.0, t_final, n)
-    cl = build_closed_loop("smooth", params, poles)
+    cl = build_closed_loop("smooth", params=params, poles=poles)
     res = ct.input_output_response(cl, T, r, x0, solve_ivp_method="RK45", solve_ivp_kwargs=TIGHT)
     assert res.success
     z0 = np.array(fl_transform(x0, params.vector()))
@@ -55,7 +55,7 @@ def test_python_control_needs_a_fourth_subsystem_for_the_fl_chain(params):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # unused outputs
         three = ct.interconnect([plant, fl, outer], inputs=["r"], outputs=["theta_l"])
-    cl = build_closed_loop("smooth", params)
+    cl = build_closed_loop("smooth", params=params)
     assert np.all(np.isfinite(cl.dynamics(0.0, PAPER_X0, [2.0])))
     try:
         three.dynamics(0.0, PAPER_X0, [2.0])
@@ -75,7 +75,7 @@ def test_interconnect_merges_params_so_fl_block_keeps_its_own(params):
     merged._update_params({})
     # ours: the plant keeps J_l = 0.7 while the FL law is designed on Table 1
     plant_params = params.replace(J_l=0.7)
-    cl = build_closed_loop("smooth", plant_params, design_params=params)
+    cl = build_closed_loop("smooth", params=plant_params, design_params=params)
     cl._update_params({})
     assert cl.syslist[0]._current_params["J_l"] == 0.7
     # python-control 0.10.2: a silently gets b's value
@@ -128,7 +128,7 @@ def test_bad_tau_max(params, bad):
 # --------------------------------------------------------------------------------------
 @pytest.mark.parametrize("plant", ["smooth", "hybrid4", "physical"])
 def test_every_plant_can_be_closed(params, plant):
-    cl = build_closed_loop(plant, params)
+    cl = build_closed_loop(plant, params=params)
     assert cl.input_labels == ["r"]
     assert cl.output_labels == CLOSED_LOOP_OUTPUTS
     assert cl.nstates == 4
@@ -144,7 +144,7 @@ def test_every_plant_can_be_closed(params, plant):
 
 
 def test_open_loop_applies_the_constant_torque(params):
-    cl = build_closed_loop("smooth", params, controller="none", open_loop_torque=0.7)
+    cl = build_closed_loop("smooth", params=params, controller="none", open_loop_torque=0.7)
     assert cl.output_labels == OPEN_LOOP_OUTPUTS
     out = dict(zip(OPEN_LOOP_OUTPUTS, cl._out(0.0, PAPER_X0, np.array([2.0]))))
     assert out["tau"] == 0.7
@@ -182,7 +182,7 @@ def test_user_built_loop_with_own_outer_loop_equals_the_built_in_loop(params):
     T = np.linspace(0.0, 10.0, 201)
     kw = {"solve_ivp_kwargs": {"rtol": 1e-10, "atol": 1e-12}}
     a = ct.input_output_response(mine, T, 2.0, X0=PAPER_X0, **kw)
-    b = ct.input_output_response(build_closed_loop("smooth", params), T, 2.0, X0=PAPER_X0, **kw)
+    b = ct.input_output_response(build_closed_loop("smooth", params=params), T, 2.0, X0=PAPER_X0, **kw)
     ya, yb = dict(zip(mine.output_labels, a.outputs)), dict(zip(b.output_labels, b.outputs))
     np.testing.assert_allclose(ya["theta_l"], yb["theta_l"], atol=1e-8)
     np.testing.assert_allclose(ya["tau"], yb["tau"], atol=1e-6)
@@ -241,7 +241,7 @@ def test_chain_identity_fails_under_mismatch(params):
     """The identity is a real check: with a plant that differs from the design it breaks."""
     T = np.linspace(0, 8, 401)
     plant_params = params.replace(J_l=0.6)  # 20 % heavier load than the design assumes
-    cl = build_closed_loop("smooth", plant_params, design_params=params)
+    cl = build_closed_loop("smooth", params=plant_params, design_params=params)
     res = ct.input_output_response(cl, T, 2.0, PAPER_X0, solve_ivp_kwargs=TIGHT)
     z0 = np.array(fl_transform(PAPER_X0, params.vector()))
     lin = ct.forced_response(design_outer_loop(-3).closed_loop(), T, np.full(T.size, 2.0), X0=z0)
@@ -253,7 +253,7 @@ def test_closed_loop_field_is_continuous_where_the_plant_jumps(params):
     Table 1); the FL torque jumps by exactly the opposite amount, so the closed-loop field is
     continuous.  Also at |x4| = v_sw, where the friction lines meet (eq. 6).
     """
-    cl = build_closed_loop("smooth", params)
+    cl = build_closed_loop("smooth", params=params)
     plant = smooth_plant(params)
     u = np.array([2.0])
     B = params.J_m + params.J_l / params.k_g**2

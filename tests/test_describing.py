@@ -96,7 +96,7 @@ def test_bias_for_mean_balances_the_mean(params):
 
 @pytest.mark.parametrize("A", [0.26, 0.3, 1.0, 5.0])
 def test_friction_backlash_vs_numeric_and_python_control(A):
-    F = FrictionBacklashDF(0.25, k=2.0)
+    F = FrictionBacklashDF(2.0, 0.25)
     analytic = F.describing_function(A)
     F.reset()
     numeric, _ = numeric_describing_function(F, A)
@@ -109,7 +109,7 @@ def test_friction_backlash_vs_numeric_and_python_control(A):
 
 
 def test_friction_backlash_memory():
-    F = FrictionBacklashDF(0.5)
+    F = FrictionBacklashDF(1.0, 0.5)
     assert [F(x) for x in (0.0, 0.4, 1.0, 0.8, 0.2, -0.5)] == pytest.approx([0.0, 0.0, 0.5, 0.5, 0.5, 0.0])
 
 
@@ -160,7 +160,7 @@ def test_bad_amplitude_is_rejected():
         TwoLineFrictionDF(0.5, -2.2, 1.5, 0.1)  # a1 < a2: the lines meet at v < 0
 
 
-@pytest.mark.parametrize("F", [AsymmetricDeadZoneDF(0.3, 0.2, 0.001, 0.002), DeadZoneDF(1.0, 0.1), FrictionBacklashDF(0.25),
+@pytest.mark.parametrize("F", [AsymmetricDeadZoneDF(0.3, 0.2, 0.001, 0.002), DeadZoneDF(1.0, 0.1), FrictionBacklashDF(1.0, 0.25),
                                CoulombFrictionDF(1.0), StribeckFrictionDF.from_params(TABLE1),
                                TwoLineFrictionDF(1.5, -2.2, 0.5567, 0.1)], ids=repr)
 def test_describing_functions_take_arrays(F):
@@ -181,6 +181,6 @@ def test_amplitudes_inside_the_gap_name_the_gap():
 
     H = ct.tf([5], [1, 1, 0])
     with pytest.raises(GtsctlInputError, match=r"inside the gap .*A <= 0\.25; scan amplitudes above 0\.25"):
-        harmonic_balance(H, FrictionBacklashDF(0.25), np.linspace(0.01, 0.2, 10))
+        harmonic_balance(H, FrictionBacklashDF(1.0, 0.25), np.linspace(0.01, 0.2, 10))
     with pytest.raises(GtsctlInputError, match=r"A <= 0\.0015"):
         harmonic_balance(H, AsymmetricDeadZoneDF(0.3, 0.2, 0.001, 0.002), np.linspace(1e-4, 1e-3, 10))

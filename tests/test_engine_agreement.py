@@ -38,7 +38,7 @@ def _runs(plant, friction, scenario, **kw):
     kw = {"method": "DOP853", "backend": "scipy", **kw}
     x0, r, poles = SCENARIOS[scenario]
     law = fl_feedback(TABLE1, poles, r)
-    return simulate_events(plant, law, x0, T_FINAL, TABLE1, friction=friction, t_eval=GRID, **kw)
+    return simulate_events(plant, law, x0, T_FINAL, params=TABLE1, friction=friction, t_eval=GRID, **kw)
 
 
 def _sequence(res):
@@ -85,7 +85,7 @@ def test_fast_entry_points_return_the_event_exact_numbers(compiled, plant, frict
     assert fast.switch_count == ref.switch_count
     assert [e[3] for e in fast.events] == [e.guard for e in ref.events]
     # run_batch = single runs: tested once, in tests/test_batch.py::test_batch_equals_single_runs
-    sim = simulate(plant, "fl", x0, r, T_FINAL, poles, TABLE1, GRID.size, friction or "viscous",
+    sim = simulate(plant, "fl", x0, r, T_FINAL, poles=poles, params=TABLE1, t_eval=GRID.size, friction=friction or "viscous",
                    solver=SolverOptions(rtol=1e-10, atol=1e-12))
     np.testing.assert_array_equal(sim.states, ref.x)
     assert sim.switch_count == ref.switch_count

@@ -94,7 +94,7 @@ CASES = {
     "build_closed_loop": [
         (lambda: gtsctl.build_closed_loop(None), T, "plant"),
         (lambda: gtsctl.build_closed_loop("rigid"), V, "plant"),
-        (lambda: gtsctl.build_closed_loop("smooth", "table1"), T, "params"),
+        (lambda: gtsctl.build_closed_loop("smooth", params="table1"), T, "params"),
         (lambda: gtsctl.build_closed_loop("smooth", controller=0), T, "controller"),
         (lambda: gtsctl.build_closed_loop("smooth", friction=1), T, "friction"),
         (lambda: gtsctl.build_closed_loop("smooth", open_loop_torque="1", controller="none"), T,
@@ -213,7 +213,8 @@ CASES = {
         (lambda: gtsctl.AsymmetricDeadZoneDF(1, 0, 0.1, 0.1), V, "k_l"),
     ],
     "other describing functions": [
-        (lambda: dfm.FrictionBacklashDF("0.1"), T, "alpha"),
+        (lambda: dfm.FrictionBacklashDF(1.0, "0.1"), T, "alpha"),
+        (lambda: dfm.FrictionBacklashDF(0.1), T, "FrictionBacklashDF(k, alpha)"),  # the old (alpha, k=1): the new form
         (lambda: dfm.CoulombFrictionDF(-1.0), V, "F_c"),
         (lambda: dfm.StribeckFrictionDF(0.5, 1.5, 0.1, "0.4"), T, "v_s"),
         (lambda: dfm.TwoLineFrictionDF("1.5", -0.2, 0.5, 0.1), T, "a1"),

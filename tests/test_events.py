@@ -91,7 +91,7 @@ def test_free_flight_contact_instant(q0, w, flank):
     # q(t) = q0 + w t (load at rest); contact at t* = (alpha_r - q0)/w or (-alpha_l - q0)/w.
     # tolerance: 1e-9 s (the issue); achieved ~1e-16 s (uniform motion is integrated exactly)
     t_star = (FREE.alpha_r - q0) / w if flank == "alpha_r" else (-FREE.alpha_l - q0) / w
-    res = simulate_events("physical", 0.0, [0.0, 0.0, q0, w], 2 * t_star, FREE, friction="viscous")
+    res = simulate_events("physical", 0.0, [0.0, 0.0, q0, w], 2 * t_star, params=FREE, friction="viscous")
     first = res.events[0]
     assert first.guard == f"corner q = {'-' if flank == 'alpha_l' else ''}{flank}"
     assert (first.old_mode, first.new_mode) == (0, dyn.MODE_CONTACT)
@@ -105,7 +105,7 @@ def test_constant_acceleration_contact_instant():
     tau, q0, w0 = 0.02, -0.0015, -0.01
     a = tau / FREE.J_m
     t_star = (-w0 + math.sqrt(w0**2 + 2 * a * (FREE.alpha_r - q0))) / a
-    res = simulate_events("physical", tau, [0.0, 0.0, q0, w0], 1.5 * t_star, FREE, friction="viscous")
+    res = simulate_events("physical", tau, [0.0, 0.0, q0, w0], 1.5 * t_star, params=FREE, friction="viscous")
     assert res.events[0].guard == "corner q = alpha_r"
     assert abs(res.events[0].t - t_star) <= 1e-9
 
@@ -121,7 +121,7 @@ def test_hybrid4_impact_instant_and_plastic_reset():
     w0, q0 = 1.0, -0.0007
     tau = p.a2 + p.b2 * w0
     t_star = (p.alpha_r - q0) / w0
-    res = simulate_events("hybrid4", tau, [0.0, 0.0, q0, w0], 2 * t_star, p, t_eval=[0.0, t_star * (1 + 1e-12)])
+    res = simulate_events("hybrid4", tau, [0.0, 0.0, q0, w0], 2 * t_star, params=p, t_eval=[0.0, t_star * (1 + 1e-12)])
     ev = res.events[0]
     assert ev.guard == "gap closes (q = alpha_r)"
     assert abs(ev.t - t_star) <= 1e-9
@@ -136,7 +136,7 @@ def test_hybrid4_contact_kept_when_pushing():
     # motor breaks loose on line d1 pushing the load, so contact holds (code CONTACT) and the
     # pair accelerates rigidly: omega_m = k_g omega_l throughout (tolerance 1e-9 rad/s)
     p = TABLE1
-    res = simulate_events("hybrid4", 2.0, [0.0, 0.0, p.alpha_r, 0.0], 0.05, p, t_eval=11)
+    res = simulate_events("hybrid4", 2.0, [0.0, 0.0, p.alpha_r, 0.0], 0.05, params=p, t_eval=11)
     assert np.all(res.mode & dyn.MODE_CONTACT)
     np.testing.assert_allclose(res.x[3], p.k_g * res.x[1], atol=1e-9)
     assert res.x[3, -1] > 0.0
@@ -160,7 +160,7 @@ def test_two_line_sticks_instead_of_chattering(plant, friction):
     w_e = (p.a1 - tau) / (-p.b1)
     t_s = math.log(w_e / (w_e - w0)) / lam
     th_s = w_e * t_s + (w0 - w_e) * (math.exp(lam * t_s) - 1.0) / lam
-    res = simulate_events(plant, tau, [0.0, 0.0, 0.0, w0], 0.5, p, friction=friction, t_eval=51)
+    res = simulate_events(plant, tau, [0.0, 0.0, 0.0, w0], 0.5, params=p, friction=friction, t_eval=51)
     assert res.ok and len(res.events) == 1
     ev = res.events[0]
     assert ev.guard == "omega_m = 0" and ev.new_mode == dyn.MODE_STUCK
@@ -211,7 +211,7 @@ def test_stiction_holds_then_breaks_away_at_F_s():
     # then it slides forward.
     p = TABLE1
     c = 3.0
-    res = simulate_events("physical", lambda t, x: c * t, [0.0, 0.0, 0.0, 0.0], 0.6, p, friction="stribeck",
+    res = simulate_events("physical", lambda t, x: c * t, [0.0, 0.0, 0.0, 0.0], 0.6, params=p, friction="stribeck",
                           t_eval=61)
     assert res.mode[0] == dyn.MODE_STUCK
     ev = res.events[0]
@@ -233,7 +233,7 @@ def test_switch_count_independent_of_output_grid(paper_controller, plant, fricti
     # the solver's steps never see the grid: the event lists must be identical, bit for bit,
     # and the states at the common grid times equal (tolerance 1e-12, interpolation of the
     # same dense output; linspace may round the shared times differently by 1 ulp)
-    runs = [simulate_events(plant, paper_controller, PAPER_X0, 10.0, TABLE1, friction=friction, t_eval=n)
+    runs = [simulate_events(plant, paper_controller, PAPER_X0, 10.0, params=TABLE1, friction=friction, t_eval=n)
             for n in (101, 5001)]
     a, b = runs
     assert a.ok and b.ok
@@ -260,7 +260,7 @@ def test_physical_two_line_matches_plain_integration_of_state_decided_kernel(pap
     p = TABLE1.vector()
     ref = solve_ivp(lambda t, x: dyn.physical_rhs(x, paper_controller(t, x), p, dyn.FRICTION_TWO_LINE, 0.0),
                     (0.0, 10.0), PAPER_X0, method="DOP853", rtol=1e-10, atol=1e-12)
-    res = simulate_events("physical", paper_controller, PAPER_X0, 10.0, TABLE1, friction="two-line", t_eval=2)
+    res = simulate_events("physical", paper_controller, PAPER_X0, 10.0, params=TABLE1, friction="two-line", t_eval=2)
     np.testing.assert_allclose(res.x[:, -1], ref.y[:, -1], rtol=0, atol=1e-9)
 
 
@@ -268,8 +268,8 @@ def test_closed_loop_event_times_converge(paper_controller):
     # convergence check: default tolerances vs rtol = 1e-13 (same guards in the same order);
     # event times agree to 1e-8 s (measured 8e-12 s), final state to 1e-9
     kw = dict(friction=None, t_eval=11)
-    a = simulate_events("hybrid4", paper_controller, PAPER_X0, 10.0, TABLE1, **kw)
-    b = simulate_events("hybrid4", paper_controller, PAPER_X0, 10.0, TABLE1, rtol=1e-13, atol=1e-15, **kw)
+    a = simulate_events("hybrid4", paper_controller, PAPER_X0, 10.0, params=TABLE1, **kw)
+    b = simulate_events("hybrid4", paper_controller, PAPER_X0, 10.0, params=TABLE1, rtol=1e-13, atol=1e-15, **kw)
     assert [e.guard for e in a.events] == [e.guard for e in b.events]
     assert np.max(np.abs(a.event_times() - b.event_times())) <= 1e-8
     np.testing.assert_allclose(a.x[:, -1], b.x[:, -1], atol=1e-9)
@@ -289,7 +289,7 @@ def test_fl_feedback_is_the_paper_law(pvec):
 # result object and input checking
 # --------------------------------------------------------------------------------------
 def test_result_repr_and_plot():
-    res = simulate_events("physical", 0.0, [0.0, 0.0, -0.0005, 0.3], 0.01, FREE, t_eval=21)
+    res = simulate_events("physical", 0.0, [0.0, 0.0, -0.0005, 0.3], 0.01, params=FREE, t_eval=21)
     assert isinstance(res, EventSimResult)
     text = repr(res)
     assert "physical/viscous" in text and f"switch_count={res.switch_count}" in text
@@ -328,7 +328,7 @@ def test_bad_input_is_one_line_error(kwargs, match):
 
 def test_non_finite_controller_output_is_a_numerical_error():
     with pytest.raises(GtsctlNumericalError, match="controller returned"):
-        simulate_events("physical", lambda t, x: math.nan, [0.0, 0.0, 0.0, 0.1], 0.1, TABLE1)
+        simulate_events("physical", lambda t, x: math.nan, [0.0, 0.0, 0.0, 0.1], 0.1, params=TABLE1)
 
 
 def test_discontinuity_inside_the_controller_hits_the_evaluation_budget():
@@ -336,7 +336,7 @@ def test_discontinuity_inside_the_controller_hits_the_evaluation_budget():
     # no guard of the plant (viscous friction): the solver crawls; the budget stops it
     relay = lambda t, x: -5.0 * np.sign(x[3] - 0.2)  # noqa: E731
     with pytest.raises(GtsctlNumericalError, match="solver crawling"):
-        simulate_events("physical", relay, [0.0, 0.0, 0.0, 0.0], 1.0, TABLE1, friction="viscous", max_nfev=20000)
+        simulate_events("physical", relay, [0.0, 0.0, 0.0, 0.0], 1.0, params=TABLE1, friction="viscous", max_nfev=20000)
 
 
 # --------------------------------------------------------------------------------------
@@ -379,10 +379,10 @@ def test_fl_at_rest_crosses_omega_m_zero_without_chattering(plant, x0, r, t_fina
     # the CLI's solver settings these used to trip the chattering limit (t = 21.6 s,
     # 15.2 s, 34 s); now they are removable: a handful of events, no chattering.
     law = fl_feedback(r=r)
-    res = simulate_events(plant, law, x0, t_final, TABLE1, method="RK45", rtol=1e-8, atol=1e-10, t_eval=201)
+    res = simulate_events(plant, law, x0, t_final, params=TABLE1, method="RK45", rtol=1e-8, atol=1e-10, t_eval=201)
     assert res.ok and res.t_stop == t_final
     assert len(res.event_times("omega_m = 0")) < 10
-    tight = simulate_events(plant, law, x0, t_final, TABLE1, rtol=1e-12, atol=1e-14, t_eval=201, method="DOP853")
+    tight = simulate_events(plant, law, x0, t_final, params=TABLE1, rtol=1e-12, atol=1e-14, t_eval=201, method="DOP853")
     assert tight.ok
     assert abs(res.x[0, -1] - tight.x[0, -1]) <= 1e-8
     # the FL law drives the smooth model to theta_l = r exactly (eq. 31, steady state);
@@ -393,9 +393,9 @@ def test_fl_at_rest_crosses_omega_m_zero_without_chattering(plant, x0, r, t_fina
 
 def test_huge_x0_is_rejected_as_input():
     with pytest.raises(GtsctlInputError, match=r"x0 = \[1e\+300.*state limit"):
-        simulate_events("smooth", fl_feedback(), [1e300, 0.0, 0.0, 0.0], 1.0, TABLE1)
+        simulate_events("smooth", fl_feedback(), [1e300, 0.0, 0.0, 0.0], 1.0, params=TABLE1)
     with pytest.raises(GtsctlInputError, match="state_limit"):
-        simulate_events("smooth", 0.0, PAPER_X0, 1.0, TABLE1, state_limit=math.inf)
+        simulate_events("smooth", 0.0, PAPER_X0, 1.0, params=TABLE1, state_limit=math.inf)
 
 
 def test_divergence_is_a_numerical_error_without_warnings():
@@ -409,7 +409,7 @@ def test_divergence_is_a_numerical_error_without_warnings():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         with pytest.raises(GtsctlNumericalError, match="diverged") as info:
-            simulate_events("smooth", fl_feedback(), [0.0, 0.0, 0.0, 9e7], 10.0, TABLE1, method="DOP853")
+            simulate_events("smooth", fl_feedback(), [0.0, 0.0, 0.0, 9e7], 10.0, params=TABLE1, method="DOP853")
     assert "\n" not in str(info.value)
     # Left open (issue 18 notes): RK45 does not diverge on this run (it ends at 2.0035 rad), on both
     # back ends alike (the same omega_m to 1e-6 relative through t = 0.4402 s).  At t = 0.43998 s
@@ -427,10 +427,10 @@ def test_a_trial_stage_beyond_the_limit_is_no_divergence():
     import warnings
 
     x0 = [0.0, 0.0, 0.0, 1e7]
-    ref = simulate_events("hybrid4", fl_feedback(), x0, 10.0, TABLE1, method="RK45", backend="numba")
+    ref = simulate_events("hybrid4", fl_feedback(), x0, 10.0, params=TABLE1, method="RK45", backend="numba")
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        got = simulate_events("hybrid4", fl_feedback(), x0, 10.0, TABLE1, method="DOP853", backend="scipy")
+        got = simulate_events("hybrid4", fl_feedback(), x0, 10.0, params=TABLE1, method="DOP853", backend="scipy")
     assert got.switch_count == ref.switch_count == 5
     assert abs(got.x[0, -1] - ref.x[0, -1]) <= 1e-6 and got.ok
 
@@ -453,7 +453,7 @@ def test_recorded_q_and_T_mesh_match_the_plant_output_function(plant, friction, 
 
     p = TABLE1
     law = fl_feedback(p, -3, 2.0) if control == "fl" else control
-    res = simulate_events(plant, law, PAPER_X0, 10.0, p, friction=friction, t_eval=1001, method=method)  # numba; scipy
+    res = simulate_events(plant, law, PAPER_X0, 10.0, params=p, friction=friction, t_eval=1001, method=method)  # numba; scipy
     assert res.q.shape == res.T_mesh.shape == res.t.shape
     sysp = make_plant(plant, p, **({"friction": friction} if friction else {}))
     labels = list(sysp.output_labels)

@@ -83,7 +83,7 @@ def test_python_control_spurious_point_canary():
     small = min(ours, key=lambda c: c.amplitude)
     assert big.stable and not small.stable
     # our own backlash class gives the same roots
-    mine = harmonic_balance(H, FrictionBacklashDF(0.25), amp, omegas=np.logspace(-2, 2, 1000))
+    mine = harmonic_balance(H, FrictionBacklashDF(1.0, 0.25), amp, omegas=np.logspace(-2, 2, 1000))
     assert [round(c.amplitude, 6) for c in mine] == [round(c.amplitude, 6) for c in ours]
     upstream_bug(bool(spurious), "describing_function_response returns no negative-amplitude point "
                                  "for 5/(s(s+1)) with friction_backlash_nonlinearity(0.5)")

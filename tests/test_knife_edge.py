@@ -22,7 +22,7 @@ X0, R = [2.0, 0.5, 10.0, 1.0], 2.0  # Sec. 5 of the paper
 
 def _run(sign_at_rest, **kw):
     law = fl_feedback(TABLE1, -3.0, R, sign_at_rest=sign_at_rest)
-    return simulate_events("physical", law, X0, 10.0, TABLE1, friction="stribeck", t_eval=11, **kw)
+    return simulate_events("physical", law, X0, 10.0, params=TABLE1, friction="stribeck", t_eval=11, **kw)
 
 
 @pytest.fixture(scope="module")

@@ -154,7 +154,7 @@ def test_stick_slip_threshold_on_the_engine(_numba, F_s, ratio, sign):
     tau = sign * ratio * F_s
     from gtsctl.simulation.events import simulate_events
 
-    res = simulate_events("physical", tau, (0.0, 0.0, 0.0, 0.0), 0.05, params, friction="stribeck", t_eval=11,
+    res = simulate_events("physical", tau, (0.0, 0.0, 0.0, 0.0), 0.05, params=params, friction="stribeck", t_eval=11,
                           method="DOP853", backend="scipy")
     if ratio <= 1.0:
         assert np.all(res.x[3] == 0.0) and np.all(res.x[2] == 0.0)
@@ -239,11 +239,11 @@ def test_impact_on_the_engine(_numba, p, push, w_m0, w_l0):
     params = TABLE1.replace(**p)
     tau = push * params.a1
     x0 = (0.0, w_l0, 0.5 * (params.alpha_r - params.alpha_l), w_m0)  # q(0) mid-gap
-    run = simulate_events("hybrid4", tau, x0, 2.0, params, t_eval=3, method="RK45", backend="numba")
+    run = simulate_events("hybrid4", tau, x0, 2.0, params=params, t_eval=3, method="RK45", backend="numba")
     contacts = [e.t for e in run.events if not (e.old_mode & 1) and (e.new_mode & 1)]
     assume(contacts)  # the motor closes the gap within 2 s (it does unless w_l0 runs away)
     t_c = contacts[0]
-    at = simulate_events("hybrid4", tau, x0, t_c + 1e-6, params, t_eval=[0.0, t_c - 1e-9, t_c + 1e-9],
+    at = simulate_events("hybrid4", tau, x0, t_c + 1e-6, params=params, t_eval=[0.0, t_c - 1e-9, t_c + 1e-9],
                          method="RK45", backend="numba")
     before, after = at.x[:, 1], at.x[:, 2]
     k_g, J_m, J_l = params.k_g, params.J_m, params.J_l
@@ -376,9 +376,9 @@ def test_a_trial_stage_beyond_the_limit_is_no_divergence(_numba):
     params = TABLE1.replace(**_FALSE_DIVERGENCE)
     law = fl_feedback(params, -3.0, 0.0)
     x0 = (0.0, 0.5, 0.0, 0.25)
-    ok = simulate_events("hybrid4", law, x0, 3.0, params, t_eval=3, method="RK45", backend="numba")
-    small = simulate_events("hybrid4", law, x0, 3.0, params, t_eval=3, method="DOP853", backend="scipy",
+    ok = simulate_events("hybrid4", law, x0, 3.0, params=params, t_eval=3, method="RK45", backend="numba")
+    small = simulate_events("hybrid4", law, x0, 3.0, params=params, t_eval=3, method="DOP853", backend="scipy",
                             max_step=1e-3)
     assert np.max(np.abs(ok.x - small.x)) <= 1e-7 and np.max(np.abs(ok.x)) < 5.0  # bounded, both agree
-    res = simulate_events("hybrid4", law, x0, 3.0, params, t_eval=3, method="DOP853", backend="scipy")
+    res = simulate_events("hybrid4", law, x0, 3.0, params=params, t_eval=3, method="DOP853", backend="scipy")
     np.testing.assert_allclose(res.x[:, -1], ok.x[:, -1], rtol=0, atol=1e-7)

@@ -191,13 +191,19 @@ def test_one_fl_controller_and_distinct_method_tables():
 
 
 def test_simulate_events_takes_its_arguments_in_simulates_order():
-    shared = ["plant", "controller", "x0", "t_final", "params", "points", "friction"]
+    shared = ["plant", "controller", "x0", "t_final", "params"]
     for fn in (gtsctl.simulate, simulate_events):
-        names = list(inspect.signature(fn).parameters)
-        assert [n for n in names if n in shared] == shared, fn.__name__
+        sig = inspect.signature(fn).parameters
+        assert [n for n in sig if n in shared] == shared, fn.__name__
+        for name in ("params", "t_eval", "friction"):  # keyword-only (issue 23)
+            assert sig[name].kind is inspect.Parameter.KEYWORD_ONLY, (fn.__name__, name)
 
 
 def test_the_old_argument_order_is_a_one_line_error_naming_the_new_one():
-    with pytest.raises(GtsctlInputError, match=r"the order is simulate_events\(plant, controller, x0") as info:
-        simulate_events("physical", TABLE1, [0.0, 0.0, 0.0, 0.0], 1.0, 0.0)
+    # params was the 5th positional argument; it is keyword-only now (issue 23), as in simulate
+    with pytest.raises(GtsctlInputError, match=r"the new form is simulate_events\(plant, controller, x0, t_final, \*, "
+                                               r"params=") as info:
+        simulate_events("physical", 0.0, [0.0, 0.0, 0.0, 0.0], 1.0, TABLE1)
     assert "\n" not in str(info.value)
+    with pytest.raises(GtsctlInputError, match=r"the order is simulate_events\(plant, controller, x0"):
+        simulate_events("physical", TABLE1, [0.0, 0.0, 0.0, 0.0], 1.0)  # params in the controller's place

@@ -84,7 +84,7 @@ def test_event_count_is_the_single_event_runs():
     want = []
     for _, row in table.iloc[[0, 2, 5]].iterrows():  # both gaps, three J_l draws
         prm = TABLE1.replace(alpha_r=row.gap, alpha_l=row.gap, J_l=0.5 * (1 + row.J_l_error))
-        single = simulate_events("hybrid4", law, PAPER_X0, 10.0, prm, method="RK45", rtol=DEFAULT_RTOL,
+        single = simulate_events("hybrid4", law, PAPER_X0, 10.0, params=prm, method="RK45", rtol=DEFAULT_RTOL,
                                  atol=DEFAULT_ATOL, t_eval=201)
         assert row.status == 0 and row.switch_count == single.switch_count
         want.append(len(single.events))

@@ -144,3 +144,58 @@ def test_the_tolerances_have_one_default():
                     seen += 1
                     assert params[tol].default == default, f"{module}.{where}: {tol} = {params[tol].default!r}"
     assert seen >= 14  # simulate's SolverOptions, simulate_events, FastClosedLoop, run_batch, simulate_pid_loop, ...
+
+
+ONE_ORDER = {
+    # the positional arguments of each entry point: plant (or the loop: plant and controller),
+    # controller, the scenario (x0, r, t_final); params= and the options are keyword-only
+    "simulate": ["plant", "controller", "x0", "r", "t_final"],
+    "simulate_events": ["plant", "controller", "x0", "t_final"],  # r is the controller's (fl_feedback)
+    "build_closed_loop": ["plant", "controller"],
+    "FastClosedLoop": ["plant"],
+    "FastClosedLoop.simulate": ["self", "x0", "r", "t_final"],
+    "run_batch": ["loop", "x0", "r", "t_final"],
+    "simulate_pid_loop": ["loop", "x0", "t_final"],  # r is the loop's (PIDLoop)
+    "DeadZoneDF": ["self", "k", "alpha"],
+    "FrictionBacklashDF": ["self", "k", "alpha"],  # gain first, then the gap, as DeadZoneDF
+}
+
+
+def _entry(path):
+    name, _, method = path.partition(".")
+    obj = getattr(gtsctl, name)
+    if method:
+        return getattr(obj, method)
+    return obj.__init__ if name.endswith("DF") else obj
+
+
+@pytest.mark.parametrize("path", ONE_ORDER)
+def test_one_argument_order(path):
+    params = inspect.signature(_entry(path)).parameters
+    positional = [n for n, p in params.items() if p.kind is inspect.Parameter.POSITIONAL_OR_KEYWORD]
+    assert positional == ONE_ORDER[path]
+    if "params" in params:
+        assert params["params"].kind is inspect.Parameter.KEYWORD_ONLY
+
+
+X0 = [2.0, 0.5, 10.0, 1.0]
+
+
+@pytest.mark.parametrize("call, new_form", [
+    (lambda: gtsctl.simulate("smooth", "fl", X0, 2.0, 10.0, -3.0), "simulate(plant, controller, x0, r, t_final, *,"),
+    (lambda: gtsctl.simulate_events("smooth", 0.0, X0, 1.0, gtsctl.TABLE1), "simulate_events(plant, controller, x0, "
+                                                                            "t_final, *, params="),
+    (lambda: gtsctl.build_closed_loop("smooth", gtsctl.TABLE1), "build_closed_loop(plant, controller, *, params="),
+    (lambda: gtsctl.FastClosedLoop("smooth", gtsctl.TABLE1), "FastClosedLoop(plant, *, params="),
+    (lambda: gtsctl.FastClosedLoop().simulate(X0, 2.0, [0.0, 1.0]), "simulate(x0, r, t_final, *, t_eval="),
+    (lambda: gtsctl.run_batch(gtsctl.FastClosedLoop(), X0, 2.0, 10.0, [gtsctl.TABLE1]), "run_batch(loop, x0, r, "
+                                                                                      "t_final, *, params="),
+    (lambda: gtsctl.FrictionBacklashDF(0.25), "FrictionBacklashDF(k, alpha)"),
+    (lambda: gtsctl.FrictionBacklashDF(0.25, k=2.0), "FrictionBacklashDF(k, alpha)"),
+    (lambda: gtsctl.SolverOptions(integrator="RK45"), "SolverOptions(method="),
+])
+def test_an_old_form_is_one_line_naming_the_new_one(call, new_form):
+    with pytest.raises(TypeError) as info:
+        call()
+    message = str(info.value)
+    assert new_form in message and "\n" not in message, message

@@ -53,6 +53,7 @@ from gtsctl.models.backlash import dead_zone
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.models.friction import stribeck_curve, switching_speed, two_line_friction
 from gtsctl.validation import real_scalar, shown
+from gtsctl.vocabulary import new_form
 
 __all__ = [
     "DeadZoneDF",
@@ -354,10 +355,13 @@ class FrictionBacklashDF(DescribingFunctionNonlinearity):
 
     Parameters
     ----------
-    alpha : float
-        Half-width of the play [input unit], >= 0.
     k : float
         Gain of the engaged transmission [output/input unit], > 0.
+    alpha : float
+        Half-width of the play [input unit], >= 0.
+
+    The order (gain, then the gap) is that of :class:`DeadZoneDF` and
+    :class:`AsymmetricDeadZoneDF` (issue 23; it was ``(alpha, k=1)``).
 
     See Also
     --------
@@ -365,13 +369,14 @@ class FrictionBacklashDF(DescribingFunctionNonlinearity):
 
     Examples
     --------
-    >>> F = FrictionBacklashDF(alpha=0.5)
+    >>> F = FrictionBacklashDF(1.0, 0.5)
     >>> N = complex(F.describing_function(1.0))   # x = 0: k/2 - j (4/pi)(1/2)(1/2) = 0.5 - 0.3183j (hand)
     >>> round(N.real, 4), round(N.imag, 4)
     (0.5, -0.3183)
     """
 
-    def __init__(self, alpha: float, k: float = 1.0):
+    @new_form("FrictionBacklashDF(k, alpha), gain first as DeadZoneDF(k, alpha)", positional=3)
+    def __init__(self, k: float, alpha: float):
         super().__init__()
         self.alpha = _check("alpha", alpha, "nonneg", "input unit")
         self.k = _check("k", k, "pos", "output/input unit")
@@ -410,7 +415,7 @@ class FrictionBacklashDF(DescribingFunctionNonlinearity):
         return complex(self.k * re, self.k * im)
 
     def __repr__(self) -> str:
-        return f"FrictionBacklashDF(alpha={self.alpha:g}, k={self.k:g})"
+        return f"FrictionBacklashDF(k={self.k:g}, alpha={self.alpha:g})"
 
 
 # --------------------------------------------------------------------------------------

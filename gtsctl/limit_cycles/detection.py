@@ -29,6 +29,7 @@ from gtsctl.reprs import html_summary
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError, GtsctlTypeError
 from gtsctl.models.registry import DEFAULT_ATOL, DEFAULT_RTOL
 from gtsctl.validation import instance, integer, output_times, real_scalar, shown
+from gtsctl.vocabulary import new_form
 
 __all__ = [
     "DEFAULT_MAX_NFEV",
@@ -405,7 +406,9 @@ BUDGET_ADVICE = "CLI --max-nfev raises it, or shorten --t-final"
 """The end of the message of a spent budget; a caller with other option names (a sweep) replaces it."""
 
 
-def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, t_eval=None,
+@new_form("simulate_pid_loop(loop, x0, t_final, *, t_eval=None, method='RK45', ...)", positional=3,
+          renamed={"samples_per_second": "t_eval"})
+def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, *, t_eval=None,
                       max_step: float | None = None, rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL,
                       method: str = "RK45", max_nfev: int = DEFAULT_MAX_NFEV, backend: str = "auto",
                       **detect_kw) -> LoopSimulation:

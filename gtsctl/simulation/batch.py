@@ -480,7 +480,7 @@ def _chunks(n: int, chunksize: int) -> Iterable[slice]:
         yield slice(start, min(n, start + chunksize))
 
 
-@new_form("run_batch(loop, x0, r, t_final, *, params=None, t_eval=None, engine='events', ...)",
+@new_form("run_batch(loop, x0, r, t_final, *, params=None, t_eval=None, engine='events', ...)", positional=4,
           renamed={"method": "engine", "max_steps": "max_nfev", "t": "t_eval"})
 def run_batch(
     loop: FastClosedLoop,

@@ -520,7 +520,7 @@ def _time_entry_points(t_eval, rtol: float, atol: float, repeat: int) -> dict:
     n = int(t_eval.size)
 
     def engine():
-        return simulate_events(ENTRY_PLANT, law, x0, PAPER_T_FINAL, TABLE1, t_eval=t_eval, method="RK45", rtol=rtol,
+        return simulate_events(ENTRY_PLANT, law, x0, PAPER_T_FINAL, params=TABLE1, t_eval=t_eval, method="RK45", rtol=rtol,
                                atol=atol, backend="numba")
 
     def simulate_():

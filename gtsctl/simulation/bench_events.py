@@ -160,11 +160,11 @@ def run_events_bench(plant: str = "hybrid4", friction: str | None = None, repeat
                                             solve_ivp_kwargs={"rtol": rtol, "atol": atol})
 
     def events_scipy():
-        return simulate_events(plant, law, x0, PAPER_T_FINAL, TABLE1, friction=ev_fr, t_eval=t_eval,
+        return simulate_events(plant, law, x0, PAPER_T_FINAL, params=TABLE1, friction=ev_fr, t_eval=t_eval,
                                method="RK45", rtol=rtol, atol=atol, backend="scipy")
 
     def events_fast():
-        return simulate_events(plant, law, x0, PAPER_T_FINAL, TABLE1, friction=ev_fr, t_eval=t_eval,
+        return simulate_events(plant, law, x0, PAPER_T_FINAL, params=TABLE1, friction=ev_fr, t_eval=t_eval,
                                method="RK45", rtol=rtol, atol=atol, backend="numba")
 
     def ivp_fast():

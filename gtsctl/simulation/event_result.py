@@ -108,7 +108,7 @@ class EventSimResult:
 
     >>> from gtsctl.params import TABLE1
     >>> from gtsctl.simulation.events import simulate_events
-    >>> res = simulate_events("physical", 0.0, [0.0, 0.0, -0.0005, 0.3], 0.01, TABLE1, t_eval=11)
+    >>> res = simulate_events("physical", 0.0, [0.0, 0.0, -0.0005, 0.3], 0.01, params=TABLE1, t_eval=11)
     >>> res.status, res.states.shape, [e.guard for e in res.events]
     ('ok', (4, 11), ['corner q = alpha_r'])
     >>> round(res.events[0].t, 4)      # 0.0015 rad at ~0.3 rad/s (slowed by friction): ~5 ms

@@ -246,15 +246,15 @@ def _check_inputs(plant, friction, x0, t_final, controller, sliding, on_chatter,
             raise GtsctlInputError(f"t_eval must be sorted finite times in [0, t_final = {t_final!r}] s")
     return fr, x0, t_eval
 
-@new_form("simulate_events(plant, controller, x0, t_final, *, params=..., t_eval=None, method=None, ...)",
+@new_form("simulate_events(plant, controller, x0, t_final, *, params=..., t_eval=None, method=None, ...)", positional=4,
           renamed={"points": "t_eval"})
 def simulate_events(
     plant: str,
     controller: float | Callable[[float, np.ndarray], float] = 0.0,
     x0: Sequence[float] = (2.0, 0.5, 10.0, 1.0),
     t_final: float = 10.0,
-    params: GearboxParams = TABLE1,
     *,
+    params: GearboxParams = TABLE1,
     friction: str | None = None,
     t_eval: int | Sequence[float] | None = None,
     method: str | None = None,
@@ -289,14 +289,13 @@ def simulate_events(
     t_final : float
         End time [s]; the run starts at t = 0.
     params : GearboxParams
-        Plant parameters.  The positional order (plant, controller, x0, t_final, params)
-        is that of :func:`gtsctl.simulation.simulator.simulate`.
+        Plant parameters, keyword-only: the order (plant, controller, x0, t_final, then
+        ``params=``) is that of :func:`gtsctl.simulation.simulator.simulate`.
     friction : {'viscous', 'stribeck', 'two-line'}, optional
         Motor friction of the physical plant (default 'viscous'); hybrid4 and smooth
         always use 'two-line'.  Stribeck uses exact stiction (no Karnopp band).
     t_eval : int or sequence of float, optional
-        Output times [s], sorted, within [0, t_final], or their number on [0, t_final]
-        (default 1001; was ``points``).  They do not affect the solver.
+        Output times [s], sorted, in [0, t_final], or their number (default 1001; was ``points``); not the solver's.
     method, rtol, atol, max_step
         Integrator of every segment: a :func:`scipy.integrate.solve_ivp` method (DOP853:
         its 7th-order dense output makes the event location accurate), or 'RK45', which the
@@ -385,9 +384,9 @@ def _run_events(plant, controller, x0, t_final, params, *, friction, t_eval, met
     reads it inside every step).  ``resample`` raises ``GtsctlNumericalError`` (the one line
     of :func:`~gtsctl.simulation.hybrid.gts.failure_message`) if the repeat ends otherwise.
     """
-    if not isinstance(params, GearboxParams) and isinstance(controller, GearboxParams):
-        raise GtsctlTypeError(f"params = {params!r:.60} must be a GearboxParams (got {type(params).__name__}; the order "
-                              "is simulate_events(plant, controller, x0, t_final, params), as simulate)")
+    if isinstance(controller, GearboxParams):  # the params in the controller's place
+        raise GtsctlTypeError(f"controller = {controller!r:.60} is a GearboxParams: the order is simulate_events(plant, "
+                              "controller, x0, t_final, *, params=...), as simulate")
     instance("params", params, GearboxParams)
     fr, x0, t_eval = _check_inputs(plant, friction, x0, t_final, controller, sliding, on_chatter, t_eval,
                                    rtol, atol, max_event_rate, event_burst)

@@ -329,6 +329,7 @@ class FastClosedLoop:
     """
 
     plant: str = "smooth"
+    _: dataclasses.KW_ONLY  # plant first, then the controller's and the model's keywords (issue 23)
     params: GearboxParams = TABLE1
     poles: Any = PAPER_POLES
     tau_max: float = math.inf
@@ -377,7 +378,7 @@ class FastClosedLoop:
         return build_closed_loop(plant=self.plant, params=self.params, poles=self.poles, tau_max=self.tau_max,
                                  friction=self.friction, design_params=self.design_params)
 
-    @new_form("FastClosedLoop(plant, ...).simulate(x0, r, t_final, *, t_eval=None, engine='events', ...)",
+    @new_form("FastClosedLoop(plant, ...).simulate(x0, r, t_final, *, t_eval=None, engine='events', ...)", positional=4,
               renamed={"method": "engine", "max_steps": "max_nfev", "t": "t_eval"})
     def simulate(
         self,
@@ -461,6 +462,10 @@ class FastClosedLoop:
         check_status(stats, t_stop, rtol, atol, max_steps)
         res = _result(t_eval, Y, OUT, "numba", int(stats[1]), int(stats[2]), int(stats[3]), rtol, atol)
         return dataclasses.replace(res, r=float(r), loop=self)
+
+
+FastClosedLoop.__init__ = new_form(  # type: ignore[method-assign]  (the old positional params, for one release)
+    "FastClosedLoop(plant, *, params=..., poles=..., tau_max=..., friction=..., ...)", positional=2)(FastClosedLoop.__init__)
 
 
 def check_status(stats, t_stop: float, rtol: float, atol: float, max_steps: int, what: str = "") -> None:

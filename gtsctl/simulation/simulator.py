@@ -266,20 +266,20 @@ def _simulate_events(plant, params, x0, r, t_final, t_eval, poles, tau_max, fric
 # ----------------------------------------------------------------------------------------
 # public entry point
 # ----------------------------------------------------------------------------------------
-@new_form("simulate(plant, controller, x0, r, t_final, *, params=..., engine='events', solver=SolverOptions(method=...))",
-          renamed={"method": "engine", "points": "t_eval"})
+@new_form("simulate(plant, controller, x0, r, t_final, *, params=..., poles=..., t_eval=..., engine='events', "
+          "solver=SolverOptions(method=...), ...)", positional=5, renamed={"method": "engine", "points": "t_eval"})
 def simulate(
     plant: str = "smooth",
     controller: str = "fl",
     x0: Sequence[float] = PAPER_X0,
     r: float = PAPER_REFERENCE,
     t_final: float = PAPER_T_FINAL,
-    poles: Sequence[complex] | float = PAPER_POLES,
+    *,
     params: GearboxParams = TABLE1,
+    poles: Sequence[complex] | float = PAPER_POLES,
     t_eval: int | Sequence[float] | None = None,
     friction: str = "viscous",
     tau_max: float = math.inf,
-    *,
     design_params: GearboxParams | None = None,
     open_loop_torque: float = 0.0,
     engine: str = "events",
@@ -416,8 +416,8 @@ def simulate(
         from gtsctl.systems.closed_loop import build_closed_loop
 
         _warn_state_decided(plant, friction, context)
-        sys = build_closed_loop(plant, params, poles if controller == "fl" else PAPER_POLES, tau_max,
-                                friction, design_params, controller=controller,
+        sys = build_closed_loop(plant, controller, params=params, poles=poles if controller == "fl" else PAPER_POLES,
+                                tau_max=tau_max, friction=friction, design_params=design_params,
                                 open_loop_torque=open_loop_torque)
         try:
             t, x, sig, extra = _simulate_ivp(sys, T, r, x0, solver, monitor)

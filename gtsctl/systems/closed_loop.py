@@ -39,12 +39,13 @@ import numpy as np
 
 from gtsctl.design.outer_loop import OuterLoopDesign, design_outer_loop
 from gtsctl.models.scenario import PAPER_POLES
-from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
+from gtsctl.errors import GtsctlInputError, GtsctlNumericalError, GtsctlTypeError
 from gtsctl.models.fl_law import FL_SINGULAR, fl_torque, fl_transform
 from gtsctl.models.registry import CONTROLLERS
 from gtsctl.params import TABLE1, GearboxParams
 from gtsctl.systems.plants import FRICTION_MODELS, PLANT_KINDS, PLANT_OUTPUT_NAMES, STATE_NAMES, make_plant
 from gtsctl.validation import choice, instance, plant_friction, real_scalar
+from gtsctl.vocabulary import new_form
 
 __all__ = [
     "CONTROLLERS",
@@ -264,14 +265,16 @@ def open_loop_torque_block(torque: float = 0.0, name: str = "none") -> ct.Nonlin
     return ct.nlsys(None, outfcn, name=name, inputs=["r"], outputs=["tau"])
 
 
+@new_form("build_closed_loop(plant, controller, *, params=..., poles=..., tau_max=..., friction=..., ...)", positional=2)
 def build_closed_loop(
     plant: str = "smooth",
+    controller: str = "fl",
+    *,
     params: GearboxParams = TABLE1,
     poles: Sequence[complex] | float = PAPER_POLES,
     tau_max: float = math.inf,
     friction: str = "viscous",
     design_params: GearboxParams | None = None,
-    controller: str = "fl",
     open_loop_torque: float = 0.0,
 ) -> ct.InterconnectedSystem:
     """The plant closed by the smooth-model FL law and the outer loop (eqs. 19-31).
@@ -280,8 +283,10 @@ def build_closed_loop(
     ----------
     plant : {'smooth', 'hybrid4', 'physical'}
         The plant model (see :mod:`gtsctl.systems.plants`).
+    controller : {'fl', 'none'}
+        ``'none'``: open loop, the motor torque is the constant ``open_loop_torque``.
     params : GearboxParams
-        The plant's parameters (default Table 1).
+        The plant's parameters (default Table 1; keyword-only, as every entry point).
     poles : complex or sequence of 4 complex
         Closed-loop poles of the linear chain (eq. 31; default all at -3 [1/s]).
     tau_max : float
@@ -291,8 +296,6 @@ def build_closed_loop(
         two-line model by definition).
     design_params : GearboxParams, optional
         Parameters of the smooth model the FL law is designed on; default ``params``.
-    controller : {'fl', 'none'}
-        ``'none'``: open loop, the motor torque is the constant ``open_loop_torque``.
     open_loop_torque : float
         Motor torque of the open loop [N m] (only for ``controller='none'``).
 
@@ -320,6 +323,9 @@ def build_closed_loop(
     >>> round(float(res.outputs[0][-1]), 4)                  # theta_l(10 s) -> r = 2
     2.0
     """
+    if isinstance(controller, GearboxParams):  # the old order (plant, params, poles, ...), for one release
+        raise GtsctlTypeError(f"controller = {controller!r:.60} is a GearboxParams (an old form): the new form is "
+                              "build_closed_loop(plant, controller, *, params=..., poles=..., ...)")
     params = _check_params("params", params)
     design_params = params if design_params is None else _check_params("design_params", design_params)
     if plant not in PLANT_KINDS:
