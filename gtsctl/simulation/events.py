@@ -467,7 +467,7 @@ def _run_events(plant, controller, x0, t_final, params, *, friction, t_eval, met
 
 
 _EVENT_DEFAULTS = {name: prm.default for name, prm in inspect.signature(simulate_events).parameters.items()
-                   if prm.kind is inspect.Parameter.KEYWORD_ONLY}
+                   if prm.kind is inspect.Parameter.KEYWORD_ONLY and name != "params"}
 """The keyword defaults of :func:`simulate_events` (its signature), for :func:`_run_events`'s callers."""
 
 
