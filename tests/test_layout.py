@@ -63,9 +63,98 @@ def test_no_import_runs_back_up_from_the_kernels_or_the_foundation():
     """params/errors (the foundation) and the kernels never import a higher layer."""
     higher = ("gtsctl.design", "gtsctl.systems", "gtsctl.simulation", "gtsctl.linearization",
               "gtsctl.limit_cycles", "gtsctl.cli", "gtsctl.paper")
-    for path in [PKG / "params.py", PKG / "errors.py"] + sorted((PKG / "models").glob("*.py")):
+    for path in [PKG / "params.py", PKG / "errors.py", PKG / "vocabulary.py"] + sorted((PKG / "models").glob("*.py")):
         up = {m for m in _imported_modules(_tree(path)) if m.startswith(higher)}
         assert not up, f"{_rel(path)} imports {sorted(up)}"
+
+
+# -- no circle of imports (issue 23) -------------------------------------------------------------
+PENDING_CIRCLES = {
+    # a circle of imports still open, with its reason; a circle not listed fails, and so does a
+    # listed one that is gone (the list cannot go stale)
+    frozenset({"gtsctl.simulation.compile", "gtsctl.simulation.hybrid.compiled", "gtsctl.simulation.hybrid.gts",
+               "gtsctl.simulation.hybrid.model", "gtsctl.simulation.hybrid.scipy_backend"}):
+        "compile.py asks hybrid/gts.py for resolve_backend (a function-level import) while gts.py, model.py and "
+        "compiled.py reach compile.py; both files are being reworked with the ivp path and the tabulated input "
+        "(issue 23 item 4, left for after them)",
+}
+
+
+def _module_name(path: Path) -> str:
+    parts = path.relative_to(PKG.parent).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _import_graph() -> dict[str, set[str]]:
+    """Module -> the gtsctl modules it imports, anywhere in the file (function-level imports too)."""
+    names = {_module_name(p): p for p in SOURCES}
+
+    def owner(module: str) -> str | None:
+        while module and module not in names:
+            module = module.rpartition(".")[0]
+        return module or None
+
+    graph = {}
+    for name, path in names.items():
+        deps = set()
+        for node in ast.walk(_tree(path)):
+            if isinstance(node, ast.Import):
+                deps.update(owner(a.name) for a in node.names if a.name.startswith("gtsctl"))
+            elif isinstance(node, ast.ImportFrom) and not node.level and (node.module or "").startswith("gtsctl"):
+                for a in node.names:  # `from gtsctl.simulation import fastpath` imports the module fastpath
+                    full = f"{node.module}.{a.name}"
+                    deps.add(full if full in names else owner(node.module))
+        # a module's own packages are imported before it anyway: not an edge of a circle
+        graph[name] = {d for d in deps if d and d != name and not name.startswith(d + ".")}
+    return graph
+
+
+def _circles(graph: dict[str, set[str]]) -> set[frozenset]:
+    """The strongly connected components with more than one module (Tarjan)."""
+    index, low, stack, on, out, counter = {}, {}, [], set(), set(), [0]
+
+    def visit(v):
+        index[v] = low[v] = counter[0]
+        counter[0] += 1
+        stack.append(v)
+        on.add(v)
+        for w in graph.get(v, ()):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = set()
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.add(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                out.add(frozenset(comp))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return out
+
+
+def test_no_circle_of_imports():
+    found = _circles(_import_graph())
+    new = [sorted(c) for c in found - set(PENDING_CIRCLES)]
+    assert not new, f"import circles: {new}"
+    gone = [sorted(c) for c in set(PENDING_CIRCLES) - found]
+    assert not gone, f"PENDING_CIRCLES lists circles that are gone: {gone}"
+
+
+def test_the_circle_finder_finds_a_circle():
+    # not vacuous: a made-up graph with a circle a -> b -> c -> a and a tail d -> a
+    assert _circles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == {frozenset("abc")}
+    graph = _import_graph()
+    assert "gtsctl.simulation.exact" in graph["gtsctl.simulation.fastpath"]  # the edge kept: front -> engine
+    assert "gtsctl.simulation.fastpath" not in graph["gtsctl.simulation.exact"]  # the edge removed (issue 23)
 
 
 # -- one definition each ---------------------------------------------------------------------------

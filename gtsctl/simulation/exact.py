@@ -11,7 +11,6 @@ naming what it misses (:func:`unresolved_switch`).
 
 from __future__ import annotations
 
-import dataclasses
 import sys
 import warnings
 
@@ -19,7 +18,8 @@ import numpy as np
 
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.models.fl_law import FL_SINGULAR
-from gtsctl.simulation.hybrid.engine import ST_ABORTED, ST_BUDGET, ST_CHATTER, ST_OK, ST_STEP_TOO_SMALL
+from gtsctl.simulation.hybrid.engine import ST_ABORTED, ST_BUDGET, ST_CHATTER, ST_DIVERGED, ST_OK, ST_STEP_TOO_SMALL
+from gtsctl.simulation.status import run_failure_message
 from gtsctl.simulation.hybrid.gts import GtsData, gts_config, gts_model, resolve_backend, run_gts
 
 __all__ = ["MAX_EVENT_RATE", "EVENT_BURST", "STATE_LIMIT", "unresolved_switch", "outer_loop_data",
@@ -173,28 +173,26 @@ def _loop_data(loop, r: float, p=None, pd=None) -> GtsData:
 def _exact_failure_message(status: int, t_stop: float, rtol: float, atol: float, max_steps: int,
                           detail: str = "", backend: str = "numba") -> str:
     """One line for an engine status, in the words of the fast path's messages."""
-    from gtsctl.simulation import fastpath
-    from gtsctl.simulation.rk45 import _NON_FINITE, _STEP_TOO_SMALL, _TOO_MANY_STEPS
 
     if status == ST_BUDGET:
-        return fastpath._failure_message(_TOO_MANY_STEPS, t_stop, rtol, atol, max_steps)
+        return run_failure_message(ST_BUDGET, t_stop, rtol, atol, max_steps)
     if status == ST_ABORTED:
         return (f"wall-clock budget {detail} spent at t = {t_stop:.6g} s; raise it "
                 "(gtsctl.simulation.hybrid.worker.engine_limits) or shorten the run")
     if status == ST_STEP_TOO_SMALL:
         if backend == "scipy":
             return f"scipy solve_ivp gave up after t = {t_stop:.6g} s: {detail}"
-        return fastpath._failure_message(_STEP_TOO_SMALL, t_stop, rtol, atol, max_steps)
+        return run_failure_message(ST_STEP_TOO_SMALL, t_stop, rtol, atol, max_steps)
     if status == ST_CHATTER:
         return (f"chattering/Zeno: more than {EVENT_BURST} events within {EVENT_BURST / MAX_EVENT_RATE:g} s before "
                 f"t = {t_stop:.9g} s (event limit of the exact engine)")
-    return fastpath._failure_message(_NON_FINITE, t_stop, rtol, atol, max_steps)
+    return run_failure_message(ST_DIVERGED, t_stop, rtol, atol, max_steps)
 
 
 def _simulate_exact(loop, x, t_eval, r, rtol, atol, max_steps, backend):
-    """FastResult of ``loop`` from x on t_eval, event-exact (the engine on ``backend``)."""
-    from gtsctl.simulation.fastpath import _result
-
+    """(raw run, back end, event timeline) of ``loop`` from x on t_eval, event-exact (the engine on
+    ``backend``); :meth:`~gtsctl.simulation.fastpath.FastClosedLoop.simulate` makes the FastResult (so
+    this module does not import the fast path: no circle, ``tests/test_layout.py``)."""
     kind = resolve_backend(backend)
     raw = run_gts(gts_model(loop.plant), _loop_data(loop, r), x, t_eval, float(t_eval[0]), float(t_eval[-1]),
                   backend=kind, method="RK45", rtol=rtol, atol=atol, max_nfev=6 * int(max_steps) + 2,
@@ -204,9 +202,7 @@ def _simulate_exact(loop, x, t_eval, r, rtol, atol, max_steps, backend):
                                                          raw.backend))
     names = gts_model(loop.plant).guard_names
     events = tuple((t, old, new, names[g]) for t, old, new, g in raw.events)
-    res = _result(t_eval, raw.x, raw.out, kind, raw.nfev, raw.steps[0], raw.steps[1], rtol, atol)
-    return dataclasses.replace(res, engine="events", events=events,
-                               switch_count=sum(1 for e in events if e[1] != e[2]))
+    return raw, kind, events
 
 
 def dense_trace(loop, x0, r: float, t_final: float, p, pd, rtol: float, atol: float, max_steps: int):

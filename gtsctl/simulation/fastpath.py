@@ -269,17 +269,7 @@ def _state(x0) -> np.ndarray:
     return arr.copy()
 
 
-def _failure_message(status: int, t_stop: float, rtol: float, atol: float, max_steps: int) -> str:
-    if status == _TOO_MANY_STEPS:
-        return (f"integrator gave up: the budget max_nfev={6 * max_steps + 2} ({max_steps} steps) was spent before t = {t_stop:.6g} s "
-                f"(rtol={rtol:g}, atol={atol:g}); the loop may be chattering")
-    if status == _STEP_TOO_SMALL:
-        min_step = 10.0 * abs(np.nextafter(t_stop, np.inf) - t_stop)
-        return (f"integrator step size underflowed at t = {t_stop:.6g} s: rtol={rtol:g}, atol={atol:g} cannot be "
-                f"met with steps above 10 ulp(t) = {min_step:.3g} s (tolerances too tight, a discontinuous "
-                "right-hand side, or a start time too large for double precision)")
-    return (f"state or derivative became non-finite at t = {t_stop:.6g} s (an overflow, or the FL law "
-            "is singular there: Lg Lf^3 h = 0 and no torque limit tau_max)")
+from gtsctl.simulation.status import run_failure_message as _failure_message  # noqa: E402  (its one home)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -443,7 +433,11 @@ class FastClosedLoop:
         if stiff:  # as simulate(): before the run, not "the loop may be chattering" after it (issue 21)
             raise GtsctlNumericalError(stiff)
         if engine == "events":
-            res = exact._simulate_exact(self, x, t_eval, float(r), float(rtol), float(atol), int(max_steps), backend)
+            raw, kind, events = exact._simulate_exact(self, x, t_eval, float(r), float(rtol), float(atol), int(max_steps),
+                                                      backend)
+            res = dataclasses.replace(_result(t_eval, raw.x, raw.out, kind, raw.nfev, raw.steps[0], raw.steps[1], rtol,
+                                              atol), engine="events", events=events,
+                                      switch_count=sum(1 for e in events if e[1] != e[2]))
             return dataclasses.replace(res, r=float(r), loop=self)
         if self.sign_at_rest != "zero":
             raise GtsctlInputError(f"sign_at_rest = {self.sign_at_rest!r} needs engine='events' (the state-decided "
