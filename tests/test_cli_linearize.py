@@ -46,8 +46,8 @@ def test_json_nondifferentiable_point_has_one_sided(capsys):
 
 
 def test_json_numeric_method_flags_too(capsys):
-    d = _json(capsys, ["linearize", "--plant", "hybrid4", "--at", "0,0,0,0", "--method", "numeric", "--json"])
-    assert d["method"] == "numeric" and d["nondifferentiable"]
+    d = _json(capsys, ["linearize", "--plant", "hybrid4", "--at", "0,0,0,0", "--jacobian", "numeric", "--json"])
+    assert d["jacobian"] == "numeric" and d["nondifferentiable"]
 
 
 def test_trim_option(capsys):
@@ -109,7 +109,7 @@ def test_numeric_jacobian_lost_to_cancellation_is_exit_3(capsys, fmt):
     # hand value (eq. 1, right flank, tests/test_linearize.py) is [150, 0, -30, -10].  Now one line, exit 3,
     # naming the torque, --tau and the cancellation; nothing on stdout.  The analytic method is exact there.
     argv = ["linearize", "--plant", "physical", "--at", "0,0,0.01,1", "--tau", "1e200"]
-    assert main([*argv, "--method", "numeric", *fmt]) == 3
+    assert main([*argv, "--jacobian", "numeric", *fmt]) == 3
     cap = capsys.readouterr()
     assert cap.out == "" and cap.err.count("\n") == 1 and "Traceback" not in cap.err
     assert "numerical failure" in cap.err and "cancellation" in cap.err and "tau = 1e+200" in cap.err

@@ -376,9 +376,9 @@ def test_t_final_1e300_is_refused_at_once(work):
 
 @pytest.mark.parametrize("fmt", [[], ["--json"]], ids=["text", "json"])
 def test_linearize_overflowing_torque_is_exit_3_in_every_format(work, fmt):
-    for method in ("analytic", "numeric"):
+    for jacobian in ("analytic", "numeric"):
         assert_fails(gtsctl(["linearize", "--plant", "smooth", "--at", "0,0,0,0", "--tau", "1e308",
-                             "--method", method, *fmt], work), 3, "numerical failure")
+                             "--jacobian", jacobian, *fmt], work), 3, "numerical failure")
 
 
 # ---- 6. bench and limit-cycle as processes ---------------------------------------------------

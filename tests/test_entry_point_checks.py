@@ -195,8 +195,9 @@ CASES = {
         (lambda: gtsctl.linearize("smooth", [0, 0, 0]), V, "x"),
         (lambda: gtsctl.linearize("smooth", [0, 0, 0, 1], "0"), T, "tau"),
         (lambda: gtsctl.linearize("smooth", [0, 0, 0, 1], 0.0, "x"), T, "params"),
-        (lambda: gtsctl.linearize("smooth", [0, 0, 0, 1], method=2), T, "method"),
-        (lambda: gtsctl.linearize("smooth", [0, 0, 0, 1], method="exact"), V, "method"),
+        (lambda: gtsctl.linearize("smooth", [0, 0, 0, 1], jacobian=2), T, "jacobian"),
+        (lambda: gtsctl.linearize("smooth", [0, 0, 0, 1], method="numeric"), T, "jacobian"),  # the old keyword
+        (lambda: gtsctl.linearize("smooth", [0, 0, 0, 1], jacobian="exact"), V, "jacobian"),
         (lambda: gtsctl.linearize("smooth", [0, 0, 0, 1], band="1e-6"), T, "band"),
         (lambda: gtsctl.linearize("smooth", [0, 0, 0, 1], band=0.0), V, "band"),
     ],

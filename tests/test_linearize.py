@@ -89,12 +89,12 @@ def test_analytic_jacobian_matches_control_linearize_and_central_fd(kind, fricti
 
 
 def test_linearize_numeric_matches_the_analytic_jacobian(recwarn):
-    # method='numeric': central differences with a relative step; reference: the analytic Jacobian
+    # jacobian='numeric': central differences with a relative step; reference: the analytic Jacobian
     # (itself checked by hand in test_physical_contact_jacobian_by_hand).  Truncation error of a
     # central difference ~ h^2 |f'''| with h ~ 6e-6, rounding ~ eps/h ~ 4e-11: 1e-7 absolute.
     x, tau = np.array([0.1, 0.3, 0.51, 1.2]), 0.4
-    res = linearize("physical", x, tau, P, method="numeric")
-    ref = linearize("physical", x, tau, P, method="analytic")
+    res = linearize("physical", x, tau, P, jacobian="numeric")
+    ref = linearize("physical", x, tau, P, jacobian="analytic")
     np.testing.assert_allclose(res.A, ref.A, rtol=0, atol=1e-7)
     np.testing.assert_allclose(res.B, ref.B, rtol=0, atol=1e-7)
     assert res.sys.output_labels == LIN_OUTPUTS
@@ -107,7 +107,7 @@ def test_linearize_numeric_large_state_uses_a_relative_step():
     # instead of 1.  Inside the state limit, at theta ~ 1e7 (q = 0: in the gap), the hand values
     # of the free (backlash) mode: A[2,3] = 1 exactly, A[3,3] = -c_m/J_m = -10, A[1,1] = -c_l/J_l = -0.24;
     # tolerance: the rounding of q = theta_m - k_g theta_l at 5e7 (eps * 5e7 / h, ~1e-3 relative).
-    res = linearize("physical", [1e7, 0.0, 5e7, 1e7], 0.0, P, method="numeric")
+    res = linearize("physical", [1e7, 0.0, 5e7, 1e7], 0.0, P, jacobian="numeric")
     assert res.A[2, 3] == pytest.approx(1.0, rel=1e-9)
     assert res.A[3, 3] == pytest.approx(-10.0, rel=1e-3)
     assert res.A[1, 1] == pytest.approx(-0.24, rel=1e-3)
@@ -129,7 +129,7 @@ def test_linearize_numeric_disagreement_is_reported(monkeypatch):
 
     monkeypatch.setattr(lz, "make_plant", skewed)
     with pytest.warns(UserWarning, match="numeric and analytic linearizations .* disagree"):
-        linearize("physical", [0.1, 0.3, 0.51, 1.2], 0.4, P, method="numeric")
+        linearize("physical", [0.1, 0.3, 0.51, 1.2], 0.4, P, jacobian="numeric")
 
 
 @pytest.mark.parametrize("x, tau, exc, words", [
@@ -138,10 +138,10 @@ def test_linearize_numeric_disagreement_is_reported(monkeypatch):
     ([0.0, 0.0, 0.0, 0.0], 10**400, GtsctlInputError, "beyond the float range"),
     ([0.0, 0.0, 0.0, 0.0], True, GtsctlInputError, "tau = True"),
 ])
-@pytest.mark.parametrize("method", ["analytic", "numeric"])
-def test_linearize_extreme_numbers(x, tau, exc, words, method):
+@pytest.mark.parametrize("jacobian", ["analytic", "numeric"])
+def test_linearize_extreme_numbers(x, tau, exc, words, jacobian):
     with pytest.raises(exc, match=words):
-        linearize("smooth", x, tau, P, method=method)
+        linearize("smooth", x, tau, P, jacobian=jacobian)
 
 
 def test_physical_contact_jacobian_by_hand():
@@ -239,8 +239,8 @@ def test_coulomb_spike_is_avoided_at_omega_zero():
     # = -1.5/(1e-6 * 0.03) = -5e7 (hand) for the smooth plant.
     raw = ct.linearize(_plant("smooth", None), x, [0.0])
     assert raw.A[3, 3] == pytest.approx(-1.5 / (1e-6 * JR), rel=1e-5)
-    for method in ("analytic", "numeric"):
-        res = linearize("smooth", x, 0.0, P, method=method)
+    for jacobian in ("analytic", "numeric"):
+        res = linearize("smooth", x, 0.0, P, jacobian=jacobian)
         assert not res.differentiable and res.model is None
         assert any("omega_m = 0" in r for r in res.nondifferentiable)
         assert set(res.one_sided) == {"omega_m<0", "omega_m>0"}
@@ -296,7 +296,7 @@ def test_dead_zone_corners_flagged_with_both_slopes(q_corner, k_flank):
     # Each side equals control.linearize at the side's point (2 bands from the corner; the
     # forward step moves q by at most 5e-6 < 1.2e-5): piecewise linear -> rounding only.
     for m in res.one_sided.values():
-        num = linearize("physical", m.states, m.tau, P, method="numeric")
+        num = linearize("physical", m.states, m.tau, P, jacobian="numeric")
         assert num.differentiable
         np.testing.assert_allclose(m.sys.A, num.A, atol=1e-6)
 
@@ -307,7 +307,7 @@ def test_tolerance_band_decides_at_a_corner():
     near = linearize("physical", [0, 0, P.alpha_r + 7e-6, 1.0], 0.1, P)
     assert near.differentiable
     # Just outside the band the forward step of control.linearize (|dq| <= 5e-6) no longer crosses.
-    np.testing.assert_allclose(near.A, linearize("physical", near.states, 0.1, P, method="numeric").A, atol=1e-6)
+    np.testing.assert_allclose(near.A, linearize("physical", near.states, 0.1, P, jacobian="numeric").A, atol=1e-6)
 
 
 def test_hybrid4_corner_flagged_only_when_the_flanks_press():
@@ -345,8 +345,8 @@ def test_linearize_input_errors():
         linearize("smooth", [0, 0, float("nan"), 0], 0.0)
     with pytest.raises(GtsctlInputError, match="tau = "):
         linearize("smooth", [0, 0, 0, 1], float("inf"))
-    with pytest.raises(GtsctlInputError, match="method = 'fd'"):
-        linearize("smooth", [0, 0, 0, 1], 0.0, method="fd")
+    with pytest.raises(GtsctlInputError, match="jacobian = 'fd'"):
+        linearize("smooth", [0, 0, 0, 1], 0.0, jacobian="fd")
     with pytest.raises(GtsctlInputError, match="friction = 'viscous'"):
         linearize("hybrid4", [0, 0, 0, 1], 0.0, friction="viscous")
 
@@ -407,7 +407,7 @@ def test_smooth_small_signal_stiffness_closed_form(rho):
     assert res.mesh_stiffness == pytest.approx(closed, rel=1e-12)
     assert res.A[1, 2] == pytest.approx(P.k_g * closed / P.J_l, rel=1e-12)
     # control.linearize agrees to its forward-difference error (Ts'' h/2 <= rho k^2/8 * 1e-6 ~ 1e-3 at 2e5).
-    num = linearize("smooth", [0.0, 0.0, 0.0, 1.0], 0.6567, prm, method="numeric")
+    num = linearize("smooth", [0.0, 0.0, 0.0, 1.0], 0.6567, prm, jacobian="numeric")
     assert num.mesh_stiffness == pytest.approx(closed, abs=2e-3)
 
 
@@ -507,10 +507,10 @@ def test_linearize_numeric_refuses_a_jacobian_lost_to_cancellation():
     # xdot[omega_m] ~ tau/J_m = 100 tau, so the noise is ~7.3e-9 tau against entries of ~151 (hand, A[3]
     # = [150, 0, -30, -10]); the limit NUMERIC_CANCEL_RTOL = 1e-3 lies at tau ~ 2e7 N m.
     x = [0.0, 0.0, 0.01, 1.0]
-    ok = linearize("physical", x, 1e6, P, method="numeric")   # noise 7e-3 absolute: the hand row to 1e-4
+    ok = linearize("physical", x, 1e6, P, jacobian="numeric")   # noise 7e-3 absolute: the hand row to 1e-4
     np.testing.assert_allclose(ok.A[3], [150, 0, -30, -10], rtol=0, atol=1e-2)
     for tau in (1e8, 1e200, -1e200):
         with pytest.raises(GtsctlNumericalError, match="lost to cancellation: omega_m' .* the torque tau"):
-            linearize("physical", x, tau, P, method="numeric")
+            linearize("physical", x, tau, P, jacobian="numeric")
     lin = linearize("physical", x, 1e200, P)  # the analytic Jacobian does not difference: exact (hand)
     np.testing.assert_allclose(lin.A[3], [150, 0, -30, -10], rtol=1e-12, atol=1e-12)

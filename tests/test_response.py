@@ -187,7 +187,7 @@ def test_one_fl_controller_and_distinct_method_tables():
     from gtsctl.models.registry import ENGINES
     assert ENGINES == ("events", "ivp")
     assert not hasattr(simulator, "SIMULATE_METHODS") and not hasattr(exact, "FAST_METHODS")
-    assert linearize.LINEARIZE_METHODS == ("analytic", "numeric")
+    assert linearize.JACOBIANS == ("analytic", "numeric")
 
 
 def test_simulate_events_takes_its_arguments_in_simulates_order():

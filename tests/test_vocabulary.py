@@ -33,6 +33,7 @@ DISTINCT = {
     ("BatchTask", "max_steps"): "the plumbing of run_batch (its chunks), in step attempts",
     ("dense_trace", "max_steps"): "the plumbing of run_batch's dense metrics, in step attempts",
     ("check_status", "max_steps"): "the compiled loop's status check, in step attempts",
+    ("run_failure_message", "max_steps"): "the compiled loop's failure line, in step attempts",
 }
 
 
@@ -89,6 +90,9 @@ def test_the_walk_sees_what_it_looks_for():
     assert ("SimulationResult", "switch_count") in seen
 
 
+SOLVE_IVP_METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
+
+
 def test_method_is_the_integrator_and_engine_the_engine():
     for module, name, obj in public_callables():
         fns = [(name, obj.__init__ if inspect.isclass(obj) else obj)]
@@ -99,8 +103,10 @@ def test_method_is_the_integrator_and_engine_the_engine():
                 params = inspect.signature(fn).parameters
             except (TypeError, ValueError):
                 continue
-            if "method" in params:
-                assert params["method"].default not in ENGINES, f"{module}.{where}: method names the engine"
+            if "method" in params:  # a solve_ivp method, or None (the entry point's choice)
+                default = params["method"].default
+                assert default in (inspect.Parameter.empty, None) or default in SOLVE_IVP_METHODS, \
+                    f"{module}.{where}: method = {default!r} is not an integrator"
             if "engine" in params:
                 default = params["engine"].default
                 assert default is inspect.Parameter.empty or default in ENGINES, f"{module}.{where}: engine = {default!r}"

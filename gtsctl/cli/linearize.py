@@ -6,7 +6,8 @@ import argparse
 
 import numpy as np
 
-from gtsctl.linearization.linearize import LIN_OUTPUTS, LINEARIZE_METHODS, LinearModel, linearize, linearize_trim
+from gtsctl.errors import GtsctlInputError
+from gtsctl.linearization.linearize import LIN_OUTPUTS, JACOBIANS, LinearModel, linearize, linearize_trim
 from gtsctl.linearization.operating_points import find_trim
 from gtsctl.systems.plants import FRICTION_MODELS, PLANT_KINDS, STATE_NAMES
 from ._common import add_params_option, finite_float, float_vector, params_from_args, print_json
@@ -45,9 +46,10 @@ def add_parser(sub) -> None:
     p.add_argument("--tau", type=finite_float, default=0.0, metavar="T", help="motor torque [N m] (default 0)")
     p.add_argument("--friction", choices=FRICTION_MODELS, default=None,
                    help="motor friction of the physical plant (default viscous; hybrid4/smooth: two-line)")
-    p.add_argument("--method", choices=LINEARIZE_METHODS, default="analytic",
+    p.add_argument("--jacobian", choices=JACOBIANS, default="analytic",
                    help="analytic Jacobians (default) or central differences with a relative step (a warning "
                         "if they disagree with the analytic ones)")
+    p.add_argument("--method", default=None, help=argparse.SUPPRESS)  # the old name of --jacobian: one line
     p.add_argument("--trim", action="store_true",
                    help="first solve the velocity trim (find_operating_point) keeping theta_l and omega_m "
                         "of --at; its q = theta_m - k_g theta_l is the initial guess; --tau is ignored")
@@ -57,15 +59,18 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.method is not None:
+        raise GtsctlInputError(f"--method {args.method} is an old form: the new form is --jacobian {args.method} "
+                               "(method names the integrator; docs/vocabulary.md)")
     prm = params_from_args(args)
     x = args.at
     trim = None
     if args.trim:
         trim = find_trim(args.plant, prm, omega_m=x[3], theta_l=x[0], q_guess=x[2] - prm.k_g * x[0],
                          friction=args.friction)
-        lin = linearize_trim(trim, method=args.method)
+        lin = linearize_trim(trim, jacobian=args.jacobian)
     else:
-        lin = linearize(args.plant, x, args.tau, prm, friction=args.friction, method=args.method)
+        lin = linearize(args.plant, x, args.tau, prm, friction=args.friction, jacobian=args.jacobian)
     if args.json:
         out = lin.to_dict()
         out["trim"] = trim.to_dict() if trim is not None else None
@@ -105,7 +110,7 @@ def _model_lines(m: LinearModel, indent: str = "") -> list[str]:
 
 
 def _print_human(lin, trim) -> None:
-    lines = [f"{lin.plant} plant ({lin.friction} friction), {lin.method} linearization"]
+    lines = [f"{lin.plant} plant ({lin.friction} friction), {lin.jacobian} linearization"]
     if trim is not None:
         lines.append(f"trim: {trim.kind}, tau = {trim.tau:.6g} N m, residual {trim.residual:.2g}")
     lines.append("at " + ", ".join(f"{n}={v:.6g}" for n, v in zip(STATE_NAMES, lin.states))

@@ -14,6 +14,7 @@ from gtsctl.linearization.operating_points import find_trim, plant_friction
 from gtsctl.params import TABLE1, GearboxParams
 from gtsctl.systems.plants import DEFAULT_V_STICK
 from gtsctl.validation import shown
+from gtsctl.vocabulary import new_form
 from gtsctl.linearization.linearize import Linearization, _kernel_rhs, linearize, linearize_trim
 from gtsctl.linearization.realization import _fmt_complex
 
@@ -137,8 +138,9 @@ class GapContactComparison:
         return ax
 
 
+@new_form("gap_vs_contact(plant, params, *, omega_m=1.0, ..., jacobian='analytic')", renamed={"method": "jacobian"})
 def gap_vs_contact(plant: str, params: GearboxParams = TABLE1, *, omega_m: float = 1.0,
-                   friction: str | None = None, method: str = "analytic") -> GapContactComparison:
+                   friction: str | None = None, jacobian: str = "analytic") -> GapContactComparison:
     """Linearize ``plant`` inside the gap and in contact at motor speed ``omega_m`` [rad/s].
 
     In the gap the exact-dead-zone plants decouple (theta_l/tau = 0); in contact the
@@ -154,7 +156,7 @@ def gap_vs_contact(plant: str, params: GearboxParams = TABLE1, *, omega_m: float
         Motor speed of both points [rad/s].
     friction : str, optional
         Motor friction of the physical plant.
-    method : {'analytic', 'numeric'}
+    jacobian : {'analytic', 'numeric'}
         As :func:`gtsctl.linearization.linearize.linearize`.
 
     Returns
@@ -177,7 +179,7 @@ def gap_vs_contact(plant: str, params: GearboxParams = TABLE1, *, omega_m: float
     """
     friction = plant_friction(plant, friction)
     xg, tg = gap_motor_trim(plant, params, omega_m=omega_m, friction=friction)
-    gap = linearize(plant, xg, tg, params, friction=friction, method=method)
+    gap = linearize(plant, xg, tg, params, friction=friction, jacobian=jacobian)
     trim = find_trim(plant, params, omega_m=omega_m, friction=friction)
-    contact = linearize_trim(trim, method=method)
+    contact = linearize_trim(trim, jacobian=jacobian)
     return GapContactComparison(plant, friction, gap, contact)

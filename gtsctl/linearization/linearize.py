@@ -73,6 +73,7 @@ from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.linearization.operating_points import Trim, plant_friction
 from gtsctl.params import TABLE1, GearboxParams
 from gtsctl.validation import choice, instance, real_scalar, real_vector, shown
+from gtsctl.vocabulary import new_form
 from gtsctl.systems.plants import DEFAULT_V_STICK, STATE_NAMES, make_plant
 from gtsctl.linearization.jacobians import _friction_code, _hybrid4_contact, analytic_jacobian  # noqa: F401
 from gtsctl.linearization.jacobians import (NUMERIC_CHECK_RTOL, NUMERIC_REL_STEP, compare_numeric,  # noqa: F401
@@ -80,7 +81,7 @@ from gtsctl.linearization.jacobians import (NUMERIC_CHECK_RTOL, NUMERIC_REL_STEP
 from gtsctl.linearization.realization import TauToThetaL, _fmt_complex, _snap, tau_to_theta_l  # noqa: F401
 from gtsctl.linearization.switching import _Surface, _surfaces, smooth_ts_zero  # noqa: F401
 
-__all__ = ["LIN_OUTPUTS", "DEFAULT_BAND", "LINEARIZE_METHODS", "linearize", "linearize_trim", "LinearModel", "Linearization"]
+__all__ = ["LIN_OUTPUTS", "DEFAULT_BAND", "JACOBIANS", "linearize", "linearize_trim", "LinearModel", "Linearization"]
 
 LIN_OUTPUTS = list(STATE_NAMES) + ["q", "T_mesh"]
 """Outputs of every linearization (the plant outputs without ``mode``)."""
@@ -88,8 +89,9 @@ LIN_OUTPUTS = list(STATE_NAMES) + ["q", "T_mesh"]
 DEFAULT_BAND = 1e-6
 """Half-width of "at a switching surface", per state [rad, rad/s] and for tau [N m]."""
 
-LINEARIZE_METHODS = ("analytic", "numeric")
-"""Jacobian methods of :func:`linearize` (``method=``): hand-derived or ``control.linearize``."""
+JACOBIANS = ("analytic", "numeric")
+"""How :func:`linearize` takes the Jacobians (``jacobian=``, ``method`` before; ``method`` is the
+integrator's name everywhere, docs/vocabulary.md): hand-derived or ``control.linearize``."""
 
 _SAME_RTOL = 1e-3
 """Two pieces count as the same linearization if they differ by less than this (relative)."""
@@ -171,7 +173,7 @@ class Linearization:
 
     Attributes
     ----------
-    plant, friction, method : str
+    plant, friction, jacobian : str
     states : ndarray (4,)
         The requested point [rad, rad/s, rad, rad/s].
     tau : float
@@ -202,7 +204,7 @@ class Linearization:
 
     plant: str
     friction: str
-    method: str
+    jacobian: str
     states: np.ndarray
     tau: float
     xdot: np.ndarray
@@ -270,7 +272,7 @@ class Linearization:
     def to_dict(self) -> dict:
         """JSON-ready dict with A, B, C, D, eigenvalues, nondifferentiable, one_sided."""
         out = {
-            "plant": self.plant, "friction": self.friction, "method": self.method,
+            "plant": self.plant, "friction": self.friction, "jacobian": self.jacobian,
             "states": dict(zip(STATE_NAMES, map(float, self.states))), "tau": float(self.tau),
             "xdot": [float(v) for v in self.xdot], "mode": self.mode, "band": self.band,
             "inputs": ["tau"], "outputs": list(LIN_OUTPUTS),
@@ -329,13 +331,13 @@ class Linearization:
 
     def __repr__(self) -> str:
         x = ", ".join(f"{n}={v:.6g}" for n, v in zip(STATE_NAMES, self.states))
-        head = f"Linearization({self.plant}/{self.friction}, {self.method}, at {x}, tau={self.tau:.6g} N m, {self.mode}"
+        head = f"Linearization({self.plant}/{self.friction}, {self.jacobian}, at {x}, tau={self.tau:.6g} N m, {self.mode}"
         if self.model is not None:
             return head + f"; eigenvalues {_fmt_complex(self.eigenvalues)})"
         return head + f"; NOT differentiable: {'; '.join(self.nondifferentiable)}; sides: {', '.join(self.one_sided)})"
 
     def _repr_html_(self) -> str:
-        rows = {"plant": f"{self.plant} ({self.friction} friction)", "method": self.method,
+        rows = {"plant": f"{self.plant} ({self.friction} friction)", "jacobian": self.jacobian,
                 "state": ", ".join(f"{n} = {v:.6g}" for n, v in zip(STATE_NAMES, self.states)),
                 "tau [N m]": f"{self.tau:.6g}", "mode": self.mode}
         if self.model is not None:
@@ -391,6 +393,7 @@ def _same(m1: LinearModel, m2: LinearModel) -> bool:
     return True
 
 
+@new_form("linearize(plant, x, tau, params, *, friction=None, jacobian='analytic', band=...)", renamed={"method": "jacobian"})
 def linearize(
     plant: str,
     x: Sequence[float],
@@ -398,7 +401,7 @@ def linearize(
     params: GearboxParams = TABLE1,
     *,
     friction: str | None = None,
-    method: str = "analytic",
+    jacobian: str = "analytic",
     band: float = DEFAULT_BAND,
     v_stick: float = DEFAULT_V_STICK,
 ) -> Linearization:
@@ -415,7 +418,7 @@ def linearize(
     params : GearboxParams
     friction : str, optional
         Motor friction of the physical plant ('viscous', 'stribeck', 'two-line').
-    method : {'analytic', 'numeric'}
+    jacobian : {'analytic', 'numeric'}
         Analytic Jacobians, or central differences with a relative step (module notes),
         compared with the analytic ones.
     band : float
@@ -432,9 +435,9 @@ def linearize(
     Raises
     ------
     GtsctlInputError
-        Bad plant, friction, method, point or band.
+        Bad plant, friction, jacobian, point or band.
     GtsctlNumericalError
-        The vector field or a Jacobian overflows; with ``method='numeric'``, the central
+        The vector field or a Jacobian overflows; with ``jacobian='numeric'``, the central
         differences are lost to cancellation (a torque or state so large that a step changes
         xdot below its rounding, :func:`~gtsctl.linearization.jacobians.require_resolved`).
 
@@ -454,7 +457,7 @@ def linearize(
     friction = plant_friction(plant, friction)
     x, tau = _check_point(x, tau)
     instance("params", params, GearboxParams)
-    choice("method", method, LINEARIZE_METHODS)
+    choice("jacobian", jacobian, JACOBIANS)
     band = real_scalar("band", band, positive=True)
     v_stick = real_scalar("v_stick", v_stick, unit="rad/s")
     if v_stick < 0.0:
@@ -472,7 +475,7 @@ def linearize(
     with np.errstate(over="ignore", invalid="ignore"):
         analytic_centre = analytic_model(x, tau, None, "")
     require_finite("the analytic Jacobian", plant, x, tau, analytic_centre.sys.A, analytic_centre.sys.B)
-    if method == "analytic":
+    if jacobian == "analytic":
         centre = analytic_centre
     else:
         sys = make_plant(plant, params, **({"friction": friction, "v_stick": v_stick} if plant == "physical" else {}))
@@ -506,10 +509,10 @@ def linearize(
     out_mode = {"physical": lambda: dyn.physical_out(x, tau, p, _friction_code(friction), v_stick),
                 "hybrid4": lambda: dyn.hybrid4_out(x, tau, p),
                 "smooth": lambda: dyn.smooth_out(x, tau, p)}[plant]()[2]
-    common = dict(plant=plant, friction=friction, method=method, states=x, tau=tau, xdot=xdot,
+    common = dict(plant=plant, friction=friction, jacobian=jacobian, states=x, tau=tau, xdot=xdot,
                   mode=dyn.describe_mode(int(out_mode)), band=band)
     if not flagged:
-        if method == "numeric":
+        if jacobian == "numeric":
             compare_numeric(centre.sys, analytic_centre.sys, plant, x, tau, NUMERIC_CHECK_RTOL + rounding)
         return Linearization(model=centre, nondifferentiable=(), one_sided={}, **common)
     one_sided: dict[str, LinearModel] = {}
@@ -522,14 +525,15 @@ def linearize(
     return Linearization(model=None, nondifferentiable=tuple(reasons), one_sided=one_sided, **common)
 
 
-def linearize_trim(trim: Trim, *, method: str = "analytic", band: float = DEFAULT_BAND) -> Linearization:
+@new_form("linearize_trim(trim, *, jacobian='analytic', band=...)", renamed={"method": "jacobian"})
+def linearize_trim(trim: Trim, *, jacobian: str = "analytic", band: float = DEFAULT_BAND) -> Linearization:
     """:func:`linearize` at a :class:`~gtsctl.linearization.operating_points.Trim` (same plant, friction, params).
 
     Parameters
     ----------
     trim : Trim
         From :func:`~gtsctl.linearization.operating_points.find_trim`.
-    method : {'analytic', 'numeric'}
+    jacobian : {'analytic', 'numeric'}
     band : float
         As :func:`linearize`.
 
@@ -549,6 +553,6 @@ def linearize_trim(trim: Trim, *, method: str = "analytic", band: float = DEFAUL
     6.667
     """
     return linearize(trim.plant, trim.states, trim.tau, trim.params, friction=trim.friction,
-                     method=method, band=band)
+                     jacobian=jacobian, band=band)
 
 
