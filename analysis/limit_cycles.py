@@ -64,8 +64,9 @@ def run_case(config: str, g: float, kp: float, ki: float, kd: float = KD, fricti
     stable = [c for c in pred.cycles if c.stable]
     if t_final is None:  # ~40 predicted periods, at least 100 s
         t_final = max(100.0, 40 * stable[0].period) if stable else 100.0
-    sps = None if friction == "viscous" else 20.0  # stick-slip: long periods (the engine sticks exactly)
-    sim = simulate_pid_loop(loop, t_final=t_final, t_eval=int(math.ceil(t_final * sps)) + 1)
+    # stick-slip: long periods, 20 samples/s (the engine sticks exactly); viscous: the default grid
+    n = None if friction == "viscous" else int(math.ceil(t_final * 20.0)) + 1
+    sim = simulate_pid_loop(loop, t_final=t_final, t_eval=n)
     cmp = compare(pred, sim)
     c = stable[0] if stable else (pred.cycles[0] if pred.cycles else None)
     s = sim.cycle

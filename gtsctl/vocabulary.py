@@ -14,6 +14,7 @@ name is python-control's or scipy's).  This module holds what the code needs of 
 from __future__ import annotations
 
 import functools
+import reprlib
 import inspect
 from typing import Callable
 
@@ -133,7 +134,7 @@ def new_form(form: str, *, positional: int | None = None, renamed: dict[str, str
                                       f"(an old form): the new form is {form}")
             for old, new in renamed.items():
                 if old in kwargs:
-                    raise GtsctlTypeError(f"{name}({old}={kwargs[old]!r}) is an old form: {old} is now {new}; "
+                    raise GtsctlTypeError(f"{name}({old}={reprlib.repr(kwargs[old])}) is an old form: {old} is now {new}; "
                                           f"the new form is {form}")
             try:
                 signature.bind(*args, **kwargs)

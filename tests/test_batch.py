@@ -132,7 +132,7 @@ def test_tasks_pickle_and_run_in_a_process_pool(plants):
     loop = FastClosedLoop()
     rows = np.array([p.vector() for p in plants[:2]])
     task = BatchTask(loop=loop, x0=np.array([PAPER_X0] * 2), plant_rows=rows, design_rows=rows,
-                     r=np.array([2.0, 1.0]), t_eval=T)
+                     r=np.array([2.0, 1.0]), t=T)
     direct = run_chunk(task)
     again = run_chunk(pickle.loads(pickle.dumps(task)))
     np.testing.assert_array_equal(direct.x, again.x)
@@ -198,7 +198,7 @@ def test_event_and_switch_counts_match_scipy(plant, friction):
     want_ev, want_sw = [], []
     for row in x0:
         ref = simulate_events(plant, fl_feedback(TABLE1, -3, 2.0), row, 10.0, params=TABLE1, method="DOP853",
-                              backend="scipy", friction=friction, rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL, points=3)
+                              backend="scipy", friction=friction, rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL, t_eval=3)
         assert ref.backend == "scipy"
         want_ev.append(len(ref.events))
         want_sw.append(ref.switch_count)

@@ -181,7 +181,7 @@ def test_simulate_sign_at_rest():
     zero = simulate("physical", friction="stribeck")
     torque = simulate("physical", friction="stribeck", sign_at_rest="torque")
     ev = simulate_events("physical", x0=[2.0, 0.5, 10.0, 1.0], t_final=10.0, friction="stribeck", method="RK45",
-                         controller=fl_feedback(r=2.0, sign_at_rest="torque"), rtol=1e-8, atol=1e-10)
+                         controller=fl_feedback(r=2.0, sign_at_rest="torque"))  # the one default, as simulate
     assert torque.theta_l[-1] == ev.x[0, -1]
     assert abs(torque.theta_l[-1] - 2.0) < 1e-3 < 0.1 < zero.theta_l[-1] - 2.0
     with pytest.raises(GtsctlInputError, match="sign_at_rest = 'up'"):

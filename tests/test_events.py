@@ -173,10 +173,10 @@ def test_two_line_sticks_instead_of_chattering(plant, friction):
 def test_crossing_policy_chatters_and_is_stopped():
     # same case with the diagnostic policy sliding='cross' (no stuck mode): the motor flips
     # branch at the same instant again and again.  It must be stopped and reported.
-    args = ("physical", 1.0, [0.0, 0.0, 0.0, 0.1], 0.5, TABLE1)
+    args = ("physical", 1.0, [0.0, 0.0, 0.0, 0.1], 0.5)
     with pytest.raises(GtsctlNumericalError, match="chattering/Zeno"):
-        simulate_events(*args, friction="two-line", sliding="cross")
-    res = simulate_events(*args, friction="two-line", sliding="cross", on_chatter="stop")
+        simulate_events(*args, params=TABLE1, friction="two-line", sliding="cross")
+    res = simulate_events(*args, params=TABLE1, friction="two-line", sliding="cross", on_chatter="stop")
     assert res.status == "chattering" and not res.ok
     assert "omega_m = 0" in res.message
     assert res.t_stop < 0.01  # the stick instant t_s = 2.64 ms of the previous test
@@ -193,10 +193,10 @@ def _twisting(t, x):
 def test_zeno_sequence_is_stopped():
     # a very wide gap (100 rad) so the motor never touches the load
     wide = TABLE1.replace(alpha_r=100.0, alpha_l=100.0)
-    args = ("physical", _twisting, [0.0, 0.0, 0.05, 0.0], 2.0, wide)
+    args = ("physical", _twisting, [0.0, 0.0, 0.05, 0.0], 2.0)
     with pytest.raises(GtsctlNumericalError, match="chattering/Zeno"):
-        simulate_events(*args, friction="two-line")
-    res = simulate_events(*args, friction="two-line", on_chatter="stop")
+        simulate_events(*args, params=wide, friction="two-line")
+    res = simulate_events(*args, params=wide, friction="two-line", on_chatter="stop")
     assert res.status == "chattering"
     zero = res.event_times("omega_m = 0")
     gaps = np.diff(zero)

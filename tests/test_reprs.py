@@ -84,7 +84,7 @@ def time_results():
     return {
         "fast": FastClosedLoop(plant="hybrid4").simulate(t_eval=grid),
         "events": simulate_events("hybrid4", fl_feedback(r=2.0), [2.0, 0.5, 10.0, 1.0], 10.0, t_eval=101),
-        "batch": run_batch(FastClosedLoop(), r=np.linspace(1.0, 3.0, 40), t=grid),
+        "batch": run_batch(FastClosedLoop(), r=np.linspace(1.0, 3.0, 40), t_eval=grid),
         "bench": bench,
         "sweep": SweepRun(table=table, summary=summary, folder=None),
     }

@@ -66,7 +66,7 @@ def test_switch_count_is_the_engines_or_minus_one():
 
     table = run_sweep(HYBRID, progress=False)
     plants = [TABLE1.replace(alpha_r=g, alpha_l=g, J_l=0.5 * (1 + e)) for g, e in zip(table.gap, table.J_l_error)]
-    b = run_batch(FastClosedLoop(plant="hybrid4"), params=plants, t=np.linspace(0.0, 10.0, 201))
+    b = run_batch(FastClosedLoop(plant="hybrid4"), params=plants, t_eval=np.linspace(0.0, 10.0, 201))
     counts = getattr(b, "switch_count", None)  # the event-exact path counts; the state-decided one does not
     expected = np.full(len(plants), -1) if counts is None else np.asarray(counts)
     np.testing.assert_array_equal(table.switch_count, expected)

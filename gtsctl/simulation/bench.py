@@ -559,7 +559,7 @@ def _time_batch(loop: FastClosedLoop, n: int, t_eval, rtol: float, atol: float, 
     x0 = np.array(PAPER_X0, dtype=float)
 
     def batch():
-        return run_batch(loop, params=plants, t=t_eval, rtol=rtol, atol=atol, engine="ivp")
+        return run_batch(loop, params=plants, t_eval=t_eval, rtol=rtol, atol=atol, engine="ivp")
 
     def one_by_one():
         return [lp.simulate(x0, PAPER_R, t_eval=t_eval, rtol=rtol, atol=atol, engine="ivp") for lp in loops]

@@ -238,7 +238,7 @@ def _check_inputs(plant, friction, x0, t_final, controller, sliding, on_chatter,
     if t_eval is None or isinstance(t_eval, (int, np.integer)):  # a number of times (t_eval=None: 1001)
         t_eval = output_times(t_eval, float(t_final))
     else:
-        if isinstance(t_eval, (str, bytes)) or np.asarray(t_eval).dtype.kind not in "iuf":
+        if isinstance(t_eval, (str, bytes)) or np.ndim(t_eval) != 1 or np.asarray(t_eval).dtype.kind not in "iuf":
             raise GtsctlTypeError(f"t_eval = {t_eval!r:.60} must be times in seconds (got {type(t_eval).__name__})")
         t_eval = np.asarray(t_eval, dtype=float).ravel()
         if (t_eval.size < 1 or not np.all(np.isfinite(t_eval)) or np.any(np.diff(t_eval) < 0.0)
