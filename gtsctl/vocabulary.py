@@ -137,10 +137,13 @@ def new_form(form: str, *, positional: int | None = None, renamed: dict[str, str
                     raise GtsctlTypeError(f"{name}({old}={reprlib.repr(kwargs[old])}) is an old form: {old} is now {new}; "
                                           f"the new form is {form}")
             try:
-                signature.bind(*args, **kwargs)
-            except TypeError as exc:
-                raise GtsctlTypeError(f"{name}(): {exc} (an old form?): the new form is {form}") from None
-            return fn(*args, **kwargs)
+                return fn(*args, **kwargs)
+            except TypeError:  # a call that does not bind fails before the body runs: nothing done yet
+                try:
+                    signature.bind(*args, **kwargs)
+                except TypeError as exc:
+                    raise GtsctlTypeError(f"{name}(): {exc} (an old form?): the new form is {form}") from None
+                raise
 
         return wrapper
 
