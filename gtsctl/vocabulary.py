@@ -20,7 +20,7 @@ from typing import Callable
 
 from gtsctl.errors import GtsctlTypeError
 
-__all__ = ["RENAMED", "new_form", "renamed_attribute"]
+__all__ = ["RENAMED", "new_form", "renamed_attribute", "retired"]
 
 RENAMED: dict[str, str] = {
     # the FL law: each name says which concept it is (docs/vocabulary.md)
@@ -34,6 +34,10 @@ RENAMED: dict[str, str] = {
     "OUTPUTS": "PLANT_OUTPUT_NAMES",
     # results
     "mode_switches": "switch_count",
+    # tables
+    "SIMULATE_METHODS": "ENGINES",
+    "FAST_METHODS": "ENGINES",
+    "LINEARIZE_METHODS": "JACOBIANS",
     # options
     "integrator": "method",
     "points": "t_eval",
@@ -72,6 +76,37 @@ def renamed_attribute(module: str, name: str) -> AttributeError:
     new = RENAMED.get(name)
     suffix = f"; it is now {new!r} (docs/vocabulary.md)" if new else ""
     return AttributeError(f"module {module!r} has no attribute {name!r}{suffix}")
+
+
+def retired(module: str) -> Callable:
+    """A module's ``__getattr__`` (PEP 562) that answers a retired name with its successor.
+
+    Parameters
+    ----------
+    module : str
+        The module's ``__name__``.
+
+    Returns
+    -------
+    callable
+        ``__getattr__(name)``, raising :func:`renamed_attribute`'s error.
+
+    See Also
+    --------
+    renamed_attribute
+
+    Examples
+    --------
+    >>> __getattr__ = retired("gtsctl.systems.plants")
+    >>> __getattr__("STATES")
+    Traceback (most recent call last):
+    ...
+    AttributeError: module 'gtsctl.systems.plants' has no attribute 'STATES'; it is now 'STATE_NAMES' (docs/vocabulary.md)
+    """
+    def __getattr__(name: str):
+        raise renamed_attribute(module, name)
+
+    return __getattr__
 
 
 def new_form(form: str, *, positional: int | None = None, renamed: dict[str, str] | None = None) -> Callable:

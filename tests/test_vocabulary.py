@@ -205,3 +205,17 @@ def test_an_old_form_is_one_line_naming_the_new_one(call, new_form):
         call()
     message = str(info.value)
     assert new_form in message and "\n" not in message, message
+
+
+@pytest.mark.parametrize("module, old, new", [
+    ("gtsctl.simulation.events", "FLController", "FLFeedback"),
+    ("gtsctl.systems.closed_loop", "fl_controller", "fl_law_system"),
+    ("gtsctl.systems.plants", "STATES", "STATE_NAMES"),
+    ("gtsctl.systems.plants", "OUTPUTS", "PLANT_OUTPUT_NAMES"),
+    ("gtsctl.simulation.simulator", "SIMULATE_METHODS", "ENGINES"),
+    ("gtsctl.simulation.exact", "FAST_METHODS", "ENGINES"),
+    ("gtsctl.linearization.linearize", "LINEARIZE_METHODS", "JACOBIANS"),
+])
+def test_a_retired_module_name_names_its_successor(module, old, new):
+    with pytest.raises(AttributeError, match=f"it is now '{new}'"):
+        getattr(importlib.import_module(module), old)

@@ -73,7 +73,7 @@ from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.linearization.operating_points import Trim, plant_friction
 from gtsctl.params import TABLE1, GearboxParams
 from gtsctl.validation import choice, instance, real_scalar, real_vector, shown
-from gtsctl.vocabulary import new_form
+from gtsctl.vocabulary import new_form, retired
 from gtsctl.systems.plants import DEFAULT_V_STICK, STATE_NAMES, make_plant
 from gtsctl.linearization.jacobians import _friction_code, _hybrid4_contact, analytic_jacobian  # noqa: F401
 from gtsctl.linearization.jacobians import (NUMERIC_CHECK_RTOL, NUMERIC_REL_STEP, compare_numeric,  # noqa: F401
@@ -556,3 +556,4 @@ def linearize_trim(trim: Trim, *, jacobian: str = "analytic", band: float = DEFA
                      jacobian=jacobian, band=band)
 
 
+__getattr__ = retired(__name__)  # a retired name answers with its successor (docs/vocabulary.md)

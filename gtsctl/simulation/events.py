@@ -19,8 +19,7 @@ burst allowance ``event_burst``); beyond it the run stops and reports: it raises
 :class:`~gtsctl.errors.GtsctlNumericalError` (``on_chatter='raise'``, the default) or
 returns the partial result flagged with ``status='chattering'``.
 
-Outputs are interpolated from the segments' dense output onto the requested grid: the
-events, the switch count and the solution do not depend on the grid.
+Outputs are interpolated from the segments' dense output onto the requested grid: the events, the switch count and the solution do not depend on it.
 
 Notes
 -----
@@ -47,7 +46,7 @@ from gtsctl.models.registry import DEFAULT_ATOL, DEFAULT_RTOL, PLANT_KINDS
 from gtsctl.models.scenario import PAPER_POLES
 from gtsctl.params import TABLE1, GearboxParams
 from gtsctl.simulation.event_result import Event, EventSimResult
-from gtsctl.vocabulary import new_form
+from gtsctl.vocabulary import new_form, retired
 from gtsctl.validation import choice, instance, integer, output_times, real_scalar, real_vector
 from gtsctl.simulation.hybrid.engine import ST_BAD_INITIAL, ST_CHATTER, ST_OK
 from gtsctl.simulation.exact import outer_loop_data
@@ -68,6 +67,7 @@ __all__ = [
 ]
 
 EVENT_PLANTS, SLIDING_POLICIES, BACKENDS = PLANT_KINDS, ("stick", "cross"), ("auto", "numba", "scipy")
+__getattr__ = retired(__name__)  # a retired name (FLController) answers with its successor
 _Q, _T_MESH = hg.OUTPUT_NAMES.index("q"), hg.OUTPUT_NAMES.index("T_mesh")  # rows of the engine's outputs
 
 

@@ -20,6 +20,7 @@ from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.models.fl_law import FL_SINGULAR
 from gtsctl.simulation.hybrid.engine import ST_ABORTED, ST_BUDGET, ST_CHATTER, ST_DIVERGED, ST_OK, ST_STEP_TOO_SMALL
 from gtsctl.simulation.status import run_failure_message
+from gtsctl.vocabulary import retired
 from gtsctl.simulation.hybrid.gts import GtsData, gts_config, gts_model, resolve_backend, run_gts
 
 __all__ = ["MAX_EVENT_RATE", "EVENT_BURST", "STATE_LIMIT", "unresolved_switch", "outer_loop_data",
@@ -324,3 +325,6 @@ def _dense_metrics_rerun(task, k):
     peak, when = peak_abs_torque(trace)
     ts = dense_settling_time(trace, r)
     return np.array([peak, when, np.nan if ts is None else ts])
+
+
+__getattr__ = retired(__name__)  # a retired name answers with its successor (docs/vocabulary.md)

@@ -40,7 +40,7 @@ from gtsctl.params import TABLE1, GearboxParams
 from gtsctl.simulation.compile import _backend, compile_kernels, numba_available  # noqa: F401  (API)
 from gtsctl.simulation.rk45 import (_NON_FINITE, _OK, _STEP_TOO_SMALL, _TOO_MANY_STEPS, DEFAULT_ATOL,
                                     DEFAULT_MAX_STEPS, DEFAULT_RTOL, LoopConfig)
-from gtsctl.vocabulary import new_form
+from gtsctl.vocabulary import new_form, retired
 from gtsctl.validation import choice, instance, integer, output_times, plant_friction, real_scalar, shown
 
 __all__ = [
@@ -559,3 +559,6 @@ class _GaveUp(Exception):
     def __init__(self, t):
         super().__init__(t)
         self.t = float(t)
+
+
+__getattr__ = retired(__name__)  # a retired name answers with its successor (docs/vocabulary.md)

@@ -38,7 +38,7 @@ from gtsctl.simulation.result import SimulationResult
 from gtsctl.models.scenario import PAPER_POLES, PAPER_REFERENCE, PAPER_T_FINAL, PAPER_X0
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.params import TABLE1, GearboxParams
-from gtsctl.vocabulary import new_form
+from gtsctl.vocabulary import new_form, retired
 from gtsctl.validation import choice, instance, integer, output_times, plant_friction, real_scalar, real_vector
 from gtsctl.simulation.metrics import DenseTrace, metric_grid
 from gtsctl.models.registry import CONTROLLERS, DEFAULT_ATOL, DEFAULT_RTOL, ENGINES, FRICTION_MODELS, PLANT_KINDS, STATE_NAMES
@@ -442,3 +442,6 @@ def simulate(
         poles=pole_tuple, tau_max=float(tau_max), open_loop_torque=float(open_loop_torque), stats=stats,
         dense=dense,
     )
+
+
+__getattr__ = retired(__name__)  # a retired name answers with its successor (docs/vocabulary.md)

@@ -45,7 +45,7 @@ from gtsctl.models.registry import CONTROLLERS
 from gtsctl.params import TABLE1, GearboxParams
 from gtsctl.systems.plants import FRICTION_MODELS, PLANT_KINDS, PLANT_OUTPUT_NAMES, STATE_NAMES, make_plant
 from gtsctl.validation import choice, instance, plant_friction, real_scalar
-from gtsctl.vocabulary import new_form
+from gtsctl.vocabulary import new_form, retired
 
 __all__ = [
     "CONTROLLERS",
@@ -359,3 +359,6 @@ def build_closed_loop(
         inplist=["outer.r"], inputs=["r"], outlist=outlist, outputs=CLOSED_LOOP_OUTPUTS,
         name=f"{plant}_fl_loop", params={},
     )
+
+
+__getattr__ = retired(__name__)  # a retired name answers with its successor (docs/vocabulary.md)

@@ -30,6 +30,7 @@ from gtsctl.models.registry import DEFAULT_V_STICK, FRICTION_MODELS, PLANT_KINDS
 from gtsctl.errors import GtsctlInputError
 from gtsctl.params import FIELDS, TABLE1, GearboxParams, ParamVector
 from gtsctl.validation import choice, instance, real_scalar
+from gtsctl.vocabulary import retired
 
 __all__ = [
     "STATE_NAMES",
@@ -235,3 +236,6 @@ def make_plant(kind: str, params: GearboxParams = TABLE1, **options) -> ct.Nonli
     if kind not in factories:
         choice("plant", kind, PLANT_KINDS)
     return factories[kind](params, **options)
+
+
+__getattr__ = retired(__name__)  # a retired name answers with its successor (docs/vocabulary.md)
