@@ -14,7 +14,7 @@ r = 2 rad from x0 = [2, 0.5, 10, 1].  It drives
   and the reaction torque,
 
 all simulated event-exact on the compiled engine (:class:`gtsctl.FastClosedLoop`,
-``method='events'``: exact switch counts, stiction as a stuck mode).  One change at a time
+``engine='events'``: exact switch counts, stiction as a stuck mode).  One change at a time
 from the nominal case:
 
 * ``rho``: the softness of Ts that the *law* uses (the exact-dead-zone plants have none);
@@ -73,7 +73,7 @@ class Row:
     change: str
     steady_state_error: float  # [rad]
     peak_torque: float  # [N m]
-    switches: int
+    switch_count: int
     standstill_time: float | None  # [s]
     cycle: str  # of theta_l: 'cycle', 'equilibrium', 'decaying' (dies out), 'not converged', ...
     cycle_amplitude: float | None  # [rad]
@@ -124,7 +124,7 @@ def run_case(case: Case, t_final: float, points: int) -> tuple[Row, object | Non
     try:
         loop = gtsctl.FastClosedLoop(case.plant, params=case.params, design_params=case.design,
                                      friction=case.friction, sign_at_rest=case.sign_at_rest)
-        res = loop.simulate(t=t)
+        res = loop.simulate(t_eval=t)
     except GtsctlNumericalError as exc:
         return Row(case.plant, case.friction, case.change, math.nan, math.nan, -1, None, "failed",
                    None, None, str(exc).splitlines()[0]), None
@@ -167,12 +167,12 @@ def verdict_fewest_switchings(rows: list[Row]) -> str:
     >>> verdict_fewest_switchings(rows)
     'nominal switch counts: smooth 3, hybrid4 4; fewest on smooth (3); range over all changes: smooth 3-3, hybrid4 4-4'
     """
-    nominal = {r.plant: r.switches for r in rows if r.change == "nominal" and r.switches >= 0}
+    nominal = {r.plant: r.switch_count for r in rows if r.change == "nominal" and r.switch_count >= 0}
     ranges = {}
     for r in rows:
-        if r.switches >= 0:
-            lo, hi = ranges.get(r.plant, (r.switches, r.switches))
-            ranges[r.plant] = (min(lo, r.switches), max(hi, r.switches))
+        if r.switch_count >= 0:
+            lo, hi = ranges.get(r.plant, (r.switch_count, r.switch_count))
+            ranges[r.plant] = (min(lo, r.switch_count), max(hi, r.switch_count))
     best = min(nominal, key=nominal.get)
     return ("nominal switch counts: " + ", ".join(f"{p} {n}" for p, n in nominal.items())
             + f"; fewest on {best} ({nominal[best]}); range over all changes: "
@@ -206,7 +206,7 @@ def write_table(rows: list[Row], out: Path, t_final: float, quick: bool) -> None
     for r in rows:
         plant = r.plant + (f"/{r.friction}" if r.plant == "physical" else "")
         lines.append(f"| {plant} | {r.change} | {_fmt(r.steady_state_error, '+.3e')} | {_fmt(r.peak_torque)} | "
-                     f"{r.switches if r.switches >= 0 else 'failed'} | {_fmt(r.standstill_time, '.2f')} | {r.cycle} | "
+                     f"{r.switch_count if r.switch_count >= 0 else 'failed'} | {_fmt(r.standstill_time, '.2f')} | {r.cycle} | "
                      f"{_fmt(r.cycle_amplitude)} | {_fmt(r.cycle_omega)} |")
     lines += [
         "",
@@ -274,7 +274,7 @@ def main(argv: list[str] | None = None) -> int:
         row, res = run_case(case, t_final, points)
         rows.append(row)
         results[case.plant + ("/" + case.friction if case.plant == "physical" else ""), case.change] = res
-        print(f"{case.plant:8s} {case.change:9s} e = {row.steady_state_error:+.3e} rad, {row.switches} switches",
+        print(f"{case.plant:8s} {case.change:9s} e = {row.steady_state_error:+.3e} rad, {row.switch_count} switches",
               flush=True)
     write_table(rows, out, t_final, quick)
     plot(rows, results, out)

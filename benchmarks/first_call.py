@@ -30,14 +30,16 @@ t0 = time.perf_counter()
 from gtsctl.simulation.fastpath import FastClosedLoop
 loop = FastClosedLoop("smooth")
 out = {"import_s": time.perf_counter() - t0}
+import inspect
+key = "engine" if "engine" in inspect.signature(loop.simulate).parameters else "method"  # before issue 23: method=
 for m in methods:
     t1 = time.perf_counter()
-    res = loop.simulate(method=m)
+    res = loop.simulate(**{key: m})
     out[m + "_first_s"] = time.perf_counter() - t1
     ts = []
     for _ in range(20):
         t2 = time.perf_counter()
-        loop.simulate(method=m)
+        loop.simulate(**{key: m})
         ts.append(time.perf_counter() - t2)
     out[m + "_warm_ms"] = 1e3 * statistics.median(ts)
     out[m + "_theta_l_end"] = float(res.theta_l[-1])

@@ -21,14 +21,14 @@ def test_defaults_are_the_paper_scenario(capsys):
     assert s["poles"] == [[-3.0, 0.0]] * 4
     # linear-chain residual at 10 s ~ 1.5e-10 rad (test_simulate); tolerance 1e-8
     assert abs(s["steady_state_error"]) < 1e-8
-    for key in ("final_state", "load_angle_final", "settling_time", "max_abs_tau", "mode_switches"):
+    for key in ("final_state", "load_angle_final", "settling_time", "max_abs_tau", "switch_count"):
         assert key in s
     assert len(s["final_state"]) == 4
 
 
 def test_text_output_and_files(tmp_path, capsys):
     csv_path, png = tmp_path / "run.csv", tmp_path / "run.png"
-    assert main(["simulate", "--points", "201", "--t-final", "4", "--csv", str(csv_path), "--plot", str(png)]) == 0
+    assert main(["simulate", "--t-eval", "201", "--t-final", "4", "--csv", str(csv_path), "--plot", str(png)]) == 0
     out = capsys.readouterr().out
     assert "settling time" in out and "max |tau|" in out
     data = np.loadtxt(csv_path, delimiter=",", skiprows=1)
@@ -41,14 +41,14 @@ def test_complex_poles_and_params_file(tmp_path, capsys):
     toml = tmp_path / "g.toml"
     toml.write_text("J_l = 0.6\n")
     assert main(["simulate", "--poles=-2+1j,-2-1j,-5,-5", "--ref", "1", "--x0", "0,0,0,0", "--t-final", "6",
-                 "--points", "301", "--params", str(toml), "--json"]) == 0
+                 "--t-eval", "301", "--params", str(toml), "--json"]) == 0
     s = _json(capsys)
     assert s["poles"][0] == [-2.0, 1.0]
     assert abs(s["steady_state_error"]) < 1e-4  # chain poles at -2, -5: e^-12 * poly at 6 s
 
 
 def test_open_loop_chattering_is_exit_3_and_sliding_works(capsys):
-    assert main(["simulate", "--controller", "none", "--method", "ivp", "--t-final", "1"]) == 3
+    assert main(["simulate", "--controller", "none", "--engine", "ivp", "--t-final", "1"]) == 3
     err = capsys.readouterr().err
     assert "chattering" in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
     assert main(["simulate", "--controller", "none", "--t-final", "1", "--json"]) == 0  # events: the motor is held
@@ -57,9 +57,9 @@ def test_open_loop_chattering_is_exit_3_and_sliding_works(capsys):
 
 
 def test_events_method_counts_switches_exactly(capsys):
-    assert main(["simulate", "--plant", "hybrid4", "--method", "events", "--json", "--t-final", "3"]) == 0
+    assert main(["simulate", "--plant", "hybrid4", "--engine", "events", "--json", "--t-final", "3"]) == 0
     s = _json(capsys)
-    assert s["mode_switches_counted_on"] == "events" and s["mode_switches"] >= 1
+    assert s["switch_count_on"] == "events" and s["switch_count"] >= 1
 
 
 @pytest.mark.parametrize("argv, word", [
@@ -70,7 +70,7 @@ def test_events_method_counts_switches_exactly(capsys):
     (["--ref", "inf"], "--ref"),
     (["--plant", "rigid"], "--plant"),
     (["--controller", "pid"], "--controller"),
-    (["--points", "1"], "--points"),
+    (["--t-eval", "1"], "--t-eval"),
     (["--poles", "-1,-2"], "--poles"),
     (["--poles=-2+1j,-2,-3,-4"], "conjugate"),
     (["--tau-max", "-5"], "--tau-max"),
@@ -98,15 +98,15 @@ def test_default_switch_count_does_not_depend_on_the_output_grid(plant, capsys):
     # Issue 4: the default method is event-driven, so the count is the same for any grid.
     counts = []
     for n in ("101", "5001"):
-        assert main(["simulate", "--plant", plant, "--points", n, "--json"]) == 0
+        assert main(["simulate", "--plant", plant, "--t-eval", n, "--json"]) == 0
         s = _json(capsys)
-        assert s["mode_switches_counted_on"] == "events"
-        counts.append(s["mode_switches"])
+        assert s["switch_count_on"] == "events"
+        counts.append(s["switch_count"])
     assert counts[0] == counts[1] > 0
 
 
 def test_simulate_events_imports_no_python_control():
-    """gtsctl simulate (method 'events', the default) runs on the event engine: it must not pay for
+    """gtsctl simulate (engine 'events', the default) runs on the event engine: it must not pay for
     python-control's import (issue 18: 2.65 s of the 4.0 s the command took)."""
     import subprocess
     import sys
@@ -114,7 +114,7 @@ def test_simulate_events_imports_no_python_control():
     code = ("import sys; from gtsctl.cli import main; rc = main(['simulate', '--plant', 'hybrid4', '--json']); "
             "print('heavy', sorted(m for m in ('control', 'matplotlib') if m in sys.modules), rc)")
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert json.loads(res.stdout.split("heavy")[0])["mode_switches"] == 4  # README: hybrid4, 4 switches
+    assert json.loads(res.stdout.split("heavy")[0])["switch_count"] == 4  # README: hybrid4, 4 switches
     assert "heavy [] 0" in res.stdout
 
 
@@ -130,7 +130,7 @@ def test_a_singular_fl_law_is_named_not_a_diverged_state(tmp_path, capsys, plant
     """Issue 21: "the state diverged at t = 0 s" for a finite paper state; the cause is the FL law."""
     prm = tmp_path / "p.toml"
     prm.write_text(toml)
-    assert main(["simulate", "--plant", plant, "--params", str(prm), "--points", "11"]) == 3
+    assert main(["simulate", "--plant", plant, "--params", str(prm), "--t-eval", "11"]) == 3
     cap = capsys.readouterr()
     assert cap.out == "" and cap.err.count("\n") == 1, cap.err
     assert "the FL law is singular at q = 0 rad" in cap.err and "Lg Lf^3 h = 0" in cap.err
@@ -144,7 +144,7 @@ def test_an_unresolvable_stiffness_is_named_not_chattering(tmp_path, capsys, pla
     Contact period 2 pi/sqrt(k_r (1/J_m + k_g^2/J_l)) = 6.28e-12 s (hand), below 1e-9 of t_final = 10 s."""
     prm = tmp_path / "p.toml"
     prm.write_text("k_r = 1e12\nJ_m = 1e-12\n")
-    assert main(["simulate", "--plant", plant, "--params", str(prm), "--points", "11"]) == 3
+    assert main(["simulate", "--plant", plant, "--params", str(prm), "--t-eval", "11"]) == 3
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "mesh stiffness k_r = 1e+12" in err and "contact period of 6.28e-12 s" in err
     assert "chattering" not in err and "crawling" not in err and "diverged" not in err

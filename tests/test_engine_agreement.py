@@ -38,7 +38,7 @@ def _runs(plant, friction, scenario, **kw):
     kw = {"method": "DOP853", "backend": "scipy", **kw}
     x0, r, poles = SCENARIOS[scenario]
     law = fl_feedback(TABLE1, poles, r)
-    return simulate_events(plant, law, x0, T_FINAL, TABLE1, friction=friction, t_eval=GRID, **kw)
+    return simulate_events(plant, law, x0, T_FINAL, params=TABLE1, friction=friction, t_eval=GRID, **kw)
 
 
 def _sequence(res):
@@ -78,17 +78,17 @@ def test_fast_entry_points_return_the_event_exact_numbers(compiled, plant, frict
     ref = compiled[plant, friction, scenario]
     x0, r, poles = SCENARIOS[scenario]
     loop = FastClosedLoop(plant=plant, friction=friction or "viscous", poles=poles)
-    fast = loop.simulate(x0, r, GRID)
-    assert fast.method == "events" and fast.backend == "numba"
+    fast = loop.simulate(x0, r, t_eval=GRID)
+    assert fast.engine == "events" and fast.backend == "numba"
     np.testing.assert_array_equal(fast.x, ref.x)
     np.testing.assert_array_equal(fast.tau, ref.tau)
     assert fast.switch_count == ref.switch_count
     assert [e[3] for e in fast.events] == [e.guard for e in ref.events]
     # run_batch = single runs: tested once, in tests/test_batch.py::test_batch_equals_single_runs
-    sim = simulate(plant, "fl", x0, r, T_FINAL, poles, TABLE1, GRID.size, friction or "viscous",
+    sim = simulate(plant, "fl", x0, r, T_FINAL, poles=poles, params=TABLE1, t_eval=GRID.size, friction=friction or "viscous",
                    solver=SolverOptions(rtol=1e-10, atol=1e-12))
     np.testing.assert_array_equal(sim.states, ref.x)
-    assert sim.mode_switches() == ref.switch_count
+    assert sim.switch_count == ref.switch_count
 
 
 def test_the_issue_numbers_are_gone():
@@ -97,11 +97,11 @@ def test_the_issue_numbers_are_gone():
     # scipy engine's (DOP853), which the fast path must now reproduce within 1e-7 rad
     for plant, friction in [("hybrid4", None), ("physical", "stribeck")]:
         exact = _runs(plant, friction, "paper").x[0, -1]
-        fast = FastClosedLoop(plant=plant, friction=friction or "viscous").simulate(t=GRID).theta_l[-1]
+        fast = FastClosedLoop(plant=plant, friction=friction or "viscous").simulate(t_eval=GRID).theta_l[-1]
         assert abs(fast - exact) <= 1e-7
         ivp = FastClosedLoop(plant=plant, friction=friction or "viscous")
         with pytest.warns(UserWarning, match="cannot resolve"):
-            old = ivp.simulate(t=GRID, method="ivp").theta_l[-1]
+            old = ivp.simulate(t_eval=GRID, engine="ivp").theta_l[-1]
         assert abs(old - exact) > 1e-3  # the state-decided run really misses the switch
 
 
@@ -111,10 +111,10 @@ def test_state_decided_method_says_what_it_cannot_resolve(plant, friction, what)
     # the warning depends on the plant only (exact._unresolved), so 10 ms of python-control's
     # integration shows it (1 s of hybrid4 took 31 s there: the impact makes it crawl)
     with pytest.warns(UserWarning, match=f"cannot resolve {what}") as record:
-        simulate(plant, points=3, t_final=0.01, friction=friction, method="ivp")
+        simulate(plant, t_eval=3, t_final=0.01, friction=friction, engine="ivp")
     assert len(record) == 1 and "\n" not in str(record[0].message)
     with pytest.warns(UserWarning, match=f"cannot resolve {what}"):
-        run_batch(FastClosedLoop(plant=plant, friction=friction), t=np.linspace(0.0, 1.0, 3), method="ivp")
+        run_batch(FastClosedLoop(plant=plant, friction=friction), t_eval=np.linspace(0.0, 1.0, 3), engine="ivp")
 
 
 def test_state_decided_method_is_quiet_where_it_is_exact():
@@ -122,5 +122,5 @@ def test_state_decided_method_is_quiet_where_it_is_exact():
 
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        FastClosedLoop(plant="physical", friction="two-line").simulate(t=np.linspace(0.0, 1.0, 3), method="ivp")
-        FastClosedLoop().simulate(t=np.linspace(0.0, 1.0, 3), method="ivp")
+        FastClosedLoop(plant="physical", friction="two-line").simulate(t_eval=np.linspace(0.0, 1.0, 3), engine="ivp")
+        FastClosedLoop().simulate(t_eval=np.linspace(0.0, 1.0, 3), engine="ivp")

@@ -86,15 +86,15 @@ CASES = {
         (lambda: gtsctl.make_plant(4), T, "plant"),
         (lambda: gtsctl.make_plant("rigid"), V, "plant"),
     ],
-    "fl_controller": [
-        (lambda: gtsctl.fl_controller(1), T, "params"),
-        (lambda: gtsctl.fl_controller(TABLE1, "inf"), T, "tau_max"),
-        (lambda: gtsctl.fl_controller(TABLE1, -1.0), V, "tau_max"),
+    "fl_law_system": [
+        (lambda: gtsctl.fl_law_system(1), T, "params"),
+        (lambda: gtsctl.fl_law_system(TABLE1, "inf"), T, "tau_max"),
+        (lambda: gtsctl.fl_law_system(TABLE1, -1.0), V, "tau_max"),
     ],
     "build_closed_loop": [
         (lambda: gtsctl.build_closed_loop(None), T, "plant"),
         (lambda: gtsctl.build_closed_loop("rigid"), V, "plant"),
-        (lambda: gtsctl.build_closed_loop("smooth", "table1"), T, "params"),
+        (lambda: gtsctl.build_closed_loop("smooth", params="table1"), T, "params"),
         (lambda: gtsctl.build_closed_loop("smooth", controller=0), T, "controller"),
         (lambda: gtsctl.build_closed_loop("smooth", friction=1), T, "friction"),
         (lambda: gtsctl.build_closed_loop("smooth", open_loop_torque="1", controller="none"), T,
@@ -106,10 +106,12 @@ CASES = {
         (lambda: gtsctl.simulate(t_final=-1.0), V, "t_final"),
         (lambda: gtsctl.simulate(x0="2,0,0,0"), T, "x0"),
         (lambda: gtsctl.simulate(x0=[1, 2, 3]), V, "x0"),
-        (lambda: gtsctl.simulate(points=10.0), T, "points"),
-        (lambda: gtsctl.simulate(points=1), V, "points"),
+        (lambda: gtsctl.simulate(t_eval=10.0), T, "t_eval"),
+        (lambda: gtsctl.simulate(points=11), T, "t_eval"),  # the old keyword names the new one
+        (lambda: gtsctl.simulate(t_eval=1), V, "t_eval"),
         (lambda: gtsctl.simulate(params="x"), T, "params"),
-        (lambda: gtsctl.simulate(method=None), T, "method"),
+        (lambda: gtsctl.simulate(engine=None), T, "engine"),
+        (lambda: gtsctl.simulate(method="ivp"), T, "engine='events'"),  # the old form names the new one
         (lambda: gtsctl.simulate(solver={}), T, "solver"),
     ],
     "simulate_events": [
@@ -120,7 +122,7 @@ CASES = {
         (lambda: simulate_events("smooth", t_final=0.0), V, "t_final"),
         (lambda: simulate_events("smooth", x0=None), T, "x0"),
         (lambda: simulate_events("smooth", controller="1"), T, "controller"),
-        (lambda: simulate_events("smooth", points=2.5), T, "points"),
+        (lambda: simulate_events("smooth", t_eval=2.5), T, "t_eval"),
         (lambda: simulate_events("smooth", rtol="1e-8"), T, "rtol"),
         (lambda: simulate_events("smooth", event_burst=0), V, "event_burst"),
         (lambda: simulate_events("smooth", on_chatter=False), T, "on_chatter"),
@@ -145,12 +147,16 @@ CASES = {
         (lambda: _fast().simulate(x0="2,0,0,0"), T, "x0"),
         (lambda: _fast().simulate(x0=[1, 2]), V, "x0"),
         (lambda: _fast().simulate(r="2"), T, "r"),
-        (lambda: _fast().simulate(t="0:10"), T, "t"),
-        (lambda: _fast().simulate(t=[0.0, 2.0, 1.0]), V, "t"),
+        (lambda: _fast().simulate(t_eval="0:10"), T, "t_eval"),
+        (lambda: _fast().simulate(t=[0.0, 1.0]), T, "t_eval"),
+        (lambda: _fast().simulate([2, 0.5, 10, 1], 2.0, [0.0, 1.0]), T, "t_eval"),  # the old positional grid
+        (lambda: _fast().simulate(t_eval=[0.0, 2.0, 1.0]), V, "t_eval"),
         (lambda: _fast().simulate(rtol="1e-8"), T, "rtol"),
         (lambda: _fast().simulate(rtol=2.0), V, "rtol"),
-        (lambda: _fast().simulate(max_steps=10.5), T, "max_steps"),
-        (lambda: _fast().simulate(method=1), T, "method"),
+        (lambda: _fast().simulate(max_nfev=10.5), T, "max_nfev"),
+        (lambda: _fast().simulate(max_steps=10), T, "max_nfev"),
+        (lambda: _fast().simulate(engine=1), T, "engine"),
+        (lambda: _fast().simulate(method="ivp"), T, "engine"),
         (lambda: _fast().simulate(backend="gpu"), V, "backend"),
     ],
     "run_batch": [
@@ -189,8 +195,9 @@ CASES = {
         (lambda: gtsctl.linearize("smooth", [0, 0, 0]), V, "x"),
         (lambda: gtsctl.linearize("smooth", [0, 0, 0, 1], "0"), T, "tau"),
         (lambda: gtsctl.linearize("smooth", [0, 0, 0, 1], 0.0, "x"), T, "params"),
-        (lambda: gtsctl.linearize("smooth", [0, 0, 0, 1], method=2), T, "method"),
-        (lambda: gtsctl.linearize("smooth", [0, 0, 0, 1], method="exact"), V, "method"),
+        (lambda: gtsctl.linearize("smooth", [0, 0, 0, 1], jacobian=2), T, "jacobian"),
+        (lambda: gtsctl.linearize("smooth", [0, 0, 0, 1], method="numeric"), T, "jacobian"),  # the old keyword
+        (lambda: gtsctl.linearize("smooth", [0, 0, 0, 1], jacobian="exact"), V, "jacobian"),
         (lambda: gtsctl.linearize("smooth", [0, 0, 0, 1], band="1e-6"), T, "band"),
         (lambda: gtsctl.linearize("smooth", [0, 0, 0, 1], band=0.0), V, "band"),
     ],
@@ -207,7 +214,8 @@ CASES = {
         (lambda: gtsctl.AsymmetricDeadZoneDF(1, 0, 0.1, 0.1), V, "k_l"),
     ],
     "other describing functions": [
-        (lambda: dfm.FrictionBacklashDF("0.1"), T, "alpha"),
+        (lambda: dfm.FrictionBacklashDF(1.0, "0.1"), T, "alpha"),
+        (lambda: dfm.FrictionBacklashDF(0.1), T, "FrictionBacklashDF(k, alpha)"),  # the old (alpha, k=1): the new form
         (lambda: dfm.CoulombFrictionDF(-1.0), V, "F_c"),
         (lambda: dfm.StribeckFrictionDF(0.5, 1.5, 0.1, "0.4"), T, "v_s"),
         (lambda: dfm.TwoLineFrictionDF("1.5", -0.2, 0.5, 0.1), T, "a1"),

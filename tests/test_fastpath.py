@@ -1,6 +1,6 @@
 """Tests of gtsctl.simulation.fastpath: agreement with python-control, the closed form, the kernels, errors.
 
-Since issue 18 item 4 ``method='ivp'`` is a one-mode declaration without guards on the event
+Since issue 18 item 4 ``engine='ivp'`` is a one-mode declaration without guards on the event
 engine (gtsctl.simulation.hybrid.state_decided); the tests of the retired loop's own compiled
 copies (``compile_kernels().rhs`` / ``.outputs`` against the Python kernels, the cache hash of
 ``compile._graph_hash``) became the checks below on the engine's compiled outputs and on
@@ -26,6 +26,7 @@ from gtsctl.models.scenario import PAPER_REFERENCE as PAPER_R
 from gtsctl.models.scenario import PAPER_X0
 from gtsctl.models.fl_law import fl_transform
 from gtsctl.params import TABLE1
+from gtsctl.models.registry import OUTPUT_NAMES
 
 T_PAPER = np.linspace(0.0, 10.0, 1001)
 RTOL, ATOL = 1e-8, 1e-10  # the issue's tolerance, on both sides
@@ -50,7 +51,7 @@ def test_agrees_with_input_output_response(kernels, plant):
                                     solve_ivp_kwargs={"rtol": RTOL, "atol": ATOL})
     # the state-decided integration, as input_output_response (the event-exact default
     # differs on hybrid4 by the impact reset: tests/test_engine_agreement.py)
-    res = loop.simulate(PAPER_X0, PAPER_R, T_PAPER, rtol=RTOL, atol=ATOL, method="ivp")
+    res = loop.simulate(PAPER_X0, PAPER_R, t_eval=T_PAPER, rtol=RTOL, atol=ATOL, engine="ivp")
     labels = list(resp.output_labels)
     # requirement of issue 4: max |d theta_l| <= 1e-6 rad on the paper's scenario
     assert np.max(np.abs(res.theta_l - resp.outputs[labels.index("theta_l")])) <= 1e-6
@@ -83,7 +84,7 @@ def test_smooth_loop_matches_linear_closed_form(kernels):
         E = scipy.linalg.expm(aug)
         exact.append(E[:4, :4] @ z0 + E[:4, 4])
     exact = np.array(exact).T
-    res = loop.simulate(t=t, rtol=1e-10, atol=1e-12)
+    res = loop.simulate(t_eval=t, rtol=1e-10, atol=1e-12)
     assert np.max(np.abs(res.theta_l - exact[0])) <= 1e-8
     assert np.max(np.abs(res.outputs["z3"] - exact[2])) <= 1e-7  # theta_l'' [rad/s^2]
     # and theta_l settles at r = 2 (unit dc gain, eq. 30)
@@ -102,7 +103,7 @@ def test_agrees_with_hand_written_reference(kernels):
     p = TABLE1.vector()
     Y, out, status = ref.simulate(np.array(PAPER_X0), T_PAPER, p, loop.config(PAPER_R), RTOL, ATOL, 10**6)
     assert status == 0
-    res = loop.simulate(t=T_PAPER, rtol=RTOL, atol=ATOL, method="ivp")  # the reference's integrator loop
+    res = loop.simulate(t_eval=T_PAPER, rtol=RTOL, atol=ATOL, engine="ivp")  # the reference's integrator loop
     assert np.max(np.abs(res.x - Y)) <= 1e-11
     assert np.max(np.abs(res.tau - out[0])) <= 1e-9  # N m
 
@@ -117,7 +118,7 @@ def test_compiled_outputs_equal_python_kernels(kernels, plant, friction, params)
     (closed_loop_outputs, the function python-control's systems call) at those states."""
     loop = FastClosedLoop(plant=plant, friction=friction, tau_max=50.0, params=params)
     c, p = loop.config(1.5), params.vector()
-    res = loop.simulate(x0=(2.0, 0.5, 10.0, 0.0), r=1.5, t=np.linspace(0.0, 2.0, 201), method="ivp")
+    res = loop.simulate(x0=(2.0, 0.5, 10.0, 0.0), r=1.5, t_eval=np.linspace(0.0, 2.0, 201), engine="ivp")
     assert res.backend == "numba"
     want = np.array([fastpath.closed_loop_outputs(tuple(res.x[:, k]), p, p, c) for k in range(res.t.size)]).T
     got = np.array([res.outputs[name] for name in fastpath._OUT_NAMES], dtype=float)
@@ -158,17 +159,17 @@ def test_scalar_where_shim_selects():
 # --------------------------------------------------------------------------------------
 def test_fallback_without_numba(monkeypatch, kernels):
     t = np.linspace(0.0, 2.0, 21)
-    fast = FastClosedLoop().simulate(t=t)
+    fast = FastClosedLoop().simulate(t_eval=t)
     monkeypatch.setitem(sys.modules, "numba", None)  # "import numba" now raises ImportError
     monkeypatch.setattr(compile, "_NO_NUMBA", False)
     assert not fastpath.numba_available()
     with pytest.warns(UserWarning, match="numba is not installed.*fall back to scipy"):
-        slow = FastClosedLoop().simulate(t=t)
+        slow = FastClosedLoop().simulate(t_eval=t)
     assert slow.backend == "scipy"
     # same method (RK45, same step control) on the same kernels: equal up to rounding
     assert np.max(np.abs(slow.x - fast.x)) <= 1e-10
     with pytest.raises(GtsctlInputError, match="numba is not installed"):
-        FastClosedLoop().simulate(t=t, backend="numba")
+        FastClosedLoop().simulate(t_eval=t, backend="numba")
 
 
 def test_read_only_cache_falls_back_to_no_cache():
@@ -199,8 +200,8 @@ def test_explicit_scipy_backend_is_the_scipy_engine(kernels):
     from gtsctl.simulation.events import fl_feedback, simulate_events
 
     t = np.linspace(0.0, 1.0, 11)
-    b = FastClosedLoop(plant="hybrid4").simulate(t=t, backend="scipy")
-    ref = simulate_events("hybrid4", fl_feedback(TABLE1, -3, PAPER_R), PAPER_X0, 1.0, TABLE1, method="RK45",
+    b = FastClosedLoop(plant="hybrid4").simulate(t_eval=t, backend="scipy")
+    ref = simulate_events("hybrid4", fl_feedback(TABLE1, -3, PAPER_R), PAPER_X0, 1.0, params=TABLE1, method="RK45",
                           backend="scipy", t_eval=t, rtol=b.rtol, atol=b.atol)
     assert b.backend == "scipy" == ref.backend
     np.testing.assert_array_equal(b.x, ref.x)
@@ -216,28 +217,28 @@ def test_singular_fl_law_raises(kernels, backend):
     # in the gap (q0 = 10 - 5*2 = 0), so Lg Lf^3 h = 0 and, without a limit, tau is NaN.
     loop = FastClosedLoop(params=TABLE1.replace(rho=1e7))
     with pytest.raises(GtsctlNumericalError, match="non-finite.*singular"):
-        loop.simulate(t=np.linspace(0.0, 1.0, 11), backend=backend)
+        loop.simulate(t_eval=np.linspace(0.0, 1.0, 11), backend=backend)
 
 
 @pytest.mark.parametrize("backend", ["numba", "scipy"])
 def test_too_many_steps_raises(kernels, backend):
-    with pytest.raises(GtsctlNumericalError, match="max_steps=10"):
-        FastClosedLoop().simulate(max_steps=10, backend=backend)
+    with pytest.raises(GtsctlNumericalError, match=r"max_nfev=62 \(10 steps\)"):
+        FastClosedLoop().simulate(max_nfev=62, backend=backend)  # (62 - 2) // 6 = 10 RK45 step attempts
 
 
 def test_step_size_underflow_raises(kernels):
     # at t ~ 1e15 s one ulp is 0.125 s, so 10 ulp exceeds the step rtol 1e-10 needs
     with pytest.raises(GtsctlNumericalError, match="step size underflowed.*10 ulp"):
-        FastClosedLoop().simulate(t=np.linspace(1e15, 1e15 + 10.0, 11))
+        FastClosedLoop().simulate(t_eval=np.linspace(1e15, 1e15 + 10.0, 11))
     with pytest.raises(GtsctlNumericalError, match="scipy solve_ivp gave up"):
-        FastClosedLoop().simulate(t=np.linspace(1e15, 1e15 + 10.0, 11), backend="scipy")
+        FastClosedLoop().simulate(t_eval=np.linspace(1e15, 1e15 + 10.0, 11), backend="scipy")
 
 
 @pytest.mark.parametrize("backend", ["numba", "scipy"])
 def test_an_x0_beyond_the_state_limit_is_bad_input(kernels, backend):
     # issue 21: the verdict of simulate() (exit 2), not a numerical failure of the run
     with pytest.raises(GtsctlInputError, match=r"beyond the state limit 1e\+08"):
-        FastClosedLoop().simulate(x0=(1e308, 0.0, -1e308, 0.0), t=np.linspace(0.0, 1.0, 5), backend=backend)
+        FastClosedLoop().simulate(x0=(1e308, 0.0, -1e308, 0.0), t_eval=np.linspace(0.0, 1.0, 5), backend=backend)
 
 
 # k_r = k_l = 1e300 with J_m = J_l = 1e300: the contact period 2 pi/sqrt(k (1/J_m + k_g^2/J_l)) = 2 pi/sqrt(26)
@@ -245,27 +246,27 @@ def test_an_x0_beyond_the_state_limit_is_bad_input(kernels, backend):
 OVERFLOWING = TABLE1.replace(k_r=1e300, k_l=1e300, J_m=1e300, J_l=1e300)
 
 
-@pytest.mark.parametrize("method", ["events", "ivp"])
+@pytest.mark.parametrize("engine", ["events", "ivp"])
 @pytest.mark.parametrize("backend", ["numba", "scipy"])
-def test_overflowing_state_raises(kernels, backend, method):
-    # issue 21: the scipy back end (methods 'ivp' and 'events') raised a raw OverflowError (Python's float **
+def test_overflowing_state_raises(kernels, backend, engine):
+    # issue 21: the scipy back end (engines 'ivp' and 'events') raised a raw OverflowError (Python's float **
     # raises where numba gives inf); now the numba path's one line on both back ends.  x0 inside the state limit.
     with pytest.raises(GtsctlNumericalError, match="non-finite at t = 0 s") as info:
-        FastClosedLoop(params=OVERFLOWING).simulate(x0=(0.0, 0.0, 1e8, 0.0), t=np.linspace(0.0, 1.0, 5),
-                                                    backend=backend, method=method)
+        FastClosedLoop(params=OVERFLOWING).simulate(x0=(0.0, 0.0, 1e8, 0.0), t_eval=np.linspace(0.0, 1.0, 5),
+                                                    backend=backend, engine=engine)
     assert "\n" not in str(info.value)
 
 
-@pytest.mark.parametrize("method", ["events", "ivp"])
+@pytest.mark.parametrize("engine", ["events", "ivp"])
 @pytest.mark.parametrize("plant", ["smooth", "hybrid4", "physical"])
-def test_an_unresolvable_stiffness_is_named_before_the_run(plant, method):
+def test_an_unresolvable_stiffness_is_named_before_the_run(plant, engine):
     # issue 21: k_r = 1e12, J_m = 1e-12 ran into max_steps ("the loop may be chattering") or an underflowed
     # step.  Contact period 2 pi/sqrt(1e12 (1e12 + 50)) = 6.28e-12 s (hand) < 1e-9 of t_final = 10 s
     # (trouble.RESOLVABLE_PERIOD): refused before the run, naming the stiffness (hybrid4's contact is rigid: the
     # FL law's design model is the stiff one); k_r = 1e300 (an overflow of the period) as well.
     for prm, period in ((TABLE1.replace(k_r=1e12, J_m=1e-12), "6.28e-12 s"), (TABLE1.replace(k_r=1e300), "")):
         with pytest.raises(GtsctlNumericalError, match=re.escape(f"mesh stiffness k_r = {prm.k_r:g}") + ".*period of " + re.escape(period)) as info:
-            FastClosedLoop(plant, params=prm).simulate(method=method)
+            FastClosedLoop(plant, params=prm).simulate(engine=engine)
         assert "chattering" not in str(info.value)
         assert ("design model" in str(info.value)) == (plant == "hybrid4")
 
@@ -293,12 +294,12 @@ def test_bad_loop_options(kw, match):
     ({"x0": (1, 2, 3)}, "x0 = "),
     ({"x0": (1, 2, 3, math.inf)}, "non-finite"),
     ({"r": math.nan}, "r = nan"),
-    ({"t": [0.0, 1.0, 1.0]}, "strictly increasing"),
-    ({"t": [0.0]}, "at least 2"),
-    ({"t": [0.0, math.nan]}, "non-finite"),
+    ({"t_eval": [0.0, 1.0, 1.0]}, "strictly increasing"),
+    ({"t_eval": [0.0]}, "at least 2"),
+    ({"t_eval": [0.0, math.nan]}, "non-finite"),
     ({"rtol": 0.0}, "rtol = 0.0"),
     ({"atol": -1.0}, "atol = -1.0"),
-    ({"max_steps": 0}, "max_steps = 0"),
+    ({"max_nfev": 0}, "max_nfev = 0"),
     ({"backend": "gpu"}, "backend = 'gpu'"),
 ])
 def test_bad_simulate_arguments(kw, match):
@@ -311,9 +312,9 @@ def test_bad_simulate_arguments(kw, match):
 # result object, design mismatch, config
 # --------------------------------------------------------------------------------------
 def test_result_object(kernels):
-    res = FastClosedLoop().simulate(t=np.linspace(0.0, 1.0, 11))
+    res = FastClosedLoop().simulate(t_eval=np.linspace(0.0, 1.0, 11))
     assert res.x.shape == (4, 11) and res.t.shape == (11,)
-    assert set(res.outputs) == set(fastpath._OUT_NAMES)
+    assert set(res.outputs) == set(OUTPUT_NAMES)
     assert res.outputs["mode"].dtype.kind == "i"
     assert res.n_accepted > 0 and res.nfev >= 6 * res.n_accepted
     assert "backend='numba'" in repr(res)
@@ -342,10 +343,10 @@ def test_design_mismatch_is_the_python_control_one(kernels):
     loop = FastClosedLoop(params=plant, design_params=TABLE1)
     t = np.linspace(0.0, 3.0, 31)
     resp = ct.input_output_response(loop.system(), t, PAPER_R, PAPER_X0, solve_ivp_kwargs={"rtol": RTOL, "atol": ATOL})
-    res = loop.simulate(t=t, rtol=RTOL, atol=ATOL)
+    res = loop.simulate(t_eval=t, rtol=RTOL, atol=ATOL)
     assert np.max(np.abs(res.theta_l - resp.outputs[0])) <= 1e-6  # the issue's 1e-6 rad
     # and the mismatch matters: it differs from the matched loop by far more than that
-    matched = FastClosedLoop(params=plant).simulate(t=t, rtol=RTOL, atol=ATOL)
+    matched = FastClosedLoop(params=plant).simulate(t_eval=t, rtol=RTOL, atol=ATOL)
     assert np.max(np.abs(matched.theta_l - res.theta_l)) > 1e-3
 
 

@@ -40,11 +40,11 @@ STATES = list(STATE_NAMES)
 def results():
     loop = PIDLoop(TABLE1, PIDGains(1.0, 0.2, 0.02), r=1.0)
     return {
-        "simulation": gtsctl.simulate(plant="hybrid4", points=51),
-        "fast": FastClosedLoop(plant="hybrid4").simulate(t=GRID),
-        "events": simulate_events("hybrid4", fl_feedback(r=2.0), [2.0, 0.5, 10.0, 1.0], 10.0, points=51),
-        "loop": simulate_pid_loop(loop, t_final=20.0, samples_per_second=50.0),
-        "batch": run_batch(FastClosedLoop(plant="hybrid4"), r=[1.0, 2.0, 3.0], t=GRID),
+        "simulation": gtsctl.simulate(plant="hybrid4", t_eval=51),
+        "fast": FastClosedLoop(plant="hybrid4").simulate(t_eval=GRID),
+        "events": simulate_events("hybrid4", fl_feedback(r=2.0), [2.0, 0.5, 10.0, 1.0], 10.0, t_eval=51),
+        "loop": simulate_pid_loop(loop, t_final=20.0, t_eval=1001),
+        "batch": run_batch(FastClosedLoop(plant="hybrid4"), r=[1.0, 2.0, 3.0], t_eval=GRID),
     }
 
 
@@ -54,7 +54,7 @@ COLUMNS = {
     "fast": ["r", *STATES, "tau", "fl_status", "q", "T_mesh", "mode", "z1", "z2", "z3", "z4"],
     "events": ["r", *STATES, "tau", "q", "T_mesh", "mode"],
     "loop": ["r", *STATES, "z", "q", "tau", "mode"],
-    "batch": ["r", *STATES, "tau", "fl_status", "q", "T_mesh", "mode", "z1", "z2", "z3", "z4", "switches", "events"],
+    "batch": ["r", *STATES, "tau", "fl_status", "q", "T_mesh", "mode", "z1", "z2", "z3", "z4", "switch_count", "events"],
 }
 
 
@@ -97,10 +97,10 @@ def test_every_time_result_is_a_python_control_time_response(results, name):
 def test_metrics_are_carried(results, name):
     res = results[name]
     m = res.to_timeresponse().metrics
-    assert {"settling_time", "steady_state_error", "switches", "events"} <= set(m)
+    assert {"settling_time", "steady_state_error", "switch_count", "events"} <= set(m)
     if name == "batch":
         np.testing.assert_array_equal(m["steady_state_error"], res.r - res.theta_l[:, -1])  # definition
-        np.testing.assert_array_equal(m["switches"], res.switch_count)
+        np.testing.assert_array_equal(m["switch_count"], res.switch_count)
         np.testing.assert_array_equal(m["events"], res.event_count)
         for i in range(3):
             ts = settling_time(res.t, res.theta_l[i], res.r[i])
@@ -110,19 +110,19 @@ def test_metrics_are_carried(results, name):
     r = 1.0 if name == "loop" else 2.0
     assert m["steady_state_error"] == r - theta[-1]  # definition, exactly
     if name in ("fast", "events"):
-        assert m["switches"] == res.switch_count and m["events"] == len(res.events)
+        assert m["switch_count"] == res.switch_count and m["events"] == len(res.events)
         assert m["settling_time"] == settling_time(res.t, theta, r)
     if name == "simulation":
-        assert m["switches"] == res.mode_switches() and m["settling_time"] == res.settling_time()
+        assert m["switch_count"] == res.switch_count and m["settling_time"] == res.settling_time()
     if name == "loop":  # the engine's exact count, at least the changes seen on the grid
-        assert m["switches"] == res.switch_count >= np.count_nonzero(np.diff(res.mode)) and m["events"] >= 1
+        assert m["switch_count"] == res.switch_count >= np.count_nonzero(np.diff(res.mode)) and m["events"] >= 1
 
 
 def test_the_conversions_agree_across_engines(results):
     """simulate(), FastClosedLoop and simulate_events run the same event-exact hybrid4 loop: the
     same switch count and theta_l within 1e-6 rad (two back ends, rtol 1e-8..1e-10)."""
     a, b, c = (results[k].to_timeresponse() for k in ("simulation", "fast", "events"))
-    assert a.metrics["switches"] == b.metrics["switches"] == c.metrics["switches"]
+    assert a.metrics["switch_count"] == b.metrics["switch_count"] == c.metrics["switch_count"]
     np.testing.assert_allclose(a.outputs[0], b.outputs[0], atol=1e-6)
     np.testing.assert_allclose(c.outputs[0], b.outputs[0], atol=1e-6)
 
@@ -166,35 +166,44 @@ def test_time_response_rejects_mismatched_names():
 
 
 def test_response_without_reference_has_no_input():
-    res = simulate_events("physical", 0.0, [0.0, 0.0, -0.0005, 0.3], 0.01, points=11)
+    res = simulate_events("physical", 0.0, [0.0, 0.0, -0.0005, 0.3], 0.01, t_eval=11)
     resp = res.to_timeresponse()
     assert resp.ninputs == 0 and resp.metrics["steady_state_error"] is None
     assert "constant torque 0 N m" in resp.scenario
 
 
 # --------------------------------------------------------------------------------------
-# names (issue 11): one fl_controller, distinct METHODS, one argument order
+# names (issue 11): one fl_law_system, distinct METHODS, one argument order
 # --------------------------------------------------------------------------------------
 def test_one_fl_controller_and_distinct_method_tables():
     from gtsctl.linearization import linearize
     from gtsctl.simulation import events, exact, simulator
 
-    assert gtsctl.fl_controller.__module__ == "gtsctl.systems.closed_loop"
-    assert not hasattr(events, "fl_controller")
+    assert gtsctl.fl_law_system.__module__ == "gtsctl.systems.closed_loop"
+    assert not hasattr(events, "fl_law_system")
     for mod in (linearize, exact, simulator):
         assert not hasattr(mod, "METHODS"), mod.__name__
-    assert "events" in simulator.SIMULATE_METHODS and "events" in exact.FAST_METHODS
-    assert linearize.LINEARIZE_METHODS == ("analytic", "numeric")
+    # one table of engines (engine=), apart from the integrator (method=) and the Jacobian methods
+    from gtsctl.models.registry import ENGINES
+    assert ENGINES == ("events", "ivp")
+    assert not hasattr(simulator, "SIMULATE_METHODS") and not hasattr(exact, "FAST_METHODS")
+    assert linearize.JACOBIANS == ("analytic", "numeric")
 
 
 def test_simulate_events_takes_its_arguments_in_simulates_order():
-    shared = ["plant", "controller", "x0", "t_final", "params", "points", "friction"]
+    shared = ["plant", "controller", "x0", "t_final", "params"]
     for fn in (gtsctl.simulate, simulate_events):
-        names = list(inspect.signature(fn).parameters)
-        assert [n for n in names if n in shared] == shared, fn.__name__
+        sig = inspect.signature(fn).parameters
+        assert [n for n in sig if n in shared] == shared, fn.__name__
+        for name in ("params", "t_eval", "friction"):  # keyword-only (issue 23)
+            assert sig[name].kind is inspect.Parameter.KEYWORD_ONLY, (fn.__name__, name)
 
 
 def test_the_old_argument_order_is_a_one_line_error_naming_the_new_one():
-    with pytest.raises(GtsctlInputError, match=r"the order is simulate_events\(plant, controller, x0") as info:
-        simulate_events("physical", TABLE1, [0.0, 0.0, 0.0, 0.0], 1.0, 0.0)
+    # params was the 5th positional argument; it is keyword-only now (issue 23), as in simulate
+    with pytest.raises(GtsctlInputError, match=r"the new form is simulate_events\(plant, controller, x0, t_final, \*, "
+                                               r"params=") as info:
+        simulate_events("physical", 0.0, [0.0, 0.0, 0.0, 0.0], 1.0, TABLE1)
     assert "\n" not in str(info.value)
+    with pytest.raises(GtsctlInputError, match=r"the order is simulate_events\(plant, controller, x0"):
+        simulate_events("physical", TABLE1, [0.0, 0.0, 0.0, 0.0], 1.0)  # params in the controller's place

@@ -56,7 +56,7 @@ def test_settling_time_none_and_zero_step():
 def test_summary_keys_and_paper_numbers(paper_run, params):
     s = paper_run.summary()
     for key in ("t_final", "final_state", "load_angle_final", "steady_state_error", "settling_time",
-                "max_abs_tau", "mode_switches"):
+                "max_abs_tau", "switch_count"):
         assert key in s
     assert s["t_final"] == 10.0 and len(s["final_state"]) == 4
     # linear chain with 4 poles at -3: at t = 10 s, |e| ~ e^{-30} * poly(10) ~ 1.5e-10 rad
@@ -86,7 +86,7 @@ def test_summary_keys_and_paper_numbers(paper_run, params):
     assert abs(paper_run.omega_m[-1]) < 1e-6 and abs(paper_run.omega_l[-1]) < 1e-6
     assert abs(paper_run.tau[-1]) <= params.a1 * (1 + 1e-9)
     assert s["solver"]["rhs_evals"] > 0
-    assert isinstance(s["mode_switches"], int)
+    assert isinstance(s["switch_count"], int)
     assert "smooth" in repr(paper_run) and "settles in" in repr(paper_run)
 
 
@@ -107,7 +107,7 @@ def test_csv_text_is_what_csv_writer_gave(tmp_path):
     import dataclasses
     import io
 
-    res = simulate(plant="hybrid4", points=2001)
+    res = simulate(plant="hybrid4", t_eval=2001)
     states = res.states.copy()
     states[:, :6] = [[-0.0, np.inf, -np.inf, np.nan, 1e-300, 1e16], [5e-324, 1e22, 0.1, 1 / 3, -2.5e-05, 123456789.0],
                      [2.0, -1e-17, 1e300, 7.0, 0.5, 1e-4], [1e15, 9.999999999999999e15, -1.0, 0.0, 3.0, 1.5e-5]]
@@ -145,14 +145,14 @@ def test_plot(paper_run):
 
 
 def test_sliding_method_is_gone():
-    # Filippov sliding on omega_m = 0 is a stuck mode of method 'events' (issue 9)
-    with pytest.raises(GtsctlInputError, match="method = 'sliding'; choose one of ivp, events"):
-        simulate(method="sliding")
+    # Filippov sliding on omega_m = 0 is a stuck mode of engine 'events' (issue 9)
+    with pytest.raises(GtsctlInputError, match="engine = 'sliding'; choose one of events, ivp"):
+        simulate(engine="sliding")
 
 
 @pytest.mark.parametrize("plant", ["hybrid4", "physical"])
 def test_fl_on_other_plants_is_finite(plant):
-    res = simulate(plant=plant, t_final=3.0, points=301)
+    res = simulate(plant=plant, t_final=3.0, t_eval=301)
     assert np.all(np.isfinite(res.states)) and np.all(np.isfinite(res.tau))
 
 
@@ -162,12 +162,12 @@ def test_fl_on_other_plants_is_finite(plant):
 def test_open_loop_below_breakaway_is_reported_as_chattering():
     # tau = 0 < a1: the motor stops at t ~ 0.04 s and plain RK45 chatters on sign(omega_m)
     with pytest.raises(GtsctlNumericalError, match="chattering on sign\\(omega_m\\)"):
-        simulate(controller="none", method="ivp")
+        simulate(controller="none", engine="ivp")
 
 
 def test_budget_guard():
     with pytest.raises(GtsctlNumericalError, match="more than 50 right-hand-side evaluations"):
-        simulate(method="ivp", solver=SolverOptions(max_rhs_evals=50))
+        simulate(engine="ivp", solver=SolverOptions(max_nfev=50))
 
 
 def test_open_loop_sliding_matches_hand_solution(params):
@@ -176,7 +176,7 @@ def test_open_loop_sliding_matches_hand_solution(params):
     0, then stuck (|tau| = 0 < a1).  For a line x4' = -(a + b x4)/B:
     t = (B/b) ln((x_a + a/b)/(x_b + a/b)) and displacement = (B/b)(x_a - x_b) - (a/b) t.
     """
-    res = simulate(controller="none")  # method 'events': Filippov sliding is a stuck mode
+    res = simulate(controller="none")  # engine 'events': Filippov sliding is a stuck mode
     B = params.J_m + params.J_l / params.k_g**2
     v = params.v_sw
 
@@ -215,7 +215,7 @@ def test_open_loop_above_breakaway_runs_away(params):
     ({"points": 1}, "points"),
     ({"plant": "rigid"}, "plant"),
     ({"controller": "pid"}, "controller"),
-    ({"method": "euler"}, "method"),
+    ({"engine": "euler"}, "engine"),
     ({"friction": "coulomb"}, "friction"),
     ({"poles": [-3, -3j]}, "pole"),
     ({"tau_max": -1}, "tau_max"),
@@ -228,8 +228,8 @@ def test_bad_input(kwargs, word):
 def test_bad_solver_options():
     with pytest.raises(GtsctlInputError, match="rtol"):
         SolverOptions(rtol=0.0)
-    with pytest.raises(GtsctlInputError, match="max_rhs_evals"):
-        SolverOptions(max_rhs_evals=1.5)
+    with pytest.raises(GtsctlInputError, match="max_nfev"):
+        SolverOptions(max_nfev=1.5)
 
 
 @pytest.mark.parametrize("kwargs, name", [
@@ -237,7 +237,7 @@ def test_bad_solver_options():
     ({"atol": None}, "atol"),
     ({"max_wall_time": True}, "max_wall_time"),  # issue 21: accepted as 1 s before
     ({"max_step": np.bool_(True)}, "max_step"),
-    ({"max_rhs_evals": True}, "max_rhs_evals"),
+    ({"max_nfev": True}, "max_nfev"),
 ])
 def test_solver_options_of_the_wrong_type_are_type_errors(kwargs, name):
     from gtsctl.errors import GtsctlTypeError
@@ -249,10 +249,10 @@ def test_solver_options_of_the_wrong_type_are_type_errors(kwargs, name):
 
 
 def test_solver_options_accept_numpy_numbers_and_inf():
-    opts = SolverOptions(rtol=np.float32(1e-6), max_rhs_evals=np.int64(10), max_step=math.inf,
+    opts = SolverOptions(rtol=np.float32(1e-6), max_nfev=np.int64(10), max_step=math.inf,
                          max_wall_time=math.inf)
     assert type(opts.rtol) is float and opts.rtol == pytest.approx(1e-6, rel=1e-7)  # float32 rounding
-    assert type(opts.max_rhs_evals) is int and opts.max_rhs_evals == 10
+    assert type(opts.max_nfev) is int and opts.max_nfev == 10
     with pytest.raises(GtsctlInputError, match="rtol"):
         SolverOptions(rtol=math.inf)
 
@@ -270,19 +270,19 @@ def test_result_is_a_dataclass(paper_run):
     dict(x0=(0.0, 0.0, 0.0, 0.0), r=1.0, t_final=20.0),   # step from rest; stopped at 15.2 s
 ])
 def test_events_at_rest_agree_with_ivp(kw):
-    # independent reference: plain RK45 on the nlsys (method 'ivp'), which treats omega_m = 0
+    # independent reference: plain RK45 on the nlsys (engine 'ivp'), which treats omega_m = 0
     # without events.  Tolerance 1e-9 rad: measured differences are below 1e-11 rad (both
     # have steady error ~1e-12).
     ev = simulate(**kw)
-    assert ev.method == "events"
-    assert abs(ev.theta_l[-1] - simulate(**kw, method="ivp").theta_l[-1]) <= 1e-9
+    assert ev.engine == "events"
+    assert abs(ev.theta_l[-1] - simulate(**kw, engine="ivp").theta_l[-1]) <= 1e-9
     assert abs(ev.theta_l[-1] - ev.r) <= 1e-9  # FL on the smooth model: theta_l -> r (eq. 31)
 
 
 def test_events_hybrid4_long_run_finishes():
     # stopped as chattering at t = 34 s before the fix.  Reference: the event-driven run of
     # the first 40 s (the state is at rest by then: |omega| < 1e-9): the final angle must
-    # not move (tolerance 1e-9 rad; measured 1e-11).  method 'ivp' is no reference here:
+    # not move (tolerance 1e-9 rad; measured 1e-11).  engine 'ivp' is no reference here:
     # the hybrid4 nlsys has no impact reset and ends elsewhere (3.93 rad).
     long = simulate("hybrid4", t_final=100.0)
     short = simulate("hybrid4", t_final=40.0)
@@ -300,10 +300,10 @@ def test_events_route_takes_q_and_T_mesh_from_the_engine(plant, kw):
     from gtsctl.params import TABLE1
     from gtsctl.simulation.events import fl_feedback, simulate_events
 
-    res = simulate(plant, **kw, points=501)
+    res = simulate(plant, **kw, t_eval=501)
     law = kw.get("open_loop_torque", 0.0) if kw.get("controller") == "none" else fl_feedback(TABLE1, -3, 2.0)
-    ev = simulate_events(plant, law, (2.0, 0.5, 10.0, 1.0), 10.0, TABLE1, friction=kw.get("friction"), points=501,
-                         method="RK45", rtol=1e-8, atol=1e-10)  # simulate()'s SolverOptions defaults
+    ev = simulate_events(plant, law, (2.0, 0.5, 10.0, 1.0), 10.0, params=TABLE1, friction=kw.get("friction"), t_eval=501,
+                         method="RK45", rtol=1e-10, atol=1e-12)  # the one default (DEFAULT_RTOL, DEFAULT_ATOL)
     assert np.array_equal(res.T_mesh, ev.T_mesh) and np.array_equal(res.q, ev.q)
     if kw.get("controller") == "none":
         held = ((res.mode & MODE_CONTACT) != 0) & ((res.mode & MODE_STUCK) != 0)
@@ -320,7 +320,7 @@ def test_events_z_is_fl_transform_of_the_samples(plant, kw, params):
 
     if "design_params" in kw:
         kw = {"design_params": dataclasses.replace(params, J_l=1.2 * params.J_l)}
-    res = simulate(plant, **kw, points=301)
+    res = simulate(plant, **kw, t_eval=301)
     pd = kw.get("design_params", params).vector()
     z_vec = np.array(fl_transform(res.states, pd))
     z_one = np.array([fl_transform(x, pd) for x in res.states.T]).T
@@ -329,13 +329,13 @@ def test_events_z_is_fl_transform_of_the_samples(plant, kw, params):
 
 
 def test_events_run_needs_no_python_control():
-    # method 'events' builds no python-control interconnect: a fresh process that runs it and prints
+    # engine 'events' builds no python-control interconnect: a fresh process that runs it and prints
     # the summary has not imported control (the 'ivp' method needs it and imports it itself)
     import subprocess
     import sys
 
-    code = ("import sys; import gtsctl; r = gtsctl.simulate(plant='hybrid4', points=11); r.summary(); "
-            "print('control' in sys.modules, r.mode_switches())")
+    code = ("import sys; import gtsctl; r = gtsctl.simulate(plant='hybrid4', t_eval=11); r.summary(); "
+            "print('control' in sys.modules, r.switch_count)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.split() == ["False", "4"]  # README: 4 switches
 
@@ -358,13 +358,13 @@ def test_events_divergence_is_numerical_error():
 def test_plot_mode_axis_shows_mode_names_and_title_the_scenario():
     """The mode panel is labelled with describe_mode names, not bit flags (hybrid4 visits
     backlash and contact, dynamics.MODE_CONTACT = 1)."""
-    res = simulate(plant="hybrid4", points=201)
+    res = simulate(plant="hybrid4", t_eval=201)
     axes = res.plot().axes[:, 0]
     labels = [t.get_text() for t in axes[2].get_yticklabels()]
     assert "backlash, low speed" in labels and "contact, low speed" in labels
     assert all(not lab.isdigit() for lab in labels)
     title = axes[0].get_title()
-    assert "hybrid4" in title and "method events" in title and "r = 2 rad" in title
+    assert "hybrid4" in title and "engine events" in title and "r = 2 rad" in title
     plt.close("all")
 
 
@@ -372,7 +372,7 @@ def test_result_converts_to_python_control_time_response():
     """The result is python-control's TimeResponseData with named signals, so .to_pandas() works."""
     import control as ct
 
-    res = simulate(plant="hybrid4", points=51)
+    res = simulate(plant="hybrid4", t_eval=51)
     resp = res.to_timeresponse()
     assert isinstance(resp, ct.TimeResponseData)
     assert resp.output_labels == ["theta_l", "omega_l", "theta_m", "omega_m", "tau", "q", "T_mesh", "mode"]
@@ -383,13 +383,13 @@ def test_result_converts_to_python_control_time_response():
     np.testing.assert_array_equal(df["mode"].to_numpy(), res.mode)
 
 
-@pytest.mark.parametrize("method", ["events", "ivp"])
+@pytest.mark.parametrize("engine", ["events", "ivp"])
 @pytest.mark.parametrize("plant", ["smooth", "hybrid4", "physical"])
-def test_an_unresolvable_stiffness_is_the_same_verdict_for_both_methods(params, plant, method):
-    # issue 21: k_r = 1e12, J_m = 1e-12 -- method 'ivp' gave "state diverged" (smooth), "more than 100000
+def test_an_unresolvable_stiffness_is_the_same_verdict_for_both_engines(params, plant, engine):
+    # issue 21: k_r = 1e12, J_m = 1e-12 -- engine 'ivp' gave "state diverged" (smooth), "more than 100000
     # evaluations" (hybrid4) or 120 s of wall clock (physical); now the events method's line, before the run.
     # Contact period 2 pi/sqrt(k_r (1/J_m + k_g^2/J_l)) = 6.28e-12 s (hand), below 1e-9 of t_final = 10 s.
     stiff = params.replace(k_r=1e12, J_m=1e-12)
     with pytest.raises(GtsctlNumericalError, match=r"mesh stiffness k_r = 1e\+12.*contact period of 6\.28e-12 s") as e:
-        simulate(plant=plant, params=stiff, method=method, points=11)
+        simulate(plant=plant, params=stiff, engine=engine, t_eval=11)
     assert "\n" not in str(e.value) and ("design model" in str(e.value)) == (plant == "hybrid4")

@@ -7,7 +7,8 @@ import math
 import sys
 
 from gtsctl.models.registry import CONTROLLERS, FRICTION_MODELS, PLANT_KINDS
-from gtsctl.simulation.simulator import SIMULATE_METHODS, simulate
+from gtsctl.models.registry import ENGINES
+from gtsctl.simulation.simulator import simulate
 from gtsctl.models.scenario import PAPER_REFERENCE, PAPER_T_FINAL, PAPER_X0
 from gtsctl.errors import GtsctlInputError
 
@@ -21,14 +22,14 @@ EPILOG = """\
 examples:
   gtsctl simulate --json
       the paper's scenario (Figs. 5-6): smooth plant, FL, x0 = 2,0.5,10,1, r = 2, 10 s, poles -3
-  gtsctl simulate --plant hybrid4 --method events --csv fig7.csv --plot fig7.png
+  gtsctl simulate --plant hybrid4 --engine events --csv fig7.csv --plot fig7.png
       the same FL law on the four-rule model, exact switch count
   gtsctl simulate --controller none --plot fig4.png
       open loop, no torque (Fig. 4); 'ivp' would chatter on sign(omega_m) and is stopped
   gtsctl simulate --poles=-2+1j,-2-1j,-5,-5 --ref 1 --x0 0,0,0,0
 
 JSON keys: t_final, final_state, load_angle_final, steady_state_error, settling_time
-(2 % band, null if it never settles), max_abs_tau, mode_switches, and the scenario.
+(2 % band, null if it never settles), max_abs_tau, switch_count, and the scenario.
 Exit status: 0 ok, 2 bad input, 3 numerical failure (solver, chattering, singular law),
 130 interrupted (Ctrl-C, SIGTERM; no output file is left behind).
 """
@@ -86,17 +87,19 @@ def add_parser(sub) -> None:
                    help="outer-loop poles: one value (all four) or four, e.g. --poles=-2+1j,-2-1j,-5,-5 "
                         "(default -3)")
     add_params_option(p)
-    p.add_argument("--points", type=points_int, default=1001, metavar="N",
-                   help=f"number of output samples, 2 to {MAX_POINTS:_} (default 1001)")
+    p.add_argument("--t-eval", type=points_int, default=1001, metavar="N",
+                   help=f"number of output times on [0, t_final], 2 to {MAX_POINTS:_} (default 1001)")
+    p.add_argument("--points", default=None, help=argparse.SUPPRESS)  # the old name of --t-eval: one line
     p.add_argument("--friction", choices=FRICTION_MODELS, default="viscous",
                    help="motor friction of the physical plant (default viscous)")
     p.add_argument("--tau-max", type=positive_float, default=math.inf, metavar="TMAX",
                    help="torque limit of the FL law [N m] (default none)")
     p.add_argument("--open-loop-torque", type=finite_float, default=0.0, metavar="TAU",
                    help="constant motor torque with --controller none [N m] (default 0)")
-    p.add_argument("--method", choices=SIMULATE_METHODS, default="events",
+    p.add_argument("--engine", choices=ENGINES, default="events",
                    help="events: event-driven, exact switch counts and hybrid4 impacts (default); "
                         "ivp: input_output_response (state-decided)")
+    p.add_argument("--method", default=None, help=argparse.SUPPRESS)  # the old name of --engine: one line
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.add_argument("--csv", metavar="FILE", default=None,
                    help="write t, theta_l, omega_l, theta_m, omega_m, tau, mode ('-': standard output, "
@@ -125,6 +128,12 @@ def run(args: argparse.Namespace) -> int:
     csv_to_stdout = "--csv" in outputs and outputs["--csv"] is None
     if csv_to_stdout and args.json:
         raise GtsctlInputError("--csv - and --json both write to standard output; give --csv a file name")
+    if args.points is not None:
+        raise GtsctlInputError(f"--points {args.points} is an old form: the new form is --t-eval {args.points} "
+                               "(docs/vocabulary.md)")
+    if args.method is not None:
+        raise GtsctlInputError(f"--method {args.method} is an old form: the engine is --engine {{events,ivp}} "
+                               "(method names the integrator; docs/vocabulary.md)")
     params = params_from_args(args)
     poles = args.poles[0] if len(args.poles) == 1 else args.poles
     from gtsctl.simulation.hybrid.worker import engine_limits
@@ -133,8 +142,8 @@ def run(args: argparse.Namespace) -> int:
     with engine_limits(progress=_progress(args.t_final, shown)):  # on a terminal only
         res = simulate(
             plant=args.plant, controller=args.controller, x0=args.x0, r=args.ref, t_final=args.t_final,
-            poles=poles, params=params, points=args.points, friction=args.friction, tau_max=args.tau_max,
-            open_loop_torque=args.open_loop_torque, method=args.method,
+            poles=poles, params=params, t_eval=args.t_eval, friction=args.friction, tau_max=args.tau_max,
+            open_loop_torque=args.open_loop_torque, engine=args.engine,
         )
     if shown:
         sys.stderr.write("\r\033[K")  # clear the progress line
@@ -165,6 +174,6 @@ def run(args: argparse.Namespace) -> int:
     print(f"steady-state error      {summary['steady_state_error']:.3e} rad")
     print(f"settling time (2 %)     {'never settles' if ts is None else f'{ts:.4g} s'}")
     print(f"max |tau|               {summary['max_abs_tau']:.4g} N m")
-    print(f"mode switches           {summary['mode_switches']} (counted on {summary['mode_switches_counted_on']})")
+    print(f"mode switches           {summary['switch_count']} (counted on {summary['switch_count_on']})")
     print("final state             " + ", ".join(f"{v:.6g}" for v in summary["final_state"]))
     return 0

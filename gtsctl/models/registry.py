@@ -25,9 +25,27 @@ STATE_NAMES = ("theta_l", "omega_l", "theta_m", "omega_m")
 """The plant's states, in order (eq. 16): load angle [rad], load speed [rad/s], motor angle
 [rad], motor speed [rad/s]."""
 
+OUTPUT_NAMES = ("tau", "fl_status", "q", "T_mesh", "mode", "z1", "z2", "z3", "z4")
+"""The output rows of a compiled loop run, in order (the fast path's
+:func:`~gtsctl.models.loop.closed_loop_outputs` and the hybrid declaration's
+:func:`~gtsctl.models.hybrid_gts.gts_outputs`): motor torque [N m], FL status, mesh angle q
+[rad], mesh torque [N m], mode code, z1..z4 (eq. 21)."""
+
+ENGINES = ("events", "ivp")
+"""What runs a simulated loop (``engine=``): 'events', the event-driven engine (modes as discrete
+states, guards located by root finding), or 'ivp', the state-decided right-hand side as
+``control.input_output_response`` integrates it.  Not the integrator: that is ``method``."""
+
 CONTROLLERS = ("fl", "none")
 """Controllers of a simulated loop: the FL law with the outer loop (eqs. 21-31), or none (a
 constant open-loop torque)."""
+
+DEFAULT_RTOL = 1e-10
+DEFAULT_ATOL = 1e-12
+"""The default tolerances of every simulation entry point (``rtol=``, ``atol=``; scipy's names),
+here once.  1e-8/1e-10 already agree with python-control to 1e-6 rad on every plant, but on
+the discontinuous hybrid4 plant both are then 2e-6 rad off the converged solution;
+1e-10/1e-12 bring that to 6e-9 rad (docs/fastpath.md)."""
 
 DEFAULT_V_STICK = 1e-6
 """Karnopp band of the Stribeck motor friction in continuous simulation [rad/s] (here, not in
@@ -35,7 +53,7 @@ DEFAULT_V_STICK = 1e-6
 sweeps -- read it without importing python-control)."""
 
 __all__ = [
-    "STATE_NAMES", "CONTROLLERS", "DEFAULT_V_STICK",
+    "STATE_NAMES", "OUTPUT_NAMES", "ENGINES", "CONTROLLERS", "DEFAULT_V_STICK", "DEFAULT_RTOL", "DEFAULT_ATOL",
     "PLANT_SMOOTH", "PLANT_HYBRID4", "PLANT_PHYSICAL", "PLANT_CODES", "PLANT_KINDS",
     "FRICTION_VISCOUS", "FRICTION_STRIBECK", "FRICTION_TWO_LINE", "FRICTION_CODES", "FRICTION_MODELS",
 ]

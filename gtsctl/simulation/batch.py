@@ -35,10 +35,12 @@ import numpy as np
 
 from gtsctl.simulation import fastpath
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError, GtsctlTypeError
-from gtsctl.simulation.fastpath import DEFAULT_ATOL, DEFAULT_MAX_STEPS, DEFAULT_RTOL, FastClosedLoop
+from gtsctl.simulation.fastpath import DEFAULT_ATOL, DEFAULT_MAX_NFEV, DEFAULT_MAX_STEPS, DEFAULT_RTOL, FastClosedLoop
 from gtsctl.models.scenario import PAPER_REFERENCE as PAPER_R
 from gtsctl.models.scenario import PAPER_T_FINAL, PAPER_X0
+from gtsctl.models.registry import ENGINES, OUTPUT_NAMES
 from gtsctl.params import FIELDS, GearboxParams, ParamVector
+from gtsctl.vocabulary import new_form
 from gtsctl.validation import choice, instance, integer, shown
 
 __all__ = ["BatchTask", "ChunkResult", "BatchResult", "run_chunk", "run_batch", "sample_params", "DESIGN_MODES"]
@@ -75,10 +77,10 @@ class BatchTask:
     max_steps : int
     first_index : int
         Index of the chunk's first run in the whole batch (for messages).
-    method : {'events', 'ivp'}
+    engine : {'events', 'ivp'}
         Event-exact engine (default) or the state-decided right-hand side.
     dense_metrics : bool
-        Also read peak |tau| and the settling time off each run's dense solution (method
+        Also read peak |tau| and the settling time off each run's dense solution (engine
         'events'; see :func:`run_batch`).
 
     See Also
@@ -92,7 +94,7 @@ class BatchTask:
     >>> task = BatchTask(loop=loop, x0=np.array([[2.0, 0.5, 10.0, 1.0]]),
     ...                  plant_rows=np.array([loop.params.vector()]), design_rows=np.array([loop.params.vector()]),
     ...                  r=np.array([2.0]), t=np.linspace(0.0, 10.0, 11), rtol=1e-8, atol=1e-10, max_steps=100000,
-    ...                  first_index=0, method="events")
+    ...                  first_index=0, engine="events")
     >>> run_chunk(task).x.shape                                   # (runs, states, times)
     (1, 4, 11)
     """
@@ -107,7 +109,7 @@ class BatchTask:
     atol: float = DEFAULT_ATOL
     max_steps: int = DEFAULT_MAX_STEPS
     first_index: int = 0
-    method: str = "events"
+    engine: str = "events"
     dense_metrics: bool = False
 
 
@@ -115,16 +117,16 @@ class BatchTask:
 class ChunkResult:
     """Arrays of one chunk: ``x`` (m, 4, n), ``out`` (m, 9, n), ``stats`` (m, 4 or 5), ``t_stop`` (m,).
 
-    ``stats`` rows: [status, nfev, n_accepted, n_rejected] (method 'ivp') or [status, nfev,
-    switch count, segments, event count] (method 'events'); status a code of
-    :data:`gtsctl.simulation.status.STATUS_NAMES` for both methods.
+    ``stats`` rows: [status, nfev, n_accepted, n_rejected] (engine 'ivp') or [status, nfev,
+    switch count, segments, event count] (engine 'events'); status a code of
+    :data:`gtsctl.simulation.status.STATUS_NAMES` for both engines.
 
     Attributes
     ----------
     x : ndarray, shape (m, 4, n)
         States [rad, rad/s, rad, rad/s].
     out : ndarray, shape (m, 9, n)
-        Outputs in ``fastpath.OUT_NAMES`` order.
+        Outputs in ``OUTPUT_NAMES`` order.
     stats : ndarray, shape (m, 4) ('ivp') or (m, 5) ('events')
     t_stop : ndarray, shape (m,)
         Where each run stopped [s].
@@ -141,7 +143,7 @@ class ChunkResult:
     Examples
     --------
     >>> loop = FastClosedLoop("smooth")
-    >>> batch = run_batch(loop, r=[1.0, 2.0], t=[0.0, 5.0, 10.0])
+    >>> batch = run_batch(loop, r=[1.0, 2.0], t_eval=[0.0, 5.0, 10.0])
     >>> batch.x.shape                                            # two runs, 4 states, 3 times
     (2, 4, 3)
     """
@@ -180,7 +182,7 @@ def run_chunk(task: BatchTask) -> ChunkResult:
     Examples
     --------
     >>> loop = FastClosedLoop("smooth")
-    >>> batch = run_batch(loop, r=[1.0, 2.0], t=[0.0, 5.0, 10.0])
+    >>> batch = run_batch(loop, r=[1.0, 2.0], t_eval=[0.0, 5.0, 10.0])
     >>> int(batch.switch_count[1])                             # r = 2: the paper run, 3 switches (README)
     3
     """
@@ -190,7 +192,7 @@ def run_chunk(task: BatchTask) -> ChunkResult:
     if resolve_backend("auto") != "numba":
         raise GtsctlNumericalError("batch runs need numba (pip install 'gtsctl[fast]'); "
                                    "loop over FastClosedLoop.simulate for the scipy fallback")
-    if task.method == "events":
+    if task.engine == "events":
         X, OUT, stats, t_stop, dense = _exact_chunk(task)
         return ChunkResult(x=X, out=OUT, stats=stats, t_stop=t_stop, first_index=task.first_index, dense=dense)
     X, OUT, stats, t_stop = _state_decided_chunk(task)  # the one-mode declaration on the same engine
@@ -211,7 +213,7 @@ class BatchResult:
         As :class:`gtsctl.simulation.fastpath.FastResult.outputs` (``tau`` [N m], ``mode``, ...).
     status : ndarray of int, shape (N,)
         0 for a completed run; else its failure code, named by
-        :data:`gtsctl.simulation.status.STATUS_NAMES` (the same codes for both methods).
+        :data:`gtsctl.simulation.status.STATUS_NAMES` (the same codes for both engines).
     messages : tuple of str
         One message per failed run (empty if all completed).
     nfev : ndarray of int, shape (N,)
@@ -220,10 +222,10 @@ class BatchResult:
     plant_rows : ndarray, shape (N, 18)
         Plant parameters of each run (``FIELDS`` order).
     switch_count : ndarray of int, shape (N,), optional
-        Mode-changing events per run (method 'events'; None for 'ivp').
+        Mode-changing events per run (engine 'events'; None for 'ivp').
     event_count : ndarray of int, shape (N,), optional
         Every event of the run's timeline, mode-changing or not (e.g. a sign flip of omega_m
-        that keeps the code): what ``len(simulate_events(...).events)`` counts (method
+        that keeps the code): what ``len(simulate_events(...).events)`` counts (engine
         'events'; None for 'ivp', which has no events).
     loop : FastClosedLoop or None
         The loop that ran (for the scenario line).
@@ -246,13 +248,13 @@ class BatchResult:
     Three references on the smooth plant; the FL loop ends on each (README: -1.5e-10 rad at r = 2):
 
     >>> import numpy as np
-    >>> res = run_batch(FastClosedLoop(), r=[1.0, 2.0, 3.0], t=np.linspace(0.0, 10.0, 51))
+    >>> res = run_batch(FastClosedLoop(), r=[1.0, 2.0, 3.0], t_eval=np.linspace(0.0, 10.0, 51))
     >>> res.states.shape, bool(np.all(np.abs(res.final_error) < 1e-8))
     ((3, 4, 51), True)
     >>> df = res.to_pandas()
     >>> sorted(set(df["trace"])), len(df)
     (['run 0', 'run 1', 'run 2'], 153)
-    >>> per_run = df.groupby("trace")[["switches", "events"]].first()
+    >>> per_run = df.groupby("trace")[["switch_count", "events"]].first()
     >>> per_run.loc["run 1"].tolist()   # README: 3 switches at r = 2; + an omega_m = 0 crossing (same code)
     [3, 4]
     """
@@ -309,15 +311,15 @@ class BatchResult:
     def metrics(self) -> dict:
         """Per run (arrays of N): ``settling_time`` [s] (2 % band of the samples; NaN if not
         settled or failed), ``steady_state_error`` r - theta_l(end) [rad], ``switches``
-        (exact for method 'events', counted on the grid for 'ivp'), ``events`` (every event
-        of the run, method 'events'; None for 'ivp')."""
+        (exact for engine 'events', counted on the grid for 'ivp'), ``events`` (every event
+        of the run, engine 'events'; None for 'ivp')."""
         from gtsctl.simulation.metrics import settling_time
         from gtsctl.simulation.response import sampled_switches
 
         ts = np.array([math.nan if not ok else (lambda v: math.nan if v is None else v)(
             settling_time(self.t, self.theta_l[i], float(self.r[i]))) for i, ok in enumerate(self.ok)])
         return {"settling_time": ts, "steady_state_error": self.r - self.theta_l[:, -1],
-                "switches": self.switch_count if self.switch_count is not None
+                "switch_count": self.switch_count if self.switch_count is not None
                 else sampled_switches(self.outputs["mode"]), "events": self.event_count}
 
     def scenario(self) -> str:
@@ -349,7 +351,7 @@ class BatchResult:
         df = self.to_timeresponse().to_pandas()
         labels = [f"run {i}" for i in range(self.n_runs)]
         m = self.metrics()
-        for name in ("switches", "events"):
+        for name in ("switch_count", "events"):
             counts = m[name]
             values = [pd.NA] * self.n_runs if counts is None else [int(v) for v in np.asarray(counts)]
             df[name] = pd.array(df["trace"].map(dict(zip(labels, values))), dtype="Int64")
@@ -370,13 +372,13 @@ class BatchResult:
         m = self.metrics()
         err = np.abs(self.final_error[self.ok])
         ts = m["settling_time"][np.isfinite(m["settling_time"])]
-        sw = np.asarray(m["switches"])
+        sw = np.asarray(m["switch_count"])
         rows = {"scenario": self.scenario(),
                 "runs": f"{self.n_runs} ({int(np.sum(~self.ok))} failed)",
                 "t [s]": f"{self.t[0]:.3g} .. {self.t[-1]:.3g} ({self.t.size} points)",
                 "|final error| [rad]": f"median {np.median(err):.3g}, max {np.max(err):.3g}" if err.size else "-",
                 "settled (2 %)": f"{ts.size} of {self.n_runs}" + (f", median {np.median(ts):.3g} s" if ts.size else ""),
-                "switches": f"{int(np.min(sw))} .. {int(np.max(sw))}" if sw.size else "-",
+                "switch_count": f"{int(np.min(sw))} .. {int(np.max(sw))}" if sw.size else "-",
                 "peak |tau| [N m]": f"max {np.nanmax(self.peak_torque):.4g}"}
         if self.messages:
             rows["first failure"] = self.messages[0][:200]
@@ -471,21 +473,24 @@ def _chunks(n: int, chunksize: int) -> Iterable[slice]:
         yield slice(start, min(n, start + chunksize))
 
 
+@new_form("run_batch(loop, x0, r, t_final, *, params=None, t_eval=None, engine='events', ...)", positional=4,
+          renamed={"method": "engine", "max_steps": "max_nfev", "t": "t_eval"})
 def run_batch(
     loop: FastClosedLoop,
-    *,
-    params: Sequence[GearboxParams] | None = None,
     x0: Any = PAPER_X0,
     r: Any = PAPER_R,
-    t: Sequence[float] | None = None,
+    t_final: float | None = None,
+    *,
+    params: Sequence[GearboxParams] | None = None,
+    t_eval: int | Sequence[float] | None = None,
     design: str = "nominal",
     executor: Any = None,
     chunksize: int | None = None,
     rtol: float = DEFAULT_RTOL,
     atol: float = DEFAULT_ATOL,
-    max_steps: int = DEFAULT_MAX_STEPS,
+    max_nfev: int = DEFAULT_MAX_NFEV,
     on_error: str = "raise",
-    method: str = "events",
+    engine: str = "events",
     dense_metrics: bool = False,
 ) -> BatchResult:
     """Simulate N runs of ``loop``: one per parameter set, initial state or reference.
@@ -498,14 +503,15 @@ def run_batch(
     ----------
     loop : FastClosedLoop
         The closed loop; its ``params`` are used when ``params`` is None.
-    params : sequence of GearboxParams, optional
-        Plant parameters per run (see :func:`sample_params`).
     x0 : array_like, shape (4,) or (N, 4)
         Initial states [rad, rad/s, rad, rad/s].
     r : float or array_like, shape (N,)
         Step references [rad].
-    t : sequence of float, optional
-        Output times [s] (default 1001 points on [0, 10] s).
+    t_final, t_eval
+        End of the runs and their output times, as :meth:`FastClosedLoop.simulate`
+        (default 1001 times on [0, 10] s; ``t_eval`` was ``t``).
+    params : sequence of GearboxParams, optional
+        Plant parameters per run (see :func:`sample_params`).
     design : {'nominal', 'matched'}
         Controller design per run (see :data:`DESIGN_MODES`).
     executor : concurrent.futures.Executor-like, optional
@@ -513,12 +519,12 @@ def run_batch(
     chunksize : int, optional
         Runs per task (default: :data:`SERIAL_CHUNK` without an executor, else about
         four tasks per worker, at most :data:`MAX_CHUNK`).
-    rtol, atol, max_steps
-        As :meth:`FastClosedLoop.simulate`.
+    rtol, atol, max_nfev
+        As :meth:`FastClosedLoop.simulate` (the budget per run).
     on_error : {'raise', 'record'}
         ``'raise'``: GtsctlNumericalError naming the first failed run; ``'record'``:
         keep going, failed runs have a non-zero ``status`` and a message.
-    method : {'events', 'ivp'}
+    engine : {'events', 'ivp'}
         ``'events'`` (default): every run event-exact on the compiled hybrid engine (as
         :meth:`FastClosedLoop.simulate`); ``'ivp'``: the state-decided right-hand side.
     dense_metrics : bool
@@ -527,8 +533,8 @@ def run_batch(
         :func:`gtsctl.simulation.exact.dense_trace` with
         :func:`~gtsctl.simulation.metrics.peak_abs_torque` and
         :func:`~gtsctl.simulation.metrics.dense_settling_time`, as ``simulate()`` reports them,
-        whatever ``t``.  A run that needs only these metrics and its final state can take
-        ``t=[0, t_final]`` (no output grid: the metrics-only mode of the sweeps).  Method
+        whatever ``t_eval``.  A run that needs only these metrics and its final state can take
+        ``t_eval=[0, t_final]`` (no output grid: the metrics-only mode of the sweeps).  Method
         'events' only.
 
     Returns
@@ -563,18 +569,19 @@ def run_batch(
     choice("on_error", on_error, ("raise", "record"))
     from gtsctl.simulation import exact
 
-    choice("method", method, exact.FAST_METHODS)
+    choice("engine", engine, ENGINES)
     if params is not None:
         _rows(params, "params")
     if executor is not None and not callable(getattr(executor, "map", None)):
         raise GtsctlTypeError(f"executor = {executor!r:.60} must have a .map() (got {type(executor).__name__})")
-    if dense_metrics and method != "events":
-        raise GtsctlInputError("dense_metrics=True needs method='events' (the state-decided path has no dense "
+    if dense_metrics and engine != "events":
+        raise GtsctlInputError("dense_metrics=True needs engine='events' (the state-decided path has no dense "
                                "solution to read)")
-    if method == "ivp":
+    if engine == "ivp":
         exact._warn_state_decided(loop.plant, loop.friction, f"run_batch(FastClosedLoop(plant={loop.plant!r}))")
+    max_steps = fastpath.steps_of(max_nfev)  # the kernels count step attempts
     fastpath._check_tolerances(rtol, atol, max_steps)
-    t_eval = fastpath._time_grid(np.linspace(0.0, PAPER_T_FINAL, 1001) if t is None else t)
+    t_eval = fastpath._output_times(t_final, t_eval, "run_batch(loop, x0, r, t_final, *, t_eval=...)")
 
     x0_arr, r_arr = _numbers(x0, "x0"), _numbers(r, "r")
     if params is not None:
@@ -598,7 +605,7 @@ def run_batch(
     integer("chunksize", chunksize, minimum=1)
     tasks = [BatchTask(loop=loop, x0=x0_rows[s], plant_rows=plant_rows[s], design_rows=design_rows[s], r=r_rows[s],
                        t=t_eval, rtol=float(rtol), atol=float(atol), max_steps=int(max_steps), first_index=s.start,
-                       method=method, dense_metrics=bool(dense_metrics))
+                       engine=engine, dense_metrics=bool(dense_metrics))
              for s in _chunks(n, int(chunksize))]
     if executor is None:
         chunks = [run_chunk(task) for task in tasks]
@@ -611,7 +618,7 @@ def run_batch(
     stats = np.concatenate([c.stats for c in chunks])
     t_stop = np.concatenate([c.t_stop for c in chunks])
     status = stats[:, 0].astype(int)
-    why = exact._exact_failure_message  # one set of status codes, one wording, for both methods
+    why = exact._exact_failure_message  # one set of status codes, one wording, for both engines
     from gtsctl.simulation.hybrid.trouble import loop_stiffness_problem
 
     span = float(t_eval[-1] - t_eval[0])
@@ -628,11 +635,11 @@ def run_batch(
     if dense_metrics:
         D = np.concatenate([c.dense for c in chunks])
         dense = {"peak_torque": D[:, 0], "peak_time": D[:, 1], "settling_time": D[:, 2]}
-    outputs = {name: OUT[:, j, :] for j, name in enumerate(fastpath._OUT_NAMES)}
+    outputs = {name: OUT[:, j, :] for j, name in enumerate(OUTPUT_NAMES)}
     outputs["fl_status"] = outputs["fl_status"].astype(int)
     outputs["mode"] = outputs["mode"].astype(int)
     return BatchResult(t=t_eval.copy(), x=X, outputs=outputs, status=status, messages=messages,
                        nfev=stats[:, 1].copy(), r=r_rows.copy(), plant_rows=plant_rows.copy(),
-                       switch_count=stats[:, 2].copy() if method == "events" else None,
-                       event_count=stats[:, 4].copy() if method == "events" else None, loop=loop,
+                       switch_count=stats[:, 2].copy() if engine == "events" else None,
+                       event_count=stats[:, 4].copy() if engine == "events" else None, loop=loop,
                        dense_metrics=dense)

@@ -11,7 +11,7 @@ four outer-loop poles at -3 (eq. 31), x0 = [2, 0.5, 10, 1], r = 2, 10 s, output 
 
 * ``baseline``: ``control.input_output_response`` on the python-control interconnect
   (:func:`gtsctl.systems.closed_loop.build_closed_loop`), scipy RK45.
-* ``fast``: :class:`gtsctl.simulation.fastpath.FastClosedLoop` (``method='ivp'``), the model
+* ``fast``: :class:`gtsctl.simulation.fastpath.FastClosedLoop` (``engine='ivp'``), the model
   kernels as a one-mode declaration on the compiled event engine (its RK45: same method, same
   tolerances).
 * ``reference``: an INDEPENDENT REFERENCE -- the closed-loop equations of the smooth
@@ -26,7 +26,7 @@ rotated each round):
 
 * ``engine``: :func:`~gtsctl.simulation.events.simulate_events` on the compiled back end,
   the engine's own run (``gtsctl bench --plant hybrid4``: ``events_fast_s``);
-* ``simulate``: :func:`gtsctl.simulate` (method 'events': the run on the grid, then the same
+* ``simulate``: :func:`gtsctl.simulate` (engine 'events': the run on the grid, then the same
   run sampled inside every step for the metrics, and the result);
 * ``fastclosedloop``: :meth:`FastClosedLoop.simulate` (event-exact, one engine call).
 
@@ -451,7 +451,7 @@ def run_bench(repeat: int = MIN_REPEAT, rtol: float = BENCH_RTOL, atol: float = 
     p = loop.params.vector()
 
     hits0, misses0 = _cache_counts()
-    first_call_s, first = _timed(lambda: loop.simulate(x0, PAPER_R, t_eval, rtol=rtol, atol=atol, method="ivp"))
+    first_call_s, first = _timed(lambda: loop.simulate(x0, PAPER_R, t_eval=t_eval, rtol=rtol, atol=atol, engine="ivp"))
     hits1, misses1 = _cache_counts()
     if misses1 > misses0:
         source = "compiled"
@@ -465,7 +465,7 @@ def run_bench(repeat: int = MIN_REPEAT, rtol: float = BENCH_RTOL, atol: float = 
         return ct.input_output_response(sys_, t_eval, PAPER_R, x0, solve_ivp_kwargs={"rtol": rtol, "atol": atol})
 
     def fast():
-        return loop.simulate(x0, PAPER_R, t_eval, rtol=rtol, atol=atol, method="ivp")
+        return loop.simulate(x0, PAPER_R, t_eval=t_eval, rtol=rtol, atol=atol, engine="ivp")
 
     def reference():
         Y, out, status = ref.simulate(x0, t_eval, p, c, float(rtol), float(atol), fastpath.DEFAULT_MAX_STEPS)
@@ -522,14 +522,14 @@ def _time_entry_points(t_eval, rtol: float, atol: float, repeat: int) -> dict:
     n = int(t_eval.size)
 
     def engine():
-        return simulate_events(ENTRY_PLANT, law, x0, PAPER_T_FINAL, TABLE1, t_eval=t_eval, method="RK45", rtol=rtol,
+        return simulate_events(ENTRY_PLANT, law, x0, PAPER_T_FINAL, params=TABLE1, t_eval=t_eval, method="RK45", rtol=rtol,
                                atol=atol, backend="numba")
 
     def simulate_():
-        return simulate(plant=ENTRY_PLANT, points=n, solver=solver)
+        return simulate(plant=ENTRY_PLANT, t_eval=n, solver=solver)
 
     def fastclosedloop():
-        return loop.simulate(x0, PAPER_R, t_eval, rtol=rtol, atol=atol)
+        return loop.simulate(x0, PAPER_R, t_eval=t_eval, rtol=rtol, atol=atol)
 
     ways = [("engine", engine), ("simulate", simulate_), ("fastclosedloop", fastclosedloop)]
     outs = {name: fn() for name, fn in ways}  # warm-up (compiles or loads the engine)
@@ -561,10 +561,10 @@ def _time_batch(loop: FastClosedLoop, n: int, t_eval, rtol: float, atol: float, 
     x0 = np.array(PAPER_X0, dtype=float)
 
     def batch():
-        return run_batch(loop, params=plants, t=t_eval, rtol=rtol, atol=atol, method="ivp")
+        return run_batch(loop, params=plants, t_eval=t_eval, rtol=rtol, atol=atol, engine="ivp")
 
     def one_by_one():
-        return [lp.simulate(x0, PAPER_R, t_eval, rtol=rtol, atol=atol, method="ivp") for lp in loops]
+        return [lp.simulate(x0, PAPER_R, t_eval=t_eval, rtol=rtol, atol=atol, engine="ivp") for lp in loops]
 
     batch(), one_by_one()
     tb, ts = [], []
@@ -592,9 +592,9 @@ from gtsctl.simulation.hybrid.compiled import compile_model
 from gtsctl.simulation.hybrid.state_decided import STATE_DECIDED
 t1 = time.perf_counter()
 loop = fastpath.FastClosedLoop()
-loop.simulate(method="ivp")
+loop.simulate(engine="ivp")
 t2 = time.perf_counter()
-loop.simulate(method="ivp")
+loop.simulate(engine="ivp")
 t3 = time.perf_counter()
 K = compile_model(STATE_DECIDED)
 stats = [d.stats for d in (K.run, K.many)]

@@ -8,7 +8,7 @@ one untimed warm-up, the compiled runs interleaved:
   (:meth:`FastClosedLoop.system`) -- what the switches look like to a plain solver;
 * ``events_scipy``: the hybrid engine's scipy back end (``solve_ivp`` RK45 per segment);
 * ``events_fast``: the compiled back end (the same declaration, compiled RK45);
-* ``ivp_fast``: the compiled state-decided loop (``FastClosedLoop.simulate(method='ivp')``).
+* ``ivp_fast``: the compiled state-decided loop (``FastClosedLoop.simulate(engine='ivp')``).
 
 ``events_ratio = events_scipy / events_fast`` (goal >= 100 on hybrid4 and Stribeck) and
 ``events_vs_ivp = events_fast / ivp_fast`` (goal <= 3) measure the two promises;
@@ -160,17 +160,17 @@ def run_events_bench(plant: str = "hybrid4", friction: str | None = None, repeat
                                             solve_ivp_kwargs={"rtol": rtol, "atol": atol})
 
     def events_scipy():
-        return simulate_events(plant, law, x0, PAPER_T_FINAL, TABLE1, friction=ev_fr, t_eval=t_eval,
+        return simulate_events(plant, law, x0, PAPER_T_FINAL, params=TABLE1, friction=ev_fr, t_eval=t_eval,
                                method="RK45", rtol=rtol, atol=atol, backend="scipy")
 
     def events_fast():
-        return simulate_events(plant, law, x0, PAPER_T_FINAL, TABLE1, friction=ev_fr, t_eval=t_eval,
+        return simulate_events(plant, law, x0, PAPER_T_FINAL, params=TABLE1, friction=ev_fr, t_eval=t_eval,
                                method="RK45", rtol=rtol, atol=atol, backend="numba")
 
     def ivp_fast():
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # the bench knows ivp misses the switches: that is the point
-            return loop.simulate(x0, PAPER_REFERENCE, t_eval, rtol=rtol, atol=atol, method="ivp")
+            return loop.simulate(x0, PAPER_REFERENCE, t_eval=t_eval, rtol=rtol, atol=atol, engine="ivp")
 
     out = {name: fn() for name, fn in (("iop", iop), ("events_scipy", events_scipy), ("events_fast", events_fast),
                                         ("ivp_fast", ivp_fast))}  # warm-up (compiles)
@@ -202,8 +202,8 @@ def run_events_bench(plant: str = "hybrid4", friction: str | None = None, repeat
     }
     if batch:
         X0 = random_gap_states(int(batch), np.random.default_rng(SEED))
-        run_batch(loop, x0=X0[:2], t=t_eval, rtol=rtol, atol=atol)  # warm-up (compiles the batch loop)
-        bt, res = _timed(lambda: run_batch(loop, x0=X0, t=t_eval, rtol=rtol, atol=atol))
+        run_batch(loop, x0=X0[:2], t_eval=t_eval, rtol=rtol, atol=atol)  # warm-up (compiles the batch loop)
+        bt, res = _timed(lambda: run_batch(loop, x0=X0, t_eval=t_eval, rtol=rtol, atol=atol))
         d.update({"events_batch_n": int(batch), "events_batch_per_run_s": bt / int(batch),
                   "events_batch_ok": int(np.count_nonzero(res.ok)),
                   "events_batch_switches_mean": float(np.mean(res.switch_count))})

@@ -9,7 +9,7 @@ graph walk over the kernels' global names (:func:`_call_graph`), a numpy namespa
 ``where`` is a scalar select (numba's ``np.where`` on scalars returns a 0-d array, which
 breaks the scalar kernels), ``numba.njit`` with the cache fallback (:func:`_njit`) and one
 specialization per argument type (:func:`_nonliteral`).  The state-decided loop
-(``method='ivp'``) has no compiler of its own any more: it is a declaration on the same
+(``engine='ivp'``) has no compiler of its own any more: it is a declaration on the same
 engine (:mod:`gtsctl.simulation.hybrid.state_decided`).
 """
 

@@ -89,7 +89,7 @@ class EventSimResult:
         dense solution join.  They do not depend on the output grid; the solution metrics of
         :mod:`gtsctl.simulation.metrics` read the dense output between them.
     r : float or None
-        The reference [rad] of an :class:`FLController` run; None otherwise.
+        The reference [rad] of an :class:`FLFeedback` run; None otherwise.
     controller : str
         What drove the plant ('FL, poles ...', 'constant torque ...', 'callback').
 
@@ -108,7 +108,7 @@ class EventSimResult:
 
     >>> from gtsctl.params import TABLE1
     >>> from gtsctl.simulation.events import simulate_events
-    >>> res = simulate_events("physical", 0.0, [0.0, 0.0, -0.0005, 0.3], 0.01, TABLE1, points=11)
+    >>> res = simulate_events("physical", 0.0, [0.0, 0.0, -0.0005, 0.3], 0.01, params=TABLE1, t_eval=11)
     >>> res.status, res.states.shape, [e.guard for e in res.events]
     ('ok', (4, 11), ['corner q = alpha_r'])
     >>> round(res.events[0].t, 4)      # 0.0015 rad at ~0.3 rad/s (slowed by friction): ~5 ms
@@ -165,7 +165,7 @@ class EventSimResult:
 
         return {"settling_time": None if self.r is None else settling_time(self.t, self.x[0], self.r),
                 "steady_state_error": None if self.r is None else float(self.r - self.x[0, -1]),
-                "switches": self.switch_count, "events": len(self.events), "status": self.status}
+                "switch_count": self.switch_count, "events": len(self.events), "status": self.status}
 
     def scenario(self) -> str:
         """One line: plant/friction, controller, reference, status (the plot title)."""

@@ -19,8 +19,7 @@ burst allowance ``event_burst``); beyond it the run stops and reports: it raises
 :class:`~gtsctl.errors.GtsctlNumericalError` (``on_chatter='raise'``, the default) or
 returns the partial result flagged with ``status='chattering'``.
 
-Outputs are interpolated from the segments' dense output onto the requested grid: the
-events, the switch count and the solution do not depend on the grid.
+Outputs are interpolated from the segments' dense output onto the requested grid: the events, the switch count and the solution do not depend on it.
 
 Notes
 -----
@@ -43,11 +42,12 @@ from gtsctl.models import dynamics as dyn
 from gtsctl.models import hybrid_gts as hg
 from gtsctl.models.fl_law import FL_SINGULAR, fl_torque, fl_transform, outer_loop_input
 from gtsctl.models.hybrid_gts import JUMP_RTOL
-from gtsctl.models.registry import PLANT_KINDS
+from gtsctl.models.registry import DEFAULT_ATOL, DEFAULT_RTOL, PLANT_KINDS
 from gtsctl.models.scenario import PAPER_POLES
 from gtsctl.params import TABLE1, GearboxParams
 from gtsctl.simulation.event_result import Event, EventSimResult
-from gtsctl.validation import choice, instance, integer, real_scalar, real_vector
+from gtsctl.vocabulary import new_form, retired
+from gtsctl.validation import choice, instance, integer, output_times, real_scalar, real_vector
 from gtsctl.simulation.hybrid.engine import ST_BAD_INITIAL, ST_CHATTER, ST_OK
 from gtsctl.simulation.exact import outer_loop_data
 from gtsctl.simulation.hybrid.gts import NO_LINEAR, SIGN_AT_REST, GtsData, failure_message, gts_config, gts_data, \
@@ -61,12 +61,13 @@ __all__ = [
     "JUMP_RTOL",
     "Event",
     "EventSimResult",
-    "FLController",
+    "FLFeedback",
     "fl_feedback",
     "simulate_events",
 ]
 
 EVENT_PLANTS, SLIDING_POLICIES, BACKENDS = PLANT_KINDS, ("stick", "cross"), ("auto", "numba", "scipy")
+__getattr__ = retired(__name__)  # a retired name (FLController) answers with its successor
 _Q, _T_MESH = hg.OUTPUT_NAMES.index("q"), hg.OUTPUT_NAMES.index("T_mesh")  # rows of the engine's outputs
 
 
@@ -74,12 +75,12 @@ _Q, _T_MESH = hg.OUTPUT_NAMES.index("q"), hg.OUTPUT_NAMES.index("T_mesh")  # row
 # the FL controller as a callback tau(t, x)
 # --------------------------------------------------------------------------------------
 @dataclasses.dataclass(frozen=True)
-class FLController:
+class FLFeedback:
     """Static state feedback tau = FL(x, v), v = -k . z + M r, z = T(x) (eqs. 21, 23, 29).
 
-    The law is the hand-derived one of :mod:`gtsctl.models.fl_law` for the smooth model with
-    ``params`` (which may differ from the simulated plant's parameters).
-    Call as ``controller(t, x) -> tau`` [N m].
+    The *FL feedback* of ``docs/vocabulary.md``: the law of :mod:`gtsctl.models.fl_law` (smooth model,
+    ``params``, which may differ from the plant's) closed by the outer loop; the law alone as a
+    python-control system is :func:`gtsctl.systems.closed_loop.fl_law_system`.  Call as ``controller(t, x) -> tau``.
 
     ``sign_at_rest`` is the law's sign(omega_m) when omega_m = 0 exactly, the knife edge
     of its friction compensation a_i sign(omega_m) (see :func:`fl_feedback`).
@@ -119,8 +120,8 @@ class FLController:
 
     >>> from gtsctl.params import TABLE1
     >>> x = [1.0, 0.0, 5.01, 0.0]                        # in contact (q = 0.01 rad > alpha_r), motor at rest
-    >>> zero = FLController(TABLE1, (81.0, 108.0, 54.0, 12.0), 81.0, r=2.0, tau_max=float("inf"))
-    >>> torque = FLController(TABLE1, (81.0, 108.0, 54.0, 12.0), 81.0, r=2.0, tau_max=float("inf"),
+    >>> zero = FLFeedback(TABLE1, (81.0, 108.0, 54.0, 12.0), 81.0, r=2.0, tau_max=float("inf"))
+    >>> torque = FLFeedback(TABLE1, (81.0, 108.0, 54.0, 12.0), 81.0, r=2.0, tau_max=float("inf"),
     ...                       sign_at_rest="torque")
     >>> round(torque(0.0, x) - zero(0.0, x), 9)          # + a1, tau_0 > 0 here (r above theta_l)
     1.5
@@ -161,12 +162,12 @@ class FLController:
 def fl_feedback(
     params: GearboxParams = TABLE1, poles=PAPER_POLES, r: float = 2.0, tau_max: float = math.inf,
     sign_at_rest: str = "zero",
-) -> FLController:
+) -> FLFeedback:
     """The paper's closed-loop controller as state feedback ``tau(t, x)`` for :func:`simulate_events`.
 
     FL law (smooth model) + outer loop with ``poles``.  The same law as a python-control
-    block (inputs x and v) is :func:`gtsctl.systems.closed_loop.fl_controller`
-    (``gtsctl.fl_controller``); this one closes the loop itself, for the event engine.
+    block (inputs x and v) is :func:`gtsctl.systems.closed_loop.fl_law_system`
+    (``gtsctl.fl_law_system``); this one closes the loop itself, for the event engine.
 
     Parameters
     ----------
@@ -190,14 +191,14 @@ def fl_feedback(
 
     Returns
     -------
-    FLController
+    FLFeedback
         Callable ``controller(t, x) -> tau`` [N m].
 
     See Also
     --------
     simulate_events : runs a plant under it.
     gtsctl.design.outer_loop.design_outer_loop : k and M from the poles.
-    gtsctl.systems.closed_loop.fl_controller : the same law as a python-control block.
+    gtsctl.systems.closed_loop.fl_law_system : the same law as a python-control block.
 
     Examples
     --------
@@ -210,13 +211,13 @@ def fl_feedback(
     if not real_scalar("tau_max", tau_max, allow_inf=True, unit="N m") > 0.0:
         raise GtsctlInputError(f"tau_max = {tau_max!r} must be > 0 [N m] (inf for no limit)")
     d = design_outer_loop(poles)
-    return FLController(params=params, k=tuple(float(v) for v in d.k), M=float(d.M), r=float(r),
+    return FLFeedback(params=params, k=tuple(float(v) for v in d.k), M=float(d.M), r=float(r),
                         tau_max=float(tau_max), sign_at_rest=sign_at_rest)
 
 # --------------------------------------------------------------------------------------
 # the simulator
 # --------------------------------------------------------------------------------------
-def _check_inputs(plant, friction, x0, t_final, controller, sliding, on_chatter, points, t_eval, rtol, atol,
+def _check_inputs(plant, friction, x0, t_final, controller, sliding, on_chatter, t_eval, rtol, atol,
                   max_event_rate, event_burst):
     choice("plant", plant, EVENT_PLANTS)
     if plant == "physical":
@@ -234,10 +235,10 @@ def _check_inputs(plant, friction, x0, t_final, controller, sliding, on_chatter,
     for name, val in (("rtol", rtol), ("atol", atol), ("max_event_rate", max_event_rate)):
         real_scalar(name, val, positive=True)
     integer("event_burst", event_burst, minimum=1)
-    if t_eval is None:
-        t_eval = np.linspace(0.0, float(t_final), integer("points", points, minimum=2))
+    if t_eval is None or isinstance(t_eval, (int, np.integer)):  # a number of times (t_eval=None: 1001)
+        t_eval = output_times(t_eval, float(t_final))
     else:
-        if isinstance(t_eval, (str, bytes)) or np.asarray(t_eval).dtype.kind not in "iuf":
+        if isinstance(t_eval, (str, bytes)) or np.ndim(t_eval) != 1 or np.asarray(t_eval).dtype.kind not in "iuf":
             raise GtsctlTypeError(f"t_eval = {t_eval!r:.60} must be times in seconds (got {type(t_eval).__name__})")
         t_eval = np.asarray(t_eval, dtype=float).ravel()
         if (t_eval.size < 1 or not np.all(np.isfinite(t_eval)) or np.any(np.diff(t_eval) < 0.0)
@@ -245,19 +246,20 @@ def _check_inputs(plant, friction, x0, t_final, controller, sliding, on_chatter,
             raise GtsctlInputError(f"t_eval must be sorted finite times in [0, t_final = {t_final!r}] s")
     return fr, x0, t_eval
 
+@new_form("simulate_events(plant, controller, x0, t_final, *, params=..., t_eval=None, method=None, ...)", positional=4,
+          renamed={"points": "t_eval"})
 def simulate_events(
     plant: str,
     controller: float | Callable[[float, np.ndarray], float] = 0.0,
     x0: Sequence[float] = (2.0, 0.5, 10.0, 1.0),
     t_final: float = 10.0,
-    params: GearboxParams = TABLE1,
     *,
-    points: int = 1001,
+    params: GearboxParams = TABLE1,
     friction: str | None = None,
-    t_eval: Sequence[float] | None = None,
+    t_eval: int | Sequence[float] | None = None,
     method: str | None = None,
-    rtol: float = 1e-10,
-    atol: float = 1e-12,
+    rtol: float = DEFAULT_RTOL,
+    atol: float = DEFAULT_ATOL,
     max_step: float = math.inf,
     sliding: str = "stick",
     max_event_rate: float = 1000.0,
@@ -287,15 +289,13 @@ def simulate_events(
     t_final : float
         End time [s]; the run starts at t = 0.
     params : GearboxParams
-        Plant parameters.  The positional order (plant, controller, x0, t_final, params)
-        is that of :func:`gtsctl.simulation.simulator.simulate`.
-    points : int
-        Number of output points on [0, t_final] (ignored if ``t_eval`` is given).
+        Plant parameters, keyword-only: the order (plant, controller, x0, t_final, then
+        ``params=``) is that of :func:`gtsctl.simulation.simulator.simulate`.
     friction : {'viscous', 'stribeck', 'two-line'}, optional
         Motor friction of the physical plant (default 'viscous'); hybrid4 and smooth
         always use 'two-line'.  Stribeck uses exact stiction (no Karnopp band).
-    t_eval : sequence of float, optional
-        Output times [s], sorted, within [0, t_final].  They do not affect the solver.
+    t_eval : int or sequence of float, optional
+        Output times [s], sorted, in [0, t_final], or their number (default 1001; was ``points``); not the solver's.
     method, rtol, atol, max_step
         Integrator of every segment: a :func:`scipy.integrate.solve_ivp` method (DOP853:
         its 7th-order dense output makes the event location accurate), or 'RK45', which the
@@ -325,12 +325,12 @@ def simulate_events(
         beyond it is bad input, a state or derivative leaving it (or not finite) raises.
     outer_loop, outer_loop_x0 : control.StateSpace, sequence of float, optional
         A user's outer loop (inputs r, z1..z4; output v) instead of v = M r - k z, states
-        appended (``x``: 4 + n_c rows); ``controller``: an :class:`FLController` (law, r,
+        appended (``x``: 4 + n_c rows); ``controller``: an :class:`FLFeedback` (law, r,
         tau_max, sign_at_rest); see :func:`gtsctl.simulation.exact.outer_loop_data`.
     backend : {'auto', 'numba', 'scipy'}
         Which back end runs the declaration.  'auto': the compiled one when numba is
         installed, ``method`` is 'RK45' or None and the controller is a constant or an
-        :class:`FLController` (a kernel); scipy otherwise (with one warning if numba is
+        :class:`FLFeedback` (a kernel); scipy otherwise (with one warning if numba is
         missing).  'numba' insists (an input error if it cannot).
 
     Returns
@@ -364,14 +364,14 @@ def simulate_events(
     >>> round(float(res.states[0, -1]), 2)        # theta_l(10 s) [rad], r = 2
     2.0
     """
-    return _run_events(plant, controller, x0, t_final, params, points=points, friction=friction, t_eval=t_eval,
+    return _run_events(plant, controller, x0, t_final, params, friction=friction, t_eval=t_eval,
                        method=method, rtol=rtol, atol=atol, max_step=max_step, sliding=sliding,
                        max_event_rate=max_event_rate, event_burst=event_burst, on_chatter=on_chatter, refine=refine,
                        max_nfev=max_nfev, state_limit=state_limit, backend=backend, outer_loop=outer_loop,
                        outer_loop_x0=outer_loop_x0)[0]
 
 
-def _run_events(plant, controller, x0, t_final, params, *, points, friction, t_eval, method, rtol, atol, max_step,
+def _run_events(plant, controller, x0, t_final, params, *, friction, t_eval, method, rtol, atol, max_step,
                 sliding, max_event_rate, event_burst, on_chatter, refine, max_nfev, state_limit, backend, outer_loop,
                 outer_loop_x0):
     """:func:`simulate_events` (arguments checked the same way), and what a caller needs beyond its result.
@@ -384,11 +384,11 @@ def _run_events(plant, controller, x0, t_final, params, *, points, friction, t_e
     reads it inside every step).  ``resample`` raises ``GtsctlNumericalError`` (the one line
     of :func:`~gtsctl.simulation.hybrid.gts.failure_message`) if the repeat ends otherwise.
     """
-    if not isinstance(params, GearboxParams) and isinstance(controller, GearboxParams):
-        raise GtsctlTypeError(f"params = {params!r:.60} must be a GearboxParams (got {type(params).__name__}; the order "
-                              "is simulate_events(plant, controller, x0, t_final, params), as simulate)")
+    if isinstance(controller, GearboxParams):  # the params in the controller's place
+        raise GtsctlTypeError(f"controller = {controller!r:.60} is a GearboxParams: the order is simulate_events(plant, "
+                              "controller, x0, t_final, *, params=...), as simulate")
     instance("params", params, GearboxParams)
-    fr, x0, t_eval = _check_inputs(plant, friction, x0, t_final, controller, sliding, on_chatter, points, t_eval,
+    fr, x0, t_eval = _check_inputs(plant, friction, x0, t_final, controller, sliding, on_chatter, t_eval,
                                    rtol, atol, max_event_rate, event_burst)
     state_limit = real_scalar("state_limit", state_limit, positive=True, unit="rad, rad/s")
     if np.max(np.abs(x0)) > state_limit:
@@ -404,31 +404,31 @@ def _run_events(plant, controller, x0, t_final, params, *, points, friction, t_e
     model = gts_model(plant)
     lc = NO_LINEAR
     if outer_loop is not None:
-        if not isinstance(controller, FLController):
-            raise GtsctlInputError(f"outer_loop needs an FLController as controller (the law), not {controller!r}")
+        if not isinstance(controller, FLFeedback):
+            raise GtsctlInputError(f"outer_loop needs an FLFeedback as controller (the law), not {controller!r}")
         lc, xc0 = outer_loop_data(outer_loop, outer_loop_x0)
         x0 = np.concatenate([x0, xc0])
-    if isinstance(controller, FLController):
+    if isinstance(controller, FLFeedback):
         c = gts_config(plant, fr, design=controller, r=controller.r, tau_max=controller.tau_max, sliding=sliding,
                        sign_at_rest=controller.sign_at_rest, linear=None if outer_loop is None else "fl")
         pd = controller.params.vector()
     elif callable(controller):
         c = gts_config(plant, fr, sliding=sliding)
         pd = params.vector()
-        model = model.rebound(controller_torque=python_controller(controller))
+        model = model.rebound(gts_controller_torque=python_controller(controller))
     else:
         c = gts_config(plant, fr, tau0=float(controller), sliding=sliding)
         pd = params.vector()
     kernel = model.many is not None  # not a rebound Python copy
     None if method is None else instance("method", method, str)
     if backend == "numba" and not (kernel and method in (None, "RK45")):
-        raise GtsctlInputError(f"backend = 'numba' runs method 'RK45' with a constant or FLController controller, "
+        raise GtsctlInputError(f"backend = 'numba' runs method 'RK45' with a constant or FLFeedback controller, "
                                f"not method = {method!r} with controller = {controller!r}")
     compiled = backend == "numba" or (backend == "auto" and kernel and method in (None, "RK45"))
     use = resolve_backend(backend) if compiled else "scipy"
     if method is None:  # the compiled back end's integrator where it runs, scipy's most accurate elsewhere
         method = "RK45" if use == "numba" else "DOP853"
-    if stiff := loop_stiffness_problem(plant, params.vector(), pd if isinstance(controller, FLController) else None,
+    if stiff := loop_stiffness_problem(plant, params.vector(), pd if isinstance(controller, FLFeedback) else None,
                                        t_final):  # a contact too fast for the time axis, before the run (issue 21)
         raise GtsctlNumericalError(stiff)
     d = gts_data(params.vector(), pd, c, lc)
@@ -462,18 +462,18 @@ def _run_events(plant, controller, x0, t_final, params, *, points, friction, t_e
         mode=raw.codes.astype(int), events=timeline, status=status, message=message,
         switch_count=sum(1 for e in timeline if e.old_mode != e.new_mode), n_segments=raw.n_segments,
         t_stop=raw.t_stop if status != "ok" else t_final, nfev=raw.nfev, backend=raw.backend, knots=raw.knots,
-        r=controller.r if isinstance(controller, FLController) else None,
+        r=controller.r if isinstance(controller, FLFeedback) else None,
         controller=_describe_controller(controller)), raw, resample)
 
 
 _EVENT_DEFAULTS = {name: prm.default for name, prm in inspect.signature(simulate_events).parameters.items()
-                   if prm.kind is inspect.Parameter.KEYWORD_ONLY}
+                   if prm.kind is inspect.Parameter.KEYWORD_ONLY and name != "params"}
 """The keyword defaults of :func:`simulate_events` (its signature), for :func:`_run_events`'s callers."""
 
 
 def _describe_controller(controller) -> str:
     """A few words on what drove the plant (for the result's scenario line)."""
-    if isinstance(controller, FLController):
+    if isinstance(controller, FLFeedback):
         return f"FL, k = {list(controller.k)}, M = {controller.M:g}"
     if callable(controller):
         return f"callback {getattr(controller, '__name__', type(controller).__name__)}"
@@ -485,7 +485,7 @@ class _FrozenPlant:
 
     def __init__(self, kind, params, friction, controller, sliding):
         fr = {v: k for k, v in dyn.FRICTION_CODES.items()}[friction]
-        if isinstance(controller, FLController):
+        if isinstance(controller, FLFeedback):
             c = gts_config(kind, fr, design=controller, r=controller.r, tau_max=controller.tau_max, sliding=sliding)
             pd = controller.params.vector()
         else:

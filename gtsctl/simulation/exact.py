@@ -2,16 +2,15 @@
 
 ``FastClosedLoop.simulate()`` and :func:`~gtsctl.simulation.batch.run_batch` run the GTS
 declaration (:mod:`gtsctl.models.hybrid_gts`) on the hybrid engine by default
-(``method='events'``): impacts, stiction and Filippov sliding are resolved exactly, on
+(``engine='events'``): impacts, stiction and Filippov sliding are resolved exactly, on
 the compiled back end when numba is there.  The state-decided integration of the loop's
-right-hand side (``method='ivp'``, what ``control.input_output_response`` does) stays
+right-hand side (``engine='ivp'``, what ``control.input_output_response`` does) stays
 available; on a plant whose switches it cannot resolve it says so once, in one warning line
 naming what it misses (:func:`unresolved_switch`).
 """
 
 from __future__ import annotations
 
-import dataclasses
 import sys
 import warnings
 
@@ -20,23 +19,21 @@ import numpy as np
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.models.fl_law import FL_SINGULAR
 from gtsctl.simulation.hybrid.engine import ST_ABORTED, ST_BUDGET, ST_CHATTER, ST_DIVERGED, ST_OK, ST_STEP_TOO_SMALL
+from gtsctl.simulation.status import run_failure_message
+from gtsctl.vocabulary import retired
 from gtsctl.simulation.hybrid.gts import GtsData, gts_config, gts_model, resolve_backend, run_gts
 
-__all__ = ["FAST_METHODS", "MAX_EVENT_RATE", "EVENT_BURST", "STATE_LIMIT", "unresolved_switch", "outer_loop_data",
+__all__ = ["MAX_EVENT_RATE", "EVENT_BURST", "STATE_LIMIT", "unresolved_switch", "outer_loop_data",
            "OUTER_LOOP_INPUTS", "dense_trace"]
 # The engine calls behind FastClosedLoop.simulate, run_batch and simulate() (_simulate_exact,
 # _exact_chunk, _simulate_state_decided, _state_decided_chunk, _loop_data, _exact_failure_message,
 # _warn_state_decided) are private: only the package calls them, through those public entry points.
 
-FAST_METHODS = ("events", "ivp")
-"""``'events'``: the event-exact engine (default); ``'ivp'``: the state-decided right-hand side
-(switches only seen at solver steps, no impact reset, Karnopp band), a one-mode declaration
-without guards on the same engine (:mod:`gtsctl.simulation.hybrid.state_decided`)."""
 MAX_EVENT_RATE = 1000.0
 EVENT_BURST = 50
 """The chatter limit of the event engine: at most EVENT_BURST events in EVENT_BURST / MAX_EVENT_RATE s."""
 STATE_LIMIT = sys.float_info.max
-"""Only a non-finite state counts as divergence on the fast path (as for method 'ivp')."""
+"""Only a non-finite state counts as divergence on the fast path (as for engine 'ivp')."""
 
 
 OUTER_LOOP_INPUTS = ("r", "z1", "z2", "z3", "z4")
@@ -121,10 +118,10 @@ def outer_loop_data(outer_loop, x0=None):
 def unresolved_switch(plant: str, friction: str) -> str | None:
     """What the state-decided integration cannot resolve on this plant (None: nothing).
 
-    ``method='ivp'`` (and ``control.input_output_response``) decides the switches from the
+    ``engine='ivp'`` (and ``control.input_output_response``) decides the switches from the
     state at each solver step: on hybrid4 the impact needs a reset, on the physical plant
     with Stribeck friction the motor must be held at exactly omega_m = 0.  The event engine
-    (``method='events'``) resolves both; the fast path's warning quotes this text.
+    (``engine='events'``) resolves both; the fast path's warning quotes this text.
 
     Parameters
     ----------
@@ -140,7 +137,7 @@ def unresolved_switch(plant: str, friction: str) -> str | None:
 
     See Also
     --------
-    gtsctl.simulation.fastpath.FastClosedLoop.simulate : warns with it for ``method='ivp'``.
+    gtsctl.simulation.fastpath.FastClosedLoop.simulate : warns with it for ``engine='ivp'``.
 
     Examples
     --------
@@ -159,12 +156,12 @@ def unresolved_switch(plant: str, friction: str) -> str | None:
     return None
 
 
-def _warn_state_decided(plant: str, friction: str, who: str, stacklevel: int = 3) -> None:
+def _warn_state_decided(plant: str, friction: str, who: str, stacklevel: int = 4) -> None:
     """One warning line if ``who`` runs the state-decided integration on a plant it cannot resolve."""
     what = unresolved_switch(plant, friction)
     if what is not None:
-        warnings.warn(f"{who}: the state-decided integration cannot resolve {what}; method='events' is exact",
-                      UserWarning, stacklevel=stacklevel)
+        warnings.warn(f"{who}: the state-decided integration cannot resolve {what}; engine='events' is exact",
+                      UserWarning, stacklevel=stacklevel)  # the user's line: past the new_form wrapper
 
 
 def _loop_data(loop, r: float, p=None, pd=None) -> GtsData:
@@ -177,27 +174,26 @@ def _loop_data(loop, r: float, p=None, pd=None) -> GtsData:
 def _exact_failure_message(status: int, t_stop: float, rtol: float, atol: float, max_steps: int,
                           detail: str = "", backend: str = "numba") -> str:
     """One line for an engine status, in the words of the fast path's messages."""
-    from gtsctl.simulation import fastpath
 
     if status == ST_BUDGET:
-        return fastpath._failure_message(ST_BUDGET, t_stop, rtol, atol, max_steps)
+        return run_failure_message(ST_BUDGET, t_stop, rtol, atol, max_steps)
     if status == ST_ABORTED:
         return (f"wall-clock budget {detail} spent at t = {t_stop:.6g} s; raise it "
                 "(gtsctl.simulation.hybrid.worker.engine_limits) or shorten the run")
     if status == ST_STEP_TOO_SMALL:
         if backend == "scipy":
             return f"scipy solve_ivp gave up after t = {t_stop:.6g} s: {detail}"
-        return fastpath._failure_message(ST_STEP_TOO_SMALL, t_stop, rtol, atol, max_steps)
+        return run_failure_message(ST_STEP_TOO_SMALL, t_stop, rtol, atol, max_steps)
     if status == ST_CHATTER:
         return (f"chattering/Zeno: more than {EVENT_BURST} events within {EVENT_BURST / MAX_EVENT_RATE:g} s before "
                 f"t = {t_stop:.9g} s (event limit of the exact engine)")
-    return fastpath._failure_message(ST_DIVERGED, t_stop, rtol, atol, max_steps)
+    return run_failure_message(ST_DIVERGED, t_stop, rtol, atol, max_steps)
 
 
 def _simulate_exact(loop, x, t_eval, r, rtol, atol, max_steps, backend):
-    """FastResult of ``loop`` from x on t_eval, event-exact (the engine on ``backend``)."""
-    from gtsctl.simulation.fastpath import _result
-
+    """(raw run, back end, event timeline) of ``loop`` from x on t_eval, event-exact (the engine on
+    ``backend``); :meth:`~gtsctl.simulation.fastpath.FastClosedLoop.simulate` makes the FastResult (so
+    this module does not import the fast path: no circle, ``tests/test_layout.py``)."""
     kind = resolve_backend(backend)
     raw = run_gts(gts_model(loop.plant), _loop_data(loop, r), x, t_eval, float(t_eval[0]), float(t_eval[-1]),
                   backend=kind, method="RK45", rtol=rtol, atol=atol, max_nfev=6 * int(max_steps) + 2,
@@ -207,9 +203,7 @@ def _simulate_exact(loop, x, t_eval, r, rtol, atol, max_steps, backend):
                                                          raw.backend))
     names = gts_model(loop.plant).guard_names
     events = tuple((t, old, new, names[g]) for t, old, new, g in raw.events)
-    res = _result(t_eval, raw.x, raw.out, kind, raw.nfev, raw.steps[0], raw.steps[1], rtol, atol)
-    return dataclasses.replace(res, method="events", events=events,
-                               switch_count=sum(1 for e in events if e[1] != e[2]))
+    return raw, kind, events
 
 
 def dense_trace(loop, x0, r: float, t_final: float, p, pd, rtol: float, atol: float, max_steps: int):
@@ -306,7 +300,7 @@ def _exact_chunk(task):
             n = int(INFO[k, 5])
             X[k, :, n:] = np.nan
             OUT[k, :, n:] = np.nan
-            OUT[k, 1, n:] = FL_SINGULAR  # what the law returns on a non-finite state (as method 'ivp')
+            OUT[k, 1, n:] = FL_SINGULAR  # what the law returns on a non-finite state (as engine 'ivp')
             OUT[k, 4, n:] = 0
     dense = None
     if task.dense_metrics:
@@ -340,9 +334,9 @@ def _first_bad_torque(out) -> int:
 
 
 def _simulate_state_decided(loop, x, t_eval, r, rtol, atol, max_steps, backend):
-    """FastResult of ``loop`` from x on t_eval, state-decided (``method='ivp'``): the one-mode
-    declaration of :mod:`gtsctl.simulation.hybrid.state_decided` on the engine of ``backend``."""
-    from gtsctl.simulation.fastpath import _result
+    """(RawRun, back end) of ``loop`` from x on t_eval, state-decided (``engine='ivp'``): the one-mode
+    declaration of :mod:`gtsctl.simulation.hybrid.state_decided` on the engine of ``backend``
+    (FastClosedLoop.simulate builds the FastResult: this module does not import fastpath)."""
     from gtsctl.simulation.hybrid.state_decided import STATE_DECIDED, loop_data
 
     kind = resolve_backend(backend)
@@ -363,7 +357,7 @@ def _simulate_state_decided(loop, x, t_eval, r, rtol, atol, max_steps, backend):
     k = _first_bad_torque(raw.out)
     if k >= 0:
         raise GtsctlNumericalError(_exact_failure_message(ST_DIVERGED, float(t_eval[k]), rtol, atol, max_steps))
-    return _result(t_eval, raw.x, raw.out, kind, raw.nfev, raw.steps[0], raw.steps[1], rtol, atol)
+    return raw, kind
 
 
 def _state_decided_chunk(task):
@@ -397,3 +391,4 @@ def _state_decided_chunk(task):
             OUT[k, 1, n:] = FL_SINGULAR  # what the law returns on a non-finite state
             OUT[k, 4, n:] = 0
     return X, OUT, stats, t_stop
+__getattr__ = retired(__name__)  # a retired name answers with its successor (docs/vocabulary.md)

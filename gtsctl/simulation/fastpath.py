@@ -1,9 +1,12 @@
 """Compiled fast path for the FL closed loops: :class:`FastClosedLoop`.
 
-By default (``method='events'``) a run is event-exact: the plant is the hybrid declaration
+Longer than 500 lines: the numpydoc sections and runnable examples of its public classes and
+functions (the code is under 420 lines).
+
+By default (``engine='events'``) a run is event-exact: the plant is the hybrid declaration
 of :mod:`gtsctl.models.hybrid_gts` run by the compiled engine of
 :mod:`gtsctl.simulation.hybrid` (impacts, stiction and Filippov sliding resolved exactly;
-see :mod:`gtsctl.simulation.exact`).  ``method='ivp'`` is the state-decided closed loop of
+see :mod:`gtsctl.simulation.exact`).  ``engine='ivp'`` is the state-decided closed loop of
 :mod:`gtsctl.models.loop` (plant + FL law + outer loop, eqs. 21-31), the very same functions
 that the python-control systems of :mod:`gtsctl.systems` call, declared as one mode without
 guards (:mod:`gtsctl.simulation.hybrid.state_decided`) and run on the same engine; on
@@ -28,28 +31,30 @@ import numpy as np
 
 from gtsctl.design.outer_loop import design_outer_loop
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError, GtsctlTypeError
-from gtsctl.models.loop import OUT_NAMES as _OUT_NAMES
-from gtsctl.models.loop import closed_loop_outputs, closed_loop_rhs, closed_loop_torque  # noqa: F401  (API)
+from gtsctl.models.registry import ENGINES, OUTPUT_NAMES
+from gtsctl.models.loop import closed_loop_outputs, closed_loop_rhs, fl_feedback_torque  # noqa: F401  (API)
 from gtsctl.models.registry import DEFAULT_V_STICK, FRICTION_CODES, PLANT_CODES, PLANT_HYBRID4, PLANT_PHYSICAL, PLANT_SMOOTH  # noqa: F401
 from gtsctl.models.scenario import PAPER_POLES, PAPER_REFERENCE as PAPER_R, PAPER_T_FINAL, PAPER_X0
 from gtsctl.params import TABLE1, GearboxParams
 from gtsctl.simulation.compile import numba_available  # noqa: F401  (API)
 from gtsctl.simulation.hybrid.state_decided import LoopConfig
 from gtsctl.simulation.hybrid.stepper import DEFAULT_ATOL, DEFAULT_MAX_STEPS, DEFAULT_RTOL
-from gtsctl.simulation.status import ST_BUDGET, ST_OK, ST_STEP_TOO_SMALL
-from gtsctl.validation import choice, instance, integer, plant_friction, real_scalar, shown
+from gtsctl.simulation.status import ST_OK
+from gtsctl.vocabulary import new_form, retired
+from gtsctl.validation import choice, instance, integer, output_times, plant_friction, real_scalar, shown
 
 __all__ = [
     "PLANT_CODES",
     "DEFAULT_RTOL",
     "DEFAULT_ATOL",
     "DEFAULT_MAX_STEPS",
+    "DEFAULT_MAX_NFEV",
     "LoopConfig",
     "FastClosedLoop",
     "FastResult",
     "numba_available",
     "check_status",
-    "closed_loop_torque",
+    "fl_feedback_torque",
     "closed_loop_rhs",
     "closed_loop_outputs",
 ]
@@ -75,15 +80,15 @@ class FastResult:
         ``'numba'`` or ``'scipy'``.
     nfev, n_accepted, n_rejected : int
         Right-hand-side evaluations and steps (``n_*`` are -1 for the scipy backend and
-        for method 'events').
+        for engine 'events').
     rtol, atol : float
         Tolerances used.
-    method : str
+    engine : str
         'events' (event-exact) or 'ivp' (state-decided).
     events : tuple of (t, old code, new code, guard name)
-        Event timeline (method 'events'; empty for 'ivp').
+        Event timeline (engine 'events'; empty for 'ivp').
     switch_count : int
-        Events that change the mode code (method 'events'; -1 for 'ivp').
+        Events that change the mode code (engine 'events'; -1 for 'ivp').
     r : float
         The reference [rad] (NaN if unknown).
     loop : FastClosedLoop or None
@@ -105,7 +110,7 @@ class FastResult:
     >>> res.states.shape, res.switch_count, round(float(res.theta_l[-1]), 6)
     ((4, 1001), 4, 1.998579)
     >>> resp = res.to_timeresponse()
-    >>> resp.metrics["switches"], resp.input_labels
+    >>> resp.metrics["switch_count"], resp.input_labels
     (4, ['r'])
     """
 
@@ -118,7 +123,7 @@ class FastResult:
     n_rejected: int
     rtol: float
     atol: float
-    method: str = "ivp"
+    engine: str = "ivp"
     events: tuple = ()
     switch_count: int = -1
 
@@ -147,7 +152,7 @@ class FastResult:
 
     def metrics(self) -> dict:
         """Settling time [s] (2 % band of the samples) or None, steady-state error r - theta_l(end)
-        [rad], ``switches`` (exact for method 'events', counted on the grid for 'ivp'), ``events``
+        [rad], ``switches`` (exact for engine 'events', counted on the grid for 'ivp'), ``events``
         (None for 'ivp'); the first two are None when ``r`` is unknown (NaN)."""
         from gtsctl.simulation.metrics import settling_time
         from gtsctl.simulation.response import sampled_switches
@@ -155,18 +160,18 @@ class FastResult:
         known = math.isfinite(self.r)
         return {"settling_time": settling_time(self.t, self.theta_l, self.r) if known else None,
                 "steady_state_error": float(self.r - self.theta_l[-1]) if known else None,
-                "switches": self.switch_count if self.method == "events" else sampled_switches(self.mode),
-                "events": len(self.events) if self.method == "events" else None}
+                "switch_count": self.switch_count if self.engine == "events" else sampled_switches(self.mode),
+                "events": len(self.events) if self.engine == "events" else None}
 
     def scenario(self) -> str:
-        """One line: plant, friction, poles, method, reference (the plot title)."""
+        """One line: plant, friction, poles, engine, reference (the plot title)."""
         if self.loop is None:
-            return f"fast path, method {self.method}, r = {self.r:g} rad"
+            return f"fast path, engine {self.engine}, r = {self.r:g} rad"
         lp = self.loop
         friction = f", {lp.friction} friction" if lp.plant == "physical" else ""
         poles = ", ".join(f"{complex(p).real:g}" if complex(p).imag == 0 else f"{complex(p):g}"
                           for p in np.atleast_1d(lp.poles))
-        return f"{lp.plant} plant{friction}, FL poles {poles}, method {self.method}, r = {self.r:g} rad"
+        return f"{lp.plant} plant{friction}, FL poles {poles}, engine {self.engine}, r = {self.r:g} rad"
 
     def to_timeresponse(self):
         """The run as a :class:`~gtsctl.simulation.response.GtsResponse` (a ``control.TimeResponseData``).
@@ -192,7 +197,7 @@ class FastResult:
         ts = m["settling_time"]
         return (f"FastResult({self.scenario()}; t=[{self.t[0]:g}, {self.t[-1]:g}] s ({self.t.size} points), "
                 f"theta_l(end)={self.theta_l[-1]:.6g} rad, "
-                f"{'not settled' if ts is None else f'settles in {ts:.3g} s'}, {m['switches']} switches, "
+                f"{'not settled' if ts is None else f'settles in {ts:.3g} s'}, {m['switch_count']} switches, "
                 f"backend={self.backend!r}, nfev={self.nfev}, rtol={self.rtol:g})")
 
     def _repr_html_(self) -> str:
@@ -206,8 +211,18 @@ class FastResult:
             "theta_l [rad]": f"{self.theta_l[0]:.6g} -> {self.theta_l[-1]:.6g}",
             "settling time (2 %)": "not settled" if ts is None else f"{ts:.3g} s",
             "max |tau| [N m]": f"{float(np.max(np.abs(self.tau))):.4g} (samples)",
-            "mode switches / events": f"{m['switches']} / {'-' if m['events'] is None else m['events']}",
+            "mode switches / events": f"{m['switch_count']} / {'-' if m['events'] is None else m['events']}",
             "solver": f"{self.backend}, rtol {self.rtol:g}, {self.nfev} evaluations"})
+
+
+DEFAULT_MAX_NFEV = 6 * DEFAULT_MAX_STEPS + 2
+"""The budget of a fast-path run [right-hand-side evaluations]: DEFAULT_MAX_STEPS RK45 step
+attempts of 6 evaluations each (FSAL), plus the first two."""
+
+
+def steps_of(max_nfev: int) -> int:
+    """The RK45 step attempts a budget of ``max_nfev`` evaluations pays for: (max_nfev - 2) // 6, >= 1."""
+    return max(1, (int(integer("max_nfev", max_nfev, minimum=1)) - 2) // 6)
 
 
 def _check_tolerances(rtol: float, atol: float, max_steps: int) -> None:
@@ -221,18 +236,17 @@ def _check_tolerances(rtol: float, atol: float, max_steps: int) -> None:
         raise GtsctlInputError(f"max_steps = {max_steps!r} must be a positive integer")
 
 
-def _time_grid(t) -> np.ndarray:
-    """A validated copy of the output times: 1-D, finite, strictly increasing."""
-    if isinstance(t, (str, bytes)) or np.asarray(t).dtype.kind not in "iuf":
-        raise GtsctlTypeError(f"t = {t!r:.60} must be output times in seconds (got {type(t).__name__})")
-    arr = np.array(t, dtype=float)
-    if arr.ndim != 1 or arr.size < 2:
-        raise GtsctlInputError(f"t has shape {arr.shape}: give at least 2 output times")
-    if not np.isfinite(arr).all():
-        raise GtsctlInputError("t contains a non-finite time")
-    if not (arr[1:] > arr[:-1]).all():
-        raise GtsctlInputError("t must be strictly increasing")
-    return arr
+def _output_times(t_final, t_eval, form: str) -> np.ndarray:
+    """The output times of a fast-path run (:func:`~gtsctl.validation.output_times`, the run
+    starting at ``t_eval[0]``); a grid in ``t_final``'s place is the old form ``(x0, r, t)``."""
+    if t_final is not None and np.ndim(t_final) == 1:
+        raise GtsctlTypeError(f"t_final = {shown(t_final, 60)} is a time grid (an old form): the new form is "
+                              f"{form}")
+    if t_final is not None:
+        t_final = real_scalar("t_final", t_final, positive=True, unit="s")
+    elif t_eval is None or isinstance(t_eval, (int, np.integer)):
+        t_final = PAPER_T_FINAL
+    return output_times(t_eval, t_final, start="any")
 
 
 def _state(x0) -> np.ndarray:
@@ -254,17 +268,7 @@ def _state(x0) -> np.ndarray:
     return arr.copy()
 
 
-def _failure_message(status: int, t_stop: float, rtol: float, atol: float, max_steps: int) -> str:
-    if status == ST_BUDGET:
-        return (f"integrator gave up: more than max_steps={max_steps} steps before t = {t_stop:.6g} s "
-                f"(rtol={rtol:g}, atol={atol:g}); the loop may be chattering")
-    if status == ST_STEP_TOO_SMALL:
-        min_step = 10.0 * abs(np.nextafter(t_stop, np.inf) - t_stop)
-        return (f"integrator step size underflowed at t = {t_stop:.6g} s: rtol={rtol:g}, atol={atol:g} cannot be "
-                f"met with steps above 10 ulp(t) = {min_step:.3g} s (tolerances too tight, a discontinuous "
-                "right-hand side, or a start time too large for double precision)")
-    return (f"state or derivative became non-finite at t = {t_stop:.6g} s (an overflow, or the FL law "
-            "is singular there: Lg Lf^3 h = 0 and no torque limit tau_max)")
+from gtsctl.simulation.status import run_failure_message as _failure_message  # noqa: E402  (its one home)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -294,7 +298,7 @@ class FastClosedLoop:
         Karnopp band of the Stribeck friction [rad/s] (physical plant); ``.system()``
         exists only for the default band of :func:`gtsctl.systems.plants.physical_plant`.
     sign_at_rest : {'zero', 'torque'}
-        The FL law's sign(omega_m) with the motor held at omega_m = 0 (method 'events'):
+        The FL law's sign(omega_m) with the motor held at omega_m = 0 (engine 'events'):
         'zero' (default) no friction compensation at rest, 'torque' compensation in the
         commanded direction; see :func:`gtsctl.simulation.events.fl_feedback`.
 
@@ -314,6 +318,7 @@ class FastClosedLoop:
     """
 
     plant: str = "smooth"
+    _: dataclasses.KW_ONLY  # plant first, then the controller's and the model's keywords (issue 23)
     params: GearboxParams = TABLE1
     poles: Any = PAPER_POLES
     tau_max: float = math.inf
@@ -362,19 +367,22 @@ class FastClosedLoop:
         return build_closed_loop(plant=self.plant, params=self.params, poles=self.poles, tau_max=self.tau_max,
                                  friction=self.friction, design_params=self.design_params)
 
+    @new_form("FastClosedLoop(plant, ...).simulate(x0, r, t_final, *, t_eval=None, engine='events', ...)", positional=4,
+              renamed={"method": "engine", "max_steps": "max_nfev", "t": "t_eval"})
     def simulate(
         self,
         x0: Sequence[float] = PAPER_X0,
         r: float = PAPER_R,
-        t: Sequence[float] | None = None,
+        t_final: float | None = None,
         *,
+        t_eval: int | Sequence[float] | None = None,
         rtol: float = DEFAULT_RTOL,
         atol: float = DEFAULT_ATOL,
-        max_steps: int = DEFAULT_MAX_STEPS,
+        max_nfev: int = DEFAULT_MAX_NFEV,
         backend: str = "auto",
-        method: str = "events",
+        engine: str = "events",
     ) -> FastResult:
-        """Simulate from ``x0`` with the constant reference ``r`` [rad] on the times ``t``.
+        """Simulate from ``x0`` with the constant reference ``r`` [rad], reported at the times ``t_eval``.
 
         Parameters
         ----------
@@ -382,17 +390,19 @@ class FastClosedLoop:
             Initial state [rad, rad/s, rad, rad/s] (default: the paper's [2, 0.5, 10, 1]).
         r : float
             Step reference [rad], held over the whole run (eq. 29).
-        t : sequence of float, optional
-            Increasing output times [s]; the run starts at ``t[0]``.  Default:
-            1001 points on [0, 10] s.
+        t_final : float, optional
+            End of the run [s] (default: ``t_eval[-1]``, or 10 s without output times).
+        t_eval : int or sequence of float, optional
+            Strictly increasing output times [s], the run starting at ``t_eval[0]``; or their
+            number on [0, t_final].  Default: 1001 times on [0, t_final] (was ``t``).
         rtol, atol : float
             Tolerances of the RK45 step control (the error norm of scipy's RK45).
-        max_steps : int
-            Step attempts before giving up (method 'events': 6 max_steps + 2 field
-            evaluations, all segments).
+        max_nfev : int
+            Budget of right-hand-side evaluations, all segments (engine 'ivp': (max_nfev - 2) // 6
+            RK45 step attempts).
         backend : {'auto', 'numba', 'scipy'}
             ``'auto'``: numba if installed, else scipy with a warning.
-        method : {'events', 'ivp'}
+        engine : {'events', 'ivp'}
             ``'events'`` (default): event-exact (the hybrid engine; Stribeck friction has
             exact stiction, so ``v_stick`` plays no part).  ``'ivp'``: the state-decided
             right-hand side (as ``control.input_output_response``); it warns on hybrid4 and
@@ -409,10 +419,11 @@ class FastClosedLoop:
         """
         from gtsctl.simulation import exact
 
-        choice("method", method, exact.FAST_METHODS)
+        choice("engine", engine, ENGINES)
         choice("backend", backend, ("auto", "numba", "scipy"))
-        t_eval = _time_grid(np.linspace(0.0, PAPER_T_FINAL, 1001) if t is None else t)
+        t_eval = _output_times(t_final, t_eval, "FastClosedLoop.simulate(x0, r, t_final, *, t_eval=...)")
         x = _state(x0)
+        max_steps = steps_of(max_nfev)  # the kernels count step attempts
         _check_tolerances(rtol, atol, max_steps)
         self.config(r)  # validates r
         from gtsctl.simulation.hybrid.trouble import loop_stiffness_problem
@@ -420,16 +431,25 @@ class FastClosedLoop:
         stiff = loop_stiffness_problem(self.plant, self._p, self._pd, float(t_eval[-1] - t_eval[0]))  # type: ignore[attr-defined]
         if stiff:  # as simulate(): before the run, not "the loop may be chattering" after it (issue 21)
             raise GtsctlNumericalError(stiff)
-        if method == "events":
-            res = exact._simulate_exact(self, x, t_eval, float(r), float(rtol), float(atol), int(max_steps), backend)
+        if engine == "events":
+            raw, kind, events = exact._simulate_exact(self, x, t_eval, float(r), float(rtol), float(atol), int(max_steps),
+                                                      backend)
+            res = dataclasses.replace(_result(t_eval, raw.x, raw.out, kind, raw.nfev, raw.steps[0], raw.steps[1], rtol,
+                                              atol), engine="events", events=events,
+                                      switch_count=sum(1 for e in events if e[1] != e[2]))
             return dataclasses.replace(res, r=float(r), loop=self)
         if self.sign_at_rest != "zero":
-            raise GtsctlInputError(f"sign_at_rest = {self.sign_at_rest!r} needs method='events' (the state-decided "
+            raise GtsctlInputError(f"sign_at_rest = {self.sign_at_rest!r} needs engine='events' (the state-decided "
                                    "loop never holds the motor at omega_m = 0)")
         exact._warn_state_decided(self.plant, self.friction, f"FastClosedLoop(plant={self.plant!r}).simulate")
-        res = exact._simulate_state_decided(self, x, t_eval, float(r), float(rtol), float(atol), int(max_steps),
-                                            backend)
+        raw, kind = exact._simulate_state_decided(self, x, t_eval, float(r), float(rtol), float(atol), int(max_steps),
+                                                  backend)
+        res = _result(t_eval, raw.x, raw.out, kind, raw.nfev, raw.steps[0], raw.steps[1], rtol, atol)
         return dataclasses.replace(res, r=float(r), loop=self)
+
+
+FastClosedLoop.__init__ = new_form(  # type: ignore[method-assign]  (the old positional params, for one release)
+    "FastClosedLoop(plant, *, params=..., poles=..., tau_max=..., friction=..., ...)", positional=2)(FastClosedLoop.__init__)
 
 
 def check_status(stats, t_stop: float, rtol: float, atol: float, max_steps: int, what: str = "") -> None:
@@ -468,8 +488,11 @@ def check_status(stats, t_stop: float, rtol: float, atol: float, max_steps: int,
 
 def _result(t_eval, Y, OUT, backend, nfev, n_acc, n_rej, rtol, atol) -> FastResult:
     """FastResult from states Y (4, n) and outputs OUT (9, n) (rows become the outputs)."""
-    outputs = dict(zip(_OUT_NAMES, OUT))
+    outputs = dict(zip(OUTPUT_NAMES, OUT))
     outputs["fl_status"] = outputs["fl_status"].astype(int)
     outputs["mode"] = outputs["mode"].astype(int)
     return FastResult(t=t_eval, x=Y, outputs=outputs, backend=backend,
                       nfev=nfev, n_accepted=n_acc, n_rejected=n_rej, rtol=float(rtol), atol=float(atol))
+
+
+__getattr__ = retired(__name__)  # a retired name answers with its successor (docs/vocabulary.md)

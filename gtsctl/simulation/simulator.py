@@ -1,12 +1,12 @@
 """Simulate a GTS plant, open loop or closed by the FL law; summarize, plot, export.
 
-:func:`simulate` runs the loop on the event engine (method 'events', the default) or builds
+:func:`simulate` runs the loop on the event engine (engine 'events', the default) or builds
 the loop of :mod:`gtsctl.systems.closed_loop` and integrates it with
-``control.input_output_response`` (method 'ivp'); :class:`SimulationResult` holds the
+``control.input_output_response`` (engine 'ivp'); :class:`SimulationResult` holds the
 sampled signals and computes the metrics (settling time, steady-state error, maximum
-torque, mode switches).  Only method 'ivp' imports python-control.
+torque, mode switches).  Only engine 'ivp' imports python-control.
 
-Methods (``method=``):
+Engines (``engine=``; the integrator is ``SolverOptions.method``):
 
 * ``'ivp'``: one ``input_output_response`` run of the loop as built.  Switches are
   counted on the output grid (a lower bound), and hybrid4 gets no impact reset.
@@ -38,19 +38,16 @@ from gtsctl.simulation.result import SimulationResult
 from gtsctl.models.scenario import PAPER_POLES, PAPER_REFERENCE, PAPER_T_FINAL, PAPER_X0
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.params import TABLE1, GearboxParams
-from gtsctl.validation import choice, instance, integer, plant_friction, real_scalar, real_vector
+from gtsctl.vocabulary import new_form, retired
+from gtsctl.validation import choice, instance, integer, output_times, plant_friction, real_scalar, real_vector
 from gtsctl.simulation.metrics import DenseTrace, metric_grid
-from gtsctl.models.registry import CONTROLLERS, FRICTION_MODELS, PLANT_KINDS, STATE_NAMES as STATES
+from gtsctl.models.registry import CONTROLLERS, DEFAULT_ATOL, DEFAULT_RTOL, ENGINES, FRICTION_MODELS, PLANT_KINDS, STATE_NAMES
 
 __all__ = [
-    "SIMULATE_METHODS",
     "SolverOptions",
     "simulate",
 ]
 
-SIMULATE_METHODS = ("ivp", "events")
-"""Integration methods of :func:`simulate` (``method=``); linearization methods are
-:data:`gtsctl.linearization.linearize.LINEARIZE_METHODS`."""
 CHATTER_MIN_FLIPS = 2000
 CHATTER_FRACTION = 0.2
 """A run is stopped as chattering once omega_m has changed sign at least CHATTER_MIN_FLIPS
@@ -65,18 +62,19 @@ class SolverOptions:
 
     Attributes
     ----------
-    integrator : str
-        ``scipy.integrate.solve_ivp`` method ('RK45', 'LSODA', 'DOP853', ...).
+    method : str
+        The integrator: a ``scipy.integrate.solve_ivp`` method ('RK45', 'LSODA', 'DOP853', ...)
+        (``integrator`` before).
     rtol, atol : float
         Relative and absolute tolerances.
     max_step : float
         Largest step [s] (``inf``: solver's choice).
-    max_rhs_evals : int
+    max_nfev : int
         Budget of right-hand-side evaluations; a run that needs more is stopped and
         reported (chattering makes a solver crawl).
     max_wall_time : float
-        Wall-clock budget [s], a second guard against a crawling solver (method 'ivp'; and
-        the compiled engine of method 'events', each of its calls, compilation excluded).
+        Wall-clock budget [s], a second guard against a crawling solver (engine 'ivp'; and
+        the compiled engine of engine 'events', each of its calls, compilation excluded).
 
     Raises
     ------
@@ -92,16 +90,16 @@ class SolverOptions:
 
     Examples
     --------
-    >>> opts = SolverOptions(rtol=1e-10, atol=1e-12)
-    >>> opts.integrator, opts.rtol
-    ('RK45', 1e-10)
+    >>> opts = SolverOptions(rtol=1e-8, atol=1e-10)
+    >>> opts.method, opts.rtol, SolverOptions().rtol     # the default: DEFAULT_RTOL, as every entry point
+    ('RK45', 1e-08, 1e-10)
     """
 
-    integrator: str = "RK45"
-    rtol: float = 1e-8
-    atol: float = 1e-10
+    method: str = "RK45"
+    rtol: float = DEFAULT_RTOL
+    atol: float = DEFAULT_ATOL
     max_step: float = math.inf
-    max_rhs_evals: int = 100_000
+    max_nfev: int = 100_000
     max_wall_time: float = 120.0
 
     def __post_init__(self) -> None:
@@ -111,15 +109,19 @@ class SolverOptions:
             value = real_scalar(f"solver option {name}", getattr(self, name), positive=True,
                                 allow_inf=name in ("max_step", "max_wall_time"))
             object.__setattr__(self, name, value)
-        object.__setattr__(self, "max_rhs_evals",
-                           integer("solver option max_rhs_evals", self.max_rhs_evals, minimum=1))
+        object.__setattr__(self, "max_nfev", integer("solver option max_nfev", self.max_nfev, minimum=1))
 
     def solve_ivp_kwargs(self) -> dict:
         """Keywords for ``solve_ivp`` (through ``input_output_response``)."""
-        kw = {"method": self.integrator, "rtol": self.rtol, "atol": self.atol}
+        kw = {"method": self.method, "rtol": self.rtol, "atol": self.atol}
         if math.isfinite(self.max_step):
             kw["max_step"] = self.max_step
         return kw
+
+
+SolverOptions.__init__ = new_form(  # type: ignore[method-assign]  (the old keywords, for one release)
+    "SolverOptions(method=..., rtol=..., atol=..., max_step=..., max_nfev=..., max_wall_time=...)",
+    renamed={"integrator": "method", "max_rhs_evals": "max_nfev"})(SolverOptions.__init__)
 
 
 # ----------------------------------------------------------------------------------------
@@ -155,8 +157,8 @@ class _Monitor:
         if self.sign_changes >= CHATTER_MIN_FLIPS and self.sign_changes > CHATTER_FRACTION * self.evals:
             self.reason = f"{self.evals} right-hand-side evaluations"
             raise _BudgetExceeded
-        if self.evals > self.options.max_rhs_evals:
-            self.reason = f"more than {self.options.max_rhs_evals} right-hand-side evaluations"
+        if self.evals > self.options.max_nfev:
+            self.reason = f"more than {self.options.max_nfev} right-hand-side evaluations"
             raise _BudgetExceeded
         if self.evals % 256 == 0 and time.perf_counter() - self.start > self.options.max_wall_time:
             self.reason = f"more than {self.options.max_wall_time:g} s of wall-clock time"
@@ -173,7 +175,7 @@ class _Monitor:
             diagnosis = (
                 f" in which omega_m changed sign {self.sign_changes} times: the solver is chattering on "
                 f"sign(omega_m) at omega_m = 0 (a torque below breakaway makes the motor stick); "
-                f"method='events' holds it there exactly"
+                f"engine='events' holds it there exactly"
             )
         return GtsctlNumericalError(
             f"{context}: stopped at t = {self.t_reached:.6g} s after {self.reason}{diagnosis}"
@@ -201,7 +203,9 @@ def _run(sys, timepts, r, x0, options):
 
     kwargs = options.solve_ivp_kwargs()
     try:
-        resp = ct.input_output_response(sys, timepts, r, x0, solve_ivp_kwargs=kwargs)
+        # the run starts at t = 0 whatever the first output time (t_eval within [0, t_final])
+        span = timepts if timepts[0] == 0.0 else np.array([0.0, timepts[-1]])
+        resp = ct.input_output_response(sys, span, r, x0, t_eval=timepts, solve_ivp_kwargs=kwargs)
     except RuntimeError as exc:  # solve_ivp reported failure
         raise GtsctlNumericalError(f"ODE solver failed: {exc}") from None
     return np.atleast_1d(resp.time), np.atleast_2d(resp.states), np.atleast_2d(resp.outputs)
@@ -213,7 +217,7 @@ def _simulate_ivp(sys, T, r, x0, options, monitor):
     return t, x, dict(zip(sys.output_labels, y)), {"segments": 1}
 
 
-def _simulate_events(plant, params, x0, r, t_final, points, poles, tau_max, friction, design_params, controller,
+def _simulate_events(plant, params, x0, r, t_final, t_eval, poles, tau_max, friction, design_params, controller,
                      open_loop_torque, options, sign_at_rest="zero", outer_loop=None, outer_loop_x0=None):
     """(t, x, signals by name, stats) of the event engine's run (:func:`gtsctl.simulation.events.simulate_events`).
 
@@ -231,14 +235,14 @@ def _simulate_events(plant, params, x0, r, t_final, points, poles, tau_max, fric
         law = float(open_loop_torque)
     loop_kw = {} if outer_loop is None else {"outer_loop": outer_loop, "outer_loop_x0": outer_loop_x0}
     res, raw, resample = events._run_events(plant, law, x0, t_final, params, **{
-        **events._EVENT_DEFAULTS, "points": points, "friction": friction if plant == "physical" else None,
-        "method": options.integrator, "rtol": options.rtol, "atol": options.atol, "max_step": options.max_step,
+        **events._EVENT_DEFAULTS, "t_eval": t_eval, "friction": friction if plant == "physical" else None,
+        "method": options.method, "rtol": options.rtol, "atol": options.atol, "max_step": options.max_step,
         "state_limit": STATE_LIMIT, **loop_kw})
     if not res.ok:
         raise GtsctlNumericalError(f"event-driven simulation stopped: {res.message}")
     # q, T_mesh and mode as the engine recorded them in each sample's frozen mode (one definition:
     # hybrid_gts.gts_outputs), not the plant's state-decided output re-evaluated here
-    sig = {n: res.x[i] for i, n in enumerate(STATES)}
+    sig = {n: res.x[i] for i, n in enumerate(STATE_NAMES)}
     sig.update(q=res.q, T_mesh=res.T_mesh, mode=res.mode, tau=res.tau)
     if controller == "fl":
         # z = T(x) (eq. 21) on the design parameters: the engine's output rows (gts_outputs calls
@@ -262,21 +266,23 @@ def _simulate_events(plant, params, x0, r, t_final, points, poles, tau_max, fric
 # ----------------------------------------------------------------------------------------
 # public entry point
 # ----------------------------------------------------------------------------------------
+@new_form("simulate(plant, controller, x0, r, t_final, *, params=..., poles=..., t_eval=..., engine='events', "
+          "solver=SolverOptions(method=...), ...)", positional=5, renamed={"method": "engine", "points": "t_eval"})
 def simulate(
     plant: str = "smooth",
     controller: str = "fl",
     x0: Sequence[float] = PAPER_X0,
     r: float = PAPER_REFERENCE,
     t_final: float = PAPER_T_FINAL,
-    poles: Sequence[complex] | float = PAPER_POLES,
+    *,
     params: GearboxParams = TABLE1,
-    points: int = 1001,
+    poles: Sequence[complex] | float = PAPER_POLES,
+    t_eval: int | Sequence[float] | None = None,
     friction: str = "viscous",
     tau_max: float = math.inf,
-    *,
     design_params: GearboxParams | None = None,
     open_loop_torque: float = 0.0,
-    method: str = "events",
+    engine: str = "events",
     solver: SolverOptions | None = None,
     sign_at_rest: str = "zero",
     outer_loop=None,
@@ -303,8 +309,9 @@ def simulate(
         Outer-loop poles [1/s] (default all at -3, eq. 31).
     params : GearboxParams
         Plant parameters (default Table 1).
-    points : int
-        Number of output samples, evenly spaced on [0, t_final] (>= 2).
+    t_eval : int or sequence of float, optional
+        Output times [s], strictly increasing within [0, t_final], or their number, evenly
+        spaced on [0, t_final] (>= 2; default 1001; was ``points``).
     friction : {'viscous', 'stribeck', 'two-line'}
         Motor friction of the physical plant.
     tau_max : float
@@ -313,8 +320,8 @@ def simulate(
         Parameters of the smooth model the FL law is designed on (default ``params``).
     open_loop_torque : float
         Motor torque for ``controller='none'`` [N m].
-    method : {'events', 'ivp'}
-        Integration method (see the module notes). The default, ``'events'``, gives
+    engine : {'events', 'ivp'}
+        What runs the loop (module notes; the integrator is ``solver.method``). The default, ``'events'``, gives
         switch counts independent of the output grid, the hybrid4 impact reset, exact
         stiction and Filippov sliding.
     solver : SolverOptions, optional
@@ -357,19 +364,19 @@ def simulate(
     >>> round(float(res.theta_l[-1]), 6)        # theta_l(10 s) reaches r (README: error -1.5e-10 rad)
     2.0
     >>> s = res.summary()
-    >>> round(s["settling_time"], 2), s["mode_switches"]  # README metrics table, smooth row
+    >>> round(s["settling_time"], 2), s["switch_count"]  # README metrics table, smooth row
     (3.26, 3)
     """
     choice("plant", plant, PLANT_KINDS)
     choice("controller", controller, CONTROLLERS)
     plant_friction(plant, choice("friction", friction, FRICTION_MODELS))
-    choice("method", method, SIMULATE_METHODS)
+    choice("engine", engine, ENGINES)
     x0 = real_vector("x0", x0, 4)
     if max(abs(v) for v in x0) > STATE_LIMIT:  # the run would count as diverged at once
         raise GtsctlInputError(f"x0 = {list(x0)!r} is beyond the state limit {STATE_LIMIT:g} [rad, rad/s]")
     r = real_scalar("r", r)
     t_final = real_scalar("t_final", t_final, positive=True)
-    points = integer("points", points, minimum=2)
+    T = output_times(t_eval, t_final)
     tau_max = real_scalar("tau_max", tau_max, positive=True, allow_inf=True)
     open_loop_torque = real_scalar("open_loop_torque", open_loop_torque)
     instance("params", params, GearboxParams)
@@ -384,25 +391,24 @@ def simulate(
             raise GtsctlInputError(f"outer_loop needs controller='fl' (the FL law it drives), not {controller!r}")
     elif outer_loop_x0 is not None:
         raise GtsctlInputError("outer_loop_x0 is given without an outer_loop")
-    if method != "events" and (outer_loop is not None or sign_at_rest != "zero"):
+    if engine != "events" and (outer_loop is not None or sign_at_rest != "zero"):
         what = "outer_loop" if outer_loop is not None else f"sign_at_rest = {sign_at_rest!r}"
-        raise GtsctlInputError(f"{what} needs method='events' (the state-decided method {method!r} has neither)")
+        raise GtsctlInputError(f"{what} needs engine='events' (the state-decided engine {engine!r} has neither)")
     pole_tuple = tuple(complex(p) for p in normalize_poles(poles)) if controller == "fl" else ()
     from gtsctl.simulation.hybrid.trouble import loop_stiffness_problem
 
     pd = (params if design_params is None else design_params).vector() if controller == "fl" else None
     stiff = loop_stiffness_problem(plant, params.vector(), pd, t_final)
-    if stiff:  # before either method's run: method 'ivp' crawled into its budget (issue 21)
+    if stiff:  # before either engine's run: engine 'ivp' crawled into its budget (issue 21)
         raise GtsctlNumericalError(stiff)
-    T = np.linspace(0.0, t_final, int(points))
     monitor = _Monitor(solver)
-    context = f"simulate(plant={plant!r}, controller={controller!r}, method={method!r})"
-    if method == "events":
+    context = f"simulate(plant={plant!r}, controller={controller!r}, engine={engine!r})"
+    if engine == "events":
         from gtsctl.simulation.hybrid.worker import current_limits, engine_limits
 
         wall, progress = current_limits()  # the compiled engine: solver.max_wall_time, unless a tighter one is set
         with engine_limits(min(wall, solver.max_wall_time), progress):
-            t, x, sig, extra = _simulate_events(plant, params, x0, r, t_final, points, poles, tau_max,
+            t, x, sig, extra = _simulate_events(plant, params, x0, r, t_final, T, poles, tau_max,
                                                 friction, design_params, controller, open_loop_torque, solver,
                                                 sign_at_rest, outer_loop, outer_loop_x0)
     else:
@@ -410,8 +416,8 @@ def simulate(
         from gtsctl.systems.closed_loop import build_closed_loop
 
         _warn_state_decided(plant, friction, context)
-        sys = build_closed_loop(plant, params, poles if controller == "fl" else PAPER_POLES, tau_max,
-                                friction, design_params, controller=controller,
+        sys = build_closed_loop(plant, controller, params=params, poles=poles if controller == "fl" else PAPER_POLES,
+                                tau_max=tau_max, friction=friction, design_params=design_params,
                                 open_loop_torque=open_loop_torque)
         try:
             t, x, sig, extra = _simulate_ivp(sys, T, r, x0, solver, monitor)
@@ -425,14 +431,17 @@ def simulate(
     evals = extra.pop("event_rhs_evals", monitor.evals)
     dense = extra.pop("dense", None)
     stats = {"rhs_evals": evals, "wall_time": monitor.wall_time(), **extra,
-             "integrator": solver.integrator, "rtol": solver.rtol, "atol": solver.atol}
+             "method": solver.method, "rtol": solver.rtol, "atol": solver.atol}
     is_fl = controller == "fl"
     return SimulationResult(
-        t=t, states=np.vstack([sig[s] for s in STATES]), tau=sig["tau"],
+        t=t, states=np.vstack([sig[s] for s in STATE_NAMES]), tau=sig["tau"],
         mode=np.rint(sig["mode"]).astype(int), q=sig["q"], T_mesh=sig["T_mesh"],
         z=np.vstack([sig[f"z{i}"] for i in range(1, 5)]) if is_fl else None,
         fl_status=np.rint(sig["fl_status"]).astype(int) if is_fl else None,
-        r=r, plant=plant, controller=controller, method=method, friction=friction, x0=x0,
+        r=r, plant=plant, controller=controller, engine=engine, friction=friction, x0=x0,
         poles=pole_tuple, tau_max=float(tau_max), open_loop_torque=float(open_loop_torque), stats=stats,
         dense=dense,
     )
+
+
+__getattr__ = retired(__name__)  # a retired name answers with its successor (docs/vocabulary.md)

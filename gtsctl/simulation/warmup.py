@@ -7,7 +7,7 @@ than in a student's first cell:
 * the event engine (``simulate``, ``simulate_events``, ``FastClosedLoop``, the PID loop, a
   user's outer loop: one compiled engine, the configuration is data);
 * the event engine's batch kernel (``run_batch``, sweeps);
-* the state-decided fast path, one run and a batch (``method='ivp'``: the same engine compiled
+* the state-decided fast path, one run and a batch (``engine='ivp'``: the same engine compiled
   for its one-mode declaration, :mod:`gtsctl.simulation.hybrid.state_decided`; a compile of its
   own, since a declaration's kernels are compiled into the engine).
 
@@ -113,11 +113,11 @@ def warmup(targets=TARGETS) -> list[Warmed]:
     t = np.linspace(0.0, 0.05, 3)
     x0 = np.array([[2.0, 0.5, 10.0, 1.0], [2.0, 0.0, 10.0, 0.0]])
     calls = {
-        "event engine": (engine.run, lambda: simulate_events("hybrid4", fl_feedback(), t_final=0.05, points=3,
+        "event engine": (engine.run, lambda: simulate_events("hybrid4", fl_feedback(), t_final=0.05, t_eval=3,
                                                              backend="numba", method="RK45")),
-        "event engine batch kernel": (engine.many, lambda: run_batch(loop, x0=x0, t=t)),
-        "fast path": (fast.run, lambda: smooth.simulate(t=t, method="ivp")),
-        "fast path batch": (fast.many, lambda: run_batch(smooth, x0=x0, t=t, method="ivp")),
+        "event engine batch kernel": (engine.many, lambda: run_batch(loop, x0=x0, t_eval=t)),
+        "fast path": (fast.run, lambda: smooth.simulate(t_eval=t, engine="ivp")),
+        "fast path batch": (fast.many, lambda: run_batch(smooth, x0=x0, t_eval=t, engine="ivp")),
     }
     out = []
     for what in targets:

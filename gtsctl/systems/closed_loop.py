@@ -39,20 +39,20 @@ import numpy as np
 
 from gtsctl.design.outer_loop import OuterLoopDesign, design_outer_loop
 from gtsctl.models.scenario import PAPER_POLES
-from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
+from gtsctl.errors import GtsctlInputError, GtsctlNumericalError, GtsctlTypeError
 from gtsctl.models.fl_law import FL_SINGULAR, fl_torque, fl_transform
 from gtsctl.models.registry import CONTROLLERS
 from gtsctl.params import TABLE1, GearboxParams
-from gtsctl.systems.plants import OUTPUTS as PLANT_OUTPUTS
-from gtsctl.systems.plants import FRICTION_MODELS, PLANT_KINDS, STATES, make_plant
+from gtsctl.systems.plants import FRICTION_MODELS, PLANT_KINDS, PLANT_OUTPUT_NAMES, STATE_NAMES, make_plant
 from gtsctl.validation import choice, instance, plant_friction, real_scalar
+from gtsctl.vocabulary import new_form, retired
 
 __all__ = [
     "CONTROLLERS",
     "Z_SIGNALS",
     "CLOSED_LOOP_OUTPUTS",
     "OPEN_LOOP_OUTPUTS",
-    "fl_controller",
+    "fl_law_system",
     "outer_loop",
     "fl_blocks",
     "open_loop_torque_block",
@@ -60,9 +60,9 @@ __all__ = [
 ]
 
 Z_SIGNALS = ["z1", "z2", "z3", "z4"]
-CLOSED_LOOP_OUTPUTS = list(PLANT_OUTPUTS) + ["tau"] + Z_SIGNALS + ["fl_status"]
+CLOSED_LOOP_OUTPUTS = list(PLANT_OUTPUT_NAMES) + ["tau"] + Z_SIGNALS + ["fl_status"]
 """Outputs of the FL closed loop: plant states, q, T_mesh, mode, then tau, z1..z4, fl_status."""
-OPEN_LOOP_OUTPUTS = list(PLANT_OUTPUTS) + ["tau"]
+OPEN_LOOP_OUTPUTS = list(PLANT_OUTPUT_NAMES) + ["tau"]
 """Outputs of the open loop (controller ``'none'``)."""
 
 
@@ -88,9 +88,12 @@ def _checked_torque(t, xs, v, p, tau_max):
     return tau, status
 
 
-def fl_controller(params: GearboxParams = TABLE1, tau_max: float = math.inf,
+def fl_law_system(params: GearboxParams = TABLE1, tau_max: float = math.inf,
                   name: str = "fl") -> ct.NonlinearIOSystem:
     """The feedback-linearizing law of the smooth model as a static ``control.nlsys``.
+
+    The *FL law* alone (input v), not the FL feedback that closes the loop with the outer
+    loop (:class:`gtsctl.simulation.events.FLFeedback`; ``docs/vocabulary.md``).
 
     Inputs ``theta_l, omega_l, theta_m, omega_m`` (the measured state x [rad, rad/s]) and
     ``v`` (outer-loop input [rad/s^4]); outputs ``tau`` [N m], ``z1..z4`` (z = T(x),
@@ -124,7 +127,7 @@ def fl_controller(params: GearboxParams = TABLE1, tau_max: float = math.inf,
 
     Examples
     --------
-    >>> fl = fl_controller()
+    >>> fl = fl_law_system()
     >>> fl.input_labels[-1], fl.output_labels[0]
     ('v', 'tau')
     """
@@ -137,7 +140,7 @@ def fl_controller(params: GearboxParams = TABLE1, tau_max: float = math.inf,
         z1, z2, z3, z4 = fl_transform(xs, p)
         return np.array([tau, z1, z2, z3, z4, status], dtype=float)
 
-    return ct.nlsys(None, outfcn, name=name, inputs=list(STATES) + ["v"],
+    return ct.nlsys(None, outfcn, name=name, inputs=list(STATE_NAMES) + ["v"],
                     outputs=["tau"] + Z_SIGNALS + ["fl_status"])
 
 
@@ -149,7 +152,7 @@ def fl_blocks(params: GearboxParams = TABLE1, tau_max: float = math.inf
     eq. 21 corrected).  ``fl``: inputs the state and ``v`` [rad/s^4], outputs ``tau`` [N m]
     and ``fl_status``.  Connected by signal names to a plant and an outer loop with inputs
     ``z1..z4, r`` and output ``v``, the loop simulates without the false "algebraic loop"
-    of python-control (module notes).  Parameters as :func:`fl_controller`.
+    of python-control (module notes).  Parameters as :func:`fl_law_system`.
 
     Parameters
     ----------
@@ -165,7 +168,7 @@ def fl_blocks(params: GearboxParams = TABLE1, tau_max: float = math.inf
 
     See Also
     --------
-    fl_controller : the law as one block.
+    fl_law_system : the law as one block.
     build_closed_loop : plant, these blocks and the outer loop, joined.
 
     Examples
@@ -190,8 +193,8 @@ def fl_blocks(params: GearboxParams = TABLE1, tau_max: float = math.inf
     def tau_out(t, x, u, prm):
         return np.array(_checked_torque(t, (u[0], u[1], u[2], u[3]), u[4], p, tau_max), dtype=float)
 
-    transform = ct.nlsys(None, z_out, name="fl_z", inputs=list(STATES), outputs=Z_SIGNALS)
-    torque = ct.nlsys(None, tau_out, name="fl", inputs=list(STATES) + ["v"], outputs=["tau", "fl_status"])
+    transform = ct.nlsys(None, z_out, name="fl_z", inputs=list(STATE_NAMES), outputs=Z_SIGNALS)
+    torque = ct.nlsys(None, tau_out, name="fl", inputs=list(STATE_NAMES) + ["v"], outputs=["tau", "fl_status"])
     return transform, torque
 
 
@@ -262,14 +265,16 @@ def open_loop_torque_block(torque: float = 0.0, name: str = "none") -> ct.Nonlin
     return ct.nlsys(None, outfcn, name=name, inputs=["r"], outputs=["tau"])
 
 
+@new_form("build_closed_loop(plant, controller, *, params=..., poles=..., tau_max=..., friction=..., ...)", positional=2)
 def build_closed_loop(
     plant: str = "smooth",
+    controller: str = "fl",
+    *,
     params: GearboxParams = TABLE1,
     poles: Sequence[complex] | float = PAPER_POLES,
     tau_max: float = math.inf,
     friction: str = "viscous",
     design_params: GearboxParams | None = None,
-    controller: str = "fl",
     open_loop_torque: float = 0.0,
 ) -> ct.InterconnectedSystem:
     """The plant closed by the smooth-model FL law and the outer loop (eqs. 19-31).
@@ -278,8 +283,10 @@ def build_closed_loop(
     ----------
     plant : {'smooth', 'hybrid4', 'physical'}
         The plant model (see :mod:`gtsctl.systems.plants`).
+    controller : {'fl', 'none'}
+        ``'none'``: open loop, the motor torque is the constant ``open_loop_torque``.
     params : GearboxParams
-        The plant's parameters (default Table 1).
+        The plant's parameters (default Table 1; keyword-only, as every entry point).
     poles : complex or sequence of 4 complex
         Closed-loop poles of the linear chain (eq. 31; default all at -3 [1/s]).
     tau_max : float
@@ -289,8 +296,6 @@ def build_closed_loop(
         two-line model by definition).
     design_params : GearboxParams, optional
         Parameters of the smooth model the FL law is designed on; default ``params``.
-    controller : {'fl', 'none'}
-        ``'none'``: open loop, the motor torque is the constant ``open_loop_torque``.
     open_loop_torque : float
         Motor torque of the open loop [N m] (only for ``controller='none'``).
 
@@ -318,6 +323,9 @@ def build_closed_loop(
     >>> round(float(res.outputs[0][-1]), 4)                  # theta_l(10 s) -> r = 2
     2.0
     """
+    if isinstance(controller, GearboxParams):  # the old order (plant, params, poles, ...), for one release
+        raise GtsctlTypeError(f"controller = {controller!r:.60} is a GearboxParams (an old form): the new form is "
+                              "build_closed_loop(plant, controller, *, params=..., poles=..., ...)")
     params = _check_params("params", params)
     design_params = params if design_params is None else _check_params("design_params", design_params)
     if plant not in PLANT_KINDS:
@@ -340,14 +348,17 @@ def build_closed_loop(
     outer = outer_loop(design)
     # explicit name-based connections
     connections = [[f"{plant_sys.name}.tau", "fl.tau"]]
-    connections += [[f"fl.{s}", f"{plant_sys.name}.{s}"] for s in STATES]
-    connections += [[f"fl_z.{s}", f"{plant_sys.name}.{s}"] for s in STATES]
+    connections += [[f"fl.{s}", f"{plant_sys.name}.{s}"] for s in STATE_NAMES]
+    connections += [[f"fl_z.{s}", f"{plant_sys.name}.{s}"] for s in STATE_NAMES]
     connections += [["fl.v", "outer.v"]]
     connections += [[f"outer.{z}", f"fl_z.{z}"] for z in Z_SIGNALS]
-    outlist = [f"{plant_sys.name}.{s}" for s in PLANT_OUTPUTS]
+    outlist = [f"{plant_sys.name}.{s}" for s in PLANT_OUTPUT_NAMES]
     outlist += ["fl.tau"] + [f"fl_z.{z}" for z in Z_SIGNALS] + ["fl.fl_status"]
     return ct.interconnect(
         [plant_sys, fl_z, fl, outer], connections=connections,
         inplist=["outer.r"], inputs=["r"], outlist=outlist, outputs=CLOSED_LOOP_OUTPUTS,
         name=f"{plant}_fl_loop", params={},
     )
+
+
+__getattr__ = retired(__name__)  # a retired name answers with its successor (docs/vocabulary.md)

@@ -6,11 +6,11 @@ resolving those names to the declaration's kernels, and makes a copy of every re
 kernel function (``types.FunctionType(fn.__code__, g)``) whose globals ``g`` point to the
 copies; :func:`compile_model` jits the copies (with the numba helpers of
 :mod:`gtsctl.simulation.compile`).  It is the one cloning of the package: every compiled run
-(the event-exact declarations, the state-decided loop of ``method='ivp'``, the benchmark's
+(the event-exact declarations, the state-decided loop of ``engine='ivp'``, the benchmark's
 hand-written yardstick) is the engine compiled for a declaration.  The same walk without
 jitting gives a plain-Python copy of the
 declaration with one name rebound (the scipy back end uses it to plug a Python
-controller callback into the declaration's ``controller_torque``).
+controller callback into the declaration's ``gts_controller_torque``).
 
 The key of the reachable graph (:func:`gtsctl.simulation.kernel_cache.graph_key`: syntax
 trees without docstrings, the constants they read, the rebound names) names the numba
@@ -194,7 +194,7 @@ def compile_model(model, cache: bool = True) -> types.SimpleNamespace:
     See Also
     --------
     plain_copy : the same code path in plain Python.
-    gtsctl.simulation.hybrid.state_decided.STATE_DECIDED : the declaration of ``method='ivp'``.
+    gtsctl.simulation.hybrid.state_decided.STATE_DECIDED : the declaration of ``engine='ivp'``.
 
     Examples
     --------

@@ -16,7 +16,7 @@ Integrator: :mod:`gtsctl.simulation.hybrid.stepper`, the Dormand-Prince 5(4) pai
 step control, initial step and dense output of ``scipy.integrate.RK45``.
 
 A declaration without guards (``DECL_N_GUARDS = 0``: the state-decided loop of
-``method='ivp'``, :mod:`gtsctl.simulation.hybrid.state_decided`) runs as one segment; its
+``engine='ivp'``, :mod:`gtsctl.simulation.hybrid.state_decided`) runs as one segment; its
 event code (guards, root finding, refinement, transitions) sits behind branches on that
 constant, which numba removes before typing, so it is not compiled for such a declaration.
 

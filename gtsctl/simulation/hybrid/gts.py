@@ -31,7 +31,7 @@ from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.models import hybrid_gts as hg
 from gtsctl.models.hybrid_gts import gts_torque  # a kernel: the batch kernel reads the output row's tau
 from gtsctl.models.dynamics import describe_mode
-from gtsctl.models.registry import FRICTION_CODES, FRICTION_TWO_LINE, PLANT_CODES
+from gtsctl.models.registry import DEFAULT_ATOL, DEFAULT_RTOL, FRICTION_CODES, FRICTION_TWO_LINE, PLANT_CODES
 from gtsctl.params import ParamVector
 from gtsctl.simulation.hybrid.trouble import fl_law_problem
 from gtsctl.simulation.hybrid.state_decided import _pvec  # a kernel: the ParamVector of a parameter row
@@ -489,7 +489,7 @@ def resolve_backend(requested: str) -> str:
 
 
 def run_gts(model: HybridModel, d, x0, t_eval, t0: float, t_final: float, *, backend: str, method: str = "RK45",
-            rtol: float = 1e-10, atol: float = 1e-12, max_step: float = math.inf, max_nfev: int = 10**6,
+            rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL, max_step: float = math.inf, max_nfev: int = 10**6,
             max_event_rate: float = 1000.0, event_burst: int = 50, state_limit: float = 1e8,
             refine: bool = True) -> RawRun:
     """Run ``model`` with data ``d`` on ``backend`` ('numba': compiled RK45; 'scipy': solve_ivp ``method``).
@@ -609,9 +609,9 @@ def python_controller(fn):
     Returns
     -------
     callable
-        ``controller_torque(t, x, d) -> (tau, fl_status)`` with fl_status 0, the signature of
-        :func:`gtsctl.models.hybrid_gts.controller_torque`; plug it in with
-        ``model.rebound(controller_torque=...)`` (plain Python: the scipy back end only).
+        ``gts_controller_torque(t, x, d) -> (tau, fl_status)`` with fl_status 0, the signature of
+        :func:`gtsctl.models.hybrid_gts.gts_controller_torque`; plug it in with
+        ``model.rebound(gts_controller_torque=...)`` (plain Python: the scipy back end only).
 
     Raises
     ------
@@ -629,16 +629,16 @@ def python_controller(fn):
     >>> damper = python_controller(lambda t, x: -2.0 * x[3])   # tau = -2 omega_m
     >>> damper(0.0, (0.0, 0.0, 0.0, 1.5, np.zeros(0)), None)   # -2 * 1.5 N m, status 0
     (-3.0, 0)
-    >>> model = gts_model("physical").rebound(controller_torque=damper)
+    >>> model = gts_model("physical").rebound(gts_controller_torque=damper)
     >>> model.many is None                                      # a plain-Python copy
     True
     """
-    def controller_torque(t, x, d):
+    def gts_controller_torque(t, x, d):
         tau = float(fn(t, np.array(x[:4], dtype=float)))
         if not math.isfinite(tau):
             raise GtsctlNumericalError(f"controller returned tau = {tau!r} at t = {t!r} s")
         return tau, 0
-    return controller_torque
+    return gts_controller_torque
 
 
 def failure_message(raw, model, d, nfev_limit: int, state_limit: float, max_event_rate: float,

@@ -1,6 +1,6 @@
-"""The state-decided closed loop (``method='ivp'``) as a declaration: one mode, no guards.
+"""The state-decided closed loop (``engine='ivp'``) as a declaration: one mode, no guards.
 
-``method='ivp'`` integrates the right-hand side of :mod:`gtsctl.models.loop` (plant + FL law
+``engine='ivp'`` integrates the right-hand side of :mod:`gtsctl.models.loop` (plant + FL law
 + outer loop, eqs. 21-31), which decides its switches from the state at each evaluation, as
 ``control.input_output_response`` does.  Declared here as a :class:`HybridModel` with one
 mode and no guards, it runs on the same engine as the event-exact declarations
@@ -218,7 +218,7 @@ STATE_DECIDED = HybridModel(
     name="state-decided closed loop", initial=loop_initial, field=loop_field, cfield=loop_cfield,
     direction=loop_direction, guard=loop_guard, transition=loop_transition, code=loop_code, outputs=loop_outputs,
     guard_names=(), output_names=OUT_NAMES, mode_name=lambda mode: "state-decided", many=_loop_many)
-"""The declaration of ``method='ivp'``: one mode, no guards, the field and outputs of
+"""The declaration of ``engine='ivp'``: one mode, no guards, the field and outputs of
 :mod:`gtsctl.models.loop` (``d`` a :class:`LoopData`)."""
 
 assert len(FIELDS) == 18, "update _pvec when ParamVector changes"

@@ -6,7 +6,7 @@ control and the quartic dense output of ``scipy.integrate.RK45`` (same coefficie
 error norm, same safety factors), with the time passed to the field and either
 direction of integration (the event refinement may step back).  It is the one step loop
 of every compiled run: the event-exact declarations and the state-decided closed loop
-(``method='ivp'``, a one-mode declaration without guards:
+(``engine='ivp'``, a one-mode declaration without guards:
 :mod:`gtsctl.simulation.hybrid.state_decided`) alike.  The field is the
 declaration's ``decl_field`` (rebound by the compiler), behind the state and finiteness
 checks of :func:`_field`.  The state has any length n >= 4: the plant's 4 components (the
@@ -22,12 +22,7 @@ import numpy as np
 from gtsctl.simulation.status import (ST_ABORTED, ST_BAD_INITIAL, ST_BUDGET, ST_CHATTER,  # noqa: F401  (the engine's)
                                      ST_DIVERGED, ST_OK, ST_STEP_TOO_SMALL)
 
-DEFAULT_RTOL = 1e-10
-DEFAULT_ATOL = 1e-12
-"""Default tolerances of the compiled runs (``FastClosedLoop.simulate``, ``run_batch``, sweeps).
-1e-8/1e-10 already agree with python-control to 1e-6 rad on every plant, but on the
-discontinuous hybrid4 plant the state-decided loop is then 2e-6 rad off the converged
-solution; 1e-10/1e-12 bring that to 6e-9 rad (docs/fastpath.md)."""
+from gtsctl.models.registry import DEFAULT_ATOL, DEFAULT_RTOL  # noqa: E402,F401  (the one default, issue 23)
 DEFAULT_MAX_STEPS = 1_000_000
 """Step attempts before a run gives up (the engine's budget is 6 max_steps + 2 field evaluations)."""
 
