@@ -10,10 +10,15 @@ Two kinds of trouble are kept apart so that callers (and the CLI) can react:
   installed; a kind of input error (exit 2 at the CLI) whose message gives the pip command.
 * :class:`GtsctlNumericalError` -- the numbers went wrong (overflow, a singular
   control law, chattering, a solver that gave up).  Never returned as garbage.
+
+A warning names the user's line, not gtsctl's: :func:`user_stacklevel`.
 """
 
+import os
+import sys
+
 __all__ = ["GtsctlError", "GtsctlInputError", "GtsctlNumericalError", "GtsctlTypeError",
-           "MissingDependencyError"]
+           "MissingDependencyError", "user_stacklevel"]
 
 
 class GtsctlError(Exception):
@@ -34,3 +39,32 @@ class GtsctlNumericalError(GtsctlError, RuntimeError):
 
 class MissingDependencyError(GtsctlInputError, ImportError):
     """An optional dependency is not installed; the message says how to get it."""
+
+
+_PACKAGE_DIR = os.path.dirname(os.path.abspath(__file__)) + os.sep
+
+
+def user_stacklevel() -> int:
+    """The ``stacklevel`` of :func:`warnings.warn` that names the first caller outside gtsctl.
+
+    A warning raised deep in the package (``design_outer_loop`` -> ``normalize_poles``, or
+    ``simulate`` -> ... -> ``normalize_poles``) then points at the user's line, whatever the
+    path; a fixed ``stacklevel`` is right for one caller only.
+
+    Returns
+    -------
+    int
+        Counted from the function that calls :func:`warnings.warn` (1 = that function).
+
+    Examples
+    --------
+    >>> import warnings
+    >>> def inside():                     # stands for a gtsctl function: this file is not gtsctl,
+    ...     return user_stacklevel()      # so the first frame outside is the caller of user_stacklevel
+    >>> inside()
+    1
+    """
+    frame, level = sys._getframe(1), 1
+    while frame is not None and frame.f_code.co_filename.startswith(_PACKAGE_DIR):
+        frame, level = frame.f_back, level + 1
+    return level

@@ -11,15 +11,13 @@ message names the argument and the value (and, for a type error, the type it got
 from __future__ import annotations
 
 import math
-import os
-import sys
 from typing import Any, Iterable
 
 import numpy as np
 
 from gtsctl.errors import GtsctlInputError, GtsctlTypeError
 
-__all__ = ["user_stacklevel", "shown", "is_real_number", "real_scalar", "real_vector", "integer", "instance", "choice",
+__all__ = ["shown", "is_real_number", "real_scalar", "real_vector", "integer", "instance", "choice",
            "plant_friction", "output_times"]
 
 
@@ -475,31 +473,3 @@ def _short(value) -> str:
     """``repr(value)`` cut to one short line (an object's repr can be many lines)."""
     return shown(value, 60)
 
-
-_PACKAGE_DIR = os.path.dirname(os.path.abspath(__file__)) + os.sep
-
-
-def user_stacklevel() -> int:
-    """The ``stacklevel`` of :func:`warnings.warn` that names the first caller outside gtsctl.
-
-    A warning raised deep in the package (``design_outer_loop`` -> ``normalize_poles``, or
-    ``simulate`` -> ... -> ``normalize_poles``) then points at the user's line, whatever the
-    path; a fixed ``stacklevel`` is right for one caller only.
-
-    Returns
-    -------
-    int
-        Counted from the function that calls :func:`warnings.warn` (1 = that function).
-
-    Examples
-    --------
-    >>> import warnings
-    >>> def inside():                     # stands for a gtsctl function: this file is not gtsctl,
-    ...     return user_stacklevel()      # so the first frame outside is the caller of user_stacklevel
-    >>> inside()
-    1
-    """
-    frame, level = sys._getframe(1), 1
-    while frame is not None and frame.f_code.co_filename.startswith(_PACKAGE_DIR):
-        frame, level = frame.f_back, level + 1
-    return level

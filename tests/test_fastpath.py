@@ -121,7 +121,7 @@ def test_compiled_outputs_equal_python_kernels(kernels, plant, friction, params)
     res = loop.simulate(x0=(2.0, 0.5, 10.0, 0.0), r=1.5, t_eval=np.linspace(0.0, 2.0, 201), engine="ivp")
     assert res.backend == "numba"
     want = np.array([fastpath.closed_loop_outputs(tuple(res.x[:, k]), p, p, c) for k in range(res.t.size)]).T
-    got = np.array([res.outputs[name] for name in fastpath._OUT_NAMES], dtype=float)
+    got = np.array([res.outputs[name] for name in fastpath.OUTPUT_NAMES], dtype=float)
     # same operations in the same order; LLVM may contract a*b+c: relative 1e-12
     np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12)
 

@@ -69,14 +69,10 @@ def test_no_import_runs_back_up_from_the_kernels_or_the_foundation():
 
 
 # -- no circle of imports (issue 23) -------------------------------------------------------------
-PENDING_CIRCLES = {
+PENDING_CIRCLES: dict = {
     # a circle of imports still open, with its reason; a circle not listed fails, and so does a
-    # listed one that is gone (the list cannot go stale)
-    frozenset({"gtsctl.simulation.compile", "gtsctl.simulation.hybrid.compiled", "gtsctl.simulation.hybrid.gts",
-               "gtsctl.simulation.hybrid.model", "gtsctl.simulation.hybrid.scipy_backend"}):
-        "compile.py asks hybrid/gts.py for resolve_backend (a function-level import) while gts.py, model.py and "
-        "compiled.py reach compile.py; both files are being reworked with the ivp path and the tabulated input "
-        "(issue 23 item 4, left for after them)",
+    # listed one that is gone (the list cannot go stale).  None is left: the compile.py <->
+    # hybrid/gts.py circle went with the retired compile_kernels (issue 18 item 4).
 }
 
 

@@ -30,9 +30,9 @@ from typing import Iterable
 import numpy as np
 
 from gtsctl.reprs import html_summary
-from gtsctl.errors import GtsctlInputError, GtsctlNumericalError, GtsctlTypeError
+from gtsctl.errors import GtsctlInputError, GtsctlNumericalError, GtsctlTypeError, user_stacklevel
 from gtsctl.models.scenario import PAPER_POLES
-from gtsctl.validation import shown, user_stacklevel
+from gtsctl.validation import shown
 
 __all__ = ["OuterLoopDesign", "design_outer_loop", "normalize_poles", "chain_matrices", "charpoly_residual",
            "format_pole", "format_charpoly", "CHECK_TOL"]

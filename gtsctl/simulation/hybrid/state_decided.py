@@ -13,7 +13,7 @@ as a separate loop before (issue 18, item 4).
 The data ``d`` of the kernels is a :class:`LoopData`: the plant's and the design model's
 :class:`~gtsctl.params.ParamVector` and a :class:`LoopConfig` (reference, gains, torque limit,
 plant and friction codes, Karnopp band).  The outputs are the rows of
-:func:`gtsctl.models.loop.closed_loop_outputs` (:data:`gtsctl.models.loop.OUT_NAMES`).
+:func:`gtsctl.models.loop.closed_loop_outputs` (:data:`gtsctl.models.registry.OUTPUT_NAMES`).
 """
 
 from __future__ import annotations
@@ -23,7 +23,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from gtsctl.models.loop import OUT_NAMES, closed_loop_outputs, closed_loop_rhs
+from gtsctl.models.loop import closed_loop_outputs, closed_loop_rhs
+from gtsctl.models.registry import OUTPUT_NAMES
 from gtsctl.params import FIELDS, ParamVector
 from gtsctl.simulation.hybrid.engine import engine_run
 from gtsctl.simulation.hybrid.model import HybridModel
@@ -179,7 +180,7 @@ def loop_code(mode, d):
 
 
 def loop_outputs(t, x, mode, d):
-    """The rows of :data:`gtsctl.models.loop.OUT_NAMES` (:func:`~gtsctl.models.loop.closed_loop_outputs`)."""
+    """The rows of :data:`gtsctl.models.registry.OUTPUT_NAMES` (:func:`~gtsctl.models.loop.closed_loop_outputs`)."""
     return closed_loop_outputs((x[0], x[1], x[2], x[3]), d.p, d.pd, d.c)
 
 
@@ -217,7 +218,7 @@ def _loop_many(X0, t_eval, PM, PD, R, c, rtol, atol, max_nfev, state_limit, ctl)
 STATE_DECIDED = HybridModel(
     name="state-decided closed loop", initial=loop_initial, field=loop_field, cfield=loop_cfield,
     direction=loop_direction, guard=loop_guard, transition=loop_transition, code=loop_code, outputs=loop_outputs,
-    guard_names=(), output_names=OUT_NAMES, mode_name=lambda mode: "state-decided", many=_loop_many)
+    guard_names=(), output_names=OUTPUT_NAMES, mode_name=lambda mode: "state-decided", many=_loop_many)
 """The declaration of ``engine='ivp'``: one mode, no guards, the field and outputs of
 :mod:`gtsctl.models.loop` (``d`` a :class:`LoopData`)."""
 
