@@ -342,8 +342,8 @@ def test_engine_agrees_with_scipy_events(_numba, p, config, r, dx):
     law = fl_feedback(params, -3.0, r)
     kw = dict(friction=friction, t_eval=21, rtol=1e-12, atol=1e-14,
               max_step=float(os.environ.get("GTSCTL_PROP_MAX_STEP", "inf")))
-    a = _run_or_verdict(plant, law, x0, 2.0, params, method="RK45", backend="numba", **kw)
-    b = _run_or_verdict(plant, law, x0, 2.0, params, method="DOP853", backend="scipy", **kw)
+    a = _run_or_verdict(plant, law, x0, 2.0, params=params, method="RK45", backend="numba", **kw)
+    b = _run_or_verdict(plant, law, x0, 2.0, params=params, method="DOP853", backend="scipy", **kw)
     if isinstance(a, str) or isinstance(b, str):
         assert isinstance(a, str) and isinstance(b, str), (a, b)  # one back end failed, the other did not
         return

@@ -76,7 +76,7 @@ def test_gearbox_params_huge_integer_is_one_line():
 
 @pytest.mark.parametrize("kwargs, name", [
     ({"t_final": "10"}, "t_final"), ({"t_final": True}, "t_final"), ({"r": "2"}, "r"),
-    ({"x0": ["2", "0.5", "10", "1"]}, "x0"), ({"points": 11.0}, "points"), ({"tau_max": "1"}, "tau_max"),
+    ({"x0": ["2", "0.5", "10", "1"]}, "x0"), ({"t_eval": 11.0}, "t_eval"), ({"tau_max": "1"}, "tau_max"),
     ({"open_loop_torque": "1", "controller": "none"}, "open_loop_torque"), ({"params": {"J_m": 1}}, "params"),
 ])
 def test_simulate_refuses_non_numbers(kwargs, name):
@@ -101,7 +101,7 @@ def test_design_outer_loop_refuses(poles, words):
 
 # ---- issue 21: messages show plain numbers, never numpy reprs ------------------------------------
 @pytest.mark.parametrize("call, shows", [
-    (lambda: simulate(t_eval=np.int64(1)), "points = 1 must"),                    # was np.int64(1)
+    (lambda: simulate(t_eval=np.int64(1)), "t_eval = 1 must"),                    # was np.int64(1)
     (lambda: simulate(t_final=np.float64(-1.0)), "t_final = -1.0 must"),          # was np.float64(-1.0)
     (lambda: simulate(tau_max=np.float32(-2.0)), "tau_max = -2.0 must"),
     (lambda: design_outer_loop(np.full((2, 2), -1.0)), "poles = [[-1.0, -1.0], [-1.0, -1.0]]: give 1 or 4"),
