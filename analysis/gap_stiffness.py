@@ -80,7 +80,7 @@ def effective_gap(p: GearboxParams) -> tuple[float, float, float]:
 def stiffness_row(p: GearboxParams) -> dict[str, float]:
     """One table row for the parameters ``p`` (see the module docstring)."""
     # w_m = 1 rad/s: away from the friction switching speeds, so the linearization exists.
-    lin = linearize("smooth", [0.0, 0.0, 0.0, 1.0], 0.6567, p)
+    lin = linearize("smooth", [0.0, 0.0, 0.0, 1.0], 0.6567, params=p)
     k0 = lin.mesh_stiffness
     s_min, q_min, width = effective_gap(p)
     # |Ts - Dead| -> 0 far from the gap (beyond ~40/(rho k) it is < e^-40/rho); grid over that range.

@@ -181,7 +181,7 @@ CASES = {
     "find_trim": [
         (lambda: gtsctl.find_trim(3), T, "plant"),
         (lambda: gtsctl.find_trim("rigid"), V, "plant"),
-        (lambda: gtsctl.find_trim("physical", "x"), T, "params"),
+        (lambda: gtsctl.find_trim("physical", params="x"), T, "params"),
         (lambda: gtsctl.find_trim("physical", omega_m="1"), T, "omega_m"),
         (lambda: gtsctl.find_trim("physical", omega_m=np.inf), V, "omega_m"),
         (lambda: gtsctl.find_trim("physical", friction=3), T, "friction"),
@@ -194,7 +194,7 @@ CASES = {
         (lambda: gtsctl.linearize("smooth", "0,0,0,1"), T, "x"),
         (lambda: gtsctl.linearize("smooth", [0, 0, 0]), V, "x"),
         (lambda: gtsctl.linearize("smooth", [0, 0, 0, 1], "0"), T, "tau"),
-        (lambda: gtsctl.linearize("smooth", [0, 0, 0, 1], 0.0, "x"), T, "params"),
+        (lambda: gtsctl.linearize("smooth", [0, 0, 0, 1], 0.0, params="x"), T, "params"),
         (lambda: gtsctl.linearize("smooth", [0, 0, 0, 1], jacobian=2), T, "jacobian"),
         (lambda: gtsctl.linearize("smooth", [0, 0, 0, 1], method="numeric"), T, "jacobian"),  # the old keyword
         (lambda: gtsctl.linearize("smooth", [0, 0, 0, 1], jacobian="exact"), V, "jacobian"),

@@ -93,8 +93,8 @@ def test_linearize_numeric_matches_the_analytic_jacobian(recwarn):
     # (itself checked by hand in test_physical_contact_jacobian_by_hand).  Truncation error of a
     # central difference ~ h^2 |f'''| with h ~ 6e-6, rounding ~ eps/h ~ 4e-11: 1e-7 absolute.
     x, tau = np.array([0.1, 0.3, 0.51, 1.2]), 0.4
-    res = linearize("physical", x, tau, P, jacobian="numeric")
-    ref = linearize("physical", x, tau, P, jacobian="analytic")
+    res = linearize("physical", x, tau, params=P, jacobian="numeric")
+    ref = linearize("physical", x, tau, params=P, jacobian="analytic")
     np.testing.assert_allclose(res.A, ref.A, rtol=0, atol=1e-7)
     np.testing.assert_allclose(res.B, ref.B, rtol=0, atol=1e-7)
     assert res.sys.output_labels == LIN_OUTPUTS
@@ -107,7 +107,7 @@ def test_linearize_numeric_large_state_uses_a_relative_step():
     # instead of 1.  Inside the state limit, at theta ~ 1e7 (q = 0: in the gap), the hand values
     # of the free (backlash) mode: A[2,3] = 1 exactly, A[3,3] = -c_m/J_m = -10, A[1,1] = -c_l/J_l = -0.24;
     # tolerance: the rounding of q = theta_m - k_g theta_l at 5e7 (eps * 5e7 / h, ~1e-3 relative).
-    res = linearize("physical", [1e7, 0.0, 5e7, 1e7], 0.0, P, jacobian="numeric")
+    res = linearize("physical", [1e7, 0.0, 5e7, 1e7], 0.0, params=P, jacobian="numeric")
     assert res.A[2, 3] == pytest.approx(1.0, rel=1e-9)
     assert res.A[3, 3] == pytest.approx(-10.0, rel=1e-3)
     assert res.A[1, 1] == pytest.approx(-0.24, rel=1e-3)
@@ -129,7 +129,7 @@ def test_linearize_numeric_disagreement_is_reported(monkeypatch):
 
     monkeypatch.setattr(lz, "make_plant", skewed)
     with pytest.warns(UserWarning, match="numeric and analytic linearizations .* disagree"):
-        linearize("physical", [0.1, 0.3, 0.51, 1.2], 0.4, P, jacobian="numeric")
+        linearize("physical", [0.1, 0.3, 0.51, 1.2], 0.4, params=P, jacobian="numeric")
 
 
 @pytest.mark.parametrize("x, tau, exc, words", [
@@ -141,7 +141,7 @@ def test_linearize_numeric_disagreement_is_reported(monkeypatch):
 @pytest.mark.parametrize("jacobian", ["analytic", "numeric"])
 def test_linearize_extreme_numbers(x, tau, exc, words, jacobian):
     with pytest.raises(exc, match=words):
-        linearize("smooth", x, tau, P, jacobian=jacobian)
+        linearize("smooth", x, tau, params=P, jacobian=jacobian)
 
 
 def test_physical_contact_jacobian_by_hand():
@@ -240,7 +240,7 @@ def test_coulomb_spike_is_avoided_at_omega_zero():
     raw = ct.linearize(_plant("smooth", None), x, [0.0])
     assert raw.A[3, 3] == pytest.approx(-1.5 / (1e-6 * JR), rel=1e-5)
     for jacobian in ("analytic", "numeric"):
-        res = linearize("smooth", x, 0.0, P, jacobian=jacobian)
+        res = linearize("smooth", x, 0.0, params=P, jacobian=jacobian)
         assert not res.differentiable and res.model is None
         assert any("omega_m = 0" in r for r in res.nondifferentiable)
         assert set(res.one_sided) == {"omega_m<0", "omega_m>0"}
@@ -257,7 +257,7 @@ def test_coulomb_spike_is_avoided_at_omega_zero():
 
 @pytest.mark.parametrize("kind,friction", [("hybrid4", None), ("physical", "two-line"), ("physical", "stribeck")])
 def test_omega_zero_flagged_for_every_sign_friction(kind, friction):
-    res = linearize(kind, [0.0, 0.0, 0.0, 0.0], 0.0, P, friction=friction)
+    res = linearize(kind, [0.0, 0.0, 0.0, 0.0], 0.0, params=P, friction=friction)
     assert not res.differentiable
     assert any(r.startswith("omega_m = 0") for r in res.nondifferentiable)
     assert {"omega_m<0", "omega_m>0"} <= set(res.one_sided)
@@ -277,7 +277,7 @@ def test_viscous_physical_at_rest_in_the_gap_is_differentiable():
 
 @pytest.mark.parametrize("w", [V_SW, -V_SW])
 def test_switching_speed_flagged_with_both_lines(w):
-    res = linearize("smooth", [0.0, 0.0, 0.0, w], 0.5, P)
+    res = linearize("smooth", [0.0, 0.0, 0.0, w], 0.5, params=P)
     assert not res.differentiable
     assert any("v_sw" in r for r in res.nondifferentiable)
     slopes = sorted(-m.sys.A[3, 3] * JR for m in res.one_sided.values())
@@ -287,7 +287,7 @@ def test_switching_speed_flagged_with_both_lines(w):
 
 @pytest.mark.parametrize("q_corner,k_flank", [(P.alpha_r, P.k_r), (-P.alpha_l, P.k_l)], ids=["right", "left"])
 def test_dead_zone_corners_flagged_with_both_slopes(q_corner, k_flank):
-    res = linearize("physical", [0.0, 0.0, q_corner, 1.0], 0.1, P)
+    res = linearize("physical", [0.0, 0.0, q_corner, 1.0], 0.1, params=P)
     assert not res.differentiable
     assert any("corner of the exact dead zone" in r for r in res.nondifferentiable)
     # Hand: A[1, 2] = k_g Dead'(q)/J_l = 0 in the gap, k_g k/J_l on the flank (3.0 right, 2.0 left).
@@ -296,46 +296,46 @@ def test_dead_zone_corners_flagged_with_both_slopes(q_corner, k_flank):
     # Each side equals control.linearize at the side's point (2 bands from the corner; the
     # forward step moves q by at most 5e-6 < 1.2e-5): piecewise linear -> rounding only.
     for m in res.one_sided.values():
-        num = linearize("physical", m.states, m.tau, P, jacobian="numeric")
+        num = linearize("physical", m.states, m.tau, params=P, jacobian="numeric")
         assert num.differentiable
         np.testing.assert_allclose(m.sys.A, num.A, atol=1e-6)
 
 
 def test_tolerance_band_decides_at_a_corner():
     # band = 1e-6 per state -> reach in q = 1e-6 (1 + k_g) = 6e-6 rad (documented rule).
-    assert not linearize("physical", [0, 0, P.alpha_r + 5e-6, 1.0], 0.1, P).differentiable
-    near = linearize("physical", [0, 0, P.alpha_r + 7e-6, 1.0], 0.1, P)
+    assert not linearize("physical", [0, 0, P.alpha_r + 5e-6, 1.0], 0.1, params=P).differentiable
+    near = linearize("physical", [0, 0, P.alpha_r + 7e-6, 1.0], 0.1, params=P)
     assert near.differentiable
     # Just outside the band the forward step of control.linearize (|dq| <= 5e-6) no longer crosses.
-    np.testing.assert_allclose(near.A, linearize("physical", near.states, 0.1, P, jacobian="numeric").A, atol=1e-6)
+    np.testing.assert_allclose(near.A, linearize("physical", near.states, 0.1, params=P, jacobian="numeric").A, atol=1e-6)
 
 
 def test_hybrid4_corner_flagged_only_when_the_flanks_press():
     # Steady drive on the right flank (T = c_l w_l/k_g > 0): contact on one side, free on the other.
     x = [0.0, 0.2, P.alpha_r, 1.0]
-    res = linearize("hybrid4", x, 0.6615, P)
+    res = linearize("hybrid4", x, 0.6615, params=P)
     assert not res.differentiable
     modes = sorted(m.sys.B[3, 0] for m in res.one_sided.values())
     np.testing.assert_allclose(modes, [1 / JR, 1 / P.J_m], rtol=1e-12)  # hand: rigid pair vs free motor
     # Pulling back (tau = -1 N m): T < 0, the bodies separate on both sides -> no switch, differentiable.
-    assert linearize("hybrid4", x, -1.0, P).differentiable
+    assert linearize("hybrid4", x, -1.0, params=P).differentiable
 
 
 def test_hybrid4_release_surface_flagged_at_rest_on_a_flank():
     # At rest on the flank with tau = 0 the constraint torque is exactly 0 (hand: acc = 0, w_l = 0).
-    res = linearize("hybrid4", [0.0, 0.0, 0.01, 0.0], 0.0, P)
+    res = linearize("hybrid4", [0.0, 0.0, 0.01, 0.0], 0.0, params=P)
     assert any("contact <-> release" in r for r in res.nondifferentiable)
 
 
 def test_smooth_ts_zero_is_an_isolated_inertia_value():
     q0 = smooth_ts_zero(P)
-    res = linearize("smooth", [0.0, 0.0, q0, 1.0], 0.6567, P)
+    res = linearize("smooth", [0.0, 0.0, q0, 1.0], 0.6567, params=P)
     assert any("Ts(q) = 0" in r for r in res.nondifferentiable)
     # Hand (eq. 15): B = J_m at q0 only; both sides have B = J_m + J_l/k_g^2 -> B-matrix entry 1/0.03.
     for m in res.one_sided.values():
         assert m.sys.B[3, 0] == pytest.approx(1 / JR, rel=1e-12)
     # Away from q0 (and 1e-3 from everything else) the smooth plant is differentiable.
-    assert linearize("smooth", [0.0, 0.0, 0.0, 1.0], 0.6567, P).differentiable
+    assert linearize("smooth", [0.0, 0.0, 0.0, 1.0], 0.6567, params=P).differentiable
 
 
 def test_linearize_input_errors():
@@ -389,7 +389,7 @@ def test_hybrid4_contact_is_rigid_reflected_inertia():
 def test_smooth_transfer_function_chain():
     # Hand: motor (B s + b_i) w_m = tau, load J_l s^2 + c_l s + k_g^2 K, K = Ts'(q):
     # theta_l/tau = k_g K / (s (B s + b2)(J_l s^2 + c_l s + k_g^2 K)) at w_m = 1 (> v_sw, line d2).
-    res = linearize("smooth", [0.0, 0.2, 0.0, 1.0], 0.6567, P)
+    res = linearize("smooth", [0.0, 0.2, 0.0, 1.0], 0.6567, params=P)
     K = res.mesh_stiffness
     den = np.polymul(np.polymul([1.0, 0.0], [JR, P.b2]), [P.J_l, P.c_l, P.k_g**2 * K])
     g = res.transfer()
@@ -403,26 +403,26 @@ def test_smooth_small_signal_stiffness_closed_form(rho):
     # Ts'(0) = k_r / (1 + e^{rho k_r alpha_r}) + k_l / (1 + e^{rho k_l alpha_l}).
     prm = P.replace(rho=rho)
     closed = P.k_r / (1 + math.exp(rho * P.k_r * P.alpha_r)) + P.k_l / (1 + math.exp(rho * P.k_l * P.alpha_l))
-    res = linearize("smooth", [0.0, 0.0, 0.0, 1.0], 0.6567, prm)
+    res = linearize("smooth", [0.0, 0.0, 0.0, 1.0], 0.6567, params=prm)
     assert res.mesh_stiffness == pytest.approx(closed, rel=1e-12)
     assert res.A[1, 2] == pytest.approx(P.k_g * closed / P.J_l, rel=1e-12)
     # control.linearize agrees to its forward-difference error (Ts'' h/2 <= rho k^2/8 * 1e-6 ~ 1e-3 at 2e5).
-    num = linearize("smooth", [0.0, 0.0, 0.0, 1.0], 0.6567, prm, jacobian="numeric")
+    num = linearize("smooth", [0.0, 0.0, 0.0, 1.0], 0.6567, params=prm, jacobian="numeric")
     assert num.mesh_stiffness == pytest.approx(closed, abs=2e-3)
 
 
 def test_table1_rho_has_practically_no_gap():
     # With rho = 20: rho k alpha = 0.006 and 0.008 << 1, so Ts'(0) = (k_r + k_l)/2 to 0.4 %
     # (closed form: 0.24909 vs 0.25); the exact dead zone has 0 there.
-    res = linearize("smooth", [0.0, 0.0, 0.0, 1.0], 0.6567, P)
+    res = linearize("smooth", [0.0, 0.0, 0.0, 1.0], 0.6567, params=P)
     assert res.mesh_stiffness == pytest.approx((P.k_r + P.k_l) / 2, rel=4e-3)
-    assert linearize("physical", [0.0, 0.0, 0.0, 1.0], 0.1, P).mesh_stiffness == 0.0
+    assert linearize("physical", [0.0, 0.0, 0.0, 1.0], 0.1, params=P).mesh_stiffness == 0.0
 
 
 def test_gap_motor_trim_holds_the_motor_speed():
     for kind, fr in CASES:
         x, tau = gap_motor_trim(kind, P, omega_m=1.0, friction=fr)
-        xdot = linearize(kind, x, tau, P, friction=fr).xdot
+        xdot = linearize(kind, x, tau, params=P, friction=fr).xdot
         assert abs(xdot[3]) < 1e-9  # motor steady (kernel value; tau from the affine solve)
         if kind == "smooth":
             # No real gap: Ts(q_mid) != 0 pulls the load, w_l' = k_g Ts(q_mid)/J_l (eq. 14, E7).
@@ -452,7 +452,7 @@ def test_plots_draw_and_say_no_response(tmp_path):
     assert len(ax_mag.lines) == 2  # the empty legend entry for the gap and the contact curve
     ax_mag.figure.savefig(tmp_path / "bode.png")
     plt.close("all")
-    res = linearize("smooth", [0, 0, 0, 0], 0.0, P)
+    res = linearize("smooth", [0, 0, 0, 0], 0.0, params=P)
     ax_mag, _ = res.plot()
     assert len([ln for ln in ax_mag.lines if len(ln.get_xdata())]) == 2  # one curve per side
     plt.close("all")
@@ -460,10 +460,10 @@ def test_plots_draw_and_say_no_response(tmp_path):
 
 
 def test_to_dict_shapes():
-    d = linearize("physical", [0.0, 0.2, 0.017, 1.0], 0.1048, P).to_dict()
+    d = linearize("physical", [0.0, 0.2, 0.017, 1.0], 0.1048, params=P).to_dict()
     assert d["nondifferentiable"] is False and d["one_sided"] is None
     assert np.shape(d["A"]) == (4, 4) and np.shape(d["C"]) == (6, 4) and np.shape(d["eigenvalues"]) == (4, 2)
-    d = linearize("smooth", [0, 0, 0, 0], 0.0, P).to_dict()
+    d = linearize("smooth", [0, 0, 0, 0], 0.0, params=P).to_dict()
     assert d["A"] is None and isinstance(d["nondifferentiable"], list)
     assert set(d["one_sided"]) == {"omega_m<0", "omega_m>0"}
 
@@ -507,10 +507,10 @@ def test_linearize_numeric_refuses_a_jacobian_lost_to_cancellation():
     # xdot[omega_m] ~ tau/J_m = 100 tau, so the noise is ~7.3e-9 tau against entries of ~151 (hand, A[3]
     # = [150, 0, -30, -10]); the limit NUMERIC_CANCEL_RTOL = 1e-3 lies at tau ~ 2e7 N m.
     x = [0.0, 0.0, 0.01, 1.0]
-    ok = linearize("physical", x, 1e6, P, jacobian="numeric")   # noise 7e-3 absolute: the hand row to 1e-4
+    ok = linearize("physical", x, 1e6, params=P, jacobian="numeric")   # noise 7e-3 absolute: the hand row to 1e-4
     np.testing.assert_allclose(ok.A[3], [150, 0, -30, -10], rtol=0, atol=1e-2)
     for tau in (1e8, 1e200, -1e200):
         with pytest.raises(GtsctlNumericalError, match="lost to cancellation: omega_m' .* the torque tau"):
-            linearize("physical", x, tau, P, jacobian="numeric")
-    lin = linearize("physical", x, 1e200, P)  # the analytic Jacobian does not difference: exact (hand)
+            linearize("physical", x, tau, params=P, jacobian="numeric")
+    lin = linearize("physical", x, 1e200, params=P)  # the analytic Jacobian does not difference: exact (hand)
     np.testing.assert_allclose(lin.A[3], [150, 0, -30, -10], rtol=1e-12, atol=1e-12)

@@ -162,6 +162,8 @@ ONE_ORDER = {
     "FastClosedLoop.simulate": ["self", "x0", "r", "t_final"],
     "run_batch": ["loop", "x0", "r", "t_final"],
     "simulate_pid_loop": ["loop", "x0", "t_final"],  # r is the loop's (PIDLoop)
+    "find_trim": ["plant"],
+    "linearize": ["plant", "x", "tau"],  # the scenario is the operating point
     "DeadZoneDF": ["self", "k", "alpha"],
     "FrictionBacklashDF": ["self", "k", "alpha"],  # gain first, then the gap, as DeadZoneDF
 }
@@ -199,6 +201,8 @@ X0 = [2.0, 0.5, 10.0, 1.0]
     (lambda: gtsctl.FrictionBacklashDF(0.25), "FrictionBacklashDF(k, alpha)"),
     (lambda: gtsctl.FrictionBacklashDF(0.25, k=2.0), "FrictionBacklashDF(k, alpha)"),
     (lambda: gtsctl.SolverOptions(integrator="RK45"), "SolverOptions(method="),
+    (lambda: gtsctl.linearize("smooth", [0, 0, 0, 1.0], 0.0, gtsctl.TABLE1), "linearize(plant, x, tau, *, params="),
+    (lambda: gtsctl.find_trim("physical", gtsctl.TABLE1), "find_trim(plant, *, params="),
 ])
 def test_an_old_form_is_one_line_naming_the_new_one(call, new_form):
     with pytest.raises(TypeError) as info:

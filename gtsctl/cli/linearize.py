@@ -66,11 +66,11 @@ def run(args: argparse.Namespace) -> int:
     x = args.at
     trim = None
     if args.trim:
-        trim = find_trim(args.plant, prm, omega_m=x[3], theta_l=x[0], q_guess=x[2] - prm.k_g * x[0],
+        trim = find_trim(args.plant, params=prm, omega_m=x[3], theta_l=x[0], q_guess=x[2] - prm.k_g * x[0],
                          friction=args.friction)
         lin = linearize_trim(trim, jacobian=args.jacobian)
     else:
-        lin = linearize(args.plant, x, args.tau, prm, friction=args.friction, jacobian=args.jacobian)
+        lin = linearize(args.plant, x, args.tau, params=prm, friction=args.friction, jacobian=args.jacobian)
     if args.json:
         out = lin.to_dict()
         out["trim"] = trim.to_dict() if trim is not None else None

@@ -179,7 +179,7 @@ def gap_vs_contact(plant: str, params: GearboxParams = TABLE1, *, omega_m: float
     """
     friction = plant_friction(plant, friction)
     xg, tg = gap_motor_trim(plant, params, omega_m=omega_m, friction=friction)
-    gap = linearize(plant, xg, tg, params, friction=friction, jacobian=jacobian)
-    trim = find_trim(plant, params, omega_m=omega_m, friction=friction)
+    gap = linearize(plant, xg, tg, params=params, friction=friction, jacobian=jacobian)
+    trim = find_trim(plant, params=params, omega_m=omega_m, friction=friction)
     contact = linearize_trim(trim, jacobian=jacobian)
     return GapContactComparison(plant, friction, gap, contact)

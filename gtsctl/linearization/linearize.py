@@ -393,13 +393,14 @@ def _same(m1: LinearModel, m2: LinearModel) -> bool:
     return True
 
 
-@new_form("linearize(plant, x, tau, params, *, friction=None, jacobian='analytic', band=...)", renamed={"method": "jacobian"})
+@new_form("linearize(plant, x, tau, *, params=..., friction=None, jacobian='analytic', band=...)", positional=3,
+          renamed={"method": "jacobian"})
 def linearize(
     plant: str,
     x: Sequence[float],
     tau: float = 0.0,
-    params: GearboxParams = TABLE1,
     *,
+    params: GearboxParams = TABLE1,
     friction: str | None = None,
     jacobian: str = "analytic",
     band: float = DEFAULT_BAND,
@@ -552,7 +553,7 @@ def linearize_trim(trim: Trim, *, jacobian: str = "analytic", band: float = DEFA
     >>> round(float(abs(lin.model.eigenvalues[0])), 3)                   # contact pole (closing note, issue 5)
     6.667
     """
-    return linearize(trim.plant, trim.states, trim.tau, trim.params, friction=trim.friction,
+    return linearize(trim.plant, trim.states, trim.tau, params=trim.params, friction=trim.friction,
                      jacobian=jacobian, band=band)
 
 

@@ -38,6 +38,7 @@ from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.params import TABLE1, GearboxParams
 from gtsctl.systems.plants import PLANT_KINDS, STATE_NAMES, make_plant
 from gtsctl.validation import choice, instance, real_scalar, shown
+from gtsctl.vocabulary import new_form
 
 __all__ = [
     "Trim",
@@ -210,10 +211,11 @@ class Trim:
                 f"tau={self.tau:.6g} N m, residual={self.residual:.2g})")
 
 
+@new_form("find_trim(plant, *, params=..., omega_m=0.0, theta_l=0.0, ...)", positional=1)
 def find_trim(
     plant: str,
-    params: GearboxParams = TABLE1,
     *,
+    params: GearboxParams = TABLE1,
     omega_m: float = 0.0,
     theta_l: float = 0.0,
     q_guess: float | None = None,
@@ -361,4 +363,4 @@ def find_equilibrium(plant: str, params: GearboxParams = TABLE1, **options) -> T
     """
     if "omega_m" in options:
         raise GtsctlInputError("find_equilibrium fixes omega_m = 0; use find_trim for a steady rotation")
-    return find_trim(plant, params, omega_m=0.0, **options)
+    return find_trim(plant, params=params, omega_m=0.0, **options)
