@@ -207,7 +207,7 @@ def run(out_dir, quick: bool = False) -> Comparison:
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    ctrl = fl_feedback(TABLE1, POLES, r=R)
+    ctrl = fl_feedback(POLES, r=R, params=TABLE1)
     ev = _event_row(ctrl)
     plain = [_plain_row(ctrl, h) for h in (MAX_STEPS_QUICK if quick else MAX_STEPS_FULL)]
     rows = [ev] + plain

@@ -381,7 +381,7 @@ impact resets the speeds):"""),
     ("code", """\
 from gtsctl.simulation.events import simulate_events, fl_feedback
 
-law = fl_feedback(gtsctl.TABLE1, -3.0, 2.0)
+law = fl_feedback(-3.0, 2.0, params=gtsctl.TABLE1)
 ev = simulate_events("hybrid4", law, (2.0, 0.5, 10.0, 1.0), 10.0, params=gtsctl.TABLE1)
 for e in ev.events:
     print(f"t = {e.t:.6f} s: {e.guard}")

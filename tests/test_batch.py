@@ -197,7 +197,7 @@ def test_event_and_switch_counts_match_scipy(plant, friction):
     batch = run_batch(loop, x0=x0, t_eval=np.linspace(0.0, 10.0, 101))
     want_ev, want_sw = [], []
     for row in x0:
-        ref = simulate_events(plant, fl_feedback(TABLE1, -3, 2.0), row, 10.0, params=TABLE1, method="DOP853",
+        ref = simulate_events(plant, fl_feedback(-3, 2.0, params=TABLE1), row, 10.0, params=TABLE1, method="DOP853",
                               backend="scipy", friction=friction, rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL, t_eval=3)
         assert ref.backend == "scipy"
         want_ev.append(len(ref.events))

@@ -37,7 +37,7 @@ def _runs(plant, friction, scenario, **kw):
     """One scenario; scipy's DOP853 (the independent back end) unless ``kw`` says otherwise."""
     kw = {"method": "DOP853", "backend": "scipy", **kw}
     x0, r, poles = SCENARIOS[scenario]
-    law = fl_feedback(TABLE1, poles, r)
+    law = fl_feedback(poles, r, params=TABLE1)
     return simulate_events(plant, law, x0, T_FINAL, params=TABLE1, friction=friction, t_eval=GRID, **kw)
 
 

@@ -225,7 +225,7 @@ def test_stiction_holds_then_breaks_away_at_F_s():
 # --------------------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def paper_controller():
-    return fl_feedback(TABLE1, poles=-3.0, r=2.0)
+    return fl_feedback(poles=-3.0, r=2.0, params=TABLE1)
 
 
 @pytest.mark.parametrize("plant, friction", [("hybrid4", None), ("physical", "two-line"), ("physical", "stribeck")])
@@ -277,7 +277,7 @@ def test_closed_loop_event_times_converge(paper_controller):
 
 def test_fl_feedback_is_the_paper_law(pvec):
     # eq. 29 with eq. 31's k = [81, 108, 54, 12], M = 81, through gtsctl.models.fl_law (tolerance 1e-12)
-    ctrl = fl_feedback(TABLE1, poles=-3.0, r=2.0)
+    ctrl = fl_feedback(poles=-3.0, r=2.0, params=TABLE1)
     assert ctrl.k == (81.0, 108.0, 54.0, 12.0) and ctrl.M == 81.0
     x = [2.0, 0.5, 10.0, 1.0]
     z = fl_transform(x, pvec)
@@ -361,7 +361,7 @@ def test_removable_jump_criterion(pvec):
     assert jump == pytest.approx(2.0 * TABLE1.a1 / B, rel=1e-12)
     assert open_loop.jump_excess(0.0, x, 0) > 0.0
     off = _FrozenPlant("smooth", TABLE1, dyn.FRICTION_TWO_LINE,
-                       fl_feedback(TABLE1.replace(a1=1.1 * TABLE1.a1), r=2.0), "stick")
+                       fl_feedback(r=2.0, params=TABLE1.replace(a1=1.1 * TABLE1.a1)), "stick")
     assert off.jump_excess(0.0, x, 0) == pytest.approx(0.2 * TABLE1.a1 / B, rel=1e-6)
 
 
@@ -452,7 +452,7 @@ def test_recorded_q_and_T_mesh_match_the_plant_output_function(plant, friction, 
     from gtsctl.systems.plants import make_plant
 
     p = TABLE1
-    law = fl_feedback(p, -3, 2.0) if control == "fl" else control
+    law = fl_feedback(-3, 2.0, params=p) if control == "fl" else control
     res = simulate_events(plant, law, PAPER_X0, 10.0, params=p, friction=friction, t_eval=1001, method=method)  # numba; scipy
     assert res.q.shape == res.T_mesh.shape == res.t.shape
     sysp = make_plant(plant, p, **({"friction": friction} if friction else {}))

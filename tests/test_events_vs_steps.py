@@ -42,7 +42,7 @@ def test_event_row_switch_count_is_what_simulate_events_reports(quick):
     # independent re-run of simulate_events on the same scenario; the table must carry its
     # switch_count and contact-entry events unchanged (exact integers / same floats).
     _, comp = quick
-    ev = simulate_events("hybrid4", fl_feedback(TABLE1, -3.0, r=2.0), (2.0, 0.5, 10.0, 1.0), 10.0, params=TABLE1)
+    ev = simulate_events("hybrid4", fl_feedback(-3.0, r=2.0, params=TABLE1), (2.0, 0.5, 10.0, 1.0), 10.0, params=TABLE1)
     row = comp.rows[0]
     assert row.method == "events"
     assert row.switch_count == ev.switch_count

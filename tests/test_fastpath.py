@@ -197,7 +197,7 @@ def test_explicit_scipy_backend_is_the_scipy_engine(kernels):
 
     t = np.linspace(0.0, 1.0, 11)
     b = FastClosedLoop(plant="hybrid4").simulate(t_eval=t, backend="scipy")
-    ref = simulate_events("hybrid4", fl_feedback(TABLE1, -3, PAPER_R), PAPER_X0, 1.0, params=TABLE1, method="RK45",
+    ref = simulate_events("hybrid4", fl_feedback(-3, PAPER_R, params=TABLE1), PAPER_X0, 1.0, params=TABLE1, method="RK45",
                           backend="scipy", t_eval=t, rtol=b.rtol, atol=b.atol)
     assert b.backend == "scipy" == ref.backend
     np.testing.assert_array_equal(b.x, ref.x)

@@ -21,7 +21,7 @@ X0, R = [2.0, 0.5, 10.0, 1.0], 2.0  # Sec. 5 of the paper
 
 
 def _run(sign_at_rest, **kw):
-    law = fl_feedback(TABLE1, -3.0, R, sign_at_rest=sign_at_rest)
+    law = fl_feedback(-3.0, R, sign_at_rest=sign_at_rest, params=TABLE1)
     return simulate_events("physical", law, X0, 10.0, params=TABLE1, friction="stribeck", t_eval=11, **kw)
 
 
@@ -73,8 +73,8 @@ def test_python_callable_law_uses_the_same_convention(outcomes):
     # equals the law at omega_m = +-1e-300 on the side of the uncompensated torque (hand:
     # the convention's definition); 'zero' equals the law at omega_m = 0 (sign(0) = 0)
     x = [2.0, 0.0, 2.0 * TABLE1.k_g, 0.0]
-    zero = fl_feedback(TABLE1, -3.0, R)
-    torque = fl_feedback(TABLE1, -3.0, R, sign_at_rest="torque")
+    zero = fl_feedback(-3.0, R, params=TABLE1)
+    torque = fl_feedback(-3.0, R, sign_at_rest="torque", params=TABLE1)
     tau0 = zero(0.0, x)
     assert torque(0.0, x) == zero(0.0, [x[0], x[1], x[2], np.copysign(1e-300, tau0)])
     assert torque(0.0, x) != tau0  # the compensation a1 / (Lg Lf^3 h ...) is not zero

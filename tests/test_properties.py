@@ -339,7 +339,7 @@ def test_engine_agrees_with_scipy_events(_numba, p, config, r, dx):
     params = TABLE1.replace(**p)
     q0 = dx[2] * (params.alpha_r if dx[2] >= 0.0 else params.alpha_l)  # in the closed gap [-alpha_l, alpha_r]
     x0 = (dx[0], dx[1], params.k_g * dx[0] + q0, 0.5 * dx[1])
-    law = fl_feedback(params, -3.0, r)
+    law = fl_feedback(-3.0, r, params=params)
     kw = dict(friction=friction, t_eval=21, rtol=1e-12, atol=1e-14,
               max_step=float(os.environ.get("GTSCTL_PROP_MAX_STEP", "inf")))
     a = _run_or_verdict(plant, law, x0, 2.0, params=params, method="RK45", backend="numba", **kw)
@@ -374,7 +374,7 @@ def test_a_trial_stage_beyond_the_limit_is_no_divergence(_numba):
     from gtsctl.simulation.events import fl_feedback, simulate_events
 
     params = TABLE1.replace(**_FALSE_DIVERGENCE)
-    law = fl_feedback(params, -3.0, 0.0)
+    law = fl_feedback(-3.0, 0.0, params=params)
     x0 = (0.0, 0.5, 0.0, 0.25)
     ok = simulate_events("hybrid4", law, x0, 3.0, params=params, t_eval=3, method="RK45", backend="numba")
     small = simulate_events("hybrid4", law, x0, 3.0, params=params, t_eval=3, method="DOP853", backend="scipy",

@@ -301,7 +301,7 @@ def test_events_route_takes_q_and_T_mesh_from_the_engine(plant, kw):
     from gtsctl.simulation.events import fl_feedback, simulate_events
 
     res = simulate(plant, **kw, t_eval=501)
-    law = kw.get("open_loop_torque", 0.0) if kw.get("controller") == "none" else fl_feedback(TABLE1, -3, 2.0)
+    law = kw.get("open_loop_torque", 0.0) if kw.get("controller") == "none" else fl_feedback(-3, 2.0, params=TABLE1)
     ev = simulate_events(plant, law, (2.0, 0.5, 10.0, 1.0), 10.0, params=TABLE1, friction=kw.get("friction"), t_eval=501,
                          method="RK45", rtol=1e-10, atol=1e-12)  # the one default (DEFAULT_RTOL, DEFAULT_ATOL)
     assert np.array_equal(res.T_mesh, ev.T_mesh) and np.array_equal(res.q, ev.q)

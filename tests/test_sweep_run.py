@@ -80,7 +80,7 @@ def test_event_count_is_the_single_event_runs():
     from gtsctl.simulation.rk45 import DEFAULT_ATOL, DEFAULT_RTOL
 
     table = run_sweep(HYBRID, progress=False)
-    law = fl_feedback(TABLE1, -3, 2.0)  # design = "nominal": the controller is designed on Table 1
+    law = fl_feedback(-3, 2.0, params=TABLE1)  # design = "nominal": the controller is designed on Table 1
     want = []
     for _, row in table.iloc[[0, 2, 5]].iterrows():  # both gaps, three J_l draws
         prm = TABLE1.replace(alpha_r=row.gap, alpha_l=row.gap, J_l=0.5 * (1 + row.J_l_error))

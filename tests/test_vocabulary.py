@@ -164,6 +164,7 @@ ONE_ORDER = {
     "simulate_pid_loop": ["loop", "x0", "t_final"],  # r is the loop's (PIDLoop)
     "find_trim": ["plant"],
     "linearize": ["plant", "x", "tau"],  # the scenario is the operating point
+    "fl_feedback": ["poles", "r"],  # a controller: its design, the reference; params= the design model
     "DeadZoneDF": ["self", "k", "alpha"],
     "FrictionBacklashDF": ["self", "k", "alpha"],  # gain first, then the gap, as DeadZoneDF
 }
@@ -203,6 +204,8 @@ X0 = [2.0, 0.5, 10.0, 1.0]
     (lambda: gtsctl.SolverOptions(integrator="RK45"), "SolverOptions(method="),
     (lambda: gtsctl.linearize("smooth", [0, 0, 0, 1.0], 0.0, gtsctl.TABLE1), "linearize(plant, x, tau, *, params="),
     (lambda: gtsctl.find_trim("physical", gtsctl.TABLE1), "find_trim(plant, *, params="),
+    (lambda: gtsctl.fl_feedback(gtsctl.TABLE1, -3.0, 2.0), "fl_feedback(poles, r, *, params="),
+    (lambda: gtsctl.fl_feedback(gtsctl.TABLE1), "fl_feedback(poles, r, *, params="),
 ])
 def test_an_old_form_is_one_line_naming_the_new_one(call, new_form):
     with pytest.raises(TypeError) as info:

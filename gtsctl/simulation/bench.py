@@ -514,7 +514,7 @@ def _time_entry_points(t_eval, rtol: float, atol: float, repeat: int) -> dict:
     from gtsctl.simulation.simulator import SolverOptions, simulate
 
     x0 = np.array(PAPER_X0, dtype=float)
-    law = fl_feedback(TABLE1, PAPER_POLES, PAPER_R)
+    law = fl_feedback(PAPER_POLES, PAPER_R, params=TABLE1)
     loop = FastClosedLoop(plant=ENTRY_PLANT)
     solver = SolverOptions(rtol=rtol, atol=atol)  # RK45, simulate()'s integrator and the compiled engine's
     n = int(t_eval.size)

@@ -149,7 +149,7 @@ def run_events_bench(plant: str = "hybrid4", friction: str | None = None, repeat
     loop = FastClosedLoop(plant=plant, friction=fr if plant == "physical" else "viscous")
     t_eval = np.linspace(0.0, PAPER_T_FINAL, int(n_points))
     x0 = np.array(PAPER_X0)
-    law = fl_feedback(TABLE1, PAPER_POLES, PAPER_REFERENCE)
+    law = fl_feedback(PAPER_POLES, PAPER_REFERENCE, params=TABLE1)
     sys_ = loop.system()
     ev_fr = fr if plant == "physical" else None
 

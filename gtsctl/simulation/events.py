@@ -23,8 +23,7 @@ Outputs are interpolated from the segments' dense output onto the requested grid
 
 Notes
 -----
-A hybrid4 state that starts on a flank gets the plastic-impact reset at t = 0 (not
-recorded as an event); one that starts beyond a flank is rejected.
+A hybrid4 state starting on a flank gets the plastic-impact reset at t = 0 (no event); one beyond a flank is rejected.
 """
 
 from __future__ import annotations
@@ -159,10 +158,9 @@ class FLFeedback:
         return tau
 
 
-def fl_feedback(
-    params: GearboxParams = TABLE1, poles=PAPER_POLES, r: float = 2.0, tau_max: float = math.inf,
-    sign_at_rest: str = "zero",
-) -> FLFeedback:
+@new_form("fl_feedback(poles, r, *, params=..., tau_max=inf, sign_at_rest='zero')", positional=2)
+def fl_feedback(poles=PAPER_POLES, r: float = 2.0, *, params: GearboxParams = TABLE1, tau_max: float = math.inf,
+                sign_at_rest: str = "zero") -> FLFeedback:
     """The paper's closed-loop controller as state feedback ``tau(t, x)`` for :func:`simulate_events`.
 
     FL law (smooth model) + outer loop with ``poles``.  The same law as a python-control
@@ -172,7 +170,7 @@ def fl_feedback(
     Parameters
     ----------
     params : GearboxParams
-        Model parameters the law is designed on.
+        Model parameters the law is designed on (keyword-only: the one order, docs/vocabulary.md).
     poles : float or sequence of 4
         Closed-loop chain poles (eq. 31: all at -3 gives k = [81, 108, 54, 12], M = 81).
     r : float
@@ -206,6 +204,8 @@ def fl_feedback(
     >>> law.k, law.M
     ((81.0, 108.0, 54.0, 12.0), 81.0)
     """
+    if isinstance(poles, GearboxParams):  # the old order fl_feedback(params, poles, r), for one release
+        raise GtsctlTypeError("fl_feedback(params, ...) is an old form: the new form is fl_feedback(poles, r, *, params=...)")
     instance("params", params, GearboxParams)
     r, sign_at_rest = real_scalar("r", r, unit="rad"), choice("sign_at_rest", sign_at_rest, tuple(SIGN_AT_REST))
     if not real_scalar("tau_max", tau_max, allow_inf=True, unit="N m") > 0.0:

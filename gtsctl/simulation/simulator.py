@@ -230,7 +230,7 @@ def _simulate_events(plant, params, x0, r, t_final, t_eval, poles, tau_max, fric
 
     design_params = params if design_params is None else design_params
     if controller == "fl":
-        law = events.fl_feedback(design_params, poles, r, tau_max, sign_at_rest=sign_at_rest)
+        law = events.fl_feedback(poles, r, tau_max=tau_max, sign_at_rest=sign_at_rest, params=design_params)
     else:
         law = float(open_loop_torque)
     loop_kw = {} if outer_loop is None else {"outer_loop": outer_loop, "outer_loop_x0": outer_loop_x0}
