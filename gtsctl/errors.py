@@ -56,6 +56,11 @@ def user_stacklevel() -> int:
     int
         Counted from the function that calls :func:`warnings.warn` (1 = that function).
 
+    See Also
+    --------
+    warnings.warn : takes it as ``stacklevel``.
+    gtsctl.design.outer_loop.normalize_poles : warns with it (poles with Re >= 0).
+
     Examples
     --------
     >>> import warnings
