@@ -60,3 +60,16 @@ def upstream_bug(present: bool, description: str) -> None:
 
         pytest.skip(f"UPSTREAM FIXED in control {control.__version__}: {description}; "
                     "gtsctl's workaround still works, this canary can be removed")
+
+
+_SLOW = frozenset(line.strip() for line in
+                  (__import__("pathlib").Path(__file__).with_name("slow_tests.txt")).read_text().splitlines()
+                  if line.strip() and not line.startswith("#"))
+
+
+def pytest_collection_modifyitems(config, items):
+    """Mark the tests of tests/slow_tests.txt (measured >= 1 s, tools/slow_tests.py) as slow, so that
+    ``pytest -m "not slow"`` is the contributor's inner loop (README, Tests)."""
+    for item in items:
+        if item.nodeid.split("[", 1)[0] in _SLOW:
+            item.add_marker(pytest.mark.slow)
