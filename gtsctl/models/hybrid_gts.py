@@ -58,19 +58,25 @@ from gtsctl.models.loop import linear_controller_field, linear_controller_output
 from gtsctl.models.registry import FRICTION_STRIBECK, FRICTION_TWO_LINE, PLANT_HYBRID4, PLANT_PHYSICAL
 
 __all__ = [
-    "CTRL_CONSTANT", "CTRL_FL", "CTRL_LINEAR", "CTRL_FL_LINEAR", "SLIDE_STICK", "SLIDE_CROSS", "SIGN_ZERO", "SIGN_TORQUE",
+    "CTRL_CONSTANT", "CTRL_FL", "CTRL_LINEAR", "CTRL_FL_LINEAR", "CTRL_TABLE", "MODE_STRIDE", "SLIDE_STICK", "SLIDE_CROSS", "SIGN_ZERO", "SIGN_TORQUE",
     "HOLD_NONE", "HOLD_STICTION", "HOLD_FILIPPOV", "HOLD_THROUGH",
     "G_RIGHT", "G_LEFT", "G_MESH", "G_ZERO", "G_LINE", "G_JUMP", "G_BREAKAWAY", "G_SLIP_UP", "G_SLIP_DOWN",
-    "N_GUARDS", "N_OUTPUTS", "OUTPUT_NAMES", "TINY_SPEED", "SLACK_ACC", "JUMP_RTOL",
+    "G_SAMPLE", "N_GUARDS", "N_OUTPUTS", "OUTPUT_NAMES", "TINY_SPEED", "SLACK_ACC", "JUMP_RTOL",
     "mode_pack", "mode_unpack", "mode_name",
     "gts_initial", "gts_field", "gts_controller_field", "gts_direction", "gts_guard", "gts_transition", "gts_code", "gts_outputs",
-    "gts_torque", "controller_torque", "jump_excess", "net_acceleration",
+    "gts_torque", "controller_torque", "table_torque", "jump_excess", "net_acceleration",
 ]
 
-CTRL_CONSTANT, CTRL_FL, CTRL_LINEAR, CTRL_FL_LINEAR = 0, 1, 2, 3
+CTRL_CONSTANT, CTRL_FL, CTRL_LINEAR, CTRL_FL_LINEAR, CTRL_TABLE = 0, 1, 2, 3, 4
 """Controller kinds: a constant torque; the FL law with the static outer loop v = M r - k z
 (eq. 29); a linear controller with states, tau = C xc + D [r, x1..x4] (e.g. the PID loop);
-the FL law with a linear outer loop with states, v = C xc + D [r, z1..z4] (a user's own)."""
+the FL law with a linear outer loop with states, v = C xc + D [r, z1..z4] (a user's own);
+a tabulated torque tau(t) (a measured record, open loop: :func:`table_torque` on the data's
+``tab``, one sample interval per mode, the sample instants the guard ``G_SAMPLE``)."""
+MODE_STRIDE = 72
+"""The mode integer is ``mode_pack(...) + MODE_STRIDE * k``: k the sample interval of a
+tabulated input (CTRL_TABLE; 0 otherwise), so the field of a mode is that interval's torque,
+continued smoothly past the next sample instant as every field is past its guards."""
 SLIDE_STICK, SLIDE_CROSS = 0, 1
 SIGN_ZERO, SIGN_TORQUE = 0, 1
 """What sign(omega_m) the FL law uses with the motor held at omega_m = 0 exactly (the knife
@@ -113,7 +119,8 @@ G_JUMP = 5  # passing through omega_m = 0: a friction jump appears in the closed
 G_BREAKAWAY = 6  # stuck by stiction: |A| - F_s rises through 0
 G_SLIP_UP = 7  # stuck by Filippov sliding: the field on the + side turns away from omega_m = 0
 G_SLIP_DOWN = 8  # ... on the - side
-N_GUARDS = 9
+G_SAMPLE = 9  # tabulated input: t - t_{k+1}, the next sample instant (the interval index advances)
+N_GUARDS = 10
 
 OUTPUT_NAMES = ("tau", "fl_status", "q", "T_mesh", "mode", "z1", "z2", "z3", "z4")
 N_OUTPUTS = 9
@@ -193,7 +200,7 @@ def mode_unpack(mode):
     >>> all(mode_unpack(mode_pack(*m)) == m for m in combos), len({mode_pack(*m) for m in combos})
     (True, 72)
     """
-    return mode % 3 - 1, (mode // 3) % 3 - 1, (mode // 9) % 2 + 1, mode // 18
+    return mode % 3 - 1, (mode // 3) % 3 - 1, (mode // 9) % 2 + 1, (mode // 18) % 4
 
 
 def mode_name(mode: int) -> str:
@@ -227,6 +234,8 @@ def mode_name(mode: int) -> str:
     if hold:
         words.append({HOLD_STICTION: "stiction", HOLD_FILIPPOV: "Filippov sliding",
                       HOLD_THROUGH: "passing through omega_m = 0"}[hold])
+    if mode >= MODE_STRIDE:
+        words.append(f"sample interval {int(mode) // MODE_STRIDE}")
     return ", ".join(words)
 
 
@@ -246,7 +255,7 @@ def _effective(x, mode):
     if hold == HOLD_THROUGH and x[3] != 0.0:
         s = _sgn(x[3])
         if s != side:
-            return mode_pack(region, s, line, hold)
+            return mode_pack(region, s, line, hold) + (mode - mode % MODE_STRIDE)
     return mode
 
 
@@ -423,8 +432,46 @@ def gts_controller_field(t, x, mode, d, out):
         linear_controller_field(x[4], c.r, z1, z2, z3, z4, d.lc, out)
 
 
-def _torque(t, x, side, d):
-    """Controller torque and status with sign(omega_m) frozen to ``side`` (0: omega_m = 0)."""
+def table_torque(t, k, tab):
+    """The tabulated torque of sample interval ``k`` at time t [N m]: tau_k + s_k (t - t_k).
+
+    ``tab`` rows are (t_k [s], tau_k [N m], s_k [N m/s]): s_k = 0 for a zero-order hold,
+    the slope to the next sample for linear interpolation (0 on the last row: the last value
+    is held).  Beyond t_{k+1} the line of interval k continues (the frozen mode's field is
+    smooth past its guard; the guard G_SAMPLE moves the run to interval k + 1 exactly there).
+
+    Parameters
+    ----------
+    t : float
+        Time [s].
+    k : int
+        Sample interval (the mode's ``mode // MODE_STRIDE``).
+    tab : ndarray, shape (n, 3)
+        The table (:class:`gtsctl.simulation.tabulated.TabulatedInput` builds it).
+
+    Returns
+    -------
+    float
+        Motor torque [N m].
+
+    See Also
+    --------
+    controller_torque, gts_guard : G_SAMPLE is t - t_{k+1}.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> tab = np.array([[0.0, 1.0, 10.0], [0.1, 2.0, 0.0]])   # linear from 1 N m to 2 N m over 0.1 s
+    >>> table_torque(0.05, 0, tab), table_torque(0.2, 1, tab)
+    (1.5, 2.0)
+    """
+    return tab[k, 1] + tab[k, 2] * (t - tab[k, 0])
+
+
+def _torque(t, x, side, k, d):
+    """Controller torque and status with sign(omega_m) frozen to ``side`` (0: omega_m = 0), in sample interval k."""
+    if d.c.ctrl == CTRL_TABLE:
+        return table_torque(t, k, d.tab), 0
     if _has_jump(d.c) and (side == 0 or x[3] * side <= 0.0):
         if side == 0 and d.c.sign_at_rest == SIGN_TORQUE:
             # held at omega_m = 0: compensate friction in the direction the law commands
@@ -477,7 +524,7 @@ def gts_torque(t, x, mode, d):
     (3.0, 0)
     """
     region, side, line, hold = mode_unpack(_effective(x, mode))
-    return _torque(t, x, side, d)
+    return _torque(t, x, side, mode // MODE_STRIDE, d)
 
 
 def _plant_field(x, tau, region, f_m, d):
@@ -542,7 +589,7 @@ def gts_field(t, x, mode, d):
     370.0
     """
     region, side, line, hold = mode_unpack(_effective(x, mode))
-    tau, status = _torque(t, x, side, d)
+    tau, status = _torque(t, x, side, mode // MODE_STRIDE, d)
     if side == 0:
         if d.c.plant == PLANT_HYBRID4 and region != 0:
             return 0.0, 0.0, 0.0, 0.0  # the rigid pair at rest
@@ -552,17 +599,17 @@ def gts_field(t, x, mode, d):
     return _plant_field(x, tau, region, f_m, d)
 
 
-def _acc_at_zero(t, x, region, side, f_m, d):
+def _acc_at_zero(t, x, region, side, f_m, k, d):
     """d omega_m/dt at omega_m = 0 (side +-1: one-sided limit; 0: exactly 0) with friction f_m."""
     w1 = x[1]
     if d.c.plant == PLANT_HYBRID4 and region != 0:
         w1 = side * TINY_SPEED / d.p.k_g
     xe = (x[0], w1, x[2], side * TINY_SPEED, x[4])
-    tau, status = _torque(t, xe, side, d)
+    tau, status = _torque(t, xe, side, k, d)
     return _plant_field(xe, tau, region, f_m, d)[3]
 
 
-def net_acceleration(t, x, region, side, d):
+def net_acceleration(t, x, region, side, d, k=0):
     """One-sided d omega_m/dt just beside omega_m = 0 on ``side``, with sliding friction there.
 
     The closed-loop acceleration at omega_m = side * TINY_SPEED: the controller sees that side
@@ -583,6 +630,8 @@ def net_acceleration(t, x, region, side, d):
         +1 or -1: the side of omega_m = 0.
     d : GtsData
         The loop's data (:class:`~gtsctl.simulation.hybrid.gts.GtsData`).
+    k : int
+        Sample interval of a tabulated input (CTRL_TABLE; unused otherwise).
 
     Returns
     -------
@@ -607,10 +656,10 @@ def net_acceleration(t, x, region, side, d):
     [50.0, 150.0]
     """
     f = motor_friction_branch(side * TINY_SPEED, d.p, d.c.friction, side, 1)
-    return _acc_at_zero(t, x, region, side, f, d)
+    return _acc_at_zero(t, x, region, side, f, k, d)
 
 
-def jump_excess(t, x, region, d):
+def jump_excess(t, x, region, d, k=0):
     """|a+ - a-| - JUMP_RTOL (|a+| + |a-| + J0) [rad/s^2] at omega_m = 0 (<= 0: removable).
 
     a+-: closed-loop one-sided d omega_m/dt (:func:`net_acceleration`); J0: the same jump
@@ -628,6 +677,8 @@ def jump_excess(t, x, region, d):
         Dead-zone branch / contact flank (+1, 0, -1).
     d : GtsData
         The loop's data (:class:`~gtsctl.simulation.hybrid.gts.GtsData`).
+    k : int
+        Sample interval of a tabulated input (CTRL_TABLE; unused otherwise).
 
     Returns
     -------
@@ -660,8 +711,8 @@ def jump_excess(t, x, region, d):
     >>> bool(jump_excess(0.0, x, 0, dfl) <= 0.0)
     True
     """
-    a_up = net_acceleration(t, x, region, 1, d)
-    a_down = net_acceleration(t, x, region, -1, d)
+    a_up = net_acceleration(t, x, region, 1, d, k)
+    a_down = net_acceleration(t, x, region, -1, d, k)
     j_up = 0.0
     j_down = 0.0
     for side in (1, -1):
@@ -679,16 +730,16 @@ def jump_excess(t, x, region, d):
     return abs(a_up - a_down) - JUMP_RTOL * scale
 
 
-def _breakaway(t, x, region, d):
+def _breakaway(t, x, region, k, d):
     """> 0 iff |applied torque| > F_s at omega_m = 0 (scaled by 1/inertia)."""
     F_s = d.p.F_s
-    return max(_acc_at_zero(t, x, region, 0, F_s, d), -_acc_at_zero(t, x, region, 0, -F_s, d))
+    return max(_acc_at_zero(t, x, region, 0, F_s, k, d), -_acc_at_zero(t, x, region, 0, -F_s, k, d))
 
 
 def _contact_torque(t, x, mode, d):
     """Constraint torque T of the rigid pair (hybrid4) in ``mode`` [N m]."""
     region, side, line, hold = mode_unpack(_effective(x, mode))
-    tau, status = _torque(t, x, side, d)
+    tau, status = _torque(t, x, side, mode // MODE_STRIDE, d)
     f_m = motor_friction_branch(x[3], d.p, d.c.friction, side, line)
     return hybrid4_contact_torque_given(x, tau, d.p, f_m)[1]
 
@@ -729,7 +780,7 @@ def gts_direction(i, mode, d):
     (G_LEFT -1), omega_m falls through 0 (G_ZERO, -side), |omega_m| rises through v_sw (G_LINE +1):
 
     >>> [gts_direction(i, mode_pack(0, 1, 1, HOLD_NONE), d) for i in range(N_GUARDS)]
-    [1, -1, 0, -1, 1, 0, 0, 0, 0]
+    [1, -1, 0, -1, 1, 0, 0, 0, 0, 0]
 
     On the right flank the mesh torque T ends the contact falling through 0 (-region):
 
@@ -738,6 +789,8 @@ def gts_direction(i, mode, d):
     """
     region, side, line, hold = mode_unpack(mode)
     plant = d.c.plant
+    if i == G_SAMPLE:  # a tabulated input: the next sample instant, if there is one
+        return 1 if d.c.ctrl == CTRL_TABLE and mode // MODE_STRIDE + 1 < d.tab.shape[0] else 0
     if i == G_RIGHT:
         if plant == PLANT_HYBRID4 and region == 0:
             return 1
@@ -827,6 +880,9 @@ def gts_guard(i, t, x, mode, d):
     """
     p = d.p
     region, side, line, hold = mode_unpack(mode)
+    k = mode // MODE_STRIDE
+    if i == G_SAMPLE:
+        return t - d.tab[k + 1, 0]
     if i == G_RIGHT:
         return x[2] - p.k_g * x[0] - p.alpha_r
     if i == G_LEFT:
@@ -840,33 +896,33 @@ def gts_guard(i, t, x, mode, d):
             return abs(x[3]) - switching_speed(p.a1, p.b1, p.a2, p.b2)
         return side * x[3] - switching_speed(p.a1, p.b1, p.a2, p.b2)
     if i == G_JUMP:
-        return jump_excess(t, x, region, d)
+        return jump_excess(t, x, region, d, k)
     if i == G_BREAKAWAY:
-        return _breakaway(t, x, region, d)
+        return _breakaway(t, x, region, k, d)
     if i == G_SLIP_UP:
-        return net_acceleration(t, x, region, 1, d)
-    return -net_acceleration(t, x, region, -1, d)
+        return net_acceleration(t, x, region, 1, d, k)
+    return -net_acceleration(t, x, region, -1, d, k)
 
 
 # --------------------------------------------------------------------------------------
 # transitions
 # --------------------------------------------------------------------------------------
-def _select_at_zero(t, x, region, came_from, exiting, d):
+def _select_at_zero(t, x, region, came_from, exiting, k, d):
     """(side, hold) of the motor at omega_m = 0.
 
     ``came_from`` is the side before (0: none); ``exiting`` the stuck-mode guard that just
     fired (EXIT_*), which is then trusted: at its root the deciding quantity is zero up to
     rounding, so it is not re-tested.
     """
-    net_up = net_acceleration(t, x, region, 1, d)
-    net_down = net_acceleration(t, x, region, -1, d)
+    net_up = net_acceleration(t, x, region, 1, d, k)
+    net_down = net_acceleration(t, x, region, -1, d, k)
     stiction = d.c.friction == FRICTION_STRIBECK
     if exiting == EXIT_SLIP_UP or exiting == EXIT_SLIP_DOWN:
         s = 1 if exiting == EXIT_SLIP_UP else -1
         if s * (net_up if s > 0 else net_down) >= -SLACK_ACC:
             return s, HOLD_NONE
     elif exiting == EXIT_BREAKAWAY:
-        a0 = _acc_at_zero(t, x, region, 0, 0.0, d)
+        a0 = _acc_at_zero(t, x, region, 0, 0.0, k, d)
         s = 1 if a0 >= 0.0 else -1
         for side in (s, -s):
             if side * (net_up if side > 0 else net_down) >= -SLACK_ACC:
@@ -874,9 +930,9 @@ def _select_at_zero(t, x, region, came_from, exiting, d):
         return 0, HOLD_FILIPPOV
     elif d.c.sliding == SLIDE_CROSS and came_from != 0:
         return -came_from, HOLD_NONE  # diagnostic: never stick, always cross
-    elif stiction and _breakaway(t, x, region, d) <= 0.0:
+    elif stiction and _breakaway(t, x, region, k, d) <= 0.0:
         return 0, HOLD_STICTION
-    elif not stiction and jump_excess(t, x, region, d) <= 0.0:
+    elif not stiction and jump_excess(t, x, region, d, k) <= 0.0:
         # removable: the closed-loop field is continuous here; pass through, no events
         a = 0.5 * (net_up + net_down)
         if a != 0.0:
@@ -887,7 +943,7 @@ def _select_at_zero(t, x, region, came_from, exiting, d):
     up = net_up > 0.0
     down = net_down < 0.0
     if up and down:  # repulsive surface: follow the sign of the applied torque
-        a0 = _acc_at_zero(t, x, region, 0, 0.0, d)
+        a0 = _acc_at_zero(t, x, region, 0, 0.0, k, d)
         return (1 if a0 >= 0.0 else -1), HOLD_NONE
     if up:
         return 1, HOLD_NONE
@@ -903,8 +959,9 @@ def _line_of(w, d):
     return 2
 
 
-def _settle(t, x, region, came_from, exiting, d):
-    """Friction branch and (hybrid4) contact consistent with x: (mode, x1, x2, x3, x4)."""
+def _settle(t, x, region, came_from, exiting, k, d):
+    """Friction branch and (hybrid4) contact consistent with x in sample interval k: (mode, x1, x2, x3, x4),
+    the mode without the interval (``mode_pack``)."""
     x0, x1, x2, x3, xc = x[0], x[1], x[2], x[3], x[4]
     hybrid4 = d.c.plant == PLANT_HYBRID4
     mode = 0
@@ -914,7 +971,7 @@ def _settle(t, x, region, came_from, exiting, d):
         elif x3 != 0.0:
             side, hold = _sgn(x3), HOLD_NONE
         else:
-            side, hold = _select_at_zero(t, (x0, x1, x2, x3, xc), region, came_from, exiting, d)
+            side, hold = _select_at_zero(t, (x0, x1, x2, x3, xc), region, came_from, exiting, k, d)
         mode = mode_pack(region, side, _line_of(x3, d), hold)
         if side == 0 and hybrid4 and region != 0:
             x1 = 0.0  # the pair rests
@@ -925,7 +982,7 @@ def _settle(t, x, region, came_from, exiting, d):
                 if side != region:
                     region = 0
                     continue
-            elif _contact_torque(t, (x0, x1, x2, x3, xc), mode, d) * region < 0.0:  # the flanks would pull apart
+            elif _contact_torque(t, (x0, x1, x2, x3, xc), mode + MODE_STRIDE * k, d) * region < 0.0:  # the flanks would pull apart
                 region = 0
                 continue
         return mode, x0, x1, x2, x3
@@ -998,12 +1055,16 @@ def gts_initial(x, d):
             region = 1
         elif q < -p.alpha_l or (q == -p.alpha_l and qd < 0.0):
             region = -1
-    mode, y0, y1, y2, y3 = _settle(0.0, y, region, 0, EXIT_NONE, d)
+    mode, y0, y1, y2, y3 = _settle(0.0, y, region, 0, EXIT_NONE, 0, d)
     return 0, mode, y0, y1, y2, y3
 
 
 def gts_transition(i, t, x, mode, d):
     """(new mode, x1..x4) after guard ``i`` fired at (t, x) in ``mode``: the reset.
+
+    A sample instant of a tabulated input (G_SAMPLE) keeps the state and moves to the next
+    sample interval, settling the friction branch and the hybrid4 contact anew with the new
+    torque (a stuck motor may break away, a contact may open, at once).
 
     hybrid4's gap closing is a plastic impact (angles kept, speeds to the shared rigid-pair
     speed) followed by the contact test (the flanks stay together iff the mesh torque pushes);
@@ -1058,6 +1119,17 @@ def gts_transition(i, t, x, mode, d):
     >>> gts_transition(G_RIGHT, 0.0, (0.0, 0.0, 0.001, 1.0, xc), gap, dp) == (mode_pack(1, 1, 1, HOLD_NONE), 0.0, 0.0, 0.001, 1.0)
     True
     """
+    k = mode // MODE_STRIDE
+    if i == G_SAMPLE:
+        region, side, line, hold = mode_unpack(mode)
+        m, y0, y1, y2, y3 = _settle(t, x, region, side, EXIT_NONE, k + 1, d)
+        return m + MODE_STRIDE * (k + 1), y0, y1, y2, y3
+    m, y0, y1, y2, y3 = _transition(i, t, x, mode % MODE_STRIDE, k, d)
+    return m + MODE_STRIDE * k, y0, y1, y2, y3
+
+
+def _transition(i, t, x, mode, k, d):
+    """:func:`gts_transition` of the guards of the plant, in sample interval k (``mode`` without it)."""
     p = d.p
     region, side, line, hold = mode_unpack(mode)
     x0, x1, x2, x3, xc = x[0], x[1], x[2], x[3], x[4]
@@ -1065,7 +1137,7 @@ def gts_transition(i, t, x, mode, d):
         flank = 1 if i == G_RIGHT else -1
         if d.c.plant == PLANT_HYBRID4:  # the gap closes: plastic impact
             y0, y1, y2, y3 = hybrid4_impact(x, p)
-            return _settle(t, (y0, y1, y2, y3, xc), flank, side, EXIT_NONE, d)
+            return _settle(t, (y0, y1, y2, y3, xc), flank, side, EXIT_NONE, k, d)
         new_region = flank if region == 0 else 0  # physical: next dead-zone branch
         return mode_pack(new_region, side, line, hold), x0, x1, x2, x3
     if i == G_MESH:
@@ -1078,19 +1150,19 @@ def gts_transition(i, t, x, mode, d):
         return mode_pack(region, side, 2 if line == 1 else 1, hold), x0, x1, x2, x3
     if i == G_JUMP:  # back to a frozen branch with its omega_m = 0 guard
         if x3 == 0.0:
-            return _settle(t, x, region, side, EXIT_NONE, d)
+            return _settle(t, x, region, side, EXIT_NONE, k, d)
         return mode_pack(region, _sgn(x3), line, HOLD_NONE), x0, x1, x2, x3
     if i == G_ZERO:
         if d.c.plant == PLANT_HYBRID4 and region != 0:
             x1 = 0.0
-        return _settle(t, (x0, x1, x2, 0.0, xc), region, side, EXIT_NONE, d)
+        return _settle(t, (x0, x1, x2, 0.0, xc), region, side, EXIT_NONE, k, d)
     # leaving a stuck mode (breakaway or Filippov exit)
     exiting = EXIT_BREAKAWAY
     if i == G_SLIP_UP:
         exiting = EXIT_SLIP_UP
     elif i == G_SLIP_DOWN:
         exiting = EXIT_SLIP_DOWN
-    return _settle(t, (x0, x1, x2, 0.0, xc), region, 0, exiting, d)
+    return _settle(t, (x0, x1, x2, 0.0, xc), region, 0, exiting, k, d)
 
 
 # --------------------------------------------------------------------------------------

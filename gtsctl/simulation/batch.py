@@ -80,6 +80,9 @@ class BatchTask:
     dense_metrics : bool
         Also read peak |tau| and the settling time off each run's dense solution (method
         'events'; see :func:`run_batch`).
+    table : ndarray, shape (k, 3), optional
+        A tabulated torque (:meth:`~gtsctl.simulation.tabulated.TabulatedInput.table`) that
+        drives every run open loop instead of the loop's controller; None: the loop's controller.
 
     See Also
     --------
@@ -109,6 +112,7 @@ class BatchTask:
     first_index: int = 0
     method: str = "events"
     dense_metrics: bool = False
+    table: np.ndarray | None = None
 
 
 @dataclasses.dataclass(frozen=True)
@@ -494,6 +498,7 @@ def run_batch(
     on_error: str = "raise",
     method: str = "events",
     dense_metrics: bool = False,
+    controller: Any = None,
 ) -> BatchResult:
     """Simulate N runs of ``loop``: one per parameter set, initial state or reference.
 
@@ -537,6 +542,10 @@ def run_batch(
         whatever ``t``.  A run that needs only these metrics and its final state can take
         ``t=[0, t_final]`` (no output grid: the metrics-only mode of the sweeps).  Method
         'events' only.
+    controller : TabulatedInput, optional
+        A measured torque record that drives every run open loop in place of the loop's FL
+        controller (the loop then gives the plant and friction only): many parameter sets, one
+        record, as a fit's Jacobian needs.  Method 'events' only.
 
     Returns
     -------
@@ -578,10 +587,20 @@ def run_batch(
     if dense_metrics and method != "events":
         raise GtsctlInputError("dense_metrics=True needs method='events' (the state-decided path has no dense "
                                "solution to read)")
+    table = None
+    if controller is not None:
+        from gtsctl.simulation.tabulated import TabulatedInput
+
+        instance("controller", controller, TabulatedInput)
+        if method != "events" or dense_metrics:
+            raise GtsctlInputError("controller=TabulatedInput needs method='events' (the sample instants are events) "
+                                   "and no dense_metrics (they judge the FL loop's reference step)")
     if method == "ivp":
         exact._warn_state_decided(loop.plant, loop.friction, f"run_batch(FastClosedLoop(plant={loop.plant!r}))")
     fastpath._check_tolerances(rtol, atol, max_steps)
     t_eval = fastpath._time_grid(np.linspace(0.0, PAPER_T_FINAL, 1001) if t is None else t)
+    if controller is not None:
+        table = controller.table(float(t_eval[0]))
 
     x0_arr, r_arr = _numbers(x0, "x0"), _numbers(r, "r")
     if params is not None:
@@ -605,7 +624,7 @@ def run_batch(
     integer("chunksize", chunksize, minimum=1)
     tasks = [BatchTask(loop=loop, x0=x0_rows[s], plant_rows=plant_rows[s], design_rows=design_rows[s], r=r_rows[s],
                        t=t_eval, rtol=float(rtol), atol=float(atol), max_steps=int(max_steps), first_index=s.start,
-                       method=method, dense_metrics=bool(dense_metrics))
+                       method=method, dense_metrics=bool(dense_metrics), table=table)
              for s in _chunks(n, int(chunksize))]
     if executor is None:
         chunks = [run_chunk(task) for task in tasks]

@@ -53,6 +53,7 @@ from gtsctl.simulation.exact import outer_loop_data
 from gtsctl.simulation.hybrid.gts import NO_LINEAR, SIGN_AT_REST, GtsData, failure_message, gts_config, gts_data, \
     gts_model, python_controller, resolve_backend, run_gts
 from gtsctl.simulation.hybrid.trouble import loop_stiffness_problem
+from gtsctl.simulation.tabulated import TabulatedInput
 
 __all__ = [
     "EVENT_PLANTS",
@@ -227,8 +228,8 @@ def _check_inputs(plant, friction, x0, t_final, controller, sliding, on_chatter,
         fr = "two-line"
     x0 = np.asarray(real_vector("x0", x0, 4))
     t_final = real_scalar("t_final", t_final, positive=True, unit="s")
-    if not callable(controller):
-        real_scalar("controller", controller, unit="N m, or a callable tau(t, x)")
+    if not callable(controller) and not isinstance(controller, TabulatedInput):
+        real_scalar("controller", controller, unit="N m, a TabulatedInput, or a callable tau(t, x)")
     choice("sliding", sliding, SLIDING_POLICIES)
     choice("on_chatter", on_chatter, ("raise", "stop"))
     for name, val in (("rtol", rtol), ("atol", atol), ("max_event_rate", max_event_rate)):
@@ -277,9 +278,11 @@ def simulate_events(
     plant : {'hybrid4', 'physical', 'smooth'}
         Model (eqs. 8-11 with plastic impacts; eq. 1-3/7 with the exact dead zone;
         eqs. 17-18).
-    controller : float or callable
-        A constant motor torque [N m], or static state feedback ``tau = controller(t, x)``
-        (e.g. :func:`fl_feedback`).  A callback is evaluated with omega_m on the
+    controller : float, TabulatedInput or callable
+        A constant motor torque [N m], a measured torque record
+        (:class:`~gtsctl.simulation.tabulated.TabulatedInput`: open loop, every sample instant
+        an event of the run, not listed in ``events``), or static state feedback
+        ``tau = controller(t, x)`` (e.g. :func:`fl_feedback`).  A callback is evaluated with omega_m on the
         current friction branch: beyond omega_m = 0 it sees omega_m = +-1e-300, in a stuck
         mode exactly 0 (so sign(omega_m) in the controller switches with the plant's).
     x0 : sequence of 4 floats
@@ -402,7 +405,7 @@ def _run_events(plant, controller, x0, t_final, params, *, points, friction, t_e
     max_step = real_scalar("max_step", max_step, positive=True, allow_inf=True)
     instance("refine", refine, (bool, np.bool_))
     model = gts_model(plant)
-    lc = NO_LINEAR
+    lc, tab = NO_LINEAR, np.zeros((0, 3))
     if outer_loop is not None:
         if not isinstance(controller, FLController):
             raise GtsctlInputError(f"outer_loop needs an FLController as controller (the law), not {controller!r}")
@@ -412,6 +415,11 @@ def _run_events(plant, controller, x0, t_final, params, *, points, friction, t_e
         c = gts_config(plant, fr, design=controller, r=controller.r, tau_max=controller.tau_max, sliding=sliding,
                        sign_at_rest=controller.sign_at_rest, linear=None if outer_loop is None else "fl")
         pd = controller.params.vector()
+    elif isinstance(controller, TabulatedInput):  # a record: its sample instants are events (see tabulated.py)
+        c = gts_config(plant, fr, sliding=sliding, table=True)
+        pd = params.vector()
+        tab = controller.table(0.0)
+        max_event_rate, event_burst = controller.event_limits(max_event_rate, event_burst)
     elif callable(controller):
         c = gts_config(plant, fr, sliding=sliding)
         pd = params.vector()
@@ -431,7 +439,7 @@ def _run_events(plant, controller, x0, t_final, params, *, points, friction, t_e
     if stiff := loop_stiffness_problem(plant, params.vector(), pd if isinstance(controller, FLController) else None,
                                        t_final):  # a contact too fast for the time axis, before the run (issue 21)
         raise GtsctlNumericalError(stiff)
-    d = gts_data(params.vector(), pd, c, lc)
+    d = gts_data(params.vector(), pd, c, lc, tab)
 
     def run(times):
         return run_gts(model, d, x0, times, 0.0, t_final, backend=use, method=method, rtol=rtol, atol=atol,
@@ -455,7 +463,8 @@ def _run_events(plant, controller, x0, t_final, params, *, points, friction, t_e
     message = failure_message(raw, model, d, nfev_limit, state_limit, max_event_rate, event_burst)
     if raw.status not in (ST_OK, ST_CHATTER) or (raw.status == ST_CHATTER and on_chatter == "raise"):
         raise GtsctlNumericalError(message)
-    timeline = [Event(t, old, new, model.guard_names[g]) for t, old, new, g in raw.events]
+    timeline = [Event(t, old, new, model.guard_names[g]) for t, old, new, g in raw.events
+                if g != hg.G_SAMPLE or old != new]  # a record's sample instants: listed where they change the code
     status = "ok" if raw.status == ST_OK else "chattering"
     return (EventSimResult(
         plant=label, t=raw.t, x=raw.x, tau=raw.out[0], q=raw.out[_Q], T_mesh=raw.out[_T_MESH],
@@ -475,6 +484,8 @@ def _describe_controller(controller) -> str:
     """A few words on what drove the plant (for the result's scenario line)."""
     if isinstance(controller, FLController):
         return f"FL, k = {list(controller.k)}, M = {controller.M:g}"
+    if isinstance(controller, TabulatedInput):
+        return f"tabulated torque, {controller.t.size} samples, {controller.hold}"
     if callable(controller):
         return f"callback {getattr(controller, '__name__', type(controller).__name__)}"
     return f"constant torque {float(controller):g} N m"

@@ -291,11 +291,19 @@ def _exact_chunk(task):
 
     K = compile_model(gts_model(task.loop.plant))
     data = _loop_data(task.loop, 0.0)
+    rate, burst = MAX_EVENT_RATE, EVENT_BURST
+    if task.table is not None:  # open loop from a record: its sample instants are events (tabulated.py)
+        from gtsctl.simulation.tabulated import TabulatedInput
+
+        data = GtsData(data.p, data.pd, gts_config(task.loop.plant, task.loop.friction, table=True), data.lc,
+                       np.ascontiguousarray(task.table, dtype=float))
+        rate, burst = TabulatedInput(task.table[:, 0], task.table[:, 1]).event_limits(MAX_EVENT_RATE, EVENT_BURST,
+                                                                                      float(task.table[0, 0]))
     per_step = SAMPLES_PER_STEP if task.dense_metrics else 0
     args = (np.ascontiguousarray(task.x0, dtype=float), task.t, np.ascontiguousarray(task.plant_rows, dtype=float),
             np.ascontiguousarray(task.design_rows, dtype=float), np.ascontiguousarray(task.r, dtype=float), data.c,
-            data.lc,
-            float(task.rtol), float(task.atol), np.inf, 6 * int(task.max_steps) + 2, MAX_EVENT_RATE, EVENT_BURST,
+            data.lc, data.tab,
+            float(task.rtol), float(task.atol), np.inf, 6 * int(task.max_steps) + 2, rate, burst,
             STATE_LIMIT, True, np.zeros(3), per_step, MAX_METRIC_POINTS, SETTLING_BAND, SETTLING_MIN_DWELL)
     ensure_compiled(K.many, args, "event engine batch kernel")
     X, OUT, INFO, switches, DM = K.many(*args)

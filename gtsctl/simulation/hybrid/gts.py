@@ -42,7 +42,7 @@ from gtsctl.simulation.hybrid.stepper import _xt
 from gtsctl.simulation.hybrid.model import HybridModel, RawRun
 from gtsctl.validation import choice
 
-__all__ = ["GTS_PLANTS", "SIGN_AT_REST", "NO_LINEAR", "GtsConfig", "GtsData", "gts_model", "gts_config", "gts_data",
+__all__ = ["GTS_PLANTS", "SIGN_AT_REST", "NO_LINEAR", "NO_TABLE", "GtsConfig", "GtsData", "gts_model", "gts_config", "gts_data",
            "run_gts", "resolve_backend", "failure_message", "python_controller"]
 
 GTS_PLANTS = PLANT_CODES
@@ -117,6 +117,8 @@ class GtsConfig(NamedTuple):
 
 NO_LINEAR = (np.zeros((0, 0)), np.zeros((0, 5)), np.zeros((1, 0)), np.zeros((1, 5)))
 """The (A, B, C, D) of "no linear controller" (no states, zero output)."""
+NO_TABLE = np.zeros((0, 3))
+"""The table of "no tabulated input" (every configuration has the same field types for numba)."""
 
 
 class GtsData(NamedTuple):
@@ -137,6 +139,9 @@ class GtsData(NamedTuple):
         arrays of shapes (n_c, n_c), (n_c, 5), (1, n_c), (1, 5); inputs r [rad] and x1..x4
         (``CTRL_LINEAR``: output the torque [N m]) or z1..z4 (``CTRL_FL_LINEAR``: output v).
         Default :data:`NO_LINEAR` (n_c = 0, zero output).
+    tab : ndarray, shape (n, 3), optional
+        Tabulated torque of the ``CTRL_TABLE`` kind: rows (t_k [s], tau_k [N m], slope s_k
+        [N m/s]) (:func:`gtsctl.models.hybrid_gts.table_torque`); default :data:`NO_TABLE`.
 
     See Also
     --------
@@ -157,6 +162,7 @@ class GtsData(NamedTuple):
     pd: tuple
     c: GtsConfig
     lc: tuple = NO_LINEAR
+    tab: np.ndarray = NO_TABLE
 
 
 _GUARD_NAMES = {
@@ -167,6 +173,7 @@ _GUARD_NAMES = {
     hg.G_BREAKAWAY: "breakaway (|A| = F_s)",
     hg.G_SLIP_UP: "slip + (Filippov exit)",
     hg.G_SLIP_DOWN: "slip - (Filippov exit)",
+    hg.G_SAMPLE: "sample instant (tabulated input)",
 }
 
 
@@ -224,10 +231,10 @@ def _solution_metrics(DS, n, knots, t0, t_final, r, d, per_step, max_points, ban
     DM[k, 3] = 1.0
 
 
-def _gts_many(X0, t_eval, PM, PD, R, c, lc, rtol, atol, max_step, max_nfev, max_event_rate, event_burst, state_limit,
+def _gts_many(X0, t_eval, PM, PD, R, c, lc, tab, rtol, atol, max_step, max_nfev, max_event_rate, event_burst, state_limit,
               refine, ctl, per_step, max_points, band, min_dwell):
     """Serial batch: run k from X0[k] with plant parameters PM[k], design parameters PD[k]
-    (rows in FIELDS order), reference R[k] and linear controller ``lc`` (X0 rows: plant and
+    (rows in FIELDS order), reference R[k], linear controller ``lc`` and table ``tab`` (X0 rows: plant and
     controller states).  Returns (Ys, OUTs, INFOs, switch counts, DMs); INFOs has 13 columns: the
     engine's 12 INFO slots, then the run's event count (rows of EV_META).  With ``per_step`` > 0
     the same run also samples its dense solution on metric_grid (``per_step``, ``max_points``) and
@@ -244,7 +251,7 @@ def _gts_many(X0, t_eval, PM, PD, R, c, lc, rtol, atol, max_step, max_nfev, max_
     for k in range(N):
         ck = GtsConfig(c.plant, c.friction, c.ctrl, c.tau0, R[k], c.k1, c.k2, c.k3, c.k4, c.M, c.tau_max,
                        c.sliding, c.sign_at_rest)
-        d = GtsData(_pvec(PM[k]), _pvec(PD[k]), ck, lc)
+        d = GtsData(_pvec(PM[k]), _pvec(PD[k]), ck, lc, tab)
         Y, OUT, CODES, EV_T, EV_META, INFO, KNOTS, DS = engine_dense(X0[k], t_eval, t_eval[0], t_eval[nt - 1], d, rtol,
                                                                      atol, max_step, max_nfev, max_event_rate,
                                                                      event_burst, state_limit, refine, ctl, per_step)
@@ -311,7 +318,7 @@ def gts_model(plant: str) -> HybridModel:
     --------
     >>> m = gts_model("hybrid4")
     >>> m.n_guards, m.guard_names[0]          # hybrid_gts.N_GUARDS; guard G_RIGHT, q - alpha_r
-    (9, 'gap closes (q = alpha_r)')
+    (10, 'gap closes (q = alpha_r)')
     >>> gts_model("physical").guard_names[0], gts_model("physical").field is m.field
     ('corner q = alpha_r', True)
     >>> gts_model("rigid")
@@ -325,7 +332,7 @@ def gts_model(plant: str) -> HybridModel:
 
 def gts_config(plant: str, friction: str, *, tau0: float = 0.0, design=None, r: float = 0.0,
                tau_max: float = math.inf, sliding: str = "stick", sign_at_rest: str = "zero",
-               linear: str | None = None) -> GtsConfig:
+               linear: str | None = None, table: bool = False) -> GtsConfig:
     """The :class:`GtsConfig` of a plant and its controller, by name.
 
     Open loop (constant ``tau0``) if ``design`` is None, else the FL law with the outer loop
@@ -354,6 +361,8 @@ def gts_config(plant: str, friction: str, *, tau0: float = 0.0, design=None, r: 
     linear : {None, 'torque', 'fl'}
         'torque': the torque is the data's linear controller on (r, x1..x4) (e.g. a PID);
         'fl': the FL law with the data's linear outer loop on (r, z1..z4).
+    table : bool
+        The torque is the data's table (``CTRL_TABLE``: a measured record, open loop).
 
     Returns
     -------
@@ -379,7 +388,9 @@ def gts_config(plant: str, friction: str, *, tau0: float = 0.0, design=None, r: 
     ...
     gtsctl.errors.GtsctlInputError: linear = 'pid'; choose 'torque', 'fl' or None
     """
-    if linear == "torque":
+    if table:
+        ctrl, k, M = hg.CTRL_TABLE, (0.0, 0.0, 0.0, 0.0), 0.0
+    elif linear == "torque":
         ctrl, k, M = hg.CTRL_LINEAR, (0.0, 0.0, 0.0, 0.0), 0.0
     elif linear == "fl":
         ctrl, k, M = hg.CTRL_FL_LINEAR, (0.0, 0.0, 0.0, 0.0), 0.0
@@ -396,8 +407,8 @@ def gts_config(plant: str, friction: str, *, tau0: float = 0.0, design=None, r: 
                      SIGN_AT_REST[sign_at_rest])
 
 
-def gts_data(p, pd, c, lc=NO_LINEAR) -> GtsData:
-    """:class:`GtsData` from parameter vectors, a config and a linear controller (A, B, C, D).
+def gts_data(p, pd, c, lc=NO_LINEAR, tab=NO_TABLE) -> GtsData:
+    """:class:`GtsData` from parameter vectors, a config, a linear controller (A, B, C, D) and a table.
 
     Parameters
     ----------
@@ -409,6 +420,8 @@ def gts_data(p, pd, c, lc=NO_LINEAR) -> GtsData:
     lc : tuple of 4 array_like, optional
         Linear controller (A, B, C, D), see :class:`GtsData`; converted to contiguous float
         arrays (what the compiled engine takes).
+    tab : array_like, shape (n, 3), optional
+        Tabulated torque (t_k, tau_k, s_k) of ``CTRL_TABLE``, see :class:`GtsData`.
 
     Returns
     -------
@@ -429,7 +442,8 @@ def gts_data(p, pd, c, lc=NO_LINEAR) -> GtsData:
     >>> [(m.dtype.name, m.shape) for m in d.lc]
     [('float64', (1, 1)), ('float64', (1, 5)), ('float64', (1, 1)), ('float64', (1, 5))]
     """
-    return GtsData(p, pd, c, tuple(np.ascontiguousarray(m, dtype=float) for m in lc))
+    return GtsData(p, pd, c, tuple(np.ascontiguousarray(m, dtype=float) for m in lc),
+                   np.ascontiguousarray(np.reshape(tab, (-1, 3)), dtype=float))
 
 
 def resolve_backend(requested: str) -> str:
