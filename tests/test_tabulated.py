@@ -110,7 +110,7 @@ def test_a_2khz_record_is_not_chattering():
     # 2000 sample events/s against the default rule of 50 per 50 ms: the limits make room for them
     t = np.arange(401) * 5e-4
     inp = TabulatedInput(t, 3.0 * np.sin(2 * np.pi * 10.0 * t))
-    assert inp.event_limits(1000.0, 50) == (3040.0, 152)  # 50 + 102 instants in a closed 50 ms window
+    assert inp.event_limits(1000.0, 50) == (3020.0, 151)  # 50 + (0.05 / 5e-4 + 1) instants in a closed 50 ms window
     res = simulate_events("physical", inp, [0.0] * 4, 0.2, P, friction="stribeck", backend="numba")
     assert res.ok and res.switch_count > 0
 
@@ -124,7 +124,8 @@ def test_run_batch_with_a_record_matches_simulate_events():
     for k, prm in enumerate(sets):
         one = simulate_events("physical", inp, [0.0] * 4, t[-1], prm, friction="stribeck", t_eval=t, backend="numba")
         np.testing.assert_array_equal(batch.x[k], one.x)  # the same compiled run: equal to the bit
-        np.testing.assert_array_equal(batch.outputs["tau"][k], inp.torque(t))
+        # the torque applied: the record's (the last instant is t_final, reached from the interval it ends)
+        np.testing.assert_array_equal(batch.outputs["tau"][k][:-1], inp.torque(t[:-1]))
         assert batch.switch_count[k] == one.switch_count
 
 

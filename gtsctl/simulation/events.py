@@ -8,6 +8,8 @@ declaration of :mod:`gtsctl.models.hybrid_gts` (modes, fields, guards with direc
 transitions); the engine of :mod:`gtsctl.simulation.hybrid` runs it on one of two back
 ends: the compiled one (numba, RK45 with dense output; the default) or scipy's
 ``solve_ivp`` (any method, DOP853 by default).  Both use the same guards, rules and chatter limit.
+Longer than 500 lines: the docstrings of FLController, fl_feedback and simulate_events (their
+Parameters and runnable examples) are half of it; the one front end of the engine stays whole.
 
 Guards (the table is in ``docs/events.md``): the hybrid4 gap closing (plastic impact) and
 the reversal of its contact torque; the corners of the physical dead zone; |omega_m| = v_sw

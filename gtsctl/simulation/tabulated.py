@@ -87,7 +87,7 @@ class TabulatedInput:
             raise GtsctlInputError(f"TabulatedInput: t[{int(np.flatnonzero(~np.isfinite(t))[0])}] is not finite")
         if not np.all(np.isfinite(tau)):
             i = int(np.flatnonzero(~np.isfinite(tau))[0])
-            raise GtsctlInputError(f"TabulatedInput: tau[{i}] = {tau[i]!r} is not finite")
+            raise GtsctlInputError(f"TabulatedInput: tau[{i}] = {float(tau[i])!r} is not finite")
         bad = np.flatnonzero(np.diff(t) <= 0.0)
         if bad.size:
             i = int(bad[0]) + 1
