@@ -36,7 +36,8 @@ EXIT_INTERRUPTED = 130
 EXIT_BROKEN_PIPE = 141
 """Exit status when standard output is closed by its reader (128 + SIGPIPE)."""
 
-SUBCOMMANDS = ("params", "design", "simulate", "reproduce", "bench", "linearize", "limit_cycle", "sweep", "warmup")
+SUBCOMMANDS = ("params", "design", "simulate", "reproduce", "bench", "linearize", "limit_cycle", "sweep", "warmup",
+               "experiment", "fit")
 """Modules of :mod:`gtsctl.cli`, one per subcommand, in ``--help`` order (the command is the
 module name with '-' for '_': ``limit-cycle``)."""
 

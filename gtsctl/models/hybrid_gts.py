@@ -462,7 +462,7 @@ def table_torque(t, k, tab):
     --------
     >>> import numpy as np
     >>> tab = np.array([[0.0, 1.0, 10.0], [0.1, 2.0, 0.0]])   # linear from 1 N m to 2 N m over 0.1 s
-    >>> table_torque(0.05, 0, tab), table_torque(0.2, 1, tab)
+    >>> float(table_torque(0.05, 0, tab)), float(table_torque(0.2, 1, tab))
     (1.5, 2.0)
     """
     return tab[k, 1] + tab[k, 2] * (t - tab[k, 0])

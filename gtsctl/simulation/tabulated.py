@@ -60,7 +60,7 @@ class TabulatedInput:
     Examples
     --------
     >>> inp = TabulatedInput([0.0, 0.1, 0.2], [1.0, 2.0, 0.0], hold="linear")
-    >>> inp.torque([0.05, 0.15, 0.3]).tolist()        # halfway up, halfway down, the last value held
+    >>> inp.torque([0.05, 0.15, 0.3]).round(12).tolist()   # halfway up, halfway down, the last value held
     [1.5, 1.0, 0.0]
     >>> TabulatedInput([0.0, 0.1, 0.2], [1.0, 2.0, 0.0]).torque([0.05, 0.1]).tolist()   # zero-order hold
     [1.0, 2.0]

@@ -1,0 +1,148 @@
+"""gtsctl.identify and `gtsctl fit` / `gtsctl experiment` (issue 20, items 2-4).
+
+References: synthetic records from known parameters (gtsctl.identify.design.synthesize: the
+truth is drawn away from the fit's start, Table 1); the encoders' quantization noise
+2 pi / 65536 / sqrt(12) = 2.77e-5 rad, the residual RMS a correct model reaches; the
+record's own torque sign (a torque that never reverses never sends q to the left flank).
+"""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from gtsctl.cli import main
+from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
+from gtsctl.identify import excitation, fit_record, load_record, record_from_arrays, synthesize
+from gtsctl.params import FIELDS, TABLE1, load_params
+
+pytest.importorskip("numba")
+
+QUANT_SD = 2 * math.pi / 2 ** 16 / math.sqrt(12.0)  # rad
+TRUE = TABLE1.replace(J_l=0.45, c_l=0.1, alpha_r=0.0012, alpha_l=0.0025, F_s=1.6)
+
+
+@pytest.fixture(scope="module")
+def chirp_record():
+    t, tau = excitation("chirp", t_final=2.0, tau_max=3.0, rate=1000.0)
+    return synthesize(t, tau, TRUE, rng=np.random.default_rng(7))
+
+
+@pytest.fixture(scope="module")
+def fitted(chirp_record):
+    return fit_record(chirp_record)  # default 8 free parameters, start Table 1
+
+
+def test_round_trip_recovers_the_gap(fitted):
+    p = fitted.params
+    # the issue's bound on the gap: relative error <= 5 % at the default experiment
+    assert abs(p.alpha_r - TRUE.alpha_r) / TRUE.alpha_r <= 0.05
+    assert abs(p.alpha_l - TRUE.alpha_l) / TRUE.alpha_l <= 0.05
+    for name in ("J_l", "F_s", "c_l"):
+        assert getattr(p, name) == pytest.approx(getattr(TRUE, name), rel=0.01)
+    # a correct model leaves the quantization noise: RMS within 20 % of 2.77e-5 rad
+    for name, rms in fitted.rms.items():
+        assert rms == pytest.approx(QUANT_SD, rel=0.2), name
+    assert fitted.notes == ()  # every free parameter determined by this record
+
+
+def test_result_table_and_json(fitted):
+    d = fitted.to_dict()
+    assert set(d["parameters"]) == set(fitted.free) and len(fitted.free) == 8
+    for name, e in d["parameters"].items():
+        assert e["ci95"][0] < e["estimate"] < e["ci95"][1] and e["stderr"] > 0
+    corr = np.array(d["correlation"])
+    np.testing.assert_allclose(corr, corr.T, atol=1e-6)
+    np.testing.assert_allclose(np.diag(corr), 1.0)
+    assert "alpha_r" in fitted.table()
+    json.dumps(d, allow_nan=False)
+
+
+def test_to_toml_is_what_simulate_reads(fitted, tmp_path):
+    path = tmp_path / "fitted.toml"
+    path.write_text(fitted.to_toml())
+    back = load_params(path)
+    assert all(getattr(back, f) == getattr(fitted.params, f) for f in FIELDS)  # repr floats: exact
+
+
+def test_a_record_that_never_reverses_names_the_left_flank():
+    # tau = 2 + sin: always > 0, q stays on the right: alpha_l has no effect on the record
+    t = np.arange(1001) * 1e-3
+    tau = 2.0 + np.sin(2 * np.pi * 3.0 * t)
+    rec = synthesize(t, tau, TRUE, rng=np.random.default_rng(1))
+    res = fit_record(rec, free=("J_l", "alpha_r", "alpha_l"))
+    text = " ".join(res.notes)
+    assert "alpha_l: the record never crosses the gap to the left flank" in text
+
+
+def test_two_line_model_on_stribeck_data_shows_its_misfit(chirp_record):
+    # the Stribeck rig fitted with the two-line friction: the residual is well above the noise
+    res = fit_record(chirp_record, friction="two-line", free=("J_l", "c_l", "alpha_r", "alpha_l", "a1", "b1"))
+    assert res.rms["theta_m"] > 5 * QUANT_SD
+
+
+@pytest.mark.parametrize("text, words", [
+    ("t,theta_m\n" + "".join(f"{k},0\n" for k in range(30)), "no column 'tau'"),
+    ("t,tau,theta_m\n" + "".join(f"{k % 25},0,0\n" for k in range(30)), "time does not increase at row 27"),
+    ("t,tau,theta_m\n" + "".join(f"{k},{'nan' if k == 3 else 0},0\n" for k in range(30)),
+     "column 'tau' row 4 is nan"),
+    ("t,tau,theta_m\n" + "".join(f"{k},0,0\n" for k in range(5)), "5 samples is too short"),
+    ("t,tau\n" + "".join(f"{k},0\n" for k in range(30)), "no measured signal"),
+])
+def test_bad_records_are_one_line(tmp_path, text, words):
+    path = tmp_path / "bad.csv"
+    path.write_text(text)
+    with pytest.raises(GtsctlInputError, match=words):
+        load_record(path)
+
+
+def test_cli_bad_record_exit_2(tmp_path, capsys):
+    path = tmp_path / "bad.csv"
+    path.write_text("t,theta_m\n" + "".join(f"{k},0\n" for k in range(30)))
+    assert main(["fit", str(path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "no column 'tau'" in err[0]
+
+
+def test_cli_fit_json_out_and_no_convergence(tmp_path, capsys, chirp_record):
+    path = tmp_path / "rig.csv"
+    cols = {"t": chirp_record.t, "tau": chirp_record.tau, **chirp_record.measured}
+    rows = "\n".join(",".join(repr(float(v)) for v in row) for row in zip(*cols.values()))
+    path.write_text(",".join(cols) + "\n" + rows + "\n")
+    out = tmp_path / "p.toml"
+    assert main(["fit", str(path), "--free", "alpha_r,alpha_l", "--json", "--out", str(out)]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert set(d["parameters"]) == {"alpha_r", "alpha_l"}
+    assert load_params(out).alpha_l == pytest.approx(d["parameters"]["alpha_l"]["estimate"], rel=1e-15)
+    assert main(["fit", str(path), "--free", "alpha_r,alpha_l", "--max-nfev", "1"]) == 3
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "did not converge" in err[0]
+
+
+def test_cli_experiment_writes_an_input_and_a_record(tmp_path, capsys):
+    a = tmp_path / "input.csv"
+    assert main(["experiment", "--kind", "steps", "--t-final", "0.8", "--out", str(a), "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["columns"] == ["t", "tau"] and d["samples"] == 801
+    b = tmp_path / "rig.csv"
+    assert main(["experiment", "--kind", "prbs", "--t-final", "0.5", "--out", str(b), "--simulate"]) == 0
+    rec = load_record(b)
+    assert rec.outputs == ("theta_l", "theta_m") and rec.n == 501
+    step = 2 * math.pi / 2 ** 16
+    np.testing.assert_allclose(rec.measured["theta_m"] / step, np.round(rec.measured["theta_m"] / step), atol=1e-6)
+
+
+def test_fit_refuses_a_parameter_the_plant_does_not_use(chirp_record):
+    with pytest.raises(GtsctlInputError, match="free parameter 'k_r' does not act on the hybrid4 plant"):
+        fit_record(chirp_record, plant="hybrid4", free=("k_r",))
+
+
+def test_record_from_arrays_names_the_length():
+    with pytest.raises(GtsctlInputError, match="column 'theta_m' has 19 values, t has 20"):
+        record_from_arrays(np.arange(20.0), np.zeros(20), theta_m=np.zeros(19))
+
+
+def test_non_convergence_is_a_numerical_error(chirp_record):
+    with pytest.raises(GtsctlNumericalError, match="did not converge"):
+        fit_record(chirp_record, free=("alpha_r",), max_nfev=1)
