@@ -66,14 +66,15 @@ def test_to_toml_is_what_simulate_reads(fitted, tmp_path):
     assert all(getattr(back, f) == getattr(fitted.params, f) for f in FIELDS)  # repr floats: exact
 
 
-def test_a_record_that_never_reverses_names_the_left_flank():
-    # tau = 2 + sin: always > 0, q stays on the right: alpha_l has no effect on the record
-    t = np.arange(1001) * 1e-3
-    tau = 2.0 + np.sin(2 * np.pi * 3.0 * t)
-    rec = synthesize(t, tau, TRUE, rng=np.random.default_rng(1))
-    res = fit_record(rec, free=("J_l", "alpha_r", "alpha_l"))
+def test_a_record_that_never_breaks_away_names_what_it_misses():
+    # a torque ramp to 1.2 N m < F_s = 1.6 N m: the motor never leaves rest, q stays 0, in the gap
+    t = np.arange(501) * 1e-3
+    rec = synthesize(t, 1.2 * t / t[-1], TRUE, torque_noise=0.0, rng=np.random.default_rng(1))
+    res = fit_record(rec, free=("alpha_r", "alpha_l", "F_s"))
     text = " ".join(res.notes)
     assert "alpha_l: the record never crosses the gap to the left flank" in text
+    assert "alpha_r: the record never reaches the right flank" in text
+    assert "F_s: " in text and not np.isfinite(res.stderr).any()  # no column of the Jacobian moves
 
 
 def test_two_line_model_on_stribeck_data_shows_its_misfit(chirp_record):
@@ -84,7 +85,7 @@ def test_two_line_model_on_stribeck_data_shows_its_misfit(chirp_record):
 
 @pytest.mark.parametrize("text, words", [
     ("t,theta_m\n" + "".join(f"{k},0\n" for k in range(30)), "no column 'tau'"),
-    ("t,tau,theta_m\n" + "".join(f"{k % 25},0,0\n" for k in range(30)), "time does not increase at row 27"),
+    ("t,tau,theta_m\n" + "".join(f"{k % 25},0,0\n" for k in range(30)), "time does not increase at row 26"),
     ("t,tau,theta_m\n" + "".join(f"{k},{'nan' if k == 3 else 0},0\n" for k in range(30)),
      "column 'tau' row 4 is nan"),
     ("t,tau,theta_m\n" + "".join(f"{k},0,0\n" for k in range(5)), "5 samples is too short"),

@@ -58,6 +58,10 @@ def excitation(kind: str = "chirp", t_final: float = 20.0, tau_max: float = 3.0,
     -------
     t, tau : ndarray
 
+    See Also
+    --------
+    synthesize, expected_intervals
+
     Examples
     --------
     >>> t, tau = excitation("steps", t_final=0.8, tau_max=2.0, rate=10.0)
@@ -80,7 +84,7 @@ def excitation(kind: str = "chirp", t_final: float = 20.0, tau_max: float = 3.0,
         tau = tau_max * levels[np.arange(n) // dwell]
     else:
         pattern = np.array([1, -1, 0.5, -0.5, 0.75, -0.75, 0.25, -0.25])
-        tau = tau_max * pattern[np.minimum((t / t_final * 8).astype(int), 7)]
+        tau = tau_max * pattern[np.minimum((np.arange(n) * 8) // max(n - 1, 1), 7)]
     return t, tau
 
 
@@ -124,6 +128,17 @@ def synthesize(t, tau, params: GearboxParams = TABLE1, *, plant: str = "physical
     ------
     GtsctlNumericalError
         The rig's run failed.
+
+    See Also
+    --------
+    excitation, gtsctl.identify.fit.fit_record
+
+    Examples
+    --------
+    >>> rec = synthesize(*excitation("prbs", t_final=0.2), counts=4096)
+    >>> step = 2 * np.pi / 4096                    # the angles are whole encoder counts
+    >>> bool(np.allclose(rec.measured["theta_m"] / step, np.round(rec.measured["theta_m"] / step)))
+    True
     """
     from gtsctl.identify.fit import simulate_record
 
@@ -168,6 +183,18 @@ def expected_intervals(t, tau, params: GearboxParams = TABLE1, *, plant: str = "
     -------
     dict of str -> dict
         Per free parameter: ``nominal``, ``stderr``, ``ci95_halfwidth``, ``relative`` (half-width / nominal).
+
+    See Also
+    --------
+    excitation, gtsctl.identify.result.FitResult : the intervals a fit reports after measuring.
+
+    Examples
+    --------
+    A PRBS of 0.5 s determines the gap to better than 5 % (Table 1, 16-bit encoders):
+
+    >>> e = expected_intervals(*excitation("prbs", t_final=0.5), free=("alpha_r", "alpha_l"))
+    >>> all(v["relative"] < 0.05 for v in e.values())
+    True
     """
     from gtsctl.identify.fit import _Problem, default_free, simulate_record
 

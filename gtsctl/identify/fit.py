@@ -60,6 +60,10 @@ def default_free(plant: str = "physical", friction: str | None = "stribeck") -> 
     -------
     tuple of str
 
+    See Also
+    --------
+    fit_record
+
     Examples
     --------
     >>> default_free("physical", "stribeck")     # the issue's 8 parameters
@@ -73,8 +77,29 @@ def default_free(plant: str = "physical", friction: str | None = "stribeck") -> 
 
 
 def default_bounds(name: str, start: float) -> tuple[float, float]:
-    """Default (low, high) of a free parameter: a factor 10 either side of its start (the two-line
-    friction's slopes b1, b2, which may be negative: +-10 |start|)."""
+    """Default (low, high) of a free parameter: a factor 10 either side of its start.
+
+    Parameters
+    ----------
+    name : str
+        Parameter name (the two-line friction's slopes b1, b2, which may be negative, get
+        -10 |start| - 1 .. 10 |start| + 1).
+    start : float
+        Its start value (the parameter's unit).
+
+    Returns
+    -------
+    (float, float)
+
+    See Also
+    --------
+    fit_record : its ``bounds`` override these.
+
+    Examples
+    --------
+    >>> default_bounds("alpha_l", 0.002), default_bounds("b1", -2.2)
+    ((0.0002, 0.02), (-23.0, 23.0))
+    """
     if name in ("b1", "b2"):
         return -10.0 * abs(start) - 1.0, 10.0 * abs(start) + 1.0
     return start / 10.0, start * 10.0
@@ -101,6 +126,20 @@ def simulate_record(record: Record, param_sets, *, plant: str = "physical", fric
     -------
     BatchResult
         ``x`` (N, 4, n); failed runs have a non-zero ``status`` (NaN from the failure on).
+
+    See Also
+    --------
+    gtsctl.simulation.batch.run_batch, gtsctl.simulation.tabulated.TabulatedInput
+
+    Examples
+    --------
+    Two load inertias under the same 1 N m record (below F_s = 1.5 N m: the motor never moves):
+
+    >>> from gtsctl.identify.record import record_from_arrays
+    >>> rec = record_from_arrays(np.arange(20) * 1e-3, np.ones(20), theta_m=np.zeros(20))
+    >>> res = simulate_record(rec, [TABLE1, TABLE1.replace(J_l=0.6)])
+    >>> res.status.tolist(), float(np.max(np.abs(res.x)))
+    ([0, 0], 0.0)
     """
     from gtsctl.simulation.batch import run_batch
     from gtsctl.simulation.fastpath import FastClosedLoop
@@ -234,8 +273,18 @@ def fit_record(record: Record, *, plant: str = "physical", friction: str | None 
     See Also
     --------
     gtsctl.identify.result.FitResult, gtsctl.identify.design.expected_intervals
+
+    Examples
+    --------
+    The gap of a synthetic Table 1 rig (1 s chirp), the other parameters known:
+
+    >>> from gtsctl.identify.design import excitation, synthesize
+    >>> rec = synthesize(*excitation("chirp", t_final=1.0), rng=np.random.default_rng(0))
+    >>> res = fit_record(rec, free=("alpha_r", "alpha_l"))
+    >>> [round(float(v) / 1e-3, 2) for v in res.estimate]       # Table 1: 1 and 2 mrad
+    [1.0, 2.01]
     """
-    from gtsctl.identify.result import build_result
+    from gtsctl.identify.result import _build_result
 
     free = tuple(default_free(plant, friction) if free is None else free)
     _check_free(free, plant, friction)
@@ -286,4 +335,4 @@ def fit_record(record: Record, *, plant: str = "physical", friction: str | None 
         raise GtsctlNumericalError(f"the fit did not converge in its reweighted pass within {max_nfev} evaluations; "
                                    "raise --max-nfev")
     J = problem.jac(final.x)
-    return build_result(problem, final, J, starts=len(starts), tried=tried)
+    return _build_result(problem, final, J, starts=len(starts), tried=tried)

@@ -55,7 +55,7 @@ class Record:
     Examples
     --------
     >>> rec = record_from_arrays(np.arange(20) * 1e-3 + 5.0, np.ones(20), theta_m=np.zeros(20))
-    >>> rec.t[0], rec.t_offset, rec.outputs, rec.n
+    >>> float(rec.t[0]), rec.t_offset, rec.outputs, rec.n
     (0.0, 5.0, ('theta_m',), 20)
     """
 
@@ -131,7 +131,7 @@ def record_from_arrays(t, tau, source: str = "record", **measured) -> Record:
             raise GtsctlInputError(f"{source}: column {name!r} is not numbers") from None
         bad = np.flatnonzero(~np.isfinite(a))
         if bad.size:
-            raise GtsctlInputError(f"{source}: column {name!r} row {int(bad[0]) + 1} is {a[bad[0]]!r}, not a finite number")
+            raise GtsctlInputError(f"{source}: column {name!r} row {int(bad[0]) + 1} is {float(a[bad[0]])!r}, not a finite number")
         arrays[name] = a
     n = arrays["t"].size
     for name, a in arrays.items():
@@ -213,7 +213,7 @@ def load_record(path: str | Path, columns: Mapping[str, str] | None = None) -> R
             continue
         j = index[col]
         values = []
-        for r, row in enumerate(rows[1:], start=2):
+        for r, row in enumerate(rows[1:], start=1):  # data rows, 1-based (as record_from_arrays counts)
             try:
                 values.append(float(row[j]))
             except (IndexError, ValueError):

@@ -19,7 +19,7 @@ import numpy as np
 from gtsctl.models.dynamics import MODE_STUCK
 from gtsctl.params import FIELDS, GearboxParams
 
-__all__ = ["FitResult", "build_result", "identifiability_notes", "CORRELATION_LIMIT", "RELATIVE_SE_LIMIT"]
+__all__ = ["FitResult", "identifiability_notes", "CORRELATION_LIMIT", "RELATIVE_SE_LIMIT"]
 
 CORRELATION_LIMIT = 0.95
 """|correlation| above which two parameters are reported as determined only in combination."""
@@ -63,6 +63,19 @@ class FitResult:
     See Also
     --------
     gtsctl.identify.fit.fit_record : makes it.
+
+    Examples
+    --------
+    The gap of a synthetic rig (Table 1, 16-bit encoders), the rest fixed.  A 0.5 s chirp
+    hardly loads the left flank, and the result says so:
+
+    >>> from gtsctl.identify import excitation, fit_record, synthesize
+    >>> rec = synthesize(*excitation("chirp", t_final=0.5), rng=np.random.default_rng(0))
+    >>> res = fit_record(rec, free=("alpha_r", "alpha_l"))
+    >>> sorted(res.to_dict()["parameters"]), [n.split(":")[0] for n in res.notes]
+    (['alpha_l', 'alpha_r'], ['alpha_l'])
+    >>> print(res.to_toml().splitlines()[0])
+    # gtsctl fit: physical plant, stribeck friction; free: alpha_r, alpha_l
     """
 
     params: GearboxParams
@@ -182,6 +195,10 @@ def identifiability_notes(free, estimate, stderr, corr, p, q, w, stuck) -> tuple
     -------
     tuple of str
 
+    See Also
+    --------
+    FitResult.notes : where a fit reports them.
+
     Examples
     --------
     >>> from gtsctl.params import TABLE1
@@ -206,7 +223,7 @@ def identifiability_notes(free, estimate, stderr, corr, p, q, w, stuck) -> tuple
     return tuple(notes)
 
 
-def build_result(problem, sol, J, starts: int = 1, tried=()) -> FitResult:
+def _build_result(problem, sol, J, starts: int = 1, tried=()) -> FitResult:
     """The :class:`FitResult` of a converged least-squares solution (private to the fit)."""
     from scipy import stats
 
@@ -231,7 +248,7 @@ def build_result(problem, sol, J, starts: int = 1, tried=()) -> FitResult:
     corr = np.where(np.isfinite(corr), corr, 0.0)
     np.fill_diagonal(corr, 1.0)
     half = stats.t.ppf(0.975, dof) * se
-    sv = np.linalg.svd(Jp * np.abs(est) / math.sqrt(s2), compute_uv=False)
+    sv = np.linalg.svd(Jp * np.abs(est) / math.sqrt(s2 if s2 > 0.0 else 1.0), compute_uv=False)
     rec = problem.record
     res = simulate_record(rec, [p], plant=problem.plant, friction=problem.friction, hold=problem.hold, x0=problem.x0)
     rows = {"theta_l": 0, "omega_l": 1, "theta_m": 2, "omega_m": 3}
