@@ -13,8 +13,8 @@ Run:  python benchmarks/identify_speed.py [--t-final 20] [--short 1.0]
    ratio to the engine's.  The projected python-control fit is that time times the engine
    fit's simulation count (the same least-squares path).
 3. Side by side, complete: the same two-parameter fit (alpha_r, alpha_l) of a ``--short`` s
-   record with either simulator inside the same scipy least_squares, forward-difference
-   Jacobian: wall times and estimates.
+   record with either simulator inside scipy least_squares, forward-difference Jacobian (the
+   gap's start Table 1, the other parameters the rig's): wall times and estimates.
 
 Prints a markdown table with the machine's load average.
 """
@@ -53,7 +53,8 @@ def _ct_fit(rec, start, free, x0):
         X = _ct_simulate(sys_, rec.t, rec.tau, p, x0)
         return np.concatenate([w[0] * (X[0] - rec.measured["theta_l"]), w[1] * (X[2] - rec.measured["theta_m"])])
 
-    sol = least_squares(fun, np.ones(len(free)), jac="2-point", diff_step=1e-6, bounds=(0.1, 10.0), max_nfev=60)
+    # difference step 1e-3: solve_ivp at rtol 1e-6 makes a 1e-6 step's difference noise
+    sol = least_squares(fun, np.ones(len(free)), jac="2-point", diff_step=1e-3, bounds=(0.1, 10.0), max_nfev=60)
     return sol.x * s0, count[0], y
 
 
@@ -80,11 +81,12 @@ def main() -> None:
     _ct_simulate(sys_, rec.t, rec.tau, TABLE1, np.zeros(4))
     ct_sim = time.perf_counter() - t0
     short = synthesize(*excitation("chirp", t_final=args.short), truth, rng=np.random.default_rng(1))
+    start = truth.replace(alpha_r=TABLE1.alpha_r, alpha_l=TABLE1.alpha_l)  # the gap unknown, the rest known
     t0 = time.perf_counter()
-    eng = fit_record(short, free=("alpha_r", "alpha_l"))
+    eng = fit_record(short, free=("alpha_r", "alpha_l"), start=start)
     eng_short = time.perf_counter() - t0
     t0 = time.perf_counter()
-    ct_est, ct_count, _ = _ct_fit(short, TABLE1, ("alpha_r", "alpha_l"), np.zeros(4))
+    ct_est, ct_count, _ = _ct_fit(short, start, ("alpha_r", "alpha_l"), np.zeros(4))
     ct_short = time.perf_counter() - t0
     load1 = os.getloadavg()
     print(f"machine: 2 cores, load average {load0[0]:.2f} at start, {load1[0]:.2f} at end\n")

@@ -161,6 +161,7 @@ class _Problem:
         self.y = np.concatenate([record.measured[name] for name in record.outputs])
         self.weights = np.asarray(weights, dtype=float)
         self.cache = {}
+        self.upper = None  # the scaled upper bounds (set by _solve): the difference steps stay inside
         self.batches = 0
         self.runs = 0
 
@@ -193,7 +194,7 @@ class _Problem:
         u = np.asarray(u, dtype=float)
         key = tuple(u)
         steps = RELATIVE_STEP * np.maximum(np.abs(u), 1e-3)
-        upper = self.upper if hasattr(self, "upper") else np.full(u.size, np.inf)
+        upper = np.full(u.size, np.inf) if self.upper is None else self.upper
         steps = np.where(u + steps > upper, -steps, steps)  # stay within the bounds
         sets = [self.params(u + steps[i] * np.eye(u.size)[i]) for i in range(u.size)]
         center = key not in self.cache
