@@ -147,3 +147,15 @@ def test_record_from_arrays_names_the_length():
 def test_non_convergence_is_a_numerical_error(chirp_record):
     with pytest.raises(GtsctlNumericalError, match="did not converge"):
         fit_record(chirp_record, free=("alpha_r",), max_nfev=1)
+
+
+def test_expected_intervals_match_the_fit(fitted, chirp_record):
+    # planned at the truth with the quantization noise 2.77e-5 rad, before "measuring", against the
+    # fit's half-widths from the residual variance: the same Jacobian idea from independent noise
+    # levels; they must agree within a factor 2 (measured: within 25 % on a 3 s chirp)
+    from gtsctl.identify import expected_intervals
+
+    e = expected_intervals(chirp_record.t, chirp_record.tau, TRUE)
+    for i, name in enumerate(fitted.free):
+        fit_half = 0.5 * (fitted.ci_high[i] - fitted.ci_low[i])
+        assert 0.5 <= fit_half / e[name]["ci95_halfwidth"] <= 2.0, name
