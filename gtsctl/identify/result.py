@@ -19,12 +19,15 @@ import numpy as np
 from gtsctl.models.dynamics import MODE_STUCK
 from gtsctl.params import FIELDS, GearboxParams
 
-__all__ = ["FitResult", "identifiability_notes", "CORRELATION_LIMIT", "RELATIVE_SE_LIMIT"]
+__all__ = ["FitResult", "identifiability_notes", "CORRELATION_LIMIT", "RELATIVE_SE_LIMIT", "SINGULAR_LIMIT"]
 
 CORRELATION_LIMIT = 0.95
 """|correlation| above which two parameters are reported as determined only in combination."""
 RELATIVE_SE_LIMIT = 0.25
 """Standard error / |estimate| above which a parameter is reported as not determined by the record."""
+SINGULAR_LIMIT = 1.0
+"""A singular value of the scaled Jacobian below it: changing that combination of the parameters by 100 %
+moves the residual by less than one noise standard deviation (not determined)."""
 
 
 @dataclasses.dataclass(frozen=True, repr=False)
@@ -248,7 +251,7 @@ def _build_result(problem, sol, J, starts: int = 1, tried=()) -> FitResult:
     corr = np.where(np.isfinite(corr), corr, 0.0)
     np.fill_diagonal(corr, 1.0)
     half = stats.t.ppf(0.975, dof) * se
-    sv = np.linalg.svd(Jp * np.abs(est) / math.sqrt(s2 if s2 > 0.0 else 1.0), compute_uv=False)
+    _, sv, vt = np.linalg.svd(Jp * np.abs(est) / math.sqrt(s2 if s2 > 0.0 else 1.0), full_matrices=False)
     rec = problem.record
     res = simulate_record(rec, [p], plant=problem.plant, friction=problem.friction, hold=problem.hold, x0=problem.x0)
     rows = {"theta_l": 0, "omega_l": 1, "theta_m": 2, "omega_m": 3}
@@ -256,6 +259,13 @@ def _build_result(problem, sol, J, starts: int = 1, tried=()) -> FitResult:
     rms = {name: float(np.sqrt(np.mean((fitted[name] - rec.measured[name]) ** 2))) for name in rec.outputs}
     stuck = bool(np.any(np.asarray(res.outputs["mode"][0]) & MODE_STUCK))
     notes = identifiability_notes(problem.free, est, se, corr, p, res.outputs["q"][0], res.x[0, 3], stuck)
+    for value, v in zip(sv, vt):  # combinations of several parameters the record does not fix
+        big = [(abs(c), problem.free[i], c) for i, c in enumerate(v) if abs(c) > 0.3]
+        if value < SINGULAR_LIMIT and len(big) > 1:
+            combo = " ".join(f"{'+' if c >= 0 else '-'} {abs(c):.2f} {name}" for _, name, c in sorted(big, reverse=True))
+            notes = notes + (f"the combination {combo.lstrip('+ ')} (relative changes) is not determined: singular "
+                             f"value {value:.2g} of the scaled Jacobian (a 100 % change moves the residual by less "
+                             "than the noise)",)
     from gtsctl.identify.fit import _friction
 
     return FitResult(params=p, free=problem.free, estimate=est, stderr=se, ci_low=est - half, ci_high=est + half,
