@@ -14,6 +14,7 @@ The map of the package, layer by layer (an import never runs back up):
   batch runs, the benchmark
 * :mod:`gtsctl.linearization` -- trims and linearization at operating points
 * :mod:`gtsctl.limit_cycles` -- describing functions, harmonic balance, limit cycles
+* :mod:`gtsctl.identify` -- grey-box identification of the gearbox from a measured record (a fit on the event engine)
 * :mod:`gtsctl.sweep` -- parameter sweeps and Monte Carlo runs from a TOML spec (process pool or Dask, resumable)
 * :mod:`gtsctl.paper` -- the paper's figures and claims; :mod:`gtsctl.cli` -- the ``gtsctl`` command
 """
@@ -47,6 +48,11 @@ _LAZY = {
     "FLFeedback": "gtsctl.simulation.events",
     "FastClosedLoop": "gtsctl.simulation.fastpath",
     "run_batch": "gtsctl.simulation.batch",
+    "TabulatedInput": "gtsctl.simulation.tabulated",
+    "fit_record": "gtsctl.identify.fit",
+    "load_record": "gtsctl.identify.record",
+    "excitation": "gtsctl.identify.design",
+    "synthesize": "gtsctl.identify.design",
     "run_sweep": "gtsctl.sweep.run",
     # linearization
     "find_trim": "gtsctl.linearization.operating_points",

@@ -336,4 +336,5 @@ def fit_record(record: Record, *, plant: str = "physical", friction: str | None 
         raise GtsctlNumericalError(f"the fit did not converge in its reweighted pass within {max_nfev} evaluations; "
                                    "raise --max-nfev")
     J = problem.jac(final.x)
-    return _build_result(problem, final, J, starts=len(starts), tried=tried)
+    return _build_result(problem, final, J, starts=len(starts), tried=tried, simulate_record=simulate_record,
+                         friction=_friction(problem.plant, problem.friction))

@@ -226,11 +226,10 @@ def identifiability_notes(free, estimate, stderr, corr, p, q, w, stuck) -> tuple
     return tuple(notes)
 
 
-def _build_result(problem, sol, J, starts: int = 1, tried=()) -> FitResult:
-    """The :class:`FitResult` of a converged least-squares solution (private to the fit)."""
+def _build_result(problem, sol, J, starts: int = 1, tried=(), *, simulate_record, friction: str) -> FitResult:
+    """The :class:`FitResult` of a converged least-squares solution (private to the fit, which passes its
+    ``simulate_record`` and the friction's name: this module does not import the fit)."""
     from scipy import stats
-
-    from gtsctl.identify.fit import simulate_record
 
     u = np.asarray(sol.x, dtype=float)
     p = problem.params(u)
@@ -266,10 +265,8 @@ def _build_result(problem, sol, J, starts: int = 1, tried=()) -> FitResult:
             notes = notes + (f"the combination {combo.lstrip('+ ')} (relative changes) is not determined: singular "
                              f"value {value:.2g} of the scaled Jacobian (a 100 % change moves the residual by less "
                              "than the noise)",)
-    from gtsctl.identify.fit import _friction
-
     return FitResult(params=p, free=problem.free, estimate=est, stderr=se, ci_low=est - half, ci_high=est + half,
                      corr=corr, rms=rms, singular_values=sv, notes=notes, t=rec.t.copy(),
                      measured={k_: v.copy() for k_, v in rec.measured.items()}, fitted=fitted, plant=problem.plant,
-                     friction=_friction(problem.plant, problem.friction), dof=int(dof),
+                     friction=friction, dof=int(dof),
                      evaluations=(problem.batches, problem.runs), starts=starts)
