@@ -1,5 +1,8 @@
 """Checks of the arguments of the public entry points: one place, one wording.
 
+Longer than 500 lines: a numpydoc docstring with runnable examples for each check (the code is
+under 250 lines).
+
 Numbers are Python or numpy scalars (``np.float32(0.01)``, ``np.int64(3)``); ``True`` and
 ``False`` are not numbers, nor are strings (``simulate(t_final='10')`` is refused, not
 converted).  A value of the wrong type raises :class:`~gtsctl.errors.GtsctlTypeError` (a
@@ -11,14 +14,16 @@ message names the argument and the value (and, for a type error, the type it got
 from __future__ import annotations
 
 import math
+import os
+import sys
 from typing import Any, Iterable
 
 import numpy as np
 
 from gtsctl.errors import GtsctlInputError, GtsctlTypeError
 
-__all__ = ["shown", "is_real_number", "real_scalar", "real_vector", "integer", "instance", "choice", "plant_friction",
-           "output_times"]
+__all__ = ["user_stacklevel", "shown", "is_real_number", "real_scalar", "real_vector", "integer", "instance", "choice",
+           "plant_friction", "output_times"]
 
 
 def _got(value) -> str:
@@ -472,3 +477,32 @@ def output_times(t_eval, t_final: float | None, *, default: int = 1001, start: s
 def _short(value) -> str:
     """``repr(value)`` cut to one short line (an object's repr can be many lines)."""
     return shown(value, 60)
+
+
+_PACKAGE_DIR = os.path.dirname(os.path.abspath(__file__)) + os.sep
+
+
+def user_stacklevel() -> int:
+    """The ``stacklevel`` of :func:`warnings.warn` that names the first caller outside gtsctl.
+
+    A warning raised deep in the package (``design_outer_loop`` -> ``normalize_poles``, or
+    ``simulate`` -> ... -> ``normalize_poles``) then points at the user's line, whatever the
+    path; a fixed ``stacklevel`` is right for one caller only.
+
+    Returns
+    -------
+    int
+        Counted from the function that calls :func:`warnings.warn` (1 = that function).
+
+    Examples
+    --------
+    >>> import warnings
+    >>> def inside():                     # stands for a gtsctl function: this file is not gtsctl,
+    ...     return user_stacklevel()      # so the first frame outside is the caller of user_stacklevel
+    >>> inside()
+    1
+    """
+    frame, level = sys._getframe(1), 1
+    while frame is not None and frame.f_code.co_filename.startswith(_PACKAGE_DIR):
+        frame, level = frame.f_back, level + 1
+    return level

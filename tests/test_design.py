@@ -6,6 +6,7 @@ companion matrix A - b k of the chain, det(sI - A + b k) = s^4 + k4 s^3 + k3 s^2
 """
 
 import itertools
+import os
 import math
 import warnings
 
@@ -16,10 +17,11 @@ from conftest import upstream_bug
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import gtsctl
 from gtsctl.models.scenario import PAPER_POLES
 from gtsctl.design.outer_loop import (CHECK_TOL, chain_matrices, charpoly_residual, design_outer_loop,
                            format_charpoly, normalize_poles)
-from gtsctl.errors import GtsctlInputError
+from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 
 # --------------------------------------------------------------------------------------
 # gains against hand-computed characteristic polynomials
@@ -207,10 +209,47 @@ def test_to_dict_and_repr():
     assert out["k"] == [125.0, 150.0, 70.0, 14.0] and out["M"] == 125.0
     assert out["charpoly"] == [1.0, 14.0, 70.0, 150.0, 125.0]
     assert "k=[125, 150, 70, 14]" in repr(d)
+    # the JSON keys are the CLI's interface (gtsctl design --json): exactly these
+    assert set(out) == {"poles", "k", "M", "charpoly", "check_residual", "check_tol"}
+    assert out["check_tol"] > out["check_residual"] >= 0.0
+
+
+@pytest.mark.parametrize("poles, t_final", [([-0.5] * 4, 20.0), ([1j, -1j, -1, -2], 10.0), ([0.5, -1, -2, -3], 10.0)])
+def test_plot_time_axis_follows_the_slowest_pole(poles, t_final):
+    """10 / min(-Re p) (10 time constants), or 10 s when a pole has Re >= 0 (docstring of plot)."""
+    import matplotlib.pyplot as plt
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")                         # the Re >= 0 warning
+        ax = design_outer_loop(poles).plot()
+    assert ax.get_lines()[0].get_xdata()[-1] == pytest.approx(t_final, rel=1e-12)
+    plt.close(ax.figure)
+
+
+def test_repr_html_shows_the_design():
+    """The notebook view: each row of the design, worked by hand for (s^2 + 4 s + 5)(s + 5)^2."""
+    html = design_outer_loop([-2 + 1j, -2 - 1j, -5, -5])._repr_html_()
+    assert "<strong>Outer-loop design (eqs. 29-31)</strong>" in html
+    for row, value in [("poles", "[-2+1j, -2-1j, -5, -5]"), ("k", "[125, 150, 70, 14]"), ("M", "125"),
+                       ("characteristic polynomial", "s^4 + 14 s^3 + 70 s^2 + 150 s + 125")]:
+        assert f"<th style='text-align:left'>{row}</th><td style='text-align:left'>{value}</td>" in html
+    assert "<th style='text-align:left'>check residual</th>" in html
+
+
+def test_closed_loop_names_its_signals():
+    """The chain r -> z1 as python-control sees it: states z1..z4 and a name (used in plots and interconnects)."""
+    sys = design_outer_loop(-3).closed_loop()
+    assert sys.state_labels == ["z1", "z2", "z3", "z4"]
+    assert sys.input_labels == ["r"] and sys.output_labels == ["z1"]
+    assert sys.name == "outer_loop_chain"
 
 
 def test_format_charpoly():
     assert format_charpoly([1.0, -2.0, 0.0, 1.0, -0.5]) == "s^4 - 2 s^3 + s - 0.5"
+    # hand: a non-unit leading coefficient is written; 0.5 is positive (a sign test against 0, not 1);
+    # a unit coefficient of s^0 is the number 1
+    assert format_charpoly([2.0, -3.0, 0.0, 1.0]) == "2 s^3 - 3 s^2 + 1"
+    assert format_charpoly([1.0, -1.0, 0.5]) == "s^2 - s + 0.5"
 
 
 # --------------------------------------------------------------------------------------
@@ -238,6 +277,39 @@ def test_bad_poles(poles, words):
         with pytest.raises(GtsctlInputError, match=words) as info:
             design_outer_loop(poles)
     assert "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize("poles, shown_value, words", [
+    ("abc", "poles = 'abc'", "not a string"),
+    (None, "poles = None", "are not numbers (got NoneType)"),
+    ([-1, "x", -2, -3], "poles = [-1, 'x', -2, -3]", "are not numbers (got list)"),
+    ([True, -1, -2, -3], "poles = [True, -1, -2, -3]", "True/False are not poles (got bool)"),
+    (np.ones((2, 2)), "poles = [[1.0, 1.0], [1.0, 1.0]]", "not an array of shape (2, 2)"),
+    ([-1e200] * 4, "poles [-1e+200, -1e+200, -1e+200, -1e+200]", "overflow in floating point"),
+    ([-1e-100] * 4, "poles [-1e-100, -1e-100, -1e-100, -1e-100]", "underflow to 0 in floating point"),
+])
+def test_bad_poles_messages_name_the_value(poles, shown_value, words):
+    """The rule for bad input (README, docs/bad-inputs.md): one line that names the value as the user gave
+    it, and what is wrong with it (found by mutation testing: the messages' value was never checked)."""
+    with pytest.raises((GtsctlInputError, GtsctlNumericalError)) as info:
+        design_outer_loop(poles)
+    message = str(info.value)
+    assert message.startswith(shown_value) and words in message, message
+
+
+def test_unstable_pole_warning_names_each_pole_once():
+    """One warning, plural for two poles, the poles listed with ', ', pointing at the caller's line (not at
+    gtsctl's own: that was a finding of mutation testing, stacklevel=2 named design_outer_loop's line)."""
+    with pytest.warns(UserWarning) as rec:
+        design_outer_loop([1j, -1j, -1, -2])
+    (w,) = rec
+    assert str(w.message).startswith("poles 0+1j, 0-1j with Re >= 0")
+    # not gtsctl's own file: the caller's (here this test; under mutation testing mutmut's trampoline,
+    # the first frame outside the package)
+    assert not w.filename.startswith(os.path.dirname(gtsctl.__file__)), w.filename
+    with pytest.warns(UserWarning) as rec:
+        design_outer_loop([0.5, -1, -2, -3])
+    assert str(rec[0].message).startswith("pole 0.5 with Re >= 0")
 
 
 def test_warns_for_right_half_plane():
@@ -333,6 +405,13 @@ def test_plot_step_response():
     assert t[-1] == pytest.approx(10 / 3)  # 10 time constants of the pole at -3
     # (s+3)^4 step response at t = 10/3: 1 - e^-10 (1 + 10 + 50 + 166.7) = 1 - 0.0103
     assert y[-1] == pytest.approx(1 - math.exp(-10) * (1 + 10 + 50 + 1000 / 6), abs=1e-6)
+    # the poles are named in the title and in the legend (format_pole: "-3")
+    assert ax.get_title() == "outer loop, poles [-3, -3, -3, -3]"
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == ["z1 = theta_l, poles [-3, -3, -3, -3]"]
+    assert (ax.get_xlabel(), ax.get_ylabel()) == ("t [s]", "z1 / r [-]")
+    assert len(t) == 500
+    (ref,) = [ln for ln in ax.get_lines() if ln is not line]        # the unit dc gain, dashed
+    assert list(ref.get_ydata()) == [1.0, 1.0] and ref.get_linestyle() == "--"
     plt.close(ax.figure)
 
 

@@ -26,8 +26,8 @@ from gtsctl.simulation.hybrid.gts import GtsData, gts_config, gts_model, resolve
 __all__ = ["MAX_EVENT_RATE", "EVENT_BURST", "STATE_LIMIT", "unresolved_switch", "outer_loop_data",
            "OUTER_LOOP_INPUTS", "dense_trace"]
 # The engine calls behind FastClosedLoop.simulate, run_batch and simulate() (_simulate_exact,
-# _exact_chunk, _loop_data, _exact_failure_message, _warn_state_decided) are private: only the
-# package calls them, through those public entry points.
+# _exact_chunk, _simulate_state_decided, _state_decided_chunk, _loop_data, _exact_failure_message,
+# _warn_state_decided) are private: only the package calls them, through those public entry points.
 
 MAX_EVENT_RATE = 1000.0
 EVENT_BURST = 50
@@ -325,6 +325,72 @@ def _dense_metrics_rerun(task, k):
     peak, when = peak_abs_torque(trace)
     ts = dense_settling_time(trace, r)
     return np.array([peak, when, np.nan if ts is None else ts])
+
+
+def _first_bad_torque(out) -> int:
+    """Index of the first sample whose torque is not finite (the FL law broke down there), else -1."""
+    bad = ~np.isfinite(out[0])
+    return int(np.argmax(bad)) if bad.any() else -1
+
+
+def _simulate_state_decided(loop, x, t_eval, r, rtol, atol, max_steps, backend):
+    """(raw run, back end) of ``loop`` from x on t_eval, state-decided (``engine='ivp'``): the one-mode
+    declaration of :mod:`gtsctl.simulation.hybrid.state_decided` on the engine of ``backend``;
+    :meth:`~gtsctl.simulation.fastpath.FastClosedLoop.simulate` makes the FastResult (no circle)."""
+    from gtsctl.simulation.hybrid.state_decided import STATE_DECIDED, loop_data
+
+    kind = resolve_backend(backend)
+    data, t0, t1, budget = loop_data(loop, r), float(t_eval[0]), float(t_eval[-1]), 6 * int(max_steps) + 2
+    if kind == "numba":  # compiled (or loaded) here, so that the notice names the fast path, not the event engine
+        from gtsctl.simulation.hybrid.compiled import compile_model
+        from gtsctl.simulation.kernel_cache import ensure_compiled
+
+        ensure_compiled(compile_model(STATE_DECIDED).run, (x, t_eval, t0, t1, data, float(rtol), float(atol), np.inf,
+                                                           budget, MAX_EVENT_RATE, EVENT_BURST, STATE_LIMIT, False,
+                                                           np.zeros(3)), "fast path")
+    raw = run_gts(STATE_DECIDED, data, x, t_eval, t0, t1, backend=kind, method="RK45", rtol=rtol, atol=atol,
+                  max_nfev=budget, max_event_rate=MAX_EVENT_RATE, event_burst=EVENT_BURST, state_limit=STATE_LIMIT,
+                  refine=False)
+    if raw.status != ST_OK:
+        raise GtsctlNumericalError(_exact_failure_message(raw.status, raw.t_stop, rtol, atol, max_steps, raw.detail,
+                                                         raw.backend))
+    k = _first_bad_torque(raw.out)
+    if k >= 0:
+        raise GtsctlNumericalError(_exact_failure_message(ST_DIVERGED, float(t_eval[k]), rtol, atol, max_steps))
+    return raw, kind
+
+
+def _state_decided_chunk(task):
+    """(X, OUT, stats, t_stop) of a batch task, state-decided on the compiled engine.
+
+    ``stats`` rows are [status, nfev, accepted steps, rejected steps]; status 0 ok, else an
+    engine ``ST_*`` code (a non-finite torque on a sample: ST_DIVERGED at that time).
+    """
+    from gtsctl.simulation.hybrid.compiled import compile_model
+    from gtsctl.simulation.hybrid.state_decided import STATE_DECIDED
+    from gtsctl.simulation.kernel_cache import ensure_compiled
+
+    K = compile_model(STATE_DECIDED)
+    args = (np.ascontiguousarray(task.x0, dtype=float), task.t, np.ascontiguousarray(task.plant_rows, dtype=float),
+            np.ascontiguousarray(task.design_rows, dtype=float), np.ascontiguousarray(task.r, dtype=float),
+            task.loop.config(0.0), float(task.rtol), float(task.atol), 6 * int(task.max_steps) + 2, STATE_LIMIT,
+            np.zeros(3))
+    ensure_compiled(K.many, args, "fast path")
+    X, OUT, INFO = K.many(*args)
+    stats = np.column_stack([INFO[:, 0], INFO[:, 1], INFO[:, 10], INFO[:, 11]]).astype(np.int64)
+    t_stop = INFO[:, 3].copy()
+    for k in range(X.shape[0]):
+        if stats[k, 0] == ST_OK:
+            j = _first_bad_torque(OUT[k])
+            if j >= 0:
+                stats[k, 0], t_stop[k] = ST_DIVERGED, task.t[j]
+        if stats[k, 0] != ST_OK:  # NaN from the failure on (the engine stopped filling there)
+            n = int(INFO[k, 5])
+            X[k, :, n:] = np.nan
+            OUT[k, :, n:] = np.nan
+            OUT[k, 1, n:] = FL_SINGULAR  # what the law returns on a non-finite state
+            OUT[k, 4, n:] = 0
+    return X, OUT, stats, t_stop
 
 
 __getattr__ = retired(__name__)  # a retired name answers with its successor (docs/vocabulary.md)

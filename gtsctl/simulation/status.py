@@ -2,8 +2,9 @@
 
 A compiled run returns one of these integers (``RawRun.status``, ``BatchResult.status``, a
 sweep table's ``status`` column); :data:`STATUS_NAMES` gives its name.  The state-decided
-fast path (``engine='ivp'``) uses the same codes: it can end 'ok', 'budget' (``max_steps``
-spent), 'diverged' (a non-finite state) or 'step too small'.
+fast path (``engine='ivp'``, a declaration without guards on the same engine) uses the same
+codes: it can end 'ok', 'budget' (``max_nfev`` spent), 'diverged' (a non-finite state) or
+'step too small'.
 
 Examples
 --------
