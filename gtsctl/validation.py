@@ -494,6 +494,10 @@ def user_stacklevel() -> int:
     int
         Counted from the function that calls :func:`warnings.warn` (1 = that function).
 
+    See Also
+    --------
+    warnings.warn : its ``stacklevel``.
+
     Examples
     --------
     >>> import warnings

@@ -20,6 +20,7 @@ from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.models.fl_law import FL_SINGULAR
 from gtsctl.simulation.hybrid.engine import ST_ABORTED, ST_BUDGET, ST_CHATTER, ST_DIVERGED, ST_OK, ST_STEP_TOO_SMALL
 from gtsctl.simulation.status import run_failure_message
+from gtsctl.validation import user_stacklevel
 from gtsctl.vocabulary import retired
 from gtsctl.simulation.hybrid.gts import GtsData, gts_config, gts_model, resolve_backend, run_gts
 
@@ -156,12 +157,12 @@ def unresolved_switch(plant: str, friction: str) -> str | None:
     return None
 
 
-def _warn_state_decided(plant: str, friction: str, who: str, stacklevel: int = 4) -> None:
+def _warn_state_decided(plant: str, friction: str, who: str) -> None:
     """One warning line if ``who`` runs the state-decided integration on a plant it cannot resolve."""
     what = unresolved_switch(plant, friction)
     if what is not None:
         warnings.warn(f"{who}: the state-decided integration cannot resolve {what}; engine='events' is exact",
-                      UserWarning, stacklevel=stacklevel)  # the user's line: past the new_form wrapper
+                      UserWarning, stacklevel=user_stacklevel())  # the user's line, whatever the path
 
 
 def _loop_data(loop, r: float, p=None, pd=None) -> GtsData:
