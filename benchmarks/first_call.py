@@ -1,4 +1,4 @@
-"""First call of FastClosedLoop.simulate, method 'ivp' and method 'events', cold and cached, per checkout.
+"""First call of FastClosedLoop.simulate, engine 'ivp' and engine 'events', cold and cached, per checkout.
 
 For each checkout (a folder put first on PYTHONPATH) and each method, in fresh processes:
 

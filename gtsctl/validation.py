@@ -1,5 +1,8 @@
 """Checks of the arguments of the public entry points: one place, one wording.
 
+Longer than 500 lines: a numpydoc docstring with runnable examples for each check (the code is
+under 250 lines).
+
 Numbers are Python or numpy scalars (``np.float32(0.01)``, ``np.int64(3)``); ``True`` and
 ``False`` are not numbers, nor are strings (``simulate(t_final='10')`` is refused, not
 converted).  A value of the wrong type raises :class:`~gtsctl.errors.GtsctlTypeError` (a

@@ -1,8 +1,5 @@
 """Compiled fast path for the FL closed loops: :class:`FastClosedLoop`.
 
-Longer than 500 lines: the numpydoc sections and runnable examples of its public classes and
-functions (the code is under 420 lines).
-
 By default (``engine='events'``) a run is event-exact: the plant is the hybrid declaration
 of :mod:`gtsctl.models.hybrid_gts` run by the compiled engine of
 :mod:`gtsctl.simulation.hybrid` (impacts, stiction and Filippov sliding resolved exactly;
