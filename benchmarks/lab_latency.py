@@ -1,19 +1,21 @@
-"""Slider change to redrawn figure in the labs' explorers: full redraw and blit side by side.
+"""Value change to new picture in the labs' explorers, as the widget does it, at 1x or 2x resolution.
 
-Run:  python benchmarks/lab_latency.py [--steps 12] [--only PoleExplorer]
+Run:  python benchmarks/lab_latency.py [--steps 12] [--only PIDExplorer] [--scale 2 1]
 
-For each explorer of :mod:`gtsctl.labs.explore`, two instances take the same changes in
-turn in one run: the reference redraws the whole figure and encodes matplotlib's default PNG
-(``render(blit=False)``, what the widget did before), the other blits the lines on its cached
-background and encodes at zlib level 1 (``render()``, what the widget does now).  The changes
-are a slider drag (``--steps`` moves of one slider step, as a continuous slider sends them)
-and jumps between two far values (the background is redrawn when the limits change).  Each
-time is ``update(...)`` (re-simulate, new line data) plus the render; medians in ms, the ratio
-reference / blit, and how many of the blitted changes had to redraw the background.  An
-explorer with a slow ``refine()`` part (the PID explorer's DF prediction) shows its blitted
-first picture without it, as the widget does, and the time to the second picture is printed
-below the table.  Goal
-(issue 12): <= 50 ms from a change to the redrawn figure.
+Each explorer of :mod:`gtsctl.labs.explore` builds its widget (:meth:`Explorer.widget`, the
+ipywidgets controls and Image of the labs; no kernel is needed, the widget messages go
+nowhere).  A change sets a control's ``value`` as the browser does; the time runs from there
+to each new PNG the widget puts in its Image (an observer on ``image.value`` stamps them):
+"first" is the first picture (:meth:`Explorer.compute`), "last" the last one (after
+:meth:`Explorer.refine`, the PID explorer's describing-function prediction; the same as
+first elsewhere).  The changes are a slider drag (``--steps`` moves of one slider step, as a
+continuous slider sends them), jumps between two far values (the background is redrawn when
+the axis limits change) and, for a dropdown, every option in turn, twice.  Medians in ms,
+the slowest last picture, and how many changes drew the background again.  ``--scale``
+renders at that many pixels per CSS pixel (:attr:`Explorer.scale`; 2 is the labs' default,
+a sharp picture on a high-density screen); several scales run side by side, explorer by
+explorer.  Goal (issue 19 item 7): <= 50 ms (median) to the first picture and <= 100 ms to
+the last, at 2x.  The widget's message to the browser and the decode there are not measured.
 """
 
 from __future__ import annotations
@@ -28,19 +30,20 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-import matplotlib.pyplot as plt  # noqa: E402
-
 from gtsctl.labs import explore as E  # noqa: E402
 
-# explorer, constructor kwargs, control, (jump values), re-simulation
+# explorer, control, (jump values) or None for a dropdown, re-simulation
 CASES = [
-    ("BacklashExplorer", {}, "rho", (5.0, 50.0), "closed-form Dead and Ts"),
-    ("FrictionExplorer", {}, "F_s", (1.5, 2.0), "closed-form Stribeck and the two-line fit"),
-    ("PoleExplorer", {}, "pole", (3.0, 5.0), "FastClosedLoop, smooth plant (compiled)"),
-    ("StiffnessExplorer", {}, "stiffness", (0.3, 3.0), "trim + analytic linearization"),
-    ("GapExplorer", {}, "gap", (1.0, 2.0), "FastClosedLoop (events), hybrid4 + smooth"),
-    ("RobustnessExplorer", {}, "J_l_error", (0.0, 20.0), "FastClosedLoop (events), physical"),
-    ("PIDExplorer", {"t_final": 60.0}, "kp", (1.0, 2.0), "simulate_pid_loop 60 s (+ harmonic balance after)"),
+    ("BacklashExplorer", "rho", (5.0, 50.0), "closed-form Dead and Ts"),
+    ("FrictionExplorer", "F_s", (1.5, 2.0), "closed-form Stribeck and the two-line fit"),
+    ("PoleExplorer", "pole", (3.0, 5.0), "FastClosedLoop, smooth plant (compiled)"),
+    ("StiffnessExplorer", "stiffness", (0.3, 3.0), "trim + analytic linearization"),
+    ("GapExplorer", "gap", (1.0, 2.0), "FastClosedLoop (events), hybrid4 + smooth"),
+    ("RobustnessExplorer", "J_l_error", (0.0, 20.0), "FastClosedLoop (events), physical"),
+    ("RobustnessExplorer", "plant", None, "FastClosedLoop (events)"),
+    ("RobustnessExplorer", "friction", None, "FastClosedLoop (events), physical"),
+    ("PIDExplorer", "kp", (1.0, 2.0), "simulate_pid_loop, then the DF prediction"),
+    ("PIDExplorer", "friction", None, "simulate_pid_loop (1000 s for stick-slip), then the DF prediction"),
 ]
 
 
@@ -52,93 +55,70 @@ def drag(cls, control: str, steps: int) -> list:
         up = v * 10.0 ** c.step if c.log else v + c.step
         if up > c.high:
             up = v / 10.0 ** c.step if c.log else v - c.step
-        out.append(up)
+        out.append(round(up, 10))
         v = up
     return out
 
 
-def timed(ex, change: dict, blit: bool, later: list) -> float:
-    """Change to picture [s].  Blitted, as the widget does it: the first picture without the
-    explorer's slow refine() part; that part and its second picture are appended to ``later``."""
-    t0 = time.perf_counter()
-    ex.update(_refine=not blit, **change)
-    ex.render(blit=blit)
-    t1 = time.perf_counter()
-    if blit and ex.refine_now():
-        ex.render(blit=blit)
-        later.append(time.perf_counter() - t1)
-    return t1 - t0
+def plans(cls, control: str, jump, steps: int) -> list:
+    """(label, values) of the changes to time for one control."""
+    c = next(c for c in cls.controls if c.name == control)
+    if c.options is not None:
+        seq = [o for o in c.options if o != c.value] + [c.value]
+        return [(f"options {control}", seq * 2)]
+    return [(f"drag {control}", drag(cls, control, steps)), (f"jump {control}", [jump[0], jump[1]] * 4)]
 
 
-def measure(name: str, kwargs: dict, control: str, values: list) -> dict:
-    """Reference and blitted explorer take the same changes in turn; medians in s."""
+def measure(name: str, control: str, values: list, scale: float) -> dict:
+    """Time each change of ``control`` through the widget; medians [s]."""
     cls = getattr(E, name)
-    ref, new = cls(**kwargs), cls(**kwargs)
-    for ex, blit in ((ref, False), (new, True)):  # warm-up: compiled kernels, fonts, background
-        ex.update(**{control: values[-1]})
-        ex.render(blit=blit)
-    r0 = new.redraws
-    t_ref, t_new, later = [], [], []
+    ex = cls(scale=scale)
+    ex.widget()
+    box = ex.boxes[control]
+    stamps: list[float] = []
+    ex.image.observe(lambda change: stamps.append(time.perf_counter()), names="value")
+    box.value = values[-1]  # warm-up: compiled kernels, fonts, this value's background
+    box.value = values[0] if values[0] != values[-1] else values[1]
+    r0 = ex.redraws
+    first, last = [], []
     for v in values:
-        t_ref.append(timed(ref, {control: v}, False, later))
-        t_new.append(timed(new, {control: v}, True, later))
-    plt.close(ref.fig)
-    plt.close(new.fig)
-    return {"ref": statistics.median(t_ref), "new": statistics.median(t_new),
-            "new_max": max(t_new), "redraws": new.redraws - r0, "n": len(values),
-            "later": statistics.median(later) if later else None}
-
-
-def pid_parts(repeat: int = 3) -> tuple[float, float]:
-    """Medians [s] of the PID explorer's two computations: the simulation and the DF prediction."""
-    import gtsctl
-
-    ex = E.PIDExplorer()
-    plt.close(ex.fig)
-    loop = gtsctl.PIDLoop(ex.params, gtsctl.PIDGains(1.5, 0.2, 0.02), friction="viscous", r=1.0)
-    sim, pred = [], []
-    for _ in range(repeat):
+        stamps.clear()
         t0 = time.perf_counter()
-        gtsctl.simulate_pid_loop(loop, t_final=ex.t_final, samples_per_second=100.0)
-        t1 = time.perf_counter()
-        gtsctl.predict_pid_loop(loop)
-        t2 = time.perf_counter()
-        sim.append(t1 - t0)
-        pred.append(t2 - t1)
-    return statistics.median(sim), statistics.median(pred)
+        box.value = v
+        if not stamps:  # the same value again: no change
+            continue
+        first.append(stamps[0] - t0)
+        last.append(stamps[-1] - t0)
+    px = ex.image.value
+    size = (int.from_bytes(px[16:20], "big"), int.from_bytes(px[20:24], "big"))
+    ex.close()
+    return {"first": statistics.median(first), "last": statistics.median(last), "last_max": max(last),
+            "redraws": ex.redraws - r0, "n": len(first), "size": size}
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=12, help="moves of one slider step in the drag")
     ap.add_argument("--only", default=None, help="one explorer class name")
+    ap.add_argument("--scale", type=float, nargs="+", default=[2.0], help="pixels per CSS pixel (several: side by side)")
     args = ap.parse_args(argv)
-    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else math.nan
-    print(f"load average {load:.1f} on {os.cpu_count()} cpus")
-    print("| explorer | re-simulation | changes | full redraw [ms] | blit [ms] | ratio | blit, slowest [ms] "
-          "| background redrawn |")
+    load = os.getloadavg() if hasattr(os, "getloadavg") else (math.nan,) * 3
+    print(f"load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} on {os.cpu_count()} cpus")
+    print("| explorer | re-simulation | changes | scale, picture [px] | first picture [ms] | last picture [ms] "
+          "| last, slowest [ms] | background redrawn |")
     print("|---|---|---|---|---|---|---|---|")
-    seconds = []
-    for name, kwargs, control, jump, what in CASES:
+    for name, control, jump, what in CASES:
         if args.only and name != args.only:
             continue
-        slow = name == "PIDExplorer"
         cls = getattr(E, name)
-        plans = [(f"drag {control}", drag(cls, control, 3 if slow else args.steps)),
-                 (f"jump {control}", [jump[0], jump[1]] * (1 if slow else 4))]
-        for label, values in plans:
-            m = measure(name, kwargs, control, values)
-            print(f"| {name} | {what} | {label} x{m['n']} | {1e3 * m['ref']:.1f} | {1e3 * m['new']:.1f} "
-                  f"| {m['ref'] / m['new']:.1f} | {1e3 * m['new_max']:.1f} | {m['redraws']} of {m['n']} |",
-                  flush=True)
-            if m["later"] is not None:
-                seconds.append(f"{name}, {label}: the second picture (refine(), the DF prediction) "
-                               f"{1e3 * m['later']:.0f} ms after the first (median)")
-    for line in seconds:
-        print(line)
-    if not args.only or args.only == "PIDExplorer":
-        sim, pred = pid_parts()
-        print(f"PIDExplorer's update: simulate_pid_loop (60 s) {1e3 * sim:.0f} ms, predict_pid_loop {1e3 * pred:.0f} ms")
+        for label, values in plans(cls, control, jump, args.steps):
+            for scale in args.scale:
+                m = measure(name, control, values, scale)
+                print(f"| {name} | {what} | {label} x{m['n']} | {scale:g}x, {m['size'][0]}x{m['size'][1]} "
+                      f"| {1e3 * m['first']:.1f} | {1e3 * m['last']:.1f} | {1e3 * m['last_max']:.1f} "
+                      f"| {m['redraws']} of {m['n']} |", flush=True)
+    load = os.getloadavg() if hasattr(os, "getloadavg") else (math.nan,) * 3
+    print(f"load average at the end {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
     return 0
 
 

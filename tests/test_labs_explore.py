@@ -183,7 +183,9 @@ def test_blitted_picture_is_the_full_draw_without_the_title(name, control, value
         ex.update(**{control: v})
         fast, full = _pixels(ex.render()), _pixels(ex.render(blit=False))
         assert fast.shape == full.shape
-        top = int(0.1 * fast.shape[0]) - 1  # the title strip, above the top axes (margins top = 0.9)
+        # the title strip, above the top axes (margins top = 0.9) and the antialiased edge of their
+        # spine (0.8 pt: 1.6 pixels at Explorer.scale = 2, half of it over the row above)
+        top = int(0.1 * fast.shape[0]) - 2
         differ = (fast != full).any(axis=-1)
         differ[_legend_rings(ex, fast.shape)] = False
         assert not differ[top:].any(), f"{control} = {v}: blitted picture differs in {differ[top:].sum()} pixels"
@@ -243,3 +245,45 @@ def test_keep_limits_rule():
     assert ax.get_xlim() == pytest.approx((1.0, 1e4), rel=1e-12)
     assert ax.get_autoscalex_on() and ax.get_autoscaley_on(), "autoscaling stays on"
     plt.close(fig)
+
+
+def test_envelope_draws_the_same_pixels_from_fewer_samples():
+    # reference: matplotlib's own drawing of all 50001 samples (a 1000 s stick-slip-like signal at
+    # 50 samples/s: square corners every ~1 s, a slow envelope) on 1280 pixel columns; the M4
+    # reduction (first, min, max, last of each column) must put every dark pixel within one pixel
+    # of the full drawing's, both ways (the antialiased edges of the strokes differ a little)
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    from gtsctl.labs.figure import envelope
+
+    t = np.linspace(0.0, 1000.0, 50001)
+    y = np.sin(0.135 * t) * np.sign(np.sin(2.9 * t)) + 0.01 * np.sin(37.0 * t)
+
+    def picture(x, yy):
+        fig = Figure(figsize=(6.4, 2.8), dpi=200)  # 1280 x 560 pixels, the PID explorer's at scale 2
+        FigureCanvasAgg(fig)
+        ax = fig.add_axes((0, 0, 1, 1))
+        ax.plot(x, yy, lw=0.8, color="k")
+        ax.set_xlim(0, 1000)
+        ax.set_ylim(-1.2, 1.2)
+        ax.axis("off")
+        fig.canvas.draw()
+        return np.asarray(fig.canvas.buffer_rgba())[..., 0] < 128  # dark pixels
+
+    def far(a, b):  # pixels of a with no pixel of b among their 8 neighbours or themselves
+        near = np.zeros_like(b)
+        for dy in (-1, 0, 1):
+            for dx in (-1, 0, 1):
+                near |= np.roll(np.roll(b, dy, 0), dx, 1)
+        return int((a & ~near).sum())
+
+    xs, ys = envelope(t, y, 1280)
+    assert len(xs) <= 4 * 1280 and xs[0] == t[0] and xs[-1] == t[-1]
+    assert ys.max() == y.max() and ys.min() == y.min()
+    full, fewer = picture(t, y), picture(xs, ys)
+    assert full.sum() > 0.05 * full.size  # a dense signal: a real test of the reduction
+    assert far(full, fewer) == 0 and far(fewer, full) == 0
+    # a plain thinning to fewer samples than that loses corners beyond a pixel (the test can fail)
+    step = len(t) // len(xs) + 1
+    assert far(full, picture(t[::step], y[::step])) > 1000

@@ -19,7 +19,8 @@ nbformat = pytest.importorskip("nbformat")
 ROOT = Path(__file__).resolve().parents[1]
 
 CELLS = [
-    # the explorer makes the notebook's first figure (80 dpi, 8 x 4 in: 640 x 320 pixels)
+    # the explorer makes the notebook's first figure (8 x 4 in at 80 dpi times Explorer.scale = 2:
+    # 1280 x 640 pixels)
     "import matplotlib.pyplot as plt\nfrom gtsctl.labs.explore import BacklashExplorer\n"
     "ex = BacklashExplorer()\nex.widget()",
     # a plt figure after it: 3 x 2 in at 50 dpi, 150 x 100 pixels
@@ -38,7 +39,7 @@ def _png_size(data: str) -> tuple[int, int]:
 
 
 def _which(width: int, height: int) -> str:
-    for name, (w, h) in {"explorer": (640, 320), "3x2": (150, 100), "2x2": (100, 100)}.items():
+    for name, (w, h) in {"explorer": (1280, 640), "3x2": (150, 100), "2x2": (100, 100)}.items():
         if 0.8 * w <= width <= 1.1 * w and 0.8 * h <= height <= 1.1 * h:
             return name
     return f"{width}x{height} pixels"

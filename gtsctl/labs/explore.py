@@ -28,7 +28,7 @@ import math
 
 import numpy as np
 
-from gtsctl.labs.figure import Control, Explorer
+from gtsctl.labs.figure import Control, Explorer, envelope
 from gtsctl.params import TABLE1, GearboxParams
 
 __all__ = [
@@ -60,6 +60,7 @@ class BacklashExplorer(Explorer):
         The gearbox (default Table 1).
     **values
         Initial control values by name (see ``controls``); an unknown name is a TypeError.
+        ``scale=`` sets the picture's pixels per CSS pixel (:class:`~gtsctl.labs.figure.Explorer`).
 
     See Also
     --------
@@ -123,6 +124,7 @@ class FrictionExplorer(Explorer):
         The gearbox (default Table 1).
     **values
         Initial control values by name (see ``controls``); an unknown name is a TypeError.
+        ``scale=`` sets the picture's pixels per CSS pixel (:class:`~gtsctl.labs.figure.Explorer`).
 
     See Also
     --------
@@ -185,6 +187,7 @@ class PoleExplorer(Explorer):
         Simulated time [s].
     **values
         Initial control values by name (see ``controls``); an unknown name is a TypeError.
+        ``scale=`` sets the picture's pixels per CSS pixel (:class:`~gtsctl.labs.figure.Explorer`).
 
     See Also
     --------
@@ -244,6 +247,7 @@ class GapExplorer(Explorer):
         Output samples of each run.
     **values
         Initial control values by name (see ``controls``); an unknown name is a TypeError.
+        ``scale=`` sets the picture's pixels per CSS pixel (:class:`~gtsctl.labs.figure.Explorer`).
 
     See Also
     --------
@@ -305,6 +309,7 @@ class StiffnessExplorer(Explorer):
         The gearbox (default Table 1).
     **values
         Initial control values by name (see ``controls``); an unknown name is a TypeError.
+        ``scale=`` sets the picture's pixels per CSS pixel (:class:`~gtsctl.labs.figure.Explorer`).
 
     See Also
     --------
@@ -373,6 +378,7 @@ class PIDExplorer(Explorer):
         that looks settled at 60 s or 200 s.
     **values
         Initial control values by name (see ``controls``); an unknown name is a TypeError.
+        ``scale=`` sets the picture's pixels per CSS pixel (:class:`~gtsctl.labs.figure.Explorer`).
 
     Notes
     -----
@@ -443,7 +449,9 @@ class PIDExplorer(Explorer):
         else:
             found = f"simulated: no cycle found in {t_final:g} s"
         self._text_sim = f"{friction}: {found}"
-        return ({"q": (sim.t, sim.q), "predicted": (sim.t[:0], sim.t[:0])}, f"{self._text_sim}; predicting ...")
+        # drawn from at most 4 samples per pixel column (50001 samples at 1000 s: 50 ms to draw at 2x)
+        line = envelope(sim.t, sim.q, self.fig.axes[0].bbox.width)
+        return ({"q": line, "predicted": (sim.t[:0], sim.t[:0])}, f"{self._text_sim}; predicting ...")
 
     def refine(self, **values):
         """The describing-function prediction (harmonic balance, ~1 s): after the simulated picture."""
@@ -481,6 +489,7 @@ class RobustnessExplorer(Explorer):
         Output samples of each run.
     **values
         Initial control values by name (see ``controls``); an unknown name is a TypeError.
+        ``scale=`` sets the picture's pixels per CSS pixel (:class:`~gtsctl.labs.figure.Explorer`).
 
     See Also
     --------

@@ -7,7 +7,7 @@ replaces the lines' data; :meth:`Explorer.widget` wraps it in ipywidgets control
 Redrawing is the costly part (a full matplotlib draw is 40-110 ms, mostly text), so
 :meth:`Explorer.render` blits: the axes, ticks, labels and legends are drawn once into a
 cached background, and a change only restores it, draws the lines and encodes the PNG
-with zlib level 1.  A background is drawn only for axis limits not seen among the last
+with zlib level 1 (:func:`_png_rgba`).  A background is drawn only for axis limits not seen among the last
 ``BACKGROUNDS``, and
 :meth:`Explorer.update` keeps the limits while the new data fit inside them and fill at
 least ``KEEP_FILL`` of each axis.  The changing text (the title with the metrics) is an
@@ -19,11 +19,13 @@ from __future__ import annotations
 import dataclasses
 import io
 import math
+import struct
+import zlib
 from typing import Any
 
 import numpy as np
 
-__all__ = ["Control", "Explorer"]
+__all__ = ["Control", "Explorer", "envelope"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -91,6 +93,9 @@ class Explorer:
 
     Parameters
     ----------
+    scale : float, optional
+        Pixels of the picture per CSS pixel (default :attr:`scale`, 2: sharp on a
+        high-density screen); the widget shows it ``figsize * dpi`` CSS pixels wide.
     **values
         Initial control values by name (see ``controls``); an unknown name is a TypeError.
 
@@ -113,7 +118,10 @@ class Explorer:
 
     controls: tuple[Control, ...] = ()
     figsize = (8.0, 4.0)
+    #: CSS pixels per inch of the picture as the widget shows it
     dpi = 80
+    #: picture pixels per CSS pixel: the figure is drawn at ``dpi * scale``
+    scale = 2.0
     #: re-simulate while a slider moves (False where one change takes longer than ~50 ms)
     continuous = True
     #: keep an axis' limits while the new data fill at least this fraction of it
@@ -122,7 +130,11 @@ class Explorer:
     BACKGROUNDS = 8
     margins = {"left": 0.1, "right": 0.97, "bottom": 0.13, "top": 0.9, "wspace": 0.3, "hspace": 0.15}
 
-    def __init__(self, **values):
+    def __init__(self, *, scale: float | None = None, **values):
+        if scale is not None:
+            if not (isinstance(scale, (int, float)) and 0.5 <= scale <= 4.0):
+                raise ValueError(f"{type(self).__name__}: scale must be a number in [0.5, 4], not {scale!r}")
+            self.scale = float(scale)
         self.values = {c.name: c.value for c in self.controls}
         unknown = set(values) - set(self.values)
         if unknown:
@@ -134,7 +146,7 @@ class Explorer:
         # {(renderer, figure box, axis limits): (saved picture, saved legends)}, see render()
         self._backgrounds: dict = {}
         self.redraws = 0  # full draws done by render() (the benchmark reports them)
-        self.fig = _own_figure(self.figsize, self.dpi)
+        self.fig = _own_figure(self.figsize, self.dpi * self.scale)
         self._layout()
         # a fixed layout: constrained layout re-solves on every redraw (half the redraw time)
         self.fig.subplots_adjust(**self.margins)
@@ -242,12 +254,10 @@ class Explorer:
         canvas = self.fig.canvas
         if not blit or not isinstance(canvas, FigureCanvasAgg):
             buf = io.BytesIO()
-            canvas.print_figure(buf, format="png", dpi=self.dpi)
+            canvas.print_figure(buf, format="png", dpi=self.dpi * self.scale)
             return buf.getvalue()
-        from PIL import Image
-
-        if self.fig.dpi != self.dpi:
-            self.fig.set_dpi(self.dpi)
+        if self.fig.dpi != self.dpi * self.scale:
+            self.fig.set_dpi(self.dpi * self.scale)
         renderer = canvas.get_renderer()
         key = (id(renderer), tuple(self.fig.bbox.bounds),
                tuple((ax.get_xlim(), ax.get_ylim()) for ax in self.fig.axes))
@@ -281,11 +291,7 @@ class Explorer:
             artist.axes.draw_artist(artist)
         for region in background[1]:
             canvas.restore_region(region)
-        buf = io.BytesIO()
-        # RGB: the figure is opaque; PNG at zlib level 1 (9 ms against 17 ms at matplotlib's 6)
-        Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba(), "raw", "RGBA", 0, 1).convert(
-            "RGB").save(buf, format="png", compress_level=1)
-        return buf.getvalue()
+        return _png_rgba(canvas.buffer_rgba(), *canvas.get_width_height())
 
     def _legends(self) -> list:
         return [ax.get_legend() for ax in self.fig.axes if ax.get_legend() is not None
@@ -323,7 +329,9 @@ class Explorer:
 
         boxes = {c.name: c.make(continuous=self.continuous, value=self.values[c.name]) for c in self.controls}
         label = w.HTML(value=html.escape(self.title))
-        image = w.Image(value=self.render(), format="png")
+        # the picture has ``scale`` pixels per CSS pixel: shown at figsize * dpi CSS pixels
+        image = w.Image(value=self.render(), format="png", width=str(round(self.figsize[0] * self.dpi)),
+                        layout=w.Layout(max_width="100%", height="auto"))
 
         def show():
             label.value = html.escape(self.title)
@@ -361,6 +369,74 @@ def _own_figure(figsize, dpi):
     fig = Figure(figsize=figsize, dpi=dpi)
     FigureCanvasAgg(fig)
     return fig
+
+
+def envelope(x, y, columns: int) -> tuple[np.ndarray, np.ndarray]:
+    """At most four samples per pixel column of a line drawn ``columns`` pixels wide: first, min, max, last.
+
+    The line through them covers the same pixels as the line through all samples (the
+    "M4" reduction of Jugel et al., VLDB 2014), so a 1000 s signal at 50 samples/s (50001
+    samples) is drawn from a few thousand.  The columns split ``x[0] .. x[-1]`` evenly;
+    data of at most four samples per column are returned as they are.
+
+    Parameters
+    ----------
+    x, y : array_like
+        The line's samples, ``x`` increasing.
+    columns : int
+        Pixel columns the line spans.
+
+    Returns
+    -------
+    x, y : numpy.ndarray
+        The kept samples, in their order.
+
+    See Also
+    --------
+    gtsctl.labs.explore.PIDExplorer : draws its 1000 s runs from the envelope.
+
+    Examples
+    --------
+    >>> t = np.linspace(0.0, 1.0, 10001)
+    >>> xs, ys = envelope(t, np.sin(40 * t), 100)
+    >>> len(xs) <= 400, ys.max() == np.sin(40 * t).max(), xs[-1] == 1.0
+    (True, True, True)
+    """
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    n, columns = len(x), max(int(columns), 1)
+    if n <= 4 * columns or not x[-1] > x[0]:
+        return x, y
+    col = np.minimum(((x - x[0]) * (columns / (x[-1] - x[0]))).astype(np.int64), columns - 1)
+    starts = np.flatnonzero(np.concatenate([[True], col[1:] != col[:-1]]))
+    ends = np.concatenate([starts[1:], [n]]) - 1
+    # sorted by column, then by value: the first of each column's run is its min (NaN sort last)
+    lo = np.lexsort((y, col))[starts]
+    hi = np.lexsort((-y, col))[starts]
+    idx = np.sort(np.column_stack([starts, lo, hi, ends]), axis=1).ravel()
+    idx = idx[np.concatenate([[True], idx[1:] != idx[:-1]])]
+    return x[idx], y[idx]
+
+
+def _png_rgba(buffer, width: int, height: int) -> bytes:
+    """The RGBA pixels of ``buffer`` (rows top-down) as a PNG: no row filter, zlib level 1, run-length.
+
+    Encoding is most of a blitted change at 2x (1280 x 640 pixels): Pillow's PNG at zlib
+    level 1, with its adaptive row filters and the RGB conversion, took 20-35 ms; the rows as
+    they lie in the canvas, each behind filter byte 0, deflated with ``Z_RLE`` (the picture is
+    mostly runs of white), 8-15 ms, about 40 % larger (70 kB for a 1280 x 720 picture).
+    """
+    mv = memoryview(buffer).cast("B")
+    stride = 4 * width
+    z = zlib.compressobj(1, zlib.DEFLATED, 15, 8, zlib.Z_RLE)
+    parts = [z.compress(b"\0" + mv[i * stride:(i + 1) * stride]) for i in range(height)]
+    parts.append(z.flush())
+
+    def chunk(tag: bytes, data: bytes) -> bytes:
+        return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF)
+
+    # IHDR: 8 bits per sample, colour type 6 (RGBA), deflate, filter method 0, no interlace
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 6, 0, 0, 0))
+            + chunk(b"IDAT", b"".join(parts)) + chunk(b"IEND", b""))
 
 
 def _pixel_box(bbox):
