@@ -1,12 +1,16 @@
-"""Open the built lab pages in headless Chromium: every figure image must have loaded.
+"""Open the built lab pages in headless Chromium: every figure image must have loaded, every equation rendered.
 
 Run:  python docs/browser_check.py docs/_build/html [--screenshot docs/_build/lab3_screenshot.png]
 
 For each ``labs/lab*.html`` a copy beside it (same folder, so the figures' relative paths hold)
 gets a script that, on the page's load event, writes each ``<img>``'s ``naturalWidth`` into the
 DOM; ``chromium --headless --dump-dom`` prints that DOM and the check reads it.  A figure that
-the browser could not decode or find has ``naturalWidth`` 0.  Every lab page must show at least
-``MIN_FIGURES`` images and all of them must have loaded; then one page is photographed
+the browser could not decode or find has ``naturalWidth`` 0.  The script waits for MathJax's
+typesetting (``MathJax.startup.promise``) and counts the equations it rendered (``mjx-container``)
+and Sphinx's math elements (``.math``) still showing raw TeX (``\\(``, ``\\[``): the site serves
+MathJax itself (``sphinx-mathjax-offline``), so without a network an equation that shows as TeX
+is a defect.  Every lab page must show at least ``MIN_FIGURES`` images, all of them loaded, and
+no raw TeX; then one page is photographed
 (``--screenshot``).  Exit 0 when all is well, 1 with one line per problem, and 0 with a line
 ``browser check skipped: ...`` when no Chromium is installed (``.ci/run`` installs Debian's).
 """
@@ -31,13 +35,25 @@ CANDIDATES = ("/usr/bin/chromium", "chromium", "chromium-browser")
 MARK = "gtsctl-image-check"
 PROBE = f"""<script>
 window.addEventListener("load", function () {{
-  var out = Array.prototype.map.call(document.images, function (im) {{
-    return {{src: im.getAttribute("src"), width: im.naturalWidth, complete: im.complete}};
-  }});
-  var pre = document.createElement("pre");
-  pre.id = "{MARK}";
-  pre.textContent = JSON.stringify(out);
-  document.body.appendChild(pre);
+  function report() {{
+    var imgs = Array.prototype.map.call(document.images, function (im) {{
+      return {{src: im.getAttribute("src"), width: im.naturalWidth, complete: im.complete}};
+    }});
+    var raw = Array.prototype.filter.call(document.querySelectorAll(".math"), function (el) {{
+      var t = el.textContent, bs = String.fromCharCode(92);  // a backslash
+      return t.indexOf(bs + "(") >= 0 || t.indexOf(bs + "[") >= 0;
+    }}).length;
+    var pre = document.createElement("pre");
+    pre.id = "{MARK}";
+    pre.textContent = JSON.stringify({{images: imgs, math_rendered: document.querySelectorAll("mjx-container").length,
+                                      math_raw: raw}});
+    document.body.appendChild(pre);
+  }}
+  if (window.MathJax && MathJax.startup && MathJax.startup.promise) {{
+    MathJax.startup.promise.then(report, report);
+  }} else {{
+    report();
+  }}
 }});
 </script>
 """
@@ -60,6 +76,12 @@ def _run(browser: str, args: list[str], timeout: float = 120.0) -> subprocess.Co
 
 def images(browser: str, page: Path) -> list[dict]:
     """``[{src, width, complete}]`` of every ``<img>`` of ``page`` as Chromium loaded it."""
+    return page_state(browser, page)["images"]
+
+
+def page_state(browser: str, page: Path) -> dict:
+    """``page`` as Chromium showed it: ``images`` (see :func:`images`), ``math_rendered`` (equations
+    MathJax typeset) and ``math_raw`` (Sphinx math elements still showing TeX)."""
     html = page.read_text(encoding="utf-8")
     probe = page.with_name(f"_browser_check_{page.name}")
     probe.write_text(html.replace("</body>", PROBE + "</body>", 1), encoding="utf-8")
@@ -91,10 +113,13 @@ def problems(site: Path, browser: str, shot: Path | None, shot_page: str = "lab3
         return [f"{site / 'labs'}: no lab pages"]
     for page in labs:
         try:
-            imgs = images(browser, page)
+            state = page_state(browser, page)
         except (RuntimeError, subprocess.TimeoutExpired) as exc:
             out.append(str(exc).splitlines()[0])
             continue
+        imgs = state["images"]
+        if state["math_raw"]:
+            out.append(f"{page.name}: {state['math_raw']} equation(s) shown as raw TeX (MathJax did not render them)")
         loaded = [i for i in imgs if i["complete"] and i["width"] > 0]
         broken = [i["src"] for i in imgs if not (i["complete"] and i["width"] > 0)]
         if broken:
@@ -102,7 +127,8 @@ def problems(site: Path, browser: str, shot: Path | None, shot_page: str = "lab3
         if len(loaded) < MIN_FIGURES:
             out.append(f"{page.name}: {len(loaded)} figure(s) loaded in the browser, expected >= {MIN_FIGURES}")
         else:
-            print(f"browser: {page.name}: {len(loaded)} of {len(imgs)} images loaded", flush=True)
+            print(f"browser: {page.name}: {len(loaded)} of {len(imgs)} images loaded, "
+                  f"{state['math_rendered']} equations rendered", flush=True)
     if shot is not None:
         page = site / "labs" / shot_page
         try:
