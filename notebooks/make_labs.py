@@ -626,6 +626,24 @@ pid.set(kp=2.0)  # moves the slider above"""),
 # 1. the describing function of a symmetric dead zone, half-width 0.025 rad, slope 0.3 N m/rad, at A = 0.1 rad
 answer_N = None
 checks.check_dead_zone_df(answer_N, A=0.1, delta=0.025, k=0.3)"""),
+    ("md", r"""Exercise 4 is code: complete the function so that it computes the describing function of the symmetric dead zone
+(half-width $\delta$, slope $k$) by quadrature of the integral above (with $B = 0$),
+$N(A) = \frac{1}{\pi A}\int_0^{2\pi} \mathrm{Dead}(A \sin\psi)\,\sin\psi\,d\psi$.
+The dead zone is the library's `dead_zone(q, k_r, k_l, alpha_r, alpha_l)` (eq. 2); the integral is yours.
+The check calls your function at several amplitudes, inside the gap and beyond, and compares it with the
+closed form of exercise 1."""),
+    ("code", """\
+# Exercise 4 (complete the code): N(A) of the dead zone by quadrature
+from gtsctl.models.backlash import dead_zone
+
+
+def describing_function(A, delta, k):
+    \"\"\"N(A) [N m/rad] of the dead zone of half-width delta [rad] and slope k [N m/rad], amplitude A [rad].\"\"\"
+    N = None  # your code: a grid of psi over one period, Dead(A sin psi) sin psi on it, the integral / (pi A)
+    return N
+
+
+checks.check_df_quadrature(describing_function)"""),
     ("md", """\
 ## Summary
 
@@ -785,6 +803,10 @@ SOLUTIONS: dict[str, dict[str, str]] = {
         "answer_N = None": "answer_N = 0.206  # k (1 - (2/pi)(asin(d) + d sqrt(1 - d^2))), d = delta/A = 0.25",
         "answer_cycle = None": "answer_cycle = True  # the DF predicts a stable cycle, the simulation keeps it",
         "answer_fails = None": "answer_fails = 'stribeck'  # stick-slip is far from a sinusoid",
+        "    N = None  # your code: a grid of psi over one period, Dead(A sin psi) sin psi on it, the integral / (pi A)":
+            "    psi = np.linspace(0.0, 2.0 * np.pi, 2000, endpoint=False)  # one period, evenly\n"
+            "    # the integral over one period is 2 pi times the mean over an even grid\n"
+            "    N = 2.0 * np.mean(dead_zone(A * np.sin(psi), k, k, delta, delta) * np.sin(psi)) / A",
     },
     "lab6_robustness": {
         "answer_jump = None": "answer_jump = 2.4  # a1 sign(omega_m) jumps by 2 a1",

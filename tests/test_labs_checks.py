@@ -108,6 +108,43 @@ def test_dead_zone_df_agrees_with_the_library():
     assert C.check_dead_zone_df(N, A=0.1, delta=0.025, k=0.3).ok
 
 
+def test_df_quadrature_code_task():
+    # right: the library's own quadrature of the Fourier integral (an independent implementation
+    # of the same N(A), numeric_describing_function), and the textbook closed form written here
+    import numpy as np
+
+    from gtsctl.limit_cycles.describing import DeadZoneDF, numeric_describing_function
+
+    def by_library(A, delta, k):
+        return numeric_describing_function(DeadZoneDF(k, delta), A)[0]  # (gain, mean output)
+
+    def closed(A, delta, k):  # Gelb and Vander Velde, N = 0 inside the gap
+        d = delta / A
+        return 0.0 if d >= 1 else k * (1 - 2 / math.pi * (math.asin(d) + d * math.sqrt(1 - d * d)))
+
+    def coarse(A, delta, k):  # a rectangle rule on 12 points: too coarse near the gap's edge
+        psi = np.linspace(0, 2 * np.pi, 12, endpoint=False)
+        q = A * np.sin(psi)
+        dz = np.where(q > delta, k * (q - delta), np.where(q < -delta, k * (q + delta), 0.0))
+        return 2 * np.mean(dz * np.sin(psi)) / A
+
+    assert C.check_df_quadrature(closed).ok, C.check_df_quadrature(closed)
+    res = C.check_df_quadrature(by_library)
+    assert res.ok, res
+    wrongs = {
+        "slope only": (lambda A, delta, k: k, "N(A = 0.02)"),
+        "no 1/pi": (lambda A, delta, k: math.pi * closed(A, delta, k), "N(A = 0.03)"),
+        "coarse": (coarse, "is off by more than 0.5 %"),
+        "not done": (lambda A, delta, k: None, "returns None"),
+        "raises": (lambda A, delta, k: 1 / 0, "raised ZeroDivisionError"),
+        "an array": (lambda A, delta, k: np.zeros(3), "shape (3,)"),
+        "called": (0.2, "not a function"),
+    }
+    for name, (func, said) in wrongs.items():
+        res = C.check_df_quadrature(func)
+        assert not res.ok and said in res.message and res.hint, (name, res)
+
+
 def test_cycle_exists():
     _verdicts(True, [False, "yes"], C.check_cycle_exists, simulated_amplitude=0.07)
     _verdicts(False, [True], C.check_cycle_exists, simulated_amplitude=None)

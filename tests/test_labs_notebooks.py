@@ -39,9 +39,26 @@ def test_committed_without_outputs_and_as_generated(path):
 
 @pytest.mark.parametrize("path", LABS, ids=lambda p: p.stem)
 def test_lab_uses_the_library_only(path):
-    """No model code in a lab: no def of a right-hand side, dead zone or friction law."""
-    src = "\n".join(c.source for c in nbformat.read(path, as_version=4).cells if c.cell_type == "code")
-    assert "def " not in src, f"{path.name} defines a function; model code belongs in gtsctl"
+    """No model code in a lab: no def of a right-hand side, dead zone or friction law.
+
+    The one exception (issue 19 item 4) is a code task: a cell that starts with
+    ``# Exercise N (complete the code)``, defines its functions with a body the learner
+    completes (a line marked ``None  # your code``) and hands each to a check of
+    ``gtsctl.labs.checks`` in the same cell.
+    """
+    cells = [c.source for c in nbformat.read(path, as_version=4).cells if c.cell_type == "code"]
+    for src in cells:
+        if "def " not in src:
+            continue
+        assert TASK.match(src), f"{path.name} defines a function outside a code task; model code belongs in gtsctl"
+        assert "= None  # your code" in src, f"{path.name}: a code task whose body is already written"
+        for name in re.findall(r"^def (\w+)\(", src, re.M):
+            assert re.search(rf"^checks\.check_\w+\({name}\b", src, re.M), f"{path.name}: {name} is not checked"
+        assert not re.findall(r"^[ \t]+def ", src, re.M), f"{path.name}: a nested def in a code task"
+
+
+#: the first line of a code task's cell
+TASK = re.compile(r"# Exercise \d+ \(complete the code\)")
 
 
 @pytest.mark.parametrize("path", LABS, ids=lambda p: p.stem)

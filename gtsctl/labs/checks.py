@@ -1,6 +1,6 @@
 """Self-checking exercises of the labs: each function says right or wrong, with a hint.
 
-Longer than 500 lines: seventeen exercises, each a short function with its hand derivation
+Longer than 500 lines: eighteen exercises, each a short function with its hand derivation
 and its numpydoc sections (the code is under 300 lines).
 
 Every check computes its expected answer itself, from a closed form or a hand derivation
@@ -42,6 +42,7 @@ __all__ = [
     "check_gap_eigenvalues",
     "check_contact_frequency",
     "check_dead_zone_df",
+    "check_df_quadrature",
     "check_cycle_exists",
     "check_df_fails",
     "check_compensation_jump",
@@ -663,14 +664,79 @@ def check_dead_zone_df(answer: Any, A: float, delta: float, k: float) -> CheckRe
     >>> bool(check_dead_zone_df(1.0, A=0.2, delta=0.1, k=1.0))
     False
     """
-    if A <= delta:
-        expected = 0.0
-    else:
-        d = delta / A
-        expected = k * (1.0 - 2.0 / math.pi * (math.asin(d) + d * math.sqrt(1.0 - d * d)))
-    return _close(answer, expected, HAND_RTOL, f"N(A = {A:g}) of the dead zone",
+    return _close(answer, _dead_zone_df(A, delta, k), HAND_RTOL, f"N(A = {A:g}) of the dead zone",
                   "the first Fourier coefficient of Dead(A sin wt) over one period, divided by A; "
                   "the output is zero while |A sin wt| < delta.", atol=1e-12)
+
+
+def _dead_zone_df(A: float, delta: float, k: float) -> float:
+    """The closed form of :func:`check_dead_zone_df` (Gelb and Vander Velde)."""
+    if A <= delta:
+        return 0.0
+    d = delta / A
+    return k * (1.0 - 2.0 / math.pi * (math.asin(d) + d * math.sqrt(1.0 - d * d)))
+
+
+#: (A, delta, k) at which :func:`check_df_quadrature` calls the learner's function: inside the
+#: gap (N = 0), near its edge, the lab's case, far beyond it, another slope
+DF_CASES = ((0.02, 0.025, 0.3), (0.03, 0.025, 0.3), (0.1, 0.025, 0.3), (1.0, 0.025, 0.3), (0.1, 0.05, 2.0))
+
+
+def check_df_quadrature(func: Any) -> CheckResult:
+    """A code task: the learner's function ``func(A, delta, k)`` computes N(A) of the symmetric dead zone by quadrature.
+
+    ``func`` is called at each of :data:`DF_CASES` and compared with the closed form of
+    :func:`check_dead_zone_df` (Gelb and Vander Velde), rtol 5e-3 (a quadrature on a few
+    hundred points of one period is well inside); the first case that differs, raises or
+    returns no number is named.
+
+    Parameters
+    ----------
+    func : callable
+        ``func(A, delta, k) -> float``: N(A) [N m/rad] for the amplitude ``A`` [rad], the
+        half-width ``delta`` [rad] and the slope ``k`` [N m/rad].
+
+    Returns
+    -------
+    CheckResult
+        Truthy when right for every case; prints as one line with a hint otherwise.
+
+    See Also
+    --------
+    check_dead_zone_df : the same N(A) by hand, at one amplitude.
+    gtsctl.limit_cycles.describing.numeric_describing_function : the library's quadrature (not called).
+
+    Examples
+    --------
+    A function that returns the slope k (the dead zone forgotten) is wrong inside the gap:
+
+    >>> print(check_df_quadrature(lambda A, delta, k: k).message)
+    N(A = 0.02) with delta = 0.025, k = 0.3: 0.3 is off by more than 0.5 %.
+    """
+    what = "describing function by quadrature"
+    hint = ("N(A) = 1/(pi A) times the integral over one period of Dead(A sin psi) sin psi dpsi: evaluate the "
+            "dead zone on a grid of psi in [0, 2 pi) and sum (the mean over the grid times 2 pi).")
+    if not callable(func):
+        return CheckResult(False, f"{what}: {func!r} is not a function; pass the function itself, "
+                                  "describing_function (no parentheses).", hint)
+    for A, delta, k in DF_CASES:
+        case = f"N(A = {A:g}) with delta = {delta:g}, k = {k:g}"
+        try:
+            got = func(A, delta, k)
+        except Exception as exc:  # the learner's code: any error is an answer to explain
+            return CheckResult(False, f"{what}: {case} raised {type(exc).__name__}: {exc}", hint)
+        if got is None:
+            return CheckResult(False, f"{what}: the function returns None; complete it (the line "
+                                      "marked 'your code') so that it returns N.", hint)
+        if np.ndim(got) != 0:
+            return CheckResult(False, f"{what}: {case} returned an array of shape {np.shape(got)}; "
+                                      "return one number.", hint)
+        result = _close(np.real(got) if np.iscomplexobj(got) else got, _dead_zone_df(A, delta, k), HAND_RTOL,
+                        case, hint, atol=1e-9)
+        if not result:
+            return result
+    return CheckResult(True, f"{what}: N(A) agrees with the closed form at {len(DF_CASES)} amplitudes, "
+                             "inside the gap and beyond")
 
 
 def check_cycle_exists(answer: Any, simulated_amplitude: float | None = None, *, loop: Any = None,
