@@ -304,6 +304,16 @@ ax.set_title("outer loop step responses");"""),
 answer_k, answer_M = None, None
 checks.check_gains(answer_k, answer_M, poles=[-1, -2, -3, -4])"""),
     ("code", """\
+# Exercise 5 (complete the code): the outer-loop gains for any four poles, as a function
+# (with ct.place, or by hand from the characteristic polynomial; the check tries four poles at -3 too)
+def outer_gains(poles):
+    \"\"\"k = [k1, k2, k3, k4] and M that put the closed chain's poles at ``poles`` (4 complex) [1/s].\"\"\"
+    k, M = None, None  # your code
+    return k, M
+
+
+checks.check_gains_code(outer_gains)"""),
+    ("code", """\
 # 4. settling time of the chain with poles at -6 divided by that with poles at -3
 answer_ratio = None
 checks.check_settling_ratio(answer_ratio)"""),
@@ -789,6 +799,9 @@ SOLUTIONS: dict[str, dict[str, str]] = {
                                            "# (s+1)(s+2)(s+3)(s+4) = s^4 + 10 s^3 + 35 s^2 + 50 s + 24",
         "answer_place = None": "answer_place = False  # place_poles: a pole at most rank(B) = 1 times",
         "answer_ratio = None": "answer_ratio = 0.5  # the response is a function of p t",
+        "    k, M = None, None  # your code":
+            "    c = np.poly(poles).real  # s^4 + c3 s^3 + c2 s^2 + c1 s + c0, highest power first\n"
+            "    k, M = c[:0:-1], c[-1]  # k = [c0, c1, c2, c3]; M = c0 makes z1 = r at rest",
     },
     "lab3_hybrid_switching": {
         "answer_impact = None": "answer_impact = 1.00  # (J_m w_m + J_l w_l/k_g)/(J_m + J_l/k_g^2) "

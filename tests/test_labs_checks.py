@@ -108,6 +108,39 @@ def test_dead_zone_df_agrees_with_the_library():
     assert C.check_dead_zone_df(N, A=0.1, delta=0.025, k=0.3).ok
 
 
+def test_gains_code_task():
+    # right: numpy's np.poly (an independent implementation of prod(s - p_i)); k = [c0, c1, c2, c3],
+    # M = c0 as in test_gains' hand arithmetic for poles -1..-4 (24, 50, 35, 10)
+    import numpy as np
+
+    def by_poly(poles):
+        c = np.poly(poles).real
+        return c[:0:-1], c[-1]
+
+    assert C.check_gains_code(by_poly).ok, C.check_gains_code(by_poly)
+    assert np.allclose(by_poly([-1, -2, -3, -4])[0], [24, 50, 35, 10])
+
+    def by_place(poles):  # python-control refuses four poles at -3 on a single input
+        import control as ct
+
+        A, B = np.diag([1.0, 1.0, 1.0], 1), np.array([[0.0], [0.0], [0.0], [1.0]])
+        K = ct.place(A, B, poles)
+        return K.ravel(), K[0, 0]
+
+    res = C.check_gains_code(by_place)
+    assert not res.ok and res.message.startswith("poles (-3, -3, -3, -3) raised"), res
+    wrongs = {
+        "reversed": (lambda p: (by_poly(p)[0][::-1], by_poly(p)[1]), "does not place the poles"),
+        "M wrong": (lambda p: (by_poly(p)[0], 1.0), "M = 1.0 is not"),
+        "not done": (lambda p: (None, None), "returns None"),
+        "one thing": (lambda p: by_poly(p)[0], "return two things"),
+        "called": ((np.zeros(4), 0.0), "not a function"),
+    }
+    for name, (func, said) in wrongs.items():
+        res = C.check_gains_code(func)
+        assert not res.ok and said in res.message and res.hint, (name, res)
+
+
 def test_df_quadrature_code_task():
     # right: the library's own quadrature of the Fourier integral (an independent implementation
     # of the same N(A), numeric_describing_function), and the textbook closed form written here

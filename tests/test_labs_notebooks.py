@@ -51,7 +51,7 @@ def test_lab_uses_the_library_only(path):
         if "def " not in src:
             continue
         assert TASK.match(src), f"{path.name} defines a function outside a code task; model code belongs in gtsctl"
-        assert "= None  # your code" in src, f"{path.name}: a code task whose body is already written"
+        assert "None  # your code" in src, f"{path.name}: a code task whose body is already written"
         for name in re.findall(r"^def (\w+)\(", src, re.M):
             assert re.search(rf"^checks\.check_\w+\({name}\b", src, re.M), f"{path.name}: {name} is not checked"
         assert not re.findall(r"^[ \t]+def ", src, re.M), f"{path.name}: a nested def in a code task"

@@ -1,6 +1,6 @@
 """Self-checking exercises of the labs: each function says right or wrong, with a hint.
 
-Longer than 500 lines: eighteen exercises, each a short function with its hand derivation
+Longer than 500 lines: nineteen exercises, each a short function with its hand derivation
 and its numpydoc sections (the code is under 300 lines).
 
 Every check computes its expected answer itself, from a closed form or a hand derivation
@@ -35,6 +35,7 @@ __all__ = [
     "check_breakaway_torque",
     "check_relative_degree",
     "check_gains",
+    "check_gains_code",
     "check_place_repeated",
     "check_settling_ratio",
     "check_impact_speed",
@@ -408,6 +409,66 @@ def check_gains(k: Any, M: Any, poles) -> CheckResult:
         return CheckResult(False, f"k is right, M = {M!r} is not.",
                            "at steady state every derivative of z1 is zero: which M makes z1 = r then?")
     return CheckResult(True, f"k = {np.round(expected, 6).tolist()}, M = {c[-1]:.6g}")
+
+
+#: pole sets at which :func:`check_gains_code` calls the learner's function: distinct real, the
+#: paper's four at -3 (repeated: ``control.place`` refuses them), a complex pair
+GAIN_CASES = ((-1.0, -2.0, -3.0, -4.0), (-3.0, -3.0, -3.0, -3.0), (-2 + 1j, -2 - 1j, -5.0, -6.0))
+
+
+def check_gains_code(func: Any) -> CheckResult:
+    """A code task: the learner's ``func(poles) -> (k, M)`` computes the outer-loop gains (eqs. 29-31).
+
+    ``func`` is called at each pole set of :data:`GAIN_CASES` and its answer judged by
+    :func:`check_gains` (the characteristic polynomial multiplied out factor by factor, rtol
+    5e-3); the first set that fails, raises or returns no pair is named.
+
+    Parameters
+    ----------
+    func : callable
+        ``func(poles) -> (k, M)``: ``poles`` a sequence of 4 complex [1/s], ``k`` the four gains
+        k1..k4 [1/s^4 .. 1/s], ``M`` the forward gain [1/s^4].
+
+    Returns
+    -------
+    CheckResult
+        Truthy when right for every pole set; prints as one line with a hint otherwise.
+
+    See Also
+    --------
+    check_gains : the same gains by hand, for one pole set.
+    gtsctl.design.outer_loop.design_outer_loop : the library's answer (the check does not call it).
+
+    Examples
+    --------
+    >>> print(check_gains_code(lambda poles: ([1, 1, 1, 1], 1)).message)
+    poles (-1, -2, -3, -4): k = [1.0, 1.0, 1.0, 1.0] does not place the poles.
+    """
+    hint = ("the closed chain z1'''' = -k z + M r has the characteristic polynomial "
+            "s^4 + k4 s^3 + k3 s^2 + k2 s + k1; control.place refuses a pole repeated more often than "
+            "the number of inputs (exercise 3), the polynomial does not.")
+    if not callable(func):
+        return CheckResult(False, f"{func!r} is not a function; pass the function itself, outer_gains "
+                                  "(no parentheses).", hint)
+    for poles in GAIN_CASES:
+        case = "poles (" + ", ".join(f"{p.real:g}{p.imag:+g}j" if isinstance(p, complex) else f"{p:g}"
+                                     for p in poles) + ")"
+        try:
+            got = func(list(poles))
+        except Exception as exc:  # the learner's code: any error is an answer to explain
+            return CheckResult(False, f"{case} raised {type(exc).__name__}: {exc}", hint)
+        if got is None or (isinstance(got, tuple) and all(g is None for g in got)):
+            return CheckResult(False, "the function returns None; complete it (the line marked 'your code') "
+                                      "so that it returns k, M.", hint)
+        try:
+            k, M = got
+        except (TypeError, ValueError):
+            return CheckResult(False, f"{case}: the function returned {got!r}; return two things, k and M.", hint)
+        res = check_gains(k, M, poles)
+        if not res:
+            return CheckResult(False, f"{case}: {res.message}", res.hint)
+    return CheckResult(True, f"the gains place {len(GAIN_CASES)} pole sets, four repeated poles and a complex "
+                             "pair included")
 
 
 def check_place_repeated(answer: Any) -> CheckResult:
