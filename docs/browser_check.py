@@ -5,13 +5,13 @@ Run:  python docs/browser_check.py docs/_build/html [--screenshot docs/_build/la
 For each ``labs/lab*.html`` a copy beside it (same folder, so the figures' relative paths hold)
 gets a script that, on the page's load event, writes each ``<img>``'s ``naturalWidth`` into the
 DOM; ``chromium --headless --dump-dom`` prints that DOM and the check reads it.  A figure that
-the browser could not decode or find has ``naturalWidth`` 0.  The script waits for MathJax's
-typesetting (``MathJax.startup.promise``) and counts the equations it rendered (``mjx-container``)
-and Sphinx's math elements (``.math``) still showing raw TeX (``\\(``, ``\\[``): the site serves
-MathJax itself (``sphinx-mathjax-offline``), so without a network an equation that shows as TeX
-is a defect.  Every lab page must show at least ``MIN_FIGURES`` images, all of them loaded, and
-no raw TeX; then one page is photographed
-(``--screenshot``).  Exit 0 when all is well, 1 with one line per problem, and 0 with a line
+the browser could not decode or find has ``naturalWidth`` 0.  On a page with MathJax the
+script waits for its typesetting (``MathJax.startup.promise``); in the same dump the check counts the
+equations MathJax rendered (``mjx-container``) and Sphinx's math elements (``.math``) still showing
+raw TeX (``\\(``, ``\\[``): the site serves MathJax itself (``sphinx-mathjax-offline``), so
+without a network an equation that shows as TeX is a defect.  Every lab page must show at
+least ``MIN_FIGURES`` images, all of them loaded, and no raw TeX; then one page is
+photographed (``--screenshot``).  Exit 0 when all is well, 1 with one line per problem, and 0 with a line
 ``browser check skipped: ...`` when no Chromium is installed (``.ci/run`` installs Debian's).
 """
 
@@ -39,16 +39,12 @@ window.addEventListener("load", function () {{
     var imgs = Array.prototype.map.call(document.images, function (im) {{
       return {{src: im.getAttribute("src"), width: im.naturalWidth, complete: im.complete}};
     }});
-    var raw = Array.prototype.filter.call(document.querySelectorAll(".math"), function (el) {{
-      var t = el.textContent, bs = String.fromCharCode(92);  // a backslash
-      return t.indexOf(bs + "(") >= 0 || t.indexOf(bs + "[") >= 0;
-    }}).length;
     var pre = document.createElement("pre");
     pre.id = "{MARK}";
-    pre.textContent = JSON.stringify({{images: imgs, math_rendered: document.querySelectorAll("mjx-container").length,
-                                      math_raw: raw}});
+    pre.textContent = JSON.stringify(imgs);
     document.body.appendChild(pre);
   }}
+  // MathJax typesets after the load event: report when it is done (its startup promise)
   if (window.MathJax && MathJax.startup && MathJax.startup.promise) {{
     MathJax.startup.promise.then(report, report);
   }} else {{
@@ -57,6 +53,9 @@ window.addEventListener("load", function () {{
 }});
 </script>
 """
+#: a Sphinx math element (``<span class="math ...">`` or ``<div class="math ...">``) whose content
+#: still starts with the TeX delimiter: MathJax did not replace it with an ``mjx-container``
+RAW_MATH = re.compile(r'<(?:span|div)[^>]*class="math\b[^"]*"[^>]*>\s*\\[(\[]')
 
 
 def find_chromium() -> str | None:
@@ -89,12 +88,15 @@ def page_state(browser: str, page: Path) -> dict:
         done = _run(browser, ["--dump-dom", probe.resolve().as_uri()])
     finally:
         probe.unlink()
-    found = re.search(rf'<pre id="{MARK}">(.*?)</pre>', done.stdout, re.S)
+    # (a theme may add attributes to a <pre>: pydata-sphinx-theme adds tabindex)
+    found = re.search(rf'<pre id="{MARK}"[^>]*>(.*?)</pre>', done.stdout, re.S)
     if not found:
         raise RuntimeError(f"{page.name}: no result from chromium (exit {done.returncode}): "
                            f"{done.stderr.strip().splitlines()[-1:] or ''}")
-    return json.loads(found.group(1).replace("&quot;", '"').replace("&amp;", "&").replace("&lt;", "<")
+    imgs = json.loads(found.group(1).replace("&quot;", '"').replace("&amp;", "&").replace("&lt;", "<")
                       .replace("&gt;", ">"))
+    return {"images": imgs, "math_rendered": done.stdout.count("<mjx-container"),
+            "math_raw": len(RAW_MATH.findall(done.stdout))}
 
 
 def screenshot(browser: str, page: Path, out: Path, size: tuple[int, int] = (1200, 2600)) -> None:

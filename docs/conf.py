@@ -1,7 +1,8 @@
 """Sphinx configuration of the gtsctl documentation site.
 
 Every ``docs/*.md`` is a design note and is listed by the glob of ``index.md``'s "Design
-notes"; the API pages are under ``docs/reference/``.
+notes"; the labs are listed, with short titles, by ``docs/teaching/index.md``; the API pages
+are under ``docs/reference/``.
 
 Build:  pip install -e '.[docs]' && sphinx-build -W -b html docs docs/_build/html
 
@@ -48,6 +49,8 @@ extensions = [
     "sphinx.ext.autodoc",
     "sphinx.ext.autosummary",
     "sphinx.ext.mathjax",
+    # MathJax 3.2.2 served from the site's _static/mathjax (no CDN): equations render offline
+    "sphinx-mathjax-offline",
     "numpydoc",
     "plaintext_docstrings",
 ]
@@ -56,9 +59,20 @@ extensions = [
 suppress_warnings = ["ref.citation"]
 source_suffix = {".rst": "restructuredtext", ".md": "myst-nb", ".ipynb": "myst-nb"}
 exclude_patterns = ["_build", "Thumbs.db", ".DS_Store", "**.ipynb_checkpoints"]
-html_theme = "alabaster"
+# the scientific Python sites' theme (numpy, scipy, pandas, pvlib); its fonts and icons are its own files
+html_theme = "pydata_sphinx_theme"
 html_static_path: list[str] = []
-html_theme_options = {"page_width": "1100px", "sidebar_width": "230px"}
+html_title = f"gtsctl {release}"
+html_theme_options = {
+    "navigation_depth": 2,
+    # the top bar: Labs, the first design notes, then a "More" menu (the labs' long titles are
+    # short in the Labs page's toctree and in the left sidebar)
+    "header_links_before_dropdown": 4,
+    "show_toc_level": 2,
+    "secondary_sidebar_items": ["page-toc"],
+    "footer_start": ["copyright"],
+    "footer_end": [],
+}
 
 # API reference: autosummary pages from the docstrings, numpydoc sections
 autosummary_generate = True

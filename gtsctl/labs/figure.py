@@ -399,7 +399,7 @@ def envelope(x, y, columns: int) -> tuple[np.ndarray, np.ndarray]:
     --------
     >>> t = np.linspace(0.0, 1.0, 10001)
     >>> xs, ys = envelope(t, np.sin(40 * t), 100)
-    >>> len(xs) <= 400, ys.max() == np.sin(40 * t).max(), xs[-1] == 1.0
+    >>> len(xs) <= 400, bool(ys.max() == np.sin(40 * t).max()), bool(xs[-1] == 1.0)
     (True, True, True)
     """
     x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
