@@ -550,3 +550,18 @@ def test_an_unusable_mplconfigdir_adds_no_lines(tmp_path, plot, status):
     else:
         assert_fails(proc, 2, "--plot", "out.xyz")
         assert not (tmp_path / plot).exists()
+
+
+def test_python_dash_m_is_the_command(tmp_path):
+    """``python -m gtsctl`` runs the same command line as the ``gtsctl`` script (hand: eq. 31, poles -3 give
+    k = [81, 108, 54, 12], M = 81), and bad input is still exit 2 with one line."""
+    ok = subprocess.run([sys.executable, "-m", "gtsctl", "design", "--poles", "-3", "--json"], capture_output=True,
+                        text=True, timeout=120, cwd=tmp_path)
+    assert ok.returncode == 0, ok.stderr
+    import json
+
+    out = json.loads(ok.stdout)
+    assert out["k"] == [81.0, 108.0, 54.0, 12.0] and out["M"] == 81.0
+    bad = subprocess.run([sys.executable, "-m", "gtsctl", "design", "--poles", "abc"], capture_output=True, text=True,
+                         timeout=120, cwd=tmp_path)
+    assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1, bad.stderr
