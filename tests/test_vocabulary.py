@@ -93,8 +93,12 @@ def test_the_walk_sees_what_it_looks_for():
 SOLVE_IVP_METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
 
 
-def test_method_is_the_integrator_and_engine_the_engine():
+def _signatures(skip=()):
+    """(module, where, parameters) of every public callable and public method (its signature's parameters),
+    leaving out the callables named in ``skip``."""
     for module, name, obj in public_callables():
+        if name in skip:
+            continue
         fns = [(name, obj.__init__ if inspect.isclass(obj) else obj)]
         if inspect.isclass(obj):
             fns += [(f"{name}.{m}", v) for m, v in vars(obj).items() if inspect.isfunction(v) and not m.startswith("_")]
@@ -103,13 +107,18 @@ def test_method_is_the_integrator_and_engine_the_engine():
                 params = inspect.signature(fn).parameters
             except (TypeError, ValueError):
                 continue
-            if "method" in params:  # a solve_ivp method, or None (the entry point's choice)
-                default = params["method"].default
-                assert default in (inspect.Parameter.empty, None) or default in SOLVE_IVP_METHODS, \
-                    f"{module}.{where}: method = {default!r} is not an integrator"
-            if "engine" in params:
-                default = params["engine"].default
-                assert default is inspect.Parameter.empty or default in ENGINES, f"{module}.{where}: engine = {default!r}"
+            yield module, where, params
+
+
+def test_method_is_the_integrator_and_engine_the_engine():
+    for module, where, params in _signatures():
+        if "method" in params:  # a solve_ivp method, or None (the entry point's choice)
+            default = params["method"].default
+            assert default in (inspect.Parameter.empty, None) or default in SOLVE_IVP_METHODS, \
+                f"{module}.{where}: method = {default!r} is not an integrator"
+        if "engine" in params:
+            default = params["engine"].default
+            assert default is inspect.Parameter.empty or default in ENGINES, f"{module}.{where}: engine = {default!r}"
 
 
 def test_the_old_engine_keyword_names_the_new_one():
@@ -134,21 +143,11 @@ def test_the_tolerances_have_one_default():
 
     assert (DEFAULT_RTOL, DEFAULT_ATOL) == (1e-10, 1e-12)  # docs/vocabulary.md
     seen = 0
-    for module, name, obj in public_callables():
-        if name in NOT_AN_INTEGRATOR:
-            continue
-        fns = [(name, obj.__init__ if inspect.isclass(obj) else obj)]
-        if inspect.isclass(obj):
-            fns += [(f"{name}.{m}", v) for m, v in vars(obj).items() if inspect.isfunction(v) and not m.startswith("_")]
-        for where, fn in fns:
-            try:
-                params = inspect.signature(fn).parameters
-            except (TypeError, ValueError):
-                continue
-            for tol, default in (("rtol", DEFAULT_RTOL), ("atol", DEFAULT_ATOL)):
-                if tol in params and params[tol].default is not inspect.Parameter.empty:
-                    seen += 1
-                    assert params[tol].default == default, f"{module}.{where}: {tol} = {params[tol].default!r}"
+    for module, where, params in _signatures(skip=NOT_AN_INTEGRATOR):
+        for tol, default in (("rtol", DEFAULT_RTOL), ("atol", DEFAULT_ATOL)):
+            if tol in params and params[tol].default is not inspect.Parameter.empty:
+                seen += 1
+                assert params[tol].default == default, f"{module}.{where}: {tol} = {params[tol].default!r}"
     assert seen >= 14  # simulate's SolverOptions, simulate_events, FastClosedLoop, run_batch, simulate_pid_loop, ...
 
 
