@@ -73,3 +73,50 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         if item.nodeid.split("[", 1)[0] in _SLOW:
             item.add_marker(pytest.mark.slow)
+
+
+# The compiled roots, split in two groups of about equal compile time (gtsctl warmup's figures:
+# the event engine and its batch kernel ~38 s, the fast path and its batch ~18 s, idle).
+_WARMUP_GROUPS = (("event engine", "event engine batch kernel"), ("fast path", "fast path batch"))
+
+
+def pytest_configure(config):
+    """Under pytest-xdist, compile the engine once for all workers before they start.
+
+    Without it every worker compiles every root it meets (the cache is per process until the
+    first write), so a fresh clone paid each compile once per worker.  The controller runs
+    :func:`gtsctl.simulation.warmup.warmup` in two processes side by side (one group each, one
+    per core), the workers then load from the disk cache.  With a warm cache it costs the
+    two loads (~3 s).  ``GTSCTL_SUITE_WARMUP=0`` turns it off.
+    """
+    import os
+    import time
+
+    if hasattr(config, "workerinput") or not getattr(config.option, "numprocesses", None):
+        return  # a worker, or no xdist: each process compiles what it meets
+    if os.environ.get("GTSCTL_SUITE_WARMUP", "1") == "0":
+        return
+    from gtsctl.simulation.compile import numba_available
+
+    if not numba_available():
+        return
+    capture = config.pluginmanager.getplugin("capturemanager")
+    with capture.global_and_fixture_disabled():
+        _warm_up(time.perf_counter())
+
+
+def _warm_up(t0):
+    import subprocess
+    import sys
+    import time
+
+    sys.stderr.write("suite: compiling (or loading) the engine once for every worker ...\n")
+    procs = [subprocess.Popen([sys.executable, "-c", "import sys; from gtsctl.simulation.warmup import warmup; "
+                               f"warmup({list(group)!r})"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+             for group in _WARMUP_GROUPS]
+    for group, proc in zip(_WARMUP_GROUPS, procs):
+        _, err = proc.communicate()
+        if proc.returncode != 0:  # the tests will fail on their own, with their names
+            last = (err.strip().splitlines() or ["no message"])[-1]
+            sys.stderr.write(f"suite: warm-up of {', '.join(group)} failed: {last}\n")
+    sys.stderr.write(f"suite: warm-up done in {time.perf_counter() - t0:.0f} s\n")
