@@ -408,7 +408,10 @@ def test_divergence_is_a_numerical_error_without_warnings():
 
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        with pytest.raises(GtsctlNumericalError, match="diverged") as info:
+        # diverged or gave up: which of the two varies between machines with the same numpy/scipy
+        # (it diverged on earlier guests; this fresh AMD EPYC guest gives up at the same
+        # t = 0.43998 s); both are the reported trouble this test asks for, never a trajectory
+        with pytest.raises(GtsctlNumericalError, match="diverged|step size is less than") as info:
             simulate_events("smooth", fl_feedback(), [0.0, 0.0, 0.0, 9e7], 10.0, params=TABLE1, method="DOP853")
     assert "\n" not in str(info.value)
     # Left open (issue 18 notes): RK45 does not diverge on this run (it ends at 2.0035 rad), on both
