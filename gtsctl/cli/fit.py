@@ -77,6 +77,8 @@ def add_parser(sub) -> None:
     p.add_argument("--seed", type=int, default=0, help="seed of the extra starts (default 0)")
     p.add_argument("--max-nfev", type=int, default=60, metavar="N",
                    help="residual evaluations per start (default 60)")
+    p.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="threads for the Jacobian's simulations (default: the cores, at most 4)")
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
     p.add_argument("--out", metavar="FILE.toml", default=None, help="write the fitted parameters (TOML)")
     p.add_argument("--plot", type=plot_file, metavar="FILE.png", default=None, help="save data, fit and residuals")
@@ -89,12 +91,15 @@ def run(args: argparse.Namespace) -> int:
     outputs = check_outputs((args.out, "--out"), (args.plot, "--plot"))
     if args.starts < 1 or args.max_nfev < 1:
         raise GtsctlInputError(f"--starts {args.starts} and --max-nfev {args.max_nfev} must be >= 1")
+    if args.workers is not None and args.workers < 1:
+        raise GtsctlInputError(f"--workers {args.workers} must be >= 1")
     record = load_record(args.data, columns=dict(args.column))
     bounds = {}
     for name, lo, hi in args.bounds:
         bounds[name] = (lo, hi)
     res = fit_record(record, plant=args.plant, friction=args.friction, free=args.free, start=params_from_args(args),
-                     bounds=bounds, n_starts=args.starts, hold=args.hold, seed=args.seed, max_nfev=args.max_nfev)
+                     bounds=bounds, n_starts=args.starts, hold=args.hold, seed=args.seed, max_nfev=args.max_nfev,
+                     workers=args.workers)
     with OutputTransaction() as tx:
         if args.out is not None:
             with tx.open(outputs["--out"], "--out", encoding="utf-8") as fh:

@@ -17,13 +17,16 @@ per signal.  Intervals are estimate +- t_{0.975, N - p} standard error.
 
 from __future__ import annotations
 
+import concurrent.futures
 import math
+import os
 
 import numpy as np
 
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.identify.record import MEASURED, Record
 from gtsctl.params import FIELDS, TABLE1, GearboxParams
+from gtsctl.validation import integer
 
 __all__ = ["default_free", "default_bounds", "simulate_record", "fit_record", "RELATIVE_STEP"]
 
@@ -106,7 +109,7 @@ def default_bounds(name: str, start: float) -> tuple[float, float]:
 
 
 def simulate_record(record: Record, param_sets, *, plant: str = "physical", friction: str | None = "stribeck",
-                    hold: str = "zoh", x0=None):
+                    hold: str = "zoh", x0=None, executor=None):
     """Every parameter set's open-loop run driven by the record's torque, on the record's times.
 
     One :func:`~gtsctl.simulation.batch.run_batch` call (event-exact, compiled).
@@ -121,6 +124,8 @@ def simulate_record(record: Record, param_sets, *, plant: str = "physical", fric
         The torque between samples.
     x0 : array_like, shape (4,), optional
         Initial state (default :meth:`Record.x0`).
+    executor : concurrent.futures.Executor, optional
+        Runs the parameter sets in parallel (as :func:`~gtsctl.simulation.batch.run_batch`).
 
     Returns
     -------
@@ -147,7 +152,7 @@ def simulate_record(record: Record, param_sets, *, plant: str = "physical", fric
     loop = FastClosedLoop(plant=plant, friction=_friction(plant, friction))
     x0 = record.x0() if x0 is None else np.asarray(x0, dtype=float)
     return run_batch(loop, params=list(param_sets), x0=x0, t_eval=record.t, controller=record.input(hold),
-                     on_error="record")
+                     on_error="record", executor=executor)
 
 
 class _Problem:
@@ -164,13 +169,14 @@ class _Problem:
         self.upper = None  # the scaled upper bounds (set by _solve): the difference steps stay inside
         self.batches = 0
         self.runs = 0
+        self.executor = None  # a thread pool for the Jacobian's runs (fit_record's workers)
 
     def params(self, u) -> GearboxParams:
         return self.base.replace(**{name: float(s * v) for name, s, v in zip(self.free, self.scale, u)})
 
     def _residuals(self, sets):
         res = simulate_record(self.record, sets, plant=self.plant, friction=self.friction, hold=self.hold,
-                              x0=self.x0)
+                              x0=self.x0, executor=self.executor if len(sets) > 1 else None)
         self.batches += 1
         self.runs += len(sets)
         n = self.record.n
@@ -230,7 +236,7 @@ def _solve(problem, u0, lower, upper, max_nfev):
 
 def fit_record(record: Record, *, plant: str = "physical", friction: str | None = "stribeck", free=None,
                start: GearboxParams = TABLE1, bounds: dict | None = None, n_starts: int = 1, hold: str = "zoh",
-               seed: int = 0, max_nfev: int = 60, x0=None):
+               seed: int = 0, max_nfev: int = 60, x0=None, workers: int | None = None):
     """Fit the free gearbox parameters to a measured record (grey box, event-exact simulation).
 
     Parameters
@@ -257,6 +263,10 @@ def fit_record(record: Record, *, plant: str = "physical", friction: str | None 
         Residual evaluations allowed per start (least_squares' ``max_nfev``).
     x0 : array_like, shape (4,), optional
         Initial state (default: the record's first sample, speeds 0 where not measured).
+    workers : int, optional
+        Threads that run the Jacobian's simulations side by side (the compiled engine releases
+        the GIL; default: the machine's cores, at most 4; 1: in this thread).  The answer does
+        not depend on it.
 
     Returns
     -------
@@ -285,8 +295,6 @@ def fit_record(record: Record, *, plant: str = "physical", friction: str | None 
     >>> [round(float(v) / 1e-3, 2) for v in res.estimate]       # Table 1: 1 and 2 mrad
     [1.0, 2.01]
     """
-    from gtsctl.identify.result import _build_result
-
     free = tuple(default_free(plant, friction) if free is None else free)
     _check_free(free, plant, friction)
     bounds = dict(bounds or {})
@@ -308,6 +316,18 @@ def fit_record(record: Record, *, plant: str = "physical", friction: str | None 
     std = np.array([np.std(record.measured[name]) for name in record.outputs])
     weights = 1.0 / np.where(std > 0.0, std, 1.0)
     problem = _Problem(record, plant, friction, hold, start, free, scale, weights, x0)
+    workers = min(4, os.cpu_count() or 1) if workers is None else integer("workers", workers, minimum=1)
+    if workers == 1:
+        return _fit(problem, record, n_starts, seed, lower, upper, s0, scale, max_nfev, weights)
+    with concurrent.futures.ThreadPoolExecutor(workers, thread_name_prefix="gtsctl-fit") as pool:
+        problem.executor = pool
+        return _fit(problem, record, n_starts, seed, lower, upper, s0, scale, max_nfev, weights)
+
+
+def _fit(problem, record, n_starts, seed, lower, upper, s0, scale, max_nfev, weights):
+    """fit_record's starts, reweighted pass and result, on a built problem."""
+    from gtsctl.identify.result import _build_result
+
     rng = np.random.default_rng(seed)
     starts = [s0 / scale]
     for _ in range(int(n_starts) - 1):  # log-uniform within the bounds where they are positive

@@ -63,7 +63,7 @@ __all__ = [
     "G_RIGHT", "G_LEFT", "G_MESH", "G_ZERO", "G_LINE", "G_JUMP", "G_BREAKAWAY", "G_SLIP_UP", "G_SLIP_DOWN",
     "G_SAMPLE", "N_GUARDS", "N_OUTPUTS", "OUTPUT_NAMES", "TINY_SPEED", "SLACK_ACC", "JUMP_RTOL",
     "mode_pack", "mode_unpack", "mode_name",
-    "gts_initial", "gts_field", "gts_controller_field", "gts_direction", "gts_guard", "gts_transition", "gts_code", "gts_outputs",
+    "gts_initial", "gts_field", "gts_controller_field", "gts_direction", "gts_guard", "gts_knot", "gts_transition", "gts_code", "gts_outputs",
     "gts_torque", "gts_controller_torque", "table_torque", "jump_excess", "net_acceleration",
 ]
 
@@ -825,6 +825,27 @@ def gts_direction(i, mode, d):
     if i == G_SLIP_UP or i == G_SLIP_DOWN:
         return 1
     return 0
+
+
+def gts_knot(t, mode, d):
+    """The next sample instant of a tabulated input and its guard: (t_{k+1} [s], G_SAMPLE), or (inf, -1).
+
+    The engine ends a step on it and fires ``G_SAMPLE`` there (its declaration element
+    ``knot``): the sample instants are knots of the integration, not roots to search for.
+
+    Examples
+    --------
+    >>> from gtsctl.params import TABLE1
+    >>> from gtsctl.simulation.hybrid.gts import gts_config, gts_data
+    >>> d = gts_data(TABLE1.vector(), TABLE1.vector(), gts_config("physical", "viscous"))
+    >>> gts_knot(0.0, 0, d)                      # no tabulated input: no knot
+    (inf, -1)
+    """
+    if d.c.ctrl == CTRL_TABLE:
+        k = mode // MODE_STRIDE + 1
+        if k < d.tab.shape[0]:
+            return d.tab[k, 0], G_SAMPLE
+    return math.inf, -1
 
 
 def gts_guard(i, t, x, mode, d):

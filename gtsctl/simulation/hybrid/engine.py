@@ -91,6 +91,16 @@ def decl_outputs(t, x, mode, d):  # pragma: no cover - replaced
     raise NotImplementedError
 
 
+def decl_knot(t, mode, d):
+    """(t_k, i): the next time after t at which guard i fires by the clock alone, or (inf, -1).
+
+    A declaration without such times keeps this default.  A knot (a tabulated input's next
+    sample instant) is not searched for: the step is shortened to end on it, and guard i fires
+    there with the step's own state (no root finding, no refinement).
+    """
+    return math.inf, -1
+
+
 # ---- pieces
 def _guard(i, t, y, mode, d, direction):
     """Guard value; an exact zero counts as "not crossed yet" (a body resting on a corner)."""
@@ -442,6 +452,7 @@ def engine_dense(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max
     lo = 0
     status = ST_OK
     t_fail = t0
+    h_knot = 0.0  # the step size to go on with after a knot (0: estimate one)
     while True:
         nseg += 1
         while ie < nt and t_eval[ie] <= t:  # grid points at the segment start: its initial state
@@ -465,13 +476,24 @@ def engine_dense(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max
             dirs[i] = decl_direction(i, mode, d)
             if dirs[i] != 0:
                 g_old[i] = _guard(i, t, y, mode, d, dirs[i])
-        h_abs, ok = _initial_step(t, y, f, t_final, 1.0, mode, d, rtol, atol, max_step, state_limit, yt, f1, scale)
-        nfev += 1
+        t_end = t_final  # the segment's end: t_final, or the declaration's next knot before it
+        knot_guard = -1
+        if DECL_N_GUARDS != 0:  # (a constant: pruned for a declaration without guards)
+            t_knot, knot_guard = decl_knot(t, mode, d)
+            if t < t_knot < t_final:
+                t_end = t_knot
+        if h_knot > 0.0:  # after a knot the state is continuous: go on with the step size the run had
+            h_abs = h_knot
+        else:
+            h_abs, ok = _initial_step(t, y, f, t_end, 1.0, mode, d, rtol, atol, max_step, state_limit, yt, f1, scale)
+            nfev += 1
         if not ok:
             status = ST_DIVERGED
             t_fail = t
             break
         fired = -1
+        at_knot = False
+        h_knot = 0.0
         t_root = t_final
         h = 0.0
         while t < t_final:
@@ -483,7 +505,8 @@ def engine_dense(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max
                 status = ST_ABORTED
                 t_fail = t
                 break
-            st, t_new, h, h_abs, nf = _step(t, y, f, h_abs, 1.0, t_final, mode, d, rtol, atol, max_step,
+            h_pre = h_abs
+            st, t_new, h, h_abs, nf = _step(t, y, f, h_abs, 1.0, t_end, mode, d, rtol, atol, max_step,
                                             state_limit, K, y_new, yt, f1, scale, err)
             nfev += nf
             if st != ST_OK:
@@ -507,6 +530,11 @@ def engine_dense(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max
                         t_root = r
                         fired = i
                 g_old[i] = gn
+            if fired < 0 and t_new == t_end and t_end < t_final:  # the step ended on the knot: its guard fires
+                fired = knot_guard
+                t_root = t_new
+                at_knot = True
+                h_knot = max(h_abs, h_pre)  # the next proposal (small if the step was shortened), or the last
             if fired >= 0:
                 break
             while ie < nt and t_eval[ie] <= t_new:
@@ -540,9 +568,13 @@ def engine_dense(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max
         # the event: locate, refine, sample the rest of the old segment, transition
         for i in range(n):
             yk[i] = y[i]
-        _dense(t_root, t, h, y, Q, xe)
         t_e = t_root
-        if refine and t_e > t:
+        if at_knot:  # the step's own end state: nothing to locate or refine
+            for i in range(n):
+                xe[i] = y_new[i]
+        else:
+            _dense(t_root, t, h, y, Q, xe)
+        if refine and t_e > t and not at_knot:
             t_e, nf = _refine(fired, t, yk, t_e, xe, mode, d, rtol, atol, state_limit, w, x1, xp, fr)
             nfev += nf
         while ie < nt and t_eval[ie] < t_e:

@@ -282,7 +282,7 @@ _MODELS = {
         transition=hg.gts_transition, code=hg.gts_code, outputs=hg.gts_outputs,
         guard_names=(_names("gap closes (q = alpha_r)", "gap closes (q = -alpha_l)") if plant == "hybrid4"
                      else _names("corner q = alpha_r", "corner q = -alpha_l")),
-        output_names=hg.OUTPUT_NAMES, mode_name=hg.mode_name, many=_gts_many)
+        output_names=hg.OUTPUT_NAMES, mode_name=hg.mode_name, many=_gts_many, knot=hg.gts_knot)
     for plant in GTS_PLANTS
 }
 

@@ -62,6 +62,11 @@ class HybridModel:
         Readable name of a mode (reporting only).
     many : callable, optional
         A kernel looping ``engine_run`` over a batch of runs (compiled with the engine).
+    knot : callable, optional
+        ``knot(t, mode, d) -> (t_k, i)``: the next time after t at which guard i fires by the
+        clock alone (a tabulated input's sample instant), or ``(inf, -1)``.  The compiled engine
+        ends a step there and fires guard i with the step's own state (no root search); the
+        guard itself must still be declared, for the scipy back end.  Default: no knots.
 
     See Also
     --------
@@ -120,6 +125,7 @@ class HybridModel:
     output_names: tuple
     mode_name: Callable
     many: Callable | None = None
+    knot: Callable | None = None
 
     @property
     def n_guards(self) -> int:
@@ -129,7 +135,7 @@ class HybridModel:
     def key(self) -> tuple:
         """Identity of the kernels: declarations with the same kernels share one compiled engine."""
         fns = (self.initial, self.field, self.cfield, self.direction, self.guard, self.transition, self.code, self.outputs,
-               self.many)
+               self.many, self.knot)
         return tuple(id(f) for f in fns) + (self.n_guards, len(self.output_names))
 
     def overrides(self) -> dict:
@@ -138,11 +144,12 @@ class HybridModel:
                 "decl_direction": self.direction,
                 "decl_guard": self.guard, "decl_transition": self.transition, "decl_code": self.code,
                 "decl_outputs": self.outputs, "DECL_N_GUARDS": self.n_guards,
-                "DECL_N_OUTPUTS": len(self.output_names)}
+                "DECL_N_OUTPUTS": len(self.output_names), **({"decl_knot": self.knot} if self.knot else {})}
 
     def rebound(self, **names) -> "HybridModel":
         """Plain-Python copies of the kernels with global ``names`` rebound (e.g. a controller)."""
-        fields = ("initial", "field", "cfield", "direction", "guard", "transition", "code", "outputs")
+        fields = ("initial", "field", "cfield", "direction", "guard", "transition", "code", "outputs") + \
+            (("knot",) if self.knot else ())
         return dataclasses.replace(self, many=None, **{f: plain_copy(getattr(self, f), names) for f in fields})
 
 
