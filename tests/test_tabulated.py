@@ -77,6 +77,19 @@ def test_sample_instants_are_knots():
     assert np.all(np.isin(t[1:], res.knots))  # every sample instant ends a step exactly
 
 
+def test_a_knot_costs_a_shortened_step_not_a_root_search():
+    # a 1 kHz record of a constant torque against the constant-torque controller, on the flank:
+    # the same answer (to the integrators' 1e-10), and each of the 100 sample instants costs at
+    # most one shortened step and the restart's field evaluation (6 + 1 evaluations; located as
+    # a root and refined along the flow it cost about 13 more)
+    t = np.linspace(0.0, 0.1, 101)
+    inp = TabulatedInput(t, np.full(t.size, 0.4))
+    knots = simulate_events("physical", inp, X0_CONTACT, 0.1, params=P, friction="viscous", t_eval=t, backend="numba")
+    plain = simulate_events("physical", 0.4, X0_CONTACT, 0.1, params=P, friction="viscous", t_eval=t, backend="numba")
+    assert np.max(np.abs(knots.states - plain.states)) < 1e-9
+    assert knots.nfev <= plain.nfev + 7 * (t.size - 1), (knots.nfev, plain.nfev)
+
+
 def test_stuck_motor_breaks_away_at_the_sample_instant():
     # Stribeck stiction, motor at rest in the gap: 0 N m, then 3 N m > F_s = 1.5 N m from t = 0.05 s.
     t = np.array([0.0, 0.05])
