@@ -63,26 +63,30 @@ def test_kernel_ports_on_a_dense_trace():
 
 
 def test_engine_dense_samples_are_the_metric_grid_run():
-    """engine_dense's samples during one run = dense_trace's second run on metric_grid(knots), bit for bit
-    (plain-Python engine, the paper hybrid4 run: 372 steps, 2977 samples at the time of writing)."""
-    from gtsctl.simulation.exact import EVENT_BURST, MAX_EVENT_RATE, STATE_LIMIT, _loop_data, dense_trace
+    """engine_dense's samples during one run = a second run on metric_grid(knots) (dense_trace's
+    method), bit for bit, both on the plain-Python engine (the paper hybrid4 run: ~372 steps,
+    ~2980 samples).  Plain Python on both sides: the compiled engine's rounding differs from it by
+    machine (LLVM may contract to FMA), enough to move a step and so the knots; the compiled batch
+    kernel is checked against simulate() below."""
+    from gtsctl.simulation.exact import EVENT_BURST, MAX_EVENT_RATE, STATE_LIMIT, _loop_data
     from gtsctl.simulation.fastpath import FastClosedLoop
     from gtsctl.simulation.hybrid.compiled import plain_copy
-    from gtsctl.simulation.hybrid.engine import engine_dense
+    from gtsctl.simulation.hybrid.engine import engine_dense, engine_run
     from gtsctl.simulation.hybrid.gts import gts_model
 
     loop = FastClosedLoop("hybrid4")
-    run = plain_copy(engine_dense, gts_model("hybrid4").overrides())
-    x0 = np.array([2.0, 0.5, 10.0, 1.0])
-    *_, INFO, KNOTS, DS = run(x0, np.array([0.0, 10.0]), 0.0, 10.0, _loop_data(loop, 2.0), 1e-10, 1e-12, np.inf,
-                              600002, MAX_EVENT_RATE, EVENT_BURST, STATE_LIMIT, True, np.zeros(3), 8)
+    overrides = gts_model("hybrid4").overrides()
+    dense, run = plain_copy(engine_dense, overrides), plain_copy(engine_run, overrides)
+    x0, d = np.array([2.0, 0.5, 10.0, 1.0]), _loop_data(loop, 2.0)
+    opts = (1e-10, 1e-12, np.inf, 600002, MAX_EVENT_RATE, EVENT_BURST, STATE_LIMIT, True, np.zeros(3))
+    *_, INFO, KNOTS, DS = dense(x0, np.array([0.0, 10.0]), 0.0, 10.0, d, *opts, 8)
     samples = DS.reshape(-1, 6)
-    v = loop.params.vector()
-    tr = dense_trace(loop, x0, 2.0, 10.0, v, v, 1e-10, 1e-12, 100000)
-    assert INFO[0] == 0 and np.array_equal(samples[:, 0], metric_grid(KNOTS, 0.0, 10.0))
-    np.testing.assert_array_equal(samples[:, 0], tr.t)
-    np.testing.assert_array_equal(samples[:, 2], tr.theta_l)
-    np.testing.assert_array_equal(samples[:, 3], tr.omega_l)
+    grid = metric_grid(KNOTS, 0.0, 10.0)
+    assert INFO[0] == 0 and samples.shape[0] > 2000 and np.array_equal(samples[:, 0], grid)
+    Y, *_, INFO2, KNOTS2 = run(x0, grid, 0.0, 10.0, d, *opts)
+    assert INFO2[0] == 0 and np.array_equal(KNOTS2, KNOTS)  # the grid does not move the steps
+    np.testing.assert_array_equal(samples[:, 2], Y[0])
+    np.testing.assert_array_equal(samples[:, 3], Y[1])
 
 
 # ---- the compiled batch kernel against dense_trace and simulate() ----------------------------------------

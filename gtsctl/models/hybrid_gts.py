@@ -833,6 +833,26 @@ def gts_knot(t, mode, d):
     The engine ends a step on it and fires ``G_SAMPLE`` there (its declaration element
     ``knot``): the sample instants are knots of the integration, not roots to search for.
 
+    Parameters
+    ----------
+    t : float
+        Time [s] (unused: the mode holds the sample interval k).
+    mode : int
+        Packed mode, ``mode_pack(...) + MODE_STRIDE * k``.
+    d : GtsData
+        The loop's data (``d.tab`` the table of a ``CTRL_TABLE`` controller).
+
+    Returns
+    -------
+    tuple of (float, int)
+        The next sample instant t_{k+1} [s] and ``G_SAMPLE``; ``(inf, -1)`` without a table or
+        after its last sample.
+
+    See Also
+    --------
+    gts_guard : G_SAMPLE, the same instant as a guard (for the scipy back end).
+    gtsctl.simulation.hybrid.model.HybridModel : the ``knot`` element.
+
     Examples
     --------
     >>> from gtsctl.params import TABLE1

@@ -22,8 +22,11 @@ from __future__ import annotations
 
 import collections
 import dis
+import math
 import types
 from typing import Any, Callable, Mapping
+
+import numpy as _np
 
 from gtsctl.simulation import compile as _compile
 from gtsctl.simulation import kernel_cache
@@ -117,7 +120,66 @@ def _clone_graph(roots, overrides: Mapping[str, Any], wrap: Callable | None = No
     return copies
 
 
-def plain_copy(fn, overrides: Mapping[str, Any]):
+def _py_sign(v):
+    """``np.sign`` of a scalar, in Python: -1.0, 0.0 or 1.0 (NaN stays NaN)."""
+    if v > 0.0:
+        return 1.0
+    if v < 0.0:
+        return -1.0
+    return 0.0 if v == 0.0 else v  # +0.0 for both zeros (as np.sign), NaN for NaN
+
+
+def _py_maximum(a, b):
+    """``np.maximum`` of scalars (a NaN on either side is the answer; of equal ones, b)."""
+    return a if (a > b or a != a) else b
+
+
+def _py_minimum(a, b):
+    """``np.minimum`` of scalars (a NaN on either side is the answer; of equal ones, b)."""
+    return a if (a < b or a != a) else b
+
+
+def _py_exp(u):
+    """``np.exp`` of a scalar: inf on overflow, as numpy (math.exp raises)."""
+    try:
+        return math.exp(u)
+    except OverflowError:
+        return math.inf
+
+
+def _py_log1p(u):
+    """``np.log1p`` of a scalar: -inf at -1 and NaN below, as numpy (math.log1p raises)."""
+    if u > -1.0:
+        return math.log1p(u)
+    return -math.inf if u == -1.0 else math.nan
+
+
+def _py_sqrt(u):
+    """``np.sqrt`` of a scalar: NaN below 0, as numpy (math.sqrt raises)."""
+    return math.sqrt(u) if u >= 0.0 else math.nan
+
+
+SCALAR_NUMPY = {"where": None, "abs": abs, "sign": _py_sign, "maximum": _py_maximum, "minimum": _py_minimum,
+                "exp": _py_exp, "log1p": _py_log1p, "sqrt": _py_sqrt}
+"""The numpy functions a plain-Python scalar copy (``plain_copy(scalar=True)``) replaces; each
+gives numpy's value on every float, NaN, inf and -0.0 (tests/test_scipy_backend_scalars.py)."""
+SCALAR_NUMPY["where"] = _compile._scalar_where
+
+
+def _python_numpy_shim():
+    """numpy for plain-Python kernels on scalars: :data:`SCALAR_NUMPY` in place of numpy's
+    ufuncs, which cost ~1-5 us a call on a Python float; every other name is numpy's."""
+    shim = types.ModuleType("numpy")
+    shim.__dict__.update({name: v for name, v in vars(_np).items() if not name.startswith("__")})
+    shim.__getattr__ = lambda name: getattr(_np, name)  # numpy's lazily loaded names (PEP 562)
+    shim.__dict__.update(SCALAR_NUMPY)
+    return shim
+
+
+_PY_SHIM = None
+
+
+def plain_copy(fn, overrides: Mapping[str, Any], *, scalar: bool = False):
     """A plain-Python copy of kernel ``fn`` (and everything it calls) with names rebound.
 
     The copy is what the compiler would jit, left in Python: step into it with a debugger,
@@ -133,6 +195,10 @@ def plain_copy(fn, overrides: Mapping[str, Any]):
         Global names to rebind in ``fn`` and in every kernel it reaches: a kernel (followed
         and copied), or any other value (used as is), e.g.
         :meth:`~gtsctl.simulation.hybrid.model.HybridModel.overrides` for the engine.
+    scalar : bool
+        The kernels take scalars only (as compiled): their ``np.where``, ``np.abs`` and
+        ``np.sign`` become the Python scalar forms (the scipy back end: a paper hybrid4 run
+        spends most of its time in them otherwise).
 
     Returns
     -------
@@ -162,7 +228,10 @@ def plain_copy(fn, overrides: Mapping[str, Any]):
     >>> int(INFO[0]), [model.guard_names[g] for g in EV_META[:, 2]], round(float(EV_T[0]), 4)
     (0, ['corner q = alpha_r'], 0.0051)
     """
-    return _clone_graph([fn], overrides)[id(fn)]
+    global _PY_SHIM
+    if scalar and _PY_SHIM is None:
+        _PY_SHIM = _python_numpy_shim()
+    return _clone_graph([fn], overrides, np_shim=_PY_SHIM if scalar else None)[id(fn)]
 
 
 def compile_model(model, cache: bool = True) -> types.SimpleNamespace:

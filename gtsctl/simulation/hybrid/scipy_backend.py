@@ -12,6 +12,7 @@ controller callback rebound into it.
 from __future__ import annotations
 
 import collections
+import dataclasses
 import math
 
 import numpy as np
@@ -20,6 +21,7 @@ from scipy.integrate import solve_ivp
 from gtsctl.simulation.hybrid.engine import ST_BAD_INITIAL, ST_BUDGET, ST_CHATTER, ST_DIVERGED, ST_OK, \
     ST_STEP_TOO_SMALL
 from gtsctl.models.registry import DEFAULT_ATOL, DEFAULT_RTOL
+from gtsctl.simulation.hybrid.compiled import plain_copy
 from gtsctl.simulation.hybrid.model import HybridModel, RawRun
 
 __all__ = ["run_scipy"]
@@ -127,8 +129,28 @@ def run_scipy(model: HybridModel, d, x0, t_eval, t0: float, t_final: float, *, m
                     event_burst, state_limit, refine)
 
 
+_KERNELS = ("initial", "field", "cfield", "direction", "guard", "transition", "code", "outputs")
+_SCALAR_MODELS: dict = {}
+
+
+def _scalar_model(model: HybridModel) -> HybridModel:
+    """The declaration with its kernels copied for Python scalars (``plain_copy(scalar=True)``).
+
+    The kernels are written for numba, on scalars; in Python their numpy calls on floats cost
+    more than the arithmetic (the paper hybrid4 run: 0.41 -> 0.2x s).  Kept per declaration.
+    """
+    key = model.key
+    if key not in _SCALAR_MODELS:
+        if len(_SCALAR_MODELS) > 32:  # a Python controller rebinds a new declaration per call
+            _SCALAR_MODELS.clear()
+        _SCALAR_MODELS[key] = (model, dataclasses.replace(
+            model, many=None, **{f: plain_copy(getattr(model, f), {}, scalar=True) for f in _KERNELS}))
+    return _SCALAR_MODELS[key][1]
+
+
 def _run(model, d, x0, t_eval, t0, t_final, method, rtol, atol, max_step, max_nfev, max_event_rate, event_burst,
          state_limit, refine):
+    model = _scalar_model(model)
     x0 = np.asarray(x0, dtype=float)
     n = x0.size
     try:
