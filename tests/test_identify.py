@@ -159,3 +159,40 @@ def test_expected_intervals_match_the_fit(fitted, chirp_record):
     for i, name in enumerate(fitted.free):
         fit_half = 0.5 * (fitted.ci_high[i] - fitted.ci_low[i])
         assert 0.5 <= fit_half / e[name]["ci95_halfwidth"] <= 2.0, name
+
+
+# ---- the singular-value note on combinations (hand-built Jacobians: the SVD by hand) ----------------
+
+
+def test_two_parameters_acting_through_their_sum_leave_their_difference_open():
+    # equal columns c: J = [c, c] has singular values sqrt(2)|c| along (1, 1)/sqrt(2) and 0 along
+    # (1, -1)/sqrt(2): the difference is the open combination, components 0.71
+    from gtsctl.identify.result import combination_notes
+
+    c = np.linspace(0.0, 30.0, 50)
+    sv, notes = combination_notes(["J_m", "J_l"], np.column_stack([c, c]))
+    assert sv[0] == pytest.approx(math.sqrt(2.0) * np.linalg.norm(c), rel=1e-12) and sv[1] < 1e-9
+    assert len(notes) == 1 and notes[0].startswith("the combination 0.71 J_m - 0.71 J_l (relative changes)")
+
+
+def test_three_parameters_where_one_is_the_sum_of_the_others():
+    # columns a, b, a + b with a, b orthogonal: the null vector is (1, 1, -1)/sqrt(3), components 0.58;
+    # each pair alone is determined (no other note)
+    from gtsctl.identify.result import combination_notes
+
+    a, b = np.zeros(40), np.zeros(40)
+    a[:20], b[20:] = 5.0, 7.0
+    sv, notes = combination_notes(["F_c", "F_s", "F_v"], np.column_stack([a, b, a + b]))
+    assert sv[-1] < 1e-9 and len(notes) == 1
+    assert notes[0].startswith("the combination 0.58 F_c + 0.58 F_s - 0.58 F_v")
+
+
+def test_a_well_determined_record_has_no_combination_note():
+    # orthogonal columns of norms 3 and 40 (above SINGULAR_LIMIT = 1): singular values 40, 3, nothing open;
+    # a column of norm 0.5 alone is one parameter, not a combination (identifiability_notes reports it)
+    from gtsctl.identify.result import SINGULAR_LIMIT, combination_notes
+
+    J = np.zeros((30, 3))
+    J[0, 0], J[1, 1], J[2, 2] = 3.0, 40.0, 0.5
+    sv, notes = combination_notes(["J_l", "c_l", "k_r"], J)
+    assert sv.tolist() == [40.0, 3.0, 0.5] and sv[2] < SINGULAR_LIMIT and notes == ()

@@ -157,3 +157,16 @@ def test_bad_records_are_named(t, tau, hold, words):
 def test_a_record_that_starts_late_is_refused():
     with pytest.raises(GtsctlInputError, match="starts at t = 0.1 s, after the run's start"):
         simulate_events("physical", TabulatedInput([0.1, 0.2], [1.0, 1.0]), [0.0] * 4, 0.3, params=P, backend="numba")
+
+
+def test_a_chattering_record_run_names_the_widened_limit():
+    # a 2 kHz record alternating +-1.8 N m about a motor at rest (Stribeck, F_s = 1.5): each sample
+    # instant breaks the motor away or sticks it, about 2000 plant events/s against the allowance of 50
+    # per 50 ms.  The limit the run had is 50 + the 101 sample instants a closed 50 ms window holds at
+    # 2 kHz = 151 (counted by hand), and the message quotes it, not the default 50
+    t = np.arange(201) * 5e-4
+    tau = np.where(np.arange(201) % 2 == 0, 1.8, -1.8)
+    res = run_batch(FastClosedLoop(plant="physical", friction="stribeck"), params=[TABLE1], x0=[0.0] * 4, t_eval=t,
+                    controller=TabulatedInput(t, tau), on_error="record")
+    assert res.status.tolist() == [1] and len(res.messages) == 1
+    assert "more than 151 events within 0.05 s" in res.messages[0] and "sample instants" in res.messages[0]

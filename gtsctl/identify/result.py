@@ -19,7 +19,7 @@ import numpy as np
 from gtsctl.models.dynamics import MODE_STUCK
 from gtsctl.params import FIELDS, GearboxParams
 
-__all__ = ["FitResult", "identifiability_notes", "CORRELATION_LIMIT", "RELATIVE_SE_LIMIT", "SINGULAR_LIMIT"]
+__all__ = ["FitResult", "identifiability_notes", "combination_notes", "CORRELATION_LIMIT", "RELATIVE_SE_LIMIT", "SINGULAR_LIMIT"]
 
 CORRELATION_LIMIT = 0.95
 """|correlation| above which two parameters are reported as determined only in combination."""
@@ -226,6 +226,54 @@ def identifiability_notes(free, estimate, stderr, corr, p, q, w, stuck) -> tuple
     return tuple(notes)
 
 
+def combination_notes(free, J_scaled) -> tuple:
+    """The singular values of the scaled Jacobian, and a note for each combination it leaves open.
+
+    A right singular vector with a singular value below :data:`SINGULAR_LIMIT` and more than
+    one component above 0.3 is a combination of several parameters that the record does not
+    fix (each alone may still look determined).
+
+    Parameters
+    ----------
+    free : sequence of str
+        The free parameters (the Jacobian's columns).
+    J_scaled : ndarray, shape (N, p)
+        d residual / d relative parameter change, in noise standard deviations.
+
+    Returns
+    -------
+    singular_values : ndarray, shape (p,)
+        Largest first.
+    notes : tuple of str
+        One per open combination, its components (of the unit vector) largest first.
+
+    See Also
+    --------
+    identifiability_notes : the notes on single parameters and pairs.
+
+    Examples
+    --------
+    Two parameters that act only through their sum (equal columns): the difference is open.
+
+    >>> J = np.column_stack([np.linspace(0.0, 30.0, 50)] * 2)
+    >>> sv, notes = combination_notes(["J_m", "J_l"], J)
+    >>> print(notes[0][:47])
+    the combination 0.71 J_m - 0.71 J_l (relative c
+    """
+    _, sv, vt = np.linalg.svd(np.asarray(J_scaled, dtype=float), full_matrices=False)
+    notes = []
+    for value, v in zip(sv, vt):
+        big = [(abs(c), free[i], c) for i, c in enumerate(v) if abs(c) > 0.3]
+        if value < SINGULAR_LIMIT and len(big) > 1:
+            big.sort(key=lambda b: (-round(b[0], 12), list(free).index(b[1])))  # largest first, then as given
+            sign = 1.0 if big[0][2] >= 0 else -1.0  # a singular vector's sign is arbitrary: the first is +
+            combo = " ".join(f"{'+' if sign * c >= 0 else '-'} {abs(c):.2f} {name}" for _, name, c in big)
+            notes.append(f"the combination {combo.lstrip('+ ')} (relative changes) is not determined: singular "
+                         f"value {value:.2g} of the scaled Jacobian (a 100 % change moves the residual by less "
+                         "than the noise)")
+    return sv, tuple(notes)
+
+
 def _build_result(problem, sol, J, starts: int = 1, tried=(), *, simulate_record, friction: str) -> FitResult:
     """The :class:`FitResult` of a converged least-squares solution (private to the fit, which passes its
     ``simulate_record`` and the friction's name: this module does not import the fit)."""
@@ -250,7 +298,7 @@ def _build_result(problem, sol, J, starts: int = 1, tried=(), *, simulate_record
     corr = np.where(np.isfinite(corr), corr, 0.0)
     np.fill_diagonal(corr, 1.0)
     half = stats.t.ppf(0.975, dof) * se
-    _, sv, vt = np.linalg.svd(Jp * np.abs(est) / math.sqrt(s2 if s2 > 0.0 else 1.0), full_matrices=False)
+    sv, combos = combination_notes(problem.free, Jp * np.abs(est) / math.sqrt(s2 if s2 > 0.0 else 1.0))
     rec = problem.record
     res = simulate_record(rec, [p], plant=problem.plant, friction=problem.friction, hold=problem.hold, x0=problem.x0)
     rows = {"theta_l": 0, "omega_l": 1, "theta_m": 2, "omega_m": 3}
@@ -258,13 +306,7 @@ def _build_result(problem, sol, J, starts: int = 1, tried=(), *, simulate_record
     rms = {name: float(np.sqrt(np.mean((fitted[name] - rec.measured[name]) ** 2))) for name in rec.outputs}
     stuck = bool(np.any(np.asarray(res.outputs["mode"][0]) & MODE_STUCK))
     notes = identifiability_notes(problem.free, est, se, corr, p, res.outputs["q"][0], res.x[0, 3], stuck)
-    for value, v in zip(sv, vt):  # combinations of several parameters the record does not fix
-        big = [(abs(c), problem.free[i], c) for i, c in enumerate(v) if abs(c) > 0.3]
-        if value < SINGULAR_LIMIT and len(big) > 1:
-            combo = " ".join(f"{'+' if c >= 0 else '-'} {abs(c):.2f} {name}" for _, name, c in sorted(big, reverse=True))
-            notes = notes + (f"the combination {combo.lstrip('+ ')} (relative changes) is not determined: singular "
-                             f"value {value:.2g} of the scaled Jacobian (a 100 % change moves the residual by less "
-                             "than the noise)",)
+    notes = notes + combos
     return FitResult(params=p, free=problem.free, estimate=est, stderr=se, ci_low=est - half, ci_high=est + half,
                      corr=corr, rms=rms, singular_values=sv, notes=notes, t=rec.t.copy(),
                      measured={k_: v.copy() for k_, v in rec.measured.items()}, fitted=fitted, plant=problem.plant,

@@ -642,9 +642,13 @@ def run_batch(
 
     span = float(t_eval[-1] - t_eval[0])
 
+    limits = None  # the chatter rule a record's run had (its sample instants widen the burst)
+    if table is not None and engine == "events":
+        limits = controller.event_limits(exact.MAX_EVENT_RATE, exact.EVENT_BURST, float(t_eval[0]))
+
     def reason(i: int) -> str:  # a stiffness too fast for the time axis is named as such (issue 21)
         stiff = loop_stiffness_problem(loop.plant, ParamVector(*plant_rows[i]), ParamVector(*design_rows[i]), span)
-        return stiff or why(int(status[i]), float(t_stop[i]), rtol, atol, max_steps)
+        return stiff or why(int(status[i]), float(t_stop[i]), rtol, atol, max_steps, event_limits=limits)
 
     messages = tuple(f"run {i}: " + reason(int(i)) for i in np.flatnonzero(status))
     if messages and on_error == "raise":

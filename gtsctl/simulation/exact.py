@@ -173,8 +173,9 @@ def _loop_data(loop, r: float, p=None, pd=None) -> GtsData:
 
 
 def _exact_failure_message(status: int, t_stop: float, rtol: float, atol: float, max_steps: int,
-                          detail: str = "", backend: str = "numba") -> str:
-    """One line for an engine status, in the words of the fast path's messages."""
+                          detail: str = "", backend: str = "numba", event_limits=None) -> str:
+    """One line for an engine status, in the words of the fast path's messages (``event_limits``:
+    the run's (rate, burst) of the chatter rule when not the default, e.g. widened for a record)."""
 
     if status == ST_BUDGET:
         return run_failure_message(ST_BUDGET, t_stop, rtol, atol, max_steps)
@@ -186,8 +187,10 @@ def _exact_failure_message(status: int, t_stop: float, rtol: float, atol: float,
             return f"scipy solve_ivp gave up after t = {t_stop:.6g} s: {detail}"
         return run_failure_message(ST_STEP_TOO_SMALL, t_stop, rtol, atol, max_steps)
     if status == ST_CHATTER:
-        return (f"chattering/Zeno: more than {EVENT_BURST} events within {EVENT_BURST / MAX_EVENT_RATE:g} s before "
-                f"t = {t_stop:.9g} s (event limit of the exact engine)")
+        rate, burst = (MAX_EVENT_RATE, EVENT_BURST) if event_limits is None else event_limits
+        widened = "" if event_limits is None else ", widened for the record's sample instants"
+        return (f"chattering/Zeno: more than {burst} events within {burst / rate:g} s before "
+                f"t = {t_stop:.9g} s (event limit of the exact engine{widened})")
     return run_failure_message(ST_DIVERGED, t_stop, rtol, atol, max_steps)
 
 
