@@ -11,6 +11,7 @@ Usage (from the repository root; the first run makes the venv, ~1 min)::
 
     python tools/mutation.py                 # run, then print the table and the survivors
     python tools/mutation.py --report-only   # the table of the last run
+    python tools/mutation.py --only 'gtsctl.models.loop*'   # one module's mutants only
 
 The score is killed / (mutants - equivalent).  An *equivalent* mutant changes no result
 (e.g. ``sigma'(-x)`` for ``sigma'(x)``: the logistic's derivative is even); each is listed
@@ -155,12 +156,14 @@ def main(argv=None) -> int:
     """Run mutmut (unless ``--report-only``) and report the score."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--report-only", action="store_true", help="only print the last run's table")
+    parser.add_argument("--only", action="append", default=[], metavar="PATTERN",
+                        help="mutants to run, by name pattern (repeat), e.g. 'gtsctl.models.loop*'; default all")
     parser.add_argument("--jobs", type=int, default=max(1, (os.cpu_count() or 2) - 1),
                         help="parallel mutant runs (default: cores - 1)")
     args = parser.parse_args(argv)
     python = venv_python()
     if not args.report_only:
-        mutmut(python, "run", "--max-children", str(args.jobs), capture=False)
+        mutmut(python, "run", "--max-children", str(args.jobs), *args.only, capture=False)
     return report(python)
 
 
