@@ -95,6 +95,50 @@ def test_the_outputs_are_the_torque_q_and_the_design_models_z(rng):
             assert out["z1"] == x[0] and out["z2"] == x[1]  # z1 = theta_l, z2 = omega_l (eq. 21)
 
 
+@pytest.mark.parametrize("plant, friction", [("smooth", "two-line"), ("hybrid4", "two-line"), ("physical", "viscous"),
+                                             ("physical", "stribeck")])
+def test_the_mesh_torque_and_mode_are_the_plants_own_at_the_loops_torque(plant, friction, rng):
+    # T_mesh and mode from the plant's own output function, fed the loop's torque, friction law and
+    # Karnopp band; the states include the motor at rest (omega_m = 0), where a Stribeck motor sticks
+    # or breaks away depending on the torque, and q on both flanks and inside the gap
+    from gtsctl.models.dynamics import hybrid4_out, physical_out, smooth_out
+
+    p = TABLE1.vector()
+    c = _config(plant, friction)
+    states = _states(rng, 10) + [(1.0, 0.0, 5.0 + 0.5e-3, 0.0), (1.9, 0.0, 9.5 + 1.5e-3, 0.0), (0.2, 0.0, 1.0 - 3e-3, 0.0)]
+    for x in states:
+        tau, _ = fl_feedback_torque(x, p, c)
+        if plant == "smooth":
+            want = smooth_out(x, tau, p)
+        elif plant == "hybrid4":
+            want = hybrid4_out(x, tau, p)
+        else:
+            want = physical_out(x, tau, p, FRICTION_CODES[friction], 1e-6)
+        out = dict(zip(OUTPUT_NAMES, closed_loop_outputs(x, p, p, c)))
+        assert (out["q"], out["T_mesh"], out["mode"]) == (want[0], want[1], float(want[2])), x
+    if plant == "physical":  # on a flank the mesh torque is eq. 2's, by hand: k_r (q - alpha_r)
+        x = (1.0, 0.0, 5.0 + 3e-3, 0.0)
+        T = dict(zip(OUTPUT_NAMES, closed_loop_outputs(x, p, p, c)))["T_mesh"]
+        assert T == pytest.approx(TABLE1.k_r * (3e-3 - TABLE1.alpha_r), rel=1e-9)
+
+
+def test_a_stuck_motor_reads_the_loops_torque():
+    # omega_m = 0, Stribeck, Karnopp band 1e-6: the mode says stuck when |tau - T| <= F_s and slipping
+    # above; the same state under two torque limits gives the two answers (physical_out by hand limits)
+    from gtsctl.models.dynamics import physical_out
+
+    p = TABLE1.vector()
+    x = (0.0, 0.0, 0.0, 0.0)  # q = 0: inside the gap, T = 0; the unlimited law asks 1.95 N m (> F_s)
+    modes = set()
+    for tau_max in (0.5, 10.0):
+        c = _config("physical", "stribeck", tau_max=tau_max)
+        tau, _ = fl_feedback_torque(x, p, c)
+        out = dict(zip(OUTPUT_NAMES, closed_loop_outputs(x, p, p, c)))
+        assert out["mode"] == float(physical_out(x, tau, p, FRICTION_CODES["stribeck"], 1e-6)[2])
+        modes.add(out["mode"])
+    assert len(modes) == 2  # 0.5 N m < F_s = 1.5 holds the motor; the unlimited law breaks it away
+
+
 def test_the_torque_limit_saturates_and_says_so():
     p = TABLE1.vector()
     x = (0.0, 0.0, 0.0, 0.0)  # far from r = 2: the law asks for more than 0.5 N m
