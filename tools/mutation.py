@@ -126,6 +126,10 @@ def report(python: Path) -> int:
         else:
             row["equivalent"] += 1
             used.add(match)
+    unrun = sorted(m for m, row in table.items() if row["not checked"] == row["mutants"])
+    for module in unrun:  # a run with --only: the other modules were not part of it
+        print(f"  not run this time: {module} ({table.pop(module)['mutants']} mutants)")
+    missing = [entry for entry in missing if split_name(entry[0])[0] not in unrun]
     total = collections.Counter()
     print(f"{'module':36s} {'mutants':>8s} {'killed':>7s} {'equiv.':>7s} {'survived':>9s} {'score':>7s}")
     for module, row in sorted(table.items()):
@@ -135,7 +139,7 @@ def report(python: Path) -> int:
     for name, status, line in missing:
         print(f"  {status}: {name}  ->  {line}")
     for i, e in enumerate(listed):
-        if i not in used:
+        if i not in used and e["module"] not in unrun:
             print(f"  stale entry in {EQUIVALENT.name}: {e['module']}.{e['function']}: {e['mutated']}")
     score = _score(total)
     print(f"mutation score {score:.1%} (goal {GOAL:.0%})")
