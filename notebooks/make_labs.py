@@ -1,4 +1,4 @@
-"""Write the six lab notebooks (without outputs) from the cell lists below.
+"""Write the seven lab notebooks (without outputs) from the cell lists below.
 
 ``python notebooks/make_labs.py`` writes the student set into ``notebooks/``;
 ``python notebooks/make_labs.py --solutions DIR`` writes the instructor's set, the same labs
@@ -48,11 +48,12 @@ You will compare the models, see what `rho` does, and find where the lines meet.
 **Objectives.** After this lab you can
 * evaluate the dead zone `Dead(q)` (eq. 2) and its smooth version `Ts(q)` (eq. 12) by hand, and say what `rho` does;
 * find the switching speed of two friction lines (eq. 6);
-* state the stiction rule: which torque starts a motor from rest.
+* state the stiction rule: which torque starts a motor from rest;
+* write the gearbox's update function from its equations and build it as a python-control `ct.nlsys`.
 
 **Prerequisites.** Newton's law for a rotating body; piecewise functions; Python with numpy and matplotlib.
 
-**Time.** About 45 minutes.
+**Time.** About 60 minutes.
 
 Where gtsctl uses another form than the paper prints, the lab says so and names the entry of
 [docs/errata.md](../docs/errata.md) (the paper's typos, corrected and explained)."""),
@@ -168,6 +169,35 @@ checks.check_switching_speed(answer_v_sw, params=p.replace(a1=1.2, b1=-1.5, a2=0
 #    the smallest constant torque that starts it from rest, teeth apart [N m]
 answer_breakaway = None
 checks.check_breakaway_torque(answer_breakaway, params=p.replace(F_s=1.8))"""),
+    ("md", r"""Exercise 5 is code: the whole gearbox as a python-control system. With the state
+$x = (\theta_l, \omega_l, \theta_m, \omega_m)$, the input $\tau$ and viscous motor friction $F(\omega_m) = c_m\,\omega_m$,
+the two inertias of eq. 1 are coupled by the mesh torque $T = \mathrm{Dead}(q)$ of eq. 2, $q = \theta_m - k_g \theta_l$:
+
+$$
+\dot\theta_l = \omega_l, \qquad J_l\,\dot\omega_l = k_g\,T - c_l\,\omega_l, \qquad
+\dot\theta_m = \omega_m, \qquad J_m\,\dot\omega_m = \tau - T - c_m\,\omega_m .
+$$
+
+The motor feels $-T$, the load $+k_g T$ through the gears. Write the update function `updfcn(t, x, u, params)`
+the way python-control wants it (`params` is a dict: `params['J_m']`, ...), and build the system with
+`ct.nlsys` with named states and input. The check evaluates your system at a few states, in the gap and on both
+flanks, for Table 1 and for another gearbox that it passes as `params=`."""),
+    ("code", """\
+# Exercise 5 (complete the code): the gearbox of eq. 1 (viscous motor friction) as a ct.nlsys
+import control as ct
+from gtsctl.models.backlash import dead_zone
+
+
+def gearbox_update(t, x, u, params):
+    \"\"\"x' = (theta_l', omega_l', theta_m', omega_m') of eq. 1 at the state x, input u = [tau] [N m].\"\"\"
+    theta_l, omega_l, theta_m, omega_m = x
+    tau = u[0]
+    dx = None  # your code: q, the mesh torque T = Dead(q) (eq. 2), then the four rows of eq. 1
+    return dx
+
+
+gearbox = None  # your code: ct.nlsys of gearbox_update: states 'theta_l', 'omega_l', 'theta_m', 'omega_m', input 'tau', params=p.to_dict()
+checks.check_update_code(gearbox_update, gearbox)"""),
     ("md", """\
 ## Summary
 
@@ -176,7 +206,9 @@ checks.check_breakaway_torque(answer_breakaway, params=p.replace(F_s=1.8))"""),
 * With Table 1's narrow gap that width is much larger than the gap: the smooth model has practically no gap
   (erratum E15).
 * Two straight lines (eqs. 4-7) replace the Stribeck curve; they meet at the switching speed of eq. 6.
-* At rest the Stribeck friction holds the applied torque up to the static level: stiction (erratum E1)."""),
+* At rest the Stribeck friction holds the applied torque up to the static level: stiction (erratum E1).
+* A model in python-control is an update function `updfcn(t, x, u, params)` handed to `ct.nlsys` with named
+  states and inputs; its parameters stay a dict, so one system serves every gearbox."""),
 ]
 
 LABS["lab2_fl_design"] = [
@@ -342,12 +374,12 @@ root finding; a simulation read off a grid of samples only sees sign changes bet
 
 **Objectives.** After this lab you can
 * name the modes of the hybrid model and the guards that switch them;
-* compute the speeds after a plastic impact;
+* compute the speeds after a plastic impact, and write the impact as the reset map of the hybrid model;
 * tell an exact switch count from one read off samples.
 
 **Prerequisites.** Lab 1; momentum and impacts; numerical integration of ODEs.
 
-**Time.** About 45 minutes."""),
+**Time.** About 55 minutes."""),
     ("code", SETUP),
     ("md", r"""## The model on the page
 
@@ -434,11 +466,29 @@ ax.set_xlabel("t [s]"); ax.set_ylabel("q of hybrid4 [rad]"); ax.legend(fontsize=
 # 1. the motor speed right after a plastic impact with omega_l = 0.1 rad/s, omega_m = 2 rad/s before it [rad/s]
 answer_impact = None
 checks.check_impact_speed(answer_impact, omega_l=0.1, omega_m=2.0)"""),
+    ("md", r"""Exercise 3 is code. A hybrid model is data: its modes, the fields in each, the guards and the **resets**
+that a guard crossing applies. The event engine finds the instant where $q$ reaches a flank and then applies the
+reset of the plastic impact; the state just after it, $x^+$, follows from the state just before it, $x^-$.
+Write that reset for any state: the angles do not jump, the pair keeps its momentum seen from the motor shaft
+(the load's inertia there is $J_l/k_g^2$, its speed $k_g\,\omega_l$; erratum E4), and after the impact the teeth
+move together, $\omega_m^+ = k_g\,\omega_l^+$. The check tries several impacts, on both flanks and for another
+gear ratio; `params` is a `GearboxParams` (`params.J_m`, ...)."""),
+    ("code", """\
+# Exercise 3 (complete the code): the reset map of the plastic impact, for any state just before it
+def impact(x, params):
+    \"\"\"The state (theta_l, omega_l, theta_m, omega_m) just after a plastic impact at x [rad, rad/s].\"\"\"
+    theta_l, omega_l, theta_m, omega_m = x
+    x_plus = None  # your code: the angles stay; the speeds from the momentum and the common motion after it
+    return x_plus
+
+
+checks.check_impact_code(impact)"""),
     ("md", """\
 ## Summary
 
 * `hybrid4` (eqs. 8-11) has four modes: teeth apart or in contact, friction line `d1` or `d2`; a guard crossing
-  zero switches the mode, and the gap closing is a plastic impact that keeps the momentum.
+  zero switches the mode, and the gap closing is a plastic impact that keeps the momentum: a reset map
+  that the event engine applies at the crossing.
 * The smooth model (eqs. 13-18) switches only between the friction lines.
 * An event-driven simulation finds every crossing; a count read off samples depends on the grid, and an
   integrator that does not know the guards can step over an impact and end elsewhere."""),
@@ -456,11 +506,12 @@ models. Inside the gap the load does not respond to the motor at all; in contact
 **Objectives.** After this lab you can
 * find a trim and linearize the plant there;
 * say where the plant is not differentiable and what the one-sided models are;
-* derive the gap's eigenvalues and the mesh frequency in contact by hand.
+* derive the gap's eigenvalues and the mesh frequency in contact by hand;
+* compute a system's Jacobians by finite differences.
 
 **Prerequisites.** Lab 1; Jacobians, eigenvalues and Bode plots of linear systems.
 
-**Time.** About 40 minutes."""),
+**Time.** About 50 minutes."""),
     ("code", SETUP),
     ("md", r"""## Linearization on the page
 
@@ -528,13 +579,31 @@ print(f"k = 10 N m/rad: undamped mesh frequency {stiff.info['omega_n']:.3g} rad/
 # 2. the undamped natural frequency of the mesh in contact (Table 1, right flank) by hand [rad/s]
 answer_wn = None
 checks.check_contact_frequency(answer_wn)"""),
+    ("md", r"""Exercise 3 is code: compute $A = \partial f/\partial x$ and $B = \partial f/\partial \tau$ of a python-control
+system yourself, by finite differences of its right-hand side `sys.dynamics(t, x, u)`. Column $j$ of $A$ is
+$\left(f(x_0 + h e_j, \tau_0) - f(x_0 - h e_j, \tau_0)\right) / (2h)$, with $e_j$ the $j$-th unit vector; $B$ is the same
+difference in $\tau$. (`sys.linearize` does this for you; here you write it.) The check calls your function on the
+physical plant at operating points in the gap and on both flanks, away from the corners where the plant is not
+differentiable, and compares with the Jacobians of eq. 1 worked out by hand."""),
+    ("code", """\
+# Exercise 3 (complete the code): A and B of a python-control system by central differences
+def jacobian(sys, x0, tau0):
+    \"\"\"A = df/dx (4 x 4) and B = df/dtau (4 x 1) of x' = f(x, tau) = sys.dynamics(0, x, [tau]) at (x0, tau0).\"\"\"
+    h = 1e-6
+    A, B = None, None  # your code: one column of A per state (x0 moved by +-h in that state only), then B for tau
+    return A, B
+
+
+checks.check_jacobian_code(jacobian)"""),
     ("md", """\
 ## Summary
 
 * A linearization holds near a trim; at the corners of the dead zone and at `omega_m = 0` the plant is not
   differentiable, and gtsctl gives the one-sided models instead of a wrong Jacobian.
 * Inside the gap motor and load are two free bodies: the load does not respond to the motor.
-* In contact the plant is a two-mass spring whose mesh frequency grows as the square root of the stiffness."""),
+* In contact the plant is a two-mass spring whose mesh frequency grows as the square root of the stiffness.
+* Where the plant is differentiable, central differences of its right-hand side give A and B; at a kink they
+  give the average of the two one-sided models, which is neither."""),
 ]
 
 LABS["lab5_describing_functions"] = [
@@ -682,11 +751,11 @@ torque: a **knife edge**.
 **Objectives.** After this lab you can
 * apply a law designed on one model to plants that differ, and read its tracking error and switch count;
 * explain the knife edge of the friction compensation at `omega_m = 0`;
-* judge the paper's claims with a small robustness study.
+* judge the paper's claims with a small robustness study, and write one with `run_batch`.
 
 **Prerequisites.** Labs 2 and 3.
 
-**Time.** About 45 minutes."""),
+**Time.** About 55 minutes."""),
     ("code", SETUP),
     ("code", """\
 # Exercise 2 (answer before the next cell): on which plant does the paper's law end without steady-state
@@ -769,6 +838,23 @@ ax[0].set_ylabel("theta_l [rad]"); ax[0].legend(fontsize="small");"""),
 answer_jump = None
 checks.check_compensation_jump(answer_jump, params=gtsctl.TABLE1.replace(a1=1.2))"""),
     ("md", """\
+Exercise 3 is code: a robustness sweep of your own. `gtsctl.run_batch(loop, params=plants)` simulates one loop on
+many plants in one compiled call; the loop's law stays what it was designed on (Table 1: the plants vary, the
+controller does not), and each run starts from the paper's `x0` with `r = 2` rad for 10 s. Its result has
+`theta_l` (one row per run), `r` and `final_error` (`theta_l` at the end minus `r`). The check runs each plant
+itself, one simulation at a time, and compares."""),
+    ("code", """\
+# Exercise 3 (complete the code): a robustness sweep over the load inertia J_l with run_batch
+def sweep_J_l(errors):
+    \"\"\"r - theta_l(10 s) [rad] of the paper's loop on the physical plant with Stribeck friction, for each error
+    of J_l in ``errors`` [%] (J_l = (1 + error/100) J_l of Table 1); all runs in one run_batch call.\"\"\"
+    loop = gtsctl.FastClosedLoop("physical", friction="stribeck")  # the law: designed on Table 1, poles -3
+    final = None  # your code: one plant per error, one gtsctl.run_batch call, r - theta_l at the end of each run
+    return final
+
+
+checks.check_sweep_code(sweep_J_l)"""),
+    ("md", """\
 ## Summary
 
 * The FL law designed on the smooth model makes that model an exact linear chain; on the plants that differ
@@ -776,7 +862,223 @@ checks.check_compensation_jump(answer_jump, params=gtsctl.TABLE1.replace(a1=1.2)
 * The friction compensation `a_i sign(omega_m)` jumps where the motor comes to rest: the convention for
   `sign(0)` decides whether a stuck motor breaks away, more than the model errors do.
 * Claims like "complete tracking" and "fewest switchings" hold for the model the law was designed on; a
-  robustness study is how to check them on others."""),
+  robustness study is how to check them on others; `run_batch` runs one loop on many plants in one call."""),
+]
+
+LABS["lab7_identification"] = [
+    ("md", """\
+# Lab 7 — From a measured record to a design: identify the gearbox, then control it
+
+Every lab so far started from Table 1. A real gearbox comes without its parameters: the motor's data sheet gives
+`J_m`, the gears' give `k_g`, but the load inertia, the gap and the friction levels are whatever the machine has.
+This lab takes the path an engineer takes with a new rig: **plan** an experiment, **measure**, **fit** the
+grey-box model to the record, **read** how well the record determines each parameter, **redesign** the FL law on
+the fitted plant and **check** the design on the rig, and on every plant the record cannot rule out.
+
+The rig is synthetic: it draws its parameters from a seeded generator and does not print them (your instructor
+may give you another seed). Unknown are `J_l`, `alpha_r`, `alpha_l`, `F_c` and `F_s`; the others are Table 1's.
+
+**Objectives.** After this lab you can
+* plan an excitation that makes the gap and the friction show in a record, and say why a weak one shows nothing;
+* fit a grey-box model to a record with `gtsctl.identify.fit_record` and read its estimates, standard errors and
+  95 % intervals;
+* redesign the FL law on the fitted plant, with the friction lines of the fitted curve;
+* check a design on the true plant and on the plants the record cannot rule out, with `run_batch`.
+
+**Prerequisites.** Labs 1, 2 and 6; least squares; confidence intervals.
+
+**Time.** About 60 minutes."""),
+    ("md", r"""## The model on the page
+
+The rig is the physical plant, eq. 1, with the dead zone of eq. 2 and Stribeck friction on the motor (eq. 3,
+erratum E1), $q = \theta_m - k_g \theta_l$:
+
+$$
+J_l\,\dot\omega_l = k_g\,\mathrm{Dead}(q) - c_l\,\omega_l, \qquad J_m\,\dot\omega_m = \tau - \mathrm{Dead}(q) - F(\omega_m),
+\qquad F(v) = \left(F_c + (F_s - F_c)\,e^{-|v|/v_s}\right)\operatorname{sign}(v) + F_v\,v \quad (v \ne 0),
+$$
+
+and at $v = 0$ the motor is stuck while $|\tau - \mathrm{Dead}(q)| \le F_s$.
+
+A record is the torque $\tau(t_k)$ and the encoder angles $\theta_l(t_k)$, $\theta_m(t_k)$ at the samples $t_k$. The fit
+drives the model with the recorded torque (open loop, event-exact) and chooses the free parameters $p$ that
+minimise the weighted residual, each signal $s$ weighted by its own noise level:
+
+$$
+S(p) = \sum_{s \in \{\theta_l,\, \theta_m\}} \sum_k w_s^2 \left(y_s(t_k) - \hat y_s(t_k; p)\right)^2 .
+$$
+
+With $J$ the Jacobian of the weighted residuals at the optimum $\hat p$, $N$ residuals and $P$ free parameters,
+
+$$
+\operatorname{Cov}(\hat p) \approx s^2 \left(J^T J\right)^{-1}, \quad s^2 = \frac{S(\hat p)}{N - P}, \qquad
+\text{95 \% interval: } \hat p_i \pm t_{0.975,\,N-P} \sqrt{\operatorname{Cov}_{ii}} .
+$$
+
+Before measuring, the same formula at the nominal parameters, with the encoders' quantization noise
+(one count over $\sqrt{12}$), gives the intervals that a planned input promises."""),
+    ("code", SETUP),
+    ("code", """\
+from gtsctl.identify import excitation, expected_intervals, fit_record
+from gtsctl.labs.rig import RANGES, Rig
+
+FREE = tuple(RANGES)   # what the rig does not tell: J_l, alpha_r, alpha_l, F_c, F_s
+rig = Rig(seed=7)      # your instructor may give you another seed
+rig"""),
+    ("md", """\
+## Plan the experiment
+
+A record teaches the fit only what the parameters did during it. So the excitation must make them act: the motor
+must break free (stiction holds it up to `F_s`), `q` must cross the gap to both flanks (a flank that is never
+reached leaves its `alpha` unseen), and the motor's speed should span both sides of `v_sw`.
+`gtsctl.identify.excitation` writes three kinds of torque, sampled at 1 kHz: a chirp, a PRBS (random +-`tau_max`)
+and steps. Answer exercise 1 before you move the explorer below."""),
+    ("code", """\
+# Exercise 1 (answer before you use the explorer below): does a 2 s chirp of 1 N m move the motor of a
+# Table 1 rig from rest? (True / False)
+answer_moves = None
+checks.check_planned_motion(answer_moves, tau_max=1.0)"""),
+    ("md", """\
+The explorer simulates a plan on the nominal rig (Table 1, your guess before measuring), 2 s from rest, and shows
+`q` against the gap and `omega_m` against `v_sw`:"""),
+    ("code", """\
+from gtsctl.labs.explore import PlanExplorer
+
+plan = PlanExplorer()
+plan.widget()"""),
+    ("code", """\
+plan.set(kind="steps", tau_max=2.0)  # moves the controls above"""),
+    ("md", """\
+What each plan promises: the 95 % half-width to expect for each free parameter, relative to its nominal value
+(Table 1 as the guess, 16-bit encoders), for the three kinds at 3 N m:"""),
+    ("code", """\
+for kind in ("chirp", "prbs", "steps"):
+    promised = expected_intervals(*excitation(kind, t_final=2.0, tau_max=3.0), free=FREE)
+    print(f"{kind:6s}", "  ".join(f"{name} {v['relative']:.1e}" for name, v in promised.items()))"""),
+    ("md", """\
+Every kind promises `J_l` and the friction levels to a few parts in a million and the gap to well under a percent:
+the gap is the hard parameter, because only the instants of contact, a few per reversal, carry it. Take the chirp,
+gtsctl's default: it reverses the motor every half period and sweeps its speed.
+
+## Measure and fit
+
+The rig's record: the torque its drive applied (the command plus the drive's ripple, which the torque sensor
+records) and the two encoder angles. The fit starts from Table 1 and takes a few seconds:"""),
+    ("code", """\
+t, tau = excitation("chirp", t_final=2.0, tau_max=3.0)
+record = rig.measure(t, tau)
+fit = fit_record(record, free=FREE)   # least squares on the event-exact engine
+fit"""),
+    ("code", """\
+fig, ax = plt.subplots(4, 1, sharex=True, figsize=(7, 7))
+fit.plot(ax=ax);   # data and fit, then the residual, of each angle"""),
+    ("md", """\
+## Read the intervals
+
+The table gives each free parameter's estimate, standard error and 95 % interval, in the parameter's unit; the
+notes below it name what the record determines only in combination, or not at all."""),
+    ("code", """\
+# Exercise 2: which free parameter has the widest 95 % interval relative to its estimate? (a name, e.g. 'J_l')
+answer_widest = None
+checks.check_widest_interval(answer_widest, fit)"""),
+    ("code", """\
+# Exercise 3: is Table 1's alpha_l (0.002 rad) inside the fit's 95 % interval of alpha_l? (True / False)
+answer_inside = None
+checks.check_table1_in_interval(answer_inside, fit, "alpha_l")"""),
+    ("md", """\
+The residuals are at the encoders' quantization: the model is the rig's own, so only the sensors' noise is left,
+and the intervals are narrow. On a real gearbox a model error (another friction law, a compliant shaft) shows as a
+residual well above that level, and the intervals then say less than they seem to. A strong correlation (the
+notes) means the record moves two parameters together: here the Coulomb and static levels, which both act while
+the motor slides slowly.
+
+## Redesign the FL law on the fitted plant"""),
+    ("md", r"""The FL law (lab 2) is designed on the smooth model, whose friction is the two lines of eqs. 4-7. The fit moved
+the Stribeck curve, so draw the lines again from the fitted curve: $d_1$ is the tangent at $0^+$ and $d_2$ the
+tangent at $v_2 = 10\,v_s$, as Table 1's lines are (erratum E2):
+
+$$
+a_1 = F(0^+) = F_s, \quad b_1 = F'(0^+) = F_v - \frac{F_s - F_c}{v_s}, \qquad
+b_2 = F'(v_2), \quad a_2 = F(v_2) - b_2\, v_2 .
+$$
+
+`gtsctl.params.two_line_from_stribeck(F_c, F_s, F_v, v_s, v_max)` draws them. Everything else of the design
+model is the fit's."""),
+    ("code", """\
+# Exercise 4 (complete the code): the parameters to design the FL law on, from the fit
+from gtsctl.params import two_line_from_stribeck
+
+
+def design_from_fit(fit):
+    \"\"\"fit.params (each field fitted or fixed) with the friction lines a1, b1, a2, b2 of the fitted Stribeck curve.\"\"\"
+    p = fit.params
+    design = None  # your code: the tangents of p's curve (d2 at v_max = 10 v_s), then p.replace(a1=..., ...)
+    return design
+
+
+checks.check_design_code(design_from_fit, fit)"""),
+    ("md", """\
+## Check it on the rig
+
+`rig.run_batch(loop)` runs a loop on the rig (its true parameters, which it does not print): the law is designed
+on `loop.design_params`, the plant is the rig. Lab 6 showed that the law's `sign(0)` at rest decides more than any
+parameter error; the comparison below takes `sign_at_rest='torque'`, and shows `'zero'` as well. Answer exercise 5
+first."""),
+    ("code", """\
+# Exercise 5 (answer before the next cell): with sign_at_rest='torque', which design ends closer to r on the
+# rig: the law designed on Table 1 or on the fit? ('table1' or 'fitted')
+answer_closer = None
+checks.check_better_design(answer_closer, rig, fit)"""),
+    ("code", """\
+design = design_from_fit(fit)
+if design is None:   # exercise 4 not done yet: the fitted parameters with Table 1's friction lines
+    design = fit.params
+fig, ax = plt.subplots(figsize=(7, 3))
+print("designed on  sign(0)  r - theta_l(10 s)  switches")
+for sign in ("zero", "torque"):
+    for name, d in (("Table 1", gtsctl.TABLE1), ("the fit", design)):
+        loop = gtsctl.FastClosedLoop("physical", friction="stribeck", design_params=d, sign_at_rest=sign)
+        res = rig.run_batch(loop)
+        print(f"{name:11s}  {sign:7s}  {res.r[0] - res.theta_l[0, -1]:+.3e} rad  {res.switch_count[0]:4d}")
+        if sign == "torque":
+            ax.plot(res.t, res.theta_l[0], label=f"designed on {name}")
+ax.axhline(2.0, color="0.6", ls="--", lw=0.8)
+ax.set_xlabel("t [s]"); ax.set_ylabel("theta_l [rad]"); ax.legend(fontsize="small");"""),
+    ("md", """\
+## Robustness: every plant the record cannot rule out
+
+One rig is one plant. Before the measurement, the rig could have been any plant of the ranges its parameters
+were drawn from; after it, any plant inside the fit's 95 % box. `sample_params` draws plants uniformly from such a
+box, and `run_batch` runs one loop on all of them in one compiled call (the law fixed, the plants varying):"""),
+    ("code", """\
+from gtsctl.simulation.batch import sample_params
+
+rng = np.random.default_rng(1)
+n = 10 if QUICK else 40
+box = {name: (lo, hi) for name, lo, hi in zip(fit.free, fit.ci_low, fit.ci_high)}
+studies = {"before: Table 1 design, the ranges": (sample_params(gtsctl.TABLE1, n, rng, **RANGES), gtsctl.TABLE1),
+           "after: fitted design, the 95 % box": (sample_params(fit.params, n, rng, **box), design)}
+fig, ax = plt.subplots(figsize=(7, 3))
+for label, (plants, d) in studies.items():
+    loop = gtsctl.FastClosedLoop("physical", friction="stribeck", design_params=d, sign_at_rest="torque")
+    batch = gtsctl.run_batch(loop, params=plants, on_error="record")
+    err = np.abs(batch.final_error[batch.ok])
+    print(f"{label}: {int(batch.ok.sum())} of {n} runs, |r - theta_l(10 s)| median {np.median(err):.2e} rad, "
+          f"worst {np.max(err):.2e} rad")
+    ax.hist(np.log10(err), bins=12, alpha=0.6, label=label)
+ax.set_xlabel("log10 |r - theta_l(10 s)| [rad]"); ax.set_ylabel("plants"); ax.legend(fontsize="small");"""),
+    ("md", """\
+## Summary
+
+* A record determines only what acted during it: an excitation below the breakaway torque shows nothing, one that
+  never reaches a flank leaves its gap unseen. `expected_intervals` says before measuring what a plan promises.
+* The grey-box fit (`fit_record`) simulates the model event-exact under the recorded torque; its intervals come
+  from the Jacobian at the optimum and the residual variance, and its notes name what the record does not
+  determine. The gap is the hardest parameter: only the instants of contact carry it.
+* The FL law designed on the fitted plant, with the friction lines of the fitted curve, does on the rig what the
+  law designed on Table 1 does on Table 1; the law designed on Table 1 does not.
+* A robustness check runs the design on every plant the record cannot rule out (`sample_params`, `run_batch`),
+  not only on the estimate."""),
 ]
 
 
@@ -792,6 +1094,16 @@ SOLUTIONS: dict[str, dict[str, str]] = {
         "answer_v_sw = None": "answer_v_sw = 0.432  # (a1 - a2)/(b2 - b1) = 0.7/1.62",
         "answer_breakaway = None": "answer_breakaway = 1.8  # stuck while |tau| <= F_s (eq. 3, erratum E1); "
                                    "a1 belongs to the lines",
+        "    dx = None  # your code: q, the mesh torque T = Dead(q) (eq. 2), then the four rows of eq. 1":
+            "    p = params\n"
+            "    q = theta_m - p['k_g'] * theta_l\n"
+            "    T = dead_zone(q, p['k_r'], p['k_l'], p['alpha_r'], p['alpha_l'])  # eq. 2\n"
+            "    dx = [omega_l, (p['k_g'] * T - p['c_l'] * omega_l) / p['J_l'],\n"
+            "          omega_m, (tau - T - p['c_m'] * omega_m) / p['J_m']]",
+        "gearbox = None  # your code: ct.nlsys of gearbox_update: states 'theta_l', 'omega_l', 'theta_m', 'omega_m', "
+        "input 'tau', params=p.to_dict()":
+            "gearbox = ct.nlsys(gearbox_update, None, name='my_gearbox', inputs=['tau'],\n"
+            "                   states=['theta_l', 'omega_l', 'theta_m', 'omega_m'], params=p.to_dict())",
     },
     "lab2_fl_design": {
         "answer_degree = None": "answer_degree = 4  # tau -> omega_m -> theta_m -> Ts(q) in omega_l' -> theta_l",
@@ -807,10 +1119,19 @@ SOLUTIONS: dict[str, dict[str, str]] = {
         "answer_impact = None": "answer_impact = 1.00  # (J_m w_m + J_l w_l/k_g)/(J_m + J_l/k_g^2) "
                                 "= (0.02 + 0.01)/0.03",
         "answer_exact = None": "answer_exact = 'events'",
+        "    x_plus = None  # your code: the angles stay; the speeds from the momentum and the common motion after it":
+            "    p = params\n"
+            "    w_m = (p.J_m * omega_m + p.J_l * omega_l / p.k_g) / (p.J_m + p.J_l / p.k_g**2)  # momentum, motor side\n"
+            "    x_plus = (theta_l, w_m / p.k_g, theta_m, w_m)  # the teeth move together: omega_m = k_g omega_l",
     },
     "lab4_linearization": {
         "answer_gap = None": "answer_gap = [0.0, -0.24, 0.0, -10.0]  # 0, -c_l/J_l, 0, -c_m/J_m",
         "answer_wn = None": "answer_wn = 6.71  # sqrt(k_r (1/J_m + k_g^2/J_l)) = sqrt(0.3 * 150)",
+        "    A, B = None, None  # your code: one column of A per state (x0 moved by +-h in that state only), then B for tau":
+            "    f = lambda x, tau: np.asarray(sys.dynamics(0.0, x, [tau]))\n"
+            "    E = np.eye(4)\n"
+            "    A = np.column_stack([(f(x0 + h * E[j], tau0) - f(x0 - h * E[j], tau0)) / (2 * h) for j in range(4)])\n"
+            "    B = ((f(x0, tau0 + h) - f(x0, tau0 - h)) / (2 * h)).reshape(4, 1)",
     },
     "lab5_describing_functions": {
         "answer_N = None": "answer_N = 0.206  # k (1 - (2/pi)(asin(d) + d sqrt(1 - d^2))), d = delta/A = 0.25",
@@ -824,6 +1145,20 @@ SOLUTIONS: dict[str, dict[str, str]] = {
     "lab6_robustness": {
         "answer_jump = None": "answer_jump = 2.4  # a1 sign(omega_m) jumps by 2 a1",
         "answer_plant = None": "answer_plant = 'smooth'  # the model the law was designed on",
+        "    final = None  # your code: one plant per error, one gtsctl.run_batch call, r - theta_l at the end of each run":
+            "    plants = [gtsctl.TABLE1.replace(J_l=gtsctl.TABLE1.J_l * (1 + e / 100)) for e in errors]\n"
+            "    batch = gtsctl.run_batch(loop, params=plants)  # the plants vary, the law does not\n"
+            "    final = batch.r - batch.theta_l[:, -1]",
+    },
+    "lab7_identification": {
+        "answer_moves = None": "answer_moves = False  # in the gap only tau and friction act: stuck while |tau| <= F_s = 1.5",
+        "answer_widest = None": "answer_widest = FREE[int(np.argmax((fit.ci_high - fit.ci_low) / 2 / np.abs(fit.estimate)))]"
+                                "  # half-width / estimate, read off the table",
+        "answer_inside = None": "answer_inside = bool(fit.ci_low[2] <= 0.002 <= fit.ci_high[2])  # alpha_l, the third row",
+        "    design = None  # your code: the tangents of p's curve (d2 at v_max = 10 v_s), then p.replace(a1=..., ...)":
+            "    lines = two_line_from_stribeck(p.F_c, p.F_s, p.F_v, p.v_s, v_max=10 * p.v_s)\n"
+            "    design = p.replace(a1=lines.a1, b1=lines.b1, a2=lines.a2, b2=lines.b2)",
+        "answer_closer = None": "answer_closer = 'fitted'  # the law's model is then the rig's own, up to the intervals",
     },
 }
 

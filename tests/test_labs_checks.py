@@ -294,3 +294,176 @@ def test_html_links_the_errata():
     # issue 19 item 5: an erratum code a student reads links to docs/errata.md
     html = C.check_switching_speed(-1.0)._repr_html_()
     assert '<a href="../docs/errata.md">erratum E5</a>' in html
+
+
+def _eq1(t, x, u, p):
+    """Eq. 1 with viscous motor friction, as a learner writes it (the library's dead zone)."""
+    from gtsctl.models.backlash import dead_zone
+
+    T = dead_zone(x[2] - p["k_g"] * x[0], p["k_r"], p["k_l"], p["alpha_r"], p["alpha_l"])
+    return [x[1], (p["k_g"] * T - p["c_l"] * x[1]) / p["J_l"], x[3], (u[0] - T - p["c_m"] * x[3]) / p["J_m"]]
+
+
+def _nlsys(f, **kw):
+    import control as ct
+
+    from gtsctl.params import TABLE1
+
+    options = dict(states=["theta_l", "omega_l", "theta_m", "omega_m"], inputs=["tau"], params=TABLE1.to_dict())
+    options.update(kw)
+    return ct.nlsys(f, None, **options)
+
+
+def test_update_code_task():
+    import numpy as np
+
+    import gtsctl
+
+    # the check's eq. 1 is the library's physical plant (an independent implementation) at its states
+    for p in (gtsctl.TABLE1, C.OTHER_GEARBOX):
+        lib = gtsctl.physical_plant(p, friction="viscous")
+        for x, tau in C.UPDATE_CASES:
+            assert np.allclose(C._eq1_by_hand(x, tau, p), lib.dynamics(0.0, x, [tau]), rtol=1e-12, atol=1e-12)
+    # the cases cover the gap and both flanks (q = theta_m - k_g theta_l, Table 1)
+    qs = [x[2] - 5.0 * x[0] for x, _ in C.UPDATE_CASES]
+    assert min(qs) < -0.002 and max(qs) > 0.001 and any(-0.002 < q < 0.001 for q in qs)
+    assert C.check_update_code(_eq1, _nlsys(_eq1)).ok, C.check_update_code(_eq1, _nlsys(_eq1))
+
+    def typed_in(t, x, u, p):  # Table 1's numbers typed in: right for Table 1 only
+        return _eq1(t, x, u, gtsctl.TABLE1.to_dict())
+
+    def no_gear(t, x, u, p):  # the load feels T, not k_g T
+        d = _eq1(t, x, u, p)
+        return [d[0], d[1] / p["k_g"], d[2], d[3]]
+
+    wrongs = {
+        "typed in": (typed_in, _nlsys(typed_in), "another gearbox"),
+        "no gear": (no_gear, _nlsys(no_gear), "omega_l' ="),
+        "sign": ((lambda t, x, u, p: [-v for v in _eq1(t, x, u, p)]), None, "the system is None"),
+        "not done": ((f := lambda t, x, u, p: None), _nlsys(f), "returns None"),
+        "not numbers": ((h := lambda t, x, u, p: "dx"), _nlsys(h), "not 4 numbers"),
+        "shape": ((g := lambda t, x, u, p: _eq1(t, x, u, p)[:3]), _nlsys(g), "shape (3,)"),
+        "no params": (_eq1, _nlsys(_eq1, params={}), "KeyError"),
+        "names": (_eq1, _nlsys(_eq1, states=4), "name them"),
+        "other function": (no_gear, _nlsys(_eq1), "not built from your update function"),
+        "called": (None, _nlsys(_eq1), "not a function"),
+    }
+    for name, (func, sys, said) in wrongs.items():
+        res = C.check_update_code(func, sys)
+        assert not res.ok and said in res.message and res.hint, (name, res)
+    # the message names the state and the learner's value, not the expected one (-0.12 rad/s^2 = -c_l omega_l/J_l)
+    res = C.check_update_code(no_gear, _nlsys(no_gear))
+    assert res.message == "at x = (1, 0.5, 5.0005, 2), tau = 1 N m (Table 1): omega_l' = -0.024 is off.", res
+
+
+def test_impact_code_task():
+    from gtsctl.models.dynamics import hybrid4_impact
+
+    def library(x, p):  # the library's reset map: an independent implementation
+        return hybrid4_impact(x, p.vector())
+
+    def by_hand(x, p):  # (J_m w_m + J_l w_l/k_g)/(J_m + J_l/k_g^2), lab 3's hand formula
+        w = (p.J_m * x[3] + p.J_l * x[1] / p.k_g) / (p.J_m + p.J_l / p.k_g ** 2)
+        return x[0], w / p.k_g, x[2], w
+
+    assert C.check_impact_code(library).ok and C.check_impact_code(by_hand).ok, C.check_impact_code(by_hand)
+
+    def no_ratio(x, p):  # momentum without the gear ratio
+        w = (p.J_m * x[3] + p.J_l * x[1]) / (p.J_m + p.J_l)
+        return x[0], w / p.k_g, x[2], w
+
+    def table1_ratio(x, p):  # k_g = 5 typed in: wrong for the case with k_g = 4
+        w = (p.J_m * x[3] + p.J_l * x[1] / 5) / (p.J_m + p.J_l / 25)
+        return x[0], w / p.k_g, x[2], w
+
+    wrongs = {
+        "no ratio": (no_ratio, "omega_m = "),
+        "typed in": (table1_ratio, "k_g = 4"),
+        "angles": (lambda x, p: (0.0,) + tuple(by_hand(x, p)[1:]), "theta_l changed"),
+        "apart": (lambda x, p: (x[0], x[3], x[2], x[3]), "must be k_g omega_l"),
+        "not done": (lambda x, p: None, "returns None"),
+        "shape": (lambda x, p: by_hand(x, p)[1:], "shape (3,)"),
+        "raises": (lambda x, p: p["J_m"], "raised TypeError"),
+        "called": (by_hand((0, 0, 0, 1.0), C.TABLE1), "not a function"),
+    }
+    for name, (func, said) in wrongs.items():
+        res = C.check_impact_code(func)
+        assert not res.ok and said in res.message and res.hint, (name, res)
+
+
+def _central(sys, x0, tau0, h=1e-6):
+    import numpy as np
+
+    f = lambda x, tau: np.asarray(sys.dynamics(0.0, x, [tau]))  # noqa: E731
+    E = np.eye(4)
+    A = np.column_stack([(f(x0 + h * E[j], tau0) - f(x0 - h * E[j], tau0)) / (2 * h) for j in range(4)])
+    return A, ((f(x0, tau0 + h) - f(x0, tau0 - h)) / (2 * h)).reshape(4, 1)
+
+
+def test_jacobian_code_task():
+    import numpy as np
+
+    import gtsctl
+
+    # the hand Jacobians agree with the library's linearization (analytic, an independent implementation)
+    for x, tau, p in C.JACOBIAN_CASES:
+        lin = gtsctl.linearize("physical", list(x), tau, params=p)
+        A, B = C._jacobian_by_hand(x, p)
+        assert np.allclose(lin.A, A, rtol=1e-9, atol=1e-12) and np.allclose(np.ravel(lin.B), B, rtol=1e-9)
+    assert C.check_jacobian_code(_central).ok, C.check_jacobian_code(_central)
+    # a forward difference and python-control's own linearize pass too
+    forward = lambda sys, x0, tau0: tuple(  # noqa: E731
+        np.column_stack([(np.asarray(sys.dynamics(0, x0 + 1e-7 * e, [tau0])) - np.asarray(sys.dynamics(0, x0, [tau0])))
+                         / 1e-7 for e in basis]) for basis in (np.eye(4),)) + (
+        ((np.asarray(sys.dynamics(0, x0, [tau0 + 1e-7])) - np.asarray(sys.dynamics(0, x0, [tau0]))) / 1e-7),)
+    assert C.check_jacobian_code(forward).ok, C.check_jacobian_code(forward)
+    assert C.check_jacobian_code(lambda sys, x0, tau0: (sys.linearize(x0, [tau0]).A, sys.linearize(x0, [tau0]).B)).ok
+
+    wrongs = {
+        "transposed": (lambda s, x, u: (_central(s, x, u)[0].T, _central(s, x, u)[1]), "A[0, 1] (row theta_l', column omega_l) = 0 is off"),
+        "step too big": (lambda s, x, u: _central(s, x, u, h=0.01), "(Table 1)"),  # straddles the gap's corners at q = 0
+        "B wrong": (lambda s, x, u: (_central(s, x, u)[0], 2 * _central(s, x, u)[1]), "B[3]"),
+        "B shape": (lambda s, x, u: (_central(s, x, u)[0], np.zeros(3)), "B has shape (3,)"),
+        "not done": (lambda s, x, u: (None, None), "returns None"),
+        "one thing": (lambda s, x, u: _central(s, x, u)[0], "return two arrays"),
+        "called": (np.eye(4), "not a function"),
+    }
+    for name, (func, said) in wrongs.items():
+        res = C.check_jacobian_code(func)
+        assert not res.ok and said in res.message and res.hint, (name, res)
+
+
+def test_sweep_code_task():
+    import numpy as np
+
+    import gtsctl
+
+    def sweep(errors):  # run_batch, as the lab asks: another path than the check's per-plant simulate()
+        loop = gtsctl.FastClosedLoop("physical", friction="stribeck")
+        plants = [gtsctl.TABLE1.replace(J_l=0.5 * (1 + e / 100)) for e in errors]
+        batch = gtsctl.run_batch(loop, params=plants)
+        return batch.r - batch.theta_l[:, -1]
+
+    assert C.check_sweep_code(sweep).ok, C.check_sweep_code(sweep)
+    right = np.asarray(sweep(C.SWEEP_ERRORS))
+    # lab 6: the physical plant with Stribeck friction stops 0.1 rad or more off r (docs/robustness.md: 0.11-0.15 rad
+    # at 20 s); the errors differ with J_l, so a sweep that ignores them fails
+    assert np.all(np.abs(right) > 0.05) and np.ptp(right) > 1e-3
+
+    def matched(errors):  # the law redesigned per plant: not the robustness question
+        plants = [gtsctl.TABLE1.replace(J_l=0.5 * (1 + e / 100)) for e in errors]
+        batch = gtsctl.run_batch(gtsctl.FastClosedLoop("physical", friction="stribeck"), params=plants, design="matched")
+        return batch.r - batch.theta_l[:, -1]
+
+    wrongs = {
+        "sign": (lambda e: -sweep(e), "the sign"),
+        "matched": (matched, "at J_l error -20 %"),
+        "no plants": (lambda e: np.full(len(e), right[1]), "at J_l error -20 %"),
+        "count": (lambda e: sweep(e)[:2], "2 values for 4 errors"),
+        "not done": (lambda e: None, "returns None"),
+        "raises": (lambda e: gtsctl.run_batch(None), "raised"),
+        "called": (right, "not a function"),
+    }
+    for name, (func, said) in wrongs.items():
+        res = C.check_sweep_code(func)
+        assert not res.ok and said in res.message and res.hint, (name, res)

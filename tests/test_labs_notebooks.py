@@ -106,7 +106,8 @@ def test_solutions_fill_every_exercise(tmp_path):
     for path in paths:
         src = "\n".join(c.source for c in nbformat.read(path, as_version=4).cells)
         assert "= None" not in src.replace("is None", ""), f"{path.name}: an exercise without its answer"
-        assert src.count("checks.check_") == len(mod.SOLUTIONS[path.stem]), path.name
+        # one answer at least per check (a code task may have several lines to complete)
+        assert len(mod.SOLUTIONS[path.stem]) >= src.count("checks.check_") > 0, path.name
     assert mod.main(["--solutions", str(tmp_path / "key")]) == 0 and len(list((tmp_path / "key").glob("*.ipynb"))) == 6
     with pytest.raises(SystemExit):
         mod.main(["--solutions", str(ROOT / "notebooks")])
@@ -137,7 +138,8 @@ def test_instructors_set_answers_right(name, tmp_path, monkeypatch):
     assert not [o for o in outputs if o.output_type == "error"]
     verdicts = [o["data"]["text/plain"] for o in outputs
                 if o.get("data", {}).get("text/plain", "").startswith(("right:", "not yet:"))]
-    assert len(verdicts) == len(mod.SOLUTIONS[name]), verdicts
+    asked = sum(c.source.count("checks.check_") for c in nb.cells if c.cell_type == "code")
+    assert len(verdicts) == asked, verdicts
     assert all(v.startswith("right:") for v in verdicts), [v for v in verdicts if not v.startswith("right:")]
 
 

@@ -1,7 +1,8 @@
 """Self-checking exercises of the labs: each function says right or wrong, with a hint.
 
-Longer than 500 lines: nineteen exercises, each a short function with its hand derivation
-and its numpydoc sections (the code is under 300 lines).
+Longer than 500 lines: the twenty-eight exercises of the seven labs, each a short function
+with its hand derivation and its numpydoc sections (the code is under 600 lines; the code
+tasks' checks, ``check_*_code``, walk several cases each).
 
 Every check computes its expected answer itself, from a closed form or a hand derivation
 that its docstring names, with the tolerance it states; it never calls the library function
@@ -25,6 +26,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from gtsctl.models.registry import STATE_NAMES
 from gtsctl.params import TABLE1, GearboxParams
 
 __all__ = [
@@ -33,6 +35,7 @@ __all__ = [
     "check_smooth_kink_error",
     "check_switching_speed",
     "check_breakaway_torque",
+    "check_update_code",
     "check_relative_degree",
     "check_gains",
     "check_gains_code",
@@ -40,14 +43,22 @@ __all__ = [
     "check_settling_ratio",
     "check_impact_speed",
     "check_exact_switch_count",
+    "check_impact_code",
     "check_gap_eigenvalues",
     "check_contact_frequency",
+    "check_jacobian_code",
     "check_dead_zone_df",
     "check_df_quadrature",
     "check_cycle_exists",
     "check_df_fails",
     "check_compensation_jump",
     "check_zero_error_plant",
+    "check_sweep_code",
+    "check_planned_motion",
+    "check_widest_interval",
+    "check_table1_in_interval",
+    "check_design_code",
+    "check_better_design",
 ]
 
 
@@ -312,6 +323,137 @@ def check_breakaway_torque(answer: Any, params: GearboxParams = TABLE1) -> Check
                   "in the gap the only torques on the motor are tau and friction. At rest, which law "
                   "decides the friction, the Stribeck curve of eq. 3 or the lines of eq. 7, and up to "
                   "what level does it hold (erratum E1)?", " N m")
+
+
+def _dead_by_hand(q: float, p) -> float:
+    """Dead(q) of eq. 2, its three cases written out (``p`` a GearboxParams)."""
+    if q >= p.alpha_r:
+        return p.k_r * (q - p.alpha_r)
+    if q <= -p.alpha_l:
+        return p.k_l * (q + p.alpha_l)
+    return 0.0
+
+
+def _state_text(x) -> str:
+    return "(" + ", ".join(f"{float(v):g}" for v in x) + ")"
+
+
+#: the state x = (theta_l, omega_l, theta_m, omega_m) and torque [N m] at which
+#: :func:`check_update_code` evaluates the learner's system: at rest in the gap, moving in the
+#: gap, on the right flank (q = 0.02 rad), on the left flank (q = -0.03 rad)
+UPDATE_CASES = (((0.0, 0.0, 0.0, 0.0), 0.5), ((1.0, 0.5, 5.0005, 2.0), 1.0), ((0.1, 0.2, 0.52, 1.0), 0.3),
+                ((0.1, -0.3, 0.47, -0.5), -0.2))
+#: a second gearbox (every field of eq. 1 changed) that the check hands to the system as
+#: ``params=``: numbers typed in instead of read from ``params`` fail there
+OTHER_GEARBOX = TABLE1.replace(J_m=0.02, J_l=0.8, k_g=4.0, c_m=0.05, c_l=0.2, k_r=0.5, k_l=0.4, alpha_r=0.002,
+                               alpha_l=0.003)
+STATE_DERIVATIVES = ("theta_l'", "omega_l'", "theta_m'", "omega_m'")
+
+
+def _eq1_by_hand(x, tau: float, p) -> np.ndarray:
+    """Eq. 1 with viscous motor friction, written out: x' = (w_l, (k_g T - c_l w_l)/J_l, w_m, (tau - T - c_m w_m)/J_m)."""
+    T = _dead_by_hand(x[2] - p.k_g * x[0], p)
+    return np.array([x[1], (p.k_g * T - p.c_l * x[1]) / p.J_l, x[3], (tau - T - p.c_m * x[3]) / p.J_m])
+
+
+def check_update_code(func: Any, sys: Any) -> CheckResult:
+    """A code task: the learner's update function ``func`` of eq. 1 and the ``ct.nlsys`` ``sys`` built from it.
+
+    The system must be a ``control.NonlinearIOSystem`` made from ``func``, with the states
+    ``theta_l, omega_l, theta_m, omega_m`` (in this order) and the input ``tau``.  Its
+    ``dynamics`` are evaluated at each of :data:`UPDATE_CASES`, first with the system's own
+    ``params`` (they must be Table 1's fields) and then with ``params=`` of
+    :data:`OTHER_GEARBOX`, and compared with eq. 1 written out here (the dead zone's three
+    cases of eq. 2, viscous motor friction ``c_m omega_m``), rtol 1e-6: the first state and
+    derivative that differ are named.
+
+    Parameters
+    ----------
+    func : callable
+        ``func(t, x, u, params) -> x'``, the update function [rad/s, rad/s^2, rad/s, rad/s^2].
+    sys : control.NonlinearIOSystem
+        ``ct.nlsys(func, ...)``.
+
+    Returns
+    -------
+    CheckResult
+        Truthy when right at every state for both gearboxes; one line naming what is wrong otherwise.
+
+    See Also
+    --------
+    gtsctl.systems.plants.physical_plant : the library's model (the check does not call it).
+
+    Examples
+    --------
+    An update function that forgets the load's friction is wrong once the load moves:
+
+    >>> import control as ct
+    >>> from gtsctl.models.backlash import dead_zone
+    >>> def f(t, x, u, p):
+    ...     T = dead_zone(x[2] - p["k_g"] * x[0], p["k_r"], p["k_l"], p["alpha_r"], p["alpha_l"])
+    ...     return [x[1], p["k_g"] * T / p["J_l"], x[3], (u[0] - T - p["c_m"] * x[3]) / p["J_m"]]
+    >>> sys = ct.nlsys(f, None, states=["theta_l", "omega_l", "theta_m", "omega_m"], inputs=["tau"],
+    ...                params=TABLE1.to_dict())
+    >>> print(check_update_code(f, sys).message)
+    at x = (1, 0.5, 5.0005, 2), tau = 1 N m (Table 1): omega_l' = 0 is off.
+    """
+    import control as ct
+
+    hint = ("eq. 1: q = theta_m - k_g theta_l, T = Dead(q) (eq. 2); the load gets k_g T and loses c_l omega_l, "
+            "the motor gets tau and loses T and c_m omega_m; divide each by its inertia. Read every number "
+            "from params (params['J_m'], ...).")
+    if not callable(func):
+        return CheckResult(False, f"{func!r} is not a function; pass the function itself, gearbox_update "
+                                  "(no parentheses).", hint)
+    if sys is None:
+        return CheckResult(False, "the system is None; build it (the line marked 'your code') with "
+                                  "ct.nlsys(gearbox_update, None, states=..., inputs=..., params=...).", hint)
+    if not isinstance(sys, ct.NonlinearIOSystem):
+        return CheckResult(False, f"the system is a {type(sys).__name__}, not a ct.nlsys; build it with "
+                                  "ct.nlsys(gearbox_update, None, ...).", hint)
+    if getattr(sys, "updfcn", None) is not func:
+        return CheckResult(False, "the system is not built from your update function; pass gearbox_update "
+                                  "as the first argument of ct.nlsys.", hint)
+    try:
+        unfinished = func(0.0, np.zeros(4), np.zeros(1), TABLE1.to_dict()) is None
+    except Exception:  # the learner's code: judged, with its error, at the states below
+        unfinished = False
+    if unfinished:
+        return CheckResult(False, "the update function returns None; complete it (the line marked 'your code') so "
+                                  "that it returns the 4 derivatives.", hint)
+    names = list(STATE_NAMES)
+    if list(sys.state_labels) != names:
+        return CheckResult(False, f"the states are {list(sys.state_labels)}; name them {names}, in this order "
+                                  "(states=...).", hint)
+    if list(sys.input_labels) != ["tau"]:
+        return CheckResult(False, f"the inputs are {list(sys.input_labels)}; the one input is 'tau' "
+                                  "(inputs=['tau']).", hint)
+    for which, extra, p in (("Table 1", None, TABLE1), ("another gearbox, passed as params=", OTHER_GEARBOX.to_dict(),
+                                                        OTHER_GEARBOX)):
+        for x, tau in UPDATE_CASES:
+            case = f"at x = {_state_text(x)}, tau = {tau:g} N m ({which})"
+            try:
+                got = sys.dynamics(0.0, np.array(x), np.array([tau]), params=extra)
+            except KeyError as exc:
+                return CheckResult(False, f"{case}: the update function raised KeyError {exc}; give the system "
+                                          "its parameters, ct.nlsys(..., params=gtsctl.TABLE1.to_dict()).", hint)
+            except Exception as exc:  # the learner's code: any error is an answer to explain
+                return CheckResult(False, f"{case}: the update function raised {type(exc).__name__}: {exc}", hint)
+            try:
+                got = np.asarray(got, dtype=float)
+            except (TypeError, ValueError):
+                return CheckResult(False, f"{case}: the update function returned {got!r:.80}, not 4 numbers "
+                                          "(did it return None?).", hint)
+            if got.shape != (4,):
+                return CheckResult(False, f"{case}: the update function returned shape {got.shape}; return the "
+                                          "4 derivatives (theta_l', omega_l', theta_m', omega_m').", hint)
+            expected = _eq1_by_hand(x, tau, p)
+            bad = np.flatnonzero(~np.isclose(got, expected, rtol=1e-6, atol=1e-9))
+            if bad.size:
+                i = int(bad[0])
+                return CheckResult(False, f"{case}: {STATE_DERIVATIVES[i]} = {got[i]:.6g} is off.", hint)
+    return CheckResult(True, f"your ct.nlsys is eq. 1 at {len(UPDATE_CASES)} states (gap and both flanks), "
+                             "for Table 1 and another gearbox")
 
 
 # ----------------------------------------------------------------------------------------
@@ -611,6 +753,85 @@ def check_exact_switch_count(answer: Any) -> CheckResult:
                  choices=("events", "ivp"))
 
 
+#: states just before an impact at which :func:`check_impact_code` calls the learner's reset map,
+#: with the parameter set: the motor hits a load at rest, both moving, the left flank (negative
+#: speeds), and a gearbox with another ratio and other inertias
+IMPACT_CASES = (((0.0, 0.0, 0.001, 1.0), TABLE1), ((2.0, 0.1, 10.001, 2.0), TABLE1),
+                ((-1.0, -0.05, -5.002, -1.5), TABLE1), ((0.5, 0.2, 2.002, 3.0), OTHER_GEARBOX))
+
+
+def check_impact_code(func: Any) -> CheckResult:
+    """A code task: the learner's reset map ``func(x, params)`` of the plastic impact of hybrid4.
+
+    ``func`` is called at each of :data:`IMPACT_CASES` and its answer compared, rtol 1e-6,
+    with the impact worked out here: the angles are kept, and momentum on the motor side is
+    conserved with a common motion after the impact, omega_m+ = k_g omega_l+ =
+    (J_m omega_m + J_l omega_l / k_g) / (J_m + J_l / k_g^2) (erratum E4).  The first state
+    and component that differ are named.
+
+    Parameters
+    ----------
+    func : callable
+        ``func(x, params) -> x+``: ``x`` the state (theta_l, omega_l, theta_m, omega_m) just
+        before the impact [rad, rad/s], ``params`` a :class:`~gtsctl.params.GearboxParams`;
+        returns the state just after it.
+
+    Returns
+    -------
+    CheckResult
+        Truthy when right at every state; one line naming what is wrong otherwise.
+
+    See Also
+    --------
+    check_impact_speed : the same impact by hand, at one state.
+    gtsctl.models.dynamics.hybrid4_impact : the library's reset map (the check does not call it).
+
+    Examples
+    --------
+    A reset that gives the load the motor's speed, forgetting the gear ratio:
+
+    >>> def reset(x, p):
+    ...     w = (p.J_m * x[3] + p.J_l * x[1]) / (p.J_m + p.J_l)
+    ...     return x[0], w, x[2], w
+    >>> print(check_impact_code(reset).message)
+    at x = (0, 0, 0.001, 1) (Table 1): after the impact omega_m must be k_g omega_l (the teeth move together).
+    """
+    hint = ("a plastic impact keeps the angles and the momentum of the pair (seen from the motor shaft, "
+            "the load's inertia is J_l/k_g^2, its speed k_g omega_l), and the teeth then move together "
+            "(erratum E4).")
+    if not callable(func):
+        return CheckResult(False, f"{func!r} is not a function; pass the function itself, impact "
+                                  "(no parentheses).", hint)
+    names = ("theta_l", "omega_l", "theta_m", "omega_m")
+    for x, p in IMPACT_CASES:
+        case = f"at x = {_state_text(x)} ({'Table 1' if p is TABLE1 else f'k_g = {p.k_g:g}, J_m = {p.J_m:g}, J_l = {p.J_l:g}'})"
+        try:
+            got = func(tuple(x), p)
+        except Exception as exc:  # the learner's code: any error is an answer to explain
+            return CheckResult(False, f"{case}: the function raised {type(exc).__name__}: {exc}", hint)
+        if got is None:
+            return CheckResult(False, "the function returns None; complete it (the line marked 'your code') so "
+                                      "that it returns the state after the impact.", hint)
+        try:
+            got = np.asarray(got, dtype=float)
+        except (TypeError, ValueError):
+            return CheckResult(False, f"{case}: the function returned {got!r:.80}, not 4 numbers.", hint)
+        if got.shape != (4,):
+            return CheckResult(False, f"{case}: the function returned shape {got.shape}; return the 4 states "
+                                      "(theta_l, omega_l, theta_m, omega_m).", hint)
+        for i in (0, 2):
+            if not math.isclose(got[i], x[i], rel_tol=1e-9, abs_tol=1e-12):
+                return CheckResult(False, f"{case}: {names[i]} changed at the impact; the angles do not jump.", hint)
+        if not math.isclose(got[3], p.k_g * got[1], rel_tol=1e-6, abs_tol=1e-12):
+            return CheckResult(False, f"{case}: after the impact omega_m must be k_g omega_l (the teeth move "
+                                      "together).", hint)
+        w_m = (p.J_m * x[3] + p.J_l * x[1] / p.k_g) / (p.J_m + p.J_l / p.k_g ** 2)
+        if not math.isclose(got[3], w_m, rel_tol=1e-6, abs_tol=1e-12):
+            return CheckResult(False, f"{case}: omega_m = {got[3]:.6g} rad/s after the impact is off.", hint)
+    return CheckResult(True, f"your reset map keeps the angles and the momentum at {len(IMPACT_CASES)} impacts, "
+                             "another gear ratio included")
+
+
 # ----------------------------------------------------------------------------------------
 # lab 4: linearization
 # ----------------------------------------------------------------------------------------
@@ -689,6 +910,104 @@ def check_contact_frequency(answer: Any, params: GearboxParams = TABLE1) -> Chec
     return _close(answer, expected, HAND_RTOL, "omega_n in contact",
                   "differentiate q = theta_m - k_g theta_l twice and keep only the spring k_r q.",
                   " rad/s")
+
+
+#: operating points (x0, tau0) and parameter sets at which :func:`check_jacobian_code` calls
+#: the learner's function on the physical plant with viscous friction: in the gap (q = 0), on
+#: the right flank (q = 0.05 rad), on the left flank (q = -0.05 rad), and another gearbox
+JACOBIAN_CASES = (((0.0, 0.1, 0.0, 0.2), 0.1, TABLE1), ((0.1, 0.2, 0.55, 1.0), 0.3, TABLE1),
+                  ((0.1, -0.3, 0.45, -0.5), -0.2, TABLE1), ((0.1, 0.2, 0.45, 1.0), 0.3, OTHER_GEARBOX))
+
+
+def _jacobian_by_hand(x, p) -> tuple[np.ndarray, np.ndarray]:
+    """A, B of eq. 1 (viscous motor friction) away from the dead zone's corners, by hand.
+
+    With k the slope of Dead at q (k_r, k_l or 0 in the gap) and dT/dtheta_l = -k_g k,
+    dT/dtheta_m = k: the rows of x' = (w_l, (k_g T - c_l w_l)/J_l, w_m, (tau - T - c_m w_m)/J_m).
+    """
+    q = x[2] - p.k_g * x[0]
+    k = p.k_r if q > p.alpha_r else (p.k_l if q < -p.alpha_l else 0.0)
+    A = np.array([[0.0, 1.0, 0.0, 0.0],
+                  [-p.k_g ** 2 * k / p.J_l, -p.c_l / p.J_l, p.k_g * k / p.J_l, 0.0],
+                  [0.0, 0.0, 0.0, 1.0],
+                  [p.k_g * k / p.J_m, 0.0, -k / p.J_m, -p.c_m / p.J_m]])
+    B = np.array([0.0, 0.0, 0.0, 1.0 / p.J_m])
+    return A, B
+
+
+def check_jacobian_code(func: Any) -> CheckResult:
+    """A code task: the learner's ``func(sys, x0, tau0) -> (A, B)`` linearizes a ``ct.nlsys`` by differences.
+
+    ``func`` gets the physical plant (viscous friction, :func:`gtsctl.physical_plant`) at each
+    of :data:`JACOBIAN_CASES` (points away from the dead zone's corners, where the plant is
+    differentiable) and its A (4 x 4) and B (4 values) are compared with the Jacobians of eq. 1
+    worked out here, each entry within 1e-4 of the largest entry of its matrix (a central or
+    forward difference with a step of 1e-8 to 1e-3 is well inside); the first entry that
+    differs is named.
+
+    Parameters
+    ----------
+    func : callable
+        ``func(sys, x0, tau0) -> (A, B)``: ``sys`` a python-control system with 4 states and
+        the input tau, ``x0`` the state [rad, rad/s], ``tau0`` the torque [N m].
+
+    Returns
+    -------
+    CheckResult
+        Truthy when right at every point; one line naming what is wrong otherwise.
+
+    See Also
+    --------
+    gtsctl.linearization.linearize.linearize : the library's linearization (the check does not call it).
+
+    Examples
+    --------
+    A function that returns B in place of A:
+
+    >>> print(check_jacobian_code(lambda sys, x0, tau0: (np.zeros((4, 1)), np.zeros((4, 1)))).message)
+    at x0 = (0, 0.1, 0, 0.2), tau0 = 0.1 N m (Table 1): A has shape (4, 1), not (4, 4).
+    """
+    from gtsctl.systems.plants import physical_plant
+
+    hint = ("column j of A is the change of sys.dynamics(0, x, [tau]) when x_j alone moves by a small step h, "
+            "divided by h (a central difference: f(x + h e_j) - f(x - h e_j) over 2 h); B is the same for tau.")
+    if not callable(func):
+        return CheckResult(False, f"{func!r} is not a function; pass the function itself, jacobian "
+                                  "(no parentheses).", hint)
+    names = ("theta_l", "omega_l", "theta_m", "omega_m")
+    plants = {}
+    for x, tau, p in JACOBIAN_CASES:
+        which = "Table 1" if p is TABLE1 else "another gearbox, k_g = 4"
+        case = f"at x0 = {_state_text(x)}, tau0 = {tau:g} N m ({which})"
+        sys = plants.setdefault(id(p), physical_plant(p, friction="viscous"))
+        try:
+            got = func(sys, np.array(x, dtype=float), float(tau))
+        except Exception as exc:  # the learner's code: any error is an answer to explain
+            return CheckResult(False, f"{case}: the function raised {type(exc).__name__}: {exc}", hint)
+        if got is None or (isinstance(got, tuple) and all(g is None for g in got)):
+            return CheckResult(False, "the function returns None; complete it (the line marked 'your code') so "
+                                      "that it returns A, B.", hint)
+        try:
+            A, B = got
+            A, B = np.asarray(A, dtype=float), np.asarray(B, dtype=float)
+        except (TypeError, ValueError):
+            return CheckResult(False, f"{case}: the function returned {got!r:.80}; return two arrays, A and B.",
+                               hint)
+        if A.shape != (4, 4):
+            return CheckResult(False, f"{case}: A has shape {A.shape}, not (4, 4).", hint)
+        if B.size != 4 or B.shape not in ((4,), (4, 1)):
+            return CheckResult(False, f"{case}: B has shape {B.shape}, not (4, 1).", hint)
+        A_ref, B_ref = _jacobian_by_hand(x, p)
+        for what, M, ref in (("A", A, A_ref), ("B", B.ravel(), B_ref)):
+            bad = np.argwhere(np.abs(M - ref) > 1e-4 * np.max(np.abs(ref)))
+            if bad.size:
+                idx = tuple(int(v) for v in bad[0])
+                row = f"row {names[idx[0]]}'"
+                col = f", column {names[idx[1]]}" if what == "A" else ", the input tau"
+                where = f"[{idx[0]}, {idx[1]}]" if what == "A" else f"[{idx[0]}]"
+                return CheckResult(False, f"{case}: {what}{where} ({row}{col}) = {M[idx]:.6g} is off.", hint)
+    return CheckResult(True, f"your A and B are the Jacobians at {len(JACOBIAN_CASES)} operating points (gap, "
+                             "both flanks, another gearbox)")
 
 
 # ----------------------------------------------------------------------------------------
@@ -936,3 +1255,330 @@ def check_zero_error_plant(answer: Any) -> CheckResult:
     return _word(answer, "smooth", ("smooth",), "no steady-state error on",
                  "the law cancels the nonlinearities of one model exactly; on which one is the loop linear?",
                  choices=("smooth", "hybrid4", "physical"))
+
+
+#: the errors of J_l [%] at which :func:`check_sweep_code` calls the learner's sweep
+SWEEP_ERRORS = (-20.0, 0.0, 5.0, 20.0)
+
+
+def check_sweep_code(func: Any) -> CheckResult:
+    """A code task: the learner's robustness sweep ``func(errors)`` over the load inertia, with ``run_batch``.
+
+    ``func`` is called with :data:`SWEEP_ERRORS` and must return r - theta_l(10 s) [rad] per
+    error, for the paper's loop: the physical plant with Stribeck friction and J_l = (1 +
+    error/100) J_l of Table 1, under the FL law designed on Table 1 (poles -3, the paper's x0
+    and r = 2 rad).  The check simulates each case itself, one
+    :meth:`gtsctl.FastClosedLoop.simulate` per plant (not ``run_batch``), and compares within
+    1e-6 rad; the first error whose value differs is named.
+
+    Parameters
+    ----------
+    func : callable
+        ``func(errors) -> array``: ``errors`` a sequence of relative errors of J_l [%]; one
+        final tracking error [rad] per entry.
+
+    Returns
+    -------
+    CheckResult
+        Truthy when right for every error; one line naming what is wrong otherwise.
+
+    See Also
+    --------
+    gtsctl.simulation.batch.run_batch : what the learner calls (the check does not).
+
+    Examples
+    --------
+    >>> print(check_sweep_code(lambda errors: [0.0, 0.0]).message)
+    the sweep returned 2 values for 4 errors of J_l; return one per error.
+    """
+    from gtsctl.simulation.fastpath import FastClosedLoop
+
+    hint = ("one plant per error, TABLE1.replace(J_l=...); one run_batch(loop, params=plants) call with the loop "
+            "whose law stays designed on Table 1; then r - theta_l at the last time of each run.")
+    if not callable(func):
+        return CheckResult(False, f"{func!r} is not a function; pass the function itself, sweep_J_l "
+                                  "(no parentheses).", hint)
+    try:
+        got = func(list(SWEEP_ERRORS))
+    except Exception as exc:  # the learner's code: any error is an answer to explain
+        return CheckResult(False, f"the sweep raised {type(exc).__name__}: {exc}", hint)
+    if got is None:
+        return CheckResult(False, "the sweep returns None; complete it (the line marked 'your code') so that it "
+                                  "returns one error per J_l.", hint)
+    try:
+        got = np.asarray(got, dtype=float).ravel()
+    except (TypeError, ValueError):
+        return CheckResult(False, f"the sweep returned {got!r:.80}, not numbers.", hint)
+    if got.size != len(SWEEP_ERRORS):
+        return CheckResult(False, f"the sweep returned {got.size} values for {len(SWEEP_ERRORS)} errors of J_l; "
+                                  "return one per error.", hint)
+    for e, value in zip(SWEEP_ERRORS, got):
+        plant = TABLE1.replace(J_l=TABLE1.J_l * (1.0 + e / 100.0))
+        res = FastClosedLoop("physical", params=plant, friction="stribeck", design_params=TABLE1).simulate()
+        expected = float(res.r - res.theta_l[-1])
+        if not abs(value - expected) <= 1e-6:
+            sign = (" (the sign: r - theta_l is asked; BatchResult.final_error is theta_l - r)"
+                    if abs(value + expected) <= 1e-6 else "")
+            return CheckResult(False, f"at J_l error {e:+g} %: r - theta_l(10 s) = {value:.6g} rad is off{sign}.",
+                               hint)
+    return CheckResult(True, f"your sweep gives the final error at {len(SWEEP_ERRORS)} load inertias")
+
+
+# ----------------------------------------------------------------------------------------
+# lab 7: identification, then design on the fitted plant
+# ----------------------------------------------------------------------------------------
+def check_planned_motion(answer: Any, tau_max: float, t_final: float = 2.0, kind: str = "chirp",
+                         params: GearboxParams = TABLE1) -> CheckResult:
+    """Does the planned excitation move the motor of a rig with ``params`` from rest (True/False)?
+
+    Expected: the check simulates the plan open loop (the physical plant with Stribeck
+    friction, from rest, no noise) and looks at theta_m: the motor moves when it leaves
+    0 by more than one count of a 16-bit encoder.  (By hand: in the gap only tau and
+    friction act on the motor, and stiction holds it while |tau| <= F_s, eq. 3 with erratum E1.)
+
+    Parameters
+    ----------
+    answer : bool
+        The learner's verdict.
+    tau_max : float
+        Amplitude of the planned excitation [N m].
+    t_final : float
+        Its length [s].
+    kind : {'chirp', 'prbs', 'steps'}
+        Its kind (:func:`gtsctl.identify.design.excitation`).
+    params : GearboxParams
+        The nominal rig (default Table 1).
+
+    Returns
+    -------
+    CheckResult
+        Truthy when right; prints as one line with the expected value or a hint.
+
+    See Also
+    --------
+    gtsctl.identify.design.expected_intervals : the intervals a plan promises.
+
+    Examples
+    --------
+    >>> bool(check_planned_motion("no", tau_max=1.0))
+    False
+    """
+    from gtsctl.identify.design import excitation
+    from gtsctl.identify.fit import simulate_record
+    from gtsctl.identify.record import record_from_arrays
+
+    t, tau = excitation(kind, t_final=t_final, tau_max=tau_max)
+    res = simulate_record(record_from_arrays(t, tau, theta_m=np.zeros(t.size)), [params], plant="physical",
+                          friction="stribeck", x0=np.zeros(4))
+    moves = bool(np.max(np.abs(res.x[0, 2])) > 2 * np.pi / 2 ** 16)
+    return _bool(answer, moves, f"a {kind} of {tau_max:g} N m moves the motor from rest",
+                 "at rest in the gap only tau and friction act on the motor: up to which torque does "
+                 "stiction hold it (lab 1)?")
+
+
+def _relative_halfwidths(fit) -> np.ndarray:
+    return (np.asarray(fit.ci_high) - np.asarray(fit.ci_low)) / 2.0 / np.abs(np.asarray(fit.estimate))
+
+
+def check_widest_interval(answer: Any, fit: Any) -> CheckResult:
+    """Which free parameter of ``fit`` has the widest 95 % interval relative to its estimate?
+
+    Expected: the largest (ci_high - ci_low) / 2 / |estimate| of the fit's table, computed here
+    from ``fit.ci_low``, ``fit.ci_high`` and ``fit.estimate``.
+
+    Parameters
+    ----------
+    answer : str
+        A parameter name, one of ``fit.free``.
+    fit : gtsctl.identify.result.FitResult
+        The lab's fit.
+
+    Returns
+    -------
+    CheckResult
+        Truthy when right; prints as one line with the expected value or a hint.
+
+    See Also
+    --------
+    gtsctl.identify.result.FitResult.table : the table the learner reads.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> fit = SimpleNamespace(free=("J_l", "alpha_r"), estimate=np.array([0.5, 1e-3]),
+    ...                       ci_low=np.array([0.49, 0.9e-3]), ci_high=np.array([0.51, 1.1e-3]))
+    >>> bool(check_widest_interval("alpha_r", fit)), bool(check_widest_interval("J_l", fit))
+    (True, False)
+    """
+    rel = _relative_halfwidths(fit)
+    widest = fit.free[int(np.argmax(rel))]
+    return _word(answer, widest, (widest,), "the widest relative interval",
+                 "divide each interval's half-width by its estimate: a parameter in mrad has a small interval in "
+                 "rad and may still be the least certain one.", choices=tuple(fit.free))
+
+
+def check_table1_in_interval(answer: Any, fit: Any, name: str = "alpha_l") -> CheckResult:
+    """Is Table 1's value of ``name`` inside the fit's 95 % interval (True/False)?
+
+    Expected: ``fit.ci_low <= TABLE1.<name> <= fit.ci_high`` for that parameter, read here.
+
+    Parameters
+    ----------
+    answer : bool
+        The learner's verdict.
+    fit : gtsctl.identify.result.FitResult
+        The lab's fit.
+    name : str
+        A free parameter of the fit.
+
+    Returns
+    -------
+    CheckResult
+        Truthy when right; prints as one line with the expected value or a hint.
+
+    See Also
+    --------
+    gtsctl.identify.result.FitResult.table
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> fit = SimpleNamespace(free=("alpha_l",), ci_low=np.array([0.0025]), ci_high=np.array([0.0026]))
+    >>> bool(check_table1_in_interval(False, fit)), bool(check_table1_in_interval(True, fit))
+    (True, False)
+    """
+    i = list(fit.free).index(name)
+    inside = bool(fit.ci_low[i] <= getattr(TABLE1, name) <= fit.ci_high[i])
+    return _bool(answer, inside, f"Table 1's {name} = {getattr(TABLE1, name):g} lies in the fit's 95 % interval",
+                 f"compare Table 1's {name} with the two ends of the fit's interval (mind the units: the table "
+                 "is in rad).")
+
+
+#: the speed at which the line d2 touches the Stribeck curve, in units of v_s: Table 1's lines
+#: are the tangents at 0+ and at 10 v_s (erratum E2)
+D2_AT = 10.0
+
+
+def _lines_by_hand(p) -> dict:
+    """The tangents of eq. 3's curve F(v) = F_c + (F_s - F_c) e^{-v/v_s} + F_v v at 0+ and at 10 v_s.
+
+    d1: a1 = F(0+) = F_s, b1 = F'(0+) = F_v - (F_s - F_c)/v_s.  d2 at v = 10 v_s:
+    b2 = F_v - (F_s - F_c) e^{-10}/v_s, a2 = F(v) - b2 v = F_c + 11 (F_s - F_c) e^{-10}.
+    """
+    e = math.exp(-D2_AT)
+    return {"a1": p.F_s, "b1": p.F_v - (p.F_s - p.F_c) / p.v_s, "a2": p.F_c + (1.0 + D2_AT) * (p.F_s - p.F_c) * e,
+            "b2": p.F_v - (p.F_s - p.F_c) * e / p.v_s}
+
+
+def check_design_code(func: Any, fit: Any) -> CheckResult:
+    """A code task: the learner's ``func(fit) -> GearboxParams`` gives the parameters to design the FL law on.
+
+    Expected: the fitted parameters (``fit.params``: every field as fitted or fixed) with the
+    two friction lines of the law (eqs. 4-7) re-drawn from the fitted Stribeck curve, the
+    tangents at 0+ and at 10 v_s as Table 1's are (erratum E2), worked out here; lines within
+    rtol 1e-3, every other field within rtol 1e-9.  The first field that differs is named.
+
+    Parameters
+    ----------
+    func : callable
+        ``func(fit) -> GearboxParams``.
+    fit : gtsctl.identify.result.FitResult
+        The lab's fit.
+
+    Returns
+    -------
+    CheckResult
+        Truthy when right; one line naming what is wrong otherwise.
+
+    See Also
+    --------
+    gtsctl.params.two_line_from_stribeck : the library's tangents (the check does not call it).
+
+    Examples
+    --------
+    The fitted parameters as they are keep Table 1's lines, which the fitted curve moved:
+
+    >>> from types import SimpleNamespace
+    >>> fit = SimpleNamespace(params=TABLE1.replace(F_s=1.6))
+    >>> print(check_design_code(lambda fit: fit.params, fit).message)
+    a1 = 1.5 N m is not the fitted curve's line (eqs. 4-7).
+    """
+    from gtsctl.params import FIELDS
+
+    hint = ("the law compensates the friction with the two lines a_i sign(omega_m) + b_i omega_m; the fit moved "
+            "the Stribeck curve (F_c, F_s), so re-draw the tangents: d1 at 0+, d2 at 10 v_s "
+            "(gtsctl.params.two_line_from_stribeck), and keep every fitted field.")
+    if not callable(func):
+        return CheckResult(False, f"{func!r} is not a function; pass the function itself, design_from_fit "
+                                  "(no parentheses).", hint)
+    try:
+        got = func(fit)
+    except Exception as exc:  # the learner's code: any error is an answer to explain
+        return CheckResult(False, f"the function raised {type(exc).__name__}: {exc}", hint)
+    if got is None:
+        return CheckResult(False, "the function returns None; complete it (the line marked 'your code') so that "
+                                  "it returns a GearboxParams.", hint)
+    if not isinstance(got, GearboxParams):
+        return CheckResult(False, f"the function returned a {type(got).__name__}; return a GearboxParams "
+                                  "(fit.params.replace(...)).", hint)
+    lines = _lines_by_hand(fit.params)
+    units = {"a1": " N m", "a2": " N m", "b1": " N m s/rad", "b2": " N m s/rad"}
+    for name in ("a1", "b1", "a2", "b2"):
+        if not math.isclose(getattr(got, name), lines[name], rel_tol=1e-3):
+            return CheckResult(False, f"{name} = {getattr(got, name):.6g}{units[name]} is not the fitted curve's "
+                                      "line (eqs. 4-7).", hint)
+    for name in FIELDS:
+        if name not in lines and not math.isclose(getattr(got, name), getattr(fit.params, name), rel_tol=1e-9):
+            return CheckResult(False, f"{name} = {getattr(got, name):.6g} is not the fitted value.", hint)
+    return CheckResult(True, "the law's model: the fitted gearbox, with the two lines of the fitted Stribeck curve")
+
+
+def check_better_design(answer: Any, rig: Any, fit: Any, sign_at_rest: str = "torque") -> CheckResult:
+    """On the rig, which design of the FL law ends closer to r: 'fitted' or 'table1'?
+
+    Expected: the check runs both on the rig (the physical plant with Stribeck friction, the
+    paper's x0, r = 2 rad, 10 s, poles -3, ``sign_at_rest``): the law designed on Table 1,
+    and the law designed on the fitted gearbox with the friction lines of the fitted curve
+    (worked out as in :func:`check_design_code`), and compares |r - theta_l(10 s)|.
+
+    Parameters
+    ----------
+    answer : str
+        'fitted' or 'table1'.
+    rig : gtsctl.labs.rig.Rig
+        The lab's rig.
+    fit : gtsctl.identify.result.FitResult
+        The lab's fit.
+    sign_at_rest : {'zero', 'torque'}
+        The law's sign(omega_m) at rest (lab 6).
+
+    Returns
+    -------
+    CheckResult
+        Truthy when right; prints as one line with the expected value or a hint.
+
+    See Also
+    --------
+    gtsctl.labs.rig.Rig.run_batch : how the lab runs a loop on the rig.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> from gtsctl.labs.rig import Rig
+    >>> bool(check_better_design("both", Rig(seed=3), SimpleNamespace(params=TABLE1)))
+    False
+    """
+    from gtsctl.labs.rig import truth_of
+    from gtsctl.simulation.fastpath import FastClosedLoop
+
+    if not isinstance(answer, str) or _normal(answer) not in ("fitted", "table1", "table 1"):
+        return _word(answer, "fitted", (), "the closer design", "", choices=("fitted", "table1"))
+    truth = truth_of(rig)
+    err = {}
+    for name, design in (("table1", TABLE1), ("fitted", fit.params.replace(**_lines_by_hand(fit.params)))):
+        res = FastClosedLoop("physical", params=truth, friction="stribeck", design_params=design,
+                             sign_at_rest=sign_at_rest).simulate()
+        err[name] = abs(float(res.r - res.theta_l[-1]))
+    closer = min(err, key=err.get)
+    return _word(answer, closer, ("table 1",) if closer == "table1" else (), "the design that ends closer to r",
+                 "compare |r - theta_l| at the end of the two runs on the rig.", choices=("fitted", "table1"))

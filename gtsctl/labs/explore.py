@@ -1,7 +1,7 @@
 """Interactive figures of the labs: change a value, re-simulate, redraw.
 
-Longer than 500 lines: the numpydoc sections and examples of its seven explorers (the code
-is under 350 lines).
+Longer than 500 lines: the numpydoc sections and examples of its eight explorers (the code
+is under 400 lines).
 
 An explorer owns one matplotlib figure with named lines.  :meth:`Explorer.update` takes new
 control values, recomputes through the library (``gtsctl.FastClosedLoop``, event-exact on the
@@ -41,6 +41,7 @@ __all__ = [
     "StiffnessExplorer",
     "PIDExplorer",
     "RobustnessExplorer",
+    "PlanExplorer",
 ]
 
 
@@ -540,3 +541,82 @@ class RobustnessExplorer(Explorer):
         return ({"theta_l": (res.t, res.theta_l), "tau": (res.t, res.tau)},
                 f"{plant}/{fr}: r - theta_l(10 s) = {self.info['error']:.3g} rad, "
                 f"{self.info['switch_count']} switches, max |tau| = {self.info['peak_torque']:.3g} N m")
+
+
+class PlanExplorer(Explorer):
+    """Lab 7: a planned excitation on the nominal rig, before any measurement: does it show the gap and the friction?
+
+    Controls: the excitation's ``kind`` and its amplitude ``tau_max`` [N m]
+    (:func:`gtsctl.identify.design.excitation`, ``t_final`` long).  Each change simulates the
+    plan open loop on the nominal physical plant with Stribeck friction, from rest
+    (:func:`gtsctl.identify.fit.simulate_record`, event-exact), and draws the mesh angle q
+    against the gap and omega_m against the switching speed v_sw.
+
+    Parameters
+    ----------
+    params : GearboxParams
+        The nominal gearbox, the guess before measuring (default Table 1).
+    t_final : float
+        Length of the plan [s].
+    **values
+        Initial control values by name (see ``controls``); an unknown name is a TypeError.
+        ``scale=`` sets the picture's pixels per CSS pixel (:class:`~gtsctl.labs.figure.Explorer`).
+
+    See Also
+    --------
+    gtsctl.identify.design.expected_intervals : the intervals a plan promises.
+
+    Examples
+    --------
+    The default chirp of 3 N m crosses the gap both ways and drives the motor beyond v_sw:
+
+    >>> ex = PlanExplorer()
+    >>> ex.info["right_flank"], ex.info["left_flank"], ex.info["max_speed"] > TABLE1.v_sw
+    (True, True, True)
+    >>> ex.update(tau_max=1.0).info["moves"]     # below the breakaway F_s = 1.5 N m
+    False
+    >>> ex.close()
+    """
+
+    controls = (Control("kind", "chirp", options=("chirp", "prbs", "steps"), description="excitation"),
+                Control("tau_max", 3.0, 0.5, 5.0, 0.25, description="tau_max [N m]"))
+    figsize = (8.0, 4.5)
+    continuous = False  # one change simulates a 2 s record (2000 sample instants, 40-90 ms): on release only
+
+    def __init__(self, params: GearboxParams = TABLE1, t_final: float = 2.0, **values):
+        self.params, self.t_final = params, float(t_final)
+        super().__init__(**values)
+
+    def _layout(self):
+        ax1, ax2 = self.fig.subplots(2, 1, sharex=True)
+        (self.lines["q"],) = ax1.plot([], [], lw=0.8, label="q")
+        (self.lines["gap_r"],) = ax1.plot([], [], "0.5", ls=":", label="alpha_r, -alpha_l")
+        (self.lines["gap_l"],) = ax1.plot([], [], "0.5", ls=":")
+        ax1.set_ylabel("q [rad]")
+        ax1.legend(fontsize="small", loc="upper right")
+        (self.lines["omega_m"],) = ax2.plot([], [], "C1", lw=0.8, label="omega_m")
+        (self.lines["v_sw"],) = ax2.plot([], [], "0.5", ls="--", label="+-v_sw")
+        (self.lines["-v_sw"],) = ax2.plot([], [], "0.5", ls="--")
+        ax2.set_ylabel("omega_m [rad/s]")
+        ax2.set_xlabel("t [s]")
+        ax2.legend(fontsize="small", loc="upper right")
+
+    def compute(self, kind, tau_max):
+        from gtsctl.identify.design import excitation
+        from gtsctl.identify.fit import simulate_record
+        from gtsctl.identify.record import record_from_arrays
+
+        p = self.params
+        t, tau = excitation(kind, t_final=self.t_final, tau_max=float(tau_max))
+        res = simulate_record(record_from_arrays(t, tau, theta_m=np.zeros(t.size)), [p], plant="physical",
+                              friction="stribeck", x0=np.zeros(4))
+        q, w = res.outputs["q"][0], res.x[0, 3]
+        self.info = {"right_flank": bool(np.max(q) > p.alpha_r), "left_flank": bool(np.min(q) < -p.alpha_l),
+                     "max_speed": float(np.max(np.abs(w))), "moves": bool(np.max(np.abs(res.x[0, 2])) > 0.0)}
+        ends = t[[0, -1]]
+        flanks = " and ".join(n for n, hit in (("right", self.info["right_flank"]), ("left", self.info["left_flank"]))
+                              if hit) or "neither"
+        return ({"q": (t, q), "gap_r": (ends, [p.alpha_r] * 2), "gap_l": (ends, [-p.alpha_l] * 2),
+                 "omega_m": (t, w), "v_sw": (ends, [p.v_sw] * 2), "-v_sw": (ends, [-p.v_sw] * 2)},
+                f"{kind} of {float(tau_max):g} N m: q reaches {flanks} flank(s); max |omega_m| = "
+                f"{self.info['max_speed']:.3g} rad/s (v_sw = {p.v_sw:.3g})")
