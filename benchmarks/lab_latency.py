@@ -44,6 +44,8 @@ CASES = [
     ("RobustnessExplorer", "friction", None, "FastClosedLoop (events), physical"),
     ("PIDExplorer", "kp", (1.0, 2.0), "simulate_pid_loop, then the DF prediction"),
     ("PIDExplorer", "friction", None, "simulate_pid_loop (1000 s for stick-slip), then the DF prediction"),
+    ("PlanExplorer", "tau_max", (2.0, 3.0), "simulate_record: a 2 s record, 2000 sample instants (events)"),
+    ("PlanExplorer", "kind", None, "simulate_record: a 2 s record, 2000 sample instants (events)"),
 ]
 
 

@@ -2,7 +2,7 @@
 
 Run:  python docs/check_site.py docs/_build/html
 
-First reads the HTML: each ``labs/lab*.html`` must embed at least ``MIN_FIGURES`` PNG
+First reads the HTML: there is one ``labs/lab*.html`` per lab of ``notebooks/``, and each must embed at least ``MIN_FIGURES`` PNG
 images whose files exist in the build (myst-nb writes the figures of the executed cells as
 files), and no cell may show a Python traceback.  Then ``docs/browser_check.py`` opens the
 lab pages in headless Chromium, checks that every figure loaded (``naturalWidth`` > 0) and
@@ -18,6 +18,8 @@ import sys
 from pathlib import Path
 
 MIN_FIGURES = 2
+#: the labs that exist: one page each
+LABS = sorted((Path(__file__).resolve().parents[1] / "notebooks").glob("lab*.ipynb"))
 PAGES = ("index.html", "reference/api.html", "reference/api/gtsctl.sweep.html", "errata.html", "events.html", "fastpath.html")
 
 
@@ -27,8 +29,9 @@ def problems(site: Path) -> list[str]:
         if not (site / name).is_file():
             out.append(f"{name}: missing")
     labs = sorted((site / "labs").glob("lab*.html"))
-    if len(labs) != 6:
-        out.append(f"labs/: {len(labs)} lab pages, expected 6")
+    expected = [nb.stem for nb in LABS]
+    if [page.stem for page in labs] != expected:
+        out.append(f"labs/: {len(labs)} lab pages, expected {len(expected)} ({', '.join(expected)})")
     for page in labs:
         html = page.read_text(encoding="utf-8")
         srcs = re.findall(r'<img[^>]+src="([^"]+\.png)"', html)

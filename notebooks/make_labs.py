@@ -908,11 +908,12 @@ $$
 S(p) = \sum_{s \in \{\theta_l,\, \theta_m\}} \sum_k w_s^2 \left(y_s(t_k) - \hat y_s(t_k; p)\right)^2 .
 $$
 
-With $J$ the Jacobian of the weighted residuals at the optimum $\hat p$, $N$ residuals and $P$ free parameters,
+With $J$ the Jacobian of the weighted residuals at the optimum $\hat p$, $N$ residuals and $P$ free parameters, the
+covariance of the estimates and the 95 % interval of parameter $i$ are
 
 $$
 \operatorname{Cov}(\hat p) \approx s^2 \left(J^T J\right)^{-1}, \quad s^2 = \frac{S(\hat p)}{N - P}, \qquad
-\text{95 \% interval: } \hat p_i \pm t_{0.975,\,N-P} \sqrt{\operatorname{Cov}_{ii}} .
+\hat p_i \pm t_{0.975,\,N-P} \sqrt{\operatorname{Cov}_{ii}} .
 $$
 
 Before measuring, the same formula at the nominal parameters, with the encoders' quantization noise
@@ -956,8 +957,8 @@ for kind in ("chirp", "prbs", "steps"):
     promised = expected_intervals(*excitation(kind, t_final=2.0, tau_max=3.0), free=FREE)
     print(f"{kind:6s}", "  ".join(f"{name} {v['relative']:.1e}" for name, v in promised.items()))"""),
     ("md", """\
-Every kind promises `J_l` and the friction levels to a few parts in a million and the gap to well under a percent:
-the gap is the hard parameter, because only the instants of contact, a few per reversal, carry it. Take the chirp,
+The gap is the least certain parameter: every kind promises it to under a percent, and every other parameter at
+least fifty times better, because only the instants of contact, a few per reversal, carry the gap. Take the chirp,
 gtsctl's default: it reverses the motor every half period and sweeps its speed.
 
 ## Measure and fit
@@ -986,8 +987,8 @@ checks.check_widest_interval(answer_widest, fit)"""),
 answer_inside = None
 checks.check_table1_in_interval(answer_inside, fit, "alpha_l")"""),
     ("md", """\
-The residuals are at the encoders' quantization: the model is the rig's own, so only the sensors' noise is left,
-and the intervals are narrow. On a real gearbox a model error (another friction law, a compliant shaft) shows as a
+The residuals are at the level of the encoders' quantization (one count, 9.6e-5 rad, over the square root of 12):
+the model is the rig's own, so only the sensors' noise is left, and the intervals are narrow. On a real gearbox a model error (another friction law, a compliant shaft) shows as a
 residual well above that level, and the intervals then say less than they seem to. A strong correlation (the
 notes) means the record moves two parameters together: here the Coulomb and static levels, which both act while
 the motor slides slowly.
@@ -1049,7 +1050,9 @@ ax.set_xlabel("t [s]"); ax.set_ylabel("theta_l [rad]"); ax.legend(fontsize="smal
 
 One rig is one plant. Before the measurement, the rig could have been any plant of the ranges its parameters
 were drawn from; after it, any plant inside the fit's 95 % box. `sample_params` draws plants uniformly from such a
-box, and `run_batch` runs one loop on all of them in one compiled call (the law fixed, the plants varying):"""),
+box, and `run_batch` runs one loop on all of them in one compiled call (the law fixed, the plants varying).
+(Until exercise 4 is done, the "fitted design" keeps Table 1's friction lines: the second row then shows what
+the lines alone cost.)"""),
     ("code", """\
 from gtsctl.simulation.batch import sample_params
 
@@ -1075,8 +1078,8 @@ ax.set_xlabel("log10 |r - theta_l(10 s)| [rad]"); ax.set_ylabel("plants"); ax.le
 * The grey-box fit (`fit_record`) simulates the model event-exact under the recorded torque; its intervals come
   from the Jacobian at the optimum and the residual variance, and its notes name what the record does not
   determine. The gap is the hardest parameter: only the instants of contact carry it.
-* The FL law designed on the fitted plant, with the friction lines of the fitted curve, does on the rig what the
-  law designed on Table 1 does on Table 1; the law designed on Table 1 does not.
+* The FL law designed on the fitted plant, with the friction lines of the fitted curve, ends within a milliradian
+  of r on the rig (with `sign_at_rest='torque'`); the law designed on Table 1 misses by ten times that or more.
 * A robustness check runs the design on every plant the record cannot rule out (`sample_params`, `run_batch`),
   not only on the estimate."""),
 ]

@@ -287,3 +287,16 @@ def test_envelope_draws_the_same_pixels_from_fewer_samples():
     # a plain thinning to fewer samples than that loses corners beyond a pixel (the test can fail)
     step = len(t) // len(xs) + 1
     assert far(full, picture(t[::step], y[::step])) > 1000
+
+
+def test_plan_explorer_shows_what_a_plan_excites():
+    ex = E.PlanExplorer()
+    p = gtsctl.TABLE1
+    # the default chirp of 3 N m (gtsctl.identify.design: twice F_s) crosses the gap both ways, beyond v_sw
+    assert ex.info["right_flank"] and ex.info["left_flank"] and ex.info["max_speed"] > p.v_sw
+    assert ex.line_data("gap_r")[1, 0] == pytest.approx(p.alpha_r, rel=1e-12)
+    assert _changed(ex, "q", kind="prbs")
+    # below the breakaway torque F_s = 1.5 N m (eq. 3, erratum E1) the motor does not move from rest
+    ex.update(tau_max=1.0)
+    assert not ex.info["moves"] and not ex.info["right_flank"] and ex.info["max_speed"] == 0.0
+    assert "neither" in ex.title

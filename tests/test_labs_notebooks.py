@@ -22,8 +22,8 @@ def _make_labs():
     return mod
 
 
-def test_six_labs():
-    assert [p.stem[:4] for p in LABS] == ["lab1", "lab2", "lab3", "lab4", "lab5", "lab6"]
+def test_seven_labs():
+    assert [p.stem[:4] for p in LABS] == ["lab1", "lab2", "lab3", "lab4", "lab5", "lab6", "lab7"]
 
 
 @pytest.mark.parametrize("path", LABS, ids=lambda p: p.stem)
@@ -62,6 +62,14 @@ TASK = re.compile(r"# Exercise \d+ \(complete the code\)")
 
 
 @pytest.mark.parametrize("path", LABS, ids=lambda p: p.stem)
+def test_every_lab_has_a_code_task(path):
+    """Issue 19 item 4: each lab has at least one "complete this code" task that a check runs."""
+    cells = [c.source for c in nbformat.read(path, as_version=4).cells if c.cell_type == "code"]
+    tasks = [src for src in cells if TASK.match(src) and "None  # your code" in src and "def " in src]
+    assert tasks, f"{path.name} has no code task"
+
+
+@pytest.mark.parametrize("path", LABS, ids=lambda p: p.stem)
 def test_lab_states_objectives_and_ends_with_a_summary(path):
     """Issue 19 item 5: objectives, prerequisites and time first, a summary last; no developer text."""
     cells = nbformat.read(path, as_version=4).cells
@@ -90,7 +98,8 @@ def test_no_answer_before_its_exercise(path):
     revealing = {"check_relative_degree": "fl.relative_degree", "check_place_repeated": "ct.place(",
                  "check_exact_switch_count": 'engine="ivp"', "check_gap_eigenvalues": "gap_vs_contact(",
                  "check_cycle_exists": "simulate_pid_loop(loop", "check_df_fails": 'friction="stribeck"',
-                 "check_zero_error_plant": "gtsctl.simulate(plant"}
+                 "check_zero_error_plant": "gtsctl.simulate(plant", "check_planned_motion": "PlanExplorer(",
+                 "check_better_design": "rig.run_batch("}
     src = [c.source for c in nbformat.read(path, as_version=4).cells if c.cell_type == "code"]
     for check, reveal in revealing.items():
         asked = [i for i, c in enumerate(src) if f"checks.{check}(" in c]
@@ -108,7 +117,7 @@ def test_solutions_fill_every_exercise(tmp_path):
         assert "= None" not in src.replace("is None", ""), f"{path.name}: an exercise without its answer"
         # one answer at least per check (a code task may have several lines to complete)
         assert len(mod.SOLUTIONS[path.stem]) >= src.count("checks.check_") > 0, path.name
-    assert mod.main(["--solutions", str(tmp_path / "key")]) == 0 and len(list((tmp_path / "key").glob("*.ipynb"))) == 6
+    assert mod.main(["--solutions", str(tmp_path / "key")]) == 0 and len(list((tmp_path / "key").glob("*.ipynb"))) == len(LABS)
     with pytest.raises(SystemExit):
         mod.main(["--solutions", str(ROOT / "notebooks")])
 

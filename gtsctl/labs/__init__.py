@@ -8,6 +8,8 @@
   ``update(**values)`` and redraws its lines; ``widget()`` wraps it in ipywidgets sliders.
 * :mod:`gtsctl.labs.figure` -- their machinery: controls, the figure recomputed on change and
   its blitted redraw (lines on a cached background, PNG at zlib level 1).
+* :mod:`gtsctl.labs.rig` -- lab 7's synthetic test rig, whose parameters a seeded generator
+  draws and the lab does not print.
 
 The labs read :func:`quick` (environment variable ``GTSCTL_LAB_QUICK=1``, set by the test
 suite) to shorten their long studies.

@@ -1571,8 +1571,10 @@ def check_better_design(answer: Any, rig: Any, fit: Any, sign_at_rest: str = "to
     from gtsctl.labs.rig import truth_of
     from gtsctl.simulation.fastpath import FastClosedLoop
 
+    hint = ("the fit found the rig's gap and friction levels; the law designed on Table 1 compensates Table 1's "
+            "friction lines. Which model is closer to the rig?")
     if not isinstance(answer, str) or _normal(answer) not in ("fitted", "table1", "table 1"):
-        return _word(answer, "fitted", (), "the closer design", "", choices=("fitted", "table1"))
+        return _word(answer, "fitted", (), "the closer design", hint, choices=("fitted", "table1"))
     truth = truth_of(rig)
     err = {}
     for name, design in (("table1", TABLE1), ("fitted", fit.params.replace(**_lines_by_hand(fit.params)))):
@@ -1581,4 +1583,4 @@ def check_better_design(answer: Any, rig: Any, fit: Any, sign_at_rest: str = "to
         err[name] = abs(float(res.r - res.theta_l[-1]))
     closer = min(err, key=err.get)
     return _word(answer, closer, ("table 1",) if closer == "table1" else (), "the design that ends closer to r",
-                 "compare |r - theta_l| at the end of the two runs on the rig.", choices=("fitted", "table1"))
+                 hint, choices=("fitted", "table1"))
