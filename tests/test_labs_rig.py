@@ -38,6 +38,8 @@ def test_rig_hides_its_parameters():
     # a loop tried on the rig: its parameter rows are blanked
     res = rig.run_batch(gtsctl.FastClosedLoop("physical", friction="stribeck"))
     assert np.isnan(res.plant_rows).all() and res.status.tolist() == [0]
+    with pytest.raises(gtsctl.GtsctlInputError, match="physical plant with stribeck friction"):
+        rig.run_batch(gtsctl.FastClosedLoop("smooth"))
 
 
 def test_plans_promise_what_the_lab_says():

@@ -112,6 +112,11 @@ class Rig:
         gtsctl.simulation.batch.BatchResult
             One run; ``plant_rows`` NaN (the rig does not tell).
 
+        Raises
+        ------
+        GtsctlInputError
+            The loop's plant is not the rig's (physical, Stribeck friction).
+
         See Also
         --------
         gtsctl.simulation.batch.run_batch
@@ -123,8 +128,12 @@ class Rig:
         >>> res.n_runs, bool(np.isnan(res.plant_rows).all())
         (1, True)
         """
+        from gtsctl.errors import GtsctlInputError
         from gtsctl.simulation.batch import run_batch
 
+        if getattr(loop, "plant", None) != self.plant or getattr(loop, "friction", None) != self.friction:
+            raise GtsctlInputError(f"the rig is a {self.plant} plant with {self.friction} friction; try "
+                                   f"FastClosedLoop({self.plant!r}, friction={self.friction!r}, design_params=...) on it")
         res = run_batch(loop, params=[self._truth], **options)
         return dataclasses.replace(res, plant_rows=np.full_like(res.plant_rows, np.nan))
 
