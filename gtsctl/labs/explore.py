@@ -581,7 +581,7 @@ class PlanExplorer(Explorer):
     controls = (Control("kind", "chirp", options=("chirp", "prbs", "steps"), description="excitation"),
                 Control("tau_max", 3.0, 0.5, 5.0, 0.25, description="tau_max [N m]"))
     figsize = (8.0, 4.5)
-    continuous = False  # one change simulates a 2 s record (2000 sample instants, 40-90 ms): on release only
+    continuous = False  # one change simulates a 2 s record (2000 sample instants; 45 ms median, README): on release only
 
     def __init__(self, params: GearboxParams = TABLE1, t_final: float = 2.0, **values):
         self.params, self.t_final = params, float(t_final)
