@@ -203,7 +203,7 @@ def test_event_and_switch_counts_match_scipy(plant, friction):
         want_sw.append(ref.switch_count)
     assert batch.event_count.tolist() == want_ev and batch.switch_count.tolist() == want_sw
     assert max(want_ev) > 0  # not vacuous
-    m = batch.metrics()
+    m = batch.metrics
     assert m["events"].tolist() == want_ev and m["switch_count"].tolist() == want_sw
     per_run = batch.to_pandas().groupby("trace")[["switch_count", "events"]].first()
     assert per_run.loc[[f"run {i}" for i in range(3)], "events"].tolist() == want_ev
@@ -212,7 +212,7 @@ def test_event_and_switch_counts_match_scipy(plant, friction):
 
 def test_ivp_batch_has_no_event_count():
     batch = run_batch(FastClosedLoop("smooth"), r=[1.0, 2.0], t_eval=np.linspace(0.0, 10.0, 51), engine="ivp")
-    assert batch.event_count is None and batch.metrics()["events"] is None
+    assert batch.event_count is None and batch.metrics["events"] is None
     df = batch.to_pandas()
     # an ivp run's switches are counted on the output grid: the mode changes between samples
     assert df["events"].isna().all()

@@ -53,7 +53,7 @@ def test_pid_viscous_cycles(case):
     assert sim.cycle.amplitude == pytest.approx(A, rel=1e-7)
     assert sim.cycle.omega == pytest.approx(w, rel=1e-7)
     assert abs(sim.cycle.mean - mean) <= 1e-7 * A
-    assert sim.y.shape[0] == 5  # theta_l, omega_l, theta_m, omega_m and the PID state z
+    assert sim.states.shape[0] == 5 and sim.state_labels[4] == "z"  # theta_l, omega_l, theta_m, omega_m and the PID state z
 
 
 def test_pid_state_is_the_error_integral():
@@ -146,7 +146,7 @@ def test_simulate_takes_an_outer_loop():
     ref = simulate("hybrid4", poles=POLES)
     got = simulate("hybrid4", poles=POLES, outer_loop=_dynamic_loop(), outer_loop_x0=[2.0])
     np.testing.assert_allclose(got.states, ref.states, rtol=0, atol=1e-6)
-    assert got.stats["switch_count"] == ref.stats["switch_count"] and got.stats["outer_loop_states"] == 1
+    assert got.switch_count == ref.switch_count and got.stats["outer_loop_states"] == 1
 
 
 @pytest.mark.parametrize("bad, needle", [

@@ -13,7 +13,8 @@ import pytest
 
 from gtsctl.models import dynamics as dyn
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
-from gtsctl.simulation.events import EventSimResult, fl_feedback, simulate_events
+from gtsctl.simulation.events import fl_feedback, simulate_events
+from gtsctl.simulation.response import GtsResponse
 from gtsctl.models.fl_law import fl_torque, fl_transform
 from gtsctl.params import TABLE1
 
@@ -290,11 +291,15 @@ def test_fl_feedback_is_the_paper_law(pvec):
 # --------------------------------------------------------------------------------------
 def test_result_repr_and_plot():
     res = simulate_events("physical", 0.0, [0.0, 0.0, -0.0005, 0.3], 0.01, params=FREE, t_eval=21)
-    assert isinstance(res, EventSimResult)
+    assert isinstance(res, GtsResponse)
     text = repr(res)
-    assert "physical/viscous" in text and f"switch_count={res.switch_count}" in text
+    assert "physical/viscous" in text and f"switch_count = {res.switch_count}" in text
     cplt = res.plot()
+    assert cplt.axes.shape == (3, 1)  # the one class's plot: theta_l, tau, mode
+    cplt = res.plot(signals=("theta_l", "omega_m", "tau", "mode"))
     assert cplt.axes.shape == (4, 1)
+    grey = [ln for ln in cplt.axes[3, 0].get_lines() if ln.get_color() == "0.8"]
+    assert len(grey) == res.switch_count  # a line per mode-changing event
     assert res.x.shape == (4, 21) and res.tau.shape == (21,) and res.mode.dtype.kind == "i"
 
 

@@ -26,7 +26,7 @@ from gtsctl.models.scenario import PAPER_REFERENCE as PAPER_R
 from gtsctl.models.scenario import PAPER_X0
 from gtsctl.models.fl_law import fl_transform
 from gtsctl.params import TABLE1
-from gtsctl.models.registry import OUTPUT_NAMES
+from gtsctl.models.registry import OUTPUT_NAMES, STATE_NAMES
 
 T_PAPER = np.linspace(0.0, 10.0, 1001)
 RTOL, ATOL = 1e-8, 1e-10  # the tolerance, on both sides
@@ -202,7 +202,7 @@ def test_explicit_scipy_backend_is_the_scipy_engine(kernels):
     t = np.linspace(0.0, 1.0, 11)
     b = FastClosedLoop(plant="hybrid4").simulate(t_eval=t, backend="scipy")
     ref = simulate_events("hybrid4", fl_feedback(-3, PAPER_R, params=TABLE1), PAPER_X0, 1.0, params=TABLE1, method="RK45",
-                          backend="scipy", t_eval=t, rtol=b.rtol, atol=b.atol)
+                          backend="scipy", t_eval=t, rtol=b.stats["rtol"], atol=b.stats["atol"])
     assert b.backend == "scipy" == ref.backend
     np.testing.assert_array_equal(b.x, ref.x)
     assert b.switch_count == ref.switch_count > 0
@@ -314,10 +314,10 @@ def test_bad_simulate_arguments(kw, match):
 def test_result_object(kernels):
     res = FastClosedLoop().simulate(t_eval=np.linspace(0.0, 1.0, 11))
     assert res.x.shape == (4, 11) and res.t.shape == (11,)
-    assert set(res.outputs) == set(OUTPUT_NAMES)
-    assert res.outputs["mode"].dtype.kind == "i"
-    assert res.n_accepted > 0 and res.nfev >= 6 * res.n_accepted
-    assert "backend='numba'" in repr(res)
+    assert res.output_labels == list(STATE_NAMES) + list(OUTPUT_NAMES)
+    assert res.mode.dtype.kind == "i" and set(np.unique(res.outputs["mode"])) <= {0, 1, 2, 3, 4, 5, 6, 7}
+    assert res.stats["n_accepted"] > 0 and res.nfev >= 6 * res.stats["n_accepted"]
+    assert "numba" in repr(res)
     cplt = res.plot()
     assert cplt.axes.shape == (3, 1)
     np.testing.assert_array_equal(cplt.lines[1, 0][0].get_ydata(), res.tau)

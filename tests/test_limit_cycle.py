@@ -148,8 +148,9 @@ def test_diverged_run_keeps_its_mode_array_and_counts(gts_sym):
     assert outside.any() and inside.any()
     assert np.all((sim.mode[outside] & MODE_CONTACT) != 0) and np.all((sim.mode[inside] & MODE_CONTACT) == 0)
     # the exact counts bound the changes seen on the grid from above
-    assert sim.n_events >= sim.switch_count >= np.count_nonzero(np.diff(sim.mode)) > 0
-    assert sim.metrics()["events"] == sim.n_events and "mode" in sim.to_pandas().columns
+    assert len(sim.events) >= sim.switch_count >= np.count_nonzero(np.diff(sim.mode)) > 0
+    assert sim.metrics["events"] == len(sim.events) and "mode" in sim.to_pandas().columns
+    assert sim.status == "diverged" and not sim.success and sim.metrics["cycle"] == "diverged"
 
 
 def test_simulation_bad_input_and_budget(gts_sym):

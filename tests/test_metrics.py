@@ -78,13 +78,13 @@ def test_settling_time_and_overshoot_match_the_linear_chain(runs, case):
     # ~1e-9 rad over the slope of |z1 - r| at the crossing (~1e-2 rad/s).  Overshoot: 1e-7 rad.
     res = runs[1001][0 if case == "paper" else 1]
     z0 = fl_transform(np.array(res.x0), TABLE1.vector())
-    z1, z2 = _chain(res.poles, z0, res.r)
+    z1, z2 = _chain([complex(*p) for p in res.setup["poles"]], z0, res.r)
     ts, extrema = _chain_settling(z1, z2, res.r, 10.0)
-    assert res.settling_time() == pytest.approx(ts, abs=1e-6)
+    assert res.metrics["settling_time"] == pytest.approx(ts, abs=1e-6)
     if case == "step":  # r - theta_l(0) = 1 > 0: overshoot = max(theta_l - r)
         ref = max(z1(t) - res.r for t in extrema)
         assert ref > 0.01  # complex poles at -1 +- 2j do overshoot
-        assert res.overshoot() == pytest.approx(ref, abs=1e-7)
+        assert res.metrics["overshoot"] == pytest.approx(ref, abs=1e-7)
 
 
 def test_a_long_run_still_settles(runs):
@@ -92,14 +92,14 @@ def test_a_long_run_still_settles(runs):
     # *sampled* deviation, 10 s apart).  The transient is the same as in the 10 s run: the same
     # settling time within 1e-6 s
     long = simulate(t_final=1e4, t_eval=1001)
-    assert long.settling_time() == pytest.approx(runs[1001][0].settling_time(), abs=1e-6)
+    assert long.metrics["settling_time"] == pytest.approx(runs[1001][0].metrics["settling_time"], abs=1e-6)
 
 
 def test_peak_torque_bounds_every_sample(runs):
     # the solution's peak is >= every sample of it (a sample is a value of the solution), for the
     # densest output grid too; and it is reached: within 1e-3 N m of the 100001-point sample max
     for k in (0, 1):
-        peak = runs[1001][k].max_abs_tau()
+        peak = runs[1001][k].metrics["max_abs_tau"]
         dense_samples = np.max(np.abs(runs[100001][k].tau))
         assert peak >= dense_samples - 1e-12
         assert peak - dense_samples < 1e-3

@@ -104,7 +104,7 @@ def test_time_results_bench_and_sweep_have_a_short_repr_and_an_html_table(time_r
 def test_html_rows_carry_the_numbers(time_results):
     fast, ev, batch = time_results["fast"], time_results["events"], time_results["batch"]
     assert f"{fast.switch_count} / {len(fast.events)}" in fast._repr_html_()  # switches / events
-    assert f"{len(ev.events)} / {ev.switch_count}" in ev._repr_html_()  # events / switches
+    assert f"{ev.switch_count} / {len(ev.events)}" in ev._repr_html_()  # the one class: switches / events
     assert "40 (0 failed)" in batch._repr_html_() and "r = 1 .. 3 rad" in batch._repr_html_()
     page = time_results["bench"]._repr_html_()
     assert "500x faster" in page and "fast/reference = 1.67" in page  # 0.25 / 0.0005, 0.0005 / 0.0003

@@ -48,9 +48,10 @@ def results():
     }
 
 
-# columns of to_pandas() beyond 'time' (and 'trace' for the batch), per class
+# columns of to_pandas() beyond 'time' (and 'trace' for the batch), per entry point
+FL_OUTPUTS = ["tau", "q", "T_mesh", "mode", "fl_status", "z1", "z2", "z3", "z4"]
 COLUMNS = {
-    "simulation": ["r", *STATES, "tau", "q", "T_mesh", "mode"],
+    "simulation": ["r", *STATES, *FL_OUTPUTS],
     "fast": ["r", *STATES, "tau", "fl_status", "q", "T_mesh", "mode", "z1", "z2", "z3", "z4"],
     "events": ["r", *STATES, "tau", "q", "T_mesh", "mode"],
     "loop": ["r", *STATES, "z", "q", "tau", "mode"],
@@ -59,14 +60,20 @@ COLUMNS = {
 
 
 @pytest.mark.parametrize("name", list(COLUMNS))
-def test_every_time_result_is_a_python_control_time_response(results, name):
+def test_every_time_result_is_the_one_class_and_converts_to_python_control(results, name):
     res = results[name]
+    runs = list(res) if name == "batch" else [res]
+    assert all(type(run) is GtsResponse for run in runs) and len(runs) == (3 if name == "batch" else 1)
     resp = res.to_timeresponse()
-    assert isinstance(resp, ct.TimeResponseData) and isinstance(resp, GtsResponse)
+    assert isinstance(resp, ct.TimeResponseData) and not isinstance(resp, GtsResponse)
     assert resp.state_labels[:4] == STATES and resp.input_labels == ["r"]
     df = res.to_pandas()
     lead = ["time", "trace"] if name == "batch" else ["time"]
     assert list(df.columns) == lead + COLUMNS[name]
+    # the reference: python-control's own table of the converted response, column by column
+    ref = resp.to_pandas()
+    for col in ref.columns:
+        assert (df[col] == ref[col]).all(), col
     # the same state-array name everywhere, and the frame holds the raw numbers unchanged
     states = res.states
     if name == "batch":
@@ -75,29 +82,31 @@ def test_every_time_result_is_a_python_control_time_response(results, name):
             rows = df[df["trace"] == f"run {i}"]
             np.testing.assert_array_equal(rows["theta_l"].to_numpy(), states[i, 0])
             np.testing.assert_array_equal(rows["tau"].to_numpy(), res.outputs["tau"][i])
-            assert (rows["r"] == res.r[i]).all()
+            np.testing.assert_array_equal(res[i].states, states[i])
+            np.testing.assert_array_equal(res[i].outputs["tau"], res.outputs["tau"][i])
+            assert (rows["r"] == res.r[i]).all() and res[i].r == res.r[i]
         return
     assert len(df) == res.t.size
     np.testing.assert_array_equal(df["time"].to_numpy(), res.t)
     for k, s in enumerate(STATES):
         np.testing.assert_array_equal(df[s].to_numpy(), states[k])
-    np.testing.assert_array_equal(df["tau"].to_numpy(), res.tau if name != "loop" else res.loop.torque(res.y))
+        np.testing.assert_array_equal(res.states[s], states[k])  # by name, as python-control's NamedSignal
+    np.testing.assert_array_equal(resp.outputs["tau"], res.outputs["tau"])
+    np.testing.assert_array_equal(df["tau"].to_numpy(), res.tau)
     if name == "loop":
-        np.testing.assert_array_equal(df["z"].to_numpy(), res.y[4])
-        np.testing.assert_array_equal(df["q"].to_numpy(), res.q)
-        np.testing.assert_array_equal(df["mode"].to_numpy(), res.mode)
-    else:
-        np.testing.assert_array_equal(df["mode"].to_numpy(), res.mode)
-    if name in ("simulation", "events"):
-        np.testing.assert_array_equal(df["q"].to_numpy(), res.q)
+        np.testing.assert_array_equal(res.tau, res.loop.torque(res.states))  # the law on the states
+        np.testing.assert_array_equal(df["z"].to_numpy(), res.states["z"])
+    np.testing.assert_array_equal(df["q"].to_numpy(), res.q)
+    np.testing.assert_array_equal(df["mode"].to_numpy(), res.mode)
+    if name != "loop":
         np.testing.assert_array_equal(df["T_mesh"].to_numpy(), res.T_mesh)
 
 
 @pytest.mark.parametrize("name", list(COLUMNS))
 def test_metrics_are_carried(results, name):
     res = results[name]
-    m = res.to_timeresponse().metrics
-    assert {"settling_time", "steady_state_error", "switch_count", "events"} <= set(m)
+    m = res.metrics
+    assert {"settling_time", "steady_state_error", "switch_count", "events", "metrics_from"} <= set(m)
     if name == "batch":
         np.testing.assert_array_equal(m["steady_state_error"], res.r - res.theta_l[:, -1])  # definition
         np.testing.assert_array_equal(m["switch_count"], res.switch_count)
@@ -105,26 +114,30 @@ def test_metrics_are_carried(results, name):
         for i in range(3):
             ts = settling_time(res.t, res.theta_l[i], res.r[i])
             assert (math.isnan(m["settling_time"][i]) and ts is None) or m["settling_time"][i] == ts
+            one = res[i].metrics  # the run's own GtsResponse: the same numbers
+            assert one["settling_time"] == ts and one["switch_count"] == res.switch_count[i]
+            assert one["events"] == res.event_count[i] and one["steady_state_error"] == m["steady_state_error"][i]
         return
     theta = res.states[0]
     r = 1.0 if name == "loop" else 2.0
     assert m["steady_state_error"] == r - theta[-1]  # definition, exactly
-    if name in ("fast", "events"):
-        assert m["switch_count"] == res.switch_count and m["events"] == len(res.events)
-        assert m["settling_time"] == settling_time(res.t, theta, r)
-    if name == "simulation":
-        assert m["switch_count"] == res.switch_count and m["settling_time"] == res.settling_time()
+    assert m["switch_count"] == res.switch_count and m["events"] == len(res.events)
+    if name in ("fast", "events", "loop"):  # no dense solution kept: judged on the samples
+        assert m["metrics_from"] == "output samples" and m["settling_time"] == settling_time(res.t, theta, r)
+    if name == "simulation":  # the dense solution's, independent of the samples (tests/test_metrics.py)
+        assert m["metrics_from"] == "solution" and res.dense is not None
     if name == "loop":  # the engine's exact count, at least the changes seen on the grid
-        assert m["switch_count"] == res.switch_count >= np.count_nonzero(np.diff(res.mode)) and m["events"] >= 1
+        assert m["switch_count"] >= np.count_nonzero(np.diff(res.mode)) and m["events"] >= 1
+        assert m["amplitude"] is None or m["amplitude"] == res.cycle.amplitude
 
 
 def test_the_conversions_agree_across_engines(results):
     """simulate(), FastClosedLoop and simulate_events run the same event-exact hybrid4 loop: the
     same switch count and theta_l within 1e-6 rad (two back ends, rtol 1e-8..1e-10)."""
-    a, b, c = (results[k].to_timeresponse() for k in ("simulation", "fast", "events"))
+    a, b, c = (results[k] for k in ("simulation", "fast", "events"))
     assert a.metrics["switch_count"] == b.metrics["switch_count"] == c.metrics["switch_count"]
     np.testing.assert_allclose(a.outputs[0], b.outputs[0], atol=1e-6)
-    np.testing.assert_allclose(c.outputs[0], b.outputs[0], atol=1e-6)
+    np.testing.assert_allclose(c.outputs[0], a.outputs[0], atol=1e-6)
 
 
 @pytest.mark.parametrize("name", list(COLUMNS))
@@ -167,9 +180,9 @@ def test_time_response_rejects_mismatched_names():
 
 def test_response_without_reference_has_no_input():
     res = simulate_events("physical", 0.0, [0.0, 0.0, -0.0005, 0.3], 0.01, t_eval=11)
-    resp = res.to_timeresponse()
-    assert resp.ninputs == 0 and resp.metrics["steady_state_error"] is None
-    assert "constant torque 0 N m" in resp.scenario
+    assert res.ninputs == 0 and res.r is None and res.metrics["steady_state_error"] is None
+    assert res.to_timeresponse().ninputs == 0
+    assert "constant torque 0 N m" in res.scenario
 
 
 # --------------------------------------------------------------------------------------

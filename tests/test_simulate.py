@@ -85,7 +85,7 @@ def test_summary_keys_and_paper_numbers(paper_run, params):
     assert s["max_abs_tau"] >= float(np.max(np.abs(paper_run.tau))) - 1e-12
     assert abs(paper_run.omega_m[-1]) < 1e-6 and abs(paper_run.omega_l[-1]) < 1e-6
     assert abs(paper_run.tau[-1]) <= params.a1 * (1 + 1e-9)
-    assert s["solver"]["rhs_evals"] > 0
+    assert s["solver"]["nfev"] > 0
     assert isinstance(s["switch_count"], int)
     assert "smooth" in repr(paper_run) and "settles in" in repr(paper_run)
 
@@ -104,7 +104,7 @@ def test_csv_round_trip(paper_run, tmp_path):
 def test_csv_text_is_what_csv_writer_gave(tmp_path):
     # the block writer's text equals, byte for byte, the csv.writer rows it replaced (repr of each
     # float, the mode as an integer, CRLF), also for values whose repr is special
-    import dataclasses
+    import copy
     import io
 
     res = simulate(plant="hybrid4", t_eval=2001)
@@ -113,7 +113,8 @@ def test_csv_text_is_what_csv_writer_gave(tmp_path):
                      [2.0, -1e-17, 1e300, 7.0, 0.5, 1e-4], [1e15, 9.999999999999999e15, -1.0, 0.0, 3.0, 1.5e-5]]
     rng = np.random.default_rng(5)
     states[:, 6:1006] = rng.normal(size=(4, 1000)) * 10.0 ** rng.integers(-20, 20, size=(4, 1000))
-    res = dataclasses.replace(res, states=states)
+    res = copy.copy(res)
+    res.x = states  # the CSV's state columns are the result's states
     ref = io.StringIO(newline="")
     writer = csv.writer(ref)
     writer.writerow(["t", "theta_l", "omega_l", "theta_m", "omega_m", "tau", "mode"])
@@ -188,7 +189,7 @@ def test_open_loop_sliding_matches_hand_solution(params):
     t2, d2 = leg(params.a1, params.b1, v, 0.0)
     # one line switch at v_sw, then held at omega_m = 0 at t1 + t2 (tolerance 1e-6 s: event
     # location at rtol 1e-8)
-    assert res.stats["switch_count"] == 2
+    assert res.switch_count == 2 and res.metrics["switch_count_on"] == "events"
     stuck = res.t > t1 + t2 + 1e-6
     assert np.all(res.omega_m[stuck] == 0.0)  # exactly on the surface
     # tolerance 1e-7 rad: solver rtol 1e-8 on an angle of ~10 rad
@@ -325,7 +326,7 @@ def test_events_z_is_fl_transform_of_the_samples(plant, kw, params):
     z_vec = np.array(fl_transform(res.states, pd))
     z_one = np.array([fl_transform(x, pd) for x in res.states.T]).T
     assert np.array_equal(z_vec, z_one)  # the kernel broadcasts over samples: the same arithmetic
-    np.testing.assert_allclose(res.z, z_one, rtol=1e-12, atol=1e-12 * np.max(np.abs(z_one)))
+    np.testing.assert_allclose(res.outputs[["z1", "z2", "z3", "z4"]], z_one, rtol=1e-12, atol=1e-12 * np.max(np.abs(z_one)))
 
 
 def test_events_run_needs_no_python_control():
@@ -369,13 +370,14 @@ def test_plot_mode_axis_shows_mode_names_and_title_the_scenario():
 
 
 def test_result_converts_to_python_control_time_response():
-    """The result is python-control's TimeResponseData with named signals, so .to_pandas() works."""
+    """The result converts to python-control's TimeResponseData with named signals, so .to_pandas() works."""
     import control as ct
 
     res = simulate(plant="hybrid4", t_eval=51)
     resp = res.to_timeresponse()
     assert isinstance(resp, ct.TimeResponseData)
-    assert resp.output_labels == ["theta_l", "omega_l", "theta_m", "omega_m", "tau", "q", "T_mesh", "mode"]
+    assert resp.output_labels == ["theta_l", "omega_l", "theta_m", "omega_m", "tau", "q", "T_mesh", "mode",
+                                  "fl_status", "z1", "z2", "z3", "z4"]
     np.testing.assert_array_equal(resp.outputs[0], res.theta_l)
     np.testing.assert_array_equal(resp.outputs[4], res.tau)
     df = resp.to_pandas()

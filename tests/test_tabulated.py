@@ -67,7 +67,7 @@ def test_record_on_the_flank_is_the_matrix_exponential(hold):
     ref = _closed_form(inp, X0_CONTACT, t, P)
     # rtol 1e-10 / atol 1e-12 integration over 200 knots: bound 1e-9 (the states are O(0.01..1))
     np.testing.assert_allclose(res.x, ref, rtol=0, atol=1e-9)
-    assert res.events == []  # sample instants that change nothing public are not listed
+    assert res.events == ()  # sample instants that change nothing public are not listed
 
 
 def test_sample_instants_are_knots():

@@ -87,7 +87,7 @@ def test_the_walk_sees_what_it_looks_for():
     seen = {(name, word) for _, name, _, word in _walk()}
     assert ("simulate", "engine") in seen and ("SolverOptions", "method") in seen
     assert ("simulate_events", "method") in seen and ("harmonic_balance", "integrator") in seen
-    assert ("SimulationResult", "switch_count") in seen
+    assert ("GtsResponse", "switch_count") in seen and ("GtsResponse", "metrics") in seen
 
 
 SOLVE_IVP_METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
@@ -118,7 +118,8 @@ def test_method_is_the_integrator_and_engine_the_engine():
                 f"{module}.{where}: method = {default!r} is not an integrator"
         if "engine" in params:
             default = params["engine"].default
-            assert default is inspect.Parameter.empty or default in ENGINES, f"{module}.{where}: engine = {default!r}"
+            # None: not known (a GtsResponse built from arrays)
+            assert default in (inspect.Parameter.empty, None) or default in ENGINES, f"{module}.{where}: engine = {default!r}"
 
 
 def test_the_old_engine_keyword_names_the_new_one():

@@ -30,13 +30,13 @@ from gtsctl.errors import GtsctlInputError, GtsctlNumericalError, GtsctlTypeErro
 from gtsctl.models.registry import DEFAULT_ATOL, DEFAULT_RTOL
 from gtsctl.validation import instance, integer, output_times, real_scalar, shown
 from gtsctl.vocabulary import new_form
+from gtsctl.simulation.response import GtsResponse, time_response
 
 __all__ = [
     "DEFAULT_MAX_NFEV",
     "SimulatedCycle",
     "CycleDetection",
     "detect_cycle",
-    "LoopSimulation",
     "simulate_pid_loop",
     "Comparison",
     "compare",
@@ -251,152 +251,6 @@ def detect_cycle(t, s, settle_fraction: float = 0.5, n_periods: int = 5, rel_tol
     return CycleDetection("cycle", cyc, f"{n_periods} periods agree to {max(p_spread, a_spread):.2g}")
 
 
-@dataclasses.dataclass
-class LoopSimulation:
-    """A simulation of a :class:`~gtsctl.limit_cycles.pid_loop.PIDLoop` and the cycle detected in ``q``.
-
-    Attributes
-    ----------
-    t : ndarray
-        Sample times [s].
-    y : ndarray
-        Loop states (5, n): theta_l, omega_l, theta_m, omega_m [rad, rad/s], z [rad s].
-    q : ndarray
-        Mesh angle ``theta_m - k_g theta_l`` [rad].
-    detection : CycleDetection
-    nfev : int
-        Right-hand-side evaluations of the solver.
-    loop : PIDLoop or None
-        The loop simulated (reference, gains, friction: for ``tau``, the metrics and the title).
-    mode : ndarray of int or None
-        The plant's mode code on the grid (bit flags of :mod:`gtsctl.models.dynamics`), from
-        the event engine; a diverged run has it on the samples up to the divergence, like
-        ``t`` and ``y`` (None only for a result built without the engine).
-    switch_count, n_events : int or None
-        Mode-changing events and all events of the engine (a diverged run: those before the
-        divergence).
-
-    ``states`` is ``y`` (the name every time result shares); ``to_timeresponse()`` gives
-    the run as python-control's ``TimeResponseData`` (:mod:`gtsctl.simulation.response`).
-
-    See Also
-    --------
-    simulate_pid_loop : makes it.
-    gtsctl.simulation.response.GtsResponse : the shared time-response type.
-
-    Examples
-    --------
-    >>> from gtsctl.limit_cycles.pid_loop import PIDGains, PIDLoop
-    >>> from gtsctl.params import TABLE1
-    >>> sim = simulate_pid_loop(PIDLoop(TABLE1, PIDGains(1.0, 0.2, 0.02), r=1.0), t_final=20.0,
-    ...                         t_eval=1001)
-    >>> sim.states.shape
-    (5, 1001)
-    >>> list(sim.to_pandas().columns)
-    ['time', 'r', 'theta_l', 'omega_l', 'theta_m', 'omega_m', 'z', 'q', 'tau', 'mode']
-    """
-
-    t: np.ndarray
-    y: np.ndarray
-    q: np.ndarray
-    detection: CycleDetection
-    nfev: int
-    loop: object = dataclasses.field(default=None, repr=False, compare=False)
-    mode: np.ndarray | None = dataclasses.field(default=None, repr=False, compare=False)
-    switch_count: int | None = None
-    n_events: int | None = None
-
-    @property
-    def cycle(self) -> SimulatedCycle | None:
-        """The cycle measured in q, or None."""
-        return self.detection.cycle
-
-    @property
-    def states(self) -> np.ndarray:
-        """Loop states theta_l, omega_l, theta_m, omega_m, then the controller's (z), shape (5, n)
-        (the same array as ``y``)."""
-        return self.y
-
-    def metrics(self) -> dict:
-        """``settling_time`` [s] of theta_l (2 % band; None if not settled, e.g. on a cycle),
-        ``steady_state_error`` r - theta_l(end) [rad] (None without the loop), ``switches`` and
-        ``events`` (the engine's counts; a diverged run: up to the divergence), the cycle's
-        ``amplitude`` [rad] and ``omega`` [rad/s] (None without one) and the detection ``status``."""
-        from gtsctl.simulation.metrics import settling_time
-
-        r = None if self.loop is None else float(self.loop.r)
-        c = self.cycle
-        return {"settling_time": None if r is None else settling_time(self.t, self.y[0], r),
-                "steady_state_error": None if r is None else float(r - self.y[0, -1]),
-                "switch_count": self.switch_count, "events": self.n_events, "status": self.detection.status,
-                "amplitude": None if c is None else c.amplitude, "omega": None if c is None else c.omega}
-
-    def scenario(self) -> str:
-        """One line: the loop (gains, friction, r) and the detection status (the plot title)."""
-        if self.loop is None:
-            return f"PID loop: {self.detection.status}"
-        g, lp = self.loop.gains, self.loop
-        return (f"PID loop Kp={g.kp:g}, Ki={g.ki:g}, Kd={g.kd:g}, {lp.friction} friction, r = {lp.r:g} rad: "
-                f"{self.detection.status}")
-
-    def to_timeresponse(self):
-        """The run as a :class:`~gtsctl.simulation.response.GtsResponse` (a ``control.TimeResponseData``).
-
-        States ``theta_l .. omega_m`` and the PID integral ``z`` [rad s]; outputs the states,
-        ``q`` [rad] and (with the loop) ``tau`` [N m]; input ``r``; ``metrics`` as :meth:`metrics`.
-        """
-        from gtsctl.simulation.response import STATE_NAMES, time_response
-
-        names = list(STATE_NAMES) + (["z"] if self.y.shape[0] == 5 else [f"x_c{i}" for i in range(self.y.shape[0] - 4)])
-        outputs = {"q": self.q}
-        if self.loop is not None:
-            outputs["tau"] = np.asarray(self.loop.torque(self.y), dtype=float)  # the law is elementwise
-        if self.mode is not None and self.mode.shape == self.t.shape:
-            outputs["mode"] = self.mode
-        return time_response(self.t, self.y, outputs, r=None if self.loop is None else self.loop.r,
-                             state_names=names, scenario=self.scenario(), sysname="pid_loop", metrics=self.metrics())
-
-    def to_pandas(self):
-        """``to_timeresponse().to_pandas()``: columns time, r, theta_l .. omega_m, z, q, tau."""
-        return self.to_timeresponse().to_pandas()
-
-    def __repr__(self) -> str:
-        c = self.cycle
-        body = (f"omega={c.omega:.6g} amplitude={c.amplitude:.6g} mean={c.mean:.4g}" if c else self.detection.message)
-        return f"LoopSimulation({self.detection.status}: {body}; t_final={self.t[-1]:g}, nfev={self.nfev})"
-
-    def _repr_html_(self) -> str:
-        c = self.cycle
-        rows = {"status": self.detection.status, "t_final [s]": f"{self.t[-1]:g}", "rhs evaluations": self.nfev}
-        if c is not None:
-            rows |= {"amplitude of q [rad]": f"{c.amplitude:.6g}", "omega [rad/s]": f"{c.omega:.6g}",
-                     "mean of q [rad]": f"{c.mean:.4g}"}
-        return html_summary("Loop simulation", rows)
-
-    def plot(self, ax=None):
-        """q(t), with the whole periods used for the measurement shaded, titled with the loop.
-
-        Parameters
-        ----------
-        ax : matplotlib Axes, optional
-
-        Returns
-        -------
-        control.ControlPlot
-            One panel (``.axes[0, 0]``), its lines in ``.lines[0, 0]``.
-        """
-        import matplotlib.pyplot as plt
-
-        if ax is None:
-            _, ax = plt.subplots(figsize=(7, 3), layout="constrained")  # constrained: the x label is not clipped
-        cplt = self.to_timeresponse().plot(ax=ax, signals=("q",))
-        if self.cycle is not None:
-            ax.axvspan(self.cycle.t_start, self.cycle.t_end, color="0.9", zorder=0)
-            ax.axhline(self.cycle.mean, color="k", lw=0.5, ls=":")
-        ax.set_title(self.scenario(), fontsize="medium")
-        return cplt
-
-
 DEFAULT_MAX_NFEV = 2_000_000
 """Default evaluation budget of :func:`simulate_pid_loop` (CLI ``--max-nfev``, a sweep's ``study.max_nfev``)."""
 MAX_NFEV_LIMIT = 10**9
@@ -411,7 +265,7 @@ BUDGET_ADVICE = "CLI --max-nfev raises it, or shorten --t-final"
 def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, *, t_eval=None,
                       max_step: float | None = None, rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL,
                       method: str = "RK45", max_nfev: int = DEFAULT_MAX_NFEV, backend: str = "auto",
-                      **detect_kw) -> LoopSimulation:
+                      **detect_kw) -> GtsResponse:
     """Simulate a PID loop event-exactly on the hybrid engine and detect the cycle of ``q``.
 
     The loop is the physical plant's declaration (:mod:`gtsctl.models.hybrid_gts`: exact dead
@@ -448,7 +302,10 @@ def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, *, t_eval=None,
 
     Returns
     -------
-    LoopSimulation
+    GtsResponse
+        The one time result: states ``theta_l .. omega_m, z``, outputs ``q``, ``tau``,
+        ``mode``; ``detection`` (the cycle of q: ``cycle``), ``events``, ``switch_count``;
+        ``status`` 'diverged' for a loop that diverged (the samples up to it).
 
     Raises
     ------
@@ -472,7 +329,7 @@ def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, *, t_eval=None,
     >>> from gtsctl.params import TABLE1
     >>> from gtsctl.limit_cycles.pid_loop import PIDGains, PIDLoop
     >>> sim = simulate_pid_loop(PIDLoop(TABLE1, PIDGains(1.0, 0.2, 0.02), r=1.0), t_final=100.0)
-    >>> sim.detection.status, round(sim.cycle.omega, 2), sim.y.shape[0]
+    >>> sim.detection.status, round(sim.cycle.omega, 2), sim.states.shape[0]
     ('cycle', 2.87, 5)
     """
     from gtsctl.models.dynamics import STATE_LIMIT
@@ -515,7 +372,7 @@ def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, *, t_eval=None,
         raise GtsctlNumericalError(
             f"evaluation budget max_nfev = {max_nfev} spent at t = {raw.t_stop:.4g} s of {t_final:g} s "
             f"(friction {loop.friction!r}); {BUDGET_ADVICE}")
-    switches, n_events = sum(1 for e in raw.events if e[1] != e[2]), len(raw.events)
+    timeline = [(t, old, new, model.guard_names[g]) for t, old, new, g in raw.events]
     if raw.status == ST_DIVERGED:  # an unstable loop is an outcome, not a failure: the samples up to it
         if raw.t.size:
             t, y, mode = raw.t, raw.x, raw.codes.astype(int)
@@ -523,8 +380,7 @@ def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, *, t_eval=None,
             t, y, mode = t_eval[:1], y0[:, None], np.array([model.code(int(raw.mode), d)], dtype=int)
         det = CycleDetection("diverged", None, f"the loop diverged: |state| > {STATE_LIMIT:g} or not finite at "
                                                f"t = {raw.t_stop:.6g} s")
-        return LoopSimulation(t=t, y=y, q=loop.mesh_angle(y), detection=det, nfev=int(raw.nfev), loop=loop,
-                              mode=mode, switch_count=switches, n_events=n_events)
+        return _response(loop, t, y, mode, det, raw, timeline, "diverged", y0, method, rtol, atol)
     if raw.status != ST_OK:
         raise GtsctlNumericalError(f"PID loop simulation: {failure_message(raw, model, d, max_nfev, STATE_LIMIT, 1000.0, 50)}")
     y = raw.x
@@ -533,8 +389,27 @@ def simulate_pid_loop(loop, x0=None, t_final: float = 200.0, *, t_eval=None,
     detect_kw.setdefault("amplitude_floor", 1e-6 * max(p.alpha_r + p.alpha_l, 1e-6))
     detect_kw.setdefault("section", y[0])  # Poincare section on the load angle
     det = detect_cycle(raw.t, q, **detect_kw)
-    return LoopSimulation(t=raw.t, y=y, q=q, detection=det, nfev=int(raw.nfev), loop=loop,
-                          mode=raw.codes.astype(int), switch_count=switches, n_events=n_events)
+    return _response(loop, raw.t, y, raw.codes.astype(int), det, raw, timeline, "ok", y0, method, rtol, atol)
+
+
+def _response(loop, t, y, mode, det, raw, timeline, status, y0, method, rtol, atol) -> GtsResponse:
+    """The :class:`~gtsctl.simulation.response.GtsResponse` of a PID-loop run, from the engine's ``RawRun``:
+    states theta_l .. omega_m and z, outputs the states, ``q``, ``tau`` (the law on the states) and ``mode``."""
+    from gtsctl.models.registry import STATE_NAMES
+
+    outputs = {"q": loop.mesh_angle(y), "tau": np.asarray(loop.torque(y), dtype=float), "mode": mode}
+    g = loop.gains
+    scenario = f"PID loop Kp={g.kp:g}, Ki={g.ki:g}, Kd={g.kd:g}, {loop.friction} friction, r = {loop.r:g} rad: {det.status}"
+    stats = {"nfev": int(raw.nfev), "segments": int(raw.n_segments), "method": method if raw.backend == "scipy"
+             else "RK45", "rtol": float(rtol), "atol": float(atol), "t_stop": float(raw.t_stop)}
+    message = det.message if status == "ok" else det.message
+    return time_response(t, y, outputs, r=float(loop.r), state_names=list(STATE_NAMES) + ["z"], scenario=scenario,
+                         sysname="pid_loop", engine="events", backend=raw.backend, status=status, message=message,
+                         events=timeline, stats=stats, knots=raw.knots, plant="physical", friction=loop.friction,
+                         controller=f"PID Kp={g.kp:g}, Ki={g.ki:g}, Kd={g.kd:g}", x0=y0, loop=loop, detection=det)
+
+
+LoopSimulation = GtsResponse  # (the old name, for one release: docs/vocabulary.md)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -608,7 +483,7 @@ class Comparison:
         return html_summary("Prediction vs simulation", rows)
 
 
-def compare(prediction, simulation: LoopSimulation) -> Comparison:
+def compare(prediction, simulation: GtsResponse) -> Comparison:
     """Pair the predicted cycles (a :class:`~gtsctl.limit_cycles.harmonic_balance.HarmonicBalanceResult`) with a simulation.
 
     The simulated cycle is paired with the predicted stable cycle closest to it in amplitude.
@@ -617,7 +492,7 @@ def compare(prediction, simulation: LoopSimulation) -> Comparison:
     ----------
     prediction : HarmonicBalanceResult
         E.g. from :func:`~gtsctl.limit_cycles.pid_prediction.predict_pid_loop`.
-    simulation : LoopSimulation
+    simulation : GtsResponse
         E.g. from :func:`simulate_pid_loop` (its ``cycle`` and detection status are used).
 
     Returns

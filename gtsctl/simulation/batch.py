@@ -41,7 +41,7 @@ from gtsctl.models.scenario import PAPER_T_FINAL, PAPER_X0
 from gtsctl.models.registry import ENGINES, OUTPUT_NAMES
 from gtsctl.params import FIELDS, GearboxParams, ParamVector
 from gtsctl.vocabulary import new_form
-from gtsctl.validation import choice, instance, integer, shown
+from gtsctl.validation import choice, instance, integer, shown  # noqa: F401
 
 __all__ = ["BatchTask", "ChunkResult", "BatchResult", "run_chunk", "run_batch", "sample_params", "DESIGN_MODES"]
 
@@ -239,8 +239,10 @@ class BatchResult:
         ``simulate()`` reads them -- independent of ``t`` (NaN for a failed run; settling_time
         NaN if it never settles).  None otherwise.
 
-    ``states`` is ``x`` (the name every time result shares); ``to_timeresponse()`` gives
-    the batch as one multi-trace python-control ``TimeResponseData`` (a trace per run).
+    ``states`` is ``x`` (the name every time result shares).  Each run is the one time
+    result, a :class:`~gtsctl.simulation.response.GtsResponse`: ``batch[i]``, ``batch.trace(i)``,
+    ``for run in batch``; ``to_timeresponse()`` gives the batch as one multi-trace
+    python-control ``TimeResponseData`` (a trace per run).
 
     See Also
     --------
@@ -261,6 +263,9 @@ class BatchResult:
     >>> per_run = df.groupby("trace")[["switch_count", "events"]].first()
     >>> per_run.loc["run 1"].tolist()   # README: 3 switches at r = 2; + an omega_m = 0 crossing (same code)
     [3, 4]
+    >>> run = res[1]                      # the one time result, per run
+    >>> type(run).__name__, run.switch_count, run.metrics["events"]
+    ('GtsResponse', 3, 4)
     """
 
     t: np.ndarray
@@ -312,22 +317,29 @@ class BatchResult:
             raise GtsctlInputError(f"unknown parameter {name!r}; known: {', '.join(FIELDS)}")
         return self.plant_rows[:, FIELDS.index(name)]
 
+    @property
     def metrics(self) -> dict:
-        """Per run (arrays of N): ``settling_time`` [s] (2 % band of the samples; NaN if not
-        settled or failed), ``steady_state_error`` r - theta_l(end) [rad], ``switches``
-        (exact for engine 'events', counted on the grid for 'ivp'), ``events`` (every event
-        of the run, engine 'events'; None for 'ivp')."""
+        """Per run (arrays of N): ``settling_time`` [s] (2 % band; NaN if not settled or failed),
+        ``steady_state_error`` r - theta_l(end) [rad], ``switch_count`` (exact for engine
+        'events', counted on the grid for 'ivp'), ``events`` (every event of the run, engine
+        'events'; None for 'ivp'), ``metrics_from``: the settling time is the dense solution's
+        with ``dense_metrics=True``, else the samples'."""
         from gtsctl.simulation.metrics import settling_time
-        from gtsctl.simulation.response import sampled_switches
+        from gtsctl.simulation.response import Metrics, sampled_switches
 
-        ts = np.array([math.nan if not ok else (lambda v: math.nan if v is None else v)(
-            settling_time(self.t, self.theta_l[i], float(self.r[i]))) for i, ok in enumerate(self.ok)])
-        return {"settling_time": ts, "steady_state_error": self.r - self.theta_l[:, -1],
-                "switch_count": self.switch_count if self.switch_count is not None
-                else sampled_switches(self.outputs["mode"]), "events": self.event_count}
+        if self.dense_metrics is not None:
+            ts = np.where(self.ok, self.dense_metrics["settling_time"], math.nan)
+        else:
+            ts = np.array([math.nan if not ok else (lambda v: math.nan if v is None else v)(
+                settling_time(self.t, self.theta_l[i], float(self.r[i]))) for i, ok in enumerate(self.ok)])
+        return Metrics({"settling_time": ts, "steady_state_error": self.r - self.theta_l[:, -1],
+                        "switch_count": self.switch_count if self.switch_count is not None
+                        else sampled_switches(self.outputs["mode"]), "events": self.event_count,
+                        "metrics_from": "solution" if self.dense_metrics is not None else "output samples"})
 
+    @property
     def scenario(self) -> str:
-        """One line: number of runs, plant, friction (the plot title)."""
+        """One line: number of runs, plant, friction (the plot title; a string, as ``GtsResponse.scenario``)."""
         lo, hi = float(np.min(self.r)), float(np.max(self.r))
         ref = f"r = {lo:g} rad" if lo == hi else f"r = {lo:g} .. {hi:g} rad"
         if self.loop is None:
@@ -336,25 +348,74 @@ class BatchResult:
         friction = f", {lp.friction} friction" if lp.plant == "physical" else ""
         return f"batch of {self.n_runs} runs: {lp.plant} plant{friction}, FL, {ref}"
 
-    def to_timeresponse(self):
-        """The batch as one multi-trace :class:`~gtsctl.simulation.response.GtsResponse` (a
-        ``control.TimeResponseData``; traces ``run 0 .. run N-1``): states ``theta_l .. omega_m``,
-        outputs the states and every output of the runs, input ``r`` per run; ``metrics`` as
-        :meth:`metrics`.  ``.to_pandas()`` has a ``trace`` column."""
+    # -- one GtsResponse per run ----------------------------------------------------------
+    def __len__(self) -> int:
+        return self.n_runs
+
+    def __getitem__(self, i: int):
+        """Run ``i`` as the one time result, a :class:`~gtsctl.simulation.response.GtsResponse`."""
+        return self.trace(i)
+
+    def __iter__(self):
+        return (self.trace(i) for i in range(self.n_runs))
+
+    def trace(self, i: int):
+        """Run ``i`` as a :class:`~gtsctl.simulation.response.GtsResponse` (also ``batch[i]``).
+
+        Its metrics are the run's: the dense solution's settling time and max |tau| with
+        ``dense_metrics=True`` (``metrics_from`` says so), else the samples'; the switch and
+        event counts of the engine (a batch keeps no timeline: ``events`` is None).
+        """
+        from gtsctl.simulation.response import _run_metrics, time_response
+        from gtsctl.simulation.status import STATUS_NAMES
+
+        integer("i", i)
+        if not -self.n_runs <= i < self.n_runs:
+            raise GtsctlInputError(f"run i = {i!r} is not in this batch of {self.n_runs} runs")
+        i = int(i) % self.n_runs
+        engine = "events" if self.switch_count is not None else "ivp"
+        status = STATUS_NAMES[int(self.status[i])]
+        message = next((m for m in self.messages if m.startswith(f"run {i}: ")), None)
+        resp = time_response(self.t, self.x[i], {k: v[i] for k, v in self.outputs.items()}, r=float(self.r[i]),
+                             scenario=f"run {i} of a {self.scenario}", sysname=f"batch_run_{i}", engine=engine,
+                             backend="numba", status=status, message=message,
+                             switch_count=None if self.switch_count is None else int(self.switch_count[i]),
+                             stats={"nfev": int(self.nfev[i])}, loop=self.loop,
+                             plant="" if self.loop is None else self.loop.plant,
+                             friction="" if self.loop is None else self.loop.friction, controller="fl")
+        m = _run_metrics(resp)
+        if self.event_count is not None:
+            m["events"] = int(self.event_count[i])
+        if self.dense_metrics is not None and resp.ok:
+            ts = float(self.dense_metrics["settling_time"][i])
+            m |= {"settling_time": None if math.isnan(ts) else ts,
+                  "max_abs_tau": float(self.dense_metrics["peak_torque"][i]),
+                  "metrics_from": "solution (overshoot: output samples)"}
+        resp._metrics = m
+        return resp
+
+    def _response(self):
+        """The batch as one multi-trace GtsResponse (traces ``run 0 .. run N-1``), for the plot and the table."""
         from gtsctl.simulation.response import time_response
 
-        return time_response(self.t, self.x, self.outputs, r=self.r, scenario=self.scenario(), sysname="batch",
-                             metrics=self.metrics())
+        return time_response(self.t, self.x, self.outputs, r=self.r, scenario=self.scenario, sysname="batch",
+                             metrics=self.metrics)
+
+    def to_timeresponse(self):
+        """The batch as python-control's multi-trace ``control.TimeResponseData`` (traces
+        ``run 0 .. run N-1``): states ``theta_l .. omega_m``, outputs the states and every output
+        of the runs, input ``r`` per run."""
+        return self._response().to_timeresponse()
 
     def to_pandas(self):
-        """``to_timeresponse().to_pandas()``: columns time, trace, r, the states and every output,
-        then the run's ``switches`` and ``events`` (:meth:`metrics`; repeated on each of its rows,
+        """A table: columns time, trace, r, the states and every output, then the run's
+        ``switch_count`` and ``events`` (:attr:`metrics`; repeated on each of its rows,
         ``pd.NA`` where not counted)."""
         import pandas as pd
 
-        df = self.to_timeresponse().to_pandas()
+        df = self._response().to_pandas()
         labels = [f"run {i}" for i in range(self.n_runs)]
-        m = self.metrics()
+        m = self.metrics
         for name in ("switch_count", "events"):
             counts = m[name]
             values = [pd.NA] * self.n_runs if counts is None else [int(v) for v in np.asarray(counts)]
@@ -363,7 +424,7 @@ class BatchResult:
 
     def plot(self, ax=None):
         """theta_l (and r), tau and mode of every run, overlaid; returns a ``control.ControlPlot``."""
-        return self.to_timeresponse().plot(ax=ax)
+        return self._response().plot(ax=ax)
 
     def __repr__(self) -> str:
         err = self.final_error[self.ok]
@@ -373,11 +434,11 @@ class BatchResult:
     def _repr_html_(self) -> str:
         from gtsctl.reprs import html_summary
 
-        m = self.metrics()
+        m = self.metrics
         err = np.abs(self.final_error[self.ok])
         ts = m["settling_time"][np.isfinite(m["settling_time"])]
         sw = np.asarray(m["switch_count"])
-        rows = {"scenario": self.scenario(),
+        rows = {"scenario": self.scenario,
                 "runs": f"{self.n_runs} ({int(np.sum(~self.ok))} failed)",
                 "t [s]": f"{self.t[0]:.3g} .. {self.t[-1]:.3g} ({self.t.size} points)",
                 "|final error| [rad]": f"median {np.median(err):.3g}, max {np.max(err):.3g}" if err.size else "-",

@@ -46,7 +46,7 @@ from gtsctl.models.hybrid_gts import JUMP_RTOL
 from gtsctl.models.registry import DEFAULT_ATOL, DEFAULT_RTOL, PLANT_KINDS
 from gtsctl.models.scenario import PAPER_POLES
 from gtsctl.params import TABLE1, GearboxParams
-from gtsctl.simulation.event_result import Event, EventSimResult
+from gtsctl.simulation.response import STATE_NAMES, Event, GtsResponse, time_response
 from gtsctl.vocabulary import new_form, retired
 from gtsctl.validation import choice, instance, integer, output_times, real_scalar, real_vector
 from gtsctl.simulation.hybrid.engine import ST_BAD_INITIAL, ST_CHATTER, ST_OK
@@ -61,8 +61,6 @@ __all__ = [
     "SLIDING_POLICIES",
     "BACKENDS",
     "JUMP_RTOL",
-    "Event",
-    "EventSimResult",
     "FLFeedback",
     "fl_feedback",
     "simulate_events",
@@ -274,7 +272,7 @@ def simulate_events(
     backend: str = "auto",
     outer_loop=None,
     outer_loop_x0=None,
-) -> EventSimResult:
+) -> GtsResponse:
     """Simulate a GTS plant with exact mode switching (guards located by root finding).
 
     Parameters
@@ -340,7 +338,9 @@ def simulate_events(
 
     Returns
     -------
-    EventSimResult
+    GtsResponse
+        The one time result: the samples, ``events`` (the timeline), ``switch_count`` (exact),
+        ``status`` ('ok' or 'chattering'), ``stats`` and ``metrics``.
 
     Raises
     ------
@@ -381,7 +381,7 @@ def _run_events(plant, controller, x0, t_final, params, *, friction, t_eval, met
                 outer_loop_x0):
     """:func:`simulate_events` (arguments checked the same way), and what a caller needs beyond its result.
 
-    Returns ``(result, raw, resample)``: the :class:`EventSimResult`, the engine's
+    Returns ``(result, raw, resample)``: the :class:`~gtsctl.simulation.response.GtsResponse`, the engine's
     :class:`~gtsctl.simulation.hybrid.model.RawRun` (all output rows, z1..z4 among them), and
     ``resample(t_eval) -> RawRun``, the same run (same declaration, data, back end and
     options, no re-validation) sampled on other times; its steps and events do not depend on
@@ -467,14 +467,27 @@ def _run_events(plant, controller, x0, t_final, params, *, friction, t_eval, met
         raise GtsctlNumericalError(message)
     timeline = [Event(t, old, new, model.guard_names[g]) for t, old, new, g in raw.events
                 if g != hg.G_SAMPLE or old != new]  # a record's sample instants: listed where they change the code
+    return _response(raw, timeline, message, label, plant, fr, controller, x0, t_final, method, rtol, atol), raw, resample
+
+
+def _response(raw, timeline, message, label, plant, friction, controller, x0, t_final, method, rtol, atol) -> GtsResponse:
+    """The :class:`~gtsctl.simulation.response.GtsResponse` of an event-engine run, from its ``RawRun``."""
     status = "ok" if raw.status == ST_OK else "chattering"
-    return (EventSimResult(
-        plant=label, t=raw.t, x=raw.x, tau=raw.out[0], q=raw.out[_Q], T_mesh=raw.out[_T_MESH],
-        mode=raw.codes.astype(int), events=timeline, status=status, message=message,
-        switch_count=sum(1 for e in timeline if e.old_mode != e.new_mode), n_segments=raw.n_segments,
-        t_stop=raw.t_stop if status != "ok" else t_final, nfev=raw.nfev, backend=raw.backend, knots=raw.knots,
-        r=controller.r if isinstance(controller, FLFeedback) else None,
-        controller=_describe_controller(controller)), raw, resample)
+    n_x = raw.x.shape[0]
+    names = list(STATE_NAMES) + [f"x_c{i}" for i in range(n_x - 4)]  # a user's outer loop: its states appended
+    outputs = {"tau": raw.out[0], "q": raw.out[_Q], "T_mesh": raw.out[_T_MESH], "mode": raw.codes.astype(int)}
+    r = controller.r if isinstance(controller, FLFeedback) else None
+    described = _describe_controller(controller)
+    scenario = f"{label} (event engine), {described}" + ("" if r is None else f", r = {r:g} rad")
+    stats = {"nfev": int(raw.nfev), "segments": int(raw.n_segments), "method": method, "rtol": float(rtol),
+             "atol": float(atol), "t_stop": float(raw.t_stop if status != "ok" else t_final)}
+    if raw.steps[0] >= 0:
+        stats |= {"n_accepted": int(raw.steps[0]), "n_rejected": int(raw.steps[1])}
+    return time_response(raw.t, raw.x, outputs, r=r, state_names=names, scenario=scenario,
+                         sysname=label.replace("/", "_"), engine="events", backend=raw.backend, status=status,
+                         message=message, events=timeline, stats=stats, knots=raw.knots, plant=plant,
+                         friction=friction or "", controller=described, x0=x0[:4], loop=controller
+                         if isinstance(controller, FLFeedback) else None)
 
 
 _EVENT_DEFAULTS = {name: prm.default for name, prm in inspect.signature(simulate_events).parameters.items()

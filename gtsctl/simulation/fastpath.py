@@ -36,6 +36,7 @@ from gtsctl.params import TABLE1, GearboxParams
 from gtsctl.simulation.compile import numba_available  # noqa: F401  (API)
 from gtsctl.simulation.hybrid.state_decided import LoopConfig
 from gtsctl.simulation.hybrid.stepper import DEFAULT_ATOL, DEFAULT_MAX_STEPS, DEFAULT_RTOL
+from gtsctl.simulation.response import GtsResponse, time_response
 from gtsctl.simulation.status import ST_OK
 from gtsctl.vocabulary import new_form, retired
 from gtsctl.validation import choice, instance, integer, output_times, plant_friction, real_scalar, shown
@@ -48,7 +49,6 @@ __all__ = [
     "DEFAULT_MAX_NFEV",
     "LoopConfig",
     "FastClosedLoop",
-    "FastResult",
     "numba_available",
     "check_status",
     "fl_feedback_torque",
@@ -60,158 +60,6 @@ __all__ = [
 # --------------------------------------------------------------------------------------
 # public API
 # --------------------------------------------------------------------------------------
-@dataclasses.dataclass(frozen=True, repr=False)
-class FastResult:
-    """Trajectory of one closed-loop run.
-
-    Attributes
-    ----------
-    t : ndarray, shape (n,)
-        Times [s].
-    x : ndarray, shape (4, n)
-        States theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s].
-    outputs : dict of str -> ndarray, shape (n,)
-        ``tau`` [N m], ``fl_status`` (FL_* code), ``q`` [rad], ``T_mesh`` [N m], ``mode``
-        (MODE_* bit flags), ``z1..z4`` (eq. 21).
-    backend : str
-        ``'numba'`` or ``'scipy'``.
-    nfev, n_accepted, n_rejected : int
-        Right-hand-side evaluations and steps (``n_*`` are -1 for the scipy backend and
-        for engine 'events').
-    rtol, atol : float
-        Tolerances used.
-    engine : str
-        'events' (event-exact) or 'ivp' (state-decided).
-    events : tuple of (t, old code, new code, guard name)
-        Event timeline (engine 'events'; empty for 'ivp').
-    switch_count : int
-        Events that change the mode code (engine 'events'; -1 for 'ivp').
-    r : float
-        The reference [rad] (NaN if unknown).
-    loop : FastClosedLoop or None
-        The loop that ran (for the scenario line).
-
-    ``states`` is ``x`` (the name every time result shares); ``to_timeresponse()`` gives
-    the run as python-control's ``TimeResponseData`` (:mod:`gtsctl.simulation.response`).
-
-    See Also
-    --------
-    FastClosedLoop.simulate : makes it.
-    gtsctl.simulation.response.GtsResponse : the shared time-response type.
-
-    Examples
-    --------
-    The paper scenario on hybrid4 (README: 4 switches, theta_l(10 s) = 1.998579 rad):
-
-    >>> res = FastClosedLoop(plant="hybrid4").simulate()
-    >>> res.states.shape, res.switch_count, round(float(res.theta_l[-1]), 6)
-    ((4, 1001), 4, 1.998579)
-    >>> resp = res.to_timeresponse()
-    >>> resp.metrics["switch_count"], resp.input_labels
-    (4, ['r'])
-    """
-
-    t: np.ndarray
-    x: np.ndarray
-    outputs: dict
-    backend: str
-    nfev: int
-    n_accepted: int
-    n_rejected: int
-    rtol: float
-    atol: float
-    engine: str = "ivp"
-    events: tuple = ()
-    switch_count: int = -1
-
-    r: float = math.nan
-    loop: Any = dataclasses.field(default=None, compare=False)
-
-    @property
-    def states(self) -> np.ndarray:
-        """States theta_l, omega_l, theta_m, omega_m, shape (4, n) (the same array as ``x``)."""
-        return self.x
-
-    @property
-    def theta_l(self) -> np.ndarray:
-        """Load angle y = z1 = theta_l [rad]."""
-        return self.x[0]
-
-    @property
-    def tau(self) -> np.ndarray:
-        """Motor torque [N m]."""
-        return self.outputs["tau"]
-
-    @property
-    def mode(self) -> np.ndarray:
-        """Mode code on the grid (bit flags of :mod:`gtsctl.models.dynamics`)."""
-        return self.outputs["mode"]
-
-    def metrics(self) -> dict:
-        """Settling time [s] (2 % band of the samples) or None, steady-state error r - theta_l(end)
-        [rad], ``switches`` (exact for engine 'events', counted on the grid for 'ivp'), ``events``
-        (None for 'ivp'); the first two are None when ``r`` is unknown (NaN)."""
-        from gtsctl.simulation.metrics import settling_time
-        from gtsctl.simulation.response import sampled_switches
-
-        known = math.isfinite(self.r)
-        return {"settling_time": settling_time(self.t, self.theta_l, self.r) if known else None,
-                "steady_state_error": float(self.r - self.theta_l[-1]) if known else None,
-                "switch_count": self.switch_count if self.engine == "events" else sampled_switches(self.mode),
-                "events": len(self.events) if self.engine == "events" else None}
-
-    def scenario(self) -> str:
-        """One line: plant, friction, poles, engine, reference (the plot title)."""
-        if self.loop is None:
-            return f"fast path, engine {self.engine}, r = {self.r:g} rad"
-        lp = self.loop
-        friction = f", {lp.friction} friction" if lp.plant == "physical" else ""
-        poles = ", ".join(f"{complex(p).real:g}" if complex(p).imag == 0 else f"{complex(p):g}"
-                          for p in np.atleast_1d(lp.poles))
-        return f"{lp.plant} plant{friction}, FL poles {poles}, engine {self.engine}, r = {self.r:g} rad"
-
-    def to_timeresponse(self):
-        """The run as a :class:`~gtsctl.simulation.response.GtsResponse` (a ``control.TimeResponseData``).
-
-        States ``theta_l .. omega_m``; outputs the states, then ``tau, fl_status, q, T_mesh,
-        mode, z1..z4``; input ``r``; ``metrics`` as :meth:`metrics`.
-        """
-        from gtsctl.simulation.response import time_response
-
-        return time_response(self.t, self.x, self.outputs, r=None if math.isnan(self.r) else self.r,
-                             scenario=self.scenario(), sysname="fast_loop", metrics=self.metrics())
-
-    def to_pandas(self):
-        """``to_timeresponse().to_pandas()``: columns time, r, the states and every output."""
-        return self.to_timeresponse().to_pandas()
-
-    def plot(self, ax=None):
-        """theta_l and r, tau, mode (names) against time; returns a ``control.ControlPlot``."""
-        return self.to_timeresponse().plot(ax=ax)
-
-    def __repr__(self) -> str:
-        m = self.metrics()
-        ts = m["settling_time"]
-        return (f"FastResult({self.scenario()}; t=[{self.t[0]:g}, {self.t[-1]:g}] s ({self.t.size} points), "
-                f"theta_l(end)={self.theta_l[-1]:.6g} rad, "
-                f"{'not settled' if ts is None else f'settles in {ts:.3g} s'}, {m['switch_count']} switches, "
-                f"backend={self.backend!r}, nfev={self.nfev}, rtol={self.rtol:g})")
-
-    def _repr_html_(self) -> str:
-        from gtsctl.reprs import html_summary
-
-        m = self.metrics()
-        ts = m["settling_time"]
-        return html_summary("Fast-path run", {
-            "scenario": self.scenario(),
-            "t [s]": f"{self.t[0]:.3g} .. {self.t[-1]:.3g} ({self.t.size} points)",
-            "theta_l [rad]": f"{self.theta_l[0]:.6g} -> {self.theta_l[-1]:.6g}",
-            "settling time (2 %)": "not settled" if ts is None else f"{ts:.3g} s",
-            "max |tau| [N m]": f"{float(np.max(np.abs(self.tau))):.4g} (samples)",
-            "mode switches / events": f"{m['switch_count']} / {'-' if m['events'] is None else m['events']}",
-            "solver": f"{self.backend}, rtol {self.rtol:g}, {self.nfev} evaluations"})
-
-
 DEFAULT_MAX_NFEV = 6 * DEFAULT_MAX_STEPS + 2
 """The budget of a fast-path run [right-hand-side evaluations]: DEFAULT_MAX_STEPS RK45 step
 attempts of 6 evaluations each (FSAL), plus the first two."""
@@ -378,7 +226,7 @@ class FastClosedLoop:
         max_nfev: int = DEFAULT_MAX_NFEV,
         backend: str = "auto",
         engine: str = "events",
-    ) -> FastResult:
+    ) -> GtsResponse:
         """Simulate from ``x0`` with the constant reference ``r`` [rad], reported at the times ``t_eval``.
 
         Parameters
@@ -431,18 +279,14 @@ class FastClosedLoop:
         if engine == "events":
             raw, kind, events = exact._simulate_exact(self, x, t_eval, float(r), float(rtol), float(atol), int(max_steps),
                                                       backend)
-            res = dataclasses.replace(_result(t_eval, raw.x, raw.out, kind, raw.nfev, raw.steps[0], raw.steps[1], rtol,
-                                              atol), engine="events", events=events,
-                                      switch_count=sum(1 for e in events if e[1] != e[2]))
-            return dataclasses.replace(res, r=float(r), loop=self)
+            return _result(self, "events", t_eval, x, float(r), raw, kind, rtol, atol, events)
         if self.sign_at_rest != "zero":
             raise GtsctlInputError(f"sign_at_rest = {self.sign_at_rest!r} needs engine='events' (the state-decided "
                                    "loop never holds the motor at omega_m = 0)")
         exact._warn_state_decided(self.plant, self.friction, f"FastClosedLoop(plant={self.plant!r}).simulate")
         raw, kind = exact._simulate_state_decided(self, x, t_eval, float(r), float(rtol), float(atol), int(max_steps),
                                                   backend)
-        res = _result(t_eval, raw.x, raw.out, kind, raw.nfev, raw.steps[0], raw.steps[1], rtol, atol)
-        return dataclasses.replace(res, r=float(r), loop=self)
+        return _result(self, "ivp", t_eval, x, float(r), raw, kind, rtol, atol, None)
 
 
 FastClosedLoop.__init__ = new_form(  # type: ignore[method-assign]  (the old positional params, for one release)
@@ -483,13 +327,31 @@ def check_status(stats, t_stop: float, rtol: float, atol: float, max_steps: int,
         raise GtsctlNumericalError(what + _failure_message(status, float(t_stop), rtol, atol, max_steps))
 
 
-def _result(t_eval, Y, OUT, backend, nfev, n_acc, n_rej, rtol, atol) -> FastResult:
-    """FastResult from states Y (4, n) and outputs OUT (9, n) (rows become the outputs)."""
-    outputs = dict(zip(OUTPUT_NAMES, OUT))
+def _result(loop: FastClosedLoop, engine: str, t_eval, x0, r: float, raw, backend: str, rtol, atol,
+            events) -> GtsResponse:
+    """The :class:`~gtsctl.simulation.response.GtsResponse` of one fast-path run, from the engine's
+    ``RawRun`` (states ``raw.x`` (4, n), outputs ``raw.out`` in ``OUTPUT_NAMES`` order)."""
+    outputs = dict(zip(OUTPUT_NAMES, raw.out))
     outputs["fl_status"] = outputs["fl_status"].astype(int)
     outputs["mode"] = outputs["mode"].astype(int)
-    return FastResult(t=t_eval, x=Y, outputs=outputs, backend=backend,
-                      nfev=nfev, n_accepted=n_acc, n_rejected=n_rej, rtol=float(rtol), atol=float(atol))
+    friction = f", {loop.friction} friction" if loop.plant == "physical" else ""
+    poles = ", ".join(f"{complex(p).real:g}" if complex(p).imag == 0 else f"{complex(p):g}"
+                      for p in np.atleast_1d(loop.poles))
+    scenario = f"{loop.plant} plant{friction}, FL poles {poles}, engine {engine}, r = {r:g} rad"
+    n_acc, n_rej = raw.steps
+    stats = {"nfev": int(raw.nfev), "segments": int(getattr(raw, "n_segments", 1)), "method": "RK45",
+             "rtol": float(rtol), "atol": float(atol), "t_stop": float(t_eval[-1]), "n_accepted": int(n_acc),
+             "n_rejected": int(n_rej)}
+    return time_response(t_eval, raw.x, outputs, r=r, scenario=scenario, sysname="fast_loop", engine=engine,
+                         backend=backend, events=events, stats=stats, knots=getattr(raw, "knots", None),
+                         plant=loop.plant, friction=loop.friction, controller="fl", x0=x0, loop=loop,
+                         setup={"poles": [[float(complex(p).real), float(complex(p).imag)]
+                                          for p in np.atleast_1d(loop.poles)],
+                                "tau_max": None if math.isinf(loop.tau_max) else float(loop.tau_max)})
+
+
+FastResult = GtsResponse
+"""The old name of the fast path's result, for one release: the one class (docs/vocabulary.md)."""
 
 
 __getattr__ = retired(__name__)  # a retired name answers with its successor (docs/vocabulary.md)

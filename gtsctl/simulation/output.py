@@ -19,11 +19,11 @@ CSV_COLUMNS = ("t", "theta_l", "omega_l", "theta_m", "omega_m", "tau", "mode")
 
 
 def write_csv(result, path: str | Path | TextIO) -> Path | TextIO:
-    """Write a :class:`~gtsctl.simulation.result.SimulationResult` as columns ``t, theta_l, omega_l, theta_m, omega_m, tau, mode``.
+    """Write a :class:`~gtsctl.simulation.response.GtsResponse` as columns ``t, theta_l, omega_l, theta_m, omega_m, tau, mode``.
 
     Parameters
     ----------
-    result : SimulationResult
+    result : GtsResponse
     path : str, Path or text stream
         A file name: written atomically (a temporary file in the same folder replaces
         ``path`` once complete; on any error or interrupt ``path`` is left as it was).
@@ -41,7 +41,7 @@ def write_csv(result, path: str | Path | TextIO) -> Path | TextIO:
 
     See Also
     --------
-    gtsctl.simulation.result.SimulationResult.to_csv
+    gtsctl.simulation.response.GtsResponse.to_csv
 
     Examples
     --------
@@ -79,7 +79,7 @@ CSV_BLOCK_ROWS = 65_536
 def _write_rows(result, fh: TextIO) -> None:
     """The header and the rows, block by block; the text ``csv.writer`` gives (``repr`` of each float, the
     mode as an integer, CRLF line ends), formatted in C: one ``%`` per block, no Python loop per row."""
-    rows = np.column_stack([result.t, result.states.T, result.tau, result.mode])
+    rows = np.column_stack([result.t, np.asarray(result.states)[:4].T, result.tau, result.mode])
     line = ",".join(["%r"] * (len(CSV_COLUMNS) - 1) + ["%d"]) + "\r\n"
     fh.write(",".join(CSV_COLUMNS) + "\r\n")
     for start in range(0, rows.shape[0], CSV_BLOCK_ROWS):

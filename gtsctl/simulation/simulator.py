@@ -2,8 +2,9 @@
 
 :func:`simulate` runs the loop on the event engine (engine 'events', the default) or builds
 the loop of :mod:`gtsctl.systems.closed_loop` and integrates it with
-``control.input_output_response`` (engine 'ivp'); :class:`SimulationResult` holds the
-sampled signals and computes the metrics (settling time, steady-state error, maximum
+``control.input_output_response`` (engine 'ivp'); it returns the one time result,
+:class:`~gtsctl.simulation.response.GtsResponse` (a ``control.TimeResponseData``: the
+sampled signals, the events, and the metrics -- settling time, steady-state error, maximum
 torque, mode switches).  Only engine 'ivp' imports python-control.
 
 Engines (``engine=``; the integrator is ``SolverOptions.method``):
@@ -34,7 +35,7 @@ from typing import Sequence
 import numpy as np
 
 from gtsctl.design.outer_loop import normalize_poles
-from gtsctl.simulation.result import SimulationResult
+from gtsctl.simulation.response import GtsResponse, sampled_switches, time_response
 from gtsctl.models.scenario import PAPER_POLES, PAPER_REFERENCE, PAPER_T_FINAL, PAPER_X0
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.params import TABLE1, GearboxParams
@@ -250,8 +251,8 @@ def _simulate_events(plant, params, x0, r, t_final, t_eval, poles, tau_max, fric
         for name in ("z1", "z2", "z3", "z4"):
             sig[name] = raw.out[OUTPUT_NAMES.index(name)]
         sig["fl_status"] = np.where(np.abs(res.tau) >= tau_max, 1, 0)
-    extra = {"segments": res.n_segments, "switch_count": res.switch_count, "events": len(res.events),
-             "event_rhs_evals": res.nfev, "dense": None}
+    extra = {"segments": res.stats["segments"], "event_rhs_evals": res.nfev, "dense": None, "timeline": res.events,
+             "knots": res.knots, "backend": res.backend}
     if res.knots is not None and res.knots.size:
         # the metrics read the dense solution inside every solver step (the steps do not depend on
         # the output grid, so the same run sampled on these times has the same steps)
@@ -287,7 +288,7 @@ def simulate(
     sign_at_rest: str = "zero",
     outer_loop=None,
     outer_loop_x0: Sequence[float] | None = None,
-) -> SimulationResult:
+) -> GtsResponse:
     """Simulate a plant, closed by the smooth-model FL law or in open loop.
 
     Parameters
@@ -341,7 +342,9 @@ def simulate(
 
     Returns
     -------
-    SimulationResult
+    GtsResponse
+        The one time result (a ``control.TimeResponseData``); engine 'events': its metrics
+        from the dense solution, its ``events`` the timeline.
 
     Raises
     ------
@@ -356,7 +359,7 @@ def simulate(
     --------
     gtsctl.simulation.fastpath.FastClosedLoop : the same loop compiled, ~0.2 ms a run.
     gtsctl.systems.closed_loop.build_closed_loop : the loop as a python-control system.
-    SimulationResult.to_timeresponse : the run as ``control.TimeResponseData``.
+    gtsctl.simulation.response.GtsResponse : the result, a ``control.TimeResponseData``.
 
     Examples
     --------
@@ -430,18 +433,33 @@ def simulate(
         raise GtsctlNumericalError(f"{context}: non-finite values in the response")
     evals = extra.pop("event_rhs_evals", monitor.evals)
     dense = extra.pop("dense", None)
-    stats = {"rhs_evals": evals, "wall_time": monitor.wall_time(), **extra,
-             "method": solver.method, "rtol": solver.rtol, "atol": solver.atol}
+    events = extra.pop("timeline", None)
+    knots = extra.pop("knots", None)
+    backend = extra.pop("backend", "python-control")
+    stats = {"nfev": evals, "wall_time": monitor.wall_time(), **extra,
+             "method": solver.method, "rtol": solver.rtol, "atol": solver.atol, "t_stop": float(t[-1])}
+    return _response(t, x, sig, r, plant, controller, engine, friction, x0, pole_tuple, tau_max, open_loop_torque,
+                     stats, dense, events, knots, backend)
+
+
+def _response(t, x, sig, r, plant, controller, engine, friction, x0, poles, tau_max, open_loop_torque, stats, dense,
+              events, knots, backend) -> GtsResponse:
+    """The :class:`~gtsctl.simulation.response.GtsResponse` of a :func:`simulate` run (either engine)."""
     is_fl = controller == "fl"
-    return SimulationResult(
-        t=t, states=np.vstack([sig[s] for s in STATE_NAMES]), tau=sig["tau"],
-        mode=np.rint(sig["mode"]).astype(int), q=sig["q"], T_mesh=sig["T_mesh"],
-        z=np.vstack([sig[f"z{i}"] for i in range(1, 5)]) if is_fl else None,
-        fl_status=np.rint(sig["fl_status"]).astype(int) if is_fl else None,
-        r=r, plant=plant, controller=controller, engine=engine, friction=friction, x0=x0,
-        poles=pole_tuple, tau_max=float(tau_max), open_loop_torque=float(open_loop_torque), stats=stats,
-        dense=dense,
-    )
+    outputs = {"tau": sig["tau"], "q": sig["q"], "T_mesh": sig["T_mesh"], "mode": np.rint(sig["mode"]).astype(int)}
+    if is_fl:
+        outputs["fl_status"] = np.rint(sig["fl_status"]).astype(int)
+        outputs |= {f"z{i}": sig[f"z{i}"] for i in range(1, 5)}
+    setup = ({"poles": [[float(complex(p).real), float(complex(p).imag)] for p in poles],
+              "tau_max": None if math.isinf(tau_max) else float(tau_max)} if is_fl
+             else {"open_loop_torque": float(open_loop_torque)})
+    fr = f", {friction} friction" if plant == "physical" else ""
+    scenario = f"{plant} plant{fr}, controller {controller}, engine {engine}, r = {r:g} rad"
+    return time_response(t, np.vstack([sig[s] for s in STATE_NAMES]), outputs, r=r, scenario=scenario,
+                         sysname=f"{plant}_{controller}_loop", engine=engine, backend=backend, events=events,
+                         switch_count=None if events is not None else sampled_switches(outputs["mode"]),
+                         stats=stats, dense=dense, knots=knots, plant=plant, friction=friction, controller=controller,
+                         x0=x0, setup=setup)
 
 
 __getattr__ = retired(__name__)  # a retired name answers with its successor (docs/vocabulary.md)
