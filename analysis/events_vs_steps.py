@@ -67,7 +67,7 @@ class RunRow:
     wall_s : float
         Wall time of the solve [s].
     switch_count : int
-        Changes of the mode code (events: ``EventSimResult.switch_count``; plain: at sol.t).
+        Changes of the mode code (events: ``GtsResponse.switch_count``; plain: at sol.t).
     contacts : tuple of float
         Instants [s] at which the contact bit turns on.
     theta_l_final : float

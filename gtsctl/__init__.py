@@ -42,6 +42,7 @@ _LAZY = {
     "build_closed_loop": "gtsctl.systems.closed_loop",
     # simulation
     "simulate": "gtsctl.simulation.simulator",
+    "GtsResponse": "gtsctl.simulation.response",  # the one time result of every entry point
     "SolverOptions": "gtsctl.simulation.simulator",
     "simulate_events": "gtsctl.simulation.events",
     "fl_feedback": "gtsctl.simulation.events",

@@ -25,7 +25,7 @@ def html_summary(title: str, rows: Mapping[str, object]) -> str:
 
     See Also
     --------
-    gtsctl.simulation.result.SimulationResult._repr_html_ : one of its users.
+    gtsctl.simulation.response.GtsResponse._repr_html_ : one of its users.
 
     Examples
     --------

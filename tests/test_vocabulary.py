@@ -226,3 +226,73 @@ def test_an_old_form_is_one_line_naming_the_new_one(call, new_form):
 def test_a_retired_module_name_names_its_successor(module, old, new):
     with pytest.raises(AttributeError, match=f"it is now '{new}'"):
         getattr(importlib.import_module(module), old)
+
+
+# --------------------------------------------------------------------------------------
+# one time-result class (issue 23, item 3): every time-domain entry point returns GtsResponse
+# --------------------------------------------------------------------------------------
+def _pid_run():
+    loop = gtsctl.PIDLoop(gtsctl.TABLE1, gtsctl.PIDGains(1.0, 0.2, 0.02), r=1.0)
+    return gtsctl.simulate_pid_loop(loop, t_final=2.0, t_eval=21)
+
+
+TIME_ENTRY_POINTS = {
+    # entry point -> a short run of it (1-2 s of simulated time, 11-21 samples)
+    "simulate": lambda: gtsctl.simulate("hybrid4", t_final=1.0, t_eval=11),
+    "simulate(engine='ivp')": lambda: gtsctl.simulate("smooth", t_final=1.0, t_eval=11, engine="ivp"),
+    "FastClosedLoop.simulate": lambda: gtsctl.FastClosedLoop("hybrid4").simulate(X0, 2.0, 1.0, t_eval=11),
+    "FastClosedLoop.simulate(engine='ivp')": lambda: gtsctl.FastClosedLoop().simulate(X0, 2.0, 1.0, t_eval=11,
+                                                                                      engine="ivp"),
+    "simulate_events": lambda: gtsctl.simulate_events("hybrid4", gtsctl.fl_feedback(-3.0, 2.0), X0, 1.0, t_eval=11),
+    "simulate_pid_loop": _pid_run,
+    "run_batch[i]": lambda: gtsctl.run_batch(gtsctl.FastClosedLoop(), X0, [1.0, 2.0], 1.0, t_eval=11),
+}
+
+
+@pytest.mark.parametrize("entry", list(TIME_ENTRY_POINTS))
+def test_every_time_entry_point_returns_the_one_class(entry):
+    from gtsctl.simulation.batch import BatchResult
+    from gtsctl.simulation.response import GtsResponse, Metrics
+
+    got = TIME_ENTRY_POINTS[entry]()
+    runs = list(got) if entry.startswith("run_batch") else [got]
+    if entry.startswith("run_batch"):
+        assert type(got) is BatchResult and len(runs) == 2 and type(got[1]) is GtsResponse
+    for run in runs:
+        assert type(run) is GtsResponse, f"{entry} returned {type(run).__name__}, not the one class GtsResponse"
+        assert type(run.metrics) is Metrics and {"settling_time", "switch_count", "metrics_from"} <= set(run.metrics)
+        assert run.engine in ENGINES and run.success and run.status == "ok" and run.nfev > 0
+        assert run.state_labels[:4] == list(gtsctl.simulation.response.STATE_NAMES)
+
+
+def test_the_entry_points_are_annotated_with_the_one_class():
+    # the signatures say so too (a static check of what the runs above show)
+    for fn in (gtsctl.simulate, gtsctl.FastClosedLoop.simulate, gtsctl.simulate_events, gtsctl.simulate_pid_loop):
+        assert inspect.signature(fn).return_annotation in ("GtsResponse", gtsctl.GtsResponse), fn.__qualname__
+
+
+@pytest.mark.parametrize("module, old", [
+    ("gtsctl.simulation.result", "SimulationResult"),
+    ("gtsctl.simulation.event_result", "EventSimResult"),
+    ("gtsctl.simulation.fastpath", "FastResult"),
+    ("gtsctl.limit_cycles.detection", "LoopSimulation"),
+])
+def test_the_old_result_names_are_the_one_class_for_one_release(module, old):
+    assert getattr(importlib.import_module(module), old) is gtsctl.GtsResponse
+
+
+@pytest.mark.parametrize("old, new", [
+    ("settling_time", "metrics['settling_time']"),
+    ("max_abs_tau", "metrics['max_abs_tau']"),
+    ("n_segments", "stats['segments']"),
+    ("mode_switches", "switch_count"),
+])
+def test_a_retired_result_attribute_is_one_line_naming_its_successor(old, new):
+    from gtsctl.simulation.response import time_response
+
+    resp = time_response([0.0, 1.0], [[2, 2], [0, 0], [10, 10], [0, 0]], {"tau": [0.0, 0.0]}, r=2.0)
+    with pytest.raises(AttributeError) as info:
+        getattr(resp, old)
+    assert f"it is now {new}" in str(info.value) and "\n" not in str(info.value)
+    with pytest.raises(TypeError, match=r"metrics is a property now .*res\.metrics\['settling_time'\]"):
+        resp.metrics()  # the old method form

@@ -214,7 +214,8 @@ class BatchResult:
     x : ndarray, shape (N, 4, n)
         States per run (NaN after a failure).
     outputs : dict of str -> ndarray, shape (N, n)
-        As :class:`gtsctl.simulation.fastpath.FastResult.outputs` (``tau`` [N m], ``mode``, ...).
+        Output rows by name, one row per run: ``tau`` [N m], ``fl_status``, ``q`` [rad], ``T_mesh`` [N m],
+        ``mode``, ``z1..z4`` (as ``batch[i].outputs``).
     status : ndarray of int, shape (N,)
         0 for a completed run; else its failure code, named by
         :data:`gtsctl.simulation.status.STATUS_NAMES` (the same codes for both engines).

@@ -193,7 +193,7 @@ def _exact_failure_message(status: int, t_stop: float, rtol: float, atol: float,
 
 def _simulate_exact(loop, x, t_eval, r, rtol, atol, max_steps, backend):
     """(raw run, back end, event timeline) of ``loop`` from x on t_eval, event-exact (the engine on
-    ``backend``); :meth:`~gtsctl.simulation.fastpath.FastClosedLoop.simulate` makes the FastResult (so
+    ``backend``); :meth:`~gtsctl.simulation.fastpath.FastClosedLoop.simulate` makes the GtsResponse (so
     this module does not import the fast path: no circle, ``tests/test_layout.py``)."""
     kind = resolve_backend(backend)
     raw = run_gts(gts_model(loop.plant), _loop_data(loop, r), x, t_eval, float(t_eval[0]), float(t_eval[-1]),
@@ -345,7 +345,7 @@ def _first_bad_torque(out) -> int:
 def _simulate_state_decided(loop, x, t_eval, r, rtol, atol, max_steps, backend):
     """(RawRun, back end) of ``loop`` from x on t_eval, state-decided (``engine='ivp'``): the one-mode
     declaration of :mod:`gtsctl.simulation.hybrid.state_decided` on the engine of ``backend``
-    (FastClosedLoop.simulate builds the FastResult: this module does not import fastpath)."""
+    (FastClosedLoop.simulate builds the GtsResponse: this module does not import fastpath)."""
     from gtsctl.simulation.hybrid.state_decided import STATE_DECIDED, loop_data
 
     kind = resolve_backend(backend)
