@@ -367,7 +367,7 @@ class BatchResult:
         ``dense_metrics=True`` (``metrics_from`` says so), else the samples'; the switch and
         event counts of the engine (a batch keeps no timeline: ``events`` is None).
         """
-        from gtsctl.simulation.response import _run_metrics, time_response
+        from gtsctl.simulation.response import time_response
         from gtsctl.simulation.status import STATUS_NAMES
 
         integer("i", i)
@@ -377,23 +377,20 @@ class BatchResult:
         engine = "events" if self.switch_count is not None else "ivp"
         status = STATUS_NAMES[int(self.status[i])]
         message = next((m for m in self.messages if m.startswith(f"run {i}: ")), None)
-        resp = time_response(self.t, self.x[i], {k: v[i] for k, v in self.outputs.items()}, r=float(self.r[i]),
+        update = {} if self.event_count is None else {"events": int(self.event_count[i])}
+        if self.dense_metrics is not None and status == "ok":
+            ts = float(self.dense_metrics["settling_time"][i])
+            update |= {"settling_time": None if math.isnan(ts) else ts,
+                       "max_abs_tau": float(self.dense_metrics["peak_torque"][i]),
+                       "metrics_from": "solution (overshoot: output samples)"}
+        return time_response(self.t, self.x[i], {k: v[i] for k, v in self.outputs.items()}, r=float(self.r[i]),
                              scenario=f"run {i} of a {self.scenario}", sysname=f"batch_run_{i}", engine=engine,
                              backend="numba", status=status, message=message,
                              switch_count=None if self.switch_count is None else int(self.switch_count[i]),
                              stats={"nfev": int(self.nfev[i])}, loop=self.loop,
                              plant="" if self.loop is None else self.loop.plant,
-                             friction="" if self.loop is None else self.loop.friction, controller="fl")
-        m = _run_metrics(resp)
-        if self.event_count is not None:
-            m["events"] = int(self.event_count[i])
-        if self.dense_metrics is not None and resp.ok:
-            ts = float(self.dense_metrics["settling_time"][i])
-            m |= {"settling_time": None if math.isnan(ts) else ts,
-                  "max_abs_tau": float(self.dense_metrics["peak_torque"][i]),
-                  "metrics_from": "solution (overshoot: output samples)"}
-        resp._metrics = m
-        return resp
+                             friction="" if self.loop is None else self.loop.friction, controller="fl",
+                             metrics_update=update)
 
     def _response(self):
         """The batch as one multi-trace GtsResponse (traces ``run 0 .. run N-1``), for the plot and the table."""

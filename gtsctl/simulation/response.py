@@ -40,7 +40,7 @@ import numpy as np
 
 from gtsctl.errors import GtsctlTypeError
 from gtsctl.models.registry import STATE_NAMES  # the plant states of every time response (eq. 16)
-from gtsctl.simulation.response_plot import _panels, plot_response
+from gtsctl.simulation.response_plot import plot_response
 
 __all__ = ["STATE_NAMES", "Event", "Metrics", "Signals", "GtsResponse", "time_response", "plot_response", "sampled_switches",
            "RETIRED_ATTRIBUTES"]
@@ -242,6 +242,9 @@ class GtsResponse:
     setup : dict
         The controller's settings for :meth:`summary` (``poles``, ``tau_max``, ``open_loop_torque``).
 
+    ``metrics`` (a mapping) replaces the metrics computed from the run; ``metrics_update``
+    replaces some of them (a batch run's values from the dense solution).
+
     See Also
     --------
     time_response : builds one from arrays.
@@ -265,7 +268,8 @@ class GtsResponse:
                  backend: str = "", status: str = "ok", events: Sequence | None = None,
                  switch_count: int | None = None, stats: Mapping | None = None, r: float | None = None,
                  dense=None, knots=None, plant: str = "", friction: str = "", controller: str = "", x0=None,
-                 loop: Any = None, detection: Any = None, setup: Mapping | None = None):
+                 loop: Any = None, detection: Any = None, setup: Mapping | None = None,
+                 metrics_update: Mapping | None = None):
         self.t = np.asarray(time, dtype=float)
         self.y = np.asarray(outputs, dtype=float)
         self.x = None if states is None else np.asarray(states, dtype=float)
@@ -295,6 +299,8 @@ class GtsResponse:
                             if "mode" in self.output_labels and not self.ntraces else None)
         self.switch_count = switch_count
         self._metrics = dict(metrics) if metrics is not None else None
+        if metrics_update:  # values the caller knows better (a batch run's dense-solution metrics)
+            self._metrics = {**self.metrics, **metrics_update}
 
     # -- python-control's names -------------------------------------------------------
     @property
@@ -526,21 +532,7 @@ class GtsResponse:
         -----
         Mode-changing events are drawn as grey lines on the ``mode`` panel.
         """
-        if signals is None and self.detection is not None:
-            signals = ("q",)
-        cplt = plot_response(self, ax=ax, signals=signals)
-        names = _panels(self, signals)
-        axes = cplt.axes[:, 0]
-        if "mode" in names[:len(axes)] and self.events:
-            a = axes[names.index("mode")]
-            for e in self.events:
-                if e.old_mode != e.new_mode:
-                    a.axvline(e.t, color="0.8", lw=0.5, zorder=0)
-        if "q" in names[:len(axes)] and self.cycle is not None:
-            a = axes[names.index("q")]
-            a.axvspan(self.cycle.t_start, self.cycle.t_end, color="0.9", zorder=0)
-            a.axhline(self.cycle.mean, color="k", lw=0.5, ls=":")
-        return cplt
+        return plot_response(self, ax=ax, signals=signals)
 
     # -- reprs ------------------------------------------------------------------------
     def _facts(self) -> dict:
@@ -691,7 +683,8 @@ def time_response(t, states, outputs: Mapping[str, np.ndarray], *, r=None,
     **run
         The run's other attributes (``engine``, ``backend``, ``status``, ``events``, ``stats``,
         ``dense``, ``knots``, ``plant``, ``friction``, ``controller``, ``x0``, ``loop``,
-        ``detection``, ``setup``, ``switch_count``, ``message``; see :class:`GtsResponse`).
+        ``detection``, ``setup``, ``switch_count``, ``message``, ``metrics_update``; see
+        :class:`GtsResponse`).
 
     Returns
     -------

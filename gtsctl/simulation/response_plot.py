@@ -41,9 +41,11 @@ def plot_response(resp, ax=None, signals: Sequence[str] | None = None):
         None: a new figure with one stacked panel per signal (shared time axis).  One Axes:
         the first signal only.  A sequence: its first ``len(ax)`` signals.
     signals : sequence of str, optional
-        Output names, one panel each (default ``theta_l, tau, mode``, those present).
-        ``theta_l`` is drawn with the reference r (dashed); ``mode`` as steps with the
-        mode names of :func:`gtsctl.models.dynamics.describe_mode` as tick labels.
+        Output names, one panel each (default ``theta_l, tau, mode``, those present; ``q``
+        for a run with a cycle detection, the measured periods shaded).  ``theta_l`` is
+        drawn with the reference r (dashed); ``mode`` as steps with the mode names of
+        :func:`gtsctl.models.dynamics.describe_mode` as tick labels, the mode-changing
+        events as grey lines.
 
     Returns
     -------
@@ -72,6 +74,8 @@ def plot_response(resp, ax=None, signals: Sequence[str] | None = None):
     import control as ct
     import matplotlib.pyplot as plt
 
+    if signals is None and resp.detection is not None:
+        signals = ("q",)  # a PID loop: the cycle of q
     names = _panels(resp, signals)
     if ax is None:
         ratios = [2 if s == "mode" else 3 for s in names]
@@ -105,6 +109,15 @@ def plot_response(resp, ax=None, signals: Sequence[str] | None = None):
             for rv in np.unique(resp.u[0][..., 0]):
                 drawn.append(a.axhline(rv, color="k", ls="--", lw=0.8, label=f"r = {rv:g} rad"))
         lines[k, 0] = drawn
+    if "mode" in names and resp.events:  # mode-changing events as grey lines
+        a = axes[names.index("mode")]
+        for e in resp.events:
+            if e.old_mode != e.new_mode:
+                a.axvline(e.t, color="0.8", lw=0.5, zorder=0)
+    if "q" in names and resp.cycle is not None:  # the periods measured, shaded; the cycle's mean
+        a = axes[names.index("q")]
+        a.axvspan(resp.cycle.t_start, resp.cycle.t_end, color="0.9", zorder=0)
+        a.axhline(resp.cycle.mean, color="k", lw=0.5, ls=":")
     axes[0].set_title(resp.scenario, fontsize="medium")
     legend = None
     if "theta_l" in names[:1] and (resp.ninputs or (resp.ntraces and resp.ntraces <= 8)):
