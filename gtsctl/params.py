@@ -301,7 +301,7 @@ def load_params(path: str | Path | None = None, preset: str = "table1") -> Gearb
     if str(path) == "":
         raise GtsctlInputError("parameter file '' is an empty path")
     path = Path(path)
-    text = _read_param_file(path)
+    text = read_param_file(path)
     try:
         values = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -313,7 +313,7 @@ MAX_PARAM_FILE_BYTES = 1 << 20
 """Largest parameter file or sweep spec read [bytes] (1 MiB; Table 1 as TOML is ~300 bytes)."""
 
 
-def _read_param_file(path: Path, what: str = "parameter file") -> str:
+def read_param_file(path: Path, what: str = "parameter file") -> str:
     """The text of a small input file: a regular file of at most :data:`MAX_PARAM_FILE_BYTES`, UTF-8.
 
     A FIFO would block the read and ``/dev/zero`` never ends, so only regular files are

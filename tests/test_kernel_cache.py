@@ -165,7 +165,7 @@ def test_the_notice_is_one_line_and_silent_on_a_cached_dispatcher(monkeypatch):
         pass
     lines = out.getvalue().splitlines()
     assert len(lines) == 1 and "once per install" in lines[0] and lines[0].endswith(" s")
-    monkeypatch.setattr(kernel_cache, "_is_cached", lambda d: True)
+    monkeypatch.setattr(kernel_cache, "is_cached", lambda d: True)
     quiet = io.StringIO()
     with kernel_cache.compile_notice(object(), "event engine", stream=quiet):
         pass

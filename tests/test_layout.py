@@ -230,6 +230,87 @@ def test_the_matchers_find_what_they_look_for():
     assert not _is_v_sw(ast.parse("(a1 - a2) / (b1 - b2)", mode="eval").body)
 
 
+# -- private names across modules (issue 23, item 4) ---------------------------------------------
+MAX_PRIVATE_REFERENCES = 10
+"""At most this many cross-module references to private names, each with a ``# private: why`` comment."""
+IN_FLUX = ("gtsctl.simulation.hybrid", "gtsctl.models.hybrid_gts")
+"""The compiled engine's internals, being reworked on another branch (GtsData/GtsConfig move to the model
+layer): their private references are not judged here until that lands (counted 15 at this writing:
+hybrid/compiled.py -> compile.py 5, hybrid/engine.py -> hybrid/stepper.py 7, hybrid/gts.py 3)."""
+
+
+def _private(name: str) -> bool:
+    return name.startswith("_") and not (name.startswith("__") and name.endswith("__"))
+
+
+def _private_references(tree: ast.Module, me: str, modules: set[str]) -> list[tuple[int, int, str, str]]:
+    """(first line, last line, module, name) of each private name of another gtsctl module that ``tree``
+    (the module ``me``) reaches: ``from gtsctl.x import _y`` and ``x._y`` with ``x`` bound to a module."""
+    package = me.rpartition(".")[0]
+    alias, out = {}, []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            alias.update({a.asname: a.name for a in node.names if a.asname and a.name.startswith("gtsctl")})
+        elif isinstance(node, ast.ImportFrom):
+            module = node.module or ""
+            if node.level:
+                base = package.split(".")[:len(package.split(".")) - node.level + 1]
+                module = ".".join(base + ([module] if module else []))
+            if not module.startswith("gtsctl"):
+                continue
+            for a in node.names:
+                if f"{module}.{a.name}" in modules:
+                    alias[a.asname or a.name] = f"{module}.{a.name}"
+                elif _private(a.name) and module != me:
+                    out.append((node.lineno, node.end_lineno, module, a.name))
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Attribute) and _private(node.attr):
+            chain, v = [], node.value
+            while isinstance(v, ast.Attribute):
+                chain.append(v.attr)
+                v = v.value
+            if not isinstance(v, ast.Name):
+                continue
+            head = alias.get(v.id, "gtsctl" if v.id == "gtsctl" else None)
+            target = ".".join([head, *reversed(chain)]) if head else None
+            if target in modules and target != me:
+                out.append((node.lineno, node.end_lineno, target, node.attr))
+    return out
+
+
+def _all_private_references():
+    modules = {_module_name(p) for p in SOURCES}
+    for path in SOURCES:
+        me = _module_name(path)
+        lines = path.read_text(encoding="utf-8").splitlines()
+        for first, last, module, name in _private_references(_tree(path), me, modules):
+            yield path, me, module, name, lines[max(0, first - 2):last]  # the statement and the line above
+
+
+def test_few_private_names_cross_a_module_boundary_and_each_says_why():
+    refs = [r for r in _all_private_references() if not r[1].startswith(IN_FLUX) and not r[2].startswith(IN_FLUX)]
+    unique = {(me, module, name) for _, me, module, name, _ in refs}
+    assert len(unique) <= MAX_PRIVATE_REFERENCES, "\n".join(sorted(f"{me} -> {module}.{name}"
+                                                               for me, module, name in unique))
+    silent = sorted({f"{_rel(path)}: {module}.{name}" for path, _, module, name, text in refs
+                     if not any("# private:" in line for line in text)})
+    assert not silent, "a private name of another module without '# private: why':\n" + "\n".join(silent)
+
+
+def test_the_private_reference_finder_finds_them():
+    src = ("from gtsctl.simulation import exact\nimport gtsctl.simulation.fastpath as fp\n"
+           "from gtsctl.simulation.events import _hidden, public\nfrom . import response\n"
+           "exact._x(); fp._y; response._z; exact.__name__; gtsctl.params._w; public._no\n")
+    modules = {"gtsctl.simulation.exact", "gtsctl.simulation.fastpath", "gtsctl.simulation.events",
+               "gtsctl.simulation.response", "gtsctl.params", "gtsctl.simulation.batch"}
+    found = {(m, n) for _, _, m, n in _private_references(ast.parse(src), "gtsctl.simulation.batch", modules)}
+    assert found == {("gtsctl.simulation.events", "_hidden"), ("gtsctl.simulation.exact", "_x"),
+                     ("gtsctl.simulation.fastpath", "_y"), ("gtsctl.simulation.response", "_z"),
+                     ("gtsctl.params", "_w")}
+    # a module's own private names are not cross-module
+    assert not _private_references(ast.parse("from gtsctl.params import _own"), "gtsctl.params", modules)
+
+
 # -- size -------------------------------------------------------------------------------------------
 @pytest.mark.parametrize("path", SOURCES, ids=_rel)
 def test_modules_are_short_or_say_why(path):

@@ -196,7 +196,7 @@ def expected_intervals(t, tau, params: GearboxParams = TABLE1, *, plant: str = "
     >>> all(v["relative"] < 0.05 for v in e.values())
     True
     """
-    from gtsctl.identify.fit import _Problem, default_free, simulate_record
+    from gtsctl.identify.fit import FitProblem, default_free, simulate_record
 
     free = tuple(default_free(plant, friction) if free is None else free)
     t = np.asarray(t, dtype=float)
@@ -210,7 +210,7 @@ def expected_intervals(t, tau, params: GearboxParams = TABLE1, *, plant: str = "
     sigma = 2 * np.pi / int(counts) / math.sqrt(12.0)
     s0 = np.array([getattr(params, n) for n in free])
     scale = np.where(s0 != 0, np.abs(s0), 1.0)
-    problem = _Problem(nominal, plant, friction, hold, params, free, scale, np.full(len(outputs), 1.0 / sigma),
+    problem = FitProblem(nominal, plant, friction, hold, params, free, scale, np.full(len(outputs), 1.0 / sigma),
                        np.zeros(4))
     J = problem.jac(s0 / scale) / scale
     cov = np.linalg.pinv(J.T @ J, hermitian=True)

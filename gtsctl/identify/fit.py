@@ -150,7 +150,7 @@ def simulate_record(record: Record, param_sets, *, plant: str = "physical", fric
                      on_error="record")
 
 
-class _Problem:
+class FitProblem:
     """The residual and its Jacobian in the scaled parameters u (p_i = scale_i u_i), with a cache
     so that least_squares' fun(u) then jac(u) at one point cost one batch."""
 
@@ -285,7 +285,7 @@ def fit_record(record: Record, *, plant: str = "physical", friction: str | None 
     >>> [round(float(v) / 1e-3, 2) for v in res.estimate]       # Table 1: 1 and 2 mrad
     [1.0, 2.01]
     """
-    from gtsctl.identify.result import _build_result
+    from gtsctl.identify.result import build_result
 
     free = tuple(default_free(plant, friction) if free is None else free)
     _check_free(free, plant, friction)
@@ -307,7 +307,7 @@ def fit_record(record: Record, *, plant: str = "physical", friction: str | None 
     lower, upper = np.array(lo) / scale, np.array(hi) / scale
     std = np.array([np.std(record.measured[name]) for name in record.outputs])
     weights = 1.0 / np.where(std > 0.0, std, 1.0)
-    problem = _Problem(record, plant, friction, hold, start, free, scale, weights, x0)
+    problem = FitProblem(record, plant, friction, hold, start, free, scale, weights, x0)
     rng = np.random.default_rng(seed)
     starts = [s0 / scale]
     for _ in range(int(n_starts) - 1):  # log-uniform within the bounds where they are positive
@@ -336,5 +336,5 @@ def fit_record(record: Record, *, plant: str = "physical", friction: str | None 
         raise GtsctlNumericalError(f"the fit did not converge in its reweighted pass within {max_nfev} evaluations; "
                                    "raise --max-nfev")
     J = problem.jac(final.x)
-    return _build_result(problem, final, J, starts=len(starts), tried=tried, simulate_record=simulate_record,
+    return build_result(problem, final, J, starts=len(starts), tried=tried, simulate_record=simulate_record,
                          friction=_friction(problem.plant, problem.friction))

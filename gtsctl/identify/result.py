@@ -226,8 +226,8 @@ def identifiability_notes(free, estimate, stderr, corr, p, q, w, stuck) -> tuple
     return tuple(notes)
 
 
-def _build_result(problem, sol, J, starts: int = 1, tried=(), *, simulate_record, friction: str) -> FitResult:
-    """The :class:`FitResult` of a converged least-squares solution (private to the fit, which passes its
+def build_result(problem, sol, J, starts: int = 1, tried=(), *, simulate_record, friction: str) -> FitResult:
+    """The :class:`FitResult` of a converged least-squares solution (for the fit only, which passes its
     ``simulate_record`` and the friction's name: this module does not import the fit)."""
     from scipy import stats
 

@@ -15,8 +15,8 @@ from gtsctl.params import TABLE1, GearboxParams
 from gtsctl.systems.plants import DEFAULT_V_STICK
 from gtsctl.validation import shown
 from gtsctl.vocabulary import new_form
-from gtsctl.linearization.linearize import Linearization, _kernel_rhs, linearize, linearize_trim
-from gtsctl.linearization.realization import _fmt_complex
+from gtsctl.linearization.linearize import Linearization, kernel_rhs, linearize, linearize_trim
+from gtsctl.linearization.realization import format_complex
 
 __all__ = ['GapContactComparison', 'gap_vs_contact', 'gap_motor_trim']
 
@@ -65,12 +65,12 @@ def gap_motor_trim(plant: str, params: GearboxParams = TABLE1, *, omega_m: float
     p = params.vector()
     q = 0.5 * (params.alpha_r - params.alpha_l) if q is None else float(q)
     x = np.array([0.0, 0.0, q, float(omega_m)])
-    d0 = _kernel_rhs(plant, friction, x, 0.0, p, v_stick)[3]
-    d1 = _kernel_rhs(plant, friction, x, 1.0, p, v_stick)[3]
+    d0 = kernel_rhs(plant, friction, x, 0.0, p, v_stick)[3]
+    d1 = kernel_rhs(plant, friction, x, 1.0, p, v_stick)[3]
     if d1 == d0:
         raise GtsctlNumericalError(f"{plant} plant: omega_m' does not depend on tau at q = {shown(q)} rad")
     tau = -d0 / (d1 - d0)
-    if abs(_kernel_rhs(plant, friction, x, tau, p, v_stick)[3]) > 1e-9 * (1.0 + abs(d0)):
+    if abs(kernel_rhs(plant, friction, x, tau, p, v_stick)[3]) > 1e-9 * (1.0 + abs(d0)):
         raise GtsctlNumericalError(f"{plant} plant: omega_m' is not affine in tau at q = {shown(q)} rad")
     return x, float(tau)
 
@@ -117,15 +117,15 @@ class GapContactComparison:
         lines = [f"GapContactComparison({self.plant}/{self.friction})"]
         for r in self.rows():
             tf = "theta_l/tau = 0 (no response)" if not r["responds"] else \
-                f"poles {_fmt_complex(r['poles'])}, zeros {_fmt_complex(r['zeros'])}, gain {r['gain']:.6g}"
-            lines.append(f"  {r['case']:8s} eig {_fmt_complex(r['eigenvalues'])}; {tf}")
+                f"poles {format_complex(r['poles'])}, zeros {format_complex(r['zeros'])}, gain {r['gain']:.6g}"
+            lines.append(f"  {r['case']:8s} eig {format_complex(r['eigenvalues'])}; {tf}")
         return "\n".join(lines)
 
     def _repr_html_(self) -> str:
         rows = {}
         for r in self.rows():
             rows[r["case"]] = ("theta_l/tau = 0 (no response)" if not r["responds"] else
-                               f"poles {_fmt_complex(r['poles'])}, gain {r['gain']:.6g}")
+                               f"poles {format_complex(r['poles'])}, gain {r['gain']:.6g}")
         return html_summary(f"{self.plant} ({self.friction}): gap vs contact", rows)
 
     def plot(self, ax=None):

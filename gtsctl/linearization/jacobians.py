@@ -24,7 +24,7 @@ __all__ = ['analytic_jacobian', 'numeric_jacobian', 'NUMERIC_REL_STEP', 'NUMERIC
 # --------------------------------------------------------------------------------------
 # analytic Jacobians
 # --------------------------------------------------------------------------------------
-def _friction_code(friction: str) -> int:
+def friction_code(friction: str) -> int:
     return dyn.FRICTION_CODES[friction]
 
 
@@ -87,7 +87,7 @@ def _smooth_jac(x, tau, p: ParamVector):
     return A, np.array([0.0, 0.0, 0.0, 1.0 / Binert]), K * dq, 0.0
 
 
-def _hybrid4_contact(x, tau, p: ParamVector) -> bool:
+def hybrid4_in_contact(x, tau, p: ParamVector) -> bool:
     return bool(int(dyn.hybrid4_out(x, tau, p)[2]) & dyn.MODE_CONTACT)
 
 
@@ -144,9 +144,9 @@ def analytic_jacobian(
     p = params.vector()
     x = np.asarray(x, dtype=float)
     if plant == "physical":
-        A, b, cT, dT = _physical_jac(x, tau, p, _friction_code(friction), v_stick)
+        A, b, cT, dT = _physical_jac(x, tau, p, friction_code(friction), v_stick)
     elif plant == "hybrid4":
-        A, b, cT, dT = _hybrid4_jac(x, tau, p, _hybrid4_contact(x, tau, p) if contact is None else contact)
+        A, b, cT, dT = _hybrid4_jac(x, tau, p, hybrid4_in_contact(x, tau, p) if contact is None else contact)
     else:
         A, b, cT, dT = _smooth_jac(x, tau, p)
     C = np.vstack([np.eye(4), [-p.k_g, 0.0, 1.0, 0.0], cT])

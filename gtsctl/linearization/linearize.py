@@ -75,11 +75,11 @@ from gtsctl.params import TABLE1, GearboxParams
 from gtsctl.validation import choice, instance, real_scalar, real_vector, shown
 from gtsctl.vocabulary import new_form, retired
 from gtsctl.systems.plants import DEFAULT_V_STICK, STATE_NAMES, make_plant
-from gtsctl.linearization.jacobians import _friction_code, _hybrid4_contact, analytic_jacobian  # noqa: F401
+from gtsctl.linearization.jacobians import friction_code, hybrid4_in_contact, analytic_jacobian  # noqa: F401
 from gtsctl.linearization.jacobians import (NUMERIC_CHECK_RTOL, NUMERIC_REL_STEP, compare_numeric,  # noqa: F401
                                             numeric_jacobian, require_finite, require_resolved)
-from gtsctl.linearization.realization import TauToThetaL, _fmt_complex, _snap, tau_to_theta_l  # noqa: F401
-from gtsctl.linearization.switching import _Surface, _surfaces, smooth_ts_zero  # noqa: F401
+from gtsctl.linearization.realization import TauToThetaL, format_complex, snap_to_zero, tau_to_theta_l  # noqa: F401
+from gtsctl.linearization.switching import Surface, surfaces_near, smooth_ts_zero  # noqa: F401
 
 __all__ = ["LIN_OUTPUTS", "DEFAULT_BAND", "JACOBIANS", "linearize", "linearize_trim", "LinearModel", "Linearization"]
 
@@ -146,7 +146,7 @@ class LinearModel:
     def eigenvalues(self) -> np.ndarray:
         """Eigenvalues of A [1/s], sorted by real then imaginary part (parts below 1e-12 ||A|| -> 0)."""
         A = np.asarray(self.sys.A, dtype=float)
-        ev = _snap(np.linalg.eigvals(A), 1e-12 * max(np.linalg.norm(A, 2), 1.0))
+        ev = snap_to_zero(np.linalg.eigvals(A), 1e-12 * max(np.linalg.norm(A, 2), 1.0))
         return ev[np.lexsort((ev.imag, ev.real))]
 
     def transfer(self) -> TauToThetaL:
@@ -333,7 +333,7 @@ class Linearization:
         x = ", ".join(f"{n}={v:.6g}" for n, v in zip(STATE_NAMES, self.states))
         head = f"Linearization({self.plant}/{self.friction}, {self.jacobian}, at {x}, tau={self.tau:.6g} N m, {self.mode}"
         if self.model is not None:
-            return head + f"; eigenvalues {_fmt_complex(self.eigenvalues)})"
+            return head + f"; eigenvalues {format_complex(self.eigenvalues)})"
         return head + f"; NOT differentiable: {'; '.join(self.nondifferentiable)}; sides: {', '.join(self.one_sided)})"
 
     def _repr_html_(self) -> str:
@@ -341,7 +341,7 @@ class Linearization:
                 "state": ", ".join(f"{n} = {v:.6g}" for n, v in zip(STATE_NAMES, self.states)),
                 "tau [N m]": f"{self.tau:.6g}", "mode": self.mode}
         if self.model is not None:
-            rows["eigenvalues"] = _fmt_complex(self.eigenvalues)
+            rows["eigenvalues"] = format_complex(self.eigenvalues)
         else:
             rows["NOT differentiable"] = "; ".join(self.nondifferentiable)
             rows["one-sided models"] = ", ".join(self.one_sided)
@@ -359,9 +359,9 @@ def _check_point(x, tau) -> tuple[np.ndarray, float]:
     return arr, real_scalar("tau", tau)  # [N m]
 
 
-def _kernel_rhs(plant, friction, x, tau, p, v_stick):
+def kernel_rhs(plant, friction, x, tau, p, v_stick):
     if plant == "physical":
-        return np.array(dyn.physical_rhs(x, tau, p, _friction_code(friction), v_stick), dtype=float)
+        return np.array(dyn.physical_rhs(x, tau, p, friction_code(friction), v_stick), dtype=float)
     if plant == "hybrid4":
         return np.array(dyn.hybrid4_rhs(x, tau, p), dtype=float)
     return np.array(dyn.smooth_rhs(x, tau, p), dtype=float)
@@ -371,13 +371,13 @@ def _side_drift(plant, friction, x, tau, contact, params, v_stick):
     """Vector field on a side; for a forced hybrid4 mode, from that mode's kernel."""
     p = params.vector()
     if contact is None or plant != "hybrid4":
-        return _kernel_rhs(plant, friction, x, tau, p, v_stick)
+        return kernel_rhs(plant, friction, x, tau, p, v_stick)
     if contact:
         acc = float(dyn.hybrid4_contact_torque(x, tau, p)[0])
         return np.array([x[1], acc / p.k_g, x[3], acc])
     free = np.array(x, dtype=float)                      # the backlash rule does not depend on q:
     free[2] = 0.5 * (p.alpha_r - p.alpha_l) + p.k_g * free[0]   # evaluate it mid-gap
-    return _kernel_rhs(plant, friction, free, tau, p, v_stick)
+    return kernel_rhs(plant, friction, free, tau, p, v_stick)
 
 
 def _ss(A, B, C, D, name):
@@ -471,7 +471,7 @@ def linearize(
         return LinearModel(label, np.array(xs), float(ts), drift, _ss(A, B, C, D, f"{plant}_lin{('_' + label) if label else ''}"))
 
     with np.errstate(over="ignore", invalid="ignore"):  # an overflow is reported below, not warned
-        xdot = _kernel_rhs(plant, friction, x, tau, p, v_stick)
+        xdot = kernel_rhs(plant, friction, x, tau, p, v_stick)
     require_finite("the vector field xdot", plant, x, tau, xdot)
     with np.errstate(over="ignore", invalid="ignore"):
         analytic_centre = analytic_model(x, tau, None, "")
@@ -480,7 +480,7 @@ def linearize(
         centre = analytic_centre
     else:
         sys = make_plant(plant, params, **({"friction": friction, "v_stick": v_stick} if plant == "physical" else {}))
-        out_fun = {"physical": lambda xx, tt: dyn.physical_out(xx, tt, p, _friction_code(friction), v_stick),
+        out_fun = {"physical": lambda xx, tt: dyn.physical_out(xx, tt, p, friction_code(friction), v_stick),
                    "hybrid4": lambda xx, tt: dyn.hybrid4_out(xx, tt, p),
                    "smooth": lambda xx, tt: dyn.smooth_out(xx, tt, p)}[plant]
 
@@ -499,15 +499,15 @@ def linearize(
         centre = LinearModel("", x.copy(), tau, xdot, _ss(A, B, C[:6], D[:6], f"{plant}_lin"))
 
     reasons: list[str] = []
-    flagged: list[_Surface] = []
-    for surf in _surfaces(plant, friction, x, tau, params, v_stick, band):
+    flagged: list[Surface] = []
+    for surf in surfaces_near(plant, friction, x, tau, params, v_stick, band):
         models = [analytic_model(*side.move(x, tau, None), side.label) for side in surf.sides]
         if all(_same(centre, m) for m in models):
             continue  # the pieces agree here: differentiable after all
         reasons.append(surf.reason)
         flagged.append(surf)
 
-    out_mode = {"physical": lambda: dyn.physical_out(x, tau, p, _friction_code(friction), v_stick),
+    out_mode = {"physical": lambda: dyn.physical_out(x, tau, p, friction_code(friction), v_stick),
                 "hybrid4": lambda: dyn.hybrid4_out(x, tau, p),
                 "smooth": lambda: dyn.smooth_out(x, tau, p)}[plant]()[2]
     common = dict(plant=plant, friction=friction, jacobian=jacobian, states=x, tau=tau, xdot=xdot,

@@ -83,8 +83,8 @@ class TauToThetaL:
         return f"theta_l/tau = ({_poly_str(num)}) / ({_poly_str(den)})  [rad/(N m)]"
 
     def __repr__(self) -> str:
-        return (f"TauToThetaL(order={self.order}, poles={_fmt_complex(self.poles)}, "
-                f"zeros={_fmt_complex(self.zeros)}, gain={self.gain:.6g})")
+        return (f"TauToThetaL(order={self.order}, poles={format_complex(self.poles)}, "
+                f"zeros={format_complex(self.zeros)}, gain={self.gain:.6g})")
 
 
 def _poly_str(c: np.ndarray) -> str:
@@ -99,11 +99,11 @@ def _poly_str(c: np.ndarray) -> str:
     return " + ".join(terms).replace("+ -", "- ") or "0"
 
 
-def _fmt_complex(z: np.ndarray) -> str:
+def format_complex(z: np.ndarray) -> str:
     return "[" + ", ".join(f"{v.real:.6g}" + (f"{v.imag:+.6g}j" if v.imag else "") for v in np.asarray(z)) + "]"
 
 
-def _snap(values, atol: float) -> np.ndarray:
+def snap_to_zero(values, atol: float) -> np.ndarray:
     """Round real/imaginary parts below ``atol`` to exact zeros (eigenvalue rounding noise)."""
     z = np.asarray(values, dtype=complex).reshape(-1)
     return np.where(np.abs(z.real) <= atol, 0.0, z.real) + 1j * np.where(np.abs(z.imag) <= atol, 0.0, z.imag)
@@ -153,9 +153,9 @@ def tau_to_theta_l(sys: ct.StateSpace, tol: float = 1e-10) -> TauToThetaL:
         tf = ct.tf([d], [1.0])
         return TauToThetaL(tf, np.array([], complex), np.array([], complex), d, 0)
     scale = max(np.linalg.norm(A2, 2), 1.0)
-    poles = _snap(np.linalg.eigvals(A2), 1e-12 * scale)
+    poles = snap_to_zero(np.linalg.eigvals(A2), 1e-12 * scale)
     minimal = ct.ss(A2, b2.reshape(n, 1), c2.reshape(1, n), [[d]])
-    zeros = _snap([z for z in minimal.zeros() if np.isfinite(z) and abs(z) < 1e8 * scale], 1e-12 * scale)
+    zeros = snap_to_zero([z for z in minimal.zeros() if np.isfinite(z) and abs(z) < 1e8 * scale], 1e-12 * scale)
     r = n - len(zeros)
     gain = d if r == 0 else float(c2 @ np.linalg.matrix_power(A2, r - 1) @ b2)
     tf = ct.zpk(zeros, poles, gain) if gain != 0.0 else ct.tf([0.0], [1.0])

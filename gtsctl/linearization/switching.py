@@ -27,7 +27,7 @@ class _Side:
 
 
 @dataclasses.dataclass(frozen=True)
-class _Surface:
+class Surface:
     reason: str
     sides: tuple[_Side, ...]
 
@@ -89,24 +89,24 @@ def _force_contact(flag: bool):
 
 
 def _cluster(value: float, candidates: list[tuple[float, str]], reach: float, step: float, name: str,
-             make_move: Callable) -> _Surface | None:
+             make_move: Callable) -> Surface | None:
     """One surface for all candidate switching values within ``reach`` of ``value``."""
     near = sorted((v, sym, why) for v, sym, why in candidates if abs(value - v) <= reach)
     if not near:
         return None
     (lo, lo_sym, _), (hi, hi_sym, _) = near[0], near[-1]
     reason = "; ".join(f"{why} ({name} = {value:.6g}, within {reach:.2g} of {v:.6g})" for v, _, why in near)
-    return _Surface(reason, (_Side(f"{name}<{lo_sym}", make_move(lo - step)),
+    return Surface(reason, (_Side(f"{name}<{lo_sym}", make_move(lo - step)),
                              _Side(f"{name}>{hi_sym}", make_move(hi + step))))
 
 
-def _surfaces(plant: str, friction: str, x: np.ndarray, tau: float, params: GearboxParams,
-              v_stick: float, band: float) -> list[_Surface]:
+def surfaces_near(plant: str, friction: str, x: np.ndarray, tau: float, params: GearboxParams,
+                  v_stick: float, band: float) -> list[Surface]:
     p = params.vector()
     k_g = p.k_g
     q = x[2] - k_g * x[0]
     reach_q = band * (1.0 + k_g)      # ||ds/dx||_1 of s = q - const
-    out: list[_Surface] = []
+    out: list[Surface] = []
     if plant in ("physical", "hybrid4"):
         cands = [(p.alpha_r, "alpha_r", "q = alpha_r: right corner of the exact dead zone (eq. 2)"),
                  (-p.alpha_l, "-alpha_l", "q = -alpha_l: left corner of the exact dead zone (eq. 2)")]
@@ -135,7 +135,7 @@ def _surfaces(plant: str, friction: str, x: np.ndarray, tau: float, params: Gear
             sides = s.sides
             if abs(applied) <= p.F_s:
                 sides = sides + (_Side("stuck", _set_w(0.0)),)
-            out.append(_Surface(s.reason, sides))
+            out.append(Surface(s.reason, sides))
     if plant == "hybrid4" and (q >= p.alpha_r - reach_q or q <= -p.alpha_l + reach_q):
         T = float(dyn.hybrid4_contact_torque(x, tau, p)[1])
         Jr = dyn.rigid_pair_inertia(p)
@@ -143,7 +143,7 @@ def _surfaces(plant: str, friction: str, x: np.ndarray, tau: float, params: Gear
         fw = max(abs(p.b1), abs(p.b2))
         grad = Jlr / Jr + abs(p.c_l / k_g - Jlr * p.c_l / (k_g * Jr)) + Jlr * fw / Jr
         if abs(T) <= band * grad:
-            out.append(_Surface(
+            out.append(Surface(
                 f"T_mesh = 0 on a flank: hybrid4 contact <-> release (constraint torque {T:.3g} N m, "
                 f"within {band * grad:.2g})",
                 (_Side("contact", _force_contact(True)), _Side("released", _force_contact(False)))))

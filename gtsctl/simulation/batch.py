@@ -190,16 +190,16 @@ def run_chunk(task: BatchTask) -> ChunkResult:
     >>> int(batch.switch_count[1])                             # r = 2: the paper run, 3 switches (README)
     3
     """
-    from gtsctl.simulation.exact import _exact_chunk, _state_decided_chunk
+    from gtsctl.simulation.exact import exact_chunk, state_decided_chunk
     from gtsctl.simulation.hybrid.gts import resolve_backend
 
     if resolve_backend("auto") != "numba":
         raise GtsctlNumericalError("batch runs need numba (pip install 'gtsctl[fast]'); "
                                    "loop over FastClosedLoop.simulate for the scipy fallback")
     if task.engine == "events":
-        X, OUT, stats, t_stop, dense = _exact_chunk(task)
+        X, OUT, stats, t_stop, dense = exact_chunk(task)
         return ChunkResult(x=X, out=OUT, stats=stats, t_stop=t_stop, first_index=task.first_index, dense=dense)
-    X, OUT, stats, t_stop = _state_decided_chunk(task)  # the one-mode declaration on the same engine
+    X, OUT, stats, t_stop = state_decided_chunk(task)  # the one-mode declaration on the same engine
     return ChunkResult(x=X, out=OUT, stats=stats, t_stop=t_stop, first_index=task.first_index)
 
 
@@ -654,10 +654,10 @@ def run_batch(
             raise GtsctlInputError("controller=TabulatedInput needs engine='events' (the sample instants are events) "
                                    "and no dense_metrics (they judge the FL loop's reference step)")
     if engine == "ivp":
-        exact._warn_state_decided(loop.plant, loop.friction, f"run_batch(FastClosedLoop(plant={loop.plant!r}))")
+        exact.warn_state_decided(loop.plant, loop.friction, f"run_batch(FastClosedLoop(plant={loop.plant!r}))")
     max_steps = fastpath.steps_of(max_nfev)  # the kernels count step attempts
-    fastpath._check_tolerances(rtol, atol, max_steps)
-    t_eval = fastpath._output_times(t_final, t_eval, "run_batch(loop, x0, r, t_final, *, t_eval=...)")
+    fastpath.check_tolerances(rtol, atol, max_steps)
+    t_eval = fastpath.run_output_times(t_final, t_eval, "run_batch(loop, x0, r, t_final, *, t_eval=...)")
     if controller is not None:
         table = controller.table(float(t_eval[0]))
 
@@ -696,7 +696,7 @@ def run_batch(
     stats = np.concatenate([c.stats for c in chunks])
     t_stop = np.concatenate([c.t_stop for c in chunks])
     status = stats[:, 0].astype(int)
-    why = exact._exact_failure_message  # one set of status codes, one wording, for both engines
+    why = exact.exact_failure_message  # one set of status codes, one wording, for both engines
     from gtsctl.simulation.hybrid.trouble import loop_stiffness_problem
 
     span = float(t_eval[-1] - t_eval[0])

@@ -369,16 +369,16 @@ def simulate_events(
     >>> round(float(res.states[0, -1]), 2)        # theta_l(10 s) [rad], r = 2
     2.0
     """
-    return _run_events(plant, controller, x0, t_final, params, friction=friction, t_eval=t_eval,
-                       method=method, rtol=rtol, atol=atol, max_step=max_step, sliding=sliding,
-                       max_event_rate=max_event_rate, event_burst=event_burst, on_chatter=on_chatter, refine=refine,
-                       max_nfev=max_nfev, state_limit=state_limit, backend=backend, outer_loop=outer_loop,
-                       outer_loop_x0=outer_loop_x0)[0]
+    return run_events(plant, controller, x0, t_final, params, friction=friction, t_eval=t_eval,
+                      method=method, rtol=rtol, atol=atol, max_step=max_step, sliding=sliding,
+                      max_event_rate=max_event_rate, event_burst=event_burst, on_chatter=on_chatter, refine=refine,
+                      max_nfev=max_nfev, state_limit=state_limit, backend=backend, outer_loop=outer_loop,
+                      outer_loop_x0=outer_loop_x0)[0]
 
 
-def _run_events(plant, controller, x0, t_final, params, *, friction, t_eval, method, rtol, atol, max_step,
-                sliding, max_event_rate, event_burst, on_chatter, refine, max_nfev, state_limit, backend, outer_loop,
-                outer_loop_x0):
+def run_events(plant, controller, x0, t_final, params, *, friction, t_eval, method, rtol, atol, max_step,
+               sliding, max_event_rate, event_burst, on_chatter, refine, max_nfev, state_limit, backend, outer_loop,
+               outer_loop_x0):
     """:func:`simulate_events` (arguments checked the same way), and what a caller needs beyond its result.
 
     Returns ``(result, raw, resample)``: the :class:`~gtsctl.simulation.response.GtsResponse`, the engine's
@@ -490,9 +490,9 @@ def _response(raw, timeline, message, label, plant, friction, controller, x0, t_
                          if isinstance(controller, FLFeedback) else None)
 
 
-_EVENT_DEFAULTS = {name: prm.default for name, prm in inspect.signature(simulate_events).parameters.items()
+EVENT_DEFAULTS = {name: prm.default for name, prm in inspect.signature(simulate_events).parameters.items()
                    if prm.kind is inspect.Parameter.KEYWORD_ONLY and name != "params"}
-"""The keyword defaults of :func:`simulate_events` (its signature), for :func:`_run_events`'s callers."""
+"""The keyword defaults of :func:`simulate_events` (its signature), for :func:`run_events`'s callers."""
 
 
 def _describe_controller(controller) -> str:

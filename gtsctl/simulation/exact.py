@@ -26,9 +26,9 @@ from gtsctl.simulation.hybrid.gts import GtsData, gts_config, gts_model, resolve
 
 __all__ = ["MAX_EVENT_RATE", "EVENT_BURST", "STATE_LIMIT", "unresolved_switch", "outer_loop_data",
            "OUTER_LOOP_INPUTS", "dense_trace"]
-# The engine calls behind FastClosedLoop.simulate, run_batch and simulate() (_simulate_exact,
-# _exact_chunk, _simulate_state_decided, _state_decided_chunk, _loop_data, _exact_failure_message,
-# _warn_state_decided) are private: only the package calls them, through those public entry points.
+# The engine calls behind FastClosedLoop.simulate, run_batch and simulate() (simulate_exact,
+# exact_chunk, simulate_state_decided, state_decided_chunk, _loop_data, exact_failure_message,
+# warn_state_decided) are private: only the package calls them, through those public entry points.
 
 MAX_EVENT_RATE = 1000.0
 EVENT_BURST = 50
@@ -157,7 +157,7 @@ def unresolved_switch(plant: str, friction: str) -> str | None:
     return None
 
 
-def _warn_state_decided(plant: str, friction: str, who: str) -> None:
+def warn_state_decided(plant: str, friction: str, who: str) -> None:
     """One warning line if ``who`` runs the state-decided integration on a plant it cannot resolve."""
     what = unresolved_switch(plant, friction)
     if what is not None:
@@ -172,7 +172,7 @@ def _loop_data(loop, r: float, p=None, pd=None) -> GtsData:
     return GtsData(loop.params.vector() if p is None else p, loop.design_params.vector() if pd is None else pd, c)
 
 
-def _exact_failure_message(status: int, t_stop: float, rtol: float, atol: float, max_steps: int,
+def exact_failure_message(status: int, t_stop: float, rtol: float, atol: float, max_steps: int,
                           detail: str = "", backend: str = "numba") -> str:
     """One line for an engine status, in the words of the fast path's messages."""
 
@@ -191,7 +191,7 @@ def _exact_failure_message(status: int, t_stop: float, rtol: float, atol: float,
     return run_failure_message(ST_DIVERGED, t_stop, rtol, atol, max_steps)
 
 
-def _simulate_exact(loop, x, t_eval, r, rtol, atol, max_steps, backend):
+def simulate_exact(loop, x, t_eval, r, rtol, atol, max_steps, backend):
     """(raw run, back end, event timeline) of ``loop`` from x on t_eval, event-exact (the engine on
     ``backend``); :meth:`~gtsctl.simulation.fastpath.FastClosedLoop.simulate` makes the GtsResponse (so
     this module does not import the fast path: no circle, ``tests/test_layout.py``)."""
@@ -200,7 +200,7 @@ def _simulate_exact(loop, x, t_eval, r, rtol, atol, max_steps, backend):
                   backend=kind, method="RK45", rtol=rtol, atol=atol, max_nfev=6 * int(max_steps) + 2,
                   max_event_rate=MAX_EVENT_RATE, event_burst=EVENT_BURST, state_limit=STATE_LIMIT)
     if raw.status != ST_OK:
-        raise GtsctlNumericalError(_exact_failure_message(raw.status, raw.t_stop, rtol, atol, max_steps, raw.detail,
+        raise GtsctlNumericalError(exact_failure_message(raw.status, raw.t_stop, rtol, atol, max_steps, raw.detail,
                                                          raw.backend))
     names = gts_model(loop.plant).guard_names
     events = tuple((t, old, new, names[g]) for t, old, new, g in raw.events)
@@ -266,12 +266,12 @@ def dense_trace(loop, x0, r: float, t_final: float, p, pd, rtol: float, atol: fl
         grid = metric_grid(raw.knots, 0.0, t_final)
         raw = run_gts(model, data, x, grid, 0.0, t_final, **kw)
     if raw.status != ST_OK:
-        raise GtsctlNumericalError(_exact_failure_message(raw.status, raw.t_stop, rtol, atol, max_steps, raw.detail,
+        raise GtsctlNumericalError(exact_failure_message(raw.status, raw.t_stop, rtol, atol, max_steps, raw.detail,
                                                          raw.backend))
     return DenseTrace(t=raw.t, theta_l=raw.x[0], omega_l=raw.x[1], tau=raw.out[0])
 
 
-def _exact_chunk(task):
+def exact_chunk(task):
     """(X, OUT, stats, t_stop, dense) of a batch task, event-exact on the compiled engine.
 
     ``stats`` rows are [status, nfev, switch count, segments, event count]; status 0 ok,
@@ -342,7 +342,7 @@ def _first_bad_torque(out) -> int:
     return int(np.argmax(bad)) if bad.any() else -1
 
 
-def _simulate_state_decided(loop, x, t_eval, r, rtol, atol, max_steps, backend):
+def simulate_state_decided(loop, x, t_eval, r, rtol, atol, max_steps, backend):
     """(RawRun, back end) of ``loop`` from x on t_eval, state-decided (``engine='ivp'``): the one-mode
     declaration of :mod:`gtsctl.simulation.hybrid.state_decided` on the engine of ``backend``
     (FastClosedLoop.simulate builds the GtsResponse: this module does not import fastpath)."""
@@ -361,15 +361,15 @@ def _simulate_state_decided(loop, x, t_eval, r, rtol, atol, max_steps, backend):
                   max_nfev=budget, max_event_rate=MAX_EVENT_RATE, event_burst=EVENT_BURST, state_limit=STATE_LIMIT,
                   refine=False)
     if raw.status != ST_OK:
-        raise GtsctlNumericalError(_exact_failure_message(raw.status, raw.t_stop, rtol, atol, max_steps, raw.detail,
+        raise GtsctlNumericalError(exact_failure_message(raw.status, raw.t_stop, rtol, atol, max_steps, raw.detail,
                                                          raw.backend))
     k = _first_bad_torque(raw.out)
     if k >= 0:
-        raise GtsctlNumericalError(_exact_failure_message(ST_DIVERGED, float(t_eval[k]), rtol, atol, max_steps))
+        raise GtsctlNumericalError(exact_failure_message(ST_DIVERGED, float(t_eval[k]), rtol, atol, max_steps))
     return raw, kind
 
 
-def _state_decided_chunk(task):
+def state_decided_chunk(task):
     """(X, OUT, stats, t_stop) of a batch task, state-decided on the compiled engine.
 
     ``stats`` rows are [status, nfev, accepted steps, rejected steps]; status 0 ok, else an

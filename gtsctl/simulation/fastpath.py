@@ -70,7 +70,7 @@ def steps_of(max_nfev: int) -> int:
     return max(1, (int(integer("max_nfev", max_nfev, minimum=1)) - 2) // 6)
 
 
-def _check_tolerances(rtol: float, atol: float, max_steps: int) -> None:
+def check_tolerances(rtol: float, atol: float, max_steps: int) -> None:
     rtol, atol = real_scalar("rtol", rtol), real_scalar("atol", atol)
     integer("max_steps", max_steps, minimum=1)
     if not (math.isfinite(rtol) and 1e-14 <= rtol < 1.0):
@@ -81,7 +81,7 @@ def _check_tolerances(rtol: float, atol: float, max_steps: int) -> None:
         raise GtsctlInputError(f"max_steps = {max_steps!r} must be a positive integer")
 
 
-def _output_times(t_final, t_eval, form: str) -> np.ndarray:
+def run_output_times(t_final, t_eval, form: str) -> np.ndarray:
     """The output times of a fast-path run (:func:`~gtsctl.validation.output_times`, the run
     starting at ``t_eval[0]``); a grid in ``t_final``'s place is the old form ``(x0, r, t)``."""
     if t_final is not None and np.ndim(t_final) == 1:
@@ -266,10 +266,10 @@ class FastClosedLoop:
 
         choice("engine", engine, ENGINES)
         choice("backend", backend, ("auto", "numba", "scipy"))
-        t_eval = _output_times(t_final, t_eval, "FastClosedLoop.simulate(x0, r, t_final, *, t_eval=...)")
+        t_eval = run_output_times(t_final, t_eval, "FastClosedLoop.simulate(x0, r, t_final, *, t_eval=...)")
         x = _state(x0)
         max_steps = steps_of(max_nfev)  # the kernels count step attempts
-        _check_tolerances(rtol, atol, max_steps)
+        check_tolerances(rtol, atol, max_steps)
         self.config(r)  # validates r
         from gtsctl.simulation.hybrid.trouble import loop_stiffness_problem
 
@@ -277,14 +277,14 @@ class FastClosedLoop:
         if stiff:  # as simulate(): before the run, not "the loop may be chattering" after it (issue 21)
             raise GtsctlNumericalError(stiff)
         if engine == "events":
-            raw, kind, events = exact._simulate_exact(self, x, t_eval, float(r), float(rtol), float(atol), int(max_steps),
+            raw, kind, events = exact.simulate_exact(self, x, t_eval, float(r), float(rtol), float(atol), int(max_steps),
                                                       backend)
             return _result(self, "events", t_eval, x, float(r), raw, kind, rtol, atol, events)
         if self.sign_at_rest != "zero":
             raise GtsctlInputError(f"sign_at_rest = {self.sign_at_rest!r} needs engine='events' (the state-decided "
                                    "loop never holds the motor at omega_m = 0)")
-        exact._warn_state_decided(self.plant, self.friction, f"FastClosedLoop(plant={self.plant!r}).simulate")
-        raw, kind = exact._simulate_state_decided(self, x, t_eval, float(r), float(rtol), float(atol), int(max_steps),
+        exact.warn_state_decided(self.plant, self.friction, f"FastClosedLoop(plant={self.plant!r}).simulate")
+        raw, kind = exact.simulate_state_decided(self, x, t_eval, float(r), float(rtol), float(atol), int(max_steps),
                                                   backend)
         return _result(self, "ivp", t_eval, x, float(r), raw, kind, rtol, atol, None)
 

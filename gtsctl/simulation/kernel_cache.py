@@ -317,7 +317,7 @@ def anchor(copies: Mapping[int, Any], graph: list, key: str, label: str) -> bool
     return True
 
 
-def _is_cached(dispatcher) -> bool:
+def is_cached(dispatcher) -> bool:
     """True if numba's disk cache holds an entry for ``dispatcher`` (it loads, not compiles)."""
     try:
         return os.path.exists(dispatcher._cache._cache_file._index_path)
@@ -357,7 +357,7 @@ def compile_notice(dispatcher, what: str, stream=None):
     >>> out.getvalue().startswith("gtsctl: compiling the event engine (once per install, about 30 s")
     True
     """
-    if _is_cached(dispatcher):
+    if is_cached(dispatcher):
         yield
         return
     stream = sys.stderr if stream is None else stream

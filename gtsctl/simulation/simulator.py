@@ -235,8 +235,8 @@ def _simulate_events(plant, params, x0, r, t_final, t_eval, poles, tau_max, fric
     else:
         law = float(open_loop_torque)
     loop_kw = {} if outer_loop is None else {"outer_loop": outer_loop, "outer_loop_x0": outer_loop_x0}
-    res, raw, resample = events._run_events(plant, law, x0, t_final, params, **{
-        **events._EVENT_DEFAULTS, "t_eval": t_eval, "friction": friction if plant == "physical" else None,
+    res, raw, resample = events.run_events(plant, law, x0, t_final, params, **{
+        **events.EVENT_DEFAULTS, "t_eval": t_eval, "friction": friction if plant == "physical" else None,
         "method": options.method, "rtol": options.rtol, "atol": options.atol, "max_step": options.max_step,
         "state_limit": STATE_LIMIT, **loop_kw})
     if not res.ok:
@@ -415,10 +415,10 @@ def simulate(
                                                 friction, design_params, controller, open_loop_torque, solver,
                                                 sign_at_rest, outer_loop, outer_loop_x0)
     else:
-        from gtsctl.simulation.exact import _warn_state_decided
+        from gtsctl.simulation.exact import warn_state_decided
         from gtsctl.systems.closed_loop import build_closed_loop
 
-        _warn_state_decided(plant, friction, context)
+        warn_state_decided(plant, friction, context)
         sys = build_closed_loop(plant, controller, params=params, poles=poles if controller == "fl" else PAPER_POLES,
                                 tau_max=tau_max, friction=friction, design_params=design_params,
                                 open_loop_torque=open_loop_torque)

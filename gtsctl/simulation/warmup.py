@@ -56,9 +56,9 @@ class Warmed:
 
 
 def _was_cached(dispatcher) -> bool:
-    from gtsctl.simulation.kernel_cache import _is_cached
+    from gtsctl.simulation.kernel_cache import is_cached
 
-    return _is_cached(dispatcher)
+    return is_cached(dispatcher)
 
 
 def warmup(targets=TARGETS) -> list[Warmed]:

@@ -42,7 +42,8 @@ from typing import Any, Mapping
 import numpy as np
 
 from gtsctl.errors import GtsctlInputError
-from gtsctl.params import FIELDS, TABLE1, GearboxParams, _read_param_file
+from gtsctl.params import FIELDS, TABLE1, GearboxParams, read_param_file
+# private: spec.py and options.py are one TOML parser, split in two files for length; these are its own helpers
 from gtsctl.sweep.options import (EXTRA_PARAMETERS, METRICS, STUDIES, STUDY_KEYS, _err, _metrics, _number,
                                   _study_options, _unknown)
 
@@ -236,7 +237,7 @@ def load_spec(path: str | Path) -> SweepSpec:
     if str(path) == "":
         raise GtsctlInputError("sweep spec '' is an empty path")
     path = Path(path)
-    text = _read_param_file(path, "sweep spec")  # a regular file of <= 1 MiB: not a FIFO, not /dev/zero
+    text = read_param_file(path, "sweep spec")  # a regular file of <= 1 MiB: not a FIFO, not /dev/zero
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
