@@ -20,7 +20,7 @@ from typing import Callable
 
 from gtsctl.errors import GtsctlTypeError
 
-__all__ = ["RENAMED", "new_form", "renamed_attribute", "retired"]
+__all__ = ["RENAMED", "MOVED_ATTRIBUTES", "new_form", "renamed_attribute", "moved_attribute", "retired"]
 
 RENAMED: dict[str, str] = {
     # the FL law: each name says which concept it is (docs/vocabulary.md)
@@ -46,6 +46,55 @@ RENAMED: dict[str, str] = {
     "max_steps": "max_nfev",
 }
 """Retired name -> the one name of its concept."""
+
+MOVED_ATTRIBUTES: dict[str, str] = {
+    # an attribute of the five retired time-result classes -> where the one class, GtsResponse, has it
+    # (names such as rtol are right elsewhere, so they are not in RENAMED, which the walk forbids)
+    "settling_time": "metrics['settling_time']",
+    "max_abs_tau": "metrics['max_abs_tau']",
+    "overshoot": "metrics['overshoot']",
+    "mode_switches": "switch_count",
+    "n_events": "metrics['events']",
+    "n_segments": "stats['segments']",
+    "n_accepted": "stats['n_accepted']",
+    "n_rejected": "stats['n_rejected']",
+    "rtol": "stats['rtol']",
+    "atol": "stats['atol']",
+    "z": "outputs[['z1', 'z2', 'z3', 'z4']] (the FL coordinates; a PID loop's integral is states['z'])",
+}
+"""Attributes of the retired result classes (SimulationResult, EventSimResult, FastResult,
+LoopSimulation) that the one time result has elsewhere (docs/vocabulary.md)."""
+
+
+def moved_attribute(cls: str, name: str) -> AttributeError:
+    """The ``AttributeError`` of a missing attribute ``name`` of class ``cls``, naming where it is now.
+
+    Parameters
+    ----------
+    cls : str
+        The class asked (``'GtsResponse'``).
+    name : str
+        The attribute asked for.
+
+    Returns
+    -------
+    AttributeError
+        One line: "'GtsResponse' object has no attribute 'settling_time'; it is now
+        metrics['settling_time'] (docs/vocabulary.md)" for a name of :data:`MOVED_ATTRIBUTES`,
+        Python's usual message otherwise.
+
+    See Also
+    --------
+    renamed_attribute : the same for a module attribute.
+
+    Examples
+    --------
+    >>> str(moved_attribute("GtsResponse", "n_segments"))
+    "'GtsResponse' object has no attribute 'n_segments'; it is now stats['segments'] (docs/vocabulary.md)"
+    """
+    new = MOVED_ATTRIBUTES.get(name)
+    suffix = f"; it is now {new} (docs/vocabulary.md)" if new else ""
+    return AttributeError(f"{cls!r} object has no attribute {name!r}{suffix}")
 
 
 def renamed_attribute(module: str, name: str) -> AttributeError:

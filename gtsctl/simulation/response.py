@@ -39,11 +39,11 @@ from typing import Any, Mapping, NamedTuple, Sequence
 import numpy as np
 
 from gtsctl.errors import GtsctlTypeError
+from gtsctl.vocabulary import moved_attribute
 from gtsctl.models.registry import STATE_NAMES  # the plant states of every time response (eq. 16)
 from gtsctl.simulation.response_plot import plot_response
 
-__all__ = ["STATE_NAMES", "Event", "Metrics", "Signals", "GtsResponse", "time_response", "plot_response", "sampled_switches",
-           "RETIRED_ATTRIBUTES"]
+__all__ = ["STATE_NAMES", "Event", "Metrics", "Signals", "GtsResponse", "time_response", "plot_response", "sampled_switches"]
 
 
 class Event(NamedTuple):
@@ -103,23 +103,6 @@ class Metrics(dict):
     def __call__(self, *args, **kwargs):
         raise GtsctlTypeError("metrics is a property now (a dict): res.metrics['settling_time'], not res.metrics() "
                               "(docs/vocabulary.md)")
-
-
-RETIRED_ATTRIBUTES: dict[str, str] = {
-    # old attribute of one of the five result classes -> where it is in the one class
-    "settling_time": "metrics['settling_time']",
-    "max_abs_tau": "metrics['max_abs_tau']",
-    "overshoot": "metrics['overshoot']",
-    "mode_switches": "switch_count",
-    "n_events": "metrics['events']",
-    "n_segments": "stats['segments']",
-    "n_accepted": "stats['n_accepted']",
-    "n_rejected": "stats['n_rejected']",
-    "rtol": "stats['rtol']",
-    "atol": "stats['atol']",
-    "z": "outputs[['z1', 'z2', 'z3', 'z4']] (the FL coordinates; a PID loop's integral is states['z'])",
-}
-"""Attributes of the retired result classes that the one class has elsewhere (docs/vocabulary.md)."""
 
 
 class Signals(np.ndarray):
@@ -344,11 +327,8 @@ class GtsResponse:
         return self.status == "ok"
 
     def __getattr__(self, name: str):
-        # only for a missing attribute: the retired ones answer with their successor
-        if name in RETIRED_ATTRIBUTES:
-            raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}; it is now "
-                                 f"{RETIRED_ATTRIBUTES[name]} (docs/vocabulary.md)")
-        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+        # only for a missing attribute: a moved one answers with where it is now (gtsctl.vocabulary)
+        raise moved_attribute(type(self).__name__, name)
 
     # -- signals by name ----------------------------------------------------------------
     def _signal(self, name: str):
