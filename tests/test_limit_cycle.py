@@ -183,10 +183,10 @@ def test_linearized_stick_phase_and_breakaway(gts_sym):
     # (tau - a1)/J_m.
     loop = PIDLoop(gts_sym, PIDGains(1.0, 0.2, 0.02), "two-line", r=1.0)
     sim = simulate_pid_loop(loop, t_final=3.0, t_eval=3001)
-    moving = np.abs(sim.y[3]) > loop.v_stick
+    moving = np.abs(sim.states[3]) > loop.v_stick
     t_break = sim.t[np.argmax(moving)]
     assert moving.any() and t_break == pytest.approx(2.5, abs=2e-3)
-    assert np.all(sim.y[0][sim.t < 2.49] == 0.0)  # the load never moved while the motor stuck
+    assert np.all(sim.states[0][sim.t < 2.49] == 0.0)  # the load never moved while the motor stuck
     # no chattering: max_step = 0.01 s alone costs 6 x 300 = 1800 evaluations; measured 2324
     assert sim.nfev < 5_000
 
@@ -201,4 +201,4 @@ def test_no_stick_band_needed_on_the_engine(gts_sym, friction):
     a = simulate_pid_loop(loop, t_final=20.0, t_eval=1001)
     b = simulate_pid_loop(PIDLoop(gts_sym, PIDGains(1.0, 0.2, 0.02), friction, r=1.0), t_final=20.0,
                           t_eval=1001)
-    assert np.array_equal(a.y, b.y) and np.any(a.y[3] == 0.0)
+    assert np.array_equal(a.states, b.states) and np.any(a.states[3] == 0.0)

@@ -13,7 +13,7 @@ from gtsctl.models.fl_law import fl_transform
 
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.simulation.metrics import settling_time
-from gtsctl.simulation.result import SimulationResult
+from gtsctl.simulation.response import GtsResponse
 from gtsctl.simulation.simulator import SolverOptions, simulate
 
 
@@ -259,7 +259,7 @@ def test_solver_options_accept_numpy_numbers_and_inf():
 
 
 def test_result_is_a_dataclass(paper_run):
-    assert isinstance(paper_run, SimulationResult)
+    assert isinstance(paper_run, GtsResponse)
     assert paper_run.states.shape == (4, 1001) and paper_run.mode.dtype.kind == "i"
 
 

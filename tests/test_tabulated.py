@@ -77,6 +77,19 @@ def test_sample_instants_are_knots():
     assert np.all(np.isin(t[1:], res.knots))  # every sample instant ends a step exactly
 
 
+def test_a_knot_costs_a_shortened_step_not_a_root_search():
+    # a 1 kHz record of a constant torque against the constant-torque controller, on the flank:
+    # the same answer (to the integrators' 1e-10), and each of the 100 sample instants costs at
+    # most one shortened step and the restart's field evaluation (6 + 1 evaluations; located as
+    # a root and refined along the flow it cost about 13 more)
+    t = np.linspace(0.0, 0.1, 101)
+    inp = TabulatedInput(t, np.full(t.size, 0.4))
+    knots = simulate_events("physical", inp, X0_CONTACT, 0.1, params=P, friction="viscous", t_eval=t, backend="numba")
+    plain = simulate_events("physical", 0.4, X0_CONTACT, 0.1, params=P, friction="viscous", t_eval=t, backend="numba")
+    assert np.max(np.abs(knots.states - plain.states)) < 1e-9
+    assert knots.nfev <= plain.nfev + 7 * (t.size - 1), (knots.nfev, plain.nfev)
+
+
 def test_stuck_motor_breaks_away_at_the_sample_instant():
     # Stribeck stiction, motor at rest in the gap: 0 N m, then 3 N m > F_s = 1.5 N m from t = 0.05 s.
     t = np.array([0.0, 0.05])
@@ -144,3 +157,16 @@ def test_bad_records_are_named(t, tau, hold, words):
 def test_a_record_that_starts_late_is_refused():
     with pytest.raises(GtsctlInputError, match="starts at t = 0.1 s, after the run's start"):
         simulate_events("physical", TabulatedInput([0.1, 0.2], [1.0, 1.0]), [0.0] * 4, 0.3, params=P, backend="numba")
+
+
+def test_a_chattering_record_run_names_the_widened_limit():
+    # a 2 kHz record alternating +-1.8 N m about a motor at rest (Stribeck, F_s = 1.5): each sample
+    # instant breaks the motor away or sticks it, about 2000 plant events/s against the allowance of 50
+    # per 50 ms.  The limit the run had is 50 + the 101 sample instants a closed 50 ms window holds at
+    # 2 kHz = 151 (counted by hand), and the message quotes it, not the default 50
+    t = np.arange(201) * 5e-4
+    tau = np.where(np.arange(201) % 2 == 0, 1.8, -1.8)
+    res = run_batch(FastClosedLoop(plant="physical", friction="stribeck"), params=[TABLE1], x0=[0.0] * 4, t_eval=t,
+                    controller=TabulatedInput(t, tau), on_error="record")
+    assert res.status.tolist() == [1] and len(res.messages) == 1
+    assert "more than 151 events within 0.05 s" in res.messages[0] and "sample instants" in res.messages[0]
