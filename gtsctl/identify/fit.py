@@ -155,7 +155,7 @@ def simulate_record(record: Record, param_sets, *, plant: str = "physical", fric
                      on_error="record", executor=executor)
 
 
-class _Problem:
+class FitProblem:
     """The residual and its Jacobian in the scaled parameters u (p_i = scale_i u_i), with a cache
     so that least_squares' fun(u) then jac(u) at one point cost one batch."""
 
@@ -315,7 +315,7 @@ def fit_record(record: Record, *, plant: str = "physical", friction: str | None 
     lower, upper = np.array(lo) / scale, np.array(hi) / scale
     std = np.array([np.std(record.measured[name]) for name in record.outputs])
     weights = 1.0 / np.where(std > 0.0, std, 1.0)
-    problem = _Problem(record, plant, friction, hold, start, free, scale, weights, x0)
+    problem = FitProblem(record, plant, friction, hold, start, free, scale, weights, x0)
     workers = min(4, os.cpu_count() or 1) if workers is None else integer("workers", workers, minimum=1)
     if workers == 1:
         return _fit(problem, record, n_starts, seed, lower, upper, s0, scale, max_nfev, weights)
@@ -326,7 +326,7 @@ def fit_record(record: Record, *, plant: str = "physical", friction: str | None 
 
 def _fit(problem, record, n_starts, seed, lower, upper, s0, scale, max_nfev, weights):
     """fit_record's starts, reweighted pass and result, on a built problem."""
-    from gtsctl.identify.result import _build_result
+    from gtsctl.identify.result import build_result
 
     rng = np.random.default_rng(seed)
     starts = [s0 / scale]
@@ -356,5 +356,5 @@ def _fit(problem, record, n_starts, seed, lower, upper, s0, scale, max_nfev, wei
         raise GtsctlNumericalError(f"the fit did not converge in its reweighted pass within {max_nfev} evaluations; "
                                    "raise --max-nfev")
     J = problem.jac(final.x)
-    return _build_result(problem, final, J, starts=len(starts), tried=tried, simulate_record=simulate_record,
+    return build_result(problem, final, J, starts=len(starts), tried=tried, simulate_record=simulate_record,
                          friction=_friction(problem.plant, problem.friction))

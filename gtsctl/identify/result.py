@@ -274,8 +274,8 @@ def combination_notes(free, J_scaled) -> tuple:
     return sv, tuple(notes)
 
 
-def _build_result(problem, sol, J, starts: int = 1, tried=(), *, simulate_record, friction: str) -> FitResult:
-    """The :class:`FitResult` of a converged least-squares solution (private to the fit, which passes its
+def build_result(problem, sol, J, starts: int = 1, tried=(), *, simulate_record, friction: str) -> FitResult:
+    """The :class:`FitResult` of a converged least-squares solution (for the fit only, which passes its
     ``simulate_record`` and the friction's name: this module does not import the fit)."""
     from scipy import stats
 
