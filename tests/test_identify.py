@@ -196,3 +196,15 @@ def test_a_well_determined_record_has_no_combination_note():
     J[0, 0], J[1, 1], J[2, 2] = 3.0, 40.0, 0.5
     sv, notes = combination_notes(["J_l", "c_l", "k_r"], J)
     assert sv.tolist() == [40.0, 3.0, 0.5] and sv[2] < SINGULAR_LIMIT and notes == ()
+
+
+def test_a_plan_that_never_moves_the_motor_determines_nothing():
+    # a 1 N m chirp against Stribeck's breakaway F_s = 1.5 N m (Table 1): the motor never leaves rest,
+    # the record is the same for every nearby parameter set, so every interval is infinite (was 0:
+    # "perfectly determined", from the pseudo-inverse of a zero matrix)
+    from gtsctl.identify.design import expected_intervals
+
+    e = expected_intervals(*excitation("chirp", t_final=0.5, tau_max=1.0), free=("J_l", "alpha_r", "F_s"))
+    assert all(math.isinf(v["relative"]) and math.isinf(v["stderr"]) for v in e.values()), e
+    moving = expected_intervals(*excitation("chirp", t_final=0.5, tau_max=3.0), free=("J_l", "alpha_r", "F_s"))
+    assert all(math.isfinite(v["relative"]) for v in moving.values()), moving

@@ -182,7 +182,9 @@ def expected_intervals(t, tau, params: GearboxParams = TABLE1, *, plant: str = "
     Returns
     -------
     dict of str -> dict
-        Per free parameter: ``nominal``, ``stderr``, ``ci95_halfwidth``, ``relative`` (half-width / nominal).
+        Per free parameter: ``nominal``, ``stderr``, ``ci95_halfwidth``, ``relative`` (half-width / nominal);
+        ``inf`` for a parameter the plan does not determine (a part of it in the Jacobian's null
+        space, e.g. every parameter of a plan that never moves the motor).
 
     See Also
     --------
@@ -215,6 +217,12 @@ def expected_intervals(t, tau, params: GearboxParams = TABLE1, *, plant: str = "
     J = problem.jac(s0 / scale) / scale
     cov = np.linalg.pinv(J.T @ J, hermitian=True)
     se = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    # a parameter with a part in the Jacobian's null space is not determined by the plan: pinv would
+    # give it a finite (even zero) error, e.g. 0 for a plan that never moves the motor
+    _, sv, vt = np.linalg.svd(J * scale, full_matrices=True)
+    rank = int(np.sum(sv > sv.max(initial=0.0) * 1e-10)) if sv.size else 0
+    open_ = np.any(np.abs(vt[rank:]) > 1e-6, axis=0) if rank < len(free) else np.zeros(len(free), bool)
+    se = np.where(open_, np.inf, se)
     return {name: {"nominal": float(s0[i]), "stderr": float(se[i]), "ci95_halfwidth": float(1.96 * se[i]),
                    "relative": float(1.96 * se[i] / abs(s0[i])) if s0[i] else math.inf}
             for i, name in enumerate(free)}
