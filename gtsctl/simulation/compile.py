@@ -101,16 +101,23 @@ def _numpy_shim(numba):
     return shim
 
 
-def _njit(numba, fn, cache: bool, inline: str = "never"):
-    """``numba.njit`` with disk caching when a cache directory is writable."""
+def _njit(numba, fn, cache: bool, inline: str = "never", wrappers: bool = True):
+    """``numba.njit`` with disk caching when a cache directory is writable.
+
+    ``wrappers=False`` compiles no CPython and no C wrapper: the function is callable from
+    compiled code only (a callee of the engine), and numba neither builds nor optimizes the
+    code that unboxes its arguments from Python objects (for the GTS data, 5 arrays and 49
+    scalars in nested tuples: a large share of every callee's LLVM module).
+    """
+    opts = {} if wrappers else {"no_cpython_wrapper": True, "no_cfunc_wrapper": True}
     if cache:
         try:
-            return numba.njit(cache=True, nogil=True, inline=inline, error_model="numpy")(fn)
+            return numba.njit(cache=True, nogil=True, inline=inline, error_model="numpy", **opts)(fn)
         except RuntimeError as exc:  # no writable cache location (read-only install)
             warnings.warn(f"gtsctl.simulation.compile: numba cache disabled ({exc}); set NUMBA_CACHE_DIR "
                           "to a writable folder to keep compiled code between sessions",
                           RuntimeWarning, stacklevel=3)
-    return numba.njit(cache=False, nogil=True, inline=inline, error_model="numpy")(fn)
+    return numba.njit(cache=False, nogil=True, inline=inline, error_model="numpy", **opts)(fn)
 
 
 def _nonliteral(numba, dispatcher):

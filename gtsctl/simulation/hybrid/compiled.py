@@ -221,9 +221,12 @@ def compile_model(model, cache: bool = True) -> types.SimpleNamespace:
     roots = [engine.engine_run] + ([model.many] if model.many is not None else [])
     once = _single_site(_graph(roots, model.overrides()), model.overrides())
 
+    root_ids = {id(r) for r in roots}
+
     def jit(copy, fn):
         inline = "always" if (_instructions(fn) <= INLINE_MAX_INSTRUCTIONS or id(fn) in once) else "never"
-        return _compile._nonliteral(numba, _compile._njit(numba, copy, cache, inline))
+        # only the roots are called from Python: the callees get no CPython/C wrappers
+        return _compile._nonliteral(numba, _compile._njit(numba, copy, cache, inline, wrappers=id(fn) in root_ids))
 
     # one copy of every kernel, one specialization each (integer constants are not compiled as
     # literal types); the small ones and those called from one place inlined by numba, the
