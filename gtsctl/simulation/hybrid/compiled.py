@@ -44,6 +44,10 @@ as separate functions; so are the kernels called from one place, whatever their 
 """
 
 
+import os
+SINGLE_SITE_MAX = int(os.environ.get("GTS_SSM", "100000"))
+
+
 def _single_site(graph, overrides) -> set:
     """ids of the kernels called from exactly one place in ``graph`` (roots excluded): inlined
     by numba, they cost no copy of code, and save a compile pipeline and an LLVM module that
@@ -224,7 +228,8 @@ def compile_model(model, cache: bool = True) -> types.SimpleNamespace:
     root_ids = {id(r) for r in roots}
 
     def jit(copy, fn):
-        inline = "always" if (_instructions(fn) <= INLINE_MAX_INSTRUCTIONS or id(fn) in once) else "never"
+        n = _instructions(fn)
+        inline = "always" if (n <= INLINE_MAX_INSTRUCTIONS or (id(fn) in once and n <= SINGLE_SITE_MAX)) else "never"
         # only the roots are called from Python: the callees get no CPython/C wrappers
         return _compile._nonliteral(numba, _compile._njit(numba, copy, cache, inline, wrappers=id(fn) in root_ids))
 
