@@ -63,8 +63,10 @@ import gtsctl
 import control as ct
 from gtsctl.simulation.bench_cold import CONFIGS
 t1 = time.perf_counter()
+c1 = time.process_time()
 eval(CONFIGS[config])
 t2 = time.perf_counter()
+c2 = time.process_time()
 peak_first = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 # per-function table: inclusive, exclusive, LLVM directly under it
@@ -103,7 +105,7 @@ for _ in range(30):
     raw = run_gts(model, d, [2.0, 0.5, 10.0, 1.0], t_eval, 0.0, 10.0, backend="numba")
     ts.append(time.perf_counter() - a)
 print(json.dumps({
-    "config": config, "import_s": t1 - t0, "first_call_s": t2 - t1, "peak_mb": peak_first,
+    "config": config, "import_s": t1 - t0, "first_call_s": t2 - t1, "first_call_cpu_s": c2 - c1, "peak_mb": peak_first,
     "peak_mb_end": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
     "compile_s": sum(c[3] - c[2] for c in top), "llvm_s": llvm_total, "n_compiles": len(comp),
     "hybrid4_first_run_s": t4 - t3,
@@ -150,7 +152,7 @@ def main(argv=None) -> int:
     with open(os.path.join(tempfile.gettempdir(), f"compile-profile-{a.config}.json"), "w") as fh:
         json.dump(out, fh)
     print(out["uptime_before"])
-    print(f"{a.config}: first call {out['first_call_s']:.1f} s (import {out['import_s']:.1f} s), peak "
+    print(f"{a.config}: first call {out['first_call_s']:.1f} s wall, {out['first_call_cpu_s']:.1f} s CPU (import {out['import_s']:.1f} s), peak "
           f"{out['peak_mb']:.0f} MB; compile {out['compile_s']:.1f} s, LLVM {out['llvm_s']:.1f} s, "
           f"{out['n_compiles']} compiles; warm hybrid4 run {out['warm_run_ms']:.2f} ms "
           f"(theta_l(10) = {out['theta_l_10']:.7f}, {out['switches']} switches)")

@@ -120,6 +120,45 @@ def _njit(numba, fn, cache: bool, inline: str = "never", wrappers: bool = True):
     return numba.njit(cache=False, nogil=True, inline=inline, error_model="numpy", **opts)(fn)
 
 
+_LINK_ONLY: set = set()
+"""Qualified names of the functions whose code numba links into a caller but never runs on its own."""
+
+
+def _link_only(numba, qualname: str) -> None:
+    """Compile the function named ``qualname`` to LLVM IR only: no machine code of its own.
+
+    numba finalizes every compiled function's library: it links the callees' IR in, optimizes the
+    module and emits machine code for it.  A callee of the engine is only ever run inlined or
+    linked into its caller's module (which is optimized and emitted again), so its own machine
+    code, of its whole call graph, is waste.  Such a library is finalized without it (and is
+    therefore not written to numba's disk cache: the root's entry holds the code).
+    """
+    from numba.core import codegen
+
+    _LINK_ONLY.add(qualname)
+    cls = codegen.JITCodeLibrary
+    if getattr(cls, "_gtsctl_link_only", False):
+        return
+    original = cls._finalize_final_module
+
+    def _finalize_final_module(self):
+        if self.name not in _LINK_ONLY:
+            return original(self)
+        self._finalize_dynamic_globals()
+        self._verify_declare_only_symbols()
+        self._finalized = True
+
+    cls._finalize_final_module = _finalize_final_module
+    cls._gtsctl_link_only = True
+    set_env = codegen.JITCPUCodegen.set_env
+
+    def _set_env(self, env_name, env):
+        if self._engine.get_global_value_address(env_name):  # 0: a link-only library, never run on its own
+            set_env(self, env_name, env)
+
+    codegen.JITCPUCodegen.set_env = _set_env
+
+
 def _nonliteral(numba, dispatcher):
     """``dispatcher``, compiled once per argument type rather than once per constant.
 

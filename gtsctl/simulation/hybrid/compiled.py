@@ -45,7 +45,8 @@ as separate functions; so are the kernels called from one place, whatever their 
 
 
 import os
-SINGLE_SITE_MAX = int(os.environ.get("GTS_SSM", "100000"))
+SINGLE_SITE_MAX = int(os.environ.get("GTS_SSM", "100"))
+LINK_ONLY = os.environ.get("GTS_LINK_ONLY", "1") == "1"
 
 
 def _single_site(graph, overrides) -> set:
@@ -231,7 +232,11 @@ def compile_model(model, cache: bool = True) -> types.SimpleNamespace:
         n = _instructions(fn)
         inline = "always" if (n <= INLINE_MAX_INSTRUCTIONS or (id(fn) in once and n <= SINGLE_SITE_MAX)) else "never"
         # only the roots are called from Python: the callees get no CPython/C wrappers
-        return _compile._nonliteral(numba, _compile._njit(numba, copy, cache, inline, wrappers=id(fn) in root_ids))
+        root = id(fn) in root_ids
+        if not root and LINK_ONLY:
+            _compile._link_only(numba, copy.__qualname__)
+        return _compile._nonliteral(numba, _compile._njit(numba, copy, cache and (root or not LINK_ONLY), inline,
+                                                          wrappers=root))
 
     # one copy of every kernel, one specialization each (integer constants are not compiled as
     # literal types); the small ones and those called from one place inlined by numba, the
