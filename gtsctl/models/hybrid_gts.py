@@ -47,6 +47,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from gtsctl.models.backlash import smooth_dead_zone
 from gtsctl.models.dynamics import (
     MODE_CONTACT, MODE_HIGH_SPEED, MODE_STUCK, dead_zone_branch, hybrid4_contact_torque_given, hybrid4_impact,
@@ -54,7 +56,7 @@ from gtsctl.models.dynamics import (
 )
 from gtsctl.models.fl_law import FL_SINGULAR, fl_state_finite, fl_torque_given, fl_transform, outer_loop_input, smooth_fl_terms
 from gtsctl.models.friction import switching_speed
-from gtsctl.models.loop import linear_controller_field, linear_controller_output
+from gtsctl.models.loop import linear_controller_buffer, linear_controller_field, linear_controller_output
 from gtsctl.models.registry import FRICTION_STRIBECK, FRICTION_TWO_LINE, OUTPUT_NAMES, PLANT_HYBRID4, PLANT_PHYSICAL
 
 __all__ = [
@@ -65,6 +67,7 @@ __all__ = [
     "mode_pack", "mode_unpack", "mode_name",
     "gts_initial", "gts_field", "gts_controller_field", "gts_direction", "gts_guard", "gts_transition", "gts_code", "gts_outputs",
     "gts_torque", "gts_controller_torque", "table_torque", "jump_excess", "net_acceleration",
+    "data_buffer", "buffer_parts",
 ]
 
 CTRL_CONSTANT, CTRL_FL, CTRL_LINEAR, CTRL_FL_LINEAR, CTRL_TABLE = 0, 1, 2, 3, 4
@@ -311,7 +314,7 @@ def gts_controller_torque(t, x, d):
     """(tau [N m], FL status) of the loop's controller at (t, x), as ``d.c.ctrl`` says.
 
     CTRL_CONSTANT: ``tau0``; CTRL_FL: the FL law (eq. 23 corrected) fed by the outer loop
-    v = M r - k z (eq. 29); CTRL_LINEAR: the linear controller ``d.lc`` on (r, x1..x4);
+    v = M r - k z (eq. 29); CTRL_LINEAR: the linear controller of ``d.aux`` on (r, x1..x4);
     CTRL_FL_LINEAR: the FL law fed by the linear controller on (r, z1..z4).  sign(omega_m)
     inside the law is taken from x as given (:func:`gts_field` passes the mode's side).
     The torque of the hybrid declaration's *controller* (any of the four kinds), not only the
@@ -363,7 +366,7 @@ def gts_controller_torque(t, x, d):
     if c.ctrl == CTRL_CONSTANT:
         return c.tau0, 0
     if c.ctrl == CTRL_LINEAR:
-        return linear_controller_output(x[4], c.r, x[0], x[1], x[2], x[3], d.lc), 0
+        return linear_controller_output(x[4], c.r, x[0], x[1], x[2], x[3], d.aux, _lc_at(d.aux)), 0
     # the FL law as in loop.fl_feedback_torque, fed by eq. 29 or by the linear outer loop; one
     # copy of the law in the compiled field (it is inlined at every call site)
     if not fl_state_finite(x, 0.0):
@@ -373,7 +376,7 @@ def gts_controller_torque(t, x, d):
     if c.ctrl == CTRL_FL:
         v = outer_loop_input(z1, z2, z3, z4, c.k1, c.k2, c.k3, c.k4, c.M, c.r)
     else:
-        v = linear_controller_output(x[4], c.r, z1, z2, z3, z4, d.lc)
+        v = linear_controller_output(x[4], c.r, z1, z2, z3, z4, d.aux, _lc_at(d.aux))
     if not math.isfinite(v):
         return math.nan, FL_SINGULAR
     return fl_torque_given(terms, v, c.tau_max)
@@ -397,7 +400,7 @@ def gts_controller_field(t, x, mode, d, out):
         The packed mode (the controller field does not depend on it: the states are continuous).
     d : GtsData
         The loop's data (:class:`~gtsctl.simulation.hybrid.gts.GtsData`), its linear controller
-        ``d.lc = (A, B, C, D)``.
+        ``(A, B, C, D)`` in ``d.aux``.
     out : ndarray
         (n_c,) float array, overwritten with d xc/dt [controller-state units per s].
 
@@ -427,10 +430,83 @@ def gts_controller_field(t, x, mode, d, out):
     """
     c = d.c
     if c.ctrl == CTRL_LINEAR:
-        linear_controller_field(x[4], c.r, x[0], x[1], x[2], x[3], d.lc, out)
+        linear_controller_field(x[4], c.r, x[0], x[1], x[2], x[3], d.aux, _lc_at(d.aux), out)
     elif c.ctrl == CTRL_FL_LINEAR:
         z1, z2, z3, z4 = fl_transform(x, d.pd)
-        linear_controller_field(x[4], c.r, z1, z2, z3, z4, d.lc, out)
+        linear_controller_field(x[4], c.r, z1, z2, z3, z4, d.aux, _lc_at(d.aux), out)
+
+
+def data_buffer(lc, tab):
+    """The one float64 buffer ``GtsData.aux`` of a linear controller and a table.
+
+    Layout: [n_c, n_tab, the table's n_tab rows (t_k, tau_k, s_k), then the linear controller
+    A (n_c, n_c), B (n_c, 5), C (1, n_c), D (1, 5)] (row-major,
+    :func:`~gtsctl.models.loop.linear_controller_buffer`).  One array instead of five: numba
+    passes every array as seven or nine machine words with a reference count, at every call of
+    every kernel that takes the data.
+
+    Parameters
+    ----------
+    lc : tuple of 4 array_like
+        The linear controller (A, B, C, D) (no states: A (0, 0), B (0, 5), C (1, 0), D (1, 5)).
+    tab : array_like, shape (n_tab, 3)
+        Tabulated torque rows (:func:`table_torque`); (0, 3) for none.
+
+    Returns
+    -------
+    ndarray, shape (2 + 3 n_tab + n_c^2 + 6 n_c + 5,)
+
+    See Also
+    --------
+    buffer_parts : the inverse.
+
+    Examples
+    --------
+    >>> aux = data_buffer((np.zeros((0, 0)), np.zeros((0, 5)), np.zeros((1, 0)), np.ones((1, 5))), np.zeros((0, 3)))
+    >>> aux.tolist()                          # n_c = 0, no table; D = [1, 1, 1, 1, 1]
+    [0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0]
+    >>> [m.shape for m in buffer_parts(aux)[0]], buffer_parts(aux)[1].shape
+    ([(0, 0), (0, 5), (1, 0), (1, 5)], (0, 3))
+    """
+    A, B, C, D = (np.asarray(m, dtype=float) for m in lc)
+    tab = np.reshape(np.asarray(tab, dtype=float), (-1, 3))
+    return np.ascontiguousarray(np.concatenate([[float(A.shape[0]), float(tab.shape[0])], tab.ravel(),
+                                                linear_controller_buffer(A, B, C, D)]))
+
+
+def buffer_parts(aux):
+    """((A, B, C, D), tab) from a :func:`data_buffer` (copies, for Python code and messages).
+
+    Parameters
+    ----------
+    aux : ndarray
+        A buffer of :func:`data_buffer`.
+
+    Returns
+    -------
+    lc : tuple of 4 ndarray
+        A (n_c, n_c), B (n_c, 5), C (1, n_c), D (1, 5).
+    tab : ndarray, shape (n_tab, 3)
+
+    See Also
+    --------
+    data_buffer
+    """
+    n, m = int(aux[0]), int(aux[1])
+    o = 2 + 3 * m
+    tab = np.array(aux[2:o]).reshape(m, 3)
+    sizes = ((n, n), (n, 5), (1, n), (1, 5))
+    parts = []
+    for shape in sizes:
+        k = shape[0] * shape[1]
+        parts.append(np.array(aux[o:o + k]).reshape(shape))
+        o += k
+    return tuple(parts), tab
+
+
+def _lc_at(aux):
+    """Index of the linear controller in a :func:`data_buffer`."""
+    return 2 + 3 * int(aux[1])
 
 
 def table_torque(t, k, tab):
@@ -447,8 +523,9 @@ def table_torque(t, k, tab):
         Time [s].
     k : int
         Sample interval (the mode's ``mode // MODE_STRIDE``).
-    tab : ndarray, shape (n, 3)
-        The table (:class:`gtsctl.simulation.tabulated.TabulatedInput` builds it).
+    tab : ndarray
+        The data's buffer (:func:`data_buffer`), which holds the table's rows
+        (:class:`gtsctl.simulation.tabulated.TabulatedInput` builds them).
 
     Returns
     -------
@@ -461,18 +538,20 @@ def table_torque(t, k, tab):
 
     Examples
     --------
-    >>> import numpy as np
-    >>> tab = np.array([[0.0, 1.0, 10.0], [0.1, 2.0, 0.0]])   # linear from 1 N m to 2 N m over 0.1 s
-    >>> float(table_torque(0.05, 0, tab)), float(table_torque(0.2, 1, tab))
+    >>> rows = np.array([[0.0, 1.0, 10.0], [0.1, 2.0, 0.0]])   # linear from 1 N m to 2 N m over 0.1 s
+    >>> none = (np.zeros((0, 0)), np.zeros((0, 5)), np.zeros((1, 0)), np.zeros((1, 5)))
+    >>> aux = data_buffer(none, rows)
+    >>> float(table_torque(0.05, 0, aux)), float(table_torque(0.2, 1, aux))
     (1.5, 2.0)
     """
-    return tab[k, 1] + tab[k, 2] * (t - tab[k, 0])
+    i = 2 + 3 * k
+    return tab[i + 1] + tab[i + 2] * (t - tab[i])
 
 
 def _torque(t, x, side, k, d):
     """Controller torque and status with sign(omega_m) frozen to ``side`` (0: omega_m = 0), in sample interval k."""
     if d.c.ctrl == CTRL_TABLE:
-        return table_torque(t, k, d.tab), 0
+        return table_torque(t, k, d.aux), 0
     if _has_jump(d.c) and (side == 0 or x[3] * side <= 0.0):
         if side == 0 and d.c.sign_at_rest == SIGN_TORQUE:
             # held at omega_m = 0: compensate friction in the direction the law commands
@@ -791,7 +870,7 @@ def gts_direction(i, mode, d):
     region, side, line, hold = mode_unpack(mode)
     plant = d.c.plant
     if i == G_SAMPLE:  # a tabulated input: the next sample instant, if there is one
-        return 1 if d.c.ctrl == CTRL_TABLE and mode // MODE_STRIDE + 1 < d.tab.shape[0] else 0
+        return 1 if d.c.ctrl == CTRL_TABLE and mode // MODE_STRIDE + 1 < d.aux[1] else 0
     if i == G_RIGHT:
         if plant == PLANT_HYBRID4 and region == 0:
             return 1
@@ -883,7 +962,7 @@ def gts_guard(i, t, x, mode, d):
     region, side, line, hold = mode_unpack(mode)
     k = mode // MODE_STRIDE
     if i == G_SAMPLE:
-        return t - d.tab[k + 1, 0]
+        return t - d.aux[2 + 3 * (k + 1)]
     if i == G_RIGHT:
         return x[2] - p.k_g * x[0] - p.alpha_r
     if i == G_LEFT:

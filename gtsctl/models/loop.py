@@ -14,12 +14,14 @@ outputs, compiled with the engine by :mod:`gtsctl.simulation.hybrid.compiled`.
 
 from __future__ import annotations
 
+import numpy as np
+
 from gtsctl.models.dynamics import hybrid4_out, hybrid4_rhs, physical_out, physical_rhs, smooth_out, smooth_rhs
 from gtsctl.models.fl_law import fl_torque, fl_transform, outer_loop_input
 from gtsctl.models.registry import OUTPUT_NAMES, PLANT_HYBRID4, PLANT_SMOOTH
 
 __all__ = ["fl_feedback_torque", "closed_loop_rhs", "closed_loop_outputs", "OUTPUT_NAMES",
-           "linear_controller_output", "linear_controller_field"]
+           "linear_controller_buffer", "linear_controller_output", "linear_controller_field"]
 
 
 
@@ -148,7 +150,34 @@ def closed_loop_outputs(x, p, pd, c):
 
 
 
-def linear_controller_output(xc, u0, u1, u2, u3, u4, L):
+def linear_controller_buffer(A, B, C, D):
+    """The flat float64 buffer of a linear controller (A, B, C, D) that the kernels read.
+
+    A (n_c, n_c), B (n_c, 5), C (1, n_c), D (1, 5), row-major one after the other: one array
+    instead of four (the compiled engine passes one array pointer, not four, at every call).
+
+    Parameters
+    ----------
+    A, B, C, D : array_like
+        The matrices, shapes (n_c, n_c), (n_c, 5), (1, n_c), (1, 5).
+
+    Returns
+    -------
+    ndarray, shape (n_c^2 + 6 n_c + 5,)
+
+    See Also
+    --------
+    linear_controller_output, linear_controller_field
+
+    Examples
+    --------
+    >>> linear_controller_buffer([[0.0]], [[1.0, -1.0, 0, 0, 0]], [[0.2]], [[1.0, -1.0, 0, 0, 0]]).tolist()
+    [0.0, 1.0, -1.0, 0.0, 0.0, 0.0, 0.2, 1.0, -1.0, 0.0, 0.0, 0.0]
+    """
+    return np.concatenate([np.asarray(m, dtype=float).ravel() for m in (A, B, C, D)])
+
+
+def linear_controller_output(xc, u0, u1, u2, u3, u4, L, o):
     """y = C xc + D u of a linear controller ``L = (A, B, C, D)`` with 5 inputs u0..u4.
 
     Inputs: the reference r [rad] and four signals (the plant state x1..x4, or the FL
@@ -164,9 +193,12 @@ def linear_controller_output(xc, u0, u1, u2, u3, u4, L):
     u1, u2, u3, u4 : float
         theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s]; or z1..z4
         [rad, rad/s, rad/s^2, rad/s^3].
-    L : tuple of 4 ndarrays
-        A (n_c, n_c), B (n_c, 5), C (1, n_c), D (1, 5), float arrays (e.g. a
-        ``control.StateSpace`` realization of a PID).
+    L : ndarray
+        Flat float64 buffer holding, from index ``o``, A (n_c, n_c), B (n_c, 5), C (1, n_c) and
+        D (1, 5) row-major (:func:`linear_controller_buffer`; e.g. a ``control.StateSpace``
+        realization of a PID).
+    o : int
+        Where the controller starts in ``L``.
 
     Returns
     -------
@@ -183,19 +215,20 @@ def linear_controller_output(xc, u0, u1, u2, u3, u4, L):
     theta_l = 1.5 rad, xc = 0.5 rad s:
 
     >>> import numpy as np
-    >>> L = (np.zeros((1, 1)), np.array([[1.0, -1.0, 0, 0, 0]]), np.array([[0.2]]), np.array([[1.0, -1.0, 0, 0, 0]]))
-    >>> round(float(linear_controller_output(np.array([0.5]), 2.0, 1.5, 0.0, 7.5, 0.0, L)), 12)   # 0.5 + 0.2 * 0.5
+    >>> L = linear_controller_buffer([[0.0]], [[1.0, -1.0, 0, 0, 0]], [[0.2]], [[1.0, -1.0, 0, 0, 0]])
+    >>> round(float(linear_controller_output(np.array([0.5]), 2.0, 1.5, 0.0, 7.5, 0.0, L, 0)), 12)   # 0.5 + 0.2 * 0.5
     0.6
     """
-    C = L[2]
-    D = L[3]
-    y = D[0, 0] * u0 + D[0, 1] * u1 + D[0, 2] * u2 + D[0, 3] * u3 + D[0, 4] * u4
-    for j in range(xc.shape[0]):
-        y += C[0, j] * xc[j]
+    n = xc.shape[0]
+    c = o + n * n + 5 * n
+    dd = c + n
+    y = L[dd] * u0 + L[dd + 1] * u1 + L[dd + 2] * u2 + L[dd + 3] * u3 + L[dd + 4] * u4
+    for j in range(n):
+        y += L[c + j] * xc[j]
     return y
 
 
-def linear_controller_field(xc, u0, u1, u2, u3, u4, L, out):
+def linear_controller_field(xc, u0, u1, u2, u3, u4, L, o, out):
     """out[:] = A xc + B u, the controller states' derivatives (see :func:`linear_controller_output`).
 
     Parameters
@@ -207,8 +240,10 @@ def linear_controller_field(xc, u0, u1, u2, u3, u4, L, out):
     u1, u2, u3, u4 : float
         theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s]; or z1..z4
         [rad, rad/s, rad/s^2, rad/s^3].
-    L : tuple of 4 ndarrays
-        A (n_c, n_c), B (n_c, 5), C (1, n_c), D (1, 5), float arrays.
+    L : ndarray
+        Flat buffer of (A, B, C, D) from index ``o`` (:func:`linear_controller_buffer`).
+    o : int
+        Where the controller starts in ``L``.
     out : ndarray
         Shape (n_c,), overwritten with xc' [controller-state units per s].
 
@@ -226,26 +261,26 @@ def linear_controller_field(xc, u0, u1, u2, u3, u4, L, out):
     The PI controller of :func:`linear_controller_output`: xc' = r - theta_l = 2 - 1.5.
 
     >>> import numpy as np
-    >>> L = (np.zeros((1, 1)), np.array([[1.0, -1.0, 0, 0, 0]]), np.array([[0.2]]), np.array([[1.0, -1.0, 0, 0, 0]]))
+    >>> L = linear_controller_buffer([[0.0]], [[1.0, -1.0, 0, 0, 0]], [[0.2]], [[1.0, -1.0, 0, 0, 0]])
     >>> out = np.zeros(1)
-    >>> linear_controller_field(np.array([0.5]), 2.0, 1.5, 0.0, 7.5, 0.0, L, out)
+    >>> linear_controller_field(np.array([0.5]), 2.0, 1.5, 0.0, 7.5, 0.0, L, 0, out)
     >>> out.tolist()
     [0.5]
 
     Two states (A = [[0, 1], [-4, 0]], an oscillator at 2 rad/s, no input): xc' = (xc2, -4 xc1).
 
     >>> A = np.array([[0.0, 1.0], [-4.0, 0.0]])
-    >>> L2 = (A, np.zeros((2, 5)), np.zeros((1, 2)), np.zeros((1, 5)))
+    >>> L2 = linear_controller_buffer(A, np.zeros((2, 5)), np.zeros((1, 2)), np.zeros((1, 5)))
     >>> out2 = np.zeros(2)
-    >>> linear_controller_field(np.array([1.0, 3.0]), 0.0, 0.0, 0.0, 0.0, 0.0, L2, out2)
+    >>> linear_controller_field(np.array([1.0, 3.0]), 0.0, 0.0, 0.0, 0.0, 0.0, L2, 0, out2)
     >>> out2.tolist()
     [3.0, -4.0]
     """
-    A = L[0]
-    B = L[1]
     n = xc.shape[0]
+    b = o + n * n
     for i in range(n):
-        acc = B[i, 0] * u0 + B[i, 1] * u1 + B[i, 2] * u2 + B[i, 3] * u3 + B[i, 4] * u4
+        bi = b + 5 * i
+        acc = L[bi] * u0 + L[bi + 1] * u1 + L[bi + 2] * u2 + L[bi + 3] * u3 + L[bi + 4] * u4
         for j in range(n):
-            acc += A[i, j] * xc[j]
+            acc += L[o + n * i + j] * xc[j]
         out[i] = acc

@@ -22,7 +22,7 @@ from gtsctl.simulation.hybrid.engine import ST_ABORTED, ST_BUDGET, ST_CHATTER, S
 from gtsctl.simulation.status import run_failure_message
 from gtsctl.errors import user_stacklevel
 from gtsctl.vocabulary import retired
-from gtsctl.simulation.hybrid.gts import GtsData, gts_config, gts_model, resolve_backend, run_gts
+from gtsctl.simulation.hybrid.gts import GtsData, gts_config, gts_data, gts_model, resolve_backend, run_gts
 
 __all__ = ["MAX_EVENT_RATE", "EVENT_BURST", "STATE_LIMIT", "unresolved_switch", "outer_loop_data",
            "OUTER_LOOP_INPUTS", "dense_trace"]
@@ -290,14 +290,14 @@ def _exact_chunk(task):
     if task.table is not None:  # open loop from a record: its sample instants are events (tabulated.py)
         from gtsctl.simulation.tabulated import TabulatedInput
 
-        data = GtsData(data.p, data.pd, gts_config(task.loop.plant, task.loop.friction, table=True), data.lc,
-                       np.ascontiguousarray(task.table, dtype=float))
+        data = gts_data(data.p, data.pd, gts_config(task.loop.plant, task.loop.friction, table=True), data.lc,
+                        task.table)
         rate, burst = TabulatedInput(task.table[:, 0], task.table[:, 1]).event_limits(MAX_EVENT_RATE, EVENT_BURST,
                                                                                       float(task.table[0, 0]))
     per_step = SAMPLES_PER_STEP if task.dense_metrics else 0
     args = (np.ascontiguousarray(task.x0, dtype=float), task.t, np.ascontiguousarray(task.plant_rows, dtype=float),
             np.ascontiguousarray(task.design_rows, dtype=float), np.ascontiguousarray(task.r, dtype=float), data.c,
-            data.lc, data.tab,
+            data.aux,
             float(task.rtol), float(task.atol), np.inf, 6 * int(task.max_steps) + 2, rate, burst,
             STATE_LIMIT, True, np.zeros(3), per_step, MAX_METRIC_POINTS, SETTLING_BAND, SETTLING_MIN_DWELL)
     ensure_compiled(K.many, args, "event engine batch kernel")

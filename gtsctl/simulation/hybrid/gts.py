@@ -42,7 +42,7 @@ from gtsctl.simulation.hybrid.stepper import _xt
 from gtsctl.simulation.hybrid.model import HybridModel, RawRun
 from gtsctl.validation import choice
 
-__all__ = ["GTS_PLANTS", "SIGN_AT_REST", "NO_LINEAR", "NO_TABLE", "GtsConfig", "GtsData", "gts_model", "gts_config", "gts_data",
+__all__ = ["GTS_PLANTS", "SIGN_AT_REST", "NO_LINEAR", "NO_TABLE", "NO_AUX", "GtsConfig", "GtsData", "gts_model", "gts_config", "gts_data",
            "run_gts", "resolve_backend", "failure_message", "python_controller"]
 
 GTS_PLANTS = PLANT_CODES
@@ -118,13 +118,16 @@ class GtsConfig(NamedTuple):
 NO_LINEAR = (np.zeros((0, 0)), np.zeros((0, 5)), np.zeros((1, 0)), np.zeros((1, 5)))
 """The (A, B, C, D) of "no linear controller" (no states, zero output)."""
 NO_TABLE = np.zeros((0, 3))
-"""The table of "no tabulated input" (every configuration has the same field types for numba)."""
+"""The table of "no tabulated input"."""
+NO_AUX = hg.data_buffer(NO_LINEAR, NO_TABLE)
+"""The buffer of "no linear controller, no table" (every configuration has the same field types for numba)."""
 
 
 class GtsData(NamedTuple):
     """Everything the declaration reads (the ``d`` argument of every kernel and of the engine).
 
-    Build it with :func:`gts_data` (contiguous float arrays, as numba needs).
+    Build it with :func:`gts_data` (the linear controller and the table packed into one
+    contiguous float64 buffer, as the compiled engine takes it).
 
     Parameters
     ----------
@@ -134,14 +137,22 @@ class GtsData(NamedTuple):
         Parameters the FL law is designed on (the plant's, unless studying a mismatch).
     c : GtsConfig
         The loop around the plant.
-    lc : tuple of 4 ndarray, optional
-        Linear controller (A, B, C, D) of the ``CTRL_LINEAR`` / ``CTRL_FL_LINEAR`` kinds: float
-        arrays of shapes (n_c, n_c), (n_c, 5), (1, n_c), (1, 5); inputs r [rad] and x1..x4
-        (``CTRL_LINEAR``: output the torque [N m]) or z1..z4 (``CTRL_FL_LINEAR``: output v).
-        Default :data:`NO_LINEAR` (n_c = 0, zero output).
-    tab : ndarray, shape (n, 3), optional
-        Tabulated torque of the ``CTRL_TABLE`` kind: rows (t_k [s], tau_k [N m], slope s_k
-        [N m/s]) (:func:`gtsctl.models.hybrid_gts.table_torque`); default :data:`NO_TABLE`.
+    aux : ndarray, optional
+        One float64 buffer (:func:`gtsctl.models.hybrid_gts.data_buffer`) holding the linear
+        controller (A, B, C, D) of the ``CTRL_LINEAR`` / ``CTRL_FL_LINEAR`` kinds, shapes
+        (n_c, n_c), (n_c, 5), (1, n_c), (1, 5), inputs r [rad] and x1..x4 (``CTRL_LINEAR``:
+        output the torque [N m]) or z1..z4 (``CTRL_FL_LINEAR``: output v), and the tabulated
+        torque of the ``CTRL_TABLE`` kind, rows (t_k [s], tau_k [N m], slope s_k [N m/s])
+        (:func:`gtsctl.models.hybrid_gts.table_torque`).  Default :data:`NO_AUX` (n_c = 0, zero
+        output; no table).  One array rather than five: numba passes every array at every
+        kernel call as seven to nine machine words with a reference count (docs/compile-time.md).
+
+    Attributes
+    ----------
+    lc : tuple of 4 ndarray
+        The linear controller (A, B, C, D), read back from ``aux`` (Python only).
+    tab : ndarray, shape (n, 3)
+        The table, read back from ``aux`` (Python only).
 
     See Also
     --------
@@ -161,8 +172,15 @@ class GtsData(NamedTuple):
     p: tuple
     pd: tuple
     c: GtsConfig
-    lc: tuple = NO_LINEAR
-    tab: np.ndarray = NO_TABLE
+    aux: np.ndarray = NO_AUX
+
+    @property
+    def lc(self) -> tuple:
+        return hg.buffer_parts(self.aux)[0]
+
+    @property
+    def tab(self) -> np.ndarray:
+        return hg.buffer_parts(self.aux)[1]
 
 
 _GUARD_NAMES = {
@@ -231,10 +249,10 @@ def _solution_metrics(DS, n, knots, t0, t_final, r, d, per_step, max_points, ban
     DM[k, 3] = 1.0
 
 
-def _gts_many(X0, t_eval, PM, PD, R, c, lc, tab, rtol, atol, max_step, max_nfev, max_event_rate, event_burst, state_limit,
+def _gts_many(X0, t_eval, PM, PD, R, c, aux, rtol, atol, max_step, max_nfev, max_event_rate, event_burst, state_limit,
               refine, ctl, per_step, max_points, band, min_dwell):
     """Serial batch: run k from X0[k] with plant parameters PM[k], design parameters PD[k]
-    (rows in FIELDS order), reference R[k], linear controller ``lc`` and table ``tab`` (X0 rows: plant and
+    (rows in FIELDS order), reference R[k], linear controller and table in ``aux`` (X0 rows: plant and
     controller states).  Returns (Ys, OUTs, INFOs, switch counts, DMs); INFOs has 13 columns: the
     engine's 12 INFO slots, then the run's event count (rows of EV_META).  With ``per_step`` > 0
     the same run also samples its dense solution on metric_grid (``per_step``, ``max_points``) and
@@ -251,7 +269,7 @@ def _gts_many(X0, t_eval, PM, PD, R, c, lc, tab, rtol, atol, max_step, max_nfev,
     for k in range(N):
         ck = GtsConfig(c.plant, c.friction, c.ctrl, c.tau0, R[k], c.k1, c.k2, c.k3, c.k4, c.M, c.tau_max,
                        c.sliding, c.sign_at_rest)
-        d = GtsData(_pvec(PM[k]), _pvec(PD[k]), ck, lc, tab)
+        d = GtsData(_pvec(PM[k]), _pvec(PD[k]), ck, aux)
         Y, OUT, CODES, EV_T, EV_META, INFO, KNOTS, DS = engine_dense(X0[k], t_eval, t_eval[0], t_eval[nt - 1], d, rtol,
                                                                      atol, max_step, max_nfev, max_event_rate,
                                                                      event_burst, state_limit, refine, ctl, per_step)
@@ -418,10 +436,10 @@ def gts_data(p, pd, c, lc=NO_LINEAR, tab=NO_TABLE) -> GtsData:
     c : GtsConfig
         The loop (:func:`gts_config`).
     lc : tuple of 4 array_like, optional
-        Linear controller (A, B, C, D), see :class:`GtsData`; converted to contiguous float
-        arrays (what the compiled engine takes).
+        Linear controller (A, B, C, D), see :class:`GtsData`.
     tab : array_like, shape (n, 3), optional
         Tabulated torque (t_k, tau_k, s_k) of ``CTRL_TABLE``, see :class:`GtsData`.
+        Both are packed into the one buffer ``aux`` (what the compiled engine takes).
 
     Returns
     -------
@@ -442,8 +460,7 @@ def gts_data(p, pd, c, lc=NO_LINEAR, tab=NO_TABLE) -> GtsData:
     >>> [(m.dtype.name, m.shape) for m in d.lc]
     [('float64', (1, 1)), ('float64', (1, 5)), ('float64', (1, 1)), ('float64', (1, 5))]
     """
-    return GtsData(p, pd, c, tuple(np.ascontiguousarray(m, dtype=float) for m in lc),
-                   np.ascontiguousarray(np.reshape(tab, (-1, 3)), dtype=float))
+    return GtsData(p, pd, c, hg.data_buffer(lc, tab))
 
 
 def resolve_backend(requested: str) -> str:
