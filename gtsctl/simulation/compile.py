@@ -125,13 +125,17 @@ _LINK_ONLY: set = set()
 
 
 def _link_only(numba, qualname: str) -> None:
-    """Compile the function named ``qualname`` to LLVM IR only: no machine code of its own.
+    """Compile the function named ``qualname`` to function-optimized LLVM IR only, for linking.
 
-    numba finalizes every compiled function's library: it links the callees' IR in, optimizes the
-    module and emits machine code for it.  A callee of the engine is only ever run inlined or
-    linked into its caller's module (which is optimized and emitted again), so its own machine
-    code, of its whole call graph, is waste.  Such a library is finalized without it (and is
-    therefore not written to numba's disk cache: the root's entry holds the code).
+    numba finalizes every compiled function's library: it links the callees' IR in, runs the
+    module passes (O3, inlining) over that whole call graph and emits machine code for it.  A
+    callee of the engine only ever runs linked into the root's module, which is optimized and
+    emitted once more, so at every level of the call graph that work was repeated for nothing
+    (docs/compile-time.md: the cold compile's LLVM time 9.5 -> 3.5-3.8 s).  A link-only library
+    keeps numba's function passes, skips the module passes and the machine code, and is
+    therefore not written to numba's disk cache: the root's entry holds all the code.  The
+    root's one O3 pass inlines less deeply than the repeated ones did: the warm paper hybrid4
+    run is ~10 % slower (0.90 -> 1.00 ms), still 2.4x faster than before the flat data.
     """
     from numba.core import codegen
 
@@ -139,24 +143,27 @@ def _link_only(numba, qualname: str) -> None:
     cls = codegen.JITCodeLibrary
     if getattr(cls, "_gtsctl_link_only", False):
         return
-    original = cls._finalize_final_module
+    finalize, optimize, set_env = cls._finalize_final_module, cls._optimize_final_module, codegen.JITCPUCodegen.set_env
+
+    def _optimize_final_module(self):
+        if self.name not in _LINK_ONLY:
+            optimize(self)
 
     def _finalize_final_module(self):
         if self.name not in _LINK_ONLY:
-            return original(self)
+            return finalize(self)
         self._finalize_dynamic_globals()
         self._verify_declare_only_symbols()
         self._finalized = True
-
-    cls._finalize_final_module = _finalize_final_module
-    cls._gtsctl_link_only = True
-    set_env = codegen.JITCPUCodegen.set_env
 
     def _set_env(self, env_name, env):
         if self._engine.get_global_value_address(env_name):  # 0: a link-only library, never run on its own
             set_env(self, env_name, env)
 
+    cls._optimize_final_module = _optimize_final_module
+    cls._finalize_final_module = _finalize_final_module
     codegen.JITCPUCodegen.set_env = _set_env
+    cls._gtsctl_link_only = True
 
 
 def _nonliteral(numba, dispatcher):

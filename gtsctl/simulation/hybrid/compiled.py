@@ -44,9 +44,14 @@ as separate functions; so are the kernels called from one place, whatever their 
 """
 
 
-import os
-SINGLE_SITE_MAX = int(os.environ.get("GTS_SSM", "100"))
-LINK_ONLY = os.environ.get("GTS_LINK_ONLY", "1") == "1"
+SINGLE_SITE_MAX = 100
+"""Kernels called from one place are inlined by numba up to this many byte-code instructions.
+
+Inlined, the large ones (``_brentq``, ``_refine``, ``_transition``, ``_select_at_zero``, 200-300
+instructions each) made ``engine_dense`` a function of ~3000 instructions whose typing and SSA
+cost more than their own compiles (cold hybrid4, CPU time at load 3.5: no limit 23-28 s; 60:
+24-25 s; 100 with link-only callees: 17.5-19.7 s; docs/compile-time.md).
+"""
 
 
 def _single_site(graph, overrides) -> set:
@@ -233,10 +238,9 @@ def compile_model(model, cache: bool = True) -> types.SimpleNamespace:
         inline = "always" if (n <= INLINE_MAX_INSTRUCTIONS or (id(fn) in once and n <= SINGLE_SITE_MAX)) else "never"
         # only the roots are called from Python: the callees get no CPython/C wrappers
         root = id(fn) in root_ids
-        if not root and LINK_ONLY:
+        if not root:  # run only linked into a root: no machine code, no cache entry of its own
             _compile._link_only(numba, copy.__qualname__)
-        return _compile._nonliteral(numba, _compile._njit(numba, copy, cache and (root or not LINK_ONLY), inline,
-                                                          wrappers=root))
+        return _compile._nonliteral(numba, _compile._njit(numba, copy, cache and root, inline, wrappers=root))
 
     # one copy of every kernel, one specialization each (integer constants are not compiled as
     # literal types); the small ones and those called from one place inlined by numba, the
