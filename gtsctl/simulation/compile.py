@@ -96,7 +96,7 @@ def _scalar_where(cond, a, b):
 def _numpy_shim(numba):
     """A numpy namespace for compiled kernels: numpy itself, with a scalar ``where``."""
     shim = types.ModuleType("numpy")
-    shim.where = numba.njit(cache=True, nogil=True)(_scalar_where)
+    shim.where = numba.njit(cache=True, nogil=True, inline="always")(_scalar_where)  # a select: inlined, no compile of its own
     shim.__getattr__ = lambda name: getattr(np, name)  # everything else: numpy itself (PEP 562)
     return shim
 
