@@ -132,8 +132,9 @@ def _link_only(numba, qualname: str) -> None:
     callee of the engine only ever runs linked into the root's module, which is optimized and
     emitted once more, so at every level of the call graph that work was repeated for nothing
     (docs/compile-time.md: the cold compile's LLVM time 9.5 -> 3.5-3.8 s).  A link-only library
-    keeps numba's function passes, skips the module passes and the machine code, and is
-    therefore not written to numba's disk cache: the root's entry holds all the code.  The
+    keeps numba's function passes, skips the module passes and the machine code, and goes to
+    numba's disk cache as bitcode (numba's ``'bitcode'`` serialization), so that another root
+    compiled later (the batch kernel after the engine's run) links it without compiling it.  The
     root's one O3 pass inlines less deeply than the repeated ones did: the warm paper hybrid4
     run is ~10 % slower (0.90 -> 1.00 ms), still 2.4x faster than before the flat data.
     """
@@ -160,8 +161,18 @@ def _link_only(numba, qualname: str) -> None:
         if self._engine.get_global_value_address(env_name):  # 0: a link-only library, never run on its own
             set_env(self, env_name, env)
 
+    serialize = cls.serialize_using_object_code
+
+    def serialize_using_object_code(self):
+        # numba's disk cache keeps a link-only library as its bitcode (numba's own 'bitcode' kind):
+        # loaded, it is linked into a new root without being compiled again
+        if self.name in _LINK_ONLY:
+            return self.serialize_using_bitcode()
+        return serialize(self)
+
     cls._optimize_final_module = _optimize_final_module
     cls._finalize_final_module = _finalize_final_module
+    cls.serialize_using_object_code = serialize_using_object_code
     codegen.JITCPUCodegen.set_env = _set_env
     cls._gtsctl_link_only = True
 

@@ -238,9 +238,9 @@ def compile_model(model, cache: bool = True) -> types.SimpleNamespace:
         inline = "always" if (n <= INLINE_MAX_INSTRUCTIONS or (id(fn) in once and n <= SINGLE_SITE_MAX)) else "never"
         # only the roots are called from Python: the callees get no CPython/C wrappers
         root = id(fn) in root_ids
-        if not root:  # run only linked into a root: no machine code, no cache entry of its own
+        if not root:  # run only linked into a root: no machine code of its own (cached as bitcode)
             _compile._link_only(numba, copy.__qualname__)
-        return _compile._nonliteral(numba, _compile._njit(numba, copy, cache and root, inline, wrappers=root))
+        return _compile._nonliteral(numba, _compile._njit(numba, copy, cache, inline, wrappers=root))
 
     # one copy of every kernel, one specialization each (integer constants are not compiled as
     # literal types); the small ones and those called from one place inlined by numba, the
