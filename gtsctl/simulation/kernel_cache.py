@@ -46,7 +46,7 @@ __all__ = ["CACHE_ENV", "ABOUT_SECONDS", "cache_root", "graph_key", "source_key"
 CACHE_ENV = "GTSCTL_CACHE_DIR"
 """Environment variable naming gtsctl's folder for compiled kernels (a lab server, a container)."""
 
-ABOUT_SECONDS = {"event engine": 30, "event engine batch kernel": 15, "fast path": 20}
+ABOUT_SECONDS = {"event engine": 15, "event engine batch kernel": 20, "fast path": 12}
 """What the notice announces [s]: measured cold compiles on a 2-core machine (README, Speed)."""
 
 _ROOT: list = []  # the resolved cache folder (None: nothing writable), once per process
@@ -354,7 +354,7 @@ def compile_notice(dispatcher, what: str, stream=None):
     >>> out = io.StringIO()
     >>> with compile_notice(Fresh(), "event engine", stream=out):
     ...     pass
-    >>> out.getvalue().startswith("gtsctl: compiling the event engine (once per install, about 30 s")
+    >>> out.getvalue().startswith("gtsctl: compiling the event engine (once per install, about 15 s")
     True
     """
     if _is_cached(dispatcher):
