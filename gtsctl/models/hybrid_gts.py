@@ -491,6 +491,15 @@ def buffer_parts(aux):
     See Also
     --------
     data_buffer
+
+    Examples
+    --------
+    A PI controller (one state) and a two-row table, packed and read back:
+
+    >>> lc = ([[0.0]], [[1.0, -1.0, 0, 0, 0]], [[0.2]], [[1.0, -1.0, 0, 0, 0]])
+    >>> (A, B, C, D), tab = buffer_parts(data_buffer(lc, [[0.0, 1.0, 10.0], [0.1, 2.0, 0.0]]))
+    >>> C.tolist(), D.shape, tab[1].tolist()
+    ([[0.2]], (1, 5), [0.1, 2.0, 0.0])
     """
     n, m = int(aux[0]), int(aux[1])
     o = 2 + 3 * m
