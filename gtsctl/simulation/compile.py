@@ -96,21 +96,85 @@ def _scalar_where(cond, a, b):
 def _numpy_shim(numba):
     """A numpy namespace for compiled kernels: numpy itself, with a scalar ``where``."""
     shim = types.ModuleType("numpy")
-    shim.where = numba.njit(cache=True, nogil=True)(_scalar_where)
+    shim.where = numba.njit(cache=True, nogil=True, inline="always")(_scalar_where)  # a select: inlined, no compile of its own
     shim.__getattr__ = lambda name: getattr(np, name)  # everything else: numpy itself (PEP 562)
     return shim
 
 
-def _njit(numba, fn, cache: bool, inline: str = "never"):
-    """``numba.njit`` with disk caching when a cache directory is writable."""
+def _njit(numba, fn, cache: bool, inline: str = "never", wrappers: bool = True):
+    """``numba.njit`` with disk caching when a cache directory is writable.
+
+    ``wrappers=False`` compiles no CPython and no C wrapper: the function is callable from
+    compiled code only (a callee of the engine), and numba neither builds nor optimizes the
+    code that unboxes its arguments from Python objects (for the GTS data, 5 arrays and 49
+    scalars in nested tuples: a large share of every callee's LLVM module).
+    """
+    opts = {} if wrappers else {"no_cpython_wrapper": True, "no_cfunc_wrapper": True}
     if cache:
         try:
-            return numba.njit(cache=True, nogil=True, inline=inline, error_model="numpy")(fn)
+            return numba.njit(cache=True, nogil=True, inline=inline, error_model="numpy", **opts)(fn)
         except RuntimeError as exc:  # no writable cache location (read-only install)
             warnings.warn(f"gtsctl.simulation.compile: numba cache disabled ({exc}); set NUMBA_CACHE_DIR "
                           "to a writable folder to keep compiled code between sessions",
                           RuntimeWarning, stacklevel=3)
-    return numba.njit(cache=False, nogil=True, inline=inline, error_model="numpy")(fn)
+    return numba.njit(cache=False, nogil=True, inline=inline, error_model="numpy", **opts)(fn)
+
+
+_LINK_ONLY: set = set()
+"""Qualified names of the functions whose code numba links into a caller but never runs on its own."""
+
+
+def _link_only(numba, qualname: str) -> None:
+    """Compile the function named ``qualname`` to function-optimized LLVM IR only, for linking.
+
+    numba finalizes every compiled function's library: it links the callees' IR in, runs the
+    module passes (O3, inlining) over that whole call graph and emits machine code for it.  A
+    callee of the engine only ever runs linked into the root's module, which is optimized and
+    emitted once more, so at every level of the call graph that work was repeated for nothing
+    (docs/compile-time.md: the cold compile's LLVM time 9.5 -> 3.5-3.8 s).  A link-only library
+    keeps numba's function passes, skips the module passes and the machine code, and goes to
+    numba's disk cache as bitcode (numba's ``'bitcode'`` serialization), so that another root
+    compiled later (the batch kernel after the engine's run) links it without compiling it.  The
+    root's one O3 pass inlines less deeply than the repeated ones did: the warm paper hybrid4
+    run is ~10 % slower (0.90 -> 1.00 ms), still 2.4x faster than before the flat data.
+    """
+    from numba.core import codegen
+
+    _LINK_ONLY.add(qualname)
+    cls = codegen.JITCodeLibrary
+    if getattr(cls, "_gtsctl_link_only", False):
+        return
+    finalize, optimize, set_env = cls._finalize_final_module, cls._optimize_final_module, codegen.JITCPUCodegen.set_env
+
+    def _optimize_final_module(self):
+        if self.name not in _LINK_ONLY:
+            optimize(self)
+
+    def _finalize_final_module(self):
+        if self.name not in _LINK_ONLY:
+            return finalize(self)
+        self._finalize_dynamic_globals()
+        self._verify_declare_only_symbols()
+        self._finalized = True
+
+    def _set_env(self, env_name, env):
+        if self._engine.get_global_value_address(env_name):  # 0: a link-only library, never run on its own
+            set_env(self, env_name, env)
+
+    serialize = cls.serialize_using_object_code
+
+    def serialize_using_object_code(self):
+        # numba's disk cache keeps a link-only library as its bitcode (numba's own 'bitcode' kind):
+        # loaded, it is linked into a new root without being compiled again
+        if self.name in _LINK_ONLY:
+            return self.serialize_using_bitcode()
+        return serialize(self)
+
+    cls._optimize_final_module = _optimize_final_module
+    cls._finalize_final_module = _finalize_final_module
+    cls.serialize_using_object_code = serialize_using_object_code
+    codegen.JITCPUCodegen.set_env = _set_env
+    cls._gtsctl_link_only = True
 
 
 def _nonliteral(numba, dispatcher):

@@ -47,6 +47,16 @@ as separate functions; so are the kernels called from one place, whatever their 
 """
 
 
+SINGLE_SITE_MAX = 100
+"""Kernels called from one place are inlined by numba up to this many byte-code instructions.
+
+Inlined, the large ones (``_brentq``, ``_refine``, ``_transition``, ``_select_at_zero``, 200-300
+instructions each) made ``engine_dense`` a function of ~3000 instructions whose typing and SSA
+cost more than their own compiles (cold hybrid4, CPU time at load 3.5: no limit 23-28 s; 60:
+24-25 s; 100 with link-only callees: 17.5-19.7 s; docs/compile-time.md).
+"""
+
+
 def _single_site(graph, overrides) -> set:
     """ids of the kernels called from exactly one place in ``graph`` (roots excluded): inlined
     by numba, they cost no copy of code, and save a compile pipeline and an LLVM module that
@@ -290,9 +300,16 @@ def compile_model(model, cache: bool = True) -> types.SimpleNamespace:
     roots = [engine.engine_run] + ([model.many] if model.many is not None else [])
     once = _single_site(_graph(roots, model.overrides()), model.overrides())
 
+    root_ids = {id(r) for r in roots}
+
     def jit(copy, fn):
-        inline = "always" if (_instructions(fn) <= INLINE_MAX_INSTRUCTIONS or id(fn) in once) else "never"
-        return _compile._nonliteral(numba, _compile._njit(numba, copy, cache, inline))
+        n = _instructions(fn)
+        inline = "always" if (n <= INLINE_MAX_INSTRUCTIONS or (id(fn) in once and n <= SINGLE_SITE_MAX)) else "never"
+        # only the roots are called from Python: the callees get no CPython/C wrappers
+        root = id(fn) in root_ids
+        if not root:  # run only linked into a root: no machine code of its own (cached as bitcode)
+            _compile._link_only(numba, copy.__qualname__)
+        return _compile._nonliteral(numba, _compile._njit(numba, copy, cache, inline, wrappers=root))
 
     # one copy of every kernel, one specialization each (integer constants are not compiled as
     # literal types); the small ones and those called from one place inlined by numba, the
