@@ -928,7 +928,7 @@ def gts_knot(t, mode, d):
     mode : int
         Packed mode, ``mode_pack(...) + MODE_STRIDE * k``.
     d : GtsData
-        The loop's data (``d.tab`` the table of a ``CTRL_TABLE`` controller).
+        The loop's data (``d.aux`` holds the table of a ``CTRL_TABLE`` controller, :func:`data_buffer`).
 
     Returns
     -------
@@ -951,8 +951,8 @@ def gts_knot(t, mode, d):
     """
     if d.c.ctrl == CTRL_TABLE:
         k = mode // MODE_STRIDE + 1
-        if k < d.tab.shape[0]:
-            return d.tab[k, 0], G_SAMPLE
+        if k < d.aux[1]:  # the table's rows (t_k, tau_k, s_k) from aux[2] on (data_buffer)
+            return d.aux[2 + 3 * k], G_SAMPLE
     return math.inf, -1
 
 
