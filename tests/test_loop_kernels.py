@@ -6,7 +6,7 @@
 * the other plants and a design mismatch: the plant's own right-hand side driven by the torque of
   eq. 23 at v computed by hand;
 * the outputs: q = theta_m - k_g theta_l by hand, z from the design parameters, the torque limit;
-* the linear controller: numpy's matrix products A xc + B u and C xc + D u.
+* the linear controller: numpy's matrix products A xc + B u and C xc + D u, read from its flat buffer.
 
 Plain Python, no numba: these are the tests the mutation run (tools/mutation.py) uses for loop.py.
 """
@@ -21,7 +21,7 @@ import pytest
 from gtsctl.models.dynamics import hybrid4_rhs, physical_rhs, smooth_rhs
 from gtsctl.models.fl_law import FL_OK, FL_SATURATED, fl_torque, fl_transform
 from gtsctl.models.loop import (OUTPUT_NAMES, closed_loop_outputs, closed_loop_rhs, fl_feedback_torque,
-                                linear_controller_field, linear_controller_output)
+                                linear_controller_buffer, linear_controller_field, linear_controller_output)
 from gtsctl.models.registry import FRICTION_CODES, PLANT_CODES
 from gtsctl.params import TABLE1
 from gtsctl.simulation.hybrid.state_decided import LoopConfig
@@ -162,9 +162,10 @@ def test_the_linear_controller_is_numpys_matrix_product(n_c, rng):
     A, B = rng.normal(size=(n_c, n_c)), rng.normal(size=(n_c, 5))
     C, D = rng.normal(size=(1, n_c)), rng.normal(size=(1, 5))
     xc, u = rng.normal(size=n_c), rng.normal(size=5)
-    L = (A, B, C, D)
-    y = linear_controller_output(xc, *u, L)
+    # the kernels read the flat buffer from an offset: three NaN in front, so a wrong offset shows
+    L = np.concatenate([np.full(3, np.nan), linear_controller_buffer(A, B, C, D), np.full(2, np.nan)])
+    y = linear_controller_output(xc, *u, L, 3)
     assert y == pytest.approx(float((C @ xc + D @ u)[0]), rel=1e-13, abs=1e-13)
     out = np.full(n_c, np.nan)
-    assert linear_controller_field(xc, *u, L, out) is None
+    assert linear_controller_field(xc, *u, L, 3, out) is None
     np.testing.assert_allclose(out, A @ xc + B @ u, rtol=1e-13, atol=1e-13)
