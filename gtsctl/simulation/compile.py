@@ -124,6 +124,25 @@ _LINK_ONLY: set = set()
 """Qualified names of the functions whose code numba links into a caller but never runs on its own."""
 
 
+LINK_ONLY_NUMBA = ("0.68.",)
+"""numba series :func:`_link_only`'s patch of numba's code library was written and tested for."""
+
+
+def link_only_supported(numba) -> bool:
+    """Whether this numba is a series :func:`_link_only` knows (:data:`LINK_ONLY_NUMBA`).
+
+    Another numba compiles every callee the standard way: correct, about 1.5x slower to
+    compile cold (docs/compile-time.md), and said once as a warning.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace as numba_of
+    >>> link_only_supported(numba_of(__version__="0.68.1")), link_only_supported(numba_of(__version__="0.70.0"))
+    (True, False)
+    """
+    return str(numba.__version__).startswith(LINK_ONLY_NUMBA)
+
+
 def _link_only(numba, qualname: str) -> None:
     """Compile the function named ``qualname`` to function-optimized LLVM IR only, for linking.
 

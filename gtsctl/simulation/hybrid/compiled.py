@@ -24,6 +24,7 @@ import collections
 import dis
 import math
 import types
+import warnings
 from typing import Any, Callable, Mapping
 
 import numpy as _np
@@ -301,13 +302,18 @@ def compile_model(model, cache: bool = True) -> types.SimpleNamespace:
     once = _single_site(_graph(roots, model.overrides()), model.overrides())
 
     root_ids = {id(r) for r in roots}
+    link_only = _compile.link_only_supported(numba)
+    if not link_only:
+        warnings.warn(f"gtsctl: numba {numba.__version__} is not a series the compile's link-only patch was tested "
+                      f"for ({', '.join(_compile.LINK_ONLY_NUMBA)}x): compiling the standard way (slower, same code)",
+                      RuntimeWarning, stacklevel=2)
 
     def jit(copy, fn):
         n = _instructions(fn)
         inline = "always" if (n <= INLINE_MAX_INSTRUCTIONS or (id(fn) in once and n <= SINGLE_SITE_MAX)) else "never"
         # only the roots are called from Python: the callees get no CPython/C wrappers
         root = id(fn) in root_ids
-        if not root:  # run only linked into a root: no machine code of its own (cached as bitcode)
+        if not root and link_only:  # run only linked into a root: no machine code of its own (cached as bitcode)
             _compile._link_only(numba, copy.__qualname__)
         return _compile._nonliteral(numba, _compile._njit(numba, copy, cache, inline, wrappers=root))
 
