@@ -169,3 +169,11 @@ def test_the_linear_controller_is_numpys_matrix_product(n_c, rng):
     out = np.full(n_c, np.nan)
     assert linear_controller_field(xc, *u, L, 3, out) is None
     np.testing.assert_allclose(out, A @ xc + B @ u, rtol=1e-13, atol=1e-13)
+
+
+def test_the_controller_buffer_is_float64_whatever_the_matrices():
+    # integer matrices (a hand-written PI: A = 0, B = [1, -1, 0, 0, 0], C = 1, D = [2, -2, 0, 0, 0]) give
+    # one float64 buffer, row-major A, B, C, D: the compiled engine has one type for it
+    buf = linear_controller_buffer([[0]], [[1, -1, 0, 0, 0]], [[1]], [[2, -2, 0, 0, 0]])
+    assert buf.dtype == np.float64
+    assert buf.tolist() == [0.0, 1.0, -1.0, 0.0, 0.0, 0.0, 1.0, 2.0, -2.0, 0.0, 0.0, 0.0]
