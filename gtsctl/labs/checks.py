@@ -184,6 +184,11 @@ def _bool(answer: Any, expected: bool, what: str, hint: str) -> CheckResult:
 # ----------------------------------------------------------------------------------------
 # lab 1: backlash and friction
 # ----------------------------------------------------------------------------------------
+
+def _not_a_function(func, name: str, hint: str) -> CheckResult:
+    """The verdict on a code task given something that is not a function (often its call's result)."""
+    return CheckResult(False, f"{func!r} is not a function; pass the function itself, {name} (no parentheses).", hint)
+
 def check_dead_zone(answer: Any, q: float, params: GearboxParams = TABLE1) -> CheckResult:
     """Dead(q) [N m] by eq. 2 for one backlash angle ``q`` [rad]; rtol 5e-3 (3 figures).
 
@@ -403,8 +408,7 @@ def check_update_code(func: Any, sys: Any) -> CheckResult:
             "the motor gets tau and loses T and c_m omega_m; divide each by its inertia. Read every number "
             "from params (params['J_m'], ...).")
     if not callable(func):
-        return CheckResult(False, f"{func!r} is not a function; pass the function itself, gearbox_update "
-                                  "(no parentheses).", hint)
+        return _not_a_function(func, "gearbox_update", hint)
     if sys is None:
         return CheckResult(False, "the system is None; build it (the line marked 'your code') with "
                                   "ct.nlsys(gearbox_update, None, states=..., inputs=..., params=...).", hint)
@@ -590,8 +594,7 @@ def check_gains_code(func: Any) -> CheckResult:
             "s^4 + k4 s^3 + k3 s^2 + k2 s + k1; control.place refuses a pole repeated more often than "
             "the number of inputs (exercise 3), the polynomial does not.")
     if not callable(func):
-        return CheckResult(False, f"{func!r} is not a function; pass the function itself, outer_gains "
-                                  "(no parentheses).", hint)
+        return _not_a_function(func, "outer_gains", hint)
     for poles in GAIN_CASES:
         case = "poles (" + ", ".join(f"{p.real:g}{p.imag:+g}j" if isinstance(p, complex) else f"{p:g}"
                                      for p in poles) + ")"
@@ -800,8 +803,7 @@ def check_impact_code(func: Any) -> CheckResult:
             "the load's inertia is J_l/k_g^2, its speed k_g omega_l), and the teeth then move together "
             "(erratum E4).")
     if not callable(func):
-        return CheckResult(False, f"{func!r} is not a function; pass the function itself, impact "
-                                  "(no parentheses).", hint)
+        return _not_a_function(func, "impact", hint)
     names = ("theta_l", "omega_l", "theta_m", "omega_m")
     for x, p in IMPACT_CASES:
         case = f"at x = {_state_text(x)} ({'Table 1' if p is TABLE1 else f'k_g = {p.k_g:g}, J_m = {p.J_m:g}, J_l = {p.J_l:g}'})"
@@ -972,8 +974,7 @@ def check_jacobian_code(func: Any) -> CheckResult:
     hint = ("column j of A is the change of sys.dynamics(0, x, [tau]) when x_j alone moves by a small step h, "
             "divided by h (a central difference: f(x + h e_j) - f(x - h e_j) over 2 h); B is the same for tau.")
     if not callable(func):
-        return CheckResult(False, f"{func!r} is not a function; pass the function itself, jacobian "
-                                  "(no parentheses).", hint)
+        return _not_a_function(func, "jacobian", hint)
     names = ("theta_l", "omega_l", "theta_m", "omega_m")
     plants = {}
     for x, tau, p in JACOBIAN_CASES:
@@ -1296,8 +1297,7 @@ def check_sweep_code(func: Any) -> CheckResult:
     hint = ("one plant per error, TABLE1.replace(J_l=...); one run_batch(loop, params=plants) call with the loop "
             "whose law stays designed on Table 1; then r - theta_l at the last time of each run.")
     if not callable(func):
-        return CheckResult(False, f"{func!r} is not a function; pass the function itself, sweep_J_l "
-                                  "(no parentheses).", hint)
+        return _not_a_function(func, "sweep_J_l", hint)
     try:
         got = func(list(SWEEP_ERRORS))
     except Exception as exc:  # the learner's code: any error is an answer to explain
@@ -1509,8 +1509,7 @@ def check_design_code(func: Any, fit: Any) -> CheckResult:
             "the Stribeck curve (F_c, F_s), so re-draw the tangents: d1 at 0+, d2 at 10 v_s "
             "(gtsctl.params.two_line_from_stribeck), and keep every fitted field.")
     if not callable(func):
-        return CheckResult(False, f"{func!r} is not a function; pass the function itself, design_from_fit "
-                                  "(no parentheses).", hint)
+        return _not_a_function(func, "design_from_fit", hint)
     try:
         got = func(fit)
     except Exception as exc:  # the learner's code: any error is an answer to explain
