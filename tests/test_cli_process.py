@@ -79,9 +79,14 @@ SOLVE_MARKER = textwrap.dedent("""
     import pathlib, sys
     import gtsctl.simulation.simulator as sim
     marker = pathlib.Path(sys.argv.pop(1))
+    long = "--long" in sys.argv        # past the CLI's 1e5 s cap: a solve of minutes, whatever the engine's speed
+    if long:
+        sys.argv.remove("--long")
     _real = sim.simulate
     def simulate(*args, **kwargs):
         marker.write_text("solving")   # the solve has started
+        if long:
+            kwargs["t_final"] = 1e7
         return _real(*args, **kwargs)
     import gtsctl.cli.simulate as cli_sim
     cli_sim.simulate = simulate
@@ -131,9 +136,10 @@ def compiled_engine(tmp_path_factory):
 def test_signal_during_a_solve(work, tmp_path_factory, sig, compiled_engine):
     marker = tmp_path_factory.mktemp("marker") / "started"
     before = snapshot(work)
-    # hybrid4 over 1e5 s takes minutes (~430 s measured): the signal arrives mid-solve
+    # hybrid4 over 1e7 s (the hook's --long; the CLI caps --t-final at 1e5 s, which the engine now solves in
+    # about 1.5 s, so the signal came after the solve): more than 60 s measured, the signal arrives mid-solve
     proc = subprocess.Popen(_cmd([marker, "simulate", "--plant", "hybrid4", "--t-final", "1e5", "--csv", "old.csv",
-                                  "--plot", "new.png"], SOLVE_MARKER),
+                                  "--plot", "new.png", "--long"], SOLVE_MARKER),
                             cwd=work, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     _wait_for(marker.exists, proc, "the solve started")
     time.sleep(3.0)  # past loading the compiled engine from the cache: inside the ~40 s compiled run
