@@ -52,7 +52,8 @@ wall-clock budget); the engine writes the time reached and the evaluations used 
 ``ctl[CTL_T]`` and ``ctl[CTL_NFEV]`` after every accepted step (progress)."""
 
 
-EPS4 = 4.0 * np.finfo(float).eps
+EPS = float(np.finfo(float).eps)
+EPS4 = 4.0 * EPS
 """xtol and rtol of the root finder on the dense output (scipy's solve_event_equation)."""
 
 
@@ -102,30 +103,57 @@ def decl_knot(t, mode, d):
 
 
 # ---- pieces
-def _guard(i, t, y, mode, d, direction):
-    """Guard value; an exact zero counts as "not crossed yet" (a body resting on a corner)."""
-    v = decl_guard(i, t, _xt(y), mode, d)
+def _guard(i, t, y, mode, d, direction, off):
+    """Guard value less its level ``off`` (:func:`level_after`); an exact zero counts as "not
+    crossed yet" (a body resting on a corner)."""
+    v = decl_guard(i, t, _xt(y), mode, d) - off
     if v == 0.0:
         return -direction * 1e-300
     return v
 
 
-def _gd(i, t, t_old, h, y_old, Q, mode, d, direction, yt):
-    """Guard i along the step's dense output."""
+def level_after(i, t, y, mode, d, direction, r, yt):
+    """The level guard i crosses in the segment that starts after it fired at residual r.
+
+    The fired guard was located to the locator's accuracy: its value r at the event state
+    (old mode) is zero to that accuracy, of either sign.  When the transition leaves the
+    guard as it was (new start value g0 within the rounding size nu of r: nu is the guard's
+    change when each state moves by 16 eps of itself), the segment crosses the level
+    g0 + direction * nu, from exactly nu short of it.  At 0 instead, a g0 on the far side
+    would never fire again (a return within the segment's first step, or any return, was
+    missed), and a g0 at rounding size on the near side could make a root at the start.
+    A transition that changes the guard's quantity (an impact, a new sample interval)
+    keeps the level 0.
+    """
+    g0 = decl_guard(i, t, _xt(y), mode, d)
+    for k in range(y.shape[0]):
+        yt[k] = y[k]
+    nu = 0.0
+    for k in range(y.shape[0]):
+        yt[k] = y[k] + 16.0 * EPS * abs(y[k])
+        nu += abs(decl_guard(i, t, _xt(yt), mode, d) - g0)
+        yt[k] = y[k]
+    if nu > 0.0 and abs(g0 - r) <= 4.0 * nu:
+        return g0 + direction * nu
+    return 0.0
+
+
+def _gd(i, t, t_old, h, y_old, Q, mode, d, direction, off, yt):
+    """Guard i (less ``off``) along the step's dense output."""
     _dense(t, t_old, h, y_old, Q, yt)
-    return _guard(i, t, yt, mode, d, direction)
+    return _guard(i, t, yt, mode, d, direction, off)
 
 
-def _brentq(i, xa, xb, t_old, h, y_old, Q, mode, d, direction, yt):
-    """Root of guard i on the dense output in [xa, xb]: scipy's brentq (xtol = rtol = 4 eps)."""
+def _brentq(i, xa, xb, t_old, h, y_old, Q, mode, d, direction, off, yt):
+    """Root of guard i (less ``off``) on the dense output in [xa, xb]: scipy's brentq (xtol = rtol = 4 eps)."""
     xpre = xa
     xcur = xb
     xblk = 0.0
     fblk = 0.0
     spre = 0.0
     scur = 0.0
-    fpre = _gd(i, xpre, t_old, h, y_old, Q, mode, d, direction, yt)
-    fcur = _gd(i, xcur, t_old, h, y_old, Q, mode, d, direction, yt)
+    fpre = _gd(i, xpre, t_old, h, y_old, Q, mode, d, direction, off, yt)
+    fcur = _gd(i, xcur, t_old, h, y_old, Q, mode, d, direction, off, yt)
     if fpre == 0.0:
         return xpre
     if fcur == 0.0:
@@ -171,7 +199,7 @@ def _brentq(i, xa, xb, t_old, h, y_old, Q, mode, d, direction, yt):
             xcur += scur
         else:
             xcur += delta if sbis > 0.0 else -delta
-        fcur = _gd(i, xcur, t_old, h, y_old, Q, mode, d, direction, yt)
+        fcur = _gd(i, xcur, t_old, h, y_old, Q, mode, d, direction, off, yt)
     return xcur
 
 
@@ -206,8 +234,8 @@ def _keep(ds, k, t, mode, y):
     return ds
 
 
-def _refine(i, t_k, y_k, t_e, xe, mode, d, rtol, atol, state_limit, w, x1, xp, fr):
-    """One Newton step on guard i along the flow (not the interpolant), as the scipy back end.
+def _refine(i, t_k, y_k, t_e, xe, mode, d, off, rtol, atol, state_limit, w, x1, xp, fr):
+    """One Newton step on guard i (its level ``off``, see :func:`_guard`) along the flow (not the interpolant), as the scipy back end.
 
     The state at t_e is recomputed by integrating from the step start t_k to exactly t_e,
     then t_e is corrected by -g / (dg/dt) (central difference along the field) and the
@@ -217,7 +245,7 @@ def _refine(i, t_k, y_k, t_e, xe, mode, d, rtol, atol, state_limit, w, x1, xp, f
     if st != ST_OK:
         return t_e, nfev
     n = x1.shape[0]
-    g1 = decl_guard(i, t_e, _xt(x1), mode, d)
+    g1 = decl_guard(i, t_e, _xt(x1), mode, d) - off
     ok = _field(t_e, x1, mode, d, fr, state_limit)
     nfev += 1
     for k in range(n):
@@ -253,7 +281,8 @@ def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_e
 
     The contract of every back end: integrate the field of the frozen mode, watch the guards
     ``decl_direction`` makes active (a guard fires when it crosses 0 in its direction; an
-    exact 0 at a segment start is "not crossed yet"), locate the earliest crossing, apply
+    exact 0 at a segment start is "not crossed yet"; the guard that just fired crosses its own
+    start level, :func:`level_after`), locate the earliest crossing, apply
     ``decl_transition`` (new mode and plant state; the controller's states are continuous)
     and restart, until t_final or a failure.  Run it compiled (``compile_model(model).run``)
     or as a plain-Python copy (``plain_copy``): this module holds only the ``decl_*`` stubs.
@@ -425,6 +454,7 @@ def engine_dense(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max
     fr = np.empty(n)
     w = (np.empty((7, n)), np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n))
     g_old = np.zeros(ng)
+    off = np.zeros(ng)  # the level of each guard this segment (_guard): 0, or the fired guard's start value
     dirs = np.zeros(ng, dtype=np.int64)
     ds = np.empty(64 * (n + 2) if per_step > 0 else 0)
     n_ds = 0
@@ -453,6 +483,8 @@ def engine_dense(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max
     status = ST_OK
     t_fail = t0
     h_knot = 0.0  # the step size to go on with after a knot (0: estimate one)
+    fired = -1  # the guard that ended the last segment (-1: none yet)
+    r_fired = 0.0  # its value at the event state, in the old mode
     while True:
         nseg += 1
         while ie < nt and t_eval[ie] <= t:  # grid points at the segment start: its initial state
@@ -474,8 +506,11 @@ def engine_dense(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max
             if DECL_N_GUARDS == 0:  # a constant: numba prunes the guard code of a declaration without guards
                 break
             dirs[i] = decl_direction(i, mode, d)
+            off[i] = 0.0
             if dirs[i] != 0:
-                g_old[i] = _guard(i, t, y, mode, d, dirs[i])
+                if i == fired:  # located to rounding: see level_after
+                    off[i] = level_after(i, t, y, mode, d, dirs[i], r_fired, yt)
+                g_old[i] = _guard(i, t, y, mode, d, dirs[i], off[i])
         t_end = t_final  # the segment's end: t_final, or the declaration's next knot before it
         knot_guard = -1
         if DECL_N_GUARDS != 0:  # (a constant: pruned for a declaration without guards)
@@ -522,10 +557,10 @@ def engine_dense(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max
                     break
                 if dirs[i] == 0:
                     continue
-                gn = _guard(i, t_new, y_new, mode, d, dirs[i])
+                gn = _guard(i, t_new, y_new, mode, d, dirs[i], off[i])
                 go = g_old[i]
                 if (dirs[i] > 0 and go <= 0.0 and gn >= 0.0) or (dirs[i] < 0 and go >= 0.0 and gn <= 0.0):
-                    r = _brentq(i, t, t_new, t, h, y, Q, mode, d, dirs[i], yt)
+                    r = _brentq(i, t, t_new, t, h, y, Q, mode, d, dirs[i], off[i], yt)
                     if fired < 0 or r < t_root:
                         t_root = r
                         fired = i
@@ -575,7 +610,7 @@ def engine_dense(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max
         else:
             _dense(t_root, t, h, y, Q, xe)
         if refine and t_e > t and not at_knot:
-            t_e, nf = _refine(fired, t, yk, t_e, xe, mode, d, rtol, atol, state_limit, w, x1, xp, fr)
+            t_e, nf = _refine(fired, t, yk, t_e, xe, mode, d, off[fired], rtol, atol, state_limit, w, x1, xp, fr)
             nfev += nf
         while ie < nt and t_eval[ie] < t_e:
             _dense(min(t_eval[ie], t_root), t, h, yk, Q, yt)
@@ -589,6 +624,7 @@ def engine_dense(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max
                     ds = _keep(ds, n_ds, g, mode, yt)
                     n_ds += 1
                     t_ds = g
+        r_fired = decl_guard(fired, t_e, _xt(xe), mode, d)
         new_mode, b0, b1, b2, b3 = decl_transition(fired, t_e, _xt(xe), mode, d)
         if new_mode != mode or b0 != xe[0] or b1 != xe[1] or b2 != xe[2] or b3 != xe[3]:
             if n_ev == ev_t.shape[0]:

@@ -18,7 +18,7 @@ import math
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from gtsctl.simulation.hybrid.engine import ST_BAD_INITIAL, ST_BUDGET, ST_CHATTER, ST_DIVERGED, ST_OK, \
+from gtsctl.simulation.hybrid.engine import EPS, ST_BAD_INITIAL, ST_BUDGET, ST_CHATTER, ST_DIVERGED, ST_OK, \
     ST_STEP_TOO_SMALL
 from gtsctl.models.registry import DEFAULT_ATOL, DEFAULT_RTOL
 from gtsctl.simulation.hybrid.compiled import plain_copy
@@ -170,15 +170,19 @@ def _run(model, d, x0, t_eval, t0, t_final, method, rtol, atol, max_step, max_nf
     nfev = 0
     status, detail = ST_OK, ""
     t_fail = t
+    fired, r_fired = -1, 0.0  # the guard that ended the last segment, its value at the event state
     while True:
         active = [(i, model.direction(i, mode, d)) for i in range(model.n_guards)]
         active = [(i, s) for i, s in active if s != 0]
-        evs = []
+        evs, levels = [], []
         for i, s in active:
-            def ev(tt, xx, _i=i, _m=mode, _off=-s * 1e-300):
+            level = _level_after(model, d, i, t, x, mode, s, r_fired) if i == fired else 0.0
+            levels.append(level)
+
+            def ev(tt, xx, _i=i, _m=mode, _off=-s * 1e-300, _level=level):
                 # an exact zero counts as "not crossed yet": a guard resting on 0 (a body at
                 # rest on a corner) must not fire at every step, as scipy would make it
-                val = model.guard(_i, tt, _tup(xx), _m, d)
+                val = model.guard(_i, tt, _tup(xx), _m, d) - _level
                 return val if val != 0.0 else _off
             ev.terminal = True
             ev.direction = s
@@ -233,8 +237,10 @@ def _run(model, d, x0, t_eval, t0, t_final, method, rtol, atol, max_step, max_nf
         x_e = sol.y_events[k][0]
         gi = active[k][0]
         if refine:
-            t_e, x_e, nf = _refine_event(model, d, mode, gi, sol, t_e, x_e, method, rtol, atol)
+            t_e, x_e, nf = _refine_event(model, d, mode, gi, sol, t_e, x_e, method, rtol, atol,
+                                         levels[k])
             nfev += nf
+        r_fired = model.guard(gi, t_e, _tup(x_e), mode, d)
         new_mode, *x_new = model.transition(gi, t_e, _tup(x_e), mode, d)
         x_new = np.concatenate([np.array(x_new, dtype=float), x_e[4:]])  # the controller's states are continuous
         if new_mode != mode or not np.array_equal(x_new, x_e):
@@ -242,7 +248,7 @@ def _run(model, d, x0, t_eval, t0, t_final, method, rtol, atol, max_step, max_nf
         recent.append(t_e)
         while recent and recent[0] < t_e - window:
             recent.popleft()
-        t, x, mode = float(t_e), x_new, new_mode
+        t, x, mode, fired = float(t_e), x_new, new_mode, gi
         if len(recent) > event_burst:
             status, t_fail = ST_CHATTER, t
             segments.append((t, t, None, x.copy(), mode))
@@ -259,7 +265,18 @@ def _run(model, d, x0, t_eval, t0, t_final, method, rtol, atol, max_step, max_nf
                   knots=np.unique(knots))
 
 
-def _refine_event(model, d, mode, gi, sol, t_e, x_e, method, rtol, atol):
+def _level_after(model, d, i, t, x, mode, direction, r):
+    """The level guard i crosses after it fired at residual r: :func:`~gtsctl.simulation.hybrid.engine.level_after`."""
+    g0 = model.guard(i, t, _tup(x), mode, d)
+    nu = 0.0
+    for k in range(len(x)):
+        xk = x.copy()
+        xk[k] = x[k] + 16.0 * EPS * abs(x[k])
+        nu += abs(model.guard(i, t, _tup(xk), mode, d) - g0)
+    return g0 + direction * nu if nu > 0.0 and abs(g0 - r) <= 4.0 * nu else 0.0
+
+
+def _refine_event(model, d, mode, gi, sol, t_e, x_e, method, rtol, atol, level=0.0):
     """One Newton step on the guard along the solver's flow (not its interpolant).
 
     solve_ivp locates the root of g(t, sol(t)) on the step's dense output, whose error is
@@ -275,7 +292,7 @@ def _refine_event(model, d, mode, gi, sol, t_e, x_e, method, rtol, atol):
         return _full_field(model, tt, xx, mode, d)
 
     def g(tt, xx):
-        return model.guard(gi, tt, _tup(xx), mode, d)
+        return model.guard(gi, tt, _tup(xx), mode, d) - level
 
     r1 = solve_ivp(rhs, (t_k, t_e), x_k, method=method, rtol=rtol, atol=atol)
     x1 = r1.y[:, -1]
