@@ -16,8 +16,8 @@ import pytest
 
 from gtsctl.params import TABLE1
 from gtsctl.simulation.hybrid.dense_metrics import dense_peak_abs, dense_settling
-from gtsctl.simulation.metrics import (SETTLING_BAND, SETTLING_MIN_DWELL, DenseTrace, dense_settling_time,
-                                       metric_grid, peak_abs_torque)
+from gtsctl.simulation.metrics import (SAMPLES_PER_STEP, SETTLING_BAND, SETTLING_MIN_DWELL, DenseTrace,
+                                       dense_settling_time, metric_grid, peak_abs_torque)
 
 # ---- the kernel ports against the Python functions (plain Python calls of the kernels) -----------------------
 T = np.linspace(0.0, 10.0, 2001)
@@ -33,17 +33,54 @@ SIGNALS = {
     "noise": (_rng.normal(size=T.size), _rng.normal(size=T.size), _rng.normal(size=T.size)),
 }
 UNEVEN = np.sort(np.r_[T, 5.0 + 1e-9, 2.0 + 3e-7])  # an event-like pair of close samples
+BREAKS = {"no events": np.empty(0), "events": np.array([2.0, 5.0 + 1e-9, 9.9975])}
 
 
 @pytest.mark.parametrize("name", SIGNALS)
 @pytest.mark.parametrize("t", [T, UNEVEN], ids=["even", "uneven"])
-def test_kernel_ports_equal_the_python_metrics(name, t):
+@pytest.mark.parametrize("breaks", BREAKS.values(), ids=BREAKS.keys())
+def test_kernel_ports_equal_the_python_metrics(name, t, breaks):
     e, w, tau = (np.interp(t, T, s) for s in SIGNALS[name])
-    trace = DenseTrace(t, e + 2.0, w, tau)
-    assert dense_peak_abs(t, tau) == peak_abs_torque(trace)  # (peak, time), bit for bit
+    trace = DenseTrace(t, e + 2.0, w, tau, breaks)
+    assert dense_peak_abs(t, tau, breaks) == peak_abs_torque(trace)  # (peak, time), bit for bit
     ref = dense_settling_time(trace, 2.0)
-    got = dense_settling(t, trace.theta_l - 2.0, w, SETTLING_BAND, SETTLING_MIN_DWELL)
+    got = dense_settling(t, trace.theta_l - 2.0, w, SETTLING_BAND, SETTLING_MIN_DWELL, breaks)
     assert (ref is None and math.isnan(got)) or got == ref
+
+
+def test_no_refinement_across_an_event():
+    """A torque that rises to 1.4 N m and jumps to -0.05 at an event (t_e = 1 s, the first sample
+    after it at t_e, as the metric grid has it): sup |tau| is the left limit 1.4 (closed form), and
+    the samples' peak refined must not exceed it.  Across the jump the parabola through
+    1.3975, 1.4 - 2.5e-3 and 0.05 rose to ~1.6 (the physical/Stribeck paper run: 1.62-1.75 N m)."""
+    t = np.r_[np.linspace(0.0, 1.0, 401)[:-1], 1.0, np.linspace(1.0025, 2.0, 399)]
+    tau = np.where(t < 1.0, 0.4 + t, -0.05)
+    trace = DenseTrace(t, 0 * t, 0 * t, tau, np.array([1.0]))
+    peak, when = peak_abs_torque(trace)
+    assert peak <= 1.4 and peak == np.max(np.abs(tau))  # the largest sample: 1.4 - 2.5e-3
+    assert dense_peak_abs(t, tau, np.array([1.0])) == (peak, when)
+    unaware = peak_abs_torque(DenseTrace(t, 0 * t, 0 * t, tau))  # the old rule, without the event time
+    assert unaware[0] > 1.4  # what it was: the parabola through the jump
+
+
+def test_the_stribeck_peak_is_the_solution_s():
+    """physical/Stribeck paper run: the peak |tau| is the left limit at the omega_m = 0 event
+    (t_e = 0.990336 s), where the torque jumps from 1.4477 to -0.05 N m.  Reference: the scipy back
+    end (DOP853, its own event time) sampled on 20001 points and 40 points approaching its t_e from
+    the left (1e-3 .. 1e-11 s before): sup |tau| = that max.  The metric reads samples, so it may
+    sit below the sup by the torque's change over one metric sample: bound 1e-4 N m (measured
+    6e-6).  Before stop 28 it was 1.622 N m at 8 samples per step (the parabola across the jump)."""
+    from gtsctl.simulation.events import fl_feedback, simulate_events
+    from gtsctl.simulation.simulator import simulate
+
+    law, x0 = fl_feedback(-3.0, 2.0, params=TABLE1), [2.0, 0.5, 10.0, 1.0]
+    first = simulate_events("physical", law, x0, 10.0, friction="stribeck", backend="scipy", t_eval=[0.0, 10.0])
+    t_e = next(e.t for e in first.events if e.guard == "omega_m = 0")
+    grid = np.unique(np.r_[np.linspace(0.0, 10.0, 20001), t_e - np.logspace(-3, -11, 40)])
+    ref = simulate_events("physical", law, x0, 10.0, friction="stribeck", backend="scipy", t_eval=grid)
+    sup = float(np.max(np.abs(ref.tau)))
+    peak = simulate("physical", "fl", friction="stribeck", t_final=10.0).metrics["max_abs_tau"]
+    assert sup - 1e-4 <= peak <= sup + 1e-9
 
 
 def test_kernel_ports_on_a_dense_trace():
@@ -54,18 +91,18 @@ def test_kernel_ports_on_a_dense_trace():
     loop = FastClosedLoop("hybrid4")
     v = loop.params.vector()
     tr = dense_trace(loop, [2.0, 0.5, 10.0, 1.0], 2.0, 10.0, v, v, 1e-10, 1e-12, 100000)
-    assert dense_peak_abs(tr.t, tr.tau) == peak_abs_torque(tr)
-    assert round(dense_peak_abs(tr.t, tr.tau)[0], 3) == 1.539  # issue 21: simulate() gives 1.539 N m
+    assert dense_peak_abs(tr.t, tr.tau, tr.breaks) == peak_abs_torque(tr)
+    assert round(dense_peak_abs(tr.t, tr.tau, tr.breaks)[0], 3) == 1.539  # issue 21: simulate() gives 1.539 N m
     for r in (2.0, 1.99, 2.2):  # scales from the run's own deviation: settles for none, or some, of them
         ref = dense_settling_time(tr, r)
-        got = dense_settling(tr.t, tr.theta_l - r, tr.omega_l, SETTLING_BAND, SETTLING_MIN_DWELL)
+        got = dense_settling(tr.t, tr.theta_l - r, tr.omega_l, SETTLING_BAND, SETTLING_MIN_DWELL, tr.breaks)
         assert (ref is None and math.isnan(got)) or got == ref
 
 
 def test_engine_dense_samples_are_the_metric_grid_run():
     """engine_dense's samples during one run = a second run on metric_grid(knots) (dense_trace's
     method), bit for bit, both on the plain-Python engine (the paper hybrid4 run: ~372 steps,
-    ~2980 samples).  Plain Python on both sides: the compiled engine's rounding differs from it by
+    ~1490 samples at 4 per step).  Plain Python on both sides: the compiled engine's rounding differs from it by
     machine (LLVM may contract to FMA), enough to move a step and so the knots; the compiled batch
     kernel is checked against simulate() below."""
     from gtsctl.simulation.exact import EVENT_BURST, MAX_EVENT_RATE, STATE_LIMIT, _loop_data
@@ -79,10 +116,10 @@ def test_engine_dense_samples_are_the_metric_grid_run():
     dense, run = plain_copy(engine_dense, overrides), plain_copy(engine_run, overrides)
     x0, d = np.array([2.0, 0.5, 10.0, 1.0]), _loop_data(loop, 2.0)
     opts = (1e-10, 1e-12, np.inf, 600002, MAX_EVENT_RATE, EVENT_BURST, STATE_LIMIT, True, np.zeros(3))
-    *_, INFO, KNOTS, DS = dense(x0, np.array([0.0, 10.0]), 0.0, 10.0, d, *opts, 8)
+    *_, INFO, KNOTS, DS = dense(x0, np.array([0.0, 10.0]), 0.0, 10.0, d, *opts, SAMPLES_PER_STEP)
     samples = DS.reshape(-1, 6)
     grid = metric_grid(KNOTS, 0.0, 10.0)
-    assert INFO[0] == 0 and samples.shape[0] > 2000 and np.array_equal(samples[:, 0], grid)
+    assert INFO[0] == 0 and samples.shape[0] > 1000 and np.array_equal(samples[:, 0], grid)
     Y, *_, INFO2, KNOTS2 = run(x0, grid, 0.0, 10.0, d, *opts)
     assert INFO2[0] == 0 and np.array_equal(KNOTS2, KNOTS)  # the grid does not move the steps
     np.testing.assert_array_equal(samples[:, 2], Y[0])
@@ -140,7 +177,10 @@ def test_batch_dense_metrics_equal_simulate(plant, friction):
     ts = ref["settling_time"]
     got = res.dense_metrics["settling_time"][0]
     assert (ts is None and math.isnan(got)) or got == pytest.approx(ts, abs=1e-9)
-    issue = {"physical": 1.622, "hybrid4": 1.539, "smooth": 1.571}[plant]  # issue 21; smooth: bad-inputs.md 1.5713
+    # issue 21 (hybrid4 1.539; smooth: bad-inputs.md 1.5713); physical/Stribeck 1.4477, the left limit at its
+    # omega_m = 0 event (test_dense_metrics.py::test_the_stribeck_peak_is_the_solution_s: scipy's own samples;
+    # issue 21 said 1.622, the parabola across that jump, fixed on stop 28)
+    issue = {"physical": 1.4477, "hybrid4": 1.539, "smooth": 1.571}[plant]
     assert res.dense_metrics["peak_torque"][0] == pytest.approx(issue, abs=5e-4)
 
 

@@ -404,8 +404,9 @@ def test_a_spent_budget_names_the_spec_key_not_a_cli_option():
 
 
 DENSE_CASES = [
-    # plant, friction; issue 21: simulate() gives max |tau| = 1.622 (Stribeck) and 1.539 (hybrid4) N m at any
-    # grid, the sweep gave 1.189 / 1.446 / 1.448 and 1.500 / 1.522 / 1.539 at 101 / 1001 / 100000 points
+    # plant, friction; issue 21: simulate() gives max |tau| = 1.4477 (Stribeck; 1.622 until stop 28, a parabola
+    # across a jump) and 1.539 (hybrid4) N m at any grid, the sweep gave 1.189 / 1.446 / 1.448 and
+    # 1.500 / 1.522 / 1.539 at 101 / 1001 / 100000 points
     ("physical", "stribeck"),
     ("hybrid4", "two-line"),
     ("smooth", "two-line"),  # settles: README 3.26 s
@@ -436,7 +437,10 @@ def test_peak_torque_and_settling_time_do_not_depend_on_points(plant, friction):
     assert peaks[0] == pytest.approx(ref["max_abs_tau"], rel=1e-12, abs=1e-12)
     ts = ref["settling_time"]
     assert (ts is None and math.isnan(settle[0])) or settle[0] == pytest.approx(ts, abs=1e-9)
-    issue = {"physical": 1.622, "hybrid4": 1.539, "smooth": 1.571}[plant]  # issue 21; smooth: bad-inputs.md 1.5713
+    # issue 21 (hybrid4 1.539; smooth: bad-inputs.md 1.5713); physical/Stribeck 1.4477, the left limit at its
+    # omega_m = 0 event (test_dense_metrics.py::test_the_stribeck_peak_is_the_solution_s: scipy's own samples;
+    # issue 21 said 1.622, the parabola across that jump, fixed on stop 28)
+    issue = {"physical": 1.4477, "hybrid4": 1.539, "smooth": 1.571}[plant]
     assert peaks[0] == pytest.approx(issue, abs=5e-4)
     if plant == "smooth":
         assert settle[0] == pytest.approx(3.26, abs=5e-3)  # README table: settles in 3.26 s

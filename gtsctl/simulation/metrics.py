@@ -82,8 +82,15 @@ def settling_time(t: np.ndarray, y: np.ndarray, r: float, band: float = SETTLING
 # ----------------------------------------------------------------------------------------------
 # metrics from the solution (issue 10): the dense output at the solver's own steps
 # ----------------------------------------------------------------------------------------------
-SAMPLES_PER_STEP = 8
-"""Points of the dense output taken inside each solver step for the solution metrics."""
+SAMPLES_PER_STEP = 4
+"""Points of the dense output taken inside each solver step for the solution metrics.
+
+4 (8 until stop 28): against 64 per step, on the paper's and a from-rest run of hybrid4,
+smooth and physical (viscous, Stribeck), the settling time moves by <= 5.6e-10 s (8: 1.3e-10)
+and the peak |tau| by <= 1.2e-10 N m (8: 4.2e-11; measured before the refinement stopped
+spanning events, where the Stribeck run's peak moved by 3e-3 N m at any of them), both refined between samples (Hermite root,
+parabola).  Half the samples halve the batch kernel's torque evaluations: a hybrid4 sweep point
+1.6 -> ~1.3 ms."""
 MAX_METRIC_POINTS = 250_000
 """At most this many metric points (fewer per step on long runs, at least the step ends): a
 1e4 s hybrid4 run has ~1.1e5 steps, and 8 points each held ~100 MB of samples (measured: peak
@@ -143,6 +150,9 @@ class DenseTrace:
         Times [s], sorted (an event time may appear twice: before and after it).
     theta_l, omega_l, tau : ndarray
         Load angle [rad], load speed [rad/s] (= d theta_l/dt), motor torque [N m].
+    breaks : ndarray
+        Event times [s], sorted (default none): the signals may jump there, so no refinement
+        between samples spans one.
 
     See Also
     --------
@@ -161,14 +171,28 @@ class DenseTrace:
     theta_l: np.ndarray
     omega_l: np.ndarray
     tau: np.ndarray
+    breaks: np.ndarray = dataclasses.field(default_factory=lambda: np.empty(0))
 
 
-def _parabola_peak(t: np.ndarray, y: np.ndarray, k: int) -> tuple[float, float]:
-    """Vertex of the parabola through samples k-1, k, k+1 (the sample itself at an end, a kink or a jump)."""
+def _spans_break(breaks: np.ndarray, t0: float, t2: float) -> bool:
+    """Whether an event time lies in (t0, t2]: samples on both sides of a possible jump."""
+    i = int(np.searchsorted(breaks, t0, side="right"))
+    return i < breaks.size and breaks[i] <= t2
+
+
+def _parabola_peak(t: np.ndarray, y: np.ndarray, k: int, breaks: np.ndarray = np.empty(0)) -> tuple[float, float]:
+    """Vertex of the parabola through samples k-1, k, k+1 (the sample itself at an end, a kink or a jump).
+
+    Not across an event time in ``breaks``: before stop 28 the parabola through the last sample
+    before a jump and the first after it rose above both (physical/Stribeck paper run: a peak
+    |tau| of 1.62-1.75 N m, by samples per step, where the solution's is 1.448 N m).
+    """
     if k == 0 or k == t.size - 1:
         return float(t[k]), float(y[k])
     t0, t1, t2 = t[k - 1], t[k], t[k + 1]
     y0, y1, y2 = y[k - 1], y[k], y[k + 1]
+    if _spans_break(breaks, t0, t2):
+        return float(t1), float(y1)
     if not (t0 < t1 < t2) or not 1.0 / 3.0 <= (t2 - t1) / (t1 - t0) <= 3.0:
         return float(t1), float(y1)  # spacings this uneven: an event (a jump) sits between the samples
     denom = (t0 - t1) * (t0 - t2) * (t1 - t2)
@@ -217,7 +241,7 @@ def peak_abs_torque(trace: DenseTrace) -> tuple[float, float]:
     """
     a = np.abs(trace.tau)
     k = int(np.argmax(a))
-    return _parabola_peak(trace.t, a, k)[::-1]
+    return _parabola_peak(trace.t, a, k, trace.breaks)[::-1]
 
 
 def _hermite_root(t0, t1, e0, e1, d0, d1, level):
@@ -280,7 +304,7 @@ def dense_settling_time(trace: DenseTrace, r: float, band: float = SETTLING_BAND
     t, e, w = trace.t, trace.theta_l - r, trace.omega_l
     a = np.abs(e)
     k = int(np.argmax(a))
-    scale = _parabola_peak(t, a, k)[1]
+    scale = _parabola_peak(t, a, k, trace.breaks)[1]
     if scale == 0.0:
         return float(t[0])
     level = band * scale
@@ -335,7 +359,7 @@ def dense_overshoot(trace: DenseTrace, r: float, y0: float) -> float | None:
         return None
     beyond = (trace.theta_l - r) * math.copysign(1.0, step)
     k = int(np.argmax(beyond))
-    return max(0.0, _parabola_peak(trace.t, beyond, k)[1])
+    return max(0.0, _parabola_peak(trace.t, beyond, k, trace.breaks)[1])
 
 
 def sampled_overshoot(y: np.ndarray, r: float, y0: float) -> float | None:

@@ -26,7 +26,15 @@ def _argmax(a):
     return k
 
 
-def _parabola_peak(t, y, k):
+def _spans_break(breaks, t0, t2):
+    """Whether an event time lies in (t0, t2]: metrics._spans_break."""
+    for i in range(breaks.shape[0]):
+        if breaks[i] > t0:
+            return breaks[i] <= t2
+    return False
+
+
+def _parabola_peak(t, y, k, breaks):
     """(time, value) of the parabola's vertex through samples k-1, k, k+1: metrics._parabola_peak."""
     if k == 0 or k == t.shape[0] - 1:
         return t[k], y[k]
@@ -36,6 +44,8 @@ def _parabola_peak(t, y, k):
     y0 = y[k - 1]
     y1 = y[k]
     y2 = y[k + 1]
+    if _spans_break(breaks, t0, t2):
+        return t1, y1
     if not (t0 < t1 and t1 < t2):
         return t1, y1
     ratio = (t2 - t1) / (t1 - t0)
@@ -80,7 +90,7 @@ def _hermite_root(t0, t1, e0, e1, d0, d1, level):
     return t0 + 0.5 * (lo + hi) * h
 
 
-def dense_peak_abs(t, v):
+def dense_peak_abs(t, v, breaks):
     """(max |v|, its time) on dense samples: :func:`gtsctl.simulation.metrics.peak_abs_torque` in kernel style.
 
     The largest sample of |v|, refined by the parabola through it and its two neighbours
@@ -94,6 +104,8 @@ def dense_peak_abs(t, v):
         Sorted sample times [s].
     v : ndarray, shape (m,)
         The signal (the motor torque tau [N m] for peak_torque).
+    breaks : ndarray, shape (b,)
+        Sorted event times [s]: no refinement across one (a jump).
 
     Returns
     -------
@@ -111,18 +123,18 @@ def dense_peak_abs(t, v):
     --------
     >>> import numpy as np
     >>> t = np.linspace(0.0, 10.0, 2001)
-    >>> peak, when = dense_peak_abs(t, np.sin(t))
+    >>> peak, when = dense_peak_abs(t, np.sin(t), np.empty(0))
     >>> round(float(peak), 9), round(float(when), 6)   # sin t peaks at pi/2 (closed form)
     (1.0, 1.570796)
     """
     a = np.empty(v.shape[0])
     for i in range(v.shape[0]):
         a[i] = abs(v[i])
-    tv, pv = _parabola_peak(t, a, _argmax(a))
+    tv, pv = _parabola_peak(t, a, _argmax(a), breaks)
     return pv, tv
 
 
-def dense_settling(t, e, w, band, min_dwell):
+def dense_settling(t, e, w, band, min_dwell, breaks):
     """Settling time of e = theta_l - r on dense samples: :func:`gtsctl.simulation.metrics.dense_settling_time` in kernel style.
 
     The band is ``band`` times the largest deviation max |e| (parabolic refinement at its
@@ -143,6 +155,8 @@ def dense_settling(t, e, w, band, min_dwell):
         Relative band (``metrics.SETTLING_BAND``, 2 %).
     min_dwell : float
         Fraction of the run the signal must stay in the band (``metrics.SETTLING_MIN_DWELL``).
+    breaks : ndarray
+        Sorted event times [s] (as :func:`dense_peak_abs`).
 
     Returns
     -------
@@ -158,14 +172,14 @@ def dense_settling(t, e, w, band, min_dwell):
     --------
     >>> import numpy as np
     >>> t = np.linspace(0.0, 10.0, 2001)
-    >>> round(float(dense_settling(t, -np.exp(-t), np.exp(-t), 0.02, 0.1)), 9)   # ln 50 = 3.912023005 s (closed form)
+    >>> round(float(dense_settling(t, -np.exp(-t), np.exp(-t), 0.02, 0.1, np.empty(0))), 9)   # ln 50 = 3.912023005 s (closed form)
     3.912023005
     """
     n = t.shape[0]
     a = np.empty(n)
     for i in range(n):
         a[i] = abs(e[i])
-    scale = _parabola_peak(t, a, _argmax(a))[1]
+    scale = _parabola_peak(t, a, _argmax(a), breaks)[1]
     if scale == 0.0:
         return t[0]
     level = band * scale

@@ -219,11 +219,12 @@ def _grid_size(knots, t0, t_final, per_step, max_points):
     return (nk - 1) * per_step + 1
 
 
-def _solution_metrics(DS, n, knots, t0, t_final, r, d, per_step, max_points, band, min_dwell, DM, k):
+def _solution_metrics(DS, n, knots, breaks, t0, t_final, r, d, per_step, max_points, band, min_dwell, DM, k):
     """DM[k] = [max |tau| [N m], its time [s], 2 % settling time [s] (NaN: never), 1] from the dense
     samples DS of :func:`~gtsctl.simulation.hybrid.engine.engine_dense` -- what
     :func:`gtsctl.simulation.exact.dense_trace` and the metrics of :mod:`gtsctl.simulation.metrics`
-    give; DM[k, 3] = 0 (and NaN metrics) where the samples are not metric_grid's (a thinned grid)."""
+    give (``breaks``: the run's event times); DM[k, 3] = 0 (and NaN metrics) where the samples are
+    not metric_grid's (a thinned grid)."""
     s = n + 2
     m = DS.shape[0] // s
     size = _grid_size(knots, t0, t_final, per_step, max_points)
@@ -242,10 +243,10 @@ def _solution_metrics(DS, n, knots, t0, t_final, r, d, per_step, max_points, ban
         E[j] = y[0] - r
         W[j] = y[1]
         TAU[j] = gts_torque(T[j], _xt(y), int(DS[j * s + 1]), d)[0]  # the output row's tau (gts_outputs)
-    peak, t_peak = dense_peak_abs(T, TAU)
+    peak, t_peak = dense_peak_abs(T, TAU, breaks)
     DM[k, 0] = peak
     DM[k, 1] = t_peak
-    DM[k, 2] = dense_settling(T, E, W, band, min_dwell)
+    DM[k, 2] = dense_settling(T, E, W, band, min_dwell, breaks)
     DM[k, 3] = 1.0
 
 
@@ -289,7 +290,7 @@ def _gts_many(X0, t_eval, PM, PD, R, c, aux, rtol, atol, max_step, max_nfev, max
         switches[k] = n
         DMs[k, 3] = 0.0
         if per_step > 0 and INFO[0] == ST_OK:
-            _solution_metrics(DS, X0.shape[1], KNOTS, t_eval[0], t_eval[nt - 1], R[k], d, per_step, max_points, band,
+            _solution_metrics(DS, X0.shape[1], KNOTS, EV_T, t_eval[0], t_eval[nt - 1], R[k], d, per_step, max_points, band,
                               min_dwell, DMs, k)
     return Ys, OUTs, INFOs, switches, DMs
 
