@@ -157,12 +157,12 @@ def compiled_rhs():
         from gtsctl.models.loop import closed_loop_rhs
         from gtsctl.simulation import compile as _compile
         from gtsctl.simulation.hybrid import compiled
-        from gtsctl.simulation.hybrid.state_decided import _pvec
+        from gtsctl.simulation.hybrid.state_decided import param_row_vector
 
-        copies = compiled._clone_graph([closed_loop_rhs, _pvec], {},
-                                       wrap=lambda copy, fn: _compile._njit(numba, copy, True),
-                                       np_shim=_compile._numpy_shim(numba))
-        _RHS = types.SimpleNamespace(rhs=copies[id(closed_loop_rhs)], pvec=copies[id(_pvec)])
+        copies = compiled._clone_graph([closed_loop_rhs, param_row_vector], {},
+                                       wrap=lambda copy, fn: _compile.njit_copy(numba, copy, True),
+                                       np_shim=_compile.numpy_shim(numba))
+        _RHS = types.SimpleNamespace(rhs=copies[id(closed_loop_rhs)], pvec=copies[id(param_row_vector)])
     return _RHS
 
 

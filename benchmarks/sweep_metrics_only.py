@@ -10,7 +10,8 @@ exit (imports, loading the compiled kernels, the pool's start, the writes).  The
 (A B A B ...) so that a change in the machine's load hits both; a first untimed round warms the
 file cache and loads (or compiles) each tree's kernels.  Printed: the load average before and
 after, each run, the medians as points/s and their ratio, and whether the two sweeps' tables are
-identical (they should be: the metrics are read off the same solution).
+identical (they should be: the metrics are read off the same solution; where the trees sample
+it differently, within :data:`TABLE_TOLERANCE`).
 
 The sweep (issue 18 item 5): the paper's FL loop on hybrid4 (x0 = [2, 0.5, 10, 1], r = 2, 10 s,
 rtol 1e-10), 10 gaps times 600 draws of a load-inertia error, metrics final_error,
@@ -45,6 +46,8 @@ J_l_error = {{ distribution = "uniform", low = -0.3, high = 0.3 }}
 seed = 2026
 samples = {samples}
 """
+TABLE_TOLERANCE = 1e-8
+"""Largest difference between the two trees' tables in a float column (seconds, N m, rad)."""
 MAIN = "import sys; from gtsctl.cli import main; sys.exit(main())"
 
 
@@ -94,9 +97,23 @@ def main(argv=None) -> int:
     print(f"\nratio before/after: {med['before'] / med['after']:.2f}x")
     print(f"load average at the end: {load1[0]:.2f} {load1[1]:.2f} {load1[2]:.2f}")
     a, b = _table(work / "before-0"), _table(work / "after-0")
-    same = {k: bool(np.array_equal(a[k], b[k], equal_nan=a[k].dtype.kind == "f")) for k in a if k in b}
-    print("tables identical column by column: " + ", ".join(f"{k} {'yes' if v else 'NO'}" for k, v in same.items()))
-    return 0 if all(same.values()) else 1
+    cols = []
+    worst = 0.0
+    for k in (k for k in a if k in b):
+        if np.array_equal(a[k], b[k], equal_nan=a[k].dtype.kind == "f"):
+            cols.append(f"{k} identical")
+            continue
+        if a[k].dtype.kind != "f" or not np.array_equal(np.isnan(a[k]), np.isnan(b[k])):
+            cols.append(f"{k} DIFFERENT")
+            worst = np.inf
+            continue
+        d = float(np.nanmax(np.abs(a[k] - b[k])))
+        worst = max(worst, d)
+        cols.append(f"{k} max |diff| {d:.1e}")
+    print("tables column by column: " + ", ".join(cols))
+    # the metrics are read off the same solution: identical, or (a change of the metric's samples,
+    # SAMPLES_PER_STEP 8 -> 4 on stop 28) within the refinement's accuracy, 1e-8 in the metric's unit
+    return 0 if worst <= TABLE_TOLERANCE else 1
 
 
 if __name__ == "__main__":

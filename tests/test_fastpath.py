@@ -150,8 +150,8 @@ def test_cache_name_changes_when_a_called_kernel_changes(monkeypatch):
 
 
 def test_scalar_where_shim_selects():
-    assert compile._scalar_where(True, 1.0, 2.0) == 1.0
-    assert compile._scalar_where(False, 1.0, 2.0) == 2.0
+    assert compile.scalar_where(True, 1.0, 2.0) == 1.0
+    assert compile.scalar_where(False, 1.0, 2.0) == 2.0
 
 
 # --------------------------------------------------------------------------------------
@@ -187,7 +187,7 @@ def test_read_only_cache_falls_back_to_no_cache():
         return x
 
     with pytest.warns(RuntimeWarning, match="numba cache disabled.*NUMBA_CACHE_DIR"):
-        out = compile._njit(FakeNumba, f, cache=True)
+        out = compile.njit_copy(FakeNumba, f, cache=True)
     assert out == ("compiled", f)
     assert [c["cache"] for c in calls] == [True, False]
 

@@ -47,6 +47,8 @@ def test_kernel_modules_import_numpy_and_math_only(name):
     """A kernel may use numpy, math and other kernels: that is what lets numba compile it."""
     path = PKG / "models" / f"{name}.py"
     allowed = {"numpy", "math", "__future__"} | {f"gtsctl.models.{k}" for k in models.KERNEL_MODULES}
+    if name == "contracts":  # the contract types are NamedTuples (issue 23 item 4: the types in the model layer)
+        allowed |= {"typing"}
     bad = _imported_modules(_tree(path)) - allowed
     assert not bad, f"{_rel(path)} imports {sorted(bad)}"
 
@@ -233,12 +235,6 @@ def test_the_matchers_find_what_they_look_for():
 # -- private names across modules (issue 23, item 4) ---------------------------------------------
 MAX_PRIVATE_REFERENCES = 10
 """At most this many cross-module references to private names, each with a ``# private: why`` comment."""
-IN_FLUX = ("gtsctl.simulation.hybrid", "gtsctl.models.hybrid_gts")
-"""The compiled engine's internals, being reworked on another branch (GtsData/GtsConfig move to the model
-layer): their private references are not judged here until that lands (counted 15 at this writing:
-hybrid/compiled.py -> compile.py 5, hybrid/engine.py -> hybrid/stepper.py 7, hybrid/gts.py 3)."""
-
-
 def _private(name: str) -> bool:
     return name.startswith("_") and not (name.startswith("__") and name.endswith("__"))
 
@@ -288,7 +284,7 @@ def _all_private_references():
 
 
 def test_few_private_names_cross_a_module_boundary_and_each_says_why():
-    refs = [r for r in _all_private_references() if not r[1].startswith(IN_FLUX) and not r[2].startswith(IN_FLUX)]
+    refs = list(_all_private_references())
     unique = {(me, module, name) for _, me, module, name, _ in refs}
     assert len(unique) <= MAX_PRIVATE_REFERENCES, "\n".join(sorted(f"{me} -> {module}.{name}"
                                                                for me, module, name in unique))

@@ -368,7 +368,7 @@ def test_a_trial_stage_beyond_the_limit_is_no_divergence(_numba):
     left state_limit = 1e8 and the back end raised 'the state diverged at t = 0.18 s' instead of
     letting solve_ivp reject the step (scipy_backend rhs -> _Diverged).  Now such a stage returns an
     infinite field (the step is rejected, h shrinks) and only a run that cannot step on from there is
-    a divergence.  The compiled stepper (stepper._step) still returns ST_DIVERGED on a stage beyond
+    a divergence.  The compiled stepper (stepper.rk_step) still returns ST_DIVERGED on a stage beyond
     the limit: not seen to matter on RK45's shorter steps, not changed.  Reference: the compiled
     RK45 run; bound 1e-7 (the agreement bound above)."""
     from gtsctl.simulation.events import fl_feedback, simulate_events

@@ -432,7 +432,7 @@ class PIDLoop:
 
         ``tau = C z + D [r, theta_l, omega_l, theta_m, omega_m]`` and ``dz/dt = A z + B [...]``
         with the coefficients read off :func:`pid_torque` and :meth:`rhs` (both linear), so the
-        law keeps one definition.  Returns a :class:`~gtsctl.simulation.hybrid.gts.GtsData`.
+        law keeps one definition.  Returns a :class:`~gtsctl.models.contracts.GtsData`.
         """
         from gtsctl.simulation.hybrid.gts import gts_config, gts_data
 

@@ -38,7 +38,7 @@ The controller is part of the data: a constant torque, or the FL law with the ou
 omega_m = 0 (so sign(omega_m) inside the law switches with the plant's friction).
 
 A mode is one integer: :func:`mode_pack` (region, side, line, hold), see
-:func:`mode_name`.  ``d`` is a :class:`~gtsctl.simulation.hybrid.gts.GtsData` (plant
+:func:`mode_name`.  ``d`` is a :class:`~gtsctl.models.contracts.GtsData` (plant
 parameters ``p``, design parameters ``pd``, the loop's configuration ``c``: plant and
 friction codes, controller kind and gains, sliding policy).  ``docs/events.md`` has the table of guards and transitions.
 """
@@ -273,7 +273,7 @@ def gts_code(mode, d):
     mode : int
         A packed mode (:func:`mode_pack`).
     d : GtsData
-        The loop's data (:class:`~gtsctl.simulation.hybrid.gts.GtsData`); its friction code
+        The loop's data (:class:`~gtsctl.models.contracts.GtsData`); its friction code
         decides whether line 2 means high speed.
 
     Returns
@@ -328,7 +328,7 @@ def gts_controller_torque(t, x, d):
         (theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s], xc), ``xc`` the
         controller states (float array, empty when there are none).
     d : GtsData
-        The loop's data (:class:`~gtsctl.simulation.hybrid.gts.GtsData`).
+        The loop's data (:class:`~gtsctl.models.contracts.GtsData`).
 
     Returns
     -------
@@ -399,7 +399,7 @@ def gts_controller_field(t, x, mode, d, out):
     mode : int
         The packed mode (the controller field does not depend on it: the states are continuous).
     d : GtsData
-        The loop's data (:class:`~gtsctl.simulation.hybrid.gts.GtsData`), its linear controller
+        The loop's data (:class:`~gtsctl.models.contracts.GtsData`), its linear controller
         ``(A, B, C, D)`` in ``d.aux``.
     out : ndarray
         (n_c,) float array, overwritten with d xc/dt [controller-state units per s].
@@ -589,7 +589,7 @@ def gts_torque(t, x, mode, d):
     mode : int
         The packed mode (the frozen mode of the step the sample lies in).
     d : GtsData
-        The loop's data (:class:`~gtsctl.simulation.hybrid.gts.GtsData`).
+        The loop's data (:class:`~gtsctl.models.contracts.GtsData`).
 
     Returns
     -------
@@ -645,7 +645,7 @@ def gts_field(t, x, mode, d):
     mode : int
         The packed mode (:func:`mode_pack`).
     d : GtsData
-        The loop's data (:class:`~gtsctl.simulation.hybrid.gts.GtsData`).
+        The loop's data (:class:`~gtsctl.models.contracts.GtsData`).
 
     Returns
     -------
@@ -718,7 +718,7 @@ def net_acceleration(t, x, region, side, d, k=0):
     side : int
         +1 or -1: the side of omega_m = 0.
     d : GtsData
-        The loop's data (:class:`~gtsctl.simulation.hybrid.gts.GtsData`).
+        The loop's data (:class:`~gtsctl.models.contracts.GtsData`).
     k : int
         Sample interval of a tabulated input (CTRL_TABLE; unused otherwise).
 
@@ -765,7 +765,7 @@ def jump_excess(t, x, region, d, k=0):
     region : int
         Dead-zone branch / contact flank (+1, 0, -1).
     d : GtsData
-        The loop's data (:class:`~gtsctl.simulation.hybrid.gts.GtsData`).
+        The loop's data (:class:`~gtsctl.models.contracts.GtsData`).
     k : int
         Sample interval of a tabulated input (CTRL_TABLE; unused otherwise).
 
@@ -846,7 +846,7 @@ def gts_direction(i, mode, d):
     mode : int
         The packed mode (:func:`mode_pack`).
     d : GtsData
-        The loop's data (:class:`~gtsctl.simulation.hybrid.gts.GtsData`): plant and friction
+        The loop's data (:class:`~gtsctl.models.contracts.GtsData`): plant and friction
         codes decide which guards exist.
 
     Returns
@@ -975,7 +975,7 @@ def gts_guard(i, t, x, mode, d):
     mode : int
         The packed mode.
     d : GtsData
-        The loop's data (:class:`~gtsctl.simulation.hybrid.gts.GtsData`).
+        The loop's data (:class:`~gtsctl.models.contracts.GtsData`).
 
     Returns
     -------
@@ -1134,7 +1134,7 @@ def gts_initial(x, d):
         (theta_l [rad], omega_l [rad/s], theta_m [rad], omega_m [rad/s], xc), ``xc`` the
         controller states (float array).
     d : GtsData
-        The loop's data (:class:`~gtsctl.simulation.hybrid.gts.GtsData`).
+        The loop's data (:class:`~gtsctl.models.contracts.GtsData`).
 
     Returns
     -------
@@ -1213,7 +1213,7 @@ def gts_transition(i, t, x, mode, d):
     mode : int
         The packed mode before the event.
     d : GtsData
-        The loop's data (:class:`~gtsctl.simulation.hybrid.gts.GtsData`).
+        The loop's data (:class:`~gtsctl.models.contracts.GtsData`).
 
     Returns
     -------
@@ -1316,7 +1316,7 @@ def gts_outputs(t, x, mode, d):
     mode : int
         The packed mode (the frozen mode of the step the sample lies in).
     d : GtsData
-        The loop's data (:class:`~gtsctl.simulation.hybrid.gts.GtsData`).
+        The loop's data (:class:`~gtsctl.models.contracts.GtsData`).
 
     Returns
     -------

@@ -5,7 +5,7 @@
     tau = fl_torque(x, v)       (eq. 23 corrected, with the optional limit |tau| <= tau_max)
     x' = plant_rhs(x, tau)      (:mod:`gtsctl.models.dynamics`: smooth, hybrid4 or physical)
 
-``c`` is a :class:`gtsctl.simulation.hybrid.state_decided.LoopConfig` (r, k1..k4, M, tau_max,
+``c`` is a :class:`gtsctl.models.contracts.LoopConfig` (r, k1..k4, M, tau_max,
 plant and friction codes of :mod:`gtsctl.models.registry`, v_stick); ``p`` the plant's and ``pd``
 the design model's :class:`~gtsctl.params.ParamVector`.  Scalar kernels, numpy only: the
 state-decided declaration (:mod:`gtsctl.simulation.hybrid.state_decided`) is their field and

@@ -5,10 +5,10 @@ function objects* the Python paths call (the engine, its stepper and a declarati
 kernels), with nothing re-typed for the compiler; this module holds what it needs from
 numba: :func:`numba_available` (and the process-wide "numba is missing" state that
 :func:`gtsctl.simulation.hybrid.gts.resolve_backend`, the one back-end resolver, reads), the
-graph walk over the kernels' global names (:func:`_call_graph`), a numpy namespace whose
+graph walk over the kernels' global names (:func:`call_graph`), a numpy namespace whose
 ``where`` is a scalar select (numba's ``np.where`` on scalars returns a 0-d array, which
-breaks the scalar kernels), ``numba.njit`` with the cache fallback (:func:`_njit`) and one
-specialization per argument type (:func:`_nonliteral`).  The state-decided loop
+breaks the scalar kernels), ``numba.njit`` with the cache fallback (:func:`njit_copy`) and one
+specialization per argument type (:func:`nonliteral`).  The state-decided loop
 (``engine='ivp'``) has no compiler of its own any more: it is a declaration on the same
 engine (:mod:`gtsctl.simulation.hybrid.state_decided`).
 """
@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["numba_available"]
+__all__ = ["numba_available", "numba_missing"]
 
 _NO_NUMBA = False  # set once the import failed (or was disabled)
 
@@ -51,6 +51,26 @@ def numba_available() -> bool:
     return True
 
 
+def numba_missing() -> tuple[bool, bool]:
+    """(numba is missing, this call is the first to find it missing): the back-end resolver warns once.
+
+    Returns
+    -------
+    tuple of (bool, bool)
+
+    See Also
+    --------
+    numba_available, gtsctl.simulation.hybrid.gts.resolve_backend
+    """
+    global _NO_NUMBA
+    if _NO_NUMBA:
+        return True, False
+    if numba_available():
+        return False, False
+    _NO_NUMBA = True
+    return True, True
+
+
 def _code_names(code) -> set:
     """Global names a code object (and its nested code objects) refers to."""
     names = set(code.co_names)
@@ -72,7 +92,7 @@ def _called_kernels(fn, overrides, is_kernel) -> list:
     return out
 
 
-def _call_graph(roots, overrides, is_kernel) -> list:
+def call_graph(roots, overrides, is_kernel) -> list:
     """All kernel functions (``is_kernel``) reachable from ``roots`` with the names in ``overrides``
     rebound, in a stable order (the graph walk of :mod:`gtsctl.simulation.hybrid.compiled`)."""
     seen: dict[int, Any] = {}
@@ -86,22 +106,22 @@ def _call_graph(roots, overrides, is_kernel) -> list:
     return sorted(seen.values(), key=lambda f: (f.__module__, f.__qualname__))
 
 
-def _scalar_where(cond, a, b):
+def scalar_where(cond, a, b):
     """``np.where`` for scalars inside compiled kernels: ``a if cond else b``."""
     if cond:
         return a
     return b
 
 
-def _numpy_shim(numba):
+def numpy_shim(numba):
     """A numpy namespace for compiled kernels: numpy itself, with a scalar ``where``."""
     shim = types.ModuleType("numpy")
-    shim.where = numba.njit(cache=True, nogil=True, inline="always")(_scalar_where)  # a select: inlined, no compile of its own
+    shim.where = numba.njit(cache=True, nogil=True, inline="always")(scalar_where)  # a select: inlined, no compile of its own
     shim.__getattr__ = lambda name: getattr(np, name)  # everything else: numpy itself (PEP 562)
     return shim
 
 
-def _njit(numba, fn, cache: bool, inline: str = "never", wrappers: bool = True):
+def njit_copy(numba, fn, cache: bool, inline: str = "never", wrappers: bool = True):
     """``numba.njit`` with disk caching when a cache directory is writable.
 
     ``wrappers=False`` compiles no CPython and no C wrapper: the function is callable from
@@ -125,11 +145,11 @@ _LINK_ONLY: set = set()
 
 
 LINK_ONLY_NUMBA = ("0.68.",)
-"""numba series :func:`_link_only`'s patch of numba's code library was written and tested for."""
+"""numba series :func:`mark_link_only`'s patch of numba's code library was written and tested for."""
 
 
 def link_only_supported(numba) -> bool:
-    """Whether this numba is a series :func:`_link_only` knows (:data:`LINK_ONLY_NUMBA`).
+    """Whether this numba is a series :func:`mark_link_only` knows (:data:`LINK_ONLY_NUMBA`).
 
     Another numba compiles every callee the standard way: correct, about 1.5x slower to
     compile cold (docs/compile-time.md), and said once as a warning.
@@ -143,7 +163,7 @@ def link_only_supported(numba) -> bool:
     return str(numba.__version__).startswith(LINK_ONLY_NUMBA)
 
 
-def _link_only(numba, qualname: str) -> None:
+def mark_link_only(numba, qualname: str) -> None:
     """Compile the function named ``qualname`` to function-optimized LLVM IR only, for linking.
 
     numba finalizes every compiled function's library: it links the callees' IR in, runs the
@@ -196,7 +216,7 @@ def _link_only(numba, qualname: str) -> None:
     cls._gtsctl_link_only = True
 
 
-def _nonliteral(numba, dispatcher):
+def nonliteral(numba, dispatcher):
     """``dispatcher``, compiled once per argument type rather than once per constant.
 
     Numba types an integer constant passed from compiled code as a literal type

@@ -196,7 +196,7 @@ def graph_key(graph: Iterable, overrides: Mapping[str, Any] | None = None, extra
     Parameters
     ----------
     graph : iterable of function
-        Every function the compiler will see (e.g. ``compile._call_graph(roots)``).
+        Every function the compiler will see (e.g. ``compile.call_graph(roots)``).
     overrides : mapping of str to object, optional
         Global names rebound in the copies; a value rebound to a kernel counts by that
         kernel's name (the kernel itself is in ``graph``), any other by its value.

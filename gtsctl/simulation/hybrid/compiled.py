@@ -90,8 +90,8 @@ def _is_kernel(obj) -> bool:
 
 def _graph(roots, overrides) -> list:
     """All kernel functions reachable from ``roots`` (names in ``overrides`` rebound), stable order
-    (:func:`gtsctl.simulation.compile._call_graph` with this kernel test)."""
-    return _compile._call_graph(roots, overrides, _is_kernel)
+    (:func:`gtsctl.simulation.compile.call_graph` with this kernel test)."""
+    return _compile.call_graph(roots, overrides, _is_kernel)
 
 
 def _clone_graph(roots, overrides: Mapping[str, Any], wrap: Callable | None = None, np_shim=None,
@@ -107,7 +107,7 @@ def _clone_graph(roots, overrides: Mapping[str, Any], wrap: Callable | None = No
     forms, :func:`compile_model` (jitted) and :func:`plain_copy` (plain Python).
     """
     graph = _graph(roots, overrides)
-    tag = kernel_cache.graph_key(graph, overrides, extra=[_compile._scalar_where])
+    tag = kernel_cache.graph_key(graph, overrides, extra=[_compile.scalar_where])
     plain: dict[int, Any] = {}
     namespaces = []
     for fn in graph:
@@ -174,7 +174,7 @@ SCALAR_NUMPY = {"where": None, "abs": abs, "sign": _py_sign, "maximum": _py_maxi
                 "exp": _py_exp, "log1p": _py_log1p, "sqrt": _py_sqrt}
 """The numpy functions a plain-Python scalar copy (``plain_copy(scalar=True)``) replaces; each
 gives numpy's value on every float, NaN, inf and -0.0 (tests/test_scipy_backend_scalars.py)."""
-SCALAR_NUMPY["where"] = _compile._scalar_where
+SCALAR_NUMPY["where"] = _compile.scalar_where
 
 
 def _python_numpy_shim():
@@ -296,7 +296,7 @@ def compile_model(model, cache: bool = True) -> types.SimpleNamespace:
 
     from gtsctl.simulation.hybrid import engine
 
-    shim = _compile._numpy_shim(numba)
+    shim = _compile.numpy_shim(numba)
 
     roots = [engine.engine_run] + ([model.many] if model.many is not None else [])
     once = _single_site(_graph(roots, model.overrides()), model.overrides())
@@ -314,8 +314,8 @@ def compile_model(model, cache: bool = True) -> types.SimpleNamespace:
         # only the roots are called from Python: the callees get no CPython/C wrappers
         root = id(fn) in root_ids
         if not root and link_only:  # run only linked into a root: no machine code of its own (cached as bitcode)
-            _compile._link_only(numba, copy.__qualname__)
-        return _compile._nonliteral(numba, _compile._njit(numba, copy, cache, inline, wrappers=root))
+            _compile.mark_link_only(numba, copy.__qualname__)
+        return _compile.nonliteral(numba, _compile.njit_copy(numba, copy, cache, inline, wrappers=root))
 
     # one copy of every kernel, one specialization each (integer constants are not compiled as
     # literal types); the small ones and those called from one place inlined by numba, the

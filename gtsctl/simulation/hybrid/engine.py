@@ -39,8 +39,8 @@ import math
 import numpy as np
 
 from gtsctl.simulation.hybrid.stepper import (ST_ABORTED, ST_BAD_INITIAL, ST_BUDGET, ST_CHATTER, ST_DIVERGED, ST_OK,
-                                              ST_STEP_TOO_SMALL, _dense, _dense_coefficients, _field,
-                                              _initial_step, _integrate_to, _step, _xt)
+                                              ST_STEP_TOO_SMALL, rk_dense, rk_dense_coefficients, rk_field,
+                                              rk_initial_step, rk_integrate_to, rk_step, state_tuple)
 
 __all__ = ["ST_OK", "ST_CHATTER", "ST_BUDGET", "ST_DIVERGED", "ST_STEP_TOO_SMALL", "ST_BAD_INITIAL", "ST_ABORTED",
            "CTL_ABORT", "CTL_T", "CTL_NFEV", "CTL_SIZE", "engine_run", "engine_dense"]
@@ -106,7 +106,7 @@ def decl_knot(t, mode, d):
 def _guard(i, t, y, mode, d, direction, off):
     """Guard value less its level ``off`` (:func:`level_after`); an exact zero counts as "not
     crossed yet" (a body resting on a corner)."""
-    v = decl_guard(i, t, _xt(y), mode, d) - off
+    v = decl_guard(i, t, state_tuple(y), mode, d) - off
     if v == 0.0:
         return -direction * 1e-300
     return v
@@ -125,13 +125,13 @@ def level_after(i, t, y, mode, d, direction, r, yt):
     A transition that changes the guard's quantity (an impact, a new sample interval)
     keeps the level 0.
     """
-    g0 = decl_guard(i, t, _xt(y), mode, d)
+    g0 = decl_guard(i, t, state_tuple(y), mode, d)
     for k in range(y.shape[0]):
         yt[k] = y[k]
     nu = 0.0
     for k in range(y.shape[0]):
         yt[k] = y[k] + 16.0 * EPS * abs(y[k])
-        nu += abs(decl_guard(i, t, _xt(yt), mode, d) - g0)
+        nu += abs(decl_guard(i, t, state_tuple(yt), mode, d) - g0)
         yt[k] = y[k]
     if nu > 0.0 and abs(g0 - r) <= 4.0 * nu:
         return g0 + direction * nu
@@ -140,7 +140,7 @@ def level_after(i, t, y, mode, d, direction, r, yt):
 
 def _gd(i, t, t_old, h, y_old, Q, mode, d, direction, off, yt):
     """Guard i (less ``off``) along the step's dense output."""
-    _dense(t, t_old, h, y_old, Q, yt)
+    rk_dense(t, t_old, h, y_old, Q, yt)
     return _guard(i, t, yt, mode, d, direction, off)
 
 
@@ -208,7 +208,7 @@ def _sample(t, y, mode, d, Y, OUT, k):
     code = decl_code(mode, d)
     for i in range(y.shape[0]):
         Y[i, k] = y[i]
-    o = decl_outputs(t, _xt(y), mode, d)
+    o = decl_outputs(t, state_tuple(y), mode, d)
     for j in range(DECL_N_OUTPUTS):
         OUT[j, k] = o[j]
     return code
@@ -241,12 +241,12 @@ def _refine(i, t_k, y_k, t_e, xe, mode, d, off, rtol, atol, state_limit, w, x1, 
     then t_e is corrected by -g / (dg/dt) (central difference along the field) and the
     flow is continued to the corrected time.  Returns (t_e, nfev); ``xe`` is updated.
     """
-    st, nfev = _integrate_to(t_k, y_k, t_e, mode, d, rtol, atol, state_limit, x1, w)
+    st, nfev = rk_integrate_to(t_k, y_k, t_e, mode, d, rtol, atol, state_limit, x1, w)
     if st != ST_OK:
         return t_e, nfev
     n = x1.shape[0]
-    g1 = decl_guard(i, t_e, _xt(x1), mode, d) - off
-    ok = _field(t_e, x1, mode, d, fr, state_limit)
+    g1 = decl_guard(i, t_e, state_tuple(x1), mode, d) - off
+    ok = rk_field(t_e, x1, mode, d, fr, state_limit)
     nfev += 1
     for k in range(n):
         xe[k] = x1[k]
@@ -255,10 +255,10 @@ def _refine(i, t_k, y_k, t_e, xe, mode, d, off, rtol, atol, state_limit, w, x1, 
     h = 1e-7 * (t_e - t_k)
     for k in range(n):
         xp[k] = x1[k] + h * fr[k]
-    gp = decl_guard(i, t_e + h, _xt(xp), mode, d)
+    gp = decl_guard(i, t_e + h, state_tuple(xp), mode, d)
     for k in range(n):
         xp[k] = x1[k] - h * fr[k]
-    gm = decl_guard(i, t_e - h, _xt(xp), mode, d)
+    gm = decl_guard(i, t_e - h, state_tuple(xp), mode, d)
     gd = (gp - gm) / (2.0 * h)
     if not (gd != 0.0 and math.isfinite(gd)):
         return t_e, nfev
@@ -267,7 +267,7 @@ def _refine(i, t_k, y_k, t_e, xe, mode, d, off, rtol, atol, state_limit, w, x1, 
         return t_e, nfev
     if dt == 0.0:
         return t_e, nfev
-    st, nf2 = _integrate_to(t_e, x1, t_e + dt, mode, d, rtol, atol, state_limit, xe, w)
+    st, nf2 = rk_integrate_to(t_e, x1, t_e + dt, mode, d, rtol, atol, state_limit, xe, w)
     if st != ST_OK:
         for k in range(n):
             xe[k] = x1[k]
@@ -407,19 +407,19 @@ def engine_dense(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max
 
     Examples
     --------
-    The free motor closing the gap (the ``engine_run`` example), plain Python, 8 samples per
-    step: metric_grid of the knots, point for point:
+    The free motor closing the gap (the ``engine_run`` example), plain Python, SAMPLES_PER_STEP
+    samples per step: metric_grid of the knots, point for point:
 
     >>> import numpy as np
     >>> from gtsctl.params import TABLE1
     >>> from gtsctl.simulation.hybrid.compiled import plain_copy
     >>> from gtsctl.simulation.hybrid.gts import gts_config, gts_data, gts_model
-    >>> from gtsctl.simulation.metrics import metric_grid
+    >>> from gtsctl.simulation.metrics import SAMPLES_PER_STEP, metric_grid
     >>> model = gts_model("physical")
     >>> run = plain_copy(engine_dense, model.overrides())
     >>> d = gts_data(TABLE1.vector(), TABLE1.vector(), gts_config("physical", "viscous"))
     >>> *_, INFO, KNOTS, DS = run(np.array([0.0, 0.0, -0.0005, 0.3]), np.array([0.0, 0.01]), 0.0, 0.01, d,
-    ...                           1e-10, 1e-12, np.inf, 10**6, 1000.0, 50, 1e8, True, np.zeros(3), 8)
+    ...                           1e-10, 1e-12, np.inf, 10**6, 1000.0, 50, 1e8, True, np.zeros(3), SAMPLES_PER_STEP)
     >>> samples = DS.reshape(-1, 6)
     >>> bool(np.array_equal(samples[:, 0], metric_grid(KNOTS, 0.0, 0.01)))
     True
@@ -460,7 +460,7 @@ def engine_dense(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max
     n_ds = 0
     t_ds = t0
 
-    st0, mode, a0, a1, a2, a3 = decl_initial(_xt(x0), d)
+    st0, mode, a0, a1, a2, a3 = decl_initial(state_tuple(x0), d)
     INFO[0] = ST_BAD_INITIAL
     if st0 != 0:
         return Y, OUT, CODES, ev_t[:0], ev_meta[:0], INFO, steps[:0], ds[:0]
@@ -496,7 +496,7 @@ def engine_dense(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max
             t_ds = t
         if t >= t_final:
             break
-        ok = _field(t, y, mode, d, f, state_limit)
+        ok = rk_field(t, y, mode, d, f, state_limit)
         nfev += 1
         if not ok:
             status = ST_DIVERGED
@@ -520,7 +520,7 @@ def engine_dense(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max
         if h_knot > 0.0:  # after a knot the state is continuous: go on with the step size the run had
             h_abs = h_knot
         else:
-            h_abs, ok = _initial_step(t, y, f, t_end, 1.0, mode, d, rtol, atol, max_step, state_limit, yt, f1, scale)
+            h_abs, ok = rk_initial_step(t, y, f, t_end, 1.0, mode, d, rtol, atol, max_step, state_limit, yt, f1, scale)
             nfev += 1
         if not ok:
             status = ST_DIVERGED
@@ -541,7 +541,7 @@ def engine_dense(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max
                 t_fail = t
                 break
             h_pre = h_abs
-            st, t_new, h, h_abs, nf = _step(t, y, f, h_abs, 1.0, t_end, mode, d, rtol, atol, max_step,
+            st, t_new, h, h_abs, nf = rk_step(t, y, f, h_abs, 1.0, t_end, mode, d, rtol, atol, max_step,
                                             state_limit, K, y_new, yt, f1, scale, err)
             nfev += nf
             if st != ST_OK:
@@ -550,7 +550,7 @@ def engine_dense(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max
                 break
             n_acc += 1
             n_rej += nf // 6 - 1  # each attempt costs 6 evaluations
-            _dense_coefficients(K, Q)
+            rk_dense_coefficients(K, Q)
             t_root = t_new
             for i in range(ng):
                 if DECL_N_GUARDS == 0:  # (see the segment start)
@@ -573,16 +573,16 @@ def engine_dense(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max
             if fired >= 0:
                 break
             while ie < nt and t_eval[ie] <= t_new:
-                _dense(t_eval[ie], t, h, y, Q, yt)
+                rk_dense(t_eval[ie], t, h, y, Q, yt)
                 CODES[ie] = _sample(t_eval[ie], yt, mode, d, Y, OUT, ie)
                 ie += 1
             if per_step > 0:  # metric_grid's points in (t, t_new]: j / per_step of the step, then its end
                 for j in range(1, per_step):
                     g = t + (t_new - t) * (j / per_step)
-                    _dense(g, t, h, y, Q, yt)
+                    rk_dense(g, t, h, y, Q, yt)
                     ds = _keep(ds, n_ds, g, mode, yt)
                     n_ds += 1
-                _dense(t_new, t, h, y, Q, yt)
+                rk_dense(t_new, t, h, y, Q, yt)
                 ds = _keep(ds, n_ds, t_new, mode, yt)
                 n_ds += 1
                 t_ds = t_new
@@ -608,24 +608,24 @@ def engine_dense(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max
             for i in range(n):
                 xe[i] = y_new[i]
         else:
-            _dense(t_root, t, h, y, Q, xe)
+            rk_dense(t_root, t, h, y, Q, xe)
         if refine and t_e > t and not at_knot:
             t_e, nf = _refine(fired, t, yk, t_e, xe, mode, d, off[fired], rtol, atol, state_limit, w, x1, xp, fr)
             nfev += nf
         while ie < nt and t_eval[ie] < t_e:
-            _dense(min(t_eval[ie], t_root), t, h, yk, Q, yt)
+            rk_dense(min(t_eval[ie], t_root), t, h, yk, Q, yt)
             CODES[ie] = _sample(t_eval[ie], yt, mode, d, Y, OUT, ie)
             ie += 1
         if per_step > 0:  # metric_grid's points in (t, t_e), as the output grid's (clamped to the root)
             for j in range(1, per_step):
                 g = t + (t_e - t) * (j / per_step)
                 if g < t_e:
-                    _dense(min(g, t_root), t, h, yk, Q, yt)
+                    rk_dense(min(g, t_root), t, h, yk, Q, yt)
                     ds = _keep(ds, n_ds, g, mode, yt)
                     n_ds += 1
                     t_ds = g
-        r_fired = decl_guard(fired, t_e, _xt(xe), mode, d)
-        new_mode, b0, b1, b2, b3 = decl_transition(fired, t_e, _xt(xe), mode, d)
+        r_fired = decl_guard(fired, t_e, state_tuple(xe), mode, d)
+        new_mode, b0, b1, b2, b3 = decl_transition(fired, t_e, state_tuple(xe), mode, d)
         if new_mode != mode or b0 != xe[0] or b1 != xe[1] or b2 != xe[2] or b3 != xe[3]:
             if n_ev == ev_t.shape[0]:
                 ev_t = _grow(ev_t, n_ev + 1)

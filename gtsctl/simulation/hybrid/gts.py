@@ -23,22 +23,22 @@ from __future__ import annotations
 import collections
 import math
 import warnings
-from typing import NamedTuple
 
 import numpy as np
 
 from gtsctl.errors import GtsctlInputError, GtsctlNumericalError
 from gtsctl.models import hybrid_gts as hg
 from gtsctl.models.hybrid_gts import gts_torque  # a kernel: the batch kernel reads the output row's tau
+from gtsctl.models.contracts import NO_AUX, NO_LINEAR, NO_TABLE, GtsConfig, GtsData
 from gtsctl.models.dynamics import describe_mode
 from gtsctl.models.registry import DEFAULT_ATOL, DEFAULT_RTOL, FRICTION_CODES, FRICTION_TWO_LINE, PLANT_CODES
 from gtsctl.params import ParamVector
 from gtsctl.simulation.hybrid.trouble import fl_law_problem
-from gtsctl.simulation.hybrid.state_decided import _pvec  # a kernel: the ParamVector of a parameter row
+from gtsctl.simulation.hybrid.state_decided import param_row_vector  # a kernel: the ParamVector of a parameter row
 from gtsctl.simulation.hybrid.dense_metrics import dense_peak_abs, dense_settling
 from gtsctl.simulation.hybrid.engine import (ST_ABORTED, ST_BUDGET, ST_CHATTER, ST_DIVERGED, ST_OK, ST_STEP_TOO_SMALL,
                                              engine_dense)
-from gtsctl.simulation.hybrid.stepper import _xt
+from gtsctl.simulation.hybrid.stepper import state_tuple
 from gtsctl.simulation.hybrid.model import HybridModel, RawRun
 from gtsctl.validation import choice
 
@@ -48,139 +48,6 @@ __all__ = ["GTS_PLANTS", "SIGN_AT_REST", "NO_LINEAR", "NO_TABLE", "NO_AUX", "Gts
 GTS_PLANTS = PLANT_CODES
 SIGN_AT_REST = {"zero": hg.SIGN_ZERO, "torque": hg.SIGN_TORQUE}
 """The FL law's sign(omega_m) with the motor held at omega_m = 0 (see hybrid_gts.SIGN_ZERO)."""
-
-
-class GtsConfig(NamedTuple):
-    """The loop around the plant, as scalars (understood by Python and numba).
-
-    Build it with :func:`gts_config` (names, validated) rather than by position.
-
-    Parameters
-    ----------
-    plant : int
-        Plant code, a value of :data:`gtsctl.models.registry.PLANT_CODES`.
-    friction : int
-        Motor-friction code, a value of :data:`gtsctl.models.registry.FRICTION_CODES` (the
-        physical plant; hybrid4 and smooth use the two lines, ``FRICTION_TWO_LINE``).
-    ctrl : int
-        Controller kind (:mod:`gtsctl.models.hybrid_gts`): ``CTRL_CONSTANT`` (torque ``tau0``),
-        ``CTRL_FL`` (the FL law designed on the design parameters, outer loop
-        v = M r - k z of eq. 29), ``CTRL_LINEAR`` (the data's linear controller gives the
-        torque) or ``CTRL_FL_LINEAR`` (the FL law with the data's linear outer loop).
-    tau0 : float
-        Constant motor torque of ``CTRL_CONSTANT`` [N m].
-    r : float
-        Constant reference for theta_l [rad].
-    k1, k2, k3, k4 : float
-        Outer-loop gains k of eq. 29 [1/s^4, 1/s^3, 1/s^2, 1/s on z1..z4].
-    M : float
-        Reference gain of eq. 29 [1/s^4].
-    tau_max : float
-        Torque limit [N m] (``inf``: none).
-    sliding : int
-        ``SLIDE_STICK`` (default behaviour: the motor may stick or slide at omega_m = 0) or
-        ``SLIDE_CROSS`` (a diagnostic that never holds the motor in Filippov sliding).
-    sign_at_rest : int
-        The FL law's sign(omega_m) with the motor held at 0 (``SIGN_ZERO`` / ``SIGN_TORQUE``
-        of :mod:`gtsctl.models.hybrid_gts`; see :data:`SIGN_AT_REST`).
-
-    See Also
-    --------
-    gts_config : builds it from names and a design.
-    GtsData : the config with the parameter vectors.
-
-    Examples
-    --------
-    >>> from gtsctl.design.outer_loop import design_outer_loop
-    >>> from gtsctl.models import hybrid_gts as hg
-    >>> c = gts_config("hybrid4", "viscous", design=design_outer_loop(-3.0), r=2.0)
-    >>> (c.k1, c.k2, c.k3, c.k4, c.M)   # (s + 3)^4 = s^4 + 12 s^3 + 54 s^2 + 108 s + 81 (eq. 31)
-    (81.0, 108.0, 54.0, 12.0, 81.0)
-    >>> c.ctrl == hg.CTRL_FL, c.friction   # hybrid4 always runs the two-line friction (code 2)
-    (True, 2)
-    """
-
-    plant: int
-    friction: int
-    ctrl: int
-    tau0: float
-    r: float
-    k1: float
-    k2: float
-    k3: float
-    k4: float
-    M: float
-    tau_max: float
-    sliding: int
-    sign_at_rest: int = 0
-
-
-NO_LINEAR = (np.zeros((0, 0)), np.zeros((0, 5)), np.zeros((1, 0)), np.zeros((1, 5)))
-"""The (A, B, C, D) of "no linear controller" (no states, zero output)."""
-NO_TABLE = np.zeros((0, 3))
-"""The table of "no tabulated input"."""
-NO_AUX = hg.data_buffer(NO_LINEAR, NO_TABLE)
-"""The buffer of "no linear controller, no table" (every configuration has the same field types for numba)."""
-
-
-class GtsData(NamedTuple):
-    """Everything the declaration reads (the ``d`` argument of every kernel and of the engine).
-
-    Build it with :func:`gts_data` (the linear controller and the table packed into one
-    contiguous float64 buffer, as the compiled engine takes it).
-
-    Parameters
-    ----------
-    p : ParamVector
-        Plant parameters (:meth:`gtsctl.params.GearboxParams.vector`, SI units of Table 1).
-    pd : ParamVector
-        Parameters the FL law is designed on (the plant's, unless studying a mismatch).
-    c : GtsConfig
-        The loop around the plant.
-    aux : ndarray, optional
-        One float64 buffer (:func:`gtsctl.models.hybrid_gts.data_buffer`) holding the linear
-        controller (A, B, C, D) of the ``CTRL_LINEAR`` / ``CTRL_FL_LINEAR`` kinds, shapes
-        (n_c, n_c), (n_c, 5), (1, n_c), (1, 5), inputs r [rad] and x1..x4 (``CTRL_LINEAR``:
-        output the torque [N m]) or z1..z4 (``CTRL_FL_LINEAR``: output v), and the tabulated
-        torque of the ``CTRL_TABLE`` kind, rows (t_k [s], tau_k [N m], slope s_k [N m/s])
-        (:func:`gtsctl.models.hybrid_gts.table_torque`).  Default :data:`NO_AUX` (n_c = 0, zero
-        output; no table).  One array rather than five: numba passes every array at every
-        kernel call as seven to nine machine words with a reference count (docs/compile-time.md).
-
-    Attributes
-    ----------
-    lc : tuple of 4 ndarray
-        The linear controller (A, B, C, D), read back from ``aux`` (Python only).
-    tab : ndarray, shape (n, 3)
-        The table, read back from ``aux`` (Python only).
-
-    See Also
-    --------
-    gts_data : builds it.
-    run_gts : runs a declaration on it.
-
-    Examples
-    --------
-    >>> from gtsctl.params import TABLE1
-    >>> d = gts_data(TABLE1.vector(), TABLE1.vector(), gts_config("physical", "viscous"))
-    >>> d.p.alpha_r, d.p.alpha_l   # Table 1: the asymmetric gap [rad]
-    (0.001, 0.002)
-    >>> [m.shape for m in d.lc]    # NO_LINEAR: no controller states
-    [(0, 0), (0, 5), (1, 0), (1, 5)]
-    """
-
-    p: tuple
-    pd: tuple
-    c: GtsConfig
-    aux: np.ndarray = NO_AUX
-
-    @property
-    def lc(self) -> tuple:
-        return hg.buffer_parts(self.aux)[0]
-
-    @property
-    def tab(self) -> np.ndarray:
-        return hg.buffer_parts(self.aux)[1]
 
 
 _GUARD_NAMES = {
@@ -242,7 +109,7 @@ def _solution_metrics(DS, n, knots, breaks, t0, t_final, r, d, per_step, max_poi
             y[i] = DS[j * s + 2 + i]
         E[j] = y[0] - r
         W[j] = y[1]
-        TAU[j] = gts_torque(T[j], _xt(y), int(DS[j * s + 1]), d)[0]  # the output row's tau (gts_outputs)
+        TAU[j] = gts_torque(T[j], state_tuple(y), int(DS[j * s + 1]), d)[0]  # the output row's tau (gts_outputs)
     peak, t_peak = dense_peak_abs(T, TAU, breaks)
     DM[k, 0] = peak
     DM[k, 1] = t_peak
@@ -270,7 +137,7 @@ def _gts_many(X0, t_eval, PM, PD, R, c, aux, rtol, atol, max_step, max_nfev, max
     for k in range(N):
         ck = GtsConfig(c.plant, c.friction, c.ctrl, c.tau0, R[k], c.k1, c.k2, c.k3, c.k4, c.M, c.tau_max,
                        c.sliding, c.sign_at_rest)
-        d = GtsData(_pvec(PM[k]), _pvec(PD[k]), ck, aux)
+        d = GtsData(param_row_vector(PM[k]), param_row_vector(PD[k]), ck, aux)
         Y, OUT, CODES, EV_T, EV_META, INFO, KNOTS, DS = engine_dense(X0[k], t_eval, t_eval[0], t_eval[nt - 1], d, rtol,
                                                                      atol, max_step, max_nfev, max_event_rate,
                                                                      event_burst, state_limit, refine, ctl, per_step)
@@ -506,14 +373,14 @@ def resolve_backend(requested: str) -> str:
         raise GtsctlInputError(f"backend = {requested!r}; choose 'auto', 'numba' or 'scipy'")
     if requested == "scipy":
         return "scipy"
-    if not _compile._NO_NUMBA and not _compile.numba_available():
-        _compile._NO_NUMBA = True
+    missing, first = _compile.numba_missing()
+    if first:
         if requested == "auto":
             warnings.warn("numba is not installed: gtsctl's compiled paths (the event engine, the fast path) fall "
                           "back to scipy solve_ivp, tens to hundreds of times slower (gtsctl bench measures it); "
                           "install it with pip install 'gtsctl[fast]'",
                           UserWarning, stacklevel=3)
-    if _compile._NO_NUMBA:
+    if missing:
         if requested == "numba":
             raise GtsctlInputError("backend = 'numba' but numba is not installed (pip install 'gtsctl[fast]')")
         return "scipy"

@@ -31,7 +31,7 @@ class HybridModel:
     the **transition** (new mode, reset of the plant state x1..x4) when guard i fires.  The
     state is ``(x1, x2, x3, x4, xc)``: 4 plant states, then an array ``xc`` of controller
     states, continuous across transitions.  Every kernel also receives ``d``, the model's data
-    (:class:`~gtsctl.simulation.hybrid.gts.GtsData` for the GTS), passed through untouched.
+    (:class:`~gtsctl.models.contracts.GtsData` for the GTS), passed through untouched.
 
     Attributes
     ----------

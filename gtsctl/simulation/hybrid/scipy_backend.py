@@ -69,7 +69,7 @@ def run_scipy(model: HybridModel, d, x0, t_eval, t0: float, t_final: float, *, m
     model : HybridModel
         The declaration.
     d : object
-        What its kernels read (:class:`~gtsctl.simulation.hybrid.gts.GtsData` for the GTS).
+        What its kernels read (:class:`~gtsctl.models.contracts.GtsData` for the GTS).
     x0 : array_like, shape (n,)
         Initial state: the plant's 4 (GTS: theta_l [rad], omega_l [rad/s], theta_m [rad],
         omega_m [rad/s]), then the controller's.

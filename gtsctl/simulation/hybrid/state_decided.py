@@ -19,10 +19,10 @@ plant and friction codes, Karnopp band).  The outputs are the rows of
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
 
 import numpy as np
 
+from gtsctl.models.contracts import LoopConfig, LoopData
 from gtsctl.models.loop import closed_loop_outputs, closed_loop_rhs
 from gtsctl.models.registry import OUTPUT_NAMES
 from gtsctl.params import FIELDS, ParamVector
@@ -30,87 +30,6 @@ from gtsctl.simulation.hybrid.engine import engine_run
 from gtsctl.simulation.hybrid.model import HybridModel
 
 __all__ = ["LoopConfig", "LoopData", "STATE_DECIDED", "loop_data"]
-
-
-class LoopConfig(NamedTuple):
-    """Everything the closed-loop right-hand side needs besides x and the parameters.
-
-    A NamedTuple of scalars, understood by both Python and numba (the ``c`` argument of the
-    kernels of :mod:`gtsctl.models.loop`).  Build it with
-    :meth:`gtsctl.simulation.fastpath.FastClosedLoop.config` rather than by position.
-
-    Parameters
-    ----------
-    r : float
-        Constant reference for theta_l [rad].
-    k1, k2, k3, k4 : float
-        Outer-loop gains k of eq. 29, v = M r - k z [1/s^4, 1/s^3, 1/s^2, 1/s on z1..z4].
-    M : float
-        Reference gain of eq. 29 [1/s^4].
-    tau_max : float
-        Torque limit [N m] (``inf``: none).
-    plant : int
-        A :data:`gtsctl.models.registry.PLANT_CODES` value.
-    friction : int
-        A :data:`gtsctl.models.registry.FRICTION_CODES` value (physical plant).
-    v_stick : float
-        Karnopp band of the Stribeck friction [rad/s] (physical plant).
-
-    See Also
-    --------
-    gtsctl.simulation.fastpath.FastClosedLoop : builds it (``.config(r)``).
-    gtsctl.models.loop.closed_loop_rhs : reads it.
-
-    Examples
-    --------
-    >>> from gtsctl.simulation.fastpath import FastClosedLoop
-    >>> c = FastClosedLoop("physical", friction="stribeck").config(2.0)
-    >>> (c.k1, c.k2, c.k3, c.k4, c.M)    # poles -3: (s + 3)^4 = s^4 + 12 s^3 + 54 s^2 + 108 s + 81 (eq. 31)
-    (81.0, 108.0, 54.0, 12.0, 81.0)
-    >>> c.plant, c.friction              # PLANT_CODES['physical'], FRICTION_CODES['stribeck']
-    (2, 1)
-    """
-
-    r: float
-    k1: float
-    k2: float
-    k3: float
-    k4: float
-    M: float
-    tau_max: float
-    plant: int
-    friction: int
-    v_stick: float
-
-
-class LoopData(NamedTuple):
-    """What the state-decided declaration reads (its ``d``): parameter vectors and the loop.
-
-    Parameters
-    ----------
-    p : ParamVector
-        The plant's parameters.
-    pd : ParamVector
-        The parameters the FL law is designed on.
-    c : LoopConfig
-        Reference, gains, torque limit, plant and friction codes.
-
-    See Also
-    --------
-    loop_data : builds it for a FastClosedLoop.
-
-    Examples
-    --------
-    >>> from gtsctl.params import TABLE1
-    >>> from gtsctl.simulation.fastpath import FastClosedLoop
-    >>> d = LoopData(TABLE1.vector(), TABLE1.vector(), FastClosedLoop().config(2.0))
-    >>> d.c.r, d.p.alpha_r       # Table 1 gap [rad]
-    (2.0, 0.001)
-    """
-
-    p: tuple
-    pd: tuple
-    c: LoopConfig
 
 
 def loop_data(loop, r: float, p=None, pd=None) -> LoopData:
@@ -184,7 +103,7 @@ def loop_outputs(t, x, mode, d):
     return closed_loop_outputs((x[0], x[1], x[2], x[3]), d.p, d.pd, d.c)
 
 
-def _pvec(row):
+def param_row_vector(row):
     """The ParamVector of a parameter row (FIELDS order) -- numba cannot star-unpack arrays."""
     return ParamVector(row[0], row[1], row[2], row[3], row[4], row[5], row[6], row[7], row[8],
                        row[9], row[10], row[11], row[12], row[13], row[14], row[15], row[16], row[17])
@@ -200,7 +119,7 @@ def _loop_many(X0, t_eval, PM, PD, R, c, rtol, atol, max_nfev, state_limit, ctl)
     INFOs = np.zeros((N, 12))
     for k in range(N):
         ck = LoopConfig(R[k], c.k1, c.k2, c.k3, c.k4, c.M, c.tau_max, c.plant, c.friction, c.v_stick)
-        d = LoopData(_pvec(PM[k]), _pvec(PD[k]), ck)
+        d = LoopData(param_row_vector(PM[k]), param_row_vector(PD[k]), ck)
         Y, OUT, CODES, EV_T, EV_META, INFO, KNOTS = engine_run(X0[k], t_eval, t_eval[0], t_eval[nt - 1], d, rtol,
                                                                atol, math.inf, max_nfev, 1000.0, 50, state_limit,
                                                                False, ctl)
@@ -222,4 +141,4 @@ STATE_DECIDED = HybridModel(
 """The declaration of ``engine='ivp'``: one mode, no guards, the field and outputs of
 :mod:`gtsctl.models.loop` (``d`` a :class:`LoopData`)."""
 
-assert len(FIELDS) == 18, "update _pvec when ParamVector changes"
+assert len(FIELDS) == 18, "update param_row_vector when ParamVector changes"

@@ -9,7 +9,7 @@ of every compiled run: the event-exact declarations and the state-decided closed
 (``engine='ivp'``, a one-mode declaration without guards:
 :mod:`gtsctl.simulation.hybrid.state_decided`) alike.  The field is the
 declaration's ``decl_field`` (rebound by the compiler), behind the state and finiteness
-checks of :func:`_field`.  The state has any length n >= 4: the plant's 4 components (the
+checks of :func:`rk_field`.  The state has any length n >= 4: the plant's 4 components (the
 declaration's ``decl_field``), then the controller's (``decl_cfield``).
 """
 
@@ -64,18 +64,18 @@ def decl_cfield(t, x, mode, d, out):  # pragma: no cover - replaced
     raise NotImplementedError
 
 
-def _xt(y):
+def state_tuple(y):
     """The state as the declaration takes it: (x1, x2, x3, x4, the rest as an array)."""
     return (y[0], y[1], y[2], y[3], y[4:])
 
 
-def _field(t, y, mode, d, out, state_limit):
+def rk_field(t, y, mode, d, out, state_limit):
     """out[:] = the field at y; False if y leaves |y| <= state_limit or anything is not finite."""
     n = y.shape[0]
     for i in range(n):
         if not (abs(y[i]) <= state_limit):  # False for NaN too
             return False
-    x = _xt(y)
+    x = state_tuple(y)
     d0, d1, d2, d3 = decl_field(t, x, mode, d)
     out[0] = d0
     out[1] = d1
@@ -97,7 +97,7 @@ def _rms(v, scale):
     return math.sqrt(s / v.shape[0])
 
 
-def _initial_step(t0, y0, f0, t_bound, direction, mode, d, rtol, atol, max_step, state_limit, yt, f1, scale):
+def rk_initial_step(t0, y0, f0, t_bound, direction, mode, d, rtol, atol, max_step, state_limit, yt, f1, scale):
     """scipy.integrate._ivp.common.select_initial_step (order 4): (h_abs, ok)."""
     interval = abs(t_bound - t0)
     if interval == 0.0:
@@ -114,7 +114,7 @@ def _initial_step(t0, y0, f0, t_bound, direction, mode, d, rtol, atol, max_step,
     h0 = min(h0, interval)
     for i in range(n):
         yt[i] = y0[i] + h0 * direction * f0[i]
-    ok = _field(t0 + h0 * direction, yt, mode, d, f1, state_limit)
+    ok = rk_field(t0 + h0 * direction, yt, mode, d, f1, state_limit)
     if not ok:
         return 0.0, False
     s = 0.0
@@ -128,7 +128,7 @@ def _initial_step(t0, y0, f0, t_bound, direction, mode, d, rtol, atol, max_step,
     return min(100.0 * h0, h1, interval, max_step), True
 
 
-def _step(t, y, f, h_abs, direction, t_bound, mode, d, rtol, atol, max_step, state_limit, K, y_new, yt, f1,
+def rk_step(t, y, f, h_abs, direction, t_bound, mode, d, rtol, atol, max_step, state_limit, K, y_new, yt, f1,
           scale, err):
     """One accepted step of scipy's RK45._step_impl from (t, y), f = field(t, y).
 
@@ -160,7 +160,7 @@ def _step(t, y, f, h_abs, direction, t_bound, mode, d, rtol, atol, max_step, sta
                 for j in range(s):
                     acc += K[j, i] * _A[s, j]
                 yt[i] = y[i] + acc * h
-            ok = _field(t + _C[s] * h, yt, mode, d, f1, state_limit)
+            ok = rk_field(t + _C[s] * h, yt, mode, d, f1, state_limit)
             nfev += 1
             if not ok:
                 return ST_DIVERGED, t + _C[s] * h, h, h_abs, nfev
@@ -171,7 +171,7 @@ def _step(t, y, f, h_abs, direction, t_bound, mode, d, rtol, atol, max_step, sta
             for j in range(6):
                 acc += K[j, i] * _B[j]
             y_new[i] = y[i] + h * acc
-        ok = _field(t + h, y_new, mode, d, f1, state_limit)
+        ok = rk_field(t + h, y_new, mode, d, f1, state_limit)
         nfev += 1
         if not ok:
             return ST_DIVERGED, t + h, h, h_abs, nfev
@@ -198,7 +198,7 @@ def _step(t, y, f, h_abs, direction, t_bound, mode, d, rtol, atol, max_step, sta
         rejected = True
 
 
-def _dense_coefficients(K, Q):
+def rk_dense_coefficients(K, Q):
     """Q = K^T P: the quartic dense output y_old + h Q @ [s, s^2, s^3, s^4]."""
     for i in range(Q.shape[0]):
         for m in range(4):
@@ -208,13 +208,13 @@ def _dense_coefficients(K, Q):
             Q[i, m] = acc
 
 
-def _dense(t, t_old, h, y_old, Q, out):
+def rk_dense(t, t_old, h, y_old, Q, out):
     s = (t - t_old) / h
     for i in range(out.shape[0]):
         out[i] = y_old[i] + h * (s * (Q[i, 0] + s * (Q[i, 1] + s * (Q[i, 2] + s * Q[i, 3]))))
 
 
-def _integrate_to(t0, y0, t1, mode, d, rtol, atol, state_limit, out, w):
+def rk_integrate_to(t0, y0, t1, mode, d, rtol, atol, state_limit, out, w):
     """out[:] = the flow of ``mode`` from (t0, y0) to t1 (either direction), RK45 without events.
 
     ``w`` is scratch space (arrays). Returns (status, nfev).
@@ -227,16 +227,16 @@ def _integrate_to(t0, y0, t1, mode, d, rtol, atol, state_limit, out, w):
     if t1 == t0:
         return ST_OK, 0
     direction = 1.0 if t1 > t0 else -1.0
-    if not _field(t0, y, mode, d, f, state_limit):
+    if not rk_field(t0, y, mode, d, f, state_limit):
         return ST_DIVERGED, 1
     nfev = 1
-    h_abs, ok = _initial_step(t0, y, f, t1, direction, mode, d, rtol, atol, np.inf, state_limit, yt, f1, scale)
+    h_abs, ok = rk_initial_step(t0, y, f, t1, direction, mode, d, rtol, atol, np.inf, state_limit, yt, f1, scale)
     nfev += 1
     if not ok:
         return ST_DIVERGED, nfev
     t = t0
     while direction * (t - t1) < 0.0:
-        st, t_new, h, h_abs, nf = _step(t, y, f, h_abs, direction, t1, mode, d, rtol, atol, np.inf, state_limit,
+        st, t_new, h, h_abs, nf = rk_step(t, y, f, h_abs, direction, t1, mode, d, rtol, atol, np.inf, state_limit,
                                         K, y_new, yt, f1, scale, err)
         nfev += nf
         if st != ST_OK:
