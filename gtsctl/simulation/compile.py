@@ -61,6 +61,12 @@ def numba_missing() -> tuple[bool, bool]:
     See Also
     --------
     numba_available, gtsctl.simulation.hybrid.gts.resolve_backend
+
+    Examples
+    --------
+    >>> missing, first = numba_missing()
+    >>> missing == (not numba_available()), numba_missing()[1]   # found missing (if at all) only once
+    (True, False)
     """
     global _NO_NUMBA
     if _NO_NUMBA:

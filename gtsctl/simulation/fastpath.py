@@ -35,7 +35,8 @@ from gtsctl.models.scenario import PAPER_POLES, PAPER_REFERENCE as PAPER_R, PAPE
 from gtsctl.params import TABLE1, GearboxParams
 from gtsctl.simulation.compile import numba_available  # noqa: F401  (API)
 from gtsctl.simulation.hybrid.state_decided import LoopConfig
-from gtsctl.simulation.hybrid.stepper import DEFAULT_ATOL, DEFAULT_MAX_STEPS, DEFAULT_RTOL
+from gtsctl.models.registry import DEFAULT_ATOL, DEFAULT_RTOL
+from gtsctl.simulation.hybrid.stepper import DEFAULT_MAX_STEPS
 from gtsctl.simulation.response import GtsResponse, time_response
 from gtsctl.simulation.status import ST_OK
 from gtsctl.vocabulary import new_form, retired

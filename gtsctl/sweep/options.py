@@ -13,7 +13,7 @@ from typing import Any, Mapping
 from gtsctl.errors import GtsctlInputError
 from gtsctl.models.registry import FRICTION_MODELS, PLANT_KINDS
 from gtsctl.models.scenario import PAPER_POLES, PAPER_REFERENCE, PAPER_T_FINAL, PAPER_X0
-from gtsctl.simulation.hybrid.stepper import DEFAULT_ATOL, DEFAULT_RTOL
+from gtsctl.models.registry import DEFAULT_ATOL, DEFAULT_RTOL
 
 __all__ = ["STUDIES", "METRICS", "EXTRA_PARAMETERS", "STUDY_KEYS"]
 

@@ -224,7 +224,7 @@ def plain_copy(fn, overrides: Mapping[str, Any], *, scalar: bool = False):
     Examples
     --------
     The engine as plain Python, bound to the physical plant's declaration: the free motor
-    closing the gap (the ``EventSimResult`` example: Table 1 gap, q starts at -0.0005 rad
+    closing the gap (the ``simulate_events`` example: Table 1 gap, q starts at -0.0005 rad
     with omega_m = 0.3 rad/s) has its one event at the corner q = alpha_r:
 
     >>> import numpy as np

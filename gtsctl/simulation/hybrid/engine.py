@@ -344,7 +344,7 @@ def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_e
 
     Examples
     --------
-    The free motor closing the gap (the ``EventSimResult`` example: Table 1 gap, q starts at
+    The free motor closing the gap (the ``simulate_events`` example: Table 1 gap, q starts at
     -0.0005 rad with omega_m = 0.3 rad/s), compiled, against the scipy back end:
 
     >>> import numpy as np
@@ -360,7 +360,7 @@ def engine_run(x0, t_eval, t0, t_final, d, rtol, atol, max_step, max_nfev, max_e
     ...                                                 1000.0, 50, 1e8, True, new_control())
     >>> int(INFO[0]), EV_META.tolist()     # ST_OK; code 0 -> 1 (backlash -> contact) at guard 0, the corner
     (0, [[0, 1, 0]])
-    >>> round(float(EV_T[0]), 4)           # as EventSimResult: 1.5 mrad at ~0.3 rad/s, slowed by friction
+    >>> round(float(EV_T[0]), 4)           # as simulate_events: 1.5 mrad at ~0.3 rad/s, slowed by friction
     0.0051
     >>> ref = run_scipy(model, d, x0, t, 0.0, 0.01)          # DOP853: the independent implementation
     >>> bool(np.max(np.abs(Y - ref.x)) < 1e-6)               # tests/test_engine_agreement.py bound: 1e-7

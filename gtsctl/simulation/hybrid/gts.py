@@ -574,7 +574,7 @@ def failure_message(raw, model, d, nfev_limit: int, state_limit: float, max_even
 
     Examples
     --------
-    A free motor closing the gap (the ``EventSimResult`` example: Table 1 gap, q starts at
+    A free motor closing the gap (the ``simulate_events`` example: Table 1 gap, q starts at
     -0.0005 rad with omega_m = 0.3 rad/s), once to the end and once on a
     budget of 20, spent in contact, just after the corner at t = 5.13 ms:
 

@@ -199,11 +199,11 @@ class RawRun:
     --------
     gtsctl.simulation.hybrid.gts.run_gts : returns it.
     gtsctl.simulation.hybrid.gts.failure_message : words its status.
-    gtsctl.simulation.event_result.EventSimResult : the user-facing result built from it.
+    gtsctl.simulation.response.GtsResponse : the user-facing result built from it.
 
     Examples
     --------
-    The free motor closing the gap (the ``EventSimResult`` example: Table 1 gap, q starts at
+    The free motor closing the gap (the ``simulate_events`` example: Table 1 gap, q starts at
     -0.0005 rad with omega_m = 0.3 rad/s):
 
     >>> import numpy as np
