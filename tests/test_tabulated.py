@@ -170,3 +170,23 @@ def test_a_chattering_record_run_names_the_widened_limit():
                     controller=TabulatedInput(t, tau), on_error="record")
     assert res.status.tolist() == [1] and len(res.messages) == 1
     assert "more than 151 events within 0.05 s" in res.messages[0] and "sample instants" in res.messages[0]
+
+
+def test_a_run_that_starts_mid_record_is_the_shifted_run():
+    """The plant is time-invariant: a record's run from t0 = 1 s equals the same samples from t = 0
+    (the record shifted by 1 s), to rounding (measured 2e-14).  The torque ramp 1 + t N m is 2 N m at
+    t0, above F_s = 1.5 N m: the motor at rest breaks away at once.  Until stop 28 the initial mode
+    read the record at t = 0 (1 N m, stuck): the motor stayed stuck for the first interval and
+    omega_m was 8.9 rad/s off at 1.1 s."""
+    from gtsctl.simulation.batch import run_batch
+    from gtsctl.simulation.fastpath import FastClosedLoop
+
+    loop = FastClosedLoop("physical", friction="stribeck")
+    t = np.linspace(0.0, 3.0, 31)
+    late = run_batch(loop, x0=[0, 0, 0, 0], t_eval=np.linspace(1.0, 3.0, 21),
+                     controller=TabulatedInput(t, 1.0 + t, hold="linear"))
+    shifted = run_batch(loop, x0=[0, 0, 0, 0], t_eval=np.linspace(0.0, 2.0, 21),
+                        controller=TabulatedInput(t[10:] - 1.0, 2.0 + t[:21], hold="linear"))
+    assert late.status.tolist() == shifted.status.tolist() == [0]
+    assert np.max(np.abs(late.x - shifted.x)) < 1e-10
+    assert late.x[0, 3, 1] > 8.0  # moving at 1.1 s (stuck until then: 0)

@@ -1185,7 +1185,10 @@ def gts_initial(x, d):
             region = 1
         elif q < -p.alpha_l or (q == -p.alpha_l and qd < 0.0):
             region = -1
-    mode, y0, y1, y2, y3 = _settle(0.0, y, region, 0, EXIT_NONE, 0, d)
+    # the run starts where a tabulated input's row 0 does (TabulatedInput.table(t0)); every other
+    # controller is time-invariant, so its torque at the start does not depend on t
+    t_start = d.aux[2] if d.c.ctrl == CTRL_TABLE and d.aux[1] > 0 else 0.0
+    mode, y0, y1, y2, y3 = _settle(t_start, y, region, 0, EXIT_NONE, 0, d)
     return 0, mode, y0, y1, y2, y3
 
 
