@@ -23,7 +23,7 @@ import os
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, assume, example, given, settings
 from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
@@ -300,6 +300,12 @@ def _run_or_verdict(*args, **kw):
 @given(p=PARAMS, config=st.sampled_from([("hybrid4", None), ("physical", "stribeck"), ("physical", "viscous"),
                                          ("smooth", None)]),
        r=st.floats(-3.0, 3.0), dx=st.tuples(st.floats(-0.5, 0.5), st.floats(-1.0, 1.0), st.floats(-1.0, 1.0)))
+@example(p={"J_m": math.exp(-4.0), "J_l": 1.0, "k_g": math.exp(1.0), "k_r": math.exp(-2.5),
+                         "k_l": math.exp(-1.5), "alpha_r": 0.03125, "alpha_l": 0.0234375},
+         config=("physical", "viscous"), r=3.0, dx=(0.0, 0.0, 0.0))
+@example(p={"J_m": math.exp(-6.0), "J_l": math.exp(0.78125), "k_g": math.exp(2.0), "k_r": 1.0,
+                         "k_l": 1.0, "alpha_r": 0.0078125, "alpha_l": 0.046875},
+         config=("physical", "viscous"), r=2.0, dx=(0.0, -1.0, 0.0))
 def test_engine_agrees_with_scipy_events(_numba, p, config, r, dx):
     """The compiled RK45 engine and the scipy back end with DOP853 (another integrator, scipy's
     own event location) on random plants, references and initial states under the FL law (poles
@@ -323,12 +329,14 @@ def test_engine_agrees_with_scipy_events(_numba, p, config, r, dx):
     events, RK45 1.2e-8 s and DOP853 1.4e-9 s off the DOP853 rtol 1e-12 event times), so those
     draws are left out (``assume``), not loosened for.
 
-    Open (GTSCTL_HYPOTHESIS=thorough fails, the CI profile's 10 derandomized draws pass): hypothesis
-    also finds a loop that one back end finishes and the other does not -- physical/viscous, J_m =
-    e^-6, J_l = e^0.78125, k_g = e^2, k_r = k_l = 1, alpha_r = 0.0078125, alpha_l = 0.046875, r = 2,
-    dx = (0, -1, 0): the compiled RK45 ends 'ok' (3 events), DOP853 at rtol 1e-12 stops with 'step
-    size too small' at t = 0.0012 s in contact (DOP853 at 1e-10 and scipy's RK45 at 1e-12 agree with
-    the compiled run; the same before this branch's scipy fix) -- not yet explained.
+    Found by GTSCTL_HYPOTHESIS=thorough, fixed on stop 28 (the two examples below): loops that one back
+    end finished and the other did not -- physical/viscous, e.g. J_m = e^-4, J_l = 1, k_g = e, k_r = e^-2.5,
+    k_l = e^-1.5, alpha_r = 1/32, alpha_l = 3/128, r = 3, x0 = 0: the compiled RK45 ended 'ok', DOP853 at
+    rtol 1e-12 stopped with 'step size too small' at t = 1.1258 s.  There omega_m crosses 0, and the FL
+    law's two-line friction compensation (the smooth model's sign(omega_m) a1) makes the closed-loop
+    field jump by 2 a1 / J_m, which the viscous plant does not: no event located it, RK45 stepped over
+    the jump and DOP853 at 1e-12 could not.  hybrid_gts._has_jump now counts the FL law's jump: omega_m
+    = 0 is an event on every FL loop, and all back ends agree.
 
     No max_step (``GTSCTL_PROP_MAX_STEP`` sets one): DOP853's long trial steps carry stages past a
     guard into the frozen mode's continued field, which hypothesis found the scipy back end calling

@@ -242,7 +242,12 @@ def mode_name(mode: int) -> str:
 
 
 def _has_jump(c):
-    return c.friction == FRICTION_TWO_LINE or c.friction == FRICTION_STRIBECK
+    """Whether the closed-loop field may jump at omega_m = 0: the plant's friction (two-line,
+    Stribeck) or the FL law's, whose friction compensation is the smooth model's two lines
+    (sign(omega_m) a1, eq. 6) whatever the plant: on a viscous plant it adds a jump of
+    2 a1 / J_m that the plant does not have (until stop 28 no event located it)."""
+    return (c.friction == FRICTION_TWO_LINE or c.friction == FRICTION_STRIBECK or c.ctrl == CTRL_FL
+            or c.ctrl == CTRL_FL_LINEAR)
 
 
 def _sgn(v):
