@@ -129,3 +129,24 @@ def test_metric_grid_and_hand_made_trace():
     trace = DenseTrace(t=t, theta_l=1 - np.exp(-t), omega_l=np.exp(-t), tau=np.sin(t))
     assert dense_settling_time(trace, 1.0) == pytest.approx(np.log(50.0), abs=1e-6)
     assert peak_abs_torque(trace)[0] == pytest.approx(1.0, abs=1e-5)  # |sin| peaks at 1
+
+
+def test_simulate_events_metrics_come_from_the_solution():
+    """simulate_events' metrics are simulate()'s (the same run, read on the metric grid of its knots),
+    whatever its t_eval: 11 or 5001 output samples give the same settling time and peak |tau|, bit for
+    bit (until stop 28 they were judged on the samples); the result still pickles (the trace is built)."""
+    import pickle
+
+    from gtsctl.params import TABLE1
+    from gtsctl.simulation.events import fl_feedback, simulate_events
+    from gtsctl.simulation.simulator import simulate
+
+    law = fl_feedback(-3.0, 2.0, params=TABLE1)
+    runs = [simulate_events("smooth", law, [0.0, 0.0, 0.0, 0.0], 10.0, t_eval=n) for n in (11, 5001)]
+    ref = simulate("smooth", "fl", x0=[0.0, 0.0, 0.0, 0.0], t_final=10.0).metrics
+    for res in runs:
+        m = res.metrics
+        assert m["metrics_from"] == "solution"
+        assert m["settling_time"] == runs[0].metrics["settling_time"] and m["max_abs_tau"] == runs[0].metrics["max_abs_tau"]
+    assert runs[0].metrics["settling_time"] == pytest.approx(ref["settling_time"], abs=1e-9)
+    assert pickle.loads(pickle.dumps(runs[1])).metrics == runs[1].metrics

@@ -122,9 +122,9 @@ def test_metrics_are_carried(results, name):
     r = 1.0 if name == "loop" else 2.0
     assert m["steady_state_error"] == r - theta[-1]  # definition, exactly
     assert m["switch_count"] == res.switch_count and m["events"] == len(res.events)
-    if name in ("fast", "events", "loop"):  # no dense solution kept: judged on the samples
+    if name in ("fast", "loop"):  # no dense solution kept: judged on the samples
         assert m["metrics_from"] == "output samples" and m["settling_time"] == settling_time(res.t, theta, r)
-    if name == "simulation":  # the dense solution's, independent of the samples (tests/test_metrics.py)
+    if name in ("simulation", "events"):  # the dense solution's, independent of the samples (tests/test_metrics.py)
         assert m["metrics_from"] == "solution" and res.dense is not None
     if name == "loop":  # the engine's exact count, at least the changes seen on the grid
         assert m["switch_count"] >= np.count_nonzero(np.diff(res.mode)) and m["events"] >= 1

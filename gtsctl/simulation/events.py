@@ -467,11 +467,22 @@ def run_events(plant, controller, x0, t_final, params, *, friction, t_eval, meth
         raise GtsctlNumericalError(message)
     timeline = [Event(t, old, new, model.guard_names[g]) for t, old, new, g in raw.events
                 if g != hg.G_SAMPLE or old != new]  # a record's sample instants: listed where they change the code
-    return _response(raw, timeline, message, label, plant, fr, controller, x0, t_final, method, rtol, atol), raw, resample
+    dense = None
+    if raw.status == ST_OK and raw.knots is not None and raw.knots.size:
+        def dense():  # the metrics read the solution (metric_grid of the run's knots), built when first asked
+            from gtsctl.simulation.metrics import DenseTrace, metric_grid
+
+            again = resample(metric_grid(raw.knots, 0.0, t_final))
+            return DenseTrace(t=again.t, theta_l=again.x[0], omega_l=again.x[1], tau=again.out[0],
+                              breaks=np.array([e[0] for e in again.events], dtype=float))
+    return (_response(raw, timeline, message, label, plant, fr, controller, x0, t_final, method, rtol, atol, dense),
+            raw, resample)
 
 
-def _response(raw, timeline, message, label, plant, friction, controller, x0, t_final, method, rtol, atol) -> GtsResponse:
-    """The :class:`~gtsctl.simulation.response.GtsResponse` of an event-engine run, from its ``RawRun``."""
+def _response(raw, timeline, message, label, plant, friction, controller, x0, t_final, method, rtol, atol,
+              dense=None) -> GtsResponse:
+    """The :class:`~gtsctl.simulation.response.GtsResponse` of an event-engine run, from its ``RawRun``
+    (``dense``: its DenseTrace, or a callable that builds it)."""
     status = "ok" if raw.status == ST_OK else "chattering"
     n_x = raw.x.shape[0]
     names = list(STATE_NAMES) + [f"x_c{i}" for i in range(n_x - 4)]  # a user's outer loop: its states appended
@@ -485,7 +496,7 @@ def _response(raw, timeline, message, label, plant, friction, controller, x0, t_
         stats |= {"n_accepted": int(raw.steps[0]), "n_rejected": int(raw.steps[1])}
     return time_response(raw.t, raw.x, outputs, r=r, state_names=names, scenario=scenario,
                          sysname=label.replace("/", "_"), engine="events", backend=raw.backend, status=status,
-                         message=message, events=timeline, stats=stats, knots=raw.knots, plant=plant,
+                         message=message, events=timeline, stats=stats, knots=raw.knots, dense=dense, plant=plant,
                          friction=friction or "", controller=described, x0=x0[:4], loop=controller
                          if isinstance(controller, FLFeedback) else None)
 

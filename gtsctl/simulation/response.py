@@ -211,8 +211,9 @@ class GtsResponse:
         What was simulated ('physical', 'stribeck', 'fl' or a description of the controller).
     x0 : ndarray or None
         The initial state as given.
-    dense : DenseTrace or None
-        theta_l, omega_l and tau read off the dense solution inside every solver step; the
+    dense : DenseTrace, callable or None
+        theta_l, omega_l and tau read off the dense solution inside every solver step (a
+        callable: built by it on first use); the
         metrics come from it when it is there.
     knots : ndarray or None
         Ends of the solver's accepted steps and the event times (where the pieces of the
@@ -271,7 +272,7 @@ class GtsResponse:
                                                         for t, a, b, g in events)
         self.stats = dict(stats or {})
         self.r = None if r is None or (isinstance(r, float) and math.isnan(r)) else r
-        self.dense, self.knots = dense, knots
+        self._dense, self.knots = dense, knots
         self.plant, self.friction, self.controller = plant, friction, controller
         self.x0 = None if x0 is None else np.asarray(x0, dtype=float)
         self.loop, self.detection = loop, detection
@@ -328,7 +329,22 @@ class GtsResponse:
 
     def __getattr__(self, name: str):
         # only for a missing attribute: a moved one answers with where it is now (gtsctl.vocabulary)
+        if name.startswith("__") or name == "_dense":  # pickle's probes on a bare instance
+            raise AttributeError(name)
         raise moved_attribute(type(self).__name__, name)
+
+    @property
+    def dense(self):
+        """The DenseTrace the metrics read (None: the samples), built on first use where the run
+        left a way to build it (simulate_events: the same run sampled on the metric grid)."""
+        if callable(self._dense):
+            self._dense = self._dense()
+        return self._dense
+
+    def __getstate__(self) -> dict:
+        state = dict(self.__dict__)
+        state["_dense"] = self.dense  # a pending trace is built: the result pickles without its run
+        return state
 
     # -- signals by name ----------------------------------------------------------------
     def _signal(self, name: str):
