@@ -2,6 +2,7 @@
 
 import io
 import math
+import time
 
 import numpy as np
 import pytest
@@ -109,9 +110,14 @@ def test_pid_explorer_predicts_after_the_first_picture():
     assert ex.boxes["kp"].value == pytest.approx(1.5), "the slider starts at the explorer's value"
     pictures = []
     ex.image.observe(lambda change: pictures.append(change["new"]), names="value")
-    ex.boxes["kp"].value = 1.0
+    ex.boxes["kp"].value = 1.2
     assert len(pictures) == 2, "the simulated picture first, then the one with the prediction"
     assert "predicted A" in ex.label.value
+    # a setting computed before (kp = 1.5 above) is kept: one picture, with the prediction
+    pictures.clear()
+    ex.boxes["kp"].value = 1.5
+    assert len(pictures) == 1 and "predicted A" in ex.label.value
+    assert ex.info["predicted"].amplitude == pytest.approx(want[0].amplitude, rel=1e-12)
     assert not ex.boxes["kp"].continuous_update, "a slow explorer acts on release"
     plain = E.PoleExplorer()
     assert not plain.refine_now(), "nothing to refine: one picture per change"
@@ -119,6 +125,60 @@ def test_pid_explorer_predicts_after_the_first_picture():
     pictures.clear()
     assert ex.set(kp=2.0) is ex and ex.boxes["kp"].value == pytest.approx(2.0) and pictures
     assert "kp=2" in repr(ex) and ex.values["kp"] == pytest.approx(2.0)
+
+
+def _wait_for_prefetch(ex):
+    for job in list(ex._jobs.values()):
+        job.future.result(timeout=120)
+
+
+def test_pid_explorer_kept_and_prefetched_settings_are_the_direct_computation():
+    """A friction computed in the background, then shown, draws what the direct calls give, bit for bit."""
+    pytest.importorskip("ipywidgets")
+    ex = E.PIDExplorer(t_final=30.0)
+    ex.PREFETCH_DELAY = 0.0
+    ex.widget()  # the widget prefetches two-line and stribeck for the default gains
+    _wait_for_prefetch(ex)
+    assert sorted(k[3] for k in ex._runs) == ["stribeck", "two-line", "viscous"]
+    pictures = []
+    ex.image.observe(lambda change: pictures.append(change["new"]), names="value")
+    ex.boxes["friction"].value = "stribeck"
+    assert len(pictures) == 1, "computed in the background: one picture, with the prediction"
+    # independent of the explorer's runs: the library's calls on the same loop (explore.PIDExplorer.T_FINAL:
+    # 50 samples/s for stick-slip), reduced by the same envelope
+    loop = gtsctl.PIDLoop(ex.params, gtsctl.PIDGains(1.0, 0.2, 0.02), friction="stribeck", r=1.0)
+    sim = gtsctl.simulate_pid_loop(loop, t_final=30.0, t_eval=30 * 50 + 1)
+    want = np.vstack(E.envelope(sim.t, sim.q, ex.fig.axes[0].bbox.width))
+    np.testing.assert_array_equal(ex.line_data("q"), want)
+    cycles = [c for c in gtsctl.predict_pid_loop(loop) if c.stable]
+    got = ex.info["predicted"]
+    assert (got is None) == (not cycles) and (got is None or got.amplitude == cycles[0].amplitude)
+    assert ex.info["status"] == sim.detection.status
+    # back to viscous: kept from the first picture, the same lines as at construction
+    first = E.PIDExplorer(t_final=30.0)
+    ex.boxes["friction"].value = "viscous"
+    for name in ("q", "predicted"):
+        np.testing.assert_array_equal(ex.line_data(name), first.line_data(name))
+    assert ex.title == first.title
+    ex.close(), first.close()
+
+
+def test_pid_explorer_drops_the_prefetch_of_gains_left_behind():
+    pytest.importorskip("ipywidgets")
+    ex = E.PIDExplorer(t_final=30.0)
+    ex.PREFETCH_DELAY = 60.0  # nothing starts during the test
+    ex.widget()
+    assert sorted(k[3] for k in ex._jobs) == ["stribeck", "two-line"]
+    ex.boxes["kp"].value = 1.2
+    assert {k[:3] for k in ex._jobs} == {(1.2, 0.2, 0.02)}, "only the current gains are prefetched"
+    t0 = time.perf_counter()
+    ex.boxes["friction"].value = "two-line"  # queued, not started: computed at once, not waited for
+    assert time.perf_counter() - t0 < ex.PREFETCH_DELAY / 2
+    assert (1.2, 0.2, 0.02, "two-line") in ex._runs and "two-line: simulated" in ex.title
+    # viscous at kp = 1.2 is kept from the kp change: only stribeck is left to prefetch
+    assert list(ex._jobs) == [(1.2, 0.2, 0.02, "stribeck")]
+    ex.close()
+    assert not ex._jobs and ex._pool is None
 
 
 def test_robustness_explorer_plant_and_errors():

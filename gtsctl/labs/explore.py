@@ -24,7 +24,12 @@ True
 
 from __future__ import annotations
 
+import collections
+import concurrent.futures
+import dataclasses
 import math
+import threading
+import time
 
 import numpy as np
 
@@ -387,6 +392,15 @@ class PIDExplorer(Explorer):
     cycle)", "diverged (unstable loop)" or "no cycle found in T s"; ``info["status"]`` is the
     detection status of :func:`gtsctl.simulate_pid_loop`.
 
+    A stick-slip friction's change is slow (1000 s simulated, ~200 ms, and its prediction,
+    ~50 ms), so the explorer keeps the last ``RUNS`` settings it computed (simulation and
+    prediction, by gains and friction: going back to one shows it at once, in one picture)
+    and, in the widget, computes the other frictions of the current gains in a background
+    thread ``PREFETCH_DELAY`` s after a change's last picture (:meth:`prefetch`; the compiled
+    engine releases the GIL).  A change asks for the same computation either way: a setting
+    computed in the background is the one :meth:`compute` would have computed (the same
+    calls on the same values).
+
     See Also
     --------
     gtsctl.simulate_pid_loop, gtsctl.predict_pid_loop
@@ -415,10 +429,19 @@ class PIDExplorer(Explorer):
     continuous = False  # one change re-simulates the loop: on release only
     #: simulated time [s] and output samples per second, by friction
     T_FINAL = {"viscous": (60.0, 100.0), "two-line": (1000.0, 50.0), "stribeck": (1000.0, 50.0)}
+    #: settings kept (simulation and prediction), the most recently used
+    RUNS = 16
+    #: seconds from a change's last picture to the background computing the other frictions
+    PREFETCH_DELAY = 0.2
 
     def __init__(self, params: GearboxParams | None = None, t_final: float | None = None, **values):
         self.params = TABLE1.replace(alpha_r=0.025, alpha_l=0.025, k_r=0.3, k_l=0.3) if params is None else params
         self.t_final = None if t_final is None else float(t_final)
+        self._runs: collections.OrderedDict = collections.OrderedDict()  # (kp, ki, kd, friction) -> _PIDRun
+        self._jobs: dict = {}  # (kp, ki, kd, friction) -> _Job queued or running in the background
+        self._lock = threading.Lock()  # guards _runs and _jobs (the background thread writes them)
+        self._pool = None
+        self._run = None  # the run of the current values
         super().__init__(**values)
 
     def _layout(self):
@@ -430,15 +453,114 @@ class PIDExplorer(Explorer):
         ax.legend(fontsize="small", loc="upper right")
 
     def compute(self, kp, ki, kd, friction):
+        run = self._get((float(kp), float(ki), float(kd), friction))
+        self._run = run
+        self.info = {"simulated": run.simulated, "predicted": run.predicted, "status": run.status}
+        if run.predicted is not _PENDING:  # a setting computed before: the last picture at once
+            return self._picture(run)
+        self.info["predicted"] = None
+        return {"q": run.line, "predicted": (run.tail[:0], run.tail[:0])}, f"{run.text_sim}; predicting ..."
+
+    def refine(self, **values):
+        """The describing-function prediction (harmonic balance, 10-50 ms): after the simulated picture."""
+        run = self._run
+        if run.predicted is not _PENDING:
+            return None  # compute() drew it
+        self._predict(run)
+        self.info["predicted"] = run.predicted
+        return self._picture(run)
+
+    def prefetch(self) -> None:
+        """Compute the other frictions of the current gains in a background thread (see Notes)."""
+        gains = tuple(float(self.values[n]) for n in ("kp", "ki", "kd"))
+        options = next(c for c in self.controls if c.name == "friction").options
+        due = time.monotonic() + self.PREFETCH_DELAY
+        columns = self.fig.axes[0].bbox.width
+        with self._lock:
+            for key, job in list(self._jobs.items()):
+                if key[:3] != gains and not job.started:  # for gains left behind: dropped
+                    job.dropped = True
+                    job.future.cancel()
+                    del self._jobs[key]
+            for friction in options:
+                key = (*gains, friction)
+                if friction == self.values["friction"] or key in self._runs or key in self._jobs:
+                    continue
+                if self._pool is None:
+                    self._pool = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="gtsctl-prefetch")
+                job = _Job(key, due, columns)
+                self._jobs[key] = job
+                job.future = self._pool.submit(self._background, job)
+
+    def close(self) -> None:
+        """Release the cached pictures and runs; background work not started is dropped."""
+        super().close()
+        with self._lock:
+            for job in self._jobs.values():
+                job.dropped = True
+            self._jobs.clear()
+            self._runs.clear()
+        if self._pool is not None:
+            self._pool.shutdown(wait=False, cancel_futures=True)
+            self._pool = None
+
+    # -- the runs ----------------------------------------------------------------------
+    def _get(self, key):
+        """The run of ``key``: kept, computed in the background (waited for), or computed now."""
+        with self._lock:
+            run = self._runs.get(key)
+            if run is not None:
+                self._runs.move_to_end(key)
+                return run
+            job = self._jobs.pop(key, None)
+            if job is not None and not job.started:
+                job.dropped = True  # not started: computed here, now
+                job.future.cancel()
+                job = None
+        if job is not None:
+            return job.future.result()  # running: the same computation, already under way
+        run = self._simulate(key, self.fig.axes[0].bbox.width)
+        self._keep(key, run)
+        return run
+
+    def _keep(self, key, run) -> None:
+        with self._lock:
+            self._runs[key] = run
+            self._runs.move_to_end(key)
+            while len(self._runs) > self.RUNS:
+                self._runs.popitem(last=False)
+
+    def _background(self, job):
+        """One prefetched setting: simulated and predicted, kept; None when no longer wanted."""
+        time.sleep(max(0.0, job.due - time.monotonic()))
+        with self._lock:
+            gains = tuple(float(self.values[n]) for n in ("kp", "ki", "kd"))
+            if job.dropped or job.key[:3] != gains:
+                if self._jobs.get(job.key) is job:
+                    del self._jobs[job.key]
+                return None
+            job.started = True
+        try:
+            run = self._simulate(job.key, job.columns)
+            self._predict(run)
+        finally:
+            with self._lock:
+                if self._jobs.get(job.key) is job:
+                    del self._jobs[job.key]
+        if not job.dropped:
+            self._keep(job.key, run)
+        return run
+
+    def _simulate(self, key, columns) -> "_PIDRun":
+        """Simulate one setting (no figure or explorer state touched: the background calls it too)."""
         import gtsctl
 
-        self._loop = gtsctl.PIDLoop(self.params, gtsctl.PIDGains(kp, ki, kd), friction=friction, r=1.0)
+        kp, ki, kd, friction = key
+        loop = gtsctl.PIDLoop(self.params, gtsctl.PIDGains(kp, ki, kd), friction=friction, r=1.0)
         t_final, rate = self.T_FINAL[friction]
         t_final = t_final if self.t_final is None else self.t_final
-        sim = gtsctl.simulate_pid_loop(self._loop, t_final=t_final, t_eval=int(math.ceil(t_final * rate)) + 1)
+        sim = gtsctl.simulate_pid_loop(loop, t_final=t_final, t_eval=int(math.ceil(t_final * rate)) + 1)
         cyc, status = sim.cycle, sim.detection.status
-        self.info = {"simulated": cyc, "predicted": None, "status": status}
-        self._t = sim.t
         if cyc:
             found = f"simulated A = {cyc.amplitude:.3g} rad, w = {cyc.omega:.3g} rad/s"
         elif status == "diverged":
@@ -449,30 +571,60 @@ class PIDExplorer(Explorer):
             found = "simulated: settles (no cycle)"
         else:
             found = f"simulated: no cycle found in {t_final:g} s"
-        self._text_sim = f"{friction}: {found}"
+        t = np.asarray(sim.t, dtype=float)
         # drawn from at most 4 samples per pixel column (50001 samples at 1000 s: 50 ms to draw at 2x)
-        line = envelope(sim.t, sim.q, self.fig.axes[0].bbox.width)
-        return ({"q": line, "predicted": (sim.t[:0], sim.t[:0])}, f"{self._text_sim}; predicting ...")
+        return _PIDRun(loop=loop, line=envelope(t, sim.q, columns), tail=t[t >= 0.75 * t[-1]],
+                       text_sim=f"{friction}: {found}", simulated=cyc, status=status)
 
-    def refine(self, **values):
-        """The describing-function prediction (harmonic balance, ~1 s): after the simulated picture."""
+    @staticmethod
+    def _predict(run) -> None:
+        """The run's describing-function prediction, its stable cycle or None."""
         import gtsctl
         from gtsctl.errors import GtsctlError
 
         try:
-            cycles = [c for c in gtsctl.predict_pid_loop(self._loop) if c.stable]
+            cycles = [c for c in gtsctl.predict_pid_loop(run.loop) if c.stable]
         except GtsctlError:
             cycles = []
-        best = cycles[0] if cycles else None
-        self.info["predicted"] = best
-        t = self._t
-        tail = t[t >= 0.75 * t[-1]]
+        run.predicted = cycles[0] if cycles else None
+
+    @staticmethod
+    def _picture(run):
+        best, tail = run.predicted, run.tail
         if best is not None:
             yp = best.bias + best.amplitude * np.sin(best.omega * (tail - tail[0]))
         else:
-            tail, yp = t[:0], t[:0]
+            tail, yp = tail[:0], tail[:0]
         text_pred = f"predicted A = {best.amplitude:.3g}, w = {best.omega:.3g}" if best else "predicted: no stable cycle"
-        return {"predicted": (tail, yp)}, f"{self._text_sim}; {text_pred}"
+        return {"q": run.line, "predicted": (tail, yp)}, f"{run.text_sim}; {text_pred}"
+
+
+_PENDING = object()  # a run's prediction not computed yet
+
+
+@dataclasses.dataclass
+class _PIDRun:
+    """One setting of :class:`PIDExplorer`: its loop, the simulated picture, then the prediction."""
+
+    loop: object
+    line: tuple  # (t, q) envelope
+    tail: np.ndarray  # the last quarter's t, where the prediction is drawn
+    text_sim: str
+    simulated: object
+    status: str
+    predicted: object = _PENDING  # the stable predicted cycle, or None
+
+
+@dataclasses.dataclass(eq=False)
+class _Job:
+    """A setting the background computes for :meth:`PIDExplorer.prefetch`."""
+
+    key: tuple
+    due: float  # time.monotonic() at which it may start
+    columns: float  # the line's width in pixels
+    started: bool = False
+    dropped: bool = False
+    future: object = None
 
 
 class RobustnessExplorer(Explorer):

@@ -168,6 +168,14 @@ class Explorer:
         """
         return None
 
+    def prefetch(self) -> None:
+        """Start computing, in the background, what the next change is likely to ask (default: nothing).
+
+        The widget calls it once it has shown a change's last picture (and once when it is
+        built); an explorer whose change is slow computes the other options of a dropdown
+        here, so that choosing one shows a computed answer (:class:`~gtsctl.labs.explore.PIDExplorer`).
+        """
+
     # -- machinery ---------------------------------------------------------------------
     def update(self, _refine: bool = True, **changes) -> "Explorer":
         """Set control values, recompute and redraw the lines; returns self.
@@ -202,6 +210,7 @@ class Explorer:
         if any(self.values[n] != boxes[n].value for n in values):  # a control that did not change
             self.update(**{n: boxes[n].value for n in values})
             self._show()
+            self.prefetch()
         return self
 
     def __repr__(self) -> str:
@@ -344,10 +353,12 @@ class Explorer:
             show()
             if self.refine_now():
                 show()
+            self.prefetch()
 
         for name, box in boxes.items():
             box.observe(lambda change, _n=name: on_change(change, _n), names="value")
         self.boxes, self.label, self.image, self._show = boxes, label, image, show
+        self.prefetch()
         return w.VBox([w.HBox(list(boxes.values()), layout=w.Layout(flex_flow="row wrap")), label, image])
 
 
