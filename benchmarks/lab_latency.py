@@ -11,7 +11,13 @@ to each new PNG the widget puts in its Image (an observer on ``image.value`` sta
 first elsewhere).  The changes are a slider drag (``--steps`` moves of one slider step, as a
 continuous slider sends them), jumps between two far values (the background is redrawn when
 the axis limits change) and, for a dropdown, every option in turn, twice.  Medians in ms,
-the slowest last picture, and how many changes drew the background again.  ``--scale``
+the slowest last picture, and how many changes drew the background again.  A "fresh" case
+times a dropdown's option with nothing kept for it: before each change, untimed, the dropdown
+goes back to its initial option and a slider (``FRESH``) to a value not seen yet, then a pause
+of 0 s (the option chosen at once) or 1 s (a learner looking at the picture first: the PID
+explorer computes the other frictions in the background meanwhile, :meth:`PIDExplorer.prefetch`).
+``PYTHONPATH=<other tree> python benchmarks/lab_latency.py`` times another tree's explorers
+with the same plans (side by side: alternate the two).  ``--scale``
 renders at that many pixels per CSS pixel (:attr:`Explorer.scale`; 2 is the labs' default,
 a sharp picture on a high-density screen); several scales run side by side, explorer by
 explorer.  Goal (issue 19 item 7): <= 50 ms (median) to the first picture and <= 100 ms to
@@ -44,6 +50,7 @@ CASES = [
     ("RobustnessExplorer", "friction", None, "FastClosedLoop (events), physical"),
     ("PIDExplorer", "kp", (1.0, 2.0), "simulate_pid_loop, then the DF prediction"),
     ("PIDExplorer", "friction", None, "simulate_pid_loop (1000 s for stick-slip), then the DF prediction"),
+    ("PIDExplorer", "friction", "fresh", "simulate_pid_loop (1000 s for stick-slip), then the DF prediction"),
     ("PlanExplorer", "tau_max", (2.0, 3.0), "simulate_record: a 2 s record, 2000 sample instants (events)"),
     ("PlanExplorer", "kind", None, "simulate_record: a 2 s record, 2000 sample instants (events)"),
 ]
@@ -62,9 +69,20 @@ def drag(cls, control: str, steps: int) -> list:
     return out
 
 
+#: a "fresh" case: before each timed change of the dropdown, this slider moves to a value not seen yet
+#: (untimed), so nothing of the explorer's is kept for the dropdown's option; then PAUSES [s] pass
+FRESH = {"PIDExplorer": ("kp", [1.05, 1.15, 1.25, 1.35, 0.95, 0.85])}
+PAUSES = (0.0, 1.0)
+
+
 def plans(cls, control: str, jump, steps: int) -> list:
     """(label, values) of the changes to time for one control."""
     c = next(c for c in cls.controls if c.name == control)
+    if jump == "fresh":
+        seq = [o for o in c.options if o != c.value]
+        slider, values = FRESH[cls.__name__]
+        return [(f"options {control}, new {slider}, {pause:g} s pause",
+                 [(slider, v, pause, seq[i % len(seq)]) for i, v in enumerate(values)]) for pause in PAUSES]
     if c.options is not None:
         seq = [o for o in c.options if o != c.value] + [c.value]
         return [(f"options {control}", seq * 2)]
@@ -79,11 +97,21 @@ def measure(name: str, control: str, values: list, scale: float) -> dict:
     box = ex.boxes[control]
     stamps: list[float] = []
     ex.image.observe(lambda change: stamps.append(time.perf_counter()), names="value")
-    box.value = values[-1]  # warm-up: compiled kernels, fonts, this value's background
-    box.value = values[0] if values[0] != values[-1] else values[1]
+    values_at_start = box.value
+    if isinstance(values[0], tuple):  # warm-up: every option at the initial values, then back
+        for o in [*box.options, values_at_start]:
+            box.value = o
+    else:
+        box.value = values[-1]  # warm-up: compiled kernels, fonts, this value's background
+        box.value = values[0] if values[0] != values[-1] else values[1]
     r0 = ex.redraws
     first, last = [], []
     for v in values:
+        if isinstance(v, tuple):  # a fresh case, untimed: the dropdown back, the slider to a new value, a pause
+            slider, sv, pause, v = v
+            box.value = values_at_start
+            ex.boxes[slider].value = sv
+            time.sleep(pause)
         stamps.clear()
         t0 = time.perf_counter()
         box.value = v
@@ -105,7 +133,8 @@ def main(argv=None) -> int:
     ap.add_argument("--scale", type=float, nargs="+", default=[2.0], help="pixels per CSS pixel (several: side by side)")
     args = ap.parse_args(argv)
     load = os.getloadavg() if hasattr(os, "getloadavg") else (math.nan,) * 3
-    print(f"load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} on {os.cpu_count()} cpus")
+    print(f"load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} on {os.cpu_count()} cpus; "
+          f"explorers of {os.path.dirname(os.path.abspath(E.__file__))}")
     print("| explorer | re-simulation | changes | scale, picture [px] | first picture [ms] | last picture [ms] "
           "| last, slowest [ms] | background redrawn |")
     print("|---|---|---|---|---|---|---|---|")

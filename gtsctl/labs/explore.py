@@ -397,7 +397,7 @@ class PIDExplorer(Explorer):
     prediction, by gains and friction: going back to one shows it at once, in one picture)
     and, in the widget, computes the other frictions of the current gains in a background
     thread ``PREFETCH_DELAY`` s after a change's last picture (:meth:`prefetch`; the compiled
-    engine releases the GIL).  A change asks for the same computation either way: a setting
+    engine releases the GIL), held back while a change computes.  A change asks for the same computation either way: a setting
     computed in the background is the one :meth:`compute` would have computed (the same
     calls on the same values).
 
@@ -484,6 +484,8 @@ class PIDExplorer(Explorer):
                     del self._jobs[key]
             for friction in options:
                 key = (*gains, friction)
+                if key in self._jobs:
+                    self._jobs[key].due = due  # held back by a change (_get): may start again
                 if friction == self.values["friction"] or key in self._runs or key in self._jobs:
                     continue
                 if self._pool is None:
@@ -517,6 +519,9 @@ class PIDExplorer(Explorer):
                 job.dropped = True  # not started: computed here, now
                 job.future.cancel()
                 job = None
+            if job is None:
+                for other in self._jobs.values():  # held back while this change computes (prefetch() resumes them)
+                    other.due = math.inf
         if job is not None:
             return job.future.result()  # running: the same computation, already under way
         run = self._simulate(key, self.fig.axes[0].bbox.width)
@@ -532,14 +537,18 @@ class PIDExplorer(Explorer):
 
     def _background(self, job):
         """One prefetched setting: simulated and predicted, kept; None when no longer wanted."""
-        time.sleep(max(0.0, job.due - time.monotonic()))
-        with self._lock:
-            gains = tuple(float(self.values[n]) for n in ("kp", "ki", "kd"))
-            if job.dropped or job.key[:3] != gains:
-                if self._jobs.get(job.key) is job:
-                    del self._jobs[job.key]
-                return None
-            job.started = True
+        while True:
+            with self._lock:
+                gains = tuple(float(self.values[n]) for n in ("kp", "ki", "kd"))
+                if job.dropped or job.key[:3] != gains:
+                    if self._jobs.get(job.key) is job:
+                        del self._jobs[job.key]
+                    return None
+                wait = job.due - time.monotonic()
+                if wait <= 0.0:
+                    job.started = True
+                    break
+            time.sleep(min(wait, 0.05))
         try:
             run = self._simulate(job.key, job.columns)
             self._predict(run)
@@ -620,7 +629,7 @@ class _Job:
     """A setting the background computes for :meth:`PIDExplorer.prefetch`."""
 
     key: tuple
-    due: float  # time.monotonic() at which it may start
+    due: float  # time.monotonic() at which it may start (inf: held back while a change computes)
     columns: float  # the line's width in pixels
     started: bool = False
     dropped: bool = False
