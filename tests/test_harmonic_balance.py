@@ -253,6 +253,33 @@ def test_gts_friction_continuation(params):
     assert abs(1 + lp(1j * c.omega) * DeadZoneDF(0.3, 0.05).describing_function(c.amplitude)) < 1e-8
 
 
+
+@pytest.mark.parametrize("friction", ["stribeck", "two-line"])
+def test_friction_seed_scan_in_one_solve_is_the_point_by_point_scan(params, friction, monkeypatch):
+    """The friction continuation's seed scans G(jw; c) in one batched solve: the same cycles as the
+    scan point by point (what it was before), bit for bit (same LAPACK solves, same roots)."""
+    from gtsctl.limit_cycles import harmonic_balance as hb
+
+    p = params.replace(alpha_r=0.025, alpha_l=0.025, k_r=0.3, k_l=0.3)  # lab 5's loop (PIDExplorer)
+    loop = PIDLoop(p, PIDGains(1.0, 0.2, 0.02), friction=friction)
+    fast = predict_pid_loop(loop)
+    calls = []
+    on_grid = hb._on_grid
+
+    def batched(G, Gf, s):
+        calls.append(getattr(G, "takes_arrays", False))
+        return on_grid(G, Gf, s)
+
+    monkeypatch.setattr(hb, "_on_grid", batched)
+    assert [c.amplitude for c in predict_pid_loop(loop)] == [c.amplitude for c in fast.cycles]
+    assert calls == [True], "the seed scan takes the whole grid"
+    monkeypatch.setattr(hb, "_on_grid", lambda G, Gf, s: np.array([Gf(si) for si in s]))
+    slow = predict_pid_loop(loop)
+    assert len(slow) == len(fast) >= 1
+    for a, b in zip(slow.cycles, fast.cycles):
+        assert (a.amplitude, a.omega, a.bias, a.stable, a.extra["c_eq"]) == (b.amplitude, b.omega, b.bias, b.stable,
+                                                                             b.extra["c_eq"])
+
 # --------------------------------------------------------------------------------------
 # independent references (not gtsctl code)
 # --------------------------------------------------------------------------------------

@@ -107,6 +107,23 @@ def predict_pid_loop(loop, amplitudes=None, omegas=None, tol: float = 1e-8) -> H
         x = np.linalg.solve(s * eye - (A0 + c * dA), Bm)
         return complex((Cq @ x)[0, 0]), complex((-Cw @ x)[0, 0])
 
+    def G_scan(c):
+        """G(s; c) of q on an array of s in one batched solve (the seed's 2000-point Nyquist scan:
+        per point it was half of a stick-slip prediction); per point where some s is a pole."""
+        M = A0 + c * dA
+
+        def G(s):
+            s_arr = np.asarray(s, dtype=complex)
+            try:
+                x = np.linalg.solve(s_arr.reshape(-1, 1, 1) * eye - M, np.broadcast_to(Bm, (s_arr.size,) + Bm.shape))
+                g = (Cq @ x)[:, 0, 0]
+            except np.linalg.LinAlgError:
+                g = np.array([G_c(si, c)[0] for si in s_arr.ravel()])
+            return complex(g[0]) if s_arr.ndim == 0 else g.reshape(s_arr.shape)
+
+        G.takes_arrays = True  # read by harmonic_balance for its grid
+        return G
+
     def N_A(A):
         return F.dual_input(A, F.bias_for_mean(A, 0.0))[0]
 
@@ -114,7 +131,7 @@ def predict_pid_loop(loop, amplitudes=None, omegas=None, tol: float = 1e-8) -> H
     # look for a sign change of h(c) = c - N_f(A_w(c)); then solve (A, omega, c) together.
     c_ref = float(Ff.describing_function(1e3 * loop.params.v_sw))  # ~ the friction slope at high speed
     c_grid = np.geomspace(0.5 * max(c_ref, 1e-3), 1e4, 60)
-    seed_res = harmonic_balance(lambda s: G_c(s, c_grid[0])[0], F, amps, omegas, integrator=True, tol=tol)
+    seed_res = harmonic_balance(G_scan(c_grid[0]), F, amps, omegas, integrator=True, tol=tol)
     cycles, rejected = [], list(seed_res.rejected)
 
     def hb2(y, c):
