@@ -38,7 +38,7 @@ matplotlib.use("Agg")
 
 from gtsctl.labs import explore as E  # noqa: E402
 
-# explorer, control, (jump values) or None for a dropdown, re-simulation
+# explorer, control, (jump values) or None for a dropdown ("fresh": see FRESH), re-simulation[, initial values]
 CASES = [
     ("BacklashExplorer", "rho", (5.0, 50.0), "closed-form Dead and Ts"),
     ("FrictionExplorer", "F_s", (1.5, 2.0), "closed-form Stribeck and the two-line fit"),
@@ -49,6 +49,8 @@ CASES = [
     ("RobustnessExplorer", "plant", None, "FastClosedLoop (events)"),
     ("RobustnessExplorer", "friction", None, "FastClosedLoop (events), physical"),
     ("PIDExplorer", "kp", (1.0, 2.0), "simulate_pid_loop, then the DF prediction"),
+    ("PIDExplorer", "kp", (1.0, 1.5), "stribeck: simulate_pid_loop (1000 s), then the DF prediction",
+     {"friction": "stribeck"}),
     ("PIDExplorer", "friction", None, "simulate_pid_loop (1000 s for stick-slip), then the DF prediction"),
     ("PIDExplorer", "friction", "fresh", "simulate_pid_loop (1000 s for stick-slip), then the DF prediction"),
     ("PlanExplorer", "tau_max", (2.0, 3.0), "simulate_record: a 2 s record, 2000 sample instants (events)"),
@@ -89,10 +91,10 @@ def plans(cls, control: str, jump, steps: int) -> list:
     return [(f"drag {control}", drag(cls, control, steps)), (f"jump {control}", [jump[0], jump[1]] * 4)]
 
 
-def measure(name: str, control: str, values: list, scale: float) -> dict:
-    """Time each change of ``control`` through the widget; medians [s]."""
+def measure(name: str, control: str, values: list, scale: float, initial: dict | None = None) -> dict:
+    """Time each change of ``control`` through the widget, from the ``initial`` control values; medians [s]."""
     cls = getattr(E, name)
-    ex = cls(scale=scale)
+    ex = cls(scale=scale, **(initial or {}))
     ex.widget()
     box = ex.boxes[control]
     stamps: list[float] = []
@@ -138,13 +140,13 @@ def main(argv=None) -> int:
     print("| explorer | re-simulation | changes | scale, picture [px] | first picture [ms] | last picture [ms] "
           "| last, slowest [ms] | background redrawn |")
     print("|---|---|---|---|---|---|---|---|")
-    for name, control, jump, what in CASES:
+    for name, control, jump, what, *initial in CASES:
         if args.only and name != args.only:
             continue
         cls = getattr(E, name)
         for label, values in plans(cls, control, jump, args.steps):
             for scale in args.scale:
-                m = measure(name, control, values, scale)
+                m = measure(name, control, values, scale, *initial)
                 print(f"| {name} | {what} | {label} x{m['n']} | {scale:g}x, {m['size'][0]}x{m['size'][1]} "
                       f"| {1e3 * m['first']:.1f} | {1e3 * m['last']:.1f} | {1e3 * m['last_max']:.1f} "
                       f"| {m['redraws']} of {m['n']} |", flush=True)
