@@ -81,13 +81,48 @@ def test_pid_explorer_says_diverged_and_finds_stick_slip():
     ex.update(_refine=False, kp=3.0)
     # Kp = 3 on the viscous loop: |q| passes the detector's 1e8 bound at t = 23.66 s (simulate_pid_loop)
     assert ex.info["status"] == "diverged" and "diverged" in ex.title and "no cycle" not in ex.title
-    ex.update(_refine=False, kp=1.0, friction="stribeck")
+    ex.update(kp=1.0, friction="stribeck")
     # 1000 s of the Stribeck loop: the cycle of lab 5, A = 1.477 rad, omega = 0.1355 rad/s
     # (simulate_pid_loop at 100 samples/s, 5 periods agreeing to 2e-5)
     cyc = ex.info["simulated"]
     assert ex.info["status"] == "cycle"
     assert cyc.amplitude == pytest.approx(1.477, rel=5e-3) and cyc.omega == pytest.approx(0.1355, rel=5e-3)
     assert "stribeck: simulated A = 1.48 rad" in ex.title
+
+
+def test_pid_explorer_previews_a_long_run():
+    """The first picture of a 1000 s stick-slip run is its first 100 s, on the axes of the whole run."""
+    ex = E.PIDExplorer()
+    ex.update(_refine=False, friction="two-line")
+    assert ex.info["status"] == "simulating" and "the first 100 s shown" in ex.title
+    loop = gtsctl.PIDLoop(ex.params, gtsctl.PIDGains(1.0, 0.2, 0.02), friction="two-line", r=1.0)
+    # independent: the library's run of 100 s at the same 50 samples/s, reduced by the same envelope
+    pre = gtsctl.simulate_pid_loop(loop, t_final=100.0, t_eval=100 * 50 + 1)
+    width = ex.fig.axes[0].bbox.width
+    np.testing.assert_array_equal(ex.line_data("q"), np.vstack(E.envelope(pre.t, pre.q, width / 10.0)))
+    preview_xlim = ex.fig.axes[0].get_xlim()
+    assert ex.refine_now() and ex.info["status"] == "cycle"
+    full = gtsctl.simulate_pid_loop(loop, t_final=1000.0, t_eval=1000 * 50 + 1)
+    np.testing.assert_array_equal(ex.line_data("q"), np.vstack(E.envelope(full.t, full.q, width)))
+    # the preview is the same trajectory: the whole run's first 100 s agree with it (to the last
+    # step, which the 100 s run clips at its end)
+    assert np.max(np.abs(full.q[:pre.q.size] - pre.q)) < 1e-9
+    assert ex.fig.axes[0].get_xlim() == preview_xlim, "the whole run keeps the preview's axes"
+    assert not ex.lines["span"].get_visible() and ex.line_data("span").shape[1] == 0
+    ex.close()
+
+
+def test_pid_explorer_preview_leaves_the_axes_as_without_it(monkeypatch):
+    with_preview = E.PIDExplorer(friction="stribeck")
+    monkeypatch.setattr(E.PIDExplorer, "PREVIEW", math.inf)
+    without = E.PIDExplorer(friction="stribeck")
+    for change in ({}, {"kp": 1.2}, {"kp": 0.6}):
+        with_preview.update(**change), without.update(**change)
+        ax, ref = with_preview.fig.axes[0], without.fig.axes[0]
+        assert (ax.get_xlim(), ax.get_ylim()) == (ref.get_xlim(), ref.get_ylim()), change
+        assert with_preview.title == without.title
+        np.testing.assert_array_equal(with_preview.line_data("q"), without.line_data("q"))
+    with_preview.close(), without.close()
 
 
 def test_pid_explorer_predicts_after_the_first_picture():

@@ -399,7 +399,10 @@ class PIDExplorer(Explorer):
     thread ``PREFETCH_DELAY`` s after a change's last picture (:meth:`prefetch`; the compiled
     engine releases the GIL), held back while a change computes.  A change asks for the same computation either way: a setting
     computed in the background is the one :meth:`compute` would have computed (the same
-    calls on the same values).
+    calls on the same values).  A change that must simulate a run of at least ``2 * PREVIEW``
+    s (1000 s of stick-slip, ~200 ms) shows its first ``PREVIEW`` s at once (simulated alone,
+    ~10-20 ms: the same trajectory, on the axes of the whole run; ``info["status"]`` is
+    'simulating'), then the whole run with the prediction.
 
     See Also
     --------
@@ -433,6 +436,8 @@ class PIDExplorer(Explorer):
     RUNS = 16
     #: seconds from a change's last picture to the background computing the other frictions
     PREFETCH_DELAY = 0.2
+    #: seconds simulated for the first picture of a run at least twice as long that is not kept (a preview)
+    PREVIEW = 100.0
 
     def __init__(self, params: GearboxParams | None = None, t_final: float | None = None, **values):
         self.params = TABLE1.replace(alpha_r=0.025, alpha_l=0.025, k_r=0.3, k_l=0.3) if params is None else params
@@ -441,7 +446,9 @@ class PIDExplorer(Explorer):
         self._jobs: dict = {}  # (kp, ki, kd, friction) -> _Job queued or running in the background
         self._lock = threading.Lock()  # guards _runs and _jobs (the background thread writes them)
         self._pool = None
-        self._run = None  # the run of the current values
+        self._run = None  # the run of the current values, or its key while its preview is shown
+        self._previewing = False  # compute() returned a preview, refine() has not yet replaced it
+        self._before_preview = None  # (axis limits, title) before the preview
         super().__init__(**values)
 
     def _layout(self):
@@ -451,24 +458,60 @@ class PIDExplorer(Explorer):
         ax.set_xlabel("t [s]")
         ax.set_ylabel("q [rad]")
         ax.legend(fontsize="small", loc="upper right")
+        # not drawn (the blit draws visible artists only), but in the autoscaled limits (relim counts
+        # it): it spans [0, t_final] under a preview, whose axes are then those of the whole run
+        (self.lines["span"],) = ax.plot([], [], visible=False)
 
     def compute(self, kp, ki, kd, friction):
-        run = self._get((float(kp), float(ki), float(kd), friction))
+        key = (float(kp), float(ki), float(kd), friction)
+        run = self._find(key)
+        t_final = self._t_final(friction)
+        if run is None and t_final >= 2.0 * self.PREVIEW:  # a long run: its first PREVIEW s at once
+            self._run, self._previewing = key, True
+            self.info = {"simulated": None, "predicted": None, "status": "simulating"}
+            pre = self._simulate((*key[:3], friction), self.fig.axes[0].bbox.width * self.PREVIEW / t_final,
+                                 t_final=self.PREVIEW)
+            q0 = float(pre.line[1][0])
+            return ({"q": pre.line, "predicted": (pre.tail[:0], pre.tail[:0]), "span": ([0.0, t_final], [q0, q0])},
+                    f"{friction}: simulating {t_final:g} s (the first {self.PREVIEW:g} s shown) ...")
+        if run is None:
+            run = self._new_run(key)
         self._run = run
         self.info = {"simulated": run.simulated, "predicted": run.predicted, "status": run.status}
         if run.predicted is not _PENDING:  # a setting computed before: the last picture at once
             return self._picture(run)
         self.info["predicted"] = None
-        return {"q": run.line, "predicted": (run.tail[:0], run.tail[:0])}, f"{run.text_sim}; predicting ..."
+        return ({"q": run.line, "predicted": (run.tail[:0], run.tail[:0]), "span": (run.tail[:0], run.tail[:0])},
+                f"{run.text_sim}; predicting ...")
 
     def refine(self, **values):
-        """The describing-function prediction (harmonic balance, 10-50 ms): after the simulated picture."""
+        """After the first picture: the whole run if that was a preview, and the describing-function
+        prediction (harmonic balance, 10-30 ms)."""
         run = self._run
-        if run.predicted is not _PENDING:
+        if isinstance(run, tuple):  # a preview was shown: the run itself now
+            self._previewing = False
+            run = self._find(run) or self._new_run(run)
+            self._run = run
+            self.info = {"simulated": run.simulated, "predicted": None, "status": run.status}
+        elif run.predicted is not _PENDING:
             return None  # compute() drew it
-        self._predict(run)
+        if run.predicted is _PENDING:
+            self._predict(run)
         self.info["predicted"] = run.predicted
         return self._picture(run)
+
+    def _apply(self, data, title) -> None:
+        # the axis limits after a preview are those the run would have had without it: the limits
+        # before the preview are put back first (Explorer._apply keeps or widens the previous ones)
+        ax = self.fig.axes[0]
+        if self._previewing and self._before_preview is None:
+            self._before_preview = ((ax.get_xlim(), ax.get_ylim()), self.title)
+        elif not self._previewing and self._before_preview is not None:
+            (xlim, ylim), self.title = self._before_preview
+            self._before_preview = None
+            ax.set_xlim(xlim, auto=None)
+            ax.set_ylim(ylim, auto=None)
+        super()._apply(data, title)
 
     def prefetch(self) -> None:
         """Compute the other frictions of the current gains in a background thread (see Notes)."""
@@ -507,8 +550,9 @@ class PIDExplorer(Explorer):
             self._pool = None
 
     # -- the runs ----------------------------------------------------------------------
-    def _get(self, key):
-        """The run of ``key``: kept, computed in the background (waited for), or computed now."""
+    def _find(self, key):
+        """The run of ``key`` if kept or under way in the background (waited for); else None, and the
+        background's queued work is held back (this change computes)."""
         with self._lock:
             run = self._runs.get(key)
             if run is not None:
@@ -524,9 +568,15 @@ class PIDExplorer(Explorer):
                     other.due = math.inf
         if job is not None:
             return job.future.result()  # running: the same computation, already under way
+        return None
+
+    def _new_run(self, key):
         run = self._simulate(key, self.fig.axes[0].bbox.width)
         self._keep(key, run)
         return run
+
+    def _t_final(self, friction) -> float:
+        return self.T_FINAL[friction][0] if self.t_final is None else self.t_final
 
     def _keep(self, key, run) -> None:
         with self._lock:
@@ -560,14 +610,15 @@ class PIDExplorer(Explorer):
             self._keep(job.key, run)
         return run
 
-    def _simulate(self, key, columns) -> "_PIDRun":
-        """Simulate one setting (no figure or explorer state touched: the background calls it too)."""
+    def _simulate(self, key, columns, t_final=None) -> "_PIDRun":
+        """Simulate one setting (no figure or explorer state touched: the background calls it too);
+        ``t_final`` [s] shortens it (a preview: the same samples per second)."""
         import gtsctl
 
         kp, ki, kd, friction = key
         loop = gtsctl.PIDLoop(self.params, gtsctl.PIDGains(kp, ki, kd), friction=friction, r=1.0)
-        t_final, rate = self.T_FINAL[friction]
-        t_final = t_final if self.t_final is None else self.t_final
+        rate = self.T_FINAL[friction][1]
+        t_final = self._t_final(friction) if t_final is None else t_final
         sim = gtsctl.simulate_pid_loop(loop, t_final=t_final, t_eval=int(math.ceil(t_final * rate)) + 1)
         cyc, status = sim.cycle, sim.detection.status
         if cyc:
@@ -605,7 +656,7 @@ class PIDExplorer(Explorer):
         else:
             tail, yp = tail[:0], tail[:0]
         text_pred = f"predicted A = {best.amplitude:.3g}, w = {best.omega:.3g}" if best else "predicted: no stable cycle"
-        return {"q": run.line, "predicted": (tail, yp)}, f"{run.text_sim}; {text_pred}"
+        return {"q": run.line, "predicted": (tail, yp), "span": (tail[:0], tail[:0])}, f"{run.text_sim}; {text_pred}"
 
 
 _PENDING = object()  # a run's prediction not computed yet
