@@ -109,6 +109,12 @@ def test_pid_explorer_previews_a_long_run():
     assert np.max(np.abs(full.q[:pre.q.size] - pre.q)) < 1e-9
     assert ex.fig.axes[0].get_xlim() == preview_xlim, "the whole run keeps the preview's axes"
     assert not ex.lines["span"].get_visible() and ex.line_data("span").shape[1] == 0
+    # a preview replaced by another change before its run (update without refine): the axes as without it
+    before = ex.fig.axes[0].get_xlim(), ex.fig.axes[0].get_ylim()
+    ex.update(_refine=False, kp=1.3)
+    assert ex.info["status"] == "simulating"
+    ex.update(kp=1.0)  # kept: no preview
+    assert (ex.fig.axes[0].get_xlim(), ex.fig.axes[0].get_ylim()) == before and not ex._previewing
     ex.close()
 
 

@@ -370,8 +370,9 @@ class PIDExplorer(Explorer):
     """Lab 5: the PID loop on the load angle (symmetric gap): simulated q(t) and the DF prediction.
 
     Controls: ``kp``, ``ki``, ``kd`` and the motor ``friction``.  Simulated by
-    :func:`gtsctl.simulate_pid_loop` (:meth:`compute`, the first picture), predicted by
-    :func:`gtsctl.predict_pid_loop` (:meth:`refine`, the second).
+    :func:`gtsctl.simulate_pid_loop` (:meth:`compute`, the first picture; for a long run its
+    beginning, see Notes), predicted by :func:`gtsctl.predict_pid_loop` (:meth:`refine`, the
+    second).
 
     Parameters
     ----------
@@ -393,16 +394,16 @@ class PIDExplorer(Explorer):
     detection status of :func:`gtsctl.simulate_pid_loop`.
 
     A stick-slip friction's change is slow (1000 s simulated, ~200 ms, and its prediction,
-    ~50 ms), so the explorer keeps the last ``RUNS`` settings it computed (simulation and
+    ~30 ms), so the explorer keeps the last ``RUNS`` settings it computed (simulation and
     prediction, by gains and friction: going back to one shows it at once, in one picture)
     and, in the widget, computes the other frictions of the current gains in a background
     thread ``PREFETCH_DELAY`` s after a change's last picture (:meth:`prefetch`; the compiled
-    engine releases the GIL), held back while a change computes.  A change asks for the same computation either way: a setting
-    computed in the background is the one :meth:`compute` would have computed (the same
-    calls on the same values).  A change that must simulate a run of at least ``2 * PREVIEW``
-    s (1000 s of stick-slip, ~200 ms) shows its first ``PREVIEW`` s at once (simulated alone,
-    ~10-20 ms: the same trajectory, on the axes of the whole run; ``info["status"]`` is
-    'simulating'), then the whole run with the prediction.
+    engine releases the GIL), held back while a change computes.  A setting computed in the
+    background is the one :meth:`compute` would have computed (the same calls on the same
+    values).  A change that must simulate a run of at least ``2 * PREVIEW`` s (1000 s of
+    stick-slip) shows its first ``PREVIEW`` s at once (simulated alone, ~10-20 ms: the same
+    trajectory, on the axes of the whole run; ``info["status"]`` is 'simulating'), then the
+    whole run with the prediction.
 
     See Also
     --------
@@ -436,6 +437,9 @@ class PIDExplorer(Explorer):
     RUNS = 16
     #: seconds from a change's last picture to the background computing the other frictions
     PREFETCH_DELAY = 0.2
+    #: seconds the background waits while a change computes, at most (a change that failed does not
+    #: resume it: it starts then, so that no thread waits for ever, nor the interpreter's exit for it)
+    PREFETCH_HOLD = 2.0
     #: seconds simulated for the first picture of a run at least twice as long that is not kept (a preview)
     PREVIEW = 100.0
 
@@ -474,6 +478,7 @@ class PIDExplorer(Explorer):
             q0 = float(pre.line[1][0])
             return ({"q": pre.line, "predicted": (pre.tail[:0], pre.tail[:0]), "span": ([0.0, t_final], [q0, q0])},
                     f"{friction}: simulating {t_final:g} s (the first {self.PREVIEW:g} s shown) ...")
+        self._previewing = False
         if run is None:
             run = self._new_run(key)
         self._run = run
@@ -528,7 +533,7 @@ class PIDExplorer(Explorer):
             for friction in options:
                 key = (*gains, friction)
                 if key in self._jobs:
-                    self._jobs[key].due = due  # held back by a change (_get): may start again
+                    self._jobs[key].due = due  # held back by a change (_find): may start again
                 if friction == self.values["friction"] or key in self._runs or key in self._jobs:
                     continue
                 if self._pool is None:
@@ -563,9 +568,10 @@ class PIDExplorer(Explorer):
                 job.dropped = True  # not started: computed here, now
                 job.future.cancel()
                 job = None
-            if job is None:
-                for other in self._jobs.values():  # held back while this change computes (prefetch() resumes them)
-                    other.due = math.inf
+            if job is None:  # held back while this change computes (prefetch() after it resumes them)
+                hold = time.monotonic() + self.PREFETCH_HOLD
+                for other in self._jobs.values():
+                    other.due = max(other.due, hold)
         if job is not None:
             return job.future.result()  # running: the same computation, already under way
         return None
@@ -680,7 +686,7 @@ class _Job:
     """A setting the background computes for :meth:`PIDExplorer.prefetch`."""
 
     key: tuple
-    due: float  # time.monotonic() at which it may start (inf: held back while a change computes)
+    due: float  # time.monotonic() at which it may start (pushed back while a change computes)
     columns: float  # the line's width in pixels
     started: bool = False
     dropped: bool = False
