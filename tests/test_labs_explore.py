@@ -10,6 +10,7 @@ import pytest
 import gtsctl
 
 from gtsctl.labs import explore as E
+from gtsctl.params import TABLE1
 
 
 def _changed(ex, line, **change):
@@ -227,6 +228,21 @@ def test_robustness_explorer_plant_and_errors():
     assert abs(ex.info["error"]) < 1e-6  # the design model: no steady-state error (linear chain)
     assert _changed(ex, "theta_l", plant="hybrid4")
     assert _changed(ex, "theta_l", J_l_error=20.0)
+
+
+def test_robustness_explorer_kept_settings_are_the_direct_computation():
+    ex = E.RobustnessExplorer(t_eval=101)
+    for friction in ("stribeck", "two-line", "viscous", "stribeck"):  # the second stribeck: kept
+        ex.update(friction=friction)
+        # independent of the explorer's runs: FastClosedLoop on the same plant, as the lab's cell would call it
+        res = gtsctl.FastClosedLoop("physical", params=TABLE1, design_params=TABLE1, friction=friction).simulate(
+            t_eval=np.linspace(0.0, 10.0, 101))
+        np.testing.assert_array_equal(ex.line_data("tau"), np.vstack([res.t, res.tau]))
+        assert ex.info["switch_count"] == res.switch_count and ex.title.startswith(f"physical/{friction}:")
+    n = len(ex._runs)
+    ex.update(plant="hybrid4"), ex.update(friction="two-line")  # no friction on hybrid4: the same run
+    assert len(ex._runs) == n + 1 and ex.title.startswith("hybrid4/viscous:")
+    ex.close()
 
 
 def test_unknown_control_is_an_error():

@@ -271,9 +271,12 @@ class GapExplorer(Explorer):
 
     controls = (Control("gap", 1.0, 0.25, 4.0, 0.25, description="gap factor"),)
     figsize = (8.0, 4.5)
+    #: settings kept (lines, title, info), the most recently used: going back to one re-simulates nothing
+    RUNS = 32
 
     def __init__(self, params: GearboxParams = TABLE1, t_eval: int = 301, **values):
         self.params, self.t_eval = params, int(t_eval)
+        self._runs: collections.OrderedDict = collections.OrderedDict()
         super().__init__(**values)
 
     def _layout(self):
@@ -730,9 +733,12 @@ class RobustnessExplorer(Explorer):
                 Control("gap_error", 0.0, -20.0, 20.0, 5.0, description="gap error [%]"),
                 Control("rho", TABLE1.rho, 5.0, 200.0, 0.05, description="design rho", log=True))
     figsize = (8.0, 4.5)
+    #: settings kept (lines, title, info), the most recently used: going back to one re-simulates nothing
+    RUNS = 32
 
     def __init__(self, params: GearboxParams = TABLE1, t_eval: int = 301, **values):
         self.params, self.t_eval = params, int(t_eval)
+        self._runs: collections.OrderedDict = collections.OrderedDict()
         super().__init__(**values)
 
     def _layout(self):
@@ -745,20 +751,37 @@ class RobustnessExplorer(Explorer):
         ax2.set_xlabel("t [s]")
 
     def compute(self, plant, friction, J_l_error, gap_error, rho):
+        fr = friction if plant == "physical" else "viscous"  # the friction of the physical plant only
+        key = (plant, fr, float(J_l_error), float(gap_error), float(rho))
+        kept = self._runs.get(key)
+        if kept is None:
+            kept = self._runs[key] = self._simulate(*key)
+            while len(self._runs) > self.RUNS:
+                self._runs.popitem(last=False)
+        self._runs.move_to_end(key)
+        data, title, info = kept
+        self.info = dict(info)
+        return data, title
+
+    def _simulate(self, plant, fr, J_l_error, gap_error, rho):
         import gtsctl
 
         p = self.params
         g = 1.0 + gap_error / 100.0
         true = p.replace(J_l=p.J_l * (1.0 + J_l_error / 100.0), alpha_r=p.alpha_r * g, alpha_l=p.alpha_l * g)
         design = p.replace(rho=float(rho))
-        fr = friction if plant == "physical" else "viscous"
         t = np.linspace(0.0, 10.0, self.t_eval)
         res = gtsctl.FastClosedLoop(plant, params=true, design_params=design, friction=fr).simulate(t_eval=t)
-        self.info = {"error": float(2.0 - res.theta_l[-1]), "switch_count": res.switch_count,
-                     "peak_torque": float(np.max(np.abs(res.tau)))}
+        info = {"error": float(2.0 - res.theta_l[-1]), "switch_count": res.switch_count,
+                "peak_torque": float(np.max(np.abs(res.tau)))}
         return ({"theta_l": (res.t, res.theta_l), "tau": (res.t, res.tau)},
-                f"{plant}/{fr}: r - theta_l(10 s) = {self.info['error']:.3g} rad, "
-                f"{self.info['switch_count']} switches, max |tau| = {self.info['peak_torque']:.3g} N m")
+                f"{plant}/{fr}: r - theta_l(10 s) = {info['error']:.3g} rad, "
+                f"{info['switch_count']} switches, max |tau| = {info['peak_torque']:.3g} N m", info)
+
+    def close(self) -> None:
+        """Release the cached pictures and the settings kept."""
+        super().close()
+        self._runs.clear()
 
 
 class PlanExplorer(Explorer):
