@@ -2,6 +2,7 @@
 
 import io
 import math
+import time
 
 import numpy as np
 import pytest
@@ -9,6 +10,7 @@ import pytest
 import gtsctl
 
 from gtsctl.labs import explore as E
+from gtsctl.params import TABLE1
 
 
 def _changed(ex, line, **change):
@@ -80,13 +82,54 @@ def test_pid_explorer_says_diverged_and_finds_stick_slip():
     ex.update(_refine=False, kp=3.0)
     # Kp = 3 on the viscous loop: |q| passes the detector's 1e8 bound at t = 23.66 s (simulate_pid_loop)
     assert ex.info["status"] == "diverged" and "diverged" in ex.title and "no cycle" not in ex.title
-    ex.update(_refine=False, kp=1.0, friction="stribeck")
+    ex.update(kp=1.0, friction="stribeck")
     # 1000 s of the Stribeck loop: the cycle of lab 5, A = 1.477 rad, omega = 0.1355 rad/s
     # (simulate_pid_loop at 100 samples/s, 5 periods agreeing to 2e-5)
     cyc = ex.info["simulated"]
     assert ex.info["status"] == "cycle"
     assert cyc.amplitude == pytest.approx(1.477, rel=5e-3) and cyc.omega == pytest.approx(0.1355, rel=5e-3)
     assert "stribeck: simulated A = 1.48 rad" in ex.title
+
+
+def test_pid_explorer_previews_a_long_run():
+    """The first picture of a 1000 s stick-slip run is its first 100 s, on the axes of the whole run."""
+    ex = E.PIDExplorer()
+    ex.update(_refine=False, friction="two-line")
+    assert ex.info["status"] == "simulating" and "the first 100 s shown" in ex.title
+    loop = gtsctl.PIDLoop(ex.params, gtsctl.PIDGains(1.0, 0.2, 0.02), friction="two-line", r=1.0)
+    # independent: the library's run of 100 s at the same 50 samples/s, reduced by the same envelope
+    pre = gtsctl.simulate_pid_loop(loop, t_final=100.0, t_eval=100 * 50 + 1)
+    width = ex.fig.axes[0].bbox.width
+    np.testing.assert_array_equal(ex.line_data("q"), np.vstack(E.envelope(pre.t, pre.q, width / 10.0)))
+    preview_xlim = ex.fig.axes[0].get_xlim()
+    assert ex.refine_now() and ex.info["status"] == "cycle"
+    full = gtsctl.simulate_pid_loop(loop, t_final=1000.0, t_eval=1000 * 50 + 1)
+    np.testing.assert_array_equal(ex.line_data("q"), np.vstack(E.envelope(full.t, full.q, width)))
+    # the preview is the same trajectory: the whole run's first 100 s agree with it (to the last
+    # step, which the 100 s run clips at its end)
+    assert np.max(np.abs(full.q[:pre.q.size] - pre.q)) < 1e-9
+    assert ex.fig.axes[0].get_xlim() == preview_xlim, "the whole run keeps the preview's axes"
+    assert not ex.lines["span"].get_visible() and ex.line_data("span").shape[1] == 0
+    # a preview replaced by another change before its run (update without refine): the axes as without it
+    before = ex.fig.axes[0].get_xlim(), ex.fig.axes[0].get_ylim()
+    ex.update(_refine=False, kp=1.3)
+    assert ex.info["status"] == "simulating"
+    ex.update(kp=1.0)  # kept: no preview
+    assert (ex.fig.axes[0].get_xlim(), ex.fig.axes[0].get_ylim()) == before and not ex._previewing
+    ex.close()
+
+
+def test_pid_explorer_preview_leaves_the_axes_as_without_it(monkeypatch):
+    with_preview = E.PIDExplorer(friction="stribeck")
+    monkeypatch.setattr(E.PIDExplorer, "PREVIEW", math.inf)
+    without = E.PIDExplorer(friction="stribeck")
+    for change in ({}, {"kp": 1.2}, {"kp": 0.6}):
+        with_preview.update(**change), without.update(**change)
+        ax, ref = with_preview.fig.axes[0], without.fig.axes[0]
+        assert (ax.get_xlim(), ax.get_ylim()) == (ref.get_xlim(), ref.get_ylim()), change
+        assert with_preview.title == without.title
+        np.testing.assert_array_equal(with_preview.line_data("q"), without.line_data("q"))
+    with_preview.close(), without.close()
 
 
 def test_pid_explorer_predicts_after_the_first_picture():
@@ -109,9 +152,14 @@ def test_pid_explorer_predicts_after_the_first_picture():
     assert ex.boxes["kp"].value == pytest.approx(1.5), "the slider starts at the explorer's value"
     pictures = []
     ex.image.observe(lambda change: pictures.append(change["new"]), names="value")
-    ex.boxes["kp"].value = 1.0
+    ex.boxes["kp"].value = 1.2
     assert len(pictures) == 2, "the simulated picture first, then the one with the prediction"
     assert "predicted A" in ex.label.value
+    # a setting computed before (kp = 1.5 above) is kept: one picture, with the prediction
+    pictures.clear()
+    ex.boxes["kp"].value = 1.5
+    assert len(pictures) == 1 and "predicted A" in ex.label.value
+    assert ex.info["predicted"].amplitude == pytest.approx(want[0].amplitude, rel=1e-12)
     assert not ex.boxes["kp"].continuous_update, "a slow explorer acts on release"
     plain = E.PoleExplorer()
     assert not plain.refine_now(), "nothing to refine: one picture per change"
@@ -121,11 +169,80 @@ def test_pid_explorer_predicts_after_the_first_picture():
     assert "kp=2" in repr(ex) and ex.values["kp"] == pytest.approx(2.0)
 
 
+def _wait_for_prefetch(ex):
+    for job in list(ex._jobs.values()):
+        job.future.result(timeout=120)
+
+
+def test_pid_explorer_kept_and_prefetched_settings_are_the_direct_computation():
+    """A friction computed in the background, then shown, draws what the direct calls give, bit for bit."""
+    pytest.importorskip("ipywidgets")
+    ex = E.PIDExplorer(t_final=30.0)
+    ex.PREFETCH_DELAY = 0.0
+    ex.widget()  # the widget prefetches two-line and stribeck for the default gains
+    _wait_for_prefetch(ex)
+    assert sorted(k[3] for k in ex._runs) == ["stribeck", "two-line", "viscous"]
+    pictures = []
+    ex.image.observe(lambda change: pictures.append(change["new"]), names="value")
+    ex.boxes["friction"].value = "stribeck"
+    assert len(pictures) == 1, "computed in the background: one picture, with the prediction"
+    # independent of the explorer's runs: the library's calls on the same loop (explore.PIDExplorer.T_FINAL:
+    # 50 samples/s for stick-slip), reduced by the same envelope
+    loop = gtsctl.PIDLoop(ex.params, gtsctl.PIDGains(1.0, 0.2, 0.02), friction="stribeck", r=1.0)
+    sim = gtsctl.simulate_pid_loop(loop, t_final=30.0, t_eval=30 * 50 + 1)
+    want = np.vstack(E.envelope(sim.t, sim.q, ex.fig.axes[0].bbox.width))
+    np.testing.assert_array_equal(ex.line_data("q"), want)
+    cycles = [c for c in gtsctl.predict_pid_loop(loop) if c.stable]
+    got = ex.info["predicted"]
+    assert (got is None) == (not cycles) and (got is None or got.amplitude == cycles[0].amplitude)
+    assert ex.info["status"] == sim.detection.status
+    # back to viscous: kept from the first picture, the same lines as at construction
+    first = E.PIDExplorer(t_final=30.0)
+    ex.boxes["friction"].value = "viscous"
+    for name in ("q", "predicted"):
+        np.testing.assert_array_equal(ex.line_data(name), first.line_data(name))
+    assert ex.title == first.title
+    ex.close(), first.close()
+
+
+def test_pid_explorer_drops_the_prefetch_of_gains_left_behind():
+    pytest.importorskip("ipywidgets")
+    ex = E.PIDExplorer(t_final=30.0)
+    ex.PREFETCH_DELAY = 60.0  # nothing starts during the test
+    ex.widget()
+    assert sorted(k[3] for k in ex._jobs) == ["stribeck", "two-line"]
+    ex.boxes["kp"].value = 1.2
+    assert {k[:3] for k in ex._jobs} == {(1.2, 0.2, 0.02)}, "only the current gains are prefetched"
+    t0 = time.perf_counter()
+    ex.boxes["friction"].value = "two-line"  # queued, not started: computed at once, not waited for
+    assert time.perf_counter() - t0 < ex.PREFETCH_DELAY / 2
+    assert (1.2, 0.2, 0.02, "two-line") in ex._runs and "two-line: simulated" in ex.title
+    # viscous at kp = 1.2 is kept from the kp change: only stribeck is left to prefetch
+    assert list(ex._jobs) == [(1.2, 0.2, 0.02, "stribeck")]
+    ex.close()
+    assert not ex._jobs and ex._pool is None
+
+
 def test_robustness_explorer_plant_and_errors():
     ex = E.RobustnessExplorer(t_eval=101, plant="smooth")
     assert abs(ex.info["error"]) < 1e-6  # the design model: no steady-state error (linear chain)
     assert _changed(ex, "theta_l", plant="hybrid4")
     assert _changed(ex, "theta_l", J_l_error=20.0)
+
+
+def test_robustness_explorer_kept_settings_are_the_direct_computation():
+    ex = E.RobustnessExplorer(t_eval=101)
+    for friction in ("stribeck", "two-line", "viscous", "stribeck"):  # the second stribeck: kept
+        ex.update(friction=friction)
+        # independent of the explorer's runs: FastClosedLoop on the same plant, as the lab's cell would call it
+        res = gtsctl.FastClosedLoop("physical", params=TABLE1, design_params=TABLE1, friction=friction).simulate(
+            t_eval=np.linspace(0.0, 10.0, 101))
+        np.testing.assert_array_equal(ex.line_data("tau"), np.vstack([res.t, res.tau]))
+        assert ex.info["switch_count"] == res.switch_count and ex.title.startswith(f"physical/{friction}:")
+    n = len(ex._runs)
+    ex.update(plant="hybrid4"), ex.update(friction="two-line")  # no friction on hybrid4: the same run
+    assert len(ex._runs) == n + 1 and ex.title.startswith("hybrid4/viscous:")
+    ex.close()
 
 
 def test_unknown_control_is_an_error():

@@ -24,7 +24,12 @@ True
 
 from __future__ import annotations
 
+import collections
+import concurrent.futures
+import dataclasses
 import math
+import threading
+import time
 
 import numpy as np
 
@@ -266,9 +271,12 @@ class GapExplorer(Explorer):
 
     controls = (Control("gap", 1.0, 0.25, 4.0, 0.25, description="gap factor"),)
     figsize = (8.0, 4.5)
+    #: settings kept (lines, title, info), the most recently used: going back to one re-simulates nothing
+    RUNS = 32
 
     def __init__(self, params: GearboxParams = TABLE1, t_eval: int = 301, **values):
         self.params, self.t_eval = params, int(t_eval)
+        self._runs: collections.OrderedDict = collections.OrderedDict()
         super().__init__(**values)
 
     def _layout(self):
@@ -365,8 +373,9 @@ class PIDExplorer(Explorer):
     """Lab 5: the PID loop on the load angle (symmetric gap): simulated q(t) and the DF prediction.
 
     Controls: ``kp``, ``ki``, ``kd`` and the motor ``friction``.  Simulated by
-    :func:`gtsctl.simulate_pid_loop` (:meth:`compute`, the first picture), predicted by
-    :func:`gtsctl.predict_pid_loop` (:meth:`refine`, the second).
+    :func:`gtsctl.simulate_pid_loop` (:meth:`compute`, the first picture; for a long run its
+    beginning, see Notes), predicted by :func:`gtsctl.predict_pid_loop` (:meth:`refine`, the
+    second).
 
     Parameters
     ----------
@@ -386,6 +395,18 @@ class PIDExplorer(Explorer):
     The title says what the simulation found: a cycle (its A and omega), "settles (no
     cycle)", "diverged (unstable loop)" or "no cycle found in T s"; ``info["status"]`` is the
     detection status of :func:`gtsctl.simulate_pid_loop`.
+
+    A stick-slip friction's change is slow (1000 s simulated, ~200 ms, and its prediction,
+    ~30 ms), so the explorer keeps the last ``RUNS`` settings it computed (simulation and
+    prediction, by gains and friction: going back to one shows it at once, in one picture)
+    and, in the widget, computes the other frictions of the current gains in a background
+    thread ``PREFETCH_DELAY`` s after a change's last picture (:meth:`prefetch`; the compiled
+    engine releases the GIL), held back while a change computes.  A setting computed in the
+    background is the one :meth:`compute` would have computed (the same calls on the same
+    values).  A change that must simulate a run of at least ``2 * PREVIEW`` s (1000 s of
+    stick-slip) shows its first ``PREVIEW`` s at once (simulated alone, ~10-20 ms: the same
+    trajectory, on the axes of the whole run; ``info["status"]`` is 'simulating'), then the
+    whole run with the prediction.
 
     See Also
     --------
@@ -415,10 +436,26 @@ class PIDExplorer(Explorer):
     continuous = False  # one change re-simulates the loop: on release only
     #: simulated time [s] and output samples per second, by friction
     T_FINAL = {"viscous": (60.0, 100.0), "two-line": (1000.0, 50.0), "stribeck": (1000.0, 50.0)}
+    #: settings kept (simulation and prediction), the most recently used
+    RUNS = 16
+    #: seconds from a change's last picture to the background computing the other frictions
+    PREFETCH_DELAY = 0.2
+    #: seconds the background waits while a change computes, at most (a change that failed does not
+    #: resume it: it starts then, so that no thread waits for ever, nor the interpreter's exit for it)
+    PREFETCH_HOLD = 2.0
+    #: seconds simulated for the first picture of a run at least twice as long that is not kept (a preview)
+    PREVIEW = 100.0
 
     def __init__(self, params: GearboxParams | None = None, t_final: float | None = None, **values):
         self.params = TABLE1.replace(alpha_r=0.025, alpha_l=0.025, k_r=0.3, k_l=0.3) if params is None else params
         self.t_final = None if t_final is None else float(t_final)
+        self._runs: collections.OrderedDict = collections.OrderedDict()  # (kp, ki, kd, friction) -> _PIDRun
+        self._jobs: dict = {}  # (kp, ki, kd, friction) -> _Job queued or running in the background
+        self._lock = threading.Lock()  # guards _runs and _jobs (the background thread writes them)
+        self._pool = None
+        self._run = None  # the run of the current values, or its key while its preview is shown
+        self._previewing = False  # compute() returned a preview, refine() has not yet replaced it
+        self._before_preview = None  # (axis limits, title) before the preview
         super().__init__(**values)
 
     def _layout(self):
@@ -428,17 +465,171 @@ class PIDExplorer(Explorer):
         ax.set_xlabel("t [s]")
         ax.set_ylabel("q [rad]")
         ax.legend(fontsize="small", loc="upper right")
+        # not drawn (the blit draws visible artists only), but in the autoscaled limits (relim counts
+        # it): it spans [0, t_final] under a preview, whose axes are then those of the whole run
+        (self.lines["span"],) = ax.plot([], [], visible=False)
 
     def compute(self, kp, ki, kd, friction):
+        key = (float(kp), float(ki), float(kd), friction)
+        run = self._find(key)
+        t_final = self._t_final(friction)
+        if run is None and t_final >= 2.0 * self.PREVIEW:  # a long run: its first PREVIEW s at once
+            self._run, self._previewing = key, True
+            self.info = {"simulated": None, "predicted": None, "status": "simulating"}
+            pre = self._simulate((*key[:3], friction), self.fig.axes[0].bbox.width * self.PREVIEW / t_final,
+                                 t_final=self.PREVIEW)
+            q0 = float(pre.line[1][0])
+            return ({"q": pre.line, "predicted": (pre.tail[:0], pre.tail[:0]), "span": ([0.0, t_final], [q0, q0])},
+                    f"{friction}: simulating {t_final:g} s (the first {self.PREVIEW:g} s shown) ...")
+        self._previewing = False
+        if run is None:
+            run = self._new_run(key)
+        self._run = run
+        self.info = {"simulated": run.simulated, "predicted": run.predicted, "status": run.status}
+        if run.predicted is not _PENDING:  # a setting computed before: the last picture at once
+            return self._picture(run)
+        self.info["predicted"] = None
+        return ({"q": run.line, "predicted": (run.tail[:0], run.tail[:0]), "span": (run.tail[:0], run.tail[:0])},
+                f"{run.text_sim}; predicting ...")
+
+    def refine(self, **values):
+        """After the first picture: the whole run if that was a preview, and the describing-function
+        prediction (harmonic balance, 10-30 ms)."""
+        run = self._run
+        if isinstance(run, tuple):  # a preview was shown: the run itself now
+            self._previewing = False
+            run = self._find(run) or self._new_run(run)
+            self._run = run
+            self.info = {"simulated": run.simulated, "predicted": None, "status": run.status}
+        elif run.predicted is not _PENDING:
+            return None  # compute() drew it
+        if run.predicted is _PENDING:
+            self._predict(run)
+        self.info["predicted"] = run.predicted
+        return self._picture(run)
+
+    def _apply(self, data, title) -> None:
+        # the axis limits after a preview are those the run would have had without it: the limits
+        # before the preview are put back first (Explorer._apply keeps or widens the previous ones)
+        ax = self.fig.axes[0]
+        if self._previewing and self._before_preview is None:
+            self._before_preview = ((ax.get_xlim(), ax.get_ylim()), self.title)
+        elif not self._previewing and self._before_preview is not None:
+            (xlim, ylim), self.title = self._before_preview
+            self._before_preview = None
+            ax.set_xlim(xlim, auto=None)
+            ax.set_ylim(ylim, auto=None)
+        super()._apply(data, title)
+
+    def prefetch(self) -> None:
+        """Compute the other frictions of the current gains in a background thread (see Notes)."""
+        gains = tuple(float(self.values[n]) for n in ("kp", "ki", "kd"))
+        options = next(c for c in self.controls if c.name == "friction").options
+        due = time.monotonic() + self.PREFETCH_DELAY
+        columns = self.fig.axes[0].bbox.width
+        with self._lock:
+            for key, job in list(self._jobs.items()):
+                if key[:3] != gains and not job.started:  # for gains left behind: dropped
+                    job.dropped = True
+                    job.future.cancel()
+                    del self._jobs[key]
+            for friction in options:
+                key = (*gains, friction)
+                if key in self._jobs:
+                    self._jobs[key].due = due  # held back by a change (_find): may start again
+                if friction == self.values["friction"] or key in self._runs or key in self._jobs:
+                    continue
+                if self._pool is None:
+                    self._pool = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="gtsctl-prefetch")
+                job = _Job(key, due, columns)
+                self._jobs[key] = job
+                job.future = self._pool.submit(self._background, job)
+
+    def close(self) -> None:
+        """Release the cached pictures and runs; background work not started is dropped."""
+        super().close()
+        with self._lock:
+            for job in self._jobs.values():
+                job.dropped = True
+            self._jobs.clear()
+            self._runs.clear()
+        if self._pool is not None:
+            self._pool.shutdown(wait=False, cancel_futures=True)
+            self._pool = None
+
+    # -- the runs ----------------------------------------------------------------------
+    def _find(self, key):
+        """The run of ``key`` if kept or under way in the background (waited for); else None, and the
+        background's queued work is held back (this change computes)."""
+        with self._lock:
+            run = self._runs.get(key)
+            if run is not None:
+                self._runs.move_to_end(key)
+                return run
+            job = self._jobs.pop(key, None)
+            if job is not None and not job.started:
+                job.dropped = True  # not started: computed here, now
+                job.future.cancel()
+                job = None
+            if job is None:  # held back while this change computes (prefetch() after it resumes them)
+                hold = time.monotonic() + self.PREFETCH_HOLD
+                for other in self._jobs.values():
+                    other.due = max(other.due, hold)
+        if job is not None:
+            return job.future.result()  # running: the same computation, already under way
+        return None
+
+    def _new_run(self, key):
+        run = self._simulate(key, self.fig.axes[0].bbox.width)
+        self._keep(key, run)
+        return run
+
+    def _t_final(self, friction) -> float:
+        return self.T_FINAL[friction][0] if self.t_final is None else self.t_final
+
+    def _keep(self, key, run) -> None:
+        with self._lock:
+            self._runs[key] = run
+            self._runs.move_to_end(key)
+            while len(self._runs) > self.RUNS:
+                self._runs.popitem(last=False)
+
+    def _background(self, job):
+        """One prefetched setting: simulated and predicted, kept; None when no longer wanted."""
+        while True:
+            with self._lock:
+                gains = tuple(float(self.values[n]) for n in ("kp", "ki", "kd"))
+                if job.dropped or job.key[:3] != gains:
+                    if self._jobs.get(job.key) is job:
+                        del self._jobs[job.key]
+                    return None
+                wait = job.due - time.monotonic()
+                if wait <= 0.0:
+                    job.started = True
+                    break
+            time.sleep(min(wait, 0.05))
+        try:
+            run = self._simulate(job.key, job.columns)
+            self._predict(run)
+        finally:
+            with self._lock:
+                if self._jobs.get(job.key) is job:
+                    del self._jobs[job.key]
+        if not job.dropped:
+            self._keep(job.key, run)
+        return run
+
+    def _simulate(self, key, columns, t_final=None) -> "_PIDRun":
+        """Simulate one setting (no figure or explorer state touched: the background calls it too);
+        ``t_final`` [s] shortens it (a preview: the same samples per second)."""
         import gtsctl
 
-        self._loop = gtsctl.PIDLoop(self.params, gtsctl.PIDGains(kp, ki, kd), friction=friction, r=1.0)
-        t_final, rate = self.T_FINAL[friction]
-        t_final = t_final if self.t_final is None else self.t_final
-        sim = gtsctl.simulate_pid_loop(self._loop, t_final=t_final, t_eval=int(math.ceil(t_final * rate)) + 1)
+        kp, ki, kd, friction = key
+        loop = gtsctl.PIDLoop(self.params, gtsctl.PIDGains(kp, ki, kd), friction=friction, r=1.0)
+        rate = self.T_FINAL[friction][1]
+        t_final = self._t_final(friction) if t_final is None else t_final
+        sim = gtsctl.simulate_pid_loop(loop, t_final=t_final, t_eval=int(math.ceil(t_final * rate)) + 1)
         cyc, status = sim.cycle, sim.detection.status
-        self.info = {"simulated": cyc, "predicted": None, "status": status}
-        self._t = sim.t
         if cyc:
             found = f"simulated A = {cyc.amplitude:.3g} rad, w = {cyc.omega:.3g} rad/s"
         elif status == "diverged":
@@ -449,30 +640,60 @@ class PIDExplorer(Explorer):
             found = "simulated: settles (no cycle)"
         else:
             found = f"simulated: no cycle found in {t_final:g} s"
-        self._text_sim = f"{friction}: {found}"
+        t = np.asarray(sim.t, dtype=float)
         # drawn from at most 4 samples per pixel column (50001 samples at 1000 s: 50 ms to draw at 2x)
-        line = envelope(sim.t, sim.q, self.fig.axes[0].bbox.width)
-        return ({"q": line, "predicted": (sim.t[:0], sim.t[:0])}, f"{self._text_sim}; predicting ...")
+        return _PIDRun(loop=loop, line=envelope(t, sim.q, columns), tail=t[t >= 0.75 * t[-1]],
+                       text_sim=f"{friction}: {found}", simulated=cyc, status=status)
 
-    def refine(self, **values):
-        """The describing-function prediction (harmonic balance, ~1 s): after the simulated picture."""
+    @staticmethod
+    def _predict(run) -> None:
+        """The run's describing-function prediction, its stable cycle or None."""
         import gtsctl
         from gtsctl.errors import GtsctlError
 
         try:
-            cycles = [c for c in gtsctl.predict_pid_loop(self._loop) if c.stable]
+            cycles = [c for c in gtsctl.predict_pid_loop(run.loop) if c.stable]
         except GtsctlError:
             cycles = []
-        best = cycles[0] if cycles else None
-        self.info["predicted"] = best
-        t = self._t
-        tail = t[t >= 0.75 * t[-1]]
+        run.predicted = cycles[0] if cycles else None
+
+    @staticmethod
+    def _picture(run):
+        best, tail = run.predicted, run.tail
         if best is not None:
             yp = best.bias + best.amplitude * np.sin(best.omega * (tail - tail[0]))
         else:
-            tail, yp = t[:0], t[:0]
+            tail, yp = tail[:0], tail[:0]
         text_pred = f"predicted A = {best.amplitude:.3g}, w = {best.omega:.3g}" if best else "predicted: no stable cycle"
-        return {"predicted": (tail, yp)}, f"{self._text_sim}; {text_pred}"
+        return {"q": run.line, "predicted": (tail, yp), "span": (tail[:0], tail[:0])}, f"{run.text_sim}; {text_pred}"
+
+
+_PENDING = object()  # a run's prediction not computed yet
+
+
+@dataclasses.dataclass
+class _PIDRun:
+    """One setting of :class:`PIDExplorer`: its loop, the simulated picture, then the prediction."""
+
+    loop: object
+    line: tuple  # (t, q) envelope
+    tail: np.ndarray  # the last quarter's t, where the prediction is drawn
+    text_sim: str
+    simulated: object
+    status: str
+    predicted: object = _PENDING  # the stable predicted cycle, or None
+
+
+@dataclasses.dataclass(eq=False)
+class _Job:
+    """A setting the background computes for :meth:`PIDExplorer.prefetch`."""
+
+    key: tuple
+    due: float  # time.monotonic() at which it may start (pushed back while a change computes)
+    columns: float  # the line's width in pixels
+    started: bool = False
+    dropped: bool = False
+    future: object = None
 
 
 class RobustnessExplorer(Explorer):
@@ -512,9 +733,12 @@ class RobustnessExplorer(Explorer):
                 Control("gap_error", 0.0, -20.0, 20.0, 5.0, description="gap error [%]"),
                 Control("rho", TABLE1.rho, 5.0, 200.0, 0.05, description="design rho", log=True))
     figsize = (8.0, 4.5)
+    #: settings kept (lines, title, info), the most recently used: going back to one re-simulates nothing
+    RUNS = 32
 
     def __init__(self, params: GearboxParams = TABLE1, t_eval: int = 301, **values):
         self.params, self.t_eval = params, int(t_eval)
+        self._runs: collections.OrderedDict = collections.OrderedDict()
         super().__init__(**values)
 
     def _layout(self):
@@ -527,20 +751,37 @@ class RobustnessExplorer(Explorer):
         ax2.set_xlabel("t [s]")
 
     def compute(self, plant, friction, J_l_error, gap_error, rho):
+        fr = friction if plant == "physical" else "viscous"  # the friction of the physical plant only
+        key = (plant, fr, float(J_l_error), float(gap_error), float(rho))
+        kept = self._runs.get(key)
+        if kept is None:
+            kept = self._runs[key] = self._simulate(*key)
+            while len(self._runs) > self.RUNS:
+                self._runs.popitem(last=False)
+        self._runs.move_to_end(key)
+        data, title, info = kept
+        self.info = dict(info)
+        return data, title
+
+    def _simulate(self, plant, fr, J_l_error, gap_error, rho):
         import gtsctl
 
         p = self.params
         g = 1.0 + gap_error / 100.0
         true = p.replace(J_l=p.J_l * (1.0 + J_l_error / 100.0), alpha_r=p.alpha_r * g, alpha_l=p.alpha_l * g)
         design = p.replace(rho=float(rho))
-        fr = friction if plant == "physical" else "viscous"
         t = np.linspace(0.0, 10.0, self.t_eval)
         res = gtsctl.FastClosedLoop(plant, params=true, design_params=design, friction=fr).simulate(t_eval=t)
-        self.info = {"error": float(2.0 - res.theta_l[-1]), "switch_count": res.switch_count,
-                     "peak_torque": float(np.max(np.abs(res.tau)))}
+        info = {"error": float(2.0 - res.theta_l[-1]), "switch_count": res.switch_count,
+                "peak_torque": float(np.max(np.abs(res.tau)))}
         return ({"theta_l": (res.t, res.theta_l), "tau": (res.t, res.tau)},
-                f"{plant}/{fr}: r - theta_l(10 s) = {self.info['error']:.3g} rad, "
-                f"{self.info['switch_count']} switches, max |tau| = {self.info['peak_torque']:.3g} N m")
+                f"{plant}/{fr}: r - theta_l(10 s) = {info['error']:.3g} rad, "
+                f"{info['switch_count']} switches, max |tau| = {info['peak_torque']:.3g} N m", info)
+
+    def close(self) -> None:
+        """Release the cached pictures and the settings kept."""
+        super().close()
+        self._runs.clear()
 
 
 class PlanExplorer(Explorer):
