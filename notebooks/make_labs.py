@@ -691,8 +691,10 @@ print("simulation:", sim_s.cycle if sim_s.cycle else sim_s.detection.message)"""
     ("md", """\
 ## Explore the gains and the friction
 
-Each change re-simulates the loop (`simulate_pid_loop`: 60 s with viscous friction, 1000 s with the stick-slip
-frictions) and then re-solves the harmonic balance. Try a large `Kp`: what does the title say?"""),
+Each new setting simulates the loop (`simulate_pid_loop`: 60 s with viscous friction, 1000 s with the stick-slip
+frictions; a 1000 s run shows its first 100 s at once, then the whole run) and then solves the harmonic balance.
+The last 16 settings are kept, and the other frictions of the current gains are computed while you look, so
+going back, or switching the friction, is one picture. Try a large `Kp`: what does the title say?"""),
     ("code", """\
 from gtsctl.labs.explore import PIDExplorer
 
@@ -806,8 +808,8 @@ The knife edge decides the outcome more than the model errors below.
 
 ## Explore: wrong inertia, wrong gap, another rho, another friction
 
-Each change re-simulates event-exact on the compiled engine (`gtsctl.FastClosedLoop`), so stiction and the
-switch counts are exact."""),
+Each new setting is simulated event-exact on the compiled engine (`gtsctl.FastClosedLoop`), so stiction and the
+switch counts are exact; the last 32 settings are kept, so going back to one simulates nothing."""),
     ("code", """\
 from gtsctl.labs.explore import RobustnessExplorer
 
