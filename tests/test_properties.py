@@ -300,6 +300,9 @@ def _run_or_verdict(*args, **kw):
 @given(p=PARAMS, config=st.sampled_from([("hybrid4", None), ("physical", "stribeck"), ("physical", "viscous"),
                                          ("smooth", None)]),
        r=st.floats(-3.0, 3.0), dx=st.tuples(st.floats(-0.5, 0.5), st.floats(-1.0, 1.0), st.floats(-1.0, 1.0)))
+@example(p={"J_m": 0.0020000000000000005, "J_l": math.exp(0.5567), "k_g": 2.5, "k_r": 1.0, "k_l": 1.0,
+            "alpha_r": 0.029418730654759726, "alpha_l": 0.01748576227318947},
+         config=("physical", "viscous"), r=2.424668372580939, dx=(0.2738266046095421, 0.5436095041708096, 0.0))
 @example(p={"J_m": math.exp(-4.0), "J_l": 1.0, "k_g": math.exp(1.0), "k_r": math.exp(-2.5),
                          "k_l": math.exp(-1.5), "alpha_r": 0.03125, "alpha_l": 0.0234375},
          config=("physical", "viscous"), r=3.0, dx=(0.0, 0.0, 0.0))
@@ -336,7 +339,12 @@ def test_engine_agrees_with_scipy_events(_numba, p, config, r, dx):
     law's two-line friction compensation (the smooth model's sign(omega_m) a1) makes the closed-loop
     field jump by 2 a1 / J_m, which the viscous plant does not: no event located it, RK45 stepped over
     the jump and DOP853 at 1e-12 could not.  hybrid_gts._has_jump now counts the FL law's jump: omega_m
-    = 0 is an event on every FL loop, and all back ends agree.
+    = 0 is an event on every FL loop, and all back ends agree.  And (the first example): physical/viscous,
+    J_m = 0.002, r = 2.42: on leaving the right flank at t = 0.900169 s the FL law's torque in the gap is
+    ~3.5e14 N m (its input gain Lg Lf^3 h, through the smooth dead zone's slope, is tiny there), and the
+    motor crosses the gap in ~1 ns; the compiled RK45 called its first trial stage beyond the state
+    limit a divergence, where scipy rejects the step and goes on; stepper.rk_step now rejects it too
+    (test_a_trial_stage_beyond_the_limit_is_no_divergence), and all back ends give max |x| = 20.27.
 
     No max_step (``GTSCTL_PROP_MAX_STEP`` sets one): DOP853's long trial steps carry stages past a
     guard into the frozen mode's continued field, which hypothesis found the scipy back end calling
@@ -376,9 +384,10 @@ def test_a_trial_stage_beyond_the_limit_is_no_divergence(_numba):
     left state_limit = 1e8 and the back end raised 'the state diverged at t = 0.18 s' instead of
     letting solve_ivp reject the step (scipy_backend rhs -> _Diverged).  Now such a stage returns an
     infinite field (the step is rejected, h shrinks) and only a run that cannot step on from there is
-    a divergence.  The compiled stepper (stepper.rk_step) still returns ST_DIVERGED on a stage beyond
-    the limit: not seen to matter on RK45's shorter steps, not changed.  Reference: the compiled
-    RK45 run; bound 1e-7 (the agreement bound above)."""
+    a divergence.  The compiled stepper (stepper.rk_step) did the same since stop 28, when hypothesis
+    found it mattering there too (physical/viscous, the FL law's near-singular torque in the gap: the
+    @example with J_m = 0.002 above).  Reference: the compiled RK45 run; bound 1e-7 (the agreement
+    bound above)."""
     from gtsctl.simulation.events import fl_feedback, simulate_events
 
     params = TABLE1.replace(**_FALSE_DIVERGENCE)

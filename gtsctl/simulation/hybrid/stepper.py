@@ -134,6 +134,15 @@ def rk_step(t, y, f, h_abs, direction, t_bound, mode, d, rtol, atol, max_step, s
 
     Returns (status, t_new, h, h_abs_next, nfev); y_new and K (stages, K[6] = f(t_new))
     hold the step.  status: ST_OK, ST_STEP_TOO_SMALL or ST_DIVERGED.
+
+    A trial step whose stage leaves the state limit, or whose field or error is not finite,
+    is rejected like a step with too large an error (h shrinks by _MIN_FACTOR), as solve_ivp
+    does with an infinite field (the scipy back end): a long trial step may carry a stage
+    past a guard into the frozen mode's continued field, or into the FL law's near-singular
+    torque in the gap, which a shorter step never reaches.  The run is ST_DIVERGED only when
+    no step can be taken from t: the step size fell below the minimum after such a stage
+    (returned time: the last such stage).  Until stop 28 the first such stage ended the run,
+    where the scipy back end went on (tests/test_properties.py).
     """
     n = y.shape[0]
     min_step = 10.0 * abs(np.nextafter(t, direction * np.inf) - t)
@@ -143,8 +152,12 @@ def rk_step(t, y, f, h_abs, direction, t_bound, mode, d, rtol, atol, max_step, s
         h_abs = min_step
     nfev = 0
     rejected = False
+    beyond = False  # the last rejection was a stage beyond the limit (or not finite)
+    t_beyond = t
     while True:
         if h_abs < min_step:
+            if beyond:
+                return ST_DIVERGED, t_beyond, 0.0, h_abs, nfev
             return ST_STEP_TOO_SMALL, t, 0.0, h_abs, nfev
         h = h_abs * direction
         t_new = t + h
@@ -154,6 +167,8 @@ def rk_step(t, y, f, h_abs, direction, t_bound, mode, d, rtol, atol, max_step, s
         h_abs = abs(h)
         for i in range(n):
             K[0, i] = f[i]
+        ok = True
+        t_bad = t
         for s in range(1, 6):
             for i in range(n):
                 acc = 0.0
@@ -163,29 +178,37 @@ def rk_step(t, y, f, h_abs, direction, t_bound, mode, d, rtol, atol, max_step, s
             ok = rk_field(t + _C[s] * h, yt, mode, d, f1, state_limit)
             nfev += 1
             if not ok:
-                return ST_DIVERGED, t + _C[s] * h, h, h_abs, nfev
+                t_bad = t + _C[s] * h
+                break
             for i in range(n):
                 K[s, i] = f1[i]
-        for i in range(n):
-            acc = 0.0
-            for j in range(6):
-                acc += K[j, i] * _B[j]
-            y_new[i] = y[i] + h * acc
-        ok = rk_field(t + h, y_new, mode, d, f1, state_limit)
-        nfev += 1
-        if not ok:
-            return ST_DIVERGED, t + h, h, h_abs, nfev
-        for i in range(n):
-            K[6, i] = f1[i]
-        for i in range(n):
-            scale[i] = atol + max(abs(y[i]), abs(y_new[i])) * rtol
-            acc = 0.0
-            for j in range(7):
-                acc += K[j, i] * _E[j]
-            err[i] = acc * h
-        error_norm = _rms(err, scale)
-        if not math.isfinite(error_norm):
-            return ST_DIVERGED, t_new, h, h_abs, nfev
+        if ok:
+            for i in range(n):
+                acc = 0.0
+                for j in range(6):
+                    acc += K[j, i] * _B[j]
+                y_new[i] = y[i] + h * acc
+            ok = rk_field(t + h, y_new, mode, d, f1, state_limit)
+            nfev += 1
+            t_bad = t + h
+        error_norm = math.inf
+        if ok:
+            for i in range(n):
+                K[6, i] = f1[i]
+            for i in range(n):
+                scale[i] = atol + max(abs(y[i]), abs(y_new[i])) * rtol
+                acc = 0.0
+                for j in range(7):
+                    acc += K[j, i] * _E[j]
+                err[i] = acc * h
+            error_norm = _rms(err, scale)
+        if not math.isfinite(error_norm):  # a stage beyond the limit, a field or an error not finite
+            beyond = True
+            t_beyond = t_bad
+            h_abs *= _MIN_FACTOR
+            rejected = True
+            continue
+        beyond = False
         if error_norm < 1.0:
             if error_norm == 0.0:
                 factor = _MAX_FACTOR
