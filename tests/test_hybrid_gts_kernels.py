@@ -58,7 +58,14 @@ def fl(plant, friction="two-line", p=P, pd=P, r=R, **kw):
 
 
 def close(a, b, rel=REL, abs_=1e-12):
-    return np.allclose(np.asarray(a, dtype=float), np.asarray(b, dtype=float), rtol=rel, atol=abs_)
+    """Element-wise closeness of two equally long float tuples (a shape mismatch fails)."""
+    a, b = [float(v) for v in a], [float(v) for v in b]
+    return len(a) == len(b) and all(math.isclose(u, v, rel_tol=rel, abs_tol=abs_) for u, v in zip(a, b))
+
+
+def near(a, b, rel=REL, abs_=1e-12):
+    """One float against another (float() refuses an array, so a kernel returning one fails)."""
+    return math.isclose(float(a), float(b), rel_tol=rel, abs_tol=abs_)
 
 
 # --------------------------------------------------------------------------------------
@@ -144,6 +151,7 @@ def test_mode_names_spell_every_part():
     assert (hg.mode_name(mode_pack(0, 1, 1, HOLD_THROUGH) + 3 * MODE_STRIDE)
             == "gap, side +, line 1, passing through omega_m = 0, sample interval 3")
     assert hg.mode_name(np.int64(mode_pack(0, -1, 1, 0) + MODE_STRIDE)) == "gap, side -, line 1, sample interval 1"
+    assert hg.mode_name(MODE_STRIDE) == "contact left, side -, line 1, sample interval 1"  # mode 0 of interval 1
 
 
 def test_mode_codes_are_the_bit_flags_of_contact_high_speed_and_stuck():
@@ -194,9 +202,9 @@ def test_the_buffer_layout_is_sizes_then_table_then_a_b_c_d_row_major():
 def test_table_torque_is_the_line_of_its_interval():
     aux = hg.data_buffer(NO_LINEAR, TAB)
     # tau_k + s_k (t - t_k) by hand from TAB; past t_{k+1} the line of interval k continues
-    assert hg.table_torque(0.05, 0, aux) == pytest.approx(1.0 + 10.0 * 0.05, rel=REL)
-    assert hg.table_torque(0.2, 1, aux) == pytest.approx(2.0 - 5.0 * 0.1, rel=REL)
-    assert hg.table_torque(0.3, 0, aux) == pytest.approx(1.0 + 10.0 * 0.3, rel=REL)
+    assert near(hg.table_torque(0.05, 0, aux), 1.0 + 10.0 * 0.05, rel=REL)
+    assert near(hg.table_torque(0.2, 1, aux), 2.0 - 5.0 * 0.1, rel=REL)
+    assert near(hg.table_torque(0.3, 0, aux), 1.0 + 10.0 * 0.3, rel=REL)
     assert hg.table_torque(9.0, 2, aux) == 1.25
 
 
@@ -213,7 +221,7 @@ def test_the_constant_and_linear_controllers(rng):
         xc = rng.normal(size=2)
         u = np.array([r, *x[:4]])
         tau, status = hg.gts_controller_torque(0.0, (*x[:4], xc), dl)
-        assert status == 0 and tau == pytest.approx((C @ xc + D @ u)[0], rel=1e-12, abs=1e-12)
+        assert status == 0 and near(tau, (C @ xc + D @ u)[0], rel=1e-12, abs_=1e-12)
         out = np.zeros(2)
         hg.gts_controller_field(0.0, (*x[:4], xc), 7, dl, out)
         assert close(out, A @ xc + B @ u)
@@ -315,8 +323,9 @@ def test_passing_through_zero_follows_the_sign_of_omega_m():
         assert close(hg.gts_field(t, x, mode, d), want), (w, entered)
     # at omega_m = 0 exactly the mode's own side stays in effect
     x = (0.0, 0.1, 0.0, 0.0, XC)
-    want = field_ref("physical", x, tau, 0, friction_ref(0.0, P, "two-line", -1, 1), P)
-    assert close(hg.gts_field(t, x, mode_pack(0, -1, 1, HOLD_THROUGH) + MODE_STRIDE, d), want)
+    for entered in (1, -1):
+        want = field_ref("physical", x, tau, 0, friction_ref(0.0, P, "two-line", entered, 1), P)
+        assert close(hg.gts_field(t, x, mode_pack(0, entered, 1, HOLD_THROUGH) + MODE_STRIDE, d), want)
 
 
 def test_the_controller_sees_the_modes_side_of_omega_m_zero():
@@ -373,25 +382,25 @@ def test_one_sided_accelerations_jump_and_breakaway_by_hand(plant, friction, reg
             # sliding friction just beside 0: a1 side (two-line, line 1) or F_s side (Stribeck)
             f1 = P.a1 if friction == "two-line" else P.F_s
             up, down = acc0_ref(plant, x, tau0, region, f1), acc0_ref(plant, x, tau0, region, -f1)
-            assert hg.net_acceleration(0.0, x, region, 1, d) == pytest.approx(up, rel=REL)
-            assert hg.net_acceleration(0.0, x, region, -1, d) == pytest.approx(down, rel=REL)
+            assert near(hg.net_acceleration(0.0, x, region, 1, d), up, rel=REL)
+            assert near(hg.net_acceleration(0.0, x, region, -1, d), down, rel=REL)
             # |a+ - a-| - 1e-9 (|a+| + |a-| + J0), J0 the same jump at zero torque (JUMP_RTOL's docstring)
             j0 = abs(acc0_ref(plant, x, 0.0, region, f1) - acc0_ref(plant, x, 0.0, region, -f1))
             want = abs(up - down) - 1e-9 * (abs(up) + abs(down) + j0)
-            assert hg.jump_excess(0.0, x, region, d) == pytest.approx(want, rel=1e-13, abs=1e-13)
-            assert hg.gts_guard(G_JUMP, 0.0, x, mode_pack(region, 1, 1, HOLD_THROUGH), d) == pytest.approx(want, rel=1e-13)
-            assert hg.gts_guard(G_SLIP_UP, 0.0, x, mode_pack(region, 0, 1, HOLD_FILIPPOV), d) == pytest.approx(up, rel=REL)
-            assert hg.gts_guard(G_SLIP_DOWN, 0.0, x, mode_pack(region, 0, 1, HOLD_FILIPPOV), d) == pytest.approx(-down, rel=REL)
+            assert near(hg.jump_excess(0.0, x, region, d), want, rel=1e-13, abs_=1e-13)
+            assert near(hg.gts_guard(G_JUMP, 0.0, x, mode_pack(region, 1, 1, HOLD_THROUGH), d), want, rel=1e-13)
+            assert near(hg.gts_guard(G_SLIP_UP, 0.0, x, mode_pack(region, 0, 1, HOLD_FILIPPOV), d), up, rel=REL)
+            assert near(hg.gts_guard(G_SLIP_DOWN, 0.0, x, mode_pack(region, 0, 1, HOLD_FILIPPOV), d), -down, rel=REL)
             # breakaway: (|applied| - F_s) / inertia > 0, the applied torque tau - T(q) at rest
             brk = max(acc0_ref(plant, x, tau0, region, P.F_s), -acc0_ref(plant, x, tau0, region, -P.F_s))
-            assert hg.gts_guard(G_BREAKAWAY, 0.0, x, mode_pack(region, 0, 1, HOLD_STICTION), d) == pytest.approx(brk, rel=REL)
+            assert near(hg.gts_guard(G_BREAKAWAY, 0.0, x, mode_pack(region, 0, 1, HOLD_STICTION), d), brk, rel=REL)
 
 
 def test_the_fl_loop_removes_the_friction_jump_and_an_open_loop_does_not():
     x = (0.1, 0.2, 0.5 + 0.0004, 0.0, XC)
     assert hg.jump_excess(0.0, x, 0, fl("smooth")) <= 0.0
     assert hg.jump_excess(0.0, x, 0, fl("smooth", pd=PD)) > 0.0  # the law cancels pd's a1, not the plant's
-    assert hg.jump_excess(0.0, x, 0, data("smooth", tau0=0.0)) == pytest.approx(2 * P.a1 / j_pair(P) * (1 - 2e-9), rel=1e-12)
+    assert near(hg.jump_excess(0.0, x, 0, data("smooth", tau0=0.0)), 2 * P.a1 / j_pair(P) * (1 - 2e-9), rel=1e-12)
 
 
 # --------------------------------------------------------------------------------------
@@ -404,10 +413,10 @@ def test_flank_guards_change_sign_at_the_flanks():
         for dq, sign in ((-1e-6, -1), (1e-6, 1)):
             x = (th_l, 0.0, P.k_g * th_l + P.alpha_r + dq, 0.0, XC)
             assert np.sign(hg.gts_guard(G_RIGHT, 0.0, x, gap, d)) == sign
-            assert hg.gts_guard(G_RIGHT, 0.0, x, gap, d) == pytest.approx(dq, abs=1e-12)  # q - alpha_r
+            assert near(hg.gts_guard(G_RIGHT, 0.0, x, gap, d), dq, abs_=1e-12)  # q - alpha_r
             x = (th_l, 0.0, P.k_g * th_l - P.alpha_l + dq, 0.0, XC)
             assert np.sign(hg.gts_guard(G_LEFT, 0.0, x, gap, d)) == sign
-            assert hg.gts_guard(G_LEFT, 0.0, x, gap, d) == pytest.approx(dq, abs=1e-12)  # q + alpha_l
+            assert near(hg.gts_guard(G_LEFT, 0.0, x, gap, d), dq, abs_=1e-12)  # q + alpha_l
 
 
 def test_speed_guards(rng):
@@ -417,8 +426,8 @@ def test_speed_guards(rng):
         x = (0.0, 0.0, 0.0, w, XC)
         assert hg.gts_guard(G_ZERO, 0.0, x, mode_pack(0, 1, 1, 0), d) == w
         for side in (1, -1):
-            assert hg.gts_guard(G_LINE, 0.0, x, mode_pack(0, side, 2, 0), d) == pytest.approx(side * w - vs, rel=REL)
-        assert hg.gts_guard(G_LINE, 0.0, x, mode_pack(0, -1, 1, HOLD_THROUGH), d) == pytest.approx(abs(w) - vs, rel=REL)
+            assert near(hg.gts_guard(G_LINE, 0.0, x, mode_pack(0, side, 2, 0), d), side * w - vs)
+        assert near(hg.gts_guard(G_LINE, 0.0, x, mode_pack(0, -1, 1, HOLD_THROUGH), d), abs(w) - vs)
 
 
 def test_the_mesh_guard_is_the_contact_torque(rng):
@@ -429,7 +438,7 @@ def test_the_mesh_guard_is_the_contact_torque(rng):
                 for side, line in ((1, 1), (-1, 2)):
                     mode = mode_pack(region, side, line, HOLD_NONE)
                     want = contact_torque_ref(x, tau0, friction_ref(x[3], P, "two-line", side, line), P)
-                    assert hg.gts_guard(G_MESH, 0.0, x, mode, d) == pytest.approx(want, rel=REL, abs=1e-12)
+                    assert near(hg.gts_guard(G_MESH, 0.0, x, mode, d), want, rel=REL, abs_=1e-12)
     # the T of gts_guard's docstring: right flank at rest, tau = 3: T = J_l (50 / k_g) / k_g = 1 N m
     assert contact_torque_ref((0, 0, 0, 0), 3.0, P.a1, P) == pytest.approx(1.0, rel=1e-12)
 
@@ -440,8 +449,8 @@ def test_the_sample_guard_and_knot_are_the_next_sample_instant():
     assert hg.gts_knot(0.0, mode_pack(0, 1, 1, 0) + MODE_STRIDE, d) == (0.25, G_SAMPLE)
     assert hg.gts_knot(0.0, mode_pack(0, 1, 1, 0) + 2 * MODE_STRIDE, d) == (math.inf, -1)  # the last row is held
     assert hg.gts_knot(0.0, 0, data("physical", "viscous", tab=TAB)) == (math.inf, -1)  # a table, but not the controller
-    assert hg.gts_guard(G_SAMPLE, 0.05, XC, mode_pack(0, 1, 1, 0), d) == pytest.approx(0.05 - 0.1, rel=REL)
-    assert hg.gts_guard(G_SAMPLE, 0.3, XC, mode_pack(0, 1, 1, 0) + MODE_STRIDE, d) == pytest.approx(0.3 - 0.25, rel=REL)
+    assert near(hg.gts_guard(G_SAMPLE, 0.05, XC, mode_pack(0, 1, 1, 0), d), 0.05 - 0.1, rel=REL)
+    assert near(hg.gts_guard(G_SAMPLE, 0.3, XC, mode_pack(0, 1, 1, 0) + MODE_STRIDE, d), 0.3 - 0.25, rel=REL)
     gap = mode_pack(0, 1, 1, 0)
     assert [hg.gts_direction(G_SAMPLE, gap + k * MODE_STRIDE, d) for k in range(3)] == [1, 1, 0]
     assert hg.gts_direction(G_SAMPLE, gap, data("physical", "viscous", tab=TAB)) == 0
@@ -509,10 +518,10 @@ def test_the_impact_conserves_momentum_and_locks_the_pair(rng):
             x = (th_l, rng.uniform(-1, 1), P.k_g * th_l + q, rng.uniform(-5, 5), XC)
             mode, *y = hg.gts_transition(guard, 0.0, x, mode_pack(0, 1, 1, HOLD_NONE), d)
             assert y[0] == x[0] and y[2] == x[2]  # angles kept
-            assert y[3] == pytest.approx(P.k_g * y[1], rel=1e-12)  # rigid pair
-            assert momentum(y) == pytest.approx(momentum(x), rel=1e-12, abs=1e-15)
+            assert near(y[3], P.k_g * y[1], rel=1e-12)  # rigid pair
+            assert near(momentum(y), momentum(x), rel=1e-12, abs_=1e-15)
             w = momentum(x) / j_pair(P)  # the shared motor speed
-            assert y[3] == pytest.approx(w, rel=1e-12)
+            assert near(y[3], w, rel=1e-12)
             # the contact holds iff the constraint torque presses the flanks (T * flank >= 0)
             side = 1 if w > 0 else -1
             line = 1 if abs(w) <= v_sw(P) else 2
@@ -536,7 +545,7 @@ def test_after_the_impact_the_torque_decides_contact_or_separation():
     xl = (0.0, 0.0, -P.alpha_l, -1.0, XC)
     for tau0, region in ((-3.0, -1), (3.0, 0)):
         mode, *y = hg.gts_transition(G_LEFT, 0.0, xl, mode_pack(0, -1, 1, HOLD_NONE), data("hybrid4", tau0=tau0))
-        assert mode == mode_pack(region, -1, 1, HOLD_NONE) and y[3] == pytest.approx(-1 / 3, rel=1e-12)
+        assert mode == mode_pack(region, -1, 1, HOLD_NONE) and near(y[3], -1 / 3, rel=1e-12)
 
 
 def test_physical_corners_change_the_branch_only():
@@ -555,6 +564,9 @@ def test_mesh_reversal_opens_the_gap_or_hands_over_without_one():
     no_gap = P._replace(alpha_r=0.0, alpha_l=0.0)
     got = hg.gts_transition(G_MESH, 0.0, x, mode_pack(1, -1, 1, HOLD_NONE), data("hybrid4", p=no_gap))
     assert got == (mode_pack(-1, -1, 1, HOLD_NONE), 0.1, 0.2, 0.5, 0.3)
+    symmetric = P._replace(alpha_r=0.001, alpha_l=0.001)  # alpha_r - alpha_l = 0, but a gap of 2 mrad
+    got = hg.gts_transition(G_MESH, 0.0, x, mode_pack(1, -1, 1, HOLD_NONE), data("hybrid4", p=symmetric))
+    assert got[0] == mode_pack(0, -1, 1, HOLD_NONE)
     only_left = P._replace(alpha_r=0.0)  # one flank at 0 is still a gap
     got = hg.gts_transition(G_MESH, 0.0, x, mode_pack(1, -1, 1, HOLD_NONE), data("hybrid4", p=only_left))
     assert got[0] == mode_pack(0, -1, 1, HOLD_NONE)
@@ -712,12 +724,12 @@ def test_initial_hybrid4_inside_on_and_beyond_the_flanks():
         if status:
             assert got == (1, 0, th_l, 0.0, th_m, 1.0)  # refused, the state handed back
         else:
-            assert got[1] == mode_pack(1, 1, 1, HOLD_NONE) and got[5] == pytest.approx(1 / 3, rel=1e-12)
+            assert got[1] == mode_pack(1, 1, 1, HOLD_NONE) and near(got[5], 1 / 3, rel=1e-12)
     for dq, status in ((-5e-13, 0), (2e-12, 1)):  # near theta_m = 0 the tolerance is 1e-12 rad
         got = hg.gts_initial((0.0, 0.0, -P.alpha_l - dq, -1.0, XC), d)
         assert got[0] == status, dq
     got = hg.gts_initial((0.0, 0.0, -P.alpha_l, -1.0, XC), data("hybrid4", tau0=-3.0))
-    assert got[:2] == (0, mode_pack(-1, -1, 1, HOLD_NONE)) and got[5] == pytest.approx(-1 / 3, rel=1e-12)
+    assert got[:2] == (0, mode_pack(-1, -1, 1, HOLD_NONE)) and near(got[5], -1 / 3, rel=1e-12)
     # beyond the right flank by 1e-9 rad near 0 (tolerance 1e-12): interpenetration
     assert hg.gts_initial((0.0, 0.0, P.alpha_r + 1e-9, 0.0, XC), d)[0] == 1
 
@@ -765,12 +777,293 @@ def test_outputs_row(rng):
                     row = hg.gts_outputs(0.0, x, mode, d)
                     assert len(row) == hg.N_OUTPUTS == len(hg.OUTPUT_NAMES)
                     assert row[0] == tau and row[1] == float(status) and type(row[1]) is float
-                    assert row[2] == pytest.approx(q, rel=1e-12, abs=1e-15)
-                    assert row[3] == pytest.approx(T, rel=1e-10, abs=1e-12), (plant, region, side)
+                    assert near(row[2], q, rel=1e-12, abs_=1e-15)
+                    assert near(row[3], T, rel=1e-10, abs_=1e-12), (plant, region, side)
                     assert row[4] == float(code) and type(row[4]) is float
                     assert close(row[5:], fl_transform(x[:4], PD))
     # HOLD_THROUGH entered on side - with omega_m > 0: the contact torque of side + (line 1)
     d = data("hybrid4", tau0=2.0)
     x = (0.0, 0.1, P.alpha_r, 0.2, XC)
     T = hg.gts_outputs(0.0, x, mode_pack(1, -1, 1, HOLD_THROUGH), d)[3]
-    assert T == pytest.approx(contact_torque_ref(x, 2.0, friction_ref(0.2, P, "two-line", 1, 1), P), rel=REL)
+    assert near(T, contact_torque_ref(x, 2.0, friction_ref(0.2, P, "two-line", 1, 1), P), rel=REL)
+
+
+def test_the_flat_rows_of_a_table_are_read_row_major():
+    # data_buffer reshapes the table to (-1, 3): a flat row-major list is the same table
+    aux = hg.data_buffer(NO_LINEAR, TAB.ravel().tolist())
+    assert np.array_equal(hg.buffer_parts(aux)[1], TAB)
+    assert hg.data_buffer(NO_LINEAR, [])[:2].tolist() == [0.0, 0.0]
+
+
+# --------------------------------------------------------------------------------------
+# boundaries of the rules (the inclusive ends the docstrings state)
+# --------------------------------------------------------------------------------------
+def test_initial_flank_tolerance_is_inclusive():
+    # 'q on a flank (to 1e-12 max(1, |theta_m|) rad)': at theta_l = 0, q = theta_m exactly, tol = 1e-12
+    ar, al = P.alpha_r, P.alpha_l
+    right, left = data("hybrid4", tau0=3.0), data("hybrid4", tau0=-3.0)
+    for th_m, d, w, region in ((ar + 1e-12, right, 1.0, 1), (ar - 1e-12, right, 1.0, 1),
+                               (-al - 1e-12, left, -1.0, -1), (-al + 1e-12, left, -1.0, -1)):
+        status, mode, *y = hg.gts_initial((0.0, 0.0, th_m, w, XC), d)
+        assert status == 0 and hg.mode_unpack(mode)[0] == region, th_m
+        assert near(y[3], w / 3, rel=1e-12)  # the impact: J_m w / J_pair = w / 3
+
+
+def test_the_first_line_includes_v_sw():
+    # eq. 6: line 1 for |omega_m| <= v_sw; at omega_m = v_sw exactly (the same expression as switching_speed)
+    d = data("hybrid4", tau0=0.0)
+    for w, line in ((v_sw(P), 1), (-v_sw(P), 1), (np.nextafter(v_sw(P), 1.0), 2)):
+        assert hg.gts_initial((0.0, 0.0, 0.0, w, XC), d)[1] == mode_pack(0, 1 if w > 0 else -1, line, HOLD_NONE), w
+
+
+def test_stick_and_slide_at_the_ends_of_the_rules():
+    x = (0.1, 0.3, 0.5, 0.0, XC)
+    gap = mode_pack(0, 1, 1, HOLD_NONE)
+    # Stribeck (eq. 3): stick while |A| <= F_s; at |A| = F_s it sticks, 5 mN m above (0.5 rad/s^2) it slides
+    for tau0, want in ((P.F_s, mode_pack(0, 0, 1, HOLD_STICTION)), (P.F_s + 0.005, mode_pack(0, 1, 1, HOLD_NONE))):
+        assert hg.gts_transition(G_ZERO, 0.0, x, gap, data("physical", "stribeck", tau0=tau0))[0] == want, tau0
+    # two-line: slide only if a one-sided field points away (a+ > 0 or a- < 0); a+ = 0 at tau = a1 is held
+    for tau0, want in ((P.a1, mode_pack(0, 0, 1, HOLD_FILIPPOV)), (-P.a1, mode_pack(0, 0, 1, HOLD_FILIPPOV)),
+                       (P.a1 + 0.005, mode_pack(0, 1, 1, HOLD_NONE)), (-P.a1 - 0.005, mode_pack(0, -1, 1, HOLD_NONE))):
+        assert hg.gts_transition(G_ZERO, 0.0, x, gap, data("hybrid4", tau0=tau0))[0] == want, tau0
+
+
+def test_the_decisions_at_zero_on_given_accelerations(monkeypatch):
+    # the rules of _select_at_zero on one-sided accelerations set here (net_acceleration replaced):
+    x = (0.1, 0.0, 0.5, 0.0, XC)
+    d = data("hybrid4", tau0=0.0)
+    gap = mode_pack(0, 1, 1, HOLD_NONE)
+    held = mode_pack(0, 0, 1, HOLD_FILIPPOV)
+    # equal accelerations on both sides: no jump, removable; pass through towards their sign
+    for a, side in ((0.5, 1), (-0.5, -1), (2e-3, 1)):
+        monkeypatch.setattr(hg, "net_acceleration", lambda t, x, region, s, d, k=0, a=a: a)
+        assert hg.gts_transition(G_ZERO, 0.0, x, gap, d)[0] == mode_pack(0, side, 1, HOLD_THROUGH), a
+    # a stuck-mode exit is trusted down to -SLACK_ACC = -1e-9 rad/s^2 inclusive (a+ = -1e-9, a- = +1e-9)
+    monkeypatch.setattr(hg, "net_acceleration", lambda t, x, region, s, d, k=0: -1e-9 * s)
+    assert hg.gts_transition(G_SLIP_UP, 0.0, x, held, d)[0] == mode_pack(0, 1, 1, HOLD_NONE)
+    assert hg.gts_transition(G_SLIP_DOWN, 0.0, x, held, d)[0] == mode_pack(0, -1, 1, HOLD_NONE)
+    stuck = mode_pack(0, 0, 1, HOLD_STICTION)  # breakaway at zero torque: a0 = 0 -> side + first
+    assert hg.gts_transition(G_BREAKAWAY, 0.0, x, stuck, data("physical", "stribeck"))[0] == mode_pack(0, 1, 1, HOLD_NONE)
+    # 'jump_excess <= 0: removable' inclusive: at 0 the motor passes through
+    monkeypatch.undo()
+    monkeypatch.setattr(hg, "jump_excess", lambda t, x, region, d, k=0: 0.0)
+    assert hg.gts_transition(G_ZERO, 0.0, x, gap, data("hybrid4", tau0=3.0))[0] == mode_pack(0, 1, 1, HOLD_THROUGH)
+
+
+# --------------------------------------------------------------------------------------
+# the FL controller at omega_m = 0
+# --------------------------------------------------------------------------------------
+def fl_at(x, w, pd=P):
+    """fl_law's torque at x with omega_m replaced by w (eq. 29 input computed here)."""
+    xs = (x[0], x[1], x[2], w)
+    return fl_torque(xs, v_ref(fl_transform(xs, pd)), pd, math.inf)[0]
+
+
+def test_one_sided_accelerations_and_breakaway_with_the_fl_loop():
+    # the law sees omega_m = side * 1e-300 (its one-sided limit) and the plant's omega_l (0 for a pair in contact)
+    for plant, friction, region, q in (("physical", "two-line", 1, 0.004), ("physical", "stribeck", -1, -0.005),
+                                       ("smooth", "two-line", 0, 0.0003), ("hybrid4", "two-line", 1, P.alpha_r),
+                                       ("hybrid4", "two-line", 0, 0.0)):
+        d = fl(plant, friction, pd=PD)
+        x = (0.3, 0.4, P.k_g * 0.3 + q, 0.0, XC)
+        w_l = 0.0 if (plant == "hybrid4" and region) else x[1]
+        f1 = P.F_s if friction == "stribeck" else P.a1
+        for s in (1, -1):
+            xs = (x[0], w_l, x[2], s * 1e-300)
+            want = field_ref(plant, xs, fl_at(xs, s * 1e-300, PD), region, s * f1, P)[3]
+            assert near(hg.net_acceleration(0.0, x, region, s, d), want), (plant, region, s)
+        # breakaway: the law at rest (sign(0) = 0), the applied torque against +-F_s
+        xs = (x[0], w_l, x[2], 0.0)
+        tau = fl_at(xs, 0.0, PD)
+        brk = max(field_ref(plant, xs, tau, region, P.F_s, P)[3], -field_ref(plant, xs, tau, region, -P.F_s, P)[3])
+        assert near(hg.gts_guard(G_BREAKAWAY, 0.0, x, mode_pack(region, 0, 1, HOLD_STICTION), d), brk), plant
+
+
+def test_the_fl_loop_passes_through_zero_on_every_plant():
+    # the law designed with the plant's own two-line friction cancels its jump on each plant; the side is
+    # that of the mean one-sided acceleration (fl_law's torque, the plant's equation by hand); both signs occur
+    signs = set()
+    for plant, region, q in (("physical", 1, 0.004), ("physical", -1, -0.005), ("hybrid4", 1, P.alpha_r),
+                             ("hybrid4", 0, 0.0), ("smooth", 0, 0.004), ("smooth", 0, -0.005)):
+        d = fl(plant)
+        for th_l in (0.1, 2.5):
+            x = (th_l, 0.2, P.k_g * th_l + q, 0.0, XC)
+            w_l = 0.0 if plant == "hybrid4" else x[1]  # G_ZERO stops a pair in contact; the free load (gap) at 0.2
+
+            def side_of(region):
+                acc = [field_ref(plant, (x[0], w_l, x[2], s * 1e-300), fl_at((x[0], w_l, x[2]), s * 1e-300), region,
+                                 s * P.a1, P)[3] for s in (1, -1)]
+                return 1 if acc[0] + acc[1] > 0 else -1
+
+            side, where = side_of(region), region
+            if plant == "hybrid4" and region and side != region:
+                # moving off the flank: the contact torque J_l acc / k_g^2 pulls (sign of the side), the gap opens
+                where = 0
+                side = side_of(0)
+            signs.add(side)
+            got = hg.gts_transition(G_ZERO, 0.0, (x[0], w_l, *x[2:]), mode_pack(region, 1, 1, HOLD_NONE), d)
+            assert got[0] == mode_pack(where, side, 1, HOLD_THROUGH), (plant, region, th_l)
+    assert signs == {1, -1}
+
+
+def test_a_small_mismatch_leaves_a_real_jump():
+    # pd's a1 1 mN m above the plant's: a+ - a- = 2 * 0.001 / J_m = 0.2 rad/s^2, not removable (JUMP_RTOL ~1e-9)
+    d = fl("physical", pd=TABLE1.replace(a1=P.a1 + 0.001).vector())
+    x = (0.1, 0.2, 0.5 + 0.0003, 0.0, XC)
+    assert 0.19 < hg.jump_excess(0.0, x, 0, d) < 0.21
+    assert hg.mode_unpack(hg.gts_transition(G_ZERO, 0.0, x, mode_pack(0, 1, 1, HOLD_NONE), d)[0])[3] != HOLD_THROUGH
+
+
+PD3 = TABLE1.replace(a1=3.0).vector()  # the law compensates a1 = 3 N m on a plant with 1.5: omega_m = 0 repels
+
+
+def _fl_linear_at(x, tau_target, pd, **kw):
+    """The FL law with a linear outer loop of no states whose output is the constant v giving tau_target at x.
+
+    v = D [r, z] with D = (v, 0, 0, 0, 0) and r = 1; v = Lf4h + tau_target Lg Lf3h from fl_law's own terms
+    at omega_m = 0 (tau_target = 0: v = Lf4h exactly, so the law commands exactly 0 N m there)."""
+    from gtsctl.models.fl_law import smooth_fl_terms
+    terms = smooth_fl_terms((x[0], x[1], x[2], 0.0), pd)
+    v = terms[4] + tau_target * terms[5]
+    lc = (np.zeros((0, 0)), np.zeros((0, 5)), np.zeros((1, 0)), np.array([[v, 0.0, 0.0, 0.0, 0.0]]))
+    return data("physical", kw.pop("friction", "two-line"), pd=pd, lc=lc, linear="fl", r=1.0, **kw), v
+
+
+def test_sign_at_rest_torque_compensates_in_the_direction_of_the_command():
+    x = (0.2, 0.1, 1.001, 0.0, XC)
+    held = mode_pack(0, 0, 1, HOLD_FILIPPOV)
+    for target in (3.0, 0.5, 0.0, -0.5, -3.0):
+        d, v = _fl_linear_at(x, target, P, sign_at_rest="torque")
+        tau0 = fl_torque(x[:4], v, P, math.inf)[0]  # the command without compensation, sign(0) = 0
+        assert near(tau0, target, rel=1e-9, abs_=1e-12)
+        s = (tau0 > 0) - (tau0 < 0)
+        want = fl_torque((x[0], x[1], x[2], s * 1e-300), v, P, math.inf)
+        assert hg.gts_torque(0.0, x, held, d) == want, target
+        if s == 0:  # exactly 0 N m commanded: no direction, no compensation (the law at +1e-300 would add a1)
+            assert want[0] == 0.0 and fl_torque((x[0], x[1], x[2], 1e-300), v, P, math.inf)[0] > 1.0
+
+
+def test_a_repulsive_zero_under_the_fl_loop_follows_the_uncompensated_torque():
+    # the law adds +-3 N m at omega_m = +-0, the plant's friction is 1.5: both sides point away; the side is that
+    # of the law's torque at rest (-0.5 N m here), not of its one-sided limits (+2.5 / -3.5 N m)
+    x = (0.2, 0.1, 1.001, 0.0, XC)
+    for friction, guard, mode in (("two-line", G_ZERO, mode_pack(0, 1, 1, HOLD_NONE)),
+                                  ("stribeck", G_BREAKAWAY, mode_pack(0, 0, 1, HOLD_STICTION))):
+        for target, side in ((-0.5, -1), (0.5, 1)):
+            d, v = _fl_linear_at(x, target, PD3, friction=friction)
+            assert fl_torque((x[0], x[1], x[2], 1e-300), v, PD3, math.inf)[0] > 2.0  # the + limit pushes +
+            assert hg.gts_transition(guard, 0.0, x, mode, d)[0] == mode_pack(0, side, 1, HOLD_NONE), (friction, target)
+
+
+# --------------------------------------------------------------------------------------
+# the sample interval reaches every kernel (CTRL_TABLE: t and k decide the torque)
+# --------------------------------------------------------------------------------------
+TABK = np.array([[0.0, -3.0, 0.0], [0.1, 0.5, 0.0], [0.3, 3.0, 0.0]])  # interval 0: -3 N m, 1: 0.5, 2: 3
+
+
+def tabled(plant, friction="two-line", p=P, **kw):
+    return data(plant, friction, p=p, tab=TABK, table=True, **kw)
+
+
+def test_the_table_torque_in_fields_guards_and_outputs():
+    t, k, tau = 0.2, 1, 0.5
+    for plant, friction, region in (("hybrid4", "two-line", 1), ("hybrid4", "two-line", 0), ("physical", "stribeck", 1),
+                                    ("physical", "two-line", -1), ("smooth", "two-line", 0)):
+        d = tabled(plant, friction)
+        q = {1: 0.004 if plant == "physical" else P.alpha_r, 0: 0.0003, -1: -0.005}[region]
+        x = (0.3, 0.4, P.k_g * 0.3 + q, 0.2, XC)
+        moving = mode_pack(region, 1, 1, HOLD_NONE) + k * MODE_STRIDE
+        assert hg.gts_torque(t, x, moving, d) == (tau, 0)
+        f = friction_ref(x[3], P, friction, 1, 1)
+        assert close(hg.gts_field(t, x, moving, d), field_ref(plant, x, tau, region, f, P))
+        row = hg.gts_outputs(t, x, moving, d)
+        assert row[0] == tau and row[1] == 0.0
+        if plant == "hybrid4" and region:
+            assert near(row[3], contact_torque_ref(x, tau, f, P))
+            assert near(hg.gts_guard(G_MESH, t, x, moving, d), contact_torque_ref(x, tau, f, P))
+            through = mode_pack(region, -1, 1, HOLD_THROUGH) + k * MODE_STRIDE  # entered on -, omega_m > 0
+            assert near(hg.gts_outputs(t, x, through, d)[3], contact_torque_ref(x, tau, f, P))
+        x0 = (x[0], x[1], x[2], 0.0, XC)
+        f1 = P.F_s if friction == "stribeck" else P.a1
+        for kk, tk in ((k, tau), (None, -3.0)):  # k omitted: interval 0
+            args = () if kk is None else (kk,)
+            up, down = acc0_ref(plant, x0, tk, region, f1), acc0_ref(plant, x0, tk, region, -f1)
+            assert near(hg.net_acceleration(t, x0, region, 1, d, *args), up)
+            assert near(hg.net_acceleration(t, x0, region, -1, d, *args), down)
+            j0 = abs(acc0_ref(plant, x0, 0.0, region, f1) - acc0_ref(plant, x0, 0.0, region, -f1))
+            jump = abs(up - down) - 1e-9 * (abs(up) + abs(down) + j0)
+            assert near(hg.jump_excess(t, x0, region, d, *args), jump, rel=1e-13, abs_=1e-13)
+        up, down = acc0_ref(plant, x0, tau, region, f1), acc0_ref(plant, x0, tau, region, -f1)
+        assert near(hg.gts_guard(G_JUMP, t, x0, mode_pack(region, 1, 1, HOLD_THROUGH) + MODE_STRIDE, d),
+                    abs(up - down) - 1e-9 * (abs(up) + abs(down) + abs(acc0_ref(plant, x0, 0.0, region, f1)
+                                                                        - acc0_ref(plant, x0, 0.0, region, -f1))),
+                    rel=1e-13, abs_=1e-13)
+        held = mode_pack(region, 0, 1, HOLD_FILIPPOV) + MODE_STRIDE
+        assert near(hg.gts_guard(G_SLIP_UP, t, x0, held, d), up)
+        assert near(hg.gts_guard(G_SLIP_DOWN, t, x0, held, d), -down)
+        brk = max(acc0_ref(plant, x0, tau, region, P.F_s), -acc0_ref(plant, x0, tau, region, -P.F_s))
+        assert near(hg.gts_guard(G_BREAKAWAY, t, x0, mode_pack(region, 0, 1, HOLD_STICTION) + MODE_STRIDE, d), brk)
+
+
+def test_the_table_torque_in_transitions():
+    t = 0.2
+    x = (0.1, 0.0, 0.5, 0.0, XC)
+    i1 = MODE_STRIDE  # interval 1: 0.5 N m < a1, F_s (held); interval 0 would be -3 N m (slides -)
+    filippov = mode_pack(0, 0, 1, HOLD_FILIPPOV) + i1
+    d = tabled("hybrid4")
+    assert hg.gts_transition(G_ZERO, t, x, mode_pack(0, 1, 1, HOLD_NONE) + i1, d)[0] == filippov
+    assert hg.gts_transition(G_JUMP, t, x, mode_pack(0, 1, 1, HOLD_THROUGH) + i1, d)[0] == filippov
+    assert hg.gts_transition(G_SLIP_UP, t, x, filippov, d)[0] == filippov  # a+ = -100 rad/s^2: not at the root
+    ds = tabled("physical", "stribeck")
+    assert hg.gts_transition(G_ZERO, t, x, mode_pack(0, 1, 1, HOLD_NONE) + i1, ds)[0] == mode_pack(0, 0, 1, HOLD_STICTION) + i1
+    assert hg.gts_transition(G_BREAKAWAY, t, x, mode_pack(0, 0, 1, HOLD_STICTION) + i1, ds)[0] == filippov
+    # a pushing friction (a1 = -1 N m): 0.5 N m leaves +, interval 0's -3 N m would leave -
+    neg = tabled("physical", p=NEG)
+    assert hg.gts_transition(G_ZERO, t, x, mode_pack(0, 1, 1, HOLD_NONE) + i1, neg)[0] == mode_pack(0, 1, 1, HOLD_NONE) + i1
+    # interval 2 (3 N m) keeps the flank after the impact at 1 rad/s; interval 0 (-3 N m) would open it
+    xr = (0.0, 0.0, P.alpha_r, 1.0, XC)
+    got = hg.gts_transition(G_RIGHT, 0.35, xr, mode_pack(0, 1, 1, HOLD_NONE) + 2 * MODE_STRIDE, d)
+    assert got[0] == mode_pack(1, 1, 1, HOLD_NONE) + 2 * MODE_STRIDE
+    # a stuck Stribeck motor at the sample instant 0.3 s: 0.5 -> 3 N m breaks away (the 'cross' diagnostic
+    # does not apply to a motor that came from rest)
+    dc = tabled("physical", "stribeck", sliding="cross")
+    got = hg.gts_transition(G_SAMPLE, 0.3, x, mode_pack(0, 0, 1, HOLD_STICTION) + i1, dc)
+    assert got == (mode_pack(0, 1, 1, HOLD_NONE) + 2 * MODE_STRIDE, 0.1, 0.0, 0.5, 0.0)
+
+
+def test_a_sample_instant_keeps_a_pushed_contact_moving_backwards():
+    # hybrid4 on the right flank, the pair moving backwards (omega_m = -0.2, omega_l = omega_m / k_g), the torque
+    # steps 0 -> 3 N m: the constraint torque (by hand) presses the flank, so the contact stays
+    tab = np.array([[0.0, 0.0, 0.0], [0.1, 3.0, 0.0]])
+    d = data("hybrid4", tab=tab, table=True)
+    x = (0.0, -0.04, P.alpha_r, -0.2, XC)
+    assert contact_torque_ref(x, 3.0, friction_ref(-0.2, P, "two-line", -1, 1), P) > 0.0
+    got = hg.gts_transition(G_SAMPLE, 0.1, x, mode_pack(1, -1, 1, HOLD_NONE), d)
+    assert got == (mode_pack(1, -1, 1, HOLD_NONE) + MODE_STRIDE, 0.0, -0.04, P.alpha_r, -0.2)
+
+
+def test_initial_mode_reads_the_table_at_t_0():
+    # the table's line at t = 0 (1 N m, rising 1 N m/s): a Stribeck motor at rest sticks (1 < F_s = 1.5)
+    tab = np.array([[0.0, 1.0, 1.0], [5.0, 6.0, 0.0]])
+    d = data("physical", "stribeck", tab=tab, table=True)
+    assert hg.gts_initial((0.0, 0.0, 0.0, 0.0, XC), d)[:2] == (0, mode_pack(0, 0, 1, HOLD_STICTION))
+
+
+@pytest.mark.xfail(strict=True, reason="gts_initial evaluates the controller at t = 0, not at the run's start t0: "
+                   "TabulatedInput.table(t0) makes row 0 start at t0, so a sloped first interval is read at 0 "
+                   "(reported to the lead; the declaration's gts_initial(x, d) has no t)")
+def test_initial_mode_reads_the_table_at_the_runs_start():
+    # run_batch(t_eval starting at t0 = 1 s) hands TabulatedInput.table(1.0): row 0 = (1.0, tau(1) = 2, slope 1);
+    # at t0 the torque 2 N m > F_s = 1.5, so the motor at rest breaks away at once (eq. 3)
+    tab = np.array([[1.0, 2.0, 1.0], [5.0, 6.0, 0.0]])
+    d = data("physical", "stribeck", tab=tab, table=True)
+    assert hg.gts_initial((0.0, 0.0, 0.0, 0.0, XC), d)[1] == mode_pack(0, 1, 1, HOLD_NONE)
+
+
+def test_the_cross_diagnostic_after_an_impact_that_stops_the_pair():
+    # J_m omega_m + (J_l / k_g) omega_l = 0.01 * 0.5 - 0.1 * 0.05 = 0: the impact stops the pair (omega_m+ = 0);
+    # 'cross' then reverses the side the motor came from (+ -> -); the flank holds (T = J_l a1 / (J_pair k_g^2) > 0)
+    x = (0.0, -0.05, P.alpha_r, 0.5, XC)
+    assert P.J_m * x[3] + P.J_l * x[1] / P.k_g == 0.0  # exactly, in the order hybrid4_impact rounds it
+    got = hg.gts_transition(G_RIGHT, 0.0, x, mode_pack(0, 1, 1, HOLD_NONE), data("hybrid4", sliding="cross"))
+    assert got == (mode_pack(1, -1, 1, HOLD_NONE), 0.0, 0.0, P.alpha_r, 0.0)
