@@ -1067,3 +1067,30 @@ def test_the_cross_diagnostic_after_an_impact_that_stops_the_pair():
     assert P.J_m * x[3] + P.J_l * x[1] / P.k_g == 0.0  # exactly, in the order hybrid4_impact rounds it
     got = hg.gts_transition(G_RIGHT, 0.0, x, mode_pack(0, 1, 1, HOLD_NONE), data("hybrid4", sliding="cross"))
     assert got == (mode_pack(1, -1, 1, HOLD_NONE), 0.0, 0.0, P.alpha_r, 0.0)
+
+
+def test_breakaway_under_the_fl_loop_reads_the_law_at_rest_on_both_sides():
+    # (|A| - F_s) / J_m with A the law's torque at omega_m = 0 (no compensation), here A = -1 N m < 0: the
+    # second (negative) side decides, -(A + F_s) / J_m = -50 rad/s^2 (the first is (A - F_s) / J_m = -250)
+    x = (0.2, 0.1, 1.001, 0.0, XC)
+    for target in (-1.0, 1.0):
+        d, v = _fl_linear_at(x, target, P, friction="stribeck")
+        A = fl_torque(x[:4], v, P, math.inf)[0]
+        assert near(A, target, rel=1e-9)
+        want = max((A - P.F_s) / P.J_m, -(A + P.F_s) / P.J_m)
+        assert near(hg.gts_guard(G_BREAKAWAY, 0.0, x, mode_pack(0, 0, 1, HOLD_STICTION), d), want, rel=1e-9), target
+
+
+def test_a_contact_without_torque_stays_until_the_mesh_guard_ends_it(monkeypatch):
+    # after the impact the flanks separate only if T would pull them apart (T * flank < 0); at T = 0 exactly
+    # they stay, and G_MESH (direction -flank) ends the contact if T then reverses
+    monkeypatch.setattr(hg, "_contact_torque", lambda t, x, mode, d: 0.0)
+    x = (0.0, 0.0, P.alpha_r, 1.0, XC)
+    assert hg.gts_transition(G_RIGHT, 0.0, x, mode_pack(0, 1, 1, HOLD_NONE), data("hybrid4"))[0] == mode_pack(1, 1, 1, HOLD_NONE)
+
+
+def test_the_cross_diagnostic_when_the_jump_reappears_at_zero():
+    # G_JUMP with omega_m = 0 exactly: the rules at zero, under 'cross' the side reverses (+ -> -) instead of holding
+    x = (0.1, 0.2, 0.5, 0.0, XC)
+    got = hg.gts_transition(G_JUMP, 0.0, x, mode_pack(0, 1, 1, HOLD_THROUGH), data("hybrid4", tau0=0.5, sliding="cross"))
+    assert got == (mode_pack(0, -1, 1, HOLD_NONE), 0.1, 0.2, 0.5, 0.0)
