@@ -11,12 +11,15 @@ The references are written out here, not taken from the module:
   :func:`gtsctl.models.fl_law.fl_torque` (a separately written module with its own tests) at an
   outer-loop input v computed here; the linear controllers by numpy's matrix products;
 * the guards' values and crossing directions from the table of docs/events.md, the plastic
-  impact by the momentum balance derived in :func:`test_the_impact_conserves_momentum_and_locks_the_pair`,
+  impact by the momentum balance J_m omega_m + (J_l / k_g) omega_l derived in :func:`momentum`,
   the choice at omega_m = 0 (stick, slide, Filippov, pass through) from the one-sided
-  accelerations computed by hand.
+  accelerations computed by hand, with the inclusive ends each rule's docstring states (where
+  no float state reaches an end exactly, the accelerations or the jump are set by monkeypatch);
+* the tabulated torque (the one controller that reads t and the sample interval k) in every
+  kernel, so that a kernel handing on the wrong t or k shows.
 
-Plain Python and fast (about a second): the tests the mutation run (tools/mutation.py) uses
-for hybrid_gts.py.
+Plain Python and fast (about two seconds): the tests the mutation run (tools/mutation.py) uses
+for hybrid_gts.py (1655 mutants: 1607 killed, 48 equivalent in tools/mutation_equivalent.toml).
 """
 
 from __future__ import annotations
