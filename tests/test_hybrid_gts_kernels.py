@@ -355,11 +355,14 @@ def test_the_controller_sees_the_modes_side_of_omega_m_zero():
         tau_s, _ = fl_torque(xs, v_ref(fl_transform(xs, PD)), PD, math.inf)
         assert tau_s != tau0
         assert hg.gts_torque(0.0, x, held, fl("physical", "two-line", pd=PD, sign_at_rest="torque"))[0] == tau_s
-    # viscous friction has no jump: the law sees omega_m as it is, whatever the side
+    # a viscous plant has no jump, but the FL law has its own (its two-line compensation, sign(omega_m) a1):
+    # since stop 28 the law sees the mode's side there too (hybrid_gts._has_jump); a constant torque does not
     dv = fl("physical", "viscous", pd=PD)
     x = (0.2, 0.1, 1.001, -0.3, XC)
+    xs = (x[0], x[1], x[2], 1e-300)
     assert hg.gts_torque(0.0, x, mode_pack(0, 1, 1, HOLD_NONE), dv) == fl_torque(
-        x[:4], v_ref(fl_transform(x[:4], PD)), PD, math.inf)
+        xs, v_ref(fl_transform(xs, PD)), PD, math.inf)
+    assert hg.gts_torque(0.0, x, mode_pack(0, 1, 1, HOLD_NONE), data("physical", "viscous", tau0=0.7)) == (0.7, 0)
     # the effective side of a HOLD_THROUGH mode decides what the law sees
     x = (0.2, 0.1, 1.001, 0.3, XC)
     assert hg.gts_torque(0.0, x, mode_pack(0, -1, 1, HOLD_THROUGH), d) == fl_torque(
@@ -764,7 +767,7 @@ def test_outputs_row(rng):
             for region in regions:
                 for side in (1, -1, 0):
                     mode = mode_pack(region, side, 1, HOLD_FILIPPOV if side == 0 else HOLD_NONE)
-                    seen = x[3] if x[3] * side > 0 or friction == "viscous" else side * 1e-300
+                    seen = x[3] if x[3] * side > 0 else side * 1e-300  # the FL law's own jump (stop 28)
                     xs = (x[0], x[1], x[2], seen)
                     tau, status = fl_torque(xs, v_ref(fl_transform(xs, PD)), PD, 3.0)
                     q = x[2] - P.k_g * x[0]
@@ -1052,10 +1055,8 @@ def test_initial_mode_reads_the_table_at_t_0():
     assert hg.gts_initial((0.0, 0.0, 0.0, 0.0, XC), d)[:2] == (0, mode_pack(0, 0, 1, HOLD_STICTION))
 
 
-@pytest.mark.xfail(strict=True, reason="gts_initial evaluates the controller at t = 0, not at the run's start t0: "
-                   "TabulatedInput.table(t0) makes row 0 start at t0, so a sloped first interval is read at 0 "
-                   "(reported to the lead; the declaration's gts_initial(x, d) has no t)")
 def test_initial_mode_reads_the_table_at_the_runs_start():
+    # found by this module (an xfail until the fix of stop 28: gts_initial read the table at t = 0)
     # run_batch(t_eval starting at t0 = 1 s) hands TabulatedInput.table(1.0): row 0 = (1.0, tau(1) = 2, slope 1);
     # at t0 the torque 2 N m > F_s = 1.5, so the motor at rest breaks away at once (eq. 3)
     tab = np.array([[1.0, 2.0, 1.0], [5.0, 6.0, 0.0]])
