@@ -347,12 +347,15 @@ def test_huge_x0_is_input_error():
 
 
 def test_events_divergence_is_numerical_error():
-    # x0 = 1e7 (inside STATE_LIMIT = 1e8): the state leaves the limit at t = 1.80 s
+    # x0 = 1e7 (inside STATE_LIMIT = 1e8): the solution blows up at t = 0.40136 s.  The compiled RK45's
+    # steps shrink to nothing there ("the step size underflowed"); the scipy back end's last stages are
+    # inf ("diverged at t = 0.40136 s"): the same time, either report.  (Until stop 28 the compiled
+    # engine stopped at the first trial stage beyond the limit and named that stage's time, 1.80 s.)
     import warnings
 
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        with pytest.raises(GtsctlNumericalError, match="diverged"):
+        with pytest.raises(GtsctlNumericalError, match=r"(diverged|step size underflowed).* 0\.4013|0\.4013.*(diverged|step size underflowed)"):
             simulate(x0=(1e7, 0.0, 0.0, 0.0))
 
 

@@ -140,9 +140,10 @@ def rk_step(t, y, f, h_abs, direction, t_bound, mode, d, rtol, atol, max_step, s
     does with an infinite field (the scipy back end): a long trial step may carry a stage
     past a guard into the frozen mode's continued field, or into the FL law's near-singular
     torque in the gap, which a shorter step never reaches.  The run is ST_DIVERGED only when
-    no step can be taken from t: the step size fell below the minimum after such a stage
-    (returned time: the last such stage).  Until stop 28 the first such stage ended the run,
-    where the scipy back end went on (tests/test_properties.py).
+    no step can be taken from t (the step size fell below the minimum) and a trial stage from
+    t left the limit (returned time: t, the last time reached).  Until stop 28 the first such
+    stage ended the run, at that stage's time, where the scipy back end went on
+    (tests/test_properties.py).
     """
     n = y.shape[0]
     min_step = 10.0 * abs(np.nextafter(t, direction * np.inf) - t)
@@ -152,12 +153,11 @@ def rk_step(t, y, f, h_abs, direction, t_bound, mode, d, rtol, atol, max_step, s
         h_abs = min_step
     nfev = 0
     rejected = False
-    beyond = False  # the last rejection was a stage beyond the limit (or not finite)
-    t_beyond = t
+    beyond = False  # a trial stage from t left the limit (or a field or error was not finite)
     while True:
         if h_abs < min_step:
             if beyond:
-                return ST_DIVERGED, t_beyond, 0.0, h_abs, nfev
+                return ST_DIVERGED, t, 0.0, h_abs, nfev
             return ST_STEP_TOO_SMALL, t, 0.0, h_abs, nfev
         h = h_abs * direction
         t_new = t + h
@@ -168,7 +168,6 @@ def rk_step(t, y, f, h_abs, direction, t_bound, mode, d, rtol, atol, max_step, s
         for i in range(n):
             K[0, i] = f[i]
         ok = True
-        t_bad = t
         for s in range(1, 6):
             for i in range(n):
                 acc = 0.0
@@ -178,7 +177,6 @@ def rk_step(t, y, f, h_abs, direction, t_bound, mode, d, rtol, atol, max_step, s
             ok = rk_field(t + _C[s] * h, yt, mode, d, f1, state_limit)
             nfev += 1
             if not ok:
-                t_bad = t + _C[s] * h
                 break
             for i in range(n):
                 K[s, i] = f1[i]
@@ -190,7 +188,6 @@ def rk_step(t, y, f, h_abs, direction, t_bound, mode, d, rtol, atol, max_step, s
                 y_new[i] = y[i] + h * acc
             ok = rk_field(t + h, y_new, mode, d, f1, state_limit)
             nfev += 1
-            t_bad = t + h
         error_norm = math.inf
         if ok:
             for i in range(n):
@@ -204,11 +201,9 @@ def rk_step(t, y, f, h_abs, direction, t_bound, mode, d, rtol, atol, max_step, s
             error_norm = _rms(err, scale)
         if not math.isfinite(error_norm):  # a stage beyond the limit, a field or an error not finite
             beyond = True
-            t_beyond = t_bad
             h_abs *= _MIN_FACTOR
             rejected = True
             continue
-        beyond = False
         if error_norm < 1.0:
             if error_norm == 0.0:
                 factor = _MAX_FACTOR
