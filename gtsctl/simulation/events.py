@@ -472,9 +472,7 @@ def run_events(plant, controller, x0, t_final, params, *, friction, t_eval, meth
         def dense():  # the metrics read the solution (metric_grid of the run's knots), built when first asked
             from gtsctl.simulation.metrics import DenseTrace, metric_grid
 
-            again = resample(metric_grid(raw.knots, 0.0, t_final))
-            return DenseTrace(t=again.t, theta_l=again.x[0], omega_l=again.x[1], tau=again.out[0],
-                              breaks=np.array([e[0] for e in again.events], dtype=float))
+            return DenseTrace.from_run(resample(metric_grid(raw.knots, 0.0, t_final)))
     return (_response(raw, timeline, message, label, plant, fr, controller, x0, t_final, method, rtol, atol, dense),
             raw, resample)
 

@@ -271,8 +271,7 @@ def dense_trace(loop, x0, r: float, t_final: float, p, pd, rtol: float, atol: fl
     if raw.status != ST_OK:
         raise GtsctlNumericalError(exact_failure_message(raw.status, raw.t_stop, rtol, atol, max_steps, raw.detail,
                                                          raw.backend))
-    return DenseTrace(t=raw.t, theta_l=raw.x[0], omega_l=raw.x[1], tau=raw.out[0],
-                      breaks=np.array([e[0] for e in raw.events], dtype=float))
+    return DenseTrace.from_run(raw)
 
 
 def exact_chunk(task):

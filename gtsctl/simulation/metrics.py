@@ -173,6 +173,13 @@ class DenseTrace:
     tau: np.ndarray
     breaks: np.ndarray = dataclasses.field(default_factory=lambda: np.empty(0))
 
+    @classmethod
+    def from_run(cls, raw) -> DenseTrace:
+        """The trace of an engine run sampled on :func:`metric_grid` (a ``RawRun``: its times, states,
+        output row 0 = tau, and its event times as the breaks)."""
+        return cls(t=raw.t, theta_l=raw.x[0], omega_l=raw.x[1], tau=raw.out[0],
+                   breaks=np.array([e[0] for e in raw.events], dtype=float))
+
 
 def _spans_break(breaks: np.ndarray, t0: float, t2: float) -> bool:
     """Whether an event time lies in (t0, t2]: samples on both sides of a possible jump."""

@@ -257,9 +257,7 @@ def _simulate_events(plant, params, x0, r, t_final, t_eval, poles, tau_max, fric
         # the metrics read the dense solution inside every solver step (the steps do not depend on
         # the output grid, so the same run sampled on these times has the same steps)
         dense = resample(metric_grid(res.knots, 0.0, t_final))
-        extra["dense"] = DenseTrace(t=dense.t, theta_l=dense.x[0], omega_l=dense.x[1],
-                                    tau=dense.out[OUTPUT_NAMES.index("tau")],
-                                    breaks=np.array([e.t for e in res.events or ()], dtype=float))
+        extra["dense"] = DenseTrace.from_run(dense)  # tau: output row 0 (OUTPUT_NAMES)
     if outer_loop is not None:
         extra["outer_loop_states"] = int(res.x.shape[0] - 4)
     return res.t, res.x[:4], sig, extra
